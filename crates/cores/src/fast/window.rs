@@ -1,0 +1,76 @@
+//! Line buffers and the 7x7 window (`<name>_fast_window`).
+//!
+//! Six previous lines live in one memory of `W` words of 48 bits, word `c`
+//! holding column `c` of rows `y-6 .. y-1` (row `y-6` in bits 7..0). A beat
+//! at column `c` reads word `c` (stage 0 → 1, block RAM read latency), then
+//! writes it back shifted by one row with its own pixel on top, and shifts the
+//! column of seven pixels into the window registers (stage 1 → 2). The window
+//! keeps, for each row, only the columns the circle needs. After the beat of
+//! pixel `(c, y)` is shifted in, the window's centre is pixel `(c-3, y-3)`.
+//!
+//! The read of word `c` and the write of word `c - 1` (the previous beat)
+//! happen on the same clock edge at different addresses, so the read-first
+//! behaviour of the memory never matters for `W >= 2`.
+
+use slamhdl_golden::fast::CIRCLE;
+use slamhdl_hdl::ir::Design;
+use slamhdl_hdl::module::addr_bits;
+use slamhdl_hdl::value::concat;
+use slamhdl_hdl::{ElabError, ModuleBuilder, Ty, Val};
+
+/// Stages from a beat at the input to its window at the outputs.
+pub const LATENCY: u32 = 2;
+
+/// Columns of row `dy` (-3..=3) the circle or the centre uses: `min dx`.
+fn min_dx(dy: i32) -> i32 {
+    let mut m = if dy == 0 { 0 } else { 3 };
+    for &(dx, cdy) in CIRCLE.iter() {
+        if cdy == dy {
+            m = m.min(dx);
+        }
+    }
+    m
+}
+
+/// The window module for lines of `width` pixels.
+pub fn build(prefix: &str, width: u32) -> Result<Design, ElabError> {
+    let mut m = ModuleBuilder::new(&format!("{prefix}_fast_window"));
+    m.set_doc("Six line buffers in one 48-bit-wide block RAM and the 7x7 window of the FAST circle.");
+    m.set_latency(LATENCY);
+    let xw = addr_bits(width);
+    let ce = m.input("ce", Ty::bit());
+    let valid = m.input("valid", Ty::bit());
+    let pixel = m.input("pixel", Ty::u(8));
+    let col = m.input("col", Ty::u(xw));
+
+    let lines = m.memory("lines", Ty::u(48), width);
+    let read_en = &ce & &valid;
+    let old = m.mem_read(&lines, "lines_rd", &read_en, &col);
+    let valid1 = m.register("valid_s1", &valid, Some(&ce), Some(0));
+    let pixel1 = m.register("pixel_s1", &pixel, Some(&ce), None);
+    let col1 = m.register("col_s1", &col, Some(&ce), None);
+    let write_en = &ce & &valid1;
+    let shifted = concat(&[pixel1.clone(), old.bits(8, 40)]);
+    m.mem_write(&lines, &write_en, &col1, &shifted);
+
+    // the column entering the window: rows y-6 (r = 0) .. y (r = 6)
+    let column: Vec<Val> = (0..7).map(|r| if r == 6 { pixel1.clone() } else { old.bits(8 * r, 8) }).collect();
+    // window[r][j], j = 6 newest (dx = +3) down to the least dx the row needs
+    let mut win: Vec<Vec<Option<Val>>> = vec![vec![None; 7]; 7];
+    for r in 0..7usize {
+        let dy = r as i32 - 3;
+        let jmin = (min_dx(dy) + 3) as usize;
+        let mut prev = column[r].clone();
+        for j in (jmin..7).rev() {
+            let v = m.register(&format!("win_r{r}_c{j}"), &prev, Some(&write_en), None);
+            win[r][j] = Some(v.clone());
+            prev = v;
+        }
+    }
+    let at = |dx: i32, dy: i32| win[(dy + 3) as usize][(dx + 3) as usize].clone().expect("window position kept");
+    m.output_val("centre", &at(0, 0));
+    for (i, &(dx, dy)) in CIRCLE.iter().enumerate() {
+        m.output_val(&format!("circle_{i}"), &at(dx, dy));
+    }
+    m.finish()
+}

@@ -1,0 +1,10 @@
+//! # slamhdl-cores: the accelerator blocks
+//!
+//! Each block is a Rust function that describes hardware with the slamhdl DSL
+//! for generation-time parameters and returns a checked [`Design`]. The
+//! behaviour each block implements is specified in `docs/` and modelled
+//! independently in `slamhdl-golden`.
+//!
+//! [`Design`]: slamhdl_hdl::ir::Design
+
+pub mod fast;

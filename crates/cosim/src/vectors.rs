@@ -1,0 +1,592 @@
+//! Vector files exchanged between the Rust golden models and the harness.
+//!
+//! Plain text, one beat (stream benches) or one cycle (cycle benches) per
+//! line, fields separated by one space, values in lowercase hexadecimal
+//! without `0x` and without leading zeros (`0` is `0`).  Lines starting
+//! with `#` are comments and blank lines are ignored (the writers emit one
+//! comment line naming the fields).  Writing is deterministic: the same
+//! data gives the same bytes.
+//!
+//! | file (in the vectors directory) | one line                                  |
+//! |---------------------------------|-------------------------------------------|
+//! | `in_<prefix>.txt`               | `tdata [tuser] [tlast] [sideband...]`     |
+//! | `out_<prefix>.txt` (expected)   | `tdata [tuser] [tlast]`                   |
+//! | `status.txt` (expected)         | `name value`                              |
+//! | `inputs.txt` (cycle bench)      | one value per input, in spec order        |
+//! | `expected.txt` (cycle bench)    | one value per output, in spec order       |
+//!
+//! `tuser`/`tlast` are `0`/`1` and present only when the stream has them;
+//! sideband values appear only in `in_streams[0]`'s file.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::spec::{CycleSpec, ScalarPort, StreamPort, TbSpec};
+use crate::CosimError;
+
+/// Status expectations of a stream bench.
+pub const STATUS_FILE: &str = "status.txt";
+/// Inputs of a cycle bench.
+pub const CYCLE_INPUTS_FILE: &str = "inputs.txt";
+/// Expected outputs of a cycle bench.
+pub const CYCLE_EXPECTED_FILE: &str = "expected.txt";
+
+/// File name of the beats the bench feeds into input stream `prefix`.
+pub fn in_stream_file(prefix: &str) -> String {
+    format!("in_{prefix}.txt")
+}
+
+/// File name of the beats expected on output stream `prefix`.
+pub fn out_stream_file(prefix: &str) -> String {
+    format!("out_{prefix}.txt")
+}
+
+/// One AXI4-Stream beat.  `tuser`/`tlast` are ignored (and must be false)
+/// for streams without them; `sideband` is only used for `in_streams[0]`
+/// and must then hold one value per sideband port.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub struct Beat {
+    pub tdata: u128,
+    pub tuser: bool,
+    pub tlast: bool,
+    pub sideband: Vec<u128>,
+}
+
+impl Beat {
+    pub fn new(tdata: u128) -> Self {
+        Beat {
+            tdata,
+            ..Beat::default()
+        }
+    }
+
+    pub fn with_tuser(mut self, tuser: bool) -> Self {
+        self.tuser = tuser;
+        self
+    }
+
+    pub fn with_tlast(mut self, tlast: bool) -> Self {
+        self.tlast = tlast;
+        self
+    }
+
+    pub fn with_sideband(mut self, sideband: Vec<u128>) -> Self {
+        self.sideband = sideband;
+        self
+    }
+}
+
+/// A value of `width` bits as written in vector files.
+pub fn hex(value: u128) -> String {
+    format!("{value:x}")
+}
+
+/// Parses a hex field (either case, no `0x`).
+pub fn parse_hex(field: &str) -> Option<u128> {
+    if field.is_empty() || field.len() > 128 || !field.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return None;
+    }
+    let digits = field.trim_start_matches('0');
+    if digits.len() > 32 {
+        return None;
+    }
+    if digits.is_empty() {
+        return Some(0);
+    }
+    u128::from_str_radix(digits, 16).ok()
+}
+
+fn fits(value: u128, width: u32) -> bool {
+    width >= 128 || value >> width == 0
+}
+
+// ---------------------------------------------------------------------------
+// Generic line layout
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Value(u32),
+    Bit,
+}
+
+struct Layout {
+    names: Vec<String>,
+    kinds: Vec<Kind>,
+}
+
+impl Layout {
+    fn new() -> Self {
+        Layout {
+            names: Vec::new(),
+            kinds: Vec::new(),
+        }
+    }
+
+    fn value(&mut self, name: &str, width: u32) {
+        self.names.push(name.to_string());
+        self.kinds.push(Kind::Value(width));
+    }
+
+    fn bit(&mut self, name: &str) {
+        self.names.push(name.to_string());
+        self.kinds.push(Kind::Bit);
+    }
+
+    fn stream(port: &StreamPort, sideband: &[ScalarPort]) -> Self {
+        let mut l = Layout::new();
+        l.value("tdata", port.tdata_width);
+        if port.tuser {
+            l.bit("tuser");
+        }
+        if port.tlast {
+            l.bit("tlast");
+        }
+        for s in sideband {
+            l.value(&s.name, s.width);
+        }
+        l
+    }
+
+    fn scalars(ports: &[ScalarPort]) -> Self {
+        let mut l = Layout::new();
+        for p in ports {
+            l.value(&p.name, p.width);
+        }
+        l
+    }
+
+    fn header(&self, what: &str, count: usize) -> String {
+        let fields: Vec<String> = self
+            .names
+            .iter()
+            .zip(&self.kinds)
+            .map(|(n, k)| match k {
+                Kind::Value(w) => format!("{n}[{w}]"),
+                Kind::Bit => n.clone(),
+            })
+            .collect();
+        format!("# slamhdl-cosim {what}: {count} lines of: {}\n", fields.join(" "))
+    }
+
+    fn format_rows(&self, path: &Path, what: &str, rows: &[Vec<u128>]) -> Result<String, CosimError> {
+        let mut out = self.header(what, rows.len());
+        for (i, row) in rows.iter().enumerate() {
+            if row.len() != self.kinds.len() {
+                return Err(vec_err(
+                    path,
+                    0,
+                    format!("row {i} has {} fields, expected {}", row.len(), self.kinds.len()),
+                ));
+            }
+            for (j, (&v, k)) in row.iter().zip(&self.kinds).enumerate() {
+                let ok = match *k {
+                    Kind::Value(w) => fits(v, w),
+                    Kind::Bit => v <= 1,
+                };
+                if !ok {
+                    return Err(vec_err(
+                        path,
+                        0,
+                        format!("row {i}: value {v:#x} does not fit field `{}`", self.names[j]),
+                    ));
+                }
+                if j > 0 {
+                    out.push(' ');
+                }
+                let _ = write!(out, "{v:x}");
+            }
+            out.push('\n');
+        }
+        Ok(out)
+    }
+
+    fn parse_rows(&self, path: &Path, text: &str) -> Result<Vec<Vec<u128>>, CosimError> {
+        let mut rows = Vec::new();
+        for (n, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let fields: Vec<&str> = line.split_ascii_whitespace().collect();
+            if fields.len() != self.kinds.len() {
+                return Err(vec_err(
+                    path,
+                    n + 1,
+                    format!(
+                        "{} fields, expected {} ({})",
+                        fields.len(),
+                        self.kinds.len(),
+                        self.names.join(" ")
+                    ),
+                ));
+            }
+            let mut row = Vec::with_capacity(fields.len());
+            for (j, (f, k)) in fields.iter().zip(&self.kinds).enumerate() {
+                let v = parse_hex(f).ok_or_else(|| {
+                    vec_err(path, n + 1, format!("field `{}`: `{f}` is not hex", self.names[j]))
+                })?;
+                let ok = match *k {
+                    Kind::Value(w) => fits(v, w),
+                    Kind::Bit => v <= 1,
+                };
+                if !ok {
+                    return Err(vec_err(
+                        path,
+                        n + 1,
+                        format!("field `{}`: `{f}` is too wide", self.names[j]),
+                    ));
+                }
+                row.push(v);
+            }
+            rows.push(row);
+        }
+        Ok(rows)
+    }
+}
+
+fn vec_err(path: &Path, line: usize, msg: String) -> CosimError {
+    CosimError::Vector {
+        path: path.to_path_buf(),
+        line,
+        msg,
+    }
+}
+
+fn read_text(path: &Path) -> Result<String, CosimError> {
+    fs::read_to_string(path).map_err(|e| CosimError::io(path, e))
+}
+
+fn write_text(path: &Path, text: &str) -> Result<(), CosimError> {
+    fs::write(path, text).map_err(|e| CosimError::io(path, e))
+}
+
+// ---------------------------------------------------------------------------
+// Streams
+
+fn beats_to_rows(
+    path: &Path,
+    port: &StreamPort,
+    sideband: &[ScalarPort],
+    beats: &[Beat],
+) -> Result<Vec<Vec<u128>>, CosimError> {
+    beats
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            if (b.tuser && !port.tuser) || (b.tlast && !port.tlast) {
+                return Err(vec_err(
+                    path,
+                    0,
+                    format!("beat {i} sets tuser/tlast, which stream `{}` lacks", port.prefix),
+                ));
+            }
+            if b.sideband.len() != sideband.len() {
+                return Err(vec_err(
+                    path,
+                    0,
+                    format!(
+                        "beat {i} has {} sideband values, expected {}",
+                        b.sideband.len(),
+                        sideband.len()
+                    ),
+                ));
+            }
+            let mut row = vec![b.tdata];
+            if port.tuser {
+                row.push(b.tuser as u128);
+            }
+            if port.tlast {
+                row.push(b.tlast as u128);
+            }
+            row.extend_from_slice(&b.sideband);
+            Ok(row)
+        })
+        .collect()
+}
+
+fn rows_to_beats(port: &StreamPort, rows: Vec<Vec<u128>>) -> Vec<Beat> {
+    rows.into_iter()
+        .map(|row| {
+            let mut it = row.into_iter();
+            let tdata = it.next().unwrap_or(0);
+            let tuser = port.tuser && it.next() == Some(1);
+            let tlast = port.tlast && it.next() == Some(1);
+            Beat {
+                tdata,
+                tuser,
+                tlast,
+                sideband: it.collect(),
+            }
+        })
+        .collect()
+}
+
+/// Text of an input-stream file (`sideband` empty except for
+/// `in_streams[0]`).
+pub fn format_in_stream(
+    port: &StreamPort,
+    sideband: &[ScalarPort],
+    beats: &[Beat],
+) -> Result<String, CosimError> {
+    let path = PathBuf::from(in_stream_file(&port.prefix));
+    let rows = beats_to_rows(&path, port, sideband, beats)?;
+    Layout::stream(port, sideband).format_rows(&path, &format!("input stream {}", port.prefix), &rows)
+}
+
+/// Text of an expected-output-stream file.
+pub fn format_out_stream(port: &StreamPort, beats: &[Beat]) -> Result<String, CosimError> {
+    let path = PathBuf::from(out_stream_file(&port.prefix));
+    let rows = beats_to_rows(&path, port, &[], beats)?;
+    Layout::stream(port, &[]).format_rows(&path, &format!("expected stream {}", port.prefix), &rows)
+}
+
+pub fn write_in_stream(
+    path: &Path,
+    port: &StreamPort,
+    sideband: &[ScalarPort],
+    beats: &[Beat],
+) -> Result<(), CosimError> {
+    let rows = beats_to_rows(path, port, sideband, beats)?;
+    let text = Layout::stream(port, sideband).format_rows(
+        path,
+        &format!("input stream {}", port.prefix),
+        &rows,
+    )?;
+    write_text(path, &text)
+}
+
+pub fn read_in_stream(
+    path: &Path,
+    port: &StreamPort,
+    sideband: &[ScalarPort],
+) -> Result<Vec<Beat>, CosimError> {
+    let rows = Layout::stream(port, sideband).parse_rows(path, &read_text(path)?)?;
+    Ok(rows_to_beats(port, rows))
+}
+
+pub fn write_out_stream(path: &Path, port: &StreamPort, beats: &[Beat]) -> Result<(), CosimError> {
+    let rows = beats_to_rows(path, port, &[], beats)?;
+    let text = Layout::stream(port, &[]).format_rows(
+        path,
+        &format!("expected stream {}", port.prefix),
+        &rows,
+    )?;
+    write_text(path, &text)
+}
+
+pub fn read_out_stream(path: &Path, port: &StreamPort) -> Result<Vec<Beat>, CosimError> {
+    let rows = Layout::stream(port, &[]).parse_rows(path, &read_text(path)?)?;
+    Ok(rows_to_beats(port, rows))
+}
+
+// ---------------------------------------------------------------------------
+// Status
+
+/// Writes `name value` lines, `values[i]` belonging to `ports[i]`.
+pub fn write_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<(), CosimError> {
+    write_text(path, &format_status(path, ports, values)?)
+}
+
+fn format_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<String, CosimError> {
+    if ports.len() != values.len() {
+        return Err(vec_err(
+            path,
+            0,
+            format!("{} status values for {} status ports", values.len(), ports.len()),
+        ));
+    }
+    let mut out = format!("# slamhdl-cosim expected status: {} lines of: name value\n", ports.len());
+    for (p, &v) in ports.iter().zip(values) {
+        if !fits(v, p.width) {
+            return Err(vec_err(
+                path,
+                0,
+                format!("status `{}`: value {v:#x} does not fit {} bits", p.name, p.width),
+            ));
+        }
+        let _ = writeln!(out, "{} {v:x}", p.name);
+    }
+    Ok(out)
+}
+
+/// Reads a status file; every port of `ports` must appear exactly once and
+/// no other name may appear.  The result is in `ports` order.
+pub fn read_status(path: &Path, ports: &[ScalarPort]) -> Result<Vec<u128>, CosimError> {
+    let text = read_text(path)?;
+    let mut values: Vec<Option<u128>> = vec![None; ports.len()];
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line.split_ascii_whitespace().collect();
+        if fields.len() != 2 {
+            return Err(vec_err(path, n + 1, "expected `name value`".into()));
+        }
+        let idx = ports
+            .iter()
+            .position(|p| p.name == fields[0])
+            .ok_or_else(|| vec_err(path, n + 1, format!("unknown status port `{}`", fields[0])))?;
+        let v = parse_hex(fields[1])
+            .filter(|&v| fits(v, ports[idx].width))
+            .ok_or_else(|| vec_err(path, n + 1, format!("bad value `{}`", fields[1])))?;
+        if values[idx].replace(v).is_some() {
+            return Err(vec_err(path, n + 1, format!("status `{}` given twice", fields[0])));
+        }
+    }
+    values
+        .into_iter()
+        .zip(ports)
+        .map(|(v, p)| v.ok_or_else(|| vec_err(path, 0, format!("status `{}` missing", p.name))))
+        .collect()
+}
+
+// ---------------------------------------------------------------------------
+// Cycle benches
+
+/// Writes one line per row; `rows[c][i]` is the value of `ports[i]`.
+pub fn write_cycle_rows(path: &Path, ports: &[ScalarPort], rows: &[Vec<u128>]) -> Result<(), CosimError> {
+    let text = Layout::scalars(ports).format_rows(path, "cycle vectors", rows)?;
+    write_text(path, &text)
+}
+
+pub fn read_cycle_rows(path: &Path, ports: &[ScalarPort]) -> Result<Vec<Vec<u128>>, CosimError> {
+    Layout::scalars(ports).parse_rows(path, &read_text(path)?)
+}
+
+// ---------------------------------------------------------------------------
+// Whole directories
+
+/// All vectors of one stream-bench run.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct StreamVectors {
+    /// `inputs[i]`: beats fed into `spec.in_streams[i]` (sideband values
+    /// only in `inputs[0]`).
+    pub inputs: Vec<Vec<Beat>>,
+    /// `expected[i]`: beats expected on `spec.out_streams[i]`.
+    pub expected: Vec<Vec<Beat>>,
+    /// Expected final value of `spec.status[i]`.
+    pub status: Vec<u128>,
+}
+
+impl StreamVectors {
+    /// Writes every file of the bench into `dir` (created if missing).
+    pub fn write_dir(&self, spec: &TbSpec, dir: &Path) -> Result<(), CosimError> {
+        if self.inputs.len() != spec.in_streams.len() || self.expected.len() != spec.out_streams.len() {
+            return Err(vec_err(
+                dir,
+                0,
+                format!(
+                    "{} input / {} expected beat lists for {} input / {} output streams",
+                    self.inputs.len(),
+                    self.expected.len(),
+                    spec.in_streams.len(),
+                    spec.out_streams.len()
+                ),
+            ));
+        }
+        fs::create_dir_all(dir).map_err(|e| CosimError::io(dir, e))?;
+        for (i, (port, beats)) in spec.in_streams.iter().zip(&self.inputs).enumerate() {
+            let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+            write_in_stream(&dir.join(in_stream_file(&port.prefix)), port, side, beats)?;
+        }
+        for (port, beats) in spec.out_streams.iter().zip(&self.expected) {
+            write_out_stream(&dir.join(out_stream_file(&port.prefix)), port, beats)?;
+        }
+        write_status(&dir.join(STATUS_FILE), &spec.status, &self.status)
+    }
+
+    /// Reads every file of the bench from `dir`.
+    pub fn read_dir(spec: &TbSpec, dir: &Path) -> Result<Self, CosimError> {
+        let mut v = StreamVectors::default();
+        for (i, port) in spec.in_streams.iter().enumerate() {
+            let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+            v.inputs
+                .push(read_in_stream(&dir.join(in_stream_file(&port.prefix)), port, side)?);
+        }
+        for port in &spec.out_streams {
+            v.expected
+                .push(read_out_stream(&dir.join(out_stream_file(&port.prefix)), port)?);
+        }
+        v.status = read_status(&dir.join(STATUS_FILE), &spec.status)?;
+        Ok(v)
+    }
+}
+
+/// All vectors of one cycle-bench run.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct CycleVectors {
+    /// `inputs[c][i]`: value of `spec.inputs[i]` in cycle `c`.
+    pub inputs: Vec<Vec<u128>>,
+    /// `expected[c][i]`: value of `spec.outputs[i]` in cycle `c`, before
+    /// the rising edge that ends the cycle.
+    pub expected: Vec<Vec<u128>>,
+}
+
+impl CycleVectors {
+    pub fn write_dir(&self, spec: &CycleSpec, dir: &Path) -> Result<(), CosimError> {
+        if self.inputs.len() != self.expected.len() {
+            return Err(vec_err(
+                dir,
+                0,
+                format!(
+                    "{} input rows but {} expected rows",
+                    self.inputs.len(),
+                    self.expected.len()
+                ),
+            ));
+        }
+        fs::create_dir_all(dir).map_err(|e| CosimError::io(dir, e))?;
+        write_cycle_rows(&dir.join(CYCLE_INPUTS_FILE), &spec.inputs, &self.inputs)?;
+        write_cycle_rows(&dir.join(CYCLE_EXPECTED_FILE), &spec.outputs, &self.expected)
+    }
+
+    pub fn read_dir(spec: &CycleSpec, dir: &Path) -> Result<Self, CosimError> {
+        Ok(CycleVectors {
+            inputs: read_cycle_rows(&dir.join(CYCLE_INPUTS_FILE), &spec.inputs)?,
+            expected: read_cycle_rows(&dir.join(CYCLE_EXPECTED_FILE), &spec.outputs)?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hex_round_trip() {
+        for v in [0u128, 1, 0xf, 0x10, u64::MAX as u128, u128::MAX, 1 << 100] {
+            assert_eq!(parse_hex(&hex(v)), Some(v));
+        }
+        assert_eq!(hex(0), "0");
+        assert_eq!(hex(0xABC), "abc");
+        assert_eq!(parse_hex("00000000000000000000000000000000001"), Some(1));
+        assert_eq!(parse_hex("1ffffffffffffffffffffffffffffffff"), None);
+        assert_eq!(parse_hex("0x1"), None);
+        assert_eq!(parse_hex(""), None);
+        assert_eq!(parse_hex("-1"), None);
+    }
+
+    #[test]
+    fn stream_text_is_exact() {
+        let port = StreamPort::new("s", 16).with_tuser().with_tlast();
+        let side = [ScalarPort::new("k", 8)];
+        let beats = vec![
+            Beat::new(0xbeef).with_tuser(true).with_sideband(vec![3]),
+            Beat::new(0).with_tlast(true).with_sideband(vec![0xff]),
+        ];
+        let text = format_in_stream(&port, &side, &beats).unwrap();
+        assert_eq!(
+            text,
+            "# slamhdl-cosim input stream s: 2 lines of: tdata[16] tuser tlast k[8]\nbeef 1 0 3\n0 0 1 ff\n"
+        );
+        // too wide
+        assert!(format_in_stream(&port, &side, &[Beat::new(0x10000).with_sideband(vec![0])]).is_err());
+        // tlast on a stream without tlast
+        let bare = StreamPort::new("s", 8);
+        assert!(format_out_stream(&bare, &[Beat::new(1).with_tlast(true)]).is_err());
+    }
+}

@@ -1,0 +1,894 @@
+//! Building harness executables with Verilator (with an on-disk cache) and
+//! running them.
+//!
+//! # Cache layout
+//!
+//! ```text
+//! <cache_root>/
+//!   <key>/                 one finished build, <key> = SHA-256 (hex) of the inputs
+//!     harness.cpp          generated harness
+//!     Makefile             generated Makefile (`make VECTORS=... SEED=...` works here)
+//!     spec.json            the Harness spec
+//!     rtl/*.v              copies of the RTL that was built
+//!     obj_dir/             Verilator output
+//!     build.log            verilator + compiler output
+//!     build.json           key, top, verilator version, flags, build seconds
+//!     V<top>               the executable
+//!     complete             marker, written last
+//!   .locks/<key>.lock      per-key file lock held while building
+//!   .tmp-<key>-<pid>-<n>/  build in progress (renamed to <key> when done)
+//!   .failed-<key>/         the last failed build of <key>, for its log
+//! ```
+//!
+//! The key covers the harness C++ text, the Makefile text, every RTL file
+//! (name and bytes, in order), the `verilator --version` string and the
+//! flags ([`crate::harness::VERILATOR_FLAGS`]).  A build happens in a fresh
+//! temporary directory that is renamed into place, so readers never see a
+//! half-built entry, and a per-key lock makes concurrent builders (threads
+//! or processes) wait for the first one instead of building twice.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::fs::{self, File, OpenOptions};
+use std::io::Read as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
+use std::time::Instant;
+
+use sha2::{Digest, Sha256};
+
+use crate::harness::{makefile, HARNESS_CPP, MAKEFILE, VERILATOR_FLAGS};
+use crate::spec::Harness;
+use crate::CosimError;
+
+/// Marker file written last into a finished cache entry.
+pub const COMPLETE_MARKER: &str = "complete";
+
+/// Environment variable overriding [`default_cache_root`].
+pub const CACHE_ENV: &str = "SLAMHDL_VERILATOR_CACHE";
+
+/// `$SLAMHDL_VERILATOR_CACHE` if set, else `<target dir>/verilator-cache`
+/// where the target dir is `$CARGO_TARGET_DIR` or `<workspace root>/target`
+/// (the workspace root is found by walking up from this crate's manifest
+/// directory to the first `Cargo.toml` with a `[workspace]` table).
+pub fn default_cache_root() -> PathBuf {
+    if let Some(p) = std::env::var_os(CACHE_ENV) {
+        return PathBuf::from(p);
+    }
+    let ws = workspace_root();
+    if let Some(t) = std::env::var_os("CARGO_TARGET_DIR") {
+        let t = PathBuf::from(t);
+        let t = if t.is_absolute() { t } else { ws.join(t) };
+        return t.join("verilator-cache");
+    }
+    ws.join("target").join("verilator-cache")
+}
+
+fn workspace_root() -> PathBuf {
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for dir in manifest.ancestors() {
+        let toml = dir.join("Cargo.toml");
+        if let Ok(text) = fs::read_to_string(&toml) {
+            if text.lines().any(|l| l.trim() == "[workspace]") {
+                return dir.to_path_buf();
+            }
+        }
+    }
+    manifest.to_path_buf()
+}
+
+fn verilator_cmd() -> String {
+    std::env::var("VERILATOR").unwrap_or_else(|_| "verilator".to_string())
+}
+
+/// The first line of `verilator --version` (queried once per process).
+pub fn verilator_version() -> Result<String, CosimError> {
+    static VERSION: OnceLock<Result<String, String>> = OnceLock::new();
+    VERSION
+        .get_or_init(|| {
+            let cmd = verilator_cmd();
+            match Command::new(&cmd).arg("--version").stdin(Stdio::null()).output() {
+                Ok(o) if o.status.success() => {
+                    let s = String::from_utf8_lossy(&o.stdout);
+                    Ok(s.lines().next().unwrap_or("").trim().to_string())
+                }
+                Ok(o) => Err(format!("`{cmd} --version` exited with {}", o.status)),
+                Err(e) => Err(format!("cannot run `{cmd}`: {e}")),
+            }
+        })
+        .clone()
+        .map_err(|detail| CosimError::ToolMissing {
+            tool: "verilator".into(),
+            detail,
+        })
+}
+
+struct RtlFile {
+    name: String,
+    bytes: Vec<u8>,
+}
+
+fn read_rtl(rtl_files: &[PathBuf]) -> Result<Vec<RtlFile>, CosimError> {
+    if rtl_files.is_empty() {
+        return Err(CosimError::Spec("no RTL files given".into()));
+    }
+    let mut out: Vec<RtlFile> = Vec::new();
+    for p in rtl_files {
+        let name = p
+            .file_name()
+            .and_then(|n| n.to_str())
+            .filter(|n| {
+                !n.is_empty()
+                    && !n.starts_with('.')
+                    && n.chars().all(|c| c.is_ascii_alphanumeric() || "_.-+".contains(c))
+            })
+            .ok_or_else(|| {
+                CosimError::Spec(format!(
+                    "RTL file name {} must be a plain file name ([A-Za-z0-9_.+-])",
+                    p.display()
+                ))
+            })?
+            .to_string();
+        if out.iter().any(|f| f.name == name) {
+            return Err(CosimError::Spec(format!(
+                "two RTL files are named `{name}` (they are copied into one directory)"
+            )));
+        }
+        let bytes = fs::read(p).map_err(|e| CosimError::io(p, e))?;
+        out.push(RtlFile { name, bytes });
+    }
+    Ok(out)
+}
+
+fn cache_key(cpp: &str, mk: &str, rtl: &[RtlFile], version: &str) -> String {
+    fn field(h: &mut Sha256, tag: &str, bytes: &[u8]) {
+        h.update(tag.as_bytes());
+        h.update((bytes.len() as u64).to_le_bytes());
+        h.update(bytes);
+    }
+    let mut h = Sha256::new();
+    field(&mut h, "slamhdl-cosim build v1", b"");
+    field(&mut h, "harness", cpp.as_bytes());
+    field(&mut h, "makefile", mk.as_bytes());
+    for f in rtl {
+        field(&mut h, "rtl-name", f.name.as_bytes());
+        field(&mut h, "rtl-bytes", &f.bytes);
+    }
+    field(&mut h, "verilator", version.as_bytes());
+    field(&mut h, "flags", VERILATOR_FLAGS.join("\u{1f}").as_bytes());
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn is_complete(entry: &Path, exe_name: &str) -> bool {
+    entry.join(COMPLETE_MARKER).is_file() && entry.join(exe_name).is_file()
+}
+
+static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+fn io_ctx<T>(path: &Path, r: std::io::Result<T>) -> Result<T, CosimError> {
+    r.map_err(|e| CosimError::io(path, e))
+}
+
+/// Builds (or finds in the cache) the harness executable for `harness`
+/// and the Verilog `rtl_files`, and returns the path of the executable
+/// (`<cache_root>/<key>/V<top>`).
+pub fn build(harness: &Harness, rtl_files: &[PathBuf], cache_root: &Path) -> Result<PathBuf, CosimError> {
+    harness.validate()?;
+    let top = harness.top().to_string();
+    let exe_name = format!("V{top}");
+    let cpp = harness.cpp();
+    let mk = makefile(&top, "rtl", HARNESS_CPP);
+    let rtl = read_rtl(rtl_files)?;
+    let version = verilator_version()?;
+    let key = cache_key(&cpp, &mk, &rtl, &version);
+    let entry = cache_root.join(&key);
+    if is_complete(&entry, &exe_name) {
+        return Ok(entry.join(exe_name));
+    }
+
+    let locks = cache_root.join(".locks");
+    io_ctx(&locks, fs::create_dir_all(&locks))?;
+    let lock_path = locks.join(format!("{key}.lock"));
+    let lock = io_ctx(
+        &lock_path,
+        OpenOptions::new().create(true).truncate(false).write(true).open(&lock_path),
+    )?;
+    io_ctx(&lock_path, lock.lock())?;
+    let result = build_locked(harness, &top, &exe_name, &cpp, &mk, &rtl, &version, &key, cache_root);
+    drop(lock);
+    result
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build_locked(
+    harness: &Harness,
+    top: &str,
+    exe_name: &str,
+    cpp: &str,
+    mk: &str,
+    rtl: &[RtlFile],
+    version: &str,
+    key: &str,
+    cache_root: &Path,
+) -> Result<PathBuf, CosimError> {
+    let entry = cache_root.join(key);
+    // Someone else may have finished while we waited for the lock.
+    if is_complete(&entry, exe_name) {
+        return Ok(entry.join(exe_name));
+    }
+    // Leftovers of killed builders of this key (nobody else can be building
+    // it: we hold its lock).
+    if entry.exists() {
+        io_ctx(&entry, fs::remove_dir_all(&entry))?;
+    }
+    if let Ok(rd) = fs::read_dir(cache_root) {
+        let prefix = format!(".tmp-{key}-");
+        for e in rd.flatten() {
+            if e.file_name().to_string_lossy().starts_with(&prefix) {
+                let _ = fs::remove_dir_all(e.path());
+            }
+        }
+    }
+
+    let n = TMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp = cache_root.join(format!(".tmp-{key}-{}-{n}", std::process::id()));
+    let rtl_dir = tmp.join("rtl");
+    io_ctx(&rtl_dir, fs::create_dir_all(&rtl_dir))?;
+    let write = |p: PathBuf, bytes: &[u8]| io_ctx(&p, fs::write(&p, bytes));
+    write(tmp.join(HARNESS_CPP), cpp.as_bytes())?;
+    write(tmp.join(MAKEFILE), mk.as_bytes())?;
+    let spec_json = serde_json::to_string_pretty(harness).unwrap_or_default();
+    write(tmp.join("spec.json"), spec_json.as_bytes())?;
+    for f in rtl {
+        write(rtl_dir.join(&f.name), &f.bytes)?;
+    }
+
+    let log_path = tmp.join("build.log");
+    let log = io_ctx(&log_path, File::create(&log_path))?;
+    let log2 = io_ctx(&log_path, log.try_clone())?;
+    let rtl_arg: Vec<String> = rtl.iter().map(|f| format!("rtl/{}", f.name)).collect();
+    let started = Instant::now();
+    let status = Command::new("make")
+        .arg("-C")
+        .arg(&tmp)
+        .arg("build")
+        .arg(format!("RTL_FILES={}", rtl_arg.join(" ")))
+        .arg(format!("VERILATOR={}", verilator_cmd()))
+        .env_remove("MAKEFLAGS")
+        .env_remove("MFLAGS")
+        .env_remove("MAKELEVEL")
+        .stdin(Stdio::null())
+        .stdout(log)
+        .stderr(log2)
+        .status()
+        .map_err(|e| CosimError::ToolMissing {
+            tool: "make".into(),
+            detail: e.to_string(),
+        })?;
+    let seconds = started.elapsed().as_secs_f64();
+    let built = tmp.join("obj_dir").join(exe_name);
+    if !status.success() || !built.is_file() {
+        let failed = cache_root.join(format!(".failed-{key}"));
+        let _ = fs::remove_dir_all(&failed);
+        let (log, dir) = match fs::rename(&tmp, &failed) {
+            Ok(()) => (failed.join("build.log"), failed),
+            Err(_) => (log_path, tmp),
+        };
+        let tail = log_tail(&log, 40);
+        let _ = dir;
+        return Err(CosimError::Build {
+            top: top.to_string(),
+            log,
+            tail,
+        });
+    }
+    let exe = tmp.join(exe_name);
+    if fs::hard_link(&built, &exe).is_err() {
+        io_ctx(&exe, fs::copy(&built, &exe).map(|_| ()))?;
+    }
+    let info = serde_json::json!({
+        "key": key,
+        "top": top,
+        "verilator": version,
+        "flags": VERILATOR_FLAGS,
+        "build_seconds": (seconds * 1000.0).round() / 1000.0,
+    });
+    write(tmp.join("build.json"), serde_json::to_string_pretty(&info).unwrap_or_default().as_bytes())?;
+    write(tmp.join(COMPLETE_MARKER), format!("{key}\n").as_bytes())?;
+
+    match fs::rename(&tmp, &entry) {
+        Ok(()) => Ok(entry.join(exe_name)),
+        Err(e) => {
+            // Another builder (without our lock, e.g. an older cache user)
+            // won the race: use theirs.
+            let _ = fs::remove_dir_all(&tmp);
+            if is_complete(&entry, exe_name) {
+                Ok(entry.join(exe_name))
+            } else {
+                Err(CosimError::io(&entry, e))
+            }
+        }
+    }
+}
+
+fn log_tail(path: &Path, lines: usize) -> String {
+    let mut text = String::new();
+    if let Ok(mut f) = File::open(path) {
+        let mut bytes = Vec::new();
+        let _ = f.read_to_end(&mut bytes);
+        text = String::from_utf8_lossy(&bytes).into_owned();
+    }
+    tail_lines(&text, lines)
+}
+
+fn tail_lines(text: &str, lines: usize) -> String {
+    let v: Vec<&str> = text.lines().collect();
+    v[v.len().saturating_sub(lines)..].join("\n")
+}
+
+// ---------------------------------------------------------------------------
+// Running
+
+/// A field of a stream beat named in a failure report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum StreamField {
+    Tdata,
+    Tuser,
+    Tlast,
+    /// (protocol failures only) tvalid dropped before the handshake
+    Tvalid,
+    /// a beat beyond the expected ones
+    Extra,
+}
+
+impl StreamField {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StreamField::Tdata => "tdata",
+            StreamField::Tuser => "tuser",
+            StreamField::Tlast => "tlast",
+            StreamField::Tvalid => "tvalid",
+            StreamField::Extra => "extra",
+        }
+    }
+
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "tdata" => StreamField::Tdata,
+            "tuser" => StreamField::Tuser,
+            "tlast" => StreamField::Tlast,
+            "tvalid" => StreamField::Tvalid,
+            "extra" => StreamField::Extra,
+            _ => return None,
+        })
+    }
+}
+
+impl fmt::Display for StreamField {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Result of one stream-bench run.  Cycle numbers count from the first
+/// cycle with reset released (cycle 0).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum StreamOutcome {
+    Pass {
+        /// Cycles run after reset (including the 64-cycle drain check).
+        cycles: u64,
+        /// Cycle of the first input handshake (`None`: there was none).
+        first_in: Option<u64>,
+        /// Cycle of the last output handshake (`None`: there was none).
+        last_out: Option<u64>,
+        in_beats: u64,
+        out_beats: u64,
+    },
+    /// An output beat differs from the expected one (`field` is the first
+    /// differing field in the order tdata, tuser, tlast), or is extra
+    /// (`field == Extra`, `expected == None`, `got` = its tdata).
+    Mismatch {
+        stream: String,
+        beat: u64,
+        cycle: u64,
+        field: StreamField,
+        expected: Option<u128>,
+        got: u128,
+        seed: u64,
+        fst: Option<PathBuf>,
+    },
+    /// A status output has the wrong final value.
+    StatusMismatch {
+        name: String,
+        cycle: u64,
+        expected: u128,
+        got: u128,
+        seed: u64,
+        fst: Option<PathBuf>,
+    },
+    /// The DUT broke the AXI4-Stream rule that a presented beat stays
+    /// unchanged until its handshake: `expected` is what it presented in the
+    /// previous cycle, `got` what it presents now.
+    Protocol {
+        stream: String,
+        beat: u64,
+        cycle: u64,
+        field: StreamField,
+        expected: u128,
+        got: u128,
+        seed: u64,
+        fst: Option<PathBuf>,
+    },
+    /// By `--max-cycles`, `stream` had delivered (output stream) or
+    /// accepted (input stream) only `got` of `expected` beats.
+    Timeout {
+        stream: String,
+        got: u64,
+        expected: u64,
+        cycle: u64,
+        seed: u64,
+        fst: Option<PathBuf>,
+    },
+}
+
+impl StreamOutcome {
+    pub fn is_pass(&self) -> bool {
+        matches!(self, StreamOutcome::Pass { .. })
+    }
+
+    /// The waveform written for a failure, if any.
+    pub fn fst(&self) -> Option<&Path> {
+        match self {
+            StreamOutcome::Pass { .. } => None,
+            StreamOutcome::Mismatch { fst, .. }
+            | StreamOutcome::StatusMismatch { fst, .. }
+            | StreamOutcome::Protocol { fst, .. }
+            | StreamOutcome::Timeout { fst, .. } => fst.as_deref(),
+        }
+    }
+}
+
+fn opt_u(v: Option<u64>) -> String {
+    v.map_or("none".into(), |v| v.to_string())
+}
+
+/// Formats the outcome like the harness line that produced it.
+impl fmt::Display for StreamOutcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StreamOutcome::Pass { cycles, first_in, last_out, in_beats, out_beats } => write!(
+                f,
+                "PASS cycles={cycles} first_in={} last_out={} in_beats={in_beats} out_beats={out_beats}",
+                opt_u(*first_in),
+                opt_u(*last_out)
+            ),
+            StreamOutcome::Mismatch { stream, beat, cycle, field, expected, got, seed, fst } => {
+                let e = expected.map_or("none".into(), |e| format!("{e:x}"));
+                write!(
+                    f,
+                    "MISMATCH stream={stream} beat={beat} cycle={cycle} field={field} expected={e} got={got:x} seed={seed}"
+                )?;
+                fst_suffix(f, fst)
+            }
+            StreamOutcome::StatusMismatch { name, cycle, expected, got, seed, fst } => {
+                write!(f, "MISMATCH status={name} cycle={cycle} expected={expected:x} got={got:x} seed={seed}")?;
+                fst_suffix(f, fst)
+            }
+            StreamOutcome::Protocol { stream, beat, cycle, field, expected, got, seed, fst } => {
+                write!(
+                    f,
+                    "PROTOCOL stream={stream} beat={beat} cycle={cycle} field={field} expected={expected:x} got={got:x} seed={seed}"
+                )?;
+                fst_suffix(f, fst)
+            }
+            StreamOutcome::Timeout { stream, got, expected, cycle, seed, fst } => {
+                write!(f, "TIMEOUT stream={stream} got={got} expected={expected} cycle={cycle} seed={seed}")?;
+                fst_suffix(f, fst)
+            }
+        }
+    }
+}
+
+fn fst_suffix(f: &mut fmt::Formatter<'_>, fst: &Option<PathBuf>) -> fmt::Result {
+    match fst {
+        Some(p) => write!(f, " (FST {})", p.display()),
+        None => Ok(()),
+    }
+}
+
+/// Result of one cycle-bench run.  Cycle numbers count from the first
+/// cycle with reset released (line 0 of the vector files).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum CycleOutcome {
+    Pass {
+        cycles: u64,
+    },
+    Mismatch {
+        cycle: u64,
+        port: String,
+        expected: u128,
+        got: u128,
+        fst: Option<PathBuf>,
+    },
+}
+
+impl CycleOutcome {
+    pub fn is_pass(&self) -> bool {
+        matches!(self, CycleOutcome::Pass { .. })
+    }
+}
+
+impl fmt::Display for CycleOutcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CycleOutcome::Pass { cycles } => write!(f, "PASS cycles={cycles}"),
+            CycleOutcome::Mismatch { cycle, port, expected, got, fst } => {
+                write!(f, "MISMATCH cycle={cycle} port={port} expected={expected:x} got={got:x}")?;
+                fst_suffix(f, fst)
+            }
+        }
+    }
+}
+
+/// All options of a stream-bench run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StreamRun {
+    pub vectors: PathBuf,
+    pub seed: u64,
+    /// Probability of an idle cycle before each input beat, in [0, 1).
+    pub idle: f64,
+    /// Probability of tready low per cycle and output stream, in [0, 1).
+    pub stall: f64,
+    /// Where to write a waveform when the run fails.
+    pub fst: Option<PathBuf>,
+    pub max_cycles: u64,
+    /// Cycles with reset asserted before cycle 0.
+    pub reset_cycles: u64,
+}
+
+impl StreamRun {
+    /// Seed 1, no idle cycles, no stalls, no FST, 1000000 cycles, 2 reset
+    /// cycles.
+    pub fn new(vectors: impl Into<PathBuf>) -> Self {
+        StreamRun {
+            vectors: vectors.into(),
+            seed: 1,
+            idle: 0.0,
+            stall: 0.0,
+            fst: None,
+            max_cycles: 1_000_000,
+            reset_cycles: 2,
+        }
+    }
+
+    pub fn run(&self, exe: &Path) -> Result<StreamOutcome, CosimError> {
+        for (what, p) in [("idle", self.idle), ("stall", self.stall)] {
+            if !(0.0..1.0).contains(&p) {
+                return Err(CosimError::Spec(format!("{what} probability {p} is not in [0, 1)")));
+            }
+        }
+        let mut cmd = Command::new(exe);
+        cmd.arg("--vectors")
+            .arg(&self.vectors)
+            .arg("--seed")
+            .arg(self.seed.to_string())
+            .arg("--idle")
+            .arg(format!("{}", self.idle))
+            .arg("--stall")
+            .arg(format!("{}", self.stall))
+            .arg("--max-cycles")
+            .arg(self.max_cycles.to_string())
+            .arg("--reset-cycles")
+            .arg(self.reset_cycles.to_string());
+        if let Some(f) = &self.fst {
+            cmd.arg("--fst").arg(f);
+        }
+        let (code, stdout, output) = run_harness(exe, cmd)?;
+        let (kv, fst) = match find_result(&stdout, &["PASS", "MISMATCH", "PROTOCOL", "TIMEOUT"], parse_stream) {
+            Some(r) => r,
+            None => return Err(abnormal(exe, code, &output)),
+        };
+        let outcome = kv.with_fst(fst);
+        if (code == Some(0)) != outcome.is_pass() || !matches!(code, Some(0) | Some(1)) {
+            return Err(abnormal(exe, code, &output));
+        }
+        Ok(outcome)
+    }
+}
+
+/// All options of a cycle-bench run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CycleRun {
+    pub vectors: PathBuf,
+    pub fst: Option<PathBuf>,
+    pub reset_cycles: u64,
+}
+
+impl CycleRun {
+    /// No FST, 2 reset cycles.
+    pub fn new(vectors: impl Into<PathBuf>) -> Self {
+        CycleRun {
+            vectors: vectors.into(),
+            fst: None,
+            reset_cycles: 2,
+        }
+    }
+
+    pub fn run(&self, exe: &Path) -> Result<CycleOutcome, CosimError> {
+        let mut cmd = Command::new(exe);
+        cmd.arg("--vectors")
+            .arg(&self.vectors)
+            .arg("--reset-cycles")
+            .arg(self.reset_cycles.to_string());
+        if let Some(f) = &self.fst {
+            cmd.arg("--fst").arg(f);
+        }
+        let (code, stdout, output) = run_harness(exe, cmd)?;
+        let (outcome, fst) = match find_result(&stdout, &["PASS", "MISMATCH"], parse_cycle) {
+            Some(r) => r,
+            None => return Err(abnormal(exe, code, &output)),
+        };
+        let outcome = match outcome {
+            CycleOutcome::Mismatch { cycle, port, expected, got, .. } => CycleOutcome::Mismatch {
+                cycle,
+                port,
+                expected,
+                got,
+                fst,
+            },
+            p => p,
+        };
+        if (code == Some(0)) != outcome.is_pass() || !matches!(code, Some(0) | Some(1)) {
+            return Err(abnormal(exe, code, &output));
+        }
+        Ok(outcome)
+    }
+}
+
+/// Runs a stream harness built by [`build`] (reset held for 2 cycles).
+pub fn run_stream(
+    exe: &Path,
+    vectors_dir: &Path,
+    seed: u64,
+    idle: f64,
+    stall: f64,
+    fst: Option<&Path>,
+    max_cycles: u64,
+) -> Result<StreamOutcome, CosimError> {
+    StreamRun {
+        vectors: vectors_dir.to_path_buf(),
+        seed,
+        idle,
+        stall,
+        fst: fst.map(Path::to_path_buf),
+        max_cycles,
+        reset_cycles: 2,
+    }
+    .run(exe)
+}
+
+/// Runs a cycle harness built by [`build`] (reset held for 2 cycles).
+pub fn run_cycle(exe: &Path, vectors_dir: &Path, fst: Option<&Path>) -> Result<CycleOutcome, CosimError> {
+    CycleRun {
+        vectors: vectors_dir.to_path_buf(),
+        fst: fst.map(Path::to_path_buf),
+        reset_cycles: 2,
+    }
+    .run(exe)
+}
+
+/// Exit code, stdout, and a tail of stderr + stdout for error messages.
+fn run_harness(exe: &Path, mut cmd: Command) -> Result<(Option<i32>, String, String), CosimError> {
+    let out = cmd
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| CosimError::io(exe, e))?;
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let output = format!(
+        "--- stderr ---\n{}\n--- stdout ---\n{}",
+        tail_lines(&stderr, 20),
+        tail_lines(&stdout, 20)
+    );
+    Ok((out.status.code(), stdout, output))
+}
+
+fn abnormal(exe: &Path, code: Option<i32>, output: &str) -> CosimError {
+    CosimError::Run {
+        exe: exe.to_path_buf(),
+        status: code.map_or("killed by a signal".into(), |c| format!("exit code {c}")),
+        output: output.to_string(),
+    }
+}
+
+/// The last line that parses as a result (DUT `$display` output may be
+/// interleaved), and the path of a following `FST` line.
+fn find_result<T>(
+    stdout: &str,
+    tags: &[&str],
+    parse: fn(&str, &BTreeMap<&str, &str>) -> Option<T>,
+) -> Option<(T, Option<PathBuf>)> {
+    let mut result = None;
+    let mut fst = None;
+    for line in stdout.lines() {
+        let line = line.trim_end();
+        if let Some(p) = line.strip_prefix("FST ") {
+            fst = Some(PathBuf::from(p));
+            continue;
+        }
+        let mut words = line.split(' ');
+        let tag = words.next().unwrap_or("");
+        if !tags.contains(&tag) {
+            continue;
+        }
+        let mut kv = BTreeMap::new();
+        let mut ok = true;
+        for w in words {
+            match w.split_once('=') {
+                Some((k, v)) => {
+                    kv.insert(k, v);
+                }
+                None => ok = false,
+            }
+        }
+        if ok {
+            if let Some(r) = parse(tag, &kv) {
+                result = Some(r);
+            }
+        }
+    }
+    result.map(|r| (r, fst))
+}
+
+fn num(kv: &BTreeMap<&str, &str>, k: &str) -> Option<u64> {
+    kv.get(k)?.parse().ok()
+}
+
+fn hexv(kv: &BTreeMap<&str, &str>, k: &str) -> Option<u128> {
+    crate::vectors::parse_hex(kv.get(k)?)
+}
+
+fn opt_num(kv: &BTreeMap<&str, &str>, k: &str) -> Option<Option<u64>> {
+    match *kv.get(k)? {
+        "none" => Some(None),
+        v => v.parse().ok().map(Some),
+    }
+}
+
+fn parse_stream(tag: &str, kv: &BTreeMap<&str, &str>) -> Option<StreamOutcome> {
+    let s = |k: &str| kv.get(k).map(|v| v.to_string());
+    Some(match tag {
+        "PASS" => StreamOutcome::Pass {
+            cycles: num(kv, "cycles")?,
+            first_in: opt_num(kv, "first_in")?,
+            last_out: opt_num(kv, "last_out")?,
+            in_beats: num(kv, "in_beats")?,
+            out_beats: num(kv, "out_beats")?,
+        },
+        "MISMATCH" if kv.contains_key("status") => StreamOutcome::StatusMismatch {
+            name: s("status")?,
+            cycle: num(kv, "cycle")?,
+            expected: hexv(kv, "expected")?,
+            got: hexv(kv, "got")?,
+            seed: num(kv, "seed")?,
+            fst: None,
+        },
+        "MISMATCH" => {
+            let field = StreamField::parse(kv.get("field")?)?;
+            StreamOutcome::Mismatch {
+                stream: s("stream")?,
+                beat: num(kv, "beat")?,
+                cycle: num(kv, "cycle")?,
+                field,
+                expected: if field == StreamField::Extra { None } else { Some(hexv(kv, "expected")?) },
+                got: hexv(kv, "got")?,
+                seed: num(kv, "seed")?,
+                fst: None,
+            }
+        }
+        "PROTOCOL" => StreamOutcome::Protocol {
+            stream: s("stream")?,
+            beat: num(kv, "beat")?,
+            cycle: num(kv, "cycle")?,
+            field: StreamField::parse(kv.get("field")?)?,
+            expected: hexv(kv, "expected")?,
+            got: hexv(kv, "got")?,
+            seed: num(kv, "seed")?,
+            fst: None,
+        },
+        "TIMEOUT" => StreamOutcome::Timeout {
+            stream: s("stream")?,
+            got: num(kv, "got")?,
+            expected: num(kv, "expected")?,
+            cycle: num(kv, "cycle")?,
+            seed: num(kv, "seed")?,
+            fst: None,
+        },
+        _ => return None,
+    })
+}
+
+impl StreamOutcome {
+    fn with_fst(self, path: Option<PathBuf>) -> Self {
+        match self {
+            StreamOutcome::Mismatch { stream, beat, cycle, field, expected, got, seed, .. } => {
+                StreamOutcome::Mismatch { stream, beat, cycle, field, expected, got, seed, fst: path }
+            }
+            StreamOutcome::StatusMismatch { name, cycle, expected, got, seed, .. } => {
+                StreamOutcome::StatusMismatch { name, cycle, expected, got, seed, fst: path }
+            }
+            StreamOutcome::Protocol { stream, beat, cycle, field, expected, got, seed, .. } => {
+                StreamOutcome::Protocol { stream, beat, cycle, field, expected, got, seed, fst: path }
+            }
+            StreamOutcome::Timeout { stream, got, expected, cycle, seed, .. } => {
+                StreamOutcome::Timeout { stream, got, expected, cycle, seed, fst: path }
+            }
+            p => p,
+        }
+    }
+}
+
+fn parse_cycle(tag: &str, kv: &BTreeMap<&str, &str>) -> Option<CycleOutcome> {
+    Some(match tag {
+        "PASS" => CycleOutcome::Pass {
+            cycles: num(kv, "cycles")?,
+        },
+        "MISMATCH" => CycleOutcome::Mismatch {
+            cycle: num(kv, "cycle")?,
+            port: kv.get("port")?.to_string(),
+            expected: hexv(kv, "expected")?,
+            got: hexv(kv, "got")?,
+            fst: None,
+        },
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_harness_lines() {
+        let out = "hello from $display\nMISMATCH stream=m_axis beat=3 cycle=9 field=tuser expected=1 got=0 seed=5\nFST /tmp/x.fst\n";
+        let (o, fst) = find_result(out, &["PASS", "MISMATCH", "PROTOCOL", "TIMEOUT"], parse_stream).unwrap();
+        assert_eq!(fst, Some(PathBuf::from("/tmp/x.fst")));
+        assert_eq!(
+            o,
+            StreamOutcome::Mismatch {
+                stream: "m_axis".into(),
+                beat: 3,
+                cycle: 9,
+                field: StreamField::Tuser,
+                expected: Some(1),
+                got: 0,
+                seed: 5,
+                fst: None
+            }
+        );
+        let out = "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1 seed=2\n";
+        let (o, _) = find_result(out, &["PASS"], parse_stream).unwrap();
+        assert_eq!(o.to_string(), "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1");
+        let out = "MISMATCH stream=m beat=8 cycle=20 field=extra expected=none got=ff seed=1\n";
+        let (o, _) = find_result(out, &["MISMATCH"], parse_stream).unwrap();
+        assert!(matches!(o, StreamOutcome::Mismatch { field: StreamField::Extra, expected: None, got: 0xff, .. }));
+        let out = "MISMATCH status=cnt cycle=70 expected=a got=b seed=1\n";
+        let (o, _) = find_result(out, &["MISMATCH"], parse_stream).unwrap();
+        assert!(matches!(o, StreamOutcome::StatusMismatch { expected: 10, got: 11, .. }));
+        let out = "TIMEOUT stream=m got=3 expected=4 cycle=99 seed=1\n";
+        let (o, _) = find_result(out, &["TIMEOUT"], parse_stream).unwrap();
+        assert!(matches!(o, StreamOutcome::Timeout { got: 3, expected: 4, cycle: 99, .. }));
+        assert!(find_result("PASS cycles=x\n", &["PASS"], parse_stream).is_none());
+        let (c, _) = find_result("MISMATCH cycle=3 port=acc expected=10 got=f\n", &["MISMATCH"], parse_cycle).unwrap();
+        assert_eq!(c.to_string(), "MISMATCH cycle=3 port=acc expected=10 got=f");
+    }
+
+    #[test]
+    fn cache_root_is_under_target() {
+        if std::env::var_os(CACHE_ENV).is_none() {
+            assert!(default_cache_root().ends_with("verilator-cache"));
+        }
+    }
+}

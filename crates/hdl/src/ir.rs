@@ -1,0 +1,416 @@
+//! The intermediate representation: what the checks, the Verilog emitter and
+//! the simulator read.
+//!
+//! The IR works on plain bit vectors. Fixed-point types exist only in the DSL:
+//! by the time a value reaches the IR, every alignment, extension and rounding
+//! has been lowered to the primitive operators of [`Op`], whose width rules are
+//! strict (see each variant) so that emitted Verilog never depends on
+//! Verilog's context-determined widths or its signed/unsigned mixing rules.
+//!
+//! Expressions live in an arena per module ([`Module::exprs`]); an operand
+//! always has a smaller index than the node using it.
+
+use std::fmt;
+use std::panic::Location;
+
+/// Width and signedness of an IR value.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub struct BitTy {
+    /// Number of bits, 1 ..= 128.
+    pub width: u32,
+    /// Whether the bits are read as two's complement (for `Ext`, comparisons
+    /// and multiplication).
+    pub signed: bool,
+}
+
+impl BitTy {
+    /// Unsigned of `width` bits.
+    pub const fn u(width: u32) -> BitTy {
+        BitTy { width, signed: false }
+    }
+    /// Signed of `width` bits.
+    pub const fn s(width: u32) -> BitTy {
+        BitTy { width, signed: true }
+    }
+}
+
+/// Where in the Rust source something was described.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub struct SrcLoc {
+    /// Source file, as rustc reports it.
+    pub file: &'static str,
+    /// Line, 1-based.
+    pub line: u32,
+    /// Column, 1-based.
+    pub col: u32,
+}
+
+impl SrcLoc {
+    /// The location of a `#[track_caller]` caller.
+    pub fn from_location(l: &'static Location<'static>) -> SrcLoc {
+        SrcLoc { file: l.file(), line: l.line(), col: l.column() }
+    }
+    /// The caller's location.
+    #[track_caller]
+    pub fn caller() -> SrcLoc {
+        SrcLoc::from_location(Location::caller())
+    }
+}
+
+impl fmt::Display for SrcLoc {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.file, self.line, self.col)
+    }
+}
+
+/// Index of a signal in [`Module::signals`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct SignalId(pub u32);
+
+/// Index of an expression in [`Module::exprs`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct ExprId(pub u32);
+
+/// Index of a clock domain in [`Module::domains`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct DomainId(pub u32);
+
+/// A clock with its synchronous, active-low reset.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Domain {
+    /// Clock input port name, e.g. `aclk`.
+    pub clock: String,
+    /// Synchronous active-low reset input port name, e.g. `aresetn`.
+    pub reset_n: String,
+}
+
+/// What drives a signal.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum SignalKind {
+    /// A module input port.
+    Input,
+    /// Driven by one continuous assignment (a module output port is a wire
+    /// with [`Signal::output`] set).
+    Wire,
+    /// Driven by a register (see [`Register`]).
+    Reg,
+    /// Driven by a memory read port (registered read data).
+    MemRead,
+    /// Driven by an output port of a submodule instance.
+    InstanceOutput,
+}
+
+/// A named signal.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Signal {
+    /// Name in the emitted Verilog, unique in the module.
+    pub name: String,
+    /// Width and signedness.
+    pub ty: BitTy,
+    /// What drives it.
+    pub kind: SignalKind,
+    /// Whether it is a module output port.
+    pub output: bool,
+    /// Where it was declared.
+    pub loc: SrcLoc,
+}
+
+/// The primitive operators. Unless said otherwise, operands have the node's
+/// width and signedness, and the result wraps modulo `2^width`.
+#[derive(Clone, PartialEq, Eq, Hash, Debug)]
+pub enum Op {
+    /// A constant (raw bits in the low `width` bits).
+    Const(u128),
+    /// The current value of a signal.
+    Sig(SignalId),
+    /// Bitwise not.
+    Not(ExprId),
+    /// Two's-complement negation.
+    Neg(ExprId),
+    /// Sum.
+    Add(ExprId, ExprId),
+    /// Difference.
+    Sub(ExprId, ExprId),
+    /// Product: operands of any widths and the same signedness; the result's
+    /// width is the sum of theirs, so the product is exact.
+    Mul(ExprId, ExprId),
+    /// Bitwise and.
+    And(ExprId, ExprId),
+    /// Bitwise or.
+    Or(ExprId, ExprId),
+    /// Bitwise exclusive or.
+    Xor(ExprId, ExprId),
+    /// Comparison of two operands of the same width and signedness; the result
+    /// is one unsigned bit.
+    Cmp(CmpOp, ExprId, ExprId),
+    /// Reduction of all bits of the operand to one unsigned bit.
+    Reduce(ReduceOp, ExprId),
+    /// Bits `lo .. lo + width` of the operand (unsigned result unless the node
+    /// says otherwise; the bits are copied).
+    Slice(ExprId, u32),
+    /// Concatenation, most significant part first; the width is the sum.
+    Concat(Vec<ExprId>),
+    /// Zero extension (unsigned operand) or sign extension (signed operand) to
+    /// the node's width, which is at least the operand's.
+    Ext(ExprId),
+    /// The same bits with the node's signedness (same width).
+    Cast(ExprId),
+    /// `if sel { a } else { b }`; `sel` is one bit.
+    Mux(ExprId, ExprId, ExprId),
+}
+
+/// Comparison operators.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum CmpOp {
+    /// Equal.
+    Eq,
+    /// Not equal.
+    Ne,
+    /// Less than.
+    Lt,
+    /// Less than or equal.
+    Le,
+    /// Greater than.
+    Gt,
+    /// Greater than or equal.
+    Ge,
+}
+
+/// Reduction operators.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum ReduceOp {
+    /// All bits set.
+    And,
+    /// Any bit set.
+    Or,
+    /// Odd number of bits set.
+    Xor,
+}
+
+/// One node of the expression arena.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Expr {
+    /// Operator and operands.
+    pub op: Op,
+    /// Result width and signedness.
+    pub ty: BitTy,
+    /// Where the DSL built it.
+    pub loc: SrcLoc,
+}
+
+/// `signal = expr`, continuously.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Assign {
+    /// The wire or output driven.
+    pub target: SignalId,
+    /// Its value; same width and signedness as the target.
+    pub value: ExprId,
+    /// Where the assignment was made.
+    pub loc: SrcLoc,
+}
+
+/// A register: on each rising clock edge, `q <= reset` when reset is active
+/// (if it has a reset value), else `q <= next` when `enable` is 1 (or always).
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Register {
+    /// The signal holding the current value (kind [`SignalKind::Reg`]).
+    pub q: SignalId,
+    /// Clock domain.
+    pub domain: DomainId,
+    /// Next value; same type as `q`.
+    pub next: ExprId,
+    /// Load enable (one bit), or always.
+    pub enable: Option<ExprId>,
+    /// Synchronous reset value, or none (a datapath register).
+    pub reset: Option<u128>,
+    /// Where it was declared.
+    pub loc: SrcLoc,
+}
+
+/// A write port: on a rising edge, `mem[addr] <= data` when `enable` is 1.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct WritePort {
+    /// One bit.
+    pub enable: ExprId,
+    /// Unsigned, `addr_width` bits.
+    pub addr: ExprId,
+    /// `width` bits.
+    pub data: ExprId,
+}
+
+/// A synchronous read port: on a rising edge, `data <= mem[addr]` when
+/// `enable` is 1. A read of the address written in the same cycle returns the
+/// old contents (read-first), as Xilinx block RAM in that mode and UG901's
+/// simple-dual-port template.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct ReadPort {
+    /// The registered read data (kind [`SignalKind::MemRead`]).
+    pub data: SignalId,
+    /// One bit.
+    pub enable: ExprId,
+    /// Unsigned, `addr_width` bits.
+    pub addr: ExprId,
+}
+
+/// A memory: `depth` words of `width` bits, in one clock domain.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Memory {
+    /// Name of the Verilog array.
+    pub name: String,
+    /// Word width.
+    pub width: u32,
+    /// Number of words.
+    pub depth: u32,
+    /// Address width (`ceil(log2(depth))`, at least 1).
+    pub addr_width: u32,
+    /// Clock domain of all ports.
+    pub domain: DomainId,
+    /// Initial contents (a ROM when there is no write port), or none (zero in
+    /// the simulator, undefined in hardware).
+    pub init: Option<Vec<u128>>,
+    /// Write ports (at most one for block RAM inference).
+    pub writes: Vec<WritePort>,
+    /// Read ports.
+    pub reads: Vec<ReadPort>,
+    /// Where it was declared.
+    pub loc: SrcLoc,
+}
+
+/// A submodule instance.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Instance {
+    /// Instance name.
+    pub name: String,
+    /// Index of the instantiated module in [`Design::modules`].
+    pub module: usize,
+    /// Name of the instantiated module (for emission).
+    pub module_name: String,
+    /// Input port name → driving expression (clock and reset ports excluded:
+    /// they connect to the parent's domain of the same index).
+    pub inputs: Vec<(String, ExprId)>,
+    /// Output port name → parent signal (kind [`SignalKind::InstanceOutput`]).
+    pub outputs: Vec<(String, SignalId)>,
+    /// Child domain index → parent domain.
+    pub domains: Vec<DomainId>,
+    /// Where it was instantiated.
+    pub loc: SrcLoc,
+}
+
+/// A field packed into a stream's `tdata`.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct StreamField {
+    /// Field name.
+    pub name: String,
+    /// Least significant bit in `tdata`.
+    pub lsb: u32,
+    /// Width in bits.
+    pub width: u32,
+    /// Signed (two's complement).
+    pub signed: bool,
+    /// Fraction bits (fixed point), 0 for integers.
+    pub frac: u32,
+}
+
+/// An AXI4-Stream interface of a module, for reports and testbenches.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct StreamInfo {
+    /// Port prefix, e.g. `s_axis_pixels`.
+    pub prefix: String,
+    /// True for a slave (input) stream.
+    pub input: bool,
+    /// `tdata` width, a multiple of 8.
+    pub tdata_width: u32,
+    /// Fields of `tdata`; bits not in a field are zero.
+    pub fields: Vec<StreamField>,
+    /// Has `tuser` (one bit).
+    pub tuser: Option<String>,
+    /// Has `tlast`.
+    pub tlast: Option<String>,
+}
+
+/// A module.
+#[derive(Clone, PartialEq, Eq, Debug, Default)]
+pub struct Module {
+    /// Verilog module name.
+    pub name: String,
+    /// One-line description for the file header.
+    pub doc: String,
+    /// Clock domains (domain 0 is the default `aclk` / `aresetn`).
+    pub domains: Vec<Domain>,
+    /// All signals; ports are the inputs and the outputs, in `ports` order.
+    pub signals: Vec<Signal>,
+    /// Port order of the module (excluding clocks and resets, which come first).
+    pub ports: Vec<SignalId>,
+    /// Expression arena.
+    pub exprs: Vec<Expr>,
+    /// Continuous assignments.
+    pub assigns: Vec<Assign>,
+    /// Registers.
+    pub regs: Vec<Register>,
+    /// Memories.
+    pub mems: Vec<Memory>,
+    /// Submodule instances.
+    pub instances: Vec<Instance>,
+    /// Stream interfaces.
+    pub streams: Vec<StreamInfo>,
+    /// Latency in cycles of the module's main path, when it has one.
+    pub latency: Option<u32>,
+    /// Which domains are used by a register, memory or instance.
+    pub used_domains: Vec<bool>,
+}
+
+impl Module {
+    /// The signal with this id.
+    pub fn signal(&self, id: SignalId) -> &Signal {
+        &self.signals[id.0 as usize]
+    }
+    /// The expression with this id.
+    pub fn expr(&self, id: ExprId) -> &Expr {
+        &self.exprs[id.0 as usize]
+    }
+    /// Find a signal by name.
+    pub fn find(&self, name: &str) -> Option<SignalId> {
+        self.signals.iter().position(|s| s.name == name).map(|i| SignalId(i as u32))
+    }
+    /// Input ports, in port order.
+    pub fn inputs(&self) -> impl Iterator<Item = SignalId> + '_ {
+        self.ports.iter().copied().filter(|&p| self.signal(p).kind == SignalKind::Input)
+    }
+    /// Output ports, in port order.
+    pub fn outputs(&self) -> impl Iterator<Item = SignalId> + '_ {
+        self.ports.iter().copied().filter(|&p| self.signal(p).output)
+    }
+    /// The operands of an expression, in order.
+    pub fn operands(op: &Op) -> Vec<ExprId> {
+        match op {
+            Op::Const(_) | Op::Sig(_) => vec![],
+            Op::Not(a) | Op::Neg(a) | Op::Reduce(_, a) | Op::Slice(a, _) | Op::Ext(a) | Op::Cast(a) => {
+                vec![*a]
+            }
+            Op::Add(a, b)
+            | Op::Sub(a, b)
+            | Op::Mul(a, b)
+            | Op::And(a, b)
+            | Op::Or(a, b)
+            | Op::Xor(a, b)
+            | Op::Cmp(_, a, b) => vec![*a, *b],
+            Op::Concat(v) => v.clone(),
+            Op::Mux(s, a, b) => vec![*s, *a, *b],
+        }
+    }
+}
+
+/// A design: modules in dependency order (every instantiated module comes
+/// before its parent), the top last.
+#[derive(Clone, PartialEq, Eq, Debug, Default)]
+pub struct Design {
+    /// All modules.
+    pub modules: Vec<Module>,
+}
+
+impl Design {
+    /// The top module (the last one).
+    pub fn top(&self) -> &Module {
+        self.modules.last().expect("a design has at least one module")
+    }
+}

@@ -1,0 +1,672 @@
+//! Building a module: signals, assignments, registers, memories, instances.
+//!
+//! A [`ModuleBuilder`] collects the description; [`ModuleBuilder::finish`]
+//! lowers it to the IR, runs the checks and returns the [`Design`] (the module
+//! and every module it instantiates) or every error found, each naming the
+//! line of Rust that caused it.
+//!
+//! All registers and memories are clocked by a rising edge of their domain's
+//! clock and reset synchronously by its active-low reset; domain 0 is `aclk` /
+//! `aresetn`. A second domain can be declared with [`ModuleBuilder::domain`].
+
+use crate::checks;
+use crate::error::{Diagnostic, ElabError};
+use crate::ir::{self, Design, Domain, DomainId, SignalId, SignalKind, SrcLoc, StreamInfo};
+use crate::lower::Lowerer;
+use crate::ty::{Ty, MAX_WIDTH};
+use crate::value::{convert_exact, loss, NodeKind, Val};
+use std::rc::Rc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+static NEXT_UID: AtomicU64 = AtomicU64::new(1);
+
+/// A signal of a module under construction.
+#[derive(Clone, Debug)]
+pub struct Sig {
+    pub(crate) module: u64,
+    pub(crate) id: SignalId,
+    ty: Ty,
+    name: Rc<str>,
+}
+
+impl Sig {
+    /// Its current value, for use in expressions.
+    #[track_caller]
+    pub fn v(&self) -> Val {
+        Val::mk(NodeKind::Sig { module: self.module, id: self.id }, self.ty, SrcLoc::caller())
+    }
+    /// Its type.
+    pub fn ty(&self) -> Ty {
+        self.ty
+    }
+    /// Its name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+/// A register of a module under construction.
+#[derive(Clone, Debug)]
+pub struct Reg {
+    sig: Sig,
+    index: usize,
+}
+
+impl Reg {
+    /// Its current (registered) value.
+    #[track_caller]
+    pub fn q(&self) -> Val {
+        let l = SrcLoc::caller();
+        Val::mk(NodeKind::Sig { module: self.sig.module, id: self.sig.id }, self.sig.ty, l)
+    }
+    /// Its type.
+    pub fn ty(&self) -> Ty {
+        self.sig.ty
+    }
+    /// Its signal.
+    pub fn sig(&self) -> &Sig {
+        &self.sig
+    }
+}
+
+/// A memory of a module under construction.
+#[derive(Clone, Debug)]
+pub struct Mem {
+    module: u64,
+    index: usize,
+    ty: Ty,
+    depth: u32,
+    addr_width: u32,
+}
+
+impl Mem {
+    /// Word type.
+    pub fn ty(&self) -> Ty {
+        self.ty
+    }
+    /// Number of words.
+    pub fn depth(&self) -> u32 {
+        self.depth
+    }
+    /// Address width in bits.
+    pub fn addr_width(&self) -> u32 {
+        self.addr_width
+    }
+}
+
+pub(crate) struct SigDecl {
+    pub name: String,
+    pub ty: Ty,
+    pub kind: SignalKind,
+    pub output: bool,
+    pub loc: SrcLoc,
+}
+
+pub(crate) struct RegDecl {
+    pub q: SignalId,
+    pub domain: DomainId,
+    pub next: Option<Val>,
+    pub enable: Option<Val>,
+    pub reset: Option<u128>,
+    pub loc: SrcLoc,
+}
+
+pub(crate) struct MemDecl {
+    pub name: String,
+    pub ty: Ty,
+    pub depth: u32,
+    pub addr_width: u32,
+    pub domain: DomainId,
+    pub init: Option<Vec<u128>>,
+    pub writes: Vec<(Val, Val, Val)>,
+    pub reads: Vec<(SignalId, Val, Val)>,
+    pub loc: SrcLoc,
+}
+
+pub(crate) struct InstDecl {
+    pub name: String,
+    pub module: usize,
+    pub inputs: Vec<(String, Val)>,
+    pub outputs: Vec<(String, SignalId)>,
+    pub domains: Vec<DomainId>,
+    pub loc: SrcLoc,
+}
+
+/// Describes one module.
+pub struct ModuleBuilder {
+    pub(crate) uid: u64,
+    pub(crate) name: String,
+    pub(crate) doc: String,
+    pub(crate) domains: Vec<Domain>,
+    pub(crate) signals: Vec<SigDecl>,
+    pub(crate) ports: Vec<SignalId>,
+    pub(crate) assigns: Vec<(SignalId, Val, SrcLoc)>,
+    pub(crate) regs: Vec<RegDecl>,
+    pub(crate) mems: Vec<MemDecl>,
+    pub(crate) instances: Vec<InstDecl>,
+    pub(crate) streams: Vec<StreamInfo>,
+    pub(crate) latency: Option<u32>,
+    pub(crate) submodules: Vec<ir::Module>,
+    pub(crate) errors: Vec<Diagnostic>,
+    tmp_counter: u32,
+}
+
+/// Number of address bits for `depth` words (at least 1).
+pub fn addr_bits(depth: u32) -> u32 {
+    if depth <= 2 {
+        1
+    } else {
+        32 - (depth - 1).leading_zeros()
+    }
+}
+
+impl ModuleBuilder {
+    /// A new, empty module named `name` with the default clock domain.
+    pub fn new(name: &str) -> ModuleBuilder {
+        ModuleBuilder {
+            uid: NEXT_UID.fetch_add(1, Ordering::Relaxed),
+            name: name.to_string(),
+            doc: String::new(),
+            domains: vec![Domain { clock: "aclk".into(), reset_n: "aresetn".into() }],
+            signals: vec![],
+            ports: vec![],
+            assigns: vec![],
+            regs: vec![],
+            mems: vec![],
+            instances: vec![],
+            streams: vec![],
+            latency: None,
+            submodules: vec![],
+            errors: vec![],
+            tmp_counter: 0,
+        }
+    }
+
+    /// The module's name.
+    pub fn module_name(&self) -> &str {
+        &self.name
+    }
+
+    /// A one-line description, written in the emitted file's header.
+    pub fn set_doc(&mut self, doc: &str) {
+        self.doc = doc.to_string();
+    }
+
+    /// Declare the latency of the module's main path, in cycles (reported).
+    pub fn set_latency(&mut self, cycles: u32) {
+        self.latency = Some(cycles);
+    }
+
+    /// Record an elaboration error at the caller's location.
+    #[track_caller]
+    pub fn error(&mut self, message: impl Into<String>) {
+        let loc = SrcLoc::caller();
+        self.errors.push(Diagnostic::new(&self.name, loc, message));
+    }
+
+    /// Declare a second clock domain with its clock and active-low reset
+    /// port names.
+    pub fn domain(&mut self, clock: &str, reset_n: &str) -> DomainId {
+        self.domains.push(Domain { clock: clock.into(), reset_n: reset_n.into() });
+        DomainId(self.domains.len() as u32 - 1)
+    }
+
+    fn declare(&mut self, name: &str, ty: Ty, kind: SignalKind, output: bool, loc: SrcLoc) -> Sig {
+        if ty.width == 0 || ty.width > MAX_WIDTH {
+            self.errors.push(Diagnostic::new(
+                &self.name,
+                loc,
+                format!("signal `{name}` has width {} (allowed 1..={MAX_WIDTH})", ty.width),
+            ));
+        }
+        let id = SignalId(self.signals.len() as u32);
+        self.signals.push(SigDecl { name: name.to_string(), ty, kind, output, loc });
+        Sig { module: self.uid, id, ty, name: name.into() }
+    }
+
+    /// A fresh generated name `tmp_<hint>_<n>` (prefixed so it cannot clash
+    /// with a DSL name).
+    pub fn fresh_name(&mut self, hint: &str) -> String {
+        self.tmp_counter += 1;
+        format!("tmp_{hint}_{}", self.tmp_counter)
+    }
+
+    /// An input port.
+    #[track_caller]
+    pub fn input(&mut self, name: &str, ty: Ty) -> Val {
+        let loc = SrcLoc::caller();
+        let s = self.declare(name, ty, SignalKind::Input, false, loc);
+        self.ports.push(s.id);
+        Val::mk(NodeKind::Sig { module: s.module, id: s.id }, ty, loc)
+    }
+
+    /// An output port, to be driven with [`ModuleBuilder::assign`].
+    #[track_caller]
+    pub fn output(&mut self, name: &str, ty: Ty) -> Sig {
+        let loc = SrcLoc::caller();
+        let s = self.declare(name, ty, SignalKind::Wire, true, loc);
+        self.ports.push(s.id);
+        s
+    }
+
+    /// An output port of `value`'s type, driven by `value`.
+    #[track_caller]
+    pub fn output_val(&mut self, name: &str, value: &Val) {
+        let loc = SrcLoc::caller();
+        let s = self.declare(name, value.ty(), SignalKind::Wire, true, loc);
+        self.ports.push(s.id);
+        self.assigns.push((s.id, value.clone(), loc));
+    }
+
+    /// A wire, to be driven with [`ModuleBuilder::assign`].
+    #[track_caller]
+    pub fn wire(&mut self, name: &str, ty: Ty) -> Sig {
+        let loc = SrcLoc::caller();
+        self.declare(name, ty, SignalKind::Wire, false, loc)
+    }
+
+    /// Give `value` a name: a wire of its type driven by it. The name appears
+    /// in the Verilog and in the simulator.
+    #[track_caller]
+    pub fn name(&mut self, name: &str, value: &Val) -> Val {
+        let loc = SrcLoc::caller();
+        let s = self.declare(name, value.ty(), SignalKind::Wire, false, loc);
+        self.assigns.push((s.id, value.clone(), loc));
+        Val::mk(NodeKind::Sig { module: s.module, id: s.id }, value.ty(), loc)
+    }
+
+    fn own(&mut self, s: &Sig, loc: SrcLoc) -> bool {
+        if s.module != self.uid {
+            self.errors.push(Diagnostic::new(
+                &self.name,
+                loc,
+                format!("signal `{}` belongs to another module", s.name),
+            ));
+            return false;
+        }
+        true
+    }
+
+    /// Drive a wire or output with `value`. The value's type must fit the
+    /// signal's (see [`Ty::contains`]); it is widened exactly. A value that
+    /// would lose range or precision is an error at this line.
+    #[track_caller]
+    pub fn assign(&mut self, target: &Sig, value: &Val) {
+        let loc = SrcLoc::caller();
+        if !self.own(target, loc) {
+            return;
+        }
+        let decl = &self.signals[target.id.0 as usize];
+        if decl.kind != SignalKind::Wire {
+            let msg = format!("`{}` is a {:?} and cannot be assigned", decl.name, decl.kind);
+            self.errors.push(Diagnostic::new(&self.name, loc, msg));
+            return;
+        }
+        if let Some(v) = self.fit(target.ty, value, &target.name, loc) {
+            self.assigns.push((target.id, v, loc));
+        }
+    }
+
+    fn fit(&mut self, ty: Ty, value: &Val, what: &str, loc: SrcLoc) -> Option<Val> {
+        if !ty.contains(&value.ty()) {
+            let d = Diagnostic::new(
+                &self.name,
+                loc,
+                format!(
+                    "assigning a {} to `{what}` of type {ty} would lose {}; narrow it with quantize(ty, Round::.., Overflow::..) or bits()",
+                    value.ty(),
+                    loss(&value.ty(), &ty)
+                ),
+            )
+            .note(value.loc(), "the value was built here");
+            self.errors.push(d);
+            return None;
+        }
+        Some(convert_exact(value, ty, loc))
+    }
+
+    /// A register of type `ty` in the default domain, with a synchronous reset
+    /// value (raw bits of `ty`, e.g. `Some(0)`), or `None` for a datapath
+    /// register without reset. Set its input with [`ModuleBuilder::set_next`].
+    #[track_caller]
+    pub fn reg(&mut self, name: &str, ty: Ty, reset: Option<i128>) -> Reg {
+        let loc = SrcLoc::caller();
+        self.reg_in(DomainId(0), name, ty, reset, loc)
+    }
+
+    /// A register in domain `domain`.
+    #[track_caller]
+    pub fn reg_in_domain(&mut self, domain: DomainId, name: &str, ty: Ty, reset: Option<i128>) -> Reg {
+        let loc = SrcLoc::caller();
+        self.reg_in(domain, name, ty, reset, loc)
+    }
+
+    fn reg_in(&mut self, domain: DomainId, name: &str, ty: Ty, reset: Option<i128>, loc: SrcLoc) -> Reg {
+        let sig = self.declare(name, ty, SignalKind::Reg, false, loc);
+        let reset = match reset {
+            None => None,
+            Some(r) if r >= ty.min_raw() && r <= ty.max_raw() => Some(r as u128 & crate::value::mask(ty.width)),
+            Some(r) => {
+                self.errors.push(Diagnostic::new(
+                    &self.name,
+                    loc,
+                    format!("reset value {r} of `{name}` does not fit {ty} (raw range {}..={})", ty.min_raw(), ty.max_raw()),
+                ));
+                None
+            }
+        };
+        if domain.0 as usize >= self.domains.len() {
+            self.errors.push(Diagnostic::new(&self.name, loc, format!("register `{name}` uses an undeclared clock domain")));
+        }
+        self.regs.push(RegDecl { q: sig.id, domain, next: None, enable: None, reset, loc });
+        Reg { sig, index: self.regs.len() - 1 }
+    }
+
+    /// The value the register takes on the next clock edge (when enabled).
+    #[track_caller]
+    pub fn set_next(&mut self, r: &Reg, next: &Val) {
+        let loc = SrcLoc::caller();
+        if !self.own(&r.sig, loc) {
+            return;
+        }
+        if self.regs[r.index].next.is_some() {
+            self.errors.push(Diagnostic::new(&self.name, loc, format!("register `{}` is given a next value twice", r.sig.name)));
+            return;
+        }
+        if let Some(v) = self.fit(r.sig.ty, next, &r.sig.name, loc) {
+            self.regs[r.index].next = Some(v);
+        }
+    }
+
+    /// A load enable for the register (one bit): it keeps its value when 0.
+    #[track_caller]
+    pub fn set_enable(&mut self, r: &Reg, enable: &Val) {
+        let loc = SrcLoc::caller();
+        if !self.own(&r.sig, loc) {
+            return;
+        }
+        if enable.width() != 1 {
+            self.errors.push(Diagnostic::new(&self.name, loc, format!("enable of `{}` is a {}, must be one bit", r.sig.name, enable.ty())));
+            return;
+        }
+        self.regs[r.index].enable = Some(enable.clone());
+    }
+
+    /// A register named `name` holding `value` delayed by one cycle, loaded
+    /// when `enable` is 1 (or always), with an optional reset value.
+    #[track_caller]
+    pub fn register(&mut self, name: &str, value: &Val, enable: Option<&Val>, reset: Option<i128>) -> Val {
+        let loc = SrcLoc::caller();
+        let r = self.reg_in(DomainId(0), name, value.ty(), reset, loc);
+        self.regs[r.index].next = Some(value.clone());
+        if let Some(e) = enable {
+            if e.width() != 1 {
+                self.errors.push(Diagnostic::new(&self.name, loc, format!("enable of `{name}` must be one bit")));
+            } else {
+                self.regs[r.index].enable = Some(e.clone());
+            }
+        }
+        Val::mk(NodeKind::Sig { module: r.sig.module, id: r.sig.id }, r.sig.ty, loc)
+    }
+
+    /// A memory of `depth` words of type `ty` (block RAM when large enough;
+    /// see the emitter for the inference template).
+    #[track_caller]
+    pub fn memory(&mut self, name: &str, ty: Ty, depth: u32) -> Mem {
+        let loc = SrcLoc::caller();
+        self.memory_at(name, ty, depth, None, loc)
+    }
+
+    /// A read-only memory with the given contents (raw values of `ty`).
+    #[track_caller]
+    pub fn rom(&mut self, name: &str, ty: Ty, contents: &[i128]) -> Mem {
+        let loc = SrcLoc::caller();
+        let mut init = Vec::with_capacity(contents.len());
+        for (i, &c) in contents.iter().enumerate() {
+            if c < ty.min_raw() || c > ty.max_raw() {
+                self.errors.push(Diagnostic::new(&self.name, loc, format!("ROM `{name}` word {i} = {c} does not fit {ty}")));
+            }
+            init.push(c as u128 & crate::value::mask(ty.width));
+        }
+        self.memory_at(name, ty, contents.len() as u32, Some(init), loc)
+    }
+
+    fn memory_at(&mut self, name: &str, ty: Ty, depth: u32, init: Option<Vec<u128>>, loc: SrcLoc) -> Mem {
+        if depth == 0 {
+            self.errors.push(Diagnostic::new(&self.name, loc, format!("memory `{name}` has no words")));
+        }
+        let addr_width = addr_bits(depth.max(1));
+        self.mems.push(MemDecl {
+            name: name.to_string(),
+            ty,
+            depth,
+            addr_width,
+            domain: DomainId(0),
+            init,
+            writes: vec![],
+            reads: vec![],
+            loc,
+        });
+        Mem { module: self.uid, index: self.mems.len() - 1, ty, depth, addr_width }
+    }
+
+    fn check_addr(&mut self, mem: &Mem, addr: &Val, loc: SrcLoc) -> Option<Val> {
+        if mem.module != self.uid {
+            self.errors.push(Diagnostic::new(&self.name, loc, "memory belongs to another module"));
+            return None;
+        }
+        let aty = Ty::u(mem.addr_width);
+        self.fit(aty, addr, "address", loc)
+    }
+
+    /// A write port: `mem[addr] <= data` on a clock edge when `enable` is 1.
+    #[track_caller]
+    pub fn mem_write(&mut self, mem: &Mem, enable: &Val, addr: &Val, data: &Val) {
+        let loc = SrcLoc::caller();
+        let Some(a) = self.check_addr(mem, addr, loc) else { return };
+        let mname = self.mems[mem.index].name.clone();
+        let Some(d) = self.fit(mem.ty, data, &mname, loc) else { return };
+        if enable.width() != 1 {
+            self.errors.push(Diagnostic::new(&self.name, loc, "write enable must be one bit"));
+            return;
+        }
+        self.mems[mem.index].writes.push((enable.clone(), a, d));
+    }
+
+    /// A synchronous read port: the returned value is `mem[addr]` as of the
+    /// clock edge at which `enable` was 1 (one cycle of latency, read-first).
+    #[track_caller]
+    pub fn mem_read(&mut self, mem: &Mem, name: &str, enable: &Val, addr: &Val) -> Val {
+        let loc = SrcLoc::caller();
+        let s = self.declare(name, mem.ty, SignalKind::MemRead, false, loc);
+        let v = Val::mk(NodeKind::Sig { module: s.module, id: s.id }, mem.ty, loc);
+        let Some(a) = self.check_addr(mem, addr, loc) else { return v };
+        if enable.width() != 1 {
+            self.errors.push(Diagnostic::new(&self.name, loc, "read enable must be one bit"));
+            return v;
+        }
+        self.mems[mem.index].reads.push((s.id, enable.clone(), a));
+        v
+    }
+
+    /// Instantiate `child` (a finished design; its top is instantiated) as
+    /// `name`. `inputs` connects every input port of the child by name; the
+    /// child's clock domains connect to this module's domains of the same
+    /// index. Returns the child's outputs, as wires named `<name>_<port>`, in
+    /// port order with their names.
+    #[track_caller]
+    pub fn instance(&mut self, name: &str, child: &Design, inputs: &[(&str, Val)]) -> Vec<(String, Val)> {
+        let loc = SrcLoc::caller();
+        let top = child.top().clone();
+        // merge the child's modules (dedupe by name; identical content required)
+        for m in &child.modules {
+            match self.submodules.iter().find(|s| s.name == m.name) {
+                Some(existing) if existing == m => {}
+                Some(_) => self.errors.push(Diagnostic::new(
+                    &self.name,
+                    loc,
+                    format!("two different modules are named `{}`", m.name),
+                )),
+                None => self.submodules.push(m.clone()),
+            }
+        }
+        let module = self.submodules.iter().position(|s| s.name == top.name).unwrap_or(0);
+        let mut ins = vec![];
+        for pid in top.inputs() {
+            let p = top.signal(pid);
+            let ty = Ty::new(p.ty.signed, p.ty.width, 0);
+            match inputs.iter().find(|(n, _)| *n == p.name) {
+                Some((_, v)) => {
+                    // the child's port has no binary point: the bits must fit its width
+                    let vt = v.ty();
+                    let bits = crate::value::reinterpret(v, Ty::new(vt.signed, vt.width, 0), loc);
+                    if let Some(c) = self.fit(ty, &bits, &format!("{name}.{}", p.name), loc) {
+                        ins.push((p.name.clone(), c));
+                    }
+                }
+                None => self.errors.push(Diagnostic::new(
+                    &self.name,
+                    loc,
+                    format!("input `{}` of instance `{name}` ({}) is not connected", p.name, top.name),
+                )),
+            }
+        }
+        for (n, _) in inputs {
+            if !top.inputs().any(|p| top.signal(p).name == *n) {
+                self.errors.push(Diagnostic::new(
+                    &self.name,
+                    loc,
+                    format!("module `{}` has no input `{n}` (instance `{name}`)", top.name),
+                ));
+            }
+        }
+        let mut outs = vec![];
+        let mut out_vals = vec![];
+        for pid in top.outputs() {
+            let p = top.signal(pid);
+            let ty = Ty::new(p.ty.signed, p.ty.width, 0);
+            let s = self.declare(&format!("{name}_{}", p.name), ty, SignalKind::InstanceOutput, false, loc);
+            outs.push((p.name.clone(), s.id));
+            out_vals.push((p.name.clone(), Val::mk(NodeKind::Sig { module: s.module, id: s.id }, ty, loc)));
+        }
+        let domains = (0..top.domains.len() as u32).map(DomainId).collect();
+        self.instances.push(InstDecl { name: name.to_string(), module, inputs: ins, outputs: outs, domains, loc });
+        out_vals
+    }
+
+    /// Record a stream interface (used by [`crate::blocks::stream`]).
+    pub fn add_stream(&mut self, info: StreamInfo) {
+        self.streams.push(info);
+    }
+
+    /// Lower to the IR and check. Returns the design (instantiated modules
+    /// first, this module last) or every error found.
+    pub fn finish(self) -> Result<Design, ElabError> {
+        let mut errors = self.errors;
+        let name = self.name.clone();
+        let mut lw = Lowerer::new(self.uid, &name);
+        let mut m = ir::Module {
+            name: self.name,
+            doc: self.doc,
+            domains: self.domains,
+            signals: self
+                .signals
+                .iter()
+                .map(|s| ir::Signal {
+                    name: s.name.clone(),
+                    ty: ir::BitTy { width: s.ty.width, signed: s.ty.signed },
+                    kind: s.kind,
+                    output: s.output,
+                    loc: s.loc,
+                })
+                .collect(),
+            ports: self.ports,
+            streams: self.streams,
+            latency: self.latency,
+            ..Default::default()
+        };
+        for (target, v, loc) in &self.assigns {
+            let value = lw.lower(v);
+            m.assigns.push(ir::Assign { target: *target, value, loc: *loc });
+        }
+        for r in &self.regs {
+            let Some(next) = &r.next else {
+                errors.push(Diagnostic::new(
+                    &name,
+                    r.loc,
+                    format!("register `{}` is never given a next value", self.signals[r.q.0 as usize].name),
+                ));
+                continue;
+            };
+            let next = lw.lower(next);
+            let enable = r.enable.as_ref().map(|e| lw.lower(e));
+            m.regs.push(ir::Register { q: r.q, domain: r.domain, next, enable, reset: r.reset, loc: r.loc });
+        }
+        for mem in &self.mems {
+            let writes = mem
+                .writes
+                .iter()
+                .map(|(e, a, d)| ir::WritePort { enable: lw.lower(e), addr: lw.lower(a), data: lw.lower(d) })
+                .collect();
+            let reads = mem
+                .reads
+                .iter()
+                .map(|(s, e, a)| ir::ReadPort { data: *s, enable: lw.lower(e), addr: lw.lower(a) })
+                .collect();
+            m.mems.push(ir::Memory {
+                name: mem.name.clone(),
+                width: mem.ty.width,
+                depth: mem.depth,
+                addr_width: mem.addr_width,
+                domain: mem.domain,
+                init: mem.init.clone(),
+                writes,
+                reads,
+                loc: mem.loc,
+            });
+        }
+        for inst in &self.instances {
+            let inputs = inst.inputs.iter().map(|(n, v)| (n.clone(), lw.lower(v))).collect();
+            m.instances.push(ir::Instance {
+                name: inst.name.clone(),
+                module: inst.module,
+                module_name: self.submodules.get(inst.module).map(|s| s.name.clone()).unwrap_or_default(),
+                inputs,
+                outputs: inst.outputs.clone(),
+                domains: inst.domains.clone(),
+                loc: inst.loc,
+            });
+        }
+        let (exprs, lower_errors) = lw.into_parts();
+        m.exprs = exprs;
+        errors.extend(lower_errors);
+        m.used_domains = (0..m.domains.len())
+            .map(|d| {
+                let d = DomainId(d as u32);
+                d == DomainId(0)
+                    || m.regs.iter().any(|r| r.domain == d)
+                    || m.mems.iter().any(|x| x.domain == d)
+                    || m.instances.iter().any(|i| i.domains.contains(&d))
+            })
+            .collect();
+        let mut design = Design { modules: self.submodules };
+        design.modules.push(m);
+        // Instance indices refer to positions in the merged module list.
+        let names: Vec<String> = design.modules.iter().map(|x| x.name.clone()).collect();
+        for md in &mut design.modules {
+            for inst in &mut md.instances {
+                if let Some(i) = names.iter().position(|n| *n == inst.module_name) {
+                    inst.module = i;
+                }
+            }
+        }
+        if errors.is_empty() {
+            errors.extend(checks::check_design(&design));
+        }
+        if errors.is_empty() {
+            Ok(design)
+        } else {
+            Err(ElabError { diagnostics: errors })
+        }
+    }
+}

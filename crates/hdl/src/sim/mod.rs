@@ -1,0 +1,424 @@
+//! A cycle-accurate, two-state simulator over the IR.
+//!
+//! It is the reference the Verilog is co-simulated against: for the same IR it
+//! must agree bit for bit with Verilator running the emitted Verilog, cycle by
+//! cycle. It implements the semantics documented in [`crate::ir`] exactly:
+//! every operator wraps modulo `2^width` of its node, `Mul` is the exact
+//! product (`wa + wb` bits) of operands of one signedness, `Ext` zero- or
+//! sign-extends by the operand's signedness, `Slice(a, lo)` takes the node's
+//! width of bits from `lo`, `Concat` is most significant part first,
+//! comparisons are signed iff their operands are, `Cast` keeps the bits and
+//! `Mux(sel, a, b)` is `sel ? a : b`.
+//!
+//! # Out-of-range memory addresses
+//!
+//! **A memory whose depth is not a power of two has addresses `>= depth`.
+//! Reading such an address returns 0 (the read data register loads 0); writing
+//! one does nothing.** The Verilog emitter must emit the same guard (for
+//! example `rdata <= (addr < DEPTH) ? mem[addr] : 0;` and
+//! `if (we && addr < DEPTH) mem[addr] <= wdata;`), since Verilog itself leaves
+//! an out-of-range read undefined (X, which Verilator turns into 0 or into
+//! random bits depending on `--x-assign`) and synthesis may alias it.
+//!
+//! # Values
+//!
+//! Values are up to 128 bits wide and are stored as `u128` *raw bits* masked
+//! to the width: bits at and above the width are always zero, whatever the
+//! signedness. A signed `s8` holding -1 is stored as `0xff`. [`Sim::set`]
+//! masks what it is given (so `set(p, -1i128 as u128)` stores all ones);
+//! [`Sim::get`] returns raw bits and [`Sim::get_signed`] sign-extends them.
+//!
+//! # Two states and initial values
+//!
+//! There are no X or Z values. At construction every input (resets included),
+//! every register — also those with a reset value — and every memory read
+//! data register is 0, and every memory holds its `init` contents, or zeros.
+//! Verilator must therefore be run with zero initialisation (`--x-assign 0
+//! --x-initial 0`, or the default `--x-initial unique` with the run-time
+//! `+verilator+rand+reset+0`), and the emitter must not give registers
+//! `initial` values, for the two to agree before the first reset. A design
+//! must not depend on this: a register holds its reset value only after a
+//! clock edge with its reset asserted. Since the resets start at 0 (asserted),
+//! the first [`Sim::step`] resets every register with a reset value unless the
+//! test has raised the reset first.
+//!
+//! # Clocks and resets
+//!
+//! [`Sim::step`] is one rising edge of *every* clock at once: the domains of
+//! the IR are all stepped together (there is no relative clock frequency yet).
+//! Clocks are therefore not ports of the simulator. Each reset named by a
+//! domain of the top module ([`crate::ir::Domain::reset_n`], synchronous and
+//! active low) is a one-bit input port of that name, shared by the domains
+//! that name it; a child module's domain `i` uses the reset of the parent's
+//! domain `inst.domains[i]`.
+//!
+//! On an edge, everything is computed from the settled values *before* the
+//! edge, and only then updated: a register loads its reset value if it has one
+//! and its domain's reset is 0 (reset has priority over enable), else its next
+//! value if its enable is 1 or it has none, else keeps its value; a read port
+//! with enable 1 loads the addressed word as it was before the edge
+//! (read-first: a read of the address written in the same cycle returns the
+//! old word) and otherwise keeps its data; then the write ports with enable 1
+//! store their data, in port order (the last of several writes to one address
+//! wins). Register-to-register transfers are race-free. Memory read ports and
+//! memory contents are not affected by resets.
+//!
+//! # Hierarchy
+//!
+//! The design is flattened from [`Design::top`]: an instance of
+//! `design.modules[inst.module]` is expanded in place, its inputs driven by
+//! the parent's expressions and its outputs driving the parent's
+//! instance-output signals. Signals and memories are named hierarchically for
+//! [`Sim::peek`] and [`Sim::mem_read`]: `signal` in the top, `inst.signal` in
+//! an instance `inst` of the top, `inst.sub.signal` deeper down.
+//!
+//! # Speed
+//!
+//! The flattened design is compiled into a flat program (see
+//! [`program`](self::program)): one instruction per operator node, over an
+//! array of `u128` slots, in dependency order; `Sig`, wires, casts, zero
+//! extensions and port connections cost nothing (they reuse the slot of their
+//! source). [`Sim::get`] and [`Sim::step`] run the program once if an input or
+//! the state changed since the last run, so a testbench that sets inputs,
+//! reads outputs and steps runs it once per cycle. A step allocates nothing.
+
+mod compile;
+pub(crate) mod program;
+
+use crate::error::{Diagnostic, ElabError};
+use crate::ir::{BitTy, Design};
+use compile::mask;
+use program::{Instr, MemState, ReadUpd, RegUpd, WriteUpd, NONE};
+use std::collections::HashMap;
+
+/// Why a simulator could not be built, or a name not found.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SimError {
+    /// The design fails the structural checks (widths and drivers, see
+    /// [`crate::checks`]) that the simulator relies on.
+    #[error("the design cannot be simulated:\n{0}")]
+    Invalid(ElabError),
+    /// A combinational loop, as hierarchical signal names in dependency
+    /// order: each depends combinationally on the next, the last on the first.
+    #[error("combinational loop: {} -> {}", .0.join(" -> "), .0.first().map(String::as_str).unwrap_or(""))]
+    CombLoop(Vec<String>),
+    /// A problem of the hierarchy found while flattening (normally caught by
+    /// the checks first).
+    #[error("{0}")]
+    Structure(String),
+    /// No top-level port of that name.
+    #[error("no top-level port named `{0}`")]
+    UnknownPort(String),
+    /// The port exists but is an output.
+    #[error("port `{0}` is an output and cannot be set")]
+    NotAnInput(String),
+    /// No signal of that hierarchical name.
+    #[error("no signal named `{0}`")]
+    UnknownSignal(String),
+    /// No memory of that hierarchical name.
+    #[error("no memory named `{0}`")]
+    UnknownMemory(String),
+    /// A memory access beyond the memory's depth.
+    #[error("address {addr} is out of range of memory `{name}` ({depth} words)")]
+    AddressOutOfRange {
+        /// Hierarchical memory name.
+        name: String,
+        /// The address.
+        addr: u64,
+        /// The memory's depth.
+        depth: u64,
+    },
+}
+
+/// A top-level port of a [`Sim`]: a cheap handle for [`Sim::set`] and
+/// [`Sim::get`], valid only for the simulator that returned it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PortId {
+    pub(crate) slot: u32,
+    pub(crate) width: u32,
+    pub(crate) signed: bool,
+    pub(crate) input: bool,
+}
+
+impl PortId {
+    /// Width in bits.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    /// Whether the port is signed.
+    pub fn signed(&self) -> bool {
+        self.signed
+    }
+    /// Width and signedness.
+    pub fn ty(&self) -> BitTy {
+        BitTy { width: self.width, signed: self.signed }
+    }
+    /// Whether it is an input (settable) port; resets are inputs.
+    pub fn is_input(&self) -> bool {
+        self.input
+    }
+}
+
+/// The simulator of one design. See the [module documentation](self).
+#[derive(Clone, Debug)]
+pub struct Sim {
+    slots: Vec<u128>,
+    prog: Vec<Instr>,
+    regs: Vec<RegUpd>,
+    reads: Vec<ReadUpd>,
+    writes: Vec<WriteUpd>,
+    mems: Vec<MemState>,
+    /// Next values of the registers, then of the read ports.
+    scratch: Vec<u128>,
+    dirty: bool,
+    cycle: u64,
+    ports: Vec<(String, PortId)>,
+    port_index: HashMap<String, PortId>,
+    signals: HashMap<String, (u32, BitTy)>,
+    signal_order: Vec<String>,
+    mem_index: HashMap<String, usize>,
+}
+
+fn sext(x: u128, width: u32) -> i128 {
+    let sh = 128 - width;
+    ((x << sh) as i128) >> sh
+}
+
+impl Sim {
+    /// Builds the simulator of `design.top()` with its whole hierarchy.
+    ///
+    /// Fails with [`SimError::Invalid`] if the design fails the width or
+    /// driver checks, with [`SimError::CombLoop`] naming the signals of a
+    /// combinational loop (found across instance boundaries, exactly), or with
+    /// [`SimError::Structure`] for a malformed hierarchy or a reset that has
+    /// the name of a top-level signal.
+    pub fn new(design: &Design) -> Result<Sim, SimError> {
+        if design.modules.is_empty() {
+            return Err(SimError::Structure("the design has no modules".into()));
+        }
+        let diags: Vec<Diagnostic> = crate::checks::structural(design);
+        if !diags.is_empty() {
+            return Err(SimError::Invalid(ElabError::from(diags)));
+        }
+        let c = compile::compile(design)?;
+        assert!(program::validate(&c.prog, c.slots.len()), "internal: slot index out of range");
+        let n = c.slots.len();
+        let all = |i: u32| i == NONE || (i as usize) < n;
+        assert!(c.regs.iter().all(|r| all(r.q) && all(r.next) && all(r.en) && all(r.rst)));
+        assert!(c.reads.iter().all(|r| all(r.data) && all(r.en) && all(r.addr)));
+        assert!(c.writes.iter().all(|w| all(w.data) && all(w.en) && all(w.addr)));
+        let port_index = c.ports.iter().cloned().collect();
+        let mem_index = c.mems.iter().enumerate().map(|(i, m)| (m.name.clone(), i)).collect();
+        Ok(Sim {
+            scratch: vec![0; c.regs.len() + c.reads.len()],
+            slots: c.slots,
+            prog: c.prog,
+            regs: c.regs,
+            reads: c.reads,
+            writes: c.writes,
+            mems: c.mems,
+            dirty: true,
+            cycle: 0,
+            ports: c.ports,
+            port_index,
+            signals: c.signals,
+            signal_order: c.signal_order,
+            mem_index,
+        })
+    }
+
+    /// The top-level port `name`: an input, an output or a domain reset.
+    pub fn port(&self, name: &str) -> Result<PortId, SimError> {
+        self.port_index.get(name).copied().ok_or_else(|| SimError::UnknownPort(name.to_string()))
+    }
+
+    /// All top-level ports: the resets first, then the module's ports in
+    /// port order.
+    pub fn ports(&self) -> &[(String, PortId)] {
+        &self.ports
+    }
+
+    /// Drives the input port `p` with `value`, masked to the port's width
+    /// (pass a negative value as `v as u128`). Takes effect at the next
+    /// [`get`](Sim::get), [`peek`](Sim::peek) or [`step`](Sim::step).
+    ///
+    /// # Panics
+    /// If `p` is an output port.
+    #[inline]
+    pub fn set(&mut self, p: PortId, value: u128) {
+        assert!(p.input, "Sim::set: the port is an output");
+        let v = value & mask(p.width);
+        let s = &mut self.slots[p.slot as usize];
+        if *s != v {
+            *s = v;
+            self.dirty = true;
+        }
+    }
+
+    /// [`set`](Sim::set) by port name.
+    pub fn set_by_name(&mut self, name: &str, value: u128) -> Result<(), SimError> {
+        let p = self.port(name)?;
+        if !p.input {
+            return Err(SimError::NotAnInput(name.to_string()));
+        }
+        self.set(p, value);
+        Ok(())
+    }
+
+    /// The value of port `p` (raw bits), after settling the combinational
+    /// logic if an input or the state changed.
+    #[inline]
+    pub fn get(&mut self, p: PortId) -> u128 {
+        self.settle();
+        self.slots[p.slot as usize]
+    }
+
+    /// The value of port `p` as an integer: sign-extended if the port is
+    /// signed, else the raw bits (a 128-bit unsigned value above `i128::MAX`
+    /// wraps).
+    pub fn get_signed(&mut self, p: PortId) -> i128 {
+        let v = self.get(p);
+        if p.signed {
+            sext(v, p.width)
+        } else {
+            v as i128
+        }
+    }
+
+    /// [`get`](Sim::get) by port name.
+    pub fn get_by_name(&mut self, name: &str) -> Result<u128, SimError> {
+        let p = self.port(name)?;
+        Ok(self.get(p))
+    }
+
+    /// The value (raw bits) of any signal, by hierarchical name (`sig`,
+    /// `inst.sig`, `inst.sub.sig`; resets by their name), after settling.
+    pub fn peek(&mut self, hier_name: &str) -> Result<u128, SimError> {
+        let &(slot, _) = self.signals.get(hier_name).ok_or_else(|| SimError::UnknownSignal(hier_name.to_string()))?;
+        self.settle();
+        Ok(self.slots[slot as usize])
+    }
+
+    /// [`peek`](Sim::peek), sign-extended if the signal is signed.
+    pub fn peek_signed(&mut self, hier_name: &str) -> Result<i128, SimError> {
+        let &(slot, ty) = self.signals.get(hier_name).ok_or_else(|| SimError::UnknownSignal(hier_name.to_string()))?;
+        self.settle();
+        let v = self.slots[slot as usize];
+        Ok(if ty.signed { sext(v, ty.width) } else { v as i128 })
+    }
+
+    /// Hierarchical names of all signals (and resets), in flattening order.
+    pub fn signal_names(&self) -> impl Iterator<Item = &str> + '_ {
+        self.signal_order.iter().map(String::as_str)
+    }
+
+    /// Width and signedness of a signal, by hierarchical name.
+    pub fn signal_ty(&self, hier_name: &str) -> Result<BitTy, SimError> {
+        self.signals.get(hier_name).map(|s| s.1).ok_or_else(|| SimError::UnknownSignal(hier_name.to_string()))
+    }
+
+    /// Runs the combinational program if an input or the state changed since
+    /// it last ran. [`get`](Sim::get), [`peek`](Sim::peek) and
+    /// [`step`](Sim::step) call it; it is public for timing measurements.
+    #[inline]
+    pub fn settle(&mut self) {
+        if self.dirty {
+            program::run(&self.prog, &mut self.slots);
+            self.dirty = false;
+        }
+    }
+
+    /// One rising edge of every clock (see the module documentation for the
+    /// exact order of evaluation and update).
+    pub fn step(&mut self) {
+        self.settle();
+        let s = &mut self.slots;
+        let nr = self.regs.len();
+        for (x, r) in self.scratch.iter_mut().zip(&self.regs) {
+            *x = if r.rst != NONE && s[r.rst as usize] == 0 {
+                r.rv
+            } else if r.en == NONE || s[r.en as usize] != 0 {
+                s[r.next as usize]
+            } else {
+                s[r.q as usize]
+            };
+        }
+        for (x, r) in self.scratch[nr..].iter_mut().zip(&self.reads) {
+            *x = if s[r.en as usize] != 0 {
+                let words = &self.mems[r.mem as usize].words;
+                let a = s[r.addr as usize];
+                if a < words.len() as u128 {
+                    words[a as usize]
+                } else {
+                    0
+                }
+            } else {
+                s[r.data as usize]
+            };
+        }
+        for w in &self.writes {
+            if s[w.en as usize] != 0 {
+                let words = &mut self.mems[w.mem as usize].words;
+                let a = s[w.addr as usize];
+                if a < words.len() as u128 {
+                    words[a as usize] = s[w.data as usize];
+                }
+            }
+        }
+        for (x, r) in self.scratch.iter().zip(&self.regs) {
+            s[r.q as usize] = *x;
+        }
+        for (x, r) in self.scratch[nr..].iter().zip(&self.reads) {
+            s[r.data as usize] = *x;
+        }
+        self.cycle += 1;
+        self.dirty = true;
+    }
+
+    /// `n` [`step`](Sim::step)s.
+    pub fn step_n(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// Number of steps so far.
+    pub fn cycle(&self) -> u64 {
+        self.cycle
+    }
+
+    fn mem(&self, name: &str, addr: u64) -> Result<usize, SimError> {
+        let &k = self.mem_index.get(name).ok_or_else(|| SimError::UnknownMemory(name.to_string()))?;
+        let depth = self.mems[k].words.len() as u64;
+        if addr >= depth {
+            return Err(SimError::AddressOutOfRange { name: name.to_string(), addr, depth });
+        }
+        Ok(k)
+    }
+
+    /// Word `addr` of a memory, by hierarchical name (`mem`, `inst.mem`).
+    pub fn mem_read(&self, hier_name: &str, addr: u64) -> Result<u128, SimError> {
+        let k = self.mem(hier_name, addr)?;
+        Ok(self.mems[k].words[addr as usize])
+    }
+
+    /// Overwrites word `addr` of a memory (masked to its width), for tests:
+    /// a back door, not a port. Read ports see it from the next edge on.
+    pub fn mem_write(&mut self, hier_name: &str, addr: u64, value: u128) -> Result<(), SimError> {
+        let k = self.mem(hier_name, addr)?;
+        let m = mask(self.mems[k].width);
+        self.mems[k].words[addr as usize] = value & m;
+        Ok(())
+    }
+
+    /// Names of all memories, hierarchical.
+    pub fn mem_names(&self) -> impl Iterator<Item = &str> + '_ {
+        self.mems.iter().map(|m| m.name.as_str())
+    }
+
+    /// Number of combinational instructions and of slots of the compiled
+    /// program (for reports and performance tests).
+    pub fn program_size(&self) -> (usize, usize) {
+        (self.prog.len(), self.slots.len())
+    }
+}

@@ -1,0 +1,203 @@
+//! The flat program: combinational instructions over a slot array, and the
+//! sequential updates applied by a clock edge.
+//!
+//! Every slot holds the raw bits of one value, masked to its width (bits at
+//! and above the width are zero), whatever its signedness. An instruction
+//! reads slots computed earlier in the program (or inputs, state and
+//! constants, which no instruction writes) and writes one slot `d`, masking
+//! with the precomputed `m` when the operation can carry bits out of the
+//! width. Signed operations sign-extend an operand of width `w` by the
+//! shift `sh = 128 - w`: `((x << sh) as i128) >> sh`.
+//!
+//! Operations that do not change bits (`Cast`, zero extension, extension to
+//! the same width, a full-width `Slice`, a one-part `Concat`, `Sig`, wires,
+//! ports across instance boundaries) produce no instruction: their node simply
+//! uses the operand's slot.
+//!
+//! Every slot index in a program is checked against the slot array when the
+//! simulator is built, which is what makes the unchecked indexing in [`run`]
+//! sound.
+
+/// "No slot" (an absent enable or reset).
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// One combinational instruction. `d` is the destination slot, `a`, `b`, `s`
+/// operand slots, `m` the mask of the destination width.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Instr {
+    /// `d = !a & m`
+    Not { d: u32, a: u32, m: u128 },
+    /// `d = -a & m`
+    Neg { d: u32, a: u32, m: u128 },
+    /// `d = (a + b) & m`
+    Add { d: u32, a: u32, b: u32, m: u128 },
+    /// `d = (a - b) & m`
+    Sub { d: u32, a: u32, b: u32, m: u128 },
+    /// Unsigned product: `d = (a * b) & m` (exact: `m` covers `wa + wb` bits).
+    MulU { d: u32, a: u32, b: u32, m: u128 },
+    /// Signed product of the operands sign-extended by shifts `sa`, `sb`.
+    MulS { d: u32, a: u32, b: u32, sa: u8, sb: u8, m: u128 },
+    /// `d = a & b`
+    And { d: u32, a: u32, b: u32 },
+    /// `d = a | b`
+    Or { d: u32, a: u32, b: u32 },
+    /// `d = a ^ b`
+    Xor { d: u32, a: u32, b: u32 },
+    /// `d = a == b`
+    Eq { d: u32, a: u32, b: u32 },
+    /// `d = a != b`
+    Ne { d: u32, a: u32, b: u32 },
+    /// Unsigned `d = a < b` (`Gt` swaps the operands).
+    LtU { d: u32, a: u32, b: u32 },
+    /// Unsigned `d = a <= b` (`Ge` swaps the operands).
+    LeU { d: u32, a: u32, b: u32 },
+    /// Signed `d = a < b`, operands sign-extended by `sh`.
+    LtS { d: u32, a: u32, b: u32, sh: u32 },
+    /// Signed `d = a <= b`, operands sign-extended by `sh`.
+    LeS { d: u32, a: u32, b: u32, sh: u32 },
+    /// `d = a == m` where `m` is the mask of the operand's width.
+    RedAnd { d: u32, a: u32, m: u128 },
+    /// `d = a != 0`
+    RedOr { d: u32, a: u32 },
+    /// `d = popcount(a) & 1`
+    RedXor { d: u32, a: u32 },
+    /// `d = (a >> lo) & m`
+    Slice { d: u32, a: u32, lo: u32, m: u128 },
+    /// `d = a` (first part of a concatenation).
+    Copy { d: u32, a: u32 },
+    /// `d = (d << sh) | a` (next part of a concatenation, `sh` = its width).
+    Push { d: u32, a: u32, sh: u32 },
+    /// Sign extension by `sh` then mask `m`.
+    SExt { d: u32, a: u32, sh: u32, m: u128 },
+    /// `d = if s != 0 { a } else { b }`
+    Mux { d: u32, s: u32, a: u32, b: u32 },
+}
+
+impl Instr {
+    /// Every slot the instruction reads or writes.
+    pub(crate) fn slots(&self) -> Vec<u32> {
+        use Instr::*;
+        match *self {
+            Not { d, a, .. } | Neg { d, a, .. } | RedAnd { d, a, .. } | RedOr { d, a } | RedXor { d, a } => vec![d, a],
+            Slice { d, a, .. } | Copy { d, a } | Push { d, a, .. } | SExt { d, a, .. } => vec![d, a],
+            Add { d, a, b, .. } | Sub { d, a, b, .. } | MulU { d, a, b, .. } | MulS { d, a, b, .. } => vec![d, a, b],
+            And { d, a, b } | Or { d, a, b } | Xor { d, a, b } | Eq { d, a, b } | Ne { d, a, b } => vec![d, a, b],
+            LtU { d, a, b } | LeU { d, a, b } | LtS { d, a, b, .. } | LeS { d, a, b, .. } => vec![d, a, b],
+            Mux { d, s, a, b } => vec![d, s, a, b],
+        }
+    }
+}
+
+/// Sign-extends the low `128 - sh` bits of `x`.
+#[inline(always)]
+fn sext(x: u128, sh: u32) -> i128 {
+    ((x << sh) as i128) >> sh
+}
+
+/// Runs the program over the slots once, in order.
+///
+/// # Safety contract
+/// Every slot index of every instruction is `< s.len()`; the simulator checks
+/// this once when it is built ([`validate`]).
+#[inline(never)]
+pub(crate) fn run(prog: &[Instr], s: &mut [u128]) {
+    macro_rules! r {
+        ($i:expr) => {
+            // SAFETY: `validate` checked every index of `prog` against `s`.
+            unsafe { *s.get_unchecked($i as usize) }
+        };
+    }
+    macro_rules! w {
+        ($i:expr, $v:expr) => {{
+            let v = $v;
+            // SAFETY: as above.
+            unsafe { *s.get_unchecked_mut($i as usize) = v }
+        }};
+    }
+    for ins in prog {
+        match *ins {
+            Instr::Not { d, a, m } => w!(d, !r!(a) & m),
+            Instr::Neg { d, a, m } => w!(d, r!(a).wrapping_neg() & m),
+            Instr::Add { d, a, b, m } => w!(d, r!(a).wrapping_add(r!(b)) & m),
+            Instr::Sub { d, a, b, m } => w!(d, r!(a).wrapping_sub(r!(b)) & m),
+            Instr::MulU { d, a, b, m } => w!(d, r!(a).wrapping_mul(r!(b)) & m),
+            Instr::MulS { d, a, b, sa, sb, m } => {
+                w!(d, (sext(r!(a), sa as u32).wrapping_mul(sext(r!(b), sb as u32)) as u128) & m)
+            }
+            Instr::And { d, a, b } => w!(d, r!(a) & r!(b)),
+            Instr::Or { d, a, b } => w!(d, r!(a) | r!(b)),
+            Instr::Xor { d, a, b } => w!(d, r!(a) ^ r!(b)),
+            Instr::Eq { d, a, b } => w!(d, (r!(a) == r!(b)) as u128),
+            Instr::Ne { d, a, b } => w!(d, (r!(a) != r!(b)) as u128),
+            Instr::LtU { d, a, b } => w!(d, (r!(a) < r!(b)) as u128),
+            Instr::LeU { d, a, b } => w!(d, (r!(a) <= r!(b)) as u128),
+            Instr::LtS { d, a, b, sh } => w!(d, (sext(r!(a), sh) < sext(r!(b), sh)) as u128),
+            Instr::LeS { d, a, b, sh } => w!(d, (sext(r!(a), sh) <= sext(r!(b), sh)) as u128),
+            Instr::RedAnd { d, a, m } => w!(d, (r!(a) == m) as u128),
+            Instr::RedOr { d, a } => w!(d, (r!(a) != 0) as u128),
+            Instr::RedXor { d, a } => w!(d, (r!(a).count_ones() & 1) as u128),
+            Instr::Slice { d, a, lo, m } => w!(d, (r!(a) >> lo) & m),
+            Instr::Copy { d, a } => w!(d, r!(a)),
+            Instr::Push { d, a, sh } => w!(d, (r!(d) << sh) | r!(a)),
+            Instr::SExt { d, a, sh, m } => w!(d, (sext(r!(a), sh) as u128) & m),
+            Instr::Mux { d, s: sel, a, b } => w!(d, if r!(sel) != 0 { r!(a) } else { r!(b) }),
+        }
+    }
+}
+
+/// Checks that every slot index of `prog` is in range (see [`run`]).
+pub(crate) fn validate(prog: &[Instr], nslots: usize) -> bool {
+    prog.iter().all(|i| i.slots().iter().all(|&x| (x as usize) < nslots))
+}
+
+/// A register update on a clock edge.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RegUpd {
+    /// State slot.
+    pub q: u32,
+    /// Next-value slot.
+    pub next: u32,
+    /// Enable slot or [`NONE`].
+    pub en: u32,
+    /// Active-low reset slot or [`NONE`] (no reset value).
+    pub rst: u32,
+    /// Reset value.
+    pub rv: u128,
+}
+
+/// A memory read port update.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ReadUpd {
+    /// Memory index.
+    pub mem: u32,
+    /// Read-data state slot.
+    pub data: u32,
+    /// Enable slot.
+    pub en: u32,
+    /// Address slot.
+    pub addr: u32,
+}
+
+/// A memory write port.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct WriteUpd {
+    /// Memory index.
+    pub mem: u32,
+    /// Enable slot.
+    pub en: u32,
+    /// Address slot.
+    pub addr: u32,
+    /// Data slot.
+    pub data: u32,
+}
+
+/// The contents of one flattened memory.
+#[derive(Clone, Debug)]
+pub(crate) struct MemState {
+    /// Hierarchical name.
+    pub name: String,
+    /// Word width.
+    pub width: u32,
+    /// The words (`depth` of them).
+    pub words: Vec<u128>,
+}
