@@ -28,17 +28,24 @@ pub(crate) struct Netlist {
     cells: Vec<Cell>,
     /// Preferred human-readable name of each bit.
     names: HashMap<Bit, String>,
+    /// Bits of top-level output ports.
+    port_bits: std::collections::HashSet<Bit>,
 }
 
 fn perr(detail: impl Into<String>) -> FlowError {
-    FlowError::Parse { what: "write_json netlist".to_string(), detail: detail.into() }
+    FlowError::Parse {
+        what: "write_json netlist".to_string(),
+        detail: detail.into(),
+    }
 }
 
 /// Yosys JSON parameter value: a binary string (default), or a number.
 fn param_int(v: &Value) -> Option<u64> {
     match v {
         Value::Number(n) => n.as_u64(),
-        Value::String(s) if !s.is_empty() && s.len() <= 64 && s.bytes().all(|b| b == b'0' || b == b'1') => {
+        Value::String(s)
+            if !s.is_empty() && s.len() <= 64 && s.bytes().all(|b| b == b'0' || b == b'1') =>
+        {
             u64::from_str_radix(s, 2).ok()
         }
         _ => None,
@@ -70,16 +77,27 @@ impl Netlist {
             .ok_or_else(|| perr(format!("top module `{top}` not found")))?;
 
         let mut names: HashMap<Bit, (u8, String)> = HashMap::new();
+        let mut port_bits = std::collections::HashSet::new();
         if let Some(ports) = module.get("ports").and_then(Value::as_object) {
             for (pname, p) in ports {
-                name_bits(&mut names, pname, &bits_of(&p["bits"]), 0, 0);
+                let bits = bits_of(&p["bits"]);
+                if p.get("direction").and_then(Value::as_str) != Some("input") {
+                    port_bits.extend(bits.iter().copied());
+                }
+                name_bits(&mut names, pname, &bits, 0, 0);
             }
         }
         if let Some(nets) = module.get("netnames").and_then(Value::as_object) {
             for (nname, n) in nets {
                 let hidden = n.get("hide_name").and_then(Value::as_u64).unwrap_or(0) != 0;
                 let offset = n.get("offset").and_then(Value::as_u64).unwrap_or(0);
-                name_bits(&mut names, nname, &bits_of(&n["bits"]), offset, if hidden { 2 } else { 1 });
+                name_bits(
+                    &mut names,
+                    nname,
+                    &bits_of(&n["bits"]),
+                    offset,
+                    if hidden { 2 } else { 1 },
+                );
             }
         }
 
@@ -99,7 +117,9 @@ impl Netlist {
                         let dir = dirs
                             .and_then(|d| d.get(port))
                             .and_then(Value::as_str)
-                            .ok_or_else(|| perr(format!("cell {cname} ({ty}): no direction for port {port}")))?;
+                            .ok_or_else(|| {
+                                perr(format!("cell {cname} ({ty}): no direction for port {port}"))
+                            })?;
                         let (i, o) = match dir {
                             "input" => (true, false),
                             "output" => (false, true),
@@ -114,10 +134,19 @@ impl Netlist {
                     .and_then(Value::as_object)
                     .map(|p| p.iter().map(|(k, v)| (k.clone(), v.clone())).collect())
                     .unwrap_or_default();
-                cells.push(Cell { name: cname.clone(), ty, params, ports });
+                cells.push(Cell {
+                    name: cname.clone(),
+                    ty,
+                    params,
+                    ports,
+                });
             }
         }
-        Ok(Netlist { cells, names: names.into_iter().map(|(b, (_, n))| (b, n)).collect() })
+        Ok(Netlist {
+            cells,
+            names: names.into_iter().map(|(b, (_, n))| (b, n)).collect(),
+            port_bits,
+        })
     }
 
     pub(crate) fn cell_type_counts(&self) -> BTreeMap<String, u32> {
@@ -129,7 +158,40 @@ impl Netlist {
     }
 
     fn bit_name(&self, b: Bit) -> String {
-        self.names.get(&b).cloned().unwrap_or_else(|| format!("<net {b}>"))
+        self.names
+            .get(&b)
+            .cloned()
+            .unwrap_or_else(|| format!("<net {b}>"))
+    }
+
+    /// A readable name for where the deepest path, ending in one of the
+    /// bits `outs`, ends: a top-level output, else the input pin of the
+    /// cell that loads it (e.g. `FDRE(dout[3]).D`: the D pin of the flip-flop
+    /// driving `dout[3]`), else the net.  Nothing loads `outs` through a
+    /// timing arc -- that path would be deeper.
+    fn end_point_name(&self, outs: &[Bit]) -> String {
+        if let Some(&b) = outs.iter().find(|b| self.port_bits.contains(b)) {
+            return self.bit_name(b);
+        }
+        for &b in outs {
+            for c in &self.cells {
+                if let Some((pname, _)) = c
+                    .ports
+                    .iter()
+                    .find(|(_, (i, _, bits))| *i && bits.contains(&b))
+                {
+                    let q = c
+                        .ports
+                        .values()
+                        .filter(|p| p.1)
+                        .flat_map(|p| p.2.iter())
+                        .next()
+                        .map_or_else(|| c.name.clone(), |&q| self.bit_name(q));
+                    return format!("{}({}).{}", c.ty, q, pname);
+                }
+            }
+        }
+        self.bit_name(outs[0])
     }
 
     /// Names of the nets driven by latch cells, sorted.
@@ -139,7 +201,12 @@ impl Netlist {
             .iter()
             .filter(|c| is_latch_type(&c.ty))
             .flat_map(|c| {
-                let outs: Vec<Bit> = c.ports.values().filter(|p| p.1).flat_map(|p| p.2.clone()).collect();
+                let outs: Vec<Bit> = c
+                    .ports
+                    .values()
+                    .filter(|p| p.1)
+                    .flat_map(|p| p.2.clone())
+                    .collect();
                 if outs.is_empty() {
                     vec![c.name.clone()]
                 } else {
@@ -155,10 +222,20 @@ impl Netlist {
 
 /// Records a name for each bit; lower rank wins (0 port, 1 public net,
 /// 2 hidden net), then shorter, then lexicographically smaller.
-fn name_bits(names: &mut HashMap<Bit, (u8, String)>, name: &str, bits: &[Bit], offset: u64, rank: u8) {
+fn name_bits(
+    names: &mut HashMap<Bit, (u8, String)>,
+    name: &str,
+    bits: &[Bit],
+    offset: u64,
+    rank: u8,
+) {
     let name = name.trim_start_matches('\\');
     for (i, &b) in bits.iter().enumerate() {
-        let full = if bits.len() == 1 { name.to_string() } else { format!("{name}[{}]", i as u64 + offset) };
+        let full = if bits.len() == 1 {
+            name.to_string()
+        } else {
+            format!("{name}[{}]", i as u64 + offset)
+        };
         let better = match names.get(&b) {
             None => true,
             Some((r, n)) => (rank, full.len(), &full) < (*r, n.len(), n),
@@ -201,7 +278,11 @@ fn arc_of(idx: usize, c: &Cell) -> Option<Arc> {
         (collect(&|n, i, _| i && is_addr(n)), all_out(), true)
     } else if SRL_TYPES.contains(&ty) {
         // Address -> Q is combinational; D -> Q (and Q15/Q31) is a register.
-        (collect(&|n, i, _| i && is_addr(n)), collect(&|n, _, o| o && n == "Q"), true)
+        (
+            collect(&|n, i, _| i && is_addr(n)),
+            collect(&|n, _, o| o && n == "Q"),
+            true,
+        )
     } else if ty == "DSP48E1" {
         let p = |name: &str| c.params.get(name).and_then(param_int).unwrap_or(1);
         if p("PREG") != 0 {
@@ -235,7 +316,20 @@ fn arc_of(idx: usize, c: &Cell) -> Option<Arc> {
         || ty.starts_with("$_DFF")
         || ty.starts_with("$_SDFF")
         || ty.starts_with("$_ALDFF")
-        || matches!(ty, "$dff" | "$dffe" | "$adff" | "$adffe" | "$sdff" | "$sdffe" | "$sdffce" | "$aldff" | "$aldffe" | "$dffsr" | "$dffsre")
+        || matches!(
+            ty,
+            "$dff"
+                | "$dffe"
+                | "$adff"
+                | "$adffe"
+                | "$sdff"
+                | "$sdffe"
+                | "$sdffce"
+                | "$aldff"
+                | "$aldffe"
+                | "$dffsr"
+                | "$dffsre"
+        )
         || ty.starts_with("$mem")
         || matches!(ty, "GND" | "VCC")
     {
@@ -247,7 +341,12 @@ fn arc_of(idx: usize, c: &Cell) -> Option<Arc> {
     if inputs.is_empty() || outputs.is_empty() {
         return None;
     }
-    Some(Arc { cell: idx, inputs, outputs, lut })
+    Some(Arc {
+        cell: idx,
+        inputs,
+        outputs,
+        lut,
+    })
 }
 
 pub(crate) struct Depth {
@@ -259,7 +358,12 @@ pub(crate) struct Depth {
 /// Longest paths (all combinational cells, and LUT cells only) over the arc
 /// graph.  Fails on a combinational loop.
 pub(crate) fn analyse(n: &Netlist, top: &str) -> Result<Depth, FlowError> {
-    let arcs: Vec<Arc> = n.cells.iter().enumerate().filter_map(|(i, c)| arc_of(i, c)).collect();
+    let arcs: Vec<Arc> = n
+        .cells
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| arc_of(i, c))
+        .collect();
     let mut driver: HashMap<Bit, usize> = HashMap::new();
     for (ai, a) in arcs.iter().enumerate() {
         for &b in &a.outputs {
@@ -302,10 +406,18 @@ pub(crate) fn analyse(n: &Netlist, top: &str) -> Result<Depth, FlowError> {
                             let mut nets: Vec<String> = stack
                                 .iter()
                                 .skip_while(|(x, _)| *x != d)
-                                .map(|(x, _)| format!("{} ({})", n.cells[arcs[*x].cell].name, n.cells[arcs[*x].cell].ty))
+                                .map(|(x, _)| {
+                                    format!(
+                                        "{} ({})",
+                                        n.cells[arcs[*x].cell].name, n.cells[arcs[*x].cell].ty
+                                    )
+                                })
                                 .collect();
                             nets.truncate(20);
-                            return Err(FlowError::CombinationalLoop { top: top.to_string(), nets });
+                            return Err(FlowError::CombinationalLoop {
+                                top: top.to_string(),
+                                nets,
+                            });
                         }
                         State::Done => {}
                     }
@@ -341,7 +453,11 @@ pub(crate) fn analyse(n: &Netlist, top: &str) -> Result<Depth, FlowError> {
     }
     let lut_levels = luts.iter().copied().max().unwrap_or(0);
     let Some(end) = deepest else {
-        return Ok(Depth { logic_depth: 0, lut_levels: 0, critical_path: String::new() });
+        return Ok(Depth {
+            logic_depth: 0,
+            lut_levels: 0,
+            critical_path: String::new(),
+        });
     };
 
     // Walk back along the recorded predecessors.
@@ -357,12 +473,39 @@ pub(crate) fn analyse(n: &Netlist, top: &str) -> Result<Depth, FlowError> {
         }
     }
     chain.reverse();
-    let end_bit = arcs[end].outputs[0];
     let mut parts = Vec::with_capacity(chain.len() + 2);
     parts.push(start_bit.map_or_else(|| "<const>".to_string(), |b| n.bit_name(b)));
-    parts.extend(chain.iter().map(|&ai| n.cells[arcs[ai].cell].ty.clone()));
-    parts.push(n.bit_name(end_bit));
-    Ok(Depth { logic_depth: levels[end], lut_levels, critical_path: parts.join(" -> ") })
+    // Cell types along the path, runs of the same type written `TYPE xN`.
+    let mut run: Option<(&str, usize)> = None;
+    for &ai in &chain {
+        let ty = n.cells[arcs[ai].cell].ty.as_str();
+        match run {
+            Some((t, k)) if t == ty => run = Some((t, k + 1)),
+            _ => {
+                if let Some((t, k)) = run {
+                    parts.push(if k == 1 {
+                        t.to_string()
+                    } else {
+                        format!("{t} x{k}")
+                    });
+                }
+                run = Some((ty, 1));
+            }
+        }
+    }
+    if let Some((t, k)) = run {
+        parts.push(if k == 1 {
+            t.to_string()
+        } else {
+            format!("{t} x{k}")
+        });
+    }
+    parts.push(n.end_point_name(&arcs[end].outputs));
+    Ok(Depth {
+        logic_depth: levels[end],
+        lut_levels,
+        critical_path: parts.join(" -> "),
+    })
 }
 
 #[cfg(test)]
@@ -410,29 +553,44 @@ mod tests {
             lut("l1", &[10, 11], 12),
             lut("l2", &[12], 13),
             lut("l3", &[13, 10], 14),
-            ff("b", 14, 15),
+            lut("l4", &[14], 16),
+            lut("l5", &[16], 17),
+            ff("b", 17, 15),
         ]);
         let d = analyse(&n, "t").unwrap();
-        assert_eq!(d.logic_depth, 3);
-        assert_eq!(d.lut_levels, 3);
-        assert_eq!(d.critical_path, "q -> LUT2 -> LUT1 -> LUT2 -> <net 14>");
+        assert_eq!(d.logic_depth, 5);
+        assert_eq!(d.lut_levels, 5);
+        assert_eq!(
+            d.critical_path,
+            "q -> LUT2 -> LUT1 -> LUT2 -> LUT1 x2 -> FDRE(<net 15>).D"
+        );
     }
 
     #[test]
     fn ff_cuts_the_path() {
-        let n = netlist(vec![lut("l1", &[10], 11), ff("a", 11, 12), lut("l2", &[12], 13)]);
+        let n = netlist(vec![
+            lut("l1", &[10], 11),
+            ff("a", 11, 12),
+            lut("l2", &[12], 13),
+        ]);
         assert_eq!(analyse(&n, "t").unwrap().logic_depth, 1);
     }
 
     #[test]
     fn loop_is_an_error() {
         let n = netlist(vec![lut("l1", &[10, 12], 11), lut("l2", &[11], 12)]);
-        assert!(matches!(analyse(&n, "t"), Err(FlowError::CombinationalLoop { .. })));
+        assert!(matches!(
+            analyse(&n, "t"),
+            Err(FlowError::CombinationalLoop { .. })
+        ));
     }
 
     #[test]
     fn params() {
-        assert_eq!(param_int(&json!("00000000000000000000000000000101")), Some(5));
+        assert_eq!(
+            param_int(&json!("00000000000000000000000000000101")),
+            Some(5)
+        );
         assert_eq!(param_int(&json!(3)), Some(3));
         assert_eq!(param_int(&json!("NONE")), None);
     }

@@ -129,7 +129,10 @@ impl RtlSet {
             }
         }
         if !(self.clock_mhz.is_finite() && self.clock_mhz > 0.0) {
-            return bad(format!("clock_mhz {} is not a positive number", self.clock_mhz));
+            return bad(format!(
+                "clock_mhz {} is not a positive number",
+                self.clock_mhz
+            ));
         }
         if self.files.is_empty() {
             return bad("no RTL files".to_string());
@@ -141,12 +144,17 @@ impl RtlSet {
                 || f.contains(':')
                 || f.split(['/', '\\']).any(|c| c == ".." || c.is_empty())
             {
-                return bad(format!("RTL file `{f}` must be a relative path below the output directory"));
+                return bad(format!(
+                    "RTL file `{f}` must be a relative path below the output directory"
+                ));
             }
-            if let Some(c) = f.chars().find(|c| {
-                !(c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '/' | '+'))
-            }) {
-                return bad(format!("RTL file `{f}` contains unsupported character {c:?}"));
+            if let Some(c) = f
+                .chars()
+                .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '/' | '+')))
+            {
+                return bad(format!(
+                    "RTL file `{f}` contains unsupported character {c:?}"
+                ));
             }
         }
         for (what, v) in [
@@ -183,7 +191,11 @@ pub enum FlowError {
     Parse { what: String, detail: String },
     /// The design contains latches (after synthesis: LDCE/LDPE cells).
     #[error("design `{top}` contains {count} latch cell(s), which slamhdl RTL must never infer; latched signals: {}", signals.join(", "))]
-    Latches { top: String, count: u32, signals: Vec<String> },
+    Latches {
+        top: String,
+        count: u32,
+        signals: Vec<String>,
+    },
     /// A combinational loop was found while computing the logic depth.
     #[error("combinational loop in `{top}` through: {}", nets.join(", "))]
     CombinationalLoop { top: String, nets: Vec<String> },
@@ -201,6 +213,9 @@ pub enum FlowError {
 
 impl FlowError {
     pub(crate) fn io(context: impl fmt::Display, source: std::io::Error) -> Self {
-        FlowError::Io { context: context.to_string(), source }
+        FlowError::Io {
+            context: context.to_string(),
+            source,
+        }
     }
 }

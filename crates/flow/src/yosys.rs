@@ -20,7 +20,8 @@ use crate::{FlowError, RtlSet};
 ///   whole design.
 /// * `-noiopad -noclkbuf`: no IBUF/OBUF/BUFG, matching Vivado's
 ///   out-of-context mode where the ports are not pins.
-pub const SYNTH_FLAGS_TEMPLATE: &str = "synth_xilinx -family xc7 -top {top} -flatten -noiopad -noclkbuf";
+pub const SYNTH_FLAGS_TEMPLATE: &str =
+    "synth_xilinx -family xc7 -top {top} -flatten -noiopad -noclkbuf";
 
 /// Cell types that are fully combinational (every input has a path to every
 /// output).  The same list selects what survives for the `ltp` cross-check.
@@ -54,8 +55,10 @@ pub(crate) const FF_TYPES: &[&str] = &[
 /// Latch cell types: the 7-series latches plus Yosys-internal latch / SR
 /// cells in case something was left unmapped.
 pub(crate) fn is_latch_type(t: &str) -> bool {
-    matches!(t, "LDCE" | "LDPE" | "LDCE_1" | "LDPE_1" | "$dlatch" | "$adlatch" | "$dlatchsr" | "$sr")
-        || t.starts_with("$_DLATCH")
+    matches!(
+        t,
+        "LDCE" | "LDPE" | "LDCE_1" | "LDPE_1" | "$dlatch" | "$adlatch" | "$dlatchsr" | "$sr"
+    ) || t.starts_with("$_DLATCH")
         || t.starts_with("$_SR_")
 }
 
@@ -156,8 +159,10 @@ pub struct Resources {
     /// cell (which `ltp` here cuts); `run_yosys` fails if `ltp_depth >
     /// logic_depth`, which would mean the arc model is wrong.
     pub ltp_depth: u32,
-    /// One path achieving `logic_depth`: start net, the cell types on it,
-    /// end net; e.g. `"r1[35] -> LUT6 -> LUT6 -> LUT6 -> l3"`.
+    /// One path achieving `logic_depth`: start net, the cell types on it
+    /// (a run of equal types as `TYPE xN`), end point; e.g.
+    /// `"r1[0] -> LUT6 x3 -> FDRE(dout).D"` (the D pin of the flip-flop
+    /// driving `dout`) or `"count[0] -> INV -> CARRY4 x2 -> FDRE(count[4]).D"`.
     pub critical_path: String,
     /// `ramb36e1 + ramb18e1 / 2` (the Zynq-7020 has 140 RAMB36 sites).
     pub bram36_equiv: f64,
@@ -228,13 +233,22 @@ pub fn yosys_script(set: &RtlSet, work_dir: &Path) -> String {
     }
     s.push_str(&SYNTH_FLAGS_TEMPLATE.replace("{top}", &set.top));
     s.push('\n');
-    s.push_str(&format!("tee -q -o {} stat -json\n", ys_path(&work_dir.join("stat.json"))));
+    s.push_str(&format!(
+        "tee -q -o {} stat -json\n",
+        ys_path(&work_dir.join("stat.json"))
+    ));
     s.push_str("hierarchy -purge_lib\n");
-    s.push_str(&format!("write_json {}\n", ys_path(&work_dir.join("netlist.json"))));
+    s.push_str(&format!(
+        "write_json {}\n",
+        ys_path(&work_dir.join("netlist.json"))
+    ));
     let comb: Vec<String> = COMB_TYPES.iter().map(|t| format!("t:{t}")).collect();
     s.push_str(&format!("select -set comb {}\n", comb.join(" ")));
     s.push_str("delete t:* @comb %d\n");
-    s.push_str(&format!("tee -q -o {} ltp\n", ys_path(&work_dir.join("ltp.txt"))));
+    s.push_str(&format!(
+        "tee -q -o {} ltp\n",
+        ys_path(&work_dir.join("ltp.txt"))
+    ));
     s
 }
 
@@ -298,7 +312,13 @@ pub fn run_yosys_with(yosys: &Path, rtl_dir: &Path, set: &RtlSet) -> Result<Reso
         }
     }
     let work = WorkDir::new()?;
-    if work.0.display().to_string().chars().any(char::is_whitespace) {
+    if work
+        .0
+        .display()
+        .to_string()
+        .chars()
+        .any(char::is_whitespace)
+    {
         return Err(FlowError::io(
             format!("scratch directory {}", work.0.display()),
             std::io::Error::new(
@@ -323,7 +343,9 @@ pub fn run_yosys_with(yosys: &Path, rtl_dir: &Path, set: &RtlSet) -> Result<Reso
     let output = match output {
         Ok(o) => o,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(FlowError::YosysNotFound { program: yosys.display().to_string() })
+            return Err(FlowError::YosysNotFound {
+                program: yosys.display().to_string(),
+            })
         }
         Err(e) => return Err(FlowError::io(format!("starting {}", yosys.display()), e)),
     };
@@ -350,7 +372,8 @@ pub fn run_yosys_with(yosys: &Path, rtl_dir: &Path, set: &RtlSet) -> Result<Reso
 
     let read = |name: &str| {
         let p = work.0.join(name);
-        std::fs::read_to_string(&p).map_err(|e| FlowError::io(format!("reading {}", p.display()), e))
+        std::fs::read_to_string(&p)
+            .map_err(|e| FlowError::io(format!("reading {}", p.display()), e))
     };
     let stat = parse_stat(&read("stat.json")?)?;
     let netlist_text = read("netlist.json")?;
@@ -369,11 +392,15 @@ struct Stat {
 }
 
 fn parse_err(what: &str, detail: impl Into<String>) -> FlowError {
-    FlowError::Parse { what: what.to_string(), detail: detail.into() }
+    FlowError::Parse {
+        what: what.to_string(),
+        detail: detail.into(),
+    }
 }
 
 fn parse_stat(text: &str) -> Result<Stat, FlowError> {
-    let v: Value = serde_json::from_str(text).map_err(|e| parse_err("stat -json", e.to_string()))?;
+    let v: Value =
+        serde_json::from_str(text).map_err(|e| parse_err("stat -json", e.to_string()))?;
     let version = v
         .get("creator")
         .and_then(Value::as_str)
@@ -389,7 +416,10 @@ fn parse_stat(text: &str) -> Result<Stat, FlowError> {
                 .and_then(Value::as_object)
                 .ok_or_else(|| parse_err("stat -json", "no \"design\" or \"modules\""))?;
             if mods.len() != 1 {
-                return Err(parse_err("stat -json", format!("expected 1 module, found {}", mods.len())));
+                return Err(parse_err(
+                    "stat -json",
+                    format!("expected 1 module, found {}", mods.len()),
+                ));
             }
             mods.values().next().expect("one module")
         }
@@ -422,7 +452,9 @@ fn parse_ltp(text: &str) -> Result<u32, FlowError> {
         .ok_or_else(|| parse_err("ltp", format!("no length in `{line}`")))?
         + "(length=".len();
     let rest = &line[start..];
-    let end = rest.find(')').ok_or_else(|| parse_err("ltp", format!("bad line `{line}`")))?;
+    let end = rest
+        .find(')')
+        .ok_or_else(|| parse_err("ltp", format!("bad line `{line}`")))?;
     let n: i64 = rest[..end]
         .trim()
         .parse()
@@ -462,11 +494,19 @@ fn build_resources(
     if from_netlist != stat.cells {
         return Err(parse_err(
             "stat -json vs write_json",
-            format!("cell counts differ: stat {:?}, netlist {:?}", stat.cells, from_netlist),
+            format!(
+                "cell counts differ: stat {:?}, netlist {:?}",
+                stat.cells, from_netlist
+            ),
         ));
     }
 
-    let latch_count: u32 = stat.cells.iter().filter(|(t, _)| is_latch_type(t)).map(|(_, n)| n).sum();
+    let latch_count: u32 = stat
+        .cells
+        .iter()
+        .filter(|(t, _)| is_latch_type(t))
+        .map(|(_, n)| n)
+        .sum();
     if latch_count > 0 {
         return Err(FlowError::Latches {
             top: set.top.clone(),
@@ -533,7 +573,8 @@ fn build_resources(
             }
         }
     }
-    r.lut_total = r.lut1 + r.lut2 + r.lut3 + r.lut4 + r.lut5 + r.lut6 + r.inv + r.srl + r.lutram_luts;
+    r.lut_total =
+        r.lut1 + r.lut2 + r.lut3 + r.lut4 + r.lut5 + r.lut6 + r.inv + r.srl + r.lutram_luts;
     r.bram36_equiv = f64::from(r.ramb36e1) + f64::from(r.ramb18e1) / 2.0;
 
     let d = depth::analyse(netlist, &set.top)?;
@@ -561,7 +602,10 @@ mod tests {
     fn ltp_line() {
         let t = "\n4. Executing LTP pass (find longest path).\n\nLongest topological path in depth3 (length=3):\n    0: \\r1 [35]\n";
         assert_eq!(parse_ltp(t).unwrap(), 3);
-        assert_eq!(parse_ltp("Longest topological path in x (length=-1):").unwrap(), 0);
+        assert_eq!(
+            parse_ltp("Longest topological path in x (length=-1):").unwrap(),
+            0
+        );
         assert!(parse_ltp("nothing").is_err());
     }
 

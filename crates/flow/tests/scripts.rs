@@ -5,7 +5,11 @@ use slamhdl_flow::{filelist, output_files, vivado_tcl, write_outputs, xdc, xdc_p
 fn set() -> RtlSet {
     RtlSet {
         top: "fast_vga_top".into(),
-        files: vec!["fast_vga_pkg.v".into(), "fast_core.v".into(), "fast_vga_top.v".into()],
+        files: vec![
+            "fast_vga_pkg.v".into(),
+            "fast_core.v".into(),
+            "fast_vga_top.v".into(),
+        ],
         clock_port: "aclk".into(),
         clock_mhz: 100.0,
         part: "xc7z020clg484-1".into(),
@@ -26,7 +30,10 @@ fn assert_no_absolute_paths(what: &str, text: &str) {
                 i + 1
             );
             assert!(
-                !(word.len() > 2 && word.as_bytes()[1] == b':' && word.as_bytes()[0].is_ascii_alphabetic() && word.as_bytes()[2] == b'/'),
+                !(word.len() > 2
+                    && word.as_bytes()[1] == b':'
+                    && word.as_bytes()[0].is_ascii_alphabetic()
+                    && word.as_bytes()[2] == b'/'),
                 "{what} line {}: drive path `{word}`",
                 i + 1
             );
@@ -64,13 +71,24 @@ fn outputs_are_deterministic() {
 #[test]
 fn xdc_period_and_pins() {
     let x = xdc(&set());
-    assert!(x.contains("create_clock -name aclk -period 10.000 [get_ports aclk]\n"), "{x}");
+    assert!(
+        x.contains("create_clock -name aclk -period 10.000 [get_ports aclk]\n"),
+        "{x}"
+    );
     // Provenance.
     assert!(x.contains("slamhdl 0.1.0") && x.contains("fast_vga") && x.contains("3f2a9c"));
     // Pin constraints only as a comment; the file must work OOC as-is.
-    let active: Vec<&str> = x.lines().filter(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty()).collect();
-    assert_eq!(active, ["create_clock -name aclk -period 10.000 [get_ports aclk]"]);
-    assert!(x.contains("# set_property -dict {PACKAGE_PIN Y9 IOSTANDARD LVCMOS33} [get_ports aclk]"));
+    let active: Vec<&str> = x
+        .lines()
+        .filter(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty())
+        .collect();
+    assert_eq!(
+        active,
+        ["create_clock -name aclk -period 10.000 [get_ports aclk]"]
+    );
+    assert!(
+        x.contains("# set_property -dict {PACKAGE_PIN Y9 IOSTANDARD LVCMOS33} [get_ports aclk]")
+    );
     assert!(x.contains("HD.CLK_SRC"));
 
     let mut s = set();
@@ -99,10 +117,18 @@ fn tcl_structure() {
     has("if {$mode ne \"ooc\" && $mode ne \"full\"} {");
     has("exit 2");
     // RTL in order, then the XDC.
-    let r1 = t.find("read_verilog [file join $rtl_dir fast_vga_pkg.v]").unwrap();
-    let r2 = t.find("read_verilog [file join $rtl_dir fast_core.v]").unwrap();
-    let r3 = t.find("read_verilog [file join $rtl_dir fast_vga_top.v]").unwrap();
-    let x = t.find("read_xdc [file join $script_dir fast_vga_top.xdc]").unwrap();
+    let r1 = t
+        .find("read_verilog [file join $rtl_dir fast_vga_pkg.v]")
+        .unwrap();
+    let r2 = t
+        .find("read_verilog [file join $rtl_dir fast_core.v]")
+        .unwrap();
+    let r3 = t
+        .find("read_verilog [file join $rtl_dir fast_vga_top.v]")
+        .unwrap();
+    let x = t
+        .find("read_xdc [file join $script_dir fast_vga_top.xdc]")
+        .unwrap();
     assert!(r1 < r2 && r2 < r3 && r3 < x);
     // Flow, in order.
     let steps = [
@@ -119,7 +145,10 @@ fn tcl_structure() {
     ];
     let mut last = 0;
     for s in steps {
-        let at = t[last..].find(s).unwrap_or_else(|| panic!("`{s}` missing or out of order")) + last;
+        let at = t[last..]
+            .find(s)
+            .unwrap_or_else(|| panic!("`{s}` missing or out of order"))
+            + last;
         last = at;
     }
     has("set top  fast_vga_top\n");
@@ -140,7 +169,9 @@ fn sv_files_are_read_as_systemverilog() {
 #[test]
 fn validate_rejects_bad_sets() {
     assert!(set().validate().is_ok());
-    for f in ["/abs/x.v", "../x.v", "a b.v", "x\".v", "C:/x.v", "a//b.v", ""] {
+    for f in [
+        "/abs/x.v", "../x.v", "a b.v", "x\".v", "C:/x.v", "a//b.v", "",
+    ] {
         let mut s = set();
         s.files = vec![f.into()];
         assert!(s.validate().is_err(), "{f:?} accepted");
@@ -158,12 +189,128 @@ fn validate_rejects_bad_sets() {
 
 #[test]
 fn write_outputs_creates_layout() {
-    let dir = std::env::temp_dir().join(format!("slamhdl-flow-scripts-test-{}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("slamhdl-flow-scripts-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let written = write_outputs(&dir, &set()).unwrap();
     assert_eq!(written.len(), 3);
-    assert_eq!(std::fs::read_to_string(dir.join("vivado/build.tcl")).unwrap(), vivado_tcl(&set()));
-    assert_eq!(std::fs::read_to_string(dir.join("vivado/fast_vga_top.xdc")).unwrap(), xdc(&set()));
-    assert_eq!(std::fs::read_to_string(dir.join("filelist.f")).unwrap(), filelist(&set()));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("vivado/build.tcl")).unwrap(),
+        vivado_tcl(&set())
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("vivado/fast_vga_top.xdc")).unwrap(),
+        xdc(&set())
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("filelist.f")).unwrap(),
+        filelist(&set())
+    );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs the generated build.tcl under a plain `tclsh` with stub Vivado
+/// commands that log their arguments, from `cwd`, with `args` as -tclargs.
+/// Returns (exit code, log of stub calls, stderr); None if tclsh is absent.
+fn run_tcl(
+    out: &std::path::Path,
+    cwd: &std::path::Path,
+    script: &str,
+    args: &[&str],
+) -> Option<(i32, String, String)> {
+    let log = out.join("calls.log");
+    let _ = std::fs::remove_file(&log);
+    let stubs = [
+        "read_verilog",
+        "read_xdc",
+        "synth_design",
+        "write_checkpoint",
+        "report_utilization",
+        "opt_design",
+        "place_design",
+        "route_design",
+        "report_timing_summary",
+        "report_timing",
+    ];
+    let mut prelude = format!("set ::calls [open {{{}}} w]\n", log.display());
+    for s in stubs {
+        prelude.push_str(&format!(
+            "proc {s} {{args}} {{ puts $::calls [concat {s} $args]; flush $::calls }}\n"
+        ));
+    }
+    prelude.push_str("proc get_timing_paths {args} { return {} }\n");
+    prelude.push_str(&format!(
+        "set argv [list {}]\nset argc {}\nsource {}\n",
+        args.join(" "),
+        args.len(),
+        script
+    ));
+    let pre = out.join("prelude.tcl");
+    std::fs::write(&pre, prelude).unwrap();
+    let o = match std::process::Command::new("tclsh")
+        .arg(&pre)
+        .current_dir(cwd)
+        .output()
+    {
+        Ok(o) => o,
+        Err(_) => {
+            eprintln!("SKIPPED: tclsh not found");
+            return None;
+        }
+    };
+    let calls = std::fs::read_to_string(&log).unwrap_or_default();
+    Some((
+        o.status.code().unwrap_or(-1),
+        calls,
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    ))
+}
+
+#[test]
+fn tcl_runs_under_tclsh_with_stubs() {
+    let out = std::env::temp_dir().join(format!("slamhdl-flow-tcl-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    write_outputs(&out, &set()).unwrap();
+    let out = out.canonicalize().unwrap();
+    let o = out.display().to_string();
+
+    // From <out>, relative script path, default mode.
+    let Some((code, calls, err)) = run_tcl(&out, &out, "vivado/build.tcl", &[]) else {
+        return;
+    };
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = calls.lines().collect();
+    assert_eq!(lines[0], format!("read_verilog {o}/fast_vga_pkg.v"));
+    assert_eq!(lines[1], format!("read_verilog {o}/fast_core.v"));
+    assert_eq!(lines[2], format!("read_verilog {o}/fast_vga_top.v"));
+    assert_eq!(lines[3], format!("read_xdc {o}/vivado/fast_vga_top.xdc"));
+    assert_eq!(
+        lines[4],
+        "synth_design -top fast_vga_top -part xc7z020clg484-1 -mode out_of_context"
+    );
+    assert!(calls.contains(&format!(
+        "report_timing -max_paths 10 -file {o}/vivado/build_ooc/timing_paths.rpt"
+    )));
+    assert!(calls.contains(&format!(
+        "write_checkpoint -force {o}/vivado/build_ooc/post_route.dcp"
+    )));
+    assert!(out.join("vivado/build_ooc").is_dir());
+
+    // From elsewhere, absolute script path, full mode.
+    let script = out.join("vivado/build.tcl").display().to_string();
+    let (code, calls, err) = run_tcl(&out, std::path::Path::new("/"), &script, &["full"]).unwrap();
+    assert_eq!(code, 0, "{err}");
+    assert!(calls.contains(&format!("read_verilog {o}/fast_core.v")));
+    assert!(calls.contains("synth_design -top fast_vga_top -part xc7z020clg484-1\n"));
+    assert!(!calls.contains("out_of_context"));
+    assert!(out.join("vivado/build_full").is_dir());
+
+    // Bad mode / too many arguments: exit 2 before any design command.
+    for args in [&["bogus"][..], &["ooc", "full"][..]] {
+        let (code, calls, err) = run_tcl(&out, &out, "vivado/build.tcl", args).unwrap();
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(calls.is_empty(), "{calls}");
+        assert!(err.contains("build.tcl:"), "{err}");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
 }

@@ -47,9 +47,17 @@ fn depth3_reports_three_lut_levels() {
     assert_eq!(r.logic_depth, 3, "{}", r.critical_path);
     assert_eq!(r.lut_levels, 3);
     assert_eq!(r.ltp_depth, 3);
-    assert!(r.critical_path.contains("-> LUT6 -> LUT6 -> LUT6 ->"), "{}", r.critical_path);
+    assert!(
+        r.critical_path.contains("-> LUT6 x3 ->"),
+        "{}",
+        r.critical_path
+    );
     assert!(r.critical_path.starts_with("r1["), "{}", r.critical_path);
-    assert!(r.critical_path.ends_with("-> l3"), "{}", r.critical_path);
+    assert!(
+        r.critical_path.ends_with("-> FDRE(dout).D"),
+        "{}",
+        r.critical_path
+    );
     assert_eq!(r.latches, 0);
 }
 
@@ -73,7 +81,12 @@ fn counter8_uses_carry_chain() {
     // count[0] -> INV/LUT1 -> CARRY4 -> CARRY4 -> count[7]: the carry chain
     // counts one level per CARRY4.
     assert!(r.logic_depth >= 3, "{}", r.critical_path);
-    assert!(r.critical_path.contains("CARRY4 -> CARRY4"), "{}", r.critical_path);
+    assert!(r.critical_path.starts_with("count["), "{}", r.critical_path);
+    assert!(
+        r.critical_path.contains("CARRY4 x2 -> FDRE(count["),
+        "{}",
+        r.critical_path
+    );
     assert_eq!(r.ltp_depth, r.logic_depth);
 }
 
@@ -101,12 +114,24 @@ fn lutram_read_counts_as_a_level() {
     let Some(r) = ok("lutram") else { return };
     assert!(r.lutram >= 1);
     assert_eq!(r.lutram_luts, 4 * r.lutram);
-    assert_eq!(r.lut_total, r.lutram_luts + r.lut1 + r.lut2 + r.lut3 + r.lut4 + r.lut5 + r.lut6 + r.inv + r.srl);
+    assert_eq!(
+        r.lut_total,
+        r.lutram_luts + r.lut1 + r.lut2 + r.lut3 + r.lut4 + r.lut5 + r.lut6 + r.inv + r.srl
+    );
     assert_eq!(r.ramb18e1 + r.ramb36e1, 0);
     // raddr_r -> RAM32M (async read) -> dout: one level.  ltp cuts LUTRAMs.
     assert_eq!(r.logic_depth, 1, "{}", r.critical_path);
     assert_eq!(r.lut_levels, 1);
-    assert!(r.critical_path.contains("RAM32M"), "{}", r.critical_path);
+    assert!(
+        r.critical_path.starts_with("raddr_r["),
+        "{}",
+        r.critical_path
+    );
+    assert!(
+        r.critical_path.contains("-> RAM32M -> FDRE(dout["),
+        "{}",
+        r.critical_path
+    );
     assert_eq!(r.ltp_depth, 0);
 }
 
@@ -124,11 +149,20 @@ fn srl_delay_line() {
 fn latch_is_an_error() {
     let Some(res) = yosys("latch") else { return };
     match res {
-        Err(FlowError::Latches { top, count, signals }) => {
+        Err(FlowError::Latches {
+            top,
+            count,
+            signals,
+        }) => {
             assert_eq!(top, "latch");
             assert_eq!(count, 4);
             assert_eq!(signals, ["q[0]", "q[1]", "q[2]", "q[3]"]);
-            let msg = FlowError::Latches { top, count, signals }.to_string();
+            let msg = FlowError::Latches {
+                top,
+                count,
+                signals,
+            }
+            .to_string();
             assert!(msg.contains("latch"), "{msg}");
         }
         other => panic!("expected a latch error, got {other:?}"),
@@ -143,7 +177,11 @@ fn syntax_error_reports_log_tail() {
     }
     let dir = std::env::temp_dir().join(format!("slamhdl-flow-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("bad.v"), "module bad(input wire a, output wire b);\n assign b = a +;\nendmodule\n").unwrap();
+    std::fs::write(
+        dir.join("bad.v"),
+        "module bad(input wire a, output wire b);\n assign b = a +;\nendmodule\n",
+    )
+    .unwrap();
     let res = run_yosys(&dir, &set("bad"));
     std::fs::remove_dir_all(&dir).unwrap();
     match res {
@@ -163,7 +201,9 @@ fn missing_yosys_is_reported() {
         &set("counter8"),
     );
     match res {
-        Err(e @ FlowError::YosysNotFound { .. }) => assert!(e.to_string().contains("scripts/setup")),
+        Err(e @ FlowError::YosysNotFound { .. }) => {
+            assert!(e.to_string().contains("scripts/setup"))
+        }
         other => panic!("expected YosysNotFound, got {other:?}"),
     }
 }
@@ -176,14 +216,37 @@ fn report_is_deterministic_json() {
     let j = a.to_json();
     assert!(j.ends_with("}\n"));
     // Stable key order: declaration order.
-    let keys = ["\"top\"", "\"lut1\"", "\"lut6\"", "\"lut_total\"", "\"ff\"", "\"carry4\"", "\"dsp48e1\"", "\"ramb36e1\"", "\"latches\"", "\"logic_depth\"", "\"bram36_equiv\"", "\"yosys_version\"", "\"tool_flags\""];
-    let pos: Vec<usize> = keys.iter().map(|k| j.find(k).unwrap_or_else(|| panic!("{k} missing"))).collect();
+    let keys = [
+        "\"top\"",
+        "\"lut1\"",
+        "\"lut6\"",
+        "\"lut_total\"",
+        "\"ff\"",
+        "\"carry4\"",
+        "\"dsp48e1\"",
+        "\"ramb36e1\"",
+        "\"latches\"",
+        "\"logic_depth\"",
+        "\"bram36_equiv\"",
+        "\"yosys_version\"",
+        "\"tool_flags\"",
+    ];
+    let pos: Vec<usize> = keys
+        .iter()
+        .map(|k| j.find(k).unwrap_or_else(|| panic!("{k} missing")))
+        .collect();
     assert!(pos.windows(2).all(|w| w[0] < w[1]), "{j}");
     assert!(a.yosys_version.starts_with("Yosys "));
-    assert_eq!(a.tool_flags, "synth_xilinx -family xc7 -top counter8 -flatten -noiopad -noclkbuf");
+    assert_eq!(
+        a.tool_flags,
+        "synth_xilinx -family xc7 -top counter8 -flatten -noiopad -noclkbuf"
+    );
     let back: Resources = serde_json::from_str(&j).unwrap();
     assert_eq!(back, a);
     // No absolute paths leak into the report (warnings quote sources
     // relative to the RTL directory).
-    assert!(!j.contains("/tmp/") && !j.contains(env!("CARGO_MANIFEST_DIR")), "{j}");
+    assert!(
+        !j.contains("/tmp/") && !j.contains(env!("CARGO_MANIFEST_DIR")),
+        "{j}"
+    );
 }
