@@ -23,8 +23,9 @@
 //! cycle (so the gap before every beat is geometric), else presents the
 //! next beat and holds it until the handshake.  Each output stream drives
 //! tready low with probability Q per cycle.  Every input and output stream
-//! has its own splitmix64 generator derived from the seed, so a run is a
-//! pure function of (vectors, seed, P, Q).  With P = Q = 0 no random
+//! has its own splitmix64 generator derived from the seed ([`HarnessRng`]
+//! reproduces it in Rust), so a run is a pure function of (vectors, seed,
+//! P, Q).  With P = Q = 0 no random
 //! choice ever delays anything.
 //!
 //! Checks, in order of detection: AXI4-Stream stability of the DUT's
@@ -65,33 +66,83 @@ pub const HARNESS_CPP: &str = "harness.cpp";
 pub const MAKEFILE: &str = "Makefile";
 
 /// Verilator flags of every build, besides `--top-module TOP`, `--Mdir`,
-/// `-o` and the file names.  See the crate documentation for the choice of
-/// `-O1` (C++ compile time dominates for small benches).
-pub const VERILATOR_FLAGS: &[&str] = &[
-    "--cc",
-    "--exe",
-    "--build",
-    "-j",
-    "2",
-    "--trace-fst",
-    "+1364-2005ext+v",
-    "-MAKEFLAGS",
-    "OPT_FAST=-O1 OPT_SLOW=-O1 OPT_GLOBAL=-O1",
-];
+/// `-o` and the file names.  No warning is waived.
+pub const VERILATOR_FLAGS: &[&str] = &["--cc", "--exe", "--trace-fst", "+1364-2005ext+v", "--x-assign", "0", "--x-initial", "0"];
+
+/// Arguments of the `make` that compiles the Verilated model and the
+/// harness (`make -C obj_dir -f V<top>.mk ...`): two jobs, and `-O1` instead
+/// of Verilator's default `-Os` (see the crate documentation for the
+/// measurements).
+pub const MODEL_MAKE_FLAGS: &[&str] =
+    &["-j", "2", "OPT_FAST=-O1", "OPT_SLOW=-O1", "OPT_GLOBAL=-O1"];
+
+/// Lane of the generator of input stream `i`: `IN_LANE_BASE + i`.
+pub const IN_LANE_BASE: u64 = 0;
+/// Lane of the generator of output stream `j`: `OUT_LANE_BASE + j`.
+pub const OUT_LANE_BASE: u64 = 0x10000;
+
+/// The stream harness's random generator, bit for bit (splitmix64 with one
+/// independent lane per stream), so that another engine (the DSL
+/// simulator) can reproduce the harness's exact schedule for a seed.
+///
+/// The harness uses it like this, per cycle after reset: input stream `i`
+/// (lane `IN_LANE_BASE + i`) draws `chance(idle)` only while it has no beat
+/// presented and beats remain, and presents the next beat when the draw is
+/// false; then every output stream `j` (lane `OUT_LANE_BASE + j`) draws
+/// `chance(stall)` once and drives `tready = !draw`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct HarnessRng(u64);
+
+impl HarnessRng {
+    pub fn new(seed: u64) -> Self {
+        HarnessRng(seed)
+    }
+
+    /// The generator of `lane` for `seed`.
+    pub fn lane(seed: u64, lane: u64) -> Self {
+        let mut r = HarnessRng(seed ^ 0xd1b5_4a32_d192_ed03u64.wrapping_mul(lane.wrapping_add(1)));
+        r.next_u64();
+        r
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1) with 53 bits.
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+    }
+
+    /// True with probability `p` (never for `p == 0`).
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.uniform() < p
+    }
+}
 
 fn generator_banner(what: &str) -> String {
-    format!(
-        "slamhdl-cosim {} ({what})",
-        env!("CARGO_PKG_VERSION")
-    )
+    format!("slamhdl-cosim {} ({what})", env!("CARGO_PKG_VERSION"))
 }
 
 /// The C++ text of a stream harness for `spec` (which should have been
 /// validated with [`TbSpec::validate`]).
 pub fn stream_harness_cpp(spec: &TbSpec) -> String {
     let mut out = String::new();
-    header(&mut out, "harness::stream_harness_cpp", &spec.top, &spec_json(spec));
-    let _ = writeln!(out, "// Spec summary: clock {} (posedge), reset {} (sync, active low)", spec.clock, spec.reset_n);
+    header(
+        &mut out,
+        "harness::stream_harness_cpp",
+        &spec.top,
+        &spec_json(spec),
+    );
+    let _ = writeln!(
+        out,
+        "// Spec summary: clock {} (posedge), reset {} (sync, active low)",
+        spec.clock, spec.reset_n
+    );
     for s in &spec.in_streams {
         let _ = writeln!(out, "//   in_stream  {}: {}", s.prefix, stream_summary(s));
     }
@@ -99,16 +150,24 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
         let _ = writeln!(out, "//   out_stream {}: {}", s.prefix, stream_summary(s));
     }
     for p in &spec.sideband {
-        let _ = writeln!(out, "//   sideband   {}: {} bits (with each beat of in_streams[0])", p.name, p.width);
+        let _ = writeln!(
+            out,
+            "//   sideband   {}: {} bits (with each beat of in_streams[0])",
+            p.name, p.width
+        );
     }
     for p in &spec.status {
-        let _ = writeln!(out, "//   status     {}: {} bits (checked after the run)", p.name, p.width);
+        let _ = writeln!(
+            out,
+            "//   status     {}: {} bits (checked after the run)",
+            p.name, p.width
+        );
     }
     out.push('\n');
     preamble(&mut out, &spec.top);
 
     out.push_str("// ---- Port accessors (Verilator port type by width) ----\n\n");
-    let mut acc = Accessors::default();
+    let mut acc = Accessors;
     acc.bit_in(&mut out, &spec.clock);
     acc.bit_in(&mut out, &spec.reset_n);
     for s in &spec.in_streams {
@@ -141,8 +200,16 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
     }
 
     out.push_str("// ---- Port tables ----\n\n");
-    let _ = writeln!(out, "void set_clock(Top* t, bool b) {{ set_{}(t, b); }}", spec.clock);
-    let _ = writeln!(out, "void set_reset_n(Top* t, bool b) {{ set_{}(t, b); }}\n", spec.reset_n);
+    let _ = writeln!(
+        out,
+        "void set_clock(Top* t, bool b) {{ set_{}(t, b); }}",
+        spec.clock
+    );
+    let _ = writeln!(
+        out,
+        "void set_reset_n(Top* t, bool b) {{ set_{}(t, b); }}\n",
+        spec.reset_n
+    );
 
     out.push_str("const std::vector<InStreamDesc>& in_streams() {\n    static const std::vector<InStreamDesc> v = {\n");
     for s in &spec.in_streams {
@@ -174,7 +241,13 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
     }
     out.push_str("    };\n    return v;\n}\n\n");
 
-    scalar_table(&mut out, "sideband_ports", "ScalarIn", "set", &spec.sideband);
+    scalar_table(
+        &mut out,
+        "sideband_ports",
+        "ScalarIn",
+        "set",
+        &spec.sideband,
+    );
     scalar_table(&mut out, "status_ports", "ScalarOut", "get", &spec.status);
 
     out.push_str("}  // namespace\n\n");
@@ -186,8 +259,17 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
 /// validated with [`CycleSpec::validate`]).
 pub fn cycle_harness_cpp(spec: &CycleSpec) -> String {
     let mut out = String::new();
-    header(&mut out, "harness::cycle_harness_cpp", &spec.top, &spec_json(spec));
-    let _ = writeln!(out, "// Spec summary: clock {} (posedge), reset {} (sync, active low)", spec.clock, spec.reset_n);
+    header(
+        &mut out,
+        "harness::cycle_harness_cpp",
+        &spec.top,
+        &spec_json(spec),
+    );
+    let _ = writeln!(
+        out,
+        "// Spec summary: clock {} (posedge), reset {} (sync, active low)",
+        spec.clock, spec.reset_n
+    );
     for p in &spec.inputs {
         let _ = writeln!(out, "//   input  {}: {} bits", p.name, p.width);
     }
@@ -198,7 +280,7 @@ pub fn cycle_harness_cpp(spec: &CycleSpec) -> String {
     preamble(&mut out, &spec.top);
 
     out.push_str("// ---- Port accessors (Verilator port type by width) ----\n\n");
-    let mut acc = Accessors::default();
+    let mut acc = Accessors;
     acc.bit_in(&mut out, &spec.clock);
     acc.bit_in(&mut out, &spec.reset_n);
     for p in &spec.inputs {
@@ -209,8 +291,16 @@ pub fn cycle_harness_cpp(spec: &CycleSpec) -> String {
     }
 
     out.push_str("// ---- Port tables ----\n\n");
-    let _ = writeln!(out, "void set_clock(Top* t, bool b) {{ set_{}(t, b); }}", spec.clock);
-    let _ = writeln!(out, "void set_reset_n(Top* t, bool b) {{ set_{}(t, b); }}\n", spec.reset_n);
+    let _ = writeln!(
+        out,
+        "void set_clock(Top* t, bool b) {{ set_{}(t, b); }}",
+        spec.clock
+    );
+    let _ = writeln!(
+        out,
+        "void set_reset_n(Top* t, bool b) {{ set_{}(t, b); }}\n",
+        spec.reset_n
+    );
     scalar_table(&mut out, "input_ports", "ScalarIn", "set", &spec.inputs);
     scalar_table(&mut out, "output_ports", "ScalarOut", "get", &spec.outputs);
 
@@ -228,17 +318,30 @@ pub fn cycle_harness_cpp(spec: &CycleSpec) -> String {
 /// ```
 ///
 /// `make build` only builds (`obj_dir/V<top>`), `make clean` removes
-/// `obj_dir`.  The Verilator flags are exactly those of
-/// [`crate::verilator::build`].
+/// `obj_dir`.  The build is `verilator` (C++ generation) followed by the
+/// compile of the model and the harness with `make -C obj_dir -f V<top>.mk`;
+/// with `RUNTIME_DIR=<dir>` precompiled Verilator runtime objects
+/// (`verilated*.o`) are copied into `obj_dir` in between, so only the
+/// design-specific code is compiled.  [`crate::verilator::build`] runs
+/// exactly this Makefile.
 pub fn makefile(top: &str, rtl_dir_rel: &str, cpp_name: &str) -> String {
-    let flags: Vec<String> = VERILATOR_FLAGS.iter().map(|f| make_quote(f)).collect();
     let mut m = String::new();
-    let _ = writeln!(m, "# Generated by {}. Do not edit.", generator_banner("harness::makefile"));
-    let _ = writeln!(m, "# Builds the Verilator co-simulation harness {cpp_name} for Verilog top module {top}");
+    let _ = writeln!(
+        m,
+        "# Generated by {}. Do not edit.",
+        generator_banner("harness::makefile")
+    );
+    let _ = writeln!(
+        m,
+        "# Builds the Verilator co-simulation harness {cpp_name} for Verilog top module {top}"
+    );
     m.push_str("# and runs it:\n");
     m.push_str("#   make RTL_DIR=<dir with *.v> VECTORS=<vector dir> SEED=1 [IDLE=0.3] [STALL=0.3] [FST=wave.fst]\n");
-    m.push_str("# (the stream harness uses SEED/IDLE/STALL/MAX_CYCLES, the cycle harness ignores them).\n");
-    m.push_str("# `make build` only builds $(OBJ_DIR)/V$(TOP); `make clean` removes $(OBJ_DIR).\n\n");
+    m.push_str(
+        "# (the stream harness uses SEED/IDLE/STALL/MAX_CYCLES, the cycle harness ignores them).\n",
+    );
+    m.push_str("# `make build` only builds $(OBJ_DIR)/V$(TOP); `make clean` removes $(OBJ_DIR).\n");
+    m.push_str("# RUNTIME_DIR=<dir> reuses precompiled Verilator runtime objects (verilated*.o) from <dir>.\n\n");
     let _ = writeln!(m, "TOP          := {top}");
     let _ = writeln!(m, "HARNESS      := {cpp_name}");
     let _ = writeln!(m, "RTL_DIR      ?= {rtl_dir_rel}");
@@ -252,26 +355,29 @@ pub fn makefile(top: &str, rtl_dir_rel: &str, cpp_name: &str) -> String {
     m.push_str("FST          ?=\n");
     m.push_str("VERILATOR    ?= verilator\n");
     m.push_str("OBJ_DIR      ?= obj_dir\n");
-    let _ = writeln!(m, "VERILATOR_FLAGS := {} --top-module $(TOP)", flags.join(" "));
-    m.push_str("EXE          := $(OBJ_DIR)/V$(TOP)\n\n");
+    m.push_str("RUNTIME_DIR  ?=\n");
+    let _ = writeln!(
+        m,
+        "VERILATOR_FLAGS  := {} --top-module $(TOP)",
+        VERILATOR_FLAGS.join(" ")
+    );
+    let _ = writeln!(m, "MODEL_MAKE_FLAGS := {}", MODEL_MAKE_FLAGS.join(" "));
+    m.push_str("EXE          := $(OBJ_DIR)/V$(TOP)\n");
+    m.push_str("RUNTIME_OBJS  = $(wildcard $(RUNTIME_DIR)/verilated*.o)\n\n");
     m.push_str(".PHONY: all build run clean\n\n");
     m.push_str("all: run\n\n");
     m.push_str("build: $(EXE)\n\n");
     m.push_str("$(EXE): $(HARNESS) $(RTL_FILES)\n");
-    m.push_str("\t$(VERILATOR) $(VERILATOR_FLAGS) --Mdir $(OBJ_DIR) -o V$(TOP) $(HARNESS) $(RTL_FILES)\n\n");
+    m.push_str(
+        "\t$(VERILATOR) $(VERILATOR_FLAGS) --Mdir $(OBJ_DIR) -o V$(TOP) $(HARNESS) $(RTL_FILES)\n",
+    );
+    m.push_str("\t$(if $(RUNTIME_DIR),$(if $(RUNTIME_OBJS),cp -f $(RUNTIME_OBJS) $(OBJ_DIR)/))\n");
+    m.push_str("\t$(MAKE) -C $(OBJ_DIR) -f V$(TOP).mk $(MODEL_MAKE_FLAGS) V$(TOP)\n\n");
     m.push_str("run: $(EXE)\n");
     m.push_str("\t$(EXE) --vectors $(VECTORS) --seed $(SEED) --idle $(IDLE) --stall $(STALL) --max-cycles $(MAX_CYCLES) --reset-cycles $(RESET_CYCLES) $(if $(FST),--fst $(FST))\n\n");
     m.push_str("clean:\n");
     m.push_str("\trm -rf $(OBJ_DIR)\n");
     m
-}
-
-fn make_quote(flag: &str) -> String {
-    if flag.contains(' ') {
-        format!("\"{flag}\"")
-    } else {
-        flag.to_string()
-    }
 }
 
 fn spec_json<T: serde::Serialize>(spec: &T) -> String {
@@ -290,14 +396,18 @@ fn stream_summary(s: &StreamPort) -> String {
 }
 
 fn header(out: &mut String, what: &str, top: &str, json: &str) {
-    let _ = writeln!(out, "// Generated by {}. Do not edit.", generator_banner(what));
-    let _ = writeln!(out, "// Verilator 5 co-simulation harness for Verilog top module `{top}`.");
+    let _ = writeln!(
+        out,
+        "// Generated by {}. Do not edit.",
+        generator_banner(what)
+    );
+    let _ = writeln!(
+        out,
+        "// Verilator 5 co-simulation harness for Verilog top module `{top}`."
+    );
     out.push_str("// Spec (JSON):\n");
-    // Keep comment lines reasonably short.
-    let bytes: Vec<char> = json.chars().collect();
-    for chunk in bytes.chunks(100) {
-        let s: String = chunk.iter().collect();
-        let _ = writeln!(out, "//   {s}");
+    for l in json.lines() {
+        let _ = writeln!(out, "//   {l}");
     }
 }
 
@@ -310,9 +420,17 @@ fn preamble(out: &mut String, top: &str) {
 }
 
 fn scalar_table(out: &mut String, fname: &str, ty: &str, dir: &str, ports: &[ScalarPort]) {
-    let _ = writeln!(out, "const std::vector<{ty}>& {fname}() {{\n    static const std::vector<{ty}> v = {{");
+    let _ = writeln!(
+        out,
+        "const std::vector<{ty}>& {fname}() {{\n    static const std::vector<{ty}> v = {{"
+    );
     for p in ports {
-        let _ = writeln!(out, "        {{\"{n}\", {w}u, {dir}_{n}}},", n = p.name, w = p.width);
+        let _ = writeln!(
+            out,
+            "        {{\"{n}\", {w}u, {dir}_{n}}},",
+            n = p.name,
+            w = p.width
+        );
     }
     out.push_str("    };\n    return v;\n}\n\n");
 }
@@ -320,7 +438,6 @@ fn scalar_table(out: &mut String, fname: &str, ty: &str, dir: &str, ports: &[Sca
 /// Emits one accessor per port, with a compile-time check that the
 /// Verilated model declares the port with the C++ type the spec's width
 /// implies.
-#[derive(Default)]
 struct Accessors;
 
 impl Accessors {
@@ -335,21 +452,33 @@ impl Accessors {
 
     fn bit_in(&mut self, out: &mut String, name: &str) {
         Self::type_check(out, name, 1, "input");
-        let _ = writeln!(out, "void set_{name}(Top* t, bool b) {{ t->{name} = b ? 1 : 0; }}\n");
+        let _ = writeln!(
+            out,
+            "void set_{name}(Top* t, bool b) {{ t->{name} = b ? 1 : 0; }}\n"
+        );
     }
 
     fn bit_out(&mut self, out: &mut String, name: &str) {
         Self::type_check(out, name, 1, "output");
-        let _ = writeln!(out, "bool get_{name}(Top* t) {{ return (t->{name} & 1) != 0; }}\n");
+        let _ = writeln!(
+            out,
+            "bool get_{name}(Top* t) {{ return (t->{name} & 1) != 0; }}\n"
+        );
     }
 
     fn value_in(&mut self, out: &mut String, name: &str, width: u32) {
         Self::type_check(out, name, width, "input");
         let _ = writeln!(out, "void set_{name}(Top* t, const Val& v) {{");
         match width {
-            0..=8 => { let _ = writeln!(out, "    t->{name} = static_cast<CData>(v.w[0]);"); }
-            9..=16 => { let _ = writeln!(out, "    t->{name} = static_cast<SData>(v.w[0]);"); }
-            17..=32 => { let _ = writeln!(out, "    t->{name} = static_cast<IData>(v.w[0]);"); }
+            0..=8 => {
+                let _ = writeln!(out, "    t->{name} = static_cast<CData>(v.w[0]);");
+            }
+            9..=16 => {
+                let _ = writeln!(out, "    t->{name} = static_cast<SData>(v.w[0]);");
+            }
+            17..=32 => {
+                let _ = writeln!(out, "    t->{name} = static_cast<IData>(v.w[0]);");
+            }
             33..=64 => {
                 let _ = writeln!(out, "    t->{name} = static_cast<QData>(v.w[0]) | (static_cast<QData>(v.w[1]) << 32);");
             }
@@ -366,7 +495,9 @@ impl Accessors {
         Self::type_check(out, name, width, "output");
         let _ = writeln!(out, "Val get_{name}(Top* t) {{\n    Val v = val_zero();");
         match width {
-            0..=32 => { let _ = writeln!(out, "    v.w[0] = static_cast<uint32_t>(t->{name});"); }
+            0..=32 => {
+                let _ = writeln!(out, "    v.w[0] = static_cast<uint32_t>(t->{name});");
+            }
             33..=64 => {
                 let _ = writeln!(out, "    v.w[0] = static_cast<uint32_t>(t->{name});");
                 let _ = writeln!(out, "    v.w[1] = static_cast<uint32_t>(t->{name} >> 32);");
@@ -1226,3 +1357,70 @@ int main(int argc, char** argv) {
     return 1;
 }
 "#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> TbSpec {
+        let mut s = TbSpec::new("dut");
+        s.in_streams
+            .push(StreamPort::new("s_axis_a", 8).with_tuser());
+        s.in_streams
+            .push(StreamPort::new("s_axis_b", 33).with_tlast());
+        s.out_streams
+            .push(StreamPort::new("m_axis", 100).with_tuser().with_tlast());
+        s.sideband.push(ScalarPort::new("mode", 17));
+        s.status.push(ScalarPort::new("count", 64));
+        s
+    }
+
+    #[test]
+    fn stream_harness_is_deterministic_and_typed() {
+        let s = spec();
+        s.validate().unwrap();
+        let a = stream_harness_cpp(&s);
+        assert_eq!(a, stream_harness_cpp(&s.clone()));
+        assert!(a.starts_with("// Generated by slamhdl-cosim "));
+        assert!(a.contains("#include \"Vdut.h\""));
+        assert!(a.contains("typedef Vdut Top;"));
+        for (port, ty) in [
+            ("s_axis_a_tdata", "CData"),
+            ("s_axis_b_tdata", "QData"),
+            ("m_axis_tdata", "VlWide<4>"),
+            ("mode", "IData"),
+            ("count", "QData"),
+            ("m_axis_tready", "CData"),
+        ] {
+            assert!(
+                a.contains(&format!(
+                    "std::declval<Top&>().{port})>::type, {ty}>::value"
+                )),
+                "{port} should be {ty}"
+            );
+        }
+        assert!(a.contains("t->m_axis_tdata[3]"));
+        assert!(!a.contains("t->m_axis_tdata[4]"));
+        assert!(a.contains("{\"s_axis_a\", 8u, true, false, set_s_axis_a_tdata, set_s_axis_a_tvalid, set_s_axis_a_tuser, nullptr, get_s_axis_a_tready},"));
+        assert!(!a.contains('\t'));
+    }
+
+    #[test]
+    fn cycle_harness_and_makefile() {
+        let mut c = CycleSpec::new("alu");
+        c.inputs.push(ScalarPort::new("x", 128));
+        c.outputs.push(ScalarPort::new("y", 1));
+        let t = cycle_harness_cpp(&c);
+        assert!(t.contains("std::declval<Top&>().x)>::type, VlWide<4>>::value"));
+        assert!(t.contains("int main("));
+        let m = makefile("alu", "../rtl", "harness.cpp");
+        assert!(m.contains("RTL_DIR      ?= ../rtl\n"));
+        assert!(m.contains("TOP          := alu\n"));
+        assert!(m.contains(
+            "VERILATOR_FLAGS  := --cc --exe --trace-fst +1364-2005ext+v --top-module $(TOP)\n"
+        ));
+        assert!(!m.contains("Wno"));
+        // Recipes are tab-indented.
+        assert!(m.contains("\n\t$(VERILATOR) "));
+    }
+}

@@ -24,16 +24,31 @@
 //!
 //! ## Build flags
 //!
-//! Every build uses [`harness::VERILATOR_FLAGS`]: `--cc --exe --build -j 2
-//! --trace-fst +1364-2005ext+v --top-module TOP` and the C++ optimisation
-//! level `-O1` (Verilator's `OPT_FAST`, `OPT_SLOW` and `OPT_GLOBAL` make
-//! variables, which otherwise default to `-Os`).  No warning is waived: a
-//! lint warning in the RTL fails the build.  See the crate README for the
-//! measurements behind `-O1`.
+//! `verilator --cc --exe --trace-fst +1364-2005ext+v --top-module TOP`
+//! ([`harness::VERILATOR_FLAGS`]), then the model and the harness are
+//! compiled with `make -j 2 OPT_FAST=-O1 OPT_SLOW=-O1 OPT_GLOBAL=-O1`
+//! ([`harness::MODEL_MAKE_FLAGS`]; Verilator's default is `-Os`).  No
+//! warning is waived: a lint warning in the RTL fails the build.  The
+//! design-independent Verilator runtime (`verilated*.o`, about 70 % of the
+//! compile time of a small bench) is compiled once per cache root and
+//! copied into later builds.  Measured on the 2-core machine for the
+//! `axis_pass` fixture (CPU seconds; wall time is about the same or less
+//! with `-j 2`):
+//!
+//! | C++ level | first build (with runtime) | later builds | run, 509k cycles |
+//! |-----------|----------------------------|--------------|------------------|
+//! | `-O0`     | 5.7 s                      | 1.8 s        | 2.04 s           |
+//! | `-O1`     | 7.3 s                      | 2.2 s        | 0.74 s           |
+//! | `-Os`     | 8.3 s                      | 2.3 s        | 0.82 s           |
+//! | `-O2`     | 9.9 s                      | 2.6 s        | 0.71 s           |
+//!
+//! `-O1` builds almost as fast as `-O0` once the runtime is cached and
+//! simulates as fast as `-O2`.
 //!
 //! Modules `spec`, `vectors`, `harness` and `verilator` are the Verilator
-//! side; the DSL-simulator side will live beside them.
+//! side; [`dslsim`] runs the same stream bench on the DSL's own simulator.
 
+pub mod dslsim;
 mod error;
 pub mod harness;
 pub mod spec;
@@ -44,6 +59,6 @@ pub use error::CosimError;
 pub use spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
 pub use vectors::{Beat, CycleVectors, StreamVectors};
 pub use verilator::{
-    build, default_cache_root, run_cycle, run_stream, CycleOutcome, CycleRun, StreamField, StreamOutcome,
-    StreamRun,
+    build, default_cache_root, run_cycle, run_stream, CycleOutcome, CycleRun, StreamField,
+    StreamOutcome, StreamRun,
 };

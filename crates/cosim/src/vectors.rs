@@ -168,17 +168,29 @@ impl Layout {
                 Kind::Bit => n.clone(),
             })
             .collect();
-        format!("# slamhdl-cosim {what}: {count} lines of: {}\n", fields.join(" "))
+        format!(
+            "# slamhdl-cosim {what}: {count} lines of: {}\n",
+            fields.join(" ")
+        )
     }
 
-    fn format_rows(&self, path: &Path, what: &str, rows: &[Vec<u128>]) -> Result<String, CosimError> {
+    fn format_rows(
+        &self,
+        path: &Path,
+        what: &str,
+        rows: &[Vec<u128>],
+    ) -> Result<String, CosimError> {
         let mut out = self.header(what, rows.len());
         for (i, row) in rows.iter().enumerate() {
             if row.len() != self.kinds.len() {
                 return Err(vec_err(
                     path,
                     0,
-                    format!("row {i} has {} fields, expected {}", row.len(), self.kinds.len()),
+                    format!(
+                        "row {i} has {} fields, expected {}",
+                        row.len(),
+                        self.kinds.len()
+                    ),
                 ));
             }
             for (j, (&v, k)) in row.iter().zip(&self.kinds).enumerate() {
@@ -190,7 +202,10 @@ impl Layout {
                     return Err(vec_err(
                         path,
                         0,
-                        format!("row {i}: value {v:#x} does not fit field `{}`", self.names[j]),
+                        format!(
+                            "row {i}: value {v:#x} does not fit field `{}`",
+                            self.names[j]
+                        ),
                     ));
                 }
                 if j > 0 {
@@ -226,7 +241,11 @@ impl Layout {
             let mut row = Vec::with_capacity(fields.len());
             for (j, (f, k)) in fields.iter().zip(&self.kinds).enumerate() {
                 let v = parse_hex(f).ok_or_else(|| {
-                    vec_err(path, n + 1, format!("field `{}`: `{f}` is not hex", self.names[j]))
+                    vec_err(
+                        path,
+                        n + 1,
+                        format!("field `{}`: `{f}` is not hex", self.names[j]),
+                    )
                 })?;
                 let ok = match *k {
                     Kind::Value(w) => fits(v, w),
@@ -280,7 +299,10 @@ fn beats_to_rows(
                 return Err(vec_err(
                     path,
                     0,
-                    format!("beat {i} sets tuser/tlast, which stream `{}` lacks", port.prefix),
+                    format!(
+                        "beat {i} sets tuser/tlast, which stream `{}` lacks",
+                        port.prefix
+                    ),
                 ));
             }
             if b.sideband.len() != sideband.len() {
@@ -333,7 +355,11 @@ pub fn format_in_stream(
 ) -> Result<String, CosimError> {
     let path = PathBuf::from(in_stream_file(&port.prefix));
     let rows = beats_to_rows(&path, port, sideband, beats)?;
-    Layout::stream(port, sideband).format_rows(&path, &format!("input stream {}", port.prefix), &rows)
+    Layout::stream(port, sideband).format_rows(
+        &path,
+        &format!("input stream {}", port.prefix),
+        &rows,
+    )
 }
 
 /// Text of an expected-output-stream file.
@@ -395,16 +421,26 @@ fn format_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<S
         return Err(vec_err(
             path,
             0,
-            format!("{} status values for {} status ports", values.len(), ports.len()),
+            format!(
+                "{} status values for {} status ports",
+                values.len(),
+                ports.len()
+            ),
         ));
     }
-    let mut out = format!("# slamhdl-cosim expected status: {} lines of: name value\n", ports.len());
+    let mut out = format!(
+        "# slamhdl-cosim expected status: {} lines of: name value\n",
+        ports.len()
+    );
     for (p, &v) in ports.iter().zip(values) {
         if !fits(v, p.width) {
             return Err(vec_err(
                 path,
                 0,
-                format!("status `{}`: value {v:#x} does not fit {} bits", p.name, p.width),
+                format!(
+                    "status `{}`: value {v:#x} does not fit {} bits",
+                    p.name, p.width
+                ),
             ));
         }
         let _ = writeln!(out, "{} {v:x}", p.name);
@@ -414,7 +450,12 @@ fn format_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<S
 
 /// Reads a status file; every port of `ports` must appear exactly once and
 /// no other name may appear.  The result is in `ports` order.
+///
+/// With no status ports a missing file is fine.
 pub fn read_status(path: &Path, ports: &[ScalarPort]) -> Result<Vec<u128>, CosimError> {
+    if ports.is_empty() && !path.exists() {
+        return Ok(Vec::new());
+    }
     let text = read_text(path)?;
     let mut values: Vec<Option<u128>> = vec![None; ports.len()];
     for (n, line) in text.lines().enumerate() {
@@ -434,7 +475,11 @@ pub fn read_status(path: &Path, ports: &[ScalarPort]) -> Result<Vec<u128>, Cosim
             .filter(|&v| fits(v, ports[idx].width))
             .ok_or_else(|| vec_err(path, n + 1, format!("bad value `{}`", fields[1])))?;
         if values[idx].replace(v).is_some() {
-            return Err(vec_err(path, n + 1, format!("status `{}` given twice", fields[0])));
+            return Err(vec_err(
+                path,
+                n + 1,
+                format!("status `{}` given twice", fields[0]),
+            ));
         }
     }
     values
@@ -448,7 +493,11 @@ pub fn read_status(path: &Path, ports: &[ScalarPort]) -> Result<Vec<u128>, Cosim
 // Cycle benches
 
 /// Writes one line per row; `rows[c][i]` is the value of `ports[i]`.
-pub fn write_cycle_rows(path: &Path, ports: &[ScalarPort], rows: &[Vec<u128>]) -> Result<(), CosimError> {
+pub fn write_cycle_rows(
+    path: &Path,
+    ports: &[ScalarPort],
+    rows: &[Vec<u128>],
+) -> Result<(), CosimError> {
     let text = Layout::scalars(ports).format_rows(path, "cycle vectors", rows)?;
     write_text(path, &text)
 }
@@ -475,7 +524,9 @@ pub struct StreamVectors {
 impl StreamVectors {
     /// Writes every file of the bench into `dir` (created if missing).
     pub fn write_dir(&self, spec: &TbSpec, dir: &Path) -> Result<(), CosimError> {
-        if self.inputs.len() != spec.in_streams.len() || self.expected.len() != spec.out_streams.len() {
+        if self.inputs.len() != spec.in_streams.len()
+            || self.expected.len() != spec.out_streams.len()
+        {
             return Err(vec_err(
                 dir,
                 0,
@@ -504,12 +555,17 @@ impl StreamVectors {
         let mut v = StreamVectors::default();
         for (i, port) in spec.in_streams.iter().enumerate() {
             let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
-            v.inputs
-                .push(read_in_stream(&dir.join(in_stream_file(&port.prefix)), port, side)?);
+            v.inputs.push(read_in_stream(
+                &dir.join(in_stream_file(&port.prefix)),
+                port,
+                side,
+            )?);
         }
         for port in &spec.out_streams {
-            v.expected
-                .push(read_out_stream(&dir.join(out_stream_file(&port.prefix)), port)?);
+            v.expected.push(read_out_stream(
+                &dir.join(out_stream_file(&port.prefix)),
+                port,
+            )?);
         }
         v.status = read_status(&dir.join(STATUS_FILE), &spec.status)?;
         Ok(v)
@@ -541,7 +597,11 @@ impl CycleVectors {
         }
         fs::create_dir_all(dir).map_err(|e| CosimError::io(dir, e))?;
         write_cycle_rows(&dir.join(CYCLE_INPUTS_FILE), &spec.inputs, &self.inputs)?;
-        write_cycle_rows(&dir.join(CYCLE_EXPECTED_FILE), &spec.outputs, &self.expected)
+        write_cycle_rows(
+            &dir.join(CYCLE_EXPECTED_FILE),
+            &spec.outputs,
+            &self.expected,
+        )
     }
 
     pub fn read_dir(spec: &CycleSpec, dir: &Path) -> Result<Self, CosimError> {
@@ -584,7 +644,9 @@ mod tests {
             "# slamhdl-cosim input stream s: 2 lines of: tdata[16] tuser tlast k[8]\nbeef 1 0 3\n0 0 1 ff\n"
         );
         // too wide
-        assert!(format_in_stream(&port, &side, &[Beat::new(0x10000).with_sideband(vec![0])]).is_err());
+        assert!(
+            format_in_stream(&port, &side, &[Beat::new(0x10000).with_sideband(vec![0])]).is_err()
+        );
         // tlast on a stream without tlast
         let bare = StreamPort::new("s", 8);
         assert!(format_out_stream(&bare, &[Beat::new(1).with_tlast(true)]).is_err());

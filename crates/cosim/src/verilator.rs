@@ -10,12 +10,14 @@
 //!     Makefile             generated Makefile (`make VECTORS=... SEED=...` works here)
 //!     spec.json            the Harness spec
 //!     rtl/*.v              copies of the RTL that was built
-//!     obj_dir/             Verilator output
+//!     obj_dir/             Verilator output (object files removed after the build)
 //!     build.log            verilator + compiler output
 //!     build.json           key, top, verilator version, flags, build seconds
 //!     V<top>               the executable
 //!     complete             marker, written last
 //!   .locks/<key>.lock      per-key file lock held while building
+//!   .runtime-<hash>/       precompiled Verilator runtime (verilated*.o), reused by
+//!                          every build with the same Verilator, compiler and flags
 //!   .tmp-<key>-<pid>-<n>/  build in progress (renamed to <key> when done)
 //!   .failed-<key>/         the last failed build of <key>, for its log
 //! ```
@@ -39,7 +41,7 @@ use std::time::Instant;
 
 use sha2::{Digest, Sha256};
 
-use crate::harness::{makefile, HARNESS_CPP, MAKEFILE, VERILATOR_FLAGS};
+use crate::harness::{makefile, HARNESS_CPP, MAKEFILE, MODEL_MAKE_FLAGS, VERILATOR_FLAGS};
 use crate::spec::Harness;
 use crate::CosimError;
 
@@ -89,7 +91,11 @@ pub fn verilator_version() -> Result<String, CosimError> {
     VERSION
         .get_or_init(|| {
             let cmd = verilator_cmd();
-            match Command::new(&cmd).arg("--version").stdin(Stdio::null()).output() {
+            match Command::new(&cmd)
+                .arg("--version")
+                .stdin(Stdio::null())
+                .output()
+            {
                 Ok(o) if o.status.success() => {
                     let s = String::from_utf8_lossy(&o.stdout);
                     Ok(s.lines().next().unwrap_or("").trim().to_string())
@@ -103,6 +109,94 @@ pub fn verilator_version() -> Result<String, CosimError> {
             tool: "verilator".into(),
             detail,
         })
+}
+
+/// The first line of `$CXX --version` (`g++` by default; queried once).
+fn cxx_version() -> String {
+    static VERSION: OnceLock<String> = OnceLock::new();
+    VERSION
+        .get_or_init(|| {
+            let cxx = std::env::var("CXX").unwrap_or_else(|_| "g++".to_string());
+            match Command::new(&cxx)
+                .arg("--version")
+                .stdin(Stdio::null())
+                .output()
+            {
+                Ok(o) => String::from_utf8_lossy(&o.stdout)
+                    .lines()
+                    .next()
+                    .unwrap_or("")
+                    .trim()
+                    .to_string(),
+                Err(_) => format!("{cxx}: unavailable"),
+            }
+        })
+        .clone()
+}
+
+/// Directory of the precompiled, design-independent Verilator runtime
+/// objects (`verilated*.o`) for this Verilator, compiler and flag set.
+fn runtime_dir(cache_root: &Path, version: &str) -> PathBuf {
+    let mut h = Sha256::new();
+    let flags = format!(
+        "{}\u{1e}{}",
+        VERILATOR_FLAGS.join("\u{1f}"),
+        MODEL_MAKE_FLAGS.join("\u{1f}")
+    );
+    for part in ["slamhdl-cosim runtime v1", version, &cxx_version(), &flags] {
+        h.update((part.len() as u64).to_le_bytes());
+        h.update(part.as_bytes());
+    }
+    let hex: String = h
+        .finalize()
+        .iter()
+        .take(8)
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    cache_root.join(format!(".runtime-{hex}"))
+}
+
+fn runtime_objects(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = fs::read_dir(dir)
+        .map(|rd| {
+            rd.flatten()
+                .map(|e| e.path())
+                .filter(|p| {
+                    let n = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+                    n.starts_with("verilated") && n.ends_with(".o")
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+/// Adds runtime objects compiled by a successful build to the runtime
+/// cache (each through a temporary name and a rename, so readers only see
+/// complete files).  Best effort.
+fn harvest_runtime(obj_dir: &Path, runtime: &Path) {
+    if fs::create_dir_all(runtime).is_err() {
+        return;
+    }
+    for src in runtime_objects(obj_dir) {
+        let Some(name) = src.file_name() else {
+            continue;
+        };
+        let dst = runtime.join(name);
+        if dst.exists() {
+            continue;
+        }
+        let n = TMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+        let tmp = runtime.join(format!(
+            ".{}-{}-{n}",
+            name.to_string_lossy(),
+            std::process::id()
+        ));
+        if fs::copy(&src, &tmp).is_ok() && fs::rename(&tmp, &dst).is_err() {
+            let _ = fs::remove_file(&tmp);
+        }
+    }
 }
 
 struct RtlFile {
@@ -122,7 +216,8 @@ fn read_rtl(rtl_files: &[PathBuf]) -> Result<Vec<RtlFile>, CosimError> {
             .filter(|n| {
                 !n.is_empty()
                     && !n.starts_with('.')
-                    && n.chars().all(|c| c.is_ascii_alphanumeric() || "_.-+".contains(c))
+                    && n.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "_.-+".contains(c))
             })
             .ok_or_else(|| {
                 CosimError::Spec(format!(
@@ -157,7 +252,13 @@ fn cache_key(cpp: &str, mk: &str, rtl: &[RtlFile], version: &str) -> String {
         field(&mut h, "rtl-bytes", &f.bytes);
     }
     field(&mut h, "verilator", version.as_bytes());
+    field(&mut h, "cxx", cxx_version().as_bytes());
     field(&mut h, "flags", VERILATOR_FLAGS.join("\u{1f}").as_bytes());
+    field(
+        &mut h,
+        "make-flags",
+        MODEL_MAKE_FLAGS.join("\u{1f}").as_bytes(),
+    );
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
@@ -174,7 +275,11 @@ fn io_ctx<T>(path: &Path, r: std::io::Result<T>) -> Result<T, CosimError> {
 /// Builds (or finds in the cache) the harness executable for `harness`
 /// and the Verilog `rtl_files`, and returns the path of the executable
 /// (`<cache_root>/<key>/V<top>`).
-pub fn build(harness: &Harness, rtl_files: &[PathBuf], cache_root: &Path) -> Result<PathBuf, CosimError> {
+pub fn build(
+    harness: &Harness,
+    rtl_files: &[PathBuf],
+    cache_root: &Path,
+) -> Result<PathBuf, CosimError> {
     harness.validate()?;
     let top = harness.top().to_string();
     let exe_name = format!("V{top}");
@@ -183,6 +288,9 @@ pub fn build(harness: &Harness, rtl_files: &[PathBuf], cache_root: &Path) -> Res
     let rtl = read_rtl(rtl_files)?;
     let version = verilator_version()?;
     let key = cache_key(&cpp, &mk, &rtl, &version);
+    // Absolute, so that the returned executable and the paths handed to
+    // make do not depend on the current directory.
+    let cache_root = &io_ctx(cache_root, std::path::absolute(cache_root))?;
     let entry = cache_root.join(&key);
     if is_complete(&entry, &exe_name) {
         return Ok(entry.join(exe_name));
@@ -193,10 +301,16 @@ pub fn build(harness: &Harness, rtl_files: &[PathBuf], cache_root: &Path) -> Res
     let lock_path = locks.join(format!("{key}.lock"));
     let lock = io_ctx(
         &lock_path,
-        OpenOptions::new().create(true).truncate(false).write(true).open(&lock_path),
+        OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock_path),
     )?;
     io_ctx(&lock_path, lock.lock())?;
-    let result = build_locked(harness, &top, &exe_name, &cpp, &mk, &rtl, &version, &key, cache_root);
+    let result = build_locked(
+        harness, &top, &exe_name, &cpp, &mk, &rtl, &version, &key, cache_root,
+    );
     drop(lock);
     result
 }
@@ -245,6 +359,38 @@ fn build_locked(
         write(rtl_dir.join(&f.name), &f.bytes)?;
     }
 
+    let obj_dir = tmp.join("obj_dir");
+    io_ctx(&obj_dir, fs::create_dir_all(&obj_dir))?;
+    let runtime = runtime_dir(cache_root, version);
+    // In a fresh cache the first builder compiles the runtime objects while
+    // holding this lock; concurrent builders wait for them instead of
+    // compiling them too.
+    let runtime_lock = if runtime_objects(&runtime).is_empty() {
+        let name = runtime
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let p = cache_root.join(".locks").join(format!("{name}.lock"));
+        let f = io_ctx(
+            &p,
+            OpenOptions::new()
+                .create(true)
+                .truncate(false)
+                .write(true)
+                .open(&p),
+        )?;
+        io_ctx(&p, f.lock())?;
+        if runtime_objects(&runtime).is_empty() {
+            Some(f)
+        } else {
+            None
+        }
+    } else {
+        None
+    };
+
+    let have_runtime = !runtime_objects(&runtime).is_empty();
+
     let log_path = tmp.join("build.log");
     let log = io_ctx(&log_path, File::create(&log_path))?;
     let log2 = io_ctx(&log_path, log.try_clone())?;
@@ -256,6 +402,7 @@ fn build_locked(
         .arg("build")
         .arg(format!("RTL_FILES={}", rtl_arg.join(" ")))
         .arg(format!("VERILATOR={}", verilator_cmd()))
+        .args(have_runtime.then(|| format!("RUNTIME_DIR={}", runtime.display())))
         .env_remove("MAKEFLAGS")
         .env_remove("MFLAGS")
         .env_remove("MAKELEVEL")
@@ -268,21 +415,32 @@ fn build_locked(
             detail: e.to_string(),
         })?;
     let seconds = started.elapsed().as_secs_f64();
-    let built = tmp.join("obj_dir").join(exe_name);
+    let built = obj_dir.join(exe_name);
     if !status.success() || !built.is_file() {
         let failed = cache_root.join(format!(".failed-{key}"));
         let _ = fs::remove_dir_all(&failed);
-        let (log, dir) = match fs::rename(&tmp, &failed) {
-            Ok(()) => (failed.join("build.log"), failed),
-            Err(_) => (log_path, tmp),
+        let log = match fs::rename(&tmp, &failed) {
+            Ok(()) => failed.join("build.log"),
+            Err(_) => log_path,
         };
         let tail = log_tail(&log, 40);
-        let _ = dir;
         return Err(CosimError::Build {
             top: top.to_string(),
             log,
             tail,
         });
+    }
+    harvest_runtime(&obj_dir, &runtime);
+    drop(runtime_lock);
+    // The objects are not needed any more (the Makefile's executable only
+    // depends on the harness and the RTL); dropping them keeps entries small.
+    if let Ok(rd) = fs::read_dir(&obj_dir) {
+        for e in rd.flatten() {
+            let p = e.path();
+            if matches!(p.extension().and_then(|x| x.to_str()), Some("o" | "a")) {
+                let _ = fs::remove_file(p);
+            }
+        }
     }
     let exe = tmp.join(exe_name);
     if fs::hard_link(&built, &exe).is_err() {
@@ -292,10 +450,17 @@ fn build_locked(
         "key": key,
         "top": top,
         "verilator": version,
-        "flags": VERILATOR_FLAGS,
+        "verilator_flags": VERILATOR_FLAGS,
+        "model_make_flags": MODEL_MAKE_FLAGS,
+        "precompiled_runtime": have_runtime,
         "build_seconds": (seconds * 1000.0).round() / 1000.0,
     });
-    write(tmp.join("build.json"), serde_json::to_string_pretty(&info).unwrap_or_default().as_bytes())?;
+    write(
+        tmp.join("build.json"),
+        serde_json::to_string_pretty(&info)
+            .unwrap_or_default()
+            .as_bytes(),
+    )?;
     write(tmp.join(COMPLETE_MARKER), format!("{key}\n").as_bytes())?;
 
     match fs::rename(&tmp, &entry) {
@@ -524,8 +689,17 @@ impl fmt::Display for CycleOutcome {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             CycleOutcome::Pass { cycles } => write!(f, "PASS cycles={cycles}"),
-            CycleOutcome::Mismatch { cycle, port, expected, got, fst } => {
-                write!(f, "MISMATCH cycle={cycle} port={port} expected={expected:x} got={got:x}")?;
+            CycleOutcome::Mismatch {
+                cycle,
+                port,
+                expected,
+                got,
+                fst,
+            } => {
+                write!(
+                    f,
+                    "MISMATCH cycle={cycle} port={port} expected={expected:x} got={got:x}"
+                )?;
                 fst_suffix(f, fst)
             }
         }
@@ -566,7 +740,9 @@ impl StreamRun {
     pub fn run(&self, exe: &Path) -> Result<StreamOutcome, CosimError> {
         for (what, p) in [("idle", self.idle), ("stall", self.stall)] {
             if !(0.0..1.0).contains(&p) {
-                return Err(CosimError::Spec(format!("{what} probability {p} is not in [0, 1)")));
+                return Err(CosimError::Spec(format!(
+                    "{what} probability {p} is not in [0, 1)"
+                )));
             }
         }
         let mut cmd = Command::new(exe);
@@ -586,7 +762,11 @@ impl StreamRun {
             cmd.arg("--fst").arg(f);
         }
         let (code, stdout, output) = run_harness(exe, cmd)?;
-        let (kv, fst) = match find_result(&stdout, &["PASS", "MISMATCH", "PROTOCOL", "TIMEOUT"], parse_stream) {
+        let (kv, fst) = match find_result(
+            &stdout,
+            &["PASS", "MISMATCH", "PROTOCOL", "TIMEOUT"],
+            parse_stream,
+        ) {
             Some(r) => r,
             None => return Err(abnormal(exe, code, &output)),
         };
@@ -631,7 +811,13 @@ impl CycleRun {
             None => return Err(abnormal(exe, code, &output)),
         };
         let outcome = match outcome {
-            CycleOutcome::Mismatch { cycle, port, expected, got, .. } => CycleOutcome::Mismatch {
+            CycleOutcome::Mismatch {
+                cycle,
+                port,
+                expected,
+                got,
+                ..
+            } => CycleOutcome::Mismatch {
                 cycle,
                 port,
                 expected,
@@ -670,7 +856,11 @@ pub fn run_stream(
 }
 
 /// Runs a cycle harness built by [`build`] (reset held for 2 cycles).
-pub fn run_cycle(exe: &Path, vectors_dir: &Path, fst: Option<&Path>) -> Result<CycleOutcome, CosimError> {
+pub fn run_cycle(
+    exe: &Path,
+    vectors_dir: &Path,
+    fst: Option<&Path>,
+) -> Result<CycleOutcome, CosimError> {
     CycleRun {
         vectors: vectors_dir.to_path_buf(),
         fst: fst.map(Path::to_path_buf),
@@ -782,7 +972,11 @@ fn parse_stream(tag: &str, kv: &BTreeMap<&str, &str>) -> Option<StreamOutcome> {
                 beat: num(kv, "beat")?,
                 cycle: num(kv, "cycle")?,
                 field,
-                expected: if field == StreamField::Extra { None } else { Some(hexv(kv, "expected")?) },
+                expected: if field == StreamField::Extra {
+                    None
+                } else {
+                    Some(hexv(kv, "expected")?)
+                },
                 got: hexv(kv, "got")?,
                 seed: num(kv, "seed")?,
                 fst: None,
@@ -813,18 +1007,74 @@ fn parse_stream(tag: &str, kv: &BTreeMap<&str, &str>) -> Option<StreamOutcome> {
 impl StreamOutcome {
     fn with_fst(self, path: Option<PathBuf>) -> Self {
         match self {
-            StreamOutcome::Mismatch { stream, beat, cycle, field, expected, got, seed, .. } => {
-                StreamOutcome::Mismatch { stream, beat, cycle, field, expected, got, seed, fst: path }
-            }
-            StreamOutcome::StatusMismatch { name, cycle, expected, got, seed, .. } => {
-                StreamOutcome::StatusMismatch { name, cycle, expected, got, seed, fst: path }
-            }
-            StreamOutcome::Protocol { stream, beat, cycle, field, expected, got, seed, .. } => {
-                StreamOutcome::Protocol { stream, beat, cycle, field, expected, got, seed, fst: path }
-            }
-            StreamOutcome::Timeout { stream, got, expected, cycle, seed, .. } => {
-                StreamOutcome::Timeout { stream, got, expected, cycle, seed, fst: path }
-            }
+            StreamOutcome::Mismatch {
+                stream,
+                beat,
+                cycle,
+                field,
+                expected,
+                got,
+                seed,
+                ..
+            } => StreamOutcome::Mismatch {
+                stream,
+                beat,
+                cycle,
+                field,
+                expected,
+                got,
+                seed,
+                fst: path,
+            },
+            StreamOutcome::StatusMismatch {
+                name,
+                cycle,
+                expected,
+                got,
+                seed,
+                ..
+            } => StreamOutcome::StatusMismatch {
+                name,
+                cycle,
+                expected,
+                got,
+                seed,
+                fst: path,
+            },
+            StreamOutcome::Protocol {
+                stream,
+                beat,
+                cycle,
+                field,
+                expected,
+                got,
+                seed,
+                ..
+            } => StreamOutcome::Protocol {
+                stream,
+                beat,
+                cycle,
+                field,
+                expected,
+                got,
+                seed,
+                fst: path,
+            },
+            StreamOutcome::Timeout {
+                stream,
+                got,
+                expected,
+                cycle,
+                seed,
+                ..
+            } => StreamOutcome::Timeout {
+                stream,
+                got,
+                expected,
+                cycle,
+                seed,
+                fst: path,
+            },
             p => p,
         }
     }
@@ -853,7 +1103,12 @@ mod tests {
     #[test]
     fn parses_harness_lines() {
         let out = "hello from $display\nMISMATCH stream=m_axis beat=3 cycle=9 field=tuser expected=1 got=0 seed=5\nFST /tmp/x.fst\n";
-        let (o, fst) = find_result(out, &["PASS", "MISMATCH", "PROTOCOL", "TIMEOUT"], parse_stream).unwrap();
+        let (o, fst) = find_result(
+            out,
+            &["PASS", "MISMATCH", "PROTOCOL", "TIMEOUT"],
+            parse_stream,
+        )
+        .unwrap();
         assert_eq!(fst, Some(PathBuf::from("/tmp/x.fst")));
         assert_eq!(
             o,
@@ -870,18 +1125,49 @@ mod tests {
         );
         let out = "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1 seed=2\n";
         let (o, _) = find_result(out, &["PASS"], parse_stream).unwrap();
-        assert_eq!(o.to_string(), "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1");
+        assert_eq!(
+            o.to_string(),
+            "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1"
+        );
         let out = "MISMATCH stream=m beat=8 cycle=20 field=extra expected=none got=ff seed=1\n";
         let (o, _) = find_result(out, &["MISMATCH"], parse_stream).unwrap();
-        assert!(matches!(o, StreamOutcome::Mismatch { field: StreamField::Extra, expected: None, got: 0xff, .. }));
+        assert!(matches!(
+            o,
+            StreamOutcome::Mismatch {
+                field: StreamField::Extra,
+                expected: None,
+                got: 0xff,
+                ..
+            }
+        ));
         let out = "MISMATCH status=cnt cycle=70 expected=a got=b seed=1\n";
         let (o, _) = find_result(out, &["MISMATCH"], parse_stream).unwrap();
-        assert!(matches!(o, StreamOutcome::StatusMismatch { expected: 10, got: 11, .. }));
+        assert!(matches!(
+            o,
+            StreamOutcome::StatusMismatch {
+                expected: 10,
+                got: 11,
+                ..
+            }
+        ));
         let out = "TIMEOUT stream=m got=3 expected=4 cycle=99 seed=1\n";
         let (o, _) = find_result(out, &["TIMEOUT"], parse_stream).unwrap();
-        assert!(matches!(o, StreamOutcome::Timeout { got: 3, expected: 4, cycle: 99, .. }));
+        assert!(matches!(
+            o,
+            StreamOutcome::Timeout {
+                got: 3,
+                expected: 4,
+                cycle: 99,
+                ..
+            }
+        ));
         assert!(find_result("PASS cycles=x\n", &["PASS"], parse_stream).is_none());
-        let (c, _) = find_result("MISMATCH cycle=3 port=acc expected=10 got=f\n", &["MISMATCH"], parse_cycle).unwrap();
+        let (c, _) = find_result(
+            "MISMATCH cycle=3 port=acc expected=10 got=f\n",
+            &["MISMATCH"],
+            parse_cycle,
+        )
+        .unwrap();
         assert_eq!(c.to_string(), "MISMATCH cycle=3 port=acc expected=10 got=f");
     }
 

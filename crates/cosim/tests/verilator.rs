@@ -5,15 +5,19 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use slamhdl_cosim::harness::{HarnessRng, IN_LANE_BASE, OUT_LANE_BASE};
 use slamhdl_cosim::spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
 use slamhdl_cosim::vectors::{Beat, CycleVectors, StreamVectors};
 use slamhdl_cosim::verilator::{
-    build, default_cache_root, run_cycle, run_stream, CycleOutcome, StreamField, StreamOutcome, StreamRun,
+    build, default_cache_root, run_cycle, run_stream, CycleOutcome, StreamField, StreamOutcome,
+    StreamRun,
 };
 use slamhdl_cosim::CosimError;
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
 }
 
 /// Small deterministic generator for test data.
@@ -39,16 +43,20 @@ impl SplitMix {
 
 fn pass_spec(top: &str) -> TbSpec {
     let mut s = TbSpec::new(top);
-    s.in_streams.push(StreamPort::new("s_axis", 16).with_tuser().with_tlast());
-    s.out_streams.push(StreamPort::new("m_axis", 16).with_tuser().with_tlast());
+    s.in_streams
+        .push(StreamPort::new("s_axis", 16).with_tuser().with_tlast());
+    s.out_streams
+        .push(StreamPort::new("m_axis", 16).with_tuser().with_tlast());
     s.status.push(ScalarPort::new("beat_count", 32));
     s
 }
 
 fn add1_spec() -> TbSpec {
     let mut s = TbSpec::new("axis_add1");
-    s.in_streams.push(StreamPort::new("s_axis", 72).with_tlast());
-    s.out_streams.push(StreamPort::new("m_axis", 72).with_tlast());
+    s.in_streams
+        .push(StreamPort::new("s_axis", 72).with_tlast());
+    s.out_streams
+        .push(StreamPort::new("m_axis", 72).with_tlast());
     s.sideband.push(ScalarPort::new("tag", 40));
     s.status.push(ScalarPort::new("last_tag", 40));
     s
@@ -56,7 +64,11 @@ fn add1_spec() -> TbSpec {
 
 fn mac_spec() -> CycleSpec {
     let mut s = CycleSpec::new("mac_unit");
-    s.inputs = vec![ScalarPort::new("a", 8), ScalarPort::new("b", 8), ScalarPort::new("en", 1)];
+    s.inputs = vec![
+        ScalarPort::new("a", 8),
+        ScalarPort::new("b", 8),
+        ScalarPort::new("en", 1),
+    ];
     s.outputs = vec![
         ScalarPort::new("sum", 9),
         ScalarPort::new("acc", 16),
@@ -67,7 +79,12 @@ fn mac_spec() -> CycleSpec {
 }
 
 fn build_stream(spec: &TbSpec, file: &str) -> PathBuf {
-    build(&Harness::Stream(spec.clone()), &[fixture(file)], &default_cache_root()).expect("build")
+    build(
+        &Harness::Stream(spec.clone()),
+        &[fixture(file)],
+        &default_cache_root(),
+    )
+    .expect("build")
 }
 
 /// Beats with distinct tdata (tdata = index) and random tuser/tlast.
@@ -75,9 +92,9 @@ fn pass_vectors(n: usize, seed: u64) -> StreamVectors {
     let mut r = SplitMix(seed);
     let beats: Vec<Beat> = (0..n)
         .map(|i| {
-            Beat::new(i as u128 * 0x101 & 0xffff)
+            Beat::new((i as u128 * 0x101) & 0xffff)
                 .with_tuser(r.next() & 1 == 1)
-                .with_tlast(r.next() % 5 == 0)
+                .with_tlast(r.next().is_multiple_of(5))
         })
         .collect();
     StreamVectors {
@@ -95,9 +112,13 @@ fn write_vectors(spec: &TbSpec, v: &StreamVectors) -> tempfile::TempDir {
 
 fn pass_of(o: &StreamOutcome) -> (u64, Option<u64>, Option<u64>, u64, u64) {
     match o {
-        StreamOutcome::Pass { cycles, first_in, last_out, in_beats, out_beats } => {
-            (*cycles, *first_in, *last_out, *in_beats, *out_beats)
-        }
+        StreamOutcome::Pass {
+            cycles,
+            first_in,
+            last_out,
+            in_beats,
+            out_beats,
+        } => (*cycles, *first_in, *last_out, *in_beats, *out_beats),
         other => panic!("expected PASS, got {other}"),
     }
 }
@@ -149,7 +170,9 @@ fn vectors_round_trip() {
     cv.write_dir(&cs, d.path()).unwrap();
     assert_eq!(CycleVectors::read_dir(&cs, d.path()).unwrap(), cv);
     let text = std::fs::read_to_string(d.path().join("inputs.txt")).unwrap();
-    assert!(text.ends_with("ffffffffffffffffffffffffffffffff 1\n0 0\n80000000000000000000000000000000 1\n"));
+    assert!(text.ends_with(
+        "ffffffffffffffffffffffffffffffff 1\n0 0\n80000000000000000000000000000000 1\n"
+    ));
     // A too-wide value is refused on reading.
     std::fs::write(d.path().join("expected.txt"), "# x\n40000000000000000\n").unwrap();
     let err = CycleVectors::read_dir(&cs, d.path()).unwrap_err();
@@ -183,8 +206,21 @@ fn pass_through_random_idle_and_stall() {
         let o = run_stream(&exe, dir.path(), seed, 0.3, 0.3, None, 100_000).unwrap();
         let (cycles, _, _, in_beats, out_beats) = pass_of(&o);
         assert_eq!((in_beats, out_beats), (n as u64, n as u64), "seed {seed}");
-        assert!(cycles > n as u64 + 65, "seed {seed}: random stalls must cost cycles");
+        assert!(
+            cycles > n as u64 + 65,
+            "seed {seed}: random stalls must cost cycles"
+        );
         cycles_seen.push(cycles);
+    }
+    // The harness's schedule is reproducible outside it: a cycle model of
+    // axis_pass driven by HarnessRng predicts the PASS line exactly.
+    for seed in [1, 4, 8] {
+        let o = run_stream(&exe, dir.path(), seed, 0.3, 0.3, None, 100_000).unwrap();
+        assert_eq!(
+            pass_of(&o),
+            axis_pass_model(n as u64, seed, 0.3, 0.3),
+            "seed {seed}"
+        );
     }
     // Different seeds give different schedules; the same seed the same one.
     cycles_seen.dedup();
@@ -192,6 +228,56 @@ fn pass_through_random_idle_and_stall() {
     let a = run_stream(&exe, dir.path(), 5, 0.3, 0.3, None, 100_000).unwrap();
     let b = run_stream(&exe, dir.path(), 5, 0.3, 0.3, None, 100_000).unwrap();
     assert_eq!(a, b);
+}
+
+/// Cycle model of the axis_pass fixture (skid buffer) under the stream
+/// harness's schedule: (cycles, first_in, last_out, in_beats, out_beats).
+fn axis_pass_model(
+    n: u64,
+    seed: u64,
+    idle: f64,
+    stall: f64,
+) -> (u64, Option<u64>, Option<u64>, u64, u64) {
+    let mut irng = HarnessRng::lane(seed, IN_LANE_BASE);
+    let mut orng = HarnessRng::lane(seed, OUT_LANE_BASE);
+    let (mut next, mut valid) = (0u64, false);
+    let (mut out_valid, mut skid_valid) = (false, false);
+    let (mut got, mut first_in, mut last_out, mut done_at) = (0u64, None, None, None);
+    for c in 0u64.. {
+        if !valid && next < n && !irng.chance(idle) {
+            valid = true;
+        }
+        let ready = !orng.chance(stall);
+        let in_fire = valid && !skid_valid;
+        let out_fire = out_valid && ready;
+        let out_busy = out_valid && !ready;
+        if in_fire {
+            if out_busy {
+                skid_valid = true;
+            } else {
+                out_valid = true;
+            }
+        } else if !out_busy {
+            out_valid = skid_valid;
+            skid_valid = false;
+        }
+        if in_fire {
+            valid = false;
+            next += 1;
+            first_in.get_or_insert(c);
+        }
+        if out_fire {
+            got += 1;
+            last_out = Some(c);
+        }
+        if done_at.is_none() && next == n && got == n {
+            done_at = Some(c);
+        }
+        if done_at.is_some_and(|d| c == d + 64) {
+            return (c + 1, first_in, last_out, n, got);
+        }
+    }
+    unreachable!()
 }
 
 #[test]
@@ -204,13 +290,17 @@ fn wide_add1_with_sideband_and_status() {
     let mut expected = Vec::new();
     for i in 0..n {
         let d = match i {
-            0 => (1u128 << 72) - 1,  // wraps to 0
-            1 => (1u128 << 64) - 1,  // carry into word 2
-            2 => (1u128 << 32) - 1,  // carry into word 1
+            0 => (1u128 << 72) - 1, // wraps to 0
+            1 => (1u128 << 64) - 1, // carry into word 2
+            2 => (1u128 << 32) - 1, // carry into word 1
             _ => r.bits(72),
         };
         let last = i % 10 == 9;
-        inputs.push(Beat::new(d).with_tlast(last).with_sideband(vec![r.bits(40)]));
+        inputs.push(
+            Beat::new(d)
+                .with_tlast(last)
+                .with_sideband(vec![r.bits(40)]),
+        );
         expected.push(Beat::new((d + 1) & ((1 << 72) - 1)).with_tlast(last));
     }
     let last_tag = inputs.last().unwrap().sideband[0];
@@ -254,7 +344,12 @@ fn wide_add1_with_sideband_and_status() {
     let dir_bad = write_vectors(&spec, &bad);
     let o = run_stream(&exe, dir_bad.path(), 1, 0.0, 0.0, None, 10_000).unwrap();
     match o {
-        StreamOutcome::StatusMismatch { name, expected, got, .. } => {
+        StreamOutcome::StatusMismatch {
+            name,
+            expected,
+            got,
+            ..
+        } => {
             assert_eq!(name, "last_tag");
             assert_eq!((expected, got), (bad.status[0], last_tag));
         }
@@ -274,7 +369,16 @@ fn tuser_mismatch_extra_beat_and_timeout() {
     let dir = write_vectors(&spec, &bad);
     let o = run_stream(&exe, dir.path(), 9, 0.0, 0.0, None, 10_000).unwrap();
     assert!(
-        matches!(&o, StreamOutcome::Mismatch { beat: 3, cycle: 4, field: StreamField::Tuser, seed: 9, .. }),
+        matches!(
+            &o,
+            StreamOutcome::Mismatch {
+                beat: 3,
+                cycle: 4,
+                field: StreamField::Tuser,
+                seed: 9,
+                ..
+            }
+        ),
         "{o}"
     );
 
@@ -286,7 +390,13 @@ fn tuser_mismatch_extra_beat_and_timeout() {
     for (idle, stall) in [(0.0, 0.0), (0.3, 0.3)] {
         let o = run_stream(&exe, dir.path(), 2, idle, stall, None, 10_000).unwrap();
         match o {
-            StreamOutcome::Mismatch { beat, field: StreamField::Extra, expected: None, got, .. } => {
+            StreamOutcome::Mismatch {
+                beat,
+                field: StreamField::Extra,
+                expected: None,
+                got,
+                ..
+            } => {
                 assert_eq!(beat, n as u64 - 1);
                 assert_eq!(got, v.expected[0][n - 1].tdata);
             }
@@ -330,14 +440,26 @@ fn broken_register_drops_a_beat_under_back_pressure() {
     let fst = fst_dir.path().join("broken.fst");
     let o = run_stream(&exe, dir.path(), 3, 0.0, 0.3, Some(&fst), 10_000).unwrap();
     match &o {
-        StreamOutcome::Mismatch { stream, beat, field, expected, got, seed, fst: Some(f), .. } => {
+        StreamOutcome::Mismatch {
+            stream,
+            beat,
+            field,
+            expected,
+            got,
+            seed,
+            fst: Some(f),
+            ..
+        } => {
             assert_eq!(stream, "m_axis");
             assert_eq!(*seed, 3);
             assert_eq!(*field, StreamField::Tdata);
             let b = *beat as usize;
             assert_eq!(*expected, Some(v.expected[0][b].tdata));
             let later = v.expected[0][b + 1..].iter().position(|e| e.tdata == *got);
-            assert!(later.is_some(), "got {got:#x} should be a later beat than {b}");
+            assert!(
+                later.is_some(),
+                "got {got:#x} should be a later beat than {b}"
+            );
             assert_eq!(f, &fst);
             let len = std::fs::metadata(f).unwrap().len();
             assert!(len > 0, "FST file is empty");
@@ -357,7 +479,14 @@ fn mac_golden(rows: &[Vec<u128>]) -> Vec<Vec<u128>> {
             let (a, b, en) = (r[0], r[1], r[2]);
             let sum = a + b;
             let flags = (((a == b) as u128) << 1) | (a > b) as u128;
-            let wide = (acc << 60) | (a << 52) | (b << 44) | (acc << 28) | (a << 20) | (b << 12) | (0xc << 8) | a;
+            let wide = (acc << 60)
+                | (a << 52)
+                | (b << 44)
+                | (acc << 28)
+                | (a << 20)
+                | (b << 12)
+                | (0xc << 8)
+                | a;
             let out = vec![sum, acc, flags, wide];
             if en == 1 {
                 acc = (acc + a * b) & 0xffff;
@@ -370,15 +499,25 @@ fn mac_golden(rows: &[Vec<u128>]) -> Vec<Vec<u128>> {
 #[test]
 fn cycle_harness_mac_unit() {
     let spec = mac_spec();
-    let exe = build(&Harness::Cycle(spec.clone()), &[fixture("mac_unit.v")], &default_cache_root()).unwrap();
+    let exe = build(
+        &Harness::Cycle(spec.clone()),
+        &[fixture("mac_unit.v")],
+        &default_cache_root(),
+    )
+    .unwrap();
     let mut r = SplitMix(11);
-    let mut inputs: Vec<Vec<u128>> = (0..300).map(|_| vec![r.bits(8), r.bits(8), r.bits(1)]).collect();
+    let mut inputs: Vec<Vec<u128>> = (0..300)
+        .map(|_| vec![r.bits(8), r.bits(8), r.bits(1)])
+        .collect();
     inputs[5] = vec![0x42, 0x42, 1];
     let expected = mac_golden(&inputs);
     let v = CycleVectors { inputs, expected };
     let dir = tempfile::tempdir().unwrap();
     v.write_dir(&spec, dir.path()).unwrap();
-    assert_eq!(run_cycle(&exe, dir.path(), None).unwrap(), CycleOutcome::Pass { cycles: 300 });
+    assert_eq!(
+        run_cycle(&exe, dir.path(), None).unwrap(),
+        CycleOutcome::Pass { cycles: 300 }
+    );
 
     let mut bad = v.clone();
     bad.expected[123][1] ^= 4;
@@ -422,44 +561,87 @@ fn build_errors_are_reported() {
         }
         other => panic!("expected a build error, got {other}"),
     }
+    // A spec whose width disagrees with the Verilog port type is caught by
+    // the harness's static_assert.
+    let mut wrong = pass_spec("axis_pass");
+    wrong.in_streams[0].tdata_width = 8; // the port is 16 bits (SData)
+    let err = build(
+        &Harness::Stream(wrong),
+        &[fixture("axis_pass.v")],
+        &default_cache_root(),
+    )
+    .unwrap_err();
+    match &err {
+        CosimError::Build { tail, .. } => {
+            assert!(
+                tail.contains("port s_axis_tdata: the spec says 8 bit(s)"),
+                "{tail}"
+            );
+        }
+        other => panic!("expected a build error, got {other}"),
+    }
     // Invalid specs are refused before anything is built.
     let mut spec = pass_spec("axis_pass");
     spec.status[0].width = 200;
     assert!(matches!(
-        build(&Harness::Stream(spec), &[fixture("axis_pass.v")], cache.path()),
+        build(
+            &Harness::Stream(spec),
+            &[fixture("axis_pass.v")],
+            cache.path()
+        ),
         Err(CosimError::Spec(_))
     ));
 }
 
 #[test]
 fn cache_reuse_and_concurrent_builds() {
-    // A private cache root so that the first build really builds.
-    let target = default_cache_root().parent().unwrap().to_path_buf();
-    std::fs::create_dir_all(&target).unwrap();
-    let root = tempfile::Builder::new().prefix("cosim-cache-test-").tempdir_in(&target).unwrap();
+    // An RTL file no earlier run has seen (a unique comment), so that the
+    // first build below really builds; it shares the default cache (and
+    // its precompiled Verilator runtime) and removes its entry at the end.
+    let src = std::fs::read_to_string(fixture("axis_add1.v")).unwrap();
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos();
+    let rtl_dir = tempfile::tempdir().unwrap();
+    let rtl = vec![rtl_dir.path().join("axis_add1.v")];
+    std::fs::write(
+        &rtl[0],
+        format!("{src}// cache test {} {nanos}\n", std::process::id()),
+    )
+    .unwrap();
+    let root = default_cache_root();
     let spec = Harness::Stream(add1_spec());
-    let rtl = vec![fixture("axis_add1.v")];
+
     let t0 = Instant::now();
     let paths: Vec<PathBuf> = std::thread::scope(|s| {
-        let hs: Vec<_> = (0..2).map(|_| s.spawn(|| build(&spec, &rtl, root.path()).unwrap())).collect();
+        let hs: Vec<_> = (0..2)
+            .map(|_| s.spawn(|| build(&spec, &rtl, &root).unwrap()))
+            .collect();
         hs.into_iter().map(|h| h.join().unwrap()).collect()
     });
     let first = t0.elapsed();
     assert_eq!(paths[0], paths[1]);
-    let entries: Vec<String> = std::fs::read_dir(root.path())
+    let entry = paths[0].parent().unwrap().to_path_buf();
+    let key = entry.file_name().unwrap().to_string_lossy().into_owned();
+    assert_eq!(entry.parent().unwrap(), root);
+    assert!(paths[0].ends_with("Vaxis_add1"));
+    // Exactly one entry for this key: no temporary build directory left.
+    let related: Vec<String> = std::fs::read_dir(&root)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| !n.starts_with('.'))
+        .filter(|n| n.contains(&key))
         .collect();
-    assert_eq!(entries.len(), 1, "{entries:?}");
-    assert!(paths[0].starts_with(root.path().join(&entries[0])));
-    assert!(paths[0].ends_with("Vaxis_add1"));
+    assert_eq!(related, vec![key.clone()]);
 
     let t1 = Instant::now();
-    let again = build(&spec, &rtl, root.path()).unwrap();
+    let again = build(&spec, &rtl, &root).unwrap();
     let second = t1.elapsed();
     assert_eq!(again, paths[0]);
-    assert!(second.as_millis() < 1000, "cached build took {second:?} (first {first:?})");
+    assert!(
+        second.as_millis() < 1000,
+        "cached build took {second:?} (first {first:?})"
+    );
     eprintln!("add1 build: first (2 threads) {first:?}, cached {second:?}");
 
     // The Makefile in the entry runs the bench without Rust.
@@ -473,7 +655,7 @@ fn cache_reuse_and_concurrent_builds() {
     let out = std::process::Command::new("make")
         .arg("-s")
         .arg("-C")
-        .arg(paths[0].parent().unwrap())
+        .arg(&entry)
         .arg(format!("VECTORS={}", vec_dir.path().display()))
         .arg("SEED=3")
         .arg("IDLE=0.5")
@@ -482,20 +664,55 @@ fn cache_reuse_and_concurrent_builds() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(stdout.contains("PASS cycles="), "{stdout}");
-    assert!(stdout.contains("seed=3"), "{stdout}");
+    assert!(stdout.ends_with("seed=3\n"), "{stdout}");
 
-    // A changed input is another key.
-    let mut spec2 = add1_spec();
-    spec2.status.clear();
-    let _ = spec2;
-
-    // Same seed through StreamRun with the default reset and a longer reset.
-    let exe = &paths[0];
+    // The reset length does not change the result of a synchronous design.
     let mut run = StreamRun::new(vec_dir.path());
-    let a = run.run(exe).unwrap();
+    run.seed = 3;
+    let a = run.run(&paths[0]).unwrap();
     run.reset_cycles = 5;
-    let b = run.run(exe).unwrap();
+    let b = run.run(&paths[0]).unwrap();
     assert_eq!(a, b);
+
+    std::fs::remove_dir_all(&entry).unwrap();
+    let _ = std::fs::remove_file(root.join(".locks").join(format!("{key}.lock")));
+}
+
+#[test]
+fn unstable_master_is_a_protocol_violation() {
+    let mut spec = TbSpec::new("axis_unstable");
+    spec.in_streams.push(StreamPort::new("s_axis", 16));
+    spec.out_streams.push(StreamPort::new("m_axis", 16));
+    let exe = build_stream(&spec, "axis_unstable.v");
+    let beats: Vec<Beat> = (0..40u128).map(|i| Beat::new(i * 3)).collect();
+    let v = StreamVectors {
+        inputs: vec![beats.clone()],
+        expected: vec![beats],
+        status: vec![],
+    };
+    let dir = write_vectors(&spec, &v);
+    let o = run_stream(&exe, dir.path(), 1, 0.0, 0.0, None, 10_000).unwrap();
+    assert_eq!(pass_of(&o).4, 40);
+    let o = run_stream(&exe, dir.path(), 1, 0.0, 0.5, None, 10_000).unwrap();
+    match o {
+        StreamOutcome::Protocol {
+            stream,
+            beat,
+            field: StreamField::Tdata,
+            expected,
+            got,
+            ..
+        } => {
+            assert_eq!(stream, "m_axis");
+            assert_eq!(expected, v.expected[0][beat as usize].tdata);
+            assert_eq!(got, expected + 1);
+        }
+        other => panic!("expected a protocol violation, got {other}"),
+    }
 }

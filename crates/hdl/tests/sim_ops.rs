@@ -55,6 +55,7 @@ fn bit(x: u128, i: u32) -> u128 {
     (x >> i) & 1
 }
 
+#[allow(clippy::too_many_arguments)]
 /// Reference result of `op` on inputs `a`, `b`, `s` of types `ta`, `tb`
 /// (and a one-bit `s`) for a node of type `t`.
 fn reference(op: &str, extra: u32, t: BitTy, ta: BitTy, tb: BitTy, a: u128, b: u128, s: u128) -> u128 {
@@ -87,7 +88,10 @@ fn reference(op: &str, extra: u32, t: BitTy, ta: BitTy, tb: BitTy, a: u128, b: u
         "rxor" => (0..ta.width).map(|i| bit(a, i)).sum::<u128>() % 2,
         "slice" => (0..w).map(|i| bit(a, extra + i) << i).sum(),
         // {a, b}: b in the low bits.
-        "concat" => (0..tb.width).map(|i| bit(b, i) << i).sum::<u128>() + (0..ta.width).map(|i| bit(a, i) << (i + tb.width)).sum::<u128>(),
+        "concat" => {
+            (0..tb.width).map(|i| bit(b, i) << i).sum::<u128>()
+                + (0..ta.width).map(|i| bit(a, i) << (i + tb.width)).sum::<u128>()
+        }
         "ext" => bits(x, w),
         "cast" => a,
         "mux" => {
@@ -104,8 +108,8 @@ fn reference(op: &str, extra: u32, t: BitTy, ta: BitTy, tb: BitTy, a: u128, b: u
 // ---------------------------------------------------------------- harness
 
 const OPS: &[&str] = &[
-    "not", "neg", "add", "sub", "mul", "and", "or", "xor", "eq", "ne", "lt", "le", "gt", "ge", "rand", "ror", "rxor", "slice", "concat",
-    "ext", "cast", "mux",
+    "not", "neg", "add", "sub", "mul", "and", "or", "xor", "eq", "ne", "lt", "le", "gt", "ge", "rand", "ror", "rxor",
+    "slice", "concat", "ext", "cast", "mux",
 ];
 
 const EDGE_WIDTHS: &[u32] = &[1, 2, 3, 7, 8, 15, 16, 31, 32, 33, 63, 64, 65, 100, 126, 127, 128];
@@ -215,7 +219,10 @@ fn every_op_matches_the_reference() {
                 sim.set(ps, s);
                 let got = sim.get(po);
                 let want = reference(op, extra, t, ta, tb, a, b, s);
-                assert_eq!(got, want, "{op}: node {t:?}, a = {a:#x} ({ta:?}), b = {b:#x} ({tb:?}), s = {s}, lo = {extra}");
+                assert_eq!(
+                    got, want,
+                    "{op}: node {t:?}, a = {a:#x} ({ta:?}), b = {b:#x} ({tb:?}), s = {s}, lo = {extra}"
+                );
                 assert_eq!(got & !mask(t.width), 0, "{op}: result not masked");
                 // get_signed agrees with the reference reading of the bits.
                 assert_eq!(sim.get_signed(po), if t.signed { val(got, t) } else { got as i128 });
@@ -274,7 +281,7 @@ fn hand_picked_cases() {
     sim.set_by_name("b", 1).unwrap();
     assert_eq!(sim.get_by_name("lt_s").unwrap(), 1);
     assert_eq!(sim.get_by_name("lt_u").unwrap(), 0);
-    assert_eq!(sim.get_by_name("cat").unwrap(), 0b1_1111_10);
+    assert_eq!(sim.get_by_name("cat").unwrap(), 0b111_1110, "{{1, 1111, 10}}");
     // set masks to the port width.
     sim.set_by_name("n", 0x1234).unwrap();
     assert_eq!(sim.peek("n").unwrap(), 0x4);
@@ -302,7 +309,10 @@ fn random_expression_graphs() {
             let a = nodes[rng.gen_range(0..nodes.len())];
             let b = nodes[rng.gen_range(0..nodes.len())];
             let (ta, tb) = (mb.ty(a), mb.ty(b));
-            let (va, vb) = (ref_vals[nodes.iter().position(|&n| n == a).unwrap()], ref_vals[nodes.iter().position(|&n| n == b).unwrap()]);
+            let (va, vb) = (
+                ref_vals[nodes.iter().position(|&n| n == a).unwrap()],
+                ref_vals[nodes.iter().position(|&n| n == b).unwrap()],
+            );
             // Adapt b to a's type with slice/ext/cast so that binary ops are legal.
             let (b2, vb2) = if tb == ta {
                 (b, vb)

@@ -11,7 +11,9 @@
 //! * every `InstanceOutput` is connected to exactly one instance output, and
 //!   an instance output connects to an `InstanceOutput`;
 //! * `ports` lists every input and output exactly once and nothing else;
-//! * register, memory and instance domains exist;
+//! * register, memory and instance domains exist, and are marked in
+//!   `used_domains` (an instance uses the parent domains to which it maps a
+//!   domain the child uses; without the design, every mapped domain);
 //! * with the design at hand ([`check`] with `Some`): the instantiated module
 //!   comes earlier in the design and has the stated name; every child input is
 //!   connected exactly once with the child's width and signedness, only child
@@ -60,7 +62,11 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
         }
         let s = m.signal(r.q);
         if s.kind != SignalKind::Reg {
-            err(out, r.loc, format!("register drives `{}`, which is {}, not a register signal", s.name, kind_phrase(s.kind)));
+            err(
+                out,
+                r.loc,
+                format!("register drives `{}`, which is {}, not a register signal", s.name, kind_phrase(s.kind)),
+            );
             continue;
         }
         regs[r.q.0 as usize].push(r.loc);
@@ -70,11 +76,22 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
     }
     for mem in &m.mems {
         if mem.domain.0 as usize >= m.domains.len() {
-            err(out, mem.loc, format!("memory `{}` is in clock domain #{}, which does not exist", mem.name, mem.domain.0));
+            err(
+                out,
+                mem.loc,
+                format!("memory `{}` is in clock domain #{}, which does not exist", mem.name, mem.domain.0),
+            );
         }
         for (k, rp) in mem.reads.iter().enumerate() {
             if !valid(rp.data) {
-                err(out, mem.loc, format!("read port {k} of memory `{}` drives signal #{}, which does not exist", mem.name, rp.data.0));
+                err(
+                    out,
+                    mem.loc,
+                    format!(
+                        "read port {k} of memory `{}` drives signal #{}, which does not exist",
+                        mem.name, rp.data.0
+                    ),
+                );
                 continue;
             }
             let s = m.signal(rp.data);
@@ -82,7 +99,12 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
                 err(
                     out,
                     mem.loc,
-                    format!("read port {k} of memory `{}` drives `{}`, which is {}, not read data", mem.name, s.name, kind_phrase(s.kind)),
+                    format!(
+                        "read port {k} of memory `{}` drives `{}`, which is {}, not read data",
+                        mem.name,
+                        s.name,
+                        kind_phrase(s.kind)
+                    ),
                 );
                 continue;
             }
@@ -92,7 +114,14 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
     for inst in &m.instances {
         for (port, sig) in &inst.outputs {
             if !valid(*sig) {
-                err(out, inst.loc, format!("output `{port}` of instance `{}` drives signal #{}, which does not exist", inst.name, sig.0));
+                err(
+                    out,
+                    inst.loc,
+                    format!(
+                        "output `{port}` of instance `{}` drives signal #{}, which does not exist",
+                        inst.name, sig.0
+                    ),
+                );
                 continue;
             }
             let s = m.signal(*sig);
@@ -116,8 +145,49 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
                 err(
                     out,
                     inst.loc,
-                    format!("instance `{}` connects its domain {i} to domain #{}, which does not exist", inst.name, d.0),
+                    format!(
+                        "instance `{}` connects its domain {i} to domain #{}, which does not exist",
+                        inst.name, d.0
+                    ),
                 );
+            }
+        }
+    }
+
+    // Domains in use must be marked in `used_domains` (the emitter gives
+    // only those a clock and reset port).
+    let marked = |d: usize| m.used_domains.get(d).copied().unwrap_or(false);
+    let unmarked = |out: &mut Vec<Diagnostic>, loc: SrcLoc, what: String, d: usize| {
+        if d < m.domains.len() && !marked(d) {
+            err(
+                out,
+                loc,
+                format!(
+                    "{what} uses clock domain #{d} (`{}`), which `used_domains` does not mark as used",
+                    m.domains[d].clock
+                ),
+            );
+        }
+    };
+    for r in &m.regs {
+        if valid(r.q) {
+            unmarked(out, r.loc, format!("register `{}`", m.signal(r.q).name), r.domain.0 as usize);
+        }
+    }
+    for mem in &m.mems {
+        unmarked(out, mem.loc, format!("memory `{}`", mem.name), mem.domain.0 as usize);
+    }
+    for inst in &m.instances {
+        let child_uses = |k: usize| match ctx {
+            Some((d, _)) => match d.modules.get(inst.module) {
+                Some(c) => c.used_domains.get(k).copied().unwrap_or(false),
+                None => true,
+            },
+            None => true,
+        };
+        for (k, pd) in inst.domains.iter().enumerate() {
+            if child_uses(k) {
+                unmarked(out, inst.loc, format!("instance `{}`", inst.name), pd.0 as usize);
             }
         }
     }
@@ -144,7 +214,11 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
             0 => err(
                 out,
                 s.loc,
-                format!("{} `{}` is undriven (no {what} drive it)", if s.output { "output" } else { kind_noun(s.kind) }, s.name),
+                format!(
+                    "{} `{}` is undriven (no {what} drive it)",
+                    if s.output { "output" } else { kind_noun(s.kind) },
+                    s.name
+                ),
             ),
             n => {
                 let mut d = Diagnostic::new(
@@ -200,7 +274,14 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
         }
         let child = &design.modules[inst.module];
         if child.name != inst.module_name {
-            err(out, l, format!("instance `{}` names module `{}` but instantiates `{}`", inst.name, inst.module_name, child.name));
+            err(
+                out,
+                l,
+                format!(
+                    "instance `{}` names module `{}` but instantiates `{}`",
+                    inst.name, inst.module_name, child.name
+                ),
+            );
         }
         if inst.domains.len() != child.domains.len() {
             err(
@@ -216,7 +297,12 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
             );
         }
         let child_port = |name: &str| {
-            child.ports.iter().copied().filter(|p| (p.0 as usize) < child.signals.len()).find(|&p| child.signal(p).name == name)
+            child
+                .ports
+                .iter()
+                .copied()
+                .filter(|p| (p.0 as usize) < child.signals.len())
+                .find(|&p| child.signal(p).name == name)
         };
         let mut seen: HashMap<&str, ()> = HashMap::new();
         for (port, e) in &inst.inputs {
@@ -229,7 +315,14 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
                 Some(p) => {
                     let cs = child.signal(p);
                     if cs.kind != SignalKind::Input {
-                        err(out, l, format!("instance `{}`: `{port}` of module `{}` is an output, not an input", inst.name, child.name));
+                        err(
+                            out,
+                            l,
+                            format!(
+                                "instance `{}`: `{port}` of module `{}` is an output, not an input",
+                                inst.name, child.name
+                            ),
+                        );
                     } else if let Some(x) = m.exprs.get(e.0 as usize) {
                         if x.ty != cs.ty {
                             err(
@@ -265,7 +358,14 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
                 Some(p) => {
                     let cs = child.signal(p);
                     if !cs.output {
-                        err(out, l, format!("instance `{}`: `{port}` of module `{}` is an input, not an output", inst.name, child.name));
+                        err(
+                            out,
+                            l,
+                            format!(
+                                "instance `{}`: `{port}` of module `{}` is an input, not an output",
+                                inst.name, child.name
+                            ),
+                        );
                     } else if let Some(ps) = m.signals.get(sig.0 as usize) {
                         if ps.ty != cs.ty {
                             err(

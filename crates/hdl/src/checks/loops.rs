@@ -14,8 +14,8 @@
 //! calls it) treats every instance output as a source and so cannot see loops
 //! that pass through an instance; [`super::check_design`] can.
 
-use super::graph::{cycle_in, is_loop, sccs};
 use super::expr_name;
+use super::graph::{cycle_in, is_loop, sccs};
 use crate::error::Diagnostic;
 use crate::ir::{Module, Op, SignalKind};
 use std::collections::HashMap;

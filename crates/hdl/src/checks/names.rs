@@ -132,7 +132,8 @@ pub fn check<'a>(m: &'a Module, out: &mut Vec<Diagnostic>) {
     // Ports, clocks and resets: unique ignoring case (exact duplicates are
     // reported above).
     let mut lower: HashMap<String, (&str, SrcLoc)> = HashMap::new();
-    let mut all: Vec<(&str, SrcLoc)> = m.domains.iter().flat_map(|d| [(d.clock.as_str(), mloc), (d.reset_n.as_str(), mloc)]).collect();
+    let mut all: Vec<(&str, SrcLoc)> =
+        m.domains.iter().flat_map(|d| [(d.clock.as_str(), mloc), (d.reset_n.as_str(), mloc)]).collect();
     all.extend(m.signals.iter().enumerate().filter(|(i, _)| is_port[*i]).map(|(_, s)| (s.name.as_str(), s.loc)));
     for (name, loc) in all {
         match lower.get(&name.to_ascii_lowercase()) {

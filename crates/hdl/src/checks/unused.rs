@@ -84,7 +84,11 @@ pub fn check(m: &Module) -> Vec<Diagnostic> {
     }
     for mem in &m.mems {
         if mem.reads.is_empty() {
-            out.push(Diagnostic::new(&m.name, mem.loc, format!("memory `{}` is never read (it has no read port)", mem.name)));
+            out.push(Diagnostic::new(
+                &m.name,
+                mem.loc,
+                format!("memory `{}` is never read (it has no read port)", mem.name),
+            ));
         }
     }
     out

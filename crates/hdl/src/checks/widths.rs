@@ -79,7 +79,12 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
                         err(
                             out,
                             e.loc,
-                            format!("{name}: reads `{}` of type {} into a node of type {}", sig.name, ty_str(sig.ty), ty_str(e.ty)),
+                            format!(
+                                "{name}: reads `{}` of type {} into a node of type {}",
+                                sig.name,
+                                ty_str(sig.ty),
+                                ty_str(e.ty)
+                            ),
                         );
                     }
                 }
@@ -144,7 +149,11 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
                     err(
                         out,
                         e.loc,
-                        format!("{name}: bits {}..{} are out of range of a {wa}-bit operand", lo, *lo as u64 + e.ty.width as u64),
+                        format!(
+                            "{name}: bits {}..{} are out of range of a {wa}-bit operand",
+                            lo,
+                            *lo as u64 + e.ty.width as u64
+                        ),
                     );
                 }
             }
@@ -213,7 +222,11 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
         let Some(q) = m.signals.get(r.q.0 as usize) else { continue };
         if let Some(nt) = check_ref(out, r.loc, &format!("the next value of register `{}`", q.name), r.next) {
             if nt != q.ty {
-                err(out, r.loc, format!("register `{}` of type {} has a next value of type {}", q.name, ty_str(q.ty), ty_str(nt)));
+                err(
+                    out,
+                    r.loc,
+                    format!("register `{}` of type {} has a next value of type {}", q.name, ty_str(q.ty), ty_str(nt)),
+                );
             }
         }
         if let Some(en) = r.enable {
@@ -225,7 +238,11 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
         }
         if let Some(v) = r.reset {
             if !fits(v, q.ty.width) {
-                err(out, r.loc, format!("register `{}`: reset value {v:#x} does not fit in {} bits", q.name, q.ty.width));
+                err(
+                    out,
+                    r.loc,
+                    format!("register `{}`: reset value {v:#x} does not fit in {} bits", q.name, q.ty.width),
+                );
             }
         }
     }
@@ -241,7 +258,14 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
         }
         let want_aw = (32 - (mem.depth.max(2) - 1).leading_zeros()).max(1);
         if mem.addr_width != want_aw {
-            err(out, l, format!("memory `{n}` of depth {} must have a {want_aw}-bit address, not {}", mem.depth, mem.addr_width));
+            err(
+                out,
+                l,
+                format!(
+                    "memory `{n}` of depth {} must have a {want_aw}-bit address, not {}",
+                    mem.depth, mem.addr_width
+                ),
+            );
         }
         let addr_ty = BitTy::u(mem.addr_width);
         for (k, w) in mem.writes.iter().enumerate() {
@@ -252,12 +276,20 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
             }
             if let Some(t) = check_ref(out, l, &format!("write port {k} of `{n}` (address)"), w.addr) {
                 if t != addr_ty {
-                    err(out, l, format!("memory `{n}` write port {k}: the address is {}, not {}", ty_str(t), ty_str(addr_ty)));
+                    err(
+                        out,
+                        l,
+                        format!("memory `{n}` write port {k}: the address is {}, not {}", ty_str(t), ty_str(addr_ty)),
+                    );
                 }
             }
             if let Some(t) = check_ref(out, l, &format!("write port {k} of `{n}` (data)"), w.data) {
                 if t.width != mem.width {
-                    err(out, l, format!("memory `{n}` write port {k}: the data is {}, not {} bits", ty_str(t), mem.width));
+                    err(
+                        out,
+                        l,
+                        format!("memory `{n}` write port {k}: the data is {}, not {} bits", ty_str(t), mem.width),
+                    );
                 }
             }
         }
@@ -269,12 +301,25 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
             }
             if let Some(t) = check_ref(out, l, &format!("read port {k} of `{n}` (address)"), r.addr) {
                 if t != addr_ty {
-                    err(out, l, format!("memory `{n}` read port {k}: the address is {}, not {}", ty_str(t), ty_str(addr_ty)));
+                    err(
+                        out,
+                        l,
+                        format!("memory `{n}` read port {k}: the address is {}, not {}", ty_str(t), ty_str(addr_ty)),
+                    );
                 }
             }
             if let Some(sig) = m.signals.get(r.data.0 as usize) {
                 if sig.ty.width != mem.width {
-                    err(out, l, format!("memory `{n}` read port {k}: `{}` is {}, not {} bits", sig.name, ty_str(sig.ty), mem.width));
+                    err(
+                        out,
+                        l,
+                        format!(
+                            "memory `{n}` read port {k}: `{}` is {}, not {} bits",
+                            sig.name,
+                            ty_str(sig.ty),
+                            mem.width
+                        ),
+                    );
                 }
             }
         }

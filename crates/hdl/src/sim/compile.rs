@@ -36,7 +36,11 @@ enum Node {
     State,
     Alias(u32),
     /// Expression `e` of module `m`, whose expression nodes start at `base`.
-    Expr { m: u32, e: u32, base: u32 },
+    Expr {
+        m: u32,
+        e: u32,
+        base: u32,
+    },
 }
 
 struct FlatMem {
@@ -118,8 +122,7 @@ impl<'d> Builder<'d> {
 
         // Instances first, so that their outputs exist.
         for inst in &m.instances {
-            let child_inputs: HashMap<&str, u32> =
-                inst.inputs.iter().map(|(n, e)| (n.as_str(), ebase + e.0)).collect();
+            let child_inputs: HashMap<&str, u32> = inst.inputs.iter().map(|(n, e)| (n.as_str(), ebase + e.0)).collect();
             let child = &d.modules[inst.module];
             let mut child_resets = Vec::with_capacity(child.domains.len());
             for k in 0..child.domains.len() {
@@ -127,15 +130,18 @@ impl<'d> Builder<'d> {
                     structure(format!("instance `{prefix}{}` does not map domain {k} of `{}`", inst.name, child.name))
                 })?;
                 child_resets.push(*resets.get(pd.0 as usize).ok_or_else(|| {
-                    structure(format!("instance `{prefix}{}` maps to domain #{}, which does not exist", inst.name, pd.0))
+                    structure(format!(
+                        "instance `{prefix}{}` maps to domain #{}, which does not exist",
+                        inst.name, pd.0
+                    ))
                 })?);
             }
-            let cbase = self.instantiate(inst.module, &format!("{prefix}{}.", inst.name), Some(&child_inputs), &child_resets)?;
+            let cbase =
+                self.instantiate(inst.module, &format!("{prefix}{}.", inst.name), Some(&child_inputs), &child_resets)?;
             for (port, sig) in &inst.outputs {
-                let cs = child
-                    .find(port)
-                    .filter(|&c| child.signal(c).output)
-                    .ok_or_else(|| structure(format!("instance `{prefix}{}`: `{}` has no output `{port}`", inst.name, child.name)))?;
+                let cs = child.find(port).filter(|&c| child.signal(c).output).ok_or_else(|| {
+                    structure(format!("instance `{prefix}{}`: `{}` has no output `{port}`", inst.name, child.name))
+                })?;
                 self.nodes[(sbase + sig.0) as usize] = Node::Alias(cbase + cs.0);
             }
         }
@@ -151,7 +157,8 @@ impl<'d> Builder<'d> {
                 SignalKind::Input => match inputs {
                     None => Node::External,
                     Some(map) => Node::Alias(
-                        *map.get(s.name.as_str()).ok_or_else(|| structure(format!("input `{name}` is not connected")))?,
+                        *map.get(s.name.as_str())
+                            .ok_or_else(|| structure(format!("input `{name}` is not connected")))?,
                     ),
                 },
                 SignalKind::Wire => {
@@ -186,7 +193,10 @@ impl<'d> Builder<'d> {
             ));
         }
         for mem in &m.mems {
-            let mut init = vec![0u128; mem.depth as usize];
+            // The array has 2^addr_width words, as the emitted Verilog does:
+            // every address names a real word (see the module doc).
+            let words = 1usize << mem.addr_width;
+            let mut init = vec![0u128; words];
             if let Some(words) = &mem.init {
                 for (w, v) in init.iter_mut().zip(words) {
                     *w = v & mask(mem.width);
@@ -195,7 +205,7 @@ impl<'d> Builder<'d> {
             self.mems.push(FlatMem {
                 name: format!("{prefix}{}", mem.name),
                 width: mem.width,
-                depth: mem.depth,
+                depth: words as u32,
                 init,
                 reads: mem.reads.iter().map(|r| (sbase + r.data.0, ebase + r.enable.0, ebase + r.addr.0)).collect(),
                 writes: mem.writes.iter().map(|w| (ebase + w.enable.0, ebase + w.addr.0, ebase + w.data.0)).collect(),

@@ -10,15 +10,14 @@
 //! comparisons are signed iff their operands are, `Cast` keeps the bits and
 //! `Mux(sel, a, b)` is `sel ? a : b`.
 //!
-//! # Out-of-range memory addresses
+//! # Memory words beyond the depth
 //!
-//! **A memory whose depth is not a power of two has addresses `>= depth`.
-//! Reading such an address returns 0 (the read data register loads 0); writing
-//! one does nothing.** The Verilog emitter must emit the same guard (for
-//! example `rdata <= (addr < DEPTH) ? mem[addr] : 0;` and
-//! `if (we && addr < DEPTH) mem[addr] <= wdata;`), since Verilog itself leaves
-//! an out-of-range read undefined (X, which Verilator turns into 0 or into
-//! random bits depending on `--x-assign`) and synthesis may alias it.
+//! **A memory has `2^addr_width` words, whatever its declared depth**: the
+//! words at addresses `>= depth` exist, hold what was written there and read
+//! back like any other (zero or their ROM contents at the start). The Verilog
+//! emitter declares the same array (`reg [..] mem [0:2^addr_width - 1]`), so
+//! the two agree on every address with no guard logic in front of the block
+//! RAM; a design that never uses those addresses is unaffected.
 //!
 //! # Values
 //!
@@ -74,13 +73,16 @@
 //!
 //! # Speed
 //!
-//! The flattened design is compiled into a flat program (see
-//! [`program`](self::program)): one instruction per operator node, over an
-//! array of `u128` slots, in dependency order; `Sig`, wires, casts, zero
-//! extensions and port connections cost nothing (they reuse the slot of their
-//! source). [`Sim::get`] and [`Sim::step`] run the program once if an input or
-//! the state changed since the last run, so a testbench that sets inputs,
-//! reads outputs and steps runs it once per cycle. A step allocates nothing.
+//! The flattened design is compiled into a flat program (`sim/program.rs`):
+//! a `Vec` of a small `Copy` enum of instructions (32 bytes each), one per
+//! operator node, holding the destination and operand slot indices as `u32`
+//! and the precomputed mask of the destination width; they run in dependency
+//! order over one `Vec<u128>` of slots. `Sig`, wires, casts, zero extensions
+//! and port connections cost nothing (they reuse the slot of their source),
+//! constants are preloaded slots. [`Sim::get`] and [`Sim::step`] run the
+//! program once if an input or the state changed since the last run, so a
+//! testbench that sets inputs, reads outputs and steps runs it once per
+//! cycle. A step allocates nothing.
 
 mod compile;
 pub(crate) mod program;

@@ -201,3 +201,33 @@ pub(crate) struct MemState {
     /// The words (`depth` of them).
     pub words: Vec<u128>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn instructions_stay_small() {
+        assert!(std::mem::size_of::<Instr>() <= 32, "{}", std::mem::size_of::<Instr>());
+    }
+
+    #[test]
+    fn run_one_of_each() {
+        let mut s = vec![0u128; 8];
+        s[0] = 0xf0; // a (u8)
+        s[1] = 0x0f; // b (u8)
+        let m8 = 0xff;
+        run(
+            &[
+                Instr::Add { d: 2, a: 0, b: 1, m: m8 },
+                Instr::LtS { d: 3, a: 0, b: 1, sh: 120 }, // -16 < 15
+                Instr::SExt { d: 4, a: 0, sh: 120, m: 0xffff },
+                Instr::Copy { d: 5, a: 1 },
+                Instr::Push { d: 5, a: 0, sh: 8 },
+                Instr::MulS { d: 6, a: 0, b: 0, sa: 120, sb: 120, m: 0xffff }, // -16 * -16
+            ],
+            &mut s,
+        );
+        assert_eq!(&s[2..7], &[0xff, 1, 0xfff0, 0x0ff0, 256]);
+    }
+}

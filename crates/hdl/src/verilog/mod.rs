@@ -14,8 +14,8 @@
 //! Registers: `always @(posedge clk)` with a synchronous active-low reset when
 //! they have a reset value. Memories follow UG901's simple-dual-port block RAM
 //! template (write port and registered read port in separate processes); the
-//! array has `2^addr_width` words, so every address is a real word in the
-//! simulator and in hardware alike.
+//! array has `2^addr_width` words, as in the simulator, so every address is a
+//! real word and no guard logic sits in front of the block RAM.
 
 use crate::ir::{CmpOp, Design, Expr, ExprId, Module, Op, ReduceOp, SignalKind};
 use std::fmt::Write;
@@ -312,7 +312,8 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
     // ---- temporaries
     let mut tmps = String::new();
     for (i, e) in m.exprs.iter().enumerate() {
-        if matches!(e.op, Op::Sig(_) | Op::Const(_)) {
+        // nodes nothing reads are not emitted at all
+        if matches!(e.op, Op::Sig(_) | Op::Const(_)) || !eu[i].iter().any(|&b| b) {
             continue;
         }
         if let Op::Mul(a, b) = &e.op {

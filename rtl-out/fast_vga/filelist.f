@@ -1,0 +1,5 @@
+fast_vga_fast_window.v
+fast_vga_fast_thresholder.v
+fast_vga_fast_contiguity.v
+fast_vga_fast_score.v
+fast_vga_fast.v
