@@ -20,7 +20,7 @@ FST          ?=
 VERILATOR    ?= verilator
 OBJ_DIR      ?= obj_dir
 RUNTIME_DIR  ?=
-VERILATOR_FLAGS  := --cc --exe --trace-fst +1364-2005ext+v --top-module $(TOP)
+VERILATOR_FLAGS  := --cc --exe --trace-fst +1364-2005ext+v --x-assign 0 --x-initial 0 --top-module $(TOP)
 MODEL_MAKE_FLAGS := -j 2 OPT_FAST=-O1 OPT_SLOW=-O1 OPT_GLOBAL=-O1
 EXE          := $(OBJ_DIR)/V$(TOP)
 RUNTIME_OBJS  = $(wildcard $(RUNTIME_DIR)/verilated*.o)

@@ -1417,7 +1417,7 @@ mod tests {
         assert!(m.contains("RTL_DIR      ?= ../rtl\n"));
         assert!(m.contains("TOP          := alu\n"));
         assert!(m.contains(
-            "VERILATOR_FLAGS  := --cc --exe --trace-fst +1364-2005ext+v --top-module $(TOP)\n"
+            "VERILATOR_FLAGS  := --cc --exe --trace-fst +1364-2005ext+v --x-assign 0 --x-initial 0 --top-module $(TOP)\n"
         ));
         assert!(!m.contains("Wno"));
         // Recipes are tab-indented.

@@ -166,14 +166,14 @@ fn design() -> (slamhdl_hdl::ir::Design, Vec<(String, Ty)>, Vec<Q>) {
 
 fn random_value(rng: &mut ChaCha8Rng, w: u32) -> u128 {
     let mask = if w == 128 { u128::MAX } else { (1u128 << w) - 1 };
-    match rng.gen_range(0..8) {
+    mask & match rng.gen_range(0..8) {
         0 => 0,
         1 => mask,
         2 => 1u128 << (w - 1),       // most negative
         3 => mask >> 1,              // most positive
         4 => rng.gen_range(0..4),    // small
-        5 => mask - rng.gen_range(0..4) as u128, // small negative
-        _ => rng.gen::<u128>() & mask,
+        5 => mask.wrapping_sub(rng.gen_range(0..4)) & mask, // small negative
+        _ => rng.gen::<u128>(),
     }
 }
 
