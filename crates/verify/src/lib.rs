@@ -17,20 +17,47 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("workspace root exists")
 }
 
-/// The real test images shipped in `data/images/`, sorted by name.
+/// Directories of real test images: the shipped `data/images/`, then, when
+/// they exist, `../shared/data/images/` beside the checkout and every
+/// directory listed in `SLAMHDL_TEST_IMAGES` (separated by `:`), so that
+/// other images can be checked without changing the code.
+pub fn image_dirs() -> Vec<PathBuf> {
+    let mut dirs = vec![root().join("data/images")];
+    let shared = root().join("../shared/data/images");
+    if shared.is_dir() {
+        dirs.push(shared);
+    }
+    if let Ok(extra) = std::env::var("SLAMHDL_TEST_IMAGES") {
+        dirs.extend(extra.split(':').filter(|s| !s.is_empty()).map(PathBuf::from));
+    }
+    dirs
+}
+
+/// The real test images (binary PGM) of [`image_dirs`], sorted by name; an
+/// image found twice under the same name with the same bytes is used once.
 pub fn images() -> Vec<(String, GrayImage)> {
-    let dir = root().join("data/images");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("data/images exists")
-        .map(|e| e.expect("readable entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "pgm"))
-        .collect();
-    v.sort();
-    v.into_iter()
-        .map(|p| {
-            let img = read_pgm(&p).unwrap_or_else(|e| panic!("{e}"));
-            (p.file_name().unwrap().to_string_lossy().to_string(), img)
-        })
+    let mut seen: std::collections::BTreeMap<String, (PathBuf, Vec<u8>)> = Default::default();
+    for dir in image_dirs() {
+        let Ok(rd) = std::fs::read_dir(&dir) else { continue };
+        for e in rd {
+            let p = e.expect("readable entry").path();
+            if p.extension().is_none_or(|e| e != "pgm") {
+                continue;
+            }
+            let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            let mut name = p.file_name().unwrap().to_string_lossy().to_string();
+            if let Some((_, b)) = seen.get(&name) {
+                if *b == bytes {
+                    continue;
+                }
+                name = p.display().to_string();
+            }
+            seen.insert(name, (p, bytes));
+        }
+    }
+    assert!(!seen.is_empty(), "no test images");
+    seen.into_iter()
+        .map(|(name, (p, _))| (name, read_pgm(&p).unwrap_or_else(|e| panic!("{e}"))))
         .collect()
 }
 
