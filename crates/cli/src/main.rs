@@ -51,10 +51,12 @@ fn fail(msg: impl std::fmt::Display) -> ExitCode {
     ExitCode::FAILURE
 }
 
-fn load(path: &Path) -> Result<Option<HardwareConfig>, String> {
+/// A hardware config, or `None` with the kind of a config that describes no
+/// hardware.
+fn load(path: &Path) -> Result<Result<HardwareConfig, &'static str>, String> {
     match parse_file(path).map_err(|e| e.to_string())? {
-        ConfigFile::Hardware(c) => Ok(Some(c)),
-        ConfigFile::Scene { .. } => Ok(None),
+        ConfigFile::Hardware(c) => Ok(Ok(c)),
+        ConfigFile::NonHardware { kind, .. } => Ok(Err(kind)),
     }
 }
 
@@ -95,12 +97,9 @@ fn run(cli: Cli) -> Result<(), String> {
             let mut errors = vec![];
             for p in &paths {
                 match load(p) {
-                    Ok(Some(c)) => cfgs.push(c),
-                    Ok(None) => {
-                        if !all {
-                            errors.push(format!("{}: a scene config describes no hardware", p.display()));
-                        }
-                    }
+                    Ok(Ok(c)) => cfgs.push(c),
+                    Ok(Err(kind)) if all => println!("{}: skipped, a `[{kind}]` config describes no hardware", p.display()),
+                    Ok(Err(kind)) => errors.push(format!("{}: a `[{kind}]` config describes no hardware", p.display())),
                     Err(e) => errors.push(e),
                 }
             }
@@ -129,7 +128,8 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Command::Report { config, out } => {
-            let cfg = load(&config)?.ok_or_else(|| format!("{}: a scene config describes no hardware", config.display()))?;
+            let cfg = load(&config)?
+                .map_err(|kind| format!("{}: a `[{kind}]` config describes no hardware", config.display()))?;
             let g = slamhdl_gen::generate(&cfg).map_err(|e| e.to_string())?;
             let dir = out.join(&g.name);
             // Synthesize exactly what generate writes: regenerate when stale.

@@ -107,11 +107,15 @@ impl Default for FastConfig {
 pub enum ConfigFile {
     /// A hardware config: it has a `[design]` table.
     Hardware(HardwareConfig),
-    /// A non-hardware config: no `[design]` table but a `[scene]` table (an
-    /// event-camera scene description). Its contents are not validated here.
-    Scene {
+    /// A config that describes no hardware: no `[design]` table but one of
+    /// the tables of [`NON_HARDWARE_TABLES`] (`[scene]`: an event-camera scene
+    /// for the simulator; `[emvs]`: parameters of the EMVS host pipeline).
+    /// Its contents are validated by the crate that reads it, not here.
+    NonHardware {
         /// The file's path, as given.
         path: PathBuf,
+        /// The table that says what it is (`scene`, `emvs`).
+        kind: &'static str,
     },
 }
 
@@ -120,7 +124,7 @@ impl ConfigFile {
     pub fn path(&self) -> &Path {
         match self {
             ConfigFile::Hardware(c) => &c.path,
-            ConfigFile::Scene { path } => path,
+            ConfigFile::NonHardware { path, .. } => path,
         }
     }
 
@@ -128,15 +132,18 @@ impl ConfigFile {
     pub fn into_hardware(self) -> Result<HardwareConfig, ConfigError> {
         match self {
             ConfigFile::Hardware(c) => Ok(c),
-            ConfigFile::Scene { path } => Err(ConfigError::single(
+            ConfigFile::NonHardware { path, kind } => Err(ConfigError::single(
                 &path,
                 DiagnosticKind::NotHardwareScene,
                 None,
-                "this is a scene description (`[scene]`), not a hardware config (`[design]`)",
+                format!("this is a `[{kind}]` config, not a hardware config (`[design]`)"),
             )),
         }
     }
 }
+
+/// Top-level tables that mark a config as describing no hardware.
+pub const NON_HARDWARE_TABLES: [&str; 2] = ["scene", "emvs"];
 
 pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
     let digest = Sha256::digest(bytes);

@@ -27,7 +27,7 @@
 //!
 //! Tables and fields not listed here are errors. A file without `[design]`
 //! but with `[scene]` is not a hardware config but an event-camera scene
-//! description (see [`crate::ConfigFile::Scene`]).
+//! description (see [`crate::ConfigFile::NonHardware`]).
 //!
 //! # Adding a core
 //!

@@ -523,10 +523,10 @@ pub(crate) fn validate(path: &Path, text: &str, bytes: &[u8]) -> Result<ConfigFi
 
     let present = |name: &str| root.get(name).is_some_and(|i| !i.is_none());
     if !present("design") {
-        if root.get("scene").is_some_and(|i| i.is_table_like()) {
-            return Ok(ConfigFile::Scene {
-                path: path.to_path_buf(),
-            });
+        for kind in crate::NON_HARDWARE_TABLES {
+            if root.get(kind).is_some_and(|i| i.is_table_like()) {
+                return Ok(ConfigFile::NonHardware { path: path.to_path_buf(), kind });
+            }
         }
         let what = if root.is_empty() {
             "the file is empty (no tables or fields)"

@@ -17,7 +17,7 @@ fn check(text: &str) {
             assert!(c.fast.threshold >= 1);
             assert!((1.0..=500.0).contains(&c.clock_mhz));
         }
-        Ok(ConfigFile::Scene { .. }) => {}
+        Ok(ConfigFile::NonHardware { .. }) => {}
         Err(e) => {
             assert!(!e.diagnostics().is_empty());
             let s = e.to_string();

@@ -435,19 +435,25 @@ fn scene_files_are_detected_not_validated() {
     let p = Path::new("configs/scenes/bar.toml");
     assert_eq!(
         parse_str(p, scene).unwrap(),
-        ConfigFile::Scene {
-            path: p.to_path_buf()
+        ConfigFile::NonHardware {
+            path: p.to_path_buf(),
+            kind: "scene"
         }
     );
     let e = parse_str(p, scene).unwrap().into_hardware().unwrap_err();
     assert_eq!(
         e.to_string(),
-        "configs/scenes/bar.toml: this is a scene description (`[scene]`), not a hardware config (`[design]`)"
+        "configs/scenes/bar.toml: this is a `[scene]` config, not a hardware config (`[design]`)"
     );
+    // an EMVS host config is not hardware either
+    assert!(matches!(
+        parse_str(Path::new("configs/eventor_davis.toml"), "[emvs]\ndim_z = 100\n").unwrap(),
+        ConfigFile::NonHardware { kind: "emvs", .. }
+    ));
     // inline scene table
     assert!(matches!(
         parse_str(p, "scene = {}\n").unwrap(),
-        ConfigFile::Scene { .. }
+        ConfigFile::NonHardware { .. }
     ));
 }
 

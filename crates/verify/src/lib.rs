@@ -66,7 +66,7 @@ pub fn config(file: &str) -> HardwareConfig {
     let p = root().join("configs").join(file);
     match slamhdl_config::parse_file(&p).unwrap_or_else(|e| panic!("{e}")) {
         ConfigFile::Hardware(c) => c,
-        ConfigFile::Scene { .. } => panic!("{file} is not a hardware config"),
+        ConfigFile::NonHardware { .. } => panic!("{file} is not a hardware config"),
     }
 }
 

@@ -17,7 +17,7 @@ fn hardware_configs() -> Vec<slamhdl_config::HardwareConfig> {
                 c.path = p.strip_prefix(root()).unwrap().to_path_buf();
                 Some(c)
             }
-            ConfigFile::Scene { .. } => None,
+            ConfigFile::NonHardware { .. } => None,
         })
         .collect()
 }
