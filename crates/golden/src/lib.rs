@@ -13,13 +13,17 @@
 //! * [`fast_stream`]: the detector's AXI4-Stream behaviour, beat by beat:
 //!   framing, aborts, the framing error counter, run-time threshold.
 //! * [`fixed`]: fixed-point rounding, overflow and format conversion.
+//! * [`tessellation`]: the best corner per tile (section 6.1.2,
+//!   `docs/tessellation.md`), whole-frame and beat by beat.
 
 pub mod fast;
 pub mod fast_stream;
 pub mod fixed;
 pub mod pgm;
+pub mod tessellation;
 
 pub use fast::{Corner, FastParams, PixelResult};
 pub use fast_stream::{InBeat, OutBeat, StreamResult};
 pub use fixed::{Overflow, Round};
 pub use pgm::{parse_pgm, read_pgm, write_pgm, GrayImage, PgmError};
+pub use tessellation::{Grid, TileBeat, TileLayout, TileParams, TileResult};
