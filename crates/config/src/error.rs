@@ -44,6 +44,9 @@ pub enum DiagnosticKind {
     /// A value of the right type that is not allowed for another reason
     /// (a malformed name, a keyword, an unknown core).
     InvalidValue,
+    /// Values that are each allowed but not together (too many tiles for
+    /// the image, a design without any output).
+    Conflict,
 }
 
 /// One problem in one file: `PATH:LINE:COL: message`, or `PATH: message`

@@ -67,6 +67,8 @@ pub struct HardwareConfig {
     pub image: ImageConfig,
     /// The `[fast]` table (defaults when absent).
     pub fast: FastConfig,
+    /// The `[tessellation]` table (defaults when absent).
+    pub tessellation: TessellationConfig,
     /// Lowercase hex SHA-256 of the raw config file bytes, for generated
     /// file headers. Overrides ([`HardwareConfig::with_threshold`], ...) do
     /// not change it.
@@ -91,6 +93,10 @@ pub struct FastConfig {
     /// `fast.threshold`: t, the intensity threshold; the reset value of the
     /// run-time threshold port; default 20, allowed 1..=255.
     pub threshold: u8,
+    /// `fast.pixel_output`: whether the top also has the per-pixel corner
+    /// stream `m_axis_corners`; default false. At least one of this and
+    /// [`TessellationConfig::enabled`] is true.
+    pub pixel_output: bool,
 }
 
 impl Default for FastConfig {
@@ -98,6 +104,34 @@ impl Default for FastConfig {
         FastConfig {
             arc_length: schema::FAST_ARC_LENGTH.default.unwrap_or(9) as u32,
             threshold: schema::FAST_THRESHOLD.default.unwrap_or(20) as u8,
+            pixel_output: schema::FAST_PIXEL_OUTPUT.default.unwrap_or(false),
+        }
+    }
+}
+
+/// The `[tessellation]` table: the best corner of each tile, the tile stream
+/// `m_axis_tiles` (`docs/tessellation.md`). With `enabled`, the grid has at
+/// most [`schema::MAX_TILE_COLUMNS`] columns, `ceil(image.width /
+/// tile_width)`, and at most [`schema::MAX_TILES`] tiles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct TessellationConfig {
+    /// `tessellation.enabled`: whether the top has the tile stream
+    /// `m_axis_tiles`; default true.
+    pub enabled: bool,
+    /// `tessellation.tile_width`: pixels, default 40, allowed 1..=4096
+    /// (generation time).
+    pub tile_width: u32,
+    /// `tessellation.tile_height`: pixels, default 40, allowed 1..=4096
+    /// (generation time).
+    pub tile_height: u32,
+}
+
+impl Default for TessellationConfig {
+    fn default() -> Self {
+        TessellationConfig {
+            enabled: schema::TESSELLATION_ENABLED.default.unwrap_or(true),
+            tile_width: schema::TESSELLATION_TILE_WIDTH.default.unwrap_or(40) as u32,
+            tile_height: schema::TESSELLATION_TILE_HEIGHT.default.unwrap_or(40) as u32,
         }
     }
 }
@@ -244,7 +278,8 @@ impl HardwareConfig {
     }
 
     /// A copy with `image.width` and `image.height` replaced, validated
-    /// against the schema ranges. Diagnostics are labelled `--width` and
+    /// against the schema ranges and the cross-field rules (a larger image
+    /// can have too many tiles). Diagnostics are labelled `--width` and
     /// `--height`; use [`HardwareConfig::with_int_override`] for other labels.
     pub fn with_image_size(&self, width: u32, height: u32) -> Result<Self, ConfigError> {
         self.with_int_overrides(&[
@@ -257,6 +292,17 @@ impl HardwareConfig {
     /// `--threshold: `fast.threshold` = 300 is out of range (allowed 1..=255)`.
     pub fn with_threshold(&self, threshold: i64) -> Result<Self, ConfigError> {
         self.with_int_override("--threshold", "fast.threshold", threshold)
+    }
+
+    /// A copy with `tessellation.tile_width` and `tessellation.tile_height`
+    /// replaced, validated like [`HardwareConfig::with_image_size`];
+    /// diagnostics are labelled `--tile-width` and `--tile-height`:
+    /// `--tile-width: `tessellation.tile_width` = 0 is out of range (allowed 1..=4096)`.
+    pub fn with_tiles(&self, tile_width: i64, tile_height: i64) -> Result<Self, ConfigError> {
+        self.with_int_overrides(&[
+            ("--tile-width", "tessellation.tile_width", tile_width),
+            ("--tile-height", "tessellation.tile_height", tile_height),
+        ])
     }
 
     /// A copy with the integer field `field` (a dotted path such as
@@ -272,7 +318,10 @@ impl HardwareConfig {
     }
 
     /// Several integer overrides `(flag, field, value)` at once; every
-    /// invalid one is reported.
+    /// invalid one is reported. When they are all in range, the cross-field
+    /// rules are checked on the result; a violation is labelled with the
+    /// flags of the overridden fields it involves
+    /// (`--width, --height: too many tiles: ...`).
     pub fn with_int_overrides(&self, overrides: &[(&str, &str, i64)]) -> Result<Self, ConfigError> {
         let mut out = self.clone();
         let mut diags = Vec::new();
@@ -317,10 +366,38 @@ impl HardwareConfig {
                 "image.height" => out.image.height = value as u32,
                 "fast.arc_length" => out.fast.arc_length = value as u32,
                 "fast.threshold" => out.fast.threshold = value as u8,
+                "tessellation.tile_width" => out.tessellation.tile_width = value as u32,
+                "tessellation.tile_height" => out.tessellation.tile_height = value as u32,
                 _ => diag(
                     DiagnosticKind::UnknownField,
                     format!("`{field}` cannot be overridden"),
                 ),
+            }
+        }
+        if diags.is_empty() {
+            for e in validate::cross_field_errors(&validate::CrossValues::of(&out)) {
+                let mut flags: Vec<&str> = Vec::new();
+                for &(flag, field, _) in overrides {
+                    if e.involves.contains(&field) && !flags.contains(&flag) {
+                        flags.push(flag);
+                    }
+                }
+                let field = overrides
+                    .iter()
+                    .map(|&(_, field, _)| field)
+                    .find(|f| e.involves.contains(f))
+                    .or_else(|| e.blame.first().copied());
+                diags.push(Diagnostic {
+                    path: self.path.clone(),
+                    location: None,
+                    kind: DiagnosticKind::Conflict,
+                    field: field.map(str::to_string),
+                    message: if flags.is_empty() {
+                        e.message
+                    } else {
+                        format!("{}: {}", flags.join(", "), e.message)
+                    },
+                });
             }
         }
         if diags.is_empty() {

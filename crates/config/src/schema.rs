@@ -17,13 +17,31 @@
 //! [fast]
 //! arc_length = 9
 //! threshold = 20
+//! pixel_output = false
+//!
+//! [tessellation]
+//! enabled = true
+//! tile_width = 40
+//! tile_height = 40
 //! ```
 //!
 //! Every field is described by one constant below ([`DESIGN_NAME`],
 //! [`DESIGN_CORE`], [`DESIGN_CLOCK_MHZ`], [`IMAGE_WIDTH`], [`IMAGE_HEIGHT`],
-//! [`FAST_ARC_LENGTH`], [`FAST_THRESHOLD`]), and [`FIELDS`] lists them all.
+//! [`FAST_ARC_LENGTH`], [`FAST_THRESHOLD`], [`FAST_PIXEL_OUTPUT`],
+//! [`TESSELLATION_ENABLED`], [`TESSELLATION_TILE_WIDTH`],
+//! [`TESSELLATION_TILE_HEIGHT`]), and [`FIELDS`] lists them all.
 //! The validator reads each field through its constant, so the ranges in the
 //! messages, in [`schema_markdown`] and in `SCHEMA.md` are the ones enforced.
+//!
+//! Besides the per-field ranges, there are cross-field rules, checked after
+//! the fields are read (and again after command-line overrides):
+//!
+//! - with tessellation enabled, the tile grid has at most
+//!   [`MAX_TILE_COLUMNS`] columns, `ceil(image.width / tessellation.tile_width)`,
+//!   and at most [`MAX_TILES`] tiles, `columns * ceil(image.height /
+//!   tessellation.tile_height)` (`docs/tessellation.md`);
+//! - the design has at least one output: `fast.pixel_output = false` together
+//!   with `tessellation.enabled = false` is an error.
 //!
 //! Tables and fields not listed here are errors. A file without `[design]`
 //! but with `[scene]` is not a hardware config but an event-camera scene
@@ -31,7 +49,7 @@
 //!
 //! # Adding a core
 //!
-//! 1. Add a variant to [`CoreKind`] (and to [`CoreKind::ALL`], `as_str`, `table`).
+//! 1. Add a variant to [`CoreKind`] (and to [`CoreKind::ALL`], `as_str`, `table`, `tables`).
 //! 2. Add a `pub const` field spec per parameter and list it in [`FIELDS`].
 //! 3. Add a config struct and read each field with one line in `validate.rs`.
 
@@ -70,6 +88,14 @@ impl CoreKind {
     pub fn table(self) -> Option<&'static str> {
         match self {
             CoreKind::Fast => Some("fast"),
+        }
+    }
+
+    /// Every table that applies only to this core: its own parameter table
+    /// ([`CoreKind::table`]) first, then the others (`[tessellation]`).
+    pub fn tables(self) -> &'static [&'static str] {
+        match self {
+            CoreKind::Fast => &["fast", "tessellation"],
         }
     }
 
@@ -131,6 +157,19 @@ pub struct NameField {
     pub table: &'static str,
     /// Its key in that table.
     pub key: &'static str,
+    /// One-line meaning, for docs.
+    pub meaning: &'static str,
+}
+
+/// A boolean field: TOML boolean (`true` or `false`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoolField {
+    /// The table it lives in (`fast`).
+    pub table: &'static str,
+    /// Its key in that table (`pixel_output`).
+    pub key: &'static str,
+    /// The value used when the field is absent; `None` means required.
+    pub default: Option<bool>,
     /// One-line meaning, for docs.
     pub meaning: &'static str,
 }
@@ -228,6 +267,55 @@ pub const FAST_THRESHOLD: IntField = IntField {
     meaning: "t: intensity threshold; reset value of the run-time threshold port",
 };
 
+/// `fast.pixel_output` — boolean, default `false`. Whether the top also has
+/// the per-pixel corner stream `m_axis_corners` (`docs/fast.md`).
+pub const FAST_PIXEL_OUTPUT: BoolField = BoolField {
+    table: "fast",
+    key: "pixel_output",
+    default: Some(false),
+    meaning: "whether the top has the per-pixel corner stream `m_axis_corners`",
+};
+
+/// `tessellation.enabled` — boolean, default `true`. Whether the top has the
+/// tile stream `m_axis_tiles`, the best corner of each tile
+/// (`docs/tessellation.md`).
+pub const TESSELLATION_ENABLED: BoolField = BoolField {
+    table: "tessellation",
+    key: "enabled",
+    default: Some(true),
+    meaning: "whether the top has the tile stream `m_axis_tiles` (best corner per tile)",
+};
+
+/// `tessellation.tile_width` — integer, default `40`, allowed `1..=4096`.
+/// Tile width in pixels, fixed at generation time. With tessellation
+/// enabled, `ceil(image.width / tile_width)` is at most [`MAX_TILE_COLUMNS`].
+pub const TESSELLATION_TILE_WIDTH: IntField = IntField {
+    table: "tessellation",
+    key: "tile_width",
+    range: 1..=4096,
+    default: Some(40),
+    meaning: "tile width in pixels (generation time)",
+};
+
+/// `tessellation.tile_height` — integer, default `40`, allowed `1..=4096`.
+/// Tile height in pixels, fixed at generation time. With tessellation
+/// enabled, the grid has at most [`MAX_TILES`] tiles.
+pub const TESSELLATION_TILE_HEIGHT: IntField = IntField {
+    table: "tessellation",
+    key: "tile_height",
+    range: 1..=4096,
+    default: Some(40),
+    meaning: "tile height in pixels (generation time)",
+};
+
+/// The most tile columns, `ceil(image.width / tessellation.tile_width)`,
+/// allowed when tessellation is enabled (`docs/tessellation.md`).
+pub const MAX_TILE_COLUMNS: u64 = 256;
+
+/// The most tiles, `columns * rows`, allowed when tessellation is enabled
+/// (`docs/tessellation.md`).
+pub const MAX_TILES: u64 = 4096;
+
 /// A field of any type, for listing the schema.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FieldSpec {
@@ -239,6 +327,8 @@ pub enum FieldSpec {
     Name(&'static NameField),
     /// A choice field.
     Choice(&'static ChoiceField),
+    /// A boolean field.
+    Bool(&'static BoolField),
 }
 
 /// A table of the schema.
@@ -269,6 +359,11 @@ pub const TABLES: &[TableSpec] = &[
         required: "optional (core `fast` only)",
         meaning: "FAST corner detector parameters (`docs/fast.md`)",
     },
+    TableSpec {
+        name: "tessellation",
+        required: "optional (core `fast` only)",
+        meaning: "best corner per tile, the tile stream (`docs/tessellation.md`)",
+    },
 ];
 
 /// Every field of the schema, in document order.
@@ -280,6 +375,10 @@ pub const FIELDS: &[FieldSpec] = &[
     FieldSpec::Int(&IMAGE_HEIGHT),
     FieldSpec::Int(&FAST_ARC_LENGTH),
     FieldSpec::Int(&FAST_THRESHOLD),
+    FieldSpec::Bool(&FAST_PIXEL_OUTPUT),
+    FieldSpec::Bool(&TESSELLATION_ENABLED),
+    FieldSpec::Int(&TESSELLATION_TILE_WIDTH),
+    FieldSpec::Int(&TESSELLATION_TILE_HEIGHT),
 ];
 
 /// Formats a float so that it always reads as a float (`100.0`, `1e300`).
@@ -295,6 +394,7 @@ impl FieldSpec {
             FieldSpec::Float(f) => f.table,
             FieldSpec::Name(f) => f.table,
             FieldSpec::Choice(f) => f.table,
+            FieldSpec::Bool(f) => f.table,
         }
     }
 
@@ -305,6 +405,7 @@ impl FieldSpec {
             FieldSpec::Float(f) => f.key,
             FieldSpec::Name(f) => f.key,
             FieldSpec::Choice(f) => f.key,
+            FieldSpec::Bool(f) => f.key,
         }
     }
 
@@ -319,6 +420,7 @@ impl FieldSpec {
             FieldSpec::Int(_) => "integer",
             FieldSpec::Float(_) => "float",
             FieldSpec::Name(_) | FieldSpec::Choice(_) => "string",
+            FieldSpec::Bool(_) => "boolean",
         }
     }
 
@@ -329,6 +431,7 @@ impl FieldSpec {
             FieldSpec::Float(f) => f.default.map(fmt_float),
             FieldSpec::Name(_) => None,
             FieldSpec::Choice(f) => f.default.map(|d| format!("\"{d}\"")),
+            FieldSpec::Bool(f) => f.default.map(|d| d.to_string()),
         }
         .unwrap_or_else(|| "required".to_string())
     }
@@ -340,6 +443,7 @@ impl FieldSpec {
             FieldSpec::Float(f) => f.allowed(),
             FieldSpec::Name(_) => format!("`{NAME_PATTERN}`, not a Verilog/SystemVerilog keyword"),
             FieldSpec::Choice(f) => f.allowed(),
+            FieldSpec::Bool(f) => f.allowed().to_string(),
         }
     }
 
@@ -350,6 +454,7 @@ impl FieldSpec {
             FieldSpec::Float(f) => f.meaning,
             FieldSpec::Name(f) => f.meaning,
             FieldSpec::Choice(f) => f.meaning,
+            FieldSpec::Bool(f) => f.meaning,
         }
     }
 
@@ -407,6 +512,17 @@ impl ChoiceField {
     }
 }
 
+impl BoolField {
+    /// The dotted path, `table.key`.
+    pub fn path(&self) -> String {
+        format!("{}.{}", self.table, self.key)
+    }
+    /// The allowed values as written in messages: `true or false`.
+    pub fn allowed(&self) -> &'static str {
+        "true or false"
+    }
+}
+
 /// The field table of `SCHEMA.md`, generated from [`FIELDS`] (a test checks
 /// that `SCHEMA.md` contains exactly this).
 pub fn schema_markdown() -> String {
@@ -424,6 +540,7 @@ pub fn schema_markdown() -> String {
             },
             match f {
                 FieldSpec::Name(_) => f.allowed_str(),
+                FieldSpec::Bool(_) => "`true` or `false`".to_string(),
                 _ => format!("`{}`", f.allowed_str()),
             },
             f.meaning()

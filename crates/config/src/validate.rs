@@ -11,12 +11,13 @@ use toml_edit::{ImDocument, Item, TableLike, Value};
 use crate::error::{ConfigError, Diagnostic, DiagnosticKind};
 use crate::keywords::is_hdl_keyword;
 use crate::schema::{
-    fmt_float, ChoiceField, CoreKind, FloatField, IntField, NameField, DESIGN_CLOCK_MHZ,
-    DESIGN_CORE, DESIGN_NAME, FAST_ARC_LENGTH, FAST_THRESHOLD, FIELDS, IMAGE_HEIGHT, IMAGE_WIDTH,
-    NAME_MAX_LEN, NAME_PATTERN, TABLES,
+    fmt_float, BoolField, ChoiceField, CoreKind, FloatField, IntField, NameField, DESIGN_CLOCK_MHZ,
+    DESIGN_CORE, DESIGN_NAME, FAST_ARC_LENGTH, FAST_PIXEL_OUTPUT, FAST_THRESHOLD, FIELDS,
+    IMAGE_HEIGHT, IMAGE_WIDTH, MAX_TILES, MAX_TILE_COLUMNS, NAME_MAX_LEN, NAME_PATTERN, TABLES,
+    TESSELLATION_ENABLED, TESSELLATION_TILE_HEIGHT, TESSELLATION_TILE_WIDTH,
 };
 use crate::source::LineIndex;
-use crate::{ConfigFile, FastConfig, HardwareConfig, ImageConfig};
+use crate::{ConfigFile, FastConfig, HardwareConfig, ImageConfig, TessellationConfig};
 
 /// What a hardware config needs, for the "neither table" error.
 const HARDWARE_NEEDS: &str = "a hardware config needs a `[design]` table (with `name` and `core`) \
@@ -129,6 +130,103 @@ pub(crate) fn int_out_of_range(f: &IntField, v: i64) -> String {
         f.path(),
         f.allowed()
     )
+}
+
+/// The values that the cross-field rules look at; `None` for a value that
+/// was rejected (a rule needing it is then not checked).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct CrossValues {
+    pub(crate) width: Option<u32>,
+    pub(crate) height: Option<u32>,
+    pub(crate) pixel_output: Option<bool>,
+    pub(crate) tessellation_enabled: Option<bool>,
+    pub(crate) tile_width: Option<u32>,
+    pub(crate) tile_height: Option<u32>,
+}
+
+impl CrossValues {
+    pub(crate) fn of(c: &HardwareConfig) -> Self {
+        CrossValues {
+            width: Some(c.image.width),
+            height: Some(c.image.height),
+            pixel_output: Some(c.fast.pixel_output),
+            tessellation_enabled: Some(c.tessellation.enabled),
+            tile_width: Some(c.tessellation.tile_width),
+            tile_height: Some(c.tessellation.tile_height),
+        }
+    }
+}
+
+/// A violated cross-field rule.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct CrossError {
+    /// The fields to point at, best first (a diagnostic is placed at the
+    /// first one written in the file, else at its table header).
+    pub(crate) blame: &'static [&'static str],
+    /// Every field the rule involves, for labelling overrides.
+    pub(crate) involves: &'static [&'static str],
+    /// The message (it names the fields and the limit).
+    pub(crate) message: String,
+}
+
+/// The message of the "no output" rule.
+pub(crate) const NO_OUTPUT: &str =
+    "the design would have no output: set fast.pixel_output = true or tessellation.enabled = true";
+
+/// Checks the rules between fields (`schema` module docs): the tile grid
+/// limits, when tessellation is enabled and the sizes are valid, and that
+/// the design has an output.
+pub(crate) fn cross_field_errors(v: &CrossValues) -> Vec<CrossError> {
+    let mut out = Vec::new();
+    let ceil_div = |a: u32, b: u32| u64::from(a).div_ceil(u64::from(b.max(1)));
+    if v.tessellation_enabled == Some(true) {
+        if let (Some(w), Some(tw)) = (v.width, v.tile_width) {
+            let cols = ceil_div(w, tw);
+            if cols > MAX_TILE_COLUMNS {
+                out.push(CrossError {
+                    blame: &["tessellation.tile_width", "image.width"],
+                    involves: &["image.width", "tessellation.tile_width"],
+                    message: format!(
+                        "too many tile columns: ceil(`image.width` / `tessellation.tile_width`) \
+                         = ceil({w} / {tw}) = {cols}, at most {MAX_TILE_COLUMNS} are allowed"
+                    ),
+                });
+            }
+            if let (Some(h), Some(th)) = (v.height, v.tile_height) {
+                let rows = ceil_div(h, th);
+                let tiles = cols * rows;
+                if tiles > MAX_TILES {
+                    out.push(CrossError {
+                        blame: &[
+                            "tessellation.tile_height",
+                            "tessellation.tile_width",
+                            "image.height",
+                        ],
+                        involves: &[
+                            "image.width",
+                            "image.height",
+                            "tessellation.tile_width",
+                            "tessellation.tile_height",
+                        ],
+                        message: format!(
+                            "too many tiles: ceil(`image.width` / `tessellation.tile_width`) \
+                             * ceil(`image.height` / `tessellation.tile_height`) \
+                             = ceil({w} / {tw}) * ceil({h} / {th}) = {cols} * {rows} = {tiles}, \
+                             at most {MAX_TILES} are allowed"
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    if v.pixel_output == Some(false) && v.tessellation_enabled == Some(false) {
+        out.push(CrossError {
+            blame: &["tessellation.enabled", "fast.pixel_output"],
+            involves: &["fast.pixel_output", "tessellation.enabled"],
+            message: NO_OUTPUT.to_string(),
+        });
+    }
+    out
 }
 
 impl<'a> Reader<'a> {
@@ -343,6 +441,55 @@ impl<'a> Reader<'a> {
         }
     }
 
+    /// A boolean field. `None` after a diagnostic.
+    pub(crate) fn bool(&mut self, t: Option<&TableRef<'_>>, f: &BoolField) -> Option<bool> {
+        let found = match t {
+            Some(t) => Self::find(t, f.key),
+            None => Found::Absent,
+        };
+        let expected = || format!("a boolean ({})", f.allowed());
+        match found {
+            Found::Absent => {
+                if f.default.is_none() {
+                    self.missing(t, f.path(), format!("boolean, {}", f.allowed()));
+                }
+                f.default
+            }
+            Found::Value(Value::Boolean(b), _) => Some(*b.value()),
+            Found::Value(v, span) => {
+                self.wrong_type(span, f.path(), expected(), describe_value(v));
+                None
+            }
+            Found::Other(item, span) => {
+                self.wrong_type(span, f.path(), expected(), describe_item(item));
+                None
+            }
+        }
+    }
+
+    /// Reports the violated cross-field rules. Each is placed at its first
+    /// blamed field whose table is present: at the field when it is written,
+    /// else at the table header; without a position when no such table is.
+    fn cross_fields(&mut self, v: &CrossValues, tables: &[Option<&TableRef<'_>>]) {
+        for e in cross_field_errors(v) {
+            let table_of = |path: &'static str| {
+                let (table, key) = path.split_once('.').unwrap_or((path, ""));
+                let t = tables.iter().flatten().find(|t| t.name == table).copied();
+                (t, key)
+            };
+            let at = e.blame.iter().find_map(|path| {
+                let (t, key) = table_of(path);
+                let t = t?;
+                match Self::find(t, key) {
+                    Found::Value(_, span) | Found::Other(_, span) => Some((*path, span)),
+                    Found::Absent => Some((*path, t.span.clone())),
+                }
+            });
+            let (field, span) = at.unwrap_or((e.blame.first().copied().unwrap_or(""), None));
+            self.error(span, DiagnosticKind::Conflict, field, e.message);
+        }
+    }
+
     /// A float field (integers accepted) within its range.
     pub(crate) fn float(&mut self, t: Option<&TableRef<'_>>, f: &FloatField) -> Option<f64> {
         let found = match t {
@@ -476,22 +623,23 @@ impl<'a> Reader<'a> {
     fn reject_foreign_core_tables(&mut self, root: &dyn TableLike, core: Option<CoreKind>) {
         let Some(core) = core else { return };
         for other in CoreKind::ALL.iter().copied().filter(|c| *c != core) {
-            let Some(name) = other.table() else { continue };
-            if core.table() == Some(name) {
-                continue;
-            }
-            if let Some((k, item)) = root.get_key_value(name) {
-                if item.is_none() {
+            for &name in other.tables() {
+                if core.tables().contains(&name) {
                     continue;
                 }
-                self.error(
-                    k.span().or_else(|| item.span()),
-                    DiagnosticKind::UnknownTable,
-                    name,
-                    format!(
-                        "table `[{name}]` applies only to design.core = \"{other}\", but design.core = \"{core}\""
-                    ),
-                );
+                if let Some((k, item)) = root.get_key_value(name) {
+                    if item.is_none() {
+                        continue;
+                    }
+                    self.error(
+                        k.span().or_else(|| item.span()),
+                        DiagnosticKind::UnknownTable,
+                        name,
+                        format!(
+                            "table `[{name}]` applies only to design.core = \"{other}\", but design.core = \"{core}\""
+                        ),
+                    );
+                }
             }
         }
     }
@@ -525,7 +673,10 @@ pub(crate) fn validate(path: &Path, text: &str, bytes: &[u8]) -> Result<ConfigFi
     if !present("design") {
         for kind in crate::NON_HARDWARE_TABLES {
             if root.get(kind).is_some_and(|i| i.is_table_like()) {
-                return Ok(ConfigFile::NonHardware { path: path.to_path_buf(), kind });
+                return Ok(ConfigFile::NonHardware {
+                    path: path.to_path_buf(),
+                    kind,
+                });
             }
         }
         let what = if root.is_empty() {
@@ -562,6 +713,28 @@ pub(crate) fn validate(path: &Path, text: &str, bytes: &[u8]) -> Result<ConfigFi
     let fast = r.table(root, "fast", false);
     let arc_length = r.int(fast.as_ref(), &FAST_ARC_LENGTH);
     let threshold = r.int(fast.as_ref(), &FAST_THRESHOLD);
+    let pixel_output = r.bool(fast.as_ref(), &FAST_PIXEL_OUTPUT);
+
+    // [tessellation]
+    let tessellation = r.table(root, "tessellation", false);
+    let tess_enabled = r.bool(tessellation.as_ref(), &TESSELLATION_ENABLED);
+    let tile_width = r.int(tessellation.as_ref(), &TESSELLATION_TILE_WIDTH);
+    let tile_height = r.int(tessellation.as_ref(), &TESSELLATION_TILE_HEIGHT);
+
+    // Rules between fields, on the values that passed their own checks.
+    let u32_of = |v: Option<i64>| v.and_then(|v| u32::try_from(v).ok());
+    let cross = CrossValues {
+        width: u32_of(width),
+        height: u32_of(height),
+        pixel_output,
+        tessellation_enabled: tess_enabled,
+        tile_width: u32_of(tile_width),
+        tile_height: u32_of(tile_height),
+    };
+    r.cross_fields(
+        &cross,
+        &[image.as_ref(), fast.as_ref(), tessellation.as_ref()],
+    );
 
     if r.has_errors() {
         return Err(r.into_error());
@@ -579,6 +752,12 @@ pub(crate) fn validate(path: &Path, text: &str, bytes: &[u8]) -> Result<ConfigFi
             fast: FastConfig {
                 arc_length: u32::try_from(arc_length?).ok()?,
                 threshold: u8::try_from(threshold?).ok()?,
+                pixel_output: pixel_output?,
+            },
+            tessellation: TessellationConfig {
+                enabled: tess_enabled?,
+                tile_width: u32::try_from(tile_width?).ok()?,
+                tile_height: u32::try_from(tile_height?).ok()?,
             },
             source_hash: crate::sha256_hex(bytes),
         })

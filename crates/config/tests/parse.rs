@@ -230,7 +230,7 @@ fn core() {
 fn unknown_field() {
     assert_eq!(
         errs(&with_line("arc_length", "arclength = 9")),
-        vec!["configs/fast_vga.toml:12:1: unknown field `fast.arclength`; expected one of: arc_length, threshold"]
+        vec!["configs/fast_vga.toml:12:1: unknown field `fast.arclength`; expected one of: arc_length, threshold, pixel_output"]
     );
     assert_eq!(
         errs(&with_line("clock_mhz", "clock = 100.0")),
@@ -243,7 +243,7 @@ fn unknown_field() {
     // a sub-table of a known table is an unknown field too
     assert_eq!(
         errs(&format!("{VALID}[fast.extra]\nx = 1\n")),
-        vec!["configs/fast_vga.toml:14:7: unknown field `fast.extra`; expected one of: arc_length, threshold"]
+        vec!["configs/fast_vga.toml:14:7: unknown field `fast.extra`; expected one of: arc_length, threshold, pixel_output"]
     );
 }
 
@@ -251,16 +251,16 @@ fn unknown_field() {
 fn unknown_table() {
     assert_eq!(
         errs(&format!("{VALID}\n[orb]\nlevels = 8\n")),
-        vec!["configs/fast_vga.toml:15:2: unknown table `[orb]`; expected one of the tables: design, image, fast"]
+        vec!["configs/fast_vga.toml:15:2: unknown table `[orb]`; expected one of the tables: design, image, fast, tessellation"]
     );
     assert_eq!(
         errs(&format!("version = 1\n{VALID}")),
-        vec!["configs/fast_vga.toml:1:1: unknown top-level field `version`; expected one of the tables: design, image, fast"]
+        vec!["configs/fast_vga.toml:1:1: unknown top-level field `version`; expected one of the tables: design, image, fast, tessellation"]
     );
     // [scene] together with [design] is a hardware config with an unknown table
     assert_eq!(
         errs(&format!("{VALID}[scene]\n")),
-        vec!["configs/fast_vga.toml:14:2: unknown table `[scene]`; expected one of the tables: design, image, fast"]
+        vec!["configs/fast_vga.toml:14:2: unknown table `[scene]`; expected one of the tables: design, image, fast, tessellation"]
     );
 }
 
@@ -347,9 +347,9 @@ threshold = 300
             "configs/fast_vga.toml:5:1: unknown field `design.colour`; expected one of: name, core, clock_mhz",
             "configs/fast_vga.toml:8:9: field `image.width` = 5 is out of range (allowed 7..=4096)",
             "configs/fast_vga.toml:9:10: field `image.height` must be an integer in 7..=4096, found string \"480\"",
-            "configs/fast_vga.toml:12:1: unknown field `fast.arclength`; expected one of: arc_length, threshold",
+            "configs/fast_vga.toml:12:1: unknown field `fast.arclength`; expected one of: arc_length, threshold, pixel_output",
             "configs/fast_vga.toml:13:13: field `fast.threshold` = 300 is out of range (allowed 1..=255)",
-            "configs/fast_vga.toml:15:2: unknown table `[orb]`; expected one of the tables: design, image, fast",
+            "configs/fast_vga.toml:15:2: unknown table `[orb]`; expected one of the tables: design, image, fast, tessellation",
         ]
     );
 }
@@ -547,7 +547,7 @@ fn overrides() {
     assert_eq!(
         c.with_int_override("--x", "design.name", 1).unwrap_err().to_string(),
         "configs/fast_vga.toml: --x: `design.name` is not an integer field that can be overridden; \
-         expected one of: image.width, image.height, fast.arc_length, fast.threshold"
+         expected one of: image.width, image.height, fast.arc_length, fast.threshold, tessellation.tile_width, tessellation.tile_height"
     );
 }
 

@@ -9,10 +9,19 @@
 //! low with probability `stall`. Handshakes are sampled after the inputs
 //! settle, before the rising edge. The random sequence is not the harness's
 //! (each engine has its own generator); both are deterministic for a seed.
+//!
+//! Each output stream is either compared with expected beats or captured
+//! ([`OutMode`]): [`run_stream`] compares every stream, [`run_stream_capture`]
+//! captures the first N beats of each, like the harness with `count_` files,
+//! and [`run_stream_with`] takes one mode per stream. The run ends the same
+//! way in every mode: once every output stream delivered its expected or
+//! counted beats and `drain_cycles` more cycles brought no extra beat (one
+//! beyond the expected or counted ones is a `Mismatch` with field `Extra`),
+//! or with a `Timeout` after `max_cycles`.
 
 use crate::spec::TbSpec;
 use crate::vectors::{Beat, StreamVectors};
-use crate::verilator::{StreamField, StreamOutcome};
+use crate::verilator::{Captured, StreamField, StreamOutcome};
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::sim::{PortId, Sim, SimError};
 
@@ -79,8 +88,88 @@ impl Default for RunOptions {
     }
 }
 
-/// Run a stream bench on the DSL simulator.
+/// What the bench does with the beats of one output stream.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutMode<'a> {
+    /// Compare the beats with these expected ones.
+    Compare(&'a [Beat]),
+    /// Capture the first `n` beats without comparing them.
+    Capture(u64),
+}
+
+impl OutMode<'_> {
+    /// How many beats the stream must deliver.
+    fn target(&self) -> u64 {
+        match self {
+            OutMode::Compare(e) => e.len() as u64,
+            OutMode::Capture(n) => *n,
+        }
+    }
+}
+
+/// Run a stream bench on the DSL simulator, comparing every output stream
+/// with `v.expected` and the status outputs with `v.status`.
 pub fn run_stream(design: &Design, spec: &TbSpec, v: &StreamVectors, o: &RunOptions) -> Result<StreamOutcome, SimError> {
+    let modes: Vec<OutMode> = v.expected.iter().map(|e| OutMode::Compare(e)).collect();
+    Ok(bench(design, spec, &v.inputs, &modes, Some(&v.status), false, o)?.0)
+}
+
+/// Run a stream bench on the DSL simulator in capture mode: feed `inputs`
+/// and capture the first `counts[j]` beats of `spec.out_streams[j]` (a
+/// beat beyond them is a `Mismatch` with field `Extra`; fewer by
+/// `max_cycles` is a `Timeout`). The status outputs are captured when the
+/// run stops, not compared.
+pub fn run_stream_capture(
+    design: &Design,
+    spec: &TbSpec,
+    inputs: &[Vec<Beat>],
+    counts: &[u64],
+    o: &RunOptions,
+) -> Result<(StreamOutcome, Captured), SimError> {
+    let modes: Vec<OutMode> = counts.iter().map(|&n| OutMode::Capture(n)).collect();
+    bench(design, spec, inputs, &modes, None, true, o)
+}
+
+/// Run a stream bench on the DSL simulator with one [`OutMode`] per output
+/// stream; the status outputs are compared with `status` when given. The
+/// result holds every stream's received beats (a compared stream's up to and
+/// including the first mismatching one), as the harness's `--capture` does.
+pub fn run_stream_with(
+    design: &Design,
+    spec: &TbSpec,
+    inputs: &[Vec<Beat>],
+    modes: &[OutMode],
+    status: Option<&[u128]>,
+    o: &RunOptions,
+) -> Result<(StreamOutcome, Captured), SimError> {
+    bench(design, spec, inputs, modes, status, true, o)
+}
+
+/// The one bench loop behind every entry point. Beats of compared streams
+/// are only recorded with `record_compared`.
+fn bench(
+    design: &Design,
+    spec: &TbSpec,
+    inputs: &[Vec<Beat>],
+    modes: &[OutMode],
+    expected_status: Option<&[u128]>,
+    record_compared: bool,
+    o: &RunOptions,
+) -> Result<(StreamOutcome, Captured), SimError> {
+    assert_eq!(
+        inputs.len(),
+        spec.in_streams.len(),
+        "dslsim: {} input beat lists for {} input streams",
+        inputs.len(),
+        spec.in_streams.len()
+    );
+    assert_eq!(
+        modes.len(),
+        spec.out_streams.len(),
+        "dslsim: {} output modes (expected beat lists or counts) for {} output streams",
+        modes.len(),
+        spec.out_streams.len()
+    );
     let mut sim = Sim::new(design)?;
     let ins: Vec<InPorts> = spec
         .in_streams
@@ -112,6 +201,10 @@ pub fn run_stream(design: &Design, spec: &TbSpec, v: &StreamVectors, o: &RunOpti
     let status: Vec<PortId> = spec.status.iter().map(|p| sim.port(&p.name)).collect::<Result<_, _>>()?;
     let reset = sim.port(&spec.reset_n)?;
 
+    let targets: Vec<u64> = modes.iter().map(OutMode::target).collect();
+    let record: Vec<bool> = modes.iter().map(|m| record_compared || matches!(m, OutMode::Capture(_))).collect();
+    let mut captured = Captured { beats: vec![Vec::new(); outs.len()], status: Vec::new() };
+
     let mut rng = SplitMix64::new(o.seed);
     sim.set(reset, 0);
     for p in &ins {
@@ -124,17 +217,18 @@ pub fn run_stream(design: &Design, spec: &TbSpec, v: &StreamVectors, o: &RunOpti
 
     let mut next_in = vec![0usize; ins.len()];
     let mut presented = vec![false; ins.len()];
-    let mut next_out = vec![0usize; outs.len()];
+    let mut next_out = vec![0u64; outs.len()];
     let (mut first_in, mut last_out) = (None, None);
     let (mut in_beats, mut out_beats) = (0u64, 0u64);
     let mut done_at: Option<u64> = None;
     let mut cycle = 0u64;
-    loop {
+    // `None`: the run ended normally (the status check is left).
+    let failure: Option<StreamOutcome> = 'run: loop {
         // inputs
         for (i, p) in ins.iter().enumerate() {
-            if !presented[i] && next_in[i] < v.inputs[i].len() && !rng.chance(o.idle) {
+            if !presented[i] && next_in[i] < inputs[i].len() && !rng.chance(o.idle) {
                 presented[i] = true;
-                let b: &Beat = &v.inputs[i][next_in[i]];
+                let b: &Beat = &inputs[i][next_in[i]];
                 sim.set(p.tdata, b.tdata);
                 if let Some(u) = p.tuser {
                     sim.set(u, b.tuser as u128);
@@ -165,82 +259,103 @@ pub fn run_stream(design: &Design, spec: &TbSpec, v: &StreamVectors, o: &RunOpti
         }
         for (i, p) in outs.iter().enumerate() {
             if sim.get(p.tvalid) == 1 && sim.get(p.tready) == 1 {
-                let prefix = spec.out_streams[i].prefix.clone();
                 let k = next_out[i];
-                let got = sim.get(p.tdata);
-                let Some(exp) = v.expected[i].get(k) else {
-                    return Ok(StreamOutcome::Mismatch {
-                        stream: prefix,
-                        beat: k as u64,
-                        cycle,
-                        field: StreamField::Extra,
-                        expected: None,
-                        got,
-                        seed: o.seed,
-                        fst: None,
-                    });
+                let got = Beat {
+                    tdata: sim.get(p.tdata),
+                    tuser: p.tuser.is_some_and(|u| sim.get(u) == 1),
+                    tlast: p.tlast.is_some_and(|l| sim.get(l) == 1),
+                    sideband: Vec::new(),
                 };
-                let mut fields = vec![(StreamField::Tdata, exp.tdata, got)];
-                if let Some(u) = p.tuser {
-                    fields.push((StreamField::Tuser, exp.tuser as u128, sim.get(u)));
+                let fail = |field, expected, got| StreamOutcome::Mismatch {
+                    stream: spec.out_streams[i].prefix.clone(),
+                    beat: k,
+                    cycle,
+                    field,
+                    expected,
+                    got,
+                    seed: o.seed,
+                    fst: None,
+                };
+                if k >= targets[i] {
+                    break 'run Some(fail(StreamField::Extra, None, got.tdata));
                 }
-                if let Some(l) = p.tlast {
-                    fields.push((StreamField::Tlast, exp.tlast as u128, sim.get(l)));
-                }
-                for (field, e, g) in fields {
-                    if e != g {
-                        return Ok(StreamOutcome::Mismatch {
-                            stream: prefix,
-                            beat: k as u64,
-                            cycle,
-                            field,
-                            expected: Some(e),
-                            got: g,
-                            seed: o.seed,
-                            fst: None,
-                        });
+                let mismatch = match modes[i] {
+                    OutMode::Compare(expected) => {
+                        let exp = &expected[k as usize];
+                        let mut fields = vec![(StreamField::Tdata, exp.tdata, got.tdata)];
+                        if p.tuser.is_some() {
+                            fields.push((StreamField::Tuser, exp.tuser as u128, got.tuser as u128));
+                        }
+                        if p.tlast.is_some() {
+                            fields.push((StreamField::Tlast, exp.tlast as u128, got.tlast as u128));
+                        }
+                        fields.into_iter().find(|(_, e, g)| e != g)
                     }
+                    OutMode::Capture(_) => None,
+                };
+                if record[i] {
+                    captured.beats[i].push(got);
+                }
+                if let Some((field, e, g)) = mismatch {
+                    break 'run Some(fail(field, Some(e), g));
                 }
                 next_out[i] += 1;
                 out_beats += 1;
                 last_out = Some(cycle);
             }
         }
-        let all_out = next_out.iter().zip(&v.expected).all(|(n, e)| *n == e.len());
-        if all_out && done_at.is_none() {
+        // done, as in the harness, when every output beat arrived and every
+        // input beat was accepted
+        let all_out = next_out.iter().zip(&targets).all(|(n, t)| n == t);
+        let all_in = next_in.iter().zip(inputs).all(|(n, v)| *n == v.len());
+        if all_out && all_in && done_at.is_none() {
             done_at = Some(cycle);
         }
         if let Some(d) = done_at {
             if cycle >= d + o.drain_cycles {
-                break;
+                break 'run None;
             }
         }
         if cycle >= o.max_cycles {
             let (stream, got, expected) = next_out
                 .iter()
-                .zip(&v.expected)
+                .zip(&targets)
                 .zip(&spec.out_streams)
-                .find(|((n, e), _)| **n < e.len())
-                .map(|((n, e), s)| (s.prefix.clone(), *n as u64, e.len() as u64))
+                .find(|((n, t), _)| n < t)
+                .map(|((n, t), s)| (s.prefix.clone(), *n, *t))
+                .or_else(|| {
+                    next_in
+                        .iter()
+                        .zip(inputs)
+                        .zip(&spec.in_streams)
+                        .find(|((n, v), _)| **n < v.len())
+                        .map(|((n, v), s)| (s.prefix.clone(), *n as u64, v.len() as u64))
+                })
                 .unwrap_or_default();
-            return Ok(StreamOutcome::Timeout { stream, got, expected, cycle, seed: o.seed, fst: None });
+            break 'run Some(StreamOutcome::Timeout { stream, got, expected, cycle, seed: o.seed, fst: None });
         }
         sim.step();
         cycle += 1;
+    };
+    captured.status = status.iter().map(|p| sim.get(*p)).collect();
+    if let Some(f) = failure {
+        return Ok((f, captured));
     }
-    for (i, p) in status.iter().enumerate() {
-        let got = sim.get(*p);
-        let expected = v.status.get(i).copied().unwrap_or(0);
-        if got != expected {
-            return Ok(StreamOutcome::StatusMismatch {
-                name: spec.status[i].name.clone(),
-                cycle,
-                expected,
-                got,
-                seed: o.seed,
-                fst: None,
-            });
+    if let Some(expected_status) = expected_status {
+        for (i, &got) in captured.status.iter().enumerate() {
+            let expected = expected_status.get(i).copied().unwrap_or(0);
+            if got != expected {
+                let mismatch = StreamOutcome::StatusMismatch {
+                    name: spec.status[i].name.clone(),
+                    cycle,
+                    expected,
+                    got,
+                    seed: o.seed,
+                    fst: None,
+                };
+                return Ok((mismatch, captured));
+            }
         }
     }
-    Ok(StreamOutcome::Pass { cycles: cycle, first_in, last_out, in_beats, out_beats })
+    Ok((StreamOutcome::Pass { cycles: cycle, first_in, last_out, in_beats, out_beats }, captured))
 }

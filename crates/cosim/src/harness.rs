@@ -7,8 +7,8 @@
 //! # Stream harness (`stream_harness_cpp`)
 //!
 //! Command line: `--vectors DIR --seed N --idle P --stall Q [--fst FILE]
-//! [--max-cycles N] [--reset-cycles K]` (defaults: seed 1, P = Q = 0,
-//! max-cycles 1000000, reset-cycles 2).
+//! [--max-cycles N] [--reset-cycles K] [--capture]` (defaults: seed 1,
+//! P = Q = 0, max-cycles 1000000, reset-cycles 2).
 //!
 //! One clock cycle of the bench is:
 //! 1. the bench sets what it drives (new input beats or idle, tready of
@@ -37,6 +37,27 @@
 //! accepted all its beats), 64 more cycles without any extra beat, and
 //! finally the status outputs (`MISMATCH status=...`).
 //!
+//! ## Compared and counted (captured) output streams
+//!
+//! Each output stream is either *compared* or *counted*.  It is compared
+//! when `DIR/out_<prefix>.txt` exists (the beats it must deliver).  Else
+//! `DIR/count_<prefix>.txt` must exist, holding one decimal number N: the
+//! stream must deliver N beats, which are not compared but *captured* into
+//! `DIR/got_<prefix>.txt` (same line format as an `out_` file, with a
+//! `# slamhdl-cosim captured stream ...` header; see
+//! [`crate::vectors::format_got_stream`]).  A stream with neither file is
+//! a vector error (`ERROR output stream <prefix>: neither ... nor ...
+//! exists`, exit 2).  `DIR/status.txt` is optional: without it the status
+//! outputs are not compared.  With `--capture`, compared streams are
+//! captured too (every received beat up to and including the first
+//! mismatching one) and `DIR/got_status.txt` gets the status outputs'
+//! values when the run stopped (status-file format, `# slamhdl-cosim
+//! captured status ...` header).  Captured files hold at most the expected
+//! or counted number of beats: a beat beyond it is still `field=extra`.
+//! They are written after the (untraced) run, also when it failed, before
+//! the result line is printed.  Counting changes neither the end condition
+//! nor the result lines.
+//!
 //! On success it prints `PASS cycles=.. first_in=.. last_out=.. in_beats=..
 //! out_beats=.. seed=..` (`first_in`/`last_out` are `none` when there was
 //! no such handshake) and exits 0; a failed check prints its line and
@@ -48,7 +69,7 @@
 //! # Cycle harness (`cycle_harness_cpp`)
 //!
 //! Command line: `--vectors DIR [--fst FILE] [--reset-cycles K]`
-//! (`--seed`, `--idle`, `--stall` and `--max-cycles` are accepted and
+//! (`--seed`, `--idle`, `--stall`, `--max-cycles` and `--capture` are accepted and
 //! ignored, so that one Makefile fits both harnesses).  Reset is held low
 //! for K cycles with all inputs 0, then released; line `c` of `inputs.txt`
 //! and `expected.txt` belongs to cycle `c` after the release.  In each
@@ -336,9 +357,9 @@ pub fn makefile(top: &str, rtl_dir_rel: &str, cpp_name: &str) -> String {
         "# Builds the Verilator co-simulation harness {cpp_name} for Verilog top module {top}"
     );
     m.push_str("# and runs it:\n");
-    m.push_str("#   make RTL_DIR=<dir with *.v> VECTORS=<vector dir> SEED=1 [IDLE=0.3] [STALL=0.3] [FST=wave.fst]\n");
+    m.push_str("#   make RTL_DIR=<dir with *.v> VECTORS=<vector dir> SEED=1 [IDLE=0.3] [STALL=0.3] [FST=wave.fst] [CAPTURE=1]\n");
     m.push_str(
-        "# (the stream harness uses SEED/IDLE/STALL/MAX_CYCLES, the cycle harness ignores them).\n",
+        "# (the stream harness uses SEED/IDLE/STALL/MAX_CYCLES/CAPTURE, the cycle harness ignores them).\n",
     );
     m.push_str("# `make build` only builds $(OBJ_DIR)/V$(TOP); `make clean` removes $(OBJ_DIR).\n");
     m.push_str("# RUNTIME_DIR=<dir> reuses precompiled Verilator runtime objects (verilated*.o) from <dir>.\n\n");
@@ -353,6 +374,7 @@ pub fn makefile(top: &str, rtl_dir_rel: &str, cpp_name: &str) -> String {
     m.push_str("MAX_CYCLES   ?= 1000000\n");
     m.push_str("RESET_CYCLES ?= 2\n");
     m.push_str("FST          ?=\n");
+    m.push_str("CAPTURE      ?=\n");
     m.push_str("VERILATOR    ?= verilator\n");
     m.push_str("OBJ_DIR      ?= obj_dir\n");
     m.push_str("RUNTIME_DIR  ?=\n");
@@ -374,7 +396,7 @@ pub fn makefile(top: &str, rtl_dir_rel: &str, cpp_name: &str) -> String {
     m.push_str("\t$(if $(RUNTIME_DIR),$(if $(RUNTIME_OBJS),cp -f $(RUNTIME_OBJS) $(OBJ_DIR)/))\n");
     m.push_str("\t$(MAKE) -C $(OBJ_DIR) -f V$(TOP).mk $(MODEL_MAKE_FLAGS) V$(TOP)\n\n");
     m.push_str("run: $(EXE)\n");
-    m.push_str("\t$(EXE) --vectors $(VECTORS) --seed $(SEED) --idle $(IDLE) --stall $(STALL) --max-cycles $(MAX_CYCLES) --reset-cycles $(RESET_CYCLES) $(if $(FST),--fst $(FST))\n\n");
+    m.push_str("\t$(EXE) --vectors $(VECTORS) --seed $(SEED) --idle $(IDLE) --stall $(STALL) --max-cycles $(MAX_CYCLES) --reset-cycles $(RESET_CYCLES) $(if $(FST),--fst $(FST)) $(if $(CAPTURE),--capture)\n\n");
     m.push_str("clean:\n");
     m.push_str("\trm -rf $(OBJ_DIR)\n");
     m
@@ -718,6 +740,7 @@ struct Options {
     std::string fst;
     uint64_t max_cycles = 1000000;
     uint64_t reset_cycles = 2;
+    bool capture = false;
 };
 
 bool parse_u64(const char* s, uint64_t& out) {
@@ -747,8 +770,10 @@ bool parse_prob(const char* s, double& out) {
 
 const char* USAGE =
     "usage: harness --vectors DIR [--seed N] [--idle P] [--stall Q] [--fst FILE]\n"
-    "               [--max-cycles N] [--reset-cycles K]\n"
-    "  P, Q: probabilities in [0, 1) of an idle input cycle / a low tready cycle\n";
+    "               [--max-cycles N] [--reset-cycles K] [--capture]\n"
+    "  P, Q: probabilities in [0, 1) of an idle input cycle / a low tready cycle\n"
+    "  --capture: (stream bench) also write got_<prefix>.txt for compared output\n"
+    "             streams and got_status.txt into DIR\n";
 
 Options parse_options(int argc, char** argv) {
     Options o;
@@ -758,6 +783,10 @@ Options parse_options(int argc, char** argv) {
         if (a == "--help" || a == "-h") {
             std::printf("%s", USAGE);
             std::exit(0);
+        }
+        if (a == "--capture") {
+            o.capture = true;
+            continue;
         }
         if (i + 1 >= argc) {
             die("option " + a + " needs a value\n" + USAGE);
@@ -912,9 +941,33 @@ struct OutBeat {
 
 struct Vectors {
     std::vector<std::vector<InBeat>> in;
+    // Output stream j is compared with out[j] (from out_<prefix>.txt) when
+    // compare[j], else its first target[j] beats (count_<prefix>.txt) are
+    // captured; either way the run waits for target[j] beats.
     std::vector<std::vector<OutBeat>> out;
+    std::vector<bool> compare;
+    std::vector<uint64_t> target;
+    // status.txt exists: the status ports' final values are compared.
+    bool check_status = false;
     std::vector<Val> status;
 };
+
+bool file_exists(const std::string& path) {
+    std::ifstream f(path.c_str());
+    return f.good();
+}
+
+uint64_t read_count(const std::string& path) {
+    const std::vector<Line> lines = read_lines(path);
+    if (lines.size() != 1 || lines[0].fields.size() != 1) {
+        die(path + ": expected one decimal number (how many beats to capture)");
+    }
+    uint64_t n = 0;
+    if (!parse_u64(lines[0].fields[0].c_str(), n)) {
+        die(where(path, lines[0]) + "'" + lines[0].fields[0] + "' is not a decimal number of beats");
+    }
+    return n;
+}
 
 Vectors load_vectors(const std::string& dir) {
     Vectors v;
@@ -945,6 +998,17 @@ Vectors load_vectors(const std::string& dir) {
         const OutStreamDesc& d = outs[i];
         const std::string path = dir + "/out_" + d.prefix + ".txt";
         std::vector<OutBeat> beats;
+        if (!file_exists(path)) {
+            const std::string count_path = dir + "/count_" + d.prefix + ".txt";
+            if (!file_exists(count_path)) {
+                die("output stream " + std::string(d.prefix) + ": neither " + path + " (expected beats) nor " +
+                    count_path + " (number of beats to capture) exists");
+            }
+            v.out.push_back(beats);
+            v.compare.push_back(false);
+            v.target.push_back(read_count(count_path));
+            continue;
+        }
         for (const Line& l : read_lines(path)) {
             expect_fields(path, l, 1 + (d.has_user ? 1 : 0) + (d.has_last ? 1 : 0));
             OutBeat b;
@@ -954,10 +1018,13 @@ Vectors load_vectors(const std::string& dir) {
             b.last = d.has_last ? field_bit(path, l, k++, "tlast") : false;
             beats.push_back(b);
         }
+        v.target.push_back(beats.size());
+        v.compare.push_back(true);
         v.out.push_back(beats);
     }
-    if (!stat.empty()) {
+    if (!stat.empty() && file_exists(dir + "/status.txt")) {
         const std::string path = dir + "/status.txt";
+        v.check_status = true;
         std::vector<bool> seen(stat.size(), false);
         v.status.assign(stat.size(), val_zero());
         for (const Line& l : read_lines(path)) {
@@ -992,6 +1059,11 @@ struct Summary {
     uint64_t last_out = 0;
     uint64_t in_beats = 0;
     uint64_t out_beats = 0;
+    // Captured beats per output stream (counted streams, and with --capture
+    // compared ones up to and including the first mismatching beat), and the
+    // status ports' values when the run stopped.
+    std::vector<std::vector<OutBeat>> got;
+    std::vector<Val> status;
 };
 
 std::string stream_fail(const char* kind, const char* prefix, uint64_t beat, uint64_t cycle, const char* field,
@@ -1011,6 +1083,7 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
     const std::vector<ScalarOut>& stat = status_ports();
     fail = Failure();
     sum = Summary();
+    sum.got.assign(outs.size(), std::vector<OutBeat>());
 
     Sim sim(fst);
     Top* t = sim.top();
@@ -1142,9 +1215,14 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
             const OutStreamDesc& d = outs[j];
             const std::vector<OutBeat>& exp = vec.out[j];
             const OutBeat& b = s.beat;
-            if (s.got >= exp.size()) {
+            if (s.got >= vec.target[j]) {
                 fail_at(fail, c, stream_fail("MISMATCH", d.prefix, s.got, c, "extra", "none", val_hex(b.data), o.seed));
+            } else if (!vec.compare[j]) {
+                sum.got[j].push_back(b);
             } else {
+                if (o.capture) {
+                    sum.got[j].push_back(b);
+                }
                 const OutBeat& e = exp[s.got];
                 if (!val_eq(e.data, b.data)) {
                     fail_at(fail, c, stream_fail("MISMATCH", d.prefix, s.got, c, "tdata", val_hex(e.data),
@@ -1173,7 +1251,7 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
                 all = all && ist[i].next == vec.in[i].size();
             }
             for (size_t j = 0; j < outs.size(); ++j) {
-                all = all && ost[j].got == vec.out[j].size();
+                all = all && ost[j].got == vec.target[j];
             }
             if (all) {
                 done = true;
@@ -1182,7 +1260,7 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
         }
         if (done && c == done_at + 64) {
             sum.cycles = c + 1;
-            for (size_t k = 0; k < stat.size() && !fail.failed; ++k) {
+            for (size_t k = 0; k < stat.size() && vec.check_status && !fail.failed; ++k) {
                 const Val got = stat[k].get(t);
                 if (!val_eq(got, vec.status[k])) {
                     std::ostringstream s;
@@ -1200,8 +1278,8 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
             std::ostringstream s;
             bool found = false;
             for (size_t j = 0; j < outs.size() && !found; ++j) {
-                if (ost[j].got < vec.out[j].size()) {
-                    s << "TIMEOUT stream=" << outs[j].prefix << " got=" << ost[j].got << " expected=" << vec.out[j].size();
+                if (ost[j].got < vec.target[j]) {
+                    s << "TIMEOUT stream=" << outs[j].prefix << " got=" << ost[j].got << " expected=" << vec.target[j];
                     found = true;
                 }
             }
@@ -1215,10 +1293,58 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
             fail_at(fail, c, s.str());
         }
     }
+    // The status ports as the run left them (after the last rising edge).
+    for (size_t k = 0; k < stat.size(); ++k) {
+        sum.status.push_back(stat[k].get(t));
+    }
 }
 
 std::string opt_cycle(bool have, uint64_t c) {
     return have ? std::to_string(c) : std::string("none");
+}
+
+void write_file(const std::string& path, const std::string& text) {
+    std::ofstream f(path.c_str(), std::ios::out | std::ios::binary | std::ios::trunc);
+    if (!f) {
+        die("cannot write " + path);
+    }
+    f << text;
+    f.close();
+    if (!f) {
+        die("cannot write " + path);
+    }
+}
+
+// The got_ files of a run: counted streams always, compared streams and the
+// status only with --capture.  Same text as the Rust writers
+// (vectors::format_got_stream / format_got_status).
+void write_captures(const Options& o, const Vectors& vec, const Summary& sum) {
+    const std::vector<OutStreamDesc>& outs = out_streams();
+    const std::vector<ScalarOut>& stat = status_ports();
+    for (size_t j = 0; j < outs.size(); ++j) {
+        if (vec.compare[j] && !o.capture) {
+            continue;
+        }
+        const OutStreamDesc& d = outs[j];
+        std::ostringstream s;
+        s << '#' << " slamhdl-cosim captured stream " << d.prefix << ": " << sum.got[j].size() << " lines of: tdata["
+          << d.width << "]" << (d.has_user ? " tuser" : "") << (d.has_last ? " tlast" : "") << "\n";
+        for (const OutBeat& b : sum.got[j]) {
+            s << val_hex(b.data);
+            if (d.has_user) s << (b.user ? " 1" : " 0");
+            if (d.has_last) s << (b.last ? " 1" : " 0");
+            s << "\n";
+        }
+        write_file(o.vectors + "/got_" + d.prefix + ".txt", s.str());
+    }
+    if (o.capture) {
+        std::ostringstream s;
+        s << '#' << " slamhdl-cosim captured status: " << stat.size() << " lines of: name value\n";
+        for (size_t k = 0; k < stat.size(); ++k) {
+            s << stat[k].name << " " << val_hex(sum.status[k]) << "\n";
+        }
+        write_file(o.vectors + "/got_status.txt", s.str());
+    }
 }
 
 }  // namespace
@@ -1229,6 +1355,7 @@ int main(int argc, char** argv) {
     Failure fail;
     Summary sum;
     simulate(o, vec, nullptr, fail, sum);
+    write_captures(o, vec, sum);
     if (!fail.failed) {
         std::printf("PASS cycles=%llu first_in=%s last_out=%s in_beats=%llu out_beats=%llu seed=%llu\n",
                     static_cast<unsigned long long>(sum.cycles), opt_cycle(sum.have_first_in, sum.first_in).c_str(),
@@ -1422,5 +1549,17 @@ mod tests {
         assert!(!m.contains("Wno"));
         // Recipes are tab-indented.
         assert!(m.contains("\n\t$(VERILATOR) "));
+    }
+
+    #[test]
+    fn capture_mode_in_harness_and_makefile() {
+        let a = stream_harness_cpp(&spec());
+        assert!(a.contains("if (a == \"--capture\")"));
+        assert!(a.contains("/count_\" + d.prefix + \".txt\""));
+        assert!(a.contains("/got_\" + d.prefix + \".txt\""));
+        assert!(a.contains("/got_status.txt\""));
+        let m = makefile("dut", "rtl", HARNESS_CPP);
+        assert!(m.contains("CAPTURE      ?=\n"));
+        assert!(m.contains(" $(if $(CAPTURE),--capture)\n"));
     }
 }

@@ -47,6 +47,27 @@
 //!
 //! Modules `spec`, `vectors`, `harness` and `verilator` are the Verilator
 //! side; [`dslsim`] runs the same stream bench on the DSL's own simulator.
+//!
+//! ## Capture mode
+//!
+//! Both engines can also run a design just to get its outputs: an output
+//! stream given a number of beats instead of expected beats is captured,
+//! not compared ([`vectors::CaptureVectors`] writes `count_<prefix>.txt`
+//! files; [`verilator::run_stream_capture`] and
+//! [`dslsim::run_stream_capture`] return the outcome with a [`Captured`]).
+//!
+//! ```no_run
+//! # use std::path::Path;
+//! # use slamhdl_cosim::{spec::*, vectors::*, verilator::*};
+//! # let tb = TbSpec::new("axis_pass");
+//! # let exe = Path::new("Vaxis_pass");
+//! # let beats: Vec<Beat> = vec![];
+//! CaptureVectors { inputs: vec![beats], counts: vec![8] }.write_dir(&tb, Path::new("/tmp/cap"))?;
+//! let (outcome, got) = run_stream_capture(exe, &tb, Path::new("/tmp/cap"), 1, 0.3, 0.3, 100_000)?;
+//! assert!(outcome.is_pass(), "{outcome}");
+//! println!("{:?} {:?}", got.beats[0], got.status);
+//! # Ok::<(), slamhdl_cosim::CosimError>(())
+//! ```
 
 pub mod dslsim;
 mod error;
@@ -57,8 +78,8 @@ pub mod verilator;
 
 pub use error::CosimError;
 pub use spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
-pub use vectors::{Beat, CycleVectors, StreamVectors};
+pub use vectors::{Beat, CaptureVectors, CycleVectors, StreamVectors};
 pub use verilator::{
-    build, default_cache_root, run_cycle, run_stream, CycleOutcome, CycleRun, StreamField,
-    StreamOutcome, StreamRun,
+    build, default_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleOutcome,
+    CycleRun, StreamField, StreamOutcome, StreamRun,
 };

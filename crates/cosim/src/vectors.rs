@@ -12,11 +12,21 @@
 //! | `in_<prefix>.txt`               | `tdata [tuser] [tlast] [sideband...]`     |
 //! | `out_<prefix>.txt` (expected)   | `tdata [tuser] [tlast]`                   |
 //! | `status.txt` (expected)         | `name value`                              |
+//! | `count_<prefix>.txt` (capture)  | one decimal number: beats to capture      |
+//! | `got_<prefix>.txt` (captured)   | `tdata [tuser] [tlast]`                   |
+//! | `got_status.txt` (captured)     | `name value`                              |
 //! | `inputs.txt` (cycle bench)      | one value per input, in spec order        |
 //! | `expected.txt` (cycle bench)    | one value per output, in spec order       |
 //!
 //! `tuser`/`tlast` are `0`/`1` and present only when the stream has them;
 //! sideband values appear only in `in_streams[0]`'s file.
+//!
+//! An output stream with an `out_` file is compared; one without it needs
+//! a `count_` file and is captured: the harness writes the first N beats it
+//! delivers into `got_<prefix>.txt` ([`CaptureVectors`],
+//! [`crate::verilator::run_stream_capture`]).  The `got_` files are written
+//! by the harness; [`format_got_stream`] / [`format_got_status`] give the
+//! same bytes.
 
 use std::fmt::Write as _;
 use std::fs;
@@ -43,6 +53,20 @@ pub fn in_stream_file(prefix: &str) -> String {
 pub fn out_stream_file(prefix: &str) -> String {
     format!("out_{prefix}.txt")
 }
+
+/// File name of the number of beats to capture on output stream `prefix`
+/// (read by the harness when [`out_stream_file`] is absent).
+pub fn count_file(prefix: &str) -> String {
+    format!("count_{prefix}.txt")
+}
+
+/// File name of the beats the harness captured on output stream `prefix`.
+pub fn got_stream_file(prefix: &str) -> String {
+    format!("got_{prefix}.txt")
+}
+
+/// Status values captured by the harness (with `--capture`).
+pub const GOT_STATUS_FILE: &str = "got_status.txt";
 
 /// One AXI4-Stream beat.  `tuser`/`tlast` are ignored (and must be false)
 /// for streams without them; `sideband` is only used for `in_streams[0]`
@@ -408,15 +432,79 @@ pub fn read_out_stream(path: &Path, port: &StreamPort) -> Result<Vec<Beat>, Cosi
     Ok(rows_to_beats(port, rows))
 }
 
+/// Text of a captured-stream file, byte for byte what the harness writes
+/// into `got_<prefix>.txt` (read it back with [`read_out_stream`]).
+pub fn format_got_stream(port: &StreamPort, beats: &[Beat]) -> Result<String, CosimError> {
+    let path = PathBuf::from(got_stream_file(&port.prefix));
+    let rows = beats_to_rows(&path, port, &[], beats)?;
+    Layout::stream(port, &[]).format_rows(&path, &format!("captured stream {}", port.prefix), &rows)
+}
+
+pub fn write_got_stream(path: &Path, port: &StreamPort, beats: &[Beat]) -> Result<(), CosimError> {
+    write_text(path, &format_got_stream(port, beats)?)
+}
+
+// ---------------------------------------------------------------------------
+// Capture counts
+
+/// Writes a count file: the number `n` of beats to capture.
+pub fn write_count(path: &Path, n: u64) -> Result<(), CosimError> {
+    write_text(path, &format!("{n}\n"))
+}
+
+/// Reads a count file (one decimal number; `#` comments and blank lines
+/// are ignored, as in every vector file).
+pub fn read_count(path: &Path) -> Result<u64, CosimError> {
+    let text = read_text(path)?;
+    let mut found: Option<(usize, u64)> = None;
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        if let Some((first, _)) = found {
+            return Err(vec_err(
+                path,
+                n + 1,
+                format!("a second number (the first is on line {first})"),
+            ));
+        }
+        let v = line
+            .parse::<u64>()
+            .ok()
+            .filter(|_| line.bytes().all(|b| b.is_ascii_digit()))
+            .ok_or_else(|| vec_err(path, n + 1, format!("`{line}` is not a decimal number")))?;
+        found = Some((n + 1, v));
+    }
+    found
+        .map(|(_, v)| v)
+        .ok_or_else(|| vec_err(path, 0, "no number of beats".into()))
+}
+
 // ---------------------------------------------------------------------------
 // Status
 
 /// Writes `name value` lines, `values[i]` belonging to `ports[i]`.
 pub fn write_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<(), CosimError> {
-    write_text(path, &format_status(path, ports, values)?)
+    write_text(path, &format_status(path, "expected", ports, values)?)
 }
 
-fn format_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<String, CosimError> {
+/// Text of a captured-status file, byte for byte what the harness writes
+/// into `got_status.txt` (read it back with [`read_status`]).
+pub fn format_got_status(ports: &[ScalarPort], values: &[u128]) -> Result<String, CosimError> {
+    format_status(Path::new(GOT_STATUS_FILE), "captured", ports, values)
+}
+
+pub fn write_got_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<(), CosimError> {
+    write_text(path, &format_status(path, "captured", ports, values)?)
+}
+
+fn format_status(
+    path: &Path,
+    what: &str,
+    ports: &[ScalarPort],
+    values: &[u128],
+) -> Result<String, CosimError> {
     if ports.len() != values.len() {
         return Err(vec_err(
             path,
@@ -429,7 +517,7 @@ fn format_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<S
         ));
     }
     let mut out = format!(
-        "# slamhdl-cosim expected status: {} lines of: name value\n",
+        "# slamhdl-cosim {what} status: {} lines of: name value\n",
         ports.len()
     );
     for (p, &v) in ports.iter().zip(values) {
@@ -572,6 +660,83 @@ impl StreamVectors {
     }
 }
 
+/// The vectors of one capture run of a stream bench: input beats, and per
+/// output stream how many beats to capture instead of expected beats.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct CaptureVectors {
+    /// `inputs[i]`: beats fed into `spec.in_streams[i]` (sideband values
+    /// only in `inputs[0]`).
+    pub inputs: Vec<Vec<Beat>>,
+    /// `counts[j]`: beats to capture on `spec.out_streams[j]` (the run
+    /// waits for exactly that many; one more is an extra beat).
+    pub counts: Vec<u64>,
+}
+
+impl CaptureVectors {
+    /// Writes the `in_` and `count_` files into `dir` (created if missing).
+    /// No `out_` or status files are written; ones this spec would read
+    /// (`out_<prefix>.txt` of its output streams, `status.txt`) are removed
+    /// if present, since the harness would compare them.
+    pub fn write_dir(&self, spec: &TbSpec, dir: &Path) -> Result<(), CosimError> {
+        if self.inputs.len() != spec.in_streams.len() || self.counts.len() != spec.out_streams.len() {
+            return Err(vec_err(
+                dir,
+                0,
+                format!(
+                    "{} input beat lists / {} counts for {} input / {} output streams",
+                    self.inputs.len(),
+                    self.counts.len(),
+                    spec.in_streams.len(),
+                    spec.out_streams.len()
+                ),
+            ));
+        }
+        fs::create_dir_all(dir).map_err(|e| CosimError::io(dir, e))?;
+        for (i, (port, beats)) in spec.in_streams.iter().zip(&self.inputs).enumerate() {
+            let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+            write_in_stream(&dir.join(in_stream_file(&port.prefix)), port, side, beats)?;
+        }
+        for (port, &n) in spec.out_streams.iter().zip(&self.counts) {
+            remove_if_present(&dir.join(out_stream_file(&port.prefix)))?;
+            write_count(&dir.join(count_file(&port.prefix)), n)?;
+        }
+        remove_if_present(&dir.join(STATUS_FILE))
+    }
+
+    /// Reads the `in_` and `count_` files of the bench from `dir`.
+    pub fn read_dir(spec: &TbSpec, dir: &Path) -> Result<Self, CosimError> {
+        let mut v = CaptureVectors::default();
+        for (i, port) in spec.in_streams.iter().enumerate() {
+            let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+            v.inputs
+                .push(read_in_stream(&dir.join(in_stream_file(&port.prefix)), port, side)?);
+        }
+        for port in &spec.out_streams {
+            v.counts.push(read_count(&dir.join(count_file(&port.prefix)))?);
+        }
+        Ok(v)
+    }
+}
+
+impl StreamVectors {
+    /// The capture run with the same inputs that counts as many beats per
+    /// output stream as `self` expects.
+    pub fn to_capture(&self) -> CaptureVectors {
+        CaptureVectors {
+            inputs: self.inputs.clone(),
+            counts: self.expected.iter().map(|e| e.len() as u64).collect(),
+        }
+    }
+}
+
+fn remove_if_present(path: &Path) -> Result<(), CosimError> {
+    match fs::remove_file(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(CosimError::io(path, e)),
+    }
+}
+
 /// All vectors of one cycle-bench run.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct CycleVectors {
@@ -650,5 +815,27 @@ mod tests {
         // tlast on a stream without tlast
         let bare = StreamPort::new("s", 8);
         assert!(format_out_stream(&bare, &[Beat::new(1).with_tlast(true)]).is_err());
+    }
+
+    #[test]
+    fn got_text_is_exact() {
+        let port = StreamPort::new("m", 72).with_tlast();
+        let beats = vec![Beat::new(1 << 71), Beat::new(0).with_tlast(true)];
+        assert_eq!(
+            format_got_stream(&port, &beats).unwrap(),
+            "# slamhdl-cosim captured stream m: 2 lines of: tdata[72] tlast\n800000000000000000 0\n0 1\n"
+        );
+        let ports = [ScalarPort::new("a", 8), ScalarPort::new("b", 128)];
+        assert_eq!(
+            format_got_status(&ports, &[0xff, u128::MAX]).unwrap(),
+            "# slamhdl-cosim captured status: 2 lines of: name value\na ff\nb ffffffffffffffffffffffffffffffff\n"
+        );
+        assert_eq!(
+            format_got_status(&[], &[]).unwrap(),
+            "# slamhdl-cosim captured status: 0 lines of: name value\n"
+        );
+        assert!(format_got_status(&ports, &[0x100, 0]).is_err());
+        assert_eq!(count_file("m"), "count_m.txt");
+        assert_eq!(got_stream_file("m"), "got_m.txt");
     }
 }

@@ -41,8 +41,14 @@ use std::time::Instant;
 
 use sha2::{Digest, Sha256};
 
+use serde::{Deserialize, Serialize};
+
 use crate::harness::{makefile, HARNESS_CPP, MAKEFILE, MODEL_MAKE_FLAGS, VERILATOR_FLAGS};
-use crate::spec::Harness;
+use crate::spec::{Harness, TbSpec};
+use crate::vectors::{
+    got_stream_file, read_out_stream, read_status, write_got_status, write_got_stream, Beat,
+    GOT_STATUS_FILE,
+};
 use crate::CosimError;
 
 /// Marker file written last into a finished cache entry.
@@ -738,6 +744,27 @@ impl StreamRun {
     }
 
     pub fn run(&self, exe: &Path) -> Result<StreamOutcome, CosimError> {
+        self.run_harness(exe, false)
+    }
+
+    /// Runs with `--capture` and reads back what the harness captured:
+    /// every output stream's received beats (a counted stream's first N, a
+    /// compared stream's up to and including the first mismatching one) and
+    /// the status outputs' values when the run stopped.  The vectors
+    /// directory may mix compared (`out_`) and counted (`count_`) streams;
+    /// stale `got_` files are removed before the run.
+    pub fn run_capture(
+        &self,
+        exe: &Path,
+        spec: &TbSpec,
+    ) -> Result<(StreamOutcome, Captured), CosimError> {
+        Captured::remove_files(spec, &self.vectors)?;
+        let outcome = self.run_harness(exe, true)?;
+        let captured = Captured::read_dir(spec, &self.vectors)?;
+        Ok((outcome, captured))
+    }
+
+    fn run_harness(&self, exe: &Path, capture: bool) -> Result<StreamOutcome, CosimError> {
         for (what, p) in [("idle", self.idle), ("stall", self.stall)] {
             if !(0.0..1.0).contains(&p) {
                 return Err(CosimError::Spec(format!(
@@ -760,6 +787,9 @@ impl StreamRun {
             .arg(self.reset_cycles.to_string());
         if let Some(f) = &self.fst {
             cmd.arg("--fst").arg(f);
+        }
+        if capture {
+            cmd.arg("--capture");
         }
         let (code, stdout, output) = run_harness(exe, cmd)?;
         let (kv, fst) = match find_result(
@@ -853,6 +883,97 @@ pub fn run_stream(
         reset_cycles: 2,
     }
     .run(exe)
+}
+
+/// Runs a stream harness built by [`build`] in capture mode (reset held for
+/// 2 cycles, no FST): for the output streams with a `count_` file instead
+/// of an `out_` file (see [`crate::vectors::CaptureVectors`]) the first N
+/// beats are captured instead of compared, and the outcome comes with what
+/// was captured (see [`StreamRun::run_capture`]).  The run ends as a
+/// compare run does: PASS once every counted beat arrived, every input beat
+/// was accepted and 64 more cycles brought no extra beat; `TIMEOUT` when
+/// fewer beats arrive, `MISMATCH ... field=extra` when more do.
+pub fn run_stream_capture(
+    exe: &Path,
+    spec: &TbSpec,
+    vectors_dir: &Path,
+    seed: u64,
+    idle: f64,
+    stall: f64,
+    max_cycles: u64,
+) -> Result<(StreamOutcome, Captured), CosimError> {
+    StreamRun {
+        vectors: vectors_dir.to_path_buf(),
+        seed,
+        idle,
+        stall,
+        fst: None,
+        max_cycles,
+        reset_cycles: 2,
+    }
+    .run_capture(exe, spec)
+}
+
+/// What a capture run received.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Captured {
+    /// `beats[j]`: the beats captured on `spec.out_streams[j]`, in order
+    /// (`sideband` empty).
+    pub beats: Vec<Vec<Beat>>,
+    /// `status[k]`: the value of `spec.status[k]` when the run stopped.
+    pub status: Vec<u128>,
+}
+
+impl Captured {
+    /// Reads the `got_` files of every output stream and `got_status.txt`.
+    pub fn read_dir(spec: &TbSpec, dir: &Path) -> Result<Self, CosimError> {
+        let mut c = Captured::default();
+        for port in &spec.out_streams {
+            c.beats
+                .push(read_out_stream(&dir.join(got_stream_file(&port.prefix)), port)?);
+        }
+        c.status = read_status(&dir.join(GOT_STATUS_FILE), &spec.status)?;
+        Ok(c)
+    }
+
+    /// Writes the `got_` files and `got_status.txt` into `dir` (created if
+    /// missing), byte for byte as the harness writes them, e.g. for a
+    /// capture of the DSL simulator.
+    pub fn write_dir(&self, spec: &TbSpec, dir: &Path) -> Result<(), CosimError> {
+        if self.beats.len() != spec.out_streams.len() {
+            return Err(CosimError::Vector {
+                path: dir.to_path_buf(),
+                line: 0,
+                msg: format!(
+                    "{} captured beat lists for {} output streams",
+                    self.beats.len(),
+                    spec.out_streams.len()
+                ),
+            });
+        }
+        fs::create_dir_all(dir).map_err(|e| CosimError::io(dir, e))?;
+        for (port, beats) in spec.out_streams.iter().zip(&self.beats) {
+            write_got_stream(&dir.join(got_stream_file(&port.prefix)), port, beats)?;
+        }
+        write_got_status(&dir.join(GOT_STATUS_FILE), &spec.status, &self.status)
+    }
+
+    fn remove_files(spec: &TbSpec, dir: &Path) -> Result<(), CosimError> {
+        let names = spec
+            .out_streams
+            .iter()
+            .map(|p| got_stream_file(&p.prefix))
+            .chain([GOT_STATUS_FILE.to_string()]);
+        for name in names {
+            let p = dir.join(name);
+            match fs::remove_file(&p) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(CosimError::io(&p, e)),
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Runs a cycle harness built by [`build`] (reset held for 2 cycles).
