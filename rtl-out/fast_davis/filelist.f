@@ -2,4 +2,6 @@ fast_davis_fast_window.v
 fast_davis_fast_thresholder.v
 fast_davis_fast_contiguity.v
 fast_davis_fast_score.v
+fast_davis_fast_detector.v
+fast_davis_tessellation.v
 fast_davis_fast.v

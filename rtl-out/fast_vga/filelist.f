@@ -2,4 +2,6 @@ fast_vga_fast_window.v
 fast_vga_fast_thresholder.v
 fast_vga_fast_contiguity.v
 fast_vga_fast_score.v
+fast_vga_fast_detector.v
+fast_vga_tessellation.v
 fast_vga_fast.v

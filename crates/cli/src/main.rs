@@ -33,6 +33,31 @@ enum Command {
         #[arg(long, default_value = "testbenches")]
         tb_out: PathBuf,
     },
+    /// Detect FAST corners (and each tile's best corner) in a binary PGM image
+    /// on one of three engines, which write identical files.
+    Fast {
+        /// A binary PGM (P5, maxval 255).
+        image: PathBuf,
+        /// A hardware config of core `fast` (default: the built-in copy of
+        /// configs/fast_vga.toml). Hardware is generated for the image's size.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Threshold t, 1..=255 (default: the config's).
+        #[arg(long)]
+        threshold: Option<i64>,
+        /// Which engine runs the detector.
+        #[arg(long, value_enum, default_value = "golden")]
+        engine: EngineArg,
+        /// Every pixel that passes the segment test: `x,y,score`.
+        #[arg(long)]
+        corners: PathBuf,
+        /// The best corner of each tile: `row,col,found,x,y,score`.
+        #[arg(long)]
+        tiles: Option<PathBuf>,
+        /// A PNG of the image with the tile grid and the corners drawn.
+        #[arg(long)]
+        overlay: Option<PathBuf>,
+    },
     /// Synthesize the generated RTL with Yosys (synth_xilinx -family xc7) and
     /// write resources.json beside it.
     Report {
@@ -43,6 +68,16 @@ enum Command {
         out: PathBuf,
     },
 }
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum EngineArg {
+    Golden,
+    Sim,
+    Verilator,
+}
+
+/// The built-in default FAST config.
+const DEFAULT_FAST_CONFIG: &str = include_str!("../../../configs/fast_vga.toml");
 
 fn fail(msg: impl std::fmt::Display) -> ExitCode {
     for line in msg.to_string().lines() {
@@ -81,6 +116,13 @@ fn generate_one(cfg: &HardwareConfig, out: &Path, tb_out: &Path) -> Result<(), S
     write_dir(&tb_out.join(&g.name), &g.testbench, &[])?;
     println!("{}: wrote {}/ and {}/", cfg.path.display(), out.join(&g.name).display(), tb_out.join(&g.name).display());
     Ok(())
+}
+
+/// A fresh scratch directory for one run.
+fn tempdir() -> Result<PathBuf, String> {
+    let d = std::env::temp_dir().join(format!("slamhdl-{}-{}", std::process::id(), std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos()).unwrap_or(0)));
+    std::fs::create_dir_all(&d).map_err(|e| format!("{}: {e}", d.display()))?;
+    Ok(d)
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -124,6 +166,83 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             for c in &cfgs {
                 generate_one(c, &out, &tb_out)?;
+            }
+            Ok(())
+        }
+        Command::Fast { image, config, threshold, engine, corners, tiles, overlay } => {
+            let mut cfg = match &config {
+                Some(p) => load(p)?.map_err(|kind| format!("{}: a `[{kind}]` config describes no hardware", p.display()))?,
+                None => match slamhdl_config::parse_str(Path::new("configs/fast_vga.toml (built in)"), DEFAULT_FAST_CONFIG)
+                    .map_err(|e| e.to_string())?
+                {
+                    ConfigFile::Hardware(c) => c,
+                    ConfigFile::NonHardware { .. } => return Err("internal: the built-in config is not hardware".into()),
+                },
+            };
+            if cfg.core != slamhdl_config::CoreKind::Fast {
+                return Err(format!("{}: `design.core` must be \"fast\" for this command", cfg.path.display()));
+            }
+            if let Some(t) = threshold {
+                cfg = cfg.with_threshold(t).map_err(|e| e.to_string())?;
+            }
+            let img = slamhdl_golden::pgm::read_pgm(&image).map_err(|e| e.to_string())?;
+            let engine = match engine {
+                EngineArg::Golden => slamhdl_engines::Engine::Golden,
+                EngineArg::Sim => slamhdl_engines::Engine::Sim,
+                EngineArg::Verilator => slamhdl_engines::Engine::Verilator,
+            };
+            let work = tempdir()?;
+            let req = slamhdl_engines::fast::FastRequest {
+                config: cfg.clone(),
+                tiles: tiles.is_some() || overlay.is_some(),
+                engine,
+                cache_root: std::env::var_os("SLAMHDL_VERILATOR_CACHE")
+                    .map(PathBuf::from)
+                    .unwrap_or_else(slamhdl_cosim::default_cache_root),
+                work_dir: work.clone(),
+            };
+            let result = slamhdl_engines::fast::run(&req, &img);
+            let _ = std::fs::remove_dir_all(&work);
+            let result = result?;
+            // everything is computed: now write, each file atomically
+            let mut files: Vec<(PathBuf, Vec<u8>)> = vec![(corners, slamhdl_engines::fast::corners_csv(&result.corners).into_bytes())];
+            if let (Some(p), Some(t)) = (&tiles, &result.tiles) {
+                files.push((p.clone(), slamhdl_engines::fast::tiles_csv(t).into_bytes()));
+            }
+            if let Some(p) = &overlay {
+                let pic = slamhdl_engines::overlay::draw(
+                    &img,
+                    &result.corners,
+                    result.tiles.as_deref(),
+                    cfg.tessellation.tile_width,
+                    cfg.tessellation.tile_height,
+                );
+                files.push((p.clone(), pic.to_png()?));
+            }
+            for (p, _) in &files {
+                if let Some(parent) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+                    if !parent.is_dir() {
+                        return Err(format!("{}: the directory {} does not exist", p.display(), parent.display()));
+                    }
+                }
+            }
+            for (p, bytes) in &files {
+                slamhdl_config::atomic::write_file_atomic(p, bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+            }
+            println!("{}: {} corners{}", image.display(), result.corners.len(), match &result.tiles {
+                Some(t) => format!(", {} of {} tiles with a corner", t.iter().filter(|x| x.found).count(), t.len()),
+                None => String::new(),
+            });
+            if let Some(st) = &result.stats {
+                if engine == slamhdl_engines::Engine::Verilator {
+                    println!(
+                        "verilator: {} cycles from the first pixel to the last output beat, {:.4} pixels per cycle, latency L = {} cycles (per-pixel stream){}",
+                        st.cycles,
+                        st.pixels_per_cycle,
+                        st.latency,
+                        st.tile_latency.map(|l| format!(", {l} cycles (tile stream)")).unwrap_or_default()
+                    );
+                }
             }
             Ok(())
         }

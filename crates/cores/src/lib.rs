@@ -8,3 +8,4 @@
 //! [`Design`]: slamhdl_hdl::ir::Design
 
 pub mod fast;
+pub mod tessellation;

@@ -7,7 +7,8 @@
 //! project's files.
 
 use slamhdl_config::{ConfigFile, HardwareConfig};
-use slamhdl_cosim::{Beat, StreamVectors};
+use slamhdl_cosim::{Beat, StreamVectors, TbSpec};
+use slamhdl_golden::tessellation::{tile_stream, Grid, TileLayout, TileParams};
 use slamhdl_golden::fast_stream::{self, InBeat};
 use slamhdl_golden::pgm::{read_pgm, GrayImage};
 use std::path::{Path, PathBuf};
@@ -70,23 +71,30 @@ pub fn config(file: &str) -> HardwareConfig {
     }
 }
 
-/// The FAST config for an image size, with the rest of `fast_vga.toml`.
+/// The FAST config for an image size, with the rest of `fast_vga.toml` and
+/// both output streams (per-pixel corners and tiles) so that every test
+/// checks both.
 pub fn fast_config(width: u32, height: u32) -> HardwareConfig {
     let mut c = config("fast_vga.toml").with_image_size(width, height).unwrap_or_else(|e| panic!("{e}"));
     c.name = format!("fast_{width}x{height}");
+    c.fast.pixel_output = true;
+    c.tessellation.enabled = true;
     c
 }
 
-/// Bench vectors of the FAST detector for a beat sequence, expected outputs
-/// from the golden stream model.
-pub fn fast_vectors(cfg: &HardwareConfig, beats: &[InBeat]) -> StreamVectors {
-    let r = fast_stream::run(
-        cfg.image.width as usize,
-        cfg.image.height as usize,
-        cfg.fast.arc_length,
-        cfg.fast.threshold,
-        beats,
-    );
+/// The same with another tile size.
+pub fn fast_config_tiles(width: u32, height: u32, tw: u32, th: u32) -> HardwareConfig {
+    let mut c = fast_config(width, height).with_tiles(tw as i64, th as i64).unwrap_or_else(|e| panic!("{e}"));
+    c.name = format!("fast_{width}x{height}_t{tw}x{th}");
+    c
+}
+
+/// Bench vectors of the FAST top for a beat sequence: expected outputs of
+/// every output stream the config has (in the order of `spec.out_streams`)
+/// from the golden stream models.
+pub fn fast_vectors(cfg: &HardwareConfig, spec: &TbSpec, beats: &[InBeat]) -> StreamVectors {
+    let (w, h) = (cfg.image.width as usize, cfg.image.height as usize);
+    let r = fast_stream::run(w, h, cfg.fast.arc_length, cfg.fast.threshold, beats);
     let inputs = beats
         .iter()
         .map(|b| {
@@ -96,12 +104,23 @@ pub fn fast_vectors(cfg: &HardwareConfig, beats: &[InBeat]) -> StreamVectors {
                 .with_sideband(vec![b.threshold_port as u128])
         })
         .collect();
-    let expected = r
-        .out
-        .iter()
-        .map(|o| Beat::new(o.tdata() as u128).with_tuser(o.tuser).with_tlast(o.tlast))
-        .collect();
-    StreamVectors { inputs: vec![inputs], expected: vec![expected], status: vec![r.framing_errors as u128] }
+    let mut expected = vec![];
+    for s in &spec.out_streams {
+        if s.prefix == "m_axis_corners" {
+            expected.push(r.out.iter().map(|o| Beat::new(o.tdata() as u128).with_tuser(o.tuser).with_tlast(o.tlast)).collect());
+        } else if s.prefix == "m_axis_tiles" {
+            let tp = TileParams { tile_width: cfg.tessellation.tile_width, tile_height: cfg.tessellation.tile_height };
+            let grid = Grid::new(w as u32, h as u32, &tp);
+            let layout = TileLayout::new(&grid);
+            let tiles = tile_stream(&r.out, &grid);
+            expected.push(
+                tiles.iter().map(|t| Beat::new(t.result.tdata(&layout)).with_tuser(t.tuser).with_tlast(t.tlast)).collect(),
+            );
+        } else {
+            panic!("no golden model for stream {}", s.prefix);
+        }
+    }
+    StreamVectors { inputs: vec![inputs], expected, status: vec![r.framing_errors as u128] }
 }
 
 /// A scratch directory under the target directory, unique per test name.

@@ -69,7 +69,7 @@ fn real_images_with_random_idle_and_back_pressure() {
     for (name, img) in images() {
         let cfg = fast_config(img.width as u32, img.height as u32);
         let d = dut(&cfg);
-        let v = fast_vectors(&cfg, &frame_beats(&img, 0));
+        let v = fast_vectors(&cfg, &d.g.tb, &frame_beats(&img, 0));
         assert!(v.expected[0].iter().any(|b| b.tdata >> 12 & 1 == 1), "{name}: the image has corners");
         // stall-free: exact throughput and latency
         let (dsl, ver) = both(&d, &v, &name, 1, 0.0, 0.0);
@@ -109,7 +109,7 @@ fn odd_sizes_several_frames_and_run_time_thresholds() {
         for t in [0u8, 1, 35, 255, 20] {
             beats.extend(frame_beats(&random_image(&mut rng, w as usize, h as usize), t));
         }
-        let v = fast_vectors(&cfg, &beats);
+        let v = fast_vectors(&cfg, &d.g.tb, &beats);
         assert_eq!(v.expected[0].len(), 5 * (w * h) as usize);
         for (seed, idle, stall) in [(3, 0.0, 0.0), (4, 0.5, 0.0), (5, 0.0, 0.5), (6, 0.3, 0.3)] {
             let (dsl, ver) = both(&d, &v, &format!("{w}x{h}"), seed, idle, stall);
@@ -151,7 +151,7 @@ fn framing_errors_drop_the_frame_and_are_counted() {
                 beats.extend(frame_beats(&random_image(&mut rng, w as usize, h as usize), t));
             }
             corrupt(&mut rng, &mut beats);
-            let v = fast_vectors(&cfg, &beats);
+            let v = fast_vectors(&cfg, &d.g.tb, &beats);
             assert!(v.status[0] > 0, "case {case}: the corruption is counted");
             let (dsl, ver) = both(&d, &v, &format!("err{w}x{h}_{case}"), 10 + case, 0.25, 0.25);
             assert_pass(&format!("{w}x{h} case {case} DSL sim"), &dsl);
@@ -166,7 +166,7 @@ fn a_wrong_expectation_is_caught_by_both_engines() {
     let cfg = fast_config(16, 12);
     let d = dut(&cfg);
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let mut v = fast_vectors(&cfg, &frame_beats(&random_image(&mut rng, 16, 12), 0));
+    let mut v = fast_vectors(&cfg, &d.g.tb, &frame_beats(&random_image(&mut rng, 16, 12), 0));
     let k = v.expected[0].iter().position(|b| b.tdata >> 12 & 1 == 1).expect("a corner");
     v.expected[0][k].tdata ^= 1;
     let (dsl, ver) = both(&d, &v, "negative", 1, 0.1, 0.1);
@@ -174,6 +174,53 @@ fn a_wrong_expectation_is_caught_by_both_engines() {
         match o {
             StreamOutcome::Mismatch { beat, .. } => assert_eq!(beat, k as u64, "{what}"),
             other => panic!("{what}: expected a mismatch at beat {k}, got {other}"),
+        }
+    }
+}
+
+fn tile_latency(d: &Dut) -> u64 {
+    match &d.g.elaborated.core {
+        slamhdl_gen::CoreInfo::Fast(_, info) => info.tile_latency.expect("tiles") as u64,
+    }
+}
+
+#[test]
+fn tiles_only_tops_for_grids_that_do_and_do_not_divide_the_image() {
+    let mut rng = ChaCha8Rng::seed_from_u64(404);
+    // (width, height, tile width, tile height)
+    for &(w, h, tw, th) in &[
+        (97u32, 61u32, 40u32, 40u32), // last column and row narrower
+        (82, 30, 40, 10),             // last column has no candidate pixel
+        (20, 14, 1, 1),               // one tile per pixel
+        (33, 19, 33, 19),             // one tile
+        (64, 48, 8, 5),
+        (40, 12, 3, 40),              // tiles taller than the image
+    ] {
+        let mut cfg = slamhdl_verify::fast_config_tiles(w, h, tw, th);
+        cfg.fast.pixel_output = false;
+        cfg.name = format!("tiles_{w}x{h}_{tw}x{th}");
+        let d = dut(&cfg);
+        assert_eq!(d.g.tb.out_streams.len(), 1);
+        let mut beats = vec![];
+        for t in [0u8, 9, 60] {
+            beats.extend(frame_beats(&random_image(&mut rng, w as usize, h as usize), t));
+        }
+        let v = fast_vectors(&cfg, &d.g.tb, &beats);
+        let grid_tiles = w.div_ceil(tw) * h.div_ceil(th);
+        assert_eq!(v.expected[0].len(), 3 * grid_tiles as usize);
+        assert!(v.expected[0].iter().any(|b| b.tdata != 0), "{w}x{h}: some tile has a corner");
+        // one frame, stall-free: the last tile leaves W*H - 1 + L after the first pixel
+        let one = fast_vectors(&cfg, &d.g.tb, &beats[..(w * h) as usize]);
+        let (dsl, ver) = both(&d, &one, &cfg.name, 1, 0.0, 0.0);
+        assert_pass(&format!("{} DSL sim stall-free", cfg.name), &dsl);
+        assert_pass(&format!("{} Verilator stall-free", cfg.name), &ver);
+        let expect = (w * h) as u64 - 1 + tile_latency(&d);
+        assert_eq!(frame_cycles(&dsl), expect, "{}", cfg.name);
+        assert_eq!(frame_cycles(&ver), expect, "{}", cfg.name);
+        for (seed, idle, stall) in [(2, 0.3, 0.0), (3, 0.0, 0.7), (4, 0.3, 0.5)] {
+            let (dsl, ver) = both(&d, &v, &cfg.name, seed, idle, stall);
+            assert_pass(&format!("{} DSL sim seed {seed}", cfg.name), &dsl);
+            assert_pass(&format!("{} Verilator seed {seed}", cfg.name), &ver);
         }
     }
 }

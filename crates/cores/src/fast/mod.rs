@@ -1,5 +1,6 @@
 //! The FAST-9/16 corner detector of Piat et al. (section 6.1.1), streaming one
-//! pixel per clock. The behaviour is specified in `docs/fast.md`.
+//! pixel per clock, with the image tessellation of section 6.1.2. The
+//! behaviour is specified in `docs/fast.md` and `docs/tessellation.md`.
 //!
 //! Structure (each a Verilog module of its own):
 //!
@@ -9,20 +10,27 @@
 //! | `<name>_fast_thresholder` | 1 | brighter/darker vectors and the score terms of each circle pixel |
 //! | `<name>_fast_contiguity` | 1 | N contiguous pixels of one polarity, all 16 arcs in parallel |
 //! | `<name>_fast_score` | 3 | two pipelined adder trees (two levels per stage) and their maximum |
-//! | `<name>_fast` | 1 + control | frame controller, flush, score validation, output register |
+//! | `<name>_fast_detector` | 6 | frame controller and flush, the four blocks above, score validation |
+//! | `<name>_tessellation` | 1 | best corner per tile (`crate::tessellation`) |
+//! | `<name>_fast` | +1 | the top: streams, the output registers, the pipeline enable |
 //!
-//! The whole pipeline advances on `ce = !out_valid || m_axis_corners_tready`,
-//! so back-pressure stalls every stage at once and no beat is lost or
-//! duplicated; the input is accepted whenever `ce` is 1 and the detector is
-//! not flushing.
+//! Each output stream leaves through a two-entry buffer
+//! ([`OutSlice`]: main and skid registers). The whole pipeline advances on
+//! `ce`, the AND over the buffers of "the skid register is empty", which is a
+//! register, so no `tready` reaches the pipeline or `s_axis_pixels_tready`
+//! combinationally; back-pressure stalls every stage at once and no beat is
+//! lost or duplicated. The input is accepted whenever `ce` is 1 and the
+//! detector is not flushing. Tile beats are sparse, so back-pressure on the
+//! tile stream rarely stalls the pipeline.
 
 mod contiguity;
 mod score;
 mod thresholder;
 mod window;
 
+use crate::tessellation::{self, TileGeometry, TileParams};
 use slamhdl_hdl::blocks::pipe::Pipe;
-use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field};
+use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, OutSlice};
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::module::addr_bits;
 use slamhdl_hdl::{mux, ElabError, ModuleBuilder, Overflow, Round, Ty, Val};
@@ -40,14 +48,26 @@ pub struct FastParams {
     pub arc_length: u32,
     /// Default threshold t, 1 ..= 255 (used when the `threshold` port is 0).
     pub threshold: u8,
+    /// Whether the top has the per-pixel corner stream `m_axis_corners`.
+    pub pixel_output: bool,
+    /// The tile grid of the tile stream `m_axis_tiles`, if the top has it.
+    pub tiles: Option<TileParams>,
 }
 
 /// Score width: 16 terms of at most 254 sum to at most 4064.
 pub const SCORE_BITS: u32 = 12;
 
+/// Stages from the acceptance of a pixel to the detector's (unregistered)
+/// result for the centre it completes.
+pub const DETECTOR_DEPTH: u32 = 6;
+
 /// Cycles from the acceptance of a pixel to the output handshake of the
-/// centre it completes (stage 0 → output register), stall-free.
-pub const PIPELINE_DEPTH: u32 = 7;
+/// centre it completes on `m_axis_corners` (stall-free).
+pub const PIPELINE_DEPTH: u32 = DETECTOR_DEPTH + 1;
+
+/// Cycles from the acceptance of a pixel to the handshake of the tile beat it
+/// completes on `m_axis_tiles` (stall-free).
+pub const TILE_DEPTH: u32 = DETECTOR_DEPTH + tessellation::LATENCY + 1;
 
 /// Figures the report needs.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -56,17 +76,31 @@ pub struct FastInfo {
     pub window_delay: u32,
     /// [`PIPELINE_DEPTH`].
     pub pipeline_depth: u32,
-    /// Cycles from the first input handshake to the first output handshake of
-    /// a stall-free frame: `3W + 3 + PIPELINE_DEPTH`. The last output of the
-    /// frame leaves `W*H - 1 + latency` cycles after the first input.
+    /// Cycles from the first input handshake to the first output handshake
+    /// on `m_axis_corners` of a stall-free frame: `3W + 3 + PIPELINE_DEPTH`.
+    /// The last per-pixel output of the frame leaves `W*H - 1 + latency`
+    /// cycles after the first input.
     pub latency: u32,
+    /// For the tile stream: cycles from the first input handshake of a
+    /// stall-free frame to the handshake of its last tile beat, minus
+    /// `W*H - 1`. The last tile's emission pixel `(xe, ye)` is decided when
+    /// input pixel `ye*W + xe + 3W + 3` arrives, which is the frame's last
+    /// pixel unless the last tile has no candidate pixels.
+    pub tile_latency: Option<u32>,
 }
 
 impl FastParams {
     /// The latency figures of this configuration.
     pub fn info(&self) -> FastInfo {
+        let (w, h) = (self.width as u64, self.height as u64);
         let window_delay = 3 * self.width + 3;
-        FastInfo { window_delay, pipeline_depth: PIPELINE_DEPTH, latency: window_delay + PIPELINE_DEPTH }
+        let tile_latency = self.tiles.as_ref().map(|t| {
+            let g = TileGeometry::new(self.width, self.height, t);
+            let (xe, ye) = g.emission_pixel(g.rows - 1, g.cols - 1);
+            let last = ye as u64 * w + xe as u64 + window_delay as u64 + TILE_DEPTH as u64;
+            (last - (w * h - 1)) as u32
+        });
+        FastInfo { window_delay, pipeline_depth: PIPELINE_DEPTH, latency: window_delay + PIPELINE_DEPTH, tile_latency }
     }
 
     fn check(&self) -> Result<(), String> {
@@ -79,6 +113,9 @@ impl FastParams {
         if self.threshold == 0 {
             return Err("threshold 0 is not allowed (1..=255)".into());
         }
+        if let Some(t) = &self.tiles {
+            t.check(self.width, self.height)?;
+        }
         Ok(())
     }
 }
@@ -87,9 +124,12 @@ fn module_error(name: &str, msg: String) -> ElabError {
     ElabError::from(slamhdl_hdl::Diagnostic::new(name, slamhdl_hdl::ir::SrcLoc::caller(), msg))
 }
 
-/// The per-pixel FAST detector `<prefix>_fast`.
-pub fn build(p: &FastParams) -> Result<Design, ElabError> {
-    let name = format!("{}_fast", p.prefix);
+/// The detector module `<prefix>_fast_detector`: frame controller, window,
+/// thresholder, contiguity and score. Its results are at stage
+/// [`DETECTOR_DEPTH`] after the acceptance of the pixel that completes them,
+/// unregistered: the top adds the output registers of the streams it has.
+pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
+    let name = format!("{}_fast_detector", p.prefix);
     p.check().map_err(|e| module_error(&name, e))?;
     let (w, h) = (p.width, p.height);
     let xw = addr_bits(w);
@@ -103,28 +143,21 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
 
     let mut m = ModuleBuilder::new(&name);
     m.set_doc(&format!(
-        "FAST-{}/16 corner detector, {}x{} pixels, one pixel per clock (docs/fast.md).",
+        "FAST-{}/16 detector core, {}x{} pixels: frame control, window, thresholder, contiguity, score (docs/fast.md).",
         p.arc_length, w, h
     ));
-    let info = p.info();
-    m.set_latency(info.latency);
-
-    let s = stream_in(&mut m, "pixels", &[Field::new("pixel", Ty::u(8))], true, true);
-    let o = stream_out(
-        &mut m,
-        "corners",
-        &[Field::new("score", Ty::u(SCORE_BITS)), Field::new("corner", Ty::bit())],
-        true,
-        true,
-    );
+    m.set_latency(DETECTOR_DEPTH);
+    let ce = m.input("ce", Ty::bit());
+    let in_valid = m.input("in_valid", Ty::bit());
+    let pixel = m.input("in_pixel", Ty::u(8));
+    let tuser = m.input("in_tuser", Ty::bit());
+    let tlast = m.input("in_tlast", Ty::bit());
     let threshold_port = m.input("threshold", Ty::u(8));
+    let in_ready = m.output("in_ready", Ty::bit());
     let framing_errors = m.output("framing_errors", Ty::u(16));
-
-    let (pixel, tuser, tlast) = (s.fields[0].clone(), s.user.clone().unwrap(), s.last.clone().unwrap());
     let lit = |v: u32, bits: u32| Val::uint(bits, v as u128);
 
     // ---- state
-    let out_valid = m.reg("out_valid", Ty::bit(), Some(0));
     let open = m.reg("frame_open", Ty::bit(), Some(0));
     let discarding = m.reg("discarding", Ty::bit(), Some(1)); // reset counts as an abort
     let flushing = m.reg("flushing", Ty::bit(), Some(0));
@@ -136,10 +169,9 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
     let errors = m.reg("framing_error_count", Ty::u(16), Some(0));
 
     // ---- handshake
-    let ce = m.name("ce", &(!out_valid.q() | o.ready.clone()));
     let s_ready = m.name("pixels_ready", &(&ce & &!flushing.q()));
-    m.assign(&s.ready, &s_ready);
-    let acc = m.name("accept", &(&s.valid & &s_ready));
+    m.assign(&in_ready, &s_ready);
+    let acc = m.name("accept", &(&in_valid & &s_ready));
 
     // ---- framing (stage 0)
     let opening = m.name("opening", &(&acc & &tuser));
@@ -196,7 +228,9 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
     let port_or_default = mux(&threshold_port.is_zero(), &Val::uint(8, p.threshold as u128), &threshold_port);
     m.set_next(&thr, &mux(&opening, &port_or_default, &thr.q()));
     // framing errors: a mid-frame tuser and a bad tlast on the same beat are two
-    let n_err = &(&err_tuser + &err_tlast) + &err_stray;
+    // registered first, so that the counter's carry chain does not follow the
+    // handshake logic; the count lags by one cycle
+    let n_err = m.register("framing_error_events", &(&(&err_tuser + &err_tlast) + &err_stray), None, Some(0));
     m.set_next(&errors, &(&errors.q() + &n_err).quantize(Ty::u(16), Round::Floor, Overflow::Saturate));
     m.assign(&framing_errors, &errors.q());
 
@@ -242,17 +276,100 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
     for k in 1..=score_stage {
         valid = pipe.reg_reset(&mut m, &format!("valid_s{k}"), &valid, 0);
     }
-    // ---- score validation and the output register (stage score_stage + 1)
+    // ---- score validation
     let corner = m.name("corner", &(&arc.v & &cand_v.v));
     let score_v = m.name("score_valid", &mux(&corner, &get(&sc, "score"), &Val::uint(SCORE_BITS, 0)));
-    m.set_next(&out_valid, &valid.v);
-    m.set_enable(&out_valid, &ce);
-    let out_corner = m.register("out_corner", &corner, Some(&ce), None);
-    let out_score = m.register("out_score", &score_v, Some(&ce), None);
-    let out_first = m.register("out_first", &first_v.v, Some(&ce), None);
-    let out_last = m.register("out_last", &last_v.v, Some(&ce), None);
-    debug_assert_eq!(score_stage + 1, PIPELINE_DEPTH);
-    o.drive(&mut m, &out_valid.q(), &[out_score, out_corner], Some(&out_first), Some(&out_last));
+    debug_assert_eq!(score_stage, DETECTOR_DEPTH);
+    m.output_val("res_valid", &valid.v);
+    m.output_val("res_corner", &corner);
+    m.output_val("res_score", &score_v);
+    m.output_val("res_first", &first_v.v);
+    m.output_val("res_last", &last_v.v);
+    m.finish()
+}
+
+/// The top `<prefix>_fast`: the pixel stream in; the per-pixel corner stream
+/// (`m_axis_corners`, when [`FastParams::pixel_output`]) and the tile stream
+/// (`m_axis_tiles`, when [`FastParams::tiles`] is set) out. The pipeline
+/// advances when every output register is free or being read.
+pub fn build(p: &FastParams) -> Result<Design, ElabError> {
+    let name = format!("{}_fast", p.prefix);
+    p.check().map_err(|e| module_error(&name, e))?;
+    if !p.pixel_output && p.tiles.is_none() {
+        return Err(module_error(&name, "the design has no output stream".into()));
+    }
+    let detector = build_detector(p)?;
+    let tess = match &p.tiles {
+        Some(t) => Some(tessellation::build(&p.prefix, p.width, p.height, t)?),
+        None => None,
+    };
+    let mut m = ModuleBuilder::new(&name);
+    let what = match (p.pixel_output, &p.tiles) {
+        (true, Some(t)) => format!("per-pixel corners and the best corner of each {}x{} tile", t.tile_width, t.tile_height),
+        (true, None) => "per-pixel corners".to_string(),
+        (false, Some(t)) => format!("the best corner of each {}x{} tile", t.tile_width, t.tile_height),
+        (false, None) => unreachable!("checked above"),
+    };
+    m.set_doc(&format!(
+        "FAST-{}/16 corner detector, {}x{} pixels, one pixel per clock: {what} (docs/fast.md, docs/tessellation.md).",
+        p.arc_length, p.width, p.height
+    ));
+    let info = p.info();
+    m.set_latency(info.latency);
+
+    let s = stream_in(&mut m, "pixels", &[Field::new("pixel", Ty::u(8))], true, true);
+    let threshold_port = m.input("threshold", Ty::u(8));
+    let framing_errors = m.output("framing_errors", Ty::u(16));
+    let corners_out = p.pixel_output.then(|| {
+        stream_out(&mut m, "corners", &[Field::new("score", Ty::u(SCORE_BITS)), Field::new("corner", Ty::bit())], true, true)
+    });
+    let tiles_out = tess.as_ref().map(|_| {
+        let g = TileGeometry::new(p.width, p.height, p.tiles.as_ref().expect("tiles"));
+        stream_out(&mut m, "tiles", &g.fields(), true, true)
+    });
+    // output buffers; the pipeline advances while every buffer can take a beat,
+    // which is a register: no combinational path from any tready
+    let corners_slice = corners_out.map(|o| OutSlice::new(&mut m, "corners", o));
+    let tiles_slice = tiles_out.map(|o| OutSlice::new(&mut m, "tiles", o));
+    let mut ce = Val::bool(true);
+    for sl in corners_slice.iter().chain(tiles_slice.iter()) {
+        ce = &ce & &sl.accepting();
+    }
+    let ce = m.name("ce", &ce);
+    let det = m.instance(
+        "u_detector",
+        &detector,
+        &[
+            ("ce", ce.clone()),
+            ("in_valid", s.valid.clone()),
+            ("in_pixel", s.fields[0].clone()),
+            ("in_tuser", s.user.clone().expect("tuser")),
+            ("in_tlast", s.last.clone().expect("tlast")),
+            ("threshold", threshold_port),
+        ],
+    );
+    let get = |outs: &[(String, Val)], n: &str| outs.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone()).expect("port");
+    m.assign(&s.ready, &get(&det, "in_ready"));
+    m.assign(&framing_errors, &get(&det, "framing_errors"));
+    if let Some(sl) = &corners_slice {
+        let fields = [get(&det, "res_score"), get(&det, "res_corner")];
+        sl.connect(&mut m, &ce, &get(&det, "res_valid"), &fields, Some(&get(&det, "res_first")), Some(&get(&det, "res_last")));
+    }
+    if let (Some(t), Some(sl)) = (&tess, &tiles_slice) {
+        let outs = m.instance(
+            "u_tessellation",
+            t,
+            &[
+                ("ce", ce.clone()),
+                ("valid", get(&det, "res_valid")),
+                ("corner", get(&det, "res_corner")),
+                ("score", get(&det, "res_score")),
+                ("first", get(&det, "res_first")),
+            ],
+        );
+        let fields: Vec<Val> = ["score", "x", "y", "found", "col", "row"].iter().map(|f| get(&outs, &format!("tile_{f}"))).collect();
+        sl.connect(&mut m, &ce, &get(&outs, "tile_valid"), &fields, Some(&get(&outs, "tile_first")), Some(&get(&outs, "tile_last")));
+    }
     m.finish()
 }
 

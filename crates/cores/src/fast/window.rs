@@ -12,11 +12,18 @@
 //! happen on the same clock edge at different addresses, so the read-first
 //! behaviour of the memory never matters for `W >= 2`.
 
-use slamhdl_golden::fast::CIRCLE;
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::module::addr_bits;
 use slamhdl_hdl::value::concat;
 use slamhdl_hdl::{ElabError, ModuleBuilder, Ty, Val};
+
+/// The Bresenham circle of radius 3, `(dx, dy)` with y down, in Rosten's
+/// order (docs/fast.md). The hardware keeps its own copy of the table; a test
+/// checks it against the specification.
+pub const CIRCLE: [(i32, i32); 16] = [
+    (0, 3), (1, 3), (2, 2), (3, 1), (3, 0), (3, -1), (2, -2), (1, -3),
+    (0, -3), (-1, -3), (-2, -2), (-3, -1), (-3, 0), (-3, 1), (-2, 2), (-1, 3),
+];
 
 /// Stages from a beat at the input to its window at the outputs.
 pub const LATENCY: u32 = 2;
@@ -73,4 +80,25 @@ pub fn build(prefix: &str, width: u32) -> Result<Design, ElabError> {
         m.output_val(&format!("circle_{i}"), &at(dx, dy));
     }
     m.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn circle_matches_the_specification() {
+        let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/fast.md")).unwrap();
+        let mut found = vec![];
+        for tok in doc.split_whitespace() {
+            // tokens like `4:(3,0)`
+            if let Some((i, rest)) = tok.split_once(":(") {
+                if let (Ok(i), Some((a, b))) = (i.parse::<usize>(), rest.trim_end_matches(')').split_once(',')) {
+                    found.push((i, (a.parse::<i32>().unwrap(), b.parse::<i32>().unwrap())));
+                }
+            }
+        }
+        assert_eq!(found.len(), 16);
+        for (i, p) in found {
+            assert_eq!(super::CIRCLE[i], p, "circle pixel {i}");
+        }
+    }
 }

@@ -14,7 +14,7 @@
 use crate::ir::{StreamField, StreamInfo};
 use crate::module::{ModuleBuilder, Sig};
 use crate::ty::Ty;
-use crate::value::{concat, Val};
+use crate::value::{concat, mux, Val};
 
 /// A field of a stream's `tdata`.
 #[derive(Clone, Debug)]
@@ -148,6 +148,98 @@ impl StreamOut {
         }
         match (&self.last, last) {
             (Some(s), Some(v)) => m.assign(s, v),
+            (None, None) => {}
+            _ => m.error("tlast given for a stream without it, or missing"),
+        }
+    }
+}
+
+/// A two-entry output buffer (main register and skid register) in front of a
+/// master stream, so that the pipeline feeding it never sees `tready`
+/// combinationally: the pipeline may push a beat whenever
+/// [`OutSlice::accepting`] is 1, which is a register (`!skid_valid`).
+///
+/// `tvalid` and the beat come from the main register. A beat pushed while the
+/// main register is full and not being read goes to the skid register, and
+/// the buffer then stops accepting until the receiver has taken it. Order is
+/// kept and no beat is lost or sent twice; with `tready` always 1 one beat
+/// leaves per clock, with the latency of one register.
+pub struct OutSlice {
+    out: StreamOut,
+    main_valid: crate::module::Reg,
+    skid_valid: crate::module::Reg,
+    main: crate::module::Reg,
+    skid: crate::module::Reg,
+    name: String,
+}
+
+impl OutSlice {
+    /// The buffer of stream `out`, with registers named `<name>_*`.
+    #[track_caller]
+    pub fn new(m: &mut ModuleBuilder, name: &str, out: StreamOut) -> OutSlice {
+        let w = out.width + 2;
+        let main_valid = m.reg(&format!("{name}_valid"), Ty::bit(), Some(0));
+        let skid_valid = m.reg(&format!("{name}_skid_valid"), Ty::bit(), Some(0));
+        let main = m.reg(&format!("{name}_beat"), Ty::u(w), None);
+        let skid = m.reg(&format!("{name}_skid_beat"), Ty::u(w), None);
+        OutSlice { out, main_valid, skid_valid, main, skid, name: name.to_string() }
+    }
+
+    /// Whether a beat may be pushed in this cycle (a register).
+    #[track_caller]
+    pub fn accepting(&self) -> Val {
+        !self.skid_valid.q()
+    }
+
+    /// Connect the pipeline: when `push` is 1 (only allowed while
+    /// [`OutSlice::accepting`]), the beat of `valid`, `values`, `user` and
+    /// `last` enters the buffer if `valid` is 1.
+    #[track_caller]
+    pub fn connect(&self, m: &mut ModuleBuilder, push: &Val, valid: &Val, values: &[Val], user: Option<&Val>, last: Option<&Val>) {
+        if values.len() != self.out.fields.len() {
+            m.error(format!("stream has {} fields, {} values given", self.out.fields.len(), values.len()));
+            return;
+        }
+        let mut parts = vec![user.cloned().unwrap_or_else(|| Val::bool(false)), last.cloned().unwrap_or_else(|| Val::bool(false))];
+        let mut used = 0;
+        let mut data = vec![];
+        for (f, v) in self.out.fields.iter().zip(values).rev() {
+            data.push(v.extend(f.ty).bits(0, f.ty.width));
+            used += f.ty.width;
+        }
+        if used < self.out.width {
+            data.insert(0, Val::uint(self.out.width - used, 0));
+        }
+        parts.extend(data);
+        let beat = m.name(&format!("{}_in", self.name), &concat(&parts));
+        let incoming = m.name(&format!("{}_push", self.name), &(push & valid));
+        let ready = self.out.ready.clone();
+        let pop = &self.main_valid.q() & &ready;
+        let main_free = &!self.main_valid.q() | &pop;
+        // skid full: it moves to main as soon as main is free
+        let from_skid = &self.skid_valid.q() & &main_free;
+        // skid empty: an incoming beat goes to main if it is free, else to skid
+        let to_main = &(&!self.skid_valid.q() & &incoming) & &main_free;
+        let to_skid = &(&!self.skid_valid.q() & &incoming) & &!main_free.clone();
+        m.set_next(&self.main, &mux(&from_skid, &self.skid.q(), &beat));
+        m.set_enable(&self.main, &(&from_skid | &to_main));
+        m.set_next(&self.skid, &beat);
+        m.set_enable(&self.skid, &to_skid);
+        let main_valid_next = mux(&(&from_skid | &to_main), &Val::bool(true), &(&self.main_valid.q() & &!pop.clone()));
+        m.set_next(&self.main_valid, &main_valid_next);
+        m.set_next(&self.skid_valid, &mux(&from_skid, &Val::bool(false), &(&self.skid_valid.q() | &to_skid)));
+        // drive the stream from the main register
+        let w = self.out.width;
+        let q = self.main.q();
+        m.assign(&self.out.valid, &self.main_valid.q());
+        m.assign(&self.out.data, &q.bits(0, w));
+        match (&self.out.user, user) {
+            (Some(s), Some(_)) => m.assign(s, &q.bit(w + 1)),
+            (None, None) => {}
+            _ => m.error("tuser given for a stream without it, or missing"),
+        }
+        match (&self.out.last, last) {
+            (Some(s), Some(_)) => m.assign(s, &q.bit(w)),
             (None, None) => {}
             _ => m.error("tlast given for a stream without it, or missing"),
         }

@@ -1,0 +1,207 @@
+//! The FAST detector and tessellation on one image.
+
+use crate::Engine;
+use slamhdl_config::HardwareConfig;
+use slamhdl_cores::tessellation::{TileGeometry, TileParams};
+use slamhdl_cosim::dslsim::{self, RunOptions};
+use slamhdl_cosim::vectors::CaptureVectors;
+use slamhdl_cosim::{Beat, StreamOutcome};
+use slamhdl_golden::fast::{Corner, FastParams};
+use slamhdl_golden::fast_stream::frame_beats;
+use slamhdl_golden::pgm::GrayImage;
+use slamhdl_golden::tessellation::{self as gtess, TileResult};
+use std::path::{Path, PathBuf};
+
+/// What a run asks for.
+#[derive(Clone, Debug)]
+pub struct FastRequest {
+    /// The configuration (its image size is replaced by the image's).
+    pub config: HardwareConfig,
+    /// Whether to produce the tile results.
+    pub tiles: bool,
+    /// The engine.
+    pub engine: Engine,
+    /// Where Verilator builds are cached.
+    pub cache_root: PathBuf,
+    /// A scratch directory for the Verilator engine's files.
+    pub work_dir: PathBuf,
+}
+
+/// Cycle figures of a hardware run (stall-free).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunStats {
+    /// Cycles from the first input handshake to the last output handshake.
+    pub cycles: u64,
+    /// Pixels per cycle over that span.
+    pub pixels_per_cycle: f64,
+    /// The reported latency `L` of the per-pixel stream.
+    pub latency: u32,
+    /// The reported latency of the tile stream.
+    pub tile_latency: Option<u32>,
+}
+
+/// The results of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FastResult {
+    /// Every pixel that passes the segment test, sorted by y then x.
+    pub corners: Vec<Corner>,
+    /// The best corner of each tile, row-major (when asked for).
+    pub tiles: Option<Vec<TileResult>>,
+    /// Cycle figures (hardware engines).
+    pub stats: Option<RunStats>,
+}
+
+/// The hardware configuration for an image: its size, both output streams as
+/// the request needs them, the rest from the config.
+pub fn config_for(req: &FastRequest, img: &GrayImage) -> Result<HardwareConfig, String> {
+    let mut c = req.config.with_image_size(img.width as u32, img.height as u32).map_err(|e| e.to_string())?;
+    c.fast.pixel_output = true;
+    c.tessellation.enabled = req.tiles;
+    if req.tiles {
+        c = c
+            .with_tiles(c.tessellation.tile_width as i64, c.tessellation.tile_height as i64)
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(c)
+}
+
+/// Run the detector (and tessellation) on `img`.
+pub fn run(req: &FastRequest, img: &GrayImage) -> Result<FastResult, String> {
+    let cfg = config_for(req, img)?;
+    let fp = FastParams { arc_length: cfg.fast.arc_length, threshold: cfg.fast.threshold };
+    let tp = TileParams { tile_width: cfg.tessellation.tile_width, tile_height: cfg.tessellation.tile_height };
+    match req.engine {
+        Engine::Golden => {
+            let corners = slamhdl_golden::fast::corners(img, &fp);
+            let tiles = req.tiles.then(|| {
+                gtess::tiles(img, &fp, &gtess::TileParams { tile_width: tp.tile_width, tile_height: tp.tile_height })
+            });
+            Ok(FastResult { corners, tiles, stats: None })
+        }
+        Engine::Sim | Engine::Verilator => run_hardware(req, &cfg, img, &tp),
+    }
+}
+
+fn run_hardware(req: &FastRequest, cfg: &HardwareConfig, img: &GrayImage, tp: &TileParams) -> Result<FastResult, String> {
+    let g = slamhdl_gen::generate(cfg).map_err(|e| e.to_string())?;
+    let (w, h) = (img.width as u64, img.height as u64);
+    let geo = TileGeometry::new(img.width as u32, img.height as u32, tp);
+    let inputs: Vec<Beat> = frame_beats(img, 0)
+        .iter()
+        .map(|b| Beat::new(b.pixel as u128).with_tuser(b.tuser).with_tlast(b.tlast).with_sideband(vec![0]))
+        .collect();
+    let counts: Vec<u64> = g
+        .tb
+        .out_streams
+        .iter()
+        .map(|s| if s.prefix.ends_with("tiles") { (geo.cols * geo.rows) as u64 } else { w * h })
+        .collect();
+    let (outcome, captured) = match req.engine {
+        Engine::Sim => {
+            let o = RunOptions { max_cycles: 4 * w * h + 1_000_000, ..Default::default() };
+            dslsim::run_stream_capture(&g.elaborated.design, &g.tb, &[inputs], &counts, &o).map_err(|e| e.to_string())?
+        }
+        _ => {
+            let rtl = req.work_dir.join("rtl");
+            std::fs::create_dir_all(&rtl).map_err(|e| format!("{}: {e}", rtl.display()))?;
+            let mut files = vec![];
+            for f in &g.rtl_set.files {
+                let (_, bytes) = g.rtl.iter().find(|(p, _)| p == f).ok_or("internal: a listed file was not generated")?;
+                let p = rtl.join(f);
+                std::fs::write(&p, bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+                files.push(p);
+            }
+            let exe = slamhdl_cosim::build(&slamhdl_cosim::Harness::Stream(g.tb.clone()), &files, &req.cache_root)
+                .map_err(|e| e.to_string())?;
+            let vdir = req.work_dir.join("vectors");
+            CaptureVectors { inputs: vec![inputs], counts: counts.clone() }
+                .write_dir(&g.tb, &vdir)
+                .map_err(|e| e.to_string())?;
+            slamhdl_cosim::verilator::run_stream_capture(&exe, &g.tb, &vdir, 1, 0.0, 0.0, 4 * w * h + 1_000_000)
+                .map_err(|e| e.to_string())?
+        }
+    };
+    let (first_in, last_out) = match outcome {
+        StreamOutcome::Pass { first_in: Some(a), last_out: Some(b), .. } => (a, b),
+        other => return Err(format!("the {} engine did not complete the frame: {other}", req.engine.name())),
+    };
+    let mut corners = vec![];
+    let mut tiles = None;
+    for (s, beats) in g.tb.out_streams.iter().zip(&captured.beats) {
+        if s.prefix.ends_with("tiles") {
+            tiles = Some(decode_tiles(&geo, beats));
+        } else {
+            for (k, b) in beats.iter().enumerate() {
+                if (b.tdata >> 12) & 1 == 1 {
+                    corners.push(Corner { x: (k as u64 % w) as u32, y: (k as u64 / w) as u32, score: (b.tdata & 0xfff) as u16 });
+                }
+            }
+        }
+    }
+    let info = match &g.elaborated.core {
+        slamhdl_gen::CoreInfo::Fast(_, i) => i.clone(),
+    };
+    let cycles = last_out - first_in + 1;
+    Ok(FastResult {
+        corners,
+        tiles,
+        stats: Some(RunStats {
+            cycles,
+            pixels_per_cycle: (w * h) as f64 / cycles as f64,
+            latency: info.latency,
+            tile_latency: info.tile_latency,
+        }),
+    })
+}
+
+/// Decode tile beats with the layout of the generated tile stream.
+fn decode_tiles(g: &TileGeometry, beats: &[Beat]) -> Vec<TileResult> {
+    let (xw, yw, cw, rw) = g.widths();
+    let field = |v: u128, lo: u32, w: u32| ((v >> lo) & ((1u128 << w) - 1)) as u32;
+    beats
+        .iter()
+        .map(|b| {
+            let mut lo = 0;
+            let mut take = |w: u32| {
+                let f = field(b.tdata, lo, w);
+                lo += w;
+                f
+            };
+            let score = take(slamhdl_cores::fast::SCORE_BITS) as u16;
+            let x = take(xw);
+            let y = take(yw);
+            let found = take(1) == 1;
+            let col = take(cw);
+            let row = take(rw);
+            TileResult { row, col, found, x, y, score }
+        })
+        .collect()
+}
+
+/// `x,y,score`, sorted by y then x.
+pub fn corners_csv(corners: &[Corner]) -> String {
+    let mut v = corners.to_vec();
+    v.sort_by_key(|c| (c.y, c.x));
+    let mut s = String::from("x,y,score\n");
+    for c in v {
+        s.push_str(&format!("{},{},{}\n", c.x, c.y, c.score));
+    }
+    s
+}
+
+/// `row,col,found,x,y,score`, sorted by row then col (x, y, score 0 when not found).
+pub fn tiles_csv(tiles: &[TileResult]) -> String {
+    let mut v = tiles.to_vec();
+    v.sort_by_key(|t| (t.row, t.col));
+    let mut s = String::from("row,col,found,x,y,score\n");
+    for t in v {
+        let (x, y, sc) = if t.found { (t.x, t.y, t.score) } else { (0, 0, 0) };
+        s.push_str(&format!("{},{},{},{},{},{}\n", t.row, t.col, t.found as u8, x, y, sc));
+    }
+    s
+}
+
+/// A scratch directory for the Verilator engine.
+pub fn default_work_dir(root: &Path) -> PathBuf {
+    root.join(format!("slamhdl-fast-{}", std::process::id()))
+}
