@@ -58,6 +58,16 @@ enum Command {
         #[arg(long)]
         overlay: Option<PathBuf>,
     },
+    /// Simulate an event camera moving through a textured scene (ESIM-style):
+    /// writes events.txt, groundtruth.txt, calib.txt and depth_gt.png.
+    SimulateEvents {
+        /// A scene config (a `[scene]` TOML file, see crates/events/SCENE.md).
+        #[arg(long)]
+        scene: PathBuf,
+        /// The output directory (replaced atomically).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Synthesize the generated RTL with Yosys (synth_xilinx -family xc7) and
     /// write resources.json beside it.
     Report {
@@ -244,6 +254,23 @@ fn run(cli: Cli) -> Result<(), String> {
                     );
                 }
             }
+            Ok(())
+        }
+        Command::SimulateEvents { scene, out } => {
+            let sc = slamhdl_events::scene::Scene::from_file(&scene).map_err(|e| e.to_string())?;
+            let o = slamhdl_events::scene::simulate(&sc);
+            slamhdl_events::scene::write_dataset(&o, &out).map_err(|e| format!("{}: {e}", out.display()))?;
+            println!(
+                "{}: {} events ({} on, {} off) over {:.3} s, {} frames rendered in {:.2} s; wrote {}/",
+                scene.display(),
+                o.events.len(),
+                o.stats.events_on,
+                o.stats.events_off,
+                o.duration,
+                o.stats.frames,
+                o.stats.elapsed_s,
+                out.display()
+            );
             Ok(())
         }
         Command::Report { config, out } => {

@@ -97,3 +97,84 @@ fn generate_needs_a_config_or_all() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--all"));
 }
+
+fn repo_image(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/images").join(name)
+}
+
+fn fast_cmd(dir: &Path, image: &Path, extra: &[&str]) -> Output {
+    bin()
+        .arg("fast")
+        .arg(image)
+        .arg("--corners")
+        .arg(dir.join("c.csv"))
+        .arg("--tiles")
+        .arg(dir.join("t.csv"))
+        .arg("--overlay")
+        .arg(dir.join("o.png"))
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn fast_writes_corners_tiles_and_overlay() {
+    let d = tmp("fast_ok");
+    let o = fast_cmd(&d, &repo_image("coffee_davis.pgm"), &["--threshold", "25"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let c = std::fs::read_to_string(d.join("c.csv")).unwrap();
+    assert!(c.starts_with("x,y,score\n") && c.lines().count() > 10);
+    let t = std::fs::read_to_string(d.join("t.csv")).unwrap();
+    assert!(t.starts_with("row,col,found,x,y,score\n"));
+    assert_eq!(t.lines().count(), 1 + 6 * 5, "240x180 in 40x40 tiles");
+    assert!(std::fs::read(d.join("o.png")).unwrap().starts_with(b"\x89PNG"));
+}
+
+#[test]
+fn bad_images_are_refused_and_nothing_is_written() {
+    let good = std::fs::read(repo_image("coffee_davis.pgm")).unwrap();
+    let header_end = good.iter().position(|&b| b == b'\n').unwrap(); // comment line
+    let body_start = good.len() - 240 * 180;
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("p2", b"P2\n3 3\n255\n1 2 3 4 5 6 7 8 9\n".to_vec(), "P5"),
+        ("truncated", good[..good.len() - 100].to_vec(), "truncated"),
+        ("maxval", [&b"P5\n240 180\n65535\n"[..], &good[body_start..]].concat(), "65535"),
+        ("empty", vec![], "empty"),
+        ("garbage", b"\x00\x01\x02binary".to_vec(), "P5"),
+    ];
+    let _ = header_end;
+    for (name, bytes, must) in cases {
+        let d = tmp(&format!("badimg_{name}"));
+        let img = d.join("in.pgm");
+        std::fs::write(&img, &bytes).unwrap();
+        let o = fast_cmd(&d, &img, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert!(err.contains("in.pgm") && err.to_lowercase().contains(&must.to_lowercase()), "{name}: {err}");
+        for f in ["c.csv", "t.csv", "o.png"] {
+            assert!(!d.join(f).exists(), "{name}: {f} written");
+        }
+    }
+}
+
+#[test]
+fn bad_fast_options_and_tile_configs_are_refused() {
+    let d = tmp("fast_badcfg");
+    let cfg = d.join("tiles.toml");
+    std::fs::write(&cfg, GOOD.to_string() + "\n[tessellation]\ntile_width = 0\n").unwrap();
+    let o = fast_cmd(&d, &repo_image("coffee_davis.pgm"), &["--config", cfg.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("tessellation.tile_width") && err.contains("1..=4096"), "{err}");
+    let o = fast_cmd(&d, &repo_image("coffee_davis.pgm"), &["--threshold", "0"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("fast.threshold") && err.contains("1..=255"), "{err}");
+    assert!(!d.join("c.csv").exists());
+    // zero tile size through generate, too
+    let (o, out) = generate(&d, &(GOOD.to_string() + "\n[tessellation]\ntile_height = 0\n"));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("tessellation.tile_height"));
+    assert!(!out.exists());
+}
