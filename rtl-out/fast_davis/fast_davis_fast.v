@@ -34,7 +34,6 @@ module fast_davis_fast (
     wire u_detector_res_corner;
     wire [11:0] u_detector_res_score;
     wire u_detector_res_first;
-    wire u_detector_res_last;
     wire u_tessellation_tile_valid;
     wire [11:0] u_tessellation_tile_score;
     wire [7:0] u_tessellation_tile_y;
@@ -108,8 +107,7 @@ module fast_davis_fast (
         .res_valid(u_detector_res_valid),
         .res_corner(u_detector_res_corner),
         .res_score(u_detector_res_score),
-        .res_first(u_detector_res_first),
-        .res_last(u_detector_res_last)
+        .res_first(u_detector_res_first)
     );
 
     fast_davis_tessellation u_tessellation (
@@ -130,8 +128,5 @@ module fast_davis_fast (
         .tile_first(u_tessellation_tile_first),
         .tile_last(u_tessellation_tile_last)
     );
-
-    // Bits nothing reads, gathered so that lint has nothing to report
-    wire unused_bits = &{1'b0, u_detector_res_last};
 endmodule
 `default_nettype wire

@@ -19,8 +19,7 @@ module fast_davis_fast_detector (
     output wire res_valid,
     output wire res_corner,
     output wire [11:0] res_score,
-    output wire res_first,
-    output wire res_last
+    output wire res_first
 );
 
     // Signals
@@ -120,12 +119,6 @@ module fast_davis_fast_detector (
     reg  pipe_first_d4;
     reg  pipe_first_d5;
     reg  pipe_first_d6;
-    reg  pipe_eol_d1;
-    reg  pipe_eol_d2;
-    reg  pipe_eol_d3;
-    reg  pipe_eol_d4;
-    reg  pipe_eol_d5;
-    reg  pipe_eol_d6;
     reg  pipe_valid_s1;
     reg  pipe_valid_s2;
     reg  pipe_valid_s3;
@@ -185,52 +178,52 @@ module fast_davis_fast_detector (
     wire tmp_74 = tmp_71 & tmp_73;
     wire tmp_77 = pipe_arc_d2 & pipe_candidate_d6;
     wire [11:0] tmp_81 = corner ? u_score_score : 12'h0;
-    wire tmp_88 = good_beat & last_pixel;
-    wire tmp_89 = error_tlast | tmp_88;
-    wire tmp_92 = opening ? 1'h1 : frame_open;
-    wire tmp_93 = tmp_89 ? 1'h0 : tmp_92;
-    wire tmp_95 = error_tlast | error_stray;
-    wire tmp_96 = opening ? 1'h0 : discarding;
-    wire tmp_97 = tmp_95 ? 1'h1 : tmp_96;
-    wire tmp_99 = ~last_centre;
-    wire tmp_100 = flushing ? tmp_99 : tmp_88;
-    wire [8:0] tmp_101 = {1'b0, pos_x};
-    wire [8:0] tmp_102 = 9'h1;
-    wire [8:0] tmp_103 = tmp_101 + tmp_102;
-    wire [7:0] tmp_104 = tmp_103[7:0];
-    wire [7:0] tmp_105 = end_of_line ? 8'h0 : tmp_104;
-    wire [8:0] tmp_106 = {1'b0, pos_y};
-    wire [8:0] tmp_107 = tmp_106 + tmp_102;
-    wire [7:0] tmp_108 = tmp_107[7:0];
-    wire [7:0] tmp_109 = end_of_line ? tmp_108 : pos_y;
-    wire [8:0] tmp_110 = {1'b0, centre_x};
-    wire [8:0] tmp_111 = tmp_110 + tmp_102;
-    wire [7:0] tmp_112 = tmp_111[7:0];
-    wire [7:0] tmp_113 = tmp_55 ? 8'h0 : tmp_112;
-    wire [7:0] tmp_114 = opening ? 8'h0 : tmp_113;
-    wire tmp_115 = opening | issue;
-    wire [8:0] tmp_116 = {1'b0, centre_y};
-    wire [8:0] tmp_117 = tmp_116 + tmp_102;
-    wire [7:0] tmp_118 = tmp_117[7:0];
-    wire [7:0] tmp_119 = tmp_55 ? tmp_118 : centre_y;
-    wire [7:0] tmp_120 = opening ? 8'h0 : tmp_119;
-    wire tmp_122 = |threshold;
-    wire tmp_123 = ~tmp_122;
-    wire [7:0] tmp_125 = tmp_123 ? 8'h14 : threshold;
-    wire [7:0] tmp_127 = opening ? tmp_125 : threshold_frame;
-    wire [16:0] tmp_128 = {1'b0, framing_error_count};
-    wire [16:0] tmp_130 = {{14{1'b0}}, framing_error_events};
-    wire [16:0] tmp_131 = tmp_128 + tmp_130;
-    wire [16:0] tmp_133 = 17'hffff;
-    wire tmp_134 = tmp_131 > tmp_133;
-    wire [15:0] tmp_135 = tmp_131[15:0];
-    wire [15:0] tmp_136 = tmp_134 ? 16'hffff : tmp_135;
-    wire [1:0] tmp_138 = {1'b0, error_tuser};
-    wire [1:0] tmp_139 = {1'b0, error_tlast};
-    wire [1:0] tmp_140 = tmp_138 + tmp_139;
-    wire [2:0] tmp_141 = {1'b0, tmp_140};
-    wire [2:0] tmp_142 = {{2{1'b0}}, error_stray};
-    wire [2:0] tmp_143 = tmp_141 + tmp_142;
+    wire tmp_87 = good_beat & last_pixel;
+    wire tmp_88 = error_tlast | tmp_87;
+    wire tmp_91 = opening ? 1'h1 : frame_open;
+    wire tmp_92 = tmp_88 ? 1'h0 : tmp_91;
+    wire tmp_94 = error_tlast | error_stray;
+    wire tmp_95 = opening ? 1'h0 : discarding;
+    wire tmp_96 = tmp_94 ? 1'h1 : tmp_95;
+    wire tmp_98 = ~last_centre;
+    wire tmp_99 = flushing ? tmp_98 : tmp_87;
+    wire [8:0] tmp_100 = {1'b0, pos_x};
+    wire [8:0] tmp_101 = 9'h1;
+    wire [8:0] tmp_102 = tmp_100 + tmp_101;
+    wire [7:0] tmp_103 = tmp_102[7:0];
+    wire [7:0] tmp_104 = end_of_line ? 8'h0 : tmp_103;
+    wire [8:0] tmp_105 = {1'b0, pos_y};
+    wire [8:0] tmp_106 = tmp_105 + tmp_101;
+    wire [7:0] tmp_107 = tmp_106[7:0];
+    wire [7:0] tmp_108 = end_of_line ? tmp_107 : pos_y;
+    wire [8:0] tmp_109 = {1'b0, centre_x};
+    wire [8:0] tmp_110 = tmp_109 + tmp_101;
+    wire [7:0] tmp_111 = tmp_110[7:0];
+    wire [7:0] tmp_112 = tmp_55 ? 8'h0 : tmp_111;
+    wire [7:0] tmp_113 = opening ? 8'h0 : tmp_112;
+    wire tmp_114 = opening | issue;
+    wire [8:0] tmp_115 = {1'b0, centre_y};
+    wire [8:0] tmp_116 = tmp_115 + tmp_101;
+    wire [7:0] tmp_117 = tmp_116[7:0];
+    wire [7:0] tmp_118 = tmp_55 ? tmp_117 : centre_y;
+    wire [7:0] tmp_119 = opening ? 8'h0 : tmp_118;
+    wire tmp_121 = |threshold;
+    wire tmp_122 = ~tmp_121;
+    wire [7:0] tmp_124 = tmp_122 ? 8'h14 : threshold;
+    wire [7:0] tmp_126 = opening ? tmp_124 : threshold_frame;
+    wire [16:0] tmp_127 = {1'b0, framing_error_count};
+    wire [16:0] tmp_129 = {{14{1'b0}}, framing_error_events};
+    wire [16:0] tmp_130 = tmp_127 + tmp_129;
+    wire [16:0] tmp_132 = 17'hffff;
+    wire tmp_133 = tmp_130 > tmp_132;
+    wire [15:0] tmp_134 = tmp_130[15:0];
+    wire [15:0] tmp_135 = tmp_133 ? 16'hffff : tmp_134;
+    wire [1:0] tmp_137 = {1'b0, error_tuser};
+    wire [1:0] tmp_138 = {1'b0, error_tlast};
+    wire [1:0] tmp_139 = tmp_137 + tmp_138;
+    wire [2:0] tmp_140 = {1'b0, tmp_139};
+    wire [2:0] tmp_141 = {{2{1'b0}}, error_stray};
+    wire [2:0] tmp_142 = tmp_140 + tmp_141;
 
     // Assignments
     assign pixels_ready = tmp_3;
@@ -258,48 +251,47 @@ module fast_davis_fast_detector (
     assign res_corner = corner;
     assign res_score = score_valid;
     assign res_first = pipe_first_d6;
-    assign res_last = pipe_eol_d6;
 
     // Registers
     always @(posedge aclk) begin
         if (!aresetn) frame_open <= 1'h0;
-        else frame_open <= tmp_93;
+        else frame_open <= tmp_92;
     end
     always @(posedge aclk) begin
         if (!aresetn) discarding <= 1'h1;
-        else discarding <= tmp_97;
+        else discarding <= tmp_96;
     end
     always @(posedge aclk) begin
         if (!aresetn) flushing <= 1'h0;
-        else flushing <= tmp_100;
+        else flushing <= tmp_99;
     end
     always @(posedge aclk) begin
         if (!aresetn) in_x <= 8'h0;
-        else if (beat_valid) in_x <= tmp_105;
+        else if (beat_valid) in_x <= tmp_104;
     end
     always @(posedge aclk) begin
         if (!aresetn) in_y <= 8'h0;
-        else if (beat_valid) in_y <= tmp_109;
+        else if (beat_valid) in_y <= tmp_108;
     end
     always @(posedge aclk) begin
         if (!aresetn) centre_x <= 8'h0;
-        else if (tmp_115) centre_x <= tmp_114;
+        else if (tmp_114) centre_x <= tmp_113;
     end
     always @(posedge aclk) begin
         if (!aresetn) centre_y <= 8'h0;
-        else if (tmp_115) centre_y <= tmp_120;
+        else if (tmp_114) centre_y <= tmp_119;
     end
     always @(posedge aclk) begin
         if (!aresetn) threshold_frame <= 8'h14;
-        else threshold_frame <= tmp_127;
+        else threshold_frame <= tmp_126;
     end
     always @(posedge aclk) begin
         if (!aresetn) framing_error_count <= 16'h0;
-        else framing_error_count <= tmp_136;
+        else framing_error_count <= tmp_135;
     end
     always @(posedge aclk) begin
         if (!aresetn) framing_error_events <= 3'h0;
-        else framing_error_events <= tmp_143;
+        else framing_error_events <= tmp_142;
     end
     always @(posedge aclk) if (ce) pipe_threshold_d1 <= threshold_frame;
     always @(posedge aclk) if (ce) pipe_threshold_d2 <= pipe_threshold_d1;
@@ -317,12 +309,6 @@ module fast_davis_fast_detector (
     always @(posedge aclk) if (ce) pipe_first_d4 <= pipe_first_d3;
     always @(posedge aclk) if (ce) pipe_first_d5 <= pipe_first_d4;
     always @(posedge aclk) if (ce) pipe_first_d6 <= pipe_first_d5;
-    always @(posedge aclk) if (ce) pipe_eol_d1 <= tmp_55;
-    always @(posedge aclk) if (ce) pipe_eol_d2 <= pipe_eol_d1;
-    always @(posedge aclk) if (ce) pipe_eol_d3 <= pipe_eol_d2;
-    always @(posedge aclk) if (ce) pipe_eol_d4 <= pipe_eol_d3;
-    always @(posedge aclk) if (ce) pipe_eol_d5 <= pipe_eol_d4;
-    always @(posedge aclk) if (ce) pipe_eol_d6 <= pipe_eol_d5;
     always @(posedge aclk) begin
         if (!aresetn) pipe_valid_s1 <= 1'h0;
         else if (ce) pipe_valid_s1 <= issue;
@@ -481,6 +467,6 @@ module fast_davis_fast_detector (
     );
 
     // Bits nothing reads, gathered so that lint has nothing to report
-    wire unused_bits = &{1'b0, tmp_103[8], tmp_107[8], tmp_111[8], tmp_117[8]};
+    wire unused_bits = &{1'b0, tmp_102[8], tmp_106[8], tmp_110[8], tmp_116[8]};
 endmodule
 `default_nettype wire

@@ -19,8 +19,7 @@ module fast_vga_fast_detector (
     output wire res_valid,
     output wire res_corner,
     output wire [11:0] res_score,
-    output wire res_first,
-    output wire res_last
+    output wire res_first
 );
 
     // Signals
@@ -120,12 +119,6 @@ module fast_vga_fast_detector (
     reg  pipe_first_d4;
     reg  pipe_first_d5;
     reg  pipe_first_d6;
-    reg  pipe_eol_d1;
-    reg  pipe_eol_d2;
-    reg  pipe_eol_d3;
-    reg  pipe_eol_d4;
-    reg  pipe_eol_d5;
-    reg  pipe_eol_d6;
     reg  pipe_valid_s1;
     reg  pipe_valid_s2;
     reg  pipe_valid_s3;
@@ -185,53 +178,53 @@ module fast_vga_fast_detector (
     wire tmp_77 = tmp_74 & tmp_76;
     wire tmp_80 = pipe_arc_d2 & pipe_candidate_d6;
     wire [11:0] tmp_84 = corner ? u_score_score : 12'h0;
-    wire tmp_91 = good_beat & last_pixel;
-    wire tmp_92 = error_tlast | tmp_91;
-    wire tmp_95 = opening ? 1'h1 : frame_open;
-    wire tmp_96 = tmp_92 ? 1'h0 : tmp_95;
-    wire tmp_98 = error_tlast | error_stray;
-    wire tmp_99 = opening ? 1'h0 : discarding;
-    wire tmp_100 = tmp_98 ? 1'h1 : tmp_99;
-    wire tmp_102 = ~last_centre;
-    wire tmp_103 = flushing ? tmp_102 : tmp_91;
-    wire [10:0] tmp_104 = {1'b0, pos_x};
-    wire [10:0] tmp_105 = 11'h1;
-    wire [10:0] tmp_106 = tmp_104 + tmp_105;
-    wire [9:0] tmp_107 = tmp_106[9:0];
-    wire [9:0] tmp_108 = end_of_line ? 10'h0 : tmp_107;
-    wire [9:0] tmp_109 = {1'b0, pos_y};
-    wire [9:0] tmp_110 = 10'h1;
-    wire [9:0] tmp_111 = tmp_109 + tmp_110;
-    wire [8:0] tmp_112 = tmp_111[8:0];
-    wire [8:0] tmp_113 = end_of_line ? tmp_112 : pos_y;
-    wire [10:0] tmp_114 = {1'b0, centre_x};
-    wire [10:0] tmp_115 = tmp_114 + tmp_105;
-    wire [9:0] tmp_116 = tmp_115[9:0];
-    wire [9:0] tmp_117 = tmp_58 ? 10'h0 : tmp_116;
-    wire [9:0] tmp_118 = opening ? 10'h0 : tmp_117;
-    wire tmp_119 = opening | issue;
-    wire [9:0] tmp_120 = {1'b0, centre_y};
-    wire [9:0] tmp_121 = tmp_120 + tmp_110;
-    wire [8:0] tmp_122 = tmp_121[8:0];
-    wire [8:0] tmp_123 = tmp_58 ? tmp_122 : centre_y;
-    wire [8:0] tmp_124 = opening ? 9'h0 : tmp_123;
-    wire tmp_126 = |threshold;
-    wire tmp_127 = ~tmp_126;
-    wire [7:0] tmp_129 = tmp_127 ? 8'h14 : threshold;
-    wire [7:0] tmp_131 = opening ? tmp_129 : threshold_frame;
-    wire [16:0] tmp_132 = {1'b0, framing_error_count};
-    wire [16:0] tmp_134 = {{14{1'b0}}, framing_error_events};
-    wire [16:0] tmp_135 = tmp_132 + tmp_134;
-    wire [16:0] tmp_137 = 17'hffff;
-    wire tmp_138 = tmp_135 > tmp_137;
-    wire [15:0] tmp_139 = tmp_135[15:0];
-    wire [15:0] tmp_140 = tmp_138 ? 16'hffff : tmp_139;
-    wire [1:0] tmp_142 = {1'b0, error_tuser};
-    wire [1:0] tmp_143 = {1'b0, error_tlast};
-    wire [1:0] tmp_144 = tmp_142 + tmp_143;
-    wire [2:0] tmp_145 = {1'b0, tmp_144};
-    wire [2:0] tmp_146 = {{2{1'b0}}, error_stray};
-    wire [2:0] tmp_147 = tmp_145 + tmp_146;
+    wire tmp_90 = good_beat & last_pixel;
+    wire tmp_91 = error_tlast | tmp_90;
+    wire tmp_94 = opening ? 1'h1 : frame_open;
+    wire tmp_95 = tmp_91 ? 1'h0 : tmp_94;
+    wire tmp_97 = error_tlast | error_stray;
+    wire tmp_98 = opening ? 1'h0 : discarding;
+    wire tmp_99 = tmp_97 ? 1'h1 : tmp_98;
+    wire tmp_101 = ~last_centre;
+    wire tmp_102 = flushing ? tmp_101 : tmp_90;
+    wire [10:0] tmp_103 = {1'b0, pos_x};
+    wire [10:0] tmp_104 = 11'h1;
+    wire [10:0] tmp_105 = tmp_103 + tmp_104;
+    wire [9:0] tmp_106 = tmp_105[9:0];
+    wire [9:0] tmp_107 = end_of_line ? 10'h0 : tmp_106;
+    wire [9:0] tmp_108 = {1'b0, pos_y};
+    wire [9:0] tmp_109 = 10'h1;
+    wire [9:0] tmp_110 = tmp_108 + tmp_109;
+    wire [8:0] tmp_111 = tmp_110[8:0];
+    wire [8:0] tmp_112 = end_of_line ? tmp_111 : pos_y;
+    wire [10:0] tmp_113 = {1'b0, centre_x};
+    wire [10:0] tmp_114 = tmp_113 + tmp_104;
+    wire [9:0] tmp_115 = tmp_114[9:0];
+    wire [9:0] tmp_116 = tmp_58 ? 10'h0 : tmp_115;
+    wire [9:0] tmp_117 = opening ? 10'h0 : tmp_116;
+    wire tmp_118 = opening | issue;
+    wire [9:0] tmp_119 = {1'b0, centre_y};
+    wire [9:0] tmp_120 = tmp_119 + tmp_109;
+    wire [8:0] tmp_121 = tmp_120[8:0];
+    wire [8:0] tmp_122 = tmp_58 ? tmp_121 : centre_y;
+    wire [8:0] tmp_123 = opening ? 9'h0 : tmp_122;
+    wire tmp_125 = |threshold;
+    wire tmp_126 = ~tmp_125;
+    wire [7:0] tmp_128 = tmp_126 ? 8'h14 : threshold;
+    wire [7:0] tmp_130 = opening ? tmp_128 : threshold_frame;
+    wire [16:0] tmp_131 = {1'b0, framing_error_count};
+    wire [16:0] tmp_133 = {{14{1'b0}}, framing_error_events};
+    wire [16:0] tmp_134 = tmp_131 + tmp_133;
+    wire [16:0] tmp_136 = 17'hffff;
+    wire tmp_137 = tmp_134 > tmp_136;
+    wire [15:0] tmp_138 = tmp_134[15:0];
+    wire [15:0] tmp_139 = tmp_137 ? 16'hffff : tmp_138;
+    wire [1:0] tmp_141 = {1'b0, error_tuser};
+    wire [1:0] tmp_142 = {1'b0, error_tlast};
+    wire [1:0] tmp_143 = tmp_141 + tmp_142;
+    wire [2:0] tmp_144 = {1'b0, tmp_143};
+    wire [2:0] tmp_145 = {{2{1'b0}}, error_stray};
+    wire [2:0] tmp_146 = tmp_144 + tmp_145;
 
     // Assignments
     assign pixels_ready = tmp_3;
@@ -259,48 +252,47 @@ module fast_vga_fast_detector (
     assign res_corner = corner;
     assign res_score = score_valid;
     assign res_first = pipe_first_d6;
-    assign res_last = pipe_eol_d6;
 
     // Registers
     always @(posedge aclk) begin
         if (!aresetn) frame_open <= 1'h0;
-        else frame_open <= tmp_96;
+        else frame_open <= tmp_95;
     end
     always @(posedge aclk) begin
         if (!aresetn) discarding <= 1'h1;
-        else discarding <= tmp_100;
+        else discarding <= tmp_99;
     end
     always @(posedge aclk) begin
         if (!aresetn) flushing <= 1'h0;
-        else flushing <= tmp_103;
+        else flushing <= tmp_102;
     end
     always @(posedge aclk) begin
         if (!aresetn) in_x <= 10'h0;
-        else if (beat_valid) in_x <= tmp_108;
+        else if (beat_valid) in_x <= tmp_107;
     end
     always @(posedge aclk) begin
         if (!aresetn) in_y <= 9'h0;
-        else if (beat_valid) in_y <= tmp_113;
+        else if (beat_valid) in_y <= tmp_112;
     end
     always @(posedge aclk) begin
         if (!aresetn) centre_x <= 10'h0;
-        else if (tmp_119) centre_x <= tmp_118;
+        else if (tmp_118) centre_x <= tmp_117;
     end
     always @(posedge aclk) begin
         if (!aresetn) centre_y <= 9'h0;
-        else if (tmp_119) centre_y <= tmp_124;
+        else if (tmp_118) centre_y <= tmp_123;
     end
     always @(posedge aclk) begin
         if (!aresetn) threshold_frame <= 8'h14;
-        else threshold_frame <= tmp_131;
+        else threshold_frame <= tmp_130;
     end
     always @(posedge aclk) begin
         if (!aresetn) framing_error_count <= 16'h0;
-        else framing_error_count <= tmp_140;
+        else framing_error_count <= tmp_139;
     end
     always @(posedge aclk) begin
         if (!aresetn) framing_error_events <= 3'h0;
-        else framing_error_events <= tmp_147;
+        else framing_error_events <= tmp_146;
     end
     always @(posedge aclk) if (ce) pipe_threshold_d1 <= threshold_frame;
     always @(posedge aclk) if (ce) pipe_threshold_d2 <= pipe_threshold_d1;
@@ -318,12 +310,6 @@ module fast_vga_fast_detector (
     always @(posedge aclk) if (ce) pipe_first_d4 <= pipe_first_d3;
     always @(posedge aclk) if (ce) pipe_first_d5 <= pipe_first_d4;
     always @(posedge aclk) if (ce) pipe_first_d6 <= pipe_first_d5;
-    always @(posedge aclk) if (ce) pipe_eol_d1 <= tmp_58;
-    always @(posedge aclk) if (ce) pipe_eol_d2 <= pipe_eol_d1;
-    always @(posedge aclk) if (ce) pipe_eol_d3 <= pipe_eol_d2;
-    always @(posedge aclk) if (ce) pipe_eol_d4 <= pipe_eol_d3;
-    always @(posedge aclk) if (ce) pipe_eol_d5 <= pipe_eol_d4;
-    always @(posedge aclk) if (ce) pipe_eol_d6 <= pipe_eol_d5;
     always @(posedge aclk) begin
         if (!aresetn) pipe_valid_s1 <= 1'h0;
         else if (ce) pipe_valid_s1 <= issue;
@@ -482,6 +468,6 @@ module fast_vga_fast_detector (
     );
 
     // Bits nothing reads, gathered so that lint has nothing to report
-    wire unused_bits = &{1'b0, tmp_106[10], tmp_111[9], tmp_115[10], tmp_121[9]};
+    wire unused_bits = &{1'b0, tmp_105[10], tmp_110[9], tmp_114[10], tmp_120[9]};
 endmodule
 `default_nettype wire

@@ -122,6 +122,9 @@ fn write_dir(dir: &Path, files: &[(String, Vec<u8>)], keep: &[&str]) -> Result<(
 
 fn generate_one(cfg: &HardwareConfig, out: &Path, tb_out: &Path) -> Result<(), String> {
     let g = slamhdl_gen::generate(cfg).map_err(|e| e.to_string())?;
+    for w in &g.elaborated.design.warnings {
+        eprintln!("{}: {w}", cfg.path.display());
+    }
     write_dir(&out.join(&g.name), &g.rtl, &["resources.json"])?;
     write_dir(&tb_out.join(&g.name), &g.testbench, &[])?;
     println!("{}: wrote {}/ and {}/", cfg.path.display(), out.join(&g.name).display(), tb_out.join(&g.name).display());

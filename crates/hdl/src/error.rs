@@ -15,12 +15,19 @@ pub struct Diagnostic {
     pub message: String,
     /// Related locations with a note each (e.g. where a value was built).
     pub notes: Vec<(SrcLoc, String)>,
+    /// A warning (the design is still built) rather than an error.
+    pub warning: bool,
 }
 
 impl Diagnostic {
     /// A diagnostic without notes.
     pub fn new(module: &str, loc: SrcLoc, message: impl Into<String>) -> Diagnostic {
-        Diagnostic { module: module.to_string(), loc, message: message.into(), notes: vec![] }
+        Diagnostic { module: module.to_string(), loc, message: message.into(), notes: vec![], warning: false }
+    }
+    /// The same as a warning.
+    pub fn as_warning(mut self) -> Diagnostic {
+        self.warning = true;
+        self
     }
     /// Add a note.
     pub fn note(mut self, loc: SrcLoc, text: impl Into<String>) -> Diagnostic {
@@ -31,7 +38,8 @@ impl Diagnostic {
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: error in module `{}`: {}", self.loc, self.module, self.message)?;
+        let kind = if self.warning { "warning" } else { "error" };
+        write!(f, "{}: {kind} in module `{}`: {}", self.loc, self.module, self.message)?;
         for (loc, text) in &self.notes {
             write!(f, "\n  {loc}: note: {text}")?;
         }

@@ -406,6 +406,9 @@ impl Module {
 pub struct Design {
     /// All modules.
     pub modules: Vec<Module>,
+    /// Warnings of the elaboration (unused signals and the like), of every
+    /// module.
+    pub warnings: Vec<crate::error::Diagnostic>,
 }
 
 impl Design {

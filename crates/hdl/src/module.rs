@@ -147,6 +147,7 @@ pub struct ModuleBuilder {
     pub(crate) streams: Vec<StreamInfo>,
     pub(crate) latency: Option<u32>,
     pub(crate) submodules: Vec<ir::Module>,
+    pub(crate) warnings: Vec<Diagnostic>,
     pub(crate) errors: Vec<Diagnostic>,
     tmp_counter: u32,
 }
@@ -177,6 +178,7 @@ impl ModuleBuilder {
             streams: vec![],
             latency: None,
             submodules: vec![],
+            warnings: vec![],
             errors: vec![],
             tmp_counter: 0,
         }
@@ -498,6 +500,11 @@ impl ModuleBuilder {
     pub fn instance(&mut self, name: &str, child: &Design, inputs: &[(&str, Val)]) -> Vec<(String, Val)> {
         let loc = SrcLoc::caller();
         let top = child.top().clone();
+        for w in &child.warnings {
+            if !self.warnings.contains(w) {
+                self.warnings.push(w.clone());
+            }
+        }
         // merge the child's modules (dedupe by name; identical content required)
         for m in &child.modules {
             match self.submodules.iter().find(|s| s.name == m.name) {
@@ -649,7 +656,9 @@ impl ModuleBuilder {
                     || m.instances.iter().any(|i| i.domains.contains(&d))
             })
             .collect();
-        let mut design = Design { modules: self.submodules };
+        let mut warnings = self.warnings;
+        warnings.extend(checks::unused_signals(&m));
+        let mut design = Design { modules: self.submodules, warnings };
         design.modules.push(m);
         // Instance indices refer to positions in the merged module list.
         let names: Vec<String> = design.modules.iter().map(|x| x.name.clone()).collect();

@@ -129,5 +129,5 @@ pub fn addr_width(depth: u32) -> u32 {
 
 /// A design of these modules (the top last).
 pub fn design(modules: Vec<Module>) -> Design {
-    Design { modules }
+    Design { modules, ..Default::default() }
 }

@@ -8,6 +8,8 @@ use std::process::Command;
 
 fn check(cfg: &slamhdl_config::HardwareConfig) {
     let g = slamhdl_gen::generate(cfg).unwrap_or_else(|e| panic!("{e}"));
+    let warnings: Vec<String> = g.elaborated.design.warnings.iter().map(|w| w.to_string()).collect();
+    assert!(warnings.is_empty(), "{}: elaboration warnings:\n{}", cfg.name, warnings.join("\n"));
     let dir = scratch(&format!("lint_{}", cfg.name));
     for (rel, bytes) in &g.rtl {
         if rel.ends_with(".v") {
@@ -61,9 +63,21 @@ fn shipped_configs() {
 
 #[test]
 fn other_sizes_and_arc_lengths() {
-    for (w, h, n) in [(7u32, 7u32, 12u32), (97, 61, 10), (1024, 9, 11), (4096, 8, 9)] {
+    // (width, height, N, per-pixel stream, tiles)
+    for (w, h, n, px, tiles) in [
+        (7u32, 7u32, 12u32, true, Some((1u32, 1u32))),
+        (97, 61, 10, true, Some((40, 40))),
+        (1024, 9, 11, false, Some((16, 3))),
+        (4096, 8, 9, true, None),
+        (640, 480, 9, true, Some((640, 480))),
+    ] {
         let mut c = slamhdl_verify::fast_config(w, h);
         c.fast.arc_length = n;
+        c.fast.pixel_output = px;
+        match tiles {
+            Some((tw, th)) => c = c.with_tiles(tw as i64, th as i64).unwrap(),
+            None => c.tessellation.enabled = false,
+        }
         c.name = format!("fast_{w}x{h}_n{n}");
         check(&c);
     }

@@ -270,7 +270,6 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
     let arc = pipe.delay_to(&mut m, "arc", &pipe_at(&get(&ct, "corner"), th_stage + contiguity::LATENCY), score_stage);
     let cand_v = pipe.delay_to(&mut m, "candidate", &s0(&cand), score_stage);
     let first_v = pipe.delay_to(&mut m, "first", &s0(&first), score_stage);
-    let last_v = pipe.delay_to(&mut m, "eol", &s0(&centre_eol), score_stage);
     // the issue bit is the valid of the centre pipeline: reset, and registered per stage
     let mut valid = s0(&issue);
     for k in 1..=score_stage {
@@ -284,7 +283,11 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
     m.output_val("res_corner", &corner);
     m.output_val("res_score", &score_v);
     m.output_val("res_first", &first_v.v);
-    m.output_val("res_last", &last_v.v);
+    if p.pixel_output {
+        // only the per-pixel stream marks line ends
+        let last_v = pipe.delay_to(&mut m, "eol", &s0(&centre_eol), score_stage);
+        m.output_val("res_last", &last_v.v);
+    }
     m.finish()
 }
 

@@ -80,7 +80,7 @@ pub fn check(m: &Module) -> Vec<Diagnostic> {
             SignalKind::MemRead => "memory read data",
             SignalKind::InstanceOutput => "instance output",
         };
-        out.push(Diagnostic::new(&m.name, s.loc, format!("{what} `{}` is never read", s.name)));
+        out.push(Diagnostic::new(&m.name, s.loc, format!("{what} `{}` is never read", s.name)).as_warning());
     }
     for mem in &m.mems {
         if mem.reads.is_empty() {
@@ -88,7 +88,8 @@ pub fn check(m: &Module) -> Vec<Diagnostic> {
                 &m.name,
                 mem.loc,
                 format!("memory `{}` is never read (it has no read port)", mem.name),
-            ));
+            )
+            .as_warning());
         }
     }
     out
