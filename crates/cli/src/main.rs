@@ -58,6 +58,22 @@ enum Command {
         #[arg(long)]
         overlay: Option<PathBuf>,
     },
+    /// Write bench vectors for a config's Verilator harness
+    /// (testbenches/<name>/): the image as the input stream and the golden
+    /// model's expected outputs, so that `make` there runs without Rust.
+    Vectors {
+        /// A hardware config of core `fast`.
+        config: PathBuf,
+        /// A binary PGM of the config's image size.
+        #[arg(long)]
+        image: PathBuf,
+        /// Value of the threshold port on the frame (0: the config's threshold).
+        #[arg(long, default_value_t = 0)]
+        threshold_port: u8,
+        /// Output directory (replaced atomically).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Simulate an event camera moving through a textured scene (ESIM-style):
     /// writes events.txt, groundtruth.txt, calib.txt and depth_gt.png.
     SimulateEvents {
@@ -257,6 +273,47 @@ fn run(cli: Cli) -> Result<(), String> {
                     );
                 }
             }
+            Ok(())
+        }
+        Command::Vectors { config, image, threshold_port, out } => {
+            let cfg = load(&config)?
+                .map_err(|kind| format!("{}: a `[{kind}]` config describes no hardware", config.display()))?;
+            let img = slamhdl_golden::pgm::read_pgm(&image).map_err(|e| e.to_string())?;
+            if (img.width as u32, img.height as u32) != (cfg.image.width, cfg.image.height) {
+                return Err(format!(
+                    "{}: the image is {}x{} but {} is generated for {}x{} (`image.width`, `image.height`)",
+                    image.display(),
+                    img.width,
+                    img.height,
+                    config.display(),
+                    cfg.image.width,
+                    cfg.image.height
+                ));
+            }
+            let g = slamhdl_gen::generate(&cfg).map_err(|e| e.to_string())?;
+            let beats = slamhdl_golden::fast_stream::frame_beats(&img, threshold_port);
+            let v = slamhdl_engines::fast::vectors(&cfg, &g.tb, &beats);
+            let tmp = tempdir()?;
+            v.write_dir(&g.tb, &tmp).map_err(|e| e.to_string())?;
+            let mut files = vec![];
+            for e in std::fs::read_dir(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))? {
+                let p = e.map_err(|e| e.to_string())?.path();
+                let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+                files.push((p.file_name().unwrap_or_default().to_string_lossy().to_string(), bytes));
+            }
+            let _ = std::fs::remove_dir_all(&tmp);
+            files.sort();
+            write_dir(&out, &files, &[])?;
+            let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+            println!(
+                "{}: wrote {}/ ({} input beats); run: make -C testbenches/{} RTL_DIR={} VECTORS={}",
+                config.display(),
+                out.display(),
+                beats.len(),
+                cfg.name,
+                abs(&Path::new("rtl-out").join(&cfg.name)).display(),
+                abs(&out).display()
+            );
             Ok(())
         }
         Command::SimulateEvents { scene, out } => {

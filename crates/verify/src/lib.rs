@@ -7,9 +7,6 @@
 //! project's files.
 
 use slamhdl_config::{ConfigFile, HardwareConfig};
-use slamhdl_cosim::{Beat, StreamVectors, TbSpec};
-use slamhdl_golden::tessellation::{tile_stream, Grid, TileLayout, TileParams};
-use slamhdl_golden::fast_stream::{self, InBeat};
 use slamhdl_golden::pgm::{read_pgm, GrayImage};
 use std::path::{Path, PathBuf};
 
@@ -89,39 +86,7 @@ pub fn fast_config_tiles(width: u32, height: u32, tw: u32, th: u32) -> HardwareC
     c
 }
 
-/// Bench vectors of the FAST top for a beat sequence: expected outputs of
-/// every output stream the config has (in the order of `spec.out_streams`)
-/// from the golden stream models.
-pub fn fast_vectors(cfg: &HardwareConfig, spec: &TbSpec, beats: &[InBeat]) -> StreamVectors {
-    let (w, h) = (cfg.image.width as usize, cfg.image.height as usize);
-    let r = fast_stream::run(w, h, cfg.fast.arc_length, cfg.fast.threshold, beats);
-    let inputs = beats
-        .iter()
-        .map(|b| {
-            Beat::new(b.pixel as u128)
-                .with_tuser(b.tuser)
-                .with_tlast(b.tlast)
-                .with_sideband(vec![b.threshold_port as u128])
-        })
-        .collect();
-    let mut expected = vec![];
-    for s in &spec.out_streams {
-        if s.prefix == "m_axis_corners" {
-            expected.push(r.out.iter().map(|o| Beat::new(o.tdata() as u128).with_tuser(o.tuser).with_tlast(o.tlast)).collect());
-        } else if s.prefix == "m_axis_tiles" {
-            let tp = TileParams { tile_width: cfg.tessellation.tile_width, tile_height: cfg.tessellation.tile_height };
-            let grid = Grid::new(w as u32, h as u32, &tp);
-            let layout = TileLayout::new(&grid);
-            let tiles = tile_stream(&r.out, &grid);
-            expected.push(
-                tiles.iter().map(|t| Beat::new(t.result.tdata(&layout)).with_tuser(t.tuser).with_tlast(t.tlast)).collect(),
-            );
-        } else {
-            panic!("no golden model for stream {}", s.prefix);
-        }
-    }
-    StreamVectors { inputs: vec![inputs], expected, status: vec![r.framing_errors as u128] }
-}
+pub use slamhdl_engines::fast::vectors as fast_vectors;
 
 /// A scratch directory under the target directory, unique per test name.
 pub fn scratch(name: &str) -> PathBuf {

@@ -26,6 +26,10 @@ fn listing(dir: &std::path::Path) -> BTreeSet<String> {
     fn walk(base: &std::path::Path, d: &std::path::Path, out: &mut BTreeSet<String>) {
         for e in std::fs::read_dir(d).unwrap() {
             let p = e.unwrap().path();
+            // build products of a user's `make` in testbenches/<name>/ (ignored by git)
+            if p.file_name().is_some_and(|n| n == "obj_dir") {
+                continue;
+            }
             if p.is_dir() {
                 walk(base, &p, out);
             } else {
