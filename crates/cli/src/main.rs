@@ -84,6 +84,9 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Reconstruct depth from events with EMVS (the event-based space sweep of
+    /// Eventor's host side): depth maps, confidence, mask, point cloud, stats.
+    Emvs(slamhdl_emvs::cli::EmvsArgs),
     /// Synthesize the generated RTL with Yosys (synth_xilinx -family xc7) and
     /// write resources.json beside it.
     Report {
@@ -316,6 +319,7 @@ fn run(cli: Cli) -> Result<(), String> {
             );
             Ok(())
         }
+        Command::Emvs(args) => slamhdl_emvs::cli::run(&args),
         Command::SimulateEvents { scene, out } => {
             let sc = slamhdl_events::scene::Scene::from_file(&scene).map_err(|e| e.to_string())?;
             let o = slamhdl_events::scene::simulate(&sc);

@@ -1,0 +1,39 @@
+//! Event-based multi-view stereo (EMVS, Rebecq et al., IJCV 2018) as
+//! Eventor (DAC 2022) reformulates it, in plain Rust: the golden model that
+//! the generated RTL will be checked against.
+//!
+//! ```text
+//! events ─► packets (1024, pose at event 512) ─► per packet: H_z0, phi   [geometry]
+//!        ─► per event: CP through H, per plane: PP through phi, vote     [dsi, reconstruct]
+//!        ─► confidence, adaptive threshold, median, border, depth, cloud [detect]
+//!        ─► depth.png, depth_colored.png, confidence.png, mask.png, points.ply, stats.json [output]
+//! ```
+//!
+//! | module | what it holds |
+//! | --- | --- |
+//! | [`config`] | the `[emvs]` table of `configs/eventor_davis.toml` |
+//! | [`geometry`] | `Kv`, depth planes, [`geometry::packet_geometry`] (`H_z0`, `phi`) |
+//! | [`dsi`] | the DSI (index `x + dim_x (y + dim_y z)`), nearest and bilinear voting, `.npy` |
+//! | [`detect`] | the engine-independent detection stage and the point cloud |
+//! | [`reconstruct`] | packets, reference views, the `float` engine |
+//! | [`output`] | PNG/PLY/JSON writers, AbsRel |
+//! | [`cli`] | `slamhdl emvs` arguments and `run` |
+//!
+//! A quantized engine plugs in after [`reconstruct::prepare_packets`]
+//! (quantize each [`geometry::PacketGeometry`] and vote into a `Dsi<u16>`)
+//! and hands its DSI to [`reconstruct::detect_view`].
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod config;
+pub mod detect;
+pub mod dsi;
+pub mod geometry;
+pub mod output;
+pub mod reconstruct;
+
+pub use config::{EmvsConfig, Reference, Spacing, Voting};
+pub use dsi::{Dsi, DsiShape};
+pub use geometry::{packet_geometry, PacketGeometry, VirtualCamera};
