@@ -32,10 +32,10 @@ module fast_davis_fast_window (
 );
 
     // Signals
-    reg  [47:0] lines_rd;
     reg  valid_s1;
     reg  [7:0] pixel_s1;
     reg  [7:0] col_s1;
+    reg  [47:0] lines_rd;
     reg  [7:0] win_r0_c6;
     reg  [7:0] win_r0_c5;
     reg  [7:0] win_r0_c4;

@@ -32,10 +32,11 @@ module fast_vga_fast_window (
 );
 
     // Signals
-    reg  [47:0] lines_rd;
     reg  valid_s1;
     reg  [7:0] pixel_s1;
     reg  [9:0] col_s1;
+    reg  [31:0] lines_rd;
+    reg  [15:0] lines_recent_rd;
     reg  [7:0] win_r0_c6;
     reg  [7:0] win_r0_c5;
     reg  [7:0] win_r0_c4;
@@ -80,20 +81,28 @@ module fast_vga_fast_window (
     reg  [7:0] win_r6_c3;
     reg  [7:0] win_r6_c2;
 
-    // Memory `lines`: 1024 x 48 bits (640 words used)
-    reg [47:0] lines [0:1023];
+    // Memory `lines`: 1024 x 32 bits (640 words used)
+    (* ram_style = "block" *)
+    reg [31:0] lines [0:1023];
+
+    // Memory `lines_recent`: 1024 x 16 bits (640 words used)
+    (* ram_style = "distributed" *)
+    reg [15:0] lines_recent [0:1023];
 
     // Datapath
-    wire [7:0] tmp_22 = lines_rd[7:0];
-    wire tmp_24 = ce & valid_s1;
-    wire [7:0] tmp_27 = lines_rd[15:8];
-    wire [7:0] tmp_32 = lines_rd[23:16];
-    wire [7:0] tmp_38 = lines_rd[31:24];
-    wire [7:0] tmp_43 = lines_rd[39:32];
-    wire [7:0] tmp_49 = lines_rd[47:40];
-    wire [39:0] tmp_58 = lines_rd[47:8];
-    wire [47:0] tmp_59 = {pixel_s1, tmp_58};
-    wire tmp_60 = ce & valid;
+    wire [47:0] tmp_23 = {lines_recent_rd, lines_rd};
+    wire [7:0] tmp_24 = tmp_23[7:0];
+    wire tmp_26 = ce & valid_s1;
+    wire [7:0] tmp_29 = tmp_23[15:8];
+    wire [7:0] tmp_34 = tmp_23[23:16];
+    wire [7:0] tmp_40 = tmp_23[31:24];
+    wire [7:0] tmp_45 = tmp_23[39:32];
+    wire [7:0] tmp_51 = tmp_23[47:40];
+    wire [39:0] tmp_60 = tmp_23[47:8];
+    wire [47:0] tmp_61 = {pixel_s1, tmp_60};
+    wire [31:0] tmp_62 = tmp_61[31:0];
+    wire tmp_63 = ce & valid;
+    wire [15:0] tmp_64 = tmp_61[47:32];
 
     // Assignments
     assign centre = win_r3_c3;
@@ -121,54 +130,60 @@ module fast_vga_fast_window (
     end
     always @(posedge aclk) if (ce) pixel_s1 <= pixel;
     always @(posedge aclk) if (ce) col_s1 <= col;
-    always @(posedge aclk) if (tmp_24) win_r0_c6 <= tmp_22;
-    always @(posedge aclk) if (tmp_24) win_r0_c5 <= win_r0_c6;
-    always @(posedge aclk) if (tmp_24) win_r0_c4 <= win_r0_c5;
-    always @(posedge aclk) if (tmp_24) win_r0_c3 <= win_r0_c4;
-    always @(posedge aclk) if (tmp_24) win_r0_c2 <= win_r0_c3;
-    always @(posedge aclk) if (tmp_24) win_r1_c6 <= tmp_27;
-    always @(posedge aclk) if (tmp_24) win_r1_c5 <= win_r1_c6;
-    always @(posedge aclk) if (tmp_24) win_r1_c4 <= win_r1_c5;
-    always @(posedge aclk) if (tmp_24) win_r1_c3 <= win_r1_c4;
-    always @(posedge aclk) if (tmp_24) win_r1_c2 <= win_r1_c3;
-    always @(posedge aclk) if (tmp_24) win_r1_c1 <= win_r1_c2;
-    always @(posedge aclk) if (tmp_24) win_r2_c6 <= tmp_32;
-    always @(posedge aclk) if (tmp_24) win_r2_c5 <= win_r2_c6;
-    always @(posedge aclk) if (tmp_24) win_r2_c4 <= win_r2_c5;
-    always @(posedge aclk) if (tmp_24) win_r2_c3 <= win_r2_c4;
-    always @(posedge aclk) if (tmp_24) win_r2_c2 <= win_r2_c3;
-    always @(posedge aclk) if (tmp_24) win_r2_c1 <= win_r2_c2;
-    always @(posedge aclk) if (tmp_24) win_r2_c0 <= win_r2_c1;
-    always @(posedge aclk) if (tmp_24) win_r3_c6 <= tmp_38;
-    always @(posedge aclk) if (tmp_24) win_r3_c5 <= win_r3_c6;
-    always @(posedge aclk) if (tmp_24) win_r3_c4 <= win_r3_c5;
-    always @(posedge aclk) if (tmp_24) win_r3_c3 <= win_r3_c4;
-    always @(posedge aclk) if (tmp_24) win_r3_c2 <= win_r3_c3;
-    always @(posedge aclk) if (tmp_24) win_r3_c1 <= win_r3_c2;
-    always @(posedge aclk) if (tmp_24) win_r3_c0 <= win_r3_c1;
-    always @(posedge aclk) if (tmp_24) win_r4_c6 <= tmp_43;
-    always @(posedge aclk) if (tmp_24) win_r4_c5 <= win_r4_c6;
-    always @(posedge aclk) if (tmp_24) win_r4_c4 <= win_r4_c5;
-    always @(posedge aclk) if (tmp_24) win_r4_c3 <= win_r4_c4;
-    always @(posedge aclk) if (tmp_24) win_r4_c2 <= win_r4_c3;
-    always @(posedge aclk) if (tmp_24) win_r4_c1 <= win_r4_c2;
-    always @(posedge aclk) if (tmp_24) win_r4_c0 <= win_r4_c1;
-    always @(posedge aclk) if (tmp_24) win_r5_c6 <= tmp_49;
-    always @(posedge aclk) if (tmp_24) win_r5_c5 <= win_r5_c6;
-    always @(posedge aclk) if (tmp_24) win_r5_c4 <= win_r5_c5;
-    always @(posedge aclk) if (tmp_24) win_r5_c3 <= win_r5_c4;
-    always @(posedge aclk) if (tmp_24) win_r5_c2 <= win_r5_c3;
-    always @(posedge aclk) if (tmp_24) win_r5_c1 <= win_r5_c2;
-    always @(posedge aclk) if (tmp_24) win_r6_c6 <= pixel_s1;
-    always @(posedge aclk) if (tmp_24) win_r6_c5 <= win_r6_c6;
-    always @(posedge aclk) if (tmp_24) win_r6_c4 <= win_r6_c5;
-    always @(posedge aclk) if (tmp_24) win_r6_c3 <= win_r6_c4;
-    always @(posedge aclk) if (tmp_24) win_r6_c2 <= win_r6_c3;
+    always @(posedge aclk) if (tmp_26) win_r0_c6 <= tmp_24;
+    always @(posedge aclk) if (tmp_26) win_r0_c5 <= win_r0_c6;
+    always @(posedge aclk) if (tmp_26) win_r0_c4 <= win_r0_c5;
+    always @(posedge aclk) if (tmp_26) win_r0_c3 <= win_r0_c4;
+    always @(posedge aclk) if (tmp_26) win_r0_c2 <= win_r0_c3;
+    always @(posedge aclk) if (tmp_26) win_r1_c6 <= tmp_29;
+    always @(posedge aclk) if (tmp_26) win_r1_c5 <= win_r1_c6;
+    always @(posedge aclk) if (tmp_26) win_r1_c4 <= win_r1_c5;
+    always @(posedge aclk) if (tmp_26) win_r1_c3 <= win_r1_c4;
+    always @(posedge aclk) if (tmp_26) win_r1_c2 <= win_r1_c3;
+    always @(posedge aclk) if (tmp_26) win_r1_c1 <= win_r1_c2;
+    always @(posedge aclk) if (tmp_26) win_r2_c6 <= tmp_34;
+    always @(posedge aclk) if (tmp_26) win_r2_c5 <= win_r2_c6;
+    always @(posedge aclk) if (tmp_26) win_r2_c4 <= win_r2_c5;
+    always @(posedge aclk) if (tmp_26) win_r2_c3 <= win_r2_c4;
+    always @(posedge aclk) if (tmp_26) win_r2_c2 <= win_r2_c3;
+    always @(posedge aclk) if (tmp_26) win_r2_c1 <= win_r2_c2;
+    always @(posedge aclk) if (tmp_26) win_r2_c0 <= win_r2_c1;
+    always @(posedge aclk) if (tmp_26) win_r3_c6 <= tmp_40;
+    always @(posedge aclk) if (tmp_26) win_r3_c5 <= win_r3_c6;
+    always @(posedge aclk) if (tmp_26) win_r3_c4 <= win_r3_c5;
+    always @(posedge aclk) if (tmp_26) win_r3_c3 <= win_r3_c4;
+    always @(posedge aclk) if (tmp_26) win_r3_c2 <= win_r3_c3;
+    always @(posedge aclk) if (tmp_26) win_r3_c1 <= win_r3_c2;
+    always @(posedge aclk) if (tmp_26) win_r3_c0 <= win_r3_c1;
+    always @(posedge aclk) if (tmp_26) win_r4_c6 <= tmp_45;
+    always @(posedge aclk) if (tmp_26) win_r4_c5 <= win_r4_c6;
+    always @(posedge aclk) if (tmp_26) win_r4_c4 <= win_r4_c5;
+    always @(posedge aclk) if (tmp_26) win_r4_c3 <= win_r4_c4;
+    always @(posedge aclk) if (tmp_26) win_r4_c2 <= win_r4_c3;
+    always @(posedge aclk) if (tmp_26) win_r4_c1 <= win_r4_c2;
+    always @(posedge aclk) if (tmp_26) win_r4_c0 <= win_r4_c1;
+    always @(posedge aclk) if (tmp_26) win_r5_c6 <= tmp_51;
+    always @(posedge aclk) if (tmp_26) win_r5_c5 <= win_r5_c6;
+    always @(posedge aclk) if (tmp_26) win_r5_c4 <= win_r5_c5;
+    always @(posedge aclk) if (tmp_26) win_r5_c3 <= win_r5_c4;
+    always @(posedge aclk) if (tmp_26) win_r5_c2 <= win_r5_c3;
+    always @(posedge aclk) if (tmp_26) win_r5_c1 <= win_r5_c2;
+    always @(posedge aclk) if (tmp_26) win_r6_c6 <= pixel_s1;
+    always @(posedge aclk) if (tmp_26) win_r6_c5 <= win_r6_c6;
+    always @(posedge aclk) if (tmp_26) win_r6_c4 <= win_r6_c5;
+    always @(posedge aclk) if (tmp_26) win_r6_c3 <= win_r6_c4;
+    always @(posedge aclk) if (tmp_26) win_r6_c2 <= win_r6_c3;
     always @(posedge aclk) begin
-        if (tmp_24) lines[col_s1] <= tmp_59;
+        if (tmp_26) lines[col_s1] <= tmp_62;
     end
     always @(posedge aclk) begin
-        if (tmp_60) lines_rd <= lines[col];
+        if (tmp_63) lines_rd <= lines[col];
+    end
+    always @(posedge aclk) begin
+        if (tmp_26) lines_recent[col_s1] <= tmp_64;
+    end
+    always @(posedge aclk) begin
+        if (tmp_63) lines_recent_rd <= lines_recent[col];
     end
 endmodule
 `default_nettype wire

@@ -252,6 +252,19 @@ pub struct ReadPort {
     pub addr: ExprId,
 }
 
+/// Which resource synthesis should use for a memory (the `ram_style`
+/// attribute of Vivado and Yosys).
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, Default)]
+pub enum MemStyle {
+    /// The tool chooses.
+    #[default]
+    Auto,
+    /// Block RAM.
+    Block,
+    /// Distributed RAM (LUTs).
+    Distributed,
+}
+
 /// A memory: `depth` words of `width` bits, in one clock domain.
 #[derive(Clone, PartialEq, Eq, Debug)]
 pub struct Memory {
@@ -272,6 +285,8 @@ pub struct Memory {
     pub writes: Vec<WritePort>,
     /// Read ports.
     pub reads: Vec<ReadPort>,
+    /// The resource to infer.
+    pub style: MemStyle,
     /// Where it was declared.
     pub loc: SrcLoc,
 }

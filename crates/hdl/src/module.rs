@@ -118,6 +118,7 @@ pub(crate) struct MemDecl {
     pub addr_width: u32,
     pub domain: DomainId,
     pub init: Option<Vec<u128>>,
+    pub style: ir::MemStyle,
     pub writes: Vec<(Val, Val, Val)>,
     pub reads: Vec<(SignalId, Val, Val)>,
     pub loc: SrcLoc,
@@ -419,6 +420,15 @@ impl ModuleBuilder {
         self.memory_at(name, ty, depth, None, loc)
     }
 
+    /// A memory that synthesis must map to `style` (block or distributed RAM).
+    #[track_caller]
+    pub fn memory_styled(&mut self, name: &str, ty: Ty, depth: u32, style: ir::MemStyle) -> Mem {
+        let loc = SrcLoc::caller();
+        let m = self.memory_at(name, ty, depth, None, loc);
+        self.mems[m.index].style = style;
+        m
+    }
+
     /// A read-only memory with the given contents (raw values of `ty`).
     #[track_caller]
     pub fn rom(&mut self, name: &str, ty: Ty, contents: &[i128]) -> Mem {
@@ -445,6 +455,7 @@ impl ModuleBuilder {
             addr_width,
             domain: DomainId(0),
             init,
+            style: ir::MemStyle::Auto,
             writes: vec![],
             reads: vec![],
             loc,
@@ -629,6 +640,7 @@ impl ModuleBuilder {
                 init: mem.init.clone(),
                 writes,
                 reads,
+                style: mem.style,
                 loc: mem.loc,
             });
         }

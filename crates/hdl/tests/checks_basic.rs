@@ -49,6 +49,7 @@ fn good() -> MB {
         init: None,
         writes: vec![WritePort { enable: een, addr, data: eb }],
         reads: vec![ReadPort { data: rd, enable: een, addr }],
+        style: Default::default(),
         loc: loc(),
     });
     let erd = mb.sig(rd);

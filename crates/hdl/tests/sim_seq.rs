@@ -109,6 +109,7 @@ fn ram(depth: u32, init: Option<Vec<u128>>) -> Module {
         init,
         writes: vec![WritePort { enable: e_we, addr: e_wa, data: e_wd }],
         reads: vec![ReadPort { data: rd, enable: e_re, addr: e_ra }],
+        style: Default::default(),
         loc: loc(),
     });
     mb.out("q", e_rd);

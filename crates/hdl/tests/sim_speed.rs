@@ -53,6 +53,7 @@ fn build(target_nodes: usize) -> Module {
             init: None,
             writes: vec![WritePort { enable: evalid, addr: ecol, data: wdata }],
             reads: vec![ReadPort { data: rd, enable: evalid, addr: ecol }],
+            style: Default::default(),
             loc: loc(),
         });
         rows.push(erd);

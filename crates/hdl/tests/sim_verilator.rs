@@ -234,6 +234,7 @@ fn top_module(seed: u64, depth: u32, nodes: usize) -> Module {
         init: None,
         writes: vec![WritePort { enable: we, addr: wa, data: wd }],
         reads: vec![ReadPort { data: rd, enable: re, addr: ra }],
+        style: Default::default(),
         loc: loc(),
     });
     mb.m.instances.push(Instance {

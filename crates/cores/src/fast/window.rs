@@ -1,7 +1,10 @@
 //! Line buffers and the 7x7 window (`<name>_fast_window`).
 //!
 //! Six previous lines live in one memory of `W` words of 48 bits, word `c`
-//! holding column `c` of rows `y-6 .. y-1` (row `y-6` in bits 7..0). A beat
+//! holding column `c` of rows `y-6 .. y-1` (row `y-6` in bits 7..0). For lines
+//! of 513 to 1024 pixels the word is split: the four oldest rows in one block
+//! RAM (1K x 32, one RAMB36) and the two newest in distributed RAM (see
+//! [`split_lines`]). A beat
 //! at column `c` reads word `c` (stage 0 → 1, block RAM read latency), then
 //! writes it back shifted by one row with its own pixel on top, and shifts the
 //! column of seven pixels into the window registers (stage 1 → 2). The window
@@ -12,7 +15,7 @@
 //! happen on the same clock edge at different addresses, so the read-first
 //! behaviour of the memory never matters for `W >= 2`.
 
-use slamhdl_hdl::ir::Design;
+use slamhdl_hdl::ir::{Design, MemStyle};
 use slamhdl_hdl::module::addr_bits;
 use slamhdl_hdl::value::concat;
 use slamhdl_hdl::{ElabError, ModuleBuilder, Ty, Val};
@@ -39,6 +42,15 @@ fn min_dx(dy: i32) -> i32 {
     m
 }
 
+/// Whether the six lines are split into a block RAM of the four oldest and a
+/// distributed RAM of the two newest: when `2^addr_width` words of 48 bits
+/// would not fit one RAMB36 (36 Kb) but words of 32 bits would (lines of 513
+/// to 1024 pixels, VGA among them).
+pub fn split_lines(width: u32) -> bool {
+    let words = 1u64 << addr_bits(width);
+    words * 48 > 36 * 1024 && words * 32 <= 36 * 1024
+}
+
 /// The window module for lines of `width` pixels.
 pub fn build(prefix: &str, width: u32) -> Result<Design, ElabError> {
     let mut m = ModuleBuilder::new(&format!("{prefix}_fast_window"));
@@ -50,15 +62,31 @@ pub fn build(prefix: &str, width: u32) -> Result<Design, ElabError> {
     let pixel = m.input("pixel", Ty::u(8));
     let col = m.input("col", Ty::u(xw));
 
-    let lines = m.memory("lines", Ty::u(48), width);
     let read_en = &ce & &valid;
-    let old = m.mem_read(&lines, "lines_rd", &read_en, &col);
     let valid1 = m.register("valid_s1", &valid, Some(&ce), Some(0));
     let pixel1 = m.register("pixel_s1", &pixel, Some(&ce), None);
     let col1 = m.register("col_s1", &col, Some(&ce), None);
     let write_en = &ce & &valid1;
-    let shifted = concat(&[pixel1.clone(), old.bits(8, 40)]);
-    m.mem_write(&lines, &write_en, &col1, &shifted);
+    let old = if split_lines(width) {
+        // 48-bit words of 1024 entries need three RAMB18s (1.5 RAMB36), but the
+        // four oldest lines fit one RAMB36 as 1K x 32: keep the two newest
+        // lines in distributed RAM.
+        let older = m.memory_styled("lines", Ty::u(32), width, MemStyle::Block);
+        let newer = m.memory_styled("lines_recent", Ty::u(16), width, MemStyle::Distributed);
+        let a = m.mem_read(&older, "lines_rd", &read_en, &col);
+        let b = m.mem_read(&newer, "lines_recent_rd", &read_en, &col);
+        let old = concat(&[b, a]);
+        let shifted = concat(&[pixel1.clone(), old.bits(8, 40)]);
+        m.mem_write(&older, &write_en, &col1, &shifted.bits(0, 32));
+        m.mem_write(&newer, &write_en, &col1, &shifted.bits(32, 16));
+        old
+    } else {
+        let lines = m.memory("lines", Ty::u(48), width);
+        let old = m.mem_read(&lines, "lines_rd", &read_en, &col);
+        let shifted = concat(&[pixel1.clone(), old.bits(8, 40)]);
+        m.mem_write(&lines, &write_en, &col1, &shifted);
+        old
+    };
 
     // the column entering the window: rows y-6 (r = 0) .. y (r = 6)
     let column: Vec<Val> = (0..7).map(|r| if r == 6 { pixel1.clone() } else { old.bits(8 * r, 8) }).collect();

@@ -17,7 +17,7 @@
 //! array has `2^addr_width` words, as in the simulator, so every address is a
 //! real word and no guard logic sits in front of the block RAM.
 
-use crate::ir::{CmpOp, Design, Expr, ExprId, Module, Op, ReduceOp, SignalKind};
+use crate::ir::{CmpOp, Design, Expr, ExprId, MemStyle, Module, Op, ReduceOp, SignalKind};
 use std::fmt::Write;
 
 /// What the emitter writes in each file's header.
@@ -306,6 +306,15 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
     for mem in &m.mems {
         let words = 1u64 << mem.addr_width;
         let _ = writeln!(out, "\n    // Memory `{}`: {} x {} bits ({} words used)", mem.name, words, mem.width, mem.depth);
+        match mem.style {
+            MemStyle::Auto => {}
+            MemStyle::Block => {
+                let _ = writeln!(out, "    (* ram_style = \"block\" *)");
+            }
+            MemStyle::Distributed => {
+                let _ = writeln!(out, "    (* ram_style = \"distributed\" *)");
+            }
+        }
         let _ = writeln!(out, "    reg {}{} [0:{}];", range(mem.width), mem.name, words - 1);
     }
 
