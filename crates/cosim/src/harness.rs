@@ -149,6 +149,14 @@ fn generator_banner(what: &str) -> String {
     format!("slamhdl-cosim {} ({what})", env!("CARGO_PKG_VERSION"))
 }
 
+/// The port-table header and the clock and reset setters shared by both
+/// harnesses.
+fn clock_reset_table(out: &mut String, clock: &str, reset_n: &str) {
+    out.push_str("// ---- Port tables ----\n\n");
+    let _ = writeln!(out, "void set_clock(Top* t, bool b) {{ set_{clock}(t, b); }}");
+    let _ = writeln!(out, "void set_reset_n(Top* t, bool b) {{ set_{reset_n}(t, b); }}\n");
+}
+
 /// The C++ text of a stream harness for `spec` (which should have been
 /// validated with [`TbSpec::validate`]).
 pub fn stream_harness_cpp(spec: &TbSpec) -> String {
@@ -220,17 +228,7 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
         acc.value_out(&mut out, &p.name, p.width);
     }
 
-    out.push_str("// ---- Port tables ----\n\n");
-    let _ = writeln!(
-        out,
-        "void set_clock(Top* t, bool b) {{ set_{}(t, b); }}",
-        spec.clock
-    );
-    let _ = writeln!(
-        out,
-        "void set_reset_n(Top* t, bool b) {{ set_{}(t, b); }}\n",
-        spec.reset_n
-    );
+    clock_reset_table(&mut out, &spec.clock, &spec.reset_n);
 
     out.push_str("const std::vector<InStreamDesc>& in_streams() {\n    static const std::vector<InStreamDesc> v = {\n");
     for s in &spec.in_streams {
@@ -311,17 +309,7 @@ pub fn cycle_harness_cpp(spec: &CycleSpec) -> String {
         acc.value_out(&mut out, &p.name, p.width);
     }
 
-    out.push_str("// ---- Port tables ----\n\n");
-    let _ = writeln!(
-        out,
-        "void set_clock(Top* t, bool b) {{ set_{}(t, b); }}",
-        spec.clock
-    );
-    let _ = writeln!(
-        out,
-        "void set_reset_n(Top* t, bool b) {{ set_{}(t, b); }}\n",
-        spec.reset_n
-    );
+    clock_reset_table(&mut out, &spec.clock, &spec.reset_n);
     scalar_table(&mut out, "input_ports", "ScalarIn", "set", &spec.inputs);
     scalar_table(&mut out, "output_ports", "ScalarOut", "get", &spec.outputs);
 
