@@ -34,7 +34,7 @@ pub enum CosimError {
     ToolMissing { tool: String, detail: String },
 
     /// Verilating or compiling the harness failed.
-    #[error("verilator build of `{top}` failed (full log: {}):\n{tail}", .log.display())]
+    #[error("build of the simulation of `{top}` failed (full log: {}):\n{tail}", .log.display())]
     Build {
         top: String,
         /// The complete build log (kept in `<cache_root>/.failed-<key>/`).

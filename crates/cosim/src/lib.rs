@@ -46,7 +46,9 @@
 //! simulates as fast as `-O2`.
 //!
 //! Modules `spec`, `vectors`, `harness` and `verilator` are the Verilator
-//! side; [`dslsim`] runs the same stream bench on the DSL's own simulator.
+//! side; [`dslsim`] runs the same stream bench on the DSL's own simulator;
+//! [`icarus`] runs it as a four-state Verilog testbench on Icarus Verilog,
+//! where uninitialised (X) state reaching a compared bit is a mismatch.
 //!
 //! ## Capture mode
 //!
@@ -72,6 +74,7 @@
 pub mod dslsim;
 mod error;
 pub mod harness;
+pub mod icarus;
 pub mod spec;
 pub mod vectors;
 pub mod verilator;

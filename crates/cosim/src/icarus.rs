@@ -1,0 +1,1944 @@
+//! The Icarus Verilog side of co-simulation: the stream bench of the
+//! Verilator harness as a four-state Verilog-2005 testbench, compiled with
+//! `iverilog` and run with `vvp`, returning the same [`StreamOutcome`].
+//!
+//! Icarus starts every register and memory word as X and propagates X and
+//! Z through the logic, where Verilator (two-state, `--x-initial 0`) reads
+//! them as 0.  Every output beat and status value is compared with `!==`,
+//! so an X or Z in any compared bit is a mismatch, and an X or Z on a
+//! handshake signal fails the run: a design that passes here does not
+//! depend on uninitialised state or on Verilator-specific semantics.
+//!
+//! ```no_run
+//! use std::path::{Path, PathBuf};
+//! use slamhdl_cosim::{icarus, spec::*, vectors::*};
+//!
+//! let mut tb = TbSpec::new("axis_pass");
+//! tb.in_streams.push(StreamPort::new("s_axis", 16).with_tuser().with_tlast());
+//! tb.out_streams.push(StreamPort::new("m_axis", 16).with_tuser().with_tlast());
+//! let beats: Vec<Beat> = (0..8).map(|i| Beat::new(i).with_tlast(i == 7)).collect();
+//! let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![] };
+//! let rtl = [PathBuf::from("axis_pass.v")];
+//! let o = icarus::run_stream(&rtl, &tb, &v, Path::new("/tmp/iv"), 1, 0.3, 0.3, 100_000)?;
+//! assert!(o.is_pass(), "{o}");
+//! # Ok::<(), slamhdl_cosim::CosimError>(())
+//! ```
+//!
+//! # Files in the bench directory
+//!
+//! | file                      | written by          | contents                                    |
+//! |---------------------------|---------------------|---------------------------------------------|
+//! | `icarus_in_<prefix>.hex`  | [`write_hex_files`] | one packed word per input beat              |
+//! | `icarus_out_<prefix>.hex` | [`write_hex_files`] | one packed word per expected output beat    |
+//! | `icarus_status.hex`       | [`write_hex_files`] | one word per status port, in spec order     |
+//! | `in_/out_*.txt, status.txt` | [`write_hex_files`] | the ordinary vector files ([`crate::vectors`]), so the Verilator harness runs on the same directory |
+//! | `tb.v`                    | [`compile`]         | [`testbench_v`]                             |
+//! | `sim`, `sim.key`          | [`compile`]         | the compiled `vvp` image and its key        |
+//! | `iverilog.log`            | [`compile`]         | the compiler's messages                     |
+//!
+//! The hex files are read with `$readmemh`: `//` comment lines name the
+//! fields, then one word per line, `ceil(width / 4)` lowercase hex digits
+//! with leading zeros.  A word packs the fields of a beat from bit 0 up,
+//! each at the position given by [`in_word_layout`] / [`out_word_layout`]:
+//! `tdata` at `[W-1:0]`, then `tuser` (if the stream has it) at bit `W`,
+//! then `tlast` (if it has it), then (input stream 0 only) the sideband
+//! ports in spec order.  A status word holds the port's value in its low
+//! bits (the memory is as wide as the widest status port).  The numbers of
+//! beats ([`Counts`]) are constants of the generated testbench, so a new
+//! vector length means a new `tb.v` (which `iverilog` compiles in well under
+//! a second); [`compile`] reuses `sim` when `tb.v`, the RTL and the compiler
+//! are unchanged (key in `sim.key`).
+//!
+//! # The bench
+//!
+//! It mirrors the Verilator stream harness ([`crate::harness`]) rule for
+//! rule: reset low for 2 cycles with every bench-driven input 0, then per
+//! cycle each input stream without a presented beat draws "idle" with
+//! probability `idle` and otherwise presents its next beat (tvalid held
+//! until the handshake, tdata/tuser/tlast/sideband stable, and left at the
+//! last beat's values afterwards), each output stream drives tready low
+//! with probability `stall`; output masters are checked for AXI4-Stream
+//! stability (`PROTOCOL ...`), every output beat is compared in order
+//! (`MISMATCH stream=...`, a beat beyond the expected ones is
+//! `field=extra`), the run ends 64 cycles after the last expected beat and
+//! the last input handshake (an extra beat in those cycles is a mismatch),
+//! then the status outputs are compared (`MISMATCH status=...`);
+//! `TIMEOUT ...` after `max_cycles` cycles.  The random draws are the
+//! harness's own splitmix64 lanes ([`crate::harness::HarnessRng`]),
+//! implemented in Verilog, and a probability `p` becomes the integer
+//! threshold `ceil(p * 2^53)` compared with the draw's top 53 bits, which
+//! is exactly the harness's `uniform() < p`: for the same vectors, seed,
+//! `idle` and `stall` both engines run the same schedule, and a design free
+//! of X dependence gives the *same* result line on both.
+//!
+//! ## Race-free timing
+//!
+//! One `initial` process makes the clock and does everything the bench
+//! does, with blocking assignments; cycle `c` (0 = first cycle with reset
+//! released) spans times `10c + 20 .. 10c + 30`:
+//!
+//! | time      | the bench                                                               |
+//! |-----------|-------------------------------------------------------------------------|
+//! | `10c+20`  | clock low; drives the inputs of this cycle (new beats, tvalid, tready)  |
+//! | `10c+24`  | samples handshakes and the DUT's masters (everything has settled)       |
+//! | `10c+25`  | clock high: the DUT's registers take the cycle's inputs                 |
+//! | `10c+26`  | counts the handshakes of that edge, compares beats, ends the run        |
+//!
+//! Inputs never change within 5 time units of a rising edge and outputs are
+//! read 1 unit before it (after all combinational and nonblocking updates of
+//! the previous edge, which happen at `10c+15`), so no event of the bench
+//! races with the DUT's `always @(posedge ...)` blocks.  This is the
+//! harness's "set, eval with clock low, sample, rise" order.
+//!
+//! ## Plusargs (for `vvp sim ...` by hand)
+//!
+//! `+vectors=DIR` (default `.`), `+seed=N` (1), `+idle_threshold=T` or
+//! `+idle_permille=P` (0), `+stall_threshold=T` or `+stall_permille=P` (0),
+//! `+max_cycles=N` (1000000), `+vcd=FILE` (the DUT's hierarchy and the
+//! bench's `tb__cycle` and `tb__failed`).  [`IcarusRun`] passes the exact
+//! thresholds; a permille `P` becomes `ceil(P * 2^53 / 1000)`.  With
+//! `+vcd=FILE` the whole run is dumped and, after a failure, goes on for 16
+//! more cycles (nothing more is reported), then `VCD FILE` is printed.
+//! ([`IcarusRun`] runs without a VCD and repeats only a failed run with one.)
+//!
+//! ## Result lines
+//!
+//! Exactly the harness's: `PASS cycles=.. first_in=.. last_out=..
+//! in_beats=.. out_beats=.. seed=..`, `MISMATCH stream=.. beat=.. cycle=..
+//! field=.. expected=.. got=.. seed=..`, `MISMATCH status=.. cycle=..
+//! expected=.. got=.. seed=..`, `PROTOCOL ...`, `TIMEOUT stream=.. got=..
+//! expected=.. cycle=.. seed=..`, hex without leading zeros.  Four-state
+//! additions:
+//! * a hex value may contain `x`/`z` (all four bits of the digit unknown /
+//!   high-impedance) or `X`/`Z` (some of them), as Icarus's `%h` prints them;
+//!   in the parsed [`StreamOutcome`] such digits read as 0 and
+//!   [`IcarusResult::unknown`] is set;
+//! * an output's `tvalid` that is X or Z in any cycle after reset is
+//!   `PROTOCOL stream=<output> beat=<n> cycle=<c> field=tvalid
+//!   expected=<its value in the previous cycle> got=x ...`;
+//! * an input's `tready` that is X or Z while the bench presents a beat (the
+//!   handshake is undefined) is `PROTOCOL stream=<input> beat=<n> cycle=<c>
+//!   field=tready expected=<its value in the previous cycle> got=x ...`,
+//!   parsed as [`StreamOutcome::Protocol`] with field [`StreamField::Tvalid`]
+//!   (there is no `Tready`; the raw line is in [`IcarusResult::line`]).
+//!
+//! A vector-file problem found by the testbench prints `ERROR ...` and no
+//! result line ([`CosimError::Run`]).
+//!
+//! ## Compiler
+//!
+//! `iverilog -g2005 -Wall -o sim -s tb tb.v <rtl files>` ([`IVERILOG_FLAGS`];
+//! `$IVERILOG` / `$VVP` override the commands).  As with Verilator no
+//! warning is waived: any message of the compiler (e.g. a port width that
+//! differs from the spec, a dangling DUT input, an implicit net) fails the
+//! compile with [`CosimError::Build`], whose `log` is `iverilog.log`.  The
+//! testbench itself compiles without any message and has no `timescale`
+//! (RTL with a `timescale` directive would make `-Wall` warn).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
+use std::time::Instant;
+
+use sha2::{Digest, Sha256};
+
+use crate::spec::{ScalarPort, StreamPort, TbSpec};
+use crate::vectors::{Beat, StreamVectors};
+use crate::verilator::{StreamField, StreamOutcome};
+use crate::CosimError;
+
+/// Name of the generated testbench in the bench directory.
+pub const TB_FILE: &str = "tb.v";
+/// Name of the compiled `vvp` image in the bench directory.
+pub const SIM_FILE: &str = "sim";
+/// Key of the compiled image (see [`compile`]).
+pub const SIM_KEY_FILE: &str = "sim.key";
+/// The compiler's messages of the last compile.
+pub const LOG_FILE: &str = "iverilog.log";
+/// Status expectations (one word per status port).
+pub const STATUS_HEX: &str = "icarus_status.hex";
+/// Flags of every compile, besides `-o`, `-s tb` and the file names.
+pub const IVERILOG_FLAGS: &[&str] = &["-g2005", "-Wall"];
+/// Cycles after the end of the traffic during which no extra beat may come.
+pub const DRAIN_CYCLES: u64 = 64;
+/// Cycles with reset asserted before cycle 0.
+pub const RESET_CYCLES: u64 = 2;
+
+/// File of the packed beats of input stream `prefix`.
+pub fn in_hex_file(prefix: &str) -> String {
+    format!("icarus_in_{prefix}.hex")
+}
+
+/// File of the packed expected beats of output stream `prefix`.
+pub fn out_hex_file(prefix: &str) -> String {
+    format!("icarus_out_{prefix}.hex")
+}
+
+/// Numbers of beats, which are constants of the generated testbench.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
+pub struct Counts {
+    /// `inputs[i]`: beats of `spec.in_streams[i]`.
+    pub inputs: Vec<u64>,
+    /// `expected[j]`: beats expected on `spec.out_streams[j]`.
+    pub expected: Vec<u64>,
+}
+
+impl Counts {
+    /// The counts of a set of vectors.
+    pub fn of(v: &StreamVectors) -> Counts {
+        Counts {
+            inputs: v.inputs.iter().map(|b| b.len() as u64).collect(),
+            expected: v.expected.iter().map(|b| b.len() as u64).collect(),
+        }
+    }
+
+    fn input(&self, i: usize) -> u64 {
+        self.inputs.get(i).copied().unwrap_or(0)
+    }
+
+    fn expect(&self, j: usize) -> u64 {
+        self.expected.get(j).copied().unwrap_or(0)
+    }
+}
+
+/// One field of a packed hex word.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct WordField {
+    /// `tdata`, `tuser`, `tlast` or a sideband port's name.
+    pub name: String,
+    /// Position of the field's bit 0 in the word.
+    pub lsb: u32,
+    pub width: u32,
+}
+
+/// The bit layout of the words of one hex file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct WordLayout {
+    pub fields: Vec<WordField>,
+    /// Total width of a word (at least 1).
+    pub width: u32,
+}
+
+impl WordLayout {
+    fn push(&mut self, name: &str, width: u32) {
+        self.fields.push(WordField {
+            name: name.to_string(),
+            lsb: self.width,
+            width,
+        });
+        self.width += width;
+    }
+
+    fn field(&self, name: &str) -> Option<&WordField> {
+        self.fields.iter().find(|f| f.name == name)
+    }
+
+    /// A comment naming the fields, e.g. `[15:0] tdata, [16] tuser`.
+    pub fn describe(&self) -> String {
+        self.fields
+            .iter()
+            .map(|f| format!("{} {}", bit_range(f.lsb, f.width), f.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+fn bit_range(lsb: u32, width: u32) -> String {
+    if width == 1 {
+        format!("[{lsb}]")
+    } else {
+        format!("[{}:{lsb}]", lsb + width - 1)
+    }
+}
+
+/// Layout of an input-stream word: tdata, tuser (if any), tlast (if any), then the
+/// `sideband` ports (non-empty only for `in_streams[0]`).
+pub fn in_word_layout(port: &StreamPort, sideband: &[ScalarPort]) -> WordLayout {
+    let mut l = out_word_layout(port);
+    for s in sideband {
+        l.push(&s.name, s.width);
+    }
+    l
+}
+
+/// Layout of an expected-output word: tdata, tuser (if any), tlast (if any).
+pub fn out_word_layout(port: &StreamPort) -> WordLayout {
+    let mut l = WordLayout {
+        fields: Vec::new(),
+        width: 0,
+    };
+    l.push("tdata", port.tdata_width);
+    if port.tuser {
+        l.push("tuser", 1);
+    }
+    if port.tlast {
+        l.push("tlast", 1);
+    }
+    l
+}
+
+/// `ceil(width / 4)` hex digits (with leading zeros) of the word holding
+/// `values[k]` in `layout.fields[k]`.  Values must fit their fields.
+pub fn pack_hex(layout: &WordLayout, values: &[u128]) -> String {
+    let digits = layout.width.max(1).div_ceil(4) as usize;
+    let mut nibbles = vec![0u8; digits];
+    for (f, &v) in layout.fields.iter().zip(values) {
+        for b in 0..f.width.min(128) {
+            if (v >> b) & 1 == 1 {
+                let pos = (f.lsb + b) as usize;
+                nibbles[pos / 4] |= 1 << (pos % 4);
+            }
+        }
+    }
+    nibbles
+        .iter()
+        .rev()
+        .map(|&n| char::from_digit(n as u32, 16).unwrap_or('0'))
+        .collect()
+}
+
+fn beat_values(port: &StreamPort, b: &Beat, with_side: bool) -> Vec<u128> {
+    let mut v = vec![b.tdata];
+    if port.tuser {
+        v.push(b.tuser as u128);
+    }
+    if port.tlast {
+        v.push(b.tlast as u128);
+    }
+    if with_side {
+        v.extend_from_slice(&b.sideband);
+    }
+    v
+}
+
+fn hex_text(what: &str, layout: &WordLayout, words: impl Iterator<Item = Vec<u128>>) -> String {
+    let words: Vec<String> = words.map(|v| pack_hex(layout, &v)).collect();
+    let mut out = format!(
+        "// slamhdl-cosim icarus {what}: {} words of {} bits: {}\n",
+        words.len(),
+        layout.width,
+        layout.describe()
+    );
+    for w in words {
+        out.push_str(&w);
+        out.push('\n');
+    }
+    out
+}
+
+fn write_file(path: &Path, text: &str) -> Result<(), CosimError> {
+    fs::write(path, text).map_err(|e| CosimError::io(path, e))
+}
+
+/// Writes the hex files of the bench into `dir` (created if missing), after
+/// the ordinary vector files ([`StreamVectors::write_dir`], which also
+/// checks the vectors against the spec), and returns the counts.
+pub fn write_hex_files(
+    spec: &TbSpec,
+    vectors: &StreamVectors,
+    dir: &Path,
+) -> Result<Counts, CosimError> {
+    if vectors.status.len() != spec.status.len() {
+        return Err(CosimError::Vector {
+            path: dir.join(STATUS_HEX),
+            line: 0,
+            msg: format!(
+                "{} status values for {} status ports",
+                vectors.status.len(),
+                spec.status.len()
+            ),
+        });
+    }
+    vectors.write_dir(spec, dir)?;
+    for (i, (port, beats)) in spec.in_streams.iter().zip(&vectors.inputs).enumerate() {
+        let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+        let layout = in_word_layout(port, side);
+        let text = hex_text(
+            &format!("input stream {}", port.prefix),
+            &layout,
+            beats.iter().map(|b| beat_values(port, b, i == 0)),
+        );
+        write_file(&dir.join(in_hex_file(&port.prefix)), &text)?;
+    }
+    for (port, beats) in spec.out_streams.iter().zip(&vectors.expected) {
+        let layout = out_word_layout(port);
+        let text = hex_text(
+            &format!("expected stream {}", port.prefix),
+            &layout,
+            beats.iter().map(|b| beat_values(port, b, false)),
+        );
+        write_file(&dir.join(out_hex_file(&port.prefix)), &text)?;
+    }
+    let sw = status_width(spec);
+    let mut text = format!(
+        "// slamhdl-cosim icarus status: {} words of {sw} bits, one per status port:",
+        spec.status.len()
+    );
+    for p in &spec.status {
+        let _ = write!(text, " {}[{}]", p.name, p.width);
+    }
+    text.push('\n');
+    let layout = WordLayout {
+        fields: vec![WordField {
+            name: "value".into(),
+            lsb: 0,
+            width: sw,
+        }],
+        width: sw,
+    };
+    for &v in &vectors.status {
+        text.push_str(&pack_hex(&layout, &[v]));
+        text.push('\n');
+    }
+    write_file(&dir.join(STATUS_HEX), &text)?;
+    Ok(Counts::of(vectors))
+}
+
+fn status_width(spec: &TbSpec) -> u32 {
+    spec.status.iter().map(|p| p.width).max().unwrap_or(1)
+}
+
+// ---------------------------------------------------------------------------
+// The testbench
+
+fn range(width: u32) -> String {
+    if width == 1 {
+        String::new()
+    } else {
+        format!("[{}:0] ", width - 1)
+    }
+}
+
+fn slice(word: &str, f: &WordField) -> String {
+    format!("{word}{}", bit_range(f.lsb, f.width))
+}
+
+/// Verilog statements that report a failure (only the first one of a run
+/// is printed).  `parts` are printed in order: `Text` literally (no `"` or
+/// `\` inside), `Dec(expr)` in decimal, `Hex(expr, width)` with `tb__hex`.
+enum Part<'a> {
+    Text(&'a str),
+    Dec(&'a str),
+    Hex(&'a str, u32),
+}
+
+fn emit_fail(out: &mut String, indent: &str, parts: &[Part]) {
+    let _ = writeln!(out, "{indent}if (!tb__failed) begin");
+    let _ = writeln!(out, "{indent}    tb__failed = 1'b1;");
+    let _ = writeln!(out, "{indent}    tb__fail_cycle = tb__cycle;");
+    // Adjacent text and decimal parts go into one $write.
+    let mut fmt = String::new();
+    let mut args: Vec<&str> = Vec::new();
+    let flush = |out: &mut String, fmt: &mut String, args: &mut Vec<&str>| {
+        if !fmt.is_empty() {
+            let a: String = args.iter().map(|a| format!(", {a}")).collect();
+            let _ = writeln!(out, "{indent}    $write(\"{fmt}\"{a});");
+            fmt.clear();
+            args.clear();
+        }
+    };
+    for p in parts {
+        match p {
+            Part::Text(t) => fmt.push_str(t),
+            Part::Dec(e) => {
+                fmt.push_str("%0d");
+                args.push(e);
+            }
+            Part::Hex(e, w) => {
+                flush(out, &mut fmt, &mut args);
+                let _ = writeln!(out, "{indent}    tb__hex({e}, {w});");
+            }
+        }
+    }
+    fmt.push_str(" seed=%0d\\n");
+    args.push("tb__seed");
+    flush(out, &mut fmt, &mut args);
+    let _ = writeln!(out, "{indent}end");
+}
+
+/// The Verilog-2005 testbench module `tb` for `spec` with `counts` beats
+/// (see the module documentation).  Deterministic: the same arguments give
+/// the same bytes.  Counts missing for a stream are taken as 0 ([`compile`]
+/// checks them against the spec).
+pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "// Generated by slamhdl-cosim {} (icarus::testbench_v). Do not edit.",
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        o,
+        "// Four-state AXI4-Stream bench of module {} for Icarus Verilog: iverilog -g2005 -Wall -s tb",
+        spec.top
+    );
+    let _ = writeln!(
+        o,
+        "// Clock {} (posedge), reset {} (synchronous, active low, {RESET_CYCLES} cycles).",
+        spec.clock, spec.reset_n
+    );
+    for (i, s) in spec.in_streams.iter().enumerate() {
+        let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+        let _ = writeln!(
+            o,
+            "//   in_stream  {}: {} beats from {}, words {}",
+            s.prefix,
+            counts.input(i),
+            in_hex_file(&s.prefix),
+            in_word_layout(s, side).describe()
+        );
+    }
+    for (j, s) in spec.out_streams.iter().enumerate() {
+        let _ = writeln!(
+            o,
+            "//   out_stream {}: {} beats from {}, words {}",
+            s.prefix,
+            counts.expect(j),
+            out_hex_file(&s.prefix),
+            out_word_layout(s).describe()
+        );
+    }
+    for p in &spec.status {
+        let _ = writeln!(
+            o,
+            "//   status     {}: {} bits, from {} (checked after the run)",
+            p.name, p.width, STATUS_HEX
+        );
+    }
+    o.push_str(
+        "// Plusargs: +vectors=DIR (.) +seed=N (1) +idle_threshold=T | +idle_permille=P (0)\n\
+         //           +stall_threshold=T | +stall_permille=P (0) +max_cycles=N (1000000) +vcd=FILE\n\
+         // Cycle c: inputs driven at 10c+20 (clock low), sampled at 10c+24, rising edge at\n\
+         // 10c+25, handshakes counted at 10c+26.  Result line as the Verilator stream harness.\n\n",
+    );
+    o.push_str("`default_nettype none\n\nmodule tb;\n\n");
+
+    // ---- DUT signals ----
+    o.push_str("    // ---- DUT ports ----\n");
+    let _ = writeln!(o, "    reg  {};", spec.clock);
+    let _ = writeln!(o, "    reg  {};", spec.reset_n);
+    for s in &spec.in_streams {
+        let _ = writeln!(o, "    reg  {}{};", range(s.tdata_width), s.port("tdata"));
+        let _ = writeln!(o, "    reg  {};", s.port("tvalid"));
+        let _ = writeln!(o, "    wire {};", s.port("tready"));
+        if s.tuser {
+            let _ = writeln!(o, "    reg  {};", s.port("tuser"));
+        }
+        if s.tlast {
+            let _ = writeln!(o, "    reg  {};", s.port("tlast"));
+        }
+    }
+    for s in &spec.out_streams {
+        let _ = writeln!(o, "    wire {}{};", range(s.tdata_width), s.port("tdata"));
+        let _ = writeln!(o, "    wire {};", s.port("tvalid"));
+        let _ = writeln!(o, "    reg  {};", s.port("tready"));
+        if s.tuser {
+            let _ = writeln!(o, "    wire {};", s.port("tuser"));
+        }
+        if s.tlast {
+            let _ = writeln!(o, "    wire {};", s.port("tlast"));
+        }
+    }
+    for p in &spec.sideband {
+        let _ = writeln!(o, "    reg  {}{};", range(p.width), p.name);
+    }
+    for p in &spec.status {
+        let _ = writeln!(o, "    wire {}{};", range(p.width), p.name);
+    }
+    let mut conns: Vec<String> = vec![spec.clock.clone(), spec.reset_n.clone()];
+    for s in spec.in_streams.iter().chain(&spec.out_streams) {
+        conns.extend(s.port_names());
+    }
+    conns.extend(spec.sideband.iter().map(|p| p.name.clone()));
+    conns.extend(spec.status.iter().map(|p| p.name.clone()));
+    let _ = writeln!(o, "\n    {} tb__dut (", spec.top);
+    let n = conns.len();
+    for (k, c) in conns.iter().enumerate() {
+        let _ = writeln!(o, "        .{c}({c}){}", if k + 1 < n { "," } else { "" });
+    }
+    o.push_str("    );\n\n");
+
+    // ---- Bench state ----
+    o.push_str(
+        "    // ---- Bench state (every name contains `__`, which no spec port may) ----\n\
+         \x20   localparam [63:0] tb__GOLDEN = 64'h9e3779b97f4a7c15;\n\
+         \x20   reg [63:0] tb__seed, tb__idle_thr, tb__stall_thr, tb__max_cycles, tb__permille;\n\
+         \x20   reg [63:0] tb__cycle, tb__done_at, tb__fail_cycle, tb__total_cycles;\n\
+         \x20   reg [63:0] tb__first_in, tb__last_out, tb__in_beats, tb__out_beats;\n\
+         \x20   reg tb__done, tb__failed, tb__tracing, tb__have_first_in, tb__have_last_out, tb__stop, tb__bad;\n\
+         \x20   reg [8*4096-1:0] tb__dir, tb__path, tb__vcd;\n\
+         \x20   integer tb__k;\n",
+    );
+    for (i, s) in spec.in_streams.iter().enumerate() {
+        let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+        let l = in_word_layout(s, side);
+        let n = counts.input(i);
+        let _ = writeln!(
+            o,
+            "    // input stream {} ({n} beats): {}",
+            s.prefix,
+            l.describe()
+        );
+        let _ = writeln!(
+            o,
+            "    reg [{}:0] tb__i{i}_mem [0:{}];",
+            l.width - 1,
+            n.max(1) - 1
+        );
+        let _ = writeln!(o, "    reg [{}:0] tb__i{i}_word;", l.width - 1);
+        let _ = writeln!(o, "    reg [63:0] tb__i{i}_next, tb__i{i}_rng;");
+        let _ = writeln!(
+            o,
+            "    reg tb__i{i}_valid, tb__i{i}_fire, tb__i{i}_ready, tb__i{i}_pready;"
+        );
+    }
+    for (j, s) in spec.out_streams.iter().enumerate() {
+        let l = out_word_layout(s);
+        let n = counts.expect(j);
+        let w = s.tdata_width;
+        let _ = writeln!(
+            o,
+            "    // output stream {} ({n} beats): {}",
+            s.prefix,
+            l.describe()
+        );
+        let _ = writeln!(
+            o,
+            "    reg [{}:0] tb__o{j}_mem [0:{}];",
+            l.width - 1,
+            n.max(1) - 1
+        );
+        let _ = writeln!(o, "    reg [{}:0] tb__o{j}_exp;", l.width - 1);
+        let _ = writeln!(o, "    reg [63:0] tb__o{j}_got, tb__o{j}_rng;");
+        let _ = writeln!(o, "    reg tb__o{j}_ready, tb__o{j}_fire, tb__o{j}_pend;");
+        let _ = writeln!(
+            o,
+            "    reg tb__o{j}_v, tb__o{j}_pv, tb__o{j}_u, tb__o{j}_pu, tb__o{j}_l, tb__o{j}_pl;"
+        );
+        let _ = writeln!(o, "    reg [{}:0] tb__o{j}_d, tb__o{j}_pd;", w - 1);
+    }
+    if !spec.status.is_empty() {
+        let _ = writeln!(
+            o,
+            "    reg [{}:0] tb__st_mem [0:{}];",
+            status_width(spec) - 1,
+            spec.status.len() - 1
+        );
+    }
+
+    o.push_str(TB_FUNCTIONS);
+
+    // ---- The run ----
+    o.push_str("    initial begin : tb__main\n");
+    o.push_str(
+        "        if (!$value$plusargs(\"vectors=%s\", tb__dir)) tb__dir = \".\";\n\
+         \x20       if (!$value$plusargs(\"seed=%d\", tb__seed)) tb__seed = 64'd1;\n\
+         \x20       if (!$value$plusargs(\"idle_threshold=%d\", tb__idle_thr)) begin\n\
+         \x20           if ($value$plusargs(\"idle_permille=%d\", tb__permille)) tb__idle_thr = tb__thr(tb__permille);\n\
+         \x20           else tb__idle_thr = 64'd0;\n\
+         \x20       end\n\
+         \x20       if (!$value$plusargs(\"stall_threshold=%d\", tb__stall_thr)) begin\n\
+         \x20           if ($value$plusargs(\"stall_permille=%d\", tb__permille)) tb__stall_thr = tb__thr(tb__permille);\n\
+         \x20           else tb__stall_thr = 64'd0;\n\
+         \x20       end\n\
+         \x20       if (!$value$plusargs(\"max_cycles=%d\", tb__max_cycles)) tb__max_cycles = 64'd1000000;\n\
+         \x20       tb__tracing = 1'b0;\n\
+         \x20       if ($value$plusargs(\"vcd=%s\", tb__vcd)) begin\n\
+         \x20           tb__tracing = 1'b1;\n\
+         \x20           $dumpfile(tb__vcd);\n\
+         \x20           $dumpvars(0, tb__dut, tb__cycle, tb__failed);\n\
+         \x20       end\n\
+         \x20       // Vectors.\n\
+         \x20       tb__bad = 1'b0;\n",
+    );
+    let load = |o: &mut String, mem: &str, file: &str, n: u64| {
+        if n == 0 {
+            return;
+        }
+        let _ = writeln!(o, "        $sformat(tb__path, \"%0s/{file}\", tb__dir);");
+        let _ = writeln!(o, "        $readmemh(tb__path, {mem});");
+        // A missing file or one with fewer words leaves words X.
+        let cond = if n == 1 {
+            format!("(^{mem}[0]) === 1'bx")
+        } else {
+            format!("(^{mem}[0]) === 1'bx || (^{mem}[{}]) === 1'bx", n - 1)
+        };
+        let _ = writeln!(o, "        if ({cond}) begin");
+        let _ = writeln!(
+            o,
+            "            $display(\"ERROR %0s: expected {n} words of 0/1 bits\", tb__path);"
+        );
+        o.push_str("            tb__bad = 1'b1;\n        end\n");
+    };
+    for (i, s) in spec.in_streams.iter().enumerate() {
+        load(
+            &mut o,
+            &format!("tb__i{i}_mem"),
+            &in_hex_file(&s.prefix),
+            counts.input(i),
+        );
+    }
+    for (j, s) in spec.out_streams.iter().enumerate() {
+        load(
+            &mut o,
+            &format!("tb__o{j}_mem"),
+            &out_hex_file(&s.prefix),
+            counts.expect(j),
+        );
+    }
+    if !spec.status.is_empty() {
+        load(&mut o, "tb__st_mem", STATUS_HEX, spec.status.len() as u64);
+    }
+    o.push_str(
+        "        if (tb__bad) begin\n\
+         \x20           $finish;\n\
+         \x20           disable tb__main;\n\
+         \x20       end\n",
+    );
+
+    // Reset.
+    o.push_str("        // Reset: everything the bench drives is 0.\n");
+    let _ = writeln!(o, "        {} = 1'b0;", spec.clock);
+    let _ = writeln!(o, "        {} = 1'b0;", spec.reset_n);
+    for s in &spec.in_streams {
+        let _ = writeln!(o, "        {} = {}'d0;", s.port("tdata"), s.tdata_width);
+        let _ = writeln!(o, "        {} = 1'b0;", s.port("tvalid"));
+        if s.tuser {
+            let _ = writeln!(o, "        {} = 1'b0;", s.port("tuser"));
+        }
+        if s.tlast {
+            let _ = writeln!(o, "        {} = 1'b0;", s.port("tlast"));
+        }
+    }
+    for p in &spec.sideband {
+        let _ = writeln!(o, "        {} = {}'d0;", p.name, p.width);
+    }
+    for s in &spec.out_streams {
+        let _ = writeln!(o, "        {} = 1'b0;", s.port("tready"));
+    }
+    let _ = writeln!(
+        o,
+        "        for (tb__k = 0; tb__k < {RESET_CYCLES}; tb__k = tb__k + 1) begin\n\
+         \x20           {c} = 1'b0;\n\
+         \x20           #5 {c} = 1'b1;\n\
+         \x20           #5;\n\
+         \x20       end\n\
+         \x20       {r} = 1'b1;",
+        c = spec.clock,
+        r = spec.reset_n
+    );
+    // State.
+    o.push_str(
+        "        tb__cycle = 64'd0;\n\
+         \x20       tb__done = 1'b0;\n\
+         \x20       tb__done_at = 64'd0;\n\
+         \x20       tb__failed = 1'b0;\n\
+         \x20       tb__fail_cycle = 64'd0;\n\
+         \x20       tb__total_cycles = 64'd0;\n\
+         \x20       tb__have_first_in = 1'b0;\n\
+         \x20       tb__have_last_out = 1'b0;\n\
+         \x20       tb__first_in = 64'd0;\n\
+         \x20       tb__last_out = 64'd0;\n\
+         \x20       tb__in_beats = 64'd0;\n\
+         \x20       tb__out_beats = 64'd0;\n\
+         \x20       tb__stop = 1'b0;\n",
+    );
+    for i in 0..spec.in_streams.len() {
+        let _ = writeln!(
+            o,
+            "        tb__i{i}_next = 64'd0;\n\
+             \x20       tb__i{i}_valid = 1'b0;\n\
+             \x20       tb__i{i}_fire = 1'b0;\n\
+             \x20       tb__i{i}_pready = 1'b0;\n\
+             \x20       tb__i{i}_rng = tb__lane(tb__seed, 64'd{});",
+            crate::harness::IN_LANE_BASE + i as u64
+        );
+    }
+    for j in 0..spec.out_streams.len() {
+        let _ = writeln!(
+            o,
+            "        tb__o{j}_got = 64'd0;\n\
+             \x20       tb__o{j}_ready = 1'b1;\n\
+             \x20       tb__o{j}_fire = 1'b0;\n\
+             \x20       tb__o{j}_pend = 1'b0;\n\
+             \x20       tb__o{j}_pv = 1'b0;\n\
+             \x20       tb__o{j}_pu = 1'b0;\n\
+             \x20       tb__o{j}_pl = 1'b0;\n\
+             \x20       tb__o{j}_pd = 0;\n\
+             \x20       tb__o{j}_rng = tb__lane(tb__seed, 64'd{});",
+            crate::harness::OUT_LANE_BASE + j as u64
+        );
+    }
+
+    o.push_str("        while (!tb__stop) begin\n");
+    o.push_str("            if (tb__failed && (!tb__tracing || tb__cycle > tb__fail_cycle + 64'd16)) begin\n                tb__stop = 1'b1;\n            end else begin\n");
+    let ind = "                ";
+    // 1. Drive.
+    let _ = writeln!(
+        o,
+        "{ind}// 1. What the bench drives in this cycle (clock low)."
+    );
+    let _ = writeln!(o, "{ind}{} = 1'b0;", spec.clock);
+    for (i, s) in spec.in_streams.iter().enumerate() {
+        let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+        let l = in_word_layout(s, side);
+        let n = counts.input(i);
+        let _ = writeln!(
+            o,
+            "{ind}if (!tb__i{i}_valid && tb__i{i}_next < 64'd{n}) begin"
+        );
+        let _ = writeln!(o, "{ind}    tb__i{i}_rng = tb__i{i}_rng + tb__GOLDEN;");
+        let _ = writeln!(
+            o,
+            "{ind}    if (!((tb__mix(tb__i{i}_rng) >> 11) < tb__idle_thr)) begin"
+        );
+        let _ = writeln!(o, "{ind}        tb__i{i}_valid = 1'b1;");
+        let _ = writeln!(
+            o,
+            "{ind}        tb__i{i}_word = tb__i{i}_mem[tb__i{i}_next];"
+        );
+        // The stream's own fields come first, then the sideband ports.
+        let own = out_word_layout(s).fields.len();
+        for (k, f) in l.fields.iter().enumerate() {
+            let port = if k < own {
+                s.port(&f.name)
+            } else {
+                f.name.clone()
+            };
+            let _ = writeln!(
+                o,
+                "{ind}        {port} = {};",
+                slice(&format!("tb__i{i}_word"), f)
+            );
+        }
+        let _ = writeln!(o, "{ind}    end");
+        let _ = writeln!(o, "{ind}end");
+        let _ = writeln!(o, "{ind}{} = tb__i{i}_valid;", s.port("tvalid"));
+    }
+    for (j, s) in spec.out_streams.iter().enumerate() {
+        let _ = writeln!(o, "{ind}tb__o{j}_rng = tb__o{j}_rng + tb__GOLDEN;");
+        let _ = writeln!(
+            o,
+            "{ind}tb__o{j}_ready = !((tb__mix(tb__o{j}_rng) >> 11) < tb__stall_thr);"
+        );
+        let _ = writeln!(o, "{ind}{} = tb__o{j}_ready;", s.port("tready"));
+    }
+    // 2. Sample.
+    let _ = writeln!(o, "{ind}#4;");
+    let _ = writeln!(
+        o,
+        "{ind}// 2. Handshakes and the DUT's masters, before the edge."
+    );
+    for (i, s) in spec.in_streams.iter().enumerate() {
+        let _ = writeln!(o, "{ind}tb__i{i}_ready = {};", s.port("tready"));
+        let _ = writeln!(
+            o,
+            "{ind}tb__i{i}_fire = tb__i{i}_valid && (tb__i{i}_ready === 1'b1);"
+        );
+        let _ = writeln!(
+            o,
+            "{ind}if (tb__i{i}_valid && tb__i{i}_ready !== 1'b0 && tb__i{i}_ready !== 1'b1) begin"
+        );
+        emit_fail(
+            &mut o,
+            &format!("{ind}    "),
+            &[
+                Part::Text(&format!("PROTOCOL stream={} beat=", s.prefix)),
+                Part::Dec(&format!("tb__i{i}_next")),
+                Part::Text(" cycle="),
+                Part::Dec("tb__cycle"),
+                Part::Text(" field=tready expected="),
+                Part::Hex(&format!("tb__i{i}_pready"), 1),
+                Part::Text(" got="),
+                Part::Hex(&format!("tb__i{i}_ready"), 1),
+            ],
+        );
+        let _ = writeln!(o, "{ind}end");
+        let _ = writeln!(o, "{ind}tb__i{i}_pready = tb__i{i}_ready;");
+    }
+    for (j, s) in spec.out_streams.iter().enumerate() {
+        let w = s.tdata_width;
+        let p = &s.prefix;
+        let _ = writeln!(o, "{ind}tb__o{j}_v = {};", s.port("tvalid"));
+        let _ = writeln!(o, "{ind}tb__o{j}_d = {};", s.port("tdata"));
+        let _ = writeln!(
+            o,
+            "{ind}tb__o{j}_u = {};",
+            if s.tuser {
+                s.port("tuser")
+            } else {
+                "1'b0".into()
+            }
+        );
+        let _ = writeln!(
+            o,
+            "{ind}tb__o{j}_l = {};",
+            if s.tlast {
+                s.port("tlast")
+            } else {
+                "1'b0".into()
+            }
+        );
+        let head = format!("PROTOCOL stream={p} beat=");
+        let beat = format!("tb__o{j}_got");
+        let proto = |o: &mut String, field: &str, exp: Part, got: Part| {
+            let f = format!(" field={field} expected=");
+            emit_fail(
+                o,
+                &format!("{ind}    "),
+                &[
+                    Part::Text(&head),
+                    Part::Dec(&beat),
+                    Part::Text(" cycle="),
+                    Part::Dec("tb__cycle"),
+                    Part::Text(&f),
+                    exp,
+                    Part::Text(" got="),
+                    got,
+                ],
+            );
+        };
+        let (v, pv) = (format!("tb__o{j}_v"), format!("tb__o{j}_pv"));
+        let _ = writeln!(o, "{ind}if ({v} !== 1'b0 && {v} !== 1'b1) begin");
+        proto(&mut o, "tvalid", Part::Hex(&pv, 1), Part::Hex(&v, 1));
+        let _ = writeln!(o, "{ind}end else if (tb__o{j}_pend) begin");
+        let _ = writeln!(o, "{ind}    if ({v} !== 1'b1) begin");
+        let sub = format!("{ind}    ");
+        {
+            // the same as `proto`, one level deeper
+            let deeper = |o: &mut String, field: &str, exp: Part, got: Part| {
+                let f = format!(" field={field} expected=");
+                emit_fail(
+                    o,
+                    &format!("{sub}    "),
+                    &[
+                        Part::Text(&head),
+                        Part::Dec(&beat),
+                        Part::Text(" cycle="),
+                        Part::Dec("tb__cycle"),
+                        Part::Text(&f),
+                        exp,
+                        Part::Text(" got="),
+                        got,
+                    ],
+                );
+            };
+            deeper(&mut o, "tvalid", Part::Text("1"), Part::Text("0"));
+            let (d, pd) = (format!("tb__o{j}_d"), format!("tb__o{j}_pd"));
+            let _ = writeln!(o, "{sub}end else if ({d} !== {pd}) begin");
+            deeper(&mut o, "tdata", Part::Hex(&pd, w), Part::Hex(&d, w));
+            if s.tuser {
+                let (u, pu) = (format!("tb__o{j}_u"), format!("tb__o{j}_pu"));
+                let _ = writeln!(o, "{sub}end else if ({u} !== {pu}) begin");
+                deeper(&mut o, "tuser", Part::Hex(&pu, 1), Part::Hex(&u, 1));
+            }
+            if s.tlast {
+                let (l, pl) = (format!("tb__o{j}_l"), format!("tb__o{j}_pl"));
+                let _ = writeln!(o, "{sub}end else if ({l} !== {pl}) begin");
+                deeper(&mut o, "tlast", Part::Hex(&pl, 1), Part::Hex(&l, 1));
+            }
+            let _ = writeln!(o, "{sub}end");
+        }
+        let _ = writeln!(o, "{ind}end");
+        let _ = writeln!(o, "{ind}tb__o{j}_fire = ({v} === 1'b1) && tb__o{j}_ready;");
+        let _ = writeln!(o, "{ind}tb__o{j}_pend = ({v} === 1'b1) && !tb__o{j}_ready;");
+        let _ = writeln!(o, "{ind}tb__o{j}_pv = {v};");
+        let _ = writeln!(o, "{ind}tb__o{j}_pd = tb__o{j}_d;");
+        let _ = writeln!(o, "{ind}tb__o{j}_pu = tb__o{j}_u;");
+        let _ = writeln!(o, "{ind}tb__o{j}_pl = tb__o{j}_l;");
+    }
+    // 3. Edge and accounting.
+    let _ = writeln!(o, "{ind}#1 {} = 1'b1;", spec.clock);
+    let _ = writeln!(o, "{ind}#1;");
+    let _ = writeln!(o, "{ind}// 3. The handshakes of this edge.");
+    for i in 0..spec.in_streams.len() {
+        let _ = writeln!(
+            o,
+            "{ind}if (tb__i{i}_fire) begin\n\
+             {ind}    tb__i{i}_valid = 1'b0;\n\
+             {ind}    tb__i{i}_next = tb__i{i}_next + 64'd1;\n\
+             {ind}    tb__in_beats = tb__in_beats + 64'd1;\n\
+             {ind}    if (!tb__have_first_in) begin\n\
+             {ind}        tb__have_first_in = 1'b1;\n\
+             {ind}        tb__first_in = tb__cycle;\n\
+             {ind}    end\n\
+             {ind}end"
+        );
+    }
+    for (j, s) in spec.out_streams.iter().enumerate() {
+        let w = s.tdata_width;
+        let p = &s.prefix;
+        let l = out_word_layout(s);
+        let n = counts.expect(j);
+        let sub = format!("{ind}        ");
+        let _ = writeln!(o, "{ind}if (tb__o{j}_fire) begin");
+        let _ = writeln!(o, "{ind}    if (tb__o{j}_got >= 64'd{n}) begin");
+        let head = format!("MISMATCH stream={p} beat=");
+        let beat = format!("tb__o{j}_got");
+        let d = format!("tb__o{j}_d");
+        emit_fail(
+            &mut o,
+            &sub,
+            &[
+                Part::Text(&head),
+                Part::Dec(&beat),
+                Part::Text(" cycle="),
+                Part::Dec("tb__cycle"),
+                Part::Text(" field=extra expected=none got="),
+                Part::Hex(&d, w),
+            ],
+        );
+        let _ = writeln!(o, "{ind}    end else begin");
+        let _ = writeln!(o, "{sub}tb__o{j}_exp = tb__o{j}_mem[tb__o{j}_got];");
+        let mismatch = |o: &mut String, field: &str, exp: &str, got: &str, width: u32| {
+            let f = format!(" field={field} expected=");
+            emit_fail(
+                o,
+                &format!("{sub}    "),
+                &[
+                    Part::Text(&head),
+                    Part::Dec(&beat),
+                    Part::Text(" cycle="),
+                    Part::Dec("tb__cycle"),
+                    Part::Text(&f),
+                    Part::Hex(exp, width),
+                    Part::Text(" got="),
+                    Part::Hex(got, width),
+                ],
+            );
+        };
+        let exp = format!("tb__o{j}_exp");
+        let ed = slice(&exp, l.field("tdata").expect("tdata"));
+        let _ = writeln!(o, "{sub}if ({d} !== {ed}) begin");
+        mismatch(&mut o, "tdata", &ed, &d, w);
+        if let Some(f) = l.field("tuser") {
+            let eu = slice(&exp, f);
+            let u = format!("tb__o{j}_u");
+            let _ = writeln!(o, "{sub}end else if ({u} !== {eu}) begin");
+            mismatch(&mut o, "tuser", &eu, &u, 1);
+        }
+        if let Some(f) = l.field("tlast") {
+            let el = slice(&exp, f);
+            let lv = format!("tb__o{j}_l");
+            let _ = writeln!(o, "{sub}end else if ({lv} !== {el}) begin");
+            mismatch(&mut o, "tlast", &el, &lv, 1);
+        }
+        let _ = writeln!(o, "{sub}end");
+        let _ = writeln!(o, "{ind}    end");
+        let _ = writeln!(
+            o,
+            "{ind}    tb__o{j}_got = tb__o{j}_got + 64'd1;\n\
+             {ind}    tb__out_beats = tb__out_beats + 64'd1;\n\
+             {ind}    tb__have_last_out = 1'b1;\n\
+             {ind}    tb__last_out = tb__cycle;\n\
+             {ind}end"
+        );
+    }
+    // 4. End of the run.
+    let _ = writeln!(o, "{ind}// 4. End of the run.");
+    let _ = writeln!(o, "{ind}if (!tb__failed) begin");
+    let mut all: Vec<String> = Vec::new();
+    for i in 0..spec.in_streams.len() {
+        all.push(format!("tb__i{i}_next == 64'd{}", counts.input(i)));
+    }
+    for j in 0..spec.out_streams.len() {
+        all.push(format!("tb__o{j}_got == 64'd{}", counts.expect(j)));
+    }
+    let all = if all.is_empty() {
+        "1'b1".to_string()
+    } else {
+        all.join(" && ")
+    };
+    let _ = writeln!(
+        o,
+        "{ind}    if (!tb__done && {all}) begin\n\
+         {ind}        tb__done = 1'b1;\n\
+         {ind}        tb__done_at = tb__cycle;\n\
+         {ind}    end"
+    );
+    let _ = writeln!(
+        o,
+        "{ind}    if (tb__done && tb__cycle == tb__done_at + 64'd{DRAIN_CYCLES}) begin"
+    );
+    let _ = writeln!(o, "{ind}        tb__total_cycles = tb__cycle + 64'd1;");
+    for (k, p) in spec.status.iter().enumerate() {
+        let e = format!("tb__st_mem[{k}][{}:0]", p.width - 1);
+        let _ = writeln!(o, "{ind}        if ({} !== {e}) begin", p.name);
+        let head = format!("MISMATCH status={} cycle=", p.name);
+        emit_fail(
+            &mut o,
+            &format!("{ind}            "),
+            &[
+                Part::Text(&head),
+                Part::Dec("tb__cycle"),
+                Part::Text(" expected="),
+                Part::Hex(&e, p.width),
+                Part::Text(" got="),
+                Part::Hex(&p.name, p.width),
+            ],
+        );
+        let _ = writeln!(o, "{ind}        end");
+    }
+    let _ = writeln!(o, "{ind}        if (!tb__failed) tb__stop = 1'b1;");
+    let _ = writeln!(
+        o,
+        "{ind}    end else if (!tb__done && tb__cycle + 64'd1 >= tb__max_cycles) begin"
+    );
+    // TIMEOUT: the first output stream short of beats, else the first input.
+    let mut first = true;
+    let timeout =
+        |o: &mut String, first: &mut bool, cond: String, prefix: &str, got: String, n: u64| {
+            let kw = if *first { "if" } else { "end else if" };
+            *first = false;
+            let _ = writeln!(o, "{ind}        {kw} ({cond}) begin");
+            let head = format!("TIMEOUT stream={prefix} got=");
+            let tail = format!(" expected={n} cycle=");
+            emit_fail(
+                o,
+                &format!("{ind}            "),
+                &[
+                    Part::Text(&head),
+                    Part::Dec(&got),
+                    Part::Text(&tail),
+                    Part::Dec("tb__cycle"),
+                ],
+            );
+        };
+    for (j, s) in spec.out_streams.iter().enumerate() {
+        let n = counts.expect(j);
+        timeout(
+            &mut o,
+            &mut first,
+            format!("tb__o{j}_got < 64'd{n}"),
+            &s.prefix,
+            format!("tb__o{j}_got"),
+            n,
+        );
+    }
+    for (i, s) in spec.in_streams.iter().enumerate() {
+        let n = counts.input(i);
+        timeout(
+            &mut o,
+            &mut first,
+            format!("tb__i{i}_next < 64'd{n}"),
+            &s.prefix,
+            format!("tb__i{i}_next"),
+            n,
+        );
+    }
+    if !first {
+        let _ = writeln!(o, "{ind}        end");
+    }
+    let _ = writeln!(o, "{ind}    end");
+    let _ = writeln!(o, "{ind}end");
+    let _ = writeln!(o, "{ind}if (!tb__stop) begin");
+    let _ = writeln!(o, "{ind}    #4;");
+    let _ = writeln!(o, "{ind}    tb__cycle = tb__cycle + 64'd1;");
+    let _ = writeln!(o, "{ind}end");
+    o.push_str("            end\n        end\n");
+    o.push_str(
+        "        if (!tb__failed) begin\n\
+         \x20           $write(\"PASS cycles=%0d first_in=\", tb__total_cycles);\n\
+         \x20           if (tb__have_first_in) $write(\"%0d\", tb__first_in); else $write(\"none\");\n\
+         \x20           $write(\" last_out=\");\n\
+         \x20           if (tb__have_last_out) $write(\"%0d\", tb__last_out); else $write(\"none\");\n\
+         \x20           $write(\" in_beats=%0d out_beats=%0d seed=%0d\\n\", tb__in_beats, tb__out_beats, tb__seed);\n\
+         \x20       end\n\
+         \x20       if (tb__tracing) begin\n\
+         \x20           $dumpflush;\n\
+         \x20           if (tb__failed) $display(\"VCD %0s\", tb__vcd);\n\
+         \x20       end\n\
+         \x20       $finish;\n\
+         \x20   end\n\n\
+         endmodule\n\n\
+         `default_nettype wire\n",
+    );
+    o
+}
+
+const TB_FUNCTIONS: &str = r#"
+    // splitmix64 output function (the state advances by tb__GOLDEN per draw).
+    function [63:0] tb__mix;
+        input [63:0] s;
+        reg [63:0] z;
+        begin
+            z = (s ^ (s >> 30)) * 64'hbf58476d1ce4e5b9;
+            z = (z ^ (z >> 27)) * 64'h94d049bb133111eb;
+            tb__mix = z ^ (z >> 31);
+        end
+    endfunction
+
+    // State of the generator of `lane` for `seed`, after its first draw
+    // (the harness's Rng::lane).
+    function [63:0] tb__lane;
+        input [63:0] seed;
+        input [63:0] lane;
+        begin
+            tb__lane = (seed ^ (64'hd1b54a32d192ed03 * (lane + 64'd1))) + tb__GOLDEN;
+        end
+    endfunction
+
+    // ceil(permille * 2^53 / 1000): a draw (top 53 bits) below it is "true".
+    function [63:0] tb__thr;
+        input [63:0] permille;
+        begin
+            tb__thr = ((permille << 53) + 64'd999) / 64'd1000;
+        end
+    endfunction
+
+    // The low `w` bits of `v` in hex without leading zeros ("0" for 0); a
+    // digit with unknown bits prints as x/X (all/some of its bits below `w`)
+    // or z/Z.
+    task tb__hex;
+        input [127:0] v;
+        input integer w;
+        integer n, b;
+        reg lead, allx, allz;
+        reg [3:0] d;
+        begin
+            lead = 1'b1;
+            for (n = (w + 3) / 4 - 1; n >= 0; n = n - 1) begin
+                d = v[4*n +: 4];
+                if (!(lead && n > 0 && d === 4'h0)) begin
+                    allx = 1'b1;
+                    allz = 1'b1;
+                    for (b = 0; b < 4; b = b + 1) begin
+                        if (4 * n + b < w) begin
+                            if (d[b] !== 1'bx) allx = 1'b0;
+                            if (d[b] !== 1'bz) allz = 1'b0;
+                        end
+                    end
+                    if (allx) $write("x");
+                    else if (allz) $write("z");
+                    else $write("%h", d);
+                    lead = 1'b0;
+                end
+            end
+        end
+    endtask
+
+"#;
+
+// ---------------------------------------------------------------------------
+// Compiling
+
+fn iverilog_cmd() -> String {
+    std::env::var("IVERILOG").unwrap_or_else(|_| "iverilog".to_string())
+}
+
+fn vvp_cmd() -> String {
+    std::env::var("VVP").unwrap_or_else(|_| "vvp".to_string())
+}
+
+/// The first line of `iverilog -V` (queried once per process).
+pub fn iverilog_version() -> Result<String, CosimError> {
+    static VERSION: OnceLock<Result<String, String>> = OnceLock::new();
+    VERSION
+        .get_or_init(|| {
+            let cmd = iverilog_cmd();
+            match Command::new(&cmd).arg("-V").stdin(Stdio::null()).output() {
+                Ok(o) => {
+                    let s = String::from_utf8_lossy(&o.stdout);
+                    let line = s.lines().next().unwrap_or("").trim().to_string();
+                    if line.contains("Icarus Verilog") {
+                        Ok(line)
+                    } else {
+                        Err(format!("`{cmd} -V` printed no version ({})", o.status))
+                    }
+                }
+                Err(e) => Err(format!("cannot run `{cmd}`: {e}")),
+            }
+        })
+        .clone()
+        .map_err(|detail| CosimError::ToolMissing {
+            tool: "iverilog".into(),
+            detail,
+        })
+}
+
+/// A compiled bench.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compiled {
+    /// The `vvp` image (`<dir>/sim`).
+    pub sim: PathBuf,
+    /// The testbench (`<dir>/tb.v`).
+    pub tb: PathBuf,
+    /// The image of an earlier compile was reused.
+    pub reused: bool,
+    /// Wall time of the compile (0 when reused).
+    pub seconds: f64,
+}
+
+fn absolute(p: &Path) -> Result<PathBuf, CosimError> {
+    std::path::absolute(p).map_err(|e| CosimError::io(p, e))
+}
+
+/// Writes `<dir>/tb.v` for `spec` and `counts` and compiles it with the
+/// RTL into `<dir>/sim`, unless `<dir>/sim.key` shows that the same
+/// testbench, RTL (paths and bytes, in order), compiler and flags were
+/// compiled already.  Any message of the compiler fails the compile.
+pub fn compile(
+    rtl_files: &[PathBuf],
+    spec: &TbSpec,
+    counts: &Counts,
+    dir: &Path,
+) -> Result<Compiled, CosimError> {
+    spec.validate()?;
+    if spec.top == "tb" {
+        return Err(CosimError::Spec(
+            "the Icarus testbench module is `tb`; the DUT must have another name".into(),
+        ));
+    }
+    if counts.inputs.len() != spec.in_streams.len()
+        || counts.expected.len() != spec.out_streams.len()
+    {
+        return Err(CosimError::Spec(format!(
+            "counts for {} input / {} output streams, the spec has {} / {}",
+            counts.inputs.len(),
+            counts.expected.len(),
+            spec.in_streams.len(),
+            spec.out_streams.len()
+        )));
+    }
+    if rtl_files.is_empty() {
+        return Err(CosimError::Spec("no RTL files given".into()));
+    }
+    let version = iverilog_version()?;
+    fs::create_dir_all(dir).map_err(|e| CosimError::io(dir, e))?;
+    let dir = absolute(dir)?;
+    let tb_text = testbench_v(spec, counts);
+    let tb = dir.join(TB_FILE);
+    let sim = dir.join(SIM_FILE);
+    let key_path = dir.join(SIM_KEY_FILE);
+
+    let mut h = Sha256::new();
+    let mut field = |tag: &str, bytes: &[u8]| {
+        h.update(tag.as_bytes());
+        h.update((bytes.len() as u64).to_le_bytes());
+        h.update(bytes);
+    };
+    field("slamhdl-cosim icarus v1", b"");
+    field("tb", tb_text.as_bytes());
+    let mut rtl_abs = Vec::new();
+    for p in rtl_files {
+        let bytes = fs::read(p).map_err(|e| CosimError::io(p, e))?;
+        let a = absolute(p)?;
+        field("rtl-path", a.to_string_lossy().as_bytes());
+        field("rtl-bytes", &bytes);
+        rtl_abs.push(a);
+    }
+    field("iverilog", version.as_bytes());
+    field("flags", IVERILOG_FLAGS.join("\u{1f}").as_bytes());
+    let key: String = h.finalize().iter().map(|b| format!("{b:02x}")).collect();
+
+    let tb_same = fs::read_to_string(&tb).is_ok_and(|t| t == tb_text);
+    if tb_same && sim.is_file() && fs::read_to_string(&key_path).is_ok_and(|k| k.trim() == key) {
+        return Ok(Compiled {
+            sim,
+            tb,
+            reused: true,
+            seconds: 0.0,
+        });
+    }
+    let _ = fs::remove_file(&key_path);
+    if !tb_same {
+        write_file(&tb, &tb_text)?;
+    }
+    static TMP: AtomicU64 = AtomicU64::new(0);
+    let n = TMP.fetch_add(1, Ordering::Relaxed);
+    let tmp = dir.join(format!("{SIM_FILE}.tmp-{}-{n}", std::process::id()));
+    let started = Instant::now();
+    let out = Command::new(iverilog_cmd())
+        .args(IVERILOG_FLAGS)
+        .arg("-o")
+        .arg(&tmp)
+        .arg("-s")
+        .arg("tb")
+        .arg(&tb)
+        .args(&rtl_abs)
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| CosimError::ToolMissing {
+            tool: "iverilog".into(),
+            detail: e.to_string(),
+        })?;
+    let seconds = started.elapsed().as_secs_f64();
+    let messages = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let log = dir.join(LOG_FILE);
+    let cmdline = format!(
+        "{} {} -o {} -s tb {} {}",
+        iverilog_cmd(),
+        IVERILOG_FLAGS.join(" "),
+        sim.display(),
+        tb.display(),
+        rtl_abs
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    write_file(&log, &format!("$ {cmdline}\n{messages}"))?;
+    if !out.status.success() || !messages.trim().is_empty() || !tmp.is_file() {
+        let _ = fs::remove_file(&tmp);
+        let what = if out.status.success() {
+            "reported warnings (no warning is waived)"
+        } else {
+            "failed"
+        };
+        let lines: Vec<&str> = messages.lines().collect();
+        let tail = lines[lines.len().saturating_sub(40)..].join("\n");
+        return Err(CosimError::Build {
+            top: spec.top.clone(),
+            log,
+            tail: format!(
+                "icarus: `iverilog {}` {what} ({}):\n{tail}",
+                IVERILOG_FLAGS.join(" "),
+                out.status
+            ),
+        });
+    }
+    fs::rename(&tmp, &sim).map_err(|e| CosimError::io(&sim, e))?;
+    write_file(&key_path, &format!("{key}\n"))?;
+    Ok(Compiled {
+        sim,
+        tb,
+        reused: false,
+        seconds,
+    })
+}
+
+// ---------------------------------------------------------------------------
+// Running
+
+/// Options of an Icarus stream run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IcarusRun {
+    pub seed: u64,
+    /// Probability of an idle cycle before each input beat, in [0, 1).
+    pub idle: f64,
+    /// Probability of tready low per cycle and output stream, in [0, 1).
+    pub stall: f64,
+    pub max_cycles: u64,
+    /// Where to write a waveform when the run fails: as the Verilator
+    /// harness does with its FST, a failed run is repeated with
+    /// `+vcd=FILE` (the bench is deterministic), which dumps the DUT until
+    /// 16 cycles past the failure; the outcome's `fst` field then names this
+    /// VCD file.  A passing run writes nothing.
+    pub vcd: Option<PathBuf>,
+}
+
+impl Default for IcarusRun {
+    /// Seed 1, no idle cycles, no stalls, 1000000 cycles, no VCD.
+    fn default() -> Self {
+        IcarusRun {
+            seed: 1,
+            idle: 0.0,
+            stall: 0.0,
+            max_cycles: 1_000_000,
+            vcd: None,
+        }
+    }
+}
+
+/// The harness's probability threshold: a draw `d` (the top 53 bits of a
+/// splitmix64 output) is "true" when `d < threshold(p)`, which is exactly
+/// `d * 2^-53 < p`.
+pub fn threshold(p: f64) -> u64 {
+    (p * 9_007_199_254_740_992.0).ceil() as u64
+}
+
+/// Everything a run reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IcarusResult {
+    /// The outcome (X/Z digits of reported values read as 0).
+    pub outcome: StreamOutcome,
+    /// The result line as the testbench printed it.
+    pub line: String,
+    /// The result line contains X or Z digits.
+    pub unknown: bool,
+    /// Everything `vvp` printed (stdout, then stderr).
+    pub output: String,
+    /// Wall time of the `vvp` run.
+    pub seconds: f64,
+}
+
+impl IcarusRun {
+    /// Runs a bench compiled by [`compile`] on the hex files in `dir` (and
+    /// once more with a VCD if it fails and [`IcarusRun::vcd`] is set).
+    pub fn run(&self, sim: &Path, dir: &Path) -> Result<IcarusResult, CosimError> {
+        for (what, p) in [("idle", self.idle), ("stall", self.stall)] {
+            if !(0.0..1.0).contains(&p) {
+                return Err(CosimError::Spec(format!(
+                    "{what} probability {p} is not in [0, 1)"
+                )));
+            }
+        }
+        let first = self.run_once(sim, dir, None)?;
+        let Some(vcd) = self.vcd.as_deref().filter(|_| !first.outcome.is_pass()) else {
+            return Ok(first);
+        };
+        let traced = self.run_once(sim, dir, Some(vcd))?;
+        let mut output = first.output;
+        if traced.line != first.line {
+            let _ = writeln!(
+                output,
+                "WARNING the traced re-run diverged: {}",
+                traced.line
+            );
+        }
+        Ok(IcarusResult {
+            outcome: traced.outcome,
+            output,
+            ..first
+        })
+    }
+
+    fn run_once(
+        &self,
+        sim: &Path,
+        dir: &Path,
+        vcd: Option<&Path>,
+    ) -> Result<IcarusResult, CosimError> {
+        let dir = absolute(dir)?;
+        let mut cmd = Command::new(vvp_cmd());
+        cmd.arg("-n")
+            .arg(sim)
+            .arg(format!("+vectors={}", dir.display()))
+            .arg(format!("+seed={}", self.seed))
+            .arg(format!("+idle_threshold={}", threshold(self.idle)))
+            .arg(format!("+stall_threshold={}", threshold(self.stall)))
+            .arg(format!("+max_cycles={}", self.max_cycles));
+        if let Some(v) = vcd {
+            cmd.arg(format!("+vcd={}", absolute(v)?.display()));
+        }
+        let started = Instant::now();
+        let out = cmd
+            .current_dir(&dir)
+            .stdin(Stdio::null())
+            .output()
+            .map_err(|e| CosimError::ToolMissing {
+                tool: "vvp".into(),
+                detail: e.to_string(),
+            })?;
+        let seconds = started.elapsed().as_secs_f64();
+        let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        let output = format!("{stdout}{stderr}");
+        let abnormal = || CosimError::Run {
+            exe: sim.to_path_buf(),
+            status: out
+                .status
+                .code()
+                .map_or("killed by a signal".into(), |c| format!("exit code {c}")),
+            output: format!(
+                "--- stderr ---\n{}\n--- stdout ---\n{}",
+                tail(&stderr, 20),
+                tail(&stdout, 20)
+            ),
+        };
+        if !out.status.success() {
+            return Err(abnormal());
+        }
+        let Some((outcome, line, unknown, vcd)) = parse_result(&stdout) else {
+            return Err(abnormal());
+        };
+        let outcome = match vcd {
+            Some(p) => with_waveform(outcome, p),
+            None => outcome,
+        };
+        Ok(IcarusResult {
+            outcome,
+            line,
+            unknown,
+            output,
+            seconds,
+        })
+    }
+}
+
+fn tail(text: &str, lines: usize) -> String {
+    let v: Vec<&str> = text.lines().collect();
+    v[v.len().saturating_sub(lines)..].join("\n")
+}
+
+/// Writes the hex files, compiles (or reuses) the bench in `dir` and runs
+/// it: the Icarus counterpart of [`crate::verilator::run_stream`].
+#[allow(clippy::too_many_arguments)]
+pub fn run_stream(
+    rtl_files: &[PathBuf],
+    spec: &TbSpec,
+    vectors: &StreamVectors,
+    dir: &Path,
+    seed: u64,
+    idle: f64,
+    stall: f64,
+    max_cycles: u64,
+) -> Result<StreamOutcome, CosimError> {
+    let run = IcarusRun {
+        seed,
+        idle,
+        stall,
+        max_cycles,
+        vcd: None,
+    };
+    Ok(run_stream_with(rtl_files, spec, vectors, dir, &run)?.outcome)
+}
+
+/// [`run_stream`] with all options and the full result.
+pub fn run_stream_with(
+    rtl_files: &[PathBuf],
+    spec: &TbSpec,
+    vectors: &StreamVectors,
+    dir: &Path,
+    run: &IcarusRun,
+) -> Result<IcarusResult, CosimError> {
+    spec.validate()?;
+    let counts = write_hex_files(spec, vectors, dir)?;
+    let c = compile(rtl_files, spec, &counts, dir)?;
+    run.run(&c.sim, dir)
+}
+
+// ---------------------------------------------------------------------------
+// Parsing the result line
+
+/// Hex with four-state digits: x/X/z/Z read as 0; the flag says whether
+/// there was one.
+fn hex4(s: &str) -> Option<(u128, bool)> {
+    if s.is_empty()
+        || !s
+            .bytes()
+            .all(|b| b.is_ascii_hexdigit() || b"xXzZ".contains(&b))
+    {
+        return None;
+    }
+    let unknown = s.bytes().any(|b| b"xXzZ".contains(&b));
+    let clean: String = s
+        .chars()
+        .map(|c| if "xXzZ".contains(c) { '0' } else { c })
+        .collect();
+    crate::vectors::parse_hex(&clean).map(|v| (v, unknown))
+}
+
+fn field_of(s: &str) -> Option<StreamField> {
+    Some(match s {
+        "tdata" => StreamField::Tdata,
+        "tuser" => StreamField::Tuser,
+        "tlast" => StreamField::Tlast,
+        // an input's tready (Icarus only: X while a beat is presented)
+        "tvalid" | "tready" => StreamField::Tvalid,
+        "extra" => StreamField::Extra,
+        _ => return None,
+    })
+}
+
+fn parse_line(tag: &str, kv: &BTreeMap<&str, &str>) -> Option<(StreamOutcome, bool)> {
+    let mut unknown = false;
+    let mut hexv = |k: &str| -> Option<u128> {
+        let (v, u) = hex4(kv.get(k)?)?;
+        unknown |= u;
+        Some(v)
+    };
+    let num = |k: &str| -> Option<u64> { kv.get(k)?.parse().ok() };
+    let opt = |k: &str| -> Option<Option<u64>> {
+        match *kv.get(k)? {
+            "none" => Some(None),
+            v => v.parse().ok().map(Some),
+        }
+    };
+    let s = |k: &str| kv.get(k).map(|v| v.to_string());
+    let o = match tag {
+        "PASS" => StreamOutcome::Pass {
+            cycles: num("cycles")?,
+            first_in: opt("first_in")?,
+            last_out: opt("last_out")?,
+            in_beats: num("in_beats")?,
+            out_beats: num("out_beats")?,
+        },
+        "MISMATCH" if kv.contains_key("status") => StreamOutcome::StatusMismatch {
+            name: s("status")?,
+            cycle: num("cycle")?,
+            expected: hexv("expected")?,
+            got: hexv("got")?,
+            seed: num("seed")?,
+            fst: None,
+        },
+        "MISMATCH" => {
+            let field = field_of(kv.get("field")?)?;
+            let expected = if field == StreamField::Extra {
+                None
+            } else {
+                Some(hexv("expected")?)
+            };
+            StreamOutcome::Mismatch {
+                stream: s("stream")?,
+                beat: num("beat")?,
+                cycle: num("cycle")?,
+                field,
+                expected,
+                got: hexv("got")?,
+                seed: num("seed")?,
+                fst: None,
+            }
+        }
+        "PROTOCOL" => StreamOutcome::Protocol {
+            stream: s("stream")?,
+            beat: num("beat")?,
+            cycle: num("cycle")?,
+            field: field_of(kv.get("field")?)?,
+            expected: hexv("expected")?,
+            got: hexv("got")?,
+            seed: num("seed")?,
+            fst: None,
+        },
+        "TIMEOUT" => StreamOutcome::Timeout {
+            stream: s("stream")?,
+            got: num("got")?,
+            expected: num("expected")?,
+            cycle: num("cycle")?,
+            seed: num("seed")?,
+            fst: None,
+        },
+        _ => return None,
+    };
+    Some((o, unknown))
+}
+
+/// The last result line of a testbench's output (DUT `$display` lines may
+/// be interleaved): the outcome, the line, whether it has X/Z digits, and
+/// the file of a following `VCD` line.
+pub fn parse_result(stdout: &str) -> Option<(StreamOutcome, String, bool, Option<PathBuf>)> {
+    let mut result = None;
+    let mut vcd = None;
+    for line in stdout.lines() {
+        let line = line.trim_end();
+        if let Some(p) = line.strip_prefix("VCD ") {
+            vcd = Some(PathBuf::from(p));
+            continue;
+        }
+        let mut words = line.split(' ');
+        let tag = words.next().unwrap_or("");
+        if !matches!(tag, "PASS" | "MISMATCH" | "PROTOCOL" | "TIMEOUT") {
+            continue;
+        }
+        let mut kv = BTreeMap::new();
+        let mut ok = true;
+        for w in words {
+            match w.split_once('=') {
+                Some((k, v)) => {
+                    kv.insert(k, v);
+                }
+                None => ok = false,
+            }
+        }
+        if ok {
+            if let Some((o, u)) = parse_line(tag, &kv) {
+                result = Some((o, line.to_string(), u));
+            }
+        }
+    }
+    result.map(|(o, l, u)| (o, l, u, vcd))
+}
+
+fn with_waveform(o: StreamOutcome, p: PathBuf) -> StreamOutcome {
+    match o {
+        StreamOutcome::Mismatch {
+            stream,
+            beat,
+            cycle,
+            field,
+            expected,
+            got,
+            seed,
+            ..
+        } => StreamOutcome::Mismatch {
+            stream,
+            beat,
+            cycle,
+            field,
+            expected,
+            got,
+            seed,
+            fst: Some(p),
+        },
+        StreamOutcome::StatusMismatch {
+            name,
+            cycle,
+            expected,
+            got,
+            seed,
+            ..
+        } => StreamOutcome::StatusMismatch {
+            name,
+            cycle,
+            expected,
+            got,
+            seed,
+            fst: Some(p),
+        },
+        StreamOutcome::Protocol {
+            stream,
+            beat,
+            cycle,
+            field,
+            expected,
+            got,
+            seed,
+            ..
+        } => StreamOutcome::Protocol {
+            stream,
+            beat,
+            cycle,
+            field,
+            expected,
+            got,
+            seed,
+            fst: Some(p),
+        },
+        StreamOutcome::Timeout {
+            stream,
+            got,
+            expected,
+            cycle,
+            seed,
+            ..
+        } => StreamOutcome::Timeout {
+            stream,
+            got,
+            expected,
+            cycle,
+            seed,
+            fst: Some(p),
+        },
+        pass => pass,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> TbSpec {
+        let mut s = TbSpec::new("dut");
+        s.in_streams
+            .push(StreamPort::new("s_axis_a", 8).with_tuser());
+        s.in_streams
+            .push(StreamPort::new("s_axis_b", 33).with_tlast());
+        s.out_streams
+            .push(StreamPort::new("m_axis", 100).with_tuser().with_tlast());
+        s.sideband.push(ScalarPort::new("mode", 17));
+        s.status.push(ScalarPort::new("count", 64));
+        s
+    }
+
+    #[test]
+    fn layouts_and_packing() {
+        let s = spec();
+        let l = in_word_layout(&s.in_streams[0], &s.sideband);
+        assert_eq!(l.width, 8 + 1 + 17);
+        assert_eq!(l.describe(), "[7:0] tdata, [8] tuser, [25:9] mode");
+        assert_eq!(pack_hex(&l, &[0xab, 1, 0x1ffff]), "3ffffab");
+        assert_eq!(pack_hex(&l, &[0, 0, 0]), "0000000");
+        let l = out_word_layout(&s.out_streams[0]);
+        assert_eq!(l.width, 102);
+        assert_eq!(pack_hex(&l, &[1 << 99, 0, 1]).len(), 26);
+        assert_eq!(pack_hex(&l, &[1 << 99, 0, 1]), "28000000000000000000000000");
+        let one = WordLayout {
+            fields: vec![WordField {
+                name: "b".into(),
+                lsb: 0,
+                width: 1,
+            }],
+            width: 1,
+        };
+        assert_eq!(pack_hex(&one, &[1]), "1");
+    }
+
+    #[test]
+    fn thresholds_match_the_harness_chance() {
+        use crate::harness::HarnessRng;
+        for p in [0.0, 0.1, 0.2, 0.25, 0.3, 0.5, 0.7, 0.999] {
+            let t = threshold(p);
+            let mut a = HarnessRng::lane(9, 3);
+            let mut b = a.clone();
+            for _ in 0..2000 {
+                assert_eq!(a.chance(p), (b.next_u64() >> 11) < t, "p = {p}");
+            }
+        }
+        assert_eq!(threshold(0.0), 0);
+        assert_eq!(threshold(0.5), 1 << 52);
+    }
+
+    #[test]
+    fn testbench_is_deterministic_and_names_every_port() {
+        let s = spec();
+        let c = Counts {
+            inputs: vec![3, 0],
+            expected: vec![5],
+        };
+        let t = testbench_v(&s, &c);
+        assert_eq!(t, testbench_v(&s.clone(), &c.clone()));
+        assert!(t.contains("module tb;"));
+        assert!(t.contains("    dut tb__dut (\n"));
+        for p in [
+            "s_axis_a_tdata",
+            "s_axis_b_tlast",
+            "m_axis_tuser",
+            "mode",
+            "count",
+        ] {
+            assert!(t.contains(&format!(".{p}({p})")), "{p}");
+        }
+        assert!(t.contains("reg [25:0] tb__i0_mem [0:2];"));
+        assert!(t.contains("reg [33:0] tb__i1_mem [0:0];"));
+        assert!(!t.contains("icarus_in_s_axis_b.hex\", tb__dir);"));
+        assert!(t.contains("mode = tb__i0_word[25:9];"));
+        assert!(!t.contains('\t'));
+    }
+
+    #[test]
+    fn parses_four_state_lines() {
+        let out = "x\nMISMATCH stream=m beat=3 cycle=9 field=tdata expected=1f got=1X seed=5\nVCD /tmp/a.vcd\n";
+        let (o, line, unknown, vcd) = parse_result(out).unwrap();
+        assert!(unknown);
+        assert!(line.ends_with("got=1X seed=5"));
+        assert_eq!(vcd, Some(PathBuf::from("/tmp/a.vcd")));
+        assert!(matches!(
+            o,
+            StreamOutcome::Mismatch {
+                beat: 3,
+                got: 0x10,
+                expected: Some(0x1f),
+                ..
+            }
+        ));
+        let (o, _, unknown, _) =
+            parse_result("PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1 seed=2\n")
+                .unwrap();
+        assert!(!unknown);
+        assert_eq!(
+            o.to_string(),
+            "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1"
+        );
+        let (o, _, unknown, _) =
+            parse_result("PROTOCOL stream=s beat=0 cycle=1 field=tready expected=0 got=x seed=1\n")
+                .unwrap();
+        assert!(unknown);
+        assert!(matches!(
+            o,
+            StreamOutcome::Protocol {
+                field: StreamField::Tvalid,
+                ..
+            }
+        ));
+        assert!(parse_result("PASS cycles=x\n").is_none());
+    }
+}
