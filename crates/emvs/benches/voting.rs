@@ -1,6 +1,8 @@
-//! Voting throughput of the `float` engine: events per second of geometry
-//! plus back-projection and voting (the `seconds` of `stats.json`), for
-//! nearest and bilinear voting, on one thread and on all threads.
+//! Voting throughput of the `float` engine (nearest and bilinear voting)
+//! and of the `quantized` engine (nearest, integers): events per second of
+//! geometry plus back-projection and voting (the `seconds` of `stats.json`;
+//! for the quantized engine that includes quantizing each packet's `H`,
+//! `phi` and events), on one thread and on all threads.
 //!
 //! `cargo bench -p slamhdl-emvs --bench voting [-- SCENE.toml] [--runs N]`
 //!
@@ -15,6 +17,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use slamhdl_emvs::config::{EmvsConfig, Voting};
+use slamhdl_emvs::quantized::{quantize_packets, quantize_rect, quantized_dsi};
 use slamhdl_emvs::reconstruct::{float_dsi, prepare_packets, thread_count, Camera, DsiSetup};
 use slamhdl_events::{make_packets, PacketOptions, Trajectory};
 
@@ -78,14 +81,16 @@ fn main() {
         all
     );
     println!(
-        "{:<9} {:>7} {:>11} {:>11} {:>11} {:>8} {:>8}",
-        "voting", "threads", "best Mev/s", "median", "cpu Mev/s", "x 1.2M", "x 1.76M"
+        "{:<18} {:>7} {:>11} {:>11} {:>11} {:>8} {:>8}",
+        "engine", "threads", "best Mev/s", "median", "cpu Mev/s", "x 1.2M", "x 1.76M"
     );
     let mut thread_list = vec![1];
     if all > 1 {
         thread_list.push(all);
     }
-    for voting in [Voting::Nearest, Voting::Bilinear] {
+    let lut_q = quantize_rect(&cam.rect);
+    // None = the quantized engine
+    for engine in [Some(Voting::Nearest), Some(Voting::Bilinear), None] {
         for &threads in &thread_list {
             let mut rates = Vec::new();
             let mut cpu_total = 0.0;
@@ -93,10 +98,19 @@ fn main() {
                 let c0 = thread_cpu_seconds();
                 let t0 = Instant::now();
                 let (prepared, _) = prepare_packets(&setup, &cam, &t_w_rv, &packets);
-                let (dsi, _) = float_dsi(&setup, &cam, &prepared, voting, threads, &|_| {});
+                match engine {
+                    Some(voting) => {
+                        let (dsi, _) = float_dsi(&setup, &cam, &prepared, voting, threads, &|_| {});
+                        std::hint::black_box(dsi.data()[0]);
+                    }
+                    None => {
+                        let (qp, _, _, _) = quantize_packets(&lut_q, cam.width, cam.height, &prepared);
+                        let dsi = quantized_dsi(setup.shape, &qp, threads, &|_| {}).map(|r| r.0);
+                        std::hint::black_box(dsi.map(|d| d.data()[0]).unwrap_or(0));
+                    }
+                }
                 let s = t0.elapsed().as_secs_f64();
                 let c1 = thread_cpu_seconds();
-                std::hint::black_box(dsi.data()[0]);
                 if run > 0 {
                     rates.push(events as f64 / s / 1e6);
                     if let (Some(a), Some(b)) = (c0, c1) {
@@ -114,9 +128,13 @@ fn main() {
             } else {
                 "-".to_string()
             };
+            let name = match engine {
+                Some(v) => format!("float {}", v.as_str()),
+                None => "quantized nearest".to_string(),
+            };
             println!(
-                "{:<9} {:>7} {:>11.2} {:>11.2} {:>11} {:>8.2} {:>8.2}",
-                voting.as_str(),
+                "{:<18} {:>7} {:>11.2} {:>11.2} {:>11} {:>8.2} {:>8.2}",
+                name,
                 threads,
                 best,
                 median,

@@ -2,8 +2,10 @@
 //!
 //! ```text
 //! slamhdl emvs --events F --poses F --calib F [--config configs/eventor_davis.toml]
-//!              [--engine float] [--voting nearest|bilinear] [--depth-gt F]
-//!              [--dump-dsi F] [--threads N] --out DIR
+//!              [--engine float|quantized] [--voting nearest|bilinear] [--depth-gt F]
+//!              [--dump-dsi F] [--dump-packets F] [--threads N] --out DIR
+//! slamhdl emvs --load-packets F --engine quantized [--config F] [--depth-gt F]
+//!              [--dump-dsi F] [--dump-packets F] [--threads N] --out DIR
 //! ```
 //!
 //! Writes `DIR` atomically (all files or none, see [`crate::output`]):
@@ -12,8 +14,17 @@
 //! key view nearest the trajectory's middle, and every key view also gets
 //! `keyviews/NNN/` with the same files, plus `points_world.ply` (all key
 //! views' points in the world frame). `--dump-dsi F` writes the DSI of the
-//! (middle) reference view to `F` as `.npy`. A progress bar is drawn on
-//! stderr when it is a terminal.
+//! (middle) reference view to `F` as `.npy`: shape `(dim_z, dim_y, dim_x)`,
+//! C order, dtype `<f4` for the float engine and `<u2` (little-endian
+//! `u16`) for the quantized engine. A progress bar is drawn on stderr when
+//! it is a terminal.
+//!
+//! `--engine quantized` is Eventor's fixed-point engine
+//! ([`crate::quantized`], `docs/eventor-quantization.md`); it votes nearest
+//! only (the config's `voting` is the float engine's; `--voting bilinear`
+//! with it is an error). `--dump-packets F` writes its quantized per-packet
+//! inputs (the view of `--dump-dsi`); `--load-packets F` replays such a
+//! file instead of events, poses and calibration, and gives the same DSI.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -22,8 +33,13 @@ use slamhdl_config::atomic::{write_file_atomic, AtomicDir};
 use slamhdl_events::{read_calib, read_events, read_trajectory};
 
 use crate::config::{EmvsConfig, Reference, Voting};
+use crate::dsi::Score;
 use crate::output::{
     abs_rel, colorize, depth_to_mm, ply, png_gray16, png_gray8, png_rgb8, read_png_gray16, Skipped, Stats,
+};
+use crate::quantized::{
+    check_shape, read_packets, reconstruct_quantized, replay_packets, write_packets, PacketsFile, QuantCounts,
+    QuantizedReconstruction,
 };
 use crate::reconstruct::{reconstruct_float, thread_count, Camera, Progress, Reconstruction, ViewReconstruction};
 
@@ -32,6 +48,9 @@ use crate::reconstruct::{reconstruct_float, thread_count, Camera, Progress, Reco
 pub enum Engine {
     /// `f32` scores, `f64` geometry.
     Float,
+    /// Eventor's fixed point: sQ9.7 events, sQ11.21 H and phi, nearest
+    /// voting, u16 saturating scores (docs/eventor-quantization.md).
+    Quantized,
 }
 
 /// Voting, as a command-line value.
@@ -47,14 +66,14 @@ pub enum VotingArg {
 #[derive(Debug, Clone, clap::Args)]
 pub struct EmvsArgs {
     /// Events file (`t x y polarity` per line, Event Camera Dataset format).
-    #[arg(long, value_name = "F")]
-    pub events: PathBuf,
+    #[arg(long, value_name = "F", required_unless_present = "load_packets", conflicts_with = "load_packets")]
+    pub events: Option<PathBuf>,
     /// Ground-truth poses (`t px py pz qx qy qz qw`, T_w_c).
-    #[arg(long, value_name = "F")]
-    pub poses: PathBuf,
+    #[arg(long, value_name = "F", required_unless_present = "load_packets", conflicts_with = "load_packets")]
+    pub poses: Option<PathBuf>,
     /// Calibration (`fx fy cx cy k1 k2 p1 p2 k3`, optionally the sensor size).
-    #[arg(long, value_name = "F")]
-    pub calib: PathBuf,
+    #[arg(long, value_name = "F", required_unless_present = "load_packets", conflicts_with = "load_packets")]
+    pub calib: Option<PathBuf>,
     /// EMVS config with an `[emvs]` table (default: the built-in defaults,
     /// identical to configs/eventor_davis.toml).
     #[arg(long, value_name = "F")]
@@ -62,15 +81,26 @@ pub struct EmvsArgs {
     /// Reconstruction engine.
     #[arg(long, value_enum, default_value_t = Engine::Float)]
     pub engine: Engine,
-    /// Voting (default: the config's `emvs.voting`).
+    /// Voting (default: the config's `emvs.voting`; the quantized engine
+    /// votes nearest only).
     #[arg(long, value_enum)]
     pub voting: Option<VotingArg>,
     /// Ground-truth depth (16-bit millimetres on the DSI grid) for AbsRel.
     #[arg(long, value_name = "F")]
     pub depth_gt: Option<PathBuf>,
-    /// Also write the DSI to this `.npy` file.
+    /// Also write the DSI to this `.npy` file (`<f4`, or `<u2` for the
+    /// quantized engine; shape (dim_z, dim_y, dim_x), C order).
     #[arg(long, value_name = "F")]
     pub dump_dsi: Option<PathBuf>,
+    /// Quantized engine: also write the quantized per-packet inputs (H,
+    /// phi, sQ9.7 events) to this text file, for replay by --load-packets
+    /// or an RTL testbench.
+    #[arg(long, value_name = "F")]
+    pub dump_packets: Option<PathBuf>,
+    /// Quantized engine: replay a --dump-packets file instead of
+    /// --events, --poses and --calib (the config's DSI must match it).
+    #[arg(long, value_name = "F")]
+    pub load_packets: Option<PathBuf>,
     /// Threads for voting (0 = all available).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
@@ -91,9 +121,9 @@ fn progress_bar() -> Option<indicatif::ProgressBar> {
 }
 
 /// The files of one view.
-fn view_files(
+fn view_files<S: Score>(
     cfg: &EmvsConfig,
-    view: &ViewReconstruction<f32>,
+    view: &ViewReconstruction<S>,
     prefix: &str,
 ) -> Vec<(String, Vec<u8>)> {
     let d = &view.detection;
@@ -111,6 +141,16 @@ fn view_files(
     ]
 }
 
+/// The inputs of a run: a dataset, or a packets file.
+enum Source {
+    Data { calib: slamhdl_events::Calib, traj: slamhdl_events::Trajectory },
+    Packets(PacketsFile),
+}
+
+fn required<'a>(p: &'a Option<PathBuf>, flag: &str) -> Result<&'a PathBuf, String> {
+    p.as_ref().ok_or_else(|| format!("{flag} F is required (or --load-packets F with --engine quantized)"))
+}
+
 /// Runs `slamhdl emvs`. Errors are complete messages (with file and line
 /// where there is one); nothing here panics on bad input.
 pub fn run(args: &EmvsArgs) -> Result<(), String> {
@@ -118,17 +158,43 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
         Some(p) => EmvsConfig::from_file(p).map_err(|e| e.to_string())?,
         None => EmvsConfig::default(),
     };
-    if let Some(v) = args.voting {
+    let quantized = args.engine == Engine::Quantized;
+    if quantized {
+        if args.voting == Some(VotingArg::Bilinear) {
+            return Err("--engine quantized votes nearest only (Eventor's nearest voting); --voting bilinear is for --engine float".into());
+        }
+        cfg.voting = Voting::Nearest;
+    } else if let Some(v) = args.voting {
         cfg.voting = match v {
             VotingArg::Nearest => Voting::Nearest,
             VotingArg::Bilinear => Voting::Bilinear,
         };
     }
     cfg.check()?;
-    let Engine::Float = args.engine;
+    if !quantized && (args.dump_packets.is_some() || args.load_packets.is_some()) {
+        return Err("--dump-packets and --load-packets are for --engine quantized".into());
+    }
+    if quantized {
+        let shape = crate::dsi::DsiShape { dim_x: cfg.dim_x as usize, dim_y: cfg.dim_y as usize, dim_z: cfg.dim_z as usize };
+        check_shape(&shape).map_err(|e| match &args.config {
+            Some(p) => format!("{}: {e}", p.display()),
+            None => e,
+        })?;
+    }
 
-    let calib = read_calib(&args.calib, (cfg.sensor_width, cfg.sensor_height)).map_err(|e| e.to_string())?;
-    let traj = read_trajectory(&args.poses).map_err(|e| e.to_string())?;
+    let source = match &args.load_packets {
+        Some(p) => {
+            if args.events.is_some() || args.poses.is_some() || args.calib.is_some() {
+                return Err("--load-packets replaces --events, --poses and --calib; give either".into());
+            }
+            Source::Packets(read_packets(p, Some(&cfg))?)
+        }
+        None => {
+            let calib = read_calib(required(&args.calib, "--calib")?, (cfg.sensor_width, cfg.sensor_height)).map_err(|e| e.to_string())?;
+            let traj = read_trajectory(required(&args.poses, "--poses")?).map_err(|e| e.to_string())?;
+            Source::Data { calib, traj }
+        }
+    };
     let gt = match &args.depth_gt {
         None => None,
         Some(p) => {
@@ -150,19 +216,15 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
             Some(px)
         }
     };
-    let events = read_events(&args.events, calib.width, calib.height).map_err(|e| e.to_string())?;
-    if events.is_empty() {
-        return Err(format!("{}: no events", args.events.display()));
-    }
-    let cam = Camera::from_calib(&calib);
     let threads = thread_count(args.threads);
 
     let pb = progress_bar();
+    let engine_name = if quantized { "quantized" } else { "float" };
     let on_view = |i: usize, planes: u64| {
         if let Some(pb) = &pb {
             pb.set_length(planes);
             pb.set_position(0);
-            pb.set_message(format!("voting ({}) view {}", cfg.voting, i + 1));
+            pb.set_message(format!("voting ({engine_name}, {}) view {}", cfg.voting, i + 1));
         }
     };
     let tick = |n: u64| {
@@ -170,24 +232,95 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
             pb.inc(n);
         }
     };
-    let rec: Reconstruction<f32> = reconstruct_float(&cfg, cfg.voting, threads, &cam, &traj, &events, Progress { on_view: &on_view, tick: &tick })
-        .map_err(|e| format!("{}: {e}", args.events.display()))?;
+    let progress = Progress { on_view: &on_view, tick: &tick };
+
+    let result = match source {
+        Source::Packets(f) => {
+            let events_read = f.packets.iter().map(|p| p.events.len() as u64).sum();
+            let q = replay_packets(&cfg, &f, threads, progress)?;
+            finish_quantized(args, &cfg, q, f.reference_time, events_read, threads, gt.as_deref())
+        }
+        Source::Data { calib, traj } => {
+            let events_path = required(&args.events, "--events")?;
+            let events = read_events(events_path, calib.width, calib.height).map_err(|e| e.to_string())?;
+            if events.is_empty() {
+                return Err(format!("{}: no events", events_path.display()));
+            }
+            let cam = Camera::from_calib(&calib);
+            let fail = |e: crate::reconstruct::ReconstructError| format!("{}: {e}", events_path.display());
+            if quantized {
+                let q = reconstruct_quantized(&cfg, threads, &cam, &traj, &events, progress).map_err(fail)?;
+                finish_quantized(args, &cfg, q, traj.mid_time(), events.len() as u64, threads, gt.as_deref())
+            } else {
+                let rec = reconstruct_float(&cfg, cfg.voting, threads, &cam, &traj, &events, progress).map_err(fail)?;
+                let main = main_view(&rec, traj.mid_time());
+                finish(args, &cfg, "float", &rec, main, events.len() as u64, threads, gt.as_deref(), None)
+            }
+        }
+    };
     if let Some(pb) = &pb {
         pb.finish_and_clear();
     }
+    result
+}
 
-    // The main view: the only one, or the key view nearest the middle.
-    let mid = traj.mid_time();
-    let main = rec
-        .views
+/// The main view: the only one, or the key view nearest the middle time.
+fn main_view<S>(rec: &Reconstruction<S>, mid: f64) -> usize {
+    rec.views
         .iter()
         .enumerate()
         .min_by(|a, b| (a.1.reference_time - mid).abs().total_cmp(&(b.1.reference_time - mid).abs()))
-        .map_or(0, |(i, _)| i);
-    let Some(view) = rec.views.get(main) else {
-        return Err(format!("{}: no reference view", args.events.display()));
-    };
+        .map_or(0, |(i, _)| i)
+}
 
+fn finish_quantized(
+    args: &EmvsArgs,
+    cfg: &EmvsConfig,
+    q: QuantizedReconstruction,
+    mid: f64,
+    events_read: u64,
+    threads: usize,
+    gt: Option<&[u16]>,
+) -> Result<(), String> {
+    let main = main_view(&q.rec, mid);
+    let mut counts = QuantCounts::default();
+    for c in &q.counts {
+        counts.add(c);
+    }
+    finish(args, cfg, "quantized", &q.rec, main, events_read, threads, gt, Some(counts))?;
+    if let Some(p) = &args.dump_packets {
+        let view = &q.rec.views[main];
+        let f = PacketsFile {
+            shape: q.rec.setup.shape,
+            kv_f: q.rec.setup.kv.f,
+            spacing: cfg.spacing,
+            min_depth: cfg.min_depth,
+            max_depth: cfg.max_depth,
+            reference_time: view.reference_time,
+            packets: q.packets.get(main).cloned().unwrap_or_default(),
+        };
+        write_file_atomic(p, write_packets(&f).as_bytes())
+            .map_err(|e| format!("{}: cannot write the packets: {e}", p.display()))?;
+    }
+    Ok(())
+}
+
+/// Statistics, files, the DSI dump and the summary line of a reconstruction.
+#[allow(clippy::too_many_arguments)]
+fn finish<S: Score>(
+    args: &EmvsArgs,
+    cfg: &EmvsConfig,
+    engine: &str,
+    rec: &Reconstruction<S>,
+    main: usize,
+    events_read: u64,
+    threads: usize,
+    gt: Option<&[u16]>,
+    quantized: Option<QuantCounts>,
+) -> Result<(), String> {
+    let Some(view) = rec.views.get(main) else {
+        return Err(format!("{}: no reference view", args.out.display()));
+    };
     let votes_total = rec.views.iter().fold(crate::reconstruct::VoteStats::default(), |mut a, v| {
         a.packets += v.votes.packets;
         a.events += v.votes.events;
@@ -197,8 +330,9 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
         a
     });
     let seconds: f64 = rec.views.iter().map(|v| v.vote_seconds).sum();
-    let events_used = votes_total.events - votes_total.outside_sensor;
-    let (abs, abs_n) = match &gt {
+    let q_dropped = quantized.map_or(0, |c| c.rectified_out_of_range + c.nonpositive_w + c.canonical_out_of_range);
+    let events_used = votes_total.events - votes_total.outside_sensor - q_dropped;
+    let (abs, abs_n) = match gt {
         Some(g) => {
             let (a, n) = abs_rel(&view.detection.depth, g);
             (a, Some(n))
@@ -206,10 +340,10 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
         None => (None, None),
     };
     let stats = Stats {
-        engine: "float".into(),
+        engine: engine.into(),
         voting: cfg.voting.as_str().into(),
         threads,
-        events_read: events.len() as u64,
+        events_read,
         events_used,
         skipped: Skipped {
             outside_trajectory: rec.skipped.outside_trajectory,
@@ -217,6 +351,9 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
             partial_packet: rec.skipped.partial_packet,
             degenerate_packet: votes_total.degenerate_events,
             outside_sensor: votes_total.outside_sensor,
+            rectified_out_of_range: quantized.map(|c| c.rectified_out_of_range),
+            nonpositive_w: quantized.map(|c| c.nonpositive_w),
+            canonical_out_of_range: quantized.map(|c| c.canonical_out_of_range),
         },
         packets: votes_total.packets,
         seconds,
@@ -230,13 +367,15 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
         points_removed: (view.points_before_filter - view.points.len()) as u64,
         abs_rel: abs,
         abs_rel_pixels: abs_n,
+        quantized,
     };
 
-    let mut files = view_files(&cfg, view, "");
-    if rec.views.len() > 1 || cfg.reference == Reference::Keyviews {
+    let mut files = view_files(cfg, view, "");
+    // a packets file holds one view: no keyviews/ for a replay
+    if args.load_packets.is_none() && (rec.views.len() > 1 || cfg.reference == Reference::Keyviews) {
         let mut world = Vec::new();
         for (i, v) in rec.views.iter().enumerate() {
-            files.extend(view_files(&cfg, v, &format!("keyviews/{i:03}/")));
+            files.extend(view_files(cfg, v, &format!("keyviews/{i:03}/")));
             world.extend(v.points.iter().map(|p| {
                 let q = v.t_w_rv * nalgebra::Point3::new(p[0], p[1], p[2]);
                 [q.x, q.y, q.z]
@@ -258,7 +397,7 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
         _ => String::new(),
     };
     println!(
-        "{}: {} events in {} packets ({} skipped), {:.3} s, {:.2} M events/s ({} voting, {} thread{}), {} depth pixels, {} points{abs_s}",
+        "{}: {} events in {} packets ({} skipped), {:.3} s, {:.2} M events/s ({engine} engine, {} voting, {} thread{}), {} depth pixels, {} points{abs_s}",
         args.out.display(),
         stats.events_used,
         stats.packets,

@@ -34,7 +34,11 @@
 //! column) maps the plane to the event camera, in pixels
 //! `H_px^-1 = K H_z0^-1 Kv^-1`, and `H = H_px = (H_px^-1)^-1` maps a
 //! rectified event pixel `(x, y)` to the plane:
-//! `p = H [x, y, 1]^T`, `(X0, Y0) = (p0 / p2, p1 / p2)`.
+//! `p = H [x, y, 1]^T`, `(X0, Y0) = (p0 / p2, p1 / p2)`. Since
+//! `H_px^-1 [X0, Y0, 1]^T = Z_ev [x, y, 1]^T` (`Z_ev` the depth of the plane
+//! point in the event camera), `p2 = 1 / Z_ev` for the exact inverse; `H`
+//! is only divided by the positive `|p2(0, 0)|`, so `p2 > 0` exactly where
+//! the event's ray meets the plane in front of the camera.
 //! `det(H_z0^-1) = z0^2 (z0 - C_z)`: `H` exists unless the event camera's
 //! centre lies on the plane `Z = z0`.
 //!
@@ -129,8 +133,11 @@ pub enum GeometryError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PacketGeometry {
     /// `H = H_px`: rectified event pixel to virtual pixel on plane `Z = z0`
-    /// (homogeneous; any scale). Normalised so that `h[(2, 2)] = 1` when it
-    /// is non-zero.
+    /// (homogeneous), scaled by a **positive** factor so that `|h[(2, 2)]| = 1`
+    /// when it is non-zero. Positive: `H [x, y, 1]^T = [X0, Y0, 1]^T / Z_ev`
+    /// times that factor, so `w' = p2 > 0` exactly when the plane point of
+    /// the event's ray lies in front of the event camera (the quantized
+    /// engine's `w' <= 0` rule relies on it).
     pub h: Matrix3<f64>,
     /// Per plane `i`: `[phi_a, phi_bx, phi_by] = [a/d, bx/d, by/d]`.
     pub phi: Vec<[f64; 3]>,
@@ -167,8 +174,11 @@ pub fn packet_geometry(
     h_inv.set_column(2, &(h_inv.column(2) + t));
     let h_inv_px = k * h_inv * kv.k_inv();
     let mut h = h_inv_px.try_inverse().ok_or(GeometryError::CentreOnCanonicalPlane)?;
+    // |h22| = 1 by a positive factor, so that w' = c / Z_ev keeps its sign
+    // (the float engine's p0 / w' never sees the sign: negating every entry
+    // negates p0 and w' exactly)
     if h[(2, 2)] != 0.0 {
-        h /= h[(2, 2)];
+        h /= h[(2, 2)].abs();
     }
     let phi: Vec<[f64; 3]> = depths
         .iter()
@@ -305,6 +315,41 @@ mod tests {
                 assert!((xi - u).abs() < 1e-8 && (yi - v).abs() < 1e-8, "plane {i}: ({xi}, {yi}) vs ({u}, {v})");
             }
         }
+    }
+
+    #[test]
+    fn w_is_positive_exactly_in_front_of_the_event_camera() {
+        // Strongly rotated event cameras: for some, the ray of pixel (0, 0)
+        // meets the plane Z = z0 behind the camera (h22 < 0 before the
+        // normalisation), and the sign of p2 must still be that of Z_ev.
+        let (k, kv) = k200();
+        let depths = [2.0, 1.0];
+        let mut negative_h22 = 0;
+        for i in 0..60 {
+            let a = i as f64 * 0.05;
+            let rot = UnitQuaternion::from_euler_angles(0.7 * a.sin(), -1.2 + a, 0.4 * a.cos());
+            let t_rv_ev = pose([0.3 * a.cos(), -0.2, 0.5 * a.sin()], rot);
+            let Ok(g) = packet_geometry(&k, &kv, &t_rv_ev, &depths) else { continue };
+            let (mut pos, mut neg) = (0, 0);
+            for y in (0..180).step_by(15) {
+                for x in (0..240).step_by(15) {
+                    let (x, y) = (x as f64, y as f64);
+                    let w = g.h[(2, 0)] * x + g.h[(2, 1)] * y + g.h[(2, 2)];
+                    // the ray in the reference frame and its depth s on Z = z0
+                    let dir_ev = k.try_inverse().unwrap() * Vector3::new(x, y, 1.0);
+                    let dir = t_rv_ev.rotation * dir_ev;
+                    let s = (depths[0] - g.centre.z) / dir.z;
+                    if s.abs() > 1e-6 && w.abs() > 1e-12 {
+                        assert_eq!(w > 0.0, s > 0.0, "pose {i}, pixel ({x}, {y}): w' = {w}, Z_ev = {s}");
+                        if s > 0.0 { pos += 1 } else { neg += 1 }
+                    }
+                }
+            }
+            if pos > 0 && neg > 0 && g.h[(2, 2)] < 0.0 {
+                negative_h22 += 1;
+            }
+        }
+        assert!(negative_h22 > 0, "no pose with h22 < 0 and the horizon in the image");
     }
 
     #[test]

@@ -17,11 +17,13 @@
 //! | [`detect`] | the engine-independent detection stage and the point cloud |
 //! | [`reconstruct`] | packets, reference views, the `float` engine |
 //! | [`output`] | PNG/PLY/JSON writers, AbsRel |
+//! | [`quantized`] | the `quantized` engine (Eventor's fixed point, `docs/eventor-quantization.md`), the packets file |
 //! | [`cli`] | `slamhdl emvs` arguments and `run` |
 //!
-//! A quantized engine plugs in after [`reconstruct::prepare_packets`]
-//! (quantize each [`geometry::PacketGeometry`] and vote into a `Dsi<u16>`)
-//! and hands its DSI to [`reconstruct::detect_view`].
+//! The quantized engine ([`quantized`]) plugs in after
+//! [`reconstruct::prepare_packets`]: it quantizes each
+//! [`geometry::PacketGeometry`] and the events, votes into a `Dsi<u16>` with
+//! integers only, and hands its DSI to [`reconstruct::detect_view`].
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -32,6 +34,7 @@ pub mod detect;
 pub mod dsi;
 pub mod geometry;
 pub mod output;
+pub mod quantized;
 pub mod reconstruct;
 
 pub use config::{EmvsConfig, Reference, Spacing, Voting};

@@ -144,12 +144,21 @@ pub struct Skipped {
     pub degenerate_packet: u64,
     /// Pixel coordinates outside the calibration's sensor.
     pub outside_sensor: u64,
+    /// Quantized engine: the pixel's rectification entry does not fit `sQ9.7`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rectified_out_of_range: Option<u64>,
+    /// Quantized engine: `w' <= 0` (on or behind the plane at infinity).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nonpositive_w: Option<u64>,
+    /// Quantized engine: the canonical coordinates do not fit `sQ9.7`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub canonical_out_of_range: Option<u64>,
 }
 
-/// `stats.json`.
+/// `stats.json`. `events_used` plus every `skipped` count is `events_read`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stats {
-    /// `"float"`.
+    /// `"float"` or `"quantized"`.
     pub engine: String,
     /// `"bilinear"` or `"nearest"`.
     pub voting: String,
@@ -187,6 +196,10 @@ pub struct Stats {
     /// Pixels that have both a depth and a ground-truth depth.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub abs_rel_pixels: Option<u64>,
+    /// The quantized engine's counters (all views), one per drop/skip rule
+    /// of `docs/eventor-quantization.md`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quantized: Option<crate::quantized::QuantCounts>,
 }
 
 #[cfg(test)]

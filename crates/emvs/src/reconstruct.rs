@@ -455,6 +455,9 @@ pub enum ReconstructError {
     /// The trajectory has no pose at the reference time.
     #[error("the trajectory has no pose at the reference time {0} s")]
     NoReferencePose(f64),
+    /// The quantized engine cannot run this config.
+    #[error("{0}")]
+    Quantized(String),
 }
 
 /// Detection, point cloud and outlier removal for a DSI (any engine).
@@ -492,18 +495,17 @@ impl Progress<'static> {
     }
 }
 
-/// The full float-engine reconstruction: packets, reference view(s),
-/// geometry, voting, detection.
-pub fn reconstruct_float(
+/// The reference views of a reconstruction: `(time, T_w_rv, packet range)`.
+pub type Segments = Vec<(f64, Isometry3<f64>, std::ops::Range<usize>)>;
+
+/// Steps 1 and 2, shared by every engine: the packets of `events`, the
+/// events skipped while making them, and the reference view(s) with their
+/// packet ranges.
+pub fn packets_and_views(
     cfg: &EmvsConfig,
-    voting: Voting,
-    threads: usize,
-    cam: &Camera,
     traj: &Trajectory,
     events: &[Event],
-    progress: Progress<'_>,
-) -> Result<Reconstruction<f32>, ReconstructError> {
-    let Progress { on_view, tick } = progress;
+) -> Result<(Vec<Packet>, SkipStats, Segments), ReconstructError> {
     let opts = PacketOptions {
         size: cfg.packet_size,
         pose_index: cfg.pose_index,
@@ -522,8 +524,7 @@ pub fn reconstruct_float(
             partial: skipped.partial_packet,
         });
     }
-    let setup = DsiSetup::new(cfg, cam.fx());
-    let segments: Vec<(f64, Isometry3<f64>, std::ops::Range<usize>)> = match cfg.reference {
+    let segments: Segments = match cfg.reference {
         Reference::Middle => {
             let t = traj.mid_time();
             let pose = traj.pose_at(t).ok_or(ReconstructError::NoReferencePose(t))?;
@@ -534,6 +535,23 @@ pub fn reconstruct_float(
             .map(|r| (packets[r.start].pose_time, packets[r.start].t_w_c, r))
             .collect(),
     };
+    Ok((packets, skipped, segments))
+}
+
+/// The full float-engine reconstruction: packets, reference view(s),
+/// geometry, voting, detection.
+pub fn reconstruct_float(
+    cfg: &EmvsConfig,
+    voting: Voting,
+    threads: usize,
+    cam: &Camera,
+    traj: &Trajectory,
+    events: &[Event],
+    progress: Progress<'_>,
+) -> Result<Reconstruction<f32>, ReconstructError> {
+    let Progress { on_view, tick } = progress;
+    let (packets, skipped, segments) = packets_and_views(cfg, traj, events)?;
+    let setup = DsiSetup::new(cfg, cam.fx());
     let mut views = Vec::with_capacity(segments.len());
     for (i, (t, t_w_rv, range)) in segments.into_iter().enumerate() {
         on_view(i, setup.shape.dim_z as u64);

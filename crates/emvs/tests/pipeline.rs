@@ -3,8 +3,10 @@
 //! AbsRel < 5%, poses exact at their samples, and the CLI on good and bad
 //! inputs (clear errors or counted skips, never a panic).
 
-use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+use std::path::Path;
+
+mod common;
+use common::{dataset, plane_sim, small_cfg, small_config_file, Rng};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use slamhdl_emvs::cli::{run, EmvsArgs, Engine, VotingArg};
@@ -15,22 +17,7 @@ use slamhdl_emvs::reconstruct::{
     float_dsi, floor_small, prepare_packets, reconstruct_float, Progress, vote_plane_bilinear, vote_plane_nearest, Camera,
     DsiSetup,
 };
-use slamhdl_events::scene::{simulate, write_dataset, Scene, SimOutput};
 use slamhdl_events::{make_packets, Calib, Event, PacketOptions, PoseSample, Trajectory};
-
-/// A small deterministic pseudo-random sequence (xorshift).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 #[test]
 fn floor_small_is_floor() {
@@ -78,59 +65,6 @@ fn block_voting_equals_per_event_voting() {
         }
         assert_eq!(q1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), q2.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "bilinear");
     }
-}
-
-/// A small single-plane scene: a fronto-parallel plane at 1.5 m textured
-/// with high-contrast blobs (value noise stretched 10x and clamped: sharp
-/// edges of every orientation, flat insides, as EMVS likes), a 120 x 90 camera
-/// translating diagonally (0.6 m in x, 0.3 m in y) in 0.5 s, so that only
-/// edges along that diagonal lack parallax; 3 x 3 rays per pixel (without
-/// supersampling, aliased edges cost a few percent of AbsRel).
-const PLANE_SCENE: &str = r#"
-[scene]
-name = "test_plane"
-seed = 11
-
-[camera]
-width = 120
-height = 90
-fx = 100.0
-fy = 100.0
-
-[trajectory]
-kind = "linear"
-duration = 0.5
-rate_hz = 500
-groundtruth_rate_hz = 200
-start = [-0.3, -0.15, 0.0]
-end = [0.3, 0.15, 0.0]
-
-[render]
-supersample = 3
-
-[events]
-contrast_threshold = 0.2
-
-[[plane]]
-point = [0.0, 0.0, 1.5]
-normal = [0.0, 0.0, -1.0]
-extent = [4.0, 3.0]
-texture = "noise"
-feature_size = 0.3
-octaves = 1
-contrast = 10.0
-"#;
-
-fn plane_sim() -> &'static SimOutput {
-    static SIM: OnceLock<SimOutput> = OnceLock::new();
-    SIM.get_or_init(|| {
-        let scene = Scene::from_str(&Path::new(env!("CARGO_MANIFEST_DIR")).join("test_plane.toml"), PLANE_SCENE).unwrap();
-        simulate(&scene)
-    })
-}
-
-fn small_cfg() -> EmvsConfig {
-    EmvsConfig { dim_x: 120, dim_y: 90, sensor_width: 120, sensor_height: 90, ..EmvsConfig::default() }
 }
 
 #[test]
@@ -235,32 +169,18 @@ fn degenerate_packets_are_counted_not_fatal() {
 // ---------------------------------------------------------------------------
 // The CLI.
 
-fn dataset() -> &'static PathBuf {
-    static DIR: OnceLock<PathBuf> = OnceLock::new();
-    DIR.get_or_init(|| {
-        // Rewritten (atomically) by every run, so nothing accumulates.
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("slamhdl-emvs-plane-dataset");
-        write_dataset(plane_sim(), &dir).unwrap();
-        dir
-    })
-}
-
-fn small_config_file(dir: &Path) -> PathBuf {
-    let p = dir.join("emvs_small.toml");
-    std::fs::write(&p, "[emvs]\ndim_x = 120\ndim_y = 90\nsensor_width = 120\nsensor_height = 90\n").unwrap();
-    p
-}
-
 fn args(dir: &Path, out: &Path) -> EmvsArgs {
     EmvsArgs {
-        events: dir.join("events.txt"),
-        poses: dir.join("groundtruth.txt"),
-        calib: dir.join("calib.txt"),
+        events: Some(dir.join("events.txt")),
+        poses: Some(dir.join("groundtruth.txt")),
+        calib: Some(dir.join("calib.txt")),
         config: Some(small_config_file(out.parent().unwrap())),
         engine: Engine::Float,
         voting: Some(VotingArg::Nearest),
         depth_gt: Some(dir.join("depth_gt.png")),
         dump_dsi: None,
+        dump_packets: None,
+        load_packets: None,
         threads: 2,
         out: out.to_path_buf(),
     }
@@ -327,23 +247,23 @@ fn cli_bad_inputs_are_clear_errors() {
     };
 
     let mut a = args(data, &out);
-    a.events = tmp.path().join("missing.txt");
+    a.events = Some(tmp.path().join("missing.txt"));
     check(a, &["missing.txt"]);
 
     let mut a = args(data, &out);
-    a.events = write("bad_events.txt", "0.1 3 4 1\n0.2 x 4 1\n");
+    a.events = Some(write("bad_events.txt", "0.1 3 4 1\n0.2 x 4 1\n"));
     check(a, &["bad_events.txt:2"]);
 
     let mut a = args(data, &out);
-    a.events = write("outside.txt", "0.1 3 4 1\n0.2 500 4 1\n");
+    a.events = Some(write("outside.txt", "0.1 3 4 1\n0.2 500 4 1\n"));
     check(a, &["outside.txt:2"]);
 
     let mut a = args(data, &out);
-    a.poses = write("bad_poses.txt", "0 0 0 0 0 0 0 1\n0.1 0 0 0 0 0 0\n");
+    a.poses = Some(write("bad_poses.txt", "0 0 0 0 0 0 0 1\n0.1 0 0 0 0 0 0\n"));
     check(a, &["bad_poses.txt:2"]);
 
     let mut a = args(data, &out);
-    a.calib = write("bad_calib.txt", "100 100 60\n");
+    a.calib = Some(write("bad_calib.txt", "100 100 60\n"));
     check(a, &["bad_calib.txt"]);
 
     let mut a = args(data, &out);
@@ -360,7 +280,7 @@ fn cli_bad_inputs_are_clear_errors() {
 
     // all events before the trajectory: counted, then a clear error
     let mut a = args(data, &out);
-    a.events = write("early.txt", &(0..3000).map(|i| format!("{} 3 4 1\n", -1.0 + i as f64 * 1e-4)).collect::<String>());
+    a.events = Some(write("early.txt", &(0..3000).map(|i| format!("{} 3 4 1\n", -1.0 + i as f64 * 1e-4)).collect::<String>()));
     check(a, &["no complete packet of 1024 events with a pose", "3000 outside the trajectory"]);
 
     // the output path is a file
