@@ -49,49 +49,50 @@ module fast_davis_fast (
     // Datapath
     wire tmp_2 = ~tiles_skid_valid;
     wire tmp_3 = 1'h1 & tmp_2;
-    wire [41:0] tmp_15 = {u_tessellation_tile_first, u_tessellation_tile_last, 5'h0, u_tessellation_tile_row, u_tessellation_tile_col, u_tessellation_tile_found, u_tessellation_tile_y, u_tessellation_tile_x, u_tessellation_tile_score};
-    wire tmp_18 = ce & u_tessellation_tile_valid;
-    wire [39:0] tmp_21 = tiles_beat[39:0];
-    wire tmp_22 = tiles_beat[41];
-    wire tmp_23 = tiles_beat[40];
-    wire tmp_24 = ~tiles_valid;
-    wire tmp_26 = tiles_valid & m_axis_tiles_tready;
-    wire tmp_27 = tmp_24 | tmp_26;
-    wire tmp_28 = tiles_skid_valid & tmp_27;
-    wire tmp_30 = tmp_2 & tiles_push;
-    wire tmp_31 = tmp_30 & tmp_27;
-    wire tmp_32 = tmp_28 | tmp_31;
-    wire tmp_33 = ~tmp_26;
-    wire tmp_34 = tiles_valid & tmp_33;
-    wire tmp_35 = tmp_32 ? 1'h1 : tmp_34;
-    wire tmp_37 = ~tmp_27;
-    wire tmp_38 = tmp_30 & tmp_37;
-    wire tmp_39 = tiles_skid_valid | tmp_38;
-    wire tmp_40 = tmp_28 ? 1'h0 : tmp_39;
-    wire [41:0] tmp_43 = tmp_28 ? tiles_skid_beat : tiles_in;
+    wire [39:0] tmp_15 = {5'h0, u_tessellation_tile_row, u_tessellation_tile_col, u_tessellation_tile_found, u_tessellation_tile_y, u_tessellation_tile_x, u_tessellation_tile_score};
+    wire [41:0] tmp_16 = {u_tessellation_tile_first, u_tessellation_tile_last, tmp_15};
+    wire tmp_19 = ce & u_tessellation_tile_valid;
+    wire [39:0] tmp_22 = tiles_beat[39:0];
+    wire tmp_23 = tiles_beat[41];
+    wire tmp_24 = tiles_beat[40];
+    wire tmp_25 = ~tiles_valid;
+    wire tmp_27 = tiles_valid & m_axis_tiles_tready;
+    wire tmp_28 = tmp_25 | tmp_27;
+    wire tmp_29 = tiles_skid_valid & tmp_28;
+    wire tmp_31 = tmp_2 & tiles_push;
+    wire tmp_32 = tmp_31 & tmp_28;
+    wire tmp_33 = tmp_29 | tmp_32;
+    wire tmp_34 = ~tmp_27;
+    wire tmp_35 = tiles_valid & tmp_34;
+    wire tmp_36 = tmp_33 ? 1'h1 : tmp_35;
+    wire tmp_38 = ~tmp_28;
+    wire tmp_39 = tmp_31 & tmp_38;
+    wire tmp_40 = tiles_skid_valid | tmp_39;
+    wire tmp_41 = tmp_29 ? 1'h0 : tmp_40;
+    wire [41:0] tmp_44 = tmp_29 ? tiles_skid_beat : tiles_in;
 
     // Assignments
     assign ce = tmp_3;
     assign s_axis_pixels_tready = u_detector_in_ready;
     assign framing_errors = u_detector_framing_errors;
-    assign tiles_in = tmp_15;
-    assign tiles_push = tmp_18;
+    assign tiles_in = tmp_16;
+    assign tiles_push = tmp_19;
     assign m_axis_tiles_tvalid = tiles_valid;
-    assign m_axis_tiles_tdata = tmp_21;
-    assign m_axis_tiles_tuser = tmp_22;
-    assign m_axis_tiles_tlast = tmp_23;
+    assign m_axis_tiles_tdata = tmp_22;
+    assign m_axis_tiles_tuser = tmp_23;
+    assign m_axis_tiles_tlast = tmp_24;
 
     // Registers
     always @(posedge aclk) begin
         if (!aresetn) tiles_valid <= 1'h0;
-        else tiles_valid <= tmp_35;
+        else tiles_valid <= tmp_36;
     end
     always @(posedge aclk) begin
         if (!aresetn) tiles_skid_valid <= 1'h0;
-        else tiles_skid_valid <= tmp_40;
+        else tiles_skid_valid <= tmp_41;
     end
-    always @(posedge aclk) if (tmp_32) tiles_beat <= tmp_43;
-    always @(posedge aclk) if (tmp_38) tiles_skid_beat <= tiles_in;
+    always @(posedge aclk) if (tmp_33) tiles_beat <= tmp_44;
+    always @(posedge aclk) if (tmp_39) tiles_skid_beat <= tiles_in;
 
     fast_davis_fast_detector u_detector (
         .aclk(aclk),

@@ -49,49 +49,50 @@ module fast_vga_fast (
     // Datapath
     wire tmp_2 = ~tiles_skid_valid;
     wire tmp_3 = 1'h1 & tmp_2;
-    wire [41:0] tmp_14 = {u_tessellation_tile_first, u_tessellation_tile_last, u_tessellation_tile_row, u_tessellation_tile_col, u_tessellation_tile_found, u_tessellation_tile_y, u_tessellation_tile_x, u_tessellation_tile_score};
-    wire tmp_17 = ce & u_tessellation_tile_valid;
-    wire [39:0] tmp_20 = tiles_beat[39:0];
-    wire tmp_21 = tiles_beat[41];
-    wire tmp_22 = tiles_beat[40];
-    wire tmp_23 = ~tiles_valid;
-    wire tmp_25 = tiles_valid & m_axis_tiles_tready;
-    wire tmp_26 = tmp_23 | tmp_25;
-    wire tmp_27 = tiles_skid_valid & tmp_26;
-    wire tmp_29 = tmp_2 & tiles_push;
-    wire tmp_30 = tmp_29 & tmp_26;
-    wire tmp_31 = tmp_27 | tmp_30;
-    wire tmp_32 = ~tmp_25;
-    wire tmp_33 = tiles_valid & tmp_32;
-    wire tmp_34 = tmp_31 ? 1'h1 : tmp_33;
-    wire tmp_36 = ~tmp_26;
-    wire tmp_37 = tmp_29 & tmp_36;
-    wire tmp_38 = tiles_skid_valid | tmp_37;
-    wire tmp_39 = tmp_27 ? 1'h0 : tmp_38;
-    wire [41:0] tmp_42 = tmp_27 ? tiles_skid_beat : tiles_in;
+    wire [39:0] tmp_14 = {u_tessellation_tile_row, u_tessellation_tile_col, u_tessellation_tile_found, u_tessellation_tile_y, u_tessellation_tile_x, u_tessellation_tile_score};
+    wire [41:0] tmp_15 = {u_tessellation_tile_first, u_tessellation_tile_last, tmp_14};
+    wire tmp_18 = ce & u_tessellation_tile_valid;
+    wire [39:0] tmp_21 = tiles_beat[39:0];
+    wire tmp_22 = tiles_beat[41];
+    wire tmp_23 = tiles_beat[40];
+    wire tmp_24 = ~tiles_valid;
+    wire tmp_26 = tiles_valid & m_axis_tiles_tready;
+    wire tmp_27 = tmp_24 | tmp_26;
+    wire tmp_28 = tiles_skid_valid & tmp_27;
+    wire tmp_30 = tmp_2 & tiles_push;
+    wire tmp_31 = tmp_30 & tmp_27;
+    wire tmp_32 = tmp_28 | tmp_31;
+    wire tmp_33 = ~tmp_26;
+    wire tmp_34 = tiles_valid & tmp_33;
+    wire tmp_35 = tmp_32 ? 1'h1 : tmp_34;
+    wire tmp_37 = ~tmp_27;
+    wire tmp_38 = tmp_30 & tmp_37;
+    wire tmp_39 = tiles_skid_valid | tmp_38;
+    wire tmp_40 = tmp_28 ? 1'h0 : tmp_39;
+    wire [41:0] tmp_43 = tmp_28 ? tiles_skid_beat : tiles_in;
 
     // Assignments
     assign ce = tmp_3;
     assign s_axis_pixels_tready = u_detector_in_ready;
     assign framing_errors = u_detector_framing_errors;
-    assign tiles_in = tmp_14;
-    assign tiles_push = tmp_17;
+    assign tiles_in = tmp_15;
+    assign tiles_push = tmp_18;
     assign m_axis_tiles_tvalid = tiles_valid;
-    assign m_axis_tiles_tdata = tmp_20;
-    assign m_axis_tiles_tuser = tmp_21;
-    assign m_axis_tiles_tlast = tmp_22;
+    assign m_axis_tiles_tdata = tmp_21;
+    assign m_axis_tiles_tuser = tmp_22;
+    assign m_axis_tiles_tlast = tmp_23;
 
     // Registers
     always @(posedge aclk) begin
         if (!aresetn) tiles_valid <= 1'h0;
-        else tiles_valid <= tmp_34;
+        else tiles_valid <= tmp_35;
     end
     always @(posedge aclk) begin
         if (!aresetn) tiles_skid_valid <= 1'h0;
-        else tiles_skid_valid <= tmp_39;
+        else tiles_skid_valid <= tmp_40;
     end
-    always @(posedge aclk) if (tmp_31) tiles_beat <= tmp_42;
-    always @(posedge aclk) if (tmp_37) tiles_skid_beat <= tiles_in;
+    always @(posedge aclk) if (tmp_32) tiles_beat <= tmp_43;
+    always @(posedge aclk) if (tmp_38) tiles_skid_beat <= tiles_in;
 
     fast_vga_fast_detector u_detector (
         .aclk(aclk),

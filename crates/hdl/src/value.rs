@@ -408,11 +408,8 @@ pub(crate) fn reinterpret(v: &Val, ty: Ty, loc: SrcLoc) -> Val {
     if t == ty {
         return v.clone();
     }
-    if t.signed == ty.signed {
-        // Only the binary point moves: the IR does not see fraction bits, so
-        // share the node with a new DSL type.
-        return Val::prim(Prim::Cast, vec![v.clone()], ty, loc);
-    }
+    // A cast that changes only the binary point vanishes in lowering (the IR
+    // has no fraction bits).
     Val::prim(Prim::Cast, vec![v.clone()], ty, loc)
 }
 

@@ -120,6 +120,7 @@ impl FastParams {
     }
 }
 
+#[track_caller]
 fn module_error(name: &str, msg: String) -> ElabError {
     ElabError::from(slamhdl_hdl::Diagnostic::new(name, slamhdl_hdl::ir::SrcLoc::caller(), msg))
 }

@@ -25,14 +25,13 @@ pub struct Pipe {
     name: String,
     enable: Val,
     delays: HashMap<(usize, u32), Val>,
-    counter: u32,
 }
 
 impl Pipe {
     /// A pipeline named `name` (a prefix of its register names) that advances
     /// when `enable` is 1.
     pub fn new(name: &str, enable: &Val) -> Pipe {
-        Pipe { name: name.to_string(), enable: enable.clone(), delays: HashMap::new(), counter: 0 }
+        Pipe { name: name.to_string(), enable: enable.clone(), delays: HashMap::new() }
     }
 
     /// The pipeline's enable.
@@ -77,7 +76,6 @@ impl Pipe {
                 cur = Staged { v: v.clone(), stage: next_stage };
                 continue;
             }
-            self.counter += 1;
             let n = format!("{}_{name}_d{}", self.name, next_stage - x.stage);
             let v = m.register(&n, &cur.v, Some(&self.enable), None);
             self.delays.insert((key, next_stage), v.clone());

@@ -121,26 +121,30 @@ pub fn stream_out(m: &mut ModuleBuilder, name: &str, fields: &[Field], tuser: bo
 }
 
 impl StreamOut {
-    /// Drive the stream: `valid`, the field values (each must fit its field's
-    /// type exactly), and `tuser` / `tlast` when the stream has them.
+    /// `tdata` for the field values (each must fit its field's type exactly),
+    /// zero-padded; `None`, with an error, when the number of values is wrong.
     #[track_caller]
-    pub fn drive(&self, m: &mut ModuleBuilder, valid: &Val, values: &[Val], user: Option<&Val>, last: Option<&Val>) {
-        m.assign(&self.valid, valid);
+    fn pack(&self, m: &mut ModuleBuilder, values: &[Val]) -> Option<Val> {
         if values.len() != self.fields.len() {
             m.error(format!("stream has {} fields, {} values given", self.fields.len(), values.len()));
-            return;
+            return None;
         }
         let mut parts = vec![];
         let mut used = 0;
         for (f, v) in self.fields.iter().zip(values).rev() {
-            let exact = v.extend(f.ty);
-            parts.push(exact.bits(0, f.ty.width));
+            parts.push(v.extend(f.ty).bits(0, f.ty.width));
             used += f.ty.width;
         }
         if used < self.width {
             parts.insert(0, Val::uint(self.width - used, 0));
         }
-        m.assign(&self.data, &concat(&parts));
+        Some(concat(&parts))
+    }
+
+    /// Drive `tuser` and `tlast`, which must be given exactly when the stream
+    /// has them.
+    #[track_caller]
+    fn drive_flags(&self, m: &mut ModuleBuilder, user: Option<&Val>, last: Option<&Val>) {
         match (&self.user, user) {
             (Some(s), Some(v)) => m.assign(s, v),
             (None, None) => {}
@@ -151,6 +155,16 @@ impl StreamOut {
             (None, None) => {}
             _ => m.error("tlast given for a stream without it, or missing"),
         }
+    }
+
+    /// Drive the stream: `valid`, the field values (each must fit its field's
+    /// type exactly), and `tuser` / `tlast` when the stream has them.
+    #[track_caller]
+    pub fn drive(&self, m: &mut ModuleBuilder, valid: &Val, values: &[Val], user: Option<&Val>, last: Option<&Val>) {
+        m.assign(&self.valid, valid);
+        let Some(data) = self.pack(m, values) else { return };
+        m.assign(&self.data, &data);
+        self.drive_flags(m, user, last);
     }
 }
 
@@ -196,21 +210,9 @@ impl OutSlice {
     /// `last` enters the buffer if `valid` is 1.
     #[track_caller]
     pub fn connect(&self, m: &mut ModuleBuilder, push: &Val, valid: &Val, values: &[Val], user: Option<&Val>, last: Option<&Val>) {
-        if values.len() != self.out.fields.len() {
-            m.error(format!("stream has {} fields, {} values given", self.out.fields.len(), values.len()));
-            return;
-        }
-        let mut parts = vec![user.cloned().unwrap_or_else(|| Val::bool(false)), last.cloned().unwrap_or_else(|| Val::bool(false))];
-        let mut used = 0;
-        let mut data = vec![];
-        for (f, v) in self.out.fields.iter().zip(values).rev() {
-            data.push(v.extend(f.ty).bits(0, f.ty.width));
-            used += f.ty.width;
-        }
-        if used < self.out.width {
-            data.insert(0, Val::uint(self.out.width - used, 0));
-        }
-        parts.extend(data);
+        let Some(data) = self.out.pack(m, values) else { return };
+        let flag = |f: Option<&Val>| f.cloned().unwrap_or_else(|| Val::bool(false));
+        let parts = [flag(user), flag(last), data];
         let beat = m.name(&format!("{}_in", self.name), &concat(&parts));
         let incoming = m.name(&format!("{}_push", self.name), &(push & valid));
         let ready = self.out.ready.clone();
@@ -233,15 +235,7 @@ impl OutSlice {
         let q = self.main.q();
         m.assign(&self.out.valid, &self.main_valid.q());
         m.assign(&self.out.data, &q.bits(0, w));
-        match (&self.out.user, user) {
-            (Some(s), Some(_)) => m.assign(s, &q.bit(w + 1)),
-            (None, None) => {}
-            _ => m.error("tuser given for a stream without it, or missing"),
-        }
-        match (&self.out.last, last) {
-            (Some(s), Some(_)) => m.assign(s, &q.bit(w)),
-            (None, None) => {}
-            _ => m.error("tlast given for a stream without it, or missing"),
-        }
+        let (q_user, q_last) = (q.bit(w + 1), q.bit(w));
+        self.out.drive_flags(m, user.map(|_| &q_user), last.map(|_| &q_last));
     }
 }
