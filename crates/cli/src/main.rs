@@ -1,15 +1,43 @@
 //! `slamhdl`: the command-line interface. It only parses arguments, calls the
-//! library crates and writes their files atomically; see ARCHITECTURE.md.
+//! library crates and hands their outputs to `slamhdl_io` (checked before
+//! the work, committed together after it); see ARCHITECTURE.md.
 
 use clap::{Parser, Subcommand};
-use slamhdl_config::atomic::AtomicDir;
 use slamhdl_config::{find_configs, parse_file, ConfigFile, HardwareConfig};
+use slamhdl_io::manifest::{Manifest, MANIFEST};
+use slamhdl_io::{msg, Outputs, Scratch};
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// Every environment variable slamhdl reads (also in the README).
+const ENV_HELP: &str = "\
+Environment variables:
+  SLAMHDL_VERILATOR_CACHE  where Verilator builds are cached
+                           (default: $XDG_CACHE_HOME/slamhdl/verilator, else ~/.cache/slamhdl/verilator)
+  XDG_CACHE_HOME, HOME     locate that default cache directory
+  VERILATOR                the Verilator binary (default: verilator)
+  CXX                      the C++ compiler Verilator builds with (default: g++)
+  SLAMHDL_YOSYS            the Yosys binary of `report` (default: yosys)
+  IVERILOG, VVP            the Icarus Verilog binaries (default: iverilog, vvp; tests only)
+  TMPDIR                   where scratch directories go (removed on exit, error, SIGINT and SIGTERM)
+  SLAMHDL_TEST_IMAGES      extra image directories for the test suite (`:`-separated; tests only)
+
+Outputs: a command writes only the outputs it is asked for. An output directory gets a
+.slamhdl-manifest; one that slamhdl does not own is refused unless --force is given.
+Every output path is checked before the work, and all outputs are written together at the end.";
+
 #[derive(Parser)]
-#[command(name = "slamhdl", version, about = "Generate verified RTL for embedded SLAM accelerators (Zynq-7020)")]
+#[command(name = "slamhdl", version, about = "Generate verified RTL for embedded SLAM accelerators (Zynq-7020)", after_help = ENV_HELP)]
 struct Cli {
+    /// Print nothing but errors (no messages, warnings or progress).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    /// Write into an output directory that slamhdl does not own (only
+    /// slamhdl's own files are written; nothing else is touched), and
+    /// overwrite files slamhdl wrote that were changed since.
+    #[arg(long, global = true)]
+    force: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -70,7 +98,7 @@ enum Command {
         /// Value of the threshold port on the frame (0: the config's threshold).
         #[arg(long, default_value_t = 0)]
         threshold_port: u8,
-        /// Output directory (replaced atomically).
+        /// Output directory (created, or updated in place when slamhdl owns it).
         #[arg(long)]
         out: PathBuf,
     },
@@ -80,7 +108,7 @@ enum Command {
         /// A scene config (a `[scene]` TOML file, see crates/events/SCENE.md).
         #[arg(long)]
         scene: PathBuf,
-        /// The output directory (replaced atomically).
+        /// The output directory (created, or updated in place when slamhdl owns it).
         #[arg(long)]
         out: PathBuf,
     },
@@ -88,7 +116,8 @@ enum Command {
     /// Eventor's host side): depth maps, confidence, mask, point cloud, stats.
     Emvs(slamhdl_emvs::cli::EmvsArgs),
     /// Synthesize the generated RTL with Yosys (synth_xilinx -family xc7) and
-    /// write resources.json beside it.
+    /// write OUT/<name>/resources.json beside it (regenerating stale RTL
+    /// first; RTL edited by hand is not overwritten without --force).
     Report {
         /// A hardware config (TOML).
         config: PathBuf,
@@ -108,6 +137,9 @@ enum EngineArg {
 /// The built-in default FAST config.
 const DEFAULT_FAST_CONFIG: &str = include_str!("../../../configs/fast_vga.toml");
 
+/// Names other commands write into a generated RTL directory.
+const RTL_COMPANIONS: [&str; 1] = ["resources.json"];
+
 fn fail(msg: impl std::fmt::Display) -> ExitCode {
     for line in msg.to_string().lines() {
         eprintln!("error: {line}");
@@ -124,242 +156,345 @@ fn load(path: &Path) -> Result<Result<HardwareConfig, &'static str>, String> {
     }
 }
 
-/// Write a directory's files atomically, keeping `keep` files of an older run.
-fn write_dir(dir: &Path, files: &[(String, Vec<u8>)], keep: &[&str]) -> Result<(), String> {
-    if let Some(parent) = dir.parent() {
-        if !parent.as_os_str().is_empty() {
-            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+fn load_hardware(path: &Path) -> Result<HardwareConfig, String> {
+    load(path)?.map_err(|kind| format!("{}: a `[{kind}]` config describes no hardware", path.display()))
+}
+
+/// The set of relative paths of a generated file list, as a predicate.
+fn names_of(files: &[(String, Vec<u8>)]) -> impl Fn(&str) -> bool + 'static {
+    let set: BTreeSet<String> = files.iter().map(|(p, _)| p.clone()).collect();
+    move |rel: &str| set.contains(rel)
+}
+
+fn generate(config: Option<PathBuf>, all: bool, configs: &Path, out: &Path, tb_out: &Path, force: bool) -> Result<(), String> {
+    let paths = match (config, all) {
+        (Some(_), true) => return Err("give a config or --all, not both".into()),
+        (None, false) => return Err("give a config file, or --all for every config under --configs".into()),
+        (Some(p), false) => vec![p],
+        (None, true) => find_configs(configs).map_err(|e| e.to_string())?,
+    };
+    if all && paths.is_empty() {
+        msg::warn(format!("generate --all: no config (*.toml) found under {}; nothing generated", configs.display()));
+        return Ok(());
+    }
+    // Validate and generate everything in memory first: nothing is written if any fails.
+    let mut cfgs = vec![];
+    let mut errors = vec![];
+    for p in &paths {
+        match load(p) {
+            Ok(Ok(c)) => cfgs.push(c),
+            Ok(Err(kind)) if all => msg::say(format!("{}: skipped, a `[{kind}]` config describes no hardware", p.display())),
+            Ok(Err(kind)) => errors.push(format!("{}: a `[{kind}]` config describes no hardware", p.display())),
+            Err(e) => errors.push(e),
         }
     }
-    let mut d = AtomicDir::begin(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    for (rel, bytes) in files {
-        d.write(Path::new(rel), bytes).map_err(|e| format!("{}/{rel}: {e}", dir.display()))?;
+    if all && cfgs.is_empty() && errors.is_empty() {
+        msg::warn(format!("generate --all: no hardware config found under {}; nothing generated", configs.display()));
+        return Ok(());
     }
-    d.commit_preserving(keep).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut names = BTreeMap::new();
+    for c in &cfgs {
+        if let Some(prev) = names.insert(c.name.clone(), c.path.clone()) {
+            errors.push(format!("{}: design.name `{}` is also used by {}; names must be unique", c.path.display(), c.name, prev.display()));
+        }
+    }
+    let mut generated = vec![];
+    for c in &cfgs {
+        match slamhdl_gen::generate(c) {
+            Ok(g) => generated.push((c, g)),
+            Err(e) => errors.push(e.to_string()),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors.join("\n"));
+    }
+    let mut plan = Outputs::new("generate", force);
+    for c in &cfgs {
+        plan.input("CONFIG", &c.path)?;
+    }
+    let mut dirs = vec![];
+    for (c, g) in &generated {
+        let rtl = plan.dir_with("--out", &out.join(&g.name), names_of(&g.rtl), &RTL_COMPANIONS)?;
+        let tb = plan.dir("--tb-out", &tb_out.join(&g.name), names_of(&g.testbench))?;
+        dirs.push((rtl, tb));
+        for w in &g.elaborated.design.warnings {
+            msg::warn(format!("{}: {w}", c.path.display()));
+        }
+    }
+    let mut staged = plan.stage();
+    for ((_, g), (rtl, tb)) in generated.iter().zip(&dirs) {
+        staged.dir(*rtl, g.rtl.clone());
+        staged.dir(*tb, g.testbench.clone());
+    }
+    staged.commit()?;
+    for (c, g) in &generated {
+        msg::say(format!("{}: wrote {}/ and {}/", c.path.display(), out.join(&g.name).display(), tb_out.join(&g.name).display()));
+    }
     Ok(())
 }
 
-fn generate_one(cfg: &HardwareConfig, out: &Path, tb_out: &Path) -> Result<(), String> {
-    let g = slamhdl_gen::generate(cfg).map_err(|e| e.to_string())?;
-    for w in &g.elaborated.design.warnings {
-        eprintln!("{}: {w}", cfg.path.display());
+#[allow(clippy::too_many_arguments)]
+fn fast(
+    image: &Path,
+    config: Option<&Path>,
+    threshold: Option<i64>,
+    engine: EngineArg,
+    corners: &Path,
+    tiles: Option<&Path>,
+    overlay: Option<&Path>,
+    force: bool,
+) -> Result<(), String> {
+    let mut plan = Outputs::new("fast", force);
+    plan.input("IMAGE", image)?;
+    if let Some(p) = config {
+        plan.input("--config", p)?;
     }
-    write_dir(&out.join(&g.name), &g.rtl, &["resources.json"])?;
-    write_dir(&tb_out.join(&g.name), &g.testbench, &[])?;
-    println!("{}: wrote {}/ and {}/", cfg.path.display(), out.join(&g.name).display(), tb_out.join(&g.name).display());
+    let corners_out = plan.file("--corners", corners)?;
+    let tiles_out = tiles.map(|p| plan.file("--tiles", p)).transpose()?;
+    let overlay_out = overlay.map(|p| plan.file("--overlay", p)).transpose()?;
+
+    // The tile limits are checked against the image's size, below.
+    let parsed = match config {
+        Some(p) => slamhdl_config::parse_file_for_run(p),
+        None => slamhdl_config::parse_str_for_run(Path::new("configs/fast_vga.toml (built in)"), DEFAULT_FAST_CONFIG),
+    };
+    let mut cfg = match parsed.map_err(|e| e.to_string())? {
+        ConfigFile::Hardware(c) => c,
+        ConfigFile::NonHardware { path, kind } => return Err(format!("{}: a `[{kind}]` config describes no hardware", path.display())),
+    };
+    if cfg.core != slamhdl_config::CoreKind::Fast {
+        return Err(format!("{}: `design.core` must be \"fast\" for this command", cfg.path.display()));
+    }
+    if let Some(t) = threshold {
+        cfg = cfg.with_threshold(t).map_err(|e| e.to_string())?;
+    }
+    let img = slamhdl_golden::pgm::read_pgm(image).map_err(|e| e.to_string())?;
+    let want_tiles = tiles.is_some() || overlay.is_some();
+    slamhdl_engines::fast::check_image(&cfg, &img, image, want_tiles)?;
+    let engine = match engine {
+        EngineArg::Golden => slamhdl_engines::Engine::Golden,
+        EngineArg::Sim => slamhdl_engines::Engine::Sim,
+        EngineArg::Verilator => slamhdl_engines::Engine::Verilator,
+    };
+    let work = Scratch::new().map_err(|e| e.to_string())?;
+    let req = slamhdl_engines::fast::FastRequest {
+        config: cfg.clone(),
+        tiles: want_tiles,
+        engine,
+        cache_root: slamhdl_cosim::default_cache_root(),
+        work_dir: work.path().to_path_buf(),
+    };
+    let result = slamhdl_engines::fast::run(&req, &img);
+    drop(work);
+    let result = result?;
+    let mut staged = plan.stage();
+    staged.file(corners_out, slamhdl_engines::fast::corners_csv(&result.corners).into_bytes());
+    if let (Some(id), Some(t)) = (tiles_out, &result.tiles) {
+        staged.file(id, slamhdl_engines::fast::tiles_csv(t).into_bytes());
+    }
+    if let Some(id) = overlay_out {
+        let pic = slamhdl_engines::overlay::draw(
+            &img,
+            &result.corners,
+            result.tiles.as_deref(),
+            cfg.tessellation.tile_width,
+            cfg.tessellation.tile_height,
+        );
+        staged.file(id, pic.to_png()?);
+    }
+    staged.commit()?;
+    msg::say(format!("{}: {} corners{}", image.display(), result.corners.len(), match &result.tiles {
+        Some(t) => format!(", {} of {} tiles with a corner", t.iter().filter(|x| x.found).count(), t.len()),
+        None => String::new(),
+    }));
+    if let Some(st) = &result.stats {
+        if engine == slamhdl_engines::Engine::Verilator {
+            msg::say(format!(
+                "verilator: {} cycles from the first pixel to the last output beat, {:.4} pixels per cycle, latency L = {} cycles (per-pixel stream){}",
+                st.cycles,
+                st.pixels_per_cycle,
+                st.latency,
+                st.tile_latency.map(|l| format!(", {l} cycles (tile stream)")).unwrap_or_default()
+            ));
+        }
+    }
     Ok(())
 }
 
-/// A fresh scratch directory for one run.
-fn tempdir() -> Result<PathBuf, String> {
-    let d = std::env::temp_dir().join(format!("slamhdl-{}-{}", std::process::id(), std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos()).unwrap_or(0)));
-    std::fs::create_dir_all(&d).map_err(|e| format!("{}: {e}", d.display()))?;
-    Ok(d)
+fn vectors(config: &Path, image: &Path, threshold_port: u8, out: &Path, force: bool) -> Result<(), String> {
+    let mut plan = Outputs::new("vectors", force);
+    plan.input("CONFIG", config)?;
+    plan.input("--image", image)?;
+    let cfg = load_hardware(config)?;
+    let g = slamhdl_gen::generate(&cfg).map_err(|e| e.to_string())?;
+    let mut names = BTreeSet::new();
+    for p in g.tb.in_streams.iter().chain(&g.tb.out_streams) {
+        names.insert(slamhdl_cosim::vectors::in_stream_file(&p.prefix));
+        names.insert(slamhdl_cosim::vectors::out_stream_file(&p.prefix));
+        names.insert(slamhdl_cosim::vectors::count_file(&p.prefix));
+    }
+    names.insert(slamhdl_cosim::vectors::STATUS_FILE.to_string());
+    let known = names.clone();
+    let dir = plan.dir("--out", out, move |rel: &str| known.contains(rel))?;
+    let img = slamhdl_golden::pgm::read_pgm(image).map_err(|e| e.to_string())?;
+    if (img.width as u32, img.height as u32) != (cfg.image.width, cfg.image.height) {
+        return Err(format!(
+            "{}: the image is {}x{} but {} is generated for {}x{} (`image.width`, `image.height`)",
+            image.display(),
+            img.width,
+            img.height,
+            config.display(),
+            cfg.image.width,
+            cfg.image.height
+        ));
+    }
+    let beats = slamhdl_golden::fast_stream::frame_beats(&img, threshold_port);
+    let v = slamhdl_engines::fast::vectors(&cfg, &g.tb, &beats);
+    let tmp = Scratch::new().map_err(|e| e.to_string())?;
+    v.write_dir(&g.tb, tmp.path()).map_err(|e| e.to_string())?;
+    let mut files = vec![];
+    for e in std::fs::read_dir(tmp.path()).map_err(|e| format!("{}: {e}", tmp.path().display()))? {
+        let p = e.map_err(|e| e.to_string())?.path();
+        let name = p.file_name().unwrap_or_default().to_string_lossy().to_string();
+        if !names.contains(&name) {
+            return Err(format!("internal: the vector writer wrote {name}, which is not among the bench's files"));
+        }
+        let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+        files.push((name, bytes));
+    }
+    drop(tmp);
+    files.sort();
+    let mut staged = plan.stage();
+    staged.dir(dir, files);
+    staged.commit()?;
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    msg::say(format!(
+        "{}: wrote {}/ ({} input beats); run: make -C testbenches/{} RTL_DIR={} VECTORS={}",
+        config.display(),
+        out.display(),
+        beats.len(),
+        cfg.name,
+        abs(&Path::new("rtl-out").join(&cfg.name)).display(),
+        abs(out).display()
+    ));
+    Ok(())
+}
+
+fn simulate_events(scene: &Path, out: &Path, force: bool) -> Result<(), String> {
+    let mut plan = Outputs::new("simulate-events", force);
+    plan.input("--scene", scene)?;
+    let dir = plan.dir("--out", out, |rel: &str| slamhdl_events::scene::DATASET_FILES.contains(&rel))?;
+    let sc = slamhdl_events::scene::Scene::from_file(scene).map_err(|e| e.to_string())?;
+    let pb = msg::progress(0, "frames x bands", "simulating events");
+    let o = slamhdl_events::scene::simulate_with_progress(&sc, &|done, total| {
+        pb.set_length(total);
+        pb.set_position(done);
+    });
+    pb.finish_and_clear();
+    if o.events.is_empty() {
+        msg::warn(format!(
+            "{}: the scene yields no events (nothing moves against a textured surface, or the contrast thresholds are too high); the dataset has an empty events.txt",
+            scene.display()
+        ));
+    }
+    let files = slamhdl_events::scene::dataset_files(&o).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut staged = plan.stage();
+    staged.dir(dir, files);
+    staged.commit()?;
+    msg::say(format!(
+        "{}: {} events ({} on, {} off) over {:.3} s, {} frames rendered in {:.2} s; wrote {}/",
+        scene.display(),
+        o.events.len(),
+        o.stats.events_on,
+        o.stats.events_off,
+        o.duration,
+        o.stats.frames,
+        o.stats.elapsed_s,
+        out.display()
+    ));
+    Ok(())
+}
+
+fn report(config: &Path, out: &Path, force: bool) -> Result<(), String> {
+    // `report` regenerates generate's files: it writes them as `generate`.
+    let mut plan = Outputs::new("generate", force);
+    plan.input("CONFIG", config)?;
+    let cfg = load_hardware(config)?;
+    let g = slamhdl_gen::generate(&cfg).map_err(|e| e.to_string())?;
+    let dir = out.join(&g.name);
+    // Synthesize exactly what generate writes: regenerate when stale, but
+    // never over RTL edited by hand (without --force).
+    let stale = g.rtl.iter().any(|(rel, bytes)| std::fs::read(dir.join(rel)).ok().as_deref() != Some(bytes.as_slice()));
+    let rtl_out = if stale {
+        if dir.is_dir() && !force {
+            match Manifest::read(&dir)? {
+                None if std::fs::read_dir(&dir).map(|mut d| d.next().is_some()).unwrap_or(false) => {
+                    return Err(format!(
+                        "{}: its RTL differs from what slamhdl generate writes for {} and it has no {MANIFEST}, so slamhdl cannot tell \
+                         whether it was edited by hand; report synthesizes the generated RTL and would overwrite it: run \
+                         `slamhdl generate {}` first, or give --force",
+                        dir.display(),
+                        config.display(),
+                        config.display()
+                    ))
+                }
+                _ => {}
+            }
+        }
+        // An edited file that the manifest lists is refused here.
+        Some(plan.dir_with("--out", &dir, names_of(&g.rtl), &RTL_COMPANIONS)?)
+    } else {
+        None
+    };
+    let res_path = dir.join("resources.json");
+    let res_out = plan.file("resources.json", &res_path)?;
+    // Yosys runs on a scratch copy of the generated RTL, so nothing is
+    // written before it succeeds.
+    let work = Scratch::new().map_err(|e| e.to_string())?;
+    for (rel, bytes) in &g.rtl {
+        let p = work.path().join(rel);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        }
+        std::fs::write(&p, bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    let res = slamhdl_flow::run_yosys(work.path(), &g.rtl_set).map_err(|e| e.to_string())?;
+    drop(work);
+    let json = res.to_json();
+    let mut staged = plan.stage();
+    if let Some(id) = rtl_out {
+        staged.dir(id, g.rtl.clone());
+    }
+    staged.file(res_out, json.clone().into_bytes());
+    staged.commit()?;
+    if stale {
+        msg::say(format!("{}: regenerated {}/", config.display(), dir.display()));
+    }
+    msg::say_raw(&json);
+    msg::say(format!("{}: wrote {}", config.display(), res_path.display()));
+    Ok(())
 }
 
 fn run(cli: Cli) -> Result<(), String> {
+    let force = cli.force;
     match cli.command {
-        Command::Generate { config, all, configs, out, tb_out } => {
-            let paths = match (config, all) {
-                (Some(_), true) => return Err("give a config or --all, not both".into()),
-                (None, false) => return Err("give a config file, or --all for every config under --configs".into()),
-                (Some(p), false) => vec![p],
-                (None, true) => find_configs(&configs).map_err(|e| e.to_string())?,
-            };
-            // Validate and elaborate everything first: nothing is written if any fails.
-            let mut cfgs = vec![];
-            let mut errors = vec![];
-            for p in &paths {
-                match load(p) {
-                    Ok(Ok(c)) => cfgs.push(c),
-                    Ok(Err(kind)) if all => println!("{}: skipped, a `[{kind}]` config describes no hardware", p.display()),
-                    Ok(Err(kind)) => errors.push(format!("{}: a `[{kind}]` config describes no hardware", p.display())),
-                    Err(e) => errors.push(e),
-                }
-            }
-            for c in &cfgs {
-                if let Err(e) = slamhdl_gen::elaborate(c) {
-                    errors.push(e.to_string());
-                }
-            }
-            if !errors.is_empty() {
-                return Err(errors.join("\n"));
-            }
-            let mut names = std::collections::BTreeMap::new();
-            for c in &cfgs {
-                if let Some(prev) = names.insert(c.name.clone(), c.path.clone()) {
-                    return Err(format!(
-                        "{}: design.name `{}` is also used by {}; names must be unique",
-                        c.path.display(),
-                        c.name,
-                        prev.display()
-                    ));
-                }
-            }
-            for c in &cfgs {
-                generate_one(c, &out, &tb_out)?;
-            }
-            Ok(())
-        }
+        Command::Generate { config, all, configs, out, tb_out } => generate(config, all, &configs, &out, &tb_out, force),
         Command::Fast { image, config, threshold, engine, corners, tiles, overlay } => {
-            let mut cfg = match &config {
-                Some(p) => load(p)?.map_err(|kind| format!("{}: a `[{kind}]` config describes no hardware", p.display()))?,
-                None => match slamhdl_config::parse_str(Path::new("configs/fast_vga.toml (built in)"), DEFAULT_FAST_CONFIG)
-                    .map_err(|e| e.to_string())?
-                {
-                    ConfigFile::Hardware(c) => c,
-                    ConfigFile::NonHardware { .. } => return Err("internal: the built-in config is not hardware".into()),
-                },
-            };
-            if cfg.core != slamhdl_config::CoreKind::Fast {
-                return Err(format!("{}: `design.core` must be \"fast\" for this command", cfg.path.display()));
-            }
-            if let Some(t) = threshold {
-                cfg = cfg.with_threshold(t).map_err(|e| e.to_string())?;
-            }
-            let img = slamhdl_golden::pgm::read_pgm(&image).map_err(|e| e.to_string())?;
-            let engine = match engine {
-                EngineArg::Golden => slamhdl_engines::Engine::Golden,
-                EngineArg::Sim => slamhdl_engines::Engine::Sim,
-                EngineArg::Verilator => slamhdl_engines::Engine::Verilator,
-            };
-            let work = tempdir()?;
-            let req = slamhdl_engines::fast::FastRequest {
-                config: cfg.clone(),
-                tiles: tiles.is_some() || overlay.is_some(),
-                engine,
-                cache_root: std::env::var_os("SLAMHDL_VERILATOR_CACHE")
-                    .map(PathBuf::from)
-                    .unwrap_or_else(slamhdl_cosim::default_cache_root),
-                work_dir: work.clone(),
-            };
-            let result = slamhdl_engines::fast::run(&req, &img);
-            let _ = std::fs::remove_dir_all(&work);
-            let result = result?;
-            // everything is computed: now write, each file atomically
-            let mut files: Vec<(PathBuf, Vec<u8>)> = vec![(corners, slamhdl_engines::fast::corners_csv(&result.corners).into_bytes())];
-            if let (Some(p), Some(t)) = (&tiles, &result.tiles) {
-                files.push((p.clone(), slamhdl_engines::fast::tiles_csv(t).into_bytes()));
-            }
-            if let Some(p) = &overlay {
-                let pic = slamhdl_engines::overlay::draw(
-                    &img,
-                    &result.corners,
-                    result.tiles.as_deref(),
-                    cfg.tessellation.tile_width,
-                    cfg.tessellation.tile_height,
-                );
-                files.push((p.clone(), pic.to_png()?));
-            }
-            for (p, _) in &files {
-                if let Some(parent) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-                    if !parent.is_dir() {
-                        return Err(format!("{}: the directory {} does not exist", p.display(), parent.display()));
-                    }
-                }
-            }
-            for (p, bytes) in &files {
-                slamhdl_config::atomic::write_file_atomic(p, bytes).map_err(|e| format!("{}: {e}", p.display()))?;
-            }
-            println!("{}: {} corners{}", image.display(), result.corners.len(), match &result.tiles {
-                Some(t) => format!(", {} of {} tiles with a corner", t.iter().filter(|x| x.found).count(), t.len()),
-                None => String::new(),
-            });
-            if let Some(st) = &result.stats {
-                if engine == slamhdl_engines::Engine::Verilator {
-                    println!(
-                        "verilator: {} cycles from the first pixel to the last output beat, {:.4} pixels per cycle, latency L = {} cycles (per-pixel stream){}",
-                        st.cycles,
-                        st.pixels_per_cycle,
-                        st.latency,
-                        st.tile_latency.map(|l| format!(", {l} cycles (tile stream)")).unwrap_or_default()
-                    );
-                }
-            }
-            Ok(())
+            fast(&image, config.as_deref(), threshold, engine, &corners, tiles.as_deref(), overlay.as_deref(), force)
         }
-        Command::Vectors { config, image, threshold_port, out } => {
-            let cfg = load(&config)?
-                .map_err(|kind| format!("{}: a `[{kind}]` config describes no hardware", config.display()))?;
-            let img = slamhdl_golden::pgm::read_pgm(&image).map_err(|e| e.to_string())?;
-            if (img.width as u32, img.height as u32) != (cfg.image.width, cfg.image.height) {
-                return Err(format!(
-                    "{}: the image is {}x{} but {} is generated for {}x{} (`image.width`, `image.height`)",
-                    image.display(),
-                    img.width,
-                    img.height,
-                    config.display(),
-                    cfg.image.width,
-                    cfg.image.height
-                ));
-            }
-            let g = slamhdl_gen::generate(&cfg).map_err(|e| e.to_string())?;
-            let beats = slamhdl_golden::fast_stream::frame_beats(&img, threshold_port);
-            let v = slamhdl_engines::fast::vectors(&cfg, &g.tb, &beats);
-            let tmp = tempdir()?;
-            v.write_dir(&g.tb, &tmp).map_err(|e| e.to_string())?;
-            let mut files = vec![];
-            for e in std::fs::read_dir(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))? {
-                let p = e.map_err(|e| e.to_string())?.path();
-                let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-                files.push((p.file_name().unwrap_or_default().to_string_lossy().to_string(), bytes));
-            }
-            let _ = std::fs::remove_dir_all(&tmp);
-            files.sort();
-            write_dir(&out, &files, &[])?;
-            let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
-            println!(
-                "{}: wrote {}/ ({} input beats); run: make -C testbenches/{} RTL_DIR={} VECTORS={}",
-                config.display(),
-                out.display(),
-                beats.len(),
-                cfg.name,
-                abs(&Path::new("rtl-out").join(&cfg.name)).display(),
-                abs(&out).display()
-            );
-            Ok(())
-        }
-        Command::Emvs(args) => slamhdl_emvs::cli::run(&args),
-        Command::SimulateEvents { scene, out } => {
-            let sc = slamhdl_events::scene::Scene::from_file(&scene).map_err(|e| e.to_string())?;
-            let o = slamhdl_events::scene::simulate(&sc);
-            slamhdl_events::scene::write_dataset(&o, &out).map_err(|e| format!("{}: {e}", out.display()))?;
-            println!(
-                "{}: {} events ({} on, {} off) over {:.3} s, {} frames rendered in {:.2} s; wrote {}/",
-                scene.display(),
-                o.events.len(),
-                o.stats.events_on,
-                o.stats.events_off,
-                o.duration,
-                o.stats.frames,
-                o.stats.elapsed_s,
-                out.display()
-            );
-            Ok(())
-        }
-        Command::Report { config, out } => {
-            let cfg = load(&config)?
-                .map_err(|kind| format!("{}: a `[{kind}]` config describes no hardware", config.display()))?;
-            let g = slamhdl_gen::generate(&cfg).map_err(|e| e.to_string())?;
-            let dir = out.join(&g.name);
-            // Synthesize exactly what generate writes: regenerate when stale.
-            let stale = g.rtl.iter().any(|(rel, bytes)| std::fs::read(dir.join(rel)).ok().as_deref() != Some(bytes.as_slice()));
-            if stale {
-                write_dir(&dir, &g.rtl, &["resources.json"])?;
-                println!("{}: regenerated {}/", config.display(), dir.display());
-            }
-            let res = slamhdl_flow::run_yosys(&dir, &g.rtl_set).map_err(|e| e.to_string())?;
-            let json = res.to_json();
-            slamhdl_config::atomic::write_file_atomic(&dir.join("resources.json"), json.as_bytes())
-                .map_err(|e| format!("{}/resources.json: {e}", dir.display()))?;
-            print!("{json}");
-            Ok(())
-        }
+        Command::Vectors { config, image, threshold_port, out } => vectors(&config, &image, threshold_port, &out, force),
+        Command::Emvs(args) => slamhdl_emvs::cli::run(&args, force),
+        Command::SimulateEvents { scene, out } => simulate_events(&scene, &out, force),
+        Command::Report { config, out } => report(&config, &out, force),
     }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    msg::set_quiet(cli.quiet);
+    if let Err(e) = slamhdl_io::scratch::install_signal_cleanup() {
+        return fail(format!("cannot install the SIGINT/SIGTERM handler: {e}"));
+    }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(e),

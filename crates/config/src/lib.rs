@@ -1,5 +1,5 @@
-//! Parsing and validation of slamhdl hardware configs, and the atomic output
-//! writer used by the CLI.
+//! Parsing and validation of slamhdl hardware configs. (Outputs are written
+//! by `slamhdl-io`.)
 //!
 //! A hardware config is a TOML file describing one generated design; the
 //! schema (every table and field, its type, default and allowed range) is
@@ -25,13 +25,11 @@
 //!
 //! The contract: a bad config names the file, the field and the allowed
 //! range; every problem of a file is reported (one per line, see
-//! [`ConfigError`]); nothing here panics on any input; and output written
-//! through [`atomic`] is never left half-written.
+//! [`ConfigError`]); nothing here panics on any input.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod atomic;
 mod error;
 mod keywords;
 pub mod schema;
@@ -202,6 +200,25 @@ pub fn parse_file(path: &Path) -> Result<ConfigFile, ConfigError> {
             format!("cannot read config file: {e}"),
         )),
     }
+}
+
+/// [`parse_file`] for a command that generates the hardware for the size of
+/// its input (`slamhdl fast`): the rules between `[image]` and the tile grid
+/// are left to the caller, who checks them against the size the run uses
+/// ([`HardwareConfig::with_image_size`]).
+pub fn parse_file_for_run(path: &Path) -> Result<ConfigFile, ConfigError> {
+    match fs::read(path) {
+        Ok(bytes) => match std::str::from_utf8(&bytes) {
+            Ok(text) => validate::validate_with(path, text, &bytes, true),
+            Err(_) => parse_bytes(path, &bytes),
+        },
+        Err(e) => Err(ConfigError::single(path, DiagnosticKind::Io, None, format!("cannot read config file: {e}"))),
+    }
+}
+
+/// [`parse_str`] with the rules of [`parse_file_for_run`].
+pub fn parse_str_for_run(path_for_messages: &Path, text: &str) -> Result<ConfigFile, ConfigError> {
+    validate::validate_with(path_for_messages, text, text.as_bytes(), true)
 }
 
 /// [`parse_file`] for a file that must be a hardware config.

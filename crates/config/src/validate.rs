@@ -647,6 +647,13 @@ impl<'a> Reader<'a> {
 
 /// Validates `text` (the UTF-8 content of `path`, whose raw bytes are `bytes`).
 pub(crate) fn validate(path: &Path, text: &str, bytes: &[u8]) -> Result<ConfigFile, ConfigError> {
+    validate_with(path, text, bytes, false)
+}
+
+/// [`validate`]; with `image_from_run` the rules between `[image]` and the
+/// tile grid are not checked, because the run replaces the image size (the
+/// caller checks them against the size it uses).
+pub(crate) fn validate_with(path: &Path, text: &str, bytes: &[u8], image_from_run: bool) -> Result<ConfigFile, ConfigError> {
     let doc = match ImDocument::parse(text) {
         Ok(d) => d,
         Err(e) => {
@@ -724,8 +731,8 @@ pub(crate) fn validate(path: &Path, text: &str, bytes: &[u8]) -> Result<ConfigFi
     // Rules between fields, on the values that passed their own checks.
     let u32_of = |v: Option<i64>| v.and_then(|v| u32::try_from(v).ok());
     let cross = CrossValues {
-        width: u32_of(width),
-        height: u32_of(height),
+        width: if image_from_run { None } else { u32_of(width) },
+        height: if image_from_run { None } else { u32_of(height) },
         pixel_output,
         tessellation_enabled: tess_enabled,
         tile_width: u32_of(tile_width),

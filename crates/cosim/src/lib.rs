@@ -83,6 +83,6 @@ pub use error::CosimError;
 pub use spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
 pub use vectors::{Beat, CaptureVectors, CycleVectors, StreamVectors};
 pub use verilator::{
-    build, default_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleOutcome,
+    build, default_cache_root, test_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleOutcome,
     CycleRun, StreamField, StreamOutcome, StreamRun,
 };

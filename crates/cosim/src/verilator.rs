@@ -57,12 +57,34 @@ pub const COMPLETE_MARKER: &str = "complete";
 /// Environment variable overriding [`default_cache_root`].
 pub const CACHE_ENV: &str = "SLAMHDL_VERILATOR_CACHE";
 
-/// `$SLAMHDL_VERILATOR_CACHE` if set, else `<target dir>/verilator-cache`
-/// where the target dir is `$CARGO_TARGET_DIR` or `<workspace root>/target`
-/// (the workspace root is found by walking up from this crate's manifest
-/// directory to the first `Cargo.toml` with a `[workspace]` table).
+/// Where Verilator builds are cached: `$SLAMHDL_VERILATOR_CACHE` if set,
+/// else the user's cache directory, `$XDG_CACHE_HOME/slamhdl/verilator`
+/// (`$XDG_CACHE_HOME` defaulting to `~/.cache`), else
+/// `<temporary directory>/slamhdl-cache-<uid>/verilator`. Never a path
+/// inside the source tree or a build directory of the binary.
 pub fn default_cache_root() -> PathBuf {
-    if let Some(p) = std::env::var_os(CACHE_ENV) {
+    if let Some(p) = std::env::var_os(CACHE_ENV).filter(|p| !p.is_empty()) {
+        return PathBuf::from(p);
+    }
+    if let Some(x) = std::env::var_os("XDG_CACHE_HOME").filter(|p| !p.is_empty()).map(PathBuf::from) {
+        if x.is_absolute() {
+            return x.join("slamhdl").join("verilator");
+        }
+    }
+    if let Some(h) = std::env::var_os("HOME").filter(|p| !p.is_empty()) {
+        return PathBuf::from(h).join(".cache").join("slamhdl").join("verilator");
+    }
+    // SAFETY: getuid(2) cannot fail.
+    let uid = unsafe { libc::getuid() };
+    std::env::temp_dir().join(format!("slamhdl-cache-{uid}")).join("verilator")
+}
+
+/// The cache the project's own tests use: `$SLAMHDL_VERILATOR_CACHE` if set,
+/// else `<target dir>/verilator-cache`, where the target dir is
+/// `$CARGO_TARGET_DIR` or `<workspace root>/target` (found from this
+/// crate's manifest directory). Not for the `slamhdl` binary.
+pub fn test_cache_root() -> PathBuf {
+    if let Some(p) = std::env::var_os(CACHE_ENV).filter(|p| !p.is_empty()) {
         return PathBuf::from(p);
     }
     let ws = workspace_root();
@@ -353,7 +375,10 @@ fn build_locked(
     }
 
     let n = TMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = cache_root.join(format!(".tmp-{key}-{}-{n}", std::process::id()));
+    // Tracked: removed on error, on drop and on SIGINT/SIGTERM, so an
+    // interrupted build leaves nothing a later run could take for an entry.
+    let tmp_dir = io_ctx(cache_root, slamhdl_io::scratch::TrackedDir::create(cache_root.join(format!(".tmp-{key}-{}-{n}", std::process::id()))))?;
+    let tmp = tmp_dir.path().to_path_buf();
     let rtl_dir = tmp.join("rtl");
     io_ctx(&rtl_dir, fs::create_dir_all(&rtl_dir))?;
     let write = |p: PathBuf, bytes: &[u8]| io_ctx(&p, fs::write(&p, bytes));
@@ -402,7 +427,8 @@ fn build_locked(
     let log2 = io_ctx(&log_path, log.try_clone())?;
     let rtl_arg: Vec<String> = rtl.iter().map(|f| format!("rtl/{}", f.name)).collect();
     let started = Instant::now();
-    let status = Command::new("make")
+    let spin = slamhdl_io::msg::spinner(format!("verilator: building V{top} (cached in {})", cache_root.display()));
+    let status = slamhdl_io::scratch::status(Command::new("make")
         .arg("-C")
         .arg(&tmp)
         .arg("build")
@@ -414,18 +440,18 @@ fn build_locked(
         .env_remove("MAKELEVEL")
         .stdin(Stdio::null())
         .stdout(log)
-        .stderr(log2)
-        .status()
+        .stderr(log2))
         .map_err(|e| CosimError::ToolMissing {
             tool: "make".into(),
             detail: e.to_string(),
         })?;
+    spin.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
     let built = obj_dir.join(exe_name);
     if !status.success() || !built.is_file() {
         let failed = cache_root.join(format!(".failed-{key}"));
         let _ = fs::remove_dir_all(&failed);
-        let log = match fs::rename(&tmp, &failed) {
+        let log = match tmp_dir.rename_to(&failed) {
             Ok(()) => failed.join("build.log"),
             Err(_) => log_path,
         };
@@ -469,12 +495,11 @@ fn build_locked(
     )?;
     write(tmp.join(COMPLETE_MARKER), format!("{key}\n").as_bytes())?;
 
-    match fs::rename(&tmp, &entry) {
+    match tmp_dir.rename_to(&entry) {
         Ok(()) => Ok(entry.join(exe_name)),
         Err(e) => {
             // Another builder (without our lock, e.g. an older cache user)
-            // won the race: use theirs.
-            let _ = fs::remove_dir_all(&tmp);
+            // won the race: use theirs (our directory is removed on drop).
             if is_complete(&entry, exe_name) {
                 Ok(entry.join(exe_name))
             } else {
@@ -992,10 +1017,10 @@ pub fn run_cycle(
 
 /// Exit code, stdout, and a tail of stderr + stdout for error messages.
 fn run_harness(exe: &Path, mut cmd: Command) -> Result<(Option<i32>, String, String), CosimError> {
-    let out = cmd
-        .stdin(Stdio::null())
-        .output()
-        .map_err(|e| CosimError::io(exe, e))?;
+    let name = exe.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let spin = slamhdl_io::msg::spinner(format!("verilator: running {name}"));
+    let out = slamhdl_io::scratch::output(&mut cmd).map_err(|e| CosimError::io(exe, e))?;
+    spin.finish_and_clear();
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     let output = format!(
@@ -1295,7 +1320,8 @@ mod tests {
     #[test]
     fn cache_root_is_under_target() {
         if std::env::var_os(CACHE_ENV).is_none() {
-            assert!(default_cache_root().ends_with("verilator-cache"));
+            assert!(test_cache_root().ends_with("verilator-cache"));
+            assert!(default_cache_root().ends_with("slamhdl/verilator"));
         }
     }
 }

@@ -11,7 +11,7 @@ use slamhdl_cosim::vectors::{
     CaptureVectors, StreamVectors, GOT_STATUS_FILE, STATUS_FILE,
 };
 use slamhdl_cosim::verilator::{
-    build, default_cache_root, run_stream, run_stream_capture, Captured, StreamField,
+    build, test_cache_root, run_stream, run_stream_capture, Captured, StreamField,
     StreamOutcome, StreamRun,
 };
 use slamhdl_cosim::CosimError;
@@ -66,7 +66,7 @@ fn add1_spec() -> TbSpec {
 }
 
 fn build_stream(spec: &TbSpec, rtl: &[PathBuf]) -> PathBuf {
-    build(&Harness::Stream(spec.clone()), rtl, &default_cache_root())
+    build(&Harness::Stream(spec.clone()), rtl, &test_cache_root())
         .unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -9,7 +9,7 @@ use std::time::Instant;
 use slamhdl_cosim::icarus::{self, Counts, IcarusRun};
 use slamhdl_cosim::spec::{Harness, ScalarPort, StreamPort, TbSpec};
 use slamhdl_cosim::vectors::{Beat, StreamVectors};
-use slamhdl_cosim::verilator::{self, build, default_cache_root, StreamField, StreamOutcome};
+use slamhdl_cosim::verilator::{self, build, test_cache_root, StreamField, StreamOutcome};
 use slamhdl_cosim::CosimError;
 
 fn fixture(name: &str) -> PathBuf {
@@ -132,7 +132,7 @@ fn ver(
     idle: f64,
     stall: f64,
 ) -> StreamOutcome {
-    let exe = build(&Harness::Stream(spec.clone()), rtl, &default_cache_root())
+    let exe = build(&Harness::Stream(spec.clone()), rtl, &test_cache_root())
         .unwrap_or_else(|e| panic!("{e}"));
     let dir = tempfile::tempdir().unwrap();
     v.write_dir(spec, dir.path()).unwrap();

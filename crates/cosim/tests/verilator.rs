@@ -9,7 +9,7 @@ use slamhdl_cosim::harness::{HarnessRng, IN_LANE_BASE, OUT_LANE_BASE};
 use slamhdl_cosim::spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
 use slamhdl_cosim::vectors::{Beat, CycleVectors, StreamVectors};
 use slamhdl_cosim::verilator::{
-    build, default_cache_root, run_cycle, run_stream, CycleOutcome, StreamField, StreamOutcome,
+    build, test_cache_root, run_cycle, run_stream, CycleOutcome, StreamField, StreamOutcome,
     StreamRun,
 };
 use slamhdl_cosim::CosimError;
@@ -82,7 +82,7 @@ fn build_stream(spec: &TbSpec, file: &str) -> PathBuf {
     build(
         &Harness::Stream(spec.clone()),
         &[fixture(file)],
-        &default_cache_root(),
+        &test_cache_root(),
     )
     .expect("build")
 }
@@ -502,7 +502,7 @@ fn cycle_harness_mac_unit() {
     let exe = build(
         &Harness::Cycle(spec.clone()),
         &[fixture("mac_unit.v")],
-        &default_cache_root(),
+        &test_cache_root(),
     )
     .unwrap();
     let mut r = SplitMix(11);
@@ -568,7 +568,7 @@ fn build_errors_are_reported() {
     let err = build(
         &Harness::Stream(wrong),
         &[fixture("axis_pass.v")],
-        &default_cache_root(),
+        &test_cache_root(),
     )
     .unwrap_err();
     match &err {
@@ -610,7 +610,7 @@ fn cache_reuse_and_concurrent_builds() {
         format!("{src}// cache test {} {nanos}\n", std::process::id()),
     )
     .unwrap();
-    let root = default_cache_root();
+    let root = test_cache_root();
     let spec = Harness::Stream(add1_spec());
 
     let t0 = Instant::now();

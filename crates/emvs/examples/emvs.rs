@@ -12,7 +12,7 @@ struct Cli {
 
 fn main() {
     let cli = Cli::parse();
-    if let Err(e) = slamhdl_emvs::cli::run(&cli.args) {
+    if let Err(e) = slamhdl_emvs::cli::run(&cli.args, false) {
         eprintln!("error: {e}");
         std::process::exit(1);
     }

@@ -8,7 +8,9 @@
 //!              [--dump-dsi F] [--dump-packets F] [--threads N] --out DIR
 //! ```
 //!
-//! Writes `DIR` atomically (all files or none, see [`crate::output`]):
+//! Writes `DIR` with slamhdl's output rules (`slamhdl_io`: every output
+//! path checked before the work, all outputs of the run committed together,
+//! no file slamhdl did not write is touched):
 //! `depth.png`, `depth_colored.png`, `confidence.png`, `mask.png`,
 //! `points.ply`, `stats.json`. With `reference = "keyviews"` these are the
 //! key view nearest the trajectory's middle, and every key view also gets
@@ -17,7 +19,8 @@
 //! (middle) reference view to `F` as `.npy`: shape `(dim_z, dim_y, dim_x)`,
 //! C order, dtype `<f4` for the float engine and `<u2` (little-endian
 //! `u16`) for the quantized engine. A progress bar is drawn on stderr when
-//! it is a terminal.
+//! it is a terminal (not with `--quiet`). Warnings (legal but suspicious
+//! input) go to stderr and into `stats.json`'s `warnings`.
 //!
 //! `--engine quantized` is Eventor's fixed-point engine
 //! ([`crate::quantized`], `docs/eventor-quantization.md`); it votes nearest
@@ -26,16 +29,15 @@
 //! inputs (the view of `--dump-dsi`); `--load-packets F` replays such a
 //! file instead of events, poses and calibration, and gives the same DSI.
 
-use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use slamhdl_config::atomic::{write_file_atomic, AtomicDir};
 use slamhdl_events::{read_calib, read_events, read_trajectory};
+use slamhdl_io::msg;
 
 use crate::config::{EmvsConfig, Reference, Voting};
 use crate::dsi::Score;
 use crate::output::{
-    abs_rel, colorize, depth_to_mm, ply, png_gray16, png_gray8, png_rgb8, read_png_gray16, Skipped, Stats,
+    abs_rel, colorize, depth_to_mm, ply, png_gray16, png_gray8, png_rgb8, read_png_gray, Skipped, Stats,
 };
 use crate::quantized::{
     check_shape, read_packets, reconstruct_quantized, replay_packets, write_packets, PacketsFile, QuantCounts,
@@ -104,20 +106,23 @@ pub struct EmvsArgs {
     /// Threads for voting (0 = all available).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
-    /// Output directory (replaced atomically).
+    /// Output directory: created, or updated in place when slamhdl owns it
+    /// (see README, "Outputs").
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
 
-fn progress_bar() -> Option<indicatif::ProgressBar> {
-    if !std::io::stderr().is_terminal() {
-        return None;
+/// The names of view files, as [`view_files`] writes them.
+const VIEW_FILES: [&str; 5] = ["depth.png", "depth_colored.png", "confidence.png", "mask.png", "points.ply"];
+
+/// Whether `emvs` may write `rel` into its output directory: the view
+/// files, `stats.json`, `points_world.ply` and `keyviews/NNN/<view file>`.
+pub fn writes_output(rel: &str) -> bool {
+    if VIEW_FILES.contains(&rel) || rel == "stats.json" || rel == "points_world.ply" {
+        return true;
     }
-    let pb = indicatif::ProgressBar::new(0);
-    if let Ok(style) = indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} planes ({elapsed})") {
-        pb.set_style(style.progress_chars("=> "));
-    }
-    Some(pb)
+    let parts: Vec<&str> = rel.split('/').collect();
+    matches!(parts.as_slice(), ["keyviews", n, f] if n.len() == 3 && n.bytes().all(|b| b.is_ascii_digit()) && VIEW_FILES.contains(f))
 }
 
 /// The files of one view.
@@ -153,7 +158,30 @@ fn required<'a>(p: &'a Option<PathBuf>, flag: &str) -> Result<&'a PathBuf, Strin
 
 /// Runs `slamhdl emvs`. Errors are complete messages (with file and line
 /// where there is one); nothing here panics on bad input.
-pub fn run(args: &EmvsArgs) -> Result<(), String> {
+pub fn run(args: &EmvsArgs, force: bool) -> Result<(), String> {
+    // Every output path is checked before any work.
+    let mut plan = slamhdl_io::Outputs::new("emvs", force);
+    for (label, p) in [
+        ("--events", &args.events),
+        ("--poses", &args.poses),
+        ("--calib", &args.calib),
+        ("--config", &args.config),
+        ("--depth-gt", &args.depth_gt),
+        ("--load-packets", &args.load_packets),
+    ] {
+        if let Some(p) = p {
+            plan.input(label, p)?;
+        }
+    }
+    let out_dir = plan.dir("--out", &args.out, writes_output)?;
+    let dsi_out = args.dump_dsi.as_ref().map(|p| plan.file("--dump-dsi", p)).transpose()?;
+    let packets_out = args.dump_packets.as_ref().map(|p| plan.file("--dump-packets", p)).transpose()?;
+    let mut warnings: Vec<String> = Vec::new();
+    let mut warn = |w: String| {
+        msg::warn(&w);
+        warnings.push(w);
+    };
+
     let mut cfg = match &args.config {
         Some(p) => EmvsConfig::from_file(p).map_err(|e| e.to_string())?,
         None => EmvsConfig::default(),
@@ -204,7 +232,13 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
                     p.display()
                 ));
             }
-            let (w, h, px) = read_png_gray16(p)?;
+            let (w, h, px, bits) = read_png_gray(p)?;
+            if bits != 16 {
+                warn(format!(
+                    "{}: the ground-truth depth is a {bits}-bit image; it should be 16-bit millimetres (AbsRel is computed with its values as millimetres)",
+                    p.display()
+                ));
+            }
             if (w, h) != (cfg.dim_x as usize, cfg.dim_y as usize) {
                 return Err(format!(
                     "{}: the ground-truth depth is {w} x {h}, but the DSI is {} x {} (emvs.dim_x x emvs.dim_y)",
@@ -217,28 +251,29 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
         }
     };
     let threads = thread_count(args.threads);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if args.threads > cores {
+        warn(format!(
+            "--threads {} is more than this machine's {cores} core(s); using {threads} threads, which only adds overhead",
+            args.threads
+        ));
+    }
 
-    let pb = progress_bar();
     let engine_name = if quantized { "quantized" } else { "float" };
+    let pb = msg::progress(0, "planes", "voting");
     let on_view = |i: usize, planes: u64| {
-        if let Some(pb) = &pb {
-            pb.set_length(planes);
-            pb.set_position(0);
-            pb.set_message(format!("voting ({engine_name}, {}) view {}", cfg.voting, i + 1));
-        }
+        pb.set_length(planes);
+        pb.set_position(0);
+        pb.set_message(format!("voting ({engine_name}, {}) view {}", cfg.voting, i + 1));
     };
-    let tick = |n: u64| {
-        if let Some(pb) = &pb {
-            pb.inc(n);
-        }
-    };
+    let tick = |n: u64| pb.inc(n);
     let progress = Progress { on_view: &on_view, tick: &tick };
 
     let result = match source {
         Source::Packets(f) => {
             let events_read = f.packets.iter().map(|p| p.events.len() as u64).sum();
             let q = replay_packets(&cfg, &f, threads, progress)?;
-            finish_quantized(args, &cfg, q, f.reference_time, events_read, threads, gt.as_deref())
+            finish_quantized(args, &cfg, q, f.reference_time, events_read, threads, gt.as_deref(), warnings)
         }
         Source::Data { calib, traj } => {
             let events_path = required(&args.events, "--events")?;
@@ -246,22 +281,53 @@ pub fn run(args: &EmvsArgs) -> Result<(), String> {
             if events.is_empty() {
                 return Err(format!("{}: no events", events_path.display()));
             }
+            if let (Some(first), Some(last)) = (events.first(), events.last()) {
+                let (p0, p1) = traj.time_span();
+                let span = last.t - first.t;
+                let covered = (last.t.min(p1) - first.t.max(p0)).max(0.0);
+                if span > 0.0 && covered < 0.5 * span {
+                    warn(format!(
+                        "{}: the poses cover {covered:.3} s of the events' {span:.3} s ({:.0}%, poses {p0:.3}..{p1:.3} s, events {:.3}..{:.3} s); events outside the trajectory are skipped",
+                        required(&args.poses, "--poses")?.display(),
+                        100.0 * covered / span,
+                        first.t,
+                        last.t
+                    ));
+                }
+            }
             let cam = Camera::from_calib(&calib);
             let fail = |e: crate::reconstruct::ReconstructError| format!("{}: {e}", events_path.display());
             if quantized {
                 let q = reconstruct_quantized(&cfg, threads, &cam, &traj, &events, progress).map_err(fail)?;
-                finish_quantized(args, &cfg, q, traj.mid_time(), events.len() as u64, threads, gt.as_deref())
+                finish_quantized(args, &cfg, q, traj.mid_time(), events.len() as u64, threads, gt.as_deref(), warnings)
             } else {
                 let rec = reconstruct_float(&cfg, cfg.voting, threads, &cam, &traj, &events, progress).map_err(fail)?;
                 let main = main_view(&rec, traj.mid_time());
-                finish(args, &cfg, "float", &rec, main, events.len() as u64, threads, gt.as_deref(), None)
+                finish(args, &cfg, "float", &rec, main, events.len() as u64, threads, gt.as_deref(), None, warnings)
             }
         }
     };
-    if let Some(pb) = &pb {
-        pb.finish_and_clear();
+    pb.finish_and_clear();
+    let done = result?;
+    let mut staged = plan.stage();
+    staged.dir(out_dir, done.files);
+    if let Some(id) = dsi_out {
+        staged.file(id, done.dsi);
     }
-    result
+    if let (Some(id), Some(bytes)) = (packets_out, done.packets) {
+        staged.file(id, bytes);
+    }
+    staged.commit()?;
+    msg::say(done.summary);
+    Ok(())
+}
+
+/// What a finished reconstruction writes, and its summary line.
+struct Done {
+    files: Vec<(String, Vec<u8>)>,
+    dsi: Vec<u8>,
+    packets: Option<Vec<u8>>,
+    summary: String,
 }
 
 /// The main view: the only one, or the key view nearest the middle time.
@@ -281,14 +347,15 @@ fn finish_quantized(
     events_read: u64,
     threads: usize,
     gt: Option<&[u16]>,
-) -> Result<(), String> {
+    warnings: Vec<String>,
+) -> Result<Done, String> {
     let main = main_view(&q.rec, mid);
     let mut counts = QuantCounts::default();
     for c in &q.counts {
         counts.add(c);
     }
-    finish(args, cfg, "quantized", &q.rec, main, events_read, threads, gt, Some(counts))?;
-    if let Some(p) = &args.dump_packets {
+    let mut done = finish(args, cfg, "quantized", &q.rec, main, events_read, threads, gt, Some(counts), warnings)?;
+    if args.dump_packets.is_some() {
         let view = &q.rec.views[main];
         let f = PacketsFile {
             shape: q.rec.setup.shape,
@@ -299,10 +366,9 @@ fn finish_quantized(
             reference_time: view.reference_time,
             packets: q.packets.get(main).cloned().unwrap_or_default(),
         };
-        write_file_atomic(p, write_packets(&f).as_bytes())
-            .map_err(|e| format!("{}: cannot write the packets: {e}", p.display()))?;
+        done.packets = Some(write_packets(&f).into_bytes());
     }
-    Ok(())
+    Ok(done)
 }
 
 /// Statistics, files, the DSI dump and the summary line of a reconstruction.
@@ -317,7 +383,8 @@ fn finish<S: Score>(
     threads: usize,
     gt: Option<&[u16]>,
     quantized: Option<QuantCounts>,
-) -> Result<(), String> {
+    warnings: Vec<String>,
+) -> Result<Done, String> {
     let Some(view) = rec.views.get(main) else {
         return Err(format!("{}: no reference view", args.out.display()));
     };
@@ -368,6 +435,7 @@ fn finish<S: Score>(
         abs_rel: abs,
         abs_rel_pixels: abs_n,
         quantized,
+        warnings,
     };
 
     let mut files = view_files(cfg, view, "");
@@ -387,16 +455,12 @@ fn finish<S: Score>(
     json.push('\n');
     files.push(("stats.json".into(), json.into_bytes()));
 
-    write_dir(&args.out, &files)?;
-    if let Some(p) = &args.dump_dsi {
-        write_file_atomic(p, &view.dsi.to_npy()).map_err(|e| format!("{}: cannot write the DSI: {e}", p.display()))?;
-    }
     let abs_s = match (stats.abs_rel, stats.abs_rel_pixels) {
         (Some(a), Some(n)) => format!(", AbsRel {:.2}% over {n} pixels", a * 100.0),
         (None, Some(_)) => ", AbsRel: no pixel has both a depth and a ground-truth depth".into(),
         _ => String::new(),
     };
-    println!(
+    let summary = format!(
         "{}: {} events in {} packets ({} skipped), {:.3} s, {:.2} M events/s ({engine} engine, {} voting, {} thread{}), {} depth pixels, {} points{abs_s}",
         args.out.display(),
         stats.events_used,
@@ -410,13 +474,6 @@ fn finish<S: Score>(
         stats.masked_pixels,
         stats.points,
     );
-    Ok(())
-}
-
-fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), String> {
-    let mut d = AtomicDir::begin(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    for (rel, bytes) in files {
-        d.write(rel, bytes).map_err(|e| format!("{}/{rel}: {e}", dir.display()))?;
-    }
-    d.commit().map_err(|e| format!("{}: {e}", dir.display()))
+    let dsi = if args.dump_dsi.is_some() { view.dsi.to_npy() } else { Vec::new() };
+    Ok(Done { files, dsi, packets: None, summary })
 }

@@ -91,6 +91,11 @@ pub fn ply(points: &[[f64; 3]], comment: &str) -> Vec<u8> {
 
 /// Reads a 16-bit (or 8-bit) grayscale PNG: `(width, height, samples)`.
 pub fn read_png_gray16(path: &Path) -> Result<(usize, usize, Vec<u16>), String> {
+    read_png_gray(path).map(|(w, h, px, _)| (w, h, px))
+}
+
+/// [`read_png_gray16`], also returning the image's bit depth (8 or 16).
+pub fn read_png_gray(path: &Path) -> Result<(usize, usize, Vec<u16>, u8), String> {
     let fail = |m: String| format!("{}: {m}", path.display());
     let mut bytes = Vec::new();
     std::fs::File::open(path)
@@ -105,15 +110,15 @@ pub fn read_png_gray16(path: &Path) -> Result<(usize, usize, Vec<u16>), String> 
     }
     let (w, h) = (info.width as usize, info.height as usize);
     let data = &buf[..info.buffer_size()];
-    let px: Vec<u16> = match info.bit_depth {
-        png::BitDepth::Sixteen => data.chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]])).collect(),
-        png::BitDepth::Eight => data.iter().map(|&v| u16::from(v)).collect(),
+    let (px, bits): (Vec<u16>, u8) = match info.bit_depth {
+        png::BitDepth::Sixteen => (data.chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]])).collect(), 16),
+        png::BitDepth::Eight => (data.iter().map(|&v| u16::from(v)).collect(), 8),
         other => return Err(fail(format!("unsupported bit depth {other:?} (expected 16-bit millimetres)"))),
     };
     if px.len() != w * h {
         return Err(fail("the image has an unexpected row layout".into()));
     }
-    Ok((w, h, px))
+    Ok((w, h, px, bits))
 }
 
 /// AbsRel: `mean |d - d_gt| / d_gt` over pixels with `d > 0` and `gt > 0`
@@ -200,6 +205,9 @@ pub struct Stats {
     /// of `docs/eventor-quantization.md`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub quantized: Option<crate::quantized::QuantCounts>,
+    /// The warnings of the run (input that is legal but almost surely
+    /// wrong), as printed on standard error.
+    pub warnings: Vec<String>,
 }
 
 #[cfg(test)]

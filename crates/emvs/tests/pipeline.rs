@@ -193,7 +193,7 @@ fn cli_writes_every_output() {
     let out = tmp.path().join("out");
     let mut a = args(data, &out);
     a.dump_dsi = Some(tmp.path().join("dsi.npy"));
-    run(&a).unwrap();
+    run(&a, false).unwrap();
     for f in ["depth.png", "depth_colored.png", "confidence.png", "mask.png", "points.ply", "stats.json"] {
         assert!(out.join(f).is_file(), "{f}");
     }
@@ -222,7 +222,7 @@ fn cli_writes_every_output() {
     let out1 = tmp.path().join("out1");
     let mut a1 = args(data, &out1);
     a1.threads = 1;
-    run(&a1).unwrap();
+    run(&a1, false).unwrap();
     for f in ["depth.png", "depth_colored.png", "confidence.png", "mask.png", "points.ply"] {
         assert_eq!(std::fs::read(out.join(f)).unwrap(), std::fs::read(out1.join(f)).unwrap(), "{f}");
     }
@@ -239,7 +239,7 @@ fn cli_bad_inputs_are_clear_errors() {
         p
     };
     let check = |a: EmvsArgs, want: &[&str]| {
-        let e = run(&a).unwrap_err();
+        let e = run(&a, false).unwrap_err();
         for w in want {
             assert!(e.contains(w), "{e:?} does not contain {w:?}");
         }
@@ -286,7 +286,7 @@ fn cli_bad_inputs_are_clear_errors() {
     // the output path is a file
     let file_out = write("a_file", "x");
     let a = args(data, &file_out);
-    let e = run(&a).unwrap_err();
+    let e = run(&a, false).unwrap_err();
     assert!(e.contains("a_file"), "{e}");
 }
 
@@ -300,7 +300,7 @@ fn cli_counts_skips_of_a_time_window() {
     let mut a = args(data, &out);
     a.config = Some(cfg);
     a.depth_gt = None;
-    run(&a).unwrap();
+    run(&a, false).unwrap();
     let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
     assert!(stats["skipped"]["outside_window"].as_u64().unwrap() > 1000);
     assert!(stats.get("abs_rel").is_none());
@@ -331,10 +331,10 @@ fn keyviews_by_distance() {
     std::fs::write(&cfg, "[emvs]\ndim_x = 120\ndim_y = 90\ndim_z = 50\nreference = \"keyviews\"\nkeyview_distance = 0.25\n").unwrap();
     let mut a = args(data, &out);
     a.config = Some(cfg);
-    let e = run(&a).unwrap_err();
+    let e = run(&a, false).unwrap_err();
     assert!(e.contains("--depth-gt is the depth of the middle reference view"), "{e}");
     a.depth_gt = None;
-    run(&a).unwrap();
+    run(&a, false).unwrap();
     let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
     let n = stats["reference_times"].as_array().unwrap().len();
     assert!(n >= 2, "{n} key views");

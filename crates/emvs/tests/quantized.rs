@@ -219,7 +219,7 @@ fn cli_quantized_dump_and_load_round_trip() {
     let mut a = args(data, &out);
     a.dump_dsi = Some(tmp.path().join("dsi.npy"));
     a.dump_packets = Some(tmp.path().join("packets.txt"));
-    run(&a).unwrap();
+    run(&a, false).unwrap();
     let stats = json(&out.join("stats.json"));
     assert_eq!(stats["engine"], "quantized");
     assert_eq!(stats["voting"], "nearest");
@@ -250,7 +250,7 @@ fn cli_quantized_dump_and_load_round_trip() {
     b.dump_dsi = Some(tmp.path().join("dsi2.npy"));
     b.dump_packets = Some(tmp.path().join("packets2.txt"));
     b.threads = 1;
-    run(&b).unwrap();
+    run(&b, false).unwrap();
     assert!(std::fs::read(tmp.path().join("dsi2.npy")).unwrap() == npy, "replayed DSI differs");
     assert_eq!(std::fs::read_to_string(tmp.path().join("packets2.txt")).unwrap(), text);
     for f in ["depth.png", "depth_colored.png", "confidence.png", "mask.png", "points.ply"] {
@@ -264,13 +264,13 @@ fn cli_quantized_dump_and_load_round_trip() {
     let mut c = args(data, &tmp.path().join("out3"));
     c.threads = 1;
     c.dump_dsi = Some(tmp.path().join("dsi3.npy"));
-    run(&c).unwrap();
+    run(&c, false).unwrap();
     assert!(std::fs::read(tmp.path().join("dsi3.npy")).unwrap() == npy);
 
     // the undistorted dataset: its rectified coordinates are integers
     let mut d = args(dataset(), &tmp.path().join("out4"));
     d.dump_packets = Some(tmp.path().join("packets4.txt"));
-    run(&d).unwrap();
+    run(&d, false).unwrap();
     // event lines are `XXXX YYYY`: here every raw value is a multiple of 128,
     // with distortion most are not
     let fractions = |t: &str| {
@@ -297,7 +297,7 @@ fn cli_quantized_errors_are_clear() {
         p
     };
     let check = |a: EmvsArgs, want: &[&str]| {
-        let e = run(&a).unwrap_err();
+        let e = run(&a, false).unwrap_err();
         for w in want {
             assert!(e.contains(w), "{e:?} does not contain {w:?}");
         }
@@ -372,7 +372,7 @@ fn debug_build_gives_the_same_dsi() {
     let mut a = args(data, &tmp.path().join("here"));
     a.dump_dsi = Some(tmp.path().join("here.npy"));
     a.dump_packets = Some(tmp.path().join("here.txt"));
-    run(&a).unwrap();
+    run(&a, false).unwrap();
 
     let cfg = small_config_file(tmp.path());
     let debug = |extra: &[&str], name: &str| {

@@ -53,6 +53,47 @@ pub struct FastResult {
     pub stats: Option<RunStats>,
 }
 
+/// Checks that `img`, read from `path`, can run on the hardware generated
+/// from `cfg` for its size: width and height within the schema's
+/// `image.width` / `image.height` range, and (when `tiles`) the tile grid of
+/// that size within the limits. Messages name the image and its size.
+pub fn check_image(cfg: &HardwareConfig, img: &GrayImage, path: &Path, tiles: bool) -> Result<(), String> {
+    use slamhdl_config::schema::{IMAGE_HEIGHT, IMAGE_WIDTH, MAX_TILES, MAX_TILE_COLUMNS};
+    let (w, h) = (img.width as i64, img.height as i64);
+    let (wr, hr) = (&IMAGE_WIDTH.range, &IMAGE_HEIGHT.range);
+    if !wr.contains(&w) || !hr.contains(&h) {
+        let what = if w < *wr.start() || h < *hr.start() { "too small" } else { "too large" };
+        return Err(format!(
+            "{}: the image is {w}x{h}, {what} for the FAST hardware: width must be {}..={} and height {}..={} pixels",
+            path.display(),
+            wr.start(),
+            wr.end(),
+            hr.start(),
+            hr.end()
+        ));
+    }
+    if tiles {
+        let (tw, th) = (u64::from(cfg.tessellation.tile_width), u64::from(cfg.tessellation.tile_height));
+        let cols = (w as u64).div_ceil(tw);
+        let rows = (h as u64).div_ceil(th);
+        let from = format!("{}x{} tiles of {}", tw, th, cfg.path.display());
+        if cols > MAX_TILE_COLUMNS {
+            return Err(format!(
+                "{}: the image is {w}x{h}: with the {from} that is {cols} tile columns, more than the {MAX_TILE_COLUMNS} allowed",
+                path.display()
+            ));
+        }
+        if cols * rows > MAX_TILES {
+            return Err(format!(
+                "{}: the image is {w}x{h}: with the {from} that is {cols} x {rows} = {} tiles, more than the {MAX_TILES} allowed",
+                path.display(),
+                cols * rows
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The hardware configuration for an image: its size, both output streams as
 /// the request needs them, the rest from the config.
 pub fn config_for(req: &FastRequest, img: &GrayImage) -> Result<HardwareConfig, String> {

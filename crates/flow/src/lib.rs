@@ -82,7 +82,7 @@ mod yosys;
 
 pub use scripts::{filelist, output_files, vivado_tcl, write_outputs, xdc, xdc_path};
 pub use yosys::{
-    run_yosys, run_yosys_with, yosys_available, yosys_program, yosys_script, Resources,
+    rtl_sha256, run_yosys, run_yosys_with, yosys_available, yosys_program, yosys_script, Resources,
     SYNTH_FLAGS_TEMPLATE,
 };
 

@@ -2,9 +2,8 @@
 
 use std::collections::BTreeMap;
 use std::ffi::OsString;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -78,6 +77,9 @@ pub(crate) fn is_latch_type(t: &str) -> bool {
 pub struct Resources {
     /// Top module.
     pub top: String,
+    /// SHA-256 of the synthesized files, concatenated in `filelist.f` order
+    /// ([`rtl_sha256`]): which RTL these figures are of.
+    pub rtl_sha256: String,
     /// LUT1..LUT6 cells.
     pub lut1: u32,
     pub lut2: u32,
@@ -252,34 +254,33 @@ pub fn yosys_script(set: &RtlSet, work_dir: &Path) -> String {
     s
 }
 
-static RUN_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// A scratch directory that is removed on drop.
-struct WorkDir(PathBuf);
+/// The scratch directory of a run: `slamhdl_io::Scratch`, removed on drop,
+/// on error and on SIGINT/SIGTERM.
+struct WorkDir(slamhdl_io::Scratch);
 
 impl WorkDir {
     fn new() -> Result<Self, FlowError> {
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_nanos())
-            .unwrap_or(0);
-        let n = RUN_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!(
-            "slamhdl-flow-{}-{}-{}",
-            std::process::id(),
-            nanos,
-            n
-        ));
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| FlowError::io(format!("creating {}", dir.display()), e))?;
-        Ok(WorkDir(dir))
+        let s = slamhdl_io::Scratch::new().map_err(|e| FlowError::io("creating a scratch directory".to_string(), e))?;
+        Ok(WorkDir(s))
+    }
+
+    fn path(&self) -> &Path {
+        self.0.path()
     }
 }
 
-impl Drop for WorkDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
+/// SHA-256 (64 hex digits) of the files of `set` read from `rtl_dir`,
+/// concatenated in `filelist.f` order: the `rtl_sha256` of
+/// `resources.json`, which says exactly which RTL was synthesized.
+pub fn rtl_sha256(rtl_dir: &Path, set: &RtlSet) -> Result<String, FlowError> {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    for f in &set.files {
+        let p = rtl_dir.join(f);
+        let bytes = std::fs::read(&p).map_err(|e| FlowError::io(format!("reading {}", p.display()), e))?;
+        h.update(&bytes);
     }
+    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// Synthesises `set` (files relative to `rtl_dir`) with Yosys and reports
@@ -311,35 +312,33 @@ pub fn run_yosys_with(yosys: &Path, rtl_dir: &Path, set: &RtlSet) -> Result<Reso
             ));
         }
     }
+    let rtl_hash = rtl_sha256(rtl_dir, set)?;
     let work = WorkDir::new()?;
     if work
-        .0
+        .path()
         .display()
         .to_string()
         .chars()
         .any(char::is_whitespace)
     {
         return Err(FlowError::io(
-            format!("scratch directory {}", work.0.display()),
+            format!("scratch directory {}", work.path().display()),
             std::io::Error::new(
                 std::io::ErrorKind::InvalidInput,
                 "path contains whitespace, which Yosys scripts cannot quote; set TMPDIR",
             ),
         ));
     }
-    let script_path = work.0.join("synth.ys");
-    let log_path = work.0.join("yosys.log");
-    std::fs::write(&script_path, yosys_script(set, &work.0))
+    let script_path = work.path().join("synth.ys");
+    let log_path = work.path().join("yosys.log");
+    std::fs::write(&script_path, yosys_script(set, &work.path()))
         .map_err(|e| FlowError::io(format!("writing {}", script_path.display()), e))?;
 
-    let output = Command::new(yosys)
-        .arg("-q")
-        .arg("-l")
-        .arg(&log_path)
-        .arg("-s")
-        .arg(&script_path)
-        .current_dir(rtl_dir)
-        .output();
+    let spin = slamhdl_io::msg::spinner(format!("yosys: synth_xilinx -family xc7 of {}", rtl_dir.display()));
+    let output = slamhdl_io::scratch::output(
+        Command::new(yosys).arg("-q").arg("-l").arg(&log_path).arg("-s").arg(&script_path).current_dir(rtl_dir),
+    );
+    spin.finish_and_clear();
     let output = match output {
         Ok(o) => o,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -371,7 +370,7 @@ pub fn run_yosys_with(yosys: &Path, rtl_dir: &Path, set: &RtlSet) -> Result<Reso
     }
 
     let read = |name: &str| {
-        let p = work.0.join(name);
+        let p = work.path().join(name);
         std::fs::read_to_string(&p)
             .map_err(|e| FlowError::io(format!("reading {}", p.display()), e))
     };
@@ -382,7 +381,9 @@ pub fn run_yosys_with(yosys: &Path, rtl_dir: &Path, set: &RtlSet) -> Result<Reso
     let netlist = Netlist::from_json(&netlist_json, &set.top)?;
     let ltp_depth = parse_ltp(&read("ltp.txt")?)?;
 
-    build_resources(set, stat, &netlist, ltp_depth, warnings(&log))
+    let mut r = build_resources(set, stat, &netlist, ltp_depth, warnings(&log))?;
+    r.rtl_sha256 = rtl_hash;
+    Ok(r)
 }
 
 /// Counts from `stat -json`.
@@ -517,6 +518,7 @@ fn build_resources(
 
     let mut r = Resources {
         top: set.top.clone(),
+        rtl_sha256: String::new(),
         lut1: 0,
         lut2: 0,
         lut3: 0,

@@ -5,7 +5,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use slamhdl_cosim::{build, default_cache_root, run_cycle, CycleOutcome, CycleSpec, CycleVectors, Harness, ScalarPort};
+use slamhdl_cosim::{build, test_cache_root, run_cycle, CycleOutcome, CycleSpec, CycleVectors, Harness, ScalarPort};
 use slamhdl_golden::fixed;
 use slamhdl_hdl::sim::Sim;
 use slamhdl_hdl::value::concat;
@@ -252,7 +252,7 @@ fn dsl_simulator_and_verilator_agree_on_every_operator_and_mode() {
     let mut spec = CycleSpec::new("ops_top");
     spec.inputs = inputs.iter().map(|(n, t)| ScalarPort::new(n, t.width)).collect();
     spec.outputs = out_names.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
-    let exe = build(&Harness::Cycle(spec.clone()), &paths, &default_cache_root()).unwrap_or_else(|e| panic!("{e}"));
+    let exe = build(&Harness::Cycle(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{e}"));
     let vdir = dir.join("vectors");
     CycleVectors { inputs: vin, expected: vexp }.write_dir(&spec, &vdir).unwrap();
     let out = run_cycle(&exe, &vdir, Some(&dir.join("fail.fst"))).unwrap();

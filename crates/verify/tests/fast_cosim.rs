@@ -8,7 +8,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use slamhdl_config::HardwareConfig;
 use slamhdl_cosim::dslsim::{self, RunOptions};
-use slamhdl_cosim::{build, default_cache_root, run_stream, Harness, StreamOutcome, StreamVectors};
+use slamhdl_cosim::{build, test_cache_root, run_stream, Harness, StreamOutcome, StreamVectors};
 use slamhdl_golden::fast_stream::{frame_beats, InBeat};
 use slamhdl_golden::pgm::GrayImage;
 use slamhdl_verify::{fast_config, fast_vectors, images, scratch};
@@ -32,7 +32,7 @@ fn dut(cfg: &HardwareConfig) -> Dut {
     }
     // the order of filelist.f: submodules first
     files.sort_by_key(|p| g.rtl_set.files.iter().position(|f| p.ends_with(f)));
-    let exe = build(&Harness::Stream(g.tb.clone()), &files, &default_cache_root()).unwrap_or_else(|e| panic!("{e}"));
+    let exe = build(&Harness::Stream(g.tb.clone()), &files, &test_cache_root()).unwrap_or_else(|e| panic!("{e}"));
     Dut { g, exe }
 }
 

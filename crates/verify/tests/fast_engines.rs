@@ -15,7 +15,7 @@ fn files(img: &GrayImage, engine: Engine, name: &str) -> (String, String, Option
         config: config("fast_vga.toml"),
         tiles: true,
         engine,
-        cache_root: slamhdl_cosim::default_cache_root(),
+        cache_root: slamhdl_cosim::test_cache_root(),
         work_dir: scratch(&format!("engines_{name}_{}", engine.name())),
     };
     let r = run(&req, img).unwrap_or_else(|e| panic!("{name} on {}: {e}", engine.name()));

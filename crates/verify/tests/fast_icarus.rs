@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use slamhdl_config::HardwareConfig;
 use slamhdl_cosim::icarus::{self, IcarusResult, IcarusRun};
-use slamhdl_cosim::{build, default_cache_root, run_stream, Harness, StreamOutcome, StreamVectors};
+use slamhdl_cosim::{build, test_cache_root, run_stream, Harness, StreamOutcome, StreamVectors};
 use slamhdl_golden::fast_stream::{frame_beats, InBeat};
 use slamhdl_golden::pgm::read_pgm;
 use slamhdl_golden::pgm::GrayImage;
@@ -86,7 +86,7 @@ impl<'a> Bench<'a> {
         let exe = build(
             &Harness::Stream(self.d.g.tb.clone()),
             &self.d.files,
-            &default_cache_root(),
+            &test_cache_root(),
         )
         .unwrap_or_else(|e| panic!("{e}"));
         let dir = self.dir.join(format!("verilator_{seed}"));

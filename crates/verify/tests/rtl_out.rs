@@ -4,6 +4,7 @@
 
 use slamhdl_config::ConfigFile;
 use slamhdl_verify::root;
+use slamhdl_io::manifest::{Manifest, MANIFEST};
 use std::collections::BTreeSet;
 
 fn hardware_configs() -> Vec<slamhdl_config::HardwareConfig> {
@@ -52,7 +53,15 @@ fn committed_rtl_and_testbenches_are_fresh() {
     for c in &cfgs {
         let g = slamhdl_gen::generate(c).unwrap_or_else(|e| panic!("{e}"));
         for (base, files) in [(root().join("rtl-out").join(&g.name), &g.rtl), (root().join("testbenches").join(&g.name), &g.testbench)] {
-            let want: BTreeSet<String> = files.iter().map(|(p, _)| p.clone()).collect();
+            let mut want: BTreeSet<String> = files.iter().map(|(p, _)| p.clone()).collect();
+            // the manifest generate writes beside the files (slamhdl_io)
+            want.insert(MANIFEST.to_string());
+            let manifest = Manifest::of("generate", files.iter().map(|(p, b)| (p.as_str(), b.as_slice()))).to_text();
+            match std::fs::read(base.join(MANIFEST)) {
+                Ok(b) if b == manifest.as_bytes() => {}
+                Ok(_) => stale.push(format!("{}/{MANIFEST}: differs", base.display())),
+                Err(_) => stale.push(format!("{}/{MANIFEST}: missing", base.display())),
+            }
             let mut have = listing(&base);
             have.remove("resources.json");
             for extra in have.difference(&want) {

@@ -17,5 +17,8 @@ pub use config::{
     SceneError, TextureSpec, TrajectorySpec,
 };
 pub use render::{look_at, Renderer, View};
-pub use sim::{depth_png, scene_info_json, simulate, write_dataset, SimOutput, SimStats};
+pub use sim::{
+    dataset_files, depth_png, scene_info_json, simulate, simulate_with_progress, write_dataset, SimOutput, SimStats,
+    DATASET_FILES,
+};
 pub use texture::Texture;

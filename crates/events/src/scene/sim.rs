@@ -81,6 +81,12 @@ struct PixelState {
 /// Deterministic: the same scene (and seed) gives the same output, whatever
 /// the number of threads.
 pub fn simulate(scene: &Scene) -> SimOutput {
+    simulate_with_progress(scene, &|_, _| {})
+}
+
+/// [`simulate`], calling `progress(done, total)` as the bands of rows finish
+/// frames (from the worker threads; `total` is frames times bands).
+pub fn simulate_with_progress(scene: &Scene, progress: &(dyn Fn(u64, u64) + Sync)) -> SimOutput {
     let start = Instant::now();
     let calib = scene.calib();
     let (w, h) = (calib.width as usize, calib.height as usize);
@@ -135,6 +141,9 @@ pub fn simulate(scene: &Scene) -> SimOutput {
     let refractory = ev.refractory_s;
     let inv_ss2 = 1.0 / (ss * ss) as f32;
     let mut results: Vec<(Vec<Event>, u64)> = Vec::new();
+    let bands = h.div_ceil(rows_per.max(1)) as u64;
+    let total = views.len() as u64 * bands;
+    let done = std::sync::atomic::AtomicU64::new(0);
     std::thread::scope(|s| {
         let mut handles = Vec::new();
         for (band, st) in states.chunks_mut(rows_per * w).enumerate() {
@@ -143,10 +152,12 @@ pub fn simulate(scene: &Scene) -> SimOutput {
             let views = &views;
             let times = &times;
             let renderer = &renderer;
+            let done = &done;
             handles.push(s.spawn(move || {
                 let mut events = Vec::new();
                 let mut suppressed = 0u64;
                 for (k, view) in views.iter().enumerate() {
+                    progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
                     let (t0, t1) = if k == 0 { (0.0, 0.0) } else { (times[k - 1], times[k]) };
                     for (j, px) in st.iter_mut().enumerate() {
                         let i = y0 * w + j;
@@ -350,21 +361,36 @@ pub fn scene_info_json(out: &SimOutput) -> String {
     s
 }
 
-/// Writes `events.txt`, `groundtruth.txt`, `calib.txt` (with its
-/// `width height` line), `depth_gt.png` (16-bit, mm) and `scene_info.json`
-/// to `dir`, atomically (the directory is replaced as a whole).
-pub fn write_dataset(out: &SimOutput, dir: &Path) -> io::Result<()> {
-    let mut d = slamhdl_config::atomic::AtomicDir::begin(dir)?;
+/// The names [`dataset_files`] writes.
+pub const DATASET_FILES: [&str; 5] = ["events.txt", "groundtruth.txt", "calib.txt", "depth_gt.png", "scene_info.json"];
+
+/// The files of a simulated dataset, as `(name, bytes)`: `events.txt`,
+/// `groundtruth.txt`, `calib.txt` (with its `width height` line),
+/// `depth_gt.png` (16-bit, mm) and `scene_info.json` ([`DATASET_FILES`]).
+pub fn dataset_files(out: &SimOutput) -> io::Result<Vec<(String, Vec<u8>)>> {
+    let mut files = Vec::new();
     let mut buf = Vec::with_capacity(out.events.len() * 24);
     crate::text::write_events(&mut buf, &out.events)?;
-    d.write("events.txt", &buf)?;
+    files.push(("events.txt".to_string(), buf));
     let mut buf = Vec::new();
     crate::text::write_trajectory(&mut buf, &out.trajectory)?;
-    d.write("groundtruth.txt", &buf)?;
+    files.push(("groundtruth.txt".to_string(), buf));
     let mut buf = Vec::new();
     crate::text::write_calib(&mut buf, &out.calib)?;
-    d.write("calib.txt", &buf)?;
-    d.write("depth_gt.png", depth_png(&out.depth_gt, out.dsi_width, out.dsi_height)?)?;
-    d.write("scene_info.json", scene_info_json(out))?;
-    d.commit()
+    files.push(("calib.txt".to_string(), buf));
+    files.push(("depth_gt.png".to_string(), depth_png(&out.depth_gt, out.dsi_width, out.dsi_height)?));
+    files.push(("scene_info.json".to_string(), scene_info_json(out).into_bytes()));
+    Ok(files)
+}
+
+/// Writes [`dataset_files`] to `dir` with slamhdl's output rules
+/// (`slamhdl_io`: all or nothing, a directory slamhdl does not own is
+/// refused, no other file is touched).
+pub fn write_dataset(out: &SimOutput, dir: &Path) -> Result<(), String> {
+    let mut plan = slamhdl_io::Outputs::new("simulate-events", false);
+    let d = plan.dir("the output directory", dir, |rel: &str| DATASET_FILES.contains(&rel))?;
+    let files = dataset_files(out).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut staged = plan.stage();
+    staged.dir(d, files);
+    staged.commit()
 }
