@@ -271,6 +271,18 @@ fn dev_stdout_and_dash_are_streaming_targets() {
     // /dev/null is a device: written, not replaced
     ok(&fast(&d, &["img.pgm", "--corners", "/dev/null"]));
     assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
+    // a FIFO gets a plain streaming write (no rename over it)
+    let fifo = d.join("pipe");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo(3) on a NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    ok(&fast(&d, &["img.pgm", "--corners", "pipe"]));
+    assert_eq!(reader.join().unwrap(), want);
+    assert!(std::os::unix::fs::FileTypeExt::is_fifo(&std::fs::symlink_metadata(&fifo).unwrap().file_type()));
     // two outputs on standard output are refused
     let before = snapshot(&d);
     assert_refused(&fast(&d, &["img.pgm", "--corners", "-", "--tiles", "/dev/stdout"]), &d, &before, &["both write standard output"]);

@@ -21,4 +21,11 @@ fn fast_vga_fits_the_papers_budget() {
     assert_eq!(r.dsp48e1, 0);
     assert_eq!(r.latches, 0);
     assert!(r.logic_depth > 0);
+    // rtl_sha256 is the SHA-256 of the synthesized files in filelist.f order
+    let mut all = Vec::new();
+    for f in &g.rtl_set.files {
+        all.extend_from_slice(&g.rtl.iter().find(|(p, _)| p == f).unwrap().1);
+    }
+    assert_eq!(r.rtl_sha256, slamhdl_io::manifest::sha256_hex(&all));
+    assert!(r.to_json().contains(&format!("\"rtl_sha256\": \"{}\"", r.rtl_sha256)));
 }
