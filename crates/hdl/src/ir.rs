@@ -71,6 +71,23 @@ pub struct SignalId(pub u32);
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
 pub struct ExprId(pub u32);
 
+/// Index of a named constant in [`Module::params`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct ParamId(pub u32);
+
+/// A named constant of a module (a Verilog `localparam`).
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct Param {
+    /// Name in the emitted Verilog, unique in the module.
+    pub name: String,
+    /// Width in bits (unsigned).
+    pub width: u32,
+    /// Its raw bits.
+    pub value: u128,
+    /// Where it was first used.
+    pub loc: SrcLoc,
+}
+
 /// Index of a clock domain in [`Module::domains`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
 pub struct DomainId(pub u32);
@@ -123,6 +140,10 @@ pub enum Op {
     Const(u128),
     /// The current value of a signal.
     Sig(SignalId),
+    /// A named constant: [`Module::params`]`[i]`, whose width is the node's
+    /// (emitted as a Verilog `localparam`, so that the name, e.g. a state of
+    /// a state machine, survives into the RTL).
+    Param(ParamId),
     /// Bitwise not.
     Not(ExprId),
     /// Two's-complement negation.
@@ -358,6 +379,8 @@ pub struct Module {
     pub ports: Vec<SignalId>,
     /// Expression arena.
     pub exprs: Vec<Expr>,
+    /// Named constants ([`Op::Param`]).
+    pub params: Vec<Param>,
     /// Continuous assignments.
     pub assigns: Vec<Assign>,
     /// Registers.
@@ -398,7 +421,7 @@ impl Module {
     /// The operands of an expression, in order.
     pub fn operands(op: &Op) -> Vec<ExprId> {
         match op {
-            Op::Const(_) | Op::Sig(_) => vec![],
+            Op::Const(_) | Op::Sig(_) | Op::Param(_) => vec![],
             Op::Not(a) | Op::Neg(a) | Op::Reduce(_, a) | Op::Slice(a, _) | Op::Ext(a) | Op::Cast(a) => {
                 vec![*a]
             }

@@ -15,7 +15,9 @@
 //! 4. **Back ends**: the Verilog-2005 emitter ([`verilog`]) and a
 //!    cycle-accurate two-state simulator ([`sim`]) over the same IR.
 
+pub mod bitops;
 pub mod checks;
+pub mod control;
 pub mod error;
 pub mod ir;
 pub mod blocks;
@@ -29,4 +31,6 @@ pub mod verilog;
 pub use error::{Diagnostic, ElabError};
 pub use module::{Mem, ModuleBuilder, Reg, Sig};
 pub use ty::{Overflow, Round, Ty, MAX_WIDTH};
+pub use bitops::{Encoded, Priority};
+pub use control::{Switch, When};
 pub use value::{mux, Val};

@@ -7,7 +7,7 @@
 //! overflow the stack.
 
 use crate::error::Diagnostic;
-use crate::ir::{BitTy, Expr, ExprId, Op, SrcLoc};
+use crate::ir::{BitTy, Expr, ExprId, Op, Param, ParamId, SrcLoc};
 use crate::value::{NodeKind, Prim, Val};
 use std::collections::HashMap;
 
@@ -18,6 +18,7 @@ pub(crate) struct Lowerer {
     by_ptr: HashMap<*const crate::value::Node, ExprId>,
     by_shape: HashMap<(Op, BitTy), ExprId>,
     errors: Vec<Diagnostic>,
+    params: Vec<Param>,
     // keep the nodes alive so pointer keys stay unique
     keep: Vec<Val>,
 }
@@ -31,12 +32,36 @@ impl Lowerer {
             by_ptr: HashMap::new(),
             by_shape: HashMap::new(),
             errors: vec![],
+            params: vec![],
             keep: vec![],
         }
     }
 
-    pub fn into_parts(self) -> (Vec<Expr>, Vec<Diagnostic>) {
-        (self.exprs, self.errors)
+    pub fn into_parts(self) -> (Vec<Expr>, Vec<Param>, Vec<Diagnostic>) {
+        (self.exprs, self.params, self.errors)
+    }
+
+    /// The named constant `name`: the same name always means the same width
+    /// and value in one module.
+    fn param(&mut self, name: &str, width: u32, value: u128, loc: SrcLoc) -> ParamId {
+        if let Some(i) = self.params.iter().position(|p| p.name == name) {
+            let p = &self.params[i];
+            if p.width != width || p.value != value {
+                let d = Diagnostic::new(
+                    &self.module,
+                    loc,
+                    format!(
+                        "named constant `{name}` is used as {width}'d{value} here but as {}'d{} elsewhere",
+                        p.width, p.value
+                    ),
+                )
+                .note(p.loc, "first used here");
+                self.errors.push(d);
+            }
+            return ParamId(i as u32);
+        }
+        self.params.push(Param { name: name.to_string(), width, value, loc });
+        ParamId(self.params.len() as u32 - 1)
     }
 
     fn intern(&mut self, op: Op, ty: BitTy, loc: SrcLoc) -> ExprId {
@@ -87,6 +112,10 @@ impl Lowerer {
         };
         match &n.kind {
             NodeKind::Const(c) => self.intern(Op::Const(*c), ty, n.loc),
+            NodeKind::Named { name, value } => {
+                let p = self.param(name, ty.width, *value, n.loc);
+                self.intern(Op::Param(p), BitTy::u(ty.width), n.loc)
+            }
             NodeKind::Sig { module, id } => {
                 if *module != self.uid {
                     self.errors.push(Diagnostic::new(

@@ -150,6 +150,7 @@ pub struct ModuleBuilder {
     pub(crate) submodules: Vec<ir::Module>,
     pub(crate) warnings: Vec<Diagnostic>,
     pub(crate) errors: Vec<Diagnostic>,
+    pub(crate) proc: crate::control::Procedural,
     tmp_counter: u32,
 }
 
@@ -181,6 +182,7 @@ impl ModuleBuilder {
             submodules: vec![],
             warnings: vec![],
             errors: vec![],
+            proc: Default::default(),
             tmp_counter: 0,
         }
     }
@@ -268,6 +270,10 @@ impl ModuleBuilder {
         self.declare(name, ty, SignalKind::Wire, false, loc)
     }
 
+    pub(crate) fn wire_at(&mut self, name: &str, ty: Ty, loc: SrcLoc) -> Sig {
+        self.declare(name, ty, SignalKind::Wire, false, loc)
+    }
+
     /// Give `value` a name: a wire of its type driven by it. The name appears
     /// in the Verilog and in the simulator.
     #[track_caller]
@@ -308,6 +314,10 @@ impl ModuleBuilder {
         if let Some(v) = self.fit(target.ty, value, &target.name, loc) {
             self.assigns.push((target.id, v, loc));
         }
+    }
+
+    pub(crate) fn fit_value(&mut self, ty: Ty, value: &Val, what: &str, loc: SrcLoc) -> Option<Val> {
+        self.fit(ty, value, what, loc)
     }
 
     fn fit(&mut self, ty: Ty, value: &Val, what: &str, loc: SrcLoc) -> Option<Val> {
@@ -579,7 +589,8 @@ impl ModuleBuilder {
 
     /// Lower to the IR and check. Returns the design (instantiated modules
     /// first, this module last) or every error found.
-    pub fn finish(self) -> Result<Design, ElabError> {
+    pub fn finish(mut self) -> Result<Design, ElabError> {
+        self.lower_procedural();
         let mut errors = self.errors;
         let name = self.name.clone();
         let mut lw = Lowerer::new(self.uid, &name);
@@ -656,8 +667,9 @@ impl ModuleBuilder {
                 loc: inst.loc,
             });
         }
-        let (exprs, lower_errors) = lw.into_parts();
+        let (exprs, params, lower_errors) = lw.into_parts();
         m.exprs = exprs;
+        m.params = params;
         errors.extend(lower_errors);
         m.used_domains = (0..m.domains.len())
             .map(|d| {

@@ -17,10 +17,19 @@
 //! | `a & b`, `a \| b`, `a ^ b`, `!a` | operands of the same type; the same type |
 //! | comparisons | one bit, exact on the aligned operands |
 //! | [`mux`] | the smallest type holding both alternatives |
+//! | `a.shl_var(n)` ([`Val::shl_var`]) | `a * 2^n`, exact: with `k` the width of the unsigned amount `n`, `2^k - 1` more integer bits (`u8.shl_var(u3)` is `u15`); `a`'s signedness and fraction bits |
+//! | `a.shl_var_bits(n, w)` | the low `w` bits of `a.shl_var(n)` (a named narrowing, like `bits`); `a`'s signedness and fraction bits |
+//! | `a.shr_var(n)` | `floor(a / 2^n)` in `a`'s type: logical for unsigned, arithmetic for signed `a`; the bits shifted out are the stated loss (rounding as `Round::Floor`) |
+//! | `a.leading_zeros()`, `a.trailing_zeros()` | unsigned, `ceil(log2(w + 1))` bits for a `w`-bit `a` (the count is `w` when `a` is zero) |
+//! | `a.priority_encode(p)` | index of the lowest or highest set bit, unsigned, `max(1, ceil(log2(w)))` bits (0 when none is set), and a one-bit `valid` |
+//!
+//! The shifts, counts and encoders are in [`crate::bitops`] (barrel shifters
+//! and trees of `log2` levels, lowered to the primitives below).
 //!
 //! Every result is exact, so no operator can overflow or round. Values become
 //! narrower only through [`Val::quantize`] (rounding mode + overflow mode),
-//! [`Val::bits`] (an explicit bit slice) and the reinterpretations
+//! [`Val::bits`] and [`Val::shl_var_bits`] (explicit bit slices),
+//! [`Val::shr_var`] (a named floor division) and the reinterpretations
 //! [`Val::as_signed`], [`Val::as_unsigned`] and [`Val::with_frac`].
 //!
 //! An operation that cannot be built (bitwise operands of different types, a
@@ -47,6 +56,8 @@ pub(crate) struct Node {
 pub(crate) enum NodeKind {
     Const(u128),
     Sig { module: u64, id: SignalId },
+    /// A named constant (unsigned integer): lowered to [`crate::ir::Op::Param`].
+    Named { name: Rc<str>, value: u128 },
     Op(Prim, Vec<Val>),
     Poison(String),
 }
@@ -116,12 +127,26 @@ impl Val {
     pub fn loc(&self) -> SrcLoc {
         self.0.loc
     }
-    /// The constant's raw bits, if this is a constant.
+    /// The constant's raw bits, if this is a constant (named or not).
     pub fn as_const(&self) -> Option<u128> {
         match self.0.kind {
-            NodeKind::Const(v) => Some(v),
+            NodeKind::Const(v) | NodeKind::Named { value: v, .. } => Some(v),
             _ => None,
         }
+    }
+
+    /// A *named* unsigned constant of `width` bits: the same value as
+    /// [`Val::uint`], but the emitted Verilog declares it as `localparam
+    /// [width-1:0] name = width'dvalue;` and uses the name wherever the value
+    /// is read. Within one module a name must always have the same width and
+    /// value (an elaboration error otherwise).
+    #[track_caller]
+    pub fn named(name: &str, width: u32, value: u128) -> Val {
+        let loc = SrcLoc::caller();
+        if width == 0 || width > MAX_WIDTH || value & !mask(width) != 0 {
+            return Val::poison(format!("named constant `{name}` = {value} does not fit u{width}"), Ty::u(width.clamp(1, 128)), loc);
+        }
+        Val::mk(NodeKind::Named { name: name.into(), value }, Ty::u(width), loc)
     }
 
     /// A constant of type `ty` whose raw (integer-encoded) value is `raw`, i.e.

@@ -100,6 +100,7 @@ pub(crate) fn expr_name(m: &Module, i: usize) -> String {
         None => "?",
         Some(Op::Const(_)) => "Const",
         Some(Op::Sig(_)) => "Sig",
+        Some(Op::Param(_)) => "Param",
         Some(Op::Not(_)) => "Not",
         Some(Op::Neg(_)) => "Neg",
         Some(Op::Add(..)) => "Add",

@@ -1,7 +1,7 @@
 //! Names: what the emitted Verilog, Verilator and a Vivado mixed-language
 //! (VHDL) project all accept.
 //!
-//! Every signal, memory, instance, module and clock/reset port name
+//! Every signal, named constant, memory, instance, module and clock/reset port name
 //!
 //! * matches `^[A-Za-z][A-Za-z0-9_]*$`, contains no `__` (reserved by
 //!   Verilator for its own names, and illegal in VHDL) and is at most
@@ -14,7 +14,7 @@
 //! Module, port and clock/reset names are also seen by VHDL, so they must not
 //! be VHDL reserved words (compared case-insensitively) nor end in `_`.
 //!
-//! Uniqueness: signals, memories, instances and clock/reset ports share one
+//! Uniqueness: signals, named constants, memories, instances and clock/reset ports share one
 //! namespace per module (a clock or reset name may be shared by several
 //! domains, but not used both as a clock and as a reset); ports, clocks and
 //! resets are unique case-insensitively (VHDL); module names are unique in the
@@ -119,6 +119,10 @@ pub fn check<'a>(m: &'a Module, out: &mut Vec<Diagnostic>) {
         let desc = if is_port[i] { "port" } else { "signal" };
         push(out, s.loc, desc, &s.name, is_port[i]);
         unique(out, &s.name, s.loc, desc);
+    }
+    for p in &m.params {
+        push(out, p.loc, "named constant", &p.name, false);
+        unique(out, &p.name, p.loc, "named constant");
     }
     for mem in &m.mems {
         push(out, mem.loc, "memory", &mem.name, false);

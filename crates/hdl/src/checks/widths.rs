@@ -7,6 +7,7 @@
 //! | every node and signal | width in `1 ..= 128` |
 //! | `Const(v)` | `v < 2^width` (raw bits) |
 //! | `Sig(s)` | node type = type of `s` |
+//! | `Param(p)` | `p` exists; node is unsigned of `p`'s width; `p`'s value fits it |
 //! | `Not`, `Neg` | operand type = node type |
 //! | `Add`, `Sub`, `And`, `Or`, `Xor` | both operand types = node type |
 //! | `Mul(a, b)` | `a`, `b` and node have one signedness; node width = `wa + wb` |
@@ -86,6 +87,17 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
                                 ty_str(e.ty)
                             ),
                         );
+                    }
+                }
+            },
+            Op::Param(p) => match m.params.get(p.0 as usize) {
+                None => err(out, e.loc, format!("{name}: named constant #{} does not exist", p.0)),
+                Some(par) => {
+                    if e.ty != BitTy::u(par.width) {
+                        err(out, e.loc, format!("{name}: reads `{}` (u{}) into a node of type {}", par.name, par.width, ty_str(e.ty)));
+                    }
+                    if !fits(par.value, par.width) {
+                        err(out, par.loc, format!("named constant `{}` = {:#x} does not fit in {} bits", par.name, par.value, par.width));
                     }
                 }
             },

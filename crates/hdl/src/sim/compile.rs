@@ -115,6 +115,9 @@ impl<'d> Builder<'d> {
         for (i, e) in m.exprs.iter().enumerate() {
             self.nodes[ebase as usize + i] = match e.op {
                 Op::Const(v) => Node::Const(v & mask(e.ty.width)),
+                Op::Param(p) => Node::Const(
+                    m.params.get(p.0 as usize).map_or(0, |p| p.value) & mask(e.ty.width),
+                ),
                 Op::Sig(s) => Node::Alias(sbase + s.0),
                 _ => Node::Expr { m: mi as u32, e: i as u32, base: ebase },
             };
@@ -368,7 +371,7 @@ pub(crate) fn compile(d: &Design) -> Result<Compiled, SimError> {
                         }
                         Op::Ext(a) => prog.push(Instr::SExt { d: dst, a: at(*a), sh: sh(*a), m: mk }),
                         Op::Mux(s, a, c) => prog.push(Instr::Mux { d: dst, s: at(*s), a: at(*a), b: at(*c) }),
-                        Op::Const(_) | Op::Sig(_) | Op::Cast(_) => unreachable!("handled above"),
+                        Op::Const(_) | Op::Param(_) | Op::Sig(_) | Op::Cast(_) => unreachable!("handled above"),
                     }
                     dst
                 }

@@ -4,7 +4,10 @@
 //! width and signedness, whose right-hand side has operands of that same width
 //! (or, for comparisons, of equal widths), so Verilog's context-determined
 //! widths and its signed/unsigned mixing never change a result. Constants are
-//! sized literals (`8'h05`, `10'sh3f6`). Signals keep their DSL names.
+//! sized literals (`8'h05`, `10'sh3f6`). Signals keep their DSL names, and
+//! named constants ([`crate::ir::Op::Param`], e.g. the states of a
+//! [`crate::blocks::fsm::Fsm`]) become sized `localparam`s (`localparam [1:0]
+//! CTRL_IDLE = 2'd0;`), declared only when something reads them.
 //!
 //! Bits that nothing reads (for instance the carry of a sum of which only the
 //! low bits are used, or an input a block ignores) are collected into one wire
@@ -112,6 +115,7 @@ impl<'a> Emitter<'a> {
         match &e.op {
             Op::Const(c) => literal(w, e.ty.signed, *c),
             Op::Sig(s) => self.m.signal(*s).name.clone(),
+            Op::Param(p) => self.m.params[p.0 as usize].name.clone(),
             Op::Not(a) => format!("~{}", o(a)),
             Op::Neg(a) => format!("-{}", o(a)),
             Op::Add(a, b) => format!("{} + {}", o(a), o(b)),
@@ -247,6 +251,7 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
     for (i, e) in m.exprs.iter().enumerate() {
         names[i] = match &e.op {
             Op::Sig(s) => m.signal(*s).name.clone(),
+            Op::Param(p) => m.params[p.0 as usize].name.clone(),
             Op::Const(c) => literal(e.ty.width, e.ty.signed, *c),
             _ => format!("tmp_{i}"),
         };
@@ -302,6 +307,22 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
         out.push_str(&decls);
     }
 
+    // ---- named constants (only those something reads)
+    let mut params_used = vec![false; m.params.len()];
+    for (i, e) in m.exprs.iter().enumerate() {
+        if let Op::Param(p) = e.op {
+            if eu[i].iter().any(|&b| b) {
+                params_used[p.0 as usize] = true;
+            }
+        }
+    }
+    if params_used.iter().any(|&u| u) {
+        let _ = writeln!(out, "\n    // Named constants");
+        for (p, _) in m.params.iter().zip(&params_used).filter(|(_, u)| **u) {
+            let _ = writeln!(out, "    localparam {}{} = {}'d{};", range(p.width), p.name, p.width, p.value);
+        }
+    }
+
     // ---- memories
     for mem in &m.mems {
         let words = 1u64 << mem.addr_width;
@@ -322,7 +343,7 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
     let mut tmps = String::new();
     for (i, e) in m.exprs.iter().enumerate() {
         // nodes nothing reads are not emitted at all
-        if matches!(e.op, Op::Sig(_) | Op::Const(_)) || !eu[i].iter().any(|&b| b) {
+        if matches!(e.op, Op::Sig(_) | Op::Const(_) | Op::Param(_)) || !eu[i].iter().any(|&b| b) {
             continue;
         }
         if let Op::Mul(a, b) = &e.op {
@@ -448,7 +469,7 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
         }
     }
     for (i, e) in m.exprs.iter().enumerate() {
-        if matches!(e.op, Op::Sig(_) | Op::Const(_)) || !eu[i].iter().any(|&b| b) {
+        if matches!(e.op, Op::Sig(_) | Op::Const(_) | Op::Param(_)) || !eu[i].iter().any(|&b| b) {
             continue;
         }
         for (lo, w) in ranges(&eu[i]) {
