@@ -151,6 +151,10 @@ use crate::vectors::{Beat, StreamVectors};
 use crate::verilator::{StreamField, StreamOutcome};
 use crate::CosimError;
 
+/// The per-cycle bench ([`crate::CycleSpec`] / [`crate::CycleVectors`]) on
+/// Icarus, with the Verilator cycle harness's rules and result lines.
+pub mod cycle;
+
 /// Name of the generated testbench in the bench directory.
 pub const TB_FILE: &str = "tb.v";
 /// Name of the compiled `vvp` image in the bench directory.
