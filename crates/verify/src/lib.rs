@@ -6,6 +6,8 @@
 //! library only turns golden-model results into bench vectors and finds the
 //! project's files.
 
+pub mod dsl;
+
 use slamhdl_config::{ConfigFile, HardwareConfig};
 use slamhdl_golden::pgm::{read_pgm, GrayImage};
 use std::path::{Path, PathBuf};

@@ -1,0 +1,360 @@
+//! Test designs of the DSL's control, shift and count operations, and what
+//! runs them: the DSL simulator against a plain-Rust reference written in the
+//! test, then the same vectors on Verilator and on Icarus; and the RTL checks
+//! of `tests/rtl_lint.rs` (Verilator `-Wall`, `iverilog -Wall`, no latch
+//! after Yosys `proc`) for any emitted design.
+//!
+//! The designs live here (not in the tests) so that `rtl_lint` checks the
+//! same modules that `dsl_control` and `dsl_shift_lzc` simulate.
+
+use crate::scratch;
+use slamhdl_cosim::icarus::cycle as icarus_cycle;
+use slamhdl_cosim::{build, default_cache_root, run_cycle, CycleOutcome, CycleSpec, CycleVectors, Harness, ScalarPort};
+use slamhdl_hdl::blocks::counter::counter;
+use slamhdl_hdl::blocks::fsm::Fsm;
+use slamhdl_hdl::ir::Design;
+use slamhdl_hdl::sim::Sim;
+use slamhdl_hdl::verilog::{emit_design, EmitOptions};
+use slamhdl_hdl::{ModuleBuilder, Priority, Ty, Val};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A test design with its ports (name, width), in port order.
+pub struct TestDesign {
+    /// The elaborated design.
+    pub design: Design,
+    /// Input ports.
+    pub inputs: Vec<(String, u32)>,
+    /// Output ports.
+    pub outputs: Vec<(String, u32)>,
+}
+
+impl TestDesign {
+    fn new(m: ModuleBuilder) -> TestDesign {
+        let design = m.finish().unwrap_or_else(|e| panic!("{e}"));
+        assert!(design.warnings.is_empty(), "warnings: {:?}", design.warnings);
+        let top = design.top().clone();
+        let port = |p| (top.signal(p).name.clone(), top.signal(p).ty.width);
+        TestDesign { inputs: top.inputs().map(port).collect(), outputs: top.outputs().map(port).collect(), design }
+    }
+    /// The top module's name.
+    pub fn top(&self) -> String {
+        self.design.top().name.clone()
+    }
+}
+
+/// Variable shifts of unsigned, signed and fixed-point values, of 1 to 128
+/// bits, by amounts narrower and wider than needed.
+pub fn shift_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("dsl_shift");
+    let a = m.input("a", Ty::u(13));
+    let sa = m.input("sa", Ty::s(13));
+    let fq = m.input("fq", Ty::sq(6, 2));
+    let b = m.input("b", Ty::u(64));
+    let w = m.input("w", Ty::u(128));
+    let x1 = m.input("x1", Ty::bit());
+    let n1 = m.input("n1", Ty::bit());
+    let n3 = m.input("n3", Ty::u(3));
+    let n5 = m.input("n5", Ty::u(5));
+    let n7 = m.input("n7", Ty::u(7));
+    m.output_val("shl_u", &a.shl_var(&n3));
+    m.output_val("shl_s", &sa.shl_var(&n3));
+    m.output_val("shl_q", &fq.shl_var(&n1));
+    m.output_val("shl_1", &x1.shl_var(&n3));
+    m.output_val("shlb_u", &a.shl_var_bits(&n5, 13));
+    m.output_val("shlb_narrow", &a.shl_var_bits(&n3, 5));
+    m.output_val("shlb_s", &sa.shl_var_bits(&n5, 20));
+    m.output_val("shlb_b", &b.shl_var_bits(&n7, 64));
+    m.output_val("shlb_w", &w.shl_var_bits(&n7, 128));
+    m.output_val("shr_u", &a.shr_var(&n5));
+    m.output_val("shr_s", &sa.shr_var(&n5));
+    m.output_val("shr_q", &fq.shr_var(&n3));
+    m.output_val("shr_b", &b.shr_var(&n7));
+    m.output_val("shr_bs", &b.as_signed().shr_var(&n7));
+    m.output_val("shr_w", &w.shr_var(&n7));
+    m.output_val("shr_ws", &w.as_signed().shr_var(&n7));
+    m.output_val("shr_1", &x1.shr_var(&n3));
+    TestDesign::new(m)
+}
+
+/// Widths of the operands of [`count_design`].
+pub const COUNT_WIDTHS: [u32; 7] = [1, 2, 5, 8, 13, 64, 128];
+
+/// Leading and trailing zeros and both priority encoders of operands of
+/// every width in [`COUNT_WIDTHS`] (inputs `v<w>`, outputs `lz<w>`, `tz<w>`,
+/// `lo<w>`, `lo<w>_valid`, `hi<w>`, `hi<w>_valid`).
+pub fn count_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("dsl_count");
+    for w in COUNT_WIDTHS {
+        let v = m.input(&format!("v{w}"), Ty::u(w));
+        m.output_val(&format!("lz{w}"), &v.leading_zeros());
+        m.output_val(&format!("tz{w}"), &v.trailing_zeros());
+        let lo = v.priority_encode(Priority::Lowest);
+        m.output_val(&format!("lo{w}"), &lo.index);
+        m.output_val(&format!("lo{w}_valid"), &lo.valid);
+        let hi = v.priority_encode(Priority::Highest);
+        m.output_val(&format!("hi{w}"), &hi.index);
+        m.output_val(&format!("hi{w}_valid"), &hi.valid);
+    }
+    TestDesign::new(m)
+}
+
+/// `when` / `elsewhen` / `otherwise`, nested, and `switch` with and without
+/// default, on wires (with and without a default) and registers (with and
+/// without an enable).
+pub fn when_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("dsl_when");
+    let c1 = m.input("c1", Ty::bit());
+    let c2 = m.input("c2", Ty::bit());
+    let en = m.input("en", Ty::bit());
+    let sel = m.input("sel", Ty::u(2));
+    let sel3 = m.input("sel3", Ty::u(3));
+    let d = m.input("d", Ty::u(8));
+    let e = m.input("e", Ty::u(8));
+    // y: a default, a nested when, and a later set that wins
+    let y = m.wire_default("y", Ty::u(8), &Val::uint(8, 0x5a));
+    m.when(&c1, |m| {
+        m.set(&y, &d);
+        m.when(&c2, |m| m.set(&y, &e));
+    })
+    .elsewhen(&c2, |m| m.set(&y, &(&d ^ &e)));
+    m.when(&sel.equals(&Val::uint(2, 3)), |m| m.set(&y, &Val::uint(8, 0xff)));
+    m.output_val("y_o", &y.v());
+    // z: a switch with a default (no wire default needed)
+    let z = m.wire("z", Ty::u(8));
+    m.switch(&sel3)
+        .case(0, |m| m.set(&z, &d))
+        .case(1, |m| m.set(&z, &e))
+        .case(5, |m| m.set(&z, &(&d & &e)))
+        .default(|m| m.set(&z, &Val::uint(5, 0x11)));
+    m.output_val("z_o", &z.v());
+    // z2: a switch naming every value
+    let z2 = m.output("z2", Ty::u(8));
+    m.switch(&sel)
+        .case(0, |m| m.set(&z2, &e))
+        .case(1, |m| m.set(&z2, &d.bits(0, 4)))
+        .case(2, |m| m.set(&z2, &Val::uint(8, 7)))
+        .case(3, |m| m.set(&z2, &(&d | &e)));
+    // acc: kept unless set
+    let acc = m.reg("acc", Ty::u(8), Some(0));
+    m.when(&c1, |m| m.set(&acc, &d)).elsewhen(&c2, |m| m.set(&acc, &(&acc.q() + &e).bits(0, 8)));
+    m.output_val("acc_q", &acc.q());
+    // r2: an unconditional set, overridden under a condition
+    let r2 = m.reg("r2", Ty::u(8), Some(3));
+    m.set(&r2, &d);
+    m.when(&c2, |m| m.set(&r2, &e));
+    m.output_val("r2_q", &r2.q());
+    // r3: an enable on top of a when, no reset
+    let r3 = m.reg("r3", Ty::u(8), None);
+    m.set_enable(&r3, &en);
+    m.set(&r3, &e);
+    m.when(&c1, |m| m.set(&r3, &d));
+    m.output_val("r3_q", &r3.q());
+    TestDesign::new(m)
+}
+
+/// The states of the first machine of [`fsm_design`] (five: not a power of
+/// two), in encoding order.
+pub const CTL_STATES: [&str; 5] = ["IDLE", "LOAD", "RUN", "WAIT", "DONE"];
+/// The states of the second machine (four).
+pub const TOG_STATES: [&str; 4] = ["A", "B", "C", "D"];
+
+/// Two state machines on inputs `go`, `stop`, `c1`, `c2`:
+///
+/// * `ctl` ([`CTL_STATES`], reset `IDLE`): IDLE -go-> LOAD; LOAD -> RUN;
+///   RUN -stop-> DONE, RUN -c1-> WAIT; WAIT -c2-> RUN, WAIT -stop-> DONE;
+///   DONE -!go-> IDLE. Outputs `ctl` (the state) and `busy` (RUN or WAIT).
+/// * `tog` ([`TOG_STATES`], reset `C`): A -c1-> B; B -c2-> C, B -c1-> A;
+///   C -> D; D -go-> A. Output `tog` and `in_b`.
+pub fn fsm_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("dsl_fsm");
+    let go = m.input("go", Ty::bit());
+    let stop = m.input("stop", Ty::bit());
+    let c1 = m.input("c1", Ty::bit());
+    let c2 = m.input("c2", Ty::bit());
+    let mut f = Fsm::new(&mut m, "ctl", &CTL_STATES, "IDLE");
+    f.transition(&mut m, "IDLE", &go, "LOAD");
+    f.goto(&mut m, "LOAD", "RUN");
+    f.transition(&mut m, "RUN", &stop, "DONE");
+    f.transition(&mut m, "RUN", &c1, "WAIT");
+    f.transition(&mut m, "WAIT", &c2, "RUN");
+    f.transition(&mut m, "WAIT", &stop, "DONE");
+    f.transition(&mut m, "DONE", &!&go, "IDLE");
+    m.output_val("ctl", &f.state());
+    m.output_val("busy", &(&f.is("RUN") | &f.is("WAIT")));
+    f.finish(&mut m);
+    let mut t = Fsm::new(&mut m, "tog", &TOG_STATES, "C");
+    t.transition(&mut m, "A", &c1, "B");
+    t.transition(&mut m, "B", &c2, "C");
+    t.transition(&mut m, "B", &c1, "A");
+    t.goto(&mut m, "C", "D");
+    t.transition(&mut m, "D", &go, "A");
+    m.output_val("tog", &t.state());
+    m.output_val("in_b", &t.is("B"));
+    t.finish(&mut m);
+    TestDesign::new(m)
+}
+
+/// Three counters: `cnt_a` (0..=9, enable `en`, clear `clr`, load `ld` of
+/// `lv`: u4, so values above 9 can be loaded), `cnt_b` (0..=15, free
+/// running) and `cnt_c` (0..=5 in 6 bits, clear `clr`, no enable). Outputs
+/// `<name>`, `<name>_max` and `<name>_wrap_o`.
+pub fn counter_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("dsl_counter");
+    let en = m.input("en", Ty::bit());
+    let clr = m.input("clr", Ty::bit());
+    let ld = m.input("ld", Ty::bit());
+    let lv = m.input("lv", Ty::u(4));
+    let a = counter("cnt_a", 9).enable(&en).clear(&clr).load(&ld, &lv).build(&mut m);
+    let b = counter("cnt_b", 15).build(&mut m);
+    let c = counter("cnt_c", 5).width(6).clear(&clr).build(&mut m);
+    for (n, k) in [("cnt_a", &a), ("cnt_b", &b), ("cnt_c", &c)] {
+        m.output_val(&format!("{n}_q"), &k.count);
+        m.output_val(&format!("{n}_max"), &k.at_max);
+        m.output_val(&format!("{n}_wrap_o"), &k.wrap);
+    }
+    TestDesign::new(m)
+}
+
+/// Every test design of this module.
+pub fn all_designs() -> Vec<TestDesign> {
+    vec![shift_design(), count_design(), when_design(), fsm_design(), counter_design()]
+}
+
+/// Writes the design's Verilog into `dir`; returns the file names, in
+/// design order (submodules first).
+pub fn write_rtl(design: &Design, dir: &Path) -> Vec<String> {
+    let opts = EmitOptions { generator: "slamhdl test".into(), config_name: "dsl".into(), config_hash: "0".into() };
+    emit_design(design, &opts)
+        .into_iter()
+        .map(|f| {
+            std::fs::write(dir.join(&f.name), &f.text).unwrap();
+            f.name
+        })
+        .collect()
+}
+
+/// The checks of `tests/rtl_lint.rs` on Verilog files in `dir` (in
+/// dependency order, `top` last): each module clean under `verilator
+/// --lint-only -Wall +1364-2005ext+v` without waivers, the whole compiling
+/// with `iverilog -g2005 -Wall` without a message, no latch after Yosys
+/// `proc`.
+pub fn lint_rtl(what: &str, dir: &Path, files: &[String], top: &str) {
+    for (i, f) in files.iter().enumerate() {
+        let module = f.trim_end_matches(".v");
+        let out = Command::new("verilator")
+            .current_dir(dir)
+            .args(["--lint-only", "-Wall", "+1364-2005ext+v", "--top-module", module])
+            .args(&files[..=i])
+            .output()
+            .expect("verilator is installed (scripts/setup)");
+        assert!(
+            out.status.success() && out.stderr.is_empty(),
+            "{what}: verilator -Wall on {module}:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let out = Command::new("iverilog")
+        .current_dir(dir)
+        .args(["-g2005", "-Wall", "-o", "/dev/null", "-s", top])
+        .args(files)
+        .output()
+        .expect("iverilog is installed (scripts/setup)");
+    assert!(out.status.success(), "{what}: iverilog:\n{}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("warning"), "{what}: iverilog warnings:\n{stderr}");
+    let script = format!(
+        "read_verilog {}; hierarchy -top {top}; proc; select -assert-none t:$dlatch t:$adlatch t:$dlatchsr t:$sr",
+        files.join(" ")
+    );
+    let out = Command::new("yosys").current_dir(dir).args(["-q", "-p", &script]).output().expect("yosys is installed");
+    assert!(
+        out.status.success(),
+        "{what}: latch check:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Runs `rows` (input values by port name, one map per cycle after reset)
+/// through the DSL simulator, comparing every output in every cycle with
+/// `reference` (called once per cycle, in order, before the clock edge: it
+/// returns every output by name, and keeps its own state), then runs the
+/// simulator's outputs as expected vectors on Verilator and on Icarus. Reset
+/// is two cycles with every input 0, as both benches do. Returns the number
+/// of output values compared with the reference.
+pub fn three_engines(
+    td: &TestDesign,
+    rows: &[BTreeMap<String, u128>],
+    mut reference: impl FnMut(&BTreeMap<String, u128>) -> BTreeMap<String, u128>,
+) -> u64 {
+    let top = td.top();
+    let mut sim = Sim::new(&td.design).unwrap_or_else(|e| panic!("{e}"));
+    let ins: Vec<_> = td.inputs.iter().map(|(n, _)| sim.port(n).unwrap()).collect();
+    let outs: Vec<_> = td.outputs.iter().map(|(n, _)| sim.port(n).unwrap()).collect();
+    let reset = sim.port("aresetn").unwrap();
+    for p in &ins {
+        sim.set(*p, 0);
+    }
+    sim.set(reset, 0);
+    sim.step();
+    sim.step();
+    sim.set(reset, 1);
+    let (mut vin, mut vexp) = (vec![], vec![]);
+    let mut compared = 0u64;
+    for (c, row) in rows.iter().enumerate() {
+        let vals: Vec<u128> = td.inputs.iter().map(|(n, _)| row[n]).collect();
+        for (p, v) in ins.iter().zip(&vals) {
+            sim.set(*p, *v);
+        }
+        let got: Vec<u128> = outs.iter().map(|p| sim.get(*p)).collect();
+        let want = reference(row);
+        assert_eq!(want.len(), td.outputs.len(), "{top}: the reference gives {:?}", want.keys());
+        for ((n, _), g) in td.outputs.iter().zip(&got) {
+            let w = want.get(n).unwrap_or_else(|| panic!("{top}: the reference has no `{n}`"));
+            assert_eq!(g, w, "{top}: cycle {c}, output `{n}` (DSL simulator {g:#x}, reference {w:#x}), inputs {row:?}");
+            compared += 1;
+        }
+        vin.push(vals);
+        vexp.push(got);
+        sim.step();
+    }
+    let dir = scratch(&format!("dsl_{top}"));
+    let files = write_rtl(&td.design, &dir);
+    let paths: Vec<PathBuf> = files.iter().map(|f| dir.join(f)).collect();
+    let mut spec = CycleSpec::new(top.clone());
+    spec.inputs = td.inputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
+    spec.outputs = td.outputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
+    let vectors = CycleVectors { inputs: vin, expected: vexp };
+    // Verilator
+    let exe = build(&Harness::Cycle(spec.clone()), &paths, &default_cache_root()).unwrap_or_else(|e| panic!("{e}"));
+    let vdir = dir.join("vectors");
+    vectors.write_dir(&spec, &vdir).unwrap();
+    let out = run_cycle(&exe, &vdir, Some(&dir.join("fail.fst"))).unwrap_or_else(|e| panic!("{e}"));
+    assert!(matches!(out, CycleOutcome::Pass { cycles } if cycles == rows.len() as u64), "{top}: Verilator: {out}");
+    // Icarus
+    let r = icarus_cycle::run_cycle(&paths, &spec, &vectors, &dir.join("icarus")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        matches!(r.outcome, CycleOutcome::Pass { cycles } if cycles == rows.len() as u64) && !r.unknown,
+        "{top}: Icarus: {}",
+        r.line
+    );
+    compared
+}
+
+/// A random `w`-bit value, often an edge case (0, all ones, one bit set,
+/// the sign bit, small, nearly all ones).
+pub fn random_value(rng: &mut impl rand::Rng, w: u32) -> u128 {
+    let mask = if w == 128 { u128::MAX } else { (1u128 << w) - 1 };
+    mask & match rng.gen_range(0..10) {
+        0 => 0,
+        1 => mask,
+        2 => 1u128 << (w - 1),
+        3 => 1u128 << rng.gen_range(0..w),
+        4 => rng.gen_range(0..4),
+        5 => mask.wrapping_sub(rng.gen_range(0..4)),
+        6 => rng.gen::<u128>() >> rng.gen_range(0..128),
+        _ => rng.gen::<u128>(),
+    }
+}
