@@ -151,6 +151,9 @@ pub struct ModuleBuilder {
     pub(crate) warnings: Vec<Diagnostic>,
     pub(crate) errors: Vec<Diagnostic>,
     pub(crate) proc: crate::control::Procedural,
+    /// Named constants declared up front (their order is the order of the
+    /// `localparam`s), e.g. the states of a state machine.
+    pub(crate) named: Vec<Val>,
     tmp_counter: u32,
 }
 
@@ -183,6 +186,7 @@ impl ModuleBuilder {
             warnings: vec![],
             errors: vec![],
             proc: Default::default(),
+            named: vec![],
             tmp_counter: 0,
         }
     }
@@ -614,6 +618,9 @@ impl ModuleBuilder {
             latency: self.latency,
             ..Default::default()
         };
+        for v in &self.named {
+            lw.lower(v);
+        }
         for (target, v, loc) in &self.assigns {
             let value = lw.lower(v);
             m.assigns.push(ir::Assign { target: *target, value, loc: *loc });

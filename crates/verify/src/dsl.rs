@@ -5,7 +5,8 @@
 //! after Yosys `proc`) for any emitted design.
 //!
 //! The designs live here (not in the tests) so that `rtl_lint` checks the
-//! same modules that `dsl_control` and `dsl_shift_lzc` simulate.
+//! same modules that `dsl_control` and `dsl_shift_lzc` simulate (with
+//! [`crate::lint_rtl`]).
 
 use crate::scratch;
 use slamhdl_cosim::icarus::cycle as icarus_cycle;
@@ -18,7 +19,6 @@ use slamhdl_hdl::verilog::{emit_design, EmitOptions};
 use slamhdl_hdl::{ModuleBuilder, Priority, Ty, Val};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// A test design with its ports (name, width), in port order.
 pub struct TestDesign {
@@ -145,8 +145,9 @@ pub fn when_design() -> TestDesign {
     m.set(&r2, &d);
     m.when(&c2, |m| m.set(&r2, &e));
     m.output_val("r2_q", &r2.q());
-    // r3: an enable on top of a when, no reset
-    let r3 = m.reg("r3", Ty::u(8), None);
+    // r3: an enable on top of a when (with a reset: Icarus would see X until
+    // the first enabled edge otherwise)
+    let r3 = m.reg("r3", Ty::u(8), Some(1));
     m.set_enable(&r3, &en);
     m.set(&r3, &e);
     m.when(&c1, |m| m.set(&r3, &d));
@@ -233,48 +234,6 @@ pub fn write_rtl(design: &Design, dir: &Path) -> Vec<String> {
             f.name
         })
         .collect()
-}
-
-/// The checks of `tests/rtl_lint.rs` on Verilog files in `dir` (in
-/// dependency order, `top` last): each module clean under `verilator
-/// --lint-only -Wall +1364-2005ext+v` without waivers, the whole compiling
-/// with `iverilog -g2005 -Wall` without a message, no latch after Yosys
-/// `proc`.
-pub fn lint_rtl(what: &str, dir: &Path, files: &[String], top: &str) {
-    for (i, f) in files.iter().enumerate() {
-        let module = f.trim_end_matches(".v");
-        let out = Command::new("verilator")
-            .current_dir(dir)
-            .args(["--lint-only", "-Wall", "+1364-2005ext+v", "--top-module", module])
-            .args(&files[..=i])
-            .output()
-            .expect("verilator is installed (scripts/setup)");
-        assert!(
-            out.status.success() && out.stderr.is_empty(),
-            "{what}: verilator -Wall on {module}:\n{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-    let out = Command::new("iverilog")
-        .current_dir(dir)
-        .args(["-g2005", "-Wall", "-o", "/dev/null", "-s", top])
-        .args(files)
-        .output()
-        .expect("iverilog is installed (scripts/setup)");
-    assert!(out.status.success(), "{what}: iverilog:\n{}", String::from_utf8_lossy(&out.stderr));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("warning"), "{what}: iverilog warnings:\n{stderr}");
-    let script = format!(
-        "read_verilog {}; hierarchy -top {top}; proc; select -assert-none t:$dlatch t:$adlatch t:$dlatchsr t:$sr",
-        files.join(" ")
-    );
-    let out = Command::new("yosys").current_dir(dir).args(["-q", "-p", &script]).output().expect("yosys is installed");
-    assert!(
-        out.status.success(),
-        "{what}: latch check:\n{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 /// Runs `rows` (input values by port name, one map per cycle after reset)

@@ -11,6 +11,7 @@ pub mod dsl;
 use slamhdl_config::{ConfigFile, HardwareConfig};
 use slamhdl_golden::pgm::{read_pgm, GrayImage};
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 /// The workspace root.
 pub fn root() -> PathBuf {
@@ -96,4 +97,46 @@ pub fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("scratch dir");
     d
+}
+
+/// The checks of `tests/rtl_lint.rs` on Verilog files in `dir` (in
+/// dependency order, `top` last): each module clean under `verilator
+/// --lint-only -Wall +1364-2005ext+v` without waivers, the whole compiling
+/// with `iverilog -g2005 -Wall` without a message, no latch after Yosys
+/// `proc`.
+pub fn lint_rtl(what: &str, dir: &Path, files: &[String], top: &str) {
+    for (i, f) in files.iter().enumerate() {
+        let module = f.trim_end_matches(".v");
+        let out = Command::new("verilator")
+            .current_dir(dir)
+            .args(["--lint-only", "-Wall", "+1364-2005ext+v", "--top-module", module])
+            .args(&files[..=i])
+            .output()
+            .expect("verilator is installed (scripts/setup)");
+        assert!(
+            out.status.success() && out.stderr.is_empty(),
+            "{what}: verilator -Wall on {module}:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let out = Command::new("iverilog")
+        .current_dir(dir)
+        .args(["-g2005", "-Wall", "-o", "/dev/null", "-s", top])
+        .args(files)
+        .output()
+        .expect("iverilog is installed (scripts/setup)");
+    assert!(out.status.success(), "{what}: iverilog:\n{}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("warning"), "{what}: iverilog warnings:\n{stderr}");
+    let script = format!(
+        "read_verilog {}; hierarchy -top {top}; proc; select -assert-none t:$dlatch t:$adlatch t:$dlatchsr t:$sr",
+        files.join(" ")
+    );
+    let out = Command::new("yosys").current_dir(dir).args(["-q", "-p", &script]).output().expect("yosys is installed");
+    assert!(
+        out.status.success(),
+        "{what}: latch check:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

@@ -70,11 +70,13 @@ impl Fsm {
         };
         let n = states.len().max(1) as u32;
         let width = addr_bits(n);
-        let consts = states
+        let consts: Vec<Val> = states
             .iter()
             .enumerate()
             .map(|(k, s)| Val::named(&format!("{}_{}", name.to_uppercase(), s.to_uppercase()), width, k as u128))
             .collect();
+        // the localparams are declared in encoding order
+        m.named.extend(consts.iter().cloned());
         let reg = m.reg(&format!("{name}_state"), Ty::u(width), Some(reset_index as i128));
         Fsm {
             name: name.to_string(),
