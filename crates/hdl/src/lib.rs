@@ -2,13 +2,16 @@
 //!
 //! The layers, each in its own module:
 //!
-//! 1. **Describe** ([`value`], [`module`], [`blocks`]): Rust code builds typed
+//! 1. **Describe** ([`value`], [`bitops`], [`module`], [`control`],
+//!    [`blocks`]): Rust code builds typed
 //!    values ([`Val`]) with fixed-point aware operators that always widen, and
 //!    connects them to signals, registers, memories and submodules through a
 //!    [`ModuleBuilder`]. Narrowing is only possible through a named operation
 //!    ([`Val::quantize`] with a [`Round`] and an [`Overflow`] mode, or an
 //!    explicit bit slice); an assignment that would lose range or precision is
 //!    an elaboration error that names the line of Rust that made it.
+//!    Conditional next values (`when` / `switch`) are described in program
+//!    order and lowered to muxes ([`control`]).
 //! 2. **IR** ([`ir`]): plain bit vectors and a small set of primitive
 //!    operators with strict width rules.
 //! 3. **Checks** ([`checks`]): widths, drivers, combinational loops, names.
