@@ -4,7 +4,7 @@
 //! thousands of random cycles, and Verilator and Icarus agree with the
 //! simulator on the same vectors. Under Yosys `synth_xilinx` the barrel
 //! shifters cost what Verilog's own shift operators cost (LUTs within 10 %,
-//! the same logic depth).
+//! at most one more level of logic).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
