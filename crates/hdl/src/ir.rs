@@ -244,6 +244,10 @@ pub struct Register {
     pub enable: Option<ExprId>,
     /// Synchronous reset value, or none (a datapath register).
     pub reset: Option<u128>,
+    /// The named constant ([`Module::params`]) the Verilog writes for the
+    /// reset value (it has the register's width and the reset value), e.g.
+    /// a state machine's reset state; none for a literal.
+    pub reset_name: Option<ParamId>,
     /// Where it was declared.
     pub loc: SrcLoc,
 }

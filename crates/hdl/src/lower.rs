@@ -74,6 +74,15 @@ impl Lowerer {
         id
     }
 
+    /// Lower a named constant to its parameter (none if `v` is not one).
+    pub fn lower_param(&mut self, v: &Val) -> Option<ParamId> {
+        let id = self.lower(v);
+        match self.exprs[id.0 as usize].op {
+            Op::Param(p) => Some(p),
+            _ => None,
+        }
+    }
+
     /// Lower one tree; returns its root.
     pub fn lower(&mut self, root: &Val) -> ExprId {
         // explicit post-order stack: (node, children pushed?)

@@ -108,6 +108,8 @@ pub(crate) struct RegDecl {
     pub next: Option<Val>,
     pub enable: Option<Val>,
     pub reset: Option<u128>,
+    /// A named constant for the reset value (see `ir::Register::reset_name`).
+    pub reset_name: Option<Val>,
     pub loc: SrcLoc,
 }
 
@@ -375,8 +377,22 @@ impl ModuleBuilder {
         if domain.0 as usize >= self.domains.len() {
             self.errors.push(Diagnostic::new(&self.name, loc, format!("register `{name}` uses an undeclared clock domain")));
         }
-        self.regs.push(RegDecl { q: sig.id, domain, next: None, enable: None, reset, loc });
+        self.regs.push(RegDecl { q: sig.id, domain, next: None, enable: None, reset, reset_name: None, loc });
         Reg { sig, index: self.regs.len() - 1 }
+    }
+
+    /// Write the reset value of `r` in the Verilog as the named constant
+    /// `name` (a [`Val::named`] of the register's width and reset value),
+    /// e.g. a state machine's reset state.
+    #[track_caller]
+    pub(crate) fn set_reset_name(&mut self, r: &Reg, name: &Val) {
+        let loc = SrcLoc::caller();
+        let decl = &self.regs[r.index];
+        if decl.reset.is_none() || name.as_const() != decl.reset || name.width() != r.sig.ty.width {
+            self.errors.push(Diagnostic::new(&self.name, loc, format!("`{}` does not name the reset value of `{}`", name.ty(), r.sig.name)));
+            return;
+        }
+        self.regs[r.index].reset_name = Some(name.clone());
     }
 
     /// The value the register takes on the next clock edge (when enabled).
@@ -636,7 +652,8 @@ impl ModuleBuilder {
             };
             let next = lw.lower(next);
             let enable = r.enable.as_ref().map(|e| lw.lower(e));
-            m.regs.push(ir::Register { q: r.q, domain: r.domain, next, enable, reset: r.reset, loc: r.loc });
+            let reset_name = r.reset_name.as_ref().and_then(|v| lw.lower_param(v));
+            m.regs.push(ir::Register { q: r.q, domain: r.domain, next, enable, reset: r.reset, reset_name, loc: r.loc });
         }
         for mem in &self.mems {
             let writes = mem

@@ -168,7 +168,7 @@ fn states_are_localparams_compared_by_name() {
         assert!(v.contains(l), "{l} in\n{v}");
     }
     assert!(v.contains("ctl_state == CTL_RUN"), "{v}");
-    assert!(v.contains("ctl_state <= 2'h0"), "reset to IDLE: {v}");
+    assert!(v.contains("ctl_state <= CTL_IDLE;"), "reset to IDLE: {v}");
 }
 
 #[test]

@@ -115,7 +115,7 @@ impl MB {
     }
     #[track_caller]
     pub fn register(&mut self, q: SignalId, next: ExprId, enable: Option<ExprId>, reset: Option<u128>) {
-        self.m.regs.push(Register { q, domain: DomainId(0), next, enable, reset, loc: loc() });
+        self.m.regs.push(Register { q, domain: DomainId(0), next, enable, reset, reset_name: None, loc: loc() });
     }
     pub fn finish(self) -> Module {
         self.m

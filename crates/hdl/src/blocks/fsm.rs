@@ -7,7 +7,8 @@
 //! stated reset state. State `k` of the list is encoded as `k` and appears in
 //! the Verilog as `localparam [w-1:0] <NAME>_<STATE> = w'dk;` (the machine's
 //! and the state's names in capitals), which the state register is compared
-//! against and loaded with, so the names survive into waveforms and reviews.
+//! against, loaded with and reset to, so the names survive into the RTL and
+//! its reviews.
 //!
 //! On each clock edge the machine takes the first of the current state's
 //! transitions (in the order they were added) whose condition is 1, and
@@ -78,6 +79,9 @@ impl Fsm {
         // the localparams are declared in encoding order
         m.named.extend(consts.iter().cloned());
         let reg = m.reg(&format!("{name}_state"), Ty::u(width), Some(reset_index as i128));
+        if let Some(c) = consts.get(reset_index) {
+            m.set_reset_name(&reg, c);
+        }
         Fsm {
             name: name.to_string(),
             states: states.iter().map(|s| s.to_string()).collect(),

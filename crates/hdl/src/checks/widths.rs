@@ -20,7 +20,8 @@
 //! | `Mux(s, a, b)` | `s` one bit; `a` and `b` types = node type |
 //!
 //! Assignments: value type = target type. Registers: `next` type = `q` type,
-//! `enable` one bit, reset value fits the width. Memories: `addr_width =
+//! `enable` one bit, reset value fits the width, a reset name is a named
+//! constant of the register's width whose value is the reset value. Memories: `addr_width =
 //! max(1, ceil(log2(depth)))`, enables one bit, addresses `u<addr_width>`,
 //! data `width` bits (write data and read data signal), initial contents at
 //! most `depth` words that fit the width.
@@ -246,6 +247,17 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
                 if et.width != 1 {
                     err(out, r.loc, format!("register `{}` has a {} enable, not one bit", q.name, ty_str(et)));
                 }
+            }
+        }
+        if let Some(p) = r.reset_name {
+            match m.params.get(p.0 as usize) {
+                Some(par) if par.width == q.ty.width && Some(par.value) == r.reset => {}
+                Some(par) => err(
+                    out,
+                    r.loc,
+                    format!("register `{}`: the reset name `{}` is {}'d{}, not its reset value", q.name, par.name, par.width, par.value),
+                ),
+                None => err(out, r.loc, format!("register `{}`: reset name #{} does not exist", q.name, p.0)),
             }
         }
         if let Some(v) = r.reset {

@@ -309,6 +309,11 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
 
     // ---- named constants (only those something reads)
     let mut params_used = vec![false; m.params.len()];
+    for r in &m.regs {
+        if let Some(p) = r.reset_name {
+            params_used[p.0 as usize] = true;
+        }
+    }
     for (i, e) in m.exprs.iter().enumerate() {
         if let Op::Param(p) = e.op {
             if eu[i].iter().any(|&b| b) {
@@ -381,7 +386,11 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
         match r.reset {
             Some(v) => {
                 let _ = writeln!(out, "    always @(posedge {}) begin", d.clock);
-                let _ = writeln!(out, "        if (!{}) {} <= {};", d.reset_n, s.name, literal(s.ty.width, s.ty.signed, v));
+                let value = match r.reset_name {
+                    Some(p) => m.params[p.0 as usize].name.clone(),
+                    None => literal(s.ty.width, s.ty.signed, v),
+                };
+                let _ = writeln!(out, "        if (!{}) {} <= {value};", d.reset_n, s.name);
                 let _ = writeln!(out, "        else {load}");
                 let _ = writeln!(out, "    end");
             }
