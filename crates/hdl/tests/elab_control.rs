@@ -188,6 +188,17 @@ fn counter_errors_are_at_the_build_line() {
 }
 
 #[test]
+fn a_counter_whose_flags_are_not_read_leaves_no_warning() {
+    let mut m = ModuleBuilder::new("c2");
+    let en = m.input("en", Ty::bit());
+    let c = counter("cnt", 11).enable(&en).build(&mut m);
+    assert_eq!((c.width, c.count.ty(), c.at_max.ty(), c.wrap.ty()), (4, Ty::u(4), Ty::bit(), Ty::bit()));
+    m.output_val("q", &c.count);
+    let d = m.finish().unwrap_or_else(|e| panic!("{e}"));
+    assert!(d.warnings.is_empty(), "{:?}", d.warnings);
+}
+
+#[test]
 fn shift_and_count_widths_follow_the_table() {
     let mut m = ModuleBuilder::new("sw");
     let a = m.input("a", Ty::u(8));

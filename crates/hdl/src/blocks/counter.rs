@@ -128,7 +128,9 @@ impl CounterBuilder {
         let enable = self_.enable.clone().unwrap_or_else(|| one.clone());
         let not = |v: &Option<Val>| v.as_ref().map_or_else(|| one.clone(), |v| !v);
         let wrap_v = &(&enable & &at_max) & &(&not(&self_.clear) & &not(&load_value.as_ref().map(|l| l.0.clone())));
-        let wrap = m.name(&format!("{}_wrap", self_.name), &wrap_v);
+        // not a named wire: a counter whose wrap flag nobody reads leaves no
+        // unused signal behind
+        let wrap = wrap_v;
         // one `when` chain in the priority of the guarantee
         let mut conds: Vec<(Val, Val)> = vec![];
         if let Some(c) = &self_.clear {
