@@ -96,6 +96,15 @@ fn width_rules() {
         ("the select is u8, not one bit", |mb, a, b| mb.e(Op::Mux(a, a, b), BitTy::u(8))),
         ("does not fit in 8 bits", |mb, _, _| mb.k(0x100, BitTy::u(8))),
         ("(Ext) has width 129, outside 1..=128", |mb, a, _| mb.e(Op::Ext(a), BitTy::u(129))),
+        ("named constant #5 does not exist", |mb, _, _| mb.e(Op::Param(ParamId(5)), BitTy::u(2))),
+        ("reads `K` (u2) into a node of type u3", |mb, _, _| {
+            mb.m.params.push(Param { name: "K".into(), width: 2, value: 1, loc: loc() });
+            mb.e(Op::Param(ParamId(0)), BitTy::u(3))
+        }),
+        ("named constant `K` = 0x4 does not fit in 2 bits", |mb, _, _| {
+            mb.m.params.push(Param { name: "K".into(), width: 2, value: 4, loc: loc() });
+            mb.e(Op::Param(ParamId(0)), BitTy::u(2))
+        }),
         ("not an earlier node", |mb, a, _| {
             let next = ExprId(mb.m.exprs.len() as u32);
             mb.e(Op::Add(a, next), BitTy::u(8))
@@ -147,6 +156,31 @@ fn assign_register_and_memory_widths() {
 }
 
 // ----------------------------------------------------------------- drivers
+
+#[test]
+fn reset_names_must_name_the_reset_value() {
+    for (value, width, reset, msg) in [
+        (2u128, 3u32, Some(2u128), None),
+        (1, 3, Some(2), Some("the reset name `S_B` is 3'd1, not its reset value")),
+        (2, 2, Some(2), Some("the reset name `S_B` is 2'd2, not its reset value")),
+        (2, 3, None, Some("the reset name `S_B` is 3'd2, not its reset value")),
+    ] {
+        let mut mb = MB::new("rn");
+        let q = mb.reg_signal("q", BitTy::u(3));
+        let eq = mb.sig(q);
+        mb.register(q, eq, None, reset);
+        mb.out("y", eq);
+        mb.m.params.push(Param { name: "S_B".into(), width, value, loc: loc() });
+        mb.m.regs[0].reset_name = Some(ParamId(0));
+        let d = check_module(&mb.finish());
+        match msg {
+            None => assert!(d.is_empty(), "{}", show(&d)),
+            Some(f) => {
+                one(&d, &[f, "register `q`"]);
+            }
+        }
+    }
+}
 
 #[test]
 fn undriven_and_multiply_driven() {
