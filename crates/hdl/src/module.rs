@@ -108,6 +108,8 @@ pub(crate) struct RegDecl {
     pub next: Option<Val>,
     pub enable: Option<Val>,
     pub reset: Option<u128>,
+    /// A named constant for the reset value (see `ir::Register::reset_name`).
+    pub reset_name: Option<Val>,
     pub loc: SrcLoc,
 }
 
@@ -150,6 +152,10 @@ pub struct ModuleBuilder {
     pub(crate) submodules: Vec<ir::Module>,
     pub(crate) warnings: Vec<Diagnostic>,
     pub(crate) errors: Vec<Diagnostic>,
+    pub(crate) proc: crate::control::Procedural,
+    /// Named constants declared up front (their order is the order of the
+    /// `localparam`s), e.g. the states of a state machine.
+    pub(crate) named: Vec<Val>,
     tmp_counter: u32,
 }
 
@@ -181,6 +187,8 @@ impl ModuleBuilder {
             submodules: vec![],
             warnings: vec![],
             errors: vec![],
+            proc: Default::default(),
+            named: vec![],
             tmp_counter: 0,
         }
     }
@@ -268,6 +276,10 @@ impl ModuleBuilder {
         self.declare(name, ty, SignalKind::Wire, false, loc)
     }
 
+    pub(crate) fn wire_at(&mut self, name: &str, ty: Ty, loc: SrcLoc) -> Sig {
+        self.declare(name, ty, SignalKind::Wire, false, loc)
+    }
+
     /// Give `value` a name: a wire of its type driven by it. The name appears
     /// in the Verilog and in the simulator.
     #[track_caller]
@@ -308,6 +320,10 @@ impl ModuleBuilder {
         if let Some(v) = self.fit(target.ty, value, &target.name, loc) {
             self.assigns.push((target.id, v, loc));
         }
+    }
+
+    pub(crate) fn fit_value(&mut self, ty: Ty, value: &Val, what: &str, loc: SrcLoc) -> Option<Val> {
+        self.fit(ty, value, what, loc)
     }
 
     fn fit(&mut self, ty: Ty, value: &Val, what: &str, loc: SrcLoc) -> Option<Val> {
@@ -361,8 +377,22 @@ impl ModuleBuilder {
         if domain.0 as usize >= self.domains.len() {
             self.errors.push(Diagnostic::new(&self.name, loc, format!("register `{name}` uses an undeclared clock domain")));
         }
-        self.regs.push(RegDecl { q: sig.id, domain, next: None, enable: None, reset, loc });
+        self.regs.push(RegDecl { q: sig.id, domain, next: None, enable: None, reset, reset_name: None, loc });
         Reg { sig, index: self.regs.len() - 1 }
+    }
+
+    /// Write the reset value of `r` in the Verilog as the named constant
+    /// `name` (a [`Val::named`] of the register's width and reset value),
+    /// e.g. a state machine's reset state.
+    #[track_caller]
+    pub(crate) fn set_reset_name(&mut self, r: &Reg, name: &Val) {
+        let loc = SrcLoc::caller();
+        let decl = &self.regs[r.index];
+        if decl.reset.is_none() || name.as_const() != decl.reset || name.width() != r.sig.ty.width {
+            self.errors.push(Diagnostic::new(&self.name, loc, format!("`{}` does not name the reset value of `{}`", name.ty(), r.sig.name)));
+            return;
+        }
+        self.regs[r.index].reset_name = Some(name.clone());
     }
 
     /// The value the register takes on the next clock edge (when enabled).
@@ -579,7 +609,8 @@ impl ModuleBuilder {
 
     /// Lower to the IR and check. Returns the design (instantiated modules
     /// first, this module last) or every error found.
-    pub fn finish(self) -> Result<Design, ElabError> {
+    pub fn finish(mut self) -> Result<Design, ElabError> {
+        self.lower_procedural();
         let mut errors = self.errors;
         let name = self.name.clone();
         let mut lw = Lowerer::new(self.uid, &name);
@@ -603,6 +634,9 @@ impl ModuleBuilder {
             latency: self.latency,
             ..Default::default()
         };
+        for v in &self.named {
+            lw.lower(v);
+        }
         for (target, v, loc) in &self.assigns {
             let value = lw.lower(v);
             m.assigns.push(ir::Assign { target: *target, value, loc: *loc });
@@ -618,7 +652,8 @@ impl ModuleBuilder {
             };
             let next = lw.lower(next);
             let enable = r.enable.as_ref().map(|e| lw.lower(e));
-            m.regs.push(ir::Register { q: r.q, domain: r.domain, next, enable, reset: r.reset, loc: r.loc });
+            let reset_name = r.reset_name.as_ref().and_then(|v| lw.lower_param(v));
+            m.regs.push(ir::Register { q: r.q, domain: r.domain, next, enable, reset: r.reset, reset_name, loc: r.loc });
         }
         for mem in &self.mems {
             let writes = mem
@@ -656,8 +691,9 @@ impl ModuleBuilder {
                 loc: inst.loc,
             });
         }
-        let (exprs, lower_errors) = lw.into_parts();
+        let (exprs, params, lower_errors) = lw.into_parts();
         m.exprs = exprs;
+        m.params = params;
         errors.extend(lower_errors);
         m.used_domains = (0..m.domains.len())
             .map(|d| {

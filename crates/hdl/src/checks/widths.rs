@@ -7,6 +7,7 @@
 //! | every node and signal | width in `1 ..= 128` |
 //! | `Const(v)` | `v < 2^width` (raw bits) |
 //! | `Sig(s)` | node type = type of `s` |
+//! | `Param(p)` | `p` exists; node is unsigned of `p`'s width; `p`'s value fits it |
 //! | `Not`, `Neg` | operand type = node type |
 //! | `Add`, `Sub`, `And`, `Or`, `Xor` | both operand types = node type |
 //! | `Mul(a, b)` | `a`, `b` and node have one signedness; node width = `wa + wb` |
@@ -19,7 +20,8 @@
 //! | `Mux(s, a, b)` | `s` one bit; `a` and `b` types = node type |
 //!
 //! Assignments: value type = target type. Registers: `next` type = `q` type,
-//! `enable` one bit, reset value fits the width. Memories: `addr_width =
+//! `enable` one bit, reset value fits the width, a reset name is a named
+//! constant of the register's width whose value is the reset value. Memories: `addr_width =
 //! max(1, ceil(log2(depth)))`, enables one bit, addresses `u<addr_width>`,
 //! data `width` bits (write data and read data signal), initial contents at
 //! most `depth` words that fit the width.
@@ -86,6 +88,17 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
                                 ty_str(e.ty)
                             ),
                         );
+                    }
+                }
+            },
+            Op::Param(p) => match m.params.get(p.0 as usize) {
+                None => err(out, e.loc, format!("{name}: named constant #{} does not exist", p.0)),
+                Some(par) => {
+                    if e.ty != BitTy::u(par.width) {
+                        err(out, e.loc, format!("{name}: reads `{}` (u{}) into a node of type {}", par.name, par.width, ty_str(e.ty)));
+                    }
+                    if !fits(par.value, par.width) {
+                        err(out, par.loc, format!("named constant `{}` = {:#x} does not fit in {} bits", par.name, par.value, par.width));
                     }
                 }
             },
@@ -234,6 +247,17 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
                 if et.width != 1 {
                     err(out, r.loc, format!("register `{}` has a {} enable, not one bit", q.name, ty_str(et)));
                 }
+            }
+        }
+        if let Some(p) = r.reset_name {
+            match m.params.get(p.0 as usize) {
+                Some(par) if par.width == q.ty.width && Some(par.value) == r.reset => {}
+                Some(par) => err(
+                    out,
+                    r.loc,
+                    format!("register `{}`: the reset name `{}` is {}'d{}, not its reset value", q.name, par.name, par.width, par.value),
+                ),
+                None => err(out, r.loc, format!("register `{}`: reset name #{} does not exist", q.name, p.0)),
             }
         }
         if let Some(v) = r.reset {
