@@ -495,7 +495,9 @@ fn main() -> ExitCode {
     if let Err(e) = slamhdl_io::scratch::install_signal_cleanup() {
         return fail(format!("cannot install the SIGINT/SIGTERM handler: {e}"));
     }
-    match run(cli) {
+    let result = run(cli);
+    slamhdl_io::scratch::wait_if_interrupted();
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(e),
     }

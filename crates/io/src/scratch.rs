@@ -261,6 +261,19 @@ pub fn cleanup_all() {
     r.paths.clear();
 }
 
+/// Called by a command's main thread before it reports its result: when
+/// the signal handler has started, the result (for example "yosys failed"
+/// because the handler stopped it) is not the command's to report; the
+/// thread waits for the handler to exit the process with 128 + the signal.
+pub fn wait_if_interrupted() {
+    let terminating = registry().terminating;
+    if terminating {
+        loop {
+            std::thread::sleep(std::time::Duration::from_secs(1));
+        }
+    }
+}
+
 /// Installs the SIGINT/SIGTERM handler (once; later calls do nothing): it
 /// runs [`cleanup_all`], prints `interrupted` on standard error and exits
 /// with 128 + the signal number.
