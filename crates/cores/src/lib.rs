@@ -7,5 +7,6 @@
 //!
 //! [`Design`]: slamhdl_hdl::ir::Design
 
+pub mod corner;
 pub mod fast;
 pub mod tessellation;

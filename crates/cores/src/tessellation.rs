@@ -21,6 +21,8 @@ use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::value::concat;
 use slamhdl_hdl::{mux, ElabError, ModuleBuilder, Overflow, Round, Ty, Val};
 
+use crate::corner::SCORE_BITS;
+
 /// Register stages of the tessellation module.
 pub const LATENCY: u32 = 1;
 
@@ -93,7 +95,7 @@ impl TileGeometry {
     pub fn fields(&self) -> Vec<Field> {
         let (xw, yw, cw, rw) = self.widths();
         vec![
-            Field::new("score", Ty::u(crate::fast::SCORE_BITS)),
+            Field::new("score", Ty::u(SCORE_BITS)),
             Field::new("x", Ty::u(xw)),
             Field::new("y", Ty::u(yw)),
             Field::new("found", Ty::bit()),
@@ -107,7 +109,7 @@ impl TileGeometry {
         if self.cols == 1 {
             0
         } else {
-            self.cols * (xw + yw + crate::fast::SCORE_BITS + 1)
+            self.cols * (xw + yw + SCORE_BITS + 1)
         }
     }
 }
@@ -131,7 +133,7 @@ pub fn build(prefix: &str, width: u32, height: u32, t: &TileParams) -> Result<De
     let g = TileGeometry::new(width, height, t);
     let (xw, yw, cw, rw) = g.widths();
     let (txw, tyw) = (bits_for(t.tile_width - 1), bits_for(t.tile_height - 1));
-    let sw = crate::fast::SCORE_BITS;
+    let sw = SCORE_BITS;
     let mut m = ModuleBuilder::new(&format!("{prefix}_tessellation"));
     m.set_doc(&format!(
         "Tessellation: the best corner of each {}x{} tile, a {}x{} grid (docs/tessellation.md).",

@@ -54,8 +54,8 @@ pub struct FastParams {
     pub tiles: Option<TileParams>,
 }
 
-/// Score width: 16 terms of at most 254 sum to at most 4064.
-pub const SCORE_BITS: u32 = 12;
+/// Score width, defined in [`crate::corner`] (shared with the tessellation).
+pub use crate::corner::SCORE_BITS;
 
 /// Stages from the acceptance of a pixel to the detector's (unregistered)
 /// result for the centre it completes.

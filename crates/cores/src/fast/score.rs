@@ -8,6 +8,8 @@ use slamhdl_hdl::blocks::pipe::Pipe;
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::{ElabError, ModuleBuilder, Ty};
 
+use crate::corner::SCORE_BITS;
+
 /// Register stages: two per tree of four levels, one for the maximum.
 pub const LATENCY: u32 = 3;
 
@@ -29,6 +31,6 @@ pub fn build(prefix: &str) -> Result<Design, ElabError> {
     debug_assert_eq!(sb.stage, stages(16, 2));
     let v = p.reg(&mut m, "max", &p.at(&sb.v.max(&sd.v), sb.stage));
     debug_assert_eq!(v.stage, LATENCY);
-    m.output_val("score", &v.v.extend(Ty::u(super::SCORE_BITS)));
+    m.output_val("score", &v.v.extend(Ty::u(SCORE_BITS)));
     m.finish()
 }
