@@ -10,7 +10,7 @@ use std::collections::{BTreeMap, HashMap};
 
 use serde_json::Value;
 
-use crate::yosys::{is_latch_type, COMB_TYPES, FF_TYPES, LUTRAM_TYPES, SRL_TYPES};
+use crate::cells::{is_latch_type, COMB_TYPES, FF_TYPES, LUTRAM_TYPES, SRL_TYPES};
 use crate::FlowError;
 
 /// A signal bit: a net id from the JSON, or a constant.

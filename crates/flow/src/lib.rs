@@ -76,6 +76,7 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
+mod cells;
 mod depth;
 mod scripts;
 mod yosys;

@@ -8,6 +8,7 @@ use std::process::Command;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::cells::{is_latch_type, COMB_TYPES, FF_TYPES, LUTRAM_TYPES, SRL_TYPES};
 use crate::depth::{self, Netlist};
 use crate::{FlowError, RtlSet};
 
@@ -21,45 +22,6 @@ use crate::{FlowError, RtlSet};
 ///   out-of-context mode where the ports are not pins.
 pub const SYNTH_FLAGS_TEMPLATE: &str =
     "synth_xilinx -family xc7 -top {top} -flatten -noiopad -noclkbuf";
-
-/// Cell types that are fully combinational (every input has a path to every
-/// output).  The same list selects what survives for the `ltp` cross-check.
-pub(crate) const COMB_TYPES: &[&str] = &[
-    "LUT1", "LUT2", "LUT3", "LUT4", "LUT5", "LUT6", "INV", "MUXF7", "MUXF8", "CARRY4",
-];
-
-/// Distributed-RAM cell types and the number of LUT sites each occupies.
-pub(crate) const LUTRAM_TYPES: &[(&str, u32)] = &[
-    ("RAM16X1S", 1),
-    ("RAM32X1S", 1),
-    ("RAM64X1S", 1),
-    ("RAM128X1S", 2),
-    ("RAM256X1S", 4),
-    ("RAM16X1D", 2),
-    ("RAM32X1D", 2),
-    ("RAM64X1D", 2),
-    ("RAM128X1D", 4),
-    ("RAM32M", 4),
-    ("RAM64M", 4),
-];
-
-/// Shift-register LUT cell types (one LUT site each).
-pub(crate) const SRL_TYPES: &[&str] = &["SRL16E", "SRLC16E", "SRLC32E", "SRL16", "SRLC16"];
-
-/// Flip-flop cell types.
-pub(crate) const FF_TYPES: &[&str] = &[
-    "FDRE", "FDSE", "FDCE", "FDPE", "FDRE_1", "FDSE_1", "FDCE_1", "FDPE_1",
-];
-
-/// Latch cell types: the 7-series latches plus Yosys-internal latch / SR
-/// cells in case something was left unmapped.
-pub(crate) fn is_latch_type(t: &str) -> bool {
-    matches!(
-        t,
-        "LDCE" | "LDPE" | "LDCE_1" | "LDPE_1" | "$dlatch" | "$adlatch" | "$dlatchsr" | "$sr"
-    ) || t.starts_with("$_DLATCH")
-        || t.starts_with("$_SR_")
-}
 
 /// Resource estimate and logic depth of one design, from Yosys.
 ///
