@@ -13,6 +13,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use slamhdl_golden::pgm::GrayImage;
 use toml_edit::{ImDocument, Item, TableLike, Value};
 
+use super::math::{look_at, splitmix};
 use crate::calib::Calib;
 use crate::text::MAX_SENSOR_DIM;
 
@@ -715,7 +716,7 @@ fn sp(r: Option<Range<usize>>) -> Option<(usize, usize)> {
 pub(crate) fn orientation_at(o: &OrientationSpec, position: &Vector3<f64>) -> Option<UnitQuaternion<f64>> {
     match o {
         OrientationSpec::Quaternion(q) => Some(*q),
-        OrientationSpec::LookAt { target, up } => super::render::look_at(position, target, up),
+        OrientationSpec::LookAt { target, up } => look_at(position, target, up),
     }
 }
 
@@ -1204,14 +1205,6 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
     }
 }
 
-/// The splitmix64 finaliser, for seed derivation.
-pub(crate) fn splitmix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 impl Motion {
     /// The true pose T_w_c at time `t` in [0, duration]; `None` if a look-at
     /// is degenerate there.
@@ -1227,7 +1220,7 @@ impl Motion {
             Motion::Arc { center, radius, start_deg, end_deg, look_at, up } => {
                 let ang = (start_deg + (end_deg - start_deg) * a).to_radians();
                 let p = center + Vector3::new(ang.sin(), 0.0, -ang.cos()) * *radius;
-                let q = super::render::look_at(&p, look_at, up)?;
+                let q = super::math::look_at(&p, look_at, up)?;
                 Some(Isometry3::from_parts(Translation3::from(p), q))
             }
             Motion::Keyframes(kfs) => {

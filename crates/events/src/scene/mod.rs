@@ -8,6 +8,7 @@
 //! grid. [`write_dataset`] writes it all in the Event Camera Dataset's formats.
 
 mod config;
+mod math;
 mod render;
 mod sim;
 mod texture;
@@ -16,7 +17,8 @@ pub use config::{
     CameraSpec, DsiSpec, EventSpec, Keyframe, Motion, OrientationSpec, PlaneSpec, RenderSpec, Scene, SceneDiagnostic,
     SceneError, TextureSpec, TrajectorySpec,
 };
-pub use render::{look_at, Renderer, View};
+pub use math::look_at;
+pub use render::{Renderer, View};
 pub use sim::{
     dataset_files, depth_png, scene_info_json, simulate, simulate_with_progress, write_dataset, SimOutput, SimStats,
     DATASET_FILES,

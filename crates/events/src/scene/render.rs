@@ -1,29 +1,9 @@
 //! Ray casting of textured planes.
 
-use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Vector3};
 
 use super::config::Scene;
 use super::texture::Texture;
-
-/// The camera-to-world rotation of a camera at `position` whose optical
-/// axis (z) points at `target` and whose y axis points away from `up`
-/// (camera x = z cross up, y = z cross x). `None` if the target is at the
-/// position or straight along `up`.
-pub fn look_at(position: &Vector3<f64>, target: &Vector3<f64>, up: &Vector3<f64>) -> Option<UnitQuaternion<f64>> {
-    let z = target - position;
-    if z.norm() < 1e-9 {
-        return None;
-    }
-    let z = z.normalize();
-    let x = z.cross(up);
-    if x.norm() < 1e-6 {
-        return None;
-    }
-    let x = x.normalize();
-    let y = z.cross(&x);
-    let m = Matrix3::from_columns(&[x, y, z]);
-    Some(UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m)))
-}
 
 /// One plane, ready for ray casting.
 #[derive(Debug, Clone)]

@@ -8,7 +8,8 @@ use nalgebra::{Isometry3, Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::config::{splitmix, Scene};
+use super::config::Scene;
+use super::math::splitmix;
 use super::render::Renderer;
 use crate::calib::Calib;
 use crate::pose::{PoseSample, Trajectory};

@@ -1,6 +1,7 @@
 //! Plane textures: rasters with a mip pyramid, sampled trilinearly.
 
 use super::config::{PlaneSpec, TextureSpec};
+use super::math::splitmix;
 
 /// How texel indices outside the raster are mapped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -33,7 +34,7 @@ pub struct Texture {
 
 /// Hash of a lattice point to [0, 1).
 fn lattice(seed: u64, ix: i64, iy: i64) -> f64 {
-    let h = super::config::splitmix(seed ^ (ix as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (iy as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F));
+    let h = splitmix(seed ^ (ix as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (iy as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F));
     (h >> 11) as f64 / (1u64 << 53) as f64
 }
 
