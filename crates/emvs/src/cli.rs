@@ -39,10 +39,8 @@ use crate::dsi::Score;
 use crate::output::{
     abs_rel, colorize, depth_to_mm, ply, png_gray16, png_gray8, png_rgb8, read_png_gray, Skipped, Stats,
 };
-use crate::quantized::{
-    check_shape, read_packets, reconstruct_quantized, replay_packets, write_packets, PacketsFile, QuantCounts,
-    QuantizedReconstruction,
-};
+use crate::packets_file::{read_packets, replay_packets, write_packets, PacketsFile};
+use crate::quantized::{check_shape, reconstruct_quantized, QuantCounts, QuantizedReconstruction};
 use crate::reconstruct::{reconstruct_float, thread_count, Camera, Progress, Reconstruction, ViewReconstruction};
 
 /// The reconstruction engine.

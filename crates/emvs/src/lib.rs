@@ -17,7 +17,8 @@
 //! | [`detect`] | the engine-independent detection stage and the point cloud |
 //! | [`reconstruct`] | packets, reference views, the `float` engine |
 //! | [`output`] | PNG/PLY/JSON writers, AbsRel |
-//! | [`quantized`] | the `quantized` engine (Eventor's fixed point, `docs/eventor-quantization.md`), the packets file |
+//! | [`quantized`] | the `quantized` engine (Eventor's fixed point, `docs/eventor-quantization.md`) |
+//! | [`packets_file`] | the packets file of `--dump-packets` / `--load-packets` (the RTL benches' contract), its replay |
 //! | [`cli`] | `slamhdl emvs` arguments and `run` |
 //!
 //! The quantized engine ([`quantized`]) plugs in after
@@ -34,6 +35,7 @@ pub mod detect;
 pub mod dsi;
 pub mod geometry;
 pub mod output;
+pub mod packets_file;
 pub mod quantized;
 pub mod reconstruct;
 
