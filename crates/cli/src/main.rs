@@ -262,9 +262,10 @@ fn fast(
         ConfigFile::Hardware(c) => c,
         ConfigFile::NonHardware { path, kind } => return Err(format!("{}: a `[{kind}]` config describes no hardware", path.display())),
     };
-    if cfg.core != slamhdl_config::CoreKind::Fast {
-        return Err(format!("{}: `design.core` must be \"fast\" for this command", cfg.path.display()));
-    }
+    let (tile_width, tile_height) = {
+        let t = slamhdl_engines::fast::fast_core(&cfg)?.tessellation;
+        (t.tile_width, t.tile_height)
+    };
     if let Some(t) = threshold {
         cfg = cfg.with_threshold(t).map_err(|e| e.to_string())?;
     }
@@ -297,8 +298,8 @@ fn fast(
             &img,
             &result.corners,
             result.tiles.as_deref(),
-            cfg.tessellation.tile_width,
-            cfg.tessellation.tile_height,
+            tile_width,
+            tile_height,
         );
         staged.file(id, pic.to_png()?);
     }
@@ -336,16 +337,17 @@ fn vectors(config: &Path, image: &Path, threshold_port: u8, out: &Path, force: b
     names.insert(slamhdl_cosim::vectors::STATUS_FILE.to_string());
     let known = names.clone();
     let dir = plan.dir("--out", out, move |rel: &str| known.contains(rel))?;
+    let size = slamhdl_engines::fast::fast_core(&cfg)?.image;
     let img = slamhdl_golden::pgm::read_pgm(image).map_err(|e| e.to_string())?;
-    if (img.width as u32, img.height as u32) != (cfg.image.width, cfg.image.height) {
+    if (img.width as u32, img.height as u32) != (size.width, size.height) {
         return Err(format!(
             "{}: the image is {}x{} but {} is generated for {}x{} (`image.width`, `image.height`)",
             image.display(),
             img.width,
             img.height,
             config.display(),
-            cfg.image.width,
-            cfg.image.height
+            size.width,
+            size.height
         ));
     }
     let beats = slamhdl_golden::fast_stream::frame_beats(&img, threshold_port);

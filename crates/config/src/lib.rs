@@ -13,7 +13,7 @@
 //! let ConfigFile::Hardware(cfg) = parse_str(Path::new("configs/fast_vga.toml"), text).unwrap() else {
 //!     panic!("not a hardware config");
 //! };
-//! assert_eq!(cfg.fast.threshold, 20); // the default
+//! assert_eq!(cfg.core.as_fast().unwrap().fast.threshold, 20); // the default
 //!
 //! let bad = text.replace("640", "5000");
 //! let err = parse_str(Path::new("configs/fast_vga.toml"), &bad).unwrap_err();
@@ -30,10 +30,13 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod cores;
 mod error;
 mod keywords;
+pub mod reader;
 pub mod schema;
 mod source;
+mod spec;
 mod validate;
 
 use std::fs;
@@ -45,7 +48,10 @@ use sha2::{Digest, Sha256};
 
 pub use error::{ConfigError, Diagnostic, DiagnosticKind, Location};
 pub use keywords::{is_hdl_keyword, SYSTEMVERILOG_KEYWORDS};
-pub use schema::{CoreKind, SCHEMA_VERSION};
+pub use cores::fast::{FastConfig, FastCore, TessellationConfig};
+pub use cores::image::ImageConfig;
+pub use cores::{CoreConfig, CoreKind};
+pub use schema::SCHEMA_VERSION;
 
 /// A validated hardware config (schema version 1).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -56,82 +62,19 @@ pub struct HardwareConfig {
     /// directory name. Matches `^[a-z][a-z0-9_]{0,39}$` and is not a
     /// Verilog/SystemVerilog keyword. Required.
     pub name: String,
-    /// `design.core`: which core to generate. Required.
-    pub core: CoreKind,
     /// `design.clock_mhz`: target clock in MHz for the XDC constraint;
     /// default 100.0, allowed 1.0..=500.0.
     pub clock_mhz: f64,
-    /// The `[image]` table.
-    pub image: ImageConfig,
-    /// The `[fast]` table (defaults when absent).
-    pub fast: FastConfig,
-    /// The `[tessellation]` table (defaults when absent).
-    pub tessellation: TessellationConfig,
+    /// `design.core` and the core's own tables ([`CoreConfig::kind`] is
+    /// `design.core`).
+    pub core: CoreConfig,
+    /// The tables of [`schema::DELEGATED_TABLES`] that the file holds
+    /// (`emvs`): accepted here, validated by the crate that reads them.
+    pub delegated: Vec<&'static str>,
     /// Lowercase hex SHA-256 of the raw config file bytes, for generated
     /// file headers. Overrides ([`HardwareConfig::with_threshold`], ...) do
     /// not change it.
     pub source_hash: String,
-}
-
-/// The `[image]` table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct ImageConfig {
-    /// `image.width`: pixels, required, allowed 7..=4096 (generation time).
-    pub width: u32,
-    /// `image.height`: pixels, required, allowed 7..=4096 (generation time).
-    pub height: u32,
-}
-
-/// The `[fast]` table: parameters of the FAST corner detector (`docs/fast.md`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct FastConfig {
-    /// `fast.arc_length`: N, contiguous circle pixels needed for a corner;
-    /// default 9, allowed 9..=12 (generation time).
-    pub arc_length: u32,
-    /// `fast.threshold`: t, the intensity threshold; the reset value of the
-    /// run-time threshold port; default 20, allowed 1..=255.
-    pub threshold: u8,
-    /// `fast.pixel_output`: whether the top also has the per-pixel corner
-    /// stream `m_axis_corners`; default false. At least one of this and
-    /// [`TessellationConfig::enabled`] is true.
-    pub pixel_output: bool,
-}
-
-impl Default for FastConfig {
-    fn default() -> Self {
-        FastConfig {
-            arc_length: schema::FAST_ARC_LENGTH.default.unwrap_or(9) as u32,
-            threshold: schema::FAST_THRESHOLD.default.unwrap_or(20) as u8,
-            pixel_output: schema::FAST_PIXEL_OUTPUT.default.unwrap_or(false),
-        }
-    }
-}
-
-/// The `[tessellation]` table: the best corner of each tile, the tile stream
-/// `m_axis_tiles` (`docs/tessellation.md`). With `enabled`, the grid has at
-/// most [`schema::MAX_TILE_COLUMNS`] columns, `ceil(image.width /
-/// tile_width)`, and at most [`schema::MAX_TILES`] tiles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct TessellationConfig {
-    /// `tessellation.enabled`: whether the top has the tile stream
-    /// `m_axis_tiles`; default true.
-    pub enabled: bool,
-    /// `tessellation.tile_width`: pixels, default 40, allowed 1..=4096
-    /// (generation time).
-    pub tile_width: u32,
-    /// `tessellation.tile_height`: pixels, default 40, allowed 1..=4096
-    /// (generation time).
-    pub tile_height: u32,
-}
-
-impl Default for TessellationConfig {
-    fn default() -> Self {
-        TessellationConfig {
-            enabled: schema::TESSELLATION_ENABLED.default.unwrap_or(true),
-            tile_width: schema::TESSELLATION_TILE_WIDTH.default.unwrap_or(40) as u32,
-            tile_height: schema::TESSELLATION_TILE_HEIGHT.default.unwrap_or(40) as u32,
-        }
-    }
 }
 
 /// What a TOML config file describes.
@@ -231,18 +174,7 @@ pub fn parse_hardware_file(path: &Path) -> Result<HardwareConfig, ConfigError> {
 pub fn parse_bytes(path_for_messages: &Path, bytes: &[u8]) -> Result<ConfigFile, ConfigError> {
     match std::str::from_utf8(bytes) {
         Ok(text) => validate::validate(path_for_messages, text, bytes),
-        Err(e) => {
-            let at = e.valid_up_to();
-            let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
-            Err(ConfigError::single(
-                path_for_messages,
-                DiagnosticKind::Utf8,
-                None,
-                format!(
-                    "the file is not valid UTF-8 text (first invalid byte at offset {at}, line {line})"
-                ),
-            ))
-        }
+        Err(e) => Err(reader::utf8_error(path_for_messages, bytes, e.valid_up_to())),
     }
 }
 
@@ -377,22 +309,13 @@ impl HardwareConfig {
                 );
                 continue;
             }
-            // In range, so the conversions below cannot fail.
-            match field {
-                "image.width" => out.image.width = value as u32,
-                "image.height" => out.image.height = value as u32,
-                "fast.arc_length" => out.fast.arc_length = value as u32,
-                "fast.threshold" => out.fast.threshold = value as u8,
-                "tessellation.tile_width" => out.tessellation.tile_width = value as u32,
-                "tessellation.tile_height" => out.tessellation.tile_height = value as u32,
-                _ => diag(
-                    DiagnosticKind::UnknownField,
-                    format!("`{field}` cannot be overridden"),
-                ),
+            if !out.core.set_int(field, value) {
+                let core = out.core.kind();
+                diag(DiagnosticKind::UnknownField, format!("`{field}` is not a field of core `{core}`"));
             }
         }
         if diags.is_empty() {
-            for e in validate::cross_field_errors(&validate::CrossValues::of(&out)) {
+            for e in out.core.cross_errors() {
                 let mut flags: Vec<&str> = Vec::new();
                 for &(flag, field, _) in overrides {
                     if e.involves.contains(&field) && !flags.contains(&flag) {

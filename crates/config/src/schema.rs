@@ -25,7 +25,8 @@
 //! tile_height = 40
 //! ```
 //!
-//! Every field is described by one constant below ([`DESIGN_NAME`],
+//! Every field is described by one constant (defined with its table's module,
+//! re-exported here) ([`DESIGN_NAME`],
 //! [`DESIGN_CORE`], [`DESIGN_CLOCK_MHZ`], [`IMAGE_WIDTH`], [`IMAGE_HEIGHT`],
 //! [`FAST_ARC_LENGTH`], [`FAST_THRESHOLD`], [`FAST_PIXEL_OUTPUT`],
 //! [`TESSELLATION_ENABLED`], [`TESSELLATION_TILE_WIDTH`],
@@ -47,153 +48,28 @@
 //! but with `[scene]` is not a hardware config but an event-camera scene
 //! description (see [`crate::ConfigFile::NonHardware`]).
 //!
-//! # Adding a core
+//! The field types are in `spec.rs`; each core's tables, fields and rules
+//! are in `cores/<core>.rs` (see the module `cores` for adding a core), and
+//! this module lists them all ([`TABLES`], [`FIELDS`]).
 //!
-//! 1. Add a variant to [`CoreKind`] (and to [`CoreKind::ALL`], `as_str`, `table`, `tables`).
-//! 2. Add a `pub const` field spec per parameter and list it in [`FIELDS`].
-//! 3. Add a config struct and read each field with one line in `validate.rs`.
+//! Besides its core's tables, a hardware config may hold tables that other
+//! crates read ([`DELEGATED_TABLES`]: `[emvs]`, read by `slamhdl-emvs`); they
+//! are accepted here and validated there.
 
-use std::fmt;
-use std::ops::RangeInclusive;
+use crate::cores::{fast, image};
 
-use serde::Serialize;
+pub use crate::cores::fast::{
+    FAST_ARC_LENGTH, FAST_PIXEL_OUTPUT, FAST_THRESHOLD, MAX_TILES, MAX_TILE_COLUMNS, TESSELLATION_ENABLED,
+    TESSELLATION_TILE_HEIGHT, TESSELLATION_TILE_WIDTH,
+};
+pub use crate::cores::image::{IMAGE_HEIGHT, IMAGE_WIDTH};
+pub use crate::cores::CoreKind;
+pub use crate::spec::{
+    BoolField, ChoiceField, FieldSpec, FloatField, IntField, NameField, TableSpec, NAME_MAX_LEN, NAME_PATTERN,
+};
 
 /// The schema version that this crate reads.
 pub const SCHEMA_VERSION: u32 = 1;
-
-/// The kind of accelerator core a config generates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CoreKind {
-    /// The FAST-9/16 (up to FAST-12/16) corner detector, `docs/fast.md`.
-    /// Its parameters are in the `[fast]` table.
-    Fast,
-}
-
-impl CoreKind {
-    /// Every core, in the order they are listed in messages.
-    pub const ALL: &'static [CoreKind] = &[CoreKind::Fast];
-
-    /// The names accepted in `design.core`, in the order of [`CoreKind::ALL`].
-    pub const NAMES: &'static [&'static str] = &["fast"];
-
-    /// The name used in `design.core`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            CoreKind::Fast => "fast",
-        }
-    }
-
-    /// The core's own parameter table (`[fast]`), if it has one.
-    pub fn table(self) -> Option<&'static str> {
-        match self {
-            CoreKind::Fast => Some("fast"),
-        }
-    }
-
-    /// Every table that applies only to this core: its own parameter table
-    /// ([`CoreKind::table`]) first, then the others (`[tessellation]`).
-    pub fn tables(self) -> &'static [&'static str] {
-        match self {
-            CoreKind::Fast => &["fast", "tessellation"],
-        }
-    }
-
-    /// Whether the core needs the `[image]` table.
-    pub fn needs_image(self) -> bool {
-        match self {
-            CoreKind::Fast => true,
-        }
-    }
-
-    /// The core named `name` in `design.core`.
-    pub fn from_name(name: &str) -> Option<CoreKind> {
-        CoreKind::ALL.iter().copied().find(|c| c.as_str() == name)
-    }
-}
-
-impl fmt::Display for CoreKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-/// An integer field: TOML integer, within `range` (inclusive).
-#[derive(Debug, Clone, PartialEq)]
-pub struct IntField {
-    /// The table it lives in (`fast`).
-    pub table: &'static str,
-    /// Its key in that table (`threshold`).
-    pub key: &'static str,
-    /// Allowed values, inclusive.
-    pub range: RangeInclusive<i64>,
-    /// The value used when the field is absent; `None` means required.
-    pub default: Option<i64>,
-    /// One-line meaning, for docs.
-    pub meaning: &'static str,
-}
-
-/// A floating-point field: TOML float (an integer is accepted too), within
-/// `range` (inclusive; NaN and infinities are out of range).
-#[derive(Debug, Clone, PartialEq)]
-pub struct FloatField {
-    /// The table it lives in.
-    pub table: &'static str,
-    /// Its key in that table.
-    pub key: &'static str,
-    /// Allowed values, inclusive.
-    pub range: RangeInclusive<f64>,
-    /// The value used when the field is absent; `None` means required.
-    pub default: Option<f64>,
-    /// One-line meaning, for docs.
-    pub meaning: &'static str,
-}
-
-/// A design-name field: TOML string matching [`NAME_PATTERN`], not a
-/// Verilog/SystemVerilog keyword. Always required.
-#[derive(Debug, Clone, PartialEq)]
-pub struct NameField {
-    /// The table it lives in.
-    pub table: &'static str,
-    /// Its key in that table.
-    pub key: &'static str,
-    /// One-line meaning, for docs.
-    pub meaning: &'static str,
-}
-
-/// A boolean field: TOML boolean (`true` or `false`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct BoolField {
-    /// The table it lives in (`fast`).
-    pub table: &'static str,
-    /// Its key in that table (`pixel_output`).
-    pub key: &'static str,
-    /// The value used when the field is absent; `None` means required.
-    pub default: Option<bool>,
-    /// One-line meaning, for docs.
-    pub meaning: &'static str,
-}
-
-/// A choice field: TOML string, one of `options`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ChoiceField {
-    /// The table it lives in.
-    pub table: &'static str,
-    /// Its key in that table.
-    pub key: &'static str,
-    /// Allowed values.
-    pub options: &'static [&'static str],
-    /// The value used when the field is absent; `None` means required.
-    pub default: Option<&'static str>,
-    /// One-line meaning, for docs.
-    pub meaning: &'static str,
-}
-
-/// The pattern a design name must match.
-pub const NAME_PATTERN: &str = "^[a-z][a-z0-9_]{0,39}$";
-
-/// Maximum length of a design name, in bytes (all ASCII).
-pub const NAME_MAX_LEN: usize = 40;
 
 /// `design.name` — string, **required**, `^[a-z][a-z0-9_]{0,39}$`, not a
 /// Verilog/SystemVerilog keyword. The prefix of every generated module name
@@ -225,301 +101,45 @@ pub const DESIGN_CLOCK_MHZ: FloatField = FloatField {
     meaning: "target clock frequency in MHz (the XDC clock constraint)",
 };
 
-/// `image.width` — integer, **required** (core `fast`), allowed `7..=4096`.
-/// Image width in pixels, fixed at generation time.
-pub const IMAGE_WIDTH: IntField = IntField {
-    table: "image",
-    key: "width",
-    range: 7..=4096,
-    default: None,
-    meaning: "image width in pixels (generation time)",
+/// The `[design]` table.
+pub const DESIGN_TABLE: TableSpec = TableSpec {
+    name: "design",
+    required: "always",
+    meaning: "what to generate and how to name it",
 };
 
-/// `image.height` — integer, **required** (core `fast`), allowed `7..=4096`.
-/// Image height in pixels, fixed at generation time.
-pub const IMAGE_HEIGHT: IntField = IntField {
-    table: "image",
-    key: "height",
-    range: 7..=4096,
-    default: None,
-    meaning: "image height in pixels (generation time)",
-};
+/// The fields of `[design]`, in document order.
+pub const DESIGN_FIELDS: &[FieldSpec] =
+    &[FieldSpec::Name(&DESIGN_NAME), FieldSpec::Choice(&DESIGN_CORE), FieldSpec::Float(&DESIGN_CLOCK_MHZ)];
 
-/// `fast.arc_length` — integer, default `9`, allowed `9..=12`. N, the
-/// number of circularly contiguous circle pixels needed for a corner
-/// (FAST-N/16), fixed at generation time.
-pub const FAST_ARC_LENGTH: IntField = IntField {
-    table: "fast",
-    key: "arc_length",
-    range: 9..=12,
-    default: Some(9),
-    meaning: "N: contiguous circle pixels needed for a corner (generation time)",
-};
+/// Every table of the schema, in document order: `[design]`, the shared
+/// `[image]`, then each core's own tables.
+pub const TABLES: &[TableSpec] = &[DESIGN_TABLE, image::TABLE, fast::TABLES[0], fast::TABLES[1]];
 
-/// `fast.threshold` — integer, default `20`, allowed `1..=255`. t, the
-/// intensity threshold of the segment test; the reset value of the
-/// run-time threshold port.
-pub const FAST_THRESHOLD: IntField = IntField {
-    table: "fast",
-    key: "threshold",
-    range: 1..=255,
-    default: Some(20),
-    meaning: "t: intensity threshold; reset value of the run-time threshold port",
-};
-
-/// `fast.pixel_output` — boolean, default `false`. Whether the top also has
-/// the per-pixel corner stream `m_axis_corners` (`docs/fast.md`).
-pub const FAST_PIXEL_OUTPUT: BoolField = BoolField {
-    table: "fast",
-    key: "pixel_output",
-    default: Some(false),
-    meaning: "whether the top has the per-pixel corner stream `m_axis_corners`",
-};
-
-/// `tessellation.enabled` — boolean, default `true`. Whether the top has the
-/// tile stream `m_axis_tiles`, the best corner of each tile
-/// (`docs/tessellation.md`).
-pub const TESSELLATION_ENABLED: BoolField = BoolField {
-    table: "tessellation",
-    key: "enabled",
-    default: Some(true),
-    meaning: "whether the top has the tile stream `m_axis_tiles` (best corner per tile)",
-};
-
-/// `tessellation.tile_width` — integer, default `40`, allowed `1..=4096`.
-/// Tile width in pixels, fixed at generation time. With tessellation
-/// enabled, `ceil(image.width / tile_width)` is at most [`MAX_TILE_COLUMNS`].
-pub const TESSELLATION_TILE_WIDTH: IntField = IntField {
-    table: "tessellation",
-    key: "tile_width",
-    range: 1..=4096,
-    default: Some(40),
-    meaning: "tile width in pixels (generation time)",
-};
-
-/// `tessellation.tile_height` — integer, default `40`, allowed `1..=4096`.
-/// Tile height in pixels, fixed at generation time. With tessellation
-/// enabled, the grid has at most [`MAX_TILES`] tiles.
-pub const TESSELLATION_TILE_HEIGHT: IntField = IntField {
-    table: "tessellation",
-    key: "tile_height",
-    range: 1..=4096,
-    default: Some(40),
-    meaning: "tile height in pixels (generation time)",
-};
-
-/// The most tile columns, `ceil(image.width / tessellation.tile_width)`,
-/// allowed when tessellation is enabled (`docs/tessellation.md`).
-pub const MAX_TILE_COLUMNS: u64 = 256;
-
-/// The most tiles, `columns * rows`, allowed when tessellation is enabled
-/// (`docs/tessellation.md`).
-pub const MAX_TILES: u64 = 4096;
-
-/// A field of any type, for listing the schema.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum FieldSpec {
-    /// An integer field.
-    Int(&'static IntField),
-    /// A float field.
-    Float(&'static FloatField),
-    /// A design-name field.
-    Name(&'static NameField),
-    /// A choice field.
-    Choice(&'static ChoiceField),
-    /// A boolean field.
-    Bool(&'static BoolField),
-}
-
-/// A table of the schema.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct TableSpec {
-    /// Its name (`fast` for `[fast]`).
-    pub name: &'static str,
-    /// When it is required.
-    pub required: &'static str,
-    /// One-line meaning, for docs.
-    pub meaning: &'static str,
-}
-
-/// Every table of the schema, in document order.
-pub const TABLES: &[TableSpec] = &[
-    TableSpec {
-        name: "design",
-        required: "always",
-        meaning: "what to generate and how to name it",
-    },
-    TableSpec {
-        name: "image",
-        required: "for core `fast`",
-        meaning: "image geometry, fixed at generation time",
-    },
-    TableSpec {
-        name: "fast",
-        required: "optional (core `fast` only)",
-        meaning: "FAST corner detector parameters (`docs/fast.md`)",
-    },
-    TableSpec {
-        name: "tessellation",
-        required: "optional (core `fast` only)",
-        meaning: "best corner per tile, the tile stream (`docs/tessellation.md`)",
-    },
-];
-
-/// Every field of the schema, in document order.
+/// Every field of the schema, in document order (that of [`TABLES`]).
 pub const FIELDS: &[FieldSpec] = &[
-    FieldSpec::Name(&DESIGN_NAME),
-    FieldSpec::Choice(&DESIGN_CORE),
-    FieldSpec::Float(&DESIGN_CLOCK_MHZ),
-    FieldSpec::Int(&IMAGE_WIDTH),
-    FieldSpec::Int(&IMAGE_HEIGHT),
-    FieldSpec::Int(&FAST_ARC_LENGTH),
-    FieldSpec::Int(&FAST_THRESHOLD),
-    FieldSpec::Bool(&FAST_PIXEL_OUTPUT),
-    FieldSpec::Bool(&TESSELLATION_ENABLED),
-    FieldSpec::Int(&TESSELLATION_TILE_WIDTH),
-    FieldSpec::Int(&TESSELLATION_TILE_HEIGHT),
+    DESIGN_FIELDS[0],
+    DESIGN_FIELDS[1],
+    DESIGN_FIELDS[2],
+    image::FIELDS[0],
+    image::FIELDS[1],
+    fast::FIELDS[0],
+    fast::FIELDS[1],
+    fast::FIELDS[2],
+    fast::FIELDS[3],
+    fast::FIELDS[4],
+    fast::FIELDS[5],
 ];
 
-/// Formats a float so that it always reads as a float (`100.0`, `1e300`).
-pub(crate) fn fmt_float(v: f64) -> String {
-    format!("{v:?}")
-}
+/// Tables a hardware config may hold besides the schema's, whose contents
+/// another crate validates: `[emvs]` (the EMVS host pipeline, read by
+/// `slamhdl-emvs`; the Eventor core's configs hold both).
+pub const DELEGATED_TABLES: &[&str] = &["emvs"];
 
 impl FieldSpec {
-    /// The table the field lives in.
-    pub fn table(&self) -> &'static str {
-        match self {
-            FieldSpec::Int(f) => f.table,
-            FieldSpec::Float(f) => f.table,
-            FieldSpec::Name(f) => f.table,
-            FieldSpec::Choice(f) => f.table,
-            FieldSpec::Bool(f) => f.table,
-        }
-    }
-
-    /// The field's key in its table.
-    pub fn key(&self) -> &'static str {
-        match self {
-            FieldSpec::Int(f) => f.key,
-            FieldSpec::Float(f) => f.key,
-            FieldSpec::Name(f) => f.key,
-            FieldSpec::Choice(f) => f.key,
-            FieldSpec::Bool(f) => f.key,
-        }
-    }
-
-    /// The dotted path, `table.key`.
-    pub fn path(&self) -> String {
-        format!("{}.{}", self.table(), self.key())
-    }
-
-    /// The TOML type, in words.
-    pub fn type_name(&self) -> &'static str {
-        match self {
-            FieldSpec::Int(_) => "integer",
-            FieldSpec::Float(_) => "float",
-            FieldSpec::Name(_) | FieldSpec::Choice(_) => "string",
-            FieldSpec::Bool(_) => "boolean",
-        }
-    }
-
-    /// The default, or `required`.
-    pub fn default_str(&self) -> String {
-        match self {
-            FieldSpec::Int(f) => f.default.map(|d| d.to_string()),
-            FieldSpec::Float(f) => f.default.map(fmt_float),
-            FieldSpec::Name(_) => None,
-            FieldSpec::Choice(f) => f.default.map(|d| format!("\"{d}\"")),
-            FieldSpec::Bool(f) => f.default.map(|d| d.to_string()),
-        }
-        .unwrap_or_else(|| "required".to_string())
-    }
-
-    /// The allowed values, as in the messages.
-    pub fn allowed_str(&self) -> String {
-        match self {
-            FieldSpec::Int(f) => f.allowed(),
-            FieldSpec::Float(f) => f.allowed(),
-            FieldSpec::Name(_) => format!("`{NAME_PATTERN}`, not a Verilog/SystemVerilog keyword"),
-            FieldSpec::Choice(f) => f.allowed(),
-            FieldSpec::Bool(f) => f.allowed().to_string(),
-        }
-    }
-
-    /// The one-line meaning.
-    pub fn meaning(&self) -> &'static str {
-        match self {
-            FieldSpec::Int(f) => f.meaning,
-            FieldSpec::Float(f) => f.meaning,
-            FieldSpec::Name(f) => f.meaning,
-            FieldSpec::Choice(f) => f.meaning,
-            FieldSpec::Bool(f) => f.meaning,
-        }
-    }
-
     /// The field whose dotted path is `path`.
     pub fn find(path: &str) -> Option<FieldSpec> {
         FIELDS.iter().copied().find(|f| f.path() == path)
-    }
-}
-
-impl IntField {
-    /// The dotted path, `table.key`.
-    pub fn path(&self) -> String {
-        format!("{}.{}", self.table, self.key)
-    }
-    /// The allowed range as written in messages: `9..=12`.
-    pub fn allowed(&self) -> String {
-        format!("{}..={}", self.range.start(), self.range.end())
-    }
-}
-
-impl FloatField {
-    /// The dotted path, `table.key`.
-    pub fn path(&self) -> String {
-        format!("{}.{}", self.table, self.key)
-    }
-    /// The allowed range as written in messages: `1.0..=500.0`.
-    pub fn allowed(&self) -> String {
-        format!(
-            "{}..={}",
-            fmt_float(*self.range.start()),
-            fmt_float(*self.range.end())
-        )
-    }
-}
-
-impl NameField {
-    /// The dotted path, `table.key`.
-    pub fn path(&self) -> String {
-        format!("{}.{}", self.table, self.key)
-    }
-}
-
-impl ChoiceField {
-    /// The dotted path, `table.key`.
-    pub fn path(&self) -> String {
-        format!("{}.{}", self.table, self.key)
-    }
-    /// The allowed values as written in messages: `"fast"`.
-    pub fn allowed(&self) -> String {
-        self.options
-            .iter()
-            .map(|o| format!("\"{o}\""))
-            .collect::<Vec<_>>()
-            .join(", ")
-    }
-}
-
-impl BoolField {
-    /// The dotted path, `table.key`.
-    pub fn path(&self) -> String {
-        format!("{}.{}", self.table, self.key)
-    }
-    /// The allowed values as written in messages: `true or false`.
-    pub fn allowed(&self) -> &'static str {
-        "true or false"
     }
 }
 
@@ -547,4 +167,28 @@ pub fn schema_markdown() -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fields_and_tables_are_those_of_design_and_every_core() {
+        let mut fields: Vec<FieldSpec> = DESIGN_FIELDS.to_vec();
+        fields.extend_from_slice(image::FIELDS);
+        fields.extend_from_slice(fast::FIELDS);
+        assert_eq!(FIELDS, fields.as_slice());
+        let mut tables = vec![DESIGN_TABLE, image::TABLE];
+        tables.extend_from_slice(fast::TABLES);
+        assert_eq!(TABLES, tables.as_slice());
+        for t in TABLES {
+            assert!(FIELDS.iter().any(|f| f.table() == t.name), "table {} has no field", t.name);
+        }
+        for kind in CoreKind::ALL {
+            for t in kind.tables() {
+                assert!(TABLES.iter().any(|s| s.name == *t), "table {t} of core {kind} is not in TABLES");
+            }
+        }
+    }
 }

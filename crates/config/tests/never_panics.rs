@@ -11,10 +11,10 @@ const P: &str = "c.toml";
 fn check(text: &str) {
     match parse_str(Path::new(P), text) {
         Ok(ConfigFile::Hardware(c)) => {
-            assert!((7..=4096).contains(&c.image.width));
-            assert!((7..=4096).contains(&c.image.height));
-            assert!((9..=12).contains(&c.fast.arc_length));
-            assert!(c.fast.threshold >= 1);
+            assert!((7..=4096).contains(&c.core.as_fast().unwrap().image.width));
+            assert!((7..=4096).contains(&c.core.as_fast().unwrap().image.height));
+            assert!((9..=12).contains(&c.core.as_fast().unwrap().fast.arc_length));
+            assert!(c.core.as_fast().unwrap().fast.threshold >= 1);
             assert!((1.0..=500.0).contains(&c.clock_mhz));
         }
         Ok(ConfigFile::NonHardware { .. }) => {}

@@ -75,10 +75,10 @@ fn valid_example() {
     let c = ok(VALID);
     assert_eq!(c.path, Path::new(PATH));
     assert_eq!(c.name, "fast_vga");
-    assert_eq!(c.core, CoreKind::Fast);
+    assert_eq!(c.core.kind(), CoreKind::Fast);
     assert_eq!(c.clock_mhz, 100.0);
-    assert_eq!((c.image.width, c.image.height), (640, 480));
-    assert_eq!((c.fast.arc_length, c.fast.threshold), (9, 20));
+    assert_eq!((c.core.as_fast().unwrap().image.width, c.core.as_fast().unwrap().image.height), (640, 480));
+    assert_eq!((c.core.as_fast().unwrap().fast.arc_length, c.core.as_fast().unwrap().fast.threshold), (9, 20));
     assert_eq!(c.source_hash.len(), 64);
     assert!(c
         .source_hash
@@ -107,9 +107,9 @@ fn defaults() {
     let text = "[design]\nname = \"d\"\ncore = \"fast\"\n[image]\nwidth = 7\nheight = 4096\n";
     let c = ok(text);
     assert_eq!(c.clock_mhz, 100.0);
-    assert_eq!(c.fast.arc_length, 9);
-    assert_eq!(c.fast.threshold, 20);
-    assert_eq!((c.image.width, c.image.height), (7, 4096));
+    assert_eq!(c.core.as_fast().unwrap().fast.arc_length, 9);
+    assert_eq!(c.core.as_fast().unwrap().fast.threshold, 20);
+    assert_eq!((c.core.as_fast().unwrap().image.width, c.core.as_fast().unwrap().image.height), (7, 4096));
 }
 
 #[test]
@@ -119,8 +119,8 @@ fn alternative_toml_spellings() {
                 image.width = 0x280\r\nimage.height = 480\r\n[fast]\r\narc_length = 12\r\nthreshold = 255\r\n";
     let c = ok(text);
     assert_eq!(c.clock_mhz, 125.0);
-    assert_eq!(c.image.width, 640);
-    assert_eq!((c.fast.arc_length, c.fast.threshold), (12, 255));
+    assert_eq!(c.core.as_fast().unwrap().image.width, 640);
+    assert_eq!((c.core.as_fast().unwrap().fast.arc_length, c.core.as_fast().unwrap().fast.threshold), (12, 255));
 }
 
 #[test]
@@ -508,10 +508,10 @@ fn parse_file_reads_and_reports_unreadable() {
 fn overrides() {
     let c = ok(VALID);
     let c2 = c.with_image_size(1920, 1080).unwrap();
-    assert_eq!((c2.image.width, c2.image.height), (1920, 1080));
+    assert_eq!((c2.core.as_fast().unwrap().image.width, c2.core.as_fast().unwrap().image.height), (1920, 1080));
     assert_eq!(c2.source_hash, c.source_hash);
-    assert_eq!(c.with_threshold(255).unwrap().fast.threshold, 255);
-    assert_eq!(c.with_threshold(1).unwrap().fast.threshold, 1);
+    assert_eq!(c.with_threshold(255).unwrap().core.as_fast().unwrap().fast.threshold, 255);
+    assert_eq!(c.with_threshold(1).unwrap().core.as_fast().unwrap().fast.threshold, 1);
 
     assert_eq!(
         c.with_threshold(300).unwrap_err().to_string(),
@@ -533,6 +533,9 @@ fn overrides() {
     assert!(c.with_image_size(u32::MAX, 480).is_err());
     assert_eq!(
         c.with_int_override("--arc", "fast.arc_length", 12)
+            .unwrap()
+            .core
+            .as_fast()
             .unwrap()
             .fast
             .arc_length,
@@ -557,4 +560,24 @@ fn long_string_values_are_truncated_in_messages() {
     let e = errs(&with_line("width", &format!("width = \"{long}\"")));
     assert!(e[0].len() < 200, "{e:?}");
     assert!(e[0].ends_with("..."), "{e:?}");
+}
+
+#[test]
+fn a_hardware_config_may_hold_an_emvs_table() {
+    // The `[emvs]` table is validated by slamhdl-emvs, not here; it is
+    // accepted beside the core's tables and recorded in `delegated`.
+    let text = format!("{VALID}\n[emvs]\ndim_z = 100\nanything = \"goes\"\n");
+    let ConfigFile::Hardware(c) = parse_str(Path::new(PATH), &text).unwrap() else {
+        panic!("not a hardware config");
+    };
+    assert_eq!(c.delegated, ["emvs"]);
+    let ConfigFile::Hardware(plain) = parse_str(Path::new(PATH), VALID).unwrap() else {
+        panic!("not a hardware config");
+    };
+    assert!(plain.delegated.is_empty());
+    assert_eq!(c.core, plain.core);
+    // other unknown tables are still refused
+    let e = parse_str(Path::new(PATH), &format!("{text}[orb]\n")).unwrap_err();
+    assert_eq!(e.diagnostics().len(), 1, "{e}");
+    assert_eq!(e.diagnostics()[0].kind, DiagnosticKind::UnknownTable);
 }

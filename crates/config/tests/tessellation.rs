@@ -82,9 +82,9 @@ fn sized(width: u32, height: u32, extra: &str) -> String {
 #[test]
 fn full_config() {
     let c = ok(FULL);
-    assert!(c.fast.pixel_output);
+    assert!(c.core.as_fast().unwrap().fast.pixel_output);
     assert_eq!(
-        c.tessellation,
+        c.core.as_fast().unwrap().tessellation,
         TessellationConfig {
             enabled: true,
             tile_width: 32,
@@ -96,24 +96,24 @@ fn full_config() {
 #[test]
 fn defaults_when_the_table_is_absent() {
     let c = ok(MINIMAL);
-    assert!(!c.fast.pixel_output);
+    assert!(!c.core.as_fast().unwrap().fast.pixel_output);
     assert_eq!(
-        c.tessellation,
+        c.core.as_fast().unwrap().tessellation,
         TessellationConfig {
             enabled: true,
             tile_width: 40,
             tile_height: 40
         }
     );
-    assert_eq!(c.tessellation, TessellationConfig::default());
-    assert_eq!(c.fast, FastConfig::default());
+    assert_eq!(c.core.as_fast().unwrap().tessellation, TessellationConfig::default());
+    assert_eq!(c.core.as_fast().unwrap().fast, FastConfig::default());
     // an empty table, and a table with some fields, take the other defaults
     let c = ok(&format!("{MINIMAL}[tessellation]\n[fast]\n"));
-    assert_eq!(c.tessellation, TessellationConfig::default());
-    assert!(!c.fast.pixel_output);
+    assert_eq!(c.core.as_fast().unwrap().tessellation, TessellationConfig::default());
+    assert!(!c.core.as_fast().unwrap().fast.pixel_output);
     let c = ok(&format!("{MINIMAL}[tessellation]\ntile_height = 20\n"));
     assert_eq!(
-        c.tessellation,
+        c.core.as_fast().unwrap().tessellation,
         TessellationConfig {
             enabled: true,
             tile_width: 40,
@@ -124,9 +124,9 @@ fn defaults_when_the_table_is_absent() {
     let c = ok(&format!(
         "fast = {{ pixel_output = true }}\ntessellation = {{ enabled = false }}\n{MINIMAL}"
     ));
-    assert!(c.fast.pixel_output && !c.tessellation.enabled);
+    assert!(c.core.as_fast().unwrap().fast.pixel_output && !c.core.as_fast().unwrap().tessellation.enabled);
     let c = ok(&format!("tessellation.tile_width = 8\n{MINIMAL}"));
-    assert_eq!(c.tessellation.tile_width, 8);
+    assert_eq!(c.core.as_fast().unwrap().tessellation.tile_width, 8);
 }
 
 #[test]
@@ -186,7 +186,7 @@ fn out_of_range() {
         "[tessellation]\ntile_width = 4096\ntile_height = 4096\n",
     ));
     assert_eq!(
-        (c.tessellation.tile_width, c.tessellation.tile_height),
+        (c.core.as_fast().unwrap().tessellation.tile_width, c.core.as_fast().unwrap().tessellation.tile_height),
         (4096, 4096)
     );
     let c = ok(&sized(
@@ -195,7 +195,7 @@ fn out_of_range() {
         "[tessellation]\ntile_width = 1\ntile_height = 1\n",
     ));
     assert_eq!(
-        (c.tessellation.tile_width, c.tessellation.tile_height),
+        (c.core.as_fast().unwrap().tessellation.tile_width, c.core.as_fast().unwrap().tessellation.tile_height),
         (1, 1)
     );
 }
@@ -332,7 +332,7 @@ fn grid_limits_only_with_tessellation_enabled_and_valid_sizes() {
         4096,
         "[fast]\npixel_output = true\n[tessellation]\nenabled = false\ntile_width = 1\ntile_height = 1\n",
     ));
-    assert!(!c.tessellation.enabled);
+    assert!(!c.core.as_fast().unwrap().tessellation.enabled);
     // an invalid image size or tile size is reported alone
     assert_eq!(
         errs(&sized(5000, 4096, "[tessellation]\ntile_width = 1\n")),
@@ -372,9 +372,9 @@ fn at_least_one_output() {
     );
     // either output alone, or both, is fine
     let c = ok(&FULL.replace("enabled = true", "enabled = false"));
-    assert!(c.fast.pixel_output && !c.tessellation.enabled);
+    assert!(c.core.as_fast().unwrap().fast.pixel_output && !c.core.as_fast().unwrap().tessellation.enabled);
     let c = ok(&with_line("pixel_output", "pixel_output = false"));
-    assert!(!c.fast.pixel_output && c.tessellation.enabled);
+    assert!(!c.core.as_fast().unwrap().fast.pixel_output && c.core.as_fast().unwrap().tessellation.enabled);
     ok(FULL);
 }
 
@@ -422,7 +422,7 @@ fn overrides() {
     // with_tiles
     let t = c.with_tiles(16, 8).unwrap();
     assert_eq!(
-        (t.tessellation.tile_width, t.tessellation.tile_height),
+        (t.core.as_fast().unwrap().tessellation.tile_width, t.core.as_fast().unwrap().tessellation.tile_height),
         (16, 8)
     );
     assert_eq!(t.source_hash, c.source_hash);
@@ -455,7 +455,7 @@ fn overrides() {
         c.with_image_size(4096, 4096).unwrap_err().to_string(),
         "configs/t.toml: --width, --height: too many tiles: ceil(`image.width` / `tessellation.tile_width`) * ceil(`image.height` / `tessellation.tile_height`) = ceil(4096 / 40) * ceil(4096 / 40) = 103 * 103 = 10609, at most 4096 are allowed"
     );
-    assert_eq!(c.with_image_size(4096, 1000).unwrap().image.width, 4096);
+    assert_eq!(c.with_image_size(4096, 1000).unwrap().core.as_fast().unwrap().image.width, 4096);
     // range errors come first; the rules are checked only when all are in range
     assert_eq!(
         c.with_image_size(4096, 5000).unwrap_err().to_string(),
@@ -469,6 +469,9 @@ fn overrides() {
         pixels_only
             .with_image_size(4096, 4096)
             .unwrap()
+            .core
+            .as_fast()
+            .unwrap()
             .image
             .height,
         4096
@@ -479,6 +482,9 @@ fn overrides() {
     assert_eq!(
         c.with_int_override("--tw", "tessellation.tile_width", 64)
             .unwrap()
+            .core
+            .as_fast()
+            .unwrap()
             .tessellation
             .tile_width,
         64
@@ -488,7 +494,7 @@ fn overrides() {
         "configs/t.toml: --tw: too many tile columns: ceil(`image.width` / `tessellation.tile_width`) = ceil(640 / 1) = 640, at most 256 are allowed\n\
          configs/t.toml: --tw: too many tiles: ceil(`image.width` / `tessellation.tile_width`) * ceil(`image.height` / `tessellation.tile_height`) = ceil(640 / 1) * ceil(480 / 40) = 640 * 12 = 7680, at most 4096 are allowed"
     );
-    assert_eq!(c.with_threshold(7).unwrap().fast.threshold, 7);
+    assert_eq!(c.with_threshold(7).unwrap().core.as_fast().unwrap().fast.threshold, 7);
     assert_eq!(
         c.with_int_override("--p", "fast.pixel_output", 1)
             .unwrap_err()
@@ -547,13 +553,13 @@ proptest! {
     fn accepted_configs_obey_the_rules(parts in prop::collection::vec(fragment(), 0..10)) {
         match parse_str(Path::new("c.toml"), &parts.concat()) {
             Ok(ConfigFile::Hardware(c)) => {
-                let t = c.tessellation;
+                let t = c.core.as_fast().unwrap().tessellation;
                 prop_assert!((1..=4096).contains(&t.tile_width));
                 prop_assert!((1..=4096).contains(&t.tile_height));
-                prop_assert!(c.fast.pixel_output || t.enabled);
+                prop_assert!(c.core.as_fast().unwrap().fast.pixel_output || t.enabled);
                 if t.enabled {
-                    let cols = c.image.width.div_ceil(t.tile_width);
-                    let rows = c.image.height.div_ceil(t.tile_height);
+                    let cols = c.core.as_fast().unwrap().image.width.div_ceil(t.tile_width);
+                    let rows = c.core.as_fast().unwrap().image.height.div_ceil(t.tile_height);
                     prop_assert!(u64::from(cols) <= MAX_TILE_COLUMNS);
                     prop_assert!(u64::from(cols) * u64::from(rows) <= MAX_TILES);
                 }

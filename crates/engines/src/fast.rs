@@ -1,7 +1,7 @@
 //! The FAST detector and tessellation on one image.
 
 use crate::Engine;
-use slamhdl_config::HardwareConfig;
+use slamhdl_config::{FastCore, HardwareConfig};
 use slamhdl_cores::tessellation::{TileGeometry, TileParams};
 use slamhdl_cosim::dslsim::{self, RunOptions};
 use slamhdl_cosim::vectors::CaptureVectors;
@@ -53,6 +53,15 @@ pub struct FastResult {
     pub stats: Option<RunStats>,
 }
 
+fn not_fast(path: &str) -> String {
+    format!("{path}: `design.core` must be \"fast\" for this command")
+}
+
+/// The FAST part of `cfg`, or an error naming the file when its core is another.
+pub fn fast_core(cfg: &HardwareConfig) -> Result<&FastCore, String> {
+    cfg.core.as_fast().ok_or_else(|| not_fast(&cfg.path.display().to_string()))
+}
+
 /// Checks that `img`, read from `path`, can run on the hardware generated
 /// from `cfg` for its size: width and height within the schema's
 /// `image.width` / `image.height` range, and (when `tiles`) the tile grid of
@@ -73,7 +82,8 @@ pub fn check_image(cfg: &HardwareConfig, img: &GrayImage, path: &Path, tiles: bo
         ));
     }
     if tiles {
-        let (tw, th) = (u64::from(cfg.tessellation.tile_width), u64::from(cfg.tessellation.tile_height));
+        let t = fast_core(cfg)?.tessellation;
+        let (tw, th) = (u64::from(t.tile_width), u64::from(t.tile_height));
         let cols = (w as u64).div_ceil(tw);
         let rows = (h as u64).div_ceil(th);
         let from = format!("{}x{} tiles of {}", tw, th, cfg.path.display());
@@ -98,12 +108,13 @@ pub fn check_image(cfg: &HardwareConfig, img: &GrayImage, path: &Path, tiles: bo
 /// the request needs them, the rest from the config.
 pub fn config_for(req: &FastRequest, img: &GrayImage) -> Result<HardwareConfig, String> {
     let mut c = req.config.with_image_size(img.width as u32, img.height as u32).map_err(|e| e.to_string())?;
-    c.fast.pixel_output = true;
-    c.tessellation.enabled = req.tiles;
+    let path = c.path.display().to_string();
+    let f = c.core.as_fast_mut().ok_or_else(|| not_fast(&path))?;
+    f.fast.pixel_output = true;
+    f.tessellation.enabled = req.tiles;
+    let (tw, th) = (f.tessellation.tile_width, f.tessellation.tile_height);
     if req.tiles {
-        c = c
-            .with_tiles(c.tessellation.tile_width as i64, c.tessellation.tile_height as i64)
-            .map_err(|e| e.to_string())?;
+        c = c.with_tiles(tw as i64, th as i64).map_err(|e| e.to_string())?;
     }
     Ok(c)
 }
@@ -111,8 +122,9 @@ pub fn config_for(req: &FastRequest, img: &GrayImage) -> Result<HardwareConfig, 
 /// Run the detector (and tessellation) on `img`.
 pub fn run(req: &FastRequest, img: &GrayImage) -> Result<FastResult, String> {
     let cfg = config_for(req, img)?;
-    let fp = FastParams { arc_length: cfg.fast.arc_length, threshold: cfg.fast.threshold };
-    let tp = TileParams { tile_width: cfg.tessellation.tile_width, tile_height: cfg.tessellation.tile_height };
+    let f = fast_core(&cfg)?;
+    let fp = FastParams { arc_length: f.fast.arc_length, threshold: f.fast.threshold };
+    let tp = TileParams { tile_width: f.tessellation.tile_width, tile_height: f.tessellation.tile_height };
     match req.engine {
         Engine::Golden => {
             let corners = slamhdl_golden::fast::corners(img, &fp);
@@ -252,9 +264,14 @@ pub fn default_work_dir(root: &Path) -> PathBuf {
 /// Bench vectors (inputs and golden expectations) of the FAST top for a beat sequence: expected outputs of
 /// every output stream the config has (in the order of `spec.out_streams`)
 /// from the golden stream models.
+///
+/// # Panics
+/// If `cfg` is not of core `fast`, or `spec` has an output stream that the
+/// FAST top does not have (callers check the core first).
 pub fn vectors(cfg: &HardwareConfig, spec: &TbSpec, beats: &[InBeat]) -> StreamVectors {
-    let (w, h) = (cfg.image.width as usize, cfg.image.height as usize);
-    let r = fast_stream::run(w, h, cfg.fast.arc_length, cfg.fast.threshold, beats);
+    let f = fast_core(cfg).unwrap_or_else(|e| panic!("{e}"));
+    let (w, h) = (f.image.width as usize, f.image.height as usize);
+    let r = fast_stream::run(w, h, f.fast.arc_length, f.fast.threshold, beats);
     let inputs = beats
         .iter()
         .map(|b| {
@@ -269,7 +286,7 @@ pub fn vectors(cfg: &HardwareConfig, spec: &TbSpec, beats: &[InBeat]) -> StreamV
         if s.prefix == "m_axis_corners" {
             expected.push(r.out.iter().map(|o| Beat::new(o.tdata() as u128).with_tuser(o.tuser).with_tlast(o.tlast)).collect());
         } else if s.prefix == "m_axis_tiles" {
-            let tp = gtess::TileParams { tile_width: cfg.tessellation.tile_width, tile_height: cfg.tessellation.tile_height };
+            let tp = gtess::TileParams { tile_width: f.tessellation.tile_width, tile_height: f.tessellation.tile_height };
             let grid = Grid::new(w as u32, h as u32, &tp);
             let layout = TileLayout::new(&grid);
             let tiles = tile_stream(&r.out, &grid);

@@ -6,11 +6,18 @@
 //! `testbenches/<name>/` (the Verilator harness and its Makefile). Everything
 //! is a pure function of the configuration: the same config gives the same
 //! bytes, and nothing here touches the file system.
+//!
+//! The generator dispatches on the config's core ([`CoreConfig`]): each
+//! core has a module (`fast`) with its elaboration and its part of
+//! `report.json`; the rest (Verilog, `filelist.f`, the Vivado scripts, the
+//! ports, streams and modules of the report, the testbench) is the same
+//! for every core.
+
+mod fast;
 
 use serde_json::{json, Value};
-use slamhdl_config::{CoreKind, HardwareConfig};
+use slamhdl_config::{CoreConfig, HardwareConfig};
 use slamhdl_cores::fast::{FastInfo, FastParams};
-use slamhdl_cores::tessellation::{TileGeometry, TileParams};
 use slamhdl_cosim::spec::{ScalarPort, StreamPort, TbSpec};
 use slamhdl_flow::RtlSet;
 use slamhdl_hdl::ir::{Design, Module, SignalKind};
@@ -54,30 +61,34 @@ pub enum CoreInfo {
     Fast(FastParams, FastInfo),
 }
 
-/// Parameters of the FAST core from a config.
-pub fn fast_params(cfg: &HardwareConfig) -> FastParams {
-    FastParams {
-        prefix: cfg.name.clone(),
-        width: cfg.image.width,
-        height: cfg.image.height,
-        arc_length: cfg.fast.arc_length,
-        threshold: cfg.fast.threshold,
-        pixel_output: cfg.fast.pixel_output,
-        tiles: cfg.tessellation.enabled.then(|| TileParams {
-            tile_width: cfg.tessellation.tile_width,
-            tile_height: cfg.tessellation.tile_height,
-        }),
+impl CoreInfo {
+    /// What `tuser` and `tlast` mark on the top's stream `prefix`.
+    fn stream_markers(&self, prefix: &str) -> (&'static str, &'static str) {
+        match self {
+            CoreInfo::Fast(..) => fast::stream_markers(prefix),
+        }
     }
+
+    /// Adds the core's own sections to the report `r`.
+    fn report(&self, r: &mut Value) {
+        match self {
+            CoreInfo::Fast(p, info) => fast::report(p, info, r),
+        }
+    }
+}
+
+/// Parameters of the FAST core from a config of core `fast`; `None` for
+/// another core.
+pub fn fast_params(cfg: &HardwareConfig) -> Option<FastParams> {
+    cfg.core.as_fast().map(|c| fast::params(&cfg.name, c))
 }
 
 /// Build the configured core.
 pub fn elaborate(cfg: &HardwareConfig) -> Result<Elaborated, GenError> {
     let err = |source| GenError::Elab { path: cfg.path.display().to_string(), name: cfg.name.clone(), source };
-    match cfg.core {
-        CoreKind::Fast => {
-            let p = fast_params(cfg);
-            let design = slamhdl_cores::fast::build(&p).map_err(err)?;
-            let info = p.info();
+    match &cfg.core {
+        CoreConfig::Fast(c) => {
+            let (design, p, info) = fast::elaborate(&cfg.name, c).map_err(err)?;
             Ok(Elaborated { design, core: CoreInfo::Fast(p, info) })
         }
     }
@@ -166,8 +177,8 @@ fn report(cfg: &HardwareConfig, e: &Elaborated, files: &[String]) -> Value {
                 "fields": s.fields.iter().map(|f| json!({
                     "name": f.name, "lsb": f.lsb, "width": f.width, "signed": f.signed, "frac": f.frac,
                 })).collect::<Vec<_>>(),
-                "tuser": s.tuser.as_ref().map(|_| if s.prefix.ends_with("tiles") { "tile (0, 0)" } else { "start of frame" }),
-                "tlast": s.tlast.as_ref().map(|_| if s.prefix.ends_with("tiles") { "last tile of a tile row" } else { "end of line" }),
+                "tuser": s.tuser.as_ref().map(|_| e.core.stream_markers(&s.prefix).0),
+                "tlast": s.tlast.as_ref().map(|_| e.core.stream_markers(&s.prefix).1),
             })
         })
         .collect();
@@ -199,61 +210,7 @@ fn report(cfg: &HardwareConfig, e: &Elaborated, files: &[String]) -> Value {
         "modules": modules,
         "resources": "run `slamhdl report CONFIG` for resources.json (Yosys synth_xilinx -family xc7)",
     });
-    match &e.core {
-        CoreInfo::Fast(p, info) => {
-            let (w, h) = (p.width as u64, p.height as u64);
-            r["core"] = json!("fast");
-            r["parameters"] = json!({
-                "width": p.width, "height": p.height, "arc_length": p.arc_length, "threshold_default": p.threshold,
-                "threshold_port": "threshold[7:0], sampled on each frame's first beat; 0 selects threshold_default",
-            });
-            let mut perf = json!({
-                "items": "pixels",
-                "items_per_cycle": 1.0,
-                "window_delay_beats": info.window_delay,
-                "flush_cycles": info.window_delay,
-                "flush_definition": "after the last pixel of a frame the input is not ready for 3W + 3 cycles while the detector decides the last pixels",
-            });
-            let mut layout = json!({});
-            if p.pixel_output {
-                perf["corners"] = json!({
-                    "latency_cycles": info.latency,
-                    "latency_definition": "cycles from the first input handshake to the first m_axis_corners handshake of a stall-free frame (3W + 3 + pipeline_depth_cycles)",
-                    "pipeline_depth_cycles": info.pipeline_depth,
-                    "frame_cycles_stall_free": w * h - 1 + info.latency as u64,
-                    "frame_cycles_definition": "cycles from the first input handshake to the last m_axis_corners handshake, W*H - 1 + latency_cycles",
-                });
-                layout["m_axis_corners"] = json!({
-                    "one_beat_per": "input pixel, raster order",
-                    "score": "tdata[11:0], unsigned, 0 when corner is 0",
-                    "corner": "tdata[12]",
-                    "zero": "tdata[15:13]",
-                });
-            }
-            if let (Some(t), Some(lat)) = (&p.tiles, info.tile_latency) {
-                let g = TileGeometry::new(p.width, p.height, t);
-                perf["tiles"] = json!({
-                    "latency_cycles": lat,
-                    "latency_definition": "cycles from the first input handshake to the last m_axis_tiles handshake of a stall-free frame, minus W*H - 1",
-                    "frame_cycles_stall_free": w * h - 1 + lat as u64,
-                    "tiles_per_frame": g.cols * g.rows,
-                });
-                r["tessellation"] = json!({
-                    "tile_width": t.tile_width, "tile_height": t.tile_height, "cols": g.cols, "rows": g.rows,
-                    "memory_bits_equation_6": g.memory_bits(),
-                    "bytes_per_frame_equation_8": (g.cols * g.rows * (g.widths().0 + g.widths().1 + 12)).div_ceil(8),
-                });
-                layout["m_axis_tiles"] = json!({
-                    "one_beat_per": "tile, row-major order, each as soon as its last candidate pixel is decided",
-                    "fields": "see streams[] (score, x, y, found, col, row from bit 0); x, y, score are 0 when found is 0",
-                    "tuser": "tile (0, 0)",
-                    "tlast": "last tile of a tile row",
-                });
-            }
-            r["performance"] = perf;
-            r["output_layout"] = layout;
-        }
-    }
+    e.core.report(&mut r);
     r
 }
 

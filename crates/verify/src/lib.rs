@@ -74,8 +74,9 @@ pub fn config(file: &str) -> HardwareConfig {
 pub fn fast_config(width: u32, height: u32) -> HardwareConfig {
     let mut c = config("fast_vga.toml").with_image_size(width, height).unwrap_or_else(|e| panic!("{e}"));
     c.name = format!("fast_{width}x{height}");
-    c.fast.pixel_output = true;
-    c.tessellation.enabled = true;
+    let f = c.core.as_fast_mut().expect("fast_vga.toml is a FAST config");
+    f.fast.pixel_output = true;
+    f.tessellation.enabled = true;
     c
 }
 

@@ -197,7 +197,7 @@ fn tiles_only_tops_for_grids_that_do_and_do_not_divide_the_image() {
         (40, 12, 3, 40),              // tiles taller than the image
     ] {
         let mut cfg = slamhdl_verify::fast_config_tiles(w, h, tw, th);
-        cfg.fast.pixel_output = false;
+        cfg.core.as_fast_mut().unwrap().fast.pixel_output = false;
         cfg.name = format!("tiles_{w}x{h}_{tw}x{th}");
         let d = dut(&cfg);
         assert_eq!(d.g.tb.out_streams.len(), 1);

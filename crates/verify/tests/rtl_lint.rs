@@ -72,11 +72,12 @@ fn other_sizes_and_arc_lengths() {
         (640, 480, 9, true, Some((640, 480))),
     ] {
         let mut c = slamhdl_verify::fast_config(w, h);
-        c.fast.arc_length = n;
-        c.fast.pixel_output = px;
+        let f = c.core.as_fast_mut().unwrap();
+        f.fast.arc_length = n;
+        f.fast.pixel_output = px;
         match tiles {
             Some((tw, th)) => c = c.with_tiles(tw as i64, th as i64).unwrap(),
-            None => c.tessellation.enabled = false,
+            None => f.tessellation.enabled = false,
         }
         c.name = format!("fast_{w}x{h}_n{n}");
         check(&c);

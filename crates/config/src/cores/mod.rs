@@ -1,0 +1,134 @@
+//! The cores a hardware config can generate, and the dispatch over them.
+//!
+//! Each core kind owns a module here (`fast`): its config struct, its
+//! tables and fields (field specs, listed in [`crate::schema::FIELDS`]), how
+//! they are read and checked, the rules between them and the integer
+//! fields that command-line options may override. Shared tables have a
+//! module of their own (`image`). This module only dispatches on the kind.
+//!
+//! # Adding a core
+//!
+//! 1. A module `cores/<core>.rs` with its config struct, its `TABLE_NAMES`,
+//!    `TABLES` and `FIELDS`, and `read`, `set_int` and `cross_errors`
+//!    (see `fast.rs`).
+//! 2. A variant of [`CoreKind`] and of [`CoreConfig`], and one arm in each
+//!    `match` below.
+//! 3. Its tables and fields in [`crate::schema::TABLES`] and
+//!    [`crate::schema::FIELDS`]; regenerate the field table of `SCHEMA.md`.
+
+pub mod fast;
+pub mod image;
+
+use std::fmt;
+
+use serde::Serialize;
+use toml_edit::TableLike;
+
+use crate::reader::TomlReader;
+use crate::spec::CrossError;
+
+/// The kind of accelerator core a config generates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CoreKind {
+    /// The FAST-9/16 (up to FAST-12/16) corner detector, `docs/fast.md`.
+    /// Its parameters are in the `[fast]` table.
+    Fast,
+}
+
+impl CoreKind {
+    /// Every core, in the order they are listed in messages.
+    pub const ALL: &'static [CoreKind] = &[CoreKind::Fast];
+
+    /// The names accepted in `design.core`, in the order of [`CoreKind::ALL`].
+    pub const NAMES: &'static [&'static str] = &["fast"];
+
+    /// The name used in `design.core`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CoreKind::Fast => "fast",
+        }
+    }
+
+    /// The core's own parameter table (`[fast]`), if it has one.
+    pub fn table(self) -> Option<&'static str> {
+        self.tables().first().copied()
+    }
+
+    /// Every table that applies only to this core: its own parameter table
+    /// ([`CoreKind::table`]) first, then the others (`[tessellation]`).
+    pub fn tables(self) -> &'static [&'static str] {
+        match self {
+            CoreKind::Fast => fast::TABLE_NAMES,
+        }
+    }
+
+    /// The core named `name` in `design.core`.
+    pub fn from_name(name: &str) -> Option<CoreKind> {
+        CoreKind::ALL.iter().copied().find(|c| c.as_str() == name)
+    }
+
+    /// Reads this core's tables from the file's `root` (see [`fast::read`]
+    /// for `chosen` and `image_from_run`).
+    pub(crate) fn read(self, r: &mut TomlReader<'_>, root: &dyn TableLike, chosen: bool, image_from_run: bool) -> Option<CoreConfig> {
+        match self {
+            CoreKind::Fast => fast::read(r, root, chosen, image_from_run).map(CoreConfig::Fast),
+        }
+    }
+}
+
+impl fmt::Display for CoreKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The configuration of the design's core: one variant per [`CoreKind`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum CoreConfig {
+    /// `design.core = "fast"`: `[image]`, `[fast]`, `[tessellation]`.
+    Fast(fast::FastCore),
+}
+
+impl CoreConfig {
+    /// Which core it is.
+    pub fn kind(&self) -> CoreKind {
+        match self {
+            CoreConfig::Fast(_) => CoreKind::Fast,
+        }
+    }
+
+    /// The FAST core's configuration, if this is one.
+    pub fn as_fast(&self) -> Option<&fast::FastCore> {
+        #[allow(unreachable_patterns)]
+        match self {
+            CoreConfig::Fast(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// [`CoreConfig::as_fast`], mutable.
+    pub fn as_fast_mut(&mut self) -> Option<&mut fast::FastCore> {
+        #[allow(unreachable_patterns)]
+        match self {
+            CoreConfig::Fast(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Sets the integer field `field` (dotted) to `value`, already checked
+    /// against its range; `false` when the core has no such field.
+    pub(crate) fn set_int(&mut self, field: &str, value: i64) -> bool {
+        match self {
+            CoreConfig::Fast(c) => fast::set_int(c, field, value),
+        }
+    }
+
+    /// The rules between fields that the configuration violates.
+    pub(crate) fn cross_errors(&self) -> Vec<CrossError> {
+        match self {
+            CoreConfig::Fast(c) => fast::cross_errors(c),
+        }
+    }
+}
