@@ -148,10 +148,16 @@ fn fail(msg: impl std::fmt::Display) -> ExitCode {
 }
 
 /// A hardware config, or `None` with the kind of a config that describes no
-/// hardware.
+/// hardware. An `[emvs]` table in a hardware config (slamhdl-config leaves
+/// it to slamhdl-emvs) is validated too.
 fn load(path: &Path) -> Result<Result<HardwareConfig, &'static str>, String> {
     match parse_file(path).map_err(|e| e.to_string())? {
-        ConfigFile::Hardware(c) => Ok(Ok(c)),
+        ConfigFile::Hardware(c) => {
+            if c.delegated.contains(&"emvs") {
+                slamhdl_emvs::EmvsConfig::from_hardware_file(path).map_err(|e| e.to_string())?;
+            }
+            Ok(Ok(c))
+        }
         ConfigFile::NonHardware { kind, .. } => Ok(Err(kind)),
     }
 }

@@ -47,6 +47,16 @@ fn assert_refused(case: &str, text: &str, must: &[&str]) {
 }
 
 #[test]
+fn an_emvs_table_in_a_hardware_config_is_validated_by_emvs() {
+    let emvs = format!("{GOOD}\n[emvs]\ndim_z = 300\n");
+    assert_refused("emvs_range", &emvs, &["bad.toml:14:9: field `emvs.dim_z` = 300 is out of range (allowed 1..=256)"]);
+    let d = tmp("emvs_ok");
+    let (o, out) = generate(&d, &emvs.replace("300", "100"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("fast_t").join("report.json").is_file());
+}
+
+#[test]
 fn bad_configs_are_refused_with_file_field_and_range() {
     assert_refused("unknown", &GOOD.replace("arc_length", "arclength"), &["fast.arclength", "arc_length"]);
     assert_refused("arc", &GOOD.replace("arc_length = 9", "arc_length = 13"), &["fast.arc_length", "9..=12", ":10:"]);

@@ -38,11 +38,11 @@
 //! ```
 
 use std::fmt;
-use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Serialize;
-use toml_edit::{ImDocument, Item, Value};
+use slamhdl_config::reader::{read_text, FloatRange, NumberStyle, Tab, TomlReader};
+use slamhdl_config::{ConfigError, DiagnosticKind};
 
 /// How the depth planes are spaced between `min_depth` and `max_depth`
 /// (see [`crate::geometry::depth_planes`]).
@@ -196,397 +196,136 @@ pub const FIELDS: &[&str] = &[
     "time_end",
 ];
 
-/// One problem in a config file.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ConfigDiagnostic {
-    /// The file, as given.
-    pub path: PathBuf,
-    /// 1-based line and column (characters), if the problem has a position.
-    pub location: Option<(usize, usize)>,
-    /// The message, without the `PATH:LINE:COL: ` prefix.
-    pub message: String,
-    offset: usize,
-}
+/// Every problem of a config file (never empty), one per line, in file
+/// order: the diagnostics of the workspace's shared TOML reader
+/// ([`slamhdl_config::reader`]).
+pub type EmvsConfigError = ConfigError;
 
-impl fmt::Display for ConfigDiagnostic {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.location {
-            Some((l, c)) => write!(f, "{}:{l}:{c}: {}", self.path.display(), self.message),
-            None => write!(f, "{}: {}", self.path.display(), self.message),
-        }
-    }
-}
+/// The note on a `[design]` table in an EMVS config.
+const NO_DESIGN: &str = "an EMVS config describes no hardware and has no `[design]` table; \
+     a hardware config's `[emvs]` table is read by `EmvsConfig::from_hardware_str`";
 
-/// Every problem of a config file (never empty), one per line, in file order.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{}", .diagnostics.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n"))]
-pub struct EmvsConfigError {
-    /// The diagnostics, in file order (those without a position last).
-    pub diagnostics: Vec<ConfigDiagnostic>,
-}
-
-struct Reader<'a> {
-    path: &'a Path,
-    text: &'a str,
-    diags: Vec<ConfigDiagnostic>,
-}
-
-fn fmt_float(v: f64) -> String {
-    if v.is_nan() {
-        "NaN".into()
-    } else if v.is_infinite() {
-        if v > 0.0 { "inf".into() } else { "-inf".into() }
-    } else if v == v.trunc() && v.abs() < 1e15 {
-        format!("{v:.1}")
-    } else {
-        format!("{v}")
-    }
-}
-
-fn describe(item: &Item) -> String {
-    match item {
-        Item::None => "nothing".into(),
-        Item::Value(Value::String(s)) => format!("string {:?}", s.value()),
-        Item::Value(Value::Integer(i)) => format!("integer {}", i.value()),
-        Item::Value(Value::Float(f)) => format!("float {}", fmt_float(*f.value())),
-        Item::Value(Value::Boolean(b)) => format!("boolean {}", b.value()),
-        Item::Value(Value::Datetime(d)) => format!("datetime {}", d.value()),
-        Item::Value(Value::Array(_)) => "an array".into(),
-        Item::Value(Value::InlineTable(_)) => "an inline table".into(),
-        Item::Table(_) => "a table".into(),
-        Item::ArrayOfTables(_) => "an array of tables".into(),
-    }
-}
-
-impl<'a> Reader<'a> {
-    fn error(&mut self, span: Option<Range<usize>>, message: String) {
-        let (location, offset) = match span {
-            Some(s) => {
-                let mut off = s.start.min(self.text.len());
-                while !self.text.is_char_boundary(off) {
-                    off -= 1;
-                }
-                let before = &self.text[..off];
-                let line = before.matches('\n').count() + 1;
-                let start = before.rfind('\n').map_or(0, |i| i + 1);
-                let mut col = self.text[start..off].chars().count() + 1;
-                if start == 0 && off > 0 && self.text.starts_with('\u{feff}') {
-                    col -= 1;
-                }
-                (Some((line, col)), off)
+/// Reads the fields of the `[emvs]` table `t` over the defaults.
+fn read_table(r: &mut TomlReader<'_>, tab: &Tab<'_>) -> EmvsConfig {
+    r.reject_unknown_fields(tab, FIELDS);
+    let mut cfg = EmvsConfig::default();
+    let at = |k: &str| tab.get(k).and_then(|(_, span)| span);
+    let t = Some(tab);
+    macro_rules! int {
+        ($f:ident, $range:expr) => {
+            if let Some(v) = r.int(t, stringify!($f), $range, Some(cfg.$f as i64)) {
+                cfg.$f = v as _;
             }
-            None => (None, usize::MAX),
         };
-        self.diags.push(ConfigDiagnostic {
-            path: self.path.to_path_buf(),
-            location,
-            message,
-            offset,
-        });
     }
-}
-
-fn span_of(t: &dyn toml_edit::TableLike, key: &str, item: &Item) -> Option<Range<usize>> {
-    item.span().or_else(|| t.key(key).and_then(|k| k.span()))
-}
-
-/// Reads an integer field within `range`.
-fn int_field(
-    r: &mut Reader,
-    t: &dyn toml_edit::TableLike,
-    key: &str,
-    range: std::ops::RangeInclusive<i64>,
-) -> Option<i64> {
-    let item = t.get(key)?;
-    let span = span_of(t, key, item);
-    match item {
-        Item::Value(Value::Integer(i)) => {
-            let v = *i.value();
-            if range.contains(&v) {
-                Some(v)
-            } else {
-                r.error(
-                    span,
-                    format!(
-                        "field `emvs.{key}` = {v} is out of range (allowed {}..={})",
-                        range.start(),
-                        range.end()
-                    ),
-                );
-                None
+    macro_rules! float {
+        ($f:ident, $lo:expr, $hi:expr) => {
+            if let Some(v) = r.float(t, stringify!($f), FloatRange::closed($lo, $hi), Some(cfg.$f)) {
+                cfg.$f = v;
             }
-        }
-        other => {
-            r.error(
-                span,
-                format!(
-                    "field `emvs.{key}` must be an integer in {}..={}, found {}",
-                    range.start(),
-                    range.end(),
-                    describe(other)
-                ),
-            );
-            None
-        }
+        };
     }
-}
-
-/// Reads a float field (integers accepted) within `range`.
-fn float_field(
-    r: &mut Reader,
-    t: &dyn toml_edit::TableLike,
-    key: &str,
-    range: std::ops::RangeInclusive<f64>,
-) -> Option<f64> {
-    let item = t.get(key)?;
-    let span = span_of(t, key, item);
-    let allowed = format!("{}..={}", fmt_float(*range.start()), fmt_float(*range.end()));
-    let v = match item {
-        Item::Value(Value::Float(f)) => *f.value(),
-        Item::Value(Value::Integer(i)) => *i.value() as f64,
-        other => {
-            r.error(
-                span,
-                format!("field `emvs.{key}` must be a number in {allowed}, found {}", describe(other)),
-            );
-            return None;
+    int!(dim_x, 3..=2048);
+    int!(dim_y, 3..=2048);
+    int!(dim_z, 1..=256);
+    float!(min_depth, 0.01, 1000.0);
+    float!(max_depth, 0.01, 1000.0);
+    if let Some(s) = r.choice(t, "spacing", &["inverse", "linear"], Some("inverse")) {
+        cfg.spacing = if s == "inverse" { Spacing::Inverse } else { Spacing::Linear };
+    }
+    if let Some(s) = r.choice(t, "voting", &["bilinear", "nearest"], Some("bilinear")) {
+        cfg.voting = if s == "bilinear" { Voting::Bilinear } else { Voting::Nearest };
+    }
+    int!(packet_size, 1..=1 << 20);
+    int!(pose_index, 0..=(1 << 20) - 1);
+    if let Some(s) = r.choice(t, "reference", &["middle", "keyviews"], Some("middle")) {
+        cfg.reference = if s == "middle" { Reference::Middle } else { Reference::Keyviews };
+    }
+    float!(keyview_distance, 0.001, 1000.0);
+    // Odd sizes only: reported at the value, like a range.
+    let odd = |r: &mut TomlReader<'_>, key: &str, range, default: u32, allowed: &str| -> u32 {
+        match r.int(t, key, range, Some(i64::from(default))) {
+            Some(v) if v % 2 == 1 => v as u32,
+            Some(v) => {
+                let field = format!("emvs.{key}");
+                r.error(at(key), DiagnosticKind::InvalidValue, &field, format!("field `{field}` = {v} is not allowed (allowed {allowed})"));
+                default
+            }
+            None => default,
         }
     };
-    if range.contains(&v) {
-        Some(v)
-    } else {
-        r.error(
-            span,
-            format!("field `emvs.{key}` = {} is out of range (allowed {allowed})", fmt_float(v)),
-        );
-        None
-    }
-}
+    cfg.adaptive_threshold_kernel = odd(r, "adaptive_threshold_kernel", 3..=7, cfg.adaptive_threshold_kernel, "3, 5 or 7");
+    int!(adaptive_threshold_c, -255..=255);
+    cfg.median = odd(r, "median", 1..=15, cfg.median, "an odd number in 1..=15");
+    int!(border, 0..=64);
+    float!(outlier_radius, 0.0001, 100.0);
+    int!(outlier_neighbours, 0..=10000);
+    int!(sensor_width, 1..=4096);
+    int!(sensor_height, 1..=4096);
+    cfg.time_start = r.opt_float(tab, "time_start", FloatRange::closed(-1e12, 1e12)).ok().flatten();
+    cfg.time_end = r.opt_float(tab, "time_end", FloatRange::closed(-1e12, 1e12)).ok().flatten();
 
-/// Reads a string field that must be one of `choices`.
-fn choice_field<'c>(
-    r: &mut Reader,
-    t: &dyn toml_edit::TableLike,
-    key: &str,
-    choices: &[&'c str],
-) -> Option<&'c str> {
-    let item = t.get(key)?;
-    let span = span_of(t, key, item);
-    let list = choices.iter().map(|c| format!("\"{c}\"")).collect::<Vec<_>>().join(", ");
-    match item {
-        Item::Value(Value::String(s)) => {
-            let v = s.value().as_str();
-            match choices.iter().find(|c| **c == v) {
-                Some(c) => Some(c),
-                None => {
-                    r.error(span, format!("field `emvs.{key}` = {v:?} is not allowed (allowed {list})"));
-                    None
-                }
-            }
-        }
-        other => {
-            r.error(
-                span,
-                format!("field `emvs.{key}` must be one of the strings {list}, found {}", describe(other)),
-            );
-            None
+    // Rules between fields, reported at the second field.
+    if !r.failed("emvs.min_depth") && !r.failed("emvs.max_depth") && cfg.max_depth <= cfg.min_depth {
+        let msg = format!(
+            "field `emvs.max_depth` = {} must be greater than `emvs.min_depth` = {}",
+            r.num(cfg.max_depth),
+            r.num(cfg.min_depth)
+        );
+        r.error(at("max_depth").or_else(|| at("min_depth")), DiagnosticKind::Conflict, "emvs.max_depth", msg);
+    }
+    if cfg.pose_index >= cfg.packet_size {
+        let msg = format!(
+            "field `emvs.pose_index` = {} is out of range (allowed 0..={}, below `emvs.packet_size` = {})",
+            cfg.pose_index,
+            cfg.packet_size - 1,
+            cfg.packet_size
+        );
+        r.error(at("pose_index").or_else(|| at("packet_size")), DiagnosticKind::Conflict, "emvs.pose_index", msg);
+    }
+    if let (Some(a), Some(b)) = (cfg.time_start, cfg.time_end) {
+        if b <= a {
+            let msg = format!("field `emvs.time_end` = {} must be greater than `emvs.time_start` = {}", r.num(b), r.num(a));
+            r.error(at("time_end"), DiagnosticKind::Conflict, "emvs.time_end", msg);
         }
     }
+    cfg
 }
 
 impl EmvsConfig {
-    /// Reads and validates a config file.
+    /// Reads and validates an EMVS config file (only an `[emvs]` table).
     pub fn from_file(path: &Path) -> Result<EmvsConfig, EmvsConfigError> {
-        match std::fs::read(path) {
-            Err(e) => Err(EmvsConfigError {
-                diagnostics: vec![ConfigDiagnostic {
-                    path: path.to_path_buf(),
-                    location: None,
-                    message: format!("cannot read config file: {e}"),
-                    offset: usize::MAX,
-                }],
-            }),
-            Ok(bytes) => match String::from_utf8(bytes) {
-                Ok(text) => EmvsConfig::parse_str(path, &text),
-                Err(e) => Err(EmvsConfigError {
-                    diagnostics: vec![ConfigDiagnostic {
-                        path: path.to_path_buf(),
-                        location: None,
-                        message: format!(
-                            "the file is not valid UTF-8 text (first invalid byte at offset {})",
-                            e.utf8_error().valid_up_to()
-                        ),
-                        offset: usize::MAX,
-                    }],
-                }),
-            },
-        }
+        EmvsConfig::parse_str(path, &read_text(path, "config file")?)
     }
 
-    /// Validates config text; `path` is used in the messages only.
+    /// Validates the text of an EMVS config file (only an `[emvs]` table);
+    /// `path` is used in the messages only.
     pub fn parse_str(path: &Path, text: &str) -> Result<EmvsConfig, EmvsConfigError> {
-        let mut r = Reader { path, text, diags: Vec::new() };
-        let doc = match ImDocument::parse(text) {
-            Ok(d) => d,
-            Err(e) => {
-                let msg = e
-                    .message()
-                    .lines()
-                    .map(str::trim)
-                    .filter(|l| !l.is_empty())
-                    .collect::<Vec<_>>()
-                    .join("; ");
-                r.error(e.span(), format!("TOML syntax error: {msg}"));
-                return Err(EmvsConfigError { diagnostics: r.diags });
-            }
+        let mut r = TomlReader::new(path, text);
+        let Some(doc) = r.parse() else {
+            return Err(r.into_error());
         };
         let root = doc.as_table();
-        let mut cfg = EmvsConfig::default();
-        for (key, item) in root.iter() {
-            if key == "emvs" || item.is_none() {
-                continue;
-            }
-            let span = root.key(key).and_then(|k| k.span()).or_else(|| item.span());
-            let what = if item.is_table_like() {
-                format!("table `[{key}]`")
-            } else {
-                format!("top-level field `{key}`")
-            };
-            let extra = if key == "design" {
-                " (an EMVS config describes no hardware and has no `[design]` table)"
-            } else {
-                ""
-            };
-            r.error(span, format!("unknown {what}; expected only the table `[emvs]`{extra}"));
-        }
-        let table = match root.get("emvs") {
-            None => {
-                r.error(None, "missing table `[emvs]`".into());
-                None
-            }
-            Some(item) => match item.as_table_like() {
-                Some(t) => Some(t),
-                None => {
-                    let span = item.span().or_else(|| root.key("emvs").and_then(|k| k.span()));
-                    r.error(span, format!("`emvs` must be a table (`[emvs]`), found {}", describe(item)));
-                    None
-                }
-            },
+        r.reject_unknown_tables(root, &["emvs"], &[], &|k| (k == "design").then(|| NO_DESIGN.to_string()));
+        let cfg = r.table(root, "emvs", Some("")).map(|t| read_table(&mut r, &t));
+        r.finish(cfg)
+    }
+
+    /// The `[emvs]` table of a hardware config file, `None` when it has
+    /// none. Its other tables are not looked at: `slamhdl_config` validates
+    /// them (it accepts `[emvs]` there and leaves it to this crate).
+    pub fn from_hardware_file(path: &Path) -> Result<Option<EmvsConfig>, EmvsConfigError> {
+        EmvsConfig::from_hardware_str(path, &read_text(path, "config file")?)
+    }
+
+    /// [`EmvsConfig::from_hardware_file`] of config text.
+    pub fn from_hardware_str(path: &Path, text: &str) -> Result<Option<EmvsConfig>, EmvsConfigError> {
+        let mut r = TomlReader::new(path, text);
+        let Some(doc) = r.parse() else {
+            return Err(r.into_error());
         };
-        if let Some(t) = table {
-            for (k, it) in t.iter() {
-                if it.is_none() || FIELDS.contains(&k) {
-                    continue;
-                }
-                let span = t.key(k).and_then(|k| k.span()).or_else(|| it.span());
-                r.error(
-                    span,
-                    format!("unknown field `emvs.{k}`; expected one of: {}", FIELDS.join(", ")),
-                );
-            }
-            let r = &mut r;
-            macro_rules! int {
-                ($f:ident, $range:expr) => {
-                    if let Some(v) = int_field(r, t, stringify!($f), $range) {
-                        cfg.$f = v as _;
-                    }
-                };
-            }
-            macro_rules! float {
-                ($f:ident, $range:expr) => {
-                    if let Some(v) = float_field(r, t, stringify!($f), $range) {
-                        cfg.$f = v as _;
-                    }
-                };
-            }
-            int!(dim_x, 3..=2048);
-            int!(dim_y, 3..=2048);
-            int!(dim_z, 1..=256);
-            float!(min_depth, 0.01..=1000.0);
-            float!(max_depth, 0.01..=1000.0);
-            if let Some(s) = choice_field(r, t, "spacing", &["inverse", "linear"]) {
-                cfg.spacing = if s == "inverse" { Spacing::Inverse } else { Spacing::Linear };
-            }
-            if let Some(s) = choice_field(r, t, "voting", &["bilinear", "nearest"]) {
-                cfg.voting = if s == "bilinear" { Voting::Bilinear } else { Voting::Nearest };
-            }
-            int!(packet_size, 1..=1 << 20);
-            int!(pose_index, 0..=(1 << 20) - 1);
-            if let Some(s) = choice_field(r, t, "reference", &["middle", "keyviews"]) {
-                cfg.reference = if s == "middle" { Reference::Middle } else { Reference::Keyviews };
-            }
-            float!(keyview_distance, 0.001..=1000.0);
-            if let Some(v) = int_field(r, t, "adaptive_threshold_kernel", 3..=7) {
-                if v % 2 == 1 {
-                    cfg.adaptive_threshold_kernel = v as u32;
-                } else {
-                    let span = t.get("adaptive_threshold_kernel").and_then(|i| span_of(t, "adaptive_threshold_kernel", i));
-                    r.error(span, format!("field `emvs.adaptive_threshold_kernel` = {v} is not allowed (allowed 3, 5 or 7)"));
-                }
-            }
-            int!(adaptive_threshold_c, -255..=255);
-            if let Some(v) = int_field(r, t, "median", 1..=15) {
-                if v % 2 == 1 {
-                    cfg.median = v as u32;
-                } else {
-                    let span = t.get("median").and_then(|i| span_of(t, "median", i));
-                    r.error(span, format!("field `emvs.median` = {v} is not allowed (allowed an odd number in 1..=15)"));
-                }
-            }
-            int!(border, 0..=64);
-            float!(outlier_radius, 0.0001..=100.0);
-            int!(outlier_neighbours, 0..=10000);
-            int!(sensor_width, 1..=4096);
-            int!(sensor_height, 1..=4096);
-            if let Some(v) = float_field(r, t, "time_start", -1e12..=1e12) {
-                cfg.time_start = Some(v);
-            }
-            if let Some(v) = float_field(r, t, "time_end", -1e12..=1e12) {
-                cfg.time_end = Some(v);
-            }
-            // Cross-field rules, reported at the second field.
-            let at = |k: &str| t.get(k).and_then(|i| span_of(t, k, i));
-            if r.diags.iter().all(|d| !d.message.contains("_depth`")) && cfg.max_depth <= cfg.min_depth {
-                r.error(
-                    at("max_depth").or_else(|| at("min_depth")),
-                    format!(
-                        "field `emvs.max_depth` = {} must be greater than `emvs.min_depth` = {}",
-                        fmt_float(cfg.max_depth),
-                        fmt_float(cfg.min_depth)
-                    ),
-                );
-            }
-            if cfg.pose_index >= cfg.packet_size {
-                r.error(
-                    at("pose_index").or_else(|| at("packet_size")),
-                    format!(
-                        "field `emvs.pose_index` = {} is out of range (allowed 0..={}, below `emvs.packet_size` = {})",
-                        cfg.pose_index,
-                        cfg.packet_size - 1,
-                        cfg.packet_size
-                    ),
-                );
-            }
-            if let (Some(a), Some(b)) = (cfg.time_start, cfg.time_end) {
-                if b <= a {
-                    r.error(
-                        at("time_end"),
-                        format!(
-                            "field `emvs.time_end` = {} must be greater than `emvs.time_start` = {}",
-                            fmt_float(b),
-                            fmt_float(a)
-                        ),
-                    );
-                }
-            }
-        }
-        if r.diags.is_empty() {
-            Ok(cfg)
-        } else {
-            let mut diagnostics = r.diags;
-            diagnostics.sort_by_key(|d| d.offset);
-            Err(EmvsConfigError { diagnostics })
-        }
+        let cfg = r.table(doc.as_table(), "emvs", None).map(|t| read_table(&mut r, &t));
+        r.finish(Some(cfg))
     }
 
     /// Checks the invariants that [`EmvsConfig::parse_str`] enforces, for a
@@ -607,8 +346,8 @@ impl EmvsConfig {
         if !(self.min_depth >= 0.01 && self.max_depth <= 1000.0 && self.max_depth > self.min_depth) {
             return Err(format!(
                 "`emvs.min_depth` = {} and `emvs.max_depth` = {} must satisfy 0.01 <= min < max <= 1000",
-                fmt_float(self.min_depth),
-                fmt_float(self.max_depth)
+                NumberStyle::Float.fmt(self.min_depth),
+                NumberStyle::Float.fmt(self.max_depth)
             ));
         }
         if self.packet_size == 0 || self.pose_index >= self.packet_size {
@@ -621,10 +360,10 @@ impl EmvsConfig {
             return bad("median", self.median.to_string(), "an odd number in 1..=15");
         }
         if !(self.outlier_radius > 0.0 && self.outlier_radius.is_finite()) {
-            return bad("outlier_radius", fmt_float(self.outlier_radius), "0.0001..=100.0");
+            return bad("outlier_radius", NumberStyle::Float.fmt(self.outlier_radius), "0.0001..=100.0");
         }
         if !(self.keyview_distance > 0.0 && self.keyview_distance.is_finite()) {
-            return bad("keyview_distance", fmt_float(self.keyview_distance), "0.001..=1000.0");
+            return bad("keyview_distance", NumberStyle::Float.fmt(self.keyview_distance), "0.001..=1000.0");
         }
         Ok(())
     }
@@ -670,7 +409,7 @@ mod tests {
         let lines: Vec<&str> = e.lines().collect();
         assert_eq!(lines.len(), 4, "{e}");
         assert!(lines[0].starts_with("configs/eventor_davis.toml:2:1: unknown field `emvs.votng`; expected one of: dim_x, dim_y"), "{e}");
-        assert_eq!(lines[1], "configs/eventor_davis.toml:3:10: field `emvs.voting` = \"best\" is not allowed (allowed \"bilinear\", \"nearest\")");
+        assert_eq!(lines[1], "configs/eventor_davis.toml:3:10: field `emvs.voting` = \"best\" is not allowed (allowed one of: \"bilinear\", \"nearest\")");
         assert_eq!(lines[2], "configs/eventor_davis.toml:4:10: field `emvs.median` = 4 is not allowed (allowed an odd number in 1..=15)");
         assert_eq!(lines[3], "configs/eventor_davis.toml:5:13: field `emvs.min_depth` must be a number in 0.01..=1000.0, found string \"x\"");
     }
@@ -692,5 +431,29 @@ mod tests {
         assert!(parse("emvs = 3\n").unwrap_err().contains("`emvs` must be a table"));
         assert!(parse("[emvs]\ndim_x = 1.5\n").unwrap_err().contains("must be an integer in 3..=2048, found float 1.5"));
         assert!(parse("[emvs]\nmin_depth = nan\n").unwrap_err().contains("= NaN is out of range"));
+    }
+
+    #[test]
+    fn the_emvs_table_of_a_hardware_config() {
+        let path = Path::new("configs/eventor.toml");
+        let hw = "[design]\nname = \"eventor\"\ncore = \"fast\"\n[image]\nwidth = 240\nheight = 180\n[emvs]\ndim_z = 50\n";
+        let c = EmvsConfig::from_hardware_str(path, hw).unwrap().unwrap();
+        assert_eq!(c, EmvsConfig { dim_z: 50, ..EmvsConfig::default() });
+        assert_eq!(EmvsConfig::from_hardware_str(path, "[design]\nname = \"x\"\n").unwrap(), None);
+        let e = EmvsConfig::from_hardware_str(path, &hw.replace("dim_z = 50", "dim_z = 300\nvotng = 1")).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "configs/eventor.toml:8:9: field `emvs.dim_z` = 300 is out of range (allowed 1..=256)\n\
+             configs/eventor.toml:9:1: unknown field `emvs.votng`; expected one of: dim_x, dim_y, dim_z, min_depth, \
+             max_depth, spacing, voting, packet_size, pose_index, reference, keyview_distance, adaptive_threshold_kernel, \
+             adaptive_threshold_c, median, border, outlier_radius, outlier_neighbours, sensor_width, sensor_height, \
+             time_start, time_end"
+        );
+        // slamhdl-config accepts the same file as a hardware config
+        let parsed = slamhdl_config::parse_str(path, hw).unwrap().into_hardware().unwrap();
+        assert_eq!(parsed.delegated, ["emvs"]);
+        // a standalone EMVS config still refuses `[design]`
+        let e = EmvsConfig::parse_str(path, hw).unwrap_err().to_string();
+        assert!(e.starts_with("configs/eventor.toml:1:2: unknown table `[design]`; expected only the table `[emvs]` (an EMVS config describes no hardware"), "{e}");
     }
 }

@@ -241,7 +241,7 @@ fn scene_errors_point_at_the_field() {
     assert!(e.contains("plane[0].image") || e.contains("cannot read image"), "{e}");
 
     let e = scene_err(&base.replace("kind = \"linear\"", "kind = \"spiral\""));
-    assert!(e.contains("field `trajectory.kind` = \"spiral\" is not one of: linear, arc, keyframes"), "{e}");
+    assert!(e.contains("field `trajectory.kind` = \"spiral\" is not allowed (allowed one of: \"linear\", \"arc\", \"keyframes\")"), "{e}");
 
     let e = scene_err("[scene]\nname = \"x\"\n");
     assert!(e.contains("test_scene.toml: missing required table `[camera]`"), "{e}");
@@ -256,6 +256,36 @@ fn scene_errors_point_at_the_field() {
     let lines: Vec<&str> = e.lines().collect();
     assert_eq!(lines.len(), 2, "{e}");
     assert!(lines[0].contains("camera.fx") && lines[1].contains("trajectory.rate_hz"), "{e}");
+}
+
+#[test]
+fn scene_errors_come_from_the_shared_reader() {
+    // The scene is read with slamhdl-config's reader: the same wording and
+    // diagnostics (kind, field, position) as the hardware configs.
+    let base = SceneText::with_seed(SLIDE, TWO_PLANES, 1);
+    let e = Scene::from_str(&scene_path(), &format!("{base}
+[extra]
+")).unwrap_err();
+    let d = e.diagnostics().last().unwrap();
+    assert_eq!(d.kind, slamhdl_config::DiagnosticKind::UnknownTable);
+    assert_eq!(d.field.as_deref(), Some("extra"));
+    assert!(d.message.starts_with("unknown table `[extra]`; expected one of the tables: scene, camera, trajectory"), "{e}");
+    let e = Scene::from_str(&scene_path(), &base.replace("fx = 60.0", "fx = -3")).unwrap_err();
+    let d = &e.diagnostics()[0];
+    assert_eq!((d.kind, d.field.as_deref()), (slamhdl_config::DiagnosticKind::OutOfRange, Some("camera.fx")));
+    assert_eq!(d.location.map(|l| (l.line, l.column)), Some((7, 6)));
+    let dir = tempfile_dir("scene_utf8");
+    let p = dir.join("bad.toml");
+    std::fs::write(&p, b"[scene]\nname = \"\xff\"\n").unwrap();
+    let e = Scene::from_file(&p).unwrap_err().to_string();
+    assert!(e.ends_with("bad.toml: the file is not valid UTF-8 text (first invalid byte at offset 16, line 2)"), "{e}");
+}
+
+fn tempfile_dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
 }
 
 #[test]

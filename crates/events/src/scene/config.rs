@@ -4,14 +4,14 @@
 //! the hardware configs' ones: `PATH:LINE:COL: message`, every problem of a
 //! file at once, in file order.
 
-use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use nalgebra::{UnitQuaternion, Vector3};
 use slamhdl_golden::pgm::GrayImage;
-use toml_edit::{ImDocument, Item, TableLike, Value};
+use slamhdl_config::reader::{quote, read_text, FloatRange, NumberStyle, Tab, TableLike, TomlReader};
+use slamhdl_config::{ConfigError, Diagnostic, DiagnosticKind};
 
 use super::math::{look_at, splitmix};
 use crate::calib::Calib;
@@ -245,70 +245,18 @@ impl PlaneSpec {
     }
 }
 
-/// One problem in a scene file.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct SceneDiagnostic {
-    /// The file.
-    pub path: PathBuf,
-    /// 1-based line and column (characters), if the problem has a position.
-    pub location: Option<(usize, usize)>,
-    /// The dotted field concerned (`camera.fx`, `plane[1].normal`), if any.
-    pub field: Option<String>,
-    /// The message, without the `PATH:LINE:COL: ` prefix.
-    pub message: String,
-}
+/// All problems of a scene file (never empty), one per line in file order:
+/// the diagnostics of the workspace's shared TOML reader
+/// ([`slamhdl_config::reader`]).
+pub type SceneError = ConfigError;
 
-impl fmt::Display for SceneDiagnostic {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.location {
-            Some((l, c)) => write!(f, "{}:{l}:{c}: {}", self.path.display(), self.message),
-            None => write!(f, "{}: {}", self.path.display(), self.message),
-        }
-    }
-}
-
-/// All problems of a scene file (never empty), one per line in file order.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub struct SceneError {
-    diagnostics: Vec<SceneDiagnostic>,
-}
-
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (i, d) in self.diagnostics.iter().enumerate() {
-            if i > 0 {
-                writeln!(f)?;
-            }
-            write!(f, "{d}")?;
-        }
-        Ok(())
-    }
-}
-
-impl SceneError {
-    /// The diagnostics, in file order.
-    pub fn diagnostics(&self) -> &[SceneDiagnostic] {
-        &self.diagnostics
-    }
-
-    fn single(path: &Path, message: String) -> Self {
-        SceneError {
-            diagnostics: vec![SceneDiagnostic { path: path.to_path_buf(), location: None, field: None, message }],
-        }
-    }
-}
+/// One problem in a scene file (`PATH:LINE:COL: message`).
+pub type SceneDiagnostic = Diagnostic;
 
 impl Scene {
     /// Reads and validates a scene file.
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| SceneError::single(path, format!("cannot read scene file: {e}")))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            let at = e.utf8_error().valid_up_to();
-            let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
-            SceneError::single(path, format!("the file is not valid UTF-8 text (first invalid byte at line {line})"))
-        })?;
-        Scene::from_str(path, &text)
+        Scene::from_str(path, &read_text(path, "scene file")?)
     }
 
     /// Validates scene text. `path` names the file in messages, and relative
@@ -332,294 +280,27 @@ impl Scene {
 // ---------------------------------------------------------------------------
 // The reader.
 
-fn truncate(s: &str) -> String {
-    const MAX: usize = 64;
-    if s.chars().count() <= MAX {
-        format!("{s:?}")
-    } else {
-        let head: String = s.chars().take(MAX).collect();
-        format!("{head:?}...")
-    }
+/// Coordinates (m).
+const COORD: FloatRange = FloatRange::closed(-1.0e4, 1.0e4);
+
+/// What the scene reads beyond the shared reader's typed fields.
+trait SceneRead {
+    /// Records a value that is not allowed (a zero vector, a degenerate look-at, ...).
+    fn bad(&mut self, span: Option<Range<usize>>, field: &str, message: String);
+    /// A required array of `N` numbers, each in `range`.
+    fn req_array<const N: usize>(&mut self, t: &Tab<'_>, key: &str, range: FloatRange) -> Option<([f64; N], Option<Range<usize>>)>;
+    /// An orientation from `orientation` or `look_at` (+ `up`) of `t`;
+    /// `default` when both are absent (`None`: required).
+    fn orientation(&mut self, t: &Tab<'_>, default: Option<OrientationSpec>) -> Option<OrientationSpec>;
 }
 
-fn fmt_num(v: f64) -> String {
-    if v == v.trunc() && v.abs() < 1e15 {
-        format!("{}", v as i64)
-    } else {
-        format!("{v}")
-    }
-}
-
-fn describe_value(v: &Value) -> String {
-    match v {
-        Value::String(s) => format!("string {}", truncate(s.value())),
-        Value::Integer(i) => format!("integer {}", i.value()),
-        Value::Float(f) => format!("float {}", fmt_num(*f.value())),
-        Value::Boolean(b) => format!("boolean {}", b.value()),
-        Value::Datetime(d) => format!("datetime {}", d.value()),
-        Value::Array(_) => "an array".to_string(),
-        Value::InlineTable(_) => "an inline table".to_string(),
-    }
-}
-
-fn describe_item(item: &Item) -> String {
-    match item {
-        Item::None => "nothing".to_string(),
-        Item::Value(v) => describe_value(v),
-        Item::Table(_) => "a table".to_string(),
-        Item::ArrayOfTables(_) => "an array of tables".to_string(),
-    }
-}
-
-/// A byte span (start, end) in the file, if known.
-type Loc = Option<(usize, usize)>;
-
-/// A table being read: its dotted name for messages, its content, where it is.
-#[derive(Clone, Copy)]
-struct Tab<'d> {
-    name: &'d str,
-    table: &'d dyn TableLike,
-    span: Option<(usize, usize)>,
-}
-
-struct Reader<'a> {
-    path: &'a Path,
-    text: &'a str,
-    line_starts: Vec<usize>,
-    diags: Vec<(usize, SceneDiagnostic)>,
-}
-
-/// A numeric range for messages and checks.
-#[derive(Clone, Copy)]
-struct Span {
-    lo: f64,
-    hi: f64,
-    /// Whether lo is excluded (`lo < v`).
-    lo_open: bool,
-}
-
-impl Span {
-    const fn closed(lo: f64, hi: f64) -> Span {
-        Span { lo, hi, lo_open: false }
-    }
-    const fn above(lo: f64, hi: f64) -> Span {
-        Span { lo, hi, lo_open: true }
-    }
-    fn contains(&self, v: f64) -> bool {
-        (if self.lo_open { v > self.lo } else { v >= self.lo }) && v <= self.hi
-    }
-    fn show(&self) -> String {
-        if self.lo_open {
-            format!("> {} and <= {}", fmt_num(self.lo), fmt_num(self.hi))
-        } else {
-            format!("{}..={}", fmt_num(self.lo), fmt_num(self.hi))
-        }
-    }
-}
-
-const COORD: Span = Span::closed(-1.0e4, 1.0e4);
-
-impl<'a> Reader<'a> {
-    fn new(path: &'a Path, text: &'a str) -> Self {
-        let mut line_starts = vec![0];
-        line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
-        Reader { path, text, line_starts, diags: Vec::new() }
+impl SceneRead for TomlReader<'_> {
+    fn bad(&mut self, span: Option<Range<usize>>, field: &str, message: String) {
+        self.error(span, DiagnosticKind::InvalidValue, field, message);
     }
 
-    fn location(&self, offset: usize) -> (usize, usize) {
-        let mut offset = offset.min(self.text.len());
-        while !self.text.is_char_boundary(offset) {
-            offset -= 1;
-        }
-        let line = self.line_starts.partition_point(|&s| s <= offset);
-        let start = self.line_starts[line - 1];
-        let mut col = self.text[start..offset].chars().count() + 1;
-        if start == 0 && offset > 0 && self.text.starts_with('\u{feff}') {
-            col -= 1;
-        }
-        (line, col)
-    }
-
-    fn error(&mut self, span: Option<(usize, usize)>, field: &str, message: String) {
-        let (order, location) = match span {
-            Some((s, _)) => (s, Some(self.location(s))),
-            None => (usize::MAX, None),
-        };
-        self.diags.push((
-            order,
-            SceneDiagnostic {
-                path: self.path.to_path_buf(),
-                location,
-                field: if field.is_empty() { None } else { Some(field.to_string()) },
-                message,
-            },
-        ));
-    }
-
-    fn into_error(mut self) -> SceneError {
-        self.diags.sort_by_key(|d| d.0);
-        SceneError { diagnostics: self.diags.into_iter().map(|d| d.1).collect() }
-    }
-
-    /// Reports keys of `t` not in `allowed`.
-    fn reject_unknown(&mut self, t: Tab<'_>, allowed: &[&str]) {
-        for (k, it) in t.table.iter() {
-            if it.is_none() || allowed.contains(&k) {
-                continue;
-            }
-            let span = sp(t.table.key(k).and_then(|k| k.span()).or_else(|| it.span()));
-            self.error(
-                span,
-                &format!("{}.{k}", t.name),
-                format!("unknown field `{}.{k}`; expected one of: {}", t.name, allowed.join(", ")),
-            );
-        }
-    }
-
-    fn find<'d>(&self, t: Tab<'d>, key: &str) -> Option<(&'d Item, Option<(usize, usize)>)> {
-        match t.table.get_key_value(key) {
-            None | Some((_, Item::None)) => None,
-            Some((k, item)) => Some((item, sp(item.span().or_else(|| k.span())))),
-        }
-    }
-
-    fn missing(&mut self, t: Tab<'_>, key: &str, what: &str) {
-        let field = format!("{}.{key}", t.name);
-        self.error(t.span, &field, format!("missing required field `{field}` ({what}) in `[{}]`", t.name));
-    }
-
-    fn wrong_type(&mut self, span: Option<(usize, usize)>, field: &str, expected: &str, found: String) {
-        self.error(span, field, format!("field `{field}` must be {expected}, found {found}"));
-    }
-
-    /// A number (integer or float) in `range`; `default` when absent
-    /// (`None` default: required). `None` after a diagnostic.
-    fn float(&mut self, t: Tab<'_>, key: &str, range: Span, default: Option<f64>) -> Option<f64> {
-        let field = format!("{}.{key}", t.name);
-        let expected = format!("a number in {}", range.show());
-        let Some((item, span)) = self.find(t, key) else {
-            if default.is_none() {
-                self.missing(t, key, &expected);
-            }
-            return default;
-        };
-        let v = match item {
-            Item::Value(Value::Float(f)) => *f.value(),
-            Item::Value(Value::Integer(i)) => *i.value() as f64,
-            other => {
-                self.wrong_type(span, &field, &expected, describe_item(other));
-                return None;
-            }
-        };
-        if range.contains(v) {
-            Some(v)
-        } else {
-            self.error(
-                span,
-                &field,
-                format!("field `{field}` = {} is out of range (allowed {})", fmt_num(v), range.show()),
-            );
-            None
-        }
-    }
-
-    /// An optional number (no default).
-    fn opt_float(&mut self, t: Tab<'_>, key: &str, range: Span) -> Result<Option<f64>, ()> {
-        if self.find(t, key).is_none() {
-            return Ok(None);
-        }
-        self.float(t, key, range, None).map(Some).ok_or(())
-    }
-
-    /// An integer in `lo..=hi`.
-    fn int(&mut self, t: Tab<'_>, key: &str, lo: i64, hi: i64, default: Option<i64>) -> Option<i64> {
-        let field = format!("{}.{key}", t.name);
-        let expected = format!("an integer in {lo}..={hi}");
-        let Some((item, span)) = self.find(t, key) else {
-            if default.is_none() {
-                self.missing(t, key, &expected);
-            }
-            return default;
-        };
-        match item {
-            Item::Value(Value::Integer(i)) => {
-                let v = *i.value();
-                if (lo..=hi).contains(&v) {
-                    Some(v)
-                } else {
-                    self.error(span, &field, format!("field `{field}` = {v} is out of range (allowed {lo}..={hi})"));
-                    None
-                }
-            }
-            other => {
-                self.wrong_type(span, &field, &expected, describe_item(other));
-                None
-            }
-        }
-    }
-
-    /// A string; `Ok(None)` when absent.
-    fn string<'d>(&mut self, t: Tab<'d>, key: &str, expected: &str) -> Result<Option<(&'d str, Loc)>, ()> {
-        let field = format!("{}.{key}", t.name);
-        match self.find(t, key) {
-            None => Ok(None),
-            Some((Item::Value(Value::String(s)), span)) => Ok(Some((s.value().as_str(), span))),
-            Some((other, span)) => {
-                self.wrong_type(span, &field, expected, describe_item(other));
-                Err(())
-            }
-        }
-    }
-
-    /// An array of `N` numbers, each in `range`; `Ok(None)` when absent.
-    fn array<const N: usize>(&mut self, t: Tab<'_>, key: &str, range: Span) -> Result<Option<([f64; N], Loc)>, ()> {
-        let field = format!("{}.{key}", t.name);
-        let expected = format!("an array of {N} numbers, each in {}", range.show());
-        let Some((item, span)) = self.find(t, key) else {
-            return Ok(None);
-        };
-        let Some(arr) = item.as_array() else {
-            self.wrong_type(span, &field, &expected, describe_item(item));
-            return Err(());
-        };
-        if arr.len() != N {
-            self.error(span, &field, format!("field `{field}` must be {expected}, found {} elements", arr.len()));
-            return Err(());
-        }
-        let mut out = [0.0; N];
-        let mut ok = true;
-        for (i, v) in arr.iter().enumerate() {
-            let vspan = sp(v.span()).or(span);
-            let x = match v {
-                Value::Float(f) => *f.value(),
-                Value::Integer(n) => *n.value() as f64,
-                other => {
-                    self.wrong_type(vspan, &format!("{field}[{i}]"), &format!("a number in {}", range.show()), describe_value(other));
-                    ok = false;
-                    continue;
-                }
-            };
-            if !range.contains(x) {
-                self.error(
-                    vspan,
-                    &format!("{field}[{i}]"),
-                    format!("field `{field}[{i}]` = {} is out of range (allowed {})", fmt_num(x), range.show()),
-                );
-                ok = false;
-                continue;
-            }
-            out[i] = x;
-        }
-        if ok {
-            Ok(Some((out, span)))
-        } else {
-            Err(())
-        }
-    }
-
-    /// A required array.
-    fn req_array<const N: usize>(&mut self, t: Tab<'_>, key: &str, range: Span) -> Option<([f64; N], Loc)> {
-        match self.array::<N>(t, key, range) {
+    fn req_array<const N: usize>(&mut self, t: &Tab<'_>, key: &str, range: FloatRange) -> Option<([f64; N], Option<Range<usize>>)> {
+        match self.float_array::<N>(t, key, range) {
             Ok(Some(v)) => Some(v),
             Ok(None) => {
                 self.missing(t, key, &format!("an array of {N} numbers"));
@@ -629,57 +310,31 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// A sub-table of `root`.
-    fn table<'d>(&mut self, root: &'d dyn TableLike, name: &'d str, required: bool) -> Option<Tab<'d>> {
-        let (key, item) = match root.get_key_value(name) {
-            Some((k, i)) if !i.is_none() => (k, i),
-            _ => {
-                if required {
-                    self.error(None, name, format!("missing required table `[{name}]`"));
-                }
-                return None;
-            }
-        };
-        match item.as_table_like() {
-            Some(table) => Some(Tab { name, table, span: sp(item.span().or_else(|| key.span())) }),
-            None => {
-                self.error(
-                    sp(item.span().or_else(|| key.span())),
-                    name,
-                    format!("`{name}` must be a table (`[{name}]`), found {}", describe_item(item)),
-                );
-                None
-            }
-        }
-    }
-
-    /// An orientation from `orientation` or `look_at` (+ `up`) of `t`;
-    /// `default` when both are absent (`None`: required).
-    fn orientation(&mut self, t: Tab<'_>, default: Option<OrientationSpec>) -> Option<OrientationSpec> {
-        let q = self.array::<4>(t, "orientation", Span::closed(-2.0, 2.0));
-        let la = self.array::<3>(t, "look_at", COORD);
-        let up = self.array::<3>(t, "up", COORD);
+    fn orientation(&mut self, t: &Tab<'_>, default: Option<OrientationSpec>) -> Option<OrientationSpec> {
+        let q = self.float_array::<4>(t, "orientation", FloatRange::closed(-2.0, 2.0));
+        let la = self.float_array::<3>(t, "look_at", COORD);
+        let up = self.float_array::<3>(t, "up", COORD);
         let (Ok(q), Ok(la), Ok(up)) = (q, la, up) else {
             return None;
         };
         match (q, la) {
             (Some((_, span)), Some(_)) => {
-                self.error(
+                self.bad(
                     span,
-                    &format!("{}.orientation", t.name),
-                    format!("give either `{0}.orientation` or `{0}.look_at`, not both", t.name),
+                    &format!("{}.orientation", t.name()),
+                    format!("give either `{0}.orientation` or `{0}.look_at`, not both", t.name()),
                 );
                 None
             }
             (Some((q, span)), None) => {
                 if let Some((_, uspan)) = up {
-                    self.error(uspan, &format!("{}.up", t.name), format!("`{0}.up` applies only with `{0}.look_at`", t.name));
+                    self.bad(uspan, &format!("{}.up", t.name()), format!("`{0}.up` applies only with `{0}.look_at`", t.name()));
                     return None;
                 }
                 match crate::pose::check_quaternion(q[0], q[1], q[2], q[3]) {
                     Ok(u) => Some(OrientationSpec::Quaternion(u)),
                     Err((_, m)) => {
-                        self.error(span, &format!("{}.orientation", t.name), format!("field `{}.orientation`: {m}", t.name));
+                        self.bad(span, &format!("{}.orientation", t.name()), format!("field `{}.orientation`: {m}", t.name()));
                         None
                     }
                 }
@@ -688,14 +343,14 @@ impl<'a> Reader<'a> {
                 let up = up.map(|u| u.0).unwrap_or([0.0, -1.0, 0.0]);
                 let up = Vector3::from(up);
                 if up.norm() < 1e-9 {
-                    self.error(t.span, &format!("{}.up", t.name), format!("`{}.up` must not be zero", t.name));
+                    self.bad(t.span(), &format!("{}.up", t.name()), format!("`{}.up` must not be zero", t.name()));
                     return None;
                 }
                 Some(OrientationSpec::LookAt { target: Vector3::from(target), up: up.normalize() })
             }
             (None, None) => {
                 if let Some((_, uspan)) = up {
-                    self.error(uspan, &format!("{}.up", t.name), format!("`{0}.up` applies only with `{0}.look_at`", t.name));
+                    self.bad(uspan, &format!("{}.up", t.name()), format!("`{0}.up` applies only with `{0}.look_at`", t.name()));
                     return None;
                 }
                 if default.is_none() {
@@ -705,10 +360,6 @@ impl<'a> Reader<'a> {
             }
         }
     }
-}
-
-fn sp(r: Option<Range<usize>>) -> Option<(usize, usize)> {
-    r.map(|r| (r.start, r.end))
 }
 
 /// Checks that an orientation can be evaluated at `position` (a look-at
@@ -723,39 +374,25 @@ pub(crate) fn orientation_at(o: &OrientationSpec, position: &Vector3<f64>) -> Op
 const TOP_TABLES: [&str; 7] = ["scene", "camera", "trajectory", "events", "render", "dsi", "plane"];
 
 fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
-    let mut r = Reader::new(path, text);
-    let doc = match ImDocument::parse(text) {
-        Ok(d) => d,
-        Err(e) => {
-            let msg = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ");
-            r.error(sp(e.span()), "", format!("TOML syntax error: {msg}"));
-            return Err(r.into_error());
-        }
+    let mut r = TomlReader::new(path, text).with_numbers(NumberStyle::Plain);
+    let Some(doc) = r.parse() else {
+        return Err(r.into_error());
     };
     let root: &dyn TableLike = doc.as_table();
-    for (k, it) in root.iter() {
-        if it.is_none() || TOP_TABLES.contains(&k) {
-            continue;
-        }
-        let span = sp(root.key(k).and_then(|k| k.span()).or_else(|| it.span()));
-        let msg = if k == "design" {
-            "a scene description must not have a `[design]` table (that marks a hardware config)".to_string()
-        } else {
-            format!("unknown table or field `{k}`; expected the tables: {}", TOP_TABLES.join(", "))
-        };
-        r.error(span, k, msg);
-    }
+    r.reject_unknown_tables(root, &TOP_TABLES, &[], &|k| {
+        (k == "design").then(|| "a scene description must not have a `[design]` table: that marks a hardware config".to_string())
+    });
 
     // [scene]
-    let scene_t = r.table(root, "scene", true);
+    let scene_t = r.table(root, "scene", Some(""));
     let mut name = None;
     let mut seed = Some(0u64);
-    if let Some(t) = scene_t {
-        r.reject_unknown(t, &["name", "seed"]);
+    if let Some(t) = scene_t.as_ref() {
+        r.reject_unknown_fields(t, &["name", "seed"]);
         match r.string(t, "name", "a string") {
             Ok(Some((s, span))) => {
                 if s.is_empty() || !s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
-                    r.error(span, "scene.name", format!("field `scene.name` = {} must be non-empty and contain only a-z A-Z 0-9 _ -", truncate(s)));
+                    r.bad(span, "scene.name", format!("field `scene.name` = {} must be non-empty and contain only a-z A-Z 0-9 _ -", quote(s)));
                 } else {
                     name = Some(s.to_string());
                 }
@@ -763,22 +400,23 @@ fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
             Ok(None) => r.missing(t, "name", "a string"),
             Err(()) => {}
         }
-        seed = r.int(t, "seed", 0, i64::MAX, Some(0)).map(|s| s as u64);
+        seed = r.int(t, "seed", 0..=i64::MAX, Some(0)).map(|s| s as u64);
     }
 
     // [camera]
-    let camera = r.table(root, "camera", true).and_then(|t| {
-        r.reject_unknown(t, &["width", "height", "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"]);
-        let width = r.int(t, "width", 1, 4096, Some(240));
-        let height = r.int(t, "height", 1, 4096, Some(180));
-        let fx = r.float(t, "fx", Span::above(0.0, 1e5), None);
-        let fy = r.float(t, "fy", Span::above(0.0, 1e5), None);
-        let cx = r.opt_float(t, "cx", Span::closed(-1e5, 1e5));
-        let cy = r.opt_float(t, "cy", Span::closed(-1e5, 1e5));
+    let camera = r.table(root, "camera", Some("")).and_then(|t| {
+        let t = &t;
+        r.reject_unknown_fields(t, &["width", "height", "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"]);
+        let width = r.int(t, "width", 1..=4096, Some(240));
+        let height = r.int(t, "height", 1..=4096, Some(180));
+        let fx = r.float(t, "fx", FloatRange::above(0.0, 1e5), None);
+        let fy = r.float(t, "fy", FloatRange::above(0.0, 1e5), None);
+        let cx = r.opt_float(t, "cx", FloatRange::closed(-1e5, 1e5));
+        let cy = r.opt_float(t, "cy", FloatRange::closed(-1e5, 1e5));
         let mut dist = [0.0; 5];
         let mut ok = true;
         for (i, k) in ["k1", "k2", "p1", "p2", "k3"].iter().enumerate() {
-            match r.float(t, k, Span::closed(-10.0, 10.0), Some(0.0)) {
+            match r.float(t, k, FloatRange::closed(-10.0, 10.0), Some(0.0)) {
                 Some(v) => dist[i] = v,
                 None => ok = false,
             }
@@ -802,10 +440,10 @@ fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
     const _: () = assert!(4096 <= MAX_SENSOR_DIM);
 
     // [trajectory]
-    let trajectory = r.table(root, "trajectory", true).and_then(|t| parse_trajectory(&mut r, t));
+    let trajectory = r.table(root, "trajectory", Some("")).and_then(|t| parse_trajectory(&mut r, &t));
 
     // [events]
-    let events = match r.table(root, "events", false) {
+    let events = match r.table(root, "events", None) {
         None => Some(EventSpec {
             threshold_pos: 0.2,
             threshold_neg: 0.2,
@@ -815,7 +453,8 @@ fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
             log_eps: 0.001,
         }),
         Some(t) => {
-            r.reject_unknown(
+            let t = &t;
+            r.reject_unknown_fields(
                 t,
                 &[
                     "contrast_threshold",
@@ -827,14 +466,14 @@ fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
                     "log_eps",
                 ],
             );
-            let th = Span::closed(0.01, 2.0);
+            let th = FloatRange::closed(0.01, 2.0);
             let c = r.float(t, "contrast_threshold", th, Some(0.2));
             let cp = r.opt_float(t, "contrast_threshold_pos", th);
             let cn = r.opt_float(t, "contrast_threshold_neg", th);
-            let sigma = r.float(t, "threshold_sigma", Span::closed(0.0, 0.5), Some(0.0));
-            let refr = r.float(t, "refractory_s", Span::closed(0.0, 1.0), Some(0.0));
-            let noise = r.float(t, "noise_rate_hz", Span::closed(0.0, 1000.0), Some(0.0));
-            let eps = r.float(t, "log_eps", Span::above(0.0, 1.0), Some(0.001));
+            let sigma = r.float(t, "threshold_sigma", FloatRange::closed(0.0, 0.5), Some(0.0));
+            let refr = r.float(t, "refractory_s", FloatRange::closed(0.0, 1.0), Some(0.0));
+            let noise = r.float(t, "noise_rate_hz", FloatRange::closed(0.0, 1000.0), Some(0.0));
+            let eps = r.float(t, "log_eps", FloatRange::above(0.0, 1.0), Some(0.001));
             match (c, cp, cn, sigma, refr, noise, eps) {
                 (Some(c), Ok(cp), Ok(cn), Some(s), Some(rf), Some(n), Some(e)) => Some(EventSpec {
                     threshold_pos: cp.unwrap_or(c),
@@ -850,12 +489,13 @@ fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
     };
 
     // [render]
-    let render = match r.table(root, "render", false) {
+    let render = match r.table(root, "render", None) {
         None => Some(RenderSpec { background: 0.5, supersample: 1 }),
         Some(t) => {
-            r.reject_unknown(t, &["background", "supersample"]);
-            let b = r.float(t, "background", Span::closed(0.0, 1.0), Some(0.5));
-            let s = r.int(t, "supersample", 1, 4, Some(1));
+            let t = &t;
+            r.reject_unknown_fields(t, &["background", "supersample"]);
+            let b = r.float(t, "background", FloatRange::closed(0.0, 1.0), Some(0.5));
+            let s = r.int(t, "supersample", 1..=4, Some(1));
             match (b, s) {
                 (Some(b), Some(s)) => Some(RenderSpec { background: b, supersample: s as u32 }),
                 _ => None,
@@ -865,14 +505,15 @@ fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
 
     // [dsi]
     let (dw, dh) = camera.map(|c| (c.width as i64, c.height as i64)).unwrap_or((240, 180));
-    let dsi = match r.table(root, "dsi", false) {
+    let dsi = match r.table(root, "dsi", None) {
         None => Some(DsiSpec { width: dw as u32, height: dh as u32, reference_time: None }),
         Some(t) => {
-            r.reject_unknown(t, &["width", "height", "reference_time"]);
-            let w = r.int(t, "width", 1, 4096, Some(dw));
-            let h = r.int(t, "height", 1, 4096, Some(dh));
+            let t = &t;
+            r.reject_unknown_fields(t, &["width", "height", "reference_time"]);
+            let w = r.int(t, "width", 1..=4096, Some(dw));
+            let h = r.int(t, "height", 1..=4096, Some(dh));
             let max_t = trajectory.as_ref().map(|tr: &TrajectorySpec| tr.duration).unwrap_or(1e6);
-            let rt = r.opt_float(t, "reference_time", Span::closed(0.0, max_t));
+            let rt = r.opt_float(t, "reference_time", FloatRange::closed(0.0, max_t));
             match (w, h, rt) {
                 (Some(w), Some(h), Ok(rt)) => Some(DsiSpec { width: w as u32, height: h as u32, reference_time: rt }),
                 _ => None,
@@ -887,7 +528,7 @@ fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
         let frames = trajectory.duration * trajectory.rate_hz;
         let work = frames * camera.width as f64 * camera.height as f64;
         if work > 5.0e9 {
-            r.error(
+            r.bad(
                 None,
                 "trajectory.rate_hz",
                 format!(
@@ -899,44 +540,17 @@ fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
         }
     }
 
-    if !r.diags.is_empty() {
-        return Err(r.into_error());
-    }
-    match (name, seed, camera, trajectory, events, render, dsi, planes) {
-        (Some(name), Some(seed), Some(camera), Some(trajectory), Some(events), Some(render), Some(dsi), Some(planes)) => Ok(Scene {
-            source: path.to_path_buf(),
-            name,
-            seed,
-            camera,
-            trajectory,
-            events,
-            render,
-            dsi,
-            planes,
-        }),
-        _ => {
-            r.error(None, "", "invalid scene".to_string());
-            Err(r.into_error())
+    let scene = match (name, seed, camera, trajectory, events, render, dsi, planes) {
+        (Some(name), Some(seed), Some(camera), Some(trajectory), Some(events), Some(render), Some(dsi), Some(planes)) => {
+            Some(Scene { source: path.to_path_buf(), name, seed, camera, trajectory, events, render, dsi, planes })
         }
-    }
+        _ => None,
+    };
+    r.finish(scene)
 }
 
-fn parse_trajectory(r: &mut Reader<'_>, t: Tab<'_>) -> Option<TrajectorySpec> {
-    let kinds = ["linear", "arc", "keyframes"];
-    let kind = match r.string(t, "kind", "a string, one of: linear, arc, keyframes") {
-        Ok(Some((s, span))) => match kinds.iter().find(|k| **k == s) {
-            Some(k) => Some(*k),
-            None => {
-                r.error(span, "trajectory.kind", format!("field `trajectory.kind` = {} is not one of: {}", truncate(s), kinds.join(", ")));
-                None
-            }
-        },
-        Ok(None) => {
-            r.missing(t, "kind", "one of: linear, arc, keyframes");
-            None
-        }
-        Err(()) => None,
-    }?;
+fn parse_trajectory(r: &mut TomlReader<'_>, t: &Tab<'_>) -> Option<TrajectorySpec> {
+    let kind = r.choice(t, "kind", &["linear", "arc", "keyframes"], None)?;
     let common = ["kind", "rate_hz", "groundtruth_rate_hz"];
     let specific: &[&str] = match kind {
         "linear" => &["duration", "start", "end", "orientation", "look_at", "up"],
@@ -944,38 +558,38 @@ fn parse_trajectory(r: &mut Reader<'_>, t: Tab<'_>) -> Option<TrajectorySpec> {
         _ => &["keyframe"],
     };
     let allowed: Vec<&str> = common.iter().chain(specific.iter()).copied().collect();
-    r.reject_unknown(t, &allowed);
-    let rate = r.float(t, "rate_hz", Span::closed(10.0, 100_000.0), Some(1000.0));
-    let gt_rate = r.float(t, "groundtruth_rate_hz", Span::closed(1.0, 100_000.0), Some(200.0));
+    r.reject_unknown_fields(t, &allowed);
+    let rate = r.float(t, "rate_hz", FloatRange::closed(10.0, 100_000.0), Some(1000.0));
+    let gt_rate = r.float(t, "groundtruth_rate_hz", FloatRange::closed(1.0, 100_000.0), Some(200.0));
     let (motion, duration) = match kind {
         "linear" => {
-            let d = r.float(t, "duration", Span::above(0.0, 1000.0), None);
+            let d = r.float(t, "duration", FloatRange::above(0.0, 1000.0), None);
             let s = r.req_array::<3>(t, "start", COORD);
             let e = r.req_array::<3>(t, "end", COORD);
             let o = r.orientation(t, Some(OrientationSpec::Quaternion(UnitQuaternion::identity())));
             let (d, (s, _), (e, _), o) = (d?, s?, e?, o?);
             let (s, e) = (Vector3::from(s), Vector3::from(e));
             if orientation_at(&o, &((s + e) / 2.0)).is_none() {
-                r.error(t.span, "trajectory.look_at", "`trajectory.look_at` must differ from the middle of the segment and not lie straight along `up` from it".into());
+                r.bad(t.span(), "trajectory.look_at", "`trajectory.look_at` must differ from the middle of the segment and not lie straight along `up` from it".into());
                 return None;
             }
             (Motion::Linear { start: s, end: e, orientation: o }, d)
         }
         "arc" => {
-            let d = r.float(t, "duration", Span::above(0.0, 1000.0), None);
+            let d = r.float(t, "duration", FloatRange::above(0.0, 1000.0), None);
             let c = r.req_array::<3>(t, "center", COORD);
-            let rad = r.float(t, "radius", Span::above(0.0, 1e4), None);
-            let a0 = r.float(t, "start_deg", Span::closed(-3600.0, 3600.0), None);
-            let a1 = r.float(t, "end_deg", Span::closed(-3600.0, 3600.0), None);
-            let la = r.array::<3>(t, "look_at", COORD);
-            let up = r.array::<3>(t, "up", COORD);
+            let rad = r.float(t, "radius", FloatRange::above(0.0, 1e4), None);
+            let a0 = r.float(t, "start_deg", FloatRange::closed(-3600.0, 3600.0), None);
+            let a1 = r.float(t, "end_deg", FloatRange::closed(-3600.0, 3600.0), None);
+            let la = r.float_array::<3>(t, "look_at", COORD);
+            let up = r.float_array::<3>(t, "up", COORD);
             let (d, (c, _), rad, a0, a1, Ok(la), Ok(up)) = (d?, c?, rad?, a0?, a1?, la, up) else {
                 return None;
             };
             let c = Vector3::from(c);
             let up = Vector3::from(up.map(|u| u.0).unwrap_or([0.0, -1.0, 0.0]));
             if up.norm() < 1e-9 {
-                r.error(t.span, "trajectory.up", "`trajectory.up` must not be zero".into());
+                r.bad(t.span(), "trajectory.up", "`trajectory.up` must not be zero".into());
                 return None;
             }
             let la = la.map(|l| Vector3::from(l.0)).unwrap_or(c);
@@ -984,28 +598,28 @@ fn parse_trajectory(r: &mut Reader<'_>, t: Tab<'_>) -> Option<TrajectorySpec> {
             let n = 64;
             for k in 0..=n {
                 if m.pose(d * k as f64 / n as f64, d).is_none() {
-                    r.error(t.span, "trajectory.look_at", "the camera's look-at target coincides with (or lies straight along `up` from) its position on the arc".into());
+                    r.bad(t.span(), "trajectory.look_at", "the camera's look-at target coincides with (or lies straight along `up` from) its position on the arc".into());
                     return None;
                 }
             }
             (m, d)
         }
         _ => {
-            let Some((item, span)) = r.find(t, "keyframe") else {
+            let Some((item, span)) = t.get("keyframe") else {
                 r.missing(t, "keyframe", "`[[trajectory.keyframe]]` entries with t, position and orientation or look_at");
                 return None;
             };
             let Some(arr) = item.as_array_of_tables() else {
-                r.wrong_type(span, "trajectory.keyframe", "an array of tables `[[trajectory.keyframe]]`", describe_item(item));
+                r.wrong_type(span, "trajectory.keyframe", "an array of tables `[[trajectory.keyframe]]`", &r.describe(item));
                 return None;
             };
             let mut kfs = Vec::new();
             let mut ok = true;
             let names: Vec<String> = (0..arr.len()).map(|i| format!("trajectory.keyframe[{i}]")).collect();
             for (i, kt) in arr.iter().enumerate() {
-                let tab = Tab { name: &names[i], table: kt, span: sp(kt.span()) };
-                r.reject_unknown(tab, &["t", "position", "orientation", "look_at", "up"]);
-                let tt = r.float(tab, "t", Span::closed(0.0, 1000.0), None);
+                let tab = &Tab::new(names[i].clone(), kt, kt.span());
+                r.reject_unknown_fields(tab, &["t", "position", "orientation", "look_at", "up"]);
+                let tt = r.float(tab, "t", FloatRange::closed(0.0, 1000.0), None);
                 let p = r.req_array::<3>(tab, "position", COORD);
                 let o = r.orientation(tab, Some(OrientationSpec::Quaternion(UnitQuaternion::identity())));
                 let (Some(tt), Some((p, _)), Some(o)) = (tt, p, o) else {
@@ -1014,17 +628,17 @@ fn parse_trajectory(r: &mut Reader<'_>, t: Tab<'_>) -> Option<TrajectorySpec> {
                 };
                 let p = Vector3::from(p);
                 if orientation_at(&o, &p).is_none() {
-                    r.error(tab.span, &format!("{}.look_at", names[i]), format!("`{}.look_at` must differ from its position and not lie straight along `up` from it", names[i]));
+                    r.bad(tab.span(), &format!("{}.look_at", names[i]), format!("`{}.look_at` must differ from its position and not lie straight along `up` from it", names[i]));
                     ok = false;
                     continue;
                 }
                 if i == 0 && tt != 0.0 {
-                    r.error(tab.span, &format!("{}.t", names[i]), format!("the first keyframe's `t` must be 0, found {}", fmt_num(tt)));
+                    r.bad(tab.span(), &format!("{}.t", names[i]), format!("the first keyframe's `t` must be 0, found {}", r.num(tt)));
                     ok = false;
                 }
                 if let Some(prev) = kfs.last().map(|k: &Keyframe| k.t) {
                     if tt <= prev {
-                        r.error(tab.span, &format!("{}.t", names[i]), format!("keyframe times must increase: `{}.t` = {} is not after {}", names[i], fmt_num(tt), fmt_num(prev)));
+                        r.bad(tab.span(), &format!("{}.t", names[i]), format!("keyframe times must increase: `{}.t` = {} is not after {}", names[i], r.num(tt), r.num(prev)));
                         ok = false;
                     }
                 }
@@ -1034,7 +648,7 @@ fn parse_trajectory(r: &mut Reader<'_>, t: Tab<'_>) -> Option<TrajectorySpec> {
                 return None;
             }
             if kfs.len() < 2 {
-                r.error(span, "trajectory.keyframe", format!("`kind = \"keyframes\"` needs at least 2 keyframes, found {}", kfs.len()));
+                r.bad(span, "trajectory.keyframe", format!("`kind = \"keyframes\"` needs at least 2 keyframes, found {}", kfs.len()));
                 return None;
             }
             let d = kfs.last().map(|k| k.t).unwrap_or(0.0);
@@ -1044,13 +658,13 @@ fn parse_trajectory(r: &mut Reader<'_>, t: Tab<'_>) -> Option<TrajectorySpec> {
     Some(TrajectorySpec { motion, duration, rate_hz: rate?, groundtruth_rate_hz: gt_rate? })
 }
 
-fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64) -> Option<Vec<PlaneSpec>> {
-    let Some((item, span)) = root.get_key_value("plane").filter(|(_, i)| !i.is_none()).map(|(k, i)| (i, sp(i.span().or_else(|| k.span())))) else {
-        r.error(None, "plane", "missing `[[plane]]`: a scene needs at least one plane".to_string());
+fn parse_planes(r: &mut TomlReader<'_>, root: &dyn TableLike, path: &Path, seed: u64) -> Option<Vec<PlaneSpec>> {
+    let Some((item, span)) = root.get_key_value("plane").filter(|(_, i)| !i.is_none()).map(|(k, i)| (i, i.span().or_else(|| k.span()))) else {
+        r.bad(None, "plane", "missing `[[plane]]`: a scene needs at least one plane".to_string());
         return None;
     };
     let Some(arr) = item.as_array_of_tables() else {
-        r.wrong_type(span, "plane", "an array of tables `[[plane]]`", describe_item(item));
+        r.wrong_type(span, "plane", "an array of tables `[[plane]]`", &r.describe(item));
         return None;
     };
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -1058,8 +672,8 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
     let mut planes = Vec::new();
     let mut ok = true;
     for (i, pt) in arr.iter().enumerate() {
-        let t = Tab { name: &names[i], table: pt, span: sp(pt.span()) };
-        r.reject_unknown(
+        let t = &Tab::new(names[i].clone(), pt, pt.span());
+        r.reject_unknown_fields(
             t,
             &[
                 "name", "point", "normal", "u_axis", "extent", "texture", "image", "tile_size", "feature_size", "octaves",
@@ -1072,17 +686,17 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
             Err(()) => None,
         };
         let point = r.req_array::<3>(t, "point", COORD);
-        let normal = r.req_array::<3>(t, "normal", Span::closed(-1e3, 1e3));
-        let u_axis = r.array::<3>(t, "u_axis", Span::closed(-1e3, 1e3));
-        let extent = r.req_array::<2>(t, "extent", Span::above(0.0, 1e4));
-        let intensity = r.array::<2>(t, "intensity", Span::closed(0.0, 1.0));
+        let normal = r.req_array::<3>(t, "normal", FloatRange::closed(-1e3, 1e3));
+        let u_axis = r.float_array::<3>(t, "u_axis", FloatRange::closed(-1e3, 1e3));
+        let extent = r.req_array::<2>(t, "extent", FloatRange::above(0.0, 1e4));
+        let intensity = r.float_array::<2>(t, "intensity", FloatRange::closed(0.0, 1.0));
         let image = r.string(t, "image", "a string (a PGM path relative to the scene file)");
         let texture = r.string(t, "texture", "a string, one of: noise, image");
-        let tile = r.array::<2>(t, "tile_size", Span::above(0.0, 1e4));
-        let fs = r.opt_float(t, "feature_size", Span::above(0.0, 1e3));
-        let oct = r.find(t, "octaves").map(|_| r.int(t, "octaves", 1, 8, None));
-        let pers = r.opt_float(t, "persistence", Span::closed(0.0, 1.0));
-        let con = r.opt_float(t, "contrast", Span::closed(0.0, 10.0));
+        let tile = r.float_array::<2>(t, "tile_size", FloatRange::above(0.0, 1e4));
+        let fs = r.opt_float(t, "feature_size", FloatRange::above(0.0, 1e3));
+        let oct = t.get("octaves").map(|_| r.int(t, "octaves", 1..=8, None));
+        let pers = r.opt_float(t, "persistence", FloatRange::closed(0.0, 1.0));
+        let con = r.opt_float(t, "contrast", FloatRange::closed(0.0, 10.0));
         let (Some(pname), Some((point, _)), Some((normal, nspan)), Ok(u_axis), Some((extent, _)), Ok(intensity), Ok(image), Ok(texture), Ok(tile), Ok(fs), Ok(pers), Ok(con)) =
             (pname, point, normal, u_axis, extent, intensity, image, texture, tile, fs, pers, con)
         else {
@@ -1099,7 +713,7 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
         };
         let n = Vector3::from(normal);
         if n.norm() < 1e-9 {
-            r.error(nspan, &format!("{}.normal", names[i]), format!("field `{}.normal` must not be the zero vector", names[i]));
+            r.bad(nspan, &format!("{}.normal", names[i]), format!("field `{}.normal` must not be the zero vector", names[i]));
             ok = false;
             continue;
         }
@@ -1109,7 +723,7 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
             Some((u, uspan)) => {
                 let p = u - n * n.dot(&u);
                 if p.norm() < 1e-6 * u.norm().max(1e-300) || u.norm() < 1e-9 {
-                    r.error(uspan, &format!("{}.u_axis", names[i]), format!("field `{}.u_axis` must not be zero or along the normal", names[i]));
+                    r.bad(uspan, &format!("{}.u_axis", names[i]), format!("field `{}.u_axis` must not be zero or along the normal", names[i]));
                     ok = false;
                     continue;
                 }
@@ -1127,21 +741,21 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
             }
         };
         let intensity = intensity.map(|v| v.0).unwrap_or([0.05, 1.0]);
-        let kind = match (texture, image) {
+        let kind = match (texture, image.clone()) {
             (Some(("noise", _)), None) | (None, None) => "noise",
             (Some(("image", _)), Some(_)) | (None, Some(_)) => "image",
             (Some(("image", tspan)), None) => {
-                r.error(tspan, &format!("{}.image", names[i]), format!("`{}.texture = \"image\"` needs `image = \"path.pgm\"`", names[i]));
+                r.bad(tspan, &format!("{}.image", names[i]), format!("`{}.texture = \"image\"` needs `image = \"path.pgm\"`", names[i]));
                 ok = false;
                 continue;
             }
             (Some(("noise", _)), Some((_, ispan))) => {
-                r.error(ispan, &format!("{}.image", names[i]), format!("`{}.image` cannot be used with `texture = \"noise\"`", names[i]));
+                r.bad(ispan, &format!("{}.image", names[i]), format!("`{}.image` cannot be used with `texture = \"noise\"`", names[i]));
                 ok = false;
                 continue;
             }
             (Some((other, tspan)), _) => {
-                r.error(tspan, &format!("{}.texture", names[i]), format!("field `{}.texture` = {} is not one of: noise, image", names[i], truncate(other)));
+                r.bad(tspan, &format!("{}.texture", names[i]), format!("field `{}.texture` = {} is not one of: noise, image", names[i], quote(other)));
                 ok = false;
                 continue;
             }
@@ -1149,7 +763,7 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
         let texture = if kind == "noise" {
             for (key, present) in [("tile_size", tile.is_some())] {
                 if present {
-                    r.error(t.span, &format!("{}.{key}", names[i]), format!("`{}.{key}` applies only to image textures", names[i]));
+                    r.bad(t.span(), &format!("{}.{key}", names[i]), format!("`{}.{key}` applies only to image textures", names[i]));
                     ok = false;
                 }
             }
@@ -1164,7 +778,7 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
             let mut bad = false;
             for (key, present) in [("feature_size", fs.is_some()), ("octaves", oct.is_some()), ("persistence", pers.is_some()), ("contrast", con.is_some())] {
                 if present {
-                    r.error(t.span, &format!("{}.{key}", names[i]), format!("`{}.{key}` applies only to noise textures", names[i]));
+                    r.bad(t.span(), &format!("{}.{key}", names[i]), format!("`{}.{key}` applies only to noise textures", names[i]));
                     bad = true;
                 }
             }
@@ -1181,12 +795,12 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
                     continue;
                 }
                 Ok(img) => {
-                    r.error(ispan, &format!("{}.image", names[i]), format!("image `{}` is {}x{}; at least 2x2 is needed", full.display(), img.width, img.height));
+                    r.bad(ispan, &format!("{}.image", names[i]), format!("image `{}` is {}x{}; at least 2x2 is needed", full.display(), img.width, img.height));
                     ok = false;
                     continue;
                 }
                 Err(e) => {
-                    r.error(ispan, &format!("{}.image", names[i]), format!("cannot read image `{}`: {e}", full.display()));
+                    r.bad(ispan, &format!("{}.image", names[i]), format!("cannot read image `{}`: {e}", full.display()));
                     ok = false;
                     continue;
                 }
@@ -1195,7 +809,7 @@ fn parse_planes(r: &mut Reader<'_>, root: &dyn TableLike, path: &Path, seed: u64
         planes.push(PlaneSpec { name: pname, point: Vector3::from(point), normal: n, u_axis: u, extent, texture, intensity });
     }
     if arr.is_empty() {
-        r.error(span, "plane", "a scene needs at least one `[[plane]]`".to_string());
+        r.bad(span, "plane", "a scene needs at least one `[[plane]]`".to_string());
         return None;
     }
     if ok {
