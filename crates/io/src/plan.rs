@@ -462,7 +462,7 @@ impl Staged {
         let mut undo = Undo::default();
         match self.stage_all(&mut undo) {
             Ok(plan) => {
-                let r = finish(plan);
+                let r = finish(plan, &mut undo);
                 if r.is_err() {
                     undo.run();
                 }
@@ -546,7 +546,10 @@ struct Commit {
     removals: Vec<(PathBuf, String)>,
 }
 
-fn finish(c: Commit) -> Result<(), String> {
+/// Writes the streams and renames the staged files into place, holding off
+/// the signal handler. On success the directories created while staging
+/// are outputs now, no longer temporaries.
+fn finish(c: Commit, undo: &mut Undo) -> Result<(), String> {
     let mut guard = scratch::commit_lock();
     for (p, bytes) in &c.streams {
         let r = if paths::is_dash(p) || kind(p) == Kind::Stdout {
@@ -568,6 +571,9 @@ fn finish(c: Commit) -> Result<(), String> {
         }
         guard.untrack(tmp);
         done += 1;
+    }
+    for d in undo.dirs.drain(..) {
+        guard.untrack(&d);
     }
     for (root, rel) in &c.removals {
         let p = root.join(rel);
