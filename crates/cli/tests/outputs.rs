@@ -40,6 +40,9 @@ fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
             } else if m.is_dir() {
                 out.insert(rel, b"<dir>".to_vec());
                 stack.push(p);
+            } else if !m.is_file() {
+                // a FIFO or device: reading it would block
+                out.insert(rel, b"<special>".to_vec());
             } else {
                 out.insert(rel, std::fs::read(&p).unwrap());
             }
