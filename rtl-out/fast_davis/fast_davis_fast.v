@@ -23,10 +23,6 @@ module fast_davis_fast (
 );
 
     // Signals
-    reg  tiles_valid;
-    reg  tiles_skid_valid;
-    reg  [41:0] tiles_beat;
-    reg  [41:0] tiles_skid_beat;
     wire ce;
     wire u_detector_in_ready;
     wire [15:0] u_detector_framing_errors;
@@ -43,56 +39,92 @@ module fast_davis_fast (
     wire [2:0] u_tessellation_tile_row;
     wire u_tessellation_tile_first;
     wire u_tessellation_tile_last;
-    wire [41:0] tiles_in;
+    wire tiles_in_ready;
+    reg  tiles_valid;
+    reg  tiles_skid_valid;
+    reg  [11:0] tiles_score;
+    reg  [11:0] tiles_skid_score;
+    reg  [7:0] tiles_x;
+    reg  [7:0] tiles_skid_x;
+    reg  [7:0] tiles_y;
+    reg  [7:0] tiles_skid_y;
+    reg  tiles_found;
+    reg  tiles_skid_found;
+    reg  [2:0] tiles_col;
+    reg  [2:0] tiles_skid_col;
+    reg  [2:0] tiles_row;
+    reg  [2:0] tiles_skid_row;
+    reg  tiles_user;
+    reg  tiles_skid_user;
+    reg  tiles_last;
+    reg  tiles_skid_last;
+    wire tiles_out_ready;
     wire tiles_push;
 
     // Datapath
-    wire tmp_2 = ~tiles_skid_valid;
-    wire tmp_3 = 1'h1 & tmp_2;
-    wire [39:0] tmp_15 = {5'h0, u_tessellation_tile_row, u_tessellation_tile_col, u_tessellation_tile_found, u_tessellation_tile_y, u_tessellation_tile_x, u_tessellation_tile_score};
-    wire [41:0] tmp_16 = {u_tessellation_tile_first, u_tessellation_tile_last, tmp_15};
-    wire tmp_19 = ce & u_tessellation_tile_valid;
-    wire [39:0] tmp_22 = tiles_beat[39:0];
-    wire tmp_23 = tiles_beat[41];
-    wire tmp_24 = tiles_beat[40];
-    wire tmp_25 = ~tiles_valid;
-    wire tmp_27 = tiles_valid & m_axis_tiles_tready;
+    wire tmp_4 = ce & u_tessellation_tile_valid;
+    wire tmp_6 = ~tiles_skid_valid;
+    wire tmp_7 = tmp_4 & tmp_6;
+    wire [39:0] tmp_16 = {5'h0, tiles_row, tiles_col, tiles_found, tiles_y, tiles_x, tiles_score};
+    wire tmp_21 = ~tiles_valid;
+    wire tmp_23 = tiles_valid & tiles_out_ready;
+    wire tmp_24 = tmp_21 | tmp_23;
+    wire tmp_25 = tiles_skid_valid & tmp_24;
+    wire tmp_27 = tiles_push & tmp_24;
     wire tmp_28 = tmp_25 | tmp_27;
-    wire tmp_29 = tiles_skid_valid & tmp_28;
-    wire tmp_31 = tmp_2 & tiles_push;
-    wire tmp_32 = tmp_31 & tmp_28;
-    wire tmp_33 = tmp_29 | tmp_32;
-    wire tmp_34 = ~tmp_27;
-    wire tmp_35 = tiles_valid & tmp_34;
-    wire tmp_36 = tmp_33 ? 1'h1 : tmp_35;
-    wire tmp_38 = ~tmp_28;
-    wire tmp_39 = tmp_31 & tmp_38;
-    wire tmp_40 = tiles_skid_valid | tmp_39;
-    wire tmp_41 = tmp_29 ? 1'h0 : tmp_40;
-    wire [41:0] tmp_44 = tmp_29 ? tiles_skid_beat : tiles_in;
+    wire tmp_30 = ~tmp_23;
+    wire tmp_31 = tiles_valid & tmp_30;
+    wire tmp_32 = tmp_28 ? 1'h1 : tmp_31;
+    wire tmp_34 = ~tmp_24;
+    wire tmp_35 = tiles_push & tmp_34;
+    wire tmp_36 = tiles_skid_valid | tmp_35;
+    wire tmp_37 = tmp_25 ? 1'h0 : tmp_36;
+    wire [11:0] tmp_40 = tmp_25 ? tiles_skid_score : u_tessellation_tile_score;
+    wire [7:0] tmp_43 = tmp_25 ? tiles_skid_x : u_tessellation_tile_x;
+    wire [7:0] tmp_46 = tmp_25 ? tiles_skid_y : u_tessellation_tile_y;
+    wire tmp_49 = tmp_25 ? tiles_skid_found : u_tessellation_tile_found;
+    wire [2:0] tmp_52 = tmp_25 ? tiles_skid_col : u_tessellation_tile_col;
+    wire [2:0] tmp_55 = tmp_25 ? tiles_skid_row : u_tessellation_tile_row;
+    wire tmp_58 = tmp_25 ? tiles_skid_user : u_tessellation_tile_first;
+    wire tmp_61 = tmp_25 ? tiles_skid_last : u_tessellation_tile_last;
 
     // Assignments
-    assign ce = tmp_3;
     assign s_axis_pixels_tready = u_detector_in_ready;
     assign framing_errors = u_detector_framing_errors;
-    assign tiles_in = tmp_16;
-    assign tiles_push = tmp_19;
+    assign tiles_push = tmp_7;
+    assign tiles_in_ready = tmp_6;
     assign m_axis_tiles_tvalid = tiles_valid;
-    assign m_axis_tiles_tdata = tmp_22;
-    assign m_axis_tiles_tuser = tmp_23;
-    assign m_axis_tiles_tlast = tmp_24;
+    assign m_axis_tiles_tdata = tmp_16;
+    assign m_axis_tiles_tuser = tiles_user;
+    assign m_axis_tiles_tlast = tiles_last;
+    assign tiles_out_ready = m_axis_tiles_tready;
+    assign ce = tiles_in_ready;
 
     // Registers
     always @(posedge aclk) begin
         if (!aresetn) tiles_valid <= 1'h0;
-        else tiles_valid <= tmp_36;
+        else tiles_valid <= tmp_32;
     end
     always @(posedge aclk) begin
         if (!aresetn) tiles_skid_valid <= 1'h0;
-        else tiles_skid_valid <= tmp_41;
+        else tiles_skid_valid <= tmp_37;
     end
-    always @(posedge aclk) if (tmp_33) tiles_beat <= tmp_44;
-    always @(posedge aclk) if (tmp_39) tiles_skid_beat <= tiles_in;
+    always @(posedge aclk) if (tmp_28) tiles_score <= tmp_40;
+    always @(posedge aclk) if (tmp_35) tiles_skid_score <= u_tessellation_tile_score;
+    always @(posedge aclk) if (tmp_28) tiles_x <= tmp_43;
+    always @(posedge aclk) if (tmp_35) tiles_skid_x <= u_tessellation_tile_x;
+    always @(posedge aclk) if (tmp_28) tiles_y <= tmp_46;
+    always @(posedge aclk) if (tmp_35) tiles_skid_y <= u_tessellation_tile_y;
+    always @(posedge aclk) if (tmp_28) tiles_found <= tmp_49;
+    always @(posedge aclk) if (tmp_35) tiles_skid_found <= u_tessellation_tile_found;
+    always @(posedge aclk) if (tmp_28) tiles_col <= tmp_52;
+    always @(posedge aclk) if (tmp_35) tiles_skid_col <= u_tessellation_tile_col;
+    always @(posedge aclk) if (tmp_28) tiles_row <= tmp_55;
+    always @(posedge aclk) if (tmp_35) tiles_skid_row <= u_tessellation_tile_row;
+    always @(posedge aclk) if (tmp_28) tiles_user <= tmp_58;
+    always @(posedge aclk) if (tmp_35) tiles_skid_user <= u_tessellation_tile_first;
+    always @(posedge aclk) if (tmp_28) tiles_last <= tmp_61;
+    always @(posedge aclk) if (tmp_35) tiles_skid_last <= u_tessellation_tile_last;
 
     fast_davis_fast_detector u_detector (
         .aclk(aclk),

@@ -23,10 +23,6 @@ module fast_vga_fast (
 );
 
     // Signals
-    reg  tiles_valid;
-    reg  tiles_skid_valid;
-    reg  [41:0] tiles_beat;
-    reg  [41:0] tiles_skid_beat;
     wire ce;
     wire u_detector_in_ready;
     wire [15:0] u_detector_framing_errors;
@@ -43,56 +39,92 @@ module fast_vga_fast (
     wire [3:0] u_tessellation_tile_row;
     wire u_tessellation_tile_first;
     wire u_tessellation_tile_last;
-    wire [41:0] tiles_in;
+    wire tiles_in_ready;
+    reg  tiles_valid;
+    reg  tiles_skid_valid;
+    reg  [11:0] tiles_score;
+    reg  [11:0] tiles_skid_score;
+    reg  [9:0] tiles_x;
+    reg  [9:0] tiles_skid_x;
+    reg  [8:0] tiles_y;
+    reg  [8:0] tiles_skid_y;
+    reg  tiles_found;
+    reg  tiles_skid_found;
+    reg  [3:0] tiles_col;
+    reg  [3:0] tiles_skid_col;
+    reg  [3:0] tiles_row;
+    reg  [3:0] tiles_skid_row;
+    reg  tiles_user;
+    reg  tiles_skid_user;
+    reg  tiles_last;
+    reg  tiles_skid_last;
+    wire tiles_out_ready;
     wire tiles_push;
 
     // Datapath
-    wire tmp_2 = ~tiles_skid_valid;
-    wire tmp_3 = 1'h1 & tmp_2;
-    wire [39:0] tmp_14 = {u_tessellation_tile_row, u_tessellation_tile_col, u_tessellation_tile_found, u_tessellation_tile_y, u_tessellation_tile_x, u_tessellation_tile_score};
-    wire [41:0] tmp_15 = {u_tessellation_tile_first, u_tessellation_tile_last, tmp_14};
-    wire tmp_18 = ce & u_tessellation_tile_valid;
-    wire [39:0] tmp_21 = tiles_beat[39:0];
-    wire tmp_22 = tiles_beat[41];
-    wire tmp_23 = tiles_beat[40];
-    wire tmp_24 = ~tiles_valid;
-    wire tmp_26 = tiles_valid & m_axis_tiles_tready;
+    wire tmp_4 = ce & u_tessellation_tile_valid;
+    wire tmp_6 = ~tiles_skid_valid;
+    wire tmp_7 = tmp_4 & tmp_6;
+    wire [39:0] tmp_15 = {tiles_row, tiles_col, tiles_found, tiles_y, tiles_x, tiles_score};
+    wire tmp_20 = ~tiles_valid;
+    wire tmp_22 = tiles_valid & tiles_out_ready;
+    wire tmp_23 = tmp_20 | tmp_22;
+    wire tmp_24 = tiles_skid_valid & tmp_23;
+    wire tmp_26 = tiles_push & tmp_23;
     wire tmp_27 = tmp_24 | tmp_26;
-    wire tmp_28 = tiles_skid_valid & tmp_27;
-    wire tmp_30 = tmp_2 & tiles_push;
-    wire tmp_31 = tmp_30 & tmp_27;
-    wire tmp_32 = tmp_28 | tmp_31;
-    wire tmp_33 = ~tmp_26;
-    wire tmp_34 = tiles_valid & tmp_33;
-    wire tmp_35 = tmp_32 ? 1'h1 : tmp_34;
-    wire tmp_37 = ~tmp_27;
-    wire tmp_38 = tmp_30 & tmp_37;
-    wire tmp_39 = tiles_skid_valid | tmp_38;
-    wire tmp_40 = tmp_28 ? 1'h0 : tmp_39;
-    wire [41:0] tmp_43 = tmp_28 ? tiles_skid_beat : tiles_in;
+    wire tmp_29 = ~tmp_22;
+    wire tmp_30 = tiles_valid & tmp_29;
+    wire tmp_31 = tmp_27 ? 1'h1 : tmp_30;
+    wire tmp_33 = ~tmp_23;
+    wire tmp_34 = tiles_push & tmp_33;
+    wire tmp_35 = tiles_skid_valid | tmp_34;
+    wire tmp_36 = tmp_24 ? 1'h0 : tmp_35;
+    wire [11:0] tmp_39 = tmp_24 ? tiles_skid_score : u_tessellation_tile_score;
+    wire [9:0] tmp_42 = tmp_24 ? tiles_skid_x : u_tessellation_tile_x;
+    wire [8:0] tmp_45 = tmp_24 ? tiles_skid_y : u_tessellation_tile_y;
+    wire tmp_48 = tmp_24 ? tiles_skid_found : u_tessellation_tile_found;
+    wire [3:0] tmp_51 = tmp_24 ? tiles_skid_col : u_tessellation_tile_col;
+    wire [3:0] tmp_54 = tmp_24 ? tiles_skid_row : u_tessellation_tile_row;
+    wire tmp_57 = tmp_24 ? tiles_skid_user : u_tessellation_tile_first;
+    wire tmp_60 = tmp_24 ? tiles_skid_last : u_tessellation_tile_last;
 
     // Assignments
-    assign ce = tmp_3;
     assign s_axis_pixels_tready = u_detector_in_ready;
     assign framing_errors = u_detector_framing_errors;
-    assign tiles_in = tmp_15;
-    assign tiles_push = tmp_18;
+    assign tiles_push = tmp_7;
+    assign tiles_in_ready = tmp_6;
     assign m_axis_tiles_tvalid = tiles_valid;
-    assign m_axis_tiles_tdata = tmp_21;
-    assign m_axis_tiles_tuser = tmp_22;
-    assign m_axis_tiles_tlast = tmp_23;
+    assign m_axis_tiles_tdata = tmp_15;
+    assign m_axis_tiles_tuser = tiles_user;
+    assign m_axis_tiles_tlast = tiles_last;
+    assign tiles_out_ready = m_axis_tiles_tready;
+    assign ce = tiles_in_ready;
 
     // Registers
     always @(posedge aclk) begin
         if (!aresetn) tiles_valid <= 1'h0;
-        else tiles_valid <= tmp_35;
+        else tiles_valid <= tmp_31;
     end
     always @(posedge aclk) begin
         if (!aresetn) tiles_skid_valid <= 1'h0;
-        else tiles_skid_valid <= tmp_40;
+        else tiles_skid_valid <= tmp_36;
     end
-    always @(posedge aclk) if (tmp_32) tiles_beat <= tmp_43;
-    always @(posedge aclk) if (tmp_38) tiles_skid_beat <= tiles_in;
+    always @(posedge aclk) if (tmp_27) tiles_score <= tmp_39;
+    always @(posedge aclk) if (tmp_34) tiles_skid_score <= u_tessellation_tile_score;
+    always @(posedge aclk) if (tmp_27) tiles_x <= tmp_42;
+    always @(posedge aclk) if (tmp_34) tiles_skid_x <= u_tessellation_tile_x;
+    always @(posedge aclk) if (tmp_27) tiles_y <= tmp_45;
+    always @(posedge aclk) if (tmp_34) tiles_skid_y <= u_tessellation_tile_y;
+    always @(posedge aclk) if (tmp_27) tiles_found <= tmp_48;
+    always @(posedge aclk) if (tmp_34) tiles_skid_found <= u_tessellation_tile_found;
+    always @(posedge aclk) if (tmp_27) tiles_col <= tmp_51;
+    always @(posedge aclk) if (tmp_34) tiles_skid_col <= u_tessellation_tile_col;
+    always @(posedge aclk) if (tmp_27) tiles_row <= tmp_54;
+    always @(posedge aclk) if (tmp_34) tiles_skid_row <= u_tessellation_tile_row;
+    always @(posedge aclk) if (tmp_27) tiles_user <= tmp_57;
+    always @(posedge aclk) if (tmp_34) tiles_skid_user <= u_tessellation_tile_first;
+    always @(posedge aclk) if (tmp_27) tiles_last <= tmp_60;
+    always @(posedge aclk) if (tmp_34) tiles_skid_last <= u_tessellation_tile_last;
 
     fast_vga_fast_detector u_detector (
         .aclk(aclk),

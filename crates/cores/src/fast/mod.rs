@@ -14,12 +14,13 @@
 //! | `<name>_tessellation` | 1 | best corner per tile (`crate::tessellation`) |
 //! | `<name>_fast` | +1 | the top: streams, the output registers, the pipeline enable |
 //!
-//! Each output stream leaves through a two-entry buffer
-//! ([`OutSlice`]: main and skid registers). The whole pipeline advances on
-//! `ce`, the AND over the buffers of "the skid register is empty", which is a
-//! register, so no `tready` reaches the pipeline or `s_axis_pixels_tready`
-//! combinationally; back-pressure stalls every stage at once and no beat is
-//! lost or duplicated. The input is accepted whenever `ce` is 1 and the
+//! Each output stream leaves through a skid buffer
+//! ([`skid`]: main and skid registers, its ready a register). The whole
+//! pipeline advances on `ce`, the AND of the buffers' readies ("the skid
+//! register is empty"), so no `tready` reaches the pipeline or
+//! `s_axis_pixels_tready` combinationally; the pipeline offers a beat to the
+//! buffers only in the cycles where it advances, so back-pressure stalls
+//! every stage at once and no beat is lost or duplicated. The input is accepted whenever `ce` is 1 and the
 //! detector is not flushing. Tile beats are sparse, so back-pressure on the
 //! tile stream rarely stalls the pipeline.
 
@@ -30,7 +31,8 @@ mod window;
 
 use crate::tessellation::{self, TileGeometry, TileParams};
 use slamhdl_hdl::blocks::pipe::Pipe;
-use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, OutSlice};
+use slamhdl_hdl::blocks::skid::skid;
+use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, Stream};
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::module::addr_bits;
 use slamhdl_hdl::{mux, ElabError, ModuleBuilder, Overflow, Round, Ty, Val};
@@ -331,20 +333,14 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
         let g = TileGeometry::new(p.width, p.height, p.tiles.as_ref().expect("tiles"));
         stream_out(&mut m, "tiles", &g.fields(), true, true)
     });
-    // output buffers; the pipeline advances while every buffer can take a beat,
-    // which is a register: no combinational path from any tready
-    let corners_slice = corners_out.map(|o| OutSlice::new(&mut m, "corners", o));
-    let tiles_slice = tiles_out.map(|o| OutSlice::new(&mut m, "tiles", o));
-    let mut ce = Val::bool(true);
-    for sl in corners_slice.iter().chain(tiles_slice.iter()) {
-        ce = &ce & &sl.accepting();
-    }
-    let ce = m.name("ce", &ce);
+    // the pipeline advances while every output's skid buffer can take a
+    // beat; their readies are registers: no combinational path from any tready
+    let ce = m.wire("ce", Ty::bit());
     let det = m.instance(
         "u_detector",
         &detector,
         &[
-            ("ce", ce.clone()),
+            ("ce", ce.v()),
             ("in_valid", s.valid.clone()),
             ("in_pixel", s.fields[0].clone()),
             ("in_tuser", s.user.clone().expect("tuser")),
@@ -355,25 +351,40 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
     let get = |outs: &[(String, Val)], n: &str| outs.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone()).expect("port");
     m.assign(&s.ready, &get(&det, "in_ready"));
     m.assign(&framing_errors, &get(&det, "framing_errors"));
-    if let Some(sl) = &corners_slice {
-        let fields = [get(&det, "res_score"), get(&det, "res_corner")];
-        sl.connect(&mut m, &ce, &get(&det, "res_valid"), &fields, Some(&get(&det, "res_first")), Some(&get(&det, "res_last")));
+    // a beat is offered only in the cycles where the pipeline advances
+    let mut readies = vec![];
+    if let Some(out) = corners_out {
+        let fields = [("score", get(&det, "res_score")), ("corner", get(&det, "res_corner"))];
+        let valid = &ce.v() & &get(&det, "res_valid");
+        let (beats, ready) =
+            Stream::new(&mut m, "corners_in", &valid, &fields, Some(&get(&det, "res_first")), Some(&get(&det, "res_last")));
+        readies.push(ready);
+        let buffered = skid(&mut m, "corners", beats);
+        out.connect(&mut m, buffered);
     }
-    if let (Some(t), Some(sl)) = (&tess, &tiles_slice) {
+    if let (Some(t), Some(out)) = (&tess, tiles_out) {
         let outs = m.instance(
             "u_tessellation",
             t,
             &[
-                ("ce", ce.clone()),
+                ("ce", ce.v()),
                 ("valid", get(&det, "res_valid")),
                 ("corner", get(&det, "res_corner")),
                 ("score", get(&det, "res_score")),
                 ("first", get(&det, "res_first")),
             ],
         );
-        let fields: Vec<Val> = ["score", "x", "y", "found", "col", "row"].iter().map(|f| get(&outs, &format!("tile_{f}"))).collect();
-        sl.connect(&mut m, &ce, &get(&outs, "tile_valid"), &fields, Some(&get(&outs, "tile_first")), Some(&get(&outs, "tile_last")));
+        let fields: Vec<(&str, Val)> =
+            ["score", "x", "y", "found", "col", "row"].iter().map(|f| (*f, get(&outs, &format!("tile_{f}")))).collect();
+        let valid = &ce.v() & &get(&outs, "tile_valid");
+        let (beats, ready) =
+            Stream::new(&mut m, "tiles_in", &valid, &fields, Some(&get(&outs, "tile_first")), Some(&get(&outs, "tile_last")));
+        readies.push(ready);
+        let buffered = skid(&mut m, "tiles", beats);
+        out.connect(&mut m, buffered);
     }
+    let all_ready = readies.iter().skip(1).fold(readies[0].clone(), |a, r| &a & r);
+    m.assign(&ce, &all_ready);
     m.finish()
 }
 

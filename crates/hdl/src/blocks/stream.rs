@@ -10,11 +10,18 @@
 //! The handshake rule of AXI4-Stream applies: a beat transfers on a rising
 //! edge where `tvalid` and `tready` are both 1; once a master raises `tvalid`
 //! it holds the beat until it transfers.
+//!
+//! Inside a design, blocks pass [`Stream`] values to each other: `valid`, the
+//! typed fields (fixed-point fraction bits kept), optional `user` and `last`
+//! flags, and a `ready` that the consumer drives. Ports only exist at the
+//! top: [`StreamIn::into_stream`] turns a slave port into a stream and
+//! [`StreamOut::connect`] sends a stream out of a master port. The blocks on
+//! streams each have a module of their own: `skid` (registered both ways).
 
 use crate::ir::{StreamField, StreamInfo};
 use crate::module::{ModuleBuilder, Sig};
 use crate::ty::Ty;
-use crate::value::{concat, mux, Val};
+use crate::value::{concat, Val};
 
 /// A field of a stream's `tdata`.
 #[derive(Clone, Debug)]
@@ -54,6 +61,16 @@ pub struct StreamIn {
     pub user: Option<Val>,
     /// `tlast`, if present.
     pub last: Option<Val>,
+    names: Vec<String>,
+}
+
+impl StreamIn {
+    /// The port as a stream inside the design: its consumer drives
+    /// `tready` through [`Stream::set_ready`].
+    pub fn into_stream(self) -> Stream {
+        let fields = self.names.into_iter().zip(self.fields).collect();
+        Stream { valid: self.valid, fields, user: self.user, last: self.last, ready: self.ready }
+    }
 }
 
 /// Declare a slave stream `s_axis_<name>_*`.
@@ -84,7 +101,7 @@ pub fn stream_in(m: &mut ModuleBuilder, name: &str, fields: &[Field], tuser: boo
         tuser: tuser.then(|| format!("{p}_tuser")),
         tlast: tlast.then(|| format!("{p}_tlast")),
     });
-    StreamIn { valid, ready, fields: vals, user, last }
+    StreamIn { valid, ready, fields: vals, user, last, names: fields.iter().map(|f| f.name.clone()).collect() }
 }
 
 /// A master stream: the module sends beats.
@@ -157,6 +174,18 @@ impl StreamOut {
         }
     }
 
+    /// Send `s` out of this port: `tvalid`, `tdata` (the stream's fields in
+    /// order, each fitting the port's field type), `tuser` and `tlast` (which
+    /// the stream must have exactly when the port has them), and the
+    /// stream's ready is the port's `tready`.
+    #[track_caller]
+    pub fn connect(self, m: &mut ModuleBuilder, s: Stream) {
+        let values: Vec<Val> = s.fields.iter().map(|(_, v)| v.clone()).collect();
+        self.drive(m, &s.valid, &values, s.user.as_ref(), s.last.as_ref());
+        let ready = self.ready.clone();
+        s.set_ready(m, &ready);
+    }
+
     /// Drive the stream: `valid`, the field values (each must fit its field's
     /// type exactly), and `tuser` / `tlast` when the stream has them.
     #[track_caller]
@@ -168,74 +197,154 @@ impl StreamOut {
     }
 }
 
-/// A two-entry output buffer (main register and skid register) in front of a
-/// master stream, so that the pipeline feeding it never sees `tready`
-/// combinationally: the pipeline may push a beat whenever
-/// [`OutSlice::accepting`] is 1, which is a register (`!skid_valid`).
-///
-/// `tvalid` and the beat come from the main register. A beat pushed while the
-/// main register is full and not being read goes to the skid register, and
-/// the buffer then stops accepting until the receiver has taken it. Order is
-/// kept and no beat is lost or sent twice; with `tready` always 1 one beat
-/// leaves per clock, with the latency of one register.
-pub struct OutSlice {
-    out: StreamOut,
-    main_valid: crate::module::Reg,
-    skid_valid: crate::module::Reg,
-    main: crate::module::Reg,
-    skid: crate::module::Reg,
-    name: String,
+/// The shape of a stream's beat: its fields (in order) and whether it has
+/// the `user` and `last` flags.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Field names and types.
+    pub fields: Vec<(String, Ty)>,
+    /// Whether the beat has a `user` flag.
+    pub user: bool,
+    /// Whether the beat has a `last` flag.
+    pub last: bool,
 }
 
-impl OutSlice {
-    /// The buffer of stream `out`, with registers named `<name>_*`.
-    #[track_caller]
-    pub fn new(m: &mut ModuleBuilder, name: &str, out: StreamOut) -> OutSlice {
-        let w = out.width + 2;
-        let main_valid = m.reg(&format!("{name}_valid"), Ty::bit(), Some(0));
-        let skid_valid = m.reg(&format!("{name}_skid_valid"), Ty::bit(), Some(0));
-        let main = m.reg(&format!("{name}_beat"), Ty::u(w), None);
-        let skid = m.reg(&format!("{name}_skid_beat"), Ty::u(w), None);
-        OutSlice { out, main_valid, skid_valid, main, skid, name: name.to_string() }
+impl Layout {
+    /// Bits of a packed beat: every field, then `user` and `last`.
+    pub fn width(&self) -> u32 {
+        self.fields.iter().map(|(_, t)| t.width).sum::<u32>() + self.user as u32 + self.last as u32
     }
 
-    /// Whether a beat may be pushed in this cycle (a register).
+    /// The raw bits of a beat (fields from bit 0 up, in order, then `user`,
+    /// then `last`), as an unsigned value of [`Layout::width`] bits.
     #[track_caller]
-    pub fn accepting(&self) -> Val {
-        !self.skid_valid.q()
+    pub fn pack(&self, fields: &[Val], user: Option<&Val>, last: Option<&Val>) -> Val {
+        let mut parts: Vec<Val> = vec![];
+        if let Some(l) = last {
+            parts.push(l.clone());
+        }
+        if let Some(u) = user {
+            parts.push(u.clone());
+        }
+        for v in fields.iter().rev() {
+            parts.push(v.bits(0, v.width()));
+        }
+        concat(&parts)
     }
 
-    /// Connect the pipeline: when `push` is 1 (only allowed while
-    /// [`OutSlice::accepting`]), the beat of `valid`, `values`, `user` and
-    /// `last` enters the buffer if `valid` is 1.
+    /// The fields, `user` and `last` of packed bits (the inverse of
+    /// [`Layout::pack`]), each with its type.
     #[track_caller]
-    pub fn connect(&self, m: &mut ModuleBuilder, push: &Val, valid: &Val, values: &[Val], user: Option<&Val>, last: Option<&Val>) {
-        let Some(data) = self.out.pack(m, values) else { return };
-        let flag = |f: Option<&Val>| f.cloned().unwrap_or_else(|| Val::bool(false));
-        let parts = [flag(user), flag(last), data];
-        let beat = m.name(&format!("{}_in", self.name), &concat(&parts));
-        let incoming = m.name(&format!("{}_push", self.name), &(push & valid));
-        let ready = self.out.ready.clone();
-        let pop = &self.main_valid.q() & &ready;
-        let main_free = &!self.main_valid.q() | &pop;
-        // skid full: it moves to main as soon as main is free
-        let from_skid = &self.skid_valid.q() & &main_free;
-        // skid empty: an incoming beat goes to main if it is free, else to skid
-        let to_main = &(&!self.skid_valid.q() & &incoming) & &main_free;
-        let to_skid = &(&!self.skid_valid.q() & &incoming) & &!main_free.clone();
-        m.set_next(&self.main, &mux(&from_skid, &self.skid.q(), &beat));
-        m.set_enable(&self.main, &(&from_skid | &to_main));
-        m.set_next(&self.skid, &beat);
-        m.set_enable(&self.skid, &to_skid);
-        let main_valid_next = mux(&(&from_skid | &to_main), &Val::bool(true), &(&self.main_valid.q() & &!pop.clone()));
-        m.set_next(&self.main_valid, &main_valid_next);
-        m.set_next(&self.skid_valid, &mux(&from_skid, &Val::bool(false), &(&self.skid_valid.q() | &to_skid)));
-        // drive the stream from the main register
-        let w = self.out.width;
-        let q = self.main.q();
-        m.assign(&self.out.valid, &self.main_valid.q());
-        m.assign(&self.out.data, &q.bits(0, w));
-        let (q_user, q_last) = (q.bit(w + 1), q.bit(w));
-        self.out.drive_flags(m, user.map(|_| &q_user), last.map(|_| &q_last));
+    pub fn unpack(&self, bits: &Val) -> (Vec<(String, Val)>, Option<Val>, Option<Val>) {
+        let mut lsb = 0;
+        let mut fields = vec![];
+        for (n, t) in &self.fields {
+            let b = bits.bits(lsb, t.width);
+            let v = if t.signed { b.as_signed() } else { b };
+            fields.push((n.clone(), if t.frac > 0 { v.with_frac(t.frac) } else { v }));
+            lsb += t.width;
+        }
+        let user = self.user.then(|| bits.bit(lsb));
+        let last = self.last.then(|| bits.bit(lsb + self.user as u32));
+        (fields, user, last)
+    }
+}
+
+/// A stream inside a design: a beat (`valid`, typed fields, optional `user`
+/// and `last` flags) from its producer and a `ready` from its consumer. A
+/// beat transfers on a clock edge where `valid` and `ready` are both 1; a
+/// producer that raises `valid` holds the beat until it transfers (the
+/// AXI4-Stream rule), and `valid` never depends on `ready`.
+///
+/// The producer builds the stream with [`Stream::new`], which returns the
+/// ready for it to read; exactly one consumer takes it by value and drives
+/// the ready with [`Stream::set_ready`] (a stream whose ready is never
+/// driven is an undriven-wire error of the checks).
+#[derive(Debug)]
+pub struct Stream {
+    /// `valid`, from the producer.
+    pub valid: Val,
+    /// The fields, named, in order, with their types.
+    pub fields: Vec<(String, Val)>,
+    /// The `user` flag, if the beat has one.
+    pub user: Option<Val>,
+    /// The `last` flag, if the beat has one.
+    pub last: Option<Val>,
+    ready: Sig,
+}
+
+impl Stream {
+    /// A stream of `valid` and `fields` (plus flags) whose ready is a wire
+    /// `<name>_ready`, returned for the producer to read.
+    #[track_caller]
+    pub fn new(
+        m: &mut ModuleBuilder,
+        name: &str,
+        valid: &Val,
+        fields: &[(&str, Val)],
+        user: Option<&Val>,
+        last: Option<&Val>,
+    ) -> (Stream, Val) {
+        if valid.width() != 1 {
+            m.error(format!("valid of stream `{name}` is a {}, must be one bit", valid.ty()));
+        }
+        for f in user.iter().chain(last.iter()) {
+            if f.width() != 1 {
+                m.error(format!("a flag of stream `{name}` is a {}, must be one bit", f.ty()));
+            }
+        }
+        for (i, (n, _)) in fields.iter().enumerate() {
+            if fields[..i].iter().any(|(k, _)| k == n) {
+                m.error(format!("stream `{name}` has two fields named `{n}`"));
+            }
+        }
+        let ready = m.wire(&format!("{name}_ready"), Ty::bit());
+        let r = ready.v();
+        let fields = fields.iter().map(|(n, v)| (n.to_string(), v.clone())).collect();
+        (Stream { valid: valid.clone(), fields, user: user.cloned(), last: last.cloned(), ready }, r)
+    }
+
+    /// The field named `name`, if there is one.
+    pub fn field(&self, name: &str) -> Option<&Val> {
+        self.fields.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+
+    /// The field values, in order.
+    pub fn values(&self) -> Vec<Val> {
+        self.fields.iter().map(|(_, v)| v.clone()).collect()
+    }
+
+    /// The beat's shape.
+    pub fn layout(&self) -> Layout {
+        Layout {
+            fields: self.fields.iter().map(|(n, v)| (n.clone(), v.ty())).collect(),
+            user: self.user.is_some(),
+            last: self.last.is_some(),
+        }
+    }
+
+    /// The beat's raw bits ([`Layout::pack`]).
+    #[track_caller]
+    pub fn pack(&self) -> Val {
+        self.layout().pack(&self.values(), self.user.as_ref(), self.last.as_ref())
+    }
+
+    /// Consume the stream: its ready is `ready` (one bit, which may depend
+    /// on `valid` but must not make `valid` depend on itself).
+    #[track_caller]
+    pub fn set_ready(self, m: &mut ModuleBuilder, ready: &Val) {
+        m.assign(&self.ready, ready);
+    }
+
+    /// The same handshake with new fields, computed combinationally from the
+    /// old ones by `f` (flags kept); the ready passes straight through. The
+    /// new stream's ready wire is `<name>_ready`.
+    #[track_caller]
+    pub fn map(self, m: &mut ModuleBuilder, name: &str, f: impl FnOnce(&[(String, Val)]) -> Vec<(String, Val)>) -> Stream {
+        let new = f(&self.fields);
+        let named: Vec<(&str, Val)> = new.iter().map(|(n, v)| (n.as_str(), v.clone())).collect();
+        let (out, ready) = Stream::new(m, name, &self.valid, &named, self.user.as_ref(), self.last.as_ref());
+        self.set_ready(m, &ready);
+        out
     }
 }
