@@ -31,7 +31,8 @@ pub struct TestDesign {
 }
 
 impl TestDesign {
-    fn new(m: ModuleBuilder) -> TestDesign {
+    /// Finish `m` (no error, no warning) and list its ports.
+    pub fn new(m: ModuleBuilder) -> TestDesign {
         let design = m.finish().unwrap_or_else(|e| panic!("{e}"));
         assert!(design.warnings.is_empty(), "warnings: {:?}", design.warnings);
         let top = design.top().clone();

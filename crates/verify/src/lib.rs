@@ -7,6 +7,7 @@
 //! project's files.
 
 pub mod dsl;
+pub mod streams;
 
 use slamhdl_config::{ConfigFile, HardwareConfig};
 use slamhdl_golden::pgm::{read_pgm, GrayImage};

@@ -2,7 +2,8 @@
 //! +1364-2005ext+v` (no waivers), compiles with `iverilog -g2005`, and has no
 //! latch after Yosys's `proc`; for the shipped configs and for other sizes and
 //! arc lengths; and the test designs of the DSL's control, shift and count
-//! operations (`slamhdl_verify::dsl`).
+//! operations (`slamhdl_verify::dsl`) and of the stream blocks
+//! (`slamhdl_verify::streams`).
 
 use slamhdl_verify::{config, lint_rtl, scratch};
 
@@ -58,6 +59,16 @@ fn other_sizes_and_arc_lengths() {
 #[test]
 fn dsl_operation_test_designs() {
     for td in slamhdl_verify::dsl::all_designs() {
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
+
+#[test]
+fn stream_block_test_designs() {
+    for td in slamhdl_verify::streams::all_designs() {
         let top = td.top();
         let dir = scratch(&format!("lint_{top}"));
         let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);

@@ -1,10 +1,14 @@
 //! Reusable building blocks described with the DSL: AXI4-Stream ports and
-//! streams inside a design with the skid buffer, latency-tracked pipelines,
+//! streams inside a design with the blocks on them (skid buffer, pipeline
+//! stage, fork, join), latency-tracked pipelines,
 //! pipelined adder trees, counters and state machines with named states.
 
 pub mod adder_tree;
 pub mod counter;
+pub mod fork;
 pub mod fsm;
+pub mod join;
 pub mod pipe;
 pub mod skid;
+pub mod stage;
 pub mod stream;

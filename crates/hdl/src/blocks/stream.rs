@@ -16,7 +16,8 @@
 //! flags, and a `ready` that the consumer drives. Ports only exist at the
 //! top: [`StreamIn::into_stream`] turns a slave port into a stream and
 //! [`StreamOut::connect`] sends a stream out of a master port. The blocks on
-//! streams each have a module of their own: `skid` (registered both ways).
+//! streams are `skid` (registered both ways), `stage` (a valid/ready pipeline
+//! register), `fork` and `join`, each in its own module.
 
 use crate::ir::{StreamField, StreamInfo};
 use crate::module::{ModuleBuilder, Sig};

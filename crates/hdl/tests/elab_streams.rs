@@ -1,0 +1,64 @@
+//! Elaboration errors of streams and the blocks on them name the line of
+//! Rust that caused them.
+
+use slamhdl_hdl::blocks::join::join;
+use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, Stream};
+use slamhdl_hdl::{ModuleBuilder, Ty};
+
+fn errors_of(m: ModuleBuilder) -> Vec<String> {
+    match m.finish() {
+        Ok(_) => vec![],
+        Err(e) => e.diagnostics.iter().map(|d| d.to_string()).collect(),
+    }
+}
+
+fn input(m: &mut ModuleBuilder, name: &str, ty: Ty, flags: bool) -> Stream {
+    stream_in(m, name, &[Field::new(name, ty)], flags, flags).into_stream()
+}
+
+#[test]
+fn a_stream_nobody_consumes_is_an_undriven_ready_at_its_line() {
+    let mut m = ModuleBuilder::new("orphan");
+    let v = m.input("v", Ty::bit());
+    let x = m.input("x", Ty::u(8));
+    let (s, ready) = Stream::new(&mut m, "lost", &v, &[("x", x)], None, None); let line = line!();
+    m.output_val("r", &ready);
+    drop(s);
+    let errs = errors_of(m);
+    assert!(errs.iter().any(|e| e.contains("lost_ready") && e.contains("undriven") && e.contains(&format!("elab_streams.rs:{line}:"))), "{errs:?}");
+}
+
+#[test]
+fn two_fields_of_one_name_are_refused() {
+    let mut m = ModuleBuilder::new("twice");
+    let v = m.input("v", Ty::bit());
+    let x = m.input("x", Ty::u(8));
+    let (s, _) = Stream::new(&mut m, "dup", &v, &[("x", x.clone()), ("x", x)], None, None); let line = line!();
+    s.set_ready(&mut m, &slamhdl_hdl::Val::bool(true));
+    let errs = errors_of(m);
+    assert!(errs.iter().any(|e| e.contains("two fields named `x`") && e.contains(&format!("elab_streams.rs:{line}:"))), "{errs:?}");
+}
+
+#[test]
+fn a_join_keeps_only_the_first_inputs_flags() {
+    let mut m = ModuleBuilder::new("join_flags");
+    let a = input(&mut m, "a", Ty::u(8), true);
+    let b = input(&mut m, "b", Ty::u(8), true);
+    let out = join(&mut m, "jn", vec![a, b]); let line = line!();
+    let port = stream_out(&mut m, "out", &[Field::new("a", Ty::u(8)), Field::new("b", Ty::u(8))], true, true);
+    port.connect(&mut m, out);
+    let errs = errors_of(m);
+    assert!(errs.iter().any(|e| e.contains("input 1 has user or last") && e.contains(&format!("elab_streams.rs:{line}:"))), "{errs:?}");
+}
+
+#[test]
+fn a_stream_keeps_its_field_types_through_the_blocks() {
+    let mut m = ModuleBuilder::new("typed");
+    let s = input(&mut m, "q", Ty::sq(3, 5), true);
+    let out = s.skid(&mut m, "sk").stage(&mut m, "st");
+    assert_eq!(out.fields[0].1.ty(), Ty::sq(3, 5));
+    let port = stream_out(&mut m, "out", &[Field::new("q", Ty::sq(3, 5))], true, true);
+    port.connect(&mut m, out);
+    let errs = errors_of(m);
+    assert!(errs.is_empty(), "{errs:?}");
+}

@@ -1,0 +1,158 @@
+//! Test designs of the stream blocks (`slamhdl_hdl::blocks::{skid, fork,
+//! join, stage}`), each a top with AXI4-Stream ports around
+//! one block, and what runs them on the stream bench of all three engines
+//! (the DSL simulator, Verilator, Icarus) with random idle cycles on the
+//! inputs and random back-pressure on the outputs.
+//!
+//! The output ports show a beat's fields and flags only while `tvalid` is 1
+//! (0 otherwise), so that the per-cycle bench can compare them in every
+//! cycle on Icarus too, where a buffer's datapath registers start as X.
+
+use crate::dsl::{write_rtl, TestDesign};
+use crate::scratch;
+use slamhdl_cosim::dslsim::{self, RunOptions};
+use slamhdl_cosim::{build, default_cache_root, icarus, run_stream, Harness, StreamOutcome, StreamVectors, TbSpec};
+use slamhdl_hdl::blocks::fork::fork;
+use slamhdl_hdl::blocks::join::join;
+use slamhdl_hdl::blocks::skid::skid;
+use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, Stream};
+use slamhdl_hdl::{mux, ModuleBuilder, Ty, Val};
+use std::path::PathBuf;
+
+/// Send `s` out of the master port `m_axis_<name>`, its fields and flags
+/// forced to 0 while it is not valid.
+fn out_port(m: &mut ModuleBuilder, name: &str, s: Stream) {
+    let valid = s.valid.clone();
+    let zero = |v: &Val| mux(&valid, v, &Val::constant(v.ty(), 0));
+    let fields: Vec<Field> = s.fields.iter().map(|(n, v)| Field::new(n, v.ty())).collect();
+    let (user, last) = (s.user.as_ref().map(zero), s.last.as_ref().map(zero));
+    let port = stream_out(m, name, &fields, user.is_some(), last.is_some());
+    let values: Vec<Val> = s.fields.iter().map(|(_, v)| zero(v)).collect();
+    port.drive(m, &valid, &values, user.as_ref(), last.as_ref());
+    let ready = port.ready.clone();
+    s.set_ready(m, &ready);
+}
+
+/// Fields of the skid buffer's test: 128 bits of `tdata`, plus both flags.
+pub const SKID_FIELDS: [(&str, u32); 2] = [("a", 64), ("b", 64)];
+
+/// A skid buffer between `s_axis_in` and `m_axis_out`: two 64-bit fields
+/// (the whole 128-bit `tdata`), `tuser` and `tlast`.
+pub fn skid_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("stream_skid");
+    let fields: Vec<Field> = SKID_FIELDS.iter().map(|(n, w)| Field::new(n, Ty::u(*w))).collect();
+    let s = stream_in(&mut m, "in", &fields, true, true).into_stream();
+    let out = skid(&mut m, "buf", s);
+    out_port(&mut m, "out", out);
+    TestDesign::new(m)
+}
+
+/// Outputs of the fork's test.
+pub const FORK_OUTPUTS: [&str; 3] = ["a", "b", "c"];
+
+/// A fork of `s_axis_in` (fields `x`: u10 and `f`: sQ2.3, `tuser`) to
+/// `m_axis_a`, `_b`, `_c`.
+pub fn fork_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("stream_fork");
+    let s = stream_in(&mut m, "in", &[Field::new("x", Ty::u(10)), Field::new("f", Ty::sq(2, 3))], true, false).into_stream();
+    let outs = fork(&mut m, "fk", s, FORK_OUTPUTS.len());
+    for (n, o) in FORK_OUTPUTS.iter().zip(outs) {
+        out_port(&mut m, n, o);
+    }
+    TestDesign::new(m)
+}
+
+/// A join of `s_axis_a` (field `x`: u8, `tuser`, `tlast`), `s_axis_b` (`y`:
+/// sQ2.6) and `s_axis_c` (`z`: u5) into `m_axis_out` (`x`, `y`, `z`, the
+/// flags of `a`).
+pub fn join_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("stream_join");
+    let a = stream_in(&mut m, "a", &[Field::new("x", Ty::u(8))], true, true).into_stream();
+    let b = stream_in(&mut m, "b", &[Field::new("y", Ty::sq(2, 6))], false, false).into_stream();
+    let c = stream_in(&mut m, "c", &[Field::new("z", Ty::u(5))], false, false).into_stream();
+    let out = join(&mut m, "jn", vec![a, b, c]);
+    out_port(&mut m, "out", out);
+    TestDesign::new(m)
+}
+
+/// The example of a pipeline that stalls stage by stage: `y = a * b + c`
+/// with `a`: sQ4.4, `b`: u8, `c`: s8 (8 bits each in `tdata`), the product
+/// in the first valid/ready stage and the sum in the second; `y` is sQ14.4
+/// (18 bits) and `tlast` travels with the beat.
+pub fn mac_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("stream_mac");
+    let fields = [Field::new("a", Ty::sq(4, 4)), Field::new("b", Ty::u(8)), Field::new("c", Ty::s(8))];
+    let s = stream_in(&mut m, "in", &fields, false, true).into_stream();
+    let y = s
+        .map(&mut m, "mul", |f| vec![("p".into(), &f[0].1 * &f[1].1), ("c".into(), f[2].1.clone())])
+        .stage(&mut m, "s1")
+        .map(&mut m, "add", |f| vec![("y".into(), &f[0].1 + &f[1].1)])
+        .stage(&mut m, "s2");
+    assert_eq!(y.fields[0].1.ty(), Ty::sq(14, 4));
+    out_port(&mut m, "out", y);
+    TestDesign::new(m)
+}
+
+/// Every stream test design.
+pub fn all_designs() -> Vec<TestDesign> {
+    vec![
+        skid_design(),
+        fork_design(),
+        join_design(),
+        mac_design(),
+    ]
+}
+
+/// The stream bench description of a test design.
+pub fn tb(td: &TestDesign) -> TbSpec {
+    slamhdl_gen::tb_spec(td.design.top())
+}
+
+/// First input and last output handshake cycles and beat counts of a pass.
+fn handshakes(o: &StreamOutcome) -> (Option<u64>, Option<u64>, u64, u64) {
+    match o {
+        StreamOutcome::Pass { first_in, last_out, in_beats, out_beats, .. } => (*first_in, *last_out, *in_beats, *out_beats),
+        other => panic!("not a pass: {other}"),
+    }
+}
+
+/// Runs the stream bench of `td` with the vectors `v` (expected beats and
+/// final status) on the DSL simulator, Verilator and Icarus, for every
+/// `(seed, idle, stall)` of `runs`; each must pass. Icarus runs the
+/// Verilator harness's idle/back-pressure schedule, so their outcomes must
+/// be equal; the DSL simulator's bench draws its own, so its handshake
+/// cycles must equal theirs in runs without idle and stalls. Returns the
+/// Verilator outcomes.
+pub fn stream_three_engines(td: &TestDesign, v: &StreamVectors, runs: &[(u64, f64, f64)]) -> Vec<StreamOutcome> {
+    let top = td.top();
+    let spec = tb(td);
+    let dir = scratch(&format!("streams_{top}"));
+    let files = write_rtl(&td.design, &dir);
+    let paths: Vec<PathBuf> = files.iter().map(|f| dir.join(f)).collect();
+    let exe = build(&Harness::Stream(spec.clone()), &paths, &default_cache_root()).unwrap_or_else(|e| panic!("{top}: {e}"));
+    let vdir = dir.join("vectors");
+    v.write_dir(&spec, &vdir).unwrap();
+    let max_cycles = 1_000_000;
+    let mut outcomes = vec![];
+    for &(seed, idle, stall) in runs {
+        let what = format!("{top} seed {seed} idle {idle} stall {stall}");
+        let o = RunOptions { seed, idle, stall, max_cycles, ..RunOptions::default() };
+        let sim = dslsim::run_stream(&td.design, &spec, v, &o).unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert!(sim.is_pass(), "{what}: DSL simulator: {sim}");
+        let fst = dir.join(format!("fail_{seed}.fst"));
+        let ver = run_stream(&exe, &vdir, seed, idle, stall, Some(&fst), max_cycles).unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert!(ver.is_pass(), "{what}: Verilator: {ver}");
+        let ica = icarus::run_stream(&paths, &spec, v, &dir.join("icarus"), seed, idle, stall, max_cycles)
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert!(ica.is_pass(), "{what}: Icarus: {ica}");
+        // the simulator's bench draws its own schedule (and counts the
+        // cycles run one fewer): without idle and stalls the handshakes
+        // are the same
+        if idle == 0.0 && stall == 0.0 {
+            assert_eq!(handshakes(&sim), handshakes(&ver), "{what}: the DSL simulator and Verilator disagree: {sim} / {ver}");
+        }
+        assert_eq!(ica, ver, "{what}: Icarus and Verilator disagree on the cycle figures");
+        outcomes.push(ver);
+    }
+    outcomes
+}
