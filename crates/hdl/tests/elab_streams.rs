@@ -1,8 +1,11 @@
 //! Elaboration errors of streams and the blocks on them name the line of
 //! Rust that caused them.
 
+use slamhdl_hdl::blocks::arbiter::arbiter;
+use slamhdl_hdl::blocks::fifo::fifo;
 use slamhdl_hdl::blocks::join::join;
 use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, Stream};
+use slamhdl_hdl::ir::MemStyle;
 use slamhdl_hdl::{ModuleBuilder, Ty};
 
 fn errors_of(m: ModuleBuilder) -> Vec<String> {
@@ -40,6 +43,18 @@ fn two_fields_of_one_name_are_refused() {
 }
 
 #[test]
+fn an_arbiter_of_different_beats_is_an_error_at_its_line() {
+    let mut m = ModuleBuilder::new("arb_mixed");
+    let a = input(&mut m, "a", Ty::u(8), false);
+    let b = input(&mut m, "a2", Ty::u(9), false);
+    let out = arbiter(&mut m, "arb", vec![a, b]); let line = line!();
+    let port = stream_out(&mut m, "out", &[Field::new("a", Ty::u(8)), Field::new("source", Ty::bit())], false, false);
+    port.connect(&mut m, out);
+    let errs = errors_of(m);
+    assert!(errs.iter().any(|e| e.contains("input 1's beat") && e.contains(&format!("elab_streams.rs:{line}:"))), "{errs:?}");
+}
+
+#[test]
 fn a_join_keeps_only_the_first_inputs_flags() {
     let mut m = ModuleBuilder::new("join_flags");
     let a = input(&mut m, "a", Ty::u(8), true);
@@ -52,13 +67,27 @@ fn a_join_keeps_only_the_first_inputs_flags() {
 }
 
 #[test]
+fn a_fifo_of_depth_zero_is_an_error_at_its_line() {
+    let mut m = ModuleBuilder::new("fifo0");
+    let a = input(&mut m, "a", Ty::u(8), false);
+    let f = fifo(&mut m, "q", 0, MemStyle::Auto, a); let line = line!();
+    m.output_val("occ", &f.occupancy);
+    let port = stream_out(&mut m, "out", &[Field::new("a", Ty::u(8))], false, false);
+    port.connect(&mut m, f.out);
+    let errs = errors_of(m);
+    assert!(errs.iter().any(|e| e.contains("depth 0") && e.contains(&format!("elab_streams.rs:{line}:"))), "{errs:?}");
+}
+
+#[test]
 fn a_stream_keeps_its_field_types_through_the_blocks() {
     let mut m = ModuleBuilder::new("typed");
     let s = input(&mut m, "q", Ty::sq(3, 5), true);
-    let out = s.skid(&mut m, "sk").stage(&mut m, "st");
-    assert_eq!(out.fields[0].1.ty(), Ty::sq(3, 5));
+    let f = s.skid(&mut m, "sk").stage(&mut m, "st").fifo(&mut m, "ff", 3, MemStyle::Distributed);
+    assert_eq!(f.out.fields[0].1.ty(), Ty::sq(3, 5));
+    assert_eq!(f.occupancy.ty(), Ty::u(2));
+    m.output_val("occ", &f.occupancy);
     let port = stream_out(&mut m, "out", &[Field::new("q", Ty::sq(3, 5))], true, true);
-    port.connect(&mut m, out);
+    port.connect(&mut m, f.out);
     let errs = errors_of(m);
     assert!(errs.is_empty(), "{errs:?}");
 }

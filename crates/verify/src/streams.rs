@@ -1,5 +1,5 @@
-//! Test designs of the stream blocks (`slamhdl_hdl::blocks::{skid, fork,
-//! join, stage}`), each a top with AXI4-Stream ports around
+//! Test designs of the stream blocks (`slamhdl_hdl::blocks::{skid, fifo,
+//! arbiter, fork, join, stage}`), each a top with AXI4-Stream ports around
 //! one block, and what runs them on the stream bench of all three engines
 //! (the DSL simulator, Verilator, Icarus) with random idle cycles on the
 //! inputs and random back-pressure on the outputs.
@@ -12,10 +12,13 @@ use crate::dsl::{write_rtl, TestDesign};
 use crate::scratch;
 use slamhdl_cosim::dslsim::{self, RunOptions};
 use slamhdl_cosim::{build, default_cache_root, icarus, run_stream, Harness, StreamOutcome, StreamVectors, TbSpec};
+use slamhdl_hdl::blocks::arbiter::arbiter;
+use slamhdl_hdl::blocks::fifo::fifo;
 use slamhdl_hdl::blocks::fork::fork;
 use slamhdl_hdl::blocks::join::join;
 use slamhdl_hdl::blocks::skid::skid;
 use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, Stream};
+use slamhdl_hdl::ir::MemStyle;
 use slamhdl_hdl::{mux, ModuleBuilder, Ty, Val};
 use std::path::PathBuf;
 
@@ -43,6 +46,38 @@ pub fn skid_design() -> TestDesign {
     let fields: Vec<Field> = SKID_FIELDS.iter().map(|(n, w)| Field::new(n, Ty::u(*w))).collect();
     let s = stream_in(&mut m, "in", &fields, true, true).into_stream();
     let out = skid(&mut m, "buf", s);
+    out_port(&mut m, "out", out);
+    TestDesign::new(m)
+}
+
+/// A FIFO of `depth` beats between `s_axis_in` and `m_axis_out` (fields
+/// `x`: u12 and `q`: sQ3.5, `tuser`, `tlast`), its occupancy on the output
+/// `occupancy`.
+pub fn fifo_design(depth: u32, style: MemStyle) -> TestDesign {
+    let tag = match style {
+        MemStyle::Block => "bram",
+        MemStyle::Distributed => "lutram",
+        MemStyle::Auto => "auto",
+    };
+    let mut m = ModuleBuilder::new(&format!("stream_fifo{depth}_{tag}"));
+    let fields = [Field::new("x", Ty::u(12)), Field::new("q", Ty::sq(3, 5))];
+    let s = stream_in(&mut m, "in", &fields, true, true).into_stream();
+    let f = fifo(&mut m, "q", depth, style, s);
+    m.output_val("occupancy", &f.occupancy);
+    out_port(&mut m, "out", f.out);
+    TestDesign::new(m)
+}
+
+/// Inputs of the arbiter's test.
+pub const ARB_INPUTS: [&str; 3] = ["a", "b", "c"];
+
+/// A round-robin arbiter of `s_axis_a`, `_b`, `_c` (field `x`: u8, `tlast`)
+/// into `m_axis_out` (fields `x` and `source`: u2).
+pub fn arbiter_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("stream_arbiter");
+    let ins: Vec<Stream> =
+        ARB_INPUTS.iter().map(|n| stream_in(&mut m, n, &[Field::new("x", Ty::u(8))], false, true).into_stream()).collect();
+    let out = arbiter(&mut m, "arb", ins);
     out_port(&mut m, "out", out);
     TestDesign::new(m)
 }
@@ -97,6 +132,9 @@ pub fn mac_design() -> TestDesign {
 pub fn all_designs() -> Vec<TestDesign> {
     vec![
         skid_design(),
+        fifo_design(5, MemStyle::Distributed),
+        fifo_design(16, MemStyle::Block),
+        arbiter_design(),
         fork_design(),
         join_design(),
         mac_design(),

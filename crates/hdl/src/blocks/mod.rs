@@ -1,10 +1,12 @@
 //! Reusable building blocks described with the DSL: AXI4-Stream ports and
 //! streams inside a design with the blocks on them (skid buffer, pipeline
-//! stage, fork, join), latency-tracked pipelines,
+//! stage, FIFO, round-robin arbiter, fork, join), latency-tracked pipelines,
 //! pipelined adder trees, counters and state machines with named states.
 
 pub mod adder_tree;
+pub mod arbiter;
 pub mod counter;
+pub mod fifo;
 pub mod fork;
 pub mod fsm;
 pub mod join;

@@ -17,7 +17,7 @@
 //! top: [`StreamIn::into_stream`] turns a slave port into a stream and
 //! [`StreamOut::connect`] sends a stream out of a master port. The blocks on
 //! streams are `skid` (registered both ways), `stage` (a valid/ready pipeline
-//! register), `fork` and `join`, each in its own module.
+//! register), `fifo`, `arbiter`, `fork` and `join`, each in its own module.
 
 use crate::ir::{StreamField, StreamInfo};
 use crate::module::{ModuleBuilder, Sig};
