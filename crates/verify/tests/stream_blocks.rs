@@ -6,8 +6,11 @@
 //! beat to every output once, the join pairs the k-th beats of its inputs.
 //! Then per-cycle models written here (a queue, a round-robin rule) fix
 //! what happens in every cycle: the FIFO's occupancy and readies, and the
-//! arbiter's grant order, checked on the three engines with reactive
-//! masters and slaves (a master holds its beat until it is taken).
+//! arbiter's grant order, and the per-stage stalls of the pipeline, checked
+//! on the three engines with reactive masters and slaves (a master holds its
+//! beat until it is taken). On the DSL simulator, the input readies of the
+//! skid buffer and the FIFO are shown not to depend on the output ready
+//! within a cycle, nor the skid buffer's output on its input.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -347,4 +350,122 @@ fn arbiter_grants_in_round_robin_order_every_cycle() {
     let mut model = ArbiterModel { last: ARB_INPUTS.len() - 1, locked: None };
     let compared = three_engines(&td, &rows, |r| model.cycle(r));
     assert_eq!(compared, 6 * rows.len() as u64);
+}
+
+/// The input's ready of the skid buffer and of the FIFO is the same with the
+/// output's ready at 0 and at 1 (no combinational path), and the skid
+/// buffer's output (valid, beat) is the same whatever its input presents, in
+/// every cycle of a random run on the DSL simulator.
+#[test]
+fn skid_and_fifo_readies_are_registered() {
+    use slamhdl_hdl::sim::Sim;
+    for td in [skid_design(), fifo_design(5, MemStyle::Distributed)] {
+        let top = td.top();
+        let mut sim = Sim::new(&td.design).unwrap();
+        let p = |sim: &Sim, n: &str| sim.port(n).unwrap();
+        let (in_valid, in_data, in_ready) = (p(&sim, "s_axis_in_tvalid"), p(&sim, "s_axis_in_tdata"), p(&sim, "s_axis_in_tready"));
+        let (out_valid, out_data, out_ready) = (p(&sim, "m_axis_out_tvalid"), p(&sim, "m_axis_out_tdata"), p(&sim, "m_axis_out_tready"));
+        let reset = p(&sim, "aresetn");
+        sim.set(reset, 0);
+        sim.step();
+        sim.set(reset, 1);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (mut stalled, mut full) = (0, 0);
+        for c in 0..3000 {
+            let stall = (c / 100) % 2 == 0;
+            let (v, d, r) = (rng.gen_bool(0.7), rng.gen::<u128>() & mask(20), !stall && rng.gen_bool(0.8));
+            sim.set(in_valid, v as u128);
+            sim.set(in_data, d);
+            sim.set(out_ready, 0);
+            let ready0 = sim.get(in_ready);
+            sim.set(out_ready, 1);
+            let ready1 = sim.get(in_ready);
+            assert_eq!(ready0, ready1, "{top}: cycle {c}: the input's ready follows the output's ready");
+            full += (ready0 == 0) as u32;
+            if top == "stream_skid" {
+                let out = (sim.get(out_valid), sim.get(out_data));
+                sim.set(in_valid, !v as u128);
+                sim.set(in_data, !d & mask(20));
+                assert_eq!((sim.get(out_valid), sim.get(out_data)), out, "{top}: cycle {c}: the output follows the input");
+                sim.set(in_valid, v as u128);
+                sim.set(in_data, d);
+            }
+            sim.set(out_ready, r as u128);
+            stalled += (sim.get(out_valid) == 1 && !r) as u32;
+            sim.step();
+        }
+        assert!(stalled > 100 && full > 100, "{top}: the run stalls ({stalled}) and fills the buffer ({full})");
+    }
+}
+
+/// The two-stage pipeline of `mac_design` as two slots: a stage takes a beat
+/// when it is empty or its beat leaves in the same cycle.
+struct MacModel {
+    s1: Option<(i64, i64, bool)>,
+    s2: Option<(i64, bool)>,
+}
+
+impl MacModel {
+    fn cycle(&mut self, r: &BTreeMap<String, u128>) -> BTreeMap<String, u128> {
+        let out_ready = r["m_axis_out_tready"] == 1;
+        let s2_ready = self.s2.is_none() || out_ready;
+        let s1_ready = self.s1.is_none() || s2_ready;
+        let (y, last) = self.s2.unwrap_or((0, false));
+        let o: BTreeMap<String, u128> = [
+            ("s_axis_in_tready", s1_ready as u128),
+            ("m_axis_out_tvalid", self.s2.is_some() as u128),
+            ("m_axis_out_tdata", y as u128 & mask(18)),
+            ("m_axis_out_tlast", last as u128),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        if s2_ready {
+            self.s2 = self.s1.map(|(p, c, l)| (p + c * 16, l));
+        }
+        if s1_ready {
+            self.s1 = (r["s_axis_in_tvalid"] == 1).then(|| {
+                let t = r["s_axis_in_tdata"];
+                let (a, b, c) = (t as u8 as i8 as i64, (t >> 8) as u8 as i64, (t >> 16) as u8 as i8 as i64);
+                (a * b, c, r["s_axis_in_tlast"] == 1)
+            });
+        }
+        o
+    }
+}
+
+/// The pipeline stalls stage by stage: with the output stalled, a bubble in
+/// the first stage is still filled (the input is ready while the second
+/// stage holds a beat), checked in every cycle on the three engines.
+#[test]
+fn pipeline_stages_stall_one_by_one_every_cycle() {
+    let td = mac_design();
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let items: Vec<u128> = (0..3000).map(|_| rng.gen::<u128>() & mask(25)).collect();
+    let mut master = Master::new(items, 0.5);
+    let mut model = MacModel { s1: None, s2: None };
+    let (mut rows, mut bubble_filled) = (vec![], 0);
+    for c in 0..5000 {
+        master.p = [0.3, 0.9, 0.6][(c / 200) % 3];
+        let (valid, item) = master.offer(&mut rng);
+        let ready = rng.gen_bool([0.9, 0.3, 0.6, 0.1][(c / 150) % 4]);
+        let row: BTreeMap<String, u128> = [
+            ("s_axis_in_tvalid", valid as u128),
+            ("s_axis_in_tdata", item & mask(24)),
+            ("s_axis_in_tlast", (item >> 24) & 1),
+            ("m_axis_out_tready", ready as u128),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        let (s1_empty, s2_full) = (model.s1.is_none(), model.s2.is_some());
+        let o = model.cycle(&row);
+        bubble_filled += (s1_empty && s2_full && !ready && valid && o["s_axis_in_tready"] == 1) as u32;
+        master.after(o["s_axis_in_tready"] == 1);
+        rows.push(row);
+    }
+    assert!(bubble_filled > 50, "the stimulus fills bubbles behind a stalled stage ({bubble_filled})");
+    let mut model = MacModel { s1: None, s2: None };
+    let compared = three_engines(&td, &rows, |r| model.cycle(r));
+    assert_eq!(compared, 4 * rows.len() as u64);
 }
