@@ -10,7 +10,9 @@
 //! until the skid entry has moved to the main entry. Order is kept and no
 //! beat is lost or sent twice. With the output ready always 1, one beat
 //! passes per clock with a latency of one cycle; after back-pressure is
-//! released it passes one beat per clock again.
+//! released it passes one beat per clock again. The buffer takes a beat in
+//! every cycle where the input's valid and ready are 1, so a producer may
+//! offer beats only when the (registered) ready is 1, without holding them.
 //!
 //! Registers, for a buffer named `n`: `n_valid` and `n_skid_valid` (reset to
 //! 0), the main entry `n_<field>` and the skid entry `n_skid_<field>` per

@@ -253,9 +253,13 @@ impl Layout {
 
 /// A stream inside a design: a beat (`valid`, typed fields, optional `user`
 /// and `last` flags) from its producer and a `ready` from its consumer. A
-/// beat transfers on a clock edge where `valid` and `ready` are both 1; a
-/// producer that raises `valid` holds the beat until it transfers (the
-/// AXI4-Stream rule), and `valid` never depends on `ready`.
+/// beat transfers on a clock edge where `valid` and `ready` are both 1. The
+/// blocks on streams keep the AXI4-Stream rule on their outputs (a raised
+/// `valid` holds its beat until it transfers) when their inputs keep it. A
+/// producer may also offer a beat only in the cycles where a registered
+/// ready (the skid buffer's) is 1, as the FAST top does; a `valid` that
+/// depends on its own ready through logic is a combinational loop, which the
+/// checks reject.
 ///
 /// The producer builds the stream with [`Stream::new`], which returns the
 /// ready for it to read; exactly one consumer takes it by value and drives
