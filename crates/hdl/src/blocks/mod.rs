@@ -1,9 +1,16 @@
-//! Reusable building blocks described with the DSL: AXI4-Stream ports,
-//! latency-tracked pipelines, pipelined adder trees, counters and state
-//! machines with named states.
+//! Reusable building blocks described with the DSL: AXI4-Stream ports and
+//! streams inside a design with the blocks on them (skid buffer, pipeline
+//! stage, FIFO, round-robin arbiter, fork, join), latency-tracked pipelines,
+//! pipelined adder trees, counters and state machines with named states.
 
 pub mod adder_tree;
+pub mod arbiter;
 pub mod counter;
+pub mod fifo;
+pub mod fork;
 pub mod fsm;
+pub mod join;
 pub mod pipe;
+pub mod skid;
+pub mod stage;
 pub mod stream;
