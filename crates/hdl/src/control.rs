@@ -50,8 +50,8 @@ use crate::error::Diagnostic;
 use crate::ir::{SignalId, SignalKind, SrcLoc};
 use crate::module::{ModuleBuilder, Reg, Sig};
 use crate::ty::Ty;
+use crate::procedural::{Branch, If, Stmt};
 use crate::value::{mask, mux_at, reinterpret, Val};
-use std::collections::HashMap;
 
 /// Something [`ModuleBuilder::set`] can drive: a wire or output ([`Sig`]) or
 /// a register ([`Reg`]).
@@ -69,54 +69,6 @@ impl Target for Sig {
 impl Target for Reg {
     fn target_sig(&self) -> &Sig {
         self.sig()
-    }
-}
-
-pub(crate) enum Stmt {
-    Set { target: SignalId, value: Val },
-    If(If),
-}
-
-pub(crate) struct Branch {
-    /// `None` for `otherwise` / `default`.
-    cond: Option<Val>,
-    body: Vec<Stmt>,
-    loc: SrcLoc,
-}
-
-pub(crate) struct If {
-    what: &'static str,
-    branches: Vec<Branch>,
-    /// Some branch is always taken.
-    complete: bool,
-    loc: SrcLoc,
-    /// For a switch: the selector and the case values so far.
-    sel: Option<Val>,
-    cases: Vec<u128>,
-}
-
-/// The procedural statements of a module under construction.
-#[derive(Default)]
-pub(crate) struct Procedural {
-    root: Vec<Stmt>,
-    open: Vec<Vec<Stmt>>,
-    /// Driven signals in order of their first `set`, with that location.
-    targets: Vec<(SignalId, SrcLoc)>,
-    defaults: HashMap<SignalId, Val>,
-}
-
-impl Procedural {
-    fn current(&mut self) -> &mut Vec<Stmt> {
-        match self.open.last_mut() {
-            Some(b) => b,
-            None => &mut self.root,
-        }
-    }
-    fn last_if(&mut self) -> &mut If {
-        match self.current().last_mut() {
-            Some(Stmt::If(i)) => i,
-            _ => unreachable!("a When or Switch always follows its own statement"),
-        }
     }
 }
 

@@ -1,7 +1,7 @@
 //! Elaboration diagnostics: every error names the place in the Rust source
 //! where the offending value, signal or assignment was described.
 
-use crate::ir::SrcLoc;
+use crate::loc::SrcLoc;
 use std::fmt;
 
 /// One elaboration error.

@@ -10,9 +10,6 @@
 //! Expressions live in an arena per module ([`Module::exprs`]); an operand
 //! always has a smaller index than the node using it.
 
-use std::fmt;
-use std::panic::Location;
-
 /// Width and signedness of an IR value.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub struct BitTy {
@@ -34,34 +31,7 @@ impl BitTy {
     }
 }
 
-/// Where in the Rust source something was described.
-#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
-pub struct SrcLoc {
-    /// Source file, as rustc reports it.
-    pub file: &'static str,
-    /// Line, 1-based.
-    pub line: u32,
-    /// Column, 1-based.
-    pub col: u32,
-}
-
-impl SrcLoc {
-    /// The location of a `#[track_caller]` caller.
-    pub fn from_location(l: &'static Location<'static>) -> SrcLoc {
-        SrcLoc { file: l.file(), line: l.line(), col: l.column() }
-    }
-    /// The caller's location.
-    #[track_caller]
-    pub fn caller() -> SrcLoc {
-        SrcLoc::from_location(Location::caller())
-    }
-}
-
-impl fmt::Display for SrcLoc {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}", self.file, self.line, self.col)
-    }
-}
+pub use crate::loc::SrcLoc;
 
 /// Index of a signal in [`Module::signals`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]

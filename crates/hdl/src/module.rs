@@ -152,7 +152,7 @@ pub struct ModuleBuilder {
     pub(crate) submodules: Vec<ir::Module>,
     pub(crate) warnings: Vec<Diagnostic>,
     pub(crate) errors: Vec<Diagnostic>,
-    pub(crate) proc: crate::control::Procedural,
+    pub(crate) proc: crate::procedural::Procedural,
     /// Named constants declared up front (their order is the order of the
     /// `localparam`s), e.g. the states of a state machine.
     pub(crate) named: Vec<Val>,
