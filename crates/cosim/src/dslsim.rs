@@ -7,46 +7,25 @@
 //! presented with probability `1 - idle` (so idle cycles before each beat are
 //! geometric) and held until its handshake; each output stream's `tready` is
 //! low with probability `stall`. Handshakes are sampled after the inputs
-//! settle, before the rising edge. The random sequence is not the harness's
-//! (each engine has its own generator); both are deterministic for a seed.
+//! settle, before the rising edge. The random draws are the one schedule of
+//! [`crate::bench`] (a generator per stream), so for the same vectors and
+//! options the run has the cycle counts of the harness and of Icarus.
 //!
 //! Each output stream is either compared with expected beats or captured
 //! ([`OutMode`]): [`run_stream`] compares every stream, [`run_stream_capture`]
 //! captures the first N beats of each, like the harness with `count_` files,
 //! and [`run_stream_with`] takes one mode per stream. The run ends the same
 //! way in every mode: once every output stream delivered its expected or
-//! counted beats and `drain_cycles` more cycles brought no extra beat (one
+//! counted beats and [`DRAIN_CYCLES`] more cycles brought no extra beat (one
 //! beyond the expected or counted ones is a `Mismatch` with field `Extra`),
 //! or with a `Timeout` after `max_cycles`.
 
+use crate::bench::{BenchOptions, Schedule, StreamField, StreamOutcome, DRAIN_CYCLES};
 use crate::spec::TbSpec;
 use crate::vectors::{Beat, StreamVectors};
-use crate::verilator::{Captured, StreamField, StreamOutcome};
+use crate::verilator::Captured;
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::sim::{PortId, Sim, SimError};
-
-/// SplitMix64: a small, well-distributed deterministic generator.
-#[derive(Clone, Debug)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A generator for `seed`.
-    pub fn new(seed: u64) -> SplitMix64 {
-        SplitMix64(seed)
-    }
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// True with probability `p`.
-    pub fn chance(&mut self, p: f64) -> bool {
-        p > 0.0 && ((self.next_u64() >> 11) as f64) < p * (1u64 << 53) as f64
-    }
-}
 
 struct InPorts {
     tdata: PortId,
@@ -64,29 +43,9 @@ struct OutPorts {
     tlast: Option<PortId>,
 }
 
-/// Options of a DSL-simulator stream run.
-#[derive(Clone, Debug)]
-pub struct RunOptions {
-    /// Seed of the idle/back-pressure sequence.
-    pub seed: u64,
-    /// Probability of an idle cycle before each input beat (per cycle).
-    pub idle: f64,
-    /// Probability that an output's `tready` is low in a cycle.
-    pub stall: f64,
-    /// Give up after this many cycles.
-    pub max_cycles: u64,
-    /// Cycles of reset before cycle 0.
-    pub reset_cycles: u64,
-    /// Cycles after the last expected beat during which no extra beat may
-    /// appear.
-    pub drain_cycles: u64,
-}
-
-impl Default for RunOptions {
-    fn default() -> Self {
-        RunOptions { seed: 1, idle: 0.0, stall: 0.0, max_cycles: 10_000_000, reset_cycles: 2, drain_cycles: 64 }
-    }
-}
+/// Options of a DSL-simulator stream run: the one bench's options
+/// (`trace` is ignored: the DSL simulator writes no waveform).
+pub type RunOptions = BenchOptions;
 
 /// What the bench does with the beats of one output stream.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -111,7 +70,7 @@ impl OutMode<'_> {
 /// with `v.expected` and the status outputs with `v.status`.
 pub fn run_stream(design: &Design, spec: &TbSpec, v: &StreamVectors, o: &RunOptions) -> Result<StreamOutcome, SimError> {
     let modes: Vec<OutMode> = v.expected.iter().map(|e| OutMode::Compare(e)).collect();
-    Ok(bench(design, spec, &v.inputs, &modes, Some(&v.status), false, o)?.0)
+    Ok(bench(design, spec, &v.inputs, &modes, Some(&v.status), o.capture, o)?.0)
 }
 
 /// Run a stream bench on the DSL simulator in capture mode: feed `inputs`
@@ -205,7 +164,7 @@ fn bench(
     let record: Vec<bool> = modes.iter().map(|m| record_compared || matches!(m, OutMode::Capture(_))).collect();
     let mut captured = Captured { beats: vec![Vec::new(); outs.len()], status: Vec::new() };
 
-    let mut rng = SplitMix64::new(o.seed);
+    let mut schedule = Schedule::new(o, ins.len(), outs.len());
     sim.set(reset, 0);
     for p in &ins {
         sim.set(p.tvalid, 0);
@@ -226,7 +185,7 @@ fn bench(
     let failure: Option<StreamOutcome> = 'run: loop {
         // inputs
         for (i, p) in ins.iter().enumerate() {
-            if !presented[i] && next_in[i] < inputs[i].len() && !rng.chance(o.idle) {
+            if !presented[i] && next_in[i] < inputs[i].len() && !schedule.input_idle(i) {
                 presented[i] = true;
                 let b: &Beat = &inputs[i][next_in[i]];
                 sim.set(p.tdata, b.tdata);
@@ -244,8 +203,8 @@ fn bench(
             }
             sim.set(p.tvalid, presented[i] as u128);
         }
-        for p in &outs {
-            let ready = !rng.chance(o.stall);
+        for (j, p) in outs.iter().enumerate() {
+            let ready = !schedule.output_stall(j);
             sim.set(p.tready, ready as u128);
         }
         // sample handshakes before the edge
@@ -312,11 +271,11 @@ fn bench(
             done_at = Some(cycle);
         }
         if let Some(d) = done_at {
-            if cycle >= d + o.drain_cycles {
+            if cycle >= d + DRAIN_CYCLES {
                 break 'run None;
             }
         }
-        if cycle >= o.max_cycles {
+        if done_at.is_none() && cycle + 1 >= o.max_cycles {
             let (stream, got, expected) = next_out
                 .iter()
                 .zip(&targets)
@@ -337,6 +296,9 @@ fn bench(
         sim.step();
         cycle += 1;
     };
+    // The rising edge of the last cycle, as on the other engines: the status
+    // outputs are read after it.
+    sim.step();
     captured.status = status.iter().map(|p| sim.get(*p)).collect();
     if let Some(f) = failure {
         return Ok((f, captured));
@@ -357,5 +319,5 @@ fn bench(
             }
         }
     }
-    Ok((StreamOutcome::Pass { cycles: cycle, first_in, last_out, in_beats, out_beats }, captured))
+    Ok((StreamOutcome::Pass { cycles: cycle + 1, first_in, last_out, in_beats, out_beats }, captured))
 }

@@ -97,53 +97,7 @@ pub const VERILATOR_FLAGS: &[&str] = &["--cc", "--exe", "--trace-fst", "+1364-20
 pub const MODEL_MAKE_FLAGS: &[&str] =
     &["-j", "2", "OPT_FAST=-O1", "OPT_SLOW=-O1", "OPT_GLOBAL=-O1"];
 
-/// Lane of the generator of input stream `i`: `IN_LANE_BASE + i`.
-pub const IN_LANE_BASE: u64 = 0;
-/// Lane of the generator of output stream `j`: `OUT_LANE_BASE + j`.
-pub const OUT_LANE_BASE: u64 = 0x10000;
-
-/// The stream harness's random generator, bit for bit (splitmix64 with one
-/// independent lane per stream), so that another engine (the DSL
-/// simulator) can reproduce the harness's exact schedule for a seed.
-///
-/// The harness uses it like this, per cycle after reset: input stream `i`
-/// (lane `IN_LANE_BASE + i`) draws `chance(idle)` only while it has no beat
-/// presented and beats remain, and presents the next beat when the draw is
-/// false; then every output stream `j` (lane `OUT_LANE_BASE + j`) draws
-/// `chance(stall)` once and drives `tready = !draw`.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct HarnessRng(u64);
-
-impl HarnessRng {
-    pub fn new(seed: u64) -> Self {
-        HarnessRng(seed)
-    }
-
-    /// The generator of `lane` for `seed`.
-    pub fn lane(seed: u64, lane: u64) -> Self {
-        let mut r = HarnessRng(seed ^ 0xd1b5_4a32_d192_ed03u64.wrapping_mul(lane.wrapping_add(1)));
-        r.next_u64();
-        r
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1) with 53 bits.
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
-    }
-
-    /// True with probability `p` (never for `p == 0`).
-    pub fn chance(&mut self, p: f64) -> bool {
-        self.uniform() < p
-    }
-}
+pub use crate::bench::{BenchRng as HarnessRng, IN_LANE_BASE, OUT_LANE_BASE};
 
 fn generator_banner(what: &str) -> String {
     format!("slamhdl-cosim {} ({what})", env!("CARGO_PKG_VERSION"))

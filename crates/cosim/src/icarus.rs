@@ -95,11 +95,11 @@
 //! `+vectors=DIR` (default `.`), `+seed=N` (1), `+idle_threshold=T` or
 //! `+idle_permille=P` (0), `+stall_threshold=T` or `+stall_permille=P` (0),
 //! `+max_cycles=N` (1000000), `+vcd=FILE` (the DUT's hierarchy and the
-//! bench's `tb__cycle` and `tb__failed`).  [`IcarusRun`] passes the exact
+//! bench's `tb__cycle` and `tb__failed`).  [`run`] passes the exact
 //! thresholds; a permille `P` becomes `ceil(P * 2^53 / 1000)`.  With
 //! `+vcd=FILE` the whole run is dumped and, after a failure, goes on for 16
 //! more cycles (nothing more is reported), then `VCD FILE` is printed.
-//! ([`IcarusRun`] runs without a VCD and repeats only a failed run with one.)
+//! ([`run`] runs without a VCD and repeats only a failed run with one.)
 //!
 //! ## Result lines
 //!
@@ -135,7 +135,6 @@
 //! testbench itself compiles without any message and has no `timescale`
 //! (RTL with a `timescale` directive would make `-Wall` warn).
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -148,7 +147,7 @@ use sha2::{Digest, Sha256};
 
 use crate::spec::{ScalarPort, StreamPort, TbSpec};
 use crate::vectors::{Beat, StreamVectors};
-use crate::verilator::{StreamField, StreamOutcome};
+use crate::bench::{parse_stream_result, threshold, BenchOptions, ResultLine, StreamOutcome};
 use crate::CosimError;
 
 /// The per-cycle bench ([`crate::CycleSpec`] / [`crate::CycleVectors`]) on
@@ -167,10 +166,7 @@ pub const LOG_FILE: &str = "iverilog.log";
 pub const STATUS_HEX: &str = "icarus_status.hex";
 /// Flags of every compile, besides `-o`, `-s tb` and the file names.
 pub const IVERILOG_FLAGS: &[&str] = &["-g2005", "-Wall"];
-/// Cycles after the end of the traffic during which no extra beat may come.
-pub const DRAIN_CYCLES: u64 = 64;
-/// Cycles with reset asserted before cycle 0.
-pub const RESET_CYCLES: u64 = 2;
+pub use crate::bench::{DRAIN_CYCLES, RESET_CYCLES};
 
 /// File of the packed beats of input stream `prefix`.
 pub fn in_hex_file(prefix: &str) -> String {
@@ -482,7 +478,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     );
     let _ = writeln!(
         o,
-        "// Clock {} (posedge), reset {} (synchronous, active low, {RESET_CYCLES} cycles).",
+        "// Clock {} (posedge), reset {} (synchronous, active low, +reset_cycles=K cycles, default 2).",
         spec.clock, spec.reset_n
     );
     for (i, s) in spec.in_streams.iter().enumerate() {
@@ -570,7 +566,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     o.push_str(
         "    // ---- Bench state (every name contains `__`, which no spec port may) ----\n\
          \x20   localparam [63:0] tb__GOLDEN = 64'h9e3779b97f4a7c15;\n\
-         \x20   reg [63:0] tb__seed, tb__idle_thr, tb__stall_thr, tb__max_cycles, tb__permille;\n\
+         \x20   reg [63:0] tb__seed, tb__idle_thr, tb__stall_thr, tb__max_cycles, tb__permille, tb__reset_cycles;\n\
          \x20   reg [63:0] tb__cycle, tb__done_at, tb__fail_cycle, tb__total_cycles;\n\
          \x20   reg [63:0] tb__first_in, tb__last_out, tb__in_beats, tb__out_beats;\n\
          \x20   reg tb__done, tb__failed, tb__tracing, tb__have_first_in, tb__have_last_out, tb__stop, tb__bad;\n\
@@ -650,6 +646,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
          \x20           else tb__stall_thr = 64'd0;\n\
          \x20       end\n\
          \x20       if (!$value$plusargs(\"max_cycles=%d\", tb__max_cycles)) tb__max_cycles = 64'd1000000;\n\
+         \x20       if (!$value$plusargs(\"reset_cycles=%d\", tb__reset_cycles)) tb__reset_cycles = 64'd2;\n\
          \x20       tb__tracing = 1'b0;\n\
          \x20       if ($value$plusargs(\"vcd=%s\", tb__vcd)) begin\n\
          \x20           tb__tracing = 1'b1;\n\
@@ -726,7 +723,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     }
     let _ = writeln!(
         o,
-        "        for (tb__k = 0; tb__k < {RESET_CYCLES}; tb__k = tb__k + 1) begin\n\
+        "        for (tb__k = 0; tb__k < tb__reset_cycles; tb__k = tb__k + 1) begin\n\
          \x20           {c} = 1'b0;\n\
          \x20           #5 {c} = 1'b1;\n\
          \x20           #5;\n\
@@ -759,7 +756,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
              \x20       tb__i{i}_fire = 1'b0;\n\
              \x20       tb__i{i}_pready = 1'b0;\n\
              \x20       tb__i{i}_rng = tb__lane(tb__seed, 64'd{});",
-            crate::harness::IN_LANE_BASE + i as u64
+            crate::bench::IN_LANE_BASE + i as u64
         );
     }
     for j in 0..spec.out_streams.len() {
@@ -774,7 +771,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
              \x20       tb__o{j}_pl = 1'b0;\n\
              \x20       tb__o{j}_pd = 0;\n\
              \x20       tb__o{j}_rng = tb__lane(tb__seed, 64'd{});",
-            crate::harness::OUT_LANE_BASE + j as u64
+            crate::bench::OUT_LANE_BASE + j as u64
         );
     }
 
@@ -1423,42 +1420,12 @@ pub fn compile(
 // ---------------------------------------------------------------------------
 // Running
 
-/// Options of an Icarus stream run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct IcarusRun {
-    pub seed: u64,
-    /// Probability of an idle cycle before each input beat, in [0, 1).
-    pub idle: f64,
-    /// Probability of tready low per cycle and output stream, in [0, 1).
-    pub stall: f64,
-    pub max_cycles: u64,
-    /// Where to write a waveform when the run fails: as the Verilator
-    /// harness does with its FST, a failed run is repeated with
-    /// `+vcd=FILE` (the bench is deterministic), which dumps the DUT until
-    /// 16 cycles past the failure; the outcome's `fst` field then names this
-    /// VCD file.  A passing run writes nothing.
-    pub vcd: Option<PathBuf>,
-}
-
-impl Default for IcarusRun {
-    /// Seed 1, no idle cycles, no stalls, 1000000 cycles, no VCD.
-    fn default() -> Self {
-        IcarusRun {
-            seed: 1,
-            idle: 0.0,
-            stall: 0.0,
-            max_cycles: 1_000_000,
-            vcd: None,
-        }
-    }
-}
-
-/// The harness's probability threshold: a draw `d` (the top 53 bits of a
-/// splitmix64 output) is "true" when `d < threshold(p)`, which is exactly
-/// `d * 2^-53 < p`.
-pub fn threshold(p: f64) -> u64 {
-    (p * 9_007_199_254_740_992.0).ceil() as u64
-}
+/// Options of an Icarus stream run: the one bench's options.  `trace`:
+/// as the Verilator harness does with its FST, a failed run is repeated
+/// with `+vcd=FILE` (the bench is deterministic), which dumps the DUT until
+/// 16 cycles past the failure; the outcome's `fst` field then names this
+/// VCD file.  A passing run writes nothing.
+pub type IcarusRun = BenchOptions;
 
 /// Everything a run reports.
 #[derive(Debug, Clone, PartialEq)]
@@ -1475,98 +1442,58 @@ pub struct IcarusResult {
     pub seconds: f64,
 }
 
-impl IcarusRun {
-    /// Runs a bench compiled by [`compile`] on the hex files in `dir` (and
-    /// once more with a VCD if it fails and [`IcarusRun::vcd`] is set).
-    pub fn run(&self, sim: &Path, dir: &Path) -> Result<IcarusResult, CosimError> {
-        for (what, p) in [("idle", self.idle), ("stall", self.stall)] {
-            if !(0.0..1.0).contains(&p) {
-                return Err(CosimError::Spec(format!(
-                    "{what} probability {p} is not in [0, 1)"
-                )));
-            }
-        }
-        let first = self.run_once(sim, dir, None)?;
-        let Some(vcd) = self.vcd.as_deref().filter(|_| !first.outcome.is_pass()) else {
-            return Ok(first);
-        };
-        let traced = self.run_once(sim, dir, Some(vcd))?;
-        let mut output = first.output;
-        if traced.line != first.line {
-            let _ = writeln!(
-                output,
-                "WARNING the traced re-run diverged: {}",
-                traced.line
-            );
-        }
-        Ok(IcarusResult {
-            outcome: traced.outcome,
-            output,
-            ..first
-        })
+/// Runs a bench compiled by [`compile`] on the hex files in `dir` (and
+/// once more with a VCD if it fails and `o.trace` is set).
+pub fn run(o: &BenchOptions, sim: &Path, dir: &Path) -> Result<IcarusResult, CosimError> {
+    o.validate()?;
+    let first = run_once(o, sim, dir, None)?;
+    let Some(vcd) = o.trace.as_deref().filter(|_| !first.outcome.is_pass()) else {
+        return Ok(first);
+    };
+    let traced = run_once(o, sim, dir, Some(vcd))?;
+    let mut output = first.output;
+    if traced.line != first.line {
+        let _ = writeln!(output, "WARNING the traced re-run diverged: {}", traced.line);
     }
+    Ok(IcarusResult { outcome: traced.outcome, output, ..first })
+}
 
-    fn run_once(
-        &self,
-        sim: &Path,
-        dir: &Path,
-        vcd: Option<&Path>,
-    ) -> Result<IcarusResult, CosimError> {
-        let dir = absolute(dir)?;
-        let mut cmd = Command::new(vvp_cmd());
-        cmd.arg("-n")
-            .arg(sim)
-            .arg(format!("+vectors={}", dir.display()))
-            .arg(format!("+seed={}", self.seed))
-            .arg(format!("+idle_threshold={}", threshold(self.idle)))
-            .arg(format!("+stall_threshold={}", threshold(self.stall)))
-            .arg(format!("+max_cycles={}", self.max_cycles));
-        if let Some(v) = vcd {
-            cmd.arg(format!("+vcd={}", absolute(v)?.display()));
-        }
-        let started = Instant::now();
-        let out = cmd
-            .current_dir(&dir)
-            .stdin(Stdio::null())
-            .output()
-            .map_err(|e| CosimError::ToolMissing {
-                tool: "vvp".into(),
-                detail: e.to_string(),
-            })?;
-        let seconds = started.elapsed().as_secs_f64();
-        let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-        let output = format!("{stdout}{stderr}");
-        let abnormal = || CosimError::Run {
-            exe: sim.to_path_buf(),
-            status: out
-                .status
-                .code()
-                .map_or("killed by a signal".into(), |c| format!("exit code {c}")),
-            output: format!(
-                "--- stderr ---\n{}\n--- stdout ---\n{}",
-                tail(&stderr, 20),
-                tail(&stdout, 20)
-            ),
-        };
-        if !out.status.success() {
-            return Err(abnormal());
-        }
-        let Some((outcome, line, unknown, vcd)) = parse_result(&stdout) else {
-            return Err(abnormal());
-        };
-        let outcome = match vcd {
-            Some(p) => with_waveform(outcome, p),
-            None => outcome,
-        };
-        Ok(IcarusResult {
-            outcome,
-            line,
-            unknown,
-            output,
-            seconds,
-        })
+fn run_once(o: &BenchOptions, sim: &Path, dir: &Path, vcd: Option<&Path>) -> Result<IcarusResult, CosimError> {
+    let dir = absolute(dir)?;
+    let mut cmd = Command::new(vvp_cmd());
+    cmd.arg("-n")
+        .arg(sim)
+        .arg(format!("+vectors={}", dir.display()))
+        .arg(format!("+seed={}", o.seed))
+        .arg(format!("+idle_threshold={}", threshold(o.idle)))
+        .arg(format!("+stall_threshold={}", threshold(o.stall)))
+        .arg(format!("+max_cycles={}", o.max_cycles))
+        .arg(format!("+reset_cycles={}", o.reset_cycles));
+    if let Some(v) = vcd {
+        cmd.arg(format!("+vcd={}", absolute(v)?.display()));
     }
+    let started = Instant::now();
+    let out = cmd
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| CosimError::ToolMissing { tool: "vvp".into(), detail: e.to_string() })?;
+    let seconds = started.elapsed().as_secs_f64();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let output = format!("{stdout}{stderr}");
+    let abnormal = || CosimError::Run {
+        exe: sim.to_path_buf(),
+        status: out.status.code().map_or("killed by a signal".into(), |c| format!("exit code {c}")),
+        output: format!("--- stderr ---\n{}\n--- stdout ---\n{}", tail(&stderr, 20), tail(&stdout, 20)),
+    };
+    if !out.status.success() {
+        return Err(abnormal());
+    }
+    let Some(ResultLine { outcome, line, unknown }) = parse_stream_result(&stdout) else {
+        return Err(abnormal());
+    };
+    Ok(IcarusResult { outcome, line, unknown, output, seconds })
 }
 
 fn tail(text: &str, lines: usize) -> String {
@@ -1587,13 +1514,7 @@ pub fn run_stream(
     stall: f64,
     max_cycles: u64,
 ) -> Result<StreamOutcome, CosimError> {
-    let run = IcarusRun {
-        seed,
-        idle,
-        stall,
-        max_cycles,
-        vcd: None,
-    };
+    let run = BenchOptions { max_cycles, ..BenchOptions::schedule(seed, idle, stall) };
     Ok(run_stream_with(rtl_files, spec, vectors, dir, &run)?.outcome)
 }
 
@@ -1608,222 +1529,7 @@ pub fn run_stream_with(
     spec.validate()?;
     let counts = write_hex_files(spec, vectors, dir)?;
     let c = compile(rtl_files, spec, &counts, dir)?;
-    run.run(&c.sim, dir)
-}
-
-// ---------------------------------------------------------------------------
-// Parsing the result line
-
-/// Hex with four-state digits: x/X/z/Z read as 0; the flag says whether
-/// there was one.
-fn hex4(s: &str) -> Option<(u128, bool)> {
-    if s.is_empty()
-        || !s
-            .bytes()
-            .all(|b| b.is_ascii_hexdigit() || b"xXzZ".contains(&b))
-    {
-        return None;
-    }
-    let unknown = s.bytes().any(|b| b"xXzZ".contains(&b));
-    let clean: String = s
-        .chars()
-        .map(|c| if "xXzZ".contains(c) { '0' } else { c })
-        .collect();
-    crate::vectors::parse_hex(&clean).map(|v| (v, unknown))
-}
-
-fn field_of(s: &str) -> Option<StreamField> {
-    Some(match s {
-        "tdata" => StreamField::Tdata,
-        "tuser" => StreamField::Tuser,
-        "tlast" => StreamField::Tlast,
-        // an input's tready (Icarus only: X while a beat is presented)
-        "tvalid" | "tready" => StreamField::Tvalid,
-        "extra" => StreamField::Extra,
-        _ => return None,
-    })
-}
-
-fn parse_line(tag: &str, kv: &BTreeMap<&str, &str>) -> Option<(StreamOutcome, bool)> {
-    let mut unknown = false;
-    let mut hexv = |k: &str| -> Option<u128> {
-        let (v, u) = hex4(kv.get(k)?)?;
-        unknown |= u;
-        Some(v)
-    };
-    let num = |k: &str| -> Option<u64> { kv.get(k)?.parse().ok() };
-    let opt = |k: &str| -> Option<Option<u64>> {
-        match *kv.get(k)? {
-            "none" => Some(None),
-            v => v.parse().ok().map(Some),
-        }
-    };
-    let s = |k: &str| kv.get(k).map(|v| v.to_string());
-    let o = match tag {
-        "PASS" => StreamOutcome::Pass {
-            cycles: num("cycles")?,
-            first_in: opt("first_in")?,
-            last_out: opt("last_out")?,
-            in_beats: num("in_beats")?,
-            out_beats: num("out_beats")?,
-        },
-        "MISMATCH" if kv.contains_key("status") => StreamOutcome::StatusMismatch {
-            name: s("status")?,
-            cycle: num("cycle")?,
-            expected: hexv("expected")?,
-            got: hexv("got")?,
-            seed: num("seed")?,
-            fst: None,
-        },
-        "MISMATCH" => {
-            let field = field_of(kv.get("field")?)?;
-            let expected = if field == StreamField::Extra {
-                None
-            } else {
-                Some(hexv("expected")?)
-            };
-            StreamOutcome::Mismatch {
-                stream: s("stream")?,
-                beat: num("beat")?,
-                cycle: num("cycle")?,
-                field,
-                expected,
-                got: hexv("got")?,
-                seed: num("seed")?,
-                fst: None,
-            }
-        }
-        "PROTOCOL" => StreamOutcome::Protocol {
-            stream: s("stream")?,
-            beat: num("beat")?,
-            cycle: num("cycle")?,
-            field: field_of(kv.get("field")?)?,
-            expected: hexv("expected")?,
-            got: hexv("got")?,
-            seed: num("seed")?,
-            fst: None,
-        },
-        "TIMEOUT" => StreamOutcome::Timeout {
-            stream: s("stream")?,
-            got: num("got")?,
-            expected: num("expected")?,
-            cycle: num("cycle")?,
-            seed: num("seed")?,
-            fst: None,
-        },
-        _ => return None,
-    };
-    Some((o, unknown))
-}
-
-/// The last result line of a testbench's output (DUT `$display` lines may
-/// be interleaved): the outcome, the line, whether it has X/Z digits, and
-/// the file of a following `VCD` line.
-pub fn parse_result(stdout: &str) -> Option<(StreamOutcome, String, bool, Option<PathBuf>)> {
-    let mut result = None;
-    let mut vcd = None;
-    for line in stdout.lines() {
-        let line = line.trim_end();
-        if let Some(p) = line.strip_prefix("VCD ") {
-            vcd = Some(PathBuf::from(p));
-            continue;
-        }
-        let mut words = line.split(' ');
-        let tag = words.next().unwrap_or("");
-        if !matches!(tag, "PASS" | "MISMATCH" | "PROTOCOL" | "TIMEOUT") {
-            continue;
-        }
-        let mut kv = BTreeMap::new();
-        let mut ok = true;
-        for w in words {
-            match w.split_once('=') {
-                Some((k, v)) => {
-                    kv.insert(k, v);
-                }
-                None => ok = false,
-            }
-        }
-        if ok {
-            if let Some((o, u)) = parse_line(tag, &kv) {
-                result = Some((o, line.to_string(), u));
-            }
-        }
-    }
-    result.map(|(o, l, u)| (o, l, u, vcd))
-}
-
-fn with_waveform(o: StreamOutcome, p: PathBuf) -> StreamOutcome {
-    match o {
-        StreamOutcome::Mismatch {
-            stream,
-            beat,
-            cycle,
-            field,
-            expected,
-            got,
-            seed,
-            ..
-        } => StreamOutcome::Mismatch {
-            stream,
-            beat,
-            cycle,
-            field,
-            expected,
-            got,
-            seed,
-            fst: Some(p),
-        },
-        StreamOutcome::StatusMismatch {
-            name,
-            cycle,
-            expected,
-            got,
-            seed,
-            ..
-        } => StreamOutcome::StatusMismatch {
-            name,
-            cycle,
-            expected,
-            got,
-            seed,
-            fst: Some(p),
-        },
-        StreamOutcome::Protocol {
-            stream,
-            beat,
-            cycle,
-            field,
-            expected,
-            got,
-            seed,
-            ..
-        } => StreamOutcome::Protocol {
-            stream,
-            beat,
-            cycle,
-            field,
-            expected,
-            got,
-            seed,
-            fst: Some(p),
-        },
-        StreamOutcome::Timeout {
-            stream,
-            got,
-            expected,
-            cycle,
-            seed,
-            ..
-        } => StreamOutcome::Timeout {
-            stream,
-            got,
-            expected,
-            cycle,
-            seed,
-            fst: Some(p),
-        },
-        pass => pass,
-    }
+    self::run(run, &c.sim, dir)
 }
 
 #[cfg(test)]
@@ -1867,21 +1573,6 @@ mod tests {
     }
 
     #[test]
-    fn thresholds_match_the_harness_chance() {
-        use crate::harness::HarnessRng;
-        for p in [0.0, 0.1, 0.2, 0.25, 0.3, 0.5, 0.7, 0.999] {
-            let t = threshold(p);
-            let mut a = HarnessRng::lane(9, 3);
-            let mut b = a.clone();
-            for _ in 0..2000 {
-                assert_eq!(a.chance(p), (b.next_u64() >> 11) < t, "p = {p}");
-            }
-        }
-        assert_eq!(threshold(0.0), 0);
-        assert_eq!(threshold(0.5), 1 << 52);
-    }
-
-    #[test]
     fn testbench_is_deterministic_and_names_every_port() {
         let s = spec();
         let c = Counts {
@@ -1906,43 +1597,5 @@ mod tests {
         assert!(!t.contains("icarus_in_s_axis_b.hex\", tb__dir);"));
         assert!(t.contains("mode = tb__i0_word[25:9];"));
         assert!(!t.contains('\t'));
-    }
-
-    #[test]
-    fn parses_four_state_lines() {
-        let out = "x\nMISMATCH stream=m beat=3 cycle=9 field=tdata expected=1f got=1X seed=5\nVCD /tmp/a.vcd\n";
-        let (o, line, unknown, vcd) = parse_result(out).unwrap();
-        assert!(unknown);
-        assert!(line.ends_with("got=1X seed=5"));
-        assert_eq!(vcd, Some(PathBuf::from("/tmp/a.vcd")));
-        assert!(matches!(
-            o,
-            StreamOutcome::Mismatch {
-                beat: 3,
-                got: 0x10,
-                expected: Some(0x1f),
-                ..
-            }
-        ));
-        let (o, _, unknown, _) =
-            parse_result("PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1 seed=2\n")
-                .unwrap();
-        assert!(!unknown);
-        assert_eq!(
-            o.to_string(),
-            "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1"
-        );
-        let (o, _, unknown, _) =
-            parse_result("PROTOCOL stream=s beat=0 cycle=1 field=tready expected=0 got=x seed=1\n")
-                .unwrap();
-        assert!(unknown);
-        assert!(matches!(
-            o,
-            StreamOutcome::Protocol {
-                field: StreamField::Tvalid,
-                ..
-            }
-        ));
-        assert!(parse_result("PASS cycles=x\n").is_none());
     }
 }

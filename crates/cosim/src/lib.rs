@@ -45,8 +45,12 @@
 //! `-O1` builds almost as fast as `-O0` once the runtime is cached and
 //! simulates as fast as `-O2`.
 //!
-//! Modules `spec`, `vectors`, `harness` and `verilator` are the Verilator
-//! side; [`dslsim`] runs the same stream bench on the DSL's own simulator;
+//! [`bench`] describes the stream bench once for every engine: its options
+//! ([`BenchOptions`]), its random schedule (one splitmix64 lane per stream,
+//! the same draws on every engine), its results and the one parser of the
+//! result lines.  Modules `spec`, `vectors`, `harness` and `verilator` are
+//! the Verilator side; [`dslsim`] runs the same stream bench on the DSL's
+//! own simulator;
 //! [`icarus`] runs it as a four-state Verilog testbench on Icarus Verilog,
 //! where uninitialised (X) state reaching a compared bit is a mismatch.
 //!
@@ -71,6 +75,7 @@
 //! # Ok::<(), slamhdl_cosim::CosimError>(())
 //! ```
 
+pub mod bench;
 pub mod dslsim;
 mod error;
 pub mod harness;
@@ -79,10 +84,11 @@ pub mod spec;
 pub mod vectors;
 pub mod verilator;
 
+pub use bench::{BenchOptions, CycleOutcome, StreamField, StreamOutcome};
 pub use error::CosimError;
 pub use spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
 pub use vectors::{Beat, CaptureVectors, CycleVectors, StreamVectors};
 pub use verilator::{
-    build, default_cache_root, test_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleOutcome,
-    CycleRun, StreamField, StreamOutcome, StreamRun,
+    build, default_cache_root, test_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleRun,
+    StreamRun,
 };

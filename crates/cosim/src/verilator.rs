@@ -29,8 +29,6 @@
 //! half-built entry, and a per-key lock makes concurrent builders (threads
 //! or processes) wait for the first one instead of building twice.
 
-use std::collections::BTreeMap;
-use std::fmt;
 use std::fs::{self, File, OpenOptions};
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
@@ -43,6 +41,8 @@ use sha2::{Digest, Sha256};
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::bench::{CycleOutcome, StreamField, StreamOutcome};
+use crate::bench::{parse_cycle_result, parse_stream_result, BenchOptions, ResultLine};
 use crate::harness::{makefile, HARNESS_CPP, MAKEFILE, MODEL_MAKE_FLAGS, VERILATOR_FLAGS};
 use crate::spec::{Harness, TbSpec};
 use crate::vectors::{
@@ -527,245 +527,18 @@ fn tail_lines(text: &str, lines: usize) -> String {
 // ---------------------------------------------------------------------------
 // Running
 
-/// A field of a stream beat named in a failure report.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum StreamField {
-    Tdata,
-    Tuser,
-    Tlast,
-    /// (protocol failures only) tvalid dropped before the handshake
-    Tvalid,
-    /// a beat beyond the expected ones
-    Extra,
-}
-
-impl StreamField {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            StreamField::Tdata => "tdata",
-            StreamField::Tuser => "tuser",
-            StreamField::Tlast => "tlast",
-            StreamField::Tvalid => "tvalid",
-            StreamField::Extra => "extra",
-        }
-    }
-
-    fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "tdata" => StreamField::Tdata,
-            "tuser" => StreamField::Tuser,
-            "tlast" => StreamField::Tlast,
-            "tvalid" => StreamField::Tvalid,
-            "extra" => StreamField::Extra,
-            _ => return None,
-        })
-    }
-}
-
-impl fmt::Display for StreamField {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-/// Result of one stream-bench run.  Cycle numbers count from the first
-/// cycle with reset released (cycle 0).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum StreamOutcome {
-    Pass {
-        /// Cycles run after reset (including the 64-cycle drain check).
-        cycles: u64,
-        /// Cycle of the first input handshake (`None`: there was none).
-        first_in: Option<u64>,
-        /// Cycle of the last output handshake (`None`: there was none).
-        last_out: Option<u64>,
-        in_beats: u64,
-        out_beats: u64,
-    },
-    /// An output beat differs from the expected one (`field` is the first
-    /// differing field in the order tdata, tuser, tlast), or is extra
-    /// (`field == Extra`, `expected == None`, `got` = its tdata).
-    Mismatch {
-        stream: String,
-        beat: u64,
-        cycle: u64,
-        field: StreamField,
-        expected: Option<u128>,
-        got: u128,
-        seed: u64,
-        fst: Option<PathBuf>,
-    },
-    /// A status output has the wrong final value.
-    StatusMismatch {
-        name: String,
-        cycle: u64,
-        expected: u128,
-        got: u128,
-        seed: u64,
-        fst: Option<PathBuf>,
-    },
-    /// The DUT broke the AXI4-Stream rule that a presented beat stays
-    /// unchanged until its handshake: `expected` is what it presented in the
-    /// previous cycle, `got` what it presents now.
-    Protocol {
-        stream: String,
-        beat: u64,
-        cycle: u64,
-        field: StreamField,
-        expected: u128,
-        got: u128,
-        seed: u64,
-        fst: Option<PathBuf>,
-    },
-    /// By `--max-cycles`, `stream` had delivered (output stream) or
-    /// accepted (input stream) only `got` of `expected` beats.
-    Timeout {
-        stream: String,
-        got: u64,
-        expected: u64,
-        cycle: u64,
-        seed: u64,
-        fst: Option<PathBuf>,
-    },
-}
-
-impl StreamOutcome {
-    pub fn is_pass(&self) -> bool {
-        matches!(self, StreamOutcome::Pass { .. })
-    }
-
-    /// The waveform written for a failure, if any.
-    pub fn fst(&self) -> Option<&Path> {
-        match self {
-            StreamOutcome::Pass { .. } => None,
-            StreamOutcome::Mismatch { fst, .. }
-            | StreamOutcome::StatusMismatch { fst, .. }
-            | StreamOutcome::Protocol { fst, .. }
-            | StreamOutcome::Timeout { fst, .. } => fst.as_deref(),
-        }
-    }
-}
-
-fn opt_u(v: Option<u64>) -> String {
-    v.map_or("none".into(), |v| v.to_string())
-}
-
-/// Formats the outcome like the harness line that produced it.
-impl fmt::Display for StreamOutcome {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            StreamOutcome::Pass { cycles, first_in, last_out, in_beats, out_beats } => write!(
-                f,
-                "PASS cycles={cycles} first_in={} last_out={} in_beats={in_beats} out_beats={out_beats}",
-                opt_u(*first_in),
-                opt_u(*last_out)
-            ),
-            StreamOutcome::Mismatch { stream, beat, cycle, field, expected, got, seed, fst } => {
-                let e = expected.map_or("none".into(), |e| format!("{e:x}"));
-                write!(
-                    f,
-                    "MISMATCH stream={stream} beat={beat} cycle={cycle} field={field} expected={e} got={got:x} seed={seed}"
-                )?;
-                fst_suffix(f, fst)
-            }
-            StreamOutcome::StatusMismatch { name, cycle, expected, got, seed, fst } => {
-                write!(f, "MISMATCH status={name} cycle={cycle} expected={expected:x} got={got:x} seed={seed}")?;
-                fst_suffix(f, fst)
-            }
-            StreamOutcome::Protocol { stream, beat, cycle, field, expected, got, seed, fst } => {
-                write!(
-                    f,
-                    "PROTOCOL stream={stream} beat={beat} cycle={cycle} field={field} expected={expected:x} got={got:x} seed={seed}"
-                )?;
-                fst_suffix(f, fst)
-            }
-            StreamOutcome::Timeout { stream, got, expected, cycle, seed, fst } => {
-                write!(f, "TIMEOUT stream={stream} got={got} expected={expected} cycle={cycle} seed={seed}")?;
-                fst_suffix(f, fst)
-            }
-        }
-    }
-}
-
-fn fst_suffix(f: &mut fmt::Formatter<'_>, fst: &Option<PathBuf>) -> fmt::Result {
-    match fst {
-        Some(p) => write!(f, " (FST {})", p.display()),
-        None => Ok(()),
-    }
-}
-
-/// Result of one cycle-bench run.  Cycle numbers count from the first
-/// cycle with reset released (line 0 of the vector files).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum CycleOutcome {
-    Pass {
-        cycles: u64,
-    },
-    Mismatch {
-        cycle: u64,
-        port: String,
-        expected: u128,
-        got: u128,
-        fst: Option<PathBuf>,
-    },
-}
-
-impl CycleOutcome {
-    pub fn is_pass(&self) -> bool {
-        matches!(self, CycleOutcome::Pass { .. })
-    }
-}
-
-impl fmt::Display for CycleOutcome {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CycleOutcome::Pass { cycles } => write!(f, "PASS cycles={cycles}"),
-            CycleOutcome::Mismatch {
-                cycle,
-                port,
-                expected,
-                got,
-                fst,
-            } => {
-                write!(
-                    f,
-                    "MISMATCH cycle={cycle} port={port} expected={expected:x} got={got:x}"
-                )?;
-                fst_suffix(f, fst)
-            }
-        }
-    }
-}
-
-/// All options of a stream-bench run.
+/// A stream-bench run of the Verilator harness: the vectors directory and
+/// the bench's options (`trace` is the FST written when the run fails).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StreamRun {
     pub vectors: PathBuf,
-    pub seed: u64,
-    /// Probability of an idle cycle before each input beat, in [0, 1).
-    pub idle: f64,
-    /// Probability of tready low per cycle and output stream, in [0, 1).
-    pub stall: f64,
-    /// Where to write a waveform when the run fails.
-    pub fst: Option<PathBuf>,
-    pub max_cycles: u64,
-    /// Cycles with reset asserted before cycle 0.
-    pub reset_cycles: u64,
+    pub bench: BenchOptions,
 }
 
 impl StreamRun {
-    /// Seed 1, no idle cycles, no stalls, no FST, 1000000 cycles, 2 reset
-    /// cycles.
+    /// The default options ([`BenchOptions::default`]).
     pub fn new(vectors: impl Into<PathBuf>) -> Self {
-        StreamRun {
-            vectors: vectors.into(),
-            seed: 1,
-            idle: 0.0,
-            stall: 0.0,
-            fst: None,
-            max_cycles: 1_000_000,
-            reset_cycles: 2,
-        }
+        StreamRun { vectors: vectors.into(), bench: BenchOptions::default() }
     }
 
     pub fn run(&self, exe: &Path) -> Result<StreamOutcome, CosimError> {
@@ -790,46 +563,35 @@ impl StreamRun {
     }
 
     fn run_harness(&self, exe: &Path, capture: bool) -> Result<StreamOutcome, CosimError> {
-        for (what, p) in [("idle", self.idle), ("stall", self.stall)] {
-            if !(0.0..1.0).contains(&p) {
-                return Err(CosimError::Spec(format!(
-                    "{what} probability {p} is not in [0, 1)"
-                )));
-            }
-        }
+        let o = &self.bench;
+        o.validate()?;
         let mut cmd = Command::new(exe);
         cmd.arg("--vectors")
             .arg(&self.vectors)
             .arg("--seed")
-            .arg(self.seed.to_string())
+            .arg(o.seed.to_string())
             .arg("--idle")
-            .arg(format!("{}", self.idle))
+            .arg(format!("{}", o.idle))
             .arg("--stall")
-            .arg(format!("{}", self.stall))
+            .arg(format!("{}", o.stall))
             .arg("--max-cycles")
-            .arg(self.max_cycles.to_string())
+            .arg(o.max_cycles.to_string())
             .arg("--reset-cycles")
-            .arg(self.reset_cycles.to_string());
-        if let Some(f) = &self.fst {
+            .arg(o.reset_cycles.to_string());
+        if let Some(f) = &o.trace {
             cmd.arg("--fst").arg(f);
         }
-        if capture {
+        if capture || o.capture {
             cmd.arg("--capture");
         }
         let (code, stdout, output) = run_harness(exe, cmd)?;
-        let (kv, fst) = match find_result(
-            &stdout,
-            &["PASS", "MISMATCH", "PROTOCOL", "TIMEOUT"],
-            parse_stream,
-        ) {
-            Some(r) => r,
-            None => return Err(abnormal(exe, code, &output)),
+        let Some(r) = parse_stream_result(&stdout) else {
+            return Err(abnormal(exe, code, &output));
         };
-        let outcome = kv.with_fst(fst);
-        if (code == Some(0)) != outcome.is_pass() || !matches!(code, Some(0) | Some(1)) {
+        if (code == Some(0)) != r.outcome.is_pass() || !matches!(code, Some(0) | Some(1)) {
             return Err(abnormal(exe, code, &output));
         }
-        Ok(outcome)
+        Ok(r.outcome)
     }
 }
 
@@ -861,25 +623,8 @@ impl CycleRun {
             cmd.arg("--fst").arg(f);
         }
         let (code, stdout, output) = run_harness(exe, cmd)?;
-        let (outcome, fst) = match find_result(&stdout, &["PASS", "MISMATCH"], parse_cycle) {
-            Some(r) => r,
-            None => return Err(abnormal(exe, code, &output)),
-        };
-        let outcome = match outcome {
-            CycleOutcome::Mismatch {
-                cycle,
-                port,
-                expected,
-                got,
-                ..
-            } => CycleOutcome::Mismatch {
-                cycle,
-                port,
-                expected,
-                got,
-                fst,
-            },
-            p => p,
+        let Some(ResultLine { outcome, .. }) = parse_cycle_result(&stdout) else {
+            return Err(abnormal(exe, code, &output));
         };
         if (code == Some(0)) != outcome.is_pass() || !matches!(code, Some(0) | Some(1)) {
             return Err(abnormal(exe, code, &output));
@@ -898,16 +643,8 @@ pub fn run_stream(
     fst: Option<&Path>,
     max_cycles: u64,
 ) -> Result<StreamOutcome, CosimError> {
-    StreamRun {
-        vectors: vectors_dir.to_path_buf(),
-        seed,
-        idle,
-        stall,
-        fst: fst.map(Path::to_path_buf),
-        max_cycles,
-        reset_cycles: 2,
-    }
-    .run(exe)
+    let bench = BenchOptions { max_cycles, trace: fst.map(Path::to_path_buf), ..BenchOptions::schedule(seed, idle, stall) };
+    StreamRun { vectors: vectors_dir.to_path_buf(), bench }.run(exe)
 }
 
 /// Runs a stream harness built by [`build`] in capture mode (reset held for
@@ -927,16 +664,8 @@ pub fn run_stream_capture(
     stall: f64,
     max_cycles: u64,
 ) -> Result<(StreamOutcome, Captured), CosimError> {
-    StreamRun {
-        vectors: vectors_dir.to_path_buf(),
-        seed,
-        idle,
-        stall,
-        fst: None,
-        max_cycles,
-        reset_cycles: 2,
-    }
-    .run_capture(exe, spec)
+    let bench = BenchOptions { max_cycles, ..BenchOptions::schedule(seed, idle, stall) };
+    StreamRun { vectors: vectors_dir.to_path_buf(), bench }.run_capture(exe, spec)
 }
 
 /// What a capture run received.
@@ -1039,283 +768,9 @@ fn abnormal(exe: &Path, code: Option<i32>, output: &str) -> CosimError {
     }
 }
 
-/// The last line that parses as a result (DUT `$display` output may be
-/// interleaved), and the path of a following `FST` line.
-fn find_result<T>(
-    stdout: &str,
-    tags: &[&str],
-    parse: fn(&str, &BTreeMap<&str, &str>) -> Option<T>,
-) -> Option<(T, Option<PathBuf>)> {
-    let mut result = None;
-    let mut fst = None;
-    for line in stdout.lines() {
-        let line = line.trim_end();
-        if let Some(p) = line.strip_prefix("FST ") {
-            fst = Some(PathBuf::from(p));
-            continue;
-        }
-        let mut words = line.split(' ');
-        let tag = words.next().unwrap_or("");
-        if !tags.contains(&tag) {
-            continue;
-        }
-        let mut kv = BTreeMap::new();
-        let mut ok = true;
-        for w in words {
-            match w.split_once('=') {
-                Some((k, v)) => {
-                    kv.insert(k, v);
-                }
-                None => ok = false,
-            }
-        }
-        if ok {
-            if let Some(r) = parse(tag, &kv) {
-                result = Some(r);
-            }
-        }
-    }
-    result.map(|r| (r, fst))
-}
-
-fn num(kv: &BTreeMap<&str, &str>, k: &str) -> Option<u64> {
-    kv.get(k)?.parse().ok()
-}
-
-fn hexv(kv: &BTreeMap<&str, &str>, k: &str) -> Option<u128> {
-    crate::vectors::parse_hex(kv.get(k)?)
-}
-
-fn opt_num(kv: &BTreeMap<&str, &str>, k: &str) -> Option<Option<u64>> {
-    match *kv.get(k)? {
-        "none" => Some(None),
-        v => v.parse().ok().map(Some),
-    }
-}
-
-fn parse_stream(tag: &str, kv: &BTreeMap<&str, &str>) -> Option<StreamOutcome> {
-    let s = |k: &str| kv.get(k).map(|v| v.to_string());
-    Some(match tag {
-        "PASS" => StreamOutcome::Pass {
-            cycles: num(kv, "cycles")?,
-            first_in: opt_num(kv, "first_in")?,
-            last_out: opt_num(kv, "last_out")?,
-            in_beats: num(kv, "in_beats")?,
-            out_beats: num(kv, "out_beats")?,
-        },
-        "MISMATCH" if kv.contains_key("status") => StreamOutcome::StatusMismatch {
-            name: s("status")?,
-            cycle: num(kv, "cycle")?,
-            expected: hexv(kv, "expected")?,
-            got: hexv(kv, "got")?,
-            seed: num(kv, "seed")?,
-            fst: None,
-        },
-        "MISMATCH" => {
-            let field = StreamField::parse(kv.get("field")?)?;
-            StreamOutcome::Mismatch {
-                stream: s("stream")?,
-                beat: num(kv, "beat")?,
-                cycle: num(kv, "cycle")?,
-                field,
-                expected: if field == StreamField::Extra {
-                    None
-                } else {
-                    Some(hexv(kv, "expected")?)
-                },
-                got: hexv(kv, "got")?,
-                seed: num(kv, "seed")?,
-                fst: None,
-            }
-        }
-        "PROTOCOL" => StreamOutcome::Protocol {
-            stream: s("stream")?,
-            beat: num(kv, "beat")?,
-            cycle: num(kv, "cycle")?,
-            field: StreamField::parse(kv.get("field")?)?,
-            expected: hexv(kv, "expected")?,
-            got: hexv(kv, "got")?,
-            seed: num(kv, "seed")?,
-            fst: None,
-        },
-        "TIMEOUT" => StreamOutcome::Timeout {
-            stream: s("stream")?,
-            got: num(kv, "got")?,
-            expected: num(kv, "expected")?,
-            cycle: num(kv, "cycle")?,
-            seed: num(kv, "seed")?,
-            fst: None,
-        },
-        _ => return None,
-    })
-}
-
-impl StreamOutcome {
-    fn with_fst(self, path: Option<PathBuf>) -> Self {
-        match self {
-            StreamOutcome::Mismatch {
-                stream,
-                beat,
-                cycle,
-                field,
-                expected,
-                got,
-                seed,
-                ..
-            } => StreamOutcome::Mismatch {
-                stream,
-                beat,
-                cycle,
-                field,
-                expected,
-                got,
-                seed,
-                fst: path,
-            },
-            StreamOutcome::StatusMismatch {
-                name,
-                cycle,
-                expected,
-                got,
-                seed,
-                ..
-            } => StreamOutcome::StatusMismatch {
-                name,
-                cycle,
-                expected,
-                got,
-                seed,
-                fst: path,
-            },
-            StreamOutcome::Protocol {
-                stream,
-                beat,
-                cycle,
-                field,
-                expected,
-                got,
-                seed,
-                ..
-            } => StreamOutcome::Protocol {
-                stream,
-                beat,
-                cycle,
-                field,
-                expected,
-                got,
-                seed,
-                fst: path,
-            },
-            StreamOutcome::Timeout {
-                stream,
-                got,
-                expected,
-                cycle,
-                seed,
-                ..
-            } => StreamOutcome::Timeout {
-                stream,
-                got,
-                expected,
-                cycle,
-                seed,
-                fst: path,
-            },
-            p => p,
-        }
-    }
-}
-
-fn parse_cycle(tag: &str, kv: &BTreeMap<&str, &str>) -> Option<CycleOutcome> {
-    Some(match tag {
-        "PASS" => CycleOutcome::Pass {
-            cycles: num(kv, "cycles")?,
-        },
-        "MISMATCH" => CycleOutcome::Mismatch {
-            cycle: num(kv, "cycle")?,
-            port: kv.get("port")?.to_string(),
-            expected: hexv(kv, "expected")?,
-            got: hexv(kv, "got")?,
-            fst: None,
-        },
-        _ => return None,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn parses_harness_lines() {
-        let out = "hello from $display\nMISMATCH stream=m_axis beat=3 cycle=9 field=tuser expected=1 got=0 seed=5\nFST /tmp/x.fst\n";
-        let (o, fst) = find_result(
-            out,
-            &["PASS", "MISMATCH", "PROTOCOL", "TIMEOUT"],
-            parse_stream,
-        )
-        .unwrap();
-        assert_eq!(fst, Some(PathBuf::from("/tmp/x.fst")));
-        assert_eq!(
-            o,
-            StreamOutcome::Mismatch {
-                stream: "m_axis".into(),
-                beat: 3,
-                cycle: 9,
-                field: StreamField::Tuser,
-                expected: Some(1),
-                got: 0,
-                seed: 5,
-                fst: None
-            }
-        );
-        let out = "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1 seed=2\n";
-        let (o, _) = find_result(out, &["PASS"], parse_stream).unwrap();
-        assert_eq!(
-            o.to_string(),
-            "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1"
-        );
-        let out = "MISMATCH stream=m beat=8 cycle=20 field=extra expected=none got=ff seed=1\n";
-        let (o, _) = find_result(out, &["MISMATCH"], parse_stream).unwrap();
-        assert!(matches!(
-            o,
-            StreamOutcome::Mismatch {
-                field: StreamField::Extra,
-                expected: None,
-                got: 0xff,
-                ..
-            }
-        ));
-        let out = "MISMATCH status=cnt cycle=70 expected=a got=b seed=1\n";
-        let (o, _) = find_result(out, &["MISMATCH"], parse_stream).unwrap();
-        assert!(matches!(
-            o,
-            StreamOutcome::StatusMismatch {
-                expected: 10,
-                got: 11,
-                ..
-            }
-        ));
-        let out = "TIMEOUT stream=m got=3 expected=4 cycle=99 seed=1\n";
-        let (o, _) = find_result(out, &["TIMEOUT"], parse_stream).unwrap();
-        assert!(matches!(
-            o,
-            StreamOutcome::Timeout {
-                got: 3,
-                expected: 4,
-                cycle: 99,
-                ..
-            }
-        ));
-        assert!(find_result("PASS cycles=x\n", &["PASS"], parse_stream).is_none());
-        let (c, _) = find_result(
-            "MISMATCH cycle=3 port=acc expected=10 got=f\n",
-            &["MISMATCH"],
-            parse_cycle,
-        )
-        .unwrap();
-        assert_eq!(c.to_string(), "MISMATCH cycle=3 port=acc expected=10 got=f");
-    }
 
     #[test]
     fn cache_root_is_under_target() {

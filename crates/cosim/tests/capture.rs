@@ -281,7 +281,7 @@ fn capture_flag_on_compared_streams_and_optional_status() {
     let dir = tempfile::tempdir().unwrap();
     bad.write_dir(&spec, dir.path()).unwrap();
     let mut run = StreamRun::new(dir.path());
-    run.seed = 4;
+    run.bench.seed = 4;
     let (o, cap) = run.run_capture(&exe, &spec).unwrap();
     assert_eq!(o, run.run(&exe).unwrap());
     assert!(
@@ -554,9 +554,9 @@ fn compared_and_counted_streams_in_one_run() {
 
     // With it, both streams and the status; the outcome is the same.
     let mut run = StreamRun::new(dir.path());
-    run.seed = 6;
-    run.idle = 0.3;
-    run.stall = 0.3;
+    run.bench.seed = 6;
+    run.bench.idle = 0.3;
+    run.bench.stall = 0.3;
     let (o2, cap) = run.run_capture(&exe, &spec).unwrap();
     assert_eq!(o2, o);
     assert_eq!(cap.beats, v.expected);

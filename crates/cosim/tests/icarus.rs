@@ -224,25 +224,19 @@ fn compile_is_reused_and_plusargs_work_by_hand() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    let (o, line, unknown, _) = icarus::parse_result(&stdout).expect(&stdout);
+    let slamhdl_cosim::bench::ResultLine { outcome: o, line, unknown } =
+        slamhdl_cosim::bench::parse_stream_result(&stdout).expect(&stdout);
     assert!(o.is_pass(), "{line}");
     assert!(!unknown);
     assert!(line.ends_with(" seed=1"), "{line}");
     // ... which is the same schedule as idle = stall = 0.3 through the API.
-    let r = IcarusRun {
-        seed: 1,
-        idle: 0.3,
-        stall: 0.3,
-        ..Default::default()
-    }
-    .run(&c.sim, dir.path())
-    .unwrap();
+    let r = icarus::run(&IcarusRun { seed: 1, idle: 0.3, stall: 0.3, ..Default::default() }, &c.sim, dir.path()).unwrap();
     assert_eq!(r.line, line);
     assert!(r.outcome.is_pass());
 
     // A vector file the bench cannot read is an error, not an outcome.
     std::fs::remove_file(dir.path().join("icarus_out_m_axis.hex")).unwrap();
-    match IcarusRun::default().run(&c.sim, dir.path()) {
+    match icarus::run(&IcarusRun::default(), &c.sim, dir.path()) {
         Err(CosimError::Run { output, .. }) => assert!(output.contains("ERROR"), "{output}"),
         other => panic!("expected a run error, got {other:?}"),
     }
@@ -336,7 +330,7 @@ fn broken_register_drops_a_beat_under_back_pressure() {
             seed,
             idle: 0.0,
             stall: 0.3,
-            vcd: Some(vcd.clone()),
+            trace: Some(vcd.clone()),
             ..Default::default()
         };
         let r = icarus::run_stream_with(&rtl, &spec, &v, dir.path(), &run).unwrap();

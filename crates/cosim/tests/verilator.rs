@@ -674,9 +674,9 @@ fn cache_reuse_and_concurrent_builds() {
 
     // The reset length does not change the result of a synchronous design.
     let mut run = StreamRun::new(vec_dir.path());
-    run.seed = 3;
+    run.bench.seed = 3;
     let a = run.run(&paths[0]).unwrap();
-    run.reset_cycles = 5;
+    run.bench.reset_cycles = 5;
     let b = run.run(&paths[0]).unwrap();
     assert_eq!(a, b);
 

@@ -5,13 +5,18 @@
 //! no compared bit depends on uninitialised state.  Icarus runs the
 //! Verilator harness's random schedule, so its result lines must also be
 //! the Verilator engine's, and stall-free frames take `W*H - 1 + L` cycles
-//! from the first input to the last output beat on both.
+//! from the first input to the last output beat on both.  With the DSL
+//! simulator, all three engines run the one bench schedule: the same frame,
+//! seed and probabilities give the same beats and the same cycle counts.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use slamhdl_config::HardwareConfig;
 use slamhdl_cosim::icarus::{self, IcarusResult, IcarusRun};
-use slamhdl_cosim::{build, test_cache_root, run_stream, Harness, StreamOutcome, StreamVectors};
+use slamhdl_cosim::{
+    build, dslsim, test_cache_root, run_stream, BenchOptions, CaptureVectors, Harness, StreamOutcome, StreamRun,
+    StreamVectors,
+};
 use slamhdl_golden::fast_stream::{frame_beats, InBeat};
 use slamhdl_golden::pgm::read_pgm;
 use slamhdl_golden::pgm::GrayImage;
@@ -66,7 +71,8 @@ impl<'a> Bench<'a> {
             idle,
             stall,
             max_cycles: 5_000_000,
-            vcd: Some(self.dir.join(format!("seed{seed}.vcd"))),
+            trace: Some(self.dir.join(format!("seed{seed}.vcd"))),
+            ..Default::default()
         };
         let r = icarus::run_stream_with(&self.d.files, &self.d.g.tb, &self.v, &self.dir, &run)
             .unwrap_or_else(|e| panic!("{}: {e}", self.name));
@@ -444,4 +450,44 @@ fn a_missing_reset_is_caught_on_icarus_but_not_on_verilator() {
         );
         assert!(r.unknown, "{reg}: the failure shows X bits: {}", r.line);
     }
+}
+
+/// One FAST frame, seed 7, idle 0.2, stall 0.3: Verilator and the DSL
+/// simulator capture the same beats and status in the same cycles, and
+/// Icarus, comparing against what Verilator captured, prints the same PASS
+/// line (same `cycles`, `first_in`, `last_out`).
+#[test]
+fn one_frame_one_schedule_same_beats_and_cycles_on_three_engines() {
+    let (w, h) = (23, 17);
+    let cfg = fast_config(w, h);
+    let d = dut(&cfg);
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let beats = frame_beats(&random_image(&mut rng, w as usize, h as usize), 20);
+    let v = fast_vectors(&cfg, &d.g.tb, &beats);
+    let o = BenchOptions { max_cycles: 1_000_000, ..BenchOptions::schedule(7, 0.2, 0.3) };
+    let counts: Vec<u64> = v.expected.iter().map(|e| e.len() as u64).collect();
+
+    let exe = build(&Harness::Stream(d.g.tb.clone()), &d.files, &test_cache_root()).unwrap_or_else(|e| panic!("{e}"));
+    let dir = scratch("three_engines_verilator");
+    CaptureVectors { inputs: v.inputs.clone(), counts: counts.clone() }.write_dir(&d.g.tb, &dir).unwrap();
+    let (ver, ver_cap) = StreamRun { vectors: dir, bench: o.clone() }
+        .run_capture(&exe, &d.g.tb)
+        .unwrap_or_else(|e| panic!("{e}"));
+
+    let (dsl, dsl_cap) = dslsim::run_stream_capture(&d.g.elaborated.design, &d.g.tb, &v.inputs, &counts, &o)
+        .unwrap_or_else(|e| panic!("{e}"));
+
+    let captured = StreamVectors { inputs: v.inputs.clone(), expected: ver_cap.beats.clone(), status: ver_cap.status.clone() };
+    let ic = icarus::run_stream_with(&d.files, &d.g.tb, &captured, &scratch("three_engines_icarus"), &o)
+        .unwrap_or_else(|e| panic!("{e}"));
+    eprintln!("verilator: {ver}\ndsl:       {dsl}\nicarus:    {}", ic.line);
+
+    assert!(ver.is_pass(), "verilator: {ver}");
+    assert_x_free_pass("three engines", &ic);
+    assert_eq!(ver_cap.beats, v.expected, "verilator captured the golden beats");
+    assert_eq!(dsl_cap, ver_cap, "the DSL simulator captured the same beats and status");
+    assert_eq!(dsl, ver, "same cycles, first_in, last_out on the DSL simulator");
+    assert_eq!(ic.outcome, ver, "same cycles, first_in, last_out on Icarus");
+    // The schedule did idle and stall: slower than the stall-free W*H - 1 + L.
+    assert!(frame_cycles(&ver) > (w * h) as u64 - 1 + latency(&d), "{ver}");
 }

@@ -17,7 +17,7 @@
 use super::{iverilog_cmd, iverilog_version, vvp_cmd, write_file, IVERILOG_FLAGS, LOG_FILE};
 use crate::spec::{CycleSpec, ScalarPort};
 use crate::vectors::CycleVectors;
-use crate::verilator::CycleOutcome;
+use crate::bench::CycleOutcome;
 use crate::CosimError;
 use std::fmt::Write as _;
 use std::fs;
@@ -33,16 +33,8 @@ pub const CYCLE_IN_HEX: &str = "cycle_in.hex";
 /// Packed expected rows.
 pub const CYCLE_EXP_HEX: &str = "cycle_exp.hex";
 
-/// What a cycle run reports.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CycleResult {
-    /// The outcome (X/Z digits of a reported value read as 0).
-    pub outcome: CycleOutcome,
-    /// The result line as the testbench printed it.
-    pub line: String,
-    /// The result line contains X or Z digits.
-    pub unknown: bool,
-}
+/// What a cycle run reports: the outcome, the line, and whether it has X/Z digits.
+pub type CycleResult = crate::bench::ResultLine<CycleOutcome>;
 
 fn total(ports: &[ScalarPort]) -> u32 {
     ports.iter().map(|p| p.width).sum::<u32>().max(1)
@@ -135,42 +127,10 @@ pub fn cycle_testbench_v(spec: &CycleSpec, cycles: usize, reset_cycles: u32) -> 
     t
 }
 
-fn parse_hex_xz(s: &str) -> Option<(u128, bool)> {
-    let s = s.trim_start_matches('0');
-    let mut v: u128 = 0;
-    let mut unknown = false;
-    for ch in s.chars() {
-        let d = match ch {
-            'x' | 'X' | 'z' | 'Z' => {
-                unknown = true;
-                0
-            }
-            c => c.to_digit(16)?,
-        };
-        v = v.checked_mul(16)? | d as u128;
-    }
-    Some((v, unknown))
-}
-
-/// Parses the testbench's result line.
+/// Parses the testbench's result line (the one parser of every engine,
+/// [`crate::bench::parse_cycle_result`]).
 pub fn parse_cycle_result(stdout: &str) -> Option<CycleResult> {
-    let line = stdout.lines().find(|l| l.starts_with("PASS ") || l.starts_with("MISMATCH "))?.trim().to_string();
-    let kv: std::collections::BTreeMap<&str, &str> =
-        line.split_whitespace().skip(1).filter_map(|f| f.split_once('=')).collect();
-    if line.starts_with("PASS") {
-        let cycles = kv.get("cycles")?.parse().ok()?;
-        return Some(CycleResult { outcome: CycleOutcome::Pass { cycles }, line, unknown: false });
-    }
-    let (expected, ux) = parse_hex_xz(kv.get("expected")?)?;
-    let (got, ug) = parse_hex_xz(kv.get("got")?)?;
-    let outcome = CycleOutcome::Mismatch {
-        cycle: kv.get("cycle")?.parse().ok()?,
-        port: kv.get("port")?.to_string(),
-        expected,
-        got,
-        fst: None,
-    };
-    Some(CycleResult { outcome, line: line.clone(), unknown: ux || ug })
+    crate::bench::parse_cycle_result(stdout)
 }
 
 /// Writes the bench for `spec` and `vectors` into `dir`, compiles it with
