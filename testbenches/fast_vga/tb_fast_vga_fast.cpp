@@ -8,6 +8,16 @@
 //   sideband   threshold: 8 bits (with each beat of in_streams[0])
 //   status     framing_errors: 16 bits (checked after the run)
 
+// slamhdl-cosim: the part of the Verilator harness that knows nothing of
+// the design: values up to 128 bits, vector files, the bench's random
+// generator, the command line and failure records.  It is pasted into every
+// generated harness.cpp (crates/cosim/src/harness.rs, include_str!) and
+// compiles on its own (tests/cpp.rs: g++ -std=c++17 -Wall -Wextra -Werror
+// -fsyntax-only).  Rng is the one schedule of crates/cosim/src/bench.rs.
+
+#ifndef SLAMHDL_COSIM_BENCH_COMMON_HPP
+#define SLAMHDL_COSIM_BENCH_COMMON_HPP
+
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
@@ -21,13 +31,7 @@
 #include <utility>
 #include <vector>
 
-#include "verilated.h"
-#include "verilated_fst_c.h"
-#include "Vfast_vga_fast.h"
-
 namespace {
-
-typedef Vfast_vga_fast Top;
 
 // ---- Values up to 128 bits: four little-endian 32-bit words ----
 
@@ -113,7 +117,7 @@ inline bool parse_hex(const std::string& s, unsigned width, Val& out) {
 
 // ---- Errors, vector files ----
 
-[[noreturn]] void die(const std::string& msg) {
+[[noreturn]] inline void die(const std::string& msg) {
     std::fflush(stdout);
     std::fprintf(stderr, "ERROR %s\n", msg.c_str());
     std::exit(2);
@@ -126,7 +130,7 @@ struct Line {
 
 // Non-empty, non-comment lines of a vector file, split at whitespace.
 // A line "-" stands for a row with no fields.
-std::vector<Line> read_lines(const std::string& path) {
+inline std::vector<Line> read_lines(const std::string& path) {
     std::ifstream in(path.c_str());
     if (!in) {
         die("cannot open vector file " + path);
@@ -155,17 +159,17 @@ std::vector<Line> read_lines(const std::string& path) {
     return lines;
 }
 
-std::string where(const std::string& path, const Line& l) {
+inline std::string where(const std::string& path, const Line& l) {
     return path + ":" + std::to_string(l.number) + ": ";
 }
 
-void expect_fields(const std::string& path, const Line& l, size_t n) {
+inline void expect_fields(const std::string& path, const Line& l, size_t n) {
     if (l.fields.size() != n) {
         die(where(path, l) + std::to_string(l.fields.size()) + " fields, expected " + std::to_string(n));
     }
 }
 
-Val field_value(const std::string& path, const Line& l, size_t i, unsigned width, const std::string& what) {
+inline Val field_value(const std::string& path, const Line& l, size_t i, unsigned width, const std::string& what) {
     Val v;
     if (!parse_hex(l.fields[i], width, v)) {
         die(where(path, l) + "field " + what + ": '" + l.fields[i] + "' is not a hex value of " +
@@ -174,7 +178,7 @@ Val field_value(const std::string& path, const Line& l, size_t i, unsigned width
     return v;
 }
 
-bool field_bit(const std::string& path, const Line& l, size_t i, const std::string& what) {
+inline bool field_bit(const std::string& path, const Line& l, size_t i, const std::string& what) {
     return field_value(path, l, i, 1, what).w[0] != 0;
 }
 
@@ -217,7 +221,7 @@ struct Options {
     bool capture = false;
 };
 
-bool parse_u64(const char* s, uint64_t& out) {
+inline bool parse_u64(const char* s, uint64_t& out) {
     if (s[0] < '0' || s[0] > '9') {
         return false;
     }
@@ -231,7 +235,7 @@ bool parse_u64(const char* s, uint64_t& out) {
     return true;
 }
 
-bool parse_prob(const char* s, double& out) {
+inline bool parse_prob(const char* s, double& out) {
     char* end = nullptr;
     errno = 0;
     double v = std::strtod(s, &end);
@@ -242,14 +246,14 @@ bool parse_prob(const char* s, double& out) {
     return true;
 }
 
-const char* USAGE =
+const char* const USAGE =
     "usage: harness --vectors DIR [--seed N] [--idle P] [--stall Q] [--fst FILE]\n"
     "               [--max-cycles N] [--reset-cycles K] [--capture]\n"
     "  P, Q: probabilities in [0, 1) of an idle input cycle / a low tready cycle\n"
     "  --capture: (stream bench) also write got_<prefix>.txt for compared output\n"
     "             streams and got_status.txt into DIR\n";
 
-Options parse_options(int argc, char** argv) {
+inline Options parse_options(int argc, char** argv) {
     Options o;
     bool have_vectors = false;
     for (int i = 1; i < argc; ++i) {
@@ -294,6 +298,43 @@ Options parse_options(int argc, char** argv) {
     }
     return o;
 }
+
+struct Failure {
+    bool failed = false;
+    uint64_t cycle = 0;
+    std::string line;
+};
+
+inline void fail_at(Failure& f, uint64_t cycle, const std::string& line) {
+    if (!f.failed) {
+        f.failed = true;
+        f.cycle = cycle;
+        f.line = line;
+    }
+}
+
+}  // namespace
+
+#endif  // SLAMHDL_COSIM_BENCH_COMMON_HPP
+
+#define SLAMHDL_TOP Vfast_vga_fast
+#define SLAMHDL_TOP_HEADER "Vfast_vga_fast.h"
+
+// slamhdl-cosim: the Verilator side of the harness (the port table types
+// and the model wrapper).  Pasted into every generated harness.cpp after
+// bench_common.hpp and the definitions of SLAMHDL_TOP (the model class,
+// V<top>) and SLAMHDL_TOP_HEADER (its header, "V<top>.h").
+
+#ifndef SLAMHDL_COSIM_VERILATOR_SIM_HPP
+#define SLAMHDL_COSIM_VERILATOR_SIM_HPP
+
+#include "verilated.h"
+#include "verilated_fst_c.h"
+#include SLAMHDL_TOP_HEADER
+
+namespace {
+
+typedef SLAMHDL_TOP Top;
 
 // ---- Port tables (filled in per spec below) ----
 
@@ -380,19 +421,11 @@ class Sim {
     uint64_t now_ = 0;
 };
 
-struct Failure {
-    bool failed = false;
-    uint64_t cycle = 0;
-    std::string line;
-};
+}  // namespace
 
-void fail_at(Failure& f, uint64_t cycle, const std::string& line) {
-    if (!f.failed) {
-        f.failed = true;
-        f.cycle = cycle;
-        f.line = line;
-    }
-}
+#endif  // SLAMHDL_COSIM_VERILATOR_SIM_HPP
+
+namespace {
 
 // ---- Port accessors (Verilator port type by width) ----
 
@@ -515,6 +548,9 @@ const std::vector<ScalarOut>& status_ports() {
 }
 
 }  // namespace
+
+// slamhdl-cosim: the stream bench (see crates/cosim/src/harness.rs and
+// crates/cosim/src/bench.rs).  Pasted after the generated port tables.
 
 // ---- Stream bench ----
 

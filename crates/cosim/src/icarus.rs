@@ -1537,16 +1537,7 @@ mod tests {
     use super::*;
 
     fn spec() -> TbSpec {
-        let mut s = TbSpec::new("dut");
-        s.in_streams
-            .push(StreamPort::new("s_axis_a", 8).with_tuser());
-        s.in_streams
-            .push(StreamPort::new("s_axis_b", 33).with_tlast());
-        s.out_streams
-            .push(StreamPort::new("m_axis", 100).with_tuser().with_tlast());
-        s.sideband.push(ScalarPort::new("mode", 17));
-        s.status.push(ScalarPort::new("count", 64));
-        s
+        crate::spec::mixed_spec()
     }
 
     #[test]

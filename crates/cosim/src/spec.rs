@@ -217,14 +217,6 @@ impl Harness {
             Harness::Cycle(s) => s.validate(),
         }
     }
-
-    /// The generated C++ harness text.
-    pub fn cpp(&self) -> String {
-        match self {
-            Harness::Stream(s) => crate::harness::stream_harness_cpp(s),
-            Harness::Cycle(s) => crate::harness::cycle_harness_cpp(s),
-        }
-    }
 }
 
 impl From<TbSpec> for Harness {
@@ -237,6 +229,20 @@ impl From<CycleSpec> for Harness {
     fn from(s: CycleSpec) -> Self {
         Harness::Cycle(s)
     }
+}
+
+/// A stream spec with every kind of port (two inputs, one with tuser, one
+/// with tlast; a 100-bit output with both; sideband; status), for the
+/// generators' unit tests.
+#[cfg(test)]
+pub(crate) fn mixed_spec() -> TbSpec {
+    let mut s = TbSpec::new("dut");
+    s.in_streams.push(StreamPort::new("s_axis_a", 8).with_tuser());
+    s.in_streams.push(StreamPort::new("s_axis_b", 33).with_tlast());
+    s.out_streams.push(StreamPort::new("m_axis", 100).with_tuser().with_tlast());
+    s.sideband.push(ScalarPort::new("mode", 17));
+    s.status.push(ScalarPort::new("count", 64));
+    s
 }
 
 /// The C++ type Verilator 5 uses for a port of `width` bits.

@@ -311,7 +311,7 @@ pub fn build(
     harness.validate()?;
     let top = harness.top().to_string();
     let exe_name = format!("V{top}");
-    let cpp = harness.cpp();
+    let cpp = crate::harness::harness_cpp(harness);
     let mk = makefile(&top, "rtl", HARNESS_CPP);
     let rtl = read_rtl(rtl_files)?;
     let version = verilator_version()?;
