@@ -417,7 +417,7 @@ pub struct ResultLine<T> {
 
 /// Hex with four-state digits: x/X/z/Z read as 0; the flag says whether
 /// there was one.
-fn hex4(s: &str) -> Option<(u128, bool)> {
+pub(crate) fn hex4(s: &str) -> Option<(u128, bool)> {
     if s.is_empty() || !s.bytes().all(|b| b.is_ascii_hexdigit() || b"xXzZ".contains(&b)) {
         return None;
     }

@@ -94,7 +94,7 @@
 //!
 //! `+vectors=DIR` (default `.`), `+seed=N` (1), `+idle_threshold=T` or
 //! `+idle_permille=P` (0), `+stall_threshold=T` or `+stall_permille=P` (0),
-//! `+max_cycles=N` (1000000), `+vcd=FILE` (the DUT's hierarchy and the
+//! `+max_cycles=N` (1000000), `+reset_cycles=K` (2), `+capture`, `+vcd=FILE` (the DUT's hierarchy and the
 //! bench's `tb__cycle` and `tb__failed`).  [`run`] passes the exact
 //! thresholds; a permille `P` becomes `ceil(P * 2^53 / 1000)`.  With
 //! `+vcd=FILE` the whole run is dumped and, after a failure, goes on for 16
@@ -125,6 +125,19 @@
 //! A vector-file problem found by the testbench prints `ERROR ...` and no
 //! result line ([`CosimError::Run`]).
 //!
+//! ## Capture mode
+//!
+//! As on the other engines, an output stream is either compared or counted
+//! ([`Counts::counted`], from a [`CaptureVectors`] through
+//! [`run_stream_capture`]): a counted stream must deliver N beats, which are
+//! not compared but printed, each as `GOT stream=<prefix> tdata=<hex>
+//! [tuser=<hex>] [tlast=<hex>]` when it arrives.  With `+capture`
+//! ([`BenchOptions::capture`]) the beats of compared streams are printed
+//! too (up to and including the first mismatching one) and, when the run
+//! stops, `GOT status=<name> value=<hex>` for every status output.  The
+//! runner reads these lines into [`IcarusResult::captured`], the same
+//! [`Captured`] as the Verilator harness's `got_` files give.
+//!
 //! ## Compiler
 //!
 //! `iverilog -g2005 -Wall -o sim -s tb tb.v <rtl files>` ([`IVERILOG_FLAGS`];
@@ -135,6 +148,7 @@
 //! testbench itself compiles without any message and has no `timescale`
 //! (RTL with a `timescale` directive would make `-Wall` warn).
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -146,8 +160,9 @@ use std::time::Instant;
 use sha2::{Digest, Sha256};
 
 use crate::spec::{ScalarPort, StreamPort, TbSpec};
-use crate::vectors::{Beat, StreamVectors};
-use crate::bench::{parse_stream_result, threshold, BenchOptions, ResultLine, StreamOutcome};
+use crate::vectors::{Beat, CaptureVectors, StreamVectors};
+use crate::verilator::Captured;
+use crate::bench::{hex4, parse_stream_result, threshold, BenchOptions, ResultLine, StreamOutcome};
 use crate::CosimError;
 
 /// The per-cycle bench ([`crate::CycleSpec`] / [`crate::CycleVectors`]) on
@@ -183,8 +198,14 @@ pub fn out_hex_file(prefix: &str) -> String {
 pub struct Counts {
     /// `inputs[i]`: beats of `spec.in_streams[i]`.
     pub inputs: Vec<u64>,
-    /// `expected[j]`: beats expected on `spec.out_streams[j]`.
+    /// `expected[j]`: beats expected (or, when counted, captured) on
+    /// `spec.out_streams[j]`.
     pub expected: Vec<u64>,
+    /// `counted[j]`: the beats of `spec.out_streams[j]` are captured, not
+    /// compared (missing: compared).
+    pub counted: Vec<bool>,
+    /// The status outputs are not compared (a capture run).
+    pub skip_status: bool,
 }
 
 impl Counts {
@@ -193,7 +214,22 @@ impl Counts {
         Counts {
             inputs: v.inputs.iter().map(|b| b.len() as u64).collect(),
             expected: v.expected.iter().map(|b| b.len() as u64).collect(),
+            ..Default::default()
         }
+    }
+
+    /// The counts of a capture run: every output stream counted.
+    pub fn capture(v: &CaptureVectors) -> Counts {
+        Counts {
+            inputs: v.inputs.iter().map(|b| b.len() as u64).collect(),
+            expected: v.counts.clone(),
+            counted: vec![true; v.counts.len()],
+            skip_status: true,
+        }
+    }
+
+    fn is_counted(&self, j: usize) -> bool {
+        self.counted.get(j).copied().unwrap_or(false)
     }
 
     fn input(&self, i: usize) -> u64 {
@@ -334,6 +370,30 @@ fn write_file(path: &Path, text: &str) -> Result<(), CosimError> {
     fs::write(path, text).map_err(|e| CosimError::io(path, e))
 }
 
+/// The packed input beats, one hex file per input stream.
+fn write_input_hex(spec: &TbSpec, inputs: &[Vec<Beat>], dir: &Path) -> Result<(), CosimError> {
+    for (i, (port, beats)) in spec.in_streams.iter().zip(inputs).enumerate() {
+        let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+        let layout = in_word_layout(port, side);
+        let text = hex_text(
+            &format!("input stream {}", port.prefix),
+            &layout,
+            beats.iter().map(|b| beat_values(port, b, i == 0)),
+        );
+        write_file(&dir.join(in_hex_file(&port.prefix)), &text)?;
+    }
+    Ok(())
+}
+
+/// The files of a capture run in `dir`: the Verilator harness's
+/// ([`CaptureVectors::write_dir`], `count_` files) and the packed input
+/// beats; every output stream is counted, the status is not compared.
+pub fn write_capture_hex_files(spec: &TbSpec, vectors: &CaptureVectors, dir: &Path) -> Result<Counts, CosimError> {
+    vectors.write_dir(spec, dir)?;
+    write_input_hex(spec, &vectors.inputs, dir)?;
+    Ok(Counts::capture(vectors))
+}
+
 /// Writes the hex files of the bench into `dir` (created if missing), after
 /// the ordinary vector files ([`StreamVectors::write_dir`], which also
 /// checks the vectors against the spec), and returns the counts.
@@ -354,16 +414,7 @@ pub fn write_hex_files(
         });
     }
     vectors.write_dir(spec, dir)?;
-    for (i, (port, beats)) in spec.in_streams.iter().zip(&vectors.inputs).enumerate() {
-        let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
-        let layout = in_word_layout(port, side);
-        let text = hex_text(
-            &format!("input stream {}", port.prefix),
-            &layout,
-            beats.iter().map(|b| beat_values(port, b, i == 0)),
-        );
-        write_file(&dir.join(in_hex_file(&port.prefix)), &text)?;
-    }
+    write_input_hex(spec, &vectors.inputs, dir)?;
     for (port, beats) in spec.out_streams.iter().zip(&vectors.expected) {
         let layout = out_word_layout(port);
         let text = hex_text(
@@ -569,7 +620,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
          \x20   reg [63:0] tb__seed, tb__idle_thr, tb__stall_thr, tb__max_cycles, tb__permille, tb__reset_cycles;\n\
          \x20   reg [63:0] tb__cycle, tb__done_at, tb__fail_cycle, tb__total_cycles;\n\
          \x20   reg [63:0] tb__first_in, tb__last_out, tb__in_beats, tb__out_beats;\n\
-         \x20   reg tb__done, tb__failed, tb__tracing, tb__have_first_in, tb__have_last_out, tb__stop, tb__bad;\n\
+         \x20   reg tb__done, tb__failed, tb__tracing, tb__have_first_in, tb__have_last_out, tb__stop, tb__bad, tb__capture;\n\
          \x20   reg [8*4096-1:0] tb__dir, tb__path, tb__vcd;\n\
          \x20   integer tb__k;\n",
     );
@@ -647,6 +698,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
          \x20       end\n\
          \x20       if (!$value$plusargs(\"max_cycles=%d\", tb__max_cycles)) tb__max_cycles = 64'd1000000;\n\
          \x20       if (!$value$plusargs(\"reset_cycles=%d\", tb__reset_cycles)) tb__reset_cycles = 64'd2;\n\
+         \x20       tb__capture = $test$plusargs(\"capture\");\n\
          \x20       tb__tracing = 1'b0;\n\
          \x20       if ($value$plusargs(\"vcd=%s\", tb__vcd)) begin\n\
          \x20           tb__tracing = 1'b1;\n\
@@ -684,14 +736,11 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         );
     }
     for (j, s) in spec.out_streams.iter().enumerate() {
-        load(
-            &mut o,
-            &format!("tb__o{j}_mem"),
-            &out_hex_file(&s.prefix),
-            counts.expect(j),
-        );
+        if !counts.is_counted(j) {
+            load(&mut o, &format!("tb__o{j}_mem"), &out_hex_file(&s.prefix), counts.expect(j));
+        }
     }
-    if !spec.status.is_empty() {
+    if !spec.status.is_empty() && !counts.skip_status {
         load(&mut o, "tb__st_mem", STATUS_HEX, spec.status.len() as u64);
     }
     o.push_str(
@@ -994,6 +1043,33 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
             ],
         );
         let _ = writeln!(o, "{ind}    end else begin");
+        // Capture: a counted stream's beats always, a compared stream's with
+        // +capture (up to and including the first mismatching one).
+        let mut got_fmt = format!("GOT stream={p} tdata=%0h");
+        let mut got_args = vec![d.clone()];
+        if l.field("tuser").is_some() {
+            got_fmt.push_str(" tuser=%0h");
+            got_args.push(format!("tb__o{j}_u"));
+        }
+        if l.field("tlast").is_some() {
+            got_fmt.push_str(" tlast=%0h");
+            got_args.push(format!("tb__o{j}_l"));
+        }
+        let display = format!("$display(\"{got_fmt}\", {});", got_args.join(", "));
+        let count_beat = format!(
+            "{ind}    tb__o{j}_got = tb__o{j}_got + 64'd1;\n\
+             {ind}    tb__out_beats = tb__out_beats + 64'd1;\n\
+             {ind}    tb__have_last_out = 1'b1;\n\
+             {ind}    tb__last_out = tb__cycle;\n\
+             {ind}end\n"
+        );
+        if counts.is_counted(j) {
+            let _ = writeln!(o, "{sub}{display}");
+            let _ = writeln!(o, "{ind}    end");
+            o.push_str(&count_beat);
+            continue;
+        }
+        let _ = writeln!(o, "{sub}if (tb__capture) {display}");
         let _ = writeln!(o, "{sub}tb__o{j}_exp = tb__o{j}_mem[tb__o{j}_got];");
         let mismatch = |o: &mut String, field: &str, exp: &str, got: &str, width: u32| {
             let f = format!(" field={field} expected=");
@@ -1030,14 +1106,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         }
         let _ = writeln!(o, "{sub}end");
         let _ = writeln!(o, "{ind}    end");
-        let _ = writeln!(
-            o,
-            "{ind}    tb__o{j}_got = tb__o{j}_got + 64'd1;\n\
-             {ind}    tb__out_beats = tb__out_beats + 64'd1;\n\
-             {ind}    tb__have_last_out = 1'b1;\n\
-             {ind}    tb__last_out = tb__cycle;\n\
-             {ind}end"
-        );
+        o.push_str(&count_beat);
     }
     // 4. End of the run.
     let _ = writeln!(o, "{ind}// 4. End of the run.");
@@ -1066,7 +1135,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         "{ind}    if (tb__done && tb__cycle == tb__done_at + 64'd{DRAIN_CYCLES}) begin"
     );
     let _ = writeln!(o, "{ind}        tb__total_cycles = tb__cycle + 64'd1;");
-    for (k, p) in spec.status.iter().enumerate() {
+    for (k, p) in spec.status.iter().enumerate().filter(|_| !counts.skip_status) {
         let e = format!("tb__st_mem[{k}][{}:0]", p.width - 1);
         let _ = writeln!(o, "{ind}        if ({} !== {e}) begin", p.name);
         let head = format!("MISMATCH status={} cycle=", p.name);
@@ -1141,6 +1210,10 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     let _ = writeln!(o, "{ind}    tb__cycle = tb__cycle + 64'd1;");
     let _ = writeln!(o, "{ind}end");
     o.push_str("            end\n        end\n");
+    // Capture: the status outputs when the run stopped.
+    for p in &spec.status {
+        let _ = writeln!(o, "        if (tb__capture) $display(\"GOT status={n} value=%0h\", {n});", n = p.name);
+    }
     o.push_str(
         "        if (!tb__failed) begin\n\
          \x20           $write(\"PASS cycles=%0d first_in=\", tb__total_cycles);\n\
@@ -1440,17 +1513,22 @@ pub struct IcarusResult {
     pub output: String,
     /// Wall time of the `vvp` run.
     pub seconds: f64,
+    /// The `GOT` lines of the run: a counted stream's beats always, a
+    /// compared stream's and the status outputs' with `capture` (X/Z bits
+    /// read as 0), as [`crate::verilator::StreamRun::run_capture`] returns
+    /// them.
+    pub captured: Captured,
 }
 
 /// Runs a bench compiled by [`compile`] on the hex files in `dir` (and
 /// once more with a VCD if it fails and `o.trace` is set).
-pub fn run(o: &BenchOptions, sim: &Path, dir: &Path) -> Result<IcarusResult, CosimError> {
+pub fn run(o: &BenchOptions, spec: &TbSpec, sim: &Path, dir: &Path) -> Result<IcarusResult, CosimError> {
     o.validate()?;
-    let first = run_once(o, sim, dir, None)?;
+    let first = run_once(o, spec, sim, dir, None)?;
     let Some(vcd) = o.trace.as_deref().filter(|_| !first.outcome.is_pass()) else {
         return Ok(first);
     };
-    let traced = run_once(o, sim, dir, Some(vcd))?;
+    let traced = run_once(o, spec, sim, dir, Some(vcd))?;
     let mut output = first.output;
     if traced.line != first.line {
         let _ = writeln!(output, "WARNING the traced re-run diverged: {}", traced.line);
@@ -1458,7 +1536,7 @@ pub fn run(o: &BenchOptions, sim: &Path, dir: &Path) -> Result<IcarusResult, Cos
     Ok(IcarusResult { outcome: traced.outcome, output, ..first })
 }
 
-fn run_once(o: &BenchOptions, sim: &Path, dir: &Path, vcd: Option<&Path>) -> Result<IcarusResult, CosimError> {
+fn run_once(o: &BenchOptions, spec: &TbSpec, sim: &Path, dir: &Path, vcd: Option<&Path>) -> Result<IcarusResult, CosimError> {
     let dir = absolute(dir)?;
     let mut cmd = Command::new(vvp_cmd());
     cmd.arg("-n")
@@ -1469,6 +1547,9 @@ fn run_once(o: &BenchOptions, sim: &Path, dir: &Path, vcd: Option<&Path>) -> Res
         .arg(format!("+stall_threshold={}", threshold(o.stall)))
         .arg(format!("+max_cycles={}", o.max_cycles))
         .arg(format!("+reset_cycles={}", o.reset_cycles));
+    if o.capture {
+        cmd.arg("+capture");
+    }
     if let Some(v) = vcd {
         cmd.arg(format!("+vcd={}", absolute(v)?.display()));
     }
@@ -1493,7 +1574,43 @@ fn run_once(o: &BenchOptions, sim: &Path, dir: &Path, vcd: Option<&Path>) -> Res
     let Some(ResultLine { outcome, line, unknown }) = parse_stream_result(&stdout) else {
         return Err(abnormal());
     };
-    Ok(IcarusResult { outcome, line, unknown, output, seconds })
+    let Some(captured) = got_lines(spec, &stdout) else {
+        return Err(abnormal());
+    };
+    Ok(IcarusResult { outcome, line, unknown, output, seconds, captured })
+}
+
+/// The testbench's `GOT stream=<prefix> tdata=.. [tuser=..] [tlast=..]` and
+/// `GOT status=<name> value=..` lines (`None`: a malformed one).
+fn got_lines(spec: &TbSpec, stdout: &str) -> Option<Captured> {
+    let mut c = Captured { beats: vec![Vec::new(); spec.out_streams.len()], status: Vec::new() };
+    let mut status = BTreeMap::new();
+    for line in stdout.lines() {
+        let Some(rest) = line.trim_end().strip_prefix("GOT ") else {
+            continue;
+        };
+        let kv: BTreeMap<&str, &str> = rest.split(' ').filter_map(|w| w.split_once('=')).collect();
+        let hex = |k: &str| kv.get(k).map(|v| hex4(v).map(|(v, _)| v));
+        if let Some(name) = kv.get("status") {
+            status.insert(name.to_string(), hex("value")??);
+            continue;
+        }
+        let j = spec.out_streams.iter().position(|s| Some(&s.prefix.as_str()) == kv.get("stream"))?;
+        let mut b = Beat::new(hex("tdata")??);
+        b.tuser = match hex("tuser") {
+            Some(v) => v? == 1,
+            None => false,
+        };
+        b.tlast = match hex("tlast") {
+            Some(v) => v? == 1,
+            None => false,
+        };
+        c.beats[j].push(b);
+    }
+    if !status.is_empty() {
+        c.status = spec.status.iter().map(|p| status.get(&p.name).copied().unwrap_or(0)).collect();
+    }
+    Some(c)
 }
 
 fn tail(text: &str, lines: usize) -> String {
@@ -1529,7 +1646,24 @@ pub fn run_stream_with(
     spec.validate()?;
     let counts = write_hex_files(spec, vectors, dir)?;
     let c = compile(rtl_files, spec, &counts, dir)?;
-    self::run(run, &c.sim, dir)
+    self::run(run, spec, &c.sim, dir)
+}
+
+/// The Icarus counterpart of [`crate::verilator::run_stream_capture`]:
+/// feeds the inputs and captures the first `counts[j]` beats of every
+/// output stream and the status outputs (`capture` is forced on); the
+/// result's [`IcarusResult::captured`] holds them.
+pub fn run_stream_capture(
+    rtl_files: &[PathBuf],
+    spec: &TbSpec,
+    vectors: &CaptureVectors,
+    dir: &Path,
+    run: &IcarusRun,
+) -> Result<IcarusResult, CosimError> {
+    spec.validate()?;
+    let counts = write_capture_hex_files(spec, vectors, dir)?;
+    let c = compile(rtl_files, spec, &counts, dir)?;
+    self::run(&BenchOptions { capture: true, ..run.clone() }, spec, &c.sim, dir)
 }
 
 #[cfg(test)]
@@ -1569,6 +1703,7 @@ mod tests {
         let c = Counts {
             inputs: vec![3, 0],
             expected: vec![5],
+            ..Default::default()
         };
         let t = testbench_v(&s, &c);
         assert_eq!(t, testbench_v(&s.clone(), &c.clone()));

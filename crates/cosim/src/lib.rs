@@ -56,11 +56,12 @@
 //!
 //! ## Capture mode
 //!
-//! Both engines can also run a design just to get its outputs: an output
-//! stream given a number of beats instead of expected beats is captured,
-//! not compared ([`vectors::CaptureVectors`] writes `count_<prefix>.txt`
-//! files; [`verilator::run_stream_capture`] and
-//! [`dslsim::run_stream_capture`] return the outcome with a [`Captured`]).
+//! All three engines can also run a design just to get its outputs: an
+//! output stream given a number of beats instead of expected beats is
+//! captured, not compared ([`vectors::CaptureVectors`] writes
+//! `count_<prefix>.txt` files; [`verilator::run_stream_capture`],
+//! [`dslsim::run_stream_capture`] and [`icarus::run_stream_capture`] return
+//! the outcome with a [`Captured`]).
 //!
 //! ```no_run
 //! # use std::path::Path;

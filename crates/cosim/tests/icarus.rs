@@ -8,8 +8,8 @@ use std::time::Instant;
 
 use slamhdl_cosim::icarus::{self, Counts, IcarusRun};
 use slamhdl_cosim::spec::{Harness, ScalarPort, StreamPort, TbSpec};
-use slamhdl_cosim::vectors::{Beat, StreamVectors};
-use slamhdl_cosim::verilator::{self, build, test_cache_root, StreamField, StreamOutcome};
+use slamhdl_cosim::vectors::{Beat, CaptureVectors, StreamVectors};
+use slamhdl_cosim::verilator::{self, build, test_cache_root, StreamField, StreamOutcome, StreamRun};
 use slamhdl_cosim::CosimError;
 
 fn fixture(name: &str) -> PathBuf {
@@ -194,7 +194,8 @@ fn compile_is_reused_and_plusargs_work_by_hand() {
         counts,
         Counts {
             inputs: vec![40],
-            expected: vec![40]
+            expected: vec![40],
+            ..Default::default()
         }
     );
     let t = Instant::now();
@@ -230,13 +231,13 @@ fn compile_is_reused_and_plusargs_work_by_hand() {
     assert!(!unknown);
     assert!(line.ends_with(" seed=1"), "{line}");
     // ... which is the same schedule as idle = stall = 0.3 through the API.
-    let r = icarus::run(&IcarusRun { seed: 1, idle: 0.3, stall: 0.3, ..Default::default() }, &c.sim, dir.path()).unwrap();
+    let r = icarus::run(&IcarusRun { seed: 1, idle: 0.3, stall: 0.3, ..Default::default() }, &spec, &c.sim, dir.path()).unwrap();
     assert_eq!(r.line, line);
     assert!(r.outcome.is_pass());
 
     // A vector file the bench cannot read is an error, not an outcome.
     std::fs::remove_file(dir.path().join("icarus_out_m_axis.hex")).unwrap();
-    match icarus::run(&IcarusRun::default(), &c.sim, dir.path()) {
+    match icarus::run(&IcarusRun::default(), &spec, &c.sim, dir.path()) {
         Err(CosimError::Run { output, .. }) => assert!(output.contains("ERROR"), "{output}"),
         other => panic!("expected a run error, got {other:?}"),
     }
@@ -693,4 +694,40 @@ fn empty_streams() {
         "{o}"
     );
     assert_eq!(o, ver(&rtl, &spec, &extra, 1, 0.0, 0.0));
+}
+
+#[test]
+fn capture_mode_on_icarus_matches_verilator() {
+    let spec = add1_spec();
+    let rtl = [fixture("axis_add1.v")];
+    let v = add1_vectors(40);
+    let o = IcarusRun { seed: 3, idle: 0.3, stall: 0.3, capture: true, ..Default::default() };
+
+    // Counted streams: every beat and the status captured, nothing compared.
+    let cv = CaptureVectors { inputs: v.inputs.clone(), counts: vec![40] };
+    let dir = tempfile::tempdir().unwrap();
+    let r = icarus::run_stream_capture(&rtl, &spec, &cv, dir.path(), &o).unwrap();
+    pass_of(&r.outcome);
+    assert_eq!(r.captured.beats, v.expected);
+    assert_eq!(r.captured.status, v.status);
+    let exe = build(&Harness::Stream(spec.clone()), &rtl, &test_cache_root()).unwrap();
+    let vdir = tempfile::tempdir().unwrap();
+    cv.write_dir(&spec, vdir.path()).unwrap();
+    let (vo, vcap) = StreamRun { vectors: vdir.path().to_path_buf(), bench: o.clone() }.run_capture(&exe, &spec).unwrap();
+    assert_eq!(r.outcome, vo);
+    assert_eq!(r.captured, vcap);
+
+    // Compared streams with capture on: received beats up to and including
+    // the first mismatching one, as the harness's --capture.
+    let mut bad = v.clone();
+    bad.expected[0][7].tdata ^= 1;
+    let dir = tempfile::tempdir().unwrap();
+    let r = icarus::run_stream_with(&rtl, &spec, &bad, dir.path(), &o).unwrap();
+    assert!(matches!(r.outcome, StreamOutcome::Mismatch { beat: 7, .. }), "{}", r.line);
+    assert_eq!(r.captured.beats[0], v.expected[0][..8]);
+    // One counted beat too few: the 40th is extra.
+    let dir = tempfile::tempdir().unwrap();
+    let short = CaptureVectors { inputs: v.inputs.clone(), counts: vec![39] };
+    let r = icarus::run_stream_capture(&rtl, &spec, &short, dir.path(), &o).unwrap();
+    assert!(matches!(r.outcome, StreamOutcome::Mismatch { field: StreamField::Extra, beat: 39, .. }), "{}", r.line);
 }

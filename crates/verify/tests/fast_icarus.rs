@@ -454,8 +454,8 @@ fn a_missing_reset_is_caught_on_icarus_but_not_on_verilator() {
 
 /// One FAST frame, seed 7, idle 0.2, stall 0.3: Verilator and the DSL
 /// simulator capture the same beats and status in the same cycles, and
-/// Icarus, comparing against what Verilator captured, prints the same PASS
-/// line (same `cycles`, `first_in`, `last_out`).
+/// Icarus captures them too and, comparing against what Verilator captured,
+/// prints the same PASS line (same `cycles`, `first_in`, `last_out`).
 #[test]
 fn one_frame_one_schedule_same_beats_and_cycles_on_three_engines() {
     let (w, h) = (23, 17);
@@ -480,7 +480,16 @@ fn one_frame_one_schedule_same_beats_and_cycles_on_three_engines() {
     let captured = StreamVectors { inputs: v.inputs.clone(), expected: ver_cap.beats.clone(), status: ver_cap.status.clone() };
     let ic = icarus::run_stream_with(&d.files, &d.g.tb, &captured, &scratch("three_engines_icarus"), &o)
         .unwrap_or_else(|e| panic!("{e}"));
-    eprintln!("verilator: {ver}\ndsl:       {dsl}\nicarus:    {}", ic.line);
+    // Icarus in capture mode, as Verilator and the DSL simulator ran.
+    let icap = icarus::run_stream_capture(
+        &d.files,
+        &d.g.tb,
+        &CaptureVectors { inputs: v.inputs.clone(), counts: counts.clone() },
+        &scratch("three_engines_icarus_capture"),
+        &o,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    eprintln!("verilator: {ver}\ndsl:       {dsl}\nicarus:    {}\nicarus capture: {}", ic.line, icap.line);
 
     assert!(ver.is_pass(), "verilator: {ver}");
     assert_x_free_pass("three engines", &ic);
@@ -488,6 +497,9 @@ fn one_frame_one_schedule_same_beats_and_cycles_on_three_engines() {
     assert_eq!(dsl_cap, ver_cap, "the DSL simulator captured the same beats and status");
     assert_eq!(dsl, ver, "same cycles, first_in, last_out on the DSL simulator");
     assert_eq!(ic.outcome, ver, "same cycles, first_in, last_out on Icarus");
+    assert_x_free_pass("three engines, capture", &icap);
+    assert_eq!(icap.outcome, ver, "same cycles on Icarus in capture mode");
+    assert_eq!(icap.captured, ver_cap, "Icarus captured the same beats and status");
     // The schedule did idle and stall: slower than the stall-free W*H - 1 + L.
     assert!(frame_cycles(&ver) > (w * h) as u64 - 1 + latency(&d), "{ver}");
 }
