@@ -94,12 +94,12 @@
 //!
 //! `+vectors=DIR` (default `.`), `+seed=N` (1), `+idle_threshold=T` or
 //! `+idle_permille=P` (0), `+stall_threshold=T` or `+stall_permille=P` (0),
-//! `+max_cycles=N` (1000000), `+vcd=FILE` (the DUT's hierarchy and the
-//! bench's `tb__cycle` and `tb__failed`).  [`IcarusRun`] passes the exact
+//! `+max_cycles=N` (1000000), `+reset_cycles=K` (2), `+capture`, `+vcd=FILE` (the DUT's hierarchy and the
+//! bench's `tb__cycle` and `tb__failed`).  [`run`] passes the exact
 //! thresholds; a permille `P` becomes `ceil(P * 2^53 / 1000)`.  With
 //! `+vcd=FILE` the whole run is dumped and, after a failure, goes on for 16
 //! more cycles (nothing more is reported), then `VCD FILE` is printed.
-//! ([`IcarusRun`] runs without a VCD and repeats only a failed run with one.)
+//! ([`run`] runs without a VCD and repeats only a failed run with one.)
 //!
 //! ## Result lines
 //!
@@ -125,6 +125,19 @@
 //! A vector-file problem found by the testbench prints `ERROR ...` and no
 //! result line ([`CosimError::Run`]).
 //!
+//! ## Capture mode
+//!
+//! As on the other engines, an output stream is either compared or counted
+//! ([`Counts::counted`], from a [`CaptureVectors`] through
+//! [`run_stream_capture`]): a counted stream must deliver N beats, which are
+//! not compared but printed, each as `GOT stream=<prefix> tdata=<hex>
+//! [tuser=<hex>] [tlast=<hex>]` when it arrives.  With `+capture`
+//! ([`BenchOptions::capture`]) the beats of compared streams are printed
+//! too (up to and including the first mismatching one) and, when the run
+//! stops, `GOT status=<name> value=<hex>` for every status output.  The
+//! runner reads these lines into [`IcarusResult::captured`], the same
+//! [`Captured`] as the Verilator harness's `got_` files give.
+//!
 //! ## Compiler
 //!
 //! `iverilog -g2005 -Wall -o sim -s tb tb.v <rtl files>` ([`IVERILOG_FLAGS`];
@@ -147,8 +160,9 @@ use std::time::Instant;
 use sha2::{Digest, Sha256};
 
 use crate::spec::{ScalarPort, StreamPort, TbSpec};
-use crate::vectors::{Beat, StreamVectors};
-use crate::verilator::{StreamField, StreamOutcome};
+use crate::vectors::{Beat, CaptureVectors, StreamVectors};
+use crate::verilator::Captured;
+use crate::bench::{hex4, parse_stream_result, threshold, BenchOptions, ResultLine, StreamOutcome};
 use crate::CosimError;
 
 /// The per-cycle bench ([`crate::CycleSpec`] / [`crate::CycleVectors`]) on
@@ -167,10 +181,7 @@ pub const LOG_FILE: &str = "iverilog.log";
 pub const STATUS_HEX: &str = "icarus_status.hex";
 /// Flags of every compile, besides `-o`, `-s tb` and the file names.
 pub const IVERILOG_FLAGS: &[&str] = &["-g2005", "-Wall"];
-/// Cycles after the end of the traffic during which no extra beat may come.
-pub const DRAIN_CYCLES: u64 = 64;
-/// Cycles with reset asserted before cycle 0.
-pub const RESET_CYCLES: u64 = 2;
+pub use crate::bench::{DRAIN_CYCLES, RESET_CYCLES};
 
 /// File of the packed beats of input stream `prefix`.
 pub fn in_hex_file(prefix: &str) -> String {
@@ -187,8 +198,14 @@ pub fn out_hex_file(prefix: &str) -> String {
 pub struct Counts {
     /// `inputs[i]`: beats of `spec.in_streams[i]`.
     pub inputs: Vec<u64>,
-    /// `expected[j]`: beats expected on `spec.out_streams[j]`.
+    /// `expected[j]`: beats expected (or, when counted, captured) on
+    /// `spec.out_streams[j]`.
     pub expected: Vec<u64>,
+    /// `counted[j]`: the beats of `spec.out_streams[j]` are captured, not
+    /// compared (missing: compared).
+    pub counted: Vec<bool>,
+    /// The status outputs are not compared (a capture run).
+    pub skip_status: bool,
 }
 
 impl Counts {
@@ -197,7 +214,22 @@ impl Counts {
         Counts {
             inputs: v.inputs.iter().map(|b| b.len() as u64).collect(),
             expected: v.expected.iter().map(|b| b.len() as u64).collect(),
+            ..Default::default()
         }
+    }
+
+    /// The counts of a capture run: every output stream counted.
+    pub fn capture(v: &CaptureVectors) -> Counts {
+        Counts {
+            inputs: v.inputs.iter().map(|b| b.len() as u64).collect(),
+            expected: v.counts.clone(),
+            counted: vec![true; v.counts.len()],
+            skip_status: true,
+        }
+    }
+
+    fn is_counted(&self, j: usize) -> bool {
+        self.counted.get(j).copied().unwrap_or(false)
     }
 
     fn input(&self, i: usize) -> u64 {
@@ -338,6 +370,30 @@ fn write_file(path: &Path, text: &str) -> Result<(), CosimError> {
     fs::write(path, text).map_err(|e| CosimError::io(path, e))
 }
 
+/// The packed input beats, one hex file per input stream.
+fn write_input_hex(spec: &TbSpec, inputs: &[Vec<Beat>], dir: &Path) -> Result<(), CosimError> {
+    for (i, (port, beats)) in spec.in_streams.iter().zip(inputs).enumerate() {
+        let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
+        let layout = in_word_layout(port, side);
+        let text = hex_text(
+            &format!("input stream {}", port.prefix),
+            &layout,
+            beats.iter().map(|b| beat_values(port, b, i == 0)),
+        );
+        write_file(&dir.join(in_hex_file(&port.prefix)), &text)?;
+    }
+    Ok(())
+}
+
+/// The files of a capture run in `dir`: the Verilator harness's
+/// ([`CaptureVectors::write_dir`], `count_` files) and the packed input
+/// beats; every output stream is counted, the status is not compared.
+pub fn write_capture_hex_files(spec: &TbSpec, vectors: &CaptureVectors, dir: &Path) -> Result<Counts, CosimError> {
+    vectors.write_dir(spec, dir)?;
+    write_input_hex(spec, &vectors.inputs, dir)?;
+    Ok(Counts::capture(vectors))
+}
+
 /// Writes the hex files of the bench into `dir` (created if missing), after
 /// the ordinary vector files ([`StreamVectors::write_dir`], which also
 /// checks the vectors against the spec), and returns the counts.
@@ -358,16 +414,7 @@ pub fn write_hex_files(
         });
     }
     vectors.write_dir(spec, dir)?;
-    for (i, (port, beats)) in spec.in_streams.iter().zip(&vectors.inputs).enumerate() {
-        let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
-        let layout = in_word_layout(port, side);
-        let text = hex_text(
-            &format!("input stream {}", port.prefix),
-            &layout,
-            beats.iter().map(|b| beat_values(port, b, i == 0)),
-        );
-        write_file(&dir.join(in_hex_file(&port.prefix)), &text)?;
-    }
+    write_input_hex(spec, &vectors.inputs, dir)?;
     for (port, beats) in spec.out_streams.iter().zip(&vectors.expected) {
         let layout = out_word_layout(port);
         let text = hex_text(
@@ -482,7 +529,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     );
     let _ = writeln!(
         o,
-        "// Clock {} (posedge), reset {} (synchronous, active low, {RESET_CYCLES} cycles).",
+        "// Clock {} (posedge), reset {} (synchronous, active low, +reset_cycles=K cycles, default 2).",
         spec.clock, spec.reset_n
     );
     for (i, s) in spec.in_streams.iter().enumerate() {
@@ -570,10 +617,10 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     o.push_str(
         "    // ---- Bench state (every name contains `__`, which no spec port may) ----\n\
          \x20   localparam [63:0] tb__GOLDEN = 64'h9e3779b97f4a7c15;\n\
-         \x20   reg [63:0] tb__seed, tb__idle_thr, tb__stall_thr, tb__max_cycles, tb__permille;\n\
+         \x20   reg [63:0] tb__seed, tb__idle_thr, tb__stall_thr, tb__max_cycles, tb__permille, tb__reset_cycles;\n\
          \x20   reg [63:0] tb__cycle, tb__done_at, tb__fail_cycle, tb__total_cycles;\n\
          \x20   reg [63:0] tb__first_in, tb__last_out, tb__in_beats, tb__out_beats;\n\
-         \x20   reg tb__done, tb__failed, tb__tracing, tb__have_first_in, tb__have_last_out, tb__stop, tb__bad;\n\
+         \x20   reg tb__done, tb__failed, tb__tracing, tb__have_first_in, tb__have_last_out, tb__stop, tb__bad, tb__capture;\n\
          \x20   reg [8*4096-1:0] tb__dir, tb__path, tb__vcd;\n\
          \x20   integer tb__k;\n",
     );
@@ -650,6 +697,8 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
          \x20           else tb__stall_thr = 64'd0;\n\
          \x20       end\n\
          \x20       if (!$value$plusargs(\"max_cycles=%d\", tb__max_cycles)) tb__max_cycles = 64'd1000000;\n\
+         \x20       if (!$value$plusargs(\"reset_cycles=%d\", tb__reset_cycles)) tb__reset_cycles = 64'd2;\n\
+         \x20       tb__capture = $test$plusargs(\"capture\");\n\
          \x20       tb__tracing = 1'b0;\n\
          \x20       if ($value$plusargs(\"vcd=%s\", tb__vcd)) begin\n\
          \x20           tb__tracing = 1'b1;\n\
@@ -687,14 +736,11 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         );
     }
     for (j, s) in spec.out_streams.iter().enumerate() {
-        load(
-            &mut o,
-            &format!("tb__o{j}_mem"),
-            &out_hex_file(&s.prefix),
-            counts.expect(j),
-        );
+        if !counts.is_counted(j) {
+            load(&mut o, &format!("tb__o{j}_mem"), &out_hex_file(&s.prefix), counts.expect(j));
+        }
     }
-    if !spec.status.is_empty() {
+    if !spec.status.is_empty() && !counts.skip_status {
         load(&mut o, "tb__st_mem", STATUS_HEX, spec.status.len() as u64);
     }
     o.push_str(
@@ -726,7 +772,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     }
     let _ = writeln!(
         o,
-        "        for (tb__k = 0; tb__k < {RESET_CYCLES}; tb__k = tb__k + 1) begin\n\
+        "        for (tb__k = 0; tb__k < tb__reset_cycles; tb__k = tb__k + 1) begin\n\
          \x20           {c} = 1'b0;\n\
          \x20           #5 {c} = 1'b1;\n\
          \x20           #5;\n\
@@ -759,7 +805,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
              \x20       tb__i{i}_fire = 1'b0;\n\
              \x20       tb__i{i}_pready = 1'b0;\n\
              \x20       tb__i{i}_rng = tb__lane(tb__seed, 64'd{});",
-            crate::harness::IN_LANE_BASE + i as u64
+            crate::bench::IN_LANE_BASE + i as u64
         );
     }
     for j in 0..spec.out_streams.len() {
@@ -774,7 +820,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
              \x20       tb__o{j}_pl = 1'b0;\n\
              \x20       tb__o{j}_pd = 0;\n\
              \x20       tb__o{j}_rng = tb__lane(tb__seed, 64'd{});",
-            crate::harness::OUT_LANE_BASE + j as u64
+            crate::bench::OUT_LANE_BASE + j as u64
         );
     }
 
@@ -997,6 +1043,33 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
             ],
         );
         let _ = writeln!(o, "{ind}    end else begin");
+        // Capture: a counted stream's beats always, a compared stream's with
+        // +capture (up to and including the first mismatching one).
+        let mut got_fmt = format!("GOT stream={p} tdata=%0h");
+        let mut got_args = vec![d.clone()];
+        if l.field("tuser").is_some() {
+            got_fmt.push_str(" tuser=%0h");
+            got_args.push(format!("tb__o{j}_u"));
+        }
+        if l.field("tlast").is_some() {
+            got_fmt.push_str(" tlast=%0h");
+            got_args.push(format!("tb__o{j}_l"));
+        }
+        let display = format!("$display(\"{got_fmt}\", {});", got_args.join(", "));
+        let count_beat = format!(
+            "{ind}    tb__o{j}_got = tb__o{j}_got + 64'd1;\n\
+             {ind}    tb__out_beats = tb__out_beats + 64'd1;\n\
+             {ind}    tb__have_last_out = 1'b1;\n\
+             {ind}    tb__last_out = tb__cycle;\n\
+             {ind}end\n"
+        );
+        if counts.is_counted(j) {
+            let _ = writeln!(o, "{sub}{display}");
+            let _ = writeln!(o, "{ind}    end");
+            o.push_str(&count_beat);
+            continue;
+        }
+        let _ = writeln!(o, "{sub}if (tb__capture) {display}");
         let _ = writeln!(o, "{sub}tb__o{j}_exp = tb__o{j}_mem[tb__o{j}_got];");
         let mismatch = |o: &mut String, field: &str, exp: &str, got: &str, width: u32| {
             let f = format!(" field={field} expected=");
@@ -1033,14 +1106,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         }
         let _ = writeln!(o, "{sub}end");
         let _ = writeln!(o, "{ind}    end");
-        let _ = writeln!(
-            o,
-            "{ind}    tb__o{j}_got = tb__o{j}_got + 64'd1;\n\
-             {ind}    tb__out_beats = tb__out_beats + 64'd1;\n\
-             {ind}    tb__have_last_out = 1'b1;\n\
-             {ind}    tb__last_out = tb__cycle;\n\
-             {ind}end"
-        );
+        o.push_str(&count_beat);
     }
     // 4. End of the run.
     let _ = writeln!(o, "{ind}// 4. End of the run.");
@@ -1069,7 +1135,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         "{ind}    if (tb__done && tb__cycle == tb__done_at + 64'd{DRAIN_CYCLES}) begin"
     );
     let _ = writeln!(o, "{ind}        tb__total_cycles = tb__cycle + 64'd1;");
-    for (k, p) in spec.status.iter().enumerate() {
+    for (k, p) in spec.status.iter().enumerate().filter(|_| !counts.skip_status) {
         let e = format!("tb__st_mem[{k}][{}:0]", p.width - 1);
         let _ = writeln!(o, "{ind}        if ({} !== {e}) begin", p.name);
         let head = format!("MISMATCH status={} cycle=", p.name);
@@ -1144,6 +1210,10 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     let _ = writeln!(o, "{ind}    tb__cycle = tb__cycle + 64'd1;");
     let _ = writeln!(o, "{ind}end");
     o.push_str("            end\n        end\n");
+    // Capture: the status outputs when the run stopped.
+    for p in &spec.status {
+        let _ = writeln!(o, "        if (tb__capture) $display(\"GOT status={n} value=%0h\", {n});", n = p.name);
+    }
     o.push_str(
         "        if (!tb__failed) begin\n\
          \x20           $write(\"PASS cycles=%0d first_in=\", tb__total_cycles);\n\
@@ -1423,42 +1493,12 @@ pub fn compile(
 // ---------------------------------------------------------------------------
 // Running
 
-/// Options of an Icarus stream run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct IcarusRun {
-    pub seed: u64,
-    /// Probability of an idle cycle before each input beat, in [0, 1).
-    pub idle: f64,
-    /// Probability of tready low per cycle and output stream, in [0, 1).
-    pub stall: f64,
-    pub max_cycles: u64,
-    /// Where to write a waveform when the run fails: as the Verilator
-    /// harness does with its FST, a failed run is repeated with
-    /// `+vcd=FILE` (the bench is deterministic), which dumps the DUT until
-    /// 16 cycles past the failure; the outcome's `fst` field then names this
-    /// VCD file.  A passing run writes nothing.
-    pub vcd: Option<PathBuf>,
-}
-
-impl Default for IcarusRun {
-    /// Seed 1, no idle cycles, no stalls, 1000000 cycles, no VCD.
-    fn default() -> Self {
-        IcarusRun {
-            seed: 1,
-            idle: 0.0,
-            stall: 0.0,
-            max_cycles: 1_000_000,
-            vcd: None,
-        }
-    }
-}
-
-/// The harness's probability threshold: a draw `d` (the top 53 bits of a
-/// splitmix64 output) is "true" when `d < threshold(p)`, which is exactly
-/// `d * 2^-53 < p`.
-pub fn threshold(p: f64) -> u64 {
-    (p * 9_007_199_254_740_992.0).ceil() as u64
-}
+/// Options of an Icarus stream run: the one bench's options.  `trace`:
+/// as the Verilator harness does with its FST, a failed run is repeated
+/// with `+vcd=FILE` (the bench is deterministic), which dumps the DUT until
+/// 16 cycles past the failure; the outcome's `fst` field then names this
+/// VCD file.  A passing run writes nothing.
+pub type IcarusRun = BenchOptions;
 
 /// Everything a run reports.
 #[derive(Debug, Clone, PartialEq)]
@@ -1473,100 +1513,104 @@ pub struct IcarusResult {
     pub output: String,
     /// Wall time of the `vvp` run.
     pub seconds: f64,
+    /// The `GOT` lines of the run: a counted stream's beats always, a
+    /// compared stream's and the status outputs' with `capture` (X/Z bits
+    /// read as 0), as [`crate::verilator::StreamRun::run_capture`] returns
+    /// them.
+    pub captured: Captured,
 }
 
-impl IcarusRun {
-    /// Runs a bench compiled by [`compile`] on the hex files in `dir` (and
-    /// once more with a VCD if it fails and [`IcarusRun::vcd`] is set).
-    pub fn run(&self, sim: &Path, dir: &Path) -> Result<IcarusResult, CosimError> {
-        for (what, p) in [("idle", self.idle), ("stall", self.stall)] {
-            if !(0.0..1.0).contains(&p) {
-                return Err(CosimError::Spec(format!(
-                    "{what} probability {p} is not in [0, 1)"
-                )));
-            }
-        }
-        let first = self.run_once(sim, dir, None)?;
-        let Some(vcd) = self.vcd.as_deref().filter(|_| !first.outcome.is_pass()) else {
-            return Ok(first);
-        };
-        let traced = self.run_once(sim, dir, Some(vcd))?;
-        let mut output = first.output;
-        if traced.line != first.line {
-            let _ = writeln!(
-                output,
-                "WARNING the traced re-run diverged: {}",
-                traced.line
-            );
-        }
-        Ok(IcarusResult {
-            outcome: traced.outcome,
-            output,
-            ..first
-        })
+/// Runs a bench compiled by [`compile`] on the hex files in `dir` (and
+/// once more with a VCD if it fails and `o.trace` is set).
+pub fn run(o: &BenchOptions, spec: &TbSpec, sim: &Path, dir: &Path) -> Result<IcarusResult, CosimError> {
+    o.validate()?;
+    let first = run_once(o, spec, sim, dir, None)?;
+    let Some(vcd) = o.trace.as_deref().filter(|_| !first.outcome.is_pass()) else {
+        return Ok(first);
+    };
+    let traced = run_once(o, spec, sim, dir, Some(vcd))?;
+    let mut output = first.output;
+    if traced.line != first.line {
+        let _ = writeln!(output, "WARNING the traced re-run diverged: {}", traced.line);
     }
+    Ok(IcarusResult { outcome: traced.outcome, output, ..first })
+}
 
-    fn run_once(
-        &self,
-        sim: &Path,
-        dir: &Path,
-        vcd: Option<&Path>,
-    ) -> Result<IcarusResult, CosimError> {
-        let dir = absolute(dir)?;
-        let mut cmd = Command::new(vvp_cmd());
-        cmd.arg("-n")
-            .arg(sim)
-            .arg(format!("+vectors={}", dir.display()))
-            .arg(format!("+seed={}", self.seed))
-            .arg(format!("+idle_threshold={}", threshold(self.idle)))
-            .arg(format!("+stall_threshold={}", threshold(self.stall)))
-            .arg(format!("+max_cycles={}", self.max_cycles));
-        if let Some(v) = vcd {
-            cmd.arg(format!("+vcd={}", absolute(v)?.display()));
-        }
-        let started = Instant::now();
-        let out = cmd
-            .current_dir(&dir)
-            .stdin(Stdio::null())
-            .output()
-            .map_err(|e| CosimError::ToolMissing {
-                tool: "vvp".into(),
-                detail: e.to_string(),
-            })?;
-        let seconds = started.elapsed().as_secs_f64();
-        let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-        let output = format!("{stdout}{stderr}");
-        let abnormal = || CosimError::Run {
-            exe: sim.to_path_buf(),
-            status: out
-                .status
-                .code()
-                .map_or("killed by a signal".into(), |c| format!("exit code {c}")),
-            output: format!(
-                "--- stderr ---\n{}\n--- stdout ---\n{}",
-                tail(&stderr, 20),
-                tail(&stdout, 20)
-            ),
-        };
-        if !out.status.success() {
-            return Err(abnormal());
-        }
-        let Some((outcome, line, unknown, vcd)) = parse_result(&stdout) else {
-            return Err(abnormal());
-        };
-        let outcome = match vcd {
-            Some(p) => with_waveform(outcome, p),
-            None => outcome,
-        };
-        Ok(IcarusResult {
-            outcome,
-            line,
-            unknown,
-            output,
-            seconds,
-        })
+fn run_once(o: &BenchOptions, spec: &TbSpec, sim: &Path, dir: &Path, vcd: Option<&Path>) -> Result<IcarusResult, CosimError> {
+    let dir = absolute(dir)?;
+    let mut cmd = Command::new(vvp_cmd());
+    cmd.arg("-n")
+        .arg(sim)
+        .arg(format!("+vectors={}", dir.display()))
+        .arg(format!("+seed={}", o.seed))
+        .arg(format!("+idle_threshold={}", threshold(o.idle)))
+        .arg(format!("+stall_threshold={}", threshold(o.stall)))
+        .arg(format!("+max_cycles={}", o.max_cycles))
+        .arg(format!("+reset_cycles={}", o.reset_cycles));
+    if o.capture {
+        cmd.arg("+capture");
     }
+    if let Some(v) = vcd {
+        cmd.arg(format!("+vcd={}", absolute(v)?.display()));
+    }
+    let started = Instant::now();
+    let out = cmd
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| CosimError::ToolMissing { tool: "vvp".into(), detail: e.to_string() })?;
+    let seconds = started.elapsed().as_secs_f64();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let output = format!("{stdout}{stderr}");
+    let abnormal = || CosimError::Run {
+        exe: sim.to_path_buf(),
+        status: out.status.code().map_or("killed by a signal".into(), |c| format!("exit code {c}")),
+        output: format!("--- stderr ---\n{}\n--- stdout ---\n{}", tail(&stderr, 20), tail(&stdout, 20)),
+    };
+    if !out.status.success() {
+        return Err(abnormal());
+    }
+    let Some(ResultLine { outcome, line, unknown }) = parse_stream_result(&stdout) else {
+        return Err(abnormal());
+    };
+    let Some(captured) = got_lines(spec, &stdout) else {
+        return Err(abnormal());
+    };
+    Ok(IcarusResult { outcome, line, unknown, output, seconds, captured })
+}
+
+/// The testbench's `GOT stream=<prefix> tdata=.. [tuser=..] [tlast=..]` and
+/// `GOT status=<name> value=..` lines (`None`: a malformed one).
+fn got_lines(spec: &TbSpec, stdout: &str) -> Option<Captured> {
+    let mut c = Captured { beats: vec![Vec::new(); spec.out_streams.len()], status: Vec::new() };
+    let mut status = BTreeMap::new();
+    for line in stdout.lines() {
+        let Some(rest) = line.trim_end().strip_prefix("GOT ") else {
+            continue;
+        };
+        let kv: BTreeMap<&str, &str> = rest.split(' ').filter_map(|w| w.split_once('=')).collect();
+        let hex = |k: &str| kv.get(k).map(|v| hex4(v).map(|(v, _)| v));
+        if let Some(name) = kv.get("status") {
+            status.insert(name.to_string(), hex("value")??);
+            continue;
+        }
+        let j = spec.out_streams.iter().position(|s| Some(&s.prefix.as_str()) == kv.get("stream"))?;
+        let mut b = Beat::new(hex("tdata")??);
+        b.tuser = match hex("tuser") {
+            Some(v) => v? == 1,
+            None => false,
+        };
+        b.tlast = match hex("tlast") {
+            Some(v) => v? == 1,
+            None => false,
+        };
+        c.beats[j].push(b);
+    }
+    if !status.is_empty() {
+        c.status = spec.status.iter().map(|p| status.get(&p.name).copied().unwrap_or(0)).collect();
+    }
+    Some(c)
 }
 
 fn tail(text: &str, lines: usize) -> String {
@@ -1587,13 +1631,7 @@ pub fn run_stream(
     stall: f64,
     max_cycles: u64,
 ) -> Result<StreamOutcome, CosimError> {
-    let run = IcarusRun {
-        seed,
-        idle,
-        stall,
-        max_cycles,
-        vcd: None,
-    };
+    let run = BenchOptions { max_cycles, ..BenchOptions::schedule(seed, idle, stall) };
     Ok(run_stream_with(rtl_files, spec, vectors, dir, &run)?.outcome)
 }
 
@@ -1608,222 +1646,24 @@ pub fn run_stream_with(
     spec.validate()?;
     let counts = write_hex_files(spec, vectors, dir)?;
     let c = compile(rtl_files, spec, &counts, dir)?;
-    run.run(&c.sim, dir)
+    self::run(run, spec, &c.sim, dir)
 }
 
-// ---------------------------------------------------------------------------
-// Parsing the result line
-
-/// Hex with four-state digits: x/X/z/Z read as 0; the flag says whether
-/// there was one.
-fn hex4(s: &str) -> Option<(u128, bool)> {
-    if s.is_empty()
-        || !s
-            .bytes()
-            .all(|b| b.is_ascii_hexdigit() || b"xXzZ".contains(&b))
-    {
-        return None;
-    }
-    let unknown = s.bytes().any(|b| b"xXzZ".contains(&b));
-    let clean: String = s
-        .chars()
-        .map(|c| if "xXzZ".contains(c) { '0' } else { c })
-        .collect();
-    crate::vectors::parse_hex(&clean).map(|v| (v, unknown))
-}
-
-fn field_of(s: &str) -> Option<StreamField> {
-    Some(match s {
-        "tdata" => StreamField::Tdata,
-        "tuser" => StreamField::Tuser,
-        "tlast" => StreamField::Tlast,
-        // an input's tready (Icarus only: X while a beat is presented)
-        "tvalid" | "tready" => StreamField::Tvalid,
-        "extra" => StreamField::Extra,
-        _ => return None,
-    })
-}
-
-fn parse_line(tag: &str, kv: &BTreeMap<&str, &str>) -> Option<(StreamOutcome, bool)> {
-    let mut unknown = false;
-    let mut hexv = |k: &str| -> Option<u128> {
-        let (v, u) = hex4(kv.get(k)?)?;
-        unknown |= u;
-        Some(v)
-    };
-    let num = |k: &str| -> Option<u64> { kv.get(k)?.parse().ok() };
-    let opt = |k: &str| -> Option<Option<u64>> {
-        match *kv.get(k)? {
-            "none" => Some(None),
-            v => v.parse().ok().map(Some),
-        }
-    };
-    let s = |k: &str| kv.get(k).map(|v| v.to_string());
-    let o = match tag {
-        "PASS" => StreamOutcome::Pass {
-            cycles: num("cycles")?,
-            first_in: opt("first_in")?,
-            last_out: opt("last_out")?,
-            in_beats: num("in_beats")?,
-            out_beats: num("out_beats")?,
-        },
-        "MISMATCH" if kv.contains_key("status") => StreamOutcome::StatusMismatch {
-            name: s("status")?,
-            cycle: num("cycle")?,
-            expected: hexv("expected")?,
-            got: hexv("got")?,
-            seed: num("seed")?,
-            fst: None,
-        },
-        "MISMATCH" => {
-            let field = field_of(kv.get("field")?)?;
-            let expected = if field == StreamField::Extra {
-                None
-            } else {
-                Some(hexv("expected")?)
-            };
-            StreamOutcome::Mismatch {
-                stream: s("stream")?,
-                beat: num("beat")?,
-                cycle: num("cycle")?,
-                field,
-                expected,
-                got: hexv("got")?,
-                seed: num("seed")?,
-                fst: None,
-            }
-        }
-        "PROTOCOL" => StreamOutcome::Protocol {
-            stream: s("stream")?,
-            beat: num("beat")?,
-            cycle: num("cycle")?,
-            field: field_of(kv.get("field")?)?,
-            expected: hexv("expected")?,
-            got: hexv("got")?,
-            seed: num("seed")?,
-            fst: None,
-        },
-        "TIMEOUT" => StreamOutcome::Timeout {
-            stream: s("stream")?,
-            got: num("got")?,
-            expected: num("expected")?,
-            cycle: num("cycle")?,
-            seed: num("seed")?,
-            fst: None,
-        },
-        _ => return None,
-    };
-    Some((o, unknown))
-}
-
-/// The last result line of a testbench's output (DUT `$display` lines may
-/// be interleaved): the outcome, the line, whether it has X/Z digits, and
-/// the file of a following `VCD` line.
-pub fn parse_result(stdout: &str) -> Option<(StreamOutcome, String, bool, Option<PathBuf>)> {
-    let mut result = None;
-    let mut vcd = None;
-    for line in stdout.lines() {
-        let line = line.trim_end();
-        if let Some(p) = line.strip_prefix("VCD ") {
-            vcd = Some(PathBuf::from(p));
-            continue;
-        }
-        let mut words = line.split(' ');
-        let tag = words.next().unwrap_or("");
-        if !matches!(tag, "PASS" | "MISMATCH" | "PROTOCOL" | "TIMEOUT") {
-            continue;
-        }
-        let mut kv = BTreeMap::new();
-        let mut ok = true;
-        for w in words {
-            match w.split_once('=') {
-                Some((k, v)) => {
-                    kv.insert(k, v);
-                }
-                None => ok = false,
-            }
-        }
-        if ok {
-            if let Some((o, u)) = parse_line(tag, &kv) {
-                result = Some((o, line.to_string(), u));
-            }
-        }
-    }
-    result.map(|(o, l, u)| (o, l, u, vcd))
-}
-
-fn with_waveform(o: StreamOutcome, p: PathBuf) -> StreamOutcome {
-    match o {
-        StreamOutcome::Mismatch {
-            stream,
-            beat,
-            cycle,
-            field,
-            expected,
-            got,
-            seed,
-            ..
-        } => StreamOutcome::Mismatch {
-            stream,
-            beat,
-            cycle,
-            field,
-            expected,
-            got,
-            seed,
-            fst: Some(p),
-        },
-        StreamOutcome::StatusMismatch {
-            name,
-            cycle,
-            expected,
-            got,
-            seed,
-            ..
-        } => StreamOutcome::StatusMismatch {
-            name,
-            cycle,
-            expected,
-            got,
-            seed,
-            fst: Some(p),
-        },
-        StreamOutcome::Protocol {
-            stream,
-            beat,
-            cycle,
-            field,
-            expected,
-            got,
-            seed,
-            ..
-        } => StreamOutcome::Protocol {
-            stream,
-            beat,
-            cycle,
-            field,
-            expected,
-            got,
-            seed,
-            fst: Some(p),
-        },
-        StreamOutcome::Timeout {
-            stream,
-            got,
-            expected,
-            cycle,
-            seed,
-            ..
-        } => StreamOutcome::Timeout {
-            stream,
-            got,
-            expected,
-            cycle,
-            seed,
-            fst: Some(p),
-        },
-        pass => pass,
-    }
+/// The Icarus counterpart of [`crate::verilator::run_stream_capture`]:
+/// feeds the inputs and captures the first `counts[j]` beats of every
+/// output stream and the status outputs (`capture` is forced on); the
+/// result's [`IcarusResult::captured`] holds them.
+pub fn run_stream_capture(
+    rtl_files: &[PathBuf],
+    spec: &TbSpec,
+    vectors: &CaptureVectors,
+    dir: &Path,
+    run: &IcarusRun,
+) -> Result<IcarusResult, CosimError> {
+    spec.validate()?;
+    let counts = write_capture_hex_files(spec, vectors, dir)?;
+    let c = compile(rtl_files, spec, &counts, dir)?;
+    self::run(&BenchOptions { capture: true, ..run.clone() }, spec, &c.sim, dir)
 }
 
 #[cfg(test)]
@@ -1831,16 +1671,7 @@ mod tests {
     use super::*;
 
     fn spec() -> TbSpec {
-        let mut s = TbSpec::new("dut");
-        s.in_streams
-            .push(StreamPort::new("s_axis_a", 8).with_tuser());
-        s.in_streams
-            .push(StreamPort::new("s_axis_b", 33).with_tlast());
-        s.out_streams
-            .push(StreamPort::new("m_axis", 100).with_tuser().with_tlast());
-        s.sideband.push(ScalarPort::new("mode", 17));
-        s.status.push(ScalarPort::new("count", 64));
-        s
+        crate::spec::mixed_spec()
     }
 
     #[test]
@@ -1867,26 +1698,12 @@ mod tests {
     }
 
     #[test]
-    fn thresholds_match_the_harness_chance() {
-        use crate::harness::HarnessRng;
-        for p in [0.0, 0.1, 0.2, 0.25, 0.3, 0.5, 0.7, 0.999] {
-            let t = threshold(p);
-            let mut a = HarnessRng::lane(9, 3);
-            let mut b = a.clone();
-            for _ in 0..2000 {
-                assert_eq!(a.chance(p), (b.next_u64() >> 11) < t, "p = {p}");
-            }
-        }
-        assert_eq!(threshold(0.0), 0);
-        assert_eq!(threshold(0.5), 1 << 52);
-    }
-
-    #[test]
     fn testbench_is_deterministic_and_names_every_port() {
         let s = spec();
         let c = Counts {
             inputs: vec![3, 0],
             expected: vec![5],
+            ..Default::default()
         };
         let t = testbench_v(&s, &c);
         assert_eq!(t, testbench_v(&s.clone(), &c.clone()));
@@ -1906,43 +1723,5 @@ mod tests {
         assert!(!t.contains("icarus_in_s_axis_b.hex\", tb__dir);"));
         assert!(t.contains("mode = tb__i0_word[25:9];"));
         assert!(!t.contains('\t'));
-    }
-
-    #[test]
-    fn parses_four_state_lines() {
-        let out = "x\nMISMATCH stream=m beat=3 cycle=9 field=tdata expected=1f got=1X seed=5\nVCD /tmp/a.vcd\n";
-        let (o, line, unknown, vcd) = parse_result(out).unwrap();
-        assert!(unknown);
-        assert!(line.ends_with("got=1X seed=5"));
-        assert_eq!(vcd, Some(PathBuf::from("/tmp/a.vcd")));
-        assert!(matches!(
-            o,
-            StreamOutcome::Mismatch {
-                beat: 3,
-                got: 0x10,
-                expected: Some(0x1f),
-                ..
-            }
-        ));
-        let (o, _, unknown, _) =
-            parse_result("PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1 seed=2\n")
-                .unwrap();
-        assert!(!unknown);
-        assert_eq!(
-            o.to_string(),
-            "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1"
-        );
-        let (o, _, unknown, _) =
-            parse_result("PROTOCOL stream=s beat=0 cycle=1 field=tready expected=0 got=x seed=1\n")
-                .unwrap();
-        assert!(unknown);
-        assert!(matches!(
-            o,
-            StreamOutcome::Protocol {
-                field: StreamField::Tvalid,
-                ..
-            }
-        ));
-        assert!(parse_result("PASS cycles=x\n").is_none());
     }
 }

@@ -45,18 +45,23 @@
 //! `-O1` builds almost as fast as `-O0` once the runtime is cached and
 //! simulates as fast as `-O2`.
 //!
-//! Modules `spec`, `vectors`, `harness` and `verilator` are the Verilator
-//! side; [`dslsim`] runs the same stream bench on the DSL's own simulator;
+//! [`bench`] describes the stream bench once for every engine: its options
+//! ([`BenchOptions`]), its random schedule (one splitmix64 lane per stream,
+//! the same draws on every engine), its results and the one parser of the
+//! result lines.  Modules `spec`, `vectors`, `harness` and `verilator` are
+//! the Verilator side; [`dslsim`] runs the same stream bench on the DSL's
+//! own simulator;
 //! [`icarus`] runs it as a four-state Verilog testbench on Icarus Verilog,
 //! where uninitialised (X) state reaching a compared bit is a mismatch.
 //!
 //! ## Capture mode
 //!
-//! Both engines can also run a design just to get its outputs: an output
-//! stream given a number of beats instead of expected beats is captured,
-//! not compared ([`vectors::CaptureVectors`] writes `count_<prefix>.txt`
-//! files; [`verilator::run_stream_capture`] and
-//! [`dslsim::run_stream_capture`] return the outcome with a [`Captured`]).
+//! All three engines can also run a design just to get its outputs: an
+//! output stream given a number of beats instead of expected beats is
+//! captured, not compared ([`vectors::CaptureVectors`] writes
+//! `count_<prefix>.txt` files; [`verilator::run_stream_capture`],
+//! [`dslsim::run_stream_capture`] and [`icarus::run_stream_capture`] return
+//! the outcome with a [`Captured`]).
 //!
 //! ```no_run
 //! # use std::path::Path;
@@ -71,6 +76,7 @@
 //! # Ok::<(), slamhdl_cosim::CosimError>(())
 //! ```
 
+pub mod bench;
 pub mod dslsim;
 mod error;
 pub mod harness;
@@ -79,10 +85,11 @@ pub mod spec;
 pub mod vectors;
 pub mod verilator;
 
+pub use bench::{BenchOptions, CycleOutcome, StreamField, StreamOutcome};
 pub use error::CosimError;
 pub use spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
 pub use vectors::{Beat, CaptureVectors, CycleVectors, StreamVectors};
 pub use verilator::{
-    build, default_cache_root, test_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleOutcome,
-    CycleRun, StreamField, StreamOutcome, StreamRun,
+    build, default_cache_root, test_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleRun,
+    StreamRun,
 };
