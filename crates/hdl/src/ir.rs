@@ -252,29 +252,95 @@ pub struct Register {
     pub loc: SrcLoc,
 }
 
-/// A write port: on a rising edge, `mem[addr] <= data` when `enable` is 1.
+/// What a declared memory port does.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum PortKind {
+    /// Reads only (one [`ReadPort`]).
+    Read,
+    /// Writes only (one [`WritePort`]).
+    Write,
+    /// Reads and writes at one address (one [`ReadPort`] and one
+    /// [`WritePort`] with the same address expression): a port of a true
+    /// dual-port block RAM.
+    ReadWrite,
+}
+
+/// What a [`PortKind::ReadWrite`] port's read data holds after a cycle in
+/// which the port writes (UG901's modes).
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, Default)]
+pub enum ReadMode {
+    /// The old contents of the word (the read happens before the write).
+    #[default]
+    ReadFirst,
+    /// The written byte lanes take the written data, the others the old
+    /// contents (the write happens before the read).
+    WriteFirst,
+}
+
+/// A declared port of a memory: what it does, its clock domain, the latency
+/// of its reads and its read-during-write mode. Every access
+/// ([`WritePort`], [`ReadPort`]) names the port it uses; the
+/// [`crate::checks::mem_ports`] pass checks that they match.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct MemPort {
+    /// Port name (for diagnostics and comments).
+    pub name: String,
+    /// Read, write or both.
+    pub kind: PortKind,
+    /// Clock domain of the port.
+    pub domain: DomainId,
+    /// Read latency: 1 (the block RAM's read register) or 2 (plus an output
+    /// register: a [`Register`] without reset or enable whose next value is
+    /// the read data signal, which Vivado packs into the block RAM's DOB
+    /// register). 1 for a write port.
+    pub latency: u32,
+    /// Read-during-write behaviour of a read-write port (read-first for the
+    /// other kinds, where it does not apply).
+    pub mode: ReadMode,
+    /// Where it was declared.
+    pub loc: SrcLoc,
+}
+
+/// A write access: on a rising edge, `mem[addr] <= data` when `enable` is 1,
+/// only the byte lanes whose `strobe` bit is 1 when there is a strobe.
 #[derive(Clone, PartialEq, Eq, Debug)]
 pub struct WritePort {
+    /// Index of the declared port ([`Memory::ports`]).
+    pub port: u32,
     /// One bit.
     pub enable: ExprId,
     /// Unsigned, `addr_width` bits.
     pub addr: ExprId,
     /// `width` bits.
     pub data: ExprId,
+    /// Byte-write enables (`width / 8` bits, bit `i` for bits `8i + 7 ..
+    /// 8i`), or none (the whole word).
+    pub strobe: Option<ExprId>,
+    /// Where it was written.
+    pub loc: SrcLoc,
 }
 
-/// A synchronous read port: on a rising edge, `data <= mem[addr]` when
-/// `enable` is 1. A read of the address written in the same cycle returns the
-/// old contents (read-first), as Xilinx block RAM in that mode and UG901's
-/// simple-dual-port template.
+/// A synchronous read access: on a rising edge, `data <= mem[addr]` when
+/// `enable` is 1. A read of the address written in the same cycle by another
+/// port returns the old contents in the simulator; in hardware that is
+/// defined only for a separate write port of a simple dual-port memory
+/// (read-first, as UG901's simple-dual-port template). On a read-write port
+/// it follows the port's [`ReadMode`]. Two ports of a true dual-port memory
+/// writing one word in the same cycle, or one writing a word the other
+/// reads, is undefined (UG473's collisions; the simulator applies the writes
+/// in port order and the read returns the old contents).
 #[derive(Clone, PartialEq, Eq, Debug)]
 pub struct ReadPort {
+    /// Index of the declared port ([`Memory::ports`]).
+    pub port: u32,
     /// The registered read data (kind [`SignalKind::MemRead`]).
     pub data: SignalId,
     /// One bit.
     pub enable: ExprId,
     /// Unsigned, `addr_width` bits.
     pub addr: ExprId,
+    /// Where it was read.
+    pub loc: SrcLoc,
 }
 
 /// Which resource synthesis should use for a memory (the `ram_style`
@@ -290,7 +356,7 @@ pub enum MemStyle {
     Distributed,
 }
 
-/// A memory: `depth` words of `width` bits, in one clock domain.
+/// A memory: `depth` words of `width` bits, with declared ports.
 #[derive(Clone, PartialEq, Eq, Debug)]
 pub struct Memory {
     /// Name of the Verilog array.
@@ -301,14 +367,14 @@ pub struct Memory {
     pub depth: u32,
     /// Address width (`ceil(log2(depth))`, at least 1).
     pub addr_width: u32,
-    /// Clock domain of all ports.
-    pub domain: DomainId,
+    /// Declared ports, each with its clock domain.
+    pub ports: Vec<MemPort>,
     /// Initial contents (a ROM when there is no write port), or none (zero in
     /// the simulator, undefined in hardware).
     pub init: Option<Vec<u128>>,
-    /// Write ports (at most one for block RAM inference).
+    /// Write accesses (at most one per port).
     pub writes: Vec<WritePort>,
-    /// Read ports.
+    /// Read accesses (at most one per port).
     pub reads: Vec<ReadPort>,
     /// The resource to infer.
     pub style: MemStyle,

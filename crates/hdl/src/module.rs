@@ -79,6 +79,27 @@ pub struct Mem {
     addr_width: u32,
 }
 
+/// A declared port of a memory ([`ModuleBuilder::mem_port`]).
+#[derive(Clone, Debug)]
+pub struct MemPortRef {
+    module: u64,
+    mem: usize,
+    port: u32,
+}
+
+/// The write half of a memory access: `data` is written when `enable` is 1,
+/// only in the byte lanes whose `strobe` bit is 1 when there is a strobe
+/// (one bit per 8-bit lane, bit 0 for bits 7..0).
+#[derive(Clone, Copy, Debug)]
+pub struct WriteAccess<'a> {
+    /// One bit.
+    pub enable: &'a Val,
+    /// The word to write.
+    pub data: &'a Val,
+    /// Byte-write enables (`width / 8` bits), or none for the whole word.
+    pub strobe: Option<&'a Val>,
+}
+
 impl Mem {
     /// Word type.
     pub fn ty(&self) -> Ty {
@@ -118,11 +139,13 @@ pub(crate) struct MemDecl {
     pub ty: Ty,
     pub depth: u32,
     pub addr_width: u32,
-    pub domain: DomainId,
     pub init: Option<Vec<u128>>,
     pub style: ir::MemStyle,
-    pub writes: Vec<(Val, Val, Val)>,
-    pub reads: Vec<(SignalId, Val, Val)>,
+    pub ports: Vec<ir::MemPort>,
+    /// (port, enable, address, data, strobe, location).
+    pub writes: Vec<(u32, Val, Val, Val, Option<Val>, SrcLoc)>,
+    /// (port, data signal, enable, address, location).
+    pub reads: Vec<(u32, SignalId, Val, Val, SrcLoc)>,
     pub loc: SrcLoc,
 }
 
@@ -483,9 +506,9 @@ impl ModuleBuilder {
             ty,
             depth,
             addr_width,
-            domain: DomainId(0),
             init,
             style: ir::MemStyle::Auto,
+            ports: vec![],
             writes: vec![],
             reads: vec![],
             loc,
@@ -502,33 +525,179 @@ impl ModuleBuilder {
         self.fit(aty, addr, "address", loc)
     }
 
-    /// A write port: `mem[addr] <= data` on a clock edge when `enable` is 1.
+    /// A write port: `mem[addr] <= data` on a clock edge when `enable` is 1
+    /// (declares a write port `w<k>` in the default clock domain).
     #[track_caller]
     pub fn mem_write(&mut self, mem: &Mem, enable: &Val, addr: &Val, data: &Val) {
         let loc = SrcLoc::caller();
-        let Some(a) = self.check_addr(mem, addr, loc) else { return };
-        let mname = self.mems[mem.index].name.clone();
-        let Some(d) = self.fit(mem.ty, data, &mname, loc) else { return };
-        if enable.width() != 1 {
-            self.errors.push(Diagnostic::new(&self.name, loc, "write enable must be one bit"));
+        let Some(p) = self.port_at(mem, None, ir::PortKind::Write, DomainId(0), 1, ir::ReadMode::ReadFirst, loc) else {
             return;
-        }
-        self.mems[mem.index].writes.push((enable.clone(), a, d));
+        };
+        self.write_at(&p, addr, WriteAccess { enable, data, strobe: None }, loc);
     }
 
     /// A synchronous read port: the returned value is `mem[addr]` as of the
-    /// clock edge at which `enable` was 1 (one cycle of latency, read-first).
+    /// clock edge at which `enable` was 1 (one cycle of latency, read-first;
+    /// declares a read port named `name` in the default clock domain).
     #[track_caller]
     pub fn mem_read(&mut self, mem: &Mem, name: &str, enable: &Val, addr: &Val) -> Val {
         let loc = SrcLoc::caller();
-        let s = self.declare(name, mem.ty, SignalKind::MemRead, false, loc);
-        let v = Val::mk(NodeKind::Sig { module: s.module, id: s.id }, mem.ty, loc);
-        let Some(a) = self.check_addr(mem, addr, loc) else { return v };
+        match self.port_at(mem, Some(name), ir::PortKind::Read, DomainId(0), 1, ir::ReadMode::ReadFirst, loc) {
+            Some(p) => self.read_at(&p, name, enable, addr, loc),
+            None => self.dead_read(mem.ty, name, loc),
+        }
+    }
+
+    /// Declares a port of `mem`: what it does, its clock domain, its read
+    /// latency (1, or 2 with an output register after the block RAM, as
+    /// UG901's template with the DOB register) and, for a read-write port,
+    /// its read-during-write mode. Every declared port must then be used
+    /// exactly as declared, once ([`port_write`](Self::port_write),
+    /// [`port_read`](Self::port_read),
+    /// [`port_read_write`](Self::port_read_write)); the
+    /// [`checks::mem_ports`] pass reports a port unused, used for what it
+    /// was not declared for, or written twice.
+    #[track_caller]
+    pub fn mem_port(
+        &mut self,
+        mem: &Mem,
+        name: &str,
+        kind: ir::PortKind,
+        domain: DomainId,
+        latency: u32,
+        mode: ir::ReadMode,
+    ) -> MemPortRef {
+        let loc = SrcLoc::caller();
+        self.port_at(mem, Some(name), kind, domain, latency, mode, loc)
+            .unwrap_or(MemPortRef { module: mem.module, mem: mem.index, port: u32::MAX })
+    }
+
+    /// A write on a declared port: `mem[addr] <= data` (the lanes of the
+    /// strobe) on a clock edge when `write.enable` is 1.
+    #[track_caller]
+    pub fn port_write(&mut self, port: &MemPortRef, addr: &Val, write: WriteAccess) {
+        let loc = SrcLoc::caller();
+        self.write_at(port, addr, write, loc);
+    }
+
+    /// A read on a declared port: the returned value is `mem[addr]` as of
+    /// the clock edge at which `enable` was 1, the port's latency later.
+    #[track_caller]
+    pub fn port_read(&mut self, port: &MemPortRef, name: &str, enable: &Val, addr: &Val) -> Val {
+        let loc = SrcLoc::caller();
+        self.read_at(port, name, enable, addr, loc)
+    }
+
+    /// A read and a write at one address on a declared read-write port (a
+    /// port of a true dual-port memory): when `enable` is 1 the port reads
+    /// `mem[addr]`, and writes it when `write.enable` is 1 too; what the read
+    /// returns in a cycle that writes is the port's [`ir::ReadMode`].
+    #[track_caller]
+    pub fn port_read_write(&mut self, port: &MemPortRef, name: &str, enable: &Val, addr: &Val, write: WriteAccess) -> Val {
+        let loc = SrcLoc::caller();
+        let v = self.read_at(port, name, enable, addr, loc);
+        if enable.width() == 1 && write.enable.width() == 1 {
+            let we = enable & write.enable;
+            self.write_at(port, addr, WriteAccess { enable: &we, ..write }, loc);
+        } else {
+            self.errors.push(Diagnostic::new(&self.name, loc, "read-write port enables must be one bit"));
+        }
+        v
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn port_at(
+        &mut self,
+        mem: &Mem,
+        name: Option<&str>,
+        kind: ir::PortKind,
+        domain: DomainId,
+        latency: u32,
+        mode: ir::ReadMode,
+        loc: SrcLoc,
+    ) -> Option<MemPortRef> {
+        if mem.module != self.uid {
+            self.errors.push(Diagnostic::new(&self.name, loc, "memory belongs to another module"));
+            return None;
+        }
+        let md = &self.mems[mem.index];
+        let k = md.ports.len();
+        let name = name.map(str::to_string).unwrap_or_else(|| format!("w{k}"));
+        if md.ports.iter().any(|p| p.name == name) {
+            let msg = format!("memory `{}` already has a port named `{name}`", md.name);
+            self.errors.push(Diagnostic::new(&self.name, loc, msg));
+        }
+        if !(1..=2).contains(&latency) || (latency != 1 && kind == ir::PortKind::Write) {
+            let msg = format!("port `{name}` of memory `{}`: read latency {latency} (1 or 2; 1 for a write port)", md.name);
+            self.errors.push(Diagnostic::new(&self.name, loc, msg));
+        }
+        if domain.0 as usize >= self.domains.len() {
+            let msg = format!("port `{name}` of memory `{}` uses an undeclared clock domain", md.name);
+            self.errors.push(Diagnostic::new(&self.name, loc, msg));
+        }
+        self.mems[mem.index].ports.push(ir::MemPort { name, kind, domain, latency, mode, loc });
+        Some(MemPortRef { module: mem.module, mem: mem.index, port: k as u32 })
+    }
+
+    fn port_mem(&mut self, port: &MemPortRef, loc: SrcLoc) -> Option<Mem> {
+        if port.module != self.uid || port.port == u32::MAX {
+            if port.module != self.uid {
+                self.errors.push(Diagnostic::new(&self.name, loc, "memory port belongs to another module"));
+            }
+            return None;
+        }
+        let md = &self.mems[port.mem];
+        Some(Mem { module: self.uid, index: port.mem, ty: md.ty, depth: md.depth, addr_width: md.addr_width })
+    }
+
+    fn write_at(&mut self, port: &MemPortRef, addr: &Val, w: WriteAccess, loc: SrcLoc) {
+        let Some(mem) = self.port_mem(port, loc) else { return };
+        let Some(a) = self.check_addr(&mem, addr, loc) else { return };
+        let mname = self.mems[mem.index].name.clone();
+        let Some(d) = self.fit(mem.ty, w.data, &mname, loc) else { return };
+        if w.enable.width() != 1 {
+            self.errors.push(Diagnostic::new(&self.name, loc, "write enable must be one bit"));
+            return;
+        }
+        let strobe = match w.strobe {
+            None => None,
+            Some(st) => {
+                if mem.ty.width % 8 != 0 {
+                    let msg = format!("memory `{mname}` has {}-bit words: byte-write enables need a multiple of 8", mem.ty.width);
+                    self.errors.push(Diagnostic::new(&self.name, loc, msg));
+                    return;
+                }
+                let Some(st) = self.fit(Ty::u(mem.ty.width / 8), st, "byte-write enables", loc) else { return };
+                Some(st)
+            }
+        };
+        self.mems[mem.index].writes.push((port.port, w.enable.clone(), a, d, strobe, loc));
+    }
+
+    fn dead_read(&mut self, ty: Ty, name: &str, loc: SrcLoc) -> Val {
+        let s = self.declare(name, ty, SignalKind::MemRead, false, loc);
+        Val::mk(NodeKind::Sig { module: s.module, id: s.id }, ty, loc)
+    }
+
+    fn read_at(&mut self, port: &MemPortRef, name: &str, enable: &Val, addr: &Val, loc: SrcLoc) -> Val {
+        let Some(mem) = self.port_mem(port, loc) else { return self.dead_read(Ty::u(1), name, loc) };
+        let decl = self.mems[mem.index].ports[port.port as usize].clone();
+        let stage_name = if decl.latency == 2 { format!("{name}_ram") } else { name.to_string() };
+        let s = self.declare(&stage_name, mem.ty, SignalKind::MemRead, false, loc);
+        let mut v = Val::mk(NodeKind::Sig { module: s.module, id: s.id }, mem.ty, loc);
+        if decl.latency == 2 {
+            // UG901's output register: no reset, no enable, so that it packs
+            // into the block RAM's DOB register.
+            let r = self.reg_in(decl.domain, name, mem.ty, None, loc);
+            self.regs[r.index].next = Some(v);
+            v = Val::mk(NodeKind::Sig { module: r.sig.module, id: r.sig.id }, mem.ty, loc);
+        }
+        let Some(a) = self.check_addr(&mem, addr, loc) else { return v };
         if enable.width() != 1 {
             self.errors.push(Diagnostic::new(&self.name, loc, "read enable must be one bit"));
             return v;
         }
-        self.mems[mem.index].reads.push((s.id, enable.clone(), a));
+        self.mems[mem.index].reads.push((port.port, s.id, enable.clone(), a, loc));
         v
     }
 
@@ -659,19 +828,26 @@ impl ModuleBuilder {
             let writes = mem
                 .writes
                 .iter()
-                .map(|(e, a, d)| ir::WritePort { enable: lw.lower(e), addr: lw.lower(a), data: lw.lower(d) })
+                .map(|(p, e, a, d, st, loc)| ir::WritePort {
+                    port: *p,
+                    enable: lw.lower(e),
+                    addr: lw.lower(a),
+                    data: lw.lower(d),
+                    strobe: st.as_ref().map(|x| lw.lower(x)),
+                    loc: *loc,
+                })
                 .collect();
             let reads = mem
                 .reads
                 .iter()
-                .map(|(s, e, a)| ir::ReadPort { data: *s, enable: lw.lower(e), addr: lw.lower(a) })
+                .map(|(p, s, e, a, loc)| ir::ReadPort { port: *p, data: *s, enable: lw.lower(e), addr: lw.lower(a), loc: *loc })
                 .collect();
             m.mems.push(ir::Memory {
                 name: mem.name.clone(),
                 width: mem.ty.width,
                 depth: mem.depth,
                 addr_width: mem.addr_width,
-                domain: mem.domain,
+                ports: mem.ports.clone(),
                 init: mem.init.clone(),
                 writes,
                 reads,
@@ -700,7 +876,7 @@ impl ModuleBuilder {
                 let d = DomainId(d as u32);
                 d == DomainId(0)
                     || m.regs.iter().any(|r| r.domain == d)
-                    || m.mems.iter().any(|x| x.domain == d)
+                    || m.mems.iter().any(|x| x.ports.iter().any(|p| p.domain == d))
                     || m.instances.iter().any(|i| i.domains.contains(&d))
             })
             .collect();

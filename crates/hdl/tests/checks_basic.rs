@@ -45,10 +45,10 @@ fn good() -> MB {
         width: 8,
         depth: 16,
         addr_width: 4,
-        domain: DomainId(0),
+        ports: sdp_ports(),
         init: None,
-        writes: vec![WritePort { enable: een, addr, data: eb }],
-        reads: vec![ReadPort { data: rd, enable: een, addr }],
+        writes: vec![WritePort { port: 0, enable: een, addr, data: eb, strobe: None, loc: loc() }],
+        reads: vec![ReadPort { port: 1, data: rd, enable: een, addr, loc: loc() }],
         style: Default::default(),
         loc: loc(),
     });
@@ -233,7 +233,7 @@ fn driver_kinds() {
         "{}",
         show(&d)
     );
-    assert!(d.iter().any(|x| x.message.contains("memory `mem` uses clock domain #0")), "{}", show(&d));
+    assert!(d.iter().any(|x| x.message.contains("port `r` of memory `mem` uses clock domain #0")), "{}", show(&d));
 
     let mut mb = good();
     mb.m.ports.pop();

@@ -131,3 +131,10 @@ pub fn addr_width(depth: u32) -> u32 {
 pub fn design(modules: Vec<Module>) -> Design {
     Design { modules, ..Default::default() }
 }
+
+/// The two ports of a simple dual-port memory in domain 0: write port 0
+/// (`w`) and read port 1 (`r`, latency 1).
+pub fn sdp_ports() -> Vec<MemPort> {
+    let port = |name: &str, kind| MemPort { name: name.into(), kind, domain: DomainId(0), latency: 1, mode: ReadMode::ReadFirst, loc: loc() };
+    vec![port("w", PortKind::Write), port("r", PortKind::Read)]
+}

@@ -105,10 +105,10 @@ fn ram(depth: u32, init: Option<Vec<u128>>) -> Module {
         width: 8,
         depth,
         addr_width: aw,
-        domain: DomainId(0),
+        ports: sdp_ports(),
         init,
-        writes: vec![WritePort { enable: e_we, addr: e_wa, data: e_wd }],
-        reads: vec![ReadPort { data: rd, enable: e_re, addr: e_ra }],
+        writes: vec![WritePort { port: 0, enable: e_we, addr: e_wa, data: e_wd, strobe: None, loc: loc() }],
+        reads: vec![ReadPort { port: 1, data: rd, enable: e_re, addr: e_ra, loc: loc() }],
         style: Default::default(),
         loc: loc(),
     });

@@ -49,10 +49,10 @@ fn build(target_nodes: usize) -> Module {
             width: 8,
             depth: W,
             addr_width: aw,
-            domain: DomainId(0),
+            ports: sdp_ports(),
             init: None,
-            writes: vec![WritePort { enable: evalid, addr: ecol, data: wdata }],
-            reads: vec![ReadPort { data: rd, enable: evalid, addr: ecol }],
+            writes: vec![WritePort { port: 0, enable: evalid, addr: ecol, data: wdata, strobe: None, loc: loc() }],
+            reads: vec![ReadPort { port: 1, data: rd, enable: evalid, addr: ecol, loc: loc() }],
             style: Default::default(),
             loc: loc(),
         });

@@ -230,10 +230,10 @@ fn top_module(seed: u64, depth: u32, nodes: usize) -> Module {
         width: mw,
         depth,
         addr_width: aw,
-        domain: DomainId(0),
+        ports: sdp_ports(),
         init: None,
-        writes: vec![WritePort { enable: we, addr: wa, data: wd }],
-        reads: vec![ReadPort { data: rd, enable: re, addr: ra }],
+        writes: vec![WritePort { port: 0, enable: we, addr: wa, data: wd, strobe: None, loc: loc() }],
+        reads: vec![ReadPort { port: 1, data: rd, enable: re, addr: ra, loc: loc() }],
         style: Default::default(),
         loc: loc(),
     });

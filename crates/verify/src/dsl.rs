@@ -16,7 +16,8 @@ use slamhdl_hdl::blocks::fsm::Fsm;
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::sim::Sim;
 use slamhdl_hdl::verilog::{emit_design, EmitOptions};
-use slamhdl_hdl::{ModuleBuilder, Priority, Ty, Val};
+use slamhdl_hdl::ir::{DomainId, PortKind, ReadMode};
+use slamhdl_hdl::{mux, ModuleBuilder, Priority, Ty, Val, WriteAccess};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -218,9 +219,106 @@ pub fn counter_design() -> TestDesign {
     TestDesign::new(m)
 }
 
+/// A flag that becomes 1 `latency` cycles after the first cycle with
+/// `enable` 1 and stays 1: when a read port's data is defined (the memory
+/// tests first write every word), so that outputs never carry Icarus's X of
+/// a read register that has not read yet.
+fn read_seen(m: &mut ModuleBuilder, name: &str, enable: &Val, latency: u32) -> Val {
+    let seen = m.reg(name, Ty::bit(), Some(0));
+    let next = &seen.q() | enable;
+    m.set_next(&seen, &next);
+    let mut v = seen.q();
+    for k in 1..latency {
+        v = m.register(&format!("{name}_d{k}"), &v, None, Some(0));
+    }
+    v
+}
+
+/// `data` where `ok` is 1, else 0.
+fn masked(ok: &Val, data: &Val) -> Val {
+    mux(ok, data, &Val::uint(data.width(), 0))
+}
+
+/// 1K x 32, a write port and a latency-2 read port (UG901's simple dual port
+/// with the output register). Inputs `we`, `waddr`, `wdata`, `re`, `raddr`;
+/// output `rdata_o` (0 until two cycles after the first read).
+pub fn mem_latency2_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("dsl_mem_l2");
+    let we = m.input("we", Ty::bit());
+    let wa = m.input("waddr", Ty::u(10));
+    let wd = m.input("wdata", Ty::u(32));
+    let re = m.input("re", Ty::bit());
+    let ra = m.input("raddr", Ty::u(10));
+    let mem = m.memory("ram", Ty::u(32), 1024);
+    let w = m.mem_port(&mem, "w", PortKind::Write, DomainId(0), 1, ReadMode::ReadFirst);
+    let r = m.mem_port(&mem, "r", PortKind::Read, DomainId(0), 2, ReadMode::ReadFirst);
+    m.port_write(&w, &wa, WriteAccess { enable: &we, data: &wd, strobe: None });
+    let q = m.port_read(&r, "rdata", &re, &ra);
+    let ok = read_seen(&mut m, "rseen", &re, 2);
+    m.output_val("rdata_o", &masked(&ok, &q));
+    TestDesign::new(m)
+}
+
+/// 512 x 64 with byte-write enables (UG901's byte-write template): inputs
+/// `we`, `wstrb` (8 bits), `waddr`, `wdata`, `re`, `raddr`; output
+/// `rdata_o` (latency 1, 0 until the first read).
+pub fn mem_bytes_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("dsl_mem_bytes");
+    let we = m.input("we", Ty::bit());
+    let st = m.input("wstrb", Ty::u(8));
+    let wa = m.input("waddr", Ty::u(9));
+    let wd = m.input("wdata", Ty::u(64));
+    let re = m.input("re", Ty::bit());
+    let ra = m.input("raddr", Ty::u(9));
+    let mem = m.memory("ram", Ty::u(64), 512);
+    let w = m.mem_port(&mem, "w", PortKind::Write, DomainId(0), 1, ReadMode::ReadFirst);
+    let r = m.mem_port(&mem, "r", PortKind::Read, DomainId(0), 1, ReadMode::ReadFirst);
+    m.port_write(&w, &wa, WriteAccess { enable: &we, data: &wd, strobe: Some(&st) });
+    let q = m.port_read(&r, "rdata", &re, &ra);
+    let ok = read_seen(&mut m, "rseen", &re, 1);
+    m.output_val("rdata_o", &masked(&ok, &q));
+    TestDesign::new(m)
+}
+
+/// 1K x 32 true dual port on one clock: port `a` read-first with byte-write
+/// enables, latency 1; port `b` write-first, whole words, latency 2. Inputs
+/// `<p>_en`, `<p>_we`, `<p>_addr`, `<p>_wdata` and `a_wstrb`; outputs
+/// `a_rdata_o`, `b_rdata_o` (0 until the port's first read).
+pub fn mem_tdp_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("dsl_mem_tdp");
+    let mut ins = vec![];
+    for p in ["a", "b"] {
+        let en = m.input(&format!("{p}_en"), Ty::bit());
+        let we = m.input(&format!("{p}_we"), Ty::bit());
+        let addr = m.input(&format!("{p}_addr"), Ty::u(10));
+        let wd = m.input(&format!("{p}_wdata"), Ty::u(32));
+        ins.push((en, we, addr, wd));
+    }
+    let st = m.input("a_wstrb", Ty::u(4));
+    let mem = m.memory("ram", Ty::u(32), 1024);
+    let pa = m.mem_port(&mem, "a", PortKind::ReadWrite, DomainId(0), 1, ReadMode::ReadFirst);
+    let pb = m.mem_port(&mem, "b", PortKind::ReadWrite, DomainId(0), 2, ReadMode::WriteFirst);
+    let (en, we, addr, wd) = &ins[0];
+    let qa = m.port_read_write(&pa, "a_rdata", en, addr, WriteAccess { enable: we, data: wd, strobe: Some(&st) });
+    let oka = read_seen(&mut m, "a_seen", en, 1);
+    m.output_val("a_rdata_o", &masked(&oka, &qa));
+    let (en, we, addr, wd) = &ins[1];
+    let qb = m.port_read_write(&pb, "b_rdata", en, addr, WriteAccess { enable: we, data: wd, strobe: None });
+    let okb = read_seen(&mut m, "b_seen", en, 2);
+    m.output_val("b_rdata_o", &masked(&okb, &qb));
+    TestDesign::new(m)
+}
+
+/// The memory test designs.
+pub fn mem_designs() -> Vec<TestDesign> {
+    vec![mem_latency2_design(), mem_bytes_design(), mem_tdp_design()]
+}
+
 /// Every test design of this module.
 pub fn all_designs() -> Vec<TestDesign> {
-    vec![shift_design(), count_design(), when_design(), fsm_design(), counter_design()]
+    let mut v = vec![shift_design(), count_design(), when_design(), fsm_design(), counter_design()];
+    v.extend(mem_designs());
+    v
 }
 
 /// Writes the design's Verilog into `dir`; returns the file names, in

@@ -2,7 +2,7 @@
 //! +1364-2005ext+v` (no waivers), compiles with `iverilog -g2005`, and has no
 //! latch after Yosys's `proc`; for the shipped configs and for other sizes and
 //! arc lengths; and the test designs of the DSL's control, shift and count
-//! operations (`slamhdl_verify::dsl`).
+//! operations and the memories (`slamhdl_verify::dsl`).
 
 use slamhdl_verify::{config, lint_rtl, scratch};
 

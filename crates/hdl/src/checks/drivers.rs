@@ -75,13 +75,6 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
         }
     }
     for mem in &m.mems {
-        if mem.domain.0 as usize >= m.domains.len() {
-            err(
-                out,
-                mem.loc,
-                format!("memory `{}` is in clock domain #{}, which does not exist", mem.name, mem.domain.0),
-            );
-        }
         for (k, rp) in mem.reads.iter().enumerate() {
             if !valid(rp.data) {
                 err(
@@ -175,7 +168,11 @@ pub fn check(m: &Module, ctx: Option<(&Design, usize)>, out: &mut Vec<Diagnostic
         }
     }
     for mem in &m.mems {
-        unmarked(out, mem.loc, format!("memory `{}`", mem.name), mem.domain.0 as usize);
+        for p in &mem.ports {
+            if (p.domain.0 as usize) < m.domains.len() {
+                unmarked(out, p.loc, format!("port `{}` of memory `{}`", p.name, mem.name), p.domain.0 as usize);
+            }
+        }
     }
     for inst in &m.instances {
         let child_uses = |k: usize| match ctx {

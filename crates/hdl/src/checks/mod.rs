@@ -10,6 +10,8 @@
 //!   module's output → input combinational dependencies);
 //! * [`names`]: names that Verilog-2005, SystemVerilog, Verilator and VHDL all
 //!   accept, unique per module;
+//! * [`mem_ports`]: every memory has exactly the ports it declares (kinds,
+//!   one writer and one reader per port, clock domain and latency per port);
 //! * [`unused`]: unread signals — warnings, returned separately by
 //!   [`unused_signals`].
 //!
@@ -22,6 +24,7 @@ pub mod drivers;
 pub(crate) mod graph;
 pub mod keywords;
 pub mod loops;
+pub mod mem_ports;
 pub mod names;
 pub mod unused;
 pub mod widths;
@@ -37,6 +40,7 @@ pub fn check_module(m: &Module) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     widths::check(m, &mut out);
     drivers::check(m, None, &mut out);
+    mem_ports::check(m, &mut out);
     loops::check(m, None, &mut out);
     names::check(m, &mut out);
     out
@@ -56,6 +60,7 @@ pub fn check_design(d: &Design) -> Vec<Diagnostic> {
     for (i, m) in d.modules.iter().enumerate() {
         widths::check(m, &mut out);
         drivers::check(m, Some((d, i)), &mut out);
+        mem_ports::check(m, &mut out);
         deps.push(loops::check(m, Some(&deps), &mut out));
         names::check(m, &mut out);
     }
@@ -76,6 +81,7 @@ pub(crate) fn structural(d: &Design) -> Vec<Diagnostic> {
     for (i, m) in d.modules.iter().enumerate() {
         widths::check(m, &mut out);
         drivers::check(m, Some((d, i)), &mut out);
+        mem_ports::check(m, &mut out);
     }
     out
 }

@@ -36,6 +36,9 @@ pub fn check(m: &Module) -> Vec<Diagnostic> {
             mark(w.enable);
             mark(w.addr);
             mark(w.data);
+            if let Some(st) = w.strobe {
+                mark(st);
+            }
         }
         for r in &mem.reads {
             mark(r.enable);

@@ -316,6 +316,21 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
                     );
                 }
             }
+            if let Some(st) = w.strobe {
+                if let Some(t) = check_ref(out, l, &format!("write port {k} of `{n}` (strobe)"), st) {
+                    if mem.width % 8 != 0 || t.width != mem.width / 8 {
+                        err(
+                            out,
+                            l,
+                            format!(
+                                "memory `{n}` write port {k}: the byte-write enables are {} for {}-bit words (one bit per byte)",
+                                ty_str(t),
+                                mem.width
+                            ),
+                        );
+                    }
+                }
+            }
         }
         for (k, r) in mem.reads.iter().enumerate() {
             if let Some(t) = check_ref(out, l, &format!("read port {k} of `{n}` (enable)"), r.enable) {

@@ -15,7 +15,7 @@
 use super::program::{Instr, MemState, ReadUpd, RegUpd, WriteUpd, NONE};
 use super::{PortId, SimError};
 use crate::checks::graph::{cycle_in, is_loop, sccs};
-use crate::ir::{BitTy, CmpOp, Design, Module, Op, ReduceOp, SignalKind};
+use crate::ir::{BitTy, CmpOp, Design, Module, Op, ReadMode, ReduceOp, SignalKind};
 use std::collections::HashMap;
 
 /// Mask of the low `w` bits (`1 <= w <= 128`).
@@ -50,8 +50,10 @@ struct FlatMem {
     init: Vec<u128>,
     /// (data, enable, address) nodes.
     reads: Vec<(u32, u32, u32)>,
-    /// (enable, address, data) nodes.
-    writes: Vec<(u32, u32, u32)>,
+    /// (enable, address, data, strobe | NONE) nodes, and the index in
+    /// `reads` of the read of a write-first port (its read data takes the
+    /// written lanes) or NONE.
+    writes: Vec<(u32, u32, u32, u32, u32)>,
 }
 
 struct Builder<'d> {
@@ -211,7 +213,19 @@ impl<'d> Builder<'d> {
                 depth: words as u32,
                 init,
                 reads: mem.reads.iter().map(|r| (sbase + r.data.0, ebase + r.enable.0, ebase + r.addr.0)).collect(),
-                writes: mem.writes.iter().map(|w| (ebase + w.enable.0, ebase + w.addr.0, ebase + w.data.0)).collect(),
+                writes: mem
+                    .writes
+                    .iter()
+                    .map(|w| {
+                        let wf = mem.ports.get(w.port as usize).is_some_and(|p| p.mode == ReadMode::WriteFirst);
+                        let fwd = match mem.reads.iter().position(|r| r.port == w.port) {
+                            Some(i) if wf => i as u32,
+                            _ => NONE,
+                        };
+                        let strobe = w.strobe.map_or(NONE, |st| ebase + st.0);
+                        (ebase + w.enable.0, ebase + w.addr.0, ebase + w.data.0, strobe, fwd)
+                    })
+                    .collect(),
             });
         }
         Ok(sbase)
@@ -397,6 +411,7 @@ pub(crate) fn compile(d: &Design) -> Result<Compiled, SimError> {
     let mut writes = Vec::new();
     let mut mems = Vec::new();
     for (k, fm) in b.mems.into_iter().enumerate() {
+        let rbase = reads.len() as u32;
         for &(data, en, addr) in &fm.reads {
             reads.push(ReadUpd {
                 mem: k as u32,
@@ -405,12 +420,15 @@ pub(crate) fn compile(d: &Design) -> Result<Compiled, SimError> {
                 addr: slot_of[addr as usize],
             });
         }
-        for &(en, addr, data) in &fm.writes {
+        for &(en, addr, data, strobe, fwd) in &fm.writes {
             writes.push(WriteUpd {
                 mem: k as u32,
                 en: slot_of[en as usize],
                 addr: slot_of[addr as usize],
                 data: slot_of[data as usize],
+                strobe: if strobe == NONE { NONE } else { slot_of[strobe as usize] },
+                lanes: if strobe == NONE { 0 } else { fm.width / 8 },
+                fwd: if fwd == NONE { NONE } else { rbase + fwd },
             });
         }
         debug_assert_eq!(fm.init.len(), fm.depth as usize);

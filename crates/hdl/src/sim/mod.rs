@@ -58,8 +58,12 @@
 //! with enable 1 loads the addressed word as it was before the edge
 //! (read-first: a read of the address written in the same cycle returns the
 //! old word) and otherwise keeps its data; then the write ports with enable 1
-//! store their data, in port order (the last of several writes to one address
-//! wins). Register-to-register transfers are race-free. Memory read ports and
+//! store their data (only the byte lanes whose strobe bit is 1, with
+//! byte-write enables), in order (the last of several writes to one address
+//! wins: a collision that [`crate::ir::ReadPort`] documents as undefined in
+//! hardware); the write of a write-first read-write port also sets the lanes
+//! it writes in its port's read data. A latency-2 read is the read followed
+//! by an ordinary register. Register-to-register transfers are race-free. Memory read ports and
 //! memory contents are not affected by resets.
 //!
 //! # Hierarchy
@@ -362,8 +366,21 @@ impl Sim {
             if s[w.en as usize] != 0 {
                 let words = &mut self.mems[w.mem as usize].words;
                 let a = s[w.addr as usize];
+                // the bits written: every bit, or the lanes of the strobe
+                let m = if w.strobe == NONE {
+                    u128::MAX
+                } else {
+                    let st = s[w.strobe as usize];
+                    (0..w.lanes).filter(|i| (st >> i) & 1 != 0).fold(0u128, |m, i| m | (0xffu128 << (8 * i)))
+                };
+                let d = s[w.data as usize];
                 if a < words.len() as u128 {
-                    words[a as usize] = s[w.data as usize];
+                    let x = &mut words[a as usize];
+                    *x = (*x & !m) | (d & m);
+                }
+                if w.fwd != NONE {
+                    let x = &mut self.scratch[nr + w.fwd as usize];
+                    *x = (*x & !m) | (d & m);
                 }
             }
         }

@@ -189,6 +189,13 @@ pub(crate) struct WriteUpd {
     pub addr: u32,
     /// Data slot.
     pub data: u32,
+    /// Byte-write enable slot or [`NONE`] (the whole word).
+    pub strobe: u32,
+    /// Number of byte lanes (with a strobe).
+    pub lanes: u32,
+    /// Index of the read (in the read list) whose data a write-first port's
+    /// write sets too, or [`NONE`].
+    pub fwd: u32,
 }
 
 /// The contents of one flattened memory.

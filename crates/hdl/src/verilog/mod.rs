@@ -15,12 +15,16 @@
 //! waiver (Verilator ignores signals matching `*unused*`).
 //!
 //! Registers: `always @(posedge clk)` with a synchronous active-low reset when
-//! they have a reset value. Memories follow UG901's simple-dual-port block RAM
-//! template (write port and registered read port in separate processes); the
-//! array has `2^addr_width` words, as in the simulator, so every address is a
+//! they have a reset value. Memories follow UG901's block RAM templates:
+//! simple dual port (write port and registered read port in separate
+//! processes), byte-write enables (one `if` per 8-bit lane, the template's
+//! loop unrolled), true dual port (one process per read-write port, in
+//! read-first or write-first form), and the output register of a latency-2
+//! read (a plain register after the read register, no reset, no enable, so
+//! that it packs into the block RAM's DOB register); the array has `2^addr_width` words, as in the simulator, so every address is a
 //! real word and no guard logic sits in front of the block RAM.
 
-use crate::ir::{CmpOp, Design, Expr, ExprId, MemStyle, Module, Op, ReduceOp, SignalKind};
+use crate::ir::{CmpOp, Design, Expr, ExprId, MemStyle, Module, Op, PortKind, ReadMode, ReduceOp, SignalKind};
 use std::fmt::Write;
 
 /// What the emitter writes in each file's header.
@@ -198,6 +202,7 @@ fn usage(m: &Module) -> (Vec<Vec<bool>>, Vec<Vec<bool>>) {
     for mem in &m.mems {
         for w in &mem.writes {
             roots.extend([w.enable, w.addr, w.data]);
+            roots.extend(w.strobe);
         }
         for r in &mem.reads {
             roots.extend([r.enable, r.addr]);
@@ -402,7 +407,6 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
 
     // ---- memory ports
     for mem in &m.mems {
-        let d = &m.domains[mem.domain.0 as usize];
         if let Some(init) = &mem.init {
             let _ = writeln!(out, "\n    integer {}_i;", mem.name);
             let _ = writeln!(out, "    initial begin");
@@ -412,14 +416,63 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
             }
             let _ = writeln!(out, "    end");
         }
-        for w in &mem.writes {
-            let _ = writeln!(out, "    always @(posedge {}) begin", d.clock);
-            let _ = writeln!(out, "        if ({}) {}[{}] <= {};", em.operand(w.enable), mem.name, em.operand(w.addr), em.operand(w.data));
+        let clock = |port: u32| &m.domains[mem.ports[port as usize].domain.0 as usize].clock;
+        let kind = |port: u32| mem.ports[port as usize].kind;
+        // The write of a port, at `indent`; with byte lanes, UG901's
+        // byte-write-enable template unrolled; `fwd`: the read data that a
+        // write-first port's write also sets.
+        let write = |out: &mut String, w: &crate::ir::WritePort, indent: &str, fwd: Option<&str>| {
+            let (en, addr) = (em.operand(w.enable), em.operand(w.addr));
+            let fwd_all = fwd.map(|q| format!(" {q} <= {};", em.operand(w.data))).unwrap_or_default();
+            match w.strobe {
+                None if fwd.is_none() => {
+                    let _ = writeln!(out, "{indent}if ({en}) {}[{addr}] <= {};", mem.name, em.operand(w.data));
+                }
+                None => {
+                    let _ = writeln!(out, "{indent}if ({en}) begin {}[{addr}] <= {};{fwd_all} end", mem.name, em.operand(w.data));
+                }
+                Some(st) => {
+                    let _ = writeln!(out, "{indent}if ({en}) begin");
+                    for lane in 0..mem.width / 8 {
+                        let (hi, lo) = (lane * 8 + 7, lane * 8);
+                        let d = em.part(w.data, lo, 8);
+                        let f = fwd.map(|q| format!(" {q}[{hi}:{lo}] <= {d};")).unwrap_or_default();
+                        let _ = writeln!(
+                            out,
+                            "{indent}    if ({}) begin {}[{addr}][{hi}:{lo}] <= {d};{f} end",
+                            em.bit(st, lane),
+                            mem.name
+                        );
+                    }
+                    let _ = writeln!(out, "{indent}end");
+                }
+            }
+        };
+        for w in mem.writes.iter().filter(|w| kind(w.port) != PortKind::ReadWrite) {
+            let _ = writeln!(out, "    always @(posedge {}) begin", clock(w.port));
+            write(&mut out, w, "        ", None);
             let _ = writeln!(out, "    end");
         }
-        for r in &mem.reads {
-            let _ = writeln!(out, "    always @(posedge {}) begin", d.clock);
+        for r in mem.reads.iter().filter(|r| kind(r.port) != PortKind::ReadWrite) {
+            let _ = writeln!(out, "    always @(posedge {}) begin", clock(r.port));
             let _ = writeln!(out, "        if ({}) {} <= {}[{}];", em.operand(r.enable), m.signal(r.data).name, mem.name, em.operand(r.addr));
+            let _ = writeln!(out, "    end");
+        }
+        // Read-write ports (true dual port): UG901's template, one process
+        // per port, read-first or write-first.
+        for (i, p) in mem.ports.iter().enumerate().filter(|(_, p)| p.kind == PortKind::ReadWrite) {
+            let r = mem.reads.iter().find(|r| r.port as usize == i);
+            let w = mem.writes.iter().find(|w| w.port as usize == i);
+            let (Some(r), Some(w)) = (r, w) else { continue };
+            let q = &m.signal(r.data).name;
+            let mode = match p.mode {
+                ReadMode::ReadFirst => "read-first",
+                ReadMode::WriteFirst => "write-first",
+            };
+            let _ = writeln!(out, "    // port `{}`: read-write, {mode}", p.name);
+            let _ = writeln!(out, "    always @(posedge {}) begin", clock(r.port));
+            let _ = writeln!(out, "        if ({}) {q} <= {}[{}];", em.operand(r.enable), mem.name, em.operand(r.addr));
+            write(&mut out, w, "        ", (p.mode == ReadMode::WriteFirst).then_some(q.as_str()));
             let _ = writeln!(out, "    end");
         }
     }
