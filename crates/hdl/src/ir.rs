@@ -124,6 +124,10 @@ pub struct Signal {
     pub name: String,
     /// Width and signedness.
     pub ty: BitTy,
+    /// Fraction bits of its DSL type (fixed point; 0 for integers): not
+    /// part of the hardware, kept so that an instance's outputs have the
+    /// child's types.
+    pub frac: u32,
     /// What drives it.
     pub kind: SignalKind,
     /// Whether it is a module output port.

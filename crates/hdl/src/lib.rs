@@ -32,7 +32,7 @@ pub mod value;
 pub mod verilog;
 
 pub use error::{Diagnostic, ElabError};
-pub use module::{Mem, MemPortRef, ModuleBuilder, Reg, Sig, WriteAccess};
+pub use module::{Inst, Mem, MemPortRef, ModuleBuilder, Reg, Sig, WriteAccess};
 pub use ty::{Overflow, Round, Ty, MAX_WIDTH};
 pub use bitops::{Encoded, Priority};
 pub use control::{Switch, When};

@@ -15,6 +15,7 @@ use crate::ir::{self, Design, Domain, DomainId, SignalId, SignalKind, SrcLoc, St
 use crate::lower::Lowerer;
 use crate::ty::{Ty, MAX_WIDTH};
 use crate::value::{convert_exact, loss, NodeKind, Val};
+use std::cell::RefCell;
 use std::rc::Rc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -77,6 +78,62 @@ pub struct Mem {
     ty: Ty,
     depth: u32,
     addr_width: u32,
+}
+
+/// An instance ([`ModuleBuilder::instance`]): its outputs with the child's
+/// types (fraction bits included) and the child's declared latency.
+#[derive(Clone, Debug)]
+pub struct Inst {
+    name: String,
+    module_name: String,
+    parent: String,
+    outputs: Vec<(String, Val)>,
+    latency: Option<u32>,
+    errors: Rc<RefCell<Vec<Diagnostic>>>,
+}
+
+impl Inst {
+    /// The output `port`, typed as the child declares it. A name the child
+    /// does not have is an elaboration error at the caller's line (and the
+    /// value is a one-bit zero).
+    #[track_caller]
+    pub fn out(&self, port: &str) -> Val {
+        let loc = SrcLoc::caller();
+        match self.outputs.iter().find(|(n, _)| n == port) {
+            Some((_, v)) => v.clone(),
+            None => {
+                let have: Vec<&str> = self.outputs.iter().map(|(n, _)| n.as_str()).collect();
+                self.errors.borrow_mut().push(Diagnostic::new(
+                    &self.parent,
+                    loc,
+                    format!(
+                        "module `{}` has no output `{port}` (instance `{}`; its outputs: {})",
+                        self.module_name,
+                        self.name,
+                        have.join(", ")
+                    ),
+                ));
+                Val::uint(1, 0)
+            }
+        }
+    }
+    /// Every output, in port order, with its name.
+    pub fn outputs(&self) -> &[(String, Val)] {
+        &self.outputs
+    }
+    /// The child's declared latency ([`ModuleBuilder::set_latency`]).
+    pub fn latency(&self) -> Option<u32> {
+        self.latency
+    }
+    /// The instance name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The instantiated module's name (made unique per parameters, see
+    /// [`ModuleBuilder::instance`]).
+    pub fn module_name(&self) -> &str {
+        &self.module_name
+    }
 }
 
 /// A declared port of a memory ([`ModuleBuilder::mem_port`]).
@@ -179,7 +236,14 @@ pub struct ModuleBuilder {
     /// Named constants declared up front (their order is the order of the
     /// `localparam`s), e.g. the states of a state machine.
     pub(crate) named: Vec<Val>,
+    /// Diagnostics of handles that outlive a call ([`Inst::out`]).
+    late_errors: Rc<RefCell<Vec<Diagnostic>>>,
     tmp_counter: u32,
+}
+
+/// FNV-1a, 32 bits: a stable hash for module name suffixes.
+fn fnv1a(bytes: &[u8]) -> u32 {
+    bytes.iter().fold(0x811c_9dc5u32, |h, &b| (h ^ u32::from(b)).wrapping_mul(0x0100_0193))
 }
 
 /// Number of address bits for `depth` words (at least 1).
@@ -212,6 +276,7 @@ impl ModuleBuilder {
             errors: vec![],
             proc: Default::default(),
             named: vec![],
+            late_errors: Default::default(),
             tmp_counter: 0,
         }
     }
@@ -702,23 +767,40 @@ impl ModuleBuilder {
     }
 
     /// Instantiate `child` (a finished design; its top is instantiated) as
-    /// `name`. `inputs` connects every input port of the child by name; the
+    /// `name`. `inputs` connects every input port of the child by name (a
+    /// missing or unknown input is an error at the caller's line); the
     /// child's clock domains connect to this module's domains of the same
-    /// index. Returns the child's outputs, as wires named `<name>_<port>`, in
-    /// port order with their names.
+    /// index. Returns the instance: its outputs, as wires named
+    /// `<name>_<port>` typed as the child's ports (fraction bits included;
+    /// [`Inst::out`]), and the child's declared latency.
+    ///
+    /// Module names are made unique: a child module with the name of a
+    /// different module already here (the same builder function with other
+    /// parameters) is renamed `<name>_<hash>`, the hash (FNV-1a, 32 bits) of
+    /// its IR, so the name is deterministic; identical modules are shared.
     #[track_caller]
-    pub fn instance(&mut self, name: &str, child: &Design, inputs: &[(&str, Val)]) -> Vec<(String, Val)> {
+    pub fn instance(&mut self, name: &str, child: &Design, inputs: &[(&str, Val)]) -> Inst {
         let loc = SrcLoc::caller();
-        let top = child.top().clone();
         for w in &child.warnings {
             if !self.warnings.contains(w) {
                 self.warnings.push(w.clone());
             }
         }
-        // merge the child's modules (dedupe by name; identical content required)
+        // merge the child's modules (children first), renaming on a clash
+        let mut renamed: Vec<(String, String)> = vec![];
         for m in &child.modules {
+            let mut m = m.clone();
+            for inst in &mut m.instances {
+                if let Some((_, to)) = renamed.iter().find(|(from, _)| *from == inst.module_name) {
+                    inst.module_name = to.clone();
+                }
+            }
+            let original = m.name.clone();
+            if self.submodules.iter().any(|s| s.name == m.name && *s != m) {
+                m.name = format!("{original}_{:08x}", fnv1a(format!("{m:?}").as_bytes()));
+            }
             match self.submodules.iter().find(|s| s.name == m.name) {
-                Some(existing) if existing == m => {}
+                Some(existing) if *existing == m => {}
                 Some(_) => self.errors.push(Diagnostic::new(
                     &self.name,
                     loc,
@@ -726,6 +808,13 @@ impl ModuleBuilder {
                 )),
                 None => self.submodules.push(m.clone()),
             }
+            if m.name != original {
+                renamed.push((original, m.name.clone()));
+            }
+        }
+        let mut top = child.top().clone();
+        if let Some((_, to)) = renamed.iter().find(|(from, _)| *from == top.name) {
+            top.name = to.clone();
         }
         let module = self.submodules.iter().position(|s| s.name == top.name).unwrap_or(0);
         let mut ins = vec![];
@@ -733,6 +822,14 @@ impl ModuleBuilder {
             let p = top.signal(pid);
             let ty = Ty::new(p.ty.signed, p.ty.width, 0);
             match inputs.iter().find(|(n, _)| *n == p.name) {
+                Some((_, v)) if p.frac > 0 => {
+                    // a fixed-point port: the value converts exactly to its type
+                    let ty = Ty::new(p.ty.signed, p.ty.width, p.frac);
+                    if let Some(c) = self.fit(ty, v, &format!("{name}.{}", p.name), loc) {
+                        let bits = crate::value::reinterpret(&c, Ty::new(ty.signed, ty.width, 0), loc);
+                        ins.push((p.name.clone(), bits));
+                    }
+                }
                 Some((_, v)) => {
                     // the child's port has no binary point: the bits must fit its width
                     let vt = v.ty();
@@ -761,14 +858,21 @@ impl ModuleBuilder {
         let mut out_vals = vec![];
         for pid in top.outputs() {
             let p = top.signal(pid);
-            let ty = Ty::new(p.ty.signed, p.ty.width, 0);
+            let ty = Ty::new(p.ty.signed, p.ty.width, p.frac);
             let s = self.declare(&format!("{name}_{}", p.name), ty, SignalKind::InstanceOutput, false, loc);
             outs.push((p.name.clone(), s.id));
             out_vals.push((p.name.clone(), Val::mk(NodeKind::Sig { module: s.module, id: s.id }, ty, loc)));
         }
         let domains = (0..top.domains.len() as u32).map(DomainId).collect();
         self.instances.push(InstDecl { name: name.to_string(), module, inputs: ins, outputs: outs, domains, loc });
-        out_vals
+        Inst {
+            name: name.to_string(),
+            module_name: top.name.clone(),
+            parent: self.name.clone(),
+            outputs: out_vals,
+            latency: top.latency,
+            errors: self.late_errors.clone(),
+        }
     }
 
     /// Record a stream interface (used by [`crate::blocks::stream`]).
@@ -781,6 +885,7 @@ impl ModuleBuilder {
     pub fn finish(mut self) -> Result<Design, ElabError> {
         self.lower_procedural();
         let mut errors = self.errors;
+        errors.extend(self.late_errors.borrow_mut().drain(..));
         let name = self.name.clone();
         let mut lw = Lowerer::new(self.uid, &name);
         let mut m = ir::Module {
@@ -793,6 +898,7 @@ impl ModuleBuilder {
                 .map(|s| ir::Signal {
                     name: s.name.clone(),
                     ty: ir::BitTy { width: s.ty.width, signed: s.ty.signed },
+                    frac: s.ty.frac,
                     kind: s.kind,
                     output: s.output,
                     loc: s.loc,

@@ -35,7 +35,7 @@ impl MB {
 
     #[track_caller]
     fn signal(&mut self, name: &str, ty: BitTy, kind: SignalKind, output: bool) -> SignalId {
-        self.m.signals.push(Signal { name: name.into(), ty, kind, output, loc: loc() });
+        self.m.signals.push(Signal { name: name.into(), ty, frac: 0, kind, output, loc: loc() });
         SignalId(self.m.signals.len() as u32 - 1)
     }
 

@@ -242,7 +242,6 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
         &window,
         &[("ce", ce.clone()), ("valid", valid0.clone()), ("pixel", pixel0), ("col", pos_x.clone())],
     );
-    let get = |outs: &[(String, Val)], n: &str| outs.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone()).unwrap();
     // control that travels with the centre, decided at stage 0
     let s0 = |v: &Val| pipe_at(v, 0);
     let cand = m.name(
@@ -252,23 +251,23 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
     let first = m.name("centre_first", &(&cx.q().is_zero() & &cy.q().is_zero()));
     let thr_at_window = pipe.delay_to(&mut m, "threshold", &s0(&thr.q()), window::LATENCY);
 
-    let mut th_inputs: Vec<(&str, Val)> = vec![("ce", ce.clone()), ("centre", get(&win, "centre")), ("threshold", thr_at_window.v.clone())];
+    let mut th_inputs: Vec<(&str, Val)> = vec![("ce", ce.clone()), ("centre", win.out("centre")), ("threshold", thr_at_window.v.clone())];
     let circle_names: Vec<String> = (0..16).map(|i| format!("circle_{i}")).collect();
     for n in &circle_names {
-        th_inputs.push((n.as_str(), get(&win, n)));
+        th_inputs.push((n.as_str(), win.out(n)));
     }
     let th = m.instance("u_thresholder", &thresholder, &th_inputs);
     let th_stage = window::LATENCY + thresholder::LATENCY;
 
-    let ct = m.instance("u_contiguity", &contiguity, &[("ce", ce.clone()), ("bright", get(&th, "bright")), ("dark", get(&th, "dark"))]);
+    let ct = m.instance("u_contiguity", &contiguity, &[("ce", ce.clone()), ("bright", th.out("bright")), ("dark", th.out("dark"))]);
     let mut sc_inputs: Vec<(&str, Val)> = vec![("ce", ce.clone())];
     let term_names: Vec<String> = (0..16).flat_map(|i| [format!("bterm_{i}"), format!("dterm_{i}")]).collect();
     for n in &term_names {
-        sc_inputs.push((n.as_str(), get(&th, n)));
+        sc_inputs.push((n.as_str(), th.out(n)));
     }
     let sc = m.instance("u_score", &score, &sc_inputs);
     let score_stage = th_stage + score::LATENCY;
-    let arc = pipe.delay_to(&mut m, "arc", &pipe_at(&get(&ct, "corner"), th_stage + contiguity::LATENCY), score_stage);
+    let arc = pipe.delay_to(&mut m, "arc", &pipe_at(&ct.out("corner"), th_stage + contiguity::LATENCY), score_stage);
     let cand_v = pipe.delay_to(&mut m, "candidate", &s0(&cand), score_stage);
     let first_v = pipe.delay_to(&mut m, "first", &s0(&first), score_stage);
     // the issue bit is the valid of the centre pipeline: reset, and registered per stage
@@ -278,7 +277,7 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
     }
     // ---- score validation
     let corner = m.name("corner", &(&arc.v & &cand_v.v));
-    let score_v = m.name("score_valid", &mux(&corner, &get(&sc, "score"), &Val::uint(SCORE_BITS, 0)));
+    let score_v = m.name("score_valid", &mux(&corner, &sc.out("score"), &Val::uint(SCORE_BITS, 0)));
     debug_assert_eq!(score_stage, DETECTOR_DEPTH);
     m.output_val("res_valid", &valid.v);
     m.output_val("res_corner", &corner);
@@ -352,12 +351,11 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
             ("threshold", threshold_port),
         ],
     );
-    let get = |outs: &[(String, Val)], n: &str| outs.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone()).expect("port");
-    m.assign(&s.ready, &get(&det, "in_ready"));
-    m.assign(&framing_errors, &get(&det, "framing_errors"));
+    m.assign(&s.ready, &det.out("in_ready"));
+    m.assign(&framing_errors, &det.out("framing_errors"));
     if let Some(sl) = &corners_slice {
-        let fields = [get(&det, "res_score"), get(&det, "res_corner")];
-        sl.connect(&mut m, &ce, &get(&det, "res_valid"), &fields, Some(&get(&det, "res_first")), Some(&get(&det, "res_last")));
+        let fields = [det.out("res_score"), det.out("res_corner")];
+        sl.connect(&mut m, &ce, &det.out("res_valid"), &fields, Some(&det.out("res_first")), Some(&det.out("res_last")));
     }
     if let (Some(t), Some(sl)) = (&tess, &tiles_slice) {
         let outs = m.instance(
@@ -365,14 +363,14 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
             t,
             &[
                 ("ce", ce.clone()),
-                ("valid", get(&det, "res_valid")),
-                ("corner", get(&det, "res_corner")),
-                ("score", get(&det, "res_score")),
-                ("first", get(&det, "res_first")),
+                ("valid", det.out("res_valid")),
+                ("corner", det.out("res_corner")),
+                ("score", det.out("res_score")),
+                ("first", det.out("res_first")),
             ],
         );
-        let fields: Vec<Val> = ["score", "x", "y", "found", "col", "row"].iter().map(|f| get(&outs, &format!("tile_{f}"))).collect();
-        sl.connect(&mut m, &ce, &get(&outs, "tile_valid"), &fields, Some(&get(&outs, "tile_first")), Some(&get(&outs, "tile_last")));
+        let fields: Vec<Val> = ["score", "x", "y", "found", "col", "row"].iter().map(|f| outs.out(&format!("tile_{f}"))).collect();
+        sl.connect(&mut m, &ce, &outs.out("tile_valid"), &fields, Some(&outs.out("tile_first")), Some(&outs.out("tile_last")));
     }
     m.finish()
 }

@@ -10,6 +10,8 @@
 //!   module's output → input combinational dependencies);
 //! * [`names`]: names that Verilog-2005, SystemVerilog, Verilator and VHDL all
 //!   accept, unique per module;
+//! * [`latency`]: a declared latency equals the one computed through the
+//!   registers and instances from input to output, where it can be computed;
 //! * [`mem_ports`]: every memory has exactly the ports it declares (kinds,
 //!   one writer and one reader per port, clock domain and latency per port);
 //! * [`unused`]: unread signals — warnings, returned separately by
@@ -23,6 +25,7 @@
 pub mod drivers;
 pub(crate) mod graph;
 pub mod keywords;
+pub mod latency;
 pub mod loops;
 pub mod mem_ports;
 pub mod names;
@@ -41,6 +44,7 @@ pub fn check_module(m: &Module) -> Vec<Diagnostic> {
     widths::check(m, &mut out);
     drivers::check(m, None, &mut out);
     mem_ports::check(m, &mut out);
+    latency::check(m, None, &mut out);
     loops::check(m, None, &mut out);
     names::check(m, &mut out);
     out
@@ -61,6 +65,7 @@ pub fn check_design(d: &Design) -> Vec<Diagnostic> {
         widths::check(m, &mut out);
         drivers::check(m, Some((d, i)), &mut out);
         mem_ports::check(m, &mut out);
+        latency::check(m, Some(d), &mut out);
         deps.push(loops::check(m, Some(&deps), &mut out));
         names::check(m, &mut out);
     }
