@@ -169,3 +169,24 @@ fn children_with_other_parameters_get_distinct_deterministic_names() {
     assert_eq!(fnames.len(), 3);
     assert!(files[2].text.contains(&format!("{} u_b (", names[1])), "{}", files[2].text);
 }
+
+#[test]
+fn a_fixed_point_input_converts_exactly_to_the_childs_type() {
+    // the child takes sQ8.4; an sQ6.2 value (1.25 = 5/4) arrives as 20/16
+    let child = delay(0, None);
+    let mut m = ModuleBuilder::new("parent");
+    let a = m.input("a", Ty::sq(6, 2));
+    let i = m.instance("u_d", &child, &[("x", a)]);
+    m.output_val("z", &i.out("y"));
+    let d = m.finish().unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = slamhdl_hdl::sim::Sim::new(&d).unwrap();
+    sim.set_by_name("a", 5).unwrap();
+    assert_eq!(sim.get_by_name("z").unwrap(), 20);
+    // a value that needs rounding does not fit silently
+    let mut m = ModuleBuilder::new("parent");
+    let a = m.input("a", Ty::sq(8, 6));
+    let i = m.instance("u_d", &child, &[("x", a)]); let line = line!();
+    m.output_val("z", &i.out("y"));
+    let errs = errors_of(m);
+    assert!(!errs.is_empty() && errs[0].contains(&format!("elab_instances.rs:{line}:")), "{errs:?}");
+}
