@@ -15,6 +15,7 @@ use crate::ir::{self, Design, Domain, DomainId, SignalId, SignalKind, SrcLoc, St
 use crate::lower::Lowerer;
 use crate::ty::{Ty, MAX_WIDTH};
 use crate::value::{convert_exact, loss, NodeKind, Val};
+use std::cell::RefCell;
 use std::rc::Rc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -79,6 +80,83 @@ pub struct Mem {
     addr_width: u32,
 }
 
+/// An instance ([`ModuleBuilder::instance`]): its outputs with the child's
+/// types (fraction bits included) and the child's declared latency.
+#[derive(Clone, Debug)]
+pub struct Inst {
+    name: String,
+    module_name: String,
+    parent: String,
+    outputs: Vec<(String, Val)>,
+    latency: Option<u32>,
+    errors: Rc<RefCell<Vec<Diagnostic>>>,
+}
+
+impl Inst {
+    /// The output `port`, typed as the child declares it. A name the child
+    /// does not have is an elaboration error at the caller's line (and the
+    /// value is a one-bit zero).
+    #[track_caller]
+    pub fn out(&self, port: &str) -> Val {
+        let loc = SrcLoc::caller();
+        match self.outputs.iter().find(|(n, _)| n == port) {
+            Some((_, v)) => v.clone(),
+            None => {
+                let have: Vec<&str> = self.outputs.iter().map(|(n, _)| n.as_str()).collect();
+                self.errors.borrow_mut().push(Diagnostic::new(
+                    &self.parent,
+                    loc,
+                    format!(
+                        "module `{}` has no output `{port}` (instance `{}`; its outputs: {})",
+                        self.module_name,
+                        self.name,
+                        have.join(", ")
+                    ),
+                ));
+                Val::uint(1, 0)
+            }
+        }
+    }
+    /// Every output, in port order, with its name.
+    pub fn outputs(&self) -> &[(String, Val)] {
+        &self.outputs
+    }
+    /// The child's declared latency ([`ModuleBuilder::set_latency`]).
+    pub fn latency(&self) -> Option<u32> {
+        self.latency
+    }
+    /// The instance name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The instantiated module's name (made unique per parameters, see
+    /// [`ModuleBuilder::instance`]).
+    pub fn module_name(&self) -> &str {
+        &self.module_name
+    }
+}
+
+/// A declared port of a memory ([`ModuleBuilder::mem_port`]).
+#[derive(Clone, Debug)]
+pub struct MemPortRef {
+    module: u64,
+    mem: usize,
+    port: u32,
+}
+
+/// The write half of a memory access: `data` is written when `enable` is 1,
+/// only in the byte lanes whose `strobe` bit is 1 when there is a strobe
+/// (one bit per 8-bit lane, bit 0 for bits 7..0).
+#[derive(Clone, Copy, Debug)]
+pub struct WriteAccess<'a> {
+    /// One bit.
+    pub enable: &'a Val,
+    /// The word to write.
+    pub data: &'a Val,
+    /// Byte-write enables (`width / 8` bits), or none for the whole word.
+    pub strobe: Option<&'a Val>,
+}
+
 impl Mem {
     /// Word type.
     pub fn ty(&self) -> Ty {
@@ -118,11 +196,13 @@ pub(crate) struct MemDecl {
     pub ty: Ty,
     pub depth: u32,
     pub addr_width: u32,
-    pub domain: DomainId,
     pub init: Option<Vec<u128>>,
     pub style: ir::MemStyle,
-    pub writes: Vec<(Val, Val, Val)>,
-    pub reads: Vec<(SignalId, Val, Val)>,
+    pub ports: Vec<ir::MemPort>,
+    /// (port, enable, address, data, strobe, location).
+    pub writes: Vec<(u32, Val, Val, Val, Option<Val>, SrcLoc)>,
+    /// (port, data signal, enable, address, location).
+    pub reads: Vec<(u32, SignalId, Val, Val, SrcLoc)>,
     pub loc: SrcLoc,
 }
 
@@ -156,7 +236,14 @@ pub struct ModuleBuilder {
     /// Named constants declared up front (their order is the order of the
     /// `localparam`s), e.g. the states of a state machine.
     pub(crate) named: Vec<Val>,
+    /// Diagnostics of handles that outlive a call ([`Inst::out`]).
+    late_errors: Rc<RefCell<Vec<Diagnostic>>>,
     tmp_counter: u32,
+}
+
+/// FNV-1a, 32 bits: a stable hash for module name suffixes.
+fn fnv1a(bytes: &[u8]) -> u32 {
+    bytes.iter().fold(0x811c_9dc5u32, |h, &b| (h ^ u32::from(b)).wrapping_mul(0x0100_0193))
 }
 
 /// Number of address bits for `depth` words (at least 1).
@@ -189,6 +276,7 @@ impl ModuleBuilder {
             errors: vec![],
             proc: Default::default(),
             named: vec![],
+            late_errors: Default::default(),
             tmp_counter: 0,
         }
     }
@@ -483,9 +571,9 @@ impl ModuleBuilder {
             ty,
             depth,
             addr_width,
-            domain: DomainId(0),
             init,
             style: ir::MemStyle::Auto,
+            ports: vec![],
             writes: vec![],
             reads: vec![],
             loc,
@@ -502,54 +590,217 @@ impl ModuleBuilder {
         self.fit(aty, addr, "address", loc)
     }
 
-    /// A write port: `mem[addr] <= data` on a clock edge when `enable` is 1.
+    /// A write port: `mem[addr] <= data` on a clock edge when `enable` is 1
+    /// (declares a write port `w<k>` in the default clock domain).
     #[track_caller]
     pub fn mem_write(&mut self, mem: &Mem, enable: &Val, addr: &Val, data: &Val) {
         let loc = SrcLoc::caller();
-        let Some(a) = self.check_addr(mem, addr, loc) else { return };
-        let mname = self.mems[mem.index].name.clone();
-        let Some(d) = self.fit(mem.ty, data, &mname, loc) else { return };
-        if enable.width() != 1 {
-            self.errors.push(Diagnostic::new(&self.name, loc, "write enable must be one bit"));
+        let Some(p) = self.port_at(mem, None, ir::PortKind::Write, DomainId(0), 1, ir::ReadMode::ReadFirst, loc) else {
             return;
-        }
-        self.mems[mem.index].writes.push((enable.clone(), a, d));
+        };
+        self.write_at(&p, addr, WriteAccess { enable, data, strobe: None }, loc);
     }
 
     /// A synchronous read port: the returned value is `mem[addr]` as of the
-    /// clock edge at which `enable` was 1 (one cycle of latency, read-first).
+    /// clock edge at which `enable` was 1 (one cycle of latency, read-first;
+    /// declares a read port named `name` in the default clock domain).
     #[track_caller]
     pub fn mem_read(&mut self, mem: &Mem, name: &str, enable: &Val, addr: &Val) -> Val {
         let loc = SrcLoc::caller();
-        let s = self.declare(name, mem.ty, SignalKind::MemRead, false, loc);
-        let v = Val::mk(NodeKind::Sig { module: s.module, id: s.id }, mem.ty, loc);
-        let Some(a) = self.check_addr(mem, addr, loc) else { return v };
+        match self.port_at(mem, Some(name), ir::PortKind::Read, DomainId(0), 1, ir::ReadMode::ReadFirst, loc) {
+            Some(p) => self.read_at(&p, name, enable, addr, loc),
+            None => self.dead_read(mem.ty, name, loc),
+        }
+    }
+
+    /// Declares a port of `mem`: what it does, its clock domain, its read
+    /// latency (1, or 2 with an output register after the block RAM, as
+    /// UG901's template with the DOB register) and, for a read-write port,
+    /// its read-during-write mode. Every declared port must then be used
+    /// exactly as declared, once ([`port_write`](Self::port_write),
+    /// [`port_read`](Self::port_read),
+    /// [`port_read_write`](Self::port_read_write)); the
+    /// [`checks::mem_ports`] pass reports a port unused, used for what it
+    /// was not declared for, or written twice.
+    #[track_caller]
+    pub fn mem_port(
+        &mut self,
+        mem: &Mem,
+        name: &str,
+        kind: ir::PortKind,
+        domain: DomainId,
+        latency: u32,
+        mode: ir::ReadMode,
+    ) -> MemPortRef {
+        let loc = SrcLoc::caller();
+        self.port_at(mem, Some(name), kind, domain, latency, mode, loc)
+            .unwrap_or(MemPortRef { module: mem.module, mem: mem.index, port: u32::MAX })
+    }
+
+    /// A write on a declared port: `mem[addr] <= data` (the lanes of the
+    /// strobe) on a clock edge when `write.enable` is 1.
+    #[track_caller]
+    pub fn port_write(&mut self, port: &MemPortRef, addr: &Val, write: WriteAccess) {
+        let loc = SrcLoc::caller();
+        self.write_at(port, addr, write, loc);
+    }
+
+    /// A read on a declared port: the returned value is `mem[addr]` as of
+    /// the clock edge at which `enable` was 1, the port's latency later.
+    #[track_caller]
+    pub fn port_read(&mut self, port: &MemPortRef, name: &str, enable: &Val, addr: &Val) -> Val {
+        let loc = SrcLoc::caller();
+        self.read_at(port, name, enable, addr, loc)
+    }
+
+    /// A read and a write at one address on a declared read-write port (a
+    /// port of a true dual-port memory): when `enable` is 1 the port reads
+    /// `mem[addr]`, and writes it when `write.enable` is 1 too; what the read
+    /// returns in a cycle that writes is the port's [`ir::ReadMode`].
+    #[track_caller]
+    pub fn port_read_write(&mut self, port: &MemPortRef, name: &str, enable: &Val, addr: &Val, write: WriteAccess) -> Val {
+        let loc = SrcLoc::caller();
+        let v = self.read_at(port, name, enable, addr, loc);
+        if enable.width() == 1 && write.enable.width() == 1 {
+            let we = enable & write.enable;
+            self.write_at(port, addr, WriteAccess { enable: &we, ..write }, loc);
+        } else {
+            self.errors.push(Diagnostic::new(&self.name, loc, "read-write port enables must be one bit"));
+        }
+        v
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn port_at(
+        &mut self,
+        mem: &Mem,
+        name: Option<&str>,
+        kind: ir::PortKind,
+        domain: DomainId,
+        latency: u32,
+        mode: ir::ReadMode,
+        loc: SrcLoc,
+    ) -> Option<MemPortRef> {
+        if mem.module != self.uid {
+            self.errors.push(Diagnostic::new(&self.name, loc, "memory belongs to another module"));
+            return None;
+        }
+        let md = &self.mems[mem.index];
+        let k = md.ports.len();
+        let name = name.map(str::to_string).unwrap_or_else(|| format!("w{k}"));
+        if md.ports.iter().any(|p| p.name == name) {
+            let msg = format!("memory `{}` already has a port named `{name}`", md.name);
+            self.errors.push(Diagnostic::new(&self.name, loc, msg));
+        }
+        if !(1..=2).contains(&latency) || (latency != 1 && kind == ir::PortKind::Write) {
+            let msg = format!("port `{name}` of memory `{}`: read latency {latency} (1 or 2; 1 for a write port)", md.name);
+            self.errors.push(Diagnostic::new(&self.name, loc, msg));
+        }
+        if domain.0 as usize >= self.domains.len() {
+            let msg = format!("port `{name}` of memory `{}` uses an undeclared clock domain", md.name);
+            self.errors.push(Diagnostic::new(&self.name, loc, msg));
+        }
+        self.mems[mem.index].ports.push(ir::MemPort { name, kind, domain, latency, mode, loc });
+        Some(MemPortRef { module: mem.module, mem: mem.index, port: k as u32 })
+    }
+
+    fn port_mem(&mut self, port: &MemPortRef, loc: SrcLoc) -> Option<Mem> {
+        if port.module != self.uid || port.port == u32::MAX {
+            if port.module != self.uid {
+                self.errors.push(Diagnostic::new(&self.name, loc, "memory port belongs to another module"));
+            }
+            return None;
+        }
+        let md = &self.mems[port.mem];
+        Some(Mem { module: self.uid, index: port.mem, ty: md.ty, depth: md.depth, addr_width: md.addr_width })
+    }
+
+    fn write_at(&mut self, port: &MemPortRef, addr: &Val, w: WriteAccess, loc: SrcLoc) {
+        let Some(mem) = self.port_mem(port, loc) else { return };
+        let Some(a) = self.check_addr(&mem, addr, loc) else { return };
+        let mname = self.mems[mem.index].name.clone();
+        let Some(d) = self.fit(mem.ty, w.data, &mname, loc) else { return };
+        if w.enable.width() != 1 {
+            self.errors.push(Diagnostic::new(&self.name, loc, "write enable must be one bit"));
+            return;
+        }
+        let strobe = match w.strobe {
+            None => None,
+            Some(st) => {
+                if mem.ty.width % 8 != 0 {
+                    let msg = format!("memory `{mname}` has {}-bit words: byte-write enables need a multiple of 8", mem.ty.width);
+                    self.errors.push(Diagnostic::new(&self.name, loc, msg));
+                    return;
+                }
+                let Some(st) = self.fit(Ty::u(mem.ty.width / 8), st, "byte-write enables", loc) else { return };
+                Some(st)
+            }
+        };
+        self.mems[mem.index].writes.push((port.port, w.enable.clone(), a, d, strobe, loc));
+    }
+
+    fn dead_read(&mut self, ty: Ty, name: &str, loc: SrcLoc) -> Val {
+        let s = self.declare(name, ty, SignalKind::MemRead, false, loc);
+        Val::mk(NodeKind::Sig { module: s.module, id: s.id }, ty, loc)
+    }
+
+    fn read_at(&mut self, port: &MemPortRef, name: &str, enable: &Val, addr: &Val, loc: SrcLoc) -> Val {
+        let Some(mem) = self.port_mem(port, loc) else { return self.dead_read(Ty::u(1), name, loc) };
+        let decl = self.mems[mem.index].ports[port.port as usize].clone();
+        let stage_name = if decl.latency == 2 { format!("{name}_ram") } else { name.to_string() };
+        let s = self.declare(&stage_name, mem.ty, SignalKind::MemRead, false, loc);
+        let mut v = Val::mk(NodeKind::Sig { module: s.module, id: s.id }, mem.ty, loc);
+        if decl.latency == 2 {
+            // UG901's output register: no reset, no enable, so that it packs
+            // into the block RAM's DOB register.
+            let r = self.reg_in(decl.domain, name, mem.ty, None, loc);
+            self.regs[r.index].next = Some(v);
+            v = Val::mk(NodeKind::Sig { module: r.sig.module, id: r.sig.id }, mem.ty, loc);
+        }
+        let Some(a) = self.check_addr(&mem, addr, loc) else { return v };
         if enable.width() != 1 {
             self.errors.push(Diagnostic::new(&self.name, loc, "read enable must be one bit"));
             return v;
         }
-        self.mems[mem.index].reads.push((s.id, enable.clone(), a));
+        self.mems[mem.index].reads.push((port.port, s.id, enable.clone(), a, loc));
         v
     }
 
     /// Instantiate `child` (a finished design; its top is instantiated) as
-    /// `name`. `inputs` connects every input port of the child by name; the
+    /// `name`. `inputs` connects every input port of the child by name (a
+    /// missing or unknown input is an error at the caller's line); the
     /// child's clock domains connect to this module's domains of the same
-    /// index. Returns the child's outputs, as wires named `<name>_<port>`, in
-    /// port order with their names.
+    /// index. Returns the instance: its outputs, as wires named
+    /// `<name>_<port>` typed as the child's ports (fraction bits included;
+    /// [`Inst::out`]), and the child's declared latency.
+    ///
+    /// Module names are made unique: a child module with the name of a
+    /// different module already here (the same builder function with other
+    /// parameters) is renamed `<name>_<hash>`, the hash (FNV-1a, 32 bits) of
+    /// its IR, so the name is deterministic; identical modules are shared.
     #[track_caller]
-    pub fn instance(&mut self, name: &str, child: &Design, inputs: &[(&str, Val)]) -> Vec<(String, Val)> {
+    pub fn instance(&mut self, name: &str, child: &Design, inputs: &[(&str, Val)]) -> Inst {
         let loc = SrcLoc::caller();
-        let top = child.top().clone();
         for w in &child.warnings {
             if !self.warnings.contains(w) {
                 self.warnings.push(w.clone());
             }
         }
-        // merge the child's modules (dedupe by name; identical content required)
+        // merge the child's modules (children first), renaming on a clash
+        let mut renamed: Vec<(String, String)> = vec![];
         for m in &child.modules {
+            let mut m = m.clone();
+            for inst in &mut m.instances {
+                if let Some((_, to)) = renamed.iter().find(|(from, _)| *from == inst.module_name) {
+                    inst.module_name = to.clone();
+                }
+            }
+            let original = m.name.clone();
+            if self.submodules.iter().any(|s| s.name == m.name && *s != m) {
+                m.name = format!("{original}_{:08x}", fnv1a(format!("{m:?}").as_bytes()));
+            }
             match self.submodules.iter().find(|s| s.name == m.name) {
-                Some(existing) if existing == m => {}
+                Some(existing) if *existing == m => {}
                 Some(_) => self.errors.push(Diagnostic::new(
                     &self.name,
                     loc,
@@ -557,6 +808,13 @@ impl ModuleBuilder {
                 )),
                 None => self.submodules.push(m.clone()),
             }
+            if m.name != original {
+                renamed.push((original, m.name.clone()));
+            }
+        }
+        let mut top = child.top().clone();
+        if let Some((_, to)) = renamed.iter().find(|(from, _)| *from == top.name) {
+            top.name = to.clone();
         }
         let module = self.submodules.iter().position(|s| s.name == top.name).unwrap_or(0);
         let mut ins = vec![];
@@ -564,6 +822,14 @@ impl ModuleBuilder {
             let p = top.signal(pid);
             let ty = Ty::new(p.ty.signed, p.ty.width, 0);
             match inputs.iter().find(|(n, _)| *n == p.name) {
+                Some((_, v)) if p.frac > 0 => {
+                    // a fixed-point port: the value converts exactly to its type
+                    let ty = Ty::new(p.ty.signed, p.ty.width, p.frac);
+                    if let Some(c) = self.fit(ty, v, &format!("{name}.{}", p.name), loc) {
+                        let bits = crate::value::reinterpret(&c, Ty::new(ty.signed, ty.width, 0), loc);
+                        ins.push((p.name.clone(), bits));
+                    }
+                }
                 Some((_, v)) => {
                     // the child's port has no binary point: the bits must fit its width
                     let vt = v.ty();
@@ -592,14 +858,21 @@ impl ModuleBuilder {
         let mut out_vals = vec![];
         for pid in top.outputs() {
             let p = top.signal(pid);
-            let ty = Ty::new(p.ty.signed, p.ty.width, 0);
+            let ty = Ty::new(p.ty.signed, p.ty.width, p.frac);
             let s = self.declare(&format!("{name}_{}", p.name), ty, SignalKind::InstanceOutput, false, loc);
             outs.push((p.name.clone(), s.id));
             out_vals.push((p.name.clone(), Val::mk(NodeKind::Sig { module: s.module, id: s.id }, ty, loc)));
         }
         let domains = (0..top.domains.len() as u32).map(DomainId).collect();
         self.instances.push(InstDecl { name: name.to_string(), module, inputs: ins, outputs: outs, domains, loc });
-        out_vals
+        Inst {
+            name: name.to_string(),
+            module_name: top.name.clone(),
+            parent: self.name.clone(),
+            outputs: out_vals,
+            latency: top.latency,
+            errors: self.late_errors.clone(),
+        }
     }
 
     /// Record a stream interface (used by [`crate::blocks::stream`]).
@@ -612,6 +885,7 @@ impl ModuleBuilder {
     pub fn finish(mut self) -> Result<Design, ElabError> {
         self.lower_procedural();
         let mut errors = self.errors;
+        errors.extend(self.late_errors.borrow_mut().drain(..));
         let name = self.name.clone();
         let mut lw = Lowerer::new(self.uid, &name);
         let mut m = ir::Module {
@@ -624,6 +898,7 @@ impl ModuleBuilder {
                 .map(|s| ir::Signal {
                     name: s.name.clone(),
                     ty: ir::BitTy { width: s.ty.width, signed: s.ty.signed },
+                    frac: s.ty.frac,
                     kind: s.kind,
                     output: s.output,
                     loc: s.loc,
@@ -659,19 +934,26 @@ impl ModuleBuilder {
             let writes = mem
                 .writes
                 .iter()
-                .map(|(e, a, d)| ir::WritePort { enable: lw.lower(e), addr: lw.lower(a), data: lw.lower(d) })
+                .map(|(p, e, a, d, st, loc)| ir::WritePort {
+                    port: *p,
+                    enable: lw.lower(e),
+                    addr: lw.lower(a),
+                    data: lw.lower(d),
+                    strobe: st.as_ref().map(|x| lw.lower(x)),
+                    loc: *loc,
+                })
                 .collect();
             let reads = mem
                 .reads
                 .iter()
-                .map(|(s, e, a)| ir::ReadPort { data: *s, enable: lw.lower(e), addr: lw.lower(a) })
+                .map(|(p, s, e, a, loc)| ir::ReadPort { port: *p, data: *s, enable: lw.lower(e), addr: lw.lower(a), loc: *loc })
                 .collect();
             m.mems.push(ir::Memory {
                 name: mem.name.clone(),
                 width: mem.ty.width,
                 depth: mem.depth,
                 addr_width: mem.addr_width,
-                domain: mem.domain,
+                ports: mem.ports.clone(),
                 init: mem.init.clone(),
                 writes,
                 reads,
@@ -700,7 +982,7 @@ impl ModuleBuilder {
                 let d = DomainId(d as u32);
                 d == DomainId(0)
                     || m.regs.iter().any(|r| r.domain == d)
-                    || m.mems.iter().any(|x| x.domain == d)
+                    || m.mems.iter().any(|x| x.ports.iter().any(|p| p.domain == d))
                     || m.instances.iter().any(|i| i.domains.contains(&d))
             })
             .collect();

@@ -35,7 +35,7 @@ impl MB {
 
     #[track_caller]
     fn signal(&mut self, name: &str, ty: BitTy, kind: SignalKind, output: bool) -> SignalId {
-        self.m.signals.push(Signal { name: name.into(), ty, kind, output, loc: loc() });
+        self.m.signals.push(Signal { name: name.into(), ty, frac: 0, kind, output, loc: loc() });
         SignalId(self.m.signals.len() as u32 - 1)
     }
 
@@ -130,4 +130,11 @@ pub fn addr_width(depth: u32) -> u32 {
 /// A design of these modules (the top last).
 pub fn design(modules: Vec<Module>) -> Design {
     Design { modules, ..Default::default() }
+}
+
+/// The two ports of a simple dual-port memory in domain 0: write port 0
+/// (`w`) and read port 1 (`r`, latency 1).
+pub fn sdp_ports() -> Vec<MemPort> {
+    let port = |name: &str, kind| MemPort { name: name.into(), kind, domain: DomainId(0), latency: 1, mode: ReadMode::ReadFirst, loc: loc() };
+    vec![port("w", PortKind::Write), port("r", PortKind::Read)]
 }

@@ -244,7 +244,6 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
         &window,
         &[("ce", ce.clone()), ("valid", valid0.clone()), ("pixel", pixel0), ("col", pos_x.clone())],
     );
-    let get = |outs: &[(String, Val)], n: &str| outs.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone()).unwrap();
     // control that travels with the centre, decided at stage 0
     let s0 = |v: &Val| pipe_at(v, 0);
     let cand = m.name(
@@ -254,23 +253,23 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
     let first = m.name("centre_first", &(&cx.q().is_zero() & &cy.q().is_zero()));
     let thr_at_window = pipe.delay_to(&mut m, "threshold", &s0(&thr.q()), window::LATENCY);
 
-    let mut th_inputs: Vec<(&str, Val)> = vec![("ce", ce.clone()), ("centre", get(&win, "centre")), ("threshold", thr_at_window.v.clone())];
+    let mut th_inputs: Vec<(&str, Val)> = vec![("ce", ce.clone()), ("centre", win.out("centre")), ("threshold", thr_at_window.v.clone())];
     let circle_names: Vec<String> = (0..16).map(|i| format!("circle_{i}")).collect();
     for n in &circle_names {
-        th_inputs.push((n.as_str(), get(&win, n)));
+        th_inputs.push((n.as_str(), win.out(n)));
     }
     let th = m.instance("u_thresholder", &thresholder, &th_inputs);
     let th_stage = window::LATENCY + thresholder::LATENCY;
 
-    let ct = m.instance("u_contiguity", &contiguity, &[("ce", ce.clone()), ("bright", get(&th, "bright")), ("dark", get(&th, "dark"))]);
+    let ct = m.instance("u_contiguity", &contiguity, &[("ce", ce.clone()), ("bright", th.out("bright")), ("dark", th.out("dark"))]);
     let mut sc_inputs: Vec<(&str, Val)> = vec![("ce", ce.clone())];
     let term_names: Vec<String> = (0..16).flat_map(|i| [format!("bterm_{i}"), format!("dterm_{i}")]).collect();
     for n in &term_names {
-        sc_inputs.push((n.as_str(), get(&th, n)));
+        sc_inputs.push((n.as_str(), th.out(n)));
     }
     let sc = m.instance("u_score", &score, &sc_inputs);
     let score_stage = th_stage + score::LATENCY;
-    let arc = pipe.delay_to(&mut m, "arc", &pipe_at(&get(&ct, "corner"), th_stage + contiguity::LATENCY), score_stage);
+    let arc = pipe.delay_to(&mut m, "arc", &pipe_at(&ct.out("corner"), th_stage + contiguity::LATENCY), score_stage);
     let cand_v = pipe.delay_to(&mut m, "candidate", &s0(&cand), score_stage);
     let first_v = pipe.delay_to(&mut m, "first", &s0(&first), score_stage);
     // the issue bit is the valid of the centre pipeline: reset, and registered per stage
@@ -280,7 +279,7 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
     }
     // ---- score validation
     let corner = m.name("corner", &(&arc.v & &cand_v.v));
-    let score_v = m.name("score_valid", &mux(&corner, &get(&sc, "score"), &Val::uint(SCORE_BITS, 0)));
+    let score_v = m.name("score_valid", &mux(&corner, &sc.out("score"), &Val::uint(SCORE_BITS, 0)));
     debug_assert_eq!(score_stage, DETECTOR_DEPTH);
     m.output_val("res_valid", &valid.v);
     m.output_val("res_corner", &corner);
@@ -348,16 +347,15 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
             ("threshold", threshold_port),
         ],
     );
-    let get = |outs: &[(String, Val)], n: &str| outs.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone()).expect("port");
-    m.assign(&s.ready, &get(&det, "in_ready"));
-    m.assign(&framing_errors, &get(&det, "framing_errors"));
+    m.assign(&s.ready, &det.out("in_ready"));
+    m.assign(&framing_errors, &det.out("framing_errors"));
     // a beat is offered only in the cycles where the pipeline advances
     let mut readies = vec![];
     if let Some(out) = corners_out {
-        let fields = [("score", get(&det, "res_score")), ("corner", get(&det, "res_corner"))];
-        let valid = &ce.v() & &get(&det, "res_valid");
+        let fields = [("score", det.out("res_score")), ("corner", det.out("res_corner"))];
+        let valid = &ce.v() & &det.out("res_valid");
         let (beats, ready) =
-            Stream::new(&mut m, "corners_in", &valid, &fields, Some(&get(&det, "res_first")), Some(&get(&det, "res_last")));
+            Stream::new(&mut m, "corners_in", &valid, &fields, Some(&det.out("res_first")), Some(&det.out("res_last")));
         readies.push(ready);
         let buffered = skid(&mut m, "corners", beats);
         out.connect(&mut m, buffered);
@@ -368,17 +366,17 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
             t,
             &[
                 ("ce", ce.v()),
-                ("valid", get(&det, "res_valid")),
-                ("corner", get(&det, "res_corner")),
-                ("score", get(&det, "res_score")),
-                ("first", get(&det, "res_first")),
+                ("valid", det.out("res_valid")),
+                ("corner", det.out("res_corner")),
+                ("score", det.out("res_score")),
+                ("first", det.out("res_first")),
             ],
         );
         let fields: Vec<(&str, Val)> =
-            ["score", "x", "y", "found", "col", "row"].iter().map(|f| (*f, get(&outs, &format!("tile_{f}")))).collect();
-        let valid = &ce.v() & &get(&outs, "tile_valid");
+            ["score", "x", "y", "found", "col", "row"].iter().map(|f| (*f, outs.out(&format!("tile_{f}")))).collect();
+        let valid = &ce.v() & &outs.out("tile_valid");
         let (beats, ready) =
-            Stream::new(&mut m, "tiles_in", &valid, &fields, Some(&get(&outs, "tile_first")), Some(&get(&outs, "tile_last")));
+            Stream::new(&mut m, "tiles_in", &valid, &fields, Some(&outs.out("tile_first")), Some(&outs.out("tile_last")));
         readies.push(ready);
         let buffered = skid(&mut m, "tiles", beats);
         out.connect(&mut m, buffered);
