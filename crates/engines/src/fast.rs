@@ -145,12 +145,15 @@ fn run_hardware(req: &FastRequest, cfg: &HardwareConfig, img: &GrayImage, tp: &T
         .iter()
         .map(|b| Beat::new(b.pixel as u128).with_tuser(b.tuser).with_tlast(b.tlast).with_sideband(vec![0]))
         .collect();
-    let counts: Vec<u64> = g
+    // Each output stream's role, as the core stated it.
+    let top = g.elaborated.design.top();
+    let is_tiles: Vec<bool> = g
         .tb
         .out_streams
         .iter()
-        .map(|s| if s.prefix.ends_with("tiles") { (geo.cols * geo.rows) as u64 } else { w * h })
+        .map(|p| top.streams.iter().any(|s| s.prefix == p.prefix && s.role.kind == slamhdl_cores::fast::TILE_STREAM))
         .collect();
+    let counts: Vec<u64> = is_tiles.iter().map(|&t| if t { (geo.cols * geo.rows) as u64 } else { w * h }).collect();
     let (outcome, captured) = match req.engine {
         Engine::Sim => {
             let o = RunOptions { max_cycles: 4 * w * h + 1_000_000, ..Default::default() };
@@ -182,13 +185,21 @@ fn run_hardware(req: &FastRequest, cfg: &HardwareConfig, img: &GrayImage, tp: &T
     };
     let mut corners = vec![];
     let mut tiles = None;
-    for (s, beats) in g.tb.out_streams.iter().zip(&captured.beats) {
-        if s.prefix.ends_with("tiles") {
+    for ((&tile_stream, port), beats) in is_tiles.iter().zip(&g.tb.out_streams).zip(&captured.beats) {
+        if tile_stream {
             tiles = Some(decode_tiles(&geo, beats));
         } else {
+            // the corner stream's fields, from the layout the core declared
+            let info = top.streams.iter().find(|s| s.prefix == port.prefix).ok_or("internal: an output stream without a description")?;
+            let field = |name: &str| {
+                info.fields.iter().find(|f| f.name == name).map(|f| move |d: u128| (d >> f.lsb) & ((1u128 << f.width) - 1))
+            };
+            let (Some(score), Some(corner)) = (field("score"), field("corner")) else {
+                return Err(format!("internal: {} has no `score` and `corner` fields", port.prefix));
+            };
             for (k, b) in beats.iter().enumerate() {
-                if (b.tdata >> 12) & 1 == 1 {
-                    corners.push(Corner { x: (k as u64 % w) as u32, y: (k as u64 / w) as u32, score: (b.tdata & 0xfff) as u16 });
+                if corner(b.tdata) == 1 {
+                    corners.push(Corner { x: (k as u64 % w) as u32, y: (k as u64 / w) as u32, score: score(b.tdata) as u16 });
                 }
             }
         }

@@ -34,15 +34,6 @@ pub fn elaborate(name: &str, c: &FastCore) -> Result<(Design, FastParams, FastIn
     Ok((design, p, info))
 }
 
-/// What `tuser` and `tlast` mark on the output stream `prefix`.
-pub fn stream_markers(prefix: &str) -> (&'static str, &'static str) {
-    if prefix.ends_with("tiles") {
-        ("tile (0, 0)", "last tile of a tile row")
-    } else {
-        ("start of frame", "end of line")
-    }
-}
-
 /// Adds the core's sections to the report `r`.
 pub fn report(p: &FastParams, info: &FastInfo, r: &mut Value) {
     let (w, h) = (p.width as u64, p.height as u64);

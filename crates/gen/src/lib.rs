@@ -62,13 +62,6 @@ pub enum CoreInfo {
 }
 
 impl CoreInfo {
-    /// What `tuser` and `tlast` mark on the top's stream `prefix`.
-    fn stream_markers(&self, prefix: &str) -> (&'static str, &'static str) {
-        match self {
-            CoreInfo::Fast(..) => fast::stream_markers(prefix),
-        }
-    }
-
     /// Adds the core's own sections to the report `r`.
     fn report(&self, r: &mut Value) {
         match self {
@@ -177,8 +170,8 @@ fn report(cfg: &HardwareConfig, e: &Elaborated, files: &[String]) -> Value {
                 "fields": s.fields.iter().map(|f| json!({
                     "name": f.name, "lsb": f.lsb, "width": f.width, "signed": f.signed, "frac": f.frac,
                 })).collect::<Vec<_>>(),
-                "tuser": s.tuser.as_ref().map(|_| e.core.stream_markers(&s.prefix).0),
-                "tlast": s.tlast.as_ref().map(|_| e.core.stream_markers(&s.prefix).1),
+                "tuser": s.tuser.as_ref().map(|_| s.role.tuser.as_deref().unwrap_or("not stated")),
+                "tlast": s.tlast.as_ref().map(|_| s.role.tlast.as_deref().unwrap_or("not stated")),
             })
         })
         .collect();

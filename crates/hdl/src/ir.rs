@@ -391,6 +391,21 @@ pub struct StreamField {
     pub frac: u32,
 }
 
+/// What a stream carries and what its `tuser` and `tlast` mark, stated by
+/// the core that builds it ([`crate::ModuleBuilder::set_stream_role`]). The
+/// generator writes it into `report.json` and the engines and vector writers
+/// find a core's streams by it (never by a port-name suffix).
+#[derive(Clone, PartialEq, Eq, Debug, Default)]
+pub struct StreamRole {
+    /// What one beat is, a name the core defines (e.g. `pixel`, `tile`);
+    /// empty when not stated.
+    pub kind: String,
+    /// What `tuser` marks (e.g. `start of frame`), when the stream has it.
+    pub tuser: Option<String>,
+    /// What `tlast` marks (e.g. `end of line`), when the stream has it.
+    pub tlast: Option<String>,
+}
+
 /// An AXI4-Stream interface of a module, for reports and testbenches.
 #[derive(Clone, PartialEq, Eq, Debug)]
 pub struct StreamInfo {
@@ -406,6 +421,8 @@ pub struct StreamInfo {
     pub tuser: Option<String>,
     /// Has `tlast`.
     pub tlast: Option<String>,
+    /// What it carries and what its flags mean.
+    pub role: StreamRole,
 }
 
 /// A module.

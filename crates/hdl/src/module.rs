@@ -880,6 +880,24 @@ impl ModuleBuilder {
         self.streams.push(info);
     }
 
+    /// States what the stream with port prefix `prefix` (e.g.
+    /// `m_axis_tiles`) carries and what its flags mean. An unknown prefix,
+    /// or a meaning for a flag the stream does not have, is an error at the
+    /// caller's line.
+    #[track_caller]
+    pub fn set_stream_role(&mut self, prefix: &str, role: crate::ir::StreamRole) {
+        let Some(s) = self.streams.iter_mut().find(|s| s.prefix == prefix) else {
+            self.error(format!("no stream `{prefix}` to give a role"));
+            return;
+        };
+        if (role.tuser.is_some() && s.tuser.is_none()) || (role.tlast.is_some() && s.tlast.is_none()) {
+            let msg = format!("stream `{prefix}`: a meaning is given for a tuser or tlast it does not have");
+            self.error(msg);
+            return;
+        }
+        s.role = role;
+    }
+
     /// Lower to the IR and check. Returns the design (instantiated modules
     /// first, this module last) or every error found.
     pub fn finish(mut self) -> Result<Design, ElabError> {

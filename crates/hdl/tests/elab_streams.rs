@@ -91,3 +91,30 @@ fn a_stream_keeps_its_field_types_through_the_blocks() {
     let errs = errors_of(m);
     assert!(errs.is_empty(), "{errs:?}");
 }
+
+#[test]
+fn stream_roles_are_recorded_and_a_wrong_prefix_or_flag_is_an_error_at_its_line() {
+    use slamhdl_hdl::ir::StreamRole;
+    let role = |tuser: Option<&str>| StreamRole { kind: "sample".into(), tuser: tuser.map(Into::into), tlast: None };
+    // recorded on the top's stream description
+    let mut m = ModuleBuilder::new("roles");
+    let s = stream_in(&mut m, "a", &[Field::new("x", Ty::u(8))], true, false).into_stream();
+    let out = stream_out(&mut m, "b", &[Field::new("x", Ty::u(8))], true, false);
+    m.set_stream_role("s_axis_a", role(Some("first sample")));
+    out.connect(&mut m, s);
+    let d = m.finish().unwrap_or_else(|e| panic!("{e}"));
+    let a = d.top().streams.iter().find(|s| s.prefix == "s_axis_a").unwrap();
+    assert_eq!(a.role, role(Some("first sample")));
+    let b = d.top().streams.iter().find(|s| s.prefix == "m_axis_b").unwrap();
+    assert_eq!(b.role, StreamRole::default());
+    // an unknown prefix, and a meaning for a flag the stream lacks
+    let mut m = ModuleBuilder::new("bad_roles");
+    let s = stream_in(&mut m, "a", &[Field::new("x", Ty::u(8))], false, false).into_stream();
+    let out = stream_out(&mut m, "b", &[Field::new("x", Ty::u(8))], false, false);
+    out.connect(&mut m, s);
+    m.set_stream_role("m_axis_nope", role(None)); let l1 = line!();
+    m.set_stream_role("s_axis_a", role(Some("first"))); let l2 = line!();
+    let errs = errors_of(m);
+    assert!(errs.iter().any(|e| e.contains(&format!("elab_streams.rs:{l1}:")) && e.contains("no stream `m_axis_nope`")), "{errs:?}");
+    assert!(errs.iter().any(|e| e.contains(&format!("elab_streams.rs:{l2}:")) && e.contains("does not have")), "{errs:?}");
+}

@@ -33,7 +33,7 @@ use crate::tessellation::{self, TileGeometry, TileParams};
 use slamhdl_hdl::blocks::pipe::Pipe;
 use slamhdl_hdl::blocks::skid::skid;
 use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, Stream};
-use slamhdl_hdl::ir::Design;
+use slamhdl_hdl::ir::{Design, StreamRole};
 use slamhdl_hdl::module::addr_bits;
 use slamhdl_hdl::{mux, ElabError, ModuleBuilder, Overflow, Round, Ty, Val};
 
@@ -62,6 +62,19 @@ pub use crate::corner::SCORE_BITS;
 /// Stages from the acceptance of a pixel to the detector's (unregistered)
 /// result for the centre it completes.
 pub const DETECTOR_DEPTH: u32 = 6;
+
+/// `StreamRole::kind` of the top's pixel input (one 8-bit pixel per beat, raster order).
+pub const PIXEL_STREAM: &str = "pixel";
+/// `StreamRole::kind` of the per-pixel corner stream (one beat per pixel).
+pub const CORNER_STREAM: &str = "corner";
+/// `StreamRole::kind` of the tile stream (one beat per tile, row-major).
+pub const TILE_STREAM: &str = "tile";
+
+/// A raster stream's role: `tuser` marks the first pixel of a frame,
+/// `tlast` the last pixel of a line.
+fn raster_role(kind: &str) -> StreamRole {
+    StreamRole { kind: kind.into(), tuser: Some("start of frame".into()), tlast: Some("end of line".into()) }
+}
 
 /// Cycles from the acceptance of a pixel to the output handshake of the
 /// centre it completes on `m_axis_corners` (stall-free).
@@ -323,14 +336,26 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
     m.set_latency(info.latency);
 
     let s = stream_in(&mut m, "pixels", &[Field::new("pixel", Ty::u(8))], true, true);
+    m.set_stream_role("s_axis_pixels", raster_role(PIXEL_STREAM));
     let threshold_port = m.input("threshold", Ty::u(8));
     let framing_errors = m.output("framing_errors", Ty::u(16));
     let corners_out = p.pixel_output.then(|| {
-        stream_out(&mut m, "corners", &[Field::new("score", Ty::u(SCORE_BITS)), Field::new("corner", Ty::bit())], true, true)
+        let out = stream_out(&mut m, "corners", &[Field::new("score", Ty::u(SCORE_BITS)), Field::new("corner", Ty::bit())], true, true);
+        m.set_stream_role("m_axis_corners", raster_role(CORNER_STREAM));
+        out
     });
     let tiles_out = tess.as_ref().map(|_| {
         let g = TileGeometry::new(p.width, p.height, p.tiles.as_ref().expect("tiles"));
-        stream_out(&mut m, "tiles", &g.fields(), true, true)
+        let out = stream_out(&mut m, "tiles", &g.fields(), true, true);
+        m.set_stream_role(
+            "m_axis_tiles",
+            StreamRole {
+                kind: TILE_STREAM.into(),
+                tuser: Some("tile (0, 0)".into()),
+                tlast: Some("last tile of a tile row".into()),
+            },
+        );
+        out
     });
     // the pipeline advances while every output's skid buffer can take a
     // beat; their readies are registers: no combinational path from any tready

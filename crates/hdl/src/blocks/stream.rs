@@ -19,7 +19,7 @@
 //! streams are `skid` (registered both ways), `stage` (a valid/ready pipeline
 //! register), `fifo`, `arbiter`, `fork` and `join`, each in its own module.
 
-use crate::ir::{StreamField, StreamInfo};
+use crate::ir::{StreamField, StreamInfo, StreamRole};
 use crate::module::{ModuleBuilder, Sig};
 use crate::ty::Ty;
 use crate::value::{concat, Val};
@@ -101,6 +101,7 @@ pub fn stream_in(m: &mut ModuleBuilder, name: &str, fields: &[Field], tuser: boo
         fields: lay,
         tuser: tuser.then(|| format!("{p}_tuser")),
         tlast: tlast.then(|| format!("{p}_tlast")),
+        role: StreamRole::default(),
     });
     StreamIn { valid, ready, fields: vals, user, last, names: fields.iter().map(|f| f.name.clone()).collect() }
 }
@@ -134,6 +135,7 @@ pub fn stream_out(m: &mut ModuleBuilder, name: &str, fields: &[Field], tuser: bo
         fields: lay,
         tuser: tuser.then(|| format!("{p}_tuser")),
         tlast: tlast.then(|| format!("{p}_tlast")),
+        role: StreamRole::default(),
     });
     StreamOut { ready, valid, data, user, last, fields: fields.to_vec(), width: w }
 }
