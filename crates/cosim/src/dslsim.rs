@@ -177,6 +177,8 @@ fn bench(
     let mut next_in = vec![0usize; ins.len()];
     let mut presented = vec![false; ins.len()];
     let mut next_out = vec![0u64; outs.len()];
+    // the beat each output presented without a handshake in the last cycle
+    let mut pending: Vec<Option<Beat>> = vec![None; outs.len()];
     let (mut first_in, mut last_out) = (None, None);
     let (mut in_beats, mut out_beats) = (0u64, 0u64);
     let mut done_at: Option<u64> = None;
@@ -217,14 +219,46 @@ fn bench(
             }
         }
         for (i, p) in outs.iter().enumerate() {
-            if sim.get(p.tvalid) == 1 && sim.get(p.tready) == 1 {
-                let k = next_out[i];
-                let got = Beat {
-                    tdata: sim.get(p.tdata),
-                    tuser: p.tuser.is_some_and(|u| sim.get(u) == 1),
-                    tlast: p.tlast.is_some_and(|l| sim.get(l) == 1),
-                    sideband: Vec::new(),
+            let valid = sim.get(p.tvalid) == 1;
+            let now = Beat {
+                tdata: sim.get(p.tdata),
+                tuser: p.tuser.is_some_and(|u| sim.get(u) == 1),
+                tlast: p.tlast.is_some_and(|l| sim.get(l) == 1),
+                sideband: Vec::new(),
+            };
+            // AXI4-Stream: a presented beat must not change or vanish before
+            // its handshake (the same rule and report as the other engines).
+            if let Some(prev) = &pending[i] {
+                let proto = |field, expected, got| StreamOutcome::Protocol {
+                    stream: spec.out_streams[i].prefix.clone(),
+                    beat: next_out[i],
+                    cycle,
+                    field,
+                    expected,
+                    got,
+                    seed: o.seed,
+                    fst: None,
                 };
+                let broken = if !valid {
+                    Some((StreamField::Tvalid, 1, 0))
+                } else if now.tdata != prev.tdata {
+                    Some((StreamField::Tdata, prev.tdata, now.tdata))
+                } else if now.tuser != prev.tuser {
+                    Some((StreamField::Tuser, prev.tuser as u128, now.tuser as u128))
+                } else if now.tlast != prev.tlast {
+                    Some((StreamField::Tlast, prev.tlast as u128, now.tlast as u128))
+                } else {
+                    None
+                };
+                if let Some((field, e, g)) = broken {
+                    break 'run Some(proto(field, e, g));
+                }
+            }
+            let ready = sim.get(p.tready) == 1;
+            pending[i] = (valid && !ready).then(|| now.clone());
+            if valid && ready {
+                let k = next_out[i];
+                let got = now;
                 let fail = |field, expected, got| StreamOutcome::Mismatch {
                     stream: spec.out_streams[i].prefix.clone(),
                     beat: k,
