@@ -25,6 +25,7 @@ use crate::spec::TbSpec;
 use crate::vectors::{Beat, StreamVectors};
 use crate::verilator::Captured;
 use slamhdl_hdl::ir::Design;
+use slamhdl_hdl::sim::vcd::Vcd;
 use slamhdl_hdl::sim::{PortId, Sim, SimError};
 
 struct InPorts {
@@ -43,8 +44,10 @@ struct OutPorts {
     tlast: Option<PortId>,
 }
 
-/// Options of a DSL-simulator stream run: the one bench's options
-/// (`trace` is ignored: the DSL simulator writes no waveform).
+/// Options of a DSL-simulator stream run: the one bench's options. With
+/// `trace`, a failed run is repeated with a VCD of every signal
+/// (`slamhdl_hdl::sim::vcd`) until 16 cycles past the failure, written to
+/// that path.
 pub type RunOptions = BenchOptions;
 
 /// What the bench does with the beats of one output stream.
@@ -104,8 +107,20 @@ pub fn run_stream_with(
     bench(design, spec, inputs, modes, status, true, o)
 }
 
+/// The cycle a failure was reported at.
+fn failure_cycle(o: &StreamOutcome) -> Option<u64> {
+    match o {
+        StreamOutcome::Pass { .. } => None,
+        StreamOutcome::Mismatch { cycle, .. }
+        | StreamOutcome::StatusMismatch { cycle, .. }
+        | StreamOutcome::Protocol { cycle, .. }
+        | StreamOutcome::Timeout { cycle, .. } => Some(*cycle),
+    }
+}
+
 /// The one bench loop behind every entry point. Beats of compared streams
-/// are only recorded with `record_compared`.
+/// are only recorded with `record_compared`. A failure with `o.trace` set is
+/// run again with a waveform.
 fn bench(
     design: &Design,
     spec: &TbSpec,
@@ -114,6 +129,27 @@ fn bench(
     expected_status: Option<&[u128]>,
     record_compared: bool,
     o: &RunOptions,
+) -> Result<(StreamOutcome, Captured), SimError> {
+    let (outcome, captured) = bench_run(design, spec, inputs, modes, expected_status, record_compared, o, None)?;
+    let (Some(path), Some(at)) = (&o.trace, failure_cycle(&outcome)) else {
+        return Ok((outcome, captured));
+    };
+    let mut vcd = None;
+    bench_run(design, spec, inputs, modes, expected_status, record_compared, o, Some((at + 16, &mut vcd)))?;
+    let written = vcd.and_then(|v: Vcd| std::fs::write(path, v.text()).ok()).map(|_| path.clone());
+    Ok((outcome.with_waveform(written), captured))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bench_run(
+    design: &Design,
+    spec: &TbSpec,
+    inputs: &[Vec<Beat>],
+    modes: &[OutMode],
+    expected_status: Option<&[u128]>,
+    record_compared: bool,
+    o: &RunOptions,
+    mut trace: Option<(u64, &mut Option<Vcd>)>,
 ) -> Result<(StreamOutcome, Captured), SimError> {
     assert_eq!(
         inputs.len(),
@@ -208,6 +244,11 @@ fn bench(
         for (j, p) in outs.iter().enumerate() {
             let ready = !schedule.output_stall(j);
             sim.set(p.tready, ready as u128);
+        }
+        if let Some((until, vcd)) = trace.as_mut() {
+            if cycle <= *until {
+                vcd.get_or_insert_with(|| Vcd::new(&sim, &spec.top)).sample(&mut sim, cycle);
+            }
         }
         // sample handshakes before the edge
         for (i, p) in ins.iter().enumerate() {
@@ -330,6 +371,15 @@ fn bench(
         sim.step();
         cycle += 1;
     };
+    // A traced failure: the waveform goes on until 16 cycles past it (the
+    // inputs as they were), as on the other engines; only the waveform of
+    // this run is used.
+    if let (Some(_), Some((until, vcd))) = (&failure, trace.as_mut()) {
+        for t in cycle + 1..=*until {
+            sim.step();
+            vcd.get_or_insert_with(|| Vcd::new(&sim, &spec.top)).sample(&mut sim, t);
+        }
+    }
     // The rising edge of the last cycle, as on the other engines: the status
     // outputs are read after it.
     sim.step();

@@ -70,4 +70,17 @@ fn a_drifting_stalled_beat_is_a_protocol_failure_on_the_dsl_simulator_as_on_veri
     v.write_dir(&spec, vdir.path()).unwrap();
     let ver = run_stream(&exe, vdir.path(), 1, 0.0, 0.5, None, 10_000).unwrap();
     assert_eq!(sim, ver);
+
+    // with `trace`, the failed run is repeated with a VCD of every signal
+    let wave = dir.path().join("fail.vcd");
+    let traced = dslsim::run_stream(&d, &spec, &v, &RunOptions { trace: Some(wave.clone()), ..opts(0.5) }).unwrap();
+    assert_eq!(traced.fst(), Some(wave.as_path()));
+    assert_eq!(traced.clone().with_waveform(None), sim);
+    let text = std::fs::read_to_string(&wave).unwrap();
+    assert!(text.contains("$scope module axis_unstable_dsl $end"), "{text}");
+    for sig in ["m_axis_tdata", "m_axis_tready", "stalled", "valid_q"] {
+        assert!(text.contains(&format!(" {sig} $end")), "{sig} is in the VCD");
+    }
+    let StreamOutcome::Protocol { cycle, .. } = sim else { unreachable!() };
+    assert!(text.contains(&format!("\n#{}\n", cycle + 16)) && !text.contains(&format!("\n#{}\n", cycle + 17)));
 }

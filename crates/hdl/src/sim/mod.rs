@@ -89,6 +89,7 @@
 //! cycle. A step allocates nothing.
 
 mod compile;
+pub mod vcd;
 pub(crate) mod program;
 
 use crate::error::{Diagnostic, ElabError};
