@@ -64,7 +64,7 @@ pub struct BenchOptions {
     /// not only the counted ones.
     pub capture: bool,
     /// Where to write a waveform when the run fails (an FST on Verilator,
-    /// a VCD on Icarus; the DSL simulator writes none): the failed run is
+    /// a VCD on Icarus and on the DSL simulator): the failed run is
     /// repeated with tracing until 16 cycles past the failure.
     pub trace: Option<PathBuf>,
 }
