@@ -11,7 +11,7 @@
 use crate::dsl::{write_rtl, TestDesign};
 use crate::scratch;
 use slamhdl_cosim::dslsim::{self, RunOptions};
-use slamhdl_cosim::{build, default_cache_root, icarus, run_stream, Harness, StreamOutcome, StreamVectors, TbSpec};
+use slamhdl_cosim::{build, icarus, test_cache_root, run_stream, Harness, StreamOutcome, StreamVectors, TbSpec};
 use slamhdl_hdl::blocks::arbiter::arbiter;
 use slamhdl_hdl::blocks::fifo::fifo;
 use slamhdl_hdl::blocks::fork::fork;
@@ -167,7 +167,7 @@ pub fn stream_three_engines(td: &TestDesign, v: &StreamVectors, runs: &[(u64, f6
     let dir = scratch(&format!("streams_{top}"));
     let files = write_rtl(&td.design, &dir);
     let paths: Vec<PathBuf> = files.iter().map(|f| dir.join(f)).collect();
-    let exe = build(&Harness::Stream(spec.clone()), &paths, &default_cache_root()).unwrap_or_else(|e| panic!("{top}: {e}"));
+    let exe = build(&Harness::Stream(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{top}: {e}"));
     let vdir = dir.join("vectors");
     v.write_dir(&spec, &vdir).unwrap();
     let max_cycles = 1_000_000;
