@@ -235,14 +235,12 @@ impl WorkDir {
 /// concatenated in `filelist.f` order: the `rtl_sha256` of
 /// `resources.json`, which says exactly which RTL was synthesized.
 pub fn rtl_sha256(rtl_dir: &Path, set: &RtlSet) -> Result<String, FlowError> {
-    use sha2::{Digest, Sha256};
-    let mut h = Sha256::new();
+    let mut all = Vec::new();
     for f in &set.files {
         let p = rtl_dir.join(f);
-        let bytes = std::fs::read(&p).map_err(|e| FlowError::io(format!("reading {}", p.display()), e))?;
-        h.update(&bytes);
+        all.extend(std::fs::read(&p).map_err(|e| FlowError::io(format!("reading {}", p.display()), e))?);
     }
-    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
+    Ok(slamhdl_io::manifest::sha256_hex(&all))
 }
 
 /// Synthesises `set` (files relative to `rtl_dir`) with Yosys and reports
