@@ -5,6 +5,176 @@
 
 namespace {
 
+// ---- The control script (crates/cosim/src/control.rs: the rules) ----
+
+enum StepOp { OP_SET = 1, OP_WAIT, OP_UNTIL, OP_EXPECT, OP_SAMPLE, OP_IN_BEATS, OP_OUT_BEATS };
+
+const char* op_keyword(int op) {
+    static const char* names[] = {"end", "set", "wait", "until", "expect", "sample", "in_beats", "out_beats"};
+    return op >= 1 && op <= 7 ? names[op] : names[0];
+}
+
+struct Step {
+    int op;
+    size_t index;  // control input (set), control output then status (look steps), stream
+    Val value;
+    uint64_t count;  // cycles, timeout or beats
+};
+
+// The port or stream a step names, as an index; dies naming the line.
+size_t find_name(const std::string& path, const Line& l, const std::string& name, const std::vector<std::string>& names,
+                 const char* what) {
+    for (size_t k = 0; k < names.size(); ++k) {
+        if (names[k] == name) return k;
+    }
+    die(where(path, l) + "'" + name + "' is not " + what + " of the bench");
+}
+
+uint64_t field_count(const std::string& path, const Line& l, size_t i) {
+    uint64_t n = 0;
+    if (!parse_u64(l.fields[i].c_str(), n)) {
+        die(where(path, l) + "'" + l.fields[i] + "' is not a decimal number");
+    }
+    return n;
+}
+
+// The names a look step may name: the control outputs, then the status ports.
+std::vector<std::string> looked_names() {
+    std::vector<std::string> v;
+    for (const ScalarOut& p : control_out_ports()) v.push_back(p.name);
+    for (const ScalarOut& p : status_ports()) v.push_back(p.name);
+    return v;
+}
+
+unsigned looked_width(size_t i) {
+    const std::vector<ScalarOut>& c = control_out_ports();
+    return i < c.size() ? c[i].width : status_ports()[i - c.size()].width;
+}
+
+Val looked_get(Top* t, size_t i) {
+    const std::vector<ScalarOut>& c = control_out_ports();
+    return i < c.size() ? c[i].get(t) : status_ports()[i - c.size()].get(t);
+}
+
+std::vector<Step> load_control(const std::string& path) {
+    std::vector<Step> steps;
+    std::ifstream probe(path.c_str());
+    if (!probe.good()) return steps;
+    std::vector<std::string> ins, outs, in_streams_, out_streams_;
+    for (const ScalarIn& p : control_in_ports()) ins.push_back(p.name);
+    outs = looked_names();
+    for (const InStreamDesc& d : in_streams()) in_streams_.push_back(d.prefix);
+    for (const OutStreamDesc& d : out_streams()) out_streams_.push_back(d.prefix);
+    for (const Line& l : read_lines(path)) {
+        const std::string kw = l.fields.empty() ? "" : l.fields[0];
+        Step st;
+        st.value = val_zero();
+        st.count = 0;
+        st.index = 0;
+        if (kw == "set") {
+            expect_fields(path, l, 3);
+            st.op = OP_SET;
+            st.index = find_name(path, l, l.fields[1], ins, "a control input");
+            st.value = field_value(path, l, 2, control_in_ports()[st.index].width, l.fields[1]);
+        } else if (kw == "wait") {
+            expect_fields(path, l, 2);
+            st.op = OP_WAIT;
+            st.count = field_count(path, l, 1);
+            if (st.count == 0) die(where(path, l) + "wait needs at least 1 cycle");
+        } else if (kw == "until" || kw == "expect") {
+            expect_fields(path, l, kw == "until" ? 4 : 3);
+            st.op = kw == "until" ? OP_UNTIL : OP_EXPECT;
+            st.index = find_name(path, l, l.fields[1], outs, "a control output or status port");
+            st.value = field_value(path, l, 2, looked_width(st.index), l.fields[1]);
+            if (kw == "until") st.count = field_count(path, l, 3);
+        } else if (kw == "sample") {
+            expect_fields(path, l, 2);
+            st.op = OP_SAMPLE;
+            st.index = find_name(path, l, l.fields[1], outs, "a control output or status port");
+        } else if (kw == "in_beats" || kw == "out_beats") {
+            expect_fields(path, l, 3);
+            st.op = kw == "in_beats" ? OP_IN_BEATS : OP_OUT_BEATS;
+            st.index = find_name(path, l, l.fields[1], kw == "in_beats" ? in_streams_ : out_streams_,
+                                 kw == "in_beats" ? "an input stream" : "an output stream");
+            st.count = field_count(path, l, 2);
+        } else {
+            die(where(path, l) + "unknown control step '" + kw + "'");
+        }
+        steps.push_back(st);
+    }
+    return steps;
+}
+
+// What a look point found (see Runner::look in control.rs).
+struct LookResult {
+    int kind = 0;  // 0 nothing, 1 mismatch, 2 timeout
+    size_t step = 0;
+    size_t port = 0;
+    Val expected;
+    Val got;
+};
+
+struct Script {
+    std::vector<Step> steps;
+    size_t pc = 0;
+    uint64_t timer = 0;
+    std::vector<std::pair<size_t, Val>> samples;
+
+    bool finished() const { return pc >= steps.size(); }
+
+    void drive(Top* t) {
+        while (pc < steps.size() && steps[pc].op == OP_SET) {
+            control_in_ports()[steps[pc].index].set(t, steps[pc].value);
+            ++pc;
+        }
+    }
+
+    // in_done(i) / out_done(j): beats transferred by this cycle's edge.
+    template <class In, class Out>
+    LookResult look(Top* t, In in_done, Out out_done) {
+        LookResult r;
+        while (pc < steps.size()) {
+            const Step& e = steps[pc];
+            if (e.op == OP_SET) return r;
+            if (e.op == OP_WAIT) {
+                if (++timer >= e.count) {
+                    timer = 0;
+                    ++pc;
+                }
+                return r;
+            }
+            if (e.op == OP_UNTIL) {
+                if (!val_eq(looked_get(t, e.index), e.value)) {
+                    ++timer;
+                    if (e.count != 0 && timer >= e.count) {
+                        r.kind = 2;
+                        r.step = pc;
+                    }
+                    return r;
+                }
+                timer = 0;
+            } else if (e.op == OP_EXPECT) {
+                const Val got = looked_get(t, e.index);
+                if (!val_eq(got, e.value)) {
+                    r.kind = 1;
+                    r.step = pc;
+                    r.port = e.index;
+                    r.expected = e.value;
+                    r.got = got;
+                    return r;
+                }
+            } else if (e.op == OP_SAMPLE) {
+                samples.push_back(std::make_pair(pc, looked_get(t, e.index)));
+            } else {
+                const uint64_t n = e.op == OP_IN_BEATS ? in_done(e.index) : out_done(e.index);
+                if (n < e.count) return r;
+            }
+            ++pc;
+        }
+        return r;
+    }
+};
+
 struct InBeat {
     Val data;
     bool user;
@@ -29,6 +199,8 @@ struct Vectors {
     // status.txt exists: the status ports' final values are compared.
     bool check_status = false;
     std::vector<Val> status;
+    // control.txt, if it exists.
+    std::vector<Step> control;
 };
 
 bool file_exists(const std::string& path) {
@@ -127,6 +299,7 @@ Vectors load_vectors(const std::string& dir) {
             }
         }
     }
+    v.control = load_control(dir + "/control.txt");
     return v;
 }
 
@@ -143,6 +316,8 @@ struct Summary {
     // status ports' values when the run stopped.
     std::vector<std::vector<OutBeat>> got;
     std::vector<Val> status;
+    // (step, value) of every sample step of the control script.
+    std::vector<std::pair<size_t, Val>> samples;
 };
 
 std::string stream_fail(const char* kind, const char* prefix, uint64_t beat, uint64_t cycle, const char* field,
@@ -180,6 +355,12 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
     for (const OutStreamDesc& d : outs) {
         d.set_ready(t, false);
     }
+    for (const ScalarIn& p : control_in_ports()) {
+        p.set(t, val_zero());
+    }
+    Script script;
+    script.steps = vec.control;
+    LookResult look;
     set_reset_n(t, false);
     for (uint64_t k = 0; k < o.reset_cycles; ++k) {
         sim.half(false);
@@ -238,6 +419,7 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
             ost[j].ready = !orng[j].chance(o.stall);
             outs[j].set_ready(t, ost[j].ready);
         }
+        script.drive(t);
         sim.half(false);
 
         // 2. Sample the handshakes and the DUT's masters before the edge.
@@ -272,6 +454,11 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
             s.pending = valid && !s.ready;
             s.beat = b;
         }
+        // The control script's look point; what it found is reported after
+        // this edge's beats, as on the other engines.
+        look = script.look(
+            t, [&](size_t i) { return static_cast<uint64_t>(ist[i].next) + (ist[i].fire ? 1 : 0); },
+            [&](size_t j) { return static_cast<uint64_t>(ost[j].got) + (ost[j].fire ? 1 : 0); });
         sim.half(true);
 
         // 3. Account for the handshakes of this edge.
@@ -319,13 +506,24 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
             sum.have_last_out = true;
             sum.last_out = c;
         }
+        if (look.kind == 1) {
+            std::ostringstream m;
+            m << "MISMATCH control=" << look.step << " port=" << looked_names()[look.port] << " cycle=" << c
+              << " expected=" << val_hex(look.expected) << " got=" << val_hex(look.got) << " seed=" << o.seed;
+            fail_at(fail, c, m.str());
+        } else if (look.kind == 2) {
+            std::ostringstream m;
+            m << "TIMEOUT control=" << look.step << " op=" << op_keyword(script.steps[look.step].op) << " cycle=" << c
+              << " seed=" << o.seed;
+            fail_at(fail, c, m.str());
+        }
         if (fail.failed) {
             continue;
         }
 
         // 4. End of the run.
         if (!done) {
-            bool all = true;
+            bool all = script.finished();
             for (size_t i = 0; i < ins.size(); ++i) {
                 all = all && ist[i].next == vec.in[i].size();
             }
@@ -368,6 +566,10 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
                     found = true;
                 }
             }
+            if (!found) {
+                s << "TIMEOUT control=" << script.pc << " op="
+                  << op_keyword(script.pc < script.steps.size() ? script.steps[script.pc].op : 0);
+            }
             s << " cycle=" << c << " seed=" << o.seed;
             fail_at(fail, c, s.str());
         }
@@ -376,6 +578,7 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
     for (size_t k = 0; k < stat.size(); ++k) {
         sum.status.push_back(stat[k].get(t));
     }
+    sum.samples = script.samples;
 }
 
 std::string opt_cycle(bool have, uint64_t c) {
@@ -415,6 +618,19 @@ void write_captures(const Options& o, const Vectors& vec, const Summary& sum) {
             s << "\n";
         }
         write_file(o.vectors + "/got_" + d.prefix + ".txt", s.str());
+    }
+    bool any_sample = false;
+    for (const Step& st : vec.control) any_sample = any_sample || st.op == OP_SAMPLE;
+    if (any_sample) {
+        // Same text as control::format_got_control.
+        const std::vector<std::string> names = looked_names();
+        std::ostringstream s;
+        s << '#' << " slamhdl-cosim captured control samples: " << sum.samples.size()
+          << " lines of: step port value\n";
+        for (const std::pair<size_t, Val>& p : sum.samples) {
+            s << p.first << " " << names[vec.control[p.first].index] << " " << val_hex(p.second) << "\n";
+        }
+        write_file(o.vectors + "/got_control.txt", s.str());
     }
     if (o.capture) {
         std::ostringstream s;

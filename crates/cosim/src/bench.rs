@@ -269,6 +269,27 @@ pub enum StreamOutcome {
         seed: u64,
         fst: Option<PathBuf>,
     },
+    /// A control script's `expect` step ([`crate::control`]) found another
+    /// value on `port`.
+    ControlMismatch {
+        step: u64,
+        port: String,
+        cycle: u64,
+        expected: u128,
+        got: u128,
+        seed: u64,
+        fst: Option<PathBuf>,
+    },
+    /// A control script's step did not end: an `until` past its own
+    /// timeout, or any step still running at `max_cycles` (`op` is its
+    /// keyword).
+    ControlTimeout {
+        step: u64,
+        op: String,
+        cycle: u64,
+        seed: u64,
+        fst: Option<PathBuf>,
+    },
     /// By `--max-cycles`, `stream` had delivered (output stream) or
     /// accepted (input stream) only `got` of `expected` beats.
     Timeout {
@@ -293,6 +314,8 @@ impl StreamOutcome {
             StreamOutcome::Mismatch { fst, .. }
             | StreamOutcome::StatusMismatch { fst, .. }
             | StreamOutcome::Protocol { fst, .. }
+            | StreamOutcome::ControlMismatch { fst, .. }
+            | StreamOutcome::ControlTimeout { fst, .. }
             | StreamOutcome::Timeout { fst, .. } => fst.as_deref(),
         }
     }
@@ -329,6 +352,17 @@ impl fmt::Display for StreamOutcome {
                     f,
                     "PROTOCOL stream={stream} beat={beat} cycle={cycle} field={field} expected={expected:x} got={got:x} seed={seed}"
                 )?;
+                fst_suffix(f, fst)
+            }
+            StreamOutcome::ControlMismatch { step, port, cycle, expected, got, seed, fst } => {
+                write!(
+                    f,
+                    "MISMATCH control={step} port={port} cycle={cycle} expected={expected:x} got={got:x} seed={seed}"
+                )?;
+                fst_suffix(f, fst)
+            }
+            StreamOutcome::ControlTimeout { step, op, cycle, seed, fst } => {
+                write!(f, "TIMEOUT control={step} op={op} cycle={cycle} seed={seed}")?;
                 fst_suffix(f, fst)
             }
             StreamOutcome::Timeout { stream, got, expected, cycle, seed, fst } => {
@@ -397,6 +431,8 @@ impl StreamOutcome {
             StreamOutcome::Mismatch { fst, .. }
             | StreamOutcome::StatusMismatch { fst, .. }
             | StreamOutcome::Protocol { fst, .. }
+            | StreamOutcome::ControlMismatch { fst, .. }
+            | StreamOutcome::ControlTimeout { fst, .. }
             | StreamOutcome::Timeout { fst, .. } => *fst = path,
         }
         self
@@ -502,6 +538,22 @@ fn stream_line(tag: &str, f: &mut Fields) -> Option<StreamOutcome> {
             in_beats: f.num("in_beats")?,
             out_beats: f.num("out_beats")?,
         },
+        "MISMATCH" if f.kv.contains_key("control") => StreamOutcome::ControlMismatch {
+            step: f.num("control")?,
+            port: f.text("port")?,
+            cycle: f.num("cycle")?,
+            expected: f.hex("expected")?,
+            got: f.hex("got")?,
+            seed: f.num("seed")?,
+            fst: None,
+        },
+        "TIMEOUT" if f.kv.contains_key("control") => StreamOutcome::ControlTimeout {
+            step: f.num("control")?,
+            op: f.text("op")?,
+            cycle: f.num("cycle")?,
+            seed: f.num("seed")?,
+            fst: None,
+        },
         "MISMATCH" if f.kv.contains_key("status") => StreamOutcome::StatusMismatch {
             name: f.text("status")?,
             cycle: f.num("cycle")?,
@@ -606,6 +658,13 @@ mod tests {
         assert!(matches!(r.outcome, StreamOutcome::Mismatch { field: StreamField::Extra, expected: None, got: 0xff, .. }));
         let r = parse_stream_result("MISMATCH status=cnt cycle=70 expected=a got=b seed=1\n").unwrap();
         assert!(matches!(r.outcome, StreamOutcome::StatusMismatch { expected: 10, got: 11, .. }));
+        for line in [
+            "MISMATCH control=4 port=done cycle=12 expected=1 got=0 seed=3",
+            "TIMEOUT control=2 op=until cycle=40 seed=3",
+        ] {
+            let r = parse_stream_result(&format!("{line}\n")).unwrap();
+            assert_eq!(r.outcome.to_string(), line);
+        }
         let r = parse_stream_result("TIMEOUT stream=m got=3 expected=4 cycle=99 seed=1\n").unwrap();
         assert!(matches!(r.outcome, StreamOutcome::Timeout { got: 3, expected: 4, cycle: 99, .. }));
         assert!(parse_stream_result("PASS cycles=x\n").is_none());

@@ -21,6 +21,8 @@
 //! or with a `Timeout` after `max_cycles`.
 
 use crate::bench::{BenchOptions, Schedule, StreamField, StreamOutcome, DRAIN_CYCLES};
+use crate::control::{ControlScript, Encoded, Look, Runner};
+use crate::vectors::CaptureVectors;
 use crate::spec::TbSpec;
 use crate::vectors::{Beat, StreamVectors};
 use crate::verilator::Captured;
@@ -73,7 +75,7 @@ impl OutMode<'_> {
 /// with `v.expected` and the status outputs with `v.status`.
 pub fn run_stream(design: &Design, spec: &TbSpec, v: &StreamVectors, o: &RunOptions) -> Result<StreamOutcome, SimError> {
     let modes: Vec<OutMode> = v.expected.iter().map(|e| OutMode::Compare(e)).collect();
-    Ok(bench(design, spec, &v.inputs, &modes, Some(&v.status), o.capture, o)?.0)
+    Ok(bench(design, spec, &v.inputs, &modes, Some(&v.status), &v.control, o.capture, o)?.0)
 }
 
 /// Run a stream bench on the DSL simulator in capture mode: feed `inputs`
@@ -89,22 +91,36 @@ pub fn run_stream_capture(
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
     let modes: Vec<OutMode> = counts.iter().map(|&n| OutMode::Capture(n)).collect();
-    bench(design, spec, inputs, &modes, None, true, o)
+    bench(design, spec, inputs, &modes, None, &ControlScript::default(), true, o)
+}
+
+/// [`run_stream_capture`] of a [`CaptureVectors`], with its control script.
+pub fn run_capture_vectors(
+    design: &Design,
+    spec: &TbSpec,
+    v: &CaptureVectors,
+    o: &RunOptions,
+) -> Result<(StreamOutcome, Captured), SimError> {
+    let modes: Vec<OutMode> = v.counts.iter().map(|&n| OutMode::Capture(n)).collect();
+    bench(design, spec, &v.inputs, &modes, None, &v.control, true, o)
 }
 
 /// Run a stream bench on the DSL simulator with one [`OutMode`] per output
-/// stream; the status outputs are compared with `status` when given. The
-/// result holds every stream's received beats (a compared stream's up to and
-/// including the first mismatching one), as the harness's `--capture` does.
+/// stream; the status outputs are compared with `status` when given, and
+/// `control` runs alongside ([`crate::control`]). The result holds every
+/// stream's received beats (a compared stream's up to and including the
+/// first mismatching one), as the harness's `--capture` does, and the
+/// control script's samples.
 pub fn run_stream_with(
     design: &Design,
     spec: &TbSpec,
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
     status: Option<&[u128]>,
+    control: &ControlScript,
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
-    bench(design, spec, inputs, modes, status, true, o)
+    bench(design, spec, inputs, modes, status, control, true, o)
 }
 
 /// The cycle a failure was reported at.
@@ -114,6 +130,8 @@ fn failure_cycle(o: &StreamOutcome) -> Option<u64> {
         StreamOutcome::Mismatch { cycle, .. }
         | StreamOutcome::StatusMismatch { cycle, .. }
         | StreamOutcome::Protocol { cycle, .. }
+        | StreamOutcome::ControlMismatch { cycle, .. }
+        | StreamOutcome::ControlTimeout { cycle, .. }
         | StreamOutcome::Timeout { cycle, .. } => Some(*cycle),
     }
 }
@@ -121,21 +139,26 @@ fn failure_cycle(o: &StreamOutcome) -> Option<u64> {
 /// The one bench loop behind every entry point. Beats of compared streams
 /// are only recorded with `record_compared`. A failure with `o.trace` set is
 /// run again with a waveform.
+#[allow(clippy::too_many_arguments)]
 fn bench(
     design: &Design,
     spec: &TbSpec,
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
     expected_status: Option<&[u128]>,
+    control: &ControlScript,
     record_compared: bool,
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
-    let (outcome, captured) = bench_run(design, spec, inputs, modes, expected_status, record_compared, o, None)?;
+    // a script that does not fit the spec is refused before the run
+    let steps = control.encode(spec).map_err(|e| SimError::Structure(e.to_string()))?;
+    let run = |trace| bench_run(design, spec, inputs, modes, expected_status, &steps, record_compared, o, trace);
+    let (outcome, captured) = run(None)?;
     let (Some(path), Some(at)) = (&o.trace, failure_cycle(&outcome)) else {
         return Ok((outcome, captured));
     };
     let mut vcd = None;
-    bench_run(design, spec, inputs, modes, expected_status, record_compared, o, Some((at + 16, &mut vcd)))?;
+    run(Some((at + 16, &mut vcd)))?;
     let written = vcd.and_then(|v: Vcd| std::fs::write(path, v.text()).ok()).map(|_| path.clone());
     Ok((outcome.with_waveform(written), captured))
 }
@@ -147,6 +170,7 @@ fn bench_run(
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
     expected_status: Option<&[u128]>,
+    steps: &[Encoded],
     record_compared: bool,
     o: &RunOptions,
     mut trace: Option<(u64, &mut Option<Vcd>)>,
@@ -194,16 +218,25 @@ fn bench_run(
         .collect::<Result<_, SimError>>()?;
     let sideband: Vec<PortId> = spec.sideband.iter().map(|p| sim.port(&p.name)).collect::<Result<_, _>>()?;
     let status: Vec<PortId> = spec.status.iter().map(|p| sim.port(&p.name)).collect::<Result<_, _>>()?;
+    let control_in: Vec<PortId> = spec.control_in.iter().map(|p| sim.port(&p.name)).collect::<Result<_, _>>()?;
+    // what `until`/`expect`/`sample` look at: the control outputs, then the
+    // status ports
+    let looked: Vec<PortId> = spec.control_out.iter().chain(&spec.status).map(|p| sim.port(&p.name)).collect::<Result<_, _>>()?;
+    let looked_names: Vec<&str> = spec.control_out.iter().chain(&spec.status).map(|p| p.name.as_str()).collect();
+    let mut script = Runner::new(steps.to_vec());
     let reset = sim.port(&spec.reset_n)?;
 
     let targets: Vec<u64> = modes.iter().map(OutMode::target).collect();
     let record: Vec<bool> = modes.iter().map(|m| record_compared || matches!(m, OutMode::Capture(_))).collect();
-    let mut captured = Captured { beats: vec![Vec::new(); outs.len()], status: Vec::new() };
+    let mut captured = Captured { beats: vec![Vec::new(); outs.len()], status: Vec::new(), control: Vec::new() };
 
     let mut schedule = Schedule::new(o, ins.len(), outs.len());
     sim.set(reset, 0);
     for p in &ins {
         sim.set(p.tvalid, 0);
+    }
+    for &p in &control_in {
+        sim.set(p, 0);
     }
     for _ in 0..o.reset_cycles {
         sim.step();
@@ -245,6 +278,7 @@ fn bench_run(
             let ready = !schedule.output_stall(j);
             sim.set(p.tready, ready as u128);
         }
+        script.drive(|i, v| sim.set(control_in[i], v));
         if let Some((until, vcd)) = trace.as_mut() {
             if cycle <= *until {
                 vcd.get_or_insert_with(|| Vcd::new(&sim, &spec.top)).sample(&mut sim, cycle);
@@ -338,11 +372,30 @@ fn bench_run(
                 last_out = Some(cycle);
             }
         }
-        // done, as in the harness, when every output beat arrived and every
-        // input beat was accepted
+        // the control script's look point (the handshakes of this edge are
+        // counted)
+        match script.look(|i| sim.get(looked[i]), |i| next_in[i] as u64, |j| next_out[j]) {
+            Look::Ok => {}
+            Look::Mismatch { step, port, expected, got } => {
+                break 'run Some(StreamOutcome::ControlMismatch {
+                    step: step as u64,
+                    port: looked_names[port].to_string(),
+                    cycle,
+                    expected,
+                    got,
+                    seed: o.seed,
+                    fst: None,
+                });
+            }
+            Look::Timeout { step } => {
+                break 'run Some(control_timeout(&script, step, cycle, o.seed));
+            }
+        }
+        // done, as in the harness, when every output beat arrived, every
+        // input beat was accepted and the control script finished
         let all_out = next_out.iter().zip(&targets).all(|(n, t)| n == t);
         let all_in = next_in.iter().zip(inputs).all(|(n, v)| *n == v.len());
-        if all_out && all_in && done_at.is_none() {
+        if all_out && all_in && script.finished() && done_at.is_none() {
             done_at = Some(cycle);
         }
         if let Some(d) = done_at {
@@ -366,6 +419,9 @@ fn bench_run(
                         .map(|((n, v), s)| (s.prefix.clone(), *n as u64, v.len() as u64))
                 })
                 .unwrap_or_default();
+            if stream.is_empty() {
+                break 'run Some(control_timeout(&script, script.pc(), cycle, o.seed));
+            }
             break 'run Some(StreamOutcome::Timeout { stream, got, expected, cycle, seed: o.seed, fst: None });
         }
         sim.step();
@@ -384,6 +440,7 @@ fn bench_run(
     // outputs are read after it.
     sim.step();
     captured.status = status.iter().map(|p| sim.get(*p)).collect();
+    captured.control = script.samples.clone();
     if let Some(f) = failure {
         return Ok((f, captured));
     }
@@ -404,4 +461,8 @@ fn bench_run(
         }
     }
     Ok((StreamOutcome::Pass { cycles: cycle + 1, first_in, last_out, in_beats, out_beats }, captured))
+}
+
+fn control_timeout(script: &Runner, step: usize, cycle: u64, seed: u64) -> StreamOutcome {
+    StreamOutcome::ControlTimeout { step: step as u64, op: script.keyword(step).to_string(), cycle, seed, fst: None }
 }

@@ -158,6 +158,12 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
             p.name, p.width
         );
     }
+    for p in &spec.control_in {
+        let _ = writeln!(out, "//   control in  {}: {} bits (driven by control.txt)", p.name, p.width);
+    }
+    for p in &spec.control_out {
+        let _ = writeln!(out, "//   control out {}: {} bits (looked at by control.txt)", p.name, p.width);
+    }
     out.push('\n');
     preamble(&mut out, &spec.top);
 
@@ -191,6 +197,12 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
         acc.value_in(&mut out, &p.name, p.width);
     }
     for p in &spec.status {
+        acc.value_out(&mut out, &p.name, p.width);
+    }
+    for p in &spec.control_in {
+        acc.value_in(&mut out, &p.name, p.width);
+    }
+    for p in &spec.control_out {
         acc.value_out(&mut out, &p.name, p.width);
     }
 
@@ -234,6 +246,8 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
         &spec.sideband,
     );
     scalar_table(&mut out, "status_ports", "ScalarOut", "get", &spec.status);
+    scalar_table(&mut out, "control_in_ports", "ScalarIn", "set", &spec.control_in);
+    scalar_table(&mut out, "control_out_ports", "ScalarOut", "get", &spec.control_out);
 
     out.push_str("}  // namespace\n\n");
     out.push_str(STREAM_BENCH_CPP);

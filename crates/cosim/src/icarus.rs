@@ -17,7 +17,7 @@
 //! tb.in_streams.push(StreamPort::new("s_axis", 16).with_tuser().with_tlast());
 //! tb.out_streams.push(StreamPort::new("m_axis", 16).with_tuser().with_tlast());
 //! let beats: Vec<Beat> = (0..8).map(|i| Beat::new(i).with_tlast(i == 7)).collect();
-//! let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![] };
+//! let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![], ..Default::default() };
 //! let rtl = [PathBuf::from("axis_pass.v")];
 //! let o = icarus::run_stream(&rtl, &tb, &v, Path::new("/tmp/iv"), 1, 0.3, 0.3, 100_000)?;
 //! assert!(o.is_pass(), "{o}");
@@ -159,6 +159,7 @@ use std::time::Instant;
 
 use sha2::{Digest, Sha256};
 
+use crate::control::{self, ControlScript};
 use crate::spec::{ScalarPort, StreamPort, TbSpec};
 use crate::vectors::{Beat, CaptureVectors, StreamVectors};
 use crate::verilator::Captured;
@@ -179,6 +180,8 @@ pub const SIM_KEY_FILE: &str = "sim.key";
 pub const LOG_FILE: &str = "iverilog.log";
 /// Status expectations (one word per status port).
 pub const STATUS_HEX: &str = "icarus_status.hex";
+/// The control script, one word per step.
+pub const CONTROL_HEX: &str = "icarus_control.hex";
 /// Flags of every compile, besides `-o`, `-s tb` and the file names.
 pub const IVERILOG_FLAGS: &[&str] = &["-g2005", "-Wall"];
 pub use crate::bench::{DRAIN_CYCLES, RESET_CYCLES};
@@ -206,6 +209,8 @@ pub struct Counts {
     pub counted: Vec<bool>,
     /// The status outputs are not compared (a capture run).
     pub skip_status: bool,
+    /// Steps of the control script (`icarus_control.hex`).
+    pub control: u64,
 }
 
 impl Counts {
@@ -214,6 +219,7 @@ impl Counts {
         Counts {
             inputs: v.inputs.iter().map(|b| b.len() as u64).collect(),
             expected: v.expected.iter().map(|b| b.len() as u64).collect(),
+            control: v.control.steps.len() as u64,
             ..Default::default()
         }
     }
@@ -225,6 +231,7 @@ impl Counts {
             expected: v.counts.clone(),
             counted: vec![true; v.counts.len()],
             skip_status: true,
+            control: v.control.steps.len() as u64,
         }
     }
 
@@ -391,6 +398,7 @@ fn write_input_hex(spec: &TbSpec, inputs: &[Vec<Beat>], dir: &Path) -> Result<()
 pub fn write_capture_hex_files(spec: &TbSpec, vectors: &CaptureVectors, dir: &Path) -> Result<Counts, CosimError> {
     vectors.write_dir(spec, dir)?;
     write_input_hex(spec, &vectors.inputs, dir)?;
+    write_control_hex(spec, &vectors.control, dir)?;
     Ok(Counts::capture(vectors))
 }
 
@@ -415,6 +423,7 @@ pub fn write_hex_files(
     }
     vectors.write_dir(spec, dir)?;
     write_input_hex(spec, &vectors.inputs, dir)?;
+    write_control_hex(spec, &vectors.control, dir)?;
     for (port, beats) in spec.out_streams.iter().zip(&vectors.expected) {
         let layout = out_word_layout(port);
         let text = hex_text(
@@ -449,6 +458,24 @@ pub fn write_hex_files(
     Ok(Counts::of(vectors))
 }
 
+/// Writes `icarus_control.hex`: one word per step
+/// ([`ControlScript::hex_words`]); nothing for an empty script.
+fn write_control_hex(spec: &TbSpec, script: &ControlScript, dir: &Path) -> Result<(), CosimError> {
+    if script.is_empty() {
+        return Ok(());
+    }
+    let mut text = format!(
+        "// slamhdl-cosim icarus control: {} words of {} bits: count[63:0] value[127:0] index[31:0] op[7:0]\n",
+        script.steps.len(),
+        control::WORD_BITS
+    );
+    for w in script.hex_words(spec)? {
+        text.push_str(&w);
+        text.push('\n');
+    }
+    write_file(&dir.join(CONTROL_HEX), &text)
+}
+
 fn status_width(spec: &TbSpec) -> u32 {
     spec.status.iter().map(|p| p.width).max().unwrap_or(1)
 }
@@ -475,6 +502,8 @@ enum Part<'a> {
     Text(&'a str),
     Dec(&'a str),
     Hex(&'a str, u32),
+    /// A string held in a reg (`%0s`).
+    Str(&'a str),
 }
 
 fn emit_fail(out: &mut String, indent: &str, parts: &[Part]) {
@@ -497,6 +526,10 @@ fn emit_fail(out: &mut String, indent: &str, parts: &[Part]) {
             Part::Text(t) => fmt.push_str(t),
             Part::Dec(e) => {
                 fmt.push_str("%0d");
+                args.push(e);
+            }
+            Part::Str(e) => {
+                fmt.push_str("%0s");
                 args.push(e);
             }
             Part::Hex(e, w) => {
@@ -600,12 +633,19 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     for p in &spec.status {
         let _ = writeln!(o, "    wire {}{};", range(p.width), p.name);
     }
+    for p in &spec.control_in {
+        let _ = writeln!(o, "    reg  {}{};", range(p.width), p.name);
+    }
+    for p in &spec.control_out {
+        let _ = writeln!(o, "    wire {}{};", range(p.width), p.name);
+    }
     let mut conns: Vec<String> = vec![spec.clock.clone(), spec.reset_n.clone()];
     for s in spec.in_streams.iter().chain(&spec.out_streams) {
         conns.extend(s.port_names());
     }
     conns.extend(spec.sideband.iter().map(|p| p.name.clone()));
     conns.extend(spec.status.iter().map(|p| p.name.clone()));
+    conns.extend(spec.control_in.iter().chain(&spec.control_out).map(|p| p.name.clone()));
     let _ = writeln!(o, "\n    {} tb__dut (", spec.top);
     let n = conns.len();
     for (k, c) in conns.iter().enumerate() {
@@ -681,6 +721,24 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         );
     }
 
+    let nctl = counts.control;
+    if nctl > 0 {
+        let _ = writeln!(
+            o,
+            "    // control script ({nctl} steps, crate::control): count[231:168] value[167:40] index[39:8] op[7:0]\n\
+             \x20   reg [{}:0] tb__ctl_mem [0:{}];\n\
+             \x20   reg [{}:0] tb__ctl_word;\n\
+             \x20   reg [63:0] tb__ctl_pc, tb__ctl_timer, tb__ctl_n, tb__ctl_step;\n\
+             \x20   reg [127:0] tb__ctl_val, tb__ctl_exp, tb__ctl_got;\n\
+             \x20   reg [8*256-1:0] tb__ctl_pname, tb__ctl_fname;\n\
+             \x20   reg [1:0] tb__ctl_kind;\n\
+             \x20   reg tb__ctl_go;",
+            control::WORD_BITS - 1,
+            nctl - 1,
+            control::WORD_BITS - 1
+        );
+    }
+
     o.push_str(TB_FUNCTIONS);
 
     // ---- The run ----
@@ -743,6 +801,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     if !spec.status.is_empty() && !counts.skip_status {
         load(&mut o, "tb__st_mem", STATUS_HEX, spec.status.len() as u64);
     }
+    load(&mut o, "tb__ctl_mem", CONTROL_HEX, nctl);
     o.push_str(
         "        if (tb__bad) begin\n\
          \x20           $finish;\n\
@@ -769,6 +828,12 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     }
     for s in &spec.out_streams {
         let _ = writeln!(o, "        {} = 1'b0;", s.port("tready"));
+    }
+    for p in &spec.control_in {
+        let _ = writeln!(o, "        {} = {}'d0;", p.name, p.width);
+    }
+    if nctl > 0 {
+        o.push_str("        tb__ctl_pc = 64'd0;\n        tb__ctl_timer = 64'd0;\n        tb__ctl_kind = 2'd0;\n");
     }
     let _ = writeln!(
         o,
@@ -876,6 +941,9 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
             "{ind}tb__o{j}_ready = !((tb__mix(tb__o{j}_rng) >> 11) < tb__stall_thr);"
         );
         let _ = writeln!(o, "{ind}{} = tb__o{j}_ready;", s.port("tready"));
+    }
+    if nctl > 0 {
+        control_drive(&mut o, spec, nctl, ind);
     }
     // 2. Sample.
     let _ = writeln!(o, "{ind}#4;");
@@ -1001,6 +1069,9 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         let _ = writeln!(o, "{ind}tb__o{j}_pu = tb__o{j}_u;");
         let _ = writeln!(o, "{ind}tb__o{j}_pl = tb__o{j}_l;");
     }
+    if nctl > 0 {
+        control_look(&mut o, spec, nctl, ind);
+    }
     // 3. Edge and accounting.
     let _ = writeln!(o, "{ind}#1 {} = 1'b1;", spec.clock);
     let _ = writeln!(o, "{ind}#1;");
@@ -1108,6 +1179,9 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         let _ = writeln!(o, "{ind}    end");
         o.push_str(&count_beat);
     }
+    if nctl > 0 {
+        control_report(&mut o, ind);
+    }
     // 4. End of the run.
     let _ = writeln!(o, "{ind}// 4. End of the run.");
     let _ = writeln!(o, "{ind}if (!tb__failed) begin");
@@ -1117,6 +1191,9 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     }
     for j in 0..spec.out_streams.len() {
         all.push(format!("tb__o{j}_got == 64'd{}", counts.expect(j)));
+    }
+    if nctl > 0 {
+        all.push(format!("tb__ctl_pc == 64'd{nctl}"));
     }
     let all = if all.is_empty() {
         "1'b1".to_string()
@@ -1200,6 +1277,25 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
             n,
         );
     }
+    if nctl > 0 {
+        // every stream is done: the control script is not
+        let kw = if first { "if" } else { "end else if" };
+        first = false;
+        let _ = writeln!(o, "{ind}        {kw} (tb__ctl_pc < 64'd{nctl}) begin");
+        let _ = writeln!(o, "{ind}            tb__ctl_fname = tb__ctl_opname(tb__ctl_mem[tb__ctl_pc][7:0]);");
+        emit_fail(
+            &mut o,
+            &format!("{ind}            "),
+            &[
+                Part::Text("TIMEOUT control="),
+                Part::Dec("tb__ctl_pc"),
+                Part::Text(" op="),
+                Part::Str("tb__ctl_fname"),
+                Part::Text(" cycle="),
+                Part::Dec("tb__cycle"),
+            ],
+        );
+    }
     if !first {
         let _ = writeln!(o, "{ind}        end");
     }
@@ -1234,7 +1330,166 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     o
 }
 
+/// The drive point of the control script: the `set` steps at the current
+/// step, applied in this cycle (rule 1 of [`crate::control`]).
+fn control_drive(o: &mut String, spec: &TbSpec, nctl: u64, ind: &str) {
+    let _ = writeln!(o, "{ind}// The control script's drive point: its `set` steps.");
+    let _ = writeln!(o, "{ind}tb__ctl_go = 1'b1;");
+    let _ = writeln!(o, "{ind}while (tb__ctl_go && tb__ctl_pc < 64'd{nctl}) begin");
+    let _ = writeln!(o, "{ind}    tb__ctl_word = tb__ctl_mem[tb__ctl_pc];");
+    let _ = writeln!(o, "{ind}    if (tb__ctl_word[7:0] == 8'd{}) begin", control::op::SET);
+    let _ = writeln!(o, "{ind}        case (tb__ctl_word[39:8])");
+    for (k, p) in spec.control_in.iter().enumerate() {
+        let _ = writeln!(o, "{ind}            32'd{k}: {} = tb__ctl_word[40 +: {}];", p.name, p.width);
+    }
+    let _ = writeln!(o, "{ind}            default: ;");
+    let _ = writeln!(o, "{ind}        endcase");
+    let _ = writeln!(o, "{ind}        tb__ctl_pc = tb__ctl_pc + 64'd1;");
+    let _ = writeln!(o, "{ind}    end else begin");
+    let _ = writeln!(o, "{ind}        tb__ctl_go = 1'b0;");
+    let _ = writeln!(o, "{ind}    end");
+    let _ = writeln!(o, "{ind}end");
+}
+
+/// The look point of the control script (rules 2–6 of [`crate::control`]),
+/// before the rising edge; what it finds is reported by [`control_report`]
+/// after the edge's beats were counted, as on the other engines.
+fn control_look(o: &mut String, spec: &TbSpec, nctl: u64, ind: &str) {
+    use control::op;
+    let _ = writeln!(o, "{ind}// The control script's look point.");
+    let _ = writeln!(o, "{ind}tb__ctl_go = 1'b1;");
+    let _ = writeln!(o, "{ind}while (tb__ctl_go && tb__ctl_pc < 64'd{nctl}) begin");
+    let _ = writeln!(o, "{ind}    tb__ctl_word = tb__ctl_mem[tb__ctl_pc];");
+    let _ = writeln!(o, "{ind}    tb__ctl_exp = tb__ctl_word[167:40];");
+    let _ = writeln!(o, "{ind}    tb__ctl_val = 128'd0;");
+    let _ = writeln!(o, "{ind}    tb__ctl_pname = \"\";");
+    let _ = writeln!(o, "{ind}    case (tb__ctl_word[39:8])");
+    for (k, p) in spec.control_out.iter().chain(&spec.status).enumerate() {
+        let _ = writeln!(
+            o,
+            "{ind}        32'd{k}: begin tb__ctl_val[{}:0] = {n}; tb__ctl_pname = \"{n}\"; end",
+            p.width - 1,
+            n = p.name
+        );
+    }
+    let _ = writeln!(o, "{ind}        default: ;");
+    let _ = writeln!(o, "{ind}    endcase");
+    let _ = writeln!(o, "{ind}    tb__ctl_n = 64'd0;");
+    let _ = writeln!(o, "{ind}    if (tb__ctl_word[7:0] == 8'd{}) begin", op::IN_BEATS);
+    let _ = writeln!(o, "{ind}        case (tb__ctl_word[39:8])");
+    for i in 0..spec.in_streams.len() {
+        let _ = writeln!(o, "{ind}            32'd{i}: tb__ctl_n = tb__i{i}_next + {{63'd0, tb__i{i}_fire}};");
+    }
+    let _ = writeln!(o, "{ind}            default: ;");
+    let _ = writeln!(o, "{ind}        endcase");
+    let _ = writeln!(o, "{ind}    end else if (tb__ctl_word[7:0] == 8'd{}) begin", op::OUT_BEATS);
+    let _ = writeln!(o, "{ind}        case (tb__ctl_word[39:8])");
+    for j in 0..spec.out_streams.len() {
+        let _ = writeln!(o, "{ind}            32'd{j}: tb__ctl_n = tb__o{j}_got + {{63'd0, tb__o{j}_fire}};");
+    }
+    let _ = writeln!(o, "{ind}            default: ;");
+    let _ = writeln!(o, "{ind}        endcase");
+    let _ = writeln!(o, "{ind}    end");
+    let i2 = format!("{ind}        ");
+    let _ = writeln!(o, "{ind}    case (tb__ctl_word[7:0])");
+    let _ = writeln!(o, "{ind}        8'd{}: begin", op::WAIT);
+    let _ = writeln!(o, "{i2}    tb__ctl_timer = tb__ctl_timer + 64'd1;");
+    let _ = writeln!(o, "{i2}    if (tb__ctl_timer >= tb__ctl_word[231:168]) begin");
+    let _ = writeln!(o, "{i2}        tb__ctl_timer = 64'd0;");
+    let _ = writeln!(o, "{i2}        tb__ctl_pc = tb__ctl_pc + 64'd1;");
+    let _ = writeln!(o, "{i2}    end");
+    let _ = writeln!(o, "{i2}    tb__ctl_go = 1'b0;");
+    let _ = writeln!(o, "{i2}end");
+    let _ = writeln!(o, "{ind}        8'd{}: begin", op::UNTIL);
+    let _ = writeln!(o, "{i2}    if (tb__ctl_val === tb__ctl_exp) begin");
+    let _ = writeln!(o, "{i2}        tb__ctl_timer = 64'd0;");
+    let _ = writeln!(o, "{i2}        tb__ctl_pc = tb__ctl_pc + 64'd1;");
+    let _ = writeln!(o, "{i2}    end else begin");
+    let _ = writeln!(o, "{i2}        tb__ctl_timer = tb__ctl_timer + 64'd1;");
+    let _ = writeln!(o, "{i2}        if (tb__ctl_word[231:168] != 64'd0 && tb__ctl_timer >= tb__ctl_word[231:168]) begin");
+    let _ = writeln!(o, "{i2}            if (tb__ctl_kind == 2'd0) tb__ctl_step = tb__ctl_pc;");
+    let _ = writeln!(o, "{i2}            if (tb__ctl_kind == 2'd0) tb__ctl_kind = 2'd2;");
+    let _ = writeln!(o, "{i2}        end");
+    let _ = writeln!(o, "{i2}        tb__ctl_go = 1'b0;");
+    let _ = writeln!(o, "{i2}    end");
+    let _ = writeln!(o, "{i2}end");
+    let _ = writeln!(o, "{ind}        8'd{}: begin", op::EXPECT);
+    let _ = writeln!(o, "{i2}    if (tb__ctl_val !== tb__ctl_exp) begin");
+    let _ = writeln!(o, "{i2}        if (tb__ctl_kind == 2'd0) begin");
+    let _ = writeln!(o, "{i2}            tb__ctl_kind = 2'd1;");
+    let _ = writeln!(o, "{i2}            tb__ctl_step = tb__ctl_pc;");
+    let _ = writeln!(o, "{i2}            tb__ctl_got = tb__ctl_val;");
+    let _ = writeln!(o, "{i2}            tb__ctl_fname = tb__ctl_pname;");
+    let _ = writeln!(o, "{i2}        end");
+    let _ = writeln!(o, "{i2}        tb__ctl_go = 1'b0;");
+    let _ = writeln!(o, "{i2}    end else begin");
+    let _ = writeln!(o, "{i2}        tb__ctl_pc = tb__ctl_pc + 64'd1;");
+    let _ = writeln!(o, "{i2}    end");
+    let _ = writeln!(o, "{i2}end");
+    let _ = writeln!(o, "{ind}        8'd{}: begin", op::SAMPLE);
+    let _ = writeln!(o, "{i2}    $display(\"GOT control=%0d value=%0h\", tb__ctl_pc, tb__ctl_val);");
+    let _ = writeln!(o, "{i2}    tb__ctl_pc = tb__ctl_pc + 64'd1;");
+    let _ = writeln!(o, "{i2}end");
+    let _ = writeln!(o, "{ind}        8'd{}, 8'd{}: begin", op::IN_BEATS, op::OUT_BEATS);
+    let _ = writeln!(o, "{i2}    if (tb__ctl_n < tb__ctl_word[231:168]) tb__ctl_go = 1'b0;");
+    let _ = writeln!(o, "{i2}    else tb__ctl_pc = tb__ctl_pc + 64'd1;");
+    let _ = writeln!(o, "{i2}end");
+    let _ = writeln!(o, "{ind}        default: tb__ctl_go = 1'b0;");
+    let _ = writeln!(o, "{ind}    endcase");
+    let _ = writeln!(o, "{ind}end");
+}
+
+/// Reports what the look point found (after this edge's stream beats).
+fn control_report(o: &mut String, ind: &str) {
+    let _ = writeln!(o, "{ind}if (tb__ctl_kind == 2'd1) begin");
+    emit_fail(
+        o,
+        &format!("{ind}    "),
+        &[
+            Part::Text("MISMATCH control="),
+            Part::Dec("tb__ctl_step"),
+            Part::Text(" port="),
+            Part::Str("tb__ctl_fname"),
+            Part::Text(" cycle="),
+            Part::Dec("tb__cycle"),
+            Part::Text(" expected="),
+            Part::Hex("tb__ctl_exp", 128),
+            Part::Text(" got="),
+            Part::Hex("tb__ctl_got", 128),
+        ],
+    );
+    let _ = writeln!(o, "{ind}end else if (tb__ctl_kind == 2'd2) begin");
+    emit_fail(
+        o,
+        &format!("{ind}    "),
+        &[
+            Part::Text("TIMEOUT control="),
+            Part::Dec("tb__ctl_step"),
+            Part::Text(" op=until cycle="),
+            Part::Dec("tb__cycle"),
+        ],
+    );
+    let _ = writeln!(o, "{ind}end");
+}
+
 const TB_FUNCTIONS: &str = r#"
+    // The keyword of a control-script opcode (crate::control::op).
+    function [8*16-1:0] tb__ctl_opname;
+        input [7:0] op;
+        begin
+            case (op)
+                8'd1: tb__ctl_opname = "set";
+                8'd2: tb__ctl_opname = "wait";
+                8'd3: tb__ctl_opname = "until";
+                8'd4: tb__ctl_opname = "expect";
+                8'd5: tb__ctl_opname = "sample";
+                8'd6: tb__ctl_opname = "in_beats";
+                8'd7: tb__ctl_opname = "out_beats";
+                default: tb__ctl_opname = "end";
+            endcase
+        end
+    endfunction
+
     // splitmix64 output function (the state advances by tb__GOLDEN per draw).
     function [63:0] tb__mix;
         input [63:0] s;
@@ -1583,7 +1838,7 @@ fn run_once(o: &BenchOptions, spec: &TbSpec, sim: &Path, dir: &Path, vcd: Option
 /// The testbench's `GOT stream=<prefix> tdata=.. [tuser=..] [tlast=..]` and
 /// `GOT status=<name> value=..` lines (`None`: a malformed one).
 fn got_lines(spec: &TbSpec, stdout: &str) -> Option<Captured> {
-    let mut c = Captured { beats: vec![Vec::new(); spec.out_streams.len()], status: Vec::new() };
+    let mut c = Captured { beats: vec![Vec::new(); spec.out_streams.len()], status: Vec::new(), control: Vec::new() };
     let mut status = BTreeMap::new();
     for line in stdout.lines() {
         let Some(rest) = line.trim_end().strip_prefix("GOT ") else {
@@ -1593,6 +1848,10 @@ fn got_lines(spec: &TbSpec, stdout: &str) -> Option<Captured> {
         let hex = |k: &str| kv.get(k).map(|v| hex4(v).map(|(v, _)| v));
         if let Some(name) = kv.get("status") {
             status.insert(name.to_string(), hex("value")??);
+            continue;
+        }
+        if let Some(step) = kv.get("control") {
+            c.control.push((step.parse().ok()?, hex("value")??));
             continue;
         }
         let j = spec.out_streams.iter().position(|s| Some(&s.prefix.as_str()) == kv.get("stream"))?;

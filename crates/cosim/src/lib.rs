@@ -14,7 +14,7 @@
 //! tb.in_streams.push(StreamPort::new("s_axis", 16).with_tuser().with_tlast());
 //! tb.out_streams.push(StreamPort::new("m_axis", 16).with_tuser().with_tlast());
 //! let beats: Vec<Beat> = (0..8).map(|i| Beat::new(i).with_tlast(i == 7)).collect();
-//! StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![] }
+//! StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![], ..Default::default() }
 //!     .write_dir(&tb, Path::new("/tmp/vec"))?;
 //! let exe = build(&Harness::Stream(tb), &[PathBuf::from("axis_pass.v")], &default_cache_root())?;
 //! let outcome = run_stream(&exe, Path::new("/tmp/vec"), 1, 0.3, 0.3, Some(Path::new("/tmp/f.fst")), 100_000)?;
@@ -69,7 +69,7 @@
 //! # let tb = TbSpec::new("axis_pass");
 //! # let exe = Path::new("Vaxis_pass");
 //! # let beats: Vec<Beat> = vec![];
-//! CaptureVectors { inputs: vec![beats], counts: vec![8] }.write_dir(&tb, Path::new("/tmp/cap"))?;
+//! CaptureVectors { inputs: vec![beats], counts: vec![8], ..Default::default() }.write_dir(&tb, Path::new("/tmp/cap"))?;
 //! let (outcome, got) = run_stream_capture(exe, &tb, Path::new("/tmp/cap"), 1, 0.3, 0.3, 100_000)?;
 //! assert!(outcome.is_pass(), "{outcome}");
 //! println!("{:?} {:?}", got.beats[0], got.status);
@@ -77,6 +77,7 @@
 //! ```
 
 pub mod bench;
+pub mod control;
 pub mod dslsim;
 mod error;
 pub mod harness;

@@ -111,6 +111,13 @@ pub struct TbSpec {
     pub sideband: Vec<ScalarPort>,
     /// DUT outputs whose final value is checked after the run.
     pub status: Vec<ScalarPort>,
+    /// DUT inputs driven by the control script ([`crate::control`]): 0
+    /// during reset and until a `set` step drives them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub control_in: Vec<ScalarPort>,
+    /// DUT outputs the control script waits for, checks or samples.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub control_out: Vec<ScalarPort>,
 }
 
 impl TbSpec {
@@ -124,7 +131,26 @@ impl TbSpec {
             out_streams: Vec::new(),
             sideband: Vec::new(),
             status: Vec::new(),
+            control_in: Vec::new(),
+            control_out: Vec::new(),
         }
+    }
+
+    /// The spec with the scalar ports `names` moved from `sideband` to
+    /// `control_in` and from `status` to `control_out` (for a top whose
+    /// control interface the control script drives); a name that is
+    /// neither is an error.
+    pub fn with_control(mut self, names: &[&str]) -> Result<Self, CosimError> {
+        for &n in names {
+            if let Some(i) = self.sideband.iter().position(|p| p.name == n) {
+                self.control_in.push(self.sideband.remove(i));
+            } else if let Some(i) = self.status.iter().position(|p| p.name == n) {
+                self.control_out.push(self.status.remove(i));
+            } else {
+                return Err(CosimError::Spec(format!("`{n}` is not a sideband input or status output of `{}`", self.top)));
+            }
+        }
+        Ok(self)
     }
 
     /// Checks identifiers, widths and name clashes.
@@ -140,7 +166,7 @@ impl TbSpec {
                 names.add(&p)?;
             }
         }
-        for p in self.sideband.iter().chain(&self.status) {
+        for p in self.sideband.iter().chain(&self.status).chain(&self.control_in).chain(&self.control_out) {
             check_width(&p.name, p.width)?;
             names.add(&p.name)?;
         }

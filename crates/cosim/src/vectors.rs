@@ -15,6 +15,8 @@
 //! | `count_<prefix>.txt` (capture)  | one decimal number: beats to capture      |
 //! | `got_<prefix>.txt` (captured)   | `tdata [tuser] [tlast]`                   |
 //! | `got_status.txt` (captured)     | `name value`                              |
+//! | `control.txt` (control script)  | one step ([`crate::control`])             |
+//! | `got_control.txt` (captured)    | `step port value` per `sample` step       |
 //! | `inputs.txt` (cycle bench)      | one value per input, in spec order        |
 //! | `expected.txt` (cycle bench)    | one value per output, in spec order       |
 //!
@@ -34,6 +36,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::control::{ControlScript, CONTROL_FILE};
 use crate::spec::{CycleSpec, ScalarPort, StreamPort, TbSpec};
 use crate::CosimError;
 
@@ -607,6 +610,9 @@ pub struct StreamVectors {
     pub expected: Vec<Vec<Beat>>,
     /// Expected final value of `spec.status[i]`.
     pub status: Vec<u128>,
+    /// The control script run alongside the streams (`control.txt`).
+    #[serde(default)]
+    pub control: ControlScript,
 }
 
 impl StreamVectors {
@@ -635,7 +641,8 @@ impl StreamVectors {
         for (port, beats) in spec.out_streams.iter().zip(&self.expected) {
             write_out_stream(&dir.join(out_stream_file(&port.prefix)), port, beats)?;
         }
-        write_status(&dir.join(STATUS_FILE), &spec.status, &self.status)
+        write_status(&dir.join(STATUS_FILE), &spec.status, &self.status)?;
+        write_control(spec, dir, &self.control)
     }
 
     /// Reads every file of the bench from `dir`.
@@ -656,6 +663,7 @@ impl StreamVectors {
             )?);
         }
         v.status = read_status(&dir.join(STATUS_FILE), &spec.status)?;
+        v.control = read_control(dir)?;
         Ok(v)
     }
 }
@@ -670,6 +678,9 @@ pub struct CaptureVectors {
     /// `counts[j]`: beats to capture on `spec.out_streams[j]` (the run
     /// waits for exactly that many; one more is an extra beat).
     pub counts: Vec<u64>,
+    /// The control script run alongside the streams (`control.txt`).
+    #[serde(default)]
+    pub control: ControlScript,
 }
 
 impl CaptureVectors {
@@ -700,7 +711,8 @@ impl CaptureVectors {
             remove_if_present(&dir.join(out_stream_file(&port.prefix)))?;
             write_count(&dir.join(count_file(&port.prefix)), n)?;
         }
-        remove_if_present(&dir.join(STATUS_FILE))
+        remove_if_present(&dir.join(STATUS_FILE))?;
+        write_control(spec, dir, &self.control)
     }
 
     /// Reads the `in_` and `count_` files of the bench from `dir`.
@@ -714,6 +726,7 @@ impl CaptureVectors {
         for port in &spec.out_streams {
             v.counts.push(read_count(&dir.join(count_file(&port.prefix)))?);
         }
+        v.control = read_control(dir)?;
         Ok(v)
     }
 }
@@ -725,8 +738,29 @@ impl StreamVectors {
         CaptureVectors {
             inputs: self.inputs.clone(),
             counts: self.expected.iter().map(|e| e.len() as u64).collect(),
+            control: self.control.clone(),
         }
     }
+}
+
+/// Writes `control.txt` (validated against `spec`), or removes a stale
+/// one when the script is empty.
+fn write_control(spec: &TbSpec, dir: &Path, script: &ControlScript) -> Result<(), CosimError> {
+    let path = dir.join(CONTROL_FILE);
+    if script.is_empty() {
+        return remove_if_present(&path);
+    }
+    script.validate(spec)?;
+    write_text(&path, &script.format())
+}
+
+/// Reads `control.txt` if it exists (an empty script otherwise).
+fn read_control(dir: &Path) -> Result<ControlScript, CosimError> {
+    let path = dir.join(CONTROL_FILE);
+    if !path.exists() {
+        return Ok(ControlScript::default());
+    }
+    ControlScript::parse(&path, &read_text(&path)?)
 }
 
 fn remove_if_present(path: &Path) -> Result<(), CosimError> {

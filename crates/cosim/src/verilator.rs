@@ -676,6 +676,9 @@ pub struct Captured {
     pub beats: Vec<Vec<Beat>>,
     /// `status[k]`: the value of `spec.status[k]` when the run stopped.
     pub status: Vec<u128>,
+    /// `(step, value)` of every `sample` step of the control script, in
+    /// order ([`crate::control`]).
+    pub control: Vec<(usize, u128)>,
 }
 
 impl Captured {
@@ -687,6 +690,11 @@ impl Captured {
                 .push(read_out_stream(&dir.join(got_stream_file(&port.prefix)), port)?);
         }
         c.status = read_status(&dir.join(GOT_STATUS_FILE), &spec.status)?;
+        let control = dir.join(crate::control::GOT_CONTROL_FILE);
+        if control.exists() {
+            let text = fs::read_to_string(&control).map_err(|e| CosimError::io(&control, e))?;
+            c.control = crate::control::parse_got_control(&control, &text)?;
+        }
         Ok(c)
     }
 
@@ -717,7 +725,7 @@ impl Captured {
             .out_streams
             .iter()
             .map(|p| got_stream_file(&p.prefix))
-            .chain([GOT_STATUS_FILE.to_string()]);
+            .chain([GOT_STATUS_FILE.to_string(), crate::control::GOT_CONTROL_FILE.to_string()]);
         for name in names {
             let p = dir.join(name);
             match fs::remove_file(&p) {

@@ -84,6 +84,7 @@ fn pass_vectors(n: usize, seed: u64) -> StreamVectors {
         inputs: vec![beats.clone()],
         expected: vec![beats],
         status: vec![n as u128],
+        ..Default::default()
     }
 }
 
@@ -106,6 +107,7 @@ fn add1_vectors(n: usize, seed: u64) -> StreamVectors {
         inputs: vec![inputs],
         expected: vec![expected],
         status: vec![last_tag],
+        ..Default::default()
     }
 }
 
@@ -160,7 +162,7 @@ fn capture_vectors_files() {
     assert_eq!(bytes(dir.path(), &count_file("m_axis")), b"5\n");
     assert_eq!(CaptureVectors::read_dir(&spec, dir.path()).unwrap(), cv);
     // Wrong shapes are refused.
-    let bad = CaptureVectors { inputs: cv.inputs.clone(), counts: vec![] };
+    let bad = CaptureVectors { inputs: cv.inputs.clone(), counts: vec![], ..Default::default() };
     assert!(matches!(
         bad.write_dir(&spec, dir.path()),
         Err(CosimError::Vector { .. })
@@ -211,7 +213,7 @@ fn capture_count_too_large_times_out() {
     let n = 40;
     let v = pass_vectors(n, 9);
     let dir = tempfile::tempdir().unwrap();
-    CaptureVectors { inputs: v.inputs.clone(), counts: vec![n as u64 + 1] }
+    CaptureVectors { inputs: v.inputs.clone(), counts: vec![n as u64 + 1], ..Default::default() }
         .write_dir(&spec, dir.path())
         .unwrap();
     let (o, cap) = run_stream_capture(&exe, &spec, dir.path(), 4, 0.3, 0.3, 2_000).unwrap();
@@ -239,7 +241,7 @@ fn capture_extra_beats_are_reported() {
     let n = 40;
     let v = pass_vectors(n, 10);
     let dir = tempfile::tempdir().unwrap();
-    CaptureVectors { inputs: v.inputs.clone(), counts: vec![n as u64 - 1] }
+    CaptureVectors { inputs: v.inputs.clone(), counts: vec![n as u64 - 1], ..Default::default() }
         .write_dir(&spec, dir.path())
         .unwrap();
     for (idle, stall) in [(0.0, 0.0), (0.3, 0.3)] {
@@ -455,7 +457,7 @@ fn dsl_capture_equals_verilator_capture() {
     // Too few beats: both time out with all n captured; too many: both report
     // the same extra beat and capture the counted ones.
     for (count, idle_stall) in [(n as u64 + 1, 0.0), (n as u64 + 1, 0.3), (n as u64 - 1, 0.0), (n as u64 - 1, 0.3)] {
-        let cv = CaptureVectors { inputs: v.inputs.clone(), counts: vec![count] };
+        let cv = CaptureVectors { inputs: v.inputs.clone(), counts: vec![count], ..Default::default() };
         cv.write_dir(&spec, dir.path()).unwrap();
         let o = RunOptions { seed: 5, idle: idle_stall, stall: idle_stall, max_cycles: 3_000, ..Default::default() };
         let (dsl, dsl_cap) = dslsim::run_stream_capture(&design, &spec, &cv.inputs, &cv.counts, &o).unwrap();
@@ -507,6 +509,7 @@ fn dsl_modes_mix_and_compare_mismatches() {
         &bad.inputs,
         &[OutMode::Compare(&bad.expected[0])],
         Some(&bad.status),
+        &Default::default(),
         &o,
     )
     .unwrap();
@@ -520,9 +523,9 @@ fn dsl_modes_mix_and_compare_mismatches() {
         dslsim::run_stream(&design, &spec, &wrong, &o).unwrap(),
         StreamOutcome::StatusMismatch { expected: 99, got: 20, .. }
     ));
-    let (p, cap) = dslsim::run_stream_with(&design, &spec, &v.inputs, &[OutMode::Capture(20)], None, &o).unwrap();
+    let (p, cap) = dslsim::run_stream_with(&design, &spec, &v.inputs, &[OutMode::Capture(20)], None, &Default::default(), &o).unwrap();
     pass_of(&p);
-    assert_eq!(cap, Captured { beats: v.expected.clone(), status: vec![20] });
+    assert_eq!(cap, Captured { beats: v.expected.clone(), status: vec![20], ..Default::default() });
 }
 
 #[test]
@@ -537,6 +540,7 @@ fn compared_and_counted_streams_in_one_run() {
         inputs: vec![va.inputs[0].clone(), vb.inputs[0].clone()],
         expected: vec![va.expected[0].clone(), vb.expected[0].clone()],
         status: va.status.clone(),
+        ..Default::default()
     };
     let dir = tempfile::tempdir().unwrap();
     v.write_dir(&spec, dir.path()).unwrap();
@@ -570,6 +574,7 @@ fn compared_and_counted_streams_in_one_run() {
         &v.inputs,
         &[OutMode::Compare(&v.expected[0]), OutMode::Capture(45)],
         Some(&v.status),
+        &Default::default(),
         &opts,
     )
     .unwrap();

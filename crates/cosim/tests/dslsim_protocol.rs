@@ -42,7 +42,7 @@ fn a_drifting_stalled_beat_is_a_protocol_failure_on_the_dsl_simulator_as_on_veri
     spec.in_streams.push(StreamPort::new("s_axis", 16));
     spec.out_streams.push(StreamPort::new("m_axis", 16));
     let beats: Vec<Beat> = (0..40u128).map(|i| Beat::new(i * 3)).collect();
-    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![] };
+    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![], ..Default::default() };
     let opts = |stall: f64| RunOptions { seed: 1, stall, max_cycles: 10_000, ..Default::default() };
 
     // without stalls the beats are right

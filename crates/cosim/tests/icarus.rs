@@ -72,6 +72,7 @@ fn pass_vectors(n: usize, seed: u64) -> StreamVectors {
         inputs: vec![beats.clone()],
         expected: vec![beats],
         status: vec![n as u128],
+        ..Default::default()
     }
 }
 
@@ -99,6 +100,7 @@ fn add1_vectors(n: usize) -> StreamVectors {
         inputs: vec![inputs],
         expected: vec![expected],
         status: vec![last_tag],
+        ..Default::default()
     }
 }
 
@@ -459,6 +461,7 @@ fn unstable_master_is_a_protocol_violation() {
         inputs: vec![beats.clone()],
         expected: vec![beats],
         status: vec![],
+        ..Default::default()
     };
     let dir = tempfile::tempdir().unwrap();
     assert_eq!(pass_of(&iv(&rtl, &spec, &v, dir.path(), 1, 0.0, 0.0)).4, 40);
@@ -533,6 +536,7 @@ fn uninitialised_state_is_caught_where_verilator_reads_zero() {
         inputs: vec![beats.clone()],
         expected: vec![beats],
         status: vec![],
+        ..Default::default()
     };
 
     let mut spec = TbSpec::new("axis_xdata");
@@ -602,6 +606,7 @@ fn compiler_messages_fail_the_compile() {
         inputs: vec![beats.clone()],
         expected: vec![beats],
         status: vec![4],
+        ..Default::default()
     };
     let dir = tempfile::tempdir().unwrap();
     let err = icarus::run_stream(
@@ -664,6 +669,7 @@ fn empty_streams() {
         inputs: vec![vec![]],
         expected: vec![vec![]],
         status: vec![0],
+        ..Default::default()
     };
     let o = iv(&rtl, &spec, &none, dir.path(), 1, 0.0, 0.0);
     assert_eq!(
@@ -704,7 +710,7 @@ fn capture_mode_on_icarus_matches_verilator() {
     let o = IcarusRun { seed: 3, idle: 0.3, stall: 0.3, capture: true, ..Default::default() };
 
     // Counted streams: every beat and the status captured, nothing compared.
-    let cv = CaptureVectors { inputs: v.inputs.clone(), counts: vec![40] };
+    let cv = CaptureVectors { inputs: v.inputs.clone(), counts: vec![40], ..Default::default() };
     let dir = tempfile::tempdir().unwrap();
     let r = icarus::run_stream_capture(&rtl, &spec, &cv, dir.path(), &o).unwrap();
     pass_of(&r.outcome);
@@ -727,7 +733,7 @@ fn capture_mode_on_icarus_matches_verilator() {
     assert_eq!(r.captured.beats[0], v.expected[0][..8]);
     // One counted beat too few: the 40th is extra.
     let dir = tempfile::tempdir().unwrap();
-    let short = CaptureVectors { inputs: v.inputs.clone(), counts: vec![39] };
+    let short = CaptureVectors { inputs: v.inputs.clone(), counts: vec![39], ..Default::default() };
     let r = icarus::run_stream_capture(&rtl, &spec, &short, dir.path(), &o).unwrap();
     assert!(matches!(r.outcome, StreamOutcome::Mismatch { field: StreamField::Extra, beat: 39, .. }), "{}", r.line);
 }

@@ -101,6 +101,7 @@ fn pass_vectors(n: usize, seed: u64) -> StreamVectors {
         inputs: vec![beats.clone()],
         expected: vec![beats],
         status: vec![n as u128],
+        ..Default::default()
     }
 }
 
@@ -144,6 +145,7 @@ fn vectors_round_trip() {
         inputs: vec![inputs],
         expected: vec![expected],
         status: vec![(1 << 40) - 1],
+        ..Default::default()
     };
     let dir = write_vectors(&spec, &v);
     let back = StreamVectors::read_dir(&spec, dir.path()).unwrap();
@@ -308,6 +310,7 @@ fn wide_add1_with_sideband_and_status() {
         inputs: vec![inputs],
         expected: vec![expected],
         status: vec![last_tag],
+        ..Default::default()
     };
     let dir = write_vectors(&spec, &v);
     let o = run_stream(&exe, dir.path(), 1, 0.0, 0.0, None, 10_000).unwrap();
@@ -649,6 +652,7 @@ fn cache_reuse_and_concurrent_builds() {
         inputs: vec![vec![Beat::new(5).with_tlast(true).with_sideband(vec![9])]],
         expected: vec![vec![Beat::new(6).with_tlast(true)]],
         status: vec![9],
+        ..Default::default()
     };
     let vec_dir = tempfile::tempdir().unwrap();
     v.write_dir(&add1_spec(), vec_dir.path()).unwrap();
@@ -695,6 +699,7 @@ fn unstable_master_is_a_protocol_violation() {
         inputs: vec![beats.clone()],
         expected: vec![beats],
         status: vec![],
+        ..Default::default()
     };
     let dir = write_vectors(&spec, &v);
     let o = run_stream(&exe, dir.path(), 1, 0.0, 0.0, None, 10_000).unwrap();

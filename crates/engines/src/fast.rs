@@ -172,7 +172,7 @@ fn run_hardware(req: &FastRequest, cfg: &HardwareConfig, img: &GrayImage, tp: &T
             let exe = slamhdl_cosim::build(&slamhdl_cosim::Harness::Stream(g.tb.clone()), &files, &req.cache_root)
                 .map_err(|e| e.to_string())?;
             let vdir = req.work_dir.join("vectors");
-            CaptureVectors { inputs: vec![inputs], counts: counts.clone() }
+            CaptureVectors { inputs: vec![inputs], counts: counts.clone(), ..Default::default() }
                 .write_dir(&g.tb, &vdir)
                 .map_err(|e| e.to_string())?;
             slamhdl_cosim::verilator::run_stream_capture(&exe, &g.tb, &vdir, 1, 0.0, 0.0, 4 * w * h + 1_000_000)
@@ -308,6 +308,6 @@ pub fn vectors(cfg: &HardwareConfig, spec: &TbSpec, beats: &[InBeat]) -> StreamV
             panic!("no golden model for stream {}", s.prefix);
         }
     }
-    StreamVectors { inputs: vec![inputs], expected, status: vec![r.framing_errors as u128] }
+    StreamVectors { inputs: vec![inputs], expected, status: vec![r.framing_errors as u128], ..Default::default() }
 }
 

@@ -376,8 +376,11 @@ fn dir_overwrites_input(out_label: &str, out: &Path, in_label: &str, input: &Pat
 pub struct Staged {
     plan: Outputs,
     files: Vec<Option<Vec<u8>>>,
-    dirs: Vec<Option<Vec<(String, Vec<u8>)>>>,
+    dirs: Vec<Option<DirFiles>>,
 }
+
+/// The files of one output directory: name and contents.
+type DirFiles = Vec<(String, Vec<u8>)>;
 
 /// Paths created while staging, removed again when the commit fails.
 #[derive(Default)]
@@ -560,8 +563,7 @@ fn finish(c: Commit, undo: &mut Undo) -> Result<(), String> {
         };
         r.map_err(|e| format!("cannot write output {}: {e}", show(p)))?;
     }
-    let mut done = 0;
-    for (tmp, dest) in &c.renames {
+    for (done, (tmp, dest)) in c.renames.iter().enumerate() {
         if let Err(e) = fs::rename(tmp, dest) {
             return Err(format!(
                 "cannot move the new {} into place: {e}{}",
@@ -570,7 +572,6 @@ fn finish(c: Commit, undo: &mut Undo) -> Result<(), String> {
             ));
         }
         guard.untrack(tmp);
-        done += 1;
     }
     for d in undo.dirs.drain(..) {
         guard.untrack(&d);

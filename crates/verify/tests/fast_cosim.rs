@@ -92,8 +92,8 @@ fn random_image(rng: &mut ChaCha8Rng, w: usize, h: usize) -> GrayImage {
     let mut px = vec![0u8; w * h];
     for y in 0..h {
         for x in 0..w {
-            let base = if (x / 5 + y / 4) % 3 == 0 { 200 } else { 40 };
-            px[y * w + x] = (base as i32 + rng.gen_range(-30..=30)).clamp(0, 255) as u8;
+            let base: i32 = if (x / 5 + y / 4) % 3 == 0 { 200 } else { 40 };
+            px[y * w + x] = (base + rng.gen_range(-30..=30)).clamp(0, 255) as u8;
         }
     }
     GrayImage { width: w, height: h, pixels: px }

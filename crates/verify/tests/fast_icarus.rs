@@ -469,7 +469,7 @@ fn one_frame_one_schedule_same_beats_and_cycles_on_three_engines() {
 
     let exe = build(&Harness::Stream(d.g.tb.clone()), &d.files, &test_cache_root()).unwrap_or_else(|e| panic!("{e}"));
     let dir = scratch("three_engines_verilator");
-    CaptureVectors { inputs: v.inputs.clone(), counts: counts.clone() }.write_dir(&d.g.tb, &dir).unwrap();
+    CaptureVectors { inputs: v.inputs.clone(), counts: counts.clone(), ..Default::default() }.write_dir(&d.g.tb, &dir).unwrap();
     let (ver, ver_cap) = StreamRun { vectors: dir, bench: o.clone() }
         .run_capture(&exe, &d.g.tb)
         .unwrap_or_else(|e| panic!("{e}"));
@@ -477,14 +477,14 @@ fn one_frame_one_schedule_same_beats_and_cycles_on_three_engines() {
     let (dsl, dsl_cap) = dslsim::run_stream_capture(&d.g.elaborated.design, &d.g.tb, &v.inputs, &counts, &o)
         .unwrap_or_else(|e| panic!("{e}"));
 
-    let captured = StreamVectors { inputs: v.inputs.clone(), expected: ver_cap.beats.clone(), status: ver_cap.status.clone() };
+    let captured = StreamVectors { inputs: v.inputs.clone(), expected: ver_cap.beats.clone(), status: ver_cap.status.clone(), ..Default::default() };
     let ic = icarus::run_stream_with(&d.files, &d.g.tb, &captured, &scratch("three_engines_icarus"), &o)
         .unwrap_or_else(|e| panic!("{e}"));
     // Icarus in capture mode, as Verilator and the DSL simulator ran.
     let icap = icarus::run_stream_capture(
         &d.files,
         &d.g.tb,
-        &CaptureVectors { inputs: v.inputs.clone(), counts: counts.clone() },
+        &CaptureVectors { inputs: v.inputs.clone(), counts: counts.clone(), ..Default::default() },
         &scratch("three_engines_icarus_capture"),
         &o,
     )

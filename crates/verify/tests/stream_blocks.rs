@@ -62,7 +62,7 @@ fn skid_buffer_passes_every_beat_once_in_order_at_full_width() {
     let beats: Vec<Beat> = (0..n)
         .map(|_| Beat::new(rng.gen::<u128>()).with_tuser(rng.gen_bool(0.3)).with_tlast(rng.gen_bool(0.3)))
         .collect();
-    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![] };
+    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![], ..Default::default() };
     let o = stream_three_engines(&td, &v, &RUNS);
     // one beat per clock, one cycle of latency, when nothing stalls
     assert_eq!(no_stall_cycles(&o[0]), n as u64, "{}", o[0]);
@@ -81,7 +81,7 @@ fn fifos_pass_every_beat_once_in_order_and_end_empty() {
                 Beat::new(pack(&[(x, 12), (q, 8)])).with_tuser(rng.gen_bool(0.5)).with_tlast(rng.gen_bool(0.1))
             })
             .collect();
-        let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![0] };
+        let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![0], ..Default::default() };
         let o = stream_three_engines(&td, &v, &RUNS);
         // latency 2 through an empty FIFO, then one beat per clock
         assert_eq!(no_stall_cycles(&o[0]), n as u64 + 1, "depth {depth}: {}", o[0]);
@@ -95,7 +95,7 @@ fn fork_gives_every_beat_to_every_output_once() {
     let beats: Vec<Beat> = (0..400)
         .map(|_| Beat::new(pack(&[(rng.gen::<u128>(), 10), (rng.gen::<u128>(), 5)])).with_tuser(rng.gen_bool(0.4)))
         .collect();
-    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats; FORK_OUTPUTS.len()], status: vec![] };
+    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats; FORK_OUTPUTS.len()], status: vec![], ..Default::default() };
     stream_three_engines(&td, &v, &RUNS);
 }
 
@@ -113,7 +113,7 @@ fn join_pairs_the_kth_beats_of_its_inputs() {
         c.push(Beat::new(z));
         out.push(Beat::new(pack(&[(x, 8), (y, 8), (z, 5)])).with_tuser(user).with_tlast(last));
     }
-    let v = StreamVectors { inputs: vec![a, b, c], expected: vec![out], status: vec![] };
+    let v = StreamVectors { inputs: vec![a, b, c], expected: vec![out], status: vec![], ..Default::default() };
     stream_three_engines(&td, &v, &RUNS);
 }
 
@@ -131,7 +131,7 @@ fn a_pipeline_of_valid_ready_stages_computes_a_times_b_plus_c() {
         let y = a as i64 * b as i64 + c as i64 * 16;
         outs.push(Beat::new(y as u128 & mask(18)).with_tlast(last));
     }
-    let v = StreamVectors { inputs: vec![ins], expected: vec![outs], status: vec![] };
+    let v = StreamVectors { inputs: vec![ins], expected: vec![outs], status: vec![], ..Default::default() };
     let o = stream_three_engines(&td, &v, &RUNS);
     // two stages: one beat per clock, latency 2
     assert_eq!(no_stall_cycles(&o[0]), n as u64 + 1, "{}", o[0]);

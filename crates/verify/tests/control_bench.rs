@@ -1,0 +1,114 @@
+//! The control script of the stream bench (`slamhdl_cosim::control`) on
+//! the three engines: a top with streams and a control interface
+//! (`ctl_scale`, see `slamhdl_verify::control_bench`) is driven and
+//! checked in one run; the DSL simulator, Verilator and Icarus give the
+//! same result line, the same samples, and the same failures for scripts
+//! that must fail.
+
+use slamhdl_cosim::control::{ControlScript, Step};
+use slamhdl_cosim::{Beat, StreamOutcome, StreamVectors};
+use slamhdl_verify::control_bench::{control_three_engines, scale_design, scale_tb, script};
+
+/// Packets of `(scale, beats)`: the input beats (x = 1, 2, ...; `tlast` on
+/// each packet's last) and the expected outputs `x * scale`.
+fn packets(p: &[(u128, u128)]) -> (Vec<Beat>, Vec<Beat>) {
+    let (mut ins, mut outs) = (vec![], vec![]);
+    let mut x = 1u128;
+    for &(scale, n) in p {
+        for i in 0..n {
+            let last = i + 1 == n;
+            ins.push(Beat::new(x % 256).with_tlast(last));
+            outs.push(Beat::new((x % 256) * scale).with_tlast(last));
+            x += 7;
+        }
+    }
+    (ins, outs)
+}
+
+fn vectors(p: &[(u128, u128)], control: ControlScript) -> StreamVectors {
+    let (ins, outs) = packets(p);
+    StreamVectors { inputs: vec![ins], expected: vec![outs], status: vec![], control }
+}
+
+#[test]
+fn packets_driven_by_the_script_agree_on_three_engines() {
+    let td = scale_design();
+    let spec = scale_tb(&td);
+    assert_eq!(spec.control_in.len(), 2);
+    assert_eq!(spec.control_out.len(), 3);
+    let p = [(3, 10), (5, 6), (255, 1)];
+    let v = vectors(&p, script(&p));
+    for run in [(1, 0.0, 0.0), (2, 0.3, 0.3), (3, 0.6, 0.2), (4, 0.1, 0.7)] {
+        let [sim, ver, ica] = control_three_engines(&td, &spec, &v, run);
+        assert!(ver.0.is_pass(), "{run:?}: Verilator: {}", ver.0);
+        assert_eq!(sim, ver, "{run:?}: the DSL simulator and Verilator disagree");
+        assert_eq!(ica, ver, "{run:?}: Icarus and Verilator disagree");
+        // every packet's `sample count` (step 8 of each 9-step packet)
+        assert_eq!(ver.1, vec![(8, 10), (17, 6), (26, 1)], "{run:?}");
+    }
+}
+
+#[test]
+fn beat_events_and_register_timing() {
+    // `in_beats` ends at the look point of the cycle whose edge takes the
+    // 4th beat: `count` (a register) still shows 3 there and 4 a cycle later.
+    let td = scale_design();
+    let spec = scale_tb(&td);
+    let p = [(2, 6)];
+    let steps = vec![
+        Step::set("scale", 2),
+        Step::set("start", 1),
+        Step::wait(1),
+        Step::set("start", 0),
+        Step::in_beats("s_axis_x", 4),
+        Step::expect("count", 3),
+        Step::wait(1),
+        Step::expect("count", 4),
+        Step::out_beats("m_axis_y", 6),
+        Step::expect("done", 1),
+        Step::sample("count"),
+    ];
+    let v = vectors(&p, ControlScript::new(steps));
+    for run in [(5, 0.0, 0.0), (6, 0.0, 0.5)] {
+        let [sim, ver, ica] = control_three_engines(&td, &spec, &v, run);
+        assert!(ver.0.is_pass(), "{run:?}: {}", ver.0);
+        assert_eq!(sim, ver, "{run:?}");
+        assert_eq!(ica, ver, "{run:?}");
+        assert_eq!(ver.1, vec![(10, 6)]);
+    }
+}
+
+#[test]
+fn failing_scripts_fail_the_same_way_on_three_engines() {
+    let td = scale_design();
+    let spec = scale_tb(&td);
+    let p = [(3, 4)];
+    // a wrong count: MISMATCH control=6 port=count
+    let mut wrong = script(&p);
+    wrong.steps[6] = Step::expect("count", 5);
+    // `done` never rises without `start`: the until's own timeout
+    let never = ControlScript::new(vec![Step::until("done", 1, 50)]);
+    // waiting for a beat that never comes: TIMEOUT at max_cycles names the step
+    let stuck = ControlScript::new(vec![Step::in_beats("s_axis_x", 1)]);
+    for (what, control) in [("wrong", wrong), ("never", never), ("stuck", stuck)] {
+        let v = vectors(&p, control);
+        let [sim, ver, ica] = control_three_engines(&td, &spec, &v, (9, 0.2, 0.2));
+        assert_eq!(sim.0, ver.0, "{what}: the DSL simulator and Verilator disagree");
+        assert_eq!(ica.0, ver.0, "{what}: Icarus and Verilator disagree");
+        match (what, &ver.0) {
+            ("wrong", StreamOutcome::ControlMismatch { step: 6, port, expected: 5, got: 4, .. }) => assert_eq!(port, "count"),
+            ("never", StreamOutcome::ControlTimeout { step: 0, op, cycle: 49, .. }) => assert_eq!(op, "until"),
+            ("stuck", StreamOutcome::Timeout { stream, got: 0, .. }) => assert_eq!(stream, "m_axis_y"),
+            (w, o) => panic!("{w}: unexpected outcome {o}"),
+        }
+    }
+}
+
+#[test]
+fn a_script_that_does_not_fit_the_spec_is_refused_before_any_run() {
+    let td = scale_design();
+    let spec = scale_tb(&td);
+    let bad = ControlScript::new(vec![Step::set("busy", 1)]);
+    let err = vectors(&[(1, 1)], bad).write_dir(&spec, &slamhdl_verify::scratch("control_bad")).unwrap_err();
+    assert!(err.to_string().contains("`busy` is not a control input"), "{err}");
+}
