@@ -1,0 +1,100 @@
+//! The signals of one AXI4 port, as plain `#[repr(C)]` structs shared by the
+//! Rust API, the C ABI (`include/slamhdl_dram.h`) and the VPI tasks.
+//!
+//! Single-bit signals are `u8`: 0 is low, any other value high. Data of up
+//! to 128 bits is `[u64; 2]`, little end first: word 0 holds bits 63..0,
+//! word 1 bits 127..64; at D = 32 or 64 only the low D bits are used (the
+//! model ignores the others in `wdata` and drives them 0 in `rdata`).
+//! `wstrb` bit `i` enables byte `i` (bits 8i+7..8i).
+
+/// What the design (the AXI master) drives on one port, sampled just before
+/// the rising edge.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MasterOut {
+    pub araddr: u64,
+    pub arlen: u8,
+    pub arsize: u8,
+    pub arburst: u8,
+    pub arcache: u8,
+    pub arprot: u8,
+    pub arvalid: u8,
+    pub rready: u8,
+    pub awlen: u8,
+    pub awaddr: u64,
+    pub awsize: u8,
+    pub awburst: u8,
+    pub awcache: u8,
+    pub awprot: u8,
+    pub awvalid: u8,
+    pub wlast: u8,
+    pub wvalid: u8,
+    pub bready: u8,
+    pub wdata: [u64; 2],
+    pub wstrb: u16,
+}
+
+/// What the model drives on one port during the current cycle.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SlaveOut {
+    pub arready: u8,
+    pub rvalid: u8,
+    pub rresp: u8,
+    pub rlast: u8,
+    pub awready: u8,
+    pub wready: u8,
+    pub bvalid: u8,
+    pub bresp: u8,
+    pub rdata: [u64; 2],
+}
+
+/// The five AXI4 channels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Channel {
+    Ar,
+    R,
+    Aw,
+    W,
+    B,
+}
+
+impl Channel {
+    pub fn name(self) -> &'static str {
+        match self {
+            Channel::Ar => "AR",
+            Channel::R => "R",
+            Channel::Aw => "AW",
+            Channel::W => "W",
+            Channel::B => "B",
+        }
+    }
+}
+
+impl std::fmt::Display for Channel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+pub(crate) fn bit(x: u8) -> bool {
+    x != 0
+}
+
+/// Data words to little-endian bytes (the first `n` bytes).
+pub(crate) fn words_to_bytes(w: [u64; 2], n: usize) -> Vec<u8> {
+    let mut b = [0u8; 16];
+    b[..8].copy_from_slice(&w[0].to_le_bytes());
+    b[8..].copy_from_slice(&w[1].to_le_bytes());
+    b[..n].to_vec()
+}
+
+/// Little-endian bytes (at most 16) to data words.
+pub(crate) fn bytes_to_words(b: &[u8]) -> [u64; 2] {
+    let mut x = [0u8; 16];
+    x[..b.len()].copy_from_slice(b);
+    [
+        u64::from_le_bytes(x[..8].try_into().unwrap()),
+        u64::from_le_bytes(x[8..].try_into().unwrap()),
+    ]
+}
