@@ -146,7 +146,10 @@ pub(crate) fn check_request(prefix: &str, r: &AddrReq, l: &Limits) -> Option<(Ru
     if r.size != l.axsize {
         return Some((
             Rule::Size,
-            format!("{prefix}size = {} but the data width needs {}", r.size, l.axsize),
+            format!(
+                "{prefix}size = {} but the data width needs {}",
+                r.size, l.axsize
+            ),
         ));
     }
     if r.burst != 1 {
@@ -159,13 +162,19 @@ pub(crate) fn check_request(prefix: &str, r: &AddrReq, l: &Limits) -> Option<(Ru
     if beats > u64::from(l.max_burst) {
         return Some((
             Rule::BurstLength,
-            format!("{prefix}len = {} ({beats} beats), above max_burst = {}", r.len, l.max_burst),
+            format!(
+                "{prefix}len = {} ({beats} beats), above max_burst = {}",
+                r.len, l.max_burst
+            ),
         ));
     }
-    if r.addr % l.data_bytes != 0 {
+    if r.addr & (l.data_bytes - 1) != 0 {
         return Some((
             Rule::Aligned,
-            format!("{prefix}addr = {:#x} is not a multiple of {}", r.addr, l.data_bytes),
+            format!(
+                "{prefix}addr = {:#x} is not a multiple of {}",
+                r.addr, l.data_bytes
+            ),
         ));
     }
     let bytes = beats * l.data_bytes;

@@ -59,7 +59,10 @@ pub unsafe extern "C" fn slamhdl_dram_open(
         open_files(path(options_json_path).as_deref(), &image).map_err(|e| e.to_string())
     });
     match r {
-        Ok(Ok(dram)) => Box::into_raw(Box::new(Handle { dram, violation: None })),
+        Ok(Ok(dram)) => Box::into_raw(Box::new(Handle {
+            dram,
+            violation: None,
+        })),
         Ok(Err(m)) => {
             set_error(&m);
             std::ptr::null_mut()
@@ -114,7 +117,10 @@ pub unsafe extern "C" fn slamhdl_dram_outputs(
         return -1;
     };
     if port as usize >= h.dram.ports() {
-        set_error(&format!("slamhdl_dram_outputs: port {port} of {}", h.dram.ports()));
+        set_error(&format!(
+            "slamhdl_dram_outputs: port {port} of {}",
+            h.dram.ports()
+        ));
         return -1;
     }
     *out = h.dram.outputs(port as usize);
@@ -193,7 +199,11 @@ pub unsafe extern "C" fn slamhdl_dram_close(
         return -1;
     }
     let h = Box::from_raw(h);
-    let (r, f, e) = (path(result_path), path(final_image_path), path(expected_image_path));
+    let (r, f, e) = (
+        path(result_path),
+        path(final_image_path),
+        path(expected_image_path),
+    );
     let res = catch_unwind(AssertUnwindSafe(|| {
         close_files(&h.dram, r.as_deref(), f.as_deref(), e.as_deref())
     }));
@@ -219,6 +229,9 @@ pub(crate) fn report(r: &crate::RunResult) {
         eprintln!("slamhdl-dram: {}", v.message);
     }
     if let Some(i) = r.image.as_ref().filter(|i| !i.equal) {
-        eprintln!("slamhdl-dram: final image differs from the expected one: {}", i.message);
+        eprintln!(
+            "slamhdl-dram: final image differs from the expected one: {}",
+            i.message
+        );
     }
 }

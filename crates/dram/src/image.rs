@@ -36,7 +36,12 @@ pub struct MemImage {
 
 impl fmt::Debug for MemImage {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "MemImage {{ base: {:#x}, size: {:#x} }}", self.base, self.bytes.len())
+        write!(
+            f,
+            "MemImage {{ base: {:#x}, size: {:#x} }}",
+            self.base,
+            self.bytes.len()
+        )
     }
 }
 
@@ -70,7 +75,10 @@ impl fmt::Display for Difference {
 impl MemImage {
     /// An all-zero memory of `size` bytes at `base`.
     pub fn zeroed(base: u64, size: usize) -> Self {
-        MemImage { base, bytes: vec![0; size] }
+        MemImage {
+            base,
+            bytes: vec![0; size],
+        }
     }
 
     /// One past the last address.
@@ -113,7 +121,11 @@ impl MemImage {
     /// address ranges; `None` when they are equal byte for byte.
     pub fn first_difference(&self, other: &MemImage) -> Option<Difference> {
         if self.base == other.base && self.bytes.len() == other.bytes.len() {
-            let i = self.bytes.iter().zip(&other.bytes).position(|(a, b)| a != b)?;
+            let i = self
+                .bytes
+                .iter()
+                .zip(&other.bytes)
+                .position(|(a, b)| a != b)?;
             return Some(Difference {
                 address: self.base + i as u64,
                 got: Some(self.bytes[i]),
@@ -124,7 +136,11 @@ impl MemImage {
         let hi = self.end().max(other.end());
         (lo..hi).find_map(|a| {
             let (g, e) = (self.get(a), other.get(a));
-            (g != e).then_some(Difference { address: a, got: g, expected: e })
+            (g != e).then_some(Difference {
+                address: a,
+                got: g,
+                expected: e,
+            })
         })
     }
 
@@ -133,7 +149,10 @@ impl MemImage {
     pub fn parse(text: &str, name: &str) -> Result<Self, DramError> {
         let err = |line: usize, m: String| DramError::Image(format!("{name}:{line}: {m}"));
         let hex = |s: &str, line: usize| {
-            let t = s.strip_prefix("0x").or_else(|| s.strip_prefix("0X")).unwrap_or(s);
+            let t = s
+                .strip_prefix("0x")
+                .or_else(|| s.strip_prefix("0X"))
+                .unwrap_or(s);
             u64::from_str_radix(t, 16).map_err(|_| err(line, format!("`{s}` is not a hex number")))
         };
         let mut base: Option<u64> = None;
@@ -199,7 +218,10 @@ impl MemImage {
                 let v = u8::from_str_radix(b, 16)
                     .map_err(|_| err(n, format!("`{b}` is not a two-digit hex byte")))?;
                 if addr >= im.end() {
-                    return Err(err(n, format!("byte at {addr:#x} beyond the image end {:#x}", im.end())));
+                    return Err(err(
+                        n,
+                        format!("byte at {addr:#x} beyond the image end {:#x}", im.end()),
+                    ));
                 }
                 im.bytes[(addr - im.base) as usize] = v;
                 addr += 1;

@@ -30,7 +30,14 @@ fn build() -> Result<PathBuf, String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
     let out = Command::new(&cargo)
-        .args(["build", "-p", "slamhdl-dram", "--release", "--lib", "--message-format=json"])
+        .args([
+            "build",
+            "-p",
+            "slamhdl-dram",
+            "--release",
+            "--lib",
+            "--message-format=json",
+        ])
         .arg("--manifest-path")
         .arg(&manifest)
         .output()
@@ -43,13 +50,18 @@ fn build() -> Result<PathBuf, String> {
         ));
     }
     for line in String::from_utf8_lossy(&out.stdout).lines() {
-        let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else { continue };
+        let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else {
+            continue;
+        };
         if v["reason"] != "compiler-artifact" || v["target"]["name"] != "slamhdl_dram" {
             continue;
         }
         let files = v["filenames"].as_array().cloned().unwrap_or_default();
         if let Some(f) = files.iter().filter_map(|f| f.as_str()).find(|f| {
-            let n = Path::new(f).file_name().and_then(|n| n.to_str()).unwrap_or("");
+            let n = Path::new(f)
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("");
             n.starts_with("libslamhdl_dram") && (n.ends_with(".so") || n.ends_with(".dylib"))
         }) {
             return Ok(PathBuf::from(f));

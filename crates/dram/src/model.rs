@@ -335,7 +335,7 @@ impl Dram {
             }
         });
         RunResult {
-            ok: self.violation.is_none() && image.as_ref().map_or(true, |c| c.equal),
+            ok: self.violation.is_none() && image.as_ref().is_none_or_equal(),
             cycles: self.cycle,
             violation: self.violation.as_ref().map(ViolationJson::from),
             image,
@@ -504,8 +504,14 @@ impl Dram {
                 return Err(viol(Channel::Aw, e));
             }
             let w = |x: &MasterOut| (x.wdata, x.wstrb, bit(x.wlast));
-            if let Some(e) = check_hold("w", bit(pm.wvalid), bit(ps.wready), &w(pm), bit(m.wvalid), &w(m))
-            {
+            if let Some(e) = check_hold(
+                "w",
+                bit(pm.wvalid),
+                bit(ps.wready),
+                &w(pm),
+                bit(m.wvalid),
+                &w(m),
+            ) {
                 return Err(viol(Channel::W, e));
             }
         }
@@ -544,7 +550,11 @@ impl Dram {
             let i = match p.wbursts.iter().position(|b| b.aw.is_none()) {
                 Some(i) => i,
                 None => {
-                    p.wbursts.push_back(WBurst { aw: None, beats: Vec::new(), last_cycle: None });
+                    p.wbursts.push_back(WBurst {
+                        aw: None,
+                        beats: Vec::new(),
+                        last_cycle: None,
+                    });
                     p.wbursts.len() - 1
                 }
             };
@@ -586,7 +596,11 @@ impl Dram {
             let i = match p.wbursts.iter().position(|b| b.last_cycle.is_none()) {
                 Some(i) => i,
                 None => {
-                    p.wbursts.push_back(WBurst { aw: None, beats: Vec::new(), last_cycle: None });
+                    p.wbursts.push_back(WBurst {
+                        aw: None,
+                        beats: Vec::new(),
+                        last_cycle: None,
+                    });
                     p.wbursts.len() - 1
                 }
             };
@@ -600,7 +614,9 @@ impl Dram {
                     if last && n != len {
                         Some(format!("WLAST on beat {n} of a {len}-beat burst"))
                     } else if !last && n == len {
-                        Some(format!("no WLAST on beat {n}, the last of a {len}-beat burst"))
+                        Some(format!(
+                            "no WLAST on beat {n}, the last of a {len}-beat burst"
+                        ))
                     } else {
                         None
                     }
@@ -633,7 +649,12 @@ impl Dram {
             let req = self.request(port, Kind::Write(b.beats), &aw);
             let p = &mut self.ports[port];
             let extra = p.write_extra.extra(o.write_extra_prob, o.write_extra_max);
-            p.bq.push_back(WriteWait { id: req.id, last_w, extra, b_cycle: None });
+            p.bq.push_back(WriteWait {
+                id: req.id,
+                last_w,
+                extra,
+                b_cycle: None,
+            });
             p.counters.write_bursts += 1;
             joined.push(req);
         }
@@ -671,7 +692,9 @@ impl Dram {
         let db = self.opts.data_bytes();
         let bb = self.opts.block_bytes;
         for _ in 0..self.opts.slots_per_cycle {
-            let Some(r) = self.queue.front_mut() else { break };
+            let Some(r) = self.queue.front_mut() else {
+                break;
+            };
             let block = r.first_block + r.next_block;
             let (lo, hi) = (block * bb, (block + 1) * bb);
             let port = &mut self.ports[r.port];
@@ -697,7 +720,8 @@ impl Dram {
                     for i in beats_in {
                         let (w, strb) = data[i as usize];
                         let bytes = words_to_bytes(w, db as usize);
-                        self.mem.write_strobed(r.addr + u64::from(i) * db, &bytes, u64::from(strb));
+                        self.mem
+                            .write_strobed(r.addr + u64::from(i) * db, &bytes, u64::from(strb));
                     }
                     port.counters.write_slots += 1;
                 }
@@ -719,6 +743,20 @@ impl Dram {
                     }
                 }
             }
+        }
+    }
+}
+
+trait NoneOrEqual {
+    fn is_none_or_equal(&self) -> bool;
+}
+
+impl NoneOrEqual for Option<&ImageCheck> {
+    /// No expected image, or the images are equal.
+    fn is_none_or_equal(&self) -> bool {
+        match self {
+            Some(c) => c.equal,
+            None => true,
         }
     }
 }

@@ -157,13 +157,25 @@ impl DramOptions {
             ));
         }
         if !(1..=16).contains(&self.slots_per_cycle) {
-            return Err(bad("slots_per_cycle", self.slots_per_cycle, "must be 1 to 16"));
+            return Err(bad(
+                "slots_per_cycle",
+                self.slots_per_cycle,
+                "must be 1 to 16",
+            ));
         }
         if self.read_latency > 1_000_000 {
-            return Err(bad("read_latency", self.read_latency, "must be at most 1000000"));
+            return Err(bad(
+                "read_latency",
+                self.read_latency,
+                "must be at most 1000000",
+            ));
         }
         if self.write_latency > 1_000_000 {
-            return Err(bad("write_latency", self.write_latency, "must be at most 1000000"));
+            return Err(bad(
+                "write_latency",
+                self.write_latency,
+                "must be at most 1000000",
+            ));
         }
         for (field, p) in [
             ("read_extra_prob", self.read_extra_prob),
@@ -184,13 +196,21 @@ impl DramOptions {
         }
         for (field, prob, max) in [
             ("read_extra_max", self.read_extra_prob, self.read_extra_max),
-            ("write_extra_max", self.write_extra_prob, self.write_extra_max),
+            (
+                "write_extra_max",
+                self.write_extra_prob,
+                self.write_extra_max,
+            ),
         ] {
             if max > 1_000_000 {
                 return Err(bad(field, max, "must be at most 1000000"));
             }
             if prob > 0.0 && max == 0 {
-                return Err(bad(field, max, "must be at least 1 when its probability is above 0"));
+                return Err(bad(
+                    field,
+                    max,
+                    "must be at least 1 when its probability is above 0",
+                ));
             }
         }
         Ok(())

@@ -72,15 +72,23 @@ struct Value {
     value: ValueUnion,
 }
 
+type RegisterSystf = unsafe extern "C" fn(*const SystfData) -> VpiHandle;
+type HandleFn = unsafe extern "C" fn(i32, VpiHandle) -> VpiHandle;
+type ScanFn = unsafe extern "C" fn(VpiHandle) -> VpiHandle;
+type GetFn = unsafe extern "C" fn(c_int, VpiHandle) -> i32;
+type GetValueFn = unsafe extern "C" fn(VpiHandle, *mut Value);
+type PutValueFn = unsafe extern "C" fn(VpiHandle, *mut Value, *mut c_void, i32) -> VpiHandle;
+type ControlFn = unsafe extern "C" fn(i32, ...);
+
 struct Vpi {
-    register_systf: unsafe extern "C" fn(*const SystfData) -> VpiHandle,
-    handle: unsafe extern "C" fn(i32, VpiHandle) -> VpiHandle,
-    iterate: unsafe extern "C" fn(i32, VpiHandle) -> VpiHandle,
-    scan: unsafe extern "C" fn(VpiHandle) -> VpiHandle,
-    get: unsafe extern "C" fn(c_int, VpiHandle) -> i32,
-    get_value: unsafe extern "C" fn(VpiHandle, *mut Value),
-    put_value: unsafe extern "C" fn(VpiHandle, *mut Value, *mut c_void, i32) -> VpiHandle,
-    control: unsafe extern "C" fn(i32, ...),
+    register_systf: RegisterSystf,
+    handle: HandleFn,
+    iterate: HandleFn,
+    scan: ScanFn,
+    get: GetFn,
+    get_value: GetValueFn,
+    put_value: PutValueFn,
+    control: ControlFn,
 }
 
 static VPI: OnceLock<Option<Vpi>> = OnceLock::new();
@@ -91,22 +99,29 @@ unsafe fn sym(name: &CStr) -> Option<*mut c_void> {
 }
 
 fn vpi() -> &'static Vpi {
-    VPI.get().and_then(|v| v.as_ref()).expect("VPI functions resolved")
+    VPI.get()
+        .and_then(|v| v.as_ref())
+        .expect("VPI functions resolved")
 }
 
 fn resolve() -> Option<Vpi> {
-    // SAFETY: the symbols are the VPI functions of the simulator, with the
+    macro_rules! load {
+        ($name:expr, $ty:ty) => {
+            std::mem::transmute::<*mut c_void, $ty>(sym($name)?)
+        };
+    }
+    // SAFETY: the symbols are the simulator's VPI functions, with the
     // signatures of vpi_user.h.
     unsafe {
         Some(Vpi {
-            register_systf: std::mem::transmute::<*mut c_void, _>(sym(c"vpi_register_systf")?),
-            handle: std::mem::transmute::<*mut c_void, _>(sym(c"vpi_handle")?),
-            iterate: std::mem::transmute::<*mut c_void, _>(sym(c"vpi_iterate")?),
-            scan: std::mem::transmute::<*mut c_void, _>(sym(c"vpi_scan")?),
-            get: std::mem::transmute::<*mut c_void, _>(sym(c"vpi_get")?),
-            get_value: std::mem::transmute::<*mut c_void, _>(sym(c"vpi_get_value")?),
-            put_value: std::mem::transmute::<*mut c_void, _>(sym(c"vpi_put_value")?),
-            control: std::mem::transmute::<*mut c_void, _>(sym(c"vpi_control")?),
+            register_systf: load!(c"vpi_register_systf", RegisterSystf),
+            handle: load!(c"vpi_handle", HandleFn),
+            iterate: load!(c"vpi_iterate", HandleFn),
+            scan: load!(c"vpi_scan", ScanFn),
+            get: load!(c"vpi_get", GetFn),
+            get_value: load!(c"vpi_get_value", GetValueFn),
+            put_value: load!(c"vpi_put_value", PutValueFn),
+            control: load!(c"vpi_control", ControlFn),
         })
     }
 }
@@ -156,14 +171,19 @@ fn args() -> Vec<VpiHandle> {
 }
 
 fn get_string(h: VpiHandle) -> String {
-    let mut val = Value { format: VPI_STRING_VAL, value: ValueUnion { integer: 0 } };
+    let mut val = Value {
+        format: VPI_STRING_VAL,
+        value: ValueUnion { integer: 0 },
+    };
     // SAFETY: vpi_get_value fills `str_`, valid until the next VPI call.
     unsafe {
         (vpi().get_value)(h, &mut val);
         if val.value.str_.is_null() {
             String::new()
         } else {
-            CStr::from_ptr(val.value.str_).to_string_lossy().into_owned()
+            CStr::from_ptr(val.value.str_)
+                .to_string_lossy()
+                .into_owned()
         }
     }
 }
@@ -171,7 +191,10 @@ fn get_string(h: VpiHandle) -> String {
 /// The low 128 bits of a value and the mask of its X/Z bits.
 fn get_bits(h: VpiHandle) -> (u128, u128) {
     let v = vpi();
-    let mut val = Value { format: VPI_VECTOR_VAL, value: ValueUnion { integer: 0 } };
+    let mut val = Value {
+        format: VPI_VECTOR_VAL,
+        value: ValueUnion { integer: 0 },
+    };
     // SAFETY: vpi_get_value fills `vector` with ceil(size / 32) words.
     unsafe {
         let size = (v.get)(VPI_SIZE, h).max(1) as usize;
@@ -200,13 +223,19 @@ fn put_bits(h: VpiHandle, value: u128) {
         let size = (v.get)(VPI_SIZE, h).max(1) as usize;
         let mut words: Vec<VecVal> = (0..size.div_ceil(32))
             .map(|i| VecVal {
-                aval: if i < 4 { (value >> (32 * i)) as u32 as i32 } else { 0 },
+                aval: if i < 4 {
+                    (value >> (32 * i)) as u32 as i32
+                } else {
+                    0
+                },
                 bval: 0,
             })
             .collect();
         let mut val = Value {
             format: VPI_VECTOR_VAL,
-            value: ValueUnion { vector: words.as_mut_ptr() },
+            value: ValueUnion {
+                vector: words.as_mut_ptr(),
+            },
         };
         (v.put_value)(h, &mut val, std::ptr::null_mut(), VPI_NO_DELAY);
     }
@@ -225,7 +254,11 @@ extern "C" fn open_calltf(_: *mut c_char) -> i32 {
     match open_files(opt_path(&o), Path::new(&i)) {
         Ok(dram) => {
             let n = dram.ports();
-            *STATE.lock().unwrap() = Some(State { dram, staged: vec![None; n], printed: false });
+            *STATE.lock().unwrap() = Some(State {
+                dram,
+                staged: vec![None; n],
+                printed: false,
+            });
             0
         }
         Err(e) => fail(&e.to_string()),
@@ -235,7 +268,9 @@ extern "C" fn open_calltf(_: *mut c_char) -> i32 {
 fn port_arg(h: VpiHandle, n: usize, task: &str) -> Result<usize, String> {
     let (p, x) = get_bits(h);
     if x != 0 || p >= n as u128 {
-        return Err(format!("{task}: port {p} (x mask {x:#x}) is not one of the {n} ports"));
+        return Err(format!(
+            "{task}: port {p} (x mask {x:#x}) is not one of the {n} ports"
+        ));
     }
     Ok(p as usize)
 }
@@ -329,8 +364,13 @@ extern "C" fn clock_calltf(_: *mut c_char) -> i32 {
         .filter(|i| m.wstrb >> i & 1 == 1)
         .map(|i| 0xffu128 << (8 * i))
         .fold(0, |a, b| a | b);
-    let mut checks: Vec<(usize, Channel)> =
-        vec![(6, Channel::Ar), (7, Channel::R), (14, Channel::Aw), (18, Channel::W), (19, Channel::B)];
+    let mut checks: Vec<(usize, Channel)> = vec![
+        (6, Channel::Ar),
+        (7, Channel::R),
+        (14, Channel::Aw),
+        (18, Channel::W),
+        (19, Channel::B),
+    ];
     if m.arvalid == 1 && v[6].1 == 0 {
         checks.extend((0..6).map(|i| (i, Channel::Ar)));
     }
@@ -360,7 +400,10 @@ extern "C" fn clock_calltf(_: *mut c_char) -> i32 {
             port,
             channel: Channel::W,
             rule: Rule::UnknownValue,
-            detail: format!("wdata has X or Z bits in strobed bytes (mask {:#x})", v[15].1 & strobed),
+            detail: format!(
+                "wdata has X or Z bits in strobed bytes (mask {:#x})",
+                v[15].1 & strobed
+            ),
         });
     }
     st.staged[port] = Some(staged);
@@ -413,7 +456,9 @@ extern "C" fn edge_calltf(_: *mut c_char) -> i32 {
 extern "C" fn close_calltf(_: *mut c_char) -> i32 {
     let a = args();
     if a.len() != 3 && a.len() != 4 {
-        return fail("$slamhdl_dram_close(result, final_image, expected[, status]) takes 3 or 4 arguments");
+        return fail(
+            "$slamhdl_dram_close(result, final_image, expected[, status]) takes 3 or 4 arguments",
+        );
     }
     let s: Vec<String> = a[..3].iter().map(|&h| get_string(h)).collect();
     let Some(st) = STATE.lock().unwrap().take() else {
@@ -438,7 +483,9 @@ extern "C" fn close_calltf(_: *mut c_char) -> i32 {
 extern "C" fn register() {
     let v = VPI.get_or_init(resolve);
     let Some(v) = v.as_ref() else {
-        eprintln!("slamhdl-dram: the VPI functions (vpi_register_systf, ..) are not in the process");
+        eprintln!(
+            "slamhdl-dram: the VPI functions (vpi_register_systf, ..) are not in the process"
+        );
         return;
     };
     let tasks: [(&'static CStr, extern "C" fn(*mut c_char) -> i32); 5] = [
@@ -469,4 +516,3 @@ extern "C" fn register() {
 #[no_mangle]
 #[used]
 pub static vlog_startup_routines: [Option<extern "C" fn()>; 2] = [Some(register), None];
-

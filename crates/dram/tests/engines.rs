@@ -16,7 +16,12 @@ use serde_json::Value;
 use slamhdl_dram::{Dram, DramOptions, MemImage};
 
 fn ops() -> Vec<Vec<Op>> {
-    let op = |write, addr, len, aw_delay| Op { write, addr, len, aw_delay };
+    let op = |write, addr, len, aw_delay| Op {
+        write,
+        addr,
+        len,
+        aw_delay,
+    };
     vec![
         vec![
             op(true, 0x100, 3, 0),
@@ -62,7 +67,9 @@ fn image() -> MemImage {
 }
 
 fn work_dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("dram-engines").join(name);
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("dram-engines")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -72,11 +79,18 @@ fn work_dir(name: &str) -> PathBuf {
 /// the Rust run's (cycles, sums, counters JSON).
 fn setup(dir: &Path) -> (u64, Vec<u64>, Value) {
     let opts = options();
-    std::fs::write(dir.join("opts.json"), serde_json::to_string_pretty(&opts).unwrap()).unwrap();
+    std::fs::write(
+        dir.join("opts.json"),
+        serde_json::to_string_pretty(&opts).unwrap(),
+    )
+    .unwrap();
     image().save(&dir.join("image.hex")).unwrap();
     let mut d = Dram::new(opts, image()).unwrap();
-    let mut ms: Vec<ScriptMaster> =
-        ops().into_iter().enumerate().map(|(p, o)| ScriptMaster::new(p, o)).collect();
+    let mut ms: Vec<ScriptMaster> = ops()
+        .into_iter()
+        .enumerate()
+        .map(|(p, o)| ScriptMaster::new(p, o))
+        .collect();
     let cycles = run_script(&mut d, &mut ms, 100_000).unwrap_or_else(|v| panic!("{v}"));
     d.image().save(&dir.join("expected.hex")).unwrap();
     let r = d.result(None);
@@ -108,7 +122,10 @@ fn rust_scenario() {
     let exp = MemImage::load(&dir.join("expected.hex")).unwrap();
     // Port 1's single-beat write at 0x108 (op 3: strobe 0xff), the last
     // write to those bytes.
-    assert_eq!(exp.bytes[0x108..0x110], common::wdata(1, 3, 0x108, 0).to_le_bytes());
+    assert_eq!(
+        exp.bytes[0x108..0x110],
+        common::wdata(1, 3, 0x108, 0).to_le_bytes()
+    );
     // Port 0's second write at 0x100 (op 4: strobe 0x3c, bytes 2..=5).
     let w4 = common::wdata(0, 4, 0x100, 0).to_le_bytes();
     assert_eq!(exp.bytes[0x102..0x106], w4[2..6]);
@@ -241,8 +258,14 @@ fn cpp_ops() -> String {
 }
 
 fn sums_line(stdout: &str) -> Vec<u64> {
-    let line = stdout.lines().find(|l| l.starts_with("SUMS ")).expect("a SUMS line");
-    line[5..].split_whitespace().map(|h| u64::from_str_radix(h, 16).unwrap()).collect()
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("SUMS "))
+        .expect("a SUMS line");
+    line[5..]
+        .split_whitespace()
+        .map(|h| u64::from_str_radix(h, 16).unwrap())
+        .collect()
 }
 
 fn cxx() -> String {
@@ -266,14 +289,29 @@ fn cpp_harness_agrees_with_rust() {
         .arg(format!("-Wl,-rpath,{}", libdir.display()))
         .output()
         .unwrap();
-    assert!(out.status.success(), "c++: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "c++: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = Command::new(dir.join("prog"))
         .current_dir(&dir)
-        .args(["opts.json", "image.hex", "result.json", "final.hex", "expected.hex"])
+        .args([
+            "opts.json",
+            "image.hex",
+            "result.json",
+            "final.hex",
+            "expected.hex",
+        ])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "prog: {:?}\n{stdout}\n{}", out.status, String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "prog: {:?}\n{stdout}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(sums_line(&stdout), sums);
     check_result(&dir, cycles, &counters);
 
@@ -284,7 +322,12 @@ fn cpp_harness_agrees_with_rust() {
         .args(["errors", "opts.json", "image.hex", "bad.json"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "errors: {:?} {}", out.status, String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "errors: {:?} {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
     let r: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("bad.json")).unwrap()).unwrap();
     assert_eq!(r["ok"], false);
@@ -428,7 +471,11 @@ fn icarus(dir: &Path, source: &str) -> String {
         .args(["-g2005", "-o", "tb.vvp", "tb.v"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "iverilog: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "iverilog: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = Command::new("vvp")
         .current_dir(dir)
         .arg(format!("-M{}", vpi_dir.display()))
@@ -437,7 +484,12 @@ fn icarus(dir: &Path, source: &str) -> String {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(out.status.success(), "vvp: {:?}\n{stdout}\n{}", out.status, String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "vvp: {:?}\n{stdout}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
     stdout + &String::from_utf8_lossy(&out.stderr)
 }
 

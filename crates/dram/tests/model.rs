@@ -15,7 +15,10 @@ fn two_reads(opts: DramOptions, addr: [u64; 2]) -> (Vec<Vec<u64>>, Dram) {
     let mut d = dram(DramOptions { ports: 2, ..opts });
     let mut beats = vec![Vec::new(), Vec::new()];
     drive(&mut d, 80, |c, p, s| {
-        let mut m = MasterOut { rready: 1, ..Default::default() };
+        let mut m = MasterOut {
+            rready: 1,
+            ..Default::default()
+        };
         if c == 0 {
             ar(&mut m, addr[p], 16);
         }
@@ -37,7 +40,10 @@ fn two_reads(opts: DramOptions, addr: [u64; 2]) -> (Vec<Vec<u64>>, Dram) {
 /// 9..=24 (T6). 8 slots used in 80 cycles.
 #[test]
 fn t4_two_ports_16_beat_reads_share_the_slots() {
-    let opts = DramOptions { read_latency: 2, ..Default::default() };
+    let opts = DramOptions {
+        read_latency: 2,
+        ..Default::default()
+    };
     let (beats, d) = two_reads(opts, [0x0, 0x1000]);
     assert_eq!(beats[0], (5..=20).collect::<Vec<_>>());
     assert_eq!(beats[1], (9..=24).collect::<Vec<_>>());
@@ -72,7 +78,10 @@ fn t6_default_latency_hides_the_slots() {
 /// beat 11.
 #[test]
 fn t4_unaligned_bursts_take_a_slot_per_touched_block() {
-    let opts = DramOptions { read_latency: 2, ..Default::default() };
+    let opts = DramOptions {
+        read_latency: 2,
+        ..Default::default()
+    };
     let (beats, d) = two_reads(opts, [0x10, 0x1008]);
     assert_eq!(beats[0][0], 6);
     assert_eq!(beats[1][0], 11);
@@ -87,10 +96,21 @@ fn same_cycle(write_port: usize, read_port: usize) -> u64 {
     let ports = 1 + write_port.max(read_port);
     let mut img = MemImage::zeroed(0, 1 << 16);
     img.bytes[0x40..0x48].copy_from_slice(&0x1111u64.to_le_bytes());
-    let mut d = Dram::new(DramOptions { ports, ..Default::default() }, img).unwrap();
+    let mut d = Dram::new(
+        DramOptions {
+            ports,
+            ..Default::default()
+        },
+        img,
+    )
+    .unwrap();
     let mut got = None;
     drive(&mut d, 60, |c, p, s| {
-        let mut m = MasterOut { rready: 1, bready: 1, ..Default::default() };
+        let mut m = MasterOut {
+            rready: 1,
+            bready: 1,
+            ..Default::default()
+        };
         if c == 0 && p == write_port {
             aw(&mut m, 0x40, 1);
             w(&mut m, 0x2222, true);
@@ -126,7 +146,11 @@ fn t5_read_after_write_on_one_port() {
     let mut d = dram(DramOptions::default());
     let mut got = Vec::new();
     drive(&mut d, 80, |c, _, s| {
-        let mut m = MasterOut { rready: 1, bready: 1, ..Default::default() };
+        let mut m = MasterOut {
+            rready: 1,
+            bready: 1,
+            ..Default::default()
+        };
         if c == 0 {
             aw(&mut m, 0x80, 2);
             w(&mut m, 7, false);
@@ -158,7 +182,10 @@ fn t1_outstanding_reads_limit() {
     let mut hs = Vec::new();
     let mut n = 0u64;
     drive(&mut d, 200, |c, _, s| {
-        let mut m = MasterOut { rready: u8::from(c >= 60), ..Default::default() };
+        let mut m = MasterOut {
+            rready: u8::from(c >= 60),
+            ..Default::default()
+        };
         if n < 10 {
             ar(&mut m, 0x100 * n, 1);
             if s.arready == 1 {
@@ -184,7 +211,10 @@ fn t2_outstanding_writes_limit_and_w_ahead_of_aw() {
     let (mut awc, mut wc) = (Vec::new(), Vec::new());
     let (mut na, mut nw) = (0u64, 0u64);
     drive(&mut d, 200, |c, _, s| {
-        let mut m = MasterOut { bready: u8::from(c >= 50), ..Default::default() };
+        let mut m = MasterOut {
+            bready: u8::from(c >= 50),
+            ..Default::default()
+        };
         if na < 10 {
             aw(&mut m, 0x100 * na, 1);
             if s.awready == 1 {
@@ -234,10 +264,16 @@ fn t2_w_bursts_ahead_of_aw_are_bounded() {
 #[test]
 fn t7_b_timing() {
     for (lat, want) in [(20, 35), (0, 20)] {
-        let mut d = dram(DramOptions { write_latency: lat, ..Default::default() });
+        let mut d = dram(DramOptions {
+            write_latency: lat,
+            ..Default::default()
+        });
         let mut b = Vec::new();
         drive(&mut d, 60, |c, _, s| {
-            let mut m = MasterOut { bready: 1, ..Default::default() };
+            let mut m = MasterOut {
+                bready: 1,
+                ..Default::default()
+            };
             if c == 0 {
                 aw(&mut m, 0x200, 16);
             }
@@ -255,8 +291,11 @@ fn t7_b_timing() {
     }
 }
 
+/// Per port and cycle: (cycle, port, arready, awready, wready, rvalid).
+type Trace = Vec<(u64, usize, u8, u8, u8, u8)>;
+
 /// A traffic trace under random stalls and extra latency.
-fn random_trace(seed: u64) -> (Vec<(u64, usize, u8, u8, u8, u8)>, slamhdl_dram::Counters) {
+fn random_trace(seed: u64) -> (Trace, slamhdl_dram::Counters) {
     let opts = DramOptions {
         ports: 2,
         seed,
@@ -276,7 +315,11 @@ fn random_trace(seed: u64) -> (Vec<(u64, usize, u8, u8, u8, u8)>, slamhdl_dram::
     let mut state = [(0u64, 0u64, 0u64); 2];
     drive(&mut d, 400, |c, p, s| {
         let (na, naw, nw) = &mut state[p];
-        let mut m = MasterOut { rready: 1, bready: 1, ..Default::default() };
+        let mut m = MasterOut {
+            rready: 1,
+            bready: 1,
+            ..Default::default()
+        };
         ar(&mut m, 0x400 * p as u64 + 0x20 * (*na % 16), 2);
         aw(&mut m, 0x8000 + 0x400 * p as u64 + 8 * (*naw % 64), 1);
         w(&mut m, *nw, true);

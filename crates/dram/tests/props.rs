@@ -66,11 +66,24 @@ fn burst(rng: &mut Rng, mem: u64, db: u64, mask: [u64; 2], strb_mask: u16) -> Bu
     let page_end = (addr | 0xfff) + 1;
     let room = ((page_end.min(mem) - addr) / db) as u32;
     beats = beats.min(room);
-    let data = (0..beats).map(|_| [rng.next() & mask[0], rng.next() & mask[1]]).collect();
-    let strb = (0..beats)
-        .map(|_| if rng.chance(0.5) { strb_mask } else { rng.next() as u16 & strb_mask })
+    let data = (0..beats)
+        .map(|_| [rng.next() & mask[0], rng.next() & mask[1]])
         .collect();
-    Burst { addr, beats, data, strb }
+    let strb = (0..beats)
+        .map(|_| {
+            if rng.chance(0.5) {
+                strb_mask
+            } else {
+                rng.next() as u16 & strb_mask
+            }
+        })
+        .collect();
+    Burst {
+        addr,
+        beats,
+        data,
+        strb,
+    }
 }
 
 impl Master {
@@ -131,7 +144,10 @@ impl Master {
             assert!(self.r_next < self.ar_cycle.len(), "an R beat before its AR");
             self.got[self.r_next].push(s.rdata);
             self.r_beat += 1;
-            assert_eq!(s.rlast == 1, self.r_beat as u32 == self.reads[self.r_next].beats);
+            assert_eq!(
+                s.rlast == 1,
+                self.r_beat as u32 == self.reads[self.r_next].beats
+            );
             if s.rlast == 1 {
                 self.r_next += 1;
                 self.r_beat = 0;
@@ -158,7 +174,13 @@ fn run_case(seed: u64, ports: usize, dw: u32, stalls: bool, spc: u32, block: u64
         _ => [u64::MAX, u64::MAX],
     };
     let strb_mask = ((1u32 << db) - 1) as u16;
-    let p = |rng: &mut Rng| if stalls { rng.below(60) as f64 / 100.0 } else { 0.0 };
+    let p = |rng: &mut Rng| {
+        if stalls {
+            rng.below(60) as f64 / 100.0
+        } else {
+            0.0
+        }
+    };
     let opts = DramOptions {
         ports,
         data_width: dw,
@@ -187,8 +209,12 @@ fn run_case(seed: u64, ports: usize, dw: u32, stalls: bool, spc: u32, block: u64
         .map(|_| {
             let nr = rng.below(12) as usize;
             let nw = rng.below(12) as usize;
-            let reads: Vec<Burst> = (0..nr).map(|_| burst(&mut rng, mem, db, mask, strb_mask)).collect();
-            let writes = (0..nw).map(|_| burst(&mut rng, mem, db, mask, strb_mask)).collect();
+            let reads: Vec<Burst> = (0..nr)
+                .map(|_| burst(&mut rng, mem, db, mask, strb_mask))
+                .collect();
+            let writes = (0..nw)
+                .map(|_| burst(&mut rng, mem, db, mask, strb_mask))
+                .collect();
             Master {
                 rng: Rng(rng.next()),
                 p_valid: 0.2 + rng.below(80) as f64 / 100.0,
@@ -219,7 +245,8 @@ fn run_case(seed: u64, ports: usize, dw: u32, stalls: bool, spc: u32, block: u64
     while !masters.iter().all(|m| m.done()) {
         n += 1;
         assert!(n < 20_000, "the traffic did not finish");
-        drive(&mut d, 1, |c, p, s| masters[p].cycle(c, s, axsize)).unwrap_or_else(|v| panic!("{v}"));
+        drive(&mut d, 1, |c, p, s| masters[p].cycle(c, s, axsize))
+            .unwrap_or_else(|v| panic!("{v}"));
     }
     assert!(d.quiescent());
     // The reference: requests in serve order (join cycle, port, reads
@@ -264,7 +291,10 @@ fn run_case(seed: u64, ports: usize, dw: u32, stalls: bool, spc: u32, block: u64
             }
         }
     }
-    let want = MemImage { base: 0, bytes: reference };
+    let want = MemImage {
+        base: 0,
+        bytes: reference,
+    };
     if let Some(diff) = d.image().first_difference(&want) {
         panic!("{diff}");
     }

@@ -8,17 +8,18 @@ mod common;
 use common::{ar, aw, drive, w};
 use slamhdl_dram::{Channel, Dram, DramOptions, MasterOut, MemImage, Rule, SlaveOut, Violation};
 
-fn run(
-    opts: DramOptions,
-    f: impl FnMut(u64, usize, &SlaveOut) -> MasterOut,
-) -> (Violation, Dram) {
+fn run(opts: DramOptions, f: impl FnMut(u64, usize, &SlaveOut) -> MasterOut) -> (Violation, Dram) {
     let mut d = Dram::new(opts, MemImage::zeroed(0, 1 << 16)).unwrap();
     let v = drive(&mut d, 100, f).expect_err("a violation");
     (v, d)
 }
 
 fn check(v: &Violation, cycle: u64, port: usize, channel: Channel, rule: Rule) {
-    assert_eq!((v.cycle, v.port, v.channel, v.rule), (cycle, port, channel, rule), "{v}");
+    assert_eq!(
+        (v.cycle, v.port, v.channel, v.rule),
+        (cycle, port, channel, rule),
+        "{v}"
+    );
     let s = v.to_string();
     for part in [
         format!("cycle {cycle}"),
@@ -31,7 +32,10 @@ fn check(v: &Violation, cycle: u64, port: usize, channel: Channel, rule: Rule) {
 }
 
 fn one_read() -> DramOptions {
-    DramOptions { max_outstanding_reads: 1, ..Default::default() }
+    DramOptions {
+        max_outstanding_reads: 1,
+        ..Default::default()
+    }
 }
 
 /// R1: with one read outstanding (AR at 0), `arready` is low from cycle 1;
@@ -56,7 +60,12 @@ fn r1_valid_held_ar() {
 /// and withdraws it in `low + 1`.
 #[test]
 fn r1_valid_held_w_on_port_1() {
-    let opts = DramOptions { ports: 2, w_stall_prob: 0.5, seed: 3, ..Default::default() };
+    let opts = DramOptions {
+        ports: 2,
+        w_stall_prob: 0.5,
+        seed: 3,
+        ..Default::default()
+    };
     let mut probe = Dram::new(opts.clone(), MemImage::zeroed(0, 1 << 16)).unwrap();
     let mut low = None;
     for c in 0..50 {
@@ -94,7 +103,10 @@ fn r2_payload_stable_ar() {
 /// R2 on AW: with one write outstanding, `awlen` changes while waiting.
 #[test]
 fn r2_payload_stable_aw() {
-    let opts = DramOptions { max_outstanding_writes: 1, ..Default::default() };
+    let opts = DramOptions {
+        max_outstanding_writes: 1,
+        ..Default::default()
+    };
     let (v, _) = run(opts, |c, _, _| {
         let mut m = MasterOut::default();
         match c {
@@ -155,13 +167,19 @@ fn r5_burst_length() {
 /// R6: `araddr` = 0x44 is not a multiple of 8, cycle 0, port 2 of 3.
 #[test]
 fn r6_aligned() {
-    let (v, _) = run(DramOptions { ports: 3, ..Default::default() }, |c, p, _| {
-        let mut m = MasterOut::default();
-        if c == 0 {
-            ar(&mut m, if p == 2 { 0x44 } else { 0x40 }, 1);
-        }
-        m
-    });
+    let (v, _) = run(
+        DramOptions {
+            ports: 3,
+            ..Default::default()
+        },
+        |c, p, _| {
+            let mut m = MasterOut::default();
+            if c == 0 {
+                ar(&mut m, if p == 2 { 0x44 } else { 0x40 }, 1);
+            }
+            m
+        },
+    );
     check(&v, 0, 2, Channel::Ar, Rule::Aligned);
 }
 
@@ -170,7 +188,10 @@ fn r6_aligned() {
 #[test]
 fn r7_4k_boundary() {
     let (v, _) = run(DramOptions::default(), |c, _, _| {
-        let mut m = MasterOut { rready: 1, ..Default::default() };
+        let mut m = MasterOut {
+            rready: 1,
+            ..Default::default()
+        };
         match c {
             0 => ar(&mut m, 0xfc0, 8),
             1 => ar(&mut m, 0xfc0, 16),
@@ -186,7 +207,10 @@ fn r7_4k_boundary() {
 #[test]
 fn r8_in_memory() {
     let (v, _) = run(DramOptions::default(), |c, _, _| {
-        let mut m = MasterOut { bready: 1, ..Default::default() };
+        let mut m = MasterOut {
+            bready: 1,
+            ..Default::default()
+        };
         match c {
             0 => {
                 aw(&mut m, 0xfff8, 1);
@@ -284,7 +308,11 @@ fn r9_wlast_never_ahead_of_aw() {
 fn legal_traffic_and_rule_names() {
     let mut d = Dram::new(DramOptions::default(), MemImage::zeroed(0, 1 << 16)).unwrap();
     drive(&mut d, 100, |c, _, s| {
-        let mut m = MasterOut { rready: 1, bready: 1, ..Default::default() };
+        let mut m = MasterOut {
+            rready: 1,
+            bready: 1,
+            ..Default::default()
+        };
         if c == 0 {
             ar(&mut m, 0xfc0, 8);
             aw(&mut m, 0xfff8, 1);

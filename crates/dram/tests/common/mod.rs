@@ -52,7 +52,11 @@ impl ScriptMaster {
             port,
             ops,
             k: 0,
-            out: MasterOut { rready: 1, bready: 1, ..Default::default() },
+            out: MasterOut {
+                rready: 1,
+                bready: 1,
+                ..Default::default()
+            },
             cnt: 0,
             aw_done: false,
             beat: 0,
@@ -67,7 +71,9 @@ impl ScriptMaster {
     }
 
     fn start(&mut self) {
-        let Some(&op) = self.ops.get(self.k) else { return };
+        let Some(&op) = self.ops.get(self.k) else {
+            return;
+        };
         let o = &mut self.out;
         if op.write {
             o.awaddr = op.addr;
@@ -93,7 +99,9 @@ impl ScriptMaster {
 
     /// The rising edge, with what the slave drove this cycle.
     pub fn tick(&mut self, s: &SlaveOut) {
-        let Some(&op) = self.ops.get(self.k) else { return };
+        let Some(&op) = self.ops.get(self.k) else {
+            return;
+        };
         let cur = self.out;
         let mut fin = false;
         if op.write {
@@ -138,9 +146,16 @@ impl ScriptMaster {
 
 /// Runs script masters (one per port) until all are done; returns the
 /// number of cycles.
-pub fn run_script(dram: &mut Dram, masters: &mut [ScriptMaster], max: u64) -> Result<u64, Violation> {
+pub fn run_script(
+    dram: &mut Dram,
+    masters: &mut [ScriptMaster],
+    max: u64,
+) -> Result<u64, Violation> {
     while !masters.iter().all(|m| m.done()) {
-        assert!(dram.cycle() < max, "the script did not finish in {max} cycles");
+        assert!(
+            dram.cycle() < max,
+            "the script did not finish in {max} cycles"
+        );
         let s: Vec<SlaveOut> = (0..masters.len()).map(|p| dram.outputs(p)).collect();
         let m: Vec<MasterOut> = masters.iter().map(|m| m.out).collect();
         dram.clock(&m)?;
@@ -160,7 +175,9 @@ pub fn drive(
 ) -> Result<(), Violation> {
     for _ in 0..cycles {
         let c = dram.cycle();
-        let m: Vec<MasterOut> = (0..dram.ports()).map(|p| f(c, p, &dram.outputs(p))).collect();
+        let m: Vec<MasterOut> = (0..dram.ports())
+            .map(|p| f(c, p, &dram.outputs(p)))
+            .collect();
         dram.clock(&m)?;
     }
     Ok(())
