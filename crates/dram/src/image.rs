@@ -91,8 +91,17 @@ impl MemImage {
         addr >= self.base && addr.checked_add(len).is_some_and(|e| e <= self.end())
     }
 
+    /// The bytes of an address range, if inside.
+    pub fn get(&self, range: std::ops::Range<u64>) -> Option<Vec<u8>> {
+        if range.start > range.end || !self.contains(range.start, range.end - range.start) {
+            return None;
+        }
+        let o = (range.start - self.base) as usize;
+        Some(self.bytes[o..o + (range.end - range.start) as usize].to_vec())
+    }
+
     /// The byte at `addr`, if inside.
-    pub fn get(&self, addr: u64) -> Option<u8> {
+    pub fn get_byte(&self, addr: u64) -> Option<u8> {
         if addr >= self.base && addr < self.end() {
             Some(self.bytes[(addr - self.base) as usize])
         } else {
@@ -135,7 +144,7 @@ impl MemImage {
         let lo = self.base.min(other.base);
         let hi = self.end().max(other.end());
         (lo..hi).find_map(|a| {
-            let (g, e) = (self.get(a), other.get(a));
+            let (g, e) = (self.get_byte(a), other.get_byte(a));
             (g != e).then_some(Difference {
                 address: a,
                 got: g,
