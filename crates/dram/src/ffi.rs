@@ -10,7 +10,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 use crate::signals::{MasterOut, SlaveOut};
-use crate::{close_files, open_files, Dram};
+use crate::{close_files, open_files, report, Dram};
 
 /// The opaque handle of the C ABI.
 pub struct Handle {
@@ -220,18 +220,5 @@ pub unsafe extern "C" fn slamhdl_dram_close(
             set_error("slamhdl_dram_close: panic");
             -1
         }
-    }
-}
-
-/// Prints a failed run's reasons to stderr.
-pub(crate) fn report(r: &crate::RunResult) {
-    if let Some(v) = &r.violation {
-        eprintln!("slamhdl-dram: {}", v.message);
-    }
-    if let Some(i) = r.image.as_ref().filter(|i| !i.equal) {
-        eprintln!(
-            "slamhdl-dram: final image differs from the expected one: {}",
-            i.message
-        );
     }
 }

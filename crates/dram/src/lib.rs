@@ -1,8 +1,87 @@
-//! slamhdl-dram (crate doc written below).
+//! slamhdl-dram: one closed-loop AXI4 DRAM model, written once in Rust and
+//! called from the three co-simulation engines: the DSL simulator (this Rust
+//! API), Verilator (the C ABI of `ffi.rs`, header `include/slamhdl_dram.h`)
+//! and Icarus (the VPI tasks of `vpi.rs`). All three run the same `Dram`, so
+//! the same seed and the same design give the same cycles, counters and
+//! memory on every engine.
+//!
+//! The defaults (`DramOptions`) model a Zynq-7020 HP port into DDR3-1066
+//! x32 at a 130 MHz fabric clock: 64-bit data, INCR bursts of 1 to 16 beats,
+//! 8 outstanding reads and 8 outstanding writes per port, up to 4 ports, one
+//! 32-byte block served per cycle over all ports, 40 cycles from AR to the
+//! first R beat, 20 from the last W beat to B. The design is the AXI master;
+//! the model serves ports named `m_axi_<name>_` + the AXI4 signal names (no
+//! IDs): AR `araddr arlen arsize arburst arcache arprot arvalid` / `arready`,
+//! R `rdata rresp rlast rvalid` / `rready`, AW `awaddr awlen awsize awburst
+//! awcache awprot awvalid` / `awready`, W `wdata wstrb wlast wvalid` /
+//! `wready`, B `bresp bvalid` / `bready`.
+//!
+//! # The rules
+//!
+//! * Timing, T1 to T8 (`model.rs`): `arready`/`awready`/`wready` (the
+//!   outstanding limits and the seeded random stalls), one queue over all
+//!   ports ordered by handshake cycle, then port, then reads before writes
+//!   (a write joins when it has its AW and its last W beat), one block slot
+//!   per cycle from the queue's head, a burst taking one slot per distinct
+//!   32-byte block, memory sampled and updated when a block is served, first
+//!   R beat at `max(AR + 40 + extra, served + 1)`, B at
+//!   `max(last W + 20 + extra, served + 1)`.
+//! * Protocol, R1 to R10 (`check.rs`): `valid-held`, `payload-stable`,
+//!   `size` (full-width beats only), `burst-type` (INCR only),
+//!   `burst-length`, `aligned`, `4k-boundary`, `in-memory`, `wlast`,
+//!   `unknown-value` (VPI only). W beats may come before their AW. A broken
+//!   rule fails the run with a `Violation` naming the cycle, port, channel and
+//!   rule.
+//!
+//! # Calling order, every engine, every cycle (`model.rs`)
+//!
+//! 1. drive the design's inputs of each port from `Dram::outputs(port)`;
+//! 2. evaluate the design;
+//! 3. read its AXI outputs of each port into a `MasterOut`;
+//! 4. `Dram::clock(&masters)` (C: `slamhdl_dram_clock`; VPI:
+//!    `$slamhdl_dram_clock` per port, then `$slamhdl_dram_edge`);
+//! 5. clock the design.
+//!
+//! Cycle numbers count `clock` calls from 0.
+//!
+//! # Files
+//!
+//! * Options: JSON, the fields of `DramOptions` (missing ones take their
+//!   default, unknown ones are errors).
+//! * Memory image: the text format of `image.rs` (`base`, `size`, `@addr`
+//!   lines of hex bytes; unlisted bytes are 0). The image is the memory: its
+//!   base and size bound every access (R8). The final image is written in
+//!   the same format.
+//! * Result JSON (`close_files`, `slamhdl_dram_close`, `$slamhdl_dram_close`):
+//!
+//! ```text
+//! { "ok": bool,                 // no violation, and the image equal if an expected one was given
+//!   "cycles": u64,
+//!   "violation": null | { "cycle", "port", "channel": "AR"|"R"|"AW"|"W"|"B",
+//!                         "rule": "valid-held"|..., "rule_number": 1..10, "detail", "message" },
+//!   "image": null | { "equal": bool,
+//!                     "first_difference": null | { "address", "got", "expected" },  // null value: outside that image
+//!                     "message" },
+//!   "counters": { "cycles", "slots_used", "slots_idle", "max_queue",
+//!                 "ports": [ { "read_bursts", "read_beats", "read_bytes",
+//!                              "write_bursts", "write_beats", "write_bytes",
+//!                              "read_slots", "write_slots", "idle_cycles",
+//!                              "read_latency_sum", "read_latency_max" } ] } }
+//! ```
+//!
+//! # The shared library
+//!
+//! The crate is also a cdylib (`libslamhdl_dram.so`): linked into the
+//! Verilator harness, and loaded by vvp as `slamhdl_dram.vpi`. It does not
+//! link against libvpi; the VPI functions are looked up at run time.
+//! `library()` builds it and returns its path, `vpi_module_dir()` the
+//! directory holding the `.vpi` copy, `include_dir()` the header's.
 
 pub mod check;
 pub mod counters;
+mod error;
 pub mod ffi;
+mod files;
 pub mod image;
 pub mod library;
 pub mod model;
@@ -13,58 +92,10 @@ pub mod vpi;
 
 pub use check::{Rule, Violation};
 pub use counters::{Counters, PortCounters};
+pub use error::DramError;
+pub use files::{close_files, open_files, report};
 pub use image::{Difference, MemImage};
 pub use library::{include_dir, library, vpi_module_dir, VPI_MODULE};
 pub use model::{Dram, RunResult};
 pub use options::DramOptions;
 pub use signals::{Channel, MasterOut, SlaveOut};
-
-/// Errors outside the simulated protocol (those are `Violation`s).
-#[derive(Debug, thiserror::Error)]
-pub enum DramError {
-    #[error("DRAM options: {0}")]
-    Options(String),
-    #[error("memory image: {0}")]
-    Image(String),
-    #[error("{path}: {message}")]
-    Io { path: String, message: String },
-    #[error("building the slamhdl-dram library: {0}")]
-    Build(String),
-}
-
-/// Opens a model from an options JSON file (`None`: the defaults) and an
-/// image file: what the C ABI and the VPI tasks do.
-pub fn open_files(
-    options: Option<&std::path::Path>,
-    image: &std::path::Path,
-) -> Result<Dram, DramError> {
-    let opts = match options {
-        Some(p) => DramOptions::from_json_file(p)?,
-        None => DramOptions::default(),
-    };
-    Dram::new(opts, MemImage::load(image)?)
-}
-
-/// Writes the result JSON (`Dram::result`, pretty-printed) to `result`, the
-/// final image to `final_image` and compares it with the `expected` image
-/// file, each if given; returns the result.
-pub fn close_files(
-    dram: &Dram,
-    result: Option<&std::path::Path>,
-    final_image: Option<&std::path::Path>,
-    expected: Option<&std::path::Path>,
-) -> Result<RunResult, DramError> {
-    let exp = expected.map(MemImage::load).transpose()?;
-    let r = dram.result(exp.as_ref());
-    if let Some(p) = final_image {
-        dram.image().save(p)?;
-    }
-    if let Some(p) = result {
-        let text = serde_json::to_string_pretty(&r).expect("result serializes") + "\n";
-        std::fs::write(p, text).map_err(|e| DramError::Io {
-            path: p.display().to_string(),
-            message: e.to_string(),
-        })?;
-    }
-    Ok(r)
-}

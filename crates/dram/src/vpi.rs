@@ -466,7 +466,7 @@ extern "C" fn close_calltf(_: *mut c_char) -> i32 {
     };
     let status = match close_files(&st.dram, opt_path(&s[0]), opt_path(&s[1]), opt_path(&s[2])) {
         Ok(r) => {
-            crate::ffi::report(&r);
+            crate::report(&r);
             u128::from(!r.ok)
         }
         Err(e) => {
