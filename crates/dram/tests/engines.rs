@@ -551,3 +551,89 @@ endmodule
     assert_eq!(r["violation"]["port"], 0);
     assert_eq!(r["image"], Value::Null);
 }
+
+/// Without its `failed` argument, `$slamhdl_dram_edge()` ends the simulation
+/// on a violation (here R3 at cycle 2: `arsize` = 2 on a 64-bit port): the
+/// statement after the loop never runs.
+#[test]
+fn icarus_edge_without_flag_finishes_on_a_violation() {
+    let dir = work_dir("icarus-finish");
+    std::fs::write(dir.join("opts.json"), "").unwrap();
+    image().save(&dir.join("image.hex")).unwrap();
+    let tb = r#"
+module tb;
+    reg arready, rvalid, rlast, awready, wready, bvalid;
+    reg [63:0] rdata; reg [1:0] rresp, bresp;
+    integer c;
+    initial begin
+        $slamhdl_dram_open("", "image.hex");
+        for (c = 0; c < 10; c = c + 1) begin
+            $slamhdl_dram_outputs(0, arready, rvalid, rdata, rresp, rlast, awready, wready, bvalid, bresp);
+            #4;
+            $slamhdl_dram_clock(0, 32'h40, 8'd0, 3'd2, 2'd1, 4'd0, 3'd0, c == 2, 1'b1,
+                32'h0, 8'd0, 3'd3, 2'd1, 4'd0, 3'd0, 1'b0, 64'd0, 8'h00, 1'b0, 1'b0, 1'b1);
+            $slamhdl_dram_edge();
+            #6;
+        end
+        $display("NOT REACHED");
+        $finish;
+    end
+endmodule
+"#;
+    let out = icarus(&dir, tb);
+    assert!(
+        out.contains("cycle 2, port 0, channel AR: rule R3 size"),
+        "{out}"
+    );
+    assert!(!out.contains("NOT REACHED"), "{out}");
+}
+
+/// 128-bit data through the VPI tasks: a procedural master writes one
+/// 128-bit beat with a partial strobe, waits for B, reads it back and prints
+/// `rdata`; the bytes whose strobe was low keep the image's values.
+#[test]
+fn icarus_128_bit_data() {
+    let dir = work_dir("icarus-128");
+    std::fs::write(dir.join("opts.json"), r#"{"data_width": 128}"#).unwrap();
+    image().save(&dir.join("image.hex")).unwrap();
+    let tb = r#"
+module tb;
+    reg arready, rvalid, rlast, awready, wready, bvalid;
+    reg [127:0] rdata, got; reg [1:0] rresp, bresp;
+    reg arvalid = 0, awvalid = 1, wvalid = 1, aw_done = 0, w_done = 0, failed = 0;
+    integer state = 0, c = 0;
+    initial begin
+        $slamhdl_dram_open("opts.json", "image.hex");
+        while (state != 4 && c < 200 && !failed) begin
+            $slamhdl_dram_outputs(0, arready, rvalid, rdata, rresp, rlast, awready, wready, bvalid, bresp);
+            #4;
+            $slamhdl_dram_clock(0, 32'h100, 8'd0, 3'd4, 2'd1, 4'd0, 3'd0, arvalid, 1'b1,
+                32'h100, 8'd0, 3'd4, 2'd1, 4'd0, 3'd0, awvalid, 128'h00112233445566778899aabbccddeeff,
+                16'h7ffe, 1'b1, wvalid, 1'b1);
+            $slamhdl_dram_edge(failed);
+            // The edge: the master takes the same handshakes.
+            if (awvalid && awready) begin awvalid = 0; aw_done = 1; end
+            if (wvalid && wready) begin wvalid = 0; w_done = 1; end
+            if (state == 0 && bvalid) begin state = 1; arvalid = 1; end
+            else if (state == 1 && arvalid && arready) begin arvalid = 0; state = 2; end
+            else if (state == 2 && rvalid) begin got = rdata; state = 4; end
+            c = c + 1;
+            #6;
+        end
+        $display("GOT %h", got);
+        $slamhdl_dram_close("result.json", "final.hex", "", failed);
+        $finish;
+    end
+endmodule
+"#;
+    let out = icarus(&dir, tb);
+    // Image bytes 0x100.. are 1, 2, ..; strobe 0x7ffe writes bytes 1..=14.
+    assert!(
+        out.contains("GOT 10112233445566778899aabbccddee01"),
+        "{out}"
+    );
+    let fin = MemImage::load(&dir.join("final.hex")).unwrap();
+    assert_eq!(fin.bytes[0x100], 1);
+    assert_eq!(fin.bytes[0x101], 0xee);
+    assert_eq!(fin.bytes[0x10f], 0x10);
+}

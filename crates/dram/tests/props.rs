@@ -308,7 +308,7 @@ fn run_case(seed: u64, ports: usize, dw: u32, stalls: bool, spc: u32, block: u64
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
     #[test]
     fn random_legal_traffic_matches_the_reference(
