@@ -294,6 +294,32 @@ fn cpp_harness_agrees_with_rust() {
         "c++: {}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // The header is C11 too.
+    std::fs::write(
+        dir.join("c11.c"),
+        "#include \"slamhdl_dram.h\"\nint main(void) { return 0; }\n",
+    )
+    .unwrap();
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let out = Command::new(cc)
+        .current_dir(&dir)
+        .args([
+            "-std=c11",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-fsyntax-only",
+            "-I",
+        ])
+        .arg(slamhdl_dram::include_dir())
+        .arg("c11.c")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "cc: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = Command::new(dir.join("prog"))
         .current_dir(&dir)
         .args([
