@@ -98,4 +98,4 @@ pub use image::{Difference, MemImage};
 pub use library::{include_dir, library, vpi_module_dir, VPI_MODULE};
 pub use model::{Dram, RunResult};
 pub use options::DramOptions;
-pub use signals::{Channel, MasterOut, SlaveOut};
+pub use signals::{port_signals, Channel, Dir, MasterOut, PortSignal, SlaveOut};

@@ -98,3 +98,70 @@ pub(crate) fn bytes_to_words(b: &[u8]) -> [u64; 2] {
         u64::from_le_bytes(x[8..].try_into().unwrap()),
     ]
 }
+
+/// Which side drives a port signal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dir {
+    /// Driven by the design (the master): an output of the design.
+    MasterOut,
+    /// Driven by the model: an input of the design.
+    MasterIn,
+}
+
+/// One signal of an AXI port as the design names it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PortSignal {
+    /// `m_axi_<name>_<signal>`, e.g. `m_axi_dsi_araddr`.
+    pub name: String,
+    /// The AXI signal, e.g. `araddr` (the `MasterOut`/`SlaveOut` field).
+    pub signal: &'static str,
+    pub width: u32,
+    pub dir: Dir,
+}
+
+/// The signals of the port `m_axi_<name>_` the model serves, in channel
+/// order (AR, R, AW, W, B), with the widths of `opts` (A = `addr_width`,
+/// D = `data_width`).
+pub fn port_signals(name: &str, opts: &crate::DramOptions) -> Vec<PortSignal> {
+    use Dir::{MasterIn as I, MasterOut as O};
+    let (a, d) = (opts.addr_width, opts.data_width);
+    let list: [(&'static str, u32, Dir); 29] = [
+        ("araddr", a, O),
+        ("arlen", 8, O),
+        ("arsize", 3, O),
+        ("arburst", 2, O),
+        ("arcache", 4, O),
+        ("arprot", 3, O),
+        ("arvalid", 1, O),
+        ("arready", 1, I),
+        ("rdata", d, I),
+        ("rresp", 2, I),
+        ("rlast", 1, I),
+        ("rvalid", 1, I),
+        ("rready", 1, O),
+        ("awaddr", a, O),
+        ("awlen", 8, O),
+        ("awsize", 3, O),
+        ("awburst", 2, O),
+        ("awcache", 4, O),
+        ("awprot", 3, O),
+        ("awvalid", 1, O),
+        ("awready", 1, I),
+        ("wdata", d, O),
+        ("wstrb", d / 8, O),
+        ("wlast", 1, O),
+        ("wvalid", 1, O),
+        ("wready", 1, I),
+        ("bresp", 2, I),
+        ("bvalid", 1, I),
+        ("bready", 1, O),
+    ];
+    list.into_iter()
+        .map(|(signal, width, dir)| PortSignal {
+            name: format!("m_axi_{name}_{signal}"),
+            signal,
+            width,
+            dir,
+        })
+        .collect()
+}

@@ -152,3 +152,32 @@ fn result_json_fields() {
         MemImage::zeroed(0, 64)
     );
 }
+
+#[test]
+fn port_signal_names_and_widths() {
+    let o = DramOptions {
+        data_width: 128,
+        addr_width: 40,
+        ..Default::default()
+    };
+    let s = slamhdl_dram::port_signals("dsi", &o);
+    assert_eq!(s.len(), 29);
+    let find = |n: &str| {
+        s.iter()
+            .find(|x| x.name == n)
+            .unwrap_or_else(|| panic!("{n}"))
+    };
+    assert_eq!(find("m_axi_dsi_araddr").width, 40);
+    assert_eq!(find("m_axi_dsi_rdata").width, 128);
+    assert_eq!(find("m_axi_dsi_wstrb").width, 16);
+    assert_eq!(find("m_axi_dsi_arready").dir, slamhdl_dram::Dir::MasterIn);
+    assert_eq!(find("m_axi_dsi_bready").dir, slamhdl_dram::Dir::MasterOut);
+    let ins = s
+        .iter()
+        .filter(|x| x.dir == slamhdl_dram::Dir::MasterIn)
+        .count();
+    assert_eq!(
+        ins, 9,
+        "arready, rdata, rresp, rlast, rvalid, awready, wready, bresp, bvalid"
+    );
+}
