@@ -50,13 +50,34 @@ typedef struct slamhdl_dram_slave_out {
     uint64_t rdata[2];
 } slamhdl_dram_slave_out;
 
+#include <stddef.h>
 #ifdef __cplusplus
-static_assert(sizeof(slamhdl_dram_master_out) == 56, "slamhdl_dram_master_out layout");
-static_assert(sizeof(slamhdl_dram_slave_out) == 24, "slamhdl_dram_slave_out layout");
+#define SLAMHDL_DRAM_STATIC_ASSERT(c, m) static_assert(c, m)
 #else
-_Static_assert(sizeof(slamhdl_dram_master_out) == 56, "slamhdl_dram_master_out layout");
-_Static_assert(sizeof(slamhdl_dram_slave_out) == 24, "slamhdl_dram_slave_out layout");
+#define SLAMHDL_DRAM_STATIC_ASSERT(c, m) _Static_assert(c, m)
 #endif
+#define SLAMHDL_DRAM_ASSERT_OFFSET(t, f, o) \
+    SLAMHDL_DRAM_STATIC_ASSERT(offsetof(t, f) == o, #t "." #f " offset")
+SLAMHDL_DRAM_STATIC_ASSERT(sizeof(slamhdl_dram_master_out) == 56, "master_out size");
+SLAMHDL_DRAM_STATIC_ASSERT(sizeof(slamhdl_dram_slave_out) == 24, "slave_out size");
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, araddr, 0);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, arlen, 8);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, arvalid, 13);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, rready, 14);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, awlen, 15);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, awaddr, 16);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, awsize, 24);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, awvalid, 28);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, wlast, 29);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, wvalid, 30);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, bready, 31);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, wdata, 32);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_master_out, wstrb, 48);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_slave_out, arready, 0);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_slave_out, rlast, 3);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_slave_out, awready, 4);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_slave_out, bresp, 7);
+SLAMHDL_DRAM_ASSERT_OFFSET(slamhdl_dram_slave_out, rdata, 8);
 
 /* Opens a model: an options JSON file (NULL or "": the defaults) and a
  * memory image file (required). NULL on error: slamhdl_dram_last_error(). */

@@ -181,3 +181,50 @@ fn port_signal_names_and_widths() {
         "arready, rdata, rresp, rlast, rvalid, awready, wready, bresp, bvalid"
     );
 }
+
+/// The `#[repr(C)]` layouts match the offsets that `slamhdl_dram.h` asserts
+/// (`SLAMHDL_DRAM_ASSERT_OFFSET`).
+#[test]
+fn c_layout_matches_the_header() {
+    use slamhdl_dram::{MasterOut, SlaveOut};
+    use std::mem::{offset_of, size_of};
+    let header =
+        std::fs::read_to_string(slamhdl_dram::include_dir().join("slamhdl_dram.h")).unwrap();
+    let mut n = 0;
+    for line in header.lines() {
+        let Some(rest) = line.trim().strip_prefix("SLAMHDL_DRAM_ASSERT_OFFSET(") else {
+            continue;
+        };
+        let args: Vec<&str> = rest
+            .trim_end_matches(");")
+            .split(',')
+            .map(str::trim)
+            .collect();
+        let (ty, field, off): (&str, &str, usize) = (args[0], args[1], args[2].parse().unwrap());
+        let rust = match (ty, field) {
+            ("slamhdl_dram_master_out", "araddr") => offset_of!(MasterOut, araddr),
+            ("slamhdl_dram_master_out", "arlen") => offset_of!(MasterOut, arlen),
+            ("slamhdl_dram_master_out", "arvalid") => offset_of!(MasterOut, arvalid),
+            ("slamhdl_dram_master_out", "rready") => offset_of!(MasterOut, rready),
+            ("slamhdl_dram_master_out", "awlen") => offset_of!(MasterOut, awlen),
+            ("slamhdl_dram_master_out", "awaddr") => offset_of!(MasterOut, awaddr),
+            ("slamhdl_dram_master_out", "awsize") => offset_of!(MasterOut, awsize),
+            ("slamhdl_dram_master_out", "awvalid") => offset_of!(MasterOut, awvalid),
+            ("slamhdl_dram_master_out", "wlast") => offset_of!(MasterOut, wlast),
+            ("slamhdl_dram_master_out", "wvalid") => offset_of!(MasterOut, wvalid),
+            ("slamhdl_dram_master_out", "bready") => offset_of!(MasterOut, bready),
+            ("slamhdl_dram_master_out", "wdata") => offset_of!(MasterOut, wdata),
+            ("slamhdl_dram_master_out", "wstrb") => offset_of!(MasterOut, wstrb),
+            ("slamhdl_dram_slave_out", "arready") => offset_of!(SlaveOut, arready),
+            ("slamhdl_dram_slave_out", "rlast") => offset_of!(SlaveOut, rlast),
+            ("slamhdl_dram_slave_out", "awready") => offset_of!(SlaveOut, awready),
+            ("slamhdl_dram_slave_out", "bresp") => offset_of!(SlaveOut, bresp),
+            ("slamhdl_dram_slave_out", "rdata") => offset_of!(SlaveOut, rdata),
+            other => panic!("no Rust field for {other:?}"),
+        };
+        assert_eq!(rust, off, "{ty}.{field}");
+        n += 1;
+    }
+    assert_eq!(n, 18);
+    assert_eq!((size_of::<MasterOut>(), size_of::<SlaveOut>()), (56, 24));
+}
