@@ -44,6 +44,22 @@
 //!
 //! Cycle numbers count `clock` calls from 0.
 //!
+//! ```
+//! use slamhdl_dram::{Dram, DramOptions, MasterOut, MemImage};
+//! let mut dram = Dram::new(DramOptions::default(), MemImage::zeroed(0, 4096))?;
+//! let mut read = MasterOut { araddr: 0x40, arsize: 3, arburst: 1, arvalid: 1, rready: 1, ..Default::default() };
+//! let mut beats = 0;
+//! for _ in 0..60 {
+//!     let s = dram.outputs(0); // 1. the design's inputs
+//!     let m = read; //            2., 3. the design settles; its outputs
+//!     dram.clock(&[m])?; //       4.
+//!     if m.arvalid == 1 && s.arready == 1 { read.arvalid = 0 } // 5. the design's edge
+//!     beats += u32::from(s.rvalid & m.rready);
+//! }
+//! assert_eq!((beats, dram.counters().slots_used), (1, 1));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! # Files
 //!
 //! * Options: JSON, the fields of `DramOptions` (missing ones take their
