@@ -3,7 +3,10 @@
 //! # The per-cycle calling order (every engine)
 //!
 //! Cycle `c` is the time between two rising edges; cycle 0 ends at the first
-//! `clock` call. Each cycle, an engine:
+//! `clock` call. An engine may start calling `clock` during the design's
+//! reset or after it, but all engines must start at the same cycle for their
+//! cycle numbers to agree; during reset the design's VALIDs must be low (and,
+//! on Icarus, not X: rule R10). Each cycle, an engine:
 //!
 //! 1. sets the design's slave-side inputs of every port from
 //!    `outputs(port)` (a function of the model's state only, so there is no
@@ -709,19 +712,23 @@ impl Dram {
                         .iter_mut()
                         .find(|x| x.id == r.id)
                         .expect("a queued read is outstanding");
-                    let mut buf = vec![0u8; db as usize];
+                    let mut buf = [0u8; 16];
                     for i in beats_in {
-                        self.mem.read(r.addr + u64::from(i) * db, &mut buf);
-                        rb.data[i as usize] = bytes_to_words(&buf);
+                        self.mem
+                            .read(r.addr + u64::from(i) * db, &mut buf[..db as usize]);
+                        rb.data[i as usize] = bytes_to_words(&buf[..db as usize]);
                     }
                     port.counters.read_slots += 1;
                 }
                 Kind::Write(data) => {
                     for i in beats_in {
                         let (w, strb) = data[i as usize];
-                        let bytes = words_to_bytes(w, db as usize);
-                        self.mem
-                            .write_strobed(r.addr + u64::from(i) * db, &bytes, u64::from(strb));
+                        let bytes = words_to_bytes(w);
+                        self.mem.write_strobed(
+                            r.addr + u64::from(i) * db,
+                            &bytes[..db as usize],
+                            u64::from(strb),
+                        );
                     }
                     port.counters.write_slots += 1;
                 }

@@ -81,12 +81,12 @@ pub(crate) fn bit(x: u8) -> bool {
     x != 0
 }
 
-/// Data words to little-endian bytes (the first `n` bytes).
-pub(crate) fn words_to_bytes(w: [u64; 2], n: usize) -> Vec<u8> {
+/// Data words to their 16 little-endian bytes.
+pub(crate) fn words_to_bytes(w: [u64; 2]) -> [u8; 16] {
     let mut b = [0u8; 16];
     b[..8].copy_from_slice(&w[0].to_le_bytes());
     b[8..].copy_from_slice(&w[1].to_le_bytes());
-    b[..n].to_vec()
+    b
 }
 
 /// Little-endian bytes (at most 16) to data words.

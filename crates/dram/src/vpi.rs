@@ -19,7 +19,9 @@
 //! once the design has settled), `$slamhdl_dram_clock` for each port, then
 //! `$slamhdl_dram_edge`. X or Z in a sampled value is rule R10
 //! (`check.rs`); an X/Z bit of `wdata` in a byte whose `wstrb` bit is low is
-//! ignored (taken as 0).
+//! ignored (taken as 0). Registers that are X until the design's reset has
+//! been clocked in make VALID X: start calling `$slamhdl_dram_clock` once
+//! reset has set them (the same cycle on every engine).
 
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::path::Path;
