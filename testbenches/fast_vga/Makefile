@@ -21,10 +21,15 @@ CAPTURE      ?=
 VERILATOR    ?= verilator
 OBJ_DIR      ?= obj_dir
 RUNTIME_DIR  ?=
+# A design with AXI4 master ports links the DRAM model: DRAM_LIB=<path of libslamhdl_dram.so>
+# (cargo build --release -p slamhdl-dram builds it into target/release/).
+DRAM_LIB     ?=
 VERILATOR_FLAGS  := --cc --exe --trace-fst +1364-2005ext+v --x-assign 0 --x-initial 0 --top-module $(TOP)
 MODEL_MAKE_FLAGS := -j 2 OPT_FAST=-O1 OPT_SLOW=-O1 OPT_GLOBAL=-O1
 EXE          := $(OBJ_DIR)/V$(TOP)
 RUNTIME_OBJS  = $(wildcard $(RUNTIME_DIR)/verilated*.o)
+
+comma        := ,
 
 .PHONY: all build run clean
 
@@ -33,7 +38,7 @@ all: run
 build: $(EXE)
 
 $(EXE): $(HARNESS) $(RTL_FILES)
-	$(VERILATOR) $(VERILATOR_FLAGS) --Mdir $(OBJ_DIR) -o V$(TOP) $(HARNESS) $(RTL_FILES)
+	$(VERILATOR) $(VERILATOR_FLAGS) --Mdir $(OBJ_DIR) -o V$(TOP) $(if $(DRAM_LIB),-LDFLAGS "$(abspath $(DRAM_LIB)) -Wl$(comma)-rpath$(comma)$(abspath $(dir $(DRAM_LIB)))") $(HARNESS) $(RTL_FILES)
 	$(if $(RUNTIME_DIR),$(if $(RUNTIME_OBJS),cp -f $(RUNTIME_OBJS) $(OBJ_DIR)/))
 	$(MAKE) -C $(OBJ_DIR) -f V$(TOP).mk $(MODEL_MAKE_FLAGS) V$(TOP)
 

@@ -50,6 +50,20 @@ inline void val_mask(Val& v, unsigned width) {
     }
 }
 
+// A value from two 64-bit words (low first), and the 64-bit word i of one.
+inline Val val_from_words(uint64_t lo, uint64_t hi) {
+    Val v;
+    v.w[0] = static_cast<uint32_t>(lo);
+    v.w[1] = static_cast<uint32_t>(lo >> 32);
+    v.w[2] = static_cast<uint32_t>(hi);
+    v.w[3] = static_cast<uint32_t>(hi >> 32);
+    return v;
+}
+
+inline uint64_t val_word64(const Val& v, unsigned i) {
+    return static_cast<uint64_t>(v.w[2 * i]) | (static_cast<uint64_t>(v.w[2 * i + 1]) << 32);
+}
+
 inline Val val_bit(bool b) {
     Val v = val_zero();
     v.w[0] = b ? 1u : 0u;

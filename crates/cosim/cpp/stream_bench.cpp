@@ -361,6 +361,24 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
     Script script;
     script.steps = vec.control;
     LookResult look;
+#ifdef SLAMHDL_DRAM
+    // The DRAM model behind the AXI master ports (crates/cosim/src/memory.rs).
+    slamhdl_dram* dram =
+        slamhdl_dram_open((o.vectors + "/dram_options.json").c_str(), (o.vectors + "/dram_init.hex").c_str());
+    if (!dram) {
+        die(std::string("DRAM model: ") + slamhdl_dram_last_error());
+    }
+    std::vector<slamhdl_dram_slave_out> dram_so(dram_ports());
+    std::vector<slamhdl_dram_master_out> dram_mo(dram_ports());
+    bool dram_failed = false;
+    auto dram_drive_all = [&]() {
+        for (unsigned p = 0; p < dram_ports(); ++p) {
+            slamhdl_dram_outputs(dram, p, &dram_so[p]);
+        }
+        dram_drive(t, dram_so.data());
+    };
+    dram_drive_all();
+#endif
     set_reset_n(t, false);
     for (uint64_t k = 0; k < o.reset_cycles; ++k) {
         sim.half(false);
@@ -420,6 +438,9 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
             outs[j].set_ready(t, ost[j].ready);
         }
         script.drive(t);
+#ifdef SLAMHDL_DRAM
+        dram_drive_all();
+#endif
         sim.half(false);
 
         // 2. Sample the handshakes and the DUT's masters before the edge.
@@ -459,6 +480,15 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
         look = script.look(
             t, [&](size_t i) { return static_cast<uint64_t>(ist[i].next) + (ist[i].fire ? 1 : 0); },
             [&](size_t j) { return static_cast<uint64_t>(ost[j].got) + (ost[j].fire ? 1 : 0); });
+#ifdef SLAMHDL_DRAM
+        // The DRAM's look point: the design's AXI outputs of this cycle.
+        dram_sample(t, dram_mo.data());
+        {
+            const int r = slamhdl_dram_clock(dram, dram_mo.data(), dram_ports());
+            if (r < 0) die("DRAM model: bad call of slamhdl_dram_clock");
+            dram_failed = dram_failed || r == 1;
+        }
+#endif
         sim.half(true);
 
         // 3. Account for the handshakes of this edge.
@@ -517,6 +547,13 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
               << " seed=" << o.seed;
             fail_at(fail, c, m.str());
         }
+#ifdef SLAMHDL_DRAM
+        if (dram_failed) {
+            std::ostringstream m;
+            m << "PROTOCOL axi=- cycle=" << c << " seed=" << o.seed;
+            fail_at(fail, c, m.str());
+        }
+#endif
         if (fail.failed) {
             continue;
         }
@@ -524,6 +561,9 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
         // 4. End of the run.
         if (!done) {
             bool all = script.finished();
+#ifdef SLAMHDL_DRAM
+            all = all && slamhdl_dram_quiescent(dram) != 0;
+#endif
             for (size_t i = 0; i < ins.size(); ++i) {
                 all = all && ist[i].next == vec.in[i].size();
             }
@@ -579,6 +619,15 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
         sum.status.push_back(stat[k].get(t));
     }
     sum.samples = script.samples;
+#ifdef SLAMHDL_DRAM
+    {
+        const std::string expected = o.vectors + "/dram_expected.hex";
+        const int r = slamhdl_dram_close(dram, (o.vectors + "/dram_result.json").c_str(),
+                                         (o.vectors + "/dram_final.hex").c_str(),
+                                         file_exists(expected) ? expected.c_str() : nullptr);
+        if (r < 0) die("DRAM model: cannot write its result into " + o.vectors);
+    }
+#endif
 }
 
 std::string opt_cycle(bool have, uint64_t c) {

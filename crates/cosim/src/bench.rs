@@ -67,6 +67,10 @@ pub struct BenchOptions {
     /// a VCD on Icarus and on the DSL simulator): the failed run is
     /// repeated with tracing until 16 cycles past the failure.
     pub trace: Option<PathBuf>,
+    /// The DRAM model behind the design's AXI4 master ports, if it has any
+    /// ([`crate::memory`]: its ports, widths and seed come from the spec
+    /// and [`BenchOptions::seed`]).
+    pub dram: slamhdl_dram::DramOptions,
 }
 
 impl Default for BenchOptions {
@@ -81,6 +85,7 @@ impl Default for BenchOptions {
             reset_cycles: RESET_CYCLES,
             capture: false,
             trace: None,
+            dram: slamhdl_dram::DramOptions::default(),
         }
     }
 }
@@ -290,6 +295,25 @@ pub enum StreamOutcome {
         seed: u64,
         fst: Option<PathBuf>,
     },
+    /// The DRAM model found a violation of the AXI4 protocol on the
+    /// design's master port `port` ([`crate::memory`]).
+    AxiProtocol {
+        /// The port's index in `TbSpec::axi`.
+        port: usize,
+        channel: String,
+        rule: String,
+        cycle: u64,
+        seed: u64,
+        fst: Option<PathBuf>,
+    },
+    /// The run passed, but the DRAM's final image differs from the expected
+    /// one at `address` (a value is `None` outside that image).
+    MemoryMismatch {
+        address: u64,
+        expected: Option<u8>,
+        got: Option<u8>,
+        seed: u64,
+    },
     /// By `--max-cycles`, `stream` had delivered (output stream) or
     /// accepted (input stream) only `got` of `expected` beats.
     Timeout {
@@ -316,7 +340,9 @@ impl StreamOutcome {
             | StreamOutcome::Protocol { fst, .. }
             | StreamOutcome::ControlMismatch { fst, .. }
             | StreamOutcome::ControlTimeout { fst, .. }
+            | StreamOutcome::AxiProtocol { fst, .. }
             | StreamOutcome::Timeout { fst, .. } => fst.as_deref(),
+            StreamOutcome::MemoryMismatch { .. } => None,
         }
     }
 }
@@ -364,6 +390,14 @@ impl fmt::Display for StreamOutcome {
             StreamOutcome::ControlTimeout { step, op, cycle, seed, fst } => {
                 write!(f, "TIMEOUT control={step} op={op} cycle={cycle} seed={seed}")?;
                 fst_suffix(f, fst)
+            }
+            StreamOutcome::AxiProtocol { port, channel, rule, cycle, seed, fst } => {
+                write!(f, "PROTOCOL axi={port} channel={channel} rule={rule} cycle={cycle} seed={seed}")?;
+                fst_suffix(f, fst)
+            }
+            StreamOutcome::MemoryMismatch { address, expected, got, seed } => {
+                let b = |v: &Option<u8>| v.map_or("none".to_string(), |v| format!("{v:x}"));
+                write!(f, "MISMATCH memory={address:x} expected={} got={} seed={seed}", b(expected), b(got))
             }
             StreamOutcome::Timeout { stream, got, expected, cycle, seed, fst } => {
                 write!(f, "TIMEOUT stream={stream} got={got} expected={expected} cycle={cycle} seed={seed}")?;
@@ -433,7 +467,9 @@ impl StreamOutcome {
             | StreamOutcome::Protocol { fst, .. }
             | StreamOutcome::ControlMismatch { fst, .. }
             | StreamOutcome::ControlTimeout { fst, .. }
+            | StreamOutcome::AxiProtocol { fst, .. }
             | StreamOutcome::Timeout { fst, .. } => *fst = path,
+            StreamOutcome::MemoryMismatch { .. } => {}
         }
         self
     }
@@ -575,6 +611,17 @@ fn stream_line(tag: &str, f: &mut Fields) -> Option<StreamOutcome> {
                 fst: None,
             }
         }
+        // the harness's short form (`PROTOCOL axi cycle=..`) or the full one;
+        // crate::memory::complete fills in the short one
+        "PROTOCOL" if f.kv.contains_key("axi") || f.kv.contains_key("channel") => StreamOutcome::AxiProtocol {
+            // `axi=-`: the harness does not know the port
+            port: f.num("axi").unwrap_or(0) as usize,
+            channel: f.text("channel").unwrap_or_default(),
+            rule: f.text("rule").unwrap_or_default(),
+            cycle: f.num("cycle")?,
+            seed: f.num("seed")?,
+            fst: None,
+        },
         "PROTOCOL" => StreamOutcome::Protocol {
             stream: f.text("stream")?,
             beat: f.num("beat")?,

@@ -22,6 +22,8 @@
 
 use crate::bench::{BenchOptions, Schedule, StreamField, StreamOutcome, DRAIN_CYCLES};
 use crate::control::{ControlScript, Encoded, Look, Runner};
+use crate::memory::{self, MemoryVectors};
+use slamhdl_dram::{Dir, Dram, DramOptions, MasterOut};
 use crate::vectors::CaptureVectors;
 use crate::spec::TbSpec;
 use crate::vectors::{Beat, StreamVectors};
@@ -75,7 +77,8 @@ impl OutMode<'_> {
 /// with `v.expected` and the status outputs with `v.status`.
 pub fn run_stream(design: &Design, spec: &TbSpec, v: &StreamVectors, o: &RunOptions) -> Result<StreamOutcome, SimError> {
     let modes: Vec<OutMode> = v.expected.iter().map(|e| OutMode::Compare(e)).collect();
-    Ok(bench(design, spec, &v.inputs, &modes, Some(&v.status), &v.control, o.capture, o)?.0)
+    let extras = Extras { control: &v.control, memory: v.memory.as_ref() };
+    Ok(bench(design, spec, &v.inputs, &modes, Some(&v.status), extras, o.capture, o)?.0)
 }
 
 /// Run a stream bench on the DSL simulator in capture mode: feed `inputs`
@@ -91,7 +94,7 @@ pub fn run_stream_capture(
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
     let modes: Vec<OutMode> = counts.iter().map(|&n| OutMode::Capture(n)).collect();
-    bench(design, spec, inputs, &modes, None, &ControlScript::default(), true, o)
+    bench(design, spec, inputs, &modes, None, Extras::default(), true, o)
 }
 
 /// [`run_stream_capture`] of a [`CaptureVectors`], with its control script.
@@ -102,25 +105,26 @@ pub fn run_capture_vectors(
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
     let modes: Vec<OutMode> = v.counts.iter().map(|&n| OutMode::Capture(n)).collect();
-    bench(design, spec, &v.inputs, &modes, None, &v.control, true, o)
+    bench(design, spec, &v.inputs, &modes, None, Extras { control: &v.control, memory: v.memory.as_ref() }, true, o)
 }
 
 /// Run a stream bench on the DSL simulator with one [`OutMode`] per output
 /// stream; the status outputs are compared with `status` when given, and
-/// `control` runs alongside ([`crate::control`]). The result holds every
-/// stream's received beats (a compared stream's up to and including the
-/// first mismatching one), as the harness's `--capture` does, and the
-/// control script's samples.
+/// `extras` (a control script, [`crate::control`]; the DRAM's images,
+/// [`crate::memory`]) run alongside. The result holds every stream's
+/// received beats (a compared stream's up to and including the first
+/// mismatching one), as the harness's `--capture` does, the control
+/// script's samples and the DRAM's report.
 pub fn run_stream_with(
     design: &Design,
     spec: &TbSpec,
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
     status: Option<&[u128]>,
-    control: &ControlScript,
+    extras: Extras,
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
-    bench(design, spec, inputs, modes, status, control, true, o)
+    bench(design, spec, inputs, modes, status, extras, true, o)
 }
 
 /// The cycle a failure was reported at.
@@ -132,7 +136,9 @@ fn failure_cycle(o: &StreamOutcome) -> Option<u64> {
         | StreamOutcome::Protocol { cycle, .. }
         | StreamOutcome::ControlMismatch { cycle, .. }
         | StreamOutcome::ControlTimeout { cycle, .. }
+        | StreamOutcome::AxiProtocol { cycle, .. }
         | StreamOutcome::Timeout { cycle, .. } => Some(*cycle),
+        StreamOutcome::MemoryMismatch { .. } => None,
     }
 }
 
@@ -146,13 +152,23 @@ fn bench(
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
     expected_status: Option<&[u128]>,
-    control: &ControlScript,
+    extras: Extras,
     record_compared: bool,
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
-    // a script that does not fit the spec is refused before the run
-    let steps = control.encode(spec).map_err(|e| SimError::Structure(e.to_string()))?;
-    let run = |trace| bench_run(design, spec, inputs, modes, expected_status, &steps, record_compared, o, trace);
+    // a script or DRAM setup that does not fit the spec is refused before
+    // the run
+    let steps = extras.control.encode(spec).map_err(|e| SimError::Structure(e.to_string()))?;
+    let dram = match (spec.axi.is_empty(), extras.memory) {
+        (true, None) => None,
+        (false, Some(m)) => {
+            let opts = memory::dram_options(spec, o).map_err(|e| SimError::Structure(e.to_string()))?;
+            Some((opts, m))
+        }
+        (true, Some(_)) => return Err(SimError::Structure("memory images for a spec without AXI master ports".into())),
+        (false, None) => return Err(SimError::Structure("the spec has AXI master ports: the bench needs a memory image".into())),
+    };
+    let run = |trace| bench_run(design, spec, inputs, modes, expected_status, &steps, dram.as_ref(), record_compared, o, trace);
     let (outcome, captured) = run(None)?;
     let (Some(path), Some(at)) = (&o.trace, failure_cycle(&outcome)) else {
         return Ok((outcome, captured));
@@ -171,6 +187,7 @@ fn bench_run(
     modes: &[OutMode],
     expected_status: Option<&[u128]>,
     steps: &[Encoded],
+    dram_setup: Option<&(DramOptions, &MemoryVectors)>,
     record_compared: bool,
     o: &RunOptions,
     mut trace: Option<(u64, &mut Option<Vcd>)>,
@@ -225,10 +242,40 @@ fn bench_run(
     let looked_names: Vec<&str> = spec.control_out.iter().chain(&spec.status).map(|p| p.name.as_str()).collect();
     let mut script = Runner::new(steps.to_vec());
     let reset = sim.port(&spec.reset_n)?;
+    // the DRAM model and, per port, its signals: (signal, port id) driven
+    // by the model and read from the design
+    let mut dram = match dram_setup {
+        Some((opts, m)) => Some(
+            Dram::new(opts.clone(), m.initial.clone()).map_err(|e| SimError::Structure(format!("DRAM model: {e}")))?,
+        ),
+        None => None,
+    };
+    let mut axi_in: Vec<Vec<(&'static str, PortId)>> = Vec::new();
+    let mut axi_out: Vec<Vec<(&'static str, PortId)>> = Vec::new();
+    for a in &spec.axi {
+        let (mut i, mut o) = (Vec::new(), Vec::new());
+        for sig in a.signals() {
+            let id = sim.port(&sig.name)?;
+            match sig.dir {
+                Dir::MasterIn => i.push((sig.signal, id)),
+                Dir::MasterOut => o.push((sig.signal, id)),
+            }
+        }
+        axi_in.push(i);
+        axi_out.push(o);
+    }
+    let drive_dram = |sim: &mut Sim, dram: &Dram| {
+        for (p, sigs) in axi_in.iter().enumerate() {
+            let s = dram.outputs(p);
+            for &(name, id) in sigs {
+                sim.set(id, s.get(name).expect("a model-driven signal"));
+            }
+        }
+    };
 
     let targets: Vec<u64> = modes.iter().map(OutMode::target).collect();
     let record: Vec<bool> = modes.iter().map(|m| record_compared || matches!(m, OutMode::Capture(_))).collect();
-    let mut captured = Captured { beats: vec![Vec::new(); outs.len()], status: Vec::new(), control: Vec::new() };
+    let mut captured = Captured { beats: vec![Vec::new(); outs.len()], status: Vec::new(), control: Vec::new(), dram: None };
 
     let mut schedule = Schedule::new(o, ins.len(), outs.len());
     sim.set(reset, 0);
@@ -237,6 +284,9 @@ fn bench_run(
     }
     for &p in &control_in {
         sim.set(p, 0);
+    }
+    if let Some(d) = &dram {
+        drive_dram(&mut sim, d);
     }
     for _ in 0..o.reset_cycles {
         sim.step();
@@ -279,6 +329,9 @@ fn bench_run(
             sim.set(p.tready, ready as u128);
         }
         script.drive(|i, v| sim.set(control_in[i], v));
+        if let Some(d) = &dram {
+            drive_dram(&mut sim, d);
+        }
         if let Some((until, vcd)) = trace.as_mut() {
             if cycle <= *until {
                 vcd.get_or_insert_with(|| Vcd::new(&sim, &spec.top)).sample(&mut sim, cycle);
@@ -391,11 +444,36 @@ fn bench_run(
                 break 'run Some(control_timeout(&script, step, cycle, o.seed));
             }
         }
+        // the DRAM's look point: the design's AXI outputs of this cycle
+        if let Some(d) = dram.as_mut() {
+            let masters: Vec<MasterOut> = axi_out
+                .iter()
+                .map(|sigs| {
+                    let mut m = MasterOut::default();
+                    for &(name, id) in sigs {
+                        m.set(name, sim.get(id));
+                    }
+                    m
+                })
+                .collect();
+            if let Err(v) = d.clock(&masters) {
+                break 'run Some(StreamOutcome::AxiProtocol {
+                    port: v.port,
+                    channel: v.channel.name().to_string(),
+                    rule: v.rule.name().to_string(),
+                    cycle,
+                    seed: o.seed,
+                    fst: None,
+                });
+            }
+        }
         // done, as in the harness, when every output beat arrived, every
-        // input beat was accepted and the control script finished
+        // input beat was accepted, the control script finished and the
+        // DRAM has nothing in flight
         let all_out = next_out.iter().zip(&targets).all(|(n, t)| n == t);
         let all_in = next_in.iter().zip(inputs).all(|(n, v)| *n == v.len());
-        if all_out && all_in && script.finished() && done_at.is_none() {
+        let quiet = dram.as_ref().is_none_or(Dram::quiescent);
+        if all_out && all_in && script.finished() && quiet && done_at.is_none() {
             done_at = Some(cycle);
         }
         if let Some(d) = done_at {
@@ -441,26 +519,54 @@ fn bench_run(
     sim.step();
     captured.status = status.iter().map(|p| sim.get(*p)).collect();
     captured.control = script.samples.clone();
-    if let Some(f) = failure {
-        return Ok((f, captured));
-    }
-    if let Some(expected_status) = expected_status {
-        for (i, &got) in captured.status.iter().enumerate() {
-            let expected = expected_status.get(i).copied().unwrap_or(0);
-            if got != expected {
-                let mismatch = StreamOutcome::StatusMismatch {
+    let outcome = failure.unwrap_or_else(|| {
+        let mismatch = expected_status.and_then(|expected_status| {
+            captured.status.iter().enumerate().find_map(|(i, &got)| {
+                let expected = expected_status.get(i).copied().unwrap_or(0);
+                (got != expected).then(|| StreamOutcome::StatusMismatch {
                     name: spec.status[i].name.clone(),
                     cycle,
                     expected,
                     got,
                     seed: o.seed,
                     fst: None,
-                };
-                return Ok((mismatch, captured));
-            }
-        }
+                })
+            })
+        });
+        mismatch.unwrap_or(StreamOutcome::Pass { cycles: cycle + 1, first_in, last_out, in_beats, out_beats })
+    });
+    // the DRAM's result: a violation's details, the final image's check
+    if let (Some(d), Some((_, m))) = (&dram, dram_setup) {
+        let r = d.result(m.expected.as_ref());
+        let outcome = memory::complete(outcome, &r, o.seed);
+        captured.dram = Some(memory::report(r));
+        return Ok((outcome, captured));
     }
-    Ok((StreamOutcome::Pass { cycles: cycle + 1, first_in, last_out, in_beats, out_beats }, captured))
+    Ok((outcome, captured))
+}
+
+/// What runs alongside the streams: a control script and, for a spec with
+/// AXI master ports, the DRAM's images.
+#[derive(Clone, Copy, Debug)]
+pub struct Extras<'a> {
+    pub control: &'a ControlScript,
+    pub memory: Option<&'a MemoryVectors>,
+}
+
+static NO_SCRIPT: ControlScript = ControlScript { steps: Vec::new() };
+
+impl Default for Extras<'_> {
+    /// No control script, no DRAM.
+    fn default() -> Self {
+        Extras { control: &NO_SCRIPT, memory: None }
+    }
+}
+
+impl<'a> Extras<'a> {
+    /// The extras of a set of vectors.
+    pub fn of(v: &'a StreamVectors) -> Self {
+        Extras { control: &v.control, memory: v.memory.as_ref() }
+    }
 }
 
 fn control_timeout(script: &Runner, step: usize, cycle: u64, seed: u64) -> StreamOutcome {

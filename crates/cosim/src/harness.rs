@@ -164,7 +164,17 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
     for p in &spec.control_out {
         let _ = writeln!(out, "//   control out {}: {} bits (looked at by control.txt)", p.name, p.width);
     }
+    for a in &spec.axi {
+        let _ = writeln!(out, "//   AXI4 master m_axi_{}_*: {}-bit addresses, {}-bit data (served by the DRAM model)", a.name, a.addr_width, a.data_width);
+    }
     out.push('\n');
+    if !spec.axi.is_empty() {
+        // The DRAM model's C ABI (crates/dram/include/slamhdl_dram.h), linked
+        // from the slamhdl-dram library (the Makefile's DRAM_LIB).
+        out.push_str("#define SLAMHDL_DRAM 1\n");
+        out.push_str(DRAM_H);
+        out.push('\n');
+    }
     preamble(&mut out, &spec.top);
 
     out.push_str("// ---- Port accessors (Verilator port type by width) ----\n\n");
@@ -204,6 +214,14 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
     }
     for p in &spec.control_out {
         acc.value_out(&mut out, &p.name, p.width);
+    }
+    for a in &spec.axi {
+        for sig in a.signals() {
+            match sig.dir {
+                slamhdl_dram::Dir::MasterIn => acc.value_in(&mut out, &sig.name, sig.width),
+                slamhdl_dram::Dir::MasterOut => acc.value_out(&mut out, &sig.name, sig.width),
+            }
+        }
     }
 
     clock_reset_table(&mut out, &spec.clock, &spec.reset_n);
@@ -248,6 +266,9 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
     scalar_table(&mut out, "status_ports", "ScalarOut", "get", &spec.status);
     scalar_table(&mut out, "control_in_ports", "ScalarIn", "set", &spec.control_in);
     scalar_table(&mut out, "control_out_ports", "ScalarOut", "get", &spec.control_out);
+    if !spec.axi.is_empty() {
+        dram_glue(&mut out, spec);
+    }
 
     out.push_str("}  // namespace\n\n");
     out.push_str(STREAM_BENCH_CPP);
@@ -298,6 +319,48 @@ pub fn cycle_harness_cpp(spec: &CycleSpec) -> String {
     out
 }
 
+/// `dram_ports()`, `dram_drive()` and `dram_sample()`: the design's AXI4
+/// master ports to and from the DRAM model's structs, port by port.
+fn dram_glue(out: &mut String, spec: &TbSpec) {
+    let n = spec.axi.len();
+    let _ = writeln!(out, "// ---- AXI4 master ports <-> the DRAM model ----\n");
+    let _ = writeln!(out, "unsigned dram_ports() {{ return {n}u; }}\n");
+    out.push_str("// What the model drives (s[p] for port p) onto the design's inputs.\n");
+    out.push_str("void dram_drive(Top* t, const slamhdl_dram_slave_out* s) {\n");
+    for (p, a) in spec.axi.iter().enumerate() {
+        for sig in a.signals().iter().filter(|s| s.dir == slamhdl_dram::Dir::MasterIn) {
+            let v = if sig.signal == "rdata" {
+                format!("val_from_words(s[{p}].rdata[0], s[{p}].rdata[1])")
+            } else {
+                format!("val_from_words(s[{p}].{}, 0)", sig.signal)
+            };
+            let _ = writeln!(out, "    set_{}(t, {v});", sig.name);
+        }
+    }
+    out.push_str("}\n\n");
+    out.push_str("// The design's AXI outputs of this cycle (m[p] for port p).\n");
+    out.push_str("void dram_sample(Top* t, slamhdl_dram_master_out* m) {\n");
+    for (p, a) in spec.axi.iter().enumerate() {
+        for sig in a.signals().iter().filter(|s| s.dir == slamhdl_dram::Dir::MasterOut) {
+            if sig.signal == "wdata" {
+                let _ = writeln!(
+                    out,
+                    "    {{\n        const Val v = get_{}(t);\n        m[{p}].wdata[0] = val_word64(v, 0);\n        m[{p}].wdata[1] = val_word64(v, 1);\n    }}",
+                    sig.name
+                );
+            } else {
+                let _ = writeln!(
+                    out,
+                    "    m[{p}].{f} = static_cast<decltype(m[{p}].{f})>(val_word64(get_{n}(t), 0));",
+                    f = sig.signal,
+                    n = sig.name
+                );
+            }
+        }
+    }
+    out.push_str("}\n\n");
+}
+
 /// A Makefile that builds `cpp_name` against the RTL in `rtl_dir_rel`
 /// (relative to the Makefile's directory, overridable with `RTL_DIR=` or
 /// `RTL_FILES=`) and runs it:
@@ -346,6 +409,9 @@ pub fn makefile(top: &str, rtl_dir_rel: &str, cpp_name: &str) -> String {
     m.push_str("VERILATOR    ?= verilator\n");
     m.push_str("OBJ_DIR      ?= obj_dir\n");
     m.push_str("RUNTIME_DIR  ?=\n");
+    m.push_str("# A design with AXI4 master ports links the DRAM model: DRAM_LIB=<path of libslamhdl_dram.so>\n");
+    m.push_str("# (cargo build --release -p slamhdl-dram builds it into target/release/).\n");
+    m.push_str("DRAM_LIB     ?=\n");
     let _ = writeln!(
         m,
         "VERILATOR_FLAGS  := {} --top-module $(TOP)",
@@ -354,12 +420,13 @@ pub fn makefile(top: &str, rtl_dir_rel: &str, cpp_name: &str) -> String {
     let _ = writeln!(m, "MODEL_MAKE_FLAGS := {}", MODEL_MAKE_FLAGS.join(" "));
     m.push_str("EXE          := $(OBJ_DIR)/V$(TOP)\n");
     m.push_str("RUNTIME_OBJS  = $(wildcard $(RUNTIME_DIR)/verilated*.o)\n\n");
+    m.push_str("comma        := ,\n\n");
     m.push_str(".PHONY: all build run clean\n\n");
     m.push_str("all: run\n\n");
     m.push_str("build: $(EXE)\n\n");
     m.push_str("$(EXE): $(HARNESS) $(RTL_FILES)\n");
     m.push_str(
-        "\t$(VERILATOR) $(VERILATOR_FLAGS) --Mdir $(OBJ_DIR) -o V$(TOP) $(HARNESS) $(RTL_FILES)\n",
+        "\t$(VERILATOR) $(VERILATOR_FLAGS) --Mdir $(OBJ_DIR) -o V$(TOP) $(if $(DRAM_LIB),-LDFLAGS \"$(abspath $(DRAM_LIB)) -Wl$(comma)-rpath$(comma)$(abspath $(dir $(DRAM_LIB)))\") $(HARNESS) $(RTL_FILES)\n",
     );
     m.push_str("\t$(if $(RUNTIME_DIR),$(if $(RUNTIME_OBJS),cp -f $(RUNTIME_OBJS) $(OBJ_DIR)/))\n");
     m.push_str("\t$(MAKE) -C $(OBJ_DIR) -f V$(TOP).mk $(MODEL_MAKE_FLAGS) V$(TOP)\n\n");
@@ -513,6 +580,9 @@ pub const VERILATOR_SIM_HPP: &str = include_str!("../cpp/verilator_sim.hpp");
 pub const STREAM_BENCH_CPP: &str = include_str!("../cpp/stream_bench.cpp");
 /// The per-cycle bench (after the port tables).
 pub const CYCLE_BENCH_CPP: &str = include_str!("../cpp/cycle_bench.cpp");
+/// The DRAM model's C header, pasted into harnesses of designs with AXI4
+/// master ports.
+pub const DRAM_H: &str = include_str!("../../dram/include/slamhdl_dram.h");
 
 #[cfg(test)]
 mod tests {

@@ -639,6 +639,12 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     for p in &spec.control_out {
         let _ = writeln!(o, "    wire {}{};", range(p.width), p.name);
     }
+    for a in &spec.axi {
+        for sig in a.signals() {
+            let kind = if sig.dir == slamhdl_dram::Dir::MasterIn { "reg " } else { "wire" };
+            let _ = writeln!(o, "    {kind} {}{};", range(sig.width), sig.name);
+        }
+    }
     let mut conns: Vec<String> = vec![spec.clock.clone(), spec.reset_n.clone()];
     for s in spec.in_streams.iter().chain(&spec.out_streams) {
         conns.extend(s.port_names());
@@ -646,6 +652,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     conns.extend(spec.sideband.iter().map(|p| p.name.clone()));
     conns.extend(spec.status.iter().map(|p| p.name.clone()));
     conns.extend(spec.control_in.iter().chain(&spec.control_out).map(|p| p.name.clone()));
+    conns.extend(spec.axi.iter().flat_map(|a| a.signals()).map(|s| s.name));
     let _ = writeln!(o, "\n    {} tb__dut (", spec.top);
     let n = conns.len();
     for (k, c) in conns.iter().enumerate() {
@@ -739,6 +746,16 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         );
     }
 
+    let dram = !spec.axi.is_empty();
+    if dram {
+        o.push_str(
+            "    // the DRAM model (slamhdl-dram's VPI tasks, crate::memory)\n\
+             \x20   reg tb__dram_failed, tb__dram_quiet;\n\
+             \x20   reg [8*4096-1:0] tb__path2, tb__path3;\n\
+             \x20   integer tb__fd;\n",
+        );
+    }
+
     o.push_str(TB_FUNCTIONS);
 
     // ---- The run ----
@@ -809,8 +826,18 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
          \x20       end\n",
     );
 
+    if dram {
+        o.push_str(
+            "        $sformat(tb__path, \"%0s/dram_options.json\", tb__dir);\n\
+             \x20       $sformat(tb__path2, \"%0s/dram_init.hex\", tb__dir);\n\
+             \x20       $slamhdl_dram_open(tb__path, tb__path2);\n\
+             \x20       tb__dram_failed = 1'b0;\n\
+             \x20       tb__dram_quiet = 1'b1;\n",
+        );
+        dram_outputs(&mut o, spec, "        ");
+    }
     // Reset.
-    o.push_str("        // Reset: everything the bench drives is 0.\n");
+    o.push_str("        // Reset: everything the bench drives is 0 (the DRAM's outputs its initial ones).\n");
     let _ = writeln!(o, "        {} = 1'b0;", spec.clock);
     let _ = writeln!(o, "        {} = 1'b0;", spec.reset_n);
     for s in &spec.in_streams {
@@ -945,6 +972,9 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     if nctl > 0 {
         control_drive(&mut o, spec, nctl, ind);
     }
+    if dram {
+        dram_outputs(&mut o, spec, ind);
+    }
     // 2. Sample.
     let _ = writeln!(o, "{ind}#4;");
     let _ = writeln!(
@@ -1072,6 +1102,14 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     if nctl > 0 {
         control_look(&mut o, spec, nctl, ind);
     }
+    if dram {
+        let _ = writeln!(o, "{ind}// The DRAM's look point: the design's AXI outputs of this cycle.");
+        for (p, a) in spec.axi.iter().enumerate() {
+            let args: Vec<String> = a.signals().into_iter().filter(|s| s.dir == slamhdl_dram::Dir::MasterOut).map(|s| s.name).collect();
+            let _ = writeln!(o, "{ind}$slamhdl_dram_clock({p}, {});", args.join(", "));
+        }
+        let _ = writeln!(o, "{ind}$slamhdl_dram_edge(tb__dram_failed, tb__dram_quiet);");
+    }
     // 3. Edge and accounting.
     let _ = writeln!(o, "{ind}#1 {} = 1'b1;", spec.clock);
     let _ = writeln!(o, "{ind}#1;");
@@ -1182,6 +1220,11 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     if nctl > 0 {
         control_report(&mut o, ind);
     }
+    if dram {
+        let _ = writeln!(o, "{ind}if (tb__dram_failed) begin");
+        emit_fail(&mut o, &format!("{ind}    "), &[Part::Text("PROTOCOL axi=- cycle="), Part::Dec("tb__cycle")]);
+        let _ = writeln!(o, "{ind}end");
+    }
     // 4. End of the run.
     let _ = writeln!(o, "{ind}// 4. End of the run.");
     let _ = writeln!(o, "{ind}if (!tb__failed) begin");
@@ -1194,6 +1237,9 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     }
     if nctl > 0 {
         all.push(format!("tb__ctl_pc == 64'd{nctl}"));
+    }
+    if dram {
+        all.push("tb__dram_quiet".into());
     }
     let all = if all.is_empty() {
         "1'b1".to_string()
@@ -1306,6 +1352,20 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     let _ = writeln!(o, "{ind}    tb__cycle = tb__cycle + 64'd1;");
     let _ = writeln!(o, "{ind}end");
     o.push_str("            end\n        end\n");
+    if dram {
+        o.push_str(
+            "        $sformat(tb__path, \"%0s/dram_result.json\", tb__dir);\n\
+             \x20       $sformat(tb__path2, \"%0s/dram_final.hex\", tb__dir);\n\
+             \x20       $sformat(tb__path3, \"%0s/dram_expected.hex\", tb__dir);\n\
+             \x20       tb__fd = $fopen(tb__path3, \"r\");\n\
+             \x20       if (tb__fd != 0) begin\n\
+             \x20           $fclose(tb__fd);\n\
+             \x20           $slamhdl_dram_close(tb__path, tb__path2, tb__path3);\n\
+             \x20       end else begin\n\
+             \x20           $slamhdl_dram_close(tb__path, tb__path2, \"\");\n\
+             \x20       end\n",
+        );
+    }
     // Capture: the status outputs when the run stopped.
     for p in &spec.status {
         let _ = writeln!(o, "        if (tb__capture) $display(\"GOT status={n} value=%0h\", {n});", n = p.name);
@@ -1437,6 +1497,16 @@ fn control_look(o: &mut String, spec: &TbSpec, nctl: u64, ind: &str) {
     let _ = writeln!(o, "{ind}        default: tb__ctl_go = 1'b0;");
     let _ = writeln!(o, "{ind}    endcase");
     let _ = writeln!(o, "{ind}end");
+}
+
+/// The DRAM's outputs of this cycle onto the design's inputs, port by port.
+fn dram_outputs(o: &mut String, spec: &TbSpec, ind: &str) {
+    for (p, a) in spec.axi.iter().enumerate() {
+        let sig = |n: &str| format!("m_axi_{}_{n}", a.name);
+        let args: Vec<String> =
+            ["arready", "rvalid", "rdata", "rresp", "rlast", "awready", "wready", "bvalid", "bresp"].iter().map(|n| sig(n)).collect();
+        let _ = writeln!(o, "{ind}$slamhdl_dram_outputs({p}, {});", args.join(", "));
+    }
 }
 
 /// Reports what the look point found (after this edge's stream beats).
@@ -1793,9 +1863,16 @@ pub fn run(o: &BenchOptions, spec: &TbSpec, sim: &Path, dir: &Path) -> Result<Ic
 
 fn run_once(o: &BenchOptions, spec: &TbSpec, sim: &Path, dir: &Path, vcd: Option<&Path>) -> Result<IcarusResult, CosimError> {
     let dir = absolute(dir)?;
+    let has_dram = crate::memory::prepare_run(&dir, o)?;
     let mut cmd = Command::new(vvp_cmd());
-    cmd.arg("-n")
-        .arg(sim)
+    cmd.arg("-n");
+    if has_dram {
+        // the DRAM model's VPI tasks (crate::memory)
+        let vpi = slamhdl_dram::vpi_module_dir()
+            .map_err(|e| CosimError::ToolMissing { tool: "the slamhdl-dram VPI module".into(), detail: e.to_string() })?;
+        cmd.arg(format!("-M{}", vpi.display())).arg(format!("-m{}", slamhdl_dram::VPI_MODULE));
+    }
+    cmd.arg(sim)
         .arg(format!("+vectors={}", dir.display()))
         .arg(format!("+seed={}", o.seed))
         .arg(format!("+idle_threshold={}", threshold(o.idle)))
@@ -1829,8 +1906,15 @@ fn run_once(o: &BenchOptions, spec: &TbSpec, sim: &Path, dir: &Path, vcd: Option
     let Some(ResultLine { outcome, line, unknown }) = parse_stream_result(&stdout) else {
         return Err(abnormal());
     };
-    let Some(captured) = got_lines(spec, &stdout) else {
+    let Some(mut captured) = got_lines(spec, &stdout) else {
         return Err(abnormal());
+    };
+    let outcome = if has_dram {
+        let (outcome, report) = crate::memory::finish_run(&dir, outcome, o.seed)?;
+        captured.dram = Some(report);
+        outcome
+    } else {
+        outcome
     };
     Ok(IcarusResult { outcome, line, unknown, output, seconds, captured })
 }
@@ -1838,7 +1922,7 @@ fn run_once(o: &BenchOptions, spec: &TbSpec, sim: &Path, dir: &Path, vcd: Option
 /// The testbench's `GOT stream=<prefix> tdata=.. [tuser=..] [tlast=..]` and
 /// `GOT status=<name> value=..` lines (`None`: a malformed one).
 fn got_lines(spec: &TbSpec, stdout: &str) -> Option<Captured> {
-    let mut c = Captured { beats: vec![Vec::new(); spec.out_streams.len()], status: Vec::new(), control: Vec::new() };
+    let mut c = Captured { beats: vec![Vec::new(); spec.out_streams.len()], status: Vec::new(), control: Vec::new(), dram: None };
     let mut status = BTreeMap::new();
     for line in stdout.lines() {
         let Some(rest) = line.trim_end().strip_prefix("GOT ") else {

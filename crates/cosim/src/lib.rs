@@ -81,6 +81,7 @@ pub mod control;
 pub mod dslsim;
 mod error;
 pub mod harness;
+pub mod memory;
 pub mod icarus;
 pub mod spec;
 pub mod vectors;

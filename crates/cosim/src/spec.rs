@@ -118,6 +118,10 @@ pub struct TbSpec {
     /// DUT outputs the control script waits for, checks or samples.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub control_out: Vec<ScalarPort>,
+    /// AXI4 master ports of the DUT, served by the DRAM model
+    /// ([`crate::memory`]); port `i` is the model's port `i`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub axi: Vec<crate::memory::AxiPort>,
 }
 
 impl TbSpec {
@@ -133,6 +137,7 @@ impl TbSpec {
             status: Vec::new(),
             control_in: Vec::new(),
             control_out: Vec::new(),
+            axi: Vec::new(),
         }
     }
 
@@ -169,6 +174,21 @@ impl TbSpec {
         for p in self.sideband.iter().chain(&self.status).chain(&self.control_in).chain(&self.control_out) {
             check_width(&p.name, p.width)?;
             names.add(&p.name)?;
+        }
+        for a in &self.axi {
+            check_ident("AXI port name", &a.name)?;
+            if !matches!(a.data_width, 32 | 64 | 128) || !(12..=64).contains(&a.addr_width) {
+                return Err(CosimError::Spec(format!(
+                    "AXI port `{}`: data width {} (32, 64 or 128) / address width {} (12..=64)",
+                    a.name, a.data_width, a.addr_width
+                )));
+            }
+            for sig in a.signals() {
+                names.add(&sig.name)?;
+            }
+        }
+        if self.axi.len() > 4 {
+            return Err(CosimError::Spec(format!("{} AXI master ports; the DRAM model serves 1 to 4", self.axi.len())));
         }
         if !self.sideband.is_empty() && self.in_streams.is_empty() {
             return Err(CosimError::Spec(

@@ -37,6 +37,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::control::{ControlScript, CONTROL_FILE};
+use crate::memory::MemoryVectors;
 use crate::spec::{CycleSpec, ScalarPort, StreamPort, TbSpec};
 use crate::CosimError;
 
@@ -613,6 +614,10 @@ pub struct StreamVectors {
     /// The control script run alongside the streams (`control.txt`).
     #[serde(default)]
     pub control: ControlScript,
+    /// The DRAM's initial and expected images, for a spec with AXI master
+    /// ports (`dram_init.hex`, `dram_expected.hex`, [`crate::memory`]).
+    #[serde(skip)]
+    pub memory: Option<MemoryVectors>,
 }
 
 impl StreamVectors {
@@ -642,7 +647,8 @@ impl StreamVectors {
             write_out_stream(&dir.join(out_stream_file(&port.prefix)), port, beats)?;
         }
         write_status(&dir.join(STATUS_FILE), &spec.status, &self.status)?;
-        write_control(spec, dir, &self.control)
+        write_control(spec, dir, &self.control)?;
+        write_memory(spec, dir, &self.memory)
     }
 
     /// Reads every file of the bench from `dir`.
@@ -664,6 +670,7 @@ impl StreamVectors {
         }
         v.status = read_status(&dir.join(STATUS_FILE), &spec.status)?;
         v.control = read_control(dir)?;
+        v.memory = MemoryVectors::read_dir(dir)?;
         Ok(v)
     }
 }
@@ -681,6 +688,10 @@ pub struct CaptureVectors {
     /// The control script run alongside the streams (`control.txt`).
     #[serde(default)]
     pub control: ControlScript,
+    /// The DRAM's initial and expected images, for a spec with AXI master
+    /// ports (`dram_init.hex`, `dram_expected.hex`, [`crate::memory`]).
+    #[serde(skip)]
+    pub memory: Option<MemoryVectors>,
 }
 
 impl CaptureVectors {
@@ -712,7 +723,8 @@ impl CaptureVectors {
             write_count(&dir.join(count_file(&port.prefix)), n)?;
         }
         remove_if_present(&dir.join(STATUS_FILE))?;
-        write_control(spec, dir, &self.control)
+        write_control(spec, dir, &self.control)?;
+        write_memory(spec, dir, &self.memory)
     }
 
     /// Reads the `in_` and `count_` files of the bench from `dir`.
@@ -727,6 +739,7 @@ impl CaptureVectors {
             v.counts.push(read_count(&dir.join(count_file(&port.prefix)))?);
         }
         v.control = read_control(dir)?;
+        v.memory = MemoryVectors::read_dir(dir)?;
         Ok(v)
     }
 }
@@ -739,6 +752,7 @@ impl StreamVectors {
             inputs: self.inputs.clone(),
             counts: self.expected.iter().map(|e| e.len() as u64).collect(),
             control: self.control.clone(),
+            memory: self.memory.clone(),
         }
     }
 }
@@ -752,6 +766,17 @@ fn write_control(spec: &TbSpec, dir: &Path, script: &ControlScript) -> Result<()
     }
     script.validate(spec)?;
     write_text(&path, &script.format())
+}
+
+/// Writes the DRAM's images; a spec with AXI ports needs them, one
+/// without must not have them.
+fn write_memory(spec: &TbSpec, dir: &Path, memory: &Option<MemoryVectors>) -> Result<(), CosimError> {
+    match (spec.axi.is_empty(), memory) {
+        (true, None) => Ok(()),
+        (false, Some(m)) => m.write_dir(spec, dir),
+        (true, Some(_)) => Err(vec_err(dir, 0, "memory images for a spec without AXI master ports".into())),
+        (false, None) => Err(vec_err(dir, 0, "the spec has AXI master ports: the vectors need a memory image".into())),
+    }
 }
 
 /// Reads `control.txt` if it exists (an empty script otherwise).

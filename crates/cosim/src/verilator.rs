@@ -421,6 +421,15 @@ fn build_locked(
     };
 
     let have_runtime = !runtime_objects(&runtime).is_empty();
+    // A stream bench with AXI master ports links the DRAM model's library
+    // (crate::memory), built by cargo if needed.
+    let dram_lib = match harness {
+        Harness::Stream(s) if !s.axi.is_empty() => Some(slamhdl_dram::library().map_err(|e| CosimError::ToolMissing {
+            tool: "the slamhdl-dram library".into(),
+            detail: e.to_string(),
+        })?),
+        _ => None,
+    };
 
     let log_path = tmp.join("build.log");
     let log = io_ctx(&log_path, File::create(&log_path))?;
@@ -435,6 +444,7 @@ fn build_locked(
         .arg(format!("RTL_FILES={}", rtl_arg.join(" ")))
         .arg(format!("VERILATOR={}", verilator_cmd()))
         .args(have_runtime.then(|| format!("RUNTIME_DIR={}", runtime.display())))
+        .args(dram_lib.as_ref().map(|l| format!("DRAM_LIB={}", l.display())))
         .env_remove("MAKEFLAGS")
         .env_remove("MFLAGS")
         .env_remove("MAKELEVEL")
@@ -542,7 +552,7 @@ impl StreamRun {
     }
 
     pub fn run(&self, exe: &Path) -> Result<StreamOutcome, CosimError> {
-        self.run_harness(exe, false)
+        Ok(self.run_harness(exe, false)?.0)
     }
 
     /// Runs with `--capture` and reads back what the harness captured:
@@ -557,14 +567,16 @@ impl StreamRun {
         spec: &TbSpec,
     ) -> Result<(StreamOutcome, Captured), CosimError> {
         Captured::remove_files(spec, &self.vectors)?;
-        let outcome = self.run_harness(exe, true)?;
-        let captured = Captured::read_dir(spec, &self.vectors)?;
+        let (outcome, dram) = self.run_harness(exe, true)?;
+        let mut captured = Captured::read_dir(spec, &self.vectors)?;
+        captured.dram = dram;
         Ok((outcome, captured))
     }
 
-    fn run_harness(&self, exe: &Path, capture: bool) -> Result<StreamOutcome, CosimError> {
+    fn run_harness(&self, exe: &Path, capture: bool) -> Result<(StreamOutcome, Option<crate::memory::DramReport>), CosimError> {
         let o = &self.bench;
         o.validate()?;
+        let has_dram = crate::memory::prepare_run(&self.vectors, o)?;
         let mut cmd = Command::new(exe);
         cmd.arg("--vectors")
             .arg(&self.vectors)
@@ -591,7 +603,11 @@ impl StreamRun {
         if (code == Some(0)) != r.outcome.is_pass() || !matches!(code, Some(0) | Some(1)) {
             return Err(abnormal(exe, code, &output));
         }
-        Ok(r.outcome)
+        if has_dram {
+            let (outcome, report) = crate::memory::finish_run(&self.vectors, r.outcome, o.seed)?;
+            return Ok((outcome, Some(report)));
+        }
+        Ok((r.outcome, None))
     }
 }
 
@@ -679,6 +695,8 @@ pub struct Captured {
     /// `(step, value)` of every `sample` step of the control script, in
     /// order ([`crate::control`]).
     pub control: Vec<(usize, u128)>,
+    /// The DRAM model's report, for a spec with AXI master ports.
+    pub dram: Option<crate::memory::DramReport>,
 }
 
 impl Captured {

@@ -509,7 +509,7 @@ fn dsl_modes_mix_and_compare_mismatches() {
         &bad.inputs,
         &[OutMode::Compare(&bad.expected[0])],
         Some(&bad.status),
-        &Default::default(),
+        Default::default(),
         &o,
     )
     .unwrap();
@@ -523,7 +523,7 @@ fn dsl_modes_mix_and_compare_mismatches() {
         dslsim::run_stream(&design, &spec, &wrong, &o).unwrap(),
         StreamOutcome::StatusMismatch { expected: 99, got: 20, .. }
     ));
-    let (p, cap) = dslsim::run_stream_with(&design, &spec, &v.inputs, &[OutMode::Capture(20)], None, &Default::default(), &o).unwrap();
+    let (p, cap) = dslsim::run_stream_with(&design, &spec, &v.inputs, &[OutMode::Capture(20)], None, Default::default(), &o).unwrap();
     pass_of(&p);
     assert_eq!(cap, Captured { beats: v.expected.clone(), status: vec![20], ..Default::default() });
 }
@@ -574,7 +574,7 @@ fn compared_and_counted_streams_in_one_run() {
         &v.inputs,
         &[OutMode::Compare(&v.expected[0]), OutMode::Capture(45)],
         Some(&v.status),
-        &Default::default(),
+        Default::default(),
         &opts,
     )
     .unwrap();

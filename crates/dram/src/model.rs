@@ -64,7 +64,7 @@
 
 use std::collections::VecDeque;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::check::{check_hold, check_request, AddrReq, Limits, Rule, Violation};
 use crate::counters::{Counters, PortCounters};
@@ -145,7 +145,7 @@ pub struct Dram {
 }
 
 /// The outcome of a run, as written to the result JSON (crate doc).
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RunResult {
     /// No violation, and the final image equals the expected one if given.
     pub ok: bool,
@@ -157,7 +157,7 @@ pub struct RunResult {
 }
 
 /// A violation in the result JSON.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ViolationJson {
     pub cycle: u64,
     pub port: usize,
@@ -170,7 +170,7 @@ pub struct ViolationJson {
 }
 
 /// The final image against the expected one.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ImageCheck {
     pub equal: bool,
     pub first_difference: Option<DifferenceJson>,
@@ -179,7 +179,7 @@ pub struct ImageCheck {
 }
 
 /// A difference in the result JSON; a value is `null` outside that image.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct DifferenceJson {
     pub address: u64,
     pub got: Option<u8>,

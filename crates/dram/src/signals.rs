@@ -165,3 +165,55 @@ pub fn port_signals(name: &str, opts: &crate::DramOptions) -> Vec<PortSignal> {
         })
         .collect()
 }
+
+impl SlaveOut {
+    /// The value of the model-driven signal `signal` (a [`PortSignal::signal`]
+    /// with [`Dir::MasterIn`], e.g. `"rdata"`), as raw bits.
+    pub fn get(&self, signal: &str) -> Option<u128> {
+        Some(match signal {
+            "arready" => self.arready.into(),
+            "rvalid" => self.rvalid.into(),
+            "rresp" => self.rresp.into(),
+            "rlast" => self.rlast.into(),
+            "awready" => self.awready.into(),
+            "wready" => self.wready.into(),
+            "bvalid" => self.bvalid.into(),
+            "bresp" => self.bresp.into(),
+            "rdata" => u128::from(self.rdata[0]) | (u128::from(self.rdata[1]) << 64),
+            _ => return None,
+        })
+    }
+}
+
+impl MasterOut {
+    /// Sets the design-driven signal `signal` (a [`PortSignal::signal`] with
+    /// [`Dir::MasterOut`], e.g. `"araddr"`) from raw bits (narrowed to the
+    /// field); false for a name that is not one.
+    pub fn set(&mut self, signal: &str, v: u128) -> bool {
+        let b = v as u8;
+        match signal {
+            "araddr" => self.araddr = v as u64,
+            "arlen" => self.arlen = b,
+            "arsize" => self.arsize = b,
+            "arburst" => self.arburst = b,
+            "arcache" => self.arcache = b,
+            "arprot" => self.arprot = b,
+            "arvalid" => self.arvalid = b,
+            "rready" => self.rready = b,
+            "awaddr" => self.awaddr = v as u64,
+            "awlen" => self.awlen = b,
+            "awsize" => self.awsize = b,
+            "awburst" => self.awburst = b,
+            "awcache" => self.awcache = b,
+            "awprot" => self.awprot = b,
+            "awvalid" => self.awvalid = b,
+            "wdata" => self.wdata = [v as u64, (v >> 64) as u64],
+            "wstrb" => self.wstrb = v as u16,
+            "wlast" => self.wlast = b,
+            "wvalid" => self.wvalid = b,
+            "bready" => self.bready = b,
+            _ => return false,
+        }
+        true
+    }
+}

@@ -11,7 +11,7 @@
 //! | `$slamhdl_dram_open(options, image)` | file names (strings); `""` options: the defaults. An error ends the simulation (`$finish(1)`). |
 //! | `$slamhdl_dram_outputs(port, arready, rvalid, rdata, rresp, rlast, awready, wready, bvalid, bresp)` | writes what the model drives on `port` this cycle into the regs (`vpi_put_value`, no delay) |
 //! | `$slamhdl_dram_clock(port, araddr, arlen, arsize, arburst, arcache, arprot, arvalid, rready, awaddr, awlen, awsize, awburst, awcache, awprot, awvalid, wdata, wstrb, wlast, wvalid, bready)` | stages what the design drives on `port` (any expressions) |
-//! | `$slamhdl_dram_edge()` or `$slamhdl_dram_edge(failed)` | one `Dram::clock` with every port staged (each port exactly once since the last edge). With `failed` (a reg): written 1 on a violation, else 0; without it a violation ends the simulation (`$finish(1)`). The violation is printed either way. |
+//! | `$slamhdl_dram_edge()`, `$slamhdl_dram_edge(failed)` or `$slamhdl_dram_edge(failed, quiescent)` | one `Dram::clock` with every port staged (each port exactly once since the last edge). With `failed` (a reg): written 1 on a violation, else 0; without it a violation ends the simulation (`$finish(1)`). The violation is printed either way. `quiescent` (a reg) gets `Dram::quiescent()` after the clock. |
 //! | `$slamhdl_dram_close(result, final_image, expected)` or with a 4th argument `status` | writes the result JSON and the final image, compares it with the expected image file (each skipped for `""`); `status` (a reg) gets 0 (ok), 1 (violation or image difference) or 2 (error). Failures are printed. Does not end the simulation. |
 //!
 //! Per cycle (`model.rs`): right after the rising edge, `$slamhdl_dram_outputs`
@@ -414,8 +414,8 @@ extern "C" fn clock_calltf(_: *mut c_char) -> i32 {
 
 extern "C" fn edge_calltf(_: *mut c_char) -> i32 {
     let a = args();
-    if a.len() > 1 {
-        return fail("$slamhdl_dram_edge takes 0 or 1 argument (failed)");
+    if a.len() > 2 {
+        return fail("$slamhdl_dram_edge takes 0, 1 or 2 arguments (failed, quiescent)");
     }
     let mut guard = STATE.lock().unwrap();
     let Some(st) = guard.as_mut() else {
@@ -440,6 +440,7 @@ extern "C" fn edge_calltf(_: *mut c_char) -> i32 {
     }
     let r = st.dram.clock(&masters);
     let failed = r.is_err();
+    let quiescent = st.dram.quiescent();
     if let Err(v) = r {
         if !st.printed {
             st.printed = true;
@@ -451,6 +452,9 @@ extern "C" fn edge_calltf(_: *mut c_char) -> i32 {
         Some(&h) => put_bits(h, u128::from(failed)),
         None if failed => finish(),
         None => {}
+    }
+    if let Some(&h) = a.get(1) {
+        put_bits(h, u128::from(quiescent));
     }
     0
 }

@@ -17,7 +17,7 @@ use crate::dsl::{write_rtl, TestDesign};
 use crate::scratch;
 use slamhdl_cosim::control::ControlScript;
 use slamhdl_cosim::dslsim::{self, RunOptions};
-use slamhdl_cosim::{build, icarus, test_cache_root, Harness, StreamOutcome, StreamRun, StreamVectors, TbSpec};
+use slamhdl_cosim::{build, icarus, test_cache_root, BenchOptions, Captured, Harness, StreamOutcome, StreamRun, StreamVectors, TbSpec};
 use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, Stream};
 use slamhdl_hdl::{ModuleBuilder, Ty, Val};
 use std::path::PathBuf;
@@ -73,33 +73,39 @@ pub fn scale_tb(td: &TestDesign) -> TbSpec {
     slamhdl_gen::tb_spec(td.design.top()).with_control(&CONTROL_PORTS).expect("the control ports exist")
 }
 
-/// Runs the bench of `td` with `v` (its control script included) on the
-/// DSL simulator, Verilator and Icarus for `(seed, idle, stall)`, and
-/// returns the three outcomes and the control samples of each (the
+/// Runs the bench of `td` with `v` (its control script and memory
+/// included) on the DSL simulator, Verilator and Icarus with the options
+/// `o`, and returns the three outcomes and what each captured (the
 /// caller compares them).
+pub fn bench_three_engines(td: &TestDesign, spec: &TbSpec, v: &StreamVectors, o: &BenchOptions) -> [(StreamOutcome, Captured); 3] {
+    let top = td.top();
+    let dir = scratch(&format!("bench3_{top}_{}", o.seed));
+    let files = write_rtl(&td.design, &dir);
+    let paths: Vec<PathBuf> = files.iter().map(|f| dir.join(f)).collect();
+    let exe = build(&Harness::Stream(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{top}: {e}"));
+    let vdir = dir.join("vectors");
+    v.write_dir(spec, &vdir).unwrap();
+    let modes: Vec<dslsim::OutMode> = v.expected.iter().map(|e| dslsim::OutMode::Compare(e)).collect();
+    let sim = dslsim::run_stream_with(&td.design, spec, &v.inputs, &modes, Some(&v.status), dslsim::Extras::of(v), o)
+        .unwrap_or_else(|e| panic!("{top}: {e}"));
+    let ver = StreamRun { vectors: vdir.clone(), bench: o.clone() }
+        .run_capture(&exe, spec)
+        .unwrap_or_else(|e| panic!("{top}: {e}"));
+    let ica = icarus::run_stream_with(&paths, spec, v, &dir.join("icarus"), o).unwrap_or_else(|e| panic!("{top}: {e}"));
+    [sim, ver, (ica.outcome, ica.captured)]
+}
+
+/// [`bench_three_engines`] with the schedule `(seed, idle, stall)`,
+/// returning the outcomes and the control samples.
 pub fn control_three_engines(
     td: &TestDesign,
     spec: &TbSpec,
     v: &StreamVectors,
     run: (u64, f64, f64),
 ) -> [(StreamOutcome, Vec<(usize, u128)>); 3] {
-    let top = td.top();
     let (seed, idle, stall) = run;
-    let dir = scratch(&format!("control_{top}_{seed}"));
-    let files = write_rtl(&td.design, &dir);
-    let paths: Vec<PathBuf> = files.iter().map(|f| dir.join(f)).collect();
-    let exe = build(&Harness::Stream(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{top}: {e}"));
-    let vdir = dir.join("vectors");
-    v.write_dir(spec, &vdir).unwrap();
     let o = RunOptions { seed, idle, stall, max_cycles: 100_000, ..RunOptions::default() };
-    let modes: Vec<dslsim::OutMode> = v.expected.iter().map(|e| dslsim::OutMode::Compare(e)).collect();
-    let (sim, sim_cap) = dslsim::run_stream_with(&td.design, spec, &v.inputs, &modes, Some(&v.status), &v.control, &o)
-        .unwrap_or_else(|e| panic!("{top}: {e}"));
-    let (ver, ver_cap) = StreamRun { vectors: vdir.clone(), bench: o.clone() }
-        .run_capture(&exe, spec)
-        .unwrap_or_else(|e| panic!("{top}: {e}"));
-    let ica = icarus::run_stream_with(&paths, spec, v, &dir.join("icarus"), &o).unwrap_or_else(|e| panic!("{top}: {e}"));
-    [(sim, sim_cap.control), (ver, ver_cap.control), (ica.outcome, ica.captured.control)]
+    bench_three_engines(td, spec, v, &o).map(|(outcome, c)| (outcome, c.control))
 }
 
 /// The control script of one packet: write `scale`, pulse `start`, wait

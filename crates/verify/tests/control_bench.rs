@@ -27,7 +27,7 @@ fn packets(p: &[(u128, u128)]) -> (Vec<Beat>, Vec<Beat>) {
 
 fn vectors(p: &[(u128, u128)], control: ControlScript) -> StreamVectors {
     let (ins, outs) = packets(p);
-    StreamVectors { inputs: vec![ins], expected: vec![outs], status: vec![], control }
+    StreamVectors { inputs: vec![ins], expected: vec![outs], control, ..Default::default() }
 }
 
 #[test]
