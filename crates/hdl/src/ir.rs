@@ -425,6 +425,22 @@ pub struct StreamInfo {
     pub role: StreamRole,
 }
 
+/// An AXI4 master bundle of a module (`crate::blocks::axi`), recorded so
+/// that benches and the generator find its ports without parsing names.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct AxiInfo {
+    /// The bundle's name, e.g. `mem` for the ports `m_axi_mem_*`.
+    pub name: String,
+    /// Port prefix including the final underscore, e.g. `m_axi_mem_`: the
+    /// ports are this followed by the AXI4 signal name (`araddr`, ...).
+    pub prefix: String,
+    /// Width of `araddr` and `awaddr` in bits.
+    pub addr_width: u32,
+    /// Width of `rdata` and `wdata` in bits (32, 64 or 128); `wstrb` has
+    /// one bit per byte of it.
+    pub data_width: u32,
+}
+
 /// A module.
 #[derive(Clone, PartialEq, Eq, Debug, Default)]
 pub struct Module {
@@ -452,6 +468,8 @@ pub struct Module {
     pub instances: Vec<Instance>,
     /// Stream interfaces.
     pub streams: Vec<StreamInfo>,
+    /// AXI4 master bundles, in declaration order.
+    pub axi_masters: Vec<AxiInfo>,
     /// Latency in cycles of the module's main path, when it has one.
     pub latency: Option<u32>,
     /// Which domains are used by a register, memory or instance.

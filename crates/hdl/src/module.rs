@@ -228,6 +228,7 @@ pub struct ModuleBuilder {
     pub(crate) mems: Vec<MemDecl>,
     pub(crate) instances: Vec<InstDecl>,
     pub(crate) streams: Vec<StreamInfo>,
+    pub(crate) axi_masters: Vec<ir::AxiInfo>,
     pub(crate) latency: Option<u32>,
     pub(crate) submodules: Vec<ir::Module>,
     pub(crate) warnings: Vec<Diagnostic>,
@@ -270,6 +271,7 @@ impl ModuleBuilder {
             mems: vec![],
             instances: vec![],
             streams: vec![],
+            axi_masters: vec![],
             latency: None,
             submodules: vec![],
             warnings: vec![],
@@ -880,6 +882,17 @@ impl ModuleBuilder {
         self.streams.push(info);
     }
 
+    /// Record an AXI4 master bundle (used by [`crate::blocks::axi`]); a
+    /// second bundle of the same name is an error at the caller's line.
+    #[track_caller]
+    pub fn add_axi_master(&mut self, info: ir::AxiInfo) {
+        if self.axi_masters.iter().any(|a| a.name == info.name) {
+            self.error(format!("two AXI4 master bundles named `{}`", info.name));
+            return;
+        }
+        self.axi_masters.push(info);
+    }
+
     /// States what the stream with port prefix `prefix` (e.g.
     /// `m_axis_tiles`) carries and what its flags mean. An unknown prefix,
     /// or a meaning for a flag the stream does not have, is an error at the
@@ -924,6 +937,7 @@ impl ModuleBuilder {
                 .collect(),
             ports: self.ports,
             streams: self.streams,
+            axi_masters: self.axi_masters,
             latency: self.latency,
             ..Default::default()
         };

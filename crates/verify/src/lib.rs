@@ -6,6 +6,7 @@
 //! library only turns golden-model results into bench vectors and finds the
 //! project's files.
 
+pub mod axi;
 pub mod dsl;
 pub mod streams;
 

@@ -1,15 +1,20 @@
 //! Reusable building blocks described with the DSL: AXI4-Stream ports and
 //! streams inside a design with the blocks on them (skid buffer, pipeline
-//! stage, FIFO, round-robin arbiter, fork, join), latency-tracked pipelines,
+//! stage, FIFO, round-robin arbiter, fork, join), the AXI4 master bundle,
+//! the request/response form of memory access and the adapter between
+//! them, latency-tracked pipelines,
 //! pipelined adder trees, counters and state machines with named states.
 
 pub mod adder_tree;
 pub mod arbiter;
+pub mod axi;
+pub mod axi_adapter;
 pub mod counter;
 pub mod fifo;
 pub mod fork;
 pub mod fsm;
 pub mod join;
+pub mod mem_req;
 pub mod pipe;
 pub mod skid;
 pub mod stage;
