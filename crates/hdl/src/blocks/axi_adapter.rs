@@ -14,8 +14,10 @@
 //! * **Outstanding bursts.** At most `max_outstanding` read bursts (from the
 //!   AR beat entering the adapter's AR buffer to the burst's RLAST beat being
 //!   taken from its R buffer) and at most `max_outstanding` write bursts
-//!   (from the AW beat to its B response being taken) at a time, each
-//!   counted by a register; AR or AW waits while the count is at the bound.
+//!   (from the AW beat to its B response being taken) at a time. The
+//!   counter of each is the occupancy register of a FIFO of
+//!   `max_outstanding` entries that holds what the adapter must remember of
+//!   each burst in flight (below); AR or AW waits while it is full.
 //! * **Reads.** The R beats are passed on as read data in the order
 //!   received, `data` and `resp` unchanged; `last` is 1 only on the RLAST
 //!   beat of a request's final burst. The adapter trusts RLAST (the slave
@@ -63,11 +65,13 @@
 //! # Registers
 //!
 //! For an adapter named `n`: the splitters `n_rd_*` / `n_wr_*` (`busy`,
-//! `addr`, `rem`), the counters `n_rd_credit` / `n_wr_credit`, the skid
-//! buffers `n_ar`, `n_aw`, `n_w`, `n_r`, `n_b`, the FIFOs of burst
-//! information (`max_outstanding` entries each, distributed RAM) `n_rinfo`
-//! (final-burst flag), `n_winfo` (burst length) and `n_binfo` (final-burst
-//! flag), the W beat counter `n_wbeat` and the write error `n_werr`.
+//! `addr`, `rem`), the skid buffers `n_ar`, `n_aw`, `n_w`, `n_r`, `n_b`,
+//! the FIFOs of burst information (`max_outstanding` entries each,
+//! distributed RAM; their `_count` and `_out_valid` registers are the
+//! outstanding counters) `n_rinfo` (final-burst flag, one entry per read
+//! burst until its RLAST is taken), `n_winfo` (burst length, until its WLAST
+//! goes out) and `n_binfo` (final-burst flag, until its B response is
+//! taken), the W beat counter `n_wbeat` and the write error `n_werr`.
 
 use crate::blocks::axi::{axi_master, b_fields, check_layout, r_fields, AxiConfig};
 use crate::blocks::fifo::fifo;
@@ -174,21 +178,6 @@ fn splitter(m: &mut ModuleBuilder, n: &str, cfg: &AdapterConfig, req: Stream) ->
     Split { valid, addr: addr.q(), len, fin, go }
 }
 
-/// A count of outstanding bursts named `n`, up by `inc`, down by `dec`
-/// (driven later); returns whether it is below `max`.
-#[track_caller]
-fn credits(m: &mut ModuleBuilder, n: &str, max: u32, inc: &Val) -> (Val, Sig) {
-    let w = 32 - max.leading_zeros();
-    let count = m.reg(n, Ty::u(w), Some(0));
-    let dec = m.wire(&format!("{n}_dec"), Ty::bit());
-    let c = count.q();
-    let up = (&c + &Val::uint(1, 1)).bits(0, w);
-    let down = (&c - &Val::uint(1, 1)).bits(0, w);
-    m.set_next(&count, &mux(inc, &mux(&dec.v(), &c, &up), &mux(&dec.v(), &down, &c)));
-    let ok = m.name(&format!("{n}_ok"), &c.lt(&Val::uint(w, max as u128)));
-    (ok, dec)
-}
-
 /// The adapter `name` (see the [module doc](self)): takes the block's
 /// requests and the AXI R and B channels (as given by
 /// [`crate::blocks::axi::axi_master`]: [`r_fields`] with `last`,
@@ -229,8 +218,9 @@ pub fn axi_adapter(
     let ar = skid(m, &format!("{name}_ar"), ar_in);
     let (ri_in, ri_ready) = Stream::new(m, &format!("{name}_to_rinfo"), &rs.valid, &[("fin", rs.fin.clone())], None, None);
     let rinfo = fifo(m, &format!("{name}_rinfo"), n_out, MemStyle::Distributed, ri_in).out;
-    let (r_ok, r_dec) = credits(m, &format!("{name}_rd_credit"), n_out, &rs.valid);
-    m.assign(&rs.go, &(&(&ar_ready & &ri_ready) & &r_ok));
+    // the FIFO's occupancy counts the read bursts outstanding: its ready
+    // is the bound
+    m.assign(&rs.go, &(&ar_ready & &ri_ready));
     let r = skid(m, &format!("{name}_r"), r);
     let r_last = r.last.clone().unwrap_or(Val::bool(true));
     let r_fin = rinfo.fields[0].1.clone();
@@ -238,7 +228,6 @@ pub fn axi_adapter(
     let rd_last = &r_last & &r_fin;
     let rd_f = [("data", r.fields[0].1.clone()), ("resp", r.fields[1].1.clone())];
     let (read_data, rd_ready) = Stream::new(m, &format!("{name}_read_data"), &rd_valid, &rd_f, None, Some(&rd_last));
-    m.assign(&r_dec, &(&(&rd_valid & &rd_ready) & &r_last));
     let (r_valid, rinfo_valid) = (r.valid.clone(), rinfo.valid.clone());
     r.set_ready(m, &(&rd_ready & &rinfo_valid));
     rinfo.set_ready(m, &(&(&rd_ready & &r_valid) & &r_last));
@@ -252,8 +241,9 @@ pub fn axi_adapter(
     let winfo = fifo(m, &format!("{name}_winfo"), n_out, MemStyle::Distributed, wi_in).out;
     let (bi_in, bi_ready) = Stream::new(m, &format!("{name}_to_binfo"), &ws.valid, &[("fin", ws.fin.clone())], None, None);
     let binfo = fifo(m, &format!("{name}_binfo"), n_out, MemStyle::Distributed, bi_in).out;
-    let (w_ok, w_dec) = credits(m, &format!("{name}_wr_credit"), n_out, &ws.valid);
-    m.assign(&ws.go, &(&(&(&aw_ready & &wi_ready) & &bi_ready) & &w_ok));
+    // `binfo`'s occupancy counts the write bursts outstanding (`winfo`'s
+    // entries leave earlier, at WLAST)
+    m.assign(&ws.go, &(&(&aw_ready & &wi_ready) & &bi_ready));
 
     let wd = req.write_data;
     let beat = m.reg(&format!("{name}_wbeat"), Ty::u(4), Some(0));
@@ -280,7 +270,6 @@ pub fn axi_adapter(
     let pass = &!b_fin.clone() | &wr_ready;
     let take = &both & &pass;
     m.set_next(&err, &mux(&take, &mux(&b_fin, &Val::bool(false), &error), &err.q()));
-    m.assign(&w_dec, &take);
     let (b_valid, binfo_valid) = (b.valid.clone(), binfo.valid.clone());
     b.set_ready(m, &(&binfo_valid & &pass));
     binfo.set_ready(m, &(&b_valid & &pass));
