@@ -95,7 +95,7 @@ pub fn split(cfg: &AdapterConfig, addr: u64, len: u32) -> Vec<Burst> {
     for i in 0..=len as u64 {
         let a = wrap(start.wrapping_add(i * bytes));
         match out.last_mut() {
-            Some(b) if b.len + 1 < cfg.max_burst && a % 4096 != 0 => b.len += 1,
+            Some(b) if b.len + 1 < cfg.max_burst && !a.is_multiple_of(4096) => b.len += 1,
             _ => out.push(Burst { addr: a, len: 0, fin: false }),
         }
     }
@@ -241,7 +241,11 @@ pub fn adapter_design(cfg: &AdapterConfig) -> TestDesign {
 pub fn test_configs() -> Vec<AdapterConfig> {
     vec![
         AdapterConfig::default(),
-        AdapterConfig { mem: MemConfig { addr_width: 20, data_width: 32, len_bits: 5 }, max_burst: 3, max_outstanding: 2 },
+        AdapterConfig {
+            mem: MemConfig { addr_width: 20, data_width: 32, len_bits: 5 },
+            max_burst: 3,
+            max_outstanding: 2,
+        },
     ]
 }
 
@@ -267,14 +271,18 @@ pub fn vectors(cfg: &AdapterConfig, s: &Scenario) -> StreamVectors {
     let e = reference(cfg, s);
     let reqs = |v: &[(u64, u32)]| v.iter().map(|&(a, l)| Beat::new(req_tdata(cfg, a, l))).collect::<Vec<_>>();
     let bursts = |v: &[Burst]| v.iter().map(|b| Beat::new(burst_tdata(cfg, b))).collect::<Vec<_>>();
-    let flagged = |v: &[FlagBeat]| v.iter().map(|&(d, x, l)| Beat::new(data_tdata(cfg, d, x)).with_tlast(l)).collect::<Vec<_>>();
+    let flagged =
+        |v: &[FlagBeat]| v.iter().map(|&(d, x, l)| Beat::new(data_tdata(cfg, d, x)).with_tlast(l)).collect::<Vec<_>>();
     let wdata = s.wdata.iter().flatten().map(|&(d, st)| Beat::new(data_tdata(cfg, d, st))).collect();
     let ar = split_all(cfg, &s.reads);
     let r = ar
         .iter()
         .zip(&s.r)
         .flat_map(|(b, beats)| {
-            beats.iter().enumerate().map(move |(i, &(d, resp))| Beat::new(data_tdata(cfg, d, resp)).with_tlast(i == b.len as usize))
+            beats
+                .iter()
+                .enumerate()
+                .map(move |(i, &(d, resp))| Beat::new(data_tdata(cfg, d, resp)).with_tlast(i == b.len as usize))
         })
         .collect();
     let b = s.b.iter().map(|&x| Beat::new(x as u128)).collect();
@@ -301,7 +309,8 @@ pub fn bundle_design(cfg: &AdapterConfig) -> TestDesign {
     use slamhdl_hdl::blocks::mem_req::{read_data_fields, write_resp_fields};
     use slamhdl_hdl::blocks::stream::stream_out;
     let mc = cfg.mem;
-    let mut m = ModuleBuilder::new(&format!("axi_master_d{}_b{}_o{}", mc.data_width, cfg.max_burst, cfg.max_outstanding));
+    let mut m =
+        ModuleBuilder::new(&format!("axi_master_d{}_b{}_o{}", mc.data_width, cfg.max_burst, cfg.max_outstanding));
     let req = MemRequests {
         read_req: stream_in(&mut m, "rd_req", &req_fields(&mc), false, false).into_stream(),
         write_req: stream_in(&mut m, "wr_req", &req_fields(&mc), false, false).into_stream(),

@@ -22,8 +22,8 @@ use slamhdl_hdl::blocks::axi_adapter::AdapterConfig;
 use slamhdl_hdl::blocks::mem_req::MemConfig;
 use slamhdl_hdl::sim::Sim;
 use slamhdl_verify::axi::{
-    adapter_design, burst_tdata, data_tdata, random_scenario, reference, req_tdata, split, split_all, test_configs, vectors,
-    Burst, Expected, Scenario,
+    adapter_design, burst_tdata, data_tdata, random_scenario, reference, req_tdata, split, split_all, test_configs,
+    vectors, Burst, Expected, Scenario,
 };
 use slamhdl_verify::dsl::three_engines;
 use slamhdl_verify::streams::stream_three_engines;
@@ -70,7 +70,11 @@ fn the_reference_gives_one_write_response_per_request_with_any_error() {
     let lasts: Vec<usize> = e.w.iter().enumerate().filter(|(_, w)| w.2).map(|(i, _)| i).collect();
     assert_eq!(lasts, vec![15, 19, 20]);
     // reads: last only at the request's end
-    let s = Scenario { reads: vec![(0xff0, 3)], r: vec![vec![(1, 0), (2, 0)], vec![(3, 2), (4, 0)]], ..Scenario::default() };
+    let s = Scenario {
+        reads: vec![(0xff0, 3)],
+        r: vec![vec![(1, 0), (2, 0)], vec![(3, 2), (4, 0)]],
+        ..Scenario::default()
+    };
     let e = reference(&cfg, &s);
     assert_eq!(e.read_data, vec![(1, 0, false), (2, 0, false), (3, 2, false), (4, 0, true)]);
 }
@@ -99,7 +103,7 @@ proptest! {
             prop_assert_eq!(x.fin, i + 1 == s.len());
             if !x.fin {
                 // as long as the limits allow
-                prop_assert!(x.len + 1 == max_burst || (end + 1) % 4096 == 0, "burst {:?} is short", x);
+                prop_assert!(x.len + 1 == max_burst || (end + 1).is_multiple_of(4096), "burst {:?} is short", x);
             }
             next = wrap(end.wrapping_add(1));
             beats += x.len as u64 + 1;
@@ -186,7 +190,8 @@ fn reactive_run(
     let td = adapter_design(cfg);
     let mut sim = Sim::new(&td.design).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let ins: Vec<(String, slamhdl_hdl::sim::PortId)> = td.inputs.iter().map(|(n, _)| (n.clone(), sim.port(n).unwrap())).collect();
+    let ins: Vec<(String, slamhdl_hdl::sim::PortId)> =
+        td.inputs.iter().map(|(n, _)| (n.clone(), sim.port(n).unwrap())).collect();
     let outs: Vec<(String, slamhdl_hdl::sim::PortId)> =
         td.outputs.iter().map(|(n, _)| (n.clone(), sim.port(n).unwrap())).collect();
     let widths: BTreeMap<String, u32> = td.inputs.iter().cloned().collect();
@@ -215,7 +220,11 @@ fn reactive_run(
     let want = reference(cfg, s);
     let total = want.ar.len() + want.aw.len() + want.w.len() + want.read_data.len() + want.write_resp.len();
     let mut c = 0usize;
-    while seen.out.ar.len() + seen.out.aw.len() + seen.out.w.len() + seen.out.read_data.len() + seen.out.write_resp.len()
+    while seen.out.ar.len()
+        + seen.out.aw.len()
+        + seen.out.w.len()
+        + seen.out.read_data.len()
+        + seen.out.write_resp.len()
         < total
     {
         assert!(c < 200_000, "seed {seed}: no progress");
@@ -321,8 +330,14 @@ fn reactive_run(
         if fire("wr_resp", false) {
             seen.out.write_resp.push(o["m_axis_wr_resp_tdata"] == 1);
         }
-        assert!(reads_out <= cfg.max_outstanding as usize, "seed {seed} cycle {c}: {reads_out} read bursts outstanding");
-        assert!(writes_out <= cfg.max_outstanding as usize, "seed {seed} cycle {c}: {writes_out} write bursts outstanding");
+        assert!(
+            reads_out <= cfg.max_outstanding as usize,
+            "seed {seed} cycle {c}: {reads_out} read bursts outstanding"
+        );
+        assert!(
+            writes_out <= cfg.max_outstanding as usize,
+            "seed {seed} cycle {c}: {writes_out} write bursts outstanding"
+        );
         seen.max_reads = seen.max_reads.max(reads_out);
         seen.max_writes = seen.max_writes.max(writes_out);
         let mut p = o.clone();
@@ -360,6 +375,45 @@ fn a_reactive_slave_sees_the_axi_rules_kept_and_the_outstanding_bound() {
         let compared = three_engines(&td, &rows, |_| cycle.next().unwrap());
         assert_eq!(compared, (rows.len() * td.outputs.len()) as u64);
     }
+}
+
+/// Yosys `synth_xilinx` of the adapter with its real bundle (default
+/// configuration): no block RAM, no DSP, no latch; the burst information in
+/// distributed RAM; flip-flops within the count of its registers (the five
+/// skid buffers, two each of AR/AW {addr, len}, W {data, strb, last}, R
+/// {data, resp, last}, B {resp} with their valid flags; the splitters; the
+/// FIFOs' pointers, counts and read registers; the W beat counter and the
+/// write error).
+#[test]
+fn the_adapter_in_yosys_is_registers_and_distributed_ram() {
+    use slamhdl_verify::axi::bundle_design;
+    use slamhdl_verify::dsl::write_rtl;
+    let td = bundle_design(&AdapterConfig::default());
+    let top = td.top();
+    let dir = slamhdl_verify::scratch(&format!("yosys_{top}"));
+    let files = write_rtl(&td.design, &dir);
+    let set = slamhdl_flow::RtlSet {
+        top: top.clone(),
+        files,
+        clock_port: "aclk".into(),
+        clock_mhz: 100.0,
+        part: "xc7z020clg484-1".into(),
+        generator: "slamhdl test".into(),
+        config_name: top.clone(),
+        config_hash: "0".into(),
+    };
+    let r = slamhdl_flow::run_yosys(&dir, &set).unwrap_or_else(|e| panic!("{top}: {e}"));
+    println!("{top}: {}", r.to_json());
+    assert_eq!((r.ramb36e1, r.ramb18e1, r.dsp48e1, r.latches), (0, 0, 0, 0), "{top}");
+    assert!(r.lutram > 0, "{top}: the burst information is in distributed RAM");
+    let skids = 2 * (2 * (32 + 8) + (64 + 8 + 1) + (64 + 2 + 1) + 2) + 5 * 2;
+    let splitters = 2 * (1 + 32 + 8);
+    let fifos = 3 * (3 * 4 + 1 + 4);
+    let bound = skids + splitters + fifos + 4 + 1;
+    assert!(r.ff <= bound, "{top}: {} flip-flops, at most {bound}", r.ff);
+    // measured: 546 flip-flops, 806 LUT sites (Yosys 0.23; mostly the skid
+    // buffers' muxes), 3 distributed-RAM cells, 39 CARRY4
+    assert!(r.lut_total <= 900, "{top}: {} LUT sites", r.lut_total);
 }
 
 #[test]

@@ -2,8 +2,9 @@
 //! +1364-2005ext+v` (no waivers), compiles with `iverilog -g2005`, and has no
 //! latch after Yosys's `proc`; for the shipped configs and for other sizes and
 //! arc lengths; and the test designs of the DSL's control, shift and count
-//! operations and the memories (`slamhdl_verify::dsl`) and of the stream
-//! blocks (`slamhdl_verify::streams`).
+//! operations and the memories (`slamhdl_verify::dsl`), of the stream
+//! blocks (`slamhdl_verify::streams`) and of the AXI4 adapter, with its real
+//! bundle (`slamhdl_verify::axi`).
 
 use slamhdl_verify::{config, lint_rtl, scratch};
 
@@ -70,6 +71,16 @@ fn dsl_operation_test_designs() {
 #[test]
 fn stream_block_test_designs() {
     for td in slamhdl_verify::streams::all_designs() {
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
+
+#[test]
+fn axi_adapter_test_designs() {
+    for td in slamhdl_verify::axi::all_designs() {
         let top = td.top();
         let dir = scratch(&format!("lint_{top}"));
         let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);

@@ -226,7 +226,8 @@ pub fn axi_master(m: &mut ModuleBuilder, name: &str, cfg: &AxiConfig) -> AxiMast
     let bvalid = m.input(&format!("{p}bvalid"), Ty::bit());
     let bready = m.output(&format!("{p}bready"), Ty::bit());
 
-    let (r, r_ready) = Stream::new(m, &format!("{p}r"), &rvalid, &[("data", rdata), ("resp", rresp)], None, Some(&rlast));
+    let (r, r_ready) =
+        Stream::new(m, &format!("{p}r"), &rvalid, &[("data", rdata), ("resp", rresp)], None, Some(&rlast));
     m.assign(&rready, &r_ready);
     let (b, b_ready) = Stream::new(m, &format!("{p}b"), &bvalid, &[("resp", bresp)], None, None);
     m.assign(&bready, &b_ready);

@@ -216,7 +216,8 @@ pub fn axi_adapter(
     let ar_f = [("addr", rs.addr.clone()), ("len", u8_of(&rs.len))];
     let (ar_in, ar_ready) = Stream::new(m, &format!("{name}_to_ar"), &rs.valid, &ar_f, None, None);
     let ar = skid(m, &format!("{name}_ar"), ar_in);
-    let (ri_in, ri_ready) = Stream::new(m, &format!("{name}_to_rinfo"), &rs.valid, &[("fin", rs.fin.clone())], None, None);
+    let (ri_in, ri_ready) =
+        Stream::new(m, &format!("{name}_to_rinfo"), &rs.valid, &[("fin", rs.fin.clone())], None, None);
     let rinfo = fifo(m, &format!("{name}_rinfo"), n_out, MemStyle::Distributed, ri_in).out;
     // the FIFO's occupancy counts the read bursts outstanding: its ready
     // is the bound
@@ -237,9 +238,11 @@ pub fn axi_adapter(
     let aw_f = [("addr", ws.addr.clone()), ("len", u8_of(&ws.len))];
     let (aw_in, aw_ready) = Stream::new(m, &format!("{name}_to_aw"), &ws.valid, &aw_f, None, None);
     let aw = skid(m, &format!("{name}_aw"), aw_in);
-    let (wi_in, wi_ready) = Stream::new(m, &format!("{name}_to_winfo"), &ws.valid, &[("len", ws.len.clone())], None, None);
+    let (wi_in, wi_ready) =
+        Stream::new(m, &format!("{name}_to_winfo"), &ws.valid, &[("len", ws.len.clone())], None, None);
     let winfo = fifo(m, &format!("{name}_winfo"), n_out, MemStyle::Distributed, wi_in).out;
-    let (bi_in, bi_ready) = Stream::new(m, &format!("{name}_to_binfo"), &ws.valid, &[("fin", ws.fin.clone())], None, None);
+    let (bi_in, bi_ready) =
+        Stream::new(m, &format!("{name}_to_binfo"), &ws.valid, &[("fin", ws.fin.clone())], None, None);
     let binfo = fifo(m, &format!("{name}_binfo"), n_out, MemStyle::Distributed, bi_in).out;
     // `binfo`'s occupancy counts the write bursts outstanding (`winfo`'s
     // entries leave earlier, at WLAST)
@@ -249,7 +252,8 @@ pub fn axi_adapter(
     let beat = m.reg(&format!("{name}_wbeat"), Ty::u(4), Some(0));
     let wlast = m.name(&format!("{name}_wlast"), &beat.q().equals(&winfo.fields[0].1));
     let w_valid = m.name(&format!("{name}_wdata_valid"), &(&wd.valid & &winfo.valid));
-    let w_f = [("data", wd.fields[0].1.extend(Ty::u(axi.data_width))), ("strb", wd.fields[1].1.extend(Ty::u(axi.bytes())))];
+    let w_f =
+        [("data", wd.fields[0].1.extend(Ty::u(axi.data_width))), ("strb", wd.fields[1].1.extend(Ty::u(axi.bytes())))];
     let (w_in, w_ready) = Stream::new(m, &format!("{name}_to_w"), &w_valid, &w_f, None, Some(&wlast));
     let w = skid(m, &format!("{name}_w"), w_in);
     let w_fire = &w_valid & &w_ready;
