@@ -421,3 +421,80 @@ fn burst_tdata_packs_addr_then_len() {
     let cfg = AdapterConfig::default();
     assert_eq!(burst_tdata(&cfg, &b(0x1234, 5, true)), 0x1234 | 5 << 32);
 }
+
+/// With every output ready and every input offering at once, the cycles of
+/// the module doc's latencies on the DSL simulator: a read request taken in
+/// cycle 0 has its bursts on AR in cycles 2 and 3; an R beat taken in cycle
+/// t is read data in cycle t + 1; a write request taken in cycle 0 has its
+/// AW in cycle 2, its write data taken from cycle 3 (when the burst's
+/// length has passed its FIFO) and on W one cycle after it is taken; a B
+/// response taken in cycle t is the write response in cycle t + 1.
+#[test]
+fn latencies_without_stalls_are_as_documented() {
+    let cfg = AdapterConfig::default();
+    let td = adapter_design(&cfg);
+    let mut sim = Sim::new(&td.design).unwrap();
+    for (n, _) in &td.inputs {
+        sim.set_by_name(n, 0).unwrap();
+    }
+    sim.set_by_name("aresetn", 0).unwrap();
+    sim.step();
+    sim.step();
+    sim.set_by_name("aresetn", 1).unwrap();
+    for n in ["ar", "aw", "w", "rd_data", "wr_resp"] {
+        sim.set_by_name(&format!("m_axis_{n}_tready"), 1).unwrap();
+    }
+    // 21 beats from 0x100: bursts of 16 and 5; one write beat at 0x2000
+    let mut log: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+    let (mut r_sent, mut b_sent, mut wd_sent) = (0, false, false);
+    for c in 0..40usize {
+        let g = |sim: &mut Sim, n: &str| sim.get_by_name(n).unwrap();
+        sim.set_by_name("s_axis_rd_req_tvalid", (c == 0) as u128).unwrap();
+        sim.set_by_name("s_axis_rd_req_tdata", req_tdata(&cfg, 0x100, 20)).unwrap();
+        sim.set_by_name("s_axis_wr_req_tvalid", (c == 0) as u128).unwrap();
+        sim.set_by_name("s_axis_wr_req_tdata", req_tdata(&cfg, 0x2000, 0)).unwrap();
+        sim.set_by_name("s_axis_wr_data_tvalid", !wd_sent as u128).unwrap();
+        sim.set_by_name("s_axis_wr_data_tdata", data_tdata(&cfg, 7, 0xff)).unwrap();
+        // R beats of the first burst from cycle 8, B from cycle 10
+        let r_on = (8..24).contains(&c) && r_sent < 16;
+        sim.set_by_name("s_axis_r_tvalid", r_on as u128).unwrap();
+        sim.set_by_name("s_axis_r_tlast", (r_sent == 15) as u128).unwrap();
+        let b_on = c >= 10 && !b_sent;
+        sim.set_by_name("s_axis_b_tvalid", b_on as u128).unwrap();
+        if c == 0 {
+            assert_eq!((g(&mut sim, "s_axis_rd_req_tready"), g(&mut sim, "s_axis_wr_req_tready")), (1, 1));
+        }
+        for (k, port) in [
+            ("ar", "m_axis_ar_tvalid"),
+            ("aw", "m_axis_aw_tvalid"),
+            ("w", "m_axis_w_tvalid"),
+            ("rd_data", "m_axis_rd_data_tvalid"),
+            ("wr_resp", "m_axis_wr_resp_tvalid"),
+        ] {
+            if g(&mut sim, port) == 1 {
+                log.entry(k).or_default().push(c);
+            }
+        }
+        if r_on && g(&mut sim, "s_axis_r_tready") == 1 {
+            log.entry("r_taken").or_default().push(c);
+            r_sent += 1;
+        }
+        if b_on && g(&mut sim, "s_axis_b_tready") == 1 {
+            log.entry("b_taken").or_default().push(c);
+            b_sent = true;
+        }
+        if !wd_sent && g(&mut sim, "s_axis_wr_data_tready") == 1 {
+            log.entry("wd_taken").or_default().push(c);
+            wd_sent = true;
+        }
+        sim.step();
+    }
+    assert_eq!(log["ar"], vec![2, 3]);
+    assert_eq!(log["aw"], vec![2]);
+    assert_eq!(log["wd_taken"], vec![3]);
+    assert_eq!(log["w"], vec![4]);
+    let shifted: Vec<usize> = log["r_taken"].iter().map(|c| c + 1).collect();
+    assert_eq!(log["rd_data"], shifted);
+    assert_eq!(log["b_taken"], vec![10]);
+    assert_eq!(log["wr_resp"], vec![11]);
+}

@@ -46,10 +46,13 @@
 //! # Latency and throughput
 //!
 //! Not fixed (it depends on the slave); none is declared. With nothing
-//! stalled: a request taken at a clock edge has its first AR/AW beat on
-//! the port after the second edge; an R beat taken at an edge is read data
-//! after it (one cycle); a write-data beat taken at an edge is on W after it.
-//! One beat per cycle on R and W, one burst per cycle on AR and AW.
+//! stalled (checked by `slamhdl-verify`'s `axi_adapter` test): a request
+//! taken in cycle 0 has its bursts on AR or AW from cycle 2, one per cycle;
+//! a burst's write data are taken from cycle 3 (once its length has passed
+//! its FIFO), each on W the cycle after it is taken; an R beat taken in
+//! cycle t is read data in cycle t + 1; the B response of a request's final
+//! burst taken in cycle t is its write response in cycle t + 1. One beat per
+//! cycle on R and W.
 //!
 //! # Widths and errors
 //!
