@@ -1,6 +1,30 @@
 //! The adapter from the request/response form ([`crate::blocks::mem_req`])
 //! to an AXI4 master ([`crate::blocks::axi`]).
 //!
+//! A block with its memory master (the request form on AXI4-Stream ports
+//! here; a real block drives the streams itself):
+//!
+//! ```
+//! # use slamhdl_hdl::ModuleBuilder;
+//! # use slamhdl_hdl::blocks::axi_adapter::{axi_adapter_master, AdapterConfig};
+//! # use slamhdl_hdl::blocks::mem_req::*;
+//! # use slamhdl_hdl::blocks::stream::{stream_in, stream_out};
+//! let cfg = AdapterConfig::default(); // 32-bit addresses, 64-bit data
+//! let mc = cfg.mem;
+//! let mut m = ModuleBuilder::new("dma");
+//! let req = MemRequests {
+//!     read_req: stream_in(&mut m, "rd_req", &req_fields(&mc), false, false).into_stream(),
+//!     write_req: stream_in(&mut m, "wr_req", &req_fields(&mc), false, false).into_stream(),
+//!     write_data: stream_in(&mut m, "wr_data", &write_data_fields(&mc), false, false).into_stream(),
+//! };
+//! let resp = axi_adapter_master(&mut m, "mem", &cfg, req); // ports m_axi_mem_*
+//! stream_out(&mut m, "rd_data", &read_data_fields(&mc), false, true).connect(&mut m, resp.read_data);
+//! stream_out(&mut m, "wr_resp", &write_resp_fields(), false, false).connect(&mut m, resp.write_resp);
+//! let d = m.finish().unwrap();
+//! assert_eq!(d.top().axi_masters[0].prefix, "m_axi_mem_");
+//! assert!(d.top().find("m_axi_mem_araddr").is_some());
+//! ```
+//!
 //! # Guarantee
 //!
 //! * **Bursts.** Each request (`len + 1` beats from `addr`, its low
