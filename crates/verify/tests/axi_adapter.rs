@@ -127,7 +127,16 @@ fn the_adapter_matches_the_reference_on_three_engines() {
             let beats = |x: usize| v.expected[x].len();
             assert!(beats(3) > 500 && beats(2) > 500, "enough data: {} read, {} written", beats(3), beats(2));
             let runs: Vec<(u64, f64, f64)> = RUNS.iter().map(|&(seed, a, b)| (seed + 10 * k, a, b)).collect();
-            stream_three_engines(&td, &v, &runs);
+            let o = stream_three_engines(&td, &v, &runs);
+            if i == 0 {
+                // nothing stalled, R and B fed at once: one beat per cycle
+                // on R and W (reads and writes in parallel)
+                let slamhdl_cosim::StreamOutcome::Pass { first_in: Some(a), last_out: Some(z), .. } = o[0] else {
+                    panic!("{}", o[0])
+                };
+                let most = beats(3).max(beats(2)) as u64;
+                assert!(z - a <= most + 4, "{}: {most} beats in {} cycles", td.top(), z - a);
+            }
         }
     }
 }
