@@ -55,17 +55,18 @@
 //! * **No beat is dropped or duplicated**: every stream beat transfers on a
 //!   valid/ready handshake, and the adapter takes a beat only when it can
 //!   keep it.
-//! * **Back-pressure.** Every AXI output (`arvalid`/AR payload,
-//!   `awvalid`/AW payload, `wvalid`/W payload, `rready`, `bready`) is a
-//!   register (skid buffers, [`crate::blocks::skid`]), so no AXI output
-//!   depends combinationally on any input, and VALID never depends on
-//!   READY. On the block side, the request and write-data readies and the
-//!   read-data and write-response valids are functions of registers only
-//!   (they combine the state of the burst splitter, of the buffers and of
-//!   the counters); the read-data and write-response beats come from the R
-//!   and B buffers' registers. The only combinational paths are from the
-//!   block's read-data / write-response readies into the adapter's internal
-//!   buffer controls.
+//! * **Back-pressure, no combinational path.** Every AXI output
+//!   (`arvalid` and the AR payload, `awvalid` and the AW payload, `wvalid`
+//!   and the W payload, `rready`, `bready`) is a register of a skid buffer
+//!   ([`crate::blocks::skid`]), so VALID never depends on READY. On the
+//!   block side, the request and write-data readies and the read-data and
+//!   write-response valids are functions of registers only (the burst
+//!   splitters', the buffers' and the FIFOs' occupancy), and the read-data
+//!   and write-response beats come from the R and B buffers' registers. So
+//!   no output of the adapter depends on any of its inputs within a cycle
+//!   (`slamhdl-verify`'s `axi_adapter` test checks this in every cycle of a
+//!   random run); inputs only reach registers. Every stream stalls without
+//!   losing a beat when its consumer's ready is 0.
 //!
 //! # Latency and throughput
 //!
