@@ -2012,10 +2012,7 @@ pub fn run_stream_capture(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn spec() -> TbSpec {
-        crate::spec::mixed_spec()
-    }
+    use crate::spec::mixed_spec as spec;
 
     #[test]
     fn layouts_and_packing() {

@@ -106,9 +106,10 @@ pub struct Generated {
     pub tb: TbSpec,
 }
 
-/// The AXI4-Stream testbench description of a top module: every stream, the
-/// plain inputs as sideband of the first input stream, the plain outputs as
-/// status checked at the end.
+/// The AXI4-Stream testbench description of a top module: every stream, its
+/// AXI4 master bundles (`Module::axi_masters`) for the bench's DRAM model,
+/// the plain inputs as sideband of the first input stream, the plain outputs
+/// as status checked at the end.
 pub fn tb_spec(top: &Module) -> TbSpec {
     let mut tb = TbSpec::new(&top.name);
     let mut stream_ports = vec![];
@@ -122,6 +123,12 @@ pub fn tb_spec(top: &Module) -> TbSpec {
         } else {
             tb.out_streams.push(p);
         }
+    }
+    // AXI4 master bundles: served by the bench's DRAM model
+    for a in &top.axi_masters {
+        let port = slamhdl_cosim::memory::AxiPort { name: a.name.clone(), addr_width: a.addr_width, data_width: a.data_width };
+        stream_ports.extend(port.signals().into_iter().map(|s| s.name));
+        tb.axi.push(port);
     }
     for &pid in &top.ports {
         let sig = top.signal(pid);

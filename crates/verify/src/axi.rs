@@ -295,7 +295,7 @@ pub fn vectors(cfg: &AdapterConfig, s: &Scenario) -> StreamVectors {
             flagged(&e.read_data),
             e.write_resp.iter().map(|&x| Beat::new(x as u128)).collect(),
         ],
-        status: vec![],
+        ..Default::default()
     }
 }
 
