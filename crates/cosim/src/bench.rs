@@ -495,7 +495,7 @@ pub(crate) fn hex4(s: &str) -> Option<(u128, bool)> {
     }
     let unknown = s.bytes().any(|b| b"xXzZ".contains(&b));
     let clean: String = s.chars().map(|c| if "xXzZ".contains(c) { '0' } else { c }).collect();
-    crate::vectors::parse_hex(&clean).map(|v| (v, unknown))
+    crate::hex::parse_hex(&clean).map(|v| (v, unknown))
 }
 
 /// The fields of one result line.

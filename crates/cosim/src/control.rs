@@ -57,7 +57,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::spec::TbSpec;
-use crate::vectors::{hex, parse_hex};
+use crate::hex::{hex, parse_hex};
 use crate::CosimError;
 
 /// File of the control script in the vectors directory.

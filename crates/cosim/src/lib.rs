@@ -81,6 +81,7 @@ pub mod control;
 pub mod dslsim;
 mod error;
 pub mod harness;
+mod hex;
 pub mod memory;
 pub mod icarus;
 pub mod spec;

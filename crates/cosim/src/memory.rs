@@ -51,6 +51,7 @@ use serde::{Deserialize, Serialize};
 use slamhdl_dram::{Counters, DramOptions, MemImage, RunResult};
 
 use crate::bench::{BenchOptions, StreamOutcome};
+pub use crate::spec::AxiPort;
 use crate::spec::TbSpec;
 use crate::CosimError;
 
@@ -64,31 +65,6 @@ pub const OPTIONS_FILE: &str = "dram_options.json";
 pub const RESULT_FILE: &str = "dram_result.json";
 /// The final image.
 pub const FINAL_FILE: &str = "dram_final.hex";
-
-/// An AXI4 master port of the DUT, `m_axi_<name>_*` (the signal list of
-/// `slamhdl_dram::port_signals`).
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub struct AxiPort {
-    /// The `<name>` of `m_axi_<name>_araddr`.
-    pub name: String,
-    /// Width of `araddr`/`awaddr`.
-    pub addr_width: u32,
-    /// Width of `rdata`/`wdata` (32, 64 or 128).
-    pub data_width: u32,
-}
-
-impl AxiPort {
-    /// A port with 32-bit addresses and 64-bit data (the defaults).
-    pub fn new(name: impl Into<String>) -> Self {
-        AxiPort { name: name.into(), addr_width: 32, data_width: 64 }
-    }
-
-    /// Its signals, named and sized.
-    pub fn signals(&self) -> Vec<slamhdl_dram::PortSignal> {
-        let o = DramOptions { addr_width: self.addr_width, data_width: self.data_width, ..DramOptions::default() };
-        slamhdl_dram::port_signals(&self.name, &o)
-    }
-}
 
 /// The memory of a bench with a DRAM: its initial image and, to compare the
 /// final image with, the expected one.

@@ -92,6 +92,31 @@ impl ScalarPort {
     }
 }
 
+/// An AXI4 master port of the DUT, `m_axi_<name>_*` (the signal list of
+/// `slamhdl_dram::port_signals`).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct AxiPort {
+    /// The `<name>` of `m_axi_<name>_araddr`.
+    pub name: String,
+    /// Width of `araddr`/`awaddr`.
+    pub addr_width: u32,
+    /// Width of `rdata`/`wdata` (32, 64 or 128).
+    pub data_width: u32,
+}
+
+impl AxiPort {
+    /// A port with 32-bit addresses and 64-bit data (the defaults).
+    pub fn new(name: impl Into<String>) -> Self {
+        AxiPort { name: name.into(), addr_width: 32, data_width: 64 }
+    }
+
+    /// Its signals, named and sized.
+    pub fn signals(&self) -> Vec<slamhdl_dram::PortSignal> {
+        let o = slamhdl_dram::DramOptions { addr_width: self.addr_width, data_width: self.data_width, ..slamhdl_dram::DramOptions::default() };
+        slamhdl_dram::port_signals(&self.name, &o)
+    }
+}
+
 /// An AXI4-Stream testbench.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct TbSpec {
@@ -121,7 +146,7 @@ pub struct TbSpec {
     /// AXI4 master ports of the DUT, served by the DRAM model
     /// ([`crate::memory`]); port `i` is the model's port `i`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub axi: Vec<crate::memory::AxiPort>,
+    pub axi: Vec<AxiPort>,
 }
 
 impl TbSpec {

@@ -107,29 +107,8 @@ impl Beat {
     }
 }
 
-/// A value of `width` bits as written in vector files.
-pub fn hex(value: u128) -> String {
-    format!("{value:x}")
-}
-
-/// Parses a hex field (either case, no `0x`).
-pub fn parse_hex(field: &str) -> Option<u128> {
-    if field.is_empty() || field.len() > 128 || !field.bytes().all(|b| b.is_ascii_hexdigit()) {
-        return None;
-    }
-    let digits = field.trim_start_matches('0');
-    if digits.len() > 32 {
-        return None;
-    }
-    if digits.is_empty() {
-        return Some(0);
-    }
-    u128::from_str_radix(digits, 16).ok()
-}
-
-fn fits(value: u128, width: u32) -> bool {
-    width >= 128 || value >> width == 0
-}
+pub use crate::hex::{hex, parse_hex};
+use crate::hex::fits;
 
 // ---------------------------------------------------------------------------
 // Generic line layout
