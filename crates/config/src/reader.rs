@@ -161,6 +161,13 @@ impl<'d> Tab<'d> {
     }
 }
 
+
+/// The error of a reader method: the problem has been reported as a
+/// diagnostic of the reader (where the caller finds it); nothing more to
+/// say at the call.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Reported;
+
 /// Reads one TOML file, collecting a diagnostic for every problem.
 pub struct TomlReader<'a> {
     path: &'a Path,
@@ -425,13 +432,13 @@ impl<'a> TomlReader<'a> {
         }
     }
 
-    /// An optional number in `range`: `Ok(None)` when absent, `Err(())`
+    /// An optional number in `range`: `Ok(None)` when absent, `Err(Reported)`
     /// after a diagnostic.
-    pub fn opt_float(&mut self, t: &Tab<'_>, key: &str, range: FloatRange) -> Result<Option<f64>, ()> {
+    pub fn opt_float(&mut self, t: &Tab<'_>, key: &str, range: FloatRange) -> Result<Option<f64>, Reported> {
         if t.get(key).is_none() {
             return Ok(None);
         }
-        self.float(t, key, range, None).map(Some).ok_or(())
+        self.float(t, key, range, None).map(Some).ok_or(Reported)
     }
 
     /// A boolean; `default` when absent (`None`: required).
@@ -450,7 +457,7 @@ impl<'a> TomlReader<'a> {
         }
     }
 
-    /// A string and where it is: `Ok(None)` when absent, `Err(())` after a
+    /// A string and where it is: `Ok(None)` when absent, `Err(Reported)` after a
     /// wrong-type diagnostic ("must be EXPECTED").
     #[allow(clippy::type_complexity)]
     pub fn string<'t, 'd: 't>(
@@ -458,7 +465,7 @@ impl<'a> TomlReader<'a> {
         t: impl Into<Option<&'t Tab<'d>>>,
         key: &str,
         expected: &str,
-    ) -> Result<Option<(&'d str, Option<Range<usize>>)>, ()> {
+    ) -> Result<Option<(&'d str, Option<Range<usize>>)>, Reported> {
         let t = t.into();
         match t.and_then(|t| t.get(key)) {
             None => Ok(None),
@@ -466,7 +473,7 @@ impl<'a> TomlReader<'a> {
             Some((other, span)) => {
                 let found = self.describe(other);
                 self.wrong_type(span, &field_of(t, key), expected, &found);
-                Err(())
+                Err(Reported)
             }
         }
     }
@@ -483,7 +490,7 @@ impl<'a> TomlReader<'a> {
         let list = quote_options(options);
         let field = field_of(t, key);
         match self.string(t, key, &format!("a string, one of: {list}")) {
-            Err(()) => None,
+            Err(Reported) => None,
             Ok(None) => {
                 if default.is_none() {
                     if let Some(t) = t {
@@ -504,9 +511,9 @@ impl<'a> TomlReader<'a> {
     }
 
     /// An array of exactly `N` numbers, each in `range`, and where it is:
-    /// `Ok(None)` when absent, `Err(())` after a diagnostic.
+    /// `Ok(None)` when absent, `Err(Reported)` after a diagnostic.
     #[allow(clippy::type_complexity)]
-    pub fn float_array<const N: usize>(&mut self, t: &Tab<'_>, key: &str, range: FloatRange) -> Result<Option<([f64; N], Option<Range<usize>>)>, ()> {
+    pub fn float_array<const N: usize>(&mut self, t: &Tab<'_>, key: &str, range: FloatRange) -> Result<Option<([f64; N], Option<Range<usize>>)>, Reported> {
         let field = t.field(key);
         let each = format!("a number in {}", range.show(self.numbers));
         let expected = format!("an array of {N} numbers, each in {}", range.show(self.numbers));
@@ -516,11 +523,11 @@ impl<'a> TomlReader<'a> {
         let Some(arr) = item.as_array() else {
             let found = self.describe(item);
             self.wrong_type(span, &field, &expected, &found);
-            return Err(());
+            return Err(Reported);
         };
         if arr.len() != N {
             self.error(span, DiagnosticKind::WrongType, &field, format!("field `{field}` must be {expected}, found {} elements", arr.len()));
-            return Err(());
+            return Err(Reported);
         }
         let mut out = [0.0; N];
         let mut ok = true;
@@ -548,7 +555,7 @@ impl<'a> TomlReader<'a> {
         if ok {
             Ok(Some((out, span)))
         } else {
-            Err(())
+            Err(Reported)
         }
     }
 }
@@ -618,7 +625,7 @@ mod tests {
             assert_eq!(r.float(t, "f", FloatRange::closed(0.0, 1.0), None), None);
             assert_eq!(r.bool(t, "b", Some(false)), None);
             assert_eq!(r.choice(t, "c", &["p", "q"], None), None);
-            assert_eq!(r.float_array::<2>(t.unwrap(), "n", FloatRange::closed(0.0, 1.0)), Err(()));
+            assert_eq!(r.float_array::<2>(t.unwrap(), "n", FloatRange::closed(0.0, 1.0)), Err(Reported));
         });
         assert_eq!(
             m,
@@ -643,7 +650,7 @@ mod tests {
             assert_eq!(r.float(t, "f", FloatRange::closed(0.01, 5.0), None), None);
             assert_eq!(r.float(t, "g", FloatRange::above(0.0, 5.0), None), None);
             assert_eq!(r.choice(t, "c", &["p", "q"], None), None);
-            assert_eq!(r.float_array::<2>(t.unwrap(), "a", FloatRange::closed(0.0, 1.0)), Err(()));
+            assert_eq!(r.float_array::<2>(t.unwrap(), "a", FloatRange::closed(0.0, 1.0)), Err(Reported));
         });
         assert_eq!(
             m,

@@ -59,7 +59,7 @@ pub(crate) fn int_out_of_range(f: &IntField, v: i64) -> String {
 fn read_name(r: &mut TomlReader<'_>, t: Option<&crate::reader::Tab<'_>>, f: &NameField) -> Option<String> {
     let expected = format!("a string matching {NAME_PATTERN}");
     match r.string(t, f.key, &expected) {
-        Err(()) => None,
+        Err(_) => None,
         Ok(None) => {
             if let Some(t) = t {
                 r.missing(t, f.key, &format!("string matching {NAME_PATTERN}"));

@@ -337,6 +337,7 @@ fn main_view<S>(rec: &Reconstruction<S>, mid: f64) -> usize {
         .map_or(0, |(i, _)| i)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn finish_quantized(
     args: &EmvsArgs,
     cfg: &EmvsConfig,

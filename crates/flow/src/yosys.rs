@@ -291,7 +291,7 @@ pub fn run_yosys_with(yosys: &Path, rtl_dir: &Path, set: &RtlSet) -> Result<Reso
     }
     let script_path = work.path().join("synth.ys");
     let log_path = work.path().join("yosys.log");
-    std::fs::write(&script_path, yosys_script(set, &work.path()))
+    std::fs::write(&script_path, yosys_script(set, work.path()))
         .map_err(|e| FlowError::io(format!("writing {}", script_path.display()), e))?;
 
     let spin = slamhdl_io::msg::spinner(format!("yosys: synth_xilinx -family xc7 of {}", rtl_dir.display()));

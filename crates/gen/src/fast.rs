@@ -19,7 +19,7 @@ pub fn params(name: &str, c: &FastCore) -> FastParams {
         arc_length: c.fast.arc_length,
         threshold: c.fast.threshold,
         pixel_output: c.fast.pixel_output,
-        tiles: c.tessellation.enabled.then(|| TileParams {
+        tiles: c.tessellation.enabled.then_some(TileParams {
             tile_width: c.tessellation.tile_width,
             tile_height: c.tessellation.tile_height,
         }),

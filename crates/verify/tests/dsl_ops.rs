@@ -90,7 +90,7 @@ fn design() -> (slamhdl_hdl::ir::Design, Vec<(String, Ty)>, Vec<Q>) {
     // comparisons, signed and unsigned and fixed-point
     for (n, x) in [
         ("lt", a.lt(b)),
-        ("le", b.le(&e)),
+        ("le", b.le(e)),
         ("gt", c.gt(d)),
         ("ge", g.ge(h)),
         ("eq", a.equals(&b.as_unsigned())),
@@ -107,7 +107,7 @@ fn design() -> (slamhdl_hdl::ir::Design, Vec<(String, Ty)>, Vec<Q>) {
     m.output_val("div", &b.div_pow2(11));
     m.output_val("mux", &mux(f, a, b));
     m.output_val("mux_fix", &mux(&a.bit(0), c, d));
-    m.output_val("max", &b.max(&e));
+    m.output_val("max", &b.max(e));
     m.output_val("min", &c.min(d));
     m.output_val("ext", &b.extend(Ty::s(20)));
     m.output_val("ext_fix", &c.extend(Ty::sq(9, 9)));

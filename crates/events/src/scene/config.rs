@@ -306,7 +306,7 @@ impl SceneRead for TomlReader<'_> {
                 self.missing(t, key, &format!("an array of {N} numbers"));
                 None
             }
-            Err(()) => None,
+            Err(_) => None,
         }
     }
 
@@ -398,7 +398,7 @@ fn parse(path: &Path, text: &str) -> Result<Scene, SceneError> {
                 }
             }
             Ok(None) => r.missing(t, "name", "a string"),
-            Err(()) => {}
+            Err(_) => {}
         }
         seed = r.int(t, "seed", 0..=i64::MAX, Some(0)).map(|s| s as u64);
     }
@@ -683,7 +683,7 @@ fn parse_planes(r: &mut TomlReader<'_>, root: &dyn TableLike, path: &Path, seed:
         let pname = match r.string(t, "name", "a string") {
             Ok(Some((s, _))) => Some(s.to_string()),
             Ok(None) => Some(format!("plane{i}")),
-            Err(()) => None,
+            Err(_) => None,
         };
         let point = r.req_array::<3>(t, "point", COORD);
         let normal = r.req_array::<3>(t, "normal", FloatRange::closed(-1e3, 1e3));
