@@ -18,9 +18,13 @@ pub fn include_dir() -> PathBuf {
 
 /// The path of the built cdylib (`libslamhdl_dram.so`). The first call
 /// runs `cargo build -p slamhdl-dram --release --lib
-/// --message-format=json` (`$CARGO` when set, else `cargo`) and takes the
-/// path from cargo's artifact message; the result is cached for the
-/// process. Link with `-L<dir> -lslamhdl_dram -Wl,-rpath,<dir>`.
+/// --message-format=json --target-dir <target>/dram-lib` (`$CARGO` when
+/// set, else `cargo`; `<target>` is `$CARGO_TARGET_DIR` or the workspace's
+/// `target/`) and takes the path from cargo's artifact message; the result
+/// is cached for the process. The target directory of its own keeps this
+/// build from replacing the artifacts of the build that is running (a test
+/// binary, whose doctests link the workspace's `slamhdl_dram` rlib). Link
+/// with `-L<dir> -lslamhdl_dram -Wl,-rpath,<dir>`.
 pub fn library() -> Result<PathBuf, DramError> {
     static LIB: OnceLock<Result<PathBuf, String>> = OnceLock::new();
     LIB.get_or_init(build).clone().map_err(DramError::Build)
@@ -40,6 +44,8 @@ fn build() -> Result<PathBuf, String> {
         ])
         .arg("--manifest-path")
         .arg(&manifest)
+        .arg("--target-dir")
+        .arg(target_dir().join("dram-lib"))
         .output()
         .map_err(|e| format!("running {}: {e}", cargo.to_string_lossy()))?;
     if !out.status.success() {
@@ -68,6 +74,14 @@ fn build() -> Result<PathBuf, String> {
         }
     }
     Err("cargo's messages name no cdylib artifact of slamhdl_dram".into())
+}
+
+/// `$CARGO_TARGET_DIR`, or the workspace's `target/`.
+fn target_dir() -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(d) => PathBuf::from(d),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target"),
+    }
 }
 
 /// A directory holding `slamhdl_dram.vpi` (a copy of the library, replaced
