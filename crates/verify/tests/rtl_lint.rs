@@ -4,7 +4,8 @@
 //! arc lengths; and the test designs of the DSL's control, shift and count
 //! operations and the memories (`slamhdl_verify::dsl`), of the stream
 //! blocks (`slamhdl_verify::streams`) and of the AXI4 adapter, with its real
-//! bundle (`slamhdl_verify::axi`).
+//! bundle (`slamhdl_verify::axi`), and of Eventor's PE_Zi and PE array
+//! (`slamhdl_verify::eventor_pe_zi`).
 
 use slamhdl_verify::{config, lint_rtl, scratch};
 
@@ -81,6 +82,16 @@ fn stream_block_test_designs() {
 #[test]
 fn axi_adapter_test_designs() {
     for td in slamhdl_verify::axi::all_designs() {
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
+
+#[test]
+fn eventor_pe_test_designs() {
+    for td in slamhdl_verify::eventor_pe_zi::all_designs() {
         let top = td.top();
         let dir = scratch(&format!("lint_{top}"));
         let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);

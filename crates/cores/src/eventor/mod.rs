@@ -1,0 +1,2 @@
+pub mod pe_array;
+pub mod pe_zi;
