@@ -301,10 +301,13 @@ pub fn near_target(rng: &mut impl Rng, dim: u32) -> i64 {
     rng.gen_range(-3 * ONE..(i64::from(dim) + 3) * ONE)
 }
 
+/// One boundary case: `phi`, `X0`, `Y0` and the voxel the spec gives.
+pub type BoundaryCase = ([i32; 3], i16, i16, Option<(u8, u8)>);
+
 /// Boundary cases of `p`'s plane: each x boundary with a y inside, each y
 /// boundary with an x inside, and every pair of boundaries; `(phi, x0, y0,
 /// expected voxel)`, the expectation checked against the golden.
-pub fn boundary_cases(rng: &mut impl Rng, p: &PeZiParams) -> Vec<([i32; 3], i16, i16, Option<(u8, u8)>)> {
+pub fn boundary_cases(rng: &mut impl Rng, p: &PeZiParams) -> Vec<BoundaryCase> {
     let mut v = vec![];
     let (bx, by) = (boundaries(p.dim_x), boundaries(p.dim_y));
     let mut push = |rng: &mut _, tx: i64, ex: Option<u32>, ty: i64, ey: Option<u32>| {

@@ -83,7 +83,7 @@ fn array_case(dim_x: u32, dim_y: u32, dim_z: u32, k: u32, n_verilator: usize, n_
         })
         .count();
     eprintln!("  {past} planes past dim_z would have voted");
-    if dim_z % k != 0 {
+    if !dim_z.is_multiple_of(k) {
         assert!(past > 100, "{past} cases past the last plane");
     }
 }

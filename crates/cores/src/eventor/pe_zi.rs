@@ -236,3 +236,35 @@ pub fn build(prefix: &str, p: &PeZiParams) -> Result<Design, ElabError> {
     m.output_val("vote_addr", &oa);
     m.finish()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csd_digits_sum_to_the_constant_and_are_non_adjacent() {
+        for c in 1..=70_000u64 {
+            let d = csd(c);
+            let v: i64 = d.iter().map(|&(k, s)| i64::from(s) << k).sum();
+            assert_eq!(v, c as i64, "{c}");
+            assert!(d.windows(2).all(|w| w[1].0 > w[0].0 + 1), "{c}: {d:?}");
+        }
+        assert_eq!(csd(240), vec![(4, -1), (8, 1)]);
+    }
+
+    #[test]
+    fn widths_follow_the_dimensions() {
+        let p = PeZiParams { dim_x: 240, dim_y: 180, dim_z: 100 };
+        assert_eq!((p.z_bits(), p.addr_bits()), (7, 23));
+        assert_eq!(p.address(57, 63, 37), 1_613_577); // the spec's worked example
+        let p = PeZiParams { dim_x: 256, dim_y: 256, dim_z: 256 };
+        assert_eq!((p.z_bits(), p.addr_bits()), (8, 24));
+        let p = PeZiParams { dim_x: 1, dim_y: 1, dim_z: 1 };
+        assert_eq!((p.z_bits(), p.addr_bits()), (1, 1));
+        for (x, y, z) in [(1, 1, 1), (240, 180, 100), (256, 256, 256), (3, 256, 7)] {
+            let d = build("t", &PeZiParams { dim_x: x, dim_y: y, dim_z: z }).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(d.top().latency, Some(LATENCY));
+            assert!(d.warnings.is_empty());
+        }
+    }
+}
