@@ -157,3 +157,30 @@ fn yosys_one_pe_zi_and_the_array_of_8() {
     eprintln!("PE array K=8 240x180x100: {dsp} DSP48E1, {lut} LUTs, {ff} FFs");
     assert_eq!(dsp, 8 * pe_zi::dsp_count(), "array: {dsp} DSP48E1");
 }
+
+#[test]
+fn arrays_of_other_parameters_get_their_own_module_names() {
+    use slamhdl_hdl::{ModuleBuilder, Ty, Val};
+    let a = PeArrayParams { pe: PeZiParams { dim_x: 240, dim_y: 180, dim_z: 100 }, pe_count: 2 };
+    let b = PeArrayParams { pe: PeZiParams { dim_x: 37, dim_y: 5, dim_z: 7 }, pe_count: 2 };
+    let mut m = ModuleBuilder::new("t_two_arrays");
+    let ce = m.input("ce", Ty::bit());
+    for (i, p) in [a, b].iter().enumerate() {
+        let d = slamhdl_cores::eventor::pe_array::build("t", p).unwrap_or_else(|e| panic!("{e}"));
+        let mut ins: Vec<(String, Val)> = vec![("ce".into(), ce.clone())];
+        for port in d.top().inputs() {
+            let s = d.top().signal(port);
+            if s.name != "ce" {
+                ins.push((s.name.clone(), m.input(&format!("a{i}_{}", s.name), Ty::new(s.ty.signed, s.ty.width, s.frac))));
+            }
+        }
+        let ins: Vec<(&str, Val)> = ins.iter().map(|(n, v)| (n.as_str(), v.clone())).collect();
+        let inst = m.instance(&format!("arr{i}"), &d, &ins);
+        m.output_val(&format!("v{i}"), &inst.out("vote_valid_1"));
+    }
+    let d = m.finish().unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<&str> = d.modules.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names.len(), 5, "{names:?}");
+    let uniq: std::collections::BTreeSet<_> = names.iter().collect();
+    assert_eq!(uniq.len(), names.len(), "{names:?}");
+}

@@ -19,7 +19,10 @@
 //!
 //! Outputs (registered): `vote_valid` (bit), `vote_x`, `vote_y` (`u8`), and
 //! `vote_addr` (`u(addr_bits)`); `vote_x`, `vote_y` and `vote_addr` are 0
-//! when `vote_valid` is 0.
+//! when `vote_valid` is 0. While `ce` is 0 every register holds, outputs
+//! included: with `ce` as the consumer's ready, a vote is taken in a cycle
+//! with `vote_valid` and `ce` both 1 (each vote is presented once per
+//! enabled clock edge, never lost or repeated).
 //!
 //! The arithmetic, every step exact (no rounding but the one floor, no
 //! overflow possible):
