@@ -184,3 +184,31 @@ fn arrays_of_other_parameters_get_their_own_module_names() {
     let uniq: std::collections::BTreeSet<_> = names.iter().collect();
     assert_eq!(uniq.len(), names.len(), "{names:?}");
 }
+
+#[test]
+fn the_specs_worked_example_on_three_engines() {
+    // docs/eventor-quantization.md, "A worked example": X0 = 9848, Y0 = 7963,
+    // plane 37 with phi = (1887437, -25878856, 15728640), DSI 240 x 180 x 100
+    use slamhdl_verify::eventor_pe_zi::{CycleIn, PlaneIn};
+    let p = PeZiParams { dim_x: 240, dim_y: 180, dim_z: 100 };
+    let td = pe_design(&p);
+    let ex = CycleIn {
+        ce: true,
+        valid: true,
+        x0: 9848,
+        y0: 7963,
+        z: 37,
+        planes: vec![PlaneIn { phi: [1_887_437, -25_878_856, 15_728_640], skip: false }],
+    };
+    let idle = CycleIn { valid: false, ..ex.clone() };
+    let stim: Vec<CycleIn> = std::iter::once(ex).chain(std::iter::repeat_n(idle, 8)).collect();
+    let (ins, exp) = vectors(&td, &p, 1, &stim);
+    let at = |n: &str| td.outputs.iter().position(|(o, _)| o == n).unwrap();
+    let l = pe_zi::LATENCY as usize;
+    assert_eq!(
+        [exp[l][at("vote_valid")], exp[l][at("vote_x")], exp[l][at("vote_y")], exp[l][at("vote_addr")]],
+        [1, 57, 63, 1_613_577]
+    );
+    assert_eq!(exp.iter().filter(|e| e[at("vote_valid")] == 1).count(), 1);
+    run(&td, "pe_zi_worked_example", &ins, &exp, stim.len(), stim.len());
+}
