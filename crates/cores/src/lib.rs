@@ -8,5 +8,6 @@
 //! [`Design`]: slamhdl_hdl::ir::Design
 
 pub mod corner;
+pub mod eventor;
 pub mod fast;
 pub mod tessellation;

@@ -1,0 +1,9 @@
+//! Eventor (Li et al., DAC 2022, `000_634bd837200f18e6.txt`) in RTL, bit
+//! for bit as `docs/eventor-quantization.md` defines its quantized engine
+//! (the golden model is `slamhdl_emvs::quantized`). One block per file:
+//! `divider` (the normalisation function unit's 17-stage restoring
+//! divider, [PE_Z0 4]) and `pe_z0` (the canonical projection's fully
+//! pipelined PE, [PE_Z0]).
+
+pub mod divider;
+pub mod pe_z0;
