@@ -40,6 +40,13 @@ impl TestDesign {
         let port = |p| (top.signal(p).name.clone(), top.signal(p).ty.width);
         TestDesign { inputs: top.inputs().map(port).collect(), outputs: top.outputs().map(port).collect(), design }
     }
+    /// The same for a design already finished (no warning allowed).
+    pub fn from_design(design: Design) -> TestDesign {
+        assert!(design.warnings.is_empty(), "warnings: {:?}", design.warnings);
+        let top = design.top().clone();
+        let port = |p| (top.signal(p).name.clone(), top.signal(p).ty.width);
+        TestDesign { inputs: top.inputs().map(port).collect(), outputs: top.outputs().map(port).collect(), design }
+    }
     /// The top module's name.
     pub fn top(&self) -> String {
         self.design.top().name.clone()

@@ -10,6 +10,7 @@ pub mod axi;
 pub mod control_bench;
 pub mod dram_bench;
 pub mod dsl;
+pub mod eventor;
 pub mod streams;
 
 use slamhdl_config::{ConfigFile, HardwareConfig};

@@ -3,8 +3,9 @@
 //! latch after Yosys's `proc`; for the shipped configs and for other sizes and
 //! arc lengths; and the test designs of the DSL's control, shift and count
 //! operations and the memories (`slamhdl_verify::dsl`), of the stream
-//! blocks (`slamhdl_verify::streams`) and of the AXI4 adapter, with its real
-//! bundle (`slamhdl_verify::axi`).
+//! blocks (`slamhdl_verify::streams`), of the AXI4 adapter, with its real
+//! bundle (`slamhdl_verify::axi`), and Eventor's PE_Z0 and divider
+//! (`slamhdl_verify::eventor`).
 
 use slamhdl_verify::{config, lint_rtl, scratch};
 
@@ -81,6 +82,16 @@ fn stream_block_test_designs() {
 #[test]
 fn axi_adapter_test_designs() {
     for td in slamhdl_verify::axi::all_designs() {
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
+
+#[test]
+fn eventor_designs() {
+    for td in slamhdl_verify::eventor::all_designs() {
         let top = td.top();
         let dir = scratch(&format!("lint_{top}"));
         let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);

@@ -2,8 +2,10 @@
 //! for bit as `docs/eventor-quantization.md` defines its quantized engine
 //! (the golden model is `slamhdl_emvs::quantized`). One block per file:
 //! `divider` (the normalisation function unit's 17-stage restoring
-//! divider, [PE_Z0 4]) and `pe_z0` (the canonical projection's fully
-//! pipelined PE, [PE_Z0]).
+//! divider, [PE_Z0 4]), `pe_z0` (the canonical projection's fully
+//! pipelined PE, [PE_Z0]) and `pe_z0_stream` (PE_Z0 between AXI4-Streams,
+//! through a skid buffer).
 
 pub mod divider;
 pub mod pe_z0;
+pub mod pe_z0_stream;

@@ -173,5 +173,7 @@ mod tests {
         assert!(p.warnings.is_empty(), "{:?}", p.warnings);
         assert_eq!(p.top().latency, Some(LATENCY));
         assert_eq!(LATENCY, 23);
+        let s = super::super::pe_z0_stream::build("t").unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.warnings.is_empty(), "{:?}", s.warnings);
     }
 }
