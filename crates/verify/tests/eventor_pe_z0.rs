@@ -16,8 +16,11 @@
 //!   (perspective maps scaled by the golden's `quantize_h`, and raw random
 //!   entries) on the three engines;
 //! * `ce` stalls and bubbles at random throughout;
+//! * PE_Z0 on streams (the skid-buffered wrapper, `H'` as side inputs) on
+//!   the stream bench of the three engines, with idle inputs and
+//!   back-pressure: every result once, in order, and the latency;
 //! * the Yosys cell counts of PE_Z0 (12 DSP48E1: six `32 x 16` products,
-//!   two each).
+//!   two each) and of the divider (no DSP).
 
 use nalgebra::Matrix3;
 use rand::{Rng, SeedableRng};
@@ -378,13 +381,17 @@ fn pe_z0_agrees_with_the_golden_on_icarus() {
 fn pe_z0_maps_its_products_to_dsp48e1() {
     let r = yosys(&pe_z0_design());
     eprintln!(
-        "PE_Z0 in Yosys synth_xilinx: {} LUTs, {} FFs, {} DSP48E1, {} CARRY4, logic depth {}",
-        r.lut_total, r.ff, r.dsp48e1, r.carry4, r.logic_depth
+        "PE_Z0 in Yosys synth_xilinx: {} LUTs, {} FFs, {} DSP48E1, {} CARRY4, logic depth {} ({} LUT levels)",
+        r.lut_total, r.ff, r.dsp48e1, r.carry4, r.logic_depth, r.lut_levels
     );
     // six 32 x 16 signed products, two DSP48E1 each; nothing else multiplies
     assert_eq!(r.dsp48e1, 12);
     assert_eq!(r.latches, 0);
     assert_eq!(r.ramb18e1 + r.ramb36e1, 0);
+    // the divider: subtractors and multiplexers only
+    let d = yosys(&divider_design());
+    eprintln!("the divider in Yosys synth_xilinx: {} LUTs, {} FFs, {} DSP48E1, {} CARRY4", d.lut_total, d.ff, d.dsp48e1, d.carry4);
+    assert_eq!((d.dsp48e1, d.latches), (0, 0));
 }
 
 #[test]

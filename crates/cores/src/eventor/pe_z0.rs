@@ -40,6 +40,15 @@
 //! advances when `ce` is 1: an event is accepted in a cycle with `ce` and
 //! `valid` 1, and its result leaves in the cycle with `ce` and `valid_out`
 //! 1, 23 enabled clocks later.
+//!
+//! # Resources
+//!
+//! Yosys 0.23 `synth_xilinx -family xc7 -flatten` (the figures of
+//! `verify/tests/eventor_pe_z0.rs`, a sanity bound for Vivado's): 12
+//! DSP48E1 (the six products, two each, their operand and product
+//! registers inside), about 4,350 LUTs and 3,320 flip-flops, of which the
+//! two dividers take about 1,750 LUTs and 1,610 flip-flops each (their
+//! divisor pipelines merge).
 
 use slamhdl_hdl::blocks::pipe::{Pipe, Staged};
 use slamhdl_hdl::ir::Design;

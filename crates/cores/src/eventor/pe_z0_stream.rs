@@ -22,7 +22,10 @@
 //! is taken exactly once. No combinational path runs from
 //! `m_axis_canonical_tready` to `s_axis_events_tready` or from the input to
 //! the output. With `tready` always 1, one event per clock, [`LATENCY`]
-//! cycles from an event's handshake to its result's first offer.
+//! cycles from an event's handshake to its result's first offer. The
+//! latency is declared, but the latency pass cannot compute it through the
+//! skid buffer's feedback (it leaves such paths out); the stream test
+//! (`verify/tests/eventor_pe_z0.rs`) measures it on three engines.
 //!
 //! [`skid`]: slamhdl_hdl::blocks::skid::skid
 
@@ -45,6 +48,7 @@ pub fn build(prefix: &str) -> Result<Design, ElabError> {
     let core = pe_z0::build(prefix)?;
     let mut m = ModuleBuilder::new(&format!("{prefix}_eventor_pe_z0_stream"));
     m.set_doc("Eventor PE_Z0 between an event stream (x, y; H' on side inputs) and a result stream (X0, Y0, keep, drop reason) through a skid buffer.");
+    m.set_latency(LATENCY);
     let ev = stream_in(&mut m, "events", &[Field::new("x", EVENT_TY), Field::new("y", EVENT_TY)], false, false).into_stream();
     let h: Vec<Val> = H_PORTS.iter().map(|n| m.input(n, COEF_TY)).collect();
     let fields: Vec<Field> = RESULT_FIELDS.iter().map(|(n, t)| Field::new(n, *t)).collect();
