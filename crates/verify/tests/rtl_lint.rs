@@ -4,8 +4,9 @@
 //! arc lengths; and the test designs of the DSL's control, shift and count
 //! operations and the memories (`slamhdl_verify::dsl`), of the stream
 //! blocks (`slamhdl_verify::streams`) and of the AXI4 adapter, with its real
-//! bundle (`slamhdl_verify::axi`), and of Eventor's PE_Zi and PE array
-//! (`slamhdl_verify::eventor_pe_zi`).
+//! bundle (`slamhdl_verify::axi`), of Eventor's PE_Zi and PE array
+//! (`slamhdl_verify::eventor_pe_zi`) and of Eventor's PE_Z0 and divider
+//! (`slamhdl_verify::eventor`).
 
 use slamhdl_verify::{config, lint_rtl, scratch};
 
@@ -92,6 +93,16 @@ fn axi_adapter_test_designs() {
 #[test]
 fn eventor_pe_test_designs() {
     for td in slamhdl_verify::eventor_pe_zi::all_designs() {
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
+
+#[test]
+fn eventor_designs() {
+    for td in slamhdl_verify::eventor::all_designs() {
         let top = td.top();
         let dir = scratch(&format!("lint_{top}"));
         let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);

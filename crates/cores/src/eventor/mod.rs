@@ -1,2 +1,14 @@
+//! Eventor (Li et al., DAC 2022, `000_634bd837200f18e6.txt`) in RTL, bit
+//! for bit as `docs/eventor-quantization.md` defines its quantized engine
+//! (the golden model is `slamhdl_emvs::quantized`). One block per file:
+//! `divider` (the normalisation function unit's 17-stage restoring
+//! divider, [PE_Z0 4]), `pe_z0` (the canonical projection's fully
+//! pipelined PE, [PE_Z0]), `pe_z0_stream` (PE_Z0 between AXI4-Streams,
+//! through a skid buffer), `pe_zi` (the proportional projection's PE,
+//! [PE_Zi]) and `pe_array` (K of them on consecutive planes).
+
+pub mod divider;
+pub mod pe_z0;
 pub mod pe_array;
+pub mod pe_z0_stream;
 pub mod pe_zi;
