@@ -172,7 +172,7 @@ impl Val {
         let t = self.ty();
         let k = amount.width();
         let extra: u64 = (1u64 << k.min(63)) - 1;
-        if k > 7 || t.width as u64 + extra > MAX_WIDTH as u64 {
+        if k > 12 || t.width as u64 + extra > MAX_WIDTH as u64 {
             return Val::poison(
                 format!(
                     "shl_var of a {t} by a {k}-bit amount would be {} bits wide (allowed 1..={MAX_WIDTH}); narrow the amount or use shl_var_bits",

@@ -13,7 +13,9 @@
 /// Width and signedness of an IR value.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub struct BitTy {
-    /// Number of bits, 1 ..= 128.
+    /// Number of bits, 1 ..= [`BitTy::MAX_WIDTH`] (4096): every operator,
+    /// signal, register, memory word and port may have any width in that
+    /// range (the widths check reports a wider one at its source line).
     pub width: u32,
     /// Whether the bits are read as two's complement (for `Ext`, comparisons
     /// and multiplication).
@@ -21,6 +23,8 @@ pub struct BitTy {
 }
 
 impl BitTy {
+    /// The largest width of any IR value, in bits.
+    pub const MAX_WIDTH: u32 = 4096;
     /// Unsigned of `width` bits.
     pub const fn u(width: u32) -> BitTy {
         BitTy { width, signed: false }
@@ -52,7 +56,7 @@ pub struct Param {
     pub name: String,
     /// Width in bits (unsigned).
     pub width: u32,
-    /// Its raw bits.
+    /// Its raw bits, zero-extended to `width` (which may exceed 128).
     pub value: u128,
     /// Where it was first used.
     pub loc: SrcLoc,
@@ -110,7 +114,11 @@ pub struct Signal {
 /// width and signedness, and the result wraps modulo `2^width`.
 #[derive(Clone, PartialEq, Eq, Hash, Debug)]
 pub enum Op {
-    /// A constant (raw bits in the low `width` bits).
+    /// A constant: its raw bits are the `u128`, zero-extended to the node's
+    /// width (which may be wider than 128 bits). A constant with bits set
+    /// above bit 127 is a `Concat` of 128-bit constants, and a negative
+    /// constant wider than 128 bits is the `Ext` of a narrower signed one
+    /// (as [`crate::Val::from_bits`] and [`crate::Val::sint`] build them).
     Const(u128),
     /// The current value of a signal.
     Sig(SignalId),
@@ -216,7 +224,8 @@ pub struct Register {
     pub next: ExprId,
     /// Load enable (one bit), or always.
     pub enable: Option<ExprId>,
-    /// Synchronous reset value, or none (a datapath register).
+    /// Synchronous reset value (raw bits, zero-extended to the register's
+    /// width, which may exceed 128), or none (a datapath register).
     pub reset: Option<u128>,
     /// The named constant ([`Module::params`]) the Verilog writes for the
     /// reset value (it has the register's width and the reset value), e.g.
@@ -344,7 +353,8 @@ pub struct Memory {
     /// Declared ports, each with its clock domain.
     pub ports: Vec<MemPort>,
     /// Initial contents (a ROM when there is no write port), or none (zero in
-    /// the simulator, undefined in hardware).
+    /// the simulator, undefined in hardware); each word's raw bits
+    /// zero-extended to the word width.
     pub init: Option<Vec<u128>>,
     /// Write accesses (at most one per port).
     pub writes: Vec<WritePort>,

@@ -19,6 +19,7 @@
 //!    cycle-accurate two-state simulator ([`sim`]) over the same IR.
 
 pub mod bitops;
+pub mod bits;
 pub mod checks;
 pub mod control;
 pub mod error;
@@ -33,6 +34,7 @@ pub mod ty;
 pub mod value;
 pub mod verilog;
 
+pub use bits::Bits;
 pub use error::{Diagnostic, ElabError};
 pub use module::{Inst, Mem, MemPortRef, ModuleBuilder, Reg, Sig, WriteAccess};
 pub use ty::{Overflow, Round, Ty, MAX_WIDTH};

@@ -452,6 +452,15 @@ impl ModuleBuilder {
         let sig = self.declare(name, ty, SignalKind::Reg, false, loc);
         let reset = match reset {
             None => None,
+            Some(r) if r < 0 && ty.width > 128 => {
+                // The IR's reset value is zero-extended raw bits.
+                self.errors.push(Diagnostic::new(
+                    &self.name,
+                    loc,
+                    format!("reset value {r} of `{name}`: a register wider than 128 bits ({ty}) takes a non-negative reset value"),
+                ));
+                None
+            }
             Some(r) if r >= ty.min_raw() && r <= ty.max_raw() => Some(r as u128 & crate::value::mask(ty.width)),
             Some(r) => {
                 self.errors.push(Diagnostic::new(
@@ -555,6 +564,12 @@ impl ModuleBuilder {
         for (i, &c) in contents.iter().enumerate() {
             if c < ty.min_raw() || c > ty.max_raw() {
                 self.errors.push(Diagnostic::new(&self.name, loc, format!("ROM `{name}` word {i} = {c} does not fit {ty}")));
+            } else if c < 0 && ty.width > 128 {
+                self.errors.push(Diagnostic::new(
+                    &self.name,
+                    loc,
+                    format!("ROM `{name}` word {i} = {c}: words wider than 128 bits ({ty}) are non-negative raw values"),
+                ));
             }
             init.push(c as u128 & crate::value::mask(ty.width));
         }

@@ -14,8 +14,9 @@
 
 use std::fmt;
 
-/// Largest width, in bits, of any DSL value (the simulator's word is 128 bits).
-pub const MAX_WIDTH: u32 = 128;
+/// Largest width, in bits, of any DSL value: [`crate::ir::BitTy::MAX_WIDTH`]
+/// (4096). Every operator works at any width up to it.
+pub const MAX_WIDTH: u32 = crate::ir::BitTy::MAX_WIDTH;
 
 /// The type of a DSL value: signedness, total width and binary point.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
@@ -66,18 +67,24 @@ impl Ty {
         self.frac == 0
     }
 
-    /// Smallest raw (integer-encoded) value.
+    /// Smallest raw (integer-encoded) value, clamped to `i128` for types
+    /// wider than 128 bits.
     pub fn min_raw(&self) -> i128 {
-        if self.signed {
+        if self.signed && self.width > 128 {
+            i128::MIN
+        } else if self.signed {
             -(1i128 << (self.width - 1))
         } else {
             0
         }
     }
 
-    /// Largest raw (integer-encoded) value.
+    /// Largest raw (integer-encoded) value, clamped to `i128` for types
+    /// wider than 127 bits.
     pub fn max_raw(&self) -> i128 {
-        if self.signed {
+        if self.width > 128 {
+            i128::MAX
+        } else if self.signed {
             (1i128 << (self.width - 1)) - 1
         } else if self.width >= 127 {
             i128::MAX

@@ -32,6 +32,10 @@
 //! [`Val::shr_var`] (a named floor division) and the reinterpretations
 //! [`Val::as_signed`], [`Val::as_unsigned`] and [`Val::with_frac`].
 //!
+//! Every operator works at any width up to [`MAX_WIDTH`] (4096 bits);
+//! constants wider than 128 bits are [`Val::from_bits`] (or [`Val::sint`] and
+//! [`Val::constant`], sign-extended), see [`crate::ir::Op::Const`].
+//!
 //! An operation that cannot be built (bitwise operands of different types, a
 //! result wider than [`MAX_WIDTH`]) yields a *poisoned* value; using it in a
 //! module is an elaboration error pointing at the line that built it.
@@ -165,6 +169,15 @@ impl Val {
             return Val::poison(format!("constant {value} does not fit u{width}"), Ty::u(width.clamp(1, 128)), loc);
         }
         Val::mk(NodeKind::Const(value), Ty::u(width), loc)
+    }
+
+    /// An unsigned constant of any width with the raw bits `bits` (its
+    /// width is the value's): one IR constant up to 128 bits, else a
+    /// concatenation of 128-bit constants (see [`crate::ir::Op::Const`]).
+    #[track_caller]
+    pub fn from_bits(bits: &crate::Bits) -> Val {
+        let loc = SrcLoc::caller();
+        wide_const(bits, loc)
     }
 
     /// A signed integer constant of `width` bits.
@@ -411,9 +424,66 @@ pub(crate) fn concat_at(parts: &[Val], loc: SrcLoc) -> Val {
 
 // ----- internal helpers (bit level) --------------------------------------------
 
+/// An unsigned constant of `bits`' width and raw bits.
+pub(crate) fn wide_const(bits: &crate::Bits, loc: SrcLoc) -> Val {
+    let w = bits.width();
+    if w == 0 || w > MAX_WIDTH {
+        return Val::poison(format!("constant of {w} bits (allowed 1..={MAX_WIDTH})"), Ty::u(1), loc);
+    }
+    if bits.to_u128().is_some() {
+        return Val::mk(NodeKind::Const(bits.low_u128()), Ty::u(w), loc);
+    }
+    // 128-bit chunks, most significant first
+    let parts: Vec<Val> = (0..w)
+        .step_by(128)
+        .rev()
+        .map(|lo| {
+            let n = (w - lo).min(128);
+            Val::mk(NodeKind::Const(bits.slice(lo, n).low_u128()), Ty::u(n), loc)
+        })
+        .collect();
+    concat_at(&parts, loc)
+}
+
+/// The smallest value of `ty`, as a constant of `ty` (any width).
+fn min_const(ty: Ty, loc: SrcLoc) -> Val {
+    if ty.width <= 128 {
+        return const_at(ty, ty.min_raw(), loc);
+    }
+    let mut b = crate::Bits::zero(ty.width);
+    b.set_bit(ty.width - 1, ty.signed);
+    reinterpret(&wide_const(&b, loc), ty, loc)
+}
+
+/// The largest value of `ty`, as a constant of `ty` (any width).
+fn max_const(ty: Ty, loc: SrcLoc) -> Val {
+    if ty.width <= 128 {
+        return const_at(ty, ty.max_raw(), loc);
+    }
+    let mut b = crate::Bits::from_i128(ty.width, -1);
+    b.set_bit(ty.width - 1, !ty.signed);
+    reinterpret(&wide_const(&b, loc), ty, loc)
+}
+
+/// Whether the values of `t` reach below those of `ty` (`low`) or above
+/// them (`!low`), for types with the same fraction bits (exact at any width).
+fn exceeds(t: &Ty, ty: &Ty, low: bool) -> bool {
+    if low {
+        t.signed && (!ty.signed || t.width > ty.width)
+    } else {
+        t.width - u32::from(t.signed) > ty.width - u32::from(ty.signed)
+    }
+}
+
 fn const_at(ty: Ty, raw: i128, loc: SrcLoc) -> Val {
     if ty.width == 0 || ty.width > MAX_WIDTH {
         return Val::poison(format!("constant type {ty} has no legal width"), Ty::u(1), loc);
+    }
+    if ty.width > 128 && raw < 0 {
+        // The IR's constants are zero-extended: a negative wide constant is
+        // the sign extension of the 128-bit one.
+        let narrow = Val::mk(NodeKind::Const(raw as u128), Ty::new(true, 128, ty.frac), loc);
+        return reinterpret(&ext_to(&narrow, ty.width, loc), ty, loc);
     }
     if raw < ty.min_raw() || raw > ty.max_raw() {
         return Val::poison(
@@ -722,15 +792,15 @@ fn fit(x: &Val, ty: Ty, overflow: Overflow, loc: SrcLoc) -> Val {
             let xc = align(x, common, loc);
             let low = if common.width > ty.width { slice(&xc, 0, ty.width, loc) } else { reinterpret(&xc, Ty::u(ty.width), loc) };
             let mut out = reinterpret(&low, ty, loc);
-            if t.min_raw() < ty.min_raw() {
-                let min = align(&const_at(ty, ty.min_raw(), loc), common, loc);
+            if exceeds(&t, &ty, true) {
+                let min = align(&min_const(ty, loc), common, loc);
                 let too_small = Val::prim(Prim::Cmp(CmpOp::Lt), vec![xc.clone(), min], Ty::bit(), loc);
-                out = Val::prim(Prim::Mux, vec![too_small, const_at(ty, ty.min_raw(), loc), out], ty, loc);
+                out = Val::prim(Prim::Mux, vec![too_small, min_const(ty, loc), out], ty, loc);
             }
-            if t.max_raw() > ty.max_raw() {
-                let max = align(&const_at(ty, ty.max_raw(), loc), common, loc);
+            if exceeds(&t, &ty, false) {
+                let max = align(&max_const(ty, loc), common, loc);
                 let too_big = Val::prim(Prim::Cmp(CmpOp::Gt), vec![xc.clone(), max], Ty::bit(), loc);
-                out = Val::prim(Prim::Mux, vec![too_big, const_at(ty, ty.max_raw(), loc), out], ty, loc);
+                out = Val::prim(Prim::Mux, vec![too_big, max_const(ty, loc), out], ty, loc);
             }
             out
         }

@@ -95,7 +95,7 @@ fn width_rules() {
         ("cast changes the width", |mb, a, _| mb.e(Op::Cast(a), BitTy::s(9))),
         ("the select is u8, not one bit", |mb, a, b| mb.e(Op::Mux(a, a, b), BitTy::u(8))),
         ("does not fit in 8 bits", |mb, _, _| mb.k(0x100, BitTy::u(8))),
-        ("(Ext) has width 129, outside 1..=128", |mb, a, _| mb.e(Op::Ext(a), BitTy::u(129))),
+        ("(Ext) has width 4097, outside 1..=4096", |mb, a, _| mb.e(Op::Ext(a), BitTy::u(4097))),
         ("named constant #5 does not exist", |mb, _, _| mb.e(Op::Param(ParamId(5)), BitTy::u(2))),
         ("reads `K` (u2) into a node of type u3", |mb, _, _| {
             mb.m.params.push(Param { name: "K".into(), width: 2, value: 1, loc: loc() });

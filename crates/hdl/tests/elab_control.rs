@@ -223,8 +223,8 @@ fn shift_and_count_widths_follow_the_table() {
 #[test]
 fn shift_errors_are_at_their_lines() {
     let mut m = ModuleBuilder::new("sh");
-    let w = m.input("w", Ty::u(100));
-    let n5 = m.input("n5", Ty::u(5));
+    let w = m.input("w", Ty::u(4000));
+    let n5 = m.input("n5", Ty::u(7));
     let sn = m.input("sn", Ty::s(3));
     let too_wide = w.shl_var(&n5); let l1 = line!();
     let signed_amount = w.shr_var(&sn); let l2 = line!();
@@ -232,7 +232,7 @@ fn shift_errors_are_at_their_lines() {
     m.output_val("b", &signed_amount);
     let errs = errors_of(m);
     assert_eq!(errs.len(), 2, "{errs:?}");
-    assert!(errs.iter().any(|e| e.contains(&at(l1)) && e.contains("131 bits")), "{errs:?}");
+    assert!(errs.iter().any(|e| e.contains(&at(l1)) && e.contains("4127 bits")), "{errs:?}");
     assert!(errs.iter().any(|e| e.contains(&at(l2)) && e.contains("unsigned integer")), "{errs:?}");
 }
 

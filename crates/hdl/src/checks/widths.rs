@@ -4,8 +4,8 @@
 //!
 //! | node | rule |
 //! |------|------|
-//! | every node and signal | width in `1 ..= 128` |
-//! | `Const(v)` | `v < 2^width` (raw bits) |
+//! | every node, signal and memory word | width in `1 ..= BitTy::MAX_WIDTH` (4096) |
+//! | `Const(v)` | `v < 2^width` (raw bits; zero-extended above 128 bits) |
 //! | `Sig(s)` | node type = type of `s` |
 //! | `Param(p)` | `p` exists; node is unsigned of `p`'s width; `p`'s value fits it |
 //! | `Not`, `Neg` | operand type = node type |
@@ -39,18 +39,18 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
     let err = |out: &mut Vec<Diagnostic>, loc, msg: String| out.push(Diagnostic::new(&m.name, loc, msg));
 
     for s in &m.signals {
-        if s.ty.width == 0 || s.ty.width > 128 {
-            err(out, s.loc, format!("signal `{}` has width {}, outside 1..=128", s.name, s.ty.width));
+        if s.ty.width == 0 || s.ty.width > BitTy::MAX_WIDTH {
+            err(out, s.loc, format!("signal `{}` has width {}, outside 1..={}", s.name, s.ty.width, BitTy::MAX_WIDTH));
         }
     }
 
     let ok_id = |e: ExprId| (e.0 as usize) < m.exprs.len();
-    let ok_width = |t: BitTy| (1..=128).contains(&t.width);
+    let ok_width = |t: BitTy| (1..=BitTy::MAX_WIDTH).contains(&t.width);
 
     for (i, e) in m.exprs.iter().enumerate() {
         let name = expr_name(m, i);
         if !ok_width(e.ty) {
-            err(out, e.loc, format!("{name} has width {}, outside 1..=128", e.ty.width));
+            err(out, e.loc, format!("{name} has width {}, outside 1..={}", e.ty.width, BitTy::MAX_WIDTH));
             continue;
         }
         let ops = Module::operands(&e.op);
@@ -274,8 +274,8 @@ pub fn check(m: &Module, out: &mut Vec<Diagnostic>) {
     for mem in &m.mems {
         let l = mem.loc;
         let n = &mem.name;
-        if mem.width == 0 || mem.width > 128 {
-            err(out, l, format!("memory `{n}` has word width {}, outside 1..=128", mem.width));
+        if mem.width == 0 || mem.width > BitTy::MAX_WIDTH {
+            err(out, l, format!("memory `{n}` has word width {}, outside 1..={}", mem.width, BitTy::MAX_WIDTH));
         }
         if mem.depth == 0 {
             err(out, l, format!("memory `{n}` has no words"));

@@ -13,6 +13,7 @@
 //! (unless it keeps the bits, see [`program`](super::program)).
 
 use super::program::{Instr, MemState, ReadUpd, RegUpd, WriteUpd, NONE};
+use super::wide::{slots_of, WOp, WideInstr};
 use super::{PortId, SimError};
 use crate::checks::graph::{cycle_in, is_loop, sccs};
 use crate::ir::{BitTy, CmpOp, Design, Module, Op, ReadMode, ReduceOp, SignalKind};
@@ -73,6 +74,10 @@ struct Builder<'d> {
 pub(crate) struct Compiled {
     pub slots: Vec<u128>,
     pub prog: Vec<Instr>,
+    pub wide: Vec<WideInstr>,
+    /// Per memory of the design (hierarchical name, word width): its limb
+    /// memories in `mems`, least significant first.
+    pub mem_groups: Vec<(String, u32, Vec<usize>)>,
     pub regs: Vec<RegUpd>,
     pub reads: Vec<ReadUpd>,
     pub writes: Vec<WriteUpd>,
@@ -300,18 +305,22 @@ pub(crate) fn compile(d: &Design) -> Result<Compiled, SimError> {
     let n = b.nodes.len();
     let mut slot_of = vec![NONE; n];
     let mut slots: Vec<u128> = Vec::new();
-    let mut consts: HashMap<u128, u32> = HashMap::new();
+    let mut consts: HashMap<(u128, usize), u32> = HashMap::new();
     let mut prog: Vec<Instr> = Vec::new();
-    let fresh = |slots: &mut Vec<u128>, v: u128| {
+    let mut wide: Vec<WideInstr> = Vec::new();
+    // `n` fresh slots (a value of `ceil(w / 128)` slots), the first `v`.
+    let fresh = |slots: &mut Vec<u128>, v: u128, n: usize| {
         slots.push(v);
-        (slots.len() - 1) as u32
+        slots.extend(std::iter::repeat_n(0, n - 1));
+        (slots.len() - n) as u32
     };
     for comp in &comps {
         let v = comp[0] as usize;
+        let nv = slots_of(b.ty[v].width);
         let s = match b.nodes[v] {
             Node::Pending => return Err(structure(format!("internal: node {v} left unfilled"))),
-            Node::Const(c) => *consts.entry(c).or_insert_with(|| fresh(&mut slots, c)),
-            Node::External | Node::State => fresh(&mut slots, 0),
+            Node::Const(c) => *consts.entry((c, nv)).or_insert_with(|| fresh(&mut slots, c, nv)),
+            Node::External | Node::State => fresh(&mut slots, 0, nv),
             Node::Alias(t) => slot_of[t as usize],
             Node::Expr { m, e, base } => {
                 let ex = &d.modules[m as usize].exprs[e as usize];
@@ -319,18 +328,62 @@ pub(crate) fn compile(d: &Design) -> Result<Compiled, SimError> {
                 let ty_of = |x: crate::ir::ExprId| b.ty[(base + x.0) as usize];
                 let w = ex.ty.width;
                 let mk = mask(w);
+                let same_slots = |x: crate::ir::ExprId| slots_of(ty_of(x).width) == nv;
                 // Instructions that keep the operand's bits reuse its slot.
                 let alias = match &ex.op {
                     Op::Cast(a) => Some(at(*a)),
-                    Op::Ext(a) if !ty_of(*a).signed || ty_of(*a).width == w => Some(at(*a)),
+                    Op::Ext(a) if (!ty_of(*a).signed && same_slots(*a)) || ty_of(*a).width == w => Some(at(*a)),
                     Op::Slice(a, 0) if ty_of(*a).width == w => Some(at(*a)),
                     Op::Concat(parts) if parts.len() == 1 => Some(at(parts[0])),
                     _ => None,
                 };
+                let operands = Module::operands(&ex.op);
+                let is_wide = w > 128 || operands.iter().any(|&o| ty_of(o).width > 128);
                 if let Some(s) = alias {
                     s
+                } else if is_wide {
+                    let dst = fresh(&mut slots, 0, nv);
+                    let arg = |x: &crate::ir::ExprId| (at(*x), ty_of(*x).width);
+                    let (op, args) = match &ex.op {
+                        Op::Not(a) => (WOp::Not, vec![arg(a)]),
+                        Op::Neg(a) => (WOp::Neg, vec![arg(a)]),
+                        Op::Ext(a) => (WOp::Ext, vec![arg(a)]),
+                        Op::Add(a, c) => (WOp::Add, vec![arg(a), arg(c)]),
+                        Op::Sub(a, c) => (WOp::Sub, vec![arg(a), arg(c)]),
+                        Op::Mul(a, c) => (WOp::Mul, vec![arg(a), arg(c)]),
+                        Op::And(a, c) => (WOp::And, vec![arg(a), arg(c)]),
+                        Op::Or(a, c) => (WOp::Or, vec![arg(a), arg(c)]),
+                        Op::Xor(a, c) => (WOp::Xor, vec![arg(a), arg(c)]),
+                        Op::Cmp(op, a, c) => match op {
+                            CmpOp::Eq => (WOp::Eq, vec![arg(a), arg(c)]),
+                            CmpOp::Ne => (WOp::Ne, vec![arg(a), arg(c)]),
+                            CmpOp::Lt => (WOp::Lt, vec![arg(a), arg(c)]),
+                            CmpOp::Le => (WOp::Le, vec![arg(a), arg(c)]),
+                            CmpOp::Gt => (WOp::Lt, vec![arg(c), arg(a)]),
+                            CmpOp::Ge => (WOp::Le, vec![arg(c), arg(a)]),
+                        },
+                        Op::Reduce(op, a) => (
+                            match op {
+                                ReduceOp::And => WOp::RedAnd,
+                                ReduceOp::Or => WOp::RedOr,
+                                ReduceOp::Xor => WOp::RedXor,
+                            },
+                            vec![arg(a)],
+                        ),
+                        Op::Slice(a, lo) => (WOp::Slice(*lo), vec![arg(a)]),
+                        Op::Concat(parts) => (WOp::Concat, parts.iter().map(arg).collect()),
+                        Op::Mux(s, a, c) => (WOp::Mux, vec![arg(s), arg(a), arg(c)]),
+                        Op::Const(_) | Op::Param(_) | Op::Sig(_) | Op::Cast(_) => unreachable!("handled above"),
+                    };
+                    let signed = match &ex.op {
+                        Op::Mux(..) | Op::Concat(_) | Op::Slice(..) | Op::Reduce(..) => false,
+                        _ => operands.first().is_some_and(|&o| ty_of(o).signed),
+                    };
+                    prog.push(Instr::Wide { i: wide.len() as u32 });
+                    wide.push(WideInstr { op, d: dst, dw: w, signed, args });
+                    dst
                 } else {
-                    let dst = fresh(&mut slots, 0);
+                    let dst = fresh(&mut slots, 0, 1);
                     let sh = |x: crate::ir::ExprId| 128 - ty_of(x).width;
                     match &ex.op {
                         Op::Not(a) => prog.push(Instr::Not { d: dst, a: at(*a), m: mk }),
@@ -396,43 +449,62 @@ pub(crate) fn compile(d: &Design) -> Result<Compiled, SimError> {
     debug_assert!(slot_of.iter().all(|&s| s != NONE));
 
     // Sequential updates.
+    // A register wider than 128 bits is one update per slot (its reset
+    // value is zero-extended: see `Register::reset`).
     let regs = b
         .regs
         .iter()
-        .map(|&(q, next, en, rst, rv)| RegUpd {
-            q: slot_of[q as usize],
-            next: slot_of[next as usize],
-            en: if en == NONE { NONE } else { slot_of[en as usize] },
-            rst: if rst == NONE { NONE } else { slot_of[rst as usize] },
-            rv,
+        .flat_map(|&(q, next, en, rst, rv)| {
+            let n = slots_of(b.ty[q as usize].width) as u32;
+            let (q, next) = (slot_of[q as usize], slot_of[next as usize]);
+            let en = if en == NONE { NONE } else { slot_of[en as usize] };
+            let rst = if rst == NONE { NONE } else { slot_of[rst as usize] };
+            (0..n).map(move |k| RegUpd { q: q + k, next: next + k, en, rst, rv: if k == 0 { rv } else { 0 } })
         })
         .collect();
+    // A memory wider than 128 bits is one limb memory per slot of its word,
+    // each with a copy of every port (the byte lanes of limb `k` are strobe
+    // bits `16 k ..`).
     let mut reads = Vec::new();
     let mut writes = Vec::new();
     let mut mems = Vec::new();
-    for (k, fm) in b.mems.into_iter().enumerate() {
-        let rbase = reads.len() as u32;
-        for &(data, en, addr) in &fm.reads {
-            reads.push(ReadUpd {
-                mem: k as u32,
-                data: slot_of[data as usize],
-                en: slot_of[en as usize],
-                addr: slot_of[addr as usize],
-            });
-        }
-        for &(en, addr, data, strobe, fwd) in &fm.writes {
-            writes.push(WriteUpd {
-                mem: k as u32,
-                en: slot_of[en as usize],
-                addr: slot_of[addr as usize],
-                data: slot_of[data as usize],
-                strobe: if strobe == NONE { NONE } else { slot_of[strobe as usize] },
-                lanes: if strobe == NONE { 0 } else { fm.width / 8 },
-                fwd: if fwd == NONE { NONE } else { rbase + fwd },
-            });
-        }
+    let mut mem_groups = Vec::new();
+    for fm in b.mems.into_iter() {
         debug_assert_eq!(fm.init.len(), fm.depth as usize);
-        mems.push(MemState { name: fm.name, width: fm.width, words: fm.init });
+        let nl = slots_of(fm.width);
+        let nr = fm.reads.len() as u32;
+        let rbase = reads.len() as u32;
+        let mut group = Vec::new();
+        for k in 0..nl {
+            let idx = mems.len() as u32;
+            let lw = (fm.width - 128 * k as u32).min(128);
+            for &(data, en, addr) in &fm.reads {
+                reads.push(ReadUpd {
+                    mem: idx,
+                    data: slot_of[data as usize] + k as u32,
+                    en: slot_of[en as usize],
+                    addr: slot_of[addr as usize],
+                });
+            }
+            for &(en, addr, data, strobe, fwd) in &fm.writes {
+                let lane0 = 16 * k as u32;
+                writes.push(WriteUpd {
+                    mem: idx,
+                    en: slot_of[en as usize],
+                    addr: slot_of[addr as usize],
+                    data: slot_of[data as usize] + k as u32,
+                    strobe: if strobe == NONE { NONE } else { slot_of[strobe as usize] + lane0 / 128 },
+                    lane_lo: lane0 % 128,
+                    lanes: if strobe == NONE { 0 } else { lw / 8 },
+                    fwd: if fwd == NONE { NONE } else { rbase + k as u32 * nr + fwd },
+                });
+            }
+            // ROM contents are zero-extended words (see `Memory::init`).
+            let words = if k == 0 { fm.init.clone() } else { vec![0; fm.init.len()] };
+            group.push(mems.len());
+            mems.push(MemState { words });
+        }
+        mem_groups.push((fm.name, fm.width, group));
     }
 
     // Ports: clocks are not ports (a step ticks every clock); resets are.
@@ -454,5 +526,5 @@ pub(crate) fn compile(d: &Design) -> Result<Compiled, SimError> {
         signals.insert(name.clone(), (slot_of[node as usize], ty));
         signal_order.push(name);
     }
-    Ok(Compiled { slots, prog, regs, reads, writes, mems, ports, signals, signal_order })
+    Ok(Compiled { slots, prog, wide, mem_groups, regs, reads, writes, mems, ports, signals, signal_order })
 }

@@ -21,11 +21,22 @@
 //!
 //! # Values
 //!
-//! Values are up to 128 bits wide and are stored as `u128` *raw bits* masked
-//! to the width: bits at and above the width are always zero, whatever the
+//! Values of up to 128 bits are stored as `u128` *raw bits* masked to the
+//! width: bits at and above the width are always zero, whatever the
 //! signedness. A signed `s8` holding -1 is stored as `0xff`. [`Sim::set`]
 //! masks what it is given (so `set(p, -1i128 as u128)` stores all ones);
 //! [`Sim::get`] returns raw bits and [`Sim::get_signed`] sign-extends them.
+//!
+//! Values of any width up to [`crate::ir::BitTy::MAX_WIDTH`] are simulated:
+//! a wider value takes `ceil(w / 128)` consecutive `u128` slots (the same
+//! masking), the operators that touch one run on `u64` limbs (`sim/wide.rs`),
+//! a wide register is one update per slot and a wide memory one memory per
+//! slot of its word. The [`Bits`] accessors ([`Sim::set_bits`],
+//! [`Sim::get_bits`], [`Sim::peek_bits`], [`Sim::mem_read_bits`],
+//! [`Sim::mem_write_bits`]) take and return values of any width; the `u128`
+//! ones panic (`set`, `get`) or return [`SimError::TooWide`] on anything
+//! wider than 128 bits. Designs of at most 128 bits run the single-slot
+//! program exactly as before.
 //!
 //! # Two states and initial values
 //!
@@ -91,11 +102,14 @@
 mod compile;
 pub mod vcd;
 pub(crate) mod program;
+mod wide;
 
+pub use crate::bits::Bits;
 use crate::error::{Diagnostic, ElabError};
 use crate::ir::{BitTy, Design};
 use compile::mask;
 use program::{Instr, MemState, ReadUpd, RegUpd, WriteUpd, NONE};
+use wide::{slots_of, WideBuf, WideInstr};
 use std::collections::HashMap;
 
 /// Why a simulator could not be built, or a name not found.
@@ -125,6 +139,15 @@ pub enum SimError {
     /// No memory of that hierarchical name.
     #[error("no memory named `{0}`")]
     UnknownMemory(String),
+    /// A `u128` accessor used on a port, signal or memory wider than 128
+    /// bits: use the [`Bits`] accessor ([`Sim::get_bits`], ...).
+    #[error("`{name}` is {width} bits wide; use the Bits accessor (set_bits, get_bits, peek_bits, mem_read_bits, mem_write_bits)")]
+    TooWide {
+        /// Port, signal or memory name.
+        name: String,
+        /// Its width.
+        width: u32,
+    },
     /// A memory access beyond the memory's depth.
     #[error("address {addr} is out of range of memory `{name}` ({depth} words)")]
     AddressOutOfRange {
@@ -171,6 +194,8 @@ impl PortId {
 pub struct Sim {
     slots: Vec<u128>,
     prog: Vec<Instr>,
+    wide: Vec<WideInstr>,
+    wbuf: WideBuf,
     regs: Vec<RegUpd>,
     reads: Vec<ReadUpd>,
     writes: Vec<WriteUpd>,
@@ -183,7 +208,9 @@ pub struct Sim {
     port_index: HashMap<String, PortId>,
     signals: HashMap<String, (u32, BitTy)>,
     signal_order: Vec<String>,
-    mem_index: HashMap<String, usize>,
+    /// Memory name to (word width, limb memories in `mems`).
+    mem_index: HashMap<String, (u32, Vec<usize>)>,
+    mem_order: Vec<String>,
 }
 
 fn sext(x: u128, width: u32) -> i128 {
@@ -208,18 +235,21 @@ impl Sim {
             return Err(SimError::Invalid(ElabError::from(diags)));
         }
         let c = compile::compile(design)?;
-        assert!(program::validate(&c.prog, c.slots.len()), "internal: slot index out of range");
+        assert!(program::validate(&c.prog, &c.wide, c.slots.len()), "internal: slot index out of range");
         let n = c.slots.len();
         let all = |i: u32| i == NONE || (i as usize) < n;
         assert!(c.regs.iter().all(|r| all(r.q) && all(r.next) && all(r.en) && all(r.rst)));
         assert!(c.reads.iter().all(|r| all(r.data) && all(r.en) && all(r.addr)));
         assert!(c.writes.iter().all(|w| all(w.data) && all(w.en) && all(w.addr)));
         let port_index = c.ports.iter().cloned().collect();
-        let mem_index = c.mems.iter().enumerate().map(|(i, m)| (m.name.clone(), i)).collect();
+        let mem_order = c.mem_groups.iter().map(|g| g.0.clone()).collect();
+        let mem_index = c.mem_groups.into_iter().map(|(n, w, g)| (n, (w, g))).collect();
         Ok(Sim {
             scratch: vec![0; c.regs.len() + c.reads.len()],
             slots: c.slots,
             prog: c.prog,
+            wide: c.wide,
+            wbuf: WideBuf::default(),
             regs: c.regs,
             reads: c.reads,
             writes: c.writes,
@@ -231,6 +261,7 @@ impl Sim {
             signals: c.signals,
             signal_order: c.signal_order,
             mem_index,
+            mem_order,
         })
     }
 
@@ -250,10 +281,12 @@ impl Sim {
     /// [`get`](Sim::get), [`peek`](Sim::peek) or [`step`](Sim::step).
     ///
     /// # Panics
-    /// If `p` is an output port.
+    /// If `p` is an output port, or wider than 128 bits (use
+    /// [`set_bits`](Sim::set_bits)).
     #[inline]
     pub fn set(&mut self, p: PortId, value: u128) {
         assert!(p.input, "Sim::set: the port is an output");
+        assert!(p.width <= 128, "Sim::set: the port is {} bits wide; use set_bits", p.width);
         let v = value & mask(p.width);
         let s = &mut self.slots[p.slot as usize];
         if *s != v {
@@ -262,22 +295,85 @@ impl Sim {
         }
     }
 
-    /// [`set`](Sim::set) by port name.
+    /// [`set`](Sim::set) by port name ([`SimError::TooWide`] on a port wider
+    /// than 128 bits).
     pub fn set_by_name(&mut self, name: &str, value: u128) -> Result<(), SimError> {
         let p = self.port(name)?;
         if !p.input {
             return Err(SimError::NotAnInput(name.to_string()));
         }
+        if p.width > 128 {
+            return Err(SimError::TooWide { name: name.to_string(), width: p.width });
+        }
         self.set(p, value);
+        Ok(())
+    }
+
+    /// Drives the input port `p`, of any width, with `value` (zero-extended
+    /// or truncated to the port's width).
+    ///
+    /// # Panics
+    /// If `p` is an output port.
+    pub fn set_bits(&mut self, p: PortId, value: &Bits) {
+        assert!(p.input, "Sim::set_bits: the port is an output");
+        let v = value.resized(p.width);
+        for (k, pair) in v.limbs().chunks(2).enumerate() {
+            let x = pair[0] as u128 | (pair.get(1).copied().unwrap_or(0) as u128) << 64;
+            let s = &mut self.slots[p.slot as usize + k];
+            if *s != x {
+                *s = x;
+                self.dirty = true;
+            }
+        }
+    }
+
+    /// [`set_bits`](Sim::set_bits) by port name.
+    pub fn set_bits_by_name(&mut self, name: &str, value: &Bits) -> Result<(), SimError> {
+        let p = self.port(name)?;
+        if !p.input {
+            return Err(SimError::NotAnInput(name.to_string()));
+        }
+        self.set_bits(p, value);
         Ok(())
     }
 
     /// The value of port `p` (raw bits), after settling the combinational
     /// logic if an input or the state changed.
+    ///
+    /// # Panics
+    /// If `p` is wider than 128 bits (use [`get_bits`](Sim::get_bits)).
     #[inline]
     pub fn get(&mut self, p: PortId) -> u128 {
+        assert!(p.width <= 128, "Sim::get: the port is {} bits wide; use get_bits", p.width);
         self.settle();
         self.slots[p.slot as usize]
+    }
+
+    fn read_bits(&self, slot: u32, width: u32) -> Bits {
+        let limbs: Vec<u64> = self.slots[slot as usize..slot as usize + slots_of(width)]
+            .iter()
+            .flat_map(|&v| [v as u64, (v >> 64) as u64])
+            .collect();
+        Bits::from_limbs(width, &limbs)
+    }
+
+    /// The value of port `p`, of any width, after settling.
+    pub fn get_bits(&mut self, p: PortId) -> Bits {
+        self.settle();
+        self.read_bits(p.slot, p.width)
+    }
+
+    /// [`get_bits`](Sim::get_bits) by port name.
+    pub fn get_bits_by_name(&mut self, name: &str) -> Result<Bits, SimError> {
+        let p = self.port(name)?;
+        Ok(self.get_bits(p))
+    }
+
+    /// [`peek`](Sim::peek) of a signal of any width.
+    pub fn peek_bits(&mut self, hier_name: &str) -> Result<Bits, SimError> {
+        let &(slot, ty) = self.signals.get(hier_name).ok_or_else(|| SimError::UnknownSignal(hier_name.to_string()))?;
+        self.settle();
+        Ok(self.read_bits(slot, ty.width))
     }
 
     /// The value of port `p` as an integer: sign-extended if the port is
@@ -292,16 +388,24 @@ impl Sim {
         }
     }
 
-    /// [`get`](Sim::get) by port name.
+    /// [`get`](Sim::get) by port name ([`SimError::TooWide`] on a port wider
+    /// than 128 bits).
     pub fn get_by_name(&mut self, name: &str) -> Result<u128, SimError> {
         let p = self.port(name)?;
+        if p.width > 128 {
+            return Err(SimError::TooWide { name: name.to_string(), width: p.width });
+        }
         Ok(self.get(p))
     }
 
     /// The value (raw bits) of any signal, by hierarchical name (`sig`,
-    /// `inst.sig`, `inst.sub.sig`; resets by their name), after settling.
+    /// `inst.sig`, `inst.sub.sig`; resets by their name), after settling
+    /// ([`SimError::TooWide`] above 128 bits: use [`peek_bits`](Sim::peek_bits)).
     pub fn peek(&mut self, hier_name: &str) -> Result<u128, SimError> {
-        let &(slot, _) = self.signals.get(hier_name).ok_or_else(|| SimError::UnknownSignal(hier_name.to_string()))?;
+        let &(slot, ty) = self.signals.get(hier_name).ok_or_else(|| SimError::UnknownSignal(hier_name.to_string()))?;
+        if ty.width > 128 {
+            return Err(SimError::TooWide { name: hier_name.to_string(), width: ty.width });
+        }
         self.settle();
         Ok(self.slots[slot as usize])
     }
@@ -309,6 +413,9 @@ impl Sim {
     /// [`peek`](Sim::peek), sign-extended if the signal is signed.
     pub fn peek_signed(&mut self, hier_name: &str) -> Result<i128, SimError> {
         let &(slot, ty) = self.signals.get(hier_name).ok_or_else(|| SimError::UnknownSignal(hier_name.to_string()))?;
+        if ty.width > 128 {
+            return Err(SimError::TooWide { name: hier_name.to_string(), width: ty.width });
+        }
         self.settle();
         let v = self.slots[slot as usize];
         Ok(if ty.signed { sext(v, ty.width) } else { v as i128 })
@@ -330,7 +437,7 @@ impl Sim {
     #[inline]
     pub fn settle(&mut self) {
         if self.dirty {
-            program::run(&self.prog, &mut self.slots);
+            program::run(&self.prog, &self.wide, &mut self.slots, &mut self.wbuf);
             self.dirty = false;
         }
     }
@@ -371,7 +478,7 @@ impl Sim {
                 let m = if w.strobe == NONE {
                     u128::MAX
                 } else {
-                    let st = s[w.strobe as usize];
+                    let st = s[w.strobe as usize] >> w.lane_lo;
                     (0..w.lanes).filter(|i| (st >> i) & 1 != 0).fold(0u128, |m, i| m | (0xffu128 << (8 * i)))
                 };
                 let d = s[w.data as usize];
@@ -407,33 +514,66 @@ impl Sim {
         self.cycle
     }
 
-    fn mem(&self, name: &str, addr: u64) -> Result<usize, SimError> {
-        let &k = self.mem_index.get(name).ok_or_else(|| SimError::UnknownMemory(name.to_string()))?;
-        let depth = self.mems[k].words.len() as u64;
+    fn mem(&self, name: &str, addr: u64) -> Result<(u32, &[usize]), SimError> {
+        let (w, g) = self.mem_index.get(name).ok_or_else(|| SimError::UnknownMemory(name.to_string()))?;
+        let depth = self.mems[g[0]].words.len() as u64;
         if addr >= depth {
             return Err(SimError::AddressOutOfRange { name: name.to_string(), addr, depth });
         }
-        Ok(k)
+        Ok((*w, g))
     }
 
-    /// Word `addr` of a memory, by hierarchical name (`mem`, `inst.mem`).
+    /// Word `addr` of a memory, by hierarchical name (`mem`, `inst.mem`)
+    /// ([`SimError::TooWide`] for words above 128 bits: use
+    /// [`mem_read_bits`](Sim::mem_read_bits)).
     pub fn mem_read(&self, hier_name: &str, addr: u64) -> Result<u128, SimError> {
-        let k = self.mem(hier_name, addr)?;
-        Ok(self.mems[k].words[addr as usize])
+        let (w, g) = self.mem(hier_name, addr)?;
+        if w > 128 {
+            return Err(SimError::TooWide { name: hier_name.to_string(), width: w });
+        }
+        Ok(self.mems[g[0]].words[addr as usize])
+    }
+
+    /// Word `addr` of a memory of any word width.
+    pub fn mem_read_bits(&self, hier_name: &str, addr: u64) -> Result<Bits, SimError> {
+        let (w, g) = self.mem(hier_name, addr)?;
+        let limbs: Vec<u64> = g
+            .iter()
+            .flat_map(|&k| {
+                let v = self.mems[k].words[addr as usize];
+                [v as u64, (v >> 64) as u64]
+            })
+            .collect();
+        Ok(Bits::from_limbs(w, &limbs))
     }
 
     /// Overwrites word `addr` of a memory (masked to its width), for tests:
-    /// a back door, not a port. Read ports see it from the next edge on.
+    /// a back door, not a port. Read ports see it from the next edge on
+    /// ([`SimError::TooWide`] for words above 128 bits).
     pub fn mem_write(&mut self, hier_name: &str, addr: u64, value: u128) -> Result<(), SimError> {
-        let k = self.mem(hier_name, addr)?;
-        let m = mask(self.mems[k].width);
-        self.mems[k].words[addr as usize] = value & m;
+        let (w, g) = self.mem(hier_name, addr)?;
+        if w > 128 {
+            return Err(SimError::TooWide { name: hier_name.to_string(), width: w });
+        }
+        let k = g[0];
+        self.mems[k].words[addr as usize] = value & mask(w);
+        Ok(())
+    }
+
+    /// [`mem_write`](Sim::mem_write) of a word of any width.
+    pub fn mem_write_bits(&mut self, hier_name: &str, addr: u64, value: &Bits) -> Result<(), SimError> {
+        let (w, g) = self.mem(hier_name, addr)?;
+        let g = g.to_vec();
+        let v = value.resized(w);
+        for (k, pair) in g.iter().zip(v.limbs().chunks(2)) {
+            self.mems[*k].words[addr as usize] = pair[0] as u128 | (pair.get(1).copied().unwrap_or(0) as u128) << 64;
+        }
         Ok(())
     }
 
     /// Names of all memories, hierarchical.
     pub fn mem_names(&self) -> impl Iterator<Item = &str> + '_ {
-        self.mems.iter().map(|m| m.name.as_str())
+        self.mem_order.iter().map(String::as_str)
     }
 
     /// Number of combinational instructions and of slots of the compiled

@@ -1,8 +1,10 @@
 //! The flat program: combinational instructions over a slot array, and the
 //! sequential updates applied by a clock edge.
 //!
-//! Every slot holds the raw bits of one value, masked to its width (bits at
-//! and above the width are zero), whatever its signedness. An instruction
+//! Every slot holds the raw bits of one value of at most 128 bits, masked to
+//! its width (bits at and above the width are zero), whatever its signedness;
+//! a wider value takes `ceil(w / 128)` consecutive slots, and the nodes that
+//! touch one are [`Instr::Wide`] operations (`sim/wide.rs`). An instruction
 //! reads slots computed earlier in the program (or inputs, state and
 //! constants, which no instruction writes) and writes one slot `d`, masking
 //! with the precomputed `m` when the operation can carry bits out of the
@@ -17,6 +19,8 @@
 //! Every slot index in a program is checked against the slot array when the
 //! simulator is built, which is what makes the unchecked indexing in [`run`]
 //! sound.
+
+use super::wide::{WideBuf, WideInstr};
 
 /// "No slot" (an absent enable or reset).
 pub(crate) const NONE: u32 = u32::MAX;
@@ -71,6 +75,9 @@ pub(crate) enum Instr {
     SExt { d: u32, a: u32, sh: u32, m: u128 },
     /// `d = if s != 0 { a } else { b }`
     Mux { d: u32, s: u32, a: u32, b: u32 },
+    /// Operation `i` of the wide table (a node or an operand wider than 128
+    /// bits, see [`super::wide`]).
+    Wide { i: u32 },
 }
 
 impl Instr {
@@ -84,6 +91,7 @@ impl Instr {
             And { d, a, b } | Or { d, a, b } | Xor { d, a, b } | Eq { d, a, b } | Ne { d, a, b } => vec![d, a, b],
             LtU { d, a, b } | LeU { d, a, b } | LtS { d, a, b, .. } | LeS { d, a, b, .. } => vec![d, a, b],
             Mux { d, s, a, b } => vec![d, s, a, b],
+            Wide { .. } => vec![],
         }
     }
 }
@@ -99,8 +107,9 @@ fn sext(x: u128, sh: u32) -> i128 {
 /// # Safety contract
 /// Every slot index of every instruction is `< s.len()`; the simulator checks
 /// this once when it is built ([`validate`]).
+/// `wide` is the table of [`Instr::Wide`], `buf` its limb buffers.
 #[inline(never)]
-pub(crate) fn run(prog: &[Instr], s: &mut [u128]) {
+pub(crate) fn run(prog: &[Instr], wide: &[WideInstr], s: &mut [u128], buf: &mut WideBuf) {
     macro_rules! r {
         ($i:expr) => {
             // SAFETY: `validate` checked every index of `prog` against `s`.
@@ -141,13 +150,17 @@ pub(crate) fn run(prog: &[Instr], s: &mut [u128]) {
             Instr::Push { d, a, sh } => w!(d, (r!(d) << sh) | r!(a)),
             Instr::SExt { d, a, sh, m } => w!(d, (sext(r!(a), sh) as u128) & m),
             Instr::Mux { d, s: sel, a, b } => w!(d, if r!(sel) != 0 { r!(a) } else { r!(b) }),
+            Instr::Wide { i } => super::wide::exec(&wide[i as usize], s, buf),
         }
     }
 }
 
 /// Checks that every slot index of `prog` is in range (see [`run`]).
-pub(crate) fn validate(prog: &[Instr], nslots: usize) -> bool {
-    prog.iter().all(|i| i.slots().iter().all(|&x| (x as usize) < nslots))
+pub(crate) fn validate(prog: &[Instr], wide: &[WideInstr], nslots: usize) -> bool {
+    prog.iter().all(|i| match *i {
+        Instr::Wide { i } => (i as usize) < wide.len(),
+        _ => i.slots().iter().all(|&x| (x as usize) < nslots),
+    }) && wide.iter().all(|w| w.slots().iter().all(|&x| (x as usize) < nslots))
 }
 
 /// A register update on a clock edge.
@@ -191,6 +204,9 @@ pub(crate) struct WriteUpd {
     pub data: u32,
     /// Byte-write enable slot or [`NONE`] (the whole word).
     pub strobe: u32,
+    /// The strobe bit of this memory's first lane (a limb memory of a wide
+    /// memory takes lanes `16 k ..`; its strobe slot is already offset).
+    pub lane_lo: u32,
     /// Number of byte lanes (with a strobe).
     pub lanes: u32,
     /// Index of the read (in the read list) whose data a write-first port's
@@ -198,13 +214,10 @@ pub(crate) struct WriteUpd {
     pub fwd: u32,
 }
 
-/// The contents of one flattened memory.
+/// The contents of one flattened memory (of one 128-bit limb of a wider
+/// memory's words).
 #[derive(Clone, Debug)]
 pub(crate) struct MemState {
-    /// Hierarchical name.
-    pub name: String,
-    /// Word width.
-    pub width: u32,
     /// The words (`depth` of them).
     pub words: Vec<u128>,
 }
@@ -233,7 +246,9 @@ mod tests {
                 Instr::Push { d: 5, a: 0, sh: 8 },
                 Instr::MulS { d: 6, a: 0, b: 0, sa: 120, sb: 120, m: 0xffff }, // -16 * -16
             ],
+            &[],
             &mut s,
+            &mut WideBuf::default(),
         );
         assert_eq!(&s[2..7], &[0xff, 1, 0xfff0, 0x0ff0, 256]);
     }

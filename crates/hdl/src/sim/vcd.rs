@@ -23,13 +23,13 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use super::Sim;
+use super::{Bits, Sim};
 
 /// A VCD being recorded.
 pub struct Vcd {
     /// (hierarchical name, width, identifier) per signal.
     signals: Vec<(String, u32, String)>,
-    last: Vec<Option<u128>>,
+    last: Vec<Option<Bits>>,
     text: String,
 }
 
@@ -91,16 +91,16 @@ impl Vcd {
     pub fn sample(&mut self, sim: &mut Sim, t: u64) {
         let _ = writeln!(self.text, "#{t}");
         for (k, (name, width, id)) in self.signals.iter().enumerate() {
-            let Ok(v) = sim.peek(name) else { continue };
-            if self.last[k] == Some(v) {
+            let Ok(v) = sim.peek_bits(name) else { continue };
+            if self.last[k].as_ref() == Some(&v) {
                 continue;
             }
-            self.last[k] = Some(v);
             if *width == 1 {
-                let _ = writeln!(self.text, "{}{id}", v & 1);
+                let _ = writeln!(self.text, "{}{id}", u8::from(v.bit(0)));
             } else {
-                let _ = writeln!(self.text, "b{v:b} {id}");
+                let _ = writeln!(self.text, "b{} {id}", v.to_bin());
             }
+            self.last[k] = Some(v);
         }
     }
 

@@ -68,7 +68,8 @@ fn decl_ty(width: u32, signed: bool) -> String {
     format!("{}{}", if signed { "signed " } else { "" }, range(width))
 }
 
-/// A sized literal.
+/// A sized literal, in hexadecimal (`N'h...`, `N'sh...`) at any width `N`;
+/// `value`'s bits above 128 are zero (see [`crate::ir::Op::Const`]).
 pub fn literal(width: u32, signed: bool, value: u128) -> String {
     let v = value & crate::value::mask(width);
     format!("{width}'{}h{v:x}", if signed { "s" } else { "" })
@@ -89,7 +90,7 @@ impl<'a> Emitter<'a> {
     fn bit(&self, id: ExprId, i: u32) -> String {
         let e = self.m.expr(id);
         if let Op::Const(c) = e.op {
-            return format!("1'b{}", (c >> i) & 1);
+            return format!("1'b{}", c.checked_shr(i).unwrap_or(0) & 1);
         }
         let n = self.operand(id);
         if e.ty.width == 1 {
@@ -102,7 +103,7 @@ impl<'a> Emitter<'a> {
     fn part(&self, id: ExprId, lo: u32, width: u32) -> String {
         let e = self.m.expr(id);
         if let Op::Const(c) = e.op {
-            return literal(width, false, c >> lo);
+            return literal(width, false, c.checked_shr(lo).unwrap_or(0));
         }
         if width == 1 {
             return self.bit(id, lo);
@@ -176,7 +177,9 @@ impl<'a> Emitter<'a> {
         if k == 0 {
             return self.operand(a).to_string();
         }
-        if let Op::Const(c) = ae.op {
+        // (a negative constant extended above 128 bits takes the general form)
+        if let (Op::Const(c), true) = (&ae.op, w <= 128) {
+            let c = *c;
             let v = if ae.ty.signed && (c >> (ae.ty.width - 1)) & 1 == 1 { c | !crate::value::mask(ae.ty.width) } else { c };
             return literal(w, false, v);
         }
