@@ -34,6 +34,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use crate::word::Word;
 use crate::CosimError;
 
 /// Cycles after the end of the traffic during which no extra beat may come.
@@ -242,8 +243,8 @@ pub enum StreamOutcome {
         beat: u64,
         cycle: u64,
         field: StreamField,
-        expected: Option<u128>,
-        got: u128,
+        expected: Option<Word>,
+        got: Word,
         seed: u64,
         fst: Option<PathBuf>,
     },
@@ -251,8 +252,8 @@ pub enum StreamOutcome {
     StatusMismatch {
         name: String,
         cycle: u64,
-        expected: u128,
-        got: u128,
+        expected: Word,
+        got: Word,
         seed: u64,
         fst: Option<PathBuf>,
     },
@@ -264,8 +265,8 @@ pub enum StreamOutcome {
         beat: u64,
         cycle: u64,
         field: StreamField,
-        expected: u128,
-        got: u128,
+        expected: Word,
+        got: Word,
         seed: u64,
         fst: Option<PathBuf>,
     },
@@ -313,7 +314,7 @@ impl fmt::Display for StreamOutcome {
                 opt_u(*last_out)
             ),
             StreamOutcome::Mismatch { stream, beat, cycle, field, expected, got, seed, fst } => {
-                let e = expected.map_or("none".into(), |e| format!("{e:x}"));
+                let e = expected.as_ref().map_or("none".into(), |e| format!("{e:x}"));
                 write!(
                     f,
                     "MISMATCH stream={stream} beat={beat} cycle={cycle} field={field} expected={e} got={got:x} seed={seed}"
@@ -356,8 +357,8 @@ pub enum CycleOutcome {
     Mismatch {
         cycle: u64,
         port: String,
-        expected: u128,
-        got: u128,
+        expected: Word,
+        got: Word,
         fst: Option<PathBuf>,
     },
 }
@@ -417,7 +418,7 @@ pub struct ResultLine<T> {
 
 /// Hex with four-state digits: x/X/z/Z read as 0; the flag says whether
 /// there was one.
-pub(crate) fn hex4(s: &str) -> Option<(u128, bool)> {
+pub(crate) fn hex4(s: &str) -> Option<(Word, bool)> {
     if s.is_empty() || !s.bytes().all(|b| b.is_ascii_hexdigit() || b"xXzZ".contains(&b)) {
         return None;
     }
@@ -442,7 +443,7 @@ impl Fields<'_> {
             v => v.parse().ok().map(Some),
         }
     }
-    fn hex(&mut self, k: &str) -> Option<u128> {
+    fn hex(&mut self, k: &str) -> Option<Word> {
         let (v, u) = hex4(self.kv.get(k)?)?;
         self.unknown |= u;
         Some(v)
@@ -593,8 +594,8 @@ mod tests {
                 beat: 3,
                 cycle: 9,
                 field: StreamField::Tuser,
-                expected: Some(1),
-                got: 0,
+                expected: Some(1u8.into()),
+                got: Word::ZERO,
                 seed: 5,
                 fst: Some(PathBuf::from("/tmp/x.fst")),
             }
@@ -603,9 +604,9 @@ mod tests {
         let r = parse_stream_result("PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1 seed=2\n").unwrap();
         assert_eq!(r.outcome.to_string(), "PASS cycles=10 first_in=none last_out=4 in_beats=0 out_beats=1");
         let r = parse_stream_result("MISMATCH stream=m beat=8 cycle=20 field=extra expected=none got=ff seed=1\n").unwrap();
-        assert!(matches!(r.outcome, StreamOutcome::Mismatch { field: StreamField::Extra, expected: None, got: 0xff, .. }));
+        assert!(matches!(r.outcome, StreamOutcome::Mismatch { field: StreamField::Extra, expected: None, ref got, .. } if *got == 0xff));
         let r = parse_stream_result("MISMATCH status=cnt cycle=70 expected=a got=b seed=1\n").unwrap();
-        assert!(matches!(r.outcome, StreamOutcome::StatusMismatch { expected: 10, got: 11, .. }));
+        assert!(matches!(r.outcome, StreamOutcome::StatusMismatch { ref expected, ref got, .. } if *expected == 10 && *got == 11));
         let r = parse_stream_result("TIMEOUT stream=m got=3 expected=4 cycle=99 seed=1\n").unwrap();
         assert!(matches!(r.outcome, StreamOutcome::Timeout { got: 3, expected: 4, cycle: 99, .. }));
         assert!(parse_stream_result("PASS cycles=x\n").is_none());
@@ -615,10 +616,10 @@ mod tests {
             .unwrap();
         assert!(r.unknown);
         assert!(r.line.ends_with("got=1X seed=5"));
-        assert!(matches!(r.outcome, StreamOutcome::Mismatch { got: 0x10, .. }));
+        assert!(matches!(r.outcome, StreamOutcome::Mismatch { ref got, .. } if *got == 0x10));
         assert_eq!(r.outcome.fst(), Some(Path::new("/tmp/a.vcd")));
         let r = parse_stream_result("PROTOCOL stream=s beat=0 cycle=1 field=tready expected=0 got=x seed=1\n").unwrap();
-        assert!(matches!(r.outcome, StreamOutcome::Protocol { field: StreamField::Tvalid, got: 0, .. }));
+        assert!(matches!(r.outcome, StreamOutcome::Protocol { field: StreamField::Tvalid, ref got, .. } if got.is_zero()));
         assert!(r.unknown);
         let r = parse_cycle_result("MISMATCH cycle=3 port=acc expected=10 got=f\n").unwrap();
         assert_eq!(r.outcome.to_string(), "MISMATCH cycle=3 port=acc expected=10 got=f");

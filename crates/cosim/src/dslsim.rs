@@ -22,7 +22,7 @@
 
 use crate::bench::{BenchOptions, Schedule, StreamField, StreamOutcome, DRAIN_CYCLES};
 use crate::spec::TbSpec;
-use crate::vectors::{Beat, StreamVectors};
+use crate::vectors::{Beat, StreamVectors, Word};
 use crate::verilator::Captured;
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::sim::vcd::Vcd;
@@ -101,10 +101,31 @@ pub fn run_stream_with(
     spec: &TbSpec,
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
-    status: Option<&[u128]>,
+    status: Option<&[Word]>,
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
     bench(design, spec, inputs, modes, status, true, o)
+}
+
+/// Drives port `p` with `v`: the `u128` path up to 128 bits (as fast as
+/// before), [`Sim::set_bits`] above.
+#[inline]
+fn put(sim: &mut Sim, p: PortId, v: &Word) {
+    if p.width() <= 128 {
+        sim.set(p, v.low_u128());
+    } else {
+        sim.set_bits(p, &v.to_bits(p.width()));
+    }
+}
+
+/// The value of port `p`, of any width.
+#[inline]
+fn take(sim: &mut Sim, p: PortId) -> Word {
+    if p.width() <= 128 {
+        Word::from(sim.get(p))
+    } else {
+        Word::from_bits(&sim.get_bits(p))
+    }
 }
 
 /// The cycle a failure was reported at.
@@ -126,7 +147,7 @@ fn bench(
     spec: &TbSpec,
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
-    expected_status: Option<&[u128]>,
+    expected_status: Option<&[Word]>,
     record_compared: bool,
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
@@ -146,7 +167,7 @@ fn bench_run(
     spec: &TbSpec,
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
-    expected_status: Option<&[u128]>,
+    expected_status: Option<&[Word]>,
     record_compared: bool,
     o: &RunOptions,
     mut trace: Option<(u64, &mut Option<Vcd>)>,
@@ -226,7 +247,7 @@ fn bench_run(
             if !presented[i] && next_in[i] < inputs[i].len() && !schedule.input_idle(i) {
                 presented[i] = true;
                 let b: &Beat = &inputs[i][next_in[i]];
-                sim.set(p.tdata, b.tdata);
+                put(&mut sim, p.tdata, &b.tdata);
                 if let Some(u) = p.tuser {
                     sim.set(u, b.tuser as u128);
                 }
@@ -235,7 +256,7 @@ fn bench_run(
                 }
                 if i == 0 {
                     for (k, sp) in sideband.iter().enumerate() {
-                        sim.set(*sp, b.sideband.get(k).copied().unwrap_or(0));
+                        put(&mut sim, *sp, b.sideband.get(k).unwrap_or(&Word::ZERO));
                     }
                 }
             }
@@ -262,7 +283,7 @@ fn bench_run(
         for (i, p) in outs.iter().enumerate() {
             let valid = sim.get(p.tvalid) == 1;
             let now = Beat {
-                tdata: sim.get(p.tdata),
+                tdata: take(&mut sim, p.tdata),
                 tuser: p.tuser.is_some_and(|u| sim.get(u) == 1),
                 tlast: p.tlast.is_some_and(|l| sim.get(l) == 1),
                 sideband: Vec::new(),
@@ -281,13 +302,13 @@ fn bench_run(
                     fst: None,
                 };
                 let broken = if !valid {
-                    Some((StreamField::Tvalid, 1, 0))
+                    Some((StreamField::Tvalid, Word::from(1u8), Word::ZERO))
                 } else if now.tdata != prev.tdata {
-                    Some((StreamField::Tdata, prev.tdata, now.tdata))
+                    Some((StreamField::Tdata, prev.tdata.clone(), now.tdata.clone()))
                 } else if now.tuser != prev.tuser {
-                    Some((StreamField::Tuser, prev.tuser as u128, now.tuser as u128))
+                    Some((StreamField::Tuser, prev.tuser.into(), now.tuser.into()))
                 } else if now.tlast != prev.tlast {
-                    Some((StreamField::Tlast, prev.tlast as u128, now.tlast as u128))
+                    Some((StreamField::Tlast, prev.tlast.into(), now.tlast.into()))
                 } else {
                     None
                 };
@@ -316,12 +337,12 @@ fn bench_run(
                 let mismatch = match modes[i] {
                     OutMode::Compare(expected) => {
                         let exp = &expected[k as usize];
-                        let mut fields = vec![(StreamField::Tdata, exp.tdata, got.tdata)];
+                        let mut fields = vec![(StreamField::Tdata, exp.tdata.clone(), got.tdata.clone())];
                         if p.tuser.is_some() {
-                            fields.push((StreamField::Tuser, exp.tuser as u128, got.tuser as u128));
+                            fields.push((StreamField::Tuser, exp.tuser.into(), got.tuser.into()));
                         }
                         if p.tlast.is_some() {
-                            fields.push((StreamField::Tlast, exp.tlast as u128, got.tlast as u128));
+                            fields.push((StreamField::Tlast, exp.tlast.into(), got.tlast.into()));
                         }
                         fields.into_iter().find(|(_, e, g)| e != g)
                     }
@@ -383,13 +404,13 @@ fn bench_run(
     // The rising edge of the last cycle, as on the other engines: the status
     // outputs are read after it.
     sim.step();
-    captured.status = status.iter().map(|p| sim.get(*p)).collect();
+    captured.status = status.iter().map(|p| take(&mut sim, *p)).collect();
     if let Some(f) = failure {
         return Ok((f, captured));
     }
     if let Some(expected_status) = expected_status {
-        for (i, &got) in captured.status.iter().enumerate() {
-            let expected = expected_status.get(i).copied().unwrap_or(0);
+        for (i, got) in captured.status.iter().enumerate() {
+            let (expected, got) = (expected_status.get(i).cloned().unwrap_or_default(), got.clone());
             if got != expected {
                 let mismatch = StreamOutcome::StatusMismatch {
                     name: spec.status[i].name.clone(),

@@ -159,7 +159,15 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
         );
     }
     out.push('\n');
-    preamble(&mut out, &spec.top);
+    let widest = spec
+        .in_streams
+        .iter()
+        .chain(&spec.out_streams)
+        .map(|s| s.tdata_width)
+        .chain(spec.sideband.iter().chain(&spec.status).map(|p| p.width))
+        .max()
+        .unwrap_or(1);
+    preamble(&mut out, &spec.top, widest);
 
     out.push_str("// ---- Port accessors (Verilator port type by width) ----\n\n");
     let mut acc = Accessors;
@@ -262,7 +270,8 @@ pub fn cycle_harness_cpp(spec: &CycleSpec) -> String {
         let _ = writeln!(out, "//   output {}: {} bits", p.name, p.width);
     }
     out.push('\n');
-    preamble(&mut out, &spec.top);
+    let widest = spec.inputs.iter().chain(&spec.outputs).map(|p| p.width).max().unwrap_or(1);
+    preamble(&mut out, &spec.top, widest);
 
     out.push_str("// ---- Port accessors (Verilator port type by width) ----\n\n");
     let mut acc = Accessors;
@@ -387,7 +396,13 @@ fn header(out: &mut String, what: &str, top: &str, json: &str) {
     }
 }
 
-fn preamble(out: &mut String, top: &str) {
+/// `widest`: the widest port of the spec; above 128 bits the harness's
+/// `Val` gets `ceil(widest / 32)` words (`SLAMHDL_VAL_WORDS`), else the
+/// default four, so a narrow harness is unchanged.
+fn preamble(out: &mut String, top: &str, widest: u32) {
+    if widest > 128 {
+        let _ = writeln!(out, "#define SLAMHDL_VAL_WORDS {}\n", widest.div_ceil(32));
+    }
     out.push_str(BENCH_COMMON_HPP);
     let _ = writeln!(out, "\n#define SLAMHDL_TOP V{top}\n#define SLAMHDL_TOP_HEADER \"V{top}.h\"\n");
     out.push_str(VERILATOR_SIM_HPP);

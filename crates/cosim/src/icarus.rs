@@ -160,7 +160,7 @@ use std::time::Instant;
 use sha2::{Digest, Sha256};
 
 use crate::spec::{ScalarPort, StreamPort, TbSpec};
-use crate::vectors::{Beat, CaptureVectors, StreamVectors};
+use crate::vectors::{Beat, CaptureVectors, StreamVectors, Word};
 use crate::verilator::Captured;
 use crate::bench::{hex4, parse_stream_result, threshold, BenchOptions, ResultLine, StreamOutcome};
 use crate::CosimError;
@@ -319,12 +319,12 @@ pub fn out_word_layout(port: &StreamPort) -> WordLayout {
 
 /// `ceil(width / 4)` hex digits (with leading zeros) of the word holding
 /// `values[k]` in `layout.fields[k]`.  Values must fit their fields.
-pub fn pack_hex(layout: &WordLayout, values: &[u128]) -> String {
+pub fn pack_hex(layout: &WordLayout, values: &[Word]) -> String {
     let digits = layout.width.max(1).div_ceil(4) as usize;
     let mut nibbles = vec![0u8; digits];
-    for (f, &v) in layout.fields.iter().zip(values) {
-        for b in 0..f.width.min(128) {
-            if (v >> b) & 1 == 1 {
+    for (f, v) in layout.fields.iter().zip(values) {
+        for b in 0..f.width.min(v.bit_len()) {
+            if v.bit(b) {
                 let pos = (f.lsb + b) as usize;
                 nibbles[pos / 4] |= 1 << (pos % 4);
             }
@@ -337,13 +337,13 @@ pub fn pack_hex(layout: &WordLayout, values: &[u128]) -> String {
         .collect()
 }
 
-fn beat_values(port: &StreamPort, b: &Beat, with_side: bool) -> Vec<u128> {
-    let mut v = vec![b.tdata];
+fn beat_values(port: &StreamPort, b: &Beat, with_side: bool) -> Vec<Word> {
+    let mut v = vec![b.tdata.clone()];
     if port.tuser {
-        v.push(b.tuser as u128);
+        v.push(b.tuser.into());
     }
     if port.tlast {
-        v.push(b.tlast as u128);
+        v.push(b.tlast.into());
     }
     if with_side {
         v.extend_from_slice(&b.sideband);
@@ -351,7 +351,7 @@ fn beat_values(port: &StreamPort, b: &Beat, with_side: bool) -> Vec<u128> {
     v
 }
 
-fn hex_text(what: &str, layout: &WordLayout, words: impl Iterator<Item = Vec<u128>>) -> String {
+fn hex_text(what: &str, layout: &WordLayout, words: impl Iterator<Item = Vec<Word>>) -> String {
     let words: Vec<String> = words.map(|v| pack_hex(layout, &v)).collect();
     let mut out = format!(
         "// slamhdl-cosim icarus {what}: {} words of {} bits: {}\n",
@@ -441,8 +441,8 @@ pub fn write_hex_files(
         }],
         width: sw,
     };
-    for &v in &vectors.status {
-        text.push_str(&pack_hex(&layout, &[v]));
+    for v in &vectors.status {
+        text.push_str(&pack_hex(&layout, std::slice::from_ref(v)));
         text.push('\n');
     }
     write_file(&dir.join(STATUS_HEX), &text)?;
@@ -681,7 +681,21 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         );
     }
 
-    o.push_str(TB_FUNCTIONS);
+    // tb__hex takes the widest reported value (128 bits unless a port is
+    // wider, so a narrow testbench is unchanged).
+    let widest = spec
+        .in_streams
+        .iter()
+        .chain(&spec.out_streams)
+        .map(|s| s.tdata_width)
+        .chain(spec.sideband.iter().chain(&spec.status).map(|p| p.width))
+        .max()
+        .unwrap_or(1);
+    if widest > 128 {
+        o.push_str(&TB_FUNCTIONS.replace("        input [127:0] v;", &format!("        input [{}:0] v;", widest - 1)));
+    } else {
+        o.push_str(TB_FUNCTIONS);
+    }
 
     // ---- The run ----
     o.push_str("    initial begin : tb__main\n");
@@ -1596,7 +1610,7 @@ fn got_lines(spec: &TbSpec, stdout: &str) -> Option<Captured> {
             continue;
         }
         let j = spec.out_streams.iter().position(|s| Some(&s.prefix.as_str()) == kv.get("stream"))?;
-        let mut b = Beat::new(hex("tdata")??);
+        let mut b = Beat::from_word(hex("tdata")??);
         b.tuser = match hex("tuser") {
             Some(v) => v? == 1,
             None => false,
@@ -1608,7 +1622,7 @@ fn got_lines(spec: &TbSpec, stdout: &str) -> Option<Captured> {
         c.beats[j].push(b);
     }
     if !status.is_empty() {
-        c.status = spec.status.iter().map(|p| status.get(&p.name).copied().unwrap_or(0)).collect();
+        c.status = spec.status.iter().map(|p| status.get(&p.name).cloned().unwrap_or_default()).collect();
     }
     Some(c)
 }
@@ -1680,12 +1694,12 @@ mod tests {
         let l = in_word_layout(&s.in_streams[0], &s.sideband);
         assert_eq!(l.width, 8 + 1 + 17);
         assert_eq!(l.describe(), "[7:0] tdata, [8] tuser, [25:9] mode");
-        assert_eq!(pack_hex(&l, &[0xab, 1, 0x1ffff]), "3ffffab");
-        assert_eq!(pack_hex(&l, &[0, 0, 0]), "0000000");
+        assert_eq!(pack_hex(&l, &[0xabu32.into(), 1u32.into(), 0x1ffffu32.into()]), "3ffffab");
+        assert_eq!(pack_hex(&l, &[Word::ZERO, Word::ZERO, Word::ZERO]), "0000000");
         let l = out_word_layout(&s.out_streams[0]);
         assert_eq!(l.width, 102);
-        assert_eq!(pack_hex(&l, &[1 << 99, 0, 1]).len(), 26);
-        assert_eq!(pack_hex(&l, &[1 << 99, 0, 1]), "28000000000000000000000000");
+        assert_eq!(pack_hex(&l, &[(1u128 << 99).into(), Word::ZERO, 1u8.into()]).len(), 26);
+        assert_eq!(pack_hex(&l, &[(1u128 << 99).into(), Word::ZERO, 1u8.into()]), "28000000000000000000000000");
         let one = WordLayout {
             fields: vec![WordField {
                 name: "b".into(),
@@ -1694,7 +1708,7 @@ mod tests {
             }],
             width: 1,
         };
-        assert_eq!(pack_hex(&one, &[1]), "1");
+        assert_eq!(pack_hex(&one, &[1u8.into()]), "1");
     }
 
     #[test]

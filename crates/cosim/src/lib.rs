@@ -84,11 +84,13 @@ pub mod icarus;
 pub mod spec;
 pub mod vectors;
 pub mod verilator;
+mod word;
 
 pub use bench::{BenchOptions, CycleOutcome, StreamField, StreamOutcome};
 pub use error::CosimError;
 pub use spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
 pub use vectors::{Beat, CaptureVectors, CycleVectors, StreamVectors};
+pub use word::Word;
 pub use verilator::{
     build, default_cache_root, test_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleRun,
     StreamRun,

@@ -16,8 +16,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::CosimError;
 
-/// Widest port (tdata or scalar) the harness supports.
-pub const MAX_WIDTH: u32 = 128;
+/// Widest port (tdata, sideband, status or cycle-bench port) of a bench:
+/// the DSL's widest value ([`slamhdl_hdl::MAX_WIDTH`], 4096 bits). Every
+/// engine handles any width up to it (the Verilator harness's values grow
+/// with the spec's widest port, Icarus reads words of any width).
+pub const MAX_WIDTH: u32 = slamhdl_hdl::MAX_WIDTH;
 
 /// An AXI4-Stream interface of the DUT, named by its port prefix:
 /// `<prefix>_tdata`, `<prefix>_tvalid`, `<prefix>_tready` and, when
@@ -26,7 +29,7 @@ pub const MAX_WIDTH: u32 = 128;
 pub struct StreamPort {
     /// Port-name prefix, e.g. `"s_axis_pixels"`.
     pub prefix: String,
-    /// Width of `tdata`, 1..=128.
+    /// Width of `tdata`, 1..=[`MAX_WIDTH`].
     pub tdata_width: u32,
     /// The interface has a 1-bit `tuser`.
     pub tuser: bool,
@@ -79,7 +82,7 @@ impl StreamPort {
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct ScalarPort {
     pub name: String,
-    /// 1..=128.
+    /// 1..=[`MAX_WIDTH`].
     pub width: u32,
 }
 
@@ -412,8 +415,10 @@ mod tests {
         s.status.push(ScalarPort::new("m_axis_tdata", 3));
         assert!(s.validate().is_err());
         let mut s = pass_spec();
-        s.in_streams[0].tdata_width = 129;
+        s.in_streams[0].tdata_width = MAX_WIDTH + 1;
         assert!(s.validate().is_err());
+        s.in_streams[0].tdata_width = 600;
+        assert!(s.validate().is_ok());
         let mut s = pass_spec();
         s.status[0].width = 0;
         assert!(s.validate().is_err());

@@ -2,7 +2,8 @@
 //!
 //! Plain text, one beat (stream benches) or one cycle (cycle benches) per
 //! line, fields separated by one space, values in lowercase hexadecimal
-//! without `0x` and without leading zeros (`0` is `0`).  Lines starting
+//! without `0x` and without leading zeros (`0` is `0`), of any width (a
+//! [`Word`]; the field's width is the spec's).  Lines starting
 //! with `#` are comments and blank lines are ignored (the writers emit one
 //! comment line naming the fields).  Writing is deterministic: the same
 //! data gives the same bytes.
@@ -35,6 +36,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::spec::{CycleSpec, ScalarPort, StreamPort, TbSpec};
+pub use crate::word::Word;
 use crate::CosimError;
 
 /// Status expectations of a stream bench.
@@ -73,14 +75,21 @@ pub const GOT_STATUS_FILE: &str = "got_status.txt";
 /// and must then hold one value per sideband port.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 pub struct Beat {
-    pub tdata: u128,
+    pub tdata: Word,
     pub tuser: bool,
     pub tlast: bool,
-    pub sideband: Vec<u128>,
+    pub sideband: Vec<Word>,
 }
 
 impl Beat {
+    /// A beat of data `tdata` (at most 128 bits; [`Beat::from_word`] for
+    /// any width).
     pub fn new(tdata: u128) -> Self {
+        Beat::from_word(tdata.into())
+    }
+
+    /// A beat of data `tdata`, of any width.
+    pub fn from_word(tdata: Word) -> Self {
         Beat {
             tdata,
             ..Beat::default()
@@ -98,33 +107,29 @@ impl Beat {
     }
 
     pub fn with_sideband(mut self, sideband: Vec<u128>) -> Self {
+        self.sideband = sideband.into_iter().map(Word::from).collect();
+        self
+    }
+
+    /// [`with_sideband`](Beat::with_sideband) with values of any width.
+    pub fn with_sideband_words(mut self, sideband: Vec<Word>) -> Self {
         self.sideband = sideband;
         self
     }
 }
 
-/// A value of `width` bits as written in vector files.
-pub fn hex(value: u128) -> String {
-    format!("{value:x}")
+/// A value as written in vector files.
+pub fn hex(value: &Word) -> String {
+    value.to_hex()
 }
 
-/// Parses a hex field (either case, no `0x`).
-pub fn parse_hex(field: &str) -> Option<u128> {
-    if field.is_empty() || field.len() > 128 || !field.bytes().all(|b| b.is_ascii_hexdigit()) {
-        return None;
-    }
-    let digits = field.trim_start_matches('0');
-    if digits.len() > 32 {
-        return None;
-    }
-    if digits.is_empty() {
-        return Some(0);
-    }
-    u128::from_str_radix(digits, 16).ok()
+/// Parses a hex field (either case, no `0x`) of any length.
+pub fn parse_hex(field: &str) -> Option<Word> {
+    Word::from_hex(field)
 }
 
-fn fits(value: u128, width: u32) -> bool {
-    width >= 128 || value >> width == 0
+fn fits(value: &Word, width: u32) -> bool {
+    value.fits(width)
 }
 
 // ---------------------------------------------------------------------------
@@ -202,7 +207,7 @@ impl Layout {
         &self,
         path: &Path,
         what: &str,
-        rows: &[Vec<u128>],
+        rows: &[Vec<Word>],
     ) -> Result<String, CosimError> {
         let mut out = self.header(what, rows.len());
         for (i, row) in rows.iter().enumerate() {
@@ -217,10 +222,10 @@ impl Layout {
                     ),
                 ));
             }
-            for (j, (&v, k)) in row.iter().zip(&self.kinds).enumerate() {
+            for (j, (v, k)) in row.iter().zip(&self.kinds).enumerate() {
                 let ok = match *k {
                     Kind::Value(w) => fits(v, w),
-                    Kind::Bit => v <= 1,
+                    Kind::Bit => v.fits(1),
                 };
                 if !ok {
                     return Err(vec_err(
@@ -242,7 +247,7 @@ impl Layout {
         Ok(out)
     }
 
-    fn parse_rows(&self, path: &Path, text: &str) -> Result<Vec<Vec<u128>>, CosimError> {
+    fn parse_rows(&self, path: &Path, text: &str) -> Result<Vec<Vec<Word>>, CosimError> {
         let mut rows = Vec::new();
         for (n, line) in text.lines().enumerate() {
             let line = line.trim();
@@ -272,8 +277,8 @@ impl Layout {
                     )
                 })?;
                 let ok = match *k {
-                    Kind::Value(w) => fits(v, w),
-                    Kind::Bit => v <= 1,
+                    Kind::Value(w) => fits(&v, w),
+                    Kind::Bit => v.fits(1),
                 };
                 if !ok {
                     return Err(vec_err(
@@ -314,7 +319,7 @@ fn beats_to_rows(
     port: &StreamPort,
     sideband: &[ScalarPort],
     beats: &[Beat],
-) -> Result<Vec<Vec<u128>>, CosimError> {
+) -> Result<Vec<Vec<Word>>, CosimError> {
     beats
         .iter()
         .enumerate()
@@ -340,12 +345,12 @@ fn beats_to_rows(
                     ),
                 ));
             }
-            let mut row = vec![b.tdata];
+            let mut row = vec![b.tdata.clone()];
             if port.tuser {
-                row.push(b.tuser as u128);
+                row.push(b.tuser.into());
             }
             if port.tlast {
-                row.push(b.tlast as u128);
+                row.push(b.tlast.into());
             }
             row.extend_from_slice(&b.sideband);
             Ok(row)
@@ -353,13 +358,13 @@ fn beats_to_rows(
         .collect()
 }
 
-fn rows_to_beats(port: &StreamPort, rows: Vec<Vec<u128>>) -> Vec<Beat> {
+fn rows_to_beats(port: &StreamPort, rows: Vec<Vec<Word>>) -> Vec<Beat> {
     rows.into_iter()
         .map(|row| {
             let mut it = row.into_iter();
-            let tdata = it.next().unwrap_or(0);
-            let tuser = port.tuser && it.next() == Some(1);
-            let tlast = port.tlast && it.next() == Some(1);
+            let tdata = it.next().unwrap_or_default();
+            let tuser = port.tuser && it.next().is_some_and(|v| v == 1);
+            let tlast = port.tlast && it.next().is_some_and(|v| v == 1);
             Beat {
                 tdata,
                 tuser,
@@ -485,17 +490,17 @@ pub fn read_count(path: &Path) -> Result<u64, CosimError> {
 // Status
 
 /// Writes `name value` lines, `values[i]` belonging to `ports[i]`.
-pub fn write_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<(), CosimError> {
+pub fn write_status(path: &Path, ports: &[ScalarPort], values: &[Word]) -> Result<(), CosimError> {
     write_text(path, &format_status(path, "expected", ports, values)?)
 }
 
 /// Text of a captured-status file, byte for byte what the harness writes
 /// into `got_status.txt` (read it back with [`read_status`]).
-pub fn format_got_status(ports: &[ScalarPort], values: &[u128]) -> Result<String, CosimError> {
+pub fn format_got_status(ports: &[ScalarPort], values: &[Word]) -> Result<String, CosimError> {
     format_status(Path::new(GOT_STATUS_FILE), "captured", ports, values)
 }
 
-pub fn write_got_status(path: &Path, ports: &[ScalarPort], values: &[u128]) -> Result<(), CosimError> {
+pub fn write_got_status(path: &Path, ports: &[ScalarPort], values: &[Word]) -> Result<(), CosimError> {
     write_text(path, &format_status(path, "captured", ports, values)?)
 }
 
@@ -503,7 +508,7 @@ fn format_status(
     path: &Path,
     what: &str,
     ports: &[ScalarPort],
-    values: &[u128],
+    values: &[Word],
 ) -> Result<String, CosimError> {
     if ports.len() != values.len() {
         return Err(vec_err(
@@ -520,7 +525,7 @@ fn format_status(
         "# slamhdl-cosim {what} status: {} lines of: name value\n",
         ports.len()
     );
-    for (p, &v) in ports.iter().zip(values) {
+    for (p, v) in ports.iter().zip(values) {
         if !fits(v, p.width) {
             return Err(vec_err(
                 path,
@@ -540,12 +545,12 @@ fn format_status(
 /// no other name may appear.  The result is in `ports` order.
 ///
 /// With no status ports a missing file is fine.
-pub fn read_status(path: &Path, ports: &[ScalarPort]) -> Result<Vec<u128>, CosimError> {
+pub fn read_status(path: &Path, ports: &[ScalarPort]) -> Result<Vec<Word>, CosimError> {
     if ports.is_empty() && !path.exists() {
         return Ok(Vec::new());
     }
     let text = read_text(path)?;
-    let mut values: Vec<Option<u128>> = vec![None; ports.len()];
+    let mut values: Vec<Option<Word>> = vec![None; ports.len()];
     for (n, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
@@ -560,7 +565,7 @@ pub fn read_status(path: &Path, ports: &[ScalarPort]) -> Result<Vec<u128>, Cosim
             .position(|p| p.name == fields[0])
             .ok_or_else(|| vec_err(path, n + 1, format!("unknown status port `{}`", fields[0])))?;
         let v = parse_hex(fields[1])
-            .filter(|&v| fits(v, ports[idx].width))
+            .filter(|v| fits(v, ports[idx].width))
             .ok_or_else(|| vec_err(path, n + 1, format!("bad value `{}`", fields[1])))?;
         if values[idx].replace(v).is_some() {
             return Err(vec_err(
@@ -584,13 +589,13 @@ pub fn read_status(path: &Path, ports: &[ScalarPort]) -> Result<Vec<u128>, Cosim
 pub fn write_cycle_rows(
     path: &Path,
     ports: &[ScalarPort],
-    rows: &[Vec<u128>],
+    rows: &[Vec<Word>],
 ) -> Result<(), CosimError> {
     let text = Layout::scalars(ports).format_rows(path, "cycle vectors", rows)?;
     write_text(path, &text)
 }
 
-pub fn read_cycle_rows(path: &Path, ports: &[ScalarPort]) -> Result<Vec<Vec<u128>>, CosimError> {
+pub fn read_cycle_rows(path: &Path, ports: &[ScalarPort]) -> Result<Vec<Vec<Word>>, CosimError> {
     Layout::scalars(ports).parse_rows(path, &read_text(path)?)
 }
 
@@ -606,7 +611,7 @@ pub struct StreamVectors {
     /// `expected[i]`: beats expected on `spec.out_streams[i]`.
     pub expected: Vec<Vec<Beat>>,
     /// Expected final value of `spec.status[i]`.
-    pub status: Vec<u128>,
+    pub status: Vec<Word>,
 }
 
 impl StreamVectors {
@@ -741,13 +746,19 @@ fn remove_if_present(path: &Path) -> Result<(), CosimError> {
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct CycleVectors {
     /// `inputs[c][i]`: value of `spec.inputs[i]` in cycle `c`.
-    pub inputs: Vec<Vec<u128>>,
+    pub inputs: Vec<Vec<Word>>,
     /// `expected[c][i]`: value of `spec.outputs[i]` in cycle `c`, before
     /// the rising edge that ends the cycle.
-    pub expected: Vec<Vec<u128>>,
+    pub expected: Vec<Vec<Word>>,
 }
 
 impl CycleVectors {
+    /// Vectors of values of at most 128 bits.
+    pub fn from_u128(inputs: Vec<Vec<u128>>, expected: Vec<Vec<u128>>) -> Self {
+        let words = |rows: Vec<Vec<u128>>| rows.into_iter().map(|r| r.into_iter().map(Word::from).collect()).collect();
+        CycleVectors { inputs: words(inputs), expected: words(expected) }
+    }
+
     pub fn write_dir(&self, spec: &CycleSpec, dir: &Path) -> Result<(), CosimError> {
         if self.inputs.len() != self.expected.len() {
             return Err(vec_err(
@@ -784,12 +795,15 @@ mod tests {
     #[test]
     fn hex_round_trip() {
         for v in [0u128, 1, 0xf, 0x10, u64::MAX as u128, u128::MAX, 1 << 100] {
-            assert_eq!(parse_hex(&hex(v)), Some(v));
+            assert_eq!(parse_hex(&hex(&v.into())), Some(v.into()));
         }
-        assert_eq!(hex(0), "0");
-        assert_eq!(hex(0xABC), "abc");
-        assert_eq!(parse_hex("00000000000000000000000000000000001"), Some(1));
-        assert_eq!(parse_hex("1ffffffffffffffffffffffffffffffff"), None);
+        assert_eq!(hex(&Word::ZERO), "0");
+        assert_eq!(hex(&0xABCu32.into()), "abc");
+        assert_eq!(parse_hex("00000000000000000000000000000000001"), Some(1u8.into()));
+        // any width
+        let wide = parse_hex("1ffffffffffffffffffffffffffffffff").unwrap();
+        assert_eq!(wide.bit_len(), 129);
+        assert_eq!(hex(&wide), "1ffffffffffffffffffffffffffffffff");
         assert_eq!(parse_hex("0x1"), None);
         assert_eq!(parse_hex(""), None);
         assert_eq!(parse_hex("-1"), None);
@@ -827,14 +841,14 @@ mod tests {
         );
         let ports = [ScalarPort::new("a", 8), ScalarPort::new("b", 128)];
         assert_eq!(
-            format_got_status(&ports, &[0xff, u128::MAX]).unwrap(),
+            format_got_status(&ports, &[0xffu8.into(), u128::MAX.into()]).unwrap(),
             "# slamhdl-cosim captured status: 2 lines of: name value\na ff\nb ffffffffffffffffffffffffffffffff\n"
         );
         assert_eq!(
             format_got_status(&[], &[]).unwrap(),
             "# slamhdl-cosim captured status: 0 lines of: name value\n"
         );
-        assert!(format_got_status(&ports, &[0x100, 0]).is_err());
+        assert!(format_got_status(&ports, &[0x100u32.into(), Word::ZERO]).is_err());
         assert_eq!(count_file("m"), "count_m.txt");
         assert_eq!(got_stream_file("m"), "got_m.txt");
     }

@@ -49,6 +49,7 @@ use crate::vectors::{
     got_stream_file, read_out_stream, read_status, write_got_status, write_got_stream, Beat,
     GOT_STATUS_FILE,
 };
+use crate::word::Word;
 use crate::CosimError;
 
 /// Marker file written last into a finished cache entry.
@@ -675,7 +676,7 @@ pub struct Captured {
     /// (`sideband` empty).
     pub beats: Vec<Vec<Beat>>,
     /// `status[k]`: the value of `spec.status[k]` when the run stopped.
-    pub status: Vec<u128>,
+    pub status: Vec<Word>,
 }
 
 impl Captured {

@@ -83,7 +83,7 @@ fn pass_vectors(n: usize, seed: u64) -> StreamVectors {
     StreamVectors {
         inputs: vec![beats.clone()],
         expected: vec![beats],
-        status: vec![n as u128],
+        status: vec![(n as u128).into()],
     }
 }
 
@@ -101,7 +101,7 @@ fn add1_vectors(n: usize, seed: u64) -> StreamVectors {
         inputs.push(Beat::new(d).with_tlast(last).with_sideband(vec![r.bits(40)]));
         expected.push(Beat::new((d + 1) & ((1 << 72) - 1)).with_tlast(last));
     }
-    let last_tag = inputs.last().unwrap().sideband[0];
+    let last_tag = inputs.last().unwrap().sideband[0].clone();
     StreamVectors {
         inputs: vec![inputs],
         expected: vec![expected],
@@ -478,7 +478,7 @@ fn dsl_capture_equals_verilator_capture() {
             ) => {
                 assert_eq!(count, n as u64 - 1);
                 assert_eq!((s1, b1, g1), (s2, b2, g2));
-                assert_eq!((*b1, *g1), (count, v.expected[0][n - 1].tdata));
+                assert_eq!((*b1, g1.clone()), (count, v.expected[0][n - 1].tdata.clone()));
             }
             other => panic!("count {count}: {other:?}"),
         }
@@ -515,14 +515,14 @@ fn dsl_modes_mix_and_compare_mismatches() {
 
     // A wrong status is a mismatch in compare mode, captured in capture mode.
     let mut wrong = v.clone();
-    wrong.status[0] = 99;
+    wrong.status[0] = 99u8.into();
     assert!(matches!(
         dslsim::run_stream(&design, &spec, &wrong, &o).unwrap(),
-        StreamOutcome::StatusMismatch { expected: 99, got: 20, .. }
+        StreamOutcome::StatusMismatch { ref expected, ref got, .. } if *expected == 99 && *got == 20
     ));
     let (p, cap) = dslsim::run_stream_with(&design, &spec, &v.inputs, &[OutMode::Capture(20)], None, &o).unwrap();
     pass_of(&p);
-    assert_eq!(cap, Captured { beats: v.expected.clone(), status: vec![20] });
+    assert_eq!(cap, Captured { beats: v.expected.clone(), status: vec![20u8.into()] });
 }
 
 #[test]

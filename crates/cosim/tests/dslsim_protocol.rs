@@ -52,7 +52,7 @@ fn a_drifting_stalled_beat_is_a_protocol_failure_on_the_dsl_simulator_as_on_veri
         StreamOutcome::Protocol { stream, beat, field: StreamField::Tdata, expected, got, .. } => {
             assert_eq!(stream, "m_axis");
             assert_eq!(*expected, v.expected[0][*beat as usize].tdata);
-            assert_eq!(*got, expected + 1);
+            assert_eq!(got.low_u128(), expected.low_u128() + 1);
         }
         other => panic!("expected a protocol violation, got {other}"),
     }

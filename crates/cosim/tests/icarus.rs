@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use slamhdl_cosim::icarus::{self, Counts, IcarusRun};
 use slamhdl_cosim::spec::{Harness, ScalarPort, StreamPort, TbSpec};
-use slamhdl_cosim::vectors::{Beat, CaptureVectors, StreamVectors};
+use slamhdl_cosim::vectors::{Beat, CaptureVectors, StreamVectors, Word};
 use slamhdl_cosim::verilator::{self, build, test_cache_root, StreamField, StreamOutcome, StreamRun};
 use slamhdl_cosim::CosimError;
 
@@ -71,7 +71,7 @@ fn pass_vectors(n: usize, seed: u64) -> StreamVectors {
     StreamVectors {
         inputs: vec![beats.clone()],
         expected: vec![beats],
-        status: vec![n as u128],
+        status: vec![(n as u128).into()],
     }
 }
 
@@ -94,7 +94,7 @@ fn add1_vectors(n: usize) -> StreamVectors {
         );
         expected.push(Beat::new((d + 1) & ((1 << 72) - 1)).with_tlast(last));
     }
-    let last_tag = inputs.last().unwrap().sideband[0];
+    let last_tag = inputs.last().unwrap().sideband[0].clone();
     StreamVectors {
         inputs: vec![inputs],
         expected: vec![expected],
@@ -210,7 +210,7 @@ fn compile_is_reused_and_plusargs_work_by_hand() {
     let mut lines = text.lines();
     assert!(lines.next().unwrap().starts_with("// slamhdl-cosim icarus input stream s_axis: 40 words of 18 bits: [15:0] tdata, [16] tuser, [17] tlast"));
     let b = &v.inputs[0][3];
-    let word = (b.tlast as u32) << 17 | (b.tuser as u32) << 16 | b.tdata as u32;
+    let word = (b.tlast as u32) << 17 | (b.tuser as u32) << 16 | b.tdata.low_u128() as u32;
     assert_eq!(lines.nth(3).unwrap(), format!("{word:05x}"));
     // The ordinary vector files are there too: Verilator runs the same dir.
     assert!(dir.path().join("in_s_axis.txt").is_file());
@@ -271,8 +271,8 @@ fn wide_add1_with_sideband_and_status() {
         beat: 7,
         cycle: 8,
         field: StreamField::Tdata,
-        expected: Some(bad.expected[0][7].tdata),
-        got: v.expected[0][7].tdata,
+        expected: Some(bad.expected[0][7].tdata.clone()),
+        got: v.expected[0][7].tdata.clone(),
         seed: 4,
         fst: None,
     };
@@ -305,7 +305,7 @@ fn wide_add1_with_sideband_and_status() {
             ..
         } => {
             assert_eq!(name, "last_tag");
-            assert_eq!((*expected, *got), (bad.status[0], v.status[0]));
+            assert_eq!((expected, got), (&bad.status[0], &v.status[0]));
         }
         other => panic!("expected a status mismatch, got {other}"),
     }
@@ -351,7 +351,7 @@ fn broken_register_drops_a_beat_under_back_pressure() {
                 assert_eq!(*s, seed);
                 assert_eq!(*field, StreamField::Tdata);
                 let b = *beat as usize;
-                assert_eq!(*expected, Some(v.expected[0][b].tdata));
+                assert_eq!(*expected, Some(v.expected[0][b].tdata.clone()));
                 assert!(
                     v.expected[0][b + 1..].iter().any(|e| e.tdata == *got),
                     "got {got:#x} is a later beat"
@@ -413,7 +413,7 @@ fn tuser_mismatch_extra_beat_and_timeout() {
 
     let mut short = v.clone();
     short.expected[0].pop();
-    short.status[0] = n as u128 - 1;
+    short.status[0] = (n as u128 - 1).into();
     for (idle, stall) in [(0.0, 0.0), (0.3, 0.3)] {
         let o = iv(&rtl, &spec, &short, dir.path(), 2, idle, stall);
         match &o {
@@ -474,7 +474,7 @@ fn unstable_master_is_a_protocol_violation() {
         } => {
             assert_eq!(stream, "m_axis");
             assert_eq!(*expected, v.expected[0][*beat as usize].tdata);
-            assert_eq!(*got, expected + 1);
+            assert_eq!(got.low_u128(), expected.low_u128() + 1);
         }
         other => panic!("expected a protocol violation, got {other}"),
     }
@@ -560,8 +560,8 @@ fn uninitialised_state_is_caught_where_verilator_reads_zero() {
             beat: 0,
             cycle: 1,
             field: StreamField::Tdata,
-            expected: Some(0x1000),
-            got: 0x1000,
+            expected: Some(0x1000u32.into()),
+            got: 0x1000u32.into(),
             seed: 1,
             fst: None,
         }
@@ -601,7 +601,7 @@ fn compiler_messages_fail_the_compile() {
     let v = StreamVectors {
         inputs: vec![beats.clone()],
         expected: vec![beats],
-        status: vec![4],
+        status: vec![4u8.into()],
     };
     let dir = tempfile::tempdir().unwrap();
     let err = icarus::run_stream(
@@ -663,7 +663,7 @@ fn empty_streams() {
     let none = StreamVectors {
         inputs: vec![vec![]],
         expected: vec![vec![]],
-        status: vec![0],
+        status: vec![Word::ZERO],
     };
     let o = iv(&rtl, &spec, &none, dir.path(), 1, 0.0, 0.0);
     assert_eq!(

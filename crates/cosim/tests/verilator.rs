@@ -7,12 +7,16 @@ use std::time::Instant;
 
 use slamhdl_cosim::harness::{HarnessRng, IN_LANE_BASE, OUT_LANE_BASE};
 use slamhdl_cosim::spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
-use slamhdl_cosim::vectors::{Beat, CycleVectors, StreamVectors};
+use slamhdl_cosim::vectors::{Beat, CycleVectors, StreamVectors, Word};
 use slamhdl_cosim::verilator::{
     build, test_cache_root, run_cycle, run_stream, CycleOutcome, StreamField, StreamOutcome,
     StreamRun,
 };
 use slamhdl_cosim::CosimError;
+
+fn words(rows: Vec<Vec<u128>>) -> Vec<Vec<Word>> {
+    rows.into_iter().map(|r| r.into_iter().map(Word::from).collect()).collect()
+}
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -100,7 +104,7 @@ fn pass_vectors(n: usize, seed: u64) -> StreamVectors {
     StreamVectors {
         inputs: vec![beats.clone()],
         expected: vec![beats],
-        status: vec![n as u128],
+        status: vec![(n as u128).into()],
     }
 }
 
@@ -143,7 +147,7 @@ fn vectors_round_trip() {
     let v = StreamVectors {
         inputs: vec![inputs],
         expected: vec![expected],
-        status: vec![(1 << 40) - 1],
+        status: vec![((1u128 << 40) - 1).into()],
     };
     let dir = write_vectors(&spec, &v);
     let back = StreamVectors::read_dir(&spec, dir.path()).unwrap();
@@ -163,8 +167,8 @@ fn vectors_round_trip() {
     cs.inputs = vec![ScalarPort::new("a", 128), ScalarPort::new("b", 1)];
     cs.outputs = vec![ScalarPort::new("y", 65)];
     let cv = CycleVectors {
-        inputs: vec![vec![u128::MAX, 1], vec![0, 0], vec![1 << 127, 1]],
-        expected: vec![vec![(1 << 65) - 1], vec![0], vec![1 << 64]],
+        inputs: words(vec![vec![u128::MAX, 1], vec![0, 0], vec![1 << 127, 1]]),
+        expected: words(vec![vec![(1 << 65) - 1], vec![0], vec![1 << 64]]),
     };
     let d = tempfile::tempdir().unwrap();
     cv.write_dir(&cs, d.path()).unwrap();
@@ -303,11 +307,11 @@ fn wide_add1_with_sideband_and_status() {
         );
         expected.push(Beat::new((d + 1) & ((1 << 72) - 1)).with_tlast(last));
     }
-    let last_tag = inputs.last().unwrap().sideband[0];
+    let last_tag = inputs.last().unwrap().sideband[0].clone();
     let v = StreamVectors {
         inputs: vec![inputs],
         expected: vec![expected],
-        status: vec![last_tag],
+        status: vec![last_tag.clone()],
     };
     let dir = write_vectors(&spec, &v);
     let o = run_stream(&exe, dir.path(), 1, 0.0, 0.0, None, 10_000).unwrap();
@@ -331,8 +335,8 @@ fn wide_add1_with_sideband_and_status() {
             beat: 7,
             cycle: 8,
             field: StreamField::Tdata,
-            expected: Some(bad.expected[0][7].tdata),
-            got: v.expected[0][7].tdata,
+            expected: Some(bad.expected[0][7].tdata.clone()),
+            got: v.expected[0][7].tdata.clone(),
             seed: 4,
             fst: None,
         }
@@ -351,7 +355,7 @@ fn wide_add1_with_sideband_and_status() {
             ..
         } => {
             assert_eq!(name, "last_tag");
-            assert_eq!((expected, got), (bad.status[0], last_tag));
+            assert_eq!((expected, got), (bad.status[0].clone(), last_tag.clone()));
         }
         other => panic!("expected a status mismatch, got {other}"),
     }
@@ -385,7 +389,7 @@ fn tuser_mismatch_extra_beat_and_timeout() {
     // One expected beat too few: the last real beat is an extra one.
     let mut short = v.clone();
     short.expected[0].pop();
-    short.status[0] = n as u128 - 1;
+    short.status[0] = (n as u128 - 1).into();
     let dir = write_vectors(&spec, &short);
     for (idle, stall) in [(0.0, 0.0), (0.3, 0.3)] {
         let o = run_stream(&exe, dir.path(), 2, idle, stall, None, 10_000).unwrap();
@@ -454,7 +458,7 @@ fn broken_register_drops_a_beat_under_back_pressure() {
             assert_eq!(*seed, 3);
             assert_eq!(*field, StreamField::Tdata);
             let b = *beat as usize;
-            assert_eq!(*expected, Some(v.expected[0][b].tdata));
+            assert_eq!(*expected, Some(v.expected[0][b].tdata.clone()));
             let later = v.expected[0][b + 1..].iter().position(|e| e.tdata == *got);
             assert!(
                 later.is_some(),
@@ -511,7 +515,7 @@ fn cycle_harness_mac_unit() {
         .collect();
     inputs[5] = vec![0x42, 0x42, 1];
     let expected = mac_golden(&inputs);
-    let v = CycleVectors { inputs, expected };
+    let v = CycleVectors::from_u128(inputs, expected);
     let dir = tempfile::tempdir().unwrap();
     v.write_dir(&spec, dir.path()).unwrap();
     assert_eq!(
@@ -530,8 +534,8 @@ fn cycle_harness_mac_unit() {
         CycleOutcome::Mismatch {
             cycle: 123,
             port: "acc".into(),
-            expected: bad.expected[123][1],
-            got: v.expected[123][1],
+            expected: bad.expected[123][1].clone(),
+            got: v.expected[123][1].clone(),
             fst: Some(fst.clone()),
         }
     );
@@ -582,7 +586,7 @@ fn build_errors_are_reported() {
     }
     // Invalid specs are refused before anything is built.
     let mut spec = pass_spec("axis_pass");
-    spec.status[0].width = 200;
+    spec.status[0].width = slamhdl_cosim::spec::MAX_WIDTH + 1;
     assert!(matches!(
         build(
             &Harness::Stream(spec),
@@ -648,7 +652,7 @@ fn cache_reuse_and_concurrent_builds() {
     let v = StreamVectors {
         inputs: vec![vec![Beat::new(5).with_tlast(true).with_sideband(vec![9])]],
         expected: vec![vec![Beat::new(6).with_tlast(true)]],
-        status: vec![9],
+        status: vec![9u8.into()],
     };
     let vec_dir = tempfile::tempdir().unwrap();
     v.write_dir(&add1_spec(), vec_dir.path()).unwrap();
@@ -711,7 +715,7 @@ fn unstable_master_is_a_protocol_violation() {
         } => {
             assert_eq!(stream, "m_axis");
             assert_eq!(expected, v.expected[0][beat as usize].tdata);
-            assert_eq!(got, expected + 1);
+            assert_eq!(got.low_u128(), expected.low_u128() + 1);
         }
         other => panic!("expected a protocol violation, got {other}"),
     }

@@ -198,8 +198,8 @@ fn run_hardware(req: &FastRequest, cfg: &HardwareConfig, img: &GrayImage, tp: &T
                 return Err(format!("internal: {} has no `score` and `corner` fields", port.prefix));
             };
             for (k, b) in beats.iter().enumerate() {
-                if corner(b.tdata) == 1 {
-                    corners.push(Corner { x: (k as u64 % w) as u32, y: (k as u64 / w) as u32, score: score(b.tdata) as u16 });
+                if corner(b.tdata.low_u128()) == 1 {
+                    corners.push(Corner { x: (k as u64 % w) as u32, y: (k as u64 / w) as u32, score: score(b.tdata.low_u128()) as u16 });
                 }
             }
         }
@@ -229,7 +229,7 @@ fn decode_tiles(g: &TileGeometry, beats: &[Beat]) -> Vec<TileResult> {
         .map(|b| {
             let mut lo = 0;
             let mut take = |w: u32| {
-                let f = field(b.tdata, lo, w);
+                let f = field(b.tdata.low_u128(), lo, w);
                 lo += w;
                 f
             };
@@ -308,6 +308,6 @@ pub fn vectors(cfg: &HardwareConfig, spec: &TbSpec, beats: &[InBeat]) -> StreamV
             panic!("no golden model for stream {}", s.prefix);
         }
     }
-    StreamVectors { inputs: vec![inputs], expected, status: vec![r.framing_errors as u128] }
+    StreamVectors { inputs: vec![inputs], expected, status: vec![(r.framing_errors as u128).into()] }
 }
 

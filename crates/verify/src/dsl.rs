@@ -10,14 +10,14 @@
 
 use crate::scratch;
 use slamhdl_cosim::icarus::cycle as icarus_cycle;
-use slamhdl_cosim::{build, test_cache_root, run_cycle, CycleOutcome, CycleSpec, CycleVectors, Harness, ScalarPort};
+use slamhdl_cosim::{build, test_cache_root, run_cycle, CycleOutcome, CycleSpec, CycleVectors, Harness, ScalarPort, Word};
 use slamhdl_hdl::blocks::counter::counter;
 use slamhdl_hdl::blocks::fsm::Fsm;
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::sim::Sim;
 use slamhdl_hdl::verilog::{emit_design, EmitOptions};
 use slamhdl_hdl::ir::{DomainId, PortKind, ReadMode};
-use slamhdl_hdl::{mux, ModuleBuilder, Priority, Ty, Val, WriteAccess};
+use slamhdl_hdl::{mux, Bits, ModuleBuilder, Priority, Ty, Val, WriteAccess};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -347,13 +347,33 @@ pub fn three_engines(
     rows: &[BTreeMap<String, u128>],
     mut reference: impl FnMut(&BTreeMap<String, u128>) -> BTreeMap<String, u128>,
 ) -> u64 {
+    let wide_rows: Vec<BTreeMap<String, Bits>> = rows
+        .iter()
+        .map(|r| r.iter().map(|(n, v)| (n.clone(), Bits::from_u128(128, *v))).collect())
+        .collect();
+    let mut k = 0usize;
+    three_engines_bits(td, &wide_rows, |_| {
+        let want = reference(&rows[k]);
+        k += 1;
+        want.into_iter().map(|(n, v)| (n, Bits::from_u128(128, v))).collect()
+    })
+}
+
+/// [`three_engines`] with values of any width: rows and the reference's
+/// outputs as [`Bits`] (compared by value: the width of a `Bits` given here
+/// need not be the port's, its bits above the port's width must be zero).
+pub fn three_engines_bits(
+    td: &TestDesign,
+    rows: &[BTreeMap<String, Bits>],
+    mut reference: impl FnMut(&BTreeMap<String, Bits>) -> BTreeMap<String, Bits>,
+) -> u64 {
     let top = td.top();
     let mut sim = Sim::new(&td.design).unwrap_or_else(|e| panic!("{e}"));
     let ins: Vec<_> = td.inputs.iter().map(|(n, _)| sim.port(n).unwrap()).collect();
     let outs: Vec<_> = td.outputs.iter().map(|(n, _)| sim.port(n).unwrap()).collect();
     let reset = sim.port("aresetn").unwrap();
     for p in &ins {
-        sim.set(*p, 0);
+        sim.set_bits(*p, &Bits::zero(1));
     }
     sim.set(reset, 0);
     sim.step();
@@ -362,16 +382,17 @@ pub fn three_engines(
     let (mut vin, mut vexp) = (vec![], vec![]);
     let mut compared = 0u64;
     for (c, row) in rows.iter().enumerate() {
-        let vals: Vec<u128> = td.inputs.iter().map(|(n, _)| row[n]).collect();
-        for (p, v) in ins.iter().zip(&vals) {
-            sim.set(*p, *v);
+        let vals: Vec<Word> = td.inputs.iter().map(|(n, _)| Word::from_bits(&row[n])).collect();
+        for ((p, v), (n, w)) in ins.iter().zip(&vals).zip(&td.inputs) {
+            assert!(v.fits(*w), "{top}: cycle {c}: input `{n}` = {v} does not fit {w} bits");
+            sim.set_bits(*p, &v.to_bits(*w));
         }
-        let got: Vec<u128> = outs.iter().map(|p| sim.get(*p)).collect();
+        let got: Vec<Word> = outs.iter().map(|p| Word::from_bits(&sim.get_bits(*p))).collect();
         let want = reference(row);
         assert_eq!(want.len(), td.outputs.len(), "{top}: the reference gives {:?}", want.keys());
         for ((n, _), g) in td.outputs.iter().zip(&got) {
-            let w = want.get(n).unwrap_or_else(|| panic!("{top}: the reference has no `{n}`"));
-            assert_eq!(g, w, "{top}: cycle {c}, output `{n}` (DSL simulator {g:#x}, reference {w:#x}), inputs {row:?}");
+            let w = Word::from_bits(want.get(n).unwrap_or_else(|| panic!("{top}: the reference has no `{n}`")));
+            assert_eq!(*g, w, "{top}: cycle {c}, output `{n}` (DSL simulator {g:#x}, reference {w:#x}), inputs {row:?}");
             compared += 1;
         }
         vin.push(vals);

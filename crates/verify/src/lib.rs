@@ -8,6 +8,7 @@
 
 pub mod dsl;
 pub mod streams;
+pub mod wide;
 
 use slamhdl_config::{ConfigFile, HardwareConfig};
 use slamhdl_golden::pgm::{read_pgm, GrayImage};

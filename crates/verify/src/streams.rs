@@ -24,7 +24,7 @@ use std::path::PathBuf;
 
 /// Send `s` out of the master port `m_axis_<name>`, its fields and flags
 /// forced to 0 while it is not valid.
-fn out_port(m: &mut ModuleBuilder, name: &str, s: Stream) {
+pub(crate) fn out_port(m: &mut ModuleBuilder, name: &str, s: Stream) {
     let valid = s.valid.clone();
     let zero = |v: &Val| mux(&valid, v, &Val::constant(v.ty(), 0));
     let fields: Vec<Field> = s.fields.iter().map(|(n, v)| Field::new(n, v.ty())).collect();

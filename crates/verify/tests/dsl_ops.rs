@@ -5,7 +5,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use slamhdl_cosim::{build, test_cache_root, run_cycle, CycleOutcome, CycleSpec, CycleVectors, Harness, ScalarPort};
+use slamhdl_cosim::{build, test_cache_root, run_cycle, CycleOutcome, CycleSpec, CycleVectors, Harness, ScalarPort, Word};
 use slamhdl_golden::fixed;
 use slamhdl_hdl::sim::Sim;
 use slamhdl_hdl::value::concat;
@@ -254,7 +254,8 @@ fn dsl_simulator_and_verilator_agree_on_every_operator_and_mode() {
     spec.outputs = out_names.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
     let exe = build(&Harness::Cycle(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{e}"));
     let vdir = dir.join("vectors");
-    CycleVectors { inputs: vin, expected: vexp }.write_dir(&spec, &vdir).unwrap();
+    let words = |rows: Vec<Vec<u128>>| rows.into_iter().map(|r| r.into_iter().map(Word::from).collect()).collect();
+    CycleVectors { inputs: words(vin), expected: words(vexp) }.write_dir(&spec, &vdir).unwrap();
     let out = run_cycle(&exe, &vdir, Some(&dir.join("fail.fst"))).unwrap();
     assert!(matches!(out, CycleOutcome::Pass { .. }), "{out:?}");
 }

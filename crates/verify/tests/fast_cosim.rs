@@ -70,7 +70,7 @@ fn real_images_with_random_idle_and_back_pressure() {
         let cfg = fast_config(img.width as u32, img.height as u32);
         let d = dut(&cfg);
         let v = fast_vectors(&cfg, &d.g.tb, &frame_beats(&img, 0));
-        assert!(v.expected[0].iter().any(|b| b.tdata >> 12 & 1 == 1), "{name}: the image has corners");
+        assert!(v.expected[0].iter().any(|b| b.tdata.bit(12)), "{name}: the image has corners");
         // stall-free: exact throughput and latency
         let (dsl, ver) = both(&d, &v, &name, 1, 0.0, 0.0);
         assert_pass(&format!("{name} DSL sim, stall-free"), &dsl);
@@ -152,7 +152,7 @@ fn framing_errors_drop_the_frame_and_are_counted() {
             }
             corrupt(&mut rng, &mut beats);
             let v = fast_vectors(&cfg, &d.g.tb, &beats);
-            assert!(v.status[0] > 0, "case {case}: the corruption is counted");
+            assert!(!v.status[0].is_zero(), "case {case}: the corruption is counted");
             let (dsl, ver) = both(&d, &v, &format!("err{w}x{h}_{case}"), 10 + case, 0.25, 0.25);
             assert_pass(&format!("{w}x{h} case {case} DSL sim"), &dsl);
             assert_pass(&format!("{w}x{h} case {case} Verilator"), &ver);
@@ -167,7 +167,7 @@ fn a_wrong_expectation_is_caught_by_both_engines() {
     let d = dut(&cfg);
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let mut v = fast_vectors(&cfg, &d.g.tb, &frame_beats(&random_image(&mut rng, 16, 12), 0));
-    let k = v.expected[0].iter().position(|b| b.tdata >> 12 & 1 == 1).expect("a corner");
+    let k = v.expected[0].iter().position(|b| b.tdata.bit(12)).expect("a corner");
     v.expected[0][k].tdata ^= 1;
     let (dsl, ver) = both(&d, &v, "negative", 1, 0.1, 0.1);
     for (what, o) in [("DSL sim", dsl), ("Verilator", ver)] {

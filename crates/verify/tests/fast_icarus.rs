@@ -197,7 +197,7 @@ fn random_images_several_frames_pass_with_idle_and_back_pressure() {
         }
         let v = fast_vectors(&cfg, &d.g.tb, &beats);
         assert!(
-            v.expected[0].iter().any(|b| b.tdata >> 12 & 1 == 1),
+            v.expected[0].iter().any(|b| b.tdata.bit(12)),
             "{w}x{h}: some corners"
         );
         let b = Bench::new(&d, v, &cfg.name);
@@ -289,7 +289,7 @@ fn framing_errors_pass_with_idle_and_back_pressure() {
         }
         corrupt(&mut rng, &mut beats);
         let v = fast_vectors(&cfg, &d.g.tb, &beats);
-        assert!(v.status[0] > 0, "case {case}: the corruption is counted");
+        assert!(!v.status[0].is_zero(), "case {case}: the corruption is counted");
         let b = Bench::new(&d, v, &format!("err{w}x{h}_{case}"));
         let r = b.run(11 + case, 0.2, 0.3);
         assert_x_free_pass(
@@ -350,7 +350,7 @@ fn a_wrong_expectation_is_caught_at_its_beat() {
     );
     let k = v.expected[0]
         .iter()
-        .position(|b| b.tdata >> 12 & 1 == 1)
+        .position(|b| b.tdata.bit(12))
         .expect("a corner");
     v.expected[0][k].tdata ^= 1;
     let b = Bench::new(&d, v, "negative_16x12");

@@ -76,3 +76,13 @@ fn stream_block_test_designs() {
         lint_rtl(&top, &dir, &files, &top);
     }
 }
+
+#[test]
+fn wide_test_designs() {
+    for td in slamhdl_verify::wide::all_designs() {
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}

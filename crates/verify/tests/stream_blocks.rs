@@ -14,7 +14,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use slamhdl_cosim::{Beat, StreamOutcome, StreamVectors};
+use slamhdl_cosim::{Beat, StreamOutcome, StreamVectors, Word};
 use slamhdl_hdl::ir::MemStyle;
 use slamhdl_verify::dsl::three_engines;
 use slamhdl_verify::streams::{
@@ -81,7 +81,7 @@ fn fifos_pass_every_beat_once_in_order_and_end_empty() {
                 Beat::new(pack(&[(x, 12), (q, 8)])).with_tuser(rng.gen_bool(0.5)).with_tlast(rng.gen_bool(0.1))
             })
             .collect();
-        let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![0] };
+        let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![Word::ZERO] };
         let o = stream_three_engines(&td, &v, &RUNS);
         // latency 2 through an empty FIFO, then one beat per clock
         assert_eq!(no_stall_cycles(&o[0]), n as u64 + 1, "depth {depth}: {}", o[0]);

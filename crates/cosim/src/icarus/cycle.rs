@@ -16,7 +16,7 @@
 
 use super::{iverilog_cmd, iverilog_version, vvp_cmd, write_file, IVERILOG_FLAGS, LOG_FILE};
 use crate::spec::{CycleSpec, ScalarPort};
-use crate::vectors::CycleVectors;
+use crate::vectors::{CycleVectors, Word};
 use crate::bench::CycleOutcome;
 use crate::CosimError;
 use std::fmt::Write as _;
@@ -42,13 +42,13 @@ fn total(ports: &[ScalarPort]) -> u32 {
 
 /// One packed word: `values[i]` at the offset of port `i`, ports from bit 0
 /// up, as `ceil(width / 4)` hex digits.
-fn pack(ports: &[ScalarPort], values: &[u128]) -> String {
+fn pack(ports: &[ScalarPort], values: &[Word]) -> String {
     let w = total(ports) as usize;
     let mut bits = vec![false; w];
     let mut at = 0usize;
     for (p, v) in ports.iter().zip(values) {
         for b in 0..p.width as usize {
-            bits[at + b] = (v >> b) & 1 == 1;
+            bits[at + b] = v.bit(b as u32);
         }
         at += p.width as usize;
     }
@@ -215,8 +215,10 @@ mod tests {
     fn words_pack_ports_from_bit_zero() {
         let ports = [ScalarPort::new("a", 3), ScalarPort::new("b", 6)];
         // a = 5 at [2:0], b = 0x21 at [8:3]: 0x21 << 3 | 5 = 0x10d
-        assert_eq!(pack(&ports, &[5, 0x21]), "10d");
-        assert_eq!(pack(&[ScalarPort::new("w", 128)], &[u128::MAX]), "f".repeat(32));
+        assert_eq!(pack(&ports, &[5u8.into(), 0x21u8.into()]), "10d");
+        let wide = Word::from_hex(&format!("3{}", "0".repeat(49))).unwrap();
+        assert_eq!(pack(&[ScalarPort::new("a", 2), ScalarPort::new("w", 200)], &[1u8.into(), wide]), format!("0c{}1", "0".repeat(48)));
+        assert_eq!(pack(&[ScalarPort::new("w", 128)], &[u128::MAX.into()]), "f".repeat(32));
     }
 
     #[test]
@@ -225,7 +227,7 @@ mod tests {
         assert!(r.unknown);
         assert_eq!(
             r.outcome,
-            CycleOutcome::Mismatch { cycle: 3, port: "y".into(), expected: 10, got: 1, fst: None }
+            CycleOutcome::Mismatch { cycle: 3, port: "y".into(), expected: 10u8.into(), got: 1u8.into(), fst: None }
         );
         assert_eq!(parse_cycle_result("PASS cycles=7\n").unwrap().outcome, CycleOutcome::Pass { cycles: 7 });
     }

@@ -361,8 +361,13 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
         }
         if let Op::Mul(a, b) = &e.op {
             let n = &em.names[i];
-            let _ = writeln!(tmps, "    wire {}{n}_a = {};", decl_ty(e.ty.width, e.ty.signed), em.extend(*a, e.ty.width));
-            let _ = writeln!(tmps, "    wire {}{n}_b = {};", decl_ty(e.ty.width, e.ty.signed), em.extend(*b, e.ty.width));
+            // The operands are extended to the product's width, so the low
+            // bits of an unsigned product are the signed product: above
+            // 512 bits it is written unsigned (Verilator has no signed
+            // multiplication wider than VL_MULS_MAX_WORDS = 16 words).
+            let signed = e.ty.signed && e.ty.width <= 512;
+            let _ = writeln!(tmps, "    wire {}{n}_a = {};", decl_ty(e.ty.width, signed), em.extend(*a, e.ty.width));
+            let _ = writeln!(tmps, "    wire {}{n}_b = {};", decl_ty(e.ty.width, signed), em.extend(*b, e.ty.width));
         }
         let _ = writeln!(tmps, "    wire {}{} = {};", decl_ty(e.ty.width, e.ty.signed), em.names[i], em.rhs(i, e));
     }
