@@ -9,7 +9,7 @@
 //   status     framing_errors: 16 bits (checked after the run)
 
 // slamhdl-cosim: the part of the Verilator harness that knows nothing of
-// the design: values up to 128 bits, vector files, the bench's random
+// the design: values of any width, vector files, the bench's random
 // generator, the command line and failure records.  It is pasted into every
 // generated harness.cpp (crates/cosim/src/harness.rs, include_str!) and
 // compiles on its own (tests/cpp.rs: g++ -std=c++17 -Wall -Wextra -Werror
@@ -33,24 +33,38 @@
 
 namespace {
 
-// ---- Values up to 128 bits: four little-endian 32-bit words ----
+// ---- Values: SLAMHDL_VAL_WORDS little-endian 32-bit words ----
+
+// The harness defines SLAMHDL_VAL_WORDS as ceil(widest port / 32) when a
+// port of its spec is wider than 128 bits; four words (128 bits) otherwise.
+#ifndef SLAMHDL_VAL_WORDS
+#define SLAMHDL_VAL_WORDS 4
+#endif
+static_assert(SLAMHDL_VAL_WORDS >= 4, "a value has at least four words");
 
 struct Val {
-    uint32_t w[4];
+    uint32_t w[SLAMHDL_VAL_WORDS];
 };
 
 inline Val val_zero() {
     Val v;
-    v.w[0] = v.w[1] = v.w[2] = v.w[3] = 0;
+    for (unsigned i = 0; i < SLAMHDL_VAL_WORDS; ++i) {
+        v.w[i] = 0;
+    }
     return v;
 }
 
 inline bool val_eq(const Val& a, const Val& b) {
-    return a.w[0] == b.w[0] && a.w[1] == b.w[1] && a.w[2] == b.w[2] && a.w[3] == b.w[3];
+    for (unsigned i = 0; i < SLAMHDL_VAL_WORDS; ++i) {
+        if (a.w[i] != b.w[i]) {
+            return false;
+        }
+    }
+    return true;
 }
 
 inline void val_mask(Val& v, unsigned width) {
-    for (unsigned i = 0; i < 4; ++i) {
+    for (unsigned i = 0; i < SLAMHDL_VAL_WORDS; ++i) {
         unsigned lo = 32 * i;
         if (width <= lo) {
             v.w[i] = 0;
@@ -70,7 +84,7 @@ inline Val val_bit(bool b) {
 inline std::string val_hex(const Val& v) {
     static const char digits[] = "0123456789abcdef";
     std::string s;
-    for (int nib = 31; nib >= 0; --nib) {
+    for (int nib = 8 * SLAMHDL_VAL_WORDS - 1; nib >= 0; --nib) {
         unsigned d = (v.w[nib / 8] >> (4 * (nib % 8))) & 0xfu;
         if (d != 0 || !s.empty() || nib == 0) {
             s.push_back(digits[d]);
@@ -88,7 +102,7 @@ inline bool parse_hex(const std::string& s, unsigned width, Val& out) {
         ++start;
     }
     size_t n = s.size() - start;
-    if (n > 32) {
+    if (n > 8u * SLAMHDL_VAL_WORDS) {
         return false;
     }
     Val v = val_zero();
