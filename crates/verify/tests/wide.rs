@@ -158,7 +158,7 @@ fn a_600_bit_field_passes_through_a_skid_buffer_bit_exactly_on_three_engines() {
         })
         .collect();
     assert!(beats.iter().any(|b| b.tdata.bit(599)) && beats.iter().any(|b| b.tdata.bit_len() > 512));
-    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![] };
+    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], ..Default::default() };
     let o = stream_three_engines(&td, &v, &RUNS);
     assert_eq!(o.len(), RUNS.len());
 }
@@ -179,6 +179,6 @@ fn a_128_bit_descriptor_with_its_coordinates_passes_through_a_skid_buffer_on_thr
             Beat::from_word(pack(&[(&desc, 128), (&x, 10), (&y, 9)])).with_tlast(i % 16 == 15)
         })
         .collect();
-    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], status: vec![] };
+    let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], ..Default::default() };
     stream_three_engines(&td, &v, &RUNS);
 }
