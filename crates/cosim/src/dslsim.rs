@@ -257,7 +257,7 @@ fn bench_run(
         sim.set(p.tvalid, 0);
     }
     for &p in &control_in {
-        sim.set(p, 0);
+        put(&mut sim, p, &Word::ZERO);
     }
     for _ in 0..o.reset_cycles {
         sim.step();

@@ -755,6 +755,9 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         .chain(spec.sideband.iter().chain(&spec.status).chain(&spec.control_in).chain(&spec.control_out).map(|p| p.width))
         .max()
         .unwrap_or(1);
+    // (whole hex digits: the control script's values are reported in
+    // control::value_bits, the widest port rounded up to a digit)
+    let widest = widest.div_ceil(4) * 4;
     if widest > 128 {
         o.push_str(&TB_FUNCTIONS.replace("        input [127:0] v;", &format!("        input [{}:0] v;", widest - 1)));
     } else {
@@ -1200,7 +1203,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         o.push_str(&count_beat);
     }
     if nctl > 0 {
-        control_report(&mut o, ind);
+        control_report(&mut o, spec, ind);
     }
     // 4. End of the run.
     let _ = writeln!(o, "{ind}// 4. End of the run.");
@@ -1463,7 +1466,8 @@ fn control_look(o: &mut String, spec: &TbSpec, nctl: u64, ind: &str) {
 }
 
 /// Reports what the look point found (after this edge's stream beats).
-fn control_report(o: &mut String, ind: &str) {
+fn control_report(o: &mut String, spec: &TbSpec, ind: &str) {
+    let vb = control::value_bits(spec);
     let _ = writeln!(o, "{ind}if (tb__ctl_kind == 2'd1) begin");
     emit_fail(
         o,
@@ -1476,9 +1480,9 @@ fn control_report(o: &mut String, ind: &str) {
             Part::Text(" cycle="),
             Part::Dec("tb__cycle"),
             Part::Text(" expected="),
-            Part::Hex("tb__ctl_exp", 128),
+            Part::Hex("tb__ctl_exp", vb),
             Part::Text(" got="),
-            Part::Hex("tb__ctl_got", 128),
+            Part::Hex("tb__ctl_got", vb),
         ],
     );
     let _ = writeln!(o, "{ind}end else if (tb__ctl_kind == 2'd2) begin");

@@ -84,7 +84,35 @@ pub fn descriptor_skid_design() -> TestDesign {
     TestDesign::new(m)
 }
 
+/// The control ports of [`wide_control_design`].
+pub const WIDE_CONTROL_PORTS: [&str; 3] = ["key", "load", "key_q"];
+
+/// A stream of `x` (u8, `tlast`) through a skid buffer, beside a 300-bit
+/// control register: control input `key` (300 bits) is loaded into `key_q`
+/// (a control output) in a cycle with `load` = 1; the status output
+/// `key_next` (301 bits) is `key_q + 1`.
+pub fn wide_control_design() -> TestDesign {
+    let mut m = ModuleBuilder::new("ctl_wide");
+    let key = m.input("key", Ty::u(300));
+    let load = m.input("load", Ty::bit());
+    let s = stream_in(&mut m, "x", &[Field::new("x", Ty::u(8))], false, true).into_stream();
+    let out = skid(&mut m, "buf", s);
+    crate::streams::out_port(&mut m, "y", out);
+    let r = m.reg("key_r", Ty::u(300), Some(0));
+    m.set_next(&r, &key);
+    m.set_enable(&r, &load);
+    m.output_val("key_q", &r.q());
+    m.output_val("key_next", &(&r.q() + &slamhdl_hdl::Val::uint(1, 1)));
+    TestDesign::new(m)
+}
+
 /// Every wide test design.
 pub fn all_designs() -> Vec<TestDesign> {
-    vec![wide_ops_design(false), wide_ops_design(true), wide_skid_design(), descriptor_skid_design()]
+    vec![
+        wide_ops_design(false),
+        wide_ops_design(true),
+        wide_skid_design(),
+        descriptor_skid_design(),
+        wide_control_design(),
+    ]
 }

@@ -3,18 +3,24 @@
 //! every operator at 129, 200, 600 and 1024 bits, signed and unsigned, on
 //! the per-cycle bench; a 600-bit field through a skid buffer on the stream
 //! bench (random idle cycles and back-pressure, several seeds, bit-exact);
-//! and a 128-bit descriptor with its x/y coordinates in one 147-bit beat
-//! through a skid buffer.
+//! a 128-bit descriptor with its x/y coordinates in one 147-bit beat
+//! through a skid buffer; and a control script setting, checking and
+//! sampling a 300-bit control register (and a 301-bit status) beside a
+//! stream.
 
 use num_bigint::{BigInt, Sign};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use slamhdl_cosim::control::{ControlScript, Step};
+use slamhdl_cosim::StreamOutcome;
 use slamhdl_cosim::{Beat, StreamVectors, Word};
 use slamhdl_hdl::Bits;
+use slamhdl_verify::control_bench::control_three_engines;
 use slamhdl_verify::dsl::three_engines_bits;
 use slamhdl_verify::streams::stream_three_engines;
 use slamhdl_verify::wide::{
-    descriptor_skid_design, wide_ops_design, wide_skid_design, DESCRIPTOR_FIELDS, WIDE_FIELD, WIDE_OPS, WIDE_OP_WIDTHS,
+    descriptor_skid_design, wide_control_design, wide_ops_design, wide_skid_design, DESCRIPTOR_FIELDS,
+    WIDE_CONTROL_PORTS, WIDE_FIELD, WIDE_OPS, WIDE_OP_WIDTHS,
 };
 use std::collections::BTreeMap;
 
@@ -181,4 +187,63 @@ fn a_128_bit_descriptor_with_its_coordinates_passes_through_a_skid_buffer_on_thr
         .collect();
     let v = StreamVectors { inputs: vec![beats.clone()], expected: vec![beats], ..Default::default() };
     stream_three_engines(&td, &v, &RUNS);
+}
+
+#[test]
+fn a_300_bit_control_register_is_set_checked_and_sampled_on_three_engines() {
+    let td = wide_control_design();
+    let spec =
+        slamhdl_gen::tb_spec(td.design.top()).with_control(&WIDE_CONTROL_PORTS).expect("the control ports exist");
+    let mut rng = ChaCha8Rng::seed_from_u64(300);
+    let key = random_bits(&mut rng, 300);
+    let key = if key.to_u128().is_some() { Bits::from_i128(300, -5) } else { key };
+    let k = Word::from_bits(&key);
+    let next = Word::from_bits(&to_bits(&(to_int(&key, false) + 1), 301));
+    let beats: Vec<Beat> = (0..40u128).map(|i| Beat::new(i * 5 % 256).with_tlast(i % 8 == 7)).collect();
+    let script = |expect: Word| {
+        ControlScript::new(vec![
+            Step::Set { port: "key".into(), value: k.clone() },
+            Step::set("load", 1),
+            Step::wait(1),
+            Step::set("load", 0),
+            Step::Expect { port: "key_q".into(), value: expect },
+            Step::sample("key_q"),
+            Step::out_beats("m_axis_y", 20),
+            Step::sample("key_next"),
+        ])
+    };
+    let v = StreamVectors {
+        inputs: vec![beats.clone()],
+        expected: vec![beats.clone()],
+        status: vec![next.clone()],
+        control: script(k.clone()),
+    };
+    for run in [(1, 0.0, 0.0), (2, 0.3, 0.4)] {
+        let [sim, ver, ica] = control_three_engines(&td, &spec, &v, run);
+        assert!(ver.0.is_pass(), "{run:?}: Verilator: {}", ver.0);
+        assert_eq!(sim, ver, "{run:?}: the DSL simulator and Verilator disagree");
+        assert_eq!(ica, ver, "{run:?}: Icarus and Verilator disagree");
+        assert_eq!(ver.1, vec![(5, k.clone()), (7, next.clone())], "{run:?}");
+    }
+    // a wrong wide expectation fails alike on the three engines, the values in full
+    let mut wrong_key = k.clone();
+    wrong_key ^= 1;
+    let bad = StreamVectors { control: script(wrong_key.clone()), ..v };
+    let [sim, ver, ica] = control_three_engines(&td, &spec, &bad, (3, 0.0, 0.0));
+    match &ver.0 {
+        StreamOutcome::ControlMismatch { step: 4, expected, got, .. } => {
+            assert_eq!((expected, got), (&wrong_key, &k));
+        }
+        other => panic!("expected a control mismatch, got {other}"),
+    }
+    assert_eq!(sim.0, ver.0);
+    assert_eq!(ica.0, ver.0);
+    // every digit of Icarus's line is known (no X from a value wider than
+    // its report)
+    let dir = slamhdl_verify::scratch("wide_ctl_icarus_line");
+    let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+    let paths: Vec<std::path::PathBuf> = files.iter().map(|f| dir.join(f)).collect();
+    let o = slamhdl_cosim::dslsim::RunOptions { seed: 3, max_cycles: 100_000, ..Default::default() };
+    let r = slamhdl_cosim::icarus::run_stream_with(&paths, &spec, &bad, &dir.join("icarus"), &o).unwrap();
+    assert!(!r.unknown, "{}", r.line);
 }
