@@ -44,8 +44,10 @@
 //! # Files
 //!
 //! `control.txt` in the vectors directory, one step per line in the form
-//! above, values in lowercase hex (like every vector file), counts and
-//! timeouts in decimal, `#` comments. The Verilator harness reads it; the
+//! above, values in lowercase hex (like every vector file; a
+//! [`crate::Word`] of any width: control ports may be as wide as any
+//! other port), counts and timeouts in decimal, `#` comments. The
+//! Verilator harness reads it; the
 //! Icarus testbench gets it encoded as words ([`ControlScript::encode`]);
 //! the DSL simulator runs the [`ControlScript`] itself ([`Runner`]).
 //!

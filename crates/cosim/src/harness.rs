@@ -165,14 +165,7 @@ pub fn stream_harness_cpp(spec: &TbSpec) -> String {
         let _ = writeln!(out, "//   control out {}: {} bits (looked at by control.txt)", p.name, p.width);
     }
     out.push('\n');
-    let widest = spec
-        .in_streams
-        .iter()
-        .chain(&spec.out_streams)
-        .map(|s| s.tdata_width)
-        .chain(spec.sideband.iter().chain(&spec.status).chain(&spec.control_in).chain(&spec.control_out).map(|p| p.width))
-        .max()
-        .unwrap_or(1);
+    let widest = spec.widest_port();
     preamble(&mut out, &spec.top, widest);
 
     out.push_str("// ---- Port accessors (Verilator port type by width) ----\n\n");

@@ -747,14 +747,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
 
     // tb__hex takes the widest reported value (128 bits unless a port is
     // wider, so a narrow testbench is unchanged).
-    let widest = spec
-        .in_streams
-        .iter()
-        .chain(&spec.out_streams)
-        .map(|s| s.tdata_width)
-        .chain(spec.sideband.iter().chain(&spec.status).chain(&spec.control_in).chain(&spec.control_out).map(|p| p.width))
-        .max()
-        .unwrap_or(1);
+    let widest = spec.widest_port();
     // (whole hex digits: the control script's values are reported in
     // control::value_bits, the widest port rounded up to a digit)
     let widest = widest.div_ceil(4) * 4;

@@ -45,6 +45,12 @@
 //! `-O1` builds almost as fast as `-O0` once the runtime is cached and
 //! simulates as fast as `-O2`.
 //!
+//! Every port of a bench (tdata, sideband, status, control, cycle-bench
+//! ports) may have any width up to [`spec::MAX_WIDTH`] (4096 bits); values
+//! are [`Word`]s (`From<u128>` for the narrow ones), the Verilator
+//! harness's `Val` has as many 32-bit words as the widest port needs, and
+//! the Icarus testbench reads words of any width.
+//!
 //! [`bench`] describes the stream bench once for every engine: its options
 //! ([`BenchOptions`]), its random schedule (one splitmix64 lane per stream,
 //! the same draws on every engine), its results and the one parser of the

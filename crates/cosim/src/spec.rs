@@ -156,6 +156,14 @@ impl TbSpec {
         Ok(self)
     }
 
+    /// The width of the widest port of the bench (tdata, sideband, status,
+    /// control): what the engines size their values by.
+    pub fn widest_port(&self) -> u32 {
+        let scalars = self.sideband.iter().chain(&self.status).chain(&self.control_in).chain(&self.control_out);
+        let streams = self.in_streams.iter().chain(&self.out_streams).map(|s| s.tdata_width);
+        streams.chain(scalars.map(|p| p.width)).max().unwrap_or(1)
+    }
+
     /// Checks identifiers, widths and name clashes.
     pub fn validate(&self) -> Result<(), CosimError> {
         let mut names = Names::default();
