@@ -8,21 +8,36 @@ use crate::dsl::TestDesign;
 use slamhdl_hdl::blocks::skid::skid;
 use slamhdl_hdl::blocks::stream::{stream_in, Field};
 use slamhdl_hdl::value::concat;
-use slamhdl_hdl::{mux, ModuleBuilder, Ty};
+use slamhdl_hdl::{mux, Bits, ModuleBuilder, Ty, Val};
 
 /// The widths of [`wide_ops_design`]'s operands.
 pub const WIDE_OP_WIDTHS: [u32; 4] = [129, 200, 600, 1024];
 
 /// The operators of [`wide_ops_design`], as output-name suffixes, in order.
-pub const WIDE_OPS: [&str; 14] =
-    ["add", "sub", "mul", "neg", "xor", "lt", "ge", "eq", "cat", "slice", "ext", "mux", "shl", "shr"];
+pub const WIDE_OPS: [&str; 17] =
+    ["add", "sub", "mul", "neg", "xor", "lt", "ge", "eq", "cat", "slice", "ext", "mux", "shl", "shr", "kx", "nx", "m5"];
+
+/// The wide constant of [`wide_ops_design`] at width `w`: limbs
+/// `0xa5..a5 ^ k` (its bits above 128 set, so it is a concatenation of
+/// 128-bit IR constants).
+pub fn wide_constant(w: u32) -> Bits {
+    let limbs: Vec<u64> = (0..w.div_ceil(64) as u64).map(|k| 0xa5a5_a5a5_a5a5_a5a5 ^ k).collect();
+    Bits::from_limbs(w, &limbs)
+}
+
+/// The value of the named constant `NK_<w>` of [`wide_ops_design`] (a
+/// `localparam` of `w` bits).
+pub const NAMED_VALUE: u128 = 0xfeed_0000_1111_2222_3333_4444_5555_6666;
 
 /// For every width `w` of [`WIDE_OP_WIDTHS`] and both signednesses
 /// (`t` = `u` or `s`): inputs `a_<t><w>`, `b_<t><w>` and one select `s`, a
 /// shift amount `n` (u4); outputs `<op>_<t><w>` for every op of
 /// [`WIDE_OPS`]: `a + b`, `a - b`, `a * b`, `-a`, `a ^ b`, `a < b`,
 /// `a >= b`, `a == b`, `{a, b}`, `a[w/2 +: w - w/2 - 1]`, `a` extended by
-/// 100 bits, `s ? a : b`, `a.shl_var(n[2:0])`, `a.shr_var(n)`.
+/// 100 bits, `s ? a : b`, `a.shl_var(n[2:0])`, `a.shr_var(n)`, `a` xor
+/// [`wide_constant`], `a` xor the named constant `NK_<w>`
+/// ([`NAMED_VALUE`], a `w`-bit `localparam`), `a + (-5)` (a signed `w`-bit
+/// constant, sign-extended above 128 bits).
 pub fn wide_ops_design(signed: bool) -> TestDesign {
     let t = if signed { "s" } else { "u" };
     let mut m = ModuleBuilder::new(&format!("wide_ops_{t}"));
@@ -32,6 +47,9 @@ pub fn wide_ops_design(signed: bool) -> TestDesign {
         let ty = Ty::new(signed, w, 0);
         let a = m.input(&format!("a_{t}{w}"), ty);
         let b = m.input(&format!("b_{t}{w}"), ty);
+        let same = |v: Val| if signed { v.as_signed() } else { v };
+        let k = same(Val::from_bits(&wide_constant(w)));
+        let named = same(Val::named(&format!("NK_{w}"), w, NAMED_VALUE));
         let outs = [
             &a + &b,
             &a - &b,
@@ -47,6 +65,9 @@ pub fn wide_ops_design(signed: bool) -> TestDesign {
             mux(&s, &a, &b),
             a.shl_var(&n.bits(0, 3)),
             a.shr_var(&n),
+            &a ^ &k,
+            &a ^ &named,
+            &a + &Val::sint(w, -5),
         ];
         for (op, v) in WIDE_OPS.iter().zip(outs) {
             m.output_val(&format!("{op}_{t}{w}"), &v);

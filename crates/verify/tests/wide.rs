@@ -19,8 +19,8 @@ use slamhdl_verify::control_bench::control_three_engines;
 use slamhdl_verify::dsl::three_engines_bits;
 use slamhdl_verify::streams::stream_three_engines;
 use slamhdl_verify::wide::{
-    descriptor_skid_design, wide_control_design, wide_ops_design, wide_skid_design, DESCRIPTOR_FIELDS,
-    WIDE_CONTROL_PORTS, WIDE_FIELD, WIDE_OPS, WIDE_OP_WIDTHS,
+    descriptor_skid_design, wide_constant, wide_control_design, wide_ops_design, wide_skid_design, DESCRIPTOR_FIELDS,
+    NAMED_VALUE, WIDE_CONTROL_PORTS, WIDE_FIELD, WIDE_OPS, WIDE_OP_WIDTHS,
 };
 use std::collections::BTreeMap;
 
@@ -127,6 +127,9 @@ fn wide_operators_match_the_reference_on_three_engines() {
                     if sel { a.clone() } else { b.clone() },
                     &a << (n & 7),
                     floor_shr(&a, n),
+                    &ua ^ to_int(&wide_constant(w), false),
+                    &ua ^ BigInt::from(NAMED_VALUE),
+                    &a - 5,
                 ];
                 for (op, v) in WIDE_OPS.iter().zip(values) {
                     let name = format!("{op}_{t}{w}");
