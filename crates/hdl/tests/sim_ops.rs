@@ -26,8 +26,8 @@ fn mask(w: u32) -> u128 {
 /// (enough for the modular operations; comparisons treat that case apart).
 fn val(bits: u128, ty: BitTy) -> i128 {
     if ty.signed && ty.width < 128 && (bits >> (ty.width - 1)) & 1 == 1 {
-        // Negative: value = bits - 2^w.
-        (bits as i128) - (1i128 << ty.width)
+        // Negative: value = bits - 2^w (2^127 is i128::MIN: wrapping, exact).
+        (bits as i128).wrapping_sub(1i128 << ty.width)
     } else {
         bits as i128
     }
