@@ -59,7 +59,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::spec::TbSpec;
-use crate::vectors::{hex, parse_hex, Word};
+use crate::hex::{hex, parse_hex};
+use crate::word::Word;
 use crate::CosimError;
 
 /// File of the control script in the vectors directory.

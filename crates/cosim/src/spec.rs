@@ -95,6 +95,31 @@ impl ScalarPort {
     }
 }
 
+/// An AXI4 master port of the DUT, `m_axi_<name>_*` (the signal list of
+/// `slamhdl_dram::port_signals`).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct AxiPort {
+    /// The `<name>` of `m_axi_<name>_araddr`.
+    pub name: String,
+    /// Width of `araddr`/`awaddr`.
+    pub addr_width: u32,
+    /// Width of `rdata`/`wdata` (32, 64 or 128).
+    pub data_width: u32,
+}
+
+impl AxiPort {
+    /// A port with 32-bit addresses and 64-bit data (the defaults).
+    pub fn new(name: impl Into<String>) -> Self {
+        AxiPort { name: name.into(), addr_width: 32, data_width: 64 }
+    }
+
+    /// Its signals, named and sized.
+    pub fn signals(&self) -> Vec<slamhdl_dram::PortSignal> {
+        let o = slamhdl_dram::DramOptions { addr_width: self.addr_width, data_width: self.data_width, ..slamhdl_dram::DramOptions::default() };
+        slamhdl_dram::port_signals(&self.name, &o)
+    }
+}
+
 /// An AXI4-Stream testbench.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct TbSpec {
@@ -121,6 +146,10 @@ pub struct TbSpec {
     /// DUT outputs the control script waits for, checks or samples.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub control_out: Vec<ScalarPort>,
+    /// AXI4 master ports of the DUT, served by the DRAM model
+    /// ([`crate::memory`]); port `i` is the model's port `i`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub axi: Vec<AxiPort>,
 }
 
 impl TbSpec {
@@ -136,6 +165,7 @@ impl TbSpec {
             status: Vec::new(),
             control_in: Vec::new(),
             control_out: Vec::new(),
+            axi: Vec::new(),
         }
     }
 
@@ -180,6 +210,21 @@ impl TbSpec {
         for p in self.sideband.iter().chain(&self.status).chain(&self.control_in).chain(&self.control_out) {
             check_width(&p.name, p.width)?;
             names.add(&p.name)?;
+        }
+        for a in &self.axi {
+            check_ident("AXI port name", &a.name)?;
+            if !matches!(a.data_width, 32 | 64 | 128) || !(12..=64).contains(&a.addr_width) {
+                return Err(CosimError::Spec(format!(
+                    "AXI port `{}`: data width {} (32, 64 or 128) / address width {} (12..=64)",
+                    a.name, a.data_width, a.addr_width
+                )));
+            }
+            for sig in a.signals() {
+                names.add(&sig.name)?;
+            }
+        }
+        if self.axi.len() > 4 {
+            return Err(CosimError::Spec(format!("{} AXI master ports; the DRAM model serves 1 to 4", self.axi.len())));
         }
         if !self.sideband.is_empty() && self.in_streams.is_empty() {
             return Err(CosimError::Spec(

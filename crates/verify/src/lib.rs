@@ -6,7 +6,9 @@
 //! library only turns golden-model results into bench vectors and finds the
 //! project's files.
 
+pub mod axi;
 pub mod control_bench;
+pub mod dram_bench;
 pub mod dsl;
 pub mod streams;
 pub mod wide;

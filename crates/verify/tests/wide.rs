@@ -220,6 +220,7 @@ fn a_300_bit_control_register_is_set_checked_and_sampled_on_three_engines() {
         expected: vec![beats.clone()],
         status: vec![next.clone()],
         control: script(k.clone()),
+        ..Default::default()
     };
     for run in [(1, 0.0, 0.0), (2, 0.3, 0.4)] {
         let [sim, ver, ica] = control_three_engines(&td, &spec, &v, run);
