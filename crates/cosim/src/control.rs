@@ -44,8 +44,10 @@
 //! # Files
 //!
 //! `control.txt` in the vectors directory, one step per line in the form
-//! above, values in lowercase hex (like every vector file), counts and
-//! timeouts in decimal, `#` comments. The Verilator harness reads it; the
+//! above, values in lowercase hex (like every vector file; a
+//! [`crate::Word`] of any width: control ports may be as wide as any
+//! other port), counts and timeouts in decimal, `#` comments. The
+//! Verilator harness reads it; the
 //! Icarus testbench gets it encoded as words ([`ControlScript::encode`]);
 //! the DSL simulator runs the [`ControlScript`] itself ([`Runner`]).
 //!
@@ -58,6 +60,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::spec::TbSpec;
 use crate::hex::{hex, parse_hex};
+use crate::word::Word;
 use crate::CosimError;
 
 /// File of the control script in the vectors directory.
@@ -69,14 +72,14 @@ pub const GOT_CONTROL_FILE: &str = "got_control.txt";
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Step {
     /// Drive control input `port` with `value` from this cycle on.
-    Set { port: String, value: u128 },
+    Set { port: String, value: Word },
     /// Let `cycles` (>= 1) rising edges pass.
     Wait { cycles: u64 },
     /// Wait until control output `port` equals `value`; a failure after
     /// `timeout` cycles (0: no limit of its own).
-    Until { port: String, value: u128, timeout: u64 },
+    Until { port: String, value: Word, timeout: u64 },
     /// Compare control output `port` with `value`.
-    Expect { port: String, value: u128 },
+    Expect { port: String, value: Word },
     /// Record the value of a control output or status port.
     Sample { port: String },
     /// Wait until input stream `stream` (its prefix) has accepted `beats`.
@@ -86,9 +89,9 @@ pub enum Step {
 }
 
 impl Step {
-    /// `set`.
+    /// `set` (a value of at most 128 bits; the variant takes any [`Word`]).
     pub fn set(port: &str, value: u128) -> Step {
-        Step::Set { port: port.into(), value }
+        Step::Set { port: port.into(), value: value.into() }
     }
     /// `wait`.
     pub fn wait(cycles: u64) -> Step {
@@ -96,11 +99,11 @@ impl Step {
     }
     /// `until`.
     pub fn until(port: &str, value: u128, timeout: u64) -> Step {
-        Step::Until { port: port.into(), value, timeout }
+        Step::Until { port: port.into(), value: value.into(), timeout }
     }
     /// `expect`.
     pub fn expect(port: &str, value: u128) -> Step {
-        Step::Expect { port: port.into(), value }
+        Step::Expect { port: port.into(), value: value.into() }
     }
     /// `sample`.
     pub fn sample(port: &str) -> Step {
@@ -149,11 +152,11 @@ pub mod op {
 /// A step with its port or stream resolved to an index: `port` indexes
 /// `spec.control_in` (set), `spec.control_out` followed by `spec.status`
 /// (until, expect, sample), or the streams (in_beats, out_beats).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Encoded {
     pub op: u8,
     pub index: u32,
-    pub value: u128,
+    pub value: Word,
     /// Cycles (wait), timeout (until) or beats (in_beats, out_beats).
     pub count: u64,
 }
@@ -180,10 +183,10 @@ impl ControlScript {
     pub fn encode(&self, spec: &TbSpec) -> Result<Vec<Encoded>, CosimError> {
         let bad = |k: usize, msg: String| CosimError::Spec(format!("control step {k}: {msg}"));
         let looked: Vec<_> = spec.control_out.iter().chain(&spec.status).collect();
-        let fits = |w: u32, v: u128| w >= 128 || v >> w == 0;
+        let fits = |w: u32, v: &Word| v.fits(w);
         let mut out = Vec::with_capacity(self.steps.len());
         for (k, s) in self.steps.iter().enumerate() {
-            let check_fits = |k: usize, i: usize, value: u128| {
+            let check_fits = |k: usize, i: usize, value: &Word| {
                 if fits(looked[i].width, value) {
                     Ok(())
                 } else {
@@ -200,39 +203,39 @@ impl ControlScript {
                     let i = spec.control_in.iter().position(|p| &p.name == port).ok_or_else(|| {
                         bad(k, format!("`{port}` is not a control input of the spec"))
                     })?;
-                    if !fits(spec.control_in[i].width, *value) {
+                    if !fits(spec.control_in[i].width, value) {
                         return Err(bad(k, format!("value {value:#x} does not fit `{port}`'s {} bits", spec.control_in[i].width)));
                     }
-                    Encoded { op: op::SET, index: i as u32, value: *value, count: 0 }
+                    Encoded { op: op::SET, index: i as u32, value: value.clone(), count: 0 }
                 }
                 Step::Wait { cycles } => {
                     if *cycles == 0 {
                         return Err(bad(k, "wait needs at least 1 cycle".into()));
                     }
-                    Encoded { op: op::WAIT, index: 0, value: 0, count: *cycles }
+                    Encoded { op: op::WAIT, index: 0, value: Word::ZERO, count: *cycles }
                 }
                 Step::Until { port, value, timeout } => {
                     let i = find_out(port)?;
-                    check_fits(k, i, *value)?;
-                    Encoded { op: op::UNTIL, index: i as u32, value: *value, count: *timeout }
+                    check_fits(k, i, value)?;
+                    Encoded { op: op::UNTIL, index: i as u32, value: value.clone(), count: *timeout }
                 }
                 Step::Expect { port, value } => {
                     let i = find_out(port)?;
-                    check_fits(k, i, *value)?;
-                    Encoded { op: op::EXPECT, index: i as u32, value: *value, count: 0 }
+                    check_fits(k, i, value)?;
+                    Encoded { op: op::EXPECT, index: i as u32, value: value.clone(), count: 0 }
                 }
-                Step::Sample { port } => Encoded { op: op::SAMPLE, index: find_out(port)? as u32, value: 0, count: 0 },
+                Step::Sample { port } => Encoded { op: op::SAMPLE, index: find_out(port)? as u32, value: Word::ZERO, count: 0 },
                 Step::InBeats { stream, beats } => {
                     let i = spec.in_streams.iter().position(|p| &p.prefix == stream).ok_or_else(|| {
                         bad(k, format!("`{stream}` is not an input stream of the spec"))
                     })?;
-                    Encoded { op: op::IN_BEATS, index: i as u32, value: 0, count: *beats }
+                    Encoded { op: op::IN_BEATS, index: i as u32, value: Word::ZERO, count: *beats }
                 }
                 Step::OutBeats { stream, beats } => {
                     let i = spec.out_streams.iter().position(|p| &p.prefix == stream).ok_or_else(|| {
                         bad(k, format!("`{stream}` is not an output stream of the spec"))
                     })?;
-                    Encoded { op: op::OUT_BEATS, index: i as u32, value: 0, count: *beats }
+                    Encoded { op: op::OUT_BEATS, index: i as u32, value: Word::ZERO, count: *beats }
                 }
             };
             out.push(e);
@@ -245,10 +248,10 @@ impl ControlScript {
         let mut s = format!("# slamhdl-cosim control script: {} steps\n", self.steps.len());
         for step in &self.steps {
             let _ = match step {
-                Step::Set { port, value } => writeln!(s, "set {port} {}", hex(*value)),
+                Step::Set { port, value } => writeln!(s, "set {port} {}", hex(value)),
                 Step::Wait { cycles } => writeln!(s, "wait {cycles}"),
-                Step::Until { port, value, timeout } => writeln!(s, "until {port} {} {timeout}", hex(*value)),
-                Step::Expect { port, value } => writeln!(s, "expect {port} {}", hex(*value)),
+                Step::Until { port, value, timeout } => writeln!(s, "until {port} {} {timeout}", hex(value)),
+                Step::Expect { port, value } => writeln!(s, "expect {port} {}", hex(value)),
                 Step::Sample { port } => writeln!(s, "sample {port}"),
                 Step::InBeats { stream, beats } => writeln!(s, "in_beats {stream} {beats}"),
                 Step::OutBeats { stream, beats } => writeln!(s, "out_beats {stream} {beats}"),
@@ -294,32 +297,43 @@ impl ControlScript {
     }
 
     /// The script as the words of `icarus_control.hex`: per step
-    /// `{count[63:0], value[127:0], index[31:0], op[7:0]}` (232 bits).
+    /// `{count[63:0], value[V-1:0], index[31:0], op[7:0]}` with `V =`
+    /// [`value_bits`]`(spec)` (232 bits for ports of at most 128 bits).
     pub fn hex_words(&self, spec: &TbSpec) -> Result<Vec<String>, CosimError> {
+        let digits = (value_bits(spec) / 4) as usize;
         Ok(self
             .encode(spec)?
             .iter()
-            .map(|e| format!("{:016x}{:032x}{:08x}{:02x}", e.count, e.value, e.index, e.op))
+            .map(|e| format!("{:016x}{:0digits$x}{:08x}{:02x}", e.count, e.value, e.index, e.op))
             .collect())
     }
 }
 
+/// Width of the value field of an encoded step: 128 bits, or the widest
+/// control or status port rounded up to a hex digit when that is wider.
+pub fn value_bits(spec: &TbSpec) -> u32 {
+    let widest = spec.control_in.iter().chain(&spec.control_out).chain(&spec.status).map(|p| p.width).max().unwrap_or(1);
+    widest.div_ceil(4).max(32) * 4
+}
+
 /// Width of an encoded step word (see [`ControlScript::hex_words`]).
-pub const WORD_BITS: u32 = 64 + 128 + 32 + 8;
+pub fn word_bits(spec: &TbSpec) -> u32 {
+    64 + value_bits(spec) + 32 + 8
+}
 
 /// The captured values of `sample` steps as `got_control.txt` holds them:
 /// `STEP PORT VALUE` per line.
-pub fn format_got_control(spec: &TbSpec, script: &[Encoded], samples: &[(usize, u128)]) -> String {
+pub fn format_got_control(spec: &TbSpec, script: &[Encoded], samples: &[(usize, Word)]) -> String {
     let looked: Vec<_> = spec.control_out.iter().chain(&spec.status).collect();
     let mut s = format!("# slamhdl-cosim captured control samples: {} lines of: step port value\n", samples.len());
     for (k, v) in samples {
-        let _ = writeln!(s, "{k} {} {}", looked[script[*k].index as usize].name, hex(*v));
+        let _ = writeln!(s, "{k} {} {}", looked[script[*k].index as usize].name, hex(v));
     }
     s
 }
 
 /// Reads `got_control.txt` back (step index and value per line).
-pub fn parse_got_control(path: &Path, text: &str) -> Result<Vec<(usize, u128)>, CosimError> {
+pub fn parse_got_control(path: &Path, text: &str) -> Result<Vec<(usize, Word)>, CosimError> {
     let mut out = Vec::new();
     for (n, line) in text.lines().enumerate() {
         if line.starts_with('#') || line.trim().is_empty() {
@@ -342,7 +356,7 @@ pub enum Look {
     /// Nothing to report.
     Ok,
     /// `expect` found `got` instead of its value.
-    Mismatch { step: usize, port: usize, expected: u128, got: u128 },
+    Mismatch { step: usize, port: usize, expected: Word, got: Word },
     /// `until` ran out of its own timeout.
     Timeout { step: usize },
 }
@@ -355,7 +369,7 @@ pub struct Runner {
     pc: usize,
     timer: u64,
     /// `(step, value)` of every `sample` so far.
-    pub samples: Vec<(usize, u128)>,
+    pub samples: Vec<(usize, Word)>,
 }
 
 impl Runner {
@@ -380,9 +394,9 @@ impl Runner {
     }
 
     /// The drive point: the consecutive `set` steps, as `(input, value)`.
-    pub fn drive(&mut self, mut set: impl FnMut(usize, u128)) {
+    pub fn drive(&mut self, mut set: impl FnMut(usize, &Word)) {
         while let Some(e) = self.steps.get(self.pc).filter(|e| e.op == op::SET) {
-            set(e.index as usize, e.value);
+            set(e.index as usize, &e.value);
             self.pc += 1;
         }
     }
@@ -392,11 +406,11 @@ impl Runner {
     /// by this cycle's edge.
     pub fn look(
         &mut self,
-        mut get: impl FnMut(usize) -> u128,
+        mut get: impl FnMut(usize) -> Word,
         in_done: impl Fn(usize) -> u64,
         out_done: impl Fn(usize) -> u64,
     ) -> Look {
-        while let Some(&e) = self.steps.get(self.pc) {
+        while let Some(e) = self.steps.get(self.pc) {
             let k = self.pc;
             match e.op {
                 op::SET => return Look::Ok,
@@ -423,7 +437,7 @@ impl Runner {
                 op::EXPECT => {
                     let got = get(e.index as usize);
                     if got != e.value {
-                        return Look::Mismatch { step: k, port: e.index as usize, expected: e.value, got };
+                        return Look::Mismatch { step: k, port: e.index as usize, expected: e.value.clone(), got };
                     }
                     self.pc += 1;
                 }
@@ -490,8 +504,18 @@ mod tests {
         let text = script.format();
         assert_eq!(ControlScript::parse(Path::new("c"), &text).unwrap(), script);
         let e = script.encode(&spec()).unwrap();
-        assert_eq!(e[5], Encoded { op: op::EXPECT, index: 1, value: 0x2a, count: 0 });
-        assert_eq!(script.hex_words(&spec()).unwrap()[0].len() as u32 * 4, WORD_BITS);
+        assert_eq!(e[5], Encoded { op: op::EXPECT, index: 1, value: 0x2au8.into(), count: 0 });
+        assert_eq!(script.hex_words(&spec()).unwrap()[0].len() as u32 * 4, word_bits(&spec()));
+        assert_eq!(word_bits(&spec()), 232);
+        // a wide control port widens the value field
+        let mut wide = spec();
+        wide.control_in.push(ScalarPort::new("key", 300));
+        let k = Word::from_hex(&format!("9{}", "0".repeat(74))).unwrap();
+        let ws = ControlScript::new(vec![Step::Set { port: "key".into(), value: k.clone() }]);
+        assert_eq!(value_bits(&wide), 300);
+        assert_eq!(ws.hex_words(&wide).unwrap()[0].len() as u32 * 4, word_bits(&wide));
+        assert_eq!(ControlScript::parse(Path::new("c"), &ws.format()).unwrap(), ws);
+        assert!(ControlScript::new(vec![Step::Set { port: "start".into(), value: k }]).validate(&wide).is_err());
         for bad in [
             Step::set("done", 1),
             Step::set("start", 2),
@@ -523,9 +547,9 @@ mod tests {
         let mut start = 0;
         // done rises in cycle 5, count is 7 from then on
         for c in 0..10u64 {
-            r.drive(|_, v| start = v);
+            r.drive(|_, v| start = v.low_u128());
             start_log.push(start);
-            let look = r.look(|i| if c >= 5 { [1, 7][i] } else { 0 }, |_| 0, |_| 0);
+            let look = r.look(|i| Word::from(if c >= 5 { [1u8, 7][i] } else { 0 }), |_| 0, |_| 0);
             assert_eq!(look, Look::Ok);
             if r.finished() {
                 assert_eq!(c, 5, "until and the look steps after it end in the cycle done rises");
@@ -533,12 +557,12 @@ mod tests {
             }
         }
         assert_eq!(start_log[..3], [1, 1, 0], "start is high for exactly the 2 cycles of `wait 2`");
-        assert_eq!(r.samples, vec![(5, 7)]);
+        assert_eq!(r.samples, vec![(5, 7u8.into())]);
         // a failing expect and an until's own timeout
         let mut r = Runner::new(ControlScript::new(vec![Step::expect("done", 1)]).encode(&spec).unwrap());
-        assert_eq!(r.look(|_| 0, |_| 0, |_| 0), Look::Mismatch { step: 0, port: 0, expected: 1, got: 0 });
+        assert_eq!(r.look(|_| Word::ZERO, |_| 0, |_| 0), Look::Mismatch { step: 0, port: 0, expected: 1u8.into(), got: Word::ZERO });
         let mut r = Runner::new(ControlScript::new(vec![Step::until("done", 1, 3)]).encode(&spec).unwrap());
-        let looks: Vec<Look> = (0..3).map(|_| r.look(|_| 0, |_| 0, |_| 0)).collect();
+        let looks: Vec<Look> = (0..3).map(|_| r.look(|_| Word::ZERO, |_| 0, |_| 0)).collect();
         assert_eq!(looks, vec![Look::Ok, Look::Ok, Look::Timeout { step: 0 }]);
     }
 }

@@ -26,7 +26,7 @@ use crate::memory::{self, MemoryVectors};
 use slamhdl_dram::{Dir, Dram, DramOptions, MasterOut};
 use crate::vectors::CaptureVectors;
 use crate::spec::TbSpec;
-use crate::vectors::{Beat, StreamVectors};
+use crate::vectors::{Beat, StreamVectors, Word};
 use crate::verilator::Captured;
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::sim::vcd::Vcd;
@@ -120,11 +120,32 @@ pub fn run_stream_with(
     spec: &TbSpec,
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
-    status: Option<&[u128]>,
+    status: Option<&[Word]>,
     extras: Extras,
     o: &RunOptions,
 ) -> Result<(StreamOutcome, Captured), SimError> {
     bench(design, spec, inputs, modes, status, extras, true, o)
+}
+
+/// Drives port `p` with `v`: the `u128` path up to 128 bits (as fast as
+/// before), [`Sim::set_bits`] above.
+#[inline]
+fn put(sim: &mut Sim, p: PortId, v: &Word) {
+    if p.width() <= 128 {
+        sim.set(p, v.low_u128());
+    } else {
+        sim.set_bits(p, &v.to_bits(p.width()));
+    }
+}
+
+/// The value of port `p`, of any width.
+#[inline]
+fn take(sim: &mut Sim, p: PortId) -> Word {
+    if p.width() <= 128 {
+        Word::from(sim.get(p))
+    } else {
+        Word::from_bits(&sim.get_bits(p))
+    }
 }
 
 /// The cycle a failure was reported at.
@@ -151,7 +172,7 @@ fn bench(
     spec: &TbSpec,
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
-    expected_status: Option<&[u128]>,
+    expected_status: Option<&[Word]>,
     extras: Extras,
     record_compared: bool,
     o: &RunOptions,
@@ -185,7 +206,7 @@ fn bench_run(
     spec: &TbSpec,
     inputs: &[Vec<Beat>],
     modes: &[OutMode],
-    expected_status: Option<&[u128]>,
+    expected_status: Option<&[Word]>,
     steps: &[Encoded],
     dram_setup: Option<&(DramOptions, &MemoryVectors)>,
     record_compared: bool,
@@ -283,7 +304,7 @@ fn bench_run(
         sim.set(p.tvalid, 0);
     }
     for &p in &control_in {
-        sim.set(p, 0);
+        put(&mut sim, p, &Word::ZERO);
     }
     if let Some(d) = &dram {
         drive_dram(&mut sim, d);
@@ -309,7 +330,7 @@ fn bench_run(
             if !presented[i] && next_in[i] < inputs[i].len() && !schedule.input_idle(i) {
                 presented[i] = true;
                 let b: &Beat = &inputs[i][next_in[i]];
-                sim.set(p.tdata, b.tdata);
+                put(&mut sim, p.tdata, &b.tdata);
                 if let Some(u) = p.tuser {
                     sim.set(u, b.tuser as u128);
                 }
@@ -318,7 +339,7 @@ fn bench_run(
                 }
                 if i == 0 {
                     for (k, sp) in sideband.iter().enumerate() {
-                        sim.set(*sp, b.sideband.get(k).copied().unwrap_or(0));
+                        put(&mut sim, *sp, b.sideband.get(k).unwrap_or(&Word::ZERO));
                     }
                 }
             }
@@ -328,7 +349,7 @@ fn bench_run(
             let ready = !schedule.output_stall(j);
             sim.set(p.tready, ready as u128);
         }
-        script.drive(|i, v| sim.set(control_in[i], v));
+        script.drive(|i, v| put(&mut sim, control_in[i], v));
         if let Some(d) = &dram {
             drive_dram(&mut sim, d);
         }
@@ -349,7 +370,7 @@ fn bench_run(
         for (i, p) in outs.iter().enumerate() {
             let valid = sim.get(p.tvalid) == 1;
             let now = Beat {
-                tdata: sim.get(p.tdata),
+                tdata: take(&mut sim, p.tdata),
                 tuser: p.tuser.is_some_and(|u| sim.get(u) == 1),
                 tlast: p.tlast.is_some_and(|l| sim.get(l) == 1),
                 sideband: Vec::new(),
@@ -368,13 +389,13 @@ fn bench_run(
                     fst: None,
                 };
                 let broken = if !valid {
-                    Some((StreamField::Tvalid, 1, 0))
+                    Some((StreamField::Tvalid, Word::from(1u8), Word::ZERO))
                 } else if now.tdata != prev.tdata {
-                    Some((StreamField::Tdata, prev.tdata, now.tdata))
+                    Some((StreamField::Tdata, prev.tdata.clone(), now.tdata.clone()))
                 } else if now.tuser != prev.tuser {
-                    Some((StreamField::Tuser, prev.tuser as u128, now.tuser as u128))
+                    Some((StreamField::Tuser, prev.tuser.into(), now.tuser.into()))
                 } else if now.tlast != prev.tlast {
-                    Some((StreamField::Tlast, prev.tlast as u128, now.tlast as u128))
+                    Some((StreamField::Tlast, prev.tlast.into(), now.tlast.into()))
                 } else {
                     None
                 };
@@ -403,12 +424,12 @@ fn bench_run(
                 let mismatch = match modes[i] {
                     OutMode::Compare(expected) => {
                         let exp = &expected[k as usize];
-                        let mut fields = vec![(StreamField::Tdata, exp.tdata, got.tdata)];
+                        let mut fields = vec![(StreamField::Tdata, exp.tdata.clone(), got.tdata.clone())];
                         if p.tuser.is_some() {
-                            fields.push((StreamField::Tuser, exp.tuser as u128, got.tuser as u128));
+                            fields.push((StreamField::Tuser, exp.tuser.into(), got.tuser.into()));
                         }
                         if p.tlast.is_some() {
-                            fields.push((StreamField::Tlast, exp.tlast as u128, got.tlast as u128));
+                            fields.push((StreamField::Tlast, exp.tlast.into(), got.tlast.into()));
                         }
                         fields.into_iter().find(|(_, e, g)| e != g)
                     }
@@ -427,7 +448,7 @@ fn bench_run(
         }
         // the control script's look point (the handshakes of this edge are
         // counted)
-        match script.look(|i| sim.get(looked[i]), |i| next_in[i] as u64, |j| next_out[j]) {
+        match script.look(|i| take(&mut sim, looked[i]), |i| next_in[i] as u64, |j| next_out[j]) {
             Look::Ok => {}
             Look::Mismatch { step, port, expected, got } => {
                 break 'run Some(StreamOutcome::ControlMismatch {
@@ -517,12 +538,12 @@ fn bench_run(
     // The rising edge of the last cycle, as on the other engines: the status
     // outputs are read after it.
     sim.step();
-    captured.status = status.iter().map(|p| sim.get(*p)).collect();
+    captured.status = status.iter().map(|p| take(&mut sim, *p)).collect();
     captured.control = script.samples.clone();
     let outcome = failure.unwrap_or_else(|| {
         let mismatch = expected_status.and_then(|expected_status| {
-            captured.status.iter().enumerate().find_map(|(i, &got)| {
-                let expected = expected_status.get(i).copied().unwrap_or(0);
+            captured.status.iter().enumerate().find_map(|(i, got)| {
+                let (expected, got) = (expected_status.get(i).cloned().unwrap_or_default(), got.clone());
                 (got != expected).then(|| StreamOutcome::StatusMismatch {
                     name: spec.status[i].name.clone(),
                     cycle,

@@ -161,7 +161,7 @@ use sha2::{Digest, Sha256};
 
 use crate::control::{self, ControlScript};
 use crate::spec::{ScalarPort, StreamPort, TbSpec};
-use crate::vectors::{Beat, CaptureVectors, StreamVectors};
+use crate::vectors::{Beat, CaptureVectors, StreamVectors, Word};
 use crate::verilator::Captured;
 use crate::bench::{hex4, parse_stream_result, threshold, BenchOptions, ResultLine, StreamOutcome};
 use crate::CosimError;
@@ -326,12 +326,12 @@ pub fn out_word_layout(port: &StreamPort) -> WordLayout {
 
 /// `ceil(width / 4)` hex digits (with leading zeros) of the word holding
 /// `values[k]` in `layout.fields[k]`.  Values must fit their fields.
-pub fn pack_hex(layout: &WordLayout, values: &[u128]) -> String {
+pub fn pack_hex(layout: &WordLayout, values: &[Word]) -> String {
     let digits = layout.width.max(1).div_ceil(4) as usize;
     let mut nibbles = vec![0u8; digits];
-    for (f, &v) in layout.fields.iter().zip(values) {
-        for b in 0..f.width.min(128) {
-            if (v >> b) & 1 == 1 {
+    for (f, v) in layout.fields.iter().zip(values) {
+        for b in 0..f.width.min(v.bit_len()) {
+            if v.bit(b) {
                 let pos = (f.lsb + b) as usize;
                 nibbles[pos / 4] |= 1 << (pos % 4);
             }
@@ -344,13 +344,13 @@ pub fn pack_hex(layout: &WordLayout, values: &[u128]) -> String {
         .collect()
 }
 
-fn beat_values(port: &StreamPort, b: &Beat, with_side: bool) -> Vec<u128> {
-    let mut v = vec![b.tdata];
+fn beat_values(port: &StreamPort, b: &Beat, with_side: bool) -> Vec<Word> {
+    let mut v = vec![b.tdata.clone()];
     if port.tuser {
-        v.push(b.tuser as u128);
+        v.push(b.tuser.into());
     }
     if port.tlast {
-        v.push(b.tlast as u128);
+        v.push(b.tlast.into());
     }
     if with_side {
         v.extend_from_slice(&b.sideband);
@@ -358,7 +358,7 @@ fn beat_values(port: &StreamPort, b: &Beat, with_side: bool) -> Vec<u128> {
     v
 }
 
-fn hex_text(what: &str, layout: &WordLayout, words: impl Iterator<Item = Vec<u128>>) -> String {
+fn hex_text(what: &str, layout: &WordLayout, words: impl Iterator<Item = Vec<Word>>) -> String {
     let words: Vec<String> = words.map(|v| pack_hex(layout, &v)).collect();
     let mut out = format!(
         "// slamhdl-cosim icarus {what}: {} words of {} bits: {}\n",
@@ -450,8 +450,8 @@ pub fn write_hex_files(
         }],
         width: sw,
     };
-    for &v in &vectors.status {
-        text.push_str(&pack_hex(&layout, &[v]));
+    for v in &vectors.status {
+        text.push_str(&pack_hex(&layout, std::slice::from_ref(v)));
         text.push('\n');
     }
     write_file(&dir.join(STATUS_HEX), &text)?;
@@ -465,9 +465,10 @@ fn write_control_hex(spec: &TbSpec, script: &ControlScript, dir: &Path) -> Resul
         return Ok(());
     }
     let mut text = format!(
-        "// slamhdl-cosim icarus control: {} words of {} bits: count[63:0] value[127:0] index[31:0] op[7:0]\n",
+        "// slamhdl-cosim icarus control: {} words of {} bits: count[63:0] value[{}:0] index[31:0] op[7:0]\n",
         script.steps.len(),
-        control::WORD_BITS
+        control::word_bits(spec),
+        control::value_bits(spec) - 1
     );
     for w in script.hex_words(spec)? {
         text.push_str(&w);
@@ -730,19 +731,24 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
 
     let nctl = counts.control;
     if nctl > 0 {
+        let vb = control::value_bits(spec);
         let _ = writeln!(
             o,
-            "    // control script ({nctl} steps, crate::control): count[231:168] value[167:40] index[39:8] op[7:0]\n\
+            "    // control script ({nctl} steps, crate::control): count[{}:{}] value[{}:40] index[39:8] op[7:0]\n\
              \x20   reg [{}:0] tb__ctl_mem [0:{}];\n\
              \x20   reg [{}:0] tb__ctl_word;\n\
              \x20   reg [63:0] tb__ctl_pc, tb__ctl_timer, tb__ctl_n, tb__ctl_step;\n\
-             \x20   reg [127:0] tb__ctl_val, tb__ctl_exp, tb__ctl_got;\n\
+             \x20   reg [{}:0] tb__ctl_val, tb__ctl_exp, tb__ctl_got;\n\
              \x20   reg [8*256-1:0] tb__ctl_pname, tb__ctl_fname;\n\
              \x20   reg [1:0] tb__ctl_kind;\n\
              \x20   reg tb__ctl_go;",
-            control::WORD_BITS - 1,
+            vb + 103,
+            vb + 40,
+            vb + 39,
+            control::word_bits(spec) - 1,
             nctl - 1,
-            control::WORD_BITS - 1
+            control::word_bits(spec) - 1,
+            vb - 1
         );
     }
 
@@ -756,7 +762,17 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         );
     }
 
-    o.push_str(TB_FUNCTIONS);
+    // tb__hex takes the widest reported value (128 bits unless a port is
+    // wider, so a narrow testbench is unchanged).
+    let widest = spec.widest_port();
+    // (whole hex digits: the control script's values are reported in
+    // control::value_bits, the widest port rounded up to a digit)
+    let widest = widest.div_ceil(4) * 4;
+    if widest > 128 {
+        o.push_str(&TB_FUNCTIONS.replace("        input [127:0] v;", &format!("        input [{}:0] v;", widest - 1)));
+    } else {
+        o.push_str(TB_FUNCTIONS);
+    }
 
     // ---- The run ----
     o.push_str("    initial begin : tb__main\n");
@@ -1218,7 +1234,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         o.push_str(&count_beat);
     }
     if nctl > 0 {
-        control_report(&mut o, ind);
+        control_report(&mut o, spec, ind);
     }
     if dram {
         let _ = writeln!(o, "{ind}if (tb__dram_failed) begin");
@@ -1420,8 +1436,11 @@ fn control_look(o: &mut String, spec: &TbSpec, nctl: u64, ind: &str) {
     let _ = writeln!(o, "{ind}tb__ctl_go = 1'b1;");
     let _ = writeln!(o, "{ind}while (tb__ctl_go && tb__ctl_pc < 64'd{nctl}) begin");
     let _ = writeln!(o, "{ind}    tb__ctl_word = tb__ctl_mem[tb__ctl_pc];");
-    let _ = writeln!(o, "{ind}    tb__ctl_exp = tb__ctl_word[167:40];");
-    let _ = writeln!(o, "{ind}    tb__ctl_val = 128'd0;");
+    let vb = control::value_bits(spec);
+    let _ = writeln!(o, "{ind}    tb__ctl_exp = tb__ctl_word[{}:40];", vb + 39);
+    let _ = writeln!(o, "{ind}    tb__ctl_val = {vb}'d0;");
+    // the count field, above the value
+    let cnt = format!("{}:{}", vb + 103, vb + 40);
     let _ = writeln!(o, "{ind}    tb__ctl_pname = \"\";");
     let _ = writeln!(o, "{ind}    case (tb__ctl_word[39:8])");
     for (k, p) in spec.control_out.iter().chain(&spec.status).enumerate() {
@@ -1454,7 +1473,7 @@ fn control_look(o: &mut String, spec: &TbSpec, nctl: u64, ind: &str) {
     let _ = writeln!(o, "{ind}    case (tb__ctl_word[7:0])");
     let _ = writeln!(o, "{ind}        8'd{}: begin", op::WAIT);
     let _ = writeln!(o, "{i2}    tb__ctl_timer = tb__ctl_timer + 64'd1;");
-    let _ = writeln!(o, "{i2}    if (tb__ctl_timer >= tb__ctl_word[231:168]) begin");
+    let _ = writeln!(o, "{i2}    if (tb__ctl_timer >= tb__ctl_word[{cnt}]) begin");
     let _ = writeln!(o, "{i2}        tb__ctl_timer = 64'd0;");
     let _ = writeln!(o, "{i2}        tb__ctl_pc = tb__ctl_pc + 64'd1;");
     let _ = writeln!(o, "{i2}    end");
@@ -1466,7 +1485,7 @@ fn control_look(o: &mut String, spec: &TbSpec, nctl: u64, ind: &str) {
     let _ = writeln!(o, "{i2}        tb__ctl_pc = tb__ctl_pc + 64'd1;");
     let _ = writeln!(o, "{i2}    end else begin");
     let _ = writeln!(o, "{i2}        tb__ctl_timer = tb__ctl_timer + 64'd1;");
-    let _ = writeln!(o, "{i2}        if (tb__ctl_word[231:168] != 64'd0 && tb__ctl_timer >= tb__ctl_word[231:168]) begin");
+    let _ = writeln!(o, "{i2}        if (tb__ctl_word[{cnt}] != 64'd0 && tb__ctl_timer >= tb__ctl_word[{cnt}]) begin");
     let _ = writeln!(o, "{i2}            if (tb__ctl_kind == 2'd0) tb__ctl_step = tb__ctl_pc;");
     let _ = writeln!(o, "{i2}            if (tb__ctl_kind == 2'd0) tb__ctl_kind = 2'd2;");
     let _ = writeln!(o, "{i2}        end");
@@ -1491,7 +1510,7 @@ fn control_look(o: &mut String, spec: &TbSpec, nctl: u64, ind: &str) {
     let _ = writeln!(o, "{i2}    tb__ctl_pc = tb__ctl_pc + 64'd1;");
     let _ = writeln!(o, "{i2}end");
     let _ = writeln!(o, "{ind}        8'd{}, 8'd{}: begin", op::IN_BEATS, op::OUT_BEATS);
-    let _ = writeln!(o, "{i2}    if (tb__ctl_n < tb__ctl_word[231:168]) tb__ctl_go = 1'b0;");
+    let _ = writeln!(o, "{i2}    if (tb__ctl_n < tb__ctl_word[{cnt}]) tb__ctl_go = 1'b0;");
     let _ = writeln!(o, "{i2}    else tb__ctl_pc = tb__ctl_pc + 64'd1;");
     let _ = writeln!(o, "{i2}end");
     let _ = writeln!(o, "{ind}        default: tb__ctl_go = 1'b0;");
@@ -1510,7 +1529,8 @@ fn dram_outputs(o: &mut String, spec: &TbSpec, ind: &str) {
 }
 
 /// Reports what the look point found (after this edge's stream beats).
-fn control_report(o: &mut String, ind: &str) {
+fn control_report(o: &mut String, spec: &TbSpec, ind: &str) {
+    let vb = control::value_bits(spec);
     let _ = writeln!(o, "{ind}if (tb__ctl_kind == 2'd1) begin");
     emit_fail(
         o,
@@ -1523,9 +1543,9 @@ fn control_report(o: &mut String, ind: &str) {
             Part::Text(" cycle="),
             Part::Dec("tb__cycle"),
             Part::Text(" expected="),
-            Part::Hex("tb__ctl_exp", 128),
+            Part::Hex("tb__ctl_exp", vb),
             Part::Text(" got="),
-            Part::Hex("tb__ctl_got", 128),
+            Part::Hex("tb__ctl_got", vb),
         ],
     );
     let _ = writeln!(o, "{ind}end else if (tb__ctl_kind == 2'd2) begin");
@@ -1939,7 +1959,7 @@ fn got_lines(spec: &TbSpec, stdout: &str) -> Option<Captured> {
             continue;
         }
         let j = spec.out_streams.iter().position(|s| Some(&s.prefix.as_str()) == kv.get("stream"))?;
-        let mut b = Beat::new(hex("tdata")??);
+        let mut b = Beat::from_word(hex("tdata")??);
         b.tuser = match hex("tuser") {
             Some(v) => v? == 1,
             None => false,
@@ -1951,7 +1971,7 @@ fn got_lines(spec: &TbSpec, stdout: &str) -> Option<Captured> {
         c.beats[j].push(b);
     }
     if !status.is_empty() {
-        c.status = spec.status.iter().map(|p| status.get(&p.name).copied().unwrap_or(0)).collect();
+        c.status = spec.status.iter().map(|p| status.get(&p.name).cloned().unwrap_or_default()).collect();
     }
     Some(c)
 }
@@ -2020,12 +2040,12 @@ mod tests {
         let l = in_word_layout(&s.in_streams[0], &s.sideband);
         assert_eq!(l.width, 8 + 1 + 17);
         assert_eq!(l.describe(), "[7:0] tdata, [8] tuser, [25:9] mode");
-        assert_eq!(pack_hex(&l, &[0xab, 1, 0x1ffff]), "3ffffab");
-        assert_eq!(pack_hex(&l, &[0, 0, 0]), "0000000");
+        assert_eq!(pack_hex(&l, &[0xabu32.into(), 1u32.into(), 0x1ffffu32.into()]), "3ffffab");
+        assert_eq!(pack_hex(&l, &[Word::ZERO, Word::ZERO, Word::ZERO]), "0000000");
         let l = out_word_layout(&s.out_streams[0]);
         assert_eq!(l.width, 102);
-        assert_eq!(pack_hex(&l, &[1 << 99, 0, 1]).len(), 26);
-        assert_eq!(pack_hex(&l, &[1 << 99, 0, 1]), "28000000000000000000000000");
+        assert_eq!(pack_hex(&l, &[(1u128 << 99).into(), Word::ZERO, 1u8.into()]).len(), 26);
+        assert_eq!(pack_hex(&l, &[(1u128 << 99).into(), Word::ZERO, 1u8.into()]), "28000000000000000000000000");
         let one = WordLayout {
             fields: vec![WordField {
                 name: "b".into(),
@@ -2034,7 +2054,7 @@ mod tests {
             }],
             width: 1,
         };
-        assert_eq!(pack_hex(&one, &[1]), "1");
+        assert_eq!(pack_hex(&one, &[1u8.into()]), "1");
     }
 
     #[test]

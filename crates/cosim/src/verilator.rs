@@ -49,6 +49,7 @@ use crate::vectors::{
     got_stream_file, read_out_stream, read_status, write_got_status, write_got_stream, Beat,
     GOT_STATUS_FILE,
 };
+use crate::word::Word;
 use crate::CosimError;
 
 /// Marker file written last into a finished cache entry.
@@ -691,10 +692,10 @@ pub struct Captured {
     /// (`sideband` empty).
     pub beats: Vec<Vec<Beat>>,
     /// `status[k]`: the value of `spec.status[k]` when the run stopped.
-    pub status: Vec<u128>,
+    pub status: Vec<Word>,
     /// `(step, value)` of every `sample` step of the control script, in
     /// order ([`crate::control`]).
-    pub control: Vec<(usize, u128)>,
+    pub control: Vec<(usize, Word)>,
     /// The DRAM model's report, for a spec with AXI master ports.
     pub dram: Option<crate::memory::DramReport>,
 }

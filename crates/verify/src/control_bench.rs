@@ -102,7 +102,7 @@ pub fn control_three_engines(
     spec: &TbSpec,
     v: &StreamVectors,
     run: (u64, f64, f64),
-) -> [(StreamOutcome, Vec<(usize, u128)>); 3] {
+) -> [(StreamOutcome, Vec<(usize, slamhdl_cosim::Word)>); 3] {
     let (seed, idle, stall) = run;
     let o = RunOptions { seed, idle, stall, max_cycles: 100_000, ..RunOptions::default() };
     bench_three_engines(td, spec, v, &o).map(|(outcome, c)| (outcome, c.control))

@@ -136,7 +136,7 @@ pub fn run(td: &TestDesign, engine: Engine, inputs: &[Vec<u128>], expected: &[Ve
             let mut spec = CycleSpec::new(top.clone());
             spec.inputs = td.inputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
             spec.outputs = td.outputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
-            let vectors = CycleVectors { inputs: inputs.to_vec(), expected: expected.to_vec() };
+            let vectors = CycleVectors::from_u128(inputs.to_vec(), expected.to_vec());
             let n = inputs.len() as u64;
             if engine == Engine::Verilator {
                 let exe = build(&Harness::Cycle(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{e}"));

@@ -204,14 +204,14 @@ pub fn run(td: &TestDesign, tag: &str, inputs: &[Vec<u128>], expected: &[Vec<u12
     spec.inputs = td.inputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
     spec.outputs = td.outputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
     // Verilator, every cycle
-    let vectors = CycleVectors { inputs: inputs.to_vec(), expected: expected.to_vec() };
+    let vectors = CycleVectors::from_u128(inputs.to_vec(), expected.to_vec());
     let exe = build(&Harness::Cycle(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{e}"));
     let vdir = dir.join("vectors");
     vectors.write_dir(&spec, &vdir).unwrap();
     let out = run_cycle(&exe, &vdir, Some(&dir.join("fail.fst"))).unwrap_or_else(|e| panic!("{e}"));
     assert!(matches!(out, CycleOutcome::Pass { cycles } if cycles == inputs.len() as u64), "{top}: Verilator: {out}");
     // Icarus, a prefix
-    let vectors = CycleVectors { inputs: inputs[..n_icarus].to_vec(), expected: expected[..n_icarus].to_vec() };
+    let vectors = CycleVectors::from_u128(inputs[..n_icarus].to_vec(), expected[..n_icarus].to_vec());
     let r = icarus_cycle::run_cycle(&paths, &spec, &vectors, &dir.join("icarus")).unwrap_or_else(|e| panic!("{e}"));
     assert!(
         matches!(r.outcome, CycleOutcome::Pass { cycles } if cycles == n_icarus as u64) && !r.unknown,

@@ -13,6 +13,7 @@ pub mod dsl;
 pub mod eventor;
 pub mod eventor_pe_zi;
 pub mod streams;
+pub mod wide;
 
 use slamhdl_config::{ConfigFile, HardwareConfig};
 use slamhdl_golden::pgm::{read_pgm, GrayImage};

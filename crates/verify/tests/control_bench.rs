@@ -44,7 +44,7 @@ fn packets_driven_by_the_script_agree_on_three_engines() {
         assert_eq!(sim, ver, "{run:?}: the DSL simulator and Verilator disagree");
         assert_eq!(ica, ver, "{run:?}: Icarus and Verilator disagree");
         // every packet's `sample count` (step 8 of each 9-step packet)
-        assert_eq!(ver.1, vec![(8, 10), (17, 6), (26, 1)], "{run:?}");
+        assert_eq!(ver.1, vec![(8, 10u8.into()), (17, 6u8.into()), (26, 1u8.into())], "{run:?}");
     }
 }
 
@@ -74,7 +74,7 @@ fn beat_events_and_register_timing() {
         assert!(ver.0.is_pass(), "{run:?}: {}", ver.0);
         assert_eq!(sim, ver, "{run:?}");
         assert_eq!(ica, ver, "{run:?}");
-        assert_eq!(ver.1, vec![(10, 6)]);
+        assert_eq!(ver.1, vec![(10, 6u8.into())]);
     }
 }
 
@@ -96,7 +96,9 @@ fn failing_scripts_fail_the_same_way_on_three_engines() {
         assert_eq!(sim.0, ver.0, "{what}: the DSL simulator and Verilator disagree");
         assert_eq!(ica.0, ver.0, "{what}: Icarus and Verilator disagree");
         match (what, &ver.0) {
-            ("wrong", StreamOutcome::ControlMismatch { step: 6, port, expected: 5, got: 4, .. }) => assert_eq!(port, "count"),
+            ("wrong", StreamOutcome::ControlMismatch { step: 6, port, expected, got, .. }) if *expected == 5 && *got == 4 => {
+                assert_eq!(port, "count")
+            }
             ("never", StreamOutcome::ControlTimeout { step: 0, op, cycle: 49, .. }) => assert_eq!(op, "until"),
             ("stuck", StreamOutcome::Timeout { stream, got: 0, .. }) => assert_eq!(stream, "m_axis_y"),
             (w, o) => panic!("{w}: unexpected outcome {o}"),
