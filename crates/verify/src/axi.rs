@@ -300,57 +300,26 @@ pub fn vectors(cfg: &AdapterConfig, s: &Scenario) -> StreamVectors {
 }
 
 /// The adapter with its real AXI4 master bundle `m_axi_mem_*` (what Vivado
-/// sees), for the lint, compile and synthesis checks. Up to 64 data bits
-/// the request form is on AXI4-Stream ports (`s_axis_rd_req`,
-/// `s_axis_wr_req`, `s_axis_wr_data`, `m_axis_rd_data`, `m_axis_wr_resp`);
-/// at 128 bits, where a beat with its other fields does not fit a 128-bit
-/// `tdata`, on plain ports (`<stream>_valid`, `<stream>_<field>`,
-/// `<stream>_last`, `<stream>_ready`).
+/// sees), the request form on AXI4-Stream ports (`s_axis_rd_req`,
+/// `s_axis_wr_req`, `s_axis_wr_data`, `m_axis_rd_data`, `m_axis_wr_resp`),
+/// for the closed-loop test against the DRAM model and the lint, compile and
+/// synthesis checks. At 128 data bits a data beat with its `resp` or `strb`
+/// is wider than 128 bits, which the bench carries like any other width.
 pub fn bundle_design(cfg: &AdapterConfig) -> TestDesign {
     use slamhdl_hdl::blocks::axi_adapter::axi_adapter_master;
     use slamhdl_hdl::blocks::mem_req::{read_data_fields, write_resp_fields};
-    use slamhdl_hdl::blocks::stream::{stream_out, Field, Stream};
-    use slamhdl_hdl::{Ty, Val};
+    use slamhdl_hdl::blocks::stream::stream_out;
     let mc = cfg.mem;
     let mut m =
         ModuleBuilder::new(&format!("axi_master_d{}_b{}_o{}", mc.data_width, cfg.max_burst, cfg.max_outstanding));
-    let wide = mc.data_width > 64;
-    let input = |m: &mut ModuleBuilder, name: &str, fields: &[Field]| -> Stream {
-        if !wide {
-            return stream_in(m, name, fields, false, false).into_stream();
-        }
-        let valid = m.input(&format!("{name}_valid"), Ty::bit());
-        let vals: Vec<(String, Val)> =
-            fields.iter().map(|f| (f.name.clone(), m.input(&format!("{name}_{}", f.name), f.ty))).collect();
-        let named: Vec<(&str, Val)> = vals.iter().map(|(n, v)| (n.as_str(), v.clone())).collect();
-        let (s, ready) = Stream::new(m, name, &valid, &named, None, None);
-        m.output_val(&format!("{name}_ready_o"), &ready);
-        s
-    };
     let req = MemRequests {
-        read_req: input(&mut m, "rd_req", &req_fields(&mc)),
-        write_req: input(&mut m, "wr_req", &req_fields(&mc)),
-        write_data: input(&mut m, "wr_data", &write_data_fields(&mc)),
+        read_req: stream_in(&mut m, "rd_req", &req_fields(&mc), false, false).into_stream(),
+        write_req: stream_in(&mut m, "wr_req", &req_fields(&mc), false, false).into_stream(),
+        write_data: stream_in(&mut m, "wr_data", &write_data_fields(&mc), false, false).into_stream(),
     };
     let resp = axi_adapter_master(&mut m, "mem", cfg, req);
-    for (name, s, fields, last) in [
-        ("rd_data", resp.read_data, read_data_fields(&mc), true),
-        ("wr_resp", resp.write_resp, write_resp_fields(), false),
-    ] {
-        if !wide {
-            stream_out(&mut m, name, &fields, false, last).connect(&mut m, s);
-            continue;
-        }
-        m.output_val(&format!("{name}_valid"), &s.valid);
-        for (n, v) in &s.fields {
-            m.output_val(&format!("{name}_{n}"), v);
-        }
-        if let Some(l) = &s.last {
-            m.output_val(&format!("{name}_last"), l);
-        }
-        let r = m.input(&format!("{name}_ready"), Ty::bit());
-        s.set_ready(&mut m, &r);
-    }
+    stream_out(&mut m, "rd_data", &read_data_fields(&mc), false, true).connect(&mut m, resp.read_data);
+    stream_out(&mut m, "wr_resp", &write_resp_fields(), false, false).connect(&mut m, resp.write_resp);
     TestDesign::new(m)
 }
 
