@@ -146,21 +146,12 @@ pub fn tb(td: &TestDesign) -> TbSpec {
     slamhdl_gen::tb_spec(td.design.top())
 }
 
-/// First input and last output handshake cycles and beat counts of a pass.
-fn handshakes(o: &StreamOutcome) -> (Option<u64>, Option<u64>, u64, u64) {
-    match o {
-        StreamOutcome::Pass { first_in, last_out, in_beats, out_beats, .. } => (*first_in, *last_out, *in_beats, *out_beats),
-        other => panic!("not a pass: {other}"),
-    }
-}
-
 /// Runs the stream bench of `td` with the vectors `v` (expected beats and
 /// final status) on the DSL simulator, Verilator and Icarus, for every
-/// `(seed, idle, stall)` of `runs`; each must pass. Icarus runs the
-/// Verilator harness's idle/back-pressure schedule, so their outcomes must
-/// be equal; the DSL simulator's bench draws its own, so its handshake
-/// cycles must equal theirs in runs without idle and stalls. Returns the
-/// Verilator outcomes.
+/// `(seed, idle, stall)` of `runs`; each must pass. The three engines run
+/// the one schedule of `slamhdl_cosim::bench` for the same seed, so their
+/// outcomes (cycle counts and handshake cycles included) must be equal.
+/// Returns the Verilator outcomes.
 pub fn stream_three_engines(td: &TestDesign, v: &StreamVectors, runs: &[(u64, f64, f64)]) -> Vec<StreamOutcome> {
     let top = td.top();
     let spec = tb(td);
@@ -183,12 +174,7 @@ pub fn stream_three_engines(td: &TestDesign, v: &StreamVectors, runs: &[(u64, f6
         let ica = icarus::run_stream(&paths, &spec, v, &dir.join("icarus"), seed, idle, stall, max_cycles)
             .unwrap_or_else(|e| panic!("{what}: {e}"));
         assert!(ica.is_pass(), "{what}: Icarus: {ica}");
-        // the simulator's bench draws its own schedule (and counts the
-        // cycles run one fewer): without idle and stalls the handshakes
-        // are the same
-        if idle == 0.0 && stall == 0.0 {
-            assert_eq!(handshakes(&sim), handshakes(&ver), "{what}: the DSL simulator and Verilator disagree: {sim} / {ver}");
-        }
+        assert_eq!(sim, ver, "{what}: the DSL simulator and Verilator disagree on the cycle figures");
         assert_eq!(ica, ver, "{what}: Icarus and Verilator disagree on the cycle figures");
         outcomes.push(ver);
     }
