@@ -6,7 +6,8 @@
 //! blocks (`slamhdl_verify::streams`) and of the AXI4 adapter, with its real
 //! bundle (`slamhdl_verify::axi`), of Eventor's PE_Zi and PE array
 //! (`slamhdl_verify::eventor_pe_zi`) and of Eventor's PE_Z0 and divider
-//! (`slamhdl_verify::eventor`).
+//! (`slamhdl_verify::eventor`), and of the double buffer
+//! (`slamhdl_verify::pingpong`).
 
 use slamhdl_verify::{config, lint_rtl, scratch};
 
@@ -113,6 +114,16 @@ fn eventor_designs() {
 #[test]
 fn wide_test_designs() {
     for td in slamhdl_verify::wide::all_designs() {
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
+
+#[test]
+fn pingpong_test_designs() {
+    for td in slamhdl_verify::pingpong::all_designs() {
         let top = td.top();
         let dir = scratch(&format!("lint_{top}"));
         let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);

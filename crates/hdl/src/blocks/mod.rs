@@ -1,6 +1,7 @@
 //! Reusable building blocks described with the DSL: AXI4-Stream ports and
 //! streams inside a design with the blocks on them (skid buffer, pipeline
-//! stage, FIFO, round-robin arbiter, fork, join), the AXI4 master bundle,
+//! stage, FIFO, round-robin arbiter, fork, join), the double buffer
+//! (ping-pong) of frames, the AXI4 master bundle,
 //! the request/response form of memory access and the adapter between
 //! them, latency-tracked pipelines,
 //! pipelined adder trees, counters and state machines with named states.
@@ -15,6 +16,7 @@ pub mod fork;
 pub mod fsm;
 pub mod join;
 pub mod mem_req;
+pub mod pingpong;
 pub mod pipe;
 pub mod skid;
 pub mod stage;
