@@ -25,6 +25,7 @@ use slamhdl_hdl::blocks::pingpong::pingpong;
 use slamhdl_hdl::blocks::stream::{stream_in, Field, Stream};
 use slamhdl_hdl::ir::MemStyle;
 use slamhdl_hdl::{mux, ModuleBuilder, Ty, Val};
+use std::collections::BTreeMap;
 
 /// The double buffer as its documentation states it: which bank each side
 /// holds, what each bank holds, the stall rule.
@@ -200,14 +201,16 @@ pub fn pingpong_designs() -> Vec<(u32, MemStyle, u32)> {
     ]
 }
 
-/// A double buffer of `depth` words of `width` bits in block RAM (read
-/// latency 2) whose consumer side is the top's ports (`read_enable`,
-/// `read_addr`, `frame_release` in; `frame_valid`, `frame_len`, `read_valid`,
-/// `read_data`, `overflow` out), for the Yosys count.
-pub fn pingpong_ports_design(depth: u32, width: u32) -> TestDesign {
-    let mut m = ModuleBuilder::new(&format!("pingpong_ports{depth}x{width}"));
+/// A double buffer of `depth` words of `width` bits in `style` memory read
+/// with latency `latency`, whose consumer side is the top's ports
+/// (`read_enable`, `read_addr`, `frame_release` in; `frame_valid`,
+/// `frame_len`, `read_valid`, `read_data` (0 while `read_valid` is 0),
+/// `overflow`, `s_axis_in_tready` out), for the per-cycle check and the
+/// Yosys count.
+pub fn pingpong_ports_design(depth: u32, width: u32, style: MemStyle, latency: u32) -> TestDesign {
+    let mut m = ModuleBuilder::new(&format!("pingpong_ports{depth}x{width}_{}_l{latency}", style_tag(style)));
     let s = stream_in(&mut m, "in", &[Field::new("d", Ty::u(width))], false, true).into_stream();
-    let pp = pingpong(&mut m, "pp", depth, MemStyle::Block, 2, s);
+    let pp = pingpong(&mut m, "pp", depth, style, latency, s);
     let en = m.input("read_enable", Ty::bit());
     let addr = m.input("read_addr", pp.read_addr.ty());
     let release = m.input("frame_release", Ty::bit());
@@ -217,15 +220,101 @@ pub fn pingpong_ports_design(depth: u32, width: u32) -> TestDesign {
     m.output_val("frame_valid", &pp.frame_valid);
     m.output_val("frame_len", &pp.frame_len);
     m.output_val("read_valid", &pp.read_valid);
-    m.output_val("read_data", &pp.read_data[0].1);
+    let d = &pp.read_data[0].1;
+    m.output_val("read_data", &mux(&pp.read_valid, d, &Val::uint(width, 0)));
     m.output_val("overflow", &pp.overflow);
     TestDesign::new(m)
+}
+
+/// The double buffer cycle by cycle, as its documentation states it, for
+/// [`pingpong_ports_design`]: the outputs of a cycle from the state, then
+/// the clock edge.
+#[derive(Clone, Debug)]
+pub struct PingPongCycleModel {
+    depth: u32,
+    aw: u32,
+    latency: usize,
+    mem: Vec<u128>,
+    wr_bank: usize,
+    wr_count: u32,
+    rd_bank: usize,
+    full: [bool; 2],
+    len: [u32; 2],
+    overflow: bool,
+    /// Reads in the memory's pipeline (oldest last): `Some(item)` when valid.
+    reads: Vec<Option<u128>>,
+}
+
+impl PingPongCycleModel {
+    /// After reset, for a buffer of `depth` items read with `latency`.
+    pub fn new(depth: u32, latency: u32) -> PingPongCycleModel {
+        let aw = slamhdl_hdl::module::addr_bits(depth);
+        PingPongCycleModel {
+            depth,
+            aw,
+            latency: latency as usize,
+            mem: vec![0; 2 << aw],
+            wr_bank: 0,
+            wr_count: 0,
+            rd_bank: 0,
+            full: [false; 2],
+            len: [0; 2],
+            overflow: false,
+            reads: vec![None; latency as usize],
+        }
+    }
+    /// The consumer's frame length, when it holds one.
+    pub fn frame_len(&self) -> Option<u32> {
+        self.full[self.rd_bank].then_some(self.len[self.rd_bank])
+    }
+    /// This cycle's outputs for the inputs `r` (by port name), then the edge.
+    pub fn cycle(&mut self, r: &BTreeMap<String, u128>) -> BTreeMap<String, u128> {
+        let ready = !self.full[self.wr_bank];
+        let fv = self.full[self.rd_bank];
+        let out = self.reads[self.latency - 1];
+        let o: BTreeMap<String, u128> = [
+            ("s_axis_in_tready", ready as u128),
+            ("frame_valid", fv as u128),
+            ("frame_len", self.len[self.rd_bank] as u128),
+            ("read_valid", out.is_some() as u128),
+            ("read_data", out.unwrap_or(0)),
+            ("overflow", self.overflow as u128),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        // the edge: the read first (read-first memory), then the write
+        let read = (r["read_enable"] == 1 && fv).then(|| self.mem[(self.rd_bank << self.aw) | r["read_addr"] as usize]);
+        self.reads.insert(0, read);
+        self.reads.truncate(self.latency);
+        if r["s_axis_in_tvalid"] == 1 && ready {
+            let room = self.wr_count < self.depth;
+            if room {
+                self.mem[(self.wr_bank << self.aw) | self.wr_count as usize] = r["s_axis_in_tdata"];
+                self.wr_count += 1;
+            } else {
+                self.overflow = true;
+            }
+            if r["s_axis_in_tlast"] == 1 {
+                self.full[self.wr_bank] = true;
+                self.len[self.wr_bank] = self.wr_count;
+                self.wr_bank ^= 1;
+                self.wr_count = 0;
+            }
+        }
+        if r["frame_release"] == 1 && fv {
+            self.full[self.rd_bank] = false;
+            self.rd_bank ^= 1;
+        }
+        o
+    }
 }
 
 /// Every test design of the double buffer (for the lint checks).
 pub fn all_designs() -> Vec<TestDesign> {
     let mut v: Vec<TestDesign> = pingpong_designs().into_iter().map(|(d, s, l)| pingpong_design(d, s, l)).collect();
-    v.push(pingpong_ports_design(1024, 32));
+    v.push(pingpong_ports_design(1024, 32, MemStyle::Block, 2));
+    v.push(pingpong_ports_design(5, 8, MemStyle::Distributed, 1));
     v
 }
 

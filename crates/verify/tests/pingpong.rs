@@ -8,6 +8,9 @@
 //! (`slamhdl_verify::pingpong::expected_output`), never from the RTL. Depth
 //! 1, 5 and 64, block and distributed RAM, read latency 1 and 2; frames
 //! longer than `depth` (overflow); the two sides overlapping at full rate;
+//! every output in every cycle (ready, `frame_valid`, `frame_len`, the read
+//! port, `overflow`) against a per-cycle model
+//! (`slamhdl_verify::pingpong::PingPongCycleModel`) on the three engines;
 //! and a block-RAM instance of 1024 x 32 bits in Yosys.
 
 use rand::{Rng, SeedableRng};
@@ -15,7 +18,9 @@ use rand_chacha::ChaCha8Rng;
 use slamhdl_cosim::{Beat, StreamOutcome, StreamVectors, Word};
 use slamhdl_hdl::ir::MemStyle;
 use slamhdl_verify::dsl::{write_rtl, TestDesign};
-use slamhdl_verify::pingpong::{expected_output, pingpong_design, pingpong_designs, pingpong_ports_design};
+use slamhdl_verify::dsl::three_engines;
+use slamhdl_verify::pingpong::{expected_output, pingpong_design, pingpong_designs, pingpong_ports_design, PingPongCycleModel};
+use std::collections::BTreeMap;
 use slamhdl_verify::scratch;
 use slamhdl_verify::streams::stream_three_engines;
 
@@ -132,11 +137,67 @@ fn yosys(td: &TestDesign) -> slamhdl_flow::Resources {
 fn a_block_ram_double_buffer_of_1024_x_32_is_two_ramb36_in_yosys() {
     // two banks of 1K x 32 = 64 Kib: two RAMB36 (1K x 36 each, or 2K x 18
     // cascaded), nothing in LUTs or flip-flops
-    let td = pingpong_ports_design(1024, 32);
+    let td = pingpong_ports_design(1024, 32, MemStyle::Block, 2);
     let r = yosys(&td);
     eprintln!("{}: {r:?}", td.top());
     assert_eq!(r.ramb36e1 * 2 + r.ramb18e1, 4, "{} RAMB36, {} RAMB18", r.ramb36e1, r.ramb18e1);
     assert_eq!(r.lutram_luts, 0);
     assert_eq!(r.latches, 0);
     assert!(r.ff < 100, "{} flip-flops: memory bits in registers?", r.ff);
+}
+
+/// Random inputs of the per-cycle check, chosen with a model of the buffer
+/// so that reads stay within the held frame (other addresses are
+/// unspecified): items offered with chance 0.6, `last` with chance `p_last`
+/// (frames longer than `depth` included), reads with chance 0.7, releases
+/// with chance `p_release`.
+fn cycle_rows(depth: u32, latency: u32, width: u32, (p_last, p_release): (f64, f64), n: usize, seed: u64) -> Vec<BTreeMap<String, u128>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut model = PingPongCycleModel::new(depth, latency);
+    (0..n)
+        .map(|_| {
+            let addr = model.frame_len().map(|l| rng.gen_range(0..l as u128)).unwrap_or(0);
+            let row: BTreeMap<String, u128> = [
+                ("s_axis_in_tvalid", rng.gen_bool(0.6) as u128),
+                ("s_axis_in_tdata", rng.gen_range(0..1u128 << width)),
+                ("s_axis_in_tlast", rng.gen_bool(p_last) as u128),
+                ("read_enable", rng.gen_bool(0.7) as u128),
+                ("read_addr", addr),
+                ("frame_release", rng.gen_bool(p_release) as u128),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+            model.cycle(&row);
+            row
+        })
+        .collect()
+}
+
+#[test]
+fn every_output_every_cycle_matches_the_cycle_model_on_three_engines() {
+    // ready, frame_valid, frame_len, read_valid, read_data and overflow in
+    // every cycle: the stall rule, the hand-over at `last`, the release,
+    // the read latency; depth 5 (frames up to 12 items: overflow) and the
+    // 1024 x 32 block-RAM instance
+    for (depth, width, style, latency, p) in
+        [(5u32, 8u32, MemStyle::Distributed, 1u32, (0.25, 0.15)), (1024, 32, MemStyle::Block, 2, (0.01, 0.004))]
+    {
+        let td = pingpong_ports_design(depth, width, style, latency);
+        let rows = cycle_rows(depth, latency, width, p, 8000, depth as u64);
+        let mut model = PingPongCycleModel::new(depth, latency);
+        let mut seen = (0u64, 0u64, 0u64);
+        let mut overflow = false;
+        let compared = three_engines(&td, &rows, |r| {
+            let o = model.cycle(r);
+            seen.0 += (o["read_valid"] == 1) as u64;
+            seen.1 += (o["s_axis_in_tready"] == 0 && r["s_axis_in_tvalid"] == 1) as u64;
+            seen.2 += (o["frame_valid"] == 1 && r["frame_release"] == 1) as u64;
+            overflow |= o["overflow"] == 1;
+            o
+        });
+        eprintln!("{}: {compared} values compared, {} reads, {} stalled offers, {} releases", td.top(), seen.0, seen.1, seen.2);
+        assert!(seen.0 > 500 && seen.1 > 50 && seen.2 > 10, "{}: {seen:?}", td.top());
+        assert_eq!(overflow, depth == 5, "{}: overflow", td.top());
+    }
 }

@@ -37,11 +37,14 @@
 //!   (`read_valid` stays 0). Addresses `>= frame_len` return unspecified
 //!   contents (an older frame's, or X in a four-state simulator).
 //! * **Release.** `release` = 1 while `frame_valid` = 1 returns the bank to
-//!   the producer at that edge; `frame_valid` falls for a cycle at least, and
-//!   the next frame (if the producer has finished it) is visible in the
-//!   cycle after. A read issued in the release cycle still returns the
-//!   released frame's item (the memory is read at that edge, before any
-//!   write of the producer). `release` with `frame_valid` = 0 is ignored.
+//!   the producer at that edge and the consumer moves to the other bank: if
+//!   the producer has already finished the next frame, it is held from the
+//!   following cycle on (`frame_valid` stays 1, `frame_len` is the new
+//!   frame's), else `frame_valid` is 0 until it is finished. A producer
+//!   stalled on the released bank is ready in the following cycle (one cycle from `release` to `ready`, through registers). A read
+//!   issued in the release cycle still returns the released frame's item
+//!   (the memory is read at that edge, before any write of the producer).
+//!   `release` with `frame_valid` = 0 is ignored.
 //! * **Full rate.** While the consumer reads bank A for many cycles, the
 //!   producer fills bank B at one item per clock; it stalls only once B is
 //!   full and A is still held.
