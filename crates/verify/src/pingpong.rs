@@ -97,6 +97,30 @@ impl PingPongModel {
     }
 }
 
+/// The output of [`pingpong_stream_design`] (the block's sequential
+/// read-out) for input frames: each frame once, as the reference buffer
+/// holds it, `last` on its final item; and the final overflow.
+pub fn expected_read_out(frames: &[Vec<u128>], depth: usize) -> (Vec<(u128, bool)>, bool) {
+    let mut m = PingPongModel::new(depth);
+    let mut out = vec![];
+    let consume = |m: &mut PingPongModel, out: &mut Vec<(u128, bool)>| {
+        let f = m.frame().expect("a held frame").to_vec();
+        out.extend(f.iter().enumerate().map(|(i, &v)| (v, i + 1 == f.len())));
+        m.release();
+    };
+    for f in frames {
+        for (i, &v) in f.iter().enumerate() {
+            while !m.push(v, i + 1 == f.len()) {
+                consume(&mut m, &mut out);
+            }
+        }
+    }
+    while m.frame().is_some() {
+        consume(&mut m, &mut out);
+    }
+    (out, m.overflow())
+}
+
 /// The test design's output for input frames (items, the last of each
 /// frame ending it): each frame as the reference buffer holds it, read
 /// forward then backward, as `(item, last)` with `last` at each pass's end;
@@ -185,6 +209,22 @@ pub fn pingpong_design(depth: u32, style: MemStyle, latency: u32) -> TestDesign 
     m.output_val("overflow", &pp.overflow);
     m.output_val("lost", &lost.q());
     out_port(&mut m, "out", f.out);
+    TestDesign::new(m)
+}
+
+/// The block's sequential read-out ([`PingPong::read_out`]) between
+/// `s_axis_in` and `m_axis_out` (the fields and flags of
+/// [`pingpong_design`]), `overflow` as an output.
+///
+/// [`PingPong::read_out`]: slamhdl_hdl::blocks::pingpong::PingPong::read_out
+pub fn pingpong_stream_design(depth: u32, style: MemStyle, latency: u32) -> TestDesign {
+    let mut m = ModuleBuilder::new(&format!("pingpong_seq{depth}_{}_l{latency}", style_tag(style)));
+    let fields = [Field::new("x", Ty::u(12)), Field::new("q", Ty::sq(3, 5))];
+    let s = stream_in(&mut m, "in", &fields, true, true).into_stream();
+    let pp = pingpong(&mut m, "pp", depth, style, latency, s);
+    m.output_val("overflow", &pp.overflow);
+    let out = pp.read_out(&mut m, "seq");
+    out_port(&mut m, "out", out);
     TestDesign::new(m)
 }
 
@@ -313,6 +353,8 @@ impl PingPongCycleModel {
 /// Every test design of the double buffer (for the lint checks).
 pub fn all_designs() -> Vec<TestDesign> {
     let mut v: Vec<TestDesign> = pingpong_designs().into_iter().map(|(d, s, l)| pingpong_design(d, s, l)).collect();
+    v.push(pingpong_stream_design(5, MemStyle::Block, 2));
+    v.push(pingpong_stream_design(1, MemStyle::Distributed, 1));
     v.push(pingpong_ports_design(1024, 32, MemStyle::Block, 2));
     v.push(pingpong_ports_design(5, 8, MemStyle::Distributed, 1));
     v

@@ -7,7 +7,8 @@
 //! overflow come from the plain-Rust reference
 //! (`slamhdl_verify::pingpong::expected_output`), never from the RTL. Depth
 //! 1, 5 and 64, block and distributed RAM, read latency 1 and 2; frames
-//! longer than `depth` (overflow); the two sides overlapping at full rate;
+//! longer than `depth` (overflow); the block's sequential read-out (each
+//! frame once, in order); the two sides overlapping at full rate;
 //! every output in every cycle (ready, `frame_valid`, `frame_len`, the read
 //! port, `overflow`) against a per-cycle model
 //! (`slamhdl_verify::pingpong::PingPongCycleModel`) on the three engines;
@@ -19,7 +20,10 @@ use slamhdl_cosim::{Beat, StreamOutcome, StreamVectors, Word};
 use slamhdl_hdl::ir::MemStyle;
 use slamhdl_verify::dsl::{write_rtl, TestDesign};
 use slamhdl_verify::dsl::three_engines;
-use slamhdl_verify::pingpong::{expected_output, pingpong_design, pingpong_designs, pingpong_ports_design, PingPongCycleModel};
+use slamhdl_verify::pingpong::{
+    expected_output, expected_read_out, pingpong_design, pingpong_designs, pingpong_ports_design, pingpong_stream_design,
+    PingPongCycleModel,
+};
 use std::collections::BTreeMap;
 use slamhdl_verify::scratch;
 use slamhdl_verify::streams::stream_three_engines;
@@ -200,4 +204,34 @@ fn every_output_every_cycle_matches_the_cycle_model_on_three_engines() {
         assert!(seen.0 > 500 && seen.1 > 50 && seen.2 > 10, "{}: {seen:?}", td.top());
         assert_eq!(overflow, depth == 5, "{}: overflow", td.top());
     }
+}
+
+#[test]
+fn the_sequential_read_out_streams_each_frame_once_in_order() {
+    for (depth, style, latency) in [(1, MemStyle::Distributed, 1), (5, MemStyle::Block, 2), (64, MemStyle::Distributed, 2)] {
+        let td = pingpong_stream_design(depth, style, latency);
+        let mut rng = ChaCha8Rng::seed_from_u64(depth as u64 + 100);
+        let mut frames = random_frames(&mut rng, depth as usize, if depth == 64 { 12 } else { 40 });
+        frames[3] = (0..depth as usize + 3).map(|_| item(&mut rng)).collect();
+        let inputs: Vec<Beat> =
+            frames.iter().flat_map(|f| f.iter().enumerate().map(move |(i, &v)| beat(v, i + 1 == f.len()))).collect();
+        let (out, overflow) = expected_read_out(&frames, depth as usize);
+        assert!(overflow);
+        let expected: Vec<Beat> = out.iter().map(|&(v, l)| beat(v, l)).collect();
+        let v = StreamVectors { inputs: vec![inputs], expected: vec![expected], status: vec![Word::from(true)], ..Default::default() };
+        let o = stream_three_engines(&td, &v, &RUNS);
+        eprintln!("{}: {}", td.top(), o[0]);
+    }
+    // full rate: 8 frames of 64 in about 8 x 64 cycles plus one frame's filling
+    let td = pingpong_stream_design(64, MemStyle::Block, 2);
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let frames: Vec<Vec<u128>> = (0..8).map(|_| (0..64).map(|_| item(&mut rng)).collect()).collect();
+    let inputs: Vec<Beat> =
+        frames.iter().flat_map(|f| f.iter().enumerate().map(move |(i, &v)| beat(v, i + 1 == f.len()))).collect();
+    let (out, _) = expected_read_out(&frames, 64);
+    let expected: Vec<Beat> = out.iter().map(|&(v, l)| beat(v, l)).collect();
+    let v = StreamVectors { inputs: vec![inputs], expected: vec![expected], status: vec![Word::ZERO], ..Default::default() };
+    let c = cycles(&stream_three_engines(&td, &v, &RUNS[..1])[0]);
+    eprintln!("read-out, 8 frames of 64: {c} cycles from the first input to the last output");
+    assert!(c < 8 * 64 + 64 + 16, "{c} cycles");
 }

@@ -48,6 +48,10 @@
 //! * **Full rate.** While the consumer reads bank A for many cycles, the
 //!   producer fills bank B at one item per clock; it stalls only once B is
 //!   full and A is still held.
+//! * **Sequential read-out.** [`PingPong::read_out`] turns the consumer
+//!   side into a [`Stream`]: each frame once, in order, `last` on its final
+//!   item, released as its final item is read (latency `latency + 2` from a
+//!   read to the output through its FIFO).
 //! * **`depth` = 1.** Each bank holds one item: every frame has length 1
 //!   (longer frames overflow), and the block is a two-entry frame buffer.
 //!
@@ -96,6 +100,8 @@ pub struct PingPong {
     pub wr_bank: Val,
     /// The consumer's bank (register, for observation).
     pub rd_bank: Val,
+    /// The read latency, 1 or 2.
+    pub latency: u32,
 }
 
 /// Bits of a count `0 ..= n`.
@@ -200,5 +206,55 @@ pub fn pingpong(m: &mut ModuleBuilder, name: &str, depth: u32, style: MemStyle, 
         overflow: overflow.q(),
         wr_bank: wr_bank.q(),
         rd_bank: rd_bank.q(),
+        latency,
+    }
+}
+
+impl PingPong {
+    /// The consumer side as a stream: each held frame's items in order,
+    /// `last` on its final one, the bank released in the cycle its final
+    /// item is read (the read port and `release` are driven here). Reads are
+    /// issued only while a place is free in an output FIFO of `latency + 3`
+    /// items in distributed RAM (reads in flight counted), so back-pressure
+    /// stalls the reads and loses nothing; with the output always ready one
+    /// item leaves per clock, also across frames when the next one is
+    /// already filled. The FIFO's registers are `<name>_q_*`, the read
+    /// counter `<name>_i`, the reads in flight `<name>_in_flight`.
+    #[track_caller]
+    pub fn read_out(self, m: &mut ModuleBuilder, name: &str) -> Stream {
+        let n = |s: &str| format!("{name}_{s}");
+        let places = self.latency + 3;
+        let aw = self.read_addr.ty().width;
+        let lw = self.frame_len.width();
+        let fw = count_bits(places);
+        let one = Val::uint(1, 1);
+        let i = m.reg(&n("i"), Ty::u(lw), Some(0));
+        let in_flight = m.reg(&n("in_flight"), Ty::u(fw), Some(0));
+        let occupancy = m.wire(&n("occupancy"), Ty::u(fw));
+        let credit = (&in_flight.q() + &occupancy.v()).lt(&Val::uint(fw, places as u128));
+        // the FIFO's ready (implied by the credits, kept as a safeguard)
+        let fifo_ready = m.wire(&n("fifo_ready"), Ty::bit());
+        let issue = m.name(&n("issue"), &(&(&self.frame_valid & &credit) & &fifo_ready.v()));
+        let next_i = &i.q() + &one;
+        let fin = next_i.equals(&self.frame_len);
+        m.assign(&self.read_enable, &issue);
+        m.assign(&self.read_addr, &i.q().bits(0, aw));
+        m.assign(&self.release, &(&issue & &fin));
+        m.set_next(&i, &mux(&fin, &Val::uint(lw, 0), &next_i.bits(0, lw)));
+        m.set_enable(&i, &issue);
+        let mut last = &issue & &fin;
+        for k in 0..self.latency {
+            last = m.register(&n(&format!("last{k}")), &last, None, Some(0));
+        }
+        let up = mux(&issue, &(&in_flight.q() + &one).bits(0, fw), &in_flight.q());
+        m.set_next(&in_flight, &mux(&self.read_valid, &(&up - &one).bits(0, fw), &up));
+        let named: Vec<(&str, Val)> = self.read_data.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+        // the credits leave a place for every item read: the FIFO's ready is
+        // 1 whenever an item arrives
+        let (rd, ready) = Stream::new(m, &n("rd"), &self.read_valid, &named, self.read_user.as_ref(), Some(&last));
+        m.assign(&fifo_ready, &ready);
+        let f = crate::blocks::fifo::fifo(m, &n("q"), places, MemStyle::Distributed, rd);
+        m.assign(&occupancy, &f.occupancy);
+        f.out
     }
 }
