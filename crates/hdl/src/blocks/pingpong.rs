@@ -58,9 +58,11 @@
 //! The items are the stream's fields (fixed-point fraction bits kept) and
 //! its `user` flag, packed ([`Layout::pack`]); the `last` flag is not stored
 //! (it is the frame's end). The memory `n_mem` is one simple dual-port
-//! memory of `2 << ceil(log2(depth))` words of the given [`MemStyle`], the
-//! bank as the address's top bit (so `depth` a power of two wastes no
-//! words): one write port `w` and one read port `r` of latency `latency`.
+//! memory of `2 * 2^a` words, `a = max(1, ceil(log2(depth)))` the address
+//! width, of the given [`MemStyle`], the bank as the address's top bit (so
+//! a power-of-two `depth` >= 2 wastes no words; 1024 x 32 bits in block RAM
+//! is two RAMB36 in Yosys): one write port `w` and one read port `r` of
+//! latency `latency`.
 //! Registers, for a block named `n`: `n_wr_bank`, `n_wr_count`, `n_rd_bank`,
 //! `n_full0`/`n_full1`, `n_len0`/`n_len1`, `n_overflow` and the read-valid
 //! delay `n_rvalid<k>`, all reset to 0.
