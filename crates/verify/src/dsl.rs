@@ -429,6 +429,91 @@ pub fn three_engines_bits(
     compared
 }
 
+/// Which engine runs a per-cycle bench ([`run_cycles`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Engine {
+    /// The DSL's cycle simulator, compared in the loop.
+    Dsl,
+    /// Verilator (the cycle harness, built under `test_cache_root()`).
+    Verilator,
+    /// Icarus (the four-state per-cycle testbench: an X is a mismatch).
+    Icarus,
+}
+
+/// Runs `inputs` on `engine` and checks every output of every cycle against
+/// `expected` (rows in port order, computed by the caller from a golden
+/// model). Reset is two cycles with every input 0. `tag` names the scratch
+/// directory of the Verilator and Icarus runs (one per caller, so that tests
+/// running at once do not share one). Returns the number of output values
+/// compared.
+pub fn run_cycles(td: &TestDesign, engine: Engine, tag: &str, inputs: &[Vec<u128>], expected: &[Vec<u128>]) -> u64 {
+    assert_eq!(inputs.len(), expected.len());
+    let top = td.top();
+    let compared = (inputs.len() * td.outputs.len()) as u64;
+    let n = inputs.len() as u64;
+    if engine == Engine::Dsl {
+        let mut sim = Sim::new(&td.design).unwrap_or_else(|e| panic!("{e}"));
+        let ins: Vec<_> = td.inputs.iter().map(|(n, _)| sim.port(n).unwrap()).collect();
+        let outs: Vec<_> = td.outputs.iter().map(|(n, _)| sim.port(n).unwrap()).collect();
+        let reset = sim.port("aresetn").unwrap();
+        for p in &ins {
+            sim.set(*p, 0);
+        }
+        sim.set(reset, 0);
+        sim.step();
+        sim.step();
+        sim.set(reset, 1);
+        for (c, (row, want)) in inputs.iter().zip(expected).enumerate() {
+            for (p, v) in ins.iter().zip(row) {
+                sim.set(*p, *v);
+            }
+            for ((p, (name, _)), w) in outs.iter().zip(&td.outputs).zip(want) {
+                let g = sim.get(*p);
+                assert_eq!(g, *w, "{top}: cycle {c}, output `{name}` (DSL simulator {g:#x}, golden {w:#x}), inputs {row:?}");
+            }
+            sim.step();
+        }
+        return compared;
+    }
+    let dir = scratch(&format!("cycles_{tag}_{engine:?}"));
+    let files = write_rtl(&td.design, &dir);
+    let paths: Vec<PathBuf> = files.iter().map(|f| dir.join(f)).collect();
+    let mut spec = CycleSpec::new(top.clone());
+    spec.inputs = td.inputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
+    spec.outputs = td.outputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
+    let vectors = CycleVectors::from_u128(inputs.to_vec(), expected.to_vec());
+    if engine == Engine::Verilator {
+        let exe = build(&Harness::Cycle(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{e}"));
+        let vdir = dir.join("vectors");
+        vectors.write_dir(&spec, &vdir).unwrap();
+        let out = run_cycle(&exe, &vdir, Some(&dir.join("fail.fst"))).unwrap_or_else(|e| panic!("{e}"));
+        assert!(matches!(out, CycleOutcome::Pass { cycles } if cycles == n), "{top}: Verilator: {out}");
+    } else {
+        let r = icarus_cycle::run_cycle(&paths, &spec, &vectors, &dir.join("icarus")).unwrap_or_else(|e| panic!("{e}"));
+        assert!(matches!(r.outcome, CycleOutcome::Pass { cycles } if cycles == n) && !r.unknown, "{top}: Icarus: {}", r.line);
+    }
+    compared
+}
+
+/// Yosys `synth_xilinx` cell counts of a test design (flattened; the clock
+/// only matters to the Vivado scripts, not to Yosys).
+pub fn yosys(td: &TestDesign) -> slamhdl_flow::Resources {
+    let top = td.top();
+    let dir = scratch(&format!("yosys_{top}"));
+    let files = write_rtl(&td.design, &dir);
+    let set = slamhdl_flow::RtlSet {
+        top: top.clone(),
+        files,
+        clock_port: "aclk".into(),
+        clock_mhz: 100.0,
+        part: "xc7z020clg484-1".into(),
+        generator: "slamhdl test".into(),
+        config_name: top.clone(),
+        config_hash: "0".into(),
+    };
+    slamhdl_flow::run_yosys(&dir, &set).unwrap_or_else(|e| panic!("{top}: {e}"))
+}
+
 /// A random `w`-bit value, often an edge case (0, all ones, one bit set,
 /// the sign bit, small, nearly all ones).
 pub fn random_value(rng: &mut impl rand::Rng, w: u32) -> u128 {

@@ -9,19 +9,14 @@
 //! runner: every output in every cycle on the DSL simulator, Verilator and
 //! Icarus (each on a prefix of the same vectors).
 
-use crate::dsl::{write_rtl, TestDesign};
-use crate::scratch;
+use crate::dsl::{run_cycles, Engine, TestDesign};
 use rand::Rng;
 use slamhdl_cores::eventor::pe_array::{self, PeArrayParams};
 use slamhdl_cores::eventor::pe_zi::{self, PeZiParams};
-use slamhdl_cosim::icarus::cycle as icarus_cycle;
-use slamhdl_cosim::{build, run_cycle, test_cache_root, CycleOutcome, CycleSpec, CycleVectors, Harness, ScalarPort};
 use slamhdl_emvs::dsi::DsiShape;
 use slamhdl_emvs::quantized::voxel;
 use slamhdl_hdl::ir::Design;
-use slamhdl_hdl::sim::Sim;
 use std::collections::VecDeque;
-use std::path::PathBuf;
 
 /// A finished design as a [`TestDesign`] (no warning allowed).
 pub fn test_design(design: Design) -> TestDesign {
@@ -172,52 +167,11 @@ pub struct RunCounts {
 /// output compared in each cycle), all on Verilator, the first `n_icarus` on
 /// Icarus (no X on a compared bit). Reset is two cycles with every input 0.
 pub fn run(td: &TestDesign, tag: &str, inputs: &[Vec<u128>], expected: &[Vec<u128>], n_dsl: usize, n_icarus: usize) -> RunCounts {
-    let top = td.top();
     let (n_dsl, n_icarus) = (n_dsl.min(inputs.len()), n_icarus.min(inputs.len()));
-    // DSL simulator
-    let mut sim = Sim::new(&td.design).unwrap_or_else(|e| panic!("{e}"));
-    let ins: Vec<_> = td.inputs.iter().map(|(n, _)| sim.port(n).unwrap()).collect();
-    let outs: Vec<_> = td.outputs.iter().map(|(n, _)| sim.port(n).unwrap()).collect();
-    let reset = sim.port("aresetn").unwrap();
-    for p in &ins {
-        sim.set(*p, 0);
-    }
-    sim.set(reset, 0);
-    sim.step();
-    sim.step();
-    sim.set(reset, 1);
-    for c in 0..n_dsl {
-        for (p, v) in ins.iter().zip(&inputs[c]) {
-            sim.set(*p, *v);
-        }
-        for (i, p) in outs.iter().enumerate() {
-            let g = sim.get(*p);
-            let w = expected[c][i];
-            assert_eq!(g, w, "{top}: cycle {c}, output `{}` (DSL simulator {g:#x}, golden {w:#x}), inputs {:?}", td.outputs[i].0, inputs[c]);
-        }
-        sim.step();
-    }
-    let dir = scratch(&format!("eventor_{tag}"));
-    let files = write_rtl(&td.design, &dir);
-    let paths: Vec<PathBuf> = files.iter().map(|f| dir.join(f)).collect();
-    let mut spec = CycleSpec::new(top.clone());
-    spec.inputs = td.inputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
-    spec.outputs = td.outputs.iter().map(|(n, w)| ScalarPort::new(n, *w)).collect();
-    // Verilator, every cycle
-    let vectors = CycleVectors::from_u128(inputs.to_vec(), expected.to_vec());
-    let exe = build(&Harness::Cycle(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{e}"));
-    let vdir = dir.join("vectors");
-    vectors.write_dir(&spec, &vdir).unwrap();
-    let out = run_cycle(&exe, &vdir, Some(&dir.join("fail.fst"))).unwrap_or_else(|e| panic!("{e}"));
-    assert!(matches!(out, CycleOutcome::Pass { cycles } if cycles == inputs.len() as u64), "{top}: Verilator: {out}");
-    // Icarus, a prefix
-    let vectors = CycleVectors::from_u128(inputs[..n_icarus].to_vec(), expected[..n_icarus].to_vec());
-    let r = icarus_cycle::run_cycle(&paths, &spec, &vectors, &dir.join("icarus")).unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        matches!(r.outcome, CycleOutcome::Pass { cycles } if cycles == n_icarus as u64) && !r.unknown,
-        "{top}: Icarus: {}",
-        r.line
-    );
+    let tag = format!("eventor_{tag}");
+    run_cycles(td, Engine::Dsl, &tag, &inputs[..n_dsl], &expected[..n_dsl]);
+    run_cycles(td, Engine::Verilator, &tag, inputs, expected);
+    run_cycles(td, Engine::Icarus, &tag, &inputs[..n_icarus], &expected[..n_icarus]);
     let valid: Vec<usize> = td.outputs.iter().enumerate().filter(|(_, (n, _))| n.starts_with("vote_valid")).map(|(i, _)| i).collect();
     let votes = expected.iter().map(|e| valid.iter().filter(|&&i| e[i] == 1).count()).sum();
     RunCounts { dsl: n_dsl, verilator: inputs.len(), icarus: n_icarus, votes }

@@ -396,22 +396,9 @@ fn a_reactive_slave_sees_the_axi_rules_kept_and_the_outstanding_bound() {
 #[test]
 fn the_adapter_in_yosys_is_registers_and_distributed_ram() {
     use slamhdl_verify::axi::bundle_design;
-    use slamhdl_verify::dsl::write_rtl;
     let td = bundle_design(&AdapterConfig::default());
     let top = td.top();
-    let dir = slamhdl_verify::scratch(&format!("yosys_{top}"));
-    let files = write_rtl(&td.design, &dir);
-    let set = slamhdl_flow::RtlSet {
-        top: top.clone(),
-        files,
-        clock_port: "aclk".into(),
-        clock_mhz: 100.0,
-        part: "xc7z020clg484-1".into(),
-        generator: "slamhdl test".into(),
-        config_name: top.clone(),
-        config_hash: "0".into(),
-    };
-    let r = slamhdl_flow::run_yosys(&dir, &set).unwrap_or_else(|e| panic!("{top}: {e}"));
+    let r = slamhdl_verify::dsl::yosys(&td);
     println!("{top}: {}", r.to_json());
     assert_eq!((r.ramb36e1, r.ramb18e1, r.dsp48e1, r.latches), (0, 0, 0, 0), "{top}");
     assert!(r.lutram > 0, "{top}: the burst information is in distributed RAM");

@@ -15,8 +15,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use slamhdl_verify::dsl::{mem_bytes_design, mem_latency2_design, mem_tdp_design, three_engines, write_rtl, TestDesign};
-use slamhdl_verify::scratch;
+use slamhdl_verify::dsl::{mem_bytes_design, mem_latency2_design, mem_tdp_design, three_engines, yosys};
 use std::collections::BTreeMap;
 
 const CYCLES: usize = 5000;
@@ -206,24 +205,6 @@ fn true_dual_port_agrees_with_a_two_port_model_on_three_engines() {
     });
     assert_eq!(compared, 2 * rows.len() as u64);
     assert!(a_rmw > 500 && b_wf > 500, "{a_rmw} read-first writes on a, {b_wf} write-first writes on b");
-}
-
-/// Yosys's cell counts of a test design.
-fn yosys(td: &TestDesign) -> slamhdl_flow::Resources {
-    let top = td.top();
-    let dir = scratch(&format!("yosys_{top}"));
-    let files = write_rtl(&td.design, &dir);
-    let set = slamhdl_flow::RtlSet {
-        top: top.clone(),
-        files,
-        clock_port: "aclk".into(),
-        clock_mhz: 100.0,
-        part: "xc7z020clg484-1".into(),
-        generator: "slamhdl test".into(),
-        config_name: top.clone(),
-        config_hash: "0".into(),
-    };
-    slamhdl_flow::run_yosys(&dir, &set).unwrap_or_else(|e| panic!("{top}: {e}"))
 }
 
 #[test]

@@ -27,7 +27,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use slamhdl_cores::eventor::{divider, pe_z0};
 use slamhdl_emvs::quantized::{canonical, quantize_coord, quantize_h, round_div_half_away, Drop};
-use slamhdl_verify::eventor::{divider_design, expected_rows, pe_z0_design, run, yosys, Cycle, Engine};
+use slamhdl_verify::dsl::{run_cycles, yosys, Engine};
+use slamhdl_verify::eventor::{divider_design, expected_rows, pe_z0_design, Cycle};
 use std::time::Instant;
 
 // ---------------------------------------------------------------------------
@@ -153,7 +154,7 @@ fn div_on(engine: Engine, random: usize) {
     let t = Instant::now();
     let td = divider_design();
     let (ins, exp) = expected_rows(&div_cycles(random, 0xd1_u64 + random as u64), divider::LATENCY, td.outputs.len());
-    let n = run(&td, engine, &ins, &exp);
+    let n = run_cycles(&td, engine, &format!("{}_{}", td.top(), ins.len()), &ins, &exp);
     assert_eq!(n, ins.len() as u64 * 2);
     eprintln!("divider on {engine:?}: {random} random divisions, {} cycles, {n} values compared in {:.1?}", ins.len(), t.elapsed());
 }
@@ -353,7 +354,7 @@ fn pe_z0_on(engine: Engine, random: usize) {
     // every outcome well represented: kept, nonpositive_w, canonical_out_of_range
     assert!(kinds.iter().all(|&k| k as usize > random / 50), "outcomes (keep, nonpositive_w, out_of_range): {kinds:?}");
     let (ins, exp) = expected_rows(&cycles, pe_z0::LATENCY, td.outputs.len());
-    let n = run(&td, engine, &ins, &exp);
+    let n = run_cycles(&td, engine, &format!("{}_{}", td.top(), ins.len()), &ins, &exp);
     assert_eq!(n, ins.len() as u64 * 6);
     eprintln!(
         "PE_Z0 on {engine:?}: {random} random events (keep, nonpositive_w, out_of_range: {kinds:?}), {} cycles, {n} values compared in {:.1?}",

@@ -119,41 +119,18 @@ fn address_width_follows_the_dimensions() {
     }
 }
 
-/// `(DSP48E1, LUTs, FFs)` of the top in `dir` under Yosys `synth_xilinx -flatten`.
-fn yosys_counts(dir: &std::path::Path, files: &[String], top: &str) -> (u32, u32, u32) {
-    let script = format!("read_verilog {}; synth_xilinx -top {top} -flatten; tee -o {top}.stat stat", files.join(" "));
-    let out = std::process::Command::new("nice")
-        .current_dir(dir)
-        .args(["-n", "10", "yosys", "-q", "-p", &script])
-        .output()
-        .expect("yosys is installed");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let stat = std::fs::read_to_string(dir.join(format!("{top}.stat"))).unwrap();
-    let count = |pred: &dyn Fn(&str) -> bool| -> u32 {
-        stat.lines()
-            .filter_map(|l| {
-                let mut w = l.split_whitespace();
-                let (name, n) = (w.next()?, w.next()?);
-                (pred(name) && w.next().is_none()).then(|| n.parse::<u32>().ok()).flatten()
-            })
-            .sum()
-    };
-    (count(&|n| n == "DSP48E1"), count(&|n| n.starts_with("LUT")), count(&|n| n.starts_with("FD")))
-}
-
 #[test]
 fn yosys_one_pe_zi_and_the_array_of_8() {
     let pe = PeZiParams { dim_x: 240, dim_y: 180, dim_z: 100 };
-    let dir = slamhdl_verify::scratch("eventor_pe_zi_yosys");
-    let td = pe_design(&pe);
-    let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
-    let (dsp, lut, ff) = yosys_counts(&dir, &files, &td.top());
+    let counts = |td: &slamhdl_verify::dsl::TestDesign| {
+        let r = slamhdl_verify::dsl::yosys(td);
+        (r.dsp48e1, r.lut_total, r.ff)
+    };
+    let (dsp, lut, ff) = counts(&pe_design(&pe));
     eprintln!("PE_Zi 240x180x100: {dsp} DSP48E1, {lut} LUTs, {ff} FFs");
     assert_eq!(dsp, pe_zi::dsp_count(), "PE_Zi: {dsp} DSP48E1");
     assert!(lut < 400 && ff < 400, "PE_Zi: {lut} LUTs, {ff} FFs");
-    let td = array_design(&PeArrayParams { pe, pe_count: 8 });
-    let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
-    let (dsp, lut, ff) = yosys_counts(&dir, &files, &td.top());
+    let (dsp, lut, ff) = counts(&array_design(&PeArrayParams { pe, pe_count: 8 }));
     eprintln!("PE array K=8 240x180x100: {dsp} DSP48E1, {lut} LUTs, {ff} FFs");
     assert_eq!(dsp, 8 * pe_zi::dsp_count(), "array: {dsp} DSP48E1");
 }

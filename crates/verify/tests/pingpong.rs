@@ -18,14 +18,13 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use slamhdl_cosim::{Beat, StreamOutcome, StreamVectors, Word};
 use slamhdl_hdl::ir::MemStyle;
-use slamhdl_verify::dsl::{write_rtl, TestDesign};
+use slamhdl_verify::dsl::yosys;
 use slamhdl_verify::dsl::three_engines;
 use slamhdl_verify::pingpong::{
     expected_output, expected_read_out, pingpong_design, pingpong_designs, pingpong_ports_design, pingpong_stream_design,
     PingPongCycleModel,
 };
 use std::collections::BTreeMap;
-use slamhdl_verify::scratch;
 use slamhdl_verify::streams::stream_three_engines;
 
 /// Idle and back-pressure settings of the stream-bench runs: none, light,
@@ -117,24 +116,6 @@ fn the_producer_fills_one_bank_while_the_consumer_reads_the_other() {
     let c = cycles(&o[0]);
     eprintln!("8 frames of 64, read twice: {c} cycles from the first input to the last output");
     assert!(c < 8 * 128 + 64 + 16, "{c} cycles: the two sides do not overlap (one after the other: 8 x 192)");
-}
-
-/// Yosys's cell counts of a test design.
-fn yosys(td: &TestDesign) -> slamhdl_flow::Resources {
-    let top = td.top();
-    let dir = scratch(&format!("yosys_{top}"));
-    let files = write_rtl(&td.design, &dir);
-    let set = slamhdl_flow::RtlSet {
-        top: top.clone(),
-        files,
-        clock_port: "aclk".into(),
-        clock_mhz: 100.0,
-        part: "xc7z020clg484-1".into(),
-        generator: "slamhdl test".into(),
-        config_name: top.clone(),
-        config_hash: "0".into(),
-    };
-    slamhdl_flow::run_yosys(&dir, &set).unwrap_or_else(|e| panic!("{top}: {e}"))
 }
 
 #[test]
