@@ -180,14 +180,9 @@ fn bench(
     // a script or DRAM setup that does not fit the spec is refused before
     // the run
     let steps = extras.control.encode(spec).map_err(|e| SimError::Structure(e.to_string()))?;
-    let dram = match (spec.axi.is_empty(), extras.memory) {
-        (true, None) => None,
-        (false, Some(m)) => {
-            let opts = memory::dram_options(spec, o).map_err(|e| SimError::Structure(e.to_string()))?;
-            Some((opts, m))
-        }
-        (true, Some(_)) => return Err(SimError::Structure("memory images for a spec without AXI master ports".into())),
-        (false, None) => return Err(SimError::Structure("the spec has AXI master ports: the bench needs a memory image".into())),
+    let dram = match memory::memory_for(spec, extras.memory).map_err(SimError::Structure)? {
+        Some(m) => Some((memory::dram_options(spec, o).map_err(|e| SimError::Structure(e.to_string()))?, m)),
+        None => None,
     };
     let run = |trace| bench_run(design, spec, inputs, modes, expected_status, &steps, dram.as_ref(), record_compared, o, trace);
     let (outcome, captured) = run(None)?;

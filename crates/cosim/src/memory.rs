@@ -106,6 +106,19 @@ impl MemoryVectors {
     }
 }
 
+/// The memory a bench of `spec` needs: `Ok(Some)` for a spec with AXI
+/// master ports and images, `Ok(None)` for one with neither; images
+/// without ports, or ports without images, are an error (the message says
+/// which).
+pub fn memory_for<'a>(spec: &TbSpec, memory: Option<&'a MemoryVectors>) -> Result<Option<&'a MemoryVectors>, String> {
+    match (spec.axi.is_empty(), memory) {
+        (true, None) => Ok(None),
+        (false, Some(m)) => Ok(Some(m)),
+        (true, Some(_)) => Err("memory images for a spec without AXI master ports".into()),
+        (false, None) => Err("the spec has AXI master ports: the bench needs a memory image".into()),
+    }
+}
+
 fn save(img: &MemImage, path: &Path) -> Result<(), CosimError> {
     img.save(path).map_err(|e| CosimError::Vector { path: path.to_path_buf(), line: 0, msg: e.to_string() })
 }

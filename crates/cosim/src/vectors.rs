@@ -765,11 +765,10 @@ fn write_control(spec: &TbSpec, dir: &Path, script: &ControlScript) -> Result<()
 /// Writes the DRAM's images; a spec with AXI ports needs them, one
 /// without must not have them.
 fn write_memory(spec: &TbSpec, dir: &Path, memory: &Option<MemoryVectors>) -> Result<(), CosimError> {
-    match (spec.axi.is_empty(), memory) {
-        (true, None) => Ok(()),
-        (false, Some(m)) => m.write_dir(spec, dir),
-        (true, Some(_)) => Err(vec_err(dir, 0, "memory images for a spec without AXI master ports".into())),
-        (false, None) => Err(vec_err(dir, 0, "the spec has AXI master ports: the vectors need a memory image".into())),
+    match crate::memory::memory_for(spec, memory.as_ref()) {
+        Ok(Some(m)) => m.write_dir(spec, dir),
+        Ok(None) => Ok(()),
+        Err(msg) => Err(vec_err(dir, 0, msg)),
     }
 }
 

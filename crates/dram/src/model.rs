@@ -85,6 +85,19 @@ struct ReadBurst {
     next_beat: u32,
 }
 
+/// The oldest write burst of `q` that `open` accepts (one still missing
+/// its AW, or its WLAST), or a new empty one at the back.
+fn wburst(q: &mut VecDeque<WBurst>, open: impl Fn(&WBurst) -> bool) -> &mut WBurst {
+    let i = match q.iter().position(open) {
+        Some(i) => i,
+        None => {
+            q.push_back(WBurst { aw: None, beats: Vec::new(), last_cycle: None });
+            q.len() - 1
+        }
+    };
+    &mut q[i]
+}
+
 struct WBurst {
     aw: Option<AddrReq>,
     beats: Vec<([u64; 2], u16)>,
@@ -550,18 +563,7 @@ impl Dram {
             }
             let p = &mut self.ports[port];
             let len = usize::from(r.len) + 1;
-            let i = match p.wbursts.iter().position(|b| b.aw.is_none()) {
-                Some(i) => i,
-                None => {
-                    p.wbursts.push_back(WBurst {
-                        aw: None,
-                        beats: Vec::new(),
-                        last_cycle: None,
-                    });
-                    p.wbursts.len() - 1
-                }
-            };
-            let b = &mut p.wbursts[i];
+            let b = wburst(&mut p.wbursts, |b| b.aw.is_none());
             b.aw = Some(r);
             let n = b.beats.len();
             match b.last_cycle {
@@ -596,18 +598,7 @@ impl Dram {
         if bit(m.wvalid) && bit(s.wready) {
             handshake = true;
             let p = &mut self.ports[port];
-            let i = match p.wbursts.iter().position(|b| b.last_cycle.is_none()) {
-                Some(i) => i,
-                None => {
-                    p.wbursts.push_back(WBurst {
-                        aw: None,
-                        beats: Vec::new(),
-                        last_cycle: None,
-                    });
-                    p.wbursts.len() - 1
-                }
-            };
-            let b = &mut p.wbursts[i];
+            let b = wburst(&mut p.wbursts, |b| b.last_cycle.is_none());
             b.beats.push((m.wdata, m.wstrb));
             let n = b.beats.len();
             let last = bit(m.wlast);
