@@ -5,9 +5,11 @@
 //! divider, [PE_Z0 4]), `pe_z0` (the canonical projection's fully
 //! pipelined PE, [PE_Z0]), `pe_z0_stream` (PE_Z0 between AXI4-Streams,
 //! through a skid buffer), `pe_zi` (the proportional projection's PE,
-//! [PE_Zi]) and `pe_array` (K of them on consecutive planes).
+//! [PE_Zi]), `pe_array` (K of them on consecutive planes) and
+//! `interface` (the top's parameters, stream beat layouts and control ports).
 
 pub mod divider;
+pub mod interface;
 pub mod pe_z0;
 pub mod pe_array;
 pub mod pe_z0_stream;
