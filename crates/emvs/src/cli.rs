@@ -2,10 +2,11 @@
 //!
 //! ```text
 //! slamhdl emvs --events F --poses F --calib F [--config configs/eventor_davis.toml]
-//!              [--engine float|quantized] [--voting nearest|bilinear] [--depth-gt F]
-//!              [--dump-dsi F] [--dump-packets F] [--threads N] --out DIR
-//! slamhdl emvs --load-packets F --engine quantized [--config F] [--depth-gt F]
-//!              [--dump-dsi F] [--dump-packets F] [--threads N] --out DIR
+//!              [--engine float|quantized|sim|verilator] [--voting nearest|bilinear] [--depth-gt F]
+//!              [--dump-dsi F] [--dump-packets F] [--threads N]
+//!              [--pe-count K] [--bench-seed N] [--idle P] [--stall P] --out DIR
+//! slamhdl emvs --load-packets F --engine quantized|sim|verilator [--config F] [--depth-gt F]
+//!              [--dump-dsi F] [--dump-packets F] [--threads N] [bench options] --out DIR
 //! ```
 //!
 //! Writes `DIR` with slamhdl's output rules (`slamhdl_io`: every output
@@ -28,6 +29,25 @@
 //! with it is an error). `--dump-packets F` writes its quantized per-packet
 //! inputs (the view of `--dump-dsi`); `--load-packets F` replays such a
 //! file instead of events, poses and calibration, and gives the same DSI.
+//!
+//! `--engine sim` and `--engine verilator` run Eventor's generated RTL (the
+//! top of `slamhdl_cores::eventor`, elaborated from the config's `[emvs]`
+//! DSI and `packet_size` and `--pe-count K`, default 8) on every packet of
+//! every reference view, on the DSL simulator or Verilator (the engine is
+//! `slamhdl_engines::eventor`, given by the binary through [`run_with`]:
+//! this crate knows no hardware). They are the quantized engine on the
+//! accelerator: nearest voting only, `--dump-packets` / `--load-packets` as
+//! for it, and every output (the PNGs, PLYs, `keyviews/`, `--dump-dsi` as
+//! `<u2`) byte-identical to `--engine quantized`'s. `--bench-seed N`,
+//! `--idle P` and `--stall P` (probabilities in [0, 1), default 0) set the
+//! bench's random idle cycles before each packet-stream beat and its
+//! back-pressure on the vote stream. `stats.json` gains `"hardware"`:
+//! `cycles_total`, `cycles_per_packet`, `cp_cycles_per_packet` and
+//! `pp_cycles_per_packet` (`{"mean", "max"}`, from the top's
+//! `last_packet_cycles`, `last_cp_cycles`, `last_pp_cycles` after each
+//! packet's `done`), `votes_per_cycle`, `clock_mhz` (130) and
+//! `events_per_second` (events into PE_Z0 per second at that clock); the
+//! two engines give equal objects for the same options.
 
 use std::path::PathBuf;
 
@@ -39,8 +59,9 @@ use crate::dsi::Score;
 use crate::output::{
     abs_rel, colorize, depth_to_mm, ply, png_gray16, png_gray8, png_rgb8, read_png_gray, Skipped, Stats,
 };
-use crate::packets_file::{read_packets, replay_packets, write_packets, PacketsFile};
-use crate::quantized::{check_shape, reconstruct_quantized, QuantCounts, QuantizedReconstruction};
+use crate::packets_file::{read_packets, replay_packets_with, write_packets, PacketsFile};
+use crate::quantized::{check_shape, reconstruct_quantized_with, QuantCounts, QuantizedReconstruction};
+use crate::vote_engine::{HardwareRun, HardwareStats, Quantized, VoteEngine};
 use crate::reconstruct::{reconstruct_float, thread_count, Camera, Progress, Reconstruction, ViewReconstruction};
 
 /// The reconstruction engine.
@@ -51,6 +72,31 @@ pub enum Engine {
     /// Eventor's fixed point: sQ9.7 events, sQ11.21 H and phi, nearest
     /// voting, u16 saturating scores (docs/eventor-quantization.md).
     Quantized,
+    /// Eventor's generated RTL on the DSL simulator (the quantized engine's
+    /// results, and cycle counts).
+    Sim,
+    /// Eventor's generated RTL compiled by Verilator.
+    Verilator,
+}
+
+impl Engine {
+    /// Its name on the command line and in `stats.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Float => "float",
+            Engine::Quantized => "quantized",
+            Engine::Sim => "sim",
+            Engine::Verilator => "verilator",
+        }
+    }
+    /// Whether it runs the RTL.
+    pub fn is_hardware(self) -> bool {
+        matches!(self, Engine::Sim | Engine::Verilator)
+    }
+    /// Whether it votes with Eventor's fixed point (quantized or RTL).
+    pub fn is_fixed_point(self) -> bool {
+        self != Engine::Float
+    }
 }
 
 /// Voting, as a command-line value.
@@ -104,6 +150,20 @@ pub struct EmvsArgs {
     /// Threads for voting (0 = all available).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
+    /// sim / verilator: K, the number of PE_Zi (1 to 32; default 8).
+    #[arg(long, value_name = "K")]
+    pub pe_count: Option<u32>,
+    /// sim / verilator: the seed of the bench's random idle and stall cycles (default 1).
+    #[arg(long, value_name = "N")]
+    pub bench_seed: Option<u64>,
+    /// sim / verilator: probability of an idle cycle before each beat of the
+    /// packet stream, in [0, 1) (default 0).
+    #[arg(long, value_name = "P")]
+    pub idle: Option<f64>,
+    /// sim / verilator: probability per cycle that the vote stream is not
+    /// ready, in [0, 1) (default 0).
+    #[arg(long, value_name = "P")]
+    pub stall: Option<f64>,
     /// Output directory: created, or updated in place when slamhdl owns it
     /// (see README, "Outputs").
     #[arg(long, value_name = "DIR")]
@@ -151,12 +211,54 @@ enum Source {
 }
 
 fn required<'a>(p: &'a Option<PathBuf>, flag: &str) -> Result<&'a PathBuf, String> {
-    p.as_ref().ok_or_else(|| format!("{flag} F is required (or --load-packets F with --engine quantized)"))
+    p.as_ref().ok_or_else(|| format!("{flag} F is required (or --load-packets F with --engine quantized, sim or verilator)"))
 }
 
-/// Runs `slamhdl emvs`. Errors are complete messages (with file and line
-/// where there is one); nothing here panics on bad input.
+/// The config of a run: `--config`'s `[emvs]` table, or the built-in
+/// defaults (what [`run`] reads; the binary reads it too to elaborate the
+/// hardware engines).
+pub fn load_config(args: &EmvsArgs) -> Result<EmvsConfig, String> {
+    match &args.config {
+        Some(p) => EmvsConfig::from_file(p).map_err(|e| e.to_string()),
+        None => Ok(EmvsConfig::default()),
+    }
+}
+
+/// Checks the hardware engines' options: given only with `sim` or
+/// `verilator`, probabilities in [0, 1).
+pub fn check_bench_options(args: &EmvsArgs) -> Result<(), String> {
+    let given = [
+        ("--pe-count", args.pe_count.is_some()),
+        ("--bench-seed", args.bench_seed.is_some()),
+        ("--idle", args.idle.is_some()),
+        ("--stall", args.stall.is_some()),
+    ];
+    if !args.engine.is_hardware() {
+        if let Some((flag, _)) = given.iter().find(|g| g.1) {
+            return Err(format!("{flag} is an option of --engine sim and --engine verilator (the RTL's bench), not of --engine {}", args.engine.name()));
+        }
+    }
+    for (flag, p) in [("--idle", args.idle), ("--stall", args.stall)] {
+        if let Some(p) = p {
+            if !(0.0..1.0).contains(&p) {
+                return Err(format!("{flag} {p}: a probability must be in [0, 1)"));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs `slamhdl emvs` without a hardware engine (`--engine sim` and
+/// `verilator` are errors; see [`run_with`]).
 pub fn run(args: &EmvsArgs, force: bool) -> Result<(), String> {
+    run_with(args, force, None)
+}
+
+/// Runs `slamhdl emvs`, with `hw` voting for `--engine sim` / `verilator`
+/// (the caller builds it for that engine; it is not used otherwise).
+/// Errors are complete messages (with file and line where there is one);
+/// nothing here panics on bad input.
+pub fn run_with(args: &EmvsArgs, force: bool, hw: Option<&dyn VoteEngine>) -> Result<(), String> {
     // Every output path is checked before any work.
     let mut plan = slamhdl_io::Outputs::new("emvs", force);
     for (label, p) in [
@@ -180,14 +282,20 @@ pub fn run(args: &EmvsArgs, force: bool) -> Result<(), String> {
         warnings.push(w);
     };
 
-    let mut cfg = match &args.config {
-        Some(p) => EmvsConfig::from_file(p).map_err(|e| e.to_string())?,
-        None => EmvsConfig::default(),
+    let mut cfg = load_config(args)?;
+    check_bench_options(args)?;
+    let quantized = args.engine.is_fixed_point();
+    let engine_name = args.engine.name();
+    let engine: &dyn VoteEngine = match (args.engine.is_hardware(), hw) {
+        (false, _) => &Quantized,
+        (true, Some(e)) => e,
+        (true, None) => return Err(format!("--engine {engine_name} needs the hardware engines, which this build of `emvs` does not have")),
     };
-    let quantized = args.engine == Engine::Quantized;
     if quantized {
         if args.voting == Some(VotingArg::Bilinear) {
-            return Err("--engine quantized votes nearest only (Eventor's nearest voting); --voting bilinear is for --engine float".into());
+            return Err(format!(
+                "--engine {engine_name} votes nearest only (Eventor's nearest voting); --voting bilinear is for --engine float"
+            ));
         }
         cfg.voting = Voting::Nearest;
     } else if let Some(v) = args.voting {
@@ -198,7 +306,7 @@ pub fn run(args: &EmvsArgs, force: bool) -> Result<(), String> {
     }
     cfg.check()?;
     if !quantized && (args.dump_packets.is_some() || args.load_packets.is_some()) {
-        return Err("--dump-packets and --load-packets are for --engine quantized".into());
+        return Err("--dump-packets and --load-packets are for --engine quantized, sim and verilator".into());
     }
     if quantized {
         let shape = crate::dsi::DsiShape { dim_x: cfg.dim_x as usize, dim_y: cfg.dim_y as usize, dim_z: cfg.dim_z as usize };
@@ -257,7 +365,6 @@ pub fn run(args: &EmvsArgs, force: bool) -> Result<(), String> {
         ));
     }
 
-    let engine_name = if quantized { "quantized" } else { "float" };
     let pb = msg::progress(0, "planes", "voting");
     let on_view = |i: usize, planes: u64| {
         pb.set_length(planes);
@@ -270,7 +377,7 @@ pub fn run(args: &EmvsArgs, force: bool) -> Result<(), String> {
     let result = match source {
         Source::Packets(f) => {
             let events_read = f.packets.iter().map(|p| p.events.len() as u64).sum();
-            let q = replay_packets(&cfg, &f, threads, progress)?;
+            let q = replay_packets_with(&cfg, &f, threads, progress, engine)?;
             finish_quantized(args, &cfg, q, f.reference_time, events_read, threads, gt.as_deref(), warnings)
         }
         Source::Data { calib, traj } => {
@@ -296,12 +403,12 @@ pub fn run(args: &EmvsArgs, force: bool) -> Result<(), String> {
             let cam = Camera::from_calib(&calib);
             let fail = |e: crate::reconstruct::ReconstructError| format!("{}: {e}", events_path.display());
             if quantized {
-                let q = reconstruct_quantized(&cfg, threads, &cam, &traj, &events, progress).map_err(fail)?;
+                let q = reconstruct_quantized_with(&cfg, threads, &cam, &traj, &events, progress, engine).map_err(fail)?;
                 finish_quantized(args, &cfg, q, traj.mid_time(), events.len() as u64, threads, gt.as_deref(), warnings)
             } else {
                 let rec = reconstruct_float(&cfg, cfg.voting, threads, &cam, &traj, &events, progress).map_err(fail)?;
                 let main = main_view(&rec, traj.mid_time());
-                finish(args, &cfg, "float", &rec, main, events.len() as u64, threads, gt.as_deref(), None, warnings)
+                finish(args, &cfg, "float", &rec, main, events.len() as u64, threads, gt.as_deref(), None, None, warnings)
             }
         }
     };
@@ -353,7 +460,10 @@ fn finish_quantized(
     for c in &q.counts {
         counts.add(c);
     }
-    let mut done = finish(args, cfg, "quantized", &q.rec, main, events_read, threads, gt, Some(counts), warnings)?;
+    let runs: Vec<&HardwareRun> = q.hardware.iter().flatten().collect();
+    let hardware = HardwareStats::of(&runs);
+    let engine = args.engine.name();
+    let mut done = finish(args, cfg, engine, &q.rec, main, events_read, threads, gt, Some(counts), hardware, warnings)?;
     if args.dump_packets.is_some() {
         let view = &q.rec.views[main];
         let f = PacketsFile {
@@ -382,6 +492,7 @@ fn finish<S: Score>(
     threads: usize,
     gt: Option<&[u16]>,
     quantized: Option<QuantCounts>,
+    hardware: Option<HardwareStats>,
     warnings: Vec<String>,
 ) -> Result<Done, String> {
     let Some(view) = rec.views.get(main) else {
@@ -434,6 +545,7 @@ fn finish<S: Score>(
         abs_rel: abs,
         abs_rel_pixels: abs_n,
         quantized,
+        hardware,
         warnings,
     };
 

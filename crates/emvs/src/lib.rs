@@ -19,7 +19,8 @@
 //! | [`output`] | PNG/PLY/JSON writers, AbsRel |
 //! | [`quantized`] | the `quantized` engine (Eventor's fixed point, `docs/eventor-quantization.md`) |
 //! | [`packets_file`] | the packets file of `--dump-packets` / `--load-packets` (the RTL benches' contract), its replay |
-//! | [`cli`] | `slamhdl emvs` arguments and `run` |
+//! | [`vote_engine`] | [`vote_engine::VoteEngine`]: where a view's DSI is computed from its quantized packets (the quantized engine, or the RTL in `slamhdl-engines`), the hardware statistics |
+//! | [`cli`] | `slamhdl emvs` arguments and `run` / `run_with` |
 //!
 //! The quantized engine ([`quantized`]) plugs in after
 //! [`reconstruct::prepare_packets`]: it quantizes each
@@ -38,6 +39,7 @@ pub mod output;
 pub mod packets_file;
 pub mod quantized;
 pub mod reconstruct;
+pub mod vote_engine;
 
 pub use config::{EmvsConfig, Reference, Spacing, Voting};
 pub use dsi::{Dsi, DsiShape};

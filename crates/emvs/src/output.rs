@@ -163,7 +163,7 @@ pub struct Skipped {
 /// `stats.json`. `events_used` plus every `skipped` count is `events_read`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stats {
-    /// `"float"` or `"quantized"`.
+    /// `"float"`, `"quantized"`, `"sim"` or `"verilator"`.
     pub engine: String,
     /// `"bilinear"` or `"nearest"`.
     pub voting: String,
@@ -205,6 +205,10 @@ pub struct Stats {
     /// of `docs/eventor-quantization.md`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub quantized: Option<crate::quantized::QuantCounts>,
+    /// The hardware engines (`sim`, `verilator`): the cycle counts of the
+    /// run ([`crate::vote_engine::HardwareStats`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hardware: Option<crate::vote_engine::HardwareStats>,
     /// The warnings of the run (input that is legal but almost surely
     /// wrong), as printed on standard error.
     pub warnings: Vec<String>,

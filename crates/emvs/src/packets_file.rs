@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use crate::config::{EmvsConfig, Spacing};
 use crate::dsi::DsiShape;
-use crate::quantized::{check_shape, quantized_dsi, QuantizedPacket, QuantizedReconstruction};
+use crate::quantized::{check_shape, QuantizedPacket, QuantizedReconstruction};
 use crate::reconstruct::{detect_view, DsiSetup, Progress, Reconstruction, ViewReconstruction};
 
 /// The version of the `--dump-packets` file format.
@@ -248,11 +248,22 @@ pub fn parse_packets(path: &Path, text: &str, cfg: Option<&EmvsConfig>) -> Resul
 /// Replays a packets file: the quantized DSI of its packets and the shared
 /// detection, with `Kv` from the file and the planes from the config.
 pub fn replay_packets(cfg: &EmvsConfig, f: &PacketsFile, threads: usize, progress: Progress<'_>) -> Result<QuantizedReconstruction, String> {
+    replay_packets_with(cfg, f, threads, progress, &crate::vote_engine::Quantized)
+}
+
+/// [`replay_packets`] with the DSI from `engine` (see [`crate::vote_engine`]).
+pub fn replay_packets_with(
+    cfg: &EmvsConfig,
+    f: &PacketsFile,
+    threads: usize,
+    progress: Progress<'_>,
+    engine: &dyn crate::vote_engine::VoteEngine,
+) -> Result<QuantizedReconstruction, String> {
     let Progress { on_view, tick } = progress;
     let setup = DsiSetup::new(cfg, f.kv_f);
     on_view(0, setup.shape.dim_z as u64);
     let t0 = Instant::now();
-    let (dsi, counts, _) = quantized_dsi(setup.shape, &f.packets, threads, tick)?;
+    let crate::vote_engine::ViewVotes { dsi, counts, hardware, .. } = engine.vote(setup.shape, &f.packets, threads, tick)?;
     let vote_seconds = t0.elapsed().as_secs_f64();
     let events: u64 = f.packets.iter().map(|p| p.events.len() as u64).sum();
     let votes = crate::reconstruct::VoteStats { packets: f.packets.len() as u64, events, ..Default::default() };
@@ -274,6 +285,7 @@ pub fn replay_packets(cfg: &EmvsConfig, f: &PacketsFile, threads: usize, progres
         rec: Reconstruction { views: vec![view], skipped: Default::default(), packets: f.packets.len() as u64, setup },
         packets: vec![f.packets.clone()],
         counts: vec![counts],
+        hardware: vec![hardware],
     })
 }
 

@@ -542,6 +542,8 @@ pub struct QuantizedReconstruction {
     pub packets: Vec<Vec<QuantizedPacket>>,
     /// Per view, its counters.
     pub counts: Vec<QuantCounts>,
+    /// Per view, the hardware engine's cycle counts (`None` on the host).
+    pub hardware: Vec<Option<crate::vote_engine::HardwareRun>>,
 }
 
 /// The full quantized-engine reconstruction: the float engine's packets,
@@ -555,6 +557,21 @@ pub fn reconstruct_quantized(
     events: &[Event],
     progress: Progress<'_>,
 ) -> Result<QuantizedReconstruction, ReconstructError> {
+    reconstruct_quantized_with(cfg, threads, cam, traj, events, progress, &crate::vote_engine::Quantized)
+}
+
+/// [`reconstruct_quantized`] with the DSI of each view from `engine`
+/// instead of [`quantized_dsi`] (the hardware engines; see
+/// [`crate::vote_engine`]).
+pub fn reconstruct_quantized_with(
+    cfg: &EmvsConfig,
+    threads: usize,
+    cam: &Camera,
+    traj: &Trajectory,
+    events: &[Event],
+    progress: Progress<'_>,
+    engine: &dyn crate::vote_engine::VoteEngine,
+) -> Result<QuantizedReconstruction, ReconstructError> {
     let Progress { on_view, tick } = progress;
     let setup = DsiSetup::new(cfg, cam.fx());
     check_shape(&setup.shape).map_err(ReconstructError::Quantized)?;
@@ -563,13 +580,15 @@ pub fn reconstruct_quantized(
     let mut views = Vec::with_capacity(segments.len());
     let mut all_packets = Vec::with_capacity(segments.len());
     let mut all_counts = Vec::with_capacity(segments.len());
+    let mut all_hardware = Vec::with_capacity(segments.len());
     for (i, (t, t_w_rv, range)) in segments.into_iter().enumerate() {
         on_view(i, setup.shape.dim_z as u64);
         let t0 = Instant::now();
         let (prepared, mut votes) = prepare_packets(&setup, cam, &t_w_rv, &packets[range]);
         let geometry_degenerate = votes.degenerate_packets;
         let (qp, mut counts, deg_events, outside) = quantize_packets(&lut_q, cam.width, cam.height, &prepared);
-        let (dsi, c2, _) = quantized_dsi(setup.shape, &qp, threads, tick).map_err(ReconstructError::Quantized)?;
+        let crate::vote_engine::ViewVotes { dsi, counts: c2, hardware, .. } =
+            engine.vote(setup.shape, &qp, threads, tick).map_err(ReconstructError::Quantized)?;
         let vote_seconds = t0.elapsed().as_secs_f64();
         counts.degenerate_packet += geometry_degenerate;
         counts.plane_overflow = c2.plane_overflow;
@@ -599,11 +618,13 @@ pub fn reconstruct_quantized(
         });
         all_packets.push(qp);
         all_counts.push(counts);
+        all_hardware.push(hardware);
     }
     Ok(QuantizedReconstruction {
         rec: Reconstruction { views, skipped, packets: packets.len() as u64, setup },
         packets: all_packets,
         counts: all_counts,
+        hardware: all_hardware,
     })
 }
 

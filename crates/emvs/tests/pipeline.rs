@@ -182,6 +182,10 @@ fn args(dir: &Path, out: &Path) -> EmvsArgs {
         dump_packets: None,
         load_packets: None,
         threads: 2,
+        pe_count: None,
+        bench_seed: None,
+        idle: None,
+        stall: None,
         out: out.to_path_buf(),
     }
 }
