@@ -232,6 +232,8 @@ pub struct ModuleBuilder {
     pub(crate) latency: Option<u32>,
     pub(crate) submodules: Vec<ir::Module>,
     pub(crate) warnings: Vec<Diagnostic>,
+    /// Signals left unread on purpose ([`ModuleBuilder::unread`]).
+    pub(crate) unread: Vec<SignalId>,
     pub(crate) errors: Vec<Diagnostic>,
     pub(crate) proc: crate::procedural::Procedural,
     /// Named constants declared up front (their order is the order of the
@@ -275,6 +277,7 @@ impl ModuleBuilder {
             latency: None,
             submodules: vec![],
             warnings: vec![],
+            unread: vec![],
             errors: vec![],
             proc: Default::default(),
             named: vec![],
@@ -286,6 +289,20 @@ impl ModuleBuilder {
     /// The module's name.
     pub fn module_name(&self) -> &str {
         &self.name
+    }
+
+    /// Declares that `v`, a signal of this module (an output of a library
+    /// block or an instance that this design does not need), is left
+    /// unread on purpose: the unused check does not warn about it, and the
+    /// emitter gathers it into `unused_bits` as it does every unread bit.
+    /// Anything but a signal of this module is an error at the caller's line.
+    #[track_caller]
+    pub fn unread(&mut self, v: &Val) {
+        let loc = SrcLoc::caller();
+        match &v.0.kind {
+            NodeKind::Sig { module, id } if *module == self.uid => self.unread.push(*id),
+            _ => self.errors.push(Diagnostic::new(&self.name, loc, "`unread` takes a signal of this module".to_string())),
+        }
     }
 
     /// A one-line description, written in the emitted file's header.
@@ -1034,7 +1051,7 @@ impl ModuleBuilder {
             })
             .collect();
         let mut warnings = self.warnings;
-        warnings.extend(checks::unused_signals(&m));
+        warnings.extend(checks::unused_signals_except(&m, &self.unread));
         let mut design = Design { modules: self.submodules, warnings };
         design.modules.push(m);
         // Instance indices refer to positions in the merged module list.

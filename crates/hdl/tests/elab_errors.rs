@@ -122,3 +122,31 @@ fn arithmetic_widens_by_the_documented_rules() {
     assert_eq!(u8_.lt(&s8).ty(), Ty::bit());
     drop(m);
 }
+
+/// `unread` silences the unused warning of a signal left unread on purpose,
+/// and only of that one; anything but a signal of the module is an error.
+#[test]
+fn unread_signals_declared_on_purpose() {
+    let build = |mark: bool| {
+        let mut m = ModuleBuilder::new("t_unread");
+        let a = m.input("a", Ty::u(8));
+        let spare = m.reg("spare", Ty::u(8), Some(0));
+        m.set_next(&spare, &a);
+        let other = m.reg("other", Ty::u(8), Some(0));
+        m.set_next(&other, &a);
+        m.output_val("y", &a);
+        if mark {
+            m.unread(&spare.q());
+        }
+        m.finish().expect("builds")
+    };
+    let msgs = |d: &slamhdl_hdl::ir::Design| d.warnings.iter().map(|w| w.message.clone()).collect::<Vec<_>>();
+    assert_eq!(msgs(&build(false)), vec!["register `spare` is never read", "register `other` is never read"]);
+    assert_eq!(msgs(&build(true)), vec!["register `other` is never read"]);
+    let mut m = ModuleBuilder::new("t_unread_bad");
+    let a = m.input("a", Ty::u(8));
+    m.output_val("y", &a);
+    m.unread(&(&a + &a));
+    let e = m.finish().expect_err("not a signal");
+    assert!(e.to_string().contains("`unread` takes a signal of this module"), "{e}");
+}

@@ -12,6 +12,7 @@ pub mod dram_bench;
 pub mod dsl;
 pub mod eventor;
 pub mod eventor_pe_zi;
+pub mod eventor_top;
 pub mod pingpong;
 pub mod streams;
 pub mod wide;

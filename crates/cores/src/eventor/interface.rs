@@ -1,10 +1,10 @@
 //! The interface of Eventor's top: its parameters, the beat layouts of its
-//! two streams and its control ports. The beat layouts of Eventor's two streams (`docs/eventor-quantization.md`
-//! names the values; this module says where they sit on the wires). The
+//! two streams and its control ports (`docs/eventor-quantization.md` names
+//! the values; this module says where they sit on the wires). The
 //! accelerator's loader parses the packet stream with these rules, the
 //! engines build it with [`packet_beats`] and decode the vote stream with
-//! [`decode_vote_beat`], and the generator writes [`EventorParams::layout_doc`]
-//! into `report.json`.
+//! [`decode_vote_beat`], and the generator writes the layouts and the
+//! control ports into `report.json`.
 //!
 //! # The packet stream `s_axis_packets` (32-bit `tdata`, `tlast`)
 //!
@@ -188,8 +188,8 @@ pub const CONTROL_OUTPUTS: [ControlPort; 11] = [
     ("nonpositive_w", 32, "events dropped with w' <= 0 (docs/eventor-quantization.md, PE_Z0 3), over the done packets"),
     ("canonical_out_of_range", 32, "events dropped with X0 or Y0 outside sQ9.7 (PE_Z0 5), over the done packets"),
     ("votes", 48, "votes that have left on m_axis_votes (valid lanes)"),
-    ("framing_errors", 32, "packets whose tlast came before their last phi beat (completed without events or votes)"),
-    ("overflow", 1, "sticky: a packet had more than packet_size events (the excess dropped); cleared by start"),
+    ("framing_errors", 32, "done packets whose tlast came before their last phi_by beat (completed without events or votes)"),
+    ("overflow", 1, "sticky since reset: a packet had more than packet_size events (the excess dropped)"),
     ("last_packet_cycles", 32, "cycles from the previous done (or from start, for the first packet) to the last done"),
     ("last_cp_cycles", 32, "the last done packet's canonical projection: cycles from the CP controller taking it to its last canonical point stored in Buf_I"),
     ("last_pp_cycles", 32, "the last done packet's proportional projection: cycles from the PP controller taking it to its end beat issued"),

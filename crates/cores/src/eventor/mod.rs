@@ -8,9 +8,13 @@
 //! [PE_Zi]), `pe_array` (K of them on consecutive planes) and
 //! `interface` (the top's parameters, stream beat layouts and control ports).
 
+pub mod cp;
 pub mod divider;
 pub mod interface;
+pub mod loader;
 pub mod pe_z0;
 pub mod pe_array;
 pub mod pe_z0_stream;
 pub mod pe_zi;
+pub mod pp;
+pub mod top;

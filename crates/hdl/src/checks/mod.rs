@@ -75,7 +75,13 @@ pub fn check_design(d: &Design) -> Vec<Diagnostic> {
 
 /// Unused signals and memories of `m`, as warnings (see [`unused`]).
 pub fn unused_signals(m: &Module) -> Vec<Diagnostic> {
-    unused::check(m)
+    unused::check(m, &[])
+}
+
+/// As [`unused_signals`], without the signals in `allowed` (left unread on
+/// purpose, [`crate::ModuleBuilder::unread`]).
+pub fn unused_signals_except(m: &Module, allowed: &[crate::ir::SignalId]) -> Vec<Diagnostic> {
+    unused::check(m, allowed)
 }
 
 /// The structural checks the simulator relies on ([`widths`] and [`drivers`]

@@ -8,13 +8,15 @@
 //! port is reported — inputs, wires, registers, memory read data and instance
 //! outputs alike — and so is a memory without read ports. A wire whose only
 //! reader is another unused wire is *not* reported (its reader is): each
-//! warning points at the end of a dead chain.
+//! warning points at the end of a dead chain. Signals the description
+//! declares unread on purpose (`ModuleBuilder::unread`) are not reported.
 
 use crate::error::Diagnostic;
-use crate::ir::{ExprId, Module, Op, SignalKind};
+use crate::ir::{ExprId, Module, Op, SignalId, SignalKind};
 
-/// The unused signals and memories of `m`, as warnings.
-pub fn check(m: &Module) -> Vec<Diagnostic> {
+/// The unused signals and memories of `m`, as warnings, except the
+/// signals in `allowed`.
+pub fn check(m: &Module, allowed: &[SignalId]) -> Vec<Diagnostic> {
     let ne = m.exprs.len();
     let mut live = vec![false; ne];
     let mut mark = |e: ExprId| {
@@ -73,7 +75,7 @@ pub fn check(m: &Module) -> Vec<Diagnostic> {
 
     let mut out = Vec::new();
     for (i, s) in m.signals.iter().enumerate() {
-        if s.output || read[i] {
+        if s.output || read[i] || allowed.contains(&SignalId(i as u32)) {
             continue;
         }
         let what = match s.kind {

@@ -1,0 +1,84 @@
+//! Eventor's top (loader, Buf_H/E/P/I, CP and PP controllers, PE_Z0, the
+//! PE_Zi array, the vote queue) on the stream bench of the three engines,
+//! every vote beat and every counter against the golden model
+//! (`slamhdl_verify::eventor_top`): random packets, directed ones (no
+//! events, every plane skipped, every event behind the camera, cut short in
+//! `H'`, in the `phi` table and among the events, longer than the buffer),
+//! with random idle on the packet stream and back-pressure on the votes;
+//! the cycle registers against the controllers' documented formulas.
+
+use rand::SeedableRng;
+use slamhdl_cores::eventor::interface::{header_beats, EventorParams};
+use slamhdl_cores::eventor::pe_zi::PeZiParams;
+use slamhdl_cosim::dslsim::RunOptions;
+use slamhdl_verify::control_bench::bench_three_engines;
+use slamhdl_verify::eventor_top::{design, random_packet, tb, vectors, Expected, TestPacket};
+
+fn params(dim_x: u32, dim_y: u32, dim_z: u32, packet_size: u32, pe_count: u32) -> EventorParams {
+    EventorParams { prefix: "t".into(), dsi: PeZiParams { dim_x, dim_y, dim_z }, packet_size, pe_count }
+}
+
+/// Random packets plus the directed ones.
+fn packets(p: &EventorParams, seed: u64, n_random: usize) -> Vec<TestPacket> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let ps = p.packet_size as usize;
+    let mut v: Vec<TestPacket> = (0..n_random).map(|i| random_packet(&mut rng, p, (i * 7 + 1) % (ps + 1))).collect();
+    let header = header_beats(p.dsi.dim_z) as usize;
+    let base = random_packet(&mut rng, p, ps.min(9));
+    v.push(TestPacket { events: vec![], ..base.clone() });
+    v.push(TestPacket { phi: vec![None; p.dsi.dim_z as usize], ..base.clone() });
+    let mut behind = base.clone();
+    behind.h[8] = -behind.h[8].abs();
+    behind.h[6] = 0;
+    behind.h[7] = 0;
+    v.push(behind);
+    v.push(TestPacket { cut: Some(4), ..base.clone() });
+    v.push(TestPacket { cut: Some(header - 2), ..base.clone() });
+    v.push(TestPacket { cut: Some(header + 2), ..base.clone() });
+    v.push(TestPacket { cut: Some(header), ..base.clone() });
+    v.push(base.clone());
+    let mut long = random_packet(&mut rng, p, ps + 3);
+    long.events[ps - 1] = (0x7fff, 0x7fff);
+    v.push(long);
+    v
+}
+
+/// The per-packet cycle registers sampled by the script (steps 7, 8, 9 of
+/// each packet's ten) against the controllers' formulas, and the packet
+/// intervals: never below the PP's cycles (the CP hides under the PP).
+fn check_cycles(p: &EventorParams, exp: &[Expected], samples: &[(usize, slamhdl_cosim::Word)]) {
+    assert_eq!(samples.len(), 3 * exp.len());
+    for (i, e) in exp.iter().enumerate() {
+        let s = |k: usize| {
+            let (step, w) = &samples[3 * i + k];
+            assert_eq!(*step, 3 + 10 * i + 7 + k);
+            w.to_u128().expect("a 32-bit value") as u64
+        };
+        assert_eq!(s(0), e.cp_cycles(), "packet {i}: CP cycles");
+        assert_eq!(s(1), e.pp_cycles(p), "packet {i}: PP cycles");
+        assert!(s(2) >= e.pp_cycles(p), "packet {i}: {} cycles", s(2));
+    }
+}
+
+#[test]
+fn small_dsi_three_engines_with_stalls() {
+    let p = params(37, 5, 7, 16, 3);
+    let td = design(&p);
+    let spec = tb(&td);
+    let (mut v, exp) = vectors(&p, &packets(&p, 1, 12));
+    v.control.steps.push(slamhdl_cosim::control::Step::expect("overflow", 1));
+    let votes: u64 = exp.iter().map(|e| e.votes).sum();
+    assert!(votes > 200, "the random packets vote: {votes}");
+    for (seed, idle, stall) in [(1, 0.0, 0.0), (2, 0.3, 0.5)] {
+        let o = RunOptions { seed, idle, stall, max_cycles: 2_000_000, ..RunOptions::default() };
+        let [sim, ver, ica] = bench_three_engines(&td, &spec, &v, &o);
+        assert!(sim.0.is_pass(), "{seed}: DSL simulator: {}", sim.0);
+        assert!(ver.0.is_pass(), "{seed}: Verilator: {}", ver.0);
+        assert!(ica.0.is_pass(), "{seed}: Icarus: {}", ica.0);
+        assert_eq!(sim.1.control, ver.1.control, "{seed}: samples");
+        assert_eq!(ica.1.control, ver.1.control, "{seed}: samples");
+        if idle == 0.0 && stall == 0.0 {
+            check_cycles(&p, &exp, &ver.1.control);
+        }
+    }
+}
