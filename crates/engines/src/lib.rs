@@ -10,8 +10,10 @@
 //! same bench as the co-simulation tests, in capture mode, and decode the
 //! output streams with the layout of the generated report.
 
+pub mod eventor;
 pub mod fast;
 pub mod overlay;
+pub mod scenes;
 
 /// Which engine runs a block.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

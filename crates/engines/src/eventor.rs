@@ -1,0 +1,472 @@
+//! Eventor's generated RTL as the vote engine of `slamhdl emvs --engine
+//! sim|verilator`: a view's quantized packets streamed through the top of
+//! `slamhdl_cores::eventor::top` on the DSL simulator or Verilator, the
+//! vote stream decoded into the `u16` DSI the host detection runs on.
+//!
+//! One bench run per view, in capture mode (as [`crate::fast`]):
+//!
+//! * the packet stream `s_axis_packets` carries every packet of the view
+//!   back to back, each encoded by [`interface::packet_beats`];
+//! * the control script pulses `start`, then per packet waits for `done`
+//!   and, one cycle later (the counters are updated at the edge that ends a
+//!   `done` cycle), samples the counters and the cycle registers; the
+//!   cycle after a `done` must not be another `done` (`expect done 0`:
+//!   the script could not tell the two packets apart);
+//! * every vote beat is decoded by [`interface::decode_vote_beat`] into
+//!   `+1` at its addresses, saturating at 65,535.
+//!
+//! The capture bench waits for a known number of output beats: the engine
+//! counts them on the host from the packets with the quantized model's
+//! PE_Z0 and PE_Zi ([`quantized::canonical`], [`quantized::voxel`]): one
+//! beat per kept canonical point and group of K planes with at least one
+//! vote, and one end beat per packet. Only the count comes from the model;
+//! the DSI and the drop counters come from the hardware alone, and a
+//! hardware that sends another number of beats fails the run (a `TIMEOUT`
+//! or an extra beat).
+//!
+//! Checked on every run, each an error: the run passes; every packet ends
+//! with exactly one end beat (no valid lane, `tlast`) and no other beat is
+//! empty or has `tlast`; every address is inside the DSI; per packet,
+//! `packets_done` counts it; at the end `votes` equals the valid lanes the
+//! bench took, `framing_errors` and `overflow` are 0.
+//!
+//! The view's counters: `nonpositive_w` and `canonical_out_of_range` from
+//! the hardware's, `votes` from the vote stream, `plane_overflow` from the
+//! packets' skip flags on the host (as the quantized engine counts it),
+//! `saturated_voxels` from the DSI.
+
+use crate::Engine;
+use slamhdl_cores::eventor::interface::{self, EventorParams, CONTROL_INPUTS, CONTROL_OUTPUTS};
+use slamhdl_cores::eventor::pe_zi::PeZiParams;
+use slamhdl_cosim::control::{ControlScript, Step};
+use slamhdl_cosim::dslsim;
+use slamhdl_cosim::vectors::CaptureVectors;
+use slamhdl_cosim::{Beat, BenchOptions, Captured, StreamOutcome, StreamRun, TbSpec, Word};
+use slamhdl_emvs::dsi::{Dsi, DsiShape};
+use slamhdl_emvs::quantized::{self, QuantCounts, QuantizedPacket};
+use slamhdl_emvs::vote_engine::{plane_overflow, HardwareRun, ViewVotes, VoteEngine};
+use slamhdl_hdl::ir::Design;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The packet stream's prefix.
+pub const PACKET_STREAM: &str = "s_axis_packets";
+/// The vote stream's prefix.
+pub const VOTE_STREAM: &str = "m_axis_votes";
+/// The design name the engine elaborates (`<prefix>_eventor`).
+pub const PREFIX: &str = "emvs";
+/// The default clock (the paper's).
+pub const DEFAULT_CLOCK_MHZ: f64 = 130.0;
+/// The default K.
+pub const DEFAULT_PE_COUNT: u32 = 8;
+
+/// The counters and cycle registers sampled after each packet, in this
+/// order.
+const SAMPLED: [&str; 6] =
+    ["packets_done", "nonpositive_w", "canonical_out_of_range", "last_packet_cycles", "last_cp_cycles", "last_pp_cycles"];
+/// Sampled once more at the end of a run.
+const FINAL: [&str; 5] = ["packets_done", "votes", "framing_errors", "overflow", "busy"];
+
+/// How the engine runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventorOptions {
+    /// [`Engine::Sim`] or [`Engine::Verilator`].
+    pub engine: Engine,
+    /// K.
+    pub pe_count: u32,
+    /// The config's `emvs.packet_size` (the buffers' depth).
+    pub packet_size: u32,
+    /// The clock `stats.json` reports the rates at.
+    pub clock_mhz: f64,
+    /// Seed of the bench's schedule.
+    pub seed: u64,
+    /// Probability of an idle cycle before each packet-stream beat.
+    pub idle: f64,
+    /// Probability per cycle of the vote stream not being ready.
+    pub stall: f64,
+    /// Where Verilator builds are cached.
+    pub cache_root: PathBuf,
+    /// A scratch directory for the Verilator engine's files.
+    pub work_dir: PathBuf,
+}
+
+impl EventorOptions {
+    /// The options for `engine` with K = 8, 130 MHz, seed 1, no idle or stall.
+    pub fn new(engine: Engine, packet_size: u32, cache_root: PathBuf, work_dir: PathBuf) -> Self {
+        EventorOptions {
+            engine,
+            pe_count: DEFAULT_PE_COUNT,
+            packet_size,
+            clock_mhz: DEFAULT_CLOCK_MHZ,
+            seed: 1,
+            idle: 0.0,
+            stall: 0.0,
+            cache_root,
+            work_dir,
+        }
+    }
+}
+
+/// An elaborated top and its bench description.
+struct Built {
+    params: EventorParams,
+    design: Design,
+    spec: TbSpec,
+    /// The Verilator harness, once built.
+    exe: Option<PathBuf>,
+}
+
+/// The engine: [`VoteEngine`] for `slamhdl_emvs`.
+pub struct EventorEngine {
+    opts: EventorOptions,
+    built: Mutex<Option<Built>>,
+    runs: Mutex<u64>,
+}
+
+/// The parameters of the top for a DSI of `shape`.
+pub fn params(shape: DsiShape, packet_size: u32, pe_count: u32) -> Result<EventorParams, String> {
+    let dim = |v: usize| u32::try_from(v).unwrap_or(u32::MAX);
+    let p = EventorParams {
+        prefix: PREFIX.into(),
+        dsi: PeZiParams { dim_x: dim(shape.dim_x), dim_y: dim(shape.dim_y), dim_z: dim(shape.dim_z) },
+        packet_size,
+        pe_count,
+    };
+    match p.check() {
+        Some(e) => Err(e),
+        None => Ok(p),
+    }
+}
+
+/// The top's bench: its streams, `start` driven and every control output
+/// looked at by the control script.
+pub fn tb_spec(design: &Design) -> Result<TbSpec, String> {
+    let names: Vec<&str> = CONTROL_INPUTS.iter().chain(&CONTROL_OUTPUTS).map(|c| c.0).collect();
+    slamhdl_gen::tb_spec(design.top()).with_control(&names).map_err(|e| e.to_string())
+}
+
+/// The packet stream of a view: every packet's beats, back to back.
+pub fn packet_stream(p: &EventorParams, packets: &[QuantizedPacket]) -> Vec<Beat> {
+    packets
+        .iter()
+        .flat_map(|q| interface::packet_beats(&q.h, &q.phi, p.dsi.dim_z, &q.events))
+        .map(|(w, last)| Beat::new(u128::from(w)).with_tlast(last))
+        .collect()
+}
+
+/// The vote beats a packet gives (the host's count, module doc): one per
+/// kept canonical point and group of K planes with at least one vote, plus
+/// the end beat.
+pub fn expected_beats(p: &EventorParams, q: &QuantizedPacket) -> u64 {
+    let (dx, dy, dz, k) = (p.dsi.dim_x as usize, p.dsi.dim_y as usize, p.dsi.dim_z as usize, p.pe_count as usize);
+    let mut beats = 1;
+    for &(x, y) in &q.events {
+        let Ok((x0, y0)) = quantized::canonical(&q.h, x, y) else { continue };
+        for g in (0..dz).step_by(k) {
+            let any = (g..(g + k).min(dz)).any(|z| matches!(q.phi.get(z), Some(Some(phi)) if quantized::voxel(phi, x0, y0, dx, dy).is_some()));
+            beats += u64::from(any);
+        }
+    }
+    beats
+}
+
+/// The cycles one packet may take, stalls included (the `until done`
+/// timeout): `groups (E + K + 40) + E + header + 100` for `E =
+/// packet_size`, scaled by the idle and stall rates, times 4.
+pub fn packet_timeout(p: &EventorParams, idle: f64, stall: f64) -> u64 {
+    let e = u64::from(p.packet_size);
+    let base = u64::from(p.groups()) * (e + u64::from(p.pe_count) + 40) + e + u64::from(interface::header_beats(p.dsi.dim_z)) + 100;
+    let slow = 1.0 / ((1.0 - idle.clamp(0.0, 0.99)) * (1.0 - stall.clamp(0.0, 0.99)));
+    (4.0 * base as f64 * slow) as u64 + 1000
+}
+
+/// The control script of a run of `packets` packets (module doc).
+pub fn control_script(packets: usize, timeout: u64) -> ControlScript {
+    let mut steps = vec![Step::set("start", 1), Step::wait(1), Step::set("start", 0)];
+    for _ in 0..packets {
+        steps.push(Step::until("done", 1, timeout));
+        steps.push(Step::wait(1));
+        steps.push(Step::expect("done", 0));
+        steps.extend(SAMPLED.iter().map(|n| Step::sample(n)));
+    }
+    steps.extend(FINAL.iter().map(|n| Step::sample(n)));
+    ControlScript::new(steps)
+}
+
+/// The 32-bit lanes of a vote beat.
+fn lanes(tdata: &Word, k: u32) -> Vec<u32> {
+    let limbs = tdata.limbs();
+    (0..k as usize).map(|i| (limbs.get(i / 2).copied().unwrap_or(0) >> (32 * (i % 2))) as u32).collect()
+}
+
+/// What the vote stream gave: the DSI and the votes.
+#[derive(Debug)]
+struct Decoded {
+    dsi: Dsi<u16>,
+    votes: u64,
+}
+
+/// Decodes the captured vote beats of `n` packets into a DSI, checking the
+/// framing (module doc).
+fn decode_votes(p: &EventorParams, shape: DsiShape, beats: &[Beat], n: usize) -> Result<Decoded, String> {
+    let mut dsi: Dsi<u16> = Dsi::new(shape);
+    let len = shape.len();
+    let (mut votes, mut packet) = (0u64, 0usize);
+    let abits = p.dsi.addr_bits();
+    for (i, b) in beats.iter().enumerate() {
+        let addrs = interface::decode_vote_beat(&lanes(&b.tdata, p.pe_count), abits)
+            .map_err(|e| format!("vote beat {i} (packet {packet}): {e}"))?;
+        if b.tlast {
+            if !addrs.is_empty() {
+                return Err(format!("vote beat {i} (packet {packet}): tlast on a beat with {} votes; a packet ends with an empty beat", addrs.len()));
+            }
+            packet += 1;
+            continue;
+        }
+        if addrs.is_empty() {
+            return Err(format!("vote beat {i} (packet {packet}): a beat with no valid lane and no tlast"));
+        }
+        if packet >= n {
+            return Err(format!("vote beat {i}: votes after the end beat of the last packet ({n})"));
+        }
+        for a in addrs {
+            let s = dsi.data_mut().get_mut(a as usize).filter(|_| (a as usize) < len).ok_or_else(|| {
+                format!("vote beat {i} (packet {packet}): address {a} is outside the {} x {} x {} DSI", shape.dim_x, shape.dim_y, shape.dim_z)
+            })?;
+            *s = s.saturating_add(1);
+            votes += 1;
+        }
+    }
+    if packet != n {
+        return Err(format!("the vote stream ended {packet} packets, the view has {n}"));
+    }
+    Ok(Decoded { dsi, votes })
+}
+
+impl EventorEngine {
+    /// An engine with these options.
+    pub fn new(opts: EventorOptions) -> Result<Self, String> {
+        if !matches!(opts.engine, Engine::Sim | Engine::Verilator) {
+            return Err(format!("the Eventor RTL runs on the sim or verilator engine, not {}", opts.engine.name()));
+        }
+        let max_k = slamhdl_cores::eventor::pe_array::MAX_PE_COUNT;
+        if !(1..=max_k).contains(&opts.pe_count) {
+            return Err(format!("K = {}: `eventor.pe_count` is out of range (allowed 1..={max_k})", opts.pe_count));
+        }
+        for (flag, v) in [("idle", opts.idle), ("stall", opts.stall)] {
+            if !(0.0..1.0).contains(&v) {
+                return Err(format!("the {flag} probability {v} is not in [0, 1)"));
+            }
+        }
+        Ok(EventorEngine { opts, built: Mutex::new(None), runs: Mutex::new(0) })
+    }
+
+    /// The options.
+    pub fn options(&self) -> &EventorOptions {
+        &self.opts
+    }
+
+    /// Elaborates the top for `p` (once; again for other parameters).
+    fn build<'a>(&self, slot: &'a mut Option<Built>, p: &EventorParams) -> Result<&'a mut Built, String> {
+        if slot.as_ref().is_none_or(|b| &b.params != p) {
+            let design = slamhdl_cores::eventor::top::build(p).map_err(|e| format!("elaborating {}: {e}", p.top_name()))?;
+            let spec = tb_spec(&design)?;
+            *slot = Some(Built { params: p.clone(), design, spec, exe: None });
+        }
+        slot.as_mut().ok_or_else(|| "internal: no design".to_string())
+    }
+
+    /// The Verilator harness of `b` (built once; the build cache keeps it).
+    fn verilator_exe(&self, b: &mut Built) -> Result<PathBuf, String> {
+        if let Some(e) = &b.exe {
+            return Ok(e.clone());
+        }
+        let rtl = self.opts.work_dir.join("rtl");
+        std::fs::create_dir_all(&rtl).map_err(|e| format!("{}: {e}", rtl.display()))?;
+        let opts = slamhdl_hdl::verilog::EmitOptions { generator: "slamhdl emvs".into(), config_name: PREFIX.into(), config_hash: "0".into() };
+        let mut files = vec![];
+        for f in slamhdl_hdl::verilog::emit_design(&b.design, &opts) {
+            let path = rtl.join(&f.name);
+            std::fs::write(&path, &f.text).map_err(|e| format!("{}: {e}", path.display()))?;
+            files.push(path);
+        }
+        let exe = slamhdl_cosim::build(&slamhdl_cosim::Harness::Stream(b.spec.clone()), &files, &self.opts.cache_root)
+            .map_err(|e| e.to_string())?;
+        b.exe = Some(exe.clone());
+        Ok(exe)
+    }
+
+    /// Runs the bench on one view's packets.
+    fn run_bench(&self, b: &mut Built, v: &CaptureVectors, max_cycles: u64) -> Result<(StreamOutcome, Captured), String> {
+        let o = &self.opts;
+        let bench = BenchOptions { max_cycles, ..BenchOptions::schedule(o.seed, o.idle, o.stall) };
+        match o.engine {
+            Engine::Sim => dslsim::run_capture_vectors(&b.design, &b.spec, v, &bench).map_err(|e| e.to_string()),
+            _ => {
+                let exe = self.verilator_exe(b)?;
+                let run = {
+                    let mut n = self.runs.lock().map_err(|_| "internal: a poisoned lock")?;
+                    *n += 1;
+                    *n
+                };
+                let vdir = o.work_dir.join(format!("vectors_{run}"));
+                v.write_dir(&b.spec, &vdir).map_err(|e| e.to_string())?;
+                let r = StreamRun { vectors: vdir.clone(), bench }.run_capture(&exe, &b.spec).map_err(|e| e.to_string());
+                let _ = std::fs::remove_dir_all(&vdir);
+                r
+            }
+        }
+    }
+
+    /// One view on the hardware (the [`VoteEngine`] call).
+    pub fn run_view(&self, shape: DsiShape, packets: &[QuantizedPacket]) -> Result<ViewVotes, String> {
+        let o = &self.opts;
+        let p = params(shape, o.packet_size, o.pe_count)?;
+        if let Some((i, q)) = packets.iter().enumerate().find(|(_, q)| q.events.len() > o.packet_size as usize) {
+            return Err(format!("packet {i} has {} events, more than `emvs.packet_size` = {}", q.events.len(), o.packet_size));
+        }
+        let events_in: u64 = packets.iter().map(|q| q.events.len() as u64).sum();
+        let mut counts = QuantCounts { plane_overflow: plane_overflow(shape, packets), ..Default::default() };
+        if packets.is_empty() {
+            let hardware = HardwareRun { clock_mhz: o.clock_mhz, ..Default::default() };
+            return Ok(ViewVotes { dsi: Dsi::new(shape), counts, events_used: 0, hardware: Some(hardware) });
+        }
+        let timeout = packet_timeout(&p, o.idle, o.stall);
+        let beats: u64 = packets.iter().map(|q| expected_beats(&p, q)).sum();
+        let script = control_script(packets.len(), timeout);
+        let v = CaptureVectors { inputs: vec![packet_stream(&p, packets)], counts: vec![beats], control: script, memory: None };
+        let max_cycles = timeout.saturating_mul(packets.len() as u64 + 1);
+        let mut slot = self.built.lock().map_err(|_| "internal: a poisoned lock")?;
+        let b = self.build(&mut slot, &p)?;
+        let (outcome, captured) = self.run_bench(b, &v, max_cycles)?;
+        let name = o.engine.name();
+        if !outcome.is_pass() {
+            return Err(format!("the {name} engine's run of {} packets failed: {outcome}", packets.len()));
+        }
+        let vote_beats = captured.beats.first().ok_or("internal: no vote stream captured")?;
+        let decoded = decode_votes(&p, shape, vote_beats, packets.len())?;
+        // the samples, in script order
+        let want = packets.len() * SAMPLED.len() + FINAL.len();
+        if captured.control.len() != want {
+            return Err(format!("internal: {} control samples, expected {want}", captured.control.len()));
+        }
+        let value = |k: usize| captured.control[k].1.to_u128().and_then(|v| u64::try_from(v).ok()).unwrap_or(u64::MAX);
+        let mut run = HardwareRun { votes: decoded.votes, events_in, clock_mhz: o.clock_mhz, ..Default::default() };
+        let (mut nonpos, mut oor) = (0, 0);
+        for i in 0..packets.len() {
+            let s = |j: usize| value(i * SAMPLED.len() + j);
+            if s(0) != i as u64 + 1 {
+                return Err(format!("after packet {i}'s done, packets_done is {} (expected {})", s(0), i + 1));
+            }
+            (nonpos, oor) = (s(1), s(2));
+            run.packet_cycles.push(s(3));
+            run.cp_cycles.push(s(4));
+            run.pp_cycles.push(s(5));
+        }
+        let f = |j: usize| value(packets.len() * SAMPLED.len() + j);
+        let (done, votes, framing, overflow) = (f(0), f(1), f(2), f(3));
+        if done != packets.len() as u64 || votes != decoded.votes || framing != 0 || overflow != 0 {
+            return Err(format!(
+                "the {name} engine's final counters disagree with the bench: packets_done {done} (sent {}), votes {votes} \
+                 (the vote stream carried {}), framing_errors {framing} (expected 0), overflow {overflow} (expected 0)",
+                packets.len(),
+                decoded.votes
+            ));
+        }
+        if nonpos + oor > events_in {
+            return Err(format!("the hardware dropped {} events of {events_in}", nonpos + oor));
+        }
+        counts.nonpositive_w = nonpos;
+        counts.canonical_out_of_range = oor;
+        counts.votes = decoded.votes;
+        counts.saturated_voxels = decoded.dsi.data().iter().filter(|&&s| s == u16::MAX).count() as u64;
+        Ok(ViewVotes { dsi: decoded.dsi, counts, events_used: events_in - nonpos - oor, hardware: Some(run) })
+    }
+}
+
+impl VoteEngine for EventorEngine {
+    fn name(&self) -> &'static str {
+        self.opts.engine.name()
+    }
+    fn vote(&self, shape: DsiShape, packets: &[QuantizedPacket], _threads: usize, progress: &(dyn Fn(u64) + Sync)) -> Result<ViewVotes, String> {
+        let r = self.run_view(shape, packets);
+        progress(shape.dim_z as u64);
+        r
+    }
+}
+
+/// A scratch directory for the Verilator engine under `root`.
+pub fn default_work_dir(root: &Path) -> PathBuf {
+    root.join(format!("slamhdl-eventor-{}", std::process::id()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(k: u32) -> EventorParams {
+        params(DsiShape { dim_x: 5, dim_y: 4, dim_z: 3 }, 16, k).unwrap()
+    }
+
+    #[test]
+    fn vote_beats_decode_into_the_dsi() {
+        let shape = DsiShape { dim_x: 5, dim_y: 4, dim_z: 3 };
+        let p = p(3);
+        let lane = |a: u32| 0x8000_0000u32 | a;
+        let beat = |l: [u32; 3], last: bool| {
+            let limbs = [u64::from(l[0]) | u64::from(l[1]) << 32, u64::from(l[2])];
+            Beat { tdata: Word::from_limbs(&limbs), tuser: false, tlast: last, sideband: vec![] }
+        };
+        let beats = vec![
+            beat([lane(0), 0, lane(shape.index(4, 3, 2) as u32)], false),
+            beat([lane(0), lane(7), 0], false),
+            beat([0; 3], true),
+            beat([0; 3], true),
+        ];
+        let d = decode_votes(&p, shape, &beats, 2).unwrap();
+        assert_eq!(d.votes, 4);
+        assert_eq!(d.dsi.data()[0], 2);
+        assert_eq!(d.dsi.get(4, 3, 2), 1);
+        assert_eq!(d.dsi.data()[7], 1);
+        // framing errors
+        for (bad, what) in [
+            (vec![beat([lane(1), 0, 0], true)], "tlast on a beat with"),
+            (vec![beat([0; 3], false), beat([0; 3], true)], "no valid lane and no tlast"),
+            (vec![beat([lane(60), 0, 0], false), beat([0; 3], true)], "outside the 5 x 4 x 3 DSI"),
+            (vec![beat([0x4000_0001, 0, 0], false)], "bits outside"),
+        ] {
+            let e = decode_votes(&p, shape, &bad, 1).err().unwrap_or_default();
+            assert!(e.contains(what), "{what}: {e}");
+        }
+        assert!(decode_votes(&p, shape, &beats[..3], 2).unwrap_err().contains("ended 1 packets"));
+        // saturation at 65535
+        let many: Vec<Beat> = std::iter::repeat_n(beat([lane(3), lane(3), lane(3)], false), 21_846).chain([beat([0; 3], true)]).collect();
+        assert_eq!(decode_votes(&p, shape, &many, 1).unwrap().dsi.data()[3], u16::MAX);
+    }
+
+    #[test]
+    fn the_packet_stream_and_the_beat_count_follow_the_interface() {
+        let p = p(2);
+        // H' = identity in sQ11.21: the canonical point is the event
+        let one = 1 << 21;
+        let h = [one, 0, 0, 0, one, 0, 0, 0, one];
+        // phi = (1, 0, 0): the voxel is the canonical point; plane 1 skipped
+        let phi = vec![Some([one, 0, 0]), None, Some([one, 0, 0])];
+        // (1, 1) votes on planes 0 and 2; (100, 0) is outside every plane;
+        // (-1, 0) has w' = 128 > 0 but x = -1/128 rounds to voxel 0
+        let q = QuantizedPacket { h, h_scale_exp: 0, phi, events: vec![(128, 128), (100 * 128, 0), (-1, 0)] };
+        // groups {0, 1}, {2}: (1,1) gives 2 beats, (-1,0) 2, (100,0) none; + end beat
+        assert_eq!(expected_beats(&p, &q), 5);
+        let s = packet_stream(&p, &[q.clone(), q.clone()]);
+        let one_packet = interface::header_beats(3) as usize + 3;
+        assert_eq!(s.len(), 2 * one_packet);
+        assert!(s[one_packet - 1].tlast && s[2 * one_packet - 1].tlast);
+        assert_eq!(s.iter().filter(|b| b.tlast).count(), 2);
+        assert_eq!(s[9].tdata, Word::from(0b010u32), "the skip mask");
+        // the script: start pulse, then 9 steps per packet, then the final samples
+        let c = control_script(2, 99);
+        assert_eq!(c.steps.len(), 3 + 2 * (3 + SAMPLED.len()) + FINAL.len());
+        assert_eq!(c.steps[3], Step::until("done", 1, 99));
+        assert!(packet_timeout(&p, 0.5, 0.5) > 4 * packet_timeout(&p, 0.0, 0.0) - 4000);
+    }
+}
