@@ -483,6 +483,57 @@ fn report(config: &Path, out: &Path, force: bool) -> Result<(), String> {
     Ok(())
 }
 
+/// The `[eventor] pe_count` and `[design] clock_mhz` of a config file,
+/// when it has those tables (its `[emvs]` table is `slamhdl-emvs`'s).
+fn eventor_settings(path: &Path) -> Result<(Option<u32>, Option<f64>), String> {
+    use slamhdl_config::reader::{read_text, FloatRange, TomlReader};
+    let text = read_text(path, "config file").map_err(|e| e.to_string())?;
+    let mut r = TomlReader::new(path, &text);
+    let Some(doc) = r.parse() else {
+        return Err(r.into_error().to_string());
+    };
+    let root = doc.as_table();
+    let pe = r.table(root, "eventor", None).and_then(|t| r.int(&t, "pe_count", 1..=32, None)).map(|v| v as u32);
+    let clock = r.table(root, "design", None).and_then(|t| r.float(&t, "clock_mhz", FloatRange::closed(1.0, 500.0), None));
+    r.finish(Some((pe, clock))).map_err(|e| e.to_string())
+}
+
+/// `slamhdl emvs`: the hardware engines (`--engine sim|verilator`, Eventor's
+/// RTL, `slamhdl_engines::eventor`) built here and handed to
+/// `slamhdl_emvs::cli::run_with`. K is `--pe-count`, else the config's
+/// `[eventor] pe_count`, else 8; the clock the config's `[design]
+/// clock_mhz`, else 130 MHz.
+fn emvs(args: &slamhdl_emvs::cli::EmvsArgs, force: bool) -> Result<(), String> {
+    use slamhdl_emvs::cli::Engine as E;
+    let engine = match args.engine {
+        E::Sim => slamhdl_engines::Engine::Sim,
+        E::Verilator => slamhdl_engines::Engine::Verilator,
+        E::Float | E::Quantized => return slamhdl_emvs::cli::run(args, force),
+    };
+    slamhdl_emvs::cli::check_bench_options(args)?;
+    let cfg = slamhdl_emvs::cli::load_config(args)?;
+    let (cfg_pe, cfg_clock) = match &args.config {
+        Some(p) => eventor_settings(p)?,
+        None => (None, None),
+    };
+    let work = Scratch::new().map_err(|e| e.to_string())?;
+    let mut o = slamhdl_engines::eventor::EventorOptions::new(
+        engine,
+        u32::try_from(cfg.packet_size).unwrap_or(u32::MAX),
+        slamhdl_cosim::default_cache_root(),
+        work.path().to_path_buf(),
+    );
+    o.pe_count = args.pe_count.or(cfg_pe).unwrap_or(slamhdl_engines::eventor::DEFAULT_PE_COUNT);
+    o.clock_mhz = cfg_clock.unwrap_or(slamhdl_engines::eventor::DEFAULT_CLOCK_MHZ);
+    o.seed = args.bench_seed.unwrap_or(1);
+    o.idle = args.idle.unwrap_or(0.0);
+    o.stall = args.stall.unwrap_or(0.0);
+    let hw = slamhdl_engines::eventor::EventorEngine::new(o)?;
+    let r = slamhdl_emvs::cli::run_with(args, force, Some(&hw));
+    drop(work);
+    r
+}
+
 fn run(cli: Cli) -> Result<(), String> {
     let force = cli.force;
     match cli.command {
@@ -491,7 +542,7 @@ fn run(cli: Cli) -> Result<(), String> {
             fast(&image, config.as_deref(), threshold, engine, &corners, tiles.as_deref(), overlay.as_deref(), force)
         }
         Command::Vectors { config, image, threshold_port, out } => vectors(&config, &image, threshold_port, &out, force),
-        Command::Emvs(args) => slamhdl_emvs::cli::run(&args, force),
+        Command::Emvs(args) => emvs(&args, force),
         Command::SimulateEvents { scene, out } => simulate_events(&scene, &out, force),
         Command::Report { config, out } => report(&config, &out, force),
     }

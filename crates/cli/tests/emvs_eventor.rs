@@ -1,0 +1,123 @@
+//! `slamhdl emvs --engine sim|verilator` through the binary: a replay of a
+//! few packets of a shipped scene (written by `--engine quantized
+//! --dump-packets`) on Verilator, with random idle and stall, writes the
+//! quantized engine's files byte for byte and a `stats.json` with the
+//! `"hardware"` object; the options that do not fit an engine are refused.
+
+use slamhdl_emvs::packets_file::{read_packets, write_packets};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_slamhdl"));
+    // the tests' Verilator cache, shared with the other tests
+    c.env("SLAMHDL_VERILATOR_CACHE", slamhdl_cosim::test_cache_root());
+    c.arg("--quiet");
+    c
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(c: &mut Command) -> String {
+    let o = c.output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{c:?}\n{err}");
+    err
+}
+
+fn refused(c: &mut Command, must: &str) {
+    let o = c.output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{c:?}: {err}");
+    assert!(err.contains(must), "expected `{must}` in: {err}");
+}
+
+const FILES: [&str; 5] = ["depth.png", "depth_colored.png", "confidence.png", "mask.png", "points.ply"];
+
+#[test]
+fn a_replay_on_verilator_writes_the_quantized_engines_files() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let cache = slamhdl_cosim::test_cache_root();
+    let cache = cache.parent().map_or_else(|| cache.join("scenes"), |p| p.join("scene-datasets"));
+    let data = slamhdl_engines::scenes::dataset(&root.join("configs/scenes/three_planes.toml"), &cache).unwrap();
+    let d = tmp("emvs_eventor_replay");
+    // the middle view's packets, then the first 6 of them as a small file
+    let full = d.join("full.txt");
+    run(bin()
+        .args(["emvs", "--engine", "quantized", "--threads", "1"])
+        .arg("--events")
+        .arg(data.join("events.txt"))
+        .arg("--poses")
+        .arg(data.join("groundtruth.txt"))
+        .arg("--calib")
+        .arg(data.join("calib.txt"))
+        .arg("--dump-packets")
+        .arg(&full)
+        .arg("--out")
+        .arg(d.join("full")));
+    let mut f = read_packets(&full, None).unwrap();
+    f.packets.truncate(6);
+    let small = d.join("small.txt");
+    std::fs::write(&small, write_packets(&f)).unwrap();
+    let replay = |engine: &str, extra: &[&str]| {
+        let out = d.join(engine);
+        run(bin()
+            .args(["emvs", "--engine", engine])
+            .args(extra)
+            .arg("--load-packets")
+            .arg(&small)
+            .arg("--dump-dsi")
+            .arg(d.join(format!("{engine}.npy")))
+            .arg("--dump-packets")
+            .arg(d.join(format!("{engine}_packets.txt")))
+            .arg("--out")
+            .arg(&out));
+        out
+    };
+    let q = replay("quantized", &[]);
+    let v = replay("verilator", &["--bench-seed", "5", "--idle", "0.2", "--stall", "0.3"]);
+    let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    for f in FILES {
+        assert!(read(q.join(f)) == read(v.join(f)), "{f} differs");
+    }
+    assert!(read(d.join("quantized.npy")) == read(d.join("verilator.npy")), "the DSI dumps differ");
+    assert!(read(d.join("quantized_packets.txt")) == read(d.join("verilator_packets.txt")), "the packet dumps differ");
+    let json = |p: PathBuf| -> serde_json::Value { serde_json::from_slice(&read(p)).unwrap() };
+    let (sq, sv) = (json(q.join("stats.json")), json(v.join("stats.json")));
+    assert_eq!(sv["engine"], "verilator");
+    assert_eq!(sq["quantized"], sv["quantized"], "the counters differ");
+    assert!(sq.get("hardware").is_none());
+    let hw = &sv["hardware"];
+    for k in ["cycles_total", "votes_per_cycle", "clock_mhz", "events_per_second"] {
+        assert!(hw[k].is_number(), "hardware.{k}: {hw}");
+    }
+    for k in ["cycles_per_packet", "cp_cycles_per_packet", "pp_cycles_per_packet"] {
+        assert!(hw[k]["mean"].is_number() && hw[k]["max"].is_u64(), "hardware.{k}: {hw}");
+    }
+    assert_eq!(hw["clock_mhz"], 130.0);
+    assert!(hw["cycles_total"].as_u64().unwrap() > 0);
+    eprintln!("hardware: {hw}");
+}
+
+#[test]
+fn the_hardware_engines_options_are_checked() {
+    let d = tmp("emvs_eventor_options");
+    let p = d.join("none.txt");
+    std::fs::write(&p, "").unwrap();
+    let base = |engine: &str| {
+        let mut c = bin();
+        c.args(["emvs", "--engine", engine]).arg("--load-packets").arg(&p).arg("--out").arg(d.join("out"));
+        c
+    };
+    refused(base("sim").args(["--voting", "bilinear"]), "--engine sim votes nearest only");
+    refused(base("verilator").args(["--voting", "bilinear"]), "--engine verilator votes nearest only");
+    refused(base("quantized").args(["--idle", "0.1"]), "--idle is an option of --engine sim and --engine verilator");
+    refused(base("sim").args(["--stall", "1.0"]), "--stall 1: a probability must be in [0, 1)");
+    refused(base("sim").args(["--pe-count", "33"]), "eventor.pe_count");
+    assert!(!d.join("out").exists());
+}
