@@ -19,7 +19,7 @@
 //! views' points in the world frame). `--dump-dsi F` writes the DSI of the
 //! (middle) reference view to `F` as `.npy`: shape `(dim_z, dim_y, dim_x)`,
 //! C order, dtype `<f4` for the float engine and `<u2` (little-endian
-//! `u16`) for the quantized engine. A progress bar is drawn on stderr when
+//! `u16`) for the quantized, sim and verilator engines. A progress bar is drawn on stderr when
 //! it is a terminal (not with `--quiet`). Warnings (legal but suspicious
 //! input) go to stderr and into `stats.json`'s `warnings`.
 //!
@@ -127,24 +127,25 @@ pub struct EmvsArgs {
     /// Reconstruction engine.
     #[arg(long, value_enum, default_value_t = Engine::Float)]
     pub engine: Engine,
-    /// Voting (default: the config's `emvs.voting`; the quantized engine
-    /// votes nearest only).
+    /// Voting (default: the config's `emvs.voting`; the quantized, sim and
+    /// verilator engines vote nearest only).
     #[arg(long, value_enum)]
     pub voting: Option<VotingArg>,
     /// Ground-truth depth (16-bit millimetres on the DSI grid) for AbsRel.
     #[arg(long, value_name = "F")]
     pub depth_gt: Option<PathBuf>,
     /// Also write the DSI to this `.npy` file (`<f4`, or `<u2` for the
-    /// quantized engine; shape (dim_z, dim_y, dim_x), C order).
+    /// quantized, sim and verilator engines; shape (dim_z, dim_y, dim_x), C order).
     #[arg(long, value_name = "F")]
     pub dump_dsi: Option<PathBuf>,
-    /// Quantized engine: also write the quantized per-packet inputs (H,
-    /// phi, sQ9.7 events) to this text file, for replay by --load-packets
-    /// or an RTL testbench.
+    /// Quantized, sim and verilator engines: also write the quantized
+    /// per-packet inputs (H, phi, sQ9.7 events) to this text file, for
+    /// replay by --load-packets or an RTL testbench.
     #[arg(long, value_name = "F")]
     pub dump_packets: Option<PathBuf>,
-    /// Quantized engine: replay a --dump-packets file instead of
-    /// --events, --poses and --calib (the config's DSI must match it).
+    /// Quantized, sim and verilator engines: replay a --dump-packets file
+    /// instead of --events, --poses and --calib (the config's DSI must
+    /// match it).
     #[arg(long, value_name = "F")]
     pub load_packets: Option<PathBuf>,
     /// Threads for voting (0 = all available).
