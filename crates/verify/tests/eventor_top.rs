@@ -82,3 +82,59 @@ fn small_dsi_three_engines_with_stalls() {
         }
     }
 }
+
+/// The shipped DSI (240 x 180 x 100, packets of 1024) with K = 8 and
+/// K = 25: a full packet, a shorter one, one without events and one cut
+/// short, every vote beat and counter against the golden model.
+#[test]
+fn davis_dsi_k8_and_k25() {
+    for (k, icarus) in [(8, true), (25, false)] {
+        let p = params(240, 180, 100, 1024, k);
+        let td = design(&p);
+        let spec = tb(&td);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(k.into());
+        let full = random_packet(&mut rng, &p, 1024);
+        let header = header_beats(p.dsi.dim_z) as usize;
+        let pk = vec![
+            full.clone(),
+            random_packet(&mut rng, &p, 300),
+            TestPacket { events: vec![], ..full.clone() },
+            TestPacket { cut: Some(header - 7), ..full.clone() },
+            random_packet(&mut rng, &p, 77),
+        ];
+        let (v, exp) = vectors(&p, &pk);
+        assert!(exp[0].votes > 10_000, "{} votes", exp[0].votes);
+        for (seed, idle, stall) in [(3, 0.0, 0.0), (4, 0.2, 0.3)] {
+            let o = RunOptions { seed, idle, stall, max_cycles: 5_000_000, ..RunOptions::default() };
+            let [sim, ver, ica] = bench_three_engines(&td, &spec, &v, &o);
+            assert!(sim.0.is_pass(), "K={k} {seed}: DSL simulator: {}", sim.0);
+            assert!(ver.0.is_pass(), "K={k} {seed}: Verilator: {}", ver.0);
+            assert_eq!(sim.1.control, ver.1.control, "K={k} {seed}: samples");
+            if icarus {
+                assert!(ica.0.is_pass(), "K={k} {seed}: Icarus: {}", ica.0);
+                assert_eq!(ica.1.control, ver.1.control, "K={k} {seed}: samples");
+            }
+            if idle == 0.0 && stall == 0.0 {
+                check_cycles(&p, &exp, &ver.1.control);
+            }
+        }
+    }
+}
+
+/// Yosys `synth_xilinx` of the default configuration's top (240 x 180 x
+/// 100, packets of 1024, K = 8) against the paper's whole-accelerator
+/// figures (Eventor, Table "Resource Utilization": 17,538 LUT, 22,830 FF,
+/// 64 KB of block RAM = 16 of the device's 140 RAMB36) and the device's 220
+/// DSP48E1; the DSP count is the products' 12 + 4 K, no latch.
+#[test]
+fn default_top_fits_the_papers_budget() {
+    let p = params(240, 180, 100, 1024, 8);
+    let r = slamhdl_verify::dsl::yosys(&design(&p));
+    eprintln!("eventor K=8: {} LUT, {} FF, {} DSP48E1, {} RAMB36 + {} RAMB18", r.lut_total, r.ff, r.dsp48e1, r.ramb36e1, r.ramb18e1);
+    assert!(r.lut_total <= 17_538, "{} LUTs", r.lut_total);
+    assert!(r.ff <= 22_830, "{} FFs", r.ff);
+    assert!(r.ramb36e1 as f64 + r.ramb18e1 as f64 / 2.0 <= 16.0, "{} RAMB36 + {} RAMB18", r.ramb36e1, r.ramb18e1);
+    assert_eq!(r.dsp48e1, slamhdl_cores::eventor::top::info(&p).dsp48e1);
+    assert_eq!(r.dsp48e1, 44);
+    assert_eq!(r.latches, 0);
+}

@@ -5,8 +5,12 @@
 //! divider, [PE_Z0 4]), `pe_z0` (the canonical projection's fully
 //! pipelined PE, [PE_Z0]), `pe_z0_stream` (PE_Z0 between AXI4-Streams,
 //! through a skid buffer), `pe_zi` (the proportional projection's PE,
-//! [PE_Zi]), `pe_array` (K of them on consecutive planes) and
-//! `interface` (the top's parameters, stream beat layouts and control ports).
+//! [PE_Zi]), `pe_array` (K of them on consecutive planes), and the
+//! accelerator around them: `interface` (the top's parameters, stream beat
+//! layouts and control ports), `loader` (the packet stream into Buf_H,
+//! Buf_P and Buf_E), `cp` (the canonical projection controller), `pp` (the
+//! proportional projection controller and data allocator) and `top` (the
+//! double buffers, the wiring and the counters).
 
 pub mod cp;
 pub mod divider;

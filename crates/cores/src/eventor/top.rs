@@ -69,7 +69,7 @@ pub struct EventorInfo {
 pub fn info(p: &EventorParams) -> EventorInfo {
     EventorInfo {
         dsp48e1: 12 + pe_zi::dsp_count() * p.pe_count,
-        cp_overhead: 1 + pe_z0::LATENCY + 3,
+        cp_overhead: pe_z0::LATENCY + 3,
         pp_overhead: 2,
         groups: p.groups(),
         addr_bits: p.dsi.addr_bits(),
