@@ -222,3 +222,28 @@ pub fn vectors(p: &EventorParams, packets: &[TestPacket]) -> (StreamVectors, Vec
     let v = StreamVectors { inputs: vec![ins], expected: vec![outs], control: ControlScript::new(steps), ..Default::default() };
     (v, exp)
 }
+
+/// Parameters of a test top.
+pub fn params(dim_x: u32, dim_y: u32, dim_z: u32, packet_size: u32, pe_count: u32) -> EventorParams {
+    EventorParams {
+        prefix: "t".into(),
+        dsi: slamhdl_cores::eventor::pe_zi::PeZiParams { dim_x, dim_y, dim_z },
+        packet_size,
+        pe_count,
+    }
+}
+
+/// The edge parameters the tests run: one voxel, one plane and K = 1 with
+/// packets of one event; 33 planes (two skip-mask words) with K = 32 (the
+/// largest, 1024-bit vote beats, one full group and one of a single plane);
+/// a 256 x 256 plane pair with K = 2.
+pub fn edge_params() -> Vec<EventorParams> {
+    vec![params(1, 1, 1, 1, 1), params(5, 3, 33, 4, 32), params(256, 256, 2, 8, 2)]
+}
+
+/// The designs that `rtl_lint` checks.
+pub fn all_designs() -> Vec<TestDesign> {
+    let mut v: Vec<TestDesign> = edge_params().iter().map(design).collect();
+    v.push(design(&params(37, 5, 7, 16, 3)));
+    v
+}

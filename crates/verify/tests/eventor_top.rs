@@ -9,14 +9,10 @@
 
 use rand::SeedableRng;
 use slamhdl_cores::eventor::interface::{header_beats, EventorParams};
-use slamhdl_cores::eventor::pe_zi::PeZiParams;
 use slamhdl_cosim::dslsim::RunOptions;
 use slamhdl_verify::control_bench::bench_three_engines;
-use slamhdl_verify::eventor_top::{design, random_packet, tb, vectors, Expected, TestPacket};
+use slamhdl_verify::eventor_top::{design, edge_params, params, random_packet, tb, vectors, Expected, TestPacket};
 
-fn params(dim_x: u32, dim_y: u32, dim_z: u32, packet_size: u32, pe_count: u32) -> EventorParams {
-    EventorParams { prefix: "t".into(), dsi: PeZiParams { dim_x, dim_y, dim_z }, packet_size, pe_count }
-}
 
 /// Random packets plus the directed ones.
 fn packets(p: &EventorParams, seed: u64, n_random: usize) -> Vec<TestPacket> {
@@ -79,6 +75,33 @@ fn small_dsi_three_engines_with_stalls() {
         assert_eq!(ica.1.control, ver.1.control, "{seed}: samples");
         if idle == 0.0 && stall == 0.0 {
             check_cycles(&p, &exp, &ver.1.control);
+        }
+    }
+}
+
+/// The edge parameters (`edge_params`): one voxel and K = 1, K = 32 over
+/// two skip-mask words, a 256 x 256 plane; random and directed packets
+/// (their sizes wrap at the buffer's depth, so some overflow).
+#[test]
+fn edge_parameters_three_engines() {
+    for p in edge_params() {
+        let td = design(&p);
+        let spec = tb(&td);
+        let n_random = if p.dsi.dim_x * p.dsi.dim_y < 100 { 40 } else { 6 };
+        let (v, exp) = vectors(&p, &packets(&p, u64::from(p.pe_count), n_random));
+        let votes: u64 = exp.iter().map(|e| e.votes).sum();
+        assert!(votes > 0, "{p:?}: no vote");
+        for (seed, idle, stall) in [(5, 0.0, 0.0), (6, 0.4, 0.4)] {
+            let o = RunOptions { seed, idle, stall, max_cycles: 1_000_000, ..RunOptions::default() };
+            let [sim, ver, ica] = bench_three_engines(&td, &spec, &v, &o);
+            assert!(sim.0.is_pass(), "{p:?} {seed}: DSL simulator: {}", sim.0);
+            assert!(ver.0.is_pass(), "{p:?} {seed}: Verilator: {}", ver.0);
+            assert!(ica.0.is_pass(), "{p:?} {seed}: Icarus: {}", ica.0);
+            assert_eq!(sim.1.control, ver.1.control);
+            assert_eq!(ica.1.control, ver.1.control);
+            if idle == 0.0 && stall == 0.0 {
+                check_cycles(&p, &exp, &ver.1.control);
+            }
         }
     }
 }

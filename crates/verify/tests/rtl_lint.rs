@@ -6,7 +6,8 @@
 //! blocks (`slamhdl_verify::streams`) and of the AXI4 adapter, with its real
 //! bundle (`slamhdl_verify::axi`), of Eventor's PE_Zi and PE array
 //! (`slamhdl_verify::eventor_pe_zi`) and of Eventor's PE_Z0 and divider
-//! (`slamhdl_verify::eventor`), and of the double buffer
+//! (`slamhdl_verify::eventor`), of Eventor's top at edge parameters
+//! (`slamhdl_verify::eventor_top`), and of the double buffer
 //! (`slamhdl_verify::pingpong`).
 
 use slamhdl_verify::{config, lint_rtl, scratch};
@@ -104,6 +105,16 @@ fn eventor_pe_test_designs() {
 #[test]
 fn eventor_designs() {
     for td in slamhdl_verify::eventor::all_designs() {
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
+
+#[test]
+fn eventor_top_designs() {
+    for td in slamhdl_verify::eventor_top::all_designs() {
         let top = td.top();
         let dir = scratch(&format!("lint_{top}"));
         let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
