@@ -48,6 +48,7 @@ use sha2::{Digest, Sha256};
 
 pub use error::{ConfigError, Diagnostic, DiagnosticKind, Location};
 pub use keywords::{is_hdl_keyword, SYSTEMVERILOG_KEYWORDS};
+pub use cores::eventor::EventorConfig;
 pub use cores::fast::{FastConfig, FastCore, TessellationConfig};
 pub use cores::image::ImageConfig;
 pub use cores::{CoreConfig, CoreKind};
@@ -71,6 +72,11 @@ pub struct HardwareConfig {
     /// The tables of [`schema::DELEGATED_TABLES`] that the file holds
     /// (`emvs`): accepted here, validated by the crate that reads them.
     pub delegated: Vec<&'static str>,
+    /// The file's text, for the crates that read its delegated tables
+    /// (`slamhdl_emvs::EmvsConfig::from_hardware_str(&cfg.path, &cfg.text)`),
+    /// so that they need not read the file again.
+    #[serde(skip)]
+    pub text: String,
     /// Lowercase hex SHA-256 of the raw config file bytes, for generated
     /// file headers. Overrides ([`HardwareConfig::with_threshold`], ...) do
     /// not change it.

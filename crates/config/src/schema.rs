@@ -30,7 +30,8 @@
 //! [`DESIGN_CORE`], [`DESIGN_CLOCK_MHZ`], [`IMAGE_WIDTH`], [`IMAGE_HEIGHT`],
 //! [`FAST_ARC_LENGTH`], [`FAST_THRESHOLD`], [`FAST_PIXEL_OUTPUT`],
 //! [`TESSELLATION_ENABLED`], [`TESSELLATION_TILE_WIDTH`],
-//! [`TESSELLATION_TILE_HEIGHT`]), and [`FIELDS`] lists them all.
+//! [`TESSELLATION_TILE_HEIGHT`], [`EVENTOR_PE_COUNT`]), and [`FIELDS`] lists
+//! them all.
 //! The validator reads each field through its constant, so the ranges in the
 //! messages, in [`schema_markdown`] and in `SCHEMA.md` are the ones enforced.
 //!
@@ -55,13 +56,34 @@
 //! Besides its core's tables, a hardware config may hold tables that other
 //! crates read ([`DELEGATED_TABLES`]: `[emvs]`, read by `slamhdl-emvs`); they
 //! are accepted here and validated there.
+//!
+//! A config of core `eventor` has no `[image]`; its `[eventor]` table holds
+//! K, and its DSI and packet size are those of its `[emvs]` table:
+//!
+//! ```toml
+//! # configs/eventor_davis.toml
+//! [design]
+//! name = "eventor_davis"
+//! core = "eventor"
+//! clock_mhz = 130.0
+//!
+//! [eventor]
+//! pe_count = 8
+//!
+//! [emvs]
+//! dim_x = 240
+//! dim_y = 180
+//! dim_z = 100
+//! packet_size = 1024
+//! ```
 
-use crate::cores::{fast, image};
+use crate::cores::{eventor, fast, image};
 
 pub use crate::cores::fast::{
     FAST_ARC_LENGTH, FAST_PIXEL_OUTPUT, FAST_THRESHOLD, MAX_TILES, MAX_TILE_COLUMNS, TESSELLATION_ENABLED,
     TESSELLATION_TILE_HEIGHT, TESSELLATION_TILE_WIDTH,
 };
+pub use crate::cores::eventor::EVENTOR_PE_COUNT;
 pub use crate::cores::image::{IMAGE_HEIGHT, IMAGE_WIDTH};
 pub use crate::cores::CoreKind;
 pub use crate::spec::{
@@ -81,7 +103,7 @@ pub const DESIGN_NAME: NameField = NameField {
 };
 
 /// `design.core` — string, **required**, one of [`CoreKind::NAMES`]
-/// (`"fast"`). Which accelerator core to generate.
+/// (`"fast"`, `"eventor"`). Which accelerator core to generate.
 pub const DESIGN_CORE: ChoiceField = ChoiceField {
     table: "design",
     key: "core",
@@ -114,7 +136,7 @@ pub const DESIGN_FIELDS: &[FieldSpec] =
 
 /// Every table of the schema, in document order: `[design]`, the shared
 /// `[image]`, then each core's own tables.
-pub const TABLES: &[TableSpec] = &[DESIGN_TABLE, image::TABLE, fast::TABLES[0], fast::TABLES[1]];
+pub const TABLES: &[TableSpec] = &[DESIGN_TABLE, image::TABLE, fast::TABLES[0], fast::TABLES[1], eventor::TABLES[0]];
 
 /// Every field of the schema, in document order (that of [`TABLES`]).
 pub const FIELDS: &[FieldSpec] = &[
@@ -129,6 +151,7 @@ pub const FIELDS: &[FieldSpec] = &[
     fast::FIELDS[3],
     fast::FIELDS[4],
     fast::FIELDS[5],
+    eventor::FIELDS[0],
 ];
 
 /// Tables a hardware config may hold besides the schema's, whose contents
@@ -178,15 +201,17 @@ mod tests {
         let mut fields: Vec<FieldSpec> = DESIGN_FIELDS.to_vec();
         fields.extend_from_slice(image::FIELDS);
         fields.extend_from_slice(fast::FIELDS);
+        fields.extend_from_slice(eventor::FIELDS);
         assert_eq!(FIELDS, fields.as_slice());
         let mut tables = vec![DESIGN_TABLE, image::TABLE];
         tables.extend_from_slice(fast::TABLES);
+        tables.extend_from_slice(eventor::TABLES);
         assert_eq!(TABLES, tables.as_slice());
         for t in TABLES {
             assert!(FIELDS.iter().any(|f| f.table() == t.name), "table {} has no field", t.name);
         }
         for kind in CoreKind::ALL {
-            for t in kind.tables() {
+            for t in kind.tables().iter().chain(kind.shared_tables()) {
                 assert!(TABLES.iter().any(|s| s.name == *t), "table {t} of core {kind} is not in TABLES");
             }
         }

@@ -19,7 +19,8 @@ use crate::{ConfigFile, HardwareConfig};
 
 /// What a hardware config needs, for the "neither table" error.
 const HARDWARE_NEEDS: &str = "a hardware config needs a `[design]` table (with `name` and `core`) \
-     and an `[image]` table (with `width` and `height`); a scene description needs a `[scene]` table";
+     and the tables of its core (`fast`: an `[image]` table with `width` and `height`; `eventor`: `[eventor]` \
+     and `[emvs]`, both optional); a scene description needs a `[scene]` table";
 
 /// Why `name` does not match [`NAME_PATTERN`], if it does not.
 fn name_problem(name: &str) -> Option<String> {
@@ -76,13 +77,23 @@ fn read_name(r: &mut TomlReader<'_>, t: Option<&crate::reader::Tab<'_>>, f: &Nam
     }
 }
 
-/// Reports the tables of other cores than `core`.
+/// Reports the tables of other cores than `core` (their own tables and
+/// the shared ones that `core` does not read, such as `[image]` in an
+/// `eventor` config).
 fn reject_foreign_core_tables(r: &mut TomlReader<'_>, root: &dyn TableLike, core: CoreKind) {
+    let mine = |name: &str| core.tables().contains(&name) || core.shared_tables().contains(&name);
+    let mut seen: Vec<&str> = Vec::new();
     for other in CoreKind::ALL.iter().copied().filter(|c| *c != core) {
-        for &name in other.tables() {
-            if core.tables().contains(&name) {
+        for &name in other.tables().iter().chain(other.shared_tables()) {
+            if mine(name) || seen.contains(&name) {
                 continue;
             }
+            seen.push(name);
+            let users: Vec<String> = CoreKind::ALL
+                .iter()
+                .filter(|c| c.tables().contains(&name) || c.shared_tables().contains(&name))
+                .map(|c| format!("design.core = \"{c}\""))
+                .collect();
             if let Some((k, item)) = root.get_key_value(name) {
                 if item.is_none() {
                     continue;
@@ -91,7 +102,7 @@ fn reject_foreign_core_tables(r: &mut TomlReader<'_>, root: &dyn TableLike, core
                     k.span().or_else(|| item.span()),
                     DiagnosticKind::UnknownTable,
                     name,
-                    format!("table `[{name}]` applies only to design.core = \"{other}\", but design.core = \"{core}\""),
+                    format!("table `[{name}]` applies only to {}, but design.core = \"{core}\"", users.join(" or ")),
                 );
             }
         }
@@ -156,6 +167,7 @@ pub(crate) fn validate_with(path: &Path, text: &str, bytes: &[u8], image_from_ru
             clock_mhz: clock_mhz?,
             core: config?,
             delegated,
+            text: text.to_string(),
             source_hash: crate::sha256_hex(bytes),
         })
     })();

@@ -1,10 +1,11 @@
 //! The cores a hardware config can generate, and the dispatch over them.
 //!
-//! Each core kind owns a module here (`fast`): its config struct, its
+//! Each core kind owns a module here (`fast`, `eventor`): its config struct, its
 //! tables and fields (field specs, listed in [`crate::schema::FIELDS`]), how
 //! they are read and checked, the rules between them and the integer
 //! fields that command-line options may override. Shared tables have a
-//! module of their own (`image`). This module only dispatches on the kind.
+//! module of their own (`image`, used by `fast`). This module only
+//! dispatches on the kind.
 //!
 //! # Adding a core
 //!
@@ -16,6 +17,7 @@
 //! 3. Its tables and fields in [`crate::schema::TABLES`] and
 //!    [`crate::schema::FIELDS`]; regenerate the field table of `SCHEMA.md`.
 
+pub mod eventor;
 pub mod fast;
 pub mod image;
 
@@ -34,19 +36,23 @@ pub enum CoreKind {
     /// The FAST-9/16 (up to FAST-12/16) corner detector, `docs/fast.md`.
     /// Its parameters are in the `[fast]` table.
     Fast,
+    /// Eventor's EMVS accelerator (issue 10): `[eventor]`, with its DSI and
+    /// packet size in the `[emvs]` table.
+    Eventor,
 }
 
 impl CoreKind {
     /// Every core, in the order they are listed in messages.
-    pub const ALL: &'static [CoreKind] = &[CoreKind::Fast];
+    pub const ALL: &'static [CoreKind] = &[CoreKind::Fast, CoreKind::Eventor];
 
     /// The names accepted in `design.core`, in the order of [`CoreKind::ALL`].
-    pub const NAMES: &'static [&'static str] = &["fast"];
+    pub const NAMES: &'static [&'static str] = &["fast", "eventor"];
 
     /// The name used in `design.core`.
     pub fn as_str(self) -> &'static str {
         match self {
             CoreKind::Fast => "fast",
+            CoreKind::Eventor => "eventor",
         }
     }
 
@@ -60,6 +66,15 @@ impl CoreKind {
     pub fn tables(self) -> &'static [&'static str] {
         match self {
             CoreKind::Fast => fast::TABLE_NAMES,
+            CoreKind::Eventor => eventor::TABLE_NAMES,
+        }
+    }
+
+    /// The shared tables this core reads (`[image]` for `fast`).
+    pub fn shared_tables(self) -> &'static [&'static str] {
+        match self {
+            CoreKind::Fast => &["image"],
+            CoreKind::Eventor => &[],
         }
     }
 
@@ -73,6 +88,7 @@ impl CoreKind {
     pub(crate) fn read(self, r: &mut TomlReader<'_>, root: &dyn TableLike, chosen: bool, image_from_run: bool) -> Option<CoreConfig> {
         match self {
             CoreKind::Fast => fast::read(r, root, chosen, image_from_run).map(CoreConfig::Fast),
+            CoreKind::Eventor => eventor::read(r, root, chosen).map(CoreConfig::Eventor),
         }
     }
 }
@@ -89,6 +105,8 @@ impl fmt::Display for CoreKind {
 pub enum CoreConfig {
     /// `design.core = "fast"`: `[image]`, `[fast]`, `[tessellation]`.
     Fast(fast::FastCore),
+    /// `design.core = "eventor"`: `[eventor]` (and `[emvs]`, read by `slamhdl-emvs`).
+    Eventor(eventor::EventorConfig),
 }
 
 impl CoreConfig {
@@ -96,12 +114,12 @@ impl CoreConfig {
     pub fn kind(&self) -> CoreKind {
         match self {
             CoreConfig::Fast(_) => CoreKind::Fast,
+            CoreConfig::Eventor(_) => CoreKind::Eventor,
         }
     }
 
     /// The FAST core's configuration, if this is one.
     pub fn as_fast(&self) -> Option<&fast::FastCore> {
-        #[allow(unreachable_patterns)]
         match self {
             CoreConfig::Fast(c) => Some(c),
             _ => None,
@@ -110,9 +128,16 @@ impl CoreConfig {
 
     /// [`CoreConfig::as_fast`], mutable.
     pub fn as_fast_mut(&mut self) -> Option<&mut fast::FastCore> {
-        #[allow(unreachable_patterns)]
         match self {
             CoreConfig::Fast(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// The Eventor core's configuration, if this is one.
+    pub fn as_eventor(&self) -> Option<&eventor::EventorConfig> {
+        match self {
+            CoreConfig::Eventor(c) => Some(c),
             _ => None,
         }
     }
@@ -122,6 +147,7 @@ impl CoreConfig {
     pub(crate) fn set_int(&mut self, field: &str, value: i64) -> bool {
         match self {
             CoreConfig::Fast(c) => fast::set_int(c, field, value),
+            CoreConfig::Eventor(c) => eventor::set_int(c, field, value),
         }
     }
 
@@ -129,6 +155,7 @@ impl CoreConfig {
     pub(crate) fn cross_errors(&self) -> Vec<CrossError> {
         match self {
             CoreConfig::Fast(c) => fast::cross_errors(c),
+            CoreConfig::Eventor(c) => eventor::cross_errors(c),
         }
     }
 }
