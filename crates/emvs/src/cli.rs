@@ -74,8 +74,9 @@ pub struct EmvsArgs {
     /// Calibration (`fx fy cx cy k1 k2 p1 p2 k3`, optionally the sensor size).
     #[arg(long, value_name = "F", required_unless_present = "load_packets", conflicts_with = "load_packets")]
     pub calib: Option<PathBuf>,
-    /// EMVS config with an `[emvs]` table (default: the built-in defaults,
-    /// identical to configs/eventor_davis.toml).
+    /// EMVS config with an `[emvs]` table, or a hardware config of core
+    /// `eventor` (its `[emvs]` table is read, its hardware tables ignored)
+    /// (default: the built-in copy of configs/eventor_davis.toml).
     #[arg(long, value_name = "F")]
     pub config: Option<PathBuf>,
     /// Reconstruction engine.
@@ -182,7 +183,7 @@ pub fn run(args: &EmvsArgs, force: bool) -> Result<(), String> {
 
     let mut cfg = match &args.config {
         Some(p) => EmvsConfig::from_file(p).map_err(|e| e.to_string())?,
-        None => EmvsConfig::default(),
+        None => EmvsConfig::builtin().map_err(|e| e.to_string())?,
     };
     let quantized = args.engine == Engine::Quantized;
     if quantized {

@@ -27,8 +27,13 @@
 //! ```
 //!
 //! Every field is optional; an absent field takes the default above
-//! ([`EmvsConfig::default`]). The file has no `[design]` table (it describes
-//! no hardware). Unknown tables and fields are refused. All problems of a
+//! ([`EmvsConfig::default`], which are the values of the shipped file, the
+//! built-in copy [`BUILTIN_CONFIG`] that `slamhdl emvs` uses without
+//! `--config`). The file may be a hardware config of core `eventor` (it is:
+//! `[design]`, `[eventor]`): the tables of the hardware schema
+//! (`slamhdl_config::schema::TABLES`) are accepted and not looked at
+//! (`slamhdl generate` validates them), and in such a file `[emvs]` is
+//! optional (the defaults). Unknown tables and fields are refused. All problems of a
 //! file are reported at once, one per line, in file order, as
 //! `PATH:LINE:COL: message` (columns count characters), e.g.
 //!
@@ -201,9 +206,15 @@ pub const FIELDS: &[&str] = &[
 /// ([`slamhdl_config::reader`]).
 pub type EmvsConfigError = ConfigError;
 
-/// The note on a `[design]` table in an EMVS config.
-const NO_DESIGN: &str = "an EMVS config describes no hardware and has no `[design]` table; \
-     a hardware config's `[emvs]` table is read by `EmvsConfig::from_hardware_str`";
+/// The built-in copy of `configs/eventor_davis.toml`, the config of
+/// `slamhdl emvs` without `--config` ([`EmvsConfig::builtin`]).
+pub const BUILTIN_CONFIG: &str = include_str!("../../../configs/eventor_davis.toml");
+
+/// The tables of a hardware config that an EMVS config may hold besides
+/// `[emvs]`: those of the hardware schema, which `slamhdl-config` validates.
+fn hardware_tables() -> Vec<&'static str> {
+    slamhdl_config::schema::TABLES.iter().map(|t| t.name).collect()
+}
 
 /// Reads the fields of the `[emvs]` table `t` over the defaults.
 fn read_table(r: &mut TomlReader<'_>, tab: &Tab<'_>) -> EmvsConfig {
@@ -298,17 +309,33 @@ impl EmvsConfig {
         EmvsConfig::parse_str(path, &read_text(path, "config file")?)
     }
 
-    /// Validates the text of an EMVS config file (only an `[emvs]` table);
-    /// `path` is used in the messages only.
+    /// Validates the text of an EMVS config file: an `[emvs]` table, or a
+    /// hardware config (with `[design]`) whose `[emvs]` table, optional
+    /// there, is read and whose other tables of the hardware schema are
+    /// ignored; `path` is used in the messages only.
     pub fn parse_str(path: &Path, text: &str) -> Result<EmvsConfig, EmvsConfigError> {
         let mut r = TomlReader::new(path, text);
         let Some(doc) = r.parse() else {
             return Err(r.into_error());
         };
         let root = doc.as_table();
-        r.reject_unknown_tables(root, &["emvs"], &[], &|k| (k == "design").then(|| NO_DESIGN.to_string()));
-        let cfg = r.table(root, "emvs", Some("")).map(|t| read_table(&mut r, &t));
+        let hardware = root.get("design").is_some_and(|i| !i.is_none());
+        let note = |_: &str| {
+            hardware.then(|| "a hardware config may also hold the tables of the hardware schema".to_string())
+        };
+        r.reject_unknown_tables(root, &["emvs"], &hardware_tables(), &note);
+        let cfg = match r.table(root, "emvs", (!hardware).then_some("")) {
+            Some(t) => Some(read_table(&mut r, &t)),
+            None if hardware && !r.failed("emvs") => Some(EmvsConfig::default()),
+            None => None,
+        };
         r.finish(cfg)
+    }
+
+    /// The built-in config: [`BUILTIN_CONFIG`] read (the same values as
+    /// [`EmvsConfig::default`]; a test checks it).
+    pub fn builtin() -> Result<EmvsConfig, EmvsConfigError> {
+        EmvsConfig::parse_str(Path::new("configs/eventor_davis.toml (built in)"), BUILTIN_CONFIG)
     }
 
     /// The `[emvs]` table of a hardware config file, `None` when it has
@@ -424,8 +451,14 @@ mod tests {
             parse("[emvs]\npacket_size = 64\n").unwrap_err(),
             "configs/eventor_davis.toml:2:15: field `emvs.pose_index` = 512 is out of range (allowed 0..=63, below `emvs.packet_size` = 64)"
         );
-        let e = parse("[design]\nname = \"x\"\n[emvs]\n").unwrap_err();
-        assert!(e.starts_with("configs/eventor_davis.toml:1:2: unknown table `[design]`"), "{e}");
+        // a hardware config: its tables are ignored, `[emvs]` is optional there
+        assert_eq!(parse("[design]\nname = \"x\"\n[eventor]\npe_count = 99\n[emvs]\ndim_z = 7\n").unwrap().dim_z, 7);
+        assert_eq!(parse("[design]\nname = \"x\"\n[eventor]\n").unwrap(), EmvsConfig::default());
+        let e = parse("[design]\nname = \"x\"\n[eventr]\n[emvs]\n").unwrap_err();
+        assert!(e.starts_with("configs/eventor_davis.toml:3:2: unknown table `[eventr]`; expected only the table `[emvs]` (a hardware config"), "{e}");
+        assert!(parse("[emvs]\n[eventr]\n").unwrap_err().contains("unknown table `[eventr]`"));
+        assert!(parse("emvs = 1\n[design]\nname = \"x\"\n").unwrap_err().contains("`emvs` must be a table"));
+        assert_eq!(EmvsConfig::builtin().unwrap(), EmvsConfig::default());
         assert_eq!(parse("x = 1\n").unwrap_err().lines().count(), 2);
         assert!(parse("[emvs\n").unwrap_err().starts_with("configs/eventor_davis.toml:1:"));
         assert!(parse("emvs = 3\n").unwrap_err().contains("`emvs` must be a table"));
@@ -452,8 +485,7 @@ mod tests {
         // slamhdl-config accepts the same file as a hardware config
         let parsed = slamhdl_config::parse_str(path, hw).unwrap().into_hardware().unwrap();
         assert_eq!(parsed.delegated, ["emvs"]);
-        // a standalone EMVS config still refuses `[design]`
-        let e = EmvsConfig::parse_str(path, hw).unwrap_err().to_string();
-        assert!(e.starts_with("configs/eventor.toml:1:2: unknown table `[design]`; expected only the table `[emvs]` (an EMVS config describes no hardware"), "{e}");
+        // `slamhdl emvs --config` reads it too, ignoring its hardware tables
+        assert_eq!(EmvsConfig::parse_str(path, hw).unwrap(), c);
     }
 }
