@@ -206,6 +206,7 @@ fn run_hardware(req: &FastRequest, cfg: &HardwareConfig, img: &GrayImage, tp: &T
     }
     let info = match &g.elaborated.core {
         slamhdl_gen::CoreInfo::Fast(_, i) => i.clone(),
+        _ => return Err(not_fast(&req.config.path.display().to_string())),
     };
     let cycles = last_out - first_in + 1;
     Ok(FastResult {

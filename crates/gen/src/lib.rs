@@ -8,18 +8,25 @@
 //! bytes, and nothing here touches the file system.
 //!
 //! The generator dispatches on the config's core ([`CoreConfig`]): each
-//! core has a module (`fast`) with its elaboration and its part of
-//! `report.json`; the rest (Verilog, `filelist.f`, the Vivado scripts, the
+//! core has a module (`fast`, `eventor`) with its elaboration and its part
+//! of `report.json`; the rest (Verilog, `filelist.f`, the Vivado scripts, the
 //! ports, streams and modules of the report, the testbench) is the same
-//! for every core.
+//! for every core. The Eventor core's DSI and packet size are its config's
+//! `[emvs]` table, read with `slamhdl_emvs::EmvsConfig` from the config's
+//! text ([`HardwareConfig::text`]), and checked against the RTL's limits
+//! here; a violation is a [`GenError::Config`] naming the file, the field
+//! and the allowed range.
 
+pub mod eventor;
 mod fast;
 
 use serde_json::{json, Value};
-use slamhdl_config::{CoreConfig, HardwareConfig};
+use slamhdl_config::{ConfigError, CoreConfig, HardwareConfig};
+use slamhdl_cores::eventor::interface::{EventorParams, CONTROL_INPUTS, CONTROL_OUTPUTS};
+use slamhdl_cores::eventor::top::EventorInfo;
 use slamhdl_cores::fast::{FastInfo, FastParams};
 use slamhdl_cosim::spec::{ScalarPort, StreamPort, TbSpec};
-use slamhdl_flow::RtlSet;
+use slamhdl_flow::{Resources, RtlSet};
 use slamhdl_hdl::ir::{Design, Module, SignalKind};
 use slamhdl_hdl::verilog::{emit_design, EmitOptions};
 use slamhdl_hdl::ElabError;
@@ -44,6 +51,22 @@ pub enum GenError {
         /// The diagnostics.
         source: ElabError,
     },
+    /// The config is valid for its schema but not for the core's RTL (an
+    /// Eventor DSI dimension over 256), or its `[emvs]` table is invalid:
+    /// the file, the field and the allowed range.
+    #[error("{0}")]
+    Config(#[from] ConfigError),
+    /// The generated testbench description does not fit the top (a bug of
+    /// a core: a control port it lists is not a port).
+    #[error("{path}: the testbench of `{name}`: {message}")]
+    Testbench {
+        /// Config file.
+        path: String,
+        /// Config name.
+        name: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// An elaborated configuration.
@@ -59,6 +82,8 @@ pub struct Elaborated {
 pub enum CoreInfo {
     /// The FAST detector.
     Fast(FastParams, FastInfo),
+    /// Eventor's accelerator, with its target clock in MHz.
+    Eventor(EventorParams, EventorInfo, f64),
 }
 
 impl CoreInfo {
@@ -66,6 +91,25 @@ impl CoreInfo {
     fn report(&self, r: &mut Value) {
         match self {
             CoreInfo::Fast(p, info) => fast::report(p, info, r),
+            CoreInfo::Eventor(p, info, clock_mhz) => eventor::report(p, info, *clock_mhz, r),
+        }
+    }
+
+    /// The top's scalar ports that a control script drives and watches
+    /// (the testbench's `control_in` / `control_out`); none for FAST.
+    pub fn control_ports(&self) -> Vec<&'static str> {
+        match self {
+            CoreInfo::Fast(..) => vec![],
+            CoreInfo::Eventor(..) => CONTROL_INPUTS.iter().chain(&CONTROL_OUTPUTS).map(|c| c.0).collect(),
+        }
+    }
+
+    /// The resource budget the design is compared with in `resources.json`
+    /// (`paper_budget`); FAST's is a test (`verify/tests/resources.rs`).
+    pub fn paper_budget(&self) -> Option<eventor::PaperBudget> {
+        match self {
+            CoreInfo::Fast(..) => None,
+            CoreInfo::Eventor(..) => Some(eventor::PAPER_BUDGET),
         }
     }
 }
@@ -76,6 +120,16 @@ pub fn fast_params(cfg: &HardwareConfig) -> Option<FastParams> {
     cfg.core.as_fast().map(|c| fast::params(&cfg.name, c))
 }
 
+/// Parameters of the Eventor core from a config of core `eventor` (its
+/// `[eventor]` and `[emvs]` tables, checked against the RTL's limits);
+/// `Ok(None)` for another core.
+pub fn eventor_params(cfg: &HardwareConfig) -> Result<Option<EventorParams>, GenError> {
+    match cfg.core.as_eventor() {
+        Some(c) => Ok(Some(eventor::params(cfg, c)?)),
+        None => Ok(None),
+    }
+}
+
 /// Build the configured core.
 pub fn elaborate(cfg: &HardwareConfig) -> Result<Elaborated, GenError> {
     let err = |source| GenError::Elab { path: cfg.path.display().to_string(), name: cfg.name.clone(), source };
@@ -84,7 +138,38 @@ pub fn elaborate(cfg: &HardwareConfig) -> Result<Elaborated, GenError> {
             let (design, p, info) = fast::elaborate(&cfg.name, c).map_err(err)?;
             Ok(Elaborated { design, core: CoreInfo::Fast(p, info) })
         }
+        CoreConfig::Eventor(c) => {
+            let p = eventor::params(cfg, c)?;
+            let (design, info) = eventor::elaborate(&p).map_err(err)?;
+            Ok(Elaborated { design, core: CoreInfo::Eventor(p, info, cfg.clock_mhz) })
+        }
     }
+}
+
+/// `resources.json`: the Yosys counts `res` and, for a core with one, the
+/// `paper_budget` beside them with `within_paper_budget` (each count
+/// against its bound: LUT sites, FF, RAMB36 equivalents, DSP48E1).
+pub fn resources_json(e: &Elaborated, res: &Resources) -> String {
+    let Some(b) = e.core.paper_budget() else {
+        return res.to_json();
+    };
+    #[derive(serde::Serialize)]
+    struct WithBudget<'a> {
+        #[serde(flatten)]
+        resources: &'a Resources,
+        paper_budget: Value,
+        within_paper_budget: Value,
+    }
+    let within = json!({
+        "lut": res.lut_total <= b.lut,
+        "ff": res.ff <= b.ff,
+        "ramb36_equiv": res.bram36_equiv <= b.ramb36_equiv,
+        "dsp48e1": res.dsp48e1 <= b.dsp48e1,
+    });
+    let w = WithBudget { resources: res, paper_budget: b.to_json(), within_paper_budget: within };
+    let mut s = serde_json::to_string_pretty(&w).expect("JSON of plain values");
+    s.push('\n');
+    s
 }
 
 /// One generated file: a path relative to its output directory, and bytes.
@@ -239,7 +324,11 @@ pub fn generate(cfg: &HardwareConfig) -> Result<Generated, GenError> {
     rtl.push(("report.json".into(), rep.into_bytes()));
     rtl.sort_by(|a, b| a.0.cmp(&b.0));
 
-    let tb = tb_spec(top);
+    let tb = tb_spec(top).with_control(&e.core.control_ports()).map_err(|err| GenError::Testbench {
+        path: cfg.path.display().to_string(),
+        name: cfg.name.clone(),
+        message: err.to_string(),
+    })?;
     let cpp = format!("tb_{}.cpp", top.name);
     let testbench = vec![
         (cpp.clone(), slamhdl_cosim::harness::stream_harness_cpp(&tb).into_bytes()),

@@ -61,6 +61,7 @@ fn frame_cycles(o: &StreamOutcome) -> u64 {
 fn latency(d: &Dut) -> u64 {
     match &d.g.elaborated.core {
         slamhdl_gen::CoreInfo::Fast(_, info) => info.latency as u64,
+        _ => unreachable!("a FAST config"),
     }
 }
 
@@ -181,6 +182,7 @@ fn a_wrong_expectation_is_caught_by_both_engines() {
 fn tile_latency(d: &Dut) -> u64 {
     match &d.g.elaborated.core {
         slamhdl_gen::CoreInfo::Fast(_, info) => info.tile_latency.expect("tiles") as u64,
+        _ => unreachable!("a FAST config"),
     }
 }
 

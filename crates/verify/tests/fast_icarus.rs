@@ -140,6 +140,7 @@ fn frame_cycles(o: &StreamOutcome) -> u64 {
 fn latency(d: &Dut) -> u64 {
     match &d.g.elaborated.core {
         slamhdl_gen::CoreInfo::Fast(_, info) => info.latency as u64,
+        _ => unreachable!("a FAST config"),
     }
 }
 
