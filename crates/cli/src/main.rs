@@ -468,7 +468,8 @@ fn report(config: &Path, out: &Path, force: bool) -> Result<(), String> {
     }
     let res = slamhdl_flow::run_yosys(work.path(), &g.rtl_set).map_err(|e| e.to_string())?;
     drop(work);
-    let json = res.to_json();
+    // the Yosys counts, and the paper's budget beside them for a core that has one
+    let json = slamhdl_gen::resources_json(&g.elaborated, &res);
     let mut staged = plan.stage();
     if let Some(id) = rtl_out {
         staged.dir(id, g.rtl.clone());

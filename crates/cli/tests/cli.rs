@@ -69,6 +69,69 @@ fn bad_configs_are_refused_with_file_field_and_range() {
     assert_refused("keyword", &GOOD.replace("fast_t", "logic"), &["design.name"]);
 }
 
+const EVENTOR: &str = "[design]\nname = \"ev_t\"\ncore = \"eventor\"\nclock_mhz = 130.0\n\n[eventor]\npe_count = 8\n\n[emvs]\ndim_x = 240\ndim_y = 180\ndim_z = 100\npacket_size = 1024\n";
+
+#[test]
+fn bad_eventor_configs_are_refused_with_file_field_and_range() {
+    // K = 0 and K = 33: the config's range
+    assert_refused("ev_k0", &EVENTOR.replace("pe_count = 8", "pe_count = 0"), &["bad.toml:7:12: field `eventor.pe_count` = 0 is out of range (allowed 1..=32)"]);
+    assert_refused("ev_k33", &EVENTOR.replace("pe_count = 8", "pe_count = 33"), &["bad.toml:7:12: field `eventor.pe_count` = 33 is out of range (allowed 1..=32)"]);
+    // a DSI dimension over 256: allowed by the host, not by the RTL
+    assert_refused(
+        "ev_dim",
+        &EVENTOR.replace("dim_x = 240", "dim_x = 300"),
+        &["bad.toml:10:9: field `emvs.dim_x` = 300 is out of range for the Eventor RTL (allowed 1..=256: voxel coordinates are 8-bit)"],
+    );
+    // a packet size of 0: the host's range
+    assert_refused(
+        "ev_packet",
+        &EVENTOR.replace("packet_size = 1024", "packet_size = 0"),
+        &["bad.toml:13:15: field `emvs.packet_size` = 0 is out of range (allowed 1..=1048576)"],
+    );
+    // over the RTL's buffers
+    assert_refused(
+        "ev_packet_big",
+        &EVENTOR.replace("packet_size = 1024", "packet_size = 20000"),
+        &["bad.toml:13:15: field `emvs.packet_size` = 20000 is out of range for the Eventor RTL (allowed 1..=16384"],
+    );
+    assert_refused("ev_image", &format!("{EVENTOR}[image]\nwidth = 240\nheight = 180\n"), &["table `[image]` applies only to design.core = \"fast\""]);
+}
+
+#[test]
+fn an_eventor_config_generates_and_emvs_reads_it() {
+    let d = tmp("ev_ok");
+    let (o, out) = generate(&d, EVENTOR);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = out.join("ev_t");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["core"], "eventor");
+    assert_eq!(report["top"], "ev_t_eventor");
+    assert_eq!(report["parameters"]["groups"], 13);
+    assert!(d.join("tb/ev_t/Makefile").is_file());
+    // `emvs --config` of the same file: an unknown table is still refused, after the hardware tables
+    let bad = d.join("bad.toml");
+    std::fs::write(&bad, format!("{EVENTOR}[eventr]\n")).unwrap();
+    for f in ["events.txt", "groundtruth.txt", "calib.txt"] {
+        std::fs::write(d.join(f), "").unwrap();
+    }
+    let o = bin()
+        .args(["emvs", "--config"])
+        .arg(&bad)
+        .arg("--events")
+        .arg(d.join("events.txt"))
+        .arg("--poses")
+        .arg(d.join("groundtruth.txt"))
+        .arg("--calib")
+        .arg(d.join("calib.txt"))
+        .arg("--out")
+        .arg(d.join("emvs"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("bad.toml:14:2: unknown table `[eventr]`"), "{err}");
+}
+
 #[test]
 fn a_missing_config_file_is_an_error() {
     let d = tmp("missing");
