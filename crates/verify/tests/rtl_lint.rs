@@ -1,7 +1,7 @@
 //! Every generated module is clean under `verilator --lint-only -Wall
 //! +1364-2005ext+v` (no waivers), compiles with `iverilog -g2005`, and has no
-//! latch after Yosys's `proc`; for the shipped configs and for other sizes and
-//! arc lengths; and the test designs of the DSL's control, shift and count
+//! latch after Yosys's `proc`; for the shipped configs (FAST and Eventor)
+//! and for other sizes and arc lengths; and the test designs of the DSL's control, shift and count
 //! operations and the memories (`slamhdl_verify::dsl`), of the stream
 //! blocks (`slamhdl_verify::streams`) and of the AXI4 adapter, with its real
 //! bundle (`slamhdl_verify::axi`), of Eventor's PE_Zi and PE array
@@ -36,6 +36,12 @@ fn check(cfg: &slamhdl_config::HardwareConfig) {
 fn shipped_configs() {
     check(&config("fast_vga.toml"));
     check(&config("fast_davis.toml"));
+}
+
+#[test]
+fn shipped_eventor_configs() {
+    check(&config("eventor_davis.toml"));
+    check(&config("eventor_davis_fast.toml"));
 }
 
 #[test]

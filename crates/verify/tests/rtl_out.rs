@@ -48,7 +48,9 @@ fn listing(dir: &std::path::Path) -> BTreeSet<String> {
 #[test]
 fn committed_rtl_and_testbenches_are_fresh() {
     let cfgs = hardware_configs();
-    assert!(cfgs.iter().any(|c| c.name == "fast_vga") && cfgs.iter().any(|c| c.name == "fast_davis"));
+    for name in ["fast_vga", "fast_davis", "eventor_davis", "eventor_davis_fast"] {
+        assert!(cfgs.iter().any(|c| c.name == name), "{name}: not among the shipped hardware configs");
+    }
     let mut stale = vec![];
     for c in &cfgs {
         let g = slamhdl_gen::generate(c).unwrap_or_else(|e| panic!("{e}"));
