@@ -103,13 +103,14 @@ pub fn elaborate(p: &EventorParams) -> Result<(Design, EventorInfo), ElabError> 
     Ok((top::build(p)?, top::info(p)))
 }
 
-/// The DSP48E1 that the datapath's products need: `12 + 4 K`.
+/// The DSP48E1 that the datapath's products need: `12 + 4 K` (the top's
+/// [`EventorInfo::dsp48e1`]; a test checks that they agree).
 pub fn dsp48e1(p: &EventorParams) -> u32 {
     PE_Z0_DSP48E1 + PE_ZI_DSP48E1 * p.pe_count
 }
 
 /// Adds the core's sections to the report `r`.
-pub fn report(p: &EventorParams, _info: &EventorInfo, clock_mhz: f64, r: &mut Value) {
+pub fn report(p: &EventorParams, info: &EventorInfo, clock_mhz: f64, r: &mut Value) {
     let d = p.dsi;
     let k = p.pe_count;
     let (mask, header) = (mask_words(d.dim_z), header_beats(d.dim_z));
@@ -120,8 +121,8 @@ pub fn report(p: &EventorParams, _info: &EventorInfo, clock_mhz: f64, r: &mut Va
         "dim_z": d.dim_z,
         "packet_size": p.packet_size,
         "pe_count": k,
-        "groups": p.groups(),
-        "addr_bits": d.addr_bits(),
+        "groups": info.groups,
+        "addr_bits": info.addr_bits,
         "clock_mhz": clock_mhz,
         "from": "dim_x, dim_y, dim_z and packet_size are the config's [emvs] table (the host's); pe_count is [eventor]",
     });
@@ -150,8 +151,8 @@ pub fn report(p: &EventorParams, _info: &EventorInfo, clock_mhz: f64, r: &mut Va
         "lane_bits": VOTE_LANE_BITS,
         "lane": "lane k is tdata[32 k + 31 : 32 k]",
         "valid_bit": VOTE_VALID_BIT,
-        "address_bits": d.addr_bits(),
-        "address": format!("bits [{}:0] of a valid lane: the vote address x + dim_x (y + dim_y z); the bits between are 0, an invalid lane is all 0", d.addr_bits() - 1),
+        "address_bits": info.addr_bits,
+        "address": format!("bits [{}:0] of a valid lane: the vote address x + dim_x (y + dim_y z); the bits between are 0, an invalid lane is all 0", info.addr_bits - 1),
         "order": "a packet's votes come in beats with at least one valid lane, for each group of K planes g K .. g K + K - 1 (lane k on plane g K + k), the packet's kept canonical points in event order",
         "end_beat": "after its votes every packet ends with exactly one beat with no valid lane and tlast = 1, votes or not; the done output pulses in the cycle it is taken",
     });
@@ -165,19 +166,34 @@ pub fn report(p: &EventorParams, _info: &EventorInfo, clock_mhz: f64, r: &mut Va
         "pe_z0": PE_Z0_DSP48E1,
         "per_pe_zi": PE_ZI_DSP48E1,
         "pe_zi_total": PE_ZI_DSP48E1 * k,
-        "total": dsp48e1(p),
+        "total": info.dsp48e1,
         "explanation": format!(
             "a DSP48E1 multiplies 25 x 18 bits, so a 32 x 16 signed product takes two; PE_Z0 has six 32 x 16 products \
              (H' (x, y, 1)) = {PE_Z0_DSP48E1}; each PE_Zi two (phi_a X0, phi_a Y0) = {PE_ZI_DSP48E1}; total 12 + 4 K = \
              {} for K = {k}",
-            dsp48e1(p)
+            info.dsp48e1
         ),
     });
+    // a full packet whose events are all kept, with the vote stream always ready
+    let (e, n) = (u64::from(p.packet_size), u64::from(p.packet_size));
+    let cp_full = e + u64::from(info.cp_overhead);
+    let pp_full = u64::from(info.groups) * (u64::from(k) + n) + u64::from(info.pp_overhead);
     r["performance"] = json!({
         "items": "events",
-        "cp_cycles_per_packet": "about E + c_cp: PE_Z0 takes one event per clock (E events of the packet), plus the loader's header and pipeline fill",
-        "pp_cycles_per_packet": format!("about groups x (kept events + K + c_pp), groups = ceil(dim_z / K) = {}: each group of K planes is one pass over the packet's kept canonical points, one per clock with the vote stream ready", p.groups()),
-        "pipelining": "CP of packet k + 1 runs while PP of packet k runs (double-buffered Buf_H/E/P/I): a packet costs the larger of the two plus a fixed overhead",
+        "cp_cycles_per_packet": "E + cp_overhead_cycles: the CP controller streams the packet's E events through PE_Z0 at one per clock, plus its latency and hand-over",
+        "cp_overhead_cycles": info.cp_overhead,
+        "pp_cycles_per_packet": "groups (K + n) + pp_overhead_cycles, with the vote stream always ready: n = the packet's kept canonical points (Buf_I items), one per clock against K planes, each group of K planes one pass",
+        "pp_overhead_cycles": info.pp_overhead,
+        "groups": info.groups,
+        "full_packet": {
+            "events": e,
+            "cp_cycles": cp_full,
+            "pp_cycles": pp_full,
+            "cp_us": cp_full as f64 / clock_mhz,
+            "pp_us": pp_full as f64 / clock_mhz,
+            "definition": "a packet of packet_size events, all kept (n = E), at the target clock",
+        },
+        "pipelining": "every buffer is a double buffer: the loader fills packet k + 2 while the CP runs packet k + 1 and the PP packet k, so a packet costs the largest of the three (the PP's, for any K below dim_z) plus the hand-over cycles",
         "clock_mhz": clock_mhz,
     });
     r["paper_budget"] = PAPER_BUDGET.to_json();
@@ -263,6 +279,12 @@ mod tests {
         }
         assert_eq!((r["dsp48e1"]["total"].as_u64(), r["dsp48e1"]["pe_z0"].as_u64()), (Some(44), Some(12)));
         assert_eq!(r["paper_budget"]["lut"].as_u64(), Some(17_538));
+        let info = top::info(&params(&c, c.core.as_eventor().unwrap()).unwrap());
+        let perf = &r["performance"];
+        assert_eq!(perf["cp_overhead_cycles"].as_u64(), Some(u64::from(info.cp_overhead)));
+        assert_eq!(perf["pp_overhead_cycles"].as_u64(), Some(u64::from(info.pp_overhead)));
+        assert_eq!(perf["full_packet"]["cp_cycles"].as_u64(), Some(1024 + u64::from(info.cp_overhead)));
+        assert_eq!(perf["full_packet"]["pp_cycles"].as_u64(), Some(13 * (8 + 1024) + u64::from(info.pp_overhead)));
         // the streams and every control port are ports of the top
         let ports: Vec<&str> = r["ports"].as_array().unwrap().iter().filter_map(|p| p["name"].as_str()).collect();
         for name in ["s_axis_packets_tdata", "s_axis_packets_tlast", "m_axis_votes_tdata", "m_axis_votes_tlast"] {
@@ -344,6 +366,10 @@ mod tests {
     fn dsp_count() {
         let p = params_of(HEAD).unwrap();
         assert_eq!(dsp48e1(&p), 44);
-        assert_eq!(dsp48e1(&EventorParams { pe_count: 25, ..p }), 112);
+        assert_eq!(dsp48e1(&EventorParams { pe_count: 25, ..p.clone() }), 112);
+        for k in 1..=MAX_PE_COUNT {
+            let p = EventorParams { pe_count: k, ..p.clone() };
+            assert_eq!(dsp48e1(&p), top::info(&p).dsp48e1, "K = {k}: the report's explanation and the top's figure");
+        }
     }
 }
