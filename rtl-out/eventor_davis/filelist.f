@@ -1,0 +1,5 @@
+eventor_davis_eventor_divider.v
+eventor_davis_eventor_pe_z0.v
+eventor_davis_eventor_pe_zi.v
+eventor_davis_eventor_pe_array.v
+eventor_davis_eventor.v
