@@ -185,13 +185,22 @@ pub fn vote_beat(lanes: &[u32], last: bool) -> Beat {
 }
 
 /// The vectors of a run of `packets`: the input beats, the expected vote
-/// stream, and the control script (start, then after each `done` the
-/// running counters, and the per-packet cycle registers sampled).
+/// stream, and the control script (`busy` 0 before `start` and 1 once the
+/// first beat is in, after each `done` the running counters and the
+/// per-packet cycle registers sampled, `busy` 0 at the end).
 pub fn vectors(p: &EventorParams, packets: &[TestPacket]) -> (StreamVectors, Vec<Expected>) {
     let mut ins = vec![];
     let mut outs = vec![];
     let mut exp = vec![];
-    let mut steps = vec![Step::set("start", 1), Step::wait(1), Step::set("start", 0)];
+    let mut steps = vec![
+        Step::expect("busy", 0),
+        Step::set("start", 1),
+        Step::wait(1),
+        Step::set("start", 0),
+        Step::in_beats("s_axis_packets", 1),
+        Step::wait(1),
+        Step::expect("busy", 1),
+    ];
     let (mut npw, mut oor, mut votes, mut fe) = (0u64, 0u64, 0u64, 0u64);
     let timeout = u64::from(p.groups()) * (u64::from(p.packet_size) + u64::from(p.pe_count) + 40) * 20 + 10_000;
     for (i, t) in packets.iter().enumerate() {
@@ -219,6 +228,8 @@ pub fn vectors(p: &EventorParams, packets: &[TestPacket]) -> (StreamVectors, Vec
         ]);
         exp.push(e);
     }
+    // everything released once the last end beat has left
+    steps.push(Step::expect("busy", 0));
     let v = StreamVectors { inputs: vec![ins], expected: vec![outs], control: ControlScript::new(steps), ..Default::default() };
     (v, exp)
 }

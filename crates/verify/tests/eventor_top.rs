@@ -40,14 +40,14 @@ fn packets(p: &EventorParams, seed: u64, n_random: usize) -> Vec<TestPacket> {
 }
 
 /// The per-packet cycle registers sampled by the script (steps 7, 8, 9 of
-/// each packet's ten) against the controllers' formulas, and the packet
+/// each packet's ten, after the seven first steps) against the controllers' formulas, and the packet
 /// intervals: never below the PP's cycles (the CP hides under the PP).
 fn check_cycles(p: &EventorParams, exp: &[Expected], samples: &[(usize, slamhdl_cosim::Word)]) {
     assert_eq!(samples.len(), 3 * exp.len());
     for (i, e) in exp.iter().enumerate() {
         let s = |k: usize| {
             let (step, w) = &samples[3 * i + k];
-            assert_eq!(*step, 3 + 10 * i + 7 + k);
+            assert_eq!(*step, 7 + 10 * i + 7 + k);
             w.to_u128().expect("a 32-bit value") as u64
         };
         assert_eq!(s(0), e.cp_cycles(), "packet {i}: CP cycles");
