@@ -182,7 +182,7 @@ pub fn report(p: &EventorParams, info: &EventorInfo, clock_mhz: f64, r: &mut Val
         "items": "events",
         "cp_cycles_per_packet": "E + cp_overhead_cycles: the CP controller streams the packet's E events through PE_Z0 at one per clock, plus its latency and hand-over",
         "cp_overhead_cycles": info.cp_overhead,
-        "pp_cycles_per_packet": "groups (K + n) + pp_overhead_cycles, with the vote stream always ready: n = the packet's kept canonical points (Buf_I items), one per clock against K planes, each group of K planes one pass",
+        "pp_cycles_per_packet": "groups (K + n) + pp_overhead_cycles, with the vote stream always ready: n = the packet's Buf_I items (its kept canonical points, plus one no-point item when its last event is dropped or it has no events), one per clock against K planes, each group of K planes one pass",
         "pp_overhead_cycles": info.pp_overhead,
         "groups": info.groups,
         "full_packet": {
