@@ -468,7 +468,8 @@ fn report(config: &Path, out: &Path, force: bool) -> Result<(), String> {
     }
     let res = slamhdl_flow::run_yosys(work.path(), &g.rtl_set).map_err(|e| e.to_string())?;
     drop(work);
-    let json = res.to_json();
+    // the Yosys counts, and the paper's budget beside them for a core that has one
+    let json = slamhdl_gen::resources_json(&g.elaborated, &res);
     let mut staged = plan.stage();
     if let Some(id) = rtl_out {
         staged.dir(id, g.rtl.clone());
@@ -483,12 +484,11 @@ fn report(config: &Path, out: &Path, force: bool) -> Result<(), String> {
     Ok(())
 }
 
-/// The `[eventor] pe_count` and `[design] clock_mhz` of a config file,
+/// The `[eventor] pe_count` and `[design] clock_mhz` of a config's text,
 /// when it has those tables (its `[emvs]` table is `slamhdl-emvs`'s).
-fn eventor_settings(path: &Path) -> Result<(Option<u32>, Option<f64>), String> {
-    use slamhdl_config::reader::{read_text, FloatRange, TomlReader};
-    let text = read_text(path, "config file").map_err(|e| e.to_string())?;
-    let mut r = TomlReader::new(path, &text);
+fn eventor_settings(path: &Path, text: &str) -> Result<(Option<u32>, Option<f64>), String> {
+    use slamhdl_config::reader::{FloatRange, TomlReader};
+    let mut r = TomlReader::new(path, text);
     let Some(doc) = r.parse() else {
         return Err(r.into_error().to_string());
     };
@@ -501,8 +501,9 @@ fn eventor_settings(path: &Path) -> Result<(Option<u32>, Option<f64>), String> {
 /// `slamhdl emvs`: the hardware engines (`--engine sim|verilator`, Eventor's
 /// RTL, `slamhdl_engines::eventor`) built here and handed to
 /// `slamhdl_emvs::cli::run_with`. K is `--pe-count`, else the config's
-/// `[eventor] pe_count`, else 8; the clock the config's `[design]
-/// clock_mhz`, else 130 MHz.
+/// `[eventor] pe_count` (without `--config`, the built-in copy of
+/// `configs/eventor_davis.toml`'s), else 8; the clock the config's
+/// `[design] clock_mhz`, else 130 MHz.
 fn emvs(args: &slamhdl_emvs::cli::EmvsArgs, force: bool) -> Result<(), String> {
     use slamhdl_emvs::cli::Engine as E;
     let engine = match args.engine {
@@ -513,8 +514,8 @@ fn emvs(args: &slamhdl_emvs::cli::EmvsArgs, force: bool) -> Result<(), String> {
     slamhdl_emvs::cli::check_bench_options(args)?;
     let cfg = slamhdl_emvs::cli::load_config(args)?;
     let (cfg_pe, cfg_clock) = match &args.config {
-        Some(p) => eventor_settings(p)?,
-        None => (None, None),
+        Some(p) => eventor_settings(p, &slamhdl_config::reader::read_text(p, "config file").map_err(|e| e.to_string())?)?,
+        None => eventor_settings(Path::new("configs/eventor_davis.toml (built in)"), slamhdl_emvs::config::BUILTIN_CONFIG)?,
     };
     let work = Scratch::new().map_err(|e| e.to_string())?;
     let mut o = slamhdl_engines::eventor::EventorOptions::new(
@@ -559,5 +560,26 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_eventor_settings_come_from_the_config() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let read = |f: &str| {
+            let p = root.join(f);
+            eventor_settings(&p, &std::fs::read_to_string(&p).unwrap()).unwrap()
+        };
+        assert_eq!(read("eventor_davis.toml"), (Some(8), Some(130.0)));
+        assert_eq!(read("eventor_davis_fast.toml"), (Some(25), Some(130.0)));
+        let builtin = eventor_settings(Path::new("builtin"), slamhdl_emvs::config::BUILTIN_CONFIG).unwrap();
+        assert_eq!(builtin, (Some(8), Some(130.0)));
+        assert_eq!(eventor_settings(Path::new("e.toml"), "[emvs]\ndim_z = 9\n").unwrap(), (None, None));
+        let e = eventor_settings(Path::new("e.toml"), "[eventor]\npe_count = 40\n").unwrap_err();
+        assert!(e.contains("e.toml:2:") && e.contains("eventor.pe_count"), "{e}");
     }
 }

@@ -9,14 +9,10 @@
 
 use rand::SeedableRng;
 use slamhdl_cores::eventor::interface::{header_beats, EventorParams};
-use slamhdl_cores::eventor::pe_zi::PeZiParams;
 use slamhdl_cosim::dslsim::RunOptions;
 use slamhdl_verify::control_bench::bench_three_engines;
-use slamhdl_verify::eventor_top::{design, random_packet, tb, vectors, Expected, TestPacket};
+use slamhdl_verify::eventor_top::{design, edge_params, params, random_packet, tb, vectors, Expected, TestPacket};
 
-fn params(dim_x: u32, dim_y: u32, dim_z: u32, packet_size: u32, pe_count: u32) -> EventorParams {
-    EventorParams { prefix: "t".into(), dsi: PeZiParams { dim_x, dim_y, dim_z }, packet_size, pe_count }
-}
 
 /// Random packets plus the directed ones.
 fn packets(p: &EventorParams, seed: u64, n_random: usize) -> Vec<TestPacket> {
@@ -44,14 +40,14 @@ fn packets(p: &EventorParams, seed: u64, n_random: usize) -> Vec<TestPacket> {
 }
 
 /// The per-packet cycle registers sampled by the script (steps 7, 8, 9 of
-/// each packet's ten) against the controllers' formulas, and the packet
+/// each packet's ten, after the seven first steps) against the controllers' formulas, and the packet
 /// intervals: never below the PP's cycles (the CP hides under the PP).
 fn check_cycles(p: &EventorParams, exp: &[Expected], samples: &[(usize, slamhdl_cosim::Word)]) {
     assert_eq!(samples.len(), 3 * exp.len());
     for (i, e) in exp.iter().enumerate() {
         let s = |k: usize| {
             let (step, w) = &samples[3 * i + k];
-            assert_eq!(*step, 3 + 10 * i + 7 + k);
+            assert_eq!(*step, 7 + 10 * i + 7 + k);
             w.to_u128().expect("a 32-bit value") as u64
         };
         assert_eq!(s(0), e.cp_cycles(), "packet {i}: CP cycles");
@@ -81,4 +77,87 @@ fn small_dsi_three_engines_with_stalls() {
             check_cycles(&p, &exp, &ver.1.control);
         }
     }
+}
+
+/// The edge parameters (`edge_params`): one voxel and K = 1, K = 32 over
+/// two skip-mask words, a 256 x 256 plane; random and directed packets
+/// (their sizes wrap at the buffer's depth, so some overflow).
+#[test]
+fn edge_parameters_three_engines() {
+    for p in edge_params() {
+        let td = design(&p);
+        let spec = tb(&td);
+        let n_random = if p.dsi.dim_x * p.dsi.dim_y < 100 { 40 } else { 6 };
+        let (v, exp) = vectors(&p, &packets(&p, u64::from(p.pe_count), n_random));
+        let votes: u64 = exp.iter().map(|e| e.votes).sum();
+        assert!(votes > 0, "{p:?}: no vote");
+        for (seed, idle, stall) in [(5, 0.0, 0.0), (6, 0.4, 0.4)] {
+            let o = RunOptions { seed, idle, stall, max_cycles: 1_000_000, ..RunOptions::default() };
+            let [sim, ver, ica] = bench_three_engines(&td, &spec, &v, &o);
+            assert!(sim.0.is_pass(), "{p:?} {seed}: DSL simulator: {}", sim.0);
+            assert!(ver.0.is_pass(), "{p:?} {seed}: Verilator: {}", ver.0);
+            assert!(ica.0.is_pass(), "{p:?} {seed}: Icarus: {}", ica.0);
+            assert_eq!(sim.1.control, ver.1.control);
+            assert_eq!(ica.1.control, ver.1.control);
+            if idle == 0.0 && stall == 0.0 {
+                check_cycles(&p, &exp, &ver.1.control);
+            }
+        }
+    }
+}
+
+/// The shipped DSI (240 x 180 x 100, packets of 1024) with K = 8 and
+/// K = 25: a full packet, a shorter one, one without events and one cut
+/// short, every vote beat and counter against the golden model.
+#[test]
+fn davis_dsi_k8_and_k25() {
+    for (k, icarus) in [(8, true), (25, false)] {
+        let p = params(240, 180, 100, 1024, k);
+        let td = design(&p);
+        let spec = tb(&td);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(k.into());
+        let full = random_packet(&mut rng, &p, 1024);
+        let header = header_beats(p.dsi.dim_z) as usize;
+        let pk = vec![
+            full.clone(),
+            random_packet(&mut rng, &p, 300),
+            TestPacket { events: vec![], ..full.clone() },
+            TestPacket { cut: Some(header - 7), ..full.clone() },
+            random_packet(&mut rng, &p, 77),
+        ];
+        let (v, exp) = vectors(&p, &pk);
+        assert!(exp[0].votes > 10_000, "{} votes", exp[0].votes);
+        for (seed, idle, stall) in [(3, 0.0, 0.0), (4, 0.2, 0.3)] {
+            let o = RunOptions { seed, idle, stall, max_cycles: 5_000_000, ..RunOptions::default() };
+            let [sim, ver, ica] = bench_three_engines(&td, &spec, &v, &o);
+            assert!(sim.0.is_pass(), "K={k} {seed}: DSL simulator: {}", sim.0);
+            assert!(ver.0.is_pass(), "K={k} {seed}: Verilator: {}", ver.0);
+            assert_eq!(sim.1.control, ver.1.control, "K={k} {seed}: samples");
+            if icarus {
+                assert!(ica.0.is_pass(), "K={k} {seed}: Icarus: {}", ica.0);
+                assert_eq!(ica.1.control, ver.1.control, "K={k} {seed}: samples");
+            }
+            if idle == 0.0 && stall == 0.0 {
+                check_cycles(&p, &exp, &ver.1.control);
+            }
+        }
+    }
+}
+
+/// Yosys `synth_xilinx` of the default configuration's top (240 x 180 x
+/// 100, packets of 1024, K = 8) against the paper's whole-accelerator
+/// figures (Eventor, Table "Resource Utilization": 17,538 LUT, 22,830 FF,
+/// 64 KB of block RAM = 16 of the device's 140 RAMB36) and the device's 220
+/// DSP48E1; the DSP count is the products' 12 + 4 K, no latch.
+#[test]
+fn default_top_fits_the_papers_budget() {
+    let p = params(240, 180, 100, 1024, 8);
+    let r = slamhdl_verify::dsl::yosys(&design(&p));
+    eprintln!("eventor K=8: {} LUT, {} FF, {} DSP48E1, {} RAMB36 + {} RAMB18", r.lut_total, r.ff, r.dsp48e1, r.ramb36e1, r.ramb18e1);
+    assert!(r.lut_total <= 17_538, "{} LUTs", r.lut_total);
+    assert!(r.ff <= 22_830, "{} FFs", r.ff);
+    assert!(r.ramb36e1 as f64 + r.ramb18e1 as f64 / 2.0 <= 16.0, "{} RAMB36 + {} RAMB18", r.ramb36e1, r.ramb18e1);
+    assert_eq!(r.dsp48e1, slamhdl_cores::eventor::top::info(&p).dsp48e1);
+    assert_eq!(r.dsp48e1, 44);
+    assert_eq!(r.latches, 0);
 }

@@ -1,12 +1,13 @@
 //! Every generated module is clean under `verilator --lint-only -Wall
 //! +1364-2005ext+v` (no waivers), compiles with `iverilog -g2005`, and has no
-//! latch after Yosys's `proc`; for the shipped configs and for other sizes and
-//! arc lengths; and the test designs of the DSL's control, shift and count
+//! latch after Yosys's `proc`; for the shipped configs (FAST and Eventor)
+//! and for other sizes and arc lengths; and the test designs of the DSL's control, shift and count
 //! operations and the memories (`slamhdl_verify::dsl`), of the stream
 //! blocks (`slamhdl_verify::streams`) and of the AXI4 adapter, with its real
 //! bundle (`slamhdl_verify::axi`), of Eventor's PE_Zi and PE array
 //! (`slamhdl_verify::eventor_pe_zi`) and of Eventor's PE_Z0 and divider
-//! (`slamhdl_verify::eventor`), and of the double buffer
+//! (`slamhdl_verify::eventor`), of Eventor's top at edge parameters
+//! (`slamhdl_verify::eventor_top`), and of the double buffer
 //! (`slamhdl_verify::pingpong`).
 
 use slamhdl_verify::{config, lint_rtl, scratch};
@@ -36,6 +37,12 @@ fn check(cfg: &slamhdl_config::HardwareConfig) {
 fn shipped_configs() {
     check(&config("fast_vga.toml"));
     check(&config("fast_davis.toml"));
+}
+
+#[test]
+fn shipped_eventor_configs() {
+    check(&config("eventor_davis.toml"));
+    check(&config("eventor_davis_fast.toml"));
 }
 
 #[test]
@@ -104,6 +111,16 @@ fn eventor_pe_test_designs() {
 #[test]
 fn eventor_designs() {
     for td in slamhdl_verify::eventor::all_designs() {
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
+
+#[test]
+fn eventor_top_designs() {
+    for td in slamhdl_verify::eventor_top::all_designs() {
         let top = td.top();
         let dir = scratch(&format!("lint_{top}"));
         let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
