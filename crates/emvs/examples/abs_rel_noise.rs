@@ -13,7 +13,7 @@
 
 use slamhdl_emvs::config::{EmvsConfig, Voting};
 use slamhdl_emvs::output::abs_rel;
-use slamhdl_emvs::quantized::reconstruct_quantized;
+use slamhdl_emvs::quantized_views::reconstruct_quantized;
 use slamhdl_emvs::reconstruct::{reconstruct_float, Camera, Progress};
 use slamhdl_events::Trajectory;
 

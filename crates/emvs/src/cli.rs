@@ -60,7 +60,8 @@ use crate::output::{
     abs_rel, colorize, depth_to_mm, ply, png_gray16, png_gray8, png_rgb8, read_png_gray, Skipped, Stats,
 };
 use crate::packets_file::{read_packets, replay_packets_with, write_packets, PacketsFile};
-use crate::quantized::{check_shape, reconstruct_quantized_with, QuantCounts, QuantizedReconstruction};
+use crate::quantized::{check_shape, QuantCounts};
+use crate::quantized_views::{reconstruct_quantized_with, QuantizedReconstruction};
 use crate::vote_engine::{HardwareRun, HardwareStats, Quantized, VoteEngine};
 use crate::reconstruct::{reconstruct_float, thread_count, Camera, Progress, Reconstruction, ViewReconstruction};
 

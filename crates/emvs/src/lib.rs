@@ -18,6 +18,7 @@
 //! | [`reconstruct`] | packets, reference views, the `float` engine |
 //! | [`output`] | PNG/PLY/JSON writers, AbsRel |
 //! | [`quantized`] | the `quantized` engine (Eventor's fixed point, `docs/eventor-quantization.md`) |
+//! | [`quantized_views`] | the quantized engine's whole run: per view, its packets quantized, their DSI from a [`vote_engine::VoteEngine`], the detection |
 //! | [`packets_file`] | the packets file of `--dump-packets` / `--load-packets` (the RTL benches' contract), its replay |
 //! | [`vote_engine`] | [`vote_engine::VoteEngine`]: where a view's DSI is computed from its quantized packets (the quantized engine, or the RTL in `slamhdl-engines`), the hardware statistics |
 //! | [`cli`] | `slamhdl emvs` arguments and `run` / `run_with` |
@@ -38,6 +39,7 @@ pub mod geometry;
 pub mod output;
 pub mod packets_file;
 pub mod quantized;
+pub mod quantized_views;
 pub mod reconstruct;
 pub mod vote_engine;
 

@@ -10,7 +10,8 @@ use std::time::Instant;
 
 use crate::config::{EmvsConfig, Spacing};
 use crate::dsi::DsiShape;
-use crate::quantized::{check_shape, QuantizedPacket, QuantizedReconstruction};
+use crate::quantized::{check_shape, QuantizedPacket};
+use crate::quantized_views::QuantizedReconstruction;
 use crate::reconstruct::{detect_view, DsiSetup, Progress, Reconstruction, ViewReconstruction};
 
 /// The version of the `--dump-packets` file format.

@@ -29,19 +29,14 @@
 //! and `stats.json` (`skipped` counts events, `quantized` every counter).
 
 use std::sync::Mutex;
-use std::time::Instant;
 
 use nalgebra::Matrix3;
 use serde::Serialize;
-use slamhdl_events::{Event, RectLut, Trajectory};
+use slamhdl_events::RectLut;
 
-use crate::config::EmvsConfig;
 use crate::dsi::{Dsi, DsiShape};
 use crate::geometry::PacketGeometry;
-use crate::reconstruct::{
-    detect_view, packets_and_views, prepare_packets, thread_count, Camera, DsiSetup, PreparedPacket, Progress,
-    Reconstruction, ReconstructError, ViewReconstruction,
-};
+use crate::reconstruct::{thread_count, PreparedPacket};
 
 /// Fraction bits of `sQ9.7` (events, canonical coordinates).
 pub const EVENT_FRAC: u32 = 7;
@@ -529,103 +524,6 @@ pub fn quantized_dsi(
     }
     (counts.votes, counts.saturated_voxels) = totals.into_inner().unwrap_or_else(|e| e.into_inner());
     Ok((dsi, counts, used))
-}
-
-/// The quantized engine's reconstruction: the shared [`Reconstruction`]
-/// (`u16` DSIs) and, per view, the quantized packets (for
-/// `--dump-packets`) and the counters.
-#[derive(Debug, Clone)]
-pub struct QuantizedReconstruction {
-    /// Views, skips, setup (as the float engine's).
-    pub rec: Reconstruction<u16>,
-    /// Per view, its quantized packets.
-    pub packets: Vec<Vec<QuantizedPacket>>,
-    /// Per view, its counters.
-    pub counts: Vec<QuantCounts>,
-    /// Per view, the hardware engine's cycle counts (`None` on the host).
-    pub hardware: Vec<Option<crate::vote_engine::HardwareRun>>,
-}
-
-/// The full quantized-engine reconstruction: the float engine's packets,
-/// reference views and geometry ([`prepare_packets`]), then
-/// [`quantize_packets`], [`quantized_dsi`] and the shared detection.
-pub fn reconstruct_quantized(
-    cfg: &EmvsConfig,
-    threads: usize,
-    cam: &Camera,
-    traj: &Trajectory,
-    events: &[Event],
-    progress: Progress<'_>,
-) -> Result<QuantizedReconstruction, ReconstructError> {
-    reconstruct_quantized_with(cfg, threads, cam, traj, events, progress, &crate::vote_engine::Quantized)
-}
-
-/// [`reconstruct_quantized`] with the DSI of each view from `engine`
-/// instead of [`quantized_dsi`] (the hardware engines; see
-/// [`crate::vote_engine`]).
-pub fn reconstruct_quantized_with(
-    cfg: &EmvsConfig,
-    threads: usize,
-    cam: &Camera,
-    traj: &Trajectory,
-    events: &[Event],
-    progress: Progress<'_>,
-    engine: &dyn crate::vote_engine::VoteEngine,
-) -> Result<QuantizedReconstruction, ReconstructError> {
-    let Progress { on_view, tick } = progress;
-    let setup = DsiSetup::new(cfg, cam.fx());
-    check_shape(&setup.shape).map_err(ReconstructError::Quantized)?;
-    let (packets, skipped, segments) = packets_and_views(cfg, traj, events)?;
-    let lut_q = quantize_rect(&cam.rect);
-    let mut views = Vec::with_capacity(segments.len());
-    let mut all_packets = Vec::with_capacity(segments.len());
-    let mut all_counts = Vec::with_capacity(segments.len());
-    let mut all_hardware = Vec::with_capacity(segments.len());
-    for (i, (t, t_w_rv, range)) in segments.into_iter().enumerate() {
-        on_view(i, setup.shape.dim_z as u64);
-        let t0 = Instant::now();
-        let (prepared, mut votes) = prepare_packets(&setup, cam, &t_w_rv, &packets[range]);
-        let geometry_degenerate = votes.degenerate_packets;
-        let (qp, mut counts, deg_events, outside) = quantize_packets(&lut_q, cam.width, cam.height, &prepared);
-        let crate::vote_engine::ViewVotes { dsi, counts: c2, hardware, .. } =
-            engine.vote(setup.shape, &qp, threads, tick).map_err(ReconstructError::Quantized)?;
-        let vote_seconds = t0.elapsed().as_secs_f64();
-        counts.degenerate_packet += geometry_degenerate;
-        counts.plane_overflow = c2.plane_overflow;
-        counts.nonpositive_w = c2.nonpositive_w;
-        counts.canonical_out_of_range = c2.canonical_out_of_range;
-        counts.votes = c2.votes;
-        counts.saturated_voxels = c2.saturated_voxels;
-        let quantize_degenerate = counts.degenerate_packet - geometry_degenerate;
-        votes.packets -= quantize_degenerate;
-        votes.events -= deg_events;
-        votes.degenerate_packets += quantize_degenerate;
-        votes.degenerate_events += deg_events;
-        votes.outside_sensor = outside;
-        let t1 = Instant::now();
-        let (detection, points, n) = detect_view(cfg, &setup, &dsi);
-        let detect_seconds = t1.elapsed().as_secs_f64();
-        views.push(ViewReconstruction {
-            reference_time: t,
-            t_w_rv,
-            dsi,
-            detection,
-            points,
-            points_before_filter: n,
-            votes,
-            vote_seconds,
-            detect_seconds,
-        });
-        all_packets.push(qp);
-        all_counts.push(counts);
-        all_hardware.push(hardware);
-    }
-    Ok(QuantizedReconstruction {
-        rec: Reconstruction { views, skipped, packets: packets.len() as u64, setup },
-        packets: all_packets,
-        counts: all_counts,
-        hardware: all_hardware,
-    })
 }
 
 #[cfg(test)]

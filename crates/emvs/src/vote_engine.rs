@@ -7,7 +7,7 @@
 //! `stats.json` summarises as its `"hardware"` object ([`HardwareStats`]).
 //!
 //! `reconstruct_quantized` and `replay_packets` use the default engine;
-//! [`crate::quantized::reconstruct_quantized_with`] and
+//! [`crate::quantized_views::reconstruct_quantized_with`] and
 //! [`crate::packets_file::replay_packets_with`] take any engine, and
 //! [`crate::cli::run_with`] takes the hardware engine from its caller.
 

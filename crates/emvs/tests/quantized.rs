@@ -13,8 +13,9 @@ use slamhdl_emvs::config::{EmvsConfig, Voting};
 use slamhdl_emvs::dsi::DsiShape;
 use slamhdl_emvs::geometry::{depth_planes, packet_geometry, VirtualCamera};
 use slamhdl_emvs::output::abs_rel;
+use slamhdl_emvs::quantized_views::reconstruct_quantized;
 use slamhdl_emvs::quantized::{
-    canonical, ldexp, quantize_coord, quantize_h, quantize_packets, quantize_rect, quantized_dsi, reconstruct_quantized,
+    canonical, ldexp, quantize_coord, quantize_h, quantize_packets, quantize_rect, quantized_dsi,
     Drop,
 };
 use slamhdl_emvs::reconstruct::{prepare_packets, reconstruct_float, Camera, DsiSetup, Progress};

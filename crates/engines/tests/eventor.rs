@@ -9,7 +9,8 @@
 
 use slamhdl_emvs::config::{EmvsConfig, Voting};
 use slamhdl_emvs::dsi::DsiShape;
-use slamhdl_emvs::quantized::{quantized_dsi, reconstruct_quantized, QuantizedPacket};
+use slamhdl_emvs::quantized::{quantized_dsi, QuantizedPacket};
+use slamhdl_emvs::quantized_views::reconstruct_quantized;
 use slamhdl_emvs::reconstruct::{Camera, Progress};
 use slamhdl_emvs::vote_engine::ViewVotes;
 use slamhdl_engines::eventor::{EventorEngine, EventorOptions};
