@@ -783,7 +783,9 @@ struct Vectors {
     std::vector<std::vector<InBeat>> in;
     // Output stream j is compared with out[j] (from out_<prefix>.txt) when
     // compare[j], else its first target[j] beats (count_<prefix>.txt) are
-    // captured; either way the run waits for target[j] beats.
+    // captured; either way the run waits for target[j] beats.  A count file
+    // holding `script` gives UNTIL_SCRIPT: every beat until the control
+    // script has finished (the end-of-run rule of crates/cosim/src/dslsim.rs).
     std::vector<std::vector<OutBeat>> out;
     std::vector<bool> compare;
     std::vector<uint64_t> target;
@@ -799,13 +801,18 @@ bool file_exists(const std::string& path) {
     return f.good();
 }
 
+const uint64_t UNTIL_SCRIPT = UINT64_MAX;
+
 uint64_t read_count(const std::string& path) {
     const std::vector<Line> lines = read_lines(path);
     if (lines.size() != 1 || lines[0].fields.size() != 1) {
-        die(path + ": expected one decimal number (how many beats to capture)");
+        die(path + ": expected one decimal number (how many beats to capture) or `script`");
+    }
+    if (lines[0].fields[0] == "script") {
+        return UNTIL_SCRIPT;
     }
     uint64_t n = 0;
-    if (!parse_u64(lines[0].fields[0].c_str(), n)) {
+    if (!parse_u64(lines[0].fields[0].c_str(), n) || n == UNTIL_SCRIPT) {
         die(where(path, lines[0]) + "'" + lines[0].fields[0] + "' is not a decimal number of beats");
     }
     return n;
@@ -891,6 +898,12 @@ Vectors load_vectors(const std::string& dir) {
         }
     }
     v.control = load_control(dir + "/control.txt");
+    for (size_t j = 0; j < outs.size(); ++j) {
+        if (v.target[j] == UNTIL_SCRIPT && v.control.empty()) {
+            die("output stream " + std::string(outs[j].prefix) +
+                ": capture until the control script ends (count `script`) needs a control script, and there is none");
+        }
+    }
     return v;
 }
 
@@ -1102,7 +1115,18 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
             const OutStreamDesc& d = outs[j];
             const std::vector<OutBeat>& exp = vec.out[j];
             const OutBeat& b = s.beat;
-            if (s.got >= vec.target[j]) {
+            if (vec.target[j] == UNTIL_SCRIPT) {
+                // never extra; a beat in the drain starts it again
+                if (c >= o.max_cycles) {
+                    std::ostringstream m;
+                    m << "TIMEOUT stream=" << d.prefix << " got=" << s.got << " expected=" << s.got << " cycle=" << c
+                      << " seed=" << o.seed;
+                    fail_at(fail, c, m.str());
+                } else {
+                    sum.got[j].push_back(b);
+                    if (done) done_at = c;
+                }
+            } else if (s.got >= vec.target[j]) {
                 fail_at(fail, c, stream_fail("MISMATCH", d.prefix, s.got, c, "extra", "none", val_hex(b.data), o.seed));
             } else if (!vec.compare[j]) {
                 sum.got[j].push_back(b);
@@ -1159,7 +1183,7 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
                 all = all && ist[i].next == vec.in[i].size();
             }
             for (size_t j = 0; j < outs.size(); ++j) {
-                all = all && ost[j].got == vec.target[j];
+                all = all && (ost[j].got == vec.target[j] || vec.target[j] == UNTIL_SCRIPT);
             }
             if (all) {
                 done = true;
@@ -1186,7 +1210,7 @@ void simulate(const Options& o, const Vectors& vec, const char* fst, Failure& fa
             std::ostringstream s;
             bool found = false;
             for (size_t j = 0; j < outs.size() && !found; ++j) {
-                if (ost[j].got < vec.target[j]) {
+                if (ost[j].got < vec.target[j] && vec.target[j] != UNTIL_SCRIPT) {
                     s << "TIMEOUT stream=" << outs[j].prefix << " got=" << ost[j].got << " expected=" << vec.target[j];
                     found = true;
                 }

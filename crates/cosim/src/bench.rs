@@ -28,7 +28,10 @@
 //! expected (or counted) beats, [`DRAIN_CYCLES`] more cycles run, in which
 //! an extra beat is a mismatch; `PASS cycles=` counts every cycle after
 //! reset up to and including the last one.  A run that is not done by
-//! cycle `max_cycles - 1` is a `TIMEOUT` at that cycle.
+//! cycle `max_cycles - 1` is a `TIMEOUT` at that cycle.  The whole rule,
+//! with the control script and the capture "until the script ends"
+//! ([`crate::vectors::UNTIL_SCRIPT`]), is stated in [`crate::dslsim`]'s
+//! module doc.
 
 use std::collections::BTreeMap;
 use std::fmt;

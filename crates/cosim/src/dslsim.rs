@@ -14,17 +14,32 @@
 //! Each output stream is either compared with expected beats or captured
 //! ([`OutMode`]): [`run_stream`] compares every stream, [`run_stream_capture`]
 //! captures the first N beats of each, like the harness with `count_` files,
-//! and [`run_stream_with`] takes one mode per stream. The run ends the same
-//! way in every mode: once every output stream delivered its expected or
-//! counted beats and [`DRAIN_CYCLES`] more cycles brought no extra beat (one
-//! beyond the expected or counted ones is a `Mismatch` with field `Extra`),
-//! or with a `Timeout` after `max_cycles`.
+//! and [`run_stream_with`] takes one mode per stream. A captured stream's
+//! count may be [`UNTIL_SCRIPT`]: every beat until the control script has
+//! finished, which needs a control script (without one the vectors are
+//! refused with an error naming the stream, before the run).
+//!
+//! # The end of a run
+//!
+//! The same rule in every mode and on the three engines (the harness's
+//! `stream_bench.cpp`, the Icarus testbench of [`crate::icarus`]): the run
+//! is done once every input beat was accepted, every output stream delivered
+//! its expected or counted beats (a stream in the [`UNTIL_SCRIPT`] mode: none
+//! required), the control script finished all its steps and the DRAM has
+//! nothing in flight; it ends when [`DRAIN_CYCLES`] more cycles brought no
+//! extra beat on any stream. A beat beyond the expected or counted ones is a
+//! `Mismatch` with field `Extra`; a beat of an [`UNTIL_SCRIPT`] stream is never
+//! extra: it is captured, and in the drain it starts the drain again (so
+//! every beat of such a stream is captured). A run not done by cycle
+//! `max_cycles - 1` is a `Timeout` at that cycle, and so is a beat of an
+//! [`UNTIL_SCRIPT`] stream at cycle `max_cycles` or later (`got` and
+//! `expected`: its beats before that one).
 
 use crate::bench::{BenchOptions, Schedule, StreamField, StreamOutcome, DRAIN_CYCLES};
 use crate::control::{ControlScript, Encoded, Look, Runner};
 use crate::memory::{self, MemoryVectors};
 use slamhdl_dram::{Dir, Dram, DramOptions, MasterOut};
-use crate::vectors::CaptureVectors;
+use crate::vectors::{until_script_error, CaptureVectors, UNTIL_SCRIPT};
 use crate::spec::TbSpec;
 use crate::vectors::{Beat, StreamVectors, Word};
 use crate::verilator::Captured;
@@ -59,7 +74,8 @@ pub type RunOptions = BenchOptions;
 pub enum OutMode<'a> {
     /// Compare the beats with these expected ones.
     Compare(&'a [Beat]),
-    /// Capture the first `n` beats without comparing them.
+    /// Capture the first `n` beats without comparing them; with `n =`
+    /// [`UNTIL_SCRIPT`], every beat until the control script has finished.
     Capture(u64),
 }
 
@@ -180,6 +196,11 @@ fn bench(
     // a script or DRAM setup that does not fit the spec is refused before
     // the run
     let steps = extras.control.encode(spec).map_err(|e| SimError::Structure(e.to_string()))?;
+    let prefixes: Vec<&str> = spec.out_streams.iter().map(|p| p.prefix.as_str()).collect();
+    let counts: Vec<u64> = modes.iter().map(|m| if let OutMode::Capture(n) = m { *n } else { 0 }).collect();
+    if let Some(msg) = until_script_error(&prefixes, &counts, steps.len()) {
+        return Err(SimError::Structure(msg));
+    }
     let dram = match memory::memory_for(spec, extras.memory).map_err(SimError::Structure)? {
         Some(m) => Some((memory::dram_options(spec, o).map_err(|e| SimError::Structure(e.to_string()))?, m)),
         None => None,
@@ -413,7 +434,16 @@ fn bench_run(
                     seed: o.seed,
                     fst: None,
                 };
-                if k >= targets[i] {
+                if targets[i] == UNTIL_SCRIPT {
+                    // never extra; a beat in the drain starts it again
+                    if cycle >= o.max_cycles {
+                        let stream = spec.out_streams[i].prefix.clone();
+                        break 'run Some(StreamOutcome::Timeout { stream, got: k, expected: k, cycle, seed: o.seed, fst: None });
+                    }
+                    if done_at.is_some() {
+                        done_at = Some(cycle);
+                    }
+                } else if k >= targets[i] {
                     break 'run Some(fail(StreamField::Extra, None, got.tdata));
                 }
                 let mismatch = match modes[i] {
@@ -486,7 +516,7 @@ fn bench_run(
         // done, as in the harness, when every output beat arrived, every
         // input beat was accepted, the control script finished and the
         // DRAM has nothing in flight
-        let all_out = next_out.iter().zip(&targets).all(|(n, t)| n == t);
+        let all_out = next_out.iter().zip(&targets).all(|(n, t)| n == t || *t == UNTIL_SCRIPT);
         let all_in = next_in.iter().zip(inputs).all(|(n, v)| *n == v.len());
         let quiet = dram.as_ref().is_none_or(Dram::quiescent);
         if all_out && all_in && script.finished() && quiet && done_at.is_none() {
@@ -502,7 +532,7 @@ fn bench_run(
                 .iter()
                 .zip(&targets)
                 .zip(&spec.out_streams)
-                .find(|((n, t), _)| n < t)
+                .find(|((n, t), _)| n < t && **t != UNTIL_SCRIPT)
                 .map(|((n, t), s)| (s.prefix.clone(), *n, *t))
                 .or_else(|| {
                     next_in

@@ -49,7 +49,10 @@
 //! stream must deliver N beats, which are not compared but *captured* into
 //! `DIR/got_<prefix>.txt` (same line format as an `out_` file, with a
 //! `# slamhdl-cosim captured stream ...` header; see
-//! [`crate::vectors::format_got_stream`]).  A stream with neither file is
+//! [`crate::vectors::format_got_stream`]).  A count file holding `script`
+//! ([`crate::vectors::UNTIL_SCRIPT`]) captures every beat until the control
+//! script has finished, by the end-of-run rule of [`crate::dslsim`]; without
+//! a `control.txt` it is a vector error.  A stream with neither file is
 //! a vector error (`ERROR output stream <prefix>: neither ... nor ...
 //! exists`, exit 2).  `DIR/status.txt` is optional: without it the status
 //! outputs are not compared.  With `--capture`, compared streams are

@@ -131,7 +131,9 @@
 //! ([`Counts::counted`], from a [`CaptureVectors`] through
 //! [`run_stream_capture`]): a counted stream must deliver N beats, which are
 //! not compared but printed, each as `GOT stream=<prefix> tdata=<hex>
-//! [tuser=<hex>] [tlast=<hex>]` when it arrives.  With `+capture`
+//! [tuser=<hex>] [tlast=<hex>]` when it arrives; a count of
+//! [`crate::vectors::UNTIL_SCRIPT`] prints every beat until the control
+//! script has finished, by the end-of-run rule of [`crate::dslsim`].  With `+capture`
 //! ([`BenchOptions::capture`]) the beats of compared streams are printed
 //! too (up to and including the first mismatching one) and, when the run
 //! stops, `GOT status=<name> value=<hex>` for every status output.  The
@@ -161,7 +163,7 @@ use sha2::{Digest, Sha256};
 
 use crate::control::{self, ControlScript};
 use crate::spec::{ScalarPort, StreamPort, TbSpec};
-use crate::vectors::{Beat, CaptureVectors, StreamVectors, Word};
+use crate::vectors::{Beat, CaptureVectors, StreamVectors, Word, UNTIL_SCRIPT};
 use crate::verilator::Captured;
 use crate::bench::{hex4, parse_stream_result, threshold, BenchOptions, ResultLine, StreamOutcome};
 use crate::CosimError;
@@ -237,6 +239,12 @@ impl Counts {
 
     fn is_counted(&self, j: usize) -> bool {
         self.counted.get(j).copied().unwrap_or(false)
+    }
+
+    /// Stream `j` is captured until the control script ends
+    /// ([`UNTIL_SCRIPT`]).
+    fn until_script(&self, j: usize) -> bool {
+        self.is_counted(j) && self.expect(j) == UNTIL_SCRIPT
     }
 
     fn input(&self, i: usize) -> u64 {
@@ -697,11 +705,14 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     }
     for (j, s) in spec.out_streams.iter().enumerate() {
         let l = out_word_layout(s);
-        let n = counts.expect(j);
+        // a stream captured until the script ends has no beat count (and
+        // its memory, unused as every counted stream's, one word)
+        let n = if counts.until_script(j) { 0 } else { counts.expect(j) };
         let w = s.tdata_width;
+        let beats = if counts.until_script(j) { "until the script ends".to_string() } else { format!("{n} beats") };
         let _ = writeln!(
             o,
-            "    // output stream {} ({n} beats): {}",
+            "    // output stream {} ({beats}): {}",
             s.prefix,
             l.describe()
         );
@@ -1151,10 +1162,30 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
         let n = counts.expect(j);
         let sub = format!("{ind}        ");
         let _ = writeln!(o, "{ind}if (tb__o{j}_fire) begin");
-        let _ = writeln!(o, "{ind}    if (tb__o{j}_got >= 64'd{n}) begin");
         let head = format!("MISMATCH stream={p} beat=");
         let beat = format!("tb__o{j}_got");
         let d = format!("tb__o{j}_d");
+        if counts.until_script(j) {
+            // never extra; a beat in the drain starts it again; one at
+            // max_cycles or later is a timeout
+            let _ = writeln!(o, "{ind}    if (tb__cycle >= tb__max_cycles) begin");
+            let th = format!("TIMEOUT stream={p} got=");
+            emit_fail(
+                &mut o,
+                &format!("{ind}        "),
+                &[
+                    Part::Text(&th),
+                    Part::Dec(&beat),
+                    Part::Text(" expected="),
+                    Part::Dec(&beat),
+                    Part::Text(" cycle="),
+                    Part::Dec("tb__cycle"),
+                ],
+            );
+            let _ = writeln!(o, "{ind}    end else begin");
+            let _ = writeln!(o, "{ind}        if (tb__done) tb__done_at = tb__cycle;");
+        } else {
+        let _ = writeln!(o, "{ind}    if (tb__o{j}_got >= 64'd{n}) begin");
         emit_fail(
             &mut o,
             &sub,
@@ -1168,6 +1199,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
             ],
         );
         let _ = writeln!(o, "{ind}    end else begin");
+        }
         // Capture: a counted stream's beats always, a compared stream's with
         // +capture (up to and including the first mismatching one).
         let mut got_fmt = format!("GOT stream={p} tdata=%0h");
@@ -1248,7 +1280,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
     for i in 0..spec.in_streams.len() {
         all.push(format!("tb__i{i}_next == 64'd{}", counts.input(i)));
     }
-    for j in 0..spec.out_streams.len() {
+    for j in (0..spec.out_streams.len()).filter(|&j| !counts.until_script(j)) {
         all.push(format!("tb__o{j}_got == 64'd{}", counts.expect(j)));
     }
     if nctl > 0 {
@@ -1317,7 +1349,7 @@ pub fn testbench_v(spec: &TbSpec, counts: &Counts) -> String {
                 ],
             );
         };
-    for (j, s) in spec.out_streams.iter().enumerate() {
+    for (j, s) in spec.out_streams.iter().enumerate().filter(|&(j, _)| !counts.until_script(j)) {
         let n = counts.expect(j);
         timeout(
             &mut o,

@@ -67,7 +67,10 @@
 //! captured, not compared ([`vectors::CaptureVectors`] writes
 //! `count_<prefix>.txt` files; [`verilator::run_stream_capture`],
 //! [`dslsim::run_stream_capture`] and [`icarus::run_stream_capture`] return
-//! the outcome with a [`Captured`]).
+//! the outcome with a [`Captured`]).  The count [`vectors::UNTIL_SCRIPT`]
+//! (a count file holding `script`) captures every beat until the control
+//! script has finished, for a design whose number of beats the bench cannot
+//! know in advance (the end-of-run rule in [`dslsim`]'s module doc).
 //!
 //! ```no_run
 //! # use std::path::Path;

@@ -445,13 +445,39 @@ pub fn write_got_stream(path: &Path, port: &StreamPort, beats: &[Beat]) -> Resul
 // ---------------------------------------------------------------------------
 // Capture counts
 
-/// Writes a count file: the number `n` of beats to capture.
+/// The capture count that means "every beat until the control script has
+/// finished" (a count file holding `script`): the stream need deliver no
+/// given number of beats, none is extra, and each one is captured; a drain
+/// cycle bringing one of its beats starts the drain again (the end-of-run
+/// rule in [`crate::dslsim`]'s module doc). It needs a control script: the
+/// vectors are refused without one. No number of beats can equal it.
+pub const UNTIL_SCRIPT: u64 = u64::MAX;
+
+/// The error of capture counts in the [`UNTIL_SCRIPT`] mode without a
+/// control script (`None`: the counts are fine), the same on every engine.
+pub fn until_script_error(prefixes: &[&str], counts: &[u64], script_steps: usize) -> Option<String> {
+    let j = counts.iter().position(|&n| n == UNTIL_SCRIPT)?;
+    (script_steps == 0).then(|| {
+        format!(
+            "output stream {}: capture until the control script ends (count `script`) needs a control script, \
+             and there is none",
+            prefixes.get(j).copied().unwrap_or("?")
+        )
+    })
+}
+
+/// Writes a count file: the number `n` of beats to capture, or `script`
+/// for [`UNTIL_SCRIPT`].
 pub fn write_count(path: &Path, n: u64) -> Result<(), CosimError> {
+    if n == UNTIL_SCRIPT {
+        return write_text(path, "script\n");
+    }
     write_text(path, &format!("{n}\n"))
 }
 
-/// Reads a count file (one decimal number; `#` comments and blank lines
-/// are ignored, as in every vector file).
+/// Reads a count file (one decimal number below [`UNTIL_SCRIPT`], or
+/// `script` for it; `#` comments and blank lines are ignored, as in every
+/// vector file).
 pub fn read_count(path: &Path) -> Result<u64, CosimError> {
     let text = read_text(path)?;
     let mut found: Option<(usize, u64)> = None;
@@ -467,11 +493,14 @@ pub fn read_count(path: &Path) -> Result<u64, CosimError> {
                 format!("a second number (the first is on line {first})"),
             ));
         }
-        let v = line
-            .parse::<u64>()
-            .ok()
-            .filter(|_| line.bytes().all(|b| b.is_ascii_digit()))
-            .ok_or_else(|| vec_err(path, n + 1, format!("`{line}` is not a decimal number")))?;
+        let v = if line == "script" {
+            UNTIL_SCRIPT
+        } else {
+            line.parse::<u64>()
+                .ok()
+                .filter(|&v| v != UNTIL_SCRIPT && line.bytes().all(|b| b.is_ascii_digit()))
+                .ok_or_else(|| vec_err(path, n + 1, format!("`{line}` is not a decimal number of beats or `script`")))?
+        };
         found = Some((n + 1, v));
     }
     found
@@ -677,7 +706,9 @@ pub struct CaptureVectors {
     /// only in `inputs[0]`).
     pub inputs: Vec<Vec<Beat>>,
     /// `counts[j]`: beats to capture on `spec.out_streams[j]` (the run
-    /// waits for exactly that many; one more is an extra beat).
+    /// waits for exactly that many; one more is an extra beat), or
+    /// [`UNTIL_SCRIPT`]: every beat until the control script has finished
+    /// (which `control` must then hold).
     pub counts: Vec<u64>,
     /// The control script run alongside the streams (`control.txt`).
     #[serde(default)]
@@ -707,6 +738,7 @@ impl CaptureVectors {
                 ),
             ));
         }
+        self.check_until_script(spec).map_err(|msg| vec_err(dir, 0, msg))?;
         fs::create_dir_all(dir).map_err(|e| CosimError::io(dir, e))?;
         for (i, (port, beats)) in spec.in_streams.iter().zip(&self.inputs).enumerate() {
             let side: &[ScalarPort] = if i == 0 { &spec.sideband } else { &[] };
@@ -733,8 +765,19 @@ impl CaptureVectors {
             v.counts.push(read_count(&dir.join(count_file(&port.prefix)))?);
         }
         v.control = read_control(dir)?;
+        v.check_until_script(spec).map_err(|msg| vec_err(dir, 0, msg))?;
         v.memory = MemoryVectors::read_dir(dir)?;
         Ok(v)
+    }
+
+    /// A stream captured [`UNTIL_SCRIPT`] without a control script is
+    /// refused (the error names the stream).
+    pub fn check_until_script(&self, spec: &TbSpec) -> Result<(), String> {
+        let prefixes: Vec<&str> = spec.out_streams.iter().map(|p| p.prefix.as_str()).collect();
+        match until_script_error(&prefixes, &self.counts, self.control.steps.len()) {
+            Some(msg) => Err(msg),
+            None => Ok(()),
+        }
     }
 }
 

@@ -8,8 +8,9 @@ use slamhdl_cosim::dslsim::{self, OutMode, RunOptions};
 use slamhdl_cosim::spec::{Harness, ScalarPort, StreamPort, TbSpec};
 use slamhdl_cosim::vectors::{
     count_file, format_got_status, format_got_stream, got_stream_file, out_stream_file, Beat,
-    CaptureVectors, StreamVectors, GOT_STATUS_FILE, STATUS_FILE,
+    CaptureVectors, StreamVectors, GOT_STATUS_FILE, STATUS_FILE, UNTIL_SCRIPT,
 };
+use slamhdl_cosim::control::{ControlScript, Step};
 use slamhdl_cosim::verilator::{
     build, test_cache_root, run_stream, run_stream_capture, Captured, StreamField,
     StreamOutcome, StreamRun,
@@ -170,13 +171,25 @@ fn capture_vectors_files() {
     // A count file with comments; bad ones are refused with the line.
     std::fs::write(dir.path().join(count_file("m_axis")), "# beats\n\n 12 \n").unwrap();
     assert_eq!(CaptureVectors::read_dir(&spec, dir.path()).unwrap().counts, vec![12]);
-    for (text, line) in [("1\n2\n", 2), ("-1\n", 1), ("0x10\n", 1), ("# none\n", 0)] {
+    for (text, line) in [("1\n2\n", 2), ("-1\n", 1), ("0x10\n", 1), ("# none\n", 0), ("18446744073709551615\n", 1)] {
         std::fs::write(dir.path().join(count_file("m_axis")), text).unwrap();
         match CaptureVectors::read_dir(&spec, dir.path()) {
             Err(CosimError::Vector { line: l, .. }) => assert_eq!(l, line, "{text:?}"),
             other => panic!("{text:?}: {other:?}"),
         }
     }
+    // `script`: capture until the control script ends, which needs one.
+    let until = CaptureVectors { inputs: cv.inputs.clone(), counts: vec![UNTIL_SCRIPT], ..Default::default() };
+    match until.write_dir(&spec, dir.path()) {
+        Err(CosimError::Vector { msg, .. }) => assert!(msg.contains("output stream m_axis: capture until the control script ends (count `script`) needs a control script"), "{msg}"),
+        other => panic!("{other:?}"),
+    }
+    std::fs::write(dir.path().join(count_file("m_axis")), "script\n").unwrap();
+    assert!(matches!(CaptureVectors::read_dir(&spec, dir.path()), Err(CosimError::Vector { .. })));
+    let until = CaptureVectors { control: ControlScript::new(vec![Step::wait(3)]), ..until };
+    until.write_dir(&spec, dir.path()).unwrap();
+    assert_eq!(bytes(dir.path(), &count_file("m_axis")), b"script\n");
+    assert_eq!(CaptureVectors::read_dir(&spec, dir.path()).unwrap(), until);
 }
 
 #[test]
@@ -345,6 +358,18 @@ fn stream_without_out_or_count_file_is_an_error() {
             }
             other => panic!("expected a harness error, got {other:?}"),
         }
+    }
+    // A count of `script` without a control script is one too.
+    std::fs::write(dir.path().join(count_file("m_axis")), "script\n").unwrap();
+    match run_stream_capture(&exe, &spec, dir.path(), 1, 0.0, 0.0, 1_000) {
+        Err(CosimError::Run { status, output, .. }) => {
+            assert_eq!(status, "exit code 2");
+            assert!(
+                output.contains("ERROR output stream m_axis: capture until the control script ends (count `script`) needs a control script"),
+                "{output}"
+            );
+        }
+        other => panic!("expected a harness error, got {other:?}"),
     }
     // A malformed count file is a vector error too.
     std::fs::write(dir.path().join(count_file("m_axis")), "many\n").unwrap();

@@ -17,7 +17,10 @@ use crate::dsl::{write_rtl, TestDesign};
 use crate::scratch;
 use slamhdl_cosim::control::ControlScript;
 use slamhdl_cosim::dslsim::{self, RunOptions};
-use slamhdl_cosim::{build, icarus, test_cache_root, BenchOptions, Captured, Harness, StreamOutcome, StreamRun, StreamVectors, TbSpec};
+use slamhdl_cosim::{
+    build, icarus, test_cache_root, BenchOptions, CaptureVectors, Captured, CosimError, Harness, StreamOutcome, StreamRun,
+    StreamVectors, TbSpec,
+};
 use slamhdl_hdl::blocks::stream::{stream_in, stream_out, Field, Stream};
 use slamhdl_hdl::{ModuleBuilder, Ty, Val};
 use std::path::PathBuf;
@@ -93,6 +96,32 @@ pub fn bench_three_engines(td: &TestDesign, spec: &TbSpec, v: &StreamVectors, o:
         .unwrap_or_else(|e| panic!("{top}: {e}"));
     let ica = icarus::run_stream_with(&paths, spec, v, &dir.join("icarus"), o).unwrap_or_else(|e| panic!("{top}: {e}"));
     [sim, ver, (ica.outcome, ica.captured)]
+}
+
+/// The capture run `v` (its counts and control script) of `td` on the DSL
+/// simulator, Verilator and Icarus with the options `o`: each engine's
+/// outcome and captures, or its error (a refused set of vectors).
+pub fn capture_three_engines(
+    td: &TestDesign,
+    spec: &TbSpec,
+    v: &CaptureVectors,
+    o: &BenchOptions,
+) -> [Result<(StreamOutcome, Captured), String>; 3] {
+    let top = td.top();
+    let dir = scratch(&format!("capture3_{top}_{}", o.seed));
+    let files = write_rtl(&td.design, &dir);
+    let paths: Vec<PathBuf> = files.iter().map(|f| dir.join(f)).collect();
+    let exe = build(&Harness::Stream(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{top}: {e}"));
+    let sim = dslsim::run_capture_vectors(&td.design, spec, v, o).map_err(|e| e.to_string());
+    let vdir = dir.join("vectors");
+    let ver = v
+        .write_dir(spec, &vdir)
+        .and_then(|()| StreamRun { vectors: vdir.clone(), bench: o.clone() }.run_capture(&exe, spec))
+        .map_err(|e: CosimError| e.to_string());
+    let ica = icarus::run_stream_capture(&paths, spec, v, &dir.join("icarus"), o)
+        .map(|r| (r.outcome, r.captured))
+        .map_err(|e| e.to_string());
+    [sim, ver, ica]
 }
 
 /// [`bench_three_engines`] with the schedule `(seed, idle, stall)`,

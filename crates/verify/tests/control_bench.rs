@@ -114,3 +114,55 @@ fn a_script_that_does_not_fit_the_spec_is_refused_before_any_run() {
     let err = vectors(&[(1, 1)], bad).write_dir(&spec, &slamhdl_verify::scratch("control_bad")).unwrap_err();
     assert!(err.to_string().contains("`busy` is not a control input"), "{err}");
 }
+
+/// Capture "until the script ends" (`UNTIL_SCRIPT`, a count file holding
+/// `script`): no beat count is given, every beat of `m_axis_y` is captured
+/// until the script finished and the drain brought no more. The last
+/// packet's last beat leaves the output stage after `done`, so with stalls
+/// it often comes after the script's end, in the drain, which starts again.
+/// The three engines capture exactly the design's beats, and the run ends
+/// at the cycle of the compare run with the same schedule.
+#[test]
+fn capture_until_the_script_ends_on_three_engines() {
+    use slamhdl_cosim::vectors::UNTIL_SCRIPT;
+    use slamhdl_cosim::{BenchOptions, CaptureVectors};
+    use slamhdl_verify::control_bench::capture_three_engines;
+    let td = scale_design();
+    let spec = scale_tb(&td);
+    let p = [(3, 10), (5, 6), (255, 1)];
+    let (ins, outs) = packets(&p);
+    let compare = vectors(&p, script(&p));
+    let cv = CaptureVectors { inputs: vec![ins], counts: vec![UNTIL_SCRIPT], control: script(&p), memory: None };
+    for run in [(11, 0.0, 0.0), (12, 0.3, 0.3), (13, 0.6, 0.2), (14, 0.1, 0.7), (15, 0.0, 0.9)] {
+        let (seed, idle, stall) = run;
+        let o = BenchOptions { seed, idle, stall, max_cycles: 100_000, ..BenchOptions::default() };
+        let [sim, ver, ica] = capture_three_engines(&td, &spec, &cv, &o).map(|r| r.unwrap_or_else(|e| panic!("{run:?}: {e}")));
+        assert!(ver.0.is_pass(), "{run:?}: Verilator: {}", ver.0);
+        assert_eq!(ver.1.beats, vec![outs.clone()], "{run:?}: the captured beats are the design's");
+        assert_eq!(sim, ver, "{run:?}: the DSL simulator and Verilator disagree");
+        assert_eq!(ica, ver, "{run:?}: Icarus and Verilator disagree");
+        assert_eq!(ver.1.control, vec![(8, 10u8.into()), (17, 6u8.into()), (26, 1u8.into())], "{run:?}");
+        // the compare run with this schedule ends at the same cycle
+        let [(cmp, _), _, _] = control_three_engines(&td, &spec, &compare, run);
+        assert_eq!(cmp, ver.0, "{run:?}: the compare run ends elsewhere");
+    }
+}
+
+/// A stream captured until the script ends needs a control script: without
+/// one, every engine refuses the vectors with an error naming the stream.
+#[test]
+fn capture_until_the_script_ends_without_a_script_is_an_error() {
+    use slamhdl_cosim::vectors::UNTIL_SCRIPT;
+    use slamhdl_cosim::{BenchOptions, CaptureVectors};
+    use slamhdl_verify::control_bench::capture_three_engines;
+    let td = scale_design();
+    let spec = scale_tb(&td);
+    let (ins, _) = packets(&[(3, 4)]);
+    let cv = CaptureVectors { inputs: vec![ins], counts: vec![UNTIL_SCRIPT], ..Default::default() };
+    let o = BenchOptions { seed: 21, max_cycles: 10_000, ..BenchOptions::default() };
+    for (engine, r) in ["dslsim", "verilator", "icarus"].into_iter().zip(capture_three_engines(&td, &spec, &cv, &o)) {
+        let err = r.expect_err(engine);
+        assert!(err.contains("output stream m_axis_y: capture until the control script ends"), "{engine}: {err}");
+        assert!(err.contains("needs a control script"), "{engine}: {err}");
+    }
+}
