@@ -15,18 +15,19 @@
 //! * every vote beat is decoded by [`interface::decode_vote_beat`] into
 //!   `+1` at its addresses, saturating at 65,535.
 //!
-//! The capture bench waits for a known number of output beats: the engine
-//! counts them on the host from the packets with the quantized model's
-//! PE_Z0 and PE_Zi ([`quantized::canonical`], [`quantized::voxel`]): one
-//! beat per kept canonical point and group of K planes with at least one
-//! vote, and one end beat per packet. Only the count comes from the model;
-//! the DSI and the drop counters come from the hardware alone, and a
-//! hardware that sends another number of beats fails the run (a `TIMEOUT`
-//! or an extra beat).
+//! The vote stream is captured until the control script ends
+//! ([`slamhdl_cosim::vectors::UNTIL_SCRIPT`]): the script waits for every
+//! packet's `done`, which rises with the packet's end beat, so the bench
+//! needs no beat count and the engine no model: the DSI, the counters and
+//! the number of vote beats come from the hardware alone. Every beat the
+//! hardware sends until the script ended and the drain was quiet is
+//! captured and checked below, so a hardware sending too many or too few
+//! fails the run.
 //!
 //! Checked on every run, each an error: the run passes; every packet ends
-//! with exactly one end beat (no valid lane, `tlast`) and no other beat is
-//! empty or has `tlast`; every address is inside the DSI; per packet,
+//! with exactly one end beat (no valid lane, `tlast`), no other beat is
+//! empty or has `tlast`, and no beat follows the last packet's end beat;
+//! every address is inside the DSI; per packet,
 //! `packets_done` counts it; at the end `votes` equals the valid lanes the
 //! bench took, `framing_errors` and `overflow` are 0.
 //!
@@ -40,10 +41,10 @@ use slamhdl_cores::eventor::interface::{self, EventorParams, CONTROL_INPUTS, CON
 use slamhdl_cores::eventor::pe_zi::PeZiParams;
 use slamhdl_cosim::control::{ControlScript, Step};
 use slamhdl_cosim::dslsim;
-use slamhdl_cosim::vectors::CaptureVectors;
+use slamhdl_cosim::vectors::{CaptureVectors, UNTIL_SCRIPT};
 use slamhdl_cosim::{Beat, BenchOptions, Captured, StreamOutcome, StreamRun, TbSpec, Word};
 use slamhdl_emvs::dsi::{Dsi, DsiShape};
-use slamhdl_emvs::quantized::{self, QuantCounts, QuantizedPacket};
+use slamhdl_emvs::quantized::{QuantCounts, QuantizedPacket};
 use slamhdl_emvs::vote_engine::{plane_overflow, HardwareRun, ViewVotes, VoteEngine};
 use slamhdl_hdl::ir::Design;
 use std::path::{Path, PathBuf};
@@ -152,22 +153,6 @@ pub fn packet_stream(p: &EventorParams, packets: &[QuantizedPacket]) -> Vec<Beat
         .flat_map(|q| interface::packet_beats(&q.h, &q.phi, p.dsi.dim_z, &q.events))
         .map(|(w, last)| Beat::new(u128::from(w)).with_tlast(last))
         .collect()
-}
-
-/// The vote beats a packet gives (the host's count, module doc): one per
-/// kept canonical point and group of K planes with at least one vote, plus
-/// the end beat.
-pub fn expected_beats(p: &EventorParams, q: &QuantizedPacket) -> u64 {
-    let (dx, dy, dz, k) = (p.dsi.dim_x as usize, p.dsi.dim_y as usize, p.dsi.dim_z as usize, p.pe_count as usize);
-    let mut beats = 1;
-    for &(x, y) in &q.events {
-        let Ok((x0, y0)) = quantized::canonical(&q.h, x, y) else { continue };
-        for g in (0..dz).step_by(k) {
-            let any = (g..(g + k).min(dz)).any(|z| matches!(q.phi.get(z), Some(Some(phi)) if quantized::voxel(phi, x0, y0, dx, dy).is_some()));
-            beats += u64::from(any);
-        }
-    }
-    beats
 }
 
 /// The cycles one packet may take, stalls included (the `until done`
@@ -332,9 +317,9 @@ impl EventorEngine {
             return Ok(ViewVotes { dsi: Dsi::new(shape), counts, events_used: 0, hardware: Some(hardware) });
         }
         let timeout = packet_timeout(&p, o.idle, o.stall);
-        let beats: u64 = packets.iter().map(|q| expected_beats(&p, q)).sum();
+        // the vote stream: every beat until the script has seen each packet's done
         let script = control_script(packets.len(), timeout);
-        let v = CaptureVectors { inputs: vec![packet_stream(&p, packets)], counts: vec![beats], control: script, memory: None };
+        let v = CaptureVectors { inputs: vec![packet_stream(&p, packets)], counts: vec![UNTIL_SCRIPT], control: script, memory: None };
         let max_cycles = timeout.saturating_mul(packets.len() as u64 + 1);
         let mut slot = self.built.lock().map_err(|_| "internal: a poisoned lock")?;
         let b = self.build(&mut slot, &p)?;
@@ -439,24 +424,26 @@ mod tests {
             assert!(e.contains(what), "{what}: {e}");
         }
         assert!(decode_votes(&p, shape, &beats[..3], 2).unwrap_err().contains("ended 1 packets"));
+        // the bench captures every beat until the script ends: beats after
+        // the last packet's end beat are errors here
+        let end = [beats.clone(), vec![beat([0; 3], true)]].concat();
+        assert!(decode_votes(&p, shape, &end, 2).unwrap_err().contains("ended 3 packets, the view has 2"));
+        let vote = [beats.clone(), vec![beat([lane(1), 0, 0], false)]].concat();
+        assert!(decode_votes(&p, shape, &vote, 2).unwrap_err().contains("votes after the end beat of the last packet"));
         // saturation at 65535
         let many: Vec<Beat> = std::iter::repeat_n(beat([lane(3), lane(3), lane(3)], false), 21_846).chain([beat([0; 3], true)]).collect();
         assert_eq!(decode_votes(&p, shape, &many, 1).unwrap().dsi.data()[3], u16::MAX);
     }
 
     #[test]
-    fn the_packet_stream_and_the_beat_count_follow_the_interface() {
+    fn the_packet_stream_and_the_script_follow_the_interface() {
         let p = p(2);
         // H' = identity in sQ11.21: the canonical point is the event
         let one = 1 << 21;
         let h = [one, 0, 0, 0, one, 0, 0, 0, one];
-        // phi = (1, 0, 0): the voxel is the canonical point; plane 1 skipped
+        // phi = (1, 0, 0); plane 1 skipped
         let phi = vec![Some([one, 0, 0]), None, Some([one, 0, 0])];
-        // (1, 1) votes on planes 0 and 2; (100, 0) is outside every plane;
-        // (-1, 0) has w' = 128 > 0 but x = -1/128 rounds to voxel 0
         let q = QuantizedPacket { h, h_scale_exp: 0, phi, events: vec![(128, 128), (100 * 128, 0), (-1, 0)] };
-        // groups {0, 1}, {2}: (1,1) gives 2 beats, (-1,0) 2, (100,0) none; + end beat
-        assert_eq!(expected_beats(&p, &q), 5);
         let s = packet_stream(&p, &[q.clone(), q.clone()]);
         let one_packet = interface::header_beats(3) as usize + 3;
         assert_eq!(s.len(), 2 * one_packet);
