@@ -166,3 +166,30 @@ fn capture_until_the_script_ends_without_a_script_is_an_error() {
         assert!(err.contains("needs a control script"), "{engine}: {err}");
     }
 }
+
+/// A timeout stays a timeout: a beat of a stream captured until the script
+/// ends that comes at `max_cycles` or later (here the packet's last beat,
+/// which leaves the output stage a cycle after the bench is done) is a
+/// `TIMEOUT` on that stream, the same on three engines.
+#[test]
+fn capture_until_the_script_ends_past_max_cycles_is_a_timeout() {
+    use slamhdl_cosim::vectors::UNTIL_SCRIPT;
+    use slamhdl_cosim::{BenchOptions, CaptureVectors};
+    use slamhdl_verify::control_bench::capture_three_engines;
+    let td = scale_design();
+    let spec = scale_tb(&td);
+    let (ins, _) = packets(&[(3, 5)]);
+    let start = ControlScript::new(vec![Step::set("scale", 3), Step::set("start", 1), Step::wait(1), Step::set("start", 0)]);
+    let cv = CaptureVectors { inputs: vec![ins], counts: vec![UNTIL_SCRIPT], control: start, memory: None };
+    let o = BenchOptions { seed: 31, max_cycles: 10_000, ..BenchOptions::default() };
+    let [_, ver, _] = capture_three_engines(&td, &spec, &cv, &o).map(|r| r.unwrap());
+    let StreamOutcome::Pass { last_out: Some(last), out_beats: 5, .. } = ver.0 else { panic!("{}", ver.0) };
+    let o = BenchOptions { max_cycles: last, ..o };
+    let [sim, ver, ica] = capture_three_engines(&td, &spec, &cv, &o).map(|r| r.unwrap().0);
+    assert_eq!(sim, ver, "the DSL simulator and Verilator disagree");
+    assert_eq!(ica, ver, "Icarus and Verilator disagree");
+    match &ver {
+        StreamOutcome::Timeout { stream, got: 4, expected: 4, cycle, .. } if *cycle == last => assert_eq!(stream, "m_axis_y"),
+        o => panic!("unexpected outcome {o}"),
+    }
+}
