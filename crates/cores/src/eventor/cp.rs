@@ -60,8 +60,8 @@ pub(crate) fn delay(m: &mut ModuleBuilder, name: &str, v: &Val, n: u32) -> Val {
     cur
 }
 
-/// One bit as a 1-bit increment.
-fn bit_count(b: &Val, w: u32) -> Val {
+/// A bit as an unsigned value of `w` bits (a 0-or-1 increment).
+pub(crate) fn bit_count(b: &Val, w: u32) -> Val {
     (&Val::uint(w, 0) + b).bits(0, w)
 }
 

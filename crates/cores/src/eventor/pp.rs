@@ -44,7 +44,7 @@ use slamhdl_hdl::ir::{Design, MemStyle};
 use slamhdl_hdl::value::concat;
 use slamhdl_hdl::{mux, ModuleBuilder, Ty, Val};
 
-use super::cp::delay;
+use super::cp::{bit_count, delay};
 use super::interface::EventorParams;
 use super::loader::inc;
 use super::pe_z0::COEF_TY;
@@ -202,8 +202,8 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, pe_array: &Design, buf_i:
 
     // credits: - issue + pop + dropped (at most one issue, one pop and one drop per cycle)
     let issue = &issue_read | &issue_tok;
-    let up = &bit_val(&pop, cw + 1) + &bit_val(&dropped, cw + 1);
-    let next = (&(&credit.q() + &up) - &bit_val(&issue, cw + 1)).bits(0, cw);
+    let up = &bit_count(&pop, cw + 1) + &bit_count(&dropped, cw + 1);
+    let next = (&(&credit.q() + &up) - &bit_count(&issue, cw + 1)).bits(0, cw);
     m.set_next(&credit, &next);
 
     fsm.transition(m, "idle", &take, "pload");
@@ -214,9 +214,4 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, pe_array: &Design, buf_i:
     fsm.finish(m);
     let full = credit.q().equals(&Val::uint(cw, u128::from(VOTE_FIFO_DEPTH)));
     Pp { votes, idle: &in_idle & &full }
-}
-
-/// A bit as an unsigned value of `w` bits.
-fn bit_val(b: &Val, w: u32) -> Val {
-    (&Val::uint(w, 0) + b).bits(0, w)
 }
