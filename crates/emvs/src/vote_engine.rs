@@ -47,6 +47,21 @@ pub struct HardwareRun {
     pub events_in: u64,
     /// The design's clock, MHz.
     pub clock_mhz: f64,
+    /// Cycles this view's run spent clearing the DSI before its first
+    /// packet (`last_clear_cycles`; 0 without a DRAM).
+    pub clear_cycles: u64,
+    /// Cycles from the last packet's `done` to the DSI complete in memory
+    /// (the final flush of the vote unit's cache and its write responses).
+    pub flush_cycles: u64,
+    /// DDR block slots the DRAM model served (reads and writes, clearing
+    /// included).
+    pub slots_used: u64,
+    /// Bytes read from the DRAM.
+    pub dram_bytes_read: u64,
+    /// Bytes written to the DRAM (clearing included).
+    pub dram_bytes_written: u64,
+    /// Slots of the clearing alone (one per block written).
+    pub clear_slots: u64,
 }
 
 /// Computes a view's DSI from its quantized packets (all of the view's
@@ -149,8 +164,8 @@ mod tests {
 
     #[test]
     fn the_summary_spans_every_view() {
-        let a = HardwareRun { packet_cycles: vec![10, 30], cp_cycles: vec![4, 6], pp_cycles: vec![8, 9], votes: 40, events_in: 20, clock_mhz: 100.0 };
-        let b = HardwareRun { packet_cycles: vec![20], cp_cycles: vec![5], pp_cycles: vec![10], votes: 20, events_in: 10, clock_mhz: 100.0 };
+        let a = HardwareRun { packet_cycles: vec![10, 30], cp_cycles: vec![4, 6], pp_cycles: vec![8, 9], votes: 40, events_in: 20, clock_mhz: 100.0, ..Default::default() };
+        let b = HardwareRun { packet_cycles: vec![20], cp_cycles: vec![5], pp_cycles: vec![10], votes: 20, events_in: 10, clock_mhz: 100.0, ..Default::default() };
         let s = HardwareStats::of(&[&a, &b]).unwrap();
         assert_eq!(s.cycles_total, 60);
         assert_eq!(s.cycles_per_packet, MeanMax { mean: 20.0, max: 30 });

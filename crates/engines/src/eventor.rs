@@ -37,7 +37,7 @@
 //! `saturated_voxels` from the DSI.
 
 use crate::Engine;
-use slamhdl_cores::eventor::interface::{self, EventorParams, CONTROL_INPUTS, CONTROL_OUTPUTS};
+use slamhdl_cores::eventor::interface::{self, EventorParams, VoteParams, CONTROL_INPUTS, CONTROL_OUTPUTS};
 use slamhdl_cores::eventor::pe_zi::PeZiParams;
 use slamhdl_cosim::control::{ControlScript, Step};
 use slamhdl_cosim::dslsim;
@@ -85,6 +85,12 @@ pub struct EventorOptions {
     pub idle: f64,
     /// Probability per cycle of the vote stream not being ready.
     pub stall: f64,
+    /// The vote execute unit and the DSI layout (`[eventor]` `mem_ports`,
+    /// `cache_lines`, `brick`).
+    pub vote: VoteParams,
+    /// The DRAM model's options (timing, random latency and back-pressure;
+    /// its ports and widths are set from the design).
+    pub dram: slamhdl_dram::DramOptions,
     /// Where Verilator builds are cached.
     pub cache_root: PathBuf,
     /// A scratch directory for the Verilator engine's files.
@@ -102,6 +108,8 @@ impl EventorOptions {
             seed: 1,
             idle: 0.0,
             stall: 0.0,
+            vote: VoteParams::default(),
+            dram: slamhdl_dram::DramOptions::default(),
             cache_root,
             work_dir,
         }
@@ -125,13 +133,14 @@ pub struct EventorEngine {
 }
 
 /// The parameters of the top for a DSI of `shape`.
-pub fn params(shape: DsiShape, packet_size: u32, pe_count: u32) -> Result<EventorParams, String> {
+pub fn params(shape: DsiShape, packet_size: u32, pe_count: u32, vote: VoteParams) -> Result<EventorParams, String> {
     let dim = |v: usize| u32::try_from(v).unwrap_or(u32::MAX);
     let p = EventorParams {
         prefix: PREFIX.into(),
         dsi: PeZiParams { dim_x: dim(shape.dim_x), dim_y: dim(shape.dim_y), dim_z: dim(shape.dim_z) },
         packet_size,
         pe_count,
+        vote,
     };
     match p.check() {
         Some(e) => Err(e),
@@ -306,7 +315,7 @@ impl EventorEngine {
     /// One view on the hardware (the [`VoteEngine`] call).
     pub fn run_view(&self, shape: DsiShape, packets: &[QuantizedPacket]) -> Result<ViewVotes, String> {
         let o = &self.opts;
-        let p = params(shape, o.packet_size, o.pe_count)?;
+        let p = params(shape, o.packet_size, o.pe_count, o.vote)?;
         if let Some((i, q)) = packets.iter().enumerate().find(|(_, q)| q.events.len() > o.packet_size as usize) {
             return Err(format!("packet {i} has {} events, more than `emvs.packet_size` = {}", q.events.len(), o.packet_size));
         }
@@ -390,7 +399,7 @@ mod tests {
     use super::*;
 
     fn p(k: u32) -> EventorParams {
-        params(DsiShape { dim_x: 5, dim_y: 4, dim_z: 3 }, 16, k).unwrap()
+        params(DsiShape { dim_x: 5, dim_y: 4, dim_z: 3 }, 16, k, VoteParams::default()).unwrap()
     }
 
     #[test]

@@ -10,7 +10,7 @@ use serde_json::{json, Value};
 use slamhdl_config::reader::TomlReader;
 use slamhdl_config::{ConfigError, DiagnosticKind, EventorConfig, HardwareConfig};
 use slamhdl_cores::eventor::interface::{
-    header_beats, mask_words, EventorParams, CONTROL_INPUTS, CONTROL_OUTPUTS, H_WORDS, PACKET_BEAT_BITS, VOTE_LANE_BITS,
+    header_beats, mask_words, EventorParams, VoteParams, CONTROL_INPUTS, CONTROL_OUTPUTS, H_WORDS, PACKET_BEAT_BITS, VOTE_LANE_BITS,
     VOTE_VALID_BIT,
 };
 use slamhdl_cores::eventor::pe_zi::PeZiParams;
@@ -76,6 +76,7 @@ pub fn params(cfg: &HardwareConfig, c: &EventorConfig) -> Result<EventorParams, 
         dsi: PeZiParams { dim_x: e.dim_x, dim_y: e.dim_y, dim_z: e.dim_z },
         packet_size: u32::try_from(e.packet_size).unwrap_or(u32::MAX),
         pe_count: c.pe_count,
+        vote: VoteParams::default(),
     };
     match p.check() {
         None => Ok(p),
@@ -226,7 +227,7 @@ mod tests {
     #[test]
     fn params_come_from_eventor_and_emvs() {
         let p = params_of(&format!("{HEAD}[eventor]\npe_count = 5\n[emvs]\ndim_x = 64\ndim_y = 48\ndim_z = 33\npacket_size = 600\npose_index = 300\n")).unwrap();
-        assert_eq!(p, EventorParams { prefix: "ev".into(), dsi: PeZiParams { dim_x: 64, dim_y: 48, dim_z: 33 }, packet_size: 600, pe_count: 5 });
+        assert_eq!(p, EventorParams { prefix: "ev".into(), dsi: PeZiParams { dim_x: 64, dim_y: 48, dim_z: 33 }, packet_size: 600, pe_count: 5, vote: VoteParams::default() });
         // without [emvs] and [eventor]: the defaults
         let p = params_of(HEAD).unwrap();
         assert_eq!((p.dsi, p.packet_size, p.pe_count), (PeZiParams { dim_x: 240, dim_y: 180, dim_z: 100 }, 1024, 8));

@@ -241,6 +241,7 @@ pub fn params(dim_x: u32, dim_y: u32, dim_z: u32, packet_size: u32, pe_count: u3
         dsi: slamhdl_cores::eventor::pe_zi::PeZiParams { dim_x, dim_y, dim_z },
         packet_size,
         pe_count,
+        vote: slamhdl_cores::eventor::interface::VoteParams::default(),
     }
 }
 

@@ -122,7 +122,34 @@ pub struct EventorParams {
     pub packet_size: u32,
     /// K, the number of PE_Zi, 1 to 32.
     pub pe_count: u32,
+    /// The vote execute unit and the DSI's memory layout.
+    pub vote: VoteParams,
 }
+
+/// The vote execute unit's parameters (`[eventor]` `mem_ports`,
+/// `cache_lines`, `brick`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VoteParams {
+    /// AXI4 master ports to the DSI, 1 to 4 (`m_axi_dsi<p>_*`).
+    pub mem_ports: u32,
+    /// Lines of the coalescing cache, a power of two, 64 to 16384.
+    pub cache_lines: u32,
+    /// The DSI brick `[bx, by, bz]` of one 32-byte block: powers of two
+    /// with `bx by bz = 16`.
+    pub brick: [u32; 3],
+}
+
+impl Default for VoteParams {
+    /// 4 ports, 4096 lines, 2 x 2 x 4 bricks.
+    fn default() -> Self {
+        VoteParams { mem_ports: 4, cache_lines: 4096, brick: [2, 2, 4] }
+    }
+}
+
+/// The largest `mem_ports` (the Zynq-7020's HP ports).
+pub const MAX_MEM_PORTS: u32 = 4;
+/// The range of `cache_lines`.
+pub const CACHE_LINES: std::ops::RangeInclusive<u32> = 64..=16384;
 
 impl EventorParams {
     /// The first rule the parameters break, as a message naming the config
@@ -149,6 +176,24 @@ impl EventorParams {
                 "field `eventor.pe_count` = {} is out of range (allowed 1..={})",
                 self.pe_count,
                 super::pe_array::MAX_PE_COUNT
+            ));
+        }
+        let v = &self.vote;
+        if !(1..=MAX_MEM_PORTS).contains(&v.mem_ports) {
+            return Some(format!("field `eventor.mem_ports` = {} is out of range (allowed 1..={MAX_MEM_PORTS})", v.mem_ports));
+        }
+        if !CACHE_LINES.contains(&v.cache_lines) || !v.cache_lines.is_power_of_two() {
+            return Some(format!(
+                "field `eventor.cache_lines` = {} is not allowed (a power of two in {}..={})",
+                v.cache_lines,
+                CACHE_LINES.start(),
+                CACHE_LINES.end()
+            ));
+        }
+        if v.brick.iter().any(|b| !b.is_power_of_two()) || v.brick.iter().product::<u32>() != 16 {
+            return Some(format!(
+                "field `eventor.brick` = {:?} is not allowed (three powers of two [bx, by, bz] whose product is 16: one 32-byte block of 16-bit scores)",
+                v.brick
             ));
         }
         None
@@ -232,7 +277,7 @@ mod tests {
 
     #[test]
     fn params_name_their_field() {
-        let ok = EventorParams { prefix: "e".into(), dsi: PeZiParams { dim_x: 240, dim_y: 180, dim_z: 100 }, packet_size: 1024, pe_count: 8 };
+        let ok = EventorParams { prefix: "e".into(), dsi: PeZiParams { dim_x: 240, dim_y: 180, dim_z: 100 }, packet_size: 1024, pe_count: 8, vote: VoteParams::default() };
         assert_eq!(ok.check(), None);
         assert_eq!(ok.groups(), 13);
         for (p, field) in [
@@ -240,6 +285,11 @@ mod tests {
             (EventorParams { pe_count: 33, ..ok.clone() }, "eventor.pe_count"),
             (EventorParams { packet_size: 0, ..ok.clone() }, "emvs.packet_size"),
             (EventorParams { dsi: PeZiParams { dim_x: 257, ..ok.dsi }, ..ok.clone() }, "emvs.dim_x"),
+            (EventorParams { vote: VoteParams { mem_ports: 5, ..ok.vote }, ..ok.clone() }, "eventor.mem_ports"),
+            (EventorParams { vote: VoteParams { cache_lines: 3000, ..ok.vote }, ..ok.clone() }, "eventor.cache_lines"),
+            (EventorParams { vote: VoteParams { cache_lines: 32, ..ok.vote }, ..ok.clone() }, "eventor.cache_lines"),
+            (EventorParams { vote: VoteParams { brick: [2, 2, 2], ..ok.vote }, ..ok.clone() }, "eventor.brick"),
+            (EventorParams { vote: VoteParams { brick: [3, 1, 16], ..ok.vote }, ..ok.clone() }, "eventor.brick"),
         ] {
             assert!(p.check().is_some_and(|m| m.contains(field)), "{p:?}");
         }
