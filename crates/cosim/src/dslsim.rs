@@ -585,7 +585,7 @@ fn bench_run(
     if let (Some(d), Some((_, m))) = (&dram, dram_setup) {
         let r = d.result(m.expected.as_ref());
         let outcome = memory::complete(outcome, &r, o.seed);
-        captured.dram = Some(memory::report(r));
+        captured.dram = Some(memory::DramReport { final_image: Some(d.image().clone()), ..memory::report(r) });
         return Ok((outcome, captured));
     }
     Ok((outcome, captured))

@@ -180,7 +180,9 @@ pub fn prepare_run(dir: &Path, o: &BenchOptions) -> Result<bool, CosimError> {
 /// ([`complete`]) and the model's report.
 pub fn finish_run(dir: &Path, outcome: StreamOutcome, seed: u64) -> Result<(StreamOutcome, DramReport), CosimError> {
     let r = read_result(dir)?;
-    Ok((complete(outcome, &r, seed), report(r)))
+    let path = dir.join(FINAL_FILE);
+    let image = if path.exists() { Some(load(&path)?) } else { None };
+    Ok((complete(outcome, &r, seed), DramReport { final_image: image, ..report(r) }))
 }
 
 /// What the model reported about a run: its counters and the image check.
@@ -189,6 +191,11 @@ pub struct DramReport {
     pub cycles: u64,
     pub counters: Counters,
     pub result: RunResult,
+    /// The memory when the run ended (every engine gives it: the DSL
+    /// simulator from its model, the harness and the testbench from
+    /// `dram_final.hex`), so engines are compared on it too.
+    #[serde(skip)]
+    pub final_image: Option<MemImage>,
 }
 
 /// Reads `dram_result.json` (written by the harness or the testbench).
@@ -229,5 +236,5 @@ pub fn complete(outcome: StreamOutcome, r: &RunResult, seed: u64) -> StreamOutco
 
 /// The report of a run.
 pub fn report(r: RunResult) -> DramReport {
-    DramReport { cycles: r.cycles, counters: r.counters.clone(), result: r }
+    DramReport { cycles: r.cycles, counters: r.counters.clone(), result: r, final_image: None }
 }

@@ -62,6 +62,10 @@ pub struct HardwareRun {
     pub dram_bytes_written: u64,
     /// Slots of the clearing alone (one per block written).
     pub clear_slots: u64,
+    /// Block updates the vote unit's cache took (`block_updates`).
+    pub block_updates: u64,
+    /// Read-modify-writes of a block issued to memory (`block_rmws`).
+    pub block_rmws: u64,
 }
 
 /// Computes a view's DSI from its quantized packets (all of the view's

@@ -37,13 +37,16 @@
 //! `saturated_voxels` from the DSI.
 
 use crate::Engine;
-use slamhdl_cores::eventor::interface::{self, EventorParams, VoteParams, CONTROL_INPUTS, CONTROL_OUTPUTS};
+use slamhdl_cores::eventor::interface::{self, BlockLayout, EventorParams, VoteParams, CONTROL_INPUTS, CONTROL_OUTPUTS};
 use slamhdl_cores::eventor::pe_zi::PeZiParams;
 use slamhdl_cosim::control::{ControlScript, Step};
 use slamhdl_cosim::dslsim;
-use slamhdl_cosim::vectors::{CaptureVectors, UNTIL_SCRIPT};
-use slamhdl_cosim::{Beat, BenchOptions, Captured, StreamOutcome, StreamRun, TbSpec, Word};
+use slamhdl_cosim::memory::MemoryVectors;
+use slamhdl_cosim::vectors::CaptureVectors;
+use slamhdl_cosim::{Beat, BenchOptions, Captured, StreamOutcome, StreamRun, TbSpec};
+use slamhdl_dram::MemImage;
 use slamhdl_emvs::dsi::{Dsi, DsiShape};
+use slamhdl_emvs::dsi_memory::DsiLayout;
 use slamhdl_emvs::quantized::{QuantCounts, QuantizedPacket};
 use slamhdl_emvs::vote_engine::{plane_overflow, HardwareRun, ViewVotes, VoteEngine};
 use slamhdl_hdl::ir::Design;
@@ -66,7 +69,18 @@ pub const DEFAULT_PE_COUNT: u32 = 8;
 const SAMPLED: [&str; 6] =
     ["packets_done", "nonpositive_w", "canonical_out_of_range", "last_packet_cycles", "last_cp_cycles", "last_pp_cycles"];
 /// Sampled once more at the end of a run.
-const FINAL: [&str; 5] = ["packets_done", "votes", "framing_errors", "overflow", "busy"];
+const FINAL: [&str; 10] = [
+    "packets_done",
+    "votes",
+    "framing_errors",
+    "overflow",
+    "busy",
+    "last_clear_cycles",
+    "flush_cycles",
+    "block_updates",
+    "block_rmws",
+    "axi_errors",
+];
 
 /// How the engine runs.
 #[derive(Clone, Debug, PartialEq)]
@@ -165,76 +179,55 @@ pub fn packet_stream(p: &EventorParams, packets: &[QuantizedPacket]) -> Vec<Beat
 }
 
 /// The cycles one packet may take, stalls included (the `until done`
-/// timeout): `groups (E + K + 40) + E + header + 100` for `E =
-/// packet_size`, scaled by the idle and stall rates, times 4.
-pub fn packet_timeout(p: &EventorParams, idle: f64, stall: f64) -> u64 {
+/// timeout): every vote its own read-modify-write (two slots) plus the
+/// front end's cycles, and, for the first, the clearing at one block per
+/// port every four cycles; scaled by the idle, stall and DRAM stall rates,
+/// times 4.
+pub fn packet_timeout(p: &EventorParams, idle: f64, stall: f64, dram_stall: f64) -> u64 {
     let e = u64::from(p.packet_size);
-    let base = u64::from(p.groups()) * (e + u64::from(p.pe_count) + 40) + e + u64::from(interface::header_beats(p.dsi.dim_z)) + 100;
-    let slow = 1.0 / ((1.0 - idle.clamp(0.0, 0.99)) * (1.0 - stall.clamp(0.0, 0.99)));
-    (4.0 * base as f64 * slow) as u64 + 1000
+    let front = u64::from(p.groups()) * (e + u64::from(p.pe_count) + 40) + e + u64::from(interface::header_beats(p.dsi.dim_z)) + 100;
+    let votes = 2 * e * u64::from(p.dsi.dim_z) + 200;
+    let clear = BlockLayout::of(p).blocks() * 4 / u64::from(p.vote.mem_ports.max(1)) + 1000;
+    let slow = 1.0 / ((1.0 - idle.clamp(0.0, 0.99)) * (1.0 - stall.clamp(0.0, 0.99)) * (1.0 - dram_stall.clamp(0.0, 0.99)));
+    (4.0 * (front + votes + clear) as f64 * slow) as u64 + 1000
 }
+
+/// Where the engine's bench puts the DSI (a 4 KB-aligned address).
+pub const DSI_BASE: u64 = 0x1000_0000;
 
 /// The control script of a run of `packets` packets (module doc).
 pub fn control_script(packets: usize, timeout: u64) -> ControlScript {
-    let mut steps = vec![Step::set("start", 1), Step::wait(1), Step::set("start", 0)];
+    let mut steps = vec![
+        Step::set("dsi_base", u128::from(DSI_BASE)),
+        Step::set("start", 1),
+        Step::set("clear", 1),
+        Step::wait(1),
+        Step::set("start", 0),
+        Step::set("clear", 0),
+    ];
     for _ in 0..packets {
         steps.push(Step::until("done", 1, timeout));
         steps.push(Step::wait(1));
         steps.push(Step::expect("done", 0));
         steps.extend(SAMPLED.iter().map(|n| Step::sample(n)));
     }
+    steps.push(Step::until("busy", 0, timeout));
     steps.extend(FINAL.iter().map(|n| Step::sample(n)));
     ControlScript::new(steps)
 }
 
-/// The 32-bit lanes of a vote beat.
-fn lanes(tdata: &Word, k: u32) -> Vec<u32> {
-    let limbs = tdata.limbs();
-    (0..k as usize).map(|i| (limbs.get(i / 2).copied().unwrap_or(0) >> (32 * (i % 2))) as u32).collect()
+/// The memory the bench starts from: the DSI region, every byte non-zero
+/// (so a score the clearing missed shows).
+pub fn initial_image(p: &EventorParams) -> MemImage {
+    let n = BlockLayout::of(p).bytes() as usize;
+    MemImage { base: DSI_BASE, bytes: (0..n).map(|i| 0x80 | (i * 37 % 127) as u8).collect() }
 }
 
-/// What the vote stream gave: the DSI and the votes.
-#[derive(Debug)]
-struct Decoded {
-    dsi: Dsi<u16>,
-    votes: u64,
-}
-
-/// Decodes the captured vote beats of `n` packets into a DSI, checking the
-/// framing (module doc).
-fn decode_votes(p: &EventorParams, shape: DsiShape, beats: &[Beat], n: usize) -> Result<Decoded, String> {
-    let mut dsi: Dsi<u16> = Dsi::new(shape);
-    let len = shape.len();
-    let (mut votes, mut packet) = (0u64, 0usize);
-    let abits = p.dsi.addr_bits();
-    for (i, b) in beats.iter().enumerate() {
-        let addrs = interface::decode_vote_beat(&lanes(&b.tdata, p.pe_count), abits)
-            .map_err(|e| format!("vote beat {i} (packet {packet}): {e}"))?;
-        if b.tlast {
-            if !addrs.is_empty() {
-                return Err(format!("vote beat {i} (packet {packet}): tlast on a beat with {} votes; a packet ends with an empty beat", addrs.len()));
-            }
-            packet += 1;
-            continue;
-        }
-        if addrs.is_empty() {
-            return Err(format!("vote beat {i} (packet {packet}): a beat with no valid lane and no tlast"));
-        }
-        if packet >= n {
-            return Err(format!("vote beat {i}: votes after the end beat of the last packet ({n})"));
-        }
-        for a in addrs {
-            let s = dsi.data_mut().get_mut(a as usize).filter(|_| (a as usize) < len).ok_or_else(|| {
-                format!("vote beat {i} (packet {packet}): address {a} is outside the {} x {} x {} DSI", shape.dim_x, shape.dim_y, shape.dim_z)
-            })?;
-            *s = s.saturating_add(1);
-            votes += 1;
-        }
-    }
-    if packet != n {
-        return Err(format!("the vote stream ended {packet} packets, the view has {n}"));
-    }
-    Ok(Decoded { dsi, votes })
+/// The golden layout of `p`'s DSI (`slamhdl_emvs::dsi_memory`).
+pub fn layout(p: &EventorParams) -> Result<DsiLayout, String> {
+    let d = p.dsi;
+    let shape = DsiShape { dim_x: d.dim_x as usize, dim_y: d.dim_y as usize, dim_z: d.dim_z as usize };
+    DsiLayout::new(shape, p.vote.brick.map(|b| b as usize))
 }
 
 impl EventorEngine {
@@ -293,7 +286,7 @@ impl EventorEngine {
     /// Runs the bench on one view's packets.
     fn run_bench(&self, b: &mut Built, v: &CaptureVectors, max_cycles: u64) -> Result<(StreamOutcome, Captured), String> {
         let o = &self.opts;
-        let bench = BenchOptions { max_cycles, ..BenchOptions::schedule(o.seed, o.idle, o.stall) };
+        let bench = BenchOptions { max_cycles, dram: o.dram.clone(), ..BenchOptions::schedule(o.seed, o.idle, o.stall) };
         match o.engine {
             Engine::Sim => dslsim::run_capture_vectors(&b.design, &b.spec, v, &bench).map_err(|e| e.to_string()),
             _ => {
@@ -316,6 +309,7 @@ impl EventorEngine {
     pub fn run_view(&self, shape: DsiShape, packets: &[QuantizedPacket]) -> Result<ViewVotes, String> {
         let o = &self.opts;
         let p = params(shape, o.packet_size, o.pe_count, o.vote)?;
+        let lay = layout(&p)?;
         if let Some((i, q)) = packets.iter().enumerate().find(|(_, q)| q.events.len() > o.packet_size as usize) {
             return Err(format!("packet {i} has {} events, more than `emvs.packet_size` = {}", q.events.len(), o.packet_size));
         }
@@ -325,11 +319,14 @@ impl EventorEngine {
             let hardware = HardwareRun { clock_mhz: o.clock_mhz, ..Default::default() };
             return Ok(ViewVotes { dsi: Dsi::new(shape), counts, events_used: 0, hardware: Some(hardware) });
         }
-        let timeout = packet_timeout(&p, o.idle, o.stall);
-        // the vote stream: every beat until the script has seen each packet's done
+        let dram_stall = o.dram.ar_stall_prob.max(o.dram.aw_stall_prob).max(o.dram.w_stall_prob);
+        let timeout = packet_timeout(&p, o.idle, o.stall, dram_stall)
+            + o.dram.read_extra_max.max(o.dram.write_extra_max) * 4 * u64::from(p.packet_size) * u64::from(p.dsi.dim_z) / 16;
+        // the DSI in the model's memory, cleared by the accelerator first
         let script = control_script(packets.len(), timeout);
-        let v = CaptureVectors { inputs: vec![packet_stream(&p, packets)], counts: vec![UNTIL_SCRIPT], control: script, memory: None };
-        let max_cycles = timeout.saturating_mul(packets.len() as u64 + 1);
+        let memory = MemoryVectors { initial: initial_image(&p), expected: None };
+        let v = CaptureVectors { inputs: vec![packet_stream(&p, packets)], counts: vec![], control: script, memory: Some(memory) };
+        let max_cycles = timeout.saturating_mul(packets.len() as u64 + 2);
         let mut slot = self.built.lock().map_err(|_| "internal: a poisoned lock")?;
         let b = self.build(&mut slot, &p)?;
         let (outcome, captured) = self.run_bench(b, &v, max_cycles)?;
@@ -337,15 +334,25 @@ impl EventorEngine {
         if !outcome.is_pass() {
             return Err(format!("the {name} engine's run of {} packets failed: {outcome}", packets.len()));
         }
-        let vote_beats = captured.beats.first().ok_or("internal: no vote stream captured")?;
-        let decoded = decode_votes(&p, shape, vote_beats, packets.len())?;
+        let report = captured.dram.as_ref().ok_or("internal: no DRAM report")?;
+        let image = report.final_image.as_ref().ok_or("internal: the DRAM model gave no final image")?;
+        let dsi = lay.read_back(&image.bytes, image.base, DSI_BASE)?;
         // the samples, in script order
         let want = packets.len() * SAMPLED.len() + FINAL.len();
         if captured.control.len() != want {
             return Err(format!("internal: {} control samples, expected {want}", captured.control.len()));
         }
         let value = |k: usize| captured.control[k].1.to_u128().and_then(|v| u64::try_from(v).ok()).unwrap_or(u64::MAX);
-        let mut run = HardwareRun { votes: decoded.votes, events_in, clock_mhz: o.clock_mhz, ..Default::default() };
+        let c = &report.counters;
+        let mut run = HardwareRun {
+            events_in,
+            clock_mhz: o.clock_mhz,
+            slots_used: c.slots_used,
+            dram_bytes_read: c.ports.iter().map(|p| p.read_bytes).sum(),
+            dram_bytes_written: c.ports.iter().map(|p| p.write_bytes).sum(),
+            clear_slots: lay.blocks() as u64,
+            ..Default::default()
+        };
         let (mut nonpos, mut oor) = (0, 0);
         for i in 0..packets.len() {
             let s = |j: usize| value(i * SAMPLED.len() + j);
@@ -358,23 +365,31 @@ impl EventorEngine {
             run.pp_cycles.push(s(5));
         }
         let f = |j: usize| value(packets.len() * SAMPLED.len() + j);
-        let (done, votes, framing, overflow) = (f(0), f(1), f(2), f(3));
-        if done != packets.len() as u64 || votes != decoded.votes || framing != 0 || overflow != 0 {
+        let (done, votes, framing, overflow, busy) = (f(0), f(1), f(2), f(3), f(4));
+        let (clear, flush, updates, rmws, errors) = (f(5), f(6), f(7), f(8), f(9));
+        if done != packets.len() as u64 || framing != 0 || overflow != 0 || busy != 0 || errors != 0 {
             return Err(format!(
-                "the {name} engine's final counters disagree with the bench: packets_done {done} (sent {}), votes {votes} \
-                 (the vote stream carried {}), framing_errors {framing} (expected 0), overflow {overflow} (expected 0)",
-                packets.len(),
-                decoded.votes
+                "the {name} engine's final counters: packets_done {done} (sent {}), framing_errors {framing}, overflow {overflow}, \
+                 busy {busy}, axi_errors {errors} (expected 0 each but the first)",
+                packets.len()
             ));
+        }
+        if updates > votes || rmws > updates {
+            return Err(format!("the {name} engine's vote unit counted {votes} votes, {updates} block updates and {rmws} read-modify-writes"));
         }
         if nonpos + oor > events_in {
             return Err(format!("the hardware dropped {} events of {events_in}", nonpos + oor));
         }
+        run.votes = votes;
+        run.clear_cycles = clear;
+        run.flush_cycles = flush;
+        run.block_updates = updates;
+        run.block_rmws = rmws;
         counts.nonpositive_w = nonpos;
         counts.canonical_out_of_range = oor;
-        counts.votes = decoded.votes;
-        counts.saturated_voxels = decoded.dsi.data().iter().filter(|&&s| s == u16::MAX).count() as u64;
-        Ok(ViewVotes { dsi: decoded.dsi, counts, events_used: events_in - nonpos - oor, hardware: Some(run) })
+        counts.votes = votes;
+        counts.saturated_voxels = dsi.data().iter().filter(|&&s| s == u16::MAX).count() as u64;
+        Ok(ViewVotes { dsi, counts, events_used: events_in - nonpos - oor, hardware: Some(run) })
     }
 }
 
@@ -403,45 +418,16 @@ mod tests {
     }
 
     #[test]
-    fn vote_beats_decode_into_the_dsi() {
-        let shape = DsiShape { dim_x: 5, dim_y: 4, dim_z: 3 };
+    fn the_initial_image_covers_the_dsi_with_no_zero_byte() {
         let p = p(3);
-        let lane = |a: u32| 0x8000_0000u32 | a;
-        let beat = |l: [u32; 3], last: bool| {
-            let limbs = [u64::from(l[0]) | u64::from(l[1]) << 32, u64::from(l[2])];
-            Beat { tdata: Word::from_limbs(&limbs), tuser: false, tlast: last, sideband: vec![] }
-        };
-        let beats = vec![
-            beat([lane(0), 0, lane(shape.index(4, 3, 2) as u32)], false),
-            beat([lane(0), lane(7), 0], false),
-            beat([0; 3], true),
-            beat([0; 3], true),
-        ];
-        let d = decode_votes(&p, shape, &beats, 2).unwrap();
-        assert_eq!(d.votes, 4);
-        assert_eq!(d.dsi.data()[0], 2);
-        assert_eq!(d.dsi.get(4, 3, 2), 1);
-        assert_eq!(d.dsi.data()[7], 1);
-        // framing errors
-        for (bad, what) in [
-            (vec![beat([lane(1), 0, 0], true)], "tlast on a beat with"),
-            (vec![beat([0; 3], false), beat([0; 3], true)], "no valid lane and no tlast"),
-            (vec![beat([lane(60), 0, 0], false), beat([0; 3], true)], "outside the 5 x 4 x 3 DSI"),
-            (vec![beat([0x4000_0001, 0, 0], false)], "bits outside"),
-        ] {
-            let e = decode_votes(&p, shape, &bad, 1).err().unwrap_or_default();
-            assert!(e.contains(what), "{what}: {e}");
-        }
-        assert!(decode_votes(&p, shape, &beats[..3], 2).unwrap_err().contains("ended 1 packets"));
-        // the bench captures every beat until the script ends: beats after
-        // the last packet's end beat are errors here
-        let end = [beats.clone(), vec![beat([0; 3], true)]].concat();
-        assert!(decode_votes(&p, shape, &end, 2).unwrap_err().contains("ended 3 packets, the view has 2"));
-        let vote = [beats.clone(), vec![beat([lane(1), 0, 0], false)]].concat();
-        assert!(decode_votes(&p, shape, &vote, 2).unwrap_err().contains("votes after the end beat of the last packet"));
-        // saturation at 65535
-        let many: Vec<Beat> = std::iter::repeat_n(beat([lane(3), lane(3), lane(3)], false), 21_846).chain([beat([0; 3], true)]).collect();
-        assert_eq!(decode_votes(&p, shape, &many, 1).unwrap().dsi.data()[3], u16::MAX);
+        let img = initial_image(&p);
+        let lay = layout(&p).unwrap();
+        assert_eq!((img.base, img.bytes.len()), (DSI_BASE, lay.bytes()));
+        assert!(img.bytes.iter().all(|&b| b != 0), "a score the clearing misses must show");
+        // what the host reads back is the image through the layout
+        let d = lay.read_back(&img.bytes, img.base, DSI_BASE).unwrap();
+        let a = lay.byte_offset(4, 3, 2);
+        assert_eq!(d.get(4, 3, 2), u16::from_le_bytes([img.bytes[a], img.bytes[a + 1]]));
     }
 
     #[test]
@@ -458,11 +444,12 @@ mod tests {
         assert_eq!(s.len(), 2 * one_packet);
         assert!(s[one_packet - 1].tlast && s[2 * one_packet - 1].tlast);
         assert_eq!(s.iter().filter(|b| b.tlast).count(), 2);
-        assert_eq!(s[9].tdata, Word::from(0b010u32), "the skip mask");
-        // the script: start pulse, then 9 steps per packet, then the final samples
+        assert_eq!(s[9].tdata, slamhdl_cosim::Word::from(0b010u32), "the skip mask");
+        // the script: base, start and clear, then 9 steps per packet, then busy 0 and the final samples
         let c = control_script(2, 99);
-        assert_eq!(c.steps.len(), 3 + 2 * (3 + SAMPLED.len()) + FINAL.len());
-        assert_eq!(c.steps[3], Step::until("done", 1, 99));
-        assert!(packet_timeout(&p, 0.5, 0.5) > 4 * packet_timeout(&p, 0.0, 0.0) - 4000);
+        assert_eq!(c.steps.len(), 6 + 2 * (3 + SAMPLED.len()) + 1 + FINAL.len());
+        assert_eq!(c.steps[6], Step::until("done", 1, 99));
+        assert_eq!(c.steps[6 + 2 * (3 + SAMPLED.len())], Step::until("busy", 0, 99));
+        assert!(packet_timeout(&p, 0.5, 0.5, 0.0) > 4 * packet_timeout(&p, 0.0, 0.0, 0.0) - 4000);
     }
 }

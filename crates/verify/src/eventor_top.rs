@@ -9,7 +9,7 @@
 
 use crate::eventor_pe_zi::test_design;
 use rand::Rng;
-use slamhdl_cores::eventor::interface::{packet_beats, EventorParams, CONTROL_INPUTS, CONTROL_OUTPUTS, VOTE_VALID_BIT};
+use slamhdl_cores::eventor::interface::{packet_beats, EventorParams, VOTES_CONTROL_INPUTS, VOTES_CONTROL_OUTPUTS, VOTE_VALID_BIT};
 use slamhdl_cores::eventor::top;
 use slamhdl_cosim::control::{ControlScript, Step};
 use slamhdl_cosim::{Beat, StreamVectors, TbSpec, Word};
@@ -34,12 +34,12 @@ pub struct TestPacket {
 
 /// The top as a test design.
 pub fn design(p: &EventorParams) -> TestDesign {
-    test_design(top::build(p).unwrap_or_else(|e| panic!("{e}")))
+    test_design(top::build_votes(p).unwrap_or_else(|e| panic!("{e}")))
 }
 
 /// Its bench description: `start` and the counters on the control script.
 pub fn tb(td: &TestDesign) -> TbSpec {
-    let names: Vec<&str> = CONTROL_INPUTS.iter().chain(CONTROL_OUTPUTS.iter()).map(|c| c.0).collect();
+    let names: Vec<&str> = VOTES_CONTROL_INPUTS.iter().chain(VOTES_CONTROL_OUTPUTS.iter()).map(|c| c.0).collect();
     slamhdl_gen::tb_spec(td.design.top()).with_control(&names).expect("the control ports exist")
 }
 

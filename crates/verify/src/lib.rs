@@ -15,6 +15,7 @@ pub mod eventor_pe_zi;
 pub mod eventor_top;
 pub mod pingpong;
 pub mod streams;
+pub mod vote_unit;
 pub mod wide;
 
 use slamhdl_config::{ConfigFile, HardwareConfig};

@@ -146,6 +146,48 @@ impl Default for VoteParams {
     }
 }
 
+/// Where the DSI sits in memory (the brick layout of `docs/eventor-rtl.md`;
+/// the host reads it back with `slamhdl_emvs::dsi_memory`, written from the
+/// same rules): a brick `bx x by x bz` of 16 scores is one 32-byte block,
+/// `block = x / bx + nbx (y / by + nby (z / bz))`, `offset = x % bx + bx (y
+/// % by + by (z % bz))`, the score at byte `base + 32 block + 2 offset`,
+/// little-endian.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BlockLayout {
+    /// The brick.
+    pub brick: [u32; 3],
+    /// Bricks along x, y and z: `ceil(dim / brick)`.
+    pub n: [u32; 3],
+}
+
+/// Bytes of one block (one DDR slot of the memory model).
+pub const BLOCK_BYTES: u32 = 32;
+
+impl BlockLayout {
+    /// The layout of `p`'s DSI and brick.
+    pub fn of(p: &EventorParams) -> BlockLayout {
+        let b = p.vote.brick;
+        let d = [p.dsi.dim_x, p.dsi.dim_y, p.dsi.dim_z];
+        BlockLayout { brick: b, n: [0, 1, 2].map(|i| d[i].div_ceil(b[i].max(1))) }
+    }
+    /// Blocks of the DSI.
+    pub fn blocks(&self) -> u64 {
+        self.n.iter().map(|&v| u64::from(v)).product()
+    }
+    /// Bytes of the DSI in memory.
+    pub fn bytes(&self) -> u64 {
+        self.blocks() * u64::from(BLOCK_BYTES)
+    }
+    /// Width of a block index.
+    pub fn block_bits(&self) -> u32 {
+        super::pe_zi::bits_for(self.blocks().saturating_sub(1))
+    }
+    /// `log2` of the brick's sides.
+    pub fn log2(&self) -> [u32; 3] {
+        self.brick.map(|b| b.trailing_zeros())
+    }
+}
+
 /// The largest `mem_ports` (the Zynq-7020's HP ports).
 pub const MAX_MEM_PORTS: u32 = 4;
 /// The range of `cache_lines`.
@@ -202,6 +244,10 @@ impl EventorParams {
     pub fn top_name(&self) -> String {
         format!("{}_eventor", self.prefix)
     }
+    /// The vote-stream top's name.
+    pub fn votes_top_name(&self) -> String {
+        format!("{}_eventor_votes", self.prefix)
+    }
     /// Groups of K planes per packet: `ceil(dim_z / K)`.
     pub fn groups(&self) -> u32 {
         self.dsi.dim_z.div_ceil(self.pe_count.max(1))
@@ -215,18 +261,30 @@ impl EventorParams {
 /// A control port of the top: name, width, meaning.
 pub type ControlPort = (&'static str, u32, &'static str);
 
-/// The control inputs, as ports of the top (for the AXI4-Lite wrapper of a
-/// later issue; `report.json` lists them).
-pub const CONTROL_INPUTS: [ControlPort; 1] = [(
-    "start",
-    1,
-    "pulse: clears every counter, starts the cycle count of the first packet and lets the packet stream in (s_axis_packets_tready is 0 before the first start)",
-)];
+/// The control inputs of the top `<prefix>_eventor`, as ports (for the
+/// AXI4-Lite wrapper of a later issue; `report.json` lists them).
+pub const CONTROL_INPUTS: [ControlPort; 3] = [
+    (
+        "start",
+        1,
+        "pulse: clears every counter, starts the cycle count of the first packet and lets the packet stream in (s_axis_packets_tready is 0 before the first start)",
+    ),
+    (
+        "clear",
+        1,
+        "pulse (remembered until done): zero the whole DSI in memory, after every vote taken before the pulse is written and before any vote after it; pulse it before a reference view's first packet, which may follow at once",
+    ),
+    ("dsi_base", 32, "byte address of the DSI in memory (bits 4:0 ignored: 32-byte blocks); hold it while busy"),
+];
 
-/// The control outputs: status and counters. Every counter is a register
-/// updated at the clock edge that ends a `done` cycle (read it from the
-/// cycle after `done`); totals since the last `start`.
-pub const CONTROL_OUTPUTS: [ControlPort; 11] = [
+/// The control inputs of the vote-stream top `<prefix>_eventor_votes`.
+pub const VOTES_CONTROL_INPUTS: [ControlPort; 1] = [CONTROL_INPUTS[0]];
+
+/// The control outputs of the vote-stream top `<prefix>_eventor_votes`:
+/// status and counters. Every counter is a register updated at the clock
+/// edge that ends a `done` cycle (read it from the cycle after `done`);
+/// totals since the last `start`.
+pub const VOTES_CONTROL_OUTPUTS: [ControlPort; 11] = [
     ("busy", 1, "a packet is in the accelerator (a buffer holds one, a controller runs or a vote beat waits)"),
     ("done", 1, "pulse: a packet's end beat left on m_axis_votes in this cycle (its votes all left before it)"),
     ("packets_done", 32, "packets whose end beat has left"),
@@ -238,6 +296,30 @@ pub const CONTROL_OUTPUTS: [ControlPort; 11] = [
     ("last_packet_cycles", 32, "cycles from the previous done (or from start, for the first packet) to the last done"),
     ("last_cp_cycles", 32, "the last done packet's canonical projection: cycles from the CP controller taking it to its last canonical point stored in Buf_I"),
     ("last_pp_cycles", 32, "the last done packet's proportional projection: cycles from the PP controller taking it to its end beat issued"),
+];
+
+/// The control outputs of the top `<prefix>_eventor`: status and
+/// counters. The packet counters are registers updated at the clock edge
+/// that ends a `done` cycle (read them from the cycle after `done`); totals
+/// since the last `start`.
+pub const CONTROL_OUTPUTS: [ControlPort; 17] = [
+    ("busy", 1, "a packet is in the accelerator or the vote unit holds votes not yet in memory; 0: the DSI in memory is complete"),
+    ("done", 1, "pulse: the vote unit took a packet's end token in this cycle (every vote of the packet is in its cache or on its way to memory)"),
+    ("packets_done", 32, "packets whose end token the vote unit has taken"),
+    ("nonpositive_w", 32, "events dropped with w' <= 0 (docs/eventor-quantization.md, PE_Z0 3), over the done packets"),
+    ("canonical_out_of_range", 32, "events dropped with X0 or Y0 outside sQ9.7 (PE_Z0 5), over the done packets"),
+    ("votes", 48, "votes the vote unit has taken"),
+    ("framing_errors", 32, "done packets whose tlast came before their last phi_by beat (completed without events or votes)"),
+    ("overflow", 1, "sticky since reset: a packet had more than packet_size events (the excess dropped)"),
+    ("last_packet_cycles", 32, "cycles from the previous done (or from start, for the first packet) to the last done"),
+    ("last_cp_cycles", 32, "the last done packet's canonical projection: cycles from the CP controller taking it to its last canonical point stored in Buf_I"),
+    ("last_pp_cycles", 32, "the last done packet's proportional projection: cycles from the PP controller taking it to its end row issued"),
+    ("clearing", 1, "the DSI is being cleared"),
+    ("last_clear_cycles", 32, "cycles of the last clearing, from clear to its last write response (keyframe cost)"),
+    ("flush_cycles", 32, "cycles in which the front end held no packet and the vote unit was busy outside clearing: its final flushes and drains"),
+    ("block_updates", 48, "block updates the coalescing cache took (a packet row's votes in one 32-byte block)"),
+    ("block_rmws", 48, "read-modify-writes of a 32-byte block issued to memory"),
+    ("axi_errors", 32, "read beats with RRESP other than OKAY and write responses with an error"),
 ];
 
 #[cfg(test)]

@@ -9,16 +9,23 @@
 //! accelerator around them: `interface` (the top's parameters, stream beat
 //! layouts and control ports), `loader` (the packet stream into Buf_H,
 //! Buf_P and Buf_E), `cp` (the canonical projection controller), `pp` (the
-//! proportional projection controller and data allocator) and `top` (the
-//! double buffers, the wiring and the counters).
+//! proportional projection controller and data allocator), the vote
+//! execute unit (`merge`: a row's votes into block updates; `cache`: the
+//! coalescing cache; `rmw`: one memory port's read-modify-write, hazard
+//! window and clearing; `vote_unit`: them together) and `top` (the double
+//! buffers, the wiring and the counters).
 
+pub mod cache;
 pub mod cp;
 pub mod divider;
 pub mod interface;
 pub mod loader;
+pub mod merge;
 pub mod pe_z0;
 pub mod pe_array;
 pub mod pe_z0_stream;
 pub mod pe_zi;
 pub mod pp;
+pub mod rmw;
 pub mod top;
+pub mod vote_unit;

@@ -15,6 +15,10 @@
 //!   one per clock while the vote queue has room. After the last group
 //!   state `ENDTOK` issues the packet's end token, releasing Buf_I and
 //!   Buf_P and taking the info item.
+//! * **Coordinates.** Built with `coords`, each row also carries, per lane
+//!   `k`, the voxel `x<k>`, `y<k>` of its vote and the row's first plane
+//!   `z0` (lane `k` is plane `z0 + k`), for the vote execute unit
+//!   ([`super::merge`]).
 //! * **Votes.** Each point read gives, [`super::pe_zi::LATENCY`] + 1 cycles
 //!   later, K lanes (valid bit and address) for planes `g K + k`; a lane
 //!   row with at least one vote is queued, an empty one is dropped. The end
@@ -66,7 +70,7 @@ pub struct Pp {
 /// The controller in the top `m`, reading `buf_i` and `buf_p` (whose inputs
 /// it drives) and taking `info` (fields `nonpositive_w`, `out_of_range`,
 /// `framing_error`, `cycles`) once per packet.
-pub fn build(m: &mut ModuleBuilder, p: &EventorParams, pe_array: &Design, buf_i: &PingPong, buf_p: &PingPong, info: Stream) -> Pp {
+pub fn build(m: &mut ModuleBuilder, p: &EventorParams, pe_array: &Design, buf_i: &PingPong, buf_p: &PingPong, info: Stream, coords: bool) -> Pp {
     let k_n = p.pe_count;
     let dim_z = p.dsi.dim_z;
     let zb = p.dsi.z_bits();
@@ -162,13 +166,22 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, pe_array: &Design, buf_i:
     }
     let refs: Vec<(&str, Val)> = inputs.iter().map(|(n, v)| (n.as_str(), v.clone())).collect();
     let pe = m.instance("pe_array", pe_array, &refs);
-    // the voxel coordinates: the address holds them
+    let lat = buf_i.latency + pe_zi::LATENCY;
+    // the voxel coordinates: on the rows with `coords`, else the address holds them
+    let mut coord_fields = vec![];
     for k in 0..k_n {
-        for o in ["vote_x", "vote_y"] {
-            m.unread(&pe.out(&format!("{o}_{k}")));
+        for (o, f) in [("vote_x", "x"), ("vote_y", "y")] {
+            let v = pe.out(&format!("{o}_{k}"));
+            if coords {
+                coord_fields.push((format!("{f}{k}"), v));
+            } else {
+                m.unread(&v);
+            }
         }
     }
-    let lat = buf_i.latency + pe_zi::LATENCY;
+    if coords {
+        coord_fields.push(("z0".to_string(), delay(m, "pp_zrow", &z.q(), lat)));
+    }
     let tag = delay(m, "pp_tag", &issue_read, lat);
     let tok = delay(m, "pp_tok", &issue_tok, lat);
     let tinfo = delay(m, "pp_info", &mux(&issue_tok, &tok_info, &Val::uint(tok_info.width(), 0)), lat);
@@ -189,6 +202,9 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, pe_array: &Design, buf_i:
     fields.push(("cp_cycles", tinfo.bits(32, 32)));
     fields.push(("pp_cycles", tinfo.bits(64, 32)));
     fields.push(("framing_error", tinfo.bits(96, 1)));
+    for (n, v) in &coord_fields {
+        fields.push((n.as_str(), v.clone()));
+    }
     // the queue never refuses a row (credits), so its ready is not read
     let (rows, rows_ready) = Stream::new(m, "pp_rows", &push, &fields, None, Some(&tok));
     m.unread(&rows_ready);

@@ -1,0 +1,154 @@
+//! The vote execute unit on three engines against the DRAM model, its
+//! final memory compared with the golden model's
+//! (`slamhdl_emvs::dsi_memory::DsiLayout::execute_votes` on the same
+//! initial image): hazards (1,000 votes to one voxel; alternating votes to
+//! two voxels of one block; two blocks that share a cache line, so each
+//! vote evicts the other and the read-modify-writes of one block follow
+//! each other), the last voxel of the DSI, saturation from a preloaded
+//! image, clearing, and random rows, with and without random memory
+//! latency and back-pressure and random bench idle and stall.
+
+use slamhdl_cores::eventor::interface::{EventorParams, VoteParams};
+use slamhdl_cosim::{BenchOptions, StreamOutcome, StreamVectors};
+use slamhdl_dram::DramOptions;
+use slamhdl_verify::control_bench::bench_three_engines;
+use slamhdl_verify::vote_unit::{design, image, layout, tb, vectors, Row, DSI_BASE};
+
+type Rows = Vec<Row>;
+
+fn params(dx: u32, dy: u32, dz: u32, k: u32, ports: u32, lines: u32) -> EventorParams {
+    let mut p = slamhdl_verify::eventor_top::params(dx, dy, dz, 64, k);
+    p.vote = VoteParams { mem_ports: ports, cache_lines: lines, ..VoteParams::default() };
+    p
+}
+
+fn random_dram() -> DramOptions {
+    DramOptions {
+        ar_stall_prob: 0.3,
+        aw_stall_prob: 0.3,
+        w_stall_prob: 0.3,
+        read_extra_prob: 0.5,
+        read_extra_max: 60,
+        write_extra_prob: 0.5,
+        write_extra_max: 40,
+        ..DramOptions::default()
+    }
+}
+
+/// Runs `v` on three engines under the default model and a random one;
+/// every engine must pass (its final image equal to the golden one) and
+/// agree with the others on every DRAM figure.
+fn run(p: &EventorParams, v: &StreamVectors, tag: &str, what: &str) {
+    let td = design(p, tag);
+    let spec = tb(&td);
+    for (seed, idle, stall, dram) in [(1, 0.0, 0.0, DramOptions::default()), (2, 0.3, 0.0, random_dram())] {
+        let o = BenchOptions { seed, idle, stall, max_cycles: 2_000_000, dram, ..BenchOptions::default() };
+        let [sim, ver, ica] = bench_three_engines(&td, &spec, v, &o);
+        for (name, r) in [("sim", &sim), ("verilator", &ver), ("icarus", &ica)] {
+            assert!(matches!(r.0, StreamOutcome::Pass { .. }), "{what}, seed {seed}, {name}: {}", r.0);
+        }
+        assert_eq!(sim.0, ver.0, "{what}, seed {seed}: the DSL simulator and Verilator disagree");
+        assert_eq!(ica.0, ver.0, "{what}, seed {seed}: Icarus and Verilator disagree");
+        assert_eq!(sim.1.dram, ver.1.dram, "{what}, seed {seed}");
+        assert_eq!(ica.1.dram, ver.1.dram, "{what}, seed {seed}");
+        assert_eq!(sim.1.control, ver.1.control, "{what}, seed {seed}: the counters");
+        assert_eq!(ica.1.control, ver.1.control, "{what}, seed {seed}: the counters");
+        let errors = ver.1.control.last().map(|c| c.1.to_u128());
+        assert_eq!(errors, Some(Some(0)), "{what}: axi_errors");
+    }
+}
+
+fn one(p: &EventorParams, x: u8, y: u8, z: u32) -> Row {
+    let k = p.pe_count;
+    let z0 = z - z % k;
+    let mut lanes = vec![None; k as usize];
+    lanes[(z - z0) as usize] = Some((x, y));
+    (lanes, z0)
+}
+
+#[test]
+fn a_thousand_votes_to_one_voxel() {
+    let p = params(16, 12, 8, 4, 2, 64);
+    let rows: Rows = (0..1000).map(|_| one(&p, 5, 7, 6)).collect();
+    let v = vectors(&p, &rows, 100, image(&p, &|_| 0), false);
+    run(&p, &v, "thousand", "1,000 votes to (5, 7, 6)");
+}
+
+#[test]
+fn alternating_voxels_and_lines() {
+    let p = params(16, 12, 8, 4, 2, 64);
+    // two voxels of one block (2 x 2 x 4 bricks), alternating
+    let mut rows: Rows = (0..300).map(|i| one(&p, 4 + (i % 2) as u8, 2, 1)).collect();
+    // two blocks on one cache line (block b and b + 64): every vote evicts the other
+    let lay = layout(&p);
+    let (b0, b1) = (lay.block_of(0, 0, 0), lay.block_of(0, 4, 4));
+    assert_eq!((b1 - b0) % 64, 0, "the two blocks share a line of the 64-line cache");
+    rows.extend((0..300).map(|i| if i % 2 == 0 { one(&p, 0, 0, 0) } else { one(&p, 0, 4, 4) }));
+    let v = vectors(&p, &rows, 0, image(&p, &|i| (i * 7 % 251) as u8), false);
+    run(&p, &v, "alternating", "alternating voxels and lines");
+}
+
+#[test]
+fn last_voxel_and_odd_sizes_on_three_ports() {
+    // 37 x 5 x 7 with K = 3: padded bricks; every lane of the last group
+    let p = params(37, 5, 7, 3, 3, 64);
+    let mut rows: Rows = vec![];
+    for i in 0..40u8 {
+        rows.push((vec![Some((36, 4)), None, None], 6));
+        rows.push((vec![Some((36, 4)), Some((36 - i % 3, 4 - i % 2)), Some((36, 4))], 3));
+        rows.push(one(&p, 36, 4, 6));
+        rows.push((vec![Some((i % 37, i % 5)), Some(((i * 3) % 37, (i * 2) % 5)), Some((i % 37, 0))], 3));
+    }
+    let v = vectors(&p, &rows, 7, image(&p, &|i| (i % 13) as u8), false);
+    run(&p, &v, "last", "the last voxel, 37 x 5 x 7, 3 ports");
+}
+
+#[test]
+fn saturates_exactly_from_a_preloaded_image() {
+    let p = params(16, 12, 8, 4, 4, 64);
+    let lay = layout(&p);
+    // every score 65,530 (0xfffa): 10 votes to one voxel saturate, 5 reach 65,535 exactly
+    let mut img = image(&p, &|i| if i % 2 == 0 { 0xfa } else { 0xff });
+    let rel = (DSI_BASE - img.base) as usize;
+    let at = |x, y, z| rel + lay.byte_offset(x, y, z);
+    img.bytes[at(1, 1, 1)] = 0xfe; // 65,534: one vote to 65,535, the rest saturate
+    let mut rows: Rows = vec![];
+    for _ in 0..10 {
+        rows.push(one(&p, 3, 3, 3));
+        rows.push(one(&p, 1, 1, 1));
+    }
+    rows.extend((0..5).map(|_| one(&p, 9, 9, 5)));
+    let v = vectors(&p, &rows, 3, img, false);
+    run(&p, &v, "saturation", "saturation from 65,530");
+}
+
+/// A xorshift generator.
+fn rng(seed: u64) -> impl FnMut() -> u64 {
+    let mut x = seed | 1;
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    }
+}
+
+#[test]
+fn random_rows_after_a_clear() {
+    for (ports, k, lines) in [(1, 4, 64), (4, 8, 128)] {
+        let p = params(24, 20, 16, k, ports, lines);
+        let mut r = rng(u64::from(ports) * 77);
+        let mut rows: Rows = vec![];
+        for _ in 0..400 {
+            let z0 = (r() % u64::from(16 / k)) as u32 * k;
+            let (cx, cy) = ((r() % 24) as u8, (r() % 20) as u8);
+            let lanes = (0..k)
+                .map(|_| (!r().is_multiple_of(4)).then(|| ((cx + (r() % 3) as u8).min(23), (cy + (r() % 2) as u8).min(19))))
+                .collect();
+            rows.push((lanes, z0));
+        }
+        // garbage everywhere: the clear must zero the whole DSI first
+        let v = vectors(&p, &rows, 50, image(&p, &|i| (i * 31 % 256) as u8), true);
+        run(&p, &v, &format!("random{ports}"), &format!("random rows after a clear, {ports} ports, K = {k}"));
+    }
+}
