@@ -131,7 +131,7 @@ struct Counters {
     outputs: Vec<(&'static str, Val)>,
 }
 
-fn counters(m: &mut ModuleBuilder, start: &Val, done: &Val, info: &dyn Fn(&str) -> Val, votes_now: &Val) -> Counters {
+fn counters(m: &mut ModuleBuilder, start: &Val, done: &Val, info: &dyn Fn(&str) -> Val, votes_now: &Val, pause: &Val) -> Counters {
     let reg32 = |m: &mut ModuleBuilder, n: &str| m.reg(&format!("{n}_q"), Ty::u(32), Some(0));
     let packets_done = reg32(m, "packets_done");
     let npw_t = reg32(m, "nonpositive_w");
@@ -152,7 +152,7 @@ fn counters(m: &mut ModuleBuilder, start: &Val, done: &Val, info: &dyn Fn(&str) 
     })
     .otherwise(|m| {
         m.set(&votes_t, &(&votes_t.q() + votes_now).bits(0, 48));
-        m.set(&pkt_cyc, &inc(&pkt_cyc.q()));
+        m.when(&!pause, |m| m.set(&pkt_cyc, &inc(&pkt_cyc.q())));
         m.when(done, |m| {
             m.set(&packets_done, &inc(&packets_done.q()));
             m.set(&npw_t, &(&npw_t.q() + &npw).bits(0, 32));
@@ -238,7 +238,7 @@ pub fn build_votes(p: &EventorParams) -> Result<Design, ElabError> {
     let done = m.name("done_w", &(&fire & &last));
     let info_of = |n: &str| info.iter().find(|(k, _)| *k == n).map(|(_, v)| v.clone()).expect("info field");
     let now = mux(&fire, &votes_now, &Val::uint(6, 0));
-    let c = counters(&mut m, &start, &done, &info_of, &now);
+    let c = counters(&mut m, &start, &done, &info_of, &now, &Val::uint(1, 0));
     let get = |n: &str| c.outputs.iter().find(|(k, _)| *k == n).map(|(_, v)| v.clone()).expect("counter");
     let mut outputs: Vec<(&str, Val)> = vec![("busy", f.busy), ("done", done)];
     for n in ["packets_done", "nonpositive_w", "canonical_out_of_range", "votes", "framing_errors"] {
@@ -293,7 +293,8 @@ pub fn build(p: &EventorParams) -> Result<Design, ElabError> {
 
     let done = m.name("done_w", &vu.token_taken);
     let info_of = |n: &str| vu.token_info.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone()).expect("info field");
-    let c = counters(&mut m, &start, &done, &info_of, &rows_fire_votes.v());
+    // the packet cycles do not count clearing (keyframe_cycles does)
+    let c = counters(&mut m, &start, &done, &info_of, &rows_fire_votes.v(), &vu.clearing);
     let get = |n: &str| c.outputs.iter().find(|(k, _)| *k == n).map(|(_, v)| v.clone()).expect("counter");
 
     // the vote unit's counters
@@ -318,8 +319,7 @@ pub fn build(p: &EventorParams) -> Result<Design, ElabError> {
         m.set(&errors, &(&errors.q() + &vu.errors).bits(0, 32));
         m.when(&(&front_idle & &(&unit_busy & &!&vu.clearing)), |m| m.set(&flush_cyc, &inc(&flush_cyc.q())));
     });
-    m.when(&vu.clear_taken, |m| m.set(&clear_cyc, &zero(32)))
-        .elsewhen(&vu.clearing, |m| m.set(&clear_cyc, &inc(&clear_cyc.q())));
+    m.when(&clear, |m| m.set(&clear_cyc, &Val::uint(32, 1))).elsewhen(&vu.clearing, |m| m.set(&clear_cyc, &inc(&clear_cyc.q())));
 
     let busy = &f.busy | &unit_busy;
     let mut outputs: Vec<(&str, Val)> = vec![("busy", busy), ("done", done)];

@@ -67,7 +67,7 @@ pub struct VoteUnit {
     pub rmw_issued: Val,
     /// Slave errors this cycle, summed over the ports.
     pub errors: Val,
-    /// Clearing in progress.
+    /// A clear is pending (waiting for the votes before it) or running.
     pub clearing: Val,
     /// The unit holds nothing: no row, no valid line, nothing queued or in
     /// flight, not clearing.
@@ -163,7 +163,7 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, rows: Stream, base: &Val,
         update_taken: c.update_taken,
         rmw_issued: issued,
         errors,
-        clearing: clearing_w.v(),
+        clearing: &clearing_w.v() | &clear_pending.q(),
         idle: idle_w.v(),
         clear_taken,
     }
