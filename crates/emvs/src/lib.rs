@@ -14,6 +14,7 @@
 //! | [`config`] | the `[emvs]` table of `configs/eventor_davis.toml` |
 //! | [`geometry`] | `Kv`, depth planes, [`geometry::packet_geometry`] (`H_z0`, `phi`) |
 //! | [`dsi`] | the DSI (index `x + dim_x (y + dim_y z)`), nearest and bilinear voting, `.npy` |
+//! | [`dsi_memory`] | the DSI in DRAM: bricks of 16 scores in 32-byte blocks ([`dsi_memory::DsiLayout`]), read back and written, the golden model of the vote execute unit |
 //! | [`detect`] | the engine-independent detection stage and the point cloud |
 //! | [`reconstruct`] | packets, reference views, the `float` engine |
 //! | [`output`] | PNG/PLY/JSON writers, AbsRel |
@@ -35,6 +36,7 @@ pub mod cli;
 pub mod config;
 pub mod detect;
 pub mod dsi;
+pub mod dsi_memory;
 pub mod geometry;
 pub mod output;
 pub mod packets_file;
