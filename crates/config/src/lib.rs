@@ -308,7 +308,7 @@ impl HardwareConfig {
                     continue;
                 }
             };
-            if !spec.range.contains(&value) {
+            if !spec.allows(value) {
                 diag(
                     DiagnosticKind::OutOfRange,
                     validate::int_out_of_range(spec, value),

@@ -384,8 +384,24 @@ impl<'a> TomlReader<'a> {
 
     /// An integer in `range`; `default` when absent (`None`: required).
     pub fn int<'t, 'd: 't>(&mut self, t: impl Into<Option<&'t Tab<'d>>>, key: &str, range: RangeInclusive<i64>, default: Option<i64>) -> Option<i64> {
-        let t = t.into();
         let allowed = format!("{}..={}", range.start(), range.end());
+        self.int_allowed(t, key, range, &allowed, &format!("an integer in {allowed}"), default)
+    }
+
+    /// An integer in `range`, as [`int`](Self::int), with the allowed values
+    /// in words for the messages: `allowed` in "is out of range (allowed
+    /// ALLOWED)" and "missing ... (integer, allowed ALLOWED)", `expected` in
+    /// "must be EXPECTED, found ...". The caller checks any further rule.
+    pub fn int_allowed<'t, 'd: 't>(
+        &mut self,
+        t: impl Into<Option<&'t Tab<'d>>>,
+        key: &str,
+        range: RangeInclusive<i64>,
+        allowed: &str,
+        expected: &str,
+        default: Option<i64>,
+    ) -> Option<i64> {
+        let t = t.into();
         let Some((item, span)) = self.entry(t, key, || format!("integer, allowed {allowed}"), default.is_none()) else {
             return default;
         };
@@ -399,7 +415,7 @@ impl<'a> TomlReader<'a> {
             }
             other => {
                 let found = self.describe(other);
-                self.wrong_type(span, &field, &format!("an integer in {allowed}"), &found);
+                self.wrong_type(span, &field, expected, &found);
                 None
             }
         }

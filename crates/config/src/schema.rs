@@ -30,7 +30,8 @@
 //! [`DESIGN_CORE`], [`DESIGN_CLOCK_MHZ`], [`IMAGE_WIDTH`], [`IMAGE_HEIGHT`],
 //! [`FAST_ARC_LENGTH`], [`FAST_THRESHOLD`], [`FAST_PIXEL_OUTPUT`],
 //! [`TESSELLATION_ENABLED`], [`TESSELLATION_TILE_WIDTH`],
-//! [`TESSELLATION_TILE_HEIGHT`], [`EVENTOR_PE_COUNT`]), and [`FIELDS`] lists
+//! [`TESSELLATION_TILE_HEIGHT`], [`EVENTOR_PE_COUNT`], [`EVENTOR_MEM_PORTS`],
+//! [`EVENTOR_CACHE_LINES`], [`EVENTOR_BRICK`]), and [`FIELDS`] lists
 //! them all.
 //! The validator reads each field through its constant, so the ranges in the
 //! messages, in [`schema_markdown`] and in `SCHEMA.md` are the ones enforced.
@@ -58,7 +59,8 @@
 //! are accepted here and validated there.
 //!
 //! A config of core `eventor` has no `[image]`; its `[eventor]` table holds
-//! K, and its DSI and packet size are those of its `[emvs]` table:
+//! K and the vote execute unit's parameters, and its DSI and packet size are
+//! those of its `[emvs]` table:
 //!
 //! ```toml
 //! # configs/eventor_davis.toml
@@ -69,6 +71,9 @@
 //!
 //! [eventor]
 //! pe_count = 8
+//! mem_ports = 4
+//! cache_lines = 4096
+//! brick = [2, 2, 4]
 //!
 //! [emvs]
 //! dim_x = 240
@@ -83,11 +88,12 @@ pub use crate::cores::fast::{
     FAST_ARC_LENGTH, FAST_PIXEL_OUTPUT, FAST_THRESHOLD, MAX_TILES, MAX_TILE_COLUMNS, TESSELLATION_ENABLED,
     TESSELLATION_TILE_HEIGHT, TESSELLATION_TILE_WIDTH,
 };
-pub use crate::cores::eventor::EVENTOR_PE_COUNT;
+pub use crate::cores::eventor::{EVENTOR_BRICK, EVENTOR_CACHE_LINES, EVENTOR_MEM_PORTS, EVENTOR_PE_COUNT};
 pub use crate::cores::image::{IMAGE_HEIGHT, IMAGE_WIDTH};
 pub use crate::cores::CoreKind;
 pub use crate::spec::{
-    BoolField, ChoiceField, FieldSpec, FloatField, IntField, NameField, TableSpec, NAME_MAX_LEN, NAME_PATTERN,
+    BoolField, ChoiceField, FieldSpec, FloatField, IntArrayField, IntField, NameField, TableSpec, NAME_MAX_LEN,
+    NAME_PATTERN,
 };
 
 /// The schema version that this crate reads.
@@ -152,6 +158,9 @@ pub const FIELDS: &[FieldSpec] = &[
     fast::FIELDS[4],
     fast::FIELDS[5],
     eventor::FIELDS[0],
+    eventor::FIELDS[1],
+    eventor::FIELDS[2],
+    eventor::FIELDS[3],
 ];
 
 /// Tables a hardware config may hold besides the schema's, whose contents
@@ -184,6 +193,13 @@ pub fn schema_markdown() -> String {
             match f {
                 FieldSpec::Name(_) => f.allowed_str(),
                 FieldSpec::Bool(_) => "`true` or `false`".to_string(),
+                FieldSpec::Int(i) if i.power_of_two => {
+                    format!("a power of two in `{}..={}`", i.range.start(), i.range.end())
+                }
+                FieldSpec::IntArray(a) => {
+                    let each = format!("`{}..={}`", a.each.start(), a.each.end());
+                    a.allowed().replace(&format!("{}..={}", a.each.start(), a.each.end()), &each)
+                }
                 _ => format!("`{}`", f.allowed_str()),
             },
             f.meaning()

@@ -11,7 +11,8 @@ use toml_edit::TableLike;
 use crate::error::DiagnosticKind;
 use crate::reader::{FloatRange, Tab, TomlReader};
 
-/// An integer field: TOML integer, within `range` (inclusive).
+/// An integer field: TOML integer, within `range` (inclusive), and a power
+/// of two when `power_of_two` is set.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IntField {
     /// The table it lives in (`fast`).
@@ -20,8 +21,34 @@ pub struct IntField {
     pub key: &'static str,
     /// Allowed values, inclusive.
     pub range: RangeInclusive<i64>,
+    /// Only the powers of two of `range` are allowed.
+    pub power_of_two: bool,
     /// The value used when the field is absent; `None` means required.
     pub default: Option<i64>,
+    /// One-line meaning, for docs.
+    pub meaning: &'static str,
+}
+
+/// An integer-array field: a TOML array of exactly `len` integers, each in
+/// `each` (and a power of two when `power_of_two` is set), whose product is
+/// `product` when that is set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntArrayField {
+    /// The table it lives in (`eventor`).
+    pub table: &'static str,
+    /// Its key in that table (`brick`).
+    pub key: &'static str,
+    /// The number of elements.
+    pub len: usize,
+    /// Allowed values of each element, inclusive.
+    pub each: RangeInclusive<i64>,
+    /// Only powers of two are allowed as elements.
+    pub power_of_two: bool,
+    /// The product the elements must have, if any.
+    pub product: Option<i64>,
+    /// The value used when the field is absent (`len` elements); `None`
+    /// means required.
+    pub default: Option<&'static [i64]>,
     /// One-line meaning, for docs.
     pub meaning: &'static str,
 }
@@ -101,6 +128,8 @@ pub enum FieldSpec {
     Choice(&'static ChoiceField),
     /// A boolean field.
     Bool(&'static BoolField),
+    /// An integer-array field.
+    IntArray(&'static IntArrayField),
 }
 
 /// A table of the schema.
@@ -128,6 +157,7 @@ impl FieldSpec {
             FieldSpec::Name(f) => f.table,
             FieldSpec::Choice(f) => f.table,
             FieldSpec::Bool(f) => f.table,
+            FieldSpec::IntArray(f) => f.table,
         }
     }
 
@@ -139,6 +169,7 @@ impl FieldSpec {
             FieldSpec::Name(f) => f.key,
             FieldSpec::Choice(f) => f.key,
             FieldSpec::Bool(f) => f.key,
+            FieldSpec::IntArray(f) => f.key,
         }
     }
 
@@ -154,6 +185,7 @@ impl FieldSpec {
             FieldSpec::Float(_) => "float",
             FieldSpec::Name(_) | FieldSpec::Choice(_) => "string",
             FieldSpec::Bool(_) => "boolean",
+            FieldSpec::IntArray(_) => "array of integers",
         }
     }
 
@@ -165,6 +197,7 @@ impl FieldSpec {
             FieldSpec::Name(_) => None,
             FieldSpec::Choice(f) => f.default.map(|d| format!("\"{d}\"")),
             FieldSpec::Bool(f) => f.default.map(|d| d.to_string()),
+            FieldSpec::IntArray(f) => f.default.map(fmt_int_array),
         }
         .unwrap_or_else(|| "required".to_string())
     }
@@ -177,6 +210,7 @@ impl FieldSpec {
             FieldSpec::Name(_) => format!("`{NAME_PATTERN}`, not a Verilog/SystemVerilog keyword"),
             FieldSpec::Choice(f) => f.allowed(),
             FieldSpec::Bool(f) => f.allowed().to_string(),
+            FieldSpec::IntArray(f) => f.allowed(),
         }
     }
 
@@ -188,6 +222,7 @@ impl FieldSpec {
             FieldSpec::Name(f) => f.meaning,
             FieldSpec::Choice(f) => f.meaning,
             FieldSpec::Bool(f) => f.meaning,
+            FieldSpec::IntArray(f) => f.meaning,
         }
     }
 }
@@ -197,10 +232,53 @@ impl IntField {
     pub fn path(&self) -> String {
         format!("{}.{}", self.table, self.key)
     }
-    /// The allowed range as written in messages: `9..=12`.
+    /// The allowed values as written in messages: `9..=12`, or `a power of
+    /// two in 64..=16384`.
     pub fn allowed(&self) -> String {
-        format!("{}..={}", self.range.start(), self.range.end())
+        let range = format!("{}..={}", self.range.start(), self.range.end());
+        if self.power_of_two {
+            format!("a power of two in {range}")
+        } else {
+            range
+        }
     }
+    /// Whether `v` is allowed.
+    pub fn allows(&self, v: i64) -> bool {
+        self.range.contains(&v) && (!self.power_of_two || is_power_of_two(v))
+    }
+}
+
+impl IntArrayField {
+    /// The dotted path, `table.key`.
+    pub fn path(&self) -> String {
+        format!("{}.{}", self.table, self.key)
+    }
+    /// The allowed values as written in messages: `3 powers of two in
+    /// 1..=16 whose product is 16`.
+    pub fn allowed(&self) -> String {
+        let what = if self.power_of_two { "powers of two" } else { "integers" };
+        let mut s = format!("{} {what} in {}..={}", self.len, self.each.start(), self.each.end());
+        if let Some(p) = self.product {
+            s.push_str(&format!(" whose product is {p}"));
+        }
+        s
+    }
+    /// Whether `v` is allowed (its length, each element, the product).
+    pub fn allows(&self, v: &[i64]) -> bool {
+        v.len() == self.len
+            && v.iter().all(|&x| self.each.contains(&x) && (!self.power_of_two || is_power_of_two(x)))
+            && self.product.map_or(true, |p| v.iter().try_fold(1i64, |a, &x| a.checked_mul(x)) == Some(p))
+    }
+}
+
+/// `v` is 1, 2, 4, ... (no negative number is).
+fn is_power_of_two(v: i64) -> bool {
+    v > 0 && (v as u64).is_power_of_two()
+}
+
+/// An integer array as written in TOML and messages: `[2, 2, 4]`.
+pub fn fmt_int_array(v: &[i64]) -> String {
+    format!("[{}]", v.iter().map(i64::to_string).collect::<Vec<_>>().join(", "))
 }
 
 impl FloatField {
@@ -252,9 +330,70 @@ impl BoolField {
 }
 
 impl IntField {
-    /// Reads the field from its table `t` (`None`: the table is absent).
+    /// Reads the field from its table `t` (`None`: the table is absent). A
+    /// value in range that is not a power of two, for a power-of-two
+    /// field, is reported at the value: "field `eventor.cache_lines` = 3000
+    /// is not allowed (a power of two in 64..=16384)".
     pub fn read(&self, r: &mut TomlReader<'_>, t: Option<&Tab<'_>>) -> Option<i64> {
-        r.int(t, self.key, self.range.clone(), self.default)
+        if !self.power_of_two {
+            return r.int(t, self.key, self.range.clone(), self.default);
+        }
+        let allowed = self.allowed();
+        let expected = format!("an integer, {allowed}");
+        let v = r.int_allowed(t, self.key, self.range.clone(), &allowed, &expected, self.default)?;
+        if self.allows(v) {
+            return Some(v);
+        }
+        let span = t.and_then(|t| t.get(self.key)).and_then(|(_, span)| span);
+        let msg = format!("field `{}` = {v} is not allowed ({allowed})", self.path());
+        r.error(span, DiagnosticKind::InvalidValue, &self.path(), msg);
+        None
+    }
+}
+
+impl IntArrayField {
+    /// Reads the field from its table `t` (`None`: the table is absent):
+    /// the default when absent (`None` after "missing" when required); a
+    /// value that is not an array of `len` integers is a type error at the
+    /// value (an element at the element), an array of integers that is not
+    /// allowed is reported at the array: "field `eventor.brick` = [2, 2, 2]
+    /// is not allowed (3 powers of two in 1..=16 whose product is 16)".
+    pub fn read(&self, r: &mut TomlReader<'_>, t: Option<&Tab<'_>>) -> Option<Vec<i64>> {
+        let field = self.path();
+        let expected = format!("an array of {} integers ({})", self.len, self.allowed());
+        let Some((item, span)) = t.and_then(|t| t.get(self.key)) else {
+            if self.default.is_none() {
+                if let Some(t) = t {
+                    r.missing(t, self.key, &format!("array of integers, allowed {}", self.allowed()));
+                }
+            }
+            return self.default.map(<[i64]>::to_vec);
+        };
+        let Some(arr) = item.as_array() else {
+            let found = r.describe(item);
+            r.wrong_type(span, &field, &expected, &found);
+            return None;
+        };
+        let mut out = Vec::with_capacity(arr.len());
+        for (i, v) in arr.iter().enumerate() {
+            match v {
+                toml_edit::Value::Integer(n) => out.push(*n.value()),
+                other => {
+                    let found = r.describe_value(other);
+                    r.wrong_type(v.span().or_else(|| span.clone()), &format!("{field}[{i}]"), "an integer", &found);
+                }
+            }
+        }
+        if out.len() != arr.len() {
+            return None;
+        }
+        if self.allows(&out) {
+            return Some(out);
+        }
+        let msg = format!("field `{field}` = {} is not allowed ({})", fmt_int_array(&out), self.allowed());
+        let kind = if out.len() == self.len { DiagnosticKind::InvalidValue } else { DiagnosticKind::WrongType };
+        r.error(span, kind, &field, msg);
+        None
     }
 }
 
@@ -338,5 +477,45 @@ pub fn report_cross_errors(r: &mut TomlReader<'_>, errors: Vec<CrossError>, tabl
         });
         let (field, span) = at.unwrap_or((e.blame.first().copied().unwrap_or(""), None));
         r.error(span, DiagnosticKind::Conflict, field, e.message);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const POW2: IntField =
+        IntField { table: "t", key: "n", range: 4..=64, power_of_two: true, default: Some(8), meaning: "" };
+    const ARR: IntArrayField = IntArrayField {
+        table: "t",
+        key: "a",
+        len: 2,
+        each: 1..=8,
+        power_of_two: false,
+        product: None,
+        default: None,
+        meaning: "",
+    };
+
+    #[test]
+    fn power_of_two_integers() {
+        assert_eq!(POW2.allowed(), "a power of two in 4..=64");
+        let ok: Vec<i64> = (-8..=100).filter(|&v| POW2.allows(v)).collect();
+        assert_eq!(ok, [4, 8, 16, 32, 64]);
+        let plain = IntField { power_of_two: false, ..POW2 };
+        assert_eq!(plain.allowed(), "4..=64");
+        assert!(plain.allows(5) && !plain.allows(65));
+    }
+
+    #[test]
+    fn integer_arrays() {
+        assert_eq!(ARR.allowed(), "2 integers in 1..=8");
+        assert!(ARR.allows(&[1, 8]) && !ARR.allows(&[0, 1]) && !ARR.allows(&[1]) && !ARR.allows(&[1, 2, 3]));
+        let p = IntArrayField { power_of_two: true, product: Some(8), ..ARR };
+        assert_eq!(p.allowed(), "2 powers of two in 1..=8 whose product is 8");
+        assert!(p.allows(&[2, 4]) && p.allows(&[8, 1]) && !p.allows(&[2, 2]) && !p.allows(&[3, 3]));
+        assert_eq!(fmt_int_array(&[2, 2, 4]), "[2, 2, 4]");
+        assert_eq!(FieldSpec::IntArray(&ARR).default_str(), "required");
+        assert_eq!(FieldSpec::IntArray(&ARR).path(), "t.a");
     }
 }

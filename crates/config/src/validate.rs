@@ -51,9 +51,15 @@ pub(crate) fn check_name(name: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// "`fast.threshold` = 300 is out of range (allowed 1..=255)"
+/// "`fast.threshold` = 300 is out of range (allowed 1..=255)"; for a
+/// power-of-two field in range, "`eventor.cache_lines` = 3000 is not
+/// allowed (a power of two in 64..=16384)".
 pub(crate) fn int_out_of_range(f: &IntField, v: i64) -> String {
-    format!("`{}` = {v} is out of range (allowed {})", f.path(), f.allowed())
+    if f.range.contains(&v) {
+        format!("`{}` = {v} is not allowed ({})", f.path(), f.allowed())
+    } else {
+        format!("`{}` = {v} is out of range (allowed {})", f.path(), f.allowed())
+    }
 }
 
 /// Reads the required design-name field `f` of `t`.

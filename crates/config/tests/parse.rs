@@ -550,7 +550,7 @@ fn overrides() {
     assert_eq!(
         c.with_int_override("--x", "design.name", 1).unwrap_err().to_string(),
         "configs/fast_vga.toml: --x: `design.name` is not an integer field that can be overridden; \
-         expected one of: image.width, image.height, fast.arc_length, fast.threshold, tessellation.tile_width, tessellation.tile_height, eventor.pe_count"
+         expected one of: image.width, image.height, fast.arc_length, fast.threshold, tessellation.tile_width, tessellation.tile_height, eventor.pe_count, eventor.mem_ports, eventor.cache_lines"
     );
 }
 

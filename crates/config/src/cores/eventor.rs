@@ -10,7 +10,7 @@ use serde::Serialize;
 use toml_edit::TableLike;
 
 use crate::reader::TomlReader;
-use crate::spec::{read_table, CrossError, FieldSpec, IntField, TableSpec};
+use crate::spec::{read_table, CrossError, FieldSpec, IntArrayField, IntField, TableSpec};
 
 /// The tables that apply only to this core: its own parameter table first.
 pub const TABLE_NAMES: &[&str] = &["eventor"];
@@ -21,11 +21,26 @@ pub struct EventorConfig {
     /// `eventor.pe_count`: K, the number of PE_Zi (votes per clock);
     /// default 8, allowed 1..=32 (generation time).
     pub pe_count: u32,
+    /// `eventor.mem_ports`: the vote execute unit's AXI4 master ports to the
+    /// DSI in DRAM; default 4, allowed 1..=4.
+    pub mem_ports: u32,
+    /// `eventor.cache_lines`: lines of the vote unit's coalescing cache (one
+    /// 32-byte DSI block each); default 4096, a power of two in 64..=16384.
+    pub cache_lines: u32,
+    /// `eventor.brick`: the DSI brick `[bx, by, bz]` of one 32-byte DDR
+    /// block; default `[2, 2, 4]`, powers of two whose product is 16.
+    pub brick: [u32; 3],
 }
 
 impl Default for EventorConfig {
     fn default() -> Self {
-        EventorConfig { pe_count: EVENTOR_PE_COUNT.default.unwrap_or(8) as u32 }
+        let brick = EVENTOR_BRICK.default.unwrap_or(&[2, 2, 4]);
+        EventorConfig {
+            pe_count: EVENTOR_PE_COUNT.default.unwrap_or(8) as u32,
+            mem_ports: EVENTOR_MEM_PORTS.default.unwrap_or(4) as u32,
+            cache_lines: EVENTOR_CACHE_LINES.default.unwrap_or(4096) as u32,
+            brick: [brick[0] as u32, brick[1] as u32, brick[2] as u32],
+        }
     }
 }
 
@@ -37,8 +52,47 @@ pub const EVENTOR_PE_COUNT: IntField = IntField {
     table: "eventor",
     key: "pe_count",
     range: 1..=32,
+    power_of_two: false,
     default: Some(8),
     meaning: "K: PE_Zi in the proportional projection, votes per clock (generation time)",
+};
+
+/// `eventor.mem_ports` — integer, default `4`, allowed `1..=4`. The vote
+/// execute unit's AXI4 master ports to the DSI in DRAM (the Zynq-7020 has
+/// four HP ports).
+pub const EVENTOR_MEM_PORTS: IntField = IntField {
+    table: "eventor",
+    key: "mem_ports",
+    range: 1..=4,
+    power_of_two: false,
+    default: Some(4),
+    meaning: "AXI4 master ports to the DSI in DRAM; the Zynq-7020 has four HP ports (generation time)",
+};
+
+/// `eventor.cache_lines` — integer, default `4096`, a power of two in
+/// `64..=16384`. The lines of the vote execute unit's coalescing cache, one
+/// 32-byte DSI block each.
+pub const EVENTOR_CACHE_LINES: IntField = IntField {
+    table: "eventor",
+    key: "cache_lines",
+    range: 64..=16384,
+    power_of_two: true,
+    default: Some(4096),
+    meaning: "lines of the vote unit's coalescing cache (one 32-byte DSI block each; generation time)",
+};
+
+/// `eventor.brick` — array of three integers, default `[2, 2, 4]`, each a
+/// power of two, product 16. The DSI brick `[bx, by, bz]` stored in one
+/// 32-byte DDR block (the layout of `slamhdl_emvs::dsi_memory`).
+pub const EVENTOR_BRICK: IntArrayField = IntArrayField {
+    table: "eventor",
+    key: "brick",
+    len: 3,
+    each: 1..=16,
+    power_of_two: true,
+    product: Some(16),
+    default: Some(&[2, 2, 4]),
+    meaning: "the DSI brick [bx, by, bz] stored in one 32-byte DDR block (generation time)",
 };
 
 /// The core's own tables, for the schema.
@@ -50,7 +104,12 @@ pub const TABLES: &[TableSpec] = &[TableSpec {
 }];
 
 /// The fields of its own tables, in document order.
-pub const FIELDS: &[FieldSpec] = &[FieldSpec::Int(&EVENTOR_PE_COUNT)];
+pub const FIELDS: &[FieldSpec] = &[
+    FieldSpec::Int(&EVENTOR_PE_COUNT),
+    FieldSpec::Int(&EVENTOR_MEM_PORTS),
+    FieldSpec::Int(&EVENTOR_CACHE_LINES),
+    FieldSpec::IntArray(&EVENTOR_BRICK),
+];
 
 /// Reads the core's tables from the file's `root`. `chosen`: the design's
 /// core is `eventor` (else its core is invalid and the table, when present,
@@ -58,7 +117,17 @@ pub const FIELDS: &[FieldSpec] = &[FieldSpec::Int(&EVENTOR_PE_COUNT)];
 pub fn read(r: &mut TomlReader<'_>, root: &dyn TableLike, _chosen: bool) -> Option<EventorConfig> {
     let t = read_table(r, root, FIELDS, "eventor", false);
     let pe_count = EVENTOR_PE_COUNT.read(r, t.as_ref());
-    Some(EventorConfig { pe_count: u32::try_from(pe_count?).ok()? })
+    let mem_ports = EVENTOR_MEM_PORTS.read(r, t.as_ref());
+    let cache_lines = EVENTOR_CACHE_LINES.read(r, t.as_ref());
+    let brick = EVENTOR_BRICK.read(r, t.as_ref());
+    let u = |v: i64| u32::try_from(v).ok();
+    let brick = brick?;
+    Some(EventorConfig {
+        pe_count: u(pe_count?)?,
+        mem_ports: u(mem_ports?)?,
+        cache_lines: u(cache_lines?)?,
+        brick: [u(brick[0])?, u(brick[1])?, u(brick[2])?],
+    })
 }
 
 /// Sets the integer field `field` (dotted) to `value`, already checked
@@ -66,6 +135,8 @@ pub fn read(r: &mut TomlReader<'_>, root: &dyn TableLike, _chosen: bool) -> Opti
 pub fn set_int(c: &mut EventorConfig, field: &str, value: i64) -> bool {
     match field {
         "eventor.pe_count" => c.pe_count = value as u32,
+        "eventor.mem_ports" => c.mem_ports = value as u32,
+        "eventor.cache_lines" => c.cache_lines = value as u32,
         _ => return false,
     }
     true

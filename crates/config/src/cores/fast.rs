@@ -82,6 +82,7 @@ pub const FAST_ARC_LENGTH: IntField = IntField {
     table: "fast",
     key: "arc_length",
     range: 9..=12,
+    power_of_two: false,
     default: Some(9),
     meaning: "N: contiguous circle pixels needed for a corner (generation time)",
 };
@@ -93,6 +94,7 @@ pub const FAST_THRESHOLD: IntField = IntField {
     table: "fast",
     key: "threshold",
     range: 1..=255,
+    power_of_two: false,
     default: Some(20),
     meaning: "t: intensity threshold; reset value of the run-time threshold port",
 };
@@ -123,6 +125,7 @@ pub const TESSELLATION_TILE_WIDTH: IntField = IntField {
     table: "tessellation",
     key: "tile_width",
     range: 1..=4096,
+    power_of_two: false,
     default: Some(40),
     meaning: "tile width in pixels (generation time)",
 };
@@ -134,6 +137,7 @@ pub const TESSELLATION_TILE_HEIGHT: IntField = IntField {
     table: "tessellation",
     key: "tile_height",
     range: 1..=4096,
+    power_of_two: false,
     default: Some(40),
     meaning: "tile height in pixels (generation time)",
 };

@@ -20,6 +20,7 @@ pub const IMAGE_WIDTH: IntField = IntField {
     table: "image",
     key: "width",
     range: 7..=4096,
+    power_of_two: false,
     default: None,
     meaning: "image width in pixels (generation time)",
 };
@@ -30,6 +31,7 @@ pub const IMAGE_HEIGHT: IntField = IntField {
     table: "image",
     key: "height",
     range: 7..=4096,
+    power_of_two: false,
     default: None,
     meaning: "image height in pixels (generation time)",
 };
