@@ -484,18 +484,51 @@ fn report(config: &Path, out: &Path, force: bool) -> Result<(), String> {
     Ok(())
 }
 
-/// The `[eventor] pe_count` and `[design] clock_mhz` of a config's text,
-/// when it has those tables (its `[emvs]` table is `slamhdl-emvs`'s).
-fn eventor_settings(path: &Path, text: &str) -> Result<(Option<u32>, Option<f64>), String> {
+/// What `slamhdl emvs --engine sim|verilator` takes from a config's
+/// hardware tables (its `[emvs]` table is `slamhdl-emvs`'s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct EventorSettings {
+    /// `[eventor] pe_count`, when the file writes it.
+    pe_count: Option<u32>,
+    /// `[design] clock_mhz`, when the file writes it.
+    clock_mhz: Option<f64>,
+    /// `[eventor] mem_ports` (its default, 4, when not written).
+    mem_ports: u32,
+    /// `[eventor] cache_lines` (its default, 4096, when not written).
+    cache_lines: u32,
+    /// `[eventor] brick` (its default, `[2, 2, 4]`, when not written).
+    brick: [u32; 3],
+}
+
+/// The [`EventorSettings`] of a config's text, each field read through its
+/// schema constant (a bad value: `PATH:LINE:COL: field ... (allowed ...)`).
+fn eventor_settings(path: &Path, text: &str) -> Result<EventorSettings, String> {
     use slamhdl_config::reader::{FloatRange, TomlReader};
+    use slamhdl_config::schema::{EVENTOR_BRICK, EVENTOR_CACHE_LINES, EVENTOR_MEM_PORTS, EVENTOR_PE_COUNT};
     let mut r = TomlReader::new(path, text);
     let Some(doc) = r.parse() else {
         return Err(r.into_error().to_string());
     };
     let root = doc.as_table();
-    let pe = r.table(root, "eventor", None).and_then(|t| r.int(&t, "pe_count", 1..=32, None)).map(|v| v as u32);
+    let ev = r.table(root, "eventor", None);
+    // pe_count only when written: --pe-count, else the engine's default
+    let pe = ev.as_ref().filter(|t| t.get("pe_count").is_some());
+    let pe = pe.and_then(|t| r.int(t, "pe_count", EVENTOR_PE_COUNT.range.clone(), None)).map(|v| v as u32);
+    let mem_ports = EVENTOR_MEM_PORTS.read(&mut r, ev.as_ref());
+    let cache_lines = EVENTOR_CACHE_LINES.read(&mut r, ev.as_ref());
+    let brick = EVENTOR_BRICK.read(&mut r, ev.as_ref());
     let clock = r.table(root, "design", None).and_then(|t| r.float(&t, "clock_mhz", FloatRange::closed(1.0, 500.0), None));
-    r.finish(Some((pe, clock))).map_err(|e| e.to_string())
+    let settings = (|| {
+        let brick = brick?;
+        Some(EventorSettings {
+            pe_count: pe,
+            clock_mhz: clock,
+            mem_ports: mem_ports? as u32,
+            cache_lines: cache_lines? as u32,
+            brick: [brick[0] as u32, brick[1] as u32, brick[2] as u32],
+        })
+    })();
+    r.finish(settings).map_err(|e| e.to_string())
 }
 
 /// `slamhdl emvs`: the hardware engines (`--engine sim|verilator`, Eventor's
@@ -503,7 +536,9 @@ fn eventor_settings(path: &Path, text: &str) -> Result<(Option<u32>, Option<f64>
 /// `slamhdl_emvs::cli::run_with`. K is `--pe-count`, else the config's
 /// `[eventor] pe_count` (without `--config`, the built-in copy of
 /// `configs/eventor_davis.toml`'s), else 8; the clock the config's
-/// `[design] clock_mhz`, else 130 MHz.
+/// `[design] clock_mhz`, else 130 MHz; the vote execute unit's
+/// `mem_ports`, `cache_lines` and `brick` the config's `[eventor]` ones,
+/// else their defaults.
 fn emvs(args: &slamhdl_emvs::cli::EmvsArgs, force: bool) -> Result<(), String> {
     use slamhdl_emvs::cli::Engine as E;
     let engine = match args.engine {
@@ -513,7 +548,7 @@ fn emvs(args: &slamhdl_emvs::cli::EmvsArgs, force: bool) -> Result<(), String> {
     };
     slamhdl_emvs::cli::check_bench_options(args)?;
     let cfg = slamhdl_emvs::cli::load_config(args)?;
-    let (cfg_pe, cfg_clock) = match &args.config {
+    let settings = match &args.config {
         Some(p) => eventor_settings(p, &slamhdl_config::reader::read_text(p, "config file").map_err(|e| e.to_string())?)?,
         None => eventor_settings(Path::new("configs/eventor_davis.toml (built in)"), slamhdl_emvs::config::BUILTIN_CONFIG)?,
     };
@@ -524,8 +559,11 @@ fn emvs(args: &slamhdl_emvs::cli::EmvsArgs, force: bool) -> Result<(), String> {
         slamhdl_cosim::default_cache_root(),
         work.path().to_path_buf(),
     );
-    o.pe_count = args.pe_count.or(cfg_pe).unwrap_or(slamhdl_engines::eventor::DEFAULT_PE_COUNT);
-    o.clock_mhz = cfg_clock.unwrap_or(slamhdl_engines::eventor::DEFAULT_CLOCK_MHZ);
+    o.pe_count = args.pe_count.or(settings.pe_count).unwrap_or(slamhdl_engines::eventor::DEFAULT_PE_COUNT);
+    o.clock_mhz = settings.clock_mhz.unwrap_or(slamhdl_engines::eventor::DEFAULT_CLOCK_MHZ);
+    o.vote.mem_ports = settings.mem_ports;
+    o.vote.cache_lines = settings.cache_lines;
+    o.vote.brick = settings.brick;
     o.seed = args.bench_seed.unwrap_or(1);
     o.idle = args.idle.unwrap_or(0.0);
     o.stall = args.stall.unwrap_or(0.0);
@@ -574,12 +612,26 @@ mod tests {
             let p = root.join(f);
             eventor_settings(&p, &std::fs::read_to_string(&p).unwrap()).unwrap()
         };
-        assert_eq!(read("eventor_davis.toml"), (Some(8), Some(130.0)));
-        assert_eq!(read("eventor_davis_fast.toml"), (Some(25), Some(130.0)));
+        let pe_clock = |s: EventorSettings| (s.pe_count, s.clock_mhz);
+        let vote = |s: EventorSettings| (s.mem_ports, s.cache_lines, s.brick);
+        assert_eq!(pe_clock(read("eventor_davis.toml")), (Some(8), Some(130.0)));
+        assert_eq!(vote(read("eventor_davis.toml")), (4, 4096, [2, 2, 4]));
+        assert_eq!(pe_clock(read("eventor_davis_fast.toml")), (Some(25), Some(130.0)));
         let builtin = eventor_settings(Path::new("builtin"), slamhdl_emvs::config::BUILTIN_CONFIG).unwrap();
-        assert_eq!(builtin, (Some(8), Some(130.0)));
-        assert_eq!(eventor_settings(Path::new("e.toml"), "[emvs]\ndim_z = 9\n").unwrap(), (None, None));
+        assert_eq!(builtin, read("eventor_davis.toml"));
+        let none = eventor_settings(Path::new("e.toml"), "[emvs]\ndim_z = 9\n").unwrap();
+        assert_eq!((pe_clock(none), vote(none)), ((None, None), (4, 4096, [2, 2, 4])));
         let e = eventor_settings(Path::new("e.toml"), "[eventor]\npe_count = 40\n").unwrap_err();
         assert!(e.contains("e.toml:2:") && e.contains("eventor.pe_count"), "{e}");
+        let s = eventor_settings(Path::new("e.toml"), "[eventor]\nmem_ports = 2\ncache_lines = 128\nbrick = [1, 4, 4]\n").unwrap();
+        assert_eq!((pe_clock(s), vote(s)), ((None, None), (2, 128, [1, 4, 4])));
+        for (text, field) in [
+            ("[eventor]\nmem_ports = 0\n", "e.toml:2:13: field `eventor.mem_ports` = 0 is out of range (allowed 1..=4)"),
+            ("[eventor]\ncache_lines = 100\n", "e.toml:2:15: field `eventor.cache_lines` = 100 is not allowed (a power of two"),
+            ("[eventor]\nbrick = [2, 2, 2]\n", "e.toml:2:9: field `eventor.brick` = [2, 2, 2] is not allowed (3 powers of two"),
+        ] {
+            let e = eventor_settings(Path::new("e.toml"), text).unwrap_err();
+            assert!(e.contains(field), "{e}");
+        }
     }
 }

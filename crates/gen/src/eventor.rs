@@ -64,7 +64,8 @@ pub fn emvs_config(cfg: &HardwareConfig) -> Result<EmvsConfig, ConfigError> {
     Ok(EmvsConfig::from_hardware_str(&cfg.path, &cfg.text)?.unwrap_or_default())
 }
 
-/// The top's parameters for `cfg`: `prefix` from `design.name`, K from
+/// The top's parameters for `cfg`: `prefix` from `design.name`, K and the
+/// vote execute unit's `mem_ports`, `cache_lines` and `brick` from
 /// `[eventor]`, the DSI and packet size from `[emvs]`; the RTL's limits
 /// checked, a violation reported at the field (`PATH:LINE:COL: field
 /// `emvs.dim_x` = 300 is out of range for the Eventor RTL (allowed 1..=256:
@@ -76,7 +77,7 @@ pub fn params(cfg: &HardwareConfig, c: &EventorConfig) -> Result<EventorParams, 
         dsi: PeZiParams { dim_x: e.dim_x, dim_y: e.dim_y, dim_z: e.dim_z },
         packet_size: u32::try_from(e.packet_size).unwrap_or(u32::MAX),
         pe_count: c.pe_count,
-        vote: VoteParams::default(),
+        vote: VoteParams { mem_ports: c.mem_ports, cache_lines: c.cache_lines, brick: c.brick },
     };
     match p.check() {
         None => Ok(p),
@@ -122,10 +123,13 @@ pub fn report(p: &EventorParams, info: &EventorInfo, clock_mhz: f64, r: &mut Val
         "dim_z": d.dim_z,
         "packet_size": p.packet_size,
         "pe_count": k,
+        "mem_ports": p.vote.mem_ports,
+        "cache_lines": p.vote.cache_lines,
+        "brick": p.vote.brick,
         "groups": info.groups,
         "addr_bits": info.addr_bits,
         "clock_mhz": clock_mhz,
-        "from": "dim_x, dim_y, dim_z and packet_size are the config's [emvs] table (the host's); pe_count is [eventor]",
+        "from": "dim_x, dim_y, dim_z and packet_size are the config's [emvs] table (the host's); pe_count, mem_ports, cache_lines and brick are [eventor]",
     });
     r["packet_stream"] = json!({
         "port": "s_axis_packets",
@@ -225,12 +229,34 @@ mod tests {
     }
 
     #[test]
+    fn the_config_values_of_the_vote_unit_are_the_rtls() {
+        use slamhdl_config::schema::{EVENTOR_BRICK, EVENTOR_CACHE_LINES, EVENTOR_MEM_PORTS};
+        use slamhdl_cores::eventor::interface::{CACHE_LINES, MAX_MEM_PORTS};
+        let ok = params_of(HEAD).unwrap();
+        let rtl = |vote: VoteParams| EventorParams { vote, ..ok.clone() }.check().is_none();
+        assert_eq!(EVENTOR_MEM_PORTS.range, 1..=i64::from(MAX_MEM_PORTS));
+        assert_eq!(EVENTOR_CACHE_LINES.range, i64::from(*CACHE_LINES.start())..=i64::from(*CACHE_LINES.end()));
+        for n in 0..=(2 * 16384) {
+            assert_eq!(EVENTOR_CACHE_LINES.allows(n), rtl(VoteParams { cache_lines: n as u32, ..ok.vote }), "{n}");
+        }
+        for b in 0..17i64 * 17 * 17 {
+            let brick = [b % 17, (b / 17) % 17, b / 289];
+            let rtl_brick = [brick[0] as u32, brick[1] as u32, brick[2] as u32];
+            assert_eq!(EVENTOR_BRICK.allows(&brick), rtl(VoteParams { brick: rtl_brick, ..ok.vote }), "{brick:?}");
+        }
+    }
+
+    #[test]
     fn params_come_from_eventor_and_emvs() {
         let p = params_of(&format!("{HEAD}[eventor]\npe_count = 5\n[emvs]\ndim_x = 64\ndim_y = 48\ndim_z = 33\npacket_size = 600\npose_index = 300\n")).unwrap();
         assert_eq!(p, EventorParams { prefix: "ev".into(), dsi: PeZiParams { dim_x: 64, dim_y: 48, dim_z: 33 }, packet_size: 600, pe_count: 5, vote: VoteParams::default() });
         // without [emvs] and [eventor]: the defaults
         let p = params_of(HEAD).unwrap();
         assert_eq!((p.dsi, p.packet_size, p.pe_count), (PeZiParams { dim_x: 240, dim_y: 180, dim_z: 100 }, 1024, 8));
+        assert_eq!(p.vote, VoteParams::default());
+        // the vote execute unit's fields
+        let p = params_of(&format!("{HEAD}[eventor]\nmem_ports = 2\ncache_lines = 256\nbrick = [4, 1, 4]\n")).unwrap();
+        assert_eq!(p.vote, VoteParams { mem_ports: 2, cache_lines: 256, brick: [4, 1, 4] });
     }
 
     #[test]
@@ -265,6 +291,8 @@ mod tests {
         assert_eq!((p["dim_x"].as_u64(), p["dim_y"].as_u64(), p["dim_z"].as_u64()), (Some(240), Some(180), Some(100)));
         assert_eq!((p["packet_size"].as_u64(), p["pe_count"].as_u64(), p["groups"].as_u64()), (Some(1024), Some(8), Some(13)));
         assert_eq!((p["addr_bits"].as_u64(), p["clock_mhz"].as_f64()), (Some(23), Some(130.0)));
+        assert_eq!((p["mem_ports"].as_u64(), p["cache_lines"].as_u64()), (Some(4), Some(4096)));
+        assert_eq!(p["brick"], json!([2, 2, 4]));
         let ps = &r["packet_stream"];
         assert_eq!((ps["mask_words"].as_u64(), ps["header_beats"].as_u64()), (Some(4), Some(9 + 4 + 300)));
         assert_eq!(ps["max_beats"].as_u64(), Some(313 + 1024));
