@@ -538,7 +538,13 @@ fn eventor_settings(path: &Path, text: &str) -> Result<EventorSettings, String> 
 /// `configs/eventor_davis.toml`'s), else 8; the clock the config's
 /// `[design] clock_mhz`, else 130 MHz; the vote execute unit's
 /// `mem_ports`, `cache_lines` and `brick` the config's `[eventor]` ones,
-/// else their defaults.
+/// else their defaults. The DRAM model (`EventorOptions::dram`) has its
+/// defaults but for `mem_ports` ports and the bench options:
+/// `--dram-seed N` its seed, `--dram-extra-latency N` an extra latency per
+/// burst uniform over `0..=N` (probability `N / (N + 1)` of one drawn
+/// uniformly in `1..=N`, reads and writes), `--dram-stall P` the stall
+/// probability of AR, AW and W; its parameters go into `stats.json`
+/// beside the figures (`hardware.dram_model`).
 fn emvs(args: &slamhdl_emvs::cli::EmvsArgs, force: bool) -> Result<(), String> {
     use slamhdl_emvs::cli::Engine as E;
     let engine = match args.engine {
@@ -567,8 +573,29 @@ fn emvs(args: &slamhdl_emvs::cli::EmvsArgs, force: bool) -> Result<(), String> {
     o.seed = args.bench_seed.unwrap_or(1);
     o.idle = args.idle.unwrap_or(0.0);
     o.stall = args.stall.unwrap_or(0.0);
+    let dram = args.dram_bench();
+    o.dram.ports = settings.mem_ports as usize;
+    o.dram.seed = dram.seed;
+    (o.dram.read_extra_prob, o.dram.read_extra_max) = (dram.extra_prob(), dram.extra_latency);
+    (o.dram.write_extra_prob, o.dram.write_extra_max) = (dram.extra_prob(), dram.extra_latency);
+    (o.dram.ar_stall_prob, o.dram.aw_stall_prob, o.dram.w_stall_prob) = (dram.stall, dram.stall, dram.stall);
+    let d = &o.dram;
+    let dram_model = slamhdl_emvs::vote_engine::DramModel {
+        ports: d.ports as u64,
+        data_width: u64::from(d.data_width),
+        max_burst: u64::from(d.max_burst),
+        read_latency: d.read_latency,
+        write_latency: d.write_latency,
+        block_bytes: d.block_bytes,
+        slots_per_cycle: u64::from(d.slots_per_cycle),
+        max_outstanding_reads: u64::from(d.max_outstanding_reads),
+        max_outstanding_writes: u64::from(d.max_outstanding_writes),
+        seed: d.seed,
+        extra_latency: dram.extra_latency,
+        stall: dram.stall,
+    };
     let hw = slamhdl_engines::eventor::EventorEngine::new(o)?;
-    let r = slamhdl_emvs::cli::run_with(args, force, Some(&hw));
+    let r = slamhdl_emvs::cli::run_with(args, force, Some(&hw), Some(dram_model));
     drop(work);
     r
 }

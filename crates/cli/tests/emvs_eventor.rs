@@ -2,9 +2,12 @@
 //! few packets of a shipped scene (written by `--engine quantized
 //! --dump-packets`) on Verilator, with random idle and stall, writes the
 //! quantized engine's files byte for byte and a `stats.json` with the
-//! `"hardware"` object; the options that do not fit an engine are refused.
+//! `"hardware"` object; a tiny replay on the DSL simulator with the DRAM
+//! bench options writes the quantized engine's files and the DRAM model's
+//! parameters in `stats.json`; the options that do not fit an engine are
+//! refused.
 
-use slamhdl_emvs::packets_file::{read_packets, write_packets};
+use slamhdl_emvs::packets_file::{read_packets, write_packets, PacketsFile};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -119,5 +122,69 @@ fn the_hardware_engines_options_are_checked() {
     refused(base("quantized").args(["--idle", "0.1"]), "--idle is an option of --engine sim and --engine verilator");
     refused(base("sim").args(["--stall", "1.0"]), "--stall 1: a probability must be in [0, 1)");
     refused(base("sim").args(["--pe-count", "33"]), "eventor.pe_count");
+    for flag in ["--dram-seed", "--dram-extra-latency"] {
+        refused(base("quantized").args([flag, "3"]), &format!("{flag} is an option of --engine sim and --engine verilator"));
+    }
+    refused(base("quantized").args(["--dram-stall", "0.1"]), "--dram-stall is an option of --engine sim and --engine verilator");
+    refused(base("sim").args(["--dram-stall", "1"]), "--dram-stall 1: a probability must be in [0, 1)");
+    refused(base("verilator").args(["--dram-stall=-0.5"]), "--dram-stall -0.5: a probability must be in [0, 1)");
+    refused(base("sim").args(["--dram-extra-latency", "1000001"]), "--dram-extra-latency 1000001: the extra latency must be 0 to 1000000 cycles");
+    // not a number: clap's usage error (exit code 2), naming the flag
+    for (flag, v) in [("--dram-extra-latency", "-1"), ("--dram-seed", "x"), ("--dram-stall", "often")] {
+        let o = base("sim").arg(format!("{flag}={v}")).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag} {v}: {err}");
+        assert!(err.contains(flag) && !err.contains("panicked"), "{flag} {v}: {err}");
+    }
     assert!(!d.join("out").exists());
+}
+
+#[test]
+fn a_tiny_replay_on_sim_writes_the_dram_model_beside_the_figures() {
+    use slamhdl_emvs::quantized::QuantizedPacket;
+    let d = tmp("emvs_eventor_dram_model");
+    let cfg = d.join("cfg.toml");
+    std::fs::write(&cfg, "[emvs]\ndim_x = 16\ndim_y = 12\ndim_z = 8\npacket_size = 16\npose_index = 8\n").unwrap();
+    // H = identity, phi_z = (1, z / 32, 0) in sQ11.21, events at integer pixels in sQ9.7
+    let one = 1 << 21;
+    let packet = QuantizedPacket {
+        h: [one, 0, 0, 0, one, 0, 0, 0, one],
+        h_scale_exp: 0,
+        phi: (0..8).map(|z| Some([one, z << 16, 0])).collect(),
+        events: [(3, 4), (5, 6), (3, 4), (7, 2), (10, 10), (1, 1)].iter().map(|&(x, y)| (x * 128, y * 128)).collect(),
+    };
+    let f = PacketsFile {
+        shape: slamhdl_emvs::DsiShape { dim_x: 16, dim_y: 12, dim_z: 8 },
+        kv_f: 10.0,
+        spacing: slamhdl_emvs::Spacing::Inverse,
+        min_depth: 0.5,
+        max_depth: 5.0,
+        reference_time: 0.0,
+        packets: vec![packet.clone(), packet],
+    };
+    let packets = d.join("p.txt");
+    std::fs::write(&packets, write_packets(&f)).unwrap();
+    let emvs = |engine: &str, out: &str, extra: &[&str]| {
+        let mut c = bin();
+        c.args(["emvs", "--engine", engine, "--config"]).arg(&cfg).arg("--load-packets").arg(&packets);
+        run(c.args(extra).arg("--out").arg(d.join(out)));
+    };
+    emvs("quantized", "q", &[]);
+    emvs("sim", "s", &["--dram-seed", "3", "--dram-extra-latency", "5", "--dram-stall", "0.1"]);
+    for f in FILES {
+        assert_eq!(std::fs::read(d.join("q").join(f)).unwrap(), std::fs::read(d.join("s").join(f)).unwrap(), "{f}");
+    }
+    let stats: serde_json::Value = serde_json::from_slice(&std::fs::read(d.join("s/stats.json")).unwrap()).unwrap();
+    let hw = &stats["hardware"];
+    for k in ["votes_per_slot", "slots_used", "dram_bytes_read", "dram_bytes_written", "keyframe_cycles", "initial_clear_cycles", "flush_cycles"] {
+        assert!(hw[k].is_number(), "hardware.{k}: {hw}");
+    }
+    let m = &hw["dram_model"];
+    let u = |k: &str| m[k].as_u64();
+    assert_eq!((u("ports"), u("read_latency"), u("block_bytes"), u("slots_per_cycle")), (Some(4), Some(40), Some(32), Some(1)), "{m}");
+    assert_eq!((u("max_outstanding_reads"), u("max_outstanding_writes")), (Some(8), Some(8)), "{m}");
+    assert_eq!((u("seed"), u("extra_latency"), m["stall"].as_f64()), (Some(3), Some(5), Some(0.1)), "{m}");
+    // the quantized engine has no hardware object
+    let q: serde_json::Value = serde_json::from_slice(&std::fs::read(d.join("q/stats.json")).unwrap()).unwrap();
+    assert!(q.get("hardware").is_none(), "{q}");
 }

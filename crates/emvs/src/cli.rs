@@ -4,7 +4,8 @@
 //! slamhdl emvs --events F --poses F --calib F [--config configs/eventor_davis.toml]
 //!              [--engine float|quantized|sim|verilator] [--voting nearest|bilinear] [--depth-gt F]
 //!              [--dump-dsi F] [--dump-packets F] [--threads N]
-//!              [--pe-count K] [--bench-seed N] [--idle P] [--stall P] --out DIR
+//!              [--pe-count K] [--bench-seed N] [--idle P] [--stall P]
+//!              [--dram-seed N] [--dram-extra-latency N] [--dram-stall P] --out DIR
 //! slamhdl emvs --load-packets F --engine quantized|sim|verilator [--config F] [--depth-gt F]
 //!              [--dump-dsi F] [--dump-packets F] [--threads N] [bench options] --out DIR
 //! ```
@@ -41,13 +42,24 @@
 //! `<u2`) byte-identical to `--engine quantized`'s. `--bench-seed N`,
 //! `--idle P` and `--stall P` (probabilities in [0, 1), default 0) set the
 //! bench's random idle cycles before each packet-stream beat and its
-//! back-pressure on the vote stream. `stats.json` gains `"hardware"`:
-//! `cycles_total`, `cycles_per_packet`, `cp_cycles_per_packet` and
-//! `pp_cycles_per_packet` (`{"mean", "max"}`, from the top's
-//! `last_packet_cycles`, `last_cp_cycles`, `last_pp_cycles` after each
-//! packet's `done`), `votes_per_cycle`, `clock_mhz` (130) and
-//! `events_per_second` (events into PE_Z0 per second at that clock); the
-//! two engines give equal objects for the same options.
+//! back-pressure on the vote stream. `--dram-seed N` (default 1),
+//! `--dram-extra-latency N` (each burst's extra latency uniform over 0 to N
+//! cycles, default 0) and `--dram-stall P` (back-pressure on AR, AW and W
+//! per port and cycle, default 0) set the DRAM model's random timing; the
+//! results do not change with them, only the cycles. These options are
+//! refused with the other engines. `stats.json` gains `"hardware"`
+//! ([`HardwareStats`]): `cycles_total`, `cycles_per_packet`,
+//! `cp_cycles_per_packet` and `pp_cycles_per_packet` (`{"mean", "max"}`,
+//! from the top's `last_packet_cycles`, `last_cp_cycles`, `last_pp_cycles`
+//! after each packet's `done`; `cycles_total` and the mean of
+//! `cycles_per_packet` also count every view's final flush and the clearing
+//! of every reference view after the first, `keyframe_cycles`; the first
+//! view's clearing is `initial_clear_cycles`, reported, not counted),
+//! `votes_per_cycle`, `clock_mhz` (130), `events_per_second` (events into
+//! PE_Z0 per second at that clock), `votes_per_slot`, `slots_used`,
+//! `clear_slots`, `dram_bytes_read`, `dram_bytes_written`, `flush_cycles`
+//! and `dram_model` (the DRAM model's parameters, [`DramModel`], from the
+//! binary); the two engines give equal objects for the same options.
 
 use std::path::PathBuf;
 
@@ -62,7 +74,7 @@ use crate::output::{
 use crate::packets_file::{read_packets, replay_packets_with, write_packets, PacketsFile};
 use crate::quantized::{check_shape, QuantCounts};
 use crate::quantized_views::{reconstruct_quantized_with, QuantizedReconstruction};
-use crate::vote_engine::{HardwareRun, HardwareStats, Quantized, VoteEngine};
+use crate::vote_engine::{DramModel, HardwareRun, HardwareStats, Quantized, VoteEngine};
 use crate::reconstruct::{reconstruct_float, thread_count, Camera, Progress, Reconstruction, ViewReconstruction};
 
 /// The reconstruction engine.
@@ -167,6 +179,20 @@ pub struct EmvsArgs {
     /// ready, in [0, 1) (default 0).
     #[arg(long, value_name = "P")]
     pub stall: Option<f64>,
+    /// sim / verilator: the seed of the DRAM model's random extra latency
+    /// and back-pressure (default 1).
+    #[arg(long, value_name = "N")]
+    pub dram_seed: Option<u64>,
+    /// sim / verilator: random extra DRAM latency per burst, uniform over 0
+    /// to N cycles (0 to 1000000; default 0: none). The model adds 1..=N
+    /// cycles, uniformly, with probability N/(N+1), else none.
+    #[arg(long, value_name = "N")]
+    pub dram_extra_latency: Option<u64>,
+    /// sim / verilator: probability per port and cycle that the DRAM holds
+    /// arready, awready and wready low (each drawn on its own), in [0, 1)
+    /// (default 0: none).
+    #[arg(long, value_name = "P")]
+    pub dram_stall: Option<f64>,
     /// Output directory: created, or updated in place when slamhdl owns it
     /// (see README, "Outputs").
     #[arg(long, value_name = "DIR")]
@@ -227,25 +253,72 @@ pub fn load_config(args: &EmvsArgs) -> Result<EmvsConfig, String> {
     }
 }
 
+/// The largest `--dram-extra-latency` (the DRAM model's limit).
+pub const MAX_DRAM_EXTRA_LATENCY: u64 = 1_000_000;
+
+/// The DRAM model's bench options of a run (`--dram-seed`,
+/// `--dram-extra-latency`, `--dram-stall`), defaults applied.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DramBench {
+    /// The seed of the model's random draws (default 1).
+    pub seed: u64,
+    /// Extra latency per burst, uniform over `0..=extra_latency` cycles
+    /// (default 0).
+    pub extra_latency: u64,
+    /// Probability per port and cycle of back-pressure on AR, AW and W
+    /// (default 0).
+    pub stall: f64,
+}
+
+impl DramBench {
+    /// The probability of a burst's extra latency that makes it uniform
+    /// over `0..=N` when the model draws `1..=N` uniformly when it adds one:
+    /// `N / (N + 1)` (0 for `N = 0`).
+    pub fn extra_prob(&self) -> f64 {
+        self.extra_latency as f64 / (self.extra_latency as f64 + 1.0)
+    }
+}
+
+impl EmvsArgs {
+    /// The DRAM model's bench options, defaults applied (check them with
+    /// [`check_bench_options`]).
+    pub fn dram_bench(&self) -> DramBench {
+        DramBench {
+            seed: self.dram_seed.unwrap_or(1),
+            extra_latency: self.dram_extra_latency.unwrap_or(0),
+            stall: self.dram_stall.unwrap_or(0.0),
+        }
+    }
+}
+
 /// Checks the hardware engines' options: given only with `sim` or
-/// `verilator`, probabilities in [0, 1).
+/// `verilator`, probabilities in [0, 1), `--dram-extra-latency` at most
+/// [`MAX_DRAM_EXTRA_LATENCY`].
 pub fn check_bench_options(args: &EmvsArgs) -> Result<(), String> {
     let given = [
         ("--pe-count", args.pe_count.is_some()),
         ("--bench-seed", args.bench_seed.is_some()),
         ("--idle", args.idle.is_some()),
         ("--stall", args.stall.is_some()),
+        ("--dram-seed", args.dram_seed.is_some()),
+        ("--dram-extra-latency", args.dram_extra_latency.is_some()),
+        ("--dram-stall", args.dram_stall.is_some()),
     ];
     if !args.engine.is_hardware() {
         if let Some((flag, _)) = given.iter().find(|g| g.1) {
             return Err(format!("{flag} is an option of --engine sim and --engine verilator (the RTL's bench), not of --engine {}", args.engine.name()));
         }
     }
-    for (flag, p) in [("--idle", args.idle), ("--stall", args.stall)] {
+    for (flag, p) in [("--idle", args.idle), ("--stall", args.stall), ("--dram-stall", args.dram_stall)] {
         if let Some(p) = p {
             if !(0.0..1.0).contains(&p) {
                 return Err(format!("{flag} {p}: a probability must be in [0, 1)"));
             }
+        }
+    }
+    if let Some(n) = args.dram_extra_latency {
+        if n > MAX_DRAM_EXTRA_LATENCY {
+            return Err(format!("--dram-extra-latency {n}: the extra latency must be 0 to {MAX_DRAM_EXTRA_LATENCY} cycles"));
         }
     }
     Ok(())
@@ -254,14 +327,21 @@ pub fn check_bench_options(args: &EmvsArgs) -> Result<(), String> {
 /// Runs `slamhdl emvs` without a hardware engine (`--engine sim` and
 /// `verilator` are errors; see [`run_with`]).
 pub fn run(args: &EmvsArgs, force: bool) -> Result<(), String> {
-    run_with(args, force, None)
+    run_with(args, force, None, None)
 }
 
 /// Runs `slamhdl emvs`, with `hw` voting for `--engine sim` / `verilator`
-/// (the caller builds it for that engine; it is not used otherwise).
+/// (the caller builds it for that engine; it is not used otherwise), and
+/// `dram_model` the DRAM model the caller gave it, written beside the
+/// figures as `stats.json`'s `hardware.dram_model`.
 /// Errors are complete messages (with file and line where there is one);
 /// nothing here panics on bad input.
-pub fn run_with(args: &EmvsArgs, force: bool, hw: Option<&dyn VoteEngine>) -> Result<(), String> {
+pub fn run_with(
+    args: &EmvsArgs,
+    force: bool,
+    hw: Option<&dyn VoteEngine>,
+    dram_model: Option<DramModel>,
+) -> Result<(), String> {
     // Every output path is checked before any work.
     let mut plan = slamhdl_io::Outputs::new("emvs", force);
     for (label, p) in [
@@ -381,7 +461,7 @@ pub fn run_with(args: &EmvsArgs, force: bool, hw: Option<&dyn VoteEngine>) -> Re
         Source::Packets(f) => {
             let events_read = f.packets.iter().map(|p| p.events.len() as u64).sum();
             let q = replay_packets_with(&cfg, &f, threads, progress, engine)?;
-            finish_quantized(args, &cfg, q, f.reference_time, events_read, threads, gt.as_deref(), warnings)
+            finish_quantized(args, &cfg, q, f.reference_time, events_read, threads, gt.as_deref(), warnings, dram_model)
         }
         Source::Data { calib, traj } => {
             let events_path = required(&args.events, "--events")?;
@@ -407,7 +487,8 @@ pub fn run_with(args: &EmvsArgs, force: bool, hw: Option<&dyn VoteEngine>) -> Re
             let fail = |e: crate::reconstruct::ReconstructError| format!("{}: {e}", events_path.display());
             if quantized {
                 let q = reconstruct_quantized_with(&cfg, threads, &cam, &traj, &events, progress, engine).map_err(fail)?;
-                finish_quantized(args, &cfg, q, traj.mid_time(), events.len() as u64, threads, gt.as_deref(), warnings)
+                let mid = traj.mid_time();
+                finish_quantized(args, &cfg, q, mid, events.len() as u64, threads, gt.as_deref(), warnings, dram_model)
             } else {
                 let rec = reconstruct_float(&cfg, cfg.voting, threads, &cam, &traj, &events, progress).map_err(fail)?;
                 let main = main_view(&rec, traj.mid_time());
@@ -457,6 +538,7 @@ fn finish_quantized(
     threads: usize,
     gt: Option<&[u16]>,
     warnings: Vec<String>,
+    dram_model: Option<DramModel>,
 ) -> Result<Done, String> {
     let main = main_view(&q.rec, mid);
     let mut counts = QuantCounts::default();
@@ -464,7 +546,7 @@ fn finish_quantized(
         counts.add(c);
     }
     let runs: Vec<&HardwareRun> = q.hardware.iter().flatten().collect();
-    let hardware = HardwareStats::of(&runs);
+    let hardware = HardwareStats::of(&runs).map(|h| h.with_dram_model(dram_model));
     let engine = args.engine.name();
     let mut done = finish(args, cfg, engine, &q.rec, main, events_read, threads, gt, Some(counts), hardware, warnings)?;
     if args.dump_packets.is_some() {
@@ -590,4 +672,55 @@ fn finish<S: Score>(
     );
     let dsi = if args.dump_dsi.is_some() { view.dsi.to_npy() } else { Vec::new() };
     Ok(Done { files, dsi, packets: None, summary })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: EmvsArgs,
+    }
+
+    fn args(extra: &[&str]) -> EmvsArgs {
+        let base = ["emvs", "--load-packets", "p.txt", "--out", "o"];
+        Cli::try_parse_from(base.iter().chain(extra)).unwrap().args
+    }
+
+    #[test]
+    fn the_dram_bench_options_and_their_defaults() {
+        let a = args(&["--engine", "sim"]);
+        assert_eq!(a.dram_bench(), DramBench { seed: 1, extra_latency: 0, stall: 0.0 });
+        assert_eq!(a.dram_bench().extra_prob(), 0.0);
+        check_bench_options(&a).unwrap();
+        let a = args(&["--engine", "verilator", "--dram-seed", "7", "--dram-extra-latency", "3", "--dram-stall", "0.25"]);
+        assert_eq!(a.dram_bench(), DramBench { seed: 7, extra_latency: 3, stall: 0.25 });
+        // 0 with probability 1/4, else uniform in 1..=3: uniform over 0..=3
+        assert_eq!(a.dram_bench().extra_prob(), 0.75);
+        check_bench_options(&a).unwrap();
+        check_bench_options(&args(&["--engine", "sim", "--dram-extra-latency", "1000000"])).unwrap();
+    }
+
+    #[test]
+    fn bad_dram_bench_options_name_the_flag_and_the_range() {
+        let err = |extra: &[&str]| check_bench_options(&args(extra)).unwrap_err();
+        assert_eq!(err(&["--engine", "sim", "--dram-stall", "1"]), "--dram-stall 1: a probability must be in [0, 1)");
+        assert_eq!(err(&["--engine", "sim", "--dram-stall=-0.1"]), "--dram-stall -0.1: a probability must be in [0, 1)");
+        assert_eq!(err(&["--engine", "sim", "--dram-stall", "NaN"]), "--dram-stall NaN: a probability must be in [0, 1)");
+        assert_eq!(
+            err(&["--engine", "sim", "--dram-extra-latency", "1000001"]),
+            "--dram-extra-latency 1000001: the extra latency must be 0 to 1000000 cycles"
+        );
+        for (flag, v) in [("--dram-seed", "2"), ("--dram-extra-latency", "2"), ("--dram-stall", "0.5")] {
+            for engine in ["quantized", "float"] {
+                assert_eq!(
+                    err(&["--engine", engine, flag, v]),
+                    format!("{flag} is an option of --engine sim and --engine verilator (the RTL's bench), not of --engine {engine}")
+                );
+            }
+        }
+    }
 }

@@ -186,6 +186,9 @@ fn args(dir: &Path, out: &Path) -> EmvsArgs {
         bench_seed: None,
         idle: None,
         stall: None,
+        dram_seed: None,
+        dram_extra_latency: None,
+        dram_stall: None,
         out: out.to_path_buf(),
     }
 }
