@@ -106,7 +106,7 @@ impl Texture {
                         let mut amp = 1.0;
                         let mut cell = *feature_size;
                         for o in 0..*octaves {
-                            v += amp * value_noise(seed.wrapping_add(o as u64 * 0x5851_F42D_4C95_7F2D), x / cell, y / cell);
+                            v += amp * value_noise(seed.wrapping_add((o as u64).wrapping_mul(0x5851_F42D_4C95_7F2D)), x / cell, y / cell);
                             amp *= persistence;
                             cell /= 2.0;
                         }
@@ -208,6 +208,31 @@ impl Texture {
             a + (at(l0 + 1) - a) * frac
         } else {
             a
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn noise_of_many_octaves_builds_with_overflow_checks() {
+        // the octave seeds `o * 0x5851_f42d_4c95_7f2d` wrap from octave 3 on
+        for octaves in [1, 4, 8] {
+            let plane = PlaneSpec {
+                name: "p".into(),
+                point: Vector3::zeros(),
+                normal: Vector3::z(),
+                u_axis: Vector3::x(),
+                extent: [0.1, 0.1],
+                texture: TextureSpec::Noise { feature_size: 0.2, octaves, persistence: 0.5, contrast: 2.0, seed: 7 },
+                intensity: [0.05, 1.0],
+            };
+            let t = Texture::new(&plane);
+            let v = t.sample(0.05, 0.05, 0.001);
+            assert!((0.05..=1.0).contains(&v), "{octaves} octaves: {v}");
         }
     }
 }
