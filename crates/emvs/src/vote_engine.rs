@@ -289,6 +289,7 @@ mod tests {
             dram_bytes_read: 32 * slots_used / 2,
             dram_bytes_written: 32 * slots_used / 2 + 32 * clear_cycles,
             clear_slots: clear_cycles,
+            ..Default::default()
         };
         let a = run(vec![100, 300], 1000, 7, 400, 100);
         let b = run(vec![200], 500, 3, 200, 50);

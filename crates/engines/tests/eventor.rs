@@ -3,8 +3,10 @@
 //! shipped scene (`configs/scenes/`, simulated once and cached beside the
 //! tests' Verilator cache), the middle reference view's first 20 packets on
 //! the DSL simulator and on Verilator, with random idle cycles on the packet
-//! stream and back-pressure on the vote stream, give the quantized engine's
-//! DSI byte for byte and its counters; the two engines' cycle counts agree.
+//! stream and random DRAM latency and back-pressure, and on Verilator with
+//! the DRAM's defaults, give the quantized engine's DSI (read back from the
+//! DRAM model's memory) byte for byte and its counters; the two engines'
+//! cycle counts agree.
 //! The full scenes run in `scripts/eventor-check`.
 
 use slamhdl_emvs::config::{EmvsConfig, Voting};
@@ -15,6 +17,7 @@ use slamhdl_emvs::reconstruct::{Camera, Progress};
 use slamhdl_emvs::vote_engine::ViewVotes;
 use slamhdl_engines::eventor::{EventorEngine, EventorOptions};
 use slamhdl_engines::{scenes, Engine};
+use slamhdl_dram::DramOptions;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -68,37 +71,86 @@ fn check_view(what: &str, shape: DsiShape, packets: &[QuantizedPacket], got: &Vi
     assert_eq!(hw.votes, counts.votes, "{what}");
 }
 
-#[test]
-fn every_scene_first_packets_on_both_engines_equal_the_quantized_engine() {
+/// The DRAM model with random extra latency (0 to 30 cycles per burst) and
+/// back-pressure on AR, AW and W (probability 0.2), from `seed`.
+fn random_dram(seed: u64) -> DramOptions {
+    DramOptions {
+        seed,
+        read_extra_prob: 30.0 / 31.0,
+        read_extra_max: 30,
+        write_extra_prob: 30.0 / 31.0,
+        write_extra_max: 30,
+        ar_stall_prob: 0.2,
+        aw_stall_prob: 0.2,
+        w_stall_prob: 0.2,
+        ..DramOptions::default()
+    }
+}
+
+/// The first 20 packets of the middle reference view of the `n`-th shipped
+/// scene: on the DSL simulator and Verilator with random idle cycles on the
+/// packet stream and random DRAM latency and back-pressure (the two must
+/// agree on every cycle count), and on Verilator with the DRAM's defaults:
+/// each gives the quantized engine's DSI byte for byte and its counters.
+fn scene_first_packets(n: usize) {
     let scenes = scenes::shipped(&root()).unwrap();
     assert!(scenes.len() >= 4, "{scenes:?}");
-    let work = scratch("eventor_scenes");
-    for (i, scene) in scenes.iter().enumerate() {
-        let name = scene.file_stem().unwrap().to_string_lossy().into_owned();
+    let scene = &scenes[n];
+    let name = scene.file_stem().unwrap().to_string_lossy().into_owned();
+    let work = scratch(&format!("eventor_scene_{name}"));
+    let (cfg, shape, packets) = middle_packets(scene);
+    let first = &packets[..PACKETS.min(packets.len())];
+    assert!(first.len() == PACKETS, "{name}: only {} packets", packets.len());
+    let seed = 10 + n as u64;
+    let mut hw = vec![];
+    for (e, random) in [(Engine::Sim, true), (Engine::Verilator, true), (Engine::Verilator, false)] {
         let t = Instant::now();
-        let (cfg, shape, packets) = middle_packets(scene);
-        let first = &packets[..PACKETS.min(packets.len())];
-        assert!(first.len() == PACKETS, "{name}: only {} packets", packets.len());
-        let t_data = t.elapsed();
-        let run = (10 + i as u64, 0.25, 0.3);
-        let mut hw = vec![];
-        for e in [Engine::Sim, Engine::Verilator] {
-            let t = Instant::now();
-            let got = engine(e, &cfg, &work.join(e.name()), run).run_view(shape, first).unwrap_or_else(|m| panic!("{name}: {m}"));
-            check_view(&format!("{name} on {}", e.name()), shape, first, &got);
-            eprintln!(
-                "{name}: {} on {} packets: {:.1} s, {} votes, cycles per packet {:?}",
-                e.name(),
-                first.len(),
-                t.elapsed().as_secs_f64(),
-                got.counts.votes,
-                got.hardware.as_ref().map(|h| &h.packet_cycles)
-            );
-            hw.push(got.hardware);
+        let run = if random { (seed, 0.25, 0.0) } else { (seed, 0.0, 0.0) };
+        let mut eng = engine(e, &cfg, &work.join(format!("{}_{random}", e.name())), run);
+        if random {
+            eng = EventorEngine::new(EventorOptions { dram: random_dram(seed), ..eng.options().clone() }).unwrap();
         }
-        assert_eq!(hw[0], hw[1], "{name}: the sim and verilator engines' cycle counts differ");
-        eprintln!("{name}: dataset and quantized reconstruction {:.1} s", t_data.as_secs_f64());
+        let got = eng.run_view(shape, first).unwrap_or_else(|m| panic!("{name}: {m}"));
+        let what = format!("{name} on {}{}", e.name(), if random { " (random latency and back-pressure)" } else { "" });
+        check_view(&what, shape, first, &got);
+        let h = got.hardware.clone().expect("hardware statistics");
+        eprintln!(
+            "{what}: {:.1} s, {} votes, {} slots, clear {} cycles, cycles per packet {:?}",
+            t.elapsed().as_secs_f64(),
+            got.counts.votes,
+            h.slots_used,
+            h.clear_cycles,
+            h.packet_cycles
+        );
+        hw.push(h);
     }
+    assert_eq!(hw[0], hw[1], "{name}: the sim and verilator engines' cycle counts differ");
+    assert!(hw[2].clear_cycles >= hw[2].clear_slots, "{name}: a clear cannot beat one block per cycle");
+}
+
+#[test]
+fn scene_0_first_packets_equal_the_quantized_engine() {
+    scene_first_packets(0);
+}
+
+#[test]
+fn scene_1_first_packets_equal_the_quantized_engine() {
+    scene_first_packets(1);
+}
+
+#[test]
+fn scene_2_first_packets_equal_the_quantized_engine() {
+    scene_first_packets(2);
+}
+
+#[test]
+fn scene_3_first_packets_equal_the_quantized_engine() {
+    scene_first_packets(3);
+}
+
+#[test]
+fn every_shipped_scene_is_covered() {
+    assert_eq!(scenes::shipped(&root()).unwrap().len(), 4, "one test per shipped scene above");
 }
 
 #[test]

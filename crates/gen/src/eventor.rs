@@ -2,7 +2,7 @@
 //! DSI and packet size of `[emvs]`, read with `slamhdl_emvs::EmvsConfig`
 //! so that the RTL and the host agree by construction), its elaboration,
 //! and its part of `report.json` (`core`, `parameters`, `packet_stream`,
-//! `vote_stream`, `control`, `dsp48e1`, `performance`, `paper_budget`).
+//! `dsi_memory`, `control`, `dsp48e1`, `performance`, `paper_budget`).
 
 use std::path::Path;
 
@@ -10,9 +10,10 @@ use serde_json::{json, Value};
 use slamhdl_config::reader::TomlReader;
 use slamhdl_config::{ConfigError, DiagnosticKind, EventorConfig, HardwareConfig};
 use slamhdl_cores::eventor::interface::{
-    header_beats, mask_words, EventorParams, VoteParams, CONTROL_INPUTS, CONTROL_OUTPUTS, H_WORDS, PACKET_BEAT_BITS, VOTE_LANE_BITS,
-    VOTE_VALID_BIT,
+    header_beats, mask_words, BlockLayout, EventorParams, VoteParams, BLOCK_BYTES, CONTROL_INPUTS, CONTROL_OUTPUTS, H_WORDS,
+    PACKET_BEAT_BITS,
 };
+use slamhdl_cores::eventor::rmw;
 use slamhdl_cores::eventor::pe_zi::PeZiParams;
 use slamhdl_cores::eventor::top::{self, EventorInfo};
 use slamhdl_emvs::EmvsConfig;
@@ -149,17 +150,61 @@ pub fn report(p: &EventorParams, info: &EventorInfo, clock_mhz: f64, r: &mut Val
         "tlast": "1 on the packet's last beat: its last event's, or the last phi_by beat when the packet has no events (E = 0 is legal)",
         "framing_error": "a tlast before the last phi_by beat: the packet is counted in framing_errors and completed as a packet without events whose planes are all skipped (no votes); the next beat starts a new packet",
     });
-    r["vote_stream"] = json!({
-        "port": "m_axis_votes",
-        "tdata_width": p.vote_beat_bits(),
-        "lanes": k,
-        "lane_bits": VOTE_LANE_BITS,
-        "lane": "lane k is tdata[32 k + 31 : 32 k]",
-        "valid_bit": VOTE_VALID_BIT,
-        "address_bits": info.addr_bits,
-        "address": format!("bits [{}:0] of a valid lane: the vote address x + dim_x (y + dim_y z); the bits between are 0, an invalid lane is all 0", info.addr_bits - 1),
-        "order": "a packet's votes come in beats with at least one valid lane, for each group of K planes g K .. g K + K - 1 (lane k on plane g K + k), the packet's kept canonical points in event order",
-        "end_beat": "after its votes every packet ends with exactly one beat with no valid lane and tlast = 1, votes or not; the done output pulses in the cycle it is taken",
+    let lay = BlockLayout::of(p);
+    let [bx, by, bz] = p.vote.brick;
+    let [nbx, nby, nbz] = lay.n;
+    let ports = p.vote.mem_ports;
+    let shares: Vec<Value> = (0..ports)
+        .map(|q| {
+            let (reqs, beats, last) = rmw::clear_share(&lay, ports, q);
+            json!({"port": q, "requests": reqs, "beats": beats, "last_request_beats": last})
+        })
+        .collect();
+    r["dsi_memory"] = json!({
+        "layout": {
+            "brick": [bx, by, bz],
+            "bricks": [nbx, nby, nbz],
+            "blocks": lay.blocks(),
+            "bytes": lay.bytes(),
+            "block_bytes": BLOCK_BYTES,
+            "block": "x / bx + bricks_x (y / by + bricks_y (z / bz)): one 32-byte block (one DDR slot of the memory model) per brick of bx x by x bz voxels",
+            "offset": "x % bx + bx (y % by + by (z % bz)): the score's index in its block",
+            "address": "dsi_base + 32 block + 2 offset, a little-endian u16 (dsi_base's bits 4:0 ignored; addresses wrap at 2^32)",
+            "padding": "voxels of the padded grid beyond dim_x, dim_y or dim_z exist in memory, are zeroed by a clear and never voted",
+            "host": "slamhdl_emvs::dsi_memory::DsiLayout reads the DSI back with these rules",
+        },
+        "ports": {
+            "count": ports,
+            "names": (0..ports).map(|q| format!("m_axi_dsi{q}")).collect::<Vec<_>>(),
+            "data_bits": 64,
+            "addr_bits": 32,
+            "max_burst_beats": 16,
+            "max_outstanding_per_direction": rmw::adapter_config().max_outstanding,
+            "dispatch": "block b goes to port (b mod 16) mod mem_ports (b mod mem_ports for 1, 2 and 4 ports): a block always meets its earlier writes in one port's hazard window",
+        },
+        "vote_unit": {
+            "merge": "a PP row (one canonical point on K planes) becomes one update per 32-byte block its votes fall in, one update per clock",
+            "cache_lines": p.vote.cache_lines,
+            "cache": "direct-mapped, line block mod cache_lines in block RAM: {valid, tag, 16 counts of 4 bits}; an update adds its votes to its line when the line holds its block and no count would pass 15, else the old line is evicted and the line restarts; a flush evicts every line when the front end holds no packet (or a clear waits)",
+            "read_modify_write": "an eviction reads its block (4 beats), adds each count to its score saturating at 65535 (min(score + count, 65535)) and writes the block back (all strobes)",
+            "hazard_window": rmw::WINDOW,
+            "hazards": "each port keeps the blocks of its read-modify-writes in flight (read request to write response) in a window; an eviction of a block in the window waits until it has left, so no vote is lost whatever the latency",
+        },
+        "clear": {
+            "how": "clear (a pulse) waits until every vote taken before it is in memory, then every port writes zeros over its 128-byte chunks of the DSI (chunk j = dsi_base + 128 j goes to port j mod mem_ports), 16-beat requests with all strobes; votes taken after the pulse wait in the cache until every write response is back",
+            "slots": lay.blocks(),
+            "min_cycles": lay.blocks() * 4 / u64::from(ports).min(4),
+            "min_cycles_rule": "each port writes one 8-byte beat per cycle, the DDR one block per cycle: blocks x 4 / mem_ports cycles at least (blocks with 4 ports)",
+            "shares": shares,
+        },
+        "memory_model": {
+            "read_latency": 40,
+            "write_latency": 20,
+            "slots_per_cycle": 1,
+            "block_bytes": 32,
+            "max_outstanding": 8,
+            "rule": "the DRAM model's defaults (crates/dram): one 32-byte block per cycle over all ports, reads and writes together; a read-modify-write costs two slots, a clear one per block",
+        },
     });
     let port = |(name, width, meaning): (&str, u32, &str), direction: &str| {
         json!({"name": name, "direction": direction, "width": width, "meaning": meaning})
@@ -297,13 +342,17 @@ mod tests {
         assert_eq!((ps["mask_words"].as_u64(), ps["header_beats"].as_u64()), (Some(4), Some(9 + 4 + 300)));
         assert_eq!(ps["max_beats"].as_u64(), Some(313 + 1024));
         assert_eq!(ps["layout"].as_array().unwrap().len(), 4);
-        let vs = &r["vote_stream"];
-        assert_eq!((vs["tdata_width"].as_u64(), vs["lanes"].as_u64()), (Some(256), Some(8)));
-        assert_eq!((vs["valid_bit"].as_u64(), vs["address_bits"].as_u64()), (Some(31), Some(23)));
+        let dm = &r["dsi_memory"];
+        assert_eq!((dm["layout"]["blocks"].as_u64(), dm["layout"]["bytes"].as_u64()), (Some(270_000), Some(8_640_000)));
+        assert_eq!(dm["layout"]["bricks"], json!([120, 90, 25]));
+        assert_eq!(dm["ports"]["names"], json!(["m_axi_dsi0", "m_axi_dsi1", "m_axi_dsi2", "m_axi_dsi3"]));
+        // the clearing shares cover the DSI's beats exactly
+        let beats: u64 = dm["clear"]["shares"].as_array().unwrap().iter().map(|s| s["beats"].as_u64().unwrap()).sum();
+        assert_eq!(beats, 8_640_000 / 8);
         let control = r["control"].as_array().unwrap();
         assert_eq!(control.len(), CONTROL_INPUTS.len() + CONTROL_OUTPUTS.len());
         assert_eq!((control[0]["name"].as_str(), control[0]["direction"].as_str()), (Some("start"), Some("in")));
-        for (c, (name, width, _)) in control[1..].iter().zip(CONTROL_OUTPUTS) {
+        for (c, (name, width, _)) in control[CONTROL_INPUTS.len()..].iter().zip(CONTROL_OUTPUTS) {
             assert_eq!((c["name"].as_str(), c["direction"].as_str(), c["width"].as_u64()), (Some(name), Some("out"), Some(u64::from(width))));
         }
         assert_eq!((r["dsp48e1"]["total"].as_u64(), r["dsp48e1"]["pe_z0"].as_u64()), (Some(44), Some(12)));
@@ -316,16 +365,15 @@ mod tests {
         assert_eq!(perf["full_packet"]["pp_cycles"].as_u64(), Some(13 * (8 + 1024) + u64::from(info.pp_overhead)));
         // the streams and every control port are ports of the top
         let ports: Vec<&str> = r["ports"].as_array().unwrap().iter().filter_map(|p| p["name"].as_str()).collect();
-        for name in ["s_axis_packets_tdata", "s_axis_packets_tlast", "m_axis_votes_tdata", "m_axis_votes_tlast"] {
+        for name in ["s_axis_packets_tdata", "s_axis_packets_tlast", "m_axi_dsi0_araddr", "m_axi_dsi3_wdata", "dsi_base", "clear"] {
             assert!(ports.contains(&name), "{name}");
         }
         // the testbench: start driven, the status and counters watched by the control script
         let names = |v: &[slamhdl_cosim::spec::ScalarPort]| v.iter().map(|p| (p.name.clone(), p.width)).collect::<Vec<_>>();
-        assert_eq!(names(&g.tb.control_in), [("start".to_string(), 1)]);
+        assert_eq!(names(&g.tb.control_in), [("start".to_string(), 1), ("clear".to_string(), 1), ("dsi_base".to_string(), 32)]);
         assert_eq!(names(&g.tb.control_out), CONTROL_OUTPUTS.iter().map(|c| (c.0.to_string(), c.1)).collect::<Vec<_>>());
         assert!(g.tb.sideband.is_empty() && g.tb.status.is_empty());
-        assert_eq!((g.tb.in_streams.len(), g.tb.out_streams.len()), (1, 1));
-        assert_eq!(g.tb.out_streams[0].tdata_width, 256);
+        assert_eq!((g.tb.in_streams.len(), g.tb.out_streams.len(), g.tb.axi.len()), (1, 0, 4));
     }
 
     #[test]
