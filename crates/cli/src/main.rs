@@ -643,7 +643,8 @@ mod tests {
         let vote = |s: EventorSettings| (s.mem_ports, s.cache_lines, s.brick);
         assert_eq!(pe_clock(read("eventor_davis.toml")), (Some(8), Some(130.0)));
         assert_eq!(vote(read("eventor_davis.toml")), (4, 4096, [2, 2, 4]));
-        assert_eq!(pe_clock(read("eventor_davis_fast.toml")), (Some(25), Some(130.0)));
+        assert_eq!(pe_clock(read("eventor_davis_fast.toml")), (Some(20), Some(130.0)));
+        assert_eq!(vote(read("eventor_davis_fast.toml")), (4, 8192, [1, 1, 16]));
         let builtin = eventor_settings(Path::new("builtin"), slamhdl_emvs::config::BUILTIN_CONFIG).unwrap();
         assert_eq!(builtin, read("eventor_davis.toml"));
         let none = eventor_settings(Path::new("e.toml"), "[emvs]\ndim_z = 9\n").unwrap();

@@ -183,7 +183,7 @@ fn pe_count_can_be_overridden_within_its_range() {
 #[test]
 fn the_shipped_eventor_configs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-    for (file, name, k) in [("eventor_davis.toml", "eventor_davis", 8), ("eventor_davis_fast.toml", "eventor_davis_fast", 25)] {
+    for (file, name, k) in [("eventor_davis.toml", "eventor_davis", 8), ("eventor_davis_fast.toml", "eventor_davis_fast", 20)] {
         let ConfigFile::Hardware(c) = parse_file(&root.join(file)).unwrap_or_else(|e| panic!("{e}")) else {
             panic!("{file} is not a hardware config");
         };

@@ -427,16 +427,19 @@ mod tests {
     }
 
     #[test]
-    fn the_shipped_configs_share_their_emvs_values() {
+    fn the_shipped_configs_share_their_dsi_and_packets() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
         let read = |f: &str| slamhdl_config::parse_hardware_file(&root.join(f)).unwrap_or_else(|e| panic!("{e}"));
         let (a, b) = (read("eventor_davis.toml"), read("eventor_davis_fast.toml"));
-        assert_eq!(emvs_config(&a).unwrap(), emvs_config(&b).unwrap());
-        assert_eq!(emvs_config(&a).unwrap(), EmvsConfig::default());
+        let (ea, eb) = (emvs_config(&a).unwrap(), emvs_config(&b).unwrap());
+        assert_eq!(ea, EmvsConfig::default());
+        // the fast config differs only in its reference-view policy
+        assert_eq!(EmvsConfig { reference: ea.reference, keyview_distance: ea.keyview_distance, ..eb }, ea);
         let (pa, pb) = (crate::eventor_params(&a).unwrap().unwrap(), crate::eventor_params(&b).unwrap().unwrap());
-        assert_eq!((pa.pe_count, pa.groups(), pb.pe_count, pb.groups()), (8, 13, 25, 4));
+        assert_eq!((pa.pe_count, pa.groups(), pb.pe_count, pb.groups()), (8, 13, 20, 5));
         assert_eq!(pb.dsi.dim_z % pb.pe_count, 0, "no idle PE in the last group");
         assert_eq!((pa.packet_size, pa.dsi), (pb.packet_size, pb.dsi));
+        assert!(dsp48e1(&pb) <= 110, "the fast config within half the device's DSP48E1");
     }
 
     #[test]

@@ -253,9 +253,22 @@ pub fn edge_params() -> Vec<EventorParams> {
     vec![params(1, 1, 1, 1, 1), params(5, 3, 33, 4, 32), params(256, 256, 2, 8, 2)]
 }
 
-/// The designs that `rtl_lint` checks.
+/// The designs that `rtl_lint` checks: the vote-stream top at the edge
+/// parameters, and the whole accelerator at the edge parameters with 1 to 4
+/// ports, every brick shape and the smallest and largest caches.
 pub fn all_designs() -> Vec<TestDesign> {
+    use slamhdl_cores::eventor::interface::VoteParams;
     let mut v: Vec<TestDesign> = edge_params().iter().map(design).collect();
     v.push(design(&params(37, 5, 7, 16, 3)));
+    let votes = [
+        VoteParams { mem_ports: 1, cache_lines: 64, brick: [1, 1, 16] },
+        VoteParams { mem_ports: 2, cache_lines: 16384, brick: [16, 1, 1] },
+        VoteParams { mem_ports: 3, cache_lines: 128, brick: [2, 2, 4] },
+        VoteParams { mem_ports: 4, cache_lines: 256, brick: [4, 4, 1] },
+    ];
+    for (i, (p, vote)) in edge_params().into_iter().chain([params(37, 5, 7, 16, 3)]).zip(votes).enumerate() {
+        let p = EventorParams { prefix: format!("full{i}"), vote, ..p };
+        v.push(test_design(top::build(&p).unwrap_or_else(|e| panic!("{e}"))));
+    }
     v
 }

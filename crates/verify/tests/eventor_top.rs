@@ -107,11 +107,11 @@ fn edge_parameters_three_engines() {
 }
 
 /// The shipped DSI (240 x 180 x 100, packets of 1024) with K = 8 and
-/// K = 25: a full packet, a shorter one, one without events and one cut
+/// K = 20: a full packet, a shorter one, one without events and one cut
 /// short, every vote beat and counter against the golden model.
 #[test]
-fn davis_dsi_k8_and_k25() {
-    for (k, icarus) in [(8, true), (25, false)] {
+fn davis_dsi_k8_and_k20() {
+    for (k, icarus) in [(8, true), (20, false)] {
         let p = params(240, 180, 100, 1024, k);
         let td = design(&p);
         let spec = tb(&td);
@@ -144,20 +144,42 @@ fn davis_dsi_k8_and_k25() {
     }
 }
 
-/// Yosys `synth_xilinx` of the default configuration's top (240 x 180 x
-/// 100, packets of 1024, K = 8) against the paper's whole-accelerator
-/// figures (Eventor, Table "Resource Utilization": 17,538 LUT, 22,830 FF,
-/// 64 KB of block RAM = 16 of the device's 140 RAMB36) and the device's 220
-/// DSP48E1; the DSP count is the products' 12 + 4 K, no latch.
+/// The parameters of a shipped config.
+fn shipped(name: &str) -> EventorParams {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs").join(name);
+    let c = slamhdl_config::parse_hardware_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    slamhdl_gen::eventor_params(&c).unwrap_or_else(|e| panic!("{e}")).expect("an eventor config")
+}
+
+/// Yosys `synth_xilinx` of a shipped config's whole accelerator (the top
+/// with its vote execute unit and memory ports) against a budget
+/// `(LUT, FF, RAMB36 equivalents, DSP48E1)`; the DSP count is the products'
+/// 12 + 4 K, no latch.
+fn fits(config: &str, budget: (u64, u64, f64, u64)) {
+    let p = shipped(config);
+    let td = slamhdl_verify::eventor_pe_zi::test_design(slamhdl_cores::eventor::top::build(&p).unwrap_or_else(|e| panic!("{e}")));
+    let r = slamhdl_verify::dsl::yosys(&td);
+    let bram = r.ramb36e1 as f64 + r.ramb18e1 as f64 / 2.0;
+    eprintln!("{config}: {} LUT, {} FF, {} DSP48E1, {} RAMB36 + {} RAMB18", r.lut_total, r.ff, r.dsp48e1, r.ramb36e1, r.ramb18e1);
+    assert!(r.lut_total as u64 <= budget.0, "{config}: {} LUTs", r.lut_total);
+    assert!(r.ff as u64 <= budget.1, "{config}: {} FFs", r.ff);
+    assert!(bram <= budget.2, "{config}: {} RAMB36 + {} RAMB18", r.ramb36e1, r.ramb18e1);
+    assert!(r.dsp48e1 as u64 <= budget.3, "{config}: {} DSP48E1", r.dsp48e1);
+    assert_eq!(r.dsp48e1, slamhdl_cores::eventor::top::info(&p).dsp48e1, "{config}");
+    assert_eq!(r.latches, 0, "{config}");
+}
+
+/// The default config (K = 8) within the paper's whole accelerator
+/// (Eventor, Table "Resource Utilization": 17,538 LUT, 22,830 FF, 64 KB of
+/// block RAM = 16 of the device's 140 RAMB36) and the device's 220 DSP48E1.
 #[test]
-fn default_top_fits_the_papers_budget() {
-    let p = params(240, 180, 100, 1024, 8);
-    let r = slamhdl_verify::dsl::yosys(&design(&p));
-    eprintln!("eventor K=8: {} LUT, {} FF, {} DSP48E1, {} RAMB36 + {} RAMB18", r.lut_total, r.ff, r.dsp48e1, r.ramb36e1, r.ramb18e1);
-    assert!(r.lut_total <= 17_538, "{} LUTs", r.lut_total);
-    assert!(r.ff <= 22_830, "{} FFs", r.ff);
-    assert!(r.ramb36e1 as f64 + r.ramb18e1 as f64 / 2.0 <= 16.0, "{} RAMB36 + {} RAMB18", r.ramb36e1, r.ramb18e1);
-    assert_eq!(r.dsp48e1, slamhdl_cores::eventor::top::info(&p).dsp48e1);
-    assert_eq!(r.dsp48e1, 44);
-    assert_eq!(r.latches, 0);
+fn default_config_fits_the_papers_budget() {
+    fits("eventor_davis.toml", (17_538, 22_830, 16.0, 220));
+}
+
+/// The fast config within half the Zynq-7020 (53,200 LUT, 106,400 FF, 140
+/// RAMB36, 220 DSP48E1).
+#[test]
+fn fast_config_fits_half_the_device() {
+    fits("eventor_davis_fast.toml", (26_600, 53_200, 70.0, 110));
 }

@@ -61,9 +61,10 @@ pub fn mul_const(v: &Val, c: u64) -> Val {
     acc.unwrap_or_else(|| Val::uint(1, 0))
 }
 
-/// The low `n` bits of `v` (`n` may be 0: no bits), for concatenation.
+/// The low `n` bits of `v` (`n` may be 0: no bits; a narrower `v` is
+/// zero-extended), for concatenation.
 fn low(v: &Val, n: u32) -> Option<Val> {
-    (n > 0).then(|| v.bits(0, n))
+    (n > 0).then(|| if v.width() < n { v.extend(Ty::u(n)) } else { v.bits(0, n) })
 }
 
 /// `v / 2^n` as an integer: the bits above the low `n` (at least one bit).
