@@ -137,8 +137,9 @@ enum EngineArg {
 /// The built-in default FAST config.
 const DEFAULT_FAST_CONFIG: &str = include_str!("../../../configs/fast_vga.toml");
 
-/// Names other commands write into a generated RTL directory.
-const RTL_COMPANIONS: [&str; 1] = ["resources.json"];
+/// Names other commands write into a generated RTL directory (`report`'s
+/// resources.json, `scripts/eventor-rate`'s rate.json).
+const RTL_COMPANIONS: [&str; 2] = ["resources.json", "rate.json"];
 
 fn fail(msg: impl std::fmt::Display) -> ExitCode {
     for line in msg.to_string().lines() {

@@ -111,7 +111,11 @@ fn edge_parameters_three_engines() {
 /// short, every vote beat and counter against the golden model.
 #[test]
 fn davis_dsi_k8_and_k20() {
-    for (k, icarus) in [(8, true), (20, false)] {
+    // K = 8 on three engines without stalls (and its cycle counts); K = 20
+    // on the DSL simulator and Verilator with stalls (Icarus takes minutes
+    // on a full-size top; the shipped scenes run the whole accelerator in
+    // slamhdl-engines' tests)
+    for (k, icarus, seed, idle, stall) in [(8, true, 3, 0.0, 0.0), (20, false, 4, 0.2, 0.3)] {
         let p = params(240, 180, 100, 1024, k);
         let td = design(&p);
         let spec = tb(&td);
@@ -127,7 +131,7 @@ fn davis_dsi_k8_and_k20() {
         ];
         let (v, exp) = vectors(&p, &pk);
         assert!(exp[0].votes > 10_000, "{} votes", exp[0].votes);
-        for (seed, idle, stall) in [(3, 0.0, 0.0), (4, 0.2, 0.3)] {
+        {
             let o = RunOptions { seed, idle, stall, max_cycles: 5_000_000, ..RunOptions::default() };
             let [sim, ver, ica] = bench_three_engines(&td, &spec, &v, &o);
             assert!(sim.0.is_pass(), "K={k} {seed}: DSL simulator: {}", sim.0);

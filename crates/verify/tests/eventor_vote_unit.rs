@@ -66,17 +66,23 @@ fn one(p: &EventorParams, x: u8, y: u8, z: u32) -> Row {
     (lanes, z0)
 }
 
-#[test]
-fn a_thousand_votes_to_one_voxel() {
-    let p = params(16, 12, 8, 4, 2, 64);
-    let rows: Rows = (0..1000).map(|_| one(&p, 5, 7, 6)).collect();
-    let v = vectors(&p, &rows, 100, image(&p, &|_| 0), false);
-    run(&p, &v, "thousand", "1,000 votes to (5, 7, 6)");
+/// The design of the hazard and saturation tests: 16 x 12 x 8, K = 4, two
+/// ports, 64 cache lines (one Verilator and Icarus build for all three).
+fn small() -> EventorParams {
+    params(16, 12, 8, 4, 2, 64)
 }
 
-#[test]
+/// 1,000 votes to one voxel (67 evictions of one block back to back).
+fn a_thousand_votes_to_one_voxel() {
+    let p = small();
+    let rows: Rows = (0..1000).map(|_| one(&p, 5, 7, 6)).collect();
+    let v = vectors(&p, &rows, 100, image(&p, &|_| 0), false);
+    run(&p, &v, "small", "1,000 votes to (5, 7, 6)");
+}
+
+/// Two voxels of one block alternating, then two blocks on one cache line.
 fn alternating_voxels_and_lines() {
-    let p = params(16, 12, 8, 4, 2, 64);
+    let p = small();
     // two voxels of one block (2 x 2 x 4 bricks), alternating
     let mut rows: Rows = (0..300).map(|i| one(&p, 4 + (i % 2) as u8, 2, 1)).collect();
     // two blocks on one cache line (block b and b + 64): every vote evicts the other
@@ -85,7 +91,7 @@ fn alternating_voxels_and_lines() {
     assert_eq!((b1 - b0) % 64, 0, "the two blocks share a line of the 64-line cache");
     rows.extend((0..300).map(|i| if i % 2 == 0 { one(&p, 0, 0, 0) } else { one(&p, 0, 4, 4) }));
     let v = vectors(&p, &rows, 0, image(&p, &|i| (i * 7 % 251) as u8), false);
-    run(&p, &v, "alternating", "alternating voxels and lines");
+    run(&p, &v, "small", "alternating voxels and lines");
 }
 
 #[test]
@@ -103,9 +109,9 @@ fn last_voxel_and_odd_sizes_on_three_ports() {
     run(&p, &v, "last", "the last voxel, 37 x 5 x 7, 3 ports");
 }
 
-#[test]
+/// Saturation from a preloaded image.
 fn saturates_exactly_from_a_preloaded_image() {
-    let p = params(16, 12, 8, 4, 4, 64);
+    let p = small();
     let lay = layout(&p);
     // every score 65,530 (0xfffa): 10 votes to one voxel saturate, 5 reach 65,535 exactly
     let mut img = image(&p, &|i| if i % 2 == 0 { 0xfa } else { 0xff });
@@ -119,7 +125,16 @@ fn saturates_exactly_from_a_preloaded_image() {
     }
     rows.extend((0..5).map(|_| one(&p, 9, 9, 5)));
     let v = vectors(&p, &rows, 3, img, false);
-    run(&p, &v, "saturation", "saturation from 65,530");
+    run(&p, &v, "small", "saturation from 65,530");
+}
+
+/// The hazard and saturation cases, one after the other on one design (one
+/// Verilator build).
+#[test]
+fn hazards_and_saturation() {
+    a_thousand_votes_to_one_voxel();
+    alternating_voxels_and_lines();
+    saturates_exactly_from_a_preloaded_image();
 }
 
 /// A xorshift generator.

@@ -1,5 +1,5 @@
 //! `rtl-out/` and `testbenches/` are exactly what the generator writes today
-//! for every shipped config (resources.json aside), and generation is
+//! for every shipped config (resources.json and rate.json aside), and generation is
 //! deterministic.
 
 use slamhdl_config::ConfigFile;
@@ -66,6 +66,7 @@ fn committed_rtl_and_testbenches_are_fresh() {
             }
             let mut have = listing(&base);
             have.remove("resources.json");
+            have.remove("rate.json");
             for extra in have.difference(&want) {
                 stale.push(format!("{}/{extra}: not generated any more", base.display()));
             }
