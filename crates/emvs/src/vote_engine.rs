@@ -186,8 +186,9 @@ pub struct HardwareStats {
     pub clock_mhz: f64,
     /// Events into PE_Z0 per second at that clock: `events / (cycles_total / clock)`.
     pub events_per_second: f64,
-    /// Votes per DDR block slot: every view's votes over `slots_used` (0
-    /// without a DRAM).
+    /// Votes per DDR block slot: every view's votes over `slots_used` less
+    /// the first view's initial clearing (`clear_slots` of the first run,
+    /// not counted, as its cycles are not; 0 without a DRAM).
     pub votes_per_slot: f64,
     /// DDR block slots the DRAM model served over every view (reads and
     /// writes, clearing included).
@@ -234,7 +235,7 @@ impl HardwareStats {
             votes_per_cycle: ratio(votes, cycles_total),
             clock_mhz: first.clock_mhz,
             events_per_second: ratio(events, cycles_total) * first.clock_mhz * 1e6,
-            votes_per_slot: ratio(votes, slots_used),
+            votes_per_slot: ratio(votes, slots_used.saturating_sub(first.clear_slots)),
             slots_used,
             clear_slots: sum(|r| r.clear_slots),
             dram_bytes_read: sum(|r| r.dram_bytes_read),
@@ -285,7 +286,7 @@ mod tests {
             clock_mhz: 130.0,
             clear_cycles,
             flush_cycles,
-            slots_used,
+            slots_used: slots_used + clear_cycles,
             dram_bytes_read: 32 * slots_used / 2,
             dram_bytes_written: 32 * slots_used / 2 + 32 * clear_cycles,
             clear_slots: clear_cycles,
@@ -302,7 +303,8 @@ mod tests {
         assert_eq!(s.cp_cycles_per_packet, MeanMax { mean: 1.0, max: 1 });
         assert_eq!(s.votes_per_cycle, 1200.0 / 1910.0);
         assert!((s.events_per_second - 300.0 / 1910.0 * 130e6).abs() < 1e-6, "{}", s.events_per_second);
-        assert_eq!((s.slots_used, s.clear_slots, s.votes_per_slot), (300, 1900, 4.0));
+        // the slots of the first view's clearing (1000) are not counted either
+        assert_eq!((s.slots_used, s.clear_slots, s.votes_per_slot), (300 + 1900, 1900, 1200.0 / 1200.0));
         assert_eq!((s.dram_bytes_read, s.dram_bytes_written), (32 * 150, 32 * 150 + 32 * 1900));
         // one view: its clearing is the initial one, nothing is spread but its flush
         let s = HardwareStats::of(&[&b]).unwrap();
