@@ -28,6 +28,18 @@
 //!    execute unit): each vote to a voxel adds 1 to its score, saturating:
 //!    a voxel starting at `s` with `n` votes ends at `min(s + n, 65535)`.
 //!    Nothing else in memory changes.
+//! 6. **Validity maps** (`[eventor] clear = "map"`): with `P` memory ports
+//!    (`P` in {1, 2, 4}), block `b` belongs to port `q = b mod P` and is
+//!    bit `i = b / P` of port `q`'s map ([`DsiLayout::map_bit_of`]). Every
+//!    port's map has `ceil(blocks / P)` bits, rounded up to whole 128-byte
+//!    pieces: `map_bytes_per_port = 128 * ceil(ceil(blocks / P) / 1024)`
+//!    ([`DsiLayout::map_bytes_per_port`]); port `q`'s map starts at
+//!    `map_base + q * map_bytes_per_port` (`map_base` a multiple of 128),
+//!    and bit `i` is bit `i % 8` of its byte `i / 8` (little-endian, so
+//!    64-bit word `w` holds bits `64 w ..= 64 w + 63`). A bit of 1: the
+//!    block holds the scores written since the last clear; 0: the block's
+//!    scores are all 0, whatever its bytes hold ([`DsiLayout::read_back_with_map`]).
+//!    The bits past `ceil(blocks / P)` are 0 and not read.
 //!
 //! The default config, `240 x 180 x 100` with `[2, 2, 4]`, has
 //! `120 x 90 x 25 = 270,000` blocks, `8,640,000` bytes, no padding. With a
@@ -168,6 +180,73 @@ impl DsiLayout {
                 for x in 0..s.dim_x {
                     let a = self.byte_offset(x, y, z);
                     data[s.index(x, y, z)] = u16::from_le_bytes([m[a], m[a + 1]]);
+                }
+            }
+        }
+        Ok(dsi)
+    }
+
+    /// Port and bit of block `block` in the validity maps of `ports` ports
+    /// (rule 6): `(block mod ports, block / ports)`.
+    pub fn map_bit_of(&self, block: usize, ports: usize) -> (usize, usize) {
+        (block % ports, block / ports)
+    }
+
+    /// Bytes of each port's validity map (rule 6):
+    /// `128 * ceil(ceil(blocks / ports) / 1024)`, at least 128.
+    pub fn map_bytes_per_port(&self, ports: usize) -> usize {
+        128 * self.blocks().div_ceil(ports.max(1)).div_ceil(1024).max(1)
+    }
+
+    /// Bytes of all the maps of `ports` ports: `ports * map_bytes_per_port`.
+    pub fn map_bytes(&self, ports: usize) -> usize {
+        ports * self.map_bytes_per_port(ports)
+    }
+
+    /// The DSI read from memory through the validity maps at `map_base`
+    /// of `ports` ports (rule 6): a block whose bit is 0 reads as all 0,
+    /// the others as [`read_back`](Self::read_back). An error when `ports`
+    /// is not 1, 2 or 4, `map_base` is not a multiple of 128, or the DSI or
+    /// the maps do not lie inside `mem`.
+    pub fn read_back_with_map(
+        &self,
+        mem: &[u8],
+        mem_base: u64,
+        dsi_base: u64,
+        map_base: u64,
+        ports: usize,
+    ) -> Result<Dsi<u16>, String> {
+        if !matches!(ports, 1 | 2 | 4) {
+            return Err(format!("validity maps of {ports} ports (allowed 1, 2 or 4: `eventor.clear` = \"map\")"));
+        }
+        if map_base % 128 != 0 {
+            return Err(format!("the validity maps' base 0x{map_base:x} is not a multiple of 128"));
+        }
+        let map_len = self.map_bytes(ports) as u64;
+        let start = map_base
+            .checked_sub(mem_base)
+            .and_then(|d| usize::try_from(d).ok())
+            .filter(|&s| s.checked_add(map_len as usize).is_some_and(|e| e <= mem.len()))
+            .ok_or_else(|| {
+                format!(
+                    "the validity maps at 0x{map_base:x}..0x{:x} ({map_len} bytes) are not inside the memory at 0x{mem_base:x}..0x{:x} \
+                     ({} bytes)",
+                    u128::from(map_base) + u128::from(map_len),
+                    u128::from(mem_base) + mem.len() as u128,
+                    mem.len()
+                )
+            })?;
+        let mut dsi = self.read_back(mem, mem_base, dsi_base)?;
+        let per_port = self.map_bytes_per_port(ports);
+        let s = self.shape;
+        let data = dsi.data_mut();
+        for z in 0..s.dim_z {
+            for y in 0..s.dim_y {
+                for x in 0..s.dim_x {
+                    let (q, i) = self.map_bit_of(self.block_of(x, y, z), ports);
+                    if mem[start + q * per_port + i / 8] >> (i % 8) & 1 == 0 {
+                        data[s.index(x, y, z)] = 0;
+                    }
                 }
             }
         }
@@ -340,6 +419,55 @@ mod tests {
         assert_eq!(mem3, before);
     }
 
+    /// Sets bit `valid(block)` of every block in maps of `ports` ports at
+    /// `map_at` (an offset into `mem`), per rule 6, written from the rule.
+    fn write_map(l: &DsiLayout, mem: &mut [u8], map_at: usize, ports: usize, valid: &dyn Fn(usize) -> bool) {
+        let per = l.map_bytes_per_port(ports);
+        mem[map_at..map_at + ports * per].fill(0);
+        for b in 0..l.blocks() {
+            if valid(b) {
+                let (q, i) = (b % ports, b / ports);
+                mem[map_at + q * per + i / 8] |= 1 << (i % 8);
+            }
+        }
+    }
+
+    #[test]
+    fn maps_hide_the_blocks_not_written_since_the_clear() {
+        // 240 x 180 x 100 in [1, 1, 16]: 302,400 blocks, 75,600 bits per port on 4 ports, 74 pieces of 128 bytes
+        let big = DsiLayout::new(shape(240, 180, 100), [1, 1, 16]).unwrap();
+        assert_eq!(big.blocks(), 302_400);
+        assert_eq!(big.map_bytes_per_port(4), 128 * 74);
+        assert_eq!(big.map_bytes_per_port(1), 128 * 296);
+        assert_eq!(big.map_bit_of(302_399, 4), (3, 75_599));
+        // 4 x 4 x 8 in [2, 2, 4]: 2 x 2 x 2 = 8 blocks; 2 ports: blocks 0, 2, 4, 6 on port 0
+        let l = DsiLayout::new(shape(4, 4, 8), [2, 2, 4]).unwrap();
+        assert_eq!(l.map_bytes_per_port(2), 128);
+        let (dsi_at, map_at) = (0usize, 256usize);
+        let mut mem = vec![0x11u8; 512];
+        // block 5 (x 2..4, y 0..2, z 4..8) is port 1's bit 2: byte 128, bit 2
+        mem[map_at..].fill(0);
+        mem[map_at + 128] = 0b100;
+        let got = l.read_back_with_map(&mem, 0x1000, 0x1000 + dsi_at as u64, 0x1000 + map_at as u64, 2).unwrap();
+        assert_eq!(l.block_of(3, 1, 7), 5);
+        for z in 0..8 {
+            for y in 0..4 {
+                for x in 0..4 {
+                    let want = if l.block_of(x, y, z) == 5 { 0x1111 } else { 0 };
+                    assert_eq!(got.get(x, y, z), want, "({x}, {y}, {z})");
+                }
+            }
+        }
+        // every bit set: the plain read-back
+        write_map(&l, &mut mem, map_at, 2, &|_| true);
+        assert_eq!(l.read_back_with_map(&mem, 0, 0, map_at as u64, 2).unwrap(), l.read_back(&mem, 0, 0).unwrap());
+        // errors: ports, alignment, maps outside the memory
+        assert!(l.read_back_with_map(&mem, 0, 0, 256, 3).unwrap_err().contains("3 ports"));
+        assert!(l.read_back_with_map(&mem, 0, 0, 64, 2).unwrap_err().contains("multiple of 128"));
+        assert!(l.read_back_with_map(&mem, 0, 0, 384, 2).unwrap_err().contains("not inside"));
+        assert!(l.read_back_with_map(&mem, 0x1000, 0x1000, 0x80, 2).unwrap_err().contains("not inside"));
+    }
+
     fn layout_strategy() -> impl Strategy<Value = DsiLayout> {
         (1usize..=40, 1usize..=40, 1usize..=40, 0usize..15).prop_map(|(x, y, z, b)| {
             DsiLayout::new(shape(x, y, z), all_bricks()[b]).unwrap()
@@ -388,6 +516,37 @@ mod tests {
             for k in 0..l.blocks() * BLOCK_SCORES {
                 if l.voxel_of(k / BLOCK_SCORES, k % BLOCK_SCORES).is_none() {
                     prop_assert_eq!(&mem[start + 2 * k..start + 2 * k + 2], &[0xa5, 0xa5]);
+                }
+            }
+        }
+
+        #[test]
+        fn the_map_zeroes_exactly_the_invalid_blocks(
+            l in layout_strategy(),
+            seed in any::<u64>(),
+            ports in prop::sample::select(vec![1usize, 2, 4]),
+            density in 0u64..=4,
+        ) {
+            let mut r = seed;
+            let mut next = move || {
+                r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                r >> 33
+            };
+            // random bytes everywhere: DSI, maps and the bytes after them
+            let map_at = l.bytes().div_ceil(128) * 128 + 128;
+            let mut mem: Vec<u8> = (0..map_at + l.map_bytes(ports) + 64).map(|_| next() as u8).collect();
+            let valid: Vec<bool> = (0..l.blocks()).map(|_| next() % 4 < density).collect();
+            write_map(&l, &mut mem, map_at, ports, &|b| valid[b]);
+            let (mem_base, dsi_base) = (0x4000_0000u64, 0x4000_0000u64);
+            let got = l.read_back_with_map(&mem, mem_base, dsi_base, mem_base + map_at as u64, ports).unwrap();
+            let plain = l.read_back(&mem, mem_base, dsi_base).unwrap();
+            let s = l.shape;
+            for z in 0..s.dim_z {
+                for y in 0..s.dim_y {
+                    for x in 0..s.dim_x {
+                        let want = if valid[l.block_of(x, y, z)] { plain.get(x, y, z) } else { 0 };
+                        prop_assert_eq!(got.get(x, y, z), want);
+                    }
                 }
             }
         }
