@@ -31,7 +31,7 @@
 //! [`FAST_ARC_LENGTH`], [`FAST_THRESHOLD`], [`FAST_PIXEL_OUTPUT`],
 //! [`TESSELLATION_ENABLED`], [`TESSELLATION_TILE_WIDTH`],
 //! [`TESSELLATION_TILE_HEIGHT`], [`EVENTOR_PE_COUNT`], [`EVENTOR_MEM_PORTS`],
-//! [`EVENTOR_CACHE_LINES`], [`EVENTOR_BRICK`]), and [`FIELDS`] lists
+//! [`EVENTOR_CACHE_LINES`], [`EVENTOR_BRICK`], [`EVENTOR_CLEAR`]), and [`FIELDS`] lists
 //! them all.
 //! The validator reads each field through its constant, so the ranges in the
 //! messages, in [`schema_markdown`] and in `SCHEMA.md` are the ones enforced.
@@ -88,7 +88,7 @@ pub use crate::cores::fast::{
     FAST_ARC_LENGTH, FAST_PIXEL_OUTPUT, FAST_THRESHOLD, MAX_TILES, MAX_TILE_COLUMNS, TESSELLATION_ENABLED,
     TESSELLATION_TILE_HEIGHT, TESSELLATION_TILE_WIDTH,
 };
-pub use crate::cores::eventor::{EVENTOR_BRICK, EVENTOR_CACHE_LINES, EVENTOR_MEM_PORTS, EVENTOR_PE_COUNT};
+pub use crate::cores::eventor::{EVENTOR_BRICK, EVENTOR_CACHE_LINES, EVENTOR_CLEAR, EVENTOR_MEM_PORTS, EVENTOR_PE_COUNT};
 pub use crate::cores::image::{IMAGE_HEIGHT, IMAGE_WIDTH};
 pub use crate::cores::CoreKind;
 pub use crate::spec::{
@@ -161,6 +161,7 @@ pub const FIELDS: &[FieldSpec] = &[
     eventor::FIELDS[1],
     eventor::FIELDS[2],
     eventor::FIELDS[3],
+    eventor::FIELDS[4],
 ];
 
 /// Tables a hardware config may hold besides the schema's, whose contents

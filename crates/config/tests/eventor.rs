@@ -24,7 +24,7 @@ fn errs(text: &str) -> Vec<String> {
 fn pe_count_defaults_to_8() {
     let c = ok(HEAD);
     assert_eq!(c.core.kind(), CoreKind::Eventor);
-    assert_eq!(c.core.as_eventor(), Some(&EventorConfig { pe_count: 8, mem_ports: 4, cache_lines: 4096, brick: [2, 2, 4] }));
+    assert_eq!(c.core.as_eventor(), Some(&EventorConfig { pe_count: 8, mem_ports: 4, cache_lines: 4096, brick: [2, 2, 4], clear: "full" }));
     assert!(c.core.as_fast().is_none());
     assert_eq!(c.clock_mhz, 130.0);
     assert_eq!(ok(&format!("{HEAD}[eventor]\n")).core.as_eventor().unwrap().pe_count, 8);
@@ -48,7 +48,7 @@ fn pe_count_out_of_range_or_of_the_wrong_type() {
     );
     assert_eq!(
         errs(&format!("{HEAD}[eventor]\npe_cont = 8\n")),
-        ["configs/x.toml:6:1: unknown field `eventor.pe_cont`; expected one of: pe_count, mem_ports, cache_lines, brick"]
+        ["configs/x.toml:6:1: unknown field `eventor.pe_cont`; expected one of: pe_count, mem_ports, cache_lines, brick, clear"]
     );
     assert_eq!(errs(&format!("eventor = 8\n{HEAD}")), ["configs/x.toml:1:11: `eventor` must be a table (`[eventor]`), found integer 8"]);
 }
@@ -93,6 +93,20 @@ fn the_vote_unit_fields_and_their_defaults() {
     for b in [[1, 2, 8], [8, 2, 1], [2, 8, 1]] {
         assert_eq!(e(&format!("brick = [{}, {}, {}]\n", b[0], b[1], b[2])).brick, b);
     }
+    assert_eq!(e("").clear, "full");
+    assert_eq!(e("clear = \"map\"\n").clear, "map");
+    assert_eq!(e("clear = \"full\"\n").clear, "full");
+}
+
+#[test]
+fn clear_is_full_or_map() {
+    let bad = |body: &str| errs(&format!("{HEAD}[eventor]\n{body}"));
+    let got = bad("clear = \"zero\"\n");
+    assert_eq!(got.len(), 1);
+    assert!(got[0].contains("eventor.clear") && got[0].contains("\"full\"") && got[0].contains("\"map\""), "{got:?}");
+    assert_eq!(bad("clear = 1\n").len(), 1);
+    let md = slamhdl_config::schema::schema_markdown();
+    assert!(md.contains("| `eventor.clear` | string | `\"full\"` |"), "{md}");
 }
 
 #[test]

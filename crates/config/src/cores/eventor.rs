@@ -10,7 +10,7 @@ use serde::Serialize;
 use toml_edit::TableLike;
 
 use crate::reader::TomlReader;
-use crate::spec::{read_table, CrossError, FieldSpec, IntArrayField, IntField, TableSpec};
+use crate::spec::{read_table, ChoiceField, CrossError, FieldSpec, IntArrayField, IntField, TableSpec};
 
 /// The tables that apply only to this core: its own parameter table first.
 pub const TABLE_NAMES: &[&str] = &["eventor"];
@@ -30,6 +30,10 @@ pub struct EventorConfig {
     /// `eventor.brick`: the DSI brick `[bx, by, bz]` of one 32-byte DDR
     /// block; default `[2, 2, 4]`, powers of two whose product is 16.
     pub brick: [u32; 3],
+    /// `eventor.clear`: how a clear empties the DSI, `"full"` (zeros
+    /// written over it, the default) or `"map"` (per-port block validity
+    /// maps on chip; needs `mem_ports` in {1, 2, 4}).
+    pub clear: &'static str,
 }
 
 impl Default for EventorConfig {
@@ -40,6 +44,7 @@ impl Default for EventorConfig {
             mem_ports: EVENTOR_MEM_PORTS.default.unwrap_or(4) as u32,
             cache_lines: EVENTOR_CACHE_LINES.default.unwrap_or(4096) as u32,
             brick: [brick[0] as u32, brick[1] as u32, brick[2] as u32],
+            clear: EVENTOR_CLEAR.default.unwrap_or("full"),
         }
     }
 }
@@ -95,6 +100,23 @@ pub const EVENTOR_BRICK: IntArrayField = IntArrayField {
     meaning: "the DSI brick [bx, by, bz] stored in one 32-byte DDR block (generation time)",
 };
 
+/// `eventor.clear` — string, default `"full"`, one of `"full"`, `"map"`.
+/// How a `clear` (before a reference view) empties the DSI in DRAM:
+/// `"full"` writes zeros over it (`blocks * 4 / mem_ports` cycles at
+/// least); `"map"` resets on-chip block validity maps, one bit per 32-byte
+/// block (a scan of `ceil(blocks / mem_ports / 1024) * 16` cycles): a
+/// block's first write after the clear needs no read, and the host reads
+/// the DSI back through the maps, which the unit writes at `map_base`
+/// (`slamhdl_emvs::dsi_memory`, rule 6). `"map"` needs `mem_ports` in
+/// {1, 2, 4} (checked by `slamhdl-gen`).
+pub const EVENTOR_CLEAR: ChoiceField = ChoiceField {
+    table: "eventor",
+    key: "clear",
+    options: &["full", "map"],
+    default: Some("full"),
+    meaning: "how a clear empties the DSI: \"full\" writes zeros over it, \"map\" resets on-chip block validity maps (needs mem_ports 1, 2 or 4; generation time)",
+};
+
 /// The core's own tables, for the schema.
 pub const TABLES: &[TableSpec] = &[TableSpec {
     name: "eventor",
@@ -109,6 +131,7 @@ pub const FIELDS: &[FieldSpec] = &[
     FieldSpec::Int(&EVENTOR_MEM_PORTS),
     FieldSpec::Int(&EVENTOR_CACHE_LINES),
     FieldSpec::IntArray(&EVENTOR_BRICK),
+    FieldSpec::Choice(&EVENTOR_CLEAR),
 ];
 
 /// Reads the core's tables from the file's `root`. `chosen`: the design's
@@ -120,6 +143,7 @@ pub fn read(r: &mut TomlReader<'_>, root: &dyn TableLike, _chosen: bool) -> Opti
     let mem_ports = EVENTOR_MEM_PORTS.read(r, t.as_ref());
     let cache_lines = EVENTOR_CACHE_LINES.read(r, t.as_ref());
     let brick = EVENTOR_BRICK.read(r, t.as_ref());
+    let clear = EVENTOR_CLEAR.read(r, t.as_ref());
     let u = |v: i64| u32::try_from(v).ok();
     let brick = brick?;
     Some(EventorConfig {
@@ -127,6 +151,7 @@ pub fn read(r: &mut TomlReader<'_>, root: &dyn TableLike, _chosen: bool) -> Opti
         mem_ports: u(mem_ports?)?,
         cache_lines: u(cache_lines?)?,
         brick: [u(brick[0])?, u(brick[1])?, u(brick[2])?],
+        clear: clear?,
     })
 }
 
