@@ -10,10 +10,10 @@ use serde_json::{json, Value};
 use slamhdl_config::reader::TomlReader;
 use slamhdl_config::{ConfigError, DiagnosticKind, EventorConfig, HardwareConfig};
 use slamhdl_cores::eventor::interface::{
-    header_beats, mask_words, BlockLayout, EventorParams, VoteParams, BLOCK_BYTES, CONTROL_INPUTS, CONTROL_OUTPUTS, H_WORDS,
+    header_beats, mask_words, BlockLayout, ClearMode, EventorParams, VoteParams, BLOCK_BYTES, CONTROL_INPUTS, CONTROL_OUTPUTS, H_WORDS,
     PACKET_BEAT_BITS,
 };
-use slamhdl_cores::eventor::rmw;
+use slamhdl_cores::eventor::{interface, rmw};
 use slamhdl_cores::eventor::pe_zi::PeZiParams;
 use slamhdl_cores::eventor::top::{self, EventorInfo};
 use slamhdl_emvs::EmvsConfig;
@@ -66,7 +66,7 @@ pub fn emvs_config(cfg: &HardwareConfig) -> Result<EmvsConfig, ConfigError> {
 }
 
 /// The top's parameters for `cfg`: `prefix` from `design.name`, K and the
-/// vote execute unit's `mem_ports`, `cache_lines` and `brick` from
+/// vote execute unit's `mem_ports`, `cache_lines`, `brick` and `clear` from
 /// `[eventor]`, the DSI and packet size from `[emvs]`; the RTL's limits
 /// checked, a violation reported at the field (`PATH:LINE:COL: field
 /// `emvs.dim_x` = 300 is out of range for the Eventor RTL (allowed 1..=256:
@@ -78,7 +78,12 @@ pub fn params(cfg: &HardwareConfig, c: &EventorConfig) -> Result<EventorParams, 
         dsi: PeZiParams { dim_x: e.dim_x, dim_y: e.dim_y, dim_z: e.dim_z },
         packet_size: u32::try_from(e.packet_size).unwrap_or(u32::MAX),
         pe_count: c.pe_count,
-        vote: VoteParams { mem_ports: c.mem_ports, cache_lines: c.cache_lines, brick: c.brick },
+        vote: VoteParams {
+            mem_ports: c.mem_ports,
+            cache_lines: c.cache_lines,
+            brick: c.brick,
+            clear: if c.clear == "map" { ClearMode::Map } else { ClearMode::Full },
+        },
     };
     match p.check() {
         None => Ok(p),
@@ -127,10 +132,14 @@ pub fn report(p: &EventorParams, info: &EventorInfo, clock_mhz: f64, r: &mut Val
         "mem_ports": p.vote.mem_ports,
         "cache_lines": p.vote.cache_lines,
         "brick": p.vote.brick,
+        "clear": match p.vote.clear {
+            ClearMode::Full => "full",
+            ClearMode::Map => "map",
+        },
         "groups": info.groups,
         "addr_bits": info.addr_bits,
         "clock_mhz": clock_mhz,
-        "from": "dim_x, dim_y, dim_z and packet_size are the config's [emvs] table (the host's); pe_count, mem_ports, cache_lines and brick are [eventor]",
+        "from": "dim_x, dim_y, dim_z and packet_size are the config's [emvs] table (the host's); pe_count, mem_ports, cache_lines, brick and clear are [eventor]",
     });
     r["packet_stream"] = json!({
         "port": "s_axis_packets",
@@ -196,6 +205,20 @@ pub fn report(p: &EventorParams, info: &EventorInfo, clock_mhz: f64, r: &mut Val
             "min_cycles": lay.blocks() * 4 / u64::from(ports).min(4),
             "min_cycles_rule": "each port writes one 8-byte beat per cycle, the DDR one block per cycle: blocks x 4 / mem_ports cycles at least (blocks with 4 ports)",
             "shares": shares,
+            "mode": match p.vote.clear {
+                ClearMode::Full => "full",
+                ClearMode::Map => "map",
+            },
+        },
+        "validity_map": match p.vote.clear {
+            ClearMode::Full => Value::Null,
+            ClearMode::Map => json!({
+                "bits_per_port": interface::map_bits(&lay, ports),
+                "words_per_port": interface::map_words(&lay, ports),
+                "bytes_per_port": interface::map_bytes_per_port(&lay, ports),
+                "clear_cycles": interface::map_words(&lay, ports),
+                "rule": "clear = \"map\": a clear writes no DSI byte; every port zeroes its on-chip map (one 64-bit word per cycle); block b is bit b >> log2(mem_ports) of port b mod mem_ports's map (1 = written since the last clear, 0 = all scores 0); an eviction whose bit is 0 writes its counts without a read and sets the bit; when the unit falls idle every port writes its map to map_base + q * bytes_per_port (bit i = bit i % 8 of byte i / 8), and the host reads the DSI back through the maps (slamhdl_emvs::dsi_memory rule 6)",
+            }),
         },
         "memory_model": {
             "read_latency": 40,
@@ -301,7 +324,13 @@ mod tests {
         assert_eq!(p.vote, VoteParams::default());
         // the vote execute unit's fields
         let p = params_of(&format!("{HEAD}[eventor]\nmem_ports = 2\ncache_lines = 256\nbrick = [4, 1, 4]\n")).unwrap();
-        assert_eq!(p.vote, VoteParams { mem_ports: 2, cache_lines: 256, brick: [4, 1, 4] });
+        assert_eq!(p.vote, VoteParams { mem_ports: 2, cache_lines: 256, brick: [4, 1, 4], ..VoteParams::default() });
+        // clear = "map", and its rule on mem_ports reported at the field
+        let p = params_of(&format!("{HEAD}[eventor]\nmem_ports = 2\nclear = \"map\"\n")).unwrap();
+        assert_eq!(p.vote, VoteParams { mem_ports: 2, clear: ClearMode::Map, ..VoteParams::default() });
+        let e = params_of(&format!("{HEAD}[eventor]\nmem_ports = 3\nclear = \"map\"\n")).unwrap_err();
+        assert!(e.contains("eventor.clear") && e.contains("{1, 2, 4}"), "{e}");
+        assert_eq!(params_of(&format!("{HEAD}[eventor]\nmem_ports = 3\nclear = \"full\"\n")).unwrap().vote.clear, ClearMode::Full);
     }
 
     #[test]
@@ -370,7 +399,10 @@ mod tests {
         }
         // the testbench: start driven, the status and counters watched by the control script
         let names = |v: &[slamhdl_cosim::spec::ScalarPort]| v.iter().map(|p| (p.name.clone(), p.width)).collect::<Vec<_>>();
-        assert_eq!(names(&g.tb.control_in), [("start".to_string(), 1), ("clear".to_string(), 1), ("dsi_base".to_string(), 32)]);
+        assert_eq!(
+            names(&g.tb.control_in),
+            [("start".to_string(), 1), ("clear".to_string(), 1), ("dsi_base".to_string(), 32), ("map_base".to_string(), 32)]
+        );
         assert_eq!(names(&g.tb.control_out), CONTROL_OUTPUTS.iter().map(|c| (c.0.to_string(), c.1)).collect::<Vec<_>>());
         assert!(g.tb.sideband.is_empty() && g.tb.status.is_empty());
         assert_eq!((g.tb.in_streams.len(), g.tb.out_streams.len(), g.tb.axi.len()), (1, 0, 4));

@@ -8,11 +8,11 @@
 //! image, clearing, and random rows, with and without random memory
 //! latency and back-pressure and random bench idle and stall.
 
-use slamhdl_cores::eventor::interface::{EventorParams, VoteParams};
+use slamhdl_cores::eventor::interface::{ClearMode, EventorParams, VoteParams};
 use slamhdl_cosim::{BenchOptions, StreamOutcome, StreamVectors};
 use slamhdl_dram::DramOptions;
 use slamhdl_verify::control_bench::bench_three_engines;
-use slamhdl_verify::vote_unit::{design, image, layout, tb, vectors, Row, DSI_BASE};
+use slamhdl_verify::vote_unit::{check_views, design, image, layout, map_image, tb, vectors, views, Row, DSI_BASE};
 
 type Rows = Vec<Row>;
 
@@ -39,6 +39,11 @@ fn random_dram() -> DramOptions {
 /// every engine must pass (its final image equal to the golden one) and
 /// agree with the others on every DRAM figure.
 fn run(p: &EventorParams, v: &StreamVectors, tag: &str, what: &str) {
+    run_checked(p, v, tag, what, &|_| Ok(()));
+}
+
+/// [`run`], and `check` on every engine's final image.
+fn run_checked(p: &EventorParams, v: &StreamVectors, tag: &str, what: &str, check: &dyn Fn(&slamhdl_dram::MemImage) -> Result<(), String>) {
     let td = design(p, tag);
     let spec = tb(&td);
     for (seed, idle, stall, dram) in [(1, 0.0, 0.0, DramOptions::default()), (2, 0.3, 0.0, random_dram())] {
@@ -55,6 +60,10 @@ fn run(p: &EventorParams, v: &StreamVectors, tag: &str, what: &str) {
         assert_eq!(ica.1.control, ver.1.control, "{what}, seed {seed}: the counters");
         let errors = ver.1.control.last().map(|c| c.1.to_u128());
         assert_eq!(errors, Some(Some(0)), "{what}: axi_errors");
+        for (name, r) in [("sim", &sim), ("verilator", &ver), ("icarus", &ica)] {
+            let fin = r.1.dram.as_ref().and_then(|d| d.final_image.as_ref()).expect("a final image");
+            check(fin).unwrap_or_else(|e| panic!("{what}, seed {seed}, {name}: {e}"));
+        }
     }
 }
 
@@ -151,4 +160,28 @@ fn random_rows_after_a_clear() {
         let v = vectors(&p, &rows, 50, image(&p, &|i| (i * 31 % 256) as u8), true);
         run(&p, &v, &format!("random{ports}"), &format!("random rows after a clear, {ports} ports, K = {k}"));
     }
+}
+
+#[test]
+fn map_clears_two_views_from_a_garbage_image() {
+    // clear = "map": two views in one run, each after a clear; blocks of the first view read as 0 in the second
+    // unless voted on again; garbage everywhere, the maps' region included
+    let mut p = params(24, 20, 16, 8, 4, 128);
+    p.vote.clear = ClearMode::Map;
+    let mut r = rng(4242);
+    let mut view = |n: usize, x0: u8| -> Rows {
+        (0..n)
+            .map(|_| {
+                let z0 = (r() % 2) as u32 * 8;
+                let (cx, cy) = (x0 + (r() % 14) as u8, (r() % 20) as u8);
+                let lanes = (0..8).map(|_| (!r().is_multiple_of(4)).then(|| ((cx + (r() % 3) as u8).min(23), (cy + (r() % 2) as u8).min(19)))).collect();
+                (lanes, z0)
+            })
+            .collect()
+    };
+    // the first view on x 0..16, the second on x 8..24: they overlap on x 8..16
+    let vs = vec![view(300, 0), view(300, 8)];
+    let initial = map_image(&p, &|i| (i * 37 % 256) as u8 | 1);
+    let v = views(&p, &vs, 40, initial.clone());
+    run_checked(&p, &v, "map", "two views after map clears, 4 ports, K = 8", &|fin| check_views(&p, &vs, &initial, fin));
 }

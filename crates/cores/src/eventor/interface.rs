@@ -126,8 +126,45 @@ pub struct EventorParams {
     pub vote: VoteParams,
 }
 
+/// How a `clear` empties the DSI (`[eventor] clear`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ClearMode {
+    /// Every port writes zeros over its share of the DSI (`"full"`, the
+    /// default): about `blocks * 4 / mem_ports` cycles.
+    #[default]
+    Full,
+    /// Every port resets its on-chip block validity map (`"map"`): a scan
+    /// of [`map_words`] cycles; the first read-modify-write of a block whose
+    /// bit is 0 writes its counts without reading DRAM, and the maps are
+    /// written to memory at `map_base` when the unit falls idle (see
+    /// [`map_words`] for their layout). Needs `mem_ports` in {1, 2, 4}.
+    Map,
+}
+
+/// The validity map's bits of each port in [`ClearMode::Map`]: block `b`
+/// belongs to port `b mod P` (the unit's dispatch for P = 1, 2, 4) and is
+/// bit `b >> log2 P` of that port's map; every port's map has
+/// `ceil(blocks / P)` bits.
+pub fn map_bits(lay: &BlockLayout, ports: u32) -> u64 {
+    lay.blocks().div_ceil(u64::from(ports.max(1)))
+}
+
+/// 64-bit words of each port's map: [`map_bits`] rounded up to whole
+/// 128-byte requests (a multiple of 16 words). Port `q`'s map sits in
+/// memory at `map_base + q * 8 * map_words` ([`map_bytes_per_port`]): bit
+/// `i` is bit `i % 8` of byte `i / 8` (little-endian 64-bit words, so word
+/// `w` holds bits `64 w ..= 64 w + 63`); the bits past [`map_bits`] are 0.
+pub fn map_words(lay: &BlockLayout, ports: u32) -> u64 {
+    16 * map_bits(lay, ports).div_ceil(1024).max(1)
+}
+
+/// Bytes of each port's map in memory: `8 * map_words`, a multiple of 128.
+pub fn map_bytes_per_port(lay: &BlockLayout, ports: u32) -> u64 {
+    8 * map_words(lay, ports)
+}
+
 /// The vote execute unit's parameters (`[eventor]` `mem_ports`,
-/// `cache_lines`, `brick`).
+/// `cache_lines`, `brick`, `clear`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct VoteParams {
     /// AXI4 master ports to the DSI, 1 to 4 (`m_axi_dsi<p>_*`).
@@ -137,12 +174,14 @@ pub struct VoteParams {
     /// The DSI brick `[bx, by, bz]` of one 32-byte block: powers of two
     /// with `bx by bz = 16`.
     pub brick: [u32; 3],
+    /// How a `clear` empties the DSI.
+    pub clear: ClearMode,
 }
 
 impl Default for VoteParams {
-    /// 4 ports, 4096 lines, 2 x 2 x 4 bricks.
+    /// 4 ports, 4096 lines, 2 x 2 x 4 bricks, full clears.
     fn default() -> Self {
-        VoteParams { mem_ports: 4, cache_lines: 4096, brick: [2, 2, 4] }
+        VoteParams { mem_ports: 4, cache_lines: 4096, brick: [2, 2, 4], clear: ClearMode::Full }
     }
 }
 
@@ -238,6 +277,13 @@ impl EventorParams {
                 v.brick
             ));
         }
+        if v.clear == ClearMode::Map && !matches!(v.mem_ports, 1 | 2 | 4) {
+            return Some(format!(
+                "field `eventor.clear` = \"map\" needs `eventor.mem_ports` in {{1, 2, 4}} (it is {}): each port's validity map holds the \
+                 blocks b with b mod mem_ports = port, bit b >> log2(mem_ports), which is the unit's dispatch only for a power of two",
+                v.mem_ports
+            ));
+        }
         None
     }
     /// The top module's name.
@@ -263,7 +309,7 @@ pub type ControlPort = (&'static str, u32, &'static str);
 
 /// The control inputs of the top `<prefix>_eventor`, as ports (for the
 /// AXI4-Lite wrapper of a later issue; `report.json` lists them).
-pub const CONTROL_INPUTS: [ControlPort; 3] = [
+pub const CONTROL_INPUTS: [ControlPort; 4] = [
     (
         "start",
         1,
@@ -275,6 +321,11 @@ pub const CONTROL_INPUTS: [ControlPort; 3] = [
         "pulse (remembered until done): zero the whole DSI in memory, after every vote taken before the pulse is written and before any vote after it; pulse it before a reference view's first packet, which may follow at once",
     ),
     ("dsi_base", 32, "byte address of the DSI in memory (bits 4:0 ignored: 32-byte blocks); hold it while busy"),
+    (
+        "map_base",
+        32,
+        "clear = \"map\" only (unused otherwise): byte address of the block validity maps (bits 6:0 ignored); port q's map is at map_base + q * map_bytes_per_port, bit i (block b = i * mem_ports + q valid since the last clear) is bit i % 8 of byte i / 8; written when the unit falls idle, before busy falls; hold it while busy",
+    ),
 ];
 
 /// The control inputs of the vote-stream top `<prefix>_eventor_votes`.
@@ -315,7 +366,7 @@ pub const CONTROL_OUTPUTS: [ControlPort; 17] = [
     ("last_cp_cycles", 32, "the last done packet's canonical projection: cycles from the CP controller taking it to its last canonical point stored in Buf_I"),
     ("last_pp_cycles", 32, "the last done packet's proportional projection: cycles from the PP controller taking it to its end row issued"),
     ("clearing", 1, "a clear is pending (the votes before it being written) or running"),
-    ("last_clear_cycles", 32, "cycles of the last clear, from its pulse to its last write response, both included (the keyframe cost)"),
+    ("last_clear_cycles", 32, "cycles of the last clear, from its pulse to its last write response (clear = \"map\": to the end of the maps' reset scan), both included (the keyframe cost)"),
     ("flush_cycles", 32, "cycles in which the front end held no packet and the vote unit was busy outside clearing: its final flushes and drains"),
     ("block_updates", 48, "block updates the coalescing cache took (a packet row's votes in one 32-byte block)"),
     ("block_rmws", 48, "read-modify-writes of a 32-byte block issued to memory"),
@@ -372,8 +423,14 @@ mod tests {
             (EventorParams { vote: VoteParams { cache_lines: 32, ..ok.vote }, ..ok.clone() }, "eventor.cache_lines"),
             (EventorParams { vote: VoteParams { brick: [2, 2, 2], ..ok.vote }, ..ok.clone() }, "eventor.brick"),
             (EventorParams { vote: VoteParams { brick: [3, 1, 16], ..ok.vote }, ..ok.clone() }, "eventor.brick"),
+            (EventorParams { vote: VoteParams { mem_ports: 3, clear: ClearMode::Map, ..ok.vote }, ..ok.clone() }, "eventor.clear"),
         ] {
             assert!(p.check().is_some_and(|m| m.contains(field)), "{p:?}");
         }
+        for ports in [1, 2, 4] {
+            let p = EventorParams { vote: VoteParams { mem_ports: ports, clear: ClearMode::Map, ..ok.vote }, ..ok.clone() };
+            assert_eq!(p.check(), None, "{ports} ports");
+        }
+        assert_eq!(EventorParams { vote: VoteParams { mem_ports: 3, ..ok.vote }, ..ok.clone() }.check(), None);
     }
 }

@@ -40,7 +40,7 @@ use slamhdl_hdl::ir::{Design, MemStyle, StreamRole};
 use slamhdl_hdl::value::concat;
 use slamhdl_hdl::{mux, ElabError, ModuleBuilder, Ty, Val};
 
-use super::interface::{EventorParams, CONTROL_OUTPUTS, PACKET_BEAT_BITS, VOTES_CONTROL_OUTPUTS, VOTE_LANE_BITS};
+use super::interface::{ClearMode, EventorParams, CONTROL_OUTPUTS, PACKET_BEAT_BITS, VOTES_CONTROL_OUTPUTS, VOTE_LANE_BITS};
 use super::loader::inc;
 use super::pe_array::{self, PeArrayParams};
 use super::{cp, loader, merge, pe_z0, pe_zi, pp, vote_unit};
@@ -268,6 +268,10 @@ pub fn build(p: &EventorParams) -> Result<Design, ElabError> {
     let start = m.input("start", Ty::bit());
     let clear = m.input("clear", Ty::bit());
     let base = m.input("dsi_base", Ty::u(32));
+    let map_base = m.input("map_base", Ty::u(32));
+    if p.vote.clear != ClearMode::Map {
+        m.unread(&map_base);
+    }
     let running = m.reg("running", Ty::bit(), Some(0));
     m.when(&start, |m| m.set(&running, &Val::uint(1, 1)));
     let f = front(&mut m, p, &running.q(), true)?;
@@ -288,7 +292,7 @@ pub fn build(p: &EventorParams) -> Result<Design, ElabError> {
         out
     });
     let front_idle = !&f.busy;
-    let vu = vote_unit::build(&mut m, p, rows, &base, &clear, &front_idle);
+    let vu = vote_unit::build(&mut m, p, rows, &base, &map_base, &clear, &front_idle);
     m.assign(&rows_fire_votes, &mux(&vu.row_taken, &votes_now, &Val::uint(6, 0)));
 
     let done = m.name("done_w", &vu.token_taken);

@@ -37,6 +37,14 @@
 //! * **Flush**: when `upstream_idle` (nothing more is coming: the front end
 //!   holds no packet) and the merger holds no row, the cache is flushed, so
 //!   the DSI in memory is complete when the unit is idle.
+//! * **Validity maps** (`clear = "map"`): a clear zeroes every port's
+//!   block validity map instead of writing the DSI (see [`super::rmw`]);
+//!   a block not written since the last clear reads as all 0 through the
+//!   maps, which the ports write to `map_base` when nothing more is
+//!   coming (the merger and the cache empty, `upstream_idle`, no clear
+//!   pending, the port's queue empty). The unit is not idle until they are
+//!   written; once idle, the DSI read back with the maps
+//!   (`slamhdl_emvs::dsi_memory`) is the scores above.
 //! * **End tokens** pass the merger and are taken by the cache like
 //!   updates: `token_taken` pulses when a packet's end token is taken, all
 //!   its updates taken before it.
@@ -70,7 +78,7 @@ pub struct VoteUnit {
     /// A clear is pending (waiting for the votes before it) or running.
     pub clearing: Val,
     /// The unit holds nothing: no row, no valid line, nothing queued or in
-    /// flight, not clearing.
+    /// flight, not clearing, every validity map written (map mode).
     pub idle: Val,
     /// A clearing started this cycle.
     pub clear_taken: Val,
@@ -82,8 +90,18 @@ fn count_width(n: u32) -> u32 {
 }
 
 /// The unit in `m`: `rows` from the PP (see [`merge`]), the DSI at `base`,
-/// `clear` a pulse, `upstream_idle` high when no more rows are coming.
-pub fn build(m: &mut ModuleBuilder, p: &EventorParams, rows: Stream, base: &Val, clear: &Val, upstream_idle: &Val) -> VoteUnit {
+/// the validity maps at `map_base` (`clear = "map"` only; unused
+/// otherwise), `clear` a pulse, `upstream_idle` high when no more rows are
+/// coming.
+pub fn build(
+    m: &mut ModuleBuilder,
+    p: &EventorParams,
+    rows: Stream,
+    base: &Val,
+    map_base: &Val,
+    clear: &Val,
+    upstream_idle: &Val,
+) -> VoteUnit {
     let ports = p.vote.mem_ports;
     let mg = merge::build(m, p, rows);
     let clearing_w = m.wire("vu_clearing", Ty::bit());
@@ -143,10 +161,15 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, rows: Stream, base: &Val,
     let cw = count_width(ports);
     let mut issued = Val::uint(cw, 0);
     let mut errors = Val::uint(cw, 0);
+    let mut dirty = Val::uint(1, 0);
+    // map mode: nothing more is coming to any port but what its queue holds
+    let quiet_above = &(&(&c.clean & &!&ev_nonempty) & &(upstream_idle & &mg.idle)) & &!&(&clear_pending.q() | clear);
     for (port, q) in port_outs.into_iter().enumerate() {
         let q_empty = q.occupancy.is_zero();
-        let io = rmw::build(m, p, port as u32, q.out, base, &clear_taken);
+        let wb_ok = &quiet_above & &q_empty;
+        let io = rmw::build(m, p, port as u32, q.out, base, map_base, &clear_taken, &wb_ok);
         clearing = &clearing | &io.clearing;
+        dirty = &dirty | &io.dirty;
         all_idle = &all_idle & &(&io.idle & &q_empty);
         issued = (&issued + &io.issued).bits(0, cw);
         errors = (&errors + &io.error).bits(0, cw);
@@ -154,7 +177,8 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, rows: Stream, base: &Val,
     m.assign(&clearing_w, &clearing);
     let drained = &(&c.clean & &!&ev_nonempty) & &(&all_idle & &!&clearing);
     m.assign(&drained_w, &drained);
-    let idle = &(&mg.idle & &drained_w.v()) & &!&clear_pending.q();
+    // map mode: not idle until every port's map is in memory
+    let idle = &(&(&mg.idle & &drained_w.v()) & &!&clear_pending.q()) & &!&dirty;
     m.assign(&idle_w, &idle);
     VoteUnit {
         row_taken: mg.taken,
