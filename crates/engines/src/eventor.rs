@@ -37,7 +37,7 @@
 //! `saturated_voxels` from the DSI.
 
 use crate::Engine;
-use slamhdl_cores::eventor::interface::{self, BlockLayout, EventorParams, VoteParams, CONTROL_INPUTS, CONTROL_OUTPUTS};
+use slamhdl_cores::eventor::interface::{self, BlockLayout, ClearMode, EventorParams, VoteParams, CONTROL_INPUTS, CONTROL_OUTPUTS};
 use slamhdl_cores::eventor::pe_zi::PeZiParams;
 use slamhdl_cosim::control::{ControlScript, Step};
 use slamhdl_cosim::dslsim;
@@ -195,10 +195,18 @@ pub fn packet_timeout(p: &EventorParams, idle: f64, stall: f64, dram_stall: f64)
 /// Where the engine's bench puts the DSI (a 4 KB-aligned address).
 pub const DSI_BASE: u64 = 0x1000_0000;
 
-/// The control script of a run of `packets` packets (module doc).
-pub fn control_script(packets: usize, timeout: u64) -> ControlScript {
+/// Where the engine's bench puts the validity maps (`clear = "map"`): the
+/// first 4 KB page after the DSI.
+pub fn map_base(p: &EventorParams) -> u64 {
+    DSI_BASE + BlockLayout::of(p).bytes().div_ceil(4096) * 4096
+}
+
+/// The control script of a run of `packets` packets (module doc), the maps
+/// at `map_base` (unused with `clear = "full"`).
+pub fn control_script(packets: usize, timeout: u64, map_base: u64) -> ControlScript {
     let mut steps = vec![
         Step::set("dsi_base", u128::from(DSI_BASE)),
+        Step::set("map_base", u128::from(map_base)),
         Step::set("start", 1),
         Step::set("clear", 1),
         Step::wait(1),
@@ -216,10 +224,15 @@ pub fn control_script(packets: usize, timeout: u64) -> ControlScript {
     ControlScript::new(steps)
 }
 
-/// The memory the bench starts from: the DSI region, every byte non-zero
-/// (so a score the clearing missed shows).
+/// The memory the bench starts from: the DSI region (with `clear = "map"`:
+/// up to the end of the validity maps at [`map_base`]), every byte non-zero
+/// (so a score the clearing missed, or a map bit never written, shows).
 pub fn initial_image(p: &EventorParams) -> MemImage {
-    let n = BlockLayout::of(p).bytes() as usize;
+    let lay = BlockLayout::of(p);
+    let n = match p.vote.clear {
+        ClearMode::Full => lay.bytes(),
+        ClearMode::Map => map_base(p) - DSI_BASE + interface::map_bytes_per_port(&lay, p.vote.mem_ports) * u64::from(p.vote.mem_ports),
+    } as usize;
     MemImage { base: DSI_BASE, bytes: (0..n).map(|i| 0x80 | (i * 37 % 127) as u8).collect() }
 }
 
@@ -323,7 +336,7 @@ impl EventorEngine {
         let timeout = packet_timeout(&p, o.idle, o.stall, dram_stall)
             + o.dram.read_extra_max.max(o.dram.write_extra_max) * 4 * u64::from(p.packet_size) * u64::from(p.dsi.dim_z) / 16;
         // the DSI in the model's memory, cleared by the accelerator first
-        let script = control_script(packets.len(), timeout);
+        let script = control_script(packets.len(), timeout, map_base(&p));
         let memory = MemoryVectors { initial: initial_image(&p), expected: None };
         let v = CaptureVectors { inputs: vec![packet_stream(&p, packets)], counts: vec![], control: script, memory: Some(memory) };
         let max_cycles = timeout.saturating_mul(packets.len() as u64 + 2);
@@ -336,7 +349,10 @@ impl EventorEngine {
         }
         let report = captured.dram.as_ref().ok_or("internal: no DRAM report")?;
         let image = report.final_image.as_ref().ok_or("internal: the DRAM model gave no final image")?;
-        let dsi = lay.read_back(&image.bytes, image.base, DSI_BASE)?;
+        let dsi = match p.vote.clear {
+            ClearMode::Full => lay.read_back(&image.bytes, image.base, DSI_BASE)?,
+            ClearMode::Map => lay.read_back_with_map(&image.bytes, image.base, DSI_BASE, map_base(&p), p.vote.mem_ports as usize)?,
+        };
         // the samples, in script order
         let want = packets.len() * SAMPLED.len() + FINAL.len();
         if captured.control.len() != want {
@@ -428,6 +444,14 @@ mod tests {
         let d = lay.read_back(&img.bytes, img.base, DSI_BASE).unwrap();
         let a = lay.byte_offset(4, 3, 2);
         assert_eq!(d.get(4, 3, 2), u16::from_le_bytes([img.bytes[a], img.bytes[a + 1]]));
+        // clear = "map": the image runs on to the end of the maps, one page after the DSI
+        let mut pm = p.clone();
+        pm.vote.clear = ClearMode::Map;
+        let img = initial_image(&pm);
+        assert_eq!(map_base(&pm), DSI_BASE + 4096);
+        assert_eq!(img.bytes.len() as u64, 4096 + 4 * 128);
+        assert!(img.bytes.iter().all(|&b| b != 0));
+        assert!(lay.read_back_with_map(&img.bytes, img.base, DSI_BASE, map_base(&pm), 4).is_ok());
     }
 
     #[test]
@@ -446,10 +470,11 @@ mod tests {
         assert_eq!(s.iter().filter(|b| b.tlast).count(), 2);
         assert_eq!(s[9].tdata, slamhdl_cosim::Word::from(0b010u32), "the skip mask");
         // the script: base, start and clear, then 9 steps per packet, then busy 0 and the final samples
-        let c = control_script(2, 99);
-        assert_eq!(c.steps.len(), 6 + 2 * (3 + SAMPLED.len()) + 1 + FINAL.len());
-        assert_eq!(c.steps[6], Step::until("done", 1, 99));
-        assert_eq!(c.steps[6 + 2 * (3 + SAMPLED.len())], Step::until("busy", 0, 99));
+        let c = control_script(2, 99, 0x2000_0000);
+        assert_eq!(c.steps[1], Step::set("map_base", 0x2000_0000));
+        assert_eq!(c.steps.len(), 7 + 2 * (3 + SAMPLED.len()) + 1 + FINAL.len());
+        assert_eq!(c.steps[7], Step::until("done", 1, 99));
+        assert_eq!(c.steps[7 + 2 * (3 + SAMPLED.len())], Step::until("busy", 0, 99));
         assert!(packet_timeout(&p, 0.5, 0.5, 0.0) > 4 * packet_timeout(&p, 0.0, 0.0, 0.0) - 4000);
     }
 }
