@@ -10,6 +10,7 @@ module eventor_davis_eventor (
     input  wire start,
     input  wire clear,
     input  wire [31:0] dsi_base,
+    input  wire [31:0] map_base,
     input  wire [31:0] s_axis_packets_tdata,
     input  wire s_axis_packets_tvalid,
     output wire s_axis_packets_tready,
@@ -568,9 +569,9 @@ module eventor_davis_eventor (
     reg  [31:0] vr0_clr_beats;
     reg  [31:0] vr0_clr_resps;
     reg  [31:0] vr0_clr_addr;
+    reg  [4:0] vr0_count;
     reg  [3:0] vr0_head;
     reg  [3:0] vr0_tail;
-    reg  [4:0] vr0_count;
     reg  [18:0] vr0_wblk_0;
     reg  vr0_wv_0;
     reg  [18:0] vr0_wblk_1;
@@ -751,9 +752,9 @@ module eventor_davis_eventor (
     reg  [31:0] vr1_clr_beats;
     reg  [31:0] vr1_clr_resps;
     reg  [31:0] vr1_clr_addr;
+    reg  [4:0] vr1_count;
     reg  [3:0] vr1_head;
     reg  [3:0] vr1_tail;
-    reg  [4:0] vr1_count;
     reg  [18:0] vr1_wblk_0;
     reg  vr1_wv_0;
     reg  [18:0] vr1_wblk_1;
@@ -934,9 +935,9 @@ module eventor_davis_eventor (
     reg  [31:0] vr2_clr_beats;
     reg  [31:0] vr2_clr_resps;
     reg  [31:0] vr2_clr_addr;
+    reg  [4:0] vr2_count;
     reg  [3:0] vr2_head;
     reg  [3:0] vr2_tail;
-    reg  [4:0] vr2_count;
     reg  [18:0] vr2_wblk_0;
     reg  vr2_wv_0;
     reg  [18:0] vr2_wblk_1;
@@ -1117,9 +1118,9 @@ module eventor_davis_eventor (
     reg  [31:0] vr3_clr_beats;
     reg  [31:0] vr3_clr_resps;
     reg  [31:0] vr3_clr_addr;
+    reg  [4:0] vr3_count;
     reg  [3:0] vr3_head;
     reg  [3:0] vr3_tail;
-    reg  [4:0] vr3_count;
     reg  [18:0] vr3_wblk_0;
     reg  vr3_wv_0;
     reg  [18:0] vr3_wblk_1;
@@ -3376,2963 +3377,2969 @@ module eventor_davis_eventor (
     wire tmp_2743 = tmp_797 & vu_drained;
     wire tmp_2744 = ~vu_clear_pending;
     wire tmp_2745 = tmp_2743 & tmp_2744;
-    wire [6:0] tmp_2748 = 7'h0;
-    wire [23:0] tmp_2750 = pp_votes_rdata[23:0];
-    wire tmp_2751 = tmp_2750[23];
-    wire [6:0] tmp_2752 = {{6{1'b0}}, tmp_2751};
-    wire [6:0] tmp_2753 = tmp_2748 + tmp_2752;
-    wire [5:0] tmp_2754 = tmp_2753[5:0];
-    wire [6:0] tmp_2755 = {1'b0, tmp_2754};
-    wire [23:0] tmp_2756 = pp_votes_rdata[47:24];
+    wire tmp_2746 = 1'h0 | 1'h0;
+    wire tmp_2747 = tmp_2746 | 1'h0;
+    wire tmp_2748 = tmp_2747 | 1'h0;
+    wire tmp_2749 = tmp_2748 | 1'h0;
+    wire tmp_2750 = ~tmp_2749;
+    wire tmp_2751 = tmp_2745 & tmp_2750;
+    wire [6:0] tmp_2754 = 7'h0;
+    wire [23:0] tmp_2756 = pp_votes_rdata[23:0];
     wire tmp_2757 = tmp_2756[23];
     wire [6:0] tmp_2758 = {{6{1'b0}}, tmp_2757};
-    wire [6:0] tmp_2759 = tmp_2755 + tmp_2758;
+    wire [6:0] tmp_2759 = tmp_2754 + tmp_2758;
     wire [5:0] tmp_2760 = tmp_2759[5:0];
     wire [6:0] tmp_2761 = {1'b0, tmp_2760};
-    wire [23:0] tmp_2762 = pp_votes_rdata[71:48];
+    wire [23:0] tmp_2762 = pp_votes_rdata[47:24];
     wire tmp_2763 = tmp_2762[23];
     wire [6:0] tmp_2764 = {{6{1'b0}}, tmp_2763};
     wire [6:0] tmp_2765 = tmp_2761 + tmp_2764;
     wire [5:0] tmp_2766 = tmp_2765[5:0];
     wire [6:0] tmp_2767 = {1'b0, tmp_2766};
-    wire [23:0] tmp_2768 = pp_votes_rdata[95:72];
+    wire [23:0] tmp_2768 = pp_votes_rdata[71:48];
     wire tmp_2769 = tmp_2768[23];
     wire [6:0] tmp_2770 = {{6{1'b0}}, tmp_2769};
     wire [6:0] tmp_2771 = tmp_2767 + tmp_2770;
     wire [5:0] tmp_2772 = tmp_2771[5:0];
     wire [6:0] tmp_2773 = {1'b0, tmp_2772};
-    wire [23:0] tmp_2774 = pp_votes_rdata[119:96];
+    wire [23:0] tmp_2774 = pp_votes_rdata[95:72];
     wire tmp_2775 = tmp_2774[23];
     wire [6:0] tmp_2776 = {{6{1'b0}}, tmp_2775};
     wire [6:0] tmp_2777 = tmp_2773 + tmp_2776;
     wire [5:0] tmp_2778 = tmp_2777[5:0];
     wire [6:0] tmp_2779 = {1'b0, tmp_2778};
-    wire [23:0] tmp_2780 = pp_votes_rdata[143:120];
+    wire [23:0] tmp_2780 = pp_votes_rdata[119:96];
     wire tmp_2781 = tmp_2780[23];
     wire [6:0] tmp_2782 = {{6{1'b0}}, tmp_2781};
     wire [6:0] tmp_2783 = tmp_2779 + tmp_2782;
     wire [5:0] tmp_2784 = tmp_2783[5:0];
     wire [6:0] tmp_2785 = {1'b0, tmp_2784};
-    wire [23:0] tmp_2786 = pp_votes_rdata[167:144];
+    wire [23:0] tmp_2786 = pp_votes_rdata[143:120];
     wire tmp_2787 = tmp_2786[23];
     wire [6:0] tmp_2788 = {{6{1'b0}}, tmp_2787};
     wire [6:0] tmp_2789 = tmp_2785 + tmp_2788;
     wire [5:0] tmp_2790 = tmp_2789[5:0];
     wire [6:0] tmp_2791 = {1'b0, tmp_2790};
-    wire [23:0] tmp_2792 = pp_votes_rdata[191:168];
+    wire [23:0] tmp_2792 = pp_votes_rdata[167:144];
     wire tmp_2793 = tmp_2792[23];
     wire [6:0] tmp_2794 = {{6{1'b0}}, tmp_2793};
     wire [6:0] tmp_2795 = tmp_2791 + tmp_2794;
     wire [5:0] tmp_2796 = tmp_2795[5:0];
-    wire [5:0] tmp_2797 = vm_take ? tmp_2796 : 6'h0;
-    wire tmp_2800 = ~vu_idle;
-    wire tmp_2801 = tmp_831 | tmp_2800;
-    wire tmp_2818 = start ? 1'h1 : running;
-    wire tmp_2819 = ld_vb_fire & ld_h_last_word;
-    wire [2:0] tmp_2820 = tmp_2819 ? LD_MASK : ld_state;
-    wire tmp_2822 = ld_vb_fire & ld_mask_last;
-    wire [2:0] tmp_2823 = tmp_2822 ? LD_PHI : ld_state;
-    wire tmp_2824 = ld_vb_fire & tmp_65;
-    wire tmp_2825 = ld_vb_last | ld_pad;
-    wire tmp_2826 = tmp_2824 & tmp_2825;
-    wire [2:0] tmp_2827 = tmp_2824 ? LD_EVENTS : ld_state;
-    wire [2:0] tmp_2828 = tmp_2826 ? LD_END : tmp_2827;
-    wire [2:0] tmp_2829 = tmp_63 ? LD_H : ld_state;
-    wire [2:0] tmp_2830 = ld_events_ready ? LD_H : ld_state;
-    wire [2:0] tmp_2831 = tmp_58 ? tmp_2830 : LD_H;
-    wire [2:0] tmp_2832 = tmp_47 ? tmp_2829 : tmp_2831;
-    wire [2:0] tmp_2833 = tmp_42 ? tmp_2828 : tmp_2832;
-    wire [2:0] tmp_2834 = tmp_40 ? tmp_2823 : tmp_2833;
-    wire [2:0] tmp_2835 = tmp_35 ? tmp_2820 : tmp_2834;
-    wire [7:0] tmp_2837 = {1'b0, ld_idx};
-    wire [7:0] tmp_2838 = 8'h1;
-    wire [7:0] tmp_2839 = tmp_2837 + tmp_2838;
-    wire [6:0] tmp_2840 = tmp_2839[6:0];
-    wire [6:0] tmp_2841 = ld_h_last_word ? 7'h0 : tmp_2840;
-    wire [6:0] tmp_2842 = ld_mask_last ? 7'h0 : tmp_2840;
-    wire [6:0] tmp_2843 = ld_last_plane ? 7'h0 : tmp_2840;
-    wire [6:0] tmp_2844 = ld_by_beat ? tmp_2843 : ld_idx;
-    wire [6:0] tmp_2845 = tmp_42 ? tmp_2844 : ld_idx;
-    wire [6:0] tmp_2846 = tmp_40 ? tmp_2842 : tmp_2845;
-    wire [6:0] tmp_2847 = tmp_35 ? tmp_2841 : tmp_2846;
-    wire [6:0] tmp_2848 = ld_vb_fire ? tmp_2847 : ld_idx;
-    wire [2:0] tmp_2850 = {1'b0, ld_sub};
-    wire [2:0] tmp_2851 = 3'h1;
-    wire [2:0] tmp_2852 = tmp_2850 + tmp_2851;
-    wire [1:0] tmp_2853 = tmp_2852[1:0];
-    wire [1:0] tmp_2854 = ld_by_beat ? 2'h0 : tmp_2853;
-    wire [1:0] tmp_2855 = tmp_42 ? tmp_2854 : ld_sub;
-    wire [1:0] tmp_2856 = tmp_40 ? ld_sub : tmp_2855;
-    wire [1:0] tmp_2857 = tmp_35 ? ld_sub : tmp_2856;
-    wire [1:0] tmp_2858 = ld_vb_fire ? tmp_2857 : ld_sub;
-    wire tmp_2859 = tmp_58 & ld_events_ready;
-    wire tmp_2861 = ld_framing_error ? 1'h1 : ld_pad;
-    wire tmp_2862 = tmp_2859 ? 1'h0 : tmp_2861;
-    wire [223:0] tmp_2865 = ld_hbuf[255:32];
-    wire [255:0] tmp_2866 = {ld_vb_word, tmp_2865};
-    wire [255:0] tmp_2867 = tmp_37 ? tmp_2866 : ld_hbuf;
-    wire [255:0] tmp_2868 = tmp_42 ? ld_hbuf : ld_hbuf;
-    wire [255:0] tmp_2869 = tmp_40 ? ld_hbuf : tmp_2868;
-    wire [255:0] tmp_2870 = tmp_35 ? tmp_2867 : tmp_2869;
-    wire [255:0] tmp_2871 = ld_vb_fire ? tmp_2870 : ld_hbuf;
-    wire [95:0] tmp_2873 = ld_mask[127:32];
-    wire [127:0] tmp_2874 = {ld_vb_word, tmp_2873};
-    wire [126:0] tmp_2875 = ld_mask[127:1];
-    wire [127:0] tmp_2876 = {1'b0, tmp_2875};
-    wire [127:0] tmp_2877 = ld_by_beat ? tmp_2876 : ld_mask;
-    wire [127:0] tmp_2878 = tmp_42 ? tmp_2877 : ld_mask;
-    wire [127:0] tmp_2879 = tmp_40 ? tmp_2874 : tmp_2878;
-    wire [127:0] tmp_2880 = tmp_35 ? ld_mask : tmp_2879;
-    wire [127:0] tmp_2881 = ld_vb_fire ? tmp_2880 : ld_mask;
-    wire tmp_2883 = ld_sub == 2'h0;
-    wire [31:0] tmp_2884 = tmp_2883 ? ld_vb_word : ld_phi_a;
-    wire [31:0] tmp_2885 = tmp_42 ? tmp_2884 : ld_phi_a;
-    wire [31:0] tmp_2886 = tmp_40 ? ld_phi_a : tmp_2885;
-    wire [31:0] tmp_2887 = tmp_35 ? ld_phi_a : tmp_2886;
-    wire [31:0] tmp_2888 = ld_vb_fire ? tmp_2887 : ld_phi_a;
-    wire tmp_2890 = ld_sub == 2'h1;
-    wire [31:0] tmp_2891 = tmp_2890 ? ld_vb_word : ld_phi_bx;
-    wire [31:0] tmp_2892 = tmp_42 ? tmp_2891 : ld_phi_bx;
-    wire [31:0] tmp_2893 = tmp_40 ? ld_phi_bx : tmp_2892;
-    wire [31:0] tmp_2894 = tmp_35 ? ld_phi_bx : tmp_2893;
-    wire [31:0] tmp_2895 = ld_vb_fire ? tmp_2894 : ld_phi_bx;
-    wire tmp_2896 = ~buf_h_wr_bank;
-    wire [1:0] tmp_2898 = {1'b0, buf_h_wr_count};
-    wire [1:0] tmp_2899 = 2'h1;
-    wire [1:0] tmp_2900 = tmp_2898 + tmp_2899;
-    wire tmp_2901 = tmp_2900[0];
-    wire tmp_2902 = tmp_82 ? tmp_2901 : buf_h_wr_count;
-    wire tmp_2903 = buf_h_end ? 1'h0 : tmp_2902;
-    wire tmp_2904 = ~buf_h_rd_bank;
-    wire tmp_2906 = buf_h_end & tmp_2896;
-    wire tmp_2907 = buf_h_release_fire & tmp_2904;
-    wire tmp_2908 = ~tmp_2907;
-    wire tmp_2909 = buf_h_full0 & tmp_2908;
-    wire tmp_2910 = tmp_2906 ? 1'h1 : tmp_2909;
-    wire tmp_2911 = buf_h_end & buf_h_wr_bank;
-    wire tmp_2912 = buf_h_release_fire & buf_h_rd_bank;
-    wire tmp_2913 = ~tmp_2912;
-    wire tmp_2914 = buf_h_full1 & tmp_2913;
-    wire tmp_2915 = tmp_2911 ? 1'h1 : tmp_2914;
-    wire tmp_2916 = ~tmp_82;
-    wire tmp_2917 = buf_h_push & tmp_2916;
-    wire tmp_2919 = ~buf_p_wr_bank;
-    wire [7:0] tmp_2921 = {1'b0, buf_p_wr_count};
-    wire [7:0] tmp_2922 = tmp_2921 + tmp_2838;
-    wire [6:0] tmp_2923 = tmp_2922[6:0];
-    wire [6:0] tmp_2924 = tmp_107 ? tmp_2923 : buf_p_wr_count;
-    wire [6:0] tmp_2925 = buf_p_end ? 7'h0 : tmp_2924;
-    wire tmp_2926 = ~buf_p_rd_bank;
-    wire tmp_2928 = buf_p_end & tmp_2919;
-    wire tmp_2929 = buf_p_release_fire & tmp_2926;
-    wire tmp_2930 = ~tmp_2929;
-    wire tmp_2931 = buf_p_full0 & tmp_2930;
-    wire tmp_2932 = tmp_2928 ? 1'h1 : tmp_2931;
-    wire tmp_2933 = buf_p_end & buf_p_wr_bank;
-    wire tmp_2934 = buf_p_release_fire & buf_p_rd_bank;
-    wire tmp_2935 = ~tmp_2934;
-    wire tmp_2936 = buf_p_full1 & tmp_2935;
-    wire tmp_2937 = tmp_2933 ? 1'h1 : tmp_2936;
-    wire tmp_2938 = ~tmp_107;
-    wire tmp_2939 = buf_p_push & tmp_2938;
-    wire tmp_2941 = ~buf_e_wr_bank;
-    wire [11:0] tmp_2944 = {1'b0, buf_e_wr_count};
-    wire [11:0] tmp_2945 = tmp_2944 + tmp_165;
-    wire [10:0] tmp_2946 = tmp_2945[10:0];
-    wire [10:0] tmp_2947 = tmp_132 ? tmp_2946 : buf_e_wr_count;
-    wire [10:0] tmp_2948 = buf_e_end ? 11'h0 : tmp_2947;
-    wire tmp_2949 = ~buf_e_rd_bank;
-    wire tmp_2951 = buf_e_end & tmp_2941;
-    wire tmp_2952 = buf_e_release_fire & tmp_2949;
-    wire tmp_2953 = ~tmp_2952;
-    wire tmp_2954 = buf_e_full0 & tmp_2953;
-    wire tmp_2955 = tmp_2951 ? 1'h1 : tmp_2954;
-    wire tmp_2956 = buf_e_end & buf_e_wr_bank;
-    wire tmp_2957 = buf_e_release_fire & buf_e_rd_bank;
-    wire tmp_2958 = ~tmp_2957;
-    wire tmp_2959 = buf_e_full1 & tmp_2958;
-    wire tmp_2960 = tmp_2956 ? 1'h1 : tmp_2959;
-    wire tmp_2961 = ~tmp_132;
-    wire tmp_2962 = buf_e_push & tmp_2961;
-    wire [1:0] tmp_2964 = cp_take ? CP_HLOAD : cp_state;
-    wire [1:0] tmp_2965 = cp_last_issue ? CP_DRAIN : cp_state;
-    wire [1:0] tmp_2966 = cp_end_out ? CP_IDLE : cp_state;
-    wire [1:0] tmp_2967 = tmp_159 ? tmp_2965 : tmp_2966;
-    wire [1:0] tmp_2968 = tmp_156 ? CP_RUN : tmp_2967;
-    wire [1:0] tmp_2969 = tmp_147 ? tmp_2964 : tmp_2968;
-    wire [10:0] tmp_2971 = 11'h1;
-    wire [10:0] tmp_2972 = tmp_161 + tmp_2971;
-    wire [9:0] tmp_2973 = tmp_2972[9:0];
-    wire [9:0] tmp_2974 = tmp_159 ? tmp_2973 : cp_addr;
-    wire [9:0] tmp_2975 = cp_take ? 10'h0 : tmp_2974;
-    wire [31:0] tmp_2977 = buf_h_rdata[31:0];
-    wire signed [31:0] tmp_2978 = tmp_2977;
-    wire [31:0] tmp_2979 = buf_h_rdata[63:32];
-    wire signed [31:0] tmp_2980 = tmp_2979;
-    wire [31:0] tmp_2981 = buf_h_rdata[95:64];
-    wire signed [31:0] tmp_2982 = tmp_2981;
-    wire [31:0] tmp_2983 = buf_h_rdata[127:96];
+    wire [6:0] tmp_2797 = {1'b0, tmp_2796};
+    wire [23:0] tmp_2798 = pp_votes_rdata[191:168];
+    wire tmp_2799 = tmp_2798[23];
+    wire [6:0] tmp_2800 = {{6{1'b0}}, tmp_2799};
+    wire [6:0] tmp_2801 = tmp_2797 + tmp_2800;
+    wire [5:0] tmp_2802 = tmp_2801[5:0];
+    wire [5:0] tmp_2803 = vm_take ? tmp_2802 : 6'h0;
+    wire tmp_2806 = ~vu_idle;
+    wire tmp_2807 = tmp_831 | tmp_2806;
+    wire tmp_2824 = start ? 1'h1 : running;
+    wire tmp_2825 = ld_vb_fire & ld_h_last_word;
+    wire [2:0] tmp_2826 = tmp_2825 ? LD_MASK : ld_state;
+    wire tmp_2828 = ld_vb_fire & ld_mask_last;
+    wire [2:0] tmp_2829 = tmp_2828 ? LD_PHI : ld_state;
+    wire tmp_2830 = ld_vb_fire & tmp_65;
+    wire tmp_2831 = ld_vb_last | ld_pad;
+    wire tmp_2832 = tmp_2830 & tmp_2831;
+    wire [2:0] tmp_2833 = tmp_2830 ? LD_EVENTS : ld_state;
+    wire [2:0] tmp_2834 = tmp_2832 ? LD_END : tmp_2833;
+    wire [2:0] tmp_2835 = tmp_63 ? LD_H : ld_state;
+    wire [2:0] tmp_2836 = ld_events_ready ? LD_H : ld_state;
+    wire [2:0] tmp_2837 = tmp_58 ? tmp_2836 : LD_H;
+    wire [2:0] tmp_2838 = tmp_47 ? tmp_2835 : tmp_2837;
+    wire [2:0] tmp_2839 = tmp_42 ? tmp_2834 : tmp_2838;
+    wire [2:0] tmp_2840 = tmp_40 ? tmp_2829 : tmp_2839;
+    wire [2:0] tmp_2841 = tmp_35 ? tmp_2826 : tmp_2840;
+    wire [7:0] tmp_2843 = {1'b0, ld_idx};
+    wire [7:0] tmp_2844 = 8'h1;
+    wire [7:0] tmp_2845 = tmp_2843 + tmp_2844;
+    wire [6:0] tmp_2846 = tmp_2845[6:0];
+    wire [6:0] tmp_2847 = ld_h_last_word ? 7'h0 : tmp_2846;
+    wire [6:0] tmp_2848 = ld_mask_last ? 7'h0 : tmp_2846;
+    wire [6:0] tmp_2849 = ld_last_plane ? 7'h0 : tmp_2846;
+    wire [6:0] tmp_2850 = ld_by_beat ? tmp_2849 : ld_idx;
+    wire [6:0] tmp_2851 = tmp_42 ? tmp_2850 : ld_idx;
+    wire [6:0] tmp_2852 = tmp_40 ? tmp_2848 : tmp_2851;
+    wire [6:0] tmp_2853 = tmp_35 ? tmp_2847 : tmp_2852;
+    wire [6:0] tmp_2854 = ld_vb_fire ? tmp_2853 : ld_idx;
+    wire [2:0] tmp_2856 = {1'b0, ld_sub};
+    wire [2:0] tmp_2857 = 3'h1;
+    wire [2:0] tmp_2858 = tmp_2856 + tmp_2857;
+    wire [1:0] tmp_2859 = tmp_2858[1:0];
+    wire [1:0] tmp_2860 = ld_by_beat ? 2'h0 : tmp_2859;
+    wire [1:0] tmp_2861 = tmp_42 ? tmp_2860 : ld_sub;
+    wire [1:0] tmp_2862 = tmp_40 ? ld_sub : tmp_2861;
+    wire [1:0] tmp_2863 = tmp_35 ? ld_sub : tmp_2862;
+    wire [1:0] tmp_2864 = ld_vb_fire ? tmp_2863 : ld_sub;
+    wire tmp_2865 = tmp_58 & ld_events_ready;
+    wire tmp_2867 = ld_framing_error ? 1'h1 : ld_pad;
+    wire tmp_2868 = tmp_2865 ? 1'h0 : tmp_2867;
+    wire [223:0] tmp_2871 = ld_hbuf[255:32];
+    wire [255:0] tmp_2872 = {ld_vb_word, tmp_2871};
+    wire [255:0] tmp_2873 = tmp_37 ? tmp_2872 : ld_hbuf;
+    wire [255:0] tmp_2874 = tmp_42 ? ld_hbuf : ld_hbuf;
+    wire [255:0] tmp_2875 = tmp_40 ? ld_hbuf : tmp_2874;
+    wire [255:0] tmp_2876 = tmp_35 ? tmp_2873 : tmp_2875;
+    wire [255:0] tmp_2877 = ld_vb_fire ? tmp_2876 : ld_hbuf;
+    wire [95:0] tmp_2879 = ld_mask[127:32];
+    wire [127:0] tmp_2880 = {ld_vb_word, tmp_2879};
+    wire [126:0] tmp_2881 = ld_mask[127:1];
+    wire [127:0] tmp_2882 = {1'b0, tmp_2881};
+    wire [127:0] tmp_2883 = ld_by_beat ? tmp_2882 : ld_mask;
+    wire [127:0] tmp_2884 = tmp_42 ? tmp_2883 : ld_mask;
+    wire [127:0] tmp_2885 = tmp_40 ? tmp_2880 : tmp_2884;
+    wire [127:0] tmp_2886 = tmp_35 ? ld_mask : tmp_2885;
+    wire [127:0] tmp_2887 = ld_vb_fire ? tmp_2886 : ld_mask;
+    wire tmp_2889 = ld_sub == 2'h0;
+    wire [31:0] tmp_2890 = tmp_2889 ? ld_vb_word : ld_phi_a;
+    wire [31:0] tmp_2891 = tmp_42 ? tmp_2890 : ld_phi_a;
+    wire [31:0] tmp_2892 = tmp_40 ? ld_phi_a : tmp_2891;
+    wire [31:0] tmp_2893 = tmp_35 ? ld_phi_a : tmp_2892;
+    wire [31:0] tmp_2894 = ld_vb_fire ? tmp_2893 : ld_phi_a;
+    wire tmp_2896 = ld_sub == 2'h1;
+    wire [31:0] tmp_2897 = tmp_2896 ? ld_vb_word : ld_phi_bx;
+    wire [31:0] tmp_2898 = tmp_42 ? tmp_2897 : ld_phi_bx;
+    wire [31:0] tmp_2899 = tmp_40 ? ld_phi_bx : tmp_2898;
+    wire [31:0] tmp_2900 = tmp_35 ? ld_phi_bx : tmp_2899;
+    wire [31:0] tmp_2901 = ld_vb_fire ? tmp_2900 : ld_phi_bx;
+    wire tmp_2902 = ~buf_h_wr_bank;
+    wire [1:0] tmp_2904 = {1'b0, buf_h_wr_count};
+    wire [1:0] tmp_2905 = 2'h1;
+    wire [1:0] tmp_2906 = tmp_2904 + tmp_2905;
+    wire tmp_2907 = tmp_2906[0];
+    wire tmp_2908 = tmp_82 ? tmp_2907 : buf_h_wr_count;
+    wire tmp_2909 = buf_h_end ? 1'h0 : tmp_2908;
+    wire tmp_2910 = ~buf_h_rd_bank;
+    wire tmp_2912 = buf_h_end & tmp_2902;
+    wire tmp_2913 = buf_h_release_fire & tmp_2910;
+    wire tmp_2914 = ~tmp_2913;
+    wire tmp_2915 = buf_h_full0 & tmp_2914;
+    wire tmp_2916 = tmp_2912 ? 1'h1 : tmp_2915;
+    wire tmp_2917 = buf_h_end & buf_h_wr_bank;
+    wire tmp_2918 = buf_h_release_fire & buf_h_rd_bank;
+    wire tmp_2919 = ~tmp_2918;
+    wire tmp_2920 = buf_h_full1 & tmp_2919;
+    wire tmp_2921 = tmp_2917 ? 1'h1 : tmp_2920;
+    wire tmp_2922 = ~tmp_82;
+    wire tmp_2923 = buf_h_push & tmp_2922;
+    wire tmp_2925 = ~buf_p_wr_bank;
+    wire [7:0] tmp_2927 = {1'b0, buf_p_wr_count};
+    wire [7:0] tmp_2928 = tmp_2927 + tmp_2844;
+    wire [6:0] tmp_2929 = tmp_2928[6:0];
+    wire [6:0] tmp_2930 = tmp_107 ? tmp_2929 : buf_p_wr_count;
+    wire [6:0] tmp_2931 = buf_p_end ? 7'h0 : tmp_2930;
+    wire tmp_2932 = ~buf_p_rd_bank;
+    wire tmp_2934 = buf_p_end & tmp_2925;
+    wire tmp_2935 = buf_p_release_fire & tmp_2932;
+    wire tmp_2936 = ~tmp_2935;
+    wire tmp_2937 = buf_p_full0 & tmp_2936;
+    wire tmp_2938 = tmp_2934 ? 1'h1 : tmp_2937;
+    wire tmp_2939 = buf_p_end & buf_p_wr_bank;
+    wire tmp_2940 = buf_p_release_fire & buf_p_rd_bank;
+    wire tmp_2941 = ~tmp_2940;
+    wire tmp_2942 = buf_p_full1 & tmp_2941;
+    wire tmp_2943 = tmp_2939 ? 1'h1 : tmp_2942;
+    wire tmp_2944 = ~tmp_107;
+    wire tmp_2945 = buf_p_push & tmp_2944;
+    wire tmp_2947 = ~buf_e_wr_bank;
+    wire [11:0] tmp_2950 = {1'b0, buf_e_wr_count};
+    wire [11:0] tmp_2951 = tmp_2950 + tmp_165;
+    wire [10:0] tmp_2952 = tmp_2951[10:0];
+    wire [10:0] tmp_2953 = tmp_132 ? tmp_2952 : buf_e_wr_count;
+    wire [10:0] tmp_2954 = buf_e_end ? 11'h0 : tmp_2953;
+    wire tmp_2955 = ~buf_e_rd_bank;
+    wire tmp_2957 = buf_e_end & tmp_2947;
+    wire tmp_2958 = buf_e_release_fire & tmp_2955;
+    wire tmp_2959 = ~tmp_2958;
+    wire tmp_2960 = buf_e_full0 & tmp_2959;
+    wire tmp_2961 = tmp_2957 ? 1'h1 : tmp_2960;
+    wire tmp_2962 = buf_e_end & buf_e_wr_bank;
+    wire tmp_2963 = buf_e_release_fire & buf_e_rd_bank;
+    wire tmp_2964 = ~tmp_2963;
+    wire tmp_2965 = buf_e_full1 & tmp_2964;
+    wire tmp_2966 = tmp_2962 ? 1'h1 : tmp_2965;
+    wire tmp_2967 = ~tmp_132;
+    wire tmp_2968 = buf_e_push & tmp_2967;
+    wire [1:0] tmp_2970 = cp_take ? CP_HLOAD : cp_state;
+    wire [1:0] tmp_2971 = cp_last_issue ? CP_DRAIN : cp_state;
+    wire [1:0] tmp_2972 = cp_end_out ? CP_IDLE : cp_state;
+    wire [1:0] tmp_2973 = tmp_159 ? tmp_2971 : tmp_2972;
+    wire [1:0] tmp_2974 = tmp_156 ? CP_RUN : tmp_2973;
+    wire [1:0] tmp_2975 = tmp_147 ? tmp_2970 : tmp_2974;
+    wire [10:0] tmp_2977 = 11'h1;
+    wire [10:0] tmp_2978 = tmp_161 + tmp_2977;
+    wire [9:0] tmp_2979 = tmp_2978[9:0];
+    wire [9:0] tmp_2980 = tmp_159 ? tmp_2979 : cp_addr;
+    wire [9:0] tmp_2981 = cp_take ? 10'h0 : tmp_2980;
+    wire [31:0] tmp_2983 = buf_h_rdata[31:0];
     wire signed [31:0] tmp_2984 = tmp_2983;
-    wire [31:0] tmp_2985 = buf_h_rdata[159:128];
+    wire [31:0] tmp_2985 = buf_h_rdata[63:32];
     wire signed [31:0] tmp_2986 = tmp_2985;
-    wire [31:0] tmp_2987 = buf_h_rdata[191:160];
+    wire [31:0] tmp_2987 = buf_h_rdata[95:64];
     wire signed [31:0] tmp_2988 = tmp_2987;
-    wire [31:0] tmp_2989 = buf_h_rdata[223:192];
+    wire [31:0] tmp_2989 = buf_h_rdata[127:96];
     wire signed [31:0] tmp_2990 = tmp_2989;
-    wire [31:0] tmp_2991 = buf_h_rdata[255:224];
+    wire [31:0] tmp_2991 = buf_h_rdata[159:128];
     wire signed [31:0] tmp_2992 = tmp_2991;
-    wire [31:0] tmp_2993 = buf_h_rdata[287:256];
+    wire [31:0] tmp_2993 = buf_h_rdata[191:160];
     wire signed [31:0] tmp_2994 = tmp_2993;
-    wire tmp_2997 = buf_e_rdata[32];
-    wire tmp_2998 = buf_e_rvalid0 & tmp_2997;
-    wire [15:0] tmp_2999 = buf_e_rdata[15:0];
-    wire signed [15:0] tmp_3000 = tmp_2999;
-    wire tmp_3001 = tmp_3000[0];
-    wire tmp_3002 = tmp_2998 & tmp_3001;
-    wire tmp_3004 = tmp_3002 ? 1'h1 : cp_framing_error;
-    wire tmp_3005 = cp_take ? 1'h0 : tmp_3004;
-    wire [16:0] tmp_3031 = {1'b0, cp_nonpositive_w};
-    wire [16:0] tmp_3032 = 17'h0;
-    wire tmp_3034 = pe_z0_valid_out & pe_z0_nonpositive_w;
-    wire [16:0] tmp_3035 = {{16{1'b0}}, tmp_3034};
-    wire [16:0] tmp_3036 = tmp_3032 + tmp_3035;
-    wire [15:0] tmp_3037 = tmp_3036[15:0];
-    wire [16:0] tmp_3038 = {1'b0, tmp_3037};
-    wire [16:0] tmp_3039 = tmp_3031 + tmp_3038;
-    wire [15:0] tmp_3040 = tmp_3039[15:0];
-    wire [15:0] tmp_3041 = cp_take ? 16'h0 : tmp_3040;
-    wire [16:0] tmp_3043 = {1'b0, cp_out_of_range};
-    wire tmp_3045 = pe_z0_valid_out & pe_z0_out_of_range;
-    wire [16:0] tmp_3046 = {{16{1'b0}}, tmp_3045};
-    wire [16:0] tmp_3047 = tmp_3032 + tmp_3046;
-    wire [15:0] tmp_3048 = tmp_3047[15:0];
-    wire [16:0] tmp_3049 = {1'b0, tmp_3048};
-    wire [16:0] tmp_3050 = tmp_3043 + tmp_3049;
-    wire [15:0] tmp_3051 = tmp_3050[15:0];
-    wire [15:0] tmp_3052 = cp_take ? 16'h0 : tmp_3051;
-    wire [32:0] tmp_3054 = {1'b0, cp_cycles};
-    wire [32:0] tmp_3055 = 33'h1;
-    wire [32:0] tmp_3056 = tmp_3054 + tmp_3055;
-    wire [31:0] tmp_3057 = tmp_3056[31:0];
-    wire [31:0] tmp_3058 = tmp_820 ? tmp_3057 : cp_cycles;
-    wire [31:0] tmp_3059 = cp_take ? 32'h0 : tmp_3058;
-    wire tmp_3060 = ~buf_i_wr_bank;
-    wire [11:0] tmp_3062 = {1'b0, buf_i_wr_count};
-    wire [11:0] tmp_3063 = tmp_3062 + tmp_165;
-    wire [10:0] tmp_3064 = tmp_3063[10:0];
-    wire [10:0] tmp_3065 = tmp_190 ? tmp_3064 : buf_i_wr_count;
-    wire [10:0] tmp_3066 = buf_i_end ? 11'h0 : tmp_3065;
-    wire tmp_3067 = ~buf_i_rd_bank;
-    wire tmp_3069 = buf_i_end & tmp_3060;
-    wire tmp_3070 = buf_i_release_fire & tmp_3067;
-    wire tmp_3071 = ~tmp_3070;
-    wire tmp_3072 = buf_i_full0 & tmp_3071;
-    wire tmp_3073 = tmp_3069 ? 1'h1 : tmp_3072;
-    wire tmp_3074 = buf_i_end & buf_i_wr_bank;
-    wire tmp_3075 = buf_i_release_fire & buf_i_rd_bank;
-    wire tmp_3076 = ~tmp_3075;
-    wire tmp_3077 = buf_i_full1 & tmp_3076;
-    wire tmp_3078 = tmp_3074 ? 1'h1 : tmp_3077;
-    wire tmp_3079 = ~tmp_190;
-    wire tmp_3080 = buf_i_push & tmp_3079;
-    wire tmp_3084 = cp_info_wr_ptr == 2'h3;
-    wire [2:0] tmp_3085 = {1'b0, cp_info_wr_ptr};
-    wire [2:0] tmp_3086 = tmp_3085 + tmp_2851;
-    wire [1:0] tmp_3087 = tmp_3086[1:0];
-    wire [1:0] tmp_3088 = tmp_3084 ? 2'h0 : tmp_3087;
-    wire tmp_3091 = cp_info_rd_ptr == 2'h3;
-    wire [2:0] tmp_3092 = {1'b0, cp_info_rd_ptr};
-    wire [2:0] tmp_3093 = tmp_3092 + tmp_2851;
-    wire [1:0] tmp_3094 = tmp_3093[1:0];
-    wire [1:0] tmp_3095 = tmp_3091 ? 2'h0 : tmp_3094;
-    wire [3:0] tmp_3097 = 4'h1;
-    wire [3:0] tmp_3098 = tmp_204 + tmp_3097;
-    wire [2:0] tmp_3099 = tmp_3098[2:0];
-    wire [2:0] tmp_3100 = cp_info_fetch ? cp_info_count : tmp_3099;
-    wire signed [3:0] tmp_3101 = tmp_204;
-    wire signed [3:0] tmp_3102 = tmp_3097;
-    wire signed [3:0] tmp_3103 = tmp_3101 - tmp_3102;
-    wire [2:0] tmp_3104 = tmp_3103[2:0];
-    wire [2:0] tmp_3105 = cp_info_fetch ? tmp_3104 : cp_info_count;
-    wire [2:0] tmp_3106 = cp_info_push ? tmp_3100 : tmp_3105;
-    wire tmp_3107 = ~tmp_219;
-    wire tmp_3108 = cp_info_out_valid & tmp_3107;
-    wire tmp_3109 = cp_info_fetch | tmp_3108;
-    wire [1:0] tmp_3111 = pp_take ? PP_PLOAD : pp_state;
-    wire [1:0] tmp_3113 = pp_j_last ? PP_SWEEP : pp_state;
-    wire tmp_3116 = pp_sweep_end & pp_last_group;
-    wire [1:0] tmp_3117 = pp_sweep_end ? PP_PLOAD : pp_state;
-    wire [1:0] tmp_3118 = tmp_3116 ? PP_ENDTOK : tmp_3117;
-    wire [1:0] tmp_3119 = pp_issue_tok ? PP_IDLE : pp_state;
-    wire [1:0] tmp_3120 = tmp_243 ? tmp_3118 : tmp_3119;
-    wire [1:0] tmp_3121 = tmp_234 ? tmp_3113 : tmp_3120;
-    wire [1:0] tmp_3122 = tmp_227 ? tmp_3111 : tmp_3121;
-    wire tmp_3123 = ~pp_last_group;
-    wire tmp_3124 = pp_sweep_end & tmp_3123;
-    wire [6:0] tmp_3125 = tmp_258[6:0];
-    wire [6:0] tmp_3126 = tmp_3124 ? tmp_3125 : pp_base;
-    wire [6:0] tmp_3127 = pp_take ? 7'h0 : tmp_3126;
-    wire [3:0] tmp_3128 = {1'b0, pp_j};
-    wire [3:0] tmp_3129 = tmp_3128 + tmp_3097;
-    wire [2:0] tmp_3130 = tmp_3129[2:0];
-    wire [2:0] tmp_3131 = pp_j_last ? 3'h0 : tmp_3130;
-    wire [2:0] tmp_3132 = tmp_234 ? tmp_3131 : pp_j;
-    wire [2:0] tmp_3133 = pp_take ? 3'h0 : tmp_3132;
-    wire tmp_3134 = tmp_234 & pp_j_last;
-    wire [6:0] tmp_3136 = tmp_3134 ? pp_base : pp_z;
-    wire [10:0] tmp_3137 = tmp_248 + tmp_2971;
-    wire [9:0] tmp_3138 = tmp_3137[9:0];
-    wire [9:0] tmp_3139 = pp_issue_read ? tmp_3138 : pp_addr;
-    wire [9:0] tmp_3140 = pp_sweep_end ? 10'h0 : tmp_3139;
-    wire [7:0] tmp_3141 = {{3{1'b0}}, pp_credit};
-    wire [6:0] tmp_3143 = {{6{1'b0}}, pp_pop};
-    wire [6:0] tmp_3144 = tmp_2748 + tmp_3143;
-    wire [5:0] tmp_3145 = tmp_3144[5:0];
-    wire [6:0] tmp_3146 = {1'b0, tmp_3145};
-    wire [6:0] tmp_3148 = {{6{1'b0}}, pp_dropped};
-    wire [6:0] tmp_3149 = tmp_2748 + tmp_3148;
-    wire [5:0] tmp_3150 = tmp_3149[5:0];
-    wire [6:0] tmp_3151 = {1'b0, tmp_3150};
-    wire [6:0] tmp_3152 = tmp_3146 + tmp_3151;
-    wire [7:0] tmp_3153 = {1'b0, tmp_3152};
-    wire [7:0] tmp_3154 = tmp_3141 + tmp_3153;
-    wire [8:0] tmp_3155 = {1'b0, tmp_3154};
-    wire signed [8:0] tmp_3156 = tmp_3155;
-    wire tmp_3157 = pp_issue_read | pp_issue_tok;
-    wire [6:0] tmp_3158 = {{6{1'b0}}, tmp_3157};
-    wire [6:0] tmp_3159 = tmp_2748 + tmp_3158;
-    wire [5:0] tmp_3160 = tmp_3159[5:0];
-    wire [8:0] tmp_3161 = {{3{1'b0}}, tmp_3160};
+    wire [31:0] tmp_2995 = buf_h_rdata[223:192];
+    wire signed [31:0] tmp_2996 = tmp_2995;
+    wire [31:0] tmp_2997 = buf_h_rdata[255:224];
+    wire signed [31:0] tmp_2998 = tmp_2997;
+    wire [31:0] tmp_2999 = buf_h_rdata[287:256];
+    wire signed [31:0] tmp_3000 = tmp_2999;
+    wire tmp_3003 = buf_e_rdata[32];
+    wire tmp_3004 = buf_e_rvalid0 & tmp_3003;
+    wire [15:0] tmp_3005 = buf_e_rdata[15:0];
+    wire signed [15:0] tmp_3006 = tmp_3005;
+    wire tmp_3007 = tmp_3006[0];
+    wire tmp_3008 = tmp_3004 & tmp_3007;
+    wire tmp_3010 = tmp_3008 ? 1'h1 : cp_framing_error;
+    wire tmp_3011 = cp_take ? 1'h0 : tmp_3010;
+    wire [16:0] tmp_3037 = {1'b0, cp_nonpositive_w};
+    wire [16:0] tmp_3038 = 17'h0;
+    wire tmp_3040 = pe_z0_valid_out & pe_z0_nonpositive_w;
+    wire [16:0] tmp_3041 = {{16{1'b0}}, tmp_3040};
+    wire [16:0] tmp_3042 = tmp_3038 + tmp_3041;
+    wire [15:0] tmp_3043 = tmp_3042[15:0];
+    wire [16:0] tmp_3044 = {1'b0, tmp_3043};
+    wire [16:0] tmp_3045 = tmp_3037 + tmp_3044;
+    wire [15:0] tmp_3046 = tmp_3045[15:0];
+    wire [15:0] tmp_3047 = cp_take ? 16'h0 : tmp_3046;
+    wire [16:0] tmp_3049 = {1'b0, cp_out_of_range};
+    wire tmp_3051 = pe_z0_valid_out & pe_z0_out_of_range;
+    wire [16:0] tmp_3052 = {{16{1'b0}}, tmp_3051};
+    wire [16:0] tmp_3053 = tmp_3038 + tmp_3052;
+    wire [15:0] tmp_3054 = tmp_3053[15:0];
+    wire [16:0] tmp_3055 = {1'b0, tmp_3054};
+    wire [16:0] tmp_3056 = tmp_3049 + tmp_3055;
+    wire [15:0] tmp_3057 = tmp_3056[15:0];
+    wire [15:0] tmp_3058 = cp_take ? 16'h0 : tmp_3057;
+    wire [32:0] tmp_3060 = {1'b0, cp_cycles};
+    wire [32:0] tmp_3061 = 33'h1;
+    wire [32:0] tmp_3062 = tmp_3060 + tmp_3061;
+    wire [31:0] tmp_3063 = tmp_3062[31:0];
+    wire [31:0] tmp_3064 = tmp_820 ? tmp_3063 : cp_cycles;
+    wire [31:0] tmp_3065 = cp_take ? 32'h0 : tmp_3064;
+    wire tmp_3066 = ~buf_i_wr_bank;
+    wire [11:0] tmp_3068 = {1'b0, buf_i_wr_count};
+    wire [11:0] tmp_3069 = tmp_3068 + tmp_165;
+    wire [10:0] tmp_3070 = tmp_3069[10:0];
+    wire [10:0] tmp_3071 = tmp_190 ? tmp_3070 : buf_i_wr_count;
+    wire [10:0] tmp_3072 = buf_i_end ? 11'h0 : tmp_3071;
+    wire tmp_3073 = ~buf_i_rd_bank;
+    wire tmp_3075 = buf_i_end & tmp_3066;
+    wire tmp_3076 = buf_i_release_fire & tmp_3073;
+    wire tmp_3077 = ~tmp_3076;
+    wire tmp_3078 = buf_i_full0 & tmp_3077;
+    wire tmp_3079 = tmp_3075 ? 1'h1 : tmp_3078;
+    wire tmp_3080 = buf_i_end & buf_i_wr_bank;
+    wire tmp_3081 = buf_i_release_fire & buf_i_rd_bank;
+    wire tmp_3082 = ~tmp_3081;
+    wire tmp_3083 = buf_i_full1 & tmp_3082;
+    wire tmp_3084 = tmp_3080 ? 1'h1 : tmp_3083;
+    wire tmp_3085 = ~tmp_190;
+    wire tmp_3086 = buf_i_push & tmp_3085;
+    wire tmp_3090 = cp_info_wr_ptr == 2'h3;
+    wire [2:0] tmp_3091 = {1'b0, cp_info_wr_ptr};
+    wire [2:0] tmp_3092 = tmp_3091 + tmp_2857;
+    wire [1:0] tmp_3093 = tmp_3092[1:0];
+    wire [1:0] tmp_3094 = tmp_3090 ? 2'h0 : tmp_3093;
+    wire tmp_3097 = cp_info_rd_ptr == 2'h3;
+    wire [2:0] tmp_3098 = {1'b0, cp_info_rd_ptr};
+    wire [2:0] tmp_3099 = tmp_3098 + tmp_2857;
+    wire [1:0] tmp_3100 = tmp_3099[1:0];
+    wire [1:0] tmp_3101 = tmp_3097 ? 2'h0 : tmp_3100;
+    wire [3:0] tmp_3103 = 4'h1;
+    wire [3:0] tmp_3104 = tmp_204 + tmp_3103;
+    wire [2:0] tmp_3105 = tmp_3104[2:0];
+    wire [2:0] tmp_3106 = cp_info_fetch ? cp_info_count : tmp_3105;
+    wire signed [3:0] tmp_3107 = tmp_204;
+    wire signed [3:0] tmp_3108 = tmp_3103;
+    wire signed [3:0] tmp_3109 = tmp_3107 - tmp_3108;
+    wire [2:0] tmp_3110 = tmp_3109[2:0];
+    wire [2:0] tmp_3111 = cp_info_fetch ? tmp_3110 : cp_info_count;
+    wire [2:0] tmp_3112 = cp_info_push ? tmp_3106 : tmp_3111;
+    wire tmp_3113 = ~tmp_219;
+    wire tmp_3114 = cp_info_out_valid & tmp_3113;
+    wire tmp_3115 = cp_info_fetch | tmp_3114;
+    wire [1:0] tmp_3117 = pp_take ? PP_PLOAD : pp_state;
+    wire [1:0] tmp_3119 = pp_j_last ? PP_SWEEP : pp_state;
+    wire tmp_3122 = pp_sweep_end & pp_last_group;
+    wire [1:0] tmp_3123 = pp_sweep_end ? PP_PLOAD : pp_state;
+    wire [1:0] tmp_3124 = tmp_3122 ? PP_ENDTOK : tmp_3123;
+    wire [1:0] tmp_3125 = pp_issue_tok ? PP_IDLE : pp_state;
+    wire [1:0] tmp_3126 = tmp_243 ? tmp_3124 : tmp_3125;
+    wire [1:0] tmp_3127 = tmp_234 ? tmp_3119 : tmp_3126;
+    wire [1:0] tmp_3128 = tmp_227 ? tmp_3117 : tmp_3127;
+    wire tmp_3129 = ~pp_last_group;
+    wire tmp_3130 = pp_sweep_end & tmp_3129;
+    wire [6:0] tmp_3131 = tmp_258[6:0];
+    wire [6:0] tmp_3132 = tmp_3130 ? tmp_3131 : pp_base;
+    wire [6:0] tmp_3133 = pp_take ? 7'h0 : tmp_3132;
+    wire [3:0] tmp_3134 = {1'b0, pp_j};
+    wire [3:0] tmp_3135 = tmp_3134 + tmp_3103;
+    wire [2:0] tmp_3136 = tmp_3135[2:0];
+    wire [2:0] tmp_3137 = pp_j_last ? 3'h0 : tmp_3136;
+    wire [2:0] tmp_3138 = tmp_234 ? tmp_3137 : pp_j;
+    wire [2:0] tmp_3139 = pp_take ? 3'h0 : tmp_3138;
+    wire tmp_3140 = tmp_234 & pp_j_last;
+    wire [6:0] tmp_3142 = tmp_3140 ? pp_base : pp_z;
+    wire [10:0] tmp_3143 = tmp_248 + tmp_2977;
+    wire [9:0] tmp_3144 = tmp_3143[9:0];
+    wire [9:0] tmp_3145 = pp_issue_read ? tmp_3144 : pp_addr;
+    wire [9:0] tmp_3146 = pp_sweep_end ? 10'h0 : tmp_3145;
+    wire [7:0] tmp_3147 = {{3{1'b0}}, pp_credit};
+    wire [6:0] tmp_3149 = {{6{1'b0}}, pp_pop};
+    wire [6:0] tmp_3150 = tmp_2754 + tmp_3149;
+    wire [5:0] tmp_3151 = tmp_3150[5:0];
+    wire [6:0] tmp_3152 = {1'b0, tmp_3151};
+    wire [6:0] tmp_3154 = {{6{1'b0}}, pp_dropped};
+    wire [6:0] tmp_3155 = tmp_2754 + tmp_3154;
+    wire [5:0] tmp_3156 = tmp_3155[5:0];
+    wire [6:0] tmp_3157 = {1'b0, tmp_3156};
+    wire [6:0] tmp_3158 = tmp_3152 + tmp_3157;
+    wire [7:0] tmp_3159 = {1'b0, tmp_3158};
+    wire [7:0] tmp_3160 = tmp_3147 + tmp_3159;
+    wire [8:0] tmp_3161 = {1'b0, tmp_3160};
     wire signed [8:0] tmp_3162 = tmp_3161;
-    wire signed [8:0] tmp_3163 = tmp_3156 - tmp_3162;
-    wire [4:0] tmp_3164 = tmp_3163[4:0];
-    wire [31:0] tmp_3195 = buf_p_rdata[31:0];
-    wire signed [31:0] tmp_3196 = tmp_3195;
-    wire [31:0] tmp_3197 = buf_p_rdata[63:32];
-    wire signed [31:0] tmp_3198 = tmp_3197;
-    wire [31:0] tmp_3199 = buf_p_rdata[95:64];
-    wire signed [31:0] tmp_3200 = tmp_3199;
-    wire tmp_3201 = buf_p_rdata[96];
-    wire tmp_3202 = ~tmp_227;
-    wire [32:0] tmp_3204 = {1'b0, pp_cycles};
-    wire [32:0] tmp_3205 = tmp_3204 + tmp_3055;
-    wire [31:0] tmp_3206 = tmp_3205[31:0];
-    wire [31:0] tmp_3207 = tmp_3202 ? tmp_3206 : pp_cycles;
-    wire [31:0] tmp_3208 = pp_take ? 32'h0 : tmp_3207;
-    wire tmp_3225 = cp_info_rdata[32];
-    wire [32:0] tmp_3226 = 33'h2;
-    wire [32:0] tmp_3227 = tmp_3204 + tmp_3226;
-    wire [31:0] tmp_3228 = tmp_3227[31:0];
-    wire [31:0] tmp_3229 = cp_info_rdata[64:33];
-    wire [15:0] tmp_3230 = cp_info_rdata[31:16];
-    wire [15:0] tmp_3231 = cp_info_rdata[15:0];
-    wire [96:0] tmp_3232 = {tmp_3225, tmp_3228, tmp_3229, tmp_3230, tmp_3231};
-    wire [96:0] tmp_3234 = pp_issue_tok ? tmp_3232 : 97'h0;
-    wire tmp_3241 = pp_votes_wr_ptr == 4'hf;
-    wire [4:0] tmp_3242 = {1'b0, pp_votes_wr_ptr};
-    wire [4:0] tmp_3243 = 5'h1;
-    wire [4:0] tmp_3244 = tmp_3242 + tmp_3243;
-    wire [3:0] tmp_3245 = tmp_3244[3:0];
-    wire [3:0] tmp_3246 = tmp_3241 ? 4'h0 : tmp_3245;
-    wire tmp_3249 = pp_votes_rd_ptr == 4'hf;
-    wire [4:0] tmp_3250 = {1'b0, pp_votes_rd_ptr};
-    wire [4:0] tmp_3251 = tmp_3250 + tmp_3243;
-    wire [3:0] tmp_3252 = tmp_3251[3:0];
-    wire [3:0] tmp_3253 = tmp_3249 ? 4'h0 : tmp_3252;
-    wire [5:0] tmp_3255 = 6'h1;
-    wire [5:0] tmp_3256 = tmp_288 + tmp_3255;
-    wire [4:0] tmp_3257 = tmp_3256[4:0];
-    wire [4:0] tmp_3258 = pp_votes_fetch ? pp_votes_count : tmp_3257;
-    wire signed [5:0] tmp_3259 = tmp_288;
-    wire signed [5:0] tmp_3260 = tmp_3255;
-    wire signed [5:0] tmp_3261 = tmp_3259 - tmp_3260;
-    wire [4:0] tmp_3262 = tmp_3261[4:0];
-    wire [4:0] tmp_3263 = pp_votes_fetch ? tmp_3262 : pp_votes_count;
-    wire [4:0] tmp_3264 = pp_votes_push ? tmp_3258 : tmp_3263;
-    wire tmp_3265 = ~tmp_304;
-    wire tmp_3266 = pp_votes_out_valid & tmp_3265;
-    wire tmp_3267 = pp_votes_fetch | tmp_3266;
-    wire tmp_3268 = pp_votes_rdata[424];
-    wire [7:0] tmp_3270 = {tmp_2793, tmp_2787, tmp_2781, tmp_2775, tmp_2769, tmp_2763, tmp_2757, tmp_2751};
-    wire [7:0] tmp_3271 = tmp_3268 ? 8'h0 : tmp_3270;
-    wire [7:0] tmp_3272 = vm_fire ? vm_left : vm_rem;
-    wire [7:0] tmp_3273 = vm_take ? tmp_3271 : tmp_3272;
-    wire tmp_3274 = tmp_806 ? 1'h0 : vm_end;
-    wire tmp_3275 = vm_fire ? tmp_3274 : vm_end;
-    wire tmp_3276 = vm_take ? tmp_3268 : tmp_3275;
-    wire [7:0] tmp_3277 = pp_votes_rdata[296:289];
-    wire [6:0] tmp_3278 = tmp_3277[7:1];
-    wire [14:0] tmp_3279 = {{8{1'b0}}, tmp_3278};
-    wire [7:0] tmp_3280 = pp_votes_rdata[304:297];
-    wire [6:0] tmp_3281 = tmp_3280[7:1];
-    wire [9:0] tmp_3282 = {tmp_3281, 3'h0};
-    wire [11:0] tmp_3283 = {{2{1'b0}}, tmp_3282};
-    wire [10:0] tmp_3284 = {tmp_3281, 4'h0};
-    wire [11:0] tmp_3285 = {1'b0, tmp_3284};
-    wire [11:0] tmp_3286 = tmp_3283 + tmp_3285;
-    wire [12:0] tmp_3287 = {1'b0, tmp_3286};
-    wire [11:0] tmp_3288 = {tmp_3281, 5'h0};
-    wire [12:0] tmp_3289 = {1'b0, tmp_3288};
-    wire [12:0] tmp_3290 = tmp_3287 + tmp_3289;
-    wire [13:0] tmp_3291 = {1'b0, tmp_3290};
-    wire [12:0] tmp_3292 = {tmp_3281, 6'h0};
-    wire [13:0] tmp_3293 = {1'b0, tmp_3292};
-    wire [13:0] tmp_3294 = tmp_3291 + tmp_3293;
-    wire [14:0] tmp_3295 = {1'b0, tmp_3294};
-    wire [14:0] tmp_3296 = tmp_3279 + tmp_3295;
-    wire [20:0] tmp_3297 = {{6{1'b0}}, tmp_3296};
-    wire [6:0] tmp_3298 = pp_votes_rdata[423:417];
-    wire [7:0] tmp_3299 = {1'b0, tmp_3298};
-    wire [7:0] tmp_3300 = 8'h0;
-    wire [7:0] tmp_3301 = tmp_3299 + tmp_3300;
-    wire [5:0] tmp_3302 = tmp_3301[7:2];
-    wire [9:0] tmp_3303 = {tmp_3302, 4'h0};
-    wire [11:0] tmp_3304 = {{2{1'b0}}, tmp_3303};
-    wire [10:0] tmp_3305 = {tmp_3302, 5'h0};
-    wire [11:0] tmp_3306 = {1'b0, tmp_3305};
-    wire [11:0] tmp_3307 = tmp_3304 + tmp_3306;
-    wire [15:0] tmp_3308 = {{4{1'b0}}, tmp_3307};
-    wire [14:0] tmp_3310 = {tmp_3302, 9'h0};
-    wire [15:0] tmp_3311 = {1'b0, tmp_3310};
-    wire [15:0] tmp_3312 = tmp_3308 + tmp_3311;
-    wire [17:0] tmp_3313 = {{2{1'b0}}, tmp_3312};
-    wire [16:0] tmp_3314 = {tmp_3302, 11'h0};
-    wire [17:0] tmp_3315 = {1'b0, tmp_3314};
-    wire [17:0] tmp_3316 = tmp_3313 + tmp_3315;
-    wire [19:0] tmp_3317 = {{2{1'b0}}, tmp_3316};
-    wire [18:0] tmp_3319 = {tmp_3302, 13'h0};
-    wire [19:0] tmp_3320 = {1'b0, tmp_3319};
-    wire [19:0] tmp_3321 = tmp_3317 + tmp_3320;
-    wire [20:0] tmp_3322 = {1'b0, tmp_3321};
-    wire [20:0] tmp_3323 = tmp_3297 + tmp_3322;
-    wire [18:0] tmp_3324 = tmp_3323[18:0];
-    wire [18:0] tmp_3325 = vm_take ? tmp_3324 : vm_blk_0;
-    wire [1:0] tmp_3326 = tmp_3301[1:0];
-    wire tmp_3327 = tmp_3280[0];
-    wire tmp_3328 = tmp_3277[0];
-    wire [3:0] tmp_3329 = {tmp_3326, tmp_3327, tmp_3328};
-    wire [3:0] tmp_3330 = vm_take ? tmp_3329 : vm_off_0;
-    wire [7:0] tmp_3331 = pp_votes_rdata[312:305];
-    wire [6:0] tmp_3332 = tmp_3331[7:1];
-    wire [14:0] tmp_3333 = {{8{1'b0}}, tmp_3332};
-    wire [7:0] tmp_3334 = pp_votes_rdata[320:313];
-    wire [6:0] tmp_3335 = tmp_3334[7:1];
-    wire [9:0] tmp_3336 = {tmp_3335, 3'h0};
-    wire [11:0] tmp_3337 = {{2{1'b0}}, tmp_3336};
-    wire [10:0] tmp_3338 = {tmp_3335, 4'h0};
-    wire [11:0] tmp_3339 = {1'b0, tmp_3338};
-    wire [11:0] tmp_3340 = tmp_3337 + tmp_3339;
-    wire [12:0] tmp_3341 = {1'b0, tmp_3340};
-    wire [11:0] tmp_3342 = {tmp_3335, 5'h0};
-    wire [12:0] tmp_3343 = {1'b0, tmp_3342};
-    wire [12:0] tmp_3344 = tmp_3341 + tmp_3343;
-    wire [13:0] tmp_3345 = {1'b0, tmp_3344};
-    wire [12:0] tmp_3346 = {tmp_3335, 6'h0};
-    wire [13:0] tmp_3347 = {1'b0, tmp_3346};
-    wire [13:0] tmp_3348 = tmp_3345 + tmp_3347;
-    wire [14:0] tmp_3349 = {1'b0, tmp_3348};
-    wire [14:0] tmp_3350 = tmp_3333 + tmp_3349;
-    wire [20:0] tmp_3351 = {{6{1'b0}}, tmp_3350};
-    wire [7:0] tmp_3352 = tmp_3299 + tmp_2838;
-    wire [5:0] tmp_3353 = tmp_3352[7:2];
-    wire [9:0] tmp_3354 = {tmp_3353, 4'h0};
-    wire [11:0] tmp_3355 = {{2{1'b0}}, tmp_3354};
-    wire [10:0] tmp_3356 = {tmp_3353, 5'h0};
-    wire [11:0] tmp_3357 = {1'b0, tmp_3356};
-    wire [11:0] tmp_3358 = tmp_3355 + tmp_3357;
-    wire [15:0] tmp_3359 = {{4{1'b0}}, tmp_3358};
-    wire [14:0] tmp_3360 = {tmp_3353, 9'h0};
-    wire [15:0] tmp_3361 = {1'b0, tmp_3360};
-    wire [15:0] tmp_3362 = tmp_3359 + tmp_3361;
-    wire [17:0] tmp_3363 = {{2{1'b0}}, tmp_3362};
-    wire [16:0] tmp_3364 = {tmp_3353, 11'h0};
-    wire [17:0] tmp_3365 = {1'b0, tmp_3364};
-    wire [17:0] tmp_3366 = tmp_3363 + tmp_3365;
-    wire [19:0] tmp_3367 = {{2{1'b0}}, tmp_3366};
-    wire [18:0] tmp_3368 = {tmp_3353, 13'h0};
-    wire [19:0] tmp_3369 = {1'b0, tmp_3368};
-    wire [19:0] tmp_3370 = tmp_3367 + tmp_3369;
-    wire [20:0] tmp_3371 = {1'b0, tmp_3370};
-    wire [20:0] tmp_3372 = tmp_3351 + tmp_3371;
-    wire [18:0] tmp_3373 = tmp_3372[18:0];
-    wire [18:0] tmp_3374 = vm_take ? tmp_3373 : vm_blk_1;
-    wire [1:0] tmp_3375 = tmp_3352[1:0];
-    wire tmp_3376 = tmp_3334[0];
-    wire tmp_3377 = tmp_3331[0];
-    wire [3:0] tmp_3378 = {tmp_3375, tmp_3376, tmp_3377};
-    wire [3:0] tmp_3379 = vm_take ? tmp_3378 : vm_off_1;
-    wire [7:0] tmp_3380 = pp_votes_rdata[328:321];
-    wire [6:0] tmp_3381 = tmp_3380[7:1];
-    wire [14:0] tmp_3382 = {{8{1'b0}}, tmp_3381};
-    wire [7:0] tmp_3383 = pp_votes_rdata[336:329];
-    wire [6:0] tmp_3384 = tmp_3383[7:1];
-    wire [9:0] tmp_3385 = {tmp_3384, 3'h0};
-    wire [11:0] tmp_3386 = {{2{1'b0}}, tmp_3385};
-    wire [10:0] tmp_3387 = {tmp_3384, 4'h0};
-    wire [11:0] tmp_3388 = {1'b0, tmp_3387};
-    wire [11:0] tmp_3389 = tmp_3386 + tmp_3388;
-    wire [12:0] tmp_3390 = {1'b0, tmp_3389};
-    wire [11:0] tmp_3391 = {tmp_3384, 5'h0};
-    wire [12:0] tmp_3392 = {1'b0, tmp_3391};
-    wire [12:0] tmp_3393 = tmp_3390 + tmp_3392;
-    wire [13:0] tmp_3394 = {1'b0, tmp_3393};
-    wire [12:0] tmp_3395 = {tmp_3384, 6'h0};
-    wire [13:0] tmp_3396 = {1'b0, tmp_3395};
-    wire [13:0] tmp_3397 = tmp_3394 + tmp_3396;
-    wire [14:0] tmp_3398 = {1'b0, tmp_3397};
-    wire [14:0] tmp_3399 = tmp_3382 + tmp_3398;
-    wire [20:0] tmp_3400 = {{6{1'b0}}, tmp_3399};
-    wire [7:0] tmp_3401 = 8'h2;
-    wire [7:0] tmp_3402 = tmp_3299 + tmp_3401;
-    wire [5:0] tmp_3403 = tmp_3402[7:2];
-    wire [9:0] tmp_3404 = {tmp_3403, 4'h0};
-    wire [11:0] tmp_3405 = {{2{1'b0}}, tmp_3404};
-    wire [10:0] tmp_3406 = {tmp_3403, 5'h0};
-    wire [11:0] tmp_3407 = {1'b0, tmp_3406};
-    wire [11:0] tmp_3408 = tmp_3405 + tmp_3407;
-    wire [15:0] tmp_3409 = {{4{1'b0}}, tmp_3408};
-    wire [14:0] tmp_3410 = {tmp_3403, 9'h0};
-    wire [15:0] tmp_3411 = {1'b0, tmp_3410};
-    wire [15:0] tmp_3412 = tmp_3409 + tmp_3411;
-    wire [17:0] tmp_3413 = {{2{1'b0}}, tmp_3412};
-    wire [16:0] tmp_3414 = {tmp_3403, 11'h0};
-    wire [17:0] tmp_3415 = {1'b0, tmp_3414};
-    wire [17:0] tmp_3416 = tmp_3413 + tmp_3415;
-    wire [19:0] tmp_3417 = {{2{1'b0}}, tmp_3416};
-    wire [18:0] tmp_3418 = {tmp_3403, 13'h0};
-    wire [19:0] tmp_3419 = {1'b0, tmp_3418};
-    wire [19:0] tmp_3420 = tmp_3417 + tmp_3419;
-    wire [20:0] tmp_3421 = {1'b0, tmp_3420};
-    wire [20:0] tmp_3422 = tmp_3400 + tmp_3421;
-    wire [18:0] tmp_3423 = tmp_3422[18:0];
-    wire [18:0] tmp_3424 = vm_take ? tmp_3423 : vm_blk_2;
-    wire [1:0] tmp_3425 = tmp_3402[1:0];
-    wire tmp_3426 = tmp_3383[0];
-    wire tmp_3427 = tmp_3380[0];
-    wire [3:0] tmp_3428 = {tmp_3425, tmp_3426, tmp_3427};
-    wire [3:0] tmp_3429 = vm_take ? tmp_3428 : vm_off_2;
-    wire [7:0] tmp_3430 = pp_votes_rdata[344:337];
-    wire [6:0] tmp_3431 = tmp_3430[7:1];
-    wire [14:0] tmp_3432 = {{8{1'b0}}, tmp_3431};
-    wire [7:0] tmp_3433 = pp_votes_rdata[352:345];
-    wire [6:0] tmp_3434 = tmp_3433[7:1];
-    wire [9:0] tmp_3435 = {tmp_3434, 3'h0};
-    wire [11:0] tmp_3436 = {{2{1'b0}}, tmp_3435};
-    wire [10:0] tmp_3437 = {tmp_3434, 4'h0};
-    wire [11:0] tmp_3438 = {1'b0, tmp_3437};
-    wire [11:0] tmp_3439 = tmp_3436 + tmp_3438;
-    wire [12:0] tmp_3440 = {1'b0, tmp_3439};
-    wire [11:0] tmp_3441 = {tmp_3434, 5'h0};
-    wire [12:0] tmp_3442 = {1'b0, tmp_3441};
-    wire [12:0] tmp_3443 = tmp_3440 + tmp_3442;
-    wire [13:0] tmp_3444 = {1'b0, tmp_3443};
-    wire [12:0] tmp_3445 = {tmp_3434, 6'h0};
-    wire [13:0] tmp_3446 = {1'b0, tmp_3445};
-    wire [13:0] tmp_3447 = tmp_3444 + tmp_3446;
-    wire [14:0] tmp_3448 = {1'b0, tmp_3447};
-    wire [14:0] tmp_3449 = tmp_3432 + tmp_3448;
-    wire [20:0] tmp_3450 = {{6{1'b0}}, tmp_3449};
-    wire [7:0] tmp_3451 = 8'h3;
-    wire [7:0] tmp_3452 = tmp_3299 + tmp_3451;
-    wire [5:0] tmp_3453 = tmp_3452[7:2];
-    wire [9:0] tmp_3454 = {tmp_3453, 4'h0};
-    wire [11:0] tmp_3455 = {{2{1'b0}}, tmp_3454};
-    wire [10:0] tmp_3456 = {tmp_3453, 5'h0};
-    wire [11:0] tmp_3457 = {1'b0, tmp_3456};
-    wire [11:0] tmp_3458 = tmp_3455 + tmp_3457;
-    wire [15:0] tmp_3459 = {{4{1'b0}}, tmp_3458};
-    wire [14:0] tmp_3460 = {tmp_3453, 9'h0};
-    wire [15:0] tmp_3461 = {1'b0, tmp_3460};
-    wire [15:0] tmp_3462 = tmp_3459 + tmp_3461;
-    wire [17:0] tmp_3463 = {{2{1'b0}}, tmp_3462};
-    wire [16:0] tmp_3464 = {tmp_3453, 11'h0};
-    wire [17:0] tmp_3465 = {1'b0, tmp_3464};
-    wire [17:0] tmp_3466 = tmp_3463 + tmp_3465;
-    wire [19:0] tmp_3467 = {{2{1'b0}}, tmp_3466};
-    wire [18:0] tmp_3468 = {tmp_3453, 13'h0};
-    wire [19:0] tmp_3469 = {1'b0, tmp_3468};
-    wire [19:0] tmp_3470 = tmp_3467 + tmp_3469;
-    wire [20:0] tmp_3471 = {1'b0, tmp_3470};
-    wire [20:0] tmp_3472 = tmp_3450 + tmp_3471;
-    wire [18:0] tmp_3473 = tmp_3472[18:0];
-    wire [18:0] tmp_3474 = vm_take ? tmp_3473 : vm_blk_3;
-    wire [1:0] tmp_3475 = tmp_3452[1:0];
-    wire tmp_3476 = tmp_3433[0];
-    wire tmp_3477 = tmp_3430[0];
-    wire [3:0] tmp_3478 = {tmp_3475, tmp_3476, tmp_3477};
-    wire [3:0] tmp_3479 = vm_take ? tmp_3478 : vm_off_3;
-    wire [7:0] tmp_3480 = pp_votes_rdata[360:353];
-    wire [6:0] tmp_3481 = tmp_3480[7:1];
-    wire [14:0] tmp_3482 = {{8{1'b0}}, tmp_3481};
-    wire [7:0] tmp_3483 = pp_votes_rdata[368:361];
-    wire [6:0] tmp_3484 = tmp_3483[7:1];
-    wire [9:0] tmp_3485 = {tmp_3484, 3'h0};
-    wire [11:0] tmp_3486 = {{2{1'b0}}, tmp_3485};
-    wire [10:0] tmp_3487 = {tmp_3484, 4'h0};
-    wire [11:0] tmp_3488 = {1'b0, tmp_3487};
-    wire [11:0] tmp_3489 = tmp_3486 + tmp_3488;
-    wire [12:0] tmp_3490 = {1'b0, tmp_3489};
-    wire [11:0] tmp_3491 = {tmp_3484, 5'h0};
-    wire [12:0] tmp_3492 = {1'b0, tmp_3491};
-    wire [12:0] tmp_3493 = tmp_3490 + tmp_3492;
-    wire [13:0] tmp_3494 = {1'b0, tmp_3493};
-    wire [12:0] tmp_3495 = {tmp_3484, 6'h0};
-    wire [13:0] tmp_3496 = {1'b0, tmp_3495};
-    wire [13:0] tmp_3497 = tmp_3494 + tmp_3496;
-    wire [14:0] tmp_3498 = {1'b0, tmp_3497};
-    wire [14:0] tmp_3499 = tmp_3482 + tmp_3498;
-    wire [20:0] tmp_3500 = {{6{1'b0}}, tmp_3499};
-    wire [7:0] tmp_3501 = 8'h4;
-    wire [7:0] tmp_3502 = tmp_3299 + tmp_3501;
-    wire [5:0] tmp_3503 = tmp_3502[7:2];
-    wire [9:0] tmp_3504 = {tmp_3503, 4'h0};
-    wire [11:0] tmp_3505 = {{2{1'b0}}, tmp_3504};
-    wire [10:0] tmp_3506 = {tmp_3503, 5'h0};
-    wire [11:0] tmp_3507 = {1'b0, tmp_3506};
-    wire [11:0] tmp_3508 = tmp_3505 + tmp_3507;
-    wire [15:0] tmp_3509 = {{4{1'b0}}, tmp_3508};
-    wire [14:0] tmp_3510 = {tmp_3503, 9'h0};
-    wire [15:0] tmp_3511 = {1'b0, tmp_3510};
-    wire [15:0] tmp_3512 = tmp_3509 + tmp_3511;
-    wire [17:0] tmp_3513 = {{2{1'b0}}, tmp_3512};
-    wire [16:0] tmp_3514 = {tmp_3503, 11'h0};
-    wire [17:0] tmp_3515 = {1'b0, tmp_3514};
-    wire [17:0] tmp_3516 = tmp_3513 + tmp_3515;
-    wire [19:0] tmp_3517 = {{2{1'b0}}, tmp_3516};
-    wire [18:0] tmp_3518 = {tmp_3503, 13'h0};
-    wire [19:0] tmp_3519 = {1'b0, tmp_3518};
-    wire [19:0] tmp_3520 = tmp_3517 + tmp_3519;
-    wire [20:0] tmp_3521 = {1'b0, tmp_3520};
-    wire [20:0] tmp_3522 = tmp_3500 + tmp_3521;
-    wire [18:0] tmp_3523 = tmp_3522[18:0];
-    wire [18:0] tmp_3524 = vm_take ? tmp_3523 : vm_blk_4;
-    wire [1:0] tmp_3525 = tmp_3502[1:0];
-    wire tmp_3526 = tmp_3483[0];
-    wire tmp_3527 = tmp_3480[0];
-    wire [3:0] tmp_3528 = {tmp_3525, tmp_3526, tmp_3527};
-    wire [3:0] tmp_3529 = vm_take ? tmp_3528 : vm_off_4;
-    wire [7:0] tmp_3530 = pp_votes_rdata[376:369];
-    wire [6:0] tmp_3531 = tmp_3530[7:1];
-    wire [14:0] tmp_3532 = {{8{1'b0}}, tmp_3531};
-    wire [7:0] tmp_3533 = pp_votes_rdata[384:377];
-    wire [6:0] tmp_3534 = tmp_3533[7:1];
-    wire [9:0] tmp_3535 = {tmp_3534, 3'h0};
-    wire [11:0] tmp_3536 = {{2{1'b0}}, tmp_3535};
-    wire [10:0] tmp_3537 = {tmp_3534, 4'h0};
-    wire [11:0] tmp_3538 = {1'b0, tmp_3537};
-    wire [11:0] tmp_3539 = tmp_3536 + tmp_3538;
-    wire [12:0] tmp_3540 = {1'b0, tmp_3539};
-    wire [11:0] tmp_3541 = {tmp_3534, 5'h0};
-    wire [12:0] tmp_3542 = {1'b0, tmp_3541};
-    wire [12:0] tmp_3543 = tmp_3540 + tmp_3542;
-    wire [13:0] tmp_3544 = {1'b0, tmp_3543};
-    wire [12:0] tmp_3545 = {tmp_3534, 6'h0};
-    wire [13:0] tmp_3546 = {1'b0, tmp_3545};
-    wire [13:0] tmp_3547 = tmp_3544 + tmp_3546;
-    wire [14:0] tmp_3548 = {1'b0, tmp_3547};
-    wire [14:0] tmp_3549 = tmp_3532 + tmp_3548;
-    wire [20:0] tmp_3550 = {{6{1'b0}}, tmp_3549};
-    wire [7:0] tmp_3552 = 8'h5;
-    wire [7:0] tmp_3553 = tmp_3299 + tmp_3552;
-    wire [5:0] tmp_3554 = tmp_3553[7:2];
-    wire [9:0] tmp_3555 = {tmp_3554, 4'h0};
-    wire [11:0] tmp_3556 = {{2{1'b0}}, tmp_3555};
-    wire [10:0] tmp_3557 = {tmp_3554, 5'h0};
-    wire [11:0] tmp_3558 = {1'b0, tmp_3557};
-    wire [11:0] tmp_3559 = tmp_3556 + tmp_3558;
-    wire [15:0] tmp_3560 = {{4{1'b0}}, tmp_3559};
-    wire [14:0] tmp_3561 = {tmp_3554, 9'h0};
-    wire [15:0] tmp_3562 = {1'b0, tmp_3561};
-    wire [15:0] tmp_3563 = tmp_3560 + tmp_3562;
-    wire [17:0] tmp_3564 = {{2{1'b0}}, tmp_3563};
-    wire [16:0] tmp_3565 = {tmp_3554, 11'h0};
-    wire [17:0] tmp_3566 = {1'b0, tmp_3565};
-    wire [17:0] tmp_3567 = tmp_3564 + tmp_3566;
-    wire [19:0] tmp_3568 = {{2{1'b0}}, tmp_3567};
-    wire [18:0] tmp_3569 = {tmp_3554, 13'h0};
-    wire [19:0] tmp_3570 = {1'b0, tmp_3569};
-    wire [19:0] tmp_3571 = tmp_3568 + tmp_3570;
-    wire [20:0] tmp_3572 = {1'b0, tmp_3571};
-    wire [20:0] tmp_3573 = tmp_3550 + tmp_3572;
-    wire [18:0] tmp_3574 = tmp_3573[18:0];
-    wire [18:0] tmp_3575 = vm_take ? tmp_3574 : vm_blk_5;
-    wire [1:0] tmp_3576 = tmp_3553[1:0];
-    wire tmp_3577 = tmp_3533[0];
-    wire tmp_3578 = tmp_3530[0];
-    wire [3:0] tmp_3579 = {tmp_3576, tmp_3577, tmp_3578};
-    wire [3:0] tmp_3580 = vm_take ? tmp_3579 : vm_off_5;
-    wire [7:0] tmp_3581 = pp_votes_rdata[392:385];
-    wire [6:0] tmp_3582 = tmp_3581[7:1];
-    wire [14:0] tmp_3583 = {{8{1'b0}}, tmp_3582};
-    wire [7:0] tmp_3584 = pp_votes_rdata[400:393];
-    wire [6:0] tmp_3585 = tmp_3584[7:1];
-    wire [9:0] tmp_3586 = {tmp_3585, 3'h0};
-    wire [11:0] tmp_3587 = {{2{1'b0}}, tmp_3586};
-    wire [10:0] tmp_3588 = {tmp_3585, 4'h0};
-    wire [11:0] tmp_3589 = {1'b0, tmp_3588};
-    wire [11:0] tmp_3590 = tmp_3587 + tmp_3589;
-    wire [12:0] tmp_3591 = {1'b0, tmp_3590};
-    wire [11:0] tmp_3592 = {tmp_3585, 5'h0};
-    wire [12:0] tmp_3593 = {1'b0, tmp_3592};
-    wire [12:0] tmp_3594 = tmp_3591 + tmp_3593;
-    wire [13:0] tmp_3595 = {1'b0, tmp_3594};
-    wire [12:0] tmp_3596 = {tmp_3585, 6'h0};
-    wire [13:0] tmp_3597 = {1'b0, tmp_3596};
-    wire [13:0] tmp_3598 = tmp_3595 + tmp_3597;
-    wire [14:0] tmp_3599 = {1'b0, tmp_3598};
-    wire [14:0] tmp_3600 = tmp_3583 + tmp_3599;
-    wire [20:0] tmp_3601 = {{6{1'b0}}, tmp_3600};
-    wire [7:0] tmp_3603 = 8'h6;
-    wire [7:0] tmp_3604 = tmp_3299 + tmp_3603;
-    wire [5:0] tmp_3605 = tmp_3604[7:2];
-    wire [9:0] tmp_3606 = {tmp_3605, 4'h0};
-    wire [11:0] tmp_3607 = {{2{1'b0}}, tmp_3606};
-    wire [10:0] tmp_3608 = {tmp_3605, 5'h0};
-    wire [11:0] tmp_3609 = {1'b0, tmp_3608};
-    wire [11:0] tmp_3610 = tmp_3607 + tmp_3609;
-    wire [15:0] tmp_3611 = {{4{1'b0}}, tmp_3610};
-    wire [14:0] tmp_3612 = {tmp_3605, 9'h0};
-    wire [15:0] tmp_3613 = {1'b0, tmp_3612};
-    wire [15:0] tmp_3614 = tmp_3611 + tmp_3613;
-    wire [17:0] tmp_3615 = {{2{1'b0}}, tmp_3614};
-    wire [16:0] tmp_3616 = {tmp_3605, 11'h0};
-    wire [17:0] tmp_3617 = {1'b0, tmp_3616};
-    wire [17:0] tmp_3618 = tmp_3615 + tmp_3617;
-    wire [19:0] tmp_3619 = {{2{1'b0}}, tmp_3618};
-    wire [18:0] tmp_3620 = {tmp_3605, 13'h0};
-    wire [19:0] tmp_3621 = {1'b0, tmp_3620};
-    wire [19:0] tmp_3622 = tmp_3619 + tmp_3621;
-    wire [20:0] tmp_3623 = {1'b0, tmp_3622};
-    wire [20:0] tmp_3624 = tmp_3601 + tmp_3623;
-    wire [18:0] tmp_3625 = tmp_3624[18:0];
-    wire [18:0] tmp_3626 = vm_take ? tmp_3625 : vm_blk_6;
-    wire [1:0] tmp_3627 = tmp_3604[1:0];
-    wire tmp_3628 = tmp_3584[0];
-    wire tmp_3629 = tmp_3581[0];
-    wire [3:0] tmp_3630 = {tmp_3627, tmp_3628, tmp_3629};
-    wire [3:0] tmp_3631 = vm_take ? tmp_3630 : vm_off_6;
-    wire [7:0] tmp_3632 = pp_votes_rdata[408:401];
-    wire [6:0] tmp_3633 = tmp_3632[7:1];
-    wire [14:0] tmp_3634 = {{8{1'b0}}, tmp_3633};
-    wire [7:0] tmp_3635 = pp_votes_rdata[416:409];
-    wire [6:0] tmp_3636 = tmp_3635[7:1];
-    wire [9:0] tmp_3637 = {tmp_3636, 3'h0};
-    wire [11:0] tmp_3638 = {{2{1'b0}}, tmp_3637};
-    wire [10:0] tmp_3639 = {tmp_3636, 4'h0};
-    wire [11:0] tmp_3640 = {1'b0, tmp_3639};
-    wire [11:0] tmp_3641 = tmp_3638 + tmp_3640;
-    wire [12:0] tmp_3642 = {1'b0, tmp_3641};
-    wire [11:0] tmp_3643 = {tmp_3636, 5'h0};
-    wire [12:0] tmp_3644 = {1'b0, tmp_3643};
-    wire [12:0] tmp_3645 = tmp_3642 + tmp_3644;
-    wire [13:0] tmp_3646 = {1'b0, tmp_3645};
-    wire [12:0] tmp_3647 = {tmp_3636, 6'h0};
-    wire [13:0] tmp_3648 = {1'b0, tmp_3647};
-    wire [13:0] tmp_3649 = tmp_3646 + tmp_3648;
-    wire [14:0] tmp_3650 = {1'b0, tmp_3649};
-    wire [14:0] tmp_3651 = tmp_3634 + tmp_3650;
-    wire [20:0] tmp_3652 = {{6{1'b0}}, tmp_3651};
-    wire [7:0] tmp_3653 = 8'h7;
-    wire [7:0] tmp_3654 = tmp_3299 + tmp_3653;
-    wire [5:0] tmp_3655 = tmp_3654[7:2];
-    wire [9:0] tmp_3656 = {tmp_3655, 4'h0};
-    wire [11:0] tmp_3657 = {{2{1'b0}}, tmp_3656};
-    wire [10:0] tmp_3658 = {tmp_3655, 5'h0};
-    wire [11:0] tmp_3659 = {1'b0, tmp_3658};
-    wire [11:0] tmp_3660 = tmp_3657 + tmp_3659;
-    wire [15:0] tmp_3661 = {{4{1'b0}}, tmp_3660};
-    wire [14:0] tmp_3662 = {tmp_3655, 9'h0};
-    wire [15:0] tmp_3663 = {1'b0, tmp_3662};
-    wire [15:0] tmp_3664 = tmp_3661 + tmp_3663;
-    wire [17:0] tmp_3665 = {{2{1'b0}}, tmp_3664};
-    wire [16:0] tmp_3666 = {tmp_3655, 11'h0};
-    wire [17:0] tmp_3667 = {1'b0, tmp_3666};
-    wire [17:0] tmp_3668 = tmp_3665 + tmp_3667;
-    wire [19:0] tmp_3669 = {{2{1'b0}}, tmp_3668};
-    wire [18:0] tmp_3670 = {tmp_3655, 13'h0};
-    wire [19:0] tmp_3671 = {1'b0, tmp_3670};
-    wire [19:0] tmp_3672 = tmp_3669 + tmp_3671;
-    wire [20:0] tmp_3673 = {1'b0, tmp_3672};
-    wire [20:0] tmp_3674 = tmp_3652 + tmp_3673;
-    wire [18:0] tmp_3675 = tmp_3674[18:0];
-    wire [18:0] tmp_3676 = vm_take ? tmp_3675 : vm_blk_7;
-    wire [1:0] tmp_3677 = tmp_3654[1:0];
-    wire tmp_3678 = tmp_3635[0];
-    wire tmp_3679 = tmp_3632[0];
-    wire [3:0] tmp_3680 = {tmp_3677, tmp_3678, tmp_3679};
-    wire [3:0] tmp_3681 = vm_take ? tmp_3680 : vm_off_7;
-    wire [15:0] tmp_3682 = pp_votes_rdata[207:192];
-    wire [15:0] tmp_3684 = vm_fire ? vm_info_nonpositive_w : vm_info_nonpositive_w;
-    wire [15:0] tmp_3685 = vm_take ? tmp_3682 : tmp_3684;
-    wire [15:0] tmp_3686 = pp_votes_rdata[223:208];
-    wire [15:0] tmp_3688 = vm_fire ? vm_info_out_of_range : vm_info_out_of_range;
-    wire [15:0] tmp_3689 = vm_take ? tmp_3686 : tmp_3688;
-    wire [31:0] tmp_3690 = pp_votes_rdata[255:224];
-    wire [31:0] tmp_3692 = vm_fire ? vm_info_cp_cycles : vm_info_cp_cycles;
-    wire [31:0] tmp_3693 = vm_take ? tmp_3690 : tmp_3692;
-    wire [31:0] tmp_3694 = pp_votes_rdata[287:256];
-    wire [31:0] tmp_3696 = vm_fire ? vm_info_pp_cycles : vm_info_pp_cycles;
-    wire [31:0] tmp_3697 = vm_take ? tmp_3694 : tmp_3696;
-    wire tmp_3698 = pp_votes_rdata[288];
-    wire tmp_3700 = vm_fire ? vm_info_framing_error : vm_info_framing_error;
-    wire tmp_3701 = vm_take ? tmp_3698 : tmp_3700;
-    wire tmp_3702 = vm_fire & tmp_800;
-    wire tmp_3705 = vu_clear_taken ? 1'h0 : vu_clear_pending;
-    wire tmp_3706 = clear ? 1'h1 : tmp_3705;
-    wire tmp_3709 = vc_iidx == 12'hfff;
-    wire tmp_3710 = tmp_3709 ? 1'h0 : vc_init;
-    wire tmp_3711 = vc_init ? tmp_3710 : vc_init;
-    wire [12:0] tmp_3712 = {1'b0, vc_iidx};
-    wire [12:0] tmp_3713 = 13'h1;
-    wire [12:0] tmp_3714 = tmp_3712 + tmp_3713;
-    wire [11:0] tmp_3715 = tmp_3714[11:0];
-    wire [11:0] tmp_3716 = vc_init ? tmp_3715 : vc_iidx;
-    wire tmp_3717 = vc_flushing & tmp_875;
-    wire tmp_3721 = vc_fidx == 12'hfff;
-    wire tmp_3722 = tmp_3721 ? 1'h0 : vc_flushing;
-    wire tmp_3723 = vc_flush_op ? tmp_3722 : vc_flushing;
-    wire tmp_3724 = vc_flush_start ? 1'h1 : tmp_3723;
-    wire tmp_3725 = tmp_3717 ? 1'h0 : tmp_3724;
-    wire [12:0] tmp_3727 = {1'b0, vc_fidx};
-    wire [12:0] tmp_3728 = tmp_3727 + tmp_3713;
-    wire [11:0] tmp_3729 = tmp_3728[11:0];
-    wire [11:0] tmp_3730 = vc_flush_op ? tmp_3729 : vc_fidx;
-    wire [11:0] tmp_3731 = vc_flush_start ? 12'h0 : tmp_3730;
-    wire [13:0] tmp_3732 = {1'b0, vc_valid_lines};
-    wire [13:0] tmp_3733 = 14'h0;
-    wire tmp_3734 = ~tmp_892;
-    wire tmp_3735 = vc_s1_upd & tmp_3734;
-    wire [13:0] tmp_3736 = {{13{1'b0}}, tmp_3735};
-    wire [13:0] tmp_3737 = tmp_3733 + tmp_3736;
-    wire [12:0] tmp_3738 = tmp_3737[12:0];
-    wire [13:0] tmp_3739 = {1'b0, tmp_3738};
-    wire [13:0] tmp_3740 = tmp_3732 + tmp_3739;
-    wire [14:0] tmp_3741 = {1'b0, tmp_3740};
-    wire signed [14:0] tmp_3742 = tmp_3741;
-    wire [13:0] tmp_3743 = {{13{1'b0}}, tmp_988};
-    wire [13:0] tmp_3744 = tmp_3733 + tmp_3743;
-    wire [12:0] tmp_3745 = tmp_3744[12:0];
-    wire [14:0] tmp_3746 = {{2{1'b0}}, tmp_3745};
-    wire signed [14:0] tmp_3747 = tmp_3746;
-    wire signed [14:0] tmp_3748 = tmp_3742 - tmp_3747;
-    wire [12:0] tmp_3749 = tmp_3748[12:0];
-    wire tmp_3751 = vc_evq_wr_ptr == 4'hf;
-    wire [4:0] tmp_3752 = {1'b0, vc_evq_wr_ptr};
-    wire [4:0] tmp_3753 = tmp_3752 + tmp_3243;
-    wire [3:0] tmp_3754 = tmp_3753[3:0];
-    wire [3:0] tmp_3755 = tmp_3751 ? 4'h0 : tmp_3754;
-    wire tmp_3758 = vc_evq_rd_ptr == 4'hf;
-    wire [4:0] tmp_3759 = {1'b0, vc_evq_rd_ptr};
-    wire [4:0] tmp_3760 = tmp_3759 + tmp_3243;
-    wire [3:0] tmp_3761 = tmp_3760[3:0];
-    wire [3:0] tmp_3762 = tmp_3758 ? 4'h0 : tmp_3761;
-    wire [5:0] tmp_3764 = tmp_837 + tmp_3255;
-    wire [4:0] tmp_3765 = tmp_3764[4:0];
-    wire [4:0] tmp_3766 = vc_evq_fetch ? vc_evq_count : tmp_3765;
-    wire signed [5:0] tmp_3767 = tmp_837;
-    wire signed [5:0] tmp_3768 = tmp_3767 - tmp_3260;
-    wire [4:0] tmp_3769 = tmp_3768[4:0];
-    wire [4:0] tmp_3770 = vc_evq_fetch ? tmp_3769 : vc_evq_count;
-    wire [4:0] tmp_3771 = vc_evq_push ? tmp_3766 : tmp_3770;
-    wire tmp_3772 = ~tmp_852;
-    wire tmp_3773 = vc_evq_out_valid & tmp_3772;
-    wire tmp_3774 = vc_evq_fetch | tmp_3773;
-    wire tmp_3775 = ~tmp_800;
-    wire tmp_3776 = vc_take & tmp_3775;
-    wire [11:0] tmp_3777 = vm_lead[11:0];
-    wire [11:0] tmp_3778 = vc_flushing ? vc_fidx : tmp_3777;
-    wire [6:0] tmp_3779 = vm_lead[18:12];
-    wire [15:0] tmp_3781 = tmp_800 ? 16'h0 : vm_mask;
-    wire [4:0] tmp_3783 = {1'b0, tmp_900};
-    wire [4:0] tmp_3784 = {{4{1'b0}}, tmp_898};
-    wire [4:0] tmp_3785 = tmp_3783 + tmp_3784;
-    wire [3:0] tmp_3786 = tmp_3785[3:0];
-    wire [4:0] tmp_3787 = {1'b0, tmp_905};
-    wire [4:0] tmp_3788 = {{4{1'b0}}, tmp_904};
-    wire [4:0] tmp_3789 = tmp_3787 + tmp_3788;
-    wire [3:0] tmp_3790 = tmp_3789[3:0];
-    wire [4:0] tmp_3791 = {1'b0, tmp_910};
-    wire [4:0] tmp_3792 = {{4{1'b0}}, tmp_909};
-    wire [4:0] tmp_3793 = tmp_3791 + tmp_3792;
-    wire [3:0] tmp_3794 = tmp_3793[3:0];
-    wire [4:0] tmp_3795 = {1'b0, tmp_915};
-    wire [4:0] tmp_3796 = {{4{1'b0}}, tmp_914};
-    wire [4:0] tmp_3797 = tmp_3795 + tmp_3796;
-    wire [3:0] tmp_3798 = tmp_3797[3:0];
-    wire [4:0] tmp_3799 = {1'b0, tmp_920};
-    wire [4:0] tmp_3800 = {{4{1'b0}}, tmp_919};
-    wire [4:0] tmp_3801 = tmp_3799 + tmp_3800;
-    wire [3:0] tmp_3802 = tmp_3801[3:0];
-    wire [4:0] tmp_3803 = {1'b0, tmp_925};
-    wire [4:0] tmp_3804 = {{4{1'b0}}, tmp_924};
-    wire [4:0] tmp_3805 = tmp_3803 + tmp_3804;
-    wire [3:0] tmp_3806 = tmp_3805[3:0];
-    wire [4:0] tmp_3807 = {1'b0, tmp_930};
-    wire [4:0] tmp_3808 = {{4{1'b0}}, tmp_929};
-    wire [4:0] tmp_3809 = tmp_3807 + tmp_3808;
-    wire [3:0] tmp_3810 = tmp_3809[3:0];
-    wire [4:0] tmp_3811 = {1'b0, tmp_935};
-    wire [4:0] tmp_3812 = {{4{1'b0}}, tmp_934};
-    wire [4:0] tmp_3813 = tmp_3811 + tmp_3812;
-    wire [3:0] tmp_3814 = tmp_3813[3:0];
-    wire [4:0] tmp_3815 = {1'b0, tmp_940};
-    wire [4:0] tmp_3816 = {{4{1'b0}}, tmp_939};
-    wire [4:0] tmp_3817 = tmp_3815 + tmp_3816;
-    wire [3:0] tmp_3818 = tmp_3817[3:0];
-    wire [4:0] tmp_3819 = {1'b0, tmp_945};
-    wire [4:0] tmp_3820 = {{4{1'b0}}, tmp_944};
-    wire [4:0] tmp_3821 = tmp_3819 + tmp_3820;
-    wire [3:0] tmp_3822 = tmp_3821[3:0];
-    wire [4:0] tmp_3823 = {1'b0, tmp_950};
-    wire [4:0] tmp_3824 = {{4{1'b0}}, tmp_949};
-    wire [4:0] tmp_3825 = tmp_3823 + tmp_3824;
-    wire [3:0] tmp_3826 = tmp_3825[3:0];
-    wire [4:0] tmp_3827 = {1'b0, tmp_955};
-    wire [4:0] tmp_3828 = {{4{1'b0}}, tmp_954};
-    wire [4:0] tmp_3829 = tmp_3827 + tmp_3828;
-    wire [3:0] tmp_3830 = tmp_3829[3:0];
-    wire [4:0] tmp_3831 = {1'b0, tmp_960};
-    wire [4:0] tmp_3832 = {{4{1'b0}}, tmp_959};
-    wire [4:0] tmp_3833 = tmp_3831 + tmp_3832;
-    wire [3:0] tmp_3834 = tmp_3833[3:0];
-    wire [4:0] tmp_3835 = {1'b0, tmp_965};
-    wire [4:0] tmp_3836 = {{4{1'b0}}, tmp_964};
-    wire [4:0] tmp_3837 = tmp_3835 + tmp_3836;
-    wire [3:0] tmp_3838 = tmp_3837[3:0];
-    wire [4:0] tmp_3839 = {1'b0, tmp_970};
-    wire [4:0] tmp_3840 = {{4{1'b0}}, tmp_969};
-    wire [4:0] tmp_3841 = tmp_3839 + tmp_3840;
-    wire [3:0] tmp_3842 = tmp_3841[3:0];
-    wire [4:0] tmp_3843 = {1'b0, tmp_975};
-    wire [4:0] tmp_3844 = {{4{1'b0}}, tmp_974};
-    wire [4:0] tmp_3845 = tmp_3843 + tmp_3844;
-    wire [3:0] tmp_3846 = tmp_3845[3:0];
-    wire [63:0] tmp_3847 = {tmp_3786, tmp_3790, tmp_3794, tmp_3798, tmp_3802, tmp_3806, tmp_3810, tmp_3814, tmp_3818, tmp_3822, tmp_3826, tmp_3830, tmp_3834, tmp_3838, tmp_3842, tmp_3846};
-    wire [3:0] tmp_3848 = {3'h0, tmp_898};
-    wire [3:0] tmp_3849 = {3'h0, tmp_904};
-    wire [3:0] tmp_3850 = {3'h0, tmp_909};
-    wire [3:0] tmp_3851 = {3'h0, tmp_914};
-    wire [3:0] tmp_3852 = {3'h0, tmp_919};
-    wire [3:0] tmp_3853 = {3'h0, tmp_924};
-    wire [3:0] tmp_3854 = {3'h0, tmp_929};
-    wire [3:0] tmp_3855 = {3'h0, tmp_934};
-    wire [3:0] tmp_3856 = {3'h0, tmp_939};
-    wire [3:0] tmp_3857 = {3'h0, tmp_944};
-    wire [3:0] tmp_3858 = {3'h0, tmp_949};
-    wire [3:0] tmp_3859 = {3'h0, tmp_954};
-    wire [3:0] tmp_3860 = {3'h0, tmp_959};
-    wire [3:0] tmp_3861 = {3'h0, tmp_964};
-    wire [3:0] tmp_3862 = {3'h0, tmp_969};
-    wire [3:0] tmp_3863 = {3'h0, tmp_974};
-    wire [63:0] tmp_3864 = {tmp_3848, tmp_3849, tmp_3850, tmp_3851, tmp_3852, tmp_3853, tmp_3854, tmp_3855, tmp_3856, tmp_3857, tmp_3858, tmp_3859, tmp_3860, tmp_3861, tmp_3862, tmp_3863};
-    wire [63:0] tmp_3865 = tmp_984 ? tmp_3847 : tmp_3864;
-    wire [71:0] tmp_3866 = {1'h1, vc_s1_tag, tmp_3865};
-    wire [71:0] tmp_3867 = vc_s1_flush ? 72'h0 : tmp_3866;
-    wire tmp_3869 = vu_pq0_wr_ptr == 2'h3;
-    wire [2:0] tmp_3870 = {1'b0, vu_pq0_wr_ptr};
-    wire [2:0] tmp_3871 = tmp_3870 + tmp_2851;
-    wire [1:0] tmp_3872 = tmp_3871[1:0];
-    wire [1:0] tmp_3873 = tmp_3869 ? 2'h0 : tmp_3872;
-    wire tmp_3876 = vu_pq0_rd_ptr == 2'h3;
-    wire [2:0] tmp_3877 = {1'b0, vu_pq0_rd_ptr};
-    wire [2:0] tmp_3878 = tmp_3877 + tmp_2851;
-    wire [1:0] tmp_3879 = tmp_3878[1:0];
-    wire [1:0] tmp_3880 = tmp_3876 ? 2'h0 : tmp_3879;
-    wire [3:0] tmp_3882 = tmp_1009 + tmp_3097;
-    wire [2:0] tmp_3883 = tmp_3882[2:0];
-    wire [2:0] tmp_3884 = vu_pq0_fetch ? vu_pq0_count : tmp_3883;
-    wire signed [3:0] tmp_3885 = tmp_1009;
-    wire signed [3:0] tmp_3886 = tmp_3885 - tmp_3102;
-    wire [2:0] tmp_3887 = tmp_3886[2:0];
-    wire [2:0] tmp_3888 = vu_pq0_fetch ? tmp_3887 : vu_pq0_count;
-    wire [2:0] tmp_3889 = vu_pq0_push ? tmp_3884 : tmp_3888;
-    wire tmp_3890 = ~tmp_1025;
-    wire tmp_3891 = vu_pq0_out_valid & tmp_3890;
-    wire tmp_3892 = vu_pq0_fetch | tmp_3891;
-    wire tmp_3894 = vu_pq1_wr_ptr == 2'h3;
-    wire [2:0] tmp_3895 = {1'b0, vu_pq1_wr_ptr};
-    wire [2:0] tmp_3896 = tmp_3895 + tmp_2851;
-    wire [1:0] tmp_3897 = tmp_3896[1:0];
-    wire [1:0] tmp_3898 = tmp_3894 ? 2'h0 : tmp_3897;
-    wire tmp_3901 = vu_pq1_rd_ptr == 2'h3;
-    wire [2:0] tmp_3902 = {1'b0, vu_pq1_rd_ptr};
-    wire [2:0] tmp_3903 = tmp_3902 + tmp_2851;
-    wire [1:0] tmp_3904 = tmp_3903[1:0];
-    wire [1:0] tmp_3905 = tmp_3901 ? 2'h0 : tmp_3904;
-    wire [3:0] tmp_3907 = tmp_1037 + tmp_3097;
-    wire [2:0] tmp_3908 = tmp_3907[2:0];
-    wire [2:0] tmp_3909 = vu_pq1_fetch ? vu_pq1_count : tmp_3908;
-    wire signed [3:0] tmp_3910 = tmp_1037;
-    wire signed [3:0] tmp_3911 = tmp_3910 - tmp_3102;
-    wire [2:0] tmp_3912 = tmp_3911[2:0];
-    wire [2:0] tmp_3913 = vu_pq1_fetch ? tmp_3912 : vu_pq1_count;
-    wire [2:0] tmp_3914 = vu_pq1_push ? tmp_3909 : tmp_3913;
-    wire tmp_3915 = ~tmp_1053;
-    wire tmp_3916 = vu_pq1_out_valid & tmp_3915;
-    wire tmp_3917 = vu_pq1_fetch | tmp_3916;
-    wire tmp_3919 = vu_pq2_wr_ptr == 2'h3;
-    wire [2:0] tmp_3920 = {1'b0, vu_pq2_wr_ptr};
-    wire [2:0] tmp_3921 = tmp_3920 + tmp_2851;
-    wire [1:0] tmp_3922 = tmp_3921[1:0];
-    wire [1:0] tmp_3923 = tmp_3919 ? 2'h0 : tmp_3922;
-    wire tmp_3926 = vu_pq2_rd_ptr == 2'h3;
-    wire [2:0] tmp_3927 = {1'b0, vu_pq2_rd_ptr};
-    wire [2:0] tmp_3928 = tmp_3927 + tmp_2851;
-    wire [1:0] tmp_3929 = tmp_3928[1:0];
-    wire [1:0] tmp_3930 = tmp_3926 ? 2'h0 : tmp_3929;
-    wire [3:0] tmp_3932 = tmp_1065 + tmp_3097;
-    wire [2:0] tmp_3933 = tmp_3932[2:0];
-    wire [2:0] tmp_3934 = vu_pq2_fetch ? vu_pq2_count : tmp_3933;
-    wire signed [3:0] tmp_3935 = tmp_1065;
-    wire signed [3:0] tmp_3936 = tmp_3935 - tmp_3102;
-    wire [2:0] tmp_3937 = tmp_3936[2:0];
-    wire [2:0] tmp_3938 = vu_pq2_fetch ? tmp_3937 : vu_pq2_count;
-    wire [2:0] tmp_3939 = vu_pq2_push ? tmp_3934 : tmp_3938;
-    wire tmp_3940 = ~tmp_1081;
-    wire tmp_3941 = vu_pq2_out_valid & tmp_3940;
-    wire tmp_3942 = vu_pq2_fetch | tmp_3941;
-    wire tmp_3944 = vu_pq3_wr_ptr == 2'h3;
-    wire [2:0] tmp_3945 = {1'b0, vu_pq3_wr_ptr};
-    wire [2:0] tmp_3946 = tmp_3945 + tmp_2851;
-    wire [1:0] tmp_3947 = tmp_3946[1:0];
-    wire [1:0] tmp_3948 = tmp_3944 ? 2'h0 : tmp_3947;
-    wire tmp_3951 = vu_pq3_rd_ptr == 2'h3;
-    wire [2:0] tmp_3952 = {1'b0, vu_pq3_rd_ptr};
-    wire [2:0] tmp_3953 = tmp_3952 + tmp_2851;
-    wire [1:0] tmp_3954 = tmp_3953[1:0];
-    wire [1:0] tmp_3955 = tmp_3951 ? 2'h0 : tmp_3954;
-    wire [3:0] tmp_3957 = tmp_1093 + tmp_3097;
-    wire [2:0] tmp_3958 = tmp_3957[2:0];
-    wire [2:0] tmp_3959 = vu_pq3_fetch ? vu_pq3_count : tmp_3958;
-    wire signed [3:0] tmp_3960 = tmp_1093;
-    wire signed [3:0] tmp_3961 = tmp_3960 - tmp_3102;
-    wire [2:0] tmp_3962 = tmp_3961[2:0];
-    wire [2:0] tmp_3963 = vu_pq3_fetch ? tmp_3962 : vu_pq3_count;
-    wire [2:0] tmp_3964 = vu_pq3_push ? tmp_3959 : tmp_3963;
-    wire tmp_3965 = ~tmp_1109;
-    wire tmp_3966 = vu_pq3_out_valid & tmp_3965;
-    wire tmp_3967 = vu_pq3_fetch | tmp_3966;
-    wire tmp_3968 = tmp_1528 & vr0_clr_active;
-    wire tmp_3970 = vr0_clr_resps == 32'h1;
-    wire tmp_3971 = tmp_3970 ? 1'h0 : vr0_clr_active;
-    wire tmp_3972 = tmp_3968 ? tmp_3971 : vr0_clr_active;
-    wire tmp_3973 = vu_clear_taken ? 1'h1 : tmp_3972;
-    wire tmp_3975 = tmp_1488 & vr0_wreq_ready;
-    wire [32:0] tmp_3976 = {1'b0, vr0_clr_reqs};
-    wire signed [32:0] tmp_3977 = tmp_3976;
-    wire signed [32:0] tmp_3978 = tmp_3055;
-    wire signed [32:0] tmp_3979 = tmp_3977 - tmp_3978;
-    wire [31:0] tmp_3980 = tmp_3979[31:0];
-    wire [31:0] tmp_3981 = tmp_3975 ? tmp_3980 : vr0_clr_reqs;
-    wire [31:0] tmp_3982 = vu_clear_taken ? 32'h41eb : tmp_3981;
-    wire tmp_3984 = tmp_1518 & vr0_wd_ready;
-    wire [32:0] tmp_3985 = {1'b0, vr0_clr_beats};
-    wire signed [32:0] tmp_3986 = tmp_3985;
-    wire signed [32:0] tmp_3987 = tmp_3986 - tmp_3978;
-    wire [31:0] tmp_3988 = tmp_3987[31:0];
-    wire [31:0] tmp_3989 = tmp_3984 ? tmp_3988 : vr0_clr_beats;
-    wire [31:0] tmp_3990 = vu_clear_taken ? 32'h41eb0 : tmp_3989;
-    wire [32:0] tmp_3991 = {1'b0, vr0_clr_resps};
+    wire tmp_3163 = pp_issue_read | pp_issue_tok;
+    wire [6:0] tmp_3164 = {{6{1'b0}}, tmp_3163};
+    wire [6:0] tmp_3165 = tmp_2754 + tmp_3164;
+    wire [5:0] tmp_3166 = tmp_3165[5:0];
+    wire [8:0] tmp_3167 = {{3{1'b0}}, tmp_3166};
+    wire signed [8:0] tmp_3168 = tmp_3167;
+    wire signed [8:0] tmp_3169 = tmp_3162 - tmp_3168;
+    wire [4:0] tmp_3170 = tmp_3169[4:0];
+    wire [31:0] tmp_3201 = buf_p_rdata[31:0];
+    wire signed [31:0] tmp_3202 = tmp_3201;
+    wire [31:0] tmp_3203 = buf_p_rdata[63:32];
+    wire signed [31:0] tmp_3204 = tmp_3203;
+    wire [31:0] tmp_3205 = buf_p_rdata[95:64];
+    wire signed [31:0] tmp_3206 = tmp_3205;
+    wire tmp_3207 = buf_p_rdata[96];
+    wire tmp_3208 = ~tmp_227;
+    wire [32:0] tmp_3210 = {1'b0, pp_cycles};
+    wire [32:0] tmp_3211 = tmp_3210 + tmp_3061;
+    wire [31:0] tmp_3212 = tmp_3211[31:0];
+    wire [31:0] tmp_3213 = tmp_3208 ? tmp_3212 : pp_cycles;
+    wire [31:0] tmp_3214 = pp_take ? 32'h0 : tmp_3213;
+    wire tmp_3231 = cp_info_rdata[32];
+    wire [32:0] tmp_3232 = 33'h2;
+    wire [32:0] tmp_3233 = tmp_3210 + tmp_3232;
+    wire [31:0] tmp_3234 = tmp_3233[31:0];
+    wire [31:0] tmp_3235 = cp_info_rdata[64:33];
+    wire [15:0] tmp_3236 = cp_info_rdata[31:16];
+    wire [15:0] tmp_3237 = cp_info_rdata[15:0];
+    wire [96:0] tmp_3238 = {tmp_3231, tmp_3234, tmp_3235, tmp_3236, tmp_3237};
+    wire [96:0] tmp_3240 = pp_issue_tok ? tmp_3238 : 97'h0;
+    wire tmp_3247 = pp_votes_wr_ptr == 4'hf;
+    wire [4:0] tmp_3248 = {1'b0, pp_votes_wr_ptr};
+    wire [4:0] tmp_3249 = 5'h1;
+    wire [4:0] tmp_3250 = tmp_3248 + tmp_3249;
+    wire [3:0] tmp_3251 = tmp_3250[3:0];
+    wire [3:0] tmp_3252 = tmp_3247 ? 4'h0 : tmp_3251;
+    wire tmp_3255 = pp_votes_rd_ptr == 4'hf;
+    wire [4:0] tmp_3256 = {1'b0, pp_votes_rd_ptr};
+    wire [4:0] tmp_3257 = tmp_3256 + tmp_3249;
+    wire [3:0] tmp_3258 = tmp_3257[3:0];
+    wire [3:0] tmp_3259 = tmp_3255 ? 4'h0 : tmp_3258;
+    wire [5:0] tmp_3261 = 6'h1;
+    wire [5:0] tmp_3262 = tmp_288 + tmp_3261;
+    wire [4:0] tmp_3263 = tmp_3262[4:0];
+    wire [4:0] tmp_3264 = pp_votes_fetch ? pp_votes_count : tmp_3263;
+    wire signed [5:0] tmp_3265 = tmp_288;
+    wire signed [5:0] tmp_3266 = tmp_3261;
+    wire signed [5:0] tmp_3267 = tmp_3265 - tmp_3266;
+    wire [4:0] tmp_3268 = tmp_3267[4:0];
+    wire [4:0] tmp_3269 = pp_votes_fetch ? tmp_3268 : pp_votes_count;
+    wire [4:0] tmp_3270 = pp_votes_push ? tmp_3264 : tmp_3269;
+    wire tmp_3271 = ~tmp_304;
+    wire tmp_3272 = pp_votes_out_valid & tmp_3271;
+    wire tmp_3273 = pp_votes_fetch | tmp_3272;
+    wire tmp_3274 = pp_votes_rdata[424];
+    wire [7:0] tmp_3276 = {tmp_2799, tmp_2793, tmp_2787, tmp_2781, tmp_2775, tmp_2769, tmp_2763, tmp_2757};
+    wire [7:0] tmp_3277 = tmp_3274 ? 8'h0 : tmp_3276;
+    wire [7:0] tmp_3278 = vm_fire ? vm_left : vm_rem;
+    wire [7:0] tmp_3279 = vm_take ? tmp_3277 : tmp_3278;
+    wire tmp_3280 = tmp_806 ? 1'h0 : vm_end;
+    wire tmp_3281 = vm_fire ? tmp_3280 : vm_end;
+    wire tmp_3282 = vm_take ? tmp_3274 : tmp_3281;
+    wire [7:0] tmp_3283 = pp_votes_rdata[296:289];
+    wire [6:0] tmp_3284 = tmp_3283[7:1];
+    wire [14:0] tmp_3285 = {{8{1'b0}}, tmp_3284};
+    wire [7:0] tmp_3286 = pp_votes_rdata[304:297];
+    wire [6:0] tmp_3287 = tmp_3286[7:1];
+    wire [9:0] tmp_3288 = {tmp_3287, 3'h0};
+    wire [11:0] tmp_3289 = {{2{1'b0}}, tmp_3288};
+    wire [10:0] tmp_3290 = {tmp_3287, 4'h0};
+    wire [11:0] tmp_3291 = {1'b0, tmp_3290};
+    wire [11:0] tmp_3292 = tmp_3289 + tmp_3291;
+    wire [12:0] tmp_3293 = {1'b0, tmp_3292};
+    wire [11:0] tmp_3294 = {tmp_3287, 5'h0};
+    wire [12:0] tmp_3295 = {1'b0, tmp_3294};
+    wire [12:0] tmp_3296 = tmp_3293 + tmp_3295;
+    wire [13:0] tmp_3297 = {1'b0, tmp_3296};
+    wire [12:0] tmp_3298 = {tmp_3287, 6'h0};
+    wire [13:0] tmp_3299 = {1'b0, tmp_3298};
+    wire [13:0] tmp_3300 = tmp_3297 + tmp_3299;
+    wire [14:0] tmp_3301 = {1'b0, tmp_3300};
+    wire [14:0] tmp_3302 = tmp_3285 + tmp_3301;
+    wire [20:0] tmp_3303 = {{6{1'b0}}, tmp_3302};
+    wire [6:0] tmp_3304 = pp_votes_rdata[423:417];
+    wire [7:0] tmp_3305 = {1'b0, tmp_3304};
+    wire [7:0] tmp_3306 = 8'h0;
+    wire [7:0] tmp_3307 = tmp_3305 + tmp_3306;
+    wire [5:0] tmp_3308 = tmp_3307[7:2];
+    wire [9:0] tmp_3309 = {tmp_3308, 4'h0};
+    wire [11:0] tmp_3310 = {{2{1'b0}}, tmp_3309};
+    wire [10:0] tmp_3311 = {tmp_3308, 5'h0};
+    wire [11:0] tmp_3312 = {1'b0, tmp_3311};
+    wire [11:0] tmp_3313 = tmp_3310 + tmp_3312;
+    wire [15:0] tmp_3314 = {{4{1'b0}}, tmp_3313};
+    wire [14:0] tmp_3316 = {tmp_3308, 9'h0};
+    wire [15:0] tmp_3317 = {1'b0, tmp_3316};
+    wire [15:0] tmp_3318 = tmp_3314 + tmp_3317;
+    wire [17:0] tmp_3319 = {{2{1'b0}}, tmp_3318};
+    wire [16:0] tmp_3320 = {tmp_3308, 11'h0};
+    wire [17:0] tmp_3321 = {1'b0, tmp_3320};
+    wire [17:0] tmp_3322 = tmp_3319 + tmp_3321;
+    wire [19:0] tmp_3323 = {{2{1'b0}}, tmp_3322};
+    wire [18:0] tmp_3325 = {tmp_3308, 13'h0};
+    wire [19:0] tmp_3326 = {1'b0, tmp_3325};
+    wire [19:0] tmp_3327 = tmp_3323 + tmp_3326;
+    wire [20:0] tmp_3328 = {1'b0, tmp_3327};
+    wire [20:0] tmp_3329 = tmp_3303 + tmp_3328;
+    wire [18:0] tmp_3330 = tmp_3329[18:0];
+    wire [18:0] tmp_3331 = vm_take ? tmp_3330 : vm_blk_0;
+    wire [1:0] tmp_3332 = tmp_3307[1:0];
+    wire tmp_3333 = tmp_3286[0];
+    wire tmp_3334 = tmp_3283[0];
+    wire [3:0] tmp_3335 = {tmp_3332, tmp_3333, tmp_3334};
+    wire [3:0] tmp_3336 = vm_take ? tmp_3335 : vm_off_0;
+    wire [7:0] tmp_3337 = pp_votes_rdata[312:305];
+    wire [6:0] tmp_3338 = tmp_3337[7:1];
+    wire [14:0] tmp_3339 = {{8{1'b0}}, tmp_3338};
+    wire [7:0] tmp_3340 = pp_votes_rdata[320:313];
+    wire [6:0] tmp_3341 = tmp_3340[7:1];
+    wire [9:0] tmp_3342 = {tmp_3341, 3'h0};
+    wire [11:0] tmp_3343 = {{2{1'b0}}, tmp_3342};
+    wire [10:0] tmp_3344 = {tmp_3341, 4'h0};
+    wire [11:0] tmp_3345 = {1'b0, tmp_3344};
+    wire [11:0] tmp_3346 = tmp_3343 + tmp_3345;
+    wire [12:0] tmp_3347 = {1'b0, tmp_3346};
+    wire [11:0] tmp_3348 = {tmp_3341, 5'h0};
+    wire [12:0] tmp_3349 = {1'b0, tmp_3348};
+    wire [12:0] tmp_3350 = tmp_3347 + tmp_3349;
+    wire [13:0] tmp_3351 = {1'b0, tmp_3350};
+    wire [12:0] tmp_3352 = {tmp_3341, 6'h0};
+    wire [13:0] tmp_3353 = {1'b0, tmp_3352};
+    wire [13:0] tmp_3354 = tmp_3351 + tmp_3353;
+    wire [14:0] tmp_3355 = {1'b0, tmp_3354};
+    wire [14:0] tmp_3356 = tmp_3339 + tmp_3355;
+    wire [20:0] tmp_3357 = {{6{1'b0}}, tmp_3356};
+    wire [7:0] tmp_3358 = tmp_3305 + tmp_2844;
+    wire [5:0] tmp_3359 = tmp_3358[7:2];
+    wire [9:0] tmp_3360 = {tmp_3359, 4'h0};
+    wire [11:0] tmp_3361 = {{2{1'b0}}, tmp_3360};
+    wire [10:0] tmp_3362 = {tmp_3359, 5'h0};
+    wire [11:0] tmp_3363 = {1'b0, tmp_3362};
+    wire [11:0] tmp_3364 = tmp_3361 + tmp_3363;
+    wire [15:0] tmp_3365 = {{4{1'b0}}, tmp_3364};
+    wire [14:0] tmp_3366 = {tmp_3359, 9'h0};
+    wire [15:0] tmp_3367 = {1'b0, tmp_3366};
+    wire [15:0] tmp_3368 = tmp_3365 + tmp_3367;
+    wire [17:0] tmp_3369 = {{2{1'b0}}, tmp_3368};
+    wire [16:0] tmp_3370 = {tmp_3359, 11'h0};
+    wire [17:0] tmp_3371 = {1'b0, tmp_3370};
+    wire [17:0] tmp_3372 = tmp_3369 + tmp_3371;
+    wire [19:0] tmp_3373 = {{2{1'b0}}, tmp_3372};
+    wire [18:0] tmp_3374 = {tmp_3359, 13'h0};
+    wire [19:0] tmp_3375 = {1'b0, tmp_3374};
+    wire [19:0] tmp_3376 = tmp_3373 + tmp_3375;
+    wire [20:0] tmp_3377 = {1'b0, tmp_3376};
+    wire [20:0] tmp_3378 = tmp_3357 + tmp_3377;
+    wire [18:0] tmp_3379 = tmp_3378[18:0];
+    wire [18:0] tmp_3380 = vm_take ? tmp_3379 : vm_blk_1;
+    wire [1:0] tmp_3381 = tmp_3358[1:0];
+    wire tmp_3382 = tmp_3340[0];
+    wire tmp_3383 = tmp_3337[0];
+    wire [3:0] tmp_3384 = {tmp_3381, tmp_3382, tmp_3383};
+    wire [3:0] tmp_3385 = vm_take ? tmp_3384 : vm_off_1;
+    wire [7:0] tmp_3386 = pp_votes_rdata[328:321];
+    wire [6:0] tmp_3387 = tmp_3386[7:1];
+    wire [14:0] tmp_3388 = {{8{1'b0}}, tmp_3387};
+    wire [7:0] tmp_3389 = pp_votes_rdata[336:329];
+    wire [6:0] tmp_3390 = tmp_3389[7:1];
+    wire [9:0] tmp_3391 = {tmp_3390, 3'h0};
+    wire [11:0] tmp_3392 = {{2{1'b0}}, tmp_3391};
+    wire [10:0] tmp_3393 = {tmp_3390, 4'h0};
+    wire [11:0] tmp_3394 = {1'b0, tmp_3393};
+    wire [11:0] tmp_3395 = tmp_3392 + tmp_3394;
+    wire [12:0] tmp_3396 = {1'b0, tmp_3395};
+    wire [11:0] tmp_3397 = {tmp_3390, 5'h0};
+    wire [12:0] tmp_3398 = {1'b0, tmp_3397};
+    wire [12:0] tmp_3399 = tmp_3396 + tmp_3398;
+    wire [13:0] tmp_3400 = {1'b0, tmp_3399};
+    wire [12:0] tmp_3401 = {tmp_3390, 6'h0};
+    wire [13:0] tmp_3402 = {1'b0, tmp_3401};
+    wire [13:0] tmp_3403 = tmp_3400 + tmp_3402;
+    wire [14:0] tmp_3404 = {1'b0, tmp_3403};
+    wire [14:0] tmp_3405 = tmp_3388 + tmp_3404;
+    wire [20:0] tmp_3406 = {{6{1'b0}}, tmp_3405};
+    wire [7:0] tmp_3407 = 8'h2;
+    wire [7:0] tmp_3408 = tmp_3305 + tmp_3407;
+    wire [5:0] tmp_3409 = tmp_3408[7:2];
+    wire [9:0] tmp_3410 = {tmp_3409, 4'h0};
+    wire [11:0] tmp_3411 = {{2{1'b0}}, tmp_3410};
+    wire [10:0] tmp_3412 = {tmp_3409, 5'h0};
+    wire [11:0] tmp_3413 = {1'b0, tmp_3412};
+    wire [11:0] tmp_3414 = tmp_3411 + tmp_3413;
+    wire [15:0] tmp_3415 = {{4{1'b0}}, tmp_3414};
+    wire [14:0] tmp_3416 = {tmp_3409, 9'h0};
+    wire [15:0] tmp_3417 = {1'b0, tmp_3416};
+    wire [15:0] tmp_3418 = tmp_3415 + tmp_3417;
+    wire [17:0] tmp_3419 = {{2{1'b0}}, tmp_3418};
+    wire [16:0] tmp_3420 = {tmp_3409, 11'h0};
+    wire [17:0] tmp_3421 = {1'b0, tmp_3420};
+    wire [17:0] tmp_3422 = tmp_3419 + tmp_3421;
+    wire [19:0] tmp_3423 = {{2{1'b0}}, tmp_3422};
+    wire [18:0] tmp_3424 = {tmp_3409, 13'h0};
+    wire [19:0] tmp_3425 = {1'b0, tmp_3424};
+    wire [19:0] tmp_3426 = tmp_3423 + tmp_3425;
+    wire [20:0] tmp_3427 = {1'b0, tmp_3426};
+    wire [20:0] tmp_3428 = tmp_3406 + tmp_3427;
+    wire [18:0] tmp_3429 = tmp_3428[18:0];
+    wire [18:0] tmp_3430 = vm_take ? tmp_3429 : vm_blk_2;
+    wire [1:0] tmp_3431 = tmp_3408[1:0];
+    wire tmp_3432 = tmp_3389[0];
+    wire tmp_3433 = tmp_3386[0];
+    wire [3:0] tmp_3434 = {tmp_3431, tmp_3432, tmp_3433};
+    wire [3:0] tmp_3435 = vm_take ? tmp_3434 : vm_off_2;
+    wire [7:0] tmp_3436 = pp_votes_rdata[344:337];
+    wire [6:0] tmp_3437 = tmp_3436[7:1];
+    wire [14:0] tmp_3438 = {{8{1'b0}}, tmp_3437};
+    wire [7:0] tmp_3439 = pp_votes_rdata[352:345];
+    wire [6:0] tmp_3440 = tmp_3439[7:1];
+    wire [9:0] tmp_3441 = {tmp_3440, 3'h0};
+    wire [11:0] tmp_3442 = {{2{1'b0}}, tmp_3441};
+    wire [10:0] tmp_3443 = {tmp_3440, 4'h0};
+    wire [11:0] tmp_3444 = {1'b0, tmp_3443};
+    wire [11:0] tmp_3445 = tmp_3442 + tmp_3444;
+    wire [12:0] tmp_3446 = {1'b0, tmp_3445};
+    wire [11:0] tmp_3447 = {tmp_3440, 5'h0};
+    wire [12:0] tmp_3448 = {1'b0, tmp_3447};
+    wire [12:0] tmp_3449 = tmp_3446 + tmp_3448;
+    wire [13:0] tmp_3450 = {1'b0, tmp_3449};
+    wire [12:0] tmp_3451 = {tmp_3440, 6'h0};
+    wire [13:0] tmp_3452 = {1'b0, tmp_3451};
+    wire [13:0] tmp_3453 = tmp_3450 + tmp_3452;
+    wire [14:0] tmp_3454 = {1'b0, tmp_3453};
+    wire [14:0] tmp_3455 = tmp_3438 + tmp_3454;
+    wire [20:0] tmp_3456 = {{6{1'b0}}, tmp_3455};
+    wire [7:0] tmp_3457 = 8'h3;
+    wire [7:0] tmp_3458 = tmp_3305 + tmp_3457;
+    wire [5:0] tmp_3459 = tmp_3458[7:2];
+    wire [9:0] tmp_3460 = {tmp_3459, 4'h0};
+    wire [11:0] tmp_3461 = {{2{1'b0}}, tmp_3460};
+    wire [10:0] tmp_3462 = {tmp_3459, 5'h0};
+    wire [11:0] tmp_3463 = {1'b0, tmp_3462};
+    wire [11:0] tmp_3464 = tmp_3461 + tmp_3463;
+    wire [15:0] tmp_3465 = {{4{1'b0}}, tmp_3464};
+    wire [14:0] tmp_3466 = {tmp_3459, 9'h0};
+    wire [15:0] tmp_3467 = {1'b0, tmp_3466};
+    wire [15:0] tmp_3468 = tmp_3465 + tmp_3467;
+    wire [17:0] tmp_3469 = {{2{1'b0}}, tmp_3468};
+    wire [16:0] tmp_3470 = {tmp_3459, 11'h0};
+    wire [17:0] tmp_3471 = {1'b0, tmp_3470};
+    wire [17:0] tmp_3472 = tmp_3469 + tmp_3471;
+    wire [19:0] tmp_3473 = {{2{1'b0}}, tmp_3472};
+    wire [18:0] tmp_3474 = {tmp_3459, 13'h0};
+    wire [19:0] tmp_3475 = {1'b0, tmp_3474};
+    wire [19:0] tmp_3476 = tmp_3473 + tmp_3475;
+    wire [20:0] tmp_3477 = {1'b0, tmp_3476};
+    wire [20:0] tmp_3478 = tmp_3456 + tmp_3477;
+    wire [18:0] tmp_3479 = tmp_3478[18:0];
+    wire [18:0] tmp_3480 = vm_take ? tmp_3479 : vm_blk_3;
+    wire [1:0] tmp_3481 = tmp_3458[1:0];
+    wire tmp_3482 = tmp_3439[0];
+    wire tmp_3483 = tmp_3436[0];
+    wire [3:0] tmp_3484 = {tmp_3481, tmp_3482, tmp_3483};
+    wire [3:0] tmp_3485 = vm_take ? tmp_3484 : vm_off_3;
+    wire [7:0] tmp_3486 = pp_votes_rdata[360:353];
+    wire [6:0] tmp_3487 = tmp_3486[7:1];
+    wire [14:0] tmp_3488 = {{8{1'b0}}, tmp_3487};
+    wire [7:0] tmp_3489 = pp_votes_rdata[368:361];
+    wire [6:0] tmp_3490 = tmp_3489[7:1];
+    wire [9:0] tmp_3491 = {tmp_3490, 3'h0};
+    wire [11:0] tmp_3492 = {{2{1'b0}}, tmp_3491};
+    wire [10:0] tmp_3493 = {tmp_3490, 4'h0};
+    wire [11:0] tmp_3494 = {1'b0, tmp_3493};
+    wire [11:0] tmp_3495 = tmp_3492 + tmp_3494;
+    wire [12:0] tmp_3496 = {1'b0, tmp_3495};
+    wire [11:0] tmp_3497 = {tmp_3490, 5'h0};
+    wire [12:0] tmp_3498 = {1'b0, tmp_3497};
+    wire [12:0] tmp_3499 = tmp_3496 + tmp_3498;
+    wire [13:0] tmp_3500 = {1'b0, tmp_3499};
+    wire [12:0] tmp_3501 = {tmp_3490, 6'h0};
+    wire [13:0] tmp_3502 = {1'b0, tmp_3501};
+    wire [13:0] tmp_3503 = tmp_3500 + tmp_3502;
+    wire [14:0] tmp_3504 = {1'b0, tmp_3503};
+    wire [14:0] tmp_3505 = tmp_3488 + tmp_3504;
+    wire [20:0] tmp_3506 = {{6{1'b0}}, tmp_3505};
+    wire [7:0] tmp_3507 = 8'h4;
+    wire [7:0] tmp_3508 = tmp_3305 + tmp_3507;
+    wire [5:0] tmp_3509 = tmp_3508[7:2];
+    wire [9:0] tmp_3510 = {tmp_3509, 4'h0};
+    wire [11:0] tmp_3511 = {{2{1'b0}}, tmp_3510};
+    wire [10:0] tmp_3512 = {tmp_3509, 5'h0};
+    wire [11:0] tmp_3513 = {1'b0, tmp_3512};
+    wire [11:0] tmp_3514 = tmp_3511 + tmp_3513;
+    wire [15:0] tmp_3515 = {{4{1'b0}}, tmp_3514};
+    wire [14:0] tmp_3516 = {tmp_3509, 9'h0};
+    wire [15:0] tmp_3517 = {1'b0, tmp_3516};
+    wire [15:0] tmp_3518 = tmp_3515 + tmp_3517;
+    wire [17:0] tmp_3519 = {{2{1'b0}}, tmp_3518};
+    wire [16:0] tmp_3520 = {tmp_3509, 11'h0};
+    wire [17:0] tmp_3521 = {1'b0, tmp_3520};
+    wire [17:0] tmp_3522 = tmp_3519 + tmp_3521;
+    wire [19:0] tmp_3523 = {{2{1'b0}}, tmp_3522};
+    wire [18:0] tmp_3524 = {tmp_3509, 13'h0};
+    wire [19:0] tmp_3525 = {1'b0, tmp_3524};
+    wire [19:0] tmp_3526 = tmp_3523 + tmp_3525;
+    wire [20:0] tmp_3527 = {1'b0, tmp_3526};
+    wire [20:0] tmp_3528 = tmp_3506 + tmp_3527;
+    wire [18:0] tmp_3529 = tmp_3528[18:0];
+    wire [18:0] tmp_3530 = vm_take ? tmp_3529 : vm_blk_4;
+    wire [1:0] tmp_3531 = tmp_3508[1:0];
+    wire tmp_3532 = tmp_3489[0];
+    wire tmp_3533 = tmp_3486[0];
+    wire [3:0] tmp_3534 = {tmp_3531, tmp_3532, tmp_3533};
+    wire [3:0] tmp_3535 = vm_take ? tmp_3534 : vm_off_4;
+    wire [7:0] tmp_3536 = pp_votes_rdata[376:369];
+    wire [6:0] tmp_3537 = tmp_3536[7:1];
+    wire [14:0] tmp_3538 = {{8{1'b0}}, tmp_3537};
+    wire [7:0] tmp_3539 = pp_votes_rdata[384:377];
+    wire [6:0] tmp_3540 = tmp_3539[7:1];
+    wire [9:0] tmp_3541 = {tmp_3540, 3'h0};
+    wire [11:0] tmp_3542 = {{2{1'b0}}, tmp_3541};
+    wire [10:0] tmp_3543 = {tmp_3540, 4'h0};
+    wire [11:0] tmp_3544 = {1'b0, tmp_3543};
+    wire [11:0] tmp_3545 = tmp_3542 + tmp_3544;
+    wire [12:0] tmp_3546 = {1'b0, tmp_3545};
+    wire [11:0] tmp_3547 = {tmp_3540, 5'h0};
+    wire [12:0] tmp_3548 = {1'b0, tmp_3547};
+    wire [12:0] tmp_3549 = tmp_3546 + tmp_3548;
+    wire [13:0] tmp_3550 = {1'b0, tmp_3549};
+    wire [12:0] tmp_3551 = {tmp_3540, 6'h0};
+    wire [13:0] tmp_3552 = {1'b0, tmp_3551};
+    wire [13:0] tmp_3553 = tmp_3550 + tmp_3552;
+    wire [14:0] tmp_3554 = {1'b0, tmp_3553};
+    wire [14:0] tmp_3555 = tmp_3538 + tmp_3554;
+    wire [20:0] tmp_3556 = {{6{1'b0}}, tmp_3555};
+    wire [7:0] tmp_3558 = 8'h5;
+    wire [7:0] tmp_3559 = tmp_3305 + tmp_3558;
+    wire [5:0] tmp_3560 = tmp_3559[7:2];
+    wire [9:0] tmp_3561 = {tmp_3560, 4'h0};
+    wire [11:0] tmp_3562 = {{2{1'b0}}, tmp_3561};
+    wire [10:0] tmp_3563 = {tmp_3560, 5'h0};
+    wire [11:0] tmp_3564 = {1'b0, tmp_3563};
+    wire [11:0] tmp_3565 = tmp_3562 + tmp_3564;
+    wire [15:0] tmp_3566 = {{4{1'b0}}, tmp_3565};
+    wire [14:0] tmp_3567 = {tmp_3560, 9'h0};
+    wire [15:0] tmp_3568 = {1'b0, tmp_3567};
+    wire [15:0] tmp_3569 = tmp_3566 + tmp_3568;
+    wire [17:0] tmp_3570 = {{2{1'b0}}, tmp_3569};
+    wire [16:0] tmp_3571 = {tmp_3560, 11'h0};
+    wire [17:0] tmp_3572 = {1'b0, tmp_3571};
+    wire [17:0] tmp_3573 = tmp_3570 + tmp_3572;
+    wire [19:0] tmp_3574 = {{2{1'b0}}, tmp_3573};
+    wire [18:0] tmp_3575 = {tmp_3560, 13'h0};
+    wire [19:0] tmp_3576 = {1'b0, tmp_3575};
+    wire [19:0] tmp_3577 = tmp_3574 + tmp_3576;
+    wire [20:0] tmp_3578 = {1'b0, tmp_3577};
+    wire [20:0] tmp_3579 = tmp_3556 + tmp_3578;
+    wire [18:0] tmp_3580 = tmp_3579[18:0];
+    wire [18:0] tmp_3581 = vm_take ? tmp_3580 : vm_blk_5;
+    wire [1:0] tmp_3582 = tmp_3559[1:0];
+    wire tmp_3583 = tmp_3539[0];
+    wire tmp_3584 = tmp_3536[0];
+    wire [3:0] tmp_3585 = {tmp_3582, tmp_3583, tmp_3584};
+    wire [3:0] tmp_3586 = vm_take ? tmp_3585 : vm_off_5;
+    wire [7:0] tmp_3587 = pp_votes_rdata[392:385];
+    wire [6:0] tmp_3588 = tmp_3587[7:1];
+    wire [14:0] tmp_3589 = {{8{1'b0}}, tmp_3588};
+    wire [7:0] tmp_3590 = pp_votes_rdata[400:393];
+    wire [6:0] tmp_3591 = tmp_3590[7:1];
+    wire [9:0] tmp_3592 = {tmp_3591, 3'h0};
+    wire [11:0] tmp_3593 = {{2{1'b0}}, tmp_3592};
+    wire [10:0] tmp_3594 = {tmp_3591, 4'h0};
+    wire [11:0] tmp_3595 = {1'b0, tmp_3594};
+    wire [11:0] tmp_3596 = tmp_3593 + tmp_3595;
+    wire [12:0] tmp_3597 = {1'b0, tmp_3596};
+    wire [11:0] tmp_3598 = {tmp_3591, 5'h0};
+    wire [12:0] tmp_3599 = {1'b0, tmp_3598};
+    wire [12:0] tmp_3600 = tmp_3597 + tmp_3599;
+    wire [13:0] tmp_3601 = {1'b0, tmp_3600};
+    wire [12:0] tmp_3602 = {tmp_3591, 6'h0};
+    wire [13:0] tmp_3603 = {1'b0, tmp_3602};
+    wire [13:0] tmp_3604 = tmp_3601 + tmp_3603;
+    wire [14:0] tmp_3605 = {1'b0, tmp_3604};
+    wire [14:0] tmp_3606 = tmp_3589 + tmp_3605;
+    wire [20:0] tmp_3607 = {{6{1'b0}}, tmp_3606};
+    wire [7:0] tmp_3609 = 8'h6;
+    wire [7:0] tmp_3610 = tmp_3305 + tmp_3609;
+    wire [5:0] tmp_3611 = tmp_3610[7:2];
+    wire [9:0] tmp_3612 = {tmp_3611, 4'h0};
+    wire [11:0] tmp_3613 = {{2{1'b0}}, tmp_3612};
+    wire [10:0] tmp_3614 = {tmp_3611, 5'h0};
+    wire [11:0] tmp_3615 = {1'b0, tmp_3614};
+    wire [11:0] tmp_3616 = tmp_3613 + tmp_3615;
+    wire [15:0] tmp_3617 = {{4{1'b0}}, tmp_3616};
+    wire [14:0] tmp_3618 = {tmp_3611, 9'h0};
+    wire [15:0] tmp_3619 = {1'b0, tmp_3618};
+    wire [15:0] tmp_3620 = tmp_3617 + tmp_3619;
+    wire [17:0] tmp_3621 = {{2{1'b0}}, tmp_3620};
+    wire [16:0] tmp_3622 = {tmp_3611, 11'h0};
+    wire [17:0] tmp_3623 = {1'b0, tmp_3622};
+    wire [17:0] tmp_3624 = tmp_3621 + tmp_3623;
+    wire [19:0] tmp_3625 = {{2{1'b0}}, tmp_3624};
+    wire [18:0] tmp_3626 = {tmp_3611, 13'h0};
+    wire [19:0] tmp_3627 = {1'b0, tmp_3626};
+    wire [19:0] tmp_3628 = tmp_3625 + tmp_3627;
+    wire [20:0] tmp_3629 = {1'b0, tmp_3628};
+    wire [20:0] tmp_3630 = tmp_3607 + tmp_3629;
+    wire [18:0] tmp_3631 = tmp_3630[18:0];
+    wire [18:0] tmp_3632 = vm_take ? tmp_3631 : vm_blk_6;
+    wire [1:0] tmp_3633 = tmp_3610[1:0];
+    wire tmp_3634 = tmp_3590[0];
+    wire tmp_3635 = tmp_3587[0];
+    wire [3:0] tmp_3636 = {tmp_3633, tmp_3634, tmp_3635};
+    wire [3:0] tmp_3637 = vm_take ? tmp_3636 : vm_off_6;
+    wire [7:0] tmp_3638 = pp_votes_rdata[408:401];
+    wire [6:0] tmp_3639 = tmp_3638[7:1];
+    wire [14:0] tmp_3640 = {{8{1'b0}}, tmp_3639};
+    wire [7:0] tmp_3641 = pp_votes_rdata[416:409];
+    wire [6:0] tmp_3642 = tmp_3641[7:1];
+    wire [9:0] tmp_3643 = {tmp_3642, 3'h0};
+    wire [11:0] tmp_3644 = {{2{1'b0}}, tmp_3643};
+    wire [10:0] tmp_3645 = {tmp_3642, 4'h0};
+    wire [11:0] tmp_3646 = {1'b0, tmp_3645};
+    wire [11:0] tmp_3647 = tmp_3644 + tmp_3646;
+    wire [12:0] tmp_3648 = {1'b0, tmp_3647};
+    wire [11:0] tmp_3649 = {tmp_3642, 5'h0};
+    wire [12:0] tmp_3650 = {1'b0, tmp_3649};
+    wire [12:0] tmp_3651 = tmp_3648 + tmp_3650;
+    wire [13:0] tmp_3652 = {1'b0, tmp_3651};
+    wire [12:0] tmp_3653 = {tmp_3642, 6'h0};
+    wire [13:0] tmp_3654 = {1'b0, tmp_3653};
+    wire [13:0] tmp_3655 = tmp_3652 + tmp_3654;
+    wire [14:0] tmp_3656 = {1'b0, tmp_3655};
+    wire [14:0] tmp_3657 = tmp_3640 + tmp_3656;
+    wire [20:0] tmp_3658 = {{6{1'b0}}, tmp_3657};
+    wire [7:0] tmp_3659 = 8'h7;
+    wire [7:0] tmp_3660 = tmp_3305 + tmp_3659;
+    wire [5:0] tmp_3661 = tmp_3660[7:2];
+    wire [9:0] tmp_3662 = {tmp_3661, 4'h0};
+    wire [11:0] tmp_3663 = {{2{1'b0}}, tmp_3662};
+    wire [10:0] tmp_3664 = {tmp_3661, 5'h0};
+    wire [11:0] tmp_3665 = {1'b0, tmp_3664};
+    wire [11:0] tmp_3666 = tmp_3663 + tmp_3665;
+    wire [15:0] tmp_3667 = {{4{1'b0}}, tmp_3666};
+    wire [14:0] tmp_3668 = {tmp_3661, 9'h0};
+    wire [15:0] tmp_3669 = {1'b0, tmp_3668};
+    wire [15:0] tmp_3670 = tmp_3667 + tmp_3669;
+    wire [17:0] tmp_3671 = {{2{1'b0}}, tmp_3670};
+    wire [16:0] tmp_3672 = {tmp_3661, 11'h0};
+    wire [17:0] tmp_3673 = {1'b0, tmp_3672};
+    wire [17:0] tmp_3674 = tmp_3671 + tmp_3673;
+    wire [19:0] tmp_3675 = {{2{1'b0}}, tmp_3674};
+    wire [18:0] tmp_3676 = {tmp_3661, 13'h0};
+    wire [19:0] tmp_3677 = {1'b0, tmp_3676};
+    wire [19:0] tmp_3678 = tmp_3675 + tmp_3677;
+    wire [20:0] tmp_3679 = {1'b0, tmp_3678};
+    wire [20:0] tmp_3680 = tmp_3658 + tmp_3679;
+    wire [18:0] tmp_3681 = tmp_3680[18:0];
+    wire [18:0] tmp_3682 = vm_take ? tmp_3681 : vm_blk_7;
+    wire [1:0] tmp_3683 = tmp_3660[1:0];
+    wire tmp_3684 = tmp_3641[0];
+    wire tmp_3685 = tmp_3638[0];
+    wire [3:0] tmp_3686 = {tmp_3683, tmp_3684, tmp_3685};
+    wire [3:0] tmp_3687 = vm_take ? tmp_3686 : vm_off_7;
+    wire [15:0] tmp_3688 = pp_votes_rdata[207:192];
+    wire [15:0] tmp_3690 = vm_fire ? vm_info_nonpositive_w : vm_info_nonpositive_w;
+    wire [15:0] tmp_3691 = vm_take ? tmp_3688 : tmp_3690;
+    wire [15:0] tmp_3692 = pp_votes_rdata[223:208];
+    wire [15:0] tmp_3694 = vm_fire ? vm_info_out_of_range : vm_info_out_of_range;
+    wire [15:0] tmp_3695 = vm_take ? tmp_3692 : tmp_3694;
+    wire [31:0] tmp_3696 = pp_votes_rdata[255:224];
+    wire [31:0] tmp_3698 = vm_fire ? vm_info_cp_cycles : vm_info_cp_cycles;
+    wire [31:0] tmp_3699 = vm_take ? tmp_3696 : tmp_3698;
+    wire [31:0] tmp_3700 = pp_votes_rdata[287:256];
+    wire [31:0] tmp_3702 = vm_fire ? vm_info_pp_cycles : vm_info_pp_cycles;
+    wire [31:0] tmp_3703 = vm_take ? tmp_3700 : tmp_3702;
+    wire tmp_3704 = pp_votes_rdata[288];
+    wire tmp_3706 = vm_fire ? vm_info_framing_error : vm_info_framing_error;
+    wire tmp_3707 = vm_take ? tmp_3704 : tmp_3706;
+    wire tmp_3708 = vm_fire & tmp_800;
+    wire tmp_3711 = vu_clear_taken ? 1'h0 : vu_clear_pending;
+    wire tmp_3712 = clear ? 1'h1 : tmp_3711;
+    wire tmp_3715 = vc_iidx == 12'hfff;
+    wire tmp_3716 = tmp_3715 ? 1'h0 : vc_init;
+    wire tmp_3717 = vc_init ? tmp_3716 : vc_init;
+    wire [12:0] tmp_3718 = {1'b0, vc_iidx};
+    wire [12:0] tmp_3719 = 13'h1;
+    wire [12:0] tmp_3720 = tmp_3718 + tmp_3719;
+    wire [11:0] tmp_3721 = tmp_3720[11:0];
+    wire [11:0] tmp_3722 = vc_init ? tmp_3721 : vc_iidx;
+    wire tmp_3723 = vc_flushing & tmp_875;
+    wire tmp_3727 = vc_fidx == 12'hfff;
+    wire tmp_3728 = tmp_3727 ? 1'h0 : vc_flushing;
+    wire tmp_3729 = vc_flush_op ? tmp_3728 : vc_flushing;
+    wire tmp_3730 = vc_flush_start ? 1'h1 : tmp_3729;
+    wire tmp_3731 = tmp_3723 ? 1'h0 : tmp_3730;
+    wire [12:0] tmp_3733 = {1'b0, vc_fidx};
+    wire [12:0] tmp_3734 = tmp_3733 + tmp_3719;
+    wire [11:0] tmp_3735 = tmp_3734[11:0];
+    wire [11:0] tmp_3736 = vc_flush_op ? tmp_3735 : vc_fidx;
+    wire [11:0] tmp_3737 = vc_flush_start ? 12'h0 : tmp_3736;
+    wire [13:0] tmp_3738 = {1'b0, vc_valid_lines};
+    wire [13:0] tmp_3739 = 14'h0;
+    wire tmp_3740 = ~tmp_892;
+    wire tmp_3741 = vc_s1_upd & tmp_3740;
+    wire [13:0] tmp_3742 = {{13{1'b0}}, tmp_3741};
+    wire [13:0] tmp_3743 = tmp_3739 + tmp_3742;
+    wire [12:0] tmp_3744 = tmp_3743[12:0];
+    wire [13:0] tmp_3745 = {1'b0, tmp_3744};
+    wire [13:0] tmp_3746 = tmp_3738 + tmp_3745;
+    wire [14:0] tmp_3747 = {1'b0, tmp_3746};
+    wire signed [14:0] tmp_3748 = tmp_3747;
+    wire [13:0] tmp_3749 = {{13{1'b0}}, tmp_988};
+    wire [13:0] tmp_3750 = tmp_3739 + tmp_3749;
+    wire [12:0] tmp_3751 = tmp_3750[12:0];
+    wire [14:0] tmp_3752 = {{2{1'b0}}, tmp_3751};
+    wire signed [14:0] tmp_3753 = tmp_3752;
+    wire signed [14:0] tmp_3754 = tmp_3748 - tmp_3753;
+    wire [12:0] tmp_3755 = tmp_3754[12:0];
+    wire tmp_3757 = vc_evq_wr_ptr == 4'hf;
+    wire [4:0] tmp_3758 = {1'b0, vc_evq_wr_ptr};
+    wire [4:0] tmp_3759 = tmp_3758 + tmp_3249;
+    wire [3:0] tmp_3760 = tmp_3759[3:0];
+    wire [3:0] tmp_3761 = tmp_3757 ? 4'h0 : tmp_3760;
+    wire tmp_3764 = vc_evq_rd_ptr == 4'hf;
+    wire [4:0] tmp_3765 = {1'b0, vc_evq_rd_ptr};
+    wire [4:0] tmp_3766 = tmp_3765 + tmp_3249;
+    wire [3:0] tmp_3767 = tmp_3766[3:0];
+    wire [3:0] tmp_3768 = tmp_3764 ? 4'h0 : tmp_3767;
+    wire [5:0] tmp_3770 = tmp_837 + tmp_3261;
+    wire [4:0] tmp_3771 = tmp_3770[4:0];
+    wire [4:0] tmp_3772 = vc_evq_fetch ? vc_evq_count : tmp_3771;
+    wire signed [5:0] tmp_3773 = tmp_837;
+    wire signed [5:0] tmp_3774 = tmp_3773 - tmp_3266;
+    wire [4:0] tmp_3775 = tmp_3774[4:0];
+    wire [4:0] tmp_3776 = vc_evq_fetch ? tmp_3775 : vc_evq_count;
+    wire [4:0] tmp_3777 = vc_evq_push ? tmp_3772 : tmp_3776;
+    wire tmp_3778 = ~tmp_852;
+    wire tmp_3779 = vc_evq_out_valid & tmp_3778;
+    wire tmp_3780 = vc_evq_fetch | tmp_3779;
+    wire tmp_3781 = ~tmp_800;
+    wire tmp_3782 = vc_take & tmp_3781;
+    wire [11:0] tmp_3783 = vm_lead[11:0];
+    wire [11:0] tmp_3784 = vc_flushing ? vc_fidx : tmp_3783;
+    wire [6:0] tmp_3785 = vm_lead[18:12];
+    wire [15:0] tmp_3787 = tmp_800 ? 16'h0 : vm_mask;
+    wire [4:0] tmp_3789 = {1'b0, tmp_900};
+    wire [4:0] tmp_3790 = {{4{1'b0}}, tmp_898};
+    wire [4:0] tmp_3791 = tmp_3789 + tmp_3790;
+    wire [3:0] tmp_3792 = tmp_3791[3:0];
+    wire [4:0] tmp_3793 = {1'b0, tmp_905};
+    wire [4:0] tmp_3794 = {{4{1'b0}}, tmp_904};
+    wire [4:0] tmp_3795 = tmp_3793 + tmp_3794;
+    wire [3:0] tmp_3796 = tmp_3795[3:0];
+    wire [4:0] tmp_3797 = {1'b0, tmp_910};
+    wire [4:0] tmp_3798 = {{4{1'b0}}, tmp_909};
+    wire [4:0] tmp_3799 = tmp_3797 + tmp_3798;
+    wire [3:0] tmp_3800 = tmp_3799[3:0];
+    wire [4:0] tmp_3801 = {1'b0, tmp_915};
+    wire [4:0] tmp_3802 = {{4{1'b0}}, tmp_914};
+    wire [4:0] tmp_3803 = tmp_3801 + tmp_3802;
+    wire [3:0] tmp_3804 = tmp_3803[3:0];
+    wire [4:0] tmp_3805 = {1'b0, tmp_920};
+    wire [4:0] tmp_3806 = {{4{1'b0}}, tmp_919};
+    wire [4:0] tmp_3807 = tmp_3805 + tmp_3806;
+    wire [3:0] tmp_3808 = tmp_3807[3:0];
+    wire [4:0] tmp_3809 = {1'b0, tmp_925};
+    wire [4:0] tmp_3810 = {{4{1'b0}}, tmp_924};
+    wire [4:0] tmp_3811 = tmp_3809 + tmp_3810;
+    wire [3:0] tmp_3812 = tmp_3811[3:0];
+    wire [4:0] tmp_3813 = {1'b0, tmp_930};
+    wire [4:0] tmp_3814 = {{4{1'b0}}, tmp_929};
+    wire [4:0] tmp_3815 = tmp_3813 + tmp_3814;
+    wire [3:0] tmp_3816 = tmp_3815[3:0];
+    wire [4:0] tmp_3817 = {1'b0, tmp_935};
+    wire [4:0] tmp_3818 = {{4{1'b0}}, tmp_934};
+    wire [4:0] tmp_3819 = tmp_3817 + tmp_3818;
+    wire [3:0] tmp_3820 = tmp_3819[3:0];
+    wire [4:0] tmp_3821 = {1'b0, tmp_940};
+    wire [4:0] tmp_3822 = {{4{1'b0}}, tmp_939};
+    wire [4:0] tmp_3823 = tmp_3821 + tmp_3822;
+    wire [3:0] tmp_3824 = tmp_3823[3:0];
+    wire [4:0] tmp_3825 = {1'b0, tmp_945};
+    wire [4:0] tmp_3826 = {{4{1'b0}}, tmp_944};
+    wire [4:0] tmp_3827 = tmp_3825 + tmp_3826;
+    wire [3:0] tmp_3828 = tmp_3827[3:0];
+    wire [4:0] tmp_3829 = {1'b0, tmp_950};
+    wire [4:0] tmp_3830 = {{4{1'b0}}, tmp_949};
+    wire [4:0] tmp_3831 = tmp_3829 + tmp_3830;
+    wire [3:0] tmp_3832 = tmp_3831[3:0];
+    wire [4:0] tmp_3833 = {1'b0, tmp_955};
+    wire [4:0] tmp_3834 = {{4{1'b0}}, tmp_954};
+    wire [4:0] tmp_3835 = tmp_3833 + tmp_3834;
+    wire [3:0] tmp_3836 = tmp_3835[3:0];
+    wire [4:0] tmp_3837 = {1'b0, tmp_960};
+    wire [4:0] tmp_3838 = {{4{1'b0}}, tmp_959};
+    wire [4:0] tmp_3839 = tmp_3837 + tmp_3838;
+    wire [3:0] tmp_3840 = tmp_3839[3:0];
+    wire [4:0] tmp_3841 = {1'b0, tmp_965};
+    wire [4:0] tmp_3842 = {{4{1'b0}}, tmp_964};
+    wire [4:0] tmp_3843 = tmp_3841 + tmp_3842;
+    wire [3:0] tmp_3844 = tmp_3843[3:0];
+    wire [4:0] tmp_3845 = {1'b0, tmp_970};
+    wire [4:0] tmp_3846 = {{4{1'b0}}, tmp_969};
+    wire [4:0] tmp_3847 = tmp_3845 + tmp_3846;
+    wire [3:0] tmp_3848 = tmp_3847[3:0];
+    wire [4:0] tmp_3849 = {1'b0, tmp_975};
+    wire [4:0] tmp_3850 = {{4{1'b0}}, tmp_974};
+    wire [4:0] tmp_3851 = tmp_3849 + tmp_3850;
+    wire [3:0] tmp_3852 = tmp_3851[3:0];
+    wire [63:0] tmp_3853 = {tmp_3792, tmp_3796, tmp_3800, tmp_3804, tmp_3808, tmp_3812, tmp_3816, tmp_3820, tmp_3824, tmp_3828, tmp_3832, tmp_3836, tmp_3840, tmp_3844, tmp_3848, tmp_3852};
+    wire [3:0] tmp_3854 = {3'h0, tmp_898};
+    wire [3:0] tmp_3855 = {3'h0, tmp_904};
+    wire [3:0] tmp_3856 = {3'h0, tmp_909};
+    wire [3:0] tmp_3857 = {3'h0, tmp_914};
+    wire [3:0] tmp_3858 = {3'h0, tmp_919};
+    wire [3:0] tmp_3859 = {3'h0, tmp_924};
+    wire [3:0] tmp_3860 = {3'h0, tmp_929};
+    wire [3:0] tmp_3861 = {3'h0, tmp_934};
+    wire [3:0] tmp_3862 = {3'h0, tmp_939};
+    wire [3:0] tmp_3863 = {3'h0, tmp_944};
+    wire [3:0] tmp_3864 = {3'h0, tmp_949};
+    wire [3:0] tmp_3865 = {3'h0, tmp_954};
+    wire [3:0] tmp_3866 = {3'h0, tmp_959};
+    wire [3:0] tmp_3867 = {3'h0, tmp_964};
+    wire [3:0] tmp_3868 = {3'h0, tmp_969};
+    wire [3:0] tmp_3869 = {3'h0, tmp_974};
+    wire [63:0] tmp_3870 = {tmp_3854, tmp_3855, tmp_3856, tmp_3857, tmp_3858, tmp_3859, tmp_3860, tmp_3861, tmp_3862, tmp_3863, tmp_3864, tmp_3865, tmp_3866, tmp_3867, tmp_3868, tmp_3869};
+    wire [63:0] tmp_3871 = tmp_984 ? tmp_3853 : tmp_3870;
+    wire [71:0] tmp_3872 = {1'h1, vc_s1_tag, tmp_3871};
+    wire [71:0] tmp_3873 = vc_s1_flush ? 72'h0 : tmp_3872;
+    wire tmp_3875 = vu_pq0_wr_ptr == 2'h3;
+    wire [2:0] tmp_3876 = {1'b0, vu_pq0_wr_ptr};
+    wire [2:0] tmp_3877 = tmp_3876 + tmp_2857;
+    wire [1:0] tmp_3878 = tmp_3877[1:0];
+    wire [1:0] tmp_3879 = tmp_3875 ? 2'h0 : tmp_3878;
+    wire tmp_3882 = vu_pq0_rd_ptr == 2'h3;
+    wire [2:0] tmp_3883 = {1'b0, vu_pq0_rd_ptr};
+    wire [2:0] tmp_3884 = tmp_3883 + tmp_2857;
+    wire [1:0] tmp_3885 = tmp_3884[1:0];
+    wire [1:0] tmp_3886 = tmp_3882 ? 2'h0 : tmp_3885;
+    wire [3:0] tmp_3888 = tmp_1009 + tmp_3103;
+    wire [2:0] tmp_3889 = tmp_3888[2:0];
+    wire [2:0] tmp_3890 = vu_pq0_fetch ? vu_pq0_count : tmp_3889;
+    wire signed [3:0] tmp_3891 = tmp_1009;
+    wire signed [3:0] tmp_3892 = tmp_3891 - tmp_3108;
+    wire [2:0] tmp_3893 = tmp_3892[2:0];
+    wire [2:0] tmp_3894 = vu_pq0_fetch ? tmp_3893 : vu_pq0_count;
+    wire [2:0] tmp_3895 = vu_pq0_push ? tmp_3890 : tmp_3894;
+    wire tmp_3896 = ~tmp_1025;
+    wire tmp_3897 = vu_pq0_out_valid & tmp_3896;
+    wire tmp_3898 = vu_pq0_fetch | tmp_3897;
+    wire tmp_3900 = vu_pq1_wr_ptr == 2'h3;
+    wire [2:0] tmp_3901 = {1'b0, vu_pq1_wr_ptr};
+    wire [2:0] tmp_3902 = tmp_3901 + tmp_2857;
+    wire [1:0] tmp_3903 = tmp_3902[1:0];
+    wire [1:0] tmp_3904 = tmp_3900 ? 2'h0 : tmp_3903;
+    wire tmp_3907 = vu_pq1_rd_ptr == 2'h3;
+    wire [2:0] tmp_3908 = {1'b0, vu_pq1_rd_ptr};
+    wire [2:0] tmp_3909 = tmp_3908 + tmp_2857;
+    wire [1:0] tmp_3910 = tmp_3909[1:0];
+    wire [1:0] tmp_3911 = tmp_3907 ? 2'h0 : tmp_3910;
+    wire [3:0] tmp_3913 = tmp_1037 + tmp_3103;
+    wire [2:0] tmp_3914 = tmp_3913[2:0];
+    wire [2:0] tmp_3915 = vu_pq1_fetch ? vu_pq1_count : tmp_3914;
+    wire signed [3:0] tmp_3916 = tmp_1037;
+    wire signed [3:0] tmp_3917 = tmp_3916 - tmp_3108;
+    wire [2:0] tmp_3918 = tmp_3917[2:0];
+    wire [2:0] tmp_3919 = vu_pq1_fetch ? tmp_3918 : vu_pq1_count;
+    wire [2:0] tmp_3920 = vu_pq1_push ? tmp_3915 : tmp_3919;
+    wire tmp_3921 = ~tmp_1053;
+    wire tmp_3922 = vu_pq1_out_valid & tmp_3921;
+    wire tmp_3923 = vu_pq1_fetch | tmp_3922;
+    wire tmp_3925 = vu_pq2_wr_ptr == 2'h3;
+    wire [2:0] tmp_3926 = {1'b0, vu_pq2_wr_ptr};
+    wire [2:0] tmp_3927 = tmp_3926 + tmp_2857;
+    wire [1:0] tmp_3928 = tmp_3927[1:0];
+    wire [1:0] tmp_3929 = tmp_3925 ? 2'h0 : tmp_3928;
+    wire tmp_3932 = vu_pq2_rd_ptr == 2'h3;
+    wire [2:0] tmp_3933 = {1'b0, vu_pq2_rd_ptr};
+    wire [2:0] tmp_3934 = tmp_3933 + tmp_2857;
+    wire [1:0] tmp_3935 = tmp_3934[1:0];
+    wire [1:0] tmp_3936 = tmp_3932 ? 2'h0 : tmp_3935;
+    wire [3:0] tmp_3938 = tmp_1065 + tmp_3103;
+    wire [2:0] tmp_3939 = tmp_3938[2:0];
+    wire [2:0] tmp_3940 = vu_pq2_fetch ? vu_pq2_count : tmp_3939;
+    wire signed [3:0] tmp_3941 = tmp_1065;
+    wire signed [3:0] tmp_3942 = tmp_3941 - tmp_3108;
+    wire [2:0] tmp_3943 = tmp_3942[2:0];
+    wire [2:0] tmp_3944 = vu_pq2_fetch ? tmp_3943 : vu_pq2_count;
+    wire [2:0] tmp_3945 = vu_pq2_push ? tmp_3940 : tmp_3944;
+    wire tmp_3946 = ~tmp_1081;
+    wire tmp_3947 = vu_pq2_out_valid & tmp_3946;
+    wire tmp_3948 = vu_pq2_fetch | tmp_3947;
+    wire tmp_3950 = vu_pq3_wr_ptr == 2'h3;
+    wire [2:0] tmp_3951 = {1'b0, vu_pq3_wr_ptr};
+    wire [2:0] tmp_3952 = tmp_3951 + tmp_2857;
+    wire [1:0] tmp_3953 = tmp_3952[1:0];
+    wire [1:0] tmp_3954 = tmp_3950 ? 2'h0 : tmp_3953;
+    wire tmp_3957 = vu_pq3_rd_ptr == 2'h3;
+    wire [2:0] tmp_3958 = {1'b0, vu_pq3_rd_ptr};
+    wire [2:0] tmp_3959 = tmp_3958 + tmp_2857;
+    wire [1:0] tmp_3960 = tmp_3959[1:0];
+    wire [1:0] tmp_3961 = tmp_3957 ? 2'h0 : tmp_3960;
+    wire [3:0] tmp_3963 = tmp_1093 + tmp_3103;
+    wire [2:0] tmp_3964 = tmp_3963[2:0];
+    wire [2:0] tmp_3965 = vu_pq3_fetch ? vu_pq3_count : tmp_3964;
+    wire signed [3:0] tmp_3966 = tmp_1093;
+    wire signed [3:0] tmp_3967 = tmp_3966 - tmp_3108;
+    wire [2:0] tmp_3968 = tmp_3967[2:0];
+    wire [2:0] tmp_3969 = vu_pq3_fetch ? tmp_3968 : vu_pq3_count;
+    wire [2:0] tmp_3970 = vu_pq3_push ? tmp_3965 : tmp_3969;
+    wire tmp_3971 = ~tmp_1109;
+    wire tmp_3972 = vu_pq3_out_valid & tmp_3971;
+    wire tmp_3973 = vu_pq3_fetch | tmp_3972;
+    wire tmp_3974 = tmp_1528 & vr0_clr_active;
+    wire tmp_3976 = vr0_clr_resps == 32'h1;
+    wire tmp_3977 = tmp_3976 ? 1'h0 : vr0_clr_active;
+    wire tmp_3978 = tmp_3974 ? tmp_3977 : vr0_clr_active;
+    wire tmp_3979 = vu_clear_taken ? 1'h1 : tmp_3978;
+    wire tmp_3981 = tmp_1488 & vr0_wreq_ready;
+    wire [32:0] tmp_3982 = {1'b0, vr0_clr_reqs};
+    wire signed [32:0] tmp_3983 = tmp_3982;
+    wire signed [32:0] tmp_3984 = tmp_3061;
+    wire signed [32:0] tmp_3985 = tmp_3983 - tmp_3984;
+    wire [31:0] tmp_3986 = tmp_3985[31:0];
+    wire [31:0] tmp_3987 = tmp_3981 ? tmp_3986 : vr0_clr_reqs;
+    wire [31:0] tmp_3988 = vu_clear_taken ? 32'h41eb : tmp_3987;
+    wire tmp_3990 = tmp_1518 & vr0_wd_ready;
+    wire [32:0] tmp_3991 = {1'b0, vr0_clr_beats};
     wire signed [32:0] tmp_3992 = tmp_3991;
-    wire signed [32:0] tmp_3993 = tmp_3992 - tmp_3978;
+    wire signed [32:0] tmp_3993 = tmp_3992 - tmp_3984;
     wire [31:0] tmp_3994 = tmp_3993[31:0];
-    wire [31:0] tmp_3995 = tmp_3968 ? tmp_3994 : vr0_clr_resps;
-    wire [31:0] tmp_3996 = vu_clear_taken ? 32'h41eb : tmp_3995;
-    wire [31:0] tmp_3997 = {tmp_1498, 5'h0};
-    wire [32:0] tmp_3998 = {1'b0, tmp_3997};
-    wire [32:0] tmp_3999 = 33'h0;
-    wire [32:0] tmp_4000 = tmp_3998 + tmp_3999;
-    wire [31:0] tmp_4001 = tmp_4000[31:0];
-    wire [32:0] tmp_4002 = {1'b0, vr0_clr_addr};
-    wire [32:0] tmp_4004 = 33'h200;
-    wire [32:0] tmp_4005 = tmp_4002 + tmp_4004;
-    wire [31:0] tmp_4006 = tmp_4005[31:0];
-    wire [31:0] tmp_4007 = tmp_3975 ? tmp_4006 : vr0_clr_addr;
-    wire [31:0] tmp_4008 = vu_clear_taken ? tmp_4001 : tmp_4007;
-    wire tmp_4010 = vr0_wresp_fire & tmp_1214;
-    wire [4:0] tmp_4012 = {1'b0, vr0_head};
-    wire [4:0] tmp_4013 = tmp_4012 + tmp_3243;
-    wire [3:0] tmp_4014 = tmp_4013[3:0];
-    wire [3:0] tmp_4015 = tmp_4010 ? tmp_4014 : vr0_head;
-    wire [4:0] tmp_4018 = {1'b0, vr0_tail};
-    wire [4:0] tmp_4019 = tmp_4018 + tmp_3243;
-    wire [3:0] tmp_4020 = tmp_4019[3:0];
-    wire [3:0] tmp_4021 = vr0_issued ? tmp_4020 : vr0_tail;
-    wire [5:0] tmp_4022 = {1'b0, vr0_count};
-    wire tmp_4023 = vr0_issued ? 1'h1 : 1'h0;
-    wire [5:0] tmp_4024 = {{5{1'b0}}, tmp_4023};
-    wire [5:0] tmp_4025 = tmp_4022 + tmp_4024;
-    wire [6:0] tmp_4026 = {1'b0, tmp_4025};
-    wire signed [6:0] tmp_4027 = tmp_4026;
-    wire tmp_4028 = tmp_4010 ? 1'h1 : 1'h0;
-    wire [6:0] tmp_4029 = {{6{1'b0}}, tmp_4028};
-    wire signed [6:0] tmp_4030 = tmp_4029;
-    wire signed [6:0] tmp_4031 = tmp_4027 - tmp_4030;
-    wire [4:0] tmp_4032 = tmp_4031[4:0];
-    wire tmp_4033 = vr0_tail == 4'h0;
-    wire tmp_4034 = vr0_issued & tmp_4033;
-    wire tmp_4035 = vr0_head == 4'h0;
-    wire tmp_4036 = tmp_4010 & tmp_4035;
-    wire [18:0] tmp_4037 = tmp_4036 ? vr0_wblk_0 : vr0_wblk_0;
-    wire [18:0] tmp_4038 = tmp_4034 ? tmp_1129 : tmp_4037;
-    wire tmp_4039 = tmp_4036 ? 1'h0 : vr0_wv_0;
-    wire tmp_4040 = tmp_4034 ? 1'h1 : tmp_4039;
-    wire tmp_4041 = vr0_tail == 4'h1;
-    wire tmp_4042 = vr0_issued & tmp_4041;
-    wire tmp_4043 = vr0_head == 4'h1;
-    wire tmp_4044 = tmp_4010 & tmp_4043;
-    wire [18:0] tmp_4045 = tmp_4044 ? vr0_wblk_1 : vr0_wblk_1;
-    wire [18:0] tmp_4046 = tmp_4042 ? tmp_1129 : tmp_4045;
-    wire tmp_4047 = tmp_4044 ? 1'h0 : vr0_wv_1;
-    wire tmp_4048 = tmp_4042 ? 1'h1 : tmp_4047;
-    wire tmp_4049 = vr0_tail == 4'h2;
-    wire tmp_4050 = vr0_issued & tmp_4049;
-    wire tmp_4051 = vr0_head == 4'h2;
-    wire tmp_4052 = tmp_4010 & tmp_4051;
-    wire [18:0] tmp_4053 = tmp_4052 ? vr0_wblk_2 : vr0_wblk_2;
-    wire [18:0] tmp_4054 = tmp_4050 ? tmp_1129 : tmp_4053;
-    wire tmp_4055 = tmp_4052 ? 1'h0 : vr0_wv_2;
-    wire tmp_4056 = tmp_4050 ? 1'h1 : tmp_4055;
-    wire tmp_4057 = vr0_tail == 4'h3;
-    wire tmp_4058 = vr0_issued & tmp_4057;
-    wire tmp_4059 = vr0_head == 4'h3;
-    wire tmp_4060 = tmp_4010 & tmp_4059;
-    wire [18:0] tmp_4061 = tmp_4060 ? vr0_wblk_3 : vr0_wblk_3;
-    wire [18:0] tmp_4062 = tmp_4058 ? tmp_1129 : tmp_4061;
-    wire tmp_4063 = tmp_4060 ? 1'h0 : vr0_wv_3;
-    wire tmp_4064 = tmp_4058 ? 1'h1 : tmp_4063;
-    wire tmp_4065 = vr0_tail == 4'h4;
-    wire tmp_4066 = vr0_issued & tmp_4065;
-    wire tmp_4067 = vr0_head == 4'h4;
-    wire tmp_4068 = tmp_4010 & tmp_4067;
-    wire [18:0] tmp_4069 = tmp_4068 ? vr0_wblk_4 : vr0_wblk_4;
-    wire [18:0] tmp_4070 = tmp_4066 ? tmp_1129 : tmp_4069;
-    wire tmp_4071 = tmp_4068 ? 1'h0 : vr0_wv_4;
-    wire tmp_4072 = tmp_4066 ? 1'h1 : tmp_4071;
-    wire tmp_4073 = vr0_tail == 4'h5;
-    wire tmp_4074 = vr0_issued & tmp_4073;
-    wire tmp_4075 = vr0_head == 4'h5;
-    wire tmp_4076 = tmp_4010 & tmp_4075;
-    wire [18:0] tmp_4077 = tmp_4076 ? vr0_wblk_5 : vr0_wblk_5;
-    wire [18:0] tmp_4078 = tmp_4074 ? tmp_1129 : tmp_4077;
-    wire tmp_4079 = tmp_4076 ? 1'h0 : vr0_wv_5;
-    wire tmp_4080 = tmp_4074 ? 1'h1 : tmp_4079;
-    wire tmp_4081 = vr0_tail == 4'h6;
-    wire tmp_4082 = vr0_issued & tmp_4081;
-    wire tmp_4083 = vr0_head == 4'h6;
-    wire tmp_4084 = tmp_4010 & tmp_4083;
-    wire [18:0] tmp_4085 = tmp_4084 ? vr0_wblk_6 : vr0_wblk_6;
-    wire [18:0] tmp_4086 = tmp_4082 ? tmp_1129 : tmp_4085;
-    wire tmp_4087 = tmp_4084 ? 1'h0 : vr0_wv_6;
-    wire tmp_4088 = tmp_4082 ? 1'h1 : tmp_4087;
-    wire tmp_4089 = vr0_tail == 4'h7;
-    wire tmp_4090 = vr0_issued & tmp_4089;
-    wire tmp_4091 = vr0_head == 4'h7;
-    wire tmp_4092 = tmp_4010 & tmp_4091;
-    wire [18:0] tmp_4093 = tmp_4092 ? vr0_wblk_7 : vr0_wblk_7;
-    wire [18:0] tmp_4094 = tmp_4090 ? tmp_1129 : tmp_4093;
-    wire tmp_4095 = tmp_4092 ? 1'h0 : vr0_wv_7;
-    wire tmp_4096 = tmp_4090 ? 1'h1 : tmp_4095;
-    wire tmp_4097 = vr0_tail == 4'h8;
-    wire tmp_4098 = vr0_issued & tmp_4097;
-    wire tmp_4099 = vr0_head == 4'h8;
-    wire tmp_4100 = tmp_4010 & tmp_4099;
-    wire [18:0] tmp_4101 = tmp_4100 ? vr0_wblk_8 : vr0_wblk_8;
-    wire [18:0] tmp_4102 = tmp_4098 ? tmp_1129 : tmp_4101;
-    wire tmp_4103 = tmp_4100 ? 1'h0 : vr0_wv_8;
-    wire tmp_4104 = tmp_4098 ? 1'h1 : tmp_4103;
-    wire tmp_4105 = vr0_tail == 4'h9;
-    wire tmp_4106 = vr0_issued & tmp_4105;
-    wire tmp_4107 = vr0_head == 4'h9;
-    wire tmp_4108 = tmp_4010 & tmp_4107;
-    wire [18:0] tmp_4109 = tmp_4108 ? vr0_wblk_9 : vr0_wblk_9;
-    wire [18:0] tmp_4110 = tmp_4106 ? tmp_1129 : tmp_4109;
-    wire tmp_4111 = tmp_4108 ? 1'h0 : vr0_wv_9;
-    wire tmp_4112 = tmp_4106 ? 1'h1 : tmp_4111;
-    wire tmp_4113 = vr0_tail == 4'ha;
-    wire tmp_4114 = vr0_issued & tmp_4113;
-    wire tmp_4115 = vr0_head == 4'ha;
-    wire tmp_4116 = tmp_4010 & tmp_4115;
-    wire [18:0] tmp_4117 = tmp_4116 ? vr0_wblk_10 : vr0_wblk_10;
-    wire [18:0] tmp_4118 = tmp_4114 ? tmp_1129 : tmp_4117;
-    wire tmp_4119 = tmp_4116 ? 1'h0 : vr0_wv_10;
-    wire tmp_4120 = tmp_4114 ? 1'h1 : tmp_4119;
-    wire tmp_4121 = vr0_tail == 4'hb;
-    wire tmp_4122 = vr0_issued & tmp_4121;
-    wire tmp_4123 = vr0_head == 4'hb;
-    wire tmp_4124 = tmp_4010 & tmp_4123;
-    wire [18:0] tmp_4125 = tmp_4124 ? vr0_wblk_11 : vr0_wblk_11;
-    wire [18:0] tmp_4126 = tmp_4122 ? tmp_1129 : tmp_4125;
-    wire tmp_4127 = tmp_4124 ? 1'h0 : vr0_wv_11;
-    wire tmp_4128 = tmp_4122 ? 1'h1 : tmp_4127;
-    wire tmp_4129 = vr0_tail == 4'hc;
-    wire tmp_4130 = vr0_issued & tmp_4129;
-    wire tmp_4131 = vr0_head == 4'hc;
-    wire tmp_4132 = tmp_4010 & tmp_4131;
-    wire [18:0] tmp_4133 = tmp_4132 ? vr0_wblk_12 : vr0_wblk_12;
-    wire [18:0] tmp_4134 = tmp_4130 ? tmp_1129 : tmp_4133;
-    wire tmp_4135 = tmp_4132 ? 1'h0 : vr0_wv_12;
-    wire tmp_4136 = tmp_4130 ? 1'h1 : tmp_4135;
-    wire tmp_4137 = vr0_tail == 4'hd;
-    wire tmp_4138 = vr0_issued & tmp_4137;
-    wire tmp_4139 = vr0_head == 4'hd;
-    wire tmp_4140 = tmp_4010 & tmp_4139;
-    wire [18:0] tmp_4141 = tmp_4140 ? vr0_wblk_13 : vr0_wblk_13;
-    wire [18:0] tmp_4142 = tmp_4138 ? tmp_1129 : tmp_4141;
-    wire tmp_4143 = tmp_4140 ? 1'h0 : vr0_wv_13;
-    wire tmp_4144 = tmp_4138 ? 1'h1 : tmp_4143;
-    wire tmp_4145 = vr0_tail == 4'he;
-    wire tmp_4146 = vr0_issued & tmp_4145;
-    wire tmp_4147 = vr0_head == 4'he;
-    wire tmp_4148 = tmp_4010 & tmp_4147;
-    wire [18:0] tmp_4149 = tmp_4148 ? vr0_wblk_14 : vr0_wblk_14;
-    wire [18:0] tmp_4150 = tmp_4146 ? tmp_1129 : tmp_4149;
-    wire tmp_4151 = tmp_4148 ? 1'h0 : vr0_wv_14;
-    wire tmp_4152 = tmp_4146 ? 1'h1 : tmp_4151;
-    wire tmp_4153 = vr0_tail == 4'hf;
-    wire tmp_4154 = vr0_issued & tmp_4153;
-    wire tmp_4155 = vr0_head == 4'hf;
-    wire tmp_4156 = tmp_4010 & tmp_4155;
-    wire [18:0] tmp_4157 = tmp_4156 ? vr0_wblk_15 : vr0_wblk_15;
-    wire [18:0] tmp_4158 = tmp_4154 ? tmp_1129 : tmp_4157;
-    wire tmp_4159 = tmp_4156 ? 1'h0 : vr0_wv_15;
-    wire tmp_4160 = tmp_4154 ? 1'h1 : tmp_4159;
-    wire tmp_4161 = ~vr0_fork_taken0;
-    wire tmp_4162 = vr0_issue_valid & tmp_4161;
-    wire tmp_4163 = tmp_4162 & vr0_fork_out0_ready;
-    wire tmp_4164 = vr0_fork_taken0 | tmp_4163;
-    wire tmp_4165 = vr0_fork_in_ready ? 1'h0 : tmp_4164;
-    wire tmp_4166 = tmp_1240 & vr0_fork_out1_ready;
-    wire tmp_4167 = vr0_fork_taken1 | tmp_4166;
-    wire tmp_4168 = vr0_fork_in_ready ? 1'h0 : tmp_4167;
-    wire tmp_4170 = vr0_pend_wr_ptr == 4'hf;
-    wire [4:0] tmp_4171 = {1'b0, vr0_pend_wr_ptr};
-    wire [4:0] tmp_4172 = tmp_4171 + tmp_3243;
-    wire [3:0] tmp_4173 = tmp_4172[3:0];
-    wire [3:0] tmp_4174 = tmp_4170 ? 4'h0 : tmp_4173;
-    wire tmp_4177 = vr0_pend_rd_ptr == 4'hf;
-    wire [4:0] tmp_4178 = {1'b0, vr0_pend_rd_ptr};
-    wire [4:0] tmp_4179 = tmp_4178 + tmp_3243;
-    wire [3:0] tmp_4180 = tmp_4179[3:0];
-    wire [3:0] tmp_4181 = tmp_4177 ? 4'h0 : tmp_4180;
-    wire [5:0] tmp_4183 = tmp_1232 + tmp_3255;
-    wire [4:0] tmp_4184 = tmp_4183[4:0];
-    wire [4:0] tmp_4185 = vr0_pend_fetch ? vr0_pend_count : tmp_4184;
-    wire signed [5:0] tmp_4186 = tmp_1232;
-    wire signed [5:0] tmp_4187 = tmp_4186 - tmp_3260;
-    wire [4:0] tmp_4188 = tmp_4187[4:0];
-    wire [4:0] tmp_4189 = vr0_pend_fetch ? tmp_4188 : vr0_pend_count;
-    wire [4:0] tmp_4190 = vr0_pend_push ? tmp_4185 : tmp_4189;
-    wire tmp_4191 = ~tmp_1248;
-    wire tmp_4192 = vr0_pend_out_valid & tmp_4191;
-    wire tmp_4193 = vr0_pend_fetch | tmp_4192;
-    wire tmp_4194 = tmp_4162 & dsi0_rd_req_ready;
-    wire tmp_4195 = ~tmp_1273;
-    wire tmp_4196 = dsi0_rd_busy & tmp_4195;
-    wire tmp_4197 = tmp_4194 ? 1'h1 : tmp_4196;
-    wire [27:0] tmp_4198 = {{9{1'b0}}, tmp_1129};
-    wire [27:0] tmp_4199 = tmp_1499 + tmp_4198;
-    wire [26:0] tmp_4200 = tmp_4199[26:0];
-    wire [31:0] tmp_4201 = {tmp_4200, 5'h0};
-    wire [28:0] tmp_4202 = tmp_4201[31:3];
-    wire [31:0] tmp_4203 = {tmp_4202, 3'h0};
-    wire [32:0] tmp_4204 = {1'b0, dsi0_rd_addr};
-    wire [4:0] tmp_4205 = {1'b0, dsi0_rd_len};
-    wire [4:0] tmp_4206 = tmp_4205 + tmp_3243;
-    wire [7:0] tmp_4207 = {tmp_4206, 3'h0};
-    wire [32:0] tmp_4208 = {{25{1'b0}}, tmp_4207};
-    wire [32:0] tmp_4209 = tmp_4204 + tmp_4208;
-    wire [31:0] tmp_4210 = tmp_4209[31:0];
-    wire [31:0] tmp_4211 = dsi0_rd_valid ? tmp_4210 : dsi0_rd_addr;
-    wire [31:0] tmp_4212 = tmp_4194 ? tmp_4203 : tmp_4211;
-    wire [5:0] tmp_4213 = {{2{1'b0}}, dsi0_rd_rem};
-    wire signed [5:0] tmp_4214 = tmp_4213;
-    wire [5:0] tmp_4215 = {1'b0, tmp_4206};
-    wire signed [5:0] tmp_4216 = tmp_4215;
-    wire signed [5:0] tmp_4217 = tmp_4214 - tmp_4216;
-    wire [3:0] tmp_4218 = tmp_4217[3:0];
-    wire [3:0] tmp_4219 = dsi0_rd_valid ? tmp_4218 : dsi0_rd_rem;
-    wire [3:0] tmp_4220 = tmp_4194 ? 4'h3 : tmp_4219;
-    wire tmp_4221 = ~dsi0_ar_valid;
-    wire tmp_4223 = dsi0_ar_valid & dsi0_ar_out_ready;
-    wire tmp_4224 = tmp_4221 | tmp_4223;
-    wire tmp_4225 = dsi0_ar_skid_valid & tmp_4224;
-    wire tmp_4227 = dsi0_ar_push & tmp_4224;
-    wire tmp_4228 = tmp_4225 | tmp_4227;
-    wire tmp_4229 = ~tmp_4223;
-    wire tmp_4230 = dsi0_ar_valid & tmp_4229;
-    wire tmp_4231 = tmp_4228 ? 1'h1 : tmp_4230;
-    wire tmp_4232 = ~tmp_4224;
-    wire tmp_4233 = dsi0_ar_push & tmp_4232;
-    wire tmp_4234 = dsi0_ar_skid_valid | tmp_4233;
-    wire tmp_4235 = tmp_4225 ? 1'h0 : tmp_4234;
-    wire [31:0] tmp_4237 = tmp_4225 ? dsi0_ar_skid_addr : dsi0_rd_addr;
-    wire [7:0] tmp_4239 = {{4{1'b0}}, dsi0_rd_len};
-    wire [7:0] tmp_4240 = tmp_4225 ? dsi0_ar_skid_len : tmp_4239;
-    wire tmp_4242 = dsi0_rinfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_4243 = {1'b0, dsi0_rinfo_wr_ptr};
-    wire [3:0] tmp_4244 = tmp_4243 + tmp_3097;
-    wire [2:0] tmp_4245 = tmp_4244[2:0];
-    wire [2:0] tmp_4246 = tmp_4242 ? 3'h0 : tmp_4245;
-    wire tmp_4249 = dsi0_rinfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_4250 = {1'b0, dsi0_rinfo_rd_ptr};
-    wire [3:0] tmp_4251 = tmp_4250 + tmp_3097;
-    wire [2:0] tmp_4252 = tmp_4251[2:0];
-    wire [2:0] tmp_4253 = tmp_4249 ? 3'h0 : tmp_4252;
-    wire [4:0] tmp_4255 = tmp_1280 + tmp_3243;
-    wire [3:0] tmp_4256 = tmp_4255[3:0];
-    wire [3:0] tmp_4257 = dsi0_rinfo_fetch ? dsi0_rinfo_count : tmp_4256;
-    wire signed [4:0] tmp_4258 = tmp_1280;
-    wire signed [4:0] tmp_4259 = tmp_3243;
-    wire signed [4:0] tmp_4260 = tmp_4258 - tmp_4259;
-    wire [3:0] tmp_4261 = tmp_4260[3:0];
-    wire [3:0] tmp_4262 = dsi0_rinfo_fetch ? tmp_4261 : dsi0_rinfo_count;
-    wire [3:0] tmp_4263 = dsi0_rinfo_push ? tmp_4257 : tmp_4262;
-    wire tmp_4264 = ~tmp_1294;
-    wire tmp_4265 = dsi0_rinfo_out_valid & tmp_4264;
-    wire tmp_4266 = dsi0_rinfo_fetch | tmp_4265;
-    wire tmp_4267 = ~dsi0_r_valid;
-    wire tmp_4269 = dsi0_r_valid & dsi0_r_out_ready;
-    wire tmp_4270 = tmp_4267 | tmp_4269;
-    wire tmp_4271 = dsi0_r_skid_valid & tmp_4270;
-    wire tmp_4273 = dsi0_r_push & tmp_4270;
-    wire tmp_4274 = tmp_4271 | tmp_4273;
-    wire tmp_4275 = ~tmp_4269;
-    wire tmp_4276 = dsi0_r_valid & tmp_4275;
-    wire tmp_4277 = tmp_4274 ? 1'h1 : tmp_4276;
-    wire tmp_4278 = ~tmp_4270;
-    wire tmp_4279 = dsi0_r_push & tmp_4278;
-    wire tmp_4280 = dsi0_r_skid_valid | tmp_4279;
-    wire tmp_4281 = tmp_4271 ? 1'h0 : tmp_4280;
-    wire [63:0] tmp_4284 = tmp_4271 ? dsi0_r_skid_data : m_axi_dsi0_rdata;
-    wire [1:0] tmp_4287 = tmp_4271 ? dsi0_r_skid_resp : m_axi_dsi0_rresp;
-    wire tmp_4290 = tmp_4271 ? dsi0_r_skid_last : m_axi_dsi0_rlast;
-    wire tmp_4292 = vr0_wreq_valid & dsi0_wr_req_ready;
-    wire tmp_4293 = ~tmp_1330;
-    wire tmp_4294 = dsi0_wr_busy & tmp_4293;
-    wire tmp_4295 = tmp_4292 ? 1'h1 : tmp_4294;
-    wire [28:0] tmp_4297 = vr0_wreq_addr[31:3];
-    wire [31:0] tmp_4298 = {tmp_4297, 3'h0};
-    wire [32:0] tmp_4299 = {1'b0, dsi0_wr_addr};
-    wire [4:0] tmp_4300 = {1'b0, dsi0_wr_len};
-    wire [4:0] tmp_4301 = tmp_4300 + tmp_3243;
-    wire [7:0] tmp_4302 = {tmp_4301, 3'h0};
-    wire [32:0] tmp_4303 = {{25{1'b0}}, tmp_4302};
-    wire [32:0] tmp_4304 = tmp_4299 + tmp_4303;
-    wire [31:0] tmp_4305 = tmp_4304[31:0];
-    wire [31:0] tmp_4306 = dsi0_wr_valid ? tmp_4305 : dsi0_wr_addr;
-    wire [31:0] tmp_4307 = tmp_4292 ? tmp_4298 : tmp_4306;
-    wire [5:0] tmp_4309 = {{2{1'b0}}, dsi0_wr_rem};
-    wire signed [5:0] tmp_4310 = tmp_4309;
-    wire [5:0] tmp_4311 = {1'b0, tmp_4301};
-    wire signed [5:0] tmp_4312 = tmp_4311;
-    wire signed [5:0] tmp_4313 = tmp_4310 - tmp_4312;
-    wire [3:0] tmp_4314 = tmp_4313[3:0];
-    wire [3:0] tmp_4315 = dsi0_wr_valid ? tmp_4314 : dsi0_wr_rem;
-    wire [3:0] tmp_4316 = tmp_4292 ? vr0_wreq_len : tmp_4315;
-    wire tmp_4317 = ~dsi0_aw_valid;
-    wire tmp_4319 = dsi0_aw_valid & dsi0_aw_out_ready;
-    wire tmp_4320 = tmp_4317 | tmp_4319;
-    wire tmp_4321 = dsi0_aw_skid_valid & tmp_4320;
-    wire tmp_4323 = dsi0_aw_push & tmp_4320;
-    wire tmp_4324 = tmp_4321 | tmp_4323;
-    wire tmp_4325 = ~tmp_4319;
-    wire tmp_4326 = dsi0_aw_valid & tmp_4325;
-    wire tmp_4327 = tmp_4324 ? 1'h1 : tmp_4326;
-    wire tmp_4328 = ~tmp_4320;
-    wire tmp_4329 = dsi0_aw_push & tmp_4328;
-    wire tmp_4330 = dsi0_aw_skid_valid | tmp_4329;
-    wire tmp_4331 = tmp_4321 ? 1'h0 : tmp_4330;
-    wire [31:0] tmp_4333 = tmp_4321 ? dsi0_aw_skid_addr : dsi0_wr_addr;
-    wire [7:0] tmp_4335 = {{4{1'b0}}, dsi0_wr_len};
-    wire [7:0] tmp_4336 = tmp_4321 ? dsi0_aw_skid_len : tmp_4335;
-    wire tmp_4338 = dsi0_winfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_4339 = {1'b0, dsi0_winfo_wr_ptr};
-    wire [3:0] tmp_4340 = tmp_4339 + tmp_3097;
-    wire [2:0] tmp_4341 = tmp_4340[2:0];
-    wire [2:0] tmp_4342 = tmp_4338 ? 3'h0 : tmp_4341;
-    wire tmp_4345 = dsi0_winfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_4346 = {1'b0, dsi0_winfo_rd_ptr};
-    wire [3:0] tmp_4347 = tmp_4346 + tmp_3097;
-    wire [2:0] tmp_4348 = tmp_4347[2:0];
-    wire [2:0] tmp_4349 = tmp_4345 ? 3'h0 : tmp_4348;
-    wire [4:0] tmp_4351 = tmp_1337 + tmp_3243;
-    wire [3:0] tmp_4352 = tmp_4351[3:0];
-    wire [3:0] tmp_4353 = dsi0_winfo_fetch ? dsi0_winfo_count : tmp_4352;
-    wire signed [4:0] tmp_4354 = tmp_1337;
-    wire signed [4:0] tmp_4355 = tmp_4354 - tmp_4259;
-    wire [3:0] tmp_4356 = tmp_4355[3:0];
-    wire [3:0] tmp_4357 = dsi0_winfo_fetch ? tmp_4356 : dsi0_winfo_count;
-    wire [3:0] tmp_4358 = dsi0_winfo_push ? tmp_4353 : tmp_4357;
-    wire tmp_4359 = ~tmp_1351;
-    wire tmp_4360 = dsi0_winfo_out_valid & tmp_4359;
-    wire tmp_4361 = dsi0_winfo_fetch | tmp_4360;
-    wire tmp_4363 = dsi0_binfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_4364 = {1'b0, dsi0_binfo_wr_ptr};
-    wire [3:0] tmp_4365 = tmp_4364 + tmp_3097;
-    wire [2:0] tmp_4366 = tmp_4365[2:0];
-    wire [2:0] tmp_4367 = tmp_4363 ? 3'h0 : tmp_4366;
-    wire tmp_4370 = dsi0_binfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_4371 = {1'b0, dsi0_binfo_rd_ptr};
-    wire [3:0] tmp_4372 = tmp_4371 + tmp_3097;
-    wire [2:0] tmp_4373 = tmp_4372[2:0];
-    wire [2:0] tmp_4374 = tmp_4370 ? 3'h0 : tmp_4373;
-    wire [4:0] tmp_4376 = tmp_1355 + tmp_3243;
-    wire [3:0] tmp_4377 = tmp_4376[3:0];
-    wire [3:0] tmp_4378 = dsi0_binfo_fetch ? dsi0_binfo_count : tmp_4377;
-    wire signed [4:0] tmp_4379 = tmp_1355;
-    wire signed [4:0] tmp_4380 = tmp_4379 - tmp_4259;
-    wire [3:0] tmp_4381 = tmp_4380[3:0];
-    wire [3:0] tmp_4382 = dsi0_binfo_fetch ? tmp_4381 : dsi0_binfo_count;
-    wire [3:0] tmp_4383 = dsi0_binfo_push ? tmp_4378 : tmp_4382;
-    wire tmp_4384 = ~tmp_1369;
-    wire tmp_4385 = dsi0_binfo_out_valid & tmp_4384;
-    wire tmp_4386 = dsi0_binfo_fetch | tmp_4385;
-    wire tmp_4387 = dsi0_wdata_valid & dsi0_to_w_ready;
-    wire [4:0] tmp_4388 = {1'b0, dsi0_wbeat};
-    wire [4:0] tmp_4389 = tmp_4388 + tmp_3243;
-    wire [3:0] tmp_4390 = tmp_4389[3:0];
-    wire [3:0] tmp_4391 = dsi0_wlast ? 4'h0 : tmp_4390;
-    wire [3:0] tmp_4392 = tmp_4387 ? tmp_4391 : dsi0_wbeat;
-    wire tmp_4393 = ~dsi0_w_valid;
-    wire tmp_4395 = dsi0_w_valid & dsi0_w_out_ready;
-    wire tmp_4396 = tmp_4393 | tmp_4395;
-    wire tmp_4397 = dsi0_w_skid_valid & tmp_4396;
-    wire tmp_4399 = dsi0_w_push & tmp_4396;
-    wire tmp_4400 = tmp_4397 | tmp_4399;
-    wire tmp_4401 = ~tmp_4395;
-    wire tmp_4402 = dsi0_w_valid & tmp_4401;
-    wire tmp_4403 = tmp_4400 ? 1'h1 : tmp_4402;
-    wire tmp_4404 = ~tmp_4396;
-    wire tmp_4405 = dsi0_w_push & tmp_4404;
-    wire tmp_4406 = dsi0_w_skid_valid | tmp_4405;
-    wire tmp_4407 = tmp_4397 ? 1'h0 : tmp_4406;
-    wire [63:0] tmp_4410 = tmp_4397 ? dsi0_w_skid_data : vr0_wd_data;
-    wire [7:0] tmp_4413 = tmp_4397 ? dsi0_w_skid_strb : 8'hff;
-    wire tmp_4415 = tmp_4397 ? dsi0_w_skid_last : dsi0_wlast;
-    wire tmp_4416 = ~dsi0_b_valid;
-    wire tmp_4418 = dsi0_b_valid & dsi0_b_out_ready;
-    wire tmp_4419 = tmp_4416 | tmp_4418;
-    wire tmp_4420 = dsi0_b_skid_valid & tmp_4419;
-    wire tmp_4422 = dsi0_b_push & tmp_4419;
-    wire tmp_4423 = tmp_4420 | tmp_4422;
-    wire tmp_4424 = ~tmp_4418;
-    wire tmp_4425 = dsi0_b_valid & tmp_4424;
-    wire tmp_4426 = tmp_4423 ? 1'h1 : tmp_4425;
-    wire tmp_4427 = ~tmp_4419;
-    wire tmp_4428 = dsi0_b_push & tmp_4427;
-    wire tmp_4429 = dsi0_b_skid_valid | tmp_4428;
-    wire tmp_4430 = tmp_4420 ? 1'h0 : tmp_4429;
-    wire [1:0] tmp_4433 = tmp_4420 ? dsi0_b_skid_resp : m_axi_dsi0_bresp;
-    wire tmp_4434 = dsi0_b_both & tmp_1400;
-    wire tmp_4437 = dsi0_b_resp != 2'h0;
-    wire tmp_4438 = dsi0_werr | tmp_4437;
-    wire tmp_4439 = dsi0_binfo_rdata ? 1'h0 : tmp_4438;
-    wire tmp_4440 = tmp_4434 ? tmp_4439 : dsi0_werr;
-    wire [2:0] tmp_4441 = {1'b0, vr0_beat};
-    wire [2:0] tmp_4442 = tmp_4441 + tmp_2851;
-    wire [1:0] tmp_4443 = tmp_4442[1:0];
-    wire [1:0] tmp_4444 = tmp_1473 ? 2'h0 : tmp_4443;
-    wire [1:0] tmp_4445 = vr0_rd_fire ? tmp_4444 : vr0_beat;
-    wire tmp_4446 = tmp_1520 & vr0_wfork_out0_ready;
-    wire tmp_4447 = vr0_wfork_taken0 | tmp_4446;
-    wire tmp_4448 = vr0_wfork_in_ready ? 1'h0 : tmp_4447;
-    wire tmp_4449 = tmp_1491 & vr0_wfork_out1_ready;
-    wire tmp_4450 = vr0_wfork_taken1 | tmp_4449;
-    wire tmp_4451 = vr0_wfork_in_ready ? 1'h0 : tmp_4450;
-    wire tmp_4452 = tmp_1919 & vr1_clr_active;
-    wire tmp_4454 = vr1_clr_resps == 32'h1;
-    wire tmp_4455 = tmp_4454 ? 1'h0 : vr1_clr_active;
-    wire tmp_4456 = tmp_4452 ? tmp_4455 : vr1_clr_active;
-    wire tmp_4457 = vu_clear_taken ? 1'h1 : tmp_4456;
-    wire tmp_4458 = tmp_1885 & vr1_wreq_ready;
-    wire [32:0] tmp_4459 = {1'b0, vr1_clr_reqs};
-    wire signed [32:0] tmp_4460 = tmp_4459;
-    wire signed [32:0] tmp_4461 = tmp_4460 - tmp_3978;
-    wire [31:0] tmp_4462 = tmp_4461[31:0];
-    wire [31:0] tmp_4463 = tmp_4458 ? tmp_4462 : vr1_clr_reqs;
-    wire [31:0] tmp_4464 = vu_clear_taken ? 32'h41eb : tmp_4463;
-    wire tmp_4465 = tmp_1910 & vr1_wd_ready;
-    wire [32:0] tmp_4466 = {1'b0, vr1_clr_beats};
-    wire signed [32:0] tmp_4467 = tmp_4466;
-    wire signed [32:0] tmp_4468 = tmp_4467 - tmp_3978;
-    wire [31:0] tmp_4469 = tmp_4468[31:0];
-    wire [31:0] tmp_4470 = tmp_4465 ? tmp_4469 : vr1_clr_beats;
-    wire [31:0] tmp_4471 = vu_clear_taken ? 32'h41eb0 : tmp_4470;
-    wire [32:0] tmp_4472 = {1'b0, vr1_clr_resps};
+    wire [31:0] tmp_3995 = tmp_3990 ? tmp_3994 : vr0_clr_beats;
+    wire [31:0] tmp_3996 = vu_clear_taken ? 32'h41eb0 : tmp_3995;
+    wire [32:0] tmp_3997 = {1'b0, vr0_clr_resps};
+    wire signed [32:0] tmp_3998 = tmp_3997;
+    wire signed [32:0] tmp_3999 = tmp_3998 - tmp_3984;
+    wire [31:0] tmp_4000 = tmp_3999[31:0];
+    wire [31:0] tmp_4001 = tmp_3974 ? tmp_4000 : vr0_clr_resps;
+    wire [31:0] tmp_4002 = vu_clear_taken ? 32'h41eb : tmp_4001;
+    wire [31:0] tmp_4003 = {tmp_1498, 5'h0};
+    wire [32:0] tmp_4004 = {1'b0, tmp_4003};
+    wire [32:0] tmp_4005 = 33'h0;
+    wire [32:0] tmp_4006 = tmp_4004 + tmp_4005;
+    wire [31:0] tmp_4007 = tmp_4006[31:0];
+    wire [32:0] tmp_4008 = {1'b0, vr0_clr_addr};
+    wire [32:0] tmp_4010 = 33'h200;
+    wire [32:0] tmp_4011 = tmp_4008 + tmp_4010;
+    wire [31:0] tmp_4012 = tmp_4011[31:0];
+    wire [31:0] tmp_4013 = tmp_3981 ? tmp_4012 : vr0_clr_addr;
+    wire [31:0] tmp_4014 = vu_clear_taken ? tmp_4007 : tmp_4013;
+    wire [5:0] tmp_4015 = {1'b0, vr0_count};
+    wire tmp_4017 = vr0_issued ? 1'h1 : 1'h0;
+    wire [5:0] tmp_4018 = {{5{1'b0}}, tmp_4017};
+    wire [5:0] tmp_4019 = tmp_4015 + tmp_4018;
+    wire [6:0] tmp_4020 = {1'b0, tmp_4019};
+    wire signed [6:0] tmp_4021 = tmp_4020;
+    wire tmp_4023 = vr0_wresp_fire & tmp_1214;
+    wire tmp_4024 = tmp_4023 ? 1'h1 : 1'h0;
+    wire [6:0] tmp_4025 = {{6{1'b0}}, tmp_4024};
+    wire signed [6:0] tmp_4026 = tmp_4025;
+    wire signed [6:0] tmp_4027 = tmp_4021 - tmp_4026;
+    wire [4:0] tmp_4028 = tmp_4027[4:0];
+    wire [4:0] tmp_4030 = {1'b0, vr0_head};
+    wire [4:0] tmp_4031 = tmp_4030 + tmp_3249;
+    wire [3:0] tmp_4032 = tmp_4031[3:0];
+    wire [3:0] tmp_4033 = tmp_4023 ? tmp_4032 : vr0_head;
+    wire [4:0] tmp_4035 = {1'b0, vr0_tail};
+    wire [4:0] tmp_4036 = tmp_4035 + tmp_3249;
+    wire [3:0] tmp_4037 = tmp_4036[3:0];
+    wire [3:0] tmp_4038 = vr0_issued ? tmp_4037 : vr0_tail;
+    wire tmp_4039 = vr0_tail == 4'h0;
+    wire tmp_4040 = vr0_issued & tmp_4039;
+    wire tmp_4041 = vr0_head == 4'h0;
+    wire tmp_4042 = tmp_4023 & tmp_4041;
+    wire [18:0] tmp_4043 = tmp_4042 ? vr0_wblk_0 : vr0_wblk_0;
+    wire [18:0] tmp_4044 = tmp_4040 ? tmp_1129 : tmp_4043;
+    wire tmp_4045 = tmp_4042 ? 1'h0 : vr0_wv_0;
+    wire tmp_4046 = tmp_4040 ? 1'h1 : tmp_4045;
+    wire tmp_4047 = vr0_tail == 4'h1;
+    wire tmp_4048 = vr0_issued & tmp_4047;
+    wire tmp_4049 = vr0_head == 4'h1;
+    wire tmp_4050 = tmp_4023 & tmp_4049;
+    wire [18:0] tmp_4051 = tmp_4050 ? vr0_wblk_1 : vr0_wblk_1;
+    wire [18:0] tmp_4052 = tmp_4048 ? tmp_1129 : tmp_4051;
+    wire tmp_4053 = tmp_4050 ? 1'h0 : vr0_wv_1;
+    wire tmp_4054 = tmp_4048 ? 1'h1 : tmp_4053;
+    wire tmp_4055 = vr0_tail == 4'h2;
+    wire tmp_4056 = vr0_issued & tmp_4055;
+    wire tmp_4057 = vr0_head == 4'h2;
+    wire tmp_4058 = tmp_4023 & tmp_4057;
+    wire [18:0] tmp_4059 = tmp_4058 ? vr0_wblk_2 : vr0_wblk_2;
+    wire [18:0] tmp_4060 = tmp_4056 ? tmp_1129 : tmp_4059;
+    wire tmp_4061 = tmp_4058 ? 1'h0 : vr0_wv_2;
+    wire tmp_4062 = tmp_4056 ? 1'h1 : tmp_4061;
+    wire tmp_4063 = vr0_tail == 4'h3;
+    wire tmp_4064 = vr0_issued & tmp_4063;
+    wire tmp_4065 = vr0_head == 4'h3;
+    wire tmp_4066 = tmp_4023 & tmp_4065;
+    wire [18:0] tmp_4067 = tmp_4066 ? vr0_wblk_3 : vr0_wblk_3;
+    wire [18:0] tmp_4068 = tmp_4064 ? tmp_1129 : tmp_4067;
+    wire tmp_4069 = tmp_4066 ? 1'h0 : vr0_wv_3;
+    wire tmp_4070 = tmp_4064 ? 1'h1 : tmp_4069;
+    wire tmp_4071 = vr0_tail == 4'h4;
+    wire tmp_4072 = vr0_issued & tmp_4071;
+    wire tmp_4073 = vr0_head == 4'h4;
+    wire tmp_4074 = tmp_4023 & tmp_4073;
+    wire [18:0] tmp_4075 = tmp_4074 ? vr0_wblk_4 : vr0_wblk_4;
+    wire [18:0] tmp_4076 = tmp_4072 ? tmp_1129 : tmp_4075;
+    wire tmp_4077 = tmp_4074 ? 1'h0 : vr0_wv_4;
+    wire tmp_4078 = tmp_4072 ? 1'h1 : tmp_4077;
+    wire tmp_4079 = vr0_tail == 4'h5;
+    wire tmp_4080 = vr0_issued & tmp_4079;
+    wire tmp_4081 = vr0_head == 4'h5;
+    wire tmp_4082 = tmp_4023 & tmp_4081;
+    wire [18:0] tmp_4083 = tmp_4082 ? vr0_wblk_5 : vr0_wblk_5;
+    wire [18:0] tmp_4084 = tmp_4080 ? tmp_1129 : tmp_4083;
+    wire tmp_4085 = tmp_4082 ? 1'h0 : vr0_wv_5;
+    wire tmp_4086 = tmp_4080 ? 1'h1 : tmp_4085;
+    wire tmp_4087 = vr0_tail == 4'h6;
+    wire tmp_4088 = vr0_issued & tmp_4087;
+    wire tmp_4089 = vr0_head == 4'h6;
+    wire tmp_4090 = tmp_4023 & tmp_4089;
+    wire [18:0] tmp_4091 = tmp_4090 ? vr0_wblk_6 : vr0_wblk_6;
+    wire [18:0] tmp_4092 = tmp_4088 ? tmp_1129 : tmp_4091;
+    wire tmp_4093 = tmp_4090 ? 1'h0 : vr0_wv_6;
+    wire tmp_4094 = tmp_4088 ? 1'h1 : tmp_4093;
+    wire tmp_4095 = vr0_tail == 4'h7;
+    wire tmp_4096 = vr0_issued & tmp_4095;
+    wire tmp_4097 = vr0_head == 4'h7;
+    wire tmp_4098 = tmp_4023 & tmp_4097;
+    wire [18:0] tmp_4099 = tmp_4098 ? vr0_wblk_7 : vr0_wblk_7;
+    wire [18:0] tmp_4100 = tmp_4096 ? tmp_1129 : tmp_4099;
+    wire tmp_4101 = tmp_4098 ? 1'h0 : vr0_wv_7;
+    wire tmp_4102 = tmp_4096 ? 1'h1 : tmp_4101;
+    wire tmp_4103 = vr0_tail == 4'h8;
+    wire tmp_4104 = vr0_issued & tmp_4103;
+    wire tmp_4105 = vr0_head == 4'h8;
+    wire tmp_4106 = tmp_4023 & tmp_4105;
+    wire [18:0] tmp_4107 = tmp_4106 ? vr0_wblk_8 : vr0_wblk_8;
+    wire [18:0] tmp_4108 = tmp_4104 ? tmp_1129 : tmp_4107;
+    wire tmp_4109 = tmp_4106 ? 1'h0 : vr0_wv_8;
+    wire tmp_4110 = tmp_4104 ? 1'h1 : tmp_4109;
+    wire tmp_4111 = vr0_tail == 4'h9;
+    wire tmp_4112 = vr0_issued & tmp_4111;
+    wire tmp_4113 = vr0_head == 4'h9;
+    wire tmp_4114 = tmp_4023 & tmp_4113;
+    wire [18:0] tmp_4115 = tmp_4114 ? vr0_wblk_9 : vr0_wblk_9;
+    wire [18:0] tmp_4116 = tmp_4112 ? tmp_1129 : tmp_4115;
+    wire tmp_4117 = tmp_4114 ? 1'h0 : vr0_wv_9;
+    wire tmp_4118 = tmp_4112 ? 1'h1 : tmp_4117;
+    wire tmp_4119 = vr0_tail == 4'ha;
+    wire tmp_4120 = vr0_issued & tmp_4119;
+    wire tmp_4121 = vr0_head == 4'ha;
+    wire tmp_4122 = tmp_4023 & tmp_4121;
+    wire [18:0] tmp_4123 = tmp_4122 ? vr0_wblk_10 : vr0_wblk_10;
+    wire [18:0] tmp_4124 = tmp_4120 ? tmp_1129 : tmp_4123;
+    wire tmp_4125 = tmp_4122 ? 1'h0 : vr0_wv_10;
+    wire tmp_4126 = tmp_4120 ? 1'h1 : tmp_4125;
+    wire tmp_4127 = vr0_tail == 4'hb;
+    wire tmp_4128 = vr0_issued & tmp_4127;
+    wire tmp_4129 = vr0_head == 4'hb;
+    wire tmp_4130 = tmp_4023 & tmp_4129;
+    wire [18:0] tmp_4131 = tmp_4130 ? vr0_wblk_11 : vr0_wblk_11;
+    wire [18:0] tmp_4132 = tmp_4128 ? tmp_1129 : tmp_4131;
+    wire tmp_4133 = tmp_4130 ? 1'h0 : vr0_wv_11;
+    wire tmp_4134 = tmp_4128 ? 1'h1 : tmp_4133;
+    wire tmp_4135 = vr0_tail == 4'hc;
+    wire tmp_4136 = vr0_issued & tmp_4135;
+    wire tmp_4137 = vr0_head == 4'hc;
+    wire tmp_4138 = tmp_4023 & tmp_4137;
+    wire [18:0] tmp_4139 = tmp_4138 ? vr0_wblk_12 : vr0_wblk_12;
+    wire [18:0] tmp_4140 = tmp_4136 ? tmp_1129 : tmp_4139;
+    wire tmp_4141 = tmp_4138 ? 1'h0 : vr0_wv_12;
+    wire tmp_4142 = tmp_4136 ? 1'h1 : tmp_4141;
+    wire tmp_4143 = vr0_tail == 4'hd;
+    wire tmp_4144 = vr0_issued & tmp_4143;
+    wire tmp_4145 = vr0_head == 4'hd;
+    wire tmp_4146 = tmp_4023 & tmp_4145;
+    wire [18:0] tmp_4147 = tmp_4146 ? vr0_wblk_13 : vr0_wblk_13;
+    wire [18:0] tmp_4148 = tmp_4144 ? tmp_1129 : tmp_4147;
+    wire tmp_4149 = tmp_4146 ? 1'h0 : vr0_wv_13;
+    wire tmp_4150 = tmp_4144 ? 1'h1 : tmp_4149;
+    wire tmp_4151 = vr0_tail == 4'he;
+    wire tmp_4152 = vr0_issued & tmp_4151;
+    wire tmp_4153 = vr0_head == 4'he;
+    wire tmp_4154 = tmp_4023 & tmp_4153;
+    wire [18:0] tmp_4155 = tmp_4154 ? vr0_wblk_14 : vr0_wblk_14;
+    wire [18:0] tmp_4156 = tmp_4152 ? tmp_1129 : tmp_4155;
+    wire tmp_4157 = tmp_4154 ? 1'h0 : vr0_wv_14;
+    wire tmp_4158 = tmp_4152 ? 1'h1 : tmp_4157;
+    wire tmp_4159 = vr0_tail == 4'hf;
+    wire tmp_4160 = vr0_issued & tmp_4159;
+    wire tmp_4161 = vr0_head == 4'hf;
+    wire tmp_4162 = tmp_4023 & tmp_4161;
+    wire [18:0] tmp_4163 = tmp_4162 ? vr0_wblk_15 : vr0_wblk_15;
+    wire [18:0] tmp_4164 = tmp_4160 ? tmp_1129 : tmp_4163;
+    wire tmp_4165 = tmp_4162 ? 1'h0 : vr0_wv_15;
+    wire tmp_4166 = tmp_4160 ? 1'h1 : tmp_4165;
+    wire tmp_4167 = ~vr0_fork_taken0;
+    wire tmp_4168 = vr0_issue_valid & tmp_4167;
+    wire tmp_4169 = tmp_4168 & vr0_fork_out0_ready;
+    wire tmp_4170 = vr0_fork_taken0 | tmp_4169;
+    wire tmp_4171 = vr0_fork_in_ready ? 1'h0 : tmp_4170;
+    wire tmp_4172 = tmp_1240 & vr0_fork_out1_ready;
+    wire tmp_4173 = vr0_fork_taken1 | tmp_4172;
+    wire tmp_4174 = vr0_fork_in_ready ? 1'h0 : tmp_4173;
+    wire tmp_4176 = vr0_pend_wr_ptr == 4'hf;
+    wire [4:0] tmp_4177 = {1'b0, vr0_pend_wr_ptr};
+    wire [4:0] tmp_4178 = tmp_4177 + tmp_3249;
+    wire [3:0] tmp_4179 = tmp_4178[3:0];
+    wire [3:0] tmp_4180 = tmp_4176 ? 4'h0 : tmp_4179;
+    wire tmp_4183 = vr0_pend_rd_ptr == 4'hf;
+    wire [4:0] tmp_4184 = {1'b0, vr0_pend_rd_ptr};
+    wire [4:0] tmp_4185 = tmp_4184 + tmp_3249;
+    wire [3:0] tmp_4186 = tmp_4185[3:0];
+    wire [3:0] tmp_4187 = tmp_4183 ? 4'h0 : tmp_4186;
+    wire [5:0] tmp_4189 = tmp_1232 + tmp_3261;
+    wire [4:0] tmp_4190 = tmp_4189[4:0];
+    wire [4:0] tmp_4191 = vr0_pend_fetch ? vr0_pend_count : tmp_4190;
+    wire signed [5:0] tmp_4192 = tmp_1232;
+    wire signed [5:0] tmp_4193 = tmp_4192 - tmp_3266;
+    wire [4:0] tmp_4194 = tmp_4193[4:0];
+    wire [4:0] tmp_4195 = vr0_pend_fetch ? tmp_4194 : vr0_pend_count;
+    wire [4:0] tmp_4196 = vr0_pend_push ? tmp_4191 : tmp_4195;
+    wire tmp_4197 = ~tmp_1248;
+    wire tmp_4198 = vr0_pend_out_valid & tmp_4197;
+    wire tmp_4199 = vr0_pend_fetch | tmp_4198;
+    wire tmp_4200 = tmp_4168 & dsi0_rd_req_ready;
+    wire tmp_4201 = ~tmp_1273;
+    wire tmp_4202 = dsi0_rd_busy & tmp_4201;
+    wire tmp_4203 = tmp_4200 ? 1'h1 : tmp_4202;
+    wire [27:0] tmp_4204 = {{9{1'b0}}, tmp_1129};
+    wire [27:0] tmp_4205 = tmp_1499 + tmp_4204;
+    wire [26:0] tmp_4206 = tmp_4205[26:0];
+    wire [31:0] tmp_4207 = {tmp_4206, 5'h0};
+    wire [28:0] tmp_4208 = tmp_4207[31:3];
+    wire [31:0] tmp_4209 = {tmp_4208, 3'h0};
+    wire [32:0] tmp_4210 = {1'b0, dsi0_rd_addr};
+    wire [4:0] tmp_4211 = {1'b0, dsi0_rd_len};
+    wire [4:0] tmp_4212 = tmp_4211 + tmp_3249;
+    wire [7:0] tmp_4213 = {tmp_4212, 3'h0};
+    wire [32:0] tmp_4214 = {{25{1'b0}}, tmp_4213};
+    wire [32:0] tmp_4215 = tmp_4210 + tmp_4214;
+    wire [31:0] tmp_4216 = tmp_4215[31:0];
+    wire [31:0] tmp_4217 = dsi0_rd_valid ? tmp_4216 : dsi0_rd_addr;
+    wire [31:0] tmp_4218 = tmp_4200 ? tmp_4209 : tmp_4217;
+    wire [5:0] tmp_4219 = {{2{1'b0}}, dsi0_rd_rem};
+    wire signed [5:0] tmp_4220 = tmp_4219;
+    wire [5:0] tmp_4221 = {1'b0, tmp_4212};
+    wire signed [5:0] tmp_4222 = tmp_4221;
+    wire signed [5:0] tmp_4223 = tmp_4220 - tmp_4222;
+    wire [3:0] tmp_4224 = tmp_4223[3:0];
+    wire [3:0] tmp_4225 = dsi0_rd_valid ? tmp_4224 : dsi0_rd_rem;
+    wire [3:0] tmp_4226 = tmp_4200 ? 4'h3 : tmp_4225;
+    wire tmp_4227 = ~dsi0_ar_valid;
+    wire tmp_4229 = dsi0_ar_valid & dsi0_ar_out_ready;
+    wire tmp_4230 = tmp_4227 | tmp_4229;
+    wire tmp_4231 = dsi0_ar_skid_valid & tmp_4230;
+    wire tmp_4233 = dsi0_ar_push & tmp_4230;
+    wire tmp_4234 = tmp_4231 | tmp_4233;
+    wire tmp_4235 = ~tmp_4229;
+    wire tmp_4236 = dsi0_ar_valid & tmp_4235;
+    wire tmp_4237 = tmp_4234 ? 1'h1 : tmp_4236;
+    wire tmp_4238 = ~tmp_4230;
+    wire tmp_4239 = dsi0_ar_push & tmp_4238;
+    wire tmp_4240 = dsi0_ar_skid_valid | tmp_4239;
+    wire tmp_4241 = tmp_4231 ? 1'h0 : tmp_4240;
+    wire [31:0] tmp_4243 = tmp_4231 ? dsi0_ar_skid_addr : dsi0_rd_addr;
+    wire [7:0] tmp_4245 = {{4{1'b0}}, dsi0_rd_len};
+    wire [7:0] tmp_4246 = tmp_4231 ? dsi0_ar_skid_len : tmp_4245;
+    wire tmp_4248 = dsi0_rinfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_4249 = {1'b0, dsi0_rinfo_wr_ptr};
+    wire [3:0] tmp_4250 = tmp_4249 + tmp_3103;
+    wire [2:0] tmp_4251 = tmp_4250[2:0];
+    wire [2:0] tmp_4252 = tmp_4248 ? 3'h0 : tmp_4251;
+    wire tmp_4255 = dsi0_rinfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_4256 = {1'b0, dsi0_rinfo_rd_ptr};
+    wire [3:0] tmp_4257 = tmp_4256 + tmp_3103;
+    wire [2:0] tmp_4258 = tmp_4257[2:0];
+    wire [2:0] tmp_4259 = tmp_4255 ? 3'h0 : tmp_4258;
+    wire [4:0] tmp_4261 = tmp_1280 + tmp_3249;
+    wire [3:0] tmp_4262 = tmp_4261[3:0];
+    wire [3:0] tmp_4263 = dsi0_rinfo_fetch ? dsi0_rinfo_count : tmp_4262;
+    wire signed [4:0] tmp_4264 = tmp_1280;
+    wire signed [4:0] tmp_4265 = tmp_3249;
+    wire signed [4:0] tmp_4266 = tmp_4264 - tmp_4265;
+    wire [3:0] tmp_4267 = tmp_4266[3:0];
+    wire [3:0] tmp_4268 = dsi0_rinfo_fetch ? tmp_4267 : dsi0_rinfo_count;
+    wire [3:0] tmp_4269 = dsi0_rinfo_push ? tmp_4263 : tmp_4268;
+    wire tmp_4270 = ~tmp_1294;
+    wire tmp_4271 = dsi0_rinfo_out_valid & tmp_4270;
+    wire tmp_4272 = dsi0_rinfo_fetch | tmp_4271;
+    wire tmp_4273 = ~dsi0_r_valid;
+    wire tmp_4275 = dsi0_r_valid & dsi0_r_out_ready;
+    wire tmp_4276 = tmp_4273 | tmp_4275;
+    wire tmp_4277 = dsi0_r_skid_valid & tmp_4276;
+    wire tmp_4279 = dsi0_r_push & tmp_4276;
+    wire tmp_4280 = tmp_4277 | tmp_4279;
+    wire tmp_4281 = ~tmp_4275;
+    wire tmp_4282 = dsi0_r_valid & tmp_4281;
+    wire tmp_4283 = tmp_4280 ? 1'h1 : tmp_4282;
+    wire tmp_4284 = ~tmp_4276;
+    wire tmp_4285 = dsi0_r_push & tmp_4284;
+    wire tmp_4286 = dsi0_r_skid_valid | tmp_4285;
+    wire tmp_4287 = tmp_4277 ? 1'h0 : tmp_4286;
+    wire [63:0] tmp_4290 = tmp_4277 ? dsi0_r_skid_data : m_axi_dsi0_rdata;
+    wire [1:0] tmp_4293 = tmp_4277 ? dsi0_r_skid_resp : m_axi_dsi0_rresp;
+    wire tmp_4296 = tmp_4277 ? dsi0_r_skid_last : m_axi_dsi0_rlast;
+    wire tmp_4298 = vr0_wreq_valid & dsi0_wr_req_ready;
+    wire tmp_4299 = ~tmp_1330;
+    wire tmp_4300 = dsi0_wr_busy & tmp_4299;
+    wire tmp_4301 = tmp_4298 ? 1'h1 : tmp_4300;
+    wire [28:0] tmp_4303 = vr0_wreq_addr[31:3];
+    wire [31:0] tmp_4304 = {tmp_4303, 3'h0};
+    wire [32:0] tmp_4305 = {1'b0, dsi0_wr_addr};
+    wire [4:0] tmp_4306 = {1'b0, dsi0_wr_len};
+    wire [4:0] tmp_4307 = tmp_4306 + tmp_3249;
+    wire [7:0] tmp_4308 = {tmp_4307, 3'h0};
+    wire [32:0] tmp_4309 = {{25{1'b0}}, tmp_4308};
+    wire [32:0] tmp_4310 = tmp_4305 + tmp_4309;
+    wire [31:0] tmp_4311 = tmp_4310[31:0];
+    wire [31:0] tmp_4312 = dsi0_wr_valid ? tmp_4311 : dsi0_wr_addr;
+    wire [31:0] tmp_4313 = tmp_4298 ? tmp_4304 : tmp_4312;
+    wire [5:0] tmp_4315 = {{2{1'b0}}, dsi0_wr_rem};
+    wire signed [5:0] tmp_4316 = tmp_4315;
+    wire [5:0] tmp_4317 = {1'b0, tmp_4307};
+    wire signed [5:0] tmp_4318 = tmp_4317;
+    wire signed [5:0] tmp_4319 = tmp_4316 - tmp_4318;
+    wire [3:0] tmp_4320 = tmp_4319[3:0];
+    wire [3:0] tmp_4321 = dsi0_wr_valid ? tmp_4320 : dsi0_wr_rem;
+    wire [3:0] tmp_4322 = tmp_4298 ? vr0_wreq_len : tmp_4321;
+    wire tmp_4323 = ~dsi0_aw_valid;
+    wire tmp_4325 = dsi0_aw_valid & dsi0_aw_out_ready;
+    wire tmp_4326 = tmp_4323 | tmp_4325;
+    wire tmp_4327 = dsi0_aw_skid_valid & tmp_4326;
+    wire tmp_4329 = dsi0_aw_push & tmp_4326;
+    wire tmp_4330 = tmp_4327 | tmp_4329;
+    wire tmp_4331 = ~tmp_4325;
+    wire tmp_4332 = dsi0_aw_valid & tmp_4331;
+    wire tmp_4333 = tmp_4330 ? 1'h1 : tmp_4332;
+    wire tmp_4334 = ~tmp_4326;
+    wire tmp_4335 = dsi0_aw_push & tmp_4334;
+    wire tmp_4336 = dsi0_aw_skid_valid | tmp_4335;
+    wire tmp_4337 = tmp_4327 ? 1'h0 : tmp_4336;
+    wire [31:0] tmp_4339 = tmp_4327 ? dsi0_aw_skid_addr : dsi0_wr_addr;
+    wire [7:0] tmp_4341 = {{4{1'b0}}, dsi0_wr_len};
+    wire [7:0] tmp_4342 = tmp_4327 ? dsi0_aw_skid_len : tmp_4341;
+    wire tmp_4344 = dsi0_winfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_4345 = {1'b0, dsi0_winfo_wr_ptr};
+    wire [3:0] tmp_4346 = tmp_4345 + tmp_3103;
+    wire [2:0] tmp_4347 = tmp_4346[2:0];
+    wire [2:0] tmp_4348 = tmp_4344 ? 3'h0 : tmp_4347;
+    wire tmp_4351 = dsi0_winfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_4352 = {1'b0, dsi0_winfo_rd_ptr};
+    wire [3:0] tmp_4353 = tmp_4352 + tmp_3103;
+    wire [2:0] tmp_4354 = tmp_4353[2:0];
+    wire [2:0] tmp_4355 = tmp_4351 ? 3'h0 : tmp_4354;
+    wire [4:0] tmp_4357 = tmp_1337 + tmp_3249;
+    wire [3:0] tmp_4358 = tmp_4357[3:0];
+    wire [3:0] tmp_4359 = dsi0_winfo_fetch ? dsi0_winfo_count : tmp_4358;
+    wire signed [4:0] tmp_4360 = tmp_1337;
+    wire signed [4:0] tmp_4361 = tmp_4360 - tmp_4265;
+    wire [3:0] tmp_4362 = tmp_4361[3:0];
+    wire [3:0] tmp_4363 = dsi0_winfo_fetch ? tmp_4362 : dsi0_winfo_count;
+    wire [3:0] tmp_4364 = dsi0_winfo_push ? tmp_4359 : tmp_4363;
+    wire tmp_4365 = ~tmp_1351;
+    wire tmp_4366 = dsi0_winfo_out_valid & tmp_4365;
+    wire tmp_4367 = dsi0_winfo_fetch | tmp_4366;
+    wire tmp_4369 = dsi0_binfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_4370 = {1'b0, dsi0_binfo_wr_ptr};
+    wire [3:0] tmp_4371 = tmp_4370 + tmp_3103;
+    wire [2:0] tmp_4372 = tmp_4371[2:0];
+    wire [2:0] tmp_4373 = tmp_4369 ? 3'h0 : tmp_4372;
+    wire tmp_4376 = dsi0_binfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_4377 = {1'b0, dsi0_binfo_rd_ptr};
+    wire [3:0] tmp_4378 = tmp_4377 + tmp_3103;
+    wire [2:0] tmp_4379 = tmp_4378[2:0];
+    wire [2:0] tmp_4380 = tmp_4376 ? 3'h0 : tmp_4379;
+    wire [4:0] tmp_4382 = tmp_1355 + tmp_3249;
+    wire [3:0] tmp_4383 = tmp_4382[3:0];
+    wire [3:0] tmp_4384 = dsi0_binfo_fetch ? dsi0_binfo_count : tmp_4383;
+    wire signed [4:0] tmp_4385 = tmp_1355;
+    wire signed [4:0] tmp_4386 = tmp_4385 - tmp_4265;
+    wire [3:0] tmp_4387 = tmp_4386[3:0];
+    wire [3:0] tmp_4388 = dsi0_binfo_fetch ? tmp_4387 : dsi0_binfo_count;
+    wire [3:0] tmp_4389 = dsi0_binfo_push ? tmp_4384 : tmp_4388;
+    wire tmp_4390 = ~tmp_1369;
+    wire tmp_4391 = dsi0_binfo_out_valid & tmp_4390;
+    wire tmp_4392 = dsi0_binfo_fetch | tmp_4391;
+    wire tmp_4393 = dsi0_wdata_valid & dsi0_to_w_ready;
+    wire [4:0] tmp_4394 = {1'b0, dsi0_wbeat};
+    wire [4:0] tmp_4395 = tmp_4394 + tmp_3249;
+    wire [3:0] tmp_4396 = tmp_4395[3:0];
+    wire [3:0] tmp_4397 = dsi0_wlast ? 4'h0 : tmp_4396;
+    wire [3:0] tmp_4398 = tmp_4393 ? tmp_4397 : dsi0_wbeat;
+    wire tmp_4399 = ~dsi0_w_valid;
+    wire tmp_4401 = dsi0_w_valid & dsi0_w_out_ready;
+    wire tmp_4402 = tmp_4399 | tmp_4401;
+    wire tmp_4403 = dsi0_w_skid_valid & tmp_4402;
+    wire tmp_4405 = dsi0_w_push & tmp_4402;
+    wire tmp_4406 = tmp_4403 | tmp_4405;
+    wire tmp_4407 = ~tmp_4401;
+    wire tmp_4408 = dsi0_w_valid & tmp_4407;
+    wire tmp_4409 = tmp_4406 ? 1'h1 : tmp_4408;
+    wire tmp_4410 = ~tmp_4402;
+    wire tmp_4411 = dsi0_w_push & tmp_4410;
+    wire tmp_4412 = dsi0_w_skid_valid | tmp_4411;
+    wire tmp_4413 = tmp_4403 ? 1'h0 : tmp_4412;
+    wire [63:0] tmp_4416 = tmp_4403 ? dsi0_w_skid_data : vr0_wd_data;
+    wire [7:0] tmp_4419 = tmp_4403 ? dsi0_w_skid_strb : 8'hff;
+    wire tmp_4421 = tmp_4403 ? dsi0_w_skid_last : dsi0_wlast;
+    wire tmp_4422 = ~dsi0_b_valid;
+    wire tmp_4424 = dsi0_b_valid & dsi0_b_out_ready;
+    wire tmp_4425 = tmp_4422 | tmp_4424;
+    wire tmp_4426 = dsi0_b_skid_valid & tmp_4425;
+    wire tmp_4428 = dsi0_b_push & tmp_4425;
+    wire tmp_4429 = tmp_4426 | tmp_4428;
+    wire tmp_4430 = ~tmp_4424;
+    wire tmp_4431 = dsi0_b_valid & tmp_4430;
+    wire tmp_4432 = tmp_4429 ? 1'h1 : tmp_4431;
+    wire tmp_4433 = ~tmp_4425;
+    wire tmp_4434 = dsi0_b_push & tmp_4433;
+    wire tmp_4435 = dsi0_b_skid_valid | tmp_4434;
+    wire tmp_4436 = tmp_4426 ? 1'h0 : tmp_4435;
+    wire [1:0] tmp_4439 = tmp_4426 ? dsi0_b_skid_resp : m_axi_dsi0_bresp;
+    wire tmp_4440 = dsi0_b_both & tmp_1400;
+    wire tmp_4443 = dsi0_b_resp != 2'h0;
+    wire tmp_4444 = dsi0_werr | tmp_4443;
+    wire tmp_4445 = dsi0_binfo_rdata ? 1'h0 : tmp_4444;
+    wire tmp_4446 = tmp_4440 ? tmp_4445 : dsi0_werr;
+    wire [2:0] tmp_4447 = {1'b0, vr0_beat};
+    wire [2:0] tmp_4448 = tmp_4447 + tmp_2857;
+    wire [1:0] tmp_4449 = tmp_4448[1:0];
+    wire [1:0] tmp_4450 = tmp_1473 ? 2'h0 : tmp_4449;
+    wire [1:0] tmp_4451 = vr0_rd_fire ? tmp_4450 : vr0_beat;
+    wire tmp_4452 = tmp_1520 & vr0_wfork_out0_ready;
+    wire tmp_4453 = vr0_wfork_taken0 | tmp_4452;
+    wire tmp_4454 = vr0_wfork_in_ready ? 1'h0 : tmp_4453;
+    wire tmp_4455 = tmp_1491 & vr0_wfork_out1_ready;
+    wire tmp_4456 = vr0_wfork_taken1 | tmp_4455;
+    wire tmp_4457 = vr0_wfork_in_ready ? 1'h0 : tmp_4456;
+    wire tmp_4458 = tmp_1919 & vr1_clr_active;
+    wire tmp_4460 = vr1_clr_resps == 32'h1;
+    wire tmp_4461 = tmp_4460 ? 1'h0 : vr1_clr_active;
+    wire tmp_4462 = tmp_4458 ? tmp_4461 : vr1_clr_active;
+    wire tmp_4463 = vu_clear_taken ? 1'h1 : tmp_4462;
+    wire tmp_4464 = tmp_1885 & vr1_wreq_ready;
+    wire [32:0] tmp_4465 = {1'b0, vr1_clr_reqs};
+    wire signed [32:0] tmp_4466 = tmp_4465;
+    wire signed [32:0] tmp_4467 = tmp_4466 - tmp_3984;
+    wire [31:0] tmp_4468 = tmp_4467[31:0];
+    wire [31:0] tmp_4469 = tmp_4464 ? tmp_4468 : vr1_clr_reqs;
+    wire [31:0] tmp_4470 = vu_clear_taken ? 32'h41eb : tmp_4469;
+    wire tmp_4471 = tmp_1910 & vr1_wd_ready;
+    wire [32:0] tmp_4472 = {1'b0, vr1_clr_beats};
     wire signed [32:0] tmp_4473 = tmp_4472;
-    wire signed [32:0] tmp_4474 = tmp_4473 - tmp_3978;
+    wire signed [32:0] tmp_4474 = tmp_4473 - tmp_3984;
     wire [31:0] tmp_4475 = tmp_4474[31:0];
-    wire [31:0] tmp_4476 = tmp_4452 ? tmp_4475 : vr1_clr_resps;
-    wire [31:0] tmp_4477 = vu_clear_taken ? 32'h41eb : tmp_4476;
-    wire [32:0] tmp_4479 = 33'h80;
-    wire [32:0] tmp_4480 = tmp_3998 + tmp_4479;
+    wire [31:0] tmp_4476 = tmp_4471 ? tmp_4475 : vr1_clr_beats;
+    wire [31:0] tmp_4477 = vu_clear_taken ? 32'h41eb0 : tmp_4476;
+    wire [32:0] tmp_4478 = {1'b0, vr1_clr_resps};
+    wire signed [32:0] tmp_4479 = tmp_4478;
+    wire signed [32:0] tmp_4480 = tmp_4479 - tmp_3984;
     wire [31:0] tmp_4481 = tmp_4480[31:0];
-    wire [32:0] tmp_4482 = {1'b0, vr1_clr_addr};
-    wire [32:0] tmp_4483 = tmp_4482 + tmp_4004;
-    wire [31:0] tmp_4484 = tmp_4483[31:0];
-    wire [31:0] tmp_4485 = tmp_4458 ? tmp_4484 : vr1_clr_addr;
-    wire [31:0] tmp_4486 = vu_clear_taken ? tmp_4481 : tmp_4485;
-    wire tmp_4488 = vr1_wresp_fire & tmp_1617;
-    wire [4:0] tmp_4490 = {1'b0, vr1_head};
-    wire [4:0] tmp_4491 = tmp_4490 + tmp_3243;
-    wire [3:0] tmp_4492 = tmp_4491[3:0];
-    wire [3:0] tmp_4493 = tmp_4488 ? tmp_4492 : vr1_head;
-    wire [4:0] tmp_4496 = {1'b0, vr1_tail};
-    wire [4:0] tmp_4497 = tmp_4496 + tmp_3243;
-    wire [3:0] tmp_4498 = tmp_4497[3:0];
-    wire [3:0] tmp_4499 = vr1_issued ? tmp_4498 : vr1_tail;
-    wire [5:0] tmp_4500 = {1'b0, vr1_count};
-    wire tmp_4501 = vr1_issued ? 1'h1 : 1'h0;
-    wire [5:0] tmp_4502 = {{5{1'b0}}, tmp_4501};
-    wire [5:0] tmp_4503 = tmp_4500 + tmp_4502;
-    wire [6:0] tmp_4504 = {1'b0, tmp_4503};
-    wire signed [6:0] tmp_4505 = tmp_4504;
-    wire tmp_4506 = tmp_4488 ? 1'h1 : 1'h0;
-    wire [6:0] tmp_4507 = {{6{1'b0}}, tmp_4506};
-    wire signed [6:0] tmp_4508 = tmp_4507;
-    wire signed [6:0] tmp_4509 = tmp_4505 - tmp_4508;
-    wire [4:0] tmp_4510 = tmp_4509[4:0];
-    wire tmp_4511 = vr1_tail == 4'h0;
-    wire tmp_4512 = vr1_issued & tmp_4511;
-    wire tmp_4513 = vr1_head == 4'h0;
-    wire tmp_4514 = tmp_4488 & tmp_4513;
-    wire [18:0] tmp_4515 = tmp_4514 ? vr1_wblk_0 : vr1_wblk_0;
-    wire [18:0] tmp_4516 = tmp_4512 ? tmp_1532 : tmp_4515;
-    wire tmp_4517 = tmp_4514 ? 1'h0 : vr1_wv_0;
-    wire tmp_4518 = tmp_4512 ? 1'h1 : tmp_4517;
-    wire tmp_4519 = vr1_tail == 4'h1;
-    wire tmp_4520 = vr1_issued & tmp_4519;
-    wire tmp_4521 = vr1_head == 4'h1;
-    wire tmp_4522 = tmp_4488 & tmp_4521;
-    wire [18:0] tmp_4523 = tmp_4522 ? vr1_wblk_1 : vr1_wblk_1;
-    wire [18:0] tmp_4524 = tmp_4520 ? tmp_1532 : tmp_4523;
-    wire tmp_4525 = tmp_4522 ? 1'h0 : vr1_wv_1;
-    wire tmp_4526 = tmp_4520 ? 1'h1 : tmp_4525;
-    wire tmp_4527 = vr1_tail == 4'h2;
-    wire tmp_4528 = vr1_issued & tmp_4527;
-    wire tmp_4529 = vr1_head == 4'h2;
-    wire tmp_4530 = tmp_4488 & tmp_4529;
-    wire [18:0] tmp_4531 = tmp_4530 ? vr1_wblk_2 : vr1_wblk_2;
-    wire [18:0] tmp_4532 = tmp_4528 ? tmp_1532 : tmp_4531;
-    wire tmp_4533 = tmp_4530 ? 1'h0 : vr1_wv_2;
-    wire tmp_4534 = tmp_4528 ? 1'h1 : tmp_4533;
-    wire tmp_4535 = vr1_tail == 4'h3;
-    wire tmp_4536 = vr1_issued & tmp_4535;
-    wire tmp_4537 = vr1_head == 4'h3;
-    wire tmp_4538 = tmp_4488 & tmp_4537;
-    wire [18:0] tmp_4539 = tmp_4538 ? vr1_wblk_3 : vr1_wblk_3;
-    wire [18:0] tmp_4540 = tmp_4536 ? tmp_1532 : tmp_4539;
-    wire tmp_4541 = tmp_4538 ? 1'h0 : vr1_wv_3;
-    wire tmp_4542 = tmp_4536 ? 1'h1 : tmp_4541;
-    wire tmp_4543 = vr1_tail == 4'h4;
-    wire tmp_4544 = vr1_issued & tmp_4543;
-    wire tmp_4545 = vr1_head == 4'h4;
-    wire tmp_4546 = tmp_4488 & tmp_4545;
-    wire [18:0] tmp_4547 = tmp_4546 ? vr1_wblk_4 : vr1_wblk_4;
-    wire [18:0] tmp_4548 = tmp_4544 ? tmp_1532 : tmp_4547;
-    wire tmp_4549 = tmp_4546 ? 1'h0 : vr1_wv_4;
-    wire tmp_4550 = tmp_4544 ? 1'h1 : tmp_4549;
-    wire tmp_4551 = vr1_tail == 4'h5;
-    wire tmp_4552 = vr1_issued & tmp_4551;
-    wire tmp_4553 = vr1_head == 4'h5;
-    wire tmp_4554 = tmp_4488 & tmp_4553;
-    wire [18:0] tmp_4555 = tmp_4554 ? vr1_wblk_5 : vr1_wblk_5;
-    wire [18:0] tmp_4556 = tmp_4552 ? tmp_1532 : tmp_4555;
-    wire tmp_4557 = tmp_4554 ? 1'h0 : vr1_wv_5;
-    wire tmp_4558 = tmp_4552 ? 1'h1 : tmp_4557;
-    wire tmp_4559 = vr1_tail == 4'h6;
-    wire tmp_4560 = vr1_issued & tmp_4559;
-    wire tmp_4561 = vr1_head == 4'h6;
-    wire tmp_4562 = tmp_4488 & tmp_4561;
-    wire [18:0] tmp_4563 = tmp_4562 ? vr1_wblk_6 : vr1_wblk_6;
-    wire [18:0] tmp_4564 = tmp_4560 ? tmp_1532 : tmp_4563;
-    wire tmp_4565 = tmp_4562 ? 1'h0 : vr1_wv_6;
-    wire tmp_4566 = tmp_4560 ? 1'h1 : tmp_4565;
-    wire tmp_4567 = vr1_tail == 4'h7;
-    wire tmp_4568 = vr1_issued & tmp_4567;
-    wire tmp_4569 = vr1_head == 4'h7;
-    wire tmp_4570 = tmp_4488 & tmp_4569;
-    wire [18:0] tmp_4571 = tmp_4570 ? vr1_wblk_7 : vr1_wblk_7;
-    wire [18:0] tmp_4572 = tmp_4568 ? tmp_1532 : tmp_4571;
-    wire tmp_4573 = tmp_4570 ? 1'h0 : vr1_wv_7;
-    wire tmp_4574 = tmp_4568 ? 1'h1 : tmp_4573;
-    wire tmp_4575 = vr1_tail == 4'h8;
-    wire tmp_4576 = vr1_issued & tmp_4575;
-    wire tmp_4577 = vr1_head == 4'h8;
-    wire tmp_4578 = tmp_4488 & tmp_4577;
-    wire [18:0] tmp_4579 = tmp_4578 ? vr1_wblk_8 : vr1_wblk_8;
-    wire [18:0] tmp_4580 = tmp_4576 ? tmp_1532 : tmp_4579;
-    wire tmp_4581 = tmp_4578 ? 1'h0 : vr1_wv_8;
-    wire tmp_4582 = tmp_4576 ? 1'h1 : tmp_4581;
-    wire tmp_4583 = vr1_tail == 4'h9;
-    wire tmp_4584 = vr1_issued & tmp_4583;
-    wire tmp_4585 = vr1_head == 4'h9;
-    wire tmp_4586 = tmp_4488 & tmp_4585;
-    wire [18:0] tmp_4587 = tmp_4586 ? vr1_wblk_9 : vr1_wblk_9;
-    wire [18:0] tmp_4588 = tmp_4584 ? tmp_1532 : tmp_4587;
-    wire tmp_4589 = tmp_4586 ? 1'h0 : vr1_wv_9;
-    wire tmp_4590 = tmp_4584 ? 1'h1 : tmp_4589;
-    wire tmp_4591 = vr1_tail == 4'ha;
-    wire tmp_4592 = vr1_issued & tmp_4591;
-    wire tmp_4593 = vr1_head == 4'ha;
-    wire tmp_4594 = tmp_4488 & tmp_4593;
-    wire [18:0] tmp_4595 = tmp_4594 ? vr1_wblk_10 : vr1_wblk_10;
-    wire [18:0] tmp_4596 = tmp_4592 ? tmp_1532 : tmp_4595;
-    wire tmp_4597 = tmp_4594 ? 1'h0 : vr1_wv_10;
-    wire tmp_4598 = tmp_4592 ? 1'h1 : tmp_4597;
-    wire tmp_4599 = vr1_tail == 4'hb;
-    wire tmp_4600 = vr1_issued & tmp_4599;
-    wire tmp_4601 = vr1_head == 4'hb;
-    wire tmp_4602 = tmp_4488 & tmp_4601;
-    wire [18:0] tmp_4603 = tmp_4602 ? vr1_wblk_11 : vr1_wblk_11;
-    wire [18:0] tmp_4604 = tmp_4600 ? tmp_1532 : tmp_4603;
-    wire tmp_4605 = tmp_4602 ? 1'h0 : vr1_wv_11;
-    wire tmp_4606 = tmp_4600 ? 1'h1 : tmp_4605;
-    wire tmp_4607 = vr1_tail == 4'hc;
-    wire tmp_4608 = vr1_issued & tmp_4607;
-    wire tmp_4609 = vr1_head == 4'hc;
-    wire tmp_4610 = tmp_4488 & tmp_4609;
-    wire [18:0] tmp_4611 = tmp_4610 ? vr1_wblk_12 : vr1_wblk_12;
-    wire [18:0] tmp_4612 = tmp_4608 ? tmp_1532 : tmp_4611;
-    wire tmp_4613 = tmp_4610 ? 1'h0 : vr1_wv_12;
-    wire tmp_4614 = tmp_4608 ? 1'h1 : tmp_4613;
-    wire tmp_4615 = vr1_tail == 4'hd;
-    wire tmp_4616 = vr1_issued & tmp_4615;
-    wire tmp_4617 = vr1_head == 4'hd;
-    wire tmp_4618 = tmp_4488 & tmp_4617;
-    wire [18:0] tmp_4619 = tmp_4618 ? vr1_wblk_13 : vr1_wblk_13;
-    wire [18:0] tmp_4620 = tmp_4616 ? tmp_1532 : tmp_4619;
-    wire tmp_4621 = tmp_4618 ? 1'h0 : vr1_wv_13;
-    wire tmp_4622 = tmp_4616 ? 1'h1 : tmp_4621;
-    wire tmp_4623 = vr1_tail == 4'he;
-    wire tmp_4624 = vr1_issued & tmp_4623;
-    wire tmp_4625 = vr1_head == 4'he;
-    wire tmp_4626 = tmp_4488 & tmp_4625;
-    wire [18:0] tmp_4627 = tmp_4626 ? vr1_wblk_14 : vr1_wblk_14;
-    wire [18:0] tmp_4628 = tmp_4624 ? tmp_1532 : tmp_4627;
-    wire tmp_4629 = tmp_4626 ? 1'h0 : vr1_wv_14;
-    wire tmp_4630 = tmp_4624 ? 1'h1 : tmp_4629;
-    wire tmp_4631 = vr1_tail == 4'hf;
-    wire tmp_4632 = vr1_issued & tmp_4631;
-    wire tmp_4633 = vr1_head == 4'hf;
-    wire tmp_4634 = tmp_4488 & tmp_4633;
-    wire [18:0] tmp_4635 = tmp_4634 ? vr1_wblk_15 : vr1_wblk_15;
-    wire [18:0] tmp_4636 = tmp_4632 ? tmp_1532 : tmp_4635;
-    wire tmp_4637 = tmp_4634 ? 1'h0 : vr1_wv_15;
-    wire tmp_4638 = tmp_4632 ? 1'h1 : tmp_4637;
-    wire tmp_4639 = ~vr1_fork_taken0;
-    wire tmp_4640 = vr1_issue_valid & tmp_4639;
-    wire tmp_4641 = tmp_4640 & vr1_fork_out0_ready;
-    wire tmp_4642 = vr1_fork_taken0 | tmp_4641;
-    wire tmp_4643 = vr1_fork_in_ready ? 1'h0 : tmp_4642;
-    wire tmp_4644 = tmp_1643 & vr1_fork_out1_ready;
-    wire tmp_4645 = vr1_fork_taken1 | tmp_4644;
-    wire tmp_4646 = vr1_fork_in_ready ? 1'h0 : tmp_4645;
-    wire tmp_4648 = vr1_pend_wr_ptr == 4'hf;
-    wire [4:0] tmp_4649 = {1'b0, vr1_pend_wr_ptr};
-    wire [4:0] tmp_4650 = tmp_4649 + tmp_3243;
-    wire [3:0] tmp_4651 = tmp_4650[3:0];
-    wire [3:0] tmp_4652 = tmp_4648 ? 4'h0 : tmp_4651;
-    wire tmp_4655 = vr1_pend_rd_ptr == 4'hf;
-    wire [4:0] tmp_4656 = {1'b0, vr1_pend_rd_ptr};
-    wire [4:0] tmp_4657 = tmp_4656 + tmp_3243;
-    wire [3:0] tmp_4658 = tmp_4657[3:0];
-    wire [3:0] tmp_4659 = tmp_4655 ? 4'h0 : tmp_4658;
-    wire [5:0] tmp_4661 = tmp_1635 + tmp_3255;
-    wire [4:0] tmp_4662 = tmp_4661[4:0];
-    wire [4:0] tmp_4663 = vr1_pend_fetch ? vr1_pend_count : tmp_4662;
-    wire signed [5:0] tmp_4664 = tmp_1635;
-    wire signed [5:0] tmp_4665 = tmp_4664 - tmp_3260;
-    wire [4:0] tmp_4666 = tmp_4665[4:0];
-    wire [4:0] tmp_4667 = vr1_pend_fetch ? tmp_4666 : vr1_pend_count;
-    wire [4:0] tmp_4668 = vr1_pend_push ? tmp_4663 : tmp_4667;
-    wire tmp_4669 = ~tmp_1651;
-    wire tmp_4670 = vr1_pend_out_valid & tmp_4669;
-    wire tmp_4671 = vr1_pend_fetch | tmp_4670;
-    wire tmp_4672 = tmp_4640 & dsi1_rd_req_ready;
-    wire tmp_4673 = ~tmp_1675;
-    wire tmp_4674 = dsi1_rd_busy & tmp_4673;
-    wire tmp_4675 = tmp_4672 ? 1'h1 : tmp_4674;
-    wire [27:0] tmp_4676 = {{9{1'b0}}, tmp_1532};
-    wire [27:0] tmp_4677 = tmp_1499 + tmp_4676;
-    wire [26:0] tmp_4678 = tmp_4677[26:0];
-    wire [31:0] tmp_4679 = {tmp_4678, 5'h0};
-    wire [28:0] tmp_4680 = tmp_4679[31:3];
-    wire [31:0] tmp_4681 = {tmp_4680, 3'h0};
-    wire [32:0] tmp_4682 = {1'b0, dsi1_rd_addr};
-    wire [4:0] tmp_4683 = {1'b0, dsi1_rd_len};
-    wire [4:0] tmp_4684 = tmp_4683 + tmp_3243;
-    wire [7:0] tmp_4685 = {tmp_4684, 3'h0};
-    wire [32:0] tmp_4686 = {{25{1'b0}}, tmp_4685};
-    wire [32:0] tmp_4687 = tmp_4682 + tmp_4686;
-    wire [31:0] tmp_4688 = tmp_4687[31:0];
-    wire [31:0] tmp_4689 = dsi1_rd_valid ? tmp_4688 : dsi1_rd_addr;
-    wire [31:0] tmp_4690 = tmp_4672 ? tmp_4681 : tmp_4689;
-    wire [5:0] tmp_4691 = {{2{1'b0}}, dsi1_rd_rem};
-    wire signed [5:0] tmp_4692 = tmp_4691;
-    wire [5:0] tmp_4693 = {1'b0, tmp_4684};
-    wire signed [5:0] tmp_4694 = tmp_4693;
-    wire signed [5:0] tmp_4695 = tmp_4692 - tmp_4694;
-    wire [3:0] tmp_4696 = tmp_4695[3:0];
-    wire [3:0] tmp_4697 = dsi1_rd_valid ? tmp_4696 : dsi1_rd_rem;
-    wire [3:0] tmp_4698 = tmp_4672 ? 4'h3 : tmp_4697;
-    wire tmp_4699 = ~dsi1_ar_valid;
-    wire tmp_4701 = dsi1_ar_valid & dsi1_ar_out_ready;
-    wire tmp_4702 = tmp_4699 | tmp_4701;
-    wire tmp_4703 = dsi1_ar_skid_valid & tmp_4702;
-    wire tmp_4705 = dsi1_ar_push & tmp_4702;
-    wire tmp_4706 = tmp_4703 | tmp_4705;
-    wire tmp_4707 = ~tmp_4701;
-    wire tmp_4708 = dsi1_ar_valid & tmp_4707;
-    wire tmp_4709 = tmp_4706 ? 1'h1 : tmp_4708;
-    wire tmp_4710 = ~tmp_4702;
-    wire tmp_4711 = dsi1_ar_push & tmp_4710;
-    wire tmp_4712 = dsi1_ar_skid_valid | tmp_4711;
-    wire tmp_4713 = tmp_4703 ? 1'h0 : tmp_4712;
-    wire [31:0] tmp_4715 = tmp_4703 ? dsi1_ar_skid_addr : dsi1_rd_addr;
-    wire [7:0] tmp_4717 = {{4{1'b0}}, dsi1_rd_len};
-    wire [7:0] tmp_4718 = tmp_4703 ? dsi1_ar_skid_len : tmp_4717;
-    wire tmp_4720 = dsi1_rinfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_4721 = {1'b0, dsi1_rinfo_wr_ptr};
-    wire [3:0] tmp_4722 = tmp_4721 + tmp_3097;
-    wire [2:0] tmp_4723 = tmp_4722[2:0];
-    wire [2:0] tmp_4724 = tmp_4720 ? 3'h0 : tmp_4723;
-    wire tmp_4727 = dsi1_rinfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_4728 = {1'b0, dsi1_rinfo_rd_ptr};
-    wire [3:0] tmp_4729 = tmp_4728 + tmp_3097;
-    wire [2:0] tmp_4730 = tmp_4729[2:0];
-    wire [2:0] tmp_4731 = tmp_4727 ? 3'h0 : tmp_4730;
-    wire [4:0] tmp_4733 = tmp_1682 + tmp_3243;
-    wire [3:0] tmp_4734 = tmp_4733[3:0];
-    wire [3:0] tmp_4735 = dsi1_rinfo_fetch ? dsi1_rinfo_count : tmp_4734;
-    wire signed [4:0] tmp_4736 = tmp_1682;
-    wire signed [4:0] tmp_4737 = tmp_4736 - tmp_4259;
-    wire [3:0] tmp_4738 = tmp_4737[3:0];
-    wire [3:0] tmp_4739 = dsi1_rinfo_fetch ? tmp_4738 : dsi1_rinfo_count;
-    wire [3:0] tmp_4740 = dsi1_rinfo_push ? tmp_4735 : tmp_4739;
-    wire tmp_4741 = ~tmp_1696;
-    wire tmp_4742 = dsi1_rinfo_out_valid & tmp_4741;
-    wire tmp_4743 = dsi1_rinfo_fetch | tmp_4742;
-    wire tmp_4744 = ~dsi1_r_valid;
-    wire tmp_4746 = dsi1_r_valid & dsi1_r_out_ready;
-    wire tmp_4747 = tmp_4744 | tmp_4746;
-    wire tmp_4748 = dsi1_r_skid_valid & tmp_4747;
-    wire tmp_4750 = dsi1_r_push & tmp_4747;
-    wire tmp_4751 = tmp_4748 | tmp_4750;
-    wire tmp_4752 = ~tmp_4746;
-    wire tmp_4753 = dsi1_r_valid & tmp_4752;
-    wire tmp_4754 = tmp_4751 ? 1'h1 : tmp_4753;
-    wire tmp_4755 = ~tmp_4747;
-    wire tmp_4756 = dsi1_r_push & tmp_4755;
-    wire tmp_4757 = dsi1_r_skid_valid | tmp_4756;
-    wire tmp_4758 = tmp_4748 ? 1'h0 : tmp_4757;
-    wire [63:0] tmp_4761 = tmp_4748 ? dsi1_r_skid_data : m_axi_dsi1_rdata;
-    wire [1:0] tmp_4764 = tmp_4748 ? dsi1_r_skid_resp : m_axi_dsi1_rresp;
-    wire tmp_4767 = tmp_4748 ? dsi1_r_skid_last : m_axi_dsi1_rlast;
-    wire tmp_4769 = vr1_wreq_valid & dsi1_wr_req_ready;
-    wire tmp_4770 = ~tmp_1732;
-    wire tmp_4771 = dsi1_wr_busy & tmp_4770;
-    wire tmp_4772 = tmp_4769 ? 1'h1 : tmp_4771;
-    wire [28:0] tmp_4774 = vr1_wreq_addr[31:3];
-    wire [31:0] tmp_4775 = {tmp_4774, 3'h0};
-    wire [32:0] tmp_4776 = {1'b0, dsi1_wr_addr};
-    wire [4:0] tmp_4777 = {1'b0, dsi1_wr_len};
-    wire [4:0] tmp_4778 = tmp_4777 + tmp_3243;
-    wire [7:0] tmp_4779 = {tmp_4778, 3'h0};
-    wire [32:0] tmp_4780 = {{25{1'b0}}, tmp_4779};
-    wire [32:0] tmp_4781 = tmp_4776 + tmp_4780;
-    wire [31:0] tmp_4782 = tmp_4781[31:0];
-    wire [31:0] tmp_4783 = dsi1_wr_valid ? tmp_4782 : dsi1_wr_addr;
-    wire [31:0] tmp_4784 = tmp_4769 ? tmp_4775 : tmp_4783;
-    wire [5:0] tmp_4786 = {{2{1'b0}}, dsi1_wr_rem};
-    wire signed [5:0] tmp_4787 = tmp_4786;
-    wire [5:0] tmp_4788 = {1'b0, tmp_4778};
-    wire signed [5:0] tmp_4789 = tmp_4788;
-    wire signed [5:0] tmp_4790 = tmp_4787 - tmp_4789;
-    wire [3:0] tmp_4791 = tmp_4790[3:0];
-    wire [3:0] tmp_4792 = dsi1_wr_valid ? tmp_4791 : dsi1_wr_rem;
-    wire [3:0] tmp_4793 = tmp_4769 ? vr1_wreq_len : tmp_4792;
-    wire tmp_4794 = ~dsi1_aw_valid;
-    wire tmp_4796 = dsi1_aw_valid & dsi1_aw_out_ready;
-    wire tmp_4797 = tmp_4794 | tmp_4796;
-    wire tmp_4798 = dsi1_aw_skid_valid & tmp_4797;
-    wire tmp_4800 = dsi1_aw_push & tmp_4797;
-    wire tmp_4801 = tmp_4798 | tmp_4800;
-    wire tmp_4802 = ~tmp_4796;
-    wire tmp_4803 = dsi1_aw_valid & tmp_4802;
-    wire tmp_4804 = tmp_4801 ? 1'h1 : tmp_4803;
-    wire tmp_4805 = ~tmp_4797;
-    wire tmp_4806 = dsi1_aw_push & tmp_4805;
-    wire tmp_4807 = dsi1_aw_skid_valid | tmp_4806;
-    wire tmp_4808 = tmp_4798 ? 1'h0 : tmp_4807;
-    wire [31:0] tmp_4810 = tmp_4798 ? dsi1_aw_skid_addr : dsi1_wr_addr;
-    wire [7:0] tmp_4812 = {{4{1'b0}}, dsi1_wr_len};
-    wire [7:0] tmp_4813 = tmp_4798 ? dsi1_aw_skid_len : tmp_4812;
-    wire tmp_4815 = dsi1_winfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_4816 = {1'b0, dsi1_winfo_wr_ptr};
-    wire [3:0] tmp_4817 = tmp_4816 + tmp_3097;
-    wire [2:0] tmp_4818 = tmp_4817[2:0];
-    wire [2:0] tmp_4819 = tmp_4815 ? 3'h0 : tmp_4818;
-    wire tmp_4822 = dsi1_winfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_4823 = {1'b0, dsi1_winfo_rd_ptr};
-    wire [3:0] tmp_4824 = tmp_4823 + tmp_3097;
-    wire [2:0] tmp_4825 = tmp_4824[2:0];
-    wire [2:0] tmp_4826 = tmp_4822 ? 3'h0 : tmp_4825;
-    wire [4:0] tmp_4828 = tmp_1739 + tmp_3243;
-    wire [3:0] tmp_4829 = tmp_4828[3:0];
-    wire [3:0] tmp_4830 = dsi1_winfo_fetch ? dsi1_winfo_count : tmp_4829;
-    wire signed [4:0] tmp_4831 = tmp_1739;
-    wire signed [4:0] tmp_4832 = tmp_4831 - tmp_4259;
-    wire [3:0] tmp_4833 = tmp_4832[3:0];
-    wire [3:0] tmp_4834 = dsi1_winfo_fetch ? tmp_4833 : dsi1_winfo_count;
-    wire [3:0] tmp_4835 = dsi1_winfo_push ? tmp_4830 : tmp_4834;
-    wire tmp_4836 = ~tmp_1753;
-    wire tmp_4837 = dsi1_winfo_out_valid & tmp_4836;
-    wire tmp_4838 = dsi1_winfo_fetch | tmp_4837;
-    wire tmp_4840 = dsi1_binfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_4841 = {1'b0, dsi1_binfo_wr_ptr};
-    wire [3:0] tmp_4842 = tmp_4841 + tmp_3097;
-    wire [2:0] tmp_4843 = tmp_4842[2:0];
-    wire [2:0] tmp_4844 = tmp_4840 ? 3'h0 : tmp_4843;
-    wire tmp_4847 = dsi1_binfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_4848 = {1'b0, dsi1_binfo_rd_ptr};
-    wire [3:0] tmp_4849 = tmp_4848 + tmp_3097;
-    wire [2:0] tmp_4850 = tmp_4849[2:0];
-    wire [2:0] tmp_4851 = tmp_4847 ? 3'h0 : tmp_4850;
-    wire [4:0] tmp_4853 = tmp_1757 + tmp_3243;
-    wire [3:0] tmp_4854 = tmp_4853[3:0];
-    wire [3:0] tmp_4855 = dsi1_binfo_fetch ? dsi1_binfo_count : tmp_4854;
-    wire signed [4:0] tmp_4856 = tmp_1757;
-    wire signed [4:0] tmp_4857 = tmp_4856 - tmp_4259;
-    wire [3:0] tmp_4858 = tmp_4857[3:0];
-    wire [3:0] tmp_4859 = dsi1_binfo_fetch ? tmp_4858 : dsi1_binfo_count;
-    wire [3:0] tmp_4860 = dsi1_binfo_push ? tmp_4855 : tmp_4859;
-    wire tmp_4861 = ~tmp_1771;
-    wire tmp_4862 = dsi1_binfo_out_valid & tmp_4861;
-    wire tmp_4863 = dsi1_binfo_fetch | tmp_4862;
-    wire tmp_4864 = dsi1_wdata_valid & dsi1_to_w_ready;
-    wire [4:0] tmp_4865 = {1'b0, dsi1_wbeat};
-    wire [4:0] tmp_4866 = tmp_4865 + tmp_3243;
-    wire [3:0] tmp_4867 = tmp_4866[3:0];
-    wire [3:0] tmp_4868 = dsi1_wlast ? 4'h0 : tmp_4867;
-    wire [3:0] tmp_4869 = tmp_4864 ? tmp_4868 : dsi1_wbeat;
-    wire tmp_4870 = ~dsi1_w_valid;
-    wire tmp_4872 = dsi1_w_valid & dsi1_w_out_ready;
-    wire tmp_4873 = tmp_4870 | tmp_4872;
-    wire tmp_4874 = dsi1_w_skid_valid & tmp_4873;
-    wire tmp_4876 = dsi1_w_push & tmp_4873;
-    wire tmp_4877 = tmp_4874 | tmp_4876;
-    wire tmp_4878 = ~tmp_4872;
-    wire tmp_4879 = dsi1_w_valid & tmp_4878;
-    wire tmp_4880 = tmp_4877 ? 1'h1 : tmp_4879;
-    wire tmp_4881 = ~tmp_4873;
-    wire tmp_4882 = dsi1_w_push & tmp_4881;
-    wire tmp_4883 = dsi1_w_skid_valid | tmp_4882;
-    wire tmp_4884 = tmp_4874 ? 1'h0 : tmp_4883;
-    wire [63:0] tmp_4887 = tmp_4874 ? dsi1_w_skid_data : vr1_wd_data;
-    wire [7:0] tmp_4889 = tmp_4874 ? dsi1_w_skid_strb : 8'hff;
-    wire tmp_4891 = tmp_4874 ? dsi1_w_skid_last : dsi1_wlast;
-    wire tmp_4892 = ~dsi1_b_valid;
-    wire tmp_4894 = dsi1_b_valid & dsi1_b_out_ready;
-    wire tmp_4895 = tmp_4892 | tmp_4894;
-    wire tmp_4896 = dsi1_b_skid_valid & tmp_4895;
-    wire tmp_4898 = dsi1_b_push & tmp_4895;
-    wire tmp_4899 = tmp_4896 | tmp_4898;
-    wire tmp_4900 = ~tmp_4894;
-    wire tmp_4901 = dsi1_b_valid & tmp_4900;
-    wire tmp_4902 = tmp_4899 ? 1'h1 : tmp_4901;
-    wire tmp_4903 = ~tmp_4895;
-    wire tmp_4904 = dsi1_b_push & tmp_4903;
-    wire tmp_4905 = dsi1_b_skid_valid | tmp_4904;
-    wire tmp_4906 = tmp_4896 ? 1'h0 : tmp_4905;
-    wire [1:0] tmp_4909 = tmp_4896 ? dsi1_b_skid_resp : m_axi_dsi1_bresp;
-    wire tmp_4910 = dsi1_b_both & tmp_1802;
-    wire tmp_4913 = dsi1_b_resp != 2'h0;
-    wire tmp_4914 = dsi1_werr | tmp_4913;
-    wire tmp_4915 = dsi1_binfo_rdata ? 1'h0 : tmp_4914;
-    wire tmp_4916 = tmp_4910 ? tmp_4915 : dsi1_werr;
-    wire [2:0] tmp_4917 = {1'b0, vr1_beat};
-    wire [2:0] tmp_4918 = tmp_4917 + tmp_2851;
-    wire [1:0] tmp_4919 = tmp_4918[1:0];
-    wire [1:0] tmp_4920 = tmp_1870 ? 2'h0 : tmp_4919;
-    wire [1:0] tmp_4921 = vr1_rd_fire ? tmp_4920 : vr1_beat;
-    wire tmp_4922 = tmp_1912 & vr1_wfork_out0_ready;
-    wire tmp_4923 = vr1_wfork_taken0 | tmp_4922;
-    wire tmp_4924 = vr1_wfork_in_ready ? 1'h0 : tmp_4923;
-    wire tmp_4925 = tmp_1888 & vr1_wfork_out1_ready;
-    wire tmp_4926 = vr1_wfork_taken1 | tmp_4925;
-    wire tmp_4927 = vr1_wfork_in_ready ? 1'h0 : tmp_4926;
-    wire tmp_4928 = tmp_2310 & vr2_clr_active;
-    wire tmp_4930 = vr2_clr_resps == 32'h1;
-    wire tmp_4931 = tmp_4930 ? 1'h0 : vr2_clr_active;
-    wire tmp_4932 = tmp_4928 ? tmp_4931 : vr2_clr_active;
-    wire tmp_4933 = vu_clear_taken ? 1'h1 : tmp_4932;
-    wire tmp_4934 = tmp_2276 & vr2_wreq_ready;
-    wire [32:0] tmp_4935 = {1'b0, vr2_clr_reqs};
-    wire signed [32:0] tmp_4936 = tmp_4935;
-    wire signed [32:0] tmp_4937 = tmp_4936 - tmp_3978;
-    wire [31:0] tmp_4938 = tmp_4937[31:0];
-    wire [31:0] tmp_4939 = tmp_4934 ? tmp_4938 : vr2_clr_reqs;
-    wire [31:0] tmp_4940 = vu_clear_taken ? 32'h41eb : tmp_4939;
-    wire tmp_4941 = tmp_2301 & vr2_wd_ready;
-    wire [32:0] tmp_4942 = {1'b0, vr2_clr_beats};
-    wire signed [32:0] tmp_4943 = tmp_4942;
-    wire signed [32:0] tmp_4944 = tmp_4943 - tmp_3978;
-    wire [31:0] tmp_4945 = tmp_4944[31:0];
-    wire [31:0] tmp_4946 = tmp_4941 ? tmp_4945 : vr2_clr_beats;
-    wire [31:0] tmp_4947 = vu_clear_taken ? 32'h41eb0 : tmp_4946;
-    wire [32:0] tmp_4948 = {1'b0, vr2_clr_resps};
+    wire [31:0] tmp_4482 = tmp_4458 ? tmp_4481 : vr1_clr_resps;
+    wire [31:0] tmp_4483 = vu_clear_taken ? 32'h41eb : tmp_4482;
+    wire [32:0] tmp_4485 = 33'h80;
+    wire [32:0] tmp_4486 = tmp_4004 + tmp_4485;
+    wire [31:0] tmp_4487 = tmp_4486[31:0];
+    wire [32:0] tmp_4488 = {1'b0, vr1_clr_addr};
+    wire [32:0] tmp_4489 = tmp_4488 + tmp_4010;
+    wire [31:0] tmp_4490 = tmp_4489[31:0];
+    wire [31:0] tmp_4491 = tmp_4464 ? tmp_4490 : vr1_clr_addr;
+    wire [31:0] tmp_4492 = vu_clear_taken ? tmp_4487 : tmp_4491;
+    wire [5:0] tmp_4493 = {1'b0, vr1_count};
+    wire tmp_4495 = vr1_issued ? 1'h1 : 1'h0;
+    wire [5:0] tmp_4496 = {{5{1'b0}}, tmp_4495};
+    wire [5:0] tmp_4497 = tmp_4493 + tmp_4496;
+    wire [6:0] tmp_4498 = {1'b0, tmp_4497};
+    wire signed [6:0] tmp_4499 = tmp_4498;
+    wire tmp_4501 = vr1_wresp_fire & tmp_1617;
+    wire tmp_4502 = tmp_4501 ? 1'h1 : 1'h0;
+    wire [6:0] tmp_4503 = {{6{1'b0}}, tmp_4502};
+    wire signed [6:0] tmp_4504 = tmp_4503;
+    wire signed [6:0] tmp_4505 = tmp_4499 - tmp_4504;
+    wire [4:0] tmp_4506 = tmp_4505[4:0];
+    wire [4:0] tmp_4508 = {1'b0, vr1_head};
+    wire [4:0] tmp_4509 = tmp_4508 + tmp_3249;
+    wire [3:0] tmp_4510 = tmp_4509[3:0];
+    wire [3:0] tmp_4511 = tmp_4501 ? tmp_4510 : vr1_head;
+    wire [4:0] tmp_4513 = {1'b0, vr1_tail};
+    wire [4:0] tmp_4514 = tmp_4513 + tmp_3249;
+    wire [3:0] tmp_4515 = tmp_4514[3:0];
+    wire [3:0] tmp_4516 = vr1_issued ? tmp_4515 : vr1_tail;
+    wire tmp_4517 = vr1_tail == 4'h0;
+    wire tmp_4518 = vr1_issued & tmp_4517;
+    wire tmp_4519 = vr1_head == 4'h0;
+    wire tmp_4520 = tmp_4501 & tmp_4519;
+    wire [18:0] tmp_4521 = tmp_4520 ? vr1_wblk_0 : vr1_wblk_0;
+    wire [18:0] tmp_4522 = tmp_4518 ? tmp_1532 : tmp_4521;
+    wire tmp_4523 = tmp_4520 ? 1'h0 : vr1_wv_0;
+    wire tmp_4524 = tmp_4518 ? 1'h1 : tmp_4523;
+    wire tmp_4525 = vr1_tail == 4'h1;
+    wire tmp_4526 = vr1_issued & tmp_4525;
+    wire tmp_4527 = vr1_head == 4'h1;
+    wire tmp_4528 = tmp_4501 & tmp_4527;
+    wire [18:0] tmp_4529 = tmp_4528 ? vr1_wblk_1 : vr1_wblk_1;
+    wire [18:0] tmp_4530 = tmp_4526 ? tmp_1532 : tmp_4529;
+    wire tmp_4531 = tmp_4528 ? 1'h0 : vr1_wv_1;
+    wire tmp_4532 = tmp_4526 ? 1'h1 : tmp_4531;
+    wire tmp_4533 = vr1_tail == 4'h2;
+    wire tmp_4534 = vr1_issued & tmp_4533;
+    wire tmp_4535 = vr1_head == 4'h2;
+    wire tmp_4536 = tmp_4501 & tmp_4535;
+    wire [18:0] tmp_4537 = tmp_4536 ? vr1_wblk_2 : vr1_wblk_2;
+    wire [18:0] tmp_4538 = tmp_4534 ? tmp_1532 : tmp_4537;
+    wire tmp_4539 = tmp_4536 ? 1'h0 : vr1_wv_2;
+    wire tmp_4540 = tmp_4534 ? 1'h1 : tmp_4539;
+    wire tmp_4541 = vr1_tail == 4'h3;
+    wire tmp_4542 = vr1_issued & tmp_4541;
+    wire tmp_4543 = vr1_head == 4'h3;
+    wire tmp_4544 = tmp_4501 & tmp_4543;
+    wire [18:0] tmp_4545 = tmp_4544 ? vr1_wblk_3 : vr1_wblk_3;
+    wire [18:0] tmp_4546 = tmp_4542 ? tmp_1532 : tmp_4545;
+    wire tmp_4547 = tmp_4544 ? 1'h0 : vr1_wv_3;
+    wire tmp_4548 = tmp_4542 ? 1'h1 : tmp_4547;
+    wire tmp_4549 = vr1_tail == 4'h4;
+    wire tmp_4550 = vr1_issued & tmp_4549;
+    wire tmp_4551 = vr1_head == 4'h4;
+    wire tmp_4552 = tmp_4501 & tmp_4551;
+    wire [18:0] tmp_4553 = tmp_4552 ? vr1_wblk_4 : vr1_wblk_4;
+    wire [18:0] tmp_4554 = tmp_4550 ? tmp_1532 : tmp_4553;
+    wire tmp_4555 = tmp_4552 ? 1'h0 : vr1_wv_4;
+    wire tmp_4556 = tmp_4550 ? 1'h1 : tmp_4555;
+    wire tmp_4557 = vr1_tail == 4'h5;
+    wire tmp_4558 = vr1_issued & tmp_4557;
+    wire tmp_4559 = vr1_head == 4'h5;
+    wire tmp_4560 = tmp_4501 & tmp_4559;
+    wire [18:0] tmp_4561 = tmp_4560 ? vr1_wblk_5 : vr1_wblk_5;
+    wire [18:0] tmp_4562 = tmp_4558 ? tmp_1532 : tmp_4561;
+    wire tmp_4563 = tmp_4560 ? 1'h0 : vr1_wv_5;
+    wire tmp_4564 = tmp_4558 ? 1'h1 : tmp_4563;
+    wire tmp_4565 = vr1_tail == 4'h6;
+    wire tmp_4566 = vr1_issued & tmp_4565;
+    wire tmp_4567 = vr1_head == 4'h6;
+    wire tmp_4568 = tmp_4501 & tmp_4567;
+    wire [18:0] tmp_4569 = tmp_4568 ? vr1_wblk_6 : vr1_wblk_6;
+    wire [18:0] tmp_4570 = tmp_4566 ? tmp_1532 : tmp_4569;
+    wire tmp_4571 = tmp_4568 ? 1'h0 : vr1_wv_6;
+    wire tmp_4572 = tmp_4566 ? 1'h1 : tmp_4571;
+    wire tmp_4573 = vr1_tail == 4'h7;
+    wire tmp_4574 = vr1_issued & tmp_4573;
+    wire tmp_4575 = vr1_head == 4'h7;
+    wire tmp_4576 = tmp_4501 & tmp_4575;
+    wire [18:0] tmp_4577 = tmp_4576 ? vr1_wblk_7 : vr1_wblk_7;
+    wire [18:0] tmp_4578 = tmp_4574 ? tmp_1532 : tmp_4577;
+    wire tmp_4579 = tmp_4576 ? 1'h0 : vr1_wv_7;
+    wire tmp_4580 = tmp_4574 ? 1'h1 : tmp_4579;
+    wire tmp_4581 = vr1_tail == 4'h8;
+    wire tmp_4582 = vr1_issued & tmp_4581;
+    wire tmp_4583 = vr1_head == 4'h8;
+    wire tmp_4584 = tmp_4501 & tmp_4583;
+    wire [18:0] tmp_4585 = tmp_4584 ? vr1_wblk_8 : vr1_wblk_8;
+    wire [18:0] tmp_4586 = tmp_4582 ? tmp_1532 : tmp_4585;
+    wire tmp_4587 = tmp_4584 ? 1'h0 : vr1_wv_8;
+    wire tmp_4588 = tmp_4582 ? 1'h1 : tmp_4587;
+    wire tmp_4589 = vr1_tail == 4'h9;
+    wire tmp_4590 = vr1_issued & tmp_4589;
+    wire tmp_4591 = vr1_head == 4'h9;
+    wire tmp_4592 = tmp_4501 & tmp_4591;
+    wire [18:0] tmp_4593 = tmp_4592 ? vr1_wblk_9 : vr1_wblk_9;
+    wire [18:0] tmp_4594 = tmp_4590 ? tmp_1532 : tmp_4593;
+    wire tmp_4595 = tmp_4592 ? 1'h0 : vr1_wv_9;
+    wire tmp_4596 = tmp_4590 ? 1'h1 : tmp_4595;
+    wire tmp_4597 = vr1_tail == 4'ha;
+    wire tmp_4598 = vr1_issued & tmp_4597;
+    wire tmp_4599 = vr1_head == 4'ha;
+    wire tmp_4600 = tmp_4501 & tmp_4599;
+    wire [18:0] tmp_4601 = tmp_4600 ? vr1_wblk_10 : vr1_wblk_10;
+    wire [18:0] tmp_4602 = tmp_4598 ? tmp_1532 : tmp_4601;
+    wire tmp_4603 = tmp_4600 ? 1'h0 : vr1_wv_10;
+    wire tmp_4604 = tmp_4598 ? 1'h1 : tmp_4603;
+    wire tmp_4605 = vr1_tail == 4'hb;
+    wire tmp_4606 = vr1_issued & tmp_4605;
+    wire tmp_4607 = vr1_head == 4'hb;
+    wire tmp_4608 = tmp_4501 & tmp_4607;
+    wire [18:0] tmp_4609 = tmp_4608 ? vr1_wblk_11 : vr1_wblk_11;
+    wire [18:0] tmp_4610 = tmp_4606 ? tmp_1532 : tmp_4609;
+    wire tmp_4611 = tmp_4608 ? 1'h0 : vr1_wv_11;
+    wire tmp_4612 = tmp_4606 ? 1'h1 : tmp_4611;
+    wire tmp_4613 = vr1_tail == 4'hc;
+    wire tmp_4614 = vr1_issued & tmp_4613;
+    wire tmp_4615 = vr1_head == 4'hc;
+    wire tmp_4616 = tmp_4501 & tmp_4615;
+    wire [18:0] tmp_4617 = tmp_4616 ? vr1_wblk_12 : vr1_wblk_12;
+    wire [18:0] tmp_4618 = tmp_4614 ? tmp_1532 : tmp_4617;
+    wire tmp_4619 = tmp_4616 ? 1'h0 : vr1_wv_12;
+    wire tmp_4620 = tmp_4614 ? 1'h1 : tmp_4619;
+    wire tmp_4621 = vr1_tail == 4'hd;
+    wire tmp_4622 = vr1_issued & tmp_4621;
+    wire tmp_4623 = vr1_head == 4'hd;
+    wire tmp_4624 = tmp_4501 & tmp_4623;
+    wire [18:0] tmp_4625 = tmp_4624 ? vr1_wblk_13 : vr1_wblk_13;
+    wire [18:0] tmp_4626 = tmp_4622 ? tmp_1532 : tmp_4625;
+    wire tmp_4627 = tmp_4624 ? 1'h0 : vr1_wv_13;
+    wire tmp_4628 = tmp_4622 ? 1'h1 : tmp_4627;
+    wire tmp_4629 = vr1_tail == 4'he;
+    wire tmp_4630 = vr1_issued & tmp_4629;
+    wire tmp_4631 = vr1_head == 4'he;
+    wire tmp_4632 = tmp_4501 & tmp_4631;
+    wire [18:0] tmp_4633 = tmp_4632 ? vr1_wblk_14 : vr1_wblk_14;
+    wire [18:0] tmp_4634 = tmp_4630 ? tmp_1532 : tmp_4633;
+    wire tmp_4635 = tmp_4632 ? 1'h0 : vr1_wv_14;
+    wire tmp_4636 = tmp_4630 ? 1'h1 : tmp_4635;
+    wire tmp_4637 = vr1_tail == 4'hf;
+    wire tmp_4638 = vr1_issued & tmp_4637;
+    wire tmp_4639 = vr1_head == 4'hf;
+    wire tmp_4640 = tmp_4501 & tmp_4639;
+    wire [18:0] tmp_4641 = tmp_4640 ? vr1_wblk_15 : vr1_wblk_15;
+    wire [18:0] tmp_4642 = tmp_4638 ? tmp_1532 : tmp_4641;
+    wire tmp_4643 = tmp_4640 ? 1'h0 : vr1_wv_15;
+    wire tmp_4644 = tmp_4638 ? 1'h1 : tmp_4643;
+    wire tmp_4645 = ~vr1_fork_taken0;
+    wire tmp_4646 = vr1_issue_valid & tmp_4645;
+    wire tmp_4647 = tmp_4646 & vr1_fork_out0_ready;
+    wire tmp_4648 = vr1_fork_taken0 | tmp_4647;
+    wire tmp_4649 = vr1_fork_in_ready ? 1'h0 : tmp_4648;
+    wire tmp_4650 = tmp_1643 & vr1_fork_out1_ready;
+    wire tmp_4651 = vr1_fork_taken1 | tmp_4650;
+    wire tmp_4652 = vr1_fork_in_ready ? 1'h0 : tmp_4651;
+    wire tmp_4654 = vr1_pend_wr_ptr == 4'hf;
+    wire [4:0] tmp_4655 = {1'b0, vr1_pend_wr_ptr};
+    wire [4:0] tmp_4656 = tmp_4655 + tmp_3249;
+    wire [3:0] tmp_4657 = tmp_4656[3:0];
+    wire [3:0] tmp_4658 = tmp_4654 ? 4'h0 : tmp_4657;
+    wire tmp_4661 = vr1_pend_rd_ptr == 4'hf;
+    wire [4:0] tmp_4662 = {1'b0, vr1_pend_rd_ptr};
+    wire [4:0] tmp_4663 = tmp_4662 + tmp_3249;
+    wire [3:0] tmp_4664 = tmp_4663[3:0];
+    wire [3:0] tmp_4665 = tmp_4661 ? 4'h0 : tmp_4664;
+    wire [5:0] tmp_4667 = tmp_1635 + tmp_3261;
+    wire [4:0] tmp_4668 = tmp_4667[4:0];
+    wire [4:0] tmp_4669 = vr1_pend_fetch ? vr1_pend_count : tmp_4668;
+    wire signed [5:0] tmp_4670 = tmp_1635;
+    wire signed [5:0] tmp_4671 = tmp_4670 - tmp_3266;
+    wire [4:0] tmp_4672 = tmp_4671[4:0];
+    wire [4:0] tmp_4673 = vr1_pend_fetch ? tmp_4672 : vr1_pend_count;
+    wire [4:0] tmp_4674 = vr1_pend_push ? tmp_4669 : tmp_4673;
+    wire tmp_4675 = ~tmp_1651;
+    wire tmp_4676 = vr1_pend_out_valid & tmp_4675;
+    wire tmp_4677 = vr1_pend_fetch | tmp_4676;
+    wire tmp_4678 = tmp_4646 & dsi1_rd_req_ready;
+    wire tmp_4679 = ~tmp_1675;
+    wire tmp_4680 = dsi1_rd_busy & tmp_4679;
+    wire tmp_4681 = tmp_4678 ? 1'h1 : tmp_4680;
+    wire [27:0] tmp_4682 = {{9{1'b0}}, tmp_1532};
+    wire [27:0] tmp_4683 = tmp_1499 + tmp_4682;
+    wire [26:0] tmp_4684 = tmp_4683[26:0];
+    wire [31:0] tmp_4685 = {tmp_4684, 5'h0};
+    wire [28:0] tmp_4686 = tmp_4685[31:3];
+    wire [31:0] tmp_4687 = {tmp_4686, 3'h0};
+    wire [32:0] tmp_4688 = {1'b0, dsi1_rd_addr};
+    wire [4:0] tmp_4689 = {1'b0, dsi1_rd_len};
+    wire [4:0] tmp_4690 = tmp_4689 + tmp_3249;
+    wire [7:0] tmp_4691 = {tmp_4690, 3'h0};
+    wire [32:0] tmp_4692 = {{25{1'b0}}, tmp_4691};
+    wire [32:0] tmp_4693 = tmp_4688 + tmp_4692;
+    wire [31:0] tmp_4694 = tmp_4693[31:0];
+    wire [31:0] tmp_4695 = dsi1_rd_valid ? tmp_4694 : dsi1_rd_addr;
+    wire [31:0] tmp_4696 = tmp_4678 ? tmp_4687 : tmp_4695;
+    wire [5:0] tmp_4697 = {{2{1'b0}}, dsi1_rd_rem};
+    wire signed [5:0] tmp_4698 = tmp_4697;
+    wire [5:0] tmp_4699 = {1'b0, tmp_4690};
+    wire signed [5:0] tmp_4700 = tmp_4699;
+    wire signed [5:0] tmp_4701 = tmp_4698 - tmp_4700;
+    wire [3:0] tmp_4702 = tmp_4701[3:0];
+    wire [3:0] tmp_4703 = dsi1_rd_valid ? tmp_4702 : dsi1_rd_rem;
+    wire [3:0] tmp_4704 = tmp_4678 ? 4'h3 : tmp_4703;
+    wire tmp_4705 = ~dsi1_ar_valid;
+    wire tmp_4707 = dsi1_ar_valid & dsi1_ar_out_ready;
+    wire tmp_4708 = tmp_4705 | tmp_4707;
+    wire tmp_4709 = dsi1_ar_skid_valid & tmp_4708;
+    wire tmp_4711 = dsi1_ar_push & tmp_4708;
+    wire tmp_4712 = tmp_4709 | tmp_4711;
+    wire tmp_4713 = ~tmp_4707;
+    wire tmp_4714 = dsi1_ar_valid & tmp_4713;
+    wire tmp_4715 = tmp_4712 ? 1'h1 : tmp_4714;
+    wire tmp_4716 = ~tmp_4708;
+    wire tmp_4717 = dsi1_ar_push & tmp_4716;
+    wire tmp_4718 = dsi1_ar_skid_valid | tmp_4717;
+    wire tmp_4719 = tmp_4709 ? 1'h0 : tmp_4718;
+    wire [31:0] tmp_4721 = tmp_4709 ? dsi1_ar_skid_addr : dsi1_rd_addr;
+    wire [7:0] tmp_4723 = {{4{1'b0}}, dsi1_rd_len};
+    wire [7:0] tmp_4724 = tmp_4709 ? dsi1_ar_skid_len : tmp_4723;
+    wire tmp_4726 = dsi1_rinfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_4727 = {1'b0, dsi1_rinfo_wr_ptr};
+    wire [3:0] tmp_4728 = tmp_4727 + tmp_3103;
+    wire [2:0] tmp_4729 = tmp_4728[2:0];
+    wire [2:0] tmp_4730 = tmp_4726 ? 3'h0 : tmp_4729;
+    wire tmp_4733 = dsi1_rinfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_4734 = {1'b0, dsi1_rinfo_rd_ptr};
+    wire [3:0] tmp_4735 = tmp_4734 + tmp_3103;
+    wire [2:0] tmp_4736 = tmp_4735[2:0];
+    wire [2:0] tmp_4737 = tmp_4733 ? 3'h0 : tmp_4736;
+    wire [4:0] tmp_4739 = tmp_1682 + tmp_3249;
+    wire [3:0] tmp_4740 = tmp_4739[3:0];
+    wire [3:0] tmp_4741 = dsi1_rinfo_fetch ? dsi1_rinfo_count : tmp_4740;
+    wire signed [4:0] tmp_4742 = tmp_1682;
+    wire signed [4:0] tmp_4743 = tmp_4742 - tmp_4265;
+    wire [3:0] tmp_4744 = tmp_4743[3:0];
+    wire [3:0] tmp_4745 = dsi1_rinfo_fetch ? tmp_4744 : dsi1_rinfo_count;
+    wire [3:0] tmp_4746 = dsi1_rinfo_push ? tmp_4741 : tmp_4745;
+    wire tmp_4747 = ~tmp_1696;
+    wire tmp_4748 = dsi1_rinfo_out_valid & tmp_4747;
+    wire tmp_4749 = dsi1_rinfo_fetch | tmp_4748;
+    wire tmp_4750 = ~dsi1_r_valid;
+    wire tmp_4752 = dsi1_r_valid & dsi1_r_out_ready;
+    wire tmp_4753 = tmp_4750 | tmp_4752;
+    wire tmp_4754 = dsi1_r_skid_valid & tmp_4753;
+    wire tmp_4756 = dsi1_r_push & tmp_4753;
+    wire tmp_4757 = tmp_4754 | tmp_4756;
+    wire tmp_4758 = ~tmp_4752;
+    wire tmp_4759 = dsi1_r_valid & tmp_4758;
+    wire tmp_4760 = tmp_4757 ? 1'h1 : tmp_4759;
+    wire tmp_4761 = ~tmp_4753;
+    wire tmp_4762 = dsi1_r_push & tmp_4761;
+    wire tmp_4763 = dsi1_r_skid_valid | tmp_4762;
+    wire tmp_4764 = tmp_4754 ? 1'h0 : tmp_4763;
+    wire [63:0] tmp_4767 = tmp_4754 ? dsi1_r_skid_data : m_axi_dsi1_rdata;
+    wire [1:0] tmp_4770 = tmp_4754 ? dsi1_r_skid_resp : m_axi_dsi1_rresp;
+    wire tmp_4773 = tmp_4754 ? dsi1_r_skid_last : m_axi_dsi1_rlast;
+    wire tmp_4775 = vr1_wreq_valid & dsi1_wr_req_ready;
+    wire tmp_4776 = ~tmp_1732;
+    wire tmp_4777 = dsi1_wr_busy & tmp_4776;
+    wire tmp_4778 = tmp_4775 ? 1'h1 : tmp_4777;
+    wire [28:0] tmp_4780 = vr1_wreq_addr[31:3];
+    wire [31:0] tmp_4781 = {tmp_4780, 3'h0};
+    wire [32:0] tmp_4782 = {1'b0, dsi1_wr_addr};
+    wire [4:0] tmp_4783 = {1'b0, dsi1_wr_len};
+    wire [4:0] tmp_4784 = tmp_4783 + tmp_3249;
+    wire [7:0] tmp_4785 = {tmp_4784, 3'h0};
+    wire [32:0] tmp_4786 = {{25{1'b0}}, tmp_4785};
+    wire [32:0] tmp_4787 = tmp_4782 + tmp_4786;
+    wire [31:0] tmp_4788 = tmp_4787[31:0];
+    wire [31:0] tmp_4789 = dsi1_wr_valid ? tmp_4788 : dsi1_wr_addr;
+    wire [31:0] tmp_4790 = tmp_4775 ? tmp_4781 : tmp_4789;
+    wire [5:0] tmp_4792 = {{2{1'b0}}, dsi1_wr_rem};
+    wire signed [5:0] tmp_4793 = tmp_4792;
+    wire [5:0] tmp_4794 = {1'b0, tmp_4784};
+    wire signed [5:0] tmp_4795 = tmp_4794;
+    wire signed [5:0] tmp_4796 = tmp_4793 - tmp_4795;
+    wire [3:0] tmp_4797 = tmp_4796[3:0];
+    wire [3:0] tmp_4798 = dsi1_wr_valid ? tmp_4797 : dsi1_wr_rem;
+    wire [3:0] tmp_4799 = tmp_4775 ? vr1_wreq_len : tmp_4798;
+    wire tmp_4800 = ~dsi1_aw_valid;
+    wire tmp_4802 = dsi1_aw_valid & dsi1_aw_out_ready;
+    wire tmp_4803 = tmp_4800 | tmp_4802;
+    wire tmp_4804 = dsi1_aw_skid_valid & tmp_4803;
+    wire tmp_4806 = dsi1_aw_push & tmp_4803;
+    wire tmp_4807 = tmp_4804 | tmp_4806;
+    wire tmp_4808 = ~tmp_4802;
+    wire tmp_4809 = dsi1_aw_valid & tmp_4808;
+    wire tmp_4810 = tmp_4807 ? 1'h1 : tmp_4809;
+    wire tmp_4811 = ~tmp_4803;
+    wire tmp_4812 = dsi1_aw_push & tmp_4811;
+    wire tmp_4813 = dsi1_aw_skid_valid | tmp_4812;
+    wire tmp_4814 = tmp_4804 ? 1'h0 : tmp_4813;
+    wire [31:0] tmp_4816 = tmp_4804 ? dsi1_aw_skid_addr : dsi1_wr_addr;
+    wire [7:0] tmp_4818 = {{4{1'b0}}, dsi1_wr_len};
+    wire [7:0] tmp_4819 = tmp_4804 ? dsi1_aw_skid_len : tmp_4818;
+    wire tmp_4821 = dsi1_winfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_4822 = {1'b0, dsi1_winfo_wr_ptr};
+    wire [3:0] tmp_4823 = tmp_4822 + tmp_3103;
+    wire [2:0] tmp_4824 = tmp_4823[2:0];
+    wire [2:0] tmp_4825 = tmp_4821 ? 3'h0 : tmp_4824;
+    wire tmp_4828 = dsi1_winfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_4829 = {1'b0, dsi1_winfo_rd_ptr};
+    wire [3:0] tmp_4830 = tmp_4829 + tmp_3103;
+    wire [2:0] tmp_4831 = tmp_4830[2:0];
+    wire [2:0] tmp_4832 = tmp_4828 ? 3'h0 : tmp_4831;
+    wire [4:0] tmp_4834 = tmp_1739 + tmp_3249;
+    wire [3:0] tmp_4835 = tmp_4834[3:0];
+    wire [3:0] tmp_4836 = dsi1_winfo_fetch ? dsi1_winfo_count : tmp_4835;
+    wire signed [4:0] tmp_4837 = tmp_1739;
+    wire signed [4:0] tmp_4838 = tmp_4837 - tmp_4265;
+    wire [3:0] tmp_4839 = tmp_4838[3:0];
+    wire [3:0] tmp_4840 = dsi1_winfo_fetch ? tmp_4839 : dsi1_winfo_count;
+    wire [3:0] tmp_4841 = dsi1_winfo_push ? tmp_4836 : tmp_4840;
+    wire tmp_4842 = ~tmp_1753;
+    wire tmp_4843 = dsi1_winfo_out_valid & tmp_4842;
+    wire tmp_4844 = dsi1_winfo_fetch | tmp_4843;
+    wire tmp_4846 = dsi1_binfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_4847 = {1'b0, dsi1_binfo_wr_ptr};
+    wire [3:0] tmp_4848 = tmp_4847 + tmp_3103;
+    wire [2:0] tmp_4849 = tmp_4848[2:0];
+    wire [2:0] tmp_4850 = tmp_4846 ? 3'h0 : tmp_4849;
+    wire tmp_4853 = dsi1_binfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_4854 = {1'b0, dsi1_binfo_rd_ptr};
+    wire [3:0] tmp_4855 = tmp_4854 + tmp_3103;
+    wire [2:0] tmp_4856 = tmp_4855[2:0];
+    wire [2:0] tmp_4857 = tmp_4853 ? 3'h0 : tmp_4856;
+    wire [4:0] tmp_4859 = tmp_1757 + tmp_3249;
+    wire [3:0] tmp_4860 = tmp_4859[3:0];
+    wire [3:0] tmp_4861 = dsi1_binfo_fetch ? dsi1_binfo_count : tmp_4860;
+    wire signed [4:0] tmp_4862 = tmp_1757;
+    wire signed [4:0] tmp_4863 = tmp_4862 - tmp_4265;
+    wire [3:0] tmp_4864 = tmp_4863[3:0];
+    wire [3:0] tmp_4865 = dsi1_binfo_fetch ? tmp_4864 : dsi1_binfo_count;
+    wire [3:0] tmp_4866 = dsi1_binfo_push ? tmp_4861 : tmp_4865;
+    wire tmp_4867 = ~tmp_1771;
+    wire tmp_4868 = dsi1_binfo_out_valid & tmp_4867;
+    wire tmp_4869 = dsi1_binfo_fetch | tmp_4868;
+    wire tmp_4870 = dsi1_wdata_valid & dsi1_to_w_ready;
+    wire [4:0] tmp_4871 = {1'b0, dsi1_wbeat};
+    wire [4:0] tmp_4872 = tmp_4871 + tmp_3249;
+    wire [3:0] tmp_4873 = tmp_4872[3:0];
+    wire [3:0] tmp_4874 = dsi1_wlast ? 4'h0 : tmp_4873;
+    wire [3:0] tmp_4875 = tmp_4870 ? tmp_4874 : dsi1_wbeat;
+    wire tmp_4876 = ~dsi1_w_valid;
+    wire tmp_4878 = dsi1_w_valid & dsi1_w_out_ready;
+    wire tmp_4879 = tmp_4876 | tmp_4878;
+    wire tmp_4880 = dsi1_w_skid_valid & tmp_4879;
+    wire tmp_4882 = dsi1_w_push & tmp_4879;
+    wire tmp_4883 = tmp_4880 | tmp_4882;
+    wire tmp_4884 = ~tmp_4878;
+    wire tmp_4885 = dsi1_w_valid & tmp_4884;
+    wire tmp_4886 = tmp_4883 ? 1'h1 : tmp_4885;
+    wire tmp_4887 = ~tmp_4879;
+    wire tmp_4888 = dsi1_w_push & tmp_4887;
+    wire tmp_4889 = dsi1_w_skid_valid | tmp_4888;
+    wire tmp_4890 = tmp_4880 ? 1'h0 : tmp_4889;
+    wire [63:0] tmp_4893 = tmp_4880 ? dsi1_w_skid_data : vr1_wd_data;
+    wire [7:0] tmp_4895 = tmp_4880 ? dsi1_w_skid_strb : 8'hff;
+    wire tmp_4897 = tmp_4880 ? dsi1_w_skid_last : dsi1_wlast;
+    wire tmp_4898 = ~dsi1_b_valid;
+    wire tmp_4900 = dsi1_b_valid & dsi1_b_out_ready;
+    wire tmp_4901 = tmp_4898 | tmp_4900;
+    wire tmp_4902 = dsi1_b_skid_valid & tmp_4901;
+    wire tmp_4904 = dsi1_b_push & tmp_4901;
+    wire tmp_4905 = tmp_4902 | tmp_4904;
+    wire tmp_4906 = ~tmp_4900;
+    wire tmp_4907 = dsi1_b_valid & tmp_4906;
+    wire tmp_4908 = tmp_4905 ? 1'h1 : tmp_4907;
+    wire tmp_4909 = ~tmp_4901;
+    wire tmp_4910 = dsi1_b_push & tmp_4909;
+    wire tmp_4911 = dsi1_b_skid_valid | tmp_4910;
+    wire tmp_4912 = tmp_4902 ? 1'h0 : tmp_4911;
+    wire [1:0] tmp_4915 = tmp_4902 ? dsi1_b_skid_resp : m_axi_dsi1_bresp;
+    wire tmp_4916 = dsi1_b_both & tmp_1802;
+    wire tmp_4919 = dsi1_b_resp != 2'h0;
+    wire tmp_4920 = dsi1_werr | tmp_4919;
+    wire tmp_4921 = dsi1_binfo_rdata ? 1'h0 : tmp_4920;
+    wire tmp_4922 = tmp_4916 ? tmp_4921 : dsi1_werr;
+    wire [2:0] tmp_4923 = {1'b0, vr1_beat};
+    wire [2:0] tmp_4924 = tmp_4923 + tmp_2857;
+    wire [1:0] tmp_4925 = tmp_4924[1:0];
+    wire [1:0] tmp_4926 = tmp_1870 ? 2'h0 : tmp_4925;
+    wire [1:0] tmp_4927 = vr1_rd_fire ? tmp_4926 : vr1_beat;
+    wire tmp_4928 = tmp_1912 & vr1_wfork_out0_ready;
+    wire tmp_4929 = vr1_wfork_taken0 | tmp_4928;
+    wire tmp_4930 = vr1_wfork_in_ready ? 1'h0 : tmp_4929;
+    wire tmp_4931 = tmp_1888 & vr1_wfork_out1_ready;
+    wire tmp_4932 = vr1_wfork_taken1 | tmp_4931;
+    wire tmp_4933 = vr1_wfork_in_ready ? 1'h0 : tmp_4932;
+    wire tmp_4934 = tmp_2310 & vr2_clr_active;
+    wire tmp_4936 = vr2_clr_resps == 32'h1;
+    wire tmp_4937 = tmp_4936 ? 1'h0 : vr2_clr_active;
+    wire tmp_4938 = tmp_4934 ? tmp_4937 : vr2_clr_active;
+    wire tmp_4939 = vu_clear_taken ? 1'h1 : tmp_4938;
+    wire tmp_4940 = tmp_2276 & vr2_wreq_ready;
+    wire [32:0] tmp_4941 = {1'b0, vr2_clr_reqs};
+    wire signed [32:0] tmp_4942 = tmp_4941;
+    wire signed [32:0] tmp_4943 = tmp_4942 - tmp_3984;
+    wire [31:0] tmp_4944 = tmp_4943[31:0];
+    wire [31:0] tmp_4945 = tmp_4940 ? tmp_4944 : vr2_clr_reqs;
+    wire [31:0] tmp_4946 = vu_clear_taken ? 32'h41eb : tmp_4945;
+    wire tmp_4947 = tmp_2301 & vr2_wd_ready;
+    wire [32:0] tmp_4948 = {1'b0, vr2_clr_beats};
     wire signed [32:0] tmp_4949 = tmp_4948;
-    wire signed [32:0] tmp_4950 = tmp_4949 - tmp_3978;
+    wire signed [32:0] tmp_4950 = tmp_4949 - tmp_3984;
     wire [31:0] tmp_4951 = tmp_4950[31:0];
-    wire [31:0] tmp_4952 = tmp_4928 ? tmp_4951 : vr2_clr_resps;
-    wire [31:0] tmp_4953 = vu_clear_taken ? 32'h41eb : tmp_4952;
-    wire [32:0] tmp_4955 = 33'h100;
-    wire [32:0] tmp_4956 = tmp_3998 + tmp_4955;
+    wire [31:0] tmp_4952 = tmp_4947 ? tmp_4951 : vr2_clr_beats;
+    wire [31:0] tmp_4953 = vu_clear_taken ? 32'h41eb0 : tmp_4952;
+    wire [32:0] tmp_4954 = {1'b0, vr2_clr_resps};
+    wire signed [32:0] tmp_4955 = tmp_4954;
+    wire signed [32:0] tmp_4956 = tmp_4955 - tmp_3984;
     wire [31:0] tmp_4957 = tmp_4956[31:0];
-    wire [32:0] tmp_4958 = {1'b0, vr2_clr_addr};
-    wire [32:0] tmp_4959 = tmp_4958 + tmp_4004;
-    wire [31:0] tmp_4960 = tmp_4959[31:0];
-    wire [31:0] tmp_4961 = tmp_4934 ? tmp_4960 : vr2_clr_addr;
-    wire [31:0] tmp_4962 = vu_clear_taken ? tmp_4957 : tmp_4961;
-    wire tmp_4964 = vr2_wresp_fire & tmp_2008;
-    wire [4:0] tmp_4966 = {1'b0, vr2_head};
-    wire [4:0] tmp_4967 = tmp_4966 + tmp_3243;
-    wire [3:0] tmp_4968 = tmp_4967[3:0];
-    wire [3:0] tmp_4969 = tmp_4964 ? tmp_4968 : vr2_head;
-    wire [4:0] tmp_4972 = {1'b0, vr2_tail};
-    wire [4:0] tmp_4973 = tmp_4972 + tmp_3243;
-    wire [3:0] tmp_4974 = tmp_4973[3:0];
-    wire [3:0] tmp_4975 = vr2_issued ? tmp_4974 : vr2_tail;
-    wire [5:0] tmp_4976 = {1'b0, vr2_count};
-    wire tmp_4977 = vr2_issued ? 1'h1 : 1'h0;
-    wire [5:0] tmp_4978 = {{5{1'b0}}, tmp_4977};
-    wire [5:0] tmp_4979 = tmp_4976 + tmp_4978;
-    wire [6:0] tmp_4980 = {1'b0, tmp_4979};
-    wire signed [6:0] tmp_4981 = tmp_4980;
-    wire tmp_4982 = tmp_4964 ? 1'h1 : 1'h0;
-    wire [6:0] tmp_4983 = {{6{1'b0}}, tmp_4982};
-    wire signed [6:0] tmp_4984 = tmp_4983;
-    wire signed [6:0] tmp_4985 = tmp_4981 - tmp_4984;
-    wire [4:0] tmp_4986 = tmp_4985[4:0];
-    wire tmp_4987 = vr2_tail == 4'h0;
-    wire tmp_4988 = vr2_issued & tmp_4987;
-    wire tmp_4989 = vr2_head == 4'h0;
-    wire tmp_4990 = tmp_4964 & tmp_4989;
-    wire [18:0] tmp_4991 = tmp_4990 ? vr2_wblk_0 : vr2_wblk_0;
-    wire [18:0] tmp_4992 = tmp_4988 ? tmp_1923 : tmp_4991;
-    wire tmp_4993 = tmp_4990 ? 1'h0 : vr2_wv_0;
-    wire tmp_4994 = tmp_4988 ? 1'h1 : tmp_4993;
-    wire tmp_4995 = vr2_tail == 4'h1;
-    wire tmp_4996 = vr2_issued & tmp_4995;
-    wire tmp_4997 = vr2_head == 4'h1;
-    wire tmp_4998 = tmp_4964 & tmp_4997;
-    wire [18:0] tmp_4999 = tmp_4998 ? vr2_wblk_1 : vr2_wblk_1;
-    wire [18:0] tmp_5000 = tmp_4996 ? tmp_1923 : tmp_4999;
-    wire tmp_5001 = tmp_4998 ? 1'h0 : vr2_wv_1;
-    wire tmp_5002 = tmp_4996 ? 1'h1 : tmp_5001;
-    wire tmp_5003 = vr2_tail == 4'h2;
-    wire tmp_5004 = vr2_issued & tmp_5003;
-    wire tmp_5005 = vr2_head == 4'h2;
-    wire tmp_5006 = tmp_4964 & tmp_5005;
-    wire [18:0] tmp_5007 = tmp_5006 ? vr2_wblk_2 : vr2_wblk_2;
-    wire [18:0] tmp_5008 = tmp_5004 ? tmp_1923 : tmp_5007;
-    wire tmp_5009 = tmp_5006 ? 1'h0 : vr2_wv_2;
-    wire tmp_5010 = tmp_5004 ? 1'h1 : tmp_5009;
-    wire tmp_5011 = vr2_tail == 4'h3;
-    wire tmp_5012 = vr2_issued & tmp_5011;
-    wire tmp_5013 = vr2_head == 4'h3;
-    wire tmp_5014 = tmp_4964 & tmp_5013;
-    wire [18:0] tmp_5015 = tmp_5014 ? vr2_wblk_3 : vr2_wblk_3;
-    wire [18:0] tmp_5016 = tmp_5012 ? tmp_1923 : tmp_5015;
-    wire tmp_5017 = tmp_5014 ? 1'h0 : vr2_wv_3;
-    wire tmp_5018 = tmp_5012 ? 1'h1 : tmp_5017;
-    wire tmp_5019 = vr2_tail == 4'h4;
-    wire tmp_5020 = vr2_issued & tmp_5019;
-    wire tmp_5021 = vr2_head == 4'h4;
-    wire tmp_5022 = tmp_4964 & tmp_5021;
-    wire [18:0] tmp_5023 = tmp_5022 ? vr2_wblk_4 : vr2_wblk_4;
-    wire [18:0] tmp_5024 = tmp_5020 ? tmp_1923 : tmp_5023;
-    wire tmp_5025 = tmp_5022 ? 1'h0 : vr2_wv_4;
-    wire tmp_5026 = tmp_5020 ? 1'h1 : tmp_5025;
-    wire tmp_5027 = vr2_tail == 4'h5;
-    wire tmp_5028 = vr2_issued & tmp_5027;
-    wire tmp_5029 = vr2_head == 4'h5;
-    wire tmp_5030 = tmp_4964 & tmp_5029;
-    wire [18:0] tmp_5031 = tmp_5030 ? vr2_wblk_5 : vr2_wblk_5;
-    wire [18:0] tmp_5032 = tmp_5028 ? tmp_1923 : tmp_5031;
-    wire tmp_5033 = tmp_5030 ? 1'h0 : vr2_wv_5;
-    wire tmp_5034 = tmp_5028 ? 1'h1 : tmp_5033;
-    wire tmp_5035 = vr2_tail == 4'h6;
-    wire tmp_5036 = vr2_issued & tmp_5035;
-    wire tmp_5037 = vr2_head == 4'h6;
-    wire tmp_5038 = tmp_4964 & tmp_5037;
-    wire [18:0] tmp_5039 = tmp_5038 ? vr2_wblk_6 : vr2_wblk_6;
-    wire [18:0] tmp_5040 = tmp_5036 ? tmp_1923 : tmp_5039;
-    wire tmp_5041 = tmp_5038 ? 1'h0 : vr2_wv_6;
-    wire tmp_5042 = tmp_5036 ? 1'h1 : tmp_5041;
-    wire tmp_5043 = vr2_tail == 4'h7;
-    wire tmp_5044 = vr2_issued & tmp_5043;
-    wire tmp_5045 = vr2_head == 4'h7;
-    wire tmp_5046 = tmp_4964 & tmp_5045;
-    wire [18:0] tmp_5047 = tmp_5046 ? vr2_wblk_7 : vr2_wblk_7;
-    wire [18:0] tmp_5048 = tmp_5044 ? tmp_1923 : tmp_5047;
-    wire tmp_5049 = tmp_5046 ? 1'h0 : vr2_wv_7;
-    wire tmp_5050 = tmp_5044 ? 1'h1 : tmp_5049;
-    wire tmp_5051 = vr2_tail == 4'h8;
-    wire tmp_5052 = vr2_issued & tmp_5051;
-    wire tmp_5053 = vr2_head == 4'h8;
-    wire tmp_5054 = tmp_4964 & tmp_5053;
-    wire [18:0] tmp_5055 = tmp_5054 ? vr2_wblk_8 : vr2_wblk_8;
-    wire [18:0] tmp_5056 = tmp_5052 ? tmp_1923 : tmp_5055;
-    wire tmp_5057 = tmp_5054 ? 1'h0 : vr2_wv_8;
-    wire tmp_5058 = tmp_5052 ? 1'h1 : tmp_5057;
-    wire tmp_5059 = vr2_tail == 4'h9;
-    wire tmp_5060 = vr2_issued & tmp_5059;
-    wire tmp_5061 = vr2_head == 4'h9;
-    wire tmp_5062 = tmp_4964 & tmp_5061;
-    wire [18:0] tmp_5063 = tmp_5062 ? vr2_wblk_9 : vr2_wblk_9;
-    wire [18:0] tmp_5064 = tmp_5060 ? tmp_1923 : tmp_5063;
-    wire tmp_5065 = tmp_5062 ? 1'h0 : vr2_wv_9;
-    wire tmp_5066 = tmp_5060 ? 1'h1 : tmp_5065;
-    wire tmp_5067 = vr2_tail == 4'ha;
-    wire tmp_5068 = vr2_issued & tmp_5067;
-    wire tmp_5069 = vr2_head == 4'ha;
-    wire tmp_5070 = tmp_4964 & tmp_5069;
-    wire [18:0] tmp_5071 = tmp_5070 ? vr2_wblk_10 : vr2_wblk_10;
-    wire [18:0] tmp_5072 = tmp_5068 ? tmp_1923 : tmp_5071;
-    wire tmp_5073 = tmp_5070 ? 1'h0 : vr2_wv_10;
-    wire tmp_5074 = tmp_5068 ? 1'h1 : tmp_5073;
-    wire tmp_5075 = vr2_tail == 4'hb;
-    wire tmp_5076 = vr2_issued & tmp_5075;
-    wire tmp_5077 = vr2_head == 4'hb;
-    wire tmp_5078 = tmp_4964 & tmp_5077;
-    wire [18:0] tmp_5079 = tmp_5078 ? vr2_wblk_11 : vr2_wblk_11;
-    wire [18:0] tmp_5080 = tmp_5076 ? tmp_1923 : tmp_5079;
-    wire tmp_5081 = tmp_5078 ? 1'h0 : vr2_wv_11;
-    wire tmp_5082 = tmp_5076 ? 1'h1 : tmp_5081;
-    wire tmp_5083 = vr2_tail == 4'hc;
-    wire tmp_5084 = vr2_issued & tmp_5083;
-    wire tmp_5085 = vr2_head == 4'hc;
-    wire tmp_5086 = tmp_4964 & tmp_5085;
-    wire [18:0] tmp_5087 = tmp_5086 ? vr2_wblk_12 : vr2_wblk_12;
-    wire [18:0] tmp_5088 = tmp_5084 ? tmp_1923 : tmp_5087;
-    wire tmp_5089 = tmp_5086 ? 1'h0 : vr2_wv_12;
-    wire tmp_5090 = tmp_5084 ? 1'h1 : tmp_5089;
-    wire tmp_5091 = vr2_tail == 4'hd;
-    wire tmp_5092 = vr2_issued & tmp_5091;
-    wire tmp_5093 = vr2_head == 4'hd;
-    wire tmp_5094 = tmp_4964 & tmp_5093;
-    wire [18:0] tmp_5095 = tmp_5094 ? vr2_wblk_13 : vr2_wblk_13;
-    wire [18:0] tmp_5096 = tmp_5092 ? tmp_1923 : tmp_5095;
-    wire tmp_5097 = tmp_5094 ? 1'h0 : vr2_wv_13;
-    wire tmp_5098 = tmp_5092 ? 1'h1 : tmp_5097;
-    wire tmp_5099 = vr2_tail == 4'he;
-    wire tmp_5100 = vr2_issued & tmp_5099;
-    wire tmp_5101 = vr2_head == 4'he;
-    wire tmp_5102 = tmp_4964 & tmp_5101;
-    wire [18:0] tmp_5103 = tmp_5102 ? vr2_wblk_14 : vr2_wblk_14;
-    wire [18:0] tmp_5104 = tmp_5100 ? tmp_1923 : tmp_5103;
-    wire tmp_5105 = tmp_5102 ? 1'h0 : vr2_wv_14;
-    wire tmp_5106 = tmp_5100 ? 1'h1 : tmp_5105;
-    wire tmp_5107 = vr2_tail == 4'hf;
-    wire tmp_5108 = vr2_issued & tmp_5107;
-    wire tmp_5109 = vr2_head == 4'hf;
-    wire tmp_5110 = tmp_4964 & tmp_5109;
-    wire [18:0] tmp_5111 = tmp_5110 ? vr2_wblk_15 : vr2_wblk_15;
-    wire [18:0] tmp_5112 = tmp_5108 ? tmp_1923 : tmp_5111;
-    wire tmp_5113 = tmp_5110 ? 1'h0 : vr2_wv_15;
-    wire tmp_5114 = tmp_5108 ? 1'h1 : tmp_5113;
-    wire tmp_5115 = ~vr2_fork_taken0;
-    wire tmp_5116 = vr2_issue_valid & tmp_5115;
-    wire tmp_5117 = tmp_5116 & vr2_fork_out0_ready;
-    wire tmp_5118 = vr2_fork_taken0 | tmp_5117;
-    wire tmp_5119 = vr2_fork_in_ready ? 1'h0 : tmp_5118;
-    wire tmp_5120 = tmp_2034 & vr2_fork_out1_ready;
-    wire tmp_5121 = vr2_fork_taken1 | tmp_5120;
-    wire tmp_5122 = vr2_fork_in_ready ? 1'h0 : tmp_5121;
-    wire tmp_5124 = vr2_pend_wr_ptr == 4'hf;
-    wire [4:0] tmp_5125 = {1'b0, vr2_pend_wr_ptr};
-    wire [4:0] tmp_5126 = tmp_5125 + tmp_3243;
-    wire [3:0] tmp_5127 = tmp_5126[3:0];
-    wire [3:0] tmp_5128 = tmp_5124 ? 4'h0 : tmp_5127;
-    wire tmp_5131 = vr2_pend_rd_ptr == 4'hf;
-    wire [4:0] tmp_5132 = {1'b0, vr2_pend_rd_ptr};
-    wire [4:0] tmp_5133 = tmp_5132 + tmp_3243;
-    wire [3:0] tmp_5134 = tmp_5133[3:0];
-    wire [3:0] tmp_5135 = tmp_5131 ? 4'h0 : tmp_5134;
-    wire [5:0] tmp_5137 = tmp_2026 + tmp_3255;
-    wire [4:0] tmp_5138 = tmp_5137[4:0];
-    wire [4:0] tmp_5139 = vr2_pend_fetch ? vr2_pend_count : tmp_5138;
-    wire signed [5:0] tmp_5140 = tmp_2026;
-    wire signed [5:0] tmp_5141 = tmp_5140 - tmp_3260;
-    wire [4:0] tmp_5142 = tmp_5141[4:0];
-    wire [4:0] tmp_5143 = vr2_pend_fetch ? tmp_5142 : vr2_pend_count;
-    wire [4:0] tmp_5144 = vr2_pend_push ? tmp_5139 : tmp_5143;
-    wire tmp_5145 = ~tmp_2042;
-    wire tmp_5146 = vr2_pend_out_valid & tmp_5145;
-    wire tmp_5147 = vr2_pend_fetch | tmp_5146;
-    wire tmp_5148 = tmp_5116 & dsi2_rd_req_ready;
-    wire tmp_5149 = ~tmp_2066;
-    wire tmp_5150 = dsi2_rd_busy & tmp_5149;
-    wire tmp_5151 = tmp_5148 ? 1'h1 : tmp_5150;
-    wire [27:0] tmp_5152 = {{9{1'b0}}, tmp_1923};
-    wire [27:0] tmp_5153 = tmp_1499 + tmp_5152;
-    wire [26:0] tmp_5154 = tmp_5153[26:0];
-    wire [31:0] tmp_5155 = {tmp_5154, 5'h0};
-    wire [28:0] tmp_5156 = tmp_5155[31:3];
-    wire [31:0] tmp_5157 = {tmp_5156, 3'h0};
-    wire [32:0] tmp_5158 = {1'b0, dsi2_rd_addr};
-    wire [4:0] tmp_5159 = {1'b0, dsi2_rd_len};
-    wire [4:0] tmp_5160 = tmp_5159 + tmp_3243;
-    wire [7:0] tmp_5161 = {tmp_5160, 3'h0};
-    wire [32:0] tmp_5162 = {{25{1'b0}}, tmp_5161};
-    wire [32:0] tmp_5163 = tmp_5158 + tmp_5162;
-    wire [31:0] tmp_5164 = tmp_5163[31:0];
-    wire [31:0] tmp_5165 = dsi2_rd_valid ? tmp_5164 : dsi2_rd_addr;
-    wire [31:0] tmp_5166 = tmp_5148 ? tmp_5157 : tmp_5165;
-    wire [5:0] tmp_5167 = {{2{1'b0}}, dsi2_rd_rem};
-    wire signed [5:0] tmp_5168 = tmp_5167;
-    wire [5:0] tmp_5169 = {1'b0, tmp_5160};
-    wire signed [5:0] tmp_5170 = tmp_5169;
-    wire signed [5:0] tmp_5171 = tmp_5168 - tmp_5170;
-    wire [3:0] tmp_5172 = tmp_5171[3:0];
-    wire [3:0] tmp_5173 = dsi2_rd_valid ? tmp_5172 : dsi2_rd_rem;
-    wire [3:0] tmp_5174 = tmp_5148 ? 4'h3 : tmp_5173;
-    wire tmp_5175 = ~dsi2_ar_valid;
-    wire tmp_5177 = dsi2_ar_valid & dsi2_ar_out_ready;
-    wire tmp_5178 = tmp_5175 | tmp_5177;
-    wire tmp_5179 = dsi2_ar_skid_valid & tmp_5178;
-    wire tmp_5181 = dsi2_ar_push & tmp_5178;
-    wire tmp_5182 = tmp_5179 | tmp_5181;
-    wire tmp_5183 = ~tmp_5177;
-    wire tmp_5184 = dsi2_ar_valid & tmp_5183;
-    wire tmp_5185 = tmp_5182 ? 1'h1 : tmp_5184;
-    wire tmp_5186 = ~tmp_5178;
-    wire tmp_5187 = dsi2_ar_push & tmp_5186;
-    wire tmp_5188 = dsi2_ar_skid_valid | tmp_5187;
-    wire tmp_5189 = tmp_5179 ? 1'h0 : tmp_5188;
-    wire [31:0] tmp_5191 = tmp_5179 ? dsi2_ar_skid_addr : dsi2_rd_addr;
-    wire [7:0] tmp_5193 = {{4{1'b0}}, dsi2_rd_len};
-    wire [7:0] tmp_5194 = tmp_5179 ? dsi2_ar_skid_len : tmp_5193;
-    wire tmp_5196 = dsi2_rinfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_5197 = {1'b0, dsi2_rinfo_wr_ptr};
-    wire [3:0] tmp_5198 = tmp_5197 + tmp_3097;
-    wire [2:0] tmp_5199 = tmp_5198[2:0];
-    wire [2:0] tmp_5200 = tmp_5196 ? 3'h0 : tmp_5199;
-    wire tmp_5203 = dsi2_rinfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_5204 = {1'b0, dsi2_rinfo_rd_ptr};
-    wire [3:0] tmp_5205 = tmp_5204 + tmp_3097;
-    wire [2:0] tmp_5206 = tmp_5205[2:0];
-    wire [2:0] tmp_5207 = tmp_5203 ? 3'h0 : tmp_5206;
-    wire [4:0] tmp_5209 = tmp_2073 + tmp_3243;
-    wire [3:0] tmp_5210 = tmp_5209[3:0];
-    wire [3:0] tmp_5211 = dsi2_rinfo_fetch ? dsi2_rinfo_count : tmp_5210;
-    wire signed [4:0] tmp_5212 = tmp_2073;
-    wire signed [4:0] tmp_5213 = tmp_5212 - tmp_4259;
-    wire [3:0] tmp_5214 = tmp_5213[3:0];
-    wire [3:0] tmp_5215 = dsi2_rinfo_fetch ? tmp_5214 : dsi2_rinfo_count;
-    wire [3:0] tmp_5216 = dsi2_rinfo_push ? tmp_5211 : tmp_5215;
-    wire tmp_5217 = ~tmp_2087;
-    wire tmp_5218 = dsi2_rinfo_out_valid & tmp_5217;
-    wire tmp_5219 = dsi2_rinfo_fetch | tmp_5218;
-    wire tmp_5220 = ~dsi2_r_valid;
-    wire tmp_5222 = dsi2_r_valid & dsi2_r_out_ready;
-    wire tmp_5223 = tmp_5220 | tmp_5222;
-    wire tmp_5224 = dsi2_r_skid_valid & tmp_5223;
-    wire tmp_5226 = dsi2_r_push & tmp_5223;
-    wire tmp_5227 = tmp_5224 | tmp_5226;
-    wire tmp_5228 = ~tmp_5222;
-    wire tmp_5229 = dsi2_r_valid & tmp_5228;
-    wire tmp_5230 = tmp_5227 ? 1'h1 : tmp_5229;
-    wire tmp_5231 = ~tmp_5223;
-    wire tmp_5232 = dsi2_r_push & tmp_5231;
-    wire tmp_5233 = dsi2_r_skid_valid | tmp_5232;
-    wire tmp_5234 = tmp_5224 ? 1'h0 : tmp_5233;
-    wire [63:0] tmp_5237 = tmp_5224 ? dsi2_r_skid_data : m_axi_dsi2_rdata;
-    wire [1:0] tmp_5240 = tmp_5224 ? dsi2_r_skid_resp : m_axi_dsi2_rresp;
-    wire tmp_5243 = tmp_5224 ? dsi2_r_skid_last : m_axi_dsi2_rlast;
-    wire tmp_5245 = vr2_wreq_valid & dsi2_wr_req_ready;
-    wire tmp_5246 = ~tmp_2123;
-    wire tmp_5247 = dsi2_wr_busy & tmp_5246;
-    wire tmp_5248 = tmp_5245 ? 1'h1 : tmp_5247;
-    wire [28:0] tmp_5250 = vr2_wreq_addr[31:3];
-    wire [31:0] tmp_5251 = {tmp_5250, 3'h0};
-    wire [32:0] tmp_5252 = {1'b0, dsi2_wr_addr};
-    wire [4:0] tmp_5253 = {1'b0, dsi2_wr_len};
-    wire [4:0] tmp_5254 = tmp_5253 + tmp_3243;
-    wire [7:0] tmp_5255 = {tmp_5254, 3'h0};
-    wire [32:0] tmp_5256 = {{25{1'b0}}, tmp_5255};
-    wire [32:0] tmp_5257 = tmp_5252 + tmp_5256;
-    wire [31:0] tmp_5258 = tmp_5257[31:0];
-    wire [31:0] tmp_5259 = dsi2_wr_valid ? tmp_5258 : dsi2_wr_addr;
-    wire [31:0] tmp_5260 = tmp_5245 ? tmp_5251 : tmp_5259;
-    wire [5:0] tmp_5262 = {{2{1'b0}}, dsi2_wr_rem};
-    wire signed [5:0] tmp_5263 = tmp_5262;
-    wire [5:0] tmp_5264 = {1'b0, tmp_5254};
-    wire signed [5:0] tmp_5265 = tmp_5264;
-    wire signed [5:0] tmp_5266 = tmp_5263 - tmp_5265;
-    wire [3:0] tmp_5267 = tmp_5266[3:0];
-    wire [3:0] tmp_5268 = dsi2_wr_valid ? tmp_5267 : dsi2_wr_rem;
-    wire [3:0] tmp_5269 = tmp_5245 ? vr2_wreq_len : tmp_5268;
-    wire tmp_5270 = ~dsi2_aw_valid;
-    wire tmp_5272 = dsi2_aw_valid & dsi2_aw_out_ready;
-    wire tmp_5273 = tmp_5270 | tmp_5272;
-    wire tmp_5274 = dsi2_aw_skid_valid & tmp_5273;
-    wire tmp_5276 = dsi2_aw_push & tmp_5273;
-    wire tmp_5277 = tmp_5274 | tmp_5276;
-    wire tmp_5278 = ~tmp_5272;
-    wire tmp_5279 = dsi2_aw_valid & tmp_5278;
-    wire tmp_5280 = tmp_5277 ? 1'h1 : tmp_5279;
-    wire tmp_5281 = ~tmp_5273;
-    wire tmp_5282 = dsi2_aw_push & tmp_5281;
-    wire tmp_5283 = dsi2_aw_skid_valid | tmp_5282;
-    wire tmp_5284 = tmp_5274 ? 1'h0 : tmp_5283;
-    wire [31:0] tmp_5286 = tmp_5274 ? dsi2_aw_skid_addr : dsi2_wr_addr;
-    wire [7:0] tmp_5288 = {{4{1'b0}}, dsi2_wr_len};
-    wire [7:0] tmp_5289 = tmp_5274 ? dsi2_aw_skid_len : tmp_5288;
-    wire tmp_5291 = dsi2_winfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_5292 = {1'b0, dsi2_winfo_wr_ptr};
-    wire [3:0] tmp_5293 = tmp_5292 + tmp_3097;
-    wire [2:0] tmp_5294 = tmp_5293[2:0];
-    wire [2:0] tmp_5295 = tmp_5291 ? 3'h0 : tmp_5294;
-    wire tmp_5298 = dsi2_winfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_5299 = {1'b0, dsi2_winfo_rd_ptr};
-    wire [3:0] tmp_5300 = tmp_5299 + tmp_3097;
-    wire [2:0] tmp_5301 = tmp_5300[2:0];
-    wire [2:0] tmp_5302 = tmp_5298 ? 3'h0 : tmp_5301;
-    wire [4:0] tmp_5304 = tmp_2130 + tmp_3243;
-    wire [3:0] tmp_5305 = tmp_5304[3:0];
-    wire [3:0] tmp_5306 = dsi2_winfo_fetch ? dsi2_winfo_count : tmp_5305;
-    wire signed [4:0] tmp_5307 = tmp_2130;
-    wire signed [4:0] tmp_5308 = tmp_5307 - tmp_4259;
-    wire [3:0] tmp_5309 = tmp_5308[3:0];
-    wire [3:0] tmp_5310 = dsi2_winfo_fetch ? tmp_5309 : dsi2_winfo_count;
-    wire [3:0] tmp_5311 = dsi2_winfo_push ? tmp_5306 : tmp_5310;
-    wire tmp_5312 = ~tmp_2144;
-    wire tmp_5313 = dsi2_winfo_out_valid & tmp_5312;
-    wire tmp_5314 = dsi2_winfo_fetch | tmp_5313;
-    wire tmp_5316 = dsi2_binfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_5317 = {1'b0, dsi2_binfo_wr_ptr};
-    wire [3:0] tmp_5318 = tmp_5317 + tmp_3097;
-    wire [2:0] tmp_5319 = tmp_5318[2:0];
-    wire [2:0] tmp_5320 = tmp_5316 ? 3'h0 : tmp_5319;
-    wire tmp_5323 = dsi2_binfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_5324 = {1'b0, dsi2_binfo_rd_ptr};
-    wire [3:0] tmp_5325 = tmp_5324 + tmp_3097;
-    wire [2:0] tmp_5326 = tmp_5325[2:0];
-    wire [2:0] tmp_5327 = tmp_5323 ? 3'h0 : tmp_5326;
-    wire [4:0] tmp_5329 = tmp_2148 + tmp_3243;
-    wire [3:0] tmp_5330 = tmp_5329[3:0];
-    wire [3:0] tmp_5331 = dsi2_binfo_fetch ? dsi2_binfo_count : tmp_5330;
-    wire signed [4:0] tmp_5332 = tmp_2148;
-    wire signed [4:0] tmp_5333 = tmp_5332 - tmp_4259;
-    wire [3:0] tmp_5334 = tmp_5333[3:0];
-    wire [3:0] tmp_5335 = dsi2_binfo_fetch ? tmp_5334 : dsi2_binfo_count;
-    wire [3:0] tmp_5336 = dsi2_binfo_push ? tmp_5331 : tmp_5335;
-    wire tmp_5337 = ~tmp_2162;
-    wire tmp_5338 = dsi2_binfo_out_valid & tmp_5337;
-    wire tmp_5339 = dsi2_binfo_fetch | tmp_5338;
-    wire tmp_5340 = dsi2_wdata_valid & dsi2_to_w_ready;
-    wire [4:0] tmp_5341 = {1'b0, dsi2_wbeat};
-    wire [4:0] tmp_5342 = tmp_5341 + tmp_3243;
-    wire [3:0] tmp_5343 = tmp_5342[3:0];
-    wire [3:0] tmp_5344 = dsi2_wlast ? 4'h0 : tmp_5343;
-    wire [3:0] tmp_5345 = tmp_5340 ? tmp_5344 : dsi2_wbeat;
-    wire tmp_5346 = ~dsi2_w_valid;
-    wire tmp_5348 = dsi2_w_valid & dsi2_w_out_ready;
-    wire tmp_5349 = tmp_5346 | tmp_5348;
-    wire tmp_5350 = dsi2_w_skid_valid & tmp_5349;
-    wire tmp_5352 = dsi2_w_push & tmp_5349;
-    wire tmp_5353 = tmp_5350 | tmp_5352;
-    wire tmp_5354 = ~tmp_5348;
-    wire tmp_5355 = dsi2_w_valid & tmp_5354;
-    wire tmp_5356 = tmp_5353 ? 1'h1 : tmp_5355;
-    wire tmp_5357 = ~tmp_5349;
-    wire tmp_5358 = dsi2_w_push & tmp_5357;
-    wire tmp_5359 = dsi2_w_skid_valid | tmp_5358;
-    wire tmp_5360 = tmp_5350 ? 1'h0 : tmp_5359;
-    wire [63:0] tmp_5363 = tmp_5350 ? dsi2_w_skid_data : vr2_wd_data;
-    wire [7:0] tmp_5365 = tmp_5350 ? dsi2_w_skid_strb : 8'hff;
-    wire tmp_5367 = tmp_5350 ? dsi2_w_skid_last : dsi2_wlast;
-    wire tmp_5368 = ~dsi2_b_valid;
-    wire tmp_5370 = dsi2_b_valid & dsi2_b_out_ready;
-    wire tmp_5371 = tmp_5368 | tmp_5370;
-    wire tmp_5372 = dsi2_b_skid_valid & tmp_5371;
-    wire tmp_5374 = dsi2_b_push & tmp_5371;
-    wire tmp_5375 = tmp_5372 | tmp_5374;
-    wire tmp_5376 = ~tmp_5370;
-    wire tmp_5377 = dsi2_b_valid & tmp_5376;
-    wire tmp_5378 = tmp_5375 ? 1'h1 : tmp_5377;
-    wire tmp_5379 = ~tmp_5371;
-    wire tmp_5380 = dsi2_b_push & tmp_5379;
-    wire tmp_5381 = dsi2_b_skid_valid | tmp_5380;
-    wire tmp_5382 = tmp_5372 ? 1'h0 : tmp_5381;
-    wire [1:0] tmp_5385 = tmp_5372 ? dsi2_b_skid_resp : m_axi_dsi2_bresp;
-    wire tmp_5386 = dsi2_b_both & tmp_2193;
-    wire tmp_5389 = dsi2_b_resp != 2'h0;
-    wire tmp_5390 = dsi2_werr | tmp_5389;
-    wire tmp_5391 = dsi2_binfo_rdata ? 1'h0 : tmp_5390;
-    wire tmp_5392 = tmp_5386 ? tmp_5391 : dsi2_werr;
-    wire [2:0] tmp_5393 = {1'b0, vr2_beat};
-    wire [2:0] tmp_5394 = tmp_5393 + tmp_2851;
-    wire [1:0] tmp_5395 = tmp_5394[1:0];
-    wire [1:0] tmp_5396 = tmp_2261 ? 2'h0 : tmp_5395;
-    wire [1:0] tmp_5397 = vr2_rd_fire ? tmp_5396 : vr2_beat;
-    wire tmp_5398 = tmp_2303 & vr2_wfork_out0_ready;
-    wire tmp_5399 = vr2_wfork_taken0 | tmp_5398;
-    wire tmp_5400 = vr2_wfork_in_ready ? 1'h0 : tmp_5399;
-    wire tmp_5401 = tmp_2279 & vr2_wfork_out1_ready;
-    wire tmp_5402 = vr2_wfork_taken1 | tmp_5401;
-    wire tmp_5403 = vr2_wfork_in_ready ? 1'h0 : tmp_5402;
-    wire tmp_5404 = tmp_2701 & vr3_clr_active;
-    wire tmp_5406 = vr3_clr_resps == 32'h1;
-    wire tmp_5407 = tmp_5406 ? 1'h0 : vr3_clr_active;
-    wire tmp_5408 = tmp_5404 ? tmp_5407 : vr3_clr_active;
-    wire tmp_5409 = vu_clear_taken ? 1'h1 : tmp_5408;
-    wire tmp_5410 = tmp_2667 & vr3_wreq_ready;
-    wire [32:0] tmp_5411 = {1'b0, vr3_clr_reqs};
-    wire signed [32:0] tmp_5412 = tmp_5411;
-    wire signed [32:0] tmp_5413 = tmp_5412 - tmp_3978;
-    wire [31:0] tmp_5414 = tmp_5413[31:0];
-    wire [31:0] tmp_5415 = tmp_5410 ? tmp_5414 : vr3_clr_reqs;
-    wire [31:0] tmp_5416 = vu_clear_taken ? 32'h41eb : tmp_5415;
-    wire tmp_5417 = tmp_2692 & vr3_wd_ready;
-    wire [32:0] tmp_5418 = {1'b0, vr3_clr_beats};
-    wire signed [32:0] tmp_5419 = tmp_5418;
-    wire signed [32:0] tmp_5420 = tmp_5419 - tmp_3978;
-    wire [31:0] tmp_5421 = tmp_5420[31:0];
-    wire [31:0] tmp_5422 = tmp_5417 ? tmp_5421 : vr3_clr_beats;
-    wire [31:0] tmp_5423 = vu_clear_taken ? 32'h41eb0 : tmp_5422;
-    wire [32:0] tmp_5424 = {1'b0, vr3_clr_resps};
+    wire [31:0] tmp_4958 = tmp_4934 ? tmp_4957 : vr2_clr_resps;
+    wire [31:0] tmp_4959 = vu_clear_taken ? 32'h41eb : tmp_4958;
+    wire [32:0] tmp_4961 = 33'h100;
+    wire [32:0] tmp_4962 = tmp_4004 + tmp_4961;
+    wire [31:0] tmp_4963 = tmp_4962[31:0];
+    wire [32:0] tmp_4964 = {1'b0, vr2_clr_addr};
+    wire [32:0] tmp_4965 = tmp_4964 + tmp_4010;
+    wire [31:0] tmp_4966 = tmp_4965[31:0];
+    wire [31:0] tmp_4967 = tmp_4940 ? tmp_4966 : vr2_clr_addr;
+    wire [31:0] tmp_4968 = vu_clear_taken ? tmp_4963 : tmp_4967;
+    wire [5:0] tmp_4969 = {1'b0, vr2_count};
+    wire tmp_4971 = vr2_issued ? 1'h1 : 1'h0;
+    wire [5:0] tmp_4972 = {{5{1'b0}}, tmp_4971};
+    wire [5:0] tmp_4973 = tmp_4969 + tmp_4972;
+    wire [6:0] tmp_4974 = {1'b0, tmp_4973};
+    wire signed [6:0] tmp_4975 = tmp_4974;
+    wire tmp_4977 = vr2_wresp_fire & tmp_2008;
+    wire tmp_4978 = tmp_4977 ? 1'h1 : 1'h0;
+    wire [6:0] tmp_4979 = {{6{1'b0}}, tmp_4978};
+    wire signed [6:0] tmp_4980 = tmp_4979;
+    wire signed [6:0] tmp_4981 = tmp_4975 - tmp_4980;
+    wire [4:0] tmp_4982 = tmp_4981[4:0];
+    wire [4:0] tmp_4984 = {1'b0, vr2_head};
+    wire [4:0] tmp_4985 = tmp_4984 + tmp_3249;
+    wire [3:0] tmp_4986 = tmp_4985[3:0];
+    wire [3:0] tmp_4987 = tmp_4977 ? tmp_4986 : vr2_head;
+    wire [4:0] tmp_4989 = {1'b0, vr2_tail};
+    wire [4:0] tmp_4990 = tmp_4989 + tmp_3249;
+    wire [3:0] tmp_4991 = tmp_4990[3:0];
+    wire [3:0] tmp_4992 = vr2_issued ? tmp_4991 : vr2_tail;
+    wire tmp_4993 = vr2_tail == 4'h0;
+    wire tmp_4994 = vr2_issued & tmp_4993;
+    wire tmp_4995 = vr2_head == 4'h0;
+    wire tmp_4996 = tmp_4977 & tmp_4995;
+    wire [18:0] tmp_4997 = tmp_4996 ? vr2_wblk_0 : vr2_wblk_0;
+    wire [18:0] tmp_4998 = tmp_4994 ? tmp_1923 : tmp_4997;
+    wire tmp_4999 = tmp_4996 ? 1'h0 : vr2_wv_0;
+    wire tmp_5000 = tmp_4994 ? 1'h1 : tmp_4999;
+    wire tmp_5001 = vr2_tail == 4'h1;
+    wire tmp_5002 = vr2_issued & tmp_5001;
+    wire tmp_5003 = vr2_head == 4'h1;
+    wire tmp_5004 = tmp_4977 & tmp_5003;
+    wire [18:0] tmp_5005 = tmp_5004 ? vr2_wblk_1 : vr2_wblk_1;
+    wire [18:0] tmp_5006 = tmp_5002 ? tmp_1923 : tmp_5005;
+    wire tmp_5007 = tmp_5004 ? 1'h0 : vr2_wv_1;
+    wire tmp_5008 = tmp_5002 ? 1'h1 : tmp_5007;
+    wire tmp_5009 = vr2_tail == 4'h2;
+    wire tmp_5010 = vr2_issued & tmp_5009;
+    wire tmp_5011 = vr2_head == 4'h2;
+    wire tmp_5012 = tmp_4977 & tmp_5011;
+    wire [18:0] tmp_5013 = tmp_5012 ? vr2_wblk_2 : vr2_wblk_2;
+    wire [18:0] tmp_5014 = tmp_5010 ? tmp_1923 : tmp_5013;
+    wire tmp_5015 = tmp_5012 ? 1'h0 : vr2_wv_2;
+    wire tmp_5016 = tmp_5010 ? 1'h1 : tmp_5015;
+    wire tmp_5017 = vr2_tail == 4'h3;
+    wire tmp_5018 = vr2_issued & tmp_5017;
+    wire tmp_5019 = vr2_head == 4'h3;
+    wire tmp_5020 = tmp_4977 & tmp_5019;
+    wire [18:0] tmp_5021 = tmp_5020 ? vr2_wblk_3 : vr2_wblk_3;
+    wire [18:0] tmp_5022 = tmp_5018 ? tmp_1923 : tmp_5021;
+    wire tmp_5023 = tmp_5020 ? 1'h0 : vr2_wv_3;
+    wire tmp_5024 = tmp_5018 ? 1'h1 : tmp_5023;
+    wire tmp_5025 = vr2_tail == 4'h4;
+    wire tmp_5026 = vr2_issued & tmp_5025;
+    wire tmp_5027 = vr2_head == 4'h4;
+    wire tmp_5028 = tmp_4977 & tmp_5027;
+    wire [18:0] tmp_5029 = tmp_5028 ? vr2_wblk_4 : vr2_wblk_4;
+    wire [18:0] tmp_5030 = tmp_5026 ? tmp_1923 : tmp_5029;
+    wire tmp_5031 = tmp_5028 ? 1'h0 : vr2_wv_4;
+    wire tmp_5032 = tmp_5026 ? 1'h1 : tmp_5031;
+    wire tmp_5033 = vr2_tail == 4'h5;
+    wire tmp_5034 = vr2_issued & tmp_5033;
+    wire tmp_5035 = vr2_head == 4'h5;
+    wire tmp_5036 = tmp_4977 & tmp_5035;
+    wire [18:0] tmp_5037 = tmp_5036 ? vr2_wblk_5 : vr2_wblk_5;
+    wire [18:0] tmp_5038 = tmp_5034 ? tmp_1923 : tmp_5037;
+    wire tmp_5039 = tmp_5036 ? 1'h0 : vr2_wv_5;
+    wire tmp_5040 = tmp_5034 ? 1'h1 : tmp_5039;
+    wire tmp_5041 = vr2_tail == 4'h6;
+    wire tmp_5042 = vr2_issued & tmp_5041;
+    wire tmp_5043 = vr2_head == 4'h6;
+    wire tmp_5044 = tmp_4977 & tmp_5043;
+    wire [18:0] tmp_5045 = tmp_5044 ? vr2_wblk_6 : vr2_wblk_6;
+    wire [18:0] tmp_5046 = tmp_5042 ? tmp_1923 : tmp_5045;
+    wire tmp_5047 = tmp_5044 ? 1'h0 : vr2_wv_6;
+    wire tmp_5048 = tmp_5042 ? 1'h1 : tmp_5047;
+    wire tmp_5049 = vr2_tail == 4'h7;
+    wire tmp_5050 = vr2_issued & tmp_5049;
+    wire tmp_5051 = vr2_head == 4'h7;
+    wire tmp_5052 = tmp_4977 & tmp_5051;
+    wire [18:0] tmp_5053 = tmp_5052 ? vr2_wblk_7 : vr2_wblk_7;
+    wire [18:0] tmp_5054 = tmp_5050 ? tmp_1923 : tmp_5053;
+    wire tmp_5055 = tmp_5052 ? 1'h0 : vr2_wv_7;
+    wire tmp_5056 = tmp_5050 ? 1'h1 : tmp_5055;
+    wire tmp_5057 = vr2_tail == 4'h8;
+    wire tmp_5058 = vr2_issued & tmp_5057;
+    wire tmp_5059 = vr2_head == 4'h8;
+    wire tmp_5060 = tmp_4977 & tmp_5059;
+    wire [18:0] tmp_5061 = tmp_5060 ? vr2_wblk_8 : vr2_wblk_8;
+    wire [18:0] tmp_5062 = tmp_5058 ? tmp_1923 : tmp_5061;
+    wire tmp_5063 = tmp_5060 ? 1'h0 : vr2_wv_8;
+    wire tmp_5064 = tmp_5058 ? 1'h1 : tmp_5063;
+    wire tmp_5065 = vr2_tail == 4'h9;
+    wire tmp_5066 = vr2_issued & tmp_5065;
+    wire tmp_5067 = vr2_head == 4'h9;
+    wire tmp_5068 = tmp_4977 & tmp_5067;
+    wire [18:0] tmp_5069 = tmp_5068 ? vr2_wblk_9 : vr2_wblk_9;
+    wire [18:0] tmp_5070 = tmp_5066 ? tmp_1923 : tmp_5069;
+    wire tmp_5071 = tmp_5068 ? 1'h0 : vr2_wv_9;
+    wire tmp_5072 = tmp_5066 ? 1'h1 : tmp_5071;
+    wire tmp_5073 = vr2_tail == 4'ha;
+    wire tmp_5074 = vr2_issued & tmp_5073;
+    wire tmp_5075 = vr2_head == 4'ha;
+    wire tmp_5076 = tmp_4977 & tmp_5075;
+    wire [18:0] tmp_5077 = tmp_5076 ? vr2_wblk_10 : vr2_wblk_10;
+    wire [18:0] tmp_5078 = tmp_5074 ? tmp_1923 : tmp_5077;
+    wire tmp_5079 = tmp_5076 ? 1'h0 : vr2_wv_10;
+    wire tmp_5080 = tmp_5074 ? 1'h1 : tmp_5079;
+    wire tmp_5081 = vr2_tail == 4'hb;
+    wire tmp_5082 = vr2_issued & tmp_5081;
+    wire tmp_5083 = vr2_head == 4'hb;
+    wire tmp_5084 = tmp_4977 & tmp_5083;
+    wire [18:0] tmp_5085 = tmp_5084 ? vr2_wblk_11 : vr2_wblk_11;
+    wire [18:0] tmp_5086 = tmp_5082 ? tmp_1923 : tmp_5085;
+    wire tmp_5087 = tmp_5084 ? 1'h0 : vr2_wv_11;
+    wire tmp_5088 = tmp_5082 ? 1'h1 : tmp_5087;
+    wire tmp_5089 = vr2_tail == 4'hc;
+    wire tmp_5090 = vr2_issued & tmp_5089;
+    wire tmp_5091 = vr2_head == 4'hc;
+    wire tmp_5092 = tmp_4977 & tmp_5091;
+    wire [18:0] tmp_5093 = tmp_5092 ? vr2_wblk_12 : vr2_wblk_12;
+    wire [18:0] tmp_5094 = tmp_5090 ? tmp_1923 : tmp_5093;
+    wire tmp_5095 = tmp_5092 ? 1'h0 : vr2_wv_12;
+    wire tmp_5096 = tmp_5090 ? 1'h1 : tmp_5095;
+    wire tmp_5097 = vr2_tail == 4'hd;
+    wire tmp_5098 = vr2_issued & tmp_5097;
+    wire tmp_5099 = vr2_head == 4'hd;
+    wire tmp_5100 = tmp_4977 & tmp_5099;
+    wire [18:0] tmp_5101 = tmp_5100 ? vr2_wblk_13 : vr2_wblk_13;
+    wire [18:0] tmp_5102 = tmp_5098 ? tmp_1923 : tmp_5101;
+    wire tmp_5103 = tmp_5100 ? 1'h0 : vr2_wv_13;
+    wire tmp_5104 = tmp_5098 ? 1'h1 : tmp_5103;
+    wire tmp_5105 = vr2_tail == 4'he;
+    wire tmp_5106 = vr2_issued & tmp_5105;
+    wire tmp_5107 = vr2_head == 4'he;
+    wire tmp_5108 = tmp_4977 & tmp_5107;
+    wire [18:0] tmp_5109 = tmp_5108 ? vr2_wblk_14 : vr2_wblk_14;
+    wire [18:0] tmp_5110 = tmp_5106 ? tmp_1923 : tmp_5109;
+    wire tmp_5111 = tmp_5108 ? 1'h0 : vr2_wv_14;
+    wire tmp_5112 = tmp_5106 ? 1'h1 : tmp_5111;
+    wire tmp_5113 = vr2_tail == 4'hf;
+    wire tmp_5114 = vr2_issued & tmp_5113;
+    wire tmp_5115 = vr2_head == 4'hf;
+    wire tmp_5116 = tmp_4977 & tmp_5115;
+    wire [18:0] tmp_5117 = tmp_5116 ? vr2_wblk_15 : vr2_wblk_15;
+    wire [18:0] tmp_5118 = tmp_5114 ? tmp_1923 : tmp_5117;
+    wire tmp_5119 = tmp_5116 ? 1'h0 : vr2_wv_15;
+    wire tmp_5120 = tmp_5114 ? 1'h1 : tmp_5119;
+    wire tmp_5121 = ~vr2_fork_taken0;
+    wire tmp_5122 = vr2_issue_valid & tmp_5121;
+    wire tmp_5123 = tmp_5122 & vr2_fork_out0_ready;
+    wire tmp_5124 = vr2_fork_taken0 | tmp_5123;
+    wire tmp_5125 = vr2_fork_in_ready ? 1'h0 : tmp_5124;
+    wire tmp_5126 = tmp_2034 & vr2_fork_out1_ready;
+    wire tmp_5127 = vr2_fork_taken1 | tmp_5126;
+    wire tmp_5128 = vr2_fork_in_ready ? 1'h0 : tmp_5127;
+    wire tmp_5130 = vr2_pend_wr_ptr == 4'hf;
+    wire [4:0] tmp_5131 = {1'b0, vr2_pend_wr_ptr};
+    wire [4:0] tmp_5132 = tmp_5131 + tmp_3249;
+    wire [3:0] tmp_5133 = tmp_5132[3:0];
+    wire [3:0] tmp_5134 = tmp_5130 ? 4'h0 : tmp_5133;
+    wire tmp_5137 = vr2_pend_rd_ptr == 4'hf;
+    wire [4:0] tmp_5138 = {1'b0, vr2_pend_rd_ptr};
+    wire [4:0] tmp_5139 = tmp_5138 + tmp_3249;
+    wire [3:0] tmp_5140 = tmp_5139[3:0];
+    wire [3:0] tmp_5141 = tmp_5137 ? 4'h0 : tmp_5140;
+    wire [5:0] tmp_5143 = tmp_2026 + tmp_3261;
+    wire [4:0] tmp_5144 = tmp_5143[4:0];
+    wire [4:0] tmp_5145 = vr2_pend_fetch ? vr2_pend_count : tmp_5144;
+    wire signed [5:0] tmp_5146 = tmp_2026;
+    wire signed [5:0] tmp_5147 = tmp_5146 - tmp_3266;
+    wire [4:0] tmp_5148 = tmp_5147[4:0];
+    wire [4:0] tmp_5149 = vr2_pend_fetch ? tmp_5148 : vr2_pend_count;
+    wire [4:0] tmp_5150 = vr2_pend_push ? tmp_5145 : tmp_5149;
+    wire tmp_5151 = ~tmp_2042;
+    wire tmp_5152 = vr2_pend_out_valid & tmp_5151;
+    wire tmp_5153 = vr2_pend_fetch | tmp_5152;
+    wire tmp_5154 = tmp_5122 & dsi2_rd_req_ready;
+    wire tmp_5155 = ~tmp_2066;
+    wire tmp_5156 = dsi2_rd_busy & tmp_5155;
+    wire tmp_5157 = tmp_5154 ? 1'h1 : tmp_5156;
+    wire [27:0] tmp_5158 = {{9{1'b0}}, tmp_1923};
+    wire [27:0] tmp_5159 = tmp_1499 + tmp_5158;
+    wire [26:0] tmp_5160 = tmp_5159[26:0];
+    wire [31:0] tmp_5161 = {tmp_5160, 5'h0};
+    wire [28:0] tmp_5162 = tmp_5161[31:3];
+    wire [31:0] tmp_5163 = {tmp_5162, 3'h0};
+    wire [32:0] tmp_5164 = {1'b0, dsi2_rd_addr};
+    wire [4:0] tmp_5165 = {1'b0, dsi2_rd_len};
+    wire [4:0] tmp_5166 = tmp_5165 + tmp_3249;
+    wire [7:0] tmp_5167 = {tmp_5166, 3'h0};
+    wire [32:0] tmp_5168 = {{25{1'b0}}, tmp_5167};
+    wire [32:0] tmp_5169 = tmp_5164 + tmp_5168;
+    wire [31:0] tmp_5170 = tmp_5169[31:0];
+    wire [31:0] tmp_5171 = dsi2_rd_valid ? tmp_5170 : dsi2_rd_addr;
+    wire [31:0] tmp_5172 = tmp_5154 ? tmp_5163 : tmp_5171;
+    wire [5:0] tmp_5173 = {{2{1'b0}}, dsi2_rd_rem};
+    wire signed [5:0] tmp_5174 = tmp_5173;
+    wire [5:0] tmp_5175 = {1'b0, tmp_5166};
+    wire signed [5:0] tmp_5176 = tmp_5175;
+    wire signed [5:0] tmp_5177 = tmp_5174 - tmp_5176;
+    wire [3:0] tmp_5178 = tmp_5177[3:0];
+    wire [3:0] tmp_5179 = dsi2_rd_valid ? tmp_5178 : dsi2_rd_rem;
+    wire [3:0] tmp_5180 = tmp_5154 ? 4'h3 : tmp_5179;
+    wire tmp_5181 = ~dsi2_ar_valid;
+    wire tmp_5183 = dsi2_ar_valid & dsi2_ar_out_ready;
+    wire tmp_5184 = tmp_5181 | tmp_5183;
+    wire tmp_5185 = dsi2_ar_skid_valid & tmp_5184;
+    wire tmp_5187 = dsi2_ar_push & tmp_5184;
+    wire tmp_5188 = tmp_5185 | tmp_5187;
+    wire tmp_5189 = ~tmp_5183;
+    wire tmp_5190 = dsi2_ar_valid & tmp_5189;
+    wire tmp_5191 = tmp_5188 ? 1'h1 : tmp_5190;
+    wire tmp_5192 = ~tmp_5184;
+    wire tmp_5193 = dsi2_ar_push & tmp_5192;
+    wire tmp_5194 = dsi2_ar_skid_valid | tmp_5193;
+    wire tmp_5195 = tmp_5185 ? 1'h0 : tmp_5194;
+    wire [31:0] tmp_5197 = tmp_5185 ? dsi2_ar_skid_addr : dsi2_rd_addr;
+    wire [7:0] tmp_5199 = {{4{1'b0}}, dsi2_rd_len};
+    wire [7:0] tmp_5200 = tmp_5185 ? dsi2_ar_skid_len : tmp_5199;
+    wire tmp_5202 = dsi2_rinfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_5203 = {1'b0, dsi2_rinfo_wr_ptr};
+    wire [3:0] tmp_5204 = tmp_5203 + tmp_3103;
+    wire [2:0] tmp_5205 = tmp_5204[2:0];
+    wire [2:0] tmp_5206 = tmp_5202 ? 3'h0 : tmp_5205;
+    wire tmp_5209 = dsi2_rinfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_5210 = {1'b0, dsi2_rinfo_rd_ptr};
+    wire [3:0] tmp_5211 = tmp_5210 + tmp_3103;
+    wire [2:0] tmp_5212 = tmp_5211[2:0];
+    wire [2:0] tmp_5213 = tmp_5209 ? 3'h0 : tmp_5212;
+    wire [4:0] tmp_5215 = tmp_2073 + tmp_3249;
+    wire [3:0] tmp_5216 = tmp_5215[3:0];
+    wire [3:0] tmp_5217 = dsi2_rinfo_fetch ? dsi2_rinfo_count : tmp_5216;
+    wire signed [4:0] tmp_5218 = tmp_2073;
+    wire signed [4:0] tmp_5219 = tmp_5218 - tmp_4265;
+    wire [3:0] tmp_5220 = tmp_5219[3:0];
+    wire [3:0] tmp_5221 = dsi2_rinfo_fetch ? tmp_5220 : dsi2_rinfo_count;
+    wire [3:0] tmp_5222 = dsi2_rinfo_push ? tmp_5217 : tmp_5221;
+    wire tmp_5223 = ~tmp_2087;
+    wire tmp_5224 = dsi2_rinfo_out_valid & tmp_5223;
+    wire tmp_5225 = dsi2_rinfo_fetch | tmp_5224;
+    wire tmp_5226 = ~dsi2_r_valid;
+    wire tmp_5228 = dsi2_r_valid & dsi2_r_out_ready;
+    wire tmp_5229 = tmp_5226 | tmp_5228;
+    wire tmp_5230 = dsi2_r_skid_valid & tmp_5229;
+    wire tmp_5232 = dsi2_r_push & tmp_5229;
+    wire tmp_5233 = tmp_5230 | tmp_5232;
+    wire tmp_5234 = ~tmp_5228;
+    wire tmp_5235 = dsi2_r_valid & tmp_5234;
+    wire tmp_5236 = tmp_5233 ? 1'h1 : tmp_5235;
+    wire tmp_5237 = ~tmp_5229;
+    wire tmp_5238 = dsi2_r_push & tmp_5237;
+    wire tmp_5239 = dsi2_r_skid_valid | tmp_5238;
+    wire tmp_5240 = tmp_5230 ? 1'h0 : tmp_5239;
+    wire [63:0] tmp_5243 = tmp_5230 ? dsi2_r_skid_data : m_axi_dsi2_rdata;
+    wire [1:0] tmp_5246 = tmp_5230 ? dsi2_r_skid_resp : m_axi_dsi2_rresp;
+    wire tmp_5249 = tmp_5230 ? dsi2_r_skid_last : m_axi_dsi2_rlast;
+    wire tmp_5251 = vr2_wreq_valid & dsi2_wr_req_ready;
+    wire tmp_5252 = ~tmp_2123;
+    wire tmp_5253 = dsi2_wr_busy & tmp_5252;
+    wire tmp_5254 = tmp_5251 ? 1'h1 : tmp_5253;
+    wire [28:0] tmp_5256 = vr2_wreq_addr[31:3];
+    wire [31:0] tmp_5257 = {tmp_5256, 3'h0};
+    wire [32:0] tmp_5258 = {1'b0, dsi2_wr_addr};
+    wire [4:0] tmp_5259 = {1'b0, dsi2_wr_len};
+    wire [4:0] tmp_5260 = tmp_5259 + tmp_3249;
+    wire [7:0] tmp_5261 = {tmp_5260, 3'h0};
+    wire [32:0] tmp_5262 = {{25{1'b0}}, tmp_5261};
+    wire [32:0] tmp_5263 = tmp_5258 + tmp_5262;
+    wire [31:0] tmp_5264 = tmp_5263[31:0];
+    wire [31:0] tmp_5265 = dsi2_wr_valid ? tmp_5264 : dsi2_wr_addr;
+    wire [31:0] tmp_5266 = tmp_5251 ? tmp_5257 : tmp_5265;
+    wire [5:0] tmp_5268 = {{2{1'b0}}, dsi2_wr_rem};
+    wire signed [5:0] tmp_5269 = tmp_5268;
+    wire [5:0] tmp_5270 = {1'b0, tmp_5260};
+    wire signed [5:0] tmp_5271 = tmp_5270;
+    wire signed [5:0] tmp_5272 = tmp_5269 - tmp_5271;
+    wire [3:0] tmp_5273 = tmp_5272[3:0];
+    wire [3:0] tmp_5274 = dsi2_wr_valid ? tmp_5273 : dsi2_wr_rem;
+    wire [3:0] tmp_5275 = tmp_5251 ? vr2_wreq_len : tmp_5274;
+    wire tmp_5276 = ~dsi2_aw_valid;
+    wire tmp_5278 = dsi2_aw_valid & dsi2_aw_out_ready;
+    wire tmp_5279 = tmp_5276 | tmp_5278;
+    wire tmp_5280 = dsi2_aw_skid_valid & tmp_5279;
+    wire tmp_5282 = dsi2_aw_push & tmp_5279;
+    wire tmp_5283 = tmp_5280 | tmp_5282;
+    wire tmp_5284 = ~tmp_5278;
+    wire tmp_5285 = dsi2_aw_valid & tmp_5284;
+    wire tmp_5286 = tmp_5283 ? 1'h1 : tmp_5285;
+    wire tmp_5287 = ~tmp_5279;
+    wire tmp_5288 = dsi2_aw_push & tmp_5287;
+    wire tmp_5289 = dsi2_aw_skid_valid | tmp_5288;
+    wire tmp_5290 = tmp_5280 ? 1'h0 : tmp_5289;
+    wire [31:0] tmp_5292 = tmp_5280 ? dsi2_aw_skid_addr : dsi2_wr_addr;
+    wire [7:0] tmp_5294 = {{4{1'b0}}, dsi2_wr_len};
+    wire [7:0] tmp_5295 = tmp_5280 ? dsi2_aw_skid_len : tmp_5294;
+    wire tmp_5297 = dsi2_winfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_5298 = {1'b0, dsi2_winfo_wr_ptr};
+    wire [3:0] tmp_5299 = tmp_5298 + tmp_3103;
+    wire [2:0] tmp_5300 = tmp_5299[2:0];
+    wire [2:0] tmp_5301 = tmp_5297 ? 3'h0 : tmp_5300;
+    wire tmp_5304 = dsi2_winfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_5305 = {1'b0, dsi2_winfo_rd_ptr};
+    wire [3:0] tmp_5306 = tmp_5305 + tmp_3103;
+    wire [2:0] tmp_5307 = tmp_5306[2:0];
+    wire [2:0] tmp_5308 = tmp_5304 ? 3'h0 : tmp_5307;
+    wire [4:0] tmp_5310 = tmp_2130 + tmp_3249;
+    wire [3:0] tmp_5311 = tmp_5310[3:0];
+    wire [3:0] tmp_5312 = dsi2_winfo_fetch ? dsi2_winfo_count : tmp_5311;
+    wire signed [4:0] tmp_5313 = tmp_2130;
+    wire signed [4:0] tmp_5314 = tmp_5313 - tmp_4265;
+    wire [3:0] tmp_5315 = tmp_5314[3:0];
+    wire [3:0] tmp_5316 = dsi2_winfo_fetch ? tmp_5315 : dsi2_winfo_count;
+    wire [3:0] tmp_5317 = dsi2_winfo_push ? tmp_5312 : tmp_5316;
+    wire tmp_5318 = ~tmp_2144;
+    wire tmp_5319 = dsi2_winfo_out_valid & tmp_5318;
+    wire tmp_5320 = dsi2_winfo_fetch | tmp_5319;
+    wire tmp_5322 = dsi2_binfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_5323 = {1'b0, dsi2_binfo_wr_ptr};
+    wire [3:0] tmp_5324 = tmp_5323 + tmp_3103;
+    wire [2:0] tmp_5325 = tmp_5324[2:0];
+    wire [2:0] tmp_5326 = tmp_5322 ? 3'h0 : tmp_5325;
+    wire tmp_5329 = dsi2_binfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_5330 = {1'b0, dsi2_binfo_rd_ptr};
+    wire [3:0] tmp_5331 = tmp_5330 + tmp_3103;
+    wire [2:0] tmp_5332 = tmp_5331[2:0];
+    wire [2:0] tmp_5333 = tmp_5329 ? 3'h0 : tmp_5332;
+    wire [4:0] tmp_5335 = tmp_2148 + tmp_3249;
+    wire [3:0] tmp_5336 = tmp_5335[3:0];
+    wire [3:0] tmp_5337 = dsi2_binfo_fetch ? dsi2_binfo_count : tmp_5336;
+    wire signed [4:0] tmp_5338 = tmp_2148;
+    wire signed [4:0] tmp_5339 = tmp_5338 - tmp_4265;
+    wire [3:0] tmp_5340 = tmp_5339[3:0];
+    wire [3:0] tmp_5341 = dsi2_binfo_fetch ? tmp_5340 : dsi2_binfo_count;
+    wire [3:0] tmp_5342 = dsi2_binfo_push ? tmp_5337 : tmp_5341;
+    wire tmp_5343 = ~tmp_2162;
+    wire tmp_5344 = dsi2_binfo_out_valid & tmp_5343;
+    wire tmp_5345 = dsi2_binfo_fetch | tmp_5344;
+    wire tmp_5346 = dsi2_wdata_valid & dsi2_to_w_ready;
+    wire [4:0] tmp_5347 = {1'b0, dsi2_wbeat};
+    wire [4:0] tmp_5348 = tmp_5347 + tmp_3249;
+    wire [3:0] tmp_5349 = tmp_5348[3:0];
+    wire [3:0] tmp_5350 = dsi2_wlast ? 4'h0 : tmp_5349;
+    wire [3:0] tmp_5351 = tmp_5346 ? tmp_5350 : dsi2_wbeat;
+    wire tmp_5352 = ~dsi2_w_valid;
+    wire tmp_5354 = dsi2_w_valid & dsi2_w_out_ready;
+    wire tmp_5355 = tmp_5352 | tmp_5354;
+    wire tmp_5356 = dsi2_w_skid_valid & tmp_5355;
+    wire tmp_5358 = dsi2_w_push & tmp_5355;
+    wire tmp_5359 = tmp_5356 | tmp_5358;
+    wire tmp_5360 = ~tmp_5354;
+    wire tmp_5361 = dsi2_w_valid & tmp_5360;
+    wire tmp_5362 = tmp_5359 ? 1'h1 : tmp_5361;
+    wire tmp_5363 = ~tmp_5355;
+    wire tmp_5364 = dsi2_w_push & tmp_5363;
+    wire tmp_5365 = dsi2_w_skid_valid | tmp_5364;
+    wire tmp_5366 = tmp_5356 ? 1'h0 : tmp_5365;
+    wire [63:0] tmp_5369 = tmp_5356 ? dsi2_w_skid_data : vr2_wd_data;
+    wire [7:0] tmp_5371 = tmp_5356 ? dsi2_w_skid_strb : 8'hff;
+    wire tmp_5373 = tmp_5356 ? dsi2_w_skid_last : dsi2_wlast;
+    wire tmp_5374 = ~dsi2_b_valid;
+    wire tmp_5376 = dsi2_b_valid & dsi2_b_out_ready;
+    wire tmp_5377 = tmp_5374 | tmp_5376;
+    wire tmp_5378 = dsi2_b_skid_valid & tmp_5377;
+    wire tmp_5380 = dsi2_b_push & tmp_5377;
+    wire tmp_5381 = tmp_5378 | tmp_5380;
+    wire tmp_5382 = ~tmp_5376;
+    wire tmp_5383 = dsi2_b_valid & tmp_5382;
+    wire tmp_5384 = tmp_5381 ? 1'h1 : tmp_5383;
+    wire tmp_5385 = ~tmp_5377;
+    wire tmp_5386 = dsi2_b_push & tmp_5385;
+    wire tmp_5387 = dsi2_b_skid_valid | tmp_5386;
+    wire tmp_5388 = tmp_5378 ? 1'h0 : tmp_5387;
+    wire [1:0] tmp_5391 = tmp_5378 ? dsi2_b_skid_resp : m_axi_dsi2_bresp;
+    wire tmp_5392 = dsi2_b_both & tmp_2193;
+    wire tmp_5395 = dsi2_b_resp != 2'h0;
+    wire tmp_5396 = dsi2_werr | tmp_5395;
+    wire tmp_5397 = dsi2_binfo_rdata ? 1'h0 : tmp_5396;
+    wire tmp_5398 = tmp_5392 ? tmp_5397 : dsi2_werr;
+    wire [2:0] tmp_5399 = {1'b0, vr2_beat};
+    wire [2:0] tmp_5400 = tmp_5399 + tmp_2857;
+    wire [1:0] tmp_5401 = tmp_5400[1:0];
+    wire [1:0] tmp_5402 = tmp_2261 ? 2'h0 : tmp_5401;
+    wire [1:0] tmp_5403 = vr2_rd_fire ? tmp_5402 : vr2_beat;
+    wire tmp_5404 = tmp_2303 & vr2_wfork_out0_ready;
+    wire tmp_5405 = vr2_wfork_taken0 | tmp_5404;
+    wire tmp_5406 = vr2_wfork_in_ready ? 1'h0 : tmp_5405;
+    wire tmp_5407 = tmp_2279 & vr2_wfork_out1_ready;
+    wire tmp_5408 = vr2_wfork_taken1 | tmp_5407;
+    wire tmp_5409 = vr2_wfork_in_ready ? 1'h0 : tmp_5408;
+    wire tmp_5410 = tmp_2701 & vr3_clr_active;
+    wire tmp_5412 = vr3_clr_resps == 32'h1;
+    wire tmp_5413 = tmp_5412 ? 1'h0 : vr3_clr_active;
+    wire tmp_5414 = tmp_5410 ? tmp_5413 : vr3_clr_active;
+    wire tmp_5415 = vu_clear_taken ? 1'h1 : tmp_5414;
+    wire tmp_5416 = tmp_2667 & vr3_wreq_ready;
+    wire [32:0] tmp_5417 = {1'b0, vr3_clr_reqs};
+    wire signed [32:0] tmp_5418 = tmp_5417;
+    wire signed [32:0] tmp_5419 = tmp_5418 - tmp_3984;
+    wire [31:0] tmp_5420 = tmp_5419[31:0];
+    wire [31:0] tmp_5421 = tmp_5416 ? tmp_5420 : vr3_clr_reqs;
+    wire [31:0] tmp_5422 = vu_clear_taken ? 32'h41eb : tmp_5421;
+    wire tmp_5423 = tmp_2692 & vr3_wd_ready;
+    wire [32:0] tmp_5424 = {1'b0, vr3_clr_beats};
     wire signed [32:0] tmp_5425 = tmp_5424;
-    wire signed [32:0] tmp_5426 = tmp_5425 - tmp_3978;
+    wire signed [32:0] tmp_5426 = tmp_5425 - tmp_3984;
     wire [31:0] tmp_5427 = tmp_5426[31:0];
-    wire [31:0] tmp_5428 = tmp_5404 ? tmp_5427 : vr3_clr_resps;
-    wire [31:0] tmp_5429 = vu_clear_taken ? 32'h41eb : tmp_5428;
-    wire [32:0] tmp_5431 = 33'h180;
-    wire [32:0] tmp_5432 = tmp_3998 + tmp_5431;
+    wire [31:0] tmp_5428 = tmp_5423 ? tmp_5427 : vr3_clr_beats;
+    wire [31:0] tmp_5429 = vu_clear_taken ? 32'h41eb0 : tmp_5428;
+    wire [32:0] tmp_5430 = {1'b0, vr3_clr_resps};
+    wire signed [32:0] tmp_5431 = tmp_5430;
+    wire signed [32:0] tmp_5432 = tmp_5431 - tmp_3984;
     wire [31:0] tmp_5433 = tmp_5432[31:0];
-    wire [32:0] tmp_5434 = {1'b0, vr3_clr_addr};
-    wire [32:0] tmp_5435 = tmp_5434 + tmp_4004;
-    wire [31:0] tmp_5436 = tmp_5435[31:0];
-    wire [31:0] tmp_5437 = tmp_5410 ? tmp_5436 : vr3_clr_addr;
-    wire [31:0] tmp_5438 = vu_clear_taken ? tmp_5433 : tmp_5437;
-    wire tmp_5440 = vr3_wresp_fire & tmp_2399;
-    wire [4:0] tmp_5442 = {1'b0, vr3_head};
-    wire [4:0] tmp_5443 = tmp_5442 + tmp_3243;
-    wire [3:0] tmp_5444 = tmp_5443[3:0];
-    wire [3:0] tmp_5445 = tmp_5440 ? tmp_5444 : vr3_head;
-    wire [4:0] tmp_5448 = {1'b0, vr3_tail};
-    wire [4:0] tmp_5449 = tmp_5448 + tmp_3243;
-    wire [3:0] tmp_5450 = tmp_5449[3:0];
-    wire [3:0] tmp_5451 = vr3_issued ? tmp_5450 : vr3_tail;
-    wire [5:0] tmp_5452 = {1'b0, vr3_count};
-    wire tmp_5453 = vr3_issued ? 1'h1 : 1'h0;
-    wire [5:0] tmp_5454 = {{5{1'b0}}, tmp_5453};
-    wire [5:0] tmp_5455 = tmp_5452 + tmp_5454;
-    wire [6:0] tmp_5456 = {1'b0, tmp_5455};
-    wire signed [6:0] tmp_5457 = tmp_5456;
-    wire tmp_5458 = tmp_5440 ? 1'h1 : 1'h0;
-    wire [6:0] tmp_5459 = {{6{1'b0}}, tmp_5458};
-    wire signed [6:0] tmp_5460 = tmp_5459;
-    wire signed [6:0] tmp_5461 = tmp_5457 - tmp_5460;
-    wire [4:0] tmp_5462 = tmp_5461[4:0];
-    wire tmp_5463 = vr3_tail == 4'h0;
-    wire tmp_5464 = vr3_issued & tmp_5463;
-    wire tmp_5465 = vr3_head == 4'h0;
-    wire tmp_5466 = tmp_5440 & tmp_5465;
-    wire [18:0] tmp_5467 = tmp_5466 ? vr3_wblk_0 : vr3_wblk_0;
-    wire [18:0] tmp_5468 = tmp_5464 ? tmp_2314 : tmp_5467;
-    wire tmp_5469 = tmp_5466 ? 1'h0 : vr3_wv_0;
-    wire tmp_5470 = tmp_5464 ? 1'h1 : tmp_5469;
-    wire tmp_5471 = vr3_tail == 4'h1;
-    wire tmp_5472 = vr3_issued & tmp_5471;
-    wire tmp_5473 = vr3_head == 4'h1;
-    wire tmp_5474 = tmp_5440 & tmp_5473;
-    wire [18:0] tmp_5475 = tmp_5474 ? vr3_wblk_1 : vr3_wblk_1;
-    wire [18:0] tmp_5476 = tmp_5472 ? tmp_2314 : tmp_5475;
-    wire tmp_5477 = tmp_5474 ? 1'h0 : vr3_wv_1;
-    wire tmp_5478 = tmp_5472 ? 1'h1 : tmp_5477;
-    wire tmp_5479 = vr3_tail == 4'h2;
-    wire tmp_5480 = vr3_issued & tmp_5479;
-    wire tmp_5481 = vr3_head == 4'h2;
-    wire tmp_5482 = tmp_5440 & tmp_5481;
-    wire [18:0] tmp_5483 = tmp_5482 ? vr3_wblk_2 : vr3_wblk_2;
-    wire [18:0] tmp_5484 = tmp_5480 ? tmp_2314 : tmp_5483;
-    wire tmp_5485 = tmp_5482 ? 1'h0 : vr3_wv_2;
-    wire tmp_5486 = tmp_5480 ? 1'h1 : tmp_5485;
-    wire tmp_5487 = vr3_tail == 4'h3;
-    wire tmp_5488 = vr3_issued & tmp_5487;
-    wire tmp_5489 = vr3_head == 4'h3;
-    wire tmp_5490 = tmp_5440 & tmp_5489;
-    wire [18:0] tmp_5491 = tmp_5490 ? vr3_wblk_3 : vr3_wblk_3;
-    wire [18:0] tmp_5492 = tmp_5488 ? tmp_2314 : tmp_5491;
-    wire tmp_5493 = tmp_5490 ? 1'h0 : vr3_wv_3;
-    wire tmp_5494 = tmp_5488 ? 1'h1 : tmp_5493;
-    wire tmp_5495 = vr3_tail == 4'h4;
-    wire tmp_5496 = vr3_issued & tmp_5495;
-    wire tmp_5497 = vr3_head == 4'h4;
-    wire tmp_5498 = tmp_5440 & tmp_5497;
-    wire [18:0] tmp_5499 = tmp_5498 ? vr3_wblk_4 : vr3_wblk_4;
-    wire [18:0] tmp_5500 = tmp_5496 ? tmp_2314 : tmp_5499;
-    wire tmp_5501 = tmp_5498 ? 1'h0 : vr3_wv_4;
-    wire tmp_5502 = tmp_5496 ? 1'h1 : tmp_5501;
-    wire tmp_5503 = vr3_tail == 4'h5;
-    wire tmp_5504 = vr3_issued & tmp_5503;
-    wire tmp_5505 = vr3_head == 4'h5;
-    wire tmp_5506 = tmp_5440 & tmp_5505;
-    wire [18:0] tmp_5507 = tmp_5506 ? vr3_wblk_5 : vr3_wblk_5;
-    wire [18:0] tmp_5508 = tmp_5504 ? tmp_2314 : tmp_5507;
-    wire tmp_5509 = tmp_5506 ? 1'h0 : vr3_wv_5;
-    wire tmp_5510 = tmp_5504 ? 1'h1 : tmp_5509;
-    wire tmp_5511 = vr3_tail == 4'h6;
-    wire tmp_5512 = vr3_issued & tmp_5511;
-    wire tmp_5513 = vr3_head == 4'h6;
-    wire tmp_5514 = tmp_5440 & tmp_5513;
-    wire [18:0] tmp_5515 = tmp_5514 ? vr3_wblk_6 : vr3_wblk_6;
-    wire [18:0] tmp_5516 = tmp_5512 ? tmp_2314 : tmp_5515;
-    wire tmp_5517 = tmp_5514 ? 1'h0 : vr3_wv_6;
-    wire tmp_5518 = tmp_5512 ? 1'h1 : tmp_5517;
-    wire tmp_5519 = vr3_tail == 4'h7;
-    wire tmp_5520 = vr3_issued & tmp_5519;
-    wire tmp_5521 = vr3_head == 4'h7;
-    wire tmp_5522 = tmp_5440 & tmp_5521;
-    wire [18:0] tmp_5523 = tmp_5522 ? vr3_wblk_7 : vr3_wblk_7;
-    wire [18:0] tmp_5524 = tmp_5520 ? tmp_2314 : tmp_5523;
-    wire tmp_5525 = tmp_5522 ? 1'h0 : vr3_wv_7;
-    wire tmp_5526 = tmp_5520 ? 1'h1 : tmp_5525;
-    wire tmp_5527 = vr3_tail == 4'h8;
-    wire tmp_5528 = vr3_issued & tmp_5527;
-    wire tmp_5529 = vr3_head == 4'h8;
-    wire tmp_5530 = tmp_5440 & tmp_5529;
-    wire [18:0] tmp_5531 = tmp_5530 ? vr3_wblk_8 : vr3_wblk_8;
-    wire [18:0] tmp_5532 = tmp_5528 ? tmp_2314 : tmp_5531;
-    wire tmp_5533 = tmp_5530 ? 1'h0 : vr3_wv_8;
-    wire tmp_5534 = tmp_5528 ? 1'h1 : tmp_5533;
-    wire tmp_5535 = vr3_tail == 4'h9;
-    wire tmp_5536 = vr3_issued & tmp_5535;
-    wire tmp_5537 = vr3_head == 4'h9;
-    wire tmp_5538 = tmp_5440 & tmp_5537;
-    wire [18:0] tmp_5539 = tmp_5538 ? vr3_wblk_9 : vr3_wblk_9;
-    wire [18:0] tmp_5540 = tmp_5536 ? tmp_2314 : tmp_5539;
-    wire tmp_5541 = tmp_5538 ? 1'h0 : vr3_wv_9;
-    wire tmp_5542 = tmp_5536 ? 1'h1 : tmp_5541;
-    wire tmp_5543 = vr3_tail == 4'ha;
-    wire tmp_5544 = vr3_issued & tmp_5543;
-    wire tmp_5545 = vr3_head == 4'ha;
-    wire tmp_5546 = tmp_5440 & tmp_5545;
-    wire [18:0] tmp_5547 = tmp_5546 ? vr3_wblk_10 : vr3_wblk_10;
-    wire [18:0] tmp_5548 = tmp_5544 ? tmp_2314 : tmp_5547;
-    wire tmp_5549 = tmp_5546 ? 1'h0 : vr3_wv_10;
-    wire tmp_5550 = tmp_5544 ? 1'h1 : tmp_5549;
-    wire tmp_5551 = vr3_tail == 4'hb;
-    wire tmp_5552 = vr3_issued & tmp_5551;
-    wire tmp_5553 = vr3_head == 4'hb;
-    wire tmp_5554 = tmp_5440 & tmp_5553;
-    wire [18:0] tmp_5555 = tmp_5554 ? vr3_wblk_11 : vr3_wblk_11;
-    wire [18:0] tmp_5556 = tmp_5552 ? tmp_2314 : tmp_5555;
-    wire tmp_5557 = tmp_5554 ? 1'h0 : vr3_wv_11;
-    wire tmp_5558 = tmp_5552 ? 1'h1 : tmp_5557;
-    wire tmp_5559 = vr3_tail == 4'hc;
-    wire tmp_5560 = vr3_issued & tmp_5559;
-    wire tmp_5561 = vr3_head == 4'hc;
-    wire tmp_5562 = tmp_5440 & tmp_5561;
-    wire [18:0] tmp_5563 = tmp_5562 ? vr3_wblk_12 : vr3_wblk_12;
-    wire [18:0] tmp_5564 = tmp_5560 ? tmp_2314 : tmp_5563;
-    wire tmp_5565 = tmp_5562 ? 1'h0 : vr3_wv_12;
-    wire tmp_5566 = tmp_5560 ? 1'h1 : tmp_5565;
-    wire tmp_5567 = vr3_tail == 4'hd;
-    wire tmp_5568 = vr3_issued & tmp_5567;
-    wire tmp_5569 = vr3_head == 4'hd;
-    wire tmp_5570 = tmp_5440 & tmp_5569;
-    wire [18:0] tmp_5571 = tmp_5570 ? vr3_wblk_13 : vr3_wblk_13;
-    wire [18:0] tmp_5572 = tmp_5568 ? tmp_2314 : tmp_5571;
-    wire tmp_5573 = tmp_5570 ? 1'h0 : vr3_wv_13;
-    wire tmp_5574 = tmp_5568 ? 1'h1 : tmp_5573;
-    wire tmp_5575 = vr3_tail == 4'he;
-    wire tmp_5576 = vr3_issued & tmp_5575;
-    wire tmp_5577 = vr3_head == 4'he;
-    wire tmp_5578 = tmp_5440 & tmp_5577;
-    wire [18:0] tmp_5579 = tmp_5578 ? vr3_wblk_14 : vr3_wblk_14;
-    wire [18:0] tmp_5580 = tmp_5576 ? tmp_2314 : tmp_5579;
-    wire tmp_5581 = tmp_5578 ? 1'h0 : vr3_wv_14;
-    wire tmp_5582 = tmp_5576 ? 1'h1 : tmp_5581;
-    wire tmp_5583 = vr3_tail == 4'hf;
-    wire tmp_5584 = vr3_issued & tmp_5583;
-    wire tmp_5585 = vr3_head == 4'hf;
-    wire tmp_5586 = tmp_5440 & tmp_5585;
-    wire [18:0] tmp_5587 = tmp_5586 ? vr3_wblk_15 : vr3_wblk_15;
-    wire [18:0] tmp_5588 = tmp_5584 ? tmp_2314 : tmp_5587;
-    wire tmp_5589 = tmp_5586 ? 1'h0 : vr3_wv_15;
-    wire tmp_5590 = tmp_5584 ? 1'h1 : tmp_5589;
-    wire tmp_5591 = ~vr3_fork_taken0;
-    wire tmp_5592 = vr3_issue_valid & tmp_5591;
-    wire tmp_5593 = tmp_5592 & vr3_fork_out0_ready;
-    wire tmp_5594 = vr3_fork_taken0 | tmp_5593;
-    wire tmp_5595 = vr3_fork_in_ready ? 1'h0 : tmp_5594;
-    wire tmp_5596 = tmp_2425 & vr3_fork_out1_ready;
-    wire tmp_5597 = vr3_fork_taken1 | tmp_5596;
-    wire tmp_5598 = vr3_fork_in_ready ? 1'h0 : tmp_5597;
-    wire tmp_5600 = vr3_pend_wr_ptr == 4'hf;
-    wire [4:0] tmp_5601 = {1'b0, vr3_pend_wr_ptr};
-    wire [4:0] tmp_5602 = tmp_5601 + tmp_3243;
-    wire [3:0] tmp_5603 = tmp_5602[3:0];
-    wire [3:0] tmp_5604 = tmp_5600 ? 4'h0 : tmp_5603;
-    wire tmp_5607 = vr3_pend_rd_ptr == 4'hf;
-    wire [4:0] tmp_5608 = {1'b0, vr3_pend_rd_ptr};
-    wire [4:0] tmp_5609 = tmp_5608 + tmp_3243;
-    wire [3:0] tmp_5610 = tmp_5609[3:0];
-    wire [3:0] tmp_5611 = tmp_5607 ? 4'h0 : tmp_5610;
-    wire [5:0] tmp_5613 = tmp_2417 + tmp_3255;
-    wire [4:0] tmp_5614 = tmp_5613[4:0];
-    wire [4:0] tmp_5615 = vr3_pend_fetch ? vr3_pend_count : tmp_5614;
-    wire signed [5:0] tmp_5616 = tmp_2417;
-    wire signed [5:0] tmp_5617 = tmp_5616 - tmp_3260;
-    wire [4:0] tmp_5618 = tmp_5617[4:0];
-    wire [4:0] tmp_5619 = vr3_pend_fetch ? tmp_5618 : vr3_pend_count;
-    wire [4:0] tmp_5620 = vr3_pend_push ? tmp_5615 : tmp_5619;
-    wire tmp_5621 = ~tmp_2433;
-    wire tmp_5622 = vr3_pend_out_valid & tmp_5621;
-    wire tmp_5623 = vr3_pend_fetch | tmp_5622;
-    wire tmp_5624 = tmp_5592 & dsi3_rd_req_ready;
-    wire tmp_5625 = ~tmp_2457;
-    wire tmp_5626 = dsi3_rd_busy & tmp_5625;
-    wire tmp_5627 = tmp_5624 ? 1'h1 : tmp_5626;
-    wire [27:0] tmp_5628 = {{9{1'b0}}, tmp_2314};
-    wire [27:0] tmp_5629 = tmp_1499 + tmp_5628;
-    wire [26:0] tmp_5630 = tmp_5629[26:0];
-    wire [31:0] tmp_5631 = {tmp_5630, 5'h0};
-    wire [28:0] tmp_5632 = tmp_5631[31:3];
-    wire [31:0] tmp_5633 = {tmp_5632, 3'h0};
-    wire [32:0] tmp_5634 = {1'b0, dsi3_rd_addr};
-    wire [4:0] tmp_5635 = {1'b0, dsi3_rd_len};
-    wire [4:0] tmp_5636 = tmp_5635 + tmp_3243;
-    wire [7:0] tmp_5637 = {tmp_5636, 3'h0};
-    wire [32:0] tmp_5638 = {{25{1'b0}}, tmp_5637};
-    wire [32:0] tmp_5639 = tmp_5634 + tmp_5638;
-    wire [31:0] tmp_5640 = tmp_5639[31:0];
-    wire [31:0] tmp_5641 = dsi3_rd_valid ? tmp_5640 : dsi3_rd_addr;
-    wire [31:0] tmp_5642 = tmp_5624 ? tmp_5633 : tmp_5641;
-    wire [5:0] tmp_5643 = {{2{1'b0}}, dsi3_rd_rem};
-    wire signed [5:0] tmp_5644 = tmp_5643;
-    wire [5:0] tmp_5645 = {1'b0, tmp_5636};
-    wire signed [5:0] tmp_5646 = tmp_5645;
-    wire signed [5:0] tmp_5647 = tmp_5644 - tmp_5646;
-    wire [3:0] tmp_5648 = tmp_5647[3:0];
-    wire [3:0] tmp_5649 = dsi3_rd_valid ? tmp_5648 : dsi3_rd_rem;
-    wire [3:0] tmp_5650 = tmp_5624 ? 4'h3 : tmp_5649;
-    wire tmp_5651 = ~dsi3_ar_valid;
-    wire tmp_5653 = dsi3_ar_valid & dsi3_ar_out_ready;
-    wire tmp_5654 = tmp_5651 | tmp_5653;
-    wire tmp_5655 = dsi3_ar_skid_valid & tmp_5654;
-    wire tmp_5657 = dsi3_ar_push & tmp_5654;
-    wire tmp_5658 = tmp_5655 | tmp_5657;
-    wire tmp_5659 = ~tmp_5653;
-    wire tmp_5660 = dsi3_ar_valid & tmp_5659;
-    wire tmp_5661 = tmp_5658 ? 1'h1 : tmp_5660;
-    wire tmp_5662 = ~tmp_5654;
-    wire tmp_5663 = dsi3_ar_push & tmp_5662;
-    wire tmp_5664 = dsi3_ar_skid_valid | tmp_5663;
-    wire tmp_5665 = tmp_5655 ? 1'h0 : tmp_5664;
-    wire [31:0] tmp_5667 = tmp_5655 ? dsi3_ar_skid_addr : dsi3_rd_addr;
-    wire [7:0] tmp_5669 = {{4{1'b0}}, dsi3_rd_len};
-    wire [7:0] tmp_5670 = tmp_5655 ? dsi3_ar_skid_len : tmp_5669;
-    wire tmp_5672 = dsi3_rinfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_5673 = {1'b0, dsi3_rinfo_wr_ptr};
-    wire [3:0] tmp_5674 = tmp_5673 + tmp_3097;
-    wire [2:0] tmp_5675 = tmp_5674[2:0];
-    wire [2:0] tmp_5676 = tmp_5672 ? 3'h0 : tmp_5675;
-    wire tmp_5679 = dsi3_rinfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_5680 = {1'b0, dsi3_rinfo_rd_ptr};
-    wire [3:0] tmp_5681 = tmp_5680 + tmp_3097;
-    wire [2:0] tmp_5682 = tmp_5681[2:0];
-    wire [2:0] tmp_5683 = tmp_5679 ? 3'h0 : tmp_5682;
-    wire [4:0] tmp_5685 = tmp_2464 + tmp_3243;
-    wire [3:0] tmp_5686 = tmp_5685[3:0];
-    wire [3:0] tmp_5687 = dsi3_rinfo_fetch ? dsi3_rinfo_count : tmp_5686;
-    wire signed [4:0] tmp_5688 = tmp_2464;
-    wire signed [4:0] tmp_5689 = tmp_5688 - tmp_4259;
-    wire [3:0] tmp_5690 = tmp_5689[3:0];
-    wire [3:0] tmp_5691 = dsi3_rinfo_fetch ? tmp_5690 : dsi3_rinfo_count;
-    wire [3:0] tmp_5692 = dsi3_rinfo_push ? tmp_5687 : tmp_5691;
-    wire tmp_5693 = ~tmp_2478;
-    wire tmp_5694 = dsi3_rinfo_out_valid & tmp_5693;
-    wire tmp_5695 = dsi3_rinfo_fetch | tmp_5694;
-    wire tmp_5696 = ~dsi3_r_valid;
-    wire tmp_5698 = dsi3_r_valid & dsi3_r_out_ready;
-    wire tmp_5699 = tmp_5696 | tmp_5698;
-    wire tmp_5700 = dsi3_r_skid_valid & tmp_5699;
-    wire tmp_5702 = dsi3_r_push & tmp_5699;
-    wire tmp_5703 = tmp_5700 | tmp_5702;
-    wire tmp_5704 = ~tmp_5698;
-    wire tmp_5705 = dsi3_r_valid & tmp_5704;
-    wire tmp_5706 = tmp_5703 ? 1'h1 : tmp_5705;
-    wire tmp_5707 = ~tmp_5699;
-    wire tmp_5708 = dsi3_r_push & tmp_5707;
-    wire tmp_5709 = dsi3_r_skid_valid | tmp_5708;
-    wire tmp_5710 = tmp_5700 ? 1'h0 : tmp_5709;
-    wire [63:0] tmp_5713 = tmp_5700 ? dsi3_r_skid_data : m_axi_dsi3_rdata;
-    wire [1:0] tmp_5716 = tmp_5700 ? dsi3_r_skid_resp : m_axi_dsi3_rresp;
-    wire tmp_5719 = tmp_5700 ? dsi3_r_skid_last : m_axi_dsi3_rlast;
-    wire tmp_5721 = vr3_wreq_valid & dsi3_wr_req_ready;
-    wire tmp_5722 = ~tmp_2514;
-    wire tmp_5723 = dsi3_wr_busy & tmp_5722;
-    wire tmp_5724 = tmp_5721 ? 1'h1 : tmp_5723;
-    wire [28:0] tmp_5726 = vr3_wreq_addr[31:3];
-    wire [31:0] tmp_5727 = {tmp_5726, 3'h0};
-    wire [32:0] tmp_5728 = {1'b0, dsi3_wr_addr};
-    wire [4:0] tmp_5729 = {1'b0, dsi3_wr_len};
-    wire [4:0] tmp_5730 = tmp_5729 + tmp_3243;
-    wire [7:0] tmp_5731 = {tmp_5730, 3'h0};
-    wire [32:0] tmp_5732 = {{25{1'b0}}, tmp_5731};
-    wire [32:0] tmp_5733 = tmp_5728 + tmp_5732;
-    wire [31:0] tmp_5734 = tmp_5733[31:0];
-    wire [31:0] tmp_5735 = dsi3_wr_valid ? tmp_5734 : dsi3_wr_addr;
-    wire [31:0] tmp_5736 = tmp_5721 ? tmp_5727 : tmp_5735;
-    wire [5:0] tmp_5738 = {{2{1'b0}}, dsi3_wr_rem};
-    wire signed [5:0] tmp_5739 = tmp_5738;
-    wire [5:0] tmp_5740 = {1'b0, tmp_5730};
-    wire signed [5:0] tmp_5741 = tmp_5740;
-    wire signed [5:0] tmp_5742 = tmp_5739 - tmp_5741;
-    wire [3:0] tmp_5743 = tmp_5742[3:0];
-    wire [3:0] tmp_5744 = dsi3_wr_valid ? tmp_5743 : dsi3_wr_rem;
-    wire [3:0] tmp_5745 = tmp_5721 ? vr3_wreq_len : tmp_5744;
-    wire tmp_5746 = ~dsi3_aw_valid;
-    wire tmp_5748 = dsi3_aw_valid & dsi3_aw_out_ready;
-    wire tmp_5749 = tmp_5746 | tmp_5748;
-    wire tmp_5750 = dsi3_aw_skid_valid & tmp_5749;
-    wire tmp_5752 = dsi3_aw_push & tmp_5749;
-    wire tmp_5753 = tmp_5750 | tmp_5752;
-    wire tmp_5754 = ~tmp_5748;
-    wire tmp_5755 = dsi3_aw_valid & tmp_5754;
-    wire tmp_5756 = tmp_5753 ? 1'h1 : tmp_5755;
-    wire tmp_5757 = ~tmp_5749;
-    wire tmp_5758 = dsi3_aw_push & tmp_5757;
-    wire tmp_5759 = dsi3_aw_skid_valid | tmp_5758;
-    wire tmp_5760 = tmp_5750 ? 1'h0 : tmp_5759;
-    wire [31:0] tmp_5762 = tmp_5750 ? dsi3_aw_skid_addr : dsi3_wr_addr;
-    wire [7:0] tmp_5764 = {{4{1'b0}}, dsi3_wr_len};
-    wire [7:0] tmp_5765 = tmp_5750 ? dsi3_aw_skid_len : tmp_5764;
-    wire tmp_5767 = dsi3_winfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_5768 = {1'b0, dsi3_winfo_wr_ptr};
-    wire [3:0] tmp_5769 = tmp_5768 + tmp_3097;
-    wire [2:0] tmp_5770 = tmp_5769[2:0];
-    wire [2:0] tmp_5771 = tmp_5767 ? 3'h0 : tmp_5770;
-    wire tmp_5774 = dsi3_winfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_5775 = {1'b0, dsi3_winfo_rd_ptr};
-    wire [3:0] tmp_5776 = tmp_5775 + tmp_3097;
-    wire [2:0] tmp_5777 = tmp_5776[2:0];
-    wire [2:0] tmp_5778 = tmp_5774 ? 3'h0 : tmp_5777;
-    wire [4:0] tmp_5780 = tmp_2521 + tmp_3243;
-    wire [3:0] tmp_5781 = tmp_5780[3:0];
-    wire [3:0] tmp_5782 = dsi3_winfo_fetch ? dsi3_winfo_count : tmp_5781;
-    wire signed [4:0] tmp_5783 = tmp_2521;
-    wire signed [4:0] tmp_5784 = tmp_5783 - tmp_4259;
-    wire [3:0] tmp_5785 = tmp_5784[3:0];
-    wire [3:0] tmp_5786 = dsi3_winfo_fetch ? tmp_5785 : dsi3_winfo_count;
-    wire [3:0] tmp_5787 = dsi3_winfo_push ? tmp_5782 : tmp_5786;
-    wire tmp_5788 = ~tmp_2535;
-    wire tmp_5789 = dsi3_winfo_out_valid & tmp_5788;
-    wire tmp_5790 = dsi3_winfo_fetch | tmp_5789;
-    wire tmp_5792 = dsi3_binfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_5793 = {1'b0, dsi3_binfo_wr_ptr};
-    wire [3:0] tmp_5794 = tmp_5793 + tmp_3097;
-    wire [2:0] tmp_5795 = tmp_5794[2:0];
-    wire [2:0] tmp_5796 = tmp_5792 ? 3'h0 : tmp_5795;
-    wire tmp_5799 = dsi3_binfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_5800 = {1'b0, dsi3_binfo_rd_ptr};
-    wire [3:0] tmp_5801 = tmp_5800 + tmp_3097;
-    wire [2:0] tmp_5802 = tmp_5801[2:0];
-    wire [2:0] tmp_5803 = tmp_5799 ? 3'h0 : tmp_5802;
-    wire [4:0] tmp_5805 = tmp_2539 + tmp_3243;
-    wire [3:0] tmp_5806 = tmp_5805[3:0];
-    wire [3:0] tmp_5807 = dsi3_binfo_fetch ? dsi3_binfo_count : tmp_5806;
-    wire signed [4:0] tmp_5808 = tmp_2539;
-    wire signed [4:0] tmp_5809 = tmp_5808 - tmp_4259;
-    wire [3:0] tmp_5810 = tmp_5809[3:0];
-    wire [3:0] tmp_5811 = dsi3_binfo_fetch ? tmp_5810 : dsi3_binfo_count;
-    wire [3:0] tmp_5812 = dsi3_binfo_push ? tmp_5807 : tmp_5811;
-    wire tmp_5813 = ~tmp_2553;
-    wire tmp_5814 = dsi3_binfo_out_valid & tmp_5813;
-    wire tmp_5815 = dsi3_binfo_fetch | tmp_5814;
-    wire tmp_5816 = dsi3_wdata_valid & dsi3_to_w_ready;
-    wire [4:0] tmp_5817 = {1'b0, dsi3_wbeat};
-    wire [4:0] tmp_5818 = tmp_5817 + tmp_3243;
-    wire [3:0] tmp_5819 = tmp_5818[3:0];
-    wire [3:0] tmp_5820 = dsi3_wlast ? 4'h0 : tmp_5819;
-    wire [3:0] tmp_5821 = tmp_5816 ? tmp_5820 : dsi3_wbeat;
-    wire tmp_5822 = ~dsi3_w_valid;
-    wire tmp_5824 = dsi3_w_valid & dsi3_w_out_ready;
-    wire tmp_5825 = tmp_5822 | tmp_5824;
-    wire tmp_5826 = dsi3_w_skid_valid & tmp_5825;
-    wire tmp_5828 = dsi3_w_push & tmp_5825;
-    wire tmp_5829 = tmp_5826 | tmp_5828;
-    wire tmp_5830 = ~tmp_5824;
-    wire tmp_5831 = dsi3_w_valid & tmp_5830;
-    wire tmp_5832 = tmp_5829 ? 1'h1 : tmp_5831;
-    wire tmp_5833 = ~tmp_5825;
-    wire tmp_5834 = dsi3_w_push & tmp_5833;
-    wire tmp_5835 = dsi3_w_skid_valid | tmp_5834;
-    wire tmp_5836 = tmp_5826 ? 1'h0 : tmp_5835;
-    wire [63:0] tmp_5839 = tmp_5826 ? dsi3_w_skid_data : vr3_wd_data;
-    wire [7:0] tmp_5841 = tmp_5826 ? dsi3_w_skid_strb : 8'hff;
-    wire tmp_5843 = tmp_5826 ? dsi3_w_skid_last : dsi3_wlast;
-    wire tmp_5844 = ~dsi3_b_valid;
-    wire tmp_5846 = dsi3_b_valid & dsi3_b_out_ready;
-    wire tmp_5847 = tmp_5844 | tmp_5846;
-    wire tmp_5848 = dsi3_b_skid_valid & tmp_5847;
-    wire tmp_5850 = dsi3_b_push & tmp_5847;
-    wire tmp_5851 = tmp_5848 | tmp_5850;
-    wire tmp_5852 = ~tmp_5846;
-    wire tmp_5853 = dsi3_b_valid & tmp_5852;
-    wire tmp_5854 = tmp_5851 ? 1'h1 : tmp_5853;
-    wire tmp_5855 = ~tmp_5847;
-    wire tmp_5856 = dsi3_b_push & tmp_5855;
-    wire tmp_5857 = dsi3_b_skid_valid | tmp_5856;
-    wire tmp_5858 = tmp_5848 ? 1'h0 : tmp_5857;
-    wire [1:0] tmp_5861 = tmp_5848 ? dsi3_b_skid_resp : m_axi_dsi3_bresp;
-    wire tmp_5862 = dsi3_b_both & tmp_2584;
-    wire tmp_5865 = dsi3_b_resp != 2'h0;
-    wire tmp_5866 = dsi3_werr | tmp_5865;
-    wire tmp_5867 = dsi3_binfo_rdata ? 1'h0 : tmp_5866;
-    wire tmp_5868 = tmp_5862 ? tmp_5867 : dsi3_werr;
-    wire [2:0] tmp_5869 = {1'b0, vr3_beat};
-    wire [2:0] tmp_5870 = tmp_5869 + tmp_2851;
-    wire [1:0] tmp_5871 = tmp_5870[1:0];
-    wire [1:0] tmp_5872 = tmp_2652 ? 2'h0 : tmp_5871;
-    wire [1:0] tmp_5873 = vr3_rd_fire ? tmp_5872 : vr3_beat;
-    wire tmp_5874 = tmp_2694 & vr3_wfork_out0_ready;
-    wire tmp_5875 = vr3_wfork_taken0 | tmp_5874;
-    wire tmp_5876 = vr3_wfork_in_ready ? 1'h0 : tmp_5875;
-    wire tmp_5877 = tmp_2670 & vr3_wfork_out1_ready;
-    wire tmp_5878 = vr3_wfork_taken1 | tmp_5877;
-    wire tmp_5879 = vr3_wfork_in_ready ? 1'h0 : tmp_5878;
-    wire [32:0] tmp_5880 = {1'b0, packets_done_q};
-    wire [32:0] tmp_5881 = tmp_5880 + tmp_3055;
-    wire [31:0] tmp_5882 = tmp_5881[31:0];
-    wire [31:0] tmp_5883 = done_w ? tmp_5882 : packets_done_q;
-    wire [31:0] tmp_5884 = start ? 32'h0 : tmp_5883;
-    wire [32:0] tmp_5885 = {1'b0, nonpositive_w_q};
-    wire [32:0] tmp_5886 = {{17{1'b0}}, vm_info_nonpositive_w};
-    wire [32:0] tmp_5887 = tmp_5885 + tmp_5886;
+    wire [31:0] tmp_5434 = tmp_5410 ? tmp_5433 : vr3_clr_resps;
+    wire [31:0] tmp_5435 = vu_clear_taken ? 32'h41eb : tmp_5434;
+    wire [32:0] tmp_5437 = 33'h180;
+    wire [32:0] tmp_5438 = tmp_4004 + tmp_5437;
+    wire [31:0] tmp_5439 = tmp_5438[31:0];
+    wire [32:0] tmp_5440 = {1'b0, vr3_clr_addr};
+    wire [32:0] tmp_5441 = tmp_5440 + tmp_4010;
+    wire [31:0] tmp_5442 = tmp_5441[31:0];
+    wire [31:0] tmp_5443 = tmp_5416 ? tmp_5442 : vr3_clr_addr;
+    wire [31:0] tmp_5444 = vu_clear_taken ? tmp_5439 : tmp_5443;
+    wire [5:0] tmp_5445 = {1'b0, vr3_count};
+    wire tmp_5447 = vr3_issued ? 1'h1 : 1'h0;
+    wire [5:0] tmp_5448 = {{5{1'b0}}, tmp_5447};
+    wire [5:0] tmp_5449 = tmp_5445 + tmp_5448;
+    wire [6:0] tmp_5450 = {1'b0, tmp_5449};
+    wire signed [6:0] tmp_5451 = tmp_5450;
+    wire tmp_5453 = vr3_wresp_fire & tmp_2399;
+    wire tmp_5454 = tmp_5453 ? 1'h1 : 1'h0;
+    wire [6:0] tmp_5455 = {{6{1'b0}}, tmp_5454};
+    wire signed [6:0] tmp_5456 = tmp_5455;
+    wire signed [6:0] tmp_5457 = tmp_5451 - tmp_5456;
+    wire [4:0] tmp_5458 = tmp_5457[4:0];
+    wire [4:0] tmp_5460 = {1'b0, vr3_head};
+    wire [4:0] tmp_5461 = tmp_5460 + tmp_3249;
+    wire [3:0] tmp_5462 = tmp_5461[3:0];
+    wire [3:0] tmp_5463 = tmp_5453 ? tmp_5462 : vr3_head;
+    wire [4:0] tmp_5465 = {1'b0, vr3_tail};
+    wire [4:0] tmp_5466 = tmp_5465 + tmp_3249;
+    wire [3:0] tmp_5467 = tmp_5466[3:0];
+    wire [3:0] tmp_5468 = vr3_issued ? tmp_5467 : vr3_tail;
+    wire tmp_5469 = vr3_tail == 4'h0;
+    wire tmp_5470 = vr3_issued & tmp_5469;
+    wire tmp_5471 = vr3_head == 4'h0;
+    wire tmp_5472 = tmp_5453 & tmp_5471;
+    wire [18:0] tmp_5473 = tmp_5472 ? vr3_wblk_0 : vr3_wblk_0;
+    wire [18:0] tmp_5474 = tmp_5470 ? tmp_2314 : tmp_5473;
+    wire tmp_5475 = tmp_5472 ? 1'h0 : vr3_wv_0;
+    wire tmp_5476 = tmp_5470 ? 1'h1 : tmp_5475;
+    wire tmp_5477 = vr3_tail == 4'h1;
+    wire tmp_5478 = vr3_issued & tmp_5477;
+    wire tmp_5479 = vr3_head == 4'h1;
+    wire tmp_5480 = tmp_5453 & tmp_5479;
+    wire [18:0] tmp_5481 = tmp_5480 ? vr3_wblk_1 : vr3_wblk_1;
+    wire [18:0] tmp_5482 = tmp_5478 ? tmp_2314 : tmp_5481;
+    wire tmp_5483 = tmp_5480 ? 1'h0 : vr3_wv_1;
+    wire tmp_5484 = tmp_5478 ? 1'h1 : tmp_5483;
+    wire tmp_5485 = vr3_tail == 4'h2;
+    wire tmp_5486 = vr3_issued & tmp_5485;
+    wire tmp_5487 = vr3_head == 4'h2;
+    wire tmp_5488 = tmp_5453 & tmp_5487;
+    wire [18:0] tmp_5489 = tmp_5488 ? vr3_wblk_2 : vr3_wblk_2;
+    wire [18:0] tmp_5490 = tmp_5486 ? tmp_2314 : tmp_5489;
+    wire tmp_5491 = tmp_5488 ? 1'h0 : vr3_wv_2;
+    wire tmp_5492 = tmp_5486 ? 1'h1 : tmp_5491;
+    wire tmp_5493 = vr3_tail == 4'h3;
+    wire tmp_5494 = vr3_issued & tmp_5493;
+    wire tmp_5495 = vr3_head == 4'h3;
+    wire tmp_5496 = tmp_5453 & tmp_5495;
+    wire [18:0] tmp_5497 = tmp_5496 ? vr3_wblk_3 : vr3_wblk_3;
+    wire [18:0] tmp_5498 = tmp_5494 ? tmp_2314 : tmp_5497;
+    wire tmp_5499 = tmp_5496 ? 1'h0 : vr3_wv_3;
+    wire tmp_5500 = tmp_5494 ? 1'h1 : tmp_5499;
+    wire tmp_5501 = vr3_tail == 4'h4;
+    wire tmp_5502 = vr3_issued & tmp_5501;
+    wire tmp_5503 = vr3_head == 4'h4;
+    wire tmp_5504 = tmp_5453 & tmp_5503;
+    wire [18:0] tmp_5505 = tmp_5504 ? vr3_wblk_4 : vr3_wblk_4;
+    wire [18:0] tmp_5506 = tmp_5502 ? tmp_2314 : tmp_5505;
+    wire tmp_5507 = tmp_5504 ? 1'h0 : vr3_wv_4;
+    wire tmp_5508 = tmp_5502 ? 1'h1 : tmp_5507;
+    wire tmp_5509 = vr3_tail == 4'h5;
+    wire tmp_5510 = vr3_issued & tmp_5509;
+    wire tmp_5511 = vr3_head == 4'h5;
+    wire tmp_5512 = tmp_5453 & tmp_5511;
+    wire [18:0] tmp_5513 = tmp_5512 ? vr3_wblk_5 : vr3_wblk_5;
+    wire [18:0] tmp_5514 = tmp_5510 ? tmp_2314 : tmp_5513;
+    wire tmp_5515 = tmp_5512 ? 1'h0 : vr3_wv_5;
+    wire tmp_5516 = tmp_5510 ? 1'h1 : tmp_5515;
+    wire tmp_5517 = vr3_tail == 4'h6;
+    wire tmp_5518 = vr3_issued & tmp_5517;
+    wire tmp_5519 = vr3_head == 4'h6;
+    wire tmp_5520 = tmp_5453 & tmp_5519;
+    wire [18:0] tmp_5521 = tmp_5520 ? vr3_wblk_6 : vr3_wblk_6;
+    wire [18:0] tmp_5522 = tmp_5518 ? tmp_2314 : tmp_5521;
+    wire tmp_5523 = tmp_5520 ? 1'h0 : vr3_wv_6;
+    wire tmp_5524 = tmp_5518 ? 1'h1 : tmp_5523;
+    wire tmp_5525 = vr3_tail == 4'h7;
+    wire tmp_5526 = vr3_issued & tmp_5525;
+    wire tmp_5527 = vr3_head == 4'h7;
+    wire tmp_5528 = tmp_5453 & tmp_5527;
+    wire [18:0] tmp_5529 = tmp_5528 ? vr3_wblk_7 : vr3_wblk_7;
+    wire [18:0] tmp_5530 = tmp_5526 ? tmp_2314 : tmp_5529;
+    wire tmp_5531 = tmp_5528 ? 1'h0 : vr3_wv_7;
+    wire tmp_5532 = tmp_5526 ? 1'h1 : tmp_5531;
+    wire tmp_5533 = vr3_tail == 4'h8;
+    wire tmp_5534 = vr3_issued & tmp_5533;
+    wire tmp_5535 = vr3_head == 4'h8;
+    wire tmp_5536 = tmp_5453 & tmp_5535;
+    wire [18:0] tmp_5537 = tmp_5536 ? vr3_wblk_8 : vr3_wblk_8;
+    wire [18:0] tmp_5538 = tmp_5534 ? tmp_2314 : tmp_5537;
+    wire tmp_5539 = tmp_5536 ? 1'h0 : vr3_wv_8;
+    wire tmp_5540 = tmp_5534 ? 1'h1 : tmp_5539;
+    wire tmp_5541 = vr3_tail == 4'h9;
+    wire tmp_5542 = vr3_issued & tmp_5541;
+    wire tmp_5543 = vr3_head == 4'h9;
+    wire tmp_5544 = tmp_5453 & tmp_5543;
+    wire [18:0] tmp_5545 = tmp_5544 ? vr3_wblk_9 : vr3_wblk_9;
+    wire [18:0] tmp_5546 = tmp_5542 ? tmp_2314 : tmp_5545;
+    wire tmp_5547 = tmp_5544 ? 1'h0 : vr3_wv_9;
+    wire tmp_5548 = tmp_5542 ? 1'h1 : tmp_5547;
+    wire tmp_5549 = vr3_tail == 4'ha;
+    wire tmp_5550 = vr3_issued & tmp_5549;
+    wire tmp_5551 = vr3_head == 4'ha;
+    wire tmp_5552 = tmp_5453 & tmp_5551;
+    wire [18:0] tmp_5553 = tmp_5552 ? vr3_wblk_10 : vr3_wblk_10;
+    wire [18:0] tmp_5554 = tmp_5550 ? tmp_2314 : tmp_5553;
+    wire tmp_5555 = tmp_5552 ? 1'h0 : vr3_wv_10;
+    wire tmp_5556 = tmp_5550 ? 1'h1 : tmp_5555;
+    wire tmp_5557 = vr3_tail == 4'hb;
+    wire tmp_5558 = vr3_issued & tmp_5557;
+    wire tmp_5559 = vr3_head == 4'hb;
+    wire tmp_5560 = tmp_5453 & tmp_5559;
+    wire [18:0] tmp_5561 = tmp_5560 ? vr3_wblk_11 : vr3_wblk_11;
+    wire [18:0] tmp_5562 = tmp_5558 ? tmp_2314 : tmp_5561;
+    wire tmp_5563 = tmp_5560 ? 1'h0 : vr3_wv_11;
+    wire tmp_5564 = tmp_5558 ? 1'h1 : tmp_5563;
+    wire tmp_5565 = vr3_tail == 4'hc;
+    wire tmp_5566 = vr3_issued & tmp_5565;
+    wire tmp_5567 = vr3_head == 4'hc;
+    wire tmp_5568 = tmp_5453 & tmp_5567;
+    wire [18:0] tmp_5569 = tmp_5568 ? vr3_wblk_12 : vr3_wblk_12;
+    wire [18:0] tmp_5570 = tmp_5566 ? tmp_2314 : tmp_5569;
+    wire tmp_5571 = tmp_5568 ? 1'h0 : vr3_wv_12;
+    wire tmp_5572 = tmp_5566 ? 1'h1 : tmp_5571;
+    wire tmp_5573 = vr3_tail == 4'hd;
+    wire tmp_5574 = vr3_issued & tmp_5573;
+    wire tmp_5575 = vr3_head == 4'hd;
+    wire tmp_5576 = tmp_5453 & tmp_5575;
+    wire [18:0] tmp_5577 = tmp_5576 ? vr3_wblk_13 : vr3_wblk_13;
+    wire [18:0] tmp_5578 = tmp_5574 ? tmp_2314 : tmp_5577;
+    wire tmp_5579 = tmp_5576 ? 1'h0 : vr3_wv_13;
+    wire tmp_5580 = tmp_5574 ? 1'h1 : tmp_5579;
+    wire tmp_5581 = vr3_tail == 4'he;
+    wire tmp_5582 = vr3_issued & tmp_5581;
+    wire tmp_5583 = vr3_head == 4'he;
+    wire tmp_5584 = tmp_5453 & tmp_5583;
+    wire [18:0] tmp_5585 = tmp_5584 ? vr3_wblk_14 : vr3_wblk_14;
+    wire [18:0] tmp_5586 = tmp_5582 ? tmp_2314 : tmp_5585;
+    wire tmp_5587 = tmp_5584 ? 1'h0 : vr3_wv_14;
+    wire tmp_5588 = tmp_5582 ? 1'h1 : tmp_5587;
+    wire tmp_5589 = vr3_tail == 4'hf;
+    wire tmp_5590 = vr3_issued & tmp_5589;
+    wire tmp_5591 = vr3_head == 4'hf;
+    wire tmp_5592 = tmp_5453 & tmp_5591;
+    wire [18:0] tmp_5593 = tmp_5592 ? vr3_wblk_15 : vr3_wblk_15;
+    wire [18:0] tmp_5594 = tmp_5590 ? tmp_2314 : tmp_5593;
+    wire tmp_5595 = tmp_5592 ? 1'h0 : vr3_wv_15;
+    wire tmp_5596 = tmp_5590 ? 1'h1 : tmp_5595;
+    wire tmp_5597 = ~vr3_fork_taken0;
+    wire tmp_5598 = vr3_issue_valid & tmp_5597;
+    wire tmp_5599 = tmp_5598 & vr3_fork_out0_ready;
+    wire tmp_5600 = vr3_fork_taken0 | tmp_5599;
+    wire tmp_5601 = vr3_fork_in_ready ? 1'h0 : tmp_5600;
+    wire tmp_5602 = tmp_2425 & vr3_fork_out1_ready;
+    wire tmp_5603 = vr3_fork_taken1 | tmp_5602;
+    wire tmp_5604 = vr3_fork_in_ready ? 1'h0 : tmp_5603;
+    wire tmp_5606 = vr3_pend_wr_ptr == 4'hf;
+    wire [4:0] tmp_5607 = {1'b0, vr3_pend_wr_ptr};
+    wire [4:0] tmp_5608 = tmp_5607 + tmp_3249;
+    wire [3:0] tmp_5609 = tmp_5608[3:0];
+    wire [3:0] tmp_5610 = tmp_5606 ? 4'h0 : tmp_5609;
+    wire tmp_5613 = vr3_pend_rd_ptr == 4'hf;
+    wire [4:0] tmp_5614 = {1'b0, vr3_pend_rd_ptr};
+    wire [4:0] tmp_5615 = tmp_5614 + tmp_3249;
+    wire [3:0] tmp_5616 = tmp_5615[3:0];
+    wire [3:0] tmp_5617 = tmp_5613 ? 4'h0 : tmp_5616;
+    wire [5:0] tmp_5619 = tmp_2417 + tmp_3261;
+    wire [4:0] tmp_5620 = tmp_5619[4:0];
+    wire [4:0] tmp_5621 = vr3_pend_fetch ? vr3_pend_count : tmp_5620;
+    wire signed [5:0] tmp_5622 = tmp_2417;
+    wire signed [5:0] tmp_5623 = tmp_5622 - tmp_3266;
+    wire [4:0] tmp_5624 = tmp_5623[4:0];
+    wire [4:0] tmp_5625 = vr3_pend_fetch ? tmp_5624 : vr3_pend_count;
+    wire [4:0] tmp_5626 = vr3_pend_push ? tmp_5621 : tmp_5625;
+    wire tmp_5627 = ~tmp_2433;
+    wire tmp_5628 = vr3_pend_out_valid & tmp_5627;
+    wire tmp_5629 = vr3_pend_fetch | tmp_5628;
+    wire tmp_5630 = tmp_5598 & dsi3_rd_req_ready;
+    wire tmp_5631 = ~tmp_2457;
+    wire tmp_5632 = dsi3_rd_busy & tmp_5631;
+    wire tmp_5633 = tmp_5630 ? 1'h1 : tmp_5632;
+    wire [27:0] tmp_5634 = {{9{1'b0}}, tmp_2314};
+    wire [27:0] tmp_5635 = tmp_1499 + tmp_5634;
+    wire [26:0] tmp_5636 = tmp_5635[26:0];
+    wire [31:0] tmp_5637 = {tmp_5636, 5'h0};
+    wire [28:0] tmp_5638 = tmp_5637[31:3];
+    wire [31:0] tmp_5639 = {tmp_5638, 3'h0};
+    wire [32:0] tmp_5640 = {1'b0, dsi3_rd_addr};
+    wire [4:0] tmp_5641 = {1'b0, dsi3_rd_len};
+    wire [4:0] tmp_5642 = tmp_5641 + tmp_3249;
+    wire [7:0] tmp_5643 = {tmp_5642, 3'h0};
+    wire [32:0] tmp_5644 = {{25{1'b0}}, tmp_5643};
+    wire [32:0] tmp_5645 = tmp_5640 + tmp_5644;
+    wire [31:0] tmp_5646 = tmp_5645[31:0];
+    wire [31:0] tmp_5647 = dsi3_rd_valid ? tmp_5646 : dsi3_rd_addr;
+    wire [31:0] tmp_5648 = tmp_5630 ? tmp_5639 : tmp_5647;
+    wire [5:0] tmp_5649 = {{2{1'b0}}, dsi3_rd_rem};
+    wire signed [5:0] tmp_5650 = tmp_5649;
+    wire [5:0] tmp_5651 = {1'b0, tmp_5642};
+    wire signed [5:0] tmp_5652 = tmp_5651;
+    wire signed [5:0] tmp_5653 = tmp_5650 - tmp_5652;
+    wire [3:0] tmp_5654 = tmp_5653[3:0];
+    wire [3:0] tmp_5655 = dsi3_rd_valid ? tmp_5654 : dsi3_rd_rem;
+    wire [3:0] tmp_5656 = tmp_5630 ? 4'h3 : tmp_5655;
+    wire tmp_5657 = ~dsi3_ar_valid;
+    wire tmp_5659 = dsi3_ar_valid & dsi3_ar_out_ready;
+    wire tmp_5660 = tmp_5657 | tmp_5659;
+    wire tmp_5661 = dsi3_ar_skid_valid & tmp_5660;
+    wire tmp_5663 = dsi3_ar_push & tmp_5660;
+    wire tmp_5664 = tmp_5661 | tmp_5663;
+    wire tmp_5665 = ~tmp_5659;
+    wire tmp_5666 = dsi3_ar_valid & tmp_5665;
+    wire tmp_5667 = tmp_5664 ? 1'h1 : tmp_5666;
+    wire tmp_5668 = ~tmp_5660;
+    wire tmp_5669 = dsi3_ar_push & tmp_5668;
+    wire tmp_5670 = dsi3_ar_skid_valid | tmp_5669;
+    wire tmp_5671 = tmp_5661 ? 1'h0 : tmp_5670;
+    wire [31:0] tmp_5673 = tmp_5661 ? dsi3_ar_skid_addr : dsi3_rd_addr;
+    wire [7:0] tmp_5675 = {{4{1'b0}}, dsi3_rd_len};
+    wire [7:0] tmp_5676 = tmp_5661 ? dsi3_ar_skid_len : tmp_5675;
+    wire tmp_5678 = dsi3_rinfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_5679 = {1'b0, dsi3_rinfo_wr_ptr};
+    wire [3:0] tmp_5680 = tmp_5679 + tmp_3103;
+    wire [2:0] tmp_5681 = tmp_5680[2:0];
+    wire [2:0] tmp_5682 = tmp_5678 ? 3'h0 : tmp_5681;
+    wire tmp_5685 = dsi3_rinfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_5686 = {1'b0, dsi3_rinfo_rd_ptr};
+    wire [3:0] tmp_5687 = tmp_5686 + tmp_3103;
+    wire [2:0] tmp_5688 = tmp_5687[2:0];
+    wire [2:0] tmp_5689 = tmp_5685 ? 3'h0 : tmp_5688;
+    wire [4:0] tmp_5691 = tmp_2464 + tmp_3249;
+    wire [3:0] tmp_5692 = tmp_5691[3:0];
+    wire [3:0] tmp_5693 = dsi3_rinfo_fetch ? dsi3_rinfo_count : tmp_5692;
+    wire signed [4:0] tmp_5694 = tmp_2464;
+    wire signed [4:0] tmp_5695 = tmp_5694 - tmp_4265;
+    wire [3:0] tmp_5696 = tmp_5695[3:0];
+    wire [3:0] tmp_5697 = dsi3_rinfo_fetch ? tmp_5696 : dsi3_rinfo_count;
+    wire [3:0] tmp_5698 = dsi3_rinfo_push ? tmp_5693 : tmp_5697;
+    wire tmp_5699 = ~tmp_2478;
+    wire tmp_5700 = dsi3_rinfo_out_valid & tmp_5699;
+    wire tmp_5701 = dsi3_rinfo_fetch | tmp_5700;
+    wire tmp_5702 = ~dsi3_r_valid;
+    wire tmp_5704 = dsi3_r_valid & dsi3_r_out_ready;
+    wire tmp_5705 = tmp_5702 | tmp_5704;
+    wire tmp_5706 = dsi3_r_skid_valid & tmp_5705;
+    wire tmp_5708 = dsi3_r_push & tmp_5705;
+    wire tmp_5709 = tmp_5706 | tmp_5708;
+    wire tmp_5710 = ~tmp_5704;
+    wire tmp_5711 = dsi3_r_valid & tmp_5710;
+    wire tmp_5712 = tmp_5709 ? 1'h1 : tmp_5711;
+    wire tmp_5713 = ~tmp_5705;
+    wire tmp_5714 = dsi3_r_push & tmp_5713;
+    wire tmp_5715 = dsi3_r_skid_valid | tmp_5714;
+    wire tmp_5716 = tmp_5706 ? 1'h0 : tmp_5715;
+    wire [63:0] tmp_5719 = tmp_5706 ? dsi3_r_skid_data : m_axi_dsi3_rdata;
+    wire [1:0] tmp_5722 = tmp_5706 ? dsi3_r_skid_resp : m_axi_dsi3_rresp;
+    wire tmp_5725 = tmp_5706 ? dsi3_r_skid_last : m_axi_dsi3_rlast;
+    wire tmp_5727 = vr3_wreq_valid & dsi3_wr_req_ready;
+    wire tmp_5728 = ~tmp_2514;
+    wire tmp_5729 = dsi3_wr_busy & tmp_5728;
+    wire tmp_5730 = tmp_5727 ? 1'h1 : tmp_5729;
+    wire [28:0] tmp_5732 = vr3_wreq_addr[31:3];
+    wire [31:0] tmp_5733 = {tmp_5732, 3'h0};
+    wire [32:0] tmp_5734 = {1'b0, dsi3_wr_addr};
+    wire [4:0] tmp_5735 = {1'b0, dsi3_wr_len};
+    wire [4:0] tmp_5736 = tmp_5735 + tmp_3249;
+    wire [7:0] tmp_5737 = {tmp_5736, 3'h0};
+    wire [32:0] tmp_5738 = {{25{1'b0}}, tmp_5737};
+    wire [32:0] tmp_5739 = tmp_5734 + tmp_5738;
+    wire [31:0] tmp_5740 = tmp_5739[31:0];
+    wire [31:0] tmp_5741 = dsi3_wr_valid ? tmp_5740 : dsi3_wr_addr;
+    wire [31:0] tmp_5742 = tmp_5727 ? tmp_5733 : tmp_5741;
+    wire [5:0] tmp_5744 = {{2{1'b0}}, dsi3_wr_rem};
+    wire signed [5:0] tmp_5745 = tmp_5744;
+    wire [5:0] tmp_5746 = {1'b0, tmp_5736};
+    wire signed [5:0] tmp_5747 = tmp_5746;
+    wire signed [5:0] tmp_5748 = tmp_5745 - tmp_5747;
+    wire [3:0] tmp_5749 = tmp_5748[3:0];
+    wire [3:0] tmp_5750 = dsi3_wr_valid ? tmp_5749 : dsi3_wr_rem;
+    wire [3:0] tmp_5751 = tmp_5727 ? vr3_wreq_len : tmp_5750;
+    wire tmp_5752 = ~dsi3_aw_valid;
+    wire tmp_5754 = dsi3_aw_valid & dsi3_aw_out_ready;
+    wire tmp_5755 = tmp_5752 | tmp_5754;
+    wire tmp_5756 = dsi3_aw_skid_valid & tmp_5755;
+    wire tmp_5758 = dsi3_aw_push & tmp_5755;
+    wire tmp_5759 = tmp_5756 | tmp_5758;
+    wire tmp_5760 = ~tmp_5754;
+    wire tmp_5761 = dsi3_aw_valid & tmp_5760;
+    wire tmp_5762 = tmp_5759 ? 1'h1 : tmp_5761;
+    wire tmp_5763 = ~tmp_5755;
+    wire tmp_5764 = dsi3_aw_push & tmp_5763;
+    wire tmp_5765 = dsi3_aw_skid_valid | tmp_5764;
+    wire tmp_5766 = tmp_5756 ? 1'h0 : tmp_5765;
+    wire [31:0] tmp_5768 = tmp_5756 ? dsi3_aw_skid_addr : dsi3_wr_addr;
+    wire [7:0] tmp_5770 = {{4{1'b0}}, dsi3_wr_len};
+    wire [7:0] tmp_5771 = tmp_5756 ? dsi3_aw_skid_len : tmp_5770;
+    wire tmp_5773 = dsi3_winfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_5774 = {1'b0, dsi3_winfo_wr_ptr};
+    wire [3:0] tmp_5775 = tmp_5774 + tmp_3103;
+    wire [2:0] tmp_5776 = tmp_5775[2:0];
+    wire [2:0] tmp_5777 = tmp_5773 ? 3'h0 : tmp_5776;
+    wire tmp_5780 = dsi3_winfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_5781 = {1'b0, dsi3_winfo_rd_ptr};
+    wire [3:0] tmp_5782 = tmp_5781 + tmp_3103;
+    wire [2:0] tmp_5783 = tmp_5782[2:0];
+    wire [2:0] tmp_5784 = tmp_5780 ? 3'h0 : tmp_5783;
+    wire [4:0] tmp_5786 = tmp_2521 + tmp_3249;
+    wire [3:0] tmp_5787 = tmp_5786[3:0];
+    wire [3:0] tmp_5788 = dsi3_winfo_fetch ? dsi3_winfo_count : tmp_5787;
+    wire signed [4:0] tmp_5789 = tmp_2521;
+    wire signed [4:0] tmp_5790 = tmp_5789 - tmp_4265;
+    wire [3:0] tmp_5791 = tmp_5790[3:0];
+    wire [3:0] tmp_5792 = dsi3_winfo_fetch ? tmp_5791 : dsi3_winfo_count;
+    wire [3:0] tmp_5793 = dsi3_winfo_push ? tmp_5788 : tmp_5792;
+    wire tmp_5794 = ~tmp_2535;
+    wire tmp_5795 = dsi3_winfo_out_valid & tmp_5794;
+    wire tmp_5796 = dsi3_winfo_fetch | tmp_5795;
+    wire tmp_5798 = dsi3_binfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_5799 = {1'b0, dsi3_binfo_wr_ptr};
+    wire [3:0] tmp_5800 = tmp_5799 + tmp_3103;
+    wire [2:0] tmp_5801 = tmp_5800[2:0];
+    wire [2:0] tmp_5802 = tmp_5798 ? 3'h0 : tmp_5801;
+    wire tmp_5805 = dsi3_binfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_5806 = {1'b0, dsi3_binfo_rd_ptr};
+    wire [3:0] tmp_5807 = tmp_5806 + tmp_3103;
+    wire [2:0] tmp_5808 = tmp_5807[2:0];
+    wire [2:0] tmp_5809 = tmp_5805 ? 3'h0 : tmp_5808;
+    wire [4:0] tmp_5811 = tmp_2539 + tmp_3249;
+    wire [3:0] tmp_5812 = tmp_5811[3:0];
+    wire [3:0] tmp_5813 = dsi3_binfo_fetch ? dsi3_binfo_count : tmp_5812;
+    wire signed [4:0] tmp_5814 = tmp_2539;
+    wire signed [4:0] tmp_5815 = tmp_5814 - tmp_4265;
+    wire [3:0] tmp_5816 = tmp_5815[3:0];
+    wire [3:0] tmp_5817 = dsi3_binfo_fetch ? tmp_5816 : dsi3_binfo_count;
+    wire [3:0] tmp_5818 = dsi3_binfo_push ? tmp_5813 : tmp_5817;
+    wire tmp_5819 = ~tmp_2553;
+    wire tmp_5820 = dsi3_binfo_out_valid & tmp_5819;
+    wire tmp_5821 = dsi3_binfo_fetch | tmp_5820;
+    wire tmp_5822 = dsi3_wdata_valid & dsi3_to_w_ready;
+    wire [4:0] tmp_5823 = {1'b0, dsi3_wbeat};
+    wire [4:0] tmp_5824 = tmp_5823 + tmp_3249;
+    wire [3:0] tmp_5825 = tmp_5824[3:0];
+    wire [3:0] tmp_5826 = dsi3_wlast ? 4'h0 : tmp_5825;
+    wire [3:0] tmp_5827 = tmp_5822 ? tmp_5826 : dsi3_wbeat;
+    wire tmp_5828 = ~dsi3_w_valid;
+    wire tmp_5830 = dsi3_w_valid & dsi3_w_out_ready;
+    wire tmp_5831 = tmp_5828 | tmp_5830;
+    wire tmp_5832 = dsi3_w_skid_valid & tmp_5831;
+    wire tmp_5834 = dsi3_w_push & tmp_5831;
+    wire tmp_5835 = tmp_5832 | tmp_5834;
+    wire tmp_5836 = ~tmp_5830;
+    wire tmp_5837 = dsi3_w_valid & tmp_5836;
+    wire tmp_5838 = tmp_5835 ? 1'h1 : tmp_5837;
+    wire tmp_5839 = ~tmp_5831;
+    wire tmp_5840 = dsi3_w_push & tmp_5839;
+    wire tmp_5841 = dsi3_w_skid_valid | tmp_5840;
+    wire tmp_5842 = tmp_5832 ? 1'h0 : tmp_5841;
+    wire [63:0] tmp_5845 = tmp_5832 ? dsi3_w_skid_data : vr3_wd_data;
+    wire [7:0] tmp_5847 = tmp_5832 ? dsi3_w_skid_strb : 8'hff;
+    wire tmp_5849 = tmp_5832 ? dsi3_w_skid_last : dsi3_wlast;
+    wire tmp_5850 = ~dsi3_b_valid;
+    wire tmp_5852 = dsi3_b_valid & dsi3_b_out_ready;
+    wire tmp_5853 = tmp_5850 | tmp_5852;
+    wire tmp_5854 = dsi3_b_skid_valid & tmp_5853;
+    wire tmp_5856 = dsi3_b_push & tmp_5853;
+    wire tmp_5857 = tmp_5854 | tmp_5856;
+    wire tmp_5858 = ~tmp_5852;
+    wire tmp_5859 = dsi3_b_valid & tmp_5858;
+    wire tmp_5860 = tmp_5857 ? 1'h1 : tmp_5859;
+    wire tmp_5861 = ~tmp_5853;
+    wire tmp_5862 = dsi3_b_push & tmp_5861;
+    wire tmp_5863 = dsi3_b_skid_valid | tmp_5862;
+    wire tmp_5864 = tmp_5854 ? 1'h0 : tmp_5863;
+    wire [1:0] tmp_5867 = tmp_5854 ? dsi3_b_skid_resp : m_axi_dsi3_bresp;
+    wire tmp_5868 = dsi3_b_both & tmp_2584;
+    wire tmp_5871 = dsi3_b_resp != 2'h0;
+    wire tmp_5872 = dsi3_werr | tmp_5871;
+    wire tmp_5873 = dsi3_binfo_rdata ? 1'h0 : tmp_5872;
+    wire tmp_5874 = tmp_5868 ? tmp_5873 : dsi3_werr;
+    wire [2:0] tmp_5875 = {1'b0, vr3_beat};
+    wire [2:0] tmp_5876 = tmp_5875 + tmp_2857;
+    wire [1:0] tmp_5877 = tmp_5876[1:0];
+    wire [1:0] tmp_5878 = tmp_2652 ? 2'h0 : tmp_5877;
+    wire [1:0] tmp_5879 = vr3_rd_fire ? tmp_5878 : vr3_beat;
+    wire tmp_5880 = tmp_2694 & vr3_wfork_out0_ready;
+    wire tmp_5881 = vr3_wfork_taken0 | tmp_5880;
+    wire tmp_5882 = vr3_wfork_in_ready ? 1'h0 : tmp_5881;
+    wire tmp_5883 = tmp_2670 & vr3_wfork_out1_ready;
+    wire tmp_5884 = vr3_wfork_taken1 | tmp_5883;
+    wire tmp_5885 = vr3_wfork_in_ready ? 1'h0 : tmp_5884;
+    wire [32:0] tmp_5886 = {1'b0, packets_done_q};
+    wire [32:0] tmp_5887 = tmp_5886 + tmp_3061;
     wire [31:0] tmp_5888 = tmp_5887[31:0];
-    wire [31:0] tmp_5889 = done_w ? tmp_5888 : nonpositive_w_q;
+    wire [31:0] tmp_5889 = done_w ? tmp_5888 : packets_done_q;
     wire [31:0] tmp_5890 = start ? 32'h0 : tmp_5889;
-    wire [32:0] tmp_5891 = {1'b0, canonical_out_of_range_q};
-    wire [32:0] tmp_5892 = {{17{1'b0}}, vm_info_out_of_range};
+    wire [32:0] tmp_5891 = {1'b0, nonpositive_w_q};
+    wire [32:0] tmp_5892 = {{17{1'b0}}, vm_info_nonpositive_w};
     wire [32:0] tmp_5893 = tmp_5891 + tmp_5892;
     wire [31:0] tmp_5894 = tmp_5893[31:0];
-    wire [31:0] tmp_5895 = done_w ? tmp_5894 : canonical_out_of_range_q;
+    wire [31:0] tmp_5895 = done_w ? tmp_5894 : nonpositive_w_q;
     wire [31:0] tmp_5896 = start ? 32'h0 : tmp_5895;
-    wire [32:0] tmp_5897 = {1'b0, framing_errors_q};
-    wire [32:0] tmp_5898 = {{32{1'b0}}, vm_info_framing_error};
+    wire [32:0] tmp_5897 = {1'b0, canonical_out_of_range_q};
+    wire [32:0] tmp_5898 = {{17{1'b0}}, vm_info_out_of_range};
     wire [32:0] tmp_5899 = tmp_5897 + tmp_5898;
     wire [31:0] tmp_5900 = tmp_5899[31:0];
-    wire [31:0] tmp_5901 = done_w ? tmp_5900 : framing_errors_q;
+    wire [31:0] tmp_5901 = done_w ? tmp_5900 : canonical_out_of_range_q;
     wire [31:0] tmp_5902 = start ? 32'h0 : tmp_5901;
-    wire [32:0] tmp_5904 = {1'b0, packet_cycles_q};
-    wire [32:0] tmp_5905 = tmp_5904 + tmp_3055;
+    wire [32:0] tmp_5903 = {1'b0, framing_errors_q};
+    wire [32:0] tmp_5904 = {{32{1'b0}}, vm_info_framing_error};
+    wire [32:0] tmp_5905 = tmp_5903 + tmp_5904;
     wire [31:0] tmp_5906 = tmp_5905[31:0];
-    wire [31:0] tmp_5907 = done_w ? tmp_5906 : last_packet_cycles_q;
+    wire [31:0] tmp_5907 = done_w ? tmp_5906 : framing_errors_q;
     wire [31:0] tmp_5908 = start ? 32'h0 : tmp_5907;
-    wire [31:0] tmp_5909 = done_w ? vm_info_cp_cycles : last_cp_cycles_q;
-    wire [31:0] tmp_5910 = start ? 32'h0 : tmp_5909;
-    wire [31:0] tmp_5911 = done_w ? vm_info_pp_cycles : last_pp_cycles_q;
-    wire [31:0] tmp_5912 = start ? 32'h0 : tmp_5911;
-    wire [31:0] tmp_5913 = tmp_866 ? tmp_5906 : packet_cycles_q;
-    wire [31:0] tmp_5914 = done_w ? 32'h0 : tmp_5913;
-    wire [31:0] tmp_5915 = start ? 32'h0 : tmp_5914;
-    wire [48:0] tmp_5917 = {1'b0, votes_q};
-    wire [48:0] tmp_5919 = {{43{1'b0}}, rows_votes};
-    wire [48:0] tmp_5920 = tmp_5917 + tmp_5919;
-    wire [47:0] tmp_5921 = tmp_5920[47:0];
-    wire [47:0] tmp_5922 = start ? 48'h0 : tmp_5921;
-    wire [48:0] tmp_5923 = {1'b0, block_updates_q};
-    wire tmp_5924 = tmp_3776 ? 1'h1 : 1'h0;
-    wire [48:0] tmp_5925 = {{48{1'b0}}, tmp_5924};
+    wire [32:0] tmp_5910 = {1'b0, packet_cycles_q};
+    wire [32:0] tmp_5911 = tmp_5910 + tmp_3061;
+    wire [31:0] tmp_5912 = tmp_5911[31:0];
+    wire [31:0] tmp_5913 = done_w ? tmp_5912 : last_packet_cycles_q;
+    wire [31:0] tmp_5914 = start ? 32'h0 : tmp_5913;
+    wire [31:0] tmp_5915 = done_w ? vm_info_cp_cycles : last_cp_cycles_q;
+    wire [31:0] tmp_5916 = start ? 32'h0 : tmp_5915;
+    wire [31:0] tmp_5917 = done_w ? vm_info_pp_cycles : last_pp_cycles_q;
+    wire [31:0] tmp_5918 = start ? 32'h0 : tmp_5917;
+    wire [31:0] tmp_5919 = tmp_866 ? tmp_5912 : packet_cycles_q;
+    wire [31:0] tmp_5920 = done_w ? 32'h0 : tmp_5919;
+    wire [31:0] tmp_5921 = start ? 32'h0 : tmp_5920;
+    wire [48:0] tmp_5923 = {1'b0, votes_q};
+    wire [48:0] tmp_5925 = {{43{1'b0}}, rows_votes};
     wire [48:0] tmp_5926 = tmp_5923 + tmp_5925;
     wire [47:0] tmp_5927 = tmp_5926[47:0];
     wire [47:0] tmp_5928 = start ? 48'h0 : tmp_5927;
-    wire [48:0] tmp_5929 = {1'b0, block_rmws_q};
-    wire [3:0] tmp_5930 = 4'h0;
-    wire [3:0] tmp_5931 = {{3{1'b0}}, vr0_issued};
-    wire [3:0] tmp_5932 = tmp_5930 + tmp_5931;
-    wire [2:0] tmp_5933 = tmp_5932[2:0];
-    wire [3:0] tmp_5934 = {1'b0, tmp_5933};
-    wire [3:0] tmp_5935 = {{3{1'b0}}, vr1_issued};
-    wire [3:0] tmp_5936 = tmp_5934 + tmp_5935;
-    wire [2:0] tmp_5937 = tmp_5936[2:0];
-    wire [3:0] tmp_5938 = {1'b0, tmp_5937};
-    wire [3:0] tmp_5939 = {{3{1'b0}}, vr2_issued};
-    wire [3:0] tmp_5940 = tmp_5938 + tmp_5939;
-    wire [2:0] tmp_5941 = tmp_5940[2:0];
-    wire [3:0] tmp_5942 = {1'b0, tmp_5941};
-    wire [3:0] tmp_5943 = {{3{1'b0}}, vr3_issued};
-    wire [3:0] tmp_5944 = tmp_5942 + tmp_5943;
-    wire [2:0] tmp_5945 = tmp_5944[2:0];
-    wire [48:0] tmp_5946 = {{46{1'b0}}, tmp_5945};
-    wire [48:0] tmp_5947 = tmp_5929 + tmp_5946;
-    wire [47:0] tmp_5948 = tmp_5947[47:0];
-    wire [47:0] tmp_5949 = start ? 48'h0 : tmp_5948;
-    wire [32:0] tmp_5950 = {1'b0, axi_errors_q};
-    wire tmp_5952 = |dsi0_r_resp;
-    wire tmp_5953 = ~tmp_5952;
-    wire tmp_5954 = ~tmp_5953;
-    wire tmp_5955 = vr0_rd_fire & tmp_5954;
-    wire tmp_5956 = tmp_1528 & tmp_4438;
-    wire tmp_5957 = tmp_5955 | tmp_5956;
-    wire [3:0] tmp_5958 = {{3{1'b0}}, tmp_5957};
-    wire [3:0] tmp_5959 = tmp_5930 + tmp_5958;
-    wire [2:0] tmp_5960 = tmp_5959[2:0];
-    wire [3:0] tmp_5961 = {1'b0, tmp_5960};
-    wire tmp_5963 = |dsi1_r_resp;
-    wire tmp_5964 = ~tmp_5963;
-    wire tmp_5965 = ~tmp_5964;
-    wire tmp_5966 = vr1_rd_fire & tmp_5965;
-    wire tmp_5967 = tmp_1919 & tmp_4914;
-    wire tmp_5968 = tmp_5966 | tmp_5967;
-    wire [3:0] tmp_5969 = {{3{1'b0}}, tmp_5968};
-    wire [3:0] tmp_5970 = tmp_5961 + tmp_5969;
-    wire [2:0] tmp_5971 = tmp_5970[2:0];
-    wire [3:0] tmp_5972 = {1'b0, tmp_5971};
-    wire tmp_5974 = |dsi2_r_resp;
-    wire tmp_5975 = ~tmp_5974;
-    wire tmp_5976 = ~tmp_5975;
-    wire tmp_5977 = vr2_rd_fire & tmp_5976;
-    wire tmp_5978 = tmp_2310 & tmp_5390;
-    wire tmp_5979 = tmp_5977 | tmp_5978;
-    wire [3:0] tmp_5980 = {{3{1'b0}}, tmp_5979};
-    wire [3:0] tmp_5981 = tmp_5972 + tmp_5980;
-    wire [2:0] tmp_5982 = tmp_5981[2:0];
-    wire [3:0] tmp_5983 = {1'b0, tmp_5982};
-    wire tmp_5985 = |dsi3_r_resp;
-    wire tmp_5986 = ~tmp_5985;
-    wire tmp_5987 = ~tmp_5986;
-    wire tmp_5988 = vr3_rd_fire & tmp_5987;
-    wire tmp_5989 = tmp_2701 & tmp_5866;
-    wire tmp_5990 = tmp_5988 | tmp_5989;
-    wire [3:0] tmp_5991 = {{3{1'b0}}, tmp_5990};
-    wire [3:0] tmp_5992 = tmp_5983 + tmp_5991;
-    wire [2:0] tmp_5993 = tmp_5992[2:0];
-    wire [32:0] tmp_5994 = {{30{1'b0}}, tmp_5993};
-    wire [32:0] tmp_5995 = tmp_5950 + tmp_5994;
-    wire [31:0] tmp_5996 = tmp_5995[31:0];
-    wire [31:0] tmp_5997 = start ? 32'h0 : tmp_5996;
-    wire [32:0] tmp_5998 = {1'b0, last_clear_cycles_q};
-    wire [32:0] tmp_5999 = tmp_5998 + tmp_3055;
-    wire [31:0] tmp_6000 = tmp_5999[31:0];
-    wire [31:0] tmp_6001 = tmp_865 ? tmp_6000 : last_clear_cycles_q;
-    wire [31:0] tmp_6002 = clear ? 32'h1 : tmp_6001;
-    wire tmp_6003 = tmp_2800 & tmp_866;
-    wire tmp_6004 = tmp_832 & tmp_6003;
-    wire [32:0] tmp_6005 = {1'b0, flush_cycles_q};
-    wire [32:0] tmp_6006 = tmp_6005 + tmp_3055;
-    wire [31:0] tmp_6007 = tmp_6006[31:0];
-    wire [31:0] tmp_6008 = tmp_6004 ? tmp_6007 : flush_cycles_q;
-    wire [31:0] tmp_6009 = start ? 32'h0 : tmp_6008;
-    wire [1:0] tmp_6011 = {buf_h_wr_bank, buf_h_wr_count};
-    wire signed [31:0] tmp_6012 = ld_vb_word;
-    wire [31:0] tmp_6013 = tmp_6012;
-    wire [31:0] tmp_6014 = ld_hbuf[255:224];
-    wire signed [31:0] tmp_6015 = tmp_6014;
-    wire [31:0] tmp_6016 = tmp_6015;
-    wire [31:0] tmp_6017 = ld_hbuf[223:192];
-    wire signed [31:0] tmp_6018 = tmp_6017;
+    wire [48:0] tmp_5929 = {1'b0, block_updates_q};
+    wire tmp_5930 = tmp_3782 ? 1'h1 : 1'h0;
+    wire [48:0] tmp_5931 = {{48{1'b0}}, tmp_5930};
+    wire [48:0] tmp_5932 = tmp_5929 + tmp_5931;
+    wire [47:0] tmp_5933 = tmp_5932[47:0];
+    wire [47:0] tmp_5934 = start ? 48'h0 : tmp_5933;
+    wire [48:0] tmp_5935 = {1'b0, block_rmws_q};
+    wire [3:0] tmp_5936 = 4'h0;
+    wire [3:0] tmp_5937 = {{3{1'b0}}, vr0_issued};
+    wire [3:0] tmp_5938 = tmp_5936 + tmp_5937;
+    wire [2:0] tmp_5939 = tmp_5938[2:0];
+    wire [3:0] tmp_5940 = {1'b0, tmp_5939};
+    wire [3:0] tmp_5941 = {{3{1'b0}}, vr1_issued};
+    wire [3:0] tmp_5942 = tmp_5940 + tmp_5941;
+    wire [2:0] tmp_5943 = tmp_5942[2:0];
+    wire [3:0] tmp_5944 = {1'b0, tmp_5943};
+    wire [3:0] tmp_5945 = {{3{1'b0}}, vr2_issued};
+    wire [3:0] tmp_5946 = tmp_5944 + tmp_5945;
+    wire [2:0] tmp_5947 = tmp_5946[2:0];
+    wire [3:0] tmp_5948 = {1'b0, tmp_5947};
+    wire [3:0] tmp_5949 = {{3{1'b0}}, vr3_issued};
+    wire [3:0] tmp_5950 = tmp_5948 + tmp_5949;
+    wire [2:0] tmp_5951 = tmp_5950[2:0];
+    wire [48:0] tmp_5952 = {{46{1'b0}}, tmp_5951};
+    wire [48:0] tmp_5953 = tmp_5935 + tmp_5952;
+    wire [47:0] tmp_5954 = tmp_5953[47:0];
+    wire [47:0] tmp_5955 = start ? 48'h0 : tmp_5954;
+    wire [32:0] tmp_5956 = {1'b0, axi_errors_q};
+    wire tmp_5958 = |dsi0_r_resp;
+    wire tmp_5959 = ~tmp_5958;
+    wire tmp_5960 = ~tmp_5959;
+    wire tmp_5961 = vr0_rd_fire & tmp_5960;
+    wire tmp_5962 = tmp_1528 & tmp_4444;
+    wire tmp_5963 = tmp_5961 | tmp_5962;
+    wire [3:0] tmp_5964 = {{3{1'b0}}, tmp_5963};
+    wire [3:0] tmp_5965 = tmp_5936 + tmp_5964;
+    wire [2:0] tmp_5966 = tmp_5965[2:0];
+    wire [3:0] tmp_5967 = {1'b0, tmp_5966};
+    wire tmp_5969 = |dsi1_r_resp;
+    wire tmp_5970 = ~tmp_5969;
+    wire tmp_5971 = ~tmp_5970;
+    wire tmp_5972 = vr1_rd_fire & tmp_5971;
+    wire tmp_5973 = tmp_1919 & tmp_4920;
+    wire tmp_5974 = tmp_5972 | tmp_5973;
+    wire [3:0] tmp_5975 = {{3{1'b0}}, tmp_5974};
+    wire [3:0] tmp_5976 = tmp_5967 + tmp_5975;
+    wire [2:0] tmp_5977 = tmp_5976[2:0];
+    wire [3:0] tmp_5978 = {1'b0, tmp_5977};
+    wire tmp_5980 = |dsi2_r_resp;
+    wire tmp_5981 = ~tmp_5980;
+    wire tmp_5982 = ~tmp_5981;
+    wire tmp_5983 = vr2_rd_fire & tmp_5982;
+    wire tmp_5984 = tmp_2310 & tmp_5396;
+    wire tmp_5985 = tmp_5983 | tmp_5984;
+    wire [3:0] tmp_5986 = {{3{1'b0}}, tmp_5985};
+    wire [3:0] tmp_5987 = tmp_5978 + tmp_5986;
+    wire [2:0] tmp_5988 = tmp_5987[2:0];
+    wire [3:0] tmp_5989 = {1'b0, tmp_5988};
+    wire tmp_5991 = |dsi3_r_resp;
+    wire tmp_5992 = ~tmp_5991;
+    wire tmp_5993 = ~tmp_5992;
+    wire tmp_5994 = vr3_rd_fire & tmp_5993;
+    wire tmp_5995 = tmp_2701 & tmp_5872;
+    wire tmp_5996 = tmp_5994 | tmp_5995;
+    wire [3:0] tmp_5997 = {{3{1'b0}}, tmp_5996};
+    wire [3:0] tmp_5998 = tmp_5989 + tmp_5997;
+    wire [2:0] tmp_5999 = tmp_5998[2:0];
+    wire [32:0] tmp_6000 = {{30{1'b0}}, tmp_5999};
+    wire [32:0] tmp_6001 = tmp_5956 + tmp_6000;
+    wire [31:0] tmp_6002 = tmp_6001[31:0];
+    wire [31:0] tmp_6003 = start ? 32'h0 : tmp_6002;
+    wire [32:0] tmp_6004 = {1'b0, last_clear_cycles_q};
+    wire [32:0] tmp_6005 = tmp_6004 + tmp_3061;
+    wire [31:0] tmp_6006 = tmp_6005[31:0];
+    wire [31:0] tmp_6007 = tmp_865 ? tmp_6006 : last_clear_cycles_q;
+    wire [31:0] tmp_6008 = clear ? 32'h1 : tmp_6007;
+    wire tmp_6009 = tmp_2806 & tmp_866;
+    wire tmp_6010 = tmp_832 & tmp_6009;
+    wire [32:0] tmp_6011 = {1'b0, flush_cycles_q};
+    wire [32:0] tmp_6012 = tmp_6011 + tmp_3061;
+    wire [31:0] tmp_6013 = tmp_6012[31:0];
+    wire [31:0] tmp_6014 = tmp_6010 ? tmp_6013 : flush_cycles_q;
+    wire [31:0] tmp_6015 = start ? 32'h0 : tmp_6014;
+    wire [1:0] tmp_6017 = {buf_h_wr_bank, buf_h_wr_count};
+    wire signed [31:0] tmp_6018 = ld_vb_word;
     wire [31:0] tmp_6019 = tmp_6018;
-    wire [31:0] tmp_6020 = ld_hbuf[191:160];
+    wire [31:0] tmp_6020 = ld_hbuf[255:224];
     wire signed [31:0] tmp_6021 = tmp_6020;
     wire [31:0] tmp_6022 = tmp_6021;
-    wire [31:0] tmp_6023 = ld_hbuf[159:128];
+    wire [31:0] tmp_6023 = ld_hbuf[223:192];
     wire signed [31:0] tmp_6024 = tmp_6023;
     wire [31:0] tmp_6025 = tmp_6024;
-    wire [31:0] tmp_6026 = ld_hbuf[127:96];
+    wire [31:0] tmp_6026 = ld_hbuf[191:160];
     wire signed [31:0] tmp_6027 = tmp_6026;
     wire [31:0] tmp_6028 = tmp_6027;
-    wire [31:0] tmp_6029 = ld_hbuf[95:64];
+    wire [31:0] tmp_6029 = ld_hbuf[159:128];
     wire signed [31:0] tmp_6030 = tmp_6029;
     wire [31:0] tmp_6031 = tmp_6030;
-    wire [31:0] tmp_6032 = ld_hbuf[63:32];
+    wire [31:0] tmp_6032 = ld_hbuf[127:96];
     wire signed [31:0] tmp_6033 = tmp_6032;
     wire [31:0] tmp_6034 = tmp_6033;
-    wire [31:0] tmp_6035 = ld_hbuf[31:0];
+    wire [31:0] tmp_6035 = ld_hbuf[95:64];
     wire signed [31:0] tmp_6036 = tmp_6035;
     wire [31:0] tmp_6037 = tmp_6036;
-    wire [287:0] tmp_6038 = {tmp_6013, tmp_6016, tmp_6019, tmp_6022, tmp_6025, tmp_6028, tmp_6031, tmp_6034, tmp_6037};
-    wire [1:0] tmp_6040 = {buf_h_rd_bank, buf_h_read_addr};
-    wire [7:0] tmp_6042 = {buf_p_wr_bank, buf_p_wr_count};
-    wire tmp_6043 = ld_mask[0];
-    wire tmp_6044 = tmp_6043 | ld_pad;
-    wire signed [31:0] tmp_6045 = ld_phi_bx;
-    wire [31:0] tmp_6046 = tmp_6045;
-    wire signed [31:0] tmp_6047 = ld_phi_a;
-    wire [31:0] tmp_6048 = tmp_6047;
-    wire [96:0] tmp_6049 = {tmp_6044, tmp_6013, tmp_6046, tmp_6048};
-    wire [7:0] tmp_6051 = {buf_p_rd_bank, buf_p_read_addr};
-    wire [9:0] tmp_6053 = buf_e_wr_count[9:0];
-    wire [10:0] tmp_6054 = {buf_e_wr_bank, tmp_6053};
-    wire [15:0] tmp_6055 = ld_vb_word[31:16];
-    wire signed [15:0] tmp_6056 = tmp_6055;
-    wire [15:0] tmp_6057 = tmp_6056;
-    wire [15:0] tmp_6059 = {15'h0, ld_pad};
-    wire [15:0] tmp_6060 = ld_vb_word[15:0];
-    wire [15:0] tmp_6061 = tmp_58 ? tmp_6059 : tmp_6060;
+    wire [31:0] tmp_6038 = ld_hbuf[63:32];
+    wire signed [31:0] tmp_6039 = tmp_6038;
+    wire [31:0] tmp_6040 = tmp_6039;
+    wire [31:0] tmp_6041 = ld_hbuf[31:0];
+    wire signed [31:0] tmp_6042 = tmp_6041;
+    wire [31:0] tmp_6043 = tmp_6042;
+    wire [287:0] tmp_6044 = {tmp_6019, tmp_6022, tmp_6025, tmp_6028, tmp_6031, tmp_6034, tmp_6037, tmp_6040, tmp_6043};
+    wire [1:0] tmp_6046 = {buf_h_rd_bank, buf_h_read_addr};
+    wire [7:0] tmp_6048 = {buf_p_wr_bank, buf_p_wr_count};
+    wire tmp_6049 = ld_mask[0];
+    wire tmp_6050 = tmp_6049 | ld_pad;
+    wire signed [31:0] tmp_6051 = ld_phi_bx;
+    wire [31:0] tmp_6052 = tmp_6051;
+    wire signed [31:0] tmp_6053 = ld_phi_a;
+    wire [31:0] tmp_6054 = tmp_6053;
+    wire [96:0] tmp_6055 = {tmp_6050, tmp_6019, tmp_6052, tmp_6054};
+    wire [7:0] tmp_6057 = {buf_p_rd_bank, buf_p_read_addr};
+    wire [9:0] tmp_6059 = buf_e_wr_count[9:0];
+    wire [10:0] tmp_6060 = {buf_e_wr_bank, tmp_6059};
+    wire [15:0] tmp_6061 = ld_vb_word[31:16];
     wire signed [15:0] tmp_6062 = tmp_6061;
     wire [15:0] tmp_6063 = tmp_6062;
-    wire [32:0] tmp_6064 = {tmp_58, tmp_6057, tmp_6063};
-    wire [10:0] tmp_6066 = {buf_e_rd_bank, buf_e_read_addr};
-    wire [9:0] tmp_6068 = buf_i_wr_count[9:0];
-    wire [10:0] tmp_6069 = {buf_i_wr_bank, tmp_6068};
-    wire tmp_6070 = ~cp_keep;
-    wire tmp_6071 = cp_end_out & tmp_6070;
-    wire [15:0] tmp_6073 = pe_z0_y0;
-    wire [15:0] tmp_6075 = pe_z0_x0;
-    wire [32:0] tmp_6076 = {tmp_6071, tmp_6073, tmp_6075};
-    wire [10:0] tmp_6078 = {buf_i_rd_bank, buf_i_read_addr};
-    wire [32:0] tmp_6079 = tmp_3054 + tmp_3226;
-    wire [31:0] tmp_6080 = tmp_6079[31:0];
-    wire [64:0] tmp_6081 = {tmp_6080, cp_framing_error, tmp_3051, tmp_3040};
-    wire tmp_6100 = pp_info_5[96];
-    wire [31:0] tmp_6101 = pp_info_5[95:64];
-    wire [31:0] tmp_6102 = pp_info_5[63:32];
-    wire [15:0] tmp_6103 = pp_info_5[31:16];
-    wire [15:0] tmp_6104 = pp_info_5[15:0];
-    wire [23:0] tmp_6106 = {pe_array_vote_valid_7, pe_array_vote_addr_7};
-    wire [23:0] tmp_6108 = {pe_array_vote_valid_6, pe_array_vote_addr_6};
-    wire [23:0] tmp_6110 = {pe_array_vote_valid_5, pe_array_vote_addr_5};
-    wire [23:0] tmp_6112 = {pe_array_vote_valid_4, pe_array_vote_addr_4};
-    wire [23:0] tmp_6114 = {pe_array_vote_valid_3, pe_array_vote_addr_3};
-    wire [23:0] tmp_6116 = {pe_array_vote_valid_2, pe_array_vote_addr_2};
-    wire [23:0] tmp_6118 = {pe_array_vote_valid_1, pe_array_vote_addr_1};
-    wire [23:0] tmp_6120 = {pe_array_vote_valid_0, pe_array_vote_addr_0};
-    wire [424:0] tmp_6121 = {pp_tok_5, pp_zrow_5, pe_array_vote_y_7, pe_array_vote_x_7, pe_array_vote_y_6, pe_array_vote_x_6, pe_array_vote_y_5, pe_array_vote_x_5, pe_array_vote_y_4, pe_array_vote_x_4, pe_array_vote_y_3, pe_array_vote_x_3, pe_array_vote_y_2, pe_array_vote_x_2, pe_array_vote_y_1, pe_array_vote_x_1, pe_array_vote_y_0, pe_array_vote_x_0, tmp_6100, tmp_6101, tmp_6102, tmp_6103, tmp_6104, tmp_6106, tmp_6108, tmp_6110, tmp_6112, tmp_6114, tmp_6116, tmp_6118, tmp_6120};
-    wire tmp_6122 = vc_init | tmp_992;
-    wire [11:0] tmp_6123 = vc_init ? vc_iidx : vc_s1_idx;
-    wire [71:0] tmp_6124 = vc_init ? 72'h0 : tmp_3867;
-    wire tmp_6125 = tmp_3776 | vc_flush_op;
-    wire [82:0] tmp_6128 = {vc_ev_counts, vc_ev_block};
-    wire [63:0] tmp_6129 = vc_evq_rdata[82:19];
-    wire [82:0] tmp_6130 = {tmp_6129, tmp_998};
-    wire [63:0] tmp_6131 = vu_pq0_rdata[82:19];
-    wire [82:0] tmp_6132 = {tmp_6131, tmp_1129};
-    wire [63:0] tmp_6133 = vu_pq1_rdata[82:19];
-    wire [82:0] tmp_6134 = {tmp_6133, tmp_1532};
-    wire [63:0] tmp_6135 = vu_pq2_rdata[82:19];
-    wire [82:0] tmp_6136 = {tmp_6135, tmp_1923};
-    wire [63:0] tmp_6137 = vu_pq3_rdata[82:19];
-    wire [82:0] tmp_6138 = {tmp_6137, tmp_2314};
-    wire tmp_6139 = ~tmp_2997;
-    wire tmp_6140 = buf_e_rvalid0 & tmp_6139;
-    wire [15:0] tmp_6141 = buf_e_rdata[31:16];
-    wire signed [15:0] tmp_6142 = tmp_6141;
-    wire tmp_6154 = buf_i_rdata[32];
-    wire tmp_6155 = ~tmp_6154;
-    wire tmp_6156 = buf_i_rvalid0 & tmp_6155;
-    wire [15:0] tmp_6157 = buf_i_rdata[15:0];
-    wire signed [15:0] tmp_6158 = tmp_6157;
-    wire [15:0] tmp_6159 = buf_i_rdata[31:16];
-    wire signed [15:0] tmp_6160 = tmp_6159;
+    wire [15:0] tmp_6065 = {15'h0, ld_pad};
+    wire [15:0] tmp_6066 = ld_vb_word[15:0];
+    wire [15:0] tmp_6067 = tmp_58 ? tmp_6065 : tmp_6066;
+    wire signed [15:0] tmp_6068 = tmp_6067;
+    wire [15:0] tmp_6069 = tmp_6068;
+    wire [32:0] tmp_6070 = {tmp_58, tmp_6063, tmp_6069};
+    wire [10:0] tmp_6072 = {buf_e_rd_bank, buf_e_read_addr};
+    wire [9:0] tmp_6074 = buf_i_wr_count[9:0];
+    wire [10:0] tmp_6075 = {buf_i_wr_bank, tmp_6074};
+    wire tmp_6076 = ~cp_keep;
+    wire tmp_6077 = cp_end_out & tmp_6076;
+    wire [15:0] tmp_6079 = pe_z0_y0;
+    wire [15:0] tmp_6081 = pe_z0_x0;
+    wire [32:0] tmp_6082 = {tmp_6077, tmp_6079, tmp_6081};
+    wire [10:0] tmp_6084 = {buf_i_rd_bank, buf_i_read_addr};
+    wire [32:0] tmp_6085 = tmp_3060 + tmp_3232;
+    wire [31:0] tmp_6086 = tmp_6085[31:0];
+    wire [64:0] tmp_6087 = {tmp_6086, cp_framing_error, tmp_3057, tmp_3046};
+    wire tmp_6106 = pp_info_5[96];
+    wire [31:0] tmp_6107 = pp_info_5[95:64];
+    wire [31:0] tmp_6108 = pp_info_5[63:32];
+    wire [15:0] tmp_6109 = pp_info_5[31:16];
+    wire [15:0] tmp_6110 = pp_info_5[15:0];
+    wire [23:0] tmp_6112 = {pe_array_vote_valid_7, pe_array_vote_addr_7};
+    wire [23:0] tmp_6114 = {pe_array_vote_valid_6, pe_array_vote_addr_6};
+    wire [23:0] tmp_6116 = {pe_array_vote_valid_5, pe_array_vote_addr_5};
+    wire [23:0] tmp_6118 = {pe_array_vote_valid_4, pe_array_vote_addr_4};
+    wire [23:0] tmp_6120 = {pe_array_vote_valid_3, pe_array_vote_addr_3};
+    wire [23:0] tmp_6122 = {pe_array_vote_valid_2, pe_array_vote_addr_2};
+    wire [23:0] tmp_6124 = {pe_array_vote_valid_1, pe_array_vote_addr_1};
+    wire [23:0] tmp_6126 = {pe_array_vote_valid_0, pe_array_vote_addr_0};
+    wire [424:0] tmp_6127 = {pp_tok_5, pp_zrow_5, pe_array_vote_y_7, pe_array_vote_x_7, pe_array_vote_y_6, pe_array_vote_x_6, pe_array_vote_y_5, pe_array_vote_x_5, pe_array_vote_y_4, pe_array_vote_x_4, pe_array_vote_y_3, pe_array_vote_x_3, pe_array_vote_y_2, pe_array_vote_x_2, pe_array_vote_y_1, pe_array_vote_x_1, pe_array_vote_y_0, pe_array_vote_x_0, tmp_6106, tmp_6107, tmp_6108, tmp_6109, tmp_6110, tmp_6112, tmp_6114, tmp_6116, tmp_6118, tmp_6120, tmp_6122, tmp_6124, tmp_6126};
+    wire tmp_6128 = vc_init | tmp_992;
+    wire [11:0] tmp_6129 = vc_init ? vc_iidx : vc_s1_idx;
+    wire [71:0] tmp_6130 = vc_init ? 72'h0 : tmp_3873;
+    wire tmp_6131 = tmp_3782 | vc_flush_op;
+    wire [82:0] tmp_6134 = {vc_ev_counts, vc_ev_block};
+    wire [63:0] tmp_6135 = vc_evq_rdata[82:19];
+    wire [82:0] tmp_6136 = {tmp_6135, tmp_998};
+    wire [63:0] tmp_6137 = vu_pq0_rdata[82:19];
+    wire [82:0] tmp_6138 = {tmp_6137, tmp_1129};
+    wire [63:0] tmp_6139 = vu_pq1_rdata[82:19];
+    wire [82:0] tmp_6140 = {tmp_6139, tmp_1532};
+    wire [63:0] tmp_6141 = vu_pq2_rdata[82:19];
+    wire [82:0] tmp_6142 = {tmp_6141, tmp_1923};
+    wire [63:0] tmp_6143 = vu_pq3_rdata[82:19];
+    wire [82:0] tmp_6144 = {tmp_6143, tmp_2314};
+    wire tmp_6145 = ~tmp_3003;
+    wire tmp_6146 = buf_e_rvalid0 & tmp_6145;
+    wire [15:0] tmp_6147 = buf_e_rdata[31:16];
+    wire signed [15:0] tmp_6148 = tmp_6147;
+    wire tmp_6160 = buf_i_rdata[32];
+    wire tmp_6161 = ~tmp_6160;
+    wire tmp_6162 = buf_i_rvalid0 & tmp_6161;
+    wire [15:0] tmp_6163 = buf_i_rdata[15:0];
+    wire signed [15:0] tmp_6164 = tmp_6163;
+    wire [15:0] tmp_6165 = buf_i_rdata[31:16];
+    wire signed [15:0] tmp_6166 = tmp_6165;
 
     // Assignments
     assign ld_h_last_word = tmp_15;
@@ -6876,10 +6883,10 @@ module eventor_davis_eventor (
     assign vr3_wresp_fire = tmp_2701;
     assign vu_clearing = tmp_2705;
     assign vu_drained = tmp_2742;
-    assign vu_idle = tmp_2745;
-    assign rows_votes = tmp_2797;
+    assign vu_idle = tmp_2751;
+    assign rows_votes = tmp_2803;
     assign done_w = vu_token_taken;
-    assign busy = tmp_2801;
+    assign busy = tmp_2807;
     assign done = done_w;
     assign packets_done = packets_done_q;
     assign nonpositive_w = nonpositive_w_q;
@@ -6900,71 +6907,71 @@ module eventor_davis_eventor (
     // Registers
     always @(posedge aclk) begin
         if (!aresetn) running <= 1'h0;
-        else running <= tmp_2818;
+        else running <= tmp_2824;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_state <= LD_H;
-        else ld_state <= tmp_2835;
+        else ld_state <= tmp_2841;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_idx <= 7'h0;
-        else ld_idx <= tmp_2848;
+        else ld_idx <= tmp_2854;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_sub <= 2'h0;
-        else ld_sub <= tmp_2858;
+        else ld_sub <= tmp_2864;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_pad <= 1'h0;
-        else ld_pad <= tmp_2862;
+        else ld_pad <= tmp_2868;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_hbuf <= 256'h0;
-        else ld_hbuf <= tmp_2871;
+        else ld_hbuf <= tmp_2877;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_mask <= 128'h0;
-        else ld_mask <= tmp_2881;
+        else ld_mask <= tmp_2887;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_phi_a <= 32'h0;
-        else ld_phi_a <= tmp_2888;
+        else ld_phi_a <= tmp_2894;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_phi_bx <= 32'h0;
-        else ld_phi_bx <= tmp_2895;
+        else ld_phi_bx <= tmp_2901;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_wr_bank <= 1'h0;
-        else if (buf_h_end) buf_h_wr_bank <= tmp_2896;
+        else if (buf_h_end) buf_h_wr_bank <= tmp_2902;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_wr_count <= 1'h0;
-        else if (buf_h_push) buf_h_wr_count <= tmp_2903;
+        else if (buf_h_push) buf_h_wr_count <= tmp_2909;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_rd_bank <= 1'h0;
-        else if (buf_h_release_fire) buf_h_rd_bank <= tmp_2904;
+        else if (buf_h_release_fire) buf_h_rd_bank <= tmp_2910;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_full0 <= 1'h0;
-        else buf_h_full0 <= tmp_2910;
+        else buf_h_full0 <= tmp_2916;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_full1 <= 1'h0;
-        else buf_h_full1 <= tmp_2915;
+        else buf_h_full1 <= tmp_2921;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_len0 <= 1'h0;
-        else if (tmp_2906) buf_h_len0 <= tmp_2902;
+        else if (tmp_2912) buf_h_len0 <= tmp_2908;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_len1 <= 1'h0;
-        else if (tmp_2911) buf_h_len1 <= tmp_2902;
+        else if (tmp_2917) buf_h_len1 <= tmp_2908;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_overflow <= 1'h0;
-        else if (tmp_2917) buf_h_overflow <= 1'h1;
+        else if (tmp_2923) buf_h_overflow <= 1'h1;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_rvalid0 <= 1'h0;
@@ -6972,35 +6979,35 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_wr_bank <= 1'h0;
-        else if (buf_p_end) buf_p_wr_bank <= tmp_2919;
+        else if (buf_p_end) buf_p_wr_bank <= tmp_2925;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_wr_count <= 7'h0;
-        else if (buf_p_push) buf_p_wr_count <= tmp_2925;
+        else if (buf_p_push) buf_p_wr_count <= tmp_2931;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_rd_bank <= 1'h0;
-        else if (buf_p_release_fire) buf_p_rd_bank <= tmp_2926;
+        else if (buf_p_release_fire) buf_p_rd_bank <= tmp_2932;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_full0 <= 1'h0;
-        else buf_p_full0 <= tmp_2932;
+        else buf_p_full0 <= tmp_2938;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_full1 <= 1'h0;
-        else buf_p_full1 <= tmp_2937;
+        else buf_p_full1 <= tmp_2943;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_len0 <= 7'h0;
-        else if (tmp_2928) buf_p_len0 <= tmp_2924;
+        else if (tmp_2934) buf_p_len0 <= tmp_2930;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_len1 <= 7'h0;
-        else if (tmp_2933) buf_p_len1 <= tmp_2924;
+        else if (tmp_2939) buf_p_len1 <= tmp_2930;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_overflow <= 1'h0;
-        else if (tmp_2939) buf_p_overflow <= 1'h1;
+        else if (tmp_2945) buf_p_overflow <= 1'h1;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_rvalid0 <= 1'h0;
@@ -7008,35 +7015,35 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_wr_bank <= 1'h0;
-        else if (buf_e_end) buf_e_wr_bank <= tmp_2941;
+        else if (buf_e_end) buf_e_wr_bank <= tmp_2947;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_wr_count <= 11'h0;
-        else if (buf_e_push) buf_e_wr_count <= tmp_2948;
+        else if (buf_e_push) buf_e_wr_count <= tmp_2954;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_rd_bank <= 1'h0;
-        else if (buf_e_release_fire) buf_e_rd_bank <= tmp_2949;
+        else if (buf_e_release_fire) buf_e_rd_bank <= tmp_2955;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_full0 <= 1'h0;
-        else buf_e_full0 <= tmp_2955;
+        else buf_e_full0 <= tmp_2961;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_full1 <= 1'h0;
-        else buf_e_full1 <= tmp_2960;
+        else buf_e_full1 <= tmp_2966;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_len0 <= 11'h0;
-        else if (tmp_2951) buf_e_len0 <= tmp_2947;
+        else if (tmp_2957) buf_e_len0 <= tmp_2953;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_len1 <= 11'h0;
-        else if (tmp_2956) buf_e_len1 <= tmp_2947;
+        else if (tmp_2962) buf_e_len1 <= tmp_2953;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_overflow <= 1'h0;
-        else if (tmp_2962) buf_e_overflow <= 1'h1;
+        else if (tmp_2968) buf_e_overflow <= 1'h1;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_rvalid0 <= 1'h0;
@@ -7044,51 +7051,51 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_state <= CP_IDLE;
-        else cp_state <= tmp_2969;
+        else cp_state <= tmp_2975;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_addr <= 10'h0;
-        else cp_addr <= tmp_2975;
+        else cp_addr <= tmp_2981;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h00 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h00 <= tmp_2978;
+        else if (buf_h_rvalid0) cp_h00 <= tmp_2984;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h01 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h01 <= tmp_2980;
+        else if (buf_h_rvalid0) cp_h01 <= tmp_2986;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h02 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h02 <= tmp_2982;
+        else if (buf_h_rvalid0) cp_h02 <= tmp_2988;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h10 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h10 <= tmp_2984;
+        else if (buf_h_rvalid0) cp_h10 <= tmp_2990;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h11 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h11 <= tmp_2986;
+        else if (buf_h_rvalid0) cp_h11 <= tmp_2992;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h12 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h12 <= tmp_2988;
+        else if (buf_h_rvalid0) cp_h12 <= tmp_2994;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h20 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h20 <= tmp_2990;
+        else if (buf_h_rvalid0) cp_h20 <= tmp_2996;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h21 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h21 <= tmp_2992;
+        else if (buf_h_rvalid0) cp_h21 <= tmp_2998;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h22 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h22 <= tmp_2994;
+        else if (buf_h_rvalid0) cp_h22 <= tmp_3000;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_framing_error <= 1'h0;
-        else cp_framing_error <= tmp_3005;
+        else cp_framing_error <= tmp_3011;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_end_0 <= 1'h0;
@@ -7188,47 +7195,47 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_nonpositive_w <= 16'h0;
-        else cp_nonpositive_w <= tmp_3041;
+        else cp_nonpositive_w <= tmp_3047;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_out_of_range <= 16'h0;
-        else cp_out_of_range <= tmp_3052;
+        else cp_out_of_range <= tmp_3058;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_cycles <= 32'h0;
-        else cp_cycles <= tmp_3059;
+        else cp_cycles <= tmp_3065;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_wr_bank <= 1'h0;
-        else if (buf_i_end) buf_i_wr_bank <= tmp_3060;
+        else if (buf_i_end) buf_i_wr_bank <= tmp_3066;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_wr_count <= 11'h0;
-        else if (buf_i_push) buf_i_wr_count <= tmp_3066;
+        else if (buf_i_push) buf_i_wr_count <= tmp_3072;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_rd_bank <= 1'h0;
-        else if (buf_i_release_fire) buf_i_rd_bank <= tmp_3067;
+        else if (buf_i_release_fire) buf_i_rd_bank <= tmp_3073;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_full0 <= 1'h0;
-        else buf_i_full0 <= tmp_3073;
+        else buf_i_full0 <= tmp_3079;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_full1 <= 1'h0;
-        else buf_i_full1 <= tmp_3078;
+        else buf_i_full1 <= tmp_3084;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_len0 <= 11'h0;
-        else if (tmp_3069) buf_i_len0 <= tmp_3065;
+        else if (tmp_3075) buf_i_len0 <= tmp_3071;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_len1 <= 11'h0;
-        else if (tmp_3074) buf_i_len1 <= tmp_3065;
+        else if (tmp_3080) buf_i_len1 <= tmp_3071;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_overflow <= 1'h0;
-        else if (tmp_3080) buf_i_overflow <= 1'h1;
+        else if (tmp_3086) buf_i_overflow <= 1'h1;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_rvalid0 <= 1'h0;
@@ -7236,43 +7243,43 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_info_wr_ptr <= 2'h0;
-        else if (cp_info_push) cp_info_wr_ptr <= tmp_3088;
+        else if (cp_info_push) cp_info_wr_ptr <= tmp_3094;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_info_rd_ptr <= 2'h0;
-        else if (cp_info_fetch) cp_info_rd_ptr <= tmp_3095;
+        else if (cp_info_fetch) cp_info_rd_ptr <= tmp_3101;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_info_count <= 3'h0;
-        else cp_info_count <= tmp_3106;
+        else cp_info_count <= tmp_3112;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_info_out_valid <= 1'h0;
-        else cp_info_out_valid <= tmp_3109;
+        else cp_info_out_valid <= tmp_3115;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_state <= PP_IDLE;
-        else pp_state <= tmp_3122;
+        else pp_state <= tmp_3128;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_base <= 7'h0;
-        else pp_base <= tmp_3127;
+        else pp_base <= tmp_3133;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_j <= 3'h0;
-        else pp_j <= tmp_3133;
+        else pp_j <= tmp_3139;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_z <= 7'h0;
-        else pp_z <= tmp_3136;
+        else pp_z <= tmp_3142;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_addr <= 10'h0;
-        else pp_addr <= tmp_3140;
+        else pp_addr <= tmp_3146;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_credit <= 5'h10;
-        else pp_credit <= tmp_3164;
+        else pp_credit <= tmp_3170;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_0_a <= 32'sh0;
@@ -7388,23 +7395,23 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_7_a <= 32'sh0;
-        else if (buf_p_rvalid0) pp_phi_7_a <= tmp_3196;
+        else if (buf_p_rvalid0) pp_phi_7_a <= tmp_3202;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_7_bx <= 32'sh0;
-        else if (buf_p_rvalid0) pp_phi_7_bx <= tmp_3198;
+        else if (buf_p_rvalid0) pp_phi_7_bx <= tmp_3204;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_7_by <= 32'sh0;
-        else if (buf_p_rvalid0) pp_phi_7_by <= tmp_3200;
+        else if (buf_p_rvalid0) pp_phi_7_by <= tmp_3206;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_7_skip <= 1'h0;
-        else if (buf_p_rvalid0) pp_phi_7_skip <= tmp_3201;
+        else if (buf_p_rvalid0) pp_phi_7_skip <= tmp_3207;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_cycles <= 32'h0;
-        else pp_cycles <= tmp_3208;
+        else pp_cycles <= tmp_3214;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_zrow_0 <= 7'h0;
@@ -7480,7 +7487,7 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_info_0 <= 97'h0;
-        else pp_info_0 <= tmp_3234;
+        else pp_info_0 <= tmp_3240;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_info_1 <= 97'h0;
@@ -7504,159 +7511,159 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_votes_wr_ptr <= 4'h0;
-        else if (pp_votes_push) pp_votes_wr_ptr <= tmp_3246;
+        else if (pp_votes_push) pp_votes_wr_ptr <= tmp_3252;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_votes_rd_ptr <= 4'h0;
-        else if (pp_votes_fetch) pp_votes_rd_ptr <= tmp_3253;
+        else if (pp_votes_fetch) pp_votes_rd_ptr <= tmp_3259;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_votes_count <= 5'h0;
-        else pp_votes_count <= tmp_3264;
+        else pp_votes_count <= tmp_3270;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_votes_out_valid <= 1'h0;
-        else pp_votes_out_valid <= tmp_3267;
+        else pp_votes_out_valid <= tmp_3273;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_rem <= 8'h0;
-        else vm_rem <= tmp_3273;
+        else vm_rem <= tmp_3279;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_end <= 1'h0;
-        else vm_end <= tmp_3276;
+        else vm_end <= tmp_3282;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_0 <= 19'h0;
-        else vm_blk_0 <= tmp_3325;
+        else vm_blk_0 <= tmp_3331;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_0 <= 4'h0;
-        else vm_off_0 <= tmp_3330;
+        else vm_off_0 <= tmp_3336;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_1 <= 19'h0;
-        else vm_blk_1 <= tmp_3374;
+        else vm_blk_1 <= tmp_3380;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_1 <= 4'h0;
-        else vm_off_1 <= tmp_3379;
+        else vm_off_1 <= tmp_3385;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_2 <= 19'h0;
-        else vm_blk_2 <= tmp_3424;
+        else vm_blk_2 <= tmp_3430;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_2 <= 4'h0;
-        else vm_off_2 <= tmp_3429;
+        else vm_off_2 <= tmp_3435;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_3 <= 19'h0;
-        else vm_blk_3 <= tmp_3474;
+        else vm_blk_3 <= tmp_3480;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_3 <= 4'h0;
-        else vm_off_3 <= tmp_3479;
+        else vm_off_3 <= tmp_3485;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_4 <= 19'h0;
-        else vm_blk_4 <= tmp_3524;
+        else vm_blk_4 <= tmp_3530;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_4 <= 4'h0;
-        else vm_off_4 <= tmp_3529;
+        else vm_off_4 <= tmp_3535;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_5 <= 19'h0;
-        else vm_blk_5 <= tmp_3575;
+        else vm_blk_5 <= tmp_3581;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_5 <= 4'h0;
-        else vm_off_5 <= tmp_3580;
+        else vm_off_5 <= tmp_3586;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_6 <= 19'h0;
-        else vm_blk_6 <= tmp_3626;
+        else vm_blk_6 <= tmp_3632;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_6 <= 4'h0;
-        else vm_off_6 <= tmp_3631;
+        else vm_off_6 <= tmp_3637;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_7 <= 19'h0;
-        else vm_blk_7 <= tmp_3676;
+        else vm_blk_7 <= tmp_3682;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_7 <= 4'h0;
-        else vm_off_7 <= tmp_3681;
+        else vm_off_7 <= tmp_3687;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_nonpositive_w <= 16'h0;
-        else vm_info_nonpositive_w <= tmp_3685;
+        else vm_info_nonpositive_w <= tmp_3691;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_out_of_range <= 16'h0;
-        else vm_info_out_of_range <= tmp_3689;
+        else vm_info_out_of_range <= tmp_3695;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_cp_cycles <= 32'h0;
-        else vm_info_cp_cycles <= tmp_3693;
+        else vm_info_cp_cycles <= tmp_3699;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_pp_cycles <= 32'h0;
-        else vm_info_pp_cycles <= tmp_3697;
+        else vm_info_pp_cycles <= tmp_3703;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_framing_error <= 1'h0;
-        else vm_info_framing_error <= tmp_3701;
+        else vm_info_framing_error <= tmp_3707;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_tok_gap <= 1'h0;
-        else vm_tok_gap <= tmp_3702;
+        else vm_tok_gap <= tmp_3708;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_clear_pending <= 1'h0;
-        else vu_clear_pending <= tmp_3706;
+        else vu_clear_pending <= tmp_3712;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_init <= 1'h1;
-        else vc_init <= tmp_3711;
+        else vc_init <= tmp_3717;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_iidx <= 12'h0;
-        else vc_iidx <= tmp_3716;
+        else vc_iidx <= tmp_3722;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_flushing <= 1'h0;
-        else vc_flushing <= tmp_3725;
+        else vc_flushing <= tmp_3731;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_fidx <= 12'h0;
-        else vc_fidx <= tmp_3731;
+        else vc_fidx <= tmp_3737;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_valid_lines <= 13'h0;
-        else vc_valid_lines <= tmp_3749;
+        else vc_valid_lines <= tmp_3755;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_evq_wr_ptr <= 4'h0;
-        else if (vc_evq_push) vc_evq_wr_ptr <= tmp_3755;
+        else if (vc_evq_push) vc_evq_wr_ptr <= tmp_3761;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_evq_rd_ptr <= 4'h0;
-        else if (vc_evq_fetch) vc_evq_rd_ptr <= tmp_3762;
+        else if (vc_evq_fetch) vc_evq_rd_ptr <= tmp_3768;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_evq_count <= 5'h0;
-        else vc_evq_count <= tmp_3771;
+        else vc_evq_count <= tmp_3777;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_evq_out_valid <= 1'h0;
-        else vc_evq_out_valid <= tmp_3774;
+        else vc_evq_out_valid <= tmp_3780;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_upd <= 1'h0;
-        else vc_s1_upd <= tmp_3776;
+        else vc_s1_upd <= tmp_3782;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_flush <= 1'h0;
@@ -7664,15 +7671,15 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_idx <= 12'h0;
-        else vc_s1_idx <= tmp_3778;
+        else vc_s1_idx <= tmp_3784;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_tag <= 7'h0;
-        else vc_s1_tag <= tmp_3779;
+        else vc_s1_tag <= tmp_3785;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_mask <= 16'h0;
-        else vc_s1_mask <= tmp_3781;
+        else vc_s1_mask <= tmp_3787;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_fwd_valid <= 1'h0;
@@ -7684,1554 +7691,1554 @@ module eventor_davis_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_fwd_line <= 72'h0;
-        else vc_fwd_line <= tmp_3867;
+        else vc_fwd_line <= tmp_3873;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq0_wr_ptr <= 2'h0;
-        else if (vu_pq0_push) vu_pq0_wr_ptr <= tmp_3873;
+        else if (vu_pq0_push) vu_pq0_wr_ptr <= tmp_3879;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq0_rd_ptr <= 2'h0;
-        else if (vu_pq0_fetch) vu_pq0_rd_ptr <= tmp_3880;
+        else if (vu_pq0_fetch) vu_pq0_rd_ptr <= tmp_3886;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq0_count <= 3'h0;
-        else vu_pq0_count <= tmp_3889;
+        else vu_pq0_count <= tmp_3895;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq0_out_valid <= 1'h0;
-        else vu_pq0_out_valid <= tmp_3892;
+        else vu_pq0_out_valid <= tmp_3898;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq1_wr_ptr <= 2'h0;
-        else if (vu_pq1_push) vu_pq1_wr_ptr <= tmp_3898;
+        else if (vu_pq1_push) vu_pq1_wr_ptr <= tmp_3904;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq1_rd_ptr <= 2'h0;
-        else if (vu_pq1_fetch) vu_pq1_rd_ptr <= tmp_3905;
+        else if (vu_pq1_fetch) vu_pq1_rd_ptr <= tmp_3911;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq1_count <= 3'h0;
-        else vu_pq1_count <= tmp_3914;
+        else vu_pq1_count <= tmp_3920;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq1_out_valid <= 1'h0;
-        else vu_pq1_out_valid <= tmp_3917;
+        else vu_pq1_out_valid <= tmp_3923;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq2_wr_ptr <= 2'h0;
-        else if (vu_pq2_push) vu_pq2_wr_ptr <= tmp_3923;
+        else if (vu_pq2_push) vu_pq2_wr_ptr <= tmp_3929;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq2_rd_ptr <= 2'h0;
-        else if (vu_pq2_fetch) vu_pq2_rd_ptr <= tmp_3930;
+        else if (vu_pq2_fetch) vu_pq2_rd_ptr <= tmp_3936;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq2_count <= 3'h0;
-        else vu_pq2_count <= tmp_3939;
+        else vu_pq2_count <= tmp_3945;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq2_out_valid <= 1'h0;
-        else vu_pq2_out_valid <= tmp_3942;
+        else vu_pq2_out_valid <= tmp_3948;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq3_wr_ptr <= 2'h0;
-        else if (vu_pq3_push) vu_pq3_wr_ptr <= tmp_3948;
+        else if (vu_pq3_push) vu_pq3_wr_ptr <= tmp_3954;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq3_rd_ptr <= 2'h0;
-        else if (vu_pq3_fetch) vu_pq3_rd_ptr <= tmp_3955;
+        else if (vu_pq3_fetch) vu_pq3_rd_ptr <= tmp_3961;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq3_count <= 3'h0;
-        else vu_pq3_count <= tmp_3964;
+        else vu_pq3_count <= tmp_3970;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq3_out_valid <= 1'h0;
-        else vu_pq3_out_valid <= tmp_3967;
+        else vu_pq3_out_valid <= tmp_3973;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_active <= 1'h0;
-        else vr0_clr_active <= tmp_3973;
+        else vr0_clr_active <= tmp_3979;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_reqs <= 32'h0;
-        else vr0_clr_reqs <= tmp_3982;
+        else vr0_clr_reqs <= tmp_3988;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_beats <= 32'h0;
-        else vr0_clr_beats <= tmp_3990;
+        else vr0_clr_beats <= tmp_3996;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_resps <= 32'h0;
-        else vr0_clr_resps <= tmp_3996;
+        else vr0_clr_resps <= tmp_4002;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_addr <= 32'h0;
-        else vr0_clr_addr <= tmp_4008;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr0_head <= 4'h0;
-        else vr0_head <= tmp_4015;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr0_tail <= 4'h0;
-        else vr0_tail <= tmp_4021;
+        else vr0_clr_addr <= tmp_4014;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_count <= 5'h0;
-        else vr0_count <= tmp_4032;
+        else vr0_count <= tmp_4028;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr0_head <= 4'h0;
+        else vr0_head <= tmp_4033;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr0_tail <= 4'h0;
+        else vr0_tail <= tmp_4038;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_0 <= 19'h0;
-        else vr0_wblk_0 <= tmp_4038;
+        else vr0_wblk_0 <= tmp_4044;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_0 <= 1'h0;
-        else vr0_wv_0 <= tmp_4040;
+        else vr0_wv_0 <= tmp_4046;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_1 <= 19'h0;
-        else vr0_wblk_1 <= tmp_4046;
+        else vr0_wblk_1 <= tmp_4052;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_1 <= 1'h0;
-        else vr0_wv_1 <= tmp_4048;
+        else vr0_wv_1 <= tmp_4054;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_2 <= 19'h0;
-        else vr0_wblk_2 <= tmp_4054;
+        else vr0_wblk_2 <= tmp_4060;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_2 <= 1'h0;
-        else vr0_wv_2 <= tmp_4056;
+        else vr0_wv_2 <= tmp_4062;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_3 <= 19'h0;
-        else vr0_wblk_3 <= tmp_4062;
+        else vr0_wblk_3 <= tmp_4068;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_3 <= 1'h0;
-        else vr0_wv_3 <= tmp_4064;
+        else vr0_wv_3 <= tmp_4070;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_4 <= 19'h0;
-        else vr0_wblk_4 <= tmp_4070;
+        else vr0_wblk_4 <= tmp_4076;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_4 <= 1'h0;
-        else vr0_wv_4 <= tmp_4072;
+        else vr0_wv_4 <= tmp_4078;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_5 <= 19'h0;
-        else vr0_wblk_5 <= tmp_4078;
+        else vr0_wblk_5 <= tmp_4084;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_5 <= 1'h0;
-        else vr0_wv_5 <= tmp_4080;
+        else vr0_wv_5 <= tmp_4086;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_6 <= 19'h0;
-        else vr0_wblk_6 <= tmp_4086;
+        else vr0_wblk_6 <= tmp_4092;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_6 <= 1'h0;
-        else vr0_wv_6 <= tmp_4088;
+        else vr0_wv_6 <= tmp_4094;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_7 <= 19'h0;
-        else vr0_wblk_7 <= tmp_4094;
+        else vr0_wblk_7 <= tmp_4100;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_7 <= 1'h0;
-        else vr0_wv_7 <= tmp_4096;
+        else vr0_wv_7 <= tmp_4102;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_8 <= 19'h0;
-        else vr0_wblk_8 <= tmp_4102;
+        else vr0_wblk_8 <= tmp_4108;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_8 <= 1'h0;
-        else vr0_wv_8 <= tmp_4104;
+        else vr0_wv_8 <= tmp_4110;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_9 <= 19'h0;
-        else vr0_wblk_9 <= tmp_4110;
+        else vr0_wblk_9 <= tmp_4116;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_9 <= 1'h0;
-        else vr0_wv_9 <= tmp_4112;
+        else vr0_wv_9 <= tmp_4118;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_10 <= 19'h0;
-        else vr0_wblk_10 <= tmp_4118;
+        else vr0_wblk_10 <= tmp_4124;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_10 <= 1'h0;
-        else vr0_wv_10 <= tmp_4120;
+        else vr0_wv_10 <= tmp_4126;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_11 <= 19'h0;
-        else vr0_wblk_11 <= tmp_4126;
+        else vr0_wblk_11 <= tmp_4132;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_11 <= 1'h0;
-        else vr0_wv_11 <= tmp_4128;
+        else vr0_wv_11 <= tmp_4134;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_12 <= 19'h0;
-        else vr0_wblk_12 <= tmp_4134;
+        else vr0_wblk_12 <= tmp_4140;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_12 <= 1'h0;
-        else vr0_wv_12 <= tmp_4136;
+        else vr0_wv_12 <= tmp_4142;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_13 <= 19'h0;
-        else vr0_wblk_13 <= tmp_4142;
+        else vr0_wblk_13 <= tmp_4148;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_13 <= 1'h0;
-        else vr0_wv_13 <= tmp_4144;
+        else vr0_wv_13 <= tmp_4150;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_14 <= 19'h0;
-        else vr0_wblk_14 <= tmp_4150;
+        else vr0_wblk_14 <= tmp_4156;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_14 <= 1'h0;
-        else vr0_wv_14 <= tmp_4152;
+        else vr0_wv_14 <= tmp_4158;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_15 <= 19'h0;
-        else vr0_wblk_15 <= tmp_4158;
+        else vr0_wblk_15 <= tmp_4164;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_15 <= 1'h0;
-        else vr0_wv_15 <= tmp_4160;
+        else vr0_wv_15 <= tmp_4166;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_fork_taken0 <= 1'h0;
-        else vr0_fork_taken0 <= tmp_4165;
+        else vr0_fork_taken0 <= tmp_4171;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_fork_taken1 <= 1'h0;
-        else vr0_fork_taken1 <= tmp_4168;
+        else vr0_fork_taken1 <= tmp_4174;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_pend_wr_ptr <= 4'h0;
-        else if (vr0_pend_push) vr0_pend_wr_ptr <= tmp_4174;
+        else if (vr0_pend_push) vr0_pend_wr_ptr <= tmp_4180;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_pend_rd_ptr <= 4'h0;
-        else if (vr0_pend_fetch) vr0_pend_rd_ptr <= tmp_4181;
+        else if (vr0_pend_fetch) vr0_pend_rd_ptr <= tmp_4187;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_pend_count <= 5'h0;
-        else vr0_pend_count <= tmp_4190;
+        else vr0_pend_count <= tmp_4196;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_pend_out_valid <= 1'h0;
-        else vr0_pend_out_valid <= tmp_4193;
+        else vr0_pend_out_valid <= tmp_4199;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rd_busy <= 1'h0;
-        else dsi0_rd_busy <= tmp_4197;
+        else dsi0_rd_busy <= tmp_4203;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rd_addr <= 32'h0;
-        else dsi0_rd_addr <= tmp_4212;
+        else dsi0_rd_addr <= tmp_4218;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rd_rem <= 4'h0;
-        else dsi0_rd_rem <= tmp_4220;
+        else dsi0_rd_rem <= tmp_4226;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_ar_valid <= 1'h0;
-        else dsi0_ar_valid <= tmp_4231;
+        else dsi0_ar_valid <= tmp_4237;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_ar_skid_valid <= 1'h0;
-        else dsi0_ar_skid_valid <= tmp_4235;
+        else dsi0_ar_skid_valid <= tmp_4241;
     end
-    always @(posedge aclk) if (tmp_4228) dsi0_ar_addr <= tmp_4237;
-    always @(posedge aclk) if (tmp_4233) dsi0_ar_skid_addr <= dsi0_rd_addr;
-    always @(posedge aclk) if (tmp_4228) dsi0_ar_len <= tmp_4240;
-    always @(posedge aclk) if (tmp_4233) dsi0_ar_skid_len <= tmp_4239;
+    always @(posedge aclk) if (tmp_4234) dsi0_ar_addr <= tmp_4243;
+    always @(posedge aclk) if (tmp_4239) dsi0_ar_skid_addr <= dsi0_rd_addr;
+    always @(posedge aclk) if (tmp_4234) dsi0_ar_len <= tmp_4246;
+    always @(posedge aclk) if (tmp_4239) dsi0_ar_skid_len <= tmp_4245;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rinfo_wr_ptr <= 3'h0;
-        else if (dsi0_rinfo_push) dsi0_rinfo_wr_ptr <= tmp_4246;
+        else if (dsi0_rinfo_push) dsi0_rinfo_wr_ptr <= tmp_4252;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rinfo_rd_ptr <= 3'h0;
-        else if (dsi0_rinfo_fetch) dsi0_rinfo_rd_ptr <= tmp_4253;
+        else if (dsi0_rinfo_fetch) dsi0_rinfo_rd_ptr <= tmp_4259;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rinfo_count <= 4'h0;
-        else dsi0_rinfo_count <= tmp_4263;
+        else dsi0_rinfo_count <= tmp_4269;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rinfo_out_valid <= 1'h0;
-        else dsi0_rinfo_out_valid <= tmp_4266;
+        else dsi0_rinfo_out_valid <= tmp_4272;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_r_valid <= 1'h0;
-        else dsi0_r_valid <= tmp_4277;
+        else dsi0_r_valid <= tmp_4283;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_r_skid_valid <= 1'h0;
-        else dsi0_r_skid_valid <= tmp_4281;
+        else dsi0_r_skid_valid <= tmp_4287;
     end
-    always @(posedge aclk) if (tmp_4274) dsi0_r_data <= tmp_4284;
-    always @(posedge aclk) if (tmp_4279) dsi0_r_skid_data <= m_axi_dsi0_rdata;
-    always @(posedge aclk) if (tmp_4274) dsi0_r_resp <= tmp_4287;
-    always @(posedge aclk) if (tmp_4279) dsi0_r_skid_resp <= m_axi_dsi0_rresp;
-    always @(posedge aclk) if (tmp_4274) dsi0_r_last <= tmp_4290;
-    always @(posedge aclk) if (tmp_4279) dsi0_r_skid_last <= m_axi_dsi0_rlast;
+    always @(posedge aclk) if (tmp_4280) dsi0_r_data <= tmp_4290;
+    always @(posedge aclk) if (tmp_4285) dsi0_r_skid_data <= m_axi_dsi0_rdata;
+    always @(posedge aclk) if (tmp_4280) dsi0_r_resp <= tmp_4293;
+    always @(posedge aclk) if (tmp_4285) dsi0_r_skid_resp <= m_axi_dsi0_rresp;
+    always @(posedge aclk) if (tmp_4280) dsi0_r_last <= tmp_4296;
+    always @(posedge aclk) if (tmp_4285) dsi0_r_skid_last <= m_axi_dsi0_rlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_wr_busy <= 1'h0;
-        else dsi0_wr_busy <= tmp_4295;
+        else dsi0_wr_busy <= tmp_4301;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_wr_addr <= 32'h0;
-        else dsi0_wr_addr <= tmp_4307;
+        else dsi0_wr_addr <= tmp_4313;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_wr_rem <= 4'h0;
-        else dsi0_wr_rem <= tmp_4316;
+        else dsi0_wr_rem <= tmp_4322;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_aw_valid <= 1'h0;
-        else dsi0_aw_valid <= tmp_4327;
+        else dsi0_aw_valid <= tmp_4333;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_aw_skid_valid <= 1'h0;
-        else dsi0_aw_skid_valid <= tmp_4331;
+        else dsi0_aw_skid_valid <= tmp_4337;
     end
-    always @(posedge aclk) if (tmp_4324) dsi0_aw_addr <= tmp_4333;
-    always @(posedge aclk) if (tmp_4329) dsi0_aw_skid_addr <= dsi0_wr_addr;
-    always @(posedge aclk) if (tmp_4324) dsi0_aw_len <= tmp_4336;
-    always @(posedge aclk) if (tmp_4329) dsi0_aw_skid_len <= tmp_4335;
+    always @(posedge aclk) if (tmp_4330) dsi0_aw_addr <= tmp_4339;
+    always @(posedge aclk) if (tmp_4335) dsi0_aw_skid_addr <= dsi0_wr_addr;
+    always @(posedge aclk) if (tmp_4330) dsi0_aw_len <= tmp_4342;
+    always @(posedge aclk) if (tmp_4335) dsi0_aw_skid_len <= tmp_4341;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_winfo_wr_ptr <= 3'h0;
-        else if (dsi0_winfo_push) dsi0_winfo_wr_ptr <= tmp_4342;
+        else if (dsi0_winfo_push) dsi0_winfo_wr_ptr <= tmp_4348;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_winfo_rd_ptr <= 3'h0;
-        else if (dsi0_winfo_fetch) dsi0_winfo_rd_ptr <= tmp_4349;
+        else if (dsi0_winfo_fetch) dsi0_winfo_rd_ptr <= tmp_4355;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_winfo_count <= 4'h0;
-        else dsi0_winfo_count <= tmp_4358;
+        else dsi0_winfo_count <= tmp_4364;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_winfo_out_valid <= 1'h0;
-        else dsi0_winfo_out_valid <= tmp_4361;
+        else dsi0_winfo_out_valid <= tmp_4367;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_binfo_wr_ptr <= 3'h0;
-        else if (dsi0_binfo_push) dsi0_binfo_wr_ptr <= tmp_4367;
+        else if (dsi0_binfo_push) dsi0_binfo_wr_ptr <= tmp_4373;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_binfo_rd_ptr <= 3'h0;
-        else if (dsi0_binfo_fetch) dsi0_binfo_rd_ptr <= tmp_4374;
+        else if (dsi0_binfo_fetch) dsi0_binfo_rd_ptr <= tmp_4380;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_binfo_count <= 4'h0;
-        else dsi0_binfo_count <= tmp_4383;
+        else dsi0_binfo_count <= tmp_4389;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_binfo_out_valid <= 1'h0;
-        else dsi0_binfo_out_valid <= tmp_4386;
+        else dsi0_binfo_out_valid <= tmp_4392;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_wbeat <= 4'h0;
-        else dsi0_wbeat <= tmp_4392;
+        else dsi0_wbeat <= tmp_4398;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_w_valid <= 1'h0;
-        else dsi0_w_valid <= tmp_4403;
+        else dsi0_w_valid <= tmp_4409;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_w_skid_valid <= 1'h0;
-        else dsi0_w_skid_valid <= tmp_4407;
+        else dsi0_w_skid_valid <= tmp_4413;
     end
-    always @(posedge aclk) if (tmp_4400) dsi0_w_data <= tmp_4410;
-    always @(posedge aclk) if (tmp_4405) dsi0_w_skid_data <= vr0_wd_data;
-    always @(posedge aclk) if (tmp_4400) dsi0_w_strb <= tmp_4413;
-    always @(posedge aclk) if (tmp_4405) dsi0_w_skid_strb <= 8'hff;
-    always @(posedge aclk) if (tmp_4400) dsi0_w_last <= tmp_4415;
-    always @(posedge aclk) if (tmp_4405) dsi0_w_skid_last <= dsi0_wlast;
+    always @(posedge aclk) if (tmp_4406) dsi0_w_data <= tmp_4416;
+    always @(posedge aclk) if (tmp_4411) dsi0_w_skid_data <= vr0_wd_data;
+    always @(posedge aclk) if (tmp_4406) dsi0_w_strb <= tmp_4419;
+    always @(posedge aclk) if (tmp_4411) dsi0_w_skid_strb <= 8'hff;
+    always @(posedge aclk) if (tmp_4406) dsi0_w_last <= tmp_4421;
+    always @(posedge aclk) if (tmp_4411) dsi0_w_skid_last <= dsi0_wlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_b_valid <= 1'h0;
-        else dsi0_b_valid <= tmp_4426;
+        else dsi0_b_valid <= tmp_4432;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_b_skid_valid <= 1'h0;
-        else dsi0_b_skid_valid <= tmp_4430;
+        else dsi0_b_skid_valid <= tmp_4436;
     end
-    always @(posedge aclk) if (tmp_4423) dsi0_b_resp <= tmp_4433;
-    always @(posedge aclk) if (tmp_4428) dsi0_b_skid_resp <= m_axi_dsi0_bresp;
+    always @(posedge aclk) if (tmp_4429) dsi0_b_resp <= tmp_4439;
+    always @(posedge aclk) if (tmp_4434) dsi0_b_skid_resp <= m_axi_dsi0_bresp;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_werr <= 1'h0;
-        else dsi0_werr <= tmp_4440;
+        else dsi0_werr <= tmp_4446;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_beat <= 2'h0;
-        else vr0_beat <= tmp_4445;
+        else vr0_beat <= tmp_4451;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wfork_taken0 <= 1'h0;
-        else vr0_wfork_taken0 <= tmp_4448;
+        else vr0_wfork_taken0 <= tmp_4454;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wfork_taken1 <= 1'h0;
-        else vr0_wfork_taken1 <= tmp_4451;
+        else vr0_wfork_taken1 <= tmp_4457;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_active <= 1'h0;
-        else vr1_clr_active <= tmp_4457;
+        else vr1_clr_active <= tmp_4463;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_reqs <= 32'h0;
-        else vr1_clr_reqs <= tmp_4464;
+        else vr1_clr_reqs <= tmp_4470;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_beats <= 32'h0;
-        else vr1_clr_beats <= tmp_4471;
+        else vr1_clr_beats <= tmp_4477;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_resps <= 32'h0;
-        else vr1_clr_resps <= tmp_4477;
+        else vr1_clr_resps <= tmp_4483;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_addr <= 32'h0;
-        else vr1_clr_addr <= tmp_4486;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr1_head <= 4'h0;
-        else vr1_head <= tmp_4493;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr1_tail <= 4'h0;
-        else vr1_tail <= tmp_4499;
+        else vr1_clr_addr <= tmp_4492;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_count <= 5'h0;
-        else vr1_count <= tmp_4510;
+        else vr1_count <= tmp_4506;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr1_head <= 4'h0;
+        else vr1_head <= tmp_4511;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr1_tail <= 4'h0;
+        else vr1_tail <= tmp_4516;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_0 <= 19'h0;
-        else vr1_wblk_0 <= tmp_4516;
+        else vr1_wblk_0 <= tmp_4522;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_0 <= 1'h0;
-        else vr1_wv_0 <= tmp_4518;
+        else vr1_wv_0 <= tmp_4524;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_1 <= 19'h0;
-        else vr1_wblk_1 <= tmp_4524;
+        else vr1_wblk_1 <= tmp_4530;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_1 <= 1'h0;
-        else vr1_wv_1 <= tmp_4526;
+        else vr1_wv_1 <= tmp_4532;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_2 <= 19'h0;
-        else vr1_wblk_2 <= tmp_4532;
+        else vr1_wblk_2 <= tmp_4538;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_2 <= 1'h0;
-        else vr1_wv_2 <= tmp_4534;
+        else vr1_wv_2 <= tmp_4540;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_3 <= 19'h0;
-        else vr1_wblk_3 <= tmp_4540;
+        else vr1_wblk_3 <= tmp_4546;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_3 <= 1'h0;
-        else vr1_wv_3 <= tmp_4542;
+        else vr1_wv_3 <= tmp_4548;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_4 <= 19'h0;
-        else vr1_wblk_4 <= tmp_4548;
+        else vr1_wblk_4 <= tmp_4554;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_4 <= 1'h0;
-        else vr1_wv_4 <= tmp_4550;
+        else vr1_wv_4 <= tmp_4556;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_5 <= 19'h0;
-        else vr1_wblk_5 <= tmp_4556;
+        else vr1_wblk_5 <= tmp_4562;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_5 <= 1'h0;
-        else vr1_wv_5 <= tmp_4558;
+        else vr1_wv_5 <= tmp_4564;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_6 <= 19'h0;
-        else vr1_wblk_6 <= tmp_4564;
+        else vr1_wblk_6 <= tmp_4570;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_6 <= 1'h0;
-        else vr1_wv_6 <= tmp_4566;
+        else vr1_wv_6 <= tmp_4572;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_7 <= 19'h0;
-        else vr1_wblk_7 <= tmp_4572;
+        else vr1_wblk_7 <= tmp_4578;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_7 <= 1'h0;
-        else vr1_wv_7 <= tmp_4574;
+        else vr1_wv_7 <= tmp_4580;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_8 <= 19'h0;
-        else vr1_wblk_8 <= tmp_4580;
+        else vr1_wblk_8 <= tmp_4586;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_8 <= 1'h0;
-        else vr1_wv_8 <= tmp_4582;
+        else vr1_wv_8 <= tmp_4588;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_9 <= 19'h0;
-        else vr1_wblk_9 <= tmp_4588;
+        else vr1_wblk_9 <= tmp_4594;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_9 <= 1'h0;
-        else vr1_wv_9 <= tmp_4590;
+        else vr1_wv_9 <= tmp_4596;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_10 <= 19'h0;
-        else vr1_wblk_10 <= tmp_4596;
+        else vr1_wblk_10 <= tmp_4602;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_10 <= 1'h0;
-        else vr1_wv_10 <= tmp_4598;
+        else vr1_wv_10 <= tmp_4604;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_11 <= 19'h0;
-        else vr1_wblk_11 <= tmp_4604;
+        else vr1_wblk_11 <= tmp_4610;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_11 <= 1'h0;
-        else vr1_wv_11 <= tmp_4606;
+        else vr1_wv_11 <= tmp_4612;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_12 <= 19'h0;
-        else vr1_wblk_12 <= tmp_4612;
+        else vr1_wblk_12 <= tmp_4618;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_12 <= 1'h0;
-        else vr1_wv_12 <= tmp_4614;
+        else vr1_wv_12 <= tmp_4620;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_13 <= 19'h0;
-        else vr1_wblk_13 <= tmp_4620;
+        else vr1_wblk_13 <= tmp_4626;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_13 <= 1'h0;
-        else vr1_wv_13 <= tmp_4622;
+        else vr1_wv_13 <= tmp_4628;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_14 <= 19'h0;
-        else vr1_wblk_14 <= tmp_4628;
+        else vr1_wblk_14 <= tmp_4634;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_14 <= 1'h0;
-        else vr1_wv_14 <= tmp_4630;
+        else vr1_wv_14 <= tmp_4636;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_15 <= 19'h0;
-        else vr1_wblk_15 <= tmp_4636;
+        else vr1_wblk_15 <= tmp_4642;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_15 <= 1'h0;
-        else vr1_wv_15 <= tmp_4638;
+        else vr1_wv_15 <= tmp_4644;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_fork_taken0 <= 1'h0;
-        else vr1_fork_taken0 <= tmp_4643;
+        else vr1_fork_taken0 <= tmp_4649;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_fork_taken1 <= 1'h0;
-        else vr1_fork_taken1 <= tmp_4646;
+        else vr1_fork_taken1 <= tmp_4652;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_pend_wr_ptr <= 4'h0;
-        else if (vr1_pend_push) vr1_pend_wr_ptr <= tmp_4652;
+        else if (vr1_pend_push) vr1_pend_wr_ptr <= tmp_4658;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_pend_rd_ptr <= 4'h0;
-        else if (vr1_pend_fetch) vr1_pend_rd_ptr <= tmp_4659;
+        else if (vr1_pend_fetch) vr1_pend_rd_ptr <= tmp_4665;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_pend_count <= 5'h0;
-        else vr1_pend_count <= tmp_4668;
+        else vr1_pend_count <= tmp_4674;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_pend_out_valid <= 1'h0;
-        else vr1_pend_out_valid <= tmp_4671;
+        else vr1_pend_out_valid <= tmp_4677;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rd_busy <= 1'h0;
-        else dsi1_rd_busy <= tmp_4675;
+        else dsi1_rd_busy <= tmp_4681;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rd_addr <= 32'h0;
-        else dsi1_rd_addr <= tmp_4690;
+        else dsi1_rd_addr <= tmp_4696;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rd_rem <= 4'h0;
-        else dsi1_rd_rem <= tmp_4698;
+        else dsi1_rd_rem <= tmp_4704;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_ar_valid <= 1'h0;
-        else dsi1_ar_valid <= tmp_4709;
+        else dsi1_ar_valid <= tmp_4715;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_ar_skid_valid <= 1'h0;
-        else dsi1_ar_skid_valid <= tmp_4713;
+        else dsi1_ar_skid_valid <= tmp_4719;
     end
-    always @(posedge aclk) if (tmp_4706) dsi1_ar_addr <= tmp_4715;
-    always @(posedge aclk) if (tmp_4711) dsi1_ar_skid_addr <= dsi1_rd_addr;
-    always @(posedge aclk) if (tmp_4706) dsi1_ar_len <= tmp_4718;
-    always @(posedge aclk) if (tmp_4711) dsi1_ar_skid_len <= tmp_4717;
+    always @(posedge aclk) if (tmp_4712) dsi1_ar_addr <= tmp_4721;
+    always @(posedge aclk) if (tmp_4717) dsi1_ar_skid_addr <= dsi1_rd_addr;
+    always @(posedge aclk) if (tmp_4712) dsi1_ar_len <= tmp_4724;
+    always @(posedge aclk) if (tmp_4717) dsi1_ar_skid_len <= tmp_4723;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rinfo_wr_ptr <= 3'h0;
-        else if (dsi1_rinfo_push) dsi1_rinfo_wr_ptr <= tmp_4724;
+        else if (dsi1_rinfo_push) dsi1_rinfo_wr_ptr <= tmp_4730;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rinfo_rd_ptr <= 3'h0;
-        else if (dsi1_rinfo_fetch) dsi1_rinfo_rd_ptr <= tmp_4731;
+        else if (dsi1_rinfo_fetch) dsi1_rinfo_rd_ptr <= tmp_4737;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rinfo_count <= 4'h0;
-        else dsi1_rinfo_count <= tmp_4740;
+        else dsi1_rinfo_count <= tmp_4746;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rinfo_out_valid <= 1'h0;
-        else dsi1_rinfo_out_valid <= tmp_4743;
+        else dsi1_rinfo_out_valid <= tmp_4749;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_r_valid <= 1'h0;
-        else dsi1_r_valid <= tmp_4754;
+        else dsi1_r_valid <= tmp_4760;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_r_skid_valid <= 1'h0;
-        else dsi1_r_skid_valid <= tmp_4758;
+        else dsi1_r_skid_valid <= tmp_4764;
     end
-    always @(posedge aclk) if (tmp_4751) dsi1_r_data <= tmp_4761;
-    always @(posedge aclk) if (tmp_4756) dsi1_r_skid_data <= m_axi_dsi1_rdata;
-    always @(posedge aclk) if (tmp_4751) dsi1_r_resp <= tmp_4764;
-    always @(posedge aclk) if (tmp_4756) dsi1_r_skid_resp <= m_axi_dsi1_rresp;
-    always @(posedge aclk) if (tmp_4751) dsi1_r_last <= tmp_4767;
-    always @(posedge aclk) if (tmp_4756) dsi1_r_skid_last <= m_axi_dsi1_rlast;
+    always @(posedge aclk) if (tmp_4757) dsi1_r_data <= tmp_4767;
+    always @(posedge aclk) if (tmp_4762) dsi1_r_skid_data <= m_axi_dsi1_rdata;
+    always @(posedge aclk) if (tmp_4757) dsi1_r_resp <= tmp_4770;
+    always @(posedge aclk) if (tmp_4762) dsi1_r_skid_resp <= m_axi_dsi1_rresp;
+    always @(posedge aclk) if (tmp_4757) dsi1_r_last <= tmp_4773;
+    always @(posedge aclk) if (tmp_4762) dsi1_r_skid_last <= m_axi_dsi1_rlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_wr_busy <= 1'h0;
-        else dsi1_wr_busy <= tmp_4772;
+        else dsi1_wr_busy <= tmp_4778;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_wr_addr <= 32'h0;
-        else dsi1_wr_addr <= tmp_4784;
+        else dsi1_wr_addr <= tmp_4790;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_wr_rem <= 4'h0;
-        else dsi1_wr_rem <= tmp_4793;
+        else dsi1_wr_rem <= tmp_4799;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_aw_valid <= 1'h0;
-        else dsi1_aw_valid <= tmp_4804;
+        else dsi1_aw_valid <= tmp_4810;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_aw_skid_valid <= 1'h0;
-        else dsi1_aw_skid_valid <= tmp_4808;
+        else dsi1_aw_skid_valid <= tmp_4814;
     end
-    always @(posedge aclk) if (tmp_4801) dsi1_aw_addr <= tmp_4810;
-    always @(posedge aclk) if (tmp_4806) dsi1_aw_skid_addr <= dsi1_wr_addr;
-    always @(posedge aclk) if (tmp_4801) dsi1_aw_len <= tmp_4813;
-    always @(posedge aclk) if (tmp_4806) dsi1_aw_skid_len <= tmp_4812;
+    always @(posedge aclk) if (tmp_4807) dsi1_aw_addr <= tmp_4816;
+    always @(posedge aclk) if (tmp_4812) dsi1_aw_skid_addr <= dsi1_wr_addr;
+    always @(posedge aclk) if (tmp_4807) dsi1_aw_len <= tmp_4819;
+    always @(posedge aclk) if (tmp_4812) dsi1_aw_skid_len <= tmp_4818;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_winfo_wr_ptr <= 3'h0;
-        else if (dsi1_winfo_push) dsi1_winfo_wr_ptr <= tmp_4819;
+        else if (dsi1_winfo_push) dsi1_winfo_wr_ptr <= tmp_4825;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_winfo_rd_ptr <= 3'h0;
-        else if (dsi1_winfo_fetch) dsi1_winfo_rd_ptr <= tmp_4826;
+        else if (dsi1_winfo_fetch) dsi1_winfo_rd_ptr <= tmp_4832;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_winfo_count <= 4'h0;
-        else dsi1_winfo_count <= tmp_4835;
+        else dsi1_winfo_count <= tmp_4841;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_winfo_out_valid <= 1'h0;
-        else dsi1_winfo_out_valid <= tmp_4838;
+        else dsi1_winfo_out_valid <= tmp_4844;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_binfo_wr_ptr <= 3'h0;
-        else if (dsi1_binfo_push) dsi1_binfo_wr_ptr <= tmp_4844;
+        else if (dsi1_binfo_push) dsi1_binfo_wr_ptr <= tmp_4850;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_binfo_rd_ptr <= 3'h0;
-        else if (dsi1_binfo_fetch) dsi1_binfo_rd_ptr <= tmp_4851;
+        else if (dsi1_binfo_fetch) dsi1_binfo_rd_ptr <= tmp_4857;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_binfo_count <= 4'h0;
-        else dsi1_binfo_count <= tmp_4860;
+        else dsi1_binfo_count <= tmp_4866;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_binfo_out_valid <= 1'h0;
-        else dsi1_binfo_out_valid <= tmp_4863;
+        else dsi1_binfo_out_valid <= tmp_4869;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_wbeat <= 4'h0;
-        else dsi1_wbeat <= tmp_4869;
+        else dsi1_wbeat <= tmp_4875;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_w_valid <= 1'h0;
-        else dsi1_w_valid <= tmp_4880;
+        else dsi1_w_valid <= tmp_4886;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_w_skid_valid <= 1'h0;
-        else dsi1_w_skid_valid <= tmp_4884;
+        else dsi1_w_skid_valid <= tmp_4890;
     end
-    always @(posedge aclk) if (tmp_4877) dsi1_w_data <= tmp_4887;
-    always @(posedge aclk) if (tmp_4882) dsi1_w_skid_data <= vr1_wd_data;
-    always @(posedge aclk) if (tmp_4877) dsi1_w_strb <= tmp_4889;
-    always @(posedge aclk) if (tmp_4882) dsi1_w_skid_strb <= 8'hff;
-    always @(posedge aclk) if (tmp_4877) dsi1_w_last <= tmp_4891;
-    always @(posedge aclk) if (tmp_4882) dsi1_w_skid_last <= dsi1_wlast;
+    always @(posedge aclk) if (tmp_4883) dsi1_w_data <= tmp_4893;
+    always @(posedge aclk) if (tmp_4888) dsi1_w_skid_data <= vr1_wd_data;
+    always @(posedge aclk) if (tmp_4883) dsi1_w_strb <= tmp_4895;
+    always @(posedge aclk) if (tmp_4888) dsi1_w_skid_strb <= 8'hff;
+    always @(posedge aclk) if (tmp_4883) dsi1_w_last <= tmp_4897;
+    always @(posedge aclk) if (tmp_4888) dsi1_w_skid_last <= dsi1_wlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_b_valid <= 1'h0;
-        else dsi1_b_valid <= tmp_4902;
+        else dsi1_b_valid <= tmp_4908;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_b_skid_valid <= 1'h0;
-        else dsi1_b_skid_valid <= tmp_4906;
+        else dsi1_b_skid_valid <= tmp_4912;
     end
-    always @(posedge aclk) if (tmp_4899) dsi1_b_resp <= tmp_4909;
-    always @(posedge aclk) if (tmp_4904) dsi1_b_skid_resp <= m_axi_dsi1_bresp;
+    always @(posedge aclk) if (tmp_4905) dsi1_b_resp <= tmp_4915;
+    always @(posedge aclk) if (tmp_4910) dsi1_b_skid_resp <= m_axi_dsi1_bresp;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_werr <= 1'h0;
-        else dsi1_werr <= tmp_4916;
+        else dsi1_werr <= tmp_4922;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_beat <= 2'h0;
-        else vr1_beat <= tmp_4921;
+        else vr1_beat <= tmp_4927;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wfork_taken0 <= 1'h0;
-        else vr1_wfork_taken0 <= tmp_4924;
+        else vr1_wfork_taken0 <= tmp_4930;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wfork_taken1 <= 1'h0;
-        else vr1_wfork_taken1 <= tmp_4927;
+        else vr1_wfork_taken1 <= tmp_4933;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_active <= 1'h0;
-        else vr2_clr_active <= tmp_4933;
+        else vr2_clr_active <= tmp_4939;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_reqs <= 32'h0;
-        else vr2_clr_reqs <= tmp_4940;
+        else vr2_clr_reqs <= tmp_4946;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_beats <= 32'h0;
-        else vr2_clr_beats <= tmp_4947;
+        else vr2_clr_beats <= tmp_4953;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_resps <= 32'h0;
-        else vr2_clr_resps <= tmp_4953;
+        else vr2_clr_resps <= tmp_4959;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_addr <= 32'h0;
-        else vr2_clr_addr <= tmp_4962;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr2_head <= 4'h0;
-        else vr2_head <= tmp_4969;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr2_tail <= 4'h0;
-        else vr2_tail <= tmp_4975;
+        else vr2_clr_addr <= tmp_4968;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_count <= 5'h0;
-        else vr2_count <= tmp_4986;
+        else vr2_count <= tmp_4982;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr2_head <= 4'h0;
+        else vr2_head <= tmp_4987;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr2_tail <= 4'h0;
+        else vr2_tail <= tmp_4992;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_0 <= 19'h0;
-        else vr2_wblk_0 <= tmp_4992;
+        else vr2_wblk_0 <= tmp_4998;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_0 <= 1'h0;
-        else vr2_wv_0 <= tmp_4994;
+        else vr2_wv_0 <= tmp_5000;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_1 <= 19'h0;
-        else vr2_wblk_1 <= tmp_5000;
+        else vr2_wblk_1 <= tmp_5006;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_1 <= 1'h0;
-        else vr2_wv_1 <= tmp_5002;
+        else vr2_wv_1 <= tmp_5008;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_2 <= 19'h0;
-        else vr2_wblk_2 <= tmp_5008;
+        else vr2_wblk_2 <= tmp_5014;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_2 <= 1'h0;
-        else vr2_wv_2 <= tmp_5010;
+        else vr2_wv_2 <= tmp_5016;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_3 <= 19'h0;
-        else vr2_wblk_3 <= tmp_5016;
+        else vr2_wblk_3 <= tmp_5022;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_3 <= 1'h0;
-        else vr2_wv_3 <= tmp_5018;
+        else vr2_wv_3 <= tmp_5024;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_4 <= 19'h0;
-        else vr2_wblk_4 <= tmp_5024;
+        else vr2_wblk_4 <= tmp_5030;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_4 <= 1'h0;
-        else vr2_wv_4 <= tmp_5026;
+        else vr2_wv_4 <= tmp_5032;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_5 <= 19'h0;
-        else vr2_wblk_5 <= tmp_5032;
+        else vr2_wblk_5 <= tmp_5038;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_5 <= 1'h0;
-        else vr2_wv_5 <= tmp_5034;
+        else vr2_wv_5 <= tmp_5040;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_6 <= 19'h0;
-        else vr2_wblk_6 <= tmp_5040;
+        else vr2_wblk_6 <= tmp_5046;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_6 <= 1'h0;
-        else vr2_wv_6 <= tmp_5042;
+        else vr2_wv_6 <= tmp_5048;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_7 <= 19'h0;
-        else vr2_wblk_7 <= tmp_5048;
+        else vr2_wblk_7 <= tmp_5054;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_7 <= 1'h0;
-        else vr2_wv_7 <= tmp_5050;
+        else vr2_wv_7 <= tmp_5056;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_8 <= 19'h0;
-        else vr2_wblk_8 <= tmp_5056;
+        else vr2_wblk_8 <= tmp_5062;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_8 <= 1'h0;
-        else vr2_wv_8 <= tmp_5058;
+        else vr2_wv_8 <= tmp_5064;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_9 <= 19'h0;
-        else vr2_wblk_9 <= tmp_5064;
+        else vr2_wblk_9 <= tmp_5070;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_9 <= 1'h0;
-        else vr2_wv_9 <= tmp_5066;
+        else vr2_wv_9 <= tmp_5072;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_10 <= 19'h0;
-        else vr2_wblk_10 <= tmp_5072;
+        else vr2_wblk_10 <= tmp_5078;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_10 <= 1'h0;
-        else vr2_wv_10 <= tmp_5074;
+        else vr2_wv_10 <= tmp_5080;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_11 <= 19'h0;
-        else vr2_wblk_11 <= tmp_5080;
+        else vr2_wblk_11 <= tmp_5086;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_11 <= 1'h0;
-        else vr2_wv_11 <= tmp_5082;
+        else vr2_wv_11 <= tmp_5088;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_12 <= 19'h0;
-        else vr2_wblk_12 <= tmp_5088;
+        else vr2_wblk_12 <= tmp_5094;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_12 <= 1'h0;
-        else vr2_wv_12 <= tmp_5090;
+        else vr2_wv_12 <= tmp_5096;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_13 <= 19'h0;
-        else vr2_wblk_13 <= tmp_5096;
+        else vr2_wblk_13 <= tmp_5102;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_13 <= 1'h0;
-        else vr2_wv_13 <= tmp_5098;
+        else vr2_wv_13 <= tmp_5104;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_14 <= 19'h0;
-        else vr2_wblk_14 <= tmp_5104;
+        else vr2_wblk_14 <= tmp_5110;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_14 <= 1'h0;
-        else vr2_wv_14 <= tmp_5106;
+        else vr2_wv_14 <= tmp_5112;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_15 <= 19'h0;
-        else vr2_wblk_15 <= tmp_5112;
+        else vr2_wblk_15 <= tmp_5118;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_15 <= 1'h0;
-        else vr2_wv_15 <= tmp_5114;
+        else vr2_wv_15 <= tmp_5120;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_fork_taken0 <= 1'h0;
-        else vr2_fork_taken0 <= tmp_5119;
+        else vr2_fork_taken0 <= tmp_5125;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_fork_taken1 <= 1'h0;
-        else vr2_fork_taken1 <= tmp_5122;
+        else vr2_fork_taken1 <= tmp_5128;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_pend_wr_ptr <= 4'h0;
-        else if (vr2_pend_push) vr2_pend_wr_ptr <= tmp_5128;
+        else if (vr2_pend_push) vr2_pend_wr_ptr <= tmp_5134;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_pend_rd_ptr <= 4'h0;
-        else if (vr2_pend_fetch) vr2_pend_rd_ptr <= tmp_5135;
+        else if (vr2_pend_fetch) vr2_pend_rd_ptr <= tmp_5141;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_pend_count <= 5'h0;
-        else vr2_pend_count <= tmp_5144;
+        else vr2_pend_count <= tmp_5150;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_pend_out_valid <= 1'h0;
-        else vr2_pend_out_valid <= tmp_5147;
+        else vr2_pend_out_valid <= tmp_5153;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rd_busy <= 1'h0;
-        else dsi2_rd_busy <= tmp_5151;
+        else dsi2_rd_busy <= tmp_5157;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rd_addr <= 32'h0;
-        else dsi2_rd_addr <= tmp_5166;
+        else dsi2_rd_addr <= tmp_5172;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rd_rem <= 4'h0;
-        else dsi2_rd_rem <= tmp_5174;
+        else dsi2_rd_rem <= tmp_5180;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_ar_valid <= 1'h0;
-        else dsi2_ar_valid <= tmp_5185;
+        else dsi2_ar_valid <= tmp_5191;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_ar_skid_valid <= 1'h0;
-        else dsi2_ar_skid_valid <= tmp_5189;
+        else dsi2_ar_skid_valid <= tmp_5195;
     end
-    always @(posedge aclk) if (tmp_5182) dsi2_ar_addr <= tmp_5191;
-    always @(posedge aclk) if (tmp_5187) dsi2_ar_skid_addr <= dsi2_rd_addr;
-    always @(posedge aclk) if (tmp_5182) dsi2_ar_len <= tmp_5194;
-    always @(posedge aclk) if (tmp_5187) dsi2_ar_skid_len <= tmp_5193;
+    always @(posedge aclk) if (tmp_5188) dsi2_ar_addr <= tmp_5197;
+    always @(posedge aclk) if (tmp_5193) dsi2_ar_skid_addr <= dsi2_rd_addr;
+    always @(posedge aclk) if (tmp_5188) dsi2_ar_len <= tmp_5200;
+    always @(posedge aclk) if (tmp_5193) dsi2_ar_skid_len <= tmp_5199;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rinfo_wr_ptr <= 3'h0;
-        else if (dsi2_rinfo_push) dsi2_rinfo_wr_ptr <= tmp_5200;
+        else if (dsi2_rinfo_push) dsi2_rinfo_wr_ptr <= tmp_5206;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rinfo_rd_ptr <= 3'h0;
-        else if (dsi2_rinfo_fetch) dsi2_rinfo_rd_ptr <= tmp_5207;
+        else if (dsi2_rinfo_fetch) dsi2_rinfo_rd_ptr <= tmp_5213;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rinfo_count <= 4'h0;
-        else dsi2_rinfo_count <= tmp_5216;
+        else dsi2_rinfo_count <= tmp_5222;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rinfo_out_valid <= 1'h0;
-        else dsi2_rinfo_out_valid <= tmp_5219;
+        else dsi2_rinfo_out_valid <= tmp_5225;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_r_valid <= 1'h0;
-        else dsi2_r_valid <= tmp_5230;
+        else dsi2_r_valid <= tmp_5236;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_r_skid_valid <= 1'h0;
-        else dsi2_r_skid_valid <= tmp_5234;
+        else dsi2_r_skid_valid <= tmp_5240;
     end
-    always @(posedge aclk) if (tmp_5227) dsi2_r_data <= tmp_5237;
-    always @(posedge aclk) if (tmp_5232) dsi2_r_skid_data <= m_axi_dsi2_rdata;
-    always @(posedge aclk) if (tmp_5227) dsi2_r_resp <= tmp_5240;
-    always @(posedge aclk) if (tmp_5232) dsi2_r_skid_resp <= m_axi_dsi2_rresp;
-    always @(posedge aclk) if (tmp_5227) dsi2_r_last <= tmp_5243;
-    always @(posedge aclk) if (tmp_5232) dsi2_r_skid_last <= m_axi_dsi2_rlast;
+    always @(posedge aclk) if (tmp_5233) dsi2_r_data <= tmp_5243;
+    always @(posedge aclk) if (tmp_5238) dsi2_r_skid_data <= m_axi_dsi2_rdata;
+    always @(posedge aclk) if (tmp_5233) dsi2_r_resp <= tmp_5246;
+    always @(posedge aclk) if (tmp_5238) dsi2_r_skid_resp <= m_axi_dsi2_rresp;
+    always @(posedge aclk) if (tmp_5233) dsi2_r_last <= tmp_5249;
+    always @(posedge aclk) if (tmp_5238) dsi2_r_skid_last <= m_axi_dsi2_rlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_wr_busy <= 1'h0;
-        else dsi2_wr_busy <= tmp_5248;
+        else dsi2_wr_busy <= tmp_5254;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_wr_addr <= 32'h0;
-        else dsi2_wr_addr <= tmp_5260;
+        else dsi2_wr_addr <= tmp_5266;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_wr_rem <= 4'h0;
-        else dsi2_wr_rem <= tmp_5269;
+        else dsi2_wr_rem <= tmp_5275;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_aw_valid <= 1'h0;
-        else dsi2_aw_valid <= tmp_5280;
+        else dsi2_aw_valid <= tmp_5286;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_aw_skid_valid <= 1'h0;
-        else dsi2_aw_skid_valid <= tmp_5284;
+        else dsi2_aw_skid_valid <= tmp_5290;
     end
-    always @(posedge aclk) if (tmp_5277) dsi2_aw_addr <= tmp_5286;
-    always @(posedge aclk) if (tmp_5282) dsi2_aw_skid_addr <= dsi2_wr_addr;
-    always @(posedge aclk) if (tmp_5277) dsi2_aw_len <= tmp_5289;
-    always @(posedge aclk) if (tmp_5282) dsi2_aw_skid_len <= tmp_5288;
+    always @(posedge aclk) if (tmp_5283) dsi2_aw_addr <= tmp_5292;
+    always @(posedge aclk) if (tmp_5288) dsi2_aw_skid_addr <= dsi2_wr_addr;
+    always @(posedge aclk) if (tmp_5283) dsi2_aw_len <= tmp_5295;
+    always @(posedge aclk) if (tmp_5288) dsi2_aw_skid_len <= tmp_5294;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_winfo_wr_ptr <= 3'h0;
-        else if (dsi2_winfo_push) dsi2_winfo_wr_ptr <= tmp_5295;
+        else if (dsi2_winfo_push) dsi2_winfo_wr_ptr <= tmp_5301;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_winfo_rd_ptr <= 3'h0;
-        else if (dsi2_winfo_fetch) dsi2_winfo_rd_ptr <= tmp_5302;
+        else if (dsi2_winfo_fetch) dsi2_winfo_rd_ptr <= tmp_5308;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_winfo_count <= 4'h0;
-        else dsi2_winfo_count <= tmp_5311;
+        else dsi2_winfo_count <= tmp_5317;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_winfo_out_valid <= 1'h0;
-        else dsi2_winfo_out_valid <= tmp_5314;
+        else dsi2_winfo_out_valid <= tmp_5320;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_binfo_wr_ptr <= 3'h0;
-        else if (dsi2_binfo_push) dsi2_binfo_wr_ptr <= tmp_5320;
+        else if (dsi2_binfo_push) dsi2_binfo_wr_ptr <= tmp_5326;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_binfo_rd_ptr <= 3'h0;
-        else if (dsi2_binfo_fetch) dsi2_binfo_rd_ptr <= tmp_5327;
+        else if (dsi2_binfo_fetch) dsi2_binfo_rd_ptr <= tmp_5333;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_binfo_count <= 4'h0;
-        else dsi2_binfo_count <= tmp_5336;
+        else dsi2_binfo_count <= tmp_5342;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_binfo_out_valid <= 1'h0;
-        else dsi2_binfo_out_valid <= tmp_5339;
+        else dsi2_binfo_out_valid <= tmp_5345;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_wbeat <= 4'h0;
-        else dsi2_wbeat <= tmp_5345;
+        else dsi2_wbeat <= tmp_5351;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_w_valid <= 1'h0;
-        else dsi2_w_valid <= tmp_5356;
+        else dsi2_w_valid <= tmp_5362;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_w_skid_valid <= 1'h0;
-        else dsi2_w_skid_valid <= tmp_5360;
+        else dsi2_w_skid_valid <= tmp_5366;
     end
-    always @(posedge aclk) if (tmp_5353) dsi2_w_data <= tmp_5363;
-    always @(posedge aclk) if (tmp_5358) dsi2_w_skid_data <= vr2_wd_data;
-    always @(posedge aclk) if (tmp_5353) dsi2_w_strb <= tmp_5365;
-    always @(posedge aclk) if (tmp_5358) dsi2_w_skid_strb <= 8'hff;
-    always @(posedge aclk) if (tmp_5353) dsi2_w_last <= tmp_5367;
-    always @(posedge aclk) if (tmp_5358) dsi2_w_skid_last <= dsi2_wlast;
+    always @(posedge aclk) if (tmp_5359) dsi2_w_data <= tmp_5369;
+    always @(posedge aclk) if (tmp_5364) dsi2_w_skid_data <= vr2_wd_data;
+    always @(posedge aclk) if (tmp_5359) dsi2_w_strb <= tmp_5371;
+    always @(posedge aclk) if (tmp_5364) dsi2_w_skid_strb <= 8'hff;
+    always @(posedge aclk) if (tmp_5359) dsi2_w_last <= tmp_5373;
+    always @(posedge aclk) if (tmp_5364) dsi2_w_skid_last <= dsi2_wlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_b_valid <= 1'h0;
-        else dsi2_b_valid <= tmp_5378;
+        else dsi2_b_valid <= tmp_5384;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_b_skid_valid <= 1'h0;
-        else dsi2_b_skid_valid <= tmp_5382;
+        else dsi2_b_skid_valid <= tmp_5388;
     end
-    always @(posedge aclk) if (tmp_5375) dsi2_b_resp <= tmp_5385;
-    always @(posedge aclk) if (tmp_5380) dsi2_b_skid_resp <= m_axi_dsi2_bresp;
+    always @(posedge aclk) if (tmp_5381) dsi2_b_resp <= tmp_5391;
+    always @(posedge aclk) if (tmp_5386) dsi2_b_skid_resp <= m_axi_dsi2_bresp;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_werr <= 1'h0;
-        else dsi2_werr <= tmp_5392;
+        else dsi2_werr <= tmp_5398;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_beat <= 2'h0;
-        else vr2_beat <= tmp_5397;
+        else vr2_beat <= tmp_5403;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wfork_taken0 <= 1'h0;
-        else vr2_wfork_taken0 <= tmp_5400;
+        else vr2_wfork_taken0 <= tmp_5406;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wfork_taken1 <= 1'h0;
-        else vr2_wfork_taken1 <= tmp_5403;
+        else vr2_wfork_taken1 <= tmp_5409;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_active <= 1'h0;
-        else vr3_clr_active <= tmp_5409;
+        else vr3_clr_active <= tmp_5415;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_reqs <= 32'h0;
-        else vr3_clr_reqs <= tmp_5416;
+        else vr3_clr_reqs <= tmp_5422;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_beats <= 32'h0;
-        else vr3_clr_beats <= tmp_5423;
+        else vr3_clr_beats <= tmp_5429;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_resps <= 32'h0;
-        else vr3_clr_resps <= tmp_5429;
+        else vr3_clr_resps <= tmp_5435;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_addr <= 32'h0;
-        else vr3_clr_addr <= tmp_5438;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr3_head <= 4'h0;
-        else vr3_head <= tmp_5445;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr3_tail <= 4'h0;
-        else vr3_tail <= tmp_5451;
+        else vr3_clr_addr <= tmp_5444;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_count <= 5'h0;
-        else vr3_count <= tmp_5462;
+        else vr3_count <= tmp_5458;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr3_head <= 4'h0;
+        else vr3_head <= tmp_5463;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr3_tail <= 4'h0;
+        else vr3_tail <= tmp_5468;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_0 <= 19'h0;
-        else vr3_wblk_0 <= tmp_5468;
+        else vr3_wblk_0 <= tmp_5474;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_0 <= 1'h0;
-        else vr3_wv_0 <= tmp_5470;
+        else vr3_wv_0 <= tmp_5476;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_1 <= 19'h0;
-        else vr3_wblk_1 <= tmp_5476;
+        else vr3_wblk_1 <= tmp_5482;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_1 <= 1'h0;
-        else vr3_wv_1 <= tmp_5478;
+        else vr3_wv_1 <= tmp_5484;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_2 <= 19'h0;
-        else vr3_wblk_2 <= tmp_5484;
+        else vr3_wblk_2 <= tmp_5490;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_2 <= 1'h0;
-        else vr3_wv_2 <= tmp_5486;
+        else vr3_wv_2 <= tmp_5492;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_3 <= 19'h0;
-        else vr3_wblk_3 <= tmp_5492;
+        else vr3_wblk_3 <= tmp_5498;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_3 <= 1'h0;
-        else vr3_wv_3 <= tmp_5494;
+        else vr3_wv_3 <= tmp_5500;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_4 <= 19'h0;
-        else vr3_wblk_4 <= tmp_5500;
+        else vr3_wblk_4 <= tmp_5506;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_4 <= 1'h0;
-        else vr3_wv_4 <= tmp_5502;
+        else vr3_wv_4 <= tmp_5508;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_5 <= 19'h0;
-        else vr3_wblk_5 <= tmp_5508;
+        else vr3_wblk_5 <= tmp_5514;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_5 <= 1'h0;
-        else vr3_wv_5 <= tmp_5510;
+        else vr3_wv_5 <= tmp_5516;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_6 <= 19'h0;
-        else vr3_wblk_6 <= tmp_5516;
+        else vr3_wblk_6 <= tmp_5522;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_6 <= 1'h0;
-        else vr3_wv_6 <= tmp_5518;
+        else vr3_wv_6 <= tmp_5524;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_7 <= 19'h0;
-        else vr3_wblk_7 <= tmp_5524;
+        else vr3_wblk_7 <= tmp_5530;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_7 <= 1'h0;
-        else vr3_wv_7 <= tmp_5526;
+        else vr3_wv_7 <= tmp_5532;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_8 <= 19'h0;
-        else vr3_wblk_8 <= tmp_5532;
+        else vr3_wblk_8 <= tmp_5538;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_8 <= 1'h0;
-        else vr3_wv_8 <= tmp_5534;
+        else vr3_wv_8 <= tmp_5540;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_9 <= 19'h0;
-        else vr3_wblk_9 <= tmp_5540;
+        else vr3_wblk_9 <= tmp_5546;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_9 <= 1'h0;
-        else vr3_wv_9 <= tmp_5542;
+        else vr3_wv_9 <= tmp_5548;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_10 <= 19'h0;
-        else vr3_wblk_10 <= tmp_5548;
+        else vr3_wblk_10 <= tmp_5554;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_10 <= 1'h0;
-        else vr3_wv_10 <= tmp_5550;
+        else vr3_wv_10 <= tmp_5556;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_11 <= 19'h0;
-        else vr3_wblk_11 <= tmp_5556;
+        else vr3_wblk_11 <= tmp_5562;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_11 <= 1'h0;
-        else vr3_wv_11 <= tmp_5558;
+        else vr3_wv_11 <= tmp_5564;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_12 <= 19'h0;
-        else vr3_wblk_12 <= tmp_5564;
+        else vr3_wblk_12 <= tmp_5570;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_12 <= 1'h0;
-        else vr3_wv_12 <= tmp_5566;
+        else vr3_wv_12 <= tmp_5572;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_13 <= 19'h0;
-        else vr3_wblk_13 <= tmp_5572;
+        else vr3_wblk_13 <= tmp_5578;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_13 <= 1'h0;
-        else vr3_wv_13 <= tmp_5574;
+        else vr3_wv_13 <= tmp_5580;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_14 <= 19'h0;
-        else vr3_wblk_14 <= tmp_5580;
+        else vr3_wblk_14 <= tmp_5586;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_14 <= 1'h0;
-        else vr3_wv_14 <= tmp_5582;
+        else vr3_wv_14 <= tmp_5588;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_15 <= 19'h0;
-        else vr3_wblk_15 <= tmp_5588;
+        else vr3_wblk_15 <= tmp_5594;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_15 <= 1'h0;
-        else vr3_wv_15 <= tmp_5590;
+        else vr3_wv_15 <= tmp_5596;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_fork_taken0 <= 1'h0;
-        else vr3_fork_taken0 <= tmp_5595;
+        else vr3_fork_taken0 <= tmp_5601;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_fork_taken1 <= 1'h0;
-        else vr3_fork_taken1 <= tmp_5598;
+        else vr3_fork_taken1 <= tmp_5604;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_pend_wr_ptr <= 4'h0;
-        else if (vr3_pend_push) vr3_pend_wr_ptr <= tmp_5604;
+        else if (vr3_pend_push) vr3_pend_wr_ptr <= tmp_5610;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_pend_rd_ptr <= 4'h0;
-        else if (vr3_pend_fetch) vr3_pend_rd_ptr <= tmp_5611;
+        else if (vr3_pend_fetch) vr3_pend_rd_ptr <= tmp_5617;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_pend_count <= 5'h0;
-        else vr3_pend_count <= tmp_5620;
+        else vr3_pend_count <= tmp_5626;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_pend_out_valid <= 1'h0;
-        else vr3_pend_out_valid <= tmp_5623;
+        else vr3_pend_out_valid <= tmp_5629;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rd_busy <= 1'h0;
-        else dsi3_rd_busy <= tmp_5627;
+        else dsi3_rd_busy <= tmp_5633;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rd_addr <= 32'h0;
-        else dsi3_rd_addr <= tmp_5642;
+        else dsi3_rd_addr <= tmp_5648;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rd_rem <= 4'h0;
-        else dsi3_rd_rem <= tmp_5650;
+        else dsi3_rd_rem <= tmp_5656;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_ar_valid <= 1'h0;
-        else dsi3_ar_valid <= tmp_5661;
+        else dsi3_ar_valid <= tmp_5667;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_ar_skid_valid <= 1'h0;
-        else dsi3_ar_skid_valid <= tmp_5665;
+        else dsi3_ar_skid_valid <= tmp_5671;
     end
-    always @(posedge aclk) if (tmp_5658) dsi3_ar_addr <= tmp_5667;
-    always @(posedge aclk) if (tmp_5663) dsi3_ar_skid_addr <= dsi3_rd_addr;
-    always @(posedge aclk) if (tmp_5658) dsi3_ar_len <= tmp_5670;
-    always @(posedge aclk) if (tmp_5663) dsi3_ar_skid_len <= tmp_5669;
+    always @(posedge aclk) if (tmp_5664) dsi3_ar_addr <= tmp_5673;
+    always @(posedge aclk) if (tmp_5669) dsi3_ar_skid_addr <= dsi3_rd_addr;
+    always @(posedge aclk) if (tmp_5664) dsi3_ar_len <= tmp_5676;
+    always @(posedge aclk) if (tmp_5669) dsi3_ar_skid_len <= tmp_5675;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rinfo_wr_ptr <= 3'h0;
-        else if (dsi3_rinfo_push) dsi3_rinfo_wr_ptr <= tmp_5676;
+        else if (dsi3_rinfo_push) dsi3_rinfo_wr_ptr <= tmp_5682;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rinfo_rd_ptr <= 3'h0;
-        else if (dsi3_rinfo_fetch) dsi3_rinfo_rd_ptr <= tmp_5683;
+        else if (dsi3_rinfo_fetch) dsi3_rinfo_rd_ptr <= tmp_5689;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rinfo_count <= 4'h0;
-        else dsi3_rinfo_count <= tmp_5692;
+        else dsi3_rinfo_count <= tmp_5698;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rinfo_out_valid <= 1'h0;
-        else dsi3_rinfo_out_valid <= tmp_5695;
+        else dsi3_rinfo_out_valid <= tmp_5701;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_r_valid <= 1'h0;
-        else dsi3_r_valid <= tmp_5706;
+        else dsi3_r_valid <= tmp_5712;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_r_skid_valid <= 1'h0;
-        else dsi3_r_skid_valid <= tmp_5710;
+        else dsi3_r_skid_valid <= tmp_5716;
     end
-    always @(posedge aclk) if (tmp_5703) dsi3_r_data <= tmp_5713;
-    always @(posedge aclk) if (tmp_5708) dsi3_r_skid_data <= m_axi_dsi3_rdata;
-    always @(posedge aclk) if (tmp_5703) dsi3_r_resp <= tmp_5716;
-    always @(posedge aclk) if (tmp_5708) dsi3_r_skid_resp <= m_axi_dsi3_rresp;
-    always @(posedge aclk) if (tmp_5703) dsi3_r_last <= tmp_5719;
-    always @(posedge aclk) if (tmp_5708) dsi3_r_skid_last <= m_axi_dsi3_rlast;
+    always @(posedge aclk) if (tmp_5709) dsi3_r_data <= tmp_5719;
+    always @(posedge aclk) if (tmp_5714) dsi3_r_skid_data <= m_axi_dsi3_rdata;
+    always @(posedge aclk) if (tmp_5709) dsi3_r_resp <= tmp_5722;
+    always @(posedge aclk) if (tmp_5714) dsi3_r_skid_resp <= m_axi_dsi3_rresp;
+    always @(posedge aclk) if (tmp_5709) dsi3_r_last <= tmp_5725;
+    always @(posedge aclk) if (tmp_5714) dsi3_r_skid_last <= m_axi_dsi3_rlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_wr_busy <= 1'h0;
-        else dsi3_wr_busy <= tmp_5724;
+        else dsi3_wr_busy <= tmp_5730;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_wr_addr <= 32'h0;
-        else dsi3_wr_addr <= tmp_5736;
+        else dsi3_wr_addr <= tmp_5742;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_wr_rem <= 4'h0;
-        else dsi3_wr_rem <= tmp_5745;
+        else dsi3_wr_rem <= tmp_5751;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_aw_valid <= 1'h0;
-        else dsi3_aw_valid <= tmp_5756;
+        else dsi3_aw_valid <= tmp_5762;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_aw_skid_valid <= 1'h0;
-        else dsi3_aw_skid_valid <= tmp_5760;
+        else dsi3_aw_skid_valid <= tmp_5766;
     end
-    always @(posedge aclk) if (tmp_5753) dsi3_aw_addr <= tmp_5762;
-    always @(posedge aclk) if (tmp_5758) dsi3_aw_skid_addr <= dsi3_wr_addr;
-    always @(posedge aclk) if (tmp_5753) dsi3_aw_len <= tmp_5765;
-    always @(posedge aclk) if (tmp_5758) dsi3_aw_skid_len <= tmp_5764;
+    always @(posedge aclk) if (tmp_5759) dsi3_aw_addr <= tmp_5768;
+    always @(posedge aclk) if (tmp_5764) dsi3_aw_skid_addr <= dsi3_wr_addr;
+    always @(posedge aclk) if (tmp_5759) dsi3_aw_len <= tmp_5771;
+    always @(posedge aclk) if (tmp_5764) dsi3_aw_skid_len <= tmp_5770;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_winfo_wr_ptr <= 3'h0;
-        else if (dsi3_winfo_push) dsi3_winfo_wr_ptr <= tmp_5771;
+        else if (dsi3_winfo_push) dsi3_winfo_wr_ptr <= tmp_5777;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_winfo_rd_ptr <= 3'h0;
-        else if (dsi3_winfo_fetch) dsi3_winfo_rd_ptr <= tmp_5778;
+        else if (dsi3_winfo_fetch) dsi3_winfo_rd_ptr <= tmp_5784;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_winfo_count <= 4'h0;
-        else dsi3_winfo_count <= tmp_5787;
+        else dsi3_winfo_count <= tmp_5793;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_winfo_out_valid <= 1'h0;
-        else dsi3_winfo_out_valid <= tmp_5790;
+        else dsi3_winfo_out_valid <= tmp_5796;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_binfo_wr_ptr <= 3'h0;
-        else if (dsi3_binfo_push) dsi3_binfo_wr_ptr <= tmp_5796;
+        else if (dsi3_binfo_push) dsi3_binfo_wr_ptr <= tmp_5802;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_binfo_rd_ptr <= 3'h0;
-        else if (dsi3_binfo_fetch) dsi3_binfo_rd_ptr <= tmp_5803;
+        else if (dsi3_binfo_fetch) dsi3_binfo_rd_ptr <= tmp_5809;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_binfo_count <= 4'h0;
-        else dsi3_binfo_count <= tmp_5812;
+        else dsi3_binfo_count <= tmp_5818;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_binfo_out_valid <= 1'h0;
-        else dsi3_binfo_out_valid <= tmp_5815;
+        else dsi3_binfo_out_valid <= tmp_5821;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_wbeat <= 4'h0;
-        else dsi3_wbeat <= tmp_5821;
+        else dsi3_wbeat <= tmp_5827;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_w_valid <= 1'h0;
-        else dsi3_w_valid <= tmp_5832;
+        else dsi3_w_valid <= tmp_5838;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_w_skid_valid <= 1'h0;
-        else dsi3_w_skid_valid <= tmp_5836;
+        else dsi3_w_skid_valid <= tmp_5842;
     end
-    always @(posedge aclk) if (tmp_5829) dsi3_w_data <= tmp_5839;
-    always @(posedge aclk) if (tmp_5834) dsi3_w_skid_data <= vr3_wd_data;
-    always @(posedge aclk) if (tmp_5829) dsi3_w_strb <= tmp_5841;
-    always @(posedge aclk) if (tmp_5834) dsi3_w_skid_strb <= 8'hff;
-    always @(posedge aclk) if (tmp_5829) dsi3_w_last <= tmp_5843;
-    always @(posedge aclk) if (tmp_5834) dsi3_w_skid_last <= dsi3_wlast;
+    always @(posedge aclk) if (tmp_5835) dsi3_w_data <= tmp_5845;
+    always @(posedge aclk) if (tmp_5840) dsi3_w_skid_data <= vr3_wd_data;
+    always @(posedge aclk) if (tmp_5835) dsi3_w_strb <= tmp_5847;
+    always @(posedge aclk) if (tmp_5840) dsi3_w_skid_strb <= 8'hff;
+    always @(posedge aclk) if (tmp_5835) dsi3_w_last <= tmp_5849;
+    always @(posedge aclk) if (tmp_5840) dsi3_w_skid_last <= dsi3_wlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_b_valid <= 1'h0;
-        else dsi3_b_valid <= tmp_5854;
+        else dsi3_b_valid <= tmp_5860;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_b_skid_valid <= 1'h0;
-        else dsi3_b_skid_valid <= tmp_5858;
+        else dsi3_b_skid_valid <= tmp_5864;
     end
-    always @(posedge aclk) if (tmp_5851) dsi3_b_resp <= tmp_5861;
-    always @(posedge aclk) if (tmp_5856) dsi3_b_skid_resp <= m_axi_dsi3_bresp;
+    always @(posedge aclk) if (tmp_5857) dsi3_b_resp <= tmp_5867;
+    always @(posedge aclk) if (tmp_5862) dsi3_b_skid_resp <= m_axi_dsi3_bresp;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_werr <= 1'h0;
-        else dsi3_werr <= tmp_5868;
+        else dsi3_werr <= tmp_5874;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_beat <= 2'h0;
-        else vr3_beat <= tmp_5873;
+        else vr3_beat <= tmp_5879;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wfork_taken0 <= 1'h0;
-        else vr3_wfork_taken0 <= tmp_5876;
+        else vr3_wfork_taken0 <= tmp_5882;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wfork_taken1 <= 1'h0;
-        else vr3_wfork_taken1 <= tmp_5879;
+        else vr3_wfork_taken1 <= tmp_5885;
     end
     always @(posedge aclk) begin
         if (!aresetn) packets_done_q <= 32'h0;
-        else packets_done_q <= tmp_5884;
+        else packets_done_q <= tmp_5890;
     end
     always @(posedge aclk) begin
         if (!aresetn) nonpositive_w_q <= 32'h0;
-        else nonpositive_w_q <= tmp_5890;
+        else nonpositive_w_q <= tmp_5896;
     end
     always @(posedge aclk) begin
         if (!aresetn) canonical_out_of_range_q <= 32'h0;
-        else canonical_out_of_range_q <= tmp_5896;
+        else canonical_out_of_range_q <= tmp_5902;
     end
     always @(posedge aclk) begin
         if (!aresetn) framing_errors_q <= 32'h0;
-        else framing_errors_q <= tmp_5902;
+        else framing_errors_q <= tmp_5908;
     end
     always @(posedge aclk) begin
         if (!aresetn) last_packet_cycles_q <= 32'h0;
-        else last_packet_cycles_q <= tmp_5908;
+        else last_packet_cycles_q <= tmp_5914;
     end
     always @(posedge aclk) begin
         if (!aresetn) last_cp_cycles_q <= 32'h0;
-        else last_cp_cycles_q <= tmp_5910;
+        else last_cp_cycles_q <= tmp_5916;
     end
     always @(posedge aclk) begin
         if (!aresetn) last_pp_cycles_q <= 32'h0;
-        else last_pp_cycles_q <= tmp_5912;
+        else last_pp_cycles_q <= tmp_5918;
     end
     always @(posedge aclk) begin
         if (!aresetn) packet_cycles_q <= 32'h0;
-        else packet_cycles_q <= tmp_5915;
+        else packet_cycles_q <= tmp_5921;
     end
     always @(posedge aclk) begin
         if (!aresetn) votes_q <= 48'h0;
-        else votes_q <= tmp_5922;
+        else votes_q <= tmp_5928;
     end
     always @(posedge aclk) begin
         if (!aresetn) block_updates_q <= 48'h0;
-        else block_updates_q <= tmp_5928;
+        else block_updates_q <= tmp_5934;
     end
     always @(posedge aclk) begin
         if (!aresetn) block_rmws_q <= 48'h0;
-        else block_rmws_q <= tmp_5949;
+        else block_rmws_q <= tmp_5955;
     end
     always @(posedge aclk) begin
         if (!aresetn) axi_errors_q <= 32'h0;
-        else axi_errors_q <= tmp_5997;
+        else axi_errors_q <= tmp_6003;
     end
     always @(posedge aclk) begin
         if (!aresetn) last_clear_cycles_q <= 32'h0;
-        else last_clear_cycles_q <= tmp_6002;
+        else last_clear_cycles_q <= tmp_6008;
     end
     always @(posedge aclk) begin
         if (!aresetn) flush_cycles_q <= 32'h0;
-        else flush_cycles_q <= tmp_6009;
+        else flush_cycles_q <= tmp_6015;
     end
     always @(posedge aclk) begin
-        if (buf_h_write) buf_h_mem[tmp_6011] <= tmp_6038;
+        if (buf_h_write) buf_h_mem[tmp_6017] <= tmp_6044;
     end
     always @(posedge aclk) begin
-        if (buf_h_read_fire) buf_h_rdata <= buf_h_mem[tmp_6040];
+        if (buf_h_read_fire) buf_h_rdata <= buf_h_mem[tmp_6046];
     end
     always @(posedge aclk) begin
-        if (buf_p_write) buf_p_mem[tmp_6042] <= tmp_6049;
+        if (buf_p_write) buf_p_mem[tmp_6048] <= tmp_6055;
     end
     always @(posedge aclk) begin
-        if (buf_p_read_fire) buf_p_rdata <= buf_p_mem[tmp_6051];
+        if (buf_p_read_fire) buf_p_rdata <= buf_p_mem[tmp_6057];
     end
     always @(posedge aclk) begin
-        if (buf_e_write) buf_e_mem[tmp_6054] <= tmp_6064;
+        if (buf_e_write) buf_e_mem[tmp_6060] <= tmp_6070;
     end
     always @(posedge aclk) begin
-        if (buf_e_read_fire) buf_e_rdata <= buf_e_mem[tmp_6066];
+        if (buf_e_read_fire) buf_e_rdata <= buf_e_mem[tmp_6072];
     end
     always @(posedge aclk) begin
-        if (buf_i_write) buf_i_mem[tmp_6069] <= tmp_6076;
+        if (buf_i_write) buf_i_mem[tmp_6075] <= tmp_6082;
     end
     always @(posedge aclk) begin
-        if (buf_i_read_fire) buf_i_rdata <= buf_i_mem[tmp_6078];
+        if (buf_i_read_fire) buf_i_rdata <= buf_i_mem[tmp_6084];
     end
     always @(posedge aclk) begin
-        if (cp_info_push) cp_info_mem[cp_info_wr_ptr] <= tmp_6081;
+        if (cp_info_push) cp_info_mem[cp_info_wr_ptr] <= tmp_6087;
     end
     always @(posedge aclk) begin
         if (cp_info_fetch) cp_info_rdata <= cp_info_mem[cp_info_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (pp_votes_push) pp_votes_mem[pp_votes_wr_ptr] <= tmp_6121;
+        if (pp_votes_push) pp_votes_mem[pp_votes_wr_ptr] <= tmp_6127;
     end
     always @(posedge aclk) begin
         if (pp_votes_fetch) pp_votes_rdata <= pp_votes_mem[pp_votes_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (tmp_6122) vc_lines[tmp_6123] <= tmp_6124;
+        if (tmp_6128) vc_lines[tmp_6129] <= tmp_6130;
     end
     always @(posedge aclk) begin
-        if (tmp_6125) vc_rd <= vc_lines[tmp_3778];
+        if (tmp_6131) vc_rd <= vc_lines[tmp_3784];
     end
     always @(posedge aclk) begin
-        if (vc_evq_push) vc_evq_mem[vc_evq_wr_ptr] <= tmp_6128;
+        if (vc_evq_push) vc_evq_mem[vc_evq_wr_ptr] <= tmp_6134;
     end
     always @(posedge aclk) begin
         if (vc_evq_fetch) vc_evq_rdata <= vc_evq_mem[vc_evq_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vu_pq0_push) vu_pq0_mem[vu_pq0_wr_ptr] <= tmp_6130;
+        if (vu_pq0_push) vu_pq0_mem[vu_pq0_wr_ptr] <= tmp_6136;
     end
     always @(posedge aclk) begin
         if (vu_pq0_fetch) vu_pq0_rdata <= vu_pq0_mem[vu_pq0_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vu_pq1_push) vu_pq1_mem[vu_pq1_wr_ptr] <= tmp_6130;
+        if (vu_pq1_push) vu_pq1_mem[vu_pq1_wr_ptr] <= tmp_6136;
     end
     always @(posedge aclk) begin
         if (vu_pq1_fetch) vu_pq1_rdata <= vu_pq1_mem[vu_pq1_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vu_pq2_push) vu_pq2_mem[vu_pq2_wr_ptr] <= tmp_6130;
+        if (vu_pq2_push) vu_pq2_mem[vu_pq2_wr_ptr] <= tmp_6136;
     end
     always @(posedge aclk) begin
         if (vu_pq2_fetch) vu_pq2_rdata <= vu_pq2_mem[vu_pq2_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vu_pq3_push) vu_pq3_mem[vu_pq3_wr_ptr] <= tmp_6130;
+        if (vu_pq3_push) vu_pq3_mem[vu_pq3_wr_ptr] <= tmp_6136;
     end
     always @(posedge aclk) begin
         if (vu_pq3_fetch) vu_pq3_rdata <= vu_pq3_mem[vu_pq3_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vr0_pend_push) vr0_pend_mem[vr0_pend_wr_ptr] <= tmp_6132;
+        if (vr0_pend_push) vr0_pend_mem[vr0_pend_wr_ptr] <= tmp_6138;
     end
     always @(posedge aclk) begin
         if (vr0_pend_fetch) vr0_pend_rdata <= vr0_pend_mem[vr0_pend_rd_ptr];
@@ -9255,7 +9262,7 @@ module eventor_davis_eventor (
         if (dsi0_binfo_fetch) dsi0_binfo_rdata <= dsi0_binfo_mem[dsi0_binfo_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vr1_pend_push) vr1_pend_mem[vr1_pend_wr_ptr] <= tmp_6134;
+        if (vr1_pend_push) vr1_pend_mem[vr1_pend_wr_ptr] <= tmp_6140;
     end
     always @(posedge aclk) begin
         if (vr1_pend_fetch) vr1_pend_rdata <= vr1_pend_mem[vr1_pend_rd_ptr];
@@ -9279,7 +9286,7 @@ module eventor_davis_eventor (
         if (dsi1_binfo_fetch) dsi1_binfo_rdata <= dsi1_binfo_mem[dsi1_binfo_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vr2_pend_push) vr2_pend_mem[vr2_pend_wr_ptr] <= tmp_6136;
+        if (vr2_pend_push) vr2_pend_mem[vr2_pend_wr_ptr] <= tmp_6142;
     end
     always @(posedge aclk) begin
         if (vr2_pend_fetch) vr2_pend_rdata <= vr2_pend_mem[vr2_pend_rd_ptr];
@@ -9303,7 +9310,7 @@ module eventor_davis_eventor (
         if (dsi2_binfo_fetch) dsi2_binfo_rdata <= dsi2_binfo_mem[dsi2_binfo_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vr3_pend_push) vr3_pend_mem[vr3_pend_wr_ptr] <= tmp_6138;
+        if (vr3_pend_push) vr3_pend_mem[vr3_pend_wr_ptr] <= tmp_6144;
     end
     always @(posedge aclk) begin
         if (vr3_pend_fetch) vr3_pend_rdata <= vr3_pend_mem[vr3_pend_rd_ptr];
@@ -9331,9 +9338,9 @@ module eventor_davis_eventor (
         .aclk(aclk),
         .aresetn(aresetn),
         .ce(1'h1),
-        .valid(tmp_6140),
-        .x(tmp_3000),
-        .y(tmp_6142),
+        .valid(tmp_6146),
+        .x(tmp_3006),
+        .y(tmp_6148),
         .h00(cp_h00),
         .h01(cp_h01),
         .h02(cp_h02),
@@ -9355,9 +9362,9 @@ module eventor_davis_eventor (
         .aclk(aclk),
         .aresetn(aresetn),
         .ce(1'h1),
-        .in_valid(tmp_6156),
-        .x0(tmp_6158),
-        .y0(tmp_6160),
+        .in_valid(tmp_6162),
+        .x0(tmp_6164),
+        .y0(tmp_6166),
         .z(pp_z),
         .phi_a_0(pp_phi_0_a),
         .phi_bx_0(pp_phi_0_bx),
@@ -9426,6 +9433,6 @@ module eventor_davis_eventor (
     );
 
     // Bits nothing reads, gathered so that lint has nothing to report
-    wire unused_bits = &{1'b0, dsi_base[4:0], buf_h_overflow, buf_h_frame_len, buf_p_overflow, buf_p_frame_len[6:0], buf_i_overflow, pp_rows_ready, pp_votes_rdata[22:0], pp_votes_rdata[46:24], pp_votes_rdata[70:48], pp_votes_rdata[94:72], pp_votes_rdata[118:96], pp_votes_rdata[142:120], pp_votes_rdata[166:144], pp_votes_rdata[190:168], vc_ev_ready, vr0_wreq_addr[2:0], vr1_wreq_addr[2:0], vr2_wreq_addr[2:0], vr3_wreq_addr[2:0], tmp_167[11], tmp_207[3], tmp_241[7], tmp_252[11], tmp_291[5], tmp_840[5], tmp_1012[3], tmp_1040[3], tmp_1068[3], tmp_1096[3], tmp_1235[5], tmp_1263[8:4], tmp_1283[4], tmp_1320[8:4], tmp_1340[4], tmp_1358[4], tmp_1502[27], tmp_1638[5], tmp_1665[8:4], tmp_1685[4], tmp_1722[8:4], tmp_1742[4], tmp_1760[4], tmp_1896[27], tmp_2029[5], tmp_2056[8:4], tmp_2076[4], tmp_2113[8:4], tmp_2133[4], tmp_2151[4], tmp_2287[27], tmp_2420[5], tmp_2447[8:4], tmp_2467[4], tmp_2504[8:4], tmp_2524[4], tmp_2542[4], tmp_2678[27], tmp_2750[22:0], tmp_2753[6], tmp_2756[22:0], tmp_2759[6], tmp_2762[22:0], tmp_2765[6], tmp_2768[22:0], tmp_2771[6], tmp_2774[22:0], tmp_2777[6], tmp_2780[22:0], tmp_2783[6], tmp_2786[22:0], tmp_2789[6], tmp_2792[22:0], tmp_2795[6], tmp_2839[7], tmp_2852[2], tmp_2900[1], tmp_2922[7], tmp_2945[11], tmp_2972[10], tmp_3036[16], tmp_3039[16], tmp_3047[16], tmp_3050[16], tmp_3056[32], tmp_3063[11], tmp_3086[2], tmp_3093[2], tmp_3098[3], tmp_3103[3], tmp_3129[3], tmp_3137[10], tmp_3144[6], tmp_3149[6], tmp_3159[6], tmp_3163[8:5], tmp_3205[32], tmp_3227[32], tmp_3244[4], tmp_3251[4], tmp_3256[5], tmp_3261[5], tmp_3323[20:19], tmp_3372[20:19], tmp_3422[20:19], tmp_3472[20:19], tmp_3522[20:19], tmp_3573[20:19], tmp_3624[20:19], tmp_3674[20:19], tmp_3714[12], tmp_3728[12], tmp_3737[13], tmp_3744[13], tmp_3748[14:13], tmp_3753[4], tmp_3760[4], tmp_3764[5], tmp_3768[5], tmp_3785[4], tmp_3789[4], tmp_3793[4], tmp_3797[4], tmp_3801[4], tmp_3805[4], tmp_3809[4], tmp_3813[4], tmp_3817[4], tmp_3821[4], tmp_3825[4], tmp_3829[4], tmp_3833[4], tmp_3837[4], tmp_3841[4], tmp_3845[4], tmp_3871[2], tmp_3878[2], tmp_3882[3], tmp_3886[3], tmp_3896[2], tmp_3903[2], tmp_3907[3], tmp_3911[3], tmp_3921[2], tmp_3928[2], tmp_3932[3], tmp_3936[3], tmp_3946[2], tmp_3953[2], tmp_3957[3], tmp_3961[3], tmp_3979[32], tmp_3987[32], tmp_3993[32], tmp_4000[32], tmp_4005[32], tmp_4013[4], tmp_4019[4], tmp_4031[6:5], tmp_4172[4], tmp_4179[4], tmp_4183[5], tmp_4187[5], tmp_4199[27], tmp_4201[2:0], tmp_4209[32], tmp_4217[5:4], tmp_4244[3], tmp_4251[3], tmp_4255[4], tmp_4260[4], tmp_4304[32], tmp_4313[5:4], tmp_4340[3], tmp_4347[3], tmp_4351[4], tmp_4355[4], tmp_4365[3], tmp_4372[3], tmp_4376[4], tmp_4380[4], tmp_4389[4], tmp_4442[2], tmp_4461[32], tmp_4468[32], tmp_4474[32], tmp_4480[32], tmp_4483[32], tmp_4491[4], tmp_4497[4], tmp_4509[6:5], tmp_4650[4], tmp_4657[4], tmp_4661[5], tmp_4665[5], tmp_4677[27], tmp_4679[2:0], tmp_4687[32], tmp_4695[5:4], tmp_4722[3], tmp_4729[3], tmp_4733[4], tmp_4737[4], tmp_4781[32], tmp_4790[5:4], tmp_4817[3], tmp_4824[3], tmp_4828[4], tmp_4832[4], tmp_4842[3], tmp_4849[3], tmp_4853[4], tmp_4857[4], tmp_4866[4], tmp_4918[2], tmp_4937[32], tmp_4944[32], tmp_4950[32], tmp_4956[32], tmp_4959[32], tmp_4967[4], tmp_4973[4], tmp_4985[6:5], tmp_5126[4], tmp_5133[4], tmp_5137[5], tmp_5141[5], tmp_5153[27], tmp_5155[2:0], tmp_5163[32], tmp_5171[5:4], tmp_5198[3], tmp_5205[3], tmp_5209[4], tmp_5213[4], tmp_5257[32], tmp_5266[5:4], tmp_5293[3], tmp_5300[3], tmp_5304[4], tmp_5308[4], tmp_5318[3], tmp_5325[3], tmp_5329[4], tmp_5333[4], tmp_5342[4], tmp_5394[2], tmp_5413[32], tmp_5420[32], tmp_5426[32], tmp_5432[32], tmp_5435[32], tmp_5443[4], tmp_5449[4], tmp_5461[6:5], tmp_5602[4], tmp_5609[4], tmp_5613[5], tmp_5617[5], tmp_5629[27], tmp_5631[2:0], tmp_5639[32], tmp_5647[5:4], tmp_5674[3], tmp_5681[3], tmp_5685[4], tmp_5689[4], tmp_5733[32], tmp_5742[5:4], tmp_5769[3], tmp_5776[3], tmp_5780[4], tmp_5784[4], tmp_5794[3], tmp_5801[3], tmp_5805[4], tmp_5809[4], tmp_5818[4], tmp_5870[2], tmp_5881[32], tmp_5887[32], tmp_5893[32], tmp_5899[32], tmp_5905[32], tmp_5920[48], tmp_5926[48], tmp_5932[3], tmp_5936[3], tmp_5940[3], tmp_5944[3], tmp_5947[48], tmp_5959[3], tmp_5970[3], tmp_5981[3], tmp_5992[3], tmp_5995[32], tmp_5999[32], tmp_6006[32], tmp_6079[32]};
+    wire unused_bits = &{1'b0, dsi_base[4:0], map_base[31:0], buf_h_overflow, buf_h_frame_len, buf_p_overflow, buf_p_frame_len[6:0], buf_i_overflow, pp_rows_ready, pp_votes_rdata[22:0], pp_votes_rdata[46:24], pp_votes_rdata[70:48], pp_votes_rdata[94:72], pp_votes_rdata[118:96], pp_votes_rdata[142:120], pp_votes_rdata[166:144], pp_votes_rdata[190:168], vc_ev_ready, vr0_wreq_addr[2:0], vr1_wreq_addr[2:0], vr2_wreq_addr[2:0], vr3_wreq_addr[2:0], tmp_167[11], tmp_207[3], tmp_241[7], tmp_252[11], tmp_291[5], tmp_840[5], tmp_1012[3], tmp_1040[3], tmp_1068[3], tmp_1096[3], tmp_1235[5], tmp_1263[8:4], tmp_1283[4], tmp_1320[8:4], tmp_1340[4], tmp_1358[4], tmp_1502[27], tmp_1638[5], tmp_1665[8:4], tmp_1685[4], tmp_1722[8:4], tmp_1742[4], tmp_1760[4], tmp_1896[27], tmp_2029[5], tmp_2056[8:4], tmp_2076[4], tmp_2113[8:4], tmp_2133[4], tmp_2151[4], tmp_2287[27], tmp_2420[5], tmp_2447[8:4], tmp_2467[4], tmp_2504[8:4], tmp_2524[4], tmp_2542[4], tmp_2678[27], tmp_2756[22:0], tmp_2759[6], tmp_2762[22:0], tmp_2765[6], tmp_2768[22:0], tmp_2771[6], tmp_2774[22:0], tmp_2777[6], tmp_2780[22:0], tmp_2783[6], tmp_2786[22:0], tmp_2789[6], tmp_2792[22:0], tmp_2795[6], tmp_2798[22:0], tmp_2801[6], tmp_2845[7], tmp_2858[2], tmp_2906[1], tmp_2928[7], tmp_2951[11], tmp_2978[10], tmp_3042[16], tmp_3045[16], tmp_3053[16], tmp_3056[16], tmp_3062[32], tmp_3069[11], tmp_3092[2], tmp_3099[2], tmp_3104[3], tmp_3109[3], tmp_3135[3], tmp_3143[10], tmp_3150[6], tmp_3155[6], tmp_3165[6], tmp_3169[8:5], tmp_3211[32], tmp_3233[32], tmp_3250[4], tmp_3257[4], tmp_3262[5], tmp_3267[5], tmp_3329[20:19], tmp_3378[20:19], tmp_3428[20:19], tmp_3478[20:19], tmp_3528[20:19], tmp_3579[20:19], tmp_3630[20:19], tmp_3680[20:19], tmp_3720[12], tmp_3734[12], tmp_3743[13], tmp_3750[13], tmp_3754[14:13], tmp_3759[4], tmp_3766[4], tmp_3770[5], tmp_3774[5], tmp_3791[4], tmp_3795[4], tmp_3799[4], tmp_3803[4], tmp_3807[4], tmp_3811[4], tmp_3815[4], tmp_3819[4], tmp_3823[4], tmp_3827[4], tmp_3831[4], tmp_3835[4], tmp_3839[4], tmp_3843[4], tmp_3847[4], tmp_3851[4], tmp_3877[2], tmp_3884[2], tmp_3888[3], tmp_3892[3], tmp_3902[2], tmp_3909[2], tmp_3913[3], tmp_3917[3], tmp_3927[2], tmp_3934[2], tmp_3938[3], tmp_3942[3], tmp_3952[2], tmp_3959[2], tmp_3963[3], tmp_3967[3], tmp_3985[32], tmp_3993[32], tmp_3999[32], tmp_4006[32], tmp_4011[32], tmp_4027[6:5], tmp_4031[4], tmp_4036[4], tmp_4178[4], tmp_4185[4], tmp_4189[5], tmp_4193[5], tmp_4205[27], tmp_4207[2:0], tmp_4215[32], tmp_4223[5:4], tmp_4250[3], tmp_4257[3], tmp_4261[4], tmp_4266[4], tmp_4310[32], tmp_4319[5:4], tmp_4346[3], tmp_4353[3], tmp_4357[4], tmp_4361[4], tmp_4371[3], tmp_4378[3], tmp_4382[4], tmp_4386[4], tmp_4395[4], tmp_4448[2], tmp_4467[32], tmp_4474[32], tmp_4480[32], tmp_4486[32], tmp_4489[32], tmp_4505[6:5], tmp_4509[4], tmp_4514[4], tmp_4656[4], tmp_4663[4], tmp_4667[5], tmp_4671[5], tmp_4683[27], tmp_4685[2:0], tmp_4693[32], tmp_4701[5:4], tmp_4728[3], tmp_4735[3], tmp_4739[4], tmp_4743[4], tmp_4787[32], tmp_4796[5:4], tmp_4823[3], tmp_4830[3], tmp_4834[4], tmp_4838[4], tmp_4848[3], tmp_4855[3], tmp_4859[4], tmp_4863[4], tmp_4872[4], tmp_4924[2], tmp_4943[32], tmp_4950[32], tmp_4956[32], tmp_4962[32], tmp_4965[32], tmp_4981[6:5], tmp_4985[4], tmp_4990[4], tmp_5132[4], tmp_5139[4], tmp_5143[5], tmp_5147[5], tmp_5159[27], tmp_5161[2:0], tmp_5169[32], tmp_5177[5:4], tmp_5204[3], tmp_5211[3], tmp_5215[4], tmp_5219[4], tmp_5263[32], tmp_5272[5:4], tmp_5299[3], tmp_5306[3], tmp_5310[4], tmp_5314[4], tmp_5324[3], tmp_5331[3], tmp_5335[4], tmp_5339[4], tmp_5348[4], tmp_5400[2], tmp_5419[32], tmp_5426[32], tmp_5432[32], tmp_5438[32], tmp_5441[32], tmp_5457[6:5], tmp_5461[4], tmp_5466[4], tmp_5608[4], tmp_5615[4], tmp_5619[5], tmp_5623[5], tmp_5635[27], tmp_5637[2:0], tmp_5645[32], tmp_5653[5:4], tmp_5680[3], tmp_5687[3], tmp_5691[4], tmp_5695[4], tmp_5739[32], tmp_5748[5:4], tmp_5775[3], tmp_5782[3], tmp_5786[4], tmp_5790[4], tmp_5800[3], tmp_5807[3], tmp_5811[4], tmp_5815[4], tmp_5824[4], tmp_5876[2], tmp_5887[32], tmp_5893[32], tmp_5899[32], tmp_5905[32], tmp_5911[32], tmp_5926[48], tmp_5932[48], tmp_5938[3], tmp_5942[3], tmp_5946[3], tmp_5950[3], tmp_5953[48], tmp_5965[3], tmp_5976[3], tmp_5987[3], tmp_5998[3], tmp_6001[32], tmp_6005[32], tmp_6012[32], tmp_6085[32]};
 endmodule
 `default_nettype wire

@@ -10,6 +10,7 @@ module eventor_davis_fast_eventor (
     input  wire start,
     input  wire clear,
     input  wire [31:0] dsi_base,
+    input  wire [31:0] map_base,
     input  wire [31:0] s_axis_packets_tdata,
     input  wire s_axis_packets_tvalid,
     output wire s_axis_packets_tready,
@@ -738,9 +739,9 @@ module eventor_davis_fast_eventor (
     reg  [31:0] vr0_clr_beats;
     reg  [31:0] vr0_clr_resps;
     reg  [31:0] vr0_clr_addr;
+    reg  [4:0] vr0_count;
     reg  [3:0] vr0_head;
     reg  [3:0] vr0_tail;
-    reg  [4:0] vr0_count;
     reg  [18:0] vr0_wblk_0;
     reg  vr0_wv_0;
     reg  [18:0] vr0_wblk_1;
@@ -921,9 +922,9 @@ module eventor_davis_fast_eventor (
     reg  [31:0] vr1_clr_beats;
     reg  [31:0] vr1_clr_resps;
     reg  [31:0] vr1_clr_addr;
+    reg  [4:0] vr1_count;
     reg  [3:0] vr1_head;
     reg  [3:0] vr1_tail;
-    reg  [4:0] vr1_count;
     reg  [18:0] vr1_wblk_0;
     reg  vr1_wv_0;
     reg  [18:0] vr1_wblk_1;
@@ -1104,9 +1105,9 @@ module eventor_davis_fast_eventor (
     reg  [31:0] vr2_clr_beats;
     reg  [31:0] vr2_clr_resps;
     reg  [31:0] vr2_clr_addr;
+    reg  [4:0] vr2_count;
     reg  [3:0] vr2_head;
     reg  [3:0] vr2_tail;
-    reg  [4:0] vr2_count;
     reg  [18:0] vr2_wblk_0;
     reg  vr2_wv_0;
     reg  [18:0] vr2_wblk_1;
@@ -1287,9 +1288,9 @@ module eventor_davis_fast_eventor (
     reg  [31:0] vr3_clr_beats;
     reg  [31:0] vr3_clr_resps;
     reg  [31:0] vr3_clr_addr;
+    reg  [4:0] vr3_count;
     reg  [3:0] vr3_head;
     reg  [3:0] vr3_tail;
-    reg  [4:0] vr3_count;
     reg  [18:0] vr3_wblk_0;
     reg  vr3_wv_0;
     reg  [18:0] vr3_wblk_1;
@@ -4498,3932 +4499,3938 @@ module eventor_davis_fast_eventor (
     wire tmp_3747 = tmp_1801 & vu_drained;
     wire tmp_3748 = ~vu_clear_pending;
     wire tmp_3749 = tmp_3747 & tmp_3748;
-    wire [6:0] tmp_3752 = 7'h0;
-    wire [23:0] tmp_3754 = pp_votes_rdata[23:0];
-    wire tmp_3755 = tmp_3754[23];
-    wire [6:0] tmp_3756 = {{6{1'b0}}, tmp_3755};
-    wire [6:0] tmp_3757 = tmp_3752 + tmp_3756;
-    wire [5:0] tmp_3758 = tmp_3757[5:0];
-    wire [6:0] tmp_3759 = {1'b0, tmp_3758};
-    wire [23:0] tmp_3760 = pp_votes_rdata[47:24];
+    wire tmp_3750 = 1'h0 | 1'h0;
+    wire tmp_3751 = tmp_3750 | 1'h0;
+    wire tmp_3752 = tmp_3751 | 1'h0;
+    wire tmp_3753 = tmp_3752 | 1'h0;
+    wire tmp_3754 = ~tmp_3753;
+    wire tmp_3755 = tmp_3749 & tmp_3754;
+    wire [6:0] tmp_3758 = 7'h0;
+    wire [23:0] tmp_3760 = pp_votes_rdata[23:0];
     wire tmp_3761 = tmp_3760[23];
     wire [6:0] tmp_3762 = {{6{1'b0}}, tmp_3761};
-    wire [6:0] tmp_3763 = tmp_3759 + tmp_3762;
+    wire [6:0] tmp_3763 = tmp_3758 + tmp_3762;
     wire [5:0] tmp_3764 = tmp_3763[5:0];
     wire [6:0] tmp_3765 = {1'b0, tmp_3764};
-    wire [23:0] tmp_3766 = pp_votes_rdata[71:48];
+    wire [23:0] tmp_3766 = pp_votes_rdata[47:24];
     wire tmp_3767 = tmp_3766[23];
     wire [6:0] tmp_3768 = {{6{1'b0}}, tmp_3767};
     wire [6:0] tmp_3769 = tmp_3765 + tmp_3768;
     wire [5:0] tmp_3770 = tmp_3769[5:0];
     wire [6:0] tmp_3771 = {1'b0, tmp_3770};
-    wire [23:0] tmp_3772 = pp_votes_rdata[95:72];
+    wire [23:0] tmp_3772 = pp_votes_rdata[71:48];
     wire tmp_3773 = tmp_3772[23];
     wire [6:0] tmp_3774 = {{6{1'b0}}, tmp_3773};
     wire [6:0] tmp_3775 = tmp_3771 + tmp_3774;
     wire [5:0] tmp_3776 = tmp_3775[5:0];
     wire [6:0] tmp_3777 = {1'b0, tmp_3776};
-    wire [23:0] tmp_3778 = pp_votes_rdata[119:96];
+    wire [23:0] tmp_3778 = pp_votes_rdata[95:72];
     wire tmp_3779 = tmp_3778[23];
     wire [6:0] tmp_3780 = {{6{1'b0}}, tmp_3779};
     wire [6:0] tmp_3781 = tmp_3777 + tmp_3780;
     wire [5:0] tmp_3782 = tmp_3781[5:0];
     wire [6:0] tmp_3783 = {1'b0, tmp_3782};
-    wire [23:0] tmp_3784 = pp_votes_rdata[143:120];
+    wire [23:0] tmp_3784 = pp_votes_rdata[119:96];
     wire tmp_3785 = tmp_3784[23];
     wire [6:0] tmp_3786 = {{6{1'b0}}, tmp_3785};
     wire [6:0] tmp_3787 = tmp_3783 + tmp_3786;
     wire [5:0] tmp_3788 = tmp_3787[5:0];
     wire [6:0] tmp_3789 = {1'b0, tmp_3788};
-    wire [23:0] tmp_3790 = pp_votes_rdata[167:144];
+    wire [23:0] tmp_3790 = pp_votes_rdata[143:120];
     wire tmp_3791 = tmp_3790[23];
     wire [6:0] tmp_3792 = {{6{1'b0}}, tmp_3791};
     wire [6:0] tmp_3793 = tmp_3789 + tmp_3792;
     wire [5:0] tmp_3794 = tmp_3793[5:0];
     wire [6:0] tmp_3795 = {1'b0, tmp_3794};
-    wire [23:0] tmp_3796 = pp_votes_rdata[191:168];
+    wire [23:0] tmp_3796 = pp_votes_rdata[167:144];
     wire tmp_3797 = tmp_3796[23];
     wire [6:0] tmp_3798 = {{6{1'b0}}, tmp_3797};
     wire [6:0] tmp_3799 = tmp_3795 + tmp_3798;
     wire [5:0] tmp_3800 = tmp_3799[5:0];
     wire [6:0] tmp_3801 = {1'b0, tmp_3800};
-    wire [23:0] tmp_3802 = pp_votes_rdata[215:192];
+    wire [23:0] tmp_3802 = pp_votes_rdata[191:168];
     wire tmp_3803 = tmp_3802[23];
     wire [6:0] tmp_3804 = {{6{1'b0}}, tmp_3803};
     wire [6:0] tmp_3805 = tmp_3801 + tmp_3804;
     wire [5:0] tmp_3806 = tmp_3805[5:0];
     wire [6:0] tmp_3807 = {1'b0, tmp_3806};
-    wire [23:0] tmp_3808 = pp_votes_rdata[239:216];
+    wire [23:0] tmp_3808 = pp_votes_rdata[215:192];
     wire tmp_3809 = tmp_3808[23];
     wire [6:0] tmp_3810 = {{6{1'b0}}, tmp_3809};
     wire [6:0] tmp_3811 = tmp_3807 + tmp_3810;
     wire [5:0] tmp_3812 = tmp_3811[5:0];
     wire [6:0] tmp_3813 = {1'b0, tmp_3812};
-    wire [23:0] tmp_3814 = pp_votes_rdata[263:240];
+    wire [23:0] tmp_3814 = pp_votes_rdata[239:216];
     wire tmp_3815 = tmp_3814[23];
     wire [6:0] tmp_3816 = {{6{1'b0}}, tmp_3815};
     wire [6:0] tmp_3817 = tmp_3813 + tmp_3816;
     wire [5:0] tmp_3818 = tmp_3817[5:0];
     wire [6:0] tmp_3819 = {1'b0, tmp_3818};
-    wire [23:0] tmp_3820 = pp_votes_rdata[287:264];
+    wire [23:0] tmp_3820 = pp_votes_rdata[263:240];
     wire tmp_3821 = tmp_3820[23];
     wire [6:0] tmp_3822 = {{6{1'b0}}, tmp_3821};
     wire [6:0] tmp_3823 = tmp_3819 + tmp_3822;
     wire [5:0] tmp_3824 = tmp_3823[5:0];
     wire [6:0] tmp_3825 = {1'b0, tmp_3824};
-    wire [23:0] tmp_3826 = pp_votes_rdata[311:288];
+    wire [23:0] tmp_3826 = pp_votes_rdata[287:264];
     wire tmp_3827 = tmp_3826[23];
     wire [6:0] tmp_3828 = {{6{1'b0}}, tmp_3827};
     wire [6:0] tmp_3829 = tmp_3825 + tmp_3828;
     wire [5:0] tmp_3830 = tmp_3829[5:0];
     wire [6:0] tmp_3831 = {1'b0, tmp_3830};
-    wire [23:0] tmp_3832 = pp_votes_rdata[335:312];
+    wire [23:0] tmp_3832 = pp_votes_rdata[311:288];
     wire tmp_3833 = tmp_3832[23];
     wire [6:0] tmp_3834 = {{6{1'b0}}, tmp_3833};
     wire [6:0] tmp_3835 = tmp_3831 + tmp_3834;
     wire [5:0] tmp_3836 = tmp_3835[5:0];
     wire [6:0] tmp_3837 = {1'b0, tmp_3836};
-    wire [23:0] tmp_3838 = pp_votes_rdata[359:336];
+    wire [23:0] tmp_3838 = pp_votes_rdata[335:312];
     wire tmp_3839 = tmp_3838[23];
     wire [6:0] tmp_3840 = {{6{1'b0}}, tmp_3839};
     wire [6:0] tmp_3841 = tmp_3837 + tmp_3840;
     wire [5:0] tmp_3842 = tmp_3841[5:0];
     wire [6:0] tmp_3843 = {1'b0, tmp_3842};
-    wire [23:0] tmp_3844 = pp_votes_rdata[383:360];
+    wire [23:0] tmp_3844 = pp_votes_rdata[359:336];
     wire tmp_3845 = tmp_3844[23];
     wire [6:0] tmp_3846 = {{6{1'b0}}, tmp_3845};
     wire [6:0] tmp_3847 = tmp_3843 + tmp_3846;
     wire [5:0] tmp_3848 = tmp_3847[5:0];
     wire [6:0] tmp_3849 = {1'b0, tmp_3848};
-    wire [23:0] tmp_3850 = pp_votes_rdata[407:384];
+    wire [23:0] tmp_3850 = pp_votes_rdata[383:360];
     wire tmp_3851 = tmp_3850[23];
     wire [6:0] tmp_3852 = {{6{1'b0}}, tmp_3851};
     wire [6:0] tmp_3853 = tmp_3849 + tmp_3852;
     wire [5:0] tmp_3854 = tmp_3853[5:0];
     wire [6:0] tmp_3855 = {1'b0, tmp_3854};
-    wire [23:0] tmp_3856 = pp_votes_rdata[431:408];
+    wire [23:0] tmp_3856 = pp_votes_rdata[407:384];
     wire tmp_3857 = tmp_3856[23];
     wire [6:0] tmp_3858 = {{6{1'b0}}, tmp_3857};
     wire [6:0] tmp_3859 = tmp_3855 + tmp_3858;
     wire [5:0] tmp_3860 = tmp_3859[5:0];
     wire [6:0] tmp_3861 = {1'b0, tmp_3860};
-    wire [23:0] tmp_3862 = pp_votes_rdata[455:432];
+    wire [23:0] tmp_3862 = pp_votes_rdata[431:408];
     wire tmp_3863 = tmp_3862[23];
     wire [6:0] tmp_3864 = {{6{1'b0}}, tmp_3863};
     wire [6:0] tmp_3865 = tmp_3861 + tmp_3864;
     wire [5:0] tmp_3866 = tmp_3865[5:0];
     wire [6:0] tmp_3867 = {1'b0, tmp_3866};
-    wire [23:0] tmp_3868 = pp_votes_rdata[479:456];
+    wire [23:0] tmp_3868 = pp_votes_rdata[455:432];
     wire tmp_3869 = tmp_3868[23];
     wire [6:0] tmp_3870 = {{6{1'b0}}, tmp_3869};
     wire [6:0] tmp_3871 = tmp_3867 + tmp_3870;
     wire [5:0] tmp_3872 = tmp_3871[5:0];
     wire [6:0] tmp_3873 = {1'b0, tmp_3872};
-    wire [23:0] tmp_3874 = pp_votes_rdata[503:480];
+    wire [23:0] tmp_3874 = pp_votes_rdata[479:456];
     wire tmp_3875 = tmp_3874[23];
     wire [6:0] tmp_3876 = {{6{1'b0}}, tmp_3875};
     wire [6:0] tmp_3877 = tmp_3873 + tmp_3876;
     wire [5:0] tmp_3878 = tmp_3877[5:0];
     wire [6:0] tmp_3879 = {1'b0, tmp_3878};
-    wire [23:0] tmp_3880 = pp_votes_rdata[527:504];
+    wire [23:0] tmp_3880 = pp_votes_rdata[503:480];
     wire tmp_3881 = tmp_3880[23];
     wire [6:0] tmp_3882 = {{6{1'b0}}, tmp_3881};
     wire [6:0] tmp_3883 = tmp_3879 + tmp_3882;
     wire [5:0] tmp_3884 = tmp_3883[5:0];
     wire [6:0] tmp_3885 = {1'b0, tmp_3884};
-    wire [23:0] tmp_3886 = pp_votes_rdata[551:528];
+    wire [23:0] tmp_3886 = pp_votes_rdata[527:504];
     wire tmp_3887 = tmp_3886[23];
     wire [6:0] tmp_3888 = {{6{1'b0}}, tmp_3887};
     wire [6:0] tmp_3889 = tmp_3885 + tmp_3888;
     wire [5:0] tmp_3890 = tmp_3889[5:0];
     wire [6:0] tmp_3891 = {1'b0, tmp_3890};
-    wire [23:0] tmp_3892 = pp_votes_rdata[575:552];
+    wire [23:0] tmp_3892 = pp_votes_rdata[551:528];
     wire tmp_3893 = tmp_3892[23];
     wire [6:0] tmp_3894 = {{6{1'b0}}, tmp_3893};
     wire [6:0] tmp_3895 = tmp_3891 + tmp_3894;
     wire [5:0] tmp_3896 = tmp_3895[5:0];
     wire [6:0] tmp_3897 = {1'b0, tmp_3896};
-    wire [23:0] tmp_3898 = pp_votes_rdata[599:576];
+    wire [23:0] tmp_3898 = pp_votes_rdata[575:552];
     wire tmp_3899 = tmp_3898[23];
     wire [6:0] tmp_3900 = {{6{1'b0}}, tmp_3899};
     wire [6:0] tmp_3901 = tmp_3897 + tmp_3900;
     wire [5:0] tmp_3902 = tmp_3901[5:0];
-    wire [5:0] tmp_3903 = vm_take ? tmp_3902 : 6'h0;
-    wire tmp_3906 = ~vu_idle;
-    wire tmp_3907 = tmp_1835 | tmp_3906;
-    wire tmp_3924 = start ? 1'h1 : running;
-    wire tmp_3925 = ld_vb_fire & ld_h_last_word;
-    wire [2:0] tmp_3926 = tmp_3925 ? LD_MASK : ld_state;
-    wire tmp_3928 = ld_vb_fire & ld_mask_last;
-    wire [2:0] tmp_3929 = tmp_3928 ? LD_PHI : ld_state;
-    wire tmp_3930 = ld_vb_fire & tmp_65;
-    wire tmp_3931 = ld_vb_last | ld_pad;
-    wire tmp_3932 = tmp_3930 & tmp_3931;
-    wire [2:0] tmp_3933 = tmp_3930 ? LD_EVENTS : ld_state;
-    wire [2:0] tmp_3934 = tmp_3932 ? LD_END : tmp_3933;
-    wire [2:0] tmp_3935 = tmp_63 ? LD_H : ld_state;
-    wire [2:0] tmp_3936 = ld_events_ready ? LD_H : ld_state;
-    wire [2:0] tmp_3937 = tmp_58 ? tmp_3936 : LD_H;
-    wire [2:0] tmp_3938 = tmp_47 ? tmp_3935 : tmp_3937;
-    wire [2:0] tmp_3939 = tmp_42 ? tmp_3934 : tmp_3938;
-    wire [2:0] tmp_3940 = tmp_40 ? tmp_3929 : tmp_3939;
-    wire [2:0] tmp_3941 = tmp_35 ? tmp_3926 : tmp_3940;
-    wire [7:0] tmp_3943 = {1'b0, ld_idx};
-    wire [7:0] tmp_3944 = 8'h1;
-    wire [7:0] tmp_3945 = tmp_3943 + tmp_3944;
-    wire [6:0] tmp_3946 = tmp_3945[6:0];
-    wire [6:0] tmp_3947 = ld_h_last_word ? 7'h0 : tmp_3946;
-    wire [6:0] tmp_3948 = ld_mask_last ? 7'h0 : tmp_3946;
-    wire [6:0] tmp_3949 = ld_last_plane ? 7'h0 : tmp_3946;
-    wire [6:0] tmp_3950 = ld_by_beat ? tmp_3949 : ld_idx;
-    wire [6:0] tmp_3951 = tmp_42 ? tmp_3950 : ld_idx;
-    wire [6:0] tmp_3952 = tmp_40 ? tmp_3948 : tmp_3951;
-    wire [6:0] tmp_3953 = tmp_35 ? tmp_3947 : tmp_3952;
-    wire [6:0] tmp_3954 = ld_vb_fire ? tmp_3953 : ld_idx;
-    wire [2:0] tmp_3956 = {1'b0, ld_sub};
-    wire [2:0] tmp_3957 = 3'h1;
-    wire [2:0] tmp_3958 = tmp_3956 + tmp_3957;
-    wire [1:0] tmp_3959 = tmp_3958[1:0];
-    wire [1:0] tmp_3960 = ld_by_beat ? 2'h0 : tmp_3959;
-    wire [1:0] tmp_3961 = tmp_42 ? tmp_3960 : ld_sub;
-    wire [1:0] tmp_3962 = tmp_40 ? ld_sub : tmp_3961;
-    wire [1:0] tmp_3963 = tmp_35 ? ld_sub : tmp_3962;
-    wire [1:0] tmp_3964 = ld_vb_fire ? tmp_3963 : ld_sub;
-    wire tmp_3965 = tmp_58 & ld_events_ready;
-    wire tmp_3967 = ld_framing_error ? 1'h1 : ld_pad;
-    wire tmp_3968 = tmp_3965 ? 1'h0 : tmp_3967;
-    wire [223:0] tmp_3971 = ld_hbuf[255:32];
-    wire [255:0] tmp_3972 = {ld_vb_word, tmp_3971};
-    wire [255:0] tmp_3973 = tmp_37 ? tmp_3972 : ld_hbuf;
-    wire [255:0] tmp_3974 = tmp_42 ? ld_hbuf : ld_hbuf;
-    wire [255:0] tmp_3975 = tmp_40 ? ld_hbuf : tmp_3974;
-    wire [255:0] tmp_3976 = tmp_35 ? tmp_3973 : tmp_3975;
-    wire [255:0] tmp_3977 = ld_vb_fire ? tmp_3976 : ld_hbuf;
-    wire [95:0] tmp_3979 = ld_mask[127:32];
-    wire [127:0] tmp_3980 = {ld_vb_word, tmp_3979};
-    wire [126:0] tmp_3981 = ld_mask[127:1];
-    wire [127:0] tmp_3982 = {1'b0, tmp_3981};
-    wire [127:0] tmp_3983 = ld_by_beat ? tmp_3982 : ld_mask;
-    wire [127:0] tmp_3984 = tmp_42 ? tmp_3983 : ld_mask;
-    wire [127:0] tmp_3985 = tmp_40 ? tmp_3980 : tmp_3984;
-    wire [127:0] tmp_3986 = tmp_35 ? ld_mask : tmp_3985;
-    wire [127:0] tmp_3987 = ld_vb_fire ? tmp_3986 : ld_mask;
-    wire tmp_3989 = ld_sub == 2'h0;
-    wire [31:0] tmp_3990 = tmp_3989 ? ld_vb_word : ld_phi_a;
-    wire [31:0] tmp_3991 = tmp_42 ? tmp_3990 : ld_phi_a;
-    wire [31:0] tmp_3992 = tmp_40 ? ld_phi_a : tmp_3991;
-    wire [31:0] tmp_3993 = tmp_35 ? ld_phi_a : tmp_3992;
-    wire [31:0] tmp_3994 = ld_vb_fire ? tmp_3993 : ld_phi_a;
-    wire tmp_3996 = ld_sub == 2'h1;
-    wire [31:0] tmp_3997 = tmp_3996 ? ld_vb_word : ld_phi_bx;
-    wire [31:0] tmp_3998 = tmp_42 ? tmp_3997 : ld_phi_bx;
-    wire [31:0] tmp_3999 = tmp_40 ? ld_phi_bx : tmp_3998;
-    wire [31:0] tmp_4000 = tmp_35 ? ld_phi_bx : tmp_3999;
-    wire [31:0] tmp_4001 = ld_vb_fire ? tmp_4000 : ld_phi_bx;
-    wire tmp_4002 = ~buf_h_wr_bank;
-    wire [1:0] tmp_4004 = {1'b0, buf_h_wr_count};
-    wire [1:0] tmp_4005 = 2'h1;
-    wire [1:0] tmp_4006 = tmp_4004 + tmp_4005;
-    wire tmp_4007 = tmp_4006[0];
-    wire tmp_4008 = tmp_82 ? tmp_4007 : buf_h_wr_count;
-    wire tmp_4009 = buf_h_end ? 1'h0 : tmp_4008;
-    wire tmp_4010 = ~buf_h_rd_bank;
-    wire tmp_4012 = buf_h_end & tmp_4002;
-    wire tmp_4013 = buf_h_release_fire & tmp_4010;
-    wire tmp_4014 = ~tmp_4013;
-    wire tmp_4015 = buf_h_full0 & tmp_4014;
-    wire tmp_4016 = tmp_4012 ? 1'h1 : tmp_4015;
-    wire tmp_4017 = buf_h_end & buf_h_wr_bank;
-    wire tmp_4018 = buf_h_release_fire & buf_h_rd_bank;
-    wire tmp_4019 = ~tmp_4018;
-    wire tmp_4020 = buf_h_full1 & tmp_4019;
-    wire tmp_4021 = tmp_4017 ? 1'h1 : tmp_4020;
-    wire tmp_4022 = ~tmp_82;
-    wire tmp_4023 = buf_h_push & tmp_4022;
-    wire tmp_4025 = ~buf_p_wr_bank;
-    wire [7:0] tmp_4027 = {1'b0, buf_p_wr_count};
-    wire [7:0] tmp_4028 = tmp_4027 + tmp_3944;
-    wire [6:0] tmp_4029 = tmp_4028[6:0];
-    wire [6:0] tmp_4030 = tmp_107 ? tmp_4029 : buf_p_wr_count;
-    wire [6:0] tmp_4031 = buf_p_end ? 7'h0 : tmp_4030;
-    wire tmp_4032 = ~buf_p_rd_bank;
-    wire tmp_4034 = buf_p_end & tmp_4025;
-    wire tmp_4035 = buf_p_release_fire & tmp_4032;
-    wire tmp_4036 = ~tmp_4035;
-    wire tmp_4037 = buf_p_full0 & tmp_4036;
-    wire tmp_4038 = tmp_4034 ? 1'h1 : tmp_4037;
-    wire tmp_4039 = buf_p_end & buf_p_wr_bank;
-    wire tmp_4040 = buf_p_release_fire & buf_p_rd_bank;
-    wire tmp_4041 = ~tmp_4040;
-    wire tmp_4042 = buf_p_full1 & tmp_4041;
-    wire tmp_4043 = tmp_4039 ? 1'h1 : tmp_4042;
-    wire tmp_4044 = ~tmp_107;
-    wire tmp_4045 = buf_p_push & tmp_4044;
-    wire tmp_4047 = ~buf_e_wr_bank;
-    wire [11:0] tmp_4050 = {1'b0, buf_e_wr_count};
-    wire [11:0] tmp_4051 = tmp_4050 + tmp_165;
-    wire [10:0] tmp_4052 = tmp_4051[10:0];
-    wire [10:0] tmp_4053 = tmp_132 ? tmp_4052 : buf_e_wr_count;
-    wire [10:0] tmp_4054 = buf_e_end ? 11'h0 : tmp_4053;
-    wire tmp_4055 = ~buf_e_rd_bank;
-    wire tmp_4057 = buf_e_end & tmp_4047;
-    wire tmp_4058 = buf_e_release_fire & tmp_4055;
-    wire tmp_4059 = ~tmp_4058;
-    wire tmp_4060 = buf_e_full0 & tmp_4059;
-    wire tmp_4061 = tmp_4057 ? 1'h1 : tmp_4060;
-    wire tmp_4062 = buf_e_end & buf_e_wr_bank;
-    wire tmp_4063 = buf_e_release_fire & buf_e_rd_bank;
-    wire tmp_4064 = ~tmp_4063;
-    wire tmp_4065 = buf_e_full1 & tmp_4064;
-    wire tmp_4066 = tmp_4062 ? 1'h1 : tmp_4065;
-    wire tmp_4067 = ~tmp_132;
-    wire tmp_4068 = buf_e_push & tmp_4067;
-    wire [1:0] tmp_4070 = cp_take ? CP_HLOAD : cp_state;
-    wire [1:0] tmp_4071 = cp_last_issue ? CP_DRAIN : cp_state;
-    wire [1:0] tmp_4072 = cp_end_out ? CP_IDLE : cp_state;
-    wire [1:0] tmp_4073 = tmp_159 ? tmp_4071 : tmp_4072;
-    wire [1:0] tmp_4074 = tmp_156 ? CP_RUN : tmp_4073;
-    wire [1:0] tmp_4075 = tmp_147 ? tmp_4070 : tmp_4074;
-    wire [10:0] tmp_4077 = 11'h1;
-    wire [10:0] tmp_4078 = tmp_161 + tmp_4077;
-    wire [9:0] tmp_4079 = tmp_4078[9:0];
-    wire [9:0] tmp_4080 = tmp_159 ? tmp_4079 : cp_addr;
-    wire [9:0] tmp_4081 = cp_take ? 10'h0 : tmp_4080;
-    wire [31:0] tmp_4083 = buf_h_rdata[31:0];
-    wire signed [31:0] tmp_4084 = tmp_4083;
-    wire [31:0] tmp_4085 = buf_h_rdata[63:32];
-    wire signed [31:0] tmp_4086 = tmp_4085;
-    wire [31:0] tmp_4087 = buf_h_rdata[95:64];
-    wire signed [31:0] tmp_4088 = tmp_4087;
-    wire [31:0] tmp_4089 = buf_h_rdata[127:96];
+    wire [6:0] tmp_3903 = {1'b0, tmp_3902};
+    wire [23:0] tmp_3904 = pp_votes_rdata[599:576];
+    wire tmp_3905 = tmp_3904[23];
+    wire [6:0] tmp_3906 = {{6{1'b0}}, tmp_3905};
+    wire [6:0] tmp_3907 = tmp_3903 + tmp_3906;
+    wire [5:0] tmp_3908 = tmp_3907[5:0];
+    wire [5:0] tmp_3909 = vm_take ? tmp_3908 : 6'h0;
+    wire tmp_3912 = ~vu_idle;
+    wire tmp_3913 = tmp_1835 | tmp_3912;
+    wire tmp_3930 = start ? 1'h1 : running;
+    wire tmp_3931 = ld_vb_fire & ld_h_last_word;
+    wire [2:0] tmp_3932 = tmp_3931 ? LD_MASK : ld_state;
+    wire tmp_3934 = ld_vb_fire & ld_mask_last;
+    wire [2:0] tmp_3935 = tmp_3934 ? LD_PHI : ld_state;
+    wire tmp_3936 = ld_vb_fire & tmp_65;
+    wire tmp_3937 = ld_vb_last | ld_pad;
+    wire tmp_3938 = tmp_3936 & tmp_3937;
+    wire [2:0] tmp_3939 = tmp_3936 ? LD_EVENTS : ld_state;
+    wire [2:0] tmp_3940 = tmp_3938 ? LD_END : tmp_3939;
+    wire [2:0] tmp_3941 = tmp_63 ? LD_H : ld_state;
+    wire [2:0] tmp_3942 = ld_events_ready ? LD_H : ld_state;
+    wire [2:0] tmp_3943 = tmp_58 ? tmp_3942 : LD_H;
+    wire [2:0] tmp_3944 = tmp_47 ? tmp_3941 : tmp_3943;
+    wire [2:0] tmp_3945 = tmp_42 ? tmp_3940 : tmp_3944;
+    wire [2:0] tmp_3946 = tmp_40 ? tmp_3935 : tmp_3945;
+    wire [2:0] tmp_3947 = tmp_35 ? tmp_3932 : tmp_3946;
+    wire [7:0] tmp_3949 = {1'b0, ld_idx};
+    wire [7:0] tmp_3950 = 8'h1;
+    wire [7:0] tmp_3951 = tmp_3949 + tmp_3950;
+    wire [6:0] tmp_3952 = tmp_3951[6:0];
+    wire [6:0] tmp_3953 = ld_h_last_word ? 7'h0 : tmp_3952;
+    wire [6:0] tmp_3954 = ld_mask_last ? 7'h0 : tmp_3952;
+    wire [6:0] tmp_3955 = ld_last_plane ? 7'h0 : tmp_3952;
+    wire [6:0] tmp_3956 = ld_by_beat ? tmp_3955 : ld_idx;
+    wire [6:0] tmp_3957 = tmp_42 ? tmp_3956 : ld_idx;
+    wire [6:0] tmp_3958 = tmp_40 ? tmp_3954 : tmp_3957;
+    wire [6:0] tmp_3959 = tmp_35 ? tmp_3953 : tmp_3958;
+    wire [6:0] tmp_3960 = ld_vb_fire ? tmp_3959 : ld_idx;
+    wire [2:0] tmp_3962 = {1'b0, ld_sub};
+    wire [2:0] tmp_3963 = 3'h1;
+    wire [2:0] tmp_3964 = tmp_3962 + tmp_3963;
+    wire [1:0] tmp_3965 = tmp_3964[1:0];
+    wire [1:0] tmp_3966 = ld_by_beat ? 2'h0 : tmp_3965;
+    wire [1:0] tmp_3967 = tmp_42 ? tmp_3966 : ld_sub;
+    wire [1:0] tmp_3968 = tmp_40 ? ld_sub : tmp_3967;
+    wire [1:0] tmp_3969 = tmp_35 ? ld_sub : tmp_3968;
+    wire [1:0] tmp_3970 = ld_vb_fire ? tmp_3969 : ld_sub;
+    wire tmp_3971 = tmp_58 & ld_events_ready;
+    wire tmp_3973 = ld_framing_error ? 1'h1 : ld_pad;
+    wire tmp_3974 = tmp_3971 ? 1'h0 : tmp_3973;
+    wire [223:0] tmp_3977 = ld_hbuf[255:32];
+    wire [255:0] tmp_3978 = {ld_vb_word, tmp_3977};
+    wire [255:0] tmp_3979 = tmp_37 ? tmp_3978 : ld_hbuf;
+    wire [255:0] tmp_3980 = tmp_42 ? ld_hbuf : ld_hbuf;
+    wire [255:0] tmp_3981 = tmp_40 ? ld_hbuf : tmp_3980;
+    wire [255:0] tmp_3982 = tmp_35 ? tmp_3979 : tmp_3981;
+    wire [255:0] tmp_3983 = ld_vb_fire ? tmp_3982 : ld_hbuf;
+    wire [95:0] tmp_3985 = ld_mask[127:32];
+    wire [127:0] tmp_3986 = {ld_vb_word, tmp_3985};
+    wire [126:0] tmp_3987 = ld_mask[127:1];
+    wire [127:0] tmp_3988 = {1'b0, tmp_3987};
+    wire [127:0] tmp_3989 = ld_by_beat ? tmp_3988 : ld_mask;
+    wire [127:0] tmp_3990 = tmp_42 ? tmp_3989 : ld_mask;
+    wire [127:0] tmp_3991 = tmp_40 ? tmp_3986 : tmp_3990;
+    wire [127:0] tmp_3992 = tmp_35 ? ld_mask : tmp_3991;
+    wire [127:0] tmp_3993 = ld_vb_fire ? tmp_3992 : ld_mask;
+    wire tmp_3995 = ld_sub == 2'h0;
+    wire [31:0] tmp_3996 = tmp_3995 ? ld_vb_word : ld_phi_a;
+    wire [31:0] tmp_3997 = tmp_42 ? tmp_3996 : ld_phi_a;
+    wire [31:0] tmp_3998 = tmp_40 ? ld_phi_a : tmp_3997;
+    wire [31:0] tmp_3999 = tmp_35 ? ld_phi_a : tmp_3998;
+    wire [31:0] tmp_4000 = ld_vb_fire ? tmp_3999 : ld_phi_a;
+    wire tmp_4002 = ld_sub == 2'h1;
+    wire [31:0] tmp_4003 = tmp_4002 ? ld_vb_word : ld_phi_bx;
+    wire [31:0] tmp_4004 = tmp_42 ? tmp_4003 : ld_phi_bx;
+    wire [31:0] tmp_4005 = tmp_40 ? ld_phi_bx : tmp_4004;
+    wire [31:0] tmp_4006 = tmp_35 ? ld_phi_bx : tmp_4005;
+    wire [31:0] tmp_4007 = ld_vb_fire ? tmp_4006 : ld_phi_bx;
+    wire tmp_4008 = ~buf_h_wr_bank;
+    wire [1:0] tmp_4010 = {1'b0, buf_h_wr_count};
+    wire [1:0] tmp_4011 = 2'h1;
+    wire [1:0] tmp_4012 = tmp_4010 + tmp_4011;
+    wire tmp_4013 = tmp_4012[0];
+    wire tmp_4014 = tmp_82 ? tmp_4013 : buf_h_wr_count;
+    wire tmp_4015 = buf_h_end ? 1'h0 : tmp_4014;
+    wire tmp_4016 = ~buf_h_rd_bank;
+    wire tmp_4018 = buf_h_end & tmp_4008;
+    wire tmp_4019 = buf_h_release_fire & tmp_4016;
+    wire tmp_4020 = ~tmp_4019;
+    wire tmp_4021 = buf_h_full0 & tmp_4020;
+    wire tmp_4022 = tmp_4018 ? 1'h1 : tmp_4021;
+    wire tmp_4023 = buf_h_end & buf_h_wr_bank;
+    wire tmp_4024 = buf_h_release_fire & buf_h_rd_bank;
+    wire tmp_4025 = ~tmp_4024;
+    wire tmp_4026 = buf_h_full1 & tmp_4025;
+    wire tmp_4027 = tmp_4023 ? 1'h1 : tmp_4026;
+    wire tmp_4028 = ~tmp_82;
+    wire tmp_4029 = buf_h_push & tmp_4028;
+    wire tmp_4031 = ~buf_p_wr_bank;
+    wire [7:0] tmp_4033 = {1'b0, buf_p_wr_count};
+    wire [7:0] tmp_4034 = tmp_4033 + tmp_3950;
+    wire [6:0] tmp_4035 = tmp_4034[6:0];
+    wire [6:0] tmp_4036 = tmp_107 ? tmp_4035 : buf_p_wr_count;
+    wire [6:0] tmp_4037 = buf_p_end ? 7'h0 : tmp_4036;
+    wire tmp_4038 = ~buf_p_rd_bank;
+    wire tmp_4040 = buf_p_end & tmp_4031;
+    wire tmp_4041 = buf_p_release_fire & tmp_4038;
+    wire tmp_4042 = ~tmp_4041;
+    wire tmp_4043 = buf_p_full0 & tmp_4042;
+    wire tmp_4044 = tmp_4040 ? 1'h1 : tmp_4043;
+    wire tmp_4045 = buf_p_end & buf_p_wr_bank;
+    wire tmp_4046 = buf_p_release_fire & buf_p_rd_bank;
+    wire tmp_4047 = ~tmp_4046;
+    wire tmp_4048 = buf_p_full1 & tmp_4047;
+    wire tmp_4049 = tmp_4045 ? 1'h1 : tmp_4048;
+    wire tmp_4050 = ~tmp_107;
+    wire tmp_4051 = buf_p_push & tmp_4050;
+    wire tmp_4053 = ~buf_e_wr_bank;
+    wire [11:0] tmp_4056 = {1'b0, buf_e_wr_count};
+    wire [11:0] tmp_4057 = tmp_4056 + tmp_165;
+    wire [10:0] tmp_4058 = tmp_4057[10:0];
+    wire [10:0] tmp_4059 = tmp_132 ? tmp_4058 : buf_e_wr_count;
+    wire [10:0] tmp_4060 = buf_e_end ? 11'h0 : tmp_4059;
+    wire tmp_4061 = ~buf_e_rd_bank;
+    wire tmp_4063 = buf_e_end & tmp_4053;
+    wire tmp_4064 = buf_e_release_fire & tmp_4061;
+    wire tmp_4065 = ~tmp_4064;
+    wire tmp_4066 = buf_e_full0 & tmp_4065;
+    wire tmp_4067 = tmp_4063 ? 1'h1 : tmp_4066;
+    wire tmp_4068 = buf_e_end & buf_e_wr_bank;
+    wire tmp_4069 = buf_e_release_fire & buf_e_rd_bank;
+    wire tmp_4070 = ~tmp_4069;
+    wire tmp_4071 = buf_e_full1 & tmp_4070;
+    wire tmp_4072 = tmp_4068 ? 1'h1 : tmp_4071;
+    wire tmp_4073 = ~tmp_132;
+    wire tmp_4074 = buf_e_push & tmp_4073;
+    wire [1:0] tmp_4076 = cp_take ? CP_HLOAD : cp_state;
+    wire [1:0] tmp_4077 = cp_last_issue ? CP_DRAIN : cp_state;
+    wire [1:0] tmp_4078 = cp_end_out ? CP_IDLE : cp_state;
+    wire [1:0] tmp_4079 = tmp_159 ? tmp_4077 : tmp_4078;
+    wire [1:0] tmp_4080 = tmp_156 ? CP_RUN : tmp_4079;
+    wire [1:0] tmp_4081 = tmp_147 ? tmp_4076 : tmp_4080;
+    wire [10:0] tmp_4083 = 11'h1;
+    wire [10:0] tmp_4084 = tmp_161 + tmp_4083;
+    wire [9:0] tmp_4085 = tmp_4084[9:0];
+    wire [9:0] tmp_4086 = tmp_159 ? tmp_4085 : cp_addr;
+    wire [9:0] tmp_4087 = cp_take ? 10'h0 : tmp_4086;
+    wire [31:0] tmp_4089 = buf_h_rdata[31:0];
     wire signed [31:0] tmp_4090 = tmp_4089;
-    wire [31:0] tmp_4091 = buf_h_rdata[159:128];
+    wire [31:0] tmp_4091 = buf_h_rdata[63:32];
     wire signed [31:0] tmp_4092 = tmp_4091;
-    wire [31:0] tmp_4093 = buf_h_rdata[191:160];
+    wire [31:0] tmp_4093 = buf_h_rdata[95:64];
     wire signed [31:0] tmp_4094 = tmp_4093;
-    wire [31:0] tmp_4095 = buf_h_rdata[223:192];
+    wire [31:0] tmp_4095 = buf_h_rdata[127:96];
     wire signed [31:0] tmp_4096 = tmp_4095;
-    wire [31:0] tmp_4097 = buf_h_rdata[255:224];
+    wire [31:0] tmp_4097 = buf_h_rdata[159:128];
     wire signed [31:0] tmp_4098 = tmp_4097;
-    wire [31:0] tmp_4099 = buf_h_rdata[287:256];
+    wire [31:0] tmp_4099 = buf_h_rdata[191:160];
     wire signed [31:0] tmp_4100 = tmp_4099;
-    wire tmp_4103 = buf_e_rdata[32];
-    wire tmp_4104 = buf_e_rvalid0 & tmp_4103;
-    wire [15:0] tmp_4105 = buf_e_rdata[15:0];
-    wire signed [15:0] tmp_4106 = tmp_4105;
-    wire tmp_4107 = tmp_4106[0];
-    wire tmp_4108 = tmp_4104 & tmp_4107;
-    wire tmp_4110 = tmp_4108 ? 1'h1 : cp_framing_error;
-    wire tmp_4111 = cp_take ? 1'h0 : tmp_4110;
-    wire [16:0] tmp_4137 = {1'b0, cp_nonpositive_w};
-    wire [16:0] tmp_4138 = 17'h0;
-    wire tmp_4140 = pe_z0_valid_out & pe_z0_nonpositive_w;
-    wire [16:0] tmp_4141 = {{16{1'b0}}, tmp_4140};
-    wire [16:0] tmp_4142 = tmp_4138 + tmp_4141;
-    wire [15:0] tmp_4143 = tmp_4142[15:0];
-    wire [16:0] tmp_4144 = {1'b0, tmp_4143};
-    wire [16:0] tmp_4145 = tmp_4137 + tmp_4144;
-    wire [15:0] tmp_4146 = tmp_4145[15:0];
-    wire [15:0] tmp_4147 = cp_take ? 16'h0 : tmp_4146;
-    wire [16:0] tmp_4149 = {1'b0, cp_out_of_range};
-    wire tmp_4151 = pe_z0_valid_out & pe_z0_out_of_range;
-    wire [16:0] tmp_4152 = {{16{1'b0}}, tmp_4151};
-    wire [16:0] tmp_4153 = tmp_4138 + tmp_4152;
-    wire [15:0] tmp_4154 = tmp_4153[15:0];
-    wire [16:0] tmp_4155 = {1'b0, tmp_4154};
-    wire [16:0] tmp_4156 = tmp_4149 + tmp_4155;
-    wire [15:0] tmp_4157 = tmp_4156[15:0];
-    wire [15:0] tmp_4158 = cp_take ? 16'h0 : tmp_4157;
-    wire [32:0] tmp_4160 = {1'b0, cp_cycles};
-    wire [32:0] tmp_4161 = 33'h1;
-    wire [32:0] tmp_4162 = tmp_4160 + tmp_4161;
-    wire [31:0] tmp_4163 = tmp_4162[31:0];
-    wire [31:0] tmp_4164 = tmp_1824 ? tmp_4163 : cp_cycles;
-    wire [31:0] tmp_4165 = cp_take ? 32'h0 : tmp_4164;
-    wire tmp_4166 = ~buf_i_wr_bank;
-    wire [11:0] tmp_4168 = {1'b0, buf_i_wr_count};
-    wire [11:0] tmp_4169 = tmp_4168 + tmp_165;
-    wire [10:0] tmp_4170 = tmp_4169[10:0];
-    wire [10:0] tmp_4171 = tmp_190 ? tmp_4170 : buf_i_wr_count;
-    wire [10:0] tmp_4172 = buf_i_end ? 11'h0 : tmp_4171;
-    wire tmp_4173 = ~buf_i_rd_bank;
-    wire tmp_4175 = buf_i_end & tmp_4166;
-    wire tmp_4176 = buf_i_release_fire & tmp_4173;
-    wire tmp_4177 = ~tmp_4176;
-    wire tmp_4178 = buf_i_full0 & tmp_4177;
-    wire tmp_4179 = tmp_4175 ? 1'h1 : tmp_4178;
-    wire tmp_4180 = buf_i_end & buf_i_wr_bank;
-    wire tmp_4181 = buf_i_release_fire & buf_i_rd_bank;
-    wire tmp_4182 = ~tmp_4181;
-    wire tmp_4183 = buf_i_full1 & tmp_4182;
-    wire tmp_4184 = tmp_4180 ? 1'h1 : tmp_4183;
-    wire tmp_4185 = ~tmp_190;
-    wire tmp_4186 = buf_i_push & tmp_4185;
-    wire tmp_4190 = cp_info_wr_ptr == 2'h3;
-    wire [2:0] tmp_4191 = {1'b0, cp_info_wr_ptr};
-    wire [2:0] tmp_4192 = tmp_4191 + tmp_3957;
-    wire [1:0] tmp_4193 = tmp_4192[1:0];
-    wire [1:0] tmp_4194 = tmp_4190 ? 2'h0 : tmp_4193;
-    wire tmp_4197 = cp_info_rd_ptr == 2'h3;
-    wire [2:0] tmp_4198 = {1'b0, cp_info_rd_ptr};
-    wire [2:0] tmp_4199 = tmp_4198 + tmp_3957;
-    wire [1:0] tmp_4200 = tmp_4199[1:0];
-    wire [1:0] tmp_4201 = tmp_4197 ? 2'h0 : tmp_4200;
-    wire [3:0] tmp_4203 = 4'h1;
-    wire [3:0] tmp_4204 = tmp_204 + tmp_4203;
-    wire [2:0] tmp_4205 = tmp_4204[2:0];
-    wire [2:0] tmp_4206 = cp_info_fetch ? cp_info_count : tmp_4205;
-    wire signed [3:0] tmp_4207 = tmp_204;
-    wire signed [3:0] tmp_4208 = tmp_4203;
-    wire signed [3:0] tmp_4209 = tmp_4207 - tmp_4208;
-    wire [2:0] tmp_4210 = tmp_4209[2:0];
-    wire [2:0] tmp_4211 = cp_info_fetch ? tmp_4210 : cp_info_count;
-    wire [2:0] tmp_4212 = cp_info_push ? tmp_4206 : tmp_4211;
-    wire tmp_4213 = ~tmp_219;
-    wire tmp_4214 = cp_info_out_valid & tmp_4213;
-    wire tmp_4215 = cp_info_fetch | tmp_4214;
-    wire [1:0] tmp_4217 = pp_take ? PP_PLOAD : pp_state;
-    wire [1:0] tmp_4219 = pp_j_last ? PP_SWEEP : pp_state;
-    wire tmp_4222 = pp_sweep_end & pp_last_group;
-    wire [1:0] tmp_4223 = pp_sweep_end ? PP_PLOAD : pp_state;
-    wire [1:0] tmp_4224 = tmp_4222 ? PP_ENDTOK : tmp_4223;
-    wire [1:0] tmp_4225 = pp_issue_tok ? PP_IDLE : pp_state;
-    wire [1:0] tmp_4226 = tmp_243 ? tmp_4224 : tmp_4225;
-    wire [1:0] tmp_4227 = tmp_234 ? tmp_4219 : tmp_4226;
-    wire [1:0] tmp_4228 = tmp_227 ? tmp_4217 : tmp_4227;
-    wire tmp_4229 = ~pp_last_group;
-    wire tmp_4230 = pp_sweep_end & tmp_4229;
-    wire [6:0] tmp_4231 = tmp_258[6:0];
-    wire [6:0] tmp_4232 = tmp_4230 ? tmp_4231 : pp_base;
-    wire [6:0] tmp_4233 = pp_take ? 7'h0 : tmp_4232;
-    wire [5:0] tmp_4234 = {1'b0, pp_j};
-    wire [5:0] tmp_4235 = 6'h1;
-    wire [5:0] tmp_4236 = tmp_4234 + tmp_4235;
-    wire [4:0] tmp_4237 = tmp_4236[4:0];
-    wire [4:0] tmp_4238 = pp_j_last ? 5'h0 : tmp_4237;
-    wire [4:0] tmp_4239 = tmp_234 ? tmp_4238 : pp_j;
-    wire [4:0] tmp_4240 = pp_take ? 5'h0 : tmp_4239;
-    wire tmp_4241 = tmp_234 & pp_j_last;
-    wire [6:0] tmp_4243 = tmp_4241 ? pp_base : pp_z;
-    wire [10:0] tmp_4244 = tmp_248 + tmp_4077;
-    wire [9:0] tmp_4245 = tmp_4244[9:0];
-    wire [9:0] tmp_4246 = pp_issue_read ? tmp_4245 : pp_addr;
-    wire [9:0] tmp_4247 = pp_sweep_end ? 10'h0 : tmp_4246;
-    wire [7:0] tmp_4248 = {{3{1'b0}}, pp_credit};
-    wire [6:0] tmp_4250 = {{6{1'b0}}, pp_pop};
-    wire [6:0] tmp_4251 = tmp_3752 + tmp_4250;
-    wire [5:0] tmp_4252 = tmp_4251[5:0];
-    wire [6:0] tmp_4253 = {1'b0, tmp_4252};
-    wire [6:0] tmp_4255 = {{6{1'b0}}, pp_dropped};
-    wire [6:0] tmp_4256 = tmp_3752 + tmp_4255;
-    wire [5:0] tmp_4257 = tmp_4256[5:0];
-    wire [6:0] tmp_4258 = {1'b0, tmp_4257};
-    wire [6:0] tmp_4259 = tmp_4253 + tmp_4258;
-    wire [7:0] tmp_4260 = {1'b0, tmp_4259};
-    wire [7:0] tmp_4261 = tmp_4248 + tmp_4260;
-    wire [8:0] tmp_4262 = {1'b0, tmp_4261};
-    wire signed [8:0] tmp_4263 = tmp_4262;
-    wire tmp_4264 = pp_issue_read | pp_issue_tok;
-    wire [6:0] tmp_4265 = {{6{1'b0}}, tmp_4264};
-    wire [6:0] tmp_4266 = tmp_3752 + tmp_4265;
-    wire [5:0] tmp_4267 = tmp_4266[5:0];
-    wire [8:0] tmp_4268 = {{3{1'b0}}, tmp_4267};
+    wire [31:0] tmp_4101 = buf_h_rdata[223:192];
+    wire signed [31:0] tmp_4102 = tmp_4101;
+    wire [31:0] tmp_4103 = buf_h_rdata[255:224];
+    wire signed [31:0] tmp_4104 = tmp_4103;
+    wire [31:0] tmp_4105 = buf_h_rdata[287:256];
+    wire signed [31:0] tmp_4106 = tmp_4105;
+    wire tmp_4109 = buf_e_rdata[32];
+    wire tmp_4110 = buf_e_rvalid0 & tmp_4109;
+    wire [15:0] tmp_4111 = buf_e_rdata[15:0];
+    wire signed [15:0] tmp_4112 = tmp_4111;
+    wire tmp_4113 = tmp_4112[0];
+    wire tmp_4114 = tmp_4110 & tmp_4113;
+    wire tmp_4116 = tmp_4114 ? 1'h1 : cp_framing_error;
+    wire tmp_4117 = cp_take ? 1'h0 : tmp_4116;
+    wire [16:0] tmp_4143 = {1'b0, cp_nonpositive_w};
+    wire [16:0] tmp_4144 = 17'h0;
+    wire tmp_4146 = pe_z0_valid_out & pe_z0_nonpositive_w;
+    wire [16:0] tmp_4147 = {{16{1'b0}}, tmp_4146};
+    wire [16:0] tmp_4148 = tmp_4144 + tmp_4147;
+    wire [15:0] tmp_4149 = tmp_4148[15:0];
+    wire [16:0] tmp_4150 = {1'b0, tmp_4149};
+    wire [16:0] tmp_4151 = tmp_4143 + tmp_4150;
+    wire [15:0] tmp_4152 = tmp_4151[15:0];
+    wire [15:0] tmp_4153 = cp_take ? 16'h0 : tmp_4152;
+    wire [16:0] tmp_4155 = {1'b0, cp_out_of_range};
+    wire tmp_4157 = pe_z0_valid_out & pe_z0_out_of_range;
+    wire [16:0] tmp_4158 = {{16{1'b0}}, tmp_4157};
+    wire [16:0] tmp_4159 = tmp_4144 + tmp_4158;
+    wire [15:0] tmp_4160 = tmp_4159[15:0];
+    wire [16:0] tmp_4161 = {1'b0, tmp_4160};
+    wire [16:0] tmp_4162 = tmp_4155 + tmp_4161;
+    wire [15:0] tmp_4163 = tmp_4162[15:0];
+    wire [15:0] tmp_4164 = cp_take ? 16'h0 : tmp_4163;
+    wire [32:0] tmp_4166 = {1'b0, cp_cycles};
+    wire [32:0] tmp_4167 = 33'h1;
+    wire [32:0] tmp_4168 = tmp_4166 + tmp_4167;
+    wire [31:0] tmp_4169 = tmp_4168[31:0];
+    wire [31:0] tmp_4170 = tmp_1824 ? tmp_4169 : cp_cycles;
+    wire [31:0] tmp_4171 = cp_take ? 32'h0 : tmp_4170;
+    wire tmp_4172 = ~buf_i_wr_bank;
+    wire [11:0] tmp_4174 = {1'b0, buf_i_wr_count};
+    wire [11:0] tmp_4175 = tmp_4174 + tmp_165;
+    wire [10:0] tmp_4176 = tmp_4175[10:0];
+    wire [10:0] tmp_4177 = tmp_190 ? tmp_4176 : buf_i_wr_count;
+    wire [10:0] tmp_4178 = buf_i_end ? 11'h0 : tmp_4177;
+    wire tmp_4179 = ~buf_i_rd_bank;
+    wire tmp_4181 = buf_i_end & tmp_4172;
+    wire tmp_4182 = buf_i_release_fire & tmp_4179;
+    wire tmp_4183 = ~tmp_4182;
+    wire tmp_4184 = buf_i_full0 & tmp_4183;
+    wire tmp_4185 = tmp_4181 ? 1'h1 : tmp_4184;
+    wire tmp_4186 = buf_i_end & buf_i_wr_bank;
+    wire tmp_4187 = buf_i_release_fire & buf_i_rd_bank;
+    wire tmp_4188 = ~tmp_4187;
+    wire tmp_4189 = buf_i_full1 & tmp_4188;
+    wire tmp_4190 = tmp_4186 ? 1'h1 : tmp_4189;
+    wire tmp_4191 = ~tmp_190;
+    wire tmp_4192 = buf_i_push & tmp_4191;
+    wire tmp_4196 = cp_info_wr_ptr == 2'h3;
+    wire [2:0] tmp_4197 = {1'b0, cp_info_wr_ptr};
+    wire [2:0] tmp_4198 = tmp_4197 + tmp_3963;
+    wire [1:0] tmp_4199 = tmp_4198[1:0];
+    wire [1:0] tmp_4200 = tmp_4196 ? 2'h0 : tmp_4199;
+    wire tmp_4203 = cp_info_rd_ptr == 2'h3;
+    wire [2:0] tmp_4204 = {1'b0, cp_info_rd_ptr};
+    wire [2:0] tmp_4205 = tmp_4204 + tmp_3963;
+    wire [1:0] tmp_4206 = tmp_4205[1:0];
+    wire [1:0] tmp_4207 = tmp_4203 ? 2'h0 : tmp_4206;
+    wire [3:0] tmp_4209 = 4'h1;
+    wire [3:0] tmp_4210 = tmp_204 + tmp_4209;
+    wire [2:0] tmp_4211 = tmp_4210[2:0];
+    wire [2:0] tmp_4212 = cp_info_fetch ? cp_info_count : tmp_4211;
+    wire signed [3:0] tmp_4213 = tmp_204;
+    wire signed [3:0] tmp_4214 = tmp_4209;
+    wire signed [3:0] tmp_4215 = tmp_4213 - tmp_4214;
+    wire [2:0] tmp_4216 = tmp_4215[2:0];
+    wire [2:0] tmp_4217 = cp_info_fetch ? tmp_4216 : cp_info_count;
+    wire [2:0] tmp_4218 = cp_info_push ? tmp_4212 : tmp_4217;
+    wire tmp_4219 = ~tmp_219;
+    wire tmp_4220 = cp_info_out_valid & tmp_4219;
+    wire tmp_4221 = cp_info_fetch | tmp_4220;
+    wire [1:0] tmp_4223 = pp_take ? PP_PLOAD : pp_state;
+    wire [1:0] tmp_4225 = pp_j_last ? PP_SWEEP : pp_state;
+    wire tmp_4228 = pp_sweep_end & pp_last_group;
+    wire [1:0] tmp_4229 = pp_sweep_end ? PP_PLOAD : pp_state;
+    wire [1:0] tmp_4230 = tmp_4228 ? PP_ENDTOK : tmp_4229;
+    wire [1:0] tmp_4231 = pp_issue_tok ? PP_IDLE : pp_state;
+    wire [1:0] tmp_4232 = tmp_243 ? tmp_4230 : tmp_4231;
+    wire [1:0] tmp_4233 = tmp_234 ? tmp_4225 : tmp_4232;
+    wire [1:0] tmp_4234 = tmp_227 ? tmp_4223 : tmp_4233;
+    wire tmp_4235 = ~pp_last_group;
+    wire tmp_4236 = pp_sweep_end & tmp_4235;
+    wire [6:0] tmp_4237 = tmp_258[6:0];
+    wire [6:0] tmp_4238 = tmp_4236 ? tmp_4237 : pp_base;
+    wire [6:0] tmp_4239 = pp_take ? 7'h0 : tmp_4238;
+    wire [5:0] tmp_4240 = {1'b0, pp_j};
+    wire [5:0] tmp_4241 = 6'h1;
+    wire [5:0] tmp_4242 = tmp_4240 + tmp_4241;
+    wire [4:0] tmp_4243 = tmp_4242[4:0];
+    wire [4:0] tmp_4244 = pp_j_last ? 5'h0 : tmp_4243;
+    wire [4:0] tmp_4245 = tmp_234 ? tmp_4244 : pp_j;
+    wire [4:0] tmp_4246 = pp_take ? 5'h0 : tmp_4245;
+    wire tmp_4247 = tmp_234 & pp_j_last;
+    wire [6:0] tmp_4249 = tmp_4247 ? pp_base : pp_z;
+    wire [10:0] tmp_4250 = tmp_248 + tmp_4083;
+    wire [9:0] tmp_4251 = tmp_4250[9:0];
+    wire [9:0] tmp_4252 = pp_issue_read ? tmp_4251 : pp_addr;
+    wire [9:0] tmp_4253 = pp_sweep_end ? 10'h0 : tmp_4252;
+    wire [7:0] tmp_4254 = {{3{1'b0}}, pp_credit};
+    wire [6:0] tmp_4256 = {{6{1'b0}}, pp_pop};
+    wire [6:0] tmp_4257 = tmp_3758 + tmp_4256;
+    wire [5:0] tmp_4258 = tmp_4257[5:0];
+    wire [6:0] tmp_4259 = {1'b0, tmp_4258};
+    wire [6:0] tmp_4261 = {{6{1'b0}}, pp_dropped};
+    wire [6:0] tmp_4262 = tmp_3758 + tmp_4261;
+    wire [5:0] tmp_4263 = tmp_4262[5:0];
+    wire [6:0] tmp_4264 = {1'b0, tmp_4263};
+    wire [6:0] tmp_4265 = tmp_4259 + tmp_4264;
+    wire [7:0] tmp_4266 = {1'b0, tmp_4265};
+    wire [7:0] tmp_4267 = tmp_4254 + tmp_4266;
+    wire [8:0] tmp_4268 = {1'b0, tmp_4267};
     wire signed [8:0] tmp_4269 = tmp_4268;
-    wire signed [8:0] tmp_4270 = tmp_4263 - tmp_4269;
-    wire [4:0] tmp_4271 = tmp_4270[4:0];
-    wire [31:0] tmp_4370 = buf_p_rdata[31:0];
-    wire signed [31:0] tmp_4371 = tmp_4370;
-    wire [31:0] tmp_4372 = buf_p_rdata[63:32];
-    wire signed [31:0] tmp_4373 = tmp_4372;
-    wire [31:0] tmp_4374 = buf_p_rdata[95:64];
-    wire signed [31:0] tmp_4375 = tmp_4374;
-    wire tmp_4376 = buf_p_rdata[96];
-    wire tmp_4377 = ~tmp_227;
-    wire [32:0] tmp_4379 = {1'b0, pp_cycles};
-    wire [32:0] tmp_4380 = tmp_4379 + tmp_4161;
-    wire [31:0] tmp_4381 = tmp_4380[31:0];
-    wire [31:0] tmp_4382 = tmp_4377 ? tmp_4381 : pp_cycles;
-    wire [31:0] tmp_4383 = pp_take ? 32'h0 : tmp_4382;
-    wire tmp_4400 = cp_info_rdata[32];
-    wire [32:0] tmp_4401 = 33'h2;
-    wire [32:0] tmp_4402 = tmp_4379 + tmp_4401;
-    wire [31:0] tmp_4403 = tmp_4402[31:0];
-    wire [31:0] tmp_4404 = cp_info_rdata[64:33];
-    wire [15:0] tmp_4405 = cp_info_rdata[31:16];
-    wire [15:0] tmp_4406 = cp_info_rdata[15:0];
-    wire [96:0] tmp_4407 = {tmp_4400, tmp_4403, tmp_4404, tmp_4405, tmp_4406};
-    wire [96:0] tmp_4409 = pp_issue_tok ? tmp_4407 : 97'h0;
-    wire tmp_4416 = pp_votes_wr_ptr == 4'hf;
-    wire [4:0] tmp_4417 = {1'b0, pp_votes_wr_ptr};
-    wire [4:0] tmp_4418 = 5'h1;
-    wire [4:0] tmp_4419 = tmp_4417 + tmp_4418;
-    wire [3:0] tmp_4420 = tmp_4419[3:0];
-    wire [3:0] tmp_4421 = tmp_4416 ? 4'h0 : tmp_4420;
-    wire tmp_4424 = pp_votes_rd_ptr == 4'hf;
-    wire [4:0] tmp_4425 = {1'b0, pp_votes_rd_ptr};
-    wire [4:0] tmp_4426 = tmp_4425 + tmp_4418;
-    wire [3:0] tmp_4427 = tmp_4426[3:0];
-    wire [3:0] tmp_4428 = tmp_4424 ? 4'h0 : tmp_4427;
-    wire [5:0] tmp_4430 = tmp_322 + tmp_4235;
-    wire [4:0] tmp_4431 = tmp_4430[4:0];
-    wire [4:0] tmp_4432 = pp_votes_fetch ? pp_votes_count : tmp_4431;
-    wire signed [5:0] tmp_4433 = tmp_322;
-    wire signed [5:0] tmp_4434 = tmp_4235;
-    wire signed [5:0] tmp_4435 = tmp_4433 - tmp_4434;
-    wire [4:0] tmp_4436 = tmp_4435[4:0];
-    wire [4:0] tmp_4437 = pp_votes_fetch ? tmp_4436 : pp_votes_count;
-    wire [4:0] tmp_4438 = pp_votes_push ? tmp_4432 : tmp_4437;
-    wire tmp_4439 = ~tmp_338;
-    wire tmp_4440 = pp_votes_out_valid & tmp_4439;
-    wire tmp_4441 = pp_votes_fetch | tmp_4440;
-    wire tmp_4442 = pp_votes_rdata[1104];
-    wire [24:0] tmp_4444 = {tmp_3899, tmp_3893, tmp_3887, tmp_3881, tmp_3875, tmp_3869, tmp_3863, tmp_3857, tmp_3851, tmp_3845, tmp_3839, tmp_3833, tmp_3827, tmp_3821, tmp_3815, tmp_3809, tmp_3803, tmp_3797, tmp_3791, tmp_3785, tmp_3779, tmp_3773, tmp_3767, tmp_3761, tmp_3755};
-    wire [24:0] tmp_4445 = tmp_4442 ? 25'h0 : tmp_4444;
-    wire [24:0] tmp_4446 = vm_fire ? vm_left : vm_rem;
-    wire [24:0] tmp_4447 = vm_take ? tmp_4445 : tmp_4446;
-    wire tmp_4448 = tmp_1810 ? 1'h0 : vm_end;
-    wire tmp_4449 = vm_fire ? tmp_4448 : vm_end;
-    wire tmp_4450 = vm_take ? tmp_4442 : tmp_4449;
-    wire [7:0] tmp_4451 = pp_votes_rdata[704:697];
-    wire [6:0] tmp_4452 = tmp_4451[7:1];
-    wire [14:0] tmp_4453 = {{8{1'b0}}, tmp_4452};
-    wire [7:0] tmp_4454 = pp_votes_rdata[712:705];
-    wire [6:0] tmp_4455 = tmp_4454[7:1];
-    wire [9:0] tmp_4456 = {tmp_4455, 3'h0};
-    wire [11:0] tmp_4457 = {{2{1'b0}}, tmp_4456};
-    wire [10:0] tmp_4458 = {tmp_4455, 4'h0};
-    wire [11:0] tmp_4459 = {1'b0, tmp_4458};
-    wire [11:0] tmp_4460 = tmp_4457 + tmp_4459;
-    wire [12:0] tmp_4461 = {1'b0, tmp_4460};
-    wire [11:0] tmp_4462 = {tmp_4455, 5'h0};
-    wire [12:0] tmp_4463 = {1'b0, tmp_4462};
-    wire [12:0] tmp_4464 = tmp_4461 + tmp_4463;
-    wire [13:0] tmp_4465 = {1'b0, tmp_4464};
-    wire [12:0] tmp_4466 = {tmp_4455, 6'h0};
-    wire [13:0] tmp_4467 = {1'b0, tmp_4466};
-    wire [13:0] tmp_4468 = tmp_4465 + tmp_4467;
-    wire [14:0] tmp_4469 = {1'b0, tmp_4468};
-    wire [14:0] tmp_4470 = tmp_4453 + tmp_4469;
-    wire [20:0] tmp_4471 = {{6{1'b0}}, tmp_4470};
-    wire [6:0] tmp_4472 = pp_votes_rdata[1103:1097];
-    wire [7:0] tmp_4473 = {1'b0, tmp_4472};
-    wire [7:0] tmp_4474 = 8'h0;
-    wire [7:0] tmp_4475 = tmp_4473 + tmp_4474;
-    wire [5:0] tmp_4476 = tmp_4475[7:2];
-    wire [9:0] tmp_4477 = {tmp_4476, 4'h0};
-    wire [11:0] tmp_4478 = {{2{1'b0}}, tmp_4477};
-    wire [10:0] tmp_4479 = {tmp_4476, 5'h0};
-    wire [11:0] tmp_4480 = {1'b0, tmp_4479};
-    wire [11:0] tmp_4481 = tmp_4478 + tmp_4480;
-    wire [15:0] tmp_4482 = {{4{1'b0}}, tmp_4481};
-    wire [14:0] tmp_4484 = {tmp_4476, 9'h0};
-    wire [15:0] tmp_4485 = {1'b0, tmp_4484};
-    wire [15:0] tmp_4486 = tmp_4482 + tmp_4485;
-    wire [17:0] tmp_4487 = {{2{1'b0}}, tmp_4486};
-    wire [16:0] tmp_4488 = {tmp_4476, 11'h0};
-    wire [17:0] tmp_4489 = {1'b0, tmp_4488};
-    wire [17:0] tmp_4490 = tmp_4487 + tmp_4489;
-    wire [19:0] tmp_4491 = {{2{1'b0}}, tmp_4490};
-    wire [18:0] tmp_4493 = {tmp_4476, 13'h0};
-    wire [19:0] tmp_4494 = {1'b0, tmp_4493};
-    wire [19:0] tmp_4495 = tmp_4491 + tmp_4494;
-    wire [20:0] tmp_4496 = {1'b0, tmp_4495};
-    wire [20:0] tmp_4497 = tmp_4471 + tmp_4496;
-    wire [18:0] tmp_4498 = tmp_4497[18:0];
-    wire [18:0] tmp_4499 = vm_take ? tmp_4498 : vm_blk_0;
-    wire [1:0] tmp_4500 = tmp_4475[1:0];
-    wire tmp_4501 = tmp_4454[0];
-    wire tmp_4502 = tmp_4451[0];
-    wire [3:0] tmp_4503 = {tmp_4500, tmp_4501, tmp_4502};
-    wire [3:0] tmp_4504 = vm_take ? tmp_4503 : vm_off_0;
-    wire [7:0] tmp_4505 = pp_votes_rdata[720:713];
-    wire [6:0] tmp_4506 = tmp_4505[7:1];
-    wire [14:0] tmp_4507 = {{8{1'b0}}, tmp_4506};
-    wire [7:0] tmp_4508 = pp_votes_rdata[728:721];
-    wire [6:0] tmp_4509 = tmp_4508[7:1];
-    wire [9:0] tmp_4510 = {tmp_4509, 3'h0};
-    wire [11:0] tmp_4511 = {{2{1'b0}}, tmp_4510};
-    wire [10:0] tmp_4512 = {tmp_4509, 4'h0};
-    wire [11:0] tmp_4513 = {1'b0, tmp_4512};
-    wire [11:0] tmp_4514 = tmp_4511 + tmp_4513;
-    wire [12:0] tmp_4515 = {1'b0, tmp_4514};
-    wire [11:0] tmp_4516 = {tmp_4509, 5'h0};
-    wire [12:0] tmp_4517 = {1'b0, tmp_4516};
-    wire [12:0] tmp_4518 = tmp_4515 + tmp_4517;
-    wire [13:0] tmp_4519 = {1'b0, tmp_4518};
-    wire [12:0] tmp_4520 = {tmp_4509, 6'h0};
-    wire [13:0] tmp_4521 = {1'b0, tmp_4520};
-    wire [13:0] tmp_4522 = tmp_4519 + tmp_4521;
-    wire [14:0] tmp_4523 = {1'b0, tmp_4522};
-    wire [14:0] tmp_4524 = tmp_4507 + tmp_4523;
-    wire [20:0] tmp_4525 = {{6{1'b0}}, tmp_4524};
-    wire [7:0] tmp_4526 = tmp_4473 + tmp_3944;
-    wire [5:0] tmp_4527 = tmp_4526[7:2];
-    wire [9:0] tmp_4528 = {tmp_4527, 4'h0};
-    wire [11:0] tmp_4529 = {{2{1'b0}}, tmp_4528};
-    wire [10:0] tmp_4530 = {tmp_4527, 5'h0};
-    wire [11:0] tmp_4531 = {1'b0, tmp_4530};
-    wire [11:0] tmp_4532 = tmp_4529 + tmp_4531;
-    wire [15:0] tmp_4533 = {{4{1'b0}}, tmp_4532};
-    wire [14:0] tmp_4534 = {tmp_4527, 9'h0};
-    wire [15:0] tmp_4535 = {1'b0, tmp_4534};
-    wire [15:0] tmp_4536 = tmp_4533 + tmp_4535;
-    wire [17:0] tmp_4537 = {{2{1'b0}}, tmp_4536};
-    wire [16:0] tmp_4538 = {tmp_4527, 11'h0};
-    wire [17:0] tmp_4539 = {1'b0, tmp_4538};
-    wire [17:0] tmp_4540 = tmp_4537 + tmp_4539;
-    wire [19:0] tmp_4541 = {{2{1'b0}}, tmp_4540};
-    wire [18:0] tmp_4542 = {tmp_4527, 13'h0};
-    wire [19:0] tmp_4543 = {1'b0, tmp_4542};
-    wire [19:0] tmp_4544 = tmp_4541 + tmp_4543;
-    wire [20:0] tmp_4545 = {1'b0, tmp_4544};
-    wire [20:0] tmp_4546 = tmp_4525 + tmp_4545;
-    wire [18:0] tmp_4547 = tmp_4546[18:0];
-    wire [18:0] tmp_4548 = vm_take ? tmp_4547 : vm_blk_1;
-    wire [1:0] tmp_4549 = tmp_4526[1:0];
-    wire tmp_4550 = tmp_4508[0];
-    wire tmp_4551 = tmp_4505[0];
-    wire [3:0] tmp_4552 = {tmp_4549, tmp_4550, tmp_4551};
-    wire [3:0] tmp_4553 = vm_take ? tmp_4552 : vm_off_1;
-    wire [7:0] tmp_4554 = pp_votes_rdata[736:729];
-    wire [6:0] tmp_4555 = tmp_4554[7:1];
-    wire [14:0] tmp_4556 = {{8{1'b0}}, tmp_4555};
-    wire [7:0] tmp_4557 = pp_votes_rdata[744:737];
-    wire [6:0] tmp_4558 = tmp_4557[7:1];
-    wire [9:0] tmp_4559 = {tmp_4558, 3'h0};
-    wire [11:0] tmp_4560 = {{2{1'b0}}, tmp_4559};
-    wire [10:0] tmp_4561 = {tmp_4558, 4'h0};
-    wire [11:0] tmp_4562 = {1'b0, tmp_4561};
-    wire [11:0] tmp_4563 = tmp_4560 + tmp_4562;
-    wire [12:0] tmp_4564 = {1'b0, tmp_4563};
-    wire [11:0] tmp_4565 = {tmp_4558, 5'h0};
-    wire [12:0] tmp_4566 = {1'b0, tmp_4565};
-    wire [12:0] tmp_4567 = tmp_4564 + tmp_4566;
-    wire [13:0] tmp_4568 = {1'b0, tmp_4567};
-    wire [12:0] tmp_4569 = {tmp_4558, 6'h0};
-    wire [13:0] tmp_4570 = {1'b0, tmp_4569};
-    wire [13:0] tmp_4571 = tmp_4568 + tmp_4570;
-    wire [14:0] tmp_4572 = {1'b0, tmp_4571};
-    wire [14:0] tmp_4573 = tmp_4556 + tmp_4572;
-    wire [20:0] tmp_4574 = {{6{1'b0}}, tmp_4573};
-    wire [7:0] tmp_4575 = 8'h2;
-    wire [7:0] tmp_4576 = tmp_4473 + tmp_4575;
-    wire [5:0] tmp_4577 = tmp_4576[7:2];
-    wire [9:0] tmp_4578 = {tmp_4577, 4'h0};
-    wire [11:0] tmp_4579 = {{2{1'b0}}, tmp_4578};
-    wire [10:0] tmp_4580 = {tmp_4577, 5'h0};
-    wire [11:0] tmp_4581 = {1'b0, tmp_4580};
-    wire [11:0] tmp_4582 = tmp_4579 + tmp_4581;
-    wire [15:0] tmp_4583 = {{4{1'b0}}, tmp_4582};
-    wire [14:0] tmp_4584 = {tmp_4577, 9'h0};
-    wire [15:0] tmp_4585 = {1'b0, tmp_4584};
-    wire [15:0] tmp_4586 = tmp_4583 + tmp_4585;
-    wire [17:0] tmp_4587 = {{2{1'b0}}, tmp_4586};
-    wire [16:0] tmp_4588 = {tmp_4577, 11'h0};
-    wire [17:0] tmp_4589 = {1'b0, tmp_4588};
-    wire [17:0] tmp_4590 = tmp_4587 + tmp_4589;
-    wire [19:0] tmp_4591 = {{2{1'b0}}, tmp_4590};
-    wire [18:0] tmp_4592 = {tmp_4577, 13'h0};
-    wire [19:0] tmp_4593 = {1'b0, tmp_4592};
-    wire [19:0] tmp_4594 = tmp_4591 + tmp_4593;
-    wire [20:0] tmp_4595 = {1'b0, tmp_4594};
-    wire [20:0] tmp_4596 = tmp_4574 + tmp_4595;
-    wire [18:0] tmp_4597 = tmp_4596[18:0];
-    wire [18:0] tmp_4598 = vm_take ? tmp_4597 : vm_blk_2;
-    wire [1:0] tmp_4599 = tmp_4576[1:0];
-    wire tmp_4600 = tmp_4557[0];
-    wire tmp_4601 = tmp_4554[0];
-    wire [3:0] tmp_4602 = {tmp_4599, tmp_4600, tmp_4601};
-    wire [3:0] tmp_4603 = vm_take ? tmp_4602 : vm_off_2;
-    wire [7:0] tmp_4604 = pp_votes_rdata[752:745];
-    wire [6:0] tmp_4605 = tmp_4604[7:1];
-    wire [14:0] tmp_4606 = {{8{1'b0}}, tmp_4605};
-    wire [7:0] tmp_4607 = pp_votes_rdata[760:753];
-    wire [6:0] tmp_4608 = tmp_4607[7:1];
-    wire [9:0] tmp_4609 = {tmp_4608, 3'h0};
-    wire [11:0] tmp_4610 = {{2{1'b0}}, tmp_4609};
-    wire [10:0] tmp_4611 = {tmp_4608, 4'h0};
-    wire [11:0] tmp_4612 = {1'b0, tmp_4611};
-    wire [11:0] tmp_4613 = tmp_4610 + tmp_4612;
-    wire [12:0] tmp_4614 = {1'b0, tmp_4613};
-    wire [11:0] tmp_4615 = {tmp_4608, 5'h0};
-    wire [12:0] tmp_4616 = {1'b0, tmp_4615};
-    wire [12:0] tmp_4617 = tmp_4614 + tmp_4616;
-    wire [13:0] tmp_4618 = {1'b0, tmp_4617};
-    wire [12:0] tmp_4619 = {tmp_4608, 6'h0};
-    wire [13:0] tmp_4620 = {1'b0, tmp_4619};
-    wire [13:0] tmp_4621 = tmp_4618 + tmp_4620;
-    wire [14:0] tmp_4622 = {1'b0, tmp_4621};
-    wire [14:0] tmp_4623 = tmp_4606 + tmp_4622;
-    wire [20:0] tmp_4624 = {{6{1'b0}}, tmp_4623};
-    wire [7:0] tmp_4625 = 8'h3;
-    wire [7:0] tmp_4626 = tmp_4473 + tmp_4625;
-    wire [5:0] tmp_4627 = tmp_4626[7:2];
-    wire [9:0] tmp_4628 = {tmp_4627, 4'h0};
-    wire [11:0] tmp_4629 = {{2{1'b0}}, tmp_4628};
-    wire [10:0] tmp_4630 = {tmp_4627, 5'h0};
-    wire [11:0] tmp_4631 = {1'b0, tmp_4630};
-    wire [11:0] tmp_4632 = tmp_4629 + tmp_4631;
-    wire [15:0] tmp_4633 = {{4{1'b0}}, tmp_4632};
-    wire [14:0] tmp_4634 = {tmp_4627, 9'h0};
-    wire [15:0] tmp_4635 = {1'b0, tmp_4634};
-    wire [15:0] tmp_4636 = tmp_4633 + tmp_4635;
-    wire [17:0] tmp_4637 = {{2{1'b0}}, tmp_4636};
-    wire [16:0] tmp_4638 = {tmp_4627, 11'h0};
-    wire [17:0] tmp_4639 = {1'b0, tmp_4638};
-    wire [17:0] tmp_4640 = tmp_4637 + tmp_4639;
-    wire [19:0] tmp_4641 = {{2{1'b0}}, tmp_4640};
-    wire [18:0] tmp_4642 = {tmp_4627, 13'h0};
-    wire [19:0] tmp_4643 = {1'b0, tmp_4642};
-    wire [19:0] tmp_4644 = tmp_4641 + tmp_4643;
-    wire [20:0] tmp_4645 = {1'b0, tmp_4644};
-    wire [20:0] tmp_4646 = tmp_4624 + tmp_4645;
-    wire [18:0] tmp_4647 = tmp_4646[18:0];
-    wire [18:0] tmp_4648 = vm_take ? tmp_4647 : vm_blk_3;
-    wire [1:0] tmp_4649 = tmp_4626[1:0];
-    wire tmp_4650 = tmp_4607[0];
-    wire tmp_4651 = tmp_4604[0];
-    wire [3:0] tmp_4652 = {tmp_4649, tmp_4650, tmp_4651};
-    wire [3:0] tmp_4653 = vm_take ? tmp_4652 : vm_off_3;
-    wire [7:0] tmp_4654 = pp_votes_rdata[768:761];
-    wire [6:0] tmp_4655 = tmp_4654[7:1];
-    wire [14:0] tmp_4656 = {{8{1'b0}}, tmp_4655};
-    wire [7:0] tmp_4657 = pp_votes_rdata[776:769];
-    wire [6:0] tmp_4658 = tmp_4657[7:1];
-    wire [9:0] tmp_4659 = {tmp_4658, 3'h0};
-    wire [11:0] tmp_4660 = {{2{1'b0}}, tmp_4659};
-    wire [10:0] tmp_4661 = {tmp_4658, 4'h0};
-    wire [11:0] tmp_4662 = {1'b0, tmp_4661};
-    wire [11:0] tmp_4663 = tmp_4660 + tmp_4662;
-    wire [12:0] tmp_4664 = {1'b0, tmp_4663};
-    wire [11:0] tmp_4665 = {tmp_4658, 5'h0};
-    wire [12:0] tmp_4666 = {1'b0, tmp_4665};
-    wire [12:0] tmp_4667 = tmp_4664 + tmp_4666;
-    wire [13:0] tmp_4668 = {1'b0, tmp_4667};
-    wire [12:0] tmp_4669 = {tmp_4658, 6'h0};
-    wire [13:0] tmp_4670 = {1'b0, tmp_4669};
-    wire [13:0] tmp_4671 = tmp_4668 + tmp_4670;
-    wire [14:0] tmp_4672 = {1'b0, tmp_4671};
-    wire [14:0] tmp_4673 = tmp_4656 + tmp_4672;
-    wire [20:0] tmp_4674 = {{6{1'b0}}, tmp_4673};
-    wire [7:0] tmp_4675 = 8'h4;
-    wire [7:0] tmp_4676 = tmp_4473 + tmp_4675;
-    wire [5:0] tmp_4677 = tmp_4676[7:2];
-    wire [9:0] tmp_4678 = {tmp_4677, 4'h0};
-    wire [11:0] tmp_4679 = {{2{1'b0}}, tmp_4678};
-    wire [10:0] tmp_4680 = {tmp_4677, 5'h0};
-    wire [11:0] tmp_4681 = {1'b0, tmp_4680};
-    wire [11:0] tmp_4682 = tmp_4679 + tmp_4681;
-    wire [15:0] tmp_4683 = {{4{1'b0}}, tmp_4682};
-    wire [14:0] tmp_4684 = {tmp_4677, 9'h0};
-    wire [15:0] tmp_4685 = {1'b0, tmp_4684};
-    wire [15:0] tmp_4686 = tmp_4683 + tmp_4685;
-    wire [17:0] tmp_4687 = {{2{1'b0}}, tmp_4686};
-    wire [16:0] tmp_4688 = {tmp_4677, 11'h0};
-    wire [17:0] tmp_4689 = {1'b0, tmp_4688};
-    wire [17:0] tmp_4690 = tmp_4687 + tmp_4689;
-    wire [19:0] tmp_4691 = {{2{1'b0}}, tmp_4690};
-    wire [18:0] tmp_4692 = {tmp_4677, 13'h0};
-    wire [19:0] tmp_4693 = {1'b0, tmp_4692};
-    wire [19:0] tmp_4694 = tmp_4691 + tmp_4693;
-    wire [20:0] tmp_4695 = {1'b0, tmp_4694};
-    wire [20:0] tmp_4696 = tmp_4674 + tmp_4695;
-    wire [18:0] tmp_4697 = tmp_4696[18:0];
-    wire [18:0] tmp_4698 = vm_take ? tmp_4697 : vm_blk_4;
-    wire [1:0] tmp_4699 = tmp_4676[1:0];
-    wire tmp_4700 = tmp_4657[0];
-    wire tmp_4701 = tmp_4654[0];
-    wire [3:0] tmp_4702 = {tmp_4699, tmp_4700, tmp_4701};
-    wire [3:0] tmp_4703 = vm_take ? tmp_4702 : vm_off_4;
-    wire [7:0] tmp_4704 = pp_votes_rdata[784:777];
-    wire [6:0] tmp_4705 = tmp_4704[7:1];
-    wire [14:0] tmp_4706 = {{8{1'b0}}, tmp_4705};
-    wire [7:0] tmp_4707 = pp_votes_rdata[792:785];
-    wire [6:0] tmp_4708 = tmp_4707[7:1];
-    wire [9:0] tmp_4709 = {tmp_4708, 3'h0};
-    wire [11:0] tmp_4710 = {{2{1'b0}}, tmp_4709};
-    wire [10:0] tmp_4711 = {tmp_4708, 4'h0};
-    wire [11:0] tmp_4712 = {1'b0, tmp_4711};
-    wire [11:0] tmp_4713 = tmp_4710 + tmp_4712;
-    wire [12:0] tmp_4714 = {1'b0, tmp_4713};
-    wire [11:0] tmp_4715 = {tmp_4708, 5'h0};
-    wire [12:0] tmp_4716 = {1'b0, tmp_4715};
-    wire [12:0] tmp_4717 = tmp_4714 + tmp_4716;
-    wire [13:0] tmp_4718 = {1'b0, tmp_4717};
-    wire [12:0] tmp_4719 = {tmp_4708, 6'h0};
-    wire [13:0] tmp_4720 = {1'b0, tmp_4719};
-    wire [13:0] tmp_4721 = tmp_4718 + tmp_4720;
-    wire [14:0] tmp_4722 = {1'b0, tmp_4721};
-    wire [14:0] tmp_4723 = tmp_4706 + tmp_4722;
-    wire [20:0] tmp_4724 = {{6{1'b0}}, tmp_4723};
-    wire [7:0] tmp_4726 = 8'h5;
-    wire [7:0] tmp_4727 = tmp_4473 + tmp_4726;
-    wire [5:0] tmp_4728 = tmp_4727[7:2];
-    wire [9:0] tmp_4729 = {tmp_4728, 4'h0};
-    wire [11:0] tmp_4730 = {{2{1'b0}}, tmp_4729};
-    wire [10:0] tmp_4731 = {tmp_4728, 5'h0};
-    wire [11:0] tmp_4732 = {1'b0, tmp_4731};
-    wire [11:0] tmp_4733 = tmp_4730 + tmp_4732;
-    wire [15:0] tmp_4734 = {{4{1'b0}}, tmp_4733};
-    wire [14:0] tmp_4735 = {tmp_4728, 9'h0};
-    wire [15:0] tmp_4736 = {1'b0, tmp_4735};
-    wire [15:0] tmp_4737 = tmp_4734 + tmp_4736;
-    wire [17:0] tmp_4738 = {{2{1'b0}}, tmp_4737};
-    wire [16:0] tmp_4739 = {tmp_4728, 11'h0};
-    wire [17:0] tmp_4740 = {1'b0, tmp_4739};
-    wire [17:0] tmp_4741 = tmp_4738 + tmp_4740;
-    wire [19:0] tmp_4742 = {{2{1'b0}}, tmp_4741};
-    wire [18:0] tmp_4743 = {tmp_4728, 13'h0};
-    wire [19:0] tmp_4744 = {1'b0, tmp_4743};
-    wire [19:0] tmp_4745 = tmp_4742 + tmp_4744;
-    wire [20:0] tmp_4746 = {1'b0, tmp_4745};
-    wire [20:0] tmp_4747 = tmp_4724 + tmp_4746;
-    wire [18:0] tmp_4748 = tmp_4747[18:0];
-    wire [18:0] tmp_4749 = vm_take ? tmp_4748 : vm_blk_5;
-    wire [1:0] tmp_4750 = tmp_4727[1:0];
-    wire tmp_4751 = tmp_4707[0];
-    wire tmp_4752 = tmp_4704[0];
-    wire [3:0] tmp_4753 = {tmp_4750, tmp_4751, tmp_4752};
-    wire [3:0] tmp_4754 = vm_take ? tmp_4753 : vm_off_5;
-    wire [7:0] tmp_4755 = pp_votes_rdata[800:793];
-    wire [6:0] tmp_4756 = tmp_4755[7:1];
-    wire [14:0] tmp_4757 = {{8{1'b0}}, tmp_4756};
-    wire [7:0] tmp_4758 = pp_votes_rdata[808:801];
-    wire [6:0] tmp_4759 = tmp_4758[7:1];
-    wire [9:0] tmp_4760 = {tmp_4759, 3'h0};
-    wire [11:0] tmp_4761 = {{2{1'b0}}, tmp_4760};
-    wire [10:0] tmp_4762 = {tmp_4759, 4'h0};
-    wire [11:0] tmp_4763 = {1'b0, tmp_4762};
-    wire [11:0] tmp_4764 = tmp_4761 + tmp_4763;
-    wire [12:0] tmp_4765 = {1'b0, tmp_4764};
-    wire [11:0] tmp_4766 = {tmp_4759, 5'h0};
-    wire [12:0] tmp_4767 = {1'b0, tmp_4766};
-    wire [12:0] tmp_4768 = tmp_4765 + tmp_4767;
-    wire [13:0] tmp_4769 = {1'b0, tmp_4768};
-    wire [12:0] tmp_4770 = {tmp_4759, 6'h0};
-    wire [13:0] tmp_4771 = {1'b0, tmp_4770};
-    wire [13:0] tmp_4772 = tmp_4769 + tmp_4771;
-    wire [14:0] tmp_4773 = {1'b0, tmp_4772};
-    wire [14:0] tmp_4774 = tmp_4757 + tmp_4773;
-    wire [20:0] tmp_4775 = {{6{1'b0}}, tmp_4774};
-    wire [7:0] tmp_4777 = 8'h6;
-    wire [7:0] tmp_4778 = tmp_4473 + tmp_4777;
-    wire [5:0] tmp_4779 = tmp_4778[7:2];
-    wire [9:0] tmp_4780 = {tmp_4779, 4'h0};
-    wire [11:0] tmp_4781 = {{2{1'b0}}, tmp_4780};
-    wire [10:0] tmp_4782 = {tmp_4779, 5'h0};
-    wire [11:0] tmp_4783 = {1'b0, tmp_4782};
-    wire [11:0] tmp_4784 = tmp_4781 + tmp_4783;
-    wire [15:0] tmp_4785 = {{4{1'b0}}, tmp_4784};
-    wire [14:0] tmp_4786 = {tmp_4779, 9'h0};
-    wire [15:0] tmp_4787 = {1'b0, tmp_4786};
-    wire [15:0] tmp_4788 = tmp_4785 + tmp_4787;
-    wire [17:0] tmp_4789 = {{2{1'b0}}, tmp_4788};
-    wire [16:0] tmp_4790 = {tmp_4779, 11'h0};
-    wire [17:0] tmp_4791 = {1'b0, tmp_4790};
-    wire [17:0] tmp_4792 = tmp_4789 + tmp_4791;
-    wire [19:0] tmp_4793 = {{2{1'b0}}, tmp_4792};
-    wire [18:0] tmp_4794 = {tmp_4779, 13'h0};
-    wire [19:0] tmp_4795 = {1'b0, tmp_4794};
-    wire [19:0] tmp_4796 = tmp_4793 + tmp_4795;
-    wire [20:0] tmp_4797 = {1'b0, tmp_4796};
-    wire [20:0] tmp_4798 = tmp_4775 + tmp_4797;
-    wire [18:0] tmp_4799 = tmp_4798[18:0];
-    wire [18:0] tmp_4800 = vm_take ? tmp_4799 : vm_blk_6;
-    wire [1:0] tmp_4801 = tmp_4778[1:0];
-    wire tmp_4802 = tmp_4758[0];
-    wire tmp_4803 = tmp_4755[0];
-    wire [3:0] tmp_4804 = {tmp_4801, tmp_4802, tmp_4803};
-    wire [3:0] tmp_4805 = vm_take ? tmp_4804 : vm_off_6;
-    wire [7:0] tmp_4806 = pp_votes_rdata[816:809];
-    wire [6:0] tmp_4807 = tmp_4806[7:1];
-    wire [14:0] tmp_4808 = {{8{1'b0}}, tmp_4807};
-    wire [7:0] tmp_4809 = pp_votes_rdata[824:817];
-    wire [6:0] tmp_4810 = tmp_4809[7:1];
-    wire [9:0] tmp_4811 = {tmp_4810, 3'h0};
-    wire [11:0] tmp_4812 = {{2{1'b0}}, tmp_4811};
-    wire [10:0] tmp_4813 = {tmp_4810, 4'h0};
-    wire [11:0] tmp_4814 = {1'b0, tmp_4813};
-    wire [11:0] tmp_4815 = tmp_4812 + tmp_4814;
-    wire [12:0] tmp_4816 = {1'b0, tmp_4815};
-    wire [11:0] tmp_4817 = {tmp_4810, 5'h0};
-    wire [12:0] tmp_4818 = {1'b0, tmp_4817};
-    wire [12:0] tmp_4819 = tmp_4816 + tmp_4818;
-    wire [13:0] tmp_4820 = {1'b0, tmp_4819};
-    wire [12:0] tmp_4821 = {tmp_4810, 6'h0};
-    wire [13:0] tmp_4822 = {1'b0, tmp_4821};
-    wire [13:0] tmp_4823 = tmp_4820 + tmp_4822;
-    wire [14:0] tmp_4824 = {1'b0, tmp_4823};
-    wire [14:0] tmp_4825 = tmp_4808 + tmp_4824;
-    wire [20:0] tmp_4826 = {{6{1'b0}}, tmp_4825};
-    wire [7:0] tmp_4828 = 8'h7;
-    wire [7:0] tmp_4829 = tmp_4473 + tmp_4828;
-    wire [5:0] tmp_4830 = tmp_4829[7:2];
-    wire [9:0] tmp_4831 = {tmp_4830, 4'h0};
-    wire [11:0] tmp_4832 = {{2{1'b0}}, tmp_4831};
-    wire [10:0] tmp_4833 = {tmp_4830, 5'h0};
-    wire [11:0] tmp_4834 = {1'b0, tmp_4833};
-    wire [11:0] tmp_4835 = tmp_4832 + tmp_4834;
-    wire [15:0] tmp_4836 = {{4{1'b0}}, tmp_4835};
-    wire [14:0] tmp_4837 = {tmp_4830, 9'h0};
-    wire [15:0] tmp_4838 = {1'b0, tmp_4837};
-    wire [15:0] tmp_4839 = tmp_4836 + tmp_4838;
-    wire [17:0] tmp_4840 = {{2{1'b0}}, tmp_4839};
-    wire [16:0] tmp_4841 = {tmp_4830, 11'h0};
-    wire [17:0] tmp_4842 = {1'b0, tmp_4841};
-    wire [17:0] tmp_4843 = tmp_4840 + tmp_4842;
-    wire [19:0] tmp_4844 = {{2{1'b0}}, tmp_4843};
-    wire [18:0] tmp_4845 = {tmp_4830, 13'h0};
-    wire [19:0] tmp_4846 = {1'b0, tmp_4845};
-    wire [19:0] tmp_4847 = tmp_4844 + tmp_4846;
-    wire [20:0] tmp_4848 = {1'b0, tmp_4847};
-    wire [20:0] tmp_4849 = tmp_4826 + tmp_4848;
-    wire [18:0] tmp_4850 = tmp_4849[18:0];
-    wire [18:0] tmp_4851 = vm_take ? tmp_4850 : vm_blk_7;
-    wire [1:0] tmp_4852 = tmp_4829[1:0];
-    wire tmp_4853 = tmp_4809[0];
-    wire tmp_4854 = tmp_4806[0];
-    wire [3:0] tmp_4855 = {tmp_4852, tmp_4853, tmp_4854};
-    wire [3:0] tmp_4856 = vm_take ? tmp_4855 : vm_off_7;
-    wire [7:0] tmp_4857 = pp_votes_rdata[832:825];
-    wire [6:0] tmp_4858 = tmp_4857[7:1];
-    wire [14:0] tmp_4859 = {{8{1'b0}}, tmp_4858};
-    wire [7:0] tmp_4860 = pp_votes_rdata[840:833];
-    wire [6:0] tmp_4861 = tmp_4860[7:1];
-    wire [9:0] tmp_4862 = {tmp_4861, 3'h0};
-    wire [11:0] tmp_4863 = {{2{1'b0}}, tmp_4862};
-    wire [10:0] tmp_4864 = {tmp_4861, 4'h0};
-    wire [11:0] tmp_4865 = {1'b0, tmp_4864};
-    wire [11:0] tmp_4866 = tmp_4863 + tmp_4865;
-    wire [12:0] tmp_4867 = {1'b0, tmp_4866};
-    wire [11:0] tmp_4868 = {tmp_4861, 5'h0};
-    wire [12:0] tmp_4869 = {1'b0, tmp_4868};
-    wire [12:0] tmp_4870 = tmp_4867 + tmp_4869;
-    wire [13:0] tmp_4871 = {1'b0, tmp_4870};
-    wire [12:0] tmp_4872 = {tmp_4861, 6'h0};
-    wire [13:0] tmp_4873 = {1'b0, tmp_4872};
-    wire [13:0] tmp_4874 = tmp_4871 + tmp_4873;
-    wire [14:0] tmp_4875 = {1'b0, tmp_4874};
-    wire [14:0] tmp_4876 = tmp_4859 + tmp_4875;
-    wire [20:0] tmp_4877 = {{6{1'b0}}, tmp_4876};
-    wire [7:0] tmp_4878 = 8'h8;
-    wire [7:0] tmp_4879 = tmp_4473 + tmp_4878;
-    wire [5:0] tmp_4880 = tmp_4879[7:2];
-    wire [9:0] tmp_4881 = {tmp_4880, 4'h0};
-    wire [11:0] tmp_4882 = {{2{1'b0}}, tmp_4881};
-    wire [10:0] tmp_4883 = {tmp_4880, 5'h0};
-    wire [11:0] tmp_4884 = {1'b0, tmp_4883};
-    wire [11:0] tmp_4885 = tmp_4882 + tmp_4884;
-    wire [15:0] tmp_4886 = {{4{1'b0}}, tmp_4885};
-    wire [14:0] tmp_4887 = {tmp_4880, 9'h0};
-    wire [15:0] tmp_4888 = {1'b0, tmp_4887};
-    wire [15:0] tmp_4889 = tmp_4886 + tmp_4888;
-    wire [17:0] tmp_4890 = {{2{1'b0}}, tmp_4889};
-    wire [16:0] tmp_4891 = {tmp_4880, 11'h0};
-    wire [17:0] tmp_4892 = {1'b0, tmp_4891};
-    wire [17:0] tmp_4893 = tmp_4890 + tmp_4892;
-    wire [19:0] tmp_4894 = {{2{1'b0}}, tmp_4893};
-    wire [18:0] tmp_4895 = {tmp_4880, 13'h0};
-    wire [19:0] tmp_4896 = {1'b0, tmp_4895};
-    wire [19:0] tmp_4897 = tmp_4894 + tmp_4896;
-    wire [20:0] tmp_4898 = {1'b0, tmp_4897};
-    wire [20:0] tmp_4899 = tmp_4877 + tmp_4898;
-    wire [18:0] tmp_4900 = tmp_4899[18:0];
-    wire [18:0] tmp_4901 = vm_take ? tmp_4900 : vm_blk_8;
-    wire [1:0] tmp_4902 = tmp_4879[1:0];
-    wire tmp_4903 = tmp_4860[0];
-    wire tmp_4904 = tmp_4857[0];
-    wire [3:0] tmp_4905 = {tmp_4902, tmp_4903, tmp_4904};
-    wire [3:0] tmp_4906 = vm_take ? tmp_4905 : vm_off_8;
-    wire [7:0] tmp_4907 = pp_votes_rdata[848:841];
-    wire [6:0] tmp_4908 = tmp_4907[7:1];
-    wire [14:0] tmp_4909 = {{8{1'b0}}, tmp_4908};
-    wire [7:0] tmp_4910 = pp_votes_rdata[856:849];
-    wire [6:0] tmp_4911 = tmp_4910[7:1];
-    wire [9:0] tmp_4912 = {tmp_4911, 3'h0};
-    wire [11:0] tmp_4913 = {{2{1'b0}}, tmp_4912};
-    wire [10:0] tmp_4914 = {tmp_4911, 4'h0};
-    wire [11:0] tmp_4915 = {1'b0, tmp_4914};
-    wire [11:0] tmp_4916 = tmp_4913 + tmp_4915;
-    wire [12:0] tmp_4917 = {1'b0, tmp_4916};
-    wire [11:0] tmp_4918 = {tmp_4911, 5'h0};
-    wire [12:0] tmp_4919 = {1'b0, tmp_4918};
-    wire [12:0] tmp_4920 = tmp_4917 + tmp_4919;
-    wire [13:0] tmp_4921 = {1'b0, tmp_4920};
-    wire [12:0] tmp_4922 = {tmp_4911, 6'h0};
-    wire [13:0] tmp_4923 = {1'b0, tmp_4922};
-    wire [13:0] tmp_4924 = tmp_4921 + tmp_4923;
-    wire [14:0] tmp_4925 = {1'b0, tmp_4924};
-    wire [14:0] tmp_4926 = tmp_4909 + tmp_4925;
-    wire [20:0] tmp_4927 = {{6{1'b0}}, tmp_4926};
-    wire [7:0] tmp_4928 = 8'h9;
-    wire [7:0] tmp_4929 = tmp_4473 + tmp_4928;
-    wire [5:0] tmp_4930 = tmp_4929[7:2];
-    wire [9:0] tmp_4931 = {tmp_4930, 4'h0};
-    wire [11:0] tmp_4932 = {{2{1'b0}}, tmp_4931};
-    wire [10:0] tmp_4933 = {tmp_4930, 5'h0};
-    wire [11:0] tmp_4934 = {1'b0, tmp_4933};
-    wire [11:0] tmp_4935 = tmp_4932 + tmp_4934;
-    wire [15:0] tmp_4936 = {{4{1'b0}}, tmp_4935};
-    wire [14:0] tmp_4937 = {tmp_4930, 9'h0};
-    wire [15:0] tmp_4938 = {1'b0, tmp_4937};
-    wire [15:0] tmp_4939 = tmp_4936 + tmp_4938;
-    wire [17:0] tmp_4940 = {{2{1'b0}}, tmp_4939};
-    wire [16:0] tmp_4941 = {tmp_4930, 11'h0};
-    wire [17:0] tmp_4942 = {1'b0, tmp_4941};
-    wire [17:0] tmp_4943 = tmp_4940 + tmp_4942;
-    wire [19:0] tmp_4944 = {{2{1'b0}}, tmp_4943};
-    wire [18:0] tmp_4945 = {tmp_4930, 13'h0};
-    wire [19:0] tmp_4946 = {1'b0, tmp_4945};
-    wire [19:0] tmp_4947 = tmp_4944 + tmp_4946;
-    wire [20:0] tmp_4948 = {1'b0, tmp_4947};
-    wire [20:0] tmp_4949 = tmp_4927 + tmp_4948;
-    wire [18:0] tmp_4950 = tmp_4949[18:0];
-    wire [18:0] tmp_4951 = vm_take ? tmp_4950 : vm_blk_9;
-    wire [1:0] tmp_4952 = tmp_4929[1:0];
-    wire tmp_4953 = tmp_4910[0];
-    wire tmp_4954 = tmp_4907[0];
-    wire [3:0] tmp_4955 = {tmp_4952, tmp_4953, tmp_4954};
-    wire [3:0] tmp_4956 = vm_take ? tmp_4955 : vm_off_9;
-    wire [7:0] tmp_4957 = pp_votes_rdata[864:857];
-    wire [6:0] tmp_4958 = tmp_4957[7:1];
-    wire [14:0] tmp_4959 = {{8{1'b0}}, tmp_4958};
-    wire [7:0] tmp_4960 = pp_votes_rdata[872:865];
-    wire [6:0] tmp_4961 = tmp_4960[7:1];
-    wire [9:0] tmp_4962 = {tmp_4961, 3'h0};
-    wire [11:0] tmp_4963 = {{2{1'b0}}, tmp_4962};
-    wire [10:0] tmp_4964 = {tmp_4961, 4'h0};
-    wire [11:0] tmp_4965 = {1'b0, tmp_4964};
-    wire [11:0] tmp_4966 = tmp_4963 + tmp_4965;
-    wire [12:0] tmp_4967 = {1'b0, tmp_4966};
-    wire [11:0] tmp_4968 = {tmp_4961, 5'h0};
-    wire [12:0] tmp_4969 = {1'b0, tmp_4968};
-    wire [12:0] tmp_4970 = tmp_4967 + tmp_4969;
-    wire [13:0] tmp_4971 = {1'b0, tmp_4970};
-    wire [12:0] tmp_4972 = {tmp_4961, 6'h0};
-    wire [13:0] tmp_4973 = {1'b0, tmp_4972};
-    wire [13:0] tmp_4974 = tmp_4971 + tmp_4973;
-    wire [14:0] tmp_4975 = {1'b0, tmp_4974};
-    wire [14:0] tmp_4976 = tmp_4959 + tmp_4975;
-    wire [20:0] tmp_4977 = {{6{1'b0}}, tmp_4976};
-    wire [7:0] tmp_4978 = 8'ha;
-    wire [7:0] tmp_4979 = tmp_4473 + tmp_4978;
-    wire [5:0] tmp_4980 = tmp_4979[7:2];
-    wire [9:0] tmp_4981 = {tmp_4980, 4'h0};
-    wire [11:0] tmp_4982 = {{2{1'b0}}, tmp_4981};
-    wire [10:0] tmp_4983 = {tmp_4980, 5'h0};
-    wire [11:0] tmp_4984 = {1'b0, tmp_4983};
-    wire [11:0] tmp_4985 = tmp_4982 + tmp_4984;
-    wire [15:0] tmp_4986 = {{4{1'b0}}, tmp_4985};
-    wire [14:0] tmp_4987 = {tmp_4980, 9'h0};
-    wire [15:0] tmp_4988 = {1'b0, tmp_4987};
-    wire [15:0] tmp_4989 = tmp_4986 + tmp_4988;
-    wire [17:0] tmp_4990 = {{2{1'b0}}, tmp_4989};
-    wire [16:0] tmp_4991 = {tmp_4980, 11'h0};
-    wire [17:0] tmp_4992 = {1'b0, tmp_4991};
-    wire [17:0] tmp_4993 = tmp_4990 + tmp_4992;
-    wire [19:0] tmp_4994 = {{2{1'b0}}, tmp_4993};
-    wire [18:0] tmp_4995 = {tmp_4980, 13'h0};
-    wire [19:0] tmp_4996 = {1'b0, tmp_4995};
-    wire [19:0] tmp_4997 = tmp_4994 + tmp_4996;
-    wire [20:0] tmp_4998 = {1'b0, tmp_4997};
-    wire [20:0] tmp_4999 = tmp_4977 + tmp_4998;
-    wire [18:0] tmp_5000 = tmp_4999[18:0];
-    wire [18:0] tmp_5001 = vm_take ? tmp_5000 : vm_blk_10;
-    wire [1:0] tmp_5002 = tmp_4979[1:0];
-    wire tmp_5003 = tmp_4960[0];
-    wire tmp_5004 = tmp_4957[0];
-    wire [3:0] tmp_5005 = {tmp_5002, tmp_5003, tmp_5004};
-    wire [3:0] tmp_5006 = vm_take ? tmp_5005 : vm_off_10;
-    wire [7:0] tmp_5007 = pp_votes_rdata[880:873];
-    wire [6:0] tmp_5008 = tmp_5007[7:1];
-    wire [14:0] tmp_5009 = {{8{1'b0}}, tmp_5008};
-    wire [7:0] tmp_5010 = pp_votes_rdata[888:881];
-    wire [6:0] tmp_5011 = tmp_5010[7:1];
-    wire [9:0] tmp_5012 = {tmp_5011, 3'h0};
-    wire [11:0] tmp_5013 = {{2{1'b0}}, tmp_5012};
-    wire [10:0] tmp_5014 = {tmp_5011, 4'h0};
-    wire [11:0] tmp_5015 = {1'b0, tmp_5014};
-    wire [11:0] tmp_5016 = tmp_5013 + tmp_5015;
-    wire [12:0] tmp_5017 = {1'b0, tmp_5016};
-    wire [11:0] tmp_5018 = {tmp_5011, 5'h0};
-    wire [12:0] tmp_5019 = {1'b0, tmp_5018};
-    wire [12:0] tmp_5020 = tmp_5017 + tmp_5019;
-    wire [13:0] tmp_5021 = {1'b0, tmp_5020};
-    wire [12:0] tmp_5022 = {tmp_5011, 6'h0};
-    wire [13:0] tmp_5023 = {1'b0, tmp_5022};
-    wire [13:0] tmp_5024 = tmp_5021 + tmp_5023;
-    wire [14:0] tmp_5025 = {1'b0, tmp_5024};
-    wire [14:0] tmp_5026 = tmp_5009 + tmp_5025;
-    wire [20:0] tmp_5027 = {{6{1'b0}}, tmp_5026};
-    wire [7:0] tmp_5028 = 8'hb;
-    wire [7:0] tmp_5029 = tmp_4473 + tmp_5028;
-    wire [5:0] tmp_5030 = tmp_5029[7:2];
-    wire [9:0] tmp_5031 = {tmp_5030, 4'h0};
-    wire [11:0] tmp_5032 = {{2{1'b0}}, tmp_5031};
-    wire [10:0] tmp_5033 = {tmp_5030, 5'h0};
-    wire [11:0] tmp_5034 = {1'b0, tmp_5033};
-    wire [11:0] tmp_5035 = tmp_5032 + tmp_5034;
-    wire [15:0] tmp_5036 = {{4{1'b0}}, tmp_5035};
-    wire [14:0] tmp_5037 = {tmp_5030, 9'h0};
-    wire [15:0] tmp_5038 = {1'b0, tmp_5037};
-    wire [15:0] tmp_5039 = tmp_5036 + tmp_5038;
-    wire [17:0] tmp_5040 = {{2{1'b0}}, tmp_5039};
-    wire [16:0] tmp_5041 = {tmp_5030, 11'h0};
-    wire [17:0] tmp_5042 = {1'b0, tmp_5041};
-    wire [17:0] tmp_5043 = tmp_5040 + tmp_5042;
-    wire [19:0] tmp_5044 = {{2{1'b0}}, tmp_5043};
-    wire [18:0] tmp_5045 = {tmp_5030, 13'h0};
-    wire [19:0] tmp_5046 = {1'b0, tmp_5045};
-    wire [19:0] tmp_5047 = tmp_5044 + tmp_5046;
-    wire [20:0] tmp_5048 = {1'b0, tmp_5047};
-    wire [20:0] tmp_5049 = tmp_5027 + tmp_5048;
-    wire [18:0] tmp_5050 = tmp_5049[18:0];
-    wire [18:0] tmp_5051 = vm_take ? tmp_5050 : vm_blk_11;
-    wire [1:0] tmp_5052 = tmp_5029[1:0];
-    wire tmp_5053 = tmp_5010[0];
-    wire tmp_5054 = tmp_5007[0];
-    wire [3:0] tmp_5055 = {tmp_5052, tmp_5053, tmp_5054};
-    wire [3:0] tmp_5056 = vm_take ? tmp_5055 : vm_off_11;
-    wire [7:0] tmp_5057 = pp_votes_rdata[896:889];
-    wire [6:0] tmp_5058 = tmp_5057[7:1];
-    wire [14:0] tmp_5059 = {{8{1'b0}}, tmp_5058};
-    wire [7:0] tmp_5060 = pp_votes_rdata[904:897];
-    wire [6:0] tmp_5061 = tmp_5060[7:1];
-    wire [9:0] tmp_5062 = {tmp_5061, 3'h0};
-    wire [11:0] tmp_5063 = {{2{1'b0}}, tmp_5062};
-    wire [10:0] tmp_5064 = {tmp_5061, 4'h0};
-    wire [11:0] tmp_5065 = {1'b0, tmp_5064};
-    wire [11:0] tmp_5066 = tmp_5063 + tmp_5065;
-    wire [12:0] tmp_5067 = {1'b0, tmp_5066};
-    wire [11:0] tmp_5068 = {tmp_5061, 5'h0};
-    wire [12:0] tmp_5069 = {1'b0, tmp_5068};
-    wire [12:0] tmp_5070 = tmp_5067 + tmp_5069;
-    wire [13:0] tmp_5071 = {1'b0, tmp_5070};
-    wire [12:0] tmp_5072 = {tmp_5061, 6'h0};
-    wire [13:0] tmp_5073 = {1'b0, tmp_5072};
-    wire [13:0] tmp_5074 = tmp_5071 + tmp_5073;
-    wire [14:0] tmp_5075 = {1'b0, tmp_5074};
-    wire [14:0] tmp_5076 = tmp_5059 + tmp_5075;
-    wire [20:0] tmp_5077 = {{6{1'b0}}, tmp_5076};
-    wire [7:0] tmp_5078 = 8'hc;
-    wire [7:0] tmp_5079 = tmp_4473 + tmp_5078;
-    wire [5:0] tmp_5080 = tmp_5079[7:2];
-    wire [9:0] tmp_5081 = {tmp_5080, 4'h0};
-    wire [11:0] tmp_5082 = {{2{1'b0}}, tmp_5081};
-    wire [10:0] tmp_5083 = {tmp_5080, 5'h0};
-    wire [11:0] tmp_5084 = {1'b0, tmp_5083};
-    wire [11:0] tmp_5085 = tmp_5082 + tmp_5084;
-    wire [15:0] tmp_5086 = {{4{1'b0}}, tmp_5085};
-    wire [14:0] tmp_5087 = {tmp_5080, 9'h0};
-    wire [15:0] tmp_5088 = {1'b0, tmp_5087};
-    wire [15:0] tmp_5089 = tmp_5086 + tmp_5088;
-    wire [17:0] tmp_5090 = {{2{1'b0}}, tmp_5089};
-    wire [16:0] tmp_5091 = {tmp_5080, 11'h0};
-    wire [17:0] tmp_5092 = {1'b0, tmp_5091};
-    wire [17:0] tmp_5093 = tmp_5090 + tmp_5092;
-    wire [19:0] tmp_5094 = {{2{1'b0}}, tmp_5093};
-    wire [18:0] tmp_5095 = {tmp_5080, 13'h0};
-    wire [19:0] tmp_5096 = {1'b0, tmp_5095};
-    wire [19:0] tmp_5097 = tmp_5094 + tmp_5096;
-    wire [20:0] tmp_5098 = {1'b0, tmp_5097};
-    wire [20:0] tmp_5099 = tmp_5077 + tmp_5098;
-    wire [18:0] tmp_5100 = tmp_5099[18:0];
-    wire [18:0] tmp_5101 = vm_take ? tmp_5100 : vm_blk_12;
-    wire [1:0] tmp_5102 = tmp_5079[1:0];
-    wire tmp_5103 = tmp_5060[0];
-    wire tmp_5104 = tmp_5057[0];
-    wire [3:0] tmp_5105 = {tmp_5102, tmp_5103, tmp_5104};
-    wire [3:0] tmp_5106 = vm_take ? tmp_5105 : vm_off_12;
-    wire [7:0] tmp_5107 = pp_votes_rdata[912:905];
-    wire [6:0] tmp_5108 = tmp_5107[7:1];
-    wire [14:0] tmp_5109 = {{8{1'b0}}, tmp_5108};
-    wire [7:0] tmp_5110 = pp_votes_rdata[920:913];
-    wire [6:0] tmp_5111 = tmp_5110[7:1];
-    wire [9:0] tmp_5112 = {tmp_5111, 3'h0};
-    wire [11:0] tmp_5113 = {{2{1'b0}}, tmp_5112};
-    wire [10:0] tmp_5114 = {tmp_5111, 4'h0};
-    wire [11:0] tmp_5115 = {1'b0, tmp_5114};
-    wire [11:0] tmp_5116 = tmp_5113 + tmp_5115;
-    wire [12:0] tmp_5117 = {1'b0, tmp_5116};
-    wire [11:0] tmp_5118 = {tmp_5111, 5'h0};
-    wire [12:0] tmp_5119 = {1'b0, tmp_5118};
-    wire [12:0] tmp_5120 = tmp_5117 + tmp_5119;
-    wire [13:0] tmp_5121 = {1'b0, tmp_5120};
-    wire [12:0] tmp_5122 = {tmp_5111, 6'h0};
-    wire [13:0] tmp_5123 = {1'b0, tmp_5122};
-    wire [13:0] tmp_5124 = tmp_5121 + tmp_5123;
-    wire [14:0] tmp_5125 = {1'b0, tmp_5124};
-    wire [14:0] tmp_5126 = tmp_5109 + tmp_5125;
-    wire [20:0] tmp_5127 = {{6{1'b0}}, tmp_5126};
-    wire [7:0] tmp_5128 = 8'hd;
-    wire [7:0] tmp_5129 = tmp_4473 + tmp_5128;
-    wire [5:0] tmp_5130 = tmp_5129[7:2];
-    wire [9:0] tmp_5131 = {tmp_5130, 4'h0};
-    wire [11:0] tmp_5132 = {{2{1'b0}}, tmp_5131};
-    wire [10:0] tmp_5133 = {tmp_5130, 5'h0};
-    wire [11:0] tmp_5134 = {1'b0, tmp_5133};
-    wire [11:0] tmp_5135 = tmp_5132 + tmp_5134;
-    wire [15:0] tmp_5136 = {{4{1'b0}}, tmp_5135};
-    wire [14:0] tmp_5137 = {tmp_5130, 9'h0};
-    wire [15:0] tmp_5138 = {1'b0, tmp_5137};
-    wire [15:0] tmp_5139 = tmp_5136 + tmp_5138;
-    wire [17:0] tmp_5140 = {{2{1'b0}}, tmp_5139};
-    wire [16:0] tmp_5141 = {tmp_5130, 11'h0};
-    wire [17:0] tmp_5142 = {1'b0, tmp_5141};
-    wire [17:0] tmp_5143 = tmp_5140 + tmp_5142;
-    wire [19:0] tmp_5144 = {{2{1'b0}}, tmp_5143};
-    wire [18:0] tmp_5145 = {tmp_5130, 13'h0};
-    wire [19:0] tmp_5146 = {1'b0, tmp_5145};
-    wire [19:0] tmp_5147 = tmp_5144 + tmp_5146;
-    wire [20:0] tmp_5148 = {1'b0, tmp_5147};
-    wire [20:0] tmp_5149 = tmp_5127 + tmp_5148;
-    wire [18:0] tmp_5150 = tmp_5149[18:0];
-    wire [18:0] tmp_5151 = vm_take ? tmp_5150 : vm_blk_13;
-    wire [1:0] tmp_5152 = tmp_5129[1:0];
-    wire tmp_5153 = tmp_5110[0];
-    wire tmp_5154 = tmp_5107[0];
-    wire [3:0] tmp_5155 = {tmp_5152, tmp_5153, tmp_5154};
-    wire [3:0] tmp_5156 = vm_take ? tmp_5155 : vm_off_13;
-    wire [7:0] tmp_5157 = pp_votes_rdata[928:921];
-    wire [6:0] tmp_5158 = tmp_5157[7:1];
-    wire [14:0] tmp_5159 = {{8{1'b0}}, tmp_5158};
-    wire [7:0] tmp_5160 = pp_votes_rdata[936:929];
-    wire [6:0] tmp_5161 = tmp_5160[7:1];
-    wire [9:0] tmp_5162 = {tmp_5161, 3'h0};
-    wire [11:0] tmp_5163 = {{2{1'b0}}, tmp_5162};
-    wire [10:0] tmp_5164 = {tmp_5161, 4'h0};
-    wire [11:0] tmp_5165 = {1'b0, tmp_5164};
-    wire [11:0] tmp_5166 = tmp_5163 + tmp_5165;
-    wire [12:0] tmp_5167 = {1'b0, tmp_5166};
-    wire [11:0] tmp_5168 = {tmp_5161, 5'h0};
-    wire [12:0] tmp_5169 = {1'b0, tmp_5168};
-    wire [12:0] tmp_5170 = tmp_5167 + tmp_5169;
-    wire [13:0] tmp_5171 = {1'b0, tmp_5170};
-    wire [12:0] tmp_5172 = {tmp_5161, 6'h0};
-    wire [13:0] tmp_5173 = {1'b0, tmp_5172};
-    wire [13:0] tmp_5174 = tmp_5171 + tmp_5173;
-    wire [14:0] tmp_5175 = {1'b0, tmp_5174};
-    wire [14:0] tmp_5176 = tmp_5159 + tmp_5175;
-    wire [20:0] tmp_5177 = {{6{1'b0}}, tmp_5176};
-    wire [7:0] tmp_5178 = 8'he;
-    wire [7:0] tmp_5179 = tmp_4473 + tmp_5178;
-    wire [5:0] tmp_5180 = tmp_5179[7:2];
-    wire [9:0] tmp_5181 = {tmp_5180, 4'h0};
-    wire [11:0] tmp_5182 = {{2{1'b0}}, tmp_5181};
-    wire [10:0] tmp_5183 = {tmp_5180, 5'h0};
-    wire [11:0] tmp_5184 = {1'b0, tmp_5183};
-    wire [11:0] tmp_5185 = tmp_5182 + tmp_5184;
-    wire [15:0] tmp_5186 = {{4{1'b0}}, tmp_5185};
-    wire [14:0] tmp_5187 = {tmp_5180, 9'h0};
-    wire [15:0] tmp_5188 = {1'b0, tmp_5187};
-    wire [15:0] tmp_5189 = tmp_5186 + tmp_5188;
-    wire [17:0] tmp_5190 = {{2{1'b0}}, tmp_5189};
-    wire [16:0] tmp_5191 = {tmp_5180, 11'h0};
-    wire [17:0] tmp_5192 = {1'b0, tmp_5191};
-    wire [17:0] tmp_5193 = tmp_5190 + tmp_5192;
-    wire [19:0] tmp_5194 = {{2{1'b0}}, tmp_5193};
-    wire [18:0] tmp_5195 = {tmp_5180, 13'h0};
-    wire [19:0] tmp_5196 = {1'b0, tmp_5195};
-    wire [19:0] tmp_5197 = tmp_5194 + tmp_5196;
-    wire [20:0] tmp_5198 = {1'b0, tmp_5197};
-    wire [20:0] tmp_5199 = tmp_5177 + tmp_5198;
-    wire [18:0] tmp_5200 = tmp_5199[18:0];
-    wire [18:0] tmp_5201 = vm_take ? tmp_5200 : vm_blk_14;
-    wire [1:0] tmp_5202 = tmp_5179[1:0];
-    wire tmp_5203 = tmp_5160[0];
-    wire tmp_5204 = tmp_5157[0];
-    wire [3:0] tmp_5205 = {tmp_5202, tmp_5203, tmp_5204};
-    wire [3:0] tmp_5206 = vm_take ? tmp_5205 : vm_off_14;
-    wire [7:0] tmp_5207 = pp_votes_rdata[944:937];
-    wire [6:0] tmp_5208 = tmp_5207[7:1];
-    wire [14:0] tmp_5209 = {{8{1'b0}}, tmp_5208};
-    wire [7:0] tmp_5210 = pp_votes_rdata[952:945];
-    wire [6:0] tmp_5211 = tmp_5210[7:1];
-    wire [9:0] tmp_5212 = {tmp_5211, 3'h0};
-    wire [11:0] tmp_5213 = {{2{1'b0}}, tmp_5212};
-    wire [10:0] tmp_5214 = {tmp_5211, 4'h0};
-    wire [11:0] tmp_5215 = {1'b0, tmp_5214};
-    wire [11:0] tmp_5216 = tmp_5213 + tmp_5215;
-    wire [12:0] tmp_5217 = {1'b0, tmp_5216};
-    wire [11:0] tmp_5218 = {tmp_5211, 5'h0};
-    wire [12:0] tmp_5219 = {1'b0, tmp_5218};
-    wire [12:0] tmp_5220 = tmp_5217 + tmp_5219;
-    wire [13:0] tmp_5221 = {1'b0, tmp_5220};
-    wire [12:0] tmp_5222 = {tmp_5211, 6'h0};
-    wire [13:0] tmp_5223 = {1'b0, tmp_5222};
-    wire [13:0] tmp_5224 = tmp_5221 + tmp_5223;
-    wire [14:0] tmp_5225 = {1'b0, tmp_5224};
-    wire [14:0] tmp_5226 = tmp_5209 + tmp_5225;
-    wire [20:0] tmp_5227 = {{6{1'b0}}, tmp_5226};
-    wire [7:0] tmp_5228 = 8'hf;
-    wire [7:0] tmp_5229 = tmp_4473 + tmp_5228;
-    wire [5:0] tmp_5230 = tmp_5229[7:2];
-    wire [9:0] tmp_5231 = {tmp_5230, 4'h0};
-    wire [11:0] tmp_5232 = {{2{1'b0}}, tmp_5231};
-    wire [10:0] tmp_5233 = {tmp_5230, 5'h0};
-    wire [11:0] tmp_5234 = {1'b0, tmp_5233};
-    wire [11:0] tmp_5235 = tmp_5232 + tmp_5234;
-    wire [15:0] tmp_5236 = {{4{1'b0}}, tmp_5235};
-    wire [14:0] tmp_5237 = {tmp_5230, 9'h0};
-    wire [15:0] tmp_5238 = {1'b0, tmp_5237};
-    wire [15:0] tmp_5239 = tmp_5236 + tmp_5238;
-    wire [17:0] tmp_5240 = {{2{1'b0}}, tmp_5239};
-    wire [16:0] tmp_5241 = {tmp_5230, 11'h0};
-    wire [17:0] tmp_5242 = {1'b0, tmp_5241};
-    wire [17:0] tmp_5243 = tmp_5240 + tmp_5242;
-    wire [19:0] tmp_5244 = {{2{1'b0}}, tmp_5243};
-    wire [18:0] tmp_5245 = {tmp_5230, 13'h0};
-    wire [19:0] tmp_5246 = {1'b0, tmp_5245};
-    wire [19:0] tmp_5247 = tmp_5244 + tmp_5246;
-    wire [20:0] tmp_5248 = {1'b0, tmp_5247};
-    wire [20:0] tmp_5249 = tmp_5227 + tmp_5248;
-    wire [18:0] tmp_5250 = tmp_5249[18:0];
-    wire [18:0] tmp_5251 = vm_take ? tmp_5250 : vm_blk_15;
-    wire [1:0] tmp_5252 = tmp_5229[1:0];
-    wire tmp_5253 = tmp_5210[0];
-    wire tmp_5254 = tmp_5207[0];
-    wire [3:0] tmp_5255 = {tmp_5252, tmp_5253, tmp_5254};
-    wire [3:0] tmp_5256 = vm_take ? tmp_5255 : vm_off_15;
-    wire [7:0] tmp_5257 = pp_votes_rdata[960:953];
-    wire [6:0] tmp_5258 = tmp_5257[7:1];
-    wire [14:0] tmp_5259 = {{8{1'b0}}, tmp_5258};
-    wire [7:0] tmp_5260 = pp_votes_rdata[968:961];
-    wire [6:0] tmp_5261 = tmp_5260[7:1];
-    wire [9:0] tmp_5262 = {tmp_5261, 3'h0};
-    wire [11:0] tmp_5263 = {{2{1'b0}}, tmp_5262};
-    wire [10:0] tmp_5264 = {tmp_5261, 4'h0};
-    wire [11:0] tmp_5265 = {1'b0, tmp_5264};
-    wire [11:0] tmp_5266 = tmp_5263 + tmp_5265;
-    wire [12:0] tmp_5267 = {1'b0, tmp_5266};
-    wire [11:0] tmp_5268 = {tmp_5261, 5'h0};
-    wire [12:0] tmp_5269 = {1'b0, tmp_5268};
-    wire [12:0] tmp_5270 = tmp_5267 + tmp_5269;
-    wire [13:0] tmp_5271 = {1'b0, tmp_5270};
-    wire [12:0] tmp_5272 = {tmp_5261, 6'h0};
-    wire [13:0] tmp_5273 = {1'b0, tmp_5272};
-    wire [13:0] tmp_5274 = tmp_5271 + tmp_5273;
-    wire [14:0] tmp_5275 = {1'b0, tmp_5274};
-    wire [14:0] tmp_5276 = tmp_5259 + tmp_5275;
-    wire [20:0] tmp_5277 = {{6{1'b0}}, tmp_5276};
-    wire [7:0] tmp_5278 = 8'h10;
-    wire [7:0] tmp_5279 = tmp_4473 + tmp_5278;
-    wire [5:0] tmp_5280 = tmp_5279[7:2];
-    wire [9:0] tmp_5281 = {tmp_5280, 4'h0};
-    wire [11:0] tmp_5282 = {{2{1'b0}}, tmp_5281};
-    wire [10:0] tmp_5283 = {tmp_5280, 5'h0};
-    wire [11:0] tmp_5284 = {1'b0, tmp_5283};
-    wire [11:0] tmp_5285 = tmp_5282 + tmp_5284;
-    wire [15:0] tmp_5286 = {{4{1'b0}}, tmp_5285};
-    wire [14:0] tmp_5287 = {tmp_5280, 9'h0};
-    wire [15:0] tmp_5288 = {1'b0, tmp_5287};
-    wire [15:0] tmp_5289 = tmp_5286 + tmp_5288;
-    wire [17:0] tmp_5290 = {{2{1'b0}}, tmp_5289};
-    wire [16:0] tmp_5291 = {tmp_5280, 11'h0};
-    wire [17:0] tmp_5292 = {1'b0, tmp_5291};
-    wire [17:0] tmp_5293 = tmp_5290 + tmp_5292;
-    wire [19:0] tmp_5294 = {{2{1'b0}}, tmp_5293};
-    wire [18:0] tmp_5295 = {tmp_5280, 13'h0};
-    wire [19:0] tmp_5296 = {1'b0, tmp_5295};
-    wire [19:0] tmp_5297 = tmp_5294 + tmp_5296;
-    wire [20:0] tmp_5298 = {1'b0, tmp_5297};
-    wire [20:0] tmp_5299 = tmp_5277 + tmp_5298;
-    wire [18:0] tmp_5300 = tmp_5299[18:0];
-    wire [18:0] tmp_5301 = vm_take ? tmp_5300 : vm_blk_16;
-    wire [1:0] tmp_5302 = tmp_5279[1:0];
-    wire tmp_5303 = tmp_5260[0];
-    wire tmp_5304 = tmp_5257[0];
-    wire [3:0] tmp_5305 = {tmp_5302, tmp_5303, tmp_5304};
-    wire [3:0] tmp_5306 = vm_take ? tmp_5305 : vm_off_16;
-    wire [7:0] tmp_5307 = pp_votes_rdata[976:969];
-    wire [6:0] tmp_5308 = tmp_5307[7:1];
-    wire [14:0] tmp_5309 = {{8{1'b0}}, tmp_5308};
-    wire [7:0] tmp_5310 = pp_votes_rdata[984:977];
-    wire [6:0] tmp_5311 = tmp_5310[7:1];
-    wire [9:0] tmp_5312 = {tmp_5311, 3'h0};
-    wire [11:0] tmp_5313 = {{2{1'b0}}, tmp_5312};
-    wire [10:0] tmp_5314 = {tmp_5311, 4'h0};
-    wire [11:0] tmp_5315 = {1'b0, tmp_5314};
-    wire [11:0] tmp_5316 = tmp_5313 + tmp_5315;
-    wire [12:0] tmp_5317 = {1'b0, tmp_5316};
-    wire [11:0] tmp_5318 = {tmp_5311, 5'h0};
-    wire [12:0] tmp_5319 = {1'b0, tmp_5318};
-    wire [12:0] tmp_5320 = tmp_5317 + tmp_5319;
-    wire [13:0] tmp_5321 = {1'b0, tmp_5320};
-    wire [12:0] tmp_5322 = {tmp_5311, 6'h0};
-    wire [13:0] tmp_5323 = {1'b0, tmp_5322};
-    wire [13:0] tmp_5324 = tmp_5321 + tmp_5323;
-    wire [14:0] tmp_5325 = {1'b0, tmp_5324};
-    wire [14:0] tmp_5326 = tmp_5309 + tmp_5325;
-    wire [20:0] tmp_5327 = {{6{1'b0}}, tmp_5326};
-    wire [7:0] tmp_5329 = 8'h11;
-    wire [7:0] tmp_5330 = tmp_4473 + tmp_5329;
-    wire [5:0] tmp_5331 = tmp_5330[7:2];
-    wire [9:0] tmp_5332 = {tmp_5331, 4'h0};
-    wire [11:0] tmp_5333 = {{2{1'b0}}, tmp_5332};
-    wire [10:0] tmp_5334 = {tmp_5331, 5'h0};
-    wire [11:0] tmp_5335 = {1'b0, tmp_5334};
-    wire [11:0] tmp_5336 = tmp_5333 + tmp_5335;
-    wire [15:0] tmp_5337 = {{4{1'b0}}, tmp_5336};
-    wire [14:0] tmp_5338 = {tmp_5331, 9'h0};
-    wire [15:0] tmp_5339 = {1'b0, tmp_5338};
-    wire [15:0] tmp_5340 = tmp_5337 + tmp_5339;
-    wire [17:0] tmp_5341 = {{2{1'b0}}, tmp_5340};
-    wire [16:0] tmp_5342 = {tmp_5331, 11'h0};
-    wire [17:0] tmp_5343 = {1'b0, tmp_5342};
-    wire [17:0] tmp_5344 = tmp_5341 + tmp_5343;
-    wire [19:0] tmp_5345 = {{2{1'b0}}, tmp_5344};
-    wire [18:0] tmp_5346 = {tmp_5331, 13'h0};
-    wire [19:0] tmp_5347 = {1'b0, tmp_5346};
-    wire [19:0] tmp_5348 = tmp_5345 + tmp_5347;
-    wire [20:0] tmp_5349 = {1'b0, tmp_5348};
-    wire [20:0] tmp_5350 = tmp_5327 + tmp_5349;
-    wire [18:0] tmp_5351 = tmp_5350[18:0];
-    wire [18:0] tmp_5352 = vm_take ? tmp_5351 : vm_blk_17;
-    wire [1:0] tmp_5353 = tmp_5330[1:0];
-    wire tmp_5354 = tmp_5310[0];
-    wire tmp_5355 = tmp_5307[0];
-    wire [3:0] tmp_5356 = {tmp_5353, tmp_5354, tmp_5355};
-    wire [3:0] tmp_5357 = vm_take ? tmp_5356 : vm_off_17;
-    wire [7:0] tmp_5358 = pp_votes_rdata[992:985];
-    wire [6:0] tmp_5359 = tmp_5358[7:1];
-    wire [14:0] tmp_5360 = {{8{1'b0}}, tmp_5359};
-    wire [7:0] tmp_5361 = pp_votes_rdata[1000:993];
-    wire [6:0] tmp_5362 = tmp_5361[7:1];
-    wire [9:0] tmp_5363 = {tmp_5362, 3'h0};
-    wire [11:0] tmp_5364 = {{2{1'b0}}, tmp_5363};
-    wire [10:0] tmp_5365 = {tmp_5362, 4'h0};
-    wire [11:0] tmp_5366 = {1'b0, tmp_5365};
-    wire [11:0] tmp_5367 = tmp_5364 + tmp_5366;
-    wire [12:0] tmp_5368 = {1'b0, tmp_5367};
-    wire [11:0] tmp_5369 = {tmp_5362, 5'h0};
-    wire [12:0] tmp_5370 = {1'b0, tmp_5369};
-    wire [12:0] tmp_5371 = tmp_5368 + tmp_5370;
-    wire [13:0] tmp_5372 = {1'b0, tmp_5371};
-    wire [12:0] tmp_5373 = {tmp_5362, 6'h0};
-    wire [13:0] tmp_5374 = {1'b0, tmp_5373};
-    wire [13:0] tmp_5375 = tmp_5372 + tmp_5374;
-    wire [14:0] tmp_5376 = {1'b0, tmp_5375};
-    wire [14:0] tmp_5377 = tmp_5360 + tmp_5376;
-    wire [20:0] tmp_5378 = {{6{1'b0}}, tmp_5377};
-    wire [7:0] tmp_5380 = 8'h12;
-    wire [7:0] tmp_5381 = tmp_4473 + tmp_5380;
-    wire [5:0] tmp_5382 = tmp_5381[7:2];
-    wire [9:0] tmp_5383 = {tmp_5382, 4'h0};
-    wire [11:0] tmp_5384 = {{2{1'b0}}, tmp_5383};
-    wire [10:0] tmp_5385 = {tmp_5382, 5'h0};
-    wire [11:0] tmp_5386 = {1'b0, tmp_5385};
-    wire [11:0] tmp_5387 = tmp_5384 + tmp_5386;
-    wire [15:0] tmp_5388 = {{4{1'b0}}, tmp_5387};
-    wire [14:0] tmp_5389 = {tmp_5382, 9'h0};
-    wire [15:0] tmp_5390 = {1'b0, tmp_5389};
-    wire [15:0] tmp_5391 = tmp_5388 + tmp_5390;
-    wire [17:0] tmp_5392 = {{2{1'b0}}, tmp_5391};
-    wire [16:0] tmp_5393 = {tmp_5382, 11'h0};
-    wire [17:0] tmp_5394 = {1'b0, tmp_5393};
-    wire [17:0] tmp_5395 = tmp_5392 + tmp_5394;
-    wire [19:0] tmp_5396 = {{2{1'b0}}, tmp_5395};
-    wire [18:0] tmp_5397 = {tmp_5382, 13'h0};
-    wire [19:0] tmp_5398 = {1'b0, tmp_5397};
-    wire [19:0] tmp_5399 = tmp_5396 + tmp_5398;
-    wire [20:0] tmp_5400 = {1'b0, tmp_5399};
-    wire [20:0] tmp_5401 = tmp_5378 + tmp_5400;
-    wire [18:0] tmp_5402 = tmp_5401[18:0];
-    wire [18:0] tmp_5403 = vm_take ? tmp_5402 : vm_blk_18;
-    wire [1:0] tmp_5404 = tmp_5381[1:0];
-    wire tmp_5405 = tmp_5361[0];
-    wire tmp_5406 = tmp_5358[0];
-    wire [3:0] tmp_5407 = {tmp_5404, tmp_5405, tmp_5406};
-    wire [3:0] tmp_5408 = vm_take ? tmp_5407 : vm_off_18;
-    wire [7:0] tmp_5409 = pp_votes_rdata[1008:1001];
-    wire [6:0] tmp_5410 = tmp_5409[7:1];
-    wire [14:0] tmp_5411 = {{8{1'b0}}, tmp_5410};
-    wire [7:0] tmp_5412 = pp_votes_rdata[1016:1009];
-    wire [6:0] tmp_5413 = tmp_5412[7:1];
-    wire [9:0] tmp_5414 = {tmp_5413, 3'h0};
-    wire [11:0] tmp_5415 = {{2{1'b0}}, tmp_5414};
-    wire [10:0] tmp_5416 = {tmp_5413, 4'h0};
-    wire [11:0] tmp_5417 = {1'b0, tmp_5416};
-    wire [11:0] tmp_5418 = tmp_5415 + tmp_5417;
-    wire [12:0] tmp_5419 = {1'b0, tmp_5418};
-    wire [11:0] tmp_5420 = {tmp_5413, 5'h0};
-    wire [12:0] tmp_5421 = {1'b0, tmp_5420};
-    wire [12:0] tmp_5422 = tmp_5419 + tmp_5421;
-    wire [13:0] tmp_5423 = {1'b0, tmp_5422};
-    wire [12:0] tmp_5424 = {tmp_5413, 6'h0};
-    wire [13:0] tmp_5425 = {1'b0, tmp_5424};
-    wire [13:0] tmp_5426 = tmp_5423 + tmp_5425;
-    wire [14:0] tmp_5427 = {1'b0, tmp_5426};
-    wire [14:0] tmp_5428 = tmp_5411 + tmp_5427;
-    wire [20:0] tmp_5429 = {{6{1'b0}}, tmp_5428};
-    wire [7:0] tmp_5431 = 8'h13;
-    wire [7:0] tmp_5432 = tmp_4473 + tmp_5431;
-    wire [5:0] tmp_5433 = tmp_5432[7:2];
-    wire [9:0] tmp_5434 = {tmp_5433, 4'h0};
-    wire [11:0] tmp_5435 = {{2{1'b0}}, tmp_5434};
-    wire [10:0] tmp_5436 = {tmp_5433, 5'h0};
-    wire [11:0] tmp_5437 = {1'b0, tmp_5436};
-    wire [11:0] tmp_5438 = tmp_5435 + tmp_5437;
-    wire [15:0] tmp_5439 = {{4{1'b0}}, tmp_5438};
-    wire [14:0] tmp_5440 = {tmp_5433, 9'h0};
-    wire [15:0] tmp_5441 = {1'b0, tmp_5440};
-    wire [15:0] tmp_5442 = tmp_5439 + tmp_5441;
-    wire [17:0] tmp_5443 = {{2{1'b0}}, tmp_5442};
-    wire [16:0] tmp_5444 = {tmp_5433, 11'h0};
-    wire [17:0] tmp_5445 = {1'b0, tmp_5444};
-    wire [17:0] tmp_5446 = tmp_5443 + tmp_5445;
-    wire [19:0] tmp_5447 = {{2{1'b0}}, tmp_5446};
-    wire [18:0] tmp_5448 = {tmp_5433, 13'h0};
-    wire [19:0] tmp_5449 = {1'b0, tmp_5448};
-    wire [19:0] tmp_5450 = tmp_5447 + tmp_5449;
-    wire [20:0] tmp_5451 = {1'b0, tmp_5450};
-    wire [20:0] tmp_5452 = tmp_5429 + tmp_5451;
-    wire [18:0] tmp_5453 = tmp_5452[18:0];
-    wire [18:0] tmp_5454 = vm_take ? tmp_5453 : vm_blk_19;
-    wire [1:0] tmp_5455 = tmp_5432[1:0];
-    wire tmp_5456 = tmp_5412[0];
-    wire tmp_5457 = tmp_5409[0];
-    wire [3:0] tmp_5458 = {tmp_5455, tmp_5456, tmp_5457};
-    wire [3:0] tmp_5459 = vm_take ? tmp_5458 : vm_off_19;
-    wire [7:0] tmp_5460 = pp_votes_rdata[1024:1017];
-    wire [6:0] tmp_5461 = tmp_5460[7:1];
-    wire [14:0] tmp_5462 = {{8{1'b0}}, tmp_5461};
-    wire [7:0] tmp_5463 = pp_votes_rdata[1032:1025];
-    wire [6:0] tmp_5464 = tmp_5463[7:1];
-    wire [9:0] tmp_5465 = {tmp_5464, 3'h0};
-    wire [11:0] tmp_5466 = {{2{1'b0}}, tmp_5465};
-    wire [10:0] tmp_5467 = {tmp_5464, 4'h0};
-    wire [11:0] tmp_5468 = {1'b0, tmp_5467};
-    wire [11:0] tmp_5469 = tmp_5466 + tmp_5468;
-    wire [12:0] tmp_5470 = {1'b0, tmp_5469};
-    wire [11:0] tmp_5471 = {tmp_5464, 5'h0};
-    wire [12:0] tmp_5472 = {1'b0, tmp_5471};
-    wire [12:0] tmp_5473 = tmp_5470 + tmp_5472;
-    wire [13:0] tmp_5474 = {1'b0, tmp_5473};
-    wire [12:0] tmp_5475 = {tmp_5464, 6'h0};
-    wire [13:0] tmp_5476 = {1'b0, tmp_5475};
-    wire [13:0] tmp_5477 = tmp_5474 + tmp_5476;
-    wire [14:0] tmp_5478 = {1'b0, tmp_5477};
-    wire [14:0] tmp_5479 = tmp_5462 + tmp_5478;
-    wire [20:0] tmp_5480 = {{6{1'b0}}, tmp_5479};
-    wire [7:0] tmp_5482 = 8'h14;
-    wire [7:0] tmp_5483 = tmp_4473 + tmp_5482;
-    wire [5:0] tmp_5484 = tmp_5483[7:2];
-    wire [9:0] tmp_5485 = {tmp_5484, 4'h0};
-    wire [11:0] tmp_5486 = {{2{1'b0}}, tmp_5485};
-    wire [10:0] tmp_5487 = {tmp_5484, 5'h0};
-    wire [11:0] tmp_5488 = {1'b0, tmp_5487};
-    wire [11:0] tmp_5489 = tmp_5486 + tmp_5488;
-    wire [15:0] tmp_5490 = {{4{1'b0}}, tmp_5489};
-    wire [14:0] tmp_5491 = {tmp_5484, 9'h0};
-    wire [15:0] tmp_5492 = {1'b0, tmp_5491};
-    wire [15:0] tmp_5493 = tmp_5490 + tmp_5492;
-    wire [17:0] tmp_5494 = {{2{1'b0}}, tmp_5493};
-    wire [16:0] tmp_5495 = {tmp_5484, 11'h0};
-    wire [17:0] tmp_5496 = {1'b0, tmp_5495};
-    wire [17:0] tmp_5497 = tmp_5494 + tmp_5496;
-    wire [19:0] tmp_5498 = {{2{1'b0}}, tmp_5497};
-    wire [18:0] tmp_5499 = {tmp_5484, 13'h0};
-    wire [19:0] tmp_5500 = {1'b0, tmp_5499};
-    wire [19:0] tmp_5501 = tmp_5498 + tmp_5500;
-    wire [20:0] tmp_5502 = {1'b0, tmp_5501};
-    wire [20:0] tmp_5503 = tmp_5480 + tmp_5502;
-    wire [18:0] tmp_5504 = tmp_5503[18:0];
-    wire [18:0] tmp_5505 = vm_take ? tmp_5504 : vm_blk_20;
-    wire [1:0] tmp_5506 = tmp_5483[1:0];
-    wire tmp_5507 = tmp_5463[0];
-    wire tmp_5508 = tmp_5460[0];
-    wire [3:0] tmp_5509 = {tmp_5506, tmp_5507, tmp_5508};
-    wire [3:0] tmp_5510 = vm_take ? tmp_5509 : vm_off_20;
-    wire [7:0] tmp_5511 = pp_votes_rdata[1040:1033];
-    wire [6:0] tmp_5512 = tmp_5511[7:1];
-    wire [14:0] tmp_5513 = {{8{1'b0}}, tmp_5512};
-    wire [7:0] tmp_5514 = pp_votes_rdata[1048:1041];
-    wire [6:0] tmp_5515 = tmp_5514[7:1];
-    wire [9:0] tmp_5516 = {tmp_5515, 3'h0};
-    wire [11:0] tmp_5517 = {{2{1'b0}}, tmp_5516};
-    wire [10:0] tmp_5518 = {tmp_5515, 4'h0};
-    wire [11:0] tmp_5519 = {1'b0, tmp_5518};
-    wire [11:0] tmp_5520 = tmp_5517 + tmp_5519;
-    wire [12:0] tmp_5521 = {1'b0, tmp_5520};
-    wire [11:0] tmp_5522 = {tmp_5515, 5'h0};
-    wire [12:0] tmp_5523 = {1'b0, tmp_5522};
-    wire [12:0] tmp_5524 = tmp_5521 + tmp_5523;
-    wire [13:0] tmp_5525 = {1'b0, tmp_5524};
-    wire [12:0] tmp_5526 = {tmp_5515, 6'h0};
-    wire [13:0] tmp_5527 = {1'b0, tmp_5526};
-    wire [13:0] tmp_5528 = tmp_5525 + tmp_5527;
-    wire [14:0] tmp_5529 = {1'b0, tmp_5528};
-    wire [14:0] tmp_5530 = tmp_5513 + tmp_5529;
-    wire [20:0] tmp_5531 = {{6{1'b0}}, tmp_5530};
-    wire [7:0] tmp_5533 = 8'h15;
-    wire [7:0] tmp_5534 = tmp_4473 + tmp_5533;
-    wire [5:0] tmp_5535 = tmp_5534[7:2];
-    wire [9:0] tmp_5536 = {tmp_5535, 4'h0};
-    wire [11:0] tmp_5537 = {{2{1'b0}}, tmp_5536};
-    wire [10:0] tmp_5538 = {tmp_5535, 5'h0};
-    wire [11:0] tmp_5539 = {1'b0, tmp_5538};
-    wire [11:0] tmp_5540 = tmp_5537 + tmp_5539;
-    wire [15:0] tmp_5541 = {{4{1'b0}}, tmp_5540};
-    wire [14:0] tmp_5542 = {tmp_5535, 9'h0};
-    wire [15:0] tmp_5543 = {1'b0, tmp_5542};
-    wire [15:0] tmp_5544 = tmp_5541 + tmp_5543;
-    wire [17:0] tmp_5545 = {{2{1'b0}}, tmp_5544};
-    wire [16:0] tmp_5546 = {tmp_5535, 11'h0};
-    wire [17:0] tmp_5547 = {1'b0, tmp_5546};
-    wire [17:0] tmp_5548 = tmp_5545 + tmp_5547;
-    wire [19:0] tmp_5549 = {{2{1'b0}}, tmp_5548};
-    wire [18:0] tmp_5550 = {tmp_5535, 13'h0};
-    wire [19:0] tmp_5551 = {1'b0, tmp_5550};
-    wire [19:0] tmp_5552 = tmp_5549 + tmp_5551;
-    wire [20:0] tmp_5553 = {1'b0, tmp_5552};
-    wire [20:0] tmp_5554 = tmp_5531 + tmp_5553;
-    wire [18:0] tmp_5555 = tmp_5554[18:0];
-    wire [18:0] tmp_5556 = vm_take ? tmp_5555 : vm_blk_21;
-    wire [1:0] tmp_5557 = tmp_5534[1:0];
-    wire tmp_5558 = tmp_5514[0];
-    wire tmp_5559 = tmp_5511[0];
-    wire [3:0] tmp_5560 = {tmp_5557, tmp_5558, tmp_5559};
-    wire [3:0] tmp_5561 = vm_take ? tmp_5560 : vm_off_21;
-    wire [7:0] tmp_5562 = pp_votes_rdata[1056:1049];
-    wire [6:0] tmp_5563 = tmp_5562[7:1];
-    wire [14:0] tmp_5564 = {{8{1'b0}}, tmp_5563};
-    wire [7:0] tmp_5565 = pp_votes_rdata[1064:1057];
-    wire [6:0] tmp_5566 = tmp_5565[7:1];
-    wire [9:0] tmp_5567 = {tmp_5566, 3'h0};
-    wire [11:0] tmp_5568 = {{2{1'b0}}, tmp_5567};
-    wire [10:0] tmp_5569 = {tmp_5566, 4'h0};
-    wire [11:0] tmp_5570 = {1'b0, tmp_5569};
-    wire [11:0] tmp_5571 = tmp_5568 + tmp_5570;
-    wire [12:0] tmp_5572 = {1'b0, tmp_5571};
-    wire [11:0] tmp_5573 = {tmp_5566, 5'h0};
-    wire [12:0] tmp_5574 = {1'b0, tmp_5573};
-    wire [12:0] tmp_5575 = tmp_5572 + tmp_5574;
-    wire [13:0] tmp_5576 = {1'b0, tmp_5575};
-    wire [12:0] tmp_5577 = {tmp_5566, 6'h0};
-    wire [13:0] tmp_5578 = {1'b0, tmp_5577};
-    wire [13:0] tmp_5579 = tmp_5576 + tmp_5578;
-    wire [14:0] tmp_5580 = {1'b0, tmp_5579};
-    wire [14:0] tmp_5581 = tmp_5564 + tmp_5580;
-    wire [20:0] tmp_5582 = {{6{1'b0}}, tmp_5581};
-    wire [7:0] tmp_5584 = 8'h16;
-    wire [7:0] tmp_5585 = tmp_4473 + tmp_5584;
-    wire [5:0] tmp_5586 = tmp_5585[7:2];
-    wire [9:0] tmp_5587 = {tmp_5586, 4'h0};
-    wire [11:0] tmp_5588 = {{2{1'b0}}, tmp_5587};
-    wire [10:0] tmp_5589 = {tmp_5586, 5'h0};
-    wire [11:0] tmp_5590 = {1'b0, tmp_5589};
-    wire [11:0] tmp_5591 = tmp_5588 + tmp_5590;
-    wire [15:0] tmp_5592 = {{4{1'b0}}, tmp_5591};
-    wire [14:0] tmp_5593 = {tmp_5586, 9'h0};
-    wire [15:0] tmp_5594 = {1'b0, tmp_5593};
-    wire [15:0] tmp_5595 = tmp_5592 + tmp_5594;
-    wire [17:0] tmp_5596 = {{2{1'b0}}, tmp_5595};
-    wire [16:0] tmp_5597 = {tmp_5586, 11'h0};
-    wire [17:0] tmp_5598 = {1'b0, tmp_5597};
-    wire [17:0] tmp_5599 = tmp_5596 + tmp_5598;
-    wire [19:0] tmp_5600 = {{2{1'b0}}, tmp_5599};
-    wire [18:0] tmp_5601 = {tmp_5586, 13'h0};
-    wire [19:0] tmp_5602 = {1'b0, tmp_5601};
-    wire [19:0] tmp_5603 = tmp_5600 + tmp_5602;
-    wire [20:0] tmp_5604 = {1'b0, tmp_5603};
-    wire [20:0] tmp_5605 = tmp_5582 + tmp_5604;
-    wire [18:0] tmp_5606 = tmp_5605[18:0];
-    wire [18:0] tmp_5607 = vm_take ? tmp_5606 : vm_blk_22;
-    wire [1:0] tmp_5608 = tmp_5585[1:0];
-    wire tmp_5609 = tmp_5565[0];
-    wire tmp_5610 = tmp_5562[0];
-    wire [3:0] tmp_5611 = {tmp_5608, tmp_5609, tmp_5610};
-    wire [3:0] tmp_5612 = vm_take ? tmp_5611 : vm_off_22;
-    wire [7:0] tmp_5613 = pp_votes_rdata[1072:1065];
-    wire [6:0] tmp_5614 = tmp_5613[7:1];
-    wire [14:0] tmp_5615 = {{8{1'b0}}, tmp_5614};
-    wire [7:0] tmp_5616 = pp_votes_rdata[1080:1073];
-    wire [6:0] tmp_5617 = tmp_5616[7:1];
-    wire [9:0] tmp_5618 = {tmp_5617, 3'h0};
-    wire [11:0] tmp_5619 = {{2{1'b0}}, tmp_5618};
-    wire [10:0] tmp_5620 = {tmp_5617, 4'h0};
-    wire [11:0] tmp_5621 = {1'b0, tmp_5620};
-    wire [11:0] tmp_5622 = tmp_5619 + tmp_5621;
-    wire [12:0] tmp_5623 = {1'b0, tmp_5622};
-    wire [11:0] tmp_5624 = {tmp_5617, 5'h0};
-    wire [12:0] tmp_5625 = {1'b0, tmp_5624};
-    wire [12:0] tmp_5626 = tmp_5623 + tmp_5625;
-    wire [13:0] tmp_5627 = {1'b0, tmp_5626};
-    wire [12:0] tmp_5628 = {tmp_5617, 6'h0};
-    wire [13:0] tmp_5629 = {1'b0, tmp_5628};
-    wire [13:0] tmp_5630 = tmp_5627 + tmp_5629;
-    wire [14:0] tmp_5631 = {1'b0, tmp_5630};
-    wire [14:0] tmp_5632 = tmp_5615 + tmp_5631;
-    wire [20:0] tmp_5633 = {{6{1'b0}}, tmp_5632};
-    wire [7:0] tmp_5635 = 8'h17;
-    wire [7:0] tmp_5636 = tmp_4473 + tmp_5635;
-    wire [5:0] tmp_5637 = tmp_5636[7:2];
-    wire [9:0] tmp_5638 = {tmp_5637, 4'h0};
-    wire [11:0] tmp_5639 = {{2{1'b0}}, tmp_5638};
-    wire [10:0] tmp_5640 = {tmp_5637, 5'h0};
-    wire [11:0] tmp_5641 = {1'b0, tmp_5640};
-    wire [11:0] tmp_5642 = tmp_5639 + tmp_5641;
-    wire [15:0] tmp_5643 = {{4{1'b0}}, tmp_5642};
-    wire [14:0] tmp_5644 = {tmp_5637, 9'h0};
-    wire [15:0] tmp_5645 = {1'b0, tmp_5644};
-    wire [15:0] tmp_5646 = tmp_5643 + tmp_5645;
-    wire [17:0] tmp_5647 = {{2{1'b0}}, tmp_5646};
-    wire [16:0] tmp_5648 = {tmp_5637, 11'h0};
-    wire [17:0] tmp_5649 = {1'b0, tmp_5648};
-    wire [17:0] tmp_5650 = tmp_5647 + tmp_5649;
-    wire [19:0] tmp_5651 = {{2{1'b0}}, tmp_5650};
-    wire [18:0] tmp_5652 = {tmp_5637, 13'h0};
-    wire [19:0] tmp_5653 = {1'b0, tmp_5652};
-    wire [19:0] tmp_5654 = tmp_5651 + tmp_5653;
-    wire [20:0] tmp_5655 = {1'b0, tmp_5654};
-    wire [20:0] tmp_5656 = tmp_5633 + tmp_5655;
-    wire [18:0] tmp_5657 = tmp_5656[18:0];
-    wire [18:0] tmp_5658 = vm_take ? tmp_5657 : vm_blk_23;
-    wire [1:0] tmp_5659 = tmp_5636[1:0];
-    wire tmp_5660 = tmp_5616[0];
-    wire tmp_5661 = tmp_5613[0];
-    wire [3:0] tmp_5662 = {tmp_5659, tmp_5660, tmp_5661};
-    wire [3:0] tmp_5663 = vm_take ? tmp_5662 : vm_off_23;
-    wire [7:0] tmp_5664 = pp_votes_rdata[1088:1081];
-    wire [6:0] tmp_5665 = tmp_5664[7:1];
-    wire [14:0] tmp_5666 = {{8{1'b0}}, tmp_5665};
-    wire [7:0] tmp_5667 = pp_votes_rdata[1096:1089];
-    wire [6:0] tmp_5668 = tmp_5667[7:1];
-    wire [9:0] tmp_5669 = {tmp_5668, 3'h0};
-    wire [11:0] tmp_5670 = {{2{1'b0}}, tmp_5669};
-    wire [10:0] tmp_5671 = {tmp_5668, 4'h0};
-    wire [11:0] tmp_5672 = {1'b0, tmp_5671};
-    wire [11:0] tmp_5673 = tmp_5670 + tmp_5672;
-    wire [12:0] tmp_5674 = {1'b0, tmp_5673};
-    wire [11:0] tmp_5675 = {tmp_5668, 5'h0};
-    wire [12:0] tmp_5676 = {1'b0, tmp_5675};
-    wire [12:0] tmp_5677 = tmp_5674 + tmp_5676;
-    wire [13:0] tmp_5678 = {1'b0, tmp_5677};
-    wire [12:0] tmp_5679 = {tmp_5668, 6'h0};
-    wire [13:0] tmp_5680 = {1'b0, tmp_5679};
-    wire [13:0] tmp_5681 = tmp_5678 + tmp_5680;
-    wire [14:0] tmp_5682 = {1'b0, tmp_5681};
-    wire [14:0] tmp_5683 = tmp_5666 + tmp_5682;
-    wire [20:0] tmp_5684 = {{6{1'b0}}, tmp_5683};
-    wire [7:0] tmp_5685 = 8'h18;
-    wire [7:0] tmp_5686 = tmp_4473 + tmp_5685;
-    wire [5:0] tmp_5687 = tmp_5686[7:2];
-    wire [9:0] tmp_5688 = {tmp_5687, 4'h0};
-    wire [11:0] tmp_5689 = {{2{1'b0}}, tmp_5688};
-    wire [10:0] tmp_5690 = {tmp_5687, 5'h0};
-    wire [11:0] tmp_5691 = {1'b0, tmp_5690};
-    wire [11:0] tmp_5692 = tmp_5689 + tmp_5691;
-    wire [15:0] tmp_5693 = {{4{1'b0}}, tmp_5692};
-    wire [14:0] tmp_5694 = {tmp_5687, 9'h0};
-    wire [15:0] tmp_5695 = {1'b0, tmp_5694};
-    wire [15:0] tmp_5696 = tmp_5693 + tmp_5695;
-    wire [17:0] tmp_5697 = {{2{1'b0}}, tmp_5696};
-    wire [16:0] tmp_5698 = {tmp_5687, 11'h0};
-    wire [17:0] tmp_5699 = {1'b0, tmp_5698};
-    wire [17:0] tmp_5700 = tmp_5697 + tmp_5699;
-    wire [19:0] tmp_5701 = {{2{1'b0}}, tmp_5700};
-    wire [18:0] tmp_5702 = {tmp_5687, 13'h0};
-    wire [19:0] tmp_5703 = {1'b0, tmp_5702};
-    wire [19:0] tmp_5704 = tmp_5701 + tmp_5703;
-    wire [20:0] tmp_5705 = {1'b0, tmp_5704};
-    wire [20:0] tmp_5706 = tmp_5684 + tmp_5705;
-    wire [18:0] tmp_5707 = tmp_5706[18:0];
-    wire [18:0] tmp_5708 = vm_take ? tmp_5707 : vm_blk_24;
-    wire [1:0] tmp_5709 = tmp_5686[1:0];
-    wire tmp_5710 = tmp_5667[0];
-    wire tmp_5711 = tmp_5664[0];
-    wire [3:0] tmp_5712 = {tmp_5709, tmp_5710, tmp_5711};
-    wire [3:0] tmp_5713 = vm_take ? tmp_5712 : vm_off_24;
-    wire [15:0] tmp_5714 = pp_votes_rdata[615:600];
-    wire [15:0] tmp_5716 = vm_fire ? vm_info_nonpositive_w : vm_info_nonpositive_w;
-    wire [15:0] tmp_5717 = vm_take ? tmp_5714 : tmp_5716;
-    wire [15:0] tmp_5718 = pp_votes_rdata[631:616];
-    wire [15:0] tmp_5720 = vm_fire ? vm_info_out_of_range : vm_info_out_of_range;
-    wire [15:0] tmp_5721 = vm_take ? tmp_5718 : tmp_5720;
-    wire [31:0] tmp_5722 = pp_votes_rdata[663:632];
-    wire [31:0] tmp_5724 = vm_fire ? vm_info_cp_cycles : vm_info_cp_cycles;
-    wire [31:0] tmp_5725 = vm_take ? tmp_5722 : tmp_5724;
-    wire [31:0] tmp_5726 = pp_votes_rdata[695:664];
-    wire [31:0] tmp_5728 = vm_fire ? vm_info_pp_cycles : vm_info_pp_cycles;
-    wire [31:0] tmp_5729 = vm_take ? tmp_5726 : tmp_5728;
-    wire tmp_5730 = pp_votes_rdata[696];
-    wire tmp_5732 = vm_fire ? vm_info_framing_error : vm_info_framing_error;
-    wire tmp_5733 = vm_take ? tmp_5730 : tmp_5732;
-    wire tmp_5734 = vm_fire & tmp_1804;
-    wire tmp_5737 = vu_clear_taken ? 1'h0 : vu_clear_pending;
-    wire tmp_5738 = clear ? 1'h1 : tmp_5737;
-    wire tmp_5741 = vc_iidx == 12'hfff;
-    wire tmp_5742 = tmp_5741 ? 1'h0 : vc_init;
-    wire tmp_5743 = vc_init ? tmp_5742 : vc_init;
-    wire [12:0] tmp_5744 = {1'b0, vc_iidx};
-    wire [12:0] tmp_5745 = 13'h1;
-    wire [12:0] tmp_5746 = tmp_5744 + tmp_5745;
-    wire [11:0] tmp_5747 = tmp_5746[11:0];
-    wire [11:0] tmp_5748 = vc_init ? tmp_5747 : vc_iidx;
-    wire tmp_5749 = vc_flushing & tmp_1879;
-    wire tmp_5753 = vc_fidx == 12'hfff;
-    wire tmp_5754 = tmp_5753 ? 1'h0 : vc_flushing;
-    wire tmp_5755 = vc_flush_op ? tmp_5754 : vc_flushing;
-    wire tmp_5756 = vc_flush_start ? 1'h1 : tmp_5755;
-    wire tmp_5757 = tmp_5749 ? 1'h0 : tmp_5756;
-    wire [12:0] tmp_5759 = {1'b0, vc_fidx};
-    wire [12:0] tmp_5760 = tmp_5759 + tmp_5745;
-    wire [11:0] tmp_5761 = tmp_5760[11:0];
-    wire [11:0] tmp_5762 = vc_flush_op ? tmp_5761 : vc_fidx;
-    wire [11:0] tmp_5763 = vc_flush_start ? 12'h0 : tmp_5762;
-    wire [13:0] tmp_5764 = {1'b0, vc_valid_lines};
-    wire [13:0] tmp_5765 = 14'h0;
-    wire tmp_5766 = ~tmp_1896;
-    wire tmp_5767 = vc_s1_upd & tmp_5766;
-    wire [13:0] tmp_5768 = {{13{1'b0}}, tmp_5767};
-    wire [13:0] tmp_5769 = tmp_5765 + tmp_5768;
-    wire [12:0] tmp_5770 = tmp_5769[12:0];
-    wire [13:0] tmp_5771 = {1'b0, tmp_5770};
-    wire [13:0] tmp_5772 = tmp_5764 + tmp_5771;
-    wire [14:0] tmp_5773 = {1'b0, tmp_5772};
-    wire signed [14:0] tmp_5774 = tmp_5773;
-    wire [13:0] tmp_5775 = {{13{1'b0}}, tmp_1992};
-    wire [13:0] tmp_5776 = tmp_5765 + tmp_5775;
-    wire [12:0] tmp_5777 = tmp_5776[12:0];
-    wire [14:0] tmp_5778 = {{2{1'b0}}, tmp_5777};
-    wire signed [14:0] tmp_5779 = tmp_5778;
-    wire signed [14:0] tmp_5780 = tmp_5774 - tmp_5779;
-    wire [12:0] tmp_5781 = tmp_5780[12:0];
-    wire tmp_5783 = vc_evq_wr_ptr == 4'hf;
-    wire [4:0] tmp_5784 = {1'b0, vc_evq_wr_ptr};
-    wire [4:0] tmp_5785 = tmp_5784 + tmp_4418;
-    wire [3:0] tmp_5786 = tmp_5785[3:0];
-    wire [3:0] tmp_5787 = tmp_5783 ? 4'h0 : tmp_5786;
-    wire tmp_5790 = vc_evq_rd_ptr == 4'hf;
-    wire [4:0] tmp_5791 = {1'b0, vc_evq_rd_ptr};
-    wire [4:0] tmp_5792 = tmp_5791 + tmp_4418;
-    wire [3:0] tmp_5793 = tmp_5792[3:0];
-    wire [3:0] tmp_5794 = tmp_5790 ? 4'h0 : tmp_5793;
-    wire [5:0] tmp_5796 = tmp_1841 + tmp_4235;
-    wire [4:0] tmp_5797 = tmp_5796[4:0];
-    wire [4:0] tmp_5798 = vc_evq_fetch ? vc_evq_count : tmp_5797;
-    wire signed [5:0] tmp_5799 = tmp_1841;
-    wire signed [5:0] tmp_5800 = tmp_5799 - tmp_4434;
-    wire [4:0] tmp_5801 = tmp_5800[4:0];
-    wire [4:0] tmp_5802 = vc_evq_fetch ? tmp_5801 : vc_evq_count;
-    wire [4:0] tmp_5803 = vc_evq_push ? tmp_5798 : tmp_5802;
-    wire tmp_5804 = ~tmp_1856;
-    wire tmp_5805 = vc_evq_out_valid & tmp_5804;
-    wire tmp_5806 = vc_evq_fetch | tmp_5805;
-    wire tmp_5807 = ~tmp_1804;
-    wire tmp_5808 = vc_take & tmp_5807;
-    wire [11:0] tmp_5809 = vm_lead[11:0];
-    wire [11:0] tmp_5810 = vc_flushing ? vc_fidx : tmp_5809;
-    wire [6:0] tmp_5811 = vm_lead[18:12];
-    wire [15:0] tmp_5813 = tmp_1804 ? 16'h0 : vm_mask;
-    wire [4:0] tmp_5815 = {1'b0, tmp_1904};
-    wire [4:0] tmp_5816 = {{4{1'b0}}, tmp_1902};
-    wire [4:0] tmp_5817 = tmp_5815 + tmp_5816;
-    wire [3:0] tmp_5818 = tmp_5817[3:0];
-    wire [4:0] tmp_5819 = {1'b0, tmp_1909};
-    wire [4:0] tmp_5820 = {{4{1'b0}}, tmp_1908};
-    wire [4:0] tmp_5821 = tmp_5819 + tmp_5820;
-    wire [3:0] tmp_5822 = tmp_5821[3:0];
-    wire [4:0] tmp_5823 = {1'b0, tmp_1914};
-    wire [4:0] tmp_5824 = {{4{1'b0}}, tmp_1913};
-    wire [4:0] tmp_5825 = tmp_5823 + tmp_5824;
-    wire [3:0] tmp_5826 = tmp_5825[3:0];
-    wire [4:0] tmp_5827 = {1'b0, tmp_1919};
-    wire [4:0] tmp_5828 = {{4{1'b0}}, tmp_1918};
-    wire [4:0] tmp_5829 = tmp_5827 + tmp_5828;
-    wire [3:0] tmp_5830 = tmp_5829[3:0];
-    wire [4:0] tmp_5831 = {1'b0, tmp_1924};
-    wire [4:0] tmp_5832 = {{4{1'b0}}, tmp_1923};
-    wire [4:0] tmp_5833 = tmp_5831 + tmp_5832;
-    wire [3:0] tmp_5834 = tmp_5833[3:0];
-    wire [4:0] tmp_5835 = {1'b0, tmp_1929};
-    wire [4:0] tmp_5836 = {{4{1'b0}}, tmp_1928};
-    wire [4:0] tmp_5837 = tmp_5835 + tmp_5836;
-    wire [3:0] tmp_5838 = tmp_5837[3:0];
-    wire [4:0] tmp_5839 = {1'b0, tmp_1934};
-    wire [4:0] tmp_5840 = {{4{1'b0}}, tmp_1933};
-    wire [4:0] tmp_5841 = tmp_5839 + tmp_5840;
-    wire [3:0] tmp_5842 = tmp_5841[3:0];
-    wire [4:0] tmp_5843 = {1'b0, tmp_1939};
-    wire [4:0] tmp_5844 = {{4{1'b0}}, tmp_1938};
-    wire [4:0] tmp_5845 = tmp_5843 + tmp_5844;
-    wire [3:0] tmp_5846 = tmp_5845[3:0];
-    wire [4:0] tmp_5847 = {1'b0, tmp_1944};
-    wire [4:0] tmp_5848 = {{4{1'b0}}, tmp_1943};
-    wire [4:0] tmp_5849 = tmp_5847 + tmp_5848;
-    wire [3:0] tmp_5850 = tmp_5849[3:0];
-    wire [4:0] tmp_5851 = {1'b0, tmp_1949};
-    wire [4:0] tmp_5852 = {{4{1'b0}}, tmp_1948};
-    wire [4:0] tmp_5853 = tmp_5851 + tmp_5852;
-    wire [3:0] tmp_5854 = tmp_5853[3:0];
-    wire [4:0] tmp_5855 = {1'b0, tmp_1954};
-    wire [4:0] tmp_5856 = {{4{1'b0}}, tmp_1953};
-    wire [4:0] tmp_5857 = tmp_5855 + tmp_5856;
-    wire [3:0] tmp_5858 = tmp_5857[3:0];
-    wire [4:0] tmp_5859 = {1'b0, tmp_1959};
-    wire [4:0] tmp_5860 = {{4{1'b0}}, tmp_1958};
-    wire [4:0] tmp_5861 = tmp_5859 + tmp_5860;
-    wire [3:0] tmp_5862 = tmp_5861[3:0];
-    wire [4:0] tmp_5863 = {1'b0, tmp_1964};
-    wire [4:0] tmp_5864 = {{4{1'b0}}, tmp_1963};
-    wire [4:0] tmp_5865 = tmp_5863 + tmp_5864;
-    wire [3:0] tmp_5866 = tmp_5865[3:0];
-    wire [4:0] tmp_5867 = {1'b0, tmp_1969};
-    wire [4:0] tmp_5868 = {{4{1'b0}}, tmp_1968};
-    wire [4:0] tmp_5869 = tmp_5867 + tmp_5868;
-    wire [3:0] tmp_5870 = tmp_5869[3:0];
-    wire [4:0] tmp_5871 = {1'b0, tmp_1974};
-    wire [4:0] tmp_5872 = {{4{1'b0}}, tmp_1973};
-    wire [4:0] tmp_5873 = tmp_5871 + tmp_5872;
-    wire [3:0] tmp_5874 = tmp_5873[3:0];
-    wire [4:0] tmp_5875 = {1'b0, tmp_1979};
-    wire [4:0] tmp_5876 = {{4{1'b0}}, tmp_1978};
-    wire [4:0] tmp_5877 = tmp_5875 + tmp_5876;
-    wire [3:0] tmp_5878 = tmp_5877[3:0];
-    wire [63:0] tmp_5879 = {tmp_5818, tmp_5822, tmp_5826, tmp_5830, tmp_5834, tmp_5838, tmp_5842, tmp_5846, tmp_5850, tmp_5854, tmp_5858, tmp_5862, tmp_5866, tmp_5870, tmp_5874, tmp_5878};
-    wire [3:0] tmp_5880 = {3'h0, tmp_1902};
-    wire [3:0] tmp_5881 = {3'h0, tmp_1908};
-    wire [3:0] tmp_5882 = {3'h0, tmp_1913};
-    wire [3:0] tmp_5883 = {3'h0, tmp_1918};
-    wire [3:0] tmp_5884 = {3'h0, tmp_1923};
-    wire [3:0] tmp_5885 = {3'h0, tmp_1928};
-    wire [3:0] tmp_5886 = {3'h0, tmp_1933};
-    wire [3:0] tmp_5887 = {3'h0, tmp_1938};
-    wire [3:0] tmp_5888 = {3'h0, tmp_1943};
-    wire [3:0] tmp_5889 = {3'h0, tmp_1948};
-    wire [3:0] tmp_5890 = {3'h0, tmp_1953};
-    wire [3:0] tmp_5891 = {3'h0, tmp_1958};
-    wire [3:0] tmp_5892 = {3'h0, tmp_1963};
-    wire [3:0] tmp_5893 = {3'h0, tmp_1968};
-    wire [3:0] tmp_5894 = {3'h0, tmp_1973};
-    wire [3:0] tmp_5895 = {3'h0, tmp_1978};
-    wire [63:0] tmp_5896 = {tmp_5880, tmp_5881, tmp_5882, tmp_5883, tmp_5884, tmp_5885, tmp_5886, tmp_5887, tmp_5888, tmp_5889, tmp_5890, tmp_5891, tmp_5892, tmp_5893, tmp_5894, tmp_5895};
-    wire [63:0] tmp_5897 = tmp_1988 ? tmp_5879 : tmp_5896;
-    wire [71:0] tmp_5898 = {1'h1, vc_s1_tag, tmp_5897};
-    wire [71:0] tmp_5899 = vc_s1_flush ? 72'h0 : tmp_5898;
-    wire tmp_5901 = vu_pq0_wr_ptr == 2'h3;
-    wire [2:0] tmp_5902 = {1'b0, vu_pq0_wr_ptr};
-    wire [2:0] tmp_5903 = tmp_5902 + tmp_3957;
-    wire [1:0] tmp_5904 = tmp_5903[1:0];
-    wire [1:0] tmp_5905 = tmp_5901 ? 2'h0 : tmp_5904;
-    wire tmp_5908 = vu_pq0_rd_ptr == 2'h3;
-    wire [2:0] tmp_5909 = {1'b0, vu_pq0_rd_ptr};
-    wire [2:0] tmp_5910 = tmp_5909 + tmp_3957;
-    wire [1:0] tmp_5911 = tmp_5910[1:0];
-    wire [1:0] tmp_5912 = tmp_5908 ? 2'h0 : tmp_5911;
-    wire [3:0] tmp_5914 = tmp_2013 + tmp_4203;
-    wire [2:0] tmp_5915 = tmp_5914[2:0];
-    wire [2:0] tmp_5916 = vu_pq0_fetch ? vu_pq0_count : tmp_5915;
-    wire signed [3:0] tmp_5917 = tmp_2013;
-    wire signed [3:0] tmp_5918 = tmp_5917 - tmp_4208;
-    wire [2:0] tmp_5919 = tmp_5918[2:0];
-    wire [2:0] tmp_5920 = vu_pq0_fetch ? tmp_5919 : vu_pq0_count;
-    wire [2:0] tmp_5921 = vu_pq0_push ? tmp_5916 : tmp_5920;
-    wire tmp_5922 = ~tmp_2029;
-    wire tmp_5923 = vu_pq0_out_valid & tmp_5922;
-    wire tmp_5924 = vu_pq0_fetch | tmp_5923;
-    wire tmp_5926 = vu_pq1_wr_ptr == 2'h3;
-    wire [2:0] tmp_5927 = {1'b0, vu_pq1_wr_ptr};
-    wire [2:0] tmp_5928 = tmp_5927 + tmp_3957;
-    wire [1:0] tmp_5929 = tmp_5928[1:0];
-    wire [1:0] tmp_5930 = tmp_5926 ? 2'h0 : tmp_5929;
-    wire tmp_5933 = vu_pq1_rd_ptr == 2'h3;
-    wire [2:0] tmp_5934 = {1'b0, vu_pq1_rd_ptr};
-    wire [2:0] tmp_5935 = tmp_5934 + tmp_3957;
-    wire [1:0] tmp_5936 = tmp_5935[1:0];
-    wire [1:0] tmp_5937 = tmp_5933 ? 2'h0 : tmp_5936;
-    wire [3:0] tmp_5939 = tmp_2041 + tmp_4203;
-    wire [2:0] tmp_5940 = tmp_5939[2:0];
-    wire [2:0] tmp_5941 = vu_pq1_fetch ? vu_pq1_count : tmp_5940;
-    wire signed [3:0] tmp_5942 = tmp_2041;
-    wire signed [3:0] tmp_5943 = tmp_5942 - tmp_4208;
-    wire [2:0] tmp_5944 = tmp_5943[2:0];
-    wire [2:0] tmp_5945 = vu_pq1_fetch ? tmp_5944 : vu_pq1_count;
-    wire [2:0] tmp_5946 = vu_pq1_push ? tmp_5941 : tmp_5945;
-    wire tmp_5947 = ~tmp_2057;
-    wire tmp_5948 = vu_pq1_out_valid & tmp_5947;
-    wire tmp_5949 = vu_pq1_fetch | tmp_5948;
-    wire tmp_5951 = vu_pq2_wr_ptr == 2'h3;
-    wire [2:0] tmp_5952 = {1'b0, vu_pq2_wr_ptr};
-    wire [2:0] tmp_5953 = tmp_5952 + tmp_3957;
-    wire [1:0] tmp_5954 = tmp_5953[1:0];
-    wire [1:0] tmp_5955 = tmp_5951 ? 2'h0 : tmp_5954;
-    wire tmp_5958 = vu_pq2_rd_ptr == 2'h3;
-    wire [2:0] tmp_5959 = {1'b0, vu_pq2_rd_ptr};
-    wire [2:0] tmp_5960 = tmp_5959 + tmp_3957;
-    wire [1:0] tmp_5961 = tmp_5960[1:0];
-    wire [1:0] tmp_5962 = tmp_5958 ? 2'h0 : tmp_5961;
-    wire [3:0] tmp_5964 = tmp_2069 + tmp_4203;
-    wire [2:0] tmp_5965 = tmp_5964[2:0];
-    wire [2:0] tmp_5966 = vu_pq2_fetch ? vu_pq2_count : tmp_5965;
-    wire signed [3:0] tmp_5967 = tmp_2069;
-    wire signed [3:0] tmp_5968 = tmp_5967 - tmp_4208;
-    wire [2:0] tmp_5969 = tmp_5968[2:0];
-    wire [2:0] tmp_5970 = vu_pq2_fetch ? tmp_5969 : vu_pq2_count;
-    wire [2:0] tmp_5971 = vu_pq2_push ? tmp_5966 : tmp_5970;
-    wire tmp_5972 = ~tmp_2085;
-    wire tmp_5973 = vu_pq2_out_valid & tmp_5972;
-    wire tmp_5974 = vu_pq2_fetch | tmp_5973;
-    wire tmp_5976 = vu_pq3_wr_ptr == 2'h3;
-    wire [2:0] tmp_5977 = {1'b0, vu_pq3_wr_ptr};
-    wire [2:0] tmp_5978 = tmp_5977 + tmp_3957;
-    wire [1:0] tmp_5979 = tmp_5978[1:0];
-    wire [1:0] tmp_5980 = tmp_5976 ? 2'h0 : tmp_5979;
-    wire tmp_5983 = vu_pq3_rd_ptr == 2'h3;
-    wire [2:0] tmp_5984 = {1'b0, vu_pq3_rd_ptr};
-    wire [2:0] tmp_5985 = tmp_5984 + tmp_3957;
-    wire [1:0] tmp_5986 = tmp_5985[1:0];
-    wire [1:0] tmp_5987 = tmp_5983 ? 2'h0 : tmp_5986;
-    wire [3:0] tmp_5989 = tmp_2097 + tmp_4203;
-    wire [2:0] tmp_5990 = tmp_5989[2:0];
-    wire [2:0] tmp_5991 = vu_pq3_fetch ? vu_pq3_count : tmp_5990;
-    wire signed [3:0] tmp_5992 = tmp_2097;
-    wire signed [3:0] tmp_5993 = tmp_5992 - tmp_4208;
-    wire [2:0] tmp_5994 = tmp_5993[2:0];
-    wire [2:0] tmp_5995 = vu_pq3_fetch ? tmp_5994 : vu_pq3_count;
-    wire [2:0] tmp_5996 = vu_pq3_push ? tmp_5991 : tmp_5995;
-    wire tmp_5997 = ~tmp_2113;
-    wire tmp_5998 = vu_pq3_out_valid & tmp_5997;
-    wire tmp_5999 = vu_pq3_fetch | tmp_5998;
-    wire tmp_6000 = tmp_2532 & vr0_clr_active;
-    wire tmp_6002 = vr0_clr_resps == 32'h1;
-    wire tmp_6003 = tmp_6002 ? 1'h0 : vr0_clr_active;
-    wire tmp_6004 = tmp_6000 ? tmp_6003 : vr0_clr_active;
-    wire tmp_6005 = vu_clear_taken ? 1'h1 : tmp_6004;
-    wire tmp_6007 = tmp_2492 & vr0_wreq_ready;
-    wire [32:0] tmp_6008 = {1'b0, vr0_clr_reqs};
-    wire signed [32:0] tmp_6009 = tmp_6008;
-    wire signed [32:0] tmp_6010 = tmp_4161;
-    wire signed [32:0] tmp_6011 = tmp_6009 - tmp_6010;
-    wire [31:0] tmp_6012 = tmp_6011[31:0];
-    wire [31:0] tmp_6013 = tmp_6007 ? tmp_6012 : vr0_clr_reqs;
-    wire [31:0] tmp_6014 = vu_clear_taken ? 32'h41eb : tmp_6013;
-    wire tmp_6016 = tmp_2522 & vr0_wd_ready;
-    wire [32:0] tmp_6017 = {1'b0, vr0_clr_beats};
-    wire signed [32:0] tmp_6018 = tmp_6017;
-    wire signed [32:0] tmp_6019 = tmp_6018 - tmp_6010;
-    wire [31:0] tmp_6020 = tmp_6019[31:0];
-    wire [31:0] tmp_6021 = tmp_6016 ? tmp_6020 : vr0_clr_beats;
-    wire [31:0] tmp_6022 = vu_clear_taken ? 32'h41eb0 : tmp_6021;
-    wire [32:0] tmp_6023 = {1'b0, vr0_clr_resps};
+    wire tmp_4270 = pp_issue_read | pp_issue_tok;
+    wire [6:0] tmp_4271 = {{6{1'b0}}, tmp_4270};
+    wire [6:0] tmp_4272 = tmp_3758 + tmp_4271;
+    wire [5:0] tmp_4273 = tmp_4272[5:0];
+    wire [8:0] tmp_4274 = {{3{1'b0}}, tmp_4273};
+    wire signed [8:0] tmp_4275 = tmp_4274;
+    wire signed [8:0] tmp_4276 = tmp_4269 - tmp_4275;
+    wire [4:0] tmp_4277 = tmp_4276[4:0];
+    wire [31:0] tmp_4376 = buf_p_rdata[31:0];
+    wire signed [31:0] tmp_4377 = tmp_4376;
+    wire [31:0] tmp_4378 = buf_p_rdata[63:32];
+    wire signed [31:0] tmp_4379 = tmp_4378;
+    wire [31:0] tmp_4380 = buf_p_rdata[95:64];
+    wire signed [31:0] tmp_4381 = tmp_4380;
+    wire tmp_4382 = buf_p_rdata[96];
+    wire tmp_4383 = ~tmp_227;
+    wire [32:0] tmp_4385 = {1'b0, pp_cycles};
+    wire [32:0] tmp_4386 = tmp_4385 + tmp_4167;
+    wire [31:0] tmp_4387 = tmp_4386[31:0];
+    wire [31:0] tmp_4388 = tmp_4383 ? tmp_4387 : pp_cycles;
+    wire [31:0] tmp_4389 = pp_take ? 32'h0 : tmp_4388;
+    wire tmp_4406 = cp_info_rdata[32];
+    wire [32:0] tmp_4407 = 33'h2;
+    wire [32:0] tmp_4408 = tmp_4385 + tmp_4407;
+    wire [31:0] tmp_4409 = tmp_4408[31:0];
+    wire [31:0] tmp_4410 = cp_info_rdata[64:33];
+    wire [15:0] tmp_4411 = cp_info_rdata[31:16];
+    wire [15:0] tmp_4412 = cp_info_rdata[15:0];
+    wire [96:0] tmp_4413 = {tmp_4406, tmp_4409, tmp_4410, tmp_4411, tmp_4412};
+    wire [96:0] tmp_4415 = pp_issue_tok ? tmp_4413 : 97'h0;
+    wire tmp_4422 = pp_votes_wr_ptr == 4'hf;
+    wire [4:0] tmp_4423 = {1'b0, pp_votes_wr_ptr};
+    wire [4:0] tmp_4424 = 5'h1;
+    wire [4:0] tmp_4425 = tmp_4423 + tmp_4424;
+    wire [3:0] tmp_4426 = tmp_4425[3:0];
+    wire [3:0] tmp_4427 = tmp_4422 ? 4'h0 : tmp_4426;
+    wire tmp_4430 = pp_votes_rd_ptr == 4'hf;
+    wire [4:0] tmp_4431 = {1'b0, pp_votes_rd_ptr};
+    wire [4:0] tmp_4432 = tmp_4431 + tmp_4424;
+    wire [3:0] tmp_4433 = tmp_4432[3:0];
+    wire [3:0] tmp_4434 = tmp_4430 ? 4'h0 : tmp_4433;
+    wire [5:0] tmp_4436 = tmp_322 + tmp_4241;
+    wire [4:0] tmp_4437 = tmp_4436[4:0];
+    wire [4:0] tmp_4438 = pp_votes_fetch ? pp_votes_count : tmp_4437;
+    wire signed [5:0] tmp_4439 = tmp_322;
+    wire signed [5:0] tmp_4440 = tmp_4241;
+    wire signed [5:0] tmp_4441 = tmp_4439 - tmp_4440;
+    wire [4:0] tmp_4442 = tmp_4441[4:0];
+    wire [4:0] tmp_4443 = pp_votes_fetch ? tmp_4442 : pp_votes_count;
+    wire [4:0] tmp_4444 = pp_votes_push ? tmp_4438 : tmp_4443;
+    wire tmp_4445 = ~tmp_338;
+    wire tmp_4446 = pp_votes_out_valid & tmp_4445;
+    wire tmp_4447 = pp_votes_fetch | tmp_4446;
+    wire tmp_4448 = pp_votes_rdata[1104];
+    wire [24:0] tmp_4450 = {tmp_3905, tmp_3899, tmp_3893, tmp_3887, tmp_3881, tmp_3875, tmp_3869, tmp_3863, tmp_3857, tmp_3851, tmp_3845, tmp_3839, tmp_3833, tmp_3827, tmp_3821, tmp_3815, tmp_3809, tmp_3803, tmp_3797, tmp_3791, tmp_3785, tmp_3779, tmp_3773, tmp_3767, tmp_3761};
+    wire [24:0] tmp_4451 = tmp_4448 ? 25'h0 : tmp_4450;
+    wire [24:0] tmp_4452 = vm_fire ? vm_left : vm_rem;
+    wire [24:0] tmp_4453 = vm_take ? tmp_4451 : tmp_4452;
+    wire tmp_4454 = tmp_1810 ? 1'h0 : vm_end;
+    wire tmp_4455 = vm_fire ? tmp_4454 : vm_end;
+    wire tmp_4456 = vm_take ? tmp_4448 : tmp_4455;
+    wire [7:0] tmp_4457 = pp_votes_rdata[704:697];
+    wire [6:0] tmp_4458 = tmp_4457[7:1];
+    wire [14:0] tmp_4459 = {{8{1'b0}}, tmp_4458};
+    wire [7:0] tmp_4460 = pp_votes_rdata[712:705];
+    wire [6:0] tmp_4461 = tmp_4460[7:1];
+    wire [9:0] tmp_4462 = {tmp_4461, 3'h0};
+    wire [11:0] tmp_4463 = {{2{1'b0}}, tmp_4462};
+    wire [10:0] tmp_4464 = {tmp_4461, 4'h0};
+    wire [11:0] tmp_4465 = {1'b0, tmp_4464};
+    wire [11:0] tmp_4466 = tmp_4463 + tmp_4465;
+    wire [12:0] tmp_4467 = {1'b0, tmp_4466};
+    wire [11:0] tmp_4468 = {tmp_4461, 5'h0};
+    wire [12:0] tmp_4469 = {1'b0, tmp_4468};
+    wire [12:0] tmp_4470 = tmp_4467 + tmp_4469;
+    wire [13:0] tmp_4471 = {1'b0, tmp_4470};
+    wire [12:0] tmp_4472 = {tmp_4461, 6'h0};
+    wire [13:0] tmp_4473 = {1'b0, tmp_4472};
+    wire [13:0] tmp_4474 = tmp_4471 + tmp_4473;
+    wire [14:0] tmp_4475 = {1'b0, tmp_4474};
+    wire [14:0] tmp_4476 = tmp_4459 + tmp_4475;
+    wire [20:0] tmp_4477 = {{6{1'b0}}, tmp_4476};
+    wire [6:0] tmp_4478 = pp_votes_rdata[1103:1097];
+    wire [7:0] tmp_4479 = {1'b0, tmp_4478};
+    wire [7:0] tmp_4480 = 8'h0;
+    wire [7:0] tmp_4481 = tmp_4479 + tmp_4480;
+    wire [5:0] tmp_4482 = tmp_4481[7:2];
+    wire [9:0] tmp_4483 = {tmp_4482, 4'h0};
+    wire [11:0] tmp_4484 = {{2{1'b0}}, tmp_4483};
+    wire [10:0] tmp_4485 = {tmp_4482, 5'h0};
+    wire [11:0] tmp_4486 = {1'b0, tmp_4485};
+    wire [11:0] tmp_4487 = tmp_4484 + tmp_4486;
+    wire [15:0] tmp_4488 = {{4{1'b0}}, tmp_4487};
+    wire [14:0] tmp_4490 = {tmp_4482, 9'h0};
+    wire [15:0] tmp_4491 = {1'b0, tmp_4490};
+    wire [15:0] tmp_4492 = tmp_4488 + tmp_4491;
+    wire [17:0] tmp_4493 = {{2{1'b0}}, tmp_4492};
+    wire [16:0] tmp_4494 = {tmp_4482, 11'h0};
+    wire [17:0] tmp_4495 = {1'b0, tmp_4494};
+    wire [17:0] tmp_4496 = tmp_4493 + tmp_4495;
+    wire [19:0] tmp_4497 = {{2{1'b0}}, tmp_4496};
+    wire [18:0] tmp_4499 = {tmp_4482, 13'h0};
+    wire [19:0] tmp_4500 = {1'b0, tmp_4499};
+    wire [19:0] tmp_4501 = tmp_4497 + tmp_4500;
+    wire [20:0] tmp_4502 = {1'b0, tmp_4501};
+    wire [20:0] tmp_4503 = tmp_4477 + tmp_4502;
+    wire [18:0] tmp_4504 = tmp_4503[18:0];
+    wire [18:0] tmp_4505 = vm_take ? tmp_4504 : vm_blk_0;
+    wire [1:0] tmp_4506 = tmp_4481[1:0];
+    wire tmp_4507 = tmp_4460[0];
+    wire tmp_4508 = tmp_4457[0];
+    wire [3:0] tmp_4509 = {tmp_4506, tmp_4507, tmp_4508};
+    wire [3:0] tmp_4510 = vm_take ? tmp_4509 : vm_off_0;
+    wire [7:0] tmp_4511 = pp_votes_rdata[720:713];
+    wire [6:0] tmp_4512 = tmp_4511[7:1];
+    wire [14:0] tmp_4513 = {{8{1'b0}}, tmp_4512};
+    wire [7:0] tmp_4514 = pp_votes_rdata[728:721];
+    wire [6:0] tmp_4515 = tmp_4514[7:1];
+    wire [9:0] tmp_4516 = {tmp_4515, 3'h0};
+    wire [11:0] tmp_4517 = {{2{1'b0}}, tmp_4516};
+    wire [10:0] tmp_4518 = {tmp_4515, 4'h0};
+    wire [11:0] tmp_4519 = {1'b0, tmp_4518};
+    wire [11:0] tmp_4520 = tmp_4517 + tmp_4519;
+    wire [12:0] tmp_4521 = {1'b0, tmp_4520};
+    wire [11:0] tmp_4522 = {tmp_4515, 5'h0};
+    wire [12:0] tmp_4523 = {1'b0, tmp_4522};
+    wire [12:0] tmp_4524 = tmp_4521 + tmp_4523;
+    wire [13:0] tmp_4525 = {1'b0, tmp_4524};
+    wire [12:0] tmp_4526 = {tmp_4515, 6'h0};
+    wire [13:0] tmp_4527 = {1'b0, tmp_4526};
+    wire [13:0] tmp_4528 = tmp_4525 + tmp_4527;
+    wire [14:0] tmp_4529 = {1'b0, tmp_4528};
+    wire [14:0] tmp_4530 = tmp_4513 + tmp_4529;
+    wire [20:0] tmp_4531 = {{6{1'b0}}, tmp_4530};
+    wire [7:0] tmp_4532 = tmp_4479 + tmp_3950;
+    wire [5:0] tmp_4533 = tmp_4532[7:2];
+    wire [9:0] tmp_4534 = {tmp_4533, 4'h0};
+    wire [11:0] tmp_4535 = {{2{1'b0}}, tmp_4534};
+    wire [10:0] tmp_4536 = {tmp_4533, 5'h0};
+    wire [11:0] tmp_4537 = {1'b0, tmp_4536};
+    wire [11:0] tmp_4538 = tmp_4535 + tmp_4537;
+    wire [15:0] tmp_4539 = {{4{1'b0}}, tmp_4538};
+    wire [14:0] tmp_4540 = {tmp_4533, 9'h0};
+    wire [15:0] tmp_4541 = {1'b0, tmp_4540};
+    wire [15:0] tmp_4542 = tmp_4539 + tmp_4541;
+    wire [17:0] tmp_4543 = {{2{1'b0}}, tmp_4542};
+    wire [16:0] tmp_4544 = {tmp_4533, 11'h0};
+    wire [17:0] tmp_4545 = {1'b0, tmp_4544};
+    wire [17:0] tmp_4546 = tmp_4543 + tmp_4545;
+    wire [19:0] tmp_4547 = {{2{1'b0}}, tmp_4546};
+    wire [18:0] tmp_4548 = {tmp_4533, 13'h0};
+    wire [19:0] tmp_4549 = {1'b0, tmp_4548};
+    wire [19:0] tmp_4550 = tmp_4547 + tmp_4549;
+    wire [20:0] tmp_4551 = {1'b0, tmp_4550};
+    wire [20:0] tmp_4552 = tmp_4531 + tmp_4551;
+    wire [18:0] tmp_4553 = tmp_4552[18:0];
+    wire [18:0] tmp_4554 = vm_take ? tmp_4553 : vm_blk_1;
+    wire [1:0] tmp_4555 = tmp_4532[1:0];
+    wire tmp_4556 = tmp_4514[0];
+    wire tmp_4557 = tmp_4511[0];
+    wire [3:0] tmp_4558 = {tmp_4555, tmp_4556, tmp_4557};
+    wire [3:0] tmp_4559 = vm_take ? tmp_4558 : vm_off_1;
+    wire [7:0] tmp_4560 = pp_votes_rdata[736:729];
+    wire [6:0] tmp_4561 = tmp_4560[7:1];
+    wire [14:0] tmp_4562 = {{8{1'b0}}, tmp_4561};
+    wire [7:0] tmp_4563 = pp_votes_rdata[744:737];
+    wire [6:0] tmp_4564 = tmp_4563[7:1];
+    wire [9:0] tmp_4565 = {tmp_4564, 3'h0};
+    wire [11:0] tmp_4566 = {{2{1'b0}}, tmp_4565};
+    wire [10:0] tmp_4567 = {tmp_4564, 4'h0};
+    wire [11:0] tmp_4568 = {1'b0, tmp_4567};
+    wire [11:0] tmp_4569 = tmp_4566 + tmp_4568;
+    wire [12:0] tmp_4570 = {1'b0, tmp_4569};
+    wire [11:0] tmp_4571 = {tmp_4564, 5'h0};
+    wire [12:0] tmp_4572 = {1'b0, tmp_4571};
+    wire [12:0] tmp_4573 = tmp_4570 + tmp_4572;
+    wire [13:0] tmp_4574 = {1'b0, tmp_4573};
+    wire [12:0] tmp_4575 = {tmp_4564, 6'h0};
+    wire [13:0] tmp_4576 = {1'b0, tmp_4575};
+    wire [13:0] tmp_4577 = tmp_4574 + tmp_4576;
+    wire [14:0] tmp_4578 = {1'b0, tmp_4577};
+    wire [14:0] tmp_4579 = tmp_4562 + tmp_4578;
+    wire [20:0] tmp_4580 = {{6{1'b0}}, tmp_4579};
+    wire [7:0] tmp_4581 = 8'h2;
+    wire [7:0] tmp_4582 = tmp_4479 + tmp_4581;
+    wire [5:0] tmp_4583 = tmp_4582[7:2];
+    wire [9:0] tmp_4584 = {tmp_4583, 4'h0};
+    wire [11:0] tmp_4585 = {{2{1'b0}}, tmp_4584};
+    wire [10:0] tmp_4586 = {tmp_4583, 5'h0};
+    wire [11:0] tmp_4587 = {1'b0, tmp_4586};
+    wire [11:0] tmp_4588 = tmp_4585 + tmp_4587;
+    wire [15:0] tmp_4589 = {{4{1'b0}}, tmp_4588};
+    wire [14:0] tmp_4590 = {tmp_4583, 9'h0};
+    wire [15:0] tmp_4591 = {1'b0, tmp_4590};
+    wire [15:0] tmp_4592 = tmp_4589 + tmp_4591;
+    wire [17:0] tmp_4593 = {{2{1'b0}}, tmp_4592};
+    wire [16:0] tmp_4594 = {tmp_4583, 11'h0};
+    wire [17:0] tmp_4595 = {1'b0, tmp_4594};
+    wire [17:0] tmp_4596 = tmp_4593 + tmp_4595;
+    wire [19:0] tmp_4597 = {{2{1'b0}}, tmp_4596};
+    wire [18:0] tmp_4598 = {tmp_4583, 13'h0};
+    wire [19:0] tmp_4599 = {1'b0, tmp_4598};
+    wire [19:0] tmp_4600 = tmp_4597 + tmp_4599;
+    wire [20:0] tmp_4601 = {1'b0, tmp_4600};
+    wire [20:0] tmp_4602 = tmp_4580 + tmp_4601;
+    wire [18:0] tmp_4603 = tmp_4602[18:0];
+    wire [18:0] tmp_4604 = vm_take ? tmp_4603 : vm_blk_2;
+    wire [1:0] tmp_4605 = tmp_4582[1:0];
+    wire tmp_4606 = tmp_4563[0];
+    wire tmp_4607 = tmp_4560[0];
+    wire [3:0] tmp_4608 = {tmp_4605, tmp_4606, tmp_4607};
+    wire [3:0] tmp_4609 = vm_take ? tmp_4608 : vm_off_2;
+    wire [7:0] tmp_4610 = pp_votes_rdata[752:745];
+    wire [6:0] tmp_4611 = tmp_4610[7:1];
+    wire [14:0] tmp_4612 = {{8{1'b0}}, tmp_4611};
+    wire [7:0] tmp_4613 = pp_votes_rdata[760:753];
+    wire [6:0] tmp_4614 = tmp_4613[7:1];
+    wire [9:0] tmp_4615 = {tmp_4614, 3'h0};
+    wire [11:0] tmp_4616 = {{2{1'b0}}, tmp_4615};
+    wire [10:0] tmp_4617 = {tmp_4614, 4'h0};
+    wire [11:0] tmp_4618 = {1'b0, tmp_4617};
+    wire [11:0] tmp_4619 = tmp_4616 + tmp_4618;
+    wire [12:0] tmp_4620 = {1'b0, tmp_4619};
+    wire [11:0] tmp_4621 = {tmp_4614, 5'h0};
+    wire [12:0] tmp_4622 = {1'b0, tmp_4621};
+    wire [12:0] tmp_4623 = tmp_4620 + tmp_4622;
+    wire [13:0] tmp_4624 = {1'b0, tmp_4623};
+    wire [12:0] tmp_4625 = {tmp_4614, 6'h0};
+    wire [13:0] tmp_4626 = {1'b0, tmp_4625};
+    wire [13:0] tmp_4627 = tmp_4624 + tmp_4626;
+    wire [14:0] tmp_4628 = {1'b0, tmp_4627};
+    wire [14:0] tmp_4629 = tmp_4612 + tmp_4628;
+    wire [20:0] tmp_4630 = {{6{1'b0}}, tmp_4629};
+    wire [7:0] tmp_4631 = 8'h3;
+    wire [7:0] tmp_4632 = tmp_4479 + tmp_4631;
+    wire [5:0] tmp_4633 = tmp_4632[7:2];
+    wire [9:0] tmp_4634 = {tmp_4633, 4'h0};
+    wire [11:0] tmp_4635 = {{2{1'b0}}, tmp_4634};
+    wire [10:0] tmp_4636 = {tmp_4633, 5'h0};
+    wire [11:0] tmp_4637 = {1'b0, tmp_4636};
+    wire [11:0] tmp_4638 = tmp_4635 + tmp_4637;
+    wire [15:0] tmp_4639 = {{4{1'b0}}, tmp_4638};
+    wire [14:0] tmp_4640 = {tmp_4633, 9'h0};
+    wire [15:0] tmp_4641 = {1'b0, tmp_4640};
+    wire [15:0] tmp_4642 = tmp_4639 + tmp_4641;
+    wire [17:0] tmp_4643 = {{2{1'b0}}, tmp_4642};
+    wire [16:0] tmp_4644 = {tmp_4633, 11'h0};
+    wire [17:0] tmp_4645 = {1'b0, tmp_4644};
+    wire [17:0] tmp_4646 = tmp_4643 + tmp_4645;
+    wire [19:0] tmp_4647 = {{2{1'b0}}, tmp_4646};
+    wire [18:0] tmp_4648 = {tmp_4633, 13'h0};
+    wire [19:0] tmp_4649 = {1'b0, tmp_4648};
+    wire [19:0] tmp_4650 = tmp_4647 + tmp_4649;
+    wire [20:0] tmp_4651 = {1'b0, tmp_4650};
+    wire [20:0] tmp_4652 = tmp_4630 + tmp_4651;
+    wire [18:0] tmp_4653 = tmp_4652[18:0];
+    wire [18:0] tmp_4654 = vm_take ? tmp_4653 : vm_blk_3;
+    wire [1:0] tmp_4655 = tmp_4632[1:0];
+    wire tmp_4656 = tmp_4613[0];
+    wire tmp_4657 = tmp_4610[0];
+    wire [3:0] tmp_4658 = {tmp_4655, tmp_4656, tmp_4657};
+    wire [3:0] tmp_4659 = vm_take ? tmp_4658 : vm_off_3;
+    wire [7:0] tmp_4660 = pp_votes_rdata[768:761];
+    wire [6:0] tmp_4661 = tmp_4660[7:1];
+    wire [14:0] tmp_4662 = {{8{1'b0}}, tmp_4661};
+    wire [7:0] tmp_4663 = pp_votes_rdata[776:769];
+    wire [6:0] tmp_4664 = tmp_4663[7:1];
+    wire [9:0] tmp_4665 = {tmp_4664, 3'h0};
+    wire [11:0] tmp_4666 = {{2{1'b0}}, tmp_4665};
+    wire [10:0] tmp_4667 = {tmp_4664, 4'h0};
+    wire [11:0] tmp_4668 = {1'b0, tmp_4667};
+    wire [11:0] tmp_4669 = tmp_4666 + tmp_4668;
+    wire [12:0] tmp_4670 = {1'b0, tmp_4669};
+    wire [11:0] tmp_4671 = {tmp_4664, 5'h0};
+    wire [12:0] tmp_4672 = {1'b0, tmp_4671};
+    wire [12:0] tmp_4673 = tmp_4670 + tmp_4672;
+    wire [13:0] tmp_4674 = {1'b0, tmp_4673};
+    wire [12:0] tmp_4675 = {tmp_4664, 6'h0};
+    wire [13:0] tmp_4676 = {1'b0, tmp_4675};
+    wire [13:0] tmp_4677 = tmp_4674 + tmp_4676;
+    wire [14:0] tmp_4678 = {1'b0, tmp_4677};
+    wire [14:0] tmp_4679 = tmp_4662 + tmp_4678;
+    wire [20:0] tmp_4680 = {{6{1'b0}}, tmp_4679};
+    wire [7:0] tmp_4681 = 8'h4;
+    wire [7:0] tmp_4682 = tmp_4479 + tmp_4681;
+    wire [5:0] tmp_4683 = tmp_4682[7:2];
+    wire [9:0] tmp_4684 = {tmp_4683, 4'h0};
+    wire [11:0] tmp_4685 = {{2{1'b0}}, tmp_4684};
+    wire [10:0] tmp_4686 = {tmp_4683, 5'h0};
+    wire [11:0] tmp_4687 = {1'b0, tmp_4686};
+    wire [11:0] tmp_4688 = tmp_4685 + tmp_4687;
+    wire [15:0] tmp_4689 = {{4{1'b0}}, tmp_4688};
+    wire [14:0] tmp_4690 = {tmp_4683, 9'h0};
+    wire [15:0] tmp_4691 = {1'b0, tmp_4690};
+    wire [15:0] tmp_4692 = tmp_4689 + tmp_4691;
+    wire [17:0] tmp_4693 = {{2{1'b0}}, tmp_4692};
+    wire [16:0] tmp_4694 = {tmp_4683, 11'h0};
+    wire [17:0] tmp_4695 = {1'b0, tmp_4694};
+    wire [17:0] tmp_4696 = tmp_4693 + tmp_4695;
+    wire [19:0] tmp_4697 = {{2{1'b0}}, tmp_4696};
+    wire [18:0] tmp_4698 = {tmp_4683, 13'h0};
+    wire [19:0] tmp_4699 = {1'b0, tmp_4698};
+    wire [19:0] tmp_4700 = tmp_4697 + tmp_4699;
+    wire [20:0] tmp_4701 = {1'b0, tmp_4700};
+    wire [20:0] tmp_4702 = tmp_4680 + tmp_4701;
+    wire [18:0] tmp_4703 = tmp_4702[18:0];
+    wire [18:0] tmp_4704 = vm_take ? tmp_4703 : vm_blk_4;
+    wire [1:0] tmp_4705 = tmp_4682[1:0];
+    wire tmp_4706 = tmp_4663[0];
+    wire tmp_4707 = tmp_4660[0];
+    wire [3:0] tmp_4708 = {tmp_4705, tmp_4706, tmp_4707};
+    wire [3:0] tmp_4709 = vm_take ? tmp_4708 : vm_off_4;
+    wire [7:0] tmp_4710 = pp_votes_rdata[784:777];
+    wire [6:0] tmp_4711 = tmp_4710[7:1];
+    wire [14:0] tmp_4712 = {{8{1'b0}}, tmp_4711};
+    wire [7:0] tmp_4713 = pp_votes_rdata[792:785];
+    wire [6:0] tmp_4714 = tmp_4713[7:1];
+    wire [9:0] tmp_4715 = {tmp_4714, 3'h0};
+    wire [11:0] tmp_4716 = {{2{1'b0}}, tmp_4715};
+    wire [10:0] tmp_4717 = {tmp_4714, 4'h0};
+    wire [11:0] tmp_4718 = {1'b0, tmp_4717};
+    wire [11:0] tmp_4719 = tmp_4716 + tmp_4718;
+    wire [12:0] tmp_4720 = {1'b0, tmp_4719};
+    wire [11:0] tmp_4721 = {tmp_4714, 5'h0};
+    wire [12:0] tmp_4722 = {1'b0, tmp_4721};
+    wire [12:0] tmp_4723 = tmp_4720 + tmp_4722;
+    wire [13:0] tmp_4724 = {1'b0, tmp_4723};
+    wire [12:0] tmp_4725 = {tmp_4714, 6'h0};
+    wire [13:0] tmp_4726 = {1'b0, tmp_4725};
+    wire [13:0] tmp_4727 = tmp_4724 + tmp_4726;
+    wire [14:0] tmp_4728 = {1'b0, tmp_4727};
+    wire [14:0] tmp_4729 = tmp_4712 + tmp_4728;
+    wire [20:0] tmp_4730 = {{6{1'b0}}, tmp_4729};
+    wire [7:0] tmp_4732 = 8'h5;
+    wire [7:0] tmp_4733 = tmp_4479 + tmp_4732;
+    wire [5:0] tmp_4734 = tmp_4733[7:2];
+    wire [9:0] tmp_4735 = {tmp_4734, 4'h0};
+    wire [11:0] tmp_4736 = {{2{1'b0}}, tmp_4735};
+    wire [10:0] tmp_4737 = {tmp_4734, 5'h0};
+    wire [11:0] tmp_4738 = {1'b0, tmp_4737};
+    wire [11:0] tmp_4739 = tmp_4736 + tmp_4738;
+    wire [15:0] tmp_4740 = {{4{1'b0}}, tmp_4739};
+    wire [14:0] tmp_4741 = {tmp_4734, 9'h0};
+    wire [15:0] tmp_4742 = {1'b0, tmp_4741};
+    wire [15:0] tmp_4743 = tmp_4740 + tmp_4742;
+    wire [17:0] tmp_4744 = {{2{1'b0}}, tmp_4743};
+    wire [16:0] tmp_4745 = {tmp_4734, 11'h0};
+    wire [17:0] tmp_4746 = {1'b0, tmp_4745};
+    wire [17:0] tmp_4747 = tmp_4744 + tmp_4746;
+    wire [19:0] tmp_4748 = {{2{1'b0}}, tmp_4747};
+    wire [18:0] tmp_4749 = {tmp_4734, 13'h0};
+    wire [19:0] tmp_4750 = {1'b0, tmp_4749};
+    wire [19:0] tmp_4751 = tmp_4748 + tmp_4750;
+    wire [20:0] tmp_4752 = {1'b0, tmp_4751};
+    wire [20:0] tmp_4753 = tmp_4730 + tmp_4752;
+    wire [18:0] tmp_4754 = tmp_4753[18:0];
+    wire [18:0] tmp_4755 = vm_take ? tmp_4754 : vm_blk_5;
+    wire [1:0] tmp_4756 = tmp_4733[1:0];
+    wire tmp_4757 = tmp_4713[0];
+    wire tmp_4758 = tmp_4710[0];
+    wire [3:0] tmp_4759 = {tmp_4756, tmp_4757, tmp_4758};
+    wire [3:0] tmp_4760 = vm_take ? tmp_4759 : vm_off_5;
+    wire [7:0] tmp_4761 = pp_votes_rdata[800:793];
+    wire [6:0] tmp_4762 = tmp_4761[7:1];
+    wire [14:0] tmp_4763 = {{8{1'b0}}, tmp_4762};
+    wire [7:0] tmp_4764 = pp_votes_rdata[808:801];
+    wire [6:0] tmp_4765 = tmp_4764[7:1];
+    wire [9:0] tmp_4766 = {tmp_4765, 3'h0};
+    wire [11:0] tmp_4767 = {{2{1'b0}}, tmp_4766};
+    wire [10:0] tmp_4768 = {tmp_4765, 4'h0};
+    wire [11:0] tmp_4769 = {1'b0, tmp_4768};
+    wire [11:0] tmp_4770 = tmp_4767 + tmp_4769;
+    wire [12:0] tmp_4771 = {1'b0, tmp_4770};
+    wire [11:0] tmp_4772 = {tmp_4765, 5'h0};
+    wire [12:0] tmp_4773 = {1'b0, tmp_4772};
+    wire [12:0] tmp_4774 = tmp_4771 + tmp_4773;
+    wire [13:0] tmp_4775 = {1'b0, tmp_4774};
+    wire [12:0] tmp_4776 = {tmp_4765, 6'h0};
+    wire [13:0] tmp_4777 = {1'b0, tmp_4776};
+    wire [13:0] tmp_4778 = tmp_4775 + tmp_4777;
+    wire [14:0] tmp_4779 = {1'b0, tmp_4778};
+    wire [14:0] tmp_4780 = tmp_4763 + tmp_4779;
+    wire [20:0] tmp_4781 = {{6{1'b0}}, tmp_4780};
+    wire [7:0] tmp_4783 = 8'h6;
+    wire [7:0] tmp_4784 = tmp_4479 + tmp_4783;
+    wire [5:0] tmp_4785 = tmp_4784[7:2];
+    wire [9:0] tmp_4786 = {tmp_4785, 4'h0};
+    wire [11:0] tmp_4787 = {{2{1'b0}}, tmp_4786};
+    wire [10:0] tmp_4788 = {tmp_4785, 5'h0};
+    wire [11:0] tmp_4789 = {1'b0, tmp_4788};
+    wire [11:0] tmp_4790 = tmp_4787 + tmp_4789;
+    wire [15:0] tmp_4791 = {{4{1'b0}}, tmp_4790};
+    wire [14:0] tmp_4792 = {tmp_4785, 9'h0};
+    wire [15:0] tmp_4793 = {1'b0, tmp_4792};
+    wire [15:0] tmp_4794 = tmp_4791 + tmp_4793;
+    wire [17:0] tmp_4795 = {{2{1'b0}}, tmp_4794};
+    wire [16:0] tmp_4796 = {tmp_4785, 11'h0};
+    wire [17:0] tmp_4797 = {1'b0, tmp_4796};
+    wire [17:0] tmp_4798 = tmp_4795 + tmp_4797;
+    wire [19:0] tmp_4799 = {{2{1'b0}}, tmp_4798};
+    wire [18:0] tmp_4800 = {tmp_4785, 13'h0};
+    wire [19:0] tmp_4801 = {1'b0, tmp_4800};
+    wire [19:0] tmp_4802 = tmp_4799 + tmp_4801;
+    wire [20:0] tmp_4803 = {1'b0, tmp_4802};
+    wire [20:0] tmp_4804 = tmp_4781 + tmp_4803;
+    wire [18:0] tmp_4805 = tmp_4804[18:0];
+    wire [18:0] tmp_4806 = vm_take ? tmp_4805 : vm_blk_6;
+    wire [1:0] tmp_4807 = tmp_4784[1:0];
+    wire tmp_4808 = tmp_4764[0];
+    wire tmp_4809 = tmp_4761[0];
+    wire [3:0] tmp_4810 = {tmp_4807, tmp_4808, tmp_4809};
+    wire [3:0] tmp_4811 = vm_take ? tmp_4810 : vm_off_6;
+    wire [7:0] tmp_4812 = pp_votes_rdata[816:809];
+    wire [6:0] tmp_4813 = tmp_4812[7:1];
+    wire [14:0] tmp_4814 = {{8{1'b0}}, tmp_4813};
+    wire [7:0] tmp_4815 = pp_votes_rdata[824:817];
+    wire [6:0] tmp_4816 = tmp_4815[7:1];
+    wire [9:0] tmp_4817 = {tmp_4816, 3'h0};
+    wire [11:0] tmp_4818 = {{2{1'b0}}, tmp_4817};
+    wire [10:0] tmp_4819 = {tmp_4816, 4'h0};
+    wire [11:0] tmp_4820 = {1'b0, tmp_4819};
+    wire [11:0] tmp_4821 = tmp_4818 + tmp_4820;
+    wire [12:0] tmp_4822 = {1'b0, tmp_4821};
+    wire [11:0] tmp_4823 = {tmp_4816, 5'h0};
+    wire [12:0] tmp_4824 = {1'b0, tmp_4823};
+    wire [12:0] tmp_4825 = tmp_4822 + tmp_4824;
+    wire [13:0] tmp_4826 = {1'b0, tmp_4825};
+    wire [12:0] tmp_4827 = {tmp_4816, 6'h0};
+    wire [13:0] tmp_4828 = {1'b0, tmp_4827};
+    wire [13:0] tmp_4829 = tmp_4826 + tmp_4828;
+    wire [14:0] tmp_4830 = {1'b0, tmp_4829};
+    wire [14:0] tmp_4831 = tmp_4814 + tmp_4830;
+    wire [20:0] tmp_4832 = {{6{1'b0}}, tmp_4831};
+    wire [7:0] tmp_4834 = 8'h7;
+    wire [7:0] tmp_4835 = tmp_4479 + tmp_4834;
+    wire [5:0] tmp_4836 = tmp_4835[7:2];
+    wire [9:0] tmp_4837 = {tmp_4836, 4'h0};
+    wire [11:0] tmp_4838 = {{2{1'b0}}, tmp_4837};
+    wire [10:0] tmp_4839 = {tmp_4836, 5'h0};
+    wire [11:0] tmp_4840 = {1'b0, tmp_4839};
+    wire [11:0] tmp_4841 = tmp_4838 + tmp_4840;
+    wire [15:0] tmp_4842 = {{4{1'b0}}, tmp_4841};
+    wire [14:0] tmp_4843 = {tmp_4836, 9'h0};
+    wire [15:0] tmp_4844 = {1'b0, tmp_4843};
+    wire [15:0] tmp_4845 = tmp_4842 + tmp_4844;
+    wire [17:0] tmp_4846 = {{2{1'b0}}, tmp_4845};
+    wire [16:0] tmp_4847 = {tmp_4836, 11'h0};
+    wire [17:0] tmp_4848 = {1'b0, tmp_4847};
+    wire [17:0] tmp_4849 = tmp_4846 + tmp_4848;
+    wire [19:0] tmp_4850 = {{2{1'b0}}, tmp_4849};
+    wire [18:0] tmp_4851 = {tmp_4836, 13'h0};
+    wire [19:0] tmp_4852 = {1'b0, tmp_4851};
+    wire [19:0] tmp_4853 = tmp_4850 + tmp_4852;
+    wire [20:0] tmp_4854 = {1'b0, tmp_4853};
+    wire [20:0] tmp_4855 = tmp_4832 + tmp_4854;
+    wire [18:0] tmp_4856 = tmp_4855[18:0];
+    wire [18:0] tmp_4857 = vm_take ? tmp_4856 : vm_blk_7;
+    wire [1:0] tmp_4858 = tmp_4835[1:0];
+    wire tmp_4859 = tmp_4815[0];
+    wire tmp_4860 = tmp_4812[0];
+    wire [3:0] tmp_4861 = {tmp_4858, tmp_4859, tmp_4860};
+    wire [3:0] tmp_4862 = vm_take ? tmp_4861 : vm_off_7;
+    wire [7:0] tmp_4863 = pp_votes_rdata[832:825];
+    wire [6:0] tmp_4864 = tmp_4863[7:1];
+    wire [14:0] tmp_4865 = {{8{1'b0}}, tmp_4864};
+    wire [7:0] tmp_4866 = pp_votes_rdata[840:833];
+    wire [6:0] tmp_4867 = tmp_4866[7:1];
+    wire [9:0] tmp_4868 = {tmp_4867, 3'h0};
+    wire [11:0] tmp_4869 = {{2{1'b0}}, tmp_4868};
+    wire [10:0] tmp_4870 = {tmp_4867, 4'h0};
+    wire [11:0] tmp_4871 = {1'b0, tmp_4870};
+    wire [11:0] tmp_4872 = tmp_4869 + tmp_4871;
+    wire [12:0] tmp_4873 = {1'b0, tmp_4872};
+    wire [11:0] tmp_4874 = {tmp_4867, 5'h0};
+    wire [12:0] tmp_4875 = {1'b0, tmp_4874};
+    wire [12:0] tmp_4876 = tmp_4873 + tmp_4875;
+    wire [13:0] tmp_4877 = {1'b0, tmp_4876};
+    wire [12:0] tmp_4878 = {tmp_4867, 6'h0};
+    wire [13:0] tmp_4879 = {1'b0, tmp_4878};
+    wire [13:0] tmp_4880 = tmp_4877 + tmp_4879;
+    wire [14:0] tmp_4881 = {1'b0, tmp_4880};
+    wire [14:0] tmp_4882 = tmp_4865 + tmp_4881;
+    wire [20:0] tmp_4883 = {{6{1'b0}}, tmp_4882};
+    wire [7:0] tmp_4884 = 8'h8;
+    wire [7:0] tmp_4885 = tmp_4479 + tmp_4884;
+    wire [5:0] tmp_4886 = tmp_4885[7:2];
+    wire [9:0] tmp_4887 = {tmp_4886, 4'h0};
+    wire [11:0] tmp_4888 = {{2{1'b0}}, tmp_4887};
+    wire [10:0] tmp_4889 = {tmp_4886, 5'h0};
+    wire [11:0] tmp_4890 = {1'b0, tmp_4889};
+    wire [11:0] tmp_4891 = tmp_4888 + tmp_4890;
+    wire [15:0] tmp_4892 = {{4{1'b0}}, tmp_4891};
+    wire [14:0] tmp_4893 = {tmp_4886, 9'h0};
+    wire [15:0] tmp_4894 = {1'b0, tmp_4893};
+    wire [15:0] tmp_4895 = tmp_4892 + tmp_4894;
+    wire [17:0] tmp_4896 = {{2{1'b0}}, tmp_4895};
+    wire [16:0] tmp_4897 = {tmp_4886, 11'h0};
+    wire [17:0] tmp_4898 = {1'b0, tmp_4897};
+    wire [17:0] tmp_4899 = tmp_4896 + tmp_4898;
+    wire [19:0] tmp_4900 = {{2{1'b0}}, tmp_4899};
+    wire [18:0] tmp_4901 = {tmp_4886, 13'h0};
+    wire [19:0] tmp_4902 = {1'b0, tmp_4901};
+    wire [19:0] tmp_4903 = tmp_4900 + tmp_4902;
+    wire [20:0] tmp_4904 = {1'b0, tmp_4903};
+    wire [20:0] tmp_4905 = tmp_4883 + tmp_4904;
+    wire [18:0] tmp_4906 = tmp_4905[18:0];
+    wire [18:0] tmp_4907 = vm_take ? tmp_4906 : vm_blk_8;
+    wire [1:0] tmp_4908 = tmp_4885[1:0];
+    wire tmp_4909 = tmp_4866[0];
+    wire tmp_4910 = tmp_4863[0];
+    wire [3:0] tmp_4911 = {tmp_4908, tmp_4909, tmp_4910};
+    wire [3:0] tmp_4912 = vm_take ? tmp_4911 : vm_off_8;
+    wire [7:0] tmp_4913 = pp_votes_rdata[848:841];
+    wire [6:0] tmp_4914 = tmp_4913[7:1];
+    wire [14:0] tmp_4915 = {{8{1'b0}}, tmp_4914};
+    wire [7:0] tmp_4916 = pp_votes_rdata[856:849];
+    wire [6:0] tmp_4917 = tmp_4916[7:1];
+    wire [9:0] tmp_4918 = {tmp_4917, 3'h0};
+    wire [11:0] tmp_4919 = {{2{1'b0}}, tmp_4918};
+    wire [10:0] tmp_4920 = {tmp_4917, 4'h0};
+    wire [11:0] tmp_4921 = {1'b0, tmp_4920};
+    wire [11:0] tmp_4922 = tmp_4919 + tmp_4921;
+    wire [12:0] tmp_4923 = {1'b0, tmp_4922};
+    wire [11:0] tmp_4924 = {tmp_4917, 5'h0};
+    wire [12:0] tmp_4925 = {1'b0, tmp_4924};
+    wire [12:0] tmp_4926 = tmp_4923 + tmp_4925;
+    wire [13:0] tmp_4927 = {1'b0, tmp_4926};
+    wire [12:0] tmp_4928 = {tmp_4917, 6'h0};
+    wire [13:0] tmp_4929 = {1'b0, tmp_4928};
+    wire [13:0] tmp_4930 = tmp_4927 + tmp_4929;
+    wire [14:0] tmp_4931 = {1'b0, tmp_4930};
+    wire [14:0] tmp_4932 = tmp_4915 + tmp_4931;
+    wire [20:0] tmp_4933 = {{6{1'b0}}, tmp_4932};
+    wire [7:0] tmp_4934 = 8'h9;
+    wire [7:0] tmp_4935 = tmp_4479 + tmp_4934;
+    wire [5:0] tmp_4936 = tmp_4935[7:2];
+    wire [9:0] tmp_4937 = {tmp_4936, 4'h0};
+    wire [11:0] tmp_4938 = {{2{1'b0}}, tmp_4937};
+    wire [10:0] tmp_4939 = {tmp_4936, 5'h0};
+    wire [11:0] tmp_4940 = {1'b0, tmp_4939};
+    wire [11:0] tmp_4941 = tmp_4938 + tmp_4940;
+    wire [15:0] tmp_4942 = {{4{1'b0}}, tmp_4941};
+    wire [14:0] tmp_4943 = {tmp_4936, 9'h0};
+    wire [15:0] tmp_4944 = {1'b0, tmp_4943};
+    wire [15:0] tmp_4945 = tmp_4942 + tmp_4944;
+    wire [17:0] tmp_4946 = {{2{1'b0}}, tmp_4945};
+    wire [16:0] tmp_4947 = {tmp_4936, 11'h0};
+    wire [17:0] tmp_4948 = {1'b0, tmp_4947};
+    wire [17:0] tmp_4949 = tmp_4946 + tmp_4948;
+    wire [19:0] tmp_4950 = {{2{1'b0}}, tmp_4949};
+    wire [18:0] tmp_4951 = {tmp_4936, 13'h0};
+    wire [19:0] tmp_4952 = {1'b0, tmp_4951};
+    wire [19:0] tmp_4953 = tmp_4950 + tmp_4952;
+    wire [20:0] tmp_4954 = {1'b0, tmp_4953};
+    wire [20:0] tmp_4955 = tmp_4933 + tmp_4954;
+    wire [18:0] tmp_4956 = tmp_4955[18:0];
+    wire [18:0] tmp_4957 = vm_take ? tmp_4956 : vm_blk_9;
+    wire [1:0] tmp_4958 = tmp_4935[1:0];
+    wire tmp_4959 = tmp_4916[0];
+    wire tmp_4960 = tmp_4913[0];
+    wire [3:0] tmp_4961 = {tmp_4958, tmp_4959, tmp_4960};
+    wire [3:0] tmp_4962 = vm_take ? tmp_4961 : vm_off_9;
+    wire [7:0] tmp_4963 = pp_votes_rdata[864:857];
+    wire [6:0] tmp_4964 = tmp_4963[7:1];
+    wire [14:0] tmp_4965 = {{8{1'b0}}, tmp_4964};
+    wire [7:0] tmp_4966 = pp_votes_rdata[872:865];
+    wire [6:0] tmp_4967 = tmp_4966[7:1];
+    wire [9:0] tmp_4968 = {tmp_4967, 3'h0};
+    wire [11:0] tmp_4969 = {{2{1'b0}}, tmp_4968};
+    wire [10:0] tmp_4970 = {tmp_4967, 4'h0};
+    wire [11:0] tmp_4971 = {1'b0, tmp_4970};
+    wire [11:0] tmp_4972 = tmp_4969 + tmp_4971;
+    wire [12:0] tmp_4973 = {1'b0, tmp_4972};
+    wire [11:0] tmp_4974 = {tmp_4967, 5'h0};
+    wire [12:0] tmp_4975 = {1'b0, tmp_4974};
+    wire [12:0] tmp_4976 = tmp_4973 + tmp_4975;
+    wire [13:0] tmp_4977 = {1'b0, tmp_4976};
+    wire [12:0] tmp_4978 = {tmp_4967, 6'h0};
+    wire [13:0] tmp_4979 = {1'b0, tmp_4978};
+    wire [13:0] tmp_4980 = tmp_4977 + tmp_4979;
+    wire [14:0] tmp_4981 = {1'b0, tmp_4980};
+    wire [14:0] tmp_4982 = tmp_4965 + tmp_4981;
+    wire [20:0] tmp_4983 = {{6{1'b0}}, tmp_4982};
+    wire [7:0] tmp_4984 = 8'ha;
+    wire [7:0] tmp_4985 = tmp_4479 + tmp_4984;
+    wire [5:0] tmp_4986 = tmp_4985[7:2];
+    wire [9:0] tmp_4987 = {tmp_4986, 4'h0};
+    wire [11:0] tmp_4988 = {{2{1'b0}}, tmp_4987};
+    wire [10:0] tmp_4989 = {tmp_4986, 5'h0};
+    wire [11:0] tmp_4990 = {1'b0, tmp_4989};
+    wire [11:0] tmp_4991 = tmp_4988 + tmp_4990;
+    wire [15:0] tmp_4992 = {{4{1'b0}}, tmp_4991};
+    wire [14:0] tmp_4993 = {tmp_4986, 9'h0};
+    wire [15:0] tmp_4994 = {1'b0, tmp_4993};
+    wire [15:0] tmp_4995 = tmp_4992 + tmp_4994;
+    wire [17:0] tmp_4996 = {{2{1'b0}}, tmp_4995};
+    wire [16:0] tmp_4997 = {tmp_4986, 11'h0};
+    wire [17:0] tmp_4998 = {1'b0, tmp_4997};
+    wire [17:0] tmp_4999 = tmp_4996 + tmp_4998;
+    wire [19:0] tmp_5000 = {{2{1'b0}}, tmp_4999};
+    wire [18:0] tmp_5001 = {tmp_4986, 13'h0};
+    wire [19:0] tmp_5002 = {1'b0, tmp_5001};
+    wire [19:0] tmp_5003 = tmp_5000 + tmp_5002;
+    wire [20:0] tmp_5004 = {1'b0, tmp_5003};
+    wire [20:0] tmp_5005 = tmp_4983 + tmp_5004;
+    wire [18:0] tmp_5006 = tmp_5005[18:0];
+    wire [18:0] tmp_5007 = vm_take ? tmp_5006 : vm_blk_10;
+    wire [1:0] tmp_5008 = tmp_4985[1:0];
+    wire tmp_5009 = tmp_4966[0];
+    wire tmp_5010 = tmp_4963[0];
+    wire [3:0] tmp_5011 = {tmp_5008, tmp_5009, tmp_5010};
+    wire [3:0] tmp_5012 = vm_take ? tmp_5011 : vm_off_10;
+    wire [7:0] tmp_5013 = pp_votes_rdata[880:873];
+    wire [6:0] tmp_5014 = tmp_5013[7:1];
+    wire [14:0] tmp_5015 = {{8{1'b0}}, tmp_5014};
+    wire [7:0] tmp_5016 = pp_votes_rdata[888:881];
+    wire [6:0] tmp_5017 = tmp_5016[7:1];
+    wire [9:0] tmp_5018 = {tmp_5017, 3'h0};
+    wire [11:0] tmp_5019 = {{2{1'b0}}, tmp_5018};
+    wire [10:0] tmp_5020 = {tmp_5017, 4'h0};
+    wire [11:0] tmp_5021 = {1'b0, tmp_5020};
+    wire [11:0] tmp_5022 = tmp_5019 + tmp_5021;
+    wire [12:0] tmp_5023 = {1'b0, tmp_5022};
+    wire [11:0] tmp_5024 = {tmp_5017, 5'h0};
+    wire [12:0] tmp_5025 = {1'b0, tmp_5024};
+    wire [12:0] tmp_5026 = tmp_5023 + tmp_5025;
+    wire [13:0] tmp_5027 = {1'b0, tmp_5026};
+    wire [12:0] tmp_5028 = {tmp_5017, 6'h0};
+    wire [13:0] tmp_5029 = {1'b0, tmp_5028};
+    wire [13:0] tmp_5030 = tmp_5027 + tmp_5029;
+    wire [14:0] tmp_5031 = {1'b0, tmp_5030};
+    wire [14:0] tmp_5032 = tmp_5015 + tmp_5031;
+    wire [20:0] tmp_5033 = {{6{1'b0}}, tmp_5032};
+    wire [7:0] tmp_5034 = 8'hb;
+    wire [7:0] tmp_5035 = tmp_4479 + tmp_5034;
+    wire [5:0] tmp_5036 = tmp_5035[7:2];
+    wire [9:0] tmp_5037 = {tmp_5036, 4'h0};
+    wire [11:0] tmp_5038 = {{2{1'b0}}, tmp_5037};
+    wire [10:0] tmp_5039 = {tmp_5036, 5'h0};
+    wire [11:0] tmp_5040 = {1'b0, tmp_5039};
+    wire [11:0] tmp_5041 = tmp_5038 + tmp_5040;
+    wire [15:0] tmp_5042 = {{4{1'b0}}, tmp_5041};
+    wire [14:0] tmp_5043 = {tmp_5036, 9'h0};
+    wire [15:0] tmp_5044 = {1'b0, tmp_5043};
+    wire [15:0] tmp_5045 = tmp_5042 + tmp_5044;
+    wire [17:0] tmp_5046 = {{2{1'b0}}, tmp_5045};
+    wire [16:0] tmp_5047 = {tmp_5036, 11'h0};
+    wire [17:0] tmp_5048 = {1'b0, tmp_5047};
+    wire [17:0] tmp_5049 = tmp_5046 + tmp_5048;
+    wire [19:0] tmp_5050 = {{2{1'b0}}, tmp_5049};
+    wire [18:0] tmp_5051 = {tmp_5036, 13'h0};
+    wire [19:0] tmp_5052 = {1'b0, tmp_5051};
+    wire [19:0] tmp_5053 = tmp_5050 + tmp_5052;
+    wire [20:0] tmp_5054 = {1'b0, tmp_5053};
+    wire [20:0] tmp_5055 = tmp_5033 + tmp_5054;
+    wire [18:0] tmp_5056 = tmp_5055[18:0];
+    wire [18:0] tmp_5057 = vm_take ? tmp_5056 : vm_blk_11;
+    wire [1:0] tmp_5058 = tmp_5035[1:0];
+    wire tmp_5059 = tmp_5016[0];
+    wire tmp_5060 = tmp_5013[0];
+    wire [3:0] tmp_5061 = {tmp_5058, tmp_5059, tmp_5060};
+    wire [3:0] tmp_5062 = vm_take ? tmp_5061 : vm_off_11;
+    wire [7:0] tmp_5063 = pp_votes_rdata[896:889];
+    wire [6:0] tmp_5064 = tmp_5063[7:1];
+    wire [14:0] tmp_5065 = {{8{1'b0}}, tmp_5064};
+    wire [7:0] tmp_5066 = pp_votes_rdata[904:897];
+    wire [6:0] tmp_5067 = tmp_5066[7:1];
+    wire [9:0] tmp_5068 = {tmp_5067, 3'h0};
+    wire [11:0] tmp_5069 = {{2{1'b0}}, tmp_5068};
+    wire [10:0] tmp_5070 = {tmp_5067, 4'h0};
+    wire [11:0] tmp_5071 = {1'b0, tmp_5070};
+    wire [11:0] tmp_5072 = tmp_5069 + tmp_5071;
+    wire [12:0] tmp_5073 = {1'b0, tmp_5072};
+    wire [11:0] tmp_5074 = {tmp_5067, 5'h0};
+    wire [12:0] tmp_5075 = {1'b0, tmp_5074};
+    wire [12:0] tmp_5076 = tmp_5073 + tmp_5075;
+    wire [13:0] tmp_5077 = {1'b0, tmp_5076};
+    wire [12:0] tmp_5078 = {tmp_5067, 6'h0};
+    wire [13:0] tmp_5079 = {1'b0, tmp_5078};
+    wire [13:0] tmp_5080 = tmp_5077 + tmp_5079;
+    wire [14:0] tmp_5081 = {1'b0, tmp_5080};
+    wire [14:0] tmp_5082 = tmp_5065 + tmp_5081;
+    wire [20:0] tmp_5083 = {{6{1'b0}}, tmp_5082};
+    wire [7:0] tmp_5084 = 8'hc;
+    wire [7:0] tmp_5085 = tmp_4479 + tmp_5084;
+    wire [5:0] tmp_5086 = tmp_5085[7:2];
+    wire [9:0] tmp_5087 = {tmp_5086, 4'h0};
+    wire [11:0] tmp_5088 = {{2{1'b0}}, tmp_5087};
+    wire [10:0] tmp_5089 = {tmp_5086, 5'h0};
+    wire [11:0] tmp_5090 = {1'b0, tmp_5089};
+    wire [11:0] tmp_5091 = tmp_5088 + tmp_5090;
+    wire [15:0] tmp_5092 = {{4{1'b0}}, tmp_5091};
+    wire [14:0] tmp_5093 = {tmp_5086, 9'h0};
+    wire [15:0] tmp_5094 = {1'b0, tmp_5093};
+    wire [15:0] tmp_5095 = tmp_5092 + tmp_5094;
+    wire [17:0] tmp_5096 = {{2{1'b0}}, tmp_5095};
+    wire [16:0] tmp_5097 = {tmp_5086, 11'h0};
+    wire [17:0] tmp_5098 = {1'b0, tmp_5097};
+    wire [17:0] tmp_5099 = tmp_5096 + tmp_5098;
+    wire [19:0] tmp_5100 = {{2{1'b0}}, tmp_5099};
+    wire [18:0] tmp_5101 = {tmp_5086, 13'h0};
+    wire [19:0] tmp_5102 = {1'b0, tmp_5101};
+    wire [19:0] tmp_5103 = tmp_5100 + tmp_5102;
+    wire [20:0] tmp_5104 = {1'b0, tmp_5103};
+    wire [20:0] tmp_5105 = tmp_5083 + tmp_5104;
+    wire [18:0] tmp_5106 = tmp_5105[18:0];
+    wire [18:0] tmp_5107 = vm_take ? tmp_5106 : vm_blk_12;
+    wire [1:0] tmp_5108 = tmp_5085[1:0];
+    wire tmp_5109 = tmp_5066[0];
+    wire tmp_5110 = tmp_5063[0];
+    wire [3:0] tmp_5111 = {tmp_5108, tmp_5109, tmp_5110};
+    wire [3:0] tmp_5112 = vm_take ? tmp_5111 : vm_off_12;
+    wire [7:0] tmp_5113 = pp_votes_rdata[912:905];
+    wire [6:0] tmp_5114 = tmp_5113[7:1];
+    wire [14:0] tmp_5115 = {{8{1'b0}}, tmp_5114};
+    wire [7:0] tmp_5116 = pp_votes_rdata[920:913];
+    wire [6:0] tmp_5117 = tmp_5116[7:1];
+    wire [9:0] tmp_5118 = {tmp_5117, 3'h0};
+    wire [11:0] tmp_5119 = {{2{1'b0}}, tmp_5118};
+    wire [10:0] tmp_5120 = {tmp_5117, 4'h0};
+    wire [11:0] tmp_5121 = {1'b0, tmp_5120};
+    wire [11:0] tmp_5122 = tmp_5119 + tmp_5121;
+    wire [12:0] tmp_5123 = {1'b0, tmp_5122};
+    wire [11:0] tmp_5124 = {tmp_5117, 5'h0};
+    wire [12:0] tmp_5125 = {1'b0, tmp_5124};
+    wire [12:0] tmp_5126 = tmp_5123 + tmp_5125;
+    wire [13:0] tmp_5127 = {1'b0, tmp_5126};
+    wire [12:0] tmp_5128 = {tmp_5117, 6'h0};
+    wire [13:0] tmp_5129 = {1'b0, tmp_5128};
+    wire [13:0] tmp_5130 = tmp_5127 + tmp_5129;
+    wire [14:0] tmp_5131 = {1'b0, tmp_5130};
+    wire [14:0] tmp_5132 = tmp_5115 + tmp_5131;
+    wire [20:0] tmp_5133 = {{6{1'b0}}, tmp_5132};
+    wire [7:0] tmp_5134 = 8'hd;
+    wire [7:0] tmp_5135 = tmp_4479 + tmp_5134;
+    wire [5:0] tmp_5136 = tmp_5135[7:2];
+    wire [9:0] tmp_5137 = {tmp_5136, 4'h0};
+    wire [11:0] tmp_5138 = {{2{1'b0}}, tmp_5137};
+    wire [10:0] tmp_5139 = {tmp_5136, 5'h0};
+    wire [11:0] tmp_5140 = {1'b0, tmp_5139};
+    wire [11:0] tmp_5141 = tmp_5138 + tmp_5140;
+    wire [15:0] tmp_5142 = {{4{1'b0}}, tmp_5141};
+    wire [14:0] tmp_5143 = {tmp_5136, 9'h0};
+    wire [15:0] tmp_5144 = {1'b0, tmp_5143};
+    wire [15:0] tmp_5145 = tmp_5142 + tmp_5144;
+    wire [17:0] tmp_5146 = {{2{1'b0}}, tmp_5145};
+    wire [16:0] tmp_5147 = {tmp_5136, 11'h0};
+    wire [17:0] tmp_5148 = {1'b0, tmp_5147};
+    wire [17:0] tmp_5149 = tmp_5146 + tmp_5148;
+    wire [19:0] tmp_5150 = {{2{1'b0}}, tmp_5149};
+    wire [18:0] tmp_5151 = {tmp_5136, 13'h0};
+    wire [19:0] tmp_5152 = {1'b0, tmp_5151};
+    wire [19:0] tmp_5153 = tmp_5150 + tmp_5152;
+    wire [20:0] tmp_5154 = {1'b0, tmp_5153};
+    wire [20:0] tmp_5155 = tmp_5133 + tmp_5154;
+    wire [18:0] tmp_5156 = tmp_5155[18:0];
+    wire [18:0] tmp_5157 = vm_take ? tmp_5156 : vm_blk_13;
+    wire [1:0] tmp_5158 = tmp_5135[1:0];
+    wire tmp_5159 = tmp_5116[0];
+    wire tmp_5160 = tmp_5113[0];
+    wire [3:0] tmp_5161 = {tmp_5158, tmp_5159, tmp_5160};
+    wire [3:0] tmp_5162 = vm_take ? tmp_5161 : vm_off_13;
+    wire [7:0] tmp_5163 = pp_votes_rdata[928:921];
+    wire [6:0] tmp_5164 = tmp_5163[7:1];
+    wire [14:0] tmp_5165 = {{8{1'b0}}, tmp_5164};
+    wire [7:0] tmp_5166 = pp_votes_rdata[936:929];
+    wire [6:0] tmp_5167 = tmp_5166[7:1];
+    wire [9:0] tmp_5168 = {tmp_5167, 3'h0};
+    wire [11:0] tmp_5169 = {{2{1'b0}}, tmp_5168};
+    wire [10:0] tmp_5170 = {tmp_5167, 4'h0};
+    wire [11:0] tmp_5171 = {1'b0, tmp_5170};
+    wire [11:0] tmp_5172 = tmp_5169 + tmp_5171;
+    wire [12:0] tmp_5173 = {1'b0, tmp_5172};
+    wire [11:0] tmp_5174 = {tmp_5167, 5'h0};
+    wire [12:0] tmp_5175 = {1'b0, tmp_5174};
+    wire [12:0] tmp_5176 = tmp_5173 + tmp_5175;
+    wire [13:0] tmp_5177 = {1'b0, tmp_5176};
+    wire [12:0] tmp_5178 = {tmp_5167, 6'h0};
+    wire [13:0] tmp_5179 = {1'b0, tmp_5178};
+    wire [13:0] tmp_5180 = tmp_5177 + tmp_5179;
+    wire [14:0] tmp_5181 = {1'b0, tmp_5180};
+    wire [14:0] tmp_5182 = tmp_5165 + tmp_5181;
+    wire [20:0] tmp_5183 = {{6{1'b0}}, tmp_5182};
+    wire [7:0] tmp_5184 = 8'he;
+    wire [7:0] tmp_5185 = tmp_4479 + tmp_5184;
+    wire [5:0] tmp_5186 = tmp_5185[7:2];
+    wire [9:0] tmp_5187 = {tmp_5186, 4'h0};
+    wire [11:0] tmp_5188 = {{2{1'b0}}, tmp_5187};
+    wire [10:0] tmp_5189 = {tmp_5186, 5'h0};
+    wire [11:0] tmp_5190 = {1'b0, tmp_5189};
+    wire [11:0] tmp_5191 = tmp_5188 + tmp_5190;
+    wire [15:0] tmp_5192 = {{4{1'b0}}, tmp_5191};
+    wire [14:0] tmp_5193 = {tmp_5186, 9'h0};
+    wire [15:0] tmp_5194 = {1'b0, tmp_5193};
+    wire [15:0] tmp_5195 = tmp_5192 + tmp_5194;
+    wire [17:0] tmp_5196 = {{2{1'b0}}, tmp_5195};
+    wire [16:0] tmp_5197 = {tmp_5186, 11'h0};
+    wire [17:0] tmp_5198 = {1'b0, tmp_5197};
+    wire [17:0] tmp_5199 = tmp_5196 + tmp_5198;
+    wire [19:0] tmp_5200 = {{2{1'b0}}, tmp_5199};
+    wire [18:0] tmp_5201 = {tmp_5186, 13'h0};
+    wire [19:0] tmp_5202 = {1'b0, tmp_5201};
+    wire [19:0] tmp_5203 = tmp_5200 + tmp_5202;
+    wire [20:0] tmp_5204 = {1'b0, tmp_5203};
+    wire [20:0] tmp_5205 = tmp_5183 + tmp_5204;
+    wire [18:0] tmp_5206 = tmp_5205[18:0];
+    wire [18:0] tmp_5207 = vm_take ? tmp_5206 : vm_blk_14;
+    wire [1:0] tmp_5208 = tmp_5185[1:0];
+    wire tmp_5209 = tmp_5166[0];
+    wire tmp_5210 = tmp_5163[0];
+    wire [3:0] tmp_5211 = {tmp_5208, tmp_5209, tmp_5210};
+    wire [3:0] tmp_5212 = vm_take ? tmp_5211 : vm_off_14;
+    wire [7:0] tmp_5213 = pp_votes_rdata[944:937];
+    wire [6:0] tmp_5214 = tmp_5213[7:1];
+    wire [14:0] tmp_5215 = {{8{1'b0}}, tmp_5214};
+    wire [7:0] tmp_5216 = pp_votes_rdata[952:945];
+    wire [6:0] tmp_5217 = tmp_5216[7:1];
+    wire [9:0] tmp_5218 = {tmp_5217, 3'h0};
+    wire [11:0] tmp_5219 = {{2{1'b0}}, tmp_5218};
+    wire [10:0] tmp_5220 = {tmp_5217, 4'h0};
+    wire [11:0] tmp_5221 = {1'b0, tmp_5220};
+    wire [11:0] tmp_5222 = tmp_5219 + tmp_5221;
+    wire [12:0] tmp_5223 = {1'b0, tmp_5222};
+    wire [11:0] tmp_5224 = {tmp_5217, 5'h0};
+    wire [12:0] tmp_5225 = {1'b0, tmp_5224};
+    wire [12:0] tmp_5226 = tmp_5223 + tmp_5225;
+    wire [13:0] tmp_5227 = {1'b0, tmp_5226};
+    wire [12:0] tmp_5228 = {tmp_5217, 6'h0};
+    wire [13:0] tmp_5229 = {1'b0, tmp_5228};
+    wire [13:0] tmp_5230 = tmp_5227 + tmp_5229;
+    wire [14:0] tmp_5231 = {1'b0, tmp_5230};
+    wire [14:0] tmp_5232 = tmp_5215 + tmp_5231;
+    wire [20:0] tmp_5233 = {{6{1'b0}}, tmp_5232};
+    wire [7:0] tmp_5234 = 8'hf;
+    wire [7:0] tmp_5235 = tmp_4479 + tmp_5234;
+    wire [5:0] tmp_5236 = tmp_5235[7:2];
+    wire [9:0] tmp_5237 = {tmp_5236, 4'h0};
+    wire [11:0] tmp_5238 = {{2{1'b0}}, tmp_5237};
+    wire [10:0] tmp_5239 = {tmp_5236, 5'h0};
+    wire [11:0] tmp_5240 = {1'b0, tmp_5239};
+    wire [11:0] tmp_5241 = tmp_5238 + tmp_5240;
+    wire [15:0] tmp_5242 = {{4{1'b0}}, tmp_5241};
+    wire [14:0] tmp_5243 = {tmp_5236, 9'h0};
+    wire [15:0] tmp_5244 = {1'b0, tmp_5243};
+    wire [15:0] tmp_5245 = tmp_5242 + tmp_5244;
+    wire [17:0] tmp_5246 = {{2{1'b0}}, tmp_5245};
+    wire [16:0] tmp_5247 = {tmp_5236, 11'h0};
+    wire [17:0] tmp_5248 = {1'b0, tmp_5247};
+    wire [17:0] tmp_5249 = tmp_5246 + tmp_5248;
+    wire [19:0] tmp_5250 = {{2{1'b0}}, tmp_5249};
+    wire [18:0] tmp_5251 = {tmp_5236, 13'h0};
+    wire [19:0] tmp_5252 = {1'b0, tmp_5251};
+    wire [19:0] tmp_5253 = tmp_5250 + tmp_5252;
+    wire [20:0] tmp_5254 = {1'b0, tmp_5253};
+    wire [20:0] tmp_5255 = tmp_5233 + tmp_5254;
+    wire [18:0] tmp_5256 = tmp_5255[18:0];
+    wire [18:0] tmp_5257 = vm_take ? tmp_5256 : vm_blk_15;
+    wire [1:0] tmp_5258 = tmp_5235[1:0];
+    wire tmp_5259 = tmp_5216[0];
+    wire tmp_5260 = tmp_5213[0];
+    wire [3:0] tmp_5261 = {tmp_5258, tmp_5259, tmp_5260};
+    wire [3:0] tmp_5262 = vm_take ? tmp_5261 : vm_off_15;
+    wire [7:0] tmp_5263 = pp_votes_rdata[960:953];
+    wire [6:0] tmp_5264 = tmp_5263[7:1];
+    wire [14:0] tmp_5265 = {{8{1'b0}}, tmp_5264};
+    wire [7:0] tmp_5266 = pp_votes_rdata[968:961];
+    wire [6:0] tmp_5267 = tmp_5266[7:1];
+    wire [9:0] tmp_5268 = {tmp_5267, 3'h0};
+    wire [11:0] tmp_5269 = {{2{1'b0}}, tmp_5268};
+    wire [10:0] tmp_5270 = {tmp_5267, 4'h0};
+    wire [11:0] tmp_5271 = {1'b0, tmp_5270};
+    wire [11:0] tmp_5272 = tmp_5269 + tmp_5271;
+    wire [12:0] tmp_5273 = {1'b0, tmp_5272};
+    wire [11:0] tmp_5274 = {tmp_5267, 5'h0};
+    wire [12:0] tmp_5275 = {1'b0, tmp_5274};
+    wire [12:0] tmp_5276 = tmp_5273 + tmp_5275;
+    wire [13:0] tmp_5277 = {1'b0, tmp_5276};
+    wire [12:0] tmp_5278 = {tmp_5267, 6'h0};
+    wire [13:0] tmp_5279 = {1'b0, tmp_5278};
+    wire [13:0] tmp_5280 = tmp_5277 + tmp_5279;
+    wire [14:0] tmp_5281 = {1'b0, tmp_5280};
+    wire [14:0] tmp_5282 = tmp_5265 + tmp_5281;
+    wire [20:0] tmp_5283 = {{6{1'b0}}, tmp_5282};
+    wire [7:0] tmp_5284 = 8'h10;
+    wire [7:0] tmp_5285 = tmp_4479 + tmp_5284;
+    wire [5:0] tmp_5286 = tmp_5285[7:2];
+    wire [9:0] tmp_5287 = {tmp_5286, 4'h0};
+    wire [11:0] tmp_5288 = {{2{1'b0}}, tmp_5287};
+    wire [10:0] tmp_5289 = {tmp_5286, 5'h0};
+    wire [11:0] tmp_5290 = {1'b0, tmp_5289};
+    wire [11:0] tmp_5291 = tmp_5288 + tmp_5290;
+    wire [15:0] tmp_5292 = {{4{1'b0}}, tmp_5291};
+    wire [14:0] tmp_5293 = {tmp_5286, 9'h0};
+    wire [15:0] tmp_5294 = {1'b0, tmp_5293};
+    wire [15:0] tmp_5295 = tmp_5292 + tmp_5294;
+    wire [17:0] tmp_5296 = {{2{1'b0}}, tmp_5295};
+    wire [16:0] tmp_5297 = {tmp_5286, 11'h0};
+    wire [17:0] tmp_5298 = {1'b0, tmp_5297};
+    wire [17:0] tmp_5299 = tmp_5296 + tmp_5298;
+    wire [19:0] tmp_5300 = {{2{1'b0}}, tmp_5299};
+    wire [18:0] tmp_5301 = {tmp_5286, 13'h0};
+    wire [19:0] tmp_5302 = {1'b0, tmp_5301};
+    wire [19:0] tmp_5303 = tmp_5300 + tmp_5302;
+    wire [20:0] tmp_5304 = {1'b0, tmp_5303};
+    wire [20:0] tmp_5305 = tmp_5283 + tmp_5304;
+    wire [18:0] tmp_5306 = tmp_5305[18:0];
+    wire [18:0] tmp_5307 = vm_take ? tmp_5306 : vm_blk_16;
+    wire [1:0] tmp_5308 = tmp_5285[1:0];
+    wire tmp_5309 = tmp_5266[0];
+    wire tmp_5310 = tmp_5263[0];
+    wire [3:0] tmp_5311 = {tmp_5308, tmp_5309, tmp_5310};
+    wire [3:0] tmp_5312 = vm_take ? tmp_5311 : vm_off_16;
+    wire [7:0] tmp_5313 = pp_votes_rdata[976:969];
+    wire [6:0] tmp_5314 = tmp_5313[7:1];
+    wire [14:0] tmp_5315 = {{8{1'b0}}, tmp_5314};
+    wire [7:0] tmp_5316 = pp_votes_rdata[984:977];
+    wire [6:0] tmp_5317 = tmp_5316[7:1];
+    wire [9:0] tmp_5318 = {tmp_5317, 3'h0};
+    wire [11:0] tmp_5319 = {{2{1'b0}}, tmp_5318};
+    wire [10:0] tmp_5320 = {tmp_5317, 4'h0};
+    wire [11:0] tmp_5321 = {1'b0, tmp_5320};
+    wire [11:0] tmp_5322 = tmp_5319 + tmp_5321;
+    wire [12:0] tmp_5323 = {1'b0, tmp_5322};
+    wire [11:0] tmp_5324 = {tmp_5317, 5'h0};
+    wire [12:0] tmp_5325 = {1'b0, tmp_5324};
+    wire [12:0] tmp_5326 = tmp_5323 + tmp_5325;
+    wire [13:0] tmp_5327 = {1'b0, tmp_5326};
+    wire [12:0] tmp_5328 = {tmp_5317, 6'h0};
+    wire [13:0] tmp_5329 = {1'b0, tmp_5328};
+    wire [13:0] tmp_5330 = tmp_5327 + tmp_5329;
+    wire [14:0] tmp_5331 = {1'b0, tmp_5330};
+    wire [14:0] tmp_5332 = tmp_5315 + tmp_5331;
+    wire [20:0] tmp_5333 = {{6{1'b0}}, tmp_5332};
+    wire [7:0] tmp_5335 = 8'h11;
+    wire [7:0] tmp_5336 = tmp_4479 + tmp_5335;
+    wire [5:0] tmp_5337 = tmp_5336[7:2];
+    wire [9:0] tmp_5338 = {tmp_5337, 4'h0};
+    wire [11:0] tmp_5339 = {{2{1'b0}}, tmp_5338};
+    wire [10:0] tmp_5340 = {tmp_5337, 5'h0};
+    wire [11:0] tmp_5341 = {1'b0, tmp_5340};
+    wire [11:0] tmp_5342 = tmp_5339 + tmp_5341;
+    wire [15:0] tmp_5343 = {{4{1'b0}}, tmp_5342};
+    wire [14:0] tmp_5344 = {tmp_5337, 9'h0};
+    wire [15:0] tmp_5345 = {1'b0, tmp_5344};
+    wire [15:0] tmp_5346 = tmp_5343 + tmp_5345;
+    wire [17:0] tmp_5347 = {{2{1'b0}}, tmp_5346};
+    wire [16:0] tmp_5348 = {tmp_5337, 11'h0};
+    wire [17:0] tmp_5349 = {1'b0, tmp_5348};
+    wire [17:0] tmp_5350 = tmp_5347 + tmp_5349;
+    wire [19:0] tmp_5351 = {{2{1'b0}}, tmp_5350};
+    wire [18:0] tmp_5352 = {tmp_5337, 13'h0};
+    wire [19:0] tmp_5353 = {1'b0, tmp_5352};
+    wire [19:0] tmp_5354 = tmp_5351 + tmp_5353;
+    wire [20:0] tmp_5355 = {1'b0, tmp_5354};
+    wire [20:0] tmp_5356 = tmp_5333 + tmp_5355;
+    wire [18:0] tmp_5357 = tmp_5356[18:0];
+    wire [18:0] tmp_5358 = vm_take ? tmp_5357 : vm_blk_17;
+    wire [1:0] tmp_5359 = tmp_5336[1:0];
+    wire tmp_5360 = tmp_5316[0];
+    wire tmp_5361 = tmp_5313[0];
+    wire [3:0] tmp_5362 = {tmp_5359, tmp_5360, tmp_5361};
+    wire [3:0] tmp_5363 = vm_take ? tmp_5362 : vm_off_17;
+    wire [7:0] tmp_5364 = pp_votes_rdata[992:985];
+    wire [6:0] tmp_5365 = tmp_5364[7:1];
+    wire [14:0] tmp_5366 = {{8{1'b0}}, tmp_5365};
+    wire [7:0] tmp_5367 = pp_votes_rdata[1000:993];
+    wire [6:0] tmp_5368 = tmp_5367[7:1];
+    wire [9:0] tmp_5369 = {tmp_5368, 3'h0};
+    wire [11:0] tmp_5370 = {{2{1'b0}}, tmp_5369};
+    wire [10:0] tmp_5371 = {tmp_5368, 4'h0};
+    wire [11:0] tmp_5372 = {1'b0, tmp_5371};
+    wire [11:0] tmp_5373 = tmp_5370 + tmp_5372;
+    wire [12:0] tmp_5374 = {1'b0, tmp_5373};
+    wire [11:0] tmp_5375 = {tmp_5368, 5'h0};
+    wire [12:0] tmp_5376 = {1'b0, tmp_5375};
+    wire [12:0] tmp_5377 = tmp_5374 + tmp_5376;
+    wire [13:0] tmp_5378 = {1'b0, tmp_5377};
+    wire [12:0] tmp_5379 = {tmp_5368, 6'h0};
+    wire [13:0] tmp_5380 = {1'b0, tmp_5379};
+    wire [13:0] tmp_5381 = tmp_5378 + tmp_5380;
+    wire [14:0] tmp_5382 = {1'b0, tmp_5381};
+    wire [14:0] tmp_5383 = tmp_5366 + tmp_5382;
+    wire [20:0] tmp_5384 = {{6{1'b0}}, tmp_5383};
+    wire [7:0] tmp_5386 = 8'h12;
+    wire [7:0] tmp_5387 = tmp_4479 + tmp_5386;
+    wire [5:0] tmp_5388 = tmp_5387[7:2];
+    wire [9:0] tmp_5389 = {tmp_5388, 4'h0};
+    wire [11:0] tmp_5390 = {{2{1'b0}}, tmp_5389};
+    wire [10:0] tmp_5391 = {tmp_5388, 5'h0};
+    wire [11:0] tmp_5392 = {1'b0, tmp_5391};
+    wire [11:0] tmp_5393 = tmp_5390 + tmp_5392;
+    wire [15:0] tmp_5394 = {{4{1'b0}}, tmp_5393};
+    wire [14:0] tmp_5395 = {tmp_5388, 9'h0};
+    wire [15:0] tmp_5396 = {1'b0, tmp_5395};
+    wire [15:0] tmp_5397 = tmp_5394 + tmp_5396;
+    wire [17:0] tmp_5398 = {{2{1'b0}}, tmp_5397};
+    wire [16:0] tmp_5399 = {tmp_5388, 11'h0};
+    wire [17:0] tmp_5400 = {1'b0, tmp_5399};
+    wire [17:0] tmp_5401 = tmp_5398 + tmp_5400;
+    wire [19:0] tmp_5402 = {{2{1'b0}}, tmp_5401};
+    wire [18:0] tmp_5403 = {tmp_5388, 13'h0};
+    wire [19:0] tmp_5404 = {1'b0, tmp_5403};
+    wire [19:0] tmp_5405 = tmp_5402 + tmp_5404;
+    wire [20:0] tmp_5406 = {1'b0, tmp_5405};
+    wire [20:0] tmp_5407 = tmp_5384 + tmp_5406;
+    wire [18:0] tmp_5408 = tmp_5407[18:0];
+    wire [18:0] tmp_5409 = vm_take ? tmp_5408 : vm_blk_18;
+    wire [1:0] tmp_5410 = tmp_5387[1:0];
+    wire tmp_5411 = tmp_5367[0];
+    wire tmp_5412 = tmp_5364[0];
+    wire [3:0] tmp_5413 = {tmp_5410, tmp_5411, tmp_5412};
+    wire [3:0] tmp_5414 = vm_take ? tmp_5413 : vm_off_18;
+    wire [7:0] tmp_5415 = pp_votes_rdata[1008:1001];
+    wire [6:0] tmp_5416 = tmp_5415[7:1];
+    wire [14:0] tmp_5417 = {{8{1'b0}}, tmp_5416};
+    wire [7:0] tmp_5418 = pp_votes_rdata[1016:1009];
+    wire [6:0] tmp_5419 = tmp_5418[7:1];
+    wire [9:0] tmp_5420 = {tmp_5419, 3'h0};
+    wire [11:0] tmp_5421 = {{2{1'b0}}, tmp_5420};
+    wire [10:0] tmp_5422 = {tmp_5419, 4'h0};
+    wire [11:0] tmp_5423 = {1'b0, tmp_5422};
+    wire [11:0] tmp_5424 = tmp_5421 + tmp_5423;
+    wire [12:0] tmp_5425 = {1'b0, tmp_5424};
+    wire [11:0] tmp_5426 = {tmp_5419, 5'h0};
+    wire [12:0] tmp_5427 = {1'b0, tmp_5426};
+    wire [12:0] tmp_5428 = tmp_5425 + tmp_5427;
+    wire [13:0] tmp_5429 = {1'b0, tmp_5428};
+    wire [12:0] tmp_5430 = {tmp_5419, 6'h0};
+    wire [13:0] tmp_5431 = {1'b0, tmp_5430};
+    wire [13:0] tmp_5432 = tmp_5429 + tmp_5431;
+    wire [14:0] tmp_5433 = {1'b0, tmp_5432};
+    wire [14:0] tmp_5434 = tmp_5417 + tmp_5433;
+    wire [20:0] tmp_5435 = {{6{1'b0}}, tmp_5434};
+    wire [7:0] tmp_5437 = 8'h13;
+    wire [7:0] tmp_5438 = tmp_4479 + tmp_5437;
+    wire [5:0] tmp_5439 = tmp_5438[7:2];
+    wire [9:0] tmp_5440 = {tmp_5439, 4'h0};
+    wire [11:0] tmp_5441 = {{2{1'b0}}, tmp_5440};
+    wire [10:0] tmp_5442 = {tmp_5439, 5'h0};
+    wire [11:0] tmp_5443 = {1'b0, tmp_5442};
+    wire [11:0] tmp_5444 = tmp_5441 + tmp_5443;
+    wire [15:0] tmp_5445 = {{4{1'b0}}, tmp_5444};
+    wire [14:0] tmp_5446 = {tmp_5439, 9'h0};
+    wire [15:0] tmp_5447 = {1'b0, tmp_5446};
+    wire [15:0] tmp_5448 = tmp_5445 + tmp_5447;
+    wire [17:0] tmp_5449 = {{2{1'b0}}, tmp_5448};
+    wire [16:0] tmp_5450 = {tmp_5439, 11'h0};
+    wire [17:0] tmp_5451 = {1'b0, tmp_5450};
+    wire [17:0] tmp_5452 = tmp_5449 + tmp_5451;
+    wire [19:0] tmp_5453 = {{2{1'b0}}, tmp_5452};
+    wire [18:0] tmp_5454 = {tmp_5439, 13'h0};
+    wire [19:0] tmp_5455 = {1'b0, tmp_5454};
+    wire [19:0] tmp_5456 = tmp_5453 + tmp_5455;
+    wire [20:0] tmp_5457 = {1'b0, tmp_5456};
+    wire [20:0] tmp_5458 = tmp_5435 + tmp_5457;
+    wire [18:0] tmp_5459 = tmp_5458[18:0];
+    wire [18:0] tmp_5460 = vm_take ? tmp_5459 : vm_blk_19;
+    wire [1:0] tmp_5461 = tmp_5438[1:0];
+    wire tmp_5462 = tmp_5418[0];
+    wire tmp_5463 = tmp_5415[0];
+    wire [3:0] tmp_5464 = {tmp_5461, tmp_5462, tmp_5463};
+    wire [3:0] tmp_5465 = vm_take ? tmp_5464 : vm_off_19;
+    wire [7:0] tmp_5466 = pp_votes_rdata[1024:1017];
+    wire [6:0] tmp_5467 = tmp_5466[7:1];
+    wire [14:0] tmp_5468 = {{8{1'b0}}, tmp_5467};
+    wire [7:0] tmp_5469 = pp_votes_rdata[1032:1025];
+    wire [6:0] tmp_5470 = tmp_5469[7:1];
+    wire [9:0] tmp_5471 = {tmp_5470, 3'h0};
+    wire [11:0] tmp_5472 = {{2{1'b0}}, tmp_5471};
+    wire [10:0] tmp_5473 = {tmp_5470, 4'h0};
+    wire [11:0] tmp_5474 = {1'b0, tmp_5473};
+    wire [11:0] tmp_5475 = tmp_5472 + tmp_5474;
+    wire [12:0] tmp_5476 = {1'b0, tmp_5475};
+    wire [11:0] tmp_5477 = {tmp_5470, 5'h0};
+    wire [12:0] tmp_5478 = {1'b0, tmp_5477};
+    wire [12:0] tmp_5479 = tmp_5476 + tmp_5478;
+    wire [13:0] tmp_5480 = {1'b0, tmp_5479};
+    wire [12:0] tmp_5481 = {tmp_5470, 6'h0};
+    wire [13:0] tmp_5482 = {1'b0, tmp_5481};
+    wire [13:0] tmp_5483 = tmp_5480 + tmp_5482;
+    wire [14:0] tmp_5484 = {1'b0, tmp_5483};
+    wire [14:0] tmp_5485 = tmp_5468 + tmp_5484;
+    wire [20:0] tmp_5486 = {{6{1'b0}}, tmp_5485};
+    wire [7:0] tmp_5488 = 8'h14;
+    wire [7:0] tmp_5489 = tmp_4479 + tmp_5488;
+    wire [5:0] tmp_5490 = tmp_5489[7:2];
+    wire [9:0] tmp_5491 = {tmp_5490, 4'h0};
+    wire [11:0] tmp_5492 = {{2{1'b0}}, tmp_5491};
+    wire [10:0] tmp_5493 = {tmp_5490, 5'h0};
+    wire [11:0] tmp_5494 = {1'b0, tmp_5493};
+    wire [11:0] tmp_5495 = tmp_5492 + tmp_5494;
+    wire [15:0] tmp_5496 = {{4{1'b0}}, tmp_5495};
+    wire [14:0] tmp_5497 = {tmp_5490, 9'h0};
+    wire [15:0] tmp_5498 = {1'b0, tmp_5497};
+    wire [15:0] tmp_5499 = tmp_5496 + tmp_5498;
+    wire [17:0] tmp_5500 = {{2{1'b0}}, tmp_5499};
+    wire [16:0] tmp_5501 = {tmp_5490, 11'h0};
+    wire [17:0] tmp_5502 = {1'b0, tmp_5501};
+    wire [17:0] tmp_5503 = tmp_5500 + tmp_5502;
+    wire [19:0] tmp_5504 = {{2{1'b0}}, tmp_5503};
+    wire [18:0] tmp_5505 = {tmp_5490, 13'h0};
+    wire [19:0] tmp_5506 = {1'b0, tmp_5505};
+    wire [19:0] tmp_5507 = tmp_5504 + tmp_5506;
+    wire [20:0] tmp_5508 = {1'b0, tmp_5507};
+    wire [20:0] tmp_5509 = tmp_5486 + tmp_5508;
+    wire [18:0] tmp_5510 = tmp_5509[18:0];
+    wire [18:0] tmp_5511 = vm_take ? tmp_5510 : vm_blk_20;
+    wire [1:0] tmp_5512 = tmp_5489[1:0];
+    wire tmp_5513 = tmp_5469[0];
+    wire tmp_5514 = tmp_5466[0];
+    wire [3:0] tmp_5515 = {tmp_5512, tmp_5513, tmp_5514};
+    wire [3:0] tmp_5516 = vm_take ? tmp_5515 : vm_off_20;
+    wire [7:0] tmp_5517 = pp_votes_rdata[1040:1033];
+    wire [6:0] tmp_5518 = tmp_5517[7:1];
+    wire [14:0] tmp_5519 = {{8{1'b0}}, tmp_5518};
+    wire [7:0] tmp_5520 = pp_votes_rdata[1048:1041];
+    wire [6:0] tmp_5521 = tmp_5520[7:1];
+    wire [9:0] tmp_5522 = {tmp_5521, 3'h0};
+    wire [11:0] tmp_5523 = {{2{1'b0}}, tmp_5522};
+    wire [10:0] tmp_5524 = {tmp_5521, 4'h0};
+    wire [11:0] tmp_5525 = {1'b0, tmp_5524};
+    wire [11:0] tmp_5526 = tmp_5523 + tmp_5525;
+    wire [12:0] tmp_5527 = {1'b0, tmp_5526};
+    wire [11:0] tmp_5528 = {tmp_5521, 5'h0};
+    wire [12:0] tmp_5529 = {1'b0, tmp_5528};
+    wire [12:0] tmp_5530 = tmp_5527 + tmp_5529;
+    wire [13:0] tmp_5531 = {1'b0, tmp_5530};
+    wire [12:0] tmp_5532 = {tmp_5521, 6'h0};
+    wire [13:0] tmp_5533 = {1'b0, tmp_5532};
+    wire [13:0] tmp_5534 = tmp_5531 + tmp_5533;
+    wire [14:0] tmp_5535 = {1'b0, tmp_5534};
+    wire [14:0] tmp_5536 = tmp_5519 + tmp_5535;
+    wire [20:0] tmp_5537 = {{6{1'b0}}, tmp_5536};
+    wire [7:0] tmp_5539 = 8'h15;
+    wire [7:0] tmp_5540 = tmp_4479 + tmp_5539;
+    wire [5:0] tmp_5541 = tmp_5540[7:2];
+    wire [9:0] tmp_5542 = {tmp_5541, 4'h0};
+    wire [11:0] tmp_5543 = {{2{1'b0}}, tmp_5542};
+    wire [10:0] tmp_5544 = {tmp_5541, 5'h0};
+    wire [11:0] tmp_5545 = {1'b0, tmp_5544};
+    wire [11:0] tmp_5546 = tmp_5543 + tmp_5545;
+    wire [15:0] tmp_5547 = {{4{1'b0}}, tmp_5546};
+    wire [14:0] tmp_5548 = {tmp_5541, 9'h0};
+    wire [15:0] tmp_5549 = {1'b0, tmp_5548};
+    wire [15:0] tmp_5550 = tmp_5547 + tmp_5549;
+    wire [17:0] tmp_5551 = {{2{1'b0}}, tmp_5550};
+    wire [16:0] tmp_5552 = {tmp_5541, 11'h0};
+    wire [17:0] tmp_5553 = {1'b0, tmp_5552};
+    wire [17:0] tmp_5554 = tmp_5551 + tmp_5553;
+    wire [19:0] tmp_5555 = {{2{1'b0}}, tmp_5554};
+    wire [18:0] tmp_5556 = {tmp_5541, 13'h0};
+    wire [19:0] tmp_5557 = {1'b0, tmp_5556};
+    wire [19:0] tmp_5558 = tmp_5555 + tmp_5557;
+    wire [20:0] tmp_5559 = {1'b0, tmp_5558};
+    wire [20:0] tmp_5560 = tmp_5537 + tmp_5559;
+    wire [18:0] tmp_5561 = tmp_5560[18:0];
+    wire [18:0] tmp_5562 = vm_take ? tmp_5561 : vm_blk_21;
+    wire [1:0] tmp_5563 = tmp_5540[1:0];
+    wire tmp_5564 = tmp_5520[0];
+    wire tmp_5565 = tmp_5517[0];
+    wire [3:0] tmp_5566 = {tmp_5563, tmp_5564, tmp_5565};
+    wire [3:0] tmp_5567 = vm_take ? tmp_5566 : vm_off_21;
+    wire [7:0] tmp_5568 = pp_votes_rdata[1056:1049];
+    wire [6:0] tmp_5569 = tmp_5568[7:1];
+    wire [14:0] tmp_5570 = {{8{1'b0}}, tmp_5569};
+    wire [7:0] tmp_5571 = pp_votes_rdata[1064:1057];
+    wire [6:0] tmp_5572 = tmp_5571[7:1];
+    wire [9:0] tmp_5573 = {tmp_5572, 3'h0};
+    wire [11:0] tmp_5574 = {{2{1'b0}}, tmp_5573};
+    wire [10:0] tmp_5575 = {tmp_5572, 4'h0};
+    wire [11:0] tmp_5576 = {1'b0, tmp_5575};
+    wire [11:0] tmp_5577 = tmp_5574 + tmp_5576;
+    wire [12:0] tmp_5578 = {1'b0, tmp_5577};
+    wire [11:0] tmp_5579 = {tmp_5572, 5'h0};
+    wire [12:0] tmp_5580 = {1'b0, tmp_5579};
+    wire [12:0] tmp_5581 = tmp_5578 + tmp_5580;
+    wire [13:0] tmp_5582 = {1'b0, tmp_5581};
+    wire [12:0] tmp_5583 = {tmp_5572, 6'h0};
+    wire [13:0] tmp_5584 = {1'b0, tmp_5583};
+    wire [13:0] tmp_5585 = tmp_5582 + tmp_5584;
+    wire [14:0] tmp_5586 = {1'b0, tmp_5585};
+    wire [14:0] tmp_5587 = tmp_5570 + tmp_5586;
+    wire [20:0] tmp_5588 = {{6{1'b0}}, tmp_5587};
+    wire [7:0] tmp_5590 = 8'h16;
+    wire [7:0] tmp_5591 = tmp_4479 + tmp_5590;
+    wire [5:0] tmp_5592 = tmp_5591[7:2];
+    wire [9:0] tmp_5593 = {tmp_5592, 4'h0};
+    wire [11:0] tmp_5594 = {{2{1'b0}}, tmp_5593};
+    wire [10:0] tmp_5595 = {tmp_5592, 5'h0};
+    wire [11:0] tmp_5596 = {1'b0, tmp_5595};
+    wire [11:0] tmp_5597 = tmp_5594 + tmp_5596;
+    wire [15:0] tmp_5598 = {{4{1'b0}}, tmp_5597};
+    wire [14:0] tmp_5599 = {tmp_5592, 9'h0};
+    wire [15:0] tmp_5600 = {1'b0, tmp_5599};
+    wire [15:0] tmp_5601 = tmp_5598 + tmp_5600;
+    wire [17:0] tmp_5602 = {{2{1'b0}}, tmp_5601};
+    wire [16:0] tmp_5603 = {tmp_5592, 11'h0};
+    wire [17:0] tmp_5604 = {1'b0, tmp_5603};
+    wire [17:0] tmp_5605 = tmp_5602 + tmp_5604;
+    wire [19:0] tmp_5606 = {{2{1'b0}}, tmp_5605};
+    wire [18:0] tmp_5607 = {tmp_5592, 13'h0};
+    wire [19:0] tmp_5608 = {1'b0, tmp_5607};
+    wire [19:0] tmp_5609 = tmp_5606 + tmp_5608;
+    wire [20:0] tmp_5610 = {1'b0, tmp_5609};
+    wire [20:0] tmp_5611 = tmp_5588 + tmp_5610;
+    wire [18:0] tmp_5612 = tmp_5611[18:0];
+    wire [18:0] tmp_5613 = vm_take ? tmp_5612 : vm_blk_22;
+    wire [1:0] tmp_5614 = tmp_5591[1:0];
+    wire tmp_5615 = tmp_5571[0];
+    wire tmp_5616 = tmp_5568[0];
+    wire [3:0] tmp_5617 = {tmp_5614, tmp_5615, tmp_5616};
+    wire [3:0] tmp_5618 = vm_take ? tmp_5617 : vm_off_22;
+    wire [7:0] tmp_5619 = pp_votes_rdata[1072:1065];
+    wire [6:0] tmp_5620 = tmp_5619[7:1];
+    wire [14:0] tmp_5621 = {{8{1'b0}}, tmp_5620};
+    wire [7:0] tmp_5622 = pp_votes_rdata[1080:1073];
+    wire [6:0] tmp_5623 = tmp_5622[7:1];
+    wire [9:0] tmp_5624 = {tmp_5623, 3'h0};
+    wire [11:0] tmp_5625 = {{2{1'b0}}, tmp_5624};
+    wire [10:0] tmp_5626 = {tmp_5623, 4'h0};
+    wire [11:0] tmp_5627 = {1'b0, tmp_5626};
+    wire [11:0] tmp_5628 = tmp_5625 + tmp_5627;
+    wire [12:0] tmp_5629 = {1'b0, tmp_5628};
+    wire [11:0] tmp_5630 = {tmp_5623, 5'h0};
+    wire [12:0] tmp_5631 = {1'b0, tmp_5630};
+    wire [12:0] tmp_5632 = tmp_5629 + tmp_5631;
+    wire [13:0] tmp_5633 = {1'b0, tmp_5632};
+    wire [12:0] tmp_5634 = {tmp_5623, 6'h0};
+    wire [13:0] tmp_5635 = {1'b0, tmp_5634};
+    wire [13:0] tmp_5636 = tmp_5633 + tmp_5635;
+    wire [14:0] tmp_5637 = {1'b0, tmp_5636};
+    wire [14:0] tmp_5638 = tmp_5621 + tmp_5637;
+    wire [20:0] tmp_5639 = {{6{1'b0}}, tmp_5638};
+    wire [7:0] tmp_5641 = 8'h17;
+    wire [7:0] tmp_5642 = tmp_4479 + tmp_5641;
+    wire [5:0] tmp_5643 = tmp_5642[7:2];
+    wire [9:0] tmp_5644 = {tmp_5643, 4'h0};
+    wire [11:0] tmp_5645 = {{2{1'b0}}, tmp_5644};
+    wire [10:0] tmp_5646 = {tmp_5643, 5'h0};
+    wire [11:0] tmp_5647 = {1'b0, tmp_5646};
+    wire [11:0] tmp_5648 = tmp_5645 + tmp_5647;
+    wire [15:0] tmp_5649 = {{4{1'b0}}, tmp_5648};
+    wire [14:0] tmp_5650 = {tmp_5643, 9'h0};
+    wire [15:0] tmp_5651 = {1'b0, tmp_5650};
+    wire [15:0] tmp_5652 = tmp_5649 + tmp_5651;
+    wire [17:0] tmp_5653 = {{2{1'b0}}, tmp_5652};
+    wire [16:0] tmp_5654 = {tmp_5643, 11'h0};
+    wire [17:0] tmp_5655 = {1'b0, tmp_5654};
+    wire [17:0] tmp_5656 = tmp_5653 + tmp_5655;
+    wire [19:0] tmp_5657 = {{2{1'b0}}, tmp_5656};
+    wire [18:0] tmp_5658 = {tmp_5643, 13'h0};
+    wire [19:0] tmp_5659 = {1'b0, tmp_5658};
+    wire [19:0] tmp_5660 = tmp_5657 + tmp_5659;
+    wire [20:0] tmp_5661 = {1'b0, tmp_5660};
+    wire [20:0] tmp_5662 = tmp_5639 + tmp_5661;
+    wire [18:0] tmp_5663 = tmp_5662[18:0];
+    wire [18:0] tmp_5664 = vm_take ? tmp_5663 : vm_blk_23;
+    wire [1:0] tmp_5665 = tmp_5642[1:0];
+    wire tmp_5666 = tmp_5622[0];
+    wire tmp_5667 = tmp_5619[0];
+    wire [3:0] tmp_5668 = {tmp_5665, tmp_5666, tmp_5667};
+    wire [3:0] tmp_5669 = vm_take ? tmp_5668 : vm_off_23;
+    wire [7:0] tmp_5670 = pp_votes_rdata[1088:1081];
+    wire [6:0] tmp_5671 = tmp_5670[7:1];
+    wire [14:0] tmp_5672 = {{8{1'b0}}, tmp_5671};
+    wire [7:0] tmp_5673 = pp_votes_rdata[1096:1089];
+    wire [6:0] tmp_5674 = tmp_5673[7:1];
+    wire [9:0] tmp_5675 = {tmp_5674, 3'h0};
+    wire [11:0] tmp_5676 = {{2{1'b0}}, tmp_5675};
+    wire [10:0] tmp_5677 = {tmp_5674, 4'h0};
+    wire [11:0] tmp_5678 = {1'b0, tmp_5677};
+    wire [11:0] tmp_5679 = tmp_5676 + tmp_5678;
+    wire [12:0] tmp_5680 = {1'b0, tmp_5679};
+    wire [11:0] tmp_5681 = {tmp_5674, 5'h0};
+    wire [12:0] tmp_5682 = {1'b0, tmp_5681};
+    wire [12:0] tmp_5683 = tmp_5680 + tmp_5682;
+    wire [13:0] tmp_5684 = {1'b0, tmp_5683};
+    wire [12:0] tmp_5685 = {tmp_5674, 6'h0};
+    wire [13:0] tmp_5686 = {1'b0, tmp_5685};
+    wire [13:0] tmp_5687 = tmp_5684 + tmp_5686;
+    wire [14:0] tmp_5688 = {1'b0, tmp_5687};
+    wire [14:0] tmp_5689 = tmp_5672 + tmp_5688;
+    wire [20:0] tmp_5690 = {{6{1'b0}}, tmp_5689};
+    wire [7:0] tmp_5691 = 8'h18;
+    wire [7:0] tmp_5692 = tmp_4479 + tmp_5691;
+    wire [5:0] tmp_5693 = tmp_5692[7:2];
+    wire [9:0] tmp_5694 = {tmp_5693, 4'h0};
+    wire [11:0] tmp_5695 = {{2{1'b0}}, tmp_5694};
+    wire [10:0] tmp_5696 = {tmp_5693, 5'h0};
+    wire [11:0] tmp_5697 = {1'b0, tmp_5696};
+    wire [11:0] tmp_5698 = tmp_5695 + tmp_5697;
+    wire [15:0] tmp_5699 = {{4{1'b0}}, tmp_5698};
+    wire [14:0] tmp_5700 = {tmp_5693, 9'h0};
+    wire [15:0] tmp_5701 = {1'b0, tmp_5700};
+    wire [15:0] tmp_5702 = tmp_5699 + tmp_5701;
+    wire [17:0] tmp_5703 = {{2{1'b0}}, tmp_5702};
+    wire [16:0] tmp_5704 = {tmp_5693, 11'h0};
+    wire [17:0] tmp_5705 = {1'b0, tmp_5704};
+    wire [17:0] tmp_5706 = tmp_5703 + tmp_5705;
+    wire [19:0] tmp_5707 = {{2{1'b0}}, tmp_5706};
+    wire [18:0] tmp_5708 = {tmp_5693, 13'h0};
+    wire [19:0] tmp_5709 = {1'b0, tmp_5708};
+    wire [19:0] tmp_5710 = tmp_5707 + tmp_5709;
+    wire [20:0] tmp_5711 = {1'b0, tmp_5710};
+    wire [20:0] tmp_5712 = tmp_5690 + tmp_5711;
+    wire [18:0] tmp_5713 = tmp_5712[18:0];
+    wire [18:0] tmp_5714 = vm_take ? tmp_5713 : vm_blk_24;
+    wire [1:0] tmp_5715 = tmp_5692[1:0];
+    wire tmp_5716 = tmp_5673[0];
+    wire tmp_5717 = tmp_5670[0];
+    wire [3:0] tmp_5718 = {tmp_5715, tmp_5716, tmp_5717};
+    wire [3:0] tmp_5719 = vm_take ? tmp_5718 : vm_off_24;
+    wire [15:0] tmp_5720 = pp_votes_rdata[615:600];
+    wire [15:0] tmp_5722 = vm_fire ? vm_info_nonpositive_w : vm_info_nonpositive_w;
+    wire [15:0] tmp_5723 = vm_take ? tmp_5720 : tmp_5722;
+    wire [15:0] tmp_5724 = pp_votes_rdata[631:616];
+    wire [15:0] tmp_5726 = vm_fire ? vm_info_out_of_range : vm_info_out_of_range;
+    wire [15:0] tmp_5727 = vm_take ? tmp_5724 : tmp_5726;
+    wire [31:0] tmp_5728 = pp_votes_rdata[663:632];
+    wire [31:0] tmp_5730 = vm_fire ? vm_info_cp_cycles : vm_info_cp_cycles;
+    wire [31:0] tmp_5731 = vm_take ? tmp_5728 : tmp_5730;
+    wire [31:0] tmp_5732 = pp_votes_rdata[695:664];
+    wire [31:0] tmp_5734 = vm_fire ? vm_info_pp_cycles : vm_info_pp_cycles;
+    wire [31:0] tmp_5735 = vm_take ? tmp_5732 : tmp_5734;
+    wire tmp_5736 = pp_votes_rdata[696];
+    wire tmp_5738 = vm_fire ? vm_info_framing_error : vm_info_framing_error;
+    wire tmp_5739 = vm_take ? tmp_5736 : tmp_5738;
+    wire tmp_5740 = vm_fire & tmp_1804;
+    wire tmp_5743 = vu_clear_taken ? 1'h0 : vu_clear_pending;
+    wire tmp_5744 = clear ? 1'h1 : tmp_5743;
+    wire tmp_5747 = vc_iidx == 12'hfff;
+    wire tmp_5748 = tmp_5747 ? 1'h0 : vc_init;
+    wire tmp_5749 = vc_init ? tmp_5748 : vc_init;
+    wire [12:0] tmp_5750 = {1'b0, vc_iidx};
+    wire [12:0] tmp_5751 = 13'h1;
+    wire [12:0] tmp_5752 = tmp_5750 + tmp_5751;
+    wire [11:0] tmp_5753 = tmp_5752[11:0];
+    wire [11:0] tmp_5754 = vc_init ? tmp_5753 : vc_iidx;
+    wire tmp_5755 = vc_flushing & tmp_1879;
+    wire tmp_5759 = vc_fidx == 12'hfff;
+    wire tmp_5760 = tmp_5759 ? 1'h0 : vc_flushing;
+    wire tmp_5761 = vc_flush_op ? tmp_5760 : vc_flushing;
+    wire tmp_5762 = vc_flush_start ? 1'h1 : tmp_5761;
+    wire tmp_5763 = tmp_5755 ? 1'h0 : tmp_5762;
+    wire [12:0] tmp_5765 = {1'b0, vc_fidx};
+    wire [12:0] tmp_5766 = tmp_5765 + tmp_5751;
+    wire [11:0] tmp_5767 = tmp_5766[11:0];
+    wire [11:0] tmp_5768 = vc_flush_op ? tmp_5767 : vc_fidx;
+    wire [11:0] tmp_5769 = vc_flush_start ? 12'h0 : tmp_5768;
+    wire [13:0] tmp_5770 = {1'b0, vc_valid_lines};
+    wire [13:0] tmp_5771 = 14'h0;
+    wire tmp_5772 = ~tmp_1896;
+    wire tmp_5773 = vc_s1_upd & tmp_5772;
+    wire [13:0] tmp_5774 = {{13{1'b0}}, tmp_5773};
+    wire [13:0] tmp_5775 = tmp_5771 + tmp_5774;
+    wire [12:0] tmp_5776 = tmp_5775[12:0];
+    wire [13:0] tmp_5777 = {1'b0, tmp_5776};
+    wire [13:0] tmp_5778 = tmp_5770 + tmp_5777;
+    wire [14:0] tmp_5779 = {1'b0, tmp_5778};
+    wire signed [14:0] tmp_5780 = tmp_5779;
+    wire [13:0] tmp_5781 = {{13{1'b0}}, tmp_1992};
+    wire [13:0] tmp_5782 = tmp_5771 + tmp_5781;
+    wire [12:0] tmp_5783 = tmp_5782[12:0];
+    wire [14:0] tmp_5784 = {{2{1'b0}}, tmp_5783};
+    wire signed [14:0] tmp_5785 = tmp_5784;
+    wire signed [14:0] tmp_5786 = tmp_5780 - tmp_5785;
+    wire [12:0] tmp_5787 = tmp_5786[12:0];
+    wire tmp_5789 = vc_evq_wr_ptr == 4'hf;
+    wire [4:0] tmp_5790 = {1'b0, vc_evq_wr_ptr};
+    wire [4:0] tmp_5791 = tmp_5790 + tmp_4424;
+    wire [3:0] tmp_5792 = tmp_5791[3:0];
+    wire [3:0] tmp_5793 = tmp_5789 ? 4'h0 : tmp_5792;
+    wire tmp_5796 = vc_evq_rd_ptr == 4'hf;
+    wire [4:0] tmp_5797 = {1'b0, vc_evq_rd_ptr};
+    wire [4:0] tmp_5798 = tmp_5797 + tmp_4424;
+    wire [3:0] tmp_5799 = tmp_5798[3:0];
+    wire [3:0] tmp_5800 = tmp_5796 ? 4'h0 : tmp_5799;
+    wire [5:0] tmp_5802 = tmp_1841 + tmp_4241;
+    wire [4:0] tmp_5803 = tmp_5802[4:0];
+    wire [4:0] tmp_5804 = vc_evq_fetch ? vc_evq_count : tmp_5803;
+    wire signed [5:0] tmp_5805 = tmp_1841;
+    wire signed [5:0] tmp_5806 = tmp_5805 - tmp_4440;
+    wire [4:0] tmp_5807 = tmp_5806[4:0];
+    wire [4:0] tmp_5808 = vc_evq_fetch ? tmp_5807 : vc_evq_count;
+    wire [4:0] tmp_5809 = vc_evq_push ? tmp_5804 : tmp_5808;
+    wire tmp_5810 = ~tmp_1856;
+    wire tmp_5811 = vc_evq_out_valid & tmp_5810;
+    wire tmp_5812 = vc_evq_fetch | tmp_5811;
+    wire tmp_5813 = ~tmp_1804;
+    wire tmp_5814 = vc_take & tmp_5813;
+    wire [11:0] tmp_5815 = vm_lead[11:0];
+    wire [11:0] tmp_5816 = vc_flushing ? vc_fidx : tmp_5815;
+    wire [6:0] tmp_5817 = vm_lead[18:12];
+    wire [15:0] tmp_5819 = tmp_1804 ? 16'h0 : vm_mask;
+    wire [4:0] tmp_5821 = {1'b0, tmp_1904};
+    wire [4:0] tmp_5822 = {{4{1'b0}}, tmp_1902};
+    wire [4:0] tmp_5823 = tmp_5821 + tmp_5822;
+    wire [3:0] tmp_5824 = tmp_5823[3:0];
+    wire [4:0] tmp_5825 = {1'b0, tmp_1909};
+    wire [4:0] tmp_5826 = {{4{1'b0}}, tmp_1908};
+    wire [4:0] tmp_5827 = tmp_5825 + tmp_5826;
+    wire [3:0] tmp_5828 = tmp_5827[3:0];
+    wire [4:0] tmp_5829 = {1'b0, tmp_1914};
+    wire [4:0] tmp_5830 = {{4{1'b0}}, tmp_1913};
+    wire [4:0] tmp_5831 = tmp_5829 + tmp_5830;
+    wire [3:0] tmp_5832 = tmp_5831[3:0];
+    wire [4:0] tmp_5833 = {1'b0, tmp_1919};
+    wire [4:0] tmp_5834 = {{4{1'b0}}, tmp_1918};
+    wire [4:0] tmp_5835 = tmp_5833 + tmp_5834;
+    wire [3:0] tmp_5836 = tmp_5835[3:0];
+    wire [4:0] tmp_5837 = {1'b0, tmp_1924};
+    wire [4:0] tmp_5838 = {{4{1'b0}}, tmp_1923};
+    wire [4:0] tmp_5839 = tmp_5837 + tmp_5838;
+    wire [3:0] tmp_5840 = tmp_5839[3:0];
+    wire [4:0] tmp_5841 = {1'b0, tmp_1929};
+    wire [4:0] tmp_5842 = {{4{1'b0}}, tmp_1928};
+    wire [4:0] tmp_5843 = tmp_5841 + tmp_5842;
+    wire [3:0] tmp_5844 = tmp_5843[3:0];
+    wire [4:0] tmp_5845 = {1'b0, tmp_1934};
+    wire [4:0] tmp_5846 = {{4{1'b0}}, tmp_1933};
+    wire [4:0] tmp_5847 = tmp_5845 + tmp_5846;
+    wire [3:0] tmp_5848 = tmp_5847[3:0];
+    wire [4:0] tmp_5849 = {1'b0, tmp_1939};
+    wire [4:0] tmp_5850 = {{4{1'b0}}, tmp_1938};
+    wire [4:0] tmp_5851 = tmp_5849 + tmp_5850;
+    wire [3:0] tmp_5852 = tmp_5851[3:0];
+    wire [4:0] tmp_5853 = {1'b0, tmp_1944};
+    wire [4:0] tmp_5854 = {{4{1'b0}}, tmp_1943};
+    wire [4:0] tmp_5855 = tmp_5853 + tmp_5854;
+    wire [3:0] tmp_5856 = tmp_5855[3:0];
+    wire [4:0] tmp_5857 = {1'b0, tmp_1949};
+    wire [4:0] tmp_5858 = {{4{1'b0}}, tmp_1948};
+    wire [4:0] tmp_5859 = tmp_5857 + tmp_5858;
+    wire [3:0] tmp_5860 = tmp_5859[3:0];
+    wire [4:0] tmp_5861 = {1'b0, tmp_1954};
+    wire [4:0] tmp_5862 = {{4{1'b0}}, tmp_1953};
+    wire [4:0] tmp_5863 = tmp_5861 + tmp_5862;
+    wire [3:0] tmp_5864 = tmp_5863[3:0];
+    wire [4:0] tmp_5865 = {1'b0, tmp_1959};
+    wire [4:0] tmp_5866 = {{4{1'b0}}, tmp_1958};
+    wire [4:0] tmp_5867 = tmp_5865 + tmp_5866;
+    wire [3:0] tmp_5868 = tmp_5867[3:0];
+    wire [4:0] tmp_5869 = {1'b0, tmp_1964};
+    wire [4:0] tmp_5870 = {{4{1'b0}}, tmp_1963};
+    wire [4:0] tmp_5871 = tmp_5869 + tmp_5870;
+    wire [3:0] tmp_5872 = tmp_5871[3:0];
+    wire [4:0] tmp_5873 = {1'b0, tmp_1969};
+    wire [4:0] tmp_5874 = {{4{1'b0}}, tmp_1968};
+    wire [4:0] tmp_5875 = tmp_5873 + tmp_5874;
+    wire [3:0] tmp_5876 = tmp_5875[3:0];
+    wire [4:0] tmp_5877 = {1'b0, tmp_1974};
+    wire [4:0] tmp_5878 = {{4{1'b0}}, tmp_1973};
+    wire [4:0] tmp_5879 = tmp_5877 + tmp_5878;
+    wire [3:0] tmp_5880 = tmp_5879[3:0];
+    wire [4:0] tmp_5881 = {1'b0, tmp_1979};
+    wire [4:0] tmp_5882 = {{4{1'b0}}, tmp_1978};
+    wire [4:0] tmp_5883 = tmp_5881 + tmp_5882;
+    wire [3:0] tmp_5884 = tmp_5883[3:0];
+    wire [63:0] tmp_5885 = {tmp_5824, tmp_5828, tmp_5832, tmp_5836, tmp_5840, tmp_5844, tmp_5848, tmp_5852, tmp_5856, tmp_5860, tmp_5864, tmp_5868, tmp_5872, tmp_5876, tmp_5880, tmp_5884};
+    wire [3:0] tmp_5886 = {3'h0, tmp_1902};
+    wire [3:0] tmp_5887 = {3'h0, tmp_1908};
+    wire [3:0] tmp_5888 = {3'h0, tmp_1913};
+    wire [3:0] tmp_5889 = {3'h0, tmp_1918};
+    wire [3:0] tmp_5890 = {3'h0, tmp_1923};
+    wire [3:0] tmp_5891 = {3'h0, tmp_1928};
+    wire [3:0] tmp_5892 = {3'h0, tmp_1933};
+    wire [3:0] tmp_5893 = {3'h0, tmp_1938};
+    wire [3:0] tmp_5894 = {3'h0, tmp_1943};
+    wire [3:0] tmp_5895 = {3'h0, tmp_1948};
+    wire [3:0] tmp_5896 = {3'h0, tmp_1953};
+    wire [3:0] tmp_5897 = {3'h0, tmp_1958};
+    wire [3:0] tmp_5898 = {3'h0, tmp_1963};
+    wire [3:0] tmp_5899 = {3'h0, tmp_1968};
+    wire [3:0] tmp_5900 = {3'h0, tmp_1973};
+    wire [3:0] tmp_5901 = {3'h0, tmp_1978};
+    wire [63:0] tmp_5902 = {tmp_5886, tmp_5887, tmp_5888, tmp_5889, tmp_5890, tmp_5891, tmp_5892, tmp_5893, tmp_5894, tmp_5895, tmp_5896, tmp_5897, tmp_5898, tmp_5899, tmp_5900, tmp_5901};
+    wire [63:0] tmp_5903 = tmp_1988 ? tmp_5885 : tmp_5902;
+    wire [71:0] tmp_5904 = {1'h1, vc_s1_tag, tmp_5903};
+    wire [71:0] tmp_5905 = vc_s1_flush ? 72'h0 : tmp_5904;
+    wire tmp_5907 = vu_pq0_wr_ptr == 2'h3;
+    wire [2:0] tmp_5908 = {1'b0, vu_pq0_wr_ptr};
+    wire [2:0] tmp_5909 = tmp_5908 + tmp_3963;
+    wire [1:0] tmp_5910 = tmp_5909[1:0];
+    wire [1:0] tmp_5911 = tmp_5907 ? 2'h0 : tmp_5910;
+    wire tmp_5914 = vu_pq0_rd_ptr == 2'h3;
+    wire [2:0] tmp_5915 = {1'b0, vu_pq0_rd_ptr};
+    wire [2:0] tmp_5916 = tmp_5915 + tmp_3963;
+    wire [1:0] tmp_5917 = tmp_5916[1:0];
+    wire [1:0] tmp_5918 = tmp_5914 ? 2'h0 : tmp_5917;
+    wire [3:0] tmp_5920 = tmp_2013 + tmp_4209;
+    wire [2:0] tmp_5921 = tmp_5920[2:0];
+    wire [2:0] tmp_5922 = vu_pq0_fetch ? vu_pq0_count : tmp_5921;
+    wire signed [3:0] tmp_5923 = tmp_2013;
+    wire signed [3:0] tmp_5924 = tmp_5923 - tmp_4214;
+    wire [2:0] tmp_5925 = tmp_5924[2:0];
+    wire [2:0] tmp_5926 = vu_pq0_fetch ? tmp_5925 : vu_pq0_count;
+    wire [2:0] tmp_5927 = vu_pq0_push ? tmp_5922 : tmp_5926;
+    wire tmp_5928 = ~tmp_2029;
+    wire tmp_5929 = vu_pq0_out_valid & tmp_5928;
+    wire tmp_5930 = vu_pq0_fetch | tmp_5929;
+    wire tmp_5932 = vu_pq1_wr_ptr == 2'h3;
+    wire [2:0] tmp_5933 = {1'b0, vu_pq1_wr_ptr};
+    wire [2:0] tmp_5934 = tmp_5933 + tmp_3963;
+    wire [1:0] tmp_5935 = tmp_5934[1:0];
+    wire [1:0] tmp_5936 = tmp_5932 ? 2'h0 : tmp_5935;
+    wire tmp_5939 = vu_pq1_rd_ptr == 2'h3;
+    wire [2:0] tmp_5940 = {1'b0, vu_pq1_rd_ptr};
+    wire [2:0] tmp_5941 = tmp_5940 + tmp_3963;
+    wire [1:0] tmp_5942 = tmp_5941[1:0];
+    wire [1:0] tmp_5943 = tmp_5939 ? 2'h0 : tmp_5942;
+    wire [3:0] tmp_5945 = tmp_2041 + tmp_4209;
+    wire [2:0] tmp_5946 = tmp_5945[2:0];
+    wire [2:0] tmp_5947 = vu_pq1_fetch ? vu_pq1_count : tmp_5946;
+    wire signed [3:0] tmp_5948 = tmp_2041;
+    wire signed [3:0] tmp_5949 = tmp_5948 - tmp_4214;
+    wire [2:0] tmp_5950 = tmp_5949[2:0];
+    wire [2:0] tmp_5951 = vu_pq1_fetch ? tmp_5950 : vu_pq1_count;
+    wire [2:0] tmp_5952 = vu_pq1_push ? tmp_5947 : tmp_5951;
+    wire tmp_5953 = ~tmp_2057;
+    wire tmp_5954 = vu_pq1_out_valid & tmp_5953;
+    wire tmp_5955 = vu_pq1_fetch | tmp_5954;
+    wire tmp_5957 = vu_pq2_wr_ptr == 2'h3;
+    wire [2:0] tmp_5958 = {1'b0, vu_pq2_wr_ptr};
+    wire [2:0] tmp_5959 = tmp_5958 + tmp_3963;
+    wire [1:0] tmp_5960 = tmp_5959[1:0];
+    wire [1:0] tmp_5961 = tmp_5957 ? 2'h0 : tmp_5960;
+    wire tmp_5964 = vu_pq2_rd_ptr == 2'h3;
+    wire [2:0] tmp_5965 = {1'b0, vu_pq2_rd_ptr};
+    wire [2:0] tmp_5966 = tmp_5965 + tmp_3963;
+    wire [1:0] tmp_5967 = tmp_5966[1:0];
+    wire [1:0] tmp_5968 = tmp_5964 ? 2'h0 : tmp_5967;
+    wire [3:0] tmp_5970 = tmp_2069 + tmp_4209;
+    wire [2:0] tmp_5971 = tmp_5970[2:0];
+    wire [2:0] tmp_5972 = vu_pq2_fetch ? vu_pq2_count : tmp_5971;
+    wire signed [3:0] tmp_5973 = tmp_2069;
+    wire signed [3:0] tmp_5974 = tmp_5973 - tmp_4214;
+    wire [2:0] tmp_5975 = tmp_5974[2:0];
+    wire [2:0] tmp_5976 = vu_pq2_fetch ? tmp_5975 : vu_pq2_count;
+    wire [2:0] tmp_5977 = vu_pq2_push ? tmp_5972 : tmp_5976;
+    wire tmp_5978 = ~tmp_2085;
+    wire tmp_5979 = vu_pq2_out_valid & tmp_5978;
+    wire tmp_5980 = vu_pq2_fetch | tmp_5979;
+    wire tmp_5982 = vu_pq3_wr_ptr == 2'h3;
+    wire [2:0] tmp_5983 = {1'b0, vu_pq3_wr_ptr};
+    wire [2:0] tmp_5984 = tmp_5983 + tmp_3963;
+    wire [1:0] tmp_5985 = tmp_5984[1:0];
+    wire [1:0] tmp_5986 = tmp_5982 ? 2'h0 : tmp_5985;
+    wire tmp_5989 = vu_pq3_rd_ptr == 2'h3;
+    wire [2:0] tmp_5990 = {1'b0, vu_pq3_rd_ptr};
+    wire [2:0] tmp_5991 = tmp_5990 + tmp_3963;
+    wire [1:0] tmp_5992 = tmp_5991[1:0];
+    wire [1:0] tmp_5993 = tmp_5989 ? 2'h0 : tmp_5992;
+    wire [3:0] tmp_5995 = tmp_2097 + tmp_4209;
+    wire [2:0] tmp_5996 = tmp_5995[2:0];
+    wire [2:0] tmp_5997 = vu_pq3_fetch ? vu_pq3_count : tmp_5996;
+    wire signed [3:0] tmp_5998 = tmp_2097;
+    wire signed [3:0] tmp_5999 = tmp_5998 - tmp_4214;
+    wire [2:0] tmp_6000 = tmp_5999[2:0];
+    wire [2:0] tmp_6001 = vu_pq3_fetch ? tmp_6000 : vu_pq3_count;
+    wire [2:0] tmp_6002 = vu_pq3_push ? tmp_5997 : tmp_6001;
+    wire tmp_6003 = ~tmp_2113;
+    wire tmp_6004 = vu_pq3_out_valid & tmp_6003;
+    wire tmp_6005 = vu_pq3_fetch | tmp_6004;
+    wire tmp_6006 = tmp_2532 & vr0_clr_active;
+    wire tmp_6008 = vr0_clr_resps == 32'h1;
+    wire tmp_6009 = tmp_6008 ? 1'h0 : vr0_clr_active;
+    wire tmp_6010 = tmp_6006 ? tmp_6009 : vr0_clr_active;
+    wire tmp_6011 = vu_clear_taken ? 1'h1 : tmp_6010;
+    wire tmp_6013 = tmp_2492 & vr0_wreq_ready;
+    wire [32:0] tmp_6014 = {1'b0, vr0_clr_reqs};
+    wire signed [32:0] tmp_6015 = tmp_6014;
+    wire signed [32:0] tmp_6016 = tmp_4167;
+    wire signed [32:0] tmp_6017 = tmp_6015 - tmp_6016;
+    wire [31:0] tmp_6018 = tmp_6017[31:0];
+    wire [31:0] tmp_6019 = tmp_6013 ? tmp_6018 : vr0_clr_reqs;
+    wire [31:0] tmp_6020 = vu_clear_taken ? 32'h41eb : tmp_6019;
+    wire tmp_6022 = tmp_2522 & vr0_wd_ready;
+    wire [32:0] tmp_6023 = {1'b0, vr0_clr_beats};
     wire signed [32:0] tmp_6024 = tmp_6023;
-    wire signed [32:0] tmp_6025 = tmp_6024 - tmp_6010;
+    wire signed [32:0] tmp_6025 = tmp_6024 - tmp_6016;
     wire [31:0] tmp_6026 = tmp_6025[31:0];
-    wire [31:0] tmp_6027 = tmp_6000 ? tmp_6026 : vr0_clr_resps;
-    wire [31:0] tmp_6028 = vu_clear_taken ? 32'h41eb : tmp_6027;
-    wire [31:0] tmp_6029 = {tmp_2502, 5'h0};
-    wire [32:0] tmp_6030 = {1'b0, tmp_6029};
-    wire [32:0] tmp_6031 = 33'h0;
-    wire [32:0] tmp_6032 = tmp_6030 + tmp_6031;
-    wire [31:0] tmp_6033 = tmp_6032[31:0];
-    wire [32:0] tmp_6034 = {1'b0, vr0_clr_addr};
-    wire [32:0] tmp_6036 = 33'h200;
-    wire [32:0] tmp_6037 = tmp_6034 + tmp_6036;
-    wire [31:0] tmp_6038 = tmp_6037[31:0];
-    wire [31:0] tmp_6039 = tmp_6007 ? tmp_6038 : vr0_clr_addr;
-    wire [31:0] tmp_6040 = vu_clear_taken ? tmp_6033 : tmp_6039;
-    wire tmp_6042 = vr0_wresp_fire & tmp_2218;
-    wire [4:0] tmp_6044 = {1'b0, vr0_head};
-    wire [4:0] tmp_6045 = tmp_6044 + tmp_4418;
-    wire [3:0] tmp_6046 = tmp_6045[3:0];
-    wire [3:0] tmp_6047 = tmp_6042 ? tmp_6046 : vr0_head;
-    wire [4:0] tmp_6050 = {1'b0, vr0_tail};
-    wire [4:0] tmp_6051 = tmp_6050 + tmp_4418;
-    wire [3:0] tmp_6052 = tmp_6051[3:0];
-    wire [3:0] tmp_6053 = vr0_issued ? tmp_6052 : vr0_tail;
-    wire [5:0] tmp_6054 = {1'b0, vr0_count};
-    wire tmp_6055 = vr0_issued ? 1'h1 : 1'h0;
-    wire [5:0] tmp_6056 = {{5{1'b0}}, tmp_6055};
-    wire [5:0] tmp_6057 = tmp_6054 + tmp_6056;
-    wire [6:0] tmp_6058 = {1'b0, tmp_6057};
-    wire signed [6:0] tmp_6059 = tmp_6058;
-    wire tmp_6060 = tmp_6042 ? 1'h1 : 1'h0;
-    wire [6:0] tmp_6061 = {{6{1'b0}}, tmp_6060};
-    wire signed [6:0] tmp_6062 = tmp_6061;
-    wire signed [6:0] tmp_6063 = tmp_6059 - tmp_6062;
-    wire [4:0] tmp_6064 = tmp_6063[4:0];
-    wire tmp_6065 = vr0_tail == 4'h0;
-    wire tmp_6066 = vr0_issued & tmp_6065;
-    wire tmp_6067 = vr0_head == 4'h0;
-    wire tmp_6068 = tmp_6042 & tmp_6067;
-    wire [18:0] tmp_6069 = tmp_6068 ? vr0_wblk_0 : vr0_wblk_0;
-    wire [18:0] tmp_6070 = tmp_6066 ? tmp_2133 : tmp_6069;
-    wire tmp_6071 = tmp_6068 ? 1'h0 : vr0_wv_0;
-    wire tmp_6072 = tmp_6066 ? 1'h1 : tmp_6071;
-    wire tmp_6073 = vr0_tail == 4'h1;
-    wire tmp_6074 = vr0_issued & tmp_6073;
-    wire tmp_6075 = vr0_head == 4'h1;
-    wire tmp_6076 = tmp_6042 & tmp_6075;
-    wire [18:0] tmp_6077 = tmp_6076 ? vr0_wblk_1 : vr0_wblk_1;
-    wire [18:0] tmp_6078 = tmp_6074 ? tmp_2133 : tmp_6077;
-    wire tmp_6079 = tmp_6076 ? 1'h0 : vr0_wv_1;
-    wire tmp_6080 = tmp_6074 ? 1'h1 : tmp_6079;
-    wire tmp_6081 = vr0_tail == 4'h2;
-    wire tmp_6082 = vr0_issued & tmp_6081;
-    wire tmp_6083 = vr0_head == 4'h2;
-    wire tmp_6084 = tmp_6042 & tmp_6083;
-    wire [18:0] tmp_6085 = tmp_6084 ? vr0_wblk_2 : vr0_wblk_2;
-    wire [18:0] tmp_6086 = tmp_6082 ? tmp_2133 : tmp_6085;
-    wire tmp_6087 = tmp_6084 ? 1'h0 : vr0_wv_2;
-    wire tmp_6088 = tmp_6082 ? 1'h1 : tmp_6087;
-    wire tmp_6089 = vr0_tail == 4'h3;
-    wire tmp_6090 = vr0_issued & tmp_6089;
-    wire tmp_6091 = vr0_head == 4'h3;
-    wire tmp_6092 = tmp_6042 & tmp_6091;
-    wire [18:0] tmp_6093 = tmp_6092 ? vr0_wblk_3 : vr0_wblk_3;
-    wire [18:0] tmp_6094 = tmp_6090 ? tmp_2133 : tmp_6093;
-    wire tmp_6095 = tmp_6092 ? 1'h0 : vr0_wv_3;
-    wire tmp_6096 = tmp_6090 ? 1'h1 : tmp_6095;
-    wire tmp_6097 = vr0_tail == 4'h4;
-    wire tmp_6098 = vr0_issued & tmp_6097;
-    wire tmp_6099 = vr0_head == 4'h4;
-    wire tmp_6100 = tmp_6042 & tmp_6099;
-    wire [18:0] tmp_6101 = tmp_6100 ? vr0_wblk_4 : vr0_wblk_4;
-    wire [18:0] tmp_6102 = tmp_6098 ? tmp_2133 : tmp_6101;
-    wire tmp_6103 = tmp_6100 ? 1'h0 : vr0_wv_4;
-    wire tmp_6104 = tmp_6098 ? 1'h1 : tmp_6103;
-    wire tmp_6105 = vr0_tail == 4'h5;
-    wire tmp_6106 = vr0_issued & tmp_6105;
-    wire tmp_6107 = vr0_head == 4'h5;
-    wire tmp_6108 = tmp_6042 & tmp_6107;
-    wire [18:0] tmp_6109 = tmp_6108 ? vr0_wblk_5 : vr0_wblk_5;
-    wire [18:0] tmp_6110 = tmp_6106 ? tmp_2133 : tmp_6109;
-    wire tmp_6111 = tmp_6108 ? 1'h0 : vr0_wv_5;
-    wire tmp_6112 = tmp_6106 ? 1'h1 : tmp_6111;
-    wire tmp_6113 = vr0_tail == 4'h6;
-    wire tmp_6114 = vr0_issued & tmp_6113;
-    wire tmp_6115 = vr0_head == 4'h6;
-    wire tmp_6116 = tmp_6042 & tmp_6115;
-    wire [18:0] tmp_6117 = tmp_6116 ? vr0_wblk_6 : vr0_wblk_6;
-    wire [18:0] tmp_6118 = tmp_6114 ? tmp_2133 : tmp_6117;
-    wire tmp_6119 = tmp_6116 ? 1'h0 : vr0_wv_6;
-    wire tmp_6120 = tmp_6114 ? 1'h1 : tmp_6119;
-    wire tmp_6121 = vr0_tail == 4'h7;
-    wire tmp_6122 = vr0_issued & tmp_6121;
-    wire tmp_6123 = vr0_head == 4'h7;
-    wire tmp_6124 = tmp_6042 & tmp_6123;
-    wire [18:0] tmp_6125 = tmp_6124 ? vr0_wblk_7 : vr0_wblk_7;
-    wire [18:0] tmp_6126 = tmp_6122 ? tmp_2133 : tmp_6125;
-    wire tmp_6127 = tmp_6124 ? 1'h0 : vr0_wv_7;
-    wire tmp_6128 = tmp_6122 ? 1'h1 : tmp_6127;
-    wire tmp_6129 = vr0_tail == 4'h8;
-    wire tmp_6130 = vr0_issued & tmp_6129;
-    wire tmp_6131 = vr0_head == 4'h8;
-    wire tmp_6132 = tmp_6042 & tmp_6131;
-    wire [18:0] tmp_6133 = tmp_6132 ? vr0_wblk_8 : vr0_wblk_8;
-    wire [18:0] tmp_6134 = tmp_6130 ? tmp_2133 : tmp_6133;
-    wire tmp_6135 = tmp_6132 ? 1'h0 : vr0_wv_8;
-    wire tmp_6136 = tmp_6130 ? 1'h1 : tmp_6135;
-    wire tmp_6137 = vr0_tail == 4'h9;
-    wire tmp_6138 = vr0_issued & tmp_6137;
-    wire tmp_6139 = vr0_head == 4'h9;
-    wire tmp_6140 = tmp_6042 & tmp_6139;
-    wire [18:0] tmp_6141 = tmp_6140 ? vr0_wblk_9 : vr0_wblk_9;
-    wire [18:0] tmp_6142 = tmp_6138 ? tmp_2133 : tmp_6141;
-    wire tmp_6143 = tmp_6140 ? 1'h0 : vr0_wv_9;
-    wire tmp_6144 = tmp_6138 ? 1'h1 : tmp_6143;
-    wire tmp_6145 = vr0_tail == 4'ha;
-    wire tmp_6146 = vr0_issued & tmp_6145;
-    wire tmp_6147 = vr0_head == 4'ha;
-    wire tmp_6148 = tmp_6042 & tmp_6147;
-    wire [18:0] tmp_6149 = tmp_6148 ? vr0_wblk_10 : vr0_wblk_10;
-    wire [18:0] tmp_6150 = tmp_6146 ? tmp_2133 : tmp_6149;
-    wire tmp_6151 = tmp_6148 ? 1'h0 : vr0_wv_10;
-    wire tmp_6152 = tmp_6146 ? 1'h1 : tmp_6151;
-    wire tmp_6153 = vr0_tail == 4'hb;
-    wire tmp_6154 = vr0_issued & tmp_6153;
-    wire tmp_6155 = vr0_head == 4'hb;
-    wire tmp_6156 = tmp_6042 & tmp_6155;
-    wire [18:0] tmp_6157 = tmp_6156 ? vr0_wblk_11 : vr0_wblk_11;
-    wire [18:0] tmp_6158 = tmp_6154 ? tmp_2133 : tmp_6157;
-    wire tmp_6159 = tmp_6156 ? 1'h0 : vr0_wv_11;
-    wire tmp_6160 = tmp_6154 ? 1'h1 : tmp_6159;
-    wire tmp_6161 = vr0_tail == 4'hc;
-    wire tmp_6162 = vr0_issued & tmp_6161;
-    wire tmp_6163 = vr0_head == 4'hc;
-    wire tmp_6164 = tmp_6042 & tmp_6163;
-    wire [18:0] tmp_6165 = tmp_6164 ? vr0_wblk_12 : vr0_wblk_12;
-    wire [18:0] tmp_6166 = tmp_6162 ? tmp_2133 : tmp_6165;
-    wire tmp_6167 = tmp_6164 ? 1'h0 : vr0_wv_12;
-    wire tmp_6168 = tmp_6162 ? 1'h1 : tmp_6167;
-    wire tmp_6169 = vr0_tail == 4'hd;
-    wire tmp_6170 = vr0_issued & tmp_6169;
-    wire tmp_6171 = vr0_head == 4'hd;
-    wire tmp_6172 = tmp_6042 & tmp_6171;
-    wire [18:0] tmp_6173 = tmp_6172 ? vr0_wblk_13 : vr0_wblk_13;
-    wire [18:0] tmp_6174 = tmp_6170 ? tmp_2133 : tmp_6173;
-    wire tmp_6175 = tmp_6172 ? 1'h0 : vr0_wv_13;
-    wire tmp_6176 = tmp_6170 ? 1'h1 : tmp_6175;
-    wire tmp_6177 = vr0_tail == 4'he;
-    wire tmp_6178 = vr0_issued & tmp_6177;
-    wire tmp_6179 = vr0_head == 4'he;
-    wire tmp_6180 = tmp_6042 & tmp_6179;
-    wire [18:0] tmp_6181 = tmp_6180 ? vr0_wblk_14 : vr0_wblk_14;
-    wire [18:0] tmp_6182 = tmp_6178 ? tmp_2133 : tmp_6181;
-    wire tmp_6183 = tmp_6180 ? 1'h0 : vr0_wv_14;
-    wire tmp_6184 = tmp_6178 ? 1'h1 : tmp_6183;
-    wire tmp_6185 = vr0_tail == 4'hf;
-    wire tmp_6186 = vr0_issued & tmp_6185;
-    wire tmp_6187 = vr0_head == 4'hf;
-    wire tmp_6188 = tmp_6042 & tmp_6187;
-    wire [18:0] tmp_6189 = tmp_6188 ? vr0_wblk_15 : vr0_wblk_15;
-    wire [18:0] tmp_6190 = tmp_6186 ? tmp_2133 : tmp_6189;
-    wire tmp_6191 = tmp_6188 ? 1'h0 : vr0_wv_15;
-    wire tmp_6192 = tmp_6186 ? 1'h1 : tmp_6191;
-    wire tmp_6193 = ~vr0_fork_taken0;
-    wire tmp_6194 = vr0_issue_valid & tmp_6193;
-    wire tmp_6195 = tmp_6194 & vr0_fork_out0_ready;
-    wire tmp_6196 = vr0_fork_taken0 | tmp_6195;
-    wire tmp_6197 = vr0_fork_in_ready ? 1'h0 : tmp_6196;
-    wire tmp_6198 = tmp_2244 & vr0_fork_out1_ready;
-    wire tmp_6199 = vr0_fork_taken1 | tmp_6198;
-    wire tmp_6200 = vr0_fork_in_ready ? 1'h0 : tmp_6199;
-    wire tmp_6202 = vr0_pend_wr_ptr == 4'hf;
-    wire [4:0] tmp_6203 = {1'b0, vr0_pend_wr_ptr};
-    wire [4:0] tmp_6204 = tmp_6203 + tmp_4418;
-    wire [3:0] tmp_6205 = tmp_6204[3:0];
-    wire [3:0] tmp_6206 = tmp_6202 ? 4'h0 : tmp_6205;
-    wire tmp_6209 = vr0_pend_rd_ptr == 4'hf;
-    wire [4:0] tmp_6210 = {1'b0, vr0_pend_rd_ptr};
-    wire [4:0] tmp_6211 = tmp_6210 + tmp_4418;
-    wire [3:0] tmp_6212 = tmp_6211[3:0];
-    wire [3:0] tmp_6213 = tmp_6209 ? 4'h0 : tmp_6212;
-    wire [5:0] tmp_6215 = tmp_2236 + tmp_4235;
-    wire [4:0] tmp_6216 = tmp_6215[4:0];
-    wire [4:0] tmp_6217 = vr0_pend_fetch ? vr0_pend_count : tmp_6216;
-    wire signed [5:0] tmp_6218 = tmp_2236;
-    wire signed [5:0] tmp_6219 = tmp_6218 - tmp_4434;
-    wire [4:0] tmp_6220 = tmp_6219[4:0];
-    wire [4:0] tmp_6221 = vr0_pend_fetch ? tmp_6220 : vr0_pend_count;
-    wire [4:0] tmp_6222 = vr0_pend_push ? tmp_6217 : tmp_6221;
-    wire tmp_6223 = ~tmp_2252;
-    wire tmp_6224 = vr0_pend_out_valid & tmp_6223;
-    wire tmp_6225 = vr0_pend_fetch | tmp_6224;
-    wire tmp_6226 = tmp_6194 & dsi0_rd_req_ready;
-    wire tmp_6227 = ~tmp_2277;
-    wire tmp_6228 = dsi0_rd_busy & tmp_6227;
-    wire tmp_6229 = tmp_6226 ? 1'h1 : tmp_6228;
-    wire [27:0] tmp_6230 = {{9{1'b0}}, tmp_2133};
-    wire [27:0] tmp_6231 = tmp_2503 + tmp_6230;
-    wire [26:0] tmp_6232 = tmp_6231[26:0];
-    wire [31:0] tmp_6233 = {tmp_6232, 5'h0};
-    wire [28:0] tmp_6234 = tmp_6233[31:3];
-    wire [31:0] tmp_6235 = {tmp_6234, 3'h0};
-    wire [32:0] tmp_6236 = {1'b0, dsi0_rd_addr};
-    wire [4:0] tmp_6237 = {1'b0, dsi0_rd_len};
-    wire [4:0] tmp_6238 = tmp_6237 + tmp_4418;
-    wire [7:0] tmp_6239 = {tmp_6238, 3'h0};
-    wire [32:0] tmp_6240 = {{25{1'b0}}, tmp_6239};
-    wire [32:0] tmp_6241 = tmp_6236 + tmp_6240;
-    wire [31:0] tmp_6242 = tmp_6241[31:0];
-    wire [31:0] tmp_6243 = dsi0_rd_valid ? tmp_6242 : dsi0_rd_addr;
-    wire [31:0] tmp_6244 = tmp_6226 ? tmp_6235 : tmp_6243;
-    wire [5:0] tmp_6245 = {{2{1'b0}}, dsi0_rd_rem};
-    wire signed [5:0] tmp_6246 = tmp_6245;
-    wire [5:0] tmp_6247 = {1'b0, tmp_6238};
-    wire signed [5:0] tmp_6248 = tmp_6247;
-    wire signed [5:0] tmp_6249 = tmp_6246 - tmp_6248;
-    wire [3:0] tmp_6250 = tmp_6249[3:0];
-    wire [3:0] tmp_6251 = dsi0_rd_valid ? tmp_6250 : dsi0_rd_rem;
-    wire [3:0] tmp_6252 = tmp_6226 ? 4'h3 : tmp_6251;
-    wire tmp_6253 = ~dsi0_ar_valid;
-    wire tmp_6255 = dsi0_ar_valid & dsi0_ar_out_ready;
-    wire tmp_6256 = tmp_6253 | tmp_6255;
-    wire tmp_6257 = dsi0_ar_skid_valid & tmp_6256;
-    wire tmp_6259 = dsi0_ar_push & tmp_6256;
-    wire tmp_6260 = tmp_6257 | tmp_6259;
-    wire tmp_6261 = ~tmp_6255;
-    wire tmp_6262 = dsi0_ar_valid & tmp_6261;
-    wire tmp_6263 = tmp_6260 ? 1'h1 : tmp_6262;
-    wire tmp_6264 = ~tmp_6256;
-    wire tmp_6265 = dsi0_ar_push & tmp_6264;
-    wire tmp_6266 = dsi0_ar_skid_valid | tmp_6265;
-    wire tmp_6267 = tmp_6257 ? 1'h0 : tmp_6266;
-    wire [31:0] tmp_6269 = tmp_6257 ? dsi0_ar_skid_addr : dsi0_rd_addr;
-    wire [7:0] tmp_6271 = {{4{1'b0}}, dsi0_rd_len};
-    wire [7:0] tmp_6272 = tmp_6257 ? dsi0_ar_skid_len : tmp_6271;
-    wire tmp_6274 = dsi0_rinfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_6275 = {1'b0, dsi0_rinfo_wr_ptr};
-    wire [3:0] tmp_6276 = tmp_6275 + tmp_4203;
-    wire [2:0] tmp_6277 = tmp_6276[2:0];
-    wire [2:0] tmp_6278 = tmp_6274 ? 3'h0 : tmp_6277;
-    wire tmp_6281 = dsi0_rinfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_6282 = {1'b0, dsi0_rinfo_rd_ptr};
-    wire [3:0] tmp_6283 = tmp_6282 + tmp_4203;
-    wire [2:0] tmp_6284 = tmp_6283[2:0];
-    wire [2:0] tmp_6285 = tmp_6281 ? 3'h0 : tmp_6284;
-    wire [4:0] tmp_6287 = tmp_2284 + tmp_4418;
-    wire [3:0] tmp_6288 = tmp_6287[3:0];
-    wire [3:0] tmp_6289 = dsi0_rinfo_fetch ? dsi0_rinfo_count : tmp_6288;
-    wire signed [4:0] tmp_6290 = tmp_2284;
-    wire signed [4:0] tmp_6291 = tmp_4418;
-    wire signed [4:0] tmp_6292 = tmp_6290 - tmp_6291;
-    wire [3:0] tmp_6293 = tmp_6292[3:0];
-    wire [3:0] tmp_6294 = dsi0_rinfo_fetch ? tmp_6293 : dsi0_rinfo_count;
-    wire [3:0] tmp_6295 = dsi0_rinfo_push ? tmp_6289 : tmp_6294;
-    wire tmp_6296 = ~tmp_2298;
-    wire tmp_6297 = dsi0_rinfo_out_valid & tmp_6296;
-    wire tmp_6298 = dsi0_rinfo_fetch | tmp_6297;
-    wire tmp_6299 = ~dsi0_r_valid;
-    wire tmp_6301 = dsi0_r_valid & dsi0_r_out_ready;
-    wire tmp_6302 = tmp_6299 | tmp_6301;
-    wire tmp_6303 = dsi0_r_skid_valid & tmp_6302;
-    wire tmp_6305 = dsi0_r_push & tmp_6302;
-    wire tmp_6306 = tmp_6303 | tmp_6305;
-    wire tmp_6307 = ~tmp_6301;
-    wire tmp_6308 = dsi0_r_valid & tmp_6307;
-    wire tmp_6309 = tmp_6306 ? 1'h1 : tmp_6308;
-    wire tmp_6310 = ~tmp_6302;
-    wire tmp_6311 = dsi0_r_push & tmp_6310;
-    wire tmp_6312 = dsi0_r_skid_valid | tmp_6311;
-    wire tmp_6313 = tmp_6303 ? 1'h0 : tmp_6312;
-    wire [63:0] tmp_6316 = tmp_6303 ? dsi0_r_skid_data : m_axi_dsi0_rdata;
-    wire [1:0] tmp_6319 = tmp_6303 ? dsi0_r_skid_resp : m_axi_dsi0_rresp;
-    wire tmp_6322 = tmp_6303 ? dsi0_r_skid_last : m_axi_dsi0_rlast;
-    wire tmp_6324 = vr0_wreq_valid & dsi0_wr_req_ready;
-    wire tmp_6325 = ~tmp_2334;
-    wire tmp_6326 = dsi0_wr_busy & tmp_6325;
-    wire tmp_6327 = tmp_6324 ? 1'h1 : tmp_6326;
-    wire [28:0] tmp_6329 = vr0_wreq_addr[31:3];
-    wire [31:0] tmp_6330 = {tmp_6329, 3'h0};
-    wire [32:0] tmp_6331 = {1'b0, dsi0_wr_addr};
-    wire [4:0] tmp_6332 = {1'b0, dsi0_wr_len};
-    wire [4:0] tmp_6333 = tmp_6332 + tmp_4418;
-    wire [7:0] tmp_6334 = {tmp_6333, 3'h0};
-    wire [32:0] tmp_6335 = {{25{1'b0}}, tmp_6334};
-    wire [32:0] tmp_6336 = tmp_6331 + tmp_6335;
-    wire [31:0] tmp_6337 = tmp_6336[31:0];
-    wire [31:0] tmp_6338 = dsi0_wr_valid ? tmp_6337 : dsi0_wr_addr;
-    wire [31:0] tmp_6339 = tmp_6324 ? tmp_6330 : tmp_6338;
-    wire [5:0] tmp_6341 = {{2{1'b0}}, dsi0_wr_rem};
-    wire signed [5:0] tmp_6342 = tmp_6341;
-    wire [5:0] tmp_6343 = {1'b0, tmp_6333};
-    wire signed [5:0] tmp_6344 = tmp_6343;
-    wire signed [5:0] tmp_6345 = tmp_6342 - tmp_6344;
-    wire [3:0] tmp_6346 = tmp_6345[3:0];
-    wire [3:0] tmp_6347 = dsi0_wr_valid ? tmp_6346 : dsi0_wr_rem;
-    wire [3:0] tmp_6348 = tmp_6324 ? vr0_wreq_len : tmp_6347;
-    wire tmp_6349 = ~dsi0_aw_valid;
-    wire tmp_6351 = dsi0_aw_valid & dsi0_aw_out_ready;
-    wire tmp_6352 = tmp_6349 | tmp_6351;
-    wire tmp_6353 = dsi0_aw_skid_valid & tmp_6352;
-    wire tmp_6355 = dsi0_aw_push & tmp_6352;
-    wire tmp_6356 = tmp_6353 | tmp_6355;
-    wire tmp_6357 = ~tmp_6351;
-    wire tmp_6358 = dsi0_aw_valid & tmp_6357;
-    wire tmp_6359 = tmp_6356 ? 1'h1 : tmp_6358;
-    wire tmp_6360 = ~tmp_6352;
-    wire tmp_6361 = dsi0_aw_push & tmp_6360;
-    wire tmp_6362 = dsi0_aw_skid_valid | tmp_6361;
-    wire tmp_6363 = tmp_6353 ? 1'h0 : tmp_6362;
-    wire [31:0] tmp_6365 = tmp_6353 ? dsi0_aw_skid_addr : dsi0_wr_addr;
-    wire [7:0] tmp_6367 = {{4{1'b0}}, dsi0_wr_len};
-    wire [7:0] tmp_6368 = tmp_6353 ? dsi0_aw_skid_len : tmp_6367;
-    wire tmp_6370 = dsi0_winfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_6371 = {1'b0, dsi0_winfo_wr_ptr};
-    wire [3:0] tmp_6372 = tmp_6371 + tmp_4203;
-    wire [2:0] tmp_6373 = tmp_6372[2:0];
-    wire [2:0] tmp_6374 = tmp_6370 ? 3'h0 : tmp_6373;
-    wire tmp_6377 = dsi0_winfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_6378 = {1'b0, dsi0_winfo_rd_ptr};
-    wire [3:0] tmp_6379 = tmp_6378 + tmp_4203;
-    wire [2:0] tmp_6380 = tmp_6379[2:0];
-    wire [2:0] tmp_6381 = tmp_6377 ? 3'h0 : tmp_6380;
-    wire [4:0] tmp_6383 = tmp_2341 + tmp_4418;
-    wire [3:0] tmp_6384 = tmp_6383[3:0];
-    wire [3:0] tmp_6385 = dsi0_winfo_fetch ? dsi0_winfo_count : tmp_6384;
-    wire signed [4:0] tmp_6386 = tmp_2341;
-    wire signed [4:0] tmp_6387 = tmp_6386 - tmp_6291;
-    wire [3:0] tmp_6388 = tmp_6387[3:0];
-    wire [3:0] tmp_6389 = dsi0_winfo_fetch ? tmp_6388 : dsi0_winfo_count;
-    wire [3:0] tmp_6390 = dsi0_winfo_push ? tmp_6385 : tmp_6389;
-    wire tmp_6391 = ~tmp_2355;
-    wire tmp_6392 = dsi0_winfo_out_valid & tmp_6391;
-    wire tmp_6393 = dsi0_winfo_fetch | tmp_6392;
-    wire tmp_6395 = dsi0_binfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_6396 = {1'b0, dsi0_binfo_wr_ptr};
-    wire [3:0] tmp_6397 = tmp_6396 + tmp_4203;
-    wire [2:0] tmp_6398 = tmp_6397[2:0];
-    wire [2:0] tmp_6399 = tmp_6395 ? 3'h0 : tmp_6398;
-    wire tmp_6402 = dsi0_binfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_6403 = {1'b0, dsi0_binfo_rd_ptr};
-    wire [3:0] tmp_6404 = tmp_6403 + tmp_4203;
-    wire [2:0] tmp_6405 = tmp_6404[2:0];
-    wire [2:0] tmp_6406 = tmp_6402 ? 3'h0 : tmp_6405;
-    wire [4:0] tmp_6408 = tmp_2359 + tmp_4418;
-    wire [3:0] tmp_6409 = tmp_6408[3:0];
-    wire [3:0] tmp_6410 = dsi0_binfo_fetch ? dsi0_binfo_count : tmp_6409;
-    wire signed [4:0] tmp_6411 = tmp_2359;
-    wire signed [4:0] tmp_6412 = tmp_6411 - tmp_6291;
-    wire [3:0] tmp_6413 = tmp_6412[3:0];
-    wire [3:0] tmp_6414 = dsi0_binfo_fetch ? tmp_6413 : dsi0_binfo_count;
-    wire [3:0] tmp_6415 = dsi0_binfo_push ? tmp_6410 : tmp_6414;
-    wire tmp_6416 = ~tmp_2373;
-    wire tmp_6417 = dsi0_binfo_out_valid & tmp_6416;
-    wire tmp_6418 = dsi0_binfo_fetch | tmp_6417;
-    wire tmp_6419 = dsi0_wdata_valid & dsi0_to_w_ready;
-    wire [4:0] tmp_6420 = {1'b0, dsi0_wbeat};
-    wire [4:0] tmp_6421 = tmp_6420 + tmp_4418;
-    wire [3:0] tmp_6422 = tmp_6421[3:0];
-    wire [3:0] tmp_6423 = dsi0_wlast ? 4'h0 : tmp_6422;
-    wire [3:0] tmp_6424 = tmp_6419 ? tmp_6423 : dsi0_wbeat;
-    wire tmp_6425 = ~dsi0_w_valid;
-    wire tmp_6427 = dsi0_w_valid & dsi0_w_out_ready;
-    wire tmp_6428 = tmp_6425 | tmp_6427;
-    wire tmp_6429 = dsi0_w_skid_valid & tmp_6428;
-    wire tmp_6431 = dsi0_w_push & tmp_6428;
-    wire tmp_6432 = tmp_6429 | tmp_6431;
-    wire tmp_6433 = ~tmp_6427;
-    wire tmp_6434 = dsi0_w_valid & tmp_6433;
-    wire tmp_6435 = tmp_6432 ? 1'h1 : tmp_6434;
-    wire tmp_6436 = ~tmp_6428;
-    wire tmp_6437 = dsi0_w_push & tmp_6436;
-    wire tmp_6438 = dsi0_w_skid_valid | tmp_6437;
-    wire tmp_6439 = tmp_6429 ? 1'h0 : tmp_6438;
-    wire [63:0] tmp_6442 = tmp_6429 ? dsi0_w_skid_data : vr0_wd_data;
-    wire [7:0] tmp_6445 = tmp_6429 ? dsi0_w_skid_strb : 8'hff;
-    wire tmp_6447 = tmp_6429 ? dsi0_w_skid_last : dsi0_wlast;
-    wire tmp_6448 = ~dsi0_b_valid;
-    wire tmp_6450 = dsi0_b_valid & dsi0_b_out_ready;
-    wire tmp_6451 = tmp_6448 | tmp_6450;
-    wire tmp_6452 = dsi0_b_skid_valid & tmp_6451;
-    wire tmp_6454 = dsi0_b_push & tmp_6451;
-    wire tmp_6455 = tmp_6452 | tmp_6454;
-    wire tmp_6456 = ~tmp_6450;
-    wire tmp_6457 = dsi0_b_valid & tmp_6456;
-    wire tmp_6458 = tmp_6455 ? 1'h1 : tmp_6457;
-    wire tmp_6459 = ~tmp_6451;
-    wire tmp_6460 = dsi0_b_push & tmp_6459;
-    wire tmp_6461 = dsi0_b_skid_valid | tmp_6460;
-    wire tmp_6462 = tmp_6452 ? 1'h0 : tmp_6461;
-    wire [1:0] tmp_6465 = tmp_6452 ? dsi0_b_skid_resp : m_axi_dsi0_bresp;
-    wire tmp_6466 = dsi0_b_both & tmp_2404;
-    wire tmp_6469 = dsi0_b_resp != 2'h0;
-    wire tmp_6470 = dsi0_werr | tmp_6469;
-    wire tmp_6471 = dsi0_binfo_rdata ? 1'h0 : tmp_6470;
-    wire tmp_6472 = tmp_6466 ? tmp_6471 : dsi0_werr;
-    wire [2:0] tmp_6473 = {1'b0, vr0_beat};
-    wire [2:0] tmp_6474 = tmp_6473 + tmp_3957;
-    wire [1:0] tmp_6475 = tmp_6474[1:0];
-    wire [1:0] tmp_6476 = tmp_2477 ? 2'h0 : tmp_6475;
-    wire [1:0] tmp_6477 = vr0_rd_fire ? tmp_6476 : vr0_beat;
-    wire tmp_6478 = tmp_2524 & vr0_wfork_out0_ready;
-    wire tmp_6479 = vr0_wfork_taken0 | tmp_6478;
-    wire tmp_6480 = vr0_wfork_in_ready ? 1'h0 : tmp_6479;
-    wire tmp_6481 = tmp_2495 & vr0_wfork_out1_ready;
-    wire tmp_6482 = vr0_wfork_taken1 | tmp_6481;
-    wire tmp_6483 = vr0_wfork_in_ready ? 1'h0 : tmp_6482;
-    wire tmp_6484 = tmp_2923 & vr1_clr_active;
-    wire tmp_6486 = vr1_clr_resps == 32'h1;
-    wire tmp_6487 = tmp_6486 ? 1'h0 : vr1_clr_active;
-    wire tmp_6488 = tmp_6484 ? tmp_6487 : vr1_clr_active;
-    wire tmp_6489 = vu_clear_taken ? 1'h1 : tmp_6488;
-    wire tmp_6490 = tmp_2889 & vr1_wreq_ready;
-    wire [32:0] tmp_6491 = {1'b0, vr1_clr_reqs};
-    wire signed [32:0] tmp_6492 = tmp_6491;
-    wire signed [32:0] tmp_6493 = tmp_6492 - tmp_6010;
-    wire [31:0] tmp_6494 = tmp_6493[31:0];
-    wire [31:0] tmp_6495 = tmp_6490 ? tmp_6494 : vr1_clr_reqs;
-    wire [31:0] tmp_6496 = vu_clear_taken ? 32'h41eb : tmp_6495;
-    wire tmp_6497 = tmp_2914 & vr1_wd_ready;
-    wire [32:0] tmp_6498 = {1'b0, vr1_clr_beats};
-    wire signed [32:0] tmp_6499 = tmp_6498;
-    wire signed [32:0] tmp_6500 = tmp_6499 - tmp_6010;
-    wire [31:0] tmp_6501 = tmp_6500[31:0];
-    wire [31:0] tmp_6502 = tmp_6497 ? tmp_6501 : vr1_clr_beats;
-    wire [31:0] tmp_6503 = vu_clear_taken ? 32'h41eb0 : tmp_6502;
-    wire [32:0] tmp_6504 = {1'b0, vr1_clr_resps};
+    wire [31:0] tmp_6027 = tmp_6022 ? tmp_6026 : vr0_clr_beats;
+    wire [31:0] tmp_6028 = vu_clear_taken ? 32'h41eb0 : tmp_6027;
+    wire [32:0] tmp_6029 = {1'b0, vr0_clr_resps};
+    wire signed [32:0] tmp_6030 = tmp_6029;
+    wire signed [32:0] tmp_6031 = tmp_6030 - tmp_6016;
+    wire [31:0] tmp_6032 = tmp_6031[31:0];
+    wire [31:0] tmp_6033 = tmp_6006 ? tmp_6032 : vr0_clr_resps;
+    wire [31:0] tmp_6034 = vu_clear_taken ? 32'h41eb : tmp_6033;
+    wire [31:0] tmp_6035 = {tmp_2502, 5'h0};
+    wire [32:0] tmp_6036 = {1'b0, tmp_6035};
+    wire [32:0] tmp_6037 = 33'h0;
+    wire [32:0] tmp_6038 = tmp_6036 + tmp_6037;
+    wire [31:0] tmp_6039 = tmp_6038[31:0];
+    wire [32:0] tmp_6040 = {1'b0, vr0_clr_addr};
+    wire [32:0] tmp_6042 = 33'h200;
+    wire [32:0] tmp_6043 = tmp_6040 + tmp_6042;
+    wire [31:0] tmp_6044 = tmp_6043[31:0];
+    wire [31:0] tmp_6045 = tmp_6013 ? tmp_6044 : vr0_clr_addr;
+    wire [31:0] tmp_6046 = vu_clear_taken ? tmp_6039 : tmp_6045;
+    wire [5:0] tmp_6047 = {1'b0, vr0_count};
+    wire tmp_6049 = vr0_issued ? 1'h1 : 1'h0;
+    wire [5:0] tmp_6050 = {{5{1'b0}}, tmp_6049};
+    wire [5:0] tmp_6051 = tmp_6047 + tmp_6050;
+    wire [6:0] tmp_6052 = {1'b0, tmp_6051};
+    wire signed [6:0] tmp_6053 = tmp_6052;
+    wire tmp_6055 = vr0_wresp_fire & tmp_2218;
+    wire tmp_6056 = tmp_6055 ? 1'h1 : 1'h0;
+    wire [6:0] tmp_6057 = {{6{1'b0}}, tmp_6056};
+    wire signed [6:0] tmp_6058 = tmp_6057;
+    wire signed [6:0] tmp_6059 = tmp_6053 - tmp_6058;
+    wire [4:0] tmp_6060 = tmp_6059[4:0];
+    wire [4:0] tmp_6062 = {1'b0, vr0_head};
+    wire [4:0] tmp_6063 = tmp_6062 + tmp_4424;
+    wire [3:0] tmp_6064 = tmp_6063[3:0];
+    wire [3:0] tmp_6065 = tmp_6055 ? tmp_6064 : vr0_head;
+    wire [4:0] tmp_6067 = {1'b0, vr0_tail};
+    wire [4:0] tmp_6068 = tmp_6067 + tmp_4424;
+    wire [3:0] tmp_6069 = tmp_6068[3:0];
+    wire [3:0] tmp_6070 = vr0_issued ? tmp_6069 : vr0_tail;
+    wire tmp_6071 = vr0_tail == 4'h0;
+    wire tmp_6072 = vr0_issued & tmp_6071;
+    wire tmp_6073 = vr0_head == 4'h0;
+    wire tmp_6074 = tmp_6055 & tmp_6073;
+    wire [18:0] tmp_6075 = tmp_6074 ? vr0_wblk_0 : vr0_wblk_0;
+    wire [18:0] tmp_6076 = tmp_6072 ? tmp_2133 : tmp_6075;
+    wire tmp_6077 = tmp_6074 ? 1'h0 : vr0_wv_0;
+    wire tmp_6078 = tmp_6072 ? 1'h1 : tmp_6077;
+    wire tmp_6079 = vr0_tail == 4'h1;
+    wire tmp_6080 = vr0_issued & tmp_6079;
+    wire tmp_6081 = vr0_head == 4'h1;
+    wire tmp_6082 = tmp_6055 & tmp_6081;
+    wire [18:0] tmp_6083 = tmp_6082 ? vr0_wblk_1 : vr0_wblk_1;
+    wire [18:0] tmp_6084 = tmp_6080 ? tmp_2133 : tmp_6083;
+    wire tmp_6085 = tmp_6082 ? 1'h0 : vr0_wv_1;
+    wire tmp_6086 = tmp_6080 ? 1'h1 : tmp_6085;
+    wire tmp_6087 = vr0_tail == 4'h2;
+    wire tmp_6088 = vr0_issued & tmp_6087;
+    wire tmp_6089 = vr0_head == 4'h2;
+    wire tmp_6090 = tmp_6055 & tmp_6089;
+    wire [18:0] tmp_6091 = tmp_6090 ? vr0_wblk_2 : vr0_wblk_2;
+    wire [18:0] tmp_6092 = tmp_6088 ? tmp_2133 : tmp_6091;
+    wire tmp_6093 = tmp_6090 ? 1'h0 : vr0_wv_2;
+    wire tmp_6094 = tmp_6088 ? 1'h1 : tmp_6093;
+    wire tmp_6095 = vr0_tail == 4'h3;
+    wire tmp_6096 = vr0_issued & tmp_6095;
+    wire tmp_6097 = vr0_head == 4'h3;
+    wire tmp_6098 = tmp_6055 & tmp_6097;
+    wire [18:0] tmp_6099 = tmp_6098 ? vr0_wblk_3 : vr0_wblk_3;
+    wire [18:0] tmp_6100 = tmp_6096 ? tmp_2133 : tmp_6099;
+    wire tmp_6101 = tmp_6098 ? 1'h0 : vr0_wv_3;
+    wire tmp_6102 = tmp_6096 ? 1'h1 : tmp_6101;
+    wire tmp_6103 = vr0_tail == 4'h4;
+    wire tmp_6104 = vr0_issued & tmp_6103;
+    wire tmp_6105 = vr0_head == 4'h4;
+    wire tmp_6106 = tmp_6055 & tmp_6105;
+    wire [18:0] tmp_6107 = tmp_6106 ? vr0_wblk_4 : vr0_wblk_4;
+    wire [18:0] tmp_6108 = tmp_6104 ? tmp_2133 : tmp_6107;
+    wire tmp_6109 = tmp_6106 ? 1'h0 : vr0_wv_4;
+    wire tmp_6110 = tmp_6104 ? 1'h1 : tmp_6109;
+    wire tmp_6111 = vr0_tail == 4'h5;
+    wire tmp_6112 = vr0_issued & tmp_6111;
+    wire tmp_6113 = vr0_head == 4'h5;
+    wire tmp_6114 = tmp_6055 & tmp_6113;
+    wire [18:0] tmp_6115 = tmp_6114 ? vr0_wblk_5 : vr0_wblk_5;
+    wire [18:0] tmp_6116 = tmp_6112 ? tmp_2133 : tmp_6115;
+    wire tmp_6117 = tmp_6114 ? 1'h0 : vr0_wv_5;
+    wire tmp_6118 = tmp_6112 ? 1'h1 : tmp_6117;
+    wire tmp_6119 = vr0_tail == 4'h6;
+    wire tmp_6120 = vr0_issued & tmp_6119;
+    wire tmp_6121 = vr0_head == 4'h6;
+    wire tmp_6122 = tmp_6055 & tmp_6121;
+    wire [18:0] tmp_6123 = tmp_6122 ? vr0_wblk_6 : vr0_wblk_6;
+    wire [18:0] tmp_6124 = tmp_6120 ? tmp_2133 : tmp_6123;
+    wire tmp_6125 = tmp_6122 ? 1'h0 : vr0_wv_6;
+    wire tmp_6126 = tmp_6120 ? 1'h1 : tmp_6125;
+    wire tmp_6127 = vr0_tail == 4'h7;
+    wire tmp_6128 = vr0_issued & tmp_6127;
+    wire tmp_6129 = vr0_head == 4'h7;
+    wire tmp_6130 = tmp_6055 & tmp_6129;
+    wire [18:0] tmp_6131 = tmp_6130 ? vr0_wblk_7 : vr0_wblk_7;
+    wire [18:0] tmp_6132 = tmp_6128 ? tmp_2133 : tmp_6131;
+    wire tmp_6133 = tmp_6130 ? 1'h0 : vr0_wv_7;
+    wire tmp_6134 = tmp_6128 ? 1'h1 : tmp_6133;
+    wire tmp_6135 = vr0_tail == 4'h8;
+    wire tmp_6136 = vr0_issued & tmp_6135;
+    wire tmp_6137 = vr0_head == 4'h8;
+    wire tmp_6138 = tmp_6055 & tmp_6137;
+    wire [18:0] tmp_6139 = tmp_6138 ? vr0_wblk_8 : vr0_wblk_8;
+    wire [18:0] tmp_6140 = tmp_6136 ? tmp_2133 : tmp_6139;
+    wire tmp_6141 = tmp_6138 ? 1'h0 : vr0_wv_8;
+    wire tmp_6142 = tmp_6136 ? 1'h1 : tmp_6141;
+    wire tmp_6143 = vr0_tail == 4'h9;
+    wire tmp_6144 = vr0_issued & tmp_6143;
+    wire tmp_6145 = vr0_head == 4'h9;
+    wire tmp_6146 = tmp_6055 & tmp_6145;
+    wire [18:0] tmp_6147 = tmp_6146 ? vr0_wblk_9 : vr0_wblk_9;
+    wire [18:0] tmp_6148 = tmp_6144 ? tmp_2133 : tmp_6147;
+    wire tmp_6149 = tmp_6146 ? 1'h0 : vr0_wv_9;
+    wire tmp_6150 = tmp_6144 ? 1'h1 : tmp_6149;
+    wire tmp_6151 = vr0_tail == 4'ha;
+    wire tmp_6152 = vr0_issued & tmp_6151;
+    wire tmp_6153 = vr0_head == 4'ha;
+    wire tmp_6154 = tmp_6055 & tmp_6153;
+    wire [18:0] tmp_6155 = tmp_6154 ? vr0_wblk_10 : vr0_wblk_10;
+    wire [18:0] tmp_6156 = tmp_6152 ? tmp_2133 : tmp_6155;
+    wire tmp_6157 = tmp_6154 ? 1'h0 : vr0_wv_10;
+    wire tmp_6158 = tmp_6152 ? 1'h1 : tmp_6157;
+    wire tmp_6159 = vr0_tail == 4'hb;
+    wire tmp_6160 = vr0_issued & tmp_6159;
+    wire tmp_6161 = vr0_head == 4'hb;
+    wire tmp_6162 = tmp_6055 & tmp_6161;
+    wire [18:0] tmp_6163 = tmp_6162 ? vr0_wblk_11 : vr0_wblk_11;
+    wire [18:0] tmp_6164 = tmp_6160 ? tmp_2133 : tmp_6163;
+    wire tmp_6165 = tmp_6162 ? 1'h0 : vr0_wv_11;
+    wire tmp_6166 = tmp_6160 ? 1'h1 : tmp_6165;
+    wire tmp_6167 = vr0_tail == 4'hc;
+    wire tmp_6168 = vr0_issued & tmp_6167;
+    wire tmp_6169 = vr0_head == 4'hc;
+    wire tmp_6170 = tmp_6055 & tmp_6169;
+    wire [18:0] tmp_6171 = tmp_6170 ? vr0_wblk_12 : vr0_wblk_12;
+    wire [18:0] tmp_6172 = tmp_6168 ? tmp_2133 : tmp_6171;
+    wire tmp_6173 = tmp_6170 ? 1'h0 : vr0_wv_12;
+    wire tmp_6174 = tmp_6168 ? 1'h1 : tmp_6173;
+    wire tmp_6175 = vr0_tail == 4'hd;
+    wire tmp_6176 = vr0_issued & tmp_6175;
+    wire tmp_6177 = vr0_head == 4'hd;
+    wire tmp_6178 = tmp_6055 & tmp_6177;
+    wire [18:0] tmp_6179 = tmp_6178 ? vr0_wblk_13 : vr0_wblk_13;
+    wire [18:0] tmp_6180 = tmp_6176 ? tmp_2133 : tmp_6179;
+    wire tmp_6181 = tmp_6178 ? 1'h0 : vr0_wv_13;
+    wire tmp_6182 = tmp_6176 ? 1'h1 : tmp_6181;
+    wire tmp_6183 = vr0_tail == 4'he;
+    wire tmp_6184 = vr0_issued & tmp_6183;
+    wire tmp_6185 = vr0_head == 4'he;
+    wire tmp_6186 = tmp_6055 & tmp_6185;
+    wire [18:0] tmp_6187 = tmp_6186 ? vr0_wblk_14 : vr0_wblk_14;
+    wire [18:0] tmp_6188 = tmp_6184 ? tmp_2133 : tmp_6187;
+    wire tmp_6189 = tmp_6186 ? 1'h0 : vr0_wv_14;
+    wire tmp_6190 = tmp_6184 ? 1'h1 : tmp_6189;
+    wire tmp_6191 = vr0_tail == 4'hf;
+    wire tmp_6192 = vr0_issued & tmp_6191;
+    wire tmp_6193 = vr0_head == 4'hf;
+    wire tmp_6194 = tmp_6055 & tmp_6193;
+    wire [18:0] tmp_6195 = tmp_6194 ? vr0_wblk_15 : vr0_wblk_15;
+    wire [18:0] tmp_6196 = tmp_6192 ? tmp_2133 : tmp_6195;
+    wire tmp_6197 = tmp_6194 ? 1'h0 : vr0_wv_15;
+    wire tmp_6198 = tmp_6192 ? 1'h1 : tmp_6197;
+    wire tmp_6199 = ~vr0_fork_taken0;
+    wire tmp_6200 = vr0_issue_valid & tmp_6199;
+    wire tmp_6201 = tmp_6200 & vr0_fork_out0_ready;
+    wire tmp_6202 = vr0_fork_taken0 | tmp_6201;
+    wire tmp_6203 = vr0_fork_in_ready ? 1'h0 : tmp_6202;
+    wire tmp_6204 = tmp_2244 & vr0_fork_out1_ready;
+    wire tmp_6205 = vr0_fork_taken1 | tmp_6204;
+    wire tmp_6206 = vr0_fork_in_ready ? 1'h0 : tmp_6205;
+    wire tmp_6208 = vr0_pend_wr_ptr == 4'hf;
+    wire [4:0] tmp_6209 = {1'b0, vr0_pend_wr_ptr};
+    wire [4:0] tmp_6210 = tmp_6209 + tmp_4424;
+    wire [3:0] tmp_6211 = tmp_6210[3:0];
+    wire [3:0] tmp_6212 = tmp_6208 ? 4'h0 : tmp_6211;
+    wire tmp_6215 = vr0_pend_rd_ptr == 4'hf;
+    wire [4:0] tmp_6216 = {1'b0, vr0_pend_rd_ptr};
+    wire [4:0] tmp_6217 = tmp_6216 + tmp_4424;
+    wire [3:0] tmp_6218 = tmp_6217[3:0];
+    wire [3:0] tmp_6219 = tmp_6215 ? 4'h0 : tmp_6218;
+    wire [5:0] tmp_6221 = tmp_2236 + tmp_4241;
+    wire [4:0] tmp_6222 = tmp_6221[4:0];
+    wire [4:0] tmp_6223 = vr0_pend_fetch ? vr0_pend_count : tmp_6222;
+    wire signed [5:0] tmp_6224 = tmp_2236;
+    wire signed [5:0] tmp_6225 = tmp_6224 - tmp_4440;
+    wire [4:0] tmp_6226 = tmp_6225[4:0];
+    wire [4:0] tmp_6227 = vr0_pend_fetch ? tmp_6226 : vr0_pend_count;
+    wire [4:0] tmp_6228 = vr0_pend_push ? tmp_6223 : tmp_6227;
+    wire tmp_6229 = ~tmp_2252;
+    wire tmp_6230 = vr0_pend_out_valid & tmp_6229;
+    wire tmp_6231 = vr0_pend_fetch | tmp_6230;
+    wire tmp_6232 = tmp_6200 & dsi0_rd_req_ready;
+    wire tmp_6233 = ~tmp_2277;
+    wire tmp_6234 = dsi0_rd_busy & tmp_6233;
+    wire tmp_6235 = tmp_6232 ? 1'h1 : tmp_6234;
+    wire [27:0] tmp_6236 = {{9{1'b0}}, tmp_2133};
+    wire [27:0] tmp_6237 = tmp_2503 + tmp_6236;
+    wire [26:0] tmp_6238 = tmp_6237[26:0];
+    wire [31:0] tmp_6239 = {tmp_6238, 5'h0};
+    wire [28:0] tmp_6240 = tmp_6239[31:3];
+    wire [31:0] tmp_6241 = {tmp_6240, 3'h0};
+    wire [32:0] tmp_6242 = {1'b0, dsi0_rd_addr};
+    wire [4:0] tmp_6243 = {1'b0, dsi0_rd_len};
+    wire [4:0] tmp_6244 = tmp_6243 + tmp_4424;
+    wire [7:0] tmp_6245 = {tmp_6244, 3'h0};
+    wire [32:0] tmp_6246 = {{25{1'b0}}, tmp_6245};
+    wire [32:0] tmp_6247 = tmp_6242 + tmp_6246;
+    wire [31:0] tmp_6248 = tmp_6247[31:0];
+    wire [31:0] tmp_6249 = dsi0_rd_valid ? tmp_6248 : dsi0_rd_addr;
+    wire [31:0] tmp_6250 = tmp_6232 ? tmp_6241 : tmp_6249;
+    wire [5:0] tmp_6251 = {{2{1'b0}}, dsi0_rd_rem};
+    wire signed [5:0] tmp_6252 = tmp_6251;
+    wire [5:0] tmp_6253 = {1'b0, tmp_6244};
+    wire signed [5:0] tmp_6254 = tmp_6253;
+    wire signed [5:0] tmp_6255 = tmp_6252 - tmp_6254;
+    wire [3:0] tmp_6256 = tmp_6255[3:0];
+    wire [3:0] tmp_6257 = dsi0_rd_valid ? tmp_6256 : dsi0_rd_rem;
+    wire [3:0] tmp_6258 = tmp_6232 ? 4'h3 : tmp_6257;
+    wire tmp_6259 = ~dsi0_ar_valid;
+    wire tmp_6261 = dsi0_ar_valid & dsi0_ar_out_ready;
+    wire tmp_6262 = tmp_6259 | tmp_6261;
+    wire tmp_6263 = dsi0_ar_skid_valid & tmp_6262;
+    wire tmp_6265 = dsi0_ar_push & tmp_6262;
+    wire tmp_6266 = tmp_6263 | tmp_6265;
+    wire tmp_6267 = ~tmp_6261;
+    wire tmp_6268 = dsi0_ar_valid & tmp_6267;
+    wire tmp_6269 = tmp_6266 ? 1'h1 : tmp_6268;
+    wire tmp_6270 = ~tmp_6262;
+    wire tmp_6271 = dsi0_ar_push & tmp_6270;
+    wire tmp_6272 = dsi0_ar_skid_valid | tmp_6271;
+    wire tmp_6273 = tmp_6263 ? 1'h0 : tmp_6272;
+    wire [31:0] tmp_6275 = tmp_6263 ? dsi0_ar_skid_addr : dsi0_rd_addr;
+    wire [7:0] tmp_6277 = {{4{1'b0}}, dsi0_rd_len};
+    wire [7:0] tmp_6278 = tmp_6263 ? dsi0_ar_skid_len : tmp_6277;
+    wire tmp_6280 = dsi0_rinfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_6281 = {1'b0, dsi0_rinfo_wr_ptr};
+    wire [3:0] tmp_6282 = tmp_6281 + tmp_4209;
+    wire [2:0] tmp_6283 = tmp_6282[2:0];
+    wire [2:0] tmp_6284 = tmp_6280 ? 3'h0 : tmp_6283;
+    wire tmp_6287 = dsi0_rinfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_6288 = {1'b0, dsi0_rinfo_rd_ptr};
+    wire [3:0] tmp_6289 = tmp_6288 + tmp_4209;
+    wire [2:0] tmp_6290 = tmp_6289[2:0];
+    wire [2:0] tmp_6291 = tmp_6287 ? 3'h0 : tmp_6290;
+    wire [4:0] tmp_6293 = tmp_2284 + tmp_4424;
+    wire [3:0] tmp_6294 = tmp_6293[3:0];
+    wire [3:0] tmp_6295 = dsi0_rinfo_fetch ? dsi0_rinfo_count : tmp_6294;
+    wire signed [4:0] tmp_6296 = tmp_2284;
+    wire signed [4:0] tmp_6297 = tmp_4424;
+    wire signed [4:0] tmp_6298 = tmp_6296 - tmp_6297;
+    wire [3:0] tmp_6299 = tmp_6298[3:0];
+    wire [3:0] tmp_6300 = dsi0_rinfo_fetch ? tmp_6299 : dsi0_rinfo_count;
+    wire [3:0] tmp_6301 = dsi0_rinfo_push ? tmp_6295 : tmp_6300;
+    wire tmp_6302 = ~tmp_2298;
+    wire tmp_6303 = dsi0_rinfo_out_valid & tmp_6302;
+    wire tmp_6304 = dsi0_rinfo_fetch | tmp_6303;
+    wire tmp_6305 = ~dsi0_r_valid;
+    wire tmp_6307 = dsi0_r_valid & dsi0_r_out_ready;
+    wire tmp_6308 = tmp_6305 | tmp_6307;
+    wire tmp_6309 = dsi0_r_skid_valid & tmp_6308;
+    wire tmp_6311 = dsi0_r_push & tmp_6308;
+    wire tmp_6312 = tmp_6309 | tmp_6311;
+    wire tmp_6313 = ~tmp_6307;
+    wire tmp_6314 = dsi0_r_valid & tmp_6313;
+    wire tmp_6315 = tmp_6312 ? 1'h1 : tmp_6314;
+    wire tmp_6316 = ~tmp_6308;
+    wire tmp_6317 = dsi0_r_push & tmp_6316;
+    wire tmp_6318 = dsi0_r_skid_valid | tmp_6317;
+    wire tmp_6319 = tmp_6309 ? 1'h0 : tmp_6318;
+    wire [63:0] tmp_6322 = tmp_6309 ? dsi0_r_skid_data : m_axi_dsi0_rdata;
+    wire [1:0] tmp_6325 = tmp_6309 ? dsi0_r_skid_resp : m_axi_dsi0_rresp;
+    wire tmp_6328 = tmp_6309 ? dsi0_r_skid_last : m_axi_dsi0_rlast;
+    wire tmp_6330 = vr0_wreq_valid & dsi0_wr_req_ready;
+    wire tmp_6331 = ~tmp_2334;
+    wire tmp_6332 = dsi0_wr_busy & tmp_6331;
+    wire tmp_6333 = tmp_6330 ? 1'h1 : tmp_6332;
+    wire [28:0] tmp_6335 = vr0_wreq_addr[31:3];
+    wire [31:0] tmp_6336 = {tmp_6335, 3'h0};
+    wire [32:0] tmp_6337 = {1'b0, dsi0_wr_addr};
+    wire [4:0] tmp_6338 = {1'b0, dsi0_wr_len};
+    wire [4:0] tmp_6339 = tmp_6338 + tmp_4424;
+    wire [7:0] tmp_6340 = {tmp_6339, 3'h0};
+    wire [32:0] tmp_6341 = {{25{1'b0}}, tmp_6340};
+    wire [32:0] tmp_6342 = tmp_6337 + tmp_6341;
+    wire [31:0] tmp_6343 = tmp_6342[31:0];
+    wire [31:0] tmp_6344 = dsi0_wr_valid ? tmp_6343 : dsi0_wr_addr;
+    wire [31:0] tmp_6345 = tmp_6330 ? tmp_6336 : tmp_6344;
+    wire [5:0] tmp_6347 = {{2{1'b0}}, dsi0_wr_rem};
+    wire signed [5:0] tmp_6348 = tmp_6347;
+    wire [5:0] tmp_6349 = {1'b0, tmp_6339};
+    wire signed [5:0] tmp_6350 = tmp_6349;
+    wire signed [5:0] tmp_6351 = tmp_6348 - tmp_6350;
+    wire [3:0] tmp_6352 = tmp_6351[3:0];
+    wire [3:0] tmp_6353 = dsi0_wr_valid ? tmp_6352 : dsi0_wr_rem;
+    wire [3:0] tmp_6354 = tmp_6330 ? vr0_wreq_len : tmp_6353;
+    wire tmp_6355 = ~dsi0_aw_valid;
+    wire tmp_6357 = dsi0_aw_valid & dsi0_aw_out_ready;
+    wire tmp_6358 = tmp_6355 | tmp_6357;
+    wire tmp_6359 = dsi0_aw_skid_valid & tmp_6358;
+    wire tmp_6361 = dsi0_aw_push & tmp_6358;
+    wire tmp_6362 = tmp_6359 | tmp_6361;
+    wire tmp_6363 = ~tmp_6357;
+    wire tmp_6364 = dsi0_aw_valid & tmp_6363;
+    wire tmp_6365 = tmp_6362 ? 1'h1 : tmp_6364;
+    wire tmp_6366 = ~tmp_6358;
+    wire tmp_6367 = dsi0_aw_push & tmp_6366;
+    wire tmp_6368 = dsi0_aw_skid_valid | tmp_6367;
+    wire tmp_6369 = tmp_6359 ? 1'h0 : tmp_6368;
+    wire [31:0] tmp_6371 = tmp_6359 ? dsi0_aw_skid_addr : dsi0_wr_addr;
+    wire [7:0] tmp_6373 = {{4{1'b0}}, dsi0_wr_len};
+    wire [7:0] tmp_6374 = tmp_6359 ? dsi0_aw_skid_len : tmp_6373;
+    wire tmp_6376 = dsi0_winfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_6377 = {1'b0, dsi0_winfo_wr_ptr};
+    wire [3:0] tmp_6378 = tmp_6377 + tmp_4209;
+    wire [2:0] tmp_6379 = tmp_6378[2:0];
+    wire [2:0] tmp_6380 = tmp_6376 ? 3'h0 : tmp_6379;
+    wire tmp_6383 = dsi0_winfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_6384 = {1'b0, dsi0_winfo_rd_ptr};
+    wire [3:0] tmp_6385 = tmp_6384 + tmp_4209;
+    wire [2:0] tmp_6386 = tmp_6385[2:0];
+    wire [2:0] tmp_6387 = tmp_6383 ? 3'h0 : tmp_6386;
+    wire [4:0] tmp_6389 = tmp_2341 + tmp_4424;
+    wire [3:0] tmp_6390 = tmp_6389[3:0];
+    wire [3:0] tmp_6391 = dsi0_winfo_fetch ? dsi0_winfo_count : tmp_6390;
+    wire signed [4:0] tmp_6392 = tmp_2341;
+    wire signed [4:0] tmp_6393 = tmp_6392 - tmp_6297;
+    wire [3:0] tmp_6394 = tmp_6393[3:0];
+    wire [3:0] tmp_6395 = dsi0_winfo_fetch ? tmp_6394 : dsi0_winfo_count;
+    wire [3:0] tmp_6396 = dsi0_winfo_push ? tmp_6391 : tmp_6395;
+    wire tmp_6397 = ~tmp_2355;
+    wire tmp_6398 = dsi0_winfo_out_valid & tmp_6397;
+    wire tmp_6399 = dsi0_winfo_fetch | tmp_6398;
+    wire tmp_6401 = dsi0_binfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_6402 = {1'b0, dsi0_binfo_wr_ptr};
+    wire [3:0] tmp_6403 = tmp_6402 + tmp_4209;
+    wire [2:0] tmp_6404 = tmp_6403[2:0];
+    wire [2:0] tmp_6405 = tmp_6401 ? 3'h0 : tmp_6404;
+    wire tmp_6408 = dsi0_binfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_6409 = {1'b0, dsi0_binfo_rd_ptr};
+    wire [3:0] tmp_6410 = tmp_6409 + tmp_4209;
+    wire [2:0] tmp_6411 = tmp_6410[2:0];
+    wire [2:0] tmp_6412 = tmp_6408 ? 3'h0 : tmp_6411;
+    wire [4:0] tmp_6414 = tmp_2359 + tmp_4424;
+    wire [3:0] tmp_6415 = tmp_6414[3:0];
+    wire [3:0] tmp_6416 = dsi0_binfo_fetch ? dsi0_binfo_count : tmp_6415;
+    wire signed [4:0] tmp_6417 = tmp_2359;
+    wire signed [4:0] tmp_6418 = tmp_6417 - tmp_6297;
+    wire [3:0] tmp_6419 = tmp_6418[3:0];
+    wire [3:0] tmp_6420 = dsi0_binfo_fetch ? tmp_6419 : dsi0_binfo_count;
+    wire [3:0] tmp_6421 = dsi0_binfo_push ? tmp_6416 : tmp_6420;
+    wire tmp_6422 = ~tmp_2373;
+    wire tmp_6423 = dsi0_binfo_out_valid & tmp_6422;
+    wire tmp_6424 = dsi0_binfo_fetch | tmp_6423;
+    wire tmp_6425 = dsi0_wdata_valid & dsi0_to_w_ready;
+    wire [4:0] tmp_6426 = {1'b0, dsi0_wbeat};
+    wire [4:0] tmp_6427 = tmp_6426 + tmp_4424;
+    wire [3:0] tmp_6428 = tmp_6427[3:0];
+    wire [3:0] tmp_6429 = dsi0_wlast ? 4'h0 : tmp_6428;
+    wire [3:0] tmp_6430 = tmp_6425 ? tmp_6429 : dsi0_wbeat;
+    wire tmp_6431 = ~dsi0_w_valid;
+    wire tmp_6433 = dsi0_w_valid & dsi0_w_out_ready;
+    wire tmp_6434 = tmp_6431 | tmp_6433;
+    wire tmp_6435 = dsi0_w_skid_valid & tmp_6434;
+    wire tmp_6437 = dsi0_w_push & tmp_6434;
+    wire tmp_6438 = tmp_6435 | tmp_6437;
+    wire tmp_6439 = ~tmp_6433;
+    wire tmp_6440 = dsi0_w_valid & tmp_6439;
+    wire tmp_6441 = tmp_6438 ? 1'h1 : tmp_6440;
+    wire tmp_6442 = ~tmp_6434;
+    wire tmp_6443 = dsi0_w_push & tmp_6442;
+    wire tmp_6444 = dsi0_w_skid_valid | tmp_6443;
+    wire tmp_6445 = tmp_6435 ? 1'h0 : tmp_6444;
+    wire [63:0] tmp_6448 = tmp_6435 ? dsi0_w_skid_data : vr0_wd_data;
+    wire [7:0] tmp_6451 = tmp_6435 ? dsi0_w_skid_strb : 8'hff;
+    wire tmp_6453 = tmp_6435 ? dsi0_w_skid_last : dsi0_wlast;
+    wire tmp_6454 = ~dsi0_b_valid;
+    wire tmp_6456 = dsi0_b_valid & dsi0_b_out_ready;
+    wire tmp_6457 = tmp_6454 | tmp_6456;
+    wire tmp_6458 = dsi0_b_skid_valid & tmp_6457;
+    wire tmp_6460 = dsi0_b_push & tmp_6457;
+    wire tmp_6461 = tmp_6458 | tmp_6460;
+    wire tmp_6462 = ~tmp_6456;
+    wire tmp_6463 = dsi0_b_valid & tmp_6462;
+    wire tmp_6464 = tmp_6461 ? 1'h1 : tmp_6463;
+    wire tmp_6465 = ~tmp_6457;
+    wire tmp_6466 = dsi0_b_push & tmp_6465;
+    wire tmp_6467 = dsi0_b_skid_valid | tmp_6466;
+    wire tmp_6468 = tmp_6458 ? 1'h0 : tmp_6467;
+    wire [1:0] tmp_6471 = tmp_6458 ? dsi0_b_skid_resp : m_axi_dsi0_bresp;
+    wire tmp_6472 = dsi0_b_both & tmp_2404;
+    wire tmp_6475 = dsi0_b_resp != 2'h0;
+    wire tmp_6476 = dsi0_werr | tmp_6475;
+    wire tmp_6477 = dsi0_binfo_rdata ? 1'h0 : tmp_6476;
+    wire tmp_6478 = tmp_6472 ? tmp_6477 : dsi0_werr;
+    wire [2:0] tmp_6479 = {1'b0, vr0_beat};
+    wire [2:0] tmp_6480 = tmp_6479 + tmp_3963;
+    wire [1:0] tmp_6481 = tmp_6480[1:0];
+    wire [1:0] tmp_6482 = tmp_2477 ? 2'h0 : tmp_6481;
+    wire [1:0] tmp_6483 = vr0_rd_fire ? tmp_6482 : vr0_beat;
+    wire tmp_6484 = tmp_2524 & vr0_wfork_out0_ready;
+    wire tmp_6485 = vr0_wfork_taken0 | tmp_6484;
+    wire tmp_6486 = vr0_wfork_in_ready ? 1'h0 : tmp_6485;
+    wire tmp_6487 = tmp_2495 & vr0_wfork_out1_ready;
+    wire tmp_6488 = vr0_wfork_taken1 | tmp_6487;
+    wire tmp_6489 = vr0_wfork_in_ready ? 1'h0 : tmp_6488;
+    wire tmp_6490 = tmp_2923 & vr1_clr_active;
+    wire tmp_6492 = vr1_clr_resps == 32'h1;
+    wire tmp_6493 = tmp_6492 ? 1'h0 : vr1_clr_active;
+    wire tmp_6494 = tmp_6490 ? tmp_6493 : vr1_clr_active;
+    wire tmp_6495 = vu_clear_taken ? 1'h1 : tmp_6494;
+    wire tmp_6496 = tmp_2889 & vr1_wreq_ready;
+    wire [32:0] tmp_6497 = {1'b0, vr1_clr_reqs};
+    wire signed [32:0] tmp_6498 = tmp_6497;
+    wire signed [32:0] tmp_6499 = tmp_6498 - tmp_6016;
+    wire [31:0] tmp_6500 = tmp_6499[31:0];
+    wire [31:0] tmp_6501 = tmp_6496 ? tmp_6500 : vr1_clr_reqs;
+    wire [31:0] tmp_6502 = vu_clear_taken ? 32'h41eb : tmp_6501;
+    wire tmp_6503 = tmp_2914 & vr1_wd_ready;
+    wire [32:0] tmp_6504 = {1'b0, vr1_clr_beats};
     wire signed [32:0] tmp_6505 = tmp_6504;
-    wire signed [32:0] tmp_6506 = tmp_6505 - tmp_6010;
+    wire signed [32:0] tmp_6506 = tmp_6505 - tmp_6016;
     wire [31:0] tmp_6507 = tmp_6506[31:0];
-    wire [31:0] tmp_6508 = tmp_6484 ? tmp_6507 : vr1_clr_resps;
-    wire [31:0] tmp_6509 = vu_clear_taken ? 32'h41eb : tmp_6508;
-    wire [32:0] tmp_6511 = 33'h80;
-    wire [32:0] tmp_6512 = tmp_6030 + tmp_6511;
+    wire [31:0] tmp_6508 = tmp_6503 ? tmp_6507 : vr1_clr_beats;
+    wire [31:0] tmp_6509 = vu_clear_taken ? 32'h41eb0 : tmp_6508;
+    wire [32:0] tmp_6510 = {1'b0, vr1_clr_resps};
+    wire signed [32:0] tmp_6511 = tmp_6510;
+    wire signed [32:0] tmp_6512 = tmp_6511 - tmp_6016;
     wire [31:0] tmp_6513 = tmp_6512[31:0];
-    wire [32:0] tmp_6514 = {1'b0, vr1_clr_addr};
-    wire [32:0] tmp_6515 = tmp_6514 + tmp_6036;
-    wire [31:0] tmp_6516 = tmp_6515[31:0];
-    wire [31:0] tmp_6517 = tmp_6490 ? tmp_6516 : vr1_clr_addr;
-    wire [31:0] tmp_6518 = vu_clear_taken ? tmp_6513 : tmp_6517;
-    wire tmp_6520 = vr1_wresp_fire & tmp_2621;
-    wire [4:0] tmp_6522 = {1'b0, vr1_head};
-    wire [4:0] tmp_6523 = tmp_6522 + tmp_4418;
-    wire [3:0] tmp_6524 = tmp_6523[3:0];
-    wire [3:0] tmp_6525 = tmp_6520 ? tmp_6524 : vr1_head;
-    wire [4:0] tmp_6528 = {1'b0, vr1_tail};
-    wire [4:0] tmp_6529 = tmp_6528 + tmp_4418;
-    wire [3:0] tmp_6530 = tmp_6529[3:0];
-    wire [3:0] tmp_6531 = vr1_issued ? tmp_6530 : vr1_tail;
-    wire [5:0] tmp_6532 = {1'b0, vr1_count};
-    wire tmp_6533 = vr1_issued ? 1'h1 : 1'h0;
-    wire [5:0] tmp_6534 = {{5{1'b0}}, tmp_6533};
-    wire [5:0] tmp_6535 = tmp_6532 + tmp_6534;
-    wire [6:0] tmp_6536 = {1'b0, tmp_6535};
-    wire signed [6:0] tmp_6537 = tmp_6536;
-    wire tmp_6538 = tmp_6520 ? 1'h1 : 1'h0;
-    wire [6:0] tmp_6539 = {{6{1'b0}}, tmp_6538};
-    wire signed [6:0] tmp_6540 = tmp_6539;
-    wire signed [6:0] tmp_6541 = tmp_6537 - tmp_6540;
-    wire [4:0] tmp_6542 = tmp_6541[4:0];
-    wire tmp_6543 = vr1_tail == 4'h0;
-    wire tmp_6544 = vr1_issued & tmp_6543;
-    wire tmp_6545 = vr1_head == 4'h0;
-    wire tmp_6546 = tmp_6520 & tmp_6545;
-    wire [18:0] tmp_6547 = tmp_6546 ? vr1_wblk_0 : vr1_wblk_0;
-    wire [18:0] tmp_6548 = tmp_6544 ? tmp_2536 : tmp_6547;
-    wire tmp_6549 = tmp_6546 ? 1'h0 : vr1_wv_0;
-    wire tmp_6550 = tmp_6544 ? 1'h1 : tmp_6549;
-    wire tmp_6551 = vr1_tail == 4'h1;
-    wire tmp_6552 = vr1_issued & tmp_6551;
-    wire tmp_6553 = vr1_head == 4'h1;
-    wire tmp_6554 = tmp_6520 & tmp_6553;
-    wire [18:0] tmp_6555 = tmp_6554 ? vr1_wblk_1 : vr1_wblk_1;
-    wire [18:0] tmp_6556 = tmp_6552 ? tmp_2536 : tmp_6555;
-    wire tmp_6557 = tmp_6554 ? 1'h0 : vr1_wv_1;
-    wire tmp_6558 = tmp_6552 ? 1'h1 : tmp_6557;
-    wire tmp_6559 = vr1_tail == 4'h2;
-    wire tmp_6560 = vr1_issued & tmp_6559;
-    wire tmp_6561 = vr1_head == 4'h2;
-    wire tmp_6562 = tmp_6520 & tmp_6561;
-    wire [18:0] tmp_6563 = tmp_6562 ? vr1_wblk_2 : vr1_wblk_2;
-    wire [18:0] tmp_6564 = tmp_6560 ? tmp_2536 : tmp_6563;
-    wire tmp_6565 = tmp_6562 ? 1'h0 : vr1_wv_2;
-    wire tmp_6566 = tmp_6560 ? 1'h1 : tmp_6565;
-    wire tmp_6567 = vr1_tail == 4'h3;
-    wire tmp_6568 = vr1_issued & tmp_6567;
-    wire tmp_6569 = vr1_head == 4'h3;
-    wire tmp_6570 = tmp_6520 & tmp_6569;
-    wire [18:0] tmp_6571 = tmp_6570 ? vr1_wblk_3 : vr1_wblk_3;
-    wire [18:0] tmp_6572 = tmp_6568 ? tmp_2536 : tmp_6571;
-    wire tmp_6573 = tmp_6570 ? 1'h0 : vr1_wv_3;
-    wire tmp_6574 = tmp_6568 ? 1'h1 : tmp_6573;
-    wire tmp_6575 = vr1_tail == 4'h4;
-    wire tmp_6576 = vr1_issued & tmp_6575;
-    wire tmp_6577 = vr1_head == 4'h4;
-    wire tmp_6578 = tmp_6520 & tmp_6577;
-    wire [18:0] tmp_6579 = tmp_6578 ? vr1_wblk_4 : vr1_wblk_4;
-    wire [18:0] tmp_6580 = tmp_6576 ? tmp_2536 : tmp_6579;
-    wire tmp_6581 = tmp_6578 ? 1'h0 : vr1_wv_4;
-    wire tmp_6582 = tmp_6576 ? 1'h1 : tmp_6581;
-    wire tmp_6583 = vr1_tail == 4'h5;
-    wire tmp_6584 = vr1_issued & tmp_6583;
-    wire tmp_6585 = vr1_head == 4'h5;
-    wire tmp_6586 = tmp_6520 & tmp_6585;
-    wire [18:0] tmp_6587 = tmp_6586 ? vr1_wblk_5 : vr1_wblk_5;
-    wire [18:0] tmp_6588 = tmp_6584 ? tmp_2536 : tmp_6587;
-    wire tmp_6589 = tmp_6586 ? 1'h0 : vr1_wv_5;
-    wire tmp_6590 = tmp_6584 ? 1'h1 : tmp_6589;
-    wire tmp_6591 = vr1_tail == 4'h6;
-    wire tmp_6592 = vr1_issued & tmp_6591;
-    wire tmp_6593 = vr1_head == 4'h6;
-    wire tmp_6594 = tmp_6520 & tmp_6593;
-    wire [18:0] tmp_6595 = tmp_6594 ? vr1_wblk_6 : vr1_wblk_6;
-    wire [18:0] tmp_6596 = tmp_6592 ? tmp_2536 : tmp_6595;
-    wire tmp_6597 = tmp_6594 ? 1'h0 : vr1_wv_6;
-    wire tmp_6598 = tmp_6592 ? 1'h1 : tmp_6597;
-    wire tmp_6599 = vr1_tail == 4'h7;
-    wire tmp_6600 = vr1_issued & tmp_6599;
-    wire tmp_6601 = vr1_head == 4'h7;
-    wire tmp_6602 = tmp_6520 & tmp_6601;
-    wire [18:0] tmp_6603 = tmp_6602 ? vr1_wblk_7 : vr1_wblk_7;
-    wire [18:0] tmp_6604 = tmp_6600 ? tmp_2536 : tmp_6603;
-    wire tmp_6605 = tmp_6602 ? 1'h0 : vr1_wv_7;
-    wire tmp_6606 = tmp_6600 ? 1'h1 : tmp_6605;
-    wire tmp_6607 = vr1_tail == 4'h8;
-    wire tmp_6608 = vr1_issued & tmp_6607;
-    wire tmp_6609 = vr1_head == 4'h8;
-    wire tmp_6610 = tmp_6520 & tmp_6609;
-    wire [18:0] tmp_6611 = tmp_6610 ? vr1_wblk_8 : vr1_wblk_8;
-    wire [18:0] tmp_6612 = tmp_6608 ? tmp_2536 : tmp_6611;
-    wire tmp_6613 = tmp_6610 ? 1'h0 : vr1_wv_8;
-    wire tmp_6614 = tmp_6608 ? 1'h1 : tmp_6613;
-    wire tmp_6615 = vr1_tail == 4'h9;
-    wire tmp_6616 = vr1_issued & tmp_6615;
-    wire tmp_6617 = vr1_head == 4'h9;
-    wire tmp_6618 = tmp_6520 & tmp_6617;
-    wire [18:0] tmp_6619 = tmp_6618 ? vr1_wblk_9 : vr1_wblk_9;
-    wire [18:0] tmp_6620 = tmp_6616 ? tmp_2536 : tmp_6619;
-    wire tmp_6621 = tmp_6618 ? 1'h0 : vr1_wv_9;
-    wire tmp_6622 = tmp_6616 ? 1'h1 : tmp_6621;
-    wire tmp_6623 = vr1_tail == 4'ha;
-    wire tmp_6624 = vr1_issued & tmp_6623;
-    wire tmp_6625 = vr1_head == 4'ha;
-    wire tmp_6626 = tmp_6520 & tmp_6625;
-    wire [18:0] tmp_6627 = tmp_6626 ? vr1_wblk_10 : vr1_wblk_10;
-    wire [18:0] tmp_6628 = tmp_6624 ? tmp_2536 : tmp_6627;
-    wire tmp_6629 = tmp_6626 ? 1'h0 : vr1_wv_10;
-    wire tmp_6630 = tmp_6624 ? 1'h1 : tmp_6629;
-    wire tmp_6631 = vr1_tail == 4'hb;
-    wire tmp_6632 = vr1_issued & tmp_6631;
-    wire tmp_6633 = vr1_head == 4'hb;
-    wire tmp_6634 = tmp_6520 & tmp_6633;
-    wire [18:0] tmp_6635 = tmp_6634 ? vr1_wblk_11 : vr1_wblk_11;
-    wire [18:0] tmp_6636 = tmp_6632 ? tmp_2536 : tmp_6635;
-    wire tmp_6637 = tmp_6634 ? 1'h0 : vr1_wv_11;
-    wire tmp_6638 = tmp_6632 ? 1'h1 : tmp_6637;
-    wire tmp_6639 = vr1_tail == 4'hc;
-    wire tmp_6640 = vr1_issued & tmp_6639;
-    wire tmp_6641 = vr1_head == 4'hc;
-    wire tmp_6642 = tmp_6520 & tmp_6641;
-    wire [18:0] tmp_6643 = tmp_6642 ? vr1_wblk_12 : vr1_wblk_12;
-    wire [18:0] tmp_6644 = tmp_6640 ? tmp_2536 : tmp_6643;
-    wire tmp_6645 = tmp_6642 ? 1'h0 : vr1_wv_12;
-    wire tmp_6646 = tmp_6640 ? 1'h1 : tmp_6645;
-    wire tmp_6647 = vr1_tail == 4'hd;
-    wire tmp_6648 = vr1_issued & tmp_6647;
-    wire tmp_6649 = vr1_head == 4'hd;
-    wire tmp_6650 = tmp_6520 & tmp_6649;
-    wire [18:0] tmp_6651 = tmp_6650 ? vr1_wblk_13 : vr1_wblk_13;
-    wire [18:0] tmp_6652 = tmp_6648 ? tmp_2536 : tmp_6651;
-    wire tmp_6653 = tmp_6650 ? 1'h0 : vr1_wv_13;
-    wire tmp_6654 = tmp_6648 ? 1'h1 : tmp_6653;
-    wire tmp_6655 = vr1_tail == 4'he;
-    wire tmp_6656 = vr1_issued & tmp_6655;
-    wire tmp_6657 = vr1_head == 4'he;
-    wire tmp_6658 = tmp_6520 & tmp_6657;
-    wire [18:0] tmp_6659 = tmp_6658 ? vr1_wblk_14 : vr1_wblk_14;
-    wire [18:0] tmp_6660 = tmp_6656 ? tmp_2536 : tmp_6659;
-    wire tmp_6661 = tmp_6658 ? 1'h0 : vr1_wv_14;
-    wire tmp_6662 = tmp_6656 ? 1'h1 : tmp_6661;
-    wire tmp_6663 = vr1_tail == 4'hf;
-    wire tmp_6664 = vr1_issued & tmp_6663;
-    wire tmp_6665 = vr1_head == 4'hf;
-    wire tmp_6666 = tmp_6520 & tmp_6665;
-    wire [18:0] tmp_6667 = tmp_6666 ? vr1_wblk_15 : vr1_wblk_15;
-    wire [18:0] tmp_6668 = tmp_6664 ? tmp_2536 : tmp_6667;
-    wire tmp_6669 = tmp_6666 ? 1'h0 : vr1_wv_15;
-    wire tmp_6670 = tmp_6664 ? 1'h1 : tmp_6669;
-    wire tmp_6671 = ~vr1_fork_taken0;
-    wire tmp_6672 = vr1_issue_valid & tmp_6671;
-    wire tmp_6673 = tmp_6672 & vr1_fork_out0_ready;
-    wire tmp_6674 = vr1_fork_taken0 | tmp_6673;
-    wire tmp_6675 = vr1_fork_in_ready ? 1'h0 : tmp_6674;
-    wire tmp_6676 = tmp_2647 & vr1_fork_out1_ready;
-    wire tmp_6677 = vr1_fork_taken1 | tmp_6676;
-    wire tmp_6678 = vr1_fork_in_ready ? 1'h0 : tmp_6677;
-    wire tmp_6680 = vr1_pend_wr_ptr == 4'hf;
-    wire [4:0] tmp_6681 = {1'b0, vr1_pend_wr_ptr};
-    wire [4:0] tmp_6682 = tmp_6681 + tmp_4418;
-    wire [3:0] tmp_6683 = tmp_6682[3:0];
-    wire [3:0] tmp_6684 = tmp_6680 ? 4'h0 : tmp_6683;
-    wire tmp_6687 = vr1_pend_rd_ptr == 4'hf;
-    wire [4:0] tmp_6688 = {1'b0, vr1_pend_rd_ptr};
-    wire [4:0] tmp_6689 = tmp_6688 + tmp_4418;
-    wire [3:0] tmp_6690 = tmp_6689[3:0];
-    wire [3:0] tmp_6691 = tmp_6687 ? 4'h0 : tmp_6690;
-    wire [5:0] tmp_6693 = tmp_2639 + tmp_4235;
-    wire [4:0] tmp_6694 = tmp_6693[4:0];
-    wire [4:0] tmp_6695 = vr1_pend_fetch ? vr1_pend_count : tmp_6694;
-    wire signed [5:0] tmp_6696 = tmp_2639;
-    wire signed [5:0] tmp_6697 = tmp_6696 - tmp_4434;
-    wire [4:0] tmp_6698 = tmp_6697[4:0];
-    wire [4:0] tmp_6699 = vr1_pend_fetch ? tmp_6698 : vr1_pend_count;
-    wire [4:0] tmp_6700 = vr1_pend_push ? tmp_6695 : tmp_6699;
-    wire tmp_6701 = ~tmp_2655;
-    wire tmp_6702 = vr1_pend_out_valid & tmp_6701;
-    wire tmp_6703 = vr1_pend_fetch | tmp_6702;
-    wire tmp_6704 = tmp_6672 & dsi1_rd_req_ready;
-    wire tmp_6705 = ~tmp_2679;
-    wire tmp_6706 = dsi1_rd_busy & tmp_6705;
-    wire tmp_6707 = tmp_6704 ? 1'h1 : tmp_6706;
-    wire [27:0] tmp_6708 = {{9{1'b0}}, tmp_2536};
-    wire [27:0] tmp_6709 = tmp_2503 + tmp_6708;
-    wire [26:0] tmp_6710 = tmp_6709[26:0];
-    wire [31:0] tmp_6711 = {tmp_6710, 5'h0};
-    wire [28:0] tmp_6712 = tmp_6711[31:3];
-    wire [31:0] tmp_6713 = {tmp_6712, 3'h0};
-    wire [32:0] tmp_6714 = {1'b0, dsi1_rd_addr};
-    wire [4:0] tmp_6715 = {1'b0, dsi1_rd_len};
-    wire [4:0] tmp_6716 = tmp_6715 + tmp_4418;
-    wire [7:0] tmp_6717 = {tmp_6716, 3'h0};
-    wire [32:0] tmp_6718 = {{25{1'b0}}, tmp_6717};
-    wire [32:0] tmp_6719 = tmp_6714 + tmp_6718;
-    wire [31:0] tmp_6720 = tmp_6719[31:0];
-    wire [31:0] tmp_6721 = dsi1_rd_valid ? tmp_6720 : dsi1_rd_addr;
-    wire [31:0] tmp_6722 = tmp_6704 ? tmp_6713 : tmp_6721;
-    wire [5:0] tmp_6723 = {{2{1'b0}}, dsi1_rd_rem};
-    wire signed [5:0] tmp_6724 = tmp_6723;
-    wire [5:0] tmp_6725 = {1'b0, tmp_6716};
-    wire signed [5:0] tmp_6726 = tmp_6725;
-    wire signed [5:0] tmp_6727 = tmp_6724 - tmp_6726;
-    wire [3:0] tmp_6728 = tmp_6727[3:0];
-    wire [3:0] tmp_6729 = dsi1_rd_valid ? tmp_6728 : dsi1_rd_rem;
-    wire [3:0] tmp_6730 = tmp_6704 ? 4'h3 : tmp_6729;
-    wire tmp_6731 = ~dsi1_ar_valid;
-    wire tmp_6733 = dsi1_ar_valid & dsi1_ar_out_ready;
-    wire tmp_6734 = tmp_6731 | tmp_6733;
-    wire tmp_6735 = dsi1_ar_skid_valid & tmp_6734;
-    wire tmp_6737 = dsi1_ar_push & tmp_6734;
-    wire tmp_6738 = tmp_6735 | tmp_6737;
-    wire tmp_6739 = ~tmp_6733;
-    wire tmp_6740 = dsi1_ar_valid & tmp_6739;
-    wire tmp_6741 = tmp_6738 ? 1'h1 : tmp_6740;
-    wire tmp_6742 = ~tmp_6734;
-    wire tmp_6743 = dsi1_ar_push & tmp_6742;
-    wire tmp_6744 = dsi1_ar_skid_valid | tmp_6743;
-    wire tmp_6745 = tmp_6735 ? 1'h0 : tmp_6744;
-    wire [31:0] tmp_6747 = tmp_6735 ? dsi1_ar_skid_addr : dsi1_rd_addr;
-    wire [7:0] tmp_6749 = {{4{1'b0}}, dsi1_rd_len};
-    wire [7:0] tmp_6750 = tmp_6735 ? dsi1_ar_skid_len : tmp_6749;
-    wire tmp_6752 = dsi1_rinfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_6753 = {1'b0, dsi1_rinfo_wr_ptr};
-    wire [3:0] tmp_6754 = tmp_6753 + tmp_4203;
-    wire [2:0] tmp_6755 = tmp_6754[2:0];
-    wire [2:0] tmp_6756 = tmp_6752 ? 3'h0 : tmp_6755;
-    wire tmp_6759 = dsi1_rinfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_6760 = {1'b0, dsi1_rinfo_rd_ptr};
-    wire [3:0] tmp_6761 = tmp_6760 + tmp_4203;
-    wire [2:0] tmp_6762 = tmp_6761[2:0];
-    wire [2:0] tmp_6763 = tmp_6759 ? 3'h0 : tmp_6762;
-    wire [4:0] tmp_6765 = tmp_2686 + tmp_4418;
-    wire [3:0] tmp_6766 = tmp_6765[3:0];
-    wire [3:0] tmp_6767 = dsi1_rinfo_fetch ? dsi1_rinfo_count : tmp_6766;
-    wire signed [4:0] tmp_6768 = tmp_2686;
-    wire signed [4:0] tmp_6769 = tmp_6768 - tmp_6291;
-    wire [3:0] tmp_6770 = tmp_6769[3:0];
-    wire [3:0] tmp_6771 = dsi1_rinfo_fetch ? tmp_6770 : dsi1_rinfo_count;
-    wire [3:0] tmp_6772 = dsi1_rinfo_push ? tmp_6767 : tmp_6771;
-    wire tmp_6773 = ~tmp_2700;
-    wire tmp_6774 = dsi1_rinfo_out_valid & tmp_6773;
-    wire tmp_6775 = dsi1_rinfo_fetch | tmp_6774;
-    wire tmp_6776 = ~dsi1_r_valid;
-    wire tmp_6778 = dsi1_r_valid & dsi1_r_out_ready;
-    wire tmp_6779 = tmp_6776 | tmp_6778;
-    wire tmp_6780 = dsi1_r_skid_valid & tmp_6779;
-    wire tmp_6782 = dsi1_r_push & tmp_6779;
-    wire tmp_6783 = tmp_6780 | tmp_6782;
-    wire tmp_6784 = ~tmp_6778;
-    wire tmp_6785 = dsi1_r_valid & tmp_6784;
-    wire tmp_6786 = tmp_6783 ? 1'h1 : tmp_6785;
-    wire tmp_6787 = ~tmp_6779;
-    wire tmp_6788 = dsi1_r_push & tmp_6787;
-    wire tmp_6789 = dsi1_r_skid_valid | tmp_6788;
-    wire tmp_6790 = tmp_6780 ? 1'h0 : tmp_6789;
-    wire [63:0] tmp_6793 = tmp_6780 ? dsi1_r_skid_data : m_axi_dsi1_rdata;
-    wire [1:0] tmp_6796 = tmp_6780 ? dsi1_r_skid_resp : m_axi_dsi1_rresp;
-    wire tmp_6799 = tmp_6780 ? dsi1_r_skid_last : m_axi_dsi1_rlast;
-    wire tmp_6801 = vr1_wreq_valid & dsi1_wr_req_ready;
-    wire tmp_6802 = ~tmp_2736;
-    wire tmp_6803 = dsi1_wr_busy & tmp_6802;
-    wire tmp_6804 = tmp_6801 ? 1'h1 : tmp_6803;
-    wire [28:0] tmp_6806 = vr1_wreq_addr[31:3];
-    wire [31:0] tmp_6807 = {tmp_6806, 3'h0};
-    wire [32:0] tmp_6808 = {1'b0, dsi1_wr_addr};
-    wire [4:0] tmp_6809 = {1'b0, dsi1_wr_len};
-    wire [4:0] tmp_6810 = tmp_6809 + tmp_4418;
-    wire [7:0] tmp_6811 = {tmp_6810, 3'h0};
-    wire [32:0] tmp_6812 = {{25{1'b0}}, tmp_6811};
-    wire [32:0] tmp_6813 = tmp_6808 + tmp_6812;
-    wire [31:0] tmp_6814 = tmp_6813[31:0];
-    wire [31:0] tmp_6815 = dsi1_wr_valid ? tmp_6814 : dsi1_wr_addr;
-    wire [31:0] tmp_6816 = tmp_6801 ? tmp_6807 : tmp_6815;
-    wire [5:0] tmp_6818 = {{2{1'b0}}, dsi1_wr_rem};
-    wire signed [5:0] tmp_6819 = tmp_6818;
-    wire [5:0] tmp_6820 = {1'b0, tmp_6810};
-    wire signed [5:0] tmp_6821 = tmp_6820;
-    wire signed [5:0] tmp_6822 = tmp_6819 - tmp_6821;
-    wire [3:0] tmp_6823 = tmp_6822[3:0];
-    wire [3:0] tmp_6824 = dsi1_wr_valid ? tmp_6823 : dsi1_wr_rem;
-    wire [3:0] tmp_6825 = tmp_6801 ? vr1_wreq_len : tmp_6824;
-    wire tmp_6826 = ~dsi1_aw_valid;
-    wire tmp_6828 = dsi1_aw_valid & dsi1_aw_out_ready;
-    wire tmp_6829 = tmp_6826 | tmp_6828;
-    wire tmp_6830 = dsi1_aw_skid_valid & tmp_6829;
-    wire tmp_6832 = dsi1_aw_push & tmp_6829;
-    wire tmp_6833 = tmp_6830 | tmp_6832;
-    wire tmp_6834 = ~tmp_6828;
-    wire tmp_6835 = dsi1_aw_valid & tmp_6834;
-    wire tmp_6836 = tmp_6833 ? 1'h1 : tmp_6835;
-    wire tmp_6837 = ~tmp_6829;
-    wire tmp_6838 = dsi1_aw_push & tmp_6837;
-    wire tmp_6839 = dsi1_aw_skid_valid | tmp_6838;
-    wire tmp_6840 = tmp_6830 ? 1'h0 : tmp_6839;
-    wire [31:0] tmp_6842 = tmp_6830 ? dsi1_aw_skid_addr : dsi1_wr_addr;
-    wire [7:0] tmp_6844 = {{4{1'b0}}, dsi1_wr_len};
-    wire [7:0] tmp_6845 = tmp_6830 ? dsi1_aw_skid_len : tmp_6844;
-    wire tmp_6847 = dsi1_winfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_6848 = {1'b0, dsi1_winfo_wr_ptr};
-    wire [3:0] tmp_6849 = tmp_6848 + tmp_4203;
-    wire [2:0] tmp_6850 = tmp_6849[2:0];
-    wire [2:0] tmp_6851 = tmp_6847 ? 3'h0 : tmp_6850;
-    wire tmp_6854 = dsi1_winfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_6855 = {1'b0, dsi1_winfo_rd_ptr};
-    wire [3:0] tmp_6856 = tmp_6855 + tmp_4203;
-    wire [2:0] tmp_6857 = tmp_6856[2:0];
-    wire [2:0] tmp_6858 = tmp_6854 ? 3'h0 : tmp_6857;
-    wire [4:0] tmp_6860 = tmp_2743 + tmp_4418;
-    wire [3:0] tmp_6861 = tmp_6860[3:0];
-    wire [3:0] tmp_6862 = dsi1_winfo_fetch ? dsi1_winfo_count : tmp_6861;
-    wire signed [4:0] tmp_6863 = tmp_2743;
-    wire signed [4:0] tmp_6864 = tmp_6863 - tmp_6291;
-    wire [3:0] tmp_6865 = tmp_6864[3:0];
-    wire [3:0] tmp_6866 = dsi1_winfo_fetch ? tmp_6865 : dsi1_winfo_count;
-    wire [3:0] tmp_6867 = dsi1_winfo_push ? tmp_6862 : tmp_6866;
-    wire tmp_6868 = ~tmp_2757;
-    wire tmp_6869 = dsi1_winfo_out_valid & tmp_6868;
-    wire tmp_6870 = dsi1_winfo_fetch | tmp_6869;
-    wire tmp_6872 = dsi1_binfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_6873 = {1'b0, dsi1_binfo_wr_ptr};
-    wire [3:0] tmp_6874 = tmp_6873 + tmp_4203;
-    wire [2:0] tmp_6875 = tmp_6874[2:0];
-    wire [2:0] tmp_6876 = tmp_6872 ? 3'h0 : tmp_6875;
-    wire tmp_6879 = dsi1_binfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_6880 = {1'b0, dsi1_binfo_rd_ptr};
-    wire [3:0] tmp_6881 = tmp_6880 + tmp_4203;
-    wire [2:0] tmp_6882 = tmp_6881[2:0];
-    wire [2:0] tmp_6883 = tmp_6879 ? 3'h0 : tmp_6882;
-    wire [4:0] tmp_6885 = tmp_2761 + tmp_4418;
-    wire [3:0] tmp_6886 = tmp_6885[3:0];
-    wire [3:0] tmp_6887 = dsi1_binfo_fetch ? dsi1_binfo_count : tmp_6886;
-    wire signed [4:0] tmp_6888 = tmp_2761;
-    wire signed [4:0] tmp_6889 = tmp_6888 - tmp_6291;
-    wire [3:0] tmp_6890 = tmp_6889[3:0];
-    wire [3:0] tmp_6891 = dsi1_binfo_fetch ? tmp_6890 : dsi1_binfo_count;
-    wire [3:0] tmp_6892 = dsi1_binfo_push ? tmp_6887 : tmp_6891;
-    wire tmp_6893 = ~tmp_2775;
-    wire tmp_6894 = dsi1_binfo_out_valid & tmp_6893;
-    wire tmp_6895 = dsi1_binfo_fetch | tmp_6894;
-    wire tmp_6896 = dsi1_wdata_valid & dsi1_to_w_ready;
-    wire [4:0] tmp_6897 = {1'b0, dsi1_wbeat};
-    wire [4:0] tmp_6898 = tmp_6897 + tmp_4418;
-    wire [3:0] tmp_6899 = tmp_6898[3:0];
-    wire [3:0] tmp_6900 = dsi1_wlast ? 4'h0 : tmp_6899;
-    wire [3:0] tmp_6901 = tmp_6896 ? tmp_6900 : dsi1_wbeat;
-    wire tmp_6902 = ~dsi1_w_valid;
-    wire tmp_6904 = dsi1_w_valid & dsi1_w_out_ready;
-    wire tmp_6905 = tmp_6902 | tmp_6904;
-    wire tmp_6906 = dsi1_w_skid_valid & tmp_6905;
-    wire tmp_6908 = dsi1_w_push & tmp_6905;
-    wire tmp_6909 = tmp_6906 | tmp_6908;
-    wire tmp_6910 = ~tmp_6904;
-    wire tmp_6911 = dsi1_w_valid & tmp_6910;
-    wire tmp_6912 = tmp_6909 ? 1'h1 : tmp_6911;
-    wire tmp_6913 = ~tmp_6905;
-    wire tmp_6914 = dsi1_w_push & tmp_6913;
-    wire tmp_6915 = dsi1_w_skid_valid | tmp_6914;
-    wire tmp_6916 = tmp_6906 ? 1'h0 : tmp_6915;
-    wire [63:0] tmp_6919 = tmp_6906 ? dsi1_w_skid_data : vr1_wd_data;
-    wire [7:0] tmp_6921 = tmp_6906 ? dsi1_w_skid_strb : 8'hff;
-    wire tmp_6923 = tmp_6906 ? dsi1_w_skid_last : dsi1_wlast;
-    wire tmp_6924 = ~dsi1_b_valid;
-    wire tmp_6926 = dsi1_b_valid & dsi1_b_out_ready;
-    wire tmp_6927 = tmp_6924 | tmp_6926;
-    wire tmp_6928 = dsi1_b_skid_valid & tmp_6927;
-    wire tmp_6930 = dsi1_b_push & tmp_6927;
-    wire tmp_6931 = tmp_6928 | tmp_6930;
-    wire tmp_6932 = ~tmp_6926;
-    wire tmp_6933 = dsi1_b_valid & tmp_6932;
-    wire tmp_6934 = tmp_6931 ? 1'h1 : tmp_6933;
-    wire tmp_6935 = ~tmp_6927;
-    wire tmp_6936 = dsi1_b_push & tmp_6935;
-    wire tmp_6937 = dsi1_b_skid_valid | tmp_6936;
-    wire tmp_6938 = tmp_6928 ? 1'h0 : tmp_6937;
-    wire [1:0] tmp_6941 = tmp_6928 ? dsi1_b_skid_resp : m_axi_dsi1_bresp;
-    wire tmp_6942 = dsi1_b_both & tmp_2806;
-    wire tmp_6945 = dsi1_b_resp != 2'h0;
-    wire tmp_6946 = dsi1_werr | tmp_6945;
-    wire tmp_6947 = dsi1_binfo_rdata ? 1'h0 : tmp_6946;
-    wire tmp_6948 = tmp_6942 ? tmp_6947 : dsi1_werr;
-    wire [2:0] tmp_6949 = {1'b0, vr1_beat};
-    wire [2:0] tmp_6950 = tmp_6949 + tmp_3957;
-    wire [1:0] tmp_6951 = tmp_6950[1:0];
-    wire [1:0] tmp_6952 = tmp_2874 ? 2'h0 : tmp_6951;
-    wire [1:0] tmp_6953 = vr1_rd_fire ? tmp_6952 : vr1_beat;
-    wire tmp_6954 = tmp_2916 & vr1_wfork_out0_ready;
-    wire tmp_6955 = vr1_wfork_taken0 | tmp_6954;
-    wire tmp_6956 = vr1_wfork_in_ready ? 1'h0 : tmp_6955;
-    wire tmp_6957 = tmp_2892 & vr1_wfork_out1_ready;
-    wire tmp_6958 = vr1_wfork_taken1 | tmp_6957;
-    wire tmp_6959 = vr1_wfork_in_ready ? 1'h0 : tmp_6958;
-    wire tmp_6960 = tmp_3314 & vr2_clr_active;
-    wire tmp_6962 = vr2_clr_resps == 32'h1;
-    wire tmp_6963 = tmp_6962 ? 1'h0 : vr2_clr_active;
-    wire tmp_6964 = tmp_6960 ? tmp_6963 : vr2_clr_active;
-    wire tmp_6965 = vu_clear_taken ? 1'h1 : tmp_6964;
-    wire tmp_6966 = tmp_3280 & vr2_wreq_ready;
-    wire [32:0] tmp_6967 = {1'b0, vr2_clr_reqs};
-    wire signed [32:0] tmp_6968 = tmp_6967;
-    wire signed [32:0] tmp_6969 = tmp_6968 - tmp_6010;
-    wire [31:0] tmp_6970 = tmp_6969[31:0];
-    wire [31:0] tmp_6971 = tmp_6966 ? tmp_6970 : vr2_clr_reqs;
-    wire [31:0] tmp_6972 = vu_clear_taken ? 32'h41eb : tmp_6971;
-    wire tmp_6973 = tmp_3305 & vr2_wd_ready;
-    wire [32:0] tmp_6974 = {1'b0, vr2_clr_beats};
-    wire signed [32:0] tmp_6975 = tmp_6974;
-    wire signed [32:0] tmp_6976 = tmp_6975 - tmp_6010;
-    wire [31:0] tmp_6977 = tmp_6976[31:0];
-    wire [31:0] tmp_6978 = tmp_6973 ? tmp_6977 : vr2_clr_beats;
-    wire [31:0] tmp_6979 = vu_clear_taken ? 32'h41eb0 : tmp_6978;
-    wire [32:0] tmp_6980 = {1'b0, vr2_clr_resps};
+    wire [31:0] tmp_6514 = tmp_6490 ? tmp_6513 : vr1_clr_resps;
+    wire [31:0] tmp_6515 = vu_clear_taken ? 32'h41eb : tmp_6514;
+    wire [32:0] tmp_6517 = 33'h80;
+    wire [32:0] tmp_6518 = tmp_6036 + tmp_6517;
+    wire [31:0] tmp_6519 = tmp_6518[31:0];
+    wire [32:0] tmp_6520 = {1'b0, vr1_clr_addr};
+    wire [32:0] tmp_6521 = tmp_6520 + tmp_6042;
+    wire [31:0] tmp_6522 = tmp_6521[31:0];
+    wire [31:0] tmp_6523 = tmp_6496 ? tmp_6522 : vr1_clr_addr;
+    wire [31:0] tmp_6524 = vu_clear_taken ? tmp_6519 : tmp_6523;
+    wire [5:0] tmp_6525 = {1'b0, vr1_count};
+    wire tmp_6527 = vr1_issued ? 1'h1 : 1'h0;
+    wire [5:0] tmp_6528 = {{5{1'b0}}, tmp_6527};
+    wire [5:0] tmp_6529 = tmp_6525 + tmp_6528;
+    wire [6:0] tmp_6530 = {1'b0, tmp_6529};
+    wire signed [6:0] tmp_6531 = tmp_6530;
+    wire tmp_6533 = vr1_wresp_fire & tmp_2621;
+    wire tmp_6534 = tmp_6533 ? 1'h1 : 1'h0;
+    wire [6:0] tmp_6535 = {{6{1'b0}}, tmp_6534};
+    wire signed [6:0] tmp_6536 = tmp_6535;
+    wire signed [6:0] tmp_6537 = tmp_6531 - tmp_6536;
+    wire [4:0] tmp_6538 = tmp_6537[4:0];
+    wire [4:0] tmp_6540 = {1'b0, vr1_head};
+    wire [4:0] tmp_6541 = tmp_6540 + tmp_4424;
+    wire [3:0] tmp_6542 = tmp_6541[3:0];
+    wire [3:0] tmp_6543 = tmp_6533 ? tmp_6542 : vr1_head;
+    wire [4:0] tmp_6545 = {1'b0, vr1_tail};
+    wire [4:0] tmp_6546 = tmp_6545 + tmp_4424;
+    wire [3:0] tmp_6547 = tmp_6546[3:0];
+    wire [3:0] tmp_6548 = vr1_issued ? tmp_6547 : vr1_tail;
+    wire tmp_6549 = vr1_tail == 4'h0;
+    wire tmp_6550 = vr1_issued & tmp_6549;
+    wire tmp_6551 = vr1_head == 4'h0;
+    wire tmp_6552 = tmp_6533 & tmp_6551;
+    wire [18:0] tmp_6553 = tmp_6552 ? vr1_wblk_0 : vr1_wblk_0;
+    wire [18:0] tmp_6554 = tmp_6550 ? tmp_2536 : tmp_6553;
+    wire tmp_6555 = tmp_6552 ? 1'h0 : vr1_wv_0;
+    wire tmp_6556 = tmp_6550 ? 1'h1 : tmp_6555;
+    wire tmp_6557 = vr1_tail == 4'h1;
+    wire tmp_6558 = vr1_issued & tmp_6557;
+    wire tmp_6559 = vr1_head == 4'h1;
+    wire tmp_6560 = tmp_6533 & tmp_6559;
+    wire [18:0] tmp_6561 = tmp_6560 ? vr1_wblk_1 : vr1_wblk_1;
+    wire [18:0] tmp_6562 = tmp_6558 ? tmp_2536 : tmp_6561;
+    wire tmp_6563 = tmp_6560 ? 1'h0 : vr1_wv_1;
+    wire tmp_6564 = tmp_6558 ? 1'h1 : tmp_6563;
+    wire tmp_6565 = vr1_tail == 4'h2;
+    wire tmp_6566 = vr1_issued & tmp_6565;
+    wire tmp_6567 = vr1_head == 4'h2;
+    wire tmp_6568 = tmp_6533 & tmp_6567;
+    wire [18:0] tmp_6569 = tmp_6568 ? vr1_wblk_2 : vr1_wblk_2;
+    wire [18:0] tmp_6570 = tmp_6566 ? tmp_2536 : tmp_6569;
+    wire tmp_6571 = tmp_6568 ? 1'h0 : vr1_wv_2;
+    wire tmp_6572 = tmp_6566 ? 1'h1 : tmp_6571;
+    wire tmp_6573 = vr1_tail == 4'h3;
+    wire tmp_6574 = vr1_issued & tmp_6573;
+    wire tmp_6575 = vr1_head == 4'h3;
+    wire tmp_6576 = tmp_6533 & tmp_6575;
+    wire [18:0] tmp_6577 = tmp_6576 ? vr1_wblk_3 : vr1_wblk_3;
+    wire [18:0] tmp_6578 = tmp_6574 ? tmp_2536 : tmp_6577;
+    wire tmp_6579 = tmp_6576 ? 1'h0 : vr1_wv_3;
+    wire tmp_6580 = tmp_6574 ? 1'h1 : tmp_6579;
+    wire tmp_6581 = vr1_tail == 4'h4;
+    wire tmp_6582 = vr1_issued & tmp_6581;
+    wire tmp_6583 = vr1_head == 4'h4;
+    wire tmp_6584 = tmp_6533 & tmp_6583;
+    wire [18:0] tmp_6585 = tmp_6584 ? vr1_wblk_4 : vr1_wblk_4;
+    wire [18:0] tmp_6586 = tmp_6582 ? tmp_2536 : tmp_6585;
+    wire tmp_6587 = tmp_6584 ? 1'h0 : vr1_wv_4;
+    wire tmp_6588 = tmp_6582 ? 1'h1 : tmp_6587;
+    wire tmp_6589 = vr1_tail == 4'h5;
+    wire tmp_6590 = vr1_issued & tmp_6589;
+    wire tmp_6591 = vr1_head == 4'h5;
+    wire tmp_6592 = tmp_6533 & tmp_6591;
+    wire [18:0] tmp_6593 = tmp_6592 ? vr1_wblk_5 : vr1_wblk_5;
+    wire [18:0] tmp_6594 = tmp_6590 ? tmp_2536 : tmp_6593;
+    wire tmp_6595 = tmp_6592 ? 1'h0 : vr1_wv_5;
+    wire tmp_6596 = tmp_6590 ? 1'h1 : tmp_6595;
+    wire tmp_6597 = vr1_tail == 4'h6;
+    wire tmp_6598 = vr1_issued & tmp_6597;
+    wire tmp_6599 = vr1_head == 4'h6;
+    wire tmp_6600 = tmp_6533 & tmp_6599;
+    wire [18:0] tmp_6601 = tmp_6600 ? vr1_wblk_6 : vr1_wblk_6;
+    wire [18:0] tmp_6602 = tmp_6598 ? tmp_2536 : tmp_6601;
+    wire tmp_6603 = tmp_6600 ? 1'h0 : vr1_wv_6;
+    wire tmp_6604 = tmp_6598 ? 1'h1 : tmp_6603;
+    wire tmp_6605 = vr1_tail == 4'h7;
+    wire tmp_6606 = vr1_issued & tmp_6605;
+    wire tmp_6607 = vr1_head == 4'h7;
+    wire tmp_6608 = tmp_6533 & tmp_6607;
+    wire [18:0] tmp_6609 = tmp_6608 ? vr1_wblk_7 : vr1_wblk_7;
+    wire [18:0] tmp_6610 = tmp_6606 ? tmp_2536 : tmp_6609;
+    wire tmp_6611 = tmp_6608 ? 1'h0 : vr1_wv_7;
+    wire tmp_6612 = tmp_6606 ? 1'h1 : tmp_6611;
+    wire tmp_6613 = vr1_tail == 4'h8;
+    wire tmp_6614 = vr1_issued & tmp_6613;
+    wire tmp_6615 = vr1_head == 4'h8;
+    wire tmp_6616 = tmp_6533 & tmp_6615;
+    wire [18:0] tmp_6617 = tmp_6616 ? vr1_wblk_8 : vr1_wblk_8;
+    wire [18:0] tmp_6618 = tmp_6614 ? tmp_2536 : tmp_6617;
+    wire tmp_6619 = tmp_6616 ? 1'h0 : vr1_wv_8;
+    wire tmp_6620 = tmp_6614 ? 1'h1 : tmp_6619;
+    wire tmp_6621 = vr1_tail == 4'h9;
+    wire tmp_6622 = vr1_issued & tmp_6621;
+    wire tmp_6623 = vr1_head == 4'h9;
+    wire tmp_6624 = tmp_6533 & tmp_6623;
+    wire [18:0] tmp_6625 = tmp_6624 ? vr1_wblk_9 : vr1_wblk_9;
+    wire [18:0] tmp_6626 = tmp_6622 ? tmp_2536 : tmp_6625;
+    wire tmp_6627 = tmp_6624 ? 1'h0 : vr1_wv_9;
+    wire tmp_6628 = tmp_6622 ? 1'h1 : tmp_6627;
+    wire tmp_6629 = vr1_tail == 4'ha;
+    wire tmp_6630 = vr1_issued & tmp_6629;
+    wire tmp_6631 = vr1_head == 4'ha;
+    wire tmp_6632 = tmp_6533 & tmp_6631;
+    wire [18:0] tmp_6633 = tmp_6632 ? vr1_wblk_10 : vr1_wblk_10;
+    wire [18:0] tmp_6634 = tmp_6630 ? tmp_2536 : tmp_6633;
+    wire tmp_6635 = tmp_6632 ? 1'h0 : vr1_wv_10;
+    wire tmp_6636 = tmp_6630 ? 1'h1 : tmp_6635;
+    wire tmp_6637 = vr1_tail == 4'hb;
+    wire tmp_6638 = vr1_issued & tmp_6637;
+    wire tmp_6639 = vr1_head == 4'hb;
+    wire tmp_6640 = tmp_6533 & tmp_6639;
+    wire [18:0] tmp_6641 = tmp_6640 ? vr1_wblk_11 : vr1_wblk_11;
+    wire [18:0] tmp_6642 = tmp_6638 ? tmp_2536 : tmp_6641;
+    wire tmp_6643 = tmp_6640 ? 1'h0 : vr1_wv_11;
+    wire tmp_6644 = tmp_6638 ? 1'h1 : tmp_6643;
+    wire tmp_6645 = vr1_tail == 4'hc;
+    wire tmp_6646 = vr1_issued & tmp_6645;
+    wire tmp_6647 = vr1_head == 4'hc;
+    wire tmp_6648 = tmp_6533 & tmp_6647;
+    wire [18:0] tmp_6649 = tmp_6648 ? vr1_wblk_12 : vr1_wblk_12;
+    wire [18:0] tmp_6650 = tmp_6646 ? tmp_2536 : tmp_6649;
+    wire tmp_6651 = tmp_6648 ? 1'h0 : vr1_wv_12;
+    wire tmp_6652 = tmp_6646 ? 1'h1 : tmp_6651;
+    wire tmp_6653 = vr1_tail == 4'hd;
+    wire tmp_6654 = vr1_issued & tmp_6653;
+    wire tmp_6655 = vr1_head == 4'hd;
+    wire tmp_6656 = tmp_6533 & tmp_6655;
+    wire [18:0] tmp_6657 = tmp_6656 ? vr1_wblk_13 : vr1_wblk_13;
+    wire [18:0] tmp_6658 = tmp_6654 ? tmp_2536 : tmp_6657;
+    wire tmp_6659 = tmp_6656 ? 1'h0 : vr1_wv_13;
+    wire tmp_6660 = tmp_6654 ? 1'h1 : tmp_6659;
+    wire tmp_6661 = vr1_tail == 4'he;
+    wire tmp_6662 = vr1_issued & tmp_6661;
+    wire tmp_6663 = vr1_head == 4'he;
+    wire tmp_6664 = tmp_6533 & tmp_6663;
+    wire [18:0] tmp_6665 = tmp_6664 ? vr1_wblk_14 : vr1_wblk_14;
+    wire [18:0] tmp_6666 = tmp_6662 ? tmp_2536 : tmp_6665;
+    wire tmp_6667 = tmp_6664 ? 1'h0 : vr1_wv_14;
+    wire tmp_6668 = tmp_6662 ? 1'h1 : tmp_6667;
+    wire tmp_6669 = vr1_tail == 4'hf;
+    wire tmp_6670 = vr1_issued & tmp_6669;
+    wire tmp_6671 = vr1_head == 4'hf;
+    wire tmp_6672 = tmp_6533 & tmp_6671;
+    wire [18:0] tmp_6673 = tmp_6672 ? vr1_wblk_15 : vr1_wblk_15;
+    wire [18:0] tmp_6674 = tmp_6670 ? tmp_2536 : tmp_6673;
+    wire tmp_6675 = tmp_6672 ? 1'h0 : vr1_wv_15;
+    wire tmp_6676 = tmp_6670 ? 1'h1 : tmp_6675;
+    wire tmp_6677 = ~vr1_fork_taken0;
+    wire tmp_6678 = vr1_issue_valid & tmp_6677;
+    wire tmp_6679 = tmp_6678 & vr1_fork_out0_ready;
+    wire tmp_6680 = vr1_fork_taken0 | tmp_6679;
+    wire tmp_6681 = vr1_fork_in_ready ? 1'h0 : tmp_6680;
+    wire tmp_6682 = tmp_2647 & vr1_fork_out1_ready;
+    wire tmp_6683 = vr1_fork_taken1 | tmp_6682;
+    wire tmp_6684 = vr1_fork_in_ready ? 1'h0 : tmp_6683;
+    wire tmp_6686 = vr1_pend_wr_ptr == 4'hf;
+    wire [4:0] tmp_6687 = {1'b0, vr1_pend_wr_ptr};
+    wire [4:0] tmp_6688 = tmp_6687 + tmp_4424;
+    wire [3:0] tmp_6689 = tmp_6688[3:0];
+    wire [3:0] tmp_6690 = tmp_6686 ? 4'h0 : tmp_6689;
+    wire tmp_6693 = vr1_pend_rd_ptr == 4'hf;
+    wire [4:0] tmp_6694 = {1'b0, vr1_pend_rd_ptr};
+    wire [4:0] tmp_6695 = tmp_6694 + tmp_4424;
+    wire [3:0] tmp_6696 = tmp_6695[3:0];
+    wire [3:0] tmp_6697 = tmp_6693 ? 4'h0 : tmp_6696;
+    wire [5:0] tmp_6699 = tmp_2639 + tmp_4241;
+    wire [4:0] tmp_6700 = tmp_6699[4:0];
+    wire [4:0] tmp_6701 = vr1_pend_fetch ? vr1_pend_count : tmp_6700;
+    wire signed [5:0] tmp_6702 = tmp_2639;
+    wire signed [5:0] tmp_6703 = tmp_6702 - tmp_4440;
+    wire [4:0] tmp_6704 = tmp_6703[4:0];
+    wire [4:0] tmp_6705 = vr1_pend_fetch ? tmp_6704 : vr1_pend_count;
+    wire [4:0] tmp_6706 = vr1_pend_push ? tmp_6701 : tmp_6705;
+    wire tmp_6707 = ~tmp_2655;
+    wire tmp_6708 = vr1_pend_out_valid & tmp_6707;
+    wire tmp_6709 = vr1_pend_fetch | tmp_6708;
+    wire tmp_6710 = tmp_6678 & dsi1_rd_req_ready;
+    wire tmp_6711 = ~tmp_2679;
+    wire tmp_6712 = dsi1_rd_busy & tmp_6711;
+    wire tmp_6713 = tmp_6710 ? 1'h1 : tmp_6712;
+    wire [27:0] tmp_6714 = {{9{1'b0}}, tmp_2536};
+    wire [27:0] tmp_6715 = tmp_2503 + tmp_6714;
+    wire [26:0] tmp_6716 = tmp_6715[26:0];
+    wire [31:0] tmp_6717 = {tmp_6716, 5'h0};
+    wire [28:0] tmp_6718 = tmp_6717[31:3];
+    wire [31:0] tmp_6719 = {tmp_6718, 3'h0};
+    wire [32:0] tmp_6720 = {1'b0, dsi1_rd_addr};
+    wire [4:0] tmp_6721 = {1'b0, dsi1_rd_len};
+    wire [4:0] tmp_6722 = tmp_6721 + tmp_4424;
+    wire [7:0] tmp_6723 = {tmp_6722, 3'h0};
+    wire [32:0] tmp_6724 = {{25{1'b0}}, tmp_6723};
+    wire [32:0] tmp_6725 = tmp_6720 + tmp_6724;
+    wire [31:0] tmp_6726 = tmp_6725[31:0];
+    wire [31:0] tmp_6727 = dsi1_rd_valid ? tmp_6726 : dsi1_rd_addr;
+    wire [31:0] tmp_6728 = tmp_6710 ? tmp_6719 : tmp_6727;
+    wire [5:0] tmp_6729 = {{2{1'b0}}, dsi1_rd_rem};
+    wire signed [5:0] tmp_6730 = tmp_6729;
+    wire [5:0] tmp_6731 = {1'b0, tmp_6722};
+    wire signed [5:0] tmp_6732 = tmp_6731;
+    wire signed [5:0] tmp_6733 = tmp_6730 - tmp_6732;
+    wire [3:0] tmp_6734 = tmp_6733[3:0];
+    wire [3:0] tmp_6735 = dsi1_rd_valid ? tmp_6734 : dsi1_rd_rem;
+    wire [3:0] tmp_6736 = tmp_6710 ? 4'h3 : tmp_6735;
+    wire tmp_6737 = ~dsi1_ar_valid;
+    wire tmp_6739 = dsi1_ar_valid & dsi1_ar_out_ready;
+    wire tmp_6740 = tmp_6737 | tmp_6739;
+    wire tmp_6741 = dsi1_ar_skid_valid & tmp_6740;
+    wire tmp_6743 = dsi1_ar_push & tmp_6740;
+    wire tmp_6744 = tmp_6741 | tmp_6743;
+    wire tmp_6745 = ~tmp_6739;
+    wire tmp_6746 = dsi1_ar_valid & tmp_6745;
+    wire tmp_6747 = tmp_6744 ? 1'h1 : tmp_6746;
+    wire tmp_6748 = ~tmp_6740;
+    wire tmp_6749 = dsi1_ar_push & tmp_6748;
+    wire tmp_6750 = dsi1_ar_skid_valid | tmp_6749;
+    wire tmp_6751 = tmp_6741 ? 1'h0 : tmp_6750;
+    wire [31:0] tmp_6753 = tmp_6741 ? dsi1_ar_skid_addr : dsi1_rd_addr;
+    wire [7:0] tmp_6755 = {{4{1'b0}}, dsi1_rd_len};
+    wire [7:0] tmp_6756 = tmp_6741 ? dsi1_ar_skid_len : tmp_6755;
+    wire tmp_6758 = dsi1_rinfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_6759 = {1'b0, dsi1_rinfo_wr_ptr};
+    wire [3:0] tmp_6760 = tmp_6759 + tmp_4209;
+    wire [2:0] tmp_6761 = tmp_6760[2:0];
+    wire [2:0] tmp_6762 = tmp_6758 ? 3'h0 : tmp_6761;
+    wire tmp_6765 = dsi1_rinfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_6766 = {1'b0, dsi1_rinfo_rd_ptr};
+    wire [3:0] tmp_6767 = tmp_6766 + tmp_4209;
+    wire [2:0] tmp_6768 = tmp_6767[2:0];
+    wire [2:0] tmp_6769 = tmp_6765 ? 3'h0 : tmp_6768;
+    wire [4:0] tmp_6771 = tmp_2686 + tmp_4424;
+    wire [3:0] tmp_6772 = tmp_6771[3:0];
+    wire [3:0] tmp_6773 = dsi1_rinfo_fetch ? dsi1_rinfo_count : tmp_6772;
+    wire signed [4:0] tmp_6774 = tmp_2686;
+    wire signed [4:0] tmp_6775 = tmp_6774 - tmp_6297;
+    wire [3:0] tmp_6776 = tmp_6775[3:0];
+    wire [3:0] tmp_6777 = dsi1_rinfo_fetch ? tmp_6776 : dsi1_rinfo_count;
+    wire [3:0] tmp_6778 = dsi1_rinfo_push ? tmp_6773 : tmp_6777;
+    wire tmp_6779 = ~tmp_2700;
+    wire tmp_6780 = dsi1_rinfo_out_valid & tmp_6779;
+    wire tmp_6781 = dsi1_rinfo_fetch | tmp_6780;
+    wire tmp_6782 = ~dsi1_r_valid;
+    wire tmp_6784 = dsi1_r_valid & dsi1_r_out_ready;
+    wire tmp_6785 = tmp_6782 | tmp_6784;
+    wire tmp_6786 = dsi1_r_skid_valid & tmp_6785;
+    wire tmp_6788 = dsi1_r_push & tmp_6785;
+    wire tmp_6789 = tmp_6786 | tmp_6788;
+    wire tmp_6790 = ~tmp_6784;
+    wire tmp_6791 = dsi1_r_valid & tmp_6790;
+    wire tmp_6792 = tmp_6789 ? 1'h1 : tmp_6791;
+    wire tmp_6793 = ~tmp_6785;
+    wire tmp_6794 = dsi1_r_push & tmp_6793;
+    wire tmp_6795 = dsi1_r_skid_valid | tmp_6794;
+    wire tmp_6796 = tmp_6786 ? 1'h0 : tmp_6795;
+    wire [63:0] tmp_6799 = tmp_6786 ? dsi1_r_skid_data : m_axi_dsi1_rdata;
+    wire [1:0] tmp_6802 = tmp_6786 ? dsi1_r_skid_resp : m_axi_dsi1_rresp;
+    wire tmp_6805 = tmp_6786 ? dsi1_r_skid_last : m_axi_dsi1_rlast;
+    wire tmp_6807 = vr1_wreq_valid & dsi1_wr_req_ready;
+    wire tmp_6808 = ~tmp_2736;
+    wire tmp_6809 = dsi1_wr_busy & tmp_6808;
+    wire tmp_6810 = tmp_6807 ? 1'h1 : tmp_6809;
+    wire [28:0] tmp_6812 = vr1_wreq_addr[31:3];
+    wire [31:0] tmp_6813 = {tmp_6812, 3'h0};
+    wire [32:0] tmp_6814 = {1'b0, dsi1_wr_addr};
+    wire [4:0] tmp_6815 = {1'b0, dsi1_wr_len};
+    wire [4:0] tmp_6816 = tmp_6815 + tmp_4424;
+    wire [7:0] tmp_6817 = {tmp_6816, 3'h0};
+    wire [32:0] tmp_6818 = {{25{1'b0}}, tmp_6817};
+    wire [32:0] tmp_6819 = tmp_6814 + tmp_6818;
+    wire [31:0] tmp_6820 = tmp_6819[31:0];
+    wire [31:0] tmp_6821 = dsi1_wr_valid ? tmp_6820 : dsi1_wr_addr;
+    wire [31:0] tmp_6822 = tmp_6807 ? tmp_6813 : tmp_6821;
+    wire [5:0] tmp_6824 = {{2{1'b0}}, dsi1_wr_rem};
+    wire signed [5:0] tmp_6825 = tmp_6824;
+    wire [5:0] tmp_6826 = {1'b0, tmp_6816};
+    wire signed [5:0] tmp_6827 = tmp_6826;
+    wire signed [5:0] tmp_6828 = tmp_6825 - tmp_6827;
+    wire [3:0] tmp_6829 = tmp_6828[3:0];
+    wire [3:0] tmp_6830 = dsi1_wr_valid ? tmp_6829 : dsi1_wr_rem;
+    wire [3:0] tmp_6831 = tmp_6807 ? vr1_wreq_len : tmp_6830;
+    wire tmp_6832 = ~dsi1_aw_valid;
+    wire tmp_6834 = dsi1_aw_valid & dsi1_aw_out_ready;
+    wire tmp_6835 = tmp_6832 | tmp_6834;
+    wire tmp_6836 = dsi1_aw_skid_valid & tmp_6835;
+    wire tmp_6838 = dsi1_aw_push & tmp_6835;
+    wire tmp_6839 = tmp_6836 | tmp_6838;
+    wire tmp_6840 = ~tmp_6834;
+    wire tmp_6841 = dsi1_aw_valid & tmp_6840;
+    wire tmp_6842 = tmp_6839 ? 1'h1 : tmp_6841;
+    wire tmp_6843 = ~tmp_6835;
+    wire tmp_6844 = dsi1_aw_push & tmp_6843;
+    wire tmp_6845 = dsi1_aw_skid_valid | tmp_6844;
+    wire tmp_6846 = tmp_6836 ? 1'h0 : tmp_6845;
+    wire [31:0] tmp_6848 = tmp_6836 ? dsi1_aw_skid_addr : dsi1_wr_addr;
+    wire [7:0] tmp_6850 = {{4{1'b0}}, dsi1_wr_len};
+    wire [7:0] tmp_6851 = tmp_6836 ? dsi1_aw_skid_len : tmp_6850;
+    wire tmp_6853 = dsi1_winfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_6854 = {1'b0, dsi1_winfo_wr_ptr};
+    wire [3:0] tmp_6855 = tmp_6854 + tmp_4209;
+    wire [2:0] tmp_6856 = tmp_6855[2:0];
+    wire [2:0] tmp_6857 = tmp_6853 ? 3'h0 : tmp_6856;
+    wire tmp_6860 = dsi1_winfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_6861 = {1'b0, dsi1_winfo_rd_ptr};
+    wire [3:0] tmp_6862 = tmp_6861 + tmp_4209;
+    wire [2:0] tmp_6863 = tmp_6862[2:0];
+    wire [2:0] tmp_6864 = tmp_6860 ? 3'h0 : tmp_6863;
+    wire [4:0] tmp_6866 = tmp_2743 + tmp_4424;
+    wire [3:0] tmp_6867 = tmp_6866[3:0];
+    wire [3:0] tmp_6868 = dsi1_winfo_fetch ? dsi1_winfo_count : tmp_6867;
+    wire signed [4:0] tmp_6869 = tmp_2743;
+    wire signed [4:0] tmp_6870 = tmp_6869 - tmp_6297;
+    wire [3:0] tmp_6871 = tmp_6870[3:0];
+    wire [3:0] tmp_6872 = dsi1_winfo_fetch ? tmp_6871 : dsi1_winfo_count;
+    wire [3:0] tmp_6873 = dsi1_winfo_push ? tmp_6868 : tmp_6872;
+    wire tmp_6874 = ~tmp_2757;
+    wire tmp_6875 = dsi1_winfo_out_valid & tmp_6874;
+    wire tmp_6876 = dsi1_winfo_fetch | tmp_6875;
+    wire tmp_6878 = dsi1_binfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_6879 = {1'b0, dsi1_binfo_wr_ptr};
+    wire [3:0] tmp_6880 = tmp_6879 + tmp_4209;
+    wire [2:0] tmp_6881 = tmp_6880[2:0];
+    wire [2:0] tmp_6882 = tmp_6878 ? 3'h0 : tmp_6881;
+    wire tmp_6885 = dsi1_binfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_6886 = {1'b0, dsi1_binfo_rd_ptr};
+    wire [3:0] tmp_6887 = tmp_6886 + tmp_4209;
+    wire [2:0] tmp_6888 = tmp_6887[2:0];
+    wire [2:0] tmp_6889 = tmp_6885 ? 3'h0 : tmp_6888;
+    wire [4:0] tmp_6891 = tmp_2761 + tmp_4424;
+    wire [3:0] tmp_6892 = tmp_6891[3:0];
+    wire [3:0] tmp_6893 = dsi1_binfo_fetch ? dsi1_binfo_count : tmp_6892;
+    wire signed [4:0] tmp_6894 = tmp_2761;
+    wire signed [4:0] tmp_6895 = tmp_6894 - tmp_6297;
+    wire [3:0] tmp_6896 = tmp_6895[3:0];
+    wire [3:0] tmp_6897 = dsi1_binfo_fetch ? tmp_6896 : dsi1_binfo_count;
+    wire [3:0] tmp_6898 = dsi1_binfo_push ? tmp_6893 : tmp_6897;
+    wire tmp_6899 = ~tmp_2775;
+    wire tmp_6900 = dsi1_binfo_out_valid & tmp_6899;
+    wire tmp_6901 = dsi1_binfo_fetch | tmp_6900;
+    wire tmp_6902 = dsi1_wdata_valid & dsi1_to_w_ready;
+    wire [4:0] tmp_6903 = {1'b0, dsi1_wbeat};
+    wire [4:0] tmp_6904 = tmp_6903 + tmp_4424;
+    wire [3:0] tmp_6905 = tmp_6904[3:0];
+    wire [3:0] tmp_6906 = dsi1_wlast ? 4'h0 : tmp_6905;
+    wire [3:0] tmp_6907 = tmp_6902 ? tmp_6906 : dsi1_wbeat;
+    wire tmp_6908 = ~dsi1_w_valid;
+    wire tmp_6910 = dsi1_w_valid & dsi1_w_out_ready;
+    wire tmp_6911 = tmp_6908 | tmp_6910;
+    wire tmp_6912 = dsi1_w_skid_valid & tmp_6911;
+    wire tmp_6914 = dsi1_w_push & tmp_6911;
+    wire tmp_6915 = tmp_6912 | tmp_6914;
+    wire tmp_6916 = ~tmp_6910;
+    wire tmp_6917 = dsi1_w_valid & tmp_6916;
+    wire tmp_6918 = tmp_6915 ? 1'h1 : tmp_6917;
+    wire tmp_6919 = ~tmp_6911;
+    wire tmp_6920 = dsi1_w_push & tmp_6919;
+    wire tmp_6921 = dsi1_w_skid_valid | tmp_6920;
+    wire tmp_6922 = tmp_6912 ? 1'h0 : tmp_6921;
+    wire [63:0] tmp_6925 = tmp_6912 ? dsi1_w_skid_data : vr1_wd_data;
+    wire [7:0] tmp_6927 = tmp_6912 ? dsi1_w_skid_strb : 8'hff;
+    wire tmp_6929 = tmp_6912 ? dsi1_w_skid_last : dsi1_wlast;
+    wire tmp_6930 = ~dsi1_b_valid;
+    wire tmp_6932 = dsi1_b_valid & dsi1_b_out_ready;
+    wire tmp_6933 = tmp_6930 | tmp_6932;
+    wire tmp_6934 = dsi1_b_skid_valid & tmp_6933;
+    wire tmp_6936 = dsi1_b_push & tmp_6933;
+    wire tmp_6937 = tmp_6934 | tmp_6936;
+    wire tmp_6938 = ~tmp_6932;
+    wire tmp_6939 = dsi1_b_valid & tmp_6938;
+    wire tmp_6940 = tmp_6937 ? 1'h1 : tmp_6939;
+    wire tmp_6941 = ~tmp_6933;
+    wire tmp_6942 = dsi1_b_push & tmp_6941;
+    wire tmp_6943 = dsi1_b_skid_valid | tmp_6942;
+    wire tmp_6944 = tmp_6934 ? 1'h0 : tmp_6943;
+    wire [1:0] tmp_6947 = tmp_6934 ? dsi1_b_skid_resp : m_axi_dsi1_bresp;
+    wire tmp_6948 = dsi1_b_both & tmp_2806;
+    wire tmp_6951 = dsi1_b_resp != 2'h0;
+    wire tmp_6952 = dsi1_werr | tmp_6951;
+    wire tmp_6953 = dsi1_binfo_rdata ? 1'h0 : tmp_6952;
+    wire tmp_6954 = tmp_6948 ? tmp_6953 : dsi1_werr;
+    wire [2:0] tmp_6955 = {1'b0, vr1_beat};
+    wire [2:0] tmp_6956 = tmp_6955 + tmp_3963;
+    wire [1:0] tmp_6957 = tmp_6956[1:0];
+    wire [1:0] tmp_6958 = tmp_2874 ? 2'h0 : tmp_6957;
+    wire [1:0] tmp_6959 = vr1_rd_fire ? tmp_6958 : vr1_beat;
+    wire tmp_6960 = tmp_2916 & vr1_wfork_out0_ready;
+    wire tmp_6961 = vr1_wfork_taken0 | tmp_6960;
+    wire tmp_6962 = vr1_wfork_in_ready ? 1'h0 : tmp_6961;
+    wire tmp_6963 = tmp_2892 & vr1_wfork_out1_ready;
+    wire tmp_6964 = vr1_wfork_taken1 | tmp_6963;
+    wire tmp_6965 = vr1_wfork_in_ready ? 1'h0 : tmp_6964;
+    wire tmp_6966 = tmp_3314 & vr2_clr_active;
+    wire tmp_6968 = vr2_clr_resps == 32'h1;
+    wire tmp_6969 = tmp_6968 ? 1'h0 : vr2_clr_active;
+    wire tmp_6970 = tmp_6966 ? tmp_6969 : vr2_clr_active;
+    wire tmp_6971 = vu_clear_taken ? 1'h1 : tmp_6970;
+    wire tmp_6972 = tmp_3280 & vr2_wreq_ready;
+    wire [32:0] tmp_6973 = {1'b0, vr2_clr_reqs};
+    wire signed [32:0] tmp_6974 = tmp_6973;
+    wire signed [32:0] tmp_6975 = tmp_6974 - tmp_6016;
+    wire [31:0] tmp_6976 = tmp_6975[31:0];
+    wire [31:0] tmp_6977 = tmp_6972 ? tmp_6976 : vr2_clr_reqs;
+    wire [31:0] tmp_6978 = vu_clear_taken ? 32'h41eb : tmp_6977;
+    wire tmp_6979 = tmp_3305 & vr2_wd_ready;
+    wire [32:0] tmp_6980 = {1'b0, vr2_clr_beats};
     wire signed [32:0] tmp_6981 = tmp_6980;
-    wire signed [32:0] tmp_6982 = tmp_6981 - tmp_6010;
+    wire signed [32:0] tmp_6982 = tmp_6981 - tmp_6016;
     wire [31:0] tmp_6983 = tmp_6982[31:0];
-    wire [31:0] tmp_6984 = tmp_6960 ? tmp_6983 : vr2_clr_resps;
-    wire [31:0] tmp_6985 = vu_clear_taken ? 32'h41eb : tmp_6984;
-    wire [32:0] tmp_6987 = 33'h100;
-    wire [32:0] tmp_6988 = tmp_6030 + tmp_6987;
+    wire [31:0] tmp_6984 = tmp_6979 ? tmp_6983 : vr2_clr_beats;
+    wire [31:0] tmp_6985 = vu_clear_taken ? 32'h41eb0 : tmp_6984;
+    wire [32:0] tmp_6986 = {1'b0, vr2_clr_resps};
+    wire signed [32:0] tmp_6987 = tmp_6986;
+    wire signed [32:0] tmp_6988 = tmp_6987 - tmp_6016;
     wire [31:0] tmp_6989 = tmp_6988[31:0];
-    wire [32:0] tmp_6990 = {1'b0, vr2_clr_addr};
-    wire [32:0] tmp_6991 = tmp_6990 + tmp_6036;
-    wire [31:0] tmp_6992 = tmp_6991[31:0];
-    wire [31:0] tmp_6993 = tmp_6966 ? tmp_6992 : vr2_clr_addr;
-    wire [31:0] tmp_6994 = vu_clear_taken ? tmp_6989 : tmp_6993;
-    wire tmp_6996 = vr2_wresp_fire & tmp_3012;
-    wire [4:0] tmp_6998 = {1'b0, vr2_head};
-    wire [4:0] tmp_6999 = tmp_6998 + tmp_4418;
-    wire [3:0] tmp_7000 = tmp_6999[3:0];
-    wire [3:0] tmp_7001 = tmp_6996 ? tmp_7000 : vr2_head;
-    wire [4:0] tmp_7004 = {1'b0, vr2_tail};
-    wire [4:0] tmp_7005 = tmp_7004 + tmp_4418;
-    wire [3:0] tmp_7006 = tmp_7005[3:0];
-    wire [3:0] tmp_7007 = vr2_issued ? tmp_7006 : vr2_tail;
-    wire [5:0] tmp_7008 = {1'b0, vr2_count};
-    wire tmp_7009 = vr2_issued ? 1'h1 : 1'h0;
-    wire [5:0] tmp_7010 = {{5{1'b0}}, tmp_7009};
-    wire [5:0] tmp_7011 = tmp_7008 + tmp_7010;
-    wire [6:0] tmp_7012 = {1'b0, tmp_7011};
-    wire signed [6:0] tmp_7013 = tmp_7012;
-    wire tmp_7014 = tmp_6996 ? 1'h1 : 1'h0;
-    wire [6:0] tmp_7015 = {{6{1'b0}}, tmp_7014};
-    wire signed [6:0] tmp_7016 = tmp_7015;
-    wire signed [6:0] tmp_7017 = tmp_7013 - tmp_7016;
-    wire [4:0] tmp_7018 = tmp_7017[4:0];
-    wire tmp_7019 = vr2_tail == 4'h0;
-    wire tmp_7020 = vr2_issued & tmp_7019;
-    wire tmp_7021 = vr2_head == 4'h0;
-    wire tmp_7022 = tmp_6996 & tmp_7021;
-    wire [18:0] tmp_7023 = tmp_7022 ? vr2_wblk_0 : vr2_wblk_0;
-    wire [18:0] tmp_7024 = tmp_7020 ? tmp_2927 : tmp_7023;
-    wire tmp_7025 = tmp_7022 ? 1'h0 : vr2_wv_0;
-    wire tmp_7026 = tmp_7020 ? 1'h1 : tmp_7025;
-    wire tmp_7027 = vr2_tail == 4'h1;
-    wire tmp_7028 = vr2_issued & tmp_7027;
-    wire tmp_7029 = vr2_head == 4'h1;
-    wire tmp_7030 = tmp_6996 & tmp_7029;
-    wire [18:0] tmp_7031 = tmp_7030 ? vr2_wblk_1 : vr2_wblk_1;
-    wire [18:0] tmp_7032 = tmp_7028 ? tmp_2927 : tmp_7031;
-    wire tmp_7033 = tmp_7030 ? 1'h0 : vr2_wv_1;
-    wire tmp_7034 = tmp_7028 ? 1'h1 : tmp_7033;
-    wire tmp_7035 = vr2_tail == 4'h2;
-    wire tmp_7036 = vr2_issued & tmp_7035;
-    wire tmp_7037 = vr2_head == 4'h2;
-    wire tmp_7038 = tmp_6996 & tmp_7037;
-    wire [18:0] tmp_7039 = tmp_7038 ? vr2_wblk_2 : vr2_wblk_2;
-    wire [18:0] tmp_7040 = tmp_7036 ? tmp_2927 : tmp_7039;
-    wire tmp_7041 = tmp_7038 ? 1'h0 : vr2_wv_2;
-    wire tmp_7042 = tmp_7036 ? 1'h1 : tmp_7041;
-    wire tmp_7043 = vr2_tail == 4'h3;
-    wire tmp_7044 = vr2_issued & tmp_7043;
-    wire tmp_7045 = vr2_head == 4'h3;
-    wire tmp_7046 = tmp_6996 & tmp_7045;
-    wire [18:0] tmp_7047 = tmp_7046 ? vr2_wblk_3 : vr2_wblk_3;
-    wire [18:0] tmp_7048 = tmp_7044 ? tmp_2927 : tmp_7047;
-    wire tmp_7049 = tmp_7046 ? 1'h0 : vr2_wv_3;
-    wire tmp_7050 = tmp_7044 ? 1'h1 : tmp_7049;
-    wire tmp_7051 = vr2_tail == 4'h4;
-    wire tmp_7052 = vr2_issued & tmp_7051;
-    wire tmp_7053 = vr2_head == 4'h4;
-    wire tmp_7054 = tmp_6996 & tmp_7053;
-    wire [18:0] tmp_7055 = tmp_7054 ? vr2_wblk_4 : vr2_wblk_4;
-    wire [18:0] tmp_7056 = tmp_7052 ? tmp_2927 : tmp_7055;
-    wire tmp_7057 = tmp_7054 ? 1'h0 : vr2_wv_4;
-    wire tmp_7058 = tmp_7052 ? 1'h1 : tmp_7057;
-    wire tmp_7059 = vr2_tail == 4'h5;
-    wire tmp_7060 = vr2_issued & tmp_7059;
-    wire tmp_7061 = vr2_head == 4'h5;
-    wire tmp_7062 = tmp_6996 & tmp_7061;
-    wire [18:0] tmp_7063 = tmp_7062 ? vr2_wblk_5 : vr2_wblk_5;
-    wire [18:0] tmp_7064 = tmp_7060 ? tmp_2927 : tmp_7063;
-    wire tmp_7065 = tmp_7062 ? 1'h0 : vr2_wv_5;
-    wire tmp_7066 = tmp_7060 ? 1'h1 : tmp_7065;
-    wire tmp_7067 = vr2_tail == 4'h6;
-    wire tmp_7068 = vr2_issued & tmp_7067;
-    wire tmp_7069 = vr2_head == 4'h6;
-    wire tmp_7070 = tmp_6996 & tmp_7069;
-    wire [18:0] tmp_7071 = tmp_7070 ? vr2_wblk_6 : vr2_wblk_6;
-    wire [18:0] tmp_7072 = tmp_7068 ? tmp_2927 : tmp_7071;
-    wire tmp_7073 = tmp_7070 ? 1'h0 : vr2_wv_6;
-    wire tmp_7074 = tmp_7068 ? 1'h1 : tmp_7073;
-    wire tmp_7075 = vr2_tail == 4'h7;
-    wire tmp_7076 = vr2_issued & tmp_7075;
-    wire tmp_7077 = vr2_head == 4'h7;
-    wire tmp_7078 = tmp_6996 & tmp_7077;
-    wire [18:0] tmp_7079 = tmp_7078 ? vr2_wblk_7 : vr2_wblk_7;
-    wire [18:0] tmp_7080 = tmp_7076 ? tmp_2927 : tmp_7079;
-    wire tmp_7081 = tmp_7078 ? 1'h0 : vr2_wv_7;
-    wire tmp_7082 = tmp_7076 ? 1'h1 : tmp_7081;
-    wire tmp_7083 = vr2_tail == 4'h8;
-    wire tmp_7084 = vr2_issued & tmp_7083;
-    wire tmp_7085 = vr2_head == 4'h8;
-    wire tmp_7086 = tmp_6996 & tmp_7085;
-    wire [18:0] tmp_7087 = tmp_7086 ? vr2_wblk_8 : vr2_wblk_8;
-    wire [18:0] tmp_7088 = tmp_7084 ? tmp_2927 : tmp_7087;
-    wire tmp_7089 = tmp_7086 ? 1'h0 : vr2_wv_8;
-    wire tmp_7090 = tmp_7084 ? 1'h1 : tmp_7089;
-    wire tmp_7091 = vr2_tail == 4'h9;
-    wire tmp_7092 = vr2_issued & tmp_7091;
-    wire tmp_7093 = vr2_head == 4'h9;
-    wire tmp_7094 = tmp_6996 & tmp_7093;
-    wire [18:0] tmp_7095 = tmp_7094 ? vr2_wblk_9 : vr2_wblk_9;
-    wire [18:0] tmp_7096 = tmp_7092 ? tmp_2927 : tmp_7095;
-    wire tmp_7097 = tmp_7094 ? 1'h0 : vr2_wv_9;
-    wire tmp_7098 = tmp_7092 ? 1'h1 : tmp_7097;
-    wire tmp_7099 = vr2_tail == 4'ha;
-    wire tmp_7100 = vr2_issued & tmp_7099;
-    wire tmp_7101 = vr2_head == 4'ha;
-    wire tmp_7102 = tmp_6996 & tmp_7101;
-    wire [18:0] tmp_7103 = tmp_7102 ? vr2_wblk_10 : vr2_wblk_10;
-    wire [18:0] tmp_7104 = tmp_7100 ? tmp_2927 : tmp_7103;
-    wire tmp_7105 = tmp_7102 ? 1'h0 : vr2_wv_10;
-    wire tmp_7106 = tmp_7100 ? 1'h1 : tmp_7105;
-    wire tmp_7107 = vr2_tail == 4'hb;
-    wire tmp_7108 = vr2_issued & tmp_7107;
-    wire tmp_7109 = vr2_head == 4'hb;
-    wire tmp_7110 = tmp_6996 & tmp_7109;
-    wire [18:0] tmp_7111 = tmp_7110 ? vr2_wblk_11 : vr2_wblk_11;
-    wire [18:0] tmp_7112 = tmp_7108 ? tmp_2927 : tmp_7111;
-    wire tmp_7113 = tmp_7110 ? 1'h0 : vr2_wv_11;
-    wire tmp_7114 = tmp_7108 ? 1'h1 : tmp_7113;
-    wire tmp_7115 = vr2_tail == 4'hc;
-    wire tmp_7116 = vr2_issued & tmp_7115;
-    wire tmp_7117 = vr2_head == 4'hc;
-    wire tmp_7118 = tmp_6996 & tmp_7117;
-    wire [18:0] tmp_7119 = tmp_7118 ? vr2_wblk_12 : vr2_wblk_12;
-    wire [18:0] tmp_7120 = tmp_7116 ? tmp_2927 : tmp_7119;
-    wire tmp_7121 = tmp_7118 ? 1'h0 : vr2_wv_12;
-    wire tmp_7122 = tmp_7116 ? 1'h1 : tmp_7121;
-    wire tmp_7123 = vr2_tail == 4'hd;
-    wire tmp_7124 = vr2_issued & tmp_7123;
-    wire tmp_7125 = vr2_head == 4'hd;
-    wire tmp_7126 = tmp_6996 & tmp_7125;
-    wire [18:0] tmp_7127 = tmp_7126 ? vr2_wblk_13 : vr2_wblk_13;
-    wire [18:0] tmp_7128 = tmp_7124 ? tmp_2927 : tmp_7127;
-    wire tmp_7129 = tmp_7126 ? 1'h0 : vr2_wv_13;
-    wire tmp_7130 = tmp_7124 ? 1'h1 : tmp_7129;
-    wire tmp_7131 = vr2_tail == 4'he;
-    wire tmp_7132 = vr2_issued & tmp_7131;
-    wire tmp_7133 = vr2_head == 4'he;
-    wire tmp_7134 = tmp_6996 & tmp_7133;
-    wire [18:0] tmp_7135 = tmp_7134 ? vr2_wblk_14 : vr2_wblk_14;
-    wire [18:0] tmp_7136 = tmp_7132 ? tmp_2927 : tmp_7135;
-    wire tmp_7137 = tmp_7134 ? 1'h0 : vr2_wv_14;
-    wire tmp_7138 = tmp_7132 ? 1'h1 : tmp_7137;
-    wire tmp_7139 = vr2_tail == 4'hf;
-    wire tmp_7140 = vr2_issued & tmp_7139;
-    wire tmp_7141 = vr2_head == 4'hf;
-    wire tmp_7142 = tmp_6996 & tmp_7141;
-    wire [18:0] tmp_7143 = tmp_7142 ? vr2_wblk_15 : vr2_wblk_15;
-    wire [18:0] tmp_7144 = tmp_7140 ? tmp_2927 : tmp_7143;
-    wire tmp_7145 = tmp_7142 ? 1'h0 : vr2_wv_15;
-    wire tmp_7146 = tmp_7140 ? 1'h1 : tmp_7145;
-    wire tmp_7147 = ~vr2_fork_taken0;
-    wire tmp_7148 = vr2_issue_valid & tmp_7147;
-    wire tmp_7149 = tmp_7148 & vr2_fork_out0_ready;
-    wire tmp_7150 = vr2_fork_taken0 | tmp_7149;
-    wire tmp_7151 = vr2_fork_in_ready ? 1'h0 : tmp_7150;
-    wire tmp_7152 = tmp_3038 & vr2_fork_out1_ready;
-    wire tmp_7153 = vr2_fork_taken1 | tmp_7152;
-    wire tmp_7154 = vr2_fork_in_ready ? 1'h0 : tmp_7153;
-    wire tmp_7156 = vr2_pend_wr_ptr == 4'hf;
-    wire [4:0] tmp_7157 = {1'b0, vr2_pend_wr_ptr};
-    wire [4:0] tmp_7158 = tmp_7157 + tmp_4418;
-    wire [3:0] tmp_7159 = tmp_7158[3:0];
-    wire [3:0] tmp_7160 = tmp_7156 ? 4'h0 : tmp_7159;
-    wire tmp_7163 = vr2_pend_rd_ptr == 4'hf;
-    wire [4:0] tmp_7164 = {1'b0, vr2_pend_rd_ptr};
-    wire [4:0] tmp_7165 = tmp_7164 + tmp_4418;
-    wire [3:0] tmp_7166 = tmp_7165[3:0];
-    wire [3:0] tmp_7167 = tmp_7163 ? 4'h0 : tmp_7166;
-    wire [5:0] tmp_7169 = tmp_3030 + tmp_4235;
-    wire [4:0] tmp_7170 = tmp_7169[4:0];
-    wire [4:0] tmp_7171 = vr2_pend_fetch ? vr2_pend_count : tmp_7170;
-    wire signed [5:0] tmp_7172 = tmp_3030;
-    wire signed [5:0] tmp_7173 = tmp_7172 - tmp_4434;
-    wire [4:0] tmp_7174 = tmp_7173[4:0];
-    wire [4:0] tmp_7175 = vr2_pend_fetch ? tmp_7174 : vr2_pend_count;
-    wire [4:0] tmp_7176 = vr2_pend_push ? tmp_7171 : tmp_7175;
-    wire tmp_7177 = ~tmp_3046;
-    wire tmp_7178 = vr2_pend_out_valid & tmp_7177;
-    wire tmp_7179 = vr2_pend_fetch | tmp_7178;
-    wire tmp_7180 = tmp_7148 & dsi2_rd_req_ready;
-    wire tmp_7181 = ~tmp_3070;
-    wire tmp_7182 = dsi2_rd_busy & tmp_7181;
-    wire tmp_7183 = tmp_7180 ? 1'h1 : tmp_7182;
-    wire [27:0] tmp_7184 = {{9{1'b0}}, tmp_2927};
-    wire [27:0] tmp_7185 = tmp_2503 + tmp_7184;
-    wire [26:0] tmp_7186 = tmp_7185[26:0];
-    wire [31:0] tmp_7187 = {tmp_7186, 5'h0};
-    wire [28:0] tmp_7188 = tmp_7187[31:3];
-    wire [31:0] tmp_7189 = {tmp_7188, 3'h0};
-    wire [32:0] tmp_7190 = {1'b0, dsi2_rd_addr};
-    wire [4:0] tmp_7191 = {1'b0, dsi2_rd_len};
-    wire [4:0] tmp_7192 = tmp_7191 + tmp_4418;
-    wire [7:0] tmp_7193 = {tmp_7192, 3'h0};
-    wire [32:0] tmp_7194 = {{25{1'b0}}, tmp_7193};
-    wire [32:0] tmp_7195 = tmp_7190 + tmp_7194;
-    wire [31:0] tmp_7196 = tmp_7195[31:0];
-    wire [31:0] tmp_7197 = dsi2_rd_valid ? tmp_7196 : dsi2_rd_addr;
-    wire [31:0] tmp_7198 = tmp_7180 ? tmp_7189 : tmp_7197;
-    wire [5:0] tmp_7199 = {{2{1'b0}}, dsi2_rd_rem};
-    wire signed [5:0] tmp_7200 = tmp_7199;
-    wire [5:0] tmp_7201 = {1'b0, tmp_7192};
-    wire signed [5:0] tmp_7202 = tmp_7201;
-    wire signed [5:0] tmp_7203 = tmp_7200 - tmp_7202;
-    wire [3:0] tmp_7204 = tmp_7203[3:0];
-    wire [3:0] tmp_7205 = dsi2_rd_valid ? tmp_7204 : dsi2_rd_rem;
-    wire [3:0] tmp_7206 = tmp_7180 ? 4'h3 : tmp_7205;
-    wire tmp_7207 = ~dsi2_ar_valid;
-    wire tmp_7209 = dsi2_ar_valid & dsi2_ar_out_ready;
-    wire tmp_7210 = tmp_7207 | tmp_7209;
-    wire tmp_7211 = dsi2_ar_skid_valid & tmp_7210;
-    wire tmp_7213 = dsi2_ar_push & tmp_7210;
-    wire tmp_7214 = tmp_7211 | tmp_7213;
-    wire tmp_7215 = ~tmp_7209;
-    wire tmp_7216 = dsi2_ar_valid & tmp_7215;
-    wire tmp_7217 = tmp_7214 ? 1'h1 : tmp_7216;
-    wire tmp_7218 = ~tmp_7210;
-    wire tmp_7219 = dsi2_ar_push & tmp_7218;
-    wire tmp_7220 = dsi2_ar_skid_valid | tmp_7219;
-    wire tmp_7221 = tmp_7211 ? 1'h0 : tmp_7220;
-    wire [31:0] tmp_7223 = tmp_7211 ? dsi2_ar_skid_addr : dsi2_rd_addr;
-    wire [7:0] tmp_7225 = {{4{1'b0}}, dsi2_rd_len};
-    wire [7:0] tmp_7226 = tmp_7211 ? dsi2_ar_skid_len : tmp_7225;
-    wire tmp_7228 = dsi2_rinfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_7229 = {1'b0, dsi2_rinfo_wr_ptr};
-    wire [3:0] tmp_7230 = tmp_7229 + tmp_4203;
-    wire [2:0] tmp_7231 = tmp_7230[2:0];
-    wire [2:0] tmp_7232 = tmp_7228 ? 3'h0 : tmp_7231;
-    wire tmp_7235 = dsi2_rinfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_7236 = {1'b0, dsi2_rinfo_rd_ptr};
-    wire [3:0] tmp_7237 = tmp_7236 + tmp_4203;
-    wire [2:0] tmp_7238 = tmp_7237[2:0];
-    wire [2:0] tmp_7239 = tmp_7235 ? 3'h0 : tmp_7238;
-    wire [4:0] tmp_7241 = tmp_3077 + tmp_4418;
-    wire [3:0] tmp_7242 = tmp_7241[3:0];
-    wire [3:0] tmp_7243 = dsi2_rinfo_fetch ? dsi2_rinfo_count : tmp_7242;
-    wire signed [4:0] tmp_7244 = tmp_3077;
-    wire signed [4:0] tmp_7245 = tmp_7244 - tmp_6291;
-    wire [3:0] tmp_7246 = tmp_7245[3:0];
-    wire [3:0] tmp_7247 = dsi2_rinfo_fetch ? tmp_7246 : dsi2_rinfo_count;
-    wire [3:0] tmp_7248 = dsi2_rinfo_push ? tmp_7243 : tmp_7247;
-    wire tmp_7249 = ~tmp_3091;
-    wire tmp_7250 = dsi2_rinfo_out_valid & tmp_7249;
-    wire tmp_7251 = dsi2_rinfo_fetch | tmp_7250;
-    wire tmp_7252 = ~dsi2_r_valid;
-    wire tmp_7254 = dsi2_r_valid & dsi2_r_out_ready;
-    wire tmp_7255 = tmp_7252 | tmp_7254;
-    wire tmp_7256 = dsi2_r_skid_valid & tmp_7255;
-    wire tmp_7258 = dsi2_r_push & tmp_7255;
-    wire tmp_7259 = tmp_7256 | tmp_7258;
-    wire tmp_7260 = ~tmp_7254;
-    wire tmp_7261 = dsi2_r_valid & tmp_7260;
-    wire tmp_7262 = tmp_7259 ? 1'h1 : tmp_7261;
-    wire tmp_7263 = ~tmp_7255;
-    wire tmp_7264 = dsi2_r_push & tmp_7263;
-    wire tmp_7265 = dsi2_r_skid_valid | tmp_7264;
-    wire tmp_7266 = tmp_7256 ? 1'h0 : tmp_7265;
-    wire [63:0] tmp_7269 = tmp_7256 ? dsi2_r_skid_data : m_axi_dsi2_rdata;
-    wire [1:0] tmp_7272 = tmp_7256 ? dsi2_r_skid_resp : m_axi_dsi2_rresp;
-    wire tmp_7275 = tmp_7256 ? dsi2_r_skid_last : m_axi_dsi2_rlast;
-    wire tmp_7277 = vr2_wreq_valid & dsi2_wr_req_ready;
-    wire tmp_7278 = ~tmp_3127;
-    wire tmp_7279 = dsi2_wr_busy & tmp_7278;
-    wire tmp_7280 = tmp_7277 ? 1'h1 : tmp_7279;
-    wire [28:0] tmp_7282 = vr2_wreq_addr[31:3];
-    wire [31:0] tmp_7283 = {tmp_7282, 3'h0};
-    wire [32:0] tmp_7284 = {1'b0, dsi2_wr_addr};
-    wire [4:0] tmp_7285 = {1'b0, dsi2_wr_len};
-    wire [4:0] tmp_7286 = tmp_7285 + tmp_4418;
-    wire [7:0] tmp_7287 = {tmp_7286, 3'h0};
-    wire [32:0] tmp_7288 = {{25{1'b0}}, tmp_7287};
-    wire [32:0] tmp_7289 = tmp_7284 + tmp_7288;
-    wire [31:0] tmp_7290 = tmp_7289[31:0];
-    wire [31:0] tmp_7291 = dsi2_wr_valid ? tmp_7290 : dsi2_wr_addr;
-    wire [31:0] tmp_7292 = tmp_7277 ? tmp_7283 : tmp_7291;
-    wire [5:0] tmp_7294 = {{2{1'b0}}, dsi2_wr_rem};
-    wire signed [5:0] tmp_7295 = tmp_7294;
-    wire [5:0] tmp_7296 = {1'b0, tmp_7286};
-    wire signed [5:0] tmp_7297 = tmp_7296;
-    wire signed [5:0] tmp_7298 = tmp_7295 - tmp_7297;
-    wire [3:0] tmp_7299 = tmp_7298[3:0];
-    wire [3:0] tmp_7300 = dsi2_wr_valid ? tmp_7299 : dsi2_wr_rem;
-    wire [3:0] tmp_7301 = tmp_7277 ? vr2_wreq_len : tmp_7300;
-    wire tmp_7302 = ~dsi2_aw_valid;
-    wire tmp_7304 = dsi2_aw_valid & dsi2_aw_out_ready;
-    wire tmp_7305 = tmp_7302 | tmp_7304;
-    wire tmp_7306 = dsi2_aw_skid_valid & tmp_7305;
-    wire tmp_7308 = dsi2_aw_push & tmp_7305;
-    wire tmp_7309 = tmp_7306 | tmp_7308;
-    wire tmp_7310 = ~tmp_7304;
-    wire tmp_7311 = dsi2_aw_valid & tmp_7310;
-    wire tmp_7312 = tmp_7309 ? 1'h1 : tmp_7311;
-    wire tmp_7313 = ~tmp_7305;
-    wire tmp_7314 = dsi2_aw_push & tmp_7313;
-    wire tmp_7315 = dsi2_aw_skid_valid | tmp_7314;
-    wire tmp_7316 = tmp_7306 ? 1'h0 : tmp_7315;
-    wire [31:0] tmp_7318 = tmp_7306 ? dsi2_aw_skid_addr : dsi2_wr_addr;
-    wire [7:0] tmp_7320 = {{4{1'b0}}, dsi2_wr_len};
-    wire [7:0] tmp_7321 = tmp_7306 ? dsi2_aw_skid_len : tmp_7320;
-    wire tmp_7323 = dsi2_winfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_7324 = {1'b0, dsi2_winfo_wr_ptr};
-    wire [3:0] tmp_7325 = tmp_7324 + tmp_4203;
-    wire [2:0] tmp_7326 = tmp_7325[2:0];
-    wire [2:0] tmp_7327 = tmp_7323 ? 3'h0 : tmp_7326;
-    wire tmp_7330 = dsi2_winfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_7331 = {1'b0, dsi2_winfo_rd_ptr};
-    wire [3:0] tmp_7332 = tmp_7331 + tmp_4203;
-    wire [2:0] tmp_7333 = tmp_7332[2:0];
-    wire [2:0] tmp_7334 = tmp_7330 ? 3'h0 : tmp_7333;
-    wire [4:0] tmp_7336 = tmp_3134 + tmp_4418;
-    wire [3:0] tmp_7337 = tmp_7336[3:0];
-    wire [3:0] tmp_7338 = dsi2_winfo_fetch ? dsi2_winfo_count : tmp_7337;
-    wire signed [4:0] tmp_7339 = tmp_3134;
-    wire signed [4:0] tmp_7340 = tmp_7339 - tmp_6291;
-    wire [3:0] tmp_7341 = tmp_7340[3:0];
-    wire [3:0] tmp_7342 = dsi2_winfo_fetch ? tmp_7341 : dsi2_winfo_count;
-    wire [3:0] tmp_7343 = dsi2_winfo_push ? tmp_7338 : tmp_7342;
-    wire tmp_7344 = ~tmp_3148;
-    wire tmp_7345 = dsi2_winfo_out_valid & tmp_7344;
-    wire tmp_7346 = dsi2_winfo_fetch | tmp_7345;
-    wire tmp_7348 = dsi2_binfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_7349 = {1'b0, dsi2_binfo_wr_ptr};
-    wire [3:0] tmp_7350 = tmp_7349 + tmp_4203;
-    wire [2:0] tmp_7351 = tmp_7350[2:0];
-    wire [2:0] tmp_7352 = tmp_7348 ? 3'h0 : tmp_7351;
-    wire tmp_7355 = dsi2_binfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_7356 = {1'b0, dsi2_binfo_rd_ptr};
-    wire [3:0] tmp_7357 = tmp_7356 + tmp_4203;
-    wire [2:0] tmp_7358 = tmp_7357[2:0];
-    wire [2:0] tmp_7359 = tmp_7355 ? 3'h0 : tmp_7358;
-    wire [4:0] tmp_7361 = tmp_3152 + tmp_4418;
-    wire [3:0] tmp_7362 = tmp_7361[3:0];
-    wire [3:0] tmp_7363 = dsi2_binfo_fetch ? dsi2_binfo_count : tmp_7362;
-    wire signed [4:0] tmp_7364 = tmp_3152;
-    wire signed [4:0] tmp_7365 = tmp_7364 - tmp_6291;
-    wire [3:0] tmp_7366 = tmp_7365[3:0];
-    wire [3:0] tmp_7367 = dsi2_binfo_fetch ? tmp_7366 : dsi2_binfo_count;
-    wire [3:0] tmp_7368 = dsi2_binfo_push ? tmp_7363 : tmp_7367;
-    wire tmp_7369 = ~tmp_3166;
-    wire tmp_7370 = dsi2_binfo_out_valid & tmp_7369;
-    wire tmp_7371 = dsi2_binfo_fetch | tmp_7370;
-    wire tmp_7372 = dsi2_wdata_valid & dsi2_to_w_ready;
-    wire [4:0] tmp_7373 = {1'b0, dsi2_wbeat};
-    wire [4:0] tmp_7374 = tmp_7373 + tmp_4418;
-    wire [3:0] tmp_7375 = tmp_7374[3:0];
-    wire [3:0] tmp_7376 = dsi2_wlast ? 4'h0 : tmp_7375;
-    wire [3:0] tmp_7377 = tmp_7372 ? tmp_7376 : dsi2_wbeat;
-    wire tmp_7378 = ~dsi2_w_valid;
-    wire tmp_7380 = dsi2_w_valid & dsi2_w_out_ready;
-    wire tmp_7381 = tmp_7378 | tmp_7380;
-    wire tmp_7382 = dsi2_w_skid_valid & tmp_7381;
-    wire tmp_7384 = dsi2_w_push & tmp_7381;
-    wire tmp_7385 = tmp_7382 | tmp_7384;
-    wire tmp_7386 = ~tmp_7380;
-    wire tmp_7387 = dsi2_w_valid & tmp_7386;
-    wire tmp_7388 = tmp_7385 ? 1'h1 : tmp_7387;
-    wire tmp_7389 = ~tmp_7381;
-    wire tmp_7390 = dsi2_w_push & tmp_7389;
-    wire tmp_7391 = dsi2_w_skid_valid | tmp_7390;
-    wire tmp_7392 = tmp_7382 ? 1'h0 : tmp_7391;
-    wire [63:0] tmp_7395 = tmp_7382 ? dsi2_w_skid_data : vr2_wd_data;
-    wire [7:0] tmp_7397 = tmp_7382 ? dsi2_w_skid_strb : 8'hff;
-    wire tmp_7399 = tmp_7382 ? dsi2_w_skid_last : dsi2_wlast;
-    wire tmp_7400 = ~dsi2_b_valid;
-    wire tmp_7402 = dsi2_b_valid & dsi2_b_out_ready;
-    wire tmp_7403 = tmp_7400 | tmp_7402;
-    wire tmp_7404 = dsi2_b_skid_valid & tmp_7403;
-    wire tmp_7406 = dsi2_b_push & tmp_7403;
-    wire tmp_7407 = tmp_7404 | tmp_7406;
-    wire tmp_7408 = ~tmp_7402;
-    wire tmp_7409 = dsi2_b_valid & tmp_7408;
-    wire tmp_7410 = tmp_7407 ? 1'h1 : tmp_7409;
-    wire tmp_7411 = ~tmp_7403;
-    wire tmp_7412 = dsi2_b_push & tmp_7411;
-    wire tmp_7413 = dsi2_b_skid_valid | tmp_7412;
-    wire tmp_7414 = tmp_7404 ? 1'h0 : tmp_7413;
-    wire [1:0] tmp_7417 = tmp_7404 ? dsi2_b_skid_resp : m_axi_dsi2_bresp;
-    wire tmp_7418 = dsi2_b_both & tmp_3197;
-    wire tmp_7421 = dsi2_b_resp != 2'h0;
-    wire tmp_7422 = dsi2_werr | tmp_7421;
-    wire tmp_7423 = dsi2_binfo_rdata ? 1'h0 : tmp_7422;
-    wire tmp_7424 = tmp_7418 ? tmp_7423 : dsi2_werr;
-    wire [2:0] tmp_7425 = {1'b0, vr2_beat};
-    wire [2:0] tmp_7426 = tmp_7425 + tmp_3957;
-    wire [1:0] tmp_7427 = tmp_7426[1:0];
-    wire [1:0] tmp_7428 = tmp_3265 ? 2'h0 : tmp_7427;
-    wire [1:0] tmp_7429 = vr2_rd_fire ? tmp_7428 : vr2_beat;
-    wire tmp_7430 = tmp_3307 & vr2_wfork_out0_ready;
-    wire tmp_7431 = vr2_wfork_taken0 | tmp_7430;
-    wire tmp_7432 = vr2_wfork_in_ready ? 1'h0 : tmp_7431;
-    wire tmp_7433 = tmp_3283 & vr2_wfork_out1_ready;
-    wire tmp_7434 = vr2_wfork_taken1 | tmp_7433;
-    wire tmp_7435 = vr2_wfork_in_ready ? 1'h0 : tmp_7434;
-    wire tmp_7436 = tmp_3705 & vr3_clr_active;
-    wire tmp_7438 = vr3_clr_resps == 32'h1;
-    wire tmp_7439 = tmp_7438 ? 1'h0 : vr3_clr_active;
-    wire tmp_7440 = tmp_7436 ? tmp_7439 : vr3_clr_active;
-    wire tmp_7441 = vu_clear_taken ? 1'h1 : tmp_7440;
-    wire tmp_7442 = tmp_3671 & vr3_wreq_ready;
-    wire [32:0] tmp_7443 = {1'b0, vr3_clr_reqs};
-    wire signed [32:0] tmp_7444 = tmp_7443;
-    wire signed [32:0] tmp_7445 = tmp_7444 - tmp_6010;
-    wire [31:0] tmp_7446 = tmp_7445[31:0];
-    wire [31:0] tmp_7447 = tmp_7442 ? tmp_7446 : vr3_clr_reqs;
-    wire [31:0] tmp_7448 = vu_clear_taken ? 32'h41eb : tmp_7447;
-    wire tmp_7449 = tmp_3696 & vr3_wd_ready;
-    wire [32:0] tmp_7450 = {1'b0, vr3_clr_beats};
-    wire signed [32:0] tmp_7451 = tmp_7450;
-    wire signed [32:0] tmp_7452 = tmp_7451 - tmp_6010;
-    wire [31:0] tmp_7453 = tmp_7452[31:0];
-    wire [31:0] tmp_7454 = tmp_7449 ? tmp_7453 : vr3_clr_beats;
-    wire [31:0] tmp_7455 = vu_clear_taken ? 32'h41eb0 : tmp_7454;
-    wire [32:0] tmp_7456 = {1'b0, vr3_clr_resps};
+    wire [31:0] tmp_6990 = tmp_6966 ? tmp_6989 : vr2_clr_resps;
+    wire [31:0] tmp_6991 = vu_clear_taken ? 32'h41eb : tmp_6990;
+    wire [32:0] tmp_6993 = 33'h100;
+    wire [32:0] tmp_6994 = tmp_6036 + tmp_6993;
+    wire [31:0] tmp_6995 = tmp_6994[31:0];
+    wire [32:0] tmp_6996 = {1'b0, vr2_clr_addr};
+    wire [32:0] tmp_6997 = tmp_6996 + tmp_6042;
+    wire [31:0] tmp_6998 = tmp_6997[31:0];
+    wire [31:0] tmp_6999 = tmp_6972 ? tmp_6998 : vr2_clr_addr;
+    wire [31:0] tmp_7000 = vu_clear_taken ? tmp_6995 : tmp_6999;
+    wire [5:0] tmp_7001 = {1'b0, vr2_count};
+    wire tmp_7003 = vr2_issued ? 1'h1 : 1'h0;
+    wire [5:0] tmp_7004 = {{5{1'b0}}, tmp_7003};
+    wire [5:0] tmp_7005 = tmp_7001 + tmp_7004;
+    wire [6:0] tmp_7006 = {1'b0, tmp_7005};
+    wire signed [6:0] tmp_7007 = tmp_7006;
+    wire tmp_7009 = vr2_wresp_fire & tmp_3012;
+    wire tmp_7010 = tmp_7009 ? 1'h1 : 1'h0;
+    wire [6:0] tmp_7011 = {{6{1'b0}}, tmp_7010};
+    wire signed [6:0] tmp_7012 = tmp_7011;
+    wire signed [6:0] tmp_7013 = tmp_7007 - tmp_7012;
+    wire [4:0] tmp_7014 = tmp_7013[4:0];
+    wire [4:0] tmp_7016 = {1'b0, vr2_head};
+    wire [4:0] tmp_7017 = tmp_7016 + tmp_4424;
+    wire [3:0] tmp_7018 = tmp_7017[3:0];
+    wire [3:0] tmp_7019 = tmp_7009 ? tmp_7018 : vr2_head;
+    wire [4:0] tmp_7021 = {1'b0, vr2_tail};
+    wire [4:0] tmp_7022 = tmp_7021 + tmp_4424;
+    wire [3:0] tmp_7023 = tmp_7022[3:0];
+    wire [3:0] tmp_7024 = vr2_issued ? tmp_7023 : vr2_tail;
+    wire tmp_7025 = vr2_tail == 4'h0;
+    wire tmp_7026 = vr2_issued & tmp_7025;
+    wire tmp_7027 = vr2_head == 4'h0;
+    wire tmp_7028 = tmp_7009 & tmp_7027;
+    wire [18:0] tmp_7029 = tmp_7028 ? vr2_wblk_0 : vr2_wblk_0;
+    wire [18:0] tmp_7030 = tmp_7026 ? tmp_2927 : tmp_7029;
+    wire tmp_7031 = tmp_7028 ? 1'h0 : vr2_wv_0;
+    wire tmp_7032 = tmp_7026 ? 1'h1 : tmp_7031;
+    wire tmp_7033 = vr2_tail == 4'h1;
+    wire tmp_7034 = vr2_issued & tmp_7033;
+    wire tmp_7035 = vr2_head == 4'h1;
+    wire tmp_7036 = tmp_7009 & tmp_7035;
+    wire [18:0] tmp_7037 = tmp_7036 ? vr2_wblk_1 : vr2_wblk_1;
+    wire [18:0] tmp_7038 = tmp_7034 ? tmp_2927 : tmp_7037;
+    wire tmp_7039 = tmp_7036 ? 1'h0 : vr2_wv_1;
+    wire tmp_7040 = tmp_7034 ? 1'h1 : tmp_7039;
+    wire tmp_7041 = vr2_tail == 4'h2;
+    wire tmp_7042 = vr2_issued & tmp_7041;
+    wire tmp_7043 = vr2_head == 4'h2;
+    wire tmp_7044 = tmp_7009 & tmp_7043;
+    wire [18:0] tmp_7045 = tmp_7044 ? vr2_wblk_2 : vr2_wblk_2;
+    wire [18:0] tmp_7046 = tmp_7042 ? tmp_2927 : tmp_7045;
+    wire tmp_7047 = tmp_7044 ? 1'h0 : vr2_wv_2;
+    wire tmp_7048 = tmp_7042 ? 1'h1 : tmp_7047;
+    wire tmp_7049 = vr2_tail == 4'h3;
+    wire tmp_7050 = vr2_issued & tmp_7049;
+    wire tmp_7051 = vr2_head == 4'h3;
+    wire tmp_7052 = tmp_7009 & tmp_7051;
+    wire [18:0] tmp_7053 = tmp_7052 ? vr2_wblk_3 : vr2_wblk_3;
+    wire [18:0] tmp_7054 = tmp_7050 ? tmp_2927 : tmp_7053;
+    wire tmp_7055 = tmp_7052 ? 1'h0 : vr2_wv_3;
+    wire tmp_7056 = tmp_7050 ? 1'h1 : tmp_7055;
+    wire tmp_7057 = vr2_tail == 4'h4;
+    wire tmp_7058 = vr2_issued & tmp_7057;
+    wire tmp_7059 = vr2_head == 4'h4;
+    wire tmp_7060 = tmp_7009 & tmp_7059;
+    wire [18:0] tmp_7061 = tmp_7060 ? vr2_wblk_4 : vr2_wblk_4;
+    wire [18:0] tmp_7062 = tmp_7058 ? tmp_2927 : tmp_7061;
+    wire tmp_7063 = tmp_7060 ? 1'h0 : vr2_wv_4;
+    wire tmp_7064 = tmp_7058 ? 1'h1 : tmp_7063;
+    wire tmp_7065 = vr2_tail == 4'h5;
+    wire tmp_7066 = vr2_issued & tmp_7065;
+    wire tmp_7067 = vr2_head == 4'h5;
+    wire tmp_7068 = tmp_7009 & tmp_7067;
+    wire [18:0] tmp_7069 = tmp_7068 ? vr2_wblk_5 : vr2_wblk_5;
+    wire [18:0] tmp_7070 = tmp_7066 ? tmp_2927 : tmp_7069;
+    wire tmp_7071 = tmp_7068 ? 1'h0 : vr2_wv_5;
+    wire tmp_7072 = tmp_7066 ? 1'h1 : tmp_7071;
+    wire tmp_7073 = vr2_tail == 4'h6;
+    wire tmp_7074 = vr2_issued & tmp_7073;
+    wire tmp_7075 = vr2_head == 4'h6;
+    wire tmp_7076 = tmp_7009 & tmp_7075;
+    wire [18:0] tmp_7077 = tmp_7076 ? vr2_wblk_6 : vr2_wblk_6;
+    wire [18:0] tmp_7078 = tmp_7074 ? tmp_2927 : tmp_7077;
+    wire tmp_7079 = tmp_7076 ? 1'h0 : vr2_wv_6;
+    wire tmp_7080 = tmp_7074 ? 1'h1 : tmp_7079;
+    wire tmp_7081 = vr2_tail == 4'h7;
+    wire tmp_7082 = vr2_issued & tmp_7081;
+    wire tmp_7083 = vr2_head == 4'h7;
+    wire tmp_7084 = tmp_7009 & tmp_7083;
+    wire [18:0] tmp_7085 = tmp_7084 ? vr2_wblk_7 : vr2_wblk_7;
+    wire [18:0] tmp_7086 = tmp_7082 ? tmp_2927 : tmp_7085;
+    wire tmp_7087 = tmp_7084 ? 1'h0 : vr2_wv_7;
+    wire tmp_7088 = tmp_7082 ? 1'h1 : tmp_7087;
+    wire tmp_7089 = vr2_tail == 4'h8;
+    wire tmp_7090 = vr2_issued & tmp_7089;
+    wire tmp_7091 = vr2_head == 4'h8;
+    wire tmp_7092 = tmp_7009 & tmp_7091;
+    wire [18:0] tmp_7093 = tmp_7092 ? vr2_wblk_8 : vr2_wblk_8;
+    wire [18:0] tmp_7094 = tmp_7090 ? tmp_2927 : tmp_7093;
+    wire tmp_7095 = tmp_7092 ? 1'h0 : vr2_wv_8;
+    wire tmp_7096 = tmp_7090 ? 1'h1 : tmp_7095;
+    wire tmp_7097 = vr2_tail == 4'h9;
+    wire tmp_7098 = vr2_issued & tmp_7097;
+    wire tmp_7099 = vr2_head == 4'h9;
+    wire tmp_7100 = tmp_7009 & tmp_7099;
+    wire [18:0] tmp_7101 = tmp_7100 ? vr2_wblk_9 : vr2_wblk_9;
+    wire [18:0] tmp_7102 = tmp_7098 ? tmp_2927 : tmp_7101;
+    wire tmp_7103 = tmp_7100 ? 1'h0 : vr2_wv_9;
+    wire tmp_7104 = tmp_7098 ? 1'h1 : tmp_7103;
+    wire tmp_7105 = vr2_tail == 4'ha;
+    wire tmp_7106 = vr2_issued & tmp_7105;
+    wire tmp_7107 = vr2_head == 4'ha;
+    wire tmp_7108 = tmp_7009 & tmp_7107;
+    wire [18:0] tmp_7109 = tmp_7108 ? vr2_wblk_10 : vr2_wblk_10;
+    wire [18:0] tmp_7110 = tmp_7106 ? tmp_2927 : tmp_7109;
+    wire tmp_7111 = tmp_7108 ? 1'h0 : vr2_wv_10;
+    wire tmp_7112 = tmp_7106 ? 1'h1 : tmp_7111;
+    wire tmp_7113 = vr2_tail == 4'hb;
+    wire tmp_7114 = vr2_issued & tmp_7113;
+    wire tmp_7115 = vr2_head == 4'hb;
+    wire tmp_7116 = tmp_7009 & tmp_7115;
+    wire [18:0] tmp_7117 = tmp_7116 ? vr2_wblk_11 : vr2_wblk_11;
+    wire [18:0] tmp_7118 = tmp_7114 ? tmp_2927 : tmp_7117;
+    wire tmp_7119 = tmp_7116 ? 1'h0 : vr2_wv_11;
+    wire tmp_7120 = tmp_7114 ? 1'h1 : tmp_7119;
+    wire tmp_7121 = vr2_tail == 4'hc;
+    wire tmp_7122 = vr2_issued & tmp_7121;
+    wire tmp_7123 = vr2_head == 4'hc;
+    wire tmp_7124 = tmp_7009 & tmp_7123;
+    wire [18:0] tmp_7125 = tmp_7124 ? vr2_wblk_12 : vr2_wblk_12;
+    wire [18:0] tmp_7126 = tmp_7122 ? tmp_2927 : tmp_7125;
+    wire tmp_7127 = tmp_7124 ? 1'h0 : vr2_wv_12;
+    wire tmp_7128 = tmp_7122 ? 1'h1 : tmp_7127;
+    wire tmp_7129 = vr2_tail == 4'hd;
+    wire tmp_7130 = vr2_issued & tmp_7129;
+    wire tmp_7131 = vr2_head == 4'hd;
+    wire tmp_7132 = tmp_7009 & tmp_7131;
+    wire [18:0] tmp_7133 = tmp_7132 ? vr2_wblk_13 : vr2_wblk_13;
+    wire [18:0] tmp_7134 = tmp_7130 ? tmp_2927 : tmp_7133;
+    wire tmp_7135 = tmp_7132 ? 1'h0 : vr2_wv_13;
+    wire tmp_7136 = tmp_7130 ? 1'h1 : tmp_7135;
+    wire tmp_7137 = vr2_tail == 4'he;
+    wire tmp_7138 = vr2_issued & tmp_7137;
+    wire tmp_7139 = vr2_head == 4'he;
+    wire tmp_7140 = tmp_7009 & tmp_7139;
+    wire [18:0] tmp_7141 = tmp_7140 ? vr2_wblk_14 : vr2_wblk_14;
+    wire [18:0] tmp_7142 = tmp_7138 ? tmp_2927 : tmp_7141;
+    wire tmp_7143 = tmp_7140 ? 1'h0 : vr2_wv_14;
+    wire tmp_7144 = tmp_7138 ? 1'h1 : tmp_7143;
+    wire tmp_7145 = vr2_tail == 4'hf;
+    wire tmp_7146 = vr2_issued & tmp_7145;
+    wire tmp_7147 = vr2_head == 4'hf;
+    wire tmp_7148 = tmp_7009 & tmp_7147;
+    wire [18:0] tmp_7149 = tmp_7148 ? vr2_wblk_15 : vr2_wblk_15;
+    wire [18:0] tmp_7150 = tmp_7146 ? tmp_2927 : tmp_7149;
+    wire tmp_7151 = tmp_7148 ? 1'h0 : vr2_wv_15;
+    wire tmp_7152 = tmp_7146 ? 1'h1 : tmp_7151;
+    wire tmp_7153 = ~vr2_fork_taken0;
+    wire tmp_7154 = vr2_issue_valid & tmp_7153;
+    wire tmp_7155 = tmp_7154 & vr2_fork_out0_ready;
+    wire tmp_7156 = vr2_fork_taken0 | tmp_7155;
+    wire tmp_7157 = vr2_fork_in_ready ? 1'h0 : tmp_7156;
+    wire tmp_7158 = tmp_3038 & vr2_fork_out1_ready;
+    wire tmp_7159 = vr2_fork_taken1 | tmp_7158;
+    wire tmp_7160 = vr2_fork_in_ready ? 1'h0 : tmp_7159;
+    wire tmp_7162 = vr2_pend_wr_ptr == 4'hf;
+    wire [4:0] tmp_7163 = {1'b0, vr2_pend_wr_ptr};
+    wire [4:0] tmp_7164 = tmp_7163 + tmp_4424;
+    wire [3:0] tmp_7165 = tmp_7164[3:0];
+    wire [3:0] tmp_7166 = tmp_7162 ? 4'h0 : tmp_7165;
+    wire tmp_7169 = vr2_pend_rd_ptr == 4'hf;
+    wire [4:0] tmp_7170 = {1'b0, vr2_pend_rd_ptr};
+    wire [4:0] tmp_7171 = tmp_7170 + tmp_4424;
+    wire [3:0] tmp_7172 = tmp_7171[3:0];
+    wire [3:0] tmp_7173 = tmp_7169 ? 4'h0 : tmp_7172;
+    wire [5:0] tmp_7175 = tmp_3030 + tmp_4241;
+    wire [4:0] tmp_7176 = tmp_7175[4:0];
+    wire [4:0] tmp_7177 = vr2_pend_fetch ? vr2_pend_count : tmp_7176;
+    wire signed [5:0] tmp_7178 = tmp_3030;
+    wire signed [5:0] tmp_7179 = tmp_7178 - tmp_4440;
+    wire [4:0] tmp_7180 = tmp_7179[4:0];
+    wire [4:0] tmp_7181 = vr2_pend_fetch ? tmp_7180 : vr2_pend_count;
+    wire [4:0] tmp_7182 = vr2_pend_push ? tmp_7177 : tmp_7181;
+    wire tmp_7183 = ~tmp_3046;
+    wire tmp_7184 = vr2_pend_out_valid & tmp_7183;
+    wire tmp_7185 = vr2_pend_fetch | tmp_7184;
+    wire tmp_7186 = tmp_7154 & dsi2_rd_req_ready;
+    wire tmp_7187 = ~tmp_3070;
+    wire tmp_7188 = dsi2_rd_busy & tmp_7187;
+    wire tmp_7189 = tmp_7186 ? 1'h1 : tmp_7188;
+    wire [27:0] tmp_7190 = {{9{1'b0}}, tmp_2927};
+    wire [27:0] tmp_7191 = tmp_2503 + tmp_7190;
+    wire [26:0] tmp_7192 = tmp_7191[26:0];
+    wire [31:0] tmp_7193 = {tmp_7192, 5'h0};
+    wire [28:0] tmp_7194 = tmp_7193[31:3];
+    wire [31:0] tmp_7195 = {tmp_7194, 3'h0};
+    wire [32:0] tmp_7196 = {1'b0, dsi2_rd_addr};
+    wire [4:0] tmp_7197 = {1'b0, dsi2_rd_len};
+    wire [4:0] tmp_7198 = tmp_7197 + tmp_4424;
+    wire [7:0] tmp_7199 = {tmp_7198, 3'h0};
+    wire [32:0] tmp_7200 = {{25{1'b0}}, tmp_7199};
+    wire [32:0] tmp_7201 = tmp_7196 + tmp_7200;
+    wire [31:0] tmp_7202 = tmp_7201[31:0];
+    wire [31:0] tmp_7203 = dsi2_rd_valid ? tmp_7202 : dsi2_rd_addr;
+    wire [31:0] tmp_7204 = tmp_7186 ? tmp_7195 : tmp_7203;
+    wire [5:0] tmp_7205 = {{2{1'b0}}, dsi2_rd_rem};
+    wire signed [5:0] tmp_7206 = tmp_7205;
+    wire [5:0] tmp_7207 = {1'b0, tmp_7198};
+    wire signed [5:0] tmp_7208 = tmp_7207;
+    wire signed [5:0] tmp_7209 = tmp_7206 - tmp_7208;
+    wire [3:0] tmp_7210 = tmp_7209[3:0];
+    wire [3:0] tmp_7211 = dsi2_rd_valid ? tmp_7210 : dsi2_rd_rem;
+    wire [3:0] tmp_7212 = tmp_7186 ? 4'h3 : tmp_7211;
+    wire tmp_7213 = ~dsi2_ar_valid;
+    wire tmp_7215 = dsi2_ar_valid & dsi2_ar_out_ready;
+    wire tmp_7216 = tmp_7213 | tmp_7215;
+    wire tmp_7217 = dsi2_ar_skid_valid & tmp_7216;
+    wire tmp_7219 = dsi2_ar_push & tmp_7216;
+    wire tmp_7220 = tmp_7217 | tmp_7219;
+    wire tmp_7221 = ~tmp_7215;
+    wire tmp_7222 = dsi2_ar_valid & tmp_7221;
+    wire tmp_7223 = tmp_7220 ? 1'h1 : tmp_7222;
+    wire tmp_7224 = ~tmp_7216;
+    wire tmp_7225 = dsi2_ar_push & tmp_7224;
+    wire tmp_7226 = dsi2_ar_skid_valid | tmp_7225;
+    wire tmp_7227 = tmp_7217 ? 1'h0 : tmp_7226;
+    wire [31:0] tmp_7229 = tmp_7217 ? dsi2_ar_skid_addr : dsi2_rd_addr;
+    wire [7:0] tmp_7231 = {{4{1'b0}}, dsi2_rd_len};
+    wire [7:0] tmp_7232 = tmp_7217 ? dsi2_ar_skid_len : tmp_7231;
+    wire tmp_7234 = dsi2_rinfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_7235 = {1'b0, dsi2_rinfo_wr_ptr};
+    wire [3:0] tmp_7236 = tmp_7235 + tmp_4209;
+    wire [2:0] tmp_7237 = tmp_7236[2:0];
+    wire [2:0] tmp_7238 = tmp_7234 ? 3'h0 : tmp_7237;
+    wire tmp_7241 = dsi2_rinfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_7242 = {1'b0, dsi2_rinfo_rd_ptr};
+    wire [3:0] tmp_7243 = tmp_7242 + tmp_4209;
+    wire [2:0] tmp_7244 = tmp_7243[2:0];
+    wire [2:0] tmp_7245 = tmp_7241 ? 3'h0 : tmp_7244;
+    wire [4:0] tmp_7247 = tmp_3077 + tmp_4424;
+    wire [3:0] tmp_7248 = tmp_7247[3:0];
+    wire [3:0] tmp_7249 = dsi2_rinfo_fetch ? dsi2_rinfo_count : tmp_7248;
+    wire signed [4:0] tmp_7250 = tmp_3077;
+    wire signed [4:0] tmp_7251 = tmp_7250 - tmp_6297;
+    wire [3:0] tmp_7252 = tmp_7251[3:0];
+    wire [3:0] tmp_7253 = dsi2_rinfo_fetch ? tmp_7252 : dsi2_rinfo_count;
+    wire [3:0] tmp_7254 = dsi2_rinfo_push ? tmp_7249 : tmp_7253;
+    wire tmp_7255 = ~tmp_3091;
+    wire tmp_7256 = dsi2_rinfo_out_valid & tmp_7255;
+    wire tmp_7257 = dsi2_rinfo_fetch | tmp_7256;
+    wire tmp_7258 = ~dsi2_r_valid;
+    wire tmp_7260 = dsi2_r_valid & dsi2_r_out_ready;
+    wire tmp_7261 = tmp_7258 | tmp_7260;
+    wire tmp_7262 = dsi2_r_skid_valid & tmp_7261;
+    wire tmp_7264 = dsi2_r_push & tmp_7261;
+    wire tmp_7265 = tmp_7262 | tmp_7264;
+    wire tmp_7266 = ~tmp_7260;
+    wire tmp_7267 = dsi2_r_valid & tmp_7266;
+    wire tmp_7268 = tmp_7265 ? 1'h1 : tmp_7267;
+    wire tmp_7269 = ~tmp_7261;
+    wire tmp_7270 = dsi2_r_push & tmp_7269;
+    wire tmp_7271 = dsi2_r_skid_valid | tmp_7270;
+    wire tmp_7272 = tmp_7262 ? 1'h0 : tmp_7271;
+    wire [63:0] tmp_7275 = tmp_7262 ? dsi2_r_skid_data : m_axi_dsi2_rdata;
+    wire [1:0] tmp_7278 = tmp_7262 ? dsi2_r_skid_resp : m_axi_dsi2_rresp;
+    wire tmp_7281 = tmp_7262 ? dsi2_r_skid_last : m_axi_dsi2_rlast;
+    wire tmp_7283 = vr2_wreq_valid & dsi2_wr_req_ready;
+    wire tmp_7284 = ~tmp_3127;
+    wire tmp_7285 = dsi2_wr_busy & tmp_7284;
+    wire tmp_7286 = tmp_7283 ? 1'h1 : tmp_7285;
+    wire [28:0] tmp_7288 = vr2_wreq_addr[31:3];
+    wire [31:0] tmp_7289 = {tmp_7288, 3'h0};
+    wire [32:0] tmp_7290 = {1'b0, dsi2_wr_addr};
+    wire [4:0] tmp_7291 = {1'b0, dsi2_wr_len};
+    wire [4:0] tmp_7292 = tmp_7291 + tmp_4424;
+    wire [7:0] tmp_7293 = {tmp_7292, 3'h0};
+    wire [32:0] tmp_7294 = {{25{1'b0}}, tmp_7293};
+    wire [32:0] tmp_7295 = tmp_7290 + tmp_7294;
+    wire [31:0] tmp_7296 = tmp_7295[31:0];
+    wire [31:0] tmp_7297 = dsi2_wr_valid ? tmp_7296 : dsi2_wr_addr;
+    wire [31:0] tmp_7298 = tmp_7283 ? tmp_7289 : tmp_7297;
+    wire [5:0] tmp_7300 = {{2{1'b0}}, dsi2_wr_rem};
+    wire signed [5:0] tmp_7301 = tmp_7300;
+    wire [5:0] tmp_7302 = {1'b0, tmp_7292};
+    wire signed [5:0] tmp_7303 = tmp_7302;
+    wire signed [5:0] tmp_7304 = tmp_7301 - tmp_7303;
+    wire [3:0] tmp_7305 = tmp_7304[3:0];
+    wire [3:0] tmp_7306 = dsi2_wr_valid ? tmp_7305 : dsi2_wr_rem;
+    wire [3:0] tmp_7307 = tmp_7283 ? vr2_wreq_len : tmp_7306;
+    wire tmp_7308 = ~dsi2_aw_valid;
+    wire tmp_7310 = dsi2_aw_valid & dsi2_aw_out_ready;
+    wire tmp_7311 = tmp_7308 | tmp_7310;
+    wire tmp_7312 = dsi2_aw_skid_valid & tmp_7311;
+    wire tmp_7314 = dsi2_aw_push & tmp_7311;
+    wire tmp_7315 = tmp_7312 | tmp_7314;
+    wire tmp_7316 = ~tmp_7310;
+    wire tmp_7317 = dsi2_aw_valid & tmp_7316;
+    wire tmp_7318 = tmp_7315 ? 1'h1 : tmp_7317;
+    wire tmp_7319 = ~tmp_7311;
+    wire tmp_7320 = dsi2_aw_push & tmp_7319;
+    wire tmp_7321 = dsi2_aw_skid_valid | tmp_7320;
+    wire tmp_7322 = tmp_7312 ? 1'h0 : tmp_7321;
+    wire [31:0] tmp_7324 = tmp_7312 ? dsi2_aw_skid_addr : dsi2_wr_addr;
+    wire [7:0] tmp_7326 = {{4{1'b0}}, dsi2_wr_len};
+    wire [7:0] tmp_7327 = tmp_7312 ? dsi2_aw_skid_len : tmp_7326;
+    wire tmp_7329 = dsi2_winfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_7330 = {1'b0, dsi2_winfo_wr_ptr};
+    wire [3:0] tmp_7331 = tmp_7330 + tmp_4209;
+    wire [2:0] tmp_7332 = tmp_7331[2:0];
+    wire [2:0] tmp_7333 = tmp_7329 ? 3'h0 : tmp_7332;
+    wire tmp_7336 = dsi2_winfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_7337 = {1'b0, dsi2_winfo_rd_ptr};
+    wire [3:0] tmp_7338 = tmp_7337 + tmp_4209;
+    wire [2:0] tmp_7339 = tmp_7338[2:0];
+    wire [2:0] tmp_7340 = tmp_7336 ? 3'h0 : tmp_7339;
+    wire [4:0] tmp_7342 = tmp_3134 + tmp_4424;
+    wire [3:0] tmp_7343 = tmp_7342[3:0];
+    wire [3:0] tmp_7344 = dsi2_winfo_fetch ? dsi2_winfo_count : tmp_7343;
+    wire signed [4:0] tmp_7345 = tmp_3134;
+    wire signed [4:0] tmp_7346 = tmp_7345 - tmp_6297;
+    wire [3:0] tmp_7347 = tmp_7346[3:0];
+    wire [3:0] tmp_7348 = dsi2_winfo_fetch ? tmp_7347 : dsi2_winfo_count;
+    wire [3:0] tmp_7349 = dsi2_winfo_push ? tmp_7344 : tmp_7348;
+    wire tmp_7350 = ~tmp_3148;
+    wire tmp_7351 = dsi2_winfo_out_valid & tmp_7350;
+    wire tmp_7352 = dsi2_winfo_fetch | tmp_7351;
+    wire tmp_7354 = dsi2_binfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_7355 = {1'b0, dsi2_binfo_wr_ptr};
+    wire [3:0] tmp_7356 = tmp_7355 + tmp_4209;
+    wire [2:0] tmp_7357 = tmp_7356[2:0];
+    wire [2:0] tmp_7358 = tmp_7354 ? 3'h0 : tmp_7357;
+    wire tmp_7361 = dsi2_binfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_7362 = {1'b0, dsi2_binfo_rd_ptr};
+    wire [3:0] tmp_7363 = tmp_7362 + tmp_4209;
+    wire [2:0] tmp_7364 = tmp_7363[2:0];
+    wire [2:0] tmp_7365 = tmp_7361 ? 3'h0 : tmp_7364;
+    wire [4:0] tmp_7367 = tmp_3152 + tmp_4424;
+    wire [3:0] tmp_7368 = tmp_7367[3:0];
+    wire [3:0] tmp_7369 = dsi2_binfo_fetch ? dsi2_binfo_count : tmp_7368;
+    wire signed [4:0] tmp_7370 = tmp_3152;
+    wire signed [4:0] tmp_7371 = tmp_7370 - tmp_6297;
+    wire [3:0] tmp_7372 = tmp_7371[3:0];
+    wire [3:0] tmp_7373 = dsi2_binfo_fetch ? tmp_7372 : dsi2_binfo_count;
+    wire [3:0] tmp_7374 = dsi2_binfo_push ? tmp_7369 : tmp_7373;
+    wire tmp_7375 = ~tmp_3166;
+    wire tmp_7376 = dsi2_binfo_out_valid & tmp_7375;
+    wire tmp_7377 = dsi2_binfo_fetch | tmp_7376;
+    wire tmp_7378 = dsi2_wdata_valid & dsi2_to_w_ready;
+    wire [4:0] tmp_7379 = {1'b0, dsi2_wbeat};
+    wire [4:0] tmp_7380 = tmp_7379 + tmp_4424;
+    wire [3:0] tmp_7381 = tmp_7380[3:0];
+    wire [3:0] tmp_7382 = dsi2_wlast ? 4'h0 : tmp_7381;
+    wire [3:0] tmp_7383 = tmp_7378 ? tmp_7382 : dsi2_wbeat;
+    wire tmp_7384 = ~dsi2_w_valid;
+    wire tmp_7386 = dsi2_w_valid & dsi2_w_out_ready;
+    wire tmp_7387 = tmp_7384 | tmp_7386;
+    wire tmp_7388 = dsi2_w_skid_valid & tmp_7387;
+    wire tmp_7390 = dsi2_w_push & tmp_7387;
+    wire tmp_7391 = tmp_7388 | tmp_7390;
+    wire tmp_7392 = ~tmp_7386;
+    wire tmp_7393 = dsi2_w_valid & tmp_7392;
+    wire tmp_7394 = tmp_7391 ? 1'h1 : tmp_7393;
+    wire tmp_7395 = ~tmp_7387;
+    wire tmp_7396 = dsi2_w_push & tmp_7395;
+    wire tmp_7397 = dsi2_w_skid_valid | tmp_7396;
+    wire tmp_7398 = tmp_7388 ? 1'h0 : tmp_7397;
+    wire [63:0] tmp_7401 = tmp_7388 ? dsi2_w_skid_data : vr2_wd_data;
+    wire [7:0] tmp_7403 = tmp_7388 ? dsi2_w_skid_strb : 8'hff;
+    wire tmp_7405 = tmp_7388 ? dsi2_w_skid_last : dsi2_wlast;
+    wire tmp_7406 = ~dsi2_b_valid;
+    wire tmp_7408 = dsi2_b_valid & dsi2_b_out_ready;
+    wire tmp_7409 = tmp_7406 | tmp_7408;
+    wire tmp_7410 = dsi2_b_skid_valid & tmp_7409;
+    wire tmp_7412 = dsi2_b_push & tmp_7409;
+    wire tmp_7413 = tmp_7410 | tmp_7412;
+    wire tmp_7414 = ~tmp_7408;
+    wire tmp_7415 = dsi2_b_valid & tmp_7414;
+    wire tmp_7416 = tmp_7413 ? 1'h1 : tmp_7415;
+    wire tmp_7417 = ~tmp_7409;
+    wire tmp_7418 = dsi2_b_push & tmp_7417;
+    wire tmp_7419 = dsi2_b_skid_valid | tmp_7418;
+    wire tmp_7420 = tmp_7410 ? 1'h0 : tmp_7419;
+    wire [1:0] tmp_7423 = tmp_7410 ? dsi2_b_skid_resp : m_axi_dsi2_bresp;
+    wire tmp_7424 = dsi2_b_both & tmp_3197;
+    wire tmp_7427 = dsi2_b_resp != 2'h0;
+    wire tmp_7428 = dsi2_werr | tmp_7427;
+    wire tmp_7429 = dsi2_binfo_rdata ? 1'h0 : tmp_7428;
+    wire tmp_7430 = tmp_7424 ? tmp_7429 : dsi2_werr;
+    wire [2:0] tmp_7431 = {1'b0, vr2_beat};
+    wire [2:0] tmp_7432 = tmp_7431 + tmp_3963;
+    wire [1:0] tmp_7433 = tmp_7432[1:0];
+    wire [1:0] tmp_7434 = tmp_3265 ? 2'h0 : tmp_7433;
+    wire [1:0] tmp_7435 = vr2_rd_fire ? tmp_7434 : vr2_beat;
+    wire tmp_7436 = tmp_3307 & vr2_wfork_out0_ready;
+    wire tmp_7437 = vr2_wfork_taken0 | tmp_7436;
+    wire tmp_7438 = vr2_wfork_in_ready ? 1'h0 : tmp_7437;
+    wire tmp_7439 = tmp_3283 & vr2_wfork_out1_ready;
+    wire tmp_7440 = vr2_wfork_taken1 | tmp_7439;
+    wire tmp_7441 = vr2_wfork_in_ready ? 1'h0 : tmp_7440;
+    wire tmp_7442 = tmp_3705 & vr3_clr_active;
+    wire tmp_7444 = vr3_clr_resps == 32'h1;
+    wire tmp_7445 = tmp_7444 ? 1'h0 : vr3_clr_active;
+    wire tmp_7446 = tmp_7442 ? tmp_7445 : vr3_clr_active;
+    wire tmp_7447 = vu_clear_taken ? 1'h1 : tmp_7446;
+    wire tmp_7448 = tmp_3671 & vr3_wreq_ready;
+    wire [32:0] tmp_7449 = {1'b0, vr3_clr_reqs};
+    wire signed [32:0] tmp_7450 = tmp_7449;
+    wire signed [32:0] tmp_7451 = tmp_7450 - tmp_6016;
+    wire [31:0] tmp_7452 = tmp_7451[31:0];
+    wire [31:0] tmp_7453 = tmp_7448 ? tmp_7452 : vr3_clr_reqs;
+    wire [31:0] tmp_7454 = vu_clear_taken ? 32'h41eb : tmp_7453;
+    wire tmp_7455 = tmp_3696 & vr3_wd_ready;
+    wire [32:0] tmp_7456 = {1'b0, vr3_clr_beats};
     wire signed [32:0] tmp_7457 = tmp_7456;
-    wire signed [32:0] tmp_7458 = tmp_7457 - tmp_6010;
+    wire signed [32:0] tmp_7458 = tmp_7457 - tmp_6016;
     wire [31:0] tmp_7459 = tmp_7458[31:0];
-    wire [31:0] tmp_7460 = tmp_7436 ? tmp_7459 : vr3_clr_resps;
-    wire [31:0] tmp_7461 = vu_clear_taken ? 32'h41eb : tmp_7460;
-    wire [32:0] tmp_7463 = 33'h180;
-    wire [32:0] tmp_7464 = tmp_6030 + tmp_7463;
+    wire [31:0] tmp_7460 = tmp_7455 ? tmp_7459 : vr3_clr_beats;
+    wire [31:0] tmp_7461 = vu_clear_taken ? 32'h41eb0 : tmp_7460;
+    wire [32:0] tmp_7462 = {1'b0, vr3_clr_resps};
+    wire signed [32:0] tmp_7463 = tmp_7462;
+    wire signed [32:0] tmp_7464 = tmp_7463 - tmp_6016;
     wire [31:0] tmp_7465 = tmp_7464[31:0];
-    wire [32:0] tmp_7466 = {1'b0, vr3_clr_addr};
-    wire [32:0] tmp_7467 = tmp_7466 + tmp_6036;
-    wire [31:0] tmp_7468 = tmp_7467[31:0];
-    wire [31:0] tmp_7469 = tmp_7442 ? tmp_7468 : vr3_clr_addr;
-    wire [31:0] tmp_7470 = vu_clear_taken ? tmp_7465 : tmp_7469;
-    wire tmp_7472 = vr3_wresp_fire & tmp_3403;
-    wire [4:0] tmp_7474 = {1'b0, vr3_head};
-    wire [4:0] tmp_7475 = tmp_7474 + tmp_4418;
-    wire [3:0] tmp_7476 = tmp_7475[3:0];
-    wire [3:0] tmp_7477 = tmp_7472 ? tmp_7476 : vr3_head;
-    wire [4:0] tmp_7480 = {1'b0, vr3_tail};
-    wire [4:0] tmp_7481 = tmp_7480 + tmp_4418;
-    wire [3:0] tmp_7482 = tmp_7481[3:0];
-    wire [3:0] tmp_7483 = vr3_issued ? tmp_7482 : vr3_tail;
-    wire [5:0] tmp_7484 = {1'b0, vr3_count};
-    wire tmp_7485 = vr3_issued ? 1'h1 : 1'h0;
-    wire [5:0] tmp_7486 = {{5{1'b0}}, tmp_7485};
-    wire [5:0] tmp_7487 = tmp_7484 + tmp_7486;
-    wire [6:0] tmp_7488 = {1'b0, tmp_7487};
-    wire signed [6:0] tmp_7489 = tmp_7488;
-    wire tmp_7490 = tmp_7472 ? 1'h1 : 1'h0;
-    wire [6:0] tmp_7491 = {{6{1'b0}}, tmp_7490};
-    wire signed [6:0] tmp_7492 = tmp_7491;
-    wire signed [6:0] tmp_7493 = tmp_7489 - tmp_7492;
-    wire [4:0] tmp_7494 = tmp_7493[4:0];
-    wire tmp_7495 = vr3_tail == 4'h0;
-    wire tmp_7496 = vr3_issued & tmp_7495;
-    wire tmp_7497 = vr3_head == 4'h0;
-    wire tmp_7498 = tmp_7472 & tmp_7497;
-    wire [18:0] tmp_7499 = tmp_7498 ? vr3_wblk_0 : vr3_wblk_0;
-    wire [18:0] tmp_7500 = tmp_7496 ? tmp_3318 : tmp_7499;
-    wire tmp_7501 = tmp_7498 ? 1'h0 : vr3_wv_0;
-    wire tmp_7502 = tmp_7496 ? 1'h1 : tmp_7501;
-    wire tmp_7503 = vr3_tail == 4'h1;
-    wire tmp_7504 = vr3_issued & tmp_7503;
-    wire tmp_7505 = vr3_head == 4'h1;
-    wire tmp_7506 = tmp_7472 & tmp_7505;
-    wire [18:0] tmp_7507 = tmp_7506 ? vr3_wblk_1 : vr3_wblk_1;
-    wire [18:0] tmp_7508 = tmp_7504 ? tmp_3318 : tmp_7507;
-    wire tmp_7509 = tmp_7506 ? 1'h0 : vr3_wv_1;
-    wire tmp_7510 = tmp_7504 ? 1'h1 : tmp_7509;
-    wire tmp_7511 = vr3_tail == 4'h2;
-    wire tmp_7512 = vr3_issued & tmp_7511;
-    wire tmp_7513 = vr3_head == 4'h2;
-    wire tmp_7514 = tmp_7472 & tmp_7513;
-    wire [18:0] tmp_7515 = tmp_7514 ? vr3_wblk_2 : vr3_wblk_2;
-    wire [18:0] tmp_7516 = tmp_7512 ? tmp_3318 : tmp_7515;
-    wire tmp_7517 = tmp_7514 ? 1'h0 : vr3_wv_2;
-    wire tmp_7518 = tmp_7512 ? 1'h1 : tmp_7517;
-    wire tmp_7519 = vr3_tail == 4'h3;
-    wire tmp_7520 = vr3_issued & tmp_7519;
-    wire tmp_7521 = vr3_head == 4'h3;
-    wire tmp_7522 = tmp_7472 & tmp_7521;
-    wire [18:0] tmp_7523 = tmp_7522 ? vr3_wblk_3 : vr3_wblk_3;
-    wire [18:0] tmp_7524 = tmp_7520 ? tmp_3318 : tmp_7523;
-    wire tmp_7525 = tmp_7522 ? 1'h0 : vr3_wv_3;
-    wire tmp_7526 = tmp_7520 ? 1'h1 : tmp_7525;
-    wire tmp_7527 = vr3_tail == 4'h4;
-    wire tmp_7528 = vr3_issued & tmp_7527;
-    wire tmp_7529 = vr3_head == 4'h4;
-    wire tmp_7530 = tmp_7472 & tmp_7529;
-    wire [18:0] tmp_7531 = tmp_7530 ? vr3_wblk_4 : vr3_wblk_4;
-    wire [18:0] tmp_7532 = tmp_7528 ? tmp_3318 : tmp_7531;
-    wire tmp_7533 = tmp_7530 ? 1'h0 : vr3_wv_4;
-    wire tmp_7534 = tmp_7528 ? 1'h1 : tmp_7533;
-    wire tmp_7535 = vr3_tail == 4'h5;
-    wire tmp_7536 = vr3_issued & tmp_7535;
-    wire tmp_7537 = vr3_head == 4'h5;
-    wire tmp_7538 = tmp_7472 & tmp_7537;
-    wire [18:0] tmp_7539 = tmp_7538 ? vr3_wblk_5 : vr3_wblk_5;
-    wire [18:0] tmp_7540 = tmp_7536 ? tmp_3318 : tmp_7539;
-    wire tmp_7541 = tmp_7538 ? 1'h0 : vr3_wv_5;
-    wire tmp_7542 = tmp_7536 ? 1'h1 : tmp_7541;
-    wire tmp_7543 = vr3_tail == 4'h6;
-    wire tmp_7544 = vr3_issued & tmp_7543;
-    wire tmp_7545 = vr3_head == 4'h6;
-    wire tmp_7546 = tmp_7472 & tmp_7545;
-    wire [18:0] tmp_7547 = tmp_7546 ? vr3_wblk_6 : vr3_wblk_6;
-    wire [18:0] tmp_7548 = tmp_7544 ? tmp_3318 : tmp_7547;
-    wire tmp_7549 = tmp_7546 ? 1'h0 : vr3_wv_6;
-    wire tmp_7550 = tmp_7544 ? 1'h1 : tmp_7549;
-    wire tmp_7551 = vr3_tail == 4'h7;
-    wire tmp_7552 = vr3_issued & tmp_7551;
-    wire tmp_7553 = vr3_head == 4'h7;
-    wire tmp_7554 = tmp_7472 & tmp_7553;
-    wire [18:0] tmp_7555 = tmp_7554 ? vr3_wblk_7 : vr3_wblk_7;
-    wire [18:0] tmp_7556 = tmp_7552 ? tmp_3318 : tmp_7555;
-    wire tmp_7557 = tmp_7554 ? 1'h0 : vr3_wv_7;
-    wire tmp_7558 = tmp_7552 ? 1'h1 : tmp_7557;
-    wire tmp_7559 = vr3_tail == 4'h8;
-    wire tmp_7560 = vr3_issued & tmp_7559;
-    wire tmp_7561 = vr3_head == 4'h8;
-    wire tmp_7562 = tmp_7472 & tmp_7561;
-    wire [18:0] tmp_7563 = tmp_7562 ? vr3_wblk_8 : vr3_wblk_8;
-    wire [18:0] tmp_7564 = tmp_7560 ? tmp_3318 : tmp_7563;
-    wire tmp_7565 = tmp_7562 ? 1'h0 : vr3_wv_8;
-    wire tmp_7566 = tmp_7560 ? 1'h1 : tmp_7565;
-    wire tmp_7567 = vr3_tail == 4'h9;
-    wire tmp_7568 = vr3_issued & tmp_7567;
-    wire tmp_7569 = vr3_head == 4'h9;
-    wire tmp_7570 = tmp_7472 & tmp_7569;
-    wire [18:0] tmp_7571 = tmp_7570 ? vr3_wblk_9 : vr3_wblk_9;
-    wire [18:0] tmp_7572 = tmp_7568 ? tmp_3318 : tmp_7571;
-    wire tmp_7573 = tmp_7570 ? 1'h0 : vr3_wv_9;
-    wire tmp_7574 = tmp_7568 ? 1'h1 : tmp_7573;
-    wire tmp_7575 = vr3_tail == 4'ha;
-    wire tmp_7576 = vr3_issued & tmp_7575;
-    wire tmp_7577 = vr3_head == 4'ha;
-    wire tmp_7578 = tmp_7472 & tmp_7577;
-    wire [18:0] tmp_7579 = tmp_7578 ? vr3_wblk_10 : vr3_wblk_10;
-    wire [18:0] tmp_7580 = tmp_7576 ? tmp_3318 : tmp_7579;
-    wire tmp_7581 = tmp_7578 ? 1'h0 : vr3_wv_10;
-    wire tmp_7582 = tmp_7576 ? 1'h1 : tmp_7581;
-    wire tmp_7583 = vr3_tail == 4'hb;
-    wire tmp_7584 = vr3_issued & tmp_7583;
-    wire tmp_7585 = vr3_head == 4'hb;
-    wire tmp_7586 = tmp_7472 & tmp_7585;
-    wire [18:0] tmp_7587 = tmp_7586 ? vr3_wblk_11 : vr3_wblk_11;
-    wire [18:0] tmp_7588 = tmp_7584 ? tmp_3318 : tmp_7587;
-    wire tmp_7589 = tmp_7586 ? 1'h0 : vr3_wv_11;
-    wire tmp_7590 = tmp_7584 ? 1'h1 : tmp_7589;
-    wire tmp_7591 = vr3_tail == 4'hc;
-    wire tmp_7592 = vr3_issued & tmp_7591;
-    wire tmp_7593 = vr3_head == 4'hc;
-    wire tmp_7594 = tmp_7472 & tmp_7593;
-    wire [18:0] tmp_7595 = tmp_7594 ? vr3_wblk_12 : vr3_wblk_12;
-    wire [18:0] tmp_7596 = tmp_7592 ? tmp_3318 : tmp_7595;
-    wire tmp_7597 = tmp_7594 ? 1'h0 : vr3_wv_12;
-    wire tmp_7598 = tmp_7592 ? 1'h1 : tmp_7597;
-    wire tmp_7599 = vr3_tail == 4'hd;
-    wire tmp_7600 = vr3_issued & tmp_7599;
-    wire tmp_7601 = vr3_head == 4'hd;
-    wire tmp_7602 = tmp_7472 & tmp_7601;
-    wire [18:0] tmp_7603 = tmp_7602 ? vr3_wblk_13 : vr3_wblk_13;
-    wire [18:0] tmp_7604 = tmp_7600 ? tmp_3318 : tmp_7603;
-    wire tmp_7605 = tmp_7602 ? 1'h0 : vr3_wv_13;
-    wire tmp_7606 = tmp_7600 ? 1'h1 : tmp_7605;
-    wire tmp_7607 = vr3_tail == 4'he;
-    wire tmp_7608 = vr3_issued & tmp_7607;
-    wire tmp_7609 = vr3_head == 4'he;
-    wire tmp_7610 = tmp_7472 & tmp_7609;
-    wire [18:0] tmp_7611 = tmp_7610 ? vr3_wblk_14 : vr3_wblk_14;
-    wire [18:0] tmp_7612 = tmp_7608 ? tmp_3318 : tmp_7611;
-    wire tmp_7613 = tmp_7610 ? 1'h0 : vr3_wv_14;
-    wire tmp_7614 = tmp_7608 ? 1'h1 : tmp_7613;
-    wire tmp_7615 = vr3_tail == 4'hf;
-    wire tmp_7616 = vr3_issued & tmp_7615;
-    wire tmp_7617 = vr3_head == 4'hf;
-    wire tmp_7618 = tmp_7472 & tmp_7617;
-    wire [18:0] tmp_7619 = tmp_7618 ? vr3_wblk_15 : vr3_wblk_15;
-    wire [18:0] tmp_7620 = tmp_7616 ? tmp_3318 : tmp_7619;
-    wire tmp_7621 = tmp_7618 ? 1'h0 : vr3_wv_15;
-    wire tmp_7622 = tmp_7616 ? 1'h1 : tmp_7621;
-    wire tmp_7623 = ~vr3_fork_taken0;
-    wire tmp_7624 = vr3_issue_valid & tmp_7623;
-    wire tmp_7625 = tmp_7624 & vr3_fork_out0_ready;
-    wire tmp_7626 = vr3_fork_taken0 | tmp_7625;
-    wire tmp_7627 = vr3_fork_in_ready ? 1'h0 : tmp_7626;
-    wire tmp_7628 = tmp_3429 & vr3_fork_out1_ready;
-    wire tmp_7629 = vr3_fork_taken1 | tmp_7628;
-    wire tmp_7630 = vr3_fork_in_ready ? 1'h0 : tmp_7629;
-    wire tmp_7632 = vr3_pend_wr_ptr == 4'hf;
-    wire [4:0] tmp_7633 = {1'b0, vr3_pend_wr_ptr};
-    wire [4:0] tmp_7634 = tmp_7633 + tmp_4418;
-    wire [3:0] tmp_7635 = tmp_7634[3:0];
-    wire [3:0] tmp_7636 = tmp_7632 ? 4'h0 : tmp_7635;
-    wire tmp_7639 = vr3_pend_rd_ptr == 4'hf;
-    wire [4:0] tmp_7640 = {1'b0, vr3_pend_rd_ptr};
-    wire [4:0] tmp_7641 = tmp_7640 + tmp_4418;
-    wire [3:0] tmp_7642 = tmp_7641[3:0];
-    wire [3:0] tmp_7643 = tmp_7639 ? 4'h0 : tmp_7642;
-    wire [5:0] tmp_7645 = tmp_3421 + tmp_4235;
-    wire [4:0] tmp_7646 = tmp_7645[4:0];
-    wire [4:0] tmp_7647 = vr3_pend_fetch ? vr3_pend_count : tmp_7646;
-    wire signed [5:0] tmp_7648 = tmp_3421;
-    wire signed [5:0] tmp_7649 = tmp_7648 - tmp_4434;
-    wire [4:0] tmp_7650 = tmp_7649[4:0];
-    wire [4:0] tmp_7651 = vr3_pend_fetch ? tmp_7650 : vr3_pend_count;
-    wire [4:0] tmp_7652 = vr3_pend_push ? tmp_7647 : tmp_7651;
-    wire tmp_7653 = ~tmp_3437;
-    wire tmp_7654 = vr3_pend_out_valid & tmp_7653;
-    wire tmp_7655 = vr3_pend_fetch | tmp_7654;
-    wire tmp_7656 = tmp_7624 & dsi3_rd_req_ready;
-    wire tmp_7657 = ~tmp_3461;
-    wire tmp_7658 = dsi3_rd_busy & tmp_7657;
-    wire tmp_7659 = tmp_7656 ? 1'h1 : tmp_7658;
-    wire [27:0] tmp_7660 = {{9{1'b0}}, tmp_3318};
-    wire [27:0] tmp_7661 = tmp_2503 + tmp_7660;
-    wire [26:0] tmp_7662 = tmp_7661[26:0];
-    wire [31:0] tmp_7663 = {tmp_7662, 5'h0};
-    wire [28:0] tmp_7664 = tmp_7663[31:3];
-    wire [31:0] tmp_7665 = {tmp_7664, 3'h0};
-    wire [32:0] tmp_7666 = {1'b0, dsi3_rd_addr};
-    wire [4:0] tmp_7667 = {1'b0, dsi3_rd_len};
-    wire [4:0] tmp_7668 = tmp_7667 + tmp_4418;
-    wire [7:0] tmp_7669 = {tmp_7668, 3'h0};
-    wire [32:0] tmp_7670 = {{25{1'b0}}, tmp_7669};
-    wire [32:0] tmp_7671 = tmp_7666 + tmp_7670;
-    wire [31:0] tmp_7672 = tmp_7671[31:0];
-    wire [31:0] tmp_7673 = dsi3_rd_valid ? tmp_7672 : dsi3_rd_addr;
-    wire [31:0] tmp_7674 = tmp_7656 ? tmp_7665 : tmp_7673;
-    wire [5:0] tmp_7675 = {{2{1'b0}}, dsi3_rd_rem};
-    wire signed [5:0] tmp_7676 = tmp_7675;
-    wire [5:0] tmp_7677 = {1'b0, tmp_7668};
-    wire signed [5:0] tmp_7678 = tmp_7677;
-    wire signed [5:0] tmp_7679 = tmp_7676 - tmp_7678;
-    wire [3:0] tmp_7680 = tmp_7679[3:0];
-    wire [3:0] tmp_7681 = dsi3_rd_valid ? tmp_7680 : dsi3_rd_rem;
-    wire [3:0] tmp_7682 = tmp_7656 ? 4'h3 : tmp_7681;
-    wire tmp_7683 = ~dsi3_ar_valid;
-    wire tmp_7685 = dsi3_ar_valid & dsi3_ar_out_ready;
-    wire tmp_7686 = tmp_7683 | tmp_7685;
-    wire tmp_7687 = dsi3_ar_skid_valid & tmp_7686;
-    wire tmp_7689 = dsi3_ar_push & tmp_7686;
-    wire tmp_7690 = tmp_7687 | tmp_7689;
-    wire tmp_7691 = ~tmp_7685;
-    wire tmp_7692 = dsi3_ar_valid & tmp_7691;
-    wire tmp_7693 = tmp_7690 ? 1'h1 : tmp_7692;
-    wire tmp_7694 = ~tmp_7686;
-    wire tmp_7695 = dsi3_ar_push & tmp_7694;
-    wire tmp_7696 = dsi3_ar_skid_valid | tmp_7695;
-    wire tmp_7697 = tmp_7687 ? 1'h0 : tmp_7696;
-    wire [31:0] tmp_7699 = tmp_7687 ? dsi3_ar_skid_addr : dsi3_rd_addr;
-    wire [7:0] tmp_7701 = {{4{1'b0}}, dsi3_rd_len};
-    wire [7:0] tmp_7702 = tmp_7687 ? dsi3_ar_skid_len : tmp_7701;
-    wire tmp_7704 = dsi3_rinfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_7705 = {1'b0, dsi3_rinfo_wr_ptr};
-    wire [3:0] tmp_7706 = tmp_7705 + tmp_4203;
-    wire [2:0] tmp_7707 = tmp_7706[2:0];
-    wire [2:0] tmp_7708 = tmp_7704 ? 3'h0 : tmp_7707;
-    wire tmp_7711 = dsi3_rinfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_7712 = {1'b0, dsi3_rinfo_rd_ptr};
-    wire [3:0] tmp_7713 = tmp_7712 + tmp_4203;
-    wire [2:0] tmp_7714 = tmp_7713[2:0];
-    wire [2:0] tmp_7715 = tmp_7711 ? 3'h0 : tmp_7714;
-    wire [4:0] tmp_7717 = tmp_3468 + tmp_4418;
-    wire [3:0] tmp_7718 = tmp_7717[3:0];
-    wire [3:0] tmp_7719 = dsi3_rinfo_fetch ? dsi3_rinfo_count : tmp_7718;
-    wire signed [4:0] tmp_7720 = tmp_3468;
-    wire signed [4:0] tmp_7721 = tmp_7720 - tmp_6291;
-    wire [3:0] tmp_7722 = tmp_7721[3:0];
-    wire [3:0] tmp_7723 = dsi3_rinfo_fetch ? tmp_7722 : dsi3_rinfo_count;
-    wire [3:0] tmp_7724 = dsi3_rinfo_push ? tmp_7719 : tmp_7723;
-    wire tmp_7725 = ~tmp_3482;
-    wire tmp_7726 = dsi3_rinfo_out_valid & tmp_7725;
-    wire tmp_7727 = dsi3_rinfo_fetch | tmp_7726;
-    wire tmp_7728 = ~dsi3_r_valid;
-    wire tmp_7730 = dsi3_r_valid & dsi3_r_out_ready;
-    wire tmp_7731 = tmp_7728 | tmp_7730;
-    wire tmp_7732 = dsi3_r_skid_valid & tmp_7731;
-    wire tmp_7734 = dsi3_r_push & tmp_7731;
-    wire tmp_7735 = tmp_7732 | tmp_7734;
-    wire tmp_7736 = ~tmp_7730;
-    wire tmp_7737 = dsi3_r_valid & tmp_7736;
-    wire tmp_7738 = tmp_7735 ? 1'h1 : tmp_7737;
-    wire tmp_7739 = ~tmp_7731;
-    wire tmp_7740 = dsi3_r_push & tmp_7739;
-    wire tmp_7741 = dsi3_r_skid_valid | tmp_7740;
-    wire tmp_7742 = tmp_7732 ? 1'h0 : tmp_7741;
-    wire [63:0] tmp_7745 = tmp_7732 ? dsi3_r_skid_data : m_axi_dsi3_rdata;
-    wire [1:0] tmp_7748 = tmp_7732 ? dsi3_r_skid_resp : m_axi_dsi3_rresp;
-    wire tmp_7751 = tmp_7732 ? dsi3_r_skid_last : m_axi_dsi3_rlast;
-    wire tmp_7753 = vr3_wreq_valid & dsi3_wr_req_ready;
-    wire tmp_7754 = ~tmp_3518;
-    wire tmp_7755 = dsi3_wr_busy & tmp_7754;
-    wire tmp_7756 = tmp_7753 ? 1'h1 : tmp_7755;
-    wire [28:0] tmp_7758 = vr3_wreq_addr[31:3];
-    wire [31:0] tmp_7759 = {tmp_7758, 3'h0};
-    wire [32:0] tmp_7760 = {1'b0, dsi3_wr_addr};
-    wire [4:0] tmp_7761 = {1'b0, dsi3_wr_len};
-    wire [4:0] tmp_7762 = tmp_7761 + tmp_4418;
-    wire [7:0] tmp_7763 = {tmp_7762, 3'h0};
-    wire [32:0] tmp_7764 = {{25{1'b0}}, tmp_7763};
-    wire [32:0] tmp_7765 = tmp_7760 + tmp_7764;
-    wire [31:0] tmp_7766 = tmp_7765[31:0];
-    wire [31:0] tmp_7767 = dsi3_wr_valid ? tmp_7766 : dsi3_wr_addr;
-    wire [31:0] tmp_7768 = tmp_7753 ? tmp_7759 : tmp_7767;
-    wire [5:0] tmp_7770 = {{2{1'b0}}, dsi3_wr_rem};
-    wire signed [5:0] tmp_7771 = tmp_7770;
-    wire [5:0] tmp_7772 = {1'b0, tmp_7762};
-    wire signed [5:0] tmp_7773 = tmp_7772;
-    wire signed [5:0] tmp_7774 = tmp_7771 - tmp_7773;
-    wire [3:0] tmp_7775 = tmp_7774[3:0];
-    wire [3:0] tmp_7776 = dsi3_wr_valid ? tmp_7775 : dsi3_wr_rem;
-    wire [3:0] tmp_7777 = tmp_7753 ? vr3_wreq_len : tmp_7776;
-    wire tmp_7778 = ~dsi3_aw_valid;
-    wire tmp_7780 = dsi3_aw_valid & dsi3_aw_out_ready;
-    wire tmp_7781 = tmp_7778 | tmp_7780;
-    wire tmp_7782 = dsi3_aw_skid_valid & tmp_7781;
-    wire tmp_7784 = dsi3_aw_push & tmp_7781;
-    wire tmp_7785 = tmp_7782 | tmp_7784;
-    wire tmp_7786 = ~tmp_7780;
-    wire tmp_7787 = dsi3_aw_valid & tmp_7786;
-    wire tmp_7788 = tmp_7785 ? 1'h1 : tmp_7787;
-    wire tmp_7789 = ~tmp_7781;
-    wire tmp_7790 = dsi3_aw_push & tmp_7789;
-    wire tmp_7791 = dsi3_aw_skid_valid | tmp_7790;
-    wire tmp_7792 = tmp_7782 ? 1'h0 : tmp_7791;
-    wire [31:0] tmp_7794 = tmp_7782 ? dsi3_aw_skid_addr : dsi3_wr_addr;
-    wire [7:0] tmp_7796 = {{4{1'b0}}, dsi3_wr_len};
-    wire [7:0] tmp_7797 = tmp_7782 ? dsi3_aw_skid_len : tmp_7796;
-    wire tmp_7799 = dsi3_winfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_7800 = {1'b0, dsi3_winfo_wr_ptr};
-    wire [3:0] tmp_7801 = tmp_7800 + tmp_4203;
-    wire [2:0] tmp_7802 = tmp_7801[2:0];
-    wire [2:0] tmp_7803 = tmp_7799 ? 3'h0 : tmp_7802;
-    wire tmp_7806 = dsi3_winfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_7807 = {1'b0, dsi3_winfo_rd_ptr};
-    wire [3:0] tmp_7808 = tmp_7807 + tmp_4203;
-    wire [2:0] tmp_7809 = tmp_7808[2:0];
-    wire [2:0] tmp_7810 = tmp_7806 ? 3'h0 : tmp_7809;
-    wire [4:0] tmp_7812 = tmp_3525 + tmp_4418;
-    wire [3:0] tmp_7813 = tmp_7812[3:0];
-    wire [3:0] tmp_7814 = dsi3_winfo_fetch ? dsi3_winfo_count : tmp_7813;
-    wire signed [4:0] tmp_7815 = tmp_3525;
-    wire signed [4:0] tmp_7816 = tmp_7815 - tmp_6291;
-    wire [3:0] tmp_7817 = tmp_7816[3:0];
-    wire [3:0] tmp_7818 = dsi3_winfo_fetch ? tmp_7817 : dsi3_winfo_count;
-    wire [3:0] tmp_7819 = dsi3_winfo_push ? tmp_7814 : tmp_7818;
-    wire tmp_7820 = ~tmp_3539;
-    wire tmp_7821 = dsi3_winfo_out_valid & tmp_7820;
-    wire tmp_7822 = dsi3_winfo_fetch | tmp_7821;
-    wire tmp_7824 = dsi3_binfo_wr_ptr == 3'h7;
-    wire [3:0] tmp_7825 = {1'b0, dsi3_binfo_wr_ptr};
-    wire [3:0] tmp_7826 = tmp_7825 + tmp_4203;
-    wire [2:0] tmp_7827 = tmp_7826[2:0];
-    wire [2:0] tmp_7828 = tmp_7824 ? 3'h0 : tmp_7827;
-    wire tmp_7831 = dsi3_binfo_rd_ptr == 3'h7;
-    wire [3:0] tmp_7832 = {1'b0, dsi3_binfo_rd_ptr};
-    wire [3:0] tmp_7833 = tmp_7832 + tmp_4203;
-    wire [2:0] tmp_7834 = tmp_7833[2:0];
-    wire [2:0] tmp_7835 = tmp_7831 ? 3'h0 : tmp_7834;
-    wire [4:0] tmp_7837 = tmp_3543 + tmp_4418;
-    wire [3:0] tmp_7838 = tmp_7837[3:0];
-    wire [3:0] tmp_7839 = dsi3_binfo_fetch ? dsi3_binfo_count : tmp_7838;
-    wire signed [4:0] tmp_7840 = tmp_3543;
-    wire signed [4:0] tmp_7841 = tmp_7840 - tmp_6291;
-    wire [3:0] tmp_7842 = tmp_7841[3:0];
-    wire [3:0] tmp_7843 = dsi3_binfo_fetch ? tmp_7842 : dsi3_binfo_count;
-    wire [3:0] tmp_7844 = dsi3_binfo_push ? tmp_7839 : tmp_7843;
-    wire tmp_7845 = ~tmp_3557;
-    wire tmp_7846 = dsi3_binfo_out_valid & tmp_7845;
-    wire tmp_7847 = dsi3_binfo_fetch | tmp_7846;
-    wire tmp_7848 = dsi3_wdata_valid & dsi3_to_w_ready;
-    wire [4:0] tmp_7849 = {1'b0, dsi3_wbeat};
-    wire [4:0] tmp_7850 = tmp_7849 + tmp_4418;
-    wire [3:0] tmp_7851 = tmp_7850[3:0];
-    wire [3:0] tmp_7852 = dsi3_wlast ? 4'h0 : tmp_7851;
-    wire [3:0] tmp_7853 = tmp_7848 ? tmp_7852 : dsi3_wbeat;
-    wire tmp_7854 = ~dsi3_w_valid;
-    wire tmp_7856 = dsi3_w_valid & dsi3_w_out_ready;
-    wire tmp_7857 = tmp_7854 | tmp_7856;
-    wire tmp_7858 = dsi3_w_skid_valid & tmp_7857;
-    wire tmp_7860 = dsi3_w_push & tmp_7857;
-    wire tmp_7861 = tmp_7858 | tmp_7860;
-    wire tmp_7862 = ~tmp_7856;
-    wire tmp_7863 = dsi3_w_valid & tmp_7862;
-    wire tmp_7864 = tmp_7861 ? 1'h1 : tmp_7863;
-    wire tmp_7865 = ~tmp_7857;
-    wire tmp_7866 = dsi3_w_push & tmp_7865;
-    wire tmp_7867 = dsi3_w_skid_valid | tmp_7866;
-    wire tmp_7868 = tmp_7858 ? 1'h0 : tmp_7867;
-    wire [63:0] tmp_7871 = tmp_7858 ? dsi3_w_skid_data : vr3_wd_data;
-    wire [7:0] tmp_7873 = tmp_7858 ? dsi3_w_skid_strb : 8'hff;
-    wire tmp_7875 = tmp_7858 ? dsi3_w_skid_last : dsi3_wlast;
-    wire tmp_7876 = ~dsi3_b_valid;
-    wire tmp_7878 = dsi3_b_valid & dsi3_b_out_ready;
-    wire tmp_7879 = tmp_7876 | tmp_7878;
-    wire tmp_7880 = dsi3_b_skid_valid & tmp_7879;
-    wire tmp_7882 = dsi3_b_push & tmp_7879;
-    wire tmp_7883 = tmp_7880 | tmp_7882;
-    wire tmp_7884 = ~tmp_7878;
-    wire tmp_7885 = dsi3_b_valid & tmp_7884;
-    wire tmp_7886 = tmp_7883 ? 1'h1 : tmp_7885;
-    wire tmp_7887 = ~tmp_7879;
-    wire tmp_7888 = dsi3_b_push & tmp_7887;
-    wire tmp_7889 = dsi3_b_skid_valid | tmp_7888;
-    wire tmp_7890 = tmp_7880 ? 1'h0 : tmp_7889;
-    wire [1:0] tmp_7893 = tmp_7880 ? dsi3_b_skid_resp : m_axi_dsi3_bresp;
-    wire tmp_7894 = dsi3_b_both & tmp_3588;
-    wire tmp_7897 = dsi3_b_resp != 2'h0;
-    wire tmp_7898 = dsi3_werr | tmp_7897;
-    wire tmp_7899 = dsi3_binfo_rdata ? 1'h0 : tmp_7898;
-    wire tmp_7900 = tmp_7894 ? tmp_7899 : dsi3_werr;
-    wire [2:0] tmp_7901 = {1'b0, vr3_beat};
-    wire [2:0] tmp_7902 = tmp_7901 + tmp_3957;
-    wire [1:0] tmp_7903 = tmp_7902[1:0];
-    wire [1:0] tmp_7904 = tmp_3656 ? 2'h0 : tmp_7903;
-    wire [1:0] tmp_7905 = vr3_rd_fire ? tmp_7904 : vr3_beat;
-    wire tmp_7906 = tmp_3698 & vr3_wfork_out0_ready;
-    wire tmp_7907 = vr3_wfork_taken0 | tmp_7906;
-    wire tmp_7908 = vr3_wfork_in_ready ? 1'h0 : tmp_7907;
-    wire tmp_7909 = tmp_3674 & vr3_wfork_out1_ready;
-    wire tmp_7910 = vr3_wfork_taken1 | tmp_7909;
-    wire tmp_7911 = vr3_wfork_in_ready ? 1'h0 : tmp_7910;
-    wire [32:0] tmp_7912 = {1'b0, packets_done_q};
-    wire [32:0] tmp_7913 = tmp_7912 + tmp_4161;
-    wire [31:0] tmp_7914 = tmp_7913[31:0];
-    wire [31:0] tmp_7915 = done_w ? tmp_7914 : packets_done_q;
-    wire [31:0] tmp_7916 = start ? 32'h0 : tmp_7915;
-    wire [32:0] tmp_7917 = {1'b0, nonpositive_w_q};
-    wire [32:0] tmp_7918 = {{17{1'b0}}, vm_info_nonpositive_w};
-    wire [32:0] tmp_7919 = tmp_7917 + tmp_7918;
+    wire [31:0] tmp_7466 = tmp_7442 ? tmp_7465 : vr3_clr_resps;
+    wire [31:0] tmp_7467 = vu_clear_taken ? 32'h41eb : tmp_7466;
+    wire [32:0] tmp_7469 = 33'h180;
+    wire [32:0] tmp_7470 = tmp_6036 + tmp_7469;
+    wire [31:0] tmp_7471 = tmp_7470[31:0];
+    wire [32:0] tmp_7472 = {1'b0, vr3_clr_addr};
+    wire [32:0] tmp_7473 = tmp_7472 + tmp_6042;
+    wire [31:0] tmp_7474 = tmp_7473[31:0];
+    wire [31:0] tmp_7475 = tmp_7448 ? tmp_7474 : vr3_clr_addr;
+    wire [31:0] tmp_7476 = vu_clear_taken ? tmp_7471 : tmp_7475;
+    wire [5:0] tmp_7477 = {1'b0, vr3_count};
+    wire tmp_7479 = vr3_issued ? 1'h1 : 1'h0;
+    wire [5:0] tmp_7480 = {{5{1'b0}}, tmp_7479};
+    wire [5:0] tmp_7481 = tmp_7477 + tmp_7480;
+    wire [6:0] tmp_7482 = {1'b0, tmp_7481};
+    wire signed [6:0] tmp_7483 = tmp_7482;
+    wire tmp_7485 = vr3_wresp_fire & tmp_3403;
+    wire tmp_7486 = tmp_7485 ? 1'h1 : 1'h0;
+    wire [6:0] tmp_7487 = {{6{1'b0}}, tmp_7486};
+    wire signed [6:0] tmp_7488 = tmp_7487;
+    wire signed [6:0] tmp_7489 = tmp_7483 - tmp_7488;
+    wire [4:0] tmp_7490 = tmp_7489[4:0];
+    wire [4:0] tmp_7492 = {1'b0, vr3_head};
+    wire [4:0] tmp_7493 = tmp_7492 + tmp_4424;
+    wire [3:0] tmp_7494 = tmp_7493[3:0];
+    wire [3:0] tmp_7495 = tmp_7485 ? tmp_7494 : vr3_head;
+    wire [4:0] tmp_7497 = {1'b0, vr3_tail};
+    wire [4:0] tmp_7498 = tmp_7497 + tmp_4424;
+    wire [3:0] tmp_7499 = tmp_7498[3:0];
+    wire [3:0] tmp_7500 = vr3_issued ? tmp_7499 : vr3_tail;
+    wire tmp_7501 = vr3_tail == 4'h0;
+    wire tmp_7502 = vr3_issued & tmp_7501;
+    wire tmp_7503 = vr3_head == 4'h0;
+    wire tmp_7504 = tmp_7485 & tmp_7503;
+    wire [18:0] tmp_7505 = tmp_7504 ? vr3_wblk_0 : vr3_wblk_0;
+    wire [18:0] tmp_7506 = tmp_7502 ? tmp_3318 : tmp_7505;
+    wire tmp_7507 = tmp_7504 ? 1'h0 : vr3_wv_0;
+    wire tmp_7508 = tmp_7502 ? 1'h1 : tmp_7507;
+    wire tmp_7509 = vr3_tail == 4'h1;
+    wire tmp_7510 = vr3_issued & tmp_7509;
+    wire tmp_7511 = vr3_head == 4'h1;
+    wire tmp_7512 = tmp_7485 & tmp_7511;
+    wire [18:0] tmp_7513 = tmp_7512 ? vr3_wblk_1 : vr3_wblk_1;
+    wire [18:0] tmp_7514 = tmp_7510 ? tmp_3318 : tmp_7513;
+    wire tmp_7515 = tmp_7512 ? 1'h0 : vr3_wv_1;
+    wire tmp_7516 = tmp_7510 ? 1'h1 : tmp_7515;
+    wire tmp_7517 = vr3_tail == 4'h2;
+    wire tmp_7518 = vr3_issued & tmp_7517;
+    wire tmp_7519 = vr3_head == 4'h2;
+    wire tmp_7520 = tmp_7485 & tmp_7519;
+    wire [18:0] tmp_7521 = tmp_7520 ? vr3_wblk_2 : vr3_wblk_2;
+    wire [18:0] tmp_7522 = tmp_7518 ? tmp_3318 : tmp_7521;
+    wire tmp_7523 = tmp_7520 ? 1'h0 : vr3_wv_2;
+    wire tmp_7524 = tmp_7518 ? 1'h1 : tmp_7523;
+    wire tmp_7525 = vr3_tail == 4'h3;
+    wire tmp_7526 = vr3_issued & tmp_7525;
+    wire tmp_7527 = vr3_head == 4'h3;
+    wire tmp_7528 = tmp_7485 & tmp_7527;
+    wire [18:0] tmp_7529 = tmp_7528 ? vr3_wblk_3 : vr3_wblk_3;
+    wire [18:0] tmp_7530 = tmp_7526 ? tmp_3318 : tmp_7529;
+    wire tmp_7531 = tmp_7528 ? 1'h0 : vr3_wv_3;
+    wire tmp_7532 = tmp_7526 ? 1'h1 : tmp_7531;
+    wire tmp_7533 = vr3_tail == 4'h4;
+    wire tmp_7534 = vr3_issued & tmp_7533;
+    wire tmp_7535 = vr3_head == 4'h4;
+    wire tmp_7536 = tmp_7485 & tmp_7535;
+    wire [18:0] tmp_7537 = tmp_7536 ? vr3_wblk_4 : vr3_wblk_4;
+    wire [18:0] tmp_7538 = tmp_7534 ? tmp_3318 : tmp_7537;
+    wire tmp_7539 = tmp_7536 ? 1'h0 : vr3_wv_4;
+    wire tmp_7540 = tmp_7534 ? 1'h1 : tmp_7539;
+    wire tmp_7541 = vr3_tail == 4'h5;
+    wire tmp_7542 = vr3_issued & tmp_7541;
+    wire tmp_7543 = vr3_head == 4'h5;
+    wire tmp_7544 = tmp_7485 & tmp_7543;
+    wire [18:0] tmp_7545 = tmp_7544 ? vr3_wblk_5 : vr3_wblk_5;
+    wire [18:0] tmp_7546 = tmp_7542 ? tmp_3318 : tmp_7545;
+    wire tmp_7547 = tmp_7544 ? 1'h0 : vr3_wv_5;
+    wire tmp_7548 = tmp_7542 ? 1'h1 : tmp_7547;
+    wire tmp_7549 = vr3_tail == 4'h6;
+    wire tmp_7550 = vr3_issued & tmp_7549;
+    wire tmp_7551 = vr3_head == 4'h6;
+    wire tmp_7552 = tmp_7485 & tmp_7551;
+    wire [18:0] tmp_7553 = tmp_7552 ? vr3_wblk_6 : vr3_wblk_6;
+    wire [18:0] tmp_7554 = tmp_7550 ? tmp_3318 : tmp_7553;
+    wire tmp_7555 = tmp_7552 ? 1'h0 : vr3_wv_6;
+    wire tmp_7556 = tmp_7550 ? 1'h1 : tmp_7555;
+    wire tmp_7557 = vr3_tail == 4'h7;
+    wire tmp_7558 = vr3_issued & tmp_7557;
+    wire tmp_7559 = vr3_head == 4'h7;
+    wire tmp_7560 = tmp_7485 & tmp_7559;
+    wire [18:0] tmp_7561 = tmp_7560 ? vr3_wblk_7 : vr3_wblk_7;
+    wire [18:0] tmp_7562 = tmp_7558 ? tmp_3318 : tmp_7561;
+    wire tmp_7563 = tmp_7560 ? 1'h0 : vr3_wv_7;
+    wire tmp_7564 = tmp_7558 ? 1'h1 : tmp_7563;
+    wire tmp_7565 = vr3_tail == 4'h8;
+    wire tmp_7566 = vr3_issued & tmp_7565;
+    wire tmp_7567 = vr3_head == 4'h8;
+    wire tmp_7568 = tmp_7485 & tmp_7567;
+    wire [18:0] tmp_7569 = tmp_7568 ? vr3_wblk_8 : vr3_wblk_8;
+    wire [18:0] tmp_7570 = tmp_7566 ? tmp_3318 : tmp_7569;
+    wire tmp_7571 = tmp_7568 ? 1'h0 : vr3_wv_8;
+    wire tmp_7572 = tmp_7566 ? 1'h1 : tmp_7571;
+    wire tmp_7573 = vr3_tail == 4'h9;
+    wire tmp_7574 = vr3_issued & tmp_7573;
+    wire tmp_7575 = vr3_head == 4'h9;
+    wire tmp_7576 = tmp_7485 & tmp_7575;
+    wire [18:0] tmp_7577 = tmp_7576 ? vr3_wblk_9 : vr3_wblk_9;
+    wire [18:0] tmp_7578 = tmp_7574 ? tmp_3318 : tmp_7577;
+    wire tmp_7579 = tmp_7576 ? 1'h0 : vr3_wv_9;
+    wire tmp_7580 = tmp_7574 ? 1'h1 : tmp_7579;
+    wire tmp_7581 = vr3_tail == 4'ha;
+    wire tmp_7582 = vr3_issued & tmp_7581;
+    wire tmp_7583 = vr3_head == 4'ha;
+    wire tmp_7584 = tmp_7485 & tmp_7583;
+    wire [18:0] tmp_7585 = tmp_7584 ? vr3_wblk_10 : vr3_wblk_10;
+    wire [18:0] tmp_7586 = tmp_7582 ? tmp_3318 : tmp_7585;
+    wire tmp_7587 = tmp_7584 ? 1'h0 : vr3_wv_10;
+    wire tmp_7588 = tmp_7582 ? 1'h1 : tmp_7587;
+    wire tmp_7589 = vr3_tail == 4'hb;
+    wire tmp_7590 = vr3_issued & tmp_7589;
+    wire tmp_7591 = vr3_head == 4'hb;
+    wire tmp_7592 = tmp_7485 & tmp_7591;
+    wire [18:0] tmp_7593 = tmp_7592 ? vr3_wblk_11 : vr3_wblk_11;
+    wire [18:0] tmp_7594 = tmp_7590 ? tmp_3318 : tmp_7593;
+    wire tmp_7595 = tmp_7592 ? 1'h0 : vr3_wv_11;
+    wire tmp_7596 = tmp_7590 ? 1'h1 : tmp_7595;
+    wire tmp_7597 = vr3_tail == 4'hc;
+    wire tmp_7598 = vr3_issued & tmp_7597;
+    wire tmp_7599 = vr3_head == 4'hc;
+    wire tmp_7600 = tmp_7485 & tmp_7599;
+    wire [18:0] tmp_7601 = tmp_7600 ? vr3_wblk_12 : vr3_wblk_12;
+    wire [18:0] tmp_7602 = tmp_7598 ? tmp_3318 : tmp_7601;
+    wire tmp_7603 = tmp_7600 ? 1'h0 : vr3_wv_12;
+    wire tmp_7604 = tmp_7598 ? 1'h1 : tmp_7603;
+    wire tmp_7605 = vr3_tail == 4'hd;
+    wire tmp_7606 = vr3_issued & tmp_7605;
+    wire tmp_7607 = vr3_head == 4'hd;
+    wire tmp_7608 = tmp_7485 & tmp_7607;
+    wire [18:0] tmp_7609 = tmp_7608 ? vr3_wblk_13 : vr3_wblk_13;
+    wire [18:0] tmp_7610 = tmp_7606 ? tmp_3318 : tmp_7609;
+    wire tmp_7611 = tmp_7608 ? 1'h0 : vr3_wv_13;
+    wire tmp_7612 = tmp_7606 ? 1'h1 : tmp_7611;
+    wire tmp_7613 = vr3_tail == 4'he;
+    wire tmp_7614 = vr3_issued & tmp_7613;
+    wire tmp_7615 = vr3_head == 4'he;
+    wire tmp_7616 = tmp_7485 & tmp_7615;
+    wire [18:0] tmp_7617 = tmp_7616 ? vr3_wblk_14 : vr3_wblk_14;
+    wire [18:0] tmp_7618 = tmp_7614 ? tmp_3318 : tmp_7617;
+    wire tmp_7619 = tmp_7616 ? 1'h0 : vr3_wv_14;
+    wire tmp_7620 = tmp_7614 ? 1'h1 : tmp_7619;
+    wire tmp_7621 = vr3_tail == 4'hf;
+    wire tmp_7622 = vr3_issued & tmp_7621;
+    wire tmp_7623 = vr3_head == 4'hf;
+    wire tmp_7624 = tmp_7485 & tmp_7623;
+    wire [18:0] tmp_7625 = tmp_7624 ? vr3_wblk_15 : vr3_wblk_15;
+    wire [18:0] tmp_7626 = tmp_7622 ? tmp_3318 : tmp_7625;
+    wire tmp_7627 = tmp_7624 ? 1'h0 : vr3_wv_15;
+    wire tmp_7628 = tmp_7622 ? 1'h1 : tmp_7627;
+    wire tmp_7629 = ~vr3_fork_taken0;
+    wire tmp_7630 = vr3_issue_valid & tmp_7629;
+    wire tmp_7631 = tmp_7630 & vr3_fork_out0_ready;
+    wire tmp_7632 = vr3_fork_taken0 | tmp_7631;
+    wire tmp_7633 = vr3_fork_in_ready ? 1'h0 : tmp_7632;
+    wire tmp_7634 = tmp_3429 & vr3_fork_out1_ready;
+    wire tmp_7635 = vr3_fork_taken1 | tmp_7634;
+    wire tmp_7636 = vr3_fork_in_ready ? 1'h0 : tmp_7635;
+    wire tmp_7638 = vr3_pend_wr_ptr == 4'hf;
+    wire [4:0] tmp_7639 = {1'b0, vr3_pend_wr_ptr};
+    wire [4:0] tmp_7640 = tmp_7639 + tmp_4424;
+    wire [3:0] tmp_7641 = tmp_7640[3:0];
+    wire [3:0] tmp_7642 = tmp_7638 ? 4'h0 : tmp_7641;
+    wire tmp_7645 = vr3_pend_rd_ptr == 4'hf;
+    wire [4:0] tmp_7646 = {1'b0, vr3_pend_rd_ptr};
+    wire [4:0] tmp_7647 = tmp_7646 + tmp_4424;
+    wire [3:0] tmp_7648 = tmp_7647[3:0];
+    wire [3:0] tmp_7649 = tmp_7645 ? 4'h0 : tmp_7648;
+    wire [5:0] tmp_7651 = tmp_3421 + tmp_4241;
+    wire [4:0] tmp_7652 = tmp_7651[4:0];
+    wire [4:0] tmp_7653 = vr3_pend_fetch ? vr3_pend_count : tmp_7652;
+    wire signed [5:0] tmp_7654 = tmp_3421;
+    wire signed [5:0] tmp_7655 = tmp_7654 - tmp_4440;
+    wire [4:0] tmp_7656 = tmp_7655[4:0];
+    wire [4:0] tmp_7657 = vr3_pend_fetch ? tmp_7656 : vr3_pend_count;
+    wire [4:0] tmp_7658 = vr3_pend_push ? tmp_7653 : tmp_7657;
+    wire tmp_7659 = ~tmp_3437;
+    wire tmp_7660 = vr3_pend_out_valid & tmp_7659;
+    wire tmp_7661 = vr3_pend_fetch | tmp_7660;
+    wire tmp_7662 = tmp_7630 & dsi3_rd_req_ready;
+    wire tmp_7663 = ~tmp_3461;
+    wire tmp_7664 = dsi3_rd_busy & tmp_7663;
+    wire tmp_7665 = tmp_7662 ? 1'h1 : tmp_7664;
+    wire [27:0] tmp_7666 = {{9{1'b0}}, tmp_3318};
+    wire [27:0] tmp_7667 = tmp_2503 + tmp_7666;
+    wire [26:0] tmp_7668 = tmp_7667[26:0];
+    wire [31:0] tmp_7669 = {tmp_7668, 5'h0};
+    wire [28:0] tmp_7670 = tmp_7669[31:3];
+    wire [31:0] tmp_7671 = {tmp_7670, 3'h0};
+    wire [32:0] tmp_7672 = {1'b0, dsi3_rd_addr};
+    wire [4:0] tmp_7673 = {1'b0, dsi3_rd_len};
+    wire [4:0] tmp_7674 = tmp_7673 + tmp_4424;
+    wire [7:0] tmp_7675 = {tmp_7674, 3'h0};
+    wire [32:0] tmp_7676 = {{25{1'b0}}, tmp_7675};
+    wire [32:0] tmp_7677 = tmp_7672 + tmp_7676;
+    wire [31:0] tmp_7678 = tmp_7677[31:0];
+    wire [31:0] tmp_7679 = dsi3_rd_valid ? tmp_7678 : dsi3_rd_addr;
+    wire [31:0] tmp_7680 = tmp_7662 ? tmp_7671 : tmp_7679;
+    wire [5:0] tmp_7681 = {{2{1'b0}}, dsi3_rd_rem};
+    wire signed [5:0] tmp_7682 = tmp_7681;
+    wire [5:0] tmp_7683 = {1'b0, tmp_7674};
+    wire signed [5:0] tmp_7684 = tmp_7683;
+    wire signed [5:0] tmp_7685 = tmp_7682 - tmp_7684;
+    wire [3:0] tmp_7686 = tmp_7685[3:0];
+    wire [3:0] tmp_7687 = dsi3_rd_valid ? tmp_7686 : dsi3_rd_rem;
+    wire [3:0] tmp_7688 = tmp_7662 ? 4'h3 : tmp_7687;
+    wire tmp_7689 = ~dsi3_ar_valid;
+    wire tmp_7691 = dsi3_ar_valid & dsi3_ar_out_ready;
+    wire tmp_7692 = tmp_7689 | tmp_7691;
+    wire tmp_7693 = dsi3_ar_skid_valid & tmp_7692;
+    wire tmp_7695 = dsi3_ar_push & tmp_7692;
+    wire tmp_7696 = tmp_7693 | tmp_7695;
+    wire tmp_7697 = ~tmp_7691;
+    wire tmp_7698 = dsi3_ar_valid & tmp_7697;
+    wire tmp_7699 = tmp_7696 ? 1'h1 : tmp_7698;
+    wire tmp_7700 = ~tmp_7692;
+    wire tmp_7701 = dsi3_ar_push & tmp_7700;
+    wire tmp_7702 = dsi3_ar_skid_valid | tmp_7701;
+    wire tmp_7703 = tmp_7693 ? 1'h0 : tmp_7702;
+    wire [31:0] tmp_7705 = tmp_7693 ? dsi3_ar_skid_addr : dsi3_rd_addr;
+    wire [7:0] tmp_7707 = {{4{1'b0}}, dsi3_rd_len};
+    wire [7:0] tmp_7708 = tmp_7693 ? dsi3_ar_skid_len : tmp_7707;
+    wire tmp_7710 = dsi3_rinfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_7711 = {1'b0, dsi3_rinfo_wr_ptr};
+    wire [3:0] tmp_7712 = tmp_7711 + tmp_4209;
+    wire [2:0] tmp_7713 = tmp_7712[2:0];
+    wire [2:0] tmp_7714 = tmp_7710 ? 3'h0 : tmp_7713;
+    wire tmp_7717 = dsi3_rinfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_7718 = {1'b0, dsi3_rinfo_rd_ptr};
+    wire [3:0] tmp_7719 = tmp_7718 + tmp_4209;
+    wire [2:0] tmp_7720 = tmp_7719[2:0];
+    wire [2:0] tmp_7721 = tmp_7717 ? 3'h0 : tmp_7720;
+    wire [4:0] tmp_7723 = tmp_3468 + tmp_4424;
+    wire [3:0] tmp_7724 = tmp_7723[3:0];
+    wire [3:0] tmp_7725 = dsi3_rinfo_fetch ? dsi3_rinfo_count : tmp_7724;
+    wire signed [4:0] tmp_7726 = tmp_3468;
+    wire signed [4:0] tmp_7727 = tmp_7726 - tmp_6297;
+    wire [3:0] tmp_7728 = tmp_7727[3:0];
+    wire [3:0] tmp_7729 = dsi3_rinfo_fetch ? tmp_7728 : dsi3_rinfo_count;
+    wire [3:0] tmp_7730 = dsi3_rinfo_push ? tmp_7725 : tmp_7729;
+    wire tmp_7731 = ~tmp_3482;
+    wire tmp_7732 = dsi3_rinfo_out_valid & tmp_7731;
+    wire tmp_7733 = dsi3_rinfo_fetch | tmp_7732;
+    wire tmp_7734 = ~dsi3_r_valid;
+    wire tmp_7736 = dsi3_r_valid & dsi3_r_out_ready;
+    wire tmp_7737 = tmp_7734 | tmp_7736;
+    wire tmp_7738 = dsi3_r_skid_valid & tmp_7737;
+    wire tmp_7740 = dsi3_r_push & tmp_7737;
+    wire tmp_7741 = tmp_7738 | tmp_7740;
+    wire tmp_7742 = ~tmp_7736;
+    wire tmp_7743 = dsi3_r_valid & tmp_7742;
+    wire tmp_7744 = tmp_7741 ? 1'h1 : tmp_7743;
+    wire tmp_7745 = ~tmp_7737;
+    wire tmp_7746 = dsi3_r_push & tmp_7745;
+    wire tmp_7747 = dsi3_r_skid_valid | tmp_7746;
+    wire tmp_7748 = tmp_7738 ? 1'h0 : tmp_7747;
+    wire [63:0] tmp_7751 = tmp_7738 ? dsi3_r_skid_data : m_axi_dsi3_rdata;
+    wire [1:0] tmp_7754 = tmp_7738 ? dsi3_r_skid_resp : m_axi_dsi3_rresp;
+    wire tmp_7757 = tmp_7738 ? dsi3_r_skid_last : m_axi_dsi3_rlast;
+    wire tmp_7759 = vr3_wreq_valid & dsi3_wr_req_ready;
+    wire tmp_7760 = ~tmp_3518;
+    wire tmp_7761 = dsi3_wr_busy & tmp_7760;
+    wire tmp_7762 = tmp_7759 ? 1'h1 : tmp_7761;
+    wire [28:0] tmp_7764 = vr3_wreq_addr[31:3];
+    wire [31:0] tmp_7765 = {tmp_7764, 3'h0};
+    wire [32:0] tmp_7766 = {1'b0, dsi3_wr_addr};
+    wire [4:0] tmp_7767 = {1'b0, dsi3_wr_len};
+    wire [4:0] tmp_7768 = tmp_7767 + tmp_4424;
+    wire [7:0] tmp_7769 = {tmp_7768, 3'h0};
+    wire [32:0] tmp_7770 = {{25{1'b0}}, tmp_7769};
+    wire [32:0] tmp_7771 = tmp_7766 + tmp_7770;
+    wire [31:0] tmp_7772 = tmp_7771[31:0];
+    wire [31:0] tmp_7773 = dsi3_wr_valid ? tmp_7772 : dsi3_wr_addr;
+    wire [31:0] tmp_7774 = tmp_7759 ? tmp_7765 : tmp_7773;
+    wire [5:0] tmp_7776 = {{2{1'b0}}, dsi3_wr_rem};
+    wire signed [5:0] tmp_7777 = tmp_7776;
+    wire [5:0] tmp_7778 = {1'b0, tmp_7768};
+    wire signed [5:0] tmp_7779 = tmp_7778;
+    wire signed [5:0] tmp_7780 = tmp_7777 - tmp_7779;
+    wire [3:0] tmp_7781 = tmp_7780[3:0];
+    wire [3:0] tmp_7782 = dsi3_wr_valid ? tmp_7781 : dsi3_wr_rem;
+    wire [3:0] tmp_7783 = tmp_7759 ? vr3_wreq_len : tmp_7782;
+    wire tmp_7784 = ~dsi3_aw_valid;
+    wire tmp_7786 = dsi3_aw_valid & dsi3_aw_out_ready;
+    wire tmp_7787 = tmp_7784 | tmp_7786;
+    wire tmp_7788 = dsi3_aw_skid_valid & tmp_7787;
+    wire tmp_7790 = dsi3_aw_push & tmp_7787;
+    wire tmp_7791 = tmp_7788 | tmp_7790;
+    wire tmp_7792 = ~tmp_7786;
+    wire tmp_7793 = dsi3_aw_valid & tmp_7792;
+    wire tmp_7794 = tmp_7791 ? 1'h1 : tmp_7793;
+    wire tmp_7795 = ~tmp_7787;
+    wire tmp_7796 = dsi3_aw_push & tmp_7795;
+    wire tmp_7797 = dsi3_aw_skid_valid | tmp_7796;
+    wire tmp_7798 = tmp_7788 ? 1'h0 : tmp_7797;
+    wire [31:0] tmp_7800 = tmp_7788 ? dsi3_aw_skid_addr : dsi3_wr_addr;
+    wire [7:0] tmp_7802 = {{4{1'b0}}, dsi3_wr_len};
+    wire [7:0] tmp_7803 = tmp_7788 ? dsi3_aw_skid_len : tmp_7802;
+    wire tmp_7805 = dsi3_winfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_7806 = {1'b0, dsi3_winfo_wr_ptr};
+    wire [3:0] tmp_7807 = tmp_7806 + tmp_4209;
+    wire [2:0] tmp_7808 = tmp_7807[2:0];
+    wire [2:0] tmp_7809 = tmp_7805 ? 3'h0 : tmp_7808;
+    wire tmp_7812 = dsi3_winfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_7813 = {1'b0, dsi3_winfo_rd_ptr};
+    wire [3:0] tmp_7814 = tmp_7813 + tmp_4209;
+    wire [2:0] tmp_7815 = tmp_7814[2:0];
+    wire [2:0] tmp_7816 = tmp_7812 ? 3'h0 : tmp_7815;
+    wire [4:0] tmp_7818 = tmp_3525 + tmp_4424;
+    wire [3:0] tmp_7819 = tmp_7818[3:0];
+    wire [3:0] tmp_7820 = dsi3_winfo_fetch ? dsi3_winfo_count : tmp_7819;
+    wire signed [4:0] tmp_7821 = tmp_3525;
+    wire signed [4:0] tmp_7822 = tmp_7821 - tmp_6297;
+    wire [3:0] tmp_7823 = tmp_7822[3:0];
+    wire [3:0] tmp_7824 = dsi3_winfo_fetch ? tmp_7823 : dsi3_winfo_count;
+    wire [3:0] tmp_7825 = dsi3_winfo_push ? tmp_7820 : tmp_7824;
+    wire tmp_7826 = ~tmp_3539;
+    wire tmp_7827 = dsi3_winfo_out_valid & tmp_7826;
+    wire tmp_7828 = dsi3_winfo_fetch | tmp_7827;
+    wire tmp_7830 = dsi3_binfo_wr_ptr == 3'h7;
+    wire [3:0] tmp_7831 = {1'b0, dsi3_binfo_wr_ptr};
+    wire [3:0] tmp_7832 = tmp_7831 + tmp_4209;
+    wire [2:0] tmp_7833 = tmp_7832[2:0];
+    wire [2:0] tmp_7834 = tmp_7830 ? 3'h0 : tmp_7833;
+    wire tmp_7837 = dsi3_binfo_rd_ptr == 3'h7;
+    wire [3:0] tmp_7838 = {1'b0, dsi3_binfo_rd_ptr};
+    wire [3:0] tmp_7839 = tmp_7838 + tmp_4209;
+    wire [2:0] tmp_7840 = tmp_7839[2:0];
+    wire [2:0] tmp_7841 = tmp_7837 ? 3'h0 : tmp_7840;
+    wire [4:0] tmp_7843 = tmp_3543 + tmp_4424;
+    wire [3:0] tmp_7844 = tmp_7843[3:0];
+    wire [3:0] tmp_7845 = dsi3_binfo_fetch ? dsi3_binfo_count : tmp_7844;
+    wire signed [4:0] tmp_7846 = tmp_3543;
+    wire signed [4:0] tmp_7847 = tmp_7846 - tmp_6297;
+    wire [3:0] tmp_7848 = tmp_7847[3:0];
+    wire [3:0] tmp_7849 = dsi3_binfo_fetch ? tmp_7848 : dsi3_binfo_count;
+    wire [3:0] tmp_7850 = dsi3_binfo_push ? tmp_7845 : tmp_7849;
+    wire tmp_7851 = ~tmp_3557;
+    wire tmp_7852 = dsi3_binfo_out_valid & tmp_7851;
+    wire tmp_7853 = dsi3_binfo_fetch | tmp_7852;
+    wire tmp_7854 = dsi3_wdata_valid & dsi3_to_w_ready;
+    wire [4:0] tmp_7855 = {1'b0, dsi3_wbeat};
+    wire [4:0] tmp_7856 = tmp_7855 + tmp_4424;
+    wire [3:0] tmp_7857 = tmp_7856[3:0];
+    wire [3:0] tmp_7858 = dsi3_wlast ? 4'h0 : tmp_7857;
+    wire [3:0] tmp_7859 = tmp_7854 ? tmp_7858 : dsi3_wbeat;
+    wire tmp_7860 = ~dsi3_w_valid;
+    wire tmp_7862 = dsi3_w_valid & dsi3_w_out_ready;
+    wire tmp_7863 = tmp_7860 | tmp_7862;
+    wire tmp_7864 = dsi3_w_skid_valid & tmp_7863;
+    wire tmp_7866 = dsi3_w_push & tmp_7863;
+    wire tmp_7867 = tmp_7864 | tmp_7866;
+    wire tmp_7868 = ~tmp_7862;
+    wire tmp_7869 = dsi3_w_valid & tmp_7868;
+    wire tmp_7870 = tmp_7867 ? 1'h1 : tmp_7869;
+    wire tmp_7871 = ~tmp_7863;
+    wire tmp_7872 = dsi3_w_push & tmp_7871;
+    wire tmp_7873 = dsi3_w_skid_valid | tmp_7872;
+    wire tmp_7874 = tmp_7864 ? 1'h0 : tmp_7873;
+    wire [63:0] tmp_7877 = tmp_7864 ? dsi3_w_skid_data : vr3_wd_data;
+    wire [7:0] tmp_7879 = tmp_7864 ? dsi3_w_skid_strb : 8'hff;
+    wire tmp_7881 = tmp_7864 ? dsi3_w_skid_last : dsi3_wlast;
+    wire tmp_7882 = ~dsi3_b_valid;
+    wire tmp_7884 = dsi3_b_valid & dsi3_b_out_ready;
+    wire tmp_7885 = tmp_7882 | tmp_7884;
+    wire tmp_7886 = dsi3_b_skid_valid & tmp_7885;
+    wire tmp_7888 = dsi3_b_push & tmp_7885;
+    wire tmp_7889 = tmp_7886 | tmp_7888;
+    wire tmp_7890 = ~tmp_7884;
+    wire tmp_7891 = dsi3_b_valid & tmp_7890;
+    wire tmp_7892 = tmp_7889 ? 1'h1 : tmp_7891;
+    wire tmp_7893 = ~tmp_7885;
+    wire tmp_7894 = dsi3_b_push & tmp_7893;
+    wire tmp_7895 = dsi3_b_skid_valid | tmp_7894;
+    wire tmp_7896 = tmp_7886 ? 1'h0 : tmp_7895;
+    wire [1:0] tmp_7899 = tmp_7886 ? dsi3_b_skid_resp : m_axi_dsi3_bresp;
+    wire tmp_7900 = dsi3_b_both & tmp_3588;
+    wire tmp_7903 = dsi3_b_resp != 2'h0;
+    wire tmp_7904 = dsi3_werr | tmp_7903;
+    wire tmp_7905 = dsi3_binfo_rdata ? 1'h0 : tmp_7904;
+    wire tmp_7906 = tmp_7900 ? tmp_7905 : dsi3_werr;
+    wire [2:0] tmp_7907 = {1'b0, vr3_beat};
+    wire [2:0] tmp_7908 = tmp_7907 + tmp_3963;
+    wire [1:0] tmp_7909 = tmp_7908[1:0];
+    wire [1:0] tmp_7910 = tmp_3656 ? 2'h0 : tmp_7909;
+    wire [1:0] tmp_7911 = vr3_rd_fire ? tmp_7910 : vr3_beat;
+    wire tmp_7912 = tmp_3698 & vr3_wfork_out0_ready;
+    wire tmp_7913 = vr3_wfork_taken0 | tmp_7912;
+    wire tmp_7914 = vr3_wfork_in_ready ? 1'h0 : tmp_7913;
+    wire tmp_7915 = tmp_3674 & vr3_wfork_out1_ready;
+    wire tmp_7916 = vr3_wfork_taken1 | tmp_7915;
+    wire tmp_7917 = vr3_wfork_in_ready ? 1'h0 : tmp_7916;
+    wire [32:0] tmp_7918 = {1'b0, packets_done_q};
+    wire [32:0] tmp_7919 = tmp_7918 + tmp_4167;
     wire [31:0] tmp_7920 = tmp_7919[31:0];
-    wire [31:0] tmp_7921 = done_w ? tmp_7920 : nonpositive_w_q;
+    wire [31:0] tmp_7921 = done_w ? tmp_7920 : packets_done_q;
     wire [31:0] tmp_7922 = start ? 32'h0 : tmp_7921;
-    wire [32:0] tmp_7923 = {1'b0, canonical_out_of_range_q};
-    wire [32:0] tmp_7924 = {{17{1'b0}}, vm_info_out_of_range};
+    wire [32:0] tmp_7923 = {1'b0, nonpositive_w_q};
+    wire [32:0] tmp_7924 = {{17{1'b0}}, vm_info_nonpositive_w};
     wire [32:0] tmp_7925 = tmp_7923 + tmp_7924;
     wire [31:0] tmp_7926 = tmp_7925[31:0];
-    wire [31:0] tmp_7927 = done_w ? tmp_7926 : canonical_out_of_range_q;
+    wire [31:0] tmp_7927 = done_w ? tmp_7926 : nonpositive_w_q;
     wire [31:0] tmp_7928 = start ? 32'h0 : tmp_7927;
-    wire [32:0] tmp_7929 = {1'b0, framing_errors_q};
-    wire [32:0] tmp_7930 = {{32{1'b0}}, vm_info_framing_error};
+    wire [32:0] tmp_7929 = {1'b0, canonical_out_of_range_q};
+    wire [32:0] tmp_7930 = {{17{1'b0}}, vm_info_out_of_range};
     wire [32:0] tmp_7931 = tmp_7929 + tmp_7930;
     wire [31:0] tmp_7932 = tmp_7931[31:0];
-    wire [31:0] tmp_7933 = done_w ? tmp_7932 : framing_errors_q;
+    wire [31:0] tmp_7933 = done_w ? tmp_7932 : canonical_out_of_range_q;
     wire [31:0] tmp_7934 = start ? 32'h0 : tmp_7933;
-    wire [32:0] tmp_7936 = {1'b0, packet_cycles_q};
-    wire [32:0] tmp_7937 = tmp_7936 + tmp_4161;
+    wire [32:0] tmp_7935 = {1'b0, framing_errors_q};
+    wire [32:0] tmp_7936 = {{32{1'b0}}, vm_info_framing_error};
+    wire [32:0] tmp_7937 = tmp_7935 + tmp_7936;
     wire [31:0] tmp_7938 = tmp_7937[31:0];
-    wire [31:0] tmp_7939 = done_w ? tmp_7938 : last_packet_cycles_q;
+    wire [31:0] tmp_7939 = done_w ? tmp_7938 : framing_errors_q;
     wire [31:0] tmp_7940 = start ? 32'h0 : tmp_7939;
-    wire [31:0] tmp_7941 = done_w ? vm_info_cp_cycles : last_cp_cycles_q;
-    wire [31:0] tmp_7942 = start ? 32'h0 : tmp_7941;
-    wire [31:0] tmp_7943 = done_w ? vm_info_pp_cycles : last_pp_cycles_q;
-    wire [31:0] tmp_7944 = start ? 32'h0 : tmp_7943;
-    wire [31:0] tmp_7945 = tmp_1870 ? tmp_7938 : packet_cycles_q;
-    wire [31:0] tmp_7946 = done_w ? 32'h0 : tmp_7945;
-    wire [31:0] tmp_7947 = start ? 32'h0 : tmp_7946;
-    wire [48:0] tmp_7949 = {1'b0, votes_q};
-    wire [48:0] tmp_7951 = {{43{1'b0}}, rows_votes};
-    wire [48:0] tmp_7952 = tmp_7949 + tmp_7951;
-    wire [47:0] tmp_7953 = tmp_7952[47:0];
-    wire [47:0] tmp_7954 = start ? 48'h0 : tmp_7953;
-    wire [48:0] tmp_7955 = {1'b0, block_updates_q};
-    wire tmp_7956 = tmp_5808 ? 1'h1 : 1'h0;
-    wire [48:0] tmp_7957 = {{48{1'b0}}, tmp_7956};
+    wire [32:0] tmp_7942 = {1'b0, packet_cycles_q};
+    wire [32:0] tmp_7943 = tmp_7942 + tmp_4167;
+    wire [31:0] tmp_7944 = tmp_7943[31:0];
+    wire [31:0] tmp_7945 = done_w ? tmp_7944 : last_packet_cycles_q;
+    wire [31:0] tmp_7946 = start ? 32'h0 : tmp_7945;
+    wire [31:0] tmp_7947 = done_w ? vm_info_cp_cycles : last_cp_cycles_q;
+    wire [31:0] tmp_7948 = start ? 32'h0 : tmp_7947;
+    wire [31:0] tmp_7949 = done_w ? vm_info_pp_cycles : last_pp_cycles_q;
+    wire [31:0] tmp_7950 = start ? 32'h0 : tmp_7949;
+    wire [31:0] tmp_7951 = tmp_1870 ? tmp_7944 : packet_cycles_q;
+    wire [31:0] tmp_7952 = done_w ? 32'h0 : tmp_7951;
+    wire [31:0] tmp_7953 = start ? 32'h0 : tmp_7952;
+    wire [48:0] tmp_7955 = {1'b0, votes_q};
+    wire [48:0] tmp_7957 = {{43{1'b0}}, rows_votes};
     wire [48:0] tmp_7958 = tmp_7955 + tmp_7957;
     wire [47:0] tmp_7959 = tmp_7958[47:0];
     wire [47:0] tmp_7960 = start ? 48'h0 : tmp_7959;
-    wire [48:0] tmp_7961 = {1'b0, block_rmws_q};
-    wire [3:0] tmp_7962 = 4'h0;
-    wire [3:0] tmp_7963 = {{3{1'b0}}, vr0_issued};
-    wire [3:0] tmp_7964 = tmp_7962 + tmp_7963;
-    wire [2:0] tmp_7965 = tmp_7964[2:0];
-    wire [3:0] tmp_7966 = {1'b0, tmp_7965};
-    wire [3:0] tmp_7967 = {{3{1'b0}}, vr1_issued};
-    wire [3:0] tmp_7968 = tmp_7966 + tmp_7967;
-    wire [2:0] tmp_7969 = tmp_7968[2:0];
-    wire [3:0] tmp_7970 = {1'b0, tmp_7969};
-    wire [3:0] tmp_7971 = {{3{1'b0}}, vr2_issued};
-    wire [3:0] tmp_7972 = tmp_7970 + tmp_7971;
-    wire [2:0] tmp_7973 = tmp_7972[2:0];
-    wire [3:0] tmp_7974 = {1'b0, tmp_7973};
-    wire [3:0] tmp_7975 = {{3{1'b0}}, vr3_issued};
-    wire [3:0] tmp_7976 = tmp_7974 + tmp_7975;
-    wire [2:0] tmp_7977 = tmp_7976[2:0];
-    wire [48:0] tmp_7978 = {{46{1'b0}}, tmp_7977};
-    wire [48:0] tmp_7979 = tmp_7961 + tmp_7978;
-    wire [47:0] tmp_7980 = tmp_7979[47:0];
-    wire [47:0] tmp_7981 = start ? 48'h0 : tmp_7980;
-    wire [32:0] tmp_7982 = {1'b0, axi_errors_q};
-    wire tmp_7984 = |dsi0_r_resp;
-    wire tmp_7985 = ~tmp_7984;
-    wire tmp_7986 = ~tmp_7985;
-    wire tmp_7987 = vr0_rd_fire & tmp_7986;
-    wire tmp_7988 = tmp_2532 & tmp_6470;
-    wire tmp_7989 = tmp_7987 | tmp_7988;
-    wire [3:0] tmp_7990 = {{3{1'b0}}, tmp_7989};
-    wire [3:0] tmp_7991 = tmp_7962 + tmp_7990;
-    wire [2:0] tmp_7992 = tmp_7991[2:0];
-    wire [3:0] tmp_7993 = {1'b0, tmp_7992};
-    wire tmp_7995 = |dsi1_r_resp;
-    wire tmp_7996 = ~tmp_7995;
-    wire tmp_7997 = ~tmp_7996;
-    wire tmp_7998 = vr1_rd_fire & tmp_7997;
-    wire tmp_7999 = tmp_2923 & tmp_6946;
-    wire tmp_8000 = tmp_7998 | tmp_7999;
-    wire [3:0] tmp_8001 = {{3{1'b0}}, tmp_8000};
-    wire [3:0] tmp_8002 = tmp_7993 + tmp_8001;
-    wire [2:0] tmp_8003 = tmp_8002[2:0];
-    wire [3:0] tmp_8004 = {1'b0, tmp_8003};
-    wire tmp_8006 = |dsi2_r_resp;
-    wire tmp_8007 = ~tmp_8006;
-    wire tmp_8008 = ~tmp_8007;
-    wire tmp_8009 = vr2_rd_fire & tmp_8008;
-    wire tmp_8010 = tmp_3314 & tmp_7422;
-    wire tmp_8011 = tmp_8009 | tmp_8010;
-    wire [3:0] tmp_8012 = {{3{1'b0}}, tmp_8011};
-    wire [3:0] tmp_8013 = tmp_8004 + tmp_8012;
-    wire [2:0] tmp_8014 = tmp_8013[2:0];
-    wire [3:0] tmp_8015 = {1'b0, tmp_8014};
-    wire tmp_8017 = |dsi3_r_resp;
-    wire tmp_8018 = ~tmp_8017;
-    wire tmp_8019 = ~tmp_8018;
-    wire tmp_8020 = vr3_rd_fire & tmp_8019;
-    wire tmp_8021 = tmp_3705 & tmp_7898;
-    wire tmp_8022 = tmp_8020 | tmp_8021;
-    wire [3:0] tmp_8023 = {{3{1'b0}}, tmp_8022};
-    wire [3:0] tmp_8024 = tmp_8015 + tmp_8023;
-    wire [2:0] tmp_8025 = tmp_8024[2:0];
-    wire [32:0] tmp_8026 = {{30{1'b0}}, tmp_8025};
-    wire [32:0] tmp_8027 = tmp_7982 + tmp_8026;
-    wire [31:0] tmp_8028 = tmp_8027[31:0];
-    wire [31:0] tmp_8029 = start ? 32'h0 : tmp_8028;
-    wire [32:0] tmp_8030 = {1'b0, last_clear_cycles_q};
-    wire [32:0] tmp_8031 = tmp_8030 + tmp_4161;
-    wire [31:0] tmp_8032 = tmp_8031[31:0];
-    wire [31:0] tmp_8033 = tmp_1869 ? tmp_8032 : last_clear_cycles_q;
-    wire [31:0] tmp_8034 = clear ? 32'h1 : tmp_8033;
-    wire tmp_8035 = tmp_3906 & tmp_1870;
-    wire tmp_8036 = tmp_1836 & tmp_8035;
-    wire [32:0] tmp_8037 = {1'b0, flush_cycles_q};
-    wire [32:0] tmp_8038 = tmp_8037 + tmp_4161;
-    wire [31:0] tmp_8039 = tmp_8038[31:0];
-    wire [31:0] tmp_8040 = tmp_8036 ? tmp_8039 : flush_cycles_q;
-    wire [31:0] tmp_8041 = start ? 32'h0 : tmp_8040;
-    wire [1:0] tmp_8043 = {buf_h_wr_bank, buf_h_wr_count};
-    wire signed [31:0] tmp_8044 = ld_vb_word;
-    wire [31:0] tmp_8045 = tmp_8044;
-    wire [31:0] tmp_8046 = ld_hbuf[255:224];
-    wire signed [31:0] tmp_8047 = tmp_8046;
-    wire [31:0] tmp_8048 = tmp_8047;
-    wire [31:0] tmp_8049 = ld_hbuf[223:192];
-    wire signed [31:0] tmp_8050 = tmp_8049;
+    wire [48:0] tmp_7961 = {1'b0, block_updates_q};
+    wire tmp_7962 = tmp_5814 ? 1'h1 : 1'h0;
+    wire [48:0] tmp_7963 = {{48{1'b0}}, tmp_7962};
+    wire [48:0] tmp_7964 = tmp_7961 + tmp_7963;
+    wire [47:0] tmp_7965 = tmp_7964[47:0];
+    wire [47:0] tmp_7966 = start ? 48'h0 : tmp_7965;
+    wire [48:0] tmp_7967 = {1'b0, block_rmws_q};
+    wire [3:0] tmp_7968 = 4'h0;
+    wire [3:0] tmp_7969 = {{3{1'b0}}, vr0_issued};
+    wire [3:0] tmp_7970 = tmp_7968 + tmp_7969;
+    wire [2:0] tmp_7971 = tmp_7970[2:0];
+    wire [3:0] tmp_7972 = {1'b0, tmp_7971};
+    wire [3:0] tmp_7973 = {{3{1'b0}}, vr1_issued};
+    wire [3:0] tmp_7974 = tmp_7972 + tmp_7973;
+    wire [2:0] tmp_7975 = tmp_7974[2:0];
+    wire [3:0] tmp_7976 = {1'b0, tmp_7975};
+    wire [3:0] tmp_7977 = {{3{1'b0}}, vr2_issued};
+    wire [3:0] tmp_7978 = tmp_7976 + tmp_7977;
+    wire [2:0] tmp_7979 = tmp_7978[2:0];
+    wire [3:0] tmp_7980 = {1'b0, tmp_7979};
+    wire [3:0] tmp_7981 = {{3{1'b0}}, vr3_issued};
+    wire [3:0] tmp_7982 = tmp_7980 + tmp_7981;
+    wire [2:0] tmp_7983 = tmp_7982[2:0];
+    wire [48:0] tmp_7984 = {{46{1'b0}}, tmp_7983};
+    wire [48:0] tmp_7985 = tmp_7967 + tmp_7984;
+    wire [47:0] tmp_7986 = tmp_7985[47:0];
+    wire [47:0] tmp_7987 = start ? 48'h0 : tmp_7986;
+    wire [32:0] tmp_7988 = {1'b0, axi_errors_q};
+    wire tmp_7990 = |dsi0_r_resp;
+    wire tmp_7991 = ~tmp_7990;
+    wire tmp_7992 = ~tmp_7991;
+    wire tmp_7993 = vr0_rd_fire & tmp_7992;
+    wire tmp_7994 = tmp_2532 & tmp_6476;
+    wire tmp_7995 = tmp_7993 | tmp_7994;
+    wire [3:0] tmp_7996 = {{3{1'b0}}, tmp_7995};
+    wire [3:0] tmp_7997 = tmp_7968 + tmp_7996;
+    wire [2:0] tmp_7998 = tmp_7997[2:0];
+    wire [3:0] tmp_7999 = {1'b0, tmp_7998};
+    wire tmp_8001 = |dsi1_r_resp;
+    wire tmp_8002 = ~tmp_8001;
+    wire tmp_8003 = ~tmp_8002;
+    wire tmp_8004 = vr1_rd_fire & tmp_8003;
+    wire tmp_8005 = tmp_2923 & tmp_6952;
+    wire tmp_8006 = tmp_8004 | tmp_8005;
+    wire [3:0] tmp_8007 = {{3{1'b0}}, tmp_8006};
+    wire [3:0] tmp_8008 = tmp_7999 + tmp_8007;
+    wire [2:0] tmp_8009 = tmp_8008[2:0];
+    wire [3:0] tmp_8010 = {1'b0, tmp_8009};
+    wire tmp_8012 = |dsi2_r_resp;
+    wire tmp_8013 = ~tmp_8012;
+    wire tmp_8014 = ~tmp_8013;
+    wire tmp_8015 = vr2_rd_fire & tmp_8014;
+    wire tmp_8016 = tmp_3314 & tmp_7428;
+    wire tmp_8017 = tmp_8015 | tmp_8016;
+    wire [3:0] tmp_8018 = {{3{1'b0}}, tmp_8017};
+    wire [3:0] tmp_8019 = tmp_8010 + tmp_8018;
+    wire [2:0] tmp_8020 = tmp_8019[2:0];
+    wire [3:0] tmp_8021 = {1'b0, tmp_8020};
+    wire tmp_8023 = |dsi3_r_resp;
+    wire tmp_8024 = ~tmp_8023;
+    wire tmp_8025 = ~tmp_8024;
+    wire tmp_8026 = vr3_rd_fire & tmp_8025;
+    wire tmp_8027 = tmp_3705 & tmp_7904;
+    wire tmp_8028 = tmp_8026 | tmp_8027;
+    wire [3:0] tmp_8029 = {{3{1'b0}}, tmp_8028};
+    wire [3:0] tmp_8030 = tmp_8021 + tmp_8029;
+    wire [2:0] tmp_8031 = tmp_8030[2:0];
+    wire [32:0] tmp_8032 = {{30{1'b0}}, tmp_8031};
+    wire [32:0] tmp_8033 = tmp_7988 + tmp_8032;
+    wire [31:0] tmp_8034 = tmp_8033[31:0];
+    wire [31:0] tmp_8035 = start ? 32'h0 : tmp_8034;
+    wire [32:0] tmp_8036 = {1'b0, last_clear_cycles_q};
+    wire [32:0] tmp_8037 = tmp_8036 + tmp_4167;
+    wire [31:0] tmp_8038 = tmp_8037[31:0];
+    wire [31:0] tmp_8039 = tmp_1869 ? tmp_8038 : last_clear_cycles_q;
+    wire [31:0] tmp_8040 = clear ? 32'h1 : tmp_8039;
+    wire tmp_8041 = tmp_3912 & tmp_1870;
+    wire tmp_8042 = tmp_1836 & tmp_8041;
+    wire [32:0] tmp_8043 = {1'b0, flush_cycles_q};
+    wire [32:0] tmp_8044 = tmp_8043 + tmp_4167;
+    wire [31:0] tmp_8045 = tmp_8044[31:0];
+    wire [31:0] tmp_8046 = tmp_8042 ? tmp_8045 : flush_cycles_q;
+    wire [31:0] tmp_8047 = start ? 32'h0 : tmp_8046;
+    wire [1:0] tmp_8049 = {buf_h_wr_bank, buf_h_wr_count};
+    wire signed [31:0] tmp_8050 = ld_vb_word;
     wire [31:0] tmp_8051 = tmp_8050;
-    wire [31:0] tmp_8052 = ld_hbuf[191:160];
+    wire [31:0] tmp_8052 = ld_hbuf[255:224];
     wire signed [31:0] tmp_8053 = tmp_8052;
     wire [31:0] tmp_8054 = tmp_8053;
-    wire [31:0] tmp_8055 = ld_hbuf[159:128];
+    wire [31:0] tmp_8055 = ld_hbuf[223:192];
     wire signed [31:0] tmp_8056 = tmp_8055;
     wire [31:0] tmp_8057 = tmp_8056;
-    wire [31:0] tmp_8058 = ld_hbuf[127:96];
+    wire [31:0] tmp_8058 = ld_hbuf[191:160];
     wire signed [31:0] tmp_8059 = tmp_8058;
     wire [31:0] tmp_8060 = tmp_8059;
-    wire [31:0] tmp_8061 = ld_hbuf[95:64];
+    wire [31:0] tmp_8061 = ld_hbuf[159:128];
     wire signed [31:0] tmp_8062 = tmp_8061;
     wire [31:0] tmp_8063 = tmp_8062;
-    wire [31:0] tmp_8064 = ld_hbuf[63:32];
+    wire [31:0] tmp_8064 = ld_hbuf[127:96];
     wire signed [31:0] tmp_8065 = tmp_8064;
     wire [31:0] tmp_8066 = tmp_8065;
-    wire [31:0] tmp_8067 = ld_hbuf[31:0];
+    wire [31:0] tmp_8067 = ld_hbuf[95:64];
     wire signed [31:0] tmp_8068 = tmp_8067;
     wire [31:0] tmp_8069 = tmp_8068;
-    wire [287:0] tmp_8070 = {tmp_8045, tmp_8048, tmp_8051, tmp_8054, tmp_8057, tmp_8060, tmp_8063, tmp_8066, tmp_8069};
-    wire [1:0] tmp_8072 = {buf_h_rd_bank, buf_h_read_addr};
-    wire [7:0] tmp_8074 = {buf_p_wr_bank, buf_p_wr_count};
-    wire tmp_8075 = ld_mask[0];
-    wire tmp_8076 = tmp_8075 | ld_pad;
-    wire signed [31:0] tmp_8077 = ld_phi_bx;
-    wire [31:0] tmp_8078 = tmp_8077;
-    wire signed [31:0] tmp_8079 = ld_phi_a;
-    wire [31:0] tmp_8080 = tmp_8079;
-    wire [96:0] tmp_8081 = {tmp_8076, tmp_8045, tmp_8078, tmp_8080};
-    wire [7:0] tmp_8083 = {buf_p_rd_bank, buf_p_read_addr};
-    wire [9:0] tmp_8085 = buf_e_wr_count[9:0];
-    wire [10:0] tmp_8086 = {buf_e_wr_bank, tmp_8085};
-    wire [15:0] tmp_8087 = ld_vb_word[31:16];
-    wire signed [15:0] tmp_8088 = tmp_8087;
-    wire [15:0] tmp_8089 = tmp_8088;
-    wire [15:0] tmp_8091 = {15'h0, ld_pad};
-    wire [15:0] tmp_8092 = ld_vb_word[15:0];
-    wire [15:0] tmp_8093 = tmp_58 ? tmp_8091 : tmp_8092;
+    wire [31:0] tmp_8070 = ld_hbuf[63:32];
+    wire signed [31:0] tmp_8071 = tmp_8070;
+    wire [31:0] tmp_8072 = tmp_8071;
+    wire [31:0] tmp_8073 = ld_hbuf[31:0];
+    wire signed [31:0] tmp_8074 = tmp_8073;
+    wire [31:0] tmp_8075 = tmp_8074;
+    wire [287:0] tmp_8076 = {tmp_8051, tmp_8054, tmp_8057, tmp_8060, tmp_8063, tmp_8066, tmp_8069, tmp_8072, tmp_8075};
+    wire [1:0] tmp_8078 = {buf_h_rd_bank, buf_h_read_addr};
+    wire [7:0] tmp_8080 = {buf_p_wr_bank, buf_p_wr_count};
+    wire tmp_8081 = ld_mask[0];
+    wire tmp_8082 = tmp_8081 | ld_pad;
+    wire signed [31:0] tmp_8083 = ld_phi_bx;
+    wire [31:0] tmp_8084 = tmp_8083;
+    wire signed [31:0] tmp_8085 = ld_phi_a;
+    wire [31:0] tmp_8086 = tmp_8085;
+    wire [96:0] tmp_8087 = {tmp_8082, tmp_8051, tmp_8084, tmp_8086};
+    wire [7:0] tmp_8089 = {buf_p_rd_bank, buf_p_read_addr};
+    wire [9:0] tmp_8091 = buf_e_wr_count[9:0];
+    wire [10:0] tmp_8092 = {buf_e_wr_bank, tmp_8091};
+    wire [15:0] tmp_8093 = ld_vb_word[31:16];
     wire signed [15:0] tmp_8094 = tmp_8093;
     wire [15:0] tmp_8095 = tmp_8094;
-    wire [32:0] tmp_8096 = {tmp_58, tmp_8089, tmp_8095};
-    wire [10:0] tmp_8098 = {buf_e_rd_bank, buf_e_read_addr};
-    wire [9:0] tmp_8100 = buf_i_wr_count[9:0];
-    wire [10:0] tmp_8101 = {buf_i_wr_bank, tmp_8100};
-    wire tmp_8102 = ~cp_keep;
-    wire tmp_8103 = cp_end_out & tmp_8102;
-    wire [15:0] tmp_8105 = pe_z0_y0;
-    wire [15:0] tmp_8107 = pe_z0_x0;
-    wire [32:0] tmp_8108 = {tmp_8103, tmp_8105, tmp_8107};
-    wire [10:0] tmp_8110 = {buf_i_rd_bank, buf_i_read_addr};
-    wire [32:0] tmp_8111 = tmp_4160 + tmp_4401;
-    wire [31:0] tmp_8112 = tmp_8111[31:0];
-    wire [64:0] tmp_8113 = {tmp_8112, cp_framing_error, tmp_4157, tmp_4146};
-    wire tmp_8166 = pp_info_5[96];
-    wire [31:0] tmp_8167 = pp_info_5[95:64];
-    wire [31:0] tmp_8168 = pp_info_5[63:32];
-    wire [15:0] tmp_8169 = pp_info_5[31:16];
-    wire [15:0] tmp_8170 = pp_info_5[15:0];
-    wire [23:0] tmp_8172 = {pe_array_vote_valid_24, pe_array_vote_addr_24};
-    wire [23:0] tmp_8174 = {pe_array_vote_valid_23, pe_array_vote_addr_23};
-    wire [23:0] tmp_8176 = {pe_array_vote_valid_22, pe_array_vote_addr_22};
-    wire [23:0] tmp_8178 = {pe_array_vote_valid_21, pe_array_vote_addr_21};
-    wire [23:0] tmp_8180 = {pe_array_vote_valid_20, pe_array_vote_addr_20};
-    wire [23:0] tmp_8182 = {pe_array_vote_valid_19, pe_array_vote_addr_19};
-    wire [23:0] tmp_8184 = {pe_array_vote_valid_18, pe_array_vote_addr_18};
-    wire [23:0] tmp_8186 = {pe_array_vote_valid_17, pe_array_vote_addr_17};
-    wire [23:0] tmp_8188 = {pe_array_vote_valid_16, pe_array_vote_addr_16};
-    wire [23:0] tmp_8190 = {pe_array_vote_valid_15, pe_array_vote_addr_15};
-    wire [23:0] tmp_8192 = {pe_array_vote_valid_14, pe_array_vote_addr_14};
-    wire [23:0] tmp_8194 = {pe_array_vote_valid_13, pe_array_vote_addr_13};
-    wire [23:0] tmp_8196 = {pe_array_vote_valid_12, pe_array_vote_addr_12};
-    wire [23:0] tmp_8198 = {pe_array_vote_valid_11, pe_array_vote_addr_11};
-    wire [23:0] tmp_8200 = {pe_array_vote_valid_10, pe_array_vote_addr_10};
-    wire [23:0] tmp_8202 = {pe_array_vote_valid_9, pe_array_vote_addr_9};
-    wire [23:0] tmp_8204 = {pe_array_vote_valid_8, pe_array_vote_addr_8};
-    wire [23:0] tmp_8206 = {pe_array_vote_valid_7, pe_array_vote_addr_7};
-    wire [23:0] tmp_8208 = {pe_array_vote_valid_6, pe_array_vote_addr_6};
-    wire [23:0] tmp_8210 = {pe_array_vote_valid_5, pe_array_vote_addr_5};
-    wire [23:0] tmp_8212 = {pe_array_vote_valid_4, pe_array_vote_addr_4};
-    wire [23:0] tmp_8214 = {pe_array_vote_valid_3, pe_array_vote_addr_3};
-    wire [23:0] tmp_8216 = {pe_array_vote_valid_2, pe_array_vote_addr_2};
-    wire [23:0] tmp_8218 = {pe_array_vote_valid_1, pe_array_vote_addr_1};
-    wire [23:0] tmp_8220 = {pe_array_vote_valid_0, pe_array_vote_addr_0};
-    wire [1104:0] tmp_8221 = {pp_tok_5, pp_zrow_5, pe_array_vote_y_24, pe_array_vote_x_24, pe_array_vote_y_23, pe_array_vote_x_23, pe_array_vote_y_22, pe_array_vote_x_22, pe_array_vote_y_21, pe_array_vote_x_21, pe_array_vote_y_20, pe_array_vote_x_20, pe_array_vote_y_19, pe_array_vote_x_19, pe_array_vote_y_18, pe_array_vote_x_18, pe_array_vote_y_17, pe_array_vote_x_17, pe_array_vote_y_16, pe_array_vote_x_16, pe_array_vote_y_15, pe_array_vote_x_15, pe_array_vote_y_14, pe_array_vote_x_14, pe_array_vote_y_13, pe_array_vote_x_13, pe_array_vote_y_12, pe_array_vote_x_12, pe_array_vote_y_11, pe_array_vote_x_11, pe_array_vote_y_10, pe_array_vote_x_10, pe_array_vote_y_9, pe_array_vote_x_9, pe_array_vote_y_8, pe_array_vote_x_8, pe_array_vote_y_7, pe_array_vote_x_7, pe_array_vote_y_6, pe_array_vote_x_6, pe_array_vote_y_5, pe_array_vote_x_5, pe_array_vote_y_4, pe_array_vote_x_4, pe_array_vote_y_3, pe_array_vote_x_3, pe_array_vote_y_2, pe_array_vote_x_2, pe_array_vote_y_1, pe_array_vote_x_1, pe_array_vote_y_0, pe_array_vote_x_0, tmp_8166, tmp_8167, tmp_8168, tmp_8169, tmp_8170, tmp_8172, tmp_8174, tmp_8176, tmp_8178, tmp_8180, tmp_8182, tmp_8184, tmp_8186, tmp_8188, tmp_8190, tmp_8192, tmp_8194, tmp_8196, tmp_8198, tmp_8200, tmp_8202, tmp_8204, tmp_8206, tmp_8208, tmp_8210, tmp_8212, tmp_8214, tmp_8216, tmp_8218, tmp_8220};
-    wire tmp_8222 = vc_init | tmp_1996;
-    wire [11:0] tmp_8223 = vc_init ? vc_iidx : vc_s1_idx;
-    wire [71:0] tmp_8224 = vc_init ? 72'h0 : tmp_5899;
-    wire tmp_8225 = tmp_5808 | vc_flush_op;
-    wire [82:0] tmp_8228 = {vc_ev_counts, vc_ev_block};
-    wire [63:0] tmp_8229 = vc_evq_rdata[82:19];
-    wire [82:0] tmp_8230 = {tmp_8229, tmp_2002};
-    wire [63:0] tmp_8231 = vu_pq0_rdata[82:19];
-    wire [82:0] tmp_8232 = {tmp_8231, tmp_2133};
-    wire [63:0] tmp_8233 = vu_pq1_rdata[82:19];
-    wire [82:0] tmp_8234 = {tmp_8233, tmp_2536};
-    wire [63:0] tmp_8235 = vu_pq2_rdata[82:19];
-    wire [82:0] tmp_8236 = {tmp_8235, tmp_2927};
-    wire [63:0] tmp_8237 = vu_pq3_rdata[82:19];
-    wire [82:0] tmp_8238 = {tmp_8237, tmp_3318};
-    wire tmp_8239 = ~tmp_4103;
-    wire tmp_8240 = buf_e_rvalid0 & tmp_8239;
-    wire [15:0] tmp_8241 = buf_e_rdata[31:16];
-    wire signed [15:0] tmp_8242 = tmp_8241;
-    wire tmp_8254 = buf_i_rdata[32];
-    wire tmp_8255 = ~tmp_8254;
-    wire tmp_8256 = buf_i_rvalid0 & tmp_8255;
-    wire [15:0] tmp_8257 = buf_i_rdata[15:0];
-    wire signed [15:0] tmp_8258 = tmp_8257;
-    wire [15:0] tmp_8259 = buf_i_rdata[31:16];
-    wire signed [15:0] tmp_8260 = tmp_8259;
+    wire [15:0] tmp_8097 = {15'h0, ld_pad};
+    wire [15:0] tmp_8098 = ld_vb_word[15:0];
+    wire [15:0] tmp_8099 = tmp_58 ? tmp_8097 : tmp_8098;
+    wire signed [15:0] tmp_8100 = tmp_8099;
+    wire [15:0] tmp_8101 = tmp_8100;
+    wire [32:0] tmp_8102 = {tmp_58, tmp_8095, tmp_8101};
+    wire [10:0] tmp_8104 = {buf_e_rd_bank, buf_e_read_addr};
+    wire [9:0] tmp_8106 = buf_i_wr_count[9:0];
+    wire [10:0] tmp_8107 = {buf_i_wr_bank, tmp_8106};
+    wire tmp_8108 = ~cp_keep;
+    wire tmp_8109 = cp_end_out & tmp_8108;
+    wire [15:0] tmp_8111 = pe_z0_y0;
+    wire [15:0] tmp_8113 = pe_z0_x0;
+    wire [32:0] tmp_8114 = {tmp_8109, tmp_8111, tmp_8113};
+    wire [10:0] tmp_8116 = {buf_i_rd_bank, buf_i_read_addr};
+    wire [32:0] tmp_8117 = tmp_4166 + tmp_4407;
+    wire [31:0] tmp_8118 = tmp_8117[31:0];
+    wire [64:0] tmp_8119 = {tmp_8118, cp_framing_error, tmp_4163, tmp_4152};
+    wire tmp_8172 = pp_info_5[96];
+    wire [31:0] tmp_8173 = pp_info_5[95:64];
+    wire [31:0] tmp_8174 = pp_info_5[63:32];
+    wire [15:0] tmp_8175 = pp_info_5[31:16];
+    wire [15:0] tmp_8176 = pp_info_5[15:0];
+    wire [23:0] tmp_8178 = {pe_array_vote_valid_24, pe_array_vote_addr_24};
+    wire [23:0] tmp_8180 = {pe_array_vote_valid_23, pe_array_vote_addr_23};
+    wire [23:0] tmp_8182 = {pe_array_vote_valid_22, pe_array_vote_addr_22};
+    wire [23:0] tmp_8184 = {pe_array_vote_valid_21, pe_array_vote_addr_21};
+    wire [23:0] tmp_8186 = {pe_array_vote_valid_20, pe_array_vote_addr_20};
+    wire [23:0] tmp_8188 = {pe_array_vote_valid_19, pe_array_vote_addr_19};
+    wire [23:0] tmp_8190 = {pe_array_vote_valid_18, pe_array_vote_addr_18};
+    wire [23:0] tmp_8192 = {pe_array_vote_valid_17, pe_array_vote_addr_17};
+    wire [23:0] tmp_8194 = {pe_array_vote_valid_16, pe_array_vote_addr_16};
+    wire [23:0] tmp_8196 = {pe_array_vote_valid_15, pe_array_vote_addr_15};
+    wire [23:0] tmp_8198 = {pe_array_vote_valid_14, pe_array_vote_addr_14};
+    wire [23:0] tmp_8200 = {pe_array_vote_valid_13, pe_array_vote_addr_13};
+    wire [23:0] tmp_8202 = {pe_array_vote_valid_12, pe_array_vote_addr_12};
+    wire [23:0] tmp_8204 = {pe_array_vote_valid_11, pe_array_vote_addr_11};
+    wire [23:0] tmp_8206 = {pe_array_vote_valid_10, pe_array_vote_addr_10};
+    wire [23:0] tmp_8208 = {pe_array_vote_valid_9, pe_array_vote_addr_9};
+    wire [23:0] tmp_8210 = {pe_array_vote_valid_8, pe_array_vote_addr_8};
+    wire [23:0] tmp_8212 = {pe_array_vote_valid_7, pe_array_vote_addr_7};
+    wire [23:0] tmp_8214 = {pe_array_vote_valid_6, pe_array_vote_addr_6};
+    wire [23:0] tmp_8216 = {pe_array_vote_valid_5, pe_array_vote_addr_5};
+    wire [23:0] tmp_8218 = {pe_array_vote_valid_4, pe_array_vote_addr_4};
+    wire [23:0] tmp_8220 = {pe_array_vote_valid_3, pe_array_vote_addr_3};
+    wire [23:0] tmp_8222 = {pe_array_vote_valid_2, pe_array_vote_addr_2};
+    wire [23:0] tmp_8224 = {pe_array_vote_valid_1, pe_array_vote_addr_1};
+    wire [23:0] tmp_8226 = {pe_array_vote_valid_0, pe_array_vote_addr_0};
+    wire [1104:0] tmp_8227 = {pp_tok_5, pp_zrow_5, pe_array_vote_y_24, pe_array_vote_x_24, pe_array_vote_y_23, pe_array_vote_x_23, pe_array_vote_y_22, pe_array_vote_x_22, pe_array_vote_y_21, pe_array_vote_x_21, pe_array_vote_y_20, pe_array_vote_x_20, pe_array_vote_y_19, pe_array_vote_x_19, pe_array_vote_y_18, pe_array_vote_x_18, pe_array_vote_y_17, pe_array_vote_x_17, pe_array_vote_y_16, pe_array_vote_x_16, pe_array_vote_y_15, pe_array_vote_x_15, pe_array_vote_y_14, pe_array_vote_x_14, pe_array_vote_y_13, pe_array_vote_x_13, pe_array_vote_y_12, pe_array_vote_x_12, pe_array_vote_y_11, pe_array_vote_x_11, pe_array_vote_y_10, pe_array_vote_x_10, pe_array_vote_y_9, pe_array_vote_x_9, pe_array_vote_y_8, pe_array_vote_x_8, pe_array_vote_y_7, pe_array_vote_x_7, pe_array_vote_y_6, pe_array_vote_x_6, pe_array_vote_y_5, pe_array_vote_x_5, pe_array_vote_y_4, pe_array_vote_x_4, pe_array_vote_y_3, pe_array_vote_x_3, pe_array_vote_y_2, pe_array_vote_x_2, pe_array_vote_y_1, pe_array_vote_x_1, pe_array_vote_y_0, pe_array_vote_x_0, tmp_8172, tmp_8173, tmp_8174, tmp_8175, tmp_8176, tmp_8178, tmp_8180, tmp_8182, tmp_8184, tmp_8186, tmp_8188, tmp_8190, tmp_8192, tmp_8194, tmp_8196, tmp_8198, tmp_8200, tmp_8202, tmp_8204, tmp_8206, tmp_8208, tmp_8210, tmp_8212, tmp_8214, tmp_8216, tmp_8218, tmp_8220, tmp_8222, tmp_8224, tmp_8226};
+    wire tmp_8228 = vc_init | tmp_1996;
+    wire [11:0] tmp_8229 = vc_init ? vc_iidx : vc_s1_idx;
+    wire [71:0] tmp_8230 = vc_init ? 72'h0 : tmp_5905;
+    wire tmp_8231 = tmp_5814 | vc_flush_op;
+    wire [82:0] tmp_8234 = {vc_ev_counts, vc_ev_block};
+    wire [63:0] tmp_8235 = vc_evq_rdata[82:19];
+    wire [82:0] tmp_8236 = {tmp_8235, tmp_2002};
+    wire [63:0] tmp_8237 = vu_pq0_rdata[82:19];
+    wire [82:0] tmp_8238 = {tmp_8237, tmp_2133};
+    wire [63:0] tmp_8239 = vu_pq1_rdata[82:19];
+    wire [82:0] tmp_8240 = {tmp_8239, tmp_2536};
+    wire [63:0] tmp_8241 = vu_pq2_rdata[82:19];
+    wire [82:0] tmp_8242 = {tmp_8241, tmp_2927};
+    wire [63:0] tmp_8243 = vu_pq3_rdata[82:19];
+    wire [82:0] tmp_8244 = {tmp_8243, tmp_3318};
+    wire tmp_8245 = ~tmp_4109;
+    wire tmp_8246 = buf_e_rvalid0 & tmp_8245;
+    wire [15:0] tmp_8247 = buf_e_rdata[31:16];
+    wire signed [15:0] tmp_8248 = tmp_8247;
+    wire tmp_8260 = buf_i_rdata[32];
+    wire tmp_8261 = ~tmp_8260;
+    wire tmp_8262 = buf_i_rvalid0 & tmp_8261;
+    wire [15:0] tmp_8263 = buf_i_rdata[15:0];
+    wire signed [15:0] tmp_8264 = tmp_8263;
+    wire [15:0] tmp_8265 = buf_i_rdata[31:16];
+    wire signed [15:0] tmp_8266 = tmp_8265;
 
     // Assignments
     assign ld_h_last_word = tmp_15;
@@ -8967,10 +8974,10 @@ module eventor_davis_fast_eventor (
     assign vr3_wresp_fire = tmp_3705;
     assign vu_clearing = tmp_3709;
     assign vu_drained = tmp_3746;
-    assign vu_idle = tmp_3749;
-    assign rows_votes = tmp_3903;
+    assign vu_idle = tmp_3755;
+    assign rows_votes = tmp_3909;
     assign done_w = vu_token_taken;
-    assign busy = tmp_3907;
+    assign busy = tmp_3913;
     assign done = done_w;
     assign packets_done = packets_done_q;
     assign nonpositive_w = nonpositive_w_q;
@@ -8991,71 +8998,71 @@ module eventor_davis_fast_eventor (
     // Registers
     always @(posedge aclk) begin
         if (!aresetn) running <= 1'h0;
-        else running <= tmp_3924;
+        else running <= tmp_3930;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_state <= LD_H;
-        else ld_state <= tmp_3941;
+        else ld_state <= tmp_3947;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_idx <= 7'h0;
-        else ld_idx <= tmp_3954;
+        else ld_idx <= tmp_3960;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_sub <= 2'h0;
-        else ld_sub <= tmp_3964;
+        else ld_sub <= tmp_3970;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_pad <= 1'h0;
-        else ld_pad <= tmp_3968;
+        else ld_pad <= tmp_3974;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_hbuf <= 256'h0;
-        else ld_hbuf <= tmp_3977;
+        else ld_hbuf <= tmp_3983;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_mask <= 128'h0;
-        else ld_mask <= tmp_3987;
+        else ld_mask <= tmp_3993;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_phi_a <= 32'h0;
-        else ld_phi_a <= tmp_3994;
+        else ld_phi_a <= tmp_4000;
     end
     always @(posedge aclk) begin
         if (!aresetn) ld_phi_bx <= 32'h0;
-        else ld_phi_bx <= tmp_4001;
+        else ld_phi_bx <= tmp_4007;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_wr_bank <= 1'h0;
-        else if (buf_h_end) buf_h_wr_bank <= tmp_4002;
+        else if (buf_h_end) buf_h_wr_bank <= tmp_4008;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_wr_count <= 1'h0;
-        else if (buf_h_push) buf_h_wr_count <= tmp_4009;
+        else if (buf_h_push) buf_h_wr_count <= tmp_4015;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_rd_bank <= 1'h0;
-        else if (buf_h_release_fire) buf_h_rd_bank <= tmp_4010;
+        else if (buf_h_release_fire) buf_h_rd_bank <= tmp_4016;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_full0 <= 1'h0;
-        else buf_h_full0 <= tmp_4016;
+        else buf_h_full0 <= tmp_4022;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_full1 <= 1'h0;
-        else buf_h_full1 <= tmp_4021;
+        else buf_h_full1 <= tmp_4027;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_len0 <= 1'h0;
-        else if (tmp_4012) buf_h_len0 <= tmp_4008;
+        else if (tmp_4018) buf_h_len0 <= tmp_4014;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_len1 <= 1'h0;
-        else if (tmp_4017) buf_h_len1 <= tmp_4008;
+        else if (tmp_4023) buf_h_len1 <= tmp_4014;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_overflow <= 1'h0;
-        else if (tmp_4023) buf_h_overflow <= 1'h1;
+        else if (tmp_4029) buf_h_overflow <= 1'h1;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_h_rvalid0 <= 1'h0;
@@ -9063,35 +9070,35 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_wr_bank <= 1'h0;
-        else if (buf_p_end) buf_p_wr_bank <= tmp_4025;
+        else if (buf_p_end) buf_p_wr_bank <= tmp_4031;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_wr_count <= 7'h0;
-        else if (buf_p_push) buf_p_wr_count <= tmp_4031;
+        else if (buf_p_push) buf_p_wr_count <= tmp_4037;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_rd_bank <= 1'h0;
-        else if (buf_p_release_fire) buf_p_rd_bank <= tmp_4032;
+        else if (buf_p_release_fire) buf_p_rd_bank <= tmp_4038;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_full0 <= 1'h0;
-        else buf_p_full0 <= tmp_4038;
+        else buf_p_full0 <= tmp_4044;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_full1 <= 1'h0;
-        else buf_p_full1 <= tmp_4043;
+        else buf_p_full1 <= tmp_4049;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_len0 <= 7'h0;
-        else if (tmp_4034) buf_p_len0 <= tmp_4030;
+        else if (tmp_4040) buf_p_len0 <= tmp_4036;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_len1 <= 7'h0;
-        else if (tmp_4039) buf_p_len1 <= tmp_4030;
+        else if (tmp_4045) buf_p_len1 <= tmp_4036;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_overflow <= 1'h0;
-        else if (tmp_4045) buf_p_overflow <= 1'h1;
+        else if (tmp_4051) buf_p_overflow <= 1'h1;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_p_rvalid0 <= 1'h0;
@@ -9099,35 +9106,35 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_wr_bank <= 1'h0;
-        else if (buf_e_end) buf_e_wr_bank <= tmp_4047;
+        else if (buf_e_end) buf_e_wr_bank <= tmp_4053;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_wr_count <= 11'h0;
-        else if (buf_e_push) buf_e_wr_count <= tmp_4054;
+        else if (buf_e_push) buf_e_wr_count <= tmp_4060;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_rd_bank <= 1'h0;
-        else if (buf_e_release_fire) buf_e_rd_bank <= tmp_4055;
+        else if (buf_e_release_fire) buf_e_rd_bank <= tmp_4061;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_full0 <= 1'h0;
-        else buf_e_full0 <= tmp_4061;
+        else buf_e_full0 <= tmp_4067;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_full1 <= 1'h0;
-        else buf_e_full1 <= tmp_4066;
+        else buf_e_full1 <= tmp_4072;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_len0 <= 11'h0;
-        else if (tmp_4057) buf_e_len0 <= tmp_4053;
+        else if (tmp_4063) buf_e_len0 <= tmp_4059;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_len1 <= 11'h0;
-        else if (tmp_4062) buf_e_len1 <= tmp_4053;
+        else if (tmp_4068) buf_e_len1 <= tmp_4059;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_overflow <= 1'h0;
-        else if (tmp_4068) buf_e_overflow <= 1'h1;
+        else if (tmp_4074) buf_e_overflow <= 1'h1;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_e_rvalid0 <= 1'h0;
@@ -9135,51 +9142,51 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_state <= CP_IDLE;
-        else cp_state <= tmp_4075;
+        else cp_state <= tmp_4081;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_addr <= 10'h0;
-        else cp_addr <= tmp_4081;
+        else cp_addr <= tmp_4087;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h00 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h00 <= tmp_4084;
+        else if (buf_h_rvalid0) cp_h00 <= tmp_4090;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h01 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h01 <= tmp_4086;
+        else if (buf_h_rvalid0) cp_h01 <= tmp_4092;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h02 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h02 <= tmp_4088;
+        else if (buf_h_rvalid0) cp_h02 <= tmp_4094;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h10 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h10 <= tmp_4090;
+        else if (buf_h_rvalid0) cp_h10 <= tmp_4096;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h11 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h11 <= tmp_4092;
+        else if (buf_h_rvalid0) cp_h11 <= tmp_4098;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h12 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h12 <= tmp_4094;
+        else if (buf_h_rvalid0) cp_h12 <= tmp_4100;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h20 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h20 <= tmp_4096;
+        else if (buf_h_rvalid0) cp_h20 <= tmp_4102;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h21 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h21 <= tmp_4098;
+        else if (buf_h_rvalid0) cp_h21 <= tmp_4104;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_h22 <= 32'sh0;
-        else if (buf_h_rvalid0) cp_h22 <= tmp_4100;
+        else if (buf_h_rvalid0) cp_h22 <= tmp_4106;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_framing_error <= 1'h0;
-        else cp_framing_error <= tmp_4111;
+        else cp_framing_error <= tmp_4117;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_end_0 <= 1'h0;
@@ -9279,47 +9286,47 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_nonpositive_w <= 16'h0;
-        else cp_nonpositive_w <= tmp_4147;
+        else cp_nonpositive_w <= tmp_4153;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_out_of_range <= 16'h0;
-        else cp_out_of_range <= tmp_4158;
+        else cp_out_of_range <= tmp_4164;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_cycles <= 32'h0;
-        else cp_cycles <= tmp_4165;
+        else cp_cycles <= tmp_4171;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_wr_bank <= 1'h0;
-        else if (buf_i_end) buf_i_wr_bank <= tmp_4166;
+        else if (buf_i_end) buf_i_wr_bank <= tmp_4172;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_wr_count <= 11'h0;
-        else if (buf_i_push) buf_i_wr_count <= tmp_4172;
+        else if (buf_i_push) buf_i_wr_count <= tmp_4178;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_rd_bank <= 1'h0;
-        else if (buf_i_release_fire) buf_i_rd_bank <= tmp_4173;
+        else if (buf_i_release_fire) buf_i_rd_bank <= tmp_4179;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_full0 <= 1'h0;
-        else buf_i_full0 <= tmp_4179;
+        else buf_i_full0 <= tmp_4185;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_full1 <= 1'h0;
-        else buf_i_full1 <= tmp_4184;
+        else buf_i_full1 <= tmp_4190;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_len0 <= 11'h0;
-        else if (tmp_4175) buf_i_len0 <= tmp_4171;
+        else if (tmp_4181) buf_i_len0 <= tmp_4177;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_len1 <= 11'h0;
-        else if (tmp_4180) buf_i_len1 <= tmp_4171;
+        else if (tmp_4186) buf_i_len1 <= tmp_4177;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_overflow <= 1'h0;
-        else if (tmp_4186) buf_i_overflow <= 1'h1;
+        else if (tmp_4192) buf_i_overflow <= 1'h1;
     end
     always @(posedge aclk) begin
         if (!aresetn) buf_i_rvalid0 <= 1'h0;
@@ -9327,43 +9334,43 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_info_wr_ptr <= 2'h0;
-        else if (cp_info_push) cp_info_wr_ptr <= tmp_4194;
+        else if (cp_info_push) cp_info_wr_ptr <= tmp_4200;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_info_rd_ptr <= 2'h0;
-        else if (cp_info_fetch) cp_info_rd_ptr <= tmp_4201;
+        else if (cp_info_fetch) cp_info_rd_ptr <= tmp_4207;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_info_count <= 3'h0;
-        else cp_info_count <= tmp_4212;
+        else cp_info_count <= tmp_4218;
     end
     always @(posedge aclk) begin
         if (!aresetn) cp_info_out_valid <= 1'h0;
-        else cp_info_out_valid <= tmp_4215;
+        else cp_info_out_valid <= tmp_4221;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_state <= PP_IDLE;
-        else pp_state <= tmp_4228;
+        else pp_state <= tmp_4234;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_base <= 7'h0;
-        else pp_base <= tmp_4233;
+        else pp_base <= tmp_4239;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_j <= 5'h0;
-        else pp_j <= tmp_4240;
+        else pp_j <= tmp_4246;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_z <= 7'h0;
-        else pp_z <= tmp_4243;
+        else pp_z <= tmp_4249;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_addr <= 10'h0;
-        else pp_addr <= tmp_4247;
+        else pp_addr <= tmp_4253;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_credit <= 5'h10;
-        else pp_credit <= tmp_4271;
+        else pp_credit <= tmp_4277;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_0_a <= 32'sh0;
@@ -9751,23 +9758,23 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_24_a <= 32'sh0;
-        else if (buf_p_rvalid0) pp_phi_24_a <= tmp_4371;
+        else if (buf_p_rvalid0) pp_phi_24_a <= tmp_4377;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_24_bx <= 32'sh0;
-        else if (buf_p_rvalid0) pp_phi_24_bx <= tmp_4373;
+        else if (buf_p_rvalid0) pp_phi_24_bx <= tmp_4379;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_24_by <= 32'sh0;
-        else if (buf_p_rvalid0) pp_phi_24_by <= tmp_4375;
+        else if (buf_p_rvalid0) pp_phi_24_by <= tmp_4381;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_phi_24_skip <= 1'h0;
-        else if (buf_p_rvalid0) pp_phi_24_skip <= tmp_4376;
+        else if (buf_p_rvalid0) pp_phi_24_skip <= tmp_4382;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_cycles <= 32'h0;
-        else pp_cycles <= tmp_4383;
+        else pp_cycles <= tmp_4389;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_zrow_0 <= 7'h0;
@@ -9843,7 +9850,7 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_info_0 <= 97'h0;
-        else pp_info_0 <= tmp_4409;
+        else pp_info_0 <= tmp_4415;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_info_1 <= 97'h0;
@@ -9867,295 +9874,295 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_votes_wr_ptr <= 4'h0;
-        else if (pp_votes_push) pp_votes_wr_ptr <= tmp_4421;
+        else if (pp_votes_push) pp_votes_wr_ptr <= tmp_4427;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_votes_rd_ptr <= 4'h0;
-        else if (pp_votes_fetch) pp_votes_rd_ptr <= tmp_4428;
+        else if (pp_votes_fetch) pp_votes_rd_ptr <= tmp_4434;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_votes_count <= 5'h0;
-        else pp_votes_count <= tmp_4438;
+        else pp_votes_count <= tmp_4444;
     end
     always @(posedge aclk) begin
         if (!aresetn) pp_votes_out_valid <= 1'h0;
-        else pp_votes_out_valid <= tmp_4441;
+        else pp_votes_out_valid <= tmp_4447;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_rem <= 25'h0;
-        else vm_rem <= tmp_4447;
+        else vm_rem <= tmp_4453;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_end <= 1'h0;
-        else vm_end <= tmp_4450;
+        else vm_end <= tmp_4456;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_0 <= 19'h0;
-        else vm_blk_0 <= tmp_4499;
+        else vm_blk_0 <= tmp_4505;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_0 <= 4'h0;
-        else vm_off_0 <= tmp_4504;
+        else vm_off_0 <= tmp_4510;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_1 <= 19'h0;
-        else vm_blk_1 <= tmp_4548;
+        else vm_blk_1 <= tmp_4554;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_1 <= 4'h0;
-        else vm_off_1 <= tmp_4553;
+        else vm_off_1 <= tmp_4559;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_2 <= 19'h0;
-        else vm_blk_2 <= tmp_4598;
+        else vm_blk_2 <= tmp_4604;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_2 <= 4'h0;
-        else vm_off_2 <= tmp_4603;
+        else vm_off_2 <= tmp_4609;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_3 <= 19'h0;
-        else vm_blk_3 <= tmp_4648;
+        else vm_blk_3 <= tmp_4654;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_3 <= 4'h0;
-        else vm_off_3 <= tmp_4653;
+        else vm_off_3 <= tmp_4659;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_4 <= 19'h0;
-        else vm_blk_4 <= tmp_4698;
+        else vm_blk_4 <= tmp_4704;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_4 <= 4'h0;
-        else vm_off_4 <= tmp_4703;
+        else vm_off_4 <= tmp_4709;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_5 <= 19'h0;
-        else vm_blk_5 <= tmp_4749;
+        else vm_blk_5 <= tmp_4755;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_5 <= 4'h0;
-        else vm_off_5 <= tmp_4754;
+        else vm_off_5 <= tmp_4760;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_6 <= 19'h0;
-        else vm_blk_6 <= tmp_4800;
+        else vm_blk_6 <= tmp_4806;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_6 <= 4'h0;
-        else vm_off_6 <= tmp_4805;
+        else vm_off_6 <= tmp_4811;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_7 <= 19'h0;
-        else vm_blk_7 <= tmp_4851;
+        else vm_blk_7 <= tmp_4857;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_7 <= 4'h0;
-        else vm_off_7 <= tmp_4856;
+        else vm_off_7 <= tmp_4862;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_8 <= 19'h0;
-        else vm_blk_8 <= tmp_4901;
+        else vm_blk_8 <= tmp_4907;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_8 <= 4'h0;
-        else vm_off_8 <= tmp_4906;
+        else vm_off_8 <= tmp_4912;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_9 <= 19'h0;
-        else vm_blk_9 <= tmp_4951;
+        else vm_blk_9 <= tmp_4957;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_9 <= 4'h0;
-        else vm_off_9 <= tmp_4956;
+        else vm_off_9 <= tmp_4962;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_10 <= 19'h0;
-        else vm_blk_10 <= tmp_5001;
+        else vm_blk_10 <= tmp_5007;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_10 <= 4'h0;
-        else vm_off_10 <= tmp_5006;
+        else vm_off_10 <= tmp_5012;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_11 <= 19'h0;
-        else vm_blk_11 <= tmp_5051;
+        else vm_blk_11 <= tmp_5057;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_11 <= 4'h0;
-        else vm_off_11 <= tmp_5056;
+        else vm_off_11 <= tmp_5062;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_12 <= 19'h0;
-        else vm_blk_12 <= tmp_5101;
+        else vm_blk_12 <= tmp_5107;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_12 <= 4'h0;
-        else vm_off_12 <= tmp_5106;
+        else vm_off_12 <= tmp_5112;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_13 <= 19'h0;
-        else vm_blk_13 <= tmp_5151;
+        else vm_blk_13 <= tmp_5157;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_13 <= 4'h0;
-        else vm_off_13 <= tmp_5156;
+        else vm_off_13 <= tmp_5162;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_14 <= 19'h0;
-        else vm_blk_14 <= tmp_5201;
+        else vm_blk_14 <= tmp_5207;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_14 <= 4'h0;
-        else vm_off_14 <= tmp_5206;
+        else vm_off_14 <= tmp_5212;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_15 <= 19'h0;
-        else vm_blk_15 <= tmp_5251;
+        else vm_blk_15 <= tmp_5257;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_15 <= 4'h0;
-        else vm_off_15 <= tmp_5256;
+        else vm_off_15 <= tmp_5262;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_16 <= 19'h0;
-        else vm_blk_16 <= tmp_5301;
+        else vm_blk_16 <= tmp_5307;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_16 <= 4'h0;
-        else vm_off_16 <= tmp_5306;
+        else vm_off_16 <= tmp_5312;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_17 <= 19'h0;
-        else vm_blk_17 <= tmp_5352;
+        else vm_blk_17 <= tmp_5358;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_17 <= 4'h0;
-        else vm_off_17 <= tmp_5357;
+        else vm_off_17 <= tmp_5363;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_18 <= 19'h0;
-        else vm_blk_18 <= tmp_5403;
+        else vm_blk_18 <= tmp_5409;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_18 <= 4'h0;
-        else vm_off_18 <= tmp_5408;
+        else vm_off_18 <= tmp_5414;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_19 <= 19'h0;
-        else vm_blk_19 <= tmp_5454;
+        else vm_blk_19 <= tmp_5460;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_19 <= 4'h0;
-        else vm_off_19 <= tmp_5459;
+        else vm_off_19 <= tmp_5465;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_20 <= 19'h0;
-        else vm_blk_20 <= tmp_5505;
+        else vm_blk_20 <= tmp_5511;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_20 <= 4'h0;
-        else vm_off_20 <= tmp_5510;
+        else vm_off_20 <= tmp_5516;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_21 <= 19'h0;
-        else vm_blk_21 <= tmp_5556;
+        else vm_blk_21 <= tmp_5562;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_21 <= 4'h0;
-        else vm_off_21 <= tmp_5561;
+        else vm_off_21 <= tmp_5567;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_22 <= 19'h0;
-        else vm_blk_22 <= tmp_5607;
+        else vm_blk_22 <= tmp_5613;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_22 <= 4'h0;
-        else vm_off_22 <= tmp_5612;
+        else vm_off_22 <= tmp_5618;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_23 <= 19'h0;
-        else vm_blk_23 <= tmp_5658;
+        else vm_blk_23 <= tmp_5664;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_23 <= 4'h0;
-        else vm_off_23 <= tmp_5663;
+        else vm_off_23 <= tmp_5669;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_blk_24 <= 19'h0;
-        else vm_blk_24 <= tmp_5708;
+        else vm_blk_24 <= tmp_5714;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_off_24 <= 4'h0;
-        else vm_off_24 <= tmp_5713;
+        else vm_off_24 <= tmp_5719;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_nonpositive_w <= 16'h0;
-        else vm_info_nonpositive_w <= tmp_5717;
+        else vm_info_nonpositive_w <= tmp_5723;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_out_of_range <= 16'h0;
-        else vm_info_out_of_range <= tmp_5721;
+        else vm_info_out_of_range <= tmp_5727;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_cp_cycles <= 32'h0;
-        else vm_info_cp_cycles <= tmp_5725;
+        else vm_info_cp_cycles <= tmp_5731;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_pp_cycles <= 32'h0;
-        else vm_info_pp_cycles <= tmp_5729;
+        else vm_info_pp_cycles <= tmp_5735;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_info_framing_error <= 1'h0;
-        else vm_info_framing_error <= tmp_5733;
+        else vm_info_framing_error <= tmp_5739;
     end
     always @(posedge aclk) begin
         if (!aresetn) vm_tok_gap <= 1'h0;
-        else vm_tok_gap <= tmp_5734;
+        else vm_tok_gap <= tmp_5740;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_clear_pending <= 1'h0;
-        else vu_clear_pending <= tmp_5738;
+        else vu_clear_pending <= tmp_5744;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_init <= 1'h1;
-        else vc_init <= tmp_5743;
+        else vc_init <= tmp_5749;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_iidx <= 12'h0;
-        else vc_iidx <= tmp_5748;
+        else vc_iidx <= tmp_5754;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_flushing <= 1'h0;
-        else vc_flushing <= tmp_5757;
+        else vc_flushing <= tmp_5763;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_fidx <= 12'h0;
-        else vc_fidx <= tmp_5763;
+        else vc_fidx <= tmp_5769;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_valid_lines <= 13'h0;
-        else vc_valid_lines <= tmp_5781;
+        else vc_valid_lines <= tmp_5787;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_evq_wr_ptr <= 4'h0;
-        else if (vc_evq_push) vc_evq_wr_ptr <= tmp_5787;
+        else if (vc_evq_push) vc_evq_wr_ptr <= tmp_5793;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_evq_rd_ptr <= 4'h0;
-        else if (vc_evq_fetch) vc_evq_rd_ptr <= tmp_5794;
+        else if (vc_evq_fetch) vc_evq_rd_ptr <= tmp_5800;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_evq_count <= 5'h0;
-        else vc_evq_count <= tmp_5803;
+        else vc_evq_count <= tmp_5809;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_evq_out_valid <= 1'h0;
-        else vc_evq_out_valid <= tmp_5806;
+        else vc_evq_out_valid <= tmp_5812;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_upd <= 1'h0;
-        else vc_s1_upd <= tmp_5808;
+        else vc_s1_upd <= tmp_5814;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_flush <= 1'h0;
@@ -10163,15 +10170,15 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_idx <= 12'h0;
-        else vc_s1_idx <= tmp_5810;
+        else vc_s1_idx <= tmp_5816;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_tag <= 7'h0;
-        else vc_s1_tag <= tmp_5811;
+        else vc_s1_tag <= tmp_5817;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_s1_mask <= 16'h0;
-        else vc_s1_mask <= tmp_5813;
+        else vc_s1_mask <= tmp_5819;
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_fwd_valid <= 1'h0;
@@ -10183,1554 +10190,1554 @@ module eventor_davis_fast_eventor (
     end
     always @(posedge aclk) begin
         if (!aresetn) vc_fwd_line <= 72'h0;
-        else vc_fwd_line <= tmp_5899;
+        else vc_fwd_line <= tmp_5905;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq0_wr_ptr <= 2'h0;
-        else if (vu_pq0_push) vu_pq0_wr_ptr <= tmp_5905;
+        else if (vu_pq0_push) vu_pq0_wr_ptr <= tmp_5911;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq0_rd_ptr <= 2'h0;
-        else if (vu_pq0_fetch) vu_pq0_rd_ptr <= tmp_5912;
+        else if (vu_pq0_fetch) vu_pq0_rd_ptr <= tmp_5918;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq0_count <= 3'h0;
-        else vu_pq0_count <= tmp_5921;
+        else vu_pq0_count <= tmp_5927;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq0_out_valid <= 1'h0;
-        else vu_pq0_out_valid <= tmp_5924;
+        else vu_pq0_out_valid <= tmp_5930;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq1_wr_ptr <= 2'h0;
-        else if (vu_pq1_push) vu_pq1_wr_ptr <= tmp_5930;
+        else if (vu_pq1_push) vu_pq1_wr_ptr <= tmp_5936;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq1_rd_ptr <= 2'h0;
-        else if (vu_pq1_fetch) vu_pq1_rd_ptr <= tmp_5937;
+        else if (vu_pq1_fetch) vu_pq1_rd_ptr <= tmp_5943;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq1_count <= 3'h0;
-        else vu_pq1_count <= tmp_5946;
+        else vu_pq1_count <= tmp_5952;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq1_out_valid <= 1'h0;
-        else vu_pq1_out_valid <= tmp_5949;
+        else vu_pq1_out_valid <= tmp_5955;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq2_wr_ptr <= 2'h0;
-        else if (vu_pq2_push) vu_pq2_wr_ptr <= tmp_5955;
+        else if (vu_pq2_push) vu_pq2_wr_ptr <= tmp_5961;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq2_rd_ptr <= 2'h0;
-        else if (vu_pq2_fetch) vu_pq2_rd_ptr <= tmp_5962;
+        else if (vu_pq2_fetch) vu_pq2_rd_ptr <= tmp_5968;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq2_count <= 3'h0;
-        else vu_pq2_count <= tmp_5971;
+        else vu_pq2_count <= tmp_5977;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq2_out_valid <= 1'h0;
-        else vu_pq2_out_valid <= tmp_5974;
+        else vu_pq2_out_valid <= tmp_5980;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq3_wr_ptr <= 2'h0;
-        else if (vu_pq3_push) vu_pq3_wr_ptr <= tmp_5980;
+        else if (vu_pq3_push) vu_pq3_wr_ptr <= tmp_5986;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq3_rd_ptr <= 2'h0;
-        else if (vu_pq3_fetch) vu_pq3_rd_ptr <= tmp_5987;
+        else if (vu_pq3_fetch) vu_pq3_rd_ptr <= tmp_5993;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq3_count <= 3'h0;
-        else vu_pq3_count <= tmp_5996;
+        else vu_pq3_count <= tmp_6002;
     end
     always @(posedge aclk) begin
         if (!aresetn) vu_pq3_out_valid <= 1'h0;
-        else vu_pq3_out_valid <= tmp_5999;
+        else vu_pq3_out_valid <= tmp_6005;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_active <= 1'h0;
-        else vr0_clr_active <= tmp_6005;
+        else vr0_clr_active <= tmp_6011;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_reqs <= 32'h0;
-        else vr0_clr_reqs <= tmp_6014;
+        else vr0_clr_reqs <= tmp_6020;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_beats <= 32'h0;
-        else vr0_clr_beats <= tmp_6022;
+        else vr0_clr_beats <= tmp_6028;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_resps <= 32'h0;
-        else vr0_clr_resps <= tmp_6028;
+        else vr0_clr_resps <= tmp_6034;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_clr_addr <= 32'h0;
-        else vr0_clr_addr <= tmp_6040;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr0_head <= 4'h0;
-        else vr0_head <= tmp_6047;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr0_tail <= 4'h0;
-        else vr0_tail <= tmp_6053;
+        else vr0_clr_addr <= tmp_6046;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_count <= 5'h0;
-        else vr0_count <= tmp_6064;
+        else vr0_count <= tmp_6060;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr0_head <= 4'h0;
+        else vr0_head <= tmp_6065;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr0_tail <= 4'h0;
+        else vr0_tail <= tmp_6070;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_0 <= 19'h0;
-        else vr0_wblk_0 <= tmp_6070;
+        else vr0_wblk_0 <= tmp_6076;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_0 <= 1'h0;
-        else vr0_wv_0 <= tmp_6072;
+        else vr0_wv_0 <= tmp_6078;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_1 <= 19'h0;
-        else vr0_wblk_1 <= tmp_6078;
+        else vr0_wblk_1 <= tmp_6084;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_1 <= 1'h0;
-        else vr0_wv_1 <= tmp_6080;
+        else vr0_wv_1 <= tmp_6086;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_2 <= 19'h0;
-        else vr0_wblk_2 <= tmp_6086;
+        else vr0_wblk_2 <= tmp_6092;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_2 <= 1'h0;
-        else vr0_wv_2 <= tmp_6088;
+        else vr0_wv_2 <= tmp_6094;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_3 <= 19'h0;
-        else vr0_wblk_3 <= tmp_6094;
+        else vr0_wblk_3 <= tmp_6100;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_3 <= 1'h0;
-        else vr0_wv_3 <= tmp_6096;
+        else vr0_wv_3 <= tmp_6102;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_4 <= 19'h0;
-        else vr0_wblk_4 <= tmp_6102;
+        else vr0_wblk_4 <= tmp_6108;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_4 <= 1'h0;
-        else vr0_wv_4 <= tmp_6104;
+        else vr0_wv_4 <= tmp_6110;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_5 <= 19'h0;
-        else vr0_wblk_5 <= tmp_6110;
+        else vr0_wblk_5 <= tmp_6116;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_5 <= 1'h0;
-        else vr0_wv_5 <= tmp_6112;
+        else vr0_wv_5 <= tmp_6118;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_6 <= 19'h0;
-        else vr0_wblk_6 <= tmp_6118;
+        else vr0_wblk_6 <= tmp_6124;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_6 <= 1'h0;
-        else vr0_wv_6 <= tmp_6120;
+        else vr0_wv_6 <= tmp_6126;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_7 <= 19'h0;
-        else vr0_wblk_7 <= tmp_6126;
+        else vr0_wblk_7 <= tmp_6132;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_7 <= 1'h0;
-        else vr0_wv_7 <= tmp_6128;
+        else vr0_wv_7 <= tmp_6134;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_8 <= 19'h0;
-        else vr0_wblk_8 <= tmp_6134;
+        else vr0_wblk_8 <= tmp_6140;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_8 <= 1'h0;
-        else vr0_wv_8 <= tmp_6136;
+        else vr0_wv_8 <= tmp_6142;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_9 <= 19'h0;
-        else vr0_wblk_9 <= tmp_6142;
+        else vr0_wblk_9 <= tmp_6148;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_9 <= 1'h0;
-        else vr0_wv_9 <= tmp_6144;
+        else vr0_wv_9 <= tmp_6150;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_10 <= 19'h0;
-        else vr0_wblk_10 <= tmp_6150;
+        else vr0_wblk_10 <= tmp_6156;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_10 <= 1'h0;
-        else vr0_wv_10 <= tmp_6152;
+        else vr0_wv_10 <= tmp_6158;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_11 <= 19'h0;
-        else vr0_wblk_11 <= tmp_6158;
+        else vr0_wblk_11 <= tmp_6164;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_11 <= 1'h0;
-        else vr0_wv_11 <= tmp_6160;
+        else vr0_wv_11 <= tmp_6166;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_12 <= 19'h0;
-        else vr0_wblk_12 <= tmp_6166;
+        else vr0_wblk_12 <= tmp_6172;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_12 <= 1'h0;
-        else vr0_wv_12 <= tmp_6168;
+        else vr0_wv_12 <= tmp_6174;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_13 <= 19'h0;
-        else vr0_wblk_13 <= tmp_6174;
+        else vr0_wblk_13 <= tmp_6180;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_13 <= 1'h0;
-        else vr0_wv_13 <= tmp_6176;
+        else vr0_wv_13 <= tmp_6182;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_14 <= 19'h0;
-        else vr0_wblk_14 <= tmp_6182;
+        else vr0_wblk_14 <= tmp_6188;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_14 <= 1'h0;
-        else vr0_wv_14 <= tmp_6184;
+        else vr0_wv_14 <= tmp_6190;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wblk_15 <= 19'h0;
-        else vr0_wblk_15 <= tmp_6190;
+        else vr0_wblk_15 <= tmp_6196;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wv_15 <= 1'h0;
-        else vr0_wv_15 <= tmp_6192;
+        else vr0_wv_15 <= tmp_6198;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_fork_taken0 <= 1'h0;
-        else vr0_fork_taken0 <= tmp_6197;
+        else vr0_fork_taken0 <= tmp_6203;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_fork_taken1 <= 1'h0;
-        else vr0_fork_taken1 <= tmp_6200;
+        else vr0_fork_taken1 <= tmp_6206;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_pend_wr_ptr <= 4'h0;
-        else if (vr0_pend_push) vr0_pend_wr_ptr <= tmp_6206;
+        else if (vr0_pend_push) vr0_pend_wr_ptr <= tmp_6212;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_pend_rd_ptr <= 4'h0;
-        else if (vr0_pend_fetch) vr0_pend_rd_ptr <= tmp_6213;
+        else if (vr0_pend_fetch) vr0_pend_rd_ptr <= tmp_6219;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_pend_count <= 5'h0;
-        else vr0_pend_count <= tmp_6222;
+        else vr0_pend_count <= tmp_6228;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_pend_out_valid <= 1'h0;
-        else vr0_pend_out_valid <= tmp_6225;
+        else vr0_pend_out_valid <= tmp_6231;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rd_busy <= 1'h0;
-        else dsi0_rd_busy <= tmp_6229;
+        else dsi0_rd_busy <= tmp_6235;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rd_addr <= 32'h0;
-        else dsi0_rd_addr <= tmp_6244;
+        else dsi0_rd_addr <= tmp_6250;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rd_rem <= 4'h0;
-        else dsi0_rd_rem <= tmp_6252;
+        else dsi0_rd_rem <= tmp_6258;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_ar_valid <= 1'h0;
-        else dsi0_ar_valid <= tmp_6263;
+        else dsi0_ar_valid <= tmp_6269;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_ar_skid_valid <= 1'h0;
-        else dsi0_ar_skid_valid <= tmp_6267;
+        else dsi0_ar_skid_valid <= tmp_6273;
     end
-    always @(posedge aclk) if (tmp_6260) dsi0_ar_addr <= tmp_6269;
-    always @(posedge aclk) if (tmp_6265) dsi0_ar_skid_addr <= dsi0_rd_addr;
-    always @(posedge aclk) if (tmp_6260) dsi0_ar_len <= tmp_6272;
-    always @(posedge aclk) if (tmp_6265) dsi0_ar_skid_len <= tmp_6271;
+    always @(posedge aclk) if (tmp_6266) dsi0_ar_addr <= tmp_6275;
+    always @(posedge aclk) if (tmp_6271) dsi0_ar_skid_addr <= dsi0_rd_addr;
+    always @(posedge aclk) if (tmp_6266) dsi0_ar_len <= tmp_6278;
+    always @(posedge aclk) if (tmp_6271) dsi0_ar_skid_len <= tmp_6277;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rinfo_wr_ptr <= 3'h0;
-        else if (dsi0_rinfo_push) dsi0_rinfo_wr_ptr <= tmp_6278;
+        else if (dsi0_rinfo_push) dsi0_rinfo_wr_ptr <= tmp_6284;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rinfo_rd_ptr <= 3'h0;
-        else if (dsi0_rinfo_fetch) dsi0_rinfo_rd_ptr <= tmp_6285;
+        else if (dsi0_rinfo_fetch) dsi0_rinfo_rd_ptr <= tmp_6291;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rinfo_count <= 4'h0;
-        else dsi0_rinfo_count <= tmp_6295;
+        else dsi0_rinfo_count <= tmp_6301;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_rinfo_out_valid <= 1'h0;
-        else dsi0_rinfo_out_valid <= tmp_6298;
+        else dsi0_rinfo_out_valid <= tmp_6304;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_r_valid <= 1'h0;
-        else dsi0_r_valid <= tmp_6309;
+        else dsi0_r_valid <= tmp_6315;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_r_skid_valid <= 1'h0;
-        else dsi0_r_skid_valid <= tmp_6313;
+        else dsi0_r_skid_valid <= tmp_6319;
     end
-    always @(posedge aclk) if (tmp_6306) dsi0_r_data <= tmp_6316;
-    always @(posedge aclk) if (tmp_6311) dsi0_r_skid_data <= m_axi_dsi0_rdata;
-    always @(posedge aclk) if (tmp_6306) dsi0_r_resp <= tmp_6319;
-    always @(posedge aclk) if (tmp_6311) dsi0_r_skid_resp <= m_axi_dsi0_rresp;
-    always @(posedge aclk) if (tmp_6306) dsi0_r_last <= tmp_6322;
-    always @(posedge aclk) if (tmp_6311) dsi0_r_skid_last <= m_axi_dsi0_rlast;
+    always @(posedge aclk) if (tmp_6312) dsi0_r_data <= tmp_6322;
+    always @(posedge aclk) if (tmp_6317) dsi0_r_skid_data <= m_axi_dsi0_rdata;
+    always @(posedge aclk) if (tmp_6312) dsi0_r_resp <= tmp_6325;
+    always @(posedge aclk) if (tmp_6317) dsi0_r_skid_resp <= m_axi_dsi0_rresp;
+    always @(posedge aclk) if (tmp_6312) dsi0_r_last <= tmp_6328;
+    always @(posedge aclk) if (tmp_6317) dsi0_r_skid_last <= m_axi_dsi0_rlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_wr_busy <= 1'h0;
-        else dsi0_wr_busy <= tmp_6327;
+        else dsi0_wr_busy <= tmp_6333;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_wr_addr <= 32'h0;
-        else dsi0_wr_addr <= tmp_6339;
+        else dsi0_wr_addr <= tmp_6345;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_wr_rem <= 4'h0;
-        else dsi0_wr_rem <= tmp_6348;
+        else dsi0_wr_rem <= tmp_6354;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_aw_valid <= 1'h0;
-        else dsi0_aw_valid <= tmp_6359;
+        else dsi0_aw_valid <= tmp_6365;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_aw_skid_valid <= 1'h0;
-        else dsi0_aw_skid_valid <= tmp_6363;
+        else dsi0_aw_skid_valid <= tmp_6369;
     end
-    always @(posedge aclk) if (tmp_6356) dsi0_aw_addr <= tmp_6365;
-    always @(posedge aclk) if (tmp_6361) dsi0_aw_skid_addr <= dsi0_wr_addr;
-    always @(posedge aclk) if (tmp_6356) dsi0_aw_len <= tmp_6368;
-    always @(posedge aclk) if (tmp_6361) dsi0_aw_skid_len <= tmp_6367;
+    always @(posedge aclk) if (tmp_6362) dsi0_aw_addr <= tmp_6371;
+    always @(posedge aclk) if (tmp_6367) dsi0_aw_skid_addr <= dsi0_wr_addr;
+    always @(posedge aclk) if (tmp_6362) dsi0_aw_len <= tmp_6374;
+    always @(posedge aclk) if (tmp_6367) dsi0_aw_skid_len <= tmp_6373;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_winfo_wr_ptr <= 3'h0;
-        else if (dsi0_winfo_push) dsi0_winfo_wr_ptr <= tmp_6374;
+        else if (dsi0_winfo_push) dsi0_winfo_wr_ptr <= tmp_6380;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_winfo_rd_ptr <= 3'h0;
-        else if (dsi0_winfo_fetch) dsi0_winfo_rd_ptr <= tmp_6381;
+        else if (dsi0_winfo_fetch) dsi0_winfo_rd_ptr <= tmp_6387;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_winfo_count <= 4'h0;
-        else dsi0_winfo_count <= tmp_6390;
+        else dsi0_winfo_count <= tmp_6396;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_winfo_out_valid <= 1'h0;
-        else dsi0_winfo_out_valid <= tmp_6393;
+        else dsi0_winfo_out_valid <= tmp_6399;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_binfo_wr_ptr <= 3'h0;
-        else if (dsi0_binfo_push) dsi0_binfo_wr_ptr <= tmp_6399;
+        else if (dsi0_binfo_push) dsi0_binfo_wr_ptr <= tmp_6405;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_binfo_rd_ptr <= 3'h0;
-        else if (dsi0_binfo_fetch) dsi0_binfo_rd_ptr <= tmp_6406;
+        else if (dsi0_binfo_fetch) dsi0_binfo_rd_ptr <= tmp_6412;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_binfo_count <= 4'h0;
-        else dsi0_binfo_count <= tmp_6415;
+        else dsi0_binfo_count <= tmp_6421;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_binfo_out_valid <= 1'h0;
-        else dsi0_binfo_out_valid <= tmp_6418;
+        else dsi0_binfo_out_valid <= tmp_6424;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_wbeat <= 4'h0;
-        else dsi0_wbeat <= tmp_6424;
+        else dsi0_wbeat <= tmp_6430;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_w_valid <= 1'h0;
-        else dsi0_w_valid <= tmp_6435;
+        else dsi0_w_valid <= tmp_6441;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_w_skid_valid <= 1'h0;
-        else dsi0_w_skid_valid <= tmp_6439;
+        else dsi0_w_skid_valid <= tmp_6445;
     end
-    always @(posedge aclk) if (tmp_6432) dsi0_w_data <= tmp_6442;
-    always @(posedge aclk) if (tmp_6437) dsi0_w_skid_data <= vr0_wd_data;
-    always @(posedge aclk) if (tmp_6432) dsi0_w_strb <= tmp_6445;
-    always @(posedge aclk) if (tmp_6437) dsi0_w_skid_strb <= 8'hff;
-    always @(posedge aclk) if (tmp_6432) dsi0_w_last <= tmp_6447;
-    always @(posedge aclk) if (tmp_6437) dsi0_w_skid_last <= dsi0_wlast;
+    always @(posedge aclk) if (tmp_6438) dsi0_w_data <= tmp_6448;
+    always @(posedge aclk) if (tmp_6443) dsi0_w_skid_data <= vr0_wd_data;
+    always @(posedge aclk) if (tmp_6438) dsi0_w_strb <= tmp_6451;
+    always @(posedge aclk) if (tmp_6443) dsi0_w_skid_strb <= 8'hff;
+    always @(posedge aclk) if (tmp_6438) dsi0_w_last <= tmp_6453;
+    always @(posedge aclk) if (tmp_6443) dsi0_w_skid_last <= dsi0_wlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_b_valid <= 1'h0;
-        else dsi0_b_valid <= tmp_6458;
+        else dsi0_b_valid <= tmp_6464;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi0_b_skid_valid <= 1'h0;
-        else dsi0_b_skid_valid <= tmp_6462;
+        else dsi0_b_skid_valid <= tmp_6468;
     end
-    always @(posedge aclk) if (tmp_6455) dsi0_b_resp <= tmp_6465;
-    always @(posedge aclk) if (tmp_6460) dsi0_b_skid_resp <= m_axi_dsi0_bresp;
+    always @(posedge aclk) if (tmp_6461) dsi0_b_resp <= tmp_6471;
+    always @(posedge aclk) if (tmp_6466) dsi0_b_skid_resp <= m_axi_dsi0_bresp;
     always @(posedge aclk) begin
         if (!aresetn) dsi0_werr <= 1'h0;
-        else dsi0_werr <= tmp_6472;
+        else dsi0_werr <= tmp_6478;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_beat <= 2'h0;
-        else vr0_beat <= tmp_6477;
+        else vr0_beat <= tmp_6483;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wfork_taken0 <= 1'h0;
-        else vr0_wfork_taken0 <= tmp_6480;
+        else vr0_wfork_taken0 <= tmp_6486;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr0_wfork_taken1 <= 1'h0;
-        else vr0_wfork_taken1 <= tmp_6483;
+        else vr0_wfork_taken1 <= tmp_6489;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_active <= 1'h0;
-        else vr1_clr_active <= tmp_6489;
+        else vr1_clr_active <= tmp_6495;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_reqs <= 32'h0;
-        else vr1_clr_reqs <= tmp_6496;
+        else vr1_clr_reqs <= tmp_6502;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_beats <= 32'h0;
-        else vr1_clr_beats <= tmp_6503;
+        else vr1_clr_beats <= tmp_6509;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_resps <= 32'h0;
-        else vr1_clr_resps <= tmp_6509;
+        else vr1_clr_resps <= tmp_6515;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_clr_addr <= 32'h0;
-        else vr1_clr_addr <= tmp_6518;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr1_head <= 4'h0;
-        else vr1_head <= tmp_6525;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr1_tail <= 4'h0;
-        else vr1_tail <= tmp_6531;
+        else vr1_clr_addr <= tmp_6524;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_count <= 5'h0;
-        else vr1_count <= tmp_6542;
+        else vr1_count <= tmp_6538;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr1_head <= 4'h0;
+        else vr1_head <= tmp_6543;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr1_tail <= 4'h0;
+        else vr1_tail <= tmp_6548;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_0 <= 19'h0;
-        else vr1_wblk_0 <= tmp_6548;
+        else vr1_wblk_0 <= tmp_6554;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_0 <= 1'h0;
-        else vr1_wv_0 <= tmp_6550;
+        else vr1_wv_0 <= tmp_6556;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_1 <= 19'h0;
-        else vr1_wblk_1 <= tmp_6556;
+        else vr1_wblk_1 <= tmp_6562;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_1 <= 1'h0;
-        else vr1_wv_1 <= tmp_6558;
+        else vr1_wv_1 <= tmp_6564;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_2 <= 19'h0;
-        else vr1_wblk_2 <= tmp_6564;
+        else vr1_wblk_2 <= tmp_6570;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_2 <= 1'h0;
-        else vr1_wv_2 <= tmp_6566;
+        else vr1_wv_2 <= tmp_6572;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_3 <= 19'h0;
-        else vr1_wblk_3 <= tmp_6572;
+        else vr1_wblk_3 <= tmp_6578;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_3 <= 1'h0;
-        else vr1_wv_3 <= tmp_6574;
+        else vr1_wv_3 <= tmp_6580;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_4 <= 19'h0;
-        else vr1_wblk_4 <= tmp_6580;
+        else vr1_wblk_4 <= tmp_6586;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_4 <= 1'h0;
-        else vr1_wv_4 <= tmp_6582;
+        else vr1_wv_4 <= tmp_6588;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_5 <= 19'h0;
-        else vr1_wblk_5 <= tmp_6588;
+        else vr1_wblk_5 <= tmp_6594;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_5 <= 1'h0;
-        else vr1_wv_5 <= tmp_6590;
+        else vr1_wv_5 <= tmp_6596;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_6 <= 19'h0;
-        else vr1_wblk_6 <= tmp_6596;
+        else vr1_wblk_6 <= tmp_6602;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_6 <= 1'h0;
-        else vr1_wv_6 <= tmp_6598;
+        else vr1_wv_6 <= tmp_6604;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_7 <= 19'h0;
-        else vr1_wblk_7 <= tmp_6604;
+        else vr1_wblk_7 <= tmp_6610;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_7 <= 1'h0;
-        else vr1_wv_7 <= tmp_6606;
+        else vr1_wv_7 <= tmp_6612;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_8 <= 19'h0;
-        else vr1_wblk_8 <= tmp_6612;
+        else vr1_wblk_8 <= tmp_6618;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_8 <= 1'h0;
-        else vr1_wv_8 <= tmp_6614;
+        else vr1_wv_8 <= tmp_6620;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_9 <= 19'h0;
-        else vr1_wblk_9 <= tmp_6620;
+        else vr1_wblk_9 <= tmp_6626;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_9 <= 1'h0;
-        else vr1_wv_9 <= tmp_6622;
+        else vr1_wv_9 <= tmp_6628;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_10 <= 19'h0;
-        else vr1_wblk_10 <= tmp_6628;
+        else vr1_wblk_10 <= tmp_6634;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_10 <= 1'h0;
-        else vr1_wv_10 <= tmp_6630;
+        else vr1_wv_10 <= tmp_6636;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_11 <= 19'h0;
-        else vr1_wblk_11 <= tmp_6636;
+        else vr1_wblk_11 <= tmp_6642;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_11 <= 1'h0;
-        else vr1_wv_11 <= tmp_6638;
+        else vr1_wv_11 <= tmp_6644;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_12 <= 19'h0;
-        else vr1_wblk_12 <= tmp_6644;
+        else vr1_wblk_12 <= tmp_6650;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_12 <= 1'h0;
-        else vr1_wv_12 <= tmp_6646;
+        else vr1_wv_12 <= tmp_6652;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_13 <= 19'h0;
-        else vr1_wblk_13 <= tmp_6652;
+        else vr1_wblk_13 <= tmp_6658;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_13 <= 1'h0;
-        else vr1_wv_13 <= tmp_6654;
+        else vr1_wv_13 <= tmp_6660;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_14 <= 19'h0;
-        else vr1_wblk_14 <= tmp_6660;
+        else vr1_wblk_14 <= tmp_6666;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_14 <= 1'h0;
-        else vr1_wv_14 <= tmp_6662;
+        else vr1_wv_14 <= tmp_6668;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wblk_15 <= 19'h0;
-        else vr1_wblk_15 <= tmp_6668;
+        else vr1_wblk_15 <= tmp_6674;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wv_15 <= 1'h0;
-        else vr1_wv_15 <= tmp_6670;
+        else vr1_wv_15 <= tmp_6676;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_fork_taken0 <= 1'h0;
-        else vr1_fork_taken0 <= tmp_6675;
+        else vr1_fork_taken0 <= tmp_6681;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_fork_taken1 <= 1'h0;
-        else vr1_fork_taken1 <= tmp_6678;
+        else vr1_fork_taken1 <= tmp_6684;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_pend_wr_ptr <= 4'h0;
-        else if (vr1_pend_push) vr1_pend_wr_ptr <= tmp_6684;
+        else if (vr1_pend_push) vr1_pend_wr_ptr <= tmp_6690;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_pend_rd_ptr <= 4'h0;
-        else if (vr1_pend_fetch) vr1_pend_rd_ptr <= tmp_6691;
+        else if (vr1_pend_fetch) vr1_pend_rd_ptr <= tmp_6697;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_pend_count <= 5'h0;
-        else vr1_pend_count <= tmp_6700;
+        else vr1_pend_count <= tmp_6706;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_pend_out_valid <= 1'h0;
-        else vr1_pend_out_valid <= tmp_6703;
+        else vr1_pend_out_valid <= tmp_6709;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rd_busy <= 1'h0;
-        else dsi1_rd_busy <= tmp_6707;
+        else dsi1_rd_busy <= tmp_6713;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rd_addr <= 32'h0;
-        else dsi1_rd_addr <= tmp_6722;
+        else dsi1_rd_addr <= tmp_6728;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rd_rem <= 4'h0;
-        else dsi1_rd_rem <= tmp_6730;
+        else dsi1_rd_rem <= tmp_6736;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_ar_valid <= 1'h0;
-        else dsi1_ar_valid <= tmp_6741;
+        else dsi1_ar_valid <= tmp_6747;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_ar_skid_valid <= 1'h0;
-        else dsi1_ar_skid_valid <= tmp_6745;
+        else dsi1_ar_skid_valid <= tmp_6751;
     end
-    always @(posedge aclk) if (tmp_6738) dsi1_ar_addr <= tmp_6747;
-    always @(posedge aclk) if (tmp_6743) dsi1_ar_skid_addr <= dsi1_rd_addr;
-    always @(posedge aclk) if (tmp_6738) dsi1_ar_len <= tmp_6750;
-    always @(posedge aclk) if (tmp_6743) dsi1_ar_skid_len <= tmp_6749;
+    always @(posedge aclk) if (tmp_6744) dsi1_ar_addr <= tmp_6753;
+    always @(posedge aclk) if (tmp_6749) dsi1_ar_skid_addr <= dsi1_rd_addr;
+    always @(posedge aclk) if (tmp_6744) dsi1_ar_len <= tmp_6756;
+    always @(posedge aclk) if (tmp_6749) dsi1_ar_skid_len <= tmp_6755;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rinfo_wr_ptr <= 3'h0;
-        else if (dsi1_rinfo_push) dsi1_rinfo_wr_ptr <= tmp_6756;
+        else if (dsi1_rinfo_push) dsi1_rinfo_wr_ptr <= tmp_6762;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rinfo_rd_ptr <= 3'h0;
-        else if (dsi1_rinfo_fetch) dsi1_rinfo_rd_ptr <= tmp_6763;
+        else if (dsi1_rinfo_fetch) dsi1_rinfo_rd_ptr <= tmp_6769;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rinfo_count <= 4'h0;
-        else dsi1_rinfo_count <= tmp_6772;
+        else dsi1_rinfo_count <= tmp_6778;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_rinfo_out_valid <= 1'h0;
-        else dsi1_rinfo_out_valid <= tmp_6775;
+        else dsi1_rinfo_out_valid <= tmp_6781;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_r_valid <= 1'h0;
-        else dsi1_r_valid <= tmp_6786;
+        else dsi1_r_valid <= tmp_6792;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_r_skid_valid <= 1'h0;
-        else dsi1_r_skid_valid <= tmp_6790;
+        else dsi1_r_skid_valid <= tmp_6796;
     end
-    always @(posedge aclk) if (tmp_6783) dsi1_r_data <= tmp_6793;
-    always @(posedge aclk) if (tmp_6788) dsi1_r_skid_data <= m_axi_dsi1_rdata;
-    always @(posedge aclk) if (tmp_6783) dsi1_r_resp <= tmp_6796;
-    always @(posedge aclk) if (tmp_6788) dsi1_r_skid_resp <= m_axi_dsi1_rresp;
-    always @(posedge aclk) if (tmp_6783) dsi1_r_last <= tmp_6799;
-    always @(posedge aclk) if (tmp_6788) dsi1_r_skid_last <= m_axi_dsi1_rlast;
+    always @(posedge aclk) if (tmp_6789) dsi1_r_data <= tmp_6799;
+    always @(posedge aclk) if (tmp_6794) dsi1_r_skid_data <= m_axi_dsi1_rdata;
+    always @(posedge aclk) if (tmp_6789) dsi1_r_resp <= tmp_6802;
+    always @(posedge aclk) if (tmp_6794) dsi1_r_skid_resp <= m_axi_dsi1_rresp;
+    always @(posedge aclk) if (tmp_6789) dsi1_r_last <= tmp_6805;
+    always @(posedge aclk) if (tmp_6794) dsi1_r_skid_last <= m_axi_dsi1_rlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_wr_busy <= 1'h0;
-        else dsi1_wr_busy <= tmp_6804;
+        else dsi1_wr_busy <= tmp_6810;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_wr_addr <= 32'h0;
-        else dsi1_wr_addr <= tmp_6816;
+        else dsi1_wr_addr <= tmp_6822;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_wr_rem <= 4'h0;
-        else dsi1_wr_rem <= tmp_6825;
+        else dsi1_wr_rem <= tmp_6831;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_aw_valid <= 1'h0;
-        else dsi1_aw_valid <= tmp_6836;
+        else dsi1_aw_valid <= tmp_6842;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_aw_skid_valid <= 1'h0;
-        else dsi1_aw_skid_valid <= tmp_6840;
+        else dsi1_aw_skid_valid <= tmp_6846;
     end
-    always @(posedge aclk) if (tmp_6833) dsi1_aw_addr <= tmp_6842;
-    always @(posedge aclk) if (tmp_6838) dsi1_aw_skid_addr <= dsi1_wr_addr;
-    always @(posedge aclk) if (tmp_6833) dsi1_aw_len <= tmp_6845;
-    always @(posedge aclk) if (tmp_6838) dsi1_aw_skid_len <= tmp_6844;
+    always @(posedge aclk) if (tmp_6839) dsi1_aw_addr <= tmp_6848;
+    always @(posedge aclk) if (tmp_6844) dsi1_aw_skid_addr <= dsi1_wr_addr;
+    always @(posedge aclk) if (tmp_6839) dsi1_aw_len <= tmp_6851;
+    always @(posedge aclk) if (tmp_6844) dsi1_aw_skid_len <= tmp_6850;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_winfo_wr_ptr <= 3'h0;
-        else if (dsi1_winfo_push) dsi1_winfo_wr_ptr <= tmp_6851;
+        else if (dsi1_winfo_push) dsi1_winfo_wr_ptr <= tmp_6857;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_winfo_rd_ptr <= 3'h0;
-        else if (dsi1_winfo_fetch) dsi1_winfo_rd_ptr <= tmp_6858;
+        else if (dsi1_winfo_fetch) dsi1_winfo_rd_ptr <= tmp_6864;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_winfo_count <= 4'h0;
-        else dsi1_winfo_count <= tmp_6867;
+        else dsi1_winfo_count <= tmp_6873;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_winfo_out_valid <= 1'h0;
-        else dsi1_winfo_out_valid <= tmp_6870;
+        else dsi1_winfo_out_valid <= tmp_6876;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_binfo_wr_ptr <= 3'h0;
-        else if (dsi1_binfo_push) dsi1_binfo_wr_ptr <= tmp_6876;
+        else if (dsi1_binfo_push) dsi1_binfo_wr_ptr <= tmp_6882;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_binfo_rd_ptr <= 3'h0;
-        else if (dsi1_binfo_fetch) dsi1_binfo_rd_ptr <= tmp_6883;
+        else if (dsi1_binfo_fetch) dsi1_binfo_rd_ptr <= tmp_6889;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_binfo_count <= 4'h0;
-        else dsi1_binfo_count <= tmp_6892;
+        else dsi1_binfo_count <= tmp_6898;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_binfo_out_valid <= 1'h0;
-        else dsi1_binfo_out_valid <= tmp_6895;
+        else dsi1_binfo_out_valid <= tmp_6901;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_wbeat <= 4'h0;
-        else dsi1_wbeat <= tmp_6901;
+        else dsi1_wbeat <= tmp_6907;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_w_valid <= 1'h0;
-        else dsi1_w_valid <= tmp_6912;
+        else dsi1_w_valid <= tmp_6918;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_w_skid_valid <= 1'h0;
-        else dsi1_w_skid_valid <= tmp_6916;
+        else dsi1_w_skid_valid <= tmp_6922;
     end
-    always @(posedge aclk) if (tmp_6909) dsi1_w_data <= tmp_6919;
-    always @(posedge aclk) if (tmp_6914) dsi1_w_skid_data <= vr1_wd_data;
-    always @(posedge aclk) if (tmp_6909) dsi1_w_strb <= tmp_6921;
-    always @(posedge aclk) if (tmp_6914) dsi1_w_skid_strb <= 8'hff;
-    always @(posedge aclk) if (tmp_6909) dsi1_w_last <= tmp_6923;
-    always @(posedge aclk) if (tmp_6914) dsi1_w_skid_last <= dsi1_wlast;
+    always @(posedge aclk) if (tmp_6915) dsi1_w_data <= tmp_6925;
+    always @(posedge aclk) if (tmp_6920) dsi1_w_skid_data <= vr1_wd_data;
+    always @(posedge aclk) if (tmp_6915) dsi1_w_strb <= tmp_6927;
+    always @(posedge aclk) if (tmp_6920) dsi1_w_skid_strb <= 8'hff;
+    always @(posedge aclk) if (tmp_6915) dsi1_w_last <= tmp_6929;
+    always @(posedge aclk) if (tmp_6920) dsi1_w_skid_last <= dsi1_wlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_b_valid <= 1'h0;
-        else dsi1_b_valid <= tmp_6934;
+        else dsi1_b_valid <= tmp_6940;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi1_b_skid_valid <= 1'h0;
-        else dsi1_b_skid_valid <= tmp_6938;
+        else dsi1_b_skid_valid <= tmp_6944;
     end
-    always @(posedge aclk) if (tmp_6931) dsi1_b_resp <= tmp_6941;
-    always @(posedge aclk) if (tmp_6936) dsi1_b_skid_resp <= m_axi_dsi1_bresp;
+    always @(posedge aclk) if (tmp_6937) dsi1_b_resp <= tmp_6947;
+    always @(posedge aclk) if (tmp_6942) dsi1_b_skid_resp <= m_axi_dsi1_bresp;
     always @(posedge aclk) begin
         if (!aresetn) dsi1_werr <= 1'h0;
-        else dsi1_werr <= tmp_6948;
+        else dsi1_werr <= tmp_6954;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_beat <= 2'h0;
-        else vr1_beat <= tmp_6953;
+        else vr1_beat <= tmp_6959;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wfork_taken0 <= 1'h0;
-        else vr1_wfork_taken0 <= tmp_6956;
+        else vr1_wfork_taken0 <= tmp_6962;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr1_wfork_taken1 <= 1'h0;
-        else vr1_wfork_taken1 <= tmp_6959;
+        else vr1_wfork_taken1 <= tmp_6965;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_active <= 1'h0;
-        else vr2_clr_active <= tmp_6965;
+        else vr2_clr_active <= tmp_6971;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_reqs <= 32'h0;
-        else vr2_clr_reqs <= tmp_6972;
+        else vr2_clr_reqs <= tmp_6978;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_beats <= 32'h0;
-        else vr2_clr_beats <= tmp_6979;
+        else vr2_clr_beats <= tmp_6985;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_resps <= 32'h0;
-        else vr2_clr_resps <= tmp_6985;
+        else vr2_clr_resps <= tmp_6991;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_clr_addr <= 32'h0;
-        else vr2_clr_addr <= tmp_6994;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr2_head <= 4'h0;
-        else vr2_head <= tmp_7001;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr2_tail <= 4'h0;
-        else vr2_tail <= tmp_7007;
+        else vr2_clr_addr <= tmp_7000;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_count <= 5'h0;
-        else vr2_count <= tmp_7018;
+        else vr2_count <= tmp_7014;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr2_head <= 4'h0;
+        else vr2_head <= tmp_7019;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr2_tail <= 4'h0;
+        else vr2_tail <= tmp_7024;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_0 <= 19'h0;
-        else vr2_wblk_0 <= tmp_7024;
+        else vr2_wblk_0 <= tmp_7030;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_0 <= 1'h0;
-        else vr2_wv_0 <= tmp_7026;
+        else vr2_wv_0 <= tmp_7032;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_1 <= 19'h0;
-        else vr2_wblk_1 <= tmp_7032;
+        else vr2_wblk_1 <= tmp_7038;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_1 <= 1'h0;
-        else vr2_wv_1 <= tmp_7034;
+        else vr2_wv_1 <= tmp_7040;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_2 <= 19'h0;
-        else vr2_wblk_2 <= tmp_7040;
+        else vr2_wblk_2 <= tmp_7046;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_2 <= 1'h0;
-        else vr2_wv_2 <= tmp_7042;
+        else vr2_wv_2 <= tmp_7048;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_3 <= 19'h0;
-        else vr2_wblk_3 <= tmp_7048;
+        else vr2_wblk_3 <= tmp_7054;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_3 <= 1'h0;
-        else vr2_wv_3 <= tmp_7050;
+        else vr2_wv_3 <= tmp_7056;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_4 <= 19'h0;
-        else vr2_wblk_4 <= tmp_7056;
+        else vr2_wblk_4 <= tmp_7062;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_4 <= 1'h0;
-        else vr2_wv_4 <= tmp_7058;
+        else vr2_wv_4 <= tmp_7064;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_5 <= 19'h0;
-        else vr2_wblk_5 <= tmp_7064;
+        else vr2_wblk_5 <= tmp_7070;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_5 <= 1'h0;
-        else vr2_wv_5 <= tmp_7066;
+        else vr2_wv_5 <= tmp_7072;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_6 <= 19'h0;
-        else vr2_wblk_6 <= tmp_7072;
+        else vr2_wblk_6 <= tmp_7078;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_6 <= 1'h0;
-        else vr2_wv_6 <= tmp_7074;
+        else vr2_wv_6 <= tmp_7080;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_7 <= 19'h0;
-        else vr2_wblk_7 <= tmp_7080;
+        else vr2_wblk_7 <= tmp_7086;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_7 <= 1'h0;
-        else vr2_wv_7 <= tmp_7082;
+        else vr2_wv_7 <= tmp_7088;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_8 <= 19'h0;
-        else vr2_wblk_8 <= tmp_7088;
+        else vr2_wblk_8 <= tmp_7094;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_8 <= 1'h0;
-        else vr2_wv_8 <= tmp_7090;
+        else vr2_wv_8 <= tmp_7096;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_9 <= 19'h0;
-        else vr2_wblk_9 <= tmp_7096;
+        else vr2_wblk_9 <= tmp_7102;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_9 <= 1'h0;
-        else vr2_wv_9 <= tmp_7098;
+        else vr2_wv_9 <= tmp_7104;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_10 <= 19'h0;
-        else vr2_wblk_10 <= tmp_7104;
+        else vr2_wblk_10 <= tmp_7110;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_10 <= 1'h0;
-        else vr2_wv_10 <= tmp_7106;
+        else vr2_wv_10 <= tmp_7112;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_11 <= 19'h0;
-        else vr2_wblk_11 <= tmp_7112;
+        else vr2_wblk_11 <= tmp_7118;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_11 <= 1'h0;
-        else vr2_wv_11 <= tmp_7114;
+        else vr2_wv_11 <= tmp_7120;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_12 <= 19'h0;
-        else vr2_wblk_12 <= tmp_7120;
+        else vr2_wblk_12 <= tmp_7126;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_12 <= 1'h0;
-        else vr2_wv_12 <= tmp_7122;
+        else vr2_wv_12 <= tmp_7128;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_13 <= 19'h0;
-        else vr2_wblk_13 <= tmp_7128;
+        else vr2_wblk_13 <= tmp_7134;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_13 <= 1'h0;
-        else vr2_wv_13 <= tmp_7130;
+        else vr2_wv_13 <= tmp_7136;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_14 <= 19'h0;
-        else vr2_wblk_14 <= tmp_7136;
+        else vr2_wblk_14 <= tmp_7142;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_14 <= 1'h0;
-        else vr2_wv_14 <= tmp_7138;
+        else vr2_wv_14 <= tmp_7144;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wblk_15 <= 19'h0;
-        else vr2_wblk_15 <= tmp_7144;
+        else vr2_wblk_15 <= tmp_7150;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wv_15 <= 1'h0;
-        else vr2_wv_15 <= tmp_7146;
+        else vr2_wv_15 <= tmp_7152;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_fork_taken0 <= 1'h0;
-        else vr2_fork_taken0 <= tmp_7151;
+        else vr2_fork_taken0 <= tmp_7157;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_fork_taken1 <= 1'h0;
-        else vr2_fork_taken1 <= tmp_7154;
+        else vr2_fork_taken1 <= tmp_7160;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_pend_wr_ptr <= 4'h0;
-        else if (vr2_pend_push) vr2_pend_wr_ptr <= tmp_7160;
+        else if (vr2_pend_push) vr2_pend_wr_ptr <= tmp_7166;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_pend_rd_ptr <= 4'h0;
-        else if (vr2_pend_fetch) vr2_pend_rd_ptr <= tmp_7167;
+        else if (vr2_pend_fetch) vr2_pend_rd_ptr <= tmp_7173;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_pend_count <= 5'h0;
-        else vr2_pend_count <= tmp_7176;
+        else vr2_pend_count <= tmp_7182;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_pend_out_valid <= 1'h0;
-        else vr2_pend_out_valid <= tmp_7179;
+        else vr2_pend_out_valid <= tmp_7185;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rd_busy <= 1'h0;
-        else dsi2_rd_busy <= tmp_7183;
+        else dsi2_rd_busy <= tmp_7189;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rd_addr <= 32'h0;
-        else dsi2_rd_addr <= tmp_7198;
+        else dsi2_rd_addr <= tmp_7204;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rd_rem <= 4'h0;
-        else dsi2_rd_rem <= tmp_7206;
+        else dsi2_rd_rem <= tmp_7212;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_ar_valid <= 1'h0;
-        else dsi2_ar_valid <= tmp_7217;
+        else dsi2_ar_valid <= tmp_7223;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_ar_skid_valid <= 1'h0;
-        else dsi2_ar_skid_valid <= tmp_7221;
+        else dsi2_ar_skid_valid <= tmp_7227;
     end
-    always @(posedge aclk) if (tmp_7214) dsi2_ar_addr <= tmp_7223;
-    always @(posedge aclk) if (tmp_7219) dsi2_ar_skid_addr <= dsi2_rd_addr;
-    always @(posedge aclk) if (tmp_7214) dsi2_ar_len <= tmp_7226;
-    always @(posedge aclk) if (tmp_7219) dsi2_ar_skid_len <= tmp_7225;
+    always @(posedge aclk) if (tmp_7220) dsi2_ar_addr <= tmp_7229;
+    always @(posedge aclk) if (tmp_7225) dsi2_ar_skid_addr <= dsi2_rd_addr;
+    always @(posedge aclk) if (tmp_7220) dsi2_ar_len <= tmp_7232;
+    always @(posedge aclk) if (tmp_7225) dsi2_ar_skid_len <= tmp_7231;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rinfo_wr_ptr <= 3'h0;
-        else if (dsi2_rinfo_push) dsi2_rinfo_wr_ptr <= tmp_7232;
+        else if (dsi2_rinfo_push) dsi2_rinfo_wr_ptr <= tmp_7238;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rinfo_rd_ptr <= 3'h0;
-        else if (dsi2_rinfo_fetch) dsi2_rinfo_rd_ptr <= tmp_7239;
+        else if (dsi2_rinfo_fetch) dsi2_rinfo_rd_ptr <= tmp_7245;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rinfo_count <= 4'h0;
-        else dsi2_rinfo_count <= tmp_7248;
+        else dsi2_rinfo_count <= tmp_7254;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_rinfo_out_valid <= 1'h0;
-        else dsi2_rinfo_out_valid <= tmp_7251;
+        else dsi2_rinfo_out_valid <= tmp_7257;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_r_valid <= 1'h0;
-        else dsi2_r_valid <= tmp_7262;
+        else dsi2_r_valid <= tmp_7268;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_r_skid_valid <= 1'h0;
-        else dsi2_r_skid_valid <= tmp_7266;
+        else dsi2_r_skid_valid <= tmp_7272;
     end
-    always @(posedge aclk) if (tmp_7259) dsi2_r_data <= tmp_7269;
-    always @(posedge aclk) if (tmp_7264) dsi2_r_skid_data <= m_axi_dsi2_rdata;
-    always @(posedge aclk) if (tmp_7259) dsi2_r_resp <= tmp_7272;
-    always @(posedge aclk) if (tmp_7264) dsi2_r_skid_resp <= m_axi_dsi2_rresp;
-    always @(posedge aclk) if (tmp_7259) dsi2_r_last <= tmp_7275;
-    always @(posedge aclk) if (tmp_7264) dsi2_r_skid_last <= m_axi_dsi2_rlast;
+    always @(posedge aclk) if (tmp_7265) dsi2_r_data <= tmp_7275;
+    always @(posedge aclk) if (tmp_7270) dsi2_r_skid_data <= m_axi_dsi2_rdata;
+    always @(posedge aclk) if (tmp_7265) dsi2_r_resp <= tmp_7278;
+    always @(posedge aclk) if (tmp_7270) dsi2_r_skid_resp <= m_axi_dsi2_rresp;
+    always @(posedge aclk) if (tmp_7265) dsi2_r_last <= tmp_7281;
+    always @(posedge aclk) if (tmp_7270) dsi2_r_skid_last <= m_axi_dsi2_rlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_wr_busy <= 1'h0;
-        else dsi2_wr_busy <= tmp_7280;
+        else dsi2_wr_busy <= tmp_7286;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_wr_addr <= 32'h0;
-        else dsi2_wr_addr <= tmp_7292;
+        else dsi2_wr_addr <= tmp_7298;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_wr_rem <= 4'h0;
-        else dsi2_wr_rem <= tmp_7301;
+        else dsi2_wr_rem <= tmp_7307;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_aw_valid <= 1'h0;
-        else dsi2_aw_valid <= tmp_7312;
+        else dsi2_aw_valid <= tmp_7318;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_aw_skid_valid <= 1'h0;
-        else dsi2_aw_skid_valid <= tmp_7316;
+        else dsi2_aw_skid_valid <= tmp_7322;
     end
-    always @(posedge aclk) if (tmp_7309) dsi2_aw_addr <= tmp_7318;
-    always @(posedge aclk) if (tmp_7314) dsi2_aw_skid_addr <= dsi2_wr_addr;
-    always @(posedge aclk) if (tmp_7309) dsi2_aw_len <= tmp_7321;
-    always @(posedge aclk) if (tmp_7314) dsi2_aw_skid_len <= tmp_7320;
+    always @(posedge aclk) if (tmp_7315) dsi2_aw_addr <= tmp_7324;
+    always @(posedge aclk) if (tmp_7320) dsi2_aw_skid_addr <= dsi2_wr_addr;
+    always @(posedge aclk) if (tmp_7315) dsi2_aw_len <= tmp_7327;
+    always @(posedge aclk) if (tmp_7320) dsi2_aw_skid_len <= tmp_7326;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_winfo_wr_ptr <= 3'h0;
-        else if (dsi2_winfo_push) dsi2_winfo_wr_ptr <= tmp_7327;
+        else if (dsi2_winfo_push) dsi2_winfo_wr_ptr <= tmp_7333;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_winfo_rd_ptr <= 3'h0;
-        else if (dsi2_winfo_fetch) dsi2_winfo_rd_ptr <= tmp_7334;
+        else if (dsi2_winfo_fetch) dsi2_winfo_rd_ptr <= tmp_7340;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_winfo_count <= 4'h0;
-        else dsi2_winfo_count <= tmp_7343;
+        else dsi2_winfo_count <= tmp_7349;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_winfo_out_valid <= 1'h0;
-        else dsi2_winfo_out_valid <= tmp_7346;
+        else dsi2_winfo_out_valid <= tmp_7352;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_binfo_wr_ptr <= 3'h0;
-        else if (dsi2_binfo_push) dsi2_binfo_wr_ptr <= tmp_7352;
+        else if (dsi2_binfo_push) dsi2_binfo_wr_ptr <= tmp_7358;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_binfo_rd_ptr <= 3'h0;
-        else if (dsi2_binfo_fetch) dsi2_binfo_rd_ptr <= tmp_7359;
+        else if (dsi2_binfo_fetch) dsi2_binfo_rd_ptr <= tmp_7365;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_binfo_count <= 4'h0;
-        else dsi2_binfo_count <= tmp_7368;
+        else dsi2_binfo_count <= tmp_7374;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_binfo_out_valid <= 1'h0;
-        else dsi2_binfo_out_valid <= tmp_7371;
+        else dsi2_binfo_out_valid <= tmp_7377;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_wbeat <= 4'h0;
-        else dsi2_wbeat <= tmp_7377;
+        else dsi2_wbeat <= tmp_7383;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_w_valid <= 1'h0;
-        else dsi2_w_valid <= tmp_7388;
+        else dsi2_w_valid <= tmp_7394;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_w_skid_valid <= 1'h0;
-        else dsi2_w_skid_valid <= tmp_7392;
+        else dsi2_w_skid_valid <= tmp_7398;
     end
-    always @(posedge aclk) if (tmp_7385) dsi2_w_data <= tmp_7395;
-    always @(posedge aclk) if (tmp_7390) dsi2_w_skid_data <= vr2_wd_data;
-    always @(posedge aclk) if (tmp_7385) dsi2_w_strb <= tmp_7397;
-    always @(posedge aclk) if (tmp_7390) dsi2_w_skid_strb <= 8'hff;
-    always @(posedge aclk) if (tmp_7385) dsi2_w_last <= tmp_7399;
-    always @(posedge aclk) if (tmp_7390) dsi2_w_skid_last <= dsi2_wlast;
+    always @(posedge aclk) if (tmp_7391) dsi2_w_data <= tmp_7401;
+    always @(posedge aclk) if (tmp_7396) dsi2_w_skid_data <= vr2_wd_data;
+    always @(posedge aclk) if (tmp_7391) dsi2_w_strb <= tmp_7403;
+    always @(posedge aclk) if (tmp_7396) dsi2_w_skid_strb <= 8'hff;
+    always @(posedge aclk) if (tmp_7391) dsi2_w_last <= tmp_7405;
+    always @(posedge aclk) if (tmp_7396) dsi2_w_skid_last <= dsi2_wlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_b_valid <= 1'h0;
-        else dsi2_b_valid <= tmp_7410;
+        else dsi2_b_valid <= tmp_7416;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi2_b_skid_valid <= 1'h0;
-        else dsi2_b_skid_valid <= tmp_7414;
+        else dsi2_b_skid_valid <= tmp_7420;
     end
-    always @(posedge aclk) if (tmp_7407) dsi2_b_resp <= tmp_7417;
-    always @(posedge aclk) if (tmp_7412) dsi2_b_skid_resp <= m_axi_dsi2_bresp;
+    always @(posedge aclk) if (tmp_7413) dsi2_b_resp <= tmp_7423;
+    always @(posedge aclk) if (tmp_7418) dsi2_b_skid_resp <= m_axi_dsi2_bresp;
     always @(posedge aclk) begin
         if (!aresetn) dsi2_werr <= 1'h0;
-        else dsi2_werr <= tmp_7424;
+        else dsi2_werr <= tmp_7430;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_beat <= 2'h0;
-        else vr2_beat <= tmp_7429;
+        else vr2_beat <= tmp_7435;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wfork_taken0 <= 1'h0;
-        else vr2_wfork_taken0 <= tmp_7432;
+        else vr2_wfork_taken0 <= tmp_7438;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr2_wfork_taken1 <= 1'h0;
-        else vr2_wfork_taken1 <= tmp_7435;
+        else vr2_wfork_taken1 <= tmp_7441;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_active <= 1'h0;
-        else vr3_clr_active <= tmp_7441;
+        else vr3_clr_active <= tmp_7447;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_reqs <= 32'h0;
-        else vr3_clr_reqs <= tmp_7448;
+        else vr3_clr_reqs <= tmp_7454;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_beats <= 32'h0;
-        else vr3_clr_beats <= tmp_7455;
+        else vr3_clr_beats <= tmp_7461;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_resps <= 32'h0;
-        else vr3_clr_resps <= tmp_7461;
+        else vr3_clr_resps <= tmp_7467;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_clr_addr <= 32'h0;
-        else vr3_clr_addr <= tmp_7470;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr3_head <= 4'h0;
-        else vr3_head <= tmp_7477;
-    end
-    always @(posedge aclk) begin
-        if (!aresetn) vr3_tail <= 4'h0;
-        else vr3_tail <= tmp_7483;
+        else vr3_clr_addr <= tmp_7476;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_count <= 5'h0;
-        else vr3_count <= tmp_7494;
+        else vr3_count <= tmp_7490;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr3_head <= 4'h0;
+        else vr3_head <= tmp_7495;
+    end
+    always @(posedge aclk) begin
+        if (!aresetn) vr3_tail <= 4'h0;
+        else vr3_tail <= tmp_7500;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_0 <= 19'h0;
-        else vr3_wblk_0 <= tmp_7500;
+        else vr3_wblk_0 <= tmp_7506;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_0 <= 1'h0;
-        else vr3_wv_0 <= tmp_7502;
+        else vr3_wv_0 <= tmp_7508;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_1 <= 19'h0;
-        else vr3_wblk_1 <= tmp_7508;
+        else vr3_wblk_1 <= tmp_7514;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_1 <= 1'h0;
-        else vr3_wv_1 <= tmp_7510;
+        else vr3_wv_1 <= tmp_7516;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_2 <= 19'h0;
-        else vr3_wblk_2 <= tmp_7516;
+        else vr3_wblk_2 <= tmp_7522;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_2 <= 1'h0;
-        else vr3_wv_2 <= tmp_7518;
+        else vr3_wv_2 <= tmp_7524;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_3 <= 19'h0;
-        else vr3_wblk_3 <= tmp_7524;
+        else vr3_wblk_3 <= tmp_7530;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_3 <= 1'h0;
-        else vr3_wv_3 <= tmp_7526;
+        else vr3_wv_3 <= tmp_7532;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_4 <= 19'h0;
-        else vr3_wblk_4 <= tmp_7532;
+        else vr3_wblk_4 <= tmp_7538;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_4 <= 1'h0;
-        else vr3_wv_4 <= tmp_7534;
+        else vr3_wv_4 <= tmp_7540;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_5 <= 19'h0;
-        else vr3_wblk_5 <= tmp_7540;
+        else vr3_wblk_5 <= tmp_7546;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_5 <= 1'h0;
-        else vr3_wv_5 <= tmp_7542;
+        else vr3_wv_5 <= tmp_7548;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_6 <= 19'h0;
-        else vr3_wblk_6 <= tmp_7548;
+        else vr3_wblk_6 <= tmp_7554;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_6 <= 1'h0;
-        else vr3_wv_6 <= tmp_7550;
+        else vr3_wv_6 <= tmp_7556;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_7 <= 19'h0;
-        else vr3_wblk_7 <= tmp_7556;
+        else vr3_wblk_7 <= tmp_7562;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_7 <= 1'h0;
-        else vr3_wv_7 <= tmp_7558;
+        else vr3_wv_7 <= tmp_7564;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_8 <= 19'h0;
-        else vr3_wblk_8 <= tmp_7564;
+        else vr3_wblk_8 <= tmp_7570;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_8 <= 1'h0;
-        else vr3_wv_8 <= tmp_7566;
+        else vr3_wv_8 <= tmp_7572;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_9 <= 19'h0;
-        else vr3_wblk_9 <= tmp_7572;
+        else vr3_wblk_9 <= tmp_7578;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_9 <= 1'h0;
-        else vr3_wv_9 <= tmp_7574;
+        else vr3_wv_9 <= tmp_7580;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_10 <= 19'h0;
-        else vr3_wblk_10 <= tmp_7580;
+        else vr3_wblk_10 <= tmp_7586;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_10 <= 1'h0;
-        else vr3_wv_10 <= tmp_7582;
+        else vr3_wv_10 <= tmp_7588;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_11 <= 19'h0;
-        else vr3_wblk_11 <= tmp_7588;
+        else vr3_wblk_11 <= tmp_7594;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_11 <= 1'h0;
-        else vr3_wv_11 <= tmp_7590;
+        else vr3_wv_11 <= tmp_7596;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_12 <= 19'h0;
-        else vr3_wblk_12 <= tmp_7596;
+        else vr3_wblk_12 <= tmp_7602;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_12 <= 1'h0;
-        else vr3_wv_12 <= tmp_7598;
+        else vr3_wv_12 <= tmp_7604;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_13 <= 19'h0;
-        else vr3_wblk_13 <= tmp_7604;
+        else vr3_wblk_13 <= tmp_7610;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_13 <= 1'h0;
-        else vr3_wv_13 <= tmp_7606;
+        else vr3_wv_13 <= tmp_7612;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_14 <= 19'h0;
-        else vr3_wblk_14 <= tmp_7612;
+        else vr3_wblk_14 <= tmp_7618;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_14 <= 1'h0;
-        else vr3_wv_14 <= tmp_7614;
+        else vr3_wv_14 <= tmp_7620;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wblk_15 <= 19'h0;
-        else vr3_wblk_15 <= tmp_7620;
+        else vr3_wblk_15 <= tmp_7626;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wv_15 <= 1'h0;
-        else vr3_wv_15 <= tmp_7622;
+        else vr3_wv_15 <= tmp_7628;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_fork_taken0 <= 1'h0;
-        else vr3_fork_taken0 <= tmp_7627;
+        else vr3_fork_taken0 <= tmp_7633;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_fork_taken1 <= 1'h0;
-        else vr3_fork_taken1 <= tmp_7630;
+        else vr3_fork_taken1 <= tmp_7636;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_pend_wr_ptr <= 4'h0;
-        else if (vr3_pend_push) vr3_pend_wr_ptr <= tmp_7636;
+        else if (vr3_pend_push) vr3_pend_wr_ptr <= tmp_7642;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_pend_rd_ptr <= 4'h0;
-        else if (vr3_pend_fetch) vr3_pend_rd_ptr <= tmp_7643;
+        else if (vr3_pend_fetch) vr3_pend_rd_ptr <= tmp_7649;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_pend_count <= 5'h0;
-        else vr3_pend_count <= tmp_7652;
+        else vr3_pend_count <= tmp_7658;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_pend_out_valid <= 1'h0;
-        else vr3_pend_out_valid <= tmp_7655;
+        else vr3_pend_out_valid <= tmp_7661;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rd_busy <= 1'h0;
-        else dsi3_rd_busy <= tmp_7659;
+        else dsi3_rd_busy <= tmp_7665;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rd_addr <= 32'h0;
-        else dsi3_rd_addr <= tmp_7674;
+        else dsi3_rd_addr <= tmp_7680;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rd_rem <= 4'h0;
-        else dsi3_rd_rem <= tmp_7682;
+        else dsi3_rd_rem <= tmp_7688;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_ar_valid <= 1'h0;
-        else dsi3_ar_valid <= tmp_7693;
+        else dsi3_ar_valid <= tmp_7699;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_ar_skid_valid <= 1'h0;
-        else dsi3_ar_skid_valid <= tmp_7697;
+        else dsi3_ar_skid_valid <= tmp_7703;
     end
-    always @(posedge aclk) if (tmp_7690) dsi3_ar_addr <= tmp_7699;
-    always @(posedge aclk) if (tmp_7695) dsi3_ar_skid_addr <= dsi3_rd_addr;
-    always @(posedge aclk) if (tmp_7690) dsi3_ar_len <= tmp_7702;
-    always @(posedge aclk) if (tmp_7695) dsi3_ar_skid_len <= tmp_7701;
+    always @(posedge aclk) if (tmp_7696) dsi3_ar_addr <= tmp_7705;
+    always @(posedge aclk) if (tmp_7701) dsi3_ar_skid_addr <= dsi3_rd_addr;
+    always @(posedge aclk) if (tmp_7696) dsi3_ar_len <= tmp_7708;
+    always @(posedge aclk) if (tmp_7701) dsi3_ar_skid_len <= tmp_7707;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rinfo_wr_ptr <= 3'h0;
-        else if (dsi3_rinfo_push) dsi3_rinfo_wr_ptr <= tmp_7708;
+        else if (dsi3_rinfo_push) dsi3_rinfo_wr_ptr <= tmp_7714;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rinfo_rd_ptr <= 3'h0;
-        else if (dsi3_rinfo_fetch) dsi3_rinfo_rd_ptr <= tmp_7715;
+        else if (dsi3_rinfo_fetch) dsi3_rinfo_rd_ptr <= tmp_7721;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rinfo_count <= 4'h0;
-        else dsi3_rinfo_count <= tmp_7724;
+        else dsi3_rinfo_count <= tmp_7730;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_rinfo_out_valid <= 1'h0;
-        else dsi3_rinfo_out_valid <= tmp_7727;
+        else dsi3_rinfo_out_valid <= tmp_7733;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_r_valid <= 1'h0;
-        else dsi3_r_valid <= tmp_7738;
+        else dsi3_r_valid <= tmp_7744;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_r_skid_valid <= 1'h0;
-        else dsi3_r_skid_valid <= tmp_7742;
+        else dsi3_r_skid_valid <= tmp_7748;
     end
-    always @(posedge aclk) if (tmp_7735) dsi3_r_data <= tmp_7745;
-    always @(posedge aclk) if (tmp_7740) dsi3_r_skid_data <= m_axi_dsi3_rdata;
-    always @(posedge aclk) if (tmp_7735) dsi3_r_resp <= tmp_7748;
-    always @(posedge aclk) if (tmp_7740) dsi3_r_skid_resp <= m_axi_dsi3_rresp;
-    always @(posedge aclk) if (tmp_7735) dsi3_r_last <= tmp_7751;
-    always @(posedge aclk) if (tmp_7740) dsi3_r_skid_last <= m_axi_dsi3_rlast;
+    always @(posedge aclk) if (tmp_7741) dsi3_r_data <= tmp_7751;
+    always @(posedge aclk) if (tmp_7746) dsi3_r_skid_data <= m_axi_dsi3_rdata;
+    always @(posedge aclk) if (tmp_7741) dsi3_r_resp <= tmp_7754;
+    always @(posedge aclk) if (tmp_7746) dsi3_r_skid_resp <= m_axi_dsi3_rresp;
+    always @(posedge aclk) if (tmp_7741) dsi3_r_last <= tmp_7757;
+    always @(posedge aclk) if (tmp_7746) dsi3_r_skid_last <= m_axi_dsi3_rlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_wr_busy <= 1'h0;
-        else dsi3_wr_busy <= tmp_7756;
+        else dsi3_wr_busy <= tmp_7762;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_wr_addr <= 32'h0;
-        else dsi3_wr_addr <= tmp_7768;
+        else dsi3_wr_addr <= tmp_7774;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_wr_rem <= 4'h0;
-        else dsi3_wr_rem <= tmp_7777;
+        else dsi3_wr_rem <= tmp_7783;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_aw_valid <= 1'h0;
-        else dsi3_aw_valid <= tmp_7788;
+        else dsi3_aw_valid <= tmp_7794;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_aw_skid_valid <= 1'h0;
-        else dsi3_aw_skid_valid <= tmp_7792;
+        else dsi3_aw_skid_valid <= tmp_7798;
     end
-    always @(posedge aclk) if (tmp_7785) dsi3_aw_addr <= tmp_7794;
-    always @(posedge aclk) if (tmp_7790) dsi3_aw_skid_addr <= dsi3_wr_addr;
-    always @(posedge aclk) if (tmp_7785) dsi3_aw_len <= tmp_7797;
-    always @(posedge aclk) if (tmp_7790) dsi3_aw_skid_len <= tmp_7796;
+    always @(posedge aclk) if (tmp_7791) dsi3_aw_addr <= tmp_7800;
+    always @(posedge aclk) if (tmp_7796) dsi3_aw_skid_addr <= dsi3_wr_addr;
+    always @(posedge aclk) if (tmp_7791) dsi3_aw_len <= tmp_7803;
+    always @(posedge aclk) if (tmp_7796) dsi3_aw_skid_len <= tmp_7802;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_winfo_wr_ptr <= 3'h0;
-        else if (dsi3_winfo_push) dsi3_winfo_wr_ptr <= tmp_7803;
+        else if (dsi3_winfo_push) dsi3_winfo_wr_ptr <= tmp_7809;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_winfo_rd_ptr <= 3'h0;
-        else if (dsi3_winfo_fetch) dsi3_winfo_rd_ptr <= tmp_7810;
+        else if (dsi3_winfo_fetch) dsi3_winfo_rd_ptr <= tmp_7816;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_winfo_count <= 4'h0;
-        else dsi3_winfo_count <= tmp_7819;
+        else dsi3_winfo_count <= tmp_7825;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_winfo_out_valid <= 1'h0;
-        else dsi3_winfo_out_valid <= tmp_7822;
+        else dsi3_winfo_out_valid <= tmp_7828;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_binfo_wr_ptr <= 3'h0;
-        else if (dsi3_binfo_push) dsi3_binfo_wr_ptr <= tmp_7828;
+        else if (dsi3_binfo_push) dsi3_binfo_wr_ptr <= tmp_7834;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_binfo_rd_ptr <= 3'h0;
-        else if (dsi3_binfo_fetch) dsi3_binfo_rd_ptr <= tmp_7835;
+        else if (dsi3_binfo_fetch) dsi3_binfo_rd_ptr <= tmp_7841;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_binfo_count <= 4'h0;
-        else dsi3_binfo_count <= tmp_7844;
+        else dsi3_binfo_count <= tmp_7850;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_binfo_out_valid <= 1'h0;
-        else dsi3_binfo_out_valid <= tmp_7847;
+        else dsi3_binfo_out_valid <= tmp_7853;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_wbeat <= 4'h0;
-        else dsi3_wbeat <= tmp_7853;
+        else dsi3_wbeat <= tmp_7859;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_w_valid <= 1'h0;
-        else dsi3_w_valid <= tmp_7864;
+        else dsi3_w_valid <= tmp_7870;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_w_skid_valid <= 1'h0;
-        else dsi3_w_skid_valid <= tmp_7868;
+        else dsi3_w_skid_valid <= tmp_7874;
     end
-    always @(posedge aclk) if (tmp_7861) dsi3_w_data <= tmp_7871;
-    always @(posedge aclk) if (tmp_7866) dsi3_w_skid_data <= vr3_wd_data;
-    always @(posedge aclk) if (tmp_7861) dsi3_w_strb <= tmp_7873;
-    always @(posedge aclk) if (tmp_7866) dsi3_w_skid_strb <= 8'hff;
-    always @(posedge aclk) if (tmp_7861) dsi3_w_last <= tmp_7875;
-    always @(posedge aclk) if (tmp_7866) dsi3_w_skid_last <= dsi3_wlast;
+    always @(posedge aclk) if (tmp_7867) dsi3_w_data <= tmp_7877;
+    always @(posedge aclk) if (tmp_7872) dsi3_w_skid_data <= vr3_wd_data;
+    always @(posedge aclk) if (tmp_7867) dsi3_w_strb <= tmp_7879;
+    always @(posedge aclk) if (tmp_7872) dsi3_w_skid_strb <= 8'hff;
+    always @(posedge aclk) if (tmp_7867) dsi3_w_last <= tmp_7881;
+    always @(posedge aclk) if (tmp_7872) dsi3_w_skid_last <= dsi3_wlast;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_b_valid <= 1'h0;
-        else dsi3_b_valid <= tmp_7886;
+        else dsi3_b_valid <= tmp_7892;
     end
     always @(posedge aclk) begin
         if (!aresetn) dsi3_b_skid_valid <= 1'h0;
-        else dsi3_b_skid_valid <= tmp_7890;
+        else dsi3_b_skid_valid <= tmp_7896;
     end
-    always @(posedge aclk) if (tmp_7883) dsi3_b_resp <= tmp_7893;
-    always @(posedge aclk) if (tmp_7888) dsi3_b_skid_resp <= m_axi_dsi3_bresp;
+    always @(posedge aclk) if (tmp_7889) dsi3_b_resp <= tmp_7899;
+    always @(posedge aclk) if (tmp_7894) dsi3_b_skid_resp <= m_axi_dsi3_bresp;
     always @(posedge aclk) begin
         if (!aresetn) dsi3_werr <= 1'h0;
-        else dsi3_werr <= tmp_7900;
+        else dsi3_werr <= tmp_7906;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_beat <= 2'h0;
-        else vr3_beat <= tmp_7905;
+        else vr3_beat <= tmp_7911;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wfork_taken0 <= 1'h0;
-        else vr3_wfork_taken0 <= tmp_7908;
+        else vr3_wfork_taken0 <= tmp_7914;
     end
     always @(posedge aclk) begin
         if (!aresetn) vr3_wfork_taken1 <= 1'h0;
-        else vr3_wfork_taken1 <= tmp_7911;
+        else vr3_wfork_taken1 <= tmp_7917;
     end
     always @(posedge aclk) begin
         if (!aresetn) packets_done_q <= 32'h0;
-        else packets_done_q <= tmp_7916;
+        else packets_done_q <= tmp_7922;
     end
     always @(posedge aclk) begin
         if (!aresetn) nonpositive_w_q <= 32'h0;
-        else nonpositive_w_q <= tmp_7922;
+        else nonpositive_w_q <= tmp_7928;
     end
     always @(posedge aclk) begin
         if (!aresetn) canonical_out_of_range_q <= 32'h0;
-        else canonical_out_of_range_q <= tmp_7928;
+        else canonical_out_of_range_q <= tmp_7934;
     end
     always @(posedge aclk) begin
         if (!aresetn) framing_errors_q <= 32'h0;
-        else framing_errors_q <= tmp_7934;
+        else framing_errors_q <= tmp_7940;
     end
     always @(posedge aclk) begin
         if (!aresetn) last_packet_cycles_q <= 32'h0;
-        else last_packet_cycles_q <= tmp_7940;
+        else last_packet_cycles_q <= tmp_7946;
     end
     always @(posedge aclk) begin
         if (!aresetn) last_cp_cycles_q <= 32'h0;
-        else last_cp_cycles_q <= tmp_7942;
+        else last_cp_cycles_q <= tmp_7948;
     end
     always @(posedge aclk) begin
         if (!aresetn) last_pp_cycles_q <= 32'h0;
-        else last_pp_cycles_q <= tmp_7944;
+        else last_pp_cycles_q <= tmp_7950;
     end
     always @(posedge aclk) begin
         if (!aresetn) packet_cycles_q <= 32'h0;
-        else packet_cycles_q <= tmp_7947;
+        else packet_cycles_q <= tmp_7953;
     end
     always @(posedge aclk) begin
         if (!aresetn) votes_q <= 48'h0;
-        else votes_q <= tmp_7954;
+        else votes_q <= tmp_7960;
     end
     always @(posedge aclk) begin
         if (!aresetn) block_updates_q <= 48'h0;
-        else block_updates_q <= tmp_7960;
+        else block_updates_q <= tmp_7966;
     end
     always @(posedge aclk) begin
         if (!aresetn) block_rmws_q <= 48'h0;
-        else block_rmws_q <= tmp_7981;
+        else block_rmws_q <= tmp_7987;
     end
     always @(posedge aclk) begin
         if (!aresetn) axi_errors_q <= 32'h0;
-        else axi_errors_q <= tmp_8029;
+        else axi_errors_q <= tmp_8035;
     end
     always @(posedge aclk) begin
         if (!aresetn) last_clear_cycles_q <= 32'h0;
-        else last_clear_cycles_q <= tmp_8034;
+        else last_clear_cycles_q <= tmp_8040;
     end
     always @(posedge aclk) begin
         if (!aresetn) flush_cycles_q <= 32'h0;
-        else flush_cycles_q <= tmp_8041;
+        else flush_cycles_q <= tmp_8047;
     end
     always @(posedge aclk) begin
-        if (buf_h_write) buf_h_mem[tmp_8043] <= tmp_8070;
+        if (buf_h_write) buf_h_mem[tmp_8049] <= tmp_8076;
     end
     always @(posedge aclk) begin
-        if (buf_h_read_fire) buf_h_rdata <= buf_h_mem[tmp_8072];
+        if (buf_h_read_fire) buf_h_rdata <= buf_h_mem[tmp_8078];
     end
     always @(posedge aclk) begin
-        if (buf_p_write) buf_p_mem[tmp_8074] <= tmp_8081;
+        if (buf_p_write) buf_p_mem[tmp_8080] <= tmp_8087;
     end
     always @(posedge aclk) begin
-        if (buf_p_read_fire) buf_p_rdata <= buf_p_mem[tmp_8083];
+        if (buf_p_read_fire) buf_p_rdata <= buf_p_mem[tmp_8089];
     end
     always @(posedge aclk) begin
-        if (buf_e_write) buf_e_mem[tmp_8086] <= tmp_8096;
+        if (buf_e_write) buf_e_mem[tmp_8092] <= tmp_8102;
     end
     always @(posedge aclk) begin
-        if (buf_e_read_fire) buf_e_rdata <= buf_e_mem[tmp_8098];
+        if (buf_e_read_fire) buf_e_rdata <= buf_e_mem[tmp_8104];
     end
     always @(posedge aclk) begin
-        if (buf_i_write) buf_i_mem[tmp_8101] <= tmp_8108;
+        if (buf_i_write) buf_i_mem[tmp_8107] <= tmp_8114;
     end
     always @(posedge aclk) begin
-        if (buf_i_read_fire) buf_i_rdata <= buf_i_mem[tmp_8110];
+        if (buf_i_read_fire) buf_i_rdata <= buf_i_mem[tmp_8116];
     end
     always @(posedge aclk) begin
-        if (cp_info_push) cp_info_mem[cp_info_wr_ptr] <= tmp_8113;
+        if (cp_info_push) cp_info_mem[cp_info_wr_ptr] <= tmp_8119;
     end
     always @(posedge aclk) begin
         if (cp_info_fetch) cp_info_rdata <= cp_info_mem[cp_info_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (pp_votes_push) pp_votes_mem[pp_votes_wr_ptr] <= tmp_8221;
+        if (pp_votes_push) pp_votes_mem[pp_votes_wr_ptr] <= tmp_8227;
     end
     always @(posedge aclk) begin
         if (pp_votes_fetch) pp_votes_rdata <= pp_votes_mem[pp_votes_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (tmp_8222) vc_lines[tmp_8223] <= tmp_8224;
+        if (tmp_8228) vc_lines[tmp_8229] <= tmp_8230;
     end
     always @(posedge aclk) begin
-        if (tmp_8225) vc_rd <= vc_lines[tmp_5810];
+        if (tmp_8231) vc_rd <= vc_lines[tmp_5816];
     end
     always @(posedge aclk) begin
-        if (vc_evq_push) vc_evq_mem[vc_evq_wr_ptr] <= tmp_8228;
+        if (vc_evq_push) vc_evq_mem[vc_evq_wr_ptr] <= tmp_8234;
     end
     always @(posedge aclk) begin
         if (vc_evq_fetch) vc_evq_rdata <= vc_evq_mem[vc_evq_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vu_pq0_push) vu_pq0_mem[vu_pq0_wr_ptr] <= tmp_8230;
+        if (vu_pq0_push) vu_pq0_mem[vu_pq0_wr_ptr] <= tmp_8236;
     end
     always @(posedge aclk) begin
         if (vu_pq0_fetch) vu_pq0_rdata <= vu_pq0_mem[vu_pq0_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vu_pq1_push) vu_pq1_mem[vu_pq1_wr_ptr] <= tmp_8230;
+        if (vu_pq1_push) vu_pq1_mem[vu_pq1_wr_ptr] <= tmp_8236;
     end
     always @(posedge aclk) begin
         if (vu_pq1_fetch) vu_pq1_rdata <= vu_pq1_mem[vu_pq1_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vu_pq2_push) vu_pq2_mem[vu_pq2_wr_ptr] <= tmp_8230;
+        if (vu_pq2_push) vu_pq2_mem[vu_pq2_wr_ptr] <= tmp_8236;
     end
     always @(posedge aclk) begin
         if (vu_pq2_fetch) vu_pq2_rdata <= vu_pq2_mem[vu_pq2_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vu_pq3_push) vu_pq3_mem[vu_pq3_wr_ptr] <= tmp_8230;
+        if (vu_pq3_push) vu_pq3_mem[vu_pq3_wr_ptr] <= tmp_8236;
     end
     always @(posedge aclk) begin
         if (vu_pq3_fetch) vu_pq3_rdata <= vu_pq3_mem[vu_pq3_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vr0_pend_push) vr0_pend_mem[vr0_pend_wr_ptr] <= tmp_8232;
+        if (vr0_pend_push) vr0_pend_mem[vr0_pend_wr_ptr] <= tmp_8238;
     end
     always @(posedge aclk) begin
         if (vr0_pend_fetch) vr0_pend_rdata <= vr0_pend_mem[vr0_pend_rd_ptr];
@@ -11754,7 +11761,7 @@ module eventor_davis_fast_eventor (
         if (dsi0_binfo_fetch) dsi0_binfo_rdata <= dsi0_binfo_mem[dsi0_binfo_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vr1_pend_push) vr1_pend_mem[vr1_pend_wr_ptr] <= tmp_8234;
+        if (vr1_pend_push) vr1_pend_mem[vr1_pend_wr_ptr] <= tmp_8240;
     end
     always @(posedge aclk) begin
         if (vr1_pend_fetch) vr1_pend_rdata <= vr1_pend_mem[vr1_pend_rd_ptr];
@@ -11778,7 +11785,7 @@ module eventor_davis_fast_eventor (
         if (dsi1_binfo_fetch) dsi1_binfo_rdata <= dsi1_binfo_mem[dsi1_binfo_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vr2_pend_push) vr2_pend_mem[vr2_pend_wr_ptr] <= tmp_8236;
+        if (vr2_pend_push) vr2_pend_mem[vr2_pend_wr_ptr] <= tmp_8242;
     end
     always @(posedge aclk) begin
         if (vr2_pend_fetch) vr2_pend_rdata <= vr2_pend_mem[vr2_pend_rd_ptr];
@@ -11802,7 +11809,7 @@ module eventor_davis_fast_eventor (
         if (dsi2_binfo_fetch) dsi2_binfo_rdata <= dsi2_binfo_mem[dsi2_binfo_rd_ptr];
     end
     always @(posedge aclk) begin
-        if (vr3_pend_push) vr3_pend_mem[vr3_pend_wr_ptr] <= tmp_8238;
+        if (vr3_pend_push) vr3_pend_mem[vr3_pend_wr_ptr] <= tmp_8244;
     end
     always @(posedge aclk) begin
         if (vr3_pend_fetch) vr3_pend_rdata <= vr3_pend_mem[vr3_pend_rd_ptr];
@@ -11830,9 +11837,9 @@ module eventor_davis_fast_eventor (
         .aclk(aclk),
         .aresetn(aresetn),
         .ce(1'h1),
-        .valid(tmp_8240),
-        .x(tmp_4106),
-        .y(tmp_8242),
+        .valid(tmp_8246),
+        .x(tmp_4112),
+        .y(tmp_8248),
         .h00(cp_h00),
         .h01(cp_h01),
         .h02(cp_h02),
@@ -11854,9 +11861,9 @@ module eventor_davis_fast_eventor (
         .aclk(aclk),
         .aresetn(aresetn),
         .ce(1'h1),
-        .in_valid(tmp_8256),
-        .x0(tmp_8258),
-        .y0(tmp_8260),
+        .in_valid(tmp_8262),
+        .x0(tmp_8264),
+        .y0(tmp_8266),
         .z(pp_z),
         .phi_a_0(pp_phi_0_a),
         .phi_bx_0(pp_phi_0_bx),
@@ -12061,6 +12068,6 @@ module eventor_davis_fast_eventor (
     );
 
     // Bits nothing reads, gathered so that lint has nothing to report
-    wire unused_bits = &{1'b0, dsi_base[4:0], buf_h_overflow, buf_h_frame_len, buf_p_overflow, buf_p_frame_len[6:0], buf_i_overflow, pp_rows_ready, pp_votes_rdata[22:0], pp_votes_rdata[46:24], pp_votes_rdata[70:48], pp_votes_rdata[94:72], pp_votes_rdata[118:96], pp_votes_rdata[142:120], pp_votes_rdata[166:144], pp_votes_rdata[190:168], pp_votes_rdata[214:192], pp_votes_rdata[238:216], pp_votes_rdata[262:240], pp_votes_rdata[286:264], pp_votes_rdata[310:288], pp_votes_rdata[334:312], pp_votes_rdata[358:336], pp_votes_rdata[382:360], pp_votes_rdata[406:384], pp_votes_rdata[430:408], pp_votes_rdata[454:432], pp_votes_rdata[478:456], pp_votes_rdata[502:480], pp_votes_rdata[526:504], pp_votes_rdata[550:528], pp_votes_rdata[574:552], pp_votes_rdata[598:576], vc_ev_ready, vr0_wreq_addr[2:0], vr1_wreq_addr[2:0], vr2_wreq_addr[2:0], vr3_wreq_addr[2:0], tmp_167[11], tmp_207[3], tmp_241[7], tmp_252[11], tmp_325[5], tmp_1844[5], tmp_2016[3], tmp_2044[3], tmp_2072[3], tmp_2100[3], tmp_2239[5], tmp_2267[8:4], tmp_2287[4], tmp_2324[8:4], tmp_2344[4], tmp_2362[4], tmp_2506[27], tmp_2642[5], tmp_2669[8:4], tmp_2689[4], tmp_2726[8:4], tmp_2746[4], tmp_2764[4], tmp_2900[27], tmp_3033[5], tmp_3060[8:4], tmp_3080[4], tmp_3117[8:4], tmp_3137[4], tmp_3155[4], tmp_3291[27], tmp_3424[5], tmp_3451[8:4], tmp_3471[4], tmp_3508[8:4], tmp_3528[4], tmp_3546[4], tmp_3682[27], tmp_3754[22:0], tmp_3757[6], tmp_3760[22:0], tmp_3763[6], tmp_3766[22:0], tmp_3769[6], tmp_3772[22:0], tmp_3775[6], tmp_3778[22:0], tmp_3781[6], tmp_3784[22:0], tmp_3787[6], tmp_3790[22:0], tmp_3793[6], tmp_3796[22:0], tmp_3799[6], tmp_3802[22:0], tmp_3805[6], tmp_3808[22:0], tmp_3811[6], tmp_3814[22:0], tmp_3817[6], tmp_3820[22:0], tmp_3823[6], tmp_3826[22:0], tmp_3829[6], tmp_3832[22:0], tmp_3835[6], tmp_3838[22:0], tmp_3841[6], tmp_3844[22:0], tmp_3847[6], tmp_3850[22:0], tmp_3853[6], tmp_3856[22:0], tmp_3859[6], tmp_3862[22:0], tmp_3865[6], tmp_3868[22:0], tmp_3871[6], tmp_3874[22:0], tmp_3877[6], tmp_3880[22:0], tmp_3883[6], tmp_3886[22:0], tmp_3889[6], tmp_3892[22:0], tmp_3895[6], tmp_3898[22:0], tmp_3901[6], tmp_3945[7], tmp_3958[2], tmp_4006[1], tmp_4028[7], tmp_4051[11], tmp_4078[10], tmp_4142[16], tmp_4145[16], tmp_4153[16], tmp_4156[16], tmp_4162[32], tmp_4169[11], tmp_4192[2], tmp_4199[2], tmp_4204[3], tmp_4209[3], tmp_4236[5], tmp_4244[10], tmp_4251[6], tmp_4256[6], tmp_4266[6], tmp_4270[8:5], tmp_4380[32], tmp_4402[32], tmp_4419[4], tmp_4426[4], tmp_4430[5], tmp_4435[5], tmp_4497[20:19], tmp_4546[20:19], tmp_4596[20:19], tmp_4646[20:19], tmp_4696[20:19], tmp_4747[20:19], tmp_4798[20:19], tmp_4849[20:19], tmp_4899[20:19], tmp_4949[20:19], tmp_4999[20:19], tmp_5049[20:19], tmp_5099[20:19], tmp_5149[20:19], tmp_5199[20:19], tmp_5249[20:19], tmp_5299[20:19], tmp_5350[20:19], tmp_5401[20:19], tmp_5452[20:19], tmp_5503[20:19], tmp_5554[20:19], tmp_5605[20:19], tmp_5656[20:19], tmp_5706[20:19], tmp_5746[12], tmp_5760[12], tmp_5769[13], tmp_5776[13], tmp_5780[14:13], tmp_5785[4], tmp_5792[4], tmp_5796[5], tmp_5800[5], tmp_5817[4], tmp_5821[4], tmp_5825[4], tmp_5829[4], tmp_5833[4], tmp_5837[4], tmp_5841[4], tmp_5845[4], tmp_5849[4], tmp_5853[4], tmp_5857[4], tmp_5861[4], tmp_5865[4], tmp_5869[4], tmp_5873[4], tmp_5877[4], tmp_5903[2], tmp_5910[2], tmp_5914[3], tmp_5918[3], tmp_5928[2], tmp_5935[2], tmp_5939[3], tmp_5943[3], tmp_5953[2], tmp_5960[2], tmp_5964[3], tmp_5968[3], tmp_5978[2], tmp_5985[2], tmp_5989[3], tmp_5993[3], tmp_6011[32], tmp_6019[32], tmp_6025[32], tmp_6032[32], tmp_6037[32], tmp_6045[4], tmp_6051[4], tmp_6063[6:5], tmp_6204[4], tmp_6211[4], tmp_6215[5], tmp_6219[5], tmp_6231[27], tmp_6233[2:0], tmp_6241[32], tmp_6249[5:4], tmp_6276[3], tmp_6283[3], tmp_6287[4], tmp_6292[4], tmp_6336[32], tmp_6345[5:4], tmp_6372[3], tmp_6379[3], tmp_6383[4], tmp_6387[4], tmp_6397[3], tmp_6404[3], tmp_6408[4], tmp_6412[4], tmp_6421[4], tmp_6474[2], tmp_6493[32], tmp_6500[32], tmp_6506[32], tmp_6512[32], tmp_6515[32], tmp_6523[4], tmp_6529[4], tmp_6541[6:5], tmp_6682[4], tmp_6689[4], tmp_6693[5], tmp_6697[5], tmp_6709[27], tmp_6711[2:0], tmp_6719[32], tmp_6727[5:4], tmp_6754[3], tmp_6761[3], tmp_6765[4], tmp_6769[4], tmp_6813[32], tmp_6822[5:4], tmp_6849[3], tmp_6856[3], tmp_6860[4], tmp_6864[4], tmp_6874[3], tmp_6881[3], tmp_6885[4], tmp_6889[4], tmp_6898[4], tmp_6950[2], tmp_6969[32], tmp_6976[32], tmp_6982[32], tmp_6988[32], tmp_6991[32], tmp_6999[4], tmp_7005[4], tmp_7017[6:5], tmp_7158[4], tmp_7165[4], tmp_7169[5], tmp_7173[5], tmp_7185[27], tmp_7187[2:0], tmp_7195[32], tmp_7203[5:4], tmp_7230[3], tmp_7237[3], tmp_7241[4], tmp_7245[4], tmp_7289[32], tmp_7298[5:4], tmp_7325[3], tmp_7332[3], tmp_7336[4], tmp_7340[4], tmp_7350[3], tmp_7357[3], tmp_7361[4], tmp_7365[4], tmp_7374[4], tmp_7426[2], tmp_7445[32], tmp_7452[32], tmp_7458[32], tmp_7464[32], tmp_7467[32], tmp_7475[4], tmp_7481[4], tmp_7493[6:5], tmp_7634[4], tmp_7641[4], tmp_7645[5], tmp_7649[5], tmp_7661[27], tmp_7663[2:0], tmp_7671[32], tmp_7679[5:4], tmp_7706[3], tmp_7713[3], tmp_7717[4], tmp_7721[4], tmp_7765[32], tmp_7774[5:4], tmp_7801[3], tmp_7808[3], tmp_7812[4], tmp_7816[4], tmp_7826[3], tmp_7833[3], tmp_7837[4], tmp_7841[4], tmp_7850[4], tmp_7902[2], tmp_7913[32], tmp_7919[32], tmp_7925[32], tmp_7931[32], tmp_7937[32], tmp_7952[48], tmp_7958[48], tmp_7964[3], tmp_7968[3], tmp_7972[3], tmp_7976[3], tmp_7979[48], tmp_7991[3], tmp_8002[3], tmp_8013[3], tmp_8024[3], tmp_8027[32], tmp_8031[32], tmp_8038[32], tmp_8111[32]};
+    wire unused_bits = &{1'b0, dsi_base[4:0], map_base[31:0], buf_h_overflow, buf_h_frame_len, buf_p_overflow, buf_p_frame_len[6:0], buf_i_overflow, pp_rows_ready, pp_votes_rdata[22:0], pp_votes_rdata[46:24], pp_votes_rdata[70:48], pp_votes_rdata[94:72], pp_votes_rdata[118:96], pp_votes_rdata[142:120], pp_votes_rdata[166:144], pp_votes_rdata[190:168], pp_votes_rdata[214:192], pp_votes_rdata[238:216], pp_votes_rdata[262:240], pp_votes_rdata[286:264], pp_votes_rdata[310:288], pp_votes_rdata[334:312], pp_votes_rdata[358:336], pp_votes_rdata[382:360], pp_votes_rdata[406:384], pp_votes_rdata[430:408], pp_votes_rdata[454:432], pp_votes_rdata[478:456], pp_votes_rdata[502:480], pp_votes_rdata[526:504], pp_votes_rdata[550:528], pp_votes_rdata[574:552], pp_votes_rdata[598:576], vc_ev_ready, vr0_wreq_addr[2:0], vr1_wreq_addr[2:0], vr2_wreq_addr[2:0], vr3_wreq_addr[2:0], tmp_167[11], tmp_207[3], tmp_241[7], tmp_252[11], tmp_325[5], tmp_1844[5], tmp_2016[3], tmp_2044[3], tmp_2072[3], tmp_2100[3], tmp_2239[5], tmp_2267[8:4], tmp_2287[4], tmp_2324[8:4], tmp_2344[4], tmp_2362[4], tmp_2506[27], tmp_2642[5], tmp_2669[8:4], tmp_2689[4], tmp_2726[8:4], tmp_2746[4], tmp_2764[4], tmp_2900[27], tmp_3033[5], tmp_3060[8:4], tmp_3080[4], tmp_3117[8:4], tmp_3137[4], tmp_3155[4], tmp_3291[27], tmp_3424[5], tmp_3451[8:4], tmp_3471[4], tmp_3508[8:4], tmp_3528[4], tmp_3546[4], tmp_3682[27], tmp_3760[22:0], tmp_3763[6], tmp_3766[22:0], tmp_3769[6], tmp_3772[22:0], tmp_3775[6], tmp_3778[22:0], tmp_3781[6], tmp_3784[22:0], tmp_3787[6], tmp_3790[22:0], tmp_3793[6], tmp_3796[22:0], tmp_3799[6], tmp_3802[22:0], tmp_3805[6], tmp_3808[22:0], tmp_3811[6], tmp_3814[22:0], tmp_3817[6], tmp_3820[22:0], tmp_3823[6], tmp_3826[22:0], tmp_3829[6], tmp_3832[22:0], tmp_3835[6], tmp_3838[22:0], tmp_3841[6], tmp_3844[22:0], tmp_3847[6], tmp_3850[22:0], tmp_3853[6], tmp_3856[22:0], tmp_3859[6], tmp_3862[22:0], tmp_3865[6], tmp_3868[22:0], tmp_3871[6], tmp_3874[22:0], tmp_3877[6], tmp_3880[22:0], tmp_3883[6], tmp_3886[22:0], tmp_3889[6], tmp_3892[22:0], tmp_3895[6], tmp_3898[22:0], tmp_3901[6], tmp_3904[22:0], tmp_3907[6], tmp_3951[7], tmp_3964[2], tmp_4012[1], tmp_4034[7], tmp_4057[11], tmp_4084[10], tmp_4148[16], tmp_4151[16], tmp_4159[16], tmp_4162[16], tmp_4168[32], tmp_4175[11], tmp_4198[2], tmp_4205[2], tmp_4210[3], tmp_4215[3], tmp_4242[5], tmp_4250[10], tmp_4257[6], tmp_4262[6], tmp_4272[6], tmp_4276[8:5], tmp_4386[32], tmp_4408[32], tmp_4425[4], tmp_4432[4], tmp_4436[5], tmp_4441[5], tmp_4503[20:19], tmp_4552[20:19], tmp_4602[20:19], tmp_4652[20:19], tmp_4702[20:19], tmp_4753[20:19], tmp_4804[20:19], tmp_4855[20:19], tmp_4905[20:19], tmp_4955[20:19], tmp_5005[20:19], tmp_5055[20:19], tmp_5105[20:19], tmp_5155[20:19], tmp_5205[20:19], tmp_5255[20:19], tmp_5305[20:19], tmp_5356[20:19], tmp_5407[20:19], tmp_5458[20:19], tmp_5509[20:19], tmp_5560[20:19], tmp_5611[20:19], tmp_5662[20:19], tmp_5712[20:19], tmp_5752[12], tmp_5766[12], tmp_5775[13], tmp_5782[13], tmp_5786[14:13], tmp_5791[4], tmp_5798[4], tmp_5802[5], tmp_5806[5], tmp_5823[4], tmp_5827[4], tmp_5831[4], tmp_5835[4], tmp_5839[4], tmp_5843[4], tmp_5847[4], tmp_5851[4], tmp_5855[4], tmp_5859[4], tmp_5863[4], tmp_5867[4], tmp_5871[4], tmp_5875[4], tmp_5879[4], tmp_5883[4], tmp_5909[2], tmp_5916[2], tmp_5920[3], tmp_5924[3], tmp_5934[2], tmp_5941[2], tmp_5945[3], tmp_5949[3], tmp_5959[2], tmp_5966[2], tmp_5970[3], tmp_5974[3], tmp_5984[2], tmp_5991[2], tmp_5995[3], tmp_5999[3], tmp_6017[32], tmp_6025[32], tmp_6031[32], tmp_6038[32], tmp_6043[32], tmp_6059[6:5], tmp_6063[4], tmp_6068[4], tmp_6210[4], tmp_6217[4], tmp_6221[5], tmp_6225[5], tmp_6237[27], tmp_6239[2:0], tmp_6247[32], tmp_6255[5:4], tmp_6282[3], tmp_6289[3], tmp_6293[4], tmp_6298[4], tmp_6342[32], tmp_6351[5:4], tmp_6378[3], tmp_6385[3], tmp_6389[4], tmp_6393[4], tmp_6403[3], tmp_6410[3], tmp_6414[4], tmp_6418[4], tmp_6427[4], tmp_6480[2], tmp_6499[32], tmp_6506[32], tmp_6512[32], tmp_6518[32], tmp_6521[32], tmp_6537[6:5], tmp_6541[4], tmp_6546[4], tmp_6688[4], tmp_6695[4], tmp_6699[5], tmp_6703[5], tmp_6715[27], tmp_6717[2:0], tmp_6725[32], tmp_6733[5:4], tmp_6760[3], tmp_6767[3], tmp_6771[4], tmp_6775[4], tmp_6819[32], tmp_6828[5:4], tmp_6855[3], tmp_6862[3], tmp_6866[4], tmp_6870[4], tmp_6880[3], tmp_6887[3], tmp_6891[4], tmp_6895[4], tmp_6904[4], tmp_6956[2], tmp_6975[32], tmp_6982[32], tmp_6988[32], tmp_6994[32], tmp_6997[32], tmp_7013[6:5], tmp_7017[4], tmp_7022[4], tmp_7164[4], tmp_7171[4], tmp_7175[5], tmp_7179[5], tmp_7191[27], tmp_7193[2:0], tmp_7201[32], tmp_7209[5:4], tmp_7236[3], tmp_7243[3], tmp_7247[4], tmp_7251[4], tmp_7295[32], tmp_7304[5:4], tmp_7331[3], tmp_7338[3], tmp_7342[4], tmp_7346[4], tmp_7356[3], tmp_7363[3], tmp_7367[4], tmp_7371[4], tmp_7380[4], tmp_7432[2], tmp_7451[32], tmp_7458[32], tmp_7464[32], tmp_7470[32], tmp_7473[32], tmp_7489[6:5], tmp_7493[4], tmp_7498[4], tmp_7640[4], tmp_7647[4], tmp_7651[5], tmp_7655[5], tmp_7667[27], tmp_7669[2:0], tmp_7677[32], tmp_7685[5:4], tmp_7712[3], tmp_7719[3], tmp_7723[4], tmp_7727[4], tmp_7771[32], tmp_7780[5:4], tmp_7807[3], tmp_7814[3], tmp_7818[4], tmp_7822[4], tmp_7832[3], tmp_7839[3], tmp_7843[4], tmp_7847[4], tmp_7856[4], tmp_7908[2], tmp_7919[32], tmp_7925[32], tmp_7931[32], tmp_7937[32], tmp_7943[32], tmp_7958[48], tmp_7964[48], tmp_7970[3], tmp_7974[3], tmp_7978[3], tmp_7982[3], tmp_7985[48], tmp_7997[3], tmp_8008[3], tmp_8019[3], tmp_8030[3], tmp_8033[32], tmp_8037[32], tmp_8044[32], tmp_8117[32]};
 endmodule
 `default_nettype wire
