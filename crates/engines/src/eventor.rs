@@ -366,7 +366,8 @@ impl EventorEngine {
             slots_used: c.slots_used,
             dram_bytes_read: c.ports.iter().map(|p| p.read_bytes).sum(),
             dram_bytes_written: c.ports.iter().map(|p| p.write_bytes).sum(),
-            clear_slots: lay.blocks() as u64,
+            // a map clear writes no DSI block (the maps' write-back is part of the final flush)
+            clear_slots: if p.vote.clear == ClearMode::Map { 0 } else { lay.blocks() as u64 },
             ..Default::default()
         };
         let (mut nonpos, mut oor) = (0, 0);
