@@ -257,14 +257,14 @@ pub fn edge_params() -> Vec<EventorParams> {
 /// parameters, and the whole accelerator at the edge parameters with 1 to 4
 /// ports, every brick shape and the smallest and largest caches.
 pub fn all_designs() -> Vec<TestDesign> {
-    use slamhdl_cores::eventor::interface::VoteParams;
+    use slamhdl_cores::eventor::interface::{ClearMode, VoteParams};
     let mut v: Vec<TestDesign> = edge_params().iter().map(design).collect();
     v.push(design(&params(37, 5, 7, 16, 3)));
     let votes = [
-        VoteParams { mem_ports: 1, cache_lines: 64, brick: [1, 1, 16] },
-        VoteParams { mem_ports: 2, cache_lines: 16384, brick: [16, 1, 1] },
-        VoteParams { mem_ports: 3, cache_lines: 128, brick: [2, 2, 4] },
-        VoteParams { mem_ports: 4, cache_lines: 256, brick: [4, 4, 1] },
+        VoteParams { mem_ports: 1, cache_lines: 64, brick: [1, 1, 16], clear: ClearMode::Map },
+        VoteParams { mem_ports: 2, cache_lines: 16384, brick: [16, 1, 1], clear: ClearMode::Full },
+        VoteParams { mem_ports: 3, cache_lines: 128, brick: [2, 2, 4], clear: ClearMode::Full },
+        VoteParams { mem_ports: 4, cache_lines: 256, brick: [4, 4, 1], clear: ClearMode::Map },
     ];
     for (i, (p, vote)) in edge_params().into_iter().chain([params(37, 5, 7, 16, 3)]).zip(votes).enumerate() {
         let p = EventorParams { prefix: format!("full{i}"), vote, ..p };
