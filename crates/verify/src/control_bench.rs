@@ -98,6 +98,25 @@ pub fn bench_three_engines(td: &TestDesign, spec: &TbSpec, v: &StreamVectors, o:
     [sim, ver, (ica.outcome, ica.captured)]
 }
 
+/// [`bench_three_engines`] without Icarus: the DSL simulator and Verilator
+/// only (for full-size designs, on which Icarus takes minutes).
+pub fn bench_two_engines(td: &TestDesign, spec: &TbSpec, v: &StreamVectors, o: &BenchOptions) -> [(StreamOutcome, Captured); 2] {
+    let top = td.top();
+    let dir = scratch(&format!("bench2_{top}_{}", o.seed));
+    let files = write_rtl(&td.design, &dir);
+    let paths: Vec<PathBuf> = files.iter().map(|f| dir.join(f)).collect();
+    let exe = build(&Harness::Stream(spec.clone()), &paths, &test_cache_root()).unwrap_or_else(|e| panic!("{top}: {e}"));
+    let vdir = dir.join("vectors");
+    v.write_dir(spec, &vdir).unwrap();
+    let modes: Vec<dslsim::OutMode> = v.expected.iter().map(|e| dslsim::OutMode::Compare(e)).collect();
+    let sim = dslsim::run_stream_with(&td.design, spec, &v.inputs, &modes, Some(&v.status), dslsim::Extras::of(v), o)
+        .unwrap_or_else(|e| panic!("{top}: {e}"));
+    let ver = StreamRun { vectors: vdir.clone(), bench: o.clone() }
+        .run_capture(&exe, spec)
+        .unwrap_or_else(|e| panic!("{top}: {e}"));
+    [sim, ver]
+}
+
 /// The capture run `v` (its counts and control script) of `td` on the DSL
 /// simulator, Verilator and Icarus with the options `o`: each engine's
 /// outcome and captures, or its error (a refused set of vectors).

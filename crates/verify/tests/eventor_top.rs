@@ -10,7 +10,7 @@
 use rand::SeedableRng;
 use slamhdl_cores::eventor::interface::{header_beats, EventorParams};
 use slamhdl_cosim::dslsim::RunOptions;
-use slamhdl_verify::control_bench::bench_three_engines;
+use slamhdl_verify::control_bench::{bench_three_engines, bench_two_engines};
 use slamhdl_verify::eventor_top::{design, edge_params, params, random_packet, tb, vectors, Expected, TestPacket};
 
 
@@ -133,14 +133,18 @@ fn davis_dsi_k8_and_k20() {
         assert!(exp[0].votes > 10_000, "{} votes", exp[0].votes);
         {
             let o = RunOptions { seed, idle, stall, max_cycles: 5_000_000, ..RunOptions::default() };
-            let [sim, ver, ica] = bench_three_engines(&td, &spec, &v, &o);
+            let (sim, ver) = if icarus {
+                let [sim, ver, ica] = bench_three_engines(&td, &spec, &v, &o);
+                assert!(ica.0.is_pass(), "K={k} {seed}: Icarus: {}", ica.0);
+                assert_eq!(ica.1.control, ver.1.control, "K={k} {seed}: samples");
+                (sim, ver)
+            } else {
+                let [sim, ver] = bench_two_engines(&td, &spec, &v, &o);
+                (sim, ver)
+            };
             assert!(sim.0.is_pass(), "K={k} {seed}: DSL simulator: {}", sim.0);
             assert!(ver.0.is_pass(), "K={k} {seed}: Verilator: {}", ver.0);
             assert_eq!(sim.1.control, ver.1.control, "K={k} {seed}: samples");
-            if icarus {
-                assert!(ica.0.is_pass(), "K={k} {seed}: Icarus: {}", ica.0);
-                assert_eq!(ica.1.control, ver.1.control, "K={k} {seed}: samples");
-            }
             if idle == 0.0 && stall == 0.0 {
                 check_cycles(&p, &exp, &ver.1.control);
             }
@@ -182,8 +186,10 @@ fn default_config_fits_the_papers_budget() {
 }
 
 /// The fast config within half the Zynq-7020 (53,200 LUT, 106,400 FF, 140
-/// RAMB36, 220 DSP48E1).
+/// RAMB36, 220 DSP48E1). Ignored in the suite (Yosys takes minutes on it;
+/// the suite keeps the default config's): `scripts/eventor-rate` runs it.
 #[test]
+#[ignore = "minutes of Yosys; scripts/eventor-rate runs it"]
 fn fast_config_fits_half_the_device() {
     fits("eventor_davis_fast.toml", (26_600, 53_200, 70.0, 110));
 }
