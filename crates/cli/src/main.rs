@@ -499,13 +499,16 @@ struct EventorSettings {
     cache_lines: u32,
     /// `[eventor] brick` (its default, `[2, 2, 4]`, when not written).
     brick: [u32; 3],
+    /// `[eventor] clear` (its default, `"full"`, when not written).
+    clear: slamhdl_cores::eventor::interface::ClearMode,
 }
 
 /// The [`EventorSettings`] of a config's text, each field read through its
 /// schema constant (a bad value: `PATH:LINE:COL: field ... (allowed ...)`).
 fn eventor_settings(path: &Path, text: &str) -> Result<EventorSettings, String> {
     use slamhdl_config::reader::{FloatRange, TomlReader};
-    use slamhdl_config::schema::{EVENTOR_BRICK, EVENTOR_CACHE_LINES, EVENTOR_MEM_PORTS, EVENTOR_PE_COUNT};
+    use slamhdl_config::schema::{EVENTOR_BRICK, EVENTOR_CACHE_LINES, EVENTOR_CLEAR, EVENTOR_MEM_PORTS, EVENTOR_PE_COUNT};
+    use slamhdl_cores::eventor::interface::ClearMode;
     let mut r = TomlReader::new(path, text);
     let Some(doc) = r.parse() else {
         return Err(r.into_error().to_string());
@@ -518,6 +521,7 @@ fn eventor_settings(path: &Path, text: &str) -> Result<EventorSettings, String> 
     let mem_ports = EVENTOR_MEM_PORTS.read(&mut r, ev.as_ref());
     let cache_lines = EVENTOR_CACHE_LINES.read(&mut r, ev.as_ref());
     let brick = EVENTOR_BRICK.read(&mut r, ev.as_ref());
+    let clear = EVENTOR_CLEAR.read(&mut r, ev.as_ref());
     let clock = r.table(root, "design", None).and_then(|t| r.float(&t, "clock_mhz", FloatRange::closed(1.0, 500.0), None));
     let settings = (|| {
         let brick = brick?;
@@ -527,6 +531,7 @@ fn eventor_settings(path: &Path, text: &str) -> Result<EventorSettings, String> 
             mem_ports: mem_ports? as u32,
             cache_lines: cache_lines? as u32,
             brick: [brick[0] as u32, brick[1] as u32, brick[2] as u32],
+            clear: if clear? == "map" { ClearMode::Map } else { ClearMode::Full },
         })
     })();
     r.finish(settings).map_err(|e| e.to_string())
@@ -538,7 +543,7 @@ fn eventor_settings(path: &Path, text: &str) -> Result<EventorSettings, String> 
 /// `[eventor] pe_count` (without `--config`, the built-in copy of
 /// `configs/eventor_davis.toml`'s), else 8; the clock the config's
 /// `[design] clock_mhz`, else 130 MHz; the vote execute unit's
-/// `mem_ports`, `cache_lines` and `brick` the config's `[eventor]` ones,
+/// `mem_ports`, `cache_lines`, `brick` and `clear` the config's `[eventor]` ones,
 /// else their defaults. The DRAM model (`EventorOptions::dram`) has its
 /// defaults but for `mem_ports` ports and the bench options:
 /// `--dram-seed N` its seed, `--dram-extra-latency N` an extra latency per
@@ -571,6 +576,7 @@ fn emvs(args: &slamhdl_emvs::cli::EmvsArgs, force: bool) -> Result<(), String> {
     o.vote.mem_ports = settings.mem_ports;
     o.vote.cache_lines = settings.cache_lines;
     o.vote.brick = settings.brick;
+    o.vote.clear = settings.clear;
     o.seed = args.bench_seed.unwrap_or(1);
     o.idle = args.idle.unwrap_or(0.0);
     o.stall = args.stall.unwrap_or(0.0);
@@ -642,6 +648,9 @@ mod tests {
         };
         let pe_clock = |s: EventorSettings| (s.pe_count, s.clock_mhz);
         let vote = |s: EventorSettings| (s.mem_ports, s.cache_lines, s.brick);
+        use slamhdl_cores::eventor::interface::ClearMode;
+        assert_eq!(read("eventor_davis.toml").clear, ClearMode::Full);
+        assert_eq!(read("eventor_davis_fast.toml").clear, ClearMode::Map);
         assert_eq!(pe_clock(read("eventor_davis.toml")), (Some(8), Some(130.0)));
         assert_eq!(vote(read("eventor_davis.toml")), (4, 4096, [2, 2, 4]));
         assert_eq!(pe_clock(read("eventor_davis_fast.toml")), (Some(20), Some(130.0)));
