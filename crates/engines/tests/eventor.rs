@@ -17,6 +17,7 @@ use slamhdl_emvs::reconstruct::{Camera, Progress};
 use slamhdl_emvs::vote_engine::ViewVotes;
 use slamhdl_engines::eventor::{EventorEngine, EventorOptions};
 use slamhdl_engines::{scenes, Engine};
+use slamhdl_cores::eventor::interface::{ClearMode, VoteParams};
 use slamhdl_dram::DramOptions;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -92,6 +93,9 @@ fn random_dram(seed: u64) -> DramOptions {
 /// packet stream and random DRAM latency and back-pressure (the two must
 /// agree on every cycle count), and on Verilator with the DRAM's defaults:
 /// each gives the quantized engine's DSI byte for byte and its counters.
+/// Even scenes run the default config's vote unit (2 x 2 x 4 bricks, 4096
+/// lines, full clears), odd ones the fast config's (planes innermost, 8192
+/// lines, validity-map clears).
 fn scene_first_packets(n: usize) {
     let scenes = scenes::shipped(&root()).unwrap();
     assert!(scenes.len() >= 4, "{scenes:?}");
@@ -106,10 +110,14 @@ fn scene_first_packets(n: usize) {
     for (e, random) in [(Engine::Sim, true), (Engine::Verilator, true), (Engine::Verilator, false)] {
         let t = Instant::now();
         let run = if random { (seed, 0.25, 0.0) } else { (seed, 0.0, 0.0) };
-        let mut eng = engine(e, &cfg, &work.join(format!("{}_{random}", e.name())), run);
-        if random {
-            eng = EventorEngine::new(EventorOptions { dram: random_dram(seed), ..eng.options().clone() }).unwrap();
-        }
+        let eng = engine(e, &cfg, &work.join(format!("{}_{random}", e.name())), run);
+        let vote = if n % 2 == 0 {
+            VoteParams::default()
+        } else {
+            VoteParams { cache_lines: 8192, brick: [1, 1, 16], clear: ClearMode::Map, ..VoteParams::default() }
+        };
+        let dram = if random { random_dram(seed) } else { DramOptions::default() };
+        let eng = EventorEngine::new(EventorOptions { dram, vote, ..eng.options().clone() }).unwrap();
         let got = eng.run_view(shape, first).unwrap_or_else(|m| panic!("{name}: {m}"));
         let what = format!("{name} on {}{}", e.name(), if random { " (random latency and back-pressure)" } else { "" });
         check_view(&what, shape, first, &got);
@@ -125,7 +133,11 @@ fn scene_first_packets(n: usize) {
         hw.push(h);
     }
     assert_eq!(hw[0], hw[1], "{name}: the sim and verilator engines' cycle counts differ");
-    assert!(hw[2].clear_cycles >= hw[2].clear_slots, "{name}: a clear cannot beat one block per cycle");
+    if n % 2 == 0 {
+        assert!(hw[2].clear_cycles >= hw[2].clear_slots, "{name}: a clear cannot beat one block per cycle");
+    } else {
+        assert_eq!(hw[2].clear_slots, 0, "{name}: a map clear writes no DSI block");
+    }
 }
 
 #[test]

@@ -1,4 +1,6 @@
-//! The vote execute unit on three engines against the DRAM model, its
+//! The vote execute unit on three engines against the DRAM model (the DSL
+//! simulator and Verilator under the model's defaults, the three under
+//! random latency and back-pressure), its
 //! final memory compared with the golden model's
 //! (`slamhdl_emvs::dsi_memory::DsiLayout::execute_votes` on the same
 //! initial image): hazards (1,000 votes to one voxel; alternating votes to
@@ -11,7 +13,7 @@
 use slamhdl_cores::eventor::interface::{ClearMode, EventorParams, VoteParams};
 use slamhdl_cosim::{BenchOptions, StreamOutcome, StreamVectors};
 use slamhdl_dram::DramOptions;
-use slamhdl_verify::control_bench::bench_three_engines;
+use slamhdl_verify::control_bench::{bench_three_engines, bench_two_engines};
 use slamhdl_verify::vote_unit::{check_views, design, image, layout, map_image, tb, vectors, views, Row, DSI_BASE};
 
 type Rows = Vec<Row>;
@@ -35,9 +37,10 @@ fn random_dram() -> DramOptions {
     }
 }
 
-/// Runs `v` on three engines under the default model and a random one;
-/// every engine must pass (its final image equal to the golden one) and
-/// agree with the others on every DRAM figure.
+/// Runs `v` under the default model on the DSL simulator and Verilator, and
+/// under a random one (with bench idle cycles) on those and Icarus; every
+/// engine must pass (its final image equal to the golden one) and agree
+/// with the others on every DRAM figure and counter.
 fn run(p: &EventorParams, v: &StreamVectors, tag: &str, what: &str) {
     run_checked(p, v, tag, what, &|_| Ok(()));
 }
@@ -48,22 +51,25 @@ fn run_checked(p: &EventorParams, v: &StreamVectors, tag: &str, what: &str, chec
     let spec = tb(&td);
     for (seed, idle, stall, dram) in [(1, 0.0, 0.0, DramOptions::default()), (2, 0.3, 0.0, random_dram())] {
         let o = BenchOptions { seed, idle, stall, max_cycles: 2_000_000, dram, ..BenchOptions::default() };
-        let [sim, ver, ica] = bench_three_engines(&td, &spec, v, &o);
-        for (name, r) in [("sim", &sim), ("verilator", &ver), ("icarus", &ica)] {
+        // Icarus (the slowest, four-state) on the random schedule only
+        let runs: Vec<(&str, (StreamOutcome, slamhdl_cosim::Captured))> = if seed == 1 {
+            let [sim, ver] = bench_two_engines(&td, &spec, v, &o);
+            vec![("verilator", ver), ("sim", sim)]
+        } else {
+            let [sim, ver, ica] = bench_three_engines(&td, &spec, v, &o);
+            vec![("verilator", ver), ("sim", sim), ("icarus", ica)]
+        };
+        let ver = &runs[0].1;
+        for (name, r) in &runs {
             assert!(matches!(r.0, StreamOutcome::Pass { .. }), "{what}, seed {seed}, {name}: {}", r.0);
-        }
-        assert_eq!(sim.0, ver.0, "{what}, seed {seed}: the DSL simulator and Verilator disagree");
-        assert_eq!(ica.0, ver.0, "{what}, seed {seed}: Icarus and Verilator disagree");
-        assert_eq!(sim.1.dram, ver.1.dram, "{what}, seed {seed}");
-        assert_eq!(ica.1.dram, ver.1.dram, "{what}, seed {seed}");
-        assert_eq!(sim.1.control, ver.1.control, "{what}, seed {seed}: the counters");
-        assert_eq!(ica.1.control, ver.1.control, "{what}, seed {seed}: the counters");
-        let errors = ver.1.control.last().map(|c| c.1.to_u128());
-        assert_eq!(errors, Some(Some(0)), "{what}: axi_errors");
-        for (name, r) in [("sim", &sim), ("verilator", &ver), ("icarus", &ica)] {
+            assert_eq!(r.0, ver.0, "{what}, seed {seed}: {name} and Verilator disagree");
+            assert_eq!(r.1.dram, ver.1.dram, "{what}, seed {seed}: {name}'s DRAM figures");
+            assert_eq!(r.1.control, ver.1.control, "{what}, seed {seed}: {name}'s counters");
             let fin = r.1.dram.as_ref().and_then(|d| d.final_image.as_ref()).expect("a final image");
             check(fin).unwrap_or_else(|e| panic!("{what}, seed {seed}, {name}: {e}"));
         }
+        let errors = ver.1.control.last().map(|c| c.1.to_u128());
+        assert_eq!(errors, Some(Some(0)), "{what}: axi_errors");
     }
 }
 
