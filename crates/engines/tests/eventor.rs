@@ -93,9 +93,11 @@ fn random_dram(seed: u64) -> DramOptions {
 /// packet stream and random DRAM latency and back-pressure (the two must
 /// agree on every cycle count), and on Verilator with the DRAM's defaults:
 /// each gives the quantized engine's DSI byte for byte and its counters.
-/// Even scenes run the default config's vote unit (2 x 2 x 4 bricks, 4096
-/// lines, full clears), odd ones the fast config's (planes innermost, 8192
-/// lines, validity-map clears).
+/// Even scenes run the default config's vote unit (full clears), odd ones
+/// clear by validity maps (the fast config's clears; its planes-innermost
+/// layout runs in `scripts/eventor-rate` and `scripts/eventor-check`: with
+/// one middle reference view it needs twice the slots, too slow for the DSL
+/// simulator here).
 fn scene_first_packets(n: usize) {
     let scenes = scenes::shipped(&root()).unwrap();
     assert!(scenes.len() >= 4, "{scenes:?}");
@@ -111,10 +113,10 @@ fn scene_first_packets(n: usize) {
         let t = Instant::now();
         let run = if random { (seed, 0.25, 0.0) } else { (seed, 0.0, 0.0) };
         let eng = engine(e, &cfg, &work.join(format!("{}_{random}", e.name())), run);
-        let vote = if n % 2 == 0 {
+        let vote = if n.is_multiple_of(2) {
             VoteParams::default()
         } else {
-            VoteParams { cache_lines: 8192, brick: [1, 1, 16], clear: ClearMode::Map, ..VoteParams::default() }
+            VoteParams { clear: ClearMode::Map, ..VoteParams::default() }
         };
         let dram = if random { random_dram(seed) } else { DramOptions::default() };
         let eng = EventorEngine::new(EventorOptions { dram, vote, ..eng.options().clone() }).unwrap();
@@ -133,7 +135,7 @@ fn scene_first_packets(n: usize) {
         hw.push(h);
     }
     assert_eq!(hw[0], hw[1], "{name}: the sim and verilator engines' cycle counts differ");
-    if n % 2 == 0 {
+    if n.is_multiple_of(2) {
         assert!(hw[2].clear_cycles >= hw[2].clear_slots, "{name}: a clear cannot beat one block per cycle");
     } else {
         assert_eq!(hw[2].clear_slots, 0, "{name}: a map clear writes no DSI block");

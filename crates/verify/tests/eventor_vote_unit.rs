@@ -165,8 +165,10 @@ fn rng(seed: u64) -> impl FnMut() -> u64 {
 
 #[test]
 fn random_rows_after_a_clear() {
-    for (ports, k, lines) in [(1, 4, 64), (4, 8, 128)] {
-        let p = params(24, 20, 16, k, ports, lines);
+    // one port with planes-innermost bricks, four with the default bricks
+    for (ports, k, lines, brick) in [(1, 4, 64, [1, 1, 16]), (4, 8, 128, [2, 2, 4])] {
+        let mut p = params(24, 20, 16, k, ports, lines);
+        p.vote.brick = brick;
         let mut r = rng(u64::from(ports) * 77);
         let mut rows: Rows = vec![];
         for _ in 0..400 {

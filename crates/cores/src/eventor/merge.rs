@@ -6,8 +6,8 @@
 //! # Guarantee
 //!
 //! * **Input**: rows with, per lane `k`, fields `v<k>` (a vote), `x<k>`,
-//!   `y<k>` (its voxel), and `z0` (the row's first plane: lane `k` votes on
-//!   plane `z0 + k`); `last` on a packet's end row, which has no vote and
+//!   `y<k>` (its voxel), and `z0` (the row's first plane, a multiple of K,
+//!   as the PP's groups start: lane `k` votes on plane `z0 + k`); `last` on a packet's end row, which has no vote and
 //!   carries the packet's info fields (passed on unchanged).
 //! * **Output**: per row, one update per distinct block among its valid
 //!   lanes, in the order of each block's lowest lane: `block` (the block
@@ -27,7 +27,9 @@
 //!
 //! `block = x / bx + nbx (y / by + nby (z / bz))`, with the divisions by
 //! powers of two as bit slices and the products by the constants `nbx`,
-//! `nbx nby` as sums of shifted terms ([`mul_const`]), exact; the sum is
+//! `nbx nby` as sums of shifted terms ([`mul_const`]), exact (when `bz`
+//! divides K, the lanes of a row share one product `nbx nby (z0 / bz)`,
+//! each adding its constant `nbx nby (k / bz)`: `z0` is a multiple of K); the sum is
 //! narrowed to the block width by a bit slice that loses nothing for a
 //! voxel inside the DSI (its index is below `blocks`). An invalid lane's
 //! index is computed and ignored. `offset = x % bx + bx (y % by + by (z %
@@ -76,16 +78,26 @@ fn high(v: &Val, n: u32) -> Val {
     }
 }
 
-/// The block index and offset of voxel `(x, y, z)` under `lay`.
-pub fn block_and_offset(lay: &BlockLayout, x: &Val, y: &Val, z: &Val) -> (Val, Val) {
+/// The block index and offset of voxel `(x, y, z)` under `lay`, with
+/// `zterm` = `nbx nby (z / bz)` (the caller's: lanes of one row share it
+/// when they share a slab of `bz` planes).
+pub fn block_and_offset(lay: &BlockLayout, x: &Val, y: &Val, z: &Val, zterm: &Val) -> (Val, Val) {
     let [lx, ly, lz] = lay.log2();
-    let [nbx, nby, _] = lay.n;
-    let sum = &(&high(x, lx) + &mul_const(&high(y, ly), u64::from(nbx))) + &mul_const(&high(z, lz), u64::from(nbx) * u64::from(nby));
+    let [nbx, _, _] = lay.n;
+    let sum = &(&high(x, lx) + &mul_const(&high(y, ly), u64::from(nbx))) + zterm;
     let bw = lay.block_bits();
     // a voxel inside the DSI has block < blocks <= 2^bw: nothing is lost
     let block = if sum.width() >= bw { sum.bits(0, bw) } else { sum.extend(Ty::u(bw)) };
     let parts: Vec<Val> = [low(z, lz), low(y, ly), low(x, lx)].into_iter().flatten().collect();
     (block, concat(&parts))
+}
+
+/// `nbx nby (z / bz)`: the block index of the first brick of plane `z`'s
+/// slab.
+pub fn slab_term(lay: &BlockLayout, z: &Val) -> Val {
+    let [_, _, lz] = lay.log2();
+    let [nbx, nby, _] = lay.n;
+    mul_const(&high(z, lz), u64::from(nbx) * u64::from(nby))
 }
 
 /// The merger's output.
@@ -164,10 +176,21 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, rows: Stream) -> Merged {
     let take = m.name("vm_take", &(&rows.valid & &free));
 
     // the new row's lanes
+    let shared_slabs = p.pe_count.is_multiple_of(lay.brick[2]);
+    let z0_term = m.name("vm_z0_term", &slab_term(&lay, &z0));
     let mut vbits = vec![];
     for k in 0..k_n {
         let zk = &z0 + &Val::uint(super::pe_zi::bits_for(k as u64), k as u128);
-        let (b, o) = block_and_offset(&lay, &f(&format!("x{k}")), &f(&format!("y{k}")), &zk);
+        // z0 is a multiple of K (a group's first plane): when bz divides K,
+        // lane k's slab is z0's plus k / bz, so one product serves every
+        // lane (plus a constant); otherwise each lane computes its own
+        let zterm = if shared_slabs {
+            let c = u64::from(lay.n[0]) * u64::from(lay.n[1]) * (k as u64 >> lay.log2()[2]);
+            &z0_term + &Val::uint(super::pe_zi::bits_for(c), u128::from(c))
+        } else {
+            slab_term(&lay, &zk)
+        };
+        let (b, o) = block_and_offset(&lay, &f(&format!("x{k}")), &f(&format!("y{k}")), &zk, &zterm);
         m.when(&take, |m| {
             m.set(&blk[k], &b);
             m.set(&off[k], &o);
