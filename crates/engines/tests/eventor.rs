@@ -93,11 +93,9 @@ fn random_dram(seed: u64) -> DramOptions {
 /// packet stream and random DRAM latency and back-pressure (the two must
 /// agree on every cycle count), and on Verilator with the DRAM's defaults:
 /// each gives the quantized engine's DSI byte for byte and its counters.
-/// Even scenes run the default config's vote unit (full clears), odd ones
-/// clear by validity maps (the fast config's clears; its planes-innermost
-/// layout runs in `scripts/eventor-rate` and `scripts/eventor-check`: with
-/// one middle reference view it needs twice the slots, too slow for the DSL
-/// simulator here).
+/// (Every scene runs the default config's vote unit, one Verilator build;
+/// the small test below clears by validity maps, and the fast config's whole
+/// accelerator runs in `scripts/eventor-rate` and `scripts/eventor-check`.)
 fn scene_first_packets(n: usize) {
     let scenes = scenes::shipped(&root()).unwrap();
     assert!(scenes.len() >= 4, "{scenes:?}");
@@ -113,13 +111,8 @@ fn scene_first_packets(n: usize) {
         let t = Instant::now();
         let run = if random { (seed, 0.25, 0.0) } else { (seed, 0.0, 0.0) };
         let eng = engine(e, &cfg, &work.join(format!("{}_{random}", e.name())), run);
-        let vote = if n.is_multiple_of(2) {
-            VoteParams::default()
-        } else {
-            VoteParams { clear: ClearMode::Map, ..VoteParams::default() }
-        };
         let dram = if random { random_dram(seed) } else { DramOptions::default() };
-        let eng = EventorEngine::new(EventorOptions { dram, vote, ..eng.options().clone() }).unwrap();
+        let eng = EventorEngine::new(EventorOptions { dram, ..eng.options().clone() }).unwrap();
         let got = eng.run_view(shape, first).unwrap_or_else(|m| panic!("{name}: {m}"));
         let what = format!("{name} on {}{}", e.name(), if random { " (random latency and back-pressure)" } else { "" });
         check_view(&what, shape, first, &got);
@@ -135,11 +128,7 @@ fn scene_first_packets(n: usize) {
         hw.push(h);
     }
     assert_eq!(hw[0], hw[1], "{name}: the sim and verilator engines' cycle counts differ");
-    if n.is_multiple_of(2) {
-        assert!(hw[2].clear_cycles >= hw[2].clear_slots, "{name}: a clear cannot beat one block per cycle");
-    } else {
-        assert_eq!(hw[2].clear_slots, 0, "{name}: a map clear writes no DSI block");
-    }
+    assert!(hw[2].clear_cycles >= hw[2].clear_slots, "{name}: a clear cannot beat one block per cycle");
 }
 
 #[test]
@@ -170,7 +159,9 @@ fn every_shipped_scene_is_covered() {
 #[test]
 fn packets_without_votes_and_without_events_still_end() {
     // H' = 0: every event has w' = 0 (nonpositive_w); a packet without
-    // events; a packet with every plane skipped. Each ends with its end beat.
+    // events; a packet with every plane skipped. Each ends with its end
+    // token. With the fast config's vote unit (planes innermost, validity-map
+    // clears) and random DRAM latency and back-pressure.
     let cfg = EmvsConfig { dim_x: 20, dim_y: 10, dim_z: 9, packet_size: 16, pose_index: 8, ..EmvsConfig::default() };
     let shape = DsiShape { dim_x: 20, dim_y: 10, dim_z: 9 };
     let one = 1 << 21;
@@ -186,8 +177,13 @@ fn packets_without_votes_and_without_events_still_end() {
     let work = scratch("eventor_small");
     let mut hw = vec![];
     for e in [Engine::Sim, Engine::Verilator] {
-        let got = engine(e, &cfg, &work.join(e.name()), (3, 0.4, 0.4)).run_view(shape, &packets).unwrap();
+        // the fast config's vote unit: planes innermost, map clears
+        let eng = engine(e, &cfg, &work.join(e.name()), (3, 0.4, 0.4));
+        let vote = VoteParams { brick: [1, 1, 16], clear: ClearMode::Map, cache_lines: 64, ..VoteParams::default() };
+        let eng = EventorEngine::new(EventorOptions { vote, dram: random_dram(3), ..eng.options().clone() }).unwrap();
+        let got = eng.run_view(shape, &packets).unwrap();
         check_view(e.name(), shape, &packets, &got);
+        assert_eq!(got.hardware.as_ref().map(|h| h.clear_slots), Some(0), "a map clear writes no DSI block");
         assert_eq!(got.counts.nonpositive_w, 16);
         assert_eq!(got.counts.votes, 16 * 9);
         hw.push(got.hardware);

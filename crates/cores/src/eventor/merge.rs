@@ -177,7 +177,7 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, rows: Stream) -> Merged {
 
     // the new row's lanes
     let shared_slabs = p.pe_count.is_multiple_of(lay.brick[2]);
-    let z0_term = m.name("vm_z0_term", &slab_term(&lay, &z0));
+    let z0_term = if shared_slabs { m.name("vm_z0_term", &slab_term(&lay, &z0)) } else { Val::uint(1, 0) };
     let mut vbits = vec![];
     for k in 0..k_n {
         let zk = &z0 + &Val::uint(super::pe_zi::bits_for(k as u64), k as u128);
