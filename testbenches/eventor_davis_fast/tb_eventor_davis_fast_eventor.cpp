@@ -497,7 +497,11 @@ inline void fail_at(Failure& f, uint64_t cycle, const std::string& line) {
 #define SLAMHDL_COSIM_VERILATOR_SIM_HPP
 
 #include "verilated.h"
+// A model verilated with --trace-fst (VM_TRACE = 1) can write an FST; the
+// default build has no trace code, which halves its compile time.
+#if VM_TRACE
 #include "verilated_fst_c.h"
+#endif
 #include SLAMHDL_TOP_HEADER
 
 namespace {
@@ -553,29 +557,43 @@ void set_reset_n(Top* t, bool b);
 class Sim {
   public:
     explicit Sim(const char* fst) : ctx_(new VerilatedContext) {
-        ctx_->traceEverOn(fst != nullptr);
         top_.reset(new Top(ctx_.get(), "TOP"));
+#if VM_TRACE
+        ctx_->traceEverOn(fst != nullptr);
         if (fst != nullptr) {
             tfp_.reset(new VerilatedFstC);
             top_->trace(tfp_.get(), 99);
             tfp_->open(fst);
         }
+#else
+        if (fst != nullptr) {
+            die("this harness was built without trace support: build it with TRACE=1 (verilator --trace-fst)");
+        }
+#endif
     }
     ~Sim() {
+#if VM_TRACE
         if (tfp_) {
             tfp_->close();
         }
+#endif
         top_->final();
     }
     Top* top() { return top_.get(); }
+#if VM_TRACE
     bool tracing() const { return tfp_ != nullptr; }
+#else
+    bool tracing() const { return false; }
+#endif
     void half(bool clk) {
         set_clock(top_.get(), clk);
         ctx_->time(now_);
         top_->eval();
+#if VM_TRACE
         if (tfp_) {
             tfp_->dump(now_);
         }
+#endif
         now_ += 5;
         if (ctx_->gotFinish()) {
             die("the DUT called $finish");
@@ -585,7 +603,9 @@ class Sim {
   private:
     std::unique_ptr<VerilatedContext> ctx_;
     std::unique_ptr<Top> top_;
+#if VM_TRACE
     std::unique_ptr<VerilatedFstC> tfp_;
+#endif
     uint64_t now_ = 0;
 };
 
@@ -2830,7 +2850,7 @@ int main(int argc, char** argv) {
     }
     std::printf("%s\n", fail.line.c_str());
     std::fflush(stdout);
-    if (!o.fst.empty()) {
+    if (!o.fst.empty() && VM_TRACE) {
         Failure again;
         Summary sum2;
         simulate(o, vec, o.fst.c_str(), again, sum2);
@@ -2838,6 +2858,9 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "WARNING the traced re-run diverged: %s\n", again.line.c_str());
         }
         std::printf("FST %s\n", o.fst.c_str());
+    }
+    if (!o.fst.empty() && !VM_TRACE) {
+        std::fprintf(stderr, "NOTE no waveform: this harness was built without trace support (make TRACE=1)\n");
     }
     return 1;
 }

@@ -96,13 +96,16 @@ int main(int argc, char** argv) {
     }
     std::printf("%s\n", fail.line.c_str());
     std::fflush(stdout);
-    if (!o.fst.empty()) {
+    if (!o.fst.empty() && VM_TRACE) {
         Failure again;
         simulate(o, vec, o.fst.c_str(), again);
         if (!again.failed || again.line != fail.line) {
             std::fprintf(stderr, "WARNING the traced re-run diverged: %s\n", again.line.c_str());
         }
         std::printf("FST %s\n", o.fst.c_str());
+    }
+    if (!o.fst.empty() && !VM_TRACE) {
+        std::fprintf(stderr, "NOTE no waveform: this harness was built without trace support (make TRACE=1)\n");
     }
     return 1;
 }

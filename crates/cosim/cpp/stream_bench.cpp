@@ -733,7 +733,7 @@ int main(int argc, char** argv) {
     }
     std::printf("%s\n", fail.line.c_str());
     std::fflush(stdout);
-    if (!o.fst.empty()) {
+    if (!o.fst.empty() && VM_TRACE) {
         Failure again;
         Summary sum2;
         simulate(o, vec, o.fst.c_str(), again, sum2);
@@ -741,6 +741,9 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "WARNING the traced re-run diverged: %s\n", again.line.c_str());
         }
         std::printf("FST %s\n", o.fst.c_str());
+    }
+    if (!o.fst.empty() && !VM_TRACE) {
+        std::fprintf(stderr, "NOTE no waveform: this harness was built without trace support (make TRACE=1)\n");
     }
     return 1;
 }

@@ -94,8 +94,13 @@ pub const HARNESS_CPP: &str = "harness.cpp";
 pub const MAKEFILE: &str = "Makefile";
 
 /// Verilator flags of every build, besides `--top-module TOP`, `--Mdir`,
-/// `-o` and the file names.  No warning is waived.
-pub const VERILATOR_FLAGS: &[&str] = &["--cc", "--exe", "--trace-fst", "+1364-2005ext+v", "--x-assign", "0", "--x-initial", "0"];
+/// `-o` and the file names.  No warning is waived.  Without trace support:
+/// a traced build (`TRACE=1`, [`TRACE_FLAG`] added) takes about twice as long
+/// to compile and is made only when a run asks for a waveform.
+pub const VERILATOR_FLAGS: &[&str] = &["--cc", "--exe", "+1364-2005ext+v", "--x-assign", "0", "--x-initial", "0"];
+
+/// The Verilator flag of a traced build (the harness's `--fst FILE`).
+pub const TRACE_FLAG: &str = "--trace-fst";
 
 /// Arguments of the `make` that compiles the Verilated model and the
 /// harness (`make -C obj_dir -f V<top>.mk ...`): two jobs, and `-O1` instead
@@ -371,7 +376,7 @@ fn dram_glue(out: &mut String, spec: &TbSpec) {
 /// `RTL_FILES=`) and runs it:
 ///
 /// ```text
-/// make RTL_DIR=rtl VECTORS=vectors SEED=7 IDLE=0.3 STALL=0.3 [FST=wave.fst]
+/// make RTL_DIR=rtl VECTORS=vectors SEED=7 IDLE=0.3 STALL=0.3 [TRACE=1 FST=wave.fst]
 /// ```
 ///
 /// `make build` only builds (`obj_dir/V<top>`), `make clean` removes
@@ -393,7 +398,8 @@ pub fn makefile(top: &str, rtl_dir_rel: &str, cpp_name: &str) -> String {
         "# Builds the Verilator co-simulation harness {cpp_name} for Verilog top module {top}"
     );
     m.push_str("# and runs it:\n");
-    m.push_str("#   make RTL_DIR=<dir with *.v> VECTORS=<vector dir> SEED=1 [IDLE=0.3] [STALL=0.3] [FST=wave.fst] [CAPTURE=1]\n");
+    m.push_str("#   make RTL_DIR=<dir with *.v> VECTORS=<vector dir> SEED=1 [IDLE=0.3] [STALL=0.3] [TRACE=1 FST=wave.fst] [CAPTURE=1]\n");
+    m.push_str("# (FST needs a traced build: TRACE=1 builds one, in OBJ_DIR; make clean first when switching.)\n");
     m.push_str(
         "# (the stream harness uses SEED/IDLE/STALL/MAX_CYCLES/CAPTURE, the cycle harness ignores them).\n",
     );
@@ -417,9 +423,10 @@ pub fn makefile(top: &str, rtl_dir_rel: &str, cpp_name: &str) -> String {
     m.push_str("# A design with AXI4 master ports links the DRAM model: DRAM_LIB=<path of libslamhdl_dram.so>\n");
     m.push_str("# (cargo build --release -p slamhdl-dram builds it into target/release/).\n");
     m.push_str("DRAM_LIB     ?=\n");
+    m.push_str("TRACE        ?=\n");
     let _ = writeln!(
         m,
-        "VERILATOR_FLAGS  := {} --top-module $(TOP)",
+        "VERILATOR_FLAGS  := {} $(if $(TRACE),{TRACE_FLAG}) --top-module $(TOP)",
         VERILATOR_FLAGS.join(" ")
     );
     let _ = writeln!(m, "MODEL_MAKE_FLAGS := {}", MODEL_MAKE_FLAGS.join(" "));
@@ -646,7 +653,7 @@ mod tests {
         assert!(m.contains("RTL_DIR      ?= ../rtl\n"));
         assert!(m.contains("TOP          := alu\n"));
         assert!(m.contains(
-            "VERILATOR_FLAGS  := --cc --exe --trace-fst +1364-2005ext+v --x-assign 0 --x-initial 0 --top-module $(TOP)\n"
+            "VERILATOR_FLAGS  := --cc --exe +1364-2005ext+v --x-assign 0 --x-initial 0 $(if $(TRACE),--trace-fst) --top-module $(TOP)\n"
         ));
         assert!(!m.contains("Wno"));
         // Recipes are tab-indented.

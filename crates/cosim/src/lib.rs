@@ -24,8 +24,10 @@
 //!
 //! ## Build flags
 //!
-//! `verilator --cc --exe --trace-fst +1364-2005ext+v --top-module TOP`
-//! ([`harness::VERILATOR_FLAGS`]), then the model and the harness are
+//! `verilator --cc --exe +1364-2005ext+v --top-module TOP`
+//! ([`harness::VERILATOR_FLAGS`]; with `--trace-fst` only for a traced
+//! build, [`verilator::build_with`]: trace code nearly triples the compile
+//! time of a large design, 80 s against 29 s for Eventor's top), then the model and the harness are
 //! compiled with `make -j 2 OPT_FAST=-O1 OPT_SLOW=-O1 OPT_GLOBAL=-O1`
 //! ([`harness::MODEL_MAKE_FLAGS`]; Verilator's default is `-Os`).  No
 //! warning is waived: a lint warning in the RTL fails the build.  The
@@ -104,6 +106,6 @@ pub use spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
 pub use vectors::{Beat, CaptureVectors, CycleVectors, StreamVectors};
 pub use word::Word;
 pub use verilator::{
-    build, default_cache_root, test_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleRun,
+    build, build_with, default_cache_root, test_cache_root, run_cycle, run_stream, run_stream_capture, Captured, CycleRun,
     StreamRun,
 };

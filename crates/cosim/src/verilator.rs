@@ -43,7 +43,7 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::bench::{CycleOutcome, StreamField, StreamOutcome};
 use crate::bench::{parse_cycle_result, parse_stream_result, BenchOptions, ResultLine};
-use crate::harness::{makefile, HARNESS_CPP, MAKEFILE, MODEL_MAKE_FLAGS, VERILATOR_FLAGS};
+use crate::harness::{makefile, HARNESS_CPP, MAKEFILE, MODEL_MAKE_FLAGS, TRACE_FLAG, VERILATOR_FLAGS};
 use crate::spec::{Harness, TbSpec};
 use crate::vectors::{
     got_stream_file, read_out_stream, read_status, write_got_status, write_got_stream, Beat,
@@ -165,11 +165,12 @@ fn cxx_version() -> String {
 
 /// Directory of the precompiled, design-independent Verilator runtime
 /// objects (`verilated*.o`) for this Verilator, compiler and flag set.
-fn runtime_dir(cache_root: &Path, version: &str) -> PathBuf {
+fn runtime_dir(cache_root: &Path, version: &str, trace: bool) -> PathBuf {
     let mut h = Sha256::new();
     let flags = format!(
-        "{}\u{1e}{}",
+        "{}{}\u{1e}{}",
         VERILATOR_FLAGS.join("\u{1f}"),
+        if trace { TRACE_FLAG } else { "" },
         MODEL_MAKE_FLAGS.join("\u{1f}")
     );
     for part in ["slamhdl-cosim runtime v1", version, &cxx_version(), &flags] {
@@ -266,7 +267,7 @@ fn read_rtl(rtl_files: &[PathBuf]) -> Result<Vec<RtlFile>, CosimError> {
     Ok(out)
 }
 
-fn cache_key(cpp: &str, mk: &str, rtl: &[RtlFile], version: &str) -> String {
+fn cache_key(cpp: &str, mk: &str, rtl: &[RtlFile], version: &str, trace: bool) -> String {
     fn field(h: &mut Sha256, tag: &str, bytes: &[u8]) {
         h.update(tag.as_bytes());
         h.update((bytes.len() as u64).to_le_bytes());
@@ -283,6 +284,9 @@ fn cache_key(cpp: &str, mk: &str, rtl: &[RtlFile], version: &str) -> String {
     field(&mut h, "verilator", version.as_bytes());
     field(&mut h, "cxx", cxx_version().as_bytes());
     field(&mut h, "flags", VERILATOR_FLAGS.join("\u{1f}").as_bytes());
+    if trace {
+        field(&mut h, "trace", TRACE_FLAG.as_bytes());
+    }
     field(
         &mut h,
         "make-flags",
@@ -309,6 +313,18 @@ pub fn build(
     rtl_files: &[PathBuf],
     cache_root: &Path,
 ) -> Result<PathBuf, CosimError> {
+    build_with(harness, rtl_files, cache_root, false)
+}
+
+/// [`build`], with trace support (`--trace-fst`) when `trace`: the
+/// harness's `--fst FILE` then writes a waveform. A traced build is cached
+/// apart from the untraced one.
+pub fn build_with(
+    harness: &Harness,
+    rtl_files: &[PathBuf],
+    cache_root: &Path,
+    trace: bool,
+) -> Result<PathBuf, CosimError> {
     harness.validate()?;
     let top = harness.top().to_string();
     let exe_name = format!("V{top}");
@@ -316,7 +332,7 @@ pub fn build(
     let mk = makefile(&top, "rtl", HARNESS_CPP);
     let rtl = read_rtl(rtl_files)?;
     let version = verilator_version()?;
-    let key = cache_key(&cpp, &mk, &rtl, &version);
+    let key = cache_key(&cpp, &mk, &rtl, &version, trace);
     // Absolute, so that the returned executable and the paths handed to
     // make do not depend on the current directory.
     let cache_root = &io_ctx(cache_root, std::path::absolute(cache_root))?;
@@ -338,7 +354,7 @@ pub fn build(
     )?;
     io_ctx(&lock_path, lock.lock())?;
     let result = build_locked(
-        harness, &top, &exe_name, &cpp, &mk, &rtl, &version, &key, cache_root,
+        harness, &top, &exe_name, &cpp, &mk, &rtl, &version, &key, cache_root, trace,
     );
     drop(lock);
     result
@@ -355,6 +371,7 @@ fn build_locked(
     version: &str,
     key: &str,
     cache_root: &Path,
+    trace: bool,
 ) -> Result<PathBuf, CosimError> {
     let entry = cache_root.join(key);
     // Someone else may have finished while we waited for the lock.
@@ -393,7 +410,7 @@ fn build_locked(
 
     let obj_dir = tmp.join("obj_dir");
     io_ctx(&obj_dir, fs::create_dir_all(&obj_dir))?;
-    let runtime = runtime_dir(cache_root, version);
+    let runtime = runtime_dir(cache_root, version, trace);
     // In a fresh cache the first builder compiles the runtime objects while
     // holding this lock; concurrent builders wait for them instead of
     // compiling them too.
@@ -445,6 +462,7 @@ fn build_locked(
         .arg(format!("RTL_FILES={}", rtl_arg.join(" ")))
         .arg(format!("VERILATOR={}", verilator_cmd()))
         .args(have_runtime.then(|| format!("RUNTIME_DIR={}", runtime.display())))
+        .args(trace.then_some("TRACE=1"))
         .args(dram_lib.as_ref().map(|l| format!("DRAM_LIB={}", l.display())))
         .env_remove("MAKEFLAGS")
         .env_remove("MFLAGS")

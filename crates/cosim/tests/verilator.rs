@@ -9,7 +9,7 @@ use slamhdl_cosim::harness::{HarnessRng, IN_LANE_BASE, OUT_LANE_BASE};
 use slamhdl_cosim::spec::{CycleSpec, Harness, ScalarPort, StreamPort, TbSpec};
 use slamhdl_cosim::vectors::{Beat, CycleVectors, StreamVectors, Word};
 use slamhdl_cosim::verilator::{
-    build, test_cache_root, run_cycle, run_stream, CycleOutcome, StreamField, StreamOutcome,
+    build, build_with, test_cache_root, run_cycle, run_stream, CycleOutcome, StreamField, StreamOutcome,
     StreamRun,
 };
 use slamhdl_cosim::CosimError;
@@ -432,7 +432,9 @@ fn tuser_mismatch_extra_beat_and_timeout() {
 #[test]
 fn broken_register_drops_a_beat_under_back_pressure() {
     let spec = pass_spec("axis_pass_broken");
-    let exe = build_stream(&spec, "axis_pass_broken.v");
+    // a traced build: the failure writes an FST
+    let exe = build_with(&Harness::Stream(spec.clone()), &[fixture("axis_pass_broken.v")], &test_cache_root(), true)
+        .expect("build");
     let n = 100;
     let v = pass_vectors(n, 5);
     let dir = write_vectors(&spec, &v);
@@ -506,12 +508,8 @@ fn mac_golden(rows: &[Vec<u128>]) -> Vec<Vec<u128>> {
 #[test]
 fn cycle_harness_mac_unit() {
     let spec = mac_spec();
-    let exe = build(
-        &Harness::Cycle(spec.clone()),
-        &[fixture("mac_unit.v")],
-        &test_cache_root(),
-    )
-    .unwrap();
+    // a traced build: the failure below writes an FST
+    let exe = build_with(&Harness::Cycle(spec.clone()), &[fixture("mac_unit.v")], &test_cache_root(), true).unwrap();
     let mut r = SplitMix(11);
     let mut inputs: Vec<Vec<u128>> = (0..300)
         .map(|_| vec![r.bits(8), r.bits(8), r.bits(1)])

@@ -356,6 +356,7 @@ fn target_dir() -> PathBuf {
 }
 
 #[test]
+#[ignore = "builds the whole workspace in the dev profile (minutes); the release profile checks overflows in slamhdl-emvs (Cargo.toml)"]
 fn debug_build_gives_the_same_dsi() {
     // Build `slamhdl` in the dev profile (overflow checks on: any overflow
     // panics) in the same target directory, run the quantized engine on the
