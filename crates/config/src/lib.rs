@@ -51,6 +51,7 @@ pub use keywords::{is_hdl_keyword, SYSTEMVERILOG_KEYWORDS};
 pub use cores::eventor::EventorConfig;
 pub use cores::fast::{FastConfig, FastCore, TessellationConfig};
 pub use cores::image::ImageConfig;
+pub use cores::slam_frontend::SlamFrontendConfig;
 pub use cores::{CoreConfig, CoreKind};
 pub use schema::SCHEMA_VERSION;
 

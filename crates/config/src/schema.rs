@@ -31,7 +31,8 @@
 //! [`FAST_ARC_LENGTH`], [`FAST_THRESHOLD`], [`FAST_PIXEL_OUTPUT`],
 //! [`TESSELLATION_ENABLED`], [`TESSELLATION_TILE_WIDTH`],
 //! [`TESSELLATION_TILE_HEIGHT`], [`EVENTOR_PE_COUNT`], [`EVENTOR_MEM_PORTS`],
-//! [`EVENTOR_CACHE_LINES`], [`EVENTOR_BRICK`], [`EVENTOR_CLEAR`]), and [`FIELDS`] lists
+//! [`EVENTOR_CACHE_LINES`], [`EVENTOR_BRICK`], [`EVENTOR_CLEAR`], [`BRIEF_SEED`],
+//! [`BRIEF_PIXEL_OUTPUT`], [`CORRELATOR_CORES`], [`CORRELATOR_CORNERS_ONLY`]), and [`FIELDS`] lists
 //! them all.
 //! The validator reads each field through its constant, so the ranges in the
 //! messages, in [`schema_markdown`] and in `SCHEMA.md` are the ones enforced.
@@ -82,7 +83,7 @@
 //! packet_size = 1024
 //! ```
 
-use crate::cores::{eventor, fast, image};
+use crate::cores::{eventor, fast, image, slam_frontend};
 
 pub use crate::cores::fast::{
     FAST_ARC_LENGTH, FAST_PIXEL_OUTPUT, FAST_THRESHOLD, MAX_TILES, MAX_TILE_COLUMNS, TESSELLATION_ENABLED,
@@ -90,6 +91,7 @@ pub use crate::cores::fast::{
 };
 pub use crate::cores::eventor::{EVENTOR_BRICK, EVENTOR_CACHE_LINES, EVENTOR_CLEAR, EVENTOR_MEM_PORTS, EVENTOR_PE_COUNT};
 pub use crate::cores::image::{IMAGE_HEIGHT, IMAGE_WIDTH};
+pub use crate::cores::slam_frontend::{BRIEF_PIXEL_OUTPUT, BRIEF_SEED, CORRELATOR_CORES, CORRELATOR_CORNERS_ONLY};
 pub use crate::cores::CoreKind;
 pub use crate::spec::{
     BoolField, ChoiceField, FieldSpec, FloatField, IntArrayField, IntField, NameField, TableSpec, NAME_MAX_LEN,
@@ -109,7 +111,7 @@ pub const DESIGN_NAME: NameField = NameField {
 };
 
 /// `design.core` — string, **required**, one of [`CoreKind::NAMES`]
-/// (`"fast"`, `"eventor"`). Which accelerator core to generate.
+/// (`"fast"`, `"eventor"`, `"slam_frontend"`). Which accelerator core to generate.
 pub const DESIGN_CORE: ChoiceField = ChoiceField {
     table: "design",
     key: "core",
@@ -142,7 +144,15 @@ pub const DESIGN_FIELDS: &[FieldSpec] =
 
 /// Every table of the schema, in document order: `[design]`, the shared
 /// `[image]`, then each core's own tables.
-pub const TABLES: &[TableSpec] = &[DESIGN_TABLE, image::TABLE, fast::TABLES[0], fast::TABLES[1], eventor::TABLES[0]];
+pub const TABLES: &[TableSpec] = &[
+    DESIGN_TABLE,
+    image::TABLE,
+    fast::TABLES[0],
+    fast::TABLES[1],
+    eventor::TABLES[0],
+    slam_frontend::TABLES[0],
+    slam_frontend::TABLES[1],
+];
 
 /// Every field of the schema, in document order (that of [`TABLES`]).
 pub const FIELDS: &[FieldSpec] = &[
@@ -162,6 +172,10 @@ pub const FIELDS: &[FieldSpec] = &[
     eventor::FIELDS[2],
     eventor::FIELDS[3],
     eventor::FIELDS[4],
+    slam_frontend::FIELDS[0],
+    slam_frontend::FIELDS[1],
+    slam_frontend::FIELDS[2],
+    slam_frontend::FIELDS[3],
 ];
 
 /// Tables a hardware config may hold besides the schema's, whose contents
@@ -219,10 +233,12 @@ mod tests {
         fields.extend_from_slice(image::FIELDS);
         fields.extend_from_slice(fast::FIELDS);
         fields.extend_from_slice(eventor::FIELDS);
+        fields.extend_from_slice(slam_frontend::FIELDS);
         assert_eq!(FIELDS, fields.as_slice());
         let mut tables = vec![DESIGN_TABLE, image::TABLE];
         tables.extend_from_slice(fast::TABLES);
         tables.extend_from_slice(eventor::TABLES);
+        tables.extend_from_slice(slam_frontend::TABLES);
         assert_eq!(TABLES, tables.as_slice());
         for t in TABLES {
             assert!(FIELDS.iter().any(|f| f.table() == t.name), "table {} has no field", t.name);

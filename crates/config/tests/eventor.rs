@@ -60,11 +60,11 @@ fn an_eventor_config_holds_only_its_tables_and_emvs() {
     assert!(c.text.contains("dim_z = 50"), "the text is kept for the [emvs] reader");
     assert_eq!(
         errs(&format!("{HEAD}[image]\nwidth = 240\nheight = 180\n")),
-        ["configs/x.toml:5:2: table `[image]` applies only to design.core = \"fast\", but design.core = \"eventor\""]
+        ["configs/x.toml:5:2: table `[image]` applies only to design.core = \"fast\" or design.core = \"slam_frontend\", but design.core = \"eventor\""]
     );
     assert_eq!(
         errs(&format!("{HEAD}[fast]\nthreshold = 20\n")),
-        ["configs/x.toml:5:2: table `[fast]` applies only to design.core = \"fast\", but design.core = \"eventor\""]
+        ["configs/x.toml:5:2: table `[fast]` applies only to design.core = \"fast\" or design.core = \"slam_frontend\", but design.core = \"eventor\""]
     );
     let fast = "[design]\nname = \"f\"\ncore = \"fast\"\n[image]\nwidth = 64\nheight = 48\n[eventor]\npe_count = 8\n";
     assert_eq!(
@@ -75,7 +75,7 @@ fn an_eventor_config_holds_only_its_tables_and_emvs() {
     assert_eq!(
         errs("[design]\nname = \"e\"\ncore = \"evntor\"\n[eventor]\npe_count = 40\n"),
         [
-            "configs/x.toml:3:8: field `design.core` = \"evntor\" is not allowed (allowed one of: \"fast\", \"eventor\")",
+            "configs/x.toml:3:8: field `design.core` = \"evntor\" is not allowed (allowed one of: \"fast\", \"eventor\", \"slam_frontend\")",
             "configs/x.toml:5:12: field `eventor.pe_count` = 40 is out of range (allowed 1..=32)",
         ]
     );

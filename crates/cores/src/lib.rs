@@ -10,4 +10,5 @@
 pub mod corner;
 pub mod eventor;
 pub mod fast;
+pub mod frontend;
 pub mod tessellation;

@@ -130,6 +130,20 @@ fn emission_axis(v: &Val, bits: u32, k: u32, start: &Val, end: &Val) -> Val {
 
 /// The tessellation module for a `width x height` frame.
 pub fn build(prefix: &str, width: u32, height: u32, t: &TileParams) -> Result<Design, ElabError> {
+    build_with_payload(prefix, width, height, t, 0)
+}
+
+/// [`build`] with a payload of `payload_bits` (0: none) that travels with
+/// each corner: input `payload`, kept with the tile's best corner (in `cur`
+/// and the memory) and sent as `tile_payload` (0 when the tile has no
+/// corner). The SLAM front end's payload is the corner's descriptor.
+pub fn build_with_payload(
+    prefix: &str,
+    width: u32,
+    height: u32,
+    t: &TileParams,
+    payload_bits: u32,
+) -> Result<Design, ElabError> {
     let g = TileGeometry::new(width, height, t);
     let (xw, yw, cw, rw) = g.widths();
     let (txw, tyw) = (bits_for(t.tile_width - 1), bits_for(t.tile_height - 1));
@@ -145,12 +159,14 @@ pub fn build(prefix: &str, width: u32, height: u32, t: &TileParams) -> Result<De
     let corner = m.input("corner", Ty::bit());
     let score = m.input("score", Ty::u(sw));
     let first = m.input("first", Ty::bit());
+    let payload = (payload_bits > 0).then(|| m.input("payload", Ty::u(payload_bits)));
 
     // input registers
     let v = m.register("valid_r", &valid, Some(&ce), Some(0));
     let corner = m.register("corner_r", &corner, Some(&ce), None);
     let score = m.register("score_r", &score, Some(&ce), None);
     let first = m.register("first_r", &first, Some(&ce), None);
+    let payload = payload.map(|v| m.register("payload_r", &v, Some(&ce), None));
     let step = m.name("step", &(&v & &ce));
 
     // position counters; the result of pixel (0, 0) restarts them
@@ -187,8 +203,8 @@ pub fn build(prefix: &str, width: u32, height: u32, t: &TileParams) -> Result<De
         m.set_enable(r, &step);
     }
 
-    // the best corner so far: {found, x, y, score}, packed
-    let ew = 1 + xw + yw + sw;
+    // the best corner so far: {found, payload, x, y, score}, packed
+    let ew = 1 + payload_bits + xw + yw + sw;
     let cur = m.reg("cur", Ty::u(ew), Some(0));
     let stored = if g.cols > 1 {
         let mem = m.memory("best", Ty::u(ew), g.cols);
@@ -207,7 +223,10 @@ pub fn build(prefix: &str, width: u32, height: u32, t: &TileParams) -> Result<De
     let base_found = base.bit(ew - 1);
     let base_score = base.bits(0, sw);
     let take = m.name("take", &(&corner & &(&!base_found.clone() | &score.gt(&base_score))));
-    let mine = concat(&[Val::bool(true), px.clone(), py.clone(), score.clone()]);
+    let mut mine_parts = vec![Val::bool(true)];
+    mine_parts.extend(payload.clone());
+    mine_parts.extend([px.clone(), py.clone(), score.clone()]);
+    let mine = concat(&mine_parts);
     let merged = m.name("merged", &mux(&take, &mine, &base));
     m.set_next(&cur, &merged);
     m.set_enable(&cur, &step);
@@ -223,6 +242,9 @@ pub fn build(prefix: &str, width: u32, height: u32, t: &TileParams) -> Result<De
     m.output_val("tile_y", &merged.bits(sw, yw));
     m.output_val("tile_x", &merged.bits(sw + yw, xw));
     m.output_val("tile_found", &merged.bit(ew - 1));
+    if payload_bits > 0 {
+        m.output_val("tile_payload", &merged.bits(sw + yw + xw, payload_bits));
+    }
     m.output_val("tile_col", &pc);
     m.output_val("tile_row", &pr);
     m.output_val("tile_first", &(&pc.is_zero() & &pr.is_zero()));

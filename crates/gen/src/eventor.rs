@@ -28,7 +28,15 @@ pub const PE_ZI_DSP48E1: u32 = 4;
 /// The paper's whole accelerator on the Zynq-7020 (Li et al., DAC 2022):
 /// LUT, FF, RAMB36 equivalents (its 64 KB, 11.43% of the device: 16 of its
 /// 140 RAMB36) and the device's DSP48E1.
-pub const PAPER_BUDGET: PaperBudget = PaperBudget { lut: 17_538, ff: 22_830, ramb36_equiv: 16.0, dsp48e1: 220 };
+pub const PAPER_BUDGET: PaperBudget = PaperBudget {
+    lut: 17_538,
+    ff: 22_830,
+    ramb36_equiv: 16.0,
+    dsp48e1: 220,
+    source: "the paper's whole accelerator (Li et al., DAC 2022) on the Zynq-7020: at most 17,538 LUT and \
+             22,830 FF; its 64 KB of block RAM are 11.43% of the device, 16 of its 140 RAMB36; the device's \
+             220 DSP48E1",
+};
 
 /// A resource budget: the most of each resource a design may use.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,6 +49,8 @@ pub struct PaperBudget {
     pub ramb36_equiv: f64,
     /// DSP48E1 slices.
     pub dsp48e1: u32,
+    /// Where the numbers come from.
+    pub source: &'static str,
 }
 
 impl PaperBudget {
@@ -52,9 +62,7 @@ impl PaperBudget {
             "ff": self.ff,
             "ramb36_equiv": self.ramb36_equiv,
             "dsp48e1": self.dsp48e1,
-            "source": "the paper's whole accelerator (Li et al., DAC 2022) on the Zynq-7020: at most 17,538 LUT and \
-                       22,830 FF; its 64 KB of block RAM are 11.43% of the device, 16 of its 140 RAMB36; the device's \
-                       220 DSP48E1",
+            "source": self.source,
         })
     }
 }

@@ -23,6 +23,7 @@ pub fn params(name: &str, c: &FastCore) -> FastParams {
             tile_width: c.tessellation.tile_width,
             tile_height: c.tessellation.tile_height,
         }),
+        brief: None,
     }
 }
 

@@ -19,12 +19,14 @@
 
 pub mod eventor;
 mod fast;
+pub mod frontend;
 
 use serde_json::{json, Value};
 use slamhdl_config::{ConfigError, CoreConfig, HardwareConfig};
 use slamhdl_cores::eventor::interface::{EventorParams, CONTROL_INPUTS, CONTROL_OUTPUTS};
 use slamhdl_cores::eventor::top::EventorInfo;
 use slamhdl_cores::fast::{FastInfo, FastParams};
+use slamhdl_cores::frontend::{FrontendInfo, FrontendParams};
 use slamhdl_cosim::spec::{ScalarPort, StreamPort, TbSpec};
 use slamhdl_flow::{Resources, RtlSet};
 use slamhdl_hdl::ir::{Design, Module, SignalKind};
@@ -84,6 +86,8 @@ pub enum CoreInfo {
     Fast(FastParams, FastInfo),
     /// Eventor's accelerator, with its target clock in MHz.
     Eventor(EventorParams, EventorInfo, f64),
+    /// The SLAM front end (FAST, tessellation, BRIEF, correlator array).
+    Frontend(FrontendParams, FrontendInfo),
 }
 
 impl CoreInfo {
@@ -92,6 +96,7 @@ impl CoreInfo {
         match self {
             CoreInfo::Fast(p, info) => fast::report(p, info, r),
             CoreInfo::Eventor(p, info, clock_mhz) => eventor::report(p, info, *clock_mhz, r),
+            CoreInfo::Frontend(p, info) => frontend::report(p, info, r),
         }
     }
 
@@ -101,6 +106,7 @@ impl CoreInfo {
         match self {
             CoreInfo::Fast(..) => vec![],
             CoreInfo::Eventor(..) => CONTROL_INPUTS.iter().chain(&CONTROL_OUTPUTS).map(|c| c.0).collect(),
+            CoreInfo::Frontend(..) => FRONTEND_CONTROL.to_vec(),
         }
     }
 
@@ -110,9 +116,25 @@ impl CoreInfo {
         match self {
             CoreInfo::Fast(..) => None,
             CoreInfo::Eventor(..) => Some(eventor::PAPER_BUDGET),
+            CoreInfo::Frontend(..) => Some(frontend::PAPER_BUDGET),
+        }
+    }
+
+    /// Files of `rtl-out/<name>/` that only this core has: the front end's
+    /// C header of its register map.
+    fn extra_files(&self) -> Vec<File> {
+        match self {
+            CoreInfo::Frontend(p, _) => {
+                vec![(format!("{}_regs.h", p.fast.prefix), frontend::c_header(p, GENERATOR).into_bytes())]
+            }
+            _ => vec![],
         }
     }
 }
+
+/// The front end's control ports: its host port and status flags.
+pub const FRONTEND_CONTROL: [&str; 7] =
+    ["host_en", "host_we", "host_addr", "host_wdata", "host_rdata", "result_available", "busy"];
 
 /// Parameters of the FAST core from a config of core `fast`; `None` for
 /// another core.
@@ -142,6 +164,10 @@ pub fn elaborate(cfg: &HardwareConfig) -> Result<Elaborated, GenError> {
             let p = eventor::params(cfg, c)?;
             let (design, info) = eventor::elaborate(&p).map_err(err)?;
             Ok(Elaborated { design, core: CoreInfo::Eventor(p, info, cfg.clock_mhz) })
+        }
+        CoreConfig::SlamFrontend(c) => {
+            let (design, p, info) = frontend::elaborate(&cfg.name, c).map_err(err)?;
+            Ok(Elaborated { design, core: CoreInfo::Frontend(p, info) })
         }
     }
 }
@@ -322,6 +348,7 @@ pub fn generate(cfg: &HardwareConfig) -> Result<Generated, GenError> {
     let mut rep = serde_json::to_string_pretty(&report(cfg, &e, &set.files)).expect("JSON of plain values");
     rep.push('\n');
     rtl.push(("report.json".into(), rep.into_bytes()));
+    rtl.extend(e.core.extra_files());
     rtl.sort_by(|a, b| a.0.cmp(&b.0));
 
     let tb = tb_spec(top).with_control(&e.core.control_ports()).map_err(|err| GenError::Testbench {

@@ -15,7 +15,13 @@
 //! * [`fixed`]: fixed-point rounding, overflow and format conversion.
 //! * [`tessellation`]: the best corner per tile (section 6.1.2,
 //!   `docs/tessellation.md`), whole-frame and beat by beat.
+//! * [`brief`]: 128-bit BRIEF descriptors over the 9 x 9 patch, their seeded
+//!   test pairs and the Hamming distance (section 6.3, `docs/brief.md`).
+//! * [`correlator`]: the correlator cores (best descriptor match in a ROI)
+//!   and the reference selection of `slamhdl match`.
 
+pub mod brief;
+pub mod correlator;
 pub mod fast;
 pub mod fast_stream;
 pub mod fixed;

@@ -575,6 +575,19 @@ impl ModuleBuilder {
         m
     }
 
+    /// A memory (written like any other) whose words start as `contents`
+    /// (raw values of `ty`, at most 128 bits wide): the FPGA's
+    /// configuration loads them, as a ROM's; a word never written reads its
+    /// initial value on every engine instead of an undefined one.
+    #[track_caller]
+    pub fn memory_init(&mut self, name: &str, ty: Ty, contents: &[u128]) -> Mem {
+        let loc = SrcLoc::caller();
+        if ty.width > 128 || contents.iter().any(|&c| c & !crate::value::mask(ty.width) != 0) {
+            self.errors.push(Diagnostic::new(&self.name, loc, format!("memory `{name}`: an initial word does not fit {ty}")));
+        }
+        self.memory_at(name, ty, contents.len() as u32, Some(contents.to_vec()), loc)
+    }
+
     /// A read-only memory with the given contents (raw values of `ty`).
     #[track_caller]
     pub fn rom(&mut self, name: &str, ty: Ty, contents: &[i128]) -> Mem {

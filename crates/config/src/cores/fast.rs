@@ -154,12 +154,12 @@ pub const MAX_TILES: u64 = 4096;
 pub const TABLES: &[TableSpec] = &[
     TableSpec {
         name: "fast",
-        required: "optional (core `fast` only)",
+        required: "optional (cores `fast` and `slam_frontend`)",
         meaning: "FAST corner detector parameters (`docs/fast.md`)",
     },
     TableSpec {
         name: "tessellation",
-        required: "optional (core `fast` only)",
+        required: "optional (cores `fast` and `slam_frontend`)",
         meaning: "best corner per tile, the tile stream (`docs/tessellation.md`)",
     },
 ];

@@ -39,7 +39,7 @@ pub const IMAGE_HEIGHT: IntField = IntField {
 /// The table, for the schema.
 pub const TABLE: TableSpec = TableSpec {
     name: "image",
-    required: "for core `fast`",
+    required: "for cores `fast` and `slam_frontend`",
     meaning: "image geometry, fixed at generation time",
 };
 

@@ -4,7 +4,8 @@
 //! tables and fields (field specs, listed in [`crate::schema::FIELDS`]), how
 //! they are read and checked, the rules between them and the integer
 //! fields that command-line options may override. Shared tables have a
-//! module of their own (`image`, used by `fast`). This module only
+//! module of their own (`image`, used by `fast`); `slam_frontend` reads the
+//! `fast` core's tables with `fast::read`. This module only
 //! dispatches on the kind.
 //!
 //! # Adding a core
@@ -20,6 +21,7 @@
 pub mod eventor;
 pub mod fast;
 pub mod image;
+pub mod slam_frontend;
 
 use std::fmt;
 
@@ -39,20 +41,26 @@ pub enum CoreKind {
     /// Eventor's EMVS accelerator (issue 10): `[eventor]`, with its DSI and
     /// packet size in the `[emvs]` table.
     Eventor,
+    /// The SLAM front end of Piat et al. (issue 12): FAST, the tessellation,
+    /// BRIEF and the correlator array; `[image]`, `[fast]` and
+    /// `[tessellation]` as the `fast` core's, `[brief]`, `[correlator]`.
+    #[serde(rename = "slam_frontend")]
+    SlamFrontend,
 }
 
 impl CoreKind {
     /// Every core, in the order they are listed in messages.
-    pub const ALL: &'static [CoreKind] = &[CoreKind::Fast, CoreKind::Eventor];
+    pub const ALL: &'static [CoreKind] = &[CoreKind::Fast, CoreKind::Eventor, CoreKind::SlamFrontend];
 
     /// The names accepted in `design.core`, in the order of [`CoreKind::ALL`].
-    pub const NAMES: &'static [&'static str] = &["fast", "eventor"];
+    pub const NAMES: &'static [&'static str] = &["fast", "eventor", "slam_frontend"];
 
     /// The name used in `design.core`.
     pub fn as_str(self) -> &'static str {
         match self {
             CoreKind::Fast => "fast",
             CoreKind::Eventor => "eventor",
+            CoreKind::SlamFrontend => "slam_frontend",
         }
     }
 
@@ -67,6 +75,7 @@ impl CoreKind {
         match self {
             CoreKind::Fast => fast::TABLE_NAMES,
             CoreKind::Eventor => eventor::TABLE_NAMES,
+            CoreKind::SlamFrontend => slam_frontend::TABLE_NAMES,
         }
     }
 
@@ -75,6 +84,7 @@ impl CoreKind {
         match self {
             CoreKind::Fast => &["image"],
             CoreKind::Eventor => &[],
+            CoreKind::SlamFrontend => slam_frontend::SHARED_TABLES,
         }
     }
 
@@ -89,6 +99,9 @@ impl CoreKind {
         match self {
             CoreKind::Fast => fast::read(r, root, chosen, image_from_run).map(CoreConfig::Fast),
             CoreKind::Eventor => eventor::read(r, root, chosen).map(CoreConfig::Eventor),
+            CoreKind::SlamFrontend => {
+                slam_frontend::read(r, root, chosen, image_from_run).map(CoreConfig::SlamFrontend)
+            }
         }
     }
 }
@@ -107,6 +120,10 @@ pub enum CoreConfig {
     Fast(fast::FastCore),
     /// `design.core = "eventor"`: `[eventor]` (and `[emvs]`, read by `slamhdl-emvs`).
     Eventor(eventor::EventorConfig),
+    /// `design.core = "slam_frontend"`: `[image]`, `[fast]`, `[tessellation]`,
+    /// `[brief]`, `[correlator]`.
+    #[serde(rename = "slam_frontend")]
+    SlamFrontend(slam_frontend::SlamFrontendConfig),
 }
 
 impl CoreConfig {
@@ -115,6 +132,7 @@ impl CoreConfig {
         match self {
             CoreConfig::Fast(_) => CoreKind::Fast,
             CoreConfig::Eventor(_) => CoreKind::Eventor,
+            CoreConfig::SlamFrontend(_) => CoreKind::SlamFrontend,
         }
     }
 
@@ -134,6 +152,41 @@ impl CoreConfig {
         }
     }
 
+    /// The FAST detector and tessellation of a `fast` or `slam_frontend`
+    /// core (`[image]`, `[fast]`, `[tessellation]`).
+    pub fn fast_part(&self) -> Option<&fast::FastCore> {
+        match self {
+            CoreConfig::Fast(c) => Some(c),
+            CoreConfig::SlamFrontend(c) => Some(&c.fast),
+            _ => None,
+        }
+    }
+
+    /// [`CoreConfig::fast_part`], mutable.
+    pub fn fast_part_mut(&mut self) -> Option<&mut fast::FastCore> {
+        match self {
+            CoreConfig::Fast(c) => Some(c),
+            CoreConfig::SlamFrontend(c) => Some(&mut c.fast),
+            _ => None,
+        }
+    }
+
+    /// The SLAM front end's configuration, if this is one.
+    pub fn as_slam_frontend(&self) -> Option<&slam_frontend::SlamFrontendConfig> {
+        match self {
+            CoreConfig::SlamFrontend(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// [`CoreConfig::as_slam_frontend`], mutable.
+    pub fn as_slam_frontend_mut(&mut self) -> Option<&mut slam_frontend::SlamFrontendConfig> {
+        match self {
+            CoreConfig::SlamFrontend(c) => Some(c),
+            _ => None,
+        }
+    }
+
     /// The Eventor core's configuration, if this is one.
     pub fn as_eventor(&self) -> Option<&eventor::EventorConfig> {
         match self {
@@ -148,6 +201,7 @@ impl CoreConfig {
         match self {
             CoreConfig::Fast(c) => fast::set_int(c, field, value),
             CoreConfig::Eventor(c) => eventor::set_int(c, field, value),
+            CoreConfig::SlamFrontend(c) => slam_frontend::set_int(c, field, value),
         }
     }
 
@@ -156,6 +210,7 @@ impl CoreConfig {
         match self {
             CoreConfig::Fast(c) => fast::cross_errors(c),
             CoreConfig::Eventor(c) => eventor::cross_errors(c),
+            CoreConfig::SlamFrontend(c) => slam_frontend::cross_errors(c),
         }
     }
 }

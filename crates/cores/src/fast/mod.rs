@@ -54,13 +54,19 @@ pub struct FastParams {
     pub pixel_output: bool,
     /// The tile grid of the tile stream `m_axis_tiles`, if the top has it.
     pub tiles: Option<TileParams>,
+    /// The 128 BRIEF tests `[dx1, dy1, dx2, dy2]` (`docs/brief.md`), when the
+    /// detector also describes every pixel: its window is then 9x9 (radius
+    /// 4) instead of 7x7, and it has the outputs `res_described` and
+    /// `res_descriptor` ([`crate::frontend`]).
+    pub brief: Option<Vec<[i8; 4]>>,
 }
 
 /// Score width, defined in [`crate::corner`] (shared with the tessellation).
 pub use crate::corner::SCORE_BITS;
 
 /// Stages from the acceptance of a pixel to the detector's (unregistered)
-/// result for the centre it completes.
+/// result for the centre it completes (the window, the thresholder, the
+/// contiguity and the score; BRIEF's descriptor is delayed to it).
 pub const DETECTOR_DEPTH: u32 = 6;
 
 /// `StreamRole::kind` of the top's pixel input (one 8-bit pixel per beat, raster order).
@@ -105,10 +111,20 @@ pub struct FastInfo {
 }
 
 impl FastParams {
+    /// The window's radius: 3 (7x7), or 4 (9x9) with BRIEF.
+    pub fn radius(&self) -> u32 {
+        if self.brief.is_some() {
+            4
+        } else {
+            3
+        }
+    }
+
     /// The latency figures of this configuration.
     pub fn info(&self) -> FastInfo {
         let (w, h) = (self.width as u64, self.height as u64);
-        let window_delay = 3 * self.width + 3;
+        let r = self.radius();
+        let window_delay = r * self.width + r;
         let tile_latency = self.tiles.as_ref().map(|t| {
             let g = TileGeometry::new(self.width, self.height, t);
             let (xe, ye) = g.emission_pixel(g.rows - 1, g.cols - 1);
@@ -131,6 +147,14 @@ impl FastParams {
         if let Some(t) = &self.tiles {
             t.check(self.width, self.height)?;
         }
+        if let Some(pairs) = &self.brief {
+            if self.width < 9 || self.height < 9 {
+                return Err(format!("image size {}x{}: BRIEF's 9x9 patch needs at least 9x9", self.width, self.height));
+            }
+            if pairs.len() != crate::frontend::brief::TESTS || pairs.iter().flatten().any(|c| !(-4..=4).contains(c)) {
+                return Err(format!("{} BRIEF tests, or an offset outside -4..=4 (128 within the patch)", pairs.len()));
+            }
+        }
         Ok(())
     }
 }
@@ -148,19 +172,30 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
     let name = format!("{}_fast_detector", p.prefix);
     p.check().map_err(|e| module_error(&name, e))?;
     let (w, h) = (p.width, p.height);
+    let r = p.radius();
     let xw = addr_bits(w);
-    let yw = addr_bits(h + 4);
+    // the input row runs past the frame by R rows and R pixels while flushing
+    let yw = addr_bits(h + r + 1);
     let cyw = addr_bits(h);
+    let brief_points: Vec<(i32, i32)> = p
+        .brief
+        .iter()
+        .flatten()
+        .flat_map(|t| [(t[0] as i32, t[1] as i32), (t[2] as i32, t[3] as i32)])
+        .collect();
 
-    let window = window::build(&p.prefix, w)?;
+    let window = window::build(&p.prefix, w, r, &brief_points)?;
     let thresholder = thresholder::build(&p.prefix)?;
     let contiguity = contiguity::build(&p.prefix, p.arc_length)?;
     let score = score::build(&p.prefix)?;
 
     let mut m = ModuleBuilder::new(&name);
     m.set_doc(&format!(
-        "FAST-{}/16 detector core, {}x{} pixels: frame control, window, thresholder, contiguity, score (docs/fast.md).",
-        p.arc_length, w, h
+        "FAST-{}/16 detector core, {}x{} pixels: frame control, window, thresholder, contiguity, score (docs/fast.md){}.",
+        p.arc_length,
+        w,
+        h,
+        if p.brief.is_some() { ", BRIEF descriptors (docs/brief.md)" } else { "" }
     ));
     m.set_latency(DETECTOR_DEPTH);
     let ce = m.input("ce", Ty::bit());
@@ -206,9 +241,10 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
     let flush_beat = &flushing.q() & &ce;
     let valid0 = m.name("beat_valid", &(&good | &flush_beat));
     let pixel0 = m.name("beat_pixel", &mux(&flushing.q(), &Val::uint(8, 0), &pixel));
+    // the centre (cx, cy) is complete once pixel (cx + R, cy + R) is in
     let issue = m.name(
         "issue",
-        &(&valid0 & &(&pos_y.gt(&lit(3, yw)) | &(&pos_y.equals(&lit(3, yw)) & &pos_x.ge(&lit(3, xw))))),
+        &(&valid0 & &(&pos_y.gt(&lit(r, yw)) | &(&pos_y.equals(&lit(r, yw)) & &pos_x.ge(&lit(r, xw))))),
     );
     let centre_eol = cx.q().equals(&lit(w - 1, xw));
     let last_centre = m.name("last_centre", &(&(&issue & &centre_eol) & &cy.q().equals(&lit(h - 1, cyw))));
@@ -257,6 +293,12 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
         &window,
         &[("ce", ce.clone()), ("valid", valid0.clone()), ("pixel", pixel0), ("col", pos_x.clone())],
     );
+    if p.brief.is_some() {
+        // the front end's frame sequencer tells a frame cut short from one
+        // that is flushing (crate::frontend::correlator)
+        m.output_val("status_open", &open.q());
+        m.output_val("status_discarding", &discarding.q());
+    }
     // control that travels with the centre, decided at stage 0
     let s0 = |v: &Val| pipe_at(v, 0);
     let cand = m.name(
@@ -298,8 +340,24 @@ pub fn build_detector(p: &FastParams) -> Result<Design, ElabError> {
     m.output_val("res_corner", &corner);
     m.output_val("res_score", &score_v);
     m.output_val("res_first", &first_v.v);
-    if p.pixel_output {
-        // only the per-pixel stream marks line ends
+    if let Some(pairs) = &p.brief {
+        let brief = crate::frontend::brief::build(&p.prefix, pairs)?;
+        let ports: Vec<String> = crate::frontend::brief::inputs(pairs).iter().map(|&(dx, dy)| window::pixel_port(dx, dy, r)).collect();
+        let inputs: Vec<(&str, Val)> =
+            std::iter::once(("ce", ce.clone())).chain(ports.iter().map(|n| (n.as_str(), win.out(n)))).collect();
+        let b = m.instance("u_brief", &brief, &inputs);
+        let desc = pipe.delay_to(&mut m, "descriptor", &pipe_at(&b.out("descriptor"), window::LATENCY + crate::frontend::brief::LATENCY), score_stage);
+        // BRIEF rule 4: 4 <= x <= W - 5, 4 <= y <= H - 5
+        let described = m.name(
+            "described",
+            &(&(&cx.q().ge(&lit(4, xw)) & &cx.q().le(&lit(w - 5, xw))) & &(&cy.q().ge(&lit(4, cyw)) & &cy.q().le(&lit(h - 5, cyw)))),
+        );
+        let described_v = pipe.delay_to(&mut m, "described", &s0(&described), score_stage);
+        m.output_val("res_described", &described_v.v);
+        m.output_val("res_descriptor", &mux(&described_v.v, &desc.v, &Val::uint(crate::frontend::brief::TESTS as u32, 0)));
+    }
+    if p.pixel_output || p.brief.is_some() {
+        // only the per-pixel streams mark line ends
         let last_v = pipe.delay_to(&mut m, "eol", &s0(&centre_eol), score_stage);
         m.output_val("res_last", &last_v.v);
     }

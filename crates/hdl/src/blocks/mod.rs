@@ -4,7 +4,7 @@
 //! (ping-pong) of frames, the AXI4 master bundle,
 //! the request/response form of memory access and the adapter between
 //! them, latency-tracked pipelines,
-//! pipelined adder trees, counters and state machines with named states.
+//! pipelined adder trees, population counts, counters and state machines with named states.
 
 pub mod adder_tree;
 pub mod arbiter;
@@ -18,6 +18,7 @@ pub mod join;
 pub mod mem_req;
 pub mod pingpong;
 pub mod pipe;
+pub mod popcount;
 pub mod skid;
 pub mod stage;
 pub mod stream;

@@ -1,0 +1,11 @@
+slam_frontend_vga_fast_window.v
+slam_frontend_vga_fast_thresholder.v
+slam_frontend_vga_fast_contiguity.v
+slam_frontend_vga_fast_score.v
+slam_frontend_vga_brief.v
+slam_frontend_vga_fast_detector.v
+slam_frontend_vga_hamming.v
+slam_frontend_vga_correlator_core.v
+slam_frontend_vga_correlator.v
+slam_frontend_vga_tessellation.v
+slam_frontend_vga_frontend.v
