@@ -86,6 +86,48 @@ enum Command {
         #[arg(long)]
         overlay: Option<PathBuf>,
     },
+    /// BRIEF descriptors (docs/brief.md) of the points of a binary PGM image,
+    /// on one of three engines, which write identical files.
+    Brief {
+        /// A binary PGM (P5, maxval 255).
+        image: PathBuf,
+        /// The points: a CSV with the header `x,y`.
+        #[arg(long)]
+        points: PathBuf,
+        /// The output: `x,y,descriptor` per point, in the input's order.
+        #[arg(long)]
+        out: PathBuf,
+        /// A hardware config of core `slam_frontend` (default: the built-in
+        /// copy of configs/slam_frontend_vga.toml). Hardware is generated for
+        /// the image's size.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Which engine computes the descriptors.
+        #[arg(long, value_enum, default_value = "golden")]
+        engine: EngineArg,
+    },
+    /// Track frame 1's strongest tile corners into frame 2 with the
+    /// correlator cores (docs/brief.md): `ref_x,ref_y,x,y,distance`.
+    Match {
+        /// Frame 1, a binary PGM: its tile corners become the references.
+        frame1: PathBuf,
+        /// Frame 2, of the same size: searched in a window around each.
+        frame2: PathBuf,
+        /// A hardware config of core `slam_frontend` (default: the built-in
+        /// copy of configs/slam_frontend_vga.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// The search window's side W: a W x W ROI centred on each reference
+        /// (`x0 = ref_x - floor(W / 2)`), clipped to the image.
+        #[arg(long, default_value_t = 31)]
+        window: i64,
+        /// Which engine runs the front end.
+        #[arg(long, value_enum, default_value = "golden")]
+        engine: EngineArg,
+        /// The output CSV.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Write bench vectors for a config's Verilator harness
     /// (testbenches/<name>/): the image as the input stream and the golden
     /// model's expected outputs, so that `make` there runs without Rust.
@@ -136,6 +178,7 @@ enum EngineArg {
 
 /// The built-in default FAST config.
 const DEFAULT_FAST_CONFIG: &str = include_str!("../../../configs/fast_vga.toml");
+const DEFAULT_FRONTEND_CONFIG: &str = include_str!("../../../configs/slam_frontend_vga.toml");
 
 /// Names other commands write into a generated RTL directory (`report`'s
 /// resources.json, `scripts/eventor-rate`'s rate.json).
@@ -237,6 +280,137 @@ fn generate(config: Option<PathBuf>, all: bool, configs: &Path, out: &Path, tb_o
     for (c, g) in &generated {
         msg::say(format!("{}: wrote {}/ and {}/", c.path.display(), out.join(&g.name).display(), tb_out.join(&g.name).display()));
     }
+    Ok(())
+}
+
+/// The front end's config (`--config`, or the built-in VGA one), its
+/// image rules left to the image's size.
+fn frontend_config(config: Option<&Path>) -> Result<slamhdl_config::HardwareConfig, String> {
+    let parsed = match config {
+        Some(p) => slamhdl_config::parse_file_for_run(p),
+        None => slamhdl_config::parse_str_for_run(Path::new("configs/slam_frontend_vga.toml (built in)"), DEFAULT_FRONTEND_CONFIG),
+    };
+    let cfg = match parsed.map_err(|e| e.to_string())? {
+        ConfigFile::Hardware(c) => c,
+        ConfigFile::NonHardware { path, kind } => return Err(format!("{}: a `[{kind}]` config describes no hardware", path.display())),
+    };
+    if cfg.core.as_slam_frontend().is_none() {
+        return Err(format!("{}: `design.core` must be \"slam_frontend\" for this command", cfg.path.display()));
+    }
+    Ok(cfg)
+}
+
+/// A frame of the front end: its size within the hardware's limits, the
+/// config's tile grid checked against it.
+fn frontend_image(cfg: &slamhdl_config::HardwareConfig, path: &Path) -> Result<slamhdl_golden::GrayImage, String> {
+    let img = slamhdl_golden::pgm::read_pgm(path).map_err(|e| e.to_string())?;
+    let (w, h) = (img.width, img.height);
+    let min = slamhdl_config::cores::slam_frontend::MIN_IMAGE_SIZE as usize;
+    if w < min || h < min || w > 4096 || h > 4096 {
+        return Err(format!(
+            "{}: the image is {w}x{h}: the SLAM front end needs {min}..=4096 pixels in each direction (the 9 x 9 BRIEF patch)",
+            path.display()
+        ));
+    }
+    cfg.with_image_size(w as u32, h as u32).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(img)
+}
+
+fn engine_of(e: EngineArg) -> slamhdl_engines::Engine {
+    match e {
+        EngineArg::Golden => slamhdl_engines::Engine::Golden,
+        EngineArg::Sim => slamhdl_engines::Engine::Sim,
+        EngineArg::Verilator => slamhdl_engines::Engine::Verilator,
+    }
+}
+
+fn brief(image: &Path, points: &Path, out: &Path, config: Option<&Path>, engine: EngineArg, force: bool) -> Result<(), String> {
+    let mut plan = Outputs::new("brief", force);
+    plan.input("IMAGE", image)?;
+    plan.input("--points", points)?;
+    if let Some(p) = config {
+        plan.input("--config", p)?;
+    }
+    let out_id = plan.file("--out", out)?;
+    let cfg = frontend_config(config)?;
+    let img = frontend_image(&cfg, image)?;
+    let text = std::fs::read_to_string(points).map_err(|e| format!("{}: {e}", points.display()))?;
+    let pts = slamhdl_engines::frontend::parse_points(points, &text, img.width as u32, img.height as u32)?;
+    let work = Scratch::new().map_err(|e| e.to_string())?;
+    let req = slamhdl_engines::frontend::FrontendRequest::new(
+        cfg,
+        engine_of(engine),
+        true,
+        slamhdl_cosim::default_cache_root(),
+        work.path().to_path_buf(),
+    );
+    let r = slamhdl_engines::frontend::run(&req, &img, &[]);
+    drop(work);
+    let r = r?;
+    let d = r.descriptors.ok_or("internal: no descriptors")?;
+    let csv = slamhdl_engines::frontend::descriptors_csv(&pts, &d, img.width as u32)?;
+    let mut staged = plan.stage();
+    staged.file(out_id, csv.into_bytes());
+    staged.commit()?;
+    msg::say(format!("{}: {} descriptors", image.display(), pts.len()));
+    Ok(())
+}
+
+fn track(
+    frame1: &Path,
+    frame2: &Path,
+    config: Option<&Path>,
+    window: i64,
+    engine: EngineArg,
+    out: &Path,
+    force: bool,
+) -> Result<(), String> {
+    let mut plan = Outputs::new("match", force);
+    plan.input("FRAME1", frame1)?;
+    plan.input("FRAME2", frame2)?;
+    if let Some(p) = config {
+        plan.input("--config", p)?;
+    }
+    let out_id = plan.file("--out", out)?;
+    let cfg = frontend_config(config)?;
+    let a = frontend_image(&cfg, frame1)?;
+    let b = frontend_image(&cfg, frame2)?;
+    if (a.width, a.height) != (b.width, b.height) {
+        return Err(format!(
+            "{} is {}x{} but {} is {}x{}: the frames must have one size",
+            frame1.display(),
+            a.width,
+            a.height,
+            frame2.display(),
+            b.width,
+            b.height
+        ));
+    }
+    let max = a.width.min(a.height) as i64;
+    if !(1..=max).contains(&window) {
+        return Err(format!("--window: {window} is out of range (allowed 1..={max}, the image's smaller side)"));
+    }
+    let work = Scratch::new().map_err(|e| e.to_string())?;
+    let req = slamhdl_engines::frontend::FrontendRequest::new(
+        cfg,
+        engine_of(engine),
+        false,
+        slamhdl_cosim::default_cache_root(),
+        work.path().to_path_buf(),
+    );
+    let r = slamhdl_engines::frontend::track(&req, &a, &b, window as u32);
+    drop(work);
+    let (refs, matches) = r?;
+    let mut staged = plan.stage();
+    staged.file(out_id, slamhdl_engines::frontend::matches_csv(&refs, &matches).into_bytes());
+    staged.commit()?;
+    msg::say(format!(
+        "{}: {} references, {} found in {}",
+        frame1.display(),
+        refs.len(),
+        matches.iter().filter(|m| m.is_some()).count(),
+        frame2.display()
+    ));
     Ok(())
 }
 
@@ -613,6 +787,10 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Generate { config, all, configs, out, tb_out } => generate(config, all, &configs, &out, &tb_out, force),
         Command::Fast { image, config, threshold, engine, corners, tiles, overlay } => {
             fast(&image, config.as_deref(), threshold, engine, &corners, tiles.as_deref(), overlay.as_deref(), force)
+        }
+        Command::Brief { image, points, out, config, engine } => brief(&image, &points, &out, config.as_deref(), engine, force),
+        Command::Match { frame1, frame2, config, window, engine, out } => {
+            track(&frame1, &frame2, config.as_deref(), window, engine, &out, force)
         }
         Command::Vectors { config, image, threshold_port, out } => vectors(&config, &image, threshold_port, &out, force),
         Command::Emvs(args) => emvs(&args, force),

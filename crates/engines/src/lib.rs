@@ -12,6 +12,7 @@
 
 pub mod eventor;
 pub mod fast;
+pub mod frontend;
 pub mod overlay;
 pub mod scenes;
 

@@ -23,6 +23,15 @@ use crate::{FlowError, RtlSet};
 pub const SYNTH_FLAGS_TEMPLATE: &str =
     "synth_xilinx -family xc7 -top {top} -flatten -noiopad -noclkbuf";
 
+/// Run after `synth_xilinx`, before the counts: `opt_merge -share_all`
+/// merges identical cells on the same inputs. `synth_xilinx` legalises each
+/// flip-flop with an active-low synchronous reset (the DSL's `aresetn`) into
+/// an FDRE (active-high R) with an INV of its own, hundreds of INVs of the
+/// one net `aresetn` that Vivado's `opt_design` shares; merged, they count
+/// once (measured on a correlator core: 351 INV before, 3 after; nothing
+/// else changes).
+pub const MERGE_PASS: &str = "opt_merge -share_all; opt_clean";
+
 /// Resource estimate and logic depth of one design, from Yosys.
 ///
 /// All counts are **Yosys 0.23 `synth_xilinx` cell counts** of the flattened
@@ -182,6 +191,7 @@ fn ys_path(p: &Path) -> String {
 /// ```text
 /// read_verilog <file>                # per file, in order (-sv for .sv)
 /// synth_xilinx -family xc7 -top <top> -flatten -noiopad -noclkbuf
+/// opt_merge -share_all; opt_clean   # one INV per net, not per flip-flop
 /// tee -q -o <work>/stat.json stat -json
 /// hierarchy -purge_lib               # drop unused library blackboxes
 /// write_json <work>/netlist.json     # -> logic depth, latch names
@@ -196,6 +206,8 @@ pub fn yosys_script(set: &RtlSet, work_dir: &Path) -> String {
         s.push_str(&format!("read_verilog{flag} {f}\n"));
     }
     s.push_str(&SYNTH_FLAGS_TEMPLATE.replace("{top}", &set.top));
+    s.push('\n');
+    s.push_str(MERGE_PASS);
     s.push('\n');
     s.push_str(&format!(
         "tee -q -o {} stat -json\n",
@@ -506,7 +518,7 @@ fn build_resources(
         other_cells: BTreeMap::new(),
         warnings,
         yosys_version: stat.version.clone(),
-        tool_flags: SYNTH_FLAGS_TEMPLATE.replace("{top}", &set.top),
+        tool_flags: format!("{}; {MERGE_PASS}", SYNTH_FLAGS_TEMPLATE.replace("{top}", &set.top)),
     };
     for (t, &n) in &stat.cells {
         match t.as_str() {

@@ -239,7 +239,7 @@ fn report_is_deterministic_json() {
     assert!(a.yosys_version.starts_with("Yosys "));
     assert_eq!(
         a.tool_flags,
-        "synth_xilinx -family xc7 -top counter8 -flatten -noiopad -noclkbuf"
+        "synth_xilinx -family xc7 -top counter8 -flatten -noiopad -noclkbuf; opt_merge -share_all; opt_clean"
     );
     let back: Resources = serde_json::from_str(&j).unwrap();
     assert_eq!(back, a);

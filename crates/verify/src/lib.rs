@@ -13,6 +13,7 @@ pub mod dsl;
 pub mod eventor;
 pub mod eventor_pe_zi;
 pub mod eventor_top;
+pub mod frontend;
 pub mod pingpong;
 pub mod streams;
 pub mod vote_unit;

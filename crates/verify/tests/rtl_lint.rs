@@ -147,3 +147,24 @@ fn pingpong_test_designs() {
         lint_rtl(&top, &dir, &files, &top);
     }
 }
+
+#[test]
+fn shipped_frontend_config() {
+    check(&config("slam_frontend_vga.toml"));
+}
+
+#[test]
+fn frontend_at_edge_parameters() {
+    // the least image (one 9x9 patch), one core; odd sizes with 64 cores,
+    // corners only and the per-pixel descriptor stream; one tile column
+    for (w, h, tile, cores, corners_only, descriptors) in
+        [(9u32, 9u32, (1u32, 1u32), 1u32, false, false), (37, 23, (5, 7), 64, true, true), (33, 40, (40, 8), 3, false, true)]
+    {
+        let p = slamhdl_verify::frontend::params(w, h, tile, cores, corners_only, 7, descriptors);
+        let td = slamhdl_verify::frontend::design(&p);
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}_{w}x{h}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
