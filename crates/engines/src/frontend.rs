@@ -71,6 +71,9 @@ impl FrontendRequest {
 pub struct FrameStats {
     /// Cycles from the first pixel handshake to the last output handshake.
     pub cycles: u64,
+    /// The reported latency: a stall-free frame takes `W*H + latency`
+    /// cycles from its first pixel (`FrontendInfo::frame_latency`).
+    pub latency: u32,
 }
 
 /// The results of one frame.
@@ -297,7 +300,7 @@ fn run_hardware(req: &FrontendRequest, cfg: &HardwareConfig, img: &GrayImage, re
             }
         }
     }
-    Ok(FrontendResult { tiles, matches, descriptors, stats: Some(FrameStats { cycles: last_out - first_in + 1 }) })
+    Ok(FrontendResult { tiles, matches, descriptors, stats: Some(FrameStats { cycles: last_out - first_in + 1, latency: info.frame_latency }) })
 }
 
 /// Reads `POINTS.csv` (`text` of the file `path`): the header `x,y`, then

@@ -151,3 +151,16 @@ fn tracking_a_shifted_image() {
     }
     eprintln!("{table}");
 }
+
+/// Must-show 4: a stall-free VGA frame with 20 cores takes `W*H + L` cycles
+/// from its first pixel to its last output beat, `L` as reported.
+#[test]
+fn a_vga_frame_takes_wh_plus_l_cycles() {
+    let img = images().into_iter().find(|(n, _)| n == "coffee_vga").expect("coffee_vga").1;
+    assert_eq!((img.width, img.height), (640, 480));
+    let r = frontend::run(&request(Engine::Verilator, false, "rate", (1, 0.0, 0.0)), &img, &[]).unwrap();
+    let s = r.stats.unwrap();
+    let wh = (img.width * img.height) as u64;
+    eprintln!("VGA, 20 cores: {} cycles = W*H + {}, reported L = {}", s.cycles, s.cycles - wh, s.latency);
+    assert_eq!(s.cycles, wh + u64::from(s.latency), "the reported latency is the measured one");
+}

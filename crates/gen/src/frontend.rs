@@ -90,9 +90,9 @@ pub fn report(p: &FrontendParams, info: &FrontendInfo, r: &mut Value) {
         "store_cycles": info.store_cycles,
         "frame_latency_cycles": info.frame_latency,
         "frame_cycles_stall_free": w * h + info.frame_latency as u64,
-        "frame_cycles_definition": "cycles from the start-of-frame beat presented (armed, idle) to the last m_axis_matches \
-            handshake of a stall-free frame: W*H + frame_latency_cycles (the load of the cores' configuration, \
-            the window delay, the pipeline, the store of the results)",
+        "frame_cycles_definition": "cycles from the first pixel handshake to the last m_axis_matches handshake of a \
+            stall-free frame: W*H + frame_latency_cycles (the window delay, the pipeline, the store of the results); \
+            before it, the load of the cores' configuration holds the first pixel for load_cycles + 1 cycles",
     });
     r["output_layout"] = json!({
         "m_axis_tiles": {

@@ -57,13 +57,15 @@ pub struct FrontendInfo {
     pub window_delay: u32,
     /// The Hamming unit's latency (the paper's is 4).
     pub hamming_latency: u32,
-    /// Cycles of the load of the cores' configuration at a frame's start.
+    /// Cycles of the load of the cores' configuration at a frame's start
+    /// (the read latency included): the first pixel is accepted
+    /// `load_cycles + 1` cycles after it is presented to an armed, idle
+    /// front end.
     pub load_cycles: u32,
     /// Cycles of the store of their results after a frame (stall-free).
     pub store_cycles: u32,
-    /// `L` of a stall-free frame: cycles from the start-of-frame beat
-    /// presented (armed, idle) to the last `m_axis_matches` handshake,
-    /// minus `W * H`.
+    /// `L` of a stall-free frame: it takes `W * H + L` cycles from its
+    /// first pixel handshake to its last `m_axis_matches` handshake.
     pub frame_latency: u32,
 }
 
@@ -84,13 +86,18 @@ impl FrontendParams {
         let f = self.fast.info();
         let load = correlator::load_cycles(self.cores);
         let store = correlator::store_cycles(self.cores);
-        // IDLE -> LOAD (1), the load, READY (1) where the first beat is
-        // accepted; W*H beats; the flush of 4W + 4 beats; the last result's
-        // stages: the detector's after its last flush beat, the array's
-        // input register and its cores; the store; the skid buffer's
-        // register. (checked by the bench: tests/frontend.rs)
-        let frame_latency =
-            1 + load + f.window_delay + fast::DETECTOR_DEPTH + 1 + correlator::CORE_LATENCY + store;
+        // from the first pixel handshake: W*H beats, then the flush of
+        // 4W + 4 beats after which the last centre is issued; its result
+        // through the detector, the array's input register and the cores;
+        // one cycle into STORE; the last core's beat 6(M - 1) cycles into
+        // it; the skid buffer's register (measured: engines/tests/frontend.rs)
+        let frame_latency = f.window_delay
+            + fast::DETECTOR_DEPTH
+            + 1
+            + correlator::CORE_LATENCY
+            + 1
+            + regmap::RESULT_WORDS * (self.cores - 1)
+            + 1;
         FrontendInfo {
             window_delay: f.window_delay,
             hamming_latency: hamming::LATENCY,
