@@ -160,17 +160,7 @@ fn run_hardware(req: &FastRequest, cfg: &HardwareConfig, img: &GrayImage, tp: &T
             dslsim::run_stream_capture(&g.elaborated.design, &g.tb, &[inputs], &counts, &o).map_err(|e| e.to_string())?
         }
         _ => {
-            let rtl = req.work_dir.join("rtl");
-            std::fs::create_dir_all(&rtl).map_err(|e| format!("{}: {e}", rtl.display()))?;
-            let mut files = vec![];
-            for f in &g.rtl_set.files {
-                let (_, bytes) = g.rtl.iter().find(|(p, _)| p == f).ok_or("internal: a listed file was not generated")?;
-                let p = rtl.join(f);
-                std::fs::write(&p, bytes).map_err(|e| format!("{}: {e}", p.display()))?;
-                files.push(p);
-            }
-            let exe = slamhdl_cosim::build(&slamhdl_cosim::Harness::Stream(g.tb.clone()), &files, &req.cache_root)
-                .map_err(|e| e.to_string())?;
+            let exe = crate::verilator_exe(&g, &req.work_dir, &req.cache_root)?;
             let vdir = req.work_dir.join("vectors");
             CaptureVectors { inputs: vec![inputs], counts: counts.clone(), ..Default::default() }
                 .write_dir(&g.tb, &vdir)

@@ -238,17 +238,7 @@ fn run_hardware(req: &FrontendRequest, cfg: &HardwareConfig, img: &GrayImage, re
     let (outcome, captured) = match req.engine {
         Engine::Sim => dslsim::run_capture_vectors(&g.elaborated.design, &g.tb, &v, &bench).map_err(|e| e.to_string())?,
         _ => {
-            let rtl = req.work_dir.join("rtl");
-            std::fs::create_dir_all(&rtl).map_err(|e| format!("{}: {e}", rtl.display()))?;
-            let mut files = vec![];
-            for f in &g.rtl_set.files {
-                let (_, bytes) = g.rtl.iter().find(|(q, _)| q == f).ok_or("internal: a listed file was not generated")?;
-                let path = rtl.join(f);
-                std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-                files.push(path);
-            }
-            let exe = slamhdl_cosim::build(&slamhdl_cosim::Harness::Stream(g.tb.clone()), &files, &req.cache_root)
-                .map_err(|e| e.to_string())?;
+            let exe = crate::verilator_exe(&g, &req.work_dir, &req.cache_root)?;
             let vdir = req.work_dir.join("vectors");
             v.write_dir(&g.tb, &vdir).map_err(|e| e.to_string())?;
             slamhdl_cosim::verilator::StreamRun { vectors: vdir, bench }.run_capture(&exe, &g.tb).map_err(|e| e.to_string())?

@@ -37,3 +37,22 @@ impl Engine {
         }
     }
 }
+
+/// The Verilator harness of a generated configuration: its RTL files
+/// written into `work_dir/rtl`, then built (or found) in `cache_root`.
+pub fn verilator_exe(
+    g: &slamhdl_gen::Generated,
+    work_dir: &std::path::Path,
+    cache_root: &std::path::Path,
+) -> Result<std::path::PathBuf, String> {
+    let rtl = work_dir.join("rtl");
+    std::fs::create_dir_all(&rtl).map_err(|e| format!("{}: {e}", rtl.display()))?;
+    let mut files = vec![];
+    for f in &g.rtl_set.files {
+        let (_, bytes) = g.rtl.iter().find(|(p, _)| p == f).ok_or("internal: a listed file was not generated")?;
+        let p = rtl.join(f);
+        std::fs::write(&p, bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+        files.push(p);
+    }
+    slamhdl_cosim::build(&slamhdl_cosim::Harness::Stream(g.tb.clone()), &files, cache_root).map_err(|e| e.to_string())
+}
