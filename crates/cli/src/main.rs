@@ -2,7 +2,7 @@
 //! library crates and hands their outputs to `slamhdl_io` (checked before
 //! the work, committed together after it); see ARCHITECTURE.md.
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use slamhdl_config::{find_configs, parse_file, ConfigFile, HardwareConfig};
 use slamhdl_io::manifest::{Manifest, MANIFEST};
 use slamhdl_io::{msg, Outputs, Scratch};
@@ -105,6 +105,8 @@ enum Command {
         /// Which engine computes the descriptors.
         #[arg(long, value_enum, default_value = "golden")]
         engine: EngineArg,
+        #[command(flatten)]
+        schedule: Schedule,
     },
     /// Track frame 1's strongest tile corners into frame 2 with the
     /// correlator cores (docs/brief.md): `ref_x,ref_y,x,y,distance`.
@@ -124,6 +126,8 @@ enum Command {
         /// Which engine runs the front end.
         #[arg(long, value_enum, default_value = "golden")]
         engine: EngineArg,
+        #[command(flatten)]
+        schedule: Schedule,
         /// The output CSV.
         #[arg(long)]
         out: PathBuf,
@@ -169,7 +173,7 @@ enum Command {
     },
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
 enum EngineArg {
     Golden,
     Sim,
@@ -316,6 +320,46 @@ fn frontend_image(cfg: &slamhdl_config::HardwareConfig, path: &Path) -> Result<s
     Ok(img)
 }
 
+/// The co-simulation bench's schedule of `brief` and `match` on the
+/// hardware engines: random idle cycles on the pixel stream and random
+/// back-pressure on every output stream. The results do not depend on it,
+/// only the cycles do.
+#[derive(Args, Clone, Copy, Debug)]
+struct Schedule {
+    /// sim / verilator: the seed of the bench's random idle and stall cycles (default 1).
+    #[arg(long, value_name = "N")]
+    bench_seed: Option<u64>,
+    /// sim / verilator: probability of an idle cycle before each pixel of
+    /// the stream, in [0, 1) (default 0).
+    #[arg(long, value_name = "P")]
+    idle: Option<f64>,
+    /// sim / verilator: probability per cycle that an output stream is not
+    /// ready, in [0, 1) (default 0).
+    #[arg(long, value_name = "P")]
+    stall: Option<f64>,
+}
+
+impl Schedule {
+    /// `(seed, idle, stall)` for the engine, or an error naming the option
+    /// that is out of range or given to the golden model.
+    fn check(self, engine: EngineArg) -> Result<(u64, f64, f64), String> {
+        let given = [("--bench-seed", self.bench_seed.is_some()), ("--idle", self.idle.is_some()), ("--stall", self.stall.is_some())];
+        if engine == EngineArg::Golden {
+            if let Some((flag, _)) = given.iter().find(|g| g.1) {
+                return Err(format!("{flag} is an option of --engine sim and --engine verilator (the RTL's bench), not of --engine golden"));
+            }
+        }
+        for (flag, p) in [("--idle", self.idle), ("--stall", self.stall)] {
+            if let Some(p) = p {
+                if !(0.0..1.0).contains(&p) {
+                    return Err(format!("{flag} {p}: a probability must be in [0, 1)"));
+                }
+            }
+        }
+        Ok((self.bench_seed.unwrap_or(1), self.idle.unwrap_or(0.0), self.stall.unwrap_or(0.0)))
+    }
+}
+
 fn engine_of(e: EngineArg) -> slamhdl_engines::Engine {
     match e {
         EngineArg::Golden => slamhdl_engines::Engine::Golden,
@@ -324,7 +368,16 @@ fn engine_of(e: EngineArg) -> slamhdl_engines::Engine {
     }
 }
 
-fn brief(image: &Path, points: &Path, out: &Path, config: Option<&Path>, engine: EngineArg, force: bool) -> Result<(), String> {
+fn brief(
+    image: &Path,
+    points: &Path,
+    out: &Path,
+    config: Option<&Path>,
+    engine: EngineArg,
+    schedule: Schedule,
+    force: bool,
+) -> Result<(), String> {
+    let schedule = schedule.check(engine)?;
     let mut plan = Outputs::new("brief", force);
     plan.input("IMAGE", image)?;
     plan.input("--points", points)?;
@@ -337,13 +390,14 @@ fn brief(image: &Path, points: &Path, out: &Path, config: Option<&Path>, engine:
     let text = std::fs::read_to_string(points).map_err(|e| format!("{}: {e}", points.display()))?;
     let pts = slamhdl_engines::frontend::parse_points(points, &text, img.width as u32, img.height as u32)?;
     let work = Scratch::new().map_err(|e| e.to_string())?;
-    let req = slamhdl_engines::frontend::FrontendRequest::new(
+    let mut req = slamhdl_engines::frontend::FrontendRequest::new(
         cfg,
         engine_of(engine),
         true,
         slamhdl_cosim::default_cache_root(),
         work.path().to_path_buf(),
     );
+    req.schedule = schedule;
     let r = slamhdl_engines::frontend::run(&req, &img, &[]);
     drop(work);
     let r = r?;
@@ -356,15 +410,18 @@ fn brief(image: &Path, points: &Path, out: &Path, config: Option<&Path>, engine:
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)]
 fn track(
     frame1: &Path,
     frame2: &Path,
     config: Option<&Path>,
     window: i64,
     engine: EngineArg,
+    schedule: Schedule,
     out: &Path,
     force: bool,
 ) -> Result<(), String> {
+    let schedule = schedule.check(engine)?;
     let mut plan = Outputs::new("match", force);
     plan.input("FRAME1", frame1)?;
     plan.input("FRAME2", frame2)?;
@@ -391,13 +448,14 @@ fn track(
         return Err(format!("--window: {window} is out of range (allowed 1..={max}, the image's smaller side)"));
     }
     let work = Scratch::new().map_err(|e| e.to_string())?;
-    let req = slamhdl_engines::frontend::FrontendRequest::new(
+    let mut req = slamhdl_engines::frontend::FrontendRequest::new(
         cfg,
         engine_of(engine),
         false,
         slamhdl_cosim::default_cache_root(),
         work.path().to_path_buf(),
     );
+    req.schedule = schedule;
     let r = slamhdl_engines::frontend::track(&req, &a, &b, window as u32);
     drop(work);
     let (refs, matches) = r?;
@@ -788,9 +846,11 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Fast { image, config, threshold, engine, corners, tiles, overlay } => {
             fast(&image, config.as_deref(), threshold, engine, &corners, tiles.as_deref(), overlay.as_deref(), force)
         }
-        Command::Brief { image, points, out, config, engine } => brief(&image, &points, &out, config.as_deref(), engine, force),
-        Command::Match { frame1, frame2, config, window, engine, out } => {
-            track(&frame1, &frame2, config.as_deref(), window, engine, &out, force)
+        Command::Brief { image, points, out, config, engine, schedule } => {
+            brief(&image, &points, &out, config.as_deref(), engine, schedule, force)
+        }
+        Command::Match { frame1, frame2, config, window, engine, schedule, out } => {
+            track(&frame1, &frame2, config.as_deref(), window, engine, schedule, &out, force)
         }
         Command::Vectors { config, image, threshold_port, out } => vectors(&config, &image, threshold_port, &out, force),
         Command::Emvs(args) => emvs(&args, force),
