@@ -196,7 +196,11 @@ pub struct Sim {
     prog: Vec<Instr>,
     wide: Vec<WideInstr>,
     wbuf: WideBuf,
+    /// Sorted by kind: plain, with an enable, with a reset, with both
+    /// (`reg_bounds` are where each kind starts), so that each loop of
+    /// [`step`](Sim::step) has one body.
     regs: Vec<RegUpd>,
+    reg_bounds: [usize; 4],
     reads: Vec<ReadUpd>,
     writes: Vec<WriteUpd>,
     mems: Vec<MemState>,
@@ -234,13 +238,20 @@ impl Sim {
         if !diags.is_empty() {
             return Err(SimError::Invalid(ElabError::from(diags)));
         }
-        let c = compile::compile(design)?;
+        let mut c = compile::compile(design)?;
         assert!(program::validate(&c.prog, &c.wide, c.slots.len()), "internal: slot index out of range");
+        c.prog = program::schedule(std::mem::take(&mut c.prog), &c.wide, c.slots.len());
         let n = c.slots.len();
         let all = |i: u32| i == NONE || (i as usize) < n;
         assert!(c.regs.iter().all(|r| all(r.q) && all(r.next) && all(r.en) && all(r.rst)));
         assert!(c.reads.iter().all(|r| all(r.data) && all(r.en) && all(r.addr)));
         assert!(c.writes.iter().all(|w| all(w.data) && all(w.en) && all(w.addr)));
+        let kind = |r: &RegUpd| 2 * usize::from(r.rst != NONE) + usize::from(r.en != NONE);
+        c.regs.sort_by_key(|r| (kind(r), r.q));
+        let mut reg_bounds = [0; 4];
+        for (k, b) in reg_bounds.iter_mut().enumerate() {
+            *b = c.regs.iter().take_while(|r| kind(r) < k).count();
+        }
         let port_index = c.ports.iter().cloned().collect();
         let mem_order = c.mem_groups.iter().map(|g| g.0.clone()).collect();
         let mem_index = c.mem_groups.into_iter().map(|(n, w, g)| (n, (w, g))).collect();
@@ -251,6 +262,7 @@ impl Sim {
             wide: c.wide,
             wbuf: WideBuf::default(),
             regs: c.regs,
+            reg_bounds,
             reads: c.reads,
             writes: c.writes,
             mems: c.mems,
@@ -448,14 +460,30 @@ impl Sim {
         self.settle();
         let s = &mut self.slots;
         let nr = self.regs.len();
-        for (x, r) in self.scratch.iter_mut().zip(&self.regs) {
-            *x = if r.rst != NONE && s[r.rst as usize] == 0 {
-                r.rv
-            } else if r.en == NONE || s[r.en as usize] != 0 {
-                s[r.next as usize]
-            } else {
-                s[r.q as usize]
-            };
+        {
+            // SAFETY: `new` checked every slot index of `regs` against `slots`.
+            let g = |i: u32| unsafe { *s.get_unchecked(i as usize) };
+            // all ones when `c` is true (branchless selects: the enables and
+            // resets are data)
+            let all = |c: bool| 0u128.wrapping_sub(u128::from(c));
+            let [_, b1, b2, b3] = self.reg_bounds;
+            let (sc, regs) = (&mut self.scratch[..nr], &self.regs[..]);
+            for (x, r) in sc[..b1].iter_mut().zip(&regs[..b1]) {
+                *x = g(r.next);
+            }
+            for (x, r) in sc[b1..b2].iter_mut().zip(&regs[b1..b2]) {
+                let e = all(g(r.en) != 0);
+                *x = (g(r.next) & e) | (g(r.q) & !e);
+            }
+            for (x, r) in sc[b2..b3].iter_mut().zip(&regs[b2..b3]) {
+                let z = all(g(r.rst) == 0);
+                *x = (r.rv & z) | (g(r.next) & !z);
+            }
+            for (x, r) in sc[b3..].iter_mut().zip(&regs[b3..]) {
+                let e = all(g(r.en) != 0);
+                let z = all(g(r.rst) == 0);
+                *x = (r.rv & z) | (((g(r.next) & e) | (g(r.q) & !e)) & !z);
+            }
         }
         for (x, r) in self.scratch[nr..].iter_mut().zip(&self.reads) {
             *x = if s[r.en as usize] != 0 {
@@ -493,7 +521,8 @@ impl Sim {
             }
         }
         for (x, r) in self.scratch.iter().zip(&self.regs) {
-            s[r.q as usize] = *x;
+            // SAFETY: as above.
+            unsafe { *s.get_unchecked_mut(r.q as usize) = *x };
         }
         for (x, r) in self.scratch[nr..].iter().zip(&self.reads) {
             s[r.data as usize] = *x;

@@ -20,7 +20,7 @@
 //! simulator is built, which is what makes the unchecked indexing in [`run`]
 //! sound.
 
-use super::wide::{WideBuf, WideInstr};
+use super::wide::{slots_of, WideBuf, WideInstr};
 
 /// "No slot" (an absent enable or reset).
 pub(crate) const NONE: u32 = u32::MAX;
@@ -153,6 +153,125 @@ pub(crate) fn run(prog: &[Instr], wide: &[WideInstr], s: &mut [u128], buf: &mut 
             Instr::Wide { i } => super::wide::exec(&wide[i as usize], s, buf),
         }
     }
+}
+
+/// The slots an instruction reads and the slots it writes (a [`Instr::Push`]
+/// reads its destination too; a wide operation writes every slot of its
+/// destination).
+fn reads_writes(ins: &Instr, wide: &[WideInstr]) -> (Vec<u32>, Vec<u32>) {
+    match *ins {
+        Instr::Wide { i } => {
+            let w = &wide[i as usize];
+            let d: Vec<u32> = (0..slots_of(w.dw) as u32).map(|k| w.d + k).collect();
+            let r = w.args.iter().flat_map(|&(a, aw)| (0..slots_of(aw) as u32).map(move |k| a + k)).collect();
+            (r, d)
+        }
+        Instr::Push { d, a, .. } => (vec![d, a], vec![d]),
+        _ => {
+            let mut v = ins.slots();
+            let d = v.remove(0);
+            (v, vec![d])
+        }
+    }
+}
+
+/// The operation of an instruction, as a small number (the sort key of
+/// [`schedule`]).
+fn opcode(ins: &Instr) -> u8 {
+    use Instr::*;
+    match ins {
+        Not { .. } => 0,
+        Neg { .. } => 1,
+        Add { .. } => 2,
+        Sub { .. } => 3,
+        MulU { .. } => 4,
+        MulS { .. } => 5,
+        And { .. } => 6,
+        Or { .. } => 7,
+        Xor { .. } => 8,
+        Eq { .. } => 9,
+        Ne { .. } => 10,
+        LtU { .. } => 11,
+        LeU { .. } => 12,
+        LtS { .. } => 13,
+        LeS { .. } => 14,
+        RedAnd { .. } => 15,
+        RedOr { .. } => 16,
+        RedXor { .. } => 17,
+        Slice { .. } => 18,
+        Copy { .. } => 19,
+        Push { .. } => 20,
+        SExt { .. } => 21,
+        Mux { .. } => 22,
+        Wide { .. } => 23,
+    }
+}
+
+/// Reorders a program (given in a dependency order) for speed, without
+/// changing what it computes. An instruction must follow the last writer of
+/// each slot it reads or writes and every reader of a slot it overwrites;
+/// among the instructions whose predecessors have all been placed, the
+/// scheduler keeps taking ones of the same operation as the last (in their
+/// original order) and, when there is none, switches to the operation with
+/// the most ready instructions. Runs of one operation make the dispatch in
+/// [`run`] predictable: the interpreter's cost is mostly its mispredicted
+/// jumps.
+pub(crate) fn schedule(prog: Vec<Instr>, wide: &[WideInstr], nslots: usize) -> Vec<Instr> {
+    const NO: usize = usize::MAX;
+    const OPS: usize = 24;
+    let n = prog.len();
+    let mut last_write = vec![NO; nslots];
+    let mut readers: Vec<Vec<usize>> = vec![Vec::new(); nslots];
+    let mut succ: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut indeg = vec![0usize; n];
+    for (k, ins) in prog.iter().enumerate() {
+        let (r, w) = reads_writes(ins, wide);
+        let mut pred: Vec<usize> = Vec::new();
+        for &x in &r {
+            pred.push(last_write[x as usize]);
+        }
+        for &x in &w {
+            pred.push(last_write[x as usize]);
+            pred.extend(readers[x as usize].iter().copied());
+        }
+        pred.retain(|&p| p != NO && p != k);
+        pred.sort_unstable();
+        pred.dedup();
+        indeg[k] = pred.len();
+        for p in pred {
+            succ[p].push(k);
+        }
+        for &x in &r {
+            readers[x as usize].push(k);
+        }
+        for &x in &w {
+            last_write[x as usize] = k;
+            readers[x as usize].clear();
+        }
+    }
+    let mut ready: Vec<std::collections::VecDeque<usize>> = vec![Default::default(); OPS];
+    for k in 0..n {
+        if indeg[k] == 0 {
+            ready[opcode(&prog[k]) as usize].push_back(k);
+        }
+    }
+    let mut order = Vec::with_capacity(n);
+    let mut cur = 0;
+    while order.len() < n {
+        if ready[cur].is_empty() {
+            cur = (0..OPS).max_by_key(|&o| (ready[o].len(), std::cmp::Reverse(o))).expect("operations");
+            assert!(!ready[cur].is_empty(), "internal: the program has a dependency cycle");
+        }
+        let k = ready[cur].pop_front().expect("a ready instruction");
+        order.push(k);
+        for &t in &succ[k] {
+            indeg[t] -= 1;
+            if indeg[t] == 0 {
+                ready[opcode(&prog[t]) as usize].push_back(t);
+            }
+        }
+    }
+    order.into_iter().map(|k| prog[k]).collect()
 }
 
 /// Checks that every slot index of `prog` is in range (see [`run`]).
