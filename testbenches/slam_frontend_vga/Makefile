@@ -6,6 +6,8 @@
 # (the stream harness uses SEED/IDLE/STALL/MAX_CYCLES/CAPTURE, the cycle harness ignores them).
 # `make build` only builds $(OBJ_DIR)/V$(TOP); `make clean` removes $(OBJ_DIR).
 # RUNTIME_DIR=<dir> reuses precompiled Verilator runtime objects (verilated*.o) from <dir>.
+# PCH=<dir>/slamhdl_pch.h includes that header first in every compile (its .gch, when valid, saves
+# parsing the standard and Verilator headers); PCH_MK=<makefile> makes the .gch first (target pch).
 
 TOP          := slam_frontend_vga_frontend
 HARNESS      := tb_slam_frontend_vga_frontend.cpp
@@ -22,6 +24,8 @@ CAPTURE      ?=
 VERILATOR    ?= verilator
 OBJ_DIR      ?= obj_dir
 RUNTIME_DIR  ?=
+PCH          ?=
+PCH_MK       ?=
 # A design with AXI4 master ports links the DRAM model: DRAM_LIB=<path of libslamhdl_dram.so>
 # (cargo build --release -p slamhdl-dram builds it into target/release/).
 DRAM_LIB     ?=
@@ -42,7 +46,8 @@ build: $(EXE)
 $(EXE): $(HARNESS) $(RTL_FILES)
 	$(VERILATOR) $(VERILATOR_FLAGS) --Mdir $(OBJ_DIR) -o V$(TOP) $(if $(DRAM_LIB),-LDFLAGS "$(abspath $(DRAM_LIB)) -Wl$(comma)-rpath$(comma)$(abspath $(dir $(DRAM_LIB)))") $(HARNESS) $(RTL_FILES)
 	$(if $(RUNTIME_DIR),$(if $(RUNTIME_OBJS),cp -f $(RUNTIME_OBJS) $(OBJ_DIR)/))
-	$(MAKE) -C $(OBJ_DIR) -f V$(TOP).mk $(MODEL_MAKE_FLAGS) V$(TOP)
+	$(if $(PCH_MK),$(MAKE) -C $(OBJ_DIR) -f V$(TOP).mk -f $(abspath $(PCH_MK)) $(MODEL_MAKE_FLAGS) pch)
+	$(MAKE) -C $(OBJ_DIR) -f V$(TOP).mk $(MODEL_MAKE_FLAGS) $(if $(PCH),OPT_FAST="-O1 -include $(abspath $(PCH))") V$(TOP)
 
 run: $(EXE)
 	$(EXE) --vectors $(VECTORS) --seed $(SEED) --idle $(IDLE) --stall $(STALL) --max-cycles $(MAX_CYCLES) --reset-cycles $(RESET_CYCLES) $(if $(FST),--fst $(FST)) $(if $(CAPTURE),--capture)

@@ -43,7 +43,7 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::bench::{CycleOutcome, StreamField, StreamOutcome};
 use crate::bench::{parse_cycle_result, parse_stream_result, BenchOptions, ResultLine};
-use crate::harness::{makefile, HARNESS_CPP, MAKEFILE, MODEL_MAKE_FLAGS, TRACE_FLAG, VERILATOR_FLAGS};
+use crate::harness::{makefile, pch_makefile, HARNESS_CPP, MAKEFILE, MODEL_MAKE_FLAGS, PCH_HPP, TRACE_FLAG, VERILATOR_FLAGS};
 use crate::spec::{Harness, TbSpec};
 use crate::vectors::{
     got_stream_file, read_out_stream, read_status, write_got_status, write_got_stream, Beat,
@@ -200,6 +200,30 @@ fn runtime_objects(dir: &Path) -> Vec<PathBuf> {
         .unwrap_or_default();
     v.sort();
     v
+}
+
+/// The precompiled header's source in the runtime directory
+/// (`slamhdl_pch.h`, [`PCH_HPP`]), written through a temporary name when it
+/// is missing or different; `None` when it cannot be written (the build then
+/// goes without it). The path has no spaces or the Makefile could not pass
+/// it: such a cache also goes without.
+fn ensure_pch_header(runtime: &Path) -> Option<PathBuf> {
+    let h = runtime.join("slamhdl_pch.h");
+    if h.to_string_lossy().contains(char::is_whitespace) || fs::create_dir_all(runtime).is_err() {
+        return None;
+    }
+    if fs::read(&h).ok().as_deref() == Some(PCH_HPP.as_bytes()) {
+        return Some(h);
+    }
+    let n = TMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp = runtime.join(format!(".slamhdl_pch.h-{}-{n}", std::process::id()));
+    if fs::write(&tmp, PCH_HPP).is_ok() && fs::rename(&tmp, &h).is_ok() {
+        // a changed header makes any older .gch stale
+        let _ = fs::remove_file(h.with_extension("h.gch"));
+        return Some(h);
+    }
+    let _ = fs::remove_file(&tmp);
+    None
 }
 
 /// Adds runtime objects compiled by a successful build to the runtime
@@ -439,6 +463,19 @@ fn build_locked(
     };
 
     let have_runtime = !runtime_objects(&runtime).is_empty();
+    // The precompiled header of this runtime: its header is written once;
+    // a build that finds no `.gch` makes it (from its own obj_dir, with the
+    // model's flags) before compiling; a `.gch` the compiler finds invalid
+    // is simply not used (it reads the header instead).
+    let pch = ensure_pch_header(&runtime);
+    let pch_mk = match &pch {
+        Some(h) if !h.with_extension("h.gch").is_file() => {
+            let p = tmp.join("pch.mk");
+            write(p.clone(), pch_makefile(&h.to_string_lossy()).as_bytes())?;
+            Some(p)
+        }
+        _ => None,
+    };
     // A stream bench with AXI master ports links the DRAM model's library
     // (crate::memory), built by cargo if needed.
     let dram_lib = match harness {
@@ -462,6 +499,8 @@ fn build_locked(
         .arg(format!("RTL_FILES={}", rtl_arg.join(" ")))
         .arg(format!("VERILATOR={}", verilator_cmd()))
         .args(have_runtime.then(|| format!("RUNTIME_DIR={}", runtime.display())))
+        .args(pch.as_ref().map(|h| format!("PCH={}", h.display())))
+        .args(pch_mk.as_ref().map(|m| format!("PCH_MK={}", m.display())))
         .args(trace.then_some("TRACE=1"))
         .args(dram_lib.as_ref().map(|l| format!("DRAM_LIB={}", l.display())))
         .env_remove("MAKEFLAGS")
