@@ -13,6 +13,10 @@
 //! * [`fast_stream`]: the detector's AXI4-Stream behaviour, beat by beat:
 //!   framing, aborts, the framing error counter, run-time threshold.
 //! * [`fixed`]: fixed-point rounding, overflow and format conversion.
+//! * [`float32`]: binary32 multiply, add and subtract in IEEE and
+//!   flush-to-zero modes, every NaN the quiet NaN (the EKF update's PEs).
+//! * [`kzkt`]: the EKF covariance update `P - K Z K^T` in binary32, in the
+//!   PE array's order of operations (section 6.2).
 //! * [`tessellation`]: the best corner per tile (section 6.1.2,
 //!   `docs/tessellation.md`), whole-frame and beat by beat.
 //! * [`brief`]: 128-bit BRIEF descriptors over the 9 x 9 patch, their seeded
@@ -25,6 +29,8 @@ pub mod correlator;
 pub mod fast;
 pub mod fast_stream;
 pub mod fixed;
+pub mod float32;
+pub mod kzkt;
 pub mod pgm;
 pub mod tessellation;
 
