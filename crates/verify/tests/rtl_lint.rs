@@ -168,3 +168,14 @@ fn frontend_at_edge_parameters() {
         lint_rtl(&top, &dir, &files, &top);
     }
 }
+
+#[test]
+fn fp32_unit_designs() {
+    use slamhdl_hdl::blocks::fp32_mul::{mul_unit, FpMode};
+    for (name, mode) in [("t_fp32_mul_ieee", FpMode::Ieee), ("t_fp32_mul_ftz", FpMode::FlushToZero)] {
+        let td = slamhdl_verify::dsl::TestDesign::from_design(mul_unit(name, mode).unwrap());
+        let dir = scratch(&format!("lint_{name}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(name, &dir, &files, name);
+    }
+}

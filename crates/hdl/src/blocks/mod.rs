@@ -4,7 +4,8 @@
 //! (ping-pong) of frames, the AXI4 master bundle,
 //! the request/response form of memory access and the adapter between
 //! them, latency-tracked pipelines,
-//! pipelined adder trees, population counts, counters and state machines with named states.
+//! pipelined adder trees, population counts, counters and state machines with named states,
+//! the binary32 floating-point units.
 
 pub mod adder_tree;
 pub mod arbiter;
@@ -13,6 +14,7 @@ pub mod axi_adapter;
 pub mod counter;
 pub mod fifo;
 pub mod fork;
+pub mod fp32_mul;
 pub mod fsm;
 pub mod join;
 pub mod mem_req;
