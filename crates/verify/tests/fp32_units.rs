@@ -16,6 +16,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use slamhdl_golden::float32::{self, FloatMode};
+use slamhdl_hdl::blocks::fp32_add::{add_unit, ADD_LATENCY};
 use slamhdl_hdl::blocks::fp32_mul::{mul_unit, FpMode, MUL_LATENCY};
 use slamhdl_verify::dsl::{run_cycles, Engine, TestDesign};
 use slamhdl_verify::eventor::{expected_rows, Cycle};
@@ -138,6 +139,87 @@ fn mul_on(engine: Engine, mode: FpMode, random: usize) {
     eprintln!("{name} on {engine:?}: {} pairs, {} cycles in {:.1?}", ps.len(), ins.len(), t.elapsed());
 }
 
+/// Operand pairs for the adder: the exponents close (cancellation, down to
+/// subnormal and zero results; the carry into the next binade), far apart
+/// (sticky bits, ties), and subnormals with subnormals.
+fn add_edge_pairs(rng: &mut ChaCha8Rng, n: usize) -> Vec<(u32, u32)> {
+    let mut v = Vec::with_capacity(n);
+    while v.len() < n {
+        let ea = rng.gen_range(0..=254);
+        let pair = match rng.gen_range(0..4) {
+            0 => {
+                let eb = ea + rng.gen_range(-2..=2);
+                (with_exp(rng, ea), with_exp(rng, eb))
+            }
+            1 => {
+                let eb = ea - rng.gen_range(20..=30);
+                (with_exp(rng, ea), with_exp(rng, eb))
+            }
+            2 => {
+                // a and (nearly) -a
+                let a = with_exp(rng, ea);
+                (a, (a ^ 0x8000_0000).wrapping_add(rng.gen_range(0..4)))
+            }
+            _ => (rng.gen::<u32>() & 0x80ff_ffff, rng.gen::<u32>() & 0x80ff_ffff),
+        };
+        v.push(if rng.gen_bool(0.5) { pair } else { (pair.1, pair.0) });
+    }
+    v
+}
+
+fn add_on(engine: Engine, subtract: bool, mode: FpMode, random: usize) {
+    let t = std::time::Instant::now();
+    let op = if subtract { "sub" } else { "add" };
+    let name = format!("t_fp32_{op}_{}", if mode == FpMode::Ieee { "ieee" } else { "ftz" });
+    let td = TestDesign::from_design(add_unit(&name, subtract, mode).unwrap_or_else(|e| panic!("{e}")));
+    let g = golden_mode(mode);
+    let mut ps = pairs(random, 0x5b + random as u64 + u64::from(subtract));
+    let mut rng = ChaCha8Rng::seed_from_u64(0xadd + random as u64);
+    ps.extend(add_edge_pairs(&mut rng, 50_000));
+    let f = move |a, b| if subtract { float32::sub(g, a, b) } else { float32::add(g, a, b) };
+    let cs = cycles(&ps, random as u64 + 7, &f, ADD_LATENCY);
+    let (ins, exp) = expected_rows(&cs, ADD_LATENCY, td.outputs.len());
+    let n = run_cycles(&td, engine, &format!("{name}_{}", ins.len()), &ins, &exp);
+    assert_eq!(n, ins.len() as u64 * 2);
+    eprintln!("{name} on {engine:?}: {} pairs, {} cycles in {:.1?}", ps.len(), ins.len(), t.elapsed());
+}
+
+#[test]
+fn add_and_sub_ieee_on_the_dsl_simulator() {
+    add_on(Engine::Dsl, false, FpMode::Ieee, 1_000_000);
+    add_on(Engine::Dsl, true, FpMode::Ieee, 1_000_000);
+}
+
+#[test]
+fn add_and_sub_ieee_on_verilator() {
+    add_on(Engine::Verilator, false, FpMode::Ieee, 1_000_000);
+    add_on(Engine::Verilator, true, FpMode::Ieee, 1_000_000);
+}
+
+#[test]
+fn add_and_sub_ieee_on_icarus() {
+    add_on(Engine::Icarus, false, FpMode::Ieee, 100_000);
+    add_on(Engine::Icarus, true, FpMode::Ieee, 100_000);
+}
+
+#[test]
+fn add_and_sub_flush_to_zero_on_the_dsl_simulator() {
+    add_on(Engine::Dsl, false, FpMode::FlushToZero, 1_000_000);
+    add_on(Engine::Dsl, true, FpMode::FlushToZero, 1_000_000);
+}
+
+#[test]
+fn add_and_sub_flush_to_zero_on_verilator() {
+    add_on(Engine::Verilator, false, FpMode::FlushToZero, 1_000_000);
+    add_on(Engine::Verilator, true, FpMode::FlushToZero, 1_000_000);
+}
+
+#[test]
+fn add_and_sub_flush_to_zero_on_icarus() {
+    add_on(Engine::Icarus, false, FpMode::FlushToZero, 100_000);
+    add_on(Engine::Icarus, true, FpMode::FlushToZero, 100_000);
+}
+
 #[test]
 fn mul_ieee_on_the_dsl_simulator() {
     mul_on(Engine::Dsl, FpMode::Ieee, 1_000_000);
@@ -193,4 +275,18 @@ fn mul_resources_in_yosys() {
         luts.push(r.lut_total);
     }
     assert!(luts[1] < luts[0], "flush-to-zero should be smaller: {luts:?}");
+}
+
+#[test]
+fn add_resources_in_yosys() {
+    let mut luts = vec![];
+    for (name, mode) in [("t_fp32_add_ieee", FpMode::Ieee), ("t_fp32_add_ftz", FpMode::FlushToZero)] {
+        let td = TestDesign::from_design(add_unit(name, false, mode).unwrap());
+        let r = slamhdl_verify::dsl::yosys(&td);
+        eprintln!("{name}: {} LUT, {} FF, {} DSP48E1", r.lut_total, r.ff, r.dsp48e1);
+        assert_eq!(r.dsp48e1, 0, "{name}");
+        assert_eq!(r.latches, 0, "{name}");
+        luts.push(r.lut_total);
+    }
+    assert!(luts[1] <= luts[0], "flush-to-zero should not be larger: {luts:?}");
 }

@@ -171,9 +171,16 @@ fn frontend_at_edge_parameters() {
 
 #[test]
 fn fp32_unit_designs() {
+    use slamhdl_hdl::blocks::fp32_add::add_unit;
     use slamhdl_hdl::blocks::fp32_mul::{mul_unit, FpMode};
-    for (name, mode) in [("t_fp32_mul_ieee", FpMode::Ieee), ("t_fp32_mul_ftz", FpMode::FlushToZero)] {
-        let td = slamhdl_verify::dsl::TestDesign::from_design(mul_unit(name, mode).unwrap());
+    let units = [
+        ("t_fp32_mul_ieee", mul_unit("t_fp32_mul_ieee", FpMode::Ieee)),
+        ("t_fp32_mul_ftz", mul_unit("t_fp32_mul_ftz", FpMode::FlushToZero)),
+        ("t_fp32_add_ieee", add_unit("t_fp32_add_ieee", false, FpMode::Ieee)),
+        ("t_fp32_sub_ftz", add_unit("t_fp32_sub_ftz", true, FpMode::FlushToZero)),
+    ];
+    for (name, design) in units {
+        let td = slamhdl_verify::dsl::TestDesign::from_design(design.unwrap());
         let dir = scratch(&format!("lint_{name}"));
         let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
         lint_rtl(name, &dir, &files, name);

@@ -14,6 +14,7 @@ pub mod axi_adapter;
 pub mod counter;
 pub mod fifo;
 pub mod fork;
+pub mod fp32_add;
 pub mod fp32_mul;
 pub mod fsm;
 pub mod join;
