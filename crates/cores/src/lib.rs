@@ -11,4 +11,5 @@ pub mod corner;
 pub mod eventor;
 pub mod fast;
 pub mod frontend;
+pub mod kzkt;
 pub mod tessellation;

@@ -178,6 +178,7 @@ fn fp32_unit_designs() {
         ("t_fp32_mul_ftz", mul_unit("t_fp32_mul_ftz", FpMode::FlushToZero)),
         ("t_fp32_add_ieee", add_unit("t_fp32_add_ieee", false, FpMode::Ieee)),
         ("t_fp32_sub_ftz", add_unit("t_fp32_sub_ftz", true, FpMode::FlushToZero)),
+        ("t_ieee_kzkt_pe", slamhdl_cores::kzkt::pe::build("t_ieee", FpMode::Ieee)),
     ];
     for (name, design) in units {
         let td = slamhdl_verify::dsl::TestDesign::from_design(design.unwrap());
