@@ -19,7 +19,7 @@
 //! mode; stage 3 rounds and packs as the multiplier does
 //! ([`super::fp32_mul`]); an exact zero takes the sign of IEEE's rule.
 
-use crate::blocks::fp32_mul::{round_pack, select, unpack, FpMode};
+use crate::blocks::fp32_mul::{binary_unit, round_pack, select, unpack, FpMode};
 use crate::blocks::pipe::{Pipe, Staged};
 use crate::module::ModuleBuilder;
 use crate::value::{concat, mux, Val};
@@ -90,26 +90,11 @@ pub fn add(m: &mut ModuleBuilder, p: &mut Pipe, name: &str, a: &Staged, b: &Stag
     res
 }
 
-/// A module `<name>` around [`add`] for co-simulation: inputs `ce`,
-/// `valid`, `a`, `b` (32 bits); outputs `valid_out` and `result` (0 when
-/// `valid_out` is 0), [`ADD_LATENCY`] enabled clocks after the operands.
+/// A module `<name>` around [`add`] for co-simulation (the ports of
+/// [`super::fp32_mul::binary_unit`]), [`ADD_LATENCY`] enabled clocks from
+/// operands to result.
 pub fn add_unit(name: &str, subtract: bool, mode: FpMode) -> Result<crate::ir::Design, crate::ElabError> {
-    let mut m = ModuleBuilder::new(name);
     let what = if subtract { "subtractor" } else { "adder" };
-    m.set_doc(&format!("IEEE 754 binary32 {what} ({mode:?}), latency {ADD_LATENCY} (slamhdl blocks::fp32_add)."));
-    m.set_latency(ADD_LATENCY);
-    let ce = m.input("ce", Ty::bit());
-    let valid = m.input("valid", Ty::bit());
-    let a = m.input("a", Ty::u(32));
-    let b = m.input("b", Ty::u(32));
-    let mut p = Pipe::new("fadd", &ce);
-    let (sa, sb) = (p.at(&a, 0), p.at(&b, 0));
-    let r = add(&mut m, &mut p, "add", &sa, &sb, subtract, mode);
-    let mut v = p.at(&valid, 0);
-    for k in 0..ADD_LATENCY {
-        v = p.reg_reset(&mut m, &format!("valid{k}"), &v, 0);
-    }
-    m.output_val("valid_out", &v.v);
-    m.output_val("result", &mux(&v.v, &r.v, &Val::uint(32, 0)));
-    m.finish()
+    let doc = format!("IEEE 754 binary32 {what} ({mode:?}), latency {ADD_LATENCY} (slamhdl blocks::fp32_add).");
+    binary_unit(name, &doc, ADD_LATENCY, "fadd", |m, p, a, b| add(m, p, "add", a, b, subtract, mode))
 }

@@ -68,15 +68,11 @@ pub(crate) fn unpack(x: &Val, mode: FpMode) -> Unpacked {
     let f_zero = f.is_zero();
     let nan = &e_ones & &!&f_zero;
     let inf = &e_ones & &f_zero;
-    let (zero, lead) = match mode {
-        FpMode::Ieee => (&e_zero & &f_zero, !&e_zero),
-        FpMode::FlushToZero => (e_zero.clone(), !&e_zero),
+    let (zero, frac) = match mode {
+        FpMode::Ieee => (&e_zero & &f_zero, f),
+        FpMode::FlushToZero => (e_zero.clone(), mux(&e_zero, &Val::uint(23, 0), &f)),
     };
-    let frac = match mode {
-        FpMode::Ieee => f,
-        FpMode::FlushToZero => mux(&e_zero, &Val::uint(23, 0), &f),
-    };
-    let sig = concat(&[lead, frac]);
+    let sig = concat(&[!&e_zero, frac]);
     let exp = mux(&e_zero, &Val::uint(8, 1), &e);
     Unpacked { sign, sig, exp, nan, inf, zero }
 }
@@ -172,25 +168,40 @@ pub fn mul(m: &mut ModuleBuilder, p: &mut Pipe, name: &str, a: &Staged, b: &Stag
     r
 }
 
-/// A module `<name>` around [`mul`] for co-simulation: inputs `ce`,
-/// `valid`, `a`, `b` (32 bits); outputs `valid_out` and `result` (0 when
-/// `valid_out` is 0), [`MUL_LATENCY`] enabled clocks after the operands.
-pub fn mul_unit(name: &str, mode: FpMode) -> Result<crate::ir::Design, crate::ElabError> {
+/// A module `<name>` around one binary32 operation for co-simulation:
+/// inputs `ce`, `valid`, `a`, `b` (32 bits); outputs `valid_out` and
+/// `result` (0 when `valid_out` is 0), `latency` enabled clocks after the
+/// operands. `op` builds the operation on the pipeline `<pipe>` (the
+/// [`mul`] or [`super::fp32_add::add`] of the operands at stage 0).
+pub(crate) fn binary_unit(
+    name: &str,
+    doc: &str,
+    latency: u32,
+    pipe: &str,
+    op: impl FnOnce(&mut ModuleBuilder, &mut Pipe, &Staged, &Staged) -> Staged,
+) -> Result<crate::ir::Design, crate::ElabError> {
     let mut m = ModuleBuilder::new(name);
-    m.set_doc(&format!("IEEE 754 binary32 multiplier ({mode:?}), latency {MUL_LATENCY} (slamhdl blocks::fp32_mul)."));
-    m.set_latency(MUL_LATENCY);
+    m.set_doc(doc);
+    m.set_latency(latency);
     let ce = m.input("ce", Ty::bit());
     let valid = m.input("valid", Ty::bit());
     let a = m.input("a", Ty::u(32));
     let b = m.input("b", Ty::u(32));
-    let mut p = Pipe::new("fmul", &ce);
+    let mut p = Pipe::new(pipe, &ce);
     let (sa, sb) = (p.at(&a, 0), p.at(&b, 0));
-    let r = mul(&mut m, &mut p, "mul", &sa, &sb, mode);
+    let r = op(&mut m, &mut p, &sa, &sb);
     let mut v = p.at(&valid, 0);
-    for k in 0..MUL_LATENCY {
+    for k in 0..latency {
         v = p.reg_reset(&mut m, &format!("valid{k}"), &v, 0);
     }
     m.output_val("valid_out", &v.v);
     m.output_val("result", &mux(&v.v, &r.v, &Val::uint(32, 0)));
     m.finish()
+}
+
+/// A module `<name>` around [`mul`] for co-simulation ([`binary_unit`]'s
+/// ports), [`MUL_LATENCY`] enabled clocks from operands to result.
+pub fn mul_unit(name: &str, mode: FpMode) -> Result<crate::ir::Design, crate::ElabError> {
+    let doc = format!("IEEE 754 binary32 multiplier ({mode:?}), latency {MUL_LATENCY} (slamhdl blocks::fp32_mul).");
+    binary_unit(name, &doc, MUL_LATENCY, "fmul", |m, p, a, b| mul(m, p, "mul", a, b, mode))
 }
