@@ -126,17 +126,32 @@ fn cycles(pairs: &[(u32, u32)], seed: u64, op: &dyn Fn(u32, u32) -> u32, latency
     v
 }
 
-fn mul_on(engine: Engine, mode: FpMode, random: usize) {
+/// Runs `ps` (with random stalls and bubbles from `seed`) through the unit
+/// `td` of `latency` on `engine`, every output every cycle against `op`.
+fn run_unit(engine: Engine, td: &TestDesign, ps: &[(u32, u32)], seed: u64, op: &dyn Fn(u32, u32) -> u32, latency: u32) {
     let t = std::time::Instant::now();
-    let name = format!("t_fp32_mul_{}", if mode == FpMode::Ieee { "ieee" } else { "ftz" });
+    let cs = cycles(ps, seed, op, latency);
+    let (ins, exp) = expected_rows(&cs, latency, td.outputs.len());
+    let name = td.top();
+    let n = run_cycles(td, engine, &format!("{name}_{}", ins.len()), &ins, &exp);
+    assert_eq!(n, ins.len() as u64 * 2);
+    eprintln!("{name} on {engine:?}: {} pairs, {} cycles in {:.1?}", ps.len(), ins.len(), t.elapsed());
+}
+
+fn mode_name(mode: FpMode) -> &'static str {
+    if mode == FpMode::Ieee {
+        "ieee"
+    } else {
+        "ftz"
+    }
+}
+
+fn mul_on(engine: Engine, mode: FpMode, random: usize) {
+    let name = format!("t_fp32_mul_{}", mode_name(mode));
     let td = TestDesign::from_design(mul_unit(&name, mode).unwrap_or_else(|e| panic!("{e}")));
     let g = golden_mode(mode);
     let ps = pairs(random, 0x3a + random as u64);
-    let cs = cycles(&ps, random as u64, &|a, b| float32::mul(g, a, b), MUL_LATENCY);
-    let (ins, exp) = expected_rows(&cs, MUL_LATENCY, td.outputs.len());
-    let n = run_cycles(&td, engine, &format!("{name}_{}", ins.len()), &ins, &exp);
-    assert_eq!(n, ins.len() as u64 * 2);
-    eprintln!("{name} on {engine:?}: {} pairs, {} cycles in {:.1?}", ps.len(), ins.len(), t.elapsed());
+    run_unit(engine, &td, &ps, random as u64, &|a, b| float32::mul(g, a, b), MUL_LATENCY);
 }
 
 /// Operand pairs for the adder: the exponents close (cancellation, down to
@@ -168,20 +183,15 @@ fn add_edge_pairs(rng: &mut ChaCha8Rng, n: usize) -> Vec<(u32, u32)> {
 }
 
 fn add_on(engine: Engine, subtract: bool, mode: FpMode, random: usize) {
-    let t = std::time::Instant::now();
     let op = if subtract { "sub" } else { "add" };
-    let name = format!("t_fp32_{op}_{}", if mode == FpMode::Ieee { "ieee" } else { "ftz" });
+    let name = format!("t_fp32_{op}_{}", mode_name(mode));
     let td = TestDesign::from_design(add_unit(&name, subtract, mode).unwrap_or_else(|e| panic!("{e}")));
     let g = golden_mode(mode);
     let mut ps = pairs(random, 0x5b + random as u64 + u64::from(subtract));
     let mut rng = ChaCha8Rng::seed_from_u64(0xadd + random as u64);
     ps.extend(add_edge_pairs(&mut rng, 50_000));
     let f = move |a, b| if subtract { float32::sub(g, a, b) } else { float32::add(g, a, b) };
-    let cs = cycles(&ps, random as u64 + 7, &f, ADD_LATENCY);
-    let (ins, exp) = expected_rows(&cs, ADD_LATENCY, td.outputs.len());
-    let n = run_cycles(&td, engine, &format!("{name}_{}", ins.len()), &ins, &exp);
-    assert_eq!(n, ins.len() as u64 * 2);
-    eprintln!("{name} on {engine:?}: {} pairs, {} cycles in {:.1?}", ps.len(), ins.len(), t.elapsed());
+    run_unit(engine, &td, &ps, random as u64 + 7, &f, ADD_LATENCY);
 }
 
 #[test]
