@@ -92,6 +92,15 @@ pub fn update_f64(n: usize, p: &[u32], k: &[u32], z: &[u32; 4]) -> Vec<f64> {
 mod tests {
     use super::*;
 
+    /// Uniform values in [-0.5, 0.5) from a linear congruential generator.
+    fn uniform(seed: u32) -> impl FnMut() -> f32 {
+        let mut s = seed;
+        move || {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (s >> 8) as f32 / (1 << 24) as f32 - 0.5
+        }
+    }
+
     fn bits(v: &[f32]) -> Vec<u32> {
         v.iter().map(|x| x.to_bits()).collect()
     }
@@ -122,11 +131,8 @@ mod tests {
     #[test]
     fn rule_4_symmetric_mode_mirrors_the_upper_triangle() {
         let n = 5;
-        let mut s = 7u32;
-        let mut next = || {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            ((s >> 8) as f32 / (1 << 24) as f32 - 0.5).to_bits()
-        };
+        let mut u = uniform(7);
+        let mut next = || u().to_bits();
         let p: Vec<u32> = (0..n * n).map(|_| next()).collect();
         let k: Vec<u32> = (0..2 * n).map(|_| next()).collect();
         let z = [next(), next(), next(), next()];
@@ -147,11 +153,7 @@ mod tests {
     #[test]
     fn binary32_is_close_to_the_f64_update() {
         let n = 13;
-        let mut s = 99u32;
-        let mut next = || {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (s >> 8) as f32 / (1 << 24) as f32 - 0.5
-        };
+        let mut next = uniform(99);
         let p: Vec<u32> = (0..n * n).map(|_| (next() + 2.0).to_bits()).collect();
         let k: Vec<u32> = (0..2 * n).map(|_| next().to_bits()).collect();
         let z = [next(), next(), next(), next()].map(f32::to_bits);
