@@ -11,20 +11,8 @@ use slamhdl_emvs::packets_file::{read_packets, write_packets, PacketsFile};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_slamhdl"));
-    // the tests' Verilator cache, shared with the other tests
-    c.env("SLAMHDL_VERILATOR_CACHE", slamhdl_cosim::test_cache_root());
-    c.arg("--quiet");
-    c
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{bin, tmp};
 
 fn run(c: &mut Command) -> String {
     let o = c.output().unwrap();
