@@ -7,6 +7,7 @@
 //!
 //! [`Design`]: slamhdl_hdl::ir::Design
 
+pub mod control;
 pub mod corner;
 pub mod eventor;
 pub mod fast;

@@ -88,6 +88,141 @@ pub fn update_f64(n: usize, p: &[u32], k: &[u32], z: &[u32; 4]) -> Vec<f64> {
     out
 }
 
+/// The accuracy of a binary32 update against [`update_f64`]'s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Accuracy {
+    /// `max |e| / |ref|` over the entries with `|ref| >= 2^-126` (0 when
+    /// there are none).
+    pub max_rel: f64,
+    /// `max |e| / max |ref|` (0 when every reference entry is 0).
+    pub max_abs_over_max_ref: f64,
+    /// Entries that are not finite in the binary32 result.
+    pub non_finite: usize,
+}
+
+/// The errors of `got` (binary32 bits) against `reference`.
+pub fn accuracy(got: &[u32], reference: &[f64]) -> Accuracy {
+    let min_normal = f64::from(f32::MIN_POSITIVE);
+    let max_ref = reference.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+    let (mut rel, mut abs, mut bad) = (0.0f64, 0.0f64, 0);
+    for (g, r) in got.iter().zip(reference) {
+        let g = f64::from(f32::from_bits(*g));
+        if !g.is_finite() {
+            bad += 1;
+            continue;
+        }
+        let e = (g - r).abs();
+        abs = abs.max(e);
+        if r.abs() >= min_normal {
+            rel = rel.max(e / r.abs());
+        }
+    }
+    Accuracy { max_rel: rel, max_abs_over_max_ref: if max_ref > 0.0 { abs / max_ref } else { 0.0 }, non_finite: bad }
+}
+
+/// Inputs of one update: `P` (`n x n`), `K` (`n x 2`), `Z` (`2 x 2`),
+/// row-major binary32 bits.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Problem {
+    /// The state size.
+    pub n: usize,
+    /// `P`, `n^2` words.
+    pub p: Vec<u32>,
+    /// `K`, `2 n` words.
+    pub k: Vec<u32>,
+    /// `Z`.
+    pub z: [u32; 4],
+}
+
+/// splitmix64: the generator of [`Problem`]'s draws.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `[-1, 1)`.
+    fn signed(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+impl Problem {
+    /// An EKF correction as the filter makes it, from `seed`: a symmetric
+    /// positive definite `P = A A^T / n + 10^-2 I` (`A` uniform in `[-1,
+    /// 1)`, variances spread over four decades by a diagonal scaling), a
+    /// measurement Jacobian `H` (2 x n: the camera's 13 states and one
+    /// landmark's 6, as in the paper's filter, other columns 0), `Z = S = H P
+    /// H^T + 10^-2 I` (the innovation covariance) and the gain `K = P H^T
+    /// S^-1`; computed in `f64`, rounded to binary32. `P - K Z K^T` is then
+    /// the covariance after the correction: positive semi-definite, with the
+    /// cancellation of a real update.
+    pub fn ekf(n: usize, seed: u64) -> Problem {
+        assert!(n >= 1, "n >= 1");
+        let mut r = SplitMix(seed ^ 0x6b7a_6b74);
+        let a: Vec<f64> = (0..n * n).map(|_| r.signed()).collect();
+        let scale: Vec<f64> = (0..n).map(|_| 10f64.powf(2.0 * r.signed())).collect();
+        let mut p = vec![0.0f64; n * n];
+        for i in 0..n {
+            for j in 0..=i {
+                let d: f64 = (0..n).map(|t| a[i * n + t] * a[j * n + t]).sum::<f64>() / n as f64;
+                let v = (d + if i == j { 1e-2 } else { 0.0 }) * scale[i] * scale[j];
+                p[i * n + j] = v;
+                p[j * n + i] = v;
+            }
+        }
+        let mut h = vec![0.0f64; 2 * n];
+        let lm = if n > 19 { 13 + (r.next() as usize % (n - 19)) } else { 0 };
+        for row in 0..2 {
+            for j in 0..n {
+                if j < 13.min(n) || (n > 19 && (lm..lm + 6).contains(&j)) {
+                    h[row * n + j] = r.signed();
+                }
+            }
+        }
+        let ph = |row: usize, i: usize| (0..n).map(|t| p[i * n + t] * h[row * n + t]).sum::<f64>();
+        let pht: Vec<[f64; 2]> = (0..n).map(|i| [ph(0, i), ph(1, i)]).collect();
+        let mut s = [[0.0f64; 2]; 2];
+        for (a_, row) in s.iter_mut().enumerate() {
+            for (b, v) in row.iter_mut().enumerate() {
+                *v = (0..n).map(|i| h[a_ * n + i] * pht[i][b]).sum::<f64>() + if a_ == b { 1e-2 } else { 0.0 };
+            }
+        }
+        let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        let inv = [[s[1][1] / det, -s[0][1] / det], [-s[1][0] / det, s[0][0] / det]];
+        let f = |v: f64| (v as f32).to_bits();
+        let mut k = Vec::with_capacity(2 * n);
+        for row in &pht {
+            k.push(f(row[0] * inv[0][0] + row[1] * inv[1][0]));
+            k.push(f(row[0] * inv[0][1] + row[1] * inv[1][1]));
+        }
+        Problem { n, p: p.iter().map(|&v| f(v)).collect(), k, z: [f(s[0][0]), f(s[0][1]), f(s[1][0]), f(s[1][1])] }
+    }
+
+    /// Any bit patterns (NaNs, infinities, subnormals and zeros among them,
+    /// one word in eight drawn from those classes), from `seed`: the
+    /// array's data paths with every special case.
+    pub fn bits(n: usize, seed: u64) -> Problem {
+        let mut r = SplitMix(seed ^ 0x6269_7473);
+        let mut word = move || {
+            let x = r.next();
+            let w = (x >> 32) as u32;
+            match x & 7 {
+                0 => [0, 0x8000_0000, 0x7f80_0000, 0xff80_0000, 0x7fc0_0001, 0x0000_0001, 0x807f_ffff, 0x0080_0000][(x >> 3 & 7) as usize],
+                1 => w & 0x807f_ffff, // a subnormal or zero
+                _ => w,
+            }
+        };
+        let p = (0..n * n).map(|_| word()).collect();
+        let k = (0..2 * n).map(|_| word()).collect();
+        Problem { n, p, k, z: [word(), word(), word(), word()] }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,5 +298,37 @@ mod tests {
             let e = (f32::from_bits(*g) as f64 - r).abs() / r.abs();
             assert!(e < 4.0 * f32::EPSILON as f64, "{e:e}");
         }
+    }
+
+    #[test]
+    fn an_ekf_problem_is_a_real_correction() {
+        // P symmetric, the update's f64 result symmetric up to rounding and
+        // with a diagonal below P's (a correction removes variance)
+        let n = 40;
+        let pr = Problem::ekf(n, 3);
+        let f = |b: u32| f64::from(f32::from_bits(b));
+        for i in 0..n {
+            for j in 0..n {
+                assert_eq!(pr.p[i * n + j], pr.p[j * n + i]);
+            }
+        }
+        let r = update_f64(n, &pr.p, &pr.k, &pr.z);
+        for i in 0..n {
+            assert!(r[i * n + i] <= f(pr.p[i * n + i]) * (1.0 + 1e-6), "{i}");
+            assert!(r[i * n + i] > -1e-3 * f(pr.p[i * n + i]), "{i}: {}", r[i * n + i]);
+        }
+        assert!((0..n).any(|i| r[i * n + i] < 0.9 * f(pr.p[i * n + i])), "the correction reduces some variance");
+        assert_ne!(Problem::ekf(n, 4), pr);
+        assert_eq!(Problem::ekf(n, 3), pr);
+    }
+
+    #[test]
+    fn accuracy_measures_what_it_says() {
+        let got = [1.0f32, 2.0, f32::NAN, 0.0].map(f32::to_bits);
+        let r = [1.0 + 1e-3, 2.0, 5.0, 1e-40];
+        let a = accuracy(&got, &r);
+        assert!((a.max_rel - 1e-3 / (1.0 + 1e-3)).abs() < 1e-12);
+        assert!((a.max_abs_over_max_ref - 1e-3 / 5.0).abs() < 1e-12);
+        assert_eq!(a.non_finite, 1);
     }
 }

@@ -14,6 +14,7 @@ pub mod eventor;
 pub mod eventor_pe_zi;
 pub mod eventor_top;
 pub mod frontend;
+pub mod kzkt;
 pub mod pingpong;
 pub mod streams;
 pub mod vote_unit;

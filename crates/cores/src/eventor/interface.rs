@@ -304,8 +304,7 @@ impl EventorParams {
     }
 }
 
-/// A control port of the top: name, width, meaning.
-pub type ControlPort = (&'static str, u32, &'static str);
+pub use crate::control::ControlPort;
 
 /// The control inputs of the top `<prefix>_eventor`, as ports (for the
 /// AXI4-Lite wrapper of a later issue; `report.json` lists them).
