@@ -108,6 +108,33 @@ enum Command {
         #[command(flatten)]
         schedule: Schedule,
     },
+    /// The EKF covariance update P - K Z K^T (docs/kzkt.md) on one of three
+    /// engines, which write identical P_out.npy: `--seed S` draws an EKF
+    /// correction (written to --out as P.npy, K.npy, Z.npy), `--input DIR`
+    /// reads one (`<f4`, C order). Writes P_out.npy and stats.json.
+    Kzkt {
+        /// A hardware config of core `kzkt` (default: the built-in copy of
+        /// configs/ekf_n20.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Which engine runs the update.
+        #[arg(long, value_enum, default_value = "golden")]
+        engine: EngineArg,
+        /// Draw a random EKF correction of the config's n from this seed:
+        /// a symmetric positive definite P, the gain K and the innovation
+        /// covariance Z.
+        #[arg(long, value_name = "S", conflicts_with = "input")]
+        seed: Option<u64>,
+        /// Read DIR/P.npy (n x n), DIR/K.npy (n x 2) and DIR/Z.npy (2 x 2).
+        #[arg(long, value_name = "DIR")]
+        input: Option<PathBuf>,
+        /// The output directory: P_out.npy, stats.json (and the inputs,
+        /// with --seed).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        #[command(flatten)]
+        schedule: Schedule,
+    },
     /// Track frame 1's strongest tile corners into frame 2 with the
     /// correlator cores (docs/brief.md): `ref_x,ref_y,x,y,distance`.
     Match {
@@ -183,6 +210,9 @@ enum EngineArg {
 /// The built-in default FAST config.
 const DEFAULT_FAST_CONFIG: &str = include_str!("../../../configs/fast_vga.toml");
 const DEFAULT_FRONTEND_CONFIG: &str = include_str!("../../../configs/slam_frontend_vga.toml");
+
+/// `kzkt`'s config without `--config`.
+const DEFAULT_KZKT_CONFIG: &str = include_str!("../../../configs/ekf_n20.toml");
 
 /// Names other commands write into a generated RTL directory (`report`'s
 /// resources.json, `scripts/eventor-rate`'s rate.json).
@@ -318,6 +348,99 @@ fn frontend_image(cfg: &slamhdl_config::HardwareConfig, path: &Path) -> Result<s
     }
     cfg.with_image_size(w as u32, h as u32).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(img)
+}
+
+/// `kzkt`: the config (`--config`, or the built-in `configs/ekf_n20.toml`),
+/// the problem (`--seed` or `--input`), the update on the engine, the
+/// outputs in `--out` written together.
+fn kzkt(
+    config: Option<&Path>,
+    engine: EngineArg,
+    seed: Option<u64>,
+    input: Option<&Path>,
+    out: &Path,
+    schedule: Schedule,
+    force: bool,
+) -> Result<(), String> {
+    let schedule = schedule.check(engine)?;
+    if seed.is_none() == input.is_none() {
+        return Err("give exactly one of --seed S (a random EKF correction) and --input DIR (P.npy, K.npy, Z.npy)".into());
+    }
+    let mut plan = Outputs::new("kzkt", force);
+    if let Some(p) = config {
+        plan.input("--config", p)?;
+    }
+    let names = ["P.npy", "K.npy", "Z.npy"];
+    if let Some(dir) = input {
+        let same = match (dir.canonicalize(), out.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => dir == out,
+        };
+        if same {
+            return Err(format!(
+                "--out {} is the --input directory: P_out.npy and stats.json would go beside {}; give --out another directory",
+                out.display(),
+                dir.join("P.npy").display()
+            ));
+        }
+        for n in names {
+            plan.input("--input", &dir.join(n))?;
+        }
+    }
+    let mut ids = vec![];
+    if seed.is_some() {
+        for n in names {
+            ids.push(plan.file("--out", &out.join(n))?);
+        }
+    }
+    let p_out = plan.file("--out", &out.join("P_out.npy"))?;
+    let stats = plan.file("--out", &out.join("stats.json"))?;
+    let parsed = match config {
+        Some(p) => slamhdl_config::parse_file(p),
+        None => slamhdl_config::parse_str(Path::new("configs/ekf_n20.toml (built in)"), DEFAULT_KZKT_CONFIG),
+    };
+    let cfg = match parsed.map_err(|e| e.to_string())? {
+        ConfigFile::Hardware(c) => c,
+        ConfigFile::NonHardware { path, kind } => return Err(format!("{}: a `[{kind}]` config describes no hardware", path.display())),
+    };
+    let n = slamhdl_engines::kzkt::params(&cfg)?.n as usize;
+    let (problem, input_json) = match (seed, input) {
+        (Some(s), _) => (slamhdl_golden::kzkt::Problem::ekf(n, s), slamhdl_engines::kzkt::Source::Seed(s)),
+        (None, Some(dir)) => {
+            let mut bytes = vec![];
+            for name in names {
+                let f = dir.join(name);
+                bytes.push((f.display().to_string(), std::fs::read(&f).map_err(|e| format!("{}: {e}", f.display()))?));
+            }
+            let files = [0, 1, 2].map(|k| (bytes[k].0.as_str(), bytes[k].1.as_slice()));
+            let pr = slamhdl_engines::kzkt::problem_from_npy(n, files)?;
+            (pr, slamhdl_engines::kzkt::Source::Dir(dir.display().to_string()))
+        }
+        (None, None) => unreachable!("checked above"),
+    };
+    let work = Scratch::new().map_err(|e| e.to_string())?;
+    let req = slamhdl_engines::kzkt::KzktRequest {
+        config: cfg,
+        engine: engine_of(engine),
+        cache_root: slamhdl_cosim::default_cache_root(),
+        work_dir: work.path().to_path_buf(),
+        schedule,
+    };
+    let r = slamhdl_engines::kzkt::run(&req, &problem);
+    drop(work);
+    let r = r?;
+    let stats_text = slamhdl_engines::kzkt::stats_json(&req, &problem, &r, &input_json)?;
+    let mut staged = plan.stage();
+    if seed.is_some() {
+        for (id, (_, bytes)) in ids.into_iter().zip(slamhdl_engines::kzkt::problem_npy(&problem)) {
+            staged.file(id, bytes);
+        }
+    }
+    staged.file(p_out, slamhdl_engines::kzkt::p_out_npy(n, &r.p));
+    staged.file(stats, stats_text.into_bytes());
+    staged.commit()?;
+    msg::say(format!("{}: n = {n}, {} cycles ({})", out.display(), r.cycles.compute, req.engine.name()));
+    Ok(())
 }
 
 /// The co-simulation bench's schedule of `brief` and `match` on the
@@ -851,6 +974,9 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Match { frame1, frame2, config, window, engine, schedule, out } => {
             track(&frame1, &frame2, config.as_deref(), window, engine, schedule, &out, force)
+        }
+        Command::Kzkt { config, engine, seed, input, out, schedule } => {
+            kzkt(config.as_deref(), engine, seed, input.as_deref(), &out, schedule, force)
         }
         Command::Vectors { config, image, threshold_port, out } => vectors(&config, &image, threshold_port, &out, force),
         Command::Emvs(args) => emvs(&args, force),

@@ -49,6 +49,7 @@ use sha2::{Digest, Sha256};
 pub use error::{ConfigError, Diagnostic, DiagnosticKind, Location};
 pub use keywords::{is_hdl_keyword, SYSTEMVERILOG_KEYWORDS};
 pub use cores::eventor::EventorConfig;
+pub use cores::kzkt::KzktConfig;
 pub use cores::fast::{FastConfig, FastCore, TessellationConfig};
 pub use cores::image::ImageConfig;
 pub use cores::slam_frontend::SlamFrontendConfig;

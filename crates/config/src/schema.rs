@@ -32,7 +32,8 @@
 //! [`TESSELLATION_ENABLED`], [`TESSELLATION_TILE_WIDTH`],
 //! [`TESSELLATION_TILE_HEIGHT`], [`EVENTOR_PE_COUNT`], [`EVENTOR_MEM_PORTS`],
 //! [`EVENTOR_CACHE_LINES`], [`EVENTOR_BRICK`], [`EVENTOR_CLEAR`], [`BRIEF_SEED`],
-//! [`BRIEF_PIXEL_OUTPUT`], [`CORRELATOR_CORES`], [`CORRELATOR_CORNERS_ONLY`]), and [`FIELDS`] lists
+//! [`BRIEF_PIXEL_OUTPUT`], [`CORRELATOR_CORES`], [`CORRELATOR_CORNERS_ONLY`], [`KZKT_N`], [`KZKT_PE_COUNT`],
+//! [`KZKT_MODE`], [`KZKT_SYMMETRIC`]), and [`FIELDS`] lists
 //! them all.
 //! The validator reads each field through its constant, so the ranges in the
 //! messages, in [`schema_markdown`] and in `SCHEMA.md` are the ones enforced.
@@ -83,7 +84,7 @@
 //! packet_size = 1024
 //! ```
 
-use crate::cores::{eventor, fast, image, slam_frontend};
+use crate::cores::{eventor, fast, image, kzkt, slam_frontend};
 
 pub use crate::cores::fast::{
     FAST_ARC_LENGTH, FAST_PIXEL_OUTPUT, FAST_THRESHOLD, MAX_TILES, MAX_TILE_COLUMNS, TESSELLATION_ENABLED,
@@ -91,6 +92,7 @@ pub use crate::cores::fast::{
 };
 pub use crate::cores::eventor::{EVENTOR_BRICK, EVENTOR_CACHE_LINES, EVENTOR_CLEAR, EVENTOR_MEM_PORTS, EVENTOR_PE_COUNT};
 pub use crate::cores::image::{IMAGE_HEIGHT, IMAGE_WIDTH};
+pub use crate::cores::kzkt::{KZKT_MODE, KZKT_N, KZKT_PE_COUNT, KZKT_SYMMETRIC};
 pub use crate::cores::slam_frontend::{BRIEF_PIXEL_OUTPUT, BRIEF_SEED, CORRELATOR_CORES, CORRELATOR_CORNERS_ONLY};
 pub use crate::cores::CoreKind;
 pub use crate::spec::{
@@ -111,7 +113,7 @@ pub const DESIGN_NAME: NameField = NameField {
 };
 
 /// `design.core` — string, **required**, one of [`CoreKind::NAMES`]
-/// (`"fast"`, `"eventor"`, `"slam_frontend"`). Which accelerator core to generate.
+/// (`"fast"`, `"eventor"`, `"slam_frontend"`, `"kzkt"`). Which accelerator core to generate.
 pub const DESIGN_CORE: ChoiceField = ChoiceField {
     table: "design",
     key: "core",
@@ -152,6 +154,7 @@ pub const TABLES: &[TableSpec] = &[
     eventor::TABLES[0],
     slam_frontend::TABLES[0],
     slam_frontend::TABLES[1],
+    kzkt::TABLES[0],
 ];
 
 /// Every field of the schema, in document order (that of [`TABLES`]).
@@ -176,6 +179,10 @@ pub const FIELDS: &[FieldSpec] = &[
     slam_frontend::FIELDS[1],
     slam_frontend::FIELDS[2],
     slam_frontend::FIELDS[3],
+    kzkt::FIELDS[0],
+    kzkt::FIELDS[1],
+    kzkt::FIELDS[2],
+    kzkt::FIELDS[3],
 ];
 
 /// Tables a hardware config may hold besides the schema's, whose contents
@@ -234,11 +241,13 @@ mod tests {
         fields.extend_from_slice(fast::FIELDS);
         fields.extend_from_slice(eventor::FIELDS);
         fields.extend_from_slice(slam_frontend::FIELDS);
+        fields.extend_from_slice(kzkt::FIELDS);
         assert_eq!(FIELDS, fields.as_slice());
         let mut tables = vec![DESIGN_TABLE, image::TABLE];
         tables.extend_from_slice(fast::TABLES);
         tables.extend_from_slice(eventor::TABLES);
         tables.extend_from_slice(slam_frontend::TABLES);
+        tables.extend_from_slice(kzkt::TABLES);
         assert_eq!(TABLES, tables.as_slice());
         for t in TABLES {
             assert!(FIELDS.iter().any(|f| f.table() == t.name), "table {} has no field", t.name);

@@ -75,7 +75,7 @@ fn an_eventor_config_holds_only_its_tables_and_emvs() {
     assert_eq!(
         errs("[design]\nname = \"e\"\ncore = \"evntor\"\n[eventor]\npe_count = 40\n"),
         [
-            "configs/x.toml:3:8: field `design.core` = \"evntor\" is not allowed (allowed one of: \"fast\", \"eventor\", \"slam_frontend\")",
+            "configs/x.toml:3:8: field `design.core` = \"evntor\" is not allowed (allowed one of: \"fast\", \"eventor\", \"slam_frontend\", \"kzkt\")",
             "configs/x.toml:5:12: field `eventor.pe_count` = 40 is out of range (allowed 1..=32)",
         ]
     );

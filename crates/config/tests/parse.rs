@@ -218,11 +218,11 @@ fn names() {
 fn core() {
     assert_eq!(
         errs(&with_line("core", "core = \"orb\"")),
-        vec!["configs/fast_vga.toml:4:8: field `design.core` = \"orb\" is not allowed (allowed one of: \"fast\", \"eventor\", \"slam_frontend\")"]
+        vec!["configs/fast_vga.toml:4:8: field `design.core` = \"orb\" is not allowed (allowed one of: \"fast\", \"eventor\", \"slam_frontend\", \"kzkt\")"]
     );
     assert_eq!(
         errs(&with_line("core", "core = \"FAST\"")),
-        vec!["configs/fast_vga.toml:4:8: field `design.core` = \"FAST\" is not allowed (allowed one of: \"fast\", \"eventor\", \"slam_frontend\")"]
+        vec!["configs/fast_vga.toml:4:8: field `design.core` = \"FAST\" is not allowed (allowed one of: \"fast\", \"eventor\", \"slam_frontend\", \"kzkt\")"]
     );
 }
 
@@ -251,16 +251,16 @@ fn unknown_field() {
 fn unknown_table() {
     assert_eq!(
         errs(&format!("{VALID}\n[orb]\nlevels = 8\n")),
-        vec!["configs/fast_vga.toml:15:2: unknown table `[orb]`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator"]
+        vec!["configs/fast_vga.toml:15:2: unknown table `[orb]`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator, kzkt"]
     );
     assert_eq!(
         errs(&format!("version = 1\n{VALID}")),
-        vec!["configs/fast_vga.toml:1:1: unknown top-level field `version`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator"]
+        vec!["configs/fast_vga.toml:1:1: unknown top-level field `version`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator, kzkt"]
     );
     // [scene] together with [design] is a hardware config with an unknown table
     assert_eq!(
         errs(&format!("{VALID}[scene]\n")),
-        vec!["configs/fast_vga.toml:14:2: unknown table `[scene]`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator"]
+        vec!["configs/fast_vga.toml:14:2: unknown table `[scene]`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator, kzkt"]
     );
 }
 
@@ -276,7 +276,7 @@ fn wrong_types() {
         ("threshold", "threshold = 1979-05-27", "configs/fast_vga.toml:13:13: field `fast.threshold` must be an integer in 1..=255, found datetime 1979-05-27"),
         ("clock_mhz", "clock_mhz = \"100\"", "configs/fast_vga.toml:5:13: field `design.clock_mhz` must be a number in 1.0..=500.0, found string \"100\""),
         ("name", "name = 5", "configs/fast_vga.toml:3:8: field `design.name` must be a string matching ^[a-z][a-z0-9_]{0,39}$, found integer 5"),
-        ("core", "core = [\"fast\"]", "configs/fast_vga.toml:4:8: field `design.core` must be a string, one of: \"fast\", \"eventor\", \"slam_frontend\", found an array"),
+        ("core", "core = [\"fast\"]", "configs/fast_vga.toml:4:8: field `design.core` must be a string, one of: \"fast\", \"eventor\", \"slam_frontend\", \"kzkt\", found an array"),
     ];
     for (prefix, line, expected) in cases {
         assert_eq!(
@@ -304,7 +304,7 @@ fn missing_required() {
     );
     assert_eq!(
         errs(&with_line("core", "")),
-        vec!["configs/fast_vga.toml:2:1: missing required field `design.core` (string, one of: \"fast\", \"eventor\", \"slam_frontend\") in table `[design]`"]
+        vec!["configs/fast_vga.toml:2:1: missing required field `design.core` (string, one of: \"fast\", \"eventor\", \"slam_frontend\", \"kzkt\") in table `[design]`"]
     );
     assert_eq!(
         errs(&with_line("width", "")),
@@ -342,14 +342,14 @@ threshold = 300
         errs(text),
         vec![
             "configs/fast_vga.toml:2:8: field `design.name` = \"module\" is a Verilog/SystemVerilog keyword and cannot prefix module names; choose another name",
-            "configs/fast_vga.toml:3:8: field `design.core` = \"orb\" is not allowed (allowed one of: \"fast\", \"eventor\", \"slam_frontend\")",
+            "configs/fast_vga.toml:3:8: field `design.core` = \"orb\" is not allowed (allowed one of: \"fast\", \"eventor\", \"slam_frontend\", \"kzkt\")",
             "configs/fast_vga.toml:4:13: field `design.clock_mhz` = 0.0 is out of range (allowed 1.0..=500.0)",
             "configs/fast_vga.toml:5:1: unknown field `design.colour`; expected one of: name, core, clock_mhz",
             "configs/fast_vga.toml:8:9: field `image.width` = 5 is out of range (allowed 7..=4096)",
             "configs/fast_vga.toml:9:10: field `image.height` must be an integer in 7..=4096, found string \"480\"",
             "configs/fast_vga.toml:12:1: unknown field `fast.arclength`; expected one of: arc_length, threshold, pixel_output",
             "configs/fast_vga.toml:13:13: field `fast.threshold` = 300 is out of range (allowed 1..=255)",
-            "configs/fast_vga.toml:15:2: unknown table `[orb]`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator",
+            "configs/fast_vga.toml:15:2: unknown table `[orb]`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator, kzkt",
         ]
     );
 }
@@ -550,7 +550,7 @@ fn overrides() {
     assert_eq!(
         c.with_int_override("--x", "design.name", 1).unwrap_err().to_string(),
         "configs/fast_vga.toml: --x: `design.name` is not an integer field that can be overridden; \
-         expected one of: image.width, image.height, fast.arc_length, fast.threshold, tessellation.tile_width, tessellation.tile_height, eventor.pe_count, eventor.mem_ports, eventor.cache_lines, brief.seed, correlator.cores"
+         expected one of: image.width, image.height, fast.arc_length, fast.threshold, tessellation.tile_width, tessellation.tile_height, eventor.pe_count, eventor.mem_ports, eventor.cache_lines, brief.seed, correlator.cores, kzkt.n, kzkt.pe_count"
     );
 }
 

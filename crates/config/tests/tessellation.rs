@@ -216,7 +216,7 @@ fn unknown_fields() {
     );
     assert_eq!(
         errs(&format!("{MINIMAL}[tesselation]\n")),
-        vec!["configs/t.toml:8:2: unknown table `[tesselation]`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator"]
+        vec!["configs/t.toml:8:2: unknown table `[tesselation]`; expected one of the tables: design, image, fast, tessellation, eventor, brief, correlator, kzkt"]
     );
 }
 

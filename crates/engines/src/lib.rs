@@ -13,6 +13,7 @@
 pub mod eventor;
 pub mod fast;
 pub mod frontend;
+pub mod kzkt;
 pub mod overlay;
 pub mod scenes;
 

@@ -101,7 +101,7 @@ pub fn params(cfg: &HardwareConfig, c: &EventorConfig) -> Result<EventorParams, 
 
 /// `msg`, which names a field as "field `table.key`", as a diagnostic at
 /// that field of `text` (at no position when the file does not write it).
-fn at_field(path: &Path, text: &str, msg: &str) -> ConfigError {
+pub(crate) fn at_field(path: &Path, text: &str, msg: &str) -> ConfigError {
     let field = msg.split('`').nth(1).unwrap_or("");
     let (table, key) = field.split_once('.').unwrap_or((field, ""));
     let mut r = TomlReader::new(path, text);

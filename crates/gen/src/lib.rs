@@ -8,7 +8,7 @@
 //! bytes, and nothing here touches the file system.
 //!
 //! The generator dispatches on the config's core ([`CoreConfig`]): each
-//! core has a module (`fast`, `eventor`) with its elaboration and its part
+//! core has a module (`fast`, `eventor`, `frontend`, `kzkt`) with its elaboration and its part
 //! of `report.json`; the rest (Verilog, `filelist.f`, the Vivado scripts, the
 //! ports, streams and modules of the report, the testbench) is the same
 //! for every core. The Eventor core's DSI and packet size are its config's
@@ -20,6 +20,7 @@
 pub mod eventor;
 mod fast;
 pub mod frontend;
+pub mod kzkt;
 
 use serde_json::{json, Value};
 use slamhdl_config::{ConfigError, CoreConfig, HardwareConfig};
@@ -27,6 +28,9 @@ use slamhdl_cores::eventor::interface::{EventorParams, CONTROL_INPUTS, CONTROL_O
 use slamhdl_cores::eventor::top::EventorInfo;
 use slamhdl_cores::fast::{FastInfo, FastParams};
 use slamhdl_cores::frontend::{FrontendInfo, FrontendParams};
+use slamhdl_cores::kzkt::interface::{
+    KzktParams, CONTROL_INPUTS as KZKT_CONTROL_INPUTS, CONTROL_OUTPUTS as KZKT_CONTROL_OUTPUTS,
+};
 use slamhdl_cosim::spec::{ScalarPort, StreamPort, TbSpec};
 use slamhdl_flow::{Resources, RtlSet};
 use slamhdl_hdl::ir::{Design, Module, SignalKind};
@@ -88,6 +92,8 @@ pub enum CoreInfo {
     Eventor(EventorParams, EventorInfo, f64),
     /// The SLAM front end (FAST, tessellation, BRIEF, correlator array).
     Frontend(FrontendParams, FrontendInfo),
+    /// The `P - K Z K^T` array, with its target clock in MHz.
+    Kzkt(KzktParams, f64),
 }
 
 impl CoreInfo {
@@ -97,6 +103,7 @@ impl CoreInfo {
             CoreInfo::Fast(p, info) => fast::report(p, info, r),
             CoreInfo::Eventor(p, info, clock_mhz) => eventor::report(p, info, *clock_mhz, r),
             CoreInfo::Frontend(p, info) => frontend::report(p, info, r),
+            CoreInfo::Kzkt(p, clock_mhz) => kzkt::report(p, *clock_mhz, r),
         }
     }
 
@@ -107,6 +114,7 @@ impl CoreInfo {
             CoreInfo::Fast(..) => vec![],
             CoreInfo::Eventor(..) => CONTROL_INPUTS.iter().chain(&CONTROL_OUTPUTS).map(|c| c.0).collect(),
             CoreInfo::Frontend(..) => FRONTEND_CONTROL.to_vec(),
+            CoreInfo::Kzkt(..) => KZKT_CONTROL_INPUTS.iter().chain(&KZKT_CONTROL_OUTPUTS).map(|c| c.0).collect(),
         }
     }
 
@@ -117,6 +125,7 @@ impl CoreInfo {
             CoreInfo::Fast(..) => None,
             CoreInfo::Eventor(..) => Some(eventor::PAPER_BUDGET),
             CoreInfo::Frontend(..) => Some(frontend::PAPER_BUDGET),
+            CoreInfo::Kzkt(..) => Some(kzkt::PAPER_BUDGET),
         }
     }
 
@@ -168,6 +177,11 @@ pub fn elaborate(cfg: &HardwareConfig) -> Result<Elaborated, GenError> {
         CoreConfig::SlamFrontend(c) => {
             let (design, p, info) = frontend::elaborate(&cfg.name, c).map_err(err)?;
             Ok(Elaborated { design, core: CoreInfo::Frontend(p, info) })
+        }
+        CoreConfig::Kzkt(c) => {
+            let p = kzkt::params(cfg, c)?;
+            let design = kzkt::elaborate(&p).map_err(err)?;
+            Ok(Elaborated { design, core: CoreInfo::Kzkt(p, cfg.clock_mhz) })
         }
     }
 }

@@ -32,6 +32,7 @@
 
 pub mod manifest;
 pub mod msg;
+pub mod npy;
 pub mod paths;
 pub mod plan;
 pub mod scratch;

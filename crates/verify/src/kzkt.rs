@@ -10,8 +10,8 @@ use slamhdl_cores::kzkt::interface::{KzktParams, CONTROL_OUTPUTS};
 use slamhdl_cores::kzkt::top;
 use slamhdl_cosim::control::{ControlScript, Step};
 use slamhdl_cosim::{Beat, StreamVectors, TbSpec};
-use slamhdl_golden::float32::FloatMode;
 use slamhdl_golden::kzkt::Kzkt;
+use slamhdl_engines::kzkt::golden_mode;
 use slamhdl_hdl::blocks::fp32_mul::FpMode;
 
 use crate::dsl::TestDesign;
@@ -32,14 +32,6 @@ pub fn design(p: &KzktParams) -> TestDesign {
 pub fn tb(td: &TestDesign) -> TbSpec {
     let ports: Vec<&str> = slamhdl_cores::kzkt::interface::CONTROL_INPUTS.iter().chain(&CONTROL_OUTPUTS).map(|c| c.0).collect();
     slamhdl_gen::tb_spec(td.design.top()).with_control(&ports).expect("the control ports exist")
-}
-
-/// The golden model's mode for the RTL's.
-pub fn golden_mode(mode: FpMode) -> FloatMode {
-    match mode {
-        FpMode::Ieee => FloatMode::Ieee,
-        FpMode::FlushToZero => FloatMode::FlushToZero,
-    }
 }
 
 /// What the host sees of the array: the `P`, `K` and `Z` it holds.

@@ -21,6 +21,7 @@
 pub mod eventor;
 pub mod fast;
 pub mod image;
+pub mod kzkt;
 pub mod slam_frontend;
 
 use std::fmt;
@@ -46,14 +47,17 @@ pub enum CoreKind {
     /// `[tessellation]` as the `fast` core's, `[brief]`, `[correlator]`.
     #[serde(rename = "slam_frontend")]
     SlamFrontend,
+    /// The EKF covariance update `P - K Z K^T` of Piat et al. (issue 13):
+    /// `[kzkt]`.
+    Kzkt,
 }
 
 impl CoreKind {
     /// Every core, in the order they are listed in messages.
-    pub const ALL: &'static [CoreKind] = &[CoreKind::Fast, CoreKind::Eventor, CoreKind::SlamFrontend];
+    pub const ALL: &'static [CoreKind] = &[CoreKind::Fast, CoreKind::Eventor, CoreKind::SlamFrontend, CoreKind::Kzkt];
 
     /// The names accepted in `design.core`, in the order of [`CoreKind::ALL`].
-    pub const NAMES: &'static [&'static str] = &["fast", "eventor", "slam_frontend"];
+    pub const NAMES: &'static [&'static str] = &["fast", "eventor", "slam_frontend", "kzkt"];
 
     /// The name used in `design.core`.
     pub fn as_str(self) -> &'static str {
@@ -61,6 +65,7 @@ impl CoreKind {
             CoreKind::Fast => "fast",
             CoreKind::Eventor => "eventor",
             CoreKind::SlamFrontend => "slam_frontend",
+            CoreKind::Kzkt => "kzkt",
         }
     }
 
@@ -76,6 +81,7 @@ impl CoreKind {
             CoreKind::Fast => fast::TABLE_NAMES,
             CoreKind::Eventor => eventor::TABLE_NAMES,
             CoreKind::SlamFrontend => slam_frontend::TABLE_NAMES,
+            CoreKind::Kzkt => kzkt::TABLE_NAMES,
         }
     }
 
@@ -85,6 +91,7 @@ impl CoreKind {
             CoreKind::Fast => &["image"],
             CoreKind::Eventor => &[],
             CoreKind::SlamFrontend => slam_frontend::SHARED_TABLES,
+            CoreKind::Kzkt => &[],
         }
     }
 
@@ -102,6 +109,7 @@ impl CoreKind {
             CoreKind::SlamFrontend => {
                 slam_frontend::read(r, root, chosen, image_from_run).map(CoreConfig::SlamFrontend)
             }
+            CoreKind::Kzkt => kzkt::read(r, root, chosen).map(CoreConfig::Kzkt),
         }
     }
 }
@@ -124,6 +132,8 @@ pub enum CoreConfig {
     /// `[brief]`, `[correlator]`.
     #[serde(rename = "slam_frontend")]
     SlamFrontend(slam_frontend::SlamFrontendConfig),
+    /// `design.core = "kzkt"`: `[kzkt]`.
+    Kzkt(kzkt::KzktConfig),
 }
 
 impl CoreConfig {
@@ -133,6 +143,7 @@ impl CoreConfig {
             CoreConfig::Fast(_) => CoreKind::Fast,
             CoreConfig::Eventor(_) => CoreKind::Eventor,
             CoreConfig::SlamFrontend(_) => CoreKind::SlamFrontend,
+            CoreConfig::Kzkt(_) => CoreKind::Kzkt,
         }
     }
 
@@ -195,6 +206,14 @@ impl CoreConfig {
         }
     }
 
+    /// The `P - K Z K^T` core's configuration, if this is one.
+    pub fn as_kzkt(&self) -> Option<&kzkt::KzktConfig> {
+        match self {
+            CoreConfig::Kzkt(c) => Some(c),
+            _ => None,
+        }
+    }
+
     /// Sets the integer field `field` (dotted) to `value`, already checked
     /// against its range; `false` when the core has no such field.
     pub(crate) fn set_int(&mut self, field: &str, value: i64) -> bool {
@@ -202,6 +221,7 @@ impl CoreConfig {
             CoreConfig::Fast(c) => fast::set_int(c, field, value),
             CoreConfig::Eventor(c) => eventor::set_int(c, field, value),
             CoreConfig::SlamFrontend(c) => slam_frontend::set_int(c, field, value),
+            CoreConfig::Kzkt(c) => kzkt::set_int(c, field, value),
         }
     }
 
@@ -211,6 +231,7 @@ impl CoreConfig {
             CoreConfig::Fast(c) => fast::cross_errors(c),
             CoreConfig::Eventor(c) => eventor::cross_errors(c),
             CoreConfig::SlamFrontend(c) => slam_frontend::cross_errors(c),
+            CoreConfig::Kzkt(c) => kzkt::cross_errors(c),
         }
     }
 }

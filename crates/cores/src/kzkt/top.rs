@@ -313,7 +313,8 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
         // the PE's mask at issue
         let in_range1 = if k < last_count { one.clone() } else { !&r1_last };
         let in_range2 = if k < last_count { one.clone() } else { !&r2_last };
-        let right_of_diag = if p.symmetric { &!&at_diag | &rowi.k.le(&kk) } else { one.clone() };
+        // k >= i mod pe_count (always so for the last PE)
+        let right_of_diag = if p.symmetric && k + 1 < pes { &!&at_diag | &rowi.k.le(&kk) } else { one.clone() };
         let valid0 = &(&in_kz & &in_range1) | &(&in_update & &(&in_range2 & &right_of_diag));
         let valid_1 = m.register(&format!("pe{k}_valid_d1"), &valid0, None, Some(0));
         pe_io.push((p_bank, kz_bank, kd, pd, valid_1));

@@ -40,19 +40,24 @@ pub fn add(m: &mut ModuleBuilder, p: &mut Pipe, name: &str, a: &Staged, b: &Stag
     let y = if subtract { &ab[1].v ^ &Val::uint(32, 0x8000_0000) } else { ab[1].v.clone() };
     // stage 0: order by magnitude, classes
     let swap = y.bits(0, 31).gt(&x.bits(0, 31));
-    let l = mux(&swap, &y, &x);
-    let s = mux(&swap, &x, &y);
-    let (ul, us) = (unpack(&l, mode), unpack(&s, mode));
-    let eff_sub = &ul.sign ^ &us.sign;
-    let nan = &(&ul.nan | &us.nan) | &(&(&ul.inf & &us.inf) & &eff_sub);
-    let inf = &(&ul.inf | &us.inf) & &!&nan;
-    let d = (&ul.exp - &us.exp).min(&Val::uint(5, 31)).bits(0, 5); // E_L >= E_S
-    let cls = concat(&[nan, inf, eff_sub, ul.sign.clone()]);
+    // both operands unpacked before the swap, and the exponent difference
+    // from both orders: no value after the swap feeds back into the
+    // comparison, so no synthesiser can fold the comparator's operands
+    // into a loop through the swapped ones (Yosys 0.23 does, otherwise)
+    let (ux, uy) = (unpack(&x, mode), unpack(&y, mode));
+    let pick = |a: &Val, b: &Val| mux(&swap, a, b);
+    let (l_sign, l_sig, l_exp, s_sig) = (pick(&uy.sign, &ux.sign), pick(&uy.sig, &ux.sig), pick(&uy.exp, &ux.exp), pick(&ux.sig, &uy.sig));
+    let eff_sub = &ux.sign ^ &uy.sign;
+    let nan = &(&ux.nan | &uy.nan) | &(&(&ux.inf & &uy.inf) & &eff_sub);
+    let inf = &(&ux.inf | &uy.inf) & &!&nan;
+    let diff = |a: &Val, b: &Val| (a - b).min(&Val::uint(5, 31)).bits(0, 5);
+    let d = pick(&diff(&uy.exp, &ux.exp), &diff(&ux.exp, &uy.exp)); // E_L - E_S >= 0
+    let cls = concat(&[nan, inf, eff_sub, l_sign]);
     let cls1 = p.reg(m, &format!("{name}_cls1"), &p.at(&cls, s0));
-    let sl1 = p.reg(m, &format!("{name}_sig_l"), &p.at(&ul.sig, s0));
-    let ss1 = p.reg(m, &format!("{name}_sig_s"), &p.at(&us.sig, s0));
+    let sl1 = p.reg(m, &format!("{name}_sig_l"), &p.at(&l_sig, s0));
+    let ss1 = p.reg(m, &format!("{name}_sig_s"), &p.at(&s_sig, s0));
     let d1 = p.reg(m, &format!("{name}_shift"), &p.at(&d, s0));
-    let el1 = p.reg(m, &format!("{name}_exp_l"), &p.at(&ul.exp, s0));
+    let el1 = p.reg(m, &format!("{name}_exp_l"), &p.at(&l_exp, s0));
     // stage 1: align (guard, round, sticky) and add or subtract
     let ext = concat(&[ss1.v.clone(), Val::uint(3, 0)]); // u27
     let shifted = ext.shr_var(&d1.v);

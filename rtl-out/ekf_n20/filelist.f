@@ -1,0 +1,2 @@
+ekf_n20_kzkt_pe.v
+ekf_n20_kzkt.v

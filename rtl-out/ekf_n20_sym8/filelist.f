@@ -1,0 +1,2 @@
+ekf_n20_sym8_kzkt_pe.v
+ekf_n20_sym8_kzkt.v
