@@ -187,3 +187,22 @@ fn fp32_unit_designs() {
         lint_rtl(name, &dir, &files, name);
     }
 }
+
+#[test]
+fn shipped_kzkt_configs() {
+    check(&config("ekf_n20.toml"));
+    check(&config("ekf_n20_sym8.toml"));
+}
+
+#[test]
+fn kzkt_arrays_at_edge_parameters() {
+    use slamhdl_hdl::blocks::fp32_mul::FpMode;
+    // one PE, more PEs than columns, a partial last slot, symmetric
+    for (n, pes, mode, sym) in [(1, 1, FpMode::Ieee, false), (7, 16, FpMode::FlushToZero, false), (13, 5, FpMode::Ieee, true), (2, 2, FpMode::FlushToZero, true)] {
+        let td = slamhdl_verify::kzkt::design(&slamhdl_verify::kzkt::params(n, pes, mode, sym));
+        let top = td.top();
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}
