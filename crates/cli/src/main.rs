@@ -317,6 +317,15 @@ fn generate(config: Option<PathBuf>, all: bool, configs: &Path, out: &Path, tb_o
     Ok(())
 }
 
+/// The hardware config of a parsed file, or an error for a file that
+/// describes none (a scene).
+fn hardware(parsed: Result<ConfigFile, slamhdl_config::ConfigError>) -> Result<HardwareConfig, String> {
+    match parsed.map_err(|e| e.to_string())? {
+        ConfigFile::Hardware(c) => Ok(c),
+        ConfigFile::NonHardware { path, kind } => Err(format!("{}: a `[{kind}]` config describes no hardware", path.display())),
+    }
+}
+
 /// The front end's config (`--config`, or the built-in VGA one), its
 /// image rules left to the image's size.
 fn frontend_config(config: Option<&Path>) -> Result<slamhdl_config::HardwareConfig, String> {
@@ -324,10 +333,7 @@ fn frontend_config(config: Option<&Path>) -> Result<slamhdl_config::HardwareConf
         Some(p) => slamhdl_config::parse_file_for_run(p),
         None => slamhdl_config::parse_str_for_run(Path::new("configs/slam_frontend_vga.toml (built in)"), DEFAULT_FRONTEND_CONFIG),
     };
-    let cfg = match parsed.map_err(|e| e.to_string())? {
-        ConfigFile::Hardware(c) => c,
-        ConfigFile::NonHardware { path, kind } => return Err(format!("{}: a `[{kind}]` config describes no hardware", path.display())),
-    };
+    let cfg = hardware(parsed)?;
     if cfg.core.as_slam_frontend().is_none() {
         return Err(format!("{}: `design.core` must be \"slam_frontend\" for this command", cfg.path.display()));
     }
@@ -399,10 +405,7 @@ fn kzkt(
         Some(p) => slamhdl_config::parse_file(p),
         None => slamhdl_config::parse_str(Path::new("configs/ekf_n20.toml (built in)"), DEFAULT_KZKT_CONFIG),
     };
-    let cfg = match parsed.map_err(|e| e.to_string())? {
-        ConfigFile::Hardware(c) => c,
-        ConfigFile::NonHardware { path, kind } => return Err(format!("{}: a `[{kind}]` config describes no hardware", path.display())),
-    };
+    let cfg = hardware(parsed)?;
     let n = slamhdl_engines::kzkt::params(&cfg)?.n as usize;
     let (problem, input_json) = match (seed, input) {
         (Some(s), _) => (slamhdl_golden::kzkt::Problem::ekf(n, s), slamhdl_engines::kzkt::Source::Seed(s)),

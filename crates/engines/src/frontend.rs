@@ -10,7 +10,6 @@ use crate::Engine;
 use slamhdl_config::HardwareConfig;
 use slamhdl_cores::frontend::regmap as rm;
 use slamhdl_cosim::control::{ControlScript, Step};
-use slamhdl_cosim::dslsim;
 use slamhdl_cosim::vectors::CaptureVectors;
 use slamhdl_cosim::{Beat, StreamOutcome};
 use slamhdl_golden::brief::{self, Pair};
@@ -235,15 +234,7 @@ fn run_hardware(req: &FrontendRequest, cfg: &HardwareConfig, img: &GrayImage, re
     let slow = 1.0 / ((1.0 - idle) * (1.0 - stall)).max(0.01);
     let max_cycles = (slow * 8.0 * frame as f64) as u64 + 100_000;
     let bench = slamhdl_cosim::bench::BenchOptions { max_cycles, ..slamhdl_cosim::bench::BenchOptions::schedule(seed, idle, stall) };
-    let (outcome, captured) = match req.engine {
-        Engine::Sim => dslsim::run_capture_vectors(&g.elaborated.design, &g.tb, &v, &bench).map_err(|e| e.to_string())?,
-        _ => {
-            let exe = crate::verilator_exe(&g, &req.work_dir, &req.cache_root)?;
-            let vdir = req.work_dir.join("vectors");
-            v.write_dir(&g.tb, &vdir).map_err(|e| e.to_string())?;
-            slamhdl_cosim::verilator::StreamRun { vectors: vdir, bench }.run_capture(&exe, &g.tb).map_err(|e| e.to_string())?
-        }
-    };
+    let (outcome, captured) = crate::capture(req.engine, &g, &v, bench, &req.work_dir, &req.cache_root)?;
     let (first_in, last_out) = match outcome {
         StreamOutcome::Pass { first_in: Some(a), last_out: Some(b), .. } => (a, b),
         other => return Err(format!("the {} engine did not complete the frame: {other}", req.engine.name())),

@@ -10,7 +10,6 @@ use crate::Engine;
 use slamhdl_config::HardwareConfig;
 use slamhdl_cores::kzkt::interface::{load_words, KzktParams};
 use slamhdl_cosim::control::{ControlScript, Step};
-use slamhdl_cosim::dslsim;
 use slamhdl_cosim::vectors::CaptureVectors;
 use slamhdl_cosim::{Beat, StreamOutcome};
 use slamhdl_golden::float32::FloatMode;
@@ -132,15 +131,7 @@ fn run_hardware(req: &KzktRequest, p: &KzktParams, pr: &Problem) -> Result<KzktR
         max_cycles: (slow * 8.0 * work) as u64 + 100_000,
         ..slamhdl_cosim::bench::BenchOptions::schedule(seed, idle, stall)
     };
-    let (outcome, captured) = match req.engine {
-        Engine::Sim => dslsim::run_capture_vectors(&g.elaborated.design, &g.tb, &v, &bench).map_err(|e| e.to_string())?,
-        _ => {
-            let exe = crate::verilator_exe(&g, &req.work_dir, &req.cache_root)?;
-            let vdir = req.work_dir.join("vectors");
-            v.write_dir(&g.tb, &vdir).map_err(|e| e.to_string())?;
-            slamhdl_cosim::verilator::StreamRun { vectors: vdir, bench }.run_capture(&exe, &g.tb).map_err(|e| e.to_string())?
-        }
-    };
+    let (outcome, captured) = crate::capture(req.engine, &g, &v, bench, &req.work_dir, &req.cache_root)?;
     if !matches!(outcome, StreamOutcome::Pass { .. }) {
         return Err(format!("the {} engine did not complete the update: {outcome}", req.engine.name()));
     }

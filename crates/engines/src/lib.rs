@@ -57,3 +57,27 @@ pub fn verilator_exe(
     }
     slamhdl_cosim::build(&slamhdl_cosim::Harness::Stream(g.tb.clone()), &files, cache_root).map_err(|e| e.to_string())
 }
+
+/// Runs the capture bench `v` of a generated configuration on the DSL
+/// simulator or Verilator (its harness built in `cache_root`, its files in
+/// `work_dir`): the outcome and what the output streams and the control
+/// script captured.
+pub fn capture(
+    engine: Engine,
+    g: &slamhdl_gen::Generated,
+    v: &slamhdl_cosim::vectors::CaptureVectors,
+    bench: slamhdl_cosim::bench::BenchOptions,
+    work_dir: &std::path::Path,
+    cache_root: &std::path::Path,
+) -> Result<(slamhdl_cosim::StreamOutcome, slamhdl_cosim::verilator::Captured), String> {
+    match engine {
+        Engine::Sim => slamhdl_cosim::dslsim::run_capture_vectors(&g.elaborated.design, &g.tb, v, &bench).map_err(|e| e.to_string()),
+        Engine::Verilator => {
+            let exe = verilator_exe(g, work_dir, cache_root)?;
+            let vdir = work_dir.join("vectors");
+            v.write_dir(&g.tb, &vdir).map_err(|e| e.to_string())?;
+            slamhdl_cosim::verilator::StreamRun { vectors: vdir, bench }.run_capture(&exe, &g.tb).map_err(|e| e.to_string())
+        }
+        Engine::Golden => Err("internal: the golden model has no capture bench".into()),
+    }
+}

@@ -52,24 +52,13 @@ pub const GAUSS_CDF: [u64; 9] = [
     4_294_967_296,
 ];
 
-/// splitmix64 (Steele, Lea and Flood 2014).
-struct SplitMix64(u64);
+use crate::splitmix::SplitMix64;
 
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// One coordinate in `-4 ..= 4` (rule 5).
-    fn coordinate(&mut self) -> i8 {
-        let u = self.next() >> 32;
-        let i = GAUSS_CDF.iter().position(|&c| u < c).expect("the last entry is 2^32");
-        i as i8 - RADIUS as i8
-    }
+/// One coordinate in `-4 ..= 4` (rule 5).
+fn coordinate(rng: &mut SplitMix64) -> i8 {
+    let u = rng.next() >> 32;
+    let i = GAUSS_CDF.iter().position(|&c| u < c).expect("the last entry is 2^32");
+    i as i8 - RADIUS as i8
 }
 
 /// The 128 test pairs of `seed` (rule 5), test 0 first.
@@ -77,7 +66,7 @@ pub fn pairs(seed: u64) -> Vec<Pair> {
     let mut rng = SplitMix64(seed);
     let mut out: Vec<Pair> = Vec::with_capacity(BITS);
     while out.len() < BITS {
-        let p = [rng.coordinate(), rng.coordinate(), rng.coordinate(), rng.coordinate()];
+        let p = [coordinate(&mut rng), coordinate(&mut rng), coordinate(&mut rng), coordinate(&mut rng)];
         let swapped = [p[2], p[3], p[0], p[1]];
         if (p[0], p[1]) == (p[2], p[3]) || out.contains(&p) || out.contains(&swapped) {
             continue;
@@ -162,7 +151,7 @@ mod tests {
         let mut hist = [0u32; 9];
         let n = 128_000;
         for _ in 0..n {
-            hist[(rng.coordinate() + 4) as usize] += 1;
+            hist[(coordinate(&mut rng) + 4) as usize] += 1;
         }
         let mut prev = 0u64;
         for (i, &c) in GAUSS_CDF.iter().enumerate() {

@@ -16,6 +16,7 @@
 //!    `P`'s lower triangle holds.
 
 use crate::float32::{add, mul, sub, FloatMode};
+use crate::splitmix::SplitMix64;
 
 /// The dimensions of the update: `n` (the state size, `7N + 19` for `N`
 /// landmarks in the paper's filter).
@@ -134,23 +135,6 @@ pub struct Problem {
     pub z: [u32; 4],
 }
 
-/// splitmix64: the generator of [`Problem`]'s draws.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in `[-1, 1)`.
-    fn signed(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
-
 impl Problem {
     /// An EKF correction as the filter makes it, from `seed`: a symmetric
     /// positive definite `P = A A^T / n + 10^-2 I` (`A` uniform in `[-1,
@@ -163,7 +147,7 @@ impl Problem {
     /// cancellation of a real update.
     pub fn ekf(n: usize, seed: u64) -> Problem {
         assert!(n >= 1, "n >= 1");
-        let mut r = SplitMix(seed ^ 0x6b7a_6b74);
+        let mut r = SplitMix64(seed ^ 0x6b7a_6b74);
         let a: Vec<f64> = (0..n * n).map(|_| r.signed()).collect();
         let scale: Vec<f64> = (0..n).map(|_| 10f64.powf(2.0 * r.signed())).collect();
         let mut p = vec![0.0f64; n * n];
@@ -207,7 +191,7 @@ impl Problem {
     /// one word in eight drawn from those classes), from `seed`: the
     /// array's data paths with every special case.
     pub fn bits(n: usize, seed: u64) -> Problem {
-        let mut r = SplitMix(seed ^ 0x6269_7473);
+        let mut r = SplitMix64(seed ^ 0x6269_7473);
         let mut word = move || {
             let x = r.next();
             let w = (x >> 32) as u32;

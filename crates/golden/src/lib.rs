@@ -32,6 +32,7 @@ pub mod fixed;
 pub mod float32;
 pub mod kzkt;
 pub mod pgm;
+mod splitmix;
 pub mod tessellation;
 
 pub use fast::{Corner, FastParams, PixelResult};
