@@ -7,6 +7,7 @@
 //! project's files.
 
 pub mod axi;
+pub mod axi_lite;
 pub mod control_bench;
 pub mod dram_bench;
 pub mod dsl;

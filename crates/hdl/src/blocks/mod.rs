@@ -5,11 +5,13 @@
 //! the request/response form of memory access and the adapter between
 //! them, latency-tracked pipelines,
 //! pipelined adder trees, population counts, counters and state machines with named states,
-//! the binary32 floating-point units.
+//! the binary32 floating-point units, register maps and the AXI4-Lite
+//! slave that serves them.
 
 pub mod adder_tree;
 pub mod arbiter;
 pub mod axi;
+pub mod axi_lite;
 pub mod axi_adapter;
 pub mod counter;
 pub mod fifo;
@@ -22,6 +24,7 @@ pub mod mem_req;
 pub mod pingpong;
 pub mod pipe;
 pub mod popcount;
+pub mod regmap;
 pub mod skid;
 pub mod stage;
 pub mod stream;
