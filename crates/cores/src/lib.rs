@@ -14,3 +14,4 @@ pub mod fast;
 pub mod frontend;
 pub mod kzkt;
 pub mod tessellation;
+pub mod wrap;

@@ -132,6 +132,69 @@ impl Step {
     }
 }
 
+/// The steps of AXI4-Lite transactions on the ports `<prefix>_*` of a
+/// slave (`s_axi_control`): a host in the control script, one transaction
+/// at a time, each channel's VALID held until its READY (legal for any
+/// slave: the address, then the data, then the response).
+pub mod lite {
+    use super::Step;
+
+    /// Cycles a handshake may take before the script fails.
+    pub const TIMEOUT: u64 = 1000;
+
+    fn p(prefix: &str, s: &str) -> String {
+        format!("{prefix}_{s}")
+    }
+
+    /// The ports a script drives (`control_in`) and watches
+    /// (`control_out`) for `prefix`.
+    pub fn ports(prefix: &str) -> Vec<String> {
+        ["awaddr", "awprot", "awvalid", "wdata", "wstrb", "wvalid", "bready", "araddr", "arprot", "arvalid", "rready", "awready", "wready", "bresp", "bvalid", "arready", "rdata", "rresp", "rvalid"]
+            .iter()
+            .map(|s| p(prefix, s))
+            .collect()
+    }
+
+    /// A write of `data` to byte address `addr` with all four strobes,
+    /// expecting `BRESP` `resp`.
+    pub fn write(prefix: &str, addr: u32, data: u32, resp: u128) -> Vec<Step> {
+        vec![
+            Step::set(&p(prefix, "awaddr"), u128::from(addr)),
+            Step::set(&p(prefix, "awvalid"), 1),
+            Step::until(&p(prefix, "awready"), 1, TIMEOUT),
+            Step::set(&p(prefix, "awvalid"), 0),
+            Step::set(&p(prefix, "wdata"), u128::from(data)),
+            Step::set(&p(prefix, "wstrb"), 0xf),
+            Step::set(&p(prefix, "wvalid"), 1),
+            Step::until(&p(prefix, "wready"), 1, TIMEOUT),
+            Step::set(&p(prefix, "wvalid"), 0),
+            Step::set(&p(prefix, "bready"), 1),
+            Step::until(&p(prefix, "bvalid"), 1, TIMEOUT),
+            Step::expect(&p(prefix, "bresp"), resp),
+            Step::set(&p(prefix, "bready"), 0),
+        ]
+    }
+
+    /// A read of byte address `addr`: `RDATA` expected to be `data`, or
+    /// sampled when `None`; `RRESP` expected `resp`.
+    pub fn read(prefix: &str, addr: u32, data: Option<u32>, resp: u128) -> Vec<Step> {
+        vec![
+            Step::set(&p(prefix, "araddr"), u128::from(addr)),
+            Step::set(&p(prefix, "arvalid"), 1),
+            Step::until(&p(prefix, "arready"), 1, TIMEOUT),
+            Step::set(&p(prefix, "arvalid"), 0),
+            Step::set(&p(prefix, "rready"), 1),
+            Step::until(&p(prefix, "rvalid"), 1, TIMEOUT),
+            match data {
+                Some(d) => Step::expect(&p(prefix, "rdata"), u128::from(d)),
+                None => Step::sample(&p(prefix, "rdata")),
+            },
+            Step::expect(&p(prefix, "rresp"), resp),
+            Step::set(&p(prefix, "rready"), 0),
+        ]
+    }
+}
+
 /// A control script: steps run in order (module doc).
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 pub struct ControlScript {

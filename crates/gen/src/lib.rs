@@ -21,6 +21,7 @@ pub mod eventor;
 mod fast;
 pub mod frontend;
 pub mod kzkt;
+pub mod regmap;
 
 use serde_json::{json, Value};
 use slamhdl_config::{ConfigError, CoreConfig, HardwareConfig};

@@ -226,3 +226,69 @@ pub fn two_updates(first: &slamhdl_golden::kzkt::Problem, second: &slamhdl_golde
         Op::Unload,
     ]
 }
+
+/// The array behind its AXI4-Lite slave (`slamhdl_cores::kzkt::axi`) as a
+/// test design.
+pub fn axi_design(p: &KzktParams) -> TestDesign {
+    TestDesign::from_design(slamhdl_cores::kzkt::axi::build(p).unwrap_or_else(|e| panic!("{e}")))
+}
+
+/// Its bench: the AXI4-Lite ports and `irq` on the control script.
+pub fn axi_tb(td: &TestDesign) -> TbSpec {
+    let mut ports = slamhdl_cosim::control::lite::ports("s_axi_control");
+    ports.push("irq".into());
+    let names: Vec<&str> = ports.iter().map(String::as_str).collect();
+    slamhdl_gen::tb_spec(td.design.top()).with_control(&names).expect("the control ports exist")
+}
+
+/// One update of `pr` driven through the registers: the identifier and
+/// the parameters read, the load frame, `start` written, `irq` awaited,
+/// every counter read and checked, the sticky `done` cleared, `unload`
+/// written and `P` expected on `m_axis_p`; a write and a read outside the
+/// map answered `SLVERR`.
+pub fn axi_vectors(p: &KzktParams, pr: &slamhdl_golden::kzkt::Problem, exact_timing: bool) -> StreamVectors {
+    use slamhdl_cores::kzkt::axi::{regmap, ID_VALUE};
+    use slamhdl_cores::kzkt::interface::load_words;
+    use slamhdl_cosim::control::lite::{read, write};
+    use slamhdl_hdl::blocks::axi_lite::{OKAY, SLVERR};
+    let map = regmap(p);
+    let off = |n: &str| map.register(n).unwrap_or_else(|| panic!("no register {n}")).offset;
+    let c = "s_axi_control";
+    let mut model = ArrayModel::new(p);
+    let words = load_words(Some(&pr.p), &pr.k, &pr.z);
+    model.load(&words, true);
+    model.update();
+    let inputs: Vec<Beat> = words.iter().enumerate().map(|(i, w)| Beat::new(u128::from(*w)).with_tlast(i + 1 == words.len())).collect();
+    let mut s = vec![];
+    s.extend(read(c, off("id"), Some(ID_VALUE), OKAY));
+    let cfg = p.n | p.pe_count << 16 | u32::from(p.mode == FpMode::FlushToZero) << 24 | u32::from(p.symmetric) << 25;
+    s.extend(read(c, off("config"), Some(cfg), OKAY));
+    s.extend(read(c, off("load"), Some(1), OKAY));
+    s.extend(write(c, 0x3c, 7, SLVERR));
+    s.extend(read(c, 0x3c, Some(0), SLVERR));
+    s.push(Step::in_beats("s_axis_load", words.len() as u64));
+    s.extend(write(c, off("command"), 1, OKAY));
+    s.push(Step::until("irq", 1, 20 * p.compute_cycles() + 1000));
+    s.extend(read(c, off("compute_cycles"), Some(p.compute_cycles() as u32), OKAY));
+    s.extend(read(c, off("updates_done"), Some(1), OKAY));
+    s.extend(read(c, off("loads_done"), Some(1), OKAY));
+    s.extend(read(c, off("framing_errors"), Some(0), OKAY));
+    if exact_timing {
+        s.extend(read(c, off("last_load_cycles"), Some(words.len() as u32), OKAY));
+    }
+    s.extend(read(c, off("status"), Some(0), OKAY));
+    s.extend(read(c, off("irq_status"), Some(1), OKAY));
+    s.extend(write(c, off("irq_status"), 1, OKAY));
+    s.extend(read(c, off("irq_status"), Some(0), OKAY));
+    s.push(Step::wait(2));
+    s.push(Step::expect("irq", 0));
+    s.extend(write(c, off("command"), 2, OKAY));
+    let n2 = u64::from(p.n) * u64::from(p.n);
+    s.push(Step::out_beats("m_axis_p", n2));
+    if exact_timing {
+        s.extend(read(c, off("last_unload_cycles"), Some(p.unload_cycles() as u32), OKAY));
+    }
+    let out = model.unload();
+    let expected = out.iter().enumerate().map(|(i, w)| Beat::new(u128::from(*w)).with_tlast(i + 1 == out.len())).collect();
+    StreamVectors { inputs: vec![inputs], expected: vec![expected], status: vec![], control: ControlScript { steps: s }, memory: None }
+}

@@ -158,3 +158,19 @@ fn a_wrong_expectation_fails() {
     *step = (step.low_u128() + 1).into();
     assert!(!run(&bad).is_pass(), "a wrong cycle count passed");
 }
+
+#[test]
+fn through_the_axi4_lite_registers() {
+    use slamhdl_verify::kzkt::{axi_design, axi_tb, axi_vectors};
+    for p in [params(9, 2, FpMode::Ieee, false), params(10, 4, FpMode::FlushToZero, true)] {
+        let td = axi_design(&p);
+        let spec = axi_tb(&td);
+        for (seed, idle, stall) in SMALL {
+            let v = axi_vectors(&p, &Problem::ekf(p.n as usize, seed), idle == 0.0 && stall == 0.0);
+            let [sim, ver, ica] = bench_three_engines(&td, &spec, &v, &options(&p, seed, idle, stall));
+            assert!(sim.0.is_pass(), "sim: {}", sim.0);
+            assert!(ver.0.is_pass(), "verilator: {}", ver.0);
+            assert!(ica.0.is_pass(), "icarus: {}", ica.0);
+        }
+    }
+}

@@ -2,8 +2,10 @@
 //! `docs/kzkt.md`): `pe`, one processing element (two multipliers, an adder
 //! and a subtractor, as the paper's PEs); `interface`, the top's parameters,
 //! streams, control ports, `P`'s layout in block RAM and cycle counts;
-//! `top`, the array with its loader, sequencer and unload.
+//! `top`, the array with its loader, sequencer and unload; `axi`, the array
+//! behind an AXI4-Lite slave, with its register map.
 
+pub mod axi;
 pub mod interface;
 pub mod pe;
 pub mod top;
