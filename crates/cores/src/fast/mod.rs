@@ -24,6 +24,7 @@
 //! detector is not flushing. Tile beats are sparse, so back-pressure on the
 //! tile stream rarely stalls the pipeline.
 
+pub mod axi;
 mod contiguity;
 mod score;
 mod thresholder;
