@@ -8,6 +8,7 @@
 //! [`Design`]: slamhdl_hdl::ir::Design
 
 pub mod control;
+pub mod control_axi;
 pub mod corner;
 pub mod eventor;
 pub mod fast;

@@ -187,6 +187,27 @@ pub fn elaborate(cfg: &HardwareConfig) -> Result<Elaborated, GenError> {
     }
 }
 
+/// The core's top behind its AXI4-Lite slave (`s_axi_control_*`, `irq`),
+/// the top that `slamhdl package` hands to Vivado (issue 14).
+pub fn axi_top(e: &Elaborated) -> Result<Design, ElabError> {
+    match &e.core {
+        CoreInfo::Fast(p, _) => slamhdl_cores::fast::axi::build(p),
+        CoreInfo::Eventor(p, ..) => slamhdl_cores::eventor::axi::build(p),
+        CoreInfo::Frontend(p, _) => slamhdl_cores::frontend::axi::build(p),
+        CoreInfo::Kzkt(p, _) => slamhdl_cores::kzkt::axi::build(p),
+    }
+}
+
+/// The register map that [`axi_top`]'s slave serves.
+pub fn axi_regmap(e: &Elaborated) -> slamhdl_hdl::blocks::regmap::RegMap {
+    match &e.core {
+        CoreInfo::Fast(p, _) => slamhdl_cores::fast::axi::regmap(p),
+        CoreInfo::Eventor(p, ..) => slamhdl_cores::control_axi::regmap(&slamhdl_cores::eventor::axi::spec(p)),
+        CoreInfo::Frontend(p, _) => slamhdl_cores::control_axi::regmap(&slamhdl_cores::frontend::axi::spec(p)),
+        CoreInfo::Kzkt(p, _) => slamhdl_cores::kzkt::axi::regmap(p),
+    }
+}
+
 /// `resources.json`: the Yosys counts `res` and, for a core with one, the
 /// `paper_budget` beside them with `within_paper_budget` (each count
 /// against its bound: LUT sites, FF, RAMB36 equivalents, DSP48E1).

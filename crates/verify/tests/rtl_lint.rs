@@ -206,3 +206,20 @@ fn kzkt_arrays_at_edge_parameters() {
         lint_rtl(&top, &dir, &files, &top);
     }
 }
+
+#[test]
+fn axi_wrappers_of_the_shipped_configs() {
+    // the tops `slamhdl package` hands to Vivado: each core behind its
+    // AXI4-Lite slave, and its register map valid
+    for f in ["fast_vga.toml", "fast_davis.toml", "slam_frontend_vga.toml", "ekf_n20.toml", "ekf_n20_sym8.toml", "eventor_davis.toml", "eventor_davis_fast.toml"] {
+        let cfg = config(f);
+        let e = slamhdl_gen::elaborate(&cfg).unwrap_or_else(|err| panic!("{f}: {err}"));
+        assert_eq!(slamhdl_gen::axi_regmap(&e).check(), None, "{f}");
+        let td = slamhdl_verify::dsl::TestDesign::from_design(slamhdl_gen::axi_top(&e).unwrap_or_else(|err| panic!("{f}: {err}")));
+        let top = td.top();
+        assert!(top.ends_with("_axi"), "{top}");
+        let dir = scratch(&format!("lint_{top}"));
+        let files = slamhdl_verify::dsl::write_rtl(&td.design, &dir);
+        lint_rtl(&top, &dir, &files, &top);
+    }
+}

@@ -15,6 +15,7 @@
 //! window and clearing; `vote_unit`: them together) and `top` (the double
 //! buffers, the wiring and the counters).
 
+pub mod axi;
 pub mod cache;
 pub mod cp;
 pub mod divider;

@@ -17,6 +17,7 @@
 //! start-of-frame beat is held at the input until the correlator array has
 //! loaded the frame's configuration (`sof_allowed`).
 
+pub mod axi;
 pub mod brief;
 pub mod correlator;
 pub mod hamming;
