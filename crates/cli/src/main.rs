@@ -135,6 +135,17 @@ enum Command {
         #[command(flatten)]
         schedule: Schedule,
     },
+    /// Everything for a ZedBoard Vivado project from a config (issue 14):
+    /// OUT/<name>/ with the RTL behind an AXI4-Lite slave, the register
+    /// map's C header, a driver example, the IP packaging, block design and
+    /// build scripts, and a FuseSoC core.
+    Package {
+        /// A hardware config (TOML).
+        config: PathBuf,
+        /// Output root: files go to OUT/<config name>/.
+        #[arg(long, default_value = "package")]
+        out: PathBuf,
+    },
     /// Track frame 1's strongest tile corners into frame 2 with the
     /// correlator cores (docs/brief.md): `ref_x,ref_y,x,y,distance`.
     Match {
@@ -354,6 +365,24 @@ fn frontend_image(cfg: &slamhdl_config::HardwareConfig, path: &Path) -> Result<s
     }
     cfg.with_image_size(w as u32, h as u32).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(img)
+}
+
+/// `package`: the config's package (`slamhdl_gen::package`) into
+/// `OUT/<name>/`.
+fn package(config: &Path, out: &Path, force: bool) -> Result<(), String> {
+    let cfg = match load(config)? {
+        Ok(c) => c,
+        Err(kind) => return Err(format!("{}: a `[{kind}]` config describes no hardware", config.display())),
+    };
+    let pk = slamhdl_gen::package::package(&cfg).map_err(|e| e.to_string())?;
+    let mut plan = Outputs::new("package", force);
+    plan.input("CONFIG", config)?;
+    let dir = plan.dir("--out", &out.join(&pk.name), names_of(&pk.files))?;
+    let mut staged = plan.stage();
+    staged.dir(dir, pk.files);
+    staged.commit()?;
+    msg::say(format!("{}: wrote {}/", config.display(), out.join(&pk.name).display()));
+    Ok(())
 }
 
 /// `kzkt`: the config (`--config`, or the built-in `configs/ekf_n20.toml`),
@@ -978,6 +1007,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Match { frame1, frame2, config, window, engine, schedule, out } => {
             track(&frame1, &frame2, config.as_deref(), window, engine, schedule, &out, force)
         }
+        Command::Package { config, out } => package(&config, &out, force),
         Command::Kzkt { config, engine, seed, input, out, schedule } => {
             kzkt(config.as_deref(), engine, seed, input.as_deref(), &out, schedule, force)
         }

@@ -78,6 +78,7 @@ use serde::{Deserialize, Serialize};
 
 mod cells;
 mod depth;
+pub mod package;
 mod scripts;
 mod yosys;
 

@@ -21,6 +21,7 @@ pub mod eventor;
 mod fast;
 pub mod frontend;
 pub mod kzkt;
+pub mod package;
 pub mod regmap;
 
 use serde_json::{json, Value};
