@@ -78,6 +78,20 @@ fn every_shipped_config_packages_and_its_files_check() {
         for port in ["s_axi_control_awaddr", "s_axi_control_rdata", "irq", "aclk", "aresetn"] {
             assert!(top.contains(port), "{name}: the top has {port}");
         }
+        // Vivado's interface attributes, FREQ_HZ the config's clock
+        let mhz = std::fs::read_to_string(&cfg).unwrap().lines().find_map(|l| l.trim().strip_prefix("clock_mhz = ").map(|v| v.split('#').next().unwrap().trim().parse::<f64>().unwrap())).unwrap_or(100.0);
+        let hz = format!("FREQ_HZ {}", (mhz * 1e6).round() as u64);
+        assert!(top.contains("(* X_INTERFACE_INFO = \"xilinx.com:signal:interrupt:1.0 irq INTERRUPT\" *)"), "{name}");
+        assert!(top.contains("(* X_INTERFACE_PARAMETER = \"SENSITIVITY LEVEL_HIGH\" *)"), "{name}");
+        assert!(top.contains(&format!("ASSOCIATED_RESET aresetn, {hz}")), "{name}: {hz}");
+        assert!(top.contains("(* X_INTERFACE_INFO = \"xilinx.com:interface:aximm:1.0 s_axi_control AWADDR\" *)"), "{name}");
+        // the packaged RTL, attributes and all, passes Verilator's lint and Icarus
+        let rtl: Vec<String> = names.iter().filter(|n| n.starts_with("rtl/")).map(|n| n.to_string()).collect();
+        let top_name = names.iter().find(|n| n.ends_with("_axi.v")).unwrap().trim_start_matches("rtl/").trim_end_matches(".v").to_string();
+        let o = Command::new("verilator").args(["--lint-only", "-Wall", "-Wno-DECLFILENAME", "-Wno-UNUSEDSIGNAL", "--top-module", &top_name]).args(&rtl).current_dir(&p).output().unwrap();
+        assert!(o.status.success(), "{name}: verilator --lint-only: {}", String::from_utf8_lossy(&o.stderr));
+        let o = Command::new("iverilog").args(["-g2005", "-o", "/dev/null", "-s", &top_name]).args(&rtl).current_dir(&p).output().unwrap();
+        assert!(o.status.success(), "{name}: iverilog: {}", String::from_utf8_lossy(&o.stderr));
         for script in ["ip/package_ip.tcl", "bd/zedboard.tcl", "build.tcl"] {
             let o = tclsh(&p, &stub, script);
             assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("checked"), "{name} {script}: {}", String::from_utf8_lossy(&o.stderr));

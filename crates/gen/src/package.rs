@@ -82,11 +82,58 @@ pub fn driver_example(map: &RegMap, header: &str, id: u32, extra: &str) -> Strin
     s
 }
 
+/// Vivado's interface attributes on the top's ports (`X_INTERFACE_INFO`
+/// for every port of an interface, `X_INTERFACE_PARAMETER` on its first):
+/// `aclk` a clock with `ASSOCIATED_BUSIF` (every interface), `ASSOCIATED_RESET`
+/// and `FREQ_HZ` the config's clock; `aresetn` an active-low reset; `irq` a
+/// level-high interrupt; `s_axi_control_*` AXI4-Lite; `s_axis_*` /
+/// `m_axis_*` AXI4-Stream; `m_axi_*` AXI4.
+pub fn vivado_attributes(top: &mut slamhdl_hdl::ir::Module, clock_mhz: f64) {
+    let hz = (clock_mhz * 1e6).round() as u64;
+    let mut ifs: Vec<(String, &'static str, String)> = vec![("s_axi_control".into(), "aximm", format!("PROTOCOL AXI4LITE, DATA_WIDTH 32, FREQ_HZ {hz}"))];
+    for st in &top.streams {
+        ifs.push((st.prefix.clone(), "axis", format!("FREQ_HZ {hz}")));
+    }
+    for a in &top.axi_masters {
+        ifs.push((a.prefix.clone(), "aximm", format!("PROTOCOL AXI4, DATA_WIDTH {}, ADDR_WIDTH {}, FREQ_HZ {hz}", a.data_width, a.addr_width)));
+    }
+    let clock = top.domains.first().map_or("aclk".to_string(), |d| d.clock.clone());
+    let reset = top.domains.first().map_or("aresetn".to_string(), |d| d.reset_n.clone());
+    let mut attrs: Vec<(String, String, String)> = vec![
+        (clock.clone(), "X_INTERFACE_INFO".into(), format!("xilinx.com:signal:clock:1.0 {clock} CLK")),
+        (
+            clock,
+            "X_INTERFACE_PARAMETER".into(),
+            format!("ASSOCIATED_BUSIF {}, ASSOCIATED_RESET {reset}, FREQ_HZ {hz}", ifs.iter().map(|i| i.0.as_str()).collect::<Vec<_>>().join(":")),
+        ),
+        (reset.clone(), "X_INTERFACE_INFO".into(), format!("xilinx.com:signal:reset:1.0 {reset} RST")),
+        (reset, "X_INTERFACE_PARAMETER".into(), "POLARITY ACTIVE_LOW".into()),
+        ("irq".into(), "X_INTERFACE_INFO".into(), "xilinx.com:signal:interrupt:1.0 irq INTERRUPT".into()),
+        ("irq".into(), "X_INTERFACE_PARAMETER".into(), "SENSITIVITY LEVEL_HIGH".into()),
+    ];
+    for (prefix, kind, param) in &ifs {
+        let mut first = true;
+        for &pid in &top.ports {
+            let name = &top.signal(pid).name;
+            let Some(logical) = name.strip_prefix(&format!("{prefix}_")) else { continue };
+            attrs.push((name.clone(), "X_INTERFACE_INFO".into(), format!("xilinx.com:interface:{kind}:1.0 {prefix} {}", logical.to_uppercase())));
+            if first {
+                attrs.push((name.clone(), "X_INTERFACE_PARAMETER".into(), param.clone()));
+                first = false;
+            }
+        }
+    }
+    top.port_attrs.extend(attrs);
+}
+
 /// The package of `cfg`.
 pub fn package(cfg: &HardwareConfig) -> Result<Package, GenError> {
     let e = crate::elaborate(cfg)?;
     let err = |source| GenError::Elab { path: cfg.path.display().to_string(), name: cfg.name.clone(), source };
-    let design = crate::axi_top(&e).map_err(err)?;
+    let mut design = crate::axi_top(&e).map_err(err)?;
+    if let Some(top) = design.modules.last_mut() {
+        vivado_attributes(top, cfg.clock_mhz);
+    }
     let map = crate::axi_regmap(&e);
     let top = design.top();
     let opts = EmitOptions { generator: GENERATOR.into(), config_name: cfg.name.clone(), config_hash: cfg.source_hash.clone() };

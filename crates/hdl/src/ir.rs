@@ -480,6 +480,11 @@ pub struct Module {
     pub streams: Vec<StreamInfo>,
     /// AXI4 master bundles, in declaration order.
     pub axi_masters: Vec<AxiInfo>,
+    /// Attributes of ports (and of the clock and reset ports), emitted as
+    /// `(* NAME = "VALUE" *)` before the port: `(port, name, value)`, in
+    /// the order given (Vivado's `X_INTERFACE_INFO` and
+    /// `X_INTERFACE_PARAMETER`).
+    pub port_attrs: Vec<(String, String, String)>,
     /// Latency in cycles of the module's main path, when it has one.
     pub latency: Option<u32>,
     /// Which domains are used by a register, memory or instance.

@@ -229,6 +229,7 @@ pub struct ModuleBuilder {
     pub(crate) instances: Vec<InstDecl>,
     pub(crate) streams: Vec<StreamInfo>,
     pub(crate) axi_masters: Vec<ir::AxiInfo>,
+    port_attrs: Vec<(String, String, String)>,
     pub(crate) latency: Option<u32>,
     pub(crate) submodules: Vec<ir::Module>,
     pub(crate) warnings: Vec<Diagnostic>,
@@ -274,6 +275,7 @@ impl ModuleBuilder {
             instances: vec![],
             streams: vec![],
             axi_masters: vec![],
+            port_attrs: vec![],
             latency: None,
             submodules: vec![],
             warnings: vec![],
@@ -938,6 +940,19 @@ impl ModuleBuilder {
         self.axi_masters.push(info);
     }
 
+    /// An attribute `(* name = "value" *)` on port `port` (or the clock or
+    /// reset port) in the Verilog (Vivado's interface attributes); `value`
+    /// must not hold a double quote, and the port must exist by
+    /// [`finish`](Self::finish).
+    #[track_caller]
+    pub fn port_attribute(&mut self, port: &str, name: &str, value: &str) {
+        if value.contains('"') || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            self.error(format!("attribute `{name}` of port `{port}`: a name of letters, digits and `_`, a value without `\"`"));
+            return;
+        }
+        self.port_attrs.push((port.into(), name.into(), value.into()));
+    }
+
     /// States what the stream with port prefix `prefix` (e.g.
     /// `m_axis_tiles`) carries and what its flags mean. An unknown prefix,
     /// or a meaning for a flag the stream does not have, is an error at the
@@ -983,6 +998,7 @@ impl ModuleBuilder {
             ports: self.ports,
             streams: self.streams,
             axi_masters: self.axi_masters,
+            port_attrs: self.port_attrs,
             latency: self.latency,
             ..Default::default()
         };

@@ -283,16 +283,19 @@ pub fn emit_module(m: &Module, design: &Design, opts: &EmitOptions) -> String {
 
     // ---- ports
     let mut port_lines: Vec<String> = vec![];
+    let attrs = |name: &str| -> String {
+        m.port_attrs.iter().filter(|(p, _, _)| p == name).map(|(_, k, v)| format!("    (* {k} = \"{v}\" *)\n")).collect()
+    };
     for (d, used) in m.domains.iter().zip(m.used_domains.iter().chain(std::iter::repeat(&false))) {
         if *used {
-            port_lines.push(format!("    input  wire {}", d.clock));
-            port_lines.push(format!("    input  wire {}", d.reset_n));
+            port_lines.push(format!("{}    input  wire {}", attrs(&d.clock), d.clock));
+            port_lines.push(format!("{}    input  wire {}", attrs(&d.reset_n), d.reset_n));
         }
     }
     for &p in &m.ports {
         let s = m.signal(p);
         let dir = if s.kind == SignalKind::Input { "input " } else { "output" };
-        port_lines.push(format!("    {dir} wire {}{}", decl_ty(s.ty.width, s.ty.signed), s.name));
+        port_lines.push(format!("{}    {dir} wire {}{}", attrs(&s.name), decl_ty(s.ty.width, s.ty.signed), s.name));
     }
     let _ = writeln!(out, "module {} (", m.name);
     let _ = writeln!(out, "{}", port_lines.join(",\n"));
