@@ -39,10 +39,6 @@ pub fn elaborate(name: &str, c: &FastCore) -> Result<(Design, FastParams, FastIn
 pub fn report(p: &FastParams, info: &FastInfo, r: &mut Value) {
     let (w, h) = (p.width as u64, p.height as u64);
     r["core"] = json!("fast");
-    // the AXI4-Lite wrapper's registers (slamhdl_cores::fast::axi)
-    r["register_map"] = crate::regmap::json(&slamhdl_cores::fast::axi::regmap(p));
-    r["register_map"]["top"] = json!(format!("{}_fast_axi", p.prefix));
-    r["register_map"]["irq"] = json!("level: irq_status.done set");
     r["parameters"] = json!({
         "width": p.width, "height": p.height, "arc_length": p.arc_length, "threshold_default": p.threshold,
         "threshold_port": "threshold[7:0], sampled on each frame's first beat; 0 selects threshold_default",

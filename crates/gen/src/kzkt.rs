@@ -146,9 +146,6 @@ pub fn report(p: &KzktParams, clock_mhz: f64, r: &mut Value) {
         "within": cycles <= PAPER_CYCLES,
     });
     r["paper_budget"] = PAPER_BUDGET.to_json();
-    r["register_map"] = crate::regmap::json(&regmap(p));
-    r["register_map"]["top"] = json!(format!("{}_axi", p.top_name()));
-    r["register_map"]["irq"] = json!("level: irq_status.done set");
 }
 
 /// The register map of the array behind its AXI4-Lite slave

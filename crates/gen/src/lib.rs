@@ -359,6 +359,12 @@ fn report(cfg: &HardwareConfig, e: &Elaborated, files: &[String]) -> Value {
         "resources": "run `slamhdl report CONFIG` for resources.json (Yosys synth_xilinx -family xc7)",
     });
     e.core.report(&mut r);
+    // the core behind its AXI4-Lite slave (`slamhdl package`'s top)
+    if let Ok(axi) = axi_top(e) {
+        r["axi_lite_registers"] = regmap::json(&axi_regmap(e));
+        r["axi_lite_registers"]["top"] = json!(axi.top().name);
+        r["axi_lite_registers"]["irq"] = json!("level high while any bit of irq_status is set");
+    }
     r
 }
 
