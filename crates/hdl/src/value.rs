@@ -362,6 +362,13 @@ impl Val {
         let loc = SrcLoc::caller();
         Val::prim(Prim::Reduce(ReduceOp::And), vec![self.clone()], Ty::bit(), loc)
     }
+    /// `self + 1` in `self`'s width, wrapping at `2^width` (a counter's
+    /// next value; an unsigned value): the widening sum narrowed by `bits`.
+    #[track_caller]
+    pub fn wrapping_inc(&self) -> Val {
+        (self + &Val::uint(1, 1)).bits(0, self.width())
+    }
+
     /// Whether any bit is 1.
     #[track_caller]
     pub fn any(&self) -> Val {

@@ -48,7 +48,6 @@ use slamhdl_hdl::{mux, ModuleBuilder, Ty, Val};
 
 use super::cp::bit_count;
 use super::interface::{BlockLayout, EventorParams};
-use super::loader::inc;
 
 /// Entries of the eviction queue.
 pub const EVICT_DEPTH: u32 = 16;
@@ -128,7 +127,7 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, updates: Stream, hold: &V
         m.set(&fidx, &Val::uint(ib, 0));
     })
     .elsewhen(&flush_op, |m| {
-        m.set(&fidx, &inc(&fidx.q()));
+        m.set(&fidx, &fidx.q().wrapping_inc());
         m.when(&fidx_last, |m| m.set(&flushing, &Val::uint(1, 0)));
     });
     // the end of a flush: nothing valid left (updates wait while flushing,
@@ -169,7 +168,7 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, updates: Stream, hold: &V
     // the write port: the reset scan, or stage 1
     let iidx_last = iidx.q().equals(&Val::uint(ib, u128::from(l - 1)));
     m.when(&init.q(), |m| {
-        m.set(&iidx, &inc(&iidx.q()));
+        m.set(&iidx, &iidx.q().wrapping_inc());
         m.when(&iidx_last, |m| m.set(&init, &Val::uint(1, 0)));
     });
     let we = &init.q() | &s1_any;

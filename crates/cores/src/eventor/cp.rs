@@ -35,7 +35,6 @@ use slamhdl_hdl::blocks::stream::Stream;
 use slamhdl_hdl::ir::Design;
 use slamhdl_hdl::{ModuleBuilder, Ty, Val};
 
-use super::loader::inc;
 use super::pe_z0::{self, COEF_TY, H_PORTS};
 
 /// The CP's outputs.
@@ -101,7 +100,7 @@ pub fn build(m: &mut ModuleBuilder, pe_z0: &Design, buf_h: &PingPong, buf_e: &Pi
     m.assign(&buf_e.read_enable, &in_run);
     m.assign(&buf_e.read_addr, &addr.q());
     m.assign(&buf_e.release, &last_issue);
-    m.when(&take, |m| m.set(&addr, &Val::uint(aw, 0))).elsewhen(&in_run, |m| m.set(&addr, &inc(&addr.q())));
+    m.when(&take, |m| m.set(&addr, &Val::uint(aw, 0))).elsewhen(&in_run, |m| m.set(&addr, &addr.q().wrapping_inc()));
 
     let x = buf_e.read_data[0].1.clone();
     let y = buf_e.read_data[1].1.clone();
@@ -135,7 +134,7 @@ pub fn build(m: &mut ModuleBuilder, pe_z0: &Design, buf_h: &PingPong, buf_e: &Pi
     .otherwise(|m| {
         m.set(&npw, &npw_now);
         m.set(&oor, &oor_now);
-        m.when(&!&in_idle, |m| m.set(&cyc, &inc(&cyc.q())));
+        m.when(&!&in_idle, |m| m.set(&cyc, &cyc.q().wrapping_inc()));
     });
 
     let no_point = &end_out & &!&keep;

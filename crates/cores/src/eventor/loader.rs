@@ -55,12 +55,6 @@ pub struct Loaded {
     pub idle: Val,
 }
 
-/// `v + 1` in `v`'s width (wrapping).
-pub(crate) fn inc(v: &Val) -> Val {
-    let w = v.width();
-    (v + &Val::uint(1, 1)).bits(0, w)
-}
-
 /// The raw 32 bits of a word read as `sQ11.21`.
 fn coef(word: &Val) -> Val {
     let v = word.as_signed().with_frac(COEF_TY.frac);
@@ -140,20 +134,20 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, input: Stream, running: &
     let idx0 = Val::uint(iw, 0);
     m.when(&vb_fire, |m| {
         m.when(&in_h, |m| {
-            m.set(&idx, &mux(&h_last_word, &idx0, &inc(&idx.q())));
+            m.set(&idx, &mux(&h_last_word, &idx0, &idx.q().wrapping_inc()));
             m.when(&!&h_last_word, |m| m.set(&hbuf, &concat(&[vb_word.clone(), hbuf.q().bits(32, 32 * (H_WORDS - 2))])));
         })
         .elsewhen(&in_mask, |m| {
-            m.set(&idx, &mux(&mask_last, &idx0, &inc(&idx.q())));
+            m.set(&idx, &mux(&mask_last, &idx0, &idx.q().wrapping_inc()));
             let shifted = if s_words == 1 { vb_word.clone() } else { concat(&[vb_word.clone(), mask.q().bits(32, mask_w - 32)]) };
             m.set(&mask, &shifted);
         })
         .elsewhen(&in_phi, |m| {
-            m.set(&sub, &mux(&by_beat, &Val::uint(2, 0), &inc(&sub.q())));
+            m.set(&sub, &mux(&by_beat, &Val::uint(2, 0), &sub.q().wrapping_inc()));
             m.when(&sub.q().equals(&Val::uint(2, 0)), |m| m.set(&pa, &vb_word));
             m.when(&sub.q().equals(&Val::uint(2, 1)), |m| m.set(&pbx, &vb_word));
             m.when(&by_beat, |m| {
-                m.set(&idx, &mux(&last_plane, &idx0, &inc(&idx.q())));
+                m.set(&idx, &mux(&last_plane, &idx0, &idx.q().wrapping_inc()));
                 m.set(&mask, &mask.q().bits(1, mask_w - 1));
             });
         });

@@ -50,7 +50,6 @@ use slamhdl_hdl::{mux, ModuleBuilder, Ty, Val};
 
 use super::cp::{bit_count, delay};
 use super::interface::EventorParams;
-use super::loader::inc;
 use super::pe_z0::COEF_TY;
 use super::pe_zi::{self, bits_for};
 
@@ -97,7 +96,7 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, pe_array: &Design, buf_i:
     m.assign(&buf_p.read_enable, &in_pload);
     m.assign(&buf_p.read_addr, &plane);
     m.when(&take, |m| m.set(&j, &Val::uint(jw, 0)))
-        .elsewhen(&in_pload, |m| m.set(&j, &mux(&j_last, &Val::uint(jw, 0), &inc(&j.q()))));
+        .elsewhen(&in_pload, |m| m.set(&j, &mux(&j_last, &Val::uint(jw, 0), &j.q().wrapping_inc())));
     // the K phi registers: a shift chain, the newest plane enters at K - 1
     let mut phi: Vec<[Val; 4]> = vec![];
     let mut regs = vec![];
@@ -133,7 +132,7 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, pe_array: &Design, buf_i:
     let last_group = m.name("pp_last_group", &next_base.ge(&Val::uint(bw, u128::from(dim_z))));
     m.assign(&buf_i.read_enable, &issue_read);
     m.assign(&buf_i.read_addr, &addr.q());
-    m.when(&sweep_end, |m| m.set(&addr, &Val::uint(aw, 0))).elsewhen(&issue_read, |m| m.set(&addr, &inc(&addr.q())));
+    m.when(&sweep_end, |m| m.set(&addr, &Val::uint(aw, 0))).elsewhen(&issue_read, |m| m.set(&addr, &addr.q().wrapping_inc()));
     m.when(&take, |m| m.set(&base, &Val::uint(bw, 0)))
         .elsewhen(&(&sweep_end & &!&last_group), |m| m.set(&base, &next_base.bits(0, bw)));
     m.when(&(&in_pload & &j_last), |m| m.set(&z, &base.q().bits(0, zb)));
@@ -143,7 +142,7 @@ pub fn build(m: &mut ModuleBuilder, p: &EventorParams, pe_array: &Design, buf_i:
     m.assign(&buf_i.release, &issue_tok);
     m.assign(&buf_p.release, &issue_tok);
     let cyc = m.reg("pp_cycles", Ty::u(32), Some(0));
-    m.when(&take, |m| m.set(&cyc, &Val::uint(32, 0))).elsewhen(&!&in_idle, |m| m.set(&cyc, &inc(&cyc.q())));
+    m.when(&take, |m| m.set(&cyc, &Val::uint(32, 0))).elsewhen(&!&in_idle, |m| m.set(&cyc, &cyc.q().wrapping_inc()));
     let pp_cycles = (&cyc.q() + &Val::uint(2, 2)).bits(0, 32);
     let f = |n: &str| info.field(n).unwrap_or_else(|| panic!("the info stream has field `{n}`")).clone();
     let tok_info = concat(&[f("framing_error"), pp_cycles, f("cycles"), f("out_of_range"), f("nonpositive_w")]);

@@ -83,7 +83,6 @@ use slamhdl_hdl::value::concat;
 use slamhdl_hdl::{mux, ModuleBuilder, Overflow, Round, Ty, Val};
 
 use super::interface::{map_bytes_per_port, map_words, BlockLayout, ClearMode, EventorParams};
-use super::loader::inc;
 
 /// Read-modify-writes in flight per port (the hazard window's entries).
 pub const WINDOW: u32 = 16;
@@ -219,7 +218,7 @@ fn map_stage(
     let rd_en = &(&load | &wb_go) | &wb_rd;
     let rd_addr = mux(&load, &widx_of(&blk_e), &mux(bulk.active, &wb_ridx.q(), &Val::uint(aw, 0)));
     let ram = m.mem_read(&mem, &n("map_rd"), &rd_en, &rd_addr);
-    m.when(&wb_go, |m| m.set(&wb_ridx, &fit(&Val::uint(1, 1), aw))).elsewhen(&wb_rd, |m| m.set(&wb_ridx, &inc(&wb_ridx.q())));
+    m.when(&wb_go, |m| m.set(&wb_ridx, &fit(&Val::uint(1, 1), aw))).elsewhen(&wb_rd, |m| m.set(&wb_ridx, &wb_ridx.q().wrapping_inc()));
     m.when(&load, |m| {
         m.set(&s1blk, &blk_e);
         m.set(&s1cnt, &cnt_e);
@@ -255,7 +254,7 @@ fn map_stage(
         m.set(&sidx, &Val::uint(aw, 0));
     })
     .elsewhen(&scanning, |m| {
-        m.set(&sidx, &inc(&sidx.q()));
+        m.set(&sidx, &sidx.q().wrapping_inc());
         m.when(&sidx_last, |m| {
             m.set(&mclr, &Val::uint(1, 0));
             m.set(&minit, &Val::uint(1, 0));
@@ -370,8 +369,8 @@ pub fn build(
         })
         .elsewhen(&(&pop & &at_head), |m| m.set(&wv[i as usize], &Val::uint(1, 0)));
     }
-    m.when(&issued, |m| m.set(&tail, &inc(&tail.q())));
-    m.when(&pop, |m| m.set(&head, &inc(&head.q())));
+    m.when(&issued, |m| m.set(&tail, &tail.q().wrapping_inc()));
+    m.when(&pop, |m| m.set(&head, &head.q().wrapping_inc()));
     let cnext = (&(&count.q() + &mux(&issued, &Val::uint(1, 1), &Val::uint(1, 0))) - &mux(&pop, &Val::uint(1, 1), &Val::uint(1, 0))).bits(0, cw);
     m.set_next(&count, &cnext);
 
@@ -440,7 +439,7 @@ pub fn build(
         }
     };
     let rd_err = &rd_fire & &!&rd_resp.is_zero();
-    m.when(&beat_fire, |m| m.set(&beat, &mux(&beat_last, &Val::uint(2, 0), &inc(&beat.q()))));
+    m.when(&beat_fire, |m| m.set(&beat, &mux(&beat_last, &Val::uint(2, 0), &beat.q().wrapping_inc())));
     pend.out.set_ready(m, &(&beat_fire & &beat_last));
     let mut wo = fork(m, &n("wfork"), wbeat, 2).into_iter();
     let (to_w, to_aw) = (wo.next().expect("two outputs"), wo.next().expect("two outputs"));

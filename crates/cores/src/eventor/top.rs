@@ -41,7 +41,6 @@ use slamhdl_hdl::value::concat;
 use slamhdl_hdl::{mux, ElabError, ModuleBuilder, Ty, Val};
 
 use super::interface::{ClearMode, EventorParams, CONTROL_OUTPUTS, PACKET_BEAT_BITS, VOTES_CONTROL_OUTPUTS, VOTE_LANE_BITS};
-use super::loader::inc;
 use super::pe_array::{self, PeArrayParams};
 use super::{cp, loader, merge, pe_z0, pe_zi, pp, vote_unit};
 
@@ -152,15 +151,15 @@ fn counters(m: &mut ModuleBuilder, start: &Val, done: &Val, info: &dyn Fn(&str) 
     })
     .otherwise(|m| {
         m.set(&votes_t, &(&votes_t.q() + votes_now).bits(0, 48));
-        m.when(&!pause, |m| m.set(&pkt_cyc, &inc(&pkt_cyc.q())));
+        m.when(&!pause, |m| m.set(&pkt_cyc, &pkt_cyc.q().wrapping_inc()));
         m.when(done, |m| {
-            m.set(&packets_done, &inc(&packets_done.q()));
+            m.set(&packets_done, &packets_done.q().wrapping_inc());
             m.set(&npw_t, &(&npw_t.q() + &npw).bits(0, 32));
             m.set(&oor_t, &(&oor_t.q() + &oor).bits(0, 32));
             m.set(&frame_err, &(&frame_err.q() + &fe).bits(0, 32));
             m.set(&last_cp, &cpc);
             m.set(&last_pp, &ppc);
-            m.set(&last_pkt, &inc(&pkt_cyc.q()));
+            m.set(&last_pkt, &pkt_cyc.q().wrapping_inc());
             m.set(&pkt_cyc, &zero(32));
         });
     });
@@ -321,9 +320,9 @@ pub fn build(p: &EventorParams) -> Result<Design, ElabError> {
         m.set(&updates, &(&updates.q() + &upd_inc).bits(0, 48));
         m.set(&rmws, &(&rmws.q() + &vu.rmw_issued).bits(0, 48));
         m.set(&errors, &(&errors.q() + &vu.errors).bits(0, 32));
-        m.when(&(&front_idle & &(&unit_busy & &!&vu.clearing)), |m| m.set(&flush_cyc, &inc(&flush_cyc.q())));
+        m.when(&(&front_idle & &(&unit_busy & &!&vu.clearing)), |m| m.set(&flush_cyc, &flush_cyc.q().wrapping_inc()));
     });
-    m.when(&clear, |m| m.set(&clear_cyc, &Val::uint(32, 1))).elsewhen(&vu.clearing, |m| m.set(&clear_cyc, &inc(&clear_cyc.q())));
+    m.when(&clear, |m| m.set(&clear_cyc, &Val::uint(32, 1))).elsewhen(&vu.clearing, |m| m.set(&clear_cyc, &clear_cyc.q().wrapping_inc()));
 
     let busy = &f.busy | &unit_busy;
     let mut outputs: Vec<(&str, Val)> = vec![("busy", busy), ("done", done)];

@@ -139,12 +139,11 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
     let eol = &pixel & &pl;
     let frame_in_end = &eol & &lines.q().equals(&Val::uint(13, u128::from(p.height - 1)));
     let start = s.field("command.start");
-    let inc = |v: &Val, w: u32| (v + &Val::uint(1, 1)).bits(0, w);
     m.when(&frame_in_end, |m| {
         m.set(&armed, &Val::uint(1, 0));
         m.set(&lines, &Val::uint(13, 0));
     })
-    .elsewhen(&eol, |m| m.set(&lines, &inc(&lines.q(), 13)));
+    .elsewhen(&eol, |m| m.set(&lines, &lines.q().wrapping_inc()));
     m.when(&start, |m| m.set(&armed, &Val::uint(1, 1)));
 
     // the frame's output beats, its clocks and found tiles
@@ -152,7 +151,7 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
     let bw = (32 - beats.leading_zeros()).max(1);
     let count = m.reg("out_beats", Ty::u(bw), Some(0));
     let last = &fire & &count.q().equals(&Val::uint(bw, u128::from(beats - 1)));
-    m.when(&last, |m| m.set(&count, &Val::uint(bw, 0))).elsewhen(&fire, |m| m.set(&count, &inc(&count.q(), bw)));
+    m.when(&last, |m| m.set(&count, &Val::uint(bw, 0))).elsewhen(&fire, |m| m.set(&count, &count.q().wrapping_inc()));
     let running = m.reg("running", Ty::bit(), Some(0));
     let cycles = m.reg("cycles", Ty::u(32), Some(0));
     let first_pixel = &pixel & &!&running.q();
@@ -160,7 +159,7 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
         m.set(&running, &Val::uint(1, 1));
         m.set(&cycles, &Val::uint(32, 1));
     })
-    .elsewhen(&running.q(), |m| m.set(&cycles, &inc(&cycles.q(), 32)));
+    .elsewhen(&running.q(), |m| m.set(&cycles, &cycles.q().wrapping_inc()));
     m.when(&last, |m| m.set(&running, &Val::uint(1, 0)));
     let found_bit = match &geo {
         Some(g) => {
@@ -171,13 +170,13 @@ pub fn build(p: &FastParams) -> Result<Design, ElabError> {
         None => od.bit(0),
     };
     let found = m.reg("found", Ty::u(32), Some(0));
-    let found_now = mux(&(&fire & &found_bit), &inc(&found.q(), 32), &found.q());
+    let found_now = mux(&(&fire & &found_bit), &found.q().wrapping_inc(), &found.q());
     let frames = m.reg("frames", Ty::u(32), Some(0));
     let last_cycles = m.reg("last_cycles", Ty::u(32), Some(0));
     let last_found = m.reg("last_found", Ty::u(32), Some(0));
     m.when(&last, |m| {
-        m.set(&frames, &inc(&frames.q(), 32));
-        m.set(&last_cycles, &inc(&cycles.q(), 32));
+        m.set(&frames, &frames.q().wrapping_inc());
+        m.set(&last_cycles, &cycles.q().wrapping_inc());
         m.set(&last_found, &found_now);
         m.set(&found, &Val::uint(32, 0));
     })

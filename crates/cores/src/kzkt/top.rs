@@ -38,17 +38,12 @@ use slamhdl_hdl::module::addr_bits;
 use slamhdl_hdl::value::concat;
 use slamhdl_hdl::{mux, ElabError, ModuleBuilder, Ty, Val};
 
-use super::interface::{KzktParams, CONTROL_INPUTS, CONTROL_OUTPUTS, OUT_FIFO_DEPTH, WRITE_BACK};
+use super::interface::{KzktParams, CONTROL_OUTPUTS, OUT_FIFO_DEPTH, WRITE_BACK};
 use super::pe;
 
 /// Bits of a value `0 ..= max`.
 fn bits_for(max: u32) -> u32 {
     (32 - max.leading_zeros()).max(1)
-}
-
-/// `v + 1` in `v`'s width (wrapping).
-fn inc(v: &Val) -> Val {
-    (v + &Val::uint(1, 1)).bits(0, v.width())
 }
 
 /// A position `x` in `0 .. n` with `x mod pe_count`, `floor(x /
@@ -83,13 +78,13 @@ fn walk(m: &mut ModuleBuilder, name: &str, p: &KzktParams, step: &Val, clear: Op
             }
         })
         .otherwise(|m| {
-            m.set(&x, &inc(&x.q()));
+            m.set(&x, &x.q().wrapping_inc());
             m.set(&base, &(&base.q() + &Val::uint(bits_for(c), u128::from(c))).bits(0, aw));
             m.when(&k_last, |m| {
                 m.set(&k, &zero(k.q().width()));
-                m.set(&s, &inc(&s.q()));
+                m.set(&s, &s.q().wrapping_inc());
             })
-            .otherwise(|m| m.set(&k, &inc(&k.q())));
+            .otherwise(|m| m.set(&k, &k.q().wrapping_inc()));
         });
     };
     match clear {
@@ -214,7 +209,7 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
             m.when(&(&kc.q() & &row.last), |m| m.set(&seg, &Val::uint(2, 2)));
         });
         m.when(&z_beat, |m| {
-            m.set(&zc, &inc(&zc.q()));
+            m.set(&zc, &zc.q().wrapping_inc());
             m.when(&z_last, |m| m.set(&seg, &Val::uint(2, 3)));
         });
     });
@@ -239,6 +234,7 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
     m.assign(&row_step, &(&(&p_beat & &col.last) | &(&(&k_beat & &kc.q()) | &(&u_issue & &col.last))));
     // symmetric: (a, b) with b < a is read from (b, a)
     let mirrored = if p.symmetric { col.x.lt(&row.x) } else { zero1.clone() };
+    // P_ab's word: the load's and the unload's
     let straight_addr = (&row.base + &col.s).bits(0, aw);
     let mirror_addr = (&col.base + &row.s).bits(0, aw);
     let u_addr = mux(&mirrored, &mirror_addr, &straight_addr);
@@ -254,10 +250,10 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
     let i_step = &in_update & &row_end;
     let rowi = walk(&mut m, "upd_row", p, &i_step, None);
     // the next row's first slot: its diagonal's in symmetric mode
-    let next_s = mux(&rowi.k.equals(&Val::uint(kw, u128::from(pes - 1))), &inc(&rowi.s), &rowi.s);
+    let next_s = mux(&rowi.k.equals(&Val::uint(kw, u128::from(pes - 1))), &rowi.s.wrapping_inc(), &rowi.s);
     let next_first = if p.symmetric { mux(&rowi.last, &Val::uint(sw, 0), &next_s) } else { Val::uint(sw, 0) };
     m.when(&in_update, |m| {
-        m.when(&row_end, |m| m.set(&r2, &next_first)).otherwise(|m| m.set(&r2, &inc(&r2.q())));
+        m.when(&row_end, |m| m.set(&r2, &next_first)).otherwise(|m| m.set(&r2, &r2.q().wrapping_inc()));
     });
     let update_last = &i_step & &rowi.last;
 
@@ -275,13 +271,13 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
     let mut tags = Pipe::new("iss", &one);
     let k_raddr = mux(&in_update, &r2.q(), &r1);
     let k_ren = &in_kz | &in_update;
-    let p_raddr = mux(&in_unload, &u_addr, &(&rowi.base + &r2.q()).bits(0, aw));
+    let upd_addr = (&rowi.base + &r2.q()).bits(0, aw);
+    let p_raddr = mux(&in_unload, &u_addr, &upd_addr);
     let p_ren = &in_update | &u_issue;
     let r1_last = r1.equals(&Val::uint(r1.width(), u128::from(c - 1)));
-    let r2_last = row_end.clone();
     let at_diag = r2.q().equals(&rowi.s);
     let st = |v: &Val| tags.at(v, 0);
-    let (s_ph2, s_c, s_sel, s_paddr, s_r1) = (st(&in_update), st(&c1), st(&rowi.k), st(&(&rowi.base + &r2.q()).bits(0, aw)), st(&r1));
+    let (s_ph2, s_c, s_sel, s_paddr, s_r1) = (st(&in_update), st(&c1), st(&rowi.k), st(&upd_addr), st(&r1));
     let ph2_1 = tags.delay_to(&mut m, "phase", &s_ph2, 1).v;
     let c_1 = tags.delay_to(&mut m, "c", &s_c, 1).v;
     let sel_1 = tags.delay_to(&mut m, "kz_sel", &s_sel, 1).v;
@@ -312,7 +308,7 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
         p_data.push(pd.clone());
         // the PE's mask at issue
         let in_range1 = if k < last_count { one.clone() } else { !&r1_last };
-        let in_range2 = if k < last_count { one.clone() } else { !&r2_last };
+        let in_range2 = if k < last_count { one.clone() } else { !&row_end };
         // k >= i mod pe_count (always so for the last PE)
         let right_of_diag = if p.symmetric && k + 1 < pes { &!&at_diag | &rowi.k.le(&kk) } else { one.clone() };
         let valid0 = &(&in_kz & &in_range1) | &(&in_update & &(&in_range2 & &right_of_diag));
@@ -328,8 +324,6 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
     let (kz_lo, kz_hi) = (kz_sel.bits(0, 32), kz_sel.bits(32, 32));
     let y0_z = mux(&c_1, &z[1], &z[0]);
     let y1_z = mux(&c_1, &z[3], &z[2]);
-    let p_write_load = &p_beat;
-    let load_addr = (&row.base + &col.s).bits(0, aw);
     for (k, (p_bank, kz_bank, kd, pd, valid_1)) in pe_io.into_iter().enumerate() {
         let (k_lo_d, k_hi_d) = (kd.bits(0, 32), kd.bits(32, 32));
         let inst = m.instance(
@@ -354,10 +348,10 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
         m.mem_write(&kz_bank, &kz_we, &r1_w, &concat(&[res.clone(), lo]));
         // Phase II: out_ij back to P_ij; the loader writes in idle only
         let kk = Val::uint(kw, k as u128);
-        let load_we = p_write_load & &col.k.equals(&kk);
+        let load_we = &p_beat & &col.k.equals(&kk);
         let wb_we = &v & &ph2_w;
         let we = &load_we | &wb_we;
-        m.mem_write(&p_bank, &we, &mux(&load_we, &load_addr, &paddr_w), &mux(&load_we, &word, &res));
+        m.mem_write(&p_bank, &we, &mux(&load_we, &straight_addr, &paddr_w), &mux(&load_we, &word, &res));
     }
 
     // ---- the unload's read data into the output FIFO and m_axis_p
@@ -386,27 +380,27 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
     let done = m.reg("done_q", Ty::bit(), Some(0));
     m.set_next(&done, &finished);
     let cyc = reg32(&mut m, "compute_cycles_q");
-    m.when(&start_take, |m| m.set(&cyc, &Val::uint(32, 1))).elsewhen(&computing, |m| m.set(&cyc, &inc(&cyc.q())));
+    m.when(&start_take, |m| m.set(&cyc, &Val::uint(32, 1))).elsewhen(&computing, |m| m.set(&cyc, &cyc.q().wrapping_inc()));
     let updates = reg32(&mut m, "updates_done_q");
-    m.when(&finished, |m| m.set(&updates, &inc(&updates.q())));
+    m.when(&finished, |m| m.set(&updates, &updates.q().wrapping_inc()));
     let loads = reg32(&mut m, "loads_done_q");
     let errors = reg32(&mut m, "framing_errors_q");
     m.when(&frame_end, |m| {
-        m.set(&loads, &inc(&loads.q()));
-        m.when(&!&complete, |m| m.set(&errors, &inc(&errors.q())));
+        m.set(&loads, &loads.q().wrapping_inc());
+        m.when(&!&complete, |m| m.set(&errors, &errors.q().wrapping_inc()));
     });
     let ld_cnt = reg32(&mut m, "load_count");
     let ld_now = mux(&frame_open.q(), &ld_cnt.q(), &Val::uint(32, 0));
     let last_load = reg32(&mut m, "last_load_cycles_q");
     m.when(&frame_end, |m| {
-        m.set(&last_load, &inc(&ld_now));
+        m.set(&last_load, &ld_now.wrapping_inc());
         m.set(&ld_cnt, &Val::uint(32, 0));
     })
-    .elsewhen(&(&beat | &frame_open.q()), |m| m.set(&ld_cnt, &inc(&ld_now)));
+    .elsewhen(&(&beat | &frame_open.q()), |m| m.set(&ld_cnt, &ld_now.wrapping_inc()));
     let ul_cnt = reg32(&mut m, "unload_count");
     let last_unload = reg32(&mut m, "last_unload_cycles_q");
-    m.when(&unload_take, |m| m.set(&ul_cnt, &Val::uint(32, 1))).elsewhen(&unloading.q(), |m| m.set(&ul_cnt, &inc(&ul_cnt.q())));
-    m.when(&out_done, |m| m.set(&last_unload, &inc(&ul_cnt.q())));
+    m.when(&unload_take, |m| m.set(&ul_cnt, &Val::uint(32, 1))).elsewhen(&unloading.q(), |m| m.set(&ul_cnt, &ul_cnt.q().wrapping_inc()));
+    m.when(&out_done, |m| m.set(&last_unload, &ul_cnt.q().wrapping_inc()));
 
     let outputs: Vec<(&str, Val)> = vec![
         ("busy", busy),
@@ -419,7 +413,6 @@ pub fn build(p: &KzktParams) -> Result<Design, ElabError> {
         ("last_unload_cycles", last_unload.q()),
     ];
     debug_assert!(outputs.iter().map(|o| o.0).eq(CONTROL_OUTPUTS.iter().map(|o| o.0)));
-    debug_assert_eq!(CONTROL_INPUTS.len(), 3);
     for (name, v) in &outputs {
         m.output_val(name, v);
     }
