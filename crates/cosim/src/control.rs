@@ -158,13 +158,18 @@ pub mod lite {
     /// A write of `data` to byte address `addr` with all four strobes,
     /// expecting `BRESP` `resp`.
     pub fn write(prefix: &str, addr: u32, data: u32, resp: u128) -> Vec<Step> {
+        write_strobed(prefix, addr, data, 0xf, resp)
+    }
+
+    /// [`write`] with the byte strobes `strb` (`WSTRB`, 4 bits).
+    pub fn write_strobed(prefix: &str, addr: u32, data: u32, strb: u8, resp: u128) -> Vec<Step> {
         vec![
             Step::set(&p(prefix, "awaddr"), u128::from(addr)),
             Step::set(&p(prefix, "awvalid"), 1),
             Step::until(&p(prefix, "awready"), 1, TIMEOUT),
             Step::set(&p(prefix, "awvalid"), 0),
             Step::set(&p(prefix, "wdata"), u128::from(data)),
-            Step::set(&p(prefix, "wstrb"), 0xf),
+            Step::set(&p(prefix, "wstrb"), u128::from(strb & 0xf)),
             Step::set(&p(prefix, "wvalid"), 1),
             Step::until(&p(prefix, "wready"), 1, TIMEOUT),
             Step::set(&p(prefix, "wvalid"), 0),

@@ -74,6 +74,12 @@ pub fn golden_mode(mode: FpMode) -> FloatMode {
     }
 }
 
+/// The beats of one frame of binary32 words on either stream of the array
+/// (`s_axis_load`, `m_axis_p`): a word each, `tlast` on the last.
+pub fn word_beats(words: &[u32]) -> Vec<Beat> {
+    words.iter().enumerate().map(|(i, w)| Beat::new(u128::from(*w)).with_tlast(i + 1 == words.len())).collect()
+}
+
 /// Runs the update of `pr` on `req.engine`.
 pub fn run(req: &KzktRequest, pr: &Problem) -> Result<KzktResult, String> {
     let p = params(&req.config)?;
@@ -115,7 +121,7 @@ fn script(p: &KzktParams, timeout: u64) -> Vec<Step> {
 fn run_hardware(req: &KzktRequest, p: &KzktParams, pr: &Problem) -> Result<KzktResult, String> {
     let g = slamhdl_gen::generate(&req.config).map_err(|e| e.to_string())?;
     let words = load_words(Some(&pr.p), &pr.k, &pr.z);
-    let inputs: Vec<Beat> = words.iter().enumerate().map(|(i, w)| Beat::new(u128::from(*w)).with_tlast(i + 1 == words.len())).collect();
+    let inputs = word_beats(&words);
     let n2 = u64::from(p.n) * u64::from(p.n);
     let (seed, idle, stall) = req.schedule;
     let slow = 1.0 / ((1.0 - idle) * (1.0 - stall)).max(0.01);
@@ -140,8 +146,8 @@ fn run_hardware(req: &KzktRequest, p: &KzktParams, pr: &Problem) -> Result<KzktR
         return Err(format!("internal: {} words of P out, expected {n2}", beats.len()));
     }
     let out: Vec<u32> = beats.iter().map(|b| b.tdata.low_u128() as u32).collect();
+    let steps = &v.control.steps;
     let sample = |port: &str| -> Result<u64, String> {
-        let steps = script(p, timeout);
         let at = steps.iter().position(|s| matches!(s, Step::Sample { port: q } if q == port)).ok_or("internal: no sample")?;
         captured
             .control

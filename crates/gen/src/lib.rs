@@ -199,6 +199,17 @@ pub fn axi_top(e: &Elaborated) -> Result<Design, ElabError> {
     }
 }
 
+/// The testbench description of a core behind its AXI4-Lite slave
+/// ([`axi_top`]): [`tb_spec`] with the slave's `s_axi_control_*` ports and
+/// `irq` on the control script (a host in the script drives the slave with
+/// `slamhdl_cosim::control::lite`).
+pub fn axi_tb_spec(top: &Module) -> Result<TbSpec, slamhdl_cosim::CosimError> {
+    let mut ports = slamhdl_cosim::control::lite::ports("s_axi_control");
+    ports.push("irq".into());
+    let names: Vec<&str> = ports.iter().map(String::as_str).collect();
+    tb_spec(top).with_control(&names)
+}
+
 /// The register map that [`axi_top`]'s slave serves.
 pub fn axi_regmap(e: &Elaborated) -> slamhdl_hdl::blocks::regmap::RegMap {
     match &e.core {

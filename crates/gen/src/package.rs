@@ -178,10 +178,7 @@ pub fn package(cfg: &HardwareConfig) -> Result<Package, GenError> {
     files.push(("bd/zedboard.tcl".into(), pk::block_design_tcl(&spec).into_bytes()));
     files.push(("build.tcl".into(), pk::build_tcl(&spec).into_bytes()));
     // the Verilator harness of the top, as `generate` writes one per config
-    let mut ctl = slamhdl_cosim::control::lite::ports("s_axi_control");
-    ctl.push("irq".into());
-    let names: Vec<&str> = ctl.iter().map(String::as_str).collect();
-    let tb = crate::tb_spec(top).with_control(&names).map_err(|m| GenError::Testbench {
+    let tb = crate::axi_tb_spec(top).map_err(|m| GenError::Testbench {
         path: cfg.path.display().to_string(),
         name: cfg.name.clone(),
         message: m.to_string(),

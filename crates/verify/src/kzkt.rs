@@ -9,9 +9,9 @@
 use slamhdl_cores::kzkt::interface::{KzktParams, CONTROL_OUTPUTS};
 use slamhdl_cores::kzkt::top;
 use slamhdl_cosim::control::{ControlScript, Step};
-use slamhdl_cosim::{Beat, StreamVectors, TbSpec};
+use slamhdl_cosim::{StreamVectors, TbSpec};
 use slamhdl_golden::kzkt::Kzkt;
-use slamhdl_engines::kzkt::golden_mode;
+use slamhdl_engines::kzkt::{golden_mode, word_beats};
 use slamhdl_hdl::blocks::fp32_mul::FpMode;
 
 use crate::dsl::TestDesign;
@@ -157,9 +157,7 @@ pub fn vectors(p: &KzktParams, ops: &[Op], exact_timing: bool) -> StreamVectors 
             Op::Load { words, with_p: _ } => {
                 errors += u128::from(model.load(words, matches!(op, Op::Load { with_p: true, .. })));
                 loads += 1;
-                for (i, w) in words.iter().enumerate() {
-                    inputs.push(Beat::new(u128::from(*w)).with_tlast(i + 1 == words.len()));
-                }
+                inputs.extend(word_beats(words));
                 beats_in += words.len() as u64;
                 s.push(Step::in_beats("s_axis_load", beats_in));
                 if let Some(w) = with_p_of(at + 1) {
@@ -190,7 +188,7 @@ pub fn vectors(p: &KzktParams, ops: &[Op], exact_timing: bool) -> StreamVectors 
             }
             Op::Unload => {
                 let words = model.unload();
-                expected.extend(words.iter().enumerate().map(|(i, w)| Beat::new(u128::from(*w)).with_tlast(i + 1 == words.len())));
+                expected.extend(word_beats(&words));
                 s.push(Step::set("unload", 1));
                 s.push(Step::wait(1));
                 expect_load(&mut s, &mut pending_load);
@@ -235,10 +233,7 @@ pub fn axi_design(p: &KzktParams) -> TestDesign {
 
 /// Its bench: the AXI4-Lite ports and `irq` on the control script.
 pub fn axi_tb(td: &TestDesign) -> TbSpec {
-    let mut ports = slamhdl_cosim::control::lite::ports("s_axi_control");
-    ports.push("irq".into());
-    let names: Vec<&str> = ports.iter().map(String::as_str).collect();
-    slamhdl_gen::tb_spec(td.design.top()).with_control(&names).expect("the control ports exist")
+    slamhdl_gen::axi_tb_spec(td.design.top()).expect("the control ports exist")
 }
 
 /// One update of `pr` driven through the registers: the identifier and
@@ -258,7 +253,7 @@ pub fn axi_vectors(p: &KzktParams, pr: &slamhdl_golden::kzkt::Problem, exact_tim
     let words = load_words(Some(&pr.p), &pr.k, &pr.z);
     model.load(&words, true);
     model.update();
-    let inputs: Vec<Beat> = words.iter().enumerate().map(|(i, w)| Beat::new(u128::from(*w)).with_tlast(i + 1 == words.len())).collect();
+    let inputs = word_beats(&words);
     let mut s = vec![];
     s.extend(read(c, off("id"), Some(ID_VALUE), OKAY));
     let cfg = p.n | p.pe_count << 16 | u32::from(p.mode == FpMode::FlushToZero) << 24 | u32::from(p.symmetric) << 25;
@@ -288,7 +283,6 @@ pub fn axi_vectors(p: &KzktParams, pr: &slamhdl_golden::kzkt::Problem, exact_tim
     if exact_timing {
         s.extend(read(c, off("last_unload_cycles"), Some(p.unload_cycles() as u32), OKAY));
     }
-    let out = model.unload();
-    let expected = out.iter().enumerate().map(|(i, w)| Beat::new(u128::from(*w)).with_tlast(i + 1 == out.len())).collect();
+    let expected = word_beats(&model.unload());
     StreamVectors { inputs: vec![inputs], expected: vec![expected], status: vec![], control: ControlScript { steps: s }, memory: None }
 }

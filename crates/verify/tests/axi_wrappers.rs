@@ -8,7 +8,7 @@
 //! refused). The wrappers of the shipped configs are linted in `rtl_lint`.
 
 use slamhdl_cosim::bench::BenchOptions;
-use slamhdl_cosim::control::lite::{read, write};
+use slamhdl_cosim::control::lite::{read, write, write_strobed};
 use slamhdl_cosim::control::{ControlScript, Step};
 use slamhdl_cosim::{StreamVectors, TbSpec};
 use slamhdl_cores::control_axi::regmap;
@@ -18,10 +18,7 @@ use slamhdl_verify::control_bench::bench_three_engines;
 use slamhdl_verify::dsl::TestDesign;
 
 fn tb(td: &TestDesign) -> TbSpec {
-    let mut ports = slamhdl_cosim::control::lite::ports("s_axi_control");
-    ports.push("irq".into());
-    let names: Vec<&str> = ports.iter().map(String::as_str).collect();
-    slamhdl_gen::tb_spec(td.design.top()).with_control(&names).expect("control ports")
+    slamhdl_gen::axi_tb_spec(td.design.top()).expect("control ports")
 }
 
 fn run(td: &TestDesign, steps: Vec<Step>) {
@@ -83,21 +80,7 @@ fn frontend_registers_and_the_host_window() {
     s.extend(read(c, map.register("status").unwrap().offset, Some(0), OKAY));
     s.extend(read(c, 0x20, Some(0), SLVERR));
     // a partial strobe on the window is refused and writes nothing
-    s.extend([
-        Step::set("s_axi_control_awaddr", u128::from(host(rm::core_word(1, rm::ROI_X)))),
-        Step::set("s_axi_control_awvalid", 1),
-        Step::until("s_axi_control_awready", 1, 100),
-        Step::set("s_axi_control_awvalid", 0),
-        Step::set("s_axi_control_wdata", 0xffff_ffff),
-        Step::set("s_axi_control_wstrb", 0x3),
-        Step::set("s_axi_control_wvalid", 1),
-        Step::until("s_axi_control_wready", 1, 100),
-        Step::set("s_axi_control_wvalid", 0),
-        Step::set("s_axi_control_bready", 1),
-        Step::until("s_axi_control_bvalid", 1, 100),
-        Step::expect("s_axi_control_bresp", SLVERR),
-        Step::set("s_axi_control_bready", 0),
-    ]);
+    s.extend(write_strobed(c, host(rm::core_word(1, rm::ROI_X)), 0xffff_ffff, 0x3, SLVERR));
     s.extend(read(c, host(rm::core_word(1, rm::ROI_X)), Some(0x0012_0003), OKAY));
     run(&td, s);
 }

@@ -31,10 +31,7 @@ fn a_frame_through_the_registers_gives_the_golden_corners() {
     let p = slamhdl_gen::fast_params(&cfg).expect("a FAST config");
     assert_ne!(p.threshold, t, "the register changes the threshold");
     let td = TestDesign::from_design(build(&p).unwrap_or_else(|e| panic!("{e}")));
-    let mut ports = slamhdl_cosim::control::lite::ports("s_axi_control");
-    ports.push("irq".into());
-    let names: Vec<&str> = ports.iter().map(String::as_str).collect();
-    let spec = slamhdl_gen::tb_spec(td.design.top()).with_control(&names).expect("control ports");
+    let spec = slamhdl_gen::axi_tb_spec(td.design.top()).expect("control ports");
     // the golden model at the register's threshold
     let mut gcfg = cfg.clone();
     gcfg.core.as_fast_mut().unwrap().fast.threshold = t;
